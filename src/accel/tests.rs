@@ -1,0 +1,190 @@
+use super::*;
+use crate::geometry::{Disk, Shape, ShapeGeometry, Sphere, TriangleMesh};
+use crate::math::{Mat3, Mat4, Transform, Vec3};
+use crate::sampler::Pcg32;
+
+fn random_scene(rng: &mut Pcg32) -> Vec<Shape> {
+    let mut positions = Vec::new();
+    let mut indices = Vec::new();
+    for i in 0..300u32 {
+        let c = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 10.0 - 5.0;
+        for _ in 0..3 {
+            positions.push(c + Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) - 0.5);
+        }
+        indices.push([3 * i, 3 * i + 1, 3 * i + 2]);
+    }
+    let mesh = TriangleMesh::new(
+        positions,
+        vec![],
+        vec![],
+        indices,
+        &Transform::IDENTITY,
+        true,
+    )
+    .unwrap();
+    let mut shapes = vec![Shape {
+        geometry: ShapeGeometry::Mesh(mesh),
+        bsdf: 0,
+        emitter: None,
+        flip_normals: false,
+        name: "m".into(),
+    }];
+    for _ in 0..20 {
+        let c = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 10.0 - 5.0;
+        shapes.push(Shape {
+            geometry: ShapeGeometry::Sphere(Sphere {
+                center: c,
+                radius: 0.2 + rng.next_f32(),
+                rotation: Mat3::IDENTITY,
+            }),
+            bsdf: 0,
+            emitter: None,
+            flip_normals: false,
+            name: "s".into(),
+        });
+    }
+    for _ in 0..10 {
+        let c = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 10.0 - 5.0;
+        let m = Mat4::from_translation(c)
+            * Mat4::from_rotation_x(rng.next_f32() * 3.0)
+            * Mat4::from_scale(Vec3::new(0.5 + rng.next_f32(), 0.5 + rng.next_f32(), 1.0));
+        shapes.push(Shape {
+            geometry: ShapeGeometry::Disk(Disk::new(Transform::new(m).unwrap()).unwrap()),
+            bsdf: 0,
+            emitter: None,
+            flip_normals: false,
+            name: "d".into(),
+        });
+    }
+    shapes
+}
+
+#[test]
+fn bvh_matches_brute_force() {
+    let mut rng = Pcg32::new(11, 5);
+    let shapes = random_scene(&mut rng);
+    let accel = Accel::build(&shapes);
+    assert_eq!(accel.primitive_count(), 330);
+    let mut hits = 0;
+    for _ in 0..20_000 {
+        let o = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 14.0 - 7.0;
+        let d = crate::math::warp::square_to_uniform_sphere(rng.next_vec2());
+        let ray = Ray::new(o, d);
+        let a = accel.intersect(&ray);
+        let b = accel.intersect_brute_force(&ray);
+        match (a, b) {
+            (Some(a), Some(b)) => {
+                assert!((a.t - b.t).abs() <= 1e-4 * a.t.max(1.0), "{a:?} vs {b:?}");
+                hits += 1;
+            }
+            (None, None) => {}
+            _ => panic!("bvh {a:?} vs brute force {b:?} for {ray:?}"),
+        }
+        assert_eq!(accel.occluded(&ray), b.is_some());
+        if let Some(b) = b {
+            // a shadow ray stopping short of the nearest hit is not occluded
+            let short = Ray::bounded(o, d, 0.0, b.t * 0.999);
+            assert_eq!(
+                accel.occluded(&short),
+                accel.intersect_brute_force(&short).is_some()
+            );
+        }
+    }
+    assert!(hits > 2000, "too few hits ({hits}) to be a meaningful test");
+}
+
+#[test]
+fn empty_and_single_primitive_scenes() {
+    let accel = Accel::build(&[]);
+    assert!(accel.intersect(&Ray::new(Vec3::ZERO, Vec3::Z)).is_none());
+    assert!(!accel.occluded(&Ray::new(Vec3::ZERO, Vec3::Z)));
+    let s = Shape {
+        geometry: ShapeGeometry::Sphere(Sphere {
+            center: Vec3::new(0.0, 0.0, 5.0),
+            radius: 1.0,
+            rotation: Mat3::IDENTITY,
+        }),
+        bsdf: 0,
+        emitter: None,
+        flip_normals: false,
+        name: "s".into(),
+    };
+    let accel = Accel::build(&[s]);
+    let h = accel.intersect(&Ray::new(Vec3::ZERO, Vec3::Z)).unwrap();
+    assert!((h.t - 4.0).abs() < 1e-5);
+    // from inside, the far side
+    let h = accel
+        .intersect(&Ray::new(Vec3::new(0.0, 0.0, 5.0), Vec3::Z))
+        .unwrap();
+    assert!((h.t - 1.0).abs() < 1e-5);
+    // non-finite rays hit nothing rather than misbehave
+    assert!(
+        accel
+            .intersect(&Ray::new(Vec3::new(f32::NAN, 0.0, 0.0), Vec3::Z))
+            .is_none()
+    );
+}
+
+#[test]
+fn degenerate_triangles_are_skipped() {
+    let p = vec![
+        Vec3::ZERO,
+        Vec3::X,
+        Vec3::X * 2.0,
+        Vec3::ZERO,
+        Vec3::X,
+        Vec3::Y,
+    ];
+    let mesh = TriangleMesh::new(
+        p,
+        vec![],
+        vec![],
+        vec![[0, 1, 2], [3, 4, 5]],
+        &Transform::IDENTITY,
+        true,
+    )
+    .unwrap();
+    let s = Shape {
+        geometry: ShapeGeometry::Mesh(mesh),
+        bsdf: 0,
+        emitter: None,
+        flip_normals: false,
+        name: "m".into(),
+    };
+    let accel = Accel::build(&[s]);
+    assert_eq!(accel.primitive_count(), 1);
+    let h = accel
+        .intersect(&Ray::new(Vec3::new(0.2, 0.2, 1.0), -Vec3::Z))
+        .unwrap();
+    assert_eq!(h.index, 1);
+}
+
+#[test]
+fn flat_axis_aligned_geometry() {
+    for n in [1usize, 2, 5, 40] {
+        let mut p = Vec::new();
+        let mut idx = Vec::new();
+        for i in 0..n {
+            let x = i as f32 * 2.0;
+            p.extend([
+                Vec3::new(x, 0.0, 0.0),
+                Vec3::new(x + 1.0, 0.0, 0.0),
+                Vec3::new(x, 1.0, 0.0),
+            ]);
+            idx.push([3 * i as u32, 3 * i as u32 + 1, 3 * i as u32 + 2]);
+        }
+        let mesh = TriangleMesh::new(p, vec![], vec![], idx, &Transform::IDENTITY, true).unwrap();
+        let s = Shape {
+            geometry: ShapeGeometry::Mesh(mesh),
+            bsdf: 0,
+            emitter: None,
+            flip_normals: false,
+            name: "m".into(),
+        };
+        let accel = Accel::build(&[s]);
+        for i in 0..n {
+            let r = Ray::new(Vec3::new(i as f32 * 2.0 + 0.2, 0.2, 1.0), -Vec3::Z);
+            assert!(accel.intersect(&r).is_some(), "n = {n}, triangle {i}");
+        }
+    }
+}

@@ -1,0 +1,131 @@
+use super::fresnel::{fresnel_conductor, reflect_about, reflect_local};
+use super::{BsdfSample, Lobes, Microfacet, TransportMode};
+use crate::math::{Rgb, Vec2, Vec3};
+use crate::texture::Texture;
+
+/// A smooth metal (Mitsuba's `conductor`): mirror reflection weighted by the conductor Fresnel
+/// term. `eta = 0, k = 1` is a perfect mirror (`material="none"`).
+#[derive(Clone, Debug)]
+pub struct Conductor {
+    pub eta: Rgb,
+    pub k: Rgb,
+    pub specular_reflectance: Texture,
+}
+
+impl Conductor {
+    pub(super) fn sample(
+        &self,
+        uv: Vec2,
+        wi: Vec3,
+        _u1: f32,
+        _u2: Vec2,
+        _m: TransportMode,
+    ) -> Option<BsdfSample> {
+        if wi.z <= 0.0 {
+            return None;
+        }
+        let weight = self.specular_reflectance.eval(uv) * fresnel_conductor(wi.z, self.eta, self.k);
+        Some(BsdfSample {
+            wo: reflect_local(wi),
+            weight,
+            pdf: 1.0,
+            eta: 1.0,
+            delta: true,
+        })
+    }
+
+    pub(super) fn eval(&self, _uv: Vec2, _wi: Vec3, _wo: Vec3, _m: TransportMode) -> Rgb {
+        Rgb::BLACK
+    }
+
+    pub(super) fn pdf(&self, _uv: Vec2, _wi: Vec3, _wo: Vec3) -> f32 {
+        0.0
+    }
+
+    pub(super) fn lobes(&self) -> Lobes {
+        Lobes {
+            delta: true,
+            ..Default::default()
+        }
+    }
+}
+
+/// A rough metal (Mitsuba's `roughconductor`): a microfacet BRDF with the conductor Fresnel term.
+#[derive(Clone, Debug)]
+pub struct RoughConductor {
+    pub eta: Rgb,
+    pub k: Rgb,
+    pub distribution: Microfacet,
+    pub specular_reflectance: Texture,
+}
+
+impl RoughConductor {
+    pub(super) fn sample(
+        &self,
+        uv: Vec2,
+        wi: Vec3,
+        _u1: f32,
+        u2: Vec2,
+        _m: TransportMode,
+    ) -> Option<BsdfSample> {
+        if wi.z <= 0.0 {
+            return None;
+        }
+        let d = &self.distribution;
+        let (m, pdf_m) = d.sample(wi, u2);
+        if !(pdf_m > 0.0) {
+            return None;
+        }
+        let wo = reflect_about(wi, m);
+        if wo.z <= 0.0 {
+            return None;
+        }
+        let f = fresnel_conductor(wi.dot(m), self.eta, self.k);
+        let normal_weight = if d.sample_visible {
+            d.g1(wo, m)
+        } else {
+            d.g(wi, wo, m) * wi.dot(m) / (wi.z * m.z)
+        };
+        let weight = self.specular_reflectance.eval(uv) * f * normal_weight;
+        let pdf = pdf_m / (4.0 * wo.dot(m));
+        Some(BsdfSample {
+            wo,
+            weight,
+            pdf,
+            eta: 1.0,
+            delta: false,
+        })
+    }
+
+    pub(super) fn eval(&self, uv: Vec2, wi: Vec3, wo: Vec3, _m: TransportMode) -> Rgb {
+        if wi.z <= 0.0 || wo.z <= 0.0 {
+            return Rgb::BLACK;
+        }
+        let m = (wi + wo).normalize_or_zero();
+        if m == Vec3::ZERO {
+            return Rgb::BLACK;
+        }
+        let d = self.distribution.d(m);
+        let g = self.distribution.g(wi, wo, m);
+        let f = fresnel_conductor(wi.dot(m), self.eta, self.k);
+        self.specular_reflectance.eval(uv) * f * (d * g / (4.0 * wi.z))
+    }
+
+    pub(super) fn pdf(&self, _uv: Vec2, wi: Vec3, wo: Vec3) -> f32 {
+        if wi.z <= 0.0 || wo.z <= 0.0 {
+            return 0.0;
+        }
+        let m = (wi + wo).normalize_or_zero();
+        if m == Vec3::ZERO {
+            return 0.0;
+        }
+        self.distribution.pdf(wi, m) / (4.0 * wo.dot(m))
+    }
+
+    pub(super) fn lobes(&self) -> Lobes {
+        Lobes {
+            glossy: true,
+            ..Default::default()
+        }
+    }
+}

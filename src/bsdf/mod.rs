@@ -1,0 +1,199 @@
+//! Surface scattering: a closed set of BSDFs with sampling, evaluation and densities.
+//!
+//! Conventions follow Mitsuba 3: directions are in the local shading frame (normal +z), `wi`
+//! points towards where the path came from (the camera, or the light for photons), `wo` is the
+//! scattered direction, and [`Bsdf::eval`] returns the BSDF times the foreshortening
+//! `|cos θo|`. A sample's `weight` is `eval / pdf` (for delta lobes: the lobe's throughput).
+//! Every sampler is checked by a chi-square test and a white-furnace test in `tests.rs`.
+
+mod conductor;
+mod dielectric;
+mod diffuse;
+pub mod fresnel;
+pub mod microfacet;
+mod plastic;
+
+pub use conductor::{Conductor, RoughConductor};
+pub use dielectric::{Dielectric, RoughDielectric, ThinDielectric};
+pub use diffuse::Diffuse;
+pub use microfacet::{Microfacet, MicrofacetType};
+pub use plastic::{Plastic, RoughPlastic};
+
+use crate::math::{Rgb, Vec2, Vec3};
+
+/// Which quantity a path carries: radiance (camera paths) or importance/power (photons).
+/// Refraction scales radiance by `1/η²` but not power, and shading normals need Veach's
+/// correction for the adjoint.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TransportMode {
+    Radiance,
+    Importance,
+}
+
+/// A sampled scattering direction.
+#[derive(Clone, Copy, Debug)]
+pub struct BsdfSample {
+    /// Outgoing direction in the local frame.
+    pub wo: Vec3,
+    /// `eval(wi, wo) / pdf`: the throughput factor for this sample.
+    pub weight: Rgb,
+    /// Density per unit solid angle (for a delta lobe: the discrete probability of the lobe).
+    pub pdf: f32,
+    /// Relative index of refraction crossed (`η_t/η_i`), 1 for reflection.
+    pub eta: f32,
+    /// True for a perfectly specular (delta) lobe.
+    pub delta: bool,
+}
+
+/// What kinds of lobes a BSDF has, for integrators choosing where to store photons and where to
+/// sample lights.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Lobes {
+    /// A Lambertian-like lobe.
+    pub diffuse: bool,
+    /// A rough (non-delta, non-diffuse) lobe.
+    pub glossy: bool,
+    /// A perfectly specular lobe.
+    pub delta: bool,
+    /// Light passes through the surface.
+    pub transmission: bool,
+}
+
+impl Lobes {
+    /// True when every lobe is a delta (light sampling is useless).
+    pub fn delta_only(&self) -> bool {
+        self.delta && !self.diffuse && !self.glossy
+    }
+
+    /// True when some lobe can be evaluated for arbitrary direction pairs.
+    pub fn has_smooth(&self) -> bool {
+        self.diffuse || self.glossy
+    }
+}
+
+/// A surface's scattering model (Mitsuba's plugins of the same names).
+#[derive(Clone, Debug)]
+pub enum Bsdf {
+    Diffuse(Diffuse),
+    Dielectric(Dielectric),
+    ThinDielectric(ThinDielectric),
+    RoughDielectric(RoughDielectric),
+    Conductor(Conductor),
+    RoughConductor(RoughConductor),
+    Plastic(Plastic),
+    RoughPlastic(RoughPlastic),
+    /// Scatters on both sides: `front` for `wi.z > 0`, `back` (mirrored to the front) otherwise.
+    TwoSided(Box<Bsdf>, Box<Bsdf>),
+    /// Does nothing: paths pass straight through (Mitsuba's `null`).
+    Null,
+}
+
+macro_rules! dispatch {
+    ($self:expr, $b:ident => $e:expr, $two:pat => $t:expr, null => $n:expr) => {
+        match $self {
+            Bsdf::Diffuse($b) => $e,
+            Bsdf::Dielectric($b) => $e,
+            Bsdf::ThinDielectric($b) => $e,
+            Bsdf::RoughDielectric($b) => $e,
+            Bsdf::Conductor($b) => $e,
+            Bsdf::RoughConductor($b) => $e,
+            Bsdf::Plastic($b) => $e,
+            Bsdf::RoughPlastic($b) => $e,
+            $two => $t,
+            Bsdf::Null => $n,
+        }
+    };
+}
+
+#[inline]
+fn flip_z(v: Vec3) -> Vec3 {
+    Vec3::new(v.x, v.y, -v.z)
+}
+
+impl Bsdf {
+    /// Samples `wo` for `wi`; `u1` picks a lobe, `u2` the direction. `None` when the sample is
+    /// absorbed or invalid. Cost: O(1).
+    #[inline]
+    pub fn sample(
+        &self,
+        uv: Vec2,
+        wi: Vec3,
+        u1: f32,
+        u2: Vec2,
+        mode: TransportMode,
+    ) -> Option<BsdfSample> {
+        let s = dispatch!(self, b => b.sample(uv, wi, u1, u2, mode),
+            Bsdf::TwoSided(front, back) => {
+                if wi.z >= 0.0 {
+                    front.sample(uv, wi, u1, u2, mode)
+                } else {
+                    let mut s = back.sample(uv, flip_z(wi), u1, u2, mode)?;
+                    s.wo = flip_z(s.wo);
+                    Some(s)
+                }
+            },
+            null => None)?;
+        (s.weight.is_finite() && s.pdf > 0.0 && s.pdf.is_finite() && s.wo.is_finite()).then_some(s)
+    }
+
+    /// The BSDF times `|cos θo|` for the pair; zero for delta lobes. Cost: O(1).
+    #[inline]
+    pub fn eval(&self, uv: Vec2, wi: Vec3, wo: Vec3, mode: TransportMode) -> Rgb {
+        dispatch!(self, b => b.eval(uv, wi, wo, mode),
+            Bsdf::TwoSided(front, back) => {
+                if wi.z >= 0.0 { front.eval(uv, wi, wo, mode) } else { back.eval(uv, flip_z(wi), flip_z(wo), mode) }
+            },
+            null => Rgb::BLACK)
+    }
+
+    /// Density of [`Bsdf::sample`] producing `wo` (non-delta lobes only). Cost: O(1).
+    #[inline]
+    pub fn pdf(&self, uv: Vec2, wi: Vec3, wo: Vec3) -> f32 {
+        dispatch!(self, b => b.pdf(uv, wi, wo),
+            Bsdf::TwoSided(front, back) => {
+                if wi.z >= 0.0 { front.pdf(uv, wi, wo) } else { back.pdf(uv, flip_z(wi), flip_z(wo)) }
+            },
+            null => 0.0)
+    }
+
+    /// The lobes present.
+    pub fn lobes(&self) -> Lobes {
+        dispatch!(self, b => b.lobes(),
+            Bsdf::TwoSided(front, back) => {
+                let (f, b) = (front.lobes(), back.lobes());
+                Lobes {
+                    diffuse: f.diffuse || b.diffuse,
+                    glossy: f.glossy || b.glossy,
+                    delta: f.delta || b.delta,
+                    transmission: f.transmission || b.transmission,
+                }
+            },
+            null => Lobes::default())
+    }
+
+    /// Diffuse reflectance at `uv` where the BSDF has a Lambertian lobe (used by photon
+    /// Russian roulette and for AOVs); black otherwise.
+    pub fn diffuse_reflectance(&self, uv: Vec2, wi: Vec3) -> Rgb {
+        match self {
+            Bsdf::Diffuse(d) => d.reflectance.eval(uv),
+            Bsdf::Plastic(p) => p.diffuse_reflectance.eval(uv),
+            Bsdf::RoughPlastic(p) => p.diffuse_reflectance.eval(uv),
+            Bsdf::TwoSided(front, back) => {
+                if wi.z >= 0.0 {
+                    front.diffuse_reflectance(uv, wi)
+                } else {
+                    back.diffuse_reflectance(uv, flip_z(wi))
+                }
+            }
+            _ => Rgb::BLACK,
+        }
+    }
+
+    /// True for the `null` BSDF (paths pass through without scattering).
+    pub fn is_null(&self) -> bool {
+        matches!(self, Bsdf::Null)
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,367 @@
+//! Statistical tests of every BSDF: chi-square of the sampled directions against `pdf`, sample
+//! weights against `eval / pdf`, white-furnace energy bounds, and reciprocity.
+
+use super::*;
+use crate::math::Vec3;
+use crate::sampler::Pcg32;
+use crate::stats::chi2::SphereChi2;
+use crate::texture::Texture;
+
+fn white() -> Texture {
+    Texture::Constant(Rgb::WHITE)
+}
+
+fn rough(kind: MicrofacetType, a: f32, b: f32) -> Microfacet {
+    Microfacet::new(kind, a, b, true)
+}
+
+/// Every non-delta BSDF configuration worth testing.
+fn smooth_bsdfs() -> Vec<(&'static str, Bsdf)> {
+    let gold_eta = Rgb::new(0.143, 0.374, 1.442);
+    let gold_k = Rgb::new(3.983, 2.385, 1.603);
+    let mut v: Vec<(&'static str, Bsdf)> = vec![
+        (
+            "diffuse",
+            Bsdf::Diffuse(Diffuse {
+                reflectance: Texture::Constant(Rgb::splat(0.5)),
+            }),
+        ),
+        (
+            "plastic",
+            Bsdf::Plastic(Plastic::new(
+                1.49,
+                Texture::Constant(Rgb::splat(0.5)),
+                white(),
+                false,
+            )),
+        ),
+        (
+            "twosided diffuse",
+            Bsdf::TwoSided(
+                Box::new(Bsdf::Diffuse(Diffuse {
+                    reflectance: white(),
+                })),
+                Box::new(Bsdf::Diffuse(Diffuse {
+                    reflectance: white(),
+                })),
+            ),
+        ),
+    ];
+    for (name, kind) in [
+        ("ggx", MicrofacetType::Ggx),
+        ("beckmann", MicrofacetType::Beckmann),
+    ] {
+        for (a, b) in [(0.3, 0.3), (0.1, 0.4)] {
+            let d = rough(kind, a, b);
+            v.push((
+                name,
+                Bsdf::RoughConductor(RoughConductor {
+                    eta: gold_eta,
+                    k: gold_k,
+                    distribution: d,
+                    specular_reflectance: white(),
+                }),
+            ));
+            v.push((
+                name,
+                Bsdf::RoughDielectric(RoughDielectric {
+                    eta: 1.5,
+                    distribution: d,
+                    specular_reflectance: white(),
+                    specular_transmittance: white(),
+                }),
+            ));
+            v.push((
+                name,
+                Bsdf::RoughPlastic(RoughPlastic::new(
+                    1.49,
+                    d,
+                    Texture::Constant(Rgb::splat(0.5)),
+                    white(),
+                    false,
+                )),
+            ));
+        }
+        // the non-visible sampling path
+        let d = Microfacet::new(kind, 0.4, 0.4, false);
+        v.push((
+            name,
+            Bsdf::RoughConductor(RoughConductor {
+                eta: gold_eta,
+                k: gold_k,
+                distribution: d,
+                specular_reflectance: white(),
+            }),
+        ));
+        v.push((
+            name,
+            Bsdf::RoughDielectric(RoughDielectric {
+                eta: 1.33,
+                distribution: d,
+                specular_reflectance: white(),
+                specular_transmittance: white(),
+            }),
+        ));
+    }
+    v
+}
+
+fn incident_directions() -> [Vec3; 4] {
+    [
+        Vec3::new(0.0, 0.0, 1.0),
+        Vec3::new(0.5, 0.2, 0.7).normalize(),
+        Vec3::new(-0.8, 0.3, 0.25).normalize(),
+        Vec3::new(0.3, -0.4, -0.6).normalize(),
+    ]
+}
+
+#[test]
+fn bsdf_samplers_pass_chi2() {
+    let uv = Vec2::ZERO;
+    let mode = TransportMode::Radiance;
+    for (name, bsdf) in smooth_bsdfs() {
+        for wi in incident_directions() {
+            let mut rng = Pcg32::new(5, 77);
+            let mut t = SphereChi2::new(
+                |u| {
+                    let s = bsdf.sample(uv, wi, rng.next_f32(), u, mode)?;
+                    (!s.delta).then_some(s.wo)
+                },
+                |wo| bsdf.pdf(uv, wi, wo),
+            );
+            t.sample_count = 400_000;
+            let r = t.run();
+            assert!(r.ok(), "{name} {bsdf:?} wi {wi:?}: {r:?}");
+        }
+    }
+}
+
+#[test]
+fn sample_weights_match_eval_over_pdf() {
+    let uv = Vec2::ZERO;
+    for mode in [TransportMode::Radiance, TransportMode::Importance] {
+        for (name, bsdf) in smooth_bsdfs() {
+            for wi in incident_directions() {
+                let mut rng = Pcg32::new(9, 1);
+                for _ in 0..2000 {
+                    let Some(s) = bsdf.sample(uv, wi, rng.next_f32(), rng.next_vec2(), mode) else {
+                        continue;
+                    };
+                    if s.delta {
+                        continue;
+                    }
+                    let pdf = bsdf.pdf(uv, wi, s.wo);
+                    let f = bsdf.eval(uv, wi, s.wo, mode);
+                    assert!(
+                        (pdf - s.pdf).abs() <= 2e-3 * pdf.max(1e-3),
+                        "{name}: pdf {pdf} vs sample {}",
+                        s.pdf
+                    );
+                    let expect = f / pdf;
+                    for c in 0..3 {
+                        assert!(
+                            (expect[c] - s.weight[c]).abs() <= 2e-3 * expect[c].max(1e-2),
+                            "{name} {mode:?} wi {wi:?} wo {:?}: weight {:?} vs eval/pdf {expect:?}",
+                            s.wo,
+                            s.weight
+                        );
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Monte Carlo albedo: the mean sample weight.
+fn albedo(bsdf: &Bsdf, wi: Vec3, mode: TransportMode) -> Rgb {
+    let mut rng = Pcg32::new(3, 3);
+    let n = 200_000;
+    let mut sum = Rgb::BLACK;
+    for _ in 0..n {
+        if let Some(s) = bsdf.sample(Vec2::ZERO, wi, rng.next_f32(), rng.next_vec2(), mode) {
+            sum += s.weight;
+        }
+    }
+    sum / n as f32
+}
+
+#[test]
+fn white_furnace() {
+    let imp = TransportMode::Importance;
+    // Lossless BSDFs scatter everything.
+    let lossless = [
+        Bsdf::Diffuse(Diffuse {
+            reflectance: white(),
+        }),
+        Bsdf::Dielectric(Dielectric {
+            eta: 1.5,
+            specular_reflectance: white(),
+            specular_transmittance: white(),
+        }),
+        Bsdf::ThinDielectric(ThinDielectric {
+            eta: 1.5,
+            specular_reflectance: white(),
+            specular_transmittance: white(),
+        }),
+        Bsdf::Conductor(Conductor {
+            eta: Rgb::BLACK,
+            k: Rgb::WHITE,
+            specular_reflectance: white(),
+        }),
+    ];
+    for b in &lossless {
+        for wi in incident_directions() {
+            if wi.z < 0.0 && !b.lobes().transmission {
+                continue;
+            }
+            let a = albedo(b, wi, imp);
+            assert!(
+                (a.mean() - 1.0).abs() < 0.01,
+                "{b:?} at {wi:?}: albedo {a:?}"
+            );
+        }
+    }
+    // Single-scattering microfacet models lose energy, never gain it, and lose little when smooth.
+    for kind in [MicrofacetType::Ggx, MicrofacetType::Beckmann] {
+        for alpha in [0.05f32, 0.3, 0.8] {
+            let d = rough(kind, alpha, alpha);
+            let metal = Bsdf::RoughConductor(RoughConductor {
+                eta: Rgb::BLACK,
+                k: Rgb::WHITE,
+                distribution: d,
+                specular_reflectance: white(),
+            });
+            let glass = Bsdf::RoughDielectric(RoughDielectric {
+                eta: 1.5,
+                distribution: d,
+                specular_reflectance: white(),
+                specular_transmittance: white(),
+            });
+            for b in [metal, glass] {
+                for wi in incident_directions() {
+                    if wi.z < 0.0 && !b.lobes().transmission {
+                        continue;
+                    }
+                    let a = albedo(&b, wi, imp).mean();
+                    assert!(a <= 1.01, "{kind:?} {alpha} {wi:?}: albedo {a} > 1");
+                    let floor = if alpha <= 0.05 {
+                        0.95
+                    } else if alpha <= 0.3 {
+                        0.75
+                    } else {
+                        0.35
+                    };
+                    assert!(a >= floor, "{b:?} {wi:?}: albedo {a} below {floor}");
+                }
+            }
+        }
+    }
+    // Plastic with a white base keeps at most the incident energy.
+    let p = Bsdf::Plastic(Plastic::new(1.5, white(), white(), false));
+    let a = albedo(&p, Vec3::new(0.3, 0.0, 0.9).normalize(), imp).mean();
+    assert!(a <= 1.01 && a > 0.8, "plastic albedo {a}");
+}
+
+#[test]
+fn smooth_dielectric_splits_by_fresnel() {
+    let b = Bsdf::Dielectric(Dielectric {
+        eta: 1.5,
+        specular_reflectance: white(),
+        specular_transmittance: white(),
+    });
+    let wi = Vec3::new(0.0, 0.0, 1.0);
+    let mut rng = Pcg32::new(1, 1);
+    let mut refl = 0;
+    let n = 100_000;
+    for _ in 0..n {
+        let s = b
+            .sample(
+                Vec2::ZERO,
+                wi,
+                rng.next_f32(),
+                rng.next_vec2(),
+                TransportMode::Radiance,
+            )
+            .unwrap();
+        if s.wo.z > 0.0 {
+            refl += 1;
+            assert!((s.wo - Vec3::Z).length() < 1e-6);
+        } else {
+            // radiance entering glass is compressed by 1/η²
+            assert!((s.weight.r - 1.0 / 2.25).abs() < 1e-5);
+            assert!((s.eta - 1.5).abs() < 1e-6);
+        }
+    }
+    assert!((refl as f32 / n as f32 - 0.04).abs() < 0.003);
+    // Snell's law at 45°
+    let wi = Vec3::new(
+        std::f32::consts::FRAC_1_SQRT_2,
+        0.0,
+        std::f32::consts::FRAC_1_SQRT_2,
+    );
+    let s = b
+        .sample(Vec2::ZERO, wi, 0.99, Vec2::ZERO, TransportMode::Importance)
+        .unwrap();
+    let sin_t = (s.wo.x * s.wo.x + s.wo.y * s.wo.y).sqrt();
+    assert!((sin_t * 1.5 - std::f32::consts::FRAC_1_SQRT_2).abs() < 1e-5);
+    assert!(s.wo.x < 0.0 && s.wo.z < 0.0);
+}
+
+#[test]
+fn reflection_is_reciprocal() {
+    let mut rng = Pcg32::new(4, 4);
+    for (name, bsdf) in smooth_bsdfs() {
+        for _ in 0..200 {
+            let wi = crate::math::warp::square_to_uniform_hemisphere(rng.next_vec2());
+            let wo = crate::math::warp::square_to_uniform_hemisphere(rng.next_vec2());
+            if wi.z < 0.05 || wo.z < 0.05 {
+                continue;
+            }
+            let a = bsdf.eval(Vec2::ZERO, wi, wo, TransportMode::Radiance) / wo.z;
+            let b = bsdf.eval(Vec2::ZERO, wo, wi, TransportMode::Radiance) / wi.z;
+            for c in 0..3 {
+                assert!(
+                    (a[c] - b[c]).abs() <= 1e-3 * a[c].max(1e-3),
+                    "{name}: {a:?} vs {b:?}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn twosided_mirrors_the_back() {
+    let b = Bsdf::TwoSided(
+        Box::new(Bsdf::Diffuse(Diffuse {
+            reflectance: Texture::Constant(Rgb::splat(0.8)),
+        })),
+        Box::new(Bsdf::Diffuse(Diffuse {
+            reflectance: Texture::Constant(Rgb::splat(0.2)),
+        })),
+    );
+    let wi = Vec3::new(0.0, 0.0, -1.0);
+    let s = b
+        .sample(
+            Vec2::ZERO,
+            wi,
+            0.5,
+            Vec2::new(0.3, 0.3),
+            TransportMode::Radiance,
+        )
+        .unwrap();
+    assert!(s.wo.z < 0.0);
+    assert!((s.weight.r - 0.2).abs() < 1e-6);
+    let one = Bsdf::Diffuse(Diffuse {
+        reflectance: white(),
+    });
+    assert!(
+        one.sample(
+            Vec2::ZERO,
+            wi,
+            0.5,
+            Vec2::new(0.3, 0.3),
+            TransportMode::Radiance
+        )
+        .is_none()
+    );
+}

@@ -1,0 +1,58 @@
+use crate::math::{Frame, Ray, Vec2, Vec3, offset_ray_origin};
+
+/// What the renderer knows about a ray's hit on a surface. Built once per hit by
+/// [`crate::scene::Scene::interaction`]; cost: a few normalisations.
+#[derive(Clone, Copy, Debug)]
+pub struct SurfaceInteraction {
+    /// Hit point, in world space.
+    pub p: Vec3,
+    /// Ray parameter of the hit.
+    pub t: f32,
+    /// Unit geometric normal, turned to the same side as the shading normal.
+    pub ng: Vec3,
+    /// Shading frame; `sh.z` is the (interpolated) shading normal, after `flip_normals`.
+    pub sh: Frame,
+    /// Surface parameterisation (texture coordinates).
+    pub uv: Vec2,
+    /// Unit direction back along the incoming ray, in world space.
+    pub wi: Vec3,
+    /// Index of the shape that was hit, in [`crate::scene::Scene::shapes`].
+    pub shape: u32,
+}
+
+impl SurfaceInteraction {
+    /// A ray leaving the surface in direction `d`, offset to avoid re-hitting it.
+    #[inline]
+    pub fn spawn_ray(&self, d: Vec3) -> Ray {
+        Ray::new(offset_ray_origin(self.p, self.ng, d), d)
+    }
+
+    /// A ray from the surface towards the point `target`, ending just short of it.
+    #[inline]
+    pub fn spawn_ray_to(&self, target: Vec3) -> Ray {
+        let d = target - self.p;
+        let o = offset_ray_origin(self.p, self.ng, d);
+        let dist = (target - o).length();
+        let d = (target - o) / dist;
+        Ray::bounded(o, d, 0.0, dist * (1.0 - 1e-4))
+    }
+
+    /// `wi` in the local shading frame.
+    #[inline]
+    pub fn wi_local(&self) -> Vec3 {
+        self.sh.to_local(self.wi)
+    }
+}
+
+/// A point sampled on a shape's surface.
+#[derive(Clone, Copy, Debug)]
+pub struct PositionSample {
+    /// The point.
+    pub p: Vec3,
+    /// Unit (shading) normal at the point, after `flip_normals`.
+    pub n: Vec3,
+    /// Texture coordinates at the point.
+    pub uv: Vec2,
+    /// Density per unit area.
+    pub pdf: f32,
+}

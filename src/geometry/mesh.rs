@@ -1,0 +1,370 @@
+use crate::math::{Aabb, Distribution1D, Transform, Vec2, Vec3, warp};
+
+use super::PositionSample;
+
+/// An indexed triangle mesh in world space, with optional per-vertex shading normals and
+/// texture coordinates. Memory: 12 bytes per position, 12 per normal, 8 per uv, 12 per face,
+/// plus a 4-byte area CDF entry per face.
+#[derive(Clone, Debug, Default)]
+pub struct TriangleMesh {
+    pub positions: Vec<Vec3>,
+    /// Per-vertex unit normals; empty for face normals.
+    pub normals: Vec<Vec3>,
+    /// Per-vertex texture coordinates; empty when the mesh has none.
+    pub uvs: Vec<Vec2>,
+    pub indices: Vec<[u32; 3]>,
+    area_dist: Distribution1D,
+    area: f32,
+}
+
+/// Why a mesh could not be built.
+#[derive(Clone, Debug, PartialEq)]
+pub enum MeshError {
+    IndexOutOfRange {
+        face: usize,
+        index: u32,
+        vertices: usize,
+    },
+    NonFiniteVertex {
+        vertex: usize,
+    },
+    AttributeCount {
+        what: &'static str,
+        got: usize,
+        expected: usize,
+    },
+}
+
+impl std::fmt::Display for MeshError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            MeshError::IndexOutOfRange {
+                face,
+                index,
+                vertices,
+            } => {
+                write!(
+                    f,
+                    "face {face} refers to vertex {index}, but the mesh has only {vertices} vertices"
+                )
+            }
+            MeshError::NonFiniteVertex { vertex } => {
+                write!(f, "vertex {vertex} has a NaN or infinite coordinate")
+            }
+            MeshError::AttributeCount {
+                what,
+                got,
+                expected,
+            } => {
+                write!(f, "the mesh has {got} {what} for {expected} vertices")
+            }
+        }
+    }
+}
+
+impl TriangleMesh {
+    /// Builds a mesh from object-space data and moves it to world space with `to_world`.
+    /// When `normals` is empty and `face_normals` is false, smooth vertex normals are computed
+    /// (angle-weighted), as Mitsuba does; `face_normals` discards any vertex normals.
+    /// Cost: O(vertices + faces).
+    pub fn new(
+        positions: Vec<Vec3>,
+        normals: Vec<Vec3>,
+        uvs: Vec<Vec2>,
+        indices: Vec<[u32; 3]>,
+        to_world: &Transform,
+        face_normals: bool,
+    ) -> Result<TriangleMesh, MeshError> {
+        let nv = positions.len();
+        if let Some(v) = positions.iter().position(|p| !p.is_finite()) {
+            return Err(MeshError::NonFiniteVertex { vertex: v });
+        }
+        for (face, tri) in indices.iter().enumerate() {
+            for &index in tri {
+                if index as usize >= nv {
+                    return Err(MeshError::IndexOutOfRange {
+                        face,
+                        index,
+                        vertices: nv,
+                    });
+                }
+            }
+        }
+        if !normals.is_empty() && normals.len() != nv {
+            return Err(MeshError::AttributeCount {
+                what: "normals",
+                got: normals.len(),
+                expected: nv,
+            });
+        }
+        if !uvs.is_empty() && uvs.len() != nv {
+            return Err(MeshError::AttributeCount {
+                what: "texture coordinates",
+                got: uvs.len(),
+                expected: nv,
+            });
+        }
+        let positions: Vec<Vec3> = positions.into_iter().map(|p| to_world.point(p)).collect();
+        let mut mesh = TriangleMesh {
+            positions,
+            normals: Vec::new(),
+            uvs,
+            indices,
+            ..Default::default()
+        };
+        if !face_normals {
+            if normals.is_empty() {
+                mesh.normals = mesh.smooth_normals();
+            } else {
+                mesh.normals = normals
+                    .into_iter()
+                    .map(|n| {
+                        let w = to_world.normal(n).normalize_or_zero();
+                        if w.is_finite() { w } else { Vec3::ZERO }
+                    })
+                    .collect();
+            }
+            // a zero normal (degenerate input) falls back to the face normal at shading time
+        }
+        if mesh.uvs.iter().any(|uv| !uv.is_finite()) {
+            mesh.uvs.iter_mut().for_each(|uv| {
+                if !uv.is_finite() {
+                    *uv = Vec2::ZERO
+                }
+            });
+        }
+        mesh.update_area();
+        Ok(mesh)
+    }
+
+    fn update_area(&mut self) {
+        let areas: Vec<f32> = (0..self.indices.len())
+            .map(|i| self.triangle_area(i))
+            .collect();
+        self.area = areas.iter().map(|&a| a as f64).sum::<f64>() as f32;
+        self.area_dist = Distribution1D::new(&areas);
+    }
+
+    /// Angle-weighted vertex normals (zero where every adjacent face is degenerate).
+    fn smooth_normals(&self) -> Vec<Vec3> {
+        let mut acc = vec![Vec3::ZERO; self.positions.len()];
+        for tri in &self.indices {
+            let p = tri.map(|i| self.positions[i as usize]);
+            let n = (p[1] - p[0]).cross(p[2] - p[0]).normalize_or_zero();
+            if n == Vec3::ZERO {
+                continue;
+            }
+            for k in 0..3 {
+                let a = (p[(k + 1) % 3] - p[k]).normalize_or_zero();
+                let b = (p[(k + 2) % 3] - p[k]).normalize_or_zero();
+                let angle = a.dot(b).clamp(-1.0, 1.0).acos();
+                acc[tri[k] as usize] += n * angle;
+            }
+        }
+        acc.into_iter().map(|n| n.normalize_or_zero()).collect()
+    }
+
+    /// The vertices of face `i`.
+    #[inline]
+    pub fn triangle(&self, i: usize) -> [Vec3; 3] {
+        self.indices[i].map(|v| self.positions[v as usize])
+    }
+
+    /// Area of face `i`.
+    pub fn triangle_area(&self, i: usize) -> f32 {
+        let [a, b, c] = self.triangle(i);
+        let area = 0.5 * (b - a).cross(c - a).length();
+        if area.is_finite() { area } else { 0.0 }
+    }
+
+    /// Total surface area.
+    pub fn area(&self) -> f32 {
+        self.area
+    }
+
+    /// Bounding box of all vertices that faces use.
+    pub fn bounds(&self) -> Aabb {
+        let mut b = Aabb::EMPTY;
+        for p in &self.positions {
+            b.grow(*p);
+        }
+        b
+    }
+
+    /// Unit geometric normal of face `i` by its winding (zero when degenerate).
+    #[inline]
+    pub fn face_normal(&self, i: usize) -> Vec3 {
+        let [a, b, c] = self.triangle(i);
+        (b - a).cross(c - a).normalize_or_zero()
+    }
+
+    /// Shading normal, texture coordinates and surface tangent (∂p/∂u, or zero) at barycentrics
+    /// `(b1, b2)` of face `i`.
+    pub fn shading(&self, i: usize, b1: f32, b2: f32) -> (Vec3, Vec2, Vec3) {
+        let idx = self.indices[i].map(|v| v as usize);
+        let b0 = 1.0 - b1 - b2;
+        let ng = self.face_normal(i);
+        let mut n = ng;
+        if !self.normals.is_empty() {
+            let s =
+                self.normals[idx[0]] * b0 + self.normals[idx[1]] * b1 + self.normals[idx[2]] * b2;
+            let s = s.normalize_or_zero();
+            if s != Vec3::ZERO {
+                n = s;
+            }
+        }
+        let (uv, dpdu) = if self.uvs.is_empty() {
+            (Vec2::new(b1, b2), Vec3::ZERO)
+        } else {
+            let t = idx.map(|v| self.uvs[v]);
+            let uv = t[0] * b0 + t[1] * b1 + t[2] * b2;
+            let p = idx.map(|v| self.positions[v]);
+            let (du1, du2) = (t[1] - t[0], t[2] - t[0]);
+            let (dp1, dp2) = (p[1] - p[0], p[2] - p[0]);
+            let det = du1.x * du2.y - du1.y * du2.x;
+            let dpdu = if det.abs() > 1e-12 {
+                (dp1 * du2.y - dp2 * du1.y) / det
+            } else {
+                Vec3::ZERO
+            };
+            (uv, if dpdu.is_finite() { dpdu } else { Vec3::ZERO })
+        };
+        (n, uv, dpdu)
+    }
+
+    /// Uniform point on the surface: one face by area, then a uniform point on it.
+    /// Cost: O(log faces).
+    pub fn sample_position(&self, u: Vec2, u_face: f32) -> PositionSample {
+        let (i, _, _) = self.area_dist.sample(u_face);
+        let b = warp::square_to_uniform_triangle(u);
+        let [a, bb, c] = self.triangle(i);
+        let p = a * (1.0 - b.x - b.y) + bb * b.x + c * b.y;
+        let (n, uv, _) = self.shading(i, b.x, b.y);
+        PositionSample {
+            p,
+            n,
+            uv,
+            pdf: if self.area > 0.0 {
+                1.0 / self.area
+            } else {
+                0.0
+            },
+        }
+    }
+
+    /// A rectangle `[-1,1]²` in the plane z = 0 with normal +z (Mitsuba's `rectangle`).
+    pub fn rectangle(to_world: &Transform) -> TriangleMesh {
+        let p = vec![
+            Vec3::new(-1.0, -1.0, 0.0),
+            Vec3::new(1.0, -1.0, 0.0),
+            Vec3::new(1.0, 1.0, 0.0),
+            Vec3::new(-1.0, 1.0, 0.0),
+        ];
+        let uv = vec![
+            Vec2::new(0.0, 0.0),
+            Vec2::new(1.0, 0.0),
+            Vec2::new(1.0, 1.0),
+            Vec2::new(0.0, 1.0),
+        ];
+        let n = vec![Vec3::Z; 4];
+        let idx = oriented(vec![[0, 1, 2], [0, 2, 3]], to_world);
+        TriangleMesh::new(p, n, uv, idx, to_world, false).expect("built-in rectangle is valid")
+    }
+
+    /// The cube `[-1,1]³` with one flat-shaded quad per face (Mitsuba's `cube`).
+    pub fn cube(to_world: &Transform) -> TriangleMesh {
+        let mut p = Vec::with_capacity(24);
+        let mut n = Vec::with_capacity(24);
+        let mut uv = Vec::with_capacity(24);
+        let mut idx = Vec::with_capacity(12);
+        for axis in 0..3 {
+            for sign in [-1.0f32, 1.0] {
+                let mut normal = Vec3::ZERO;
+                normal[axis] = sign;
+                // tangent frame (t, s) with t × s = normal
+                let mut t = Vec3::ZERO;
+                t[(axis + 1) % 3] = 1.0;
+                let s = normal.cross(t);
+                let base = p.len() as u32;
+                for (a, b) in [(-1.0f32, -1.0f32), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
+                    p.push(normal + t * a + s * b);
+                    n.push(normal);
+                    uv.push(Vec2::new((a + 1.0) * 0.5, (b + 1.0) * 0.5));
+                }
+                idx.push([base, base + 1, base + 2]);
+                idx.push([base, base + 2, base + 3]);
+            }
+        }
+        let idx = oriented(idx, to_world);
+        TriangleMesh::new(p, n, uv, idx, to_world, false).expect("built-in cube is valid")
+    }
+}
+
+/// Reverses the winding when `to_world` mirrors, so that a built-in shape's winding normal keeps
+/// agreeing with its transformed normal.
+fn oriented(mut idx: Vec<[u32; 3]>, to_world: &Transform) -> Vec<[u32; 3]> {
+    if to_world.det3() < 0.0 {
+        for t in &mut idx {
+            t.swap(1, 2);
+        }
+    }
+    idx
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::Mat4;
+
+    #[test]
+    fn rectangle_and_cube_match_mitsuba() {
+        let t = Transform::new(Mat4::from_scale(Vec3::new(2.0, 3.0, 1.0))).unwrap();
+        let r = TriangleMesh::rectangle(&t);
+        assert!((r.area() - 24.0).abs() < 1e-4);
+        assert!((r.face_normal(0) - Vec3::Z).length() < 1e-6);
+        let c = TriangleMesh::cube(&Transform::IDENTITY);
+        assert!((c.area() - 24.0).abs() < 1e-4);
+        // every face's winding normal points outwards
+        for i in 0..12 {
+            let [a, b, cc] = c.triangle(i);
+            let centre = (a + b + cc) / 3.0;
+            assert!(c.face_normal(i).dot(centre) > 0.0, "face {i}");
+        }
+        let mirrored = Transform::new(Mat4::from_scale(Vec3::new(-1.0, 1.0, 1.0))).unwrap();
+        let c = TriangleMesh::cube(&mirrored);
+        for i in 0..12 {
+            let [a, b, cc] = c.triangle(i);
+            let centre = (a + b + cc) / 3.0;
+            assert!(c.face_normal(i).dot(centre) > 0.0, "mirrored face {i}");
+        }
+    }
+
+    #[test]
+    fn bad_indices_are_reported() {
+        let e = TriangleMesh::new(
+            vec![Vec3::ZERO; 3],
+            vec![],
+            vec![],
+            vec![[0, 1, 3]],
+            &Transform::IDENTITY,
+            false,
+        );
+        assert_eq!(
+            e.unwrap_err(),
+            MeshError::IndexOutOfRange {
+                face: 0,
+                index: 3,
+                vertices: 3
+            }
+        );
+        let e = TriangleMesh::new(
+            vec![Vec3::ZERO, Vec3::X, Vec3::new(f32::NAN, 0.0, 0.0)],
+            vec![],
+            vec![],
+            vec![[0, 1, 2]],
+            &Transform::IDENTITY,
+            false,
+        );
+        assert_eq!(e.unwrap_err(), MeshError::NonFiniteVertex { vertex: 2 });
+    }
+}

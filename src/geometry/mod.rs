@@ -1,0 +1,147 @@
+//! Shapes: triangle meshes (also Mitsuba's `rectangle` and `cube`), analytic spheres and disks,
+//! and the OBJ and PLY loaders.
+
+mod disk;
+mod interaction;
+mod mesh;
+pub mod obj;
+pub mod ply;
+mod sphere;
+
+pub use disk::Disk;
+pub use interaction::{PositionSample, SurfaceInteraction};
+pub use mesh::{MeshError, TriangleMesh};
+pub use sphere::Sphere;
+
+use crate::math::{Aabb, Vec2, Vec3};
+
+/// The geometry of one shape.
+#[derive(Clone, Debug)]
+pub enum ShapeGeometry {
+    Mesh(TriangleMesh),
+    Sphere(Sphere),
+    Disk(Disk),
+}
+
+/// A shape of the scene: geometry plus the BSDF and (optionally) area emitter attached to it.
+#[derive(Clone, Debug)]
+pub struct Shape {
+    pub geometry: ShapeGeometry,
+    /// Index into [`crate::scene::Scene::bsdfs`].
+    pub bsdf: u32,
+    /// Index into [`crate::scene::Scene::emitters`] of the area emitter on this shape.
+    pub emitter: Option<u32>,
+    /// Mitsuba's `flip_normals`: turns the normals (and so the emitting side) around.
+    pub flip_normals: bool,
+    /// The shape's `id` or, without one, its plugin name: for messages.
+    pub name: String,
+}
+
+impl Shape {
+    /// Surface area. Cost: O(1).
+    pub fn area(&self) -> f32 {
+        match &self.geometry {
+            ShapeGeometry::Mesh(m) => m.area(),
+            ShapeGeometry::Sphere(s) => s.area(),
+            ShapeGeometry::Disk(d) => d.area(),
+        }
+    }
+
+    /// Bounding box. Cost: O(vertices) for meshes.
+    pub fn bounds(&self) -> Aabb {
+        match &self.geometry {
+            ShapeGeometry::Mesh(m) => m.bounds(),
+            ShapeGeometry::Sphere(s) => s.bounds(),
+            ShapeGeometry::Disk(d) => d.bounds(),
+        }
+    }
+
+    /// Number of primitives the acceleration structure holds for this shape.
+    pub fn primitive_count(&self) -> usize {
+        match &self.geometry {
+            ShapeGeometry::Mesh(m) => m.indices.len(),
+            _ => 1,
+        }
+    }
+
+    #[inline]
+    fn flip(&self, n: Vec3) -> Vec3 {
+        if self.flip_normals { -n } else { n }
+    }
+
+    /// A point uniform in area. `u_pick` chooses the triangle of a mesh.
+    pub fn sample_position(&self, u: Vec2, u_pick: f32) -> PositionSample {
+        let mut ps = match &self.geometry {
+            ShapeGeometry::Mesh(m) => m.sample_position(u, u_pick),
+            ShapeGeometry::Sphere(s) => s.sample_position(u),
+            ShapeGeometry::Disk(d) => d.sample_position(u),
+        };
+        ps.n = self.flip(ps.n);
+        ps
+    }
+
+    /// A point on the shape for lighting the reference point `r`, and its density per unit solid
+    /// angle at `r`. Spheres sample the visible cone; other shapes sample area.
+    pub fn sample_direction(&self, r: Vec3, u: Vec2, u_pick: f32) -> Option<(PositionSample, f32)> {
+        match &self.geometry {
+            ShapeGeometry::Sphere(s) if !self.flip_normals => s.sample_direction(r, u),
+            _ => {
+                let ps = self.sample_position(u, u_pick);
+                let pdf = area_to_solid_angle(ps.pdf, r, ps.p, ps.n)?;
+                Some((ps, pdf))
+            }
+        }
+    }
+
+    /// Density of [`Shape::sample_direction`] from `r` for the surface point `p` with normal `n`.
+    pub fn pdf_direction(&self, r: Vec3, p: Vec3, n: Vec3) -> f32 {
+        match &self.geometry {
+            ShapeGeometry::Sphere(s) if !self.flip_normals => s.pdf_direction(r, p, n),
+            _ => {
+                let a = self.area();
+                if a <= 0.0 {
+                    return 0.0;
+                }
+                area_to_solid_angle(1.0 / a, r, p, n).unwrap_or(0.0)
+            }
+        }
+    }
+
+    /// Normal, texture coordinates and tangent of a hit given the accelerator's hit record
+    /// (`index` is the triangle; `b` the barycentrics or the disk's local point).
+    pub fn shading(&self, index: u32, b: Vec2, p: Vec3) -> (Vec3, Vec3, Vec2, Vec3) {
+        let (ng, ns, uv, dpdu) = match &self.geometry {
+            ShapeGeometry::Mesh(m) => {
+                let ng = m.face_normal(index as usize);
+                let (ns, uv, dpdu) = m.shading(index as usize, b.x, b.y);
+                (ng, ns, uv, dpdu)
+            }
+            ShapeGeometry::Sphere(s) => {
+                let (n, uv, dpdu) = s.shading(p);
+                (n, n, uv, dpdu)
+            }
+            ShapeGeometry::Disk(d) => {
+                let (n, uv, dpdu) = d.shading(b);
+                (n, n, uv, dpdu)
+            }
+        };
+        (self.flip(ng), self.flip(ns), uv, dpdu)
+    }
+}
+
+/// Converts an area density at `p` (normal `n`) to a solid-angle density seen from `r`:
+/// `pdf · d² / |cos θ|`. `None` when the point is edge-on or coincides with `r`.
+#[inline]
+pub fn area_to_solid_angle(pdf_area: f32, r: Vec3, p: Vec3, n: Vec3) -> Option<f32> {
+    let d = p - r;
+    let dist2 = d.length_squared();
+    if dist2 <= 0.0 || !dist2.is_finite() {
+        return None;
+    }
+    let cos = (n.dot(d) / dist2.sqrt()).abs();
+    if cos <= 1e-7 {
+        return None;
+    }
+    let pdf = pdf_area * dist2 / cos;
+    pdf.is_finite().then_some(pdf)
+}

@@ -1,0 +1,132 @@
+/// A discrete distribution over `n` items with weights, sampled by binary search on its CDF.
+/// Build: O(n); sample: O(log n); pdf: O(1).
+#[derive(Clone, Debug, Default)]
+pub struct Distribution1D {
+    /// Normalised CDF with `cdf[0] = 0` and `cdf[n] = 1`.
+    cdf: Vec<f32>,
+    /// Normalised probabilities.
+    pmf: Vec<f32>,
+    total: f64,
+}
+
+impl Distribution1D {
+    /// A distribution proportional to `weights`; negative or non-finite weights count as zero.
+    /// All-zero weights give the uniform distribution (so that sampling never fails).
+    pub fn new(weights: &[f32]) -> Self {
+        let clean: Vec<f64> = weights
+            .iter()
+            .map(|&w| {
+                if w.is_finite() && w > 0.0 {
+                    w as f64
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        let mut total: f64 = clean.iter().sum();
+        let n = clean.len();
+        let uniform = total <= 0.0;
+        if uniform {
+            total = 0.0;
+        }
+        let mut cdf = Vec::with_capacity(n + 1);
+        let mut pmf = Vec::with_capacity(n);
+        cdf.push(0.0f32);
+        let mut acc = 0.0f64;
+        for &w in &clean {
+            let p = if uniform { 1.0 / n as f64 } else { w / total };
+            acc += p;
+            pmf.push(p as f32);
+            cdf.push(acc.min(1.0) as f32);
+        }
+        if let Some(last) = cdf.last_mut() {
+            *last = 1.0;
+        }
+        Distribution1D { cdf, pmf, total }
+    }
+
+    /// Number of items.
+    pub fn len(&self) -> usize {
+        self.pmf.len()
+    }
+
+    /// True when there are no items.
+    pub fn is_empty(&self) -> bool {
+        self.pmf.is_empty()
+    }
+
+    /// Sum of the (cleaned) weights it was built from.
+    pub fn total(&self) -> f64 {
+        self.total
+    }
+
+    /// Probability of item `i`.
+    #[inline]
+    pub fn pmf(&self, i: usize) -> f32 {
+        self.pmf.get(i).copied().unwrap_or(0.0)
+    }
+
+    /// Picks an item for `u ∈ [0,1)`; returns the index, its probability, and `u` remapped to
+    /// `[0,1)` within the item (so it can be reused).
+    #[inline]
+    pub fn sample(&self, u: f32) -> (usize, f32, f32) {
+        debug_assert!(!self.pmf.is_empty());
+        let n = self.pmf.len();
+        // first index with cdf[i+1] > u
+        let mut lo = 0usize;
+        let mut hi = n;
+        while lo < hi {
+            let mid = (lo + hi) / 2;
+            if self.cdf[mid + 1] <= u {
+                lo = mid + 1;
+            } else {
+                hi = mid;
+            }
+        }
+        let mut i = lo.min(n - 1);
+        // skip zero-probability items that a boundary value could land on
+        while self.pmf[i] == 0.0 && i + 1 < n {
+            i += 1;
+        }
+        while self.pmf[i] == 0.0 && i > 0 {
+            i -= 1;
+        }
+        let p = self.pmf[i];
+        let rem = if p > 0.0 {
+            ((u - self.cdf[i]) / p).clamp(0.0, 1.0 - f32::EPSILON)
+        } else {
+            0.0
+        };
+        (i, p, rem)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn samples_follow_weights() {
+        let d = Distribution1D::new(&[1.0, 0.0, 3.0, 4.0]);
+        let mut counts = [0usize; 4];
+        let n = 80_000;
+        for k in 0..n {
+            let u = (k as f32 + 0.5) / n as f32;
+            let (i, p, rem) = d.sample(u);
+            assert!((0.0..1.0).contains(&rem));
+            assert_eq!(p, d.pmf(i));
+            counts[i] += 1;
+        }
+        assert_eq!(counts[1], 0);
+        assert!((counts[0] as f32 / n as f32 - 0.125).abs() < 1e-3);
+        assert!((counts[3] as f32 / n as f32 - 0.5).abs() < 1e-3);
+    }
+
+    #[test]
+    fn degenerate_weights_are_uniform() {
+        let d = Distribution1D::new(&[0.0, f32::NAN, -1.0]);
+        assert!((d.pmf(1) - 1.0 / 3.0).abs() < 1e-6);
+        let (i, _, _) = d.sample(0.9999);
+        assert_eq!(i, 2);
+    }
+}

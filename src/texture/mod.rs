@@ -1,0 +1,109 @@
+//! Spatially varying parameters: constants, bitmaps and checkerboards, looked up by texture
+//! coordinates. Evaluation is O(1) (a bilinear lookup at most).
+
+mod bitmap;
+
+pub use bitmap::{Bitmap, FilterType, WrapMode};
+
+use std::sync::Arc;
+
+use crate::math::{Mat3, Rgb, Vec2, Vec3};
+
+/// A colour-valued texture.
+#[derive(Clone, Debug)]
+pub enum Texture {
+    Constant(Rgb),
+    Bitmap {
+        image: Arc<Bitmap>,
+        to_uv: Mat3,
+    },
+    Checkerboard {
+        color0: Rgb,
+        color1: Rgb,
+        to_uv: Mat3,
+    },
+}
+
+impl Texture {
+    /// The texture's value at texture coordinates `uv`.
+    #[inline]
+    pub fn eval(&self, uv: Vec2) -> Rgb {
+        match self {
+            Texture::Constant(c) => *c,
+            Texture::Bitmap { image, to_uv } => image.eval(apply(to_uv, uv)),
+            Texture::Checkerboard {
+                color0,
+                color1,
+                to_uv,
+            } => {
+                let p = apply(to_uv, uv);
+                // Mitsuba: color0 where both or neither of the coordinates' fractions pass 0.5
+                let fx = p.x - p.x.floor();
+                let fy = p.y - p.y.floor();
+                if (fx > 0.5) == (fy > 0.5) {
+                    *color0
+                } else {
+                    *color1
+                }
+            }
+        }
+    }
+
+    /// Average value over the texture (for sampling weights and light power).
+    pub fn mean(&self) -> Rgb {
+        match self {
+            Texture::Constant(c) => *c,
+            Texture::Bitmap { image, .. } => image.mean(),
+            Texture::Checkerboard { color0, color1, .. } => (*color0 + *color1) * 0.5,
+        }
+    }
+
+    /// Largest value any channel takes anywhere.
+    pub fn max_value(&self) -> f32 {
+        match self {
+            Texture::Constant(c) => c.max_channel(),
+            Texture::Bitmap { image, .. } => image.max_value(),
+            Texture::Checkerboard { color0, color1, .. } => {
+                color0.max_channel().max(color1.max_channel())
+            }
+        }
+    }
+
+    /// True when the texture is a constant.
+    pub fn constant(&self) -> Option<Rgb> {
+        match self {
+            Texture::Constant(c) => Some(*c),
+            _ => None,
+        }
+    }
+}
+
+impl From<Rgb> for Texture {
+    fn from(c: Rgb) -> Self {
+        Texture::Constant(c)
+    }
+}
+
+#[inline]
+fn apply(m: &Mat3, uv: Vec2) -> Vec2 {
+    let p = *m * Vec3::new(uv.x, uv.y, 1.0);
+    Vec2::new(p.x, p.y)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn checkerboard_alternates() {
+        let t = Texture::Checkerboard {
+            color0: Rgb::splat(0.4),
+            color1: Rgb::splat(0.2),
+            to_uv: Mat3::IDENTITY,
+        };
+        assert_eq!(t.eval(Vec2::new(0.25, 0.25)), Rgb::splat(0.4));
+        assert_eq!(t.eval(Vec2::new(0.75, 0.25)), Rgb::splat(0.2));
+        assert_eq!(t.eval(Vec2::new(0.75, 0.75)), Rgb::splat(0.4));
+        assert_eq!(t.mean(), Rgb::splat(0.30000001));
+    }
+}
