@@ -9,8 +9,16 @@
 
 pub mod accel;
 pub mod bsdf;
+pub mod camera;
+pub mod compare;
+pub mod film;
 pub mod geometry;
+pub mod image_io;
+pub mod integrator;
+pub mod light;
 pub mod math;
+pub mod render;
 pub mod sampler;
+pub mod scene;
 pub mod stats;
 pub mod texture;

@@ -282,7 +282,6 @@ pub fn erfinv(y: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::stats::chi2::SphereChi2;
 
     #[test]
     fn erf_and_inverse() {

@@ -132,7 +132,7 @@ impl Bsdf {
                     Some(s)
                 }
             },
-            null => None)?;
+            null => Some(BsdfSample { wo: -wi, weight: Rgb::WHITE, pdf: 1.0, eta: 1.0, delta: true }))?;
         (s.weight.is_finite() && s.pdf > 0.0 && s.pdf.is_finite() && s.wo.is_finite()).then_some(s)
     }
 
@@ -168,7 +168,7 @@ impl Bsdf {
                     transmission: f.transmission || b.transmission,
                 }
             },
-            null => Lobes::default())
+            null => Lobes { delta: true, transmission: true, ..Default::default() })
     }
 
     /// Diffuse reflectance at `uv` where the BSDF has a Lambertian lobe (used by photon

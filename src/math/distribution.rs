@@ -130,3 +130,48 @@ mod tests {
         assert_eq!(i, 2);
     }
 }
+
+/// A piecewise-constant density on `[0,1]²` over a `width × height` grid of weights: rows are
+/// chosen by their marginal, then a column within the row. Build: O(n); sample: O(log n).
+#[derive(Clone, Debug, Default)]
+pub struct Distribution2D {
+    rows: Vec<Distribution1D>,
+    marginal: Distribution1D,
+    width: usize,
+    height: usize,
+}
+
+impl Distribution2D {
+    /// `weights` is row-major, `width × height`.
+    pub fn new(weights: &[f32], width: usize, height: usize) -> Self {
+        assert_eq!(weights.len(), width * height);
+        let rows: Vec<Distribution1D> = (0..height)
+            .map(|y| Distribution1D::new(&weights[y * width..(y + 1) * width]))
+            .collect();
+        let row_sums: Vec<f32> = rows.iter().map(|r| r.total() as f32).collect();
+        Distribution2D {
+            rows,
+            marginal: Distribution1D::new(&row_sums),
+            width,
+            height,
+        }
+    }
+
+    /// A point in `[0,1)²` and its density.
+    pub fn sample(&self, u: super::Vec2) -> (super::Vec2, f32) {
+        let (y, py, ry) = self.marginal.sample(u.y);
+        let (x, px, rx) = self.rows[y].sample(u.x);
+        let p = super::Vec2::new(
+            (x as f32 + rx) / self.width as f32,
+            (y as f32 + ry) / self.height as f32,
+        );
+        (p, py * px * (self.width * self.height) as f32)
+    }
+
+    /// Density at `p ∈ [0,1]²`.
+    pub fn pdf(&self, p: super::Vec2) -> f32 {
+        let x = ((p.x * self.width as f32) as usize).min(self.width - 1);
+        let y = ((p.y * self.height as f32) as usize).min(self.height - 1);
+        self.marginal.pmf(y) * self.rows[y].pmf(x) * (self.width * self.height) as f32
+    }
+}

@@ -10,7 +10,7 @@ mod transform;
 pub mod warp;
 
 pub use aabb::Aabb;
-pub use distribution::Distribution1D;
+pub use distribution::{Distribution1D, Distribution2D};
 pub use frame::Frame;
 pub use glam::{Mat3, Mat4, UVec2, Vec2, Vec3, Vec3A, Vec4};
 pub use rgb::Rgb;

@@ -116,7 +116,6 @@ where
                 }
             }
         }
-        let sub = self.integration_res;
         let mut expected = vec![0.0f64; nt * np];
         for t in 0..nt {
             let z0 = -1.0 + 2.0 * t as f64 / nt as f64;

@@ -1,0 +1,109 @@
+//! Progress bars and Ctrl-C handling for the render command.
+
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
+use std::sync::{Arc, Mutex, OnceLock};
+use std::time::Duration;
+
+use caustica::render::{RenderControl, Stage};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+/// Temporary output file being written, removed if a second Ctrl-C ends the process.
+pub static WRITING: OnceLock<Mutex<Option<PathBuf>>> = OnceLock::new();
+
+/// Ctrl-C state: the first press asks the render to stop, the second exits at once.
+pub struct Interrupt {
+    pub requested: Arc<AtomicBool>,
+}
+
+impl Interrupt {
+    /// Installs the SIGINT handler.
+    pub fn install() -> Interrupt {
+        let requested = Arc::new(AtomicBool::new(false));
+        let presses = Arc::new(AtomicU32::new(0));
+        let r = requested.clone();
+        let _ = ctrlc::set_handler(move || {
+            if presses.fetch_add(1, Ordering::SeqCst) == 0 {
+                r.store(true, Ordering::SeqCst);
+                eprintln!(
+                    "\ninterrupted: finishing the current pass and saving the image (Ctrl-C again to quit now)"
+                );
+            } else {
+                if let Some(m) = WRITING.get() {
+                    if let Ok(g) = m.lock() {
+                        if let Some(p) = g.as_ref() {
+                            let _ = std::fs::remove_file(p);
+                        }
+                    }
+                }
+                eprintln!("\ninterrupted twice: quitting without saving");
+                std::process::exit(130);
+            }
+        });
+        Interrupt { requested }
+    }
+}
+
+/// Drives an indicatif bar per stage from the library's progress callbacks.
+pub struct Progress {
+    bar: Mutex<Option<(Stage, ProgressBar)>>,
+    quiet: bool,
+    cancel: Arc<AtomicBool>,
+}
+
+impl Progress {
+    pub fn new(quiet: bool, cancel: Arc<AtomicBool>) -> Progress {
+        Progress {
+            bar: Mutex::new(None),
+            quiet,
+            cancel,
+        }
+    }
+
+    /// Clears the bar.
+    pub fn finish(&self) {
+        if let Ok(mut g) = self.bar.lock() {
+            if let Some((_, b)) = g.take() {
+                b.finish_and_clear();
+            }
+        }
+    }
+}
+
+impl RenderControl for Progress {
+    fn progress(&self, stage: Stage, done: u64, total: u64) {
+        if self.quiet {
+            return;
+        }
+        let Ok(mut g) = self.bar.lock() else { return };
+        let needs_new = !matches!(&*g, Some((s, _)) if *s == stage);
+        if needs_new {
+            if let Some((_, b)) = g.take() {
+                b.finish_and_clear();
+            }
+            let b =
+                ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr_with_hz(10));
+            let label = match stage {
+                Stage::Photons => "photons",
+                Stage::Render => "render ",
+            };
+            b.set_style(
+                ProgressStyle::with_template(&format!(
+                    "{label} [{{bar:40}}] {{percent:>3}}% {{elapsed_precise}} ETA {{eta}}"
+                ))
+                .unwrap_or_else(|_| ProgressStyle::default_bar())
+                .progress_chars("=> "),
+            );
+            b.enable_steady_tick(Duration::from_millis(250));
+            *g = Some((stage, b));
+        }
+        if let Some((_, b)) = g.as_ref() {
+            b.set_length(total);
+            b.set_position(done.min(total));
+        }
+    }
+
+    fn cancelled(&self) -> bool {
+        self.cancel.load(Ordering::Relaxed)
+    }
+}

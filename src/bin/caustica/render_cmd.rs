@@ -1,0 +1,220 @@
+//! `caustica render` and the no-argument built-in render.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::Ordering;
+use std::time::{Duration, Instant};
+
+use caustica::film::Filter;
+use caustica::image_io::{Image, check_writable, write_image};
+use caustica::integrator::Integrator;
+use caustica::render::{RenderOptions, render};
+use caustica::scene::build::{LoadOptions, LoadedScene, load_file, load_str};
+
+use crate::cli::RenderArgs;
+use crate::progress::{Interrupt, Progress, WRITING};
+use crate::report;
+
+/// Why a command failed.
+pub enum Failure {
+    Scene(caustica::scene::SceneError),
+    Message(String),
+}
+
+impl From<String> for Failure {
+    fn from(s: String) -> Self {
+        Failure::Message(s)
+    }
+}
+
+/// The scene `caustica` renders without arguments.
+pub const BUILTIN_SCENE: &str = include_str!("../../../assets/builtin-cornell.xml");
+
+fn filter_by_name(name: &str) -> Option<Filter> {
+    match name {
+        "box" => Some(Filter::Box),
+        "tent" => Some(Filter::Tent { radius: 1.0 }),
+        "gaussian" => Some(Filter::Gaussian { stddev: 0.5 }),
+        _ => None,
+    }
+}
+
+fn load_options(args: &RenderArgs) -> LoadOptions {
+    LoadOptions {
+        params: args.define.clone(),
+        lenient: args.lenient,
+        integrator: args.integrator.clone(),
+        resolution: args.res,
+        filter: args.rfilter.as_deref().and_then(filter_by_name),
+    }
+}
+
+fn human_rate(x: f64) -> String {
+    if x >= 1e9 {
+        format!("{:.2} G", x / 1e9)
+    } else if x >= 1e6 {
+        format!("{:.2} M", x / 1e6)
+    } else if x >= 1e3 {
+        format!("{:.1} k", x / 1e3)
+    } else {
+        format!("{x:.0} ")
+    }
+}
+
+/// Renders the built-in Cornell box to `caustica.png` in the current directory.
+pub fn run_builtin(interrupt: &Interrupt) -> Result<bool, Failure> {
+    let args = RenderArgs {
+        scene: PathBuf::from("<built-in Cornell box>"),
+        output: Some(PathBuf::from("caustica.png")),
+        spp: None,
+        res: None,
+        define: Vec::new(),
+        integrator: None,
+        seed: None,
+        threads: None,
+        time: None,
+        rfilter: None,
+        lenient: false,
+        max_memory: None,
+        aov: Vec::new(),
+        quiet: false,
+    };
+    eprintln!(
+        "no scene given: rendering the built-in Cornell box (see `caustica --help` for more)"
+    );
+    let cwd = std::env::current_dir()
+        .map_err(|e| format!("cannot determine the current directory: {e}"))?;
+    let loaded = load_str(
+        BUILTIN_SCENE,
+        &cwd.join("builtin-cornell.xml"),
+        &load_options(&args),
+    )
+    .map_err(Failure::Scene)?;
+    render_loaded(&args, loaded, Path::new("caustica.png"), interrupt)
+}
+
+/// `caustica render …`. Returns whether the render completed (false: interrupted).
+pub fn run(args: &RenderArgs, interrupt: &Interrupt) -> Result<bool, Failure> {
+    let output = args.output.clone().unwrap_or_else(|| {
+        let stem = args
+            .scene
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "render".into());
+        PathBuf::from(format!("{stem}.exr"))
+    });
+    // fail before any work if the output cannot be written
+    check_writable(&output).map_err(|e| Failure::Message(e.to_string()))?;
+    let t0 = Instant::now();
+    let loaded = load_file(&args.scene, &load_options(args)).map_err(Failure::Scene)?;
+    if !args.quiet {
+        eprintln!(
+            "loaded {} in {:.2} s",
+            args.scene.display(),
+            t0.elapsed().as_secs_f64()
+        );
+    }
+    render_loaded(args, loaded, &output, interrupt)
+}
+
+fn render_loaded(
+    args: &RenderArgs,
+    loaded: LoadedScene,
+    output: &Path,
+    interrupt: &Interrupt,
+) -> Result<bool, Failure> {
+    let LoadedScene {
+        scene,
+        warnings,
+        unused_integrator_params,
+    } = loaded;
+    if !args.quiet {
+        for w in &warnings {
+            report::print_warning(w);
+        }
+        for p in &unused_integrator_params {
+            eprintln!("note: {p}");
+        }
+    }
+    let (w, h) = scene.resolution();
+    let integrator = Integrator::new(&scene.integrator, &scene);
+    let layer_count = integrator.layer_names().len();
+    crate::memory::check(&scene, layer_count, args.max_memory)?;
+    let opts = RenderOptions {
+        spp: args.spp.unwrap_or(scene.sensor.spp).max(1),
+        seed: args.seed.unwrap_or(scene.sensor.seed),
+        threads: args.threads,
+        time_limit: args.time.map(|t| Duration::from_secs_f64(t.max(0.0))),
+        tile_size: 32,
+    };
+    let progress = Progress::new(args.quiet, interrupt.requested.clone());
+    let out = render(&scene, &integrator, &opts, &progress);
+    progress.finish();
+    let interrupted = out.interrupted || interrupt.requested.load(Ordering::SeqCst);
+    if out.spp == 0 {
+        return Err(Failure::Message(
+            "interrupted before the first pass finished: no image was written".into(),
+        ));
+    }
+    let image = Image {
+        width: w,
+        height: h,
+        pixels: out.film.develop(0),
+    };
+    let layers: Vec<(String, Image)> = out
+        .layer_names
+        .iter()
+        .enumerate()
+        .skip(1)
+        .map(|(i, name)| {
+            (
+                name.to_string(),
+                Image {
+                    width: w,
+                    height: h,
+                    pixels: out.film.develop(i),
+                },
+            )
+        })
+        .collect();
+    if let Some(m) = WRITING.get() {
+        if let Ok(mut g) = m.lock() {
+            *g = Some(
+                output.with_file_name(format!(
+                    ".{}.tmp-{}",
+                    output
+                        .file_name()
+                        .map(|n| n.to_string_lossy().into_owned())
+                        .unwrap_or_default(),
+                    std::process::id()
+                )),
+            );
+        }
+    }
+    write_image(output, &image, &layers).map_err(|e| Failure::Message(e.to_string()))?;
+    if let Some(m) = WRITING.get() {
+        if let Ok(mut g) = m.lock() {
+            *g = None;
+        }
+    }
+    if out.film.nonfinite_samples() > 0 {
+        eprintln!(
+            "warning: {} samples were NaN or infinite and were dropped",
+            out.film.nonfinite_samples()
+        );
+    }
+    let secs = out.elapsed.as_secs_f64();
+    let status = if interrupted {
+        " (PARTIAL: interrupted)"
+    } else {
+        ""
+    };
+    if !args.quiet || interrupted {
+        eprintln!(
+            "{w}×{h}, {} spp, {secs:.2} s, {}rays/s{status} → {}",
+            out.spp,
+            human_rate(out.rays as f64 / secs.max(1e-9)),
+            output.display()
+        );
+    }
+    Ok(!interrupted)
+}

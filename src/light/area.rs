@@ -1,0 +1,80 @@
+use super::{EmissionSample, LightSample};
+use crate::geometry::{Shape, SurfaceInteraction};
+use crate::math::{Frame, PI, Ray, Rgb, Vec2, Vec3, offset_ray_origin, warp};
+use crate::texture::Texture;
+
+/// A diffuse area light on a shape, emitting `radiance` from the side its normals face
+/// (Mitsuba's `area`).
+#[derive(Clone, Debug)]
+pub struct AreaLight {
+    /// Index of the shape in the scene.
+    pub shape: u32,
+    pub radiance: Texture,
+}
+
+impl AreaLight {
+    /// Radiance leaving the hit surface towards the ray's origin.
+    #[inline]
+    pub fn eval(&self, si: &SurfaceInteraction) -> Rgb {
+        if si.wi.dot(si.sh.z) <= 0.0 {
+            return Rgb::BLACK;
+        }
+        self.radiance.eval(si.uv)
+    }
+
+    pub(super) fn sample_li(
+        &self,
+        shapes: &[Shape],
+        p: Vec3,
+        u: Vec2,
+        u_pick: f32,
+    ) -> Option<LightSample> {
+        let shape = &shapes[self.shape as usize];
+        let (ps, pdf) = shape.sample_direction(p, u, u_pick)?;
+        let d = ps.p - p;
+        let dist = d.length();
+        if !(dist > 0.0) {
+            return None;
+        }
+        let wi = d / dist;
+        if ps.n.dot(-wi) <= 0.0 {
+            return None;
+        }
+        Some(LightSample {
+            wi,
+            p: ps.p,
+            dist,
+            radiance: self.radiance.eval(ps.uv),
+            pdf,
+            delta: false,
+        })
+    }
+
+    pub(super) fn sample_le(
+        &self,
+        shapes: &[Shape],
+        u_pos: Vec2,
+        u_dir: Vec2,
+        u_pick: f32,
+    ) -> Option<EmissionSample> {
+        let shape = &shapes[self.shape as usize];
+        let ps = shape.sample_position(u_pos, u_pick);
+        if !(ps.pdf > 0.0) {
+            return None;
+        }
+        let local = warp::square_to_cosine_hemisphere(u_dir);
+        let d = Frame::from_z(ps.n).to_world(local);
+        let o = offset_ray_origin(ps.p, ps.n, d);
+        // Le·cos / (pdf_A · cos/π)
+        let weight = self.radiance.eval(ps.uv) * (PI / ps.pdf);
+        Some(EmissionSample {
+            ray: Ray::new(o, d),
+            n: ps.n,
+            weight,
+        })
+    }
+
+    pub(super) fn power(&self, shapes: &[Shape]) -> Rgb {
+        self.radiance.mean() * (PI * shapes[self.shape as usize].area())
+    }
+}

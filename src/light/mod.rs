@@ -1,0 +1,175 @@
+//! Emitters: a closed set with light sampling for next-event estimation (`sample_li`,
+//! `pdf_li`), emission evaluation, and emission sampling for photon tracing (`sample_le`).
+//!
+//! Every emitter reports its total power, which drives light selection for both shadow rays
+//! and photon emission.
+
+mod area;
+mod environment;
+mod point;
+
+pub use area::AreaLight;
+pub use environment::{ConstantLight, EnvMap};
+pub use point::{DirectionalLight, PointLight, SpotLight};
+
+use crate::geometry::Shape;
+use crate::math::{Ray, Rgb, Vec2, Vec3};
+
+/// A light sample for a shading point.
+#[derive(Clone, Copy, Debug)]
+pub struct LightSample {
+    /// Unit direction from the shading point towards the light.
+    pub wi: Vec3,
+    /// The point on the light (for infinitely distant lights: far along `wi`).
+    pub p: Vec3,
+    /// Distance to `p` (infinite for distant lights).
+    pub dist: f32,
+    /// Radiance (or, for delta lights, intensity / dist²) arriving along `-wi`.
+    pub radiance: Rgb,
+    /// Solid-angle density of the sample (1 for delta lights).
+    pub pdf: f32,
+    /// True for point-like or directional lights that BSDF sampling can never hit.
+    pub delta: bool,
+}
+
+/// An emitted photon (or light path start).
+#[derive(Clone, Copy, Debug)]
+pub struct EmissionSample {
+    pub ray: Ray,
+    /// Unit normal at the origin (zero for point lights).
+    pub n: Vec3,
+    /// `Le · |cos| / (pdf_pos · pdf_dir)`: the power this single sample carries.
+    pub weight: Rgb,
+}
+
+/// A light source (Mitsuba's emitter plugins of the same names).
+#[derive(Clone, Debug)]
+pub enum Emitter {
+    Area(AreaLight),
+    Point(PointLight),
+    Spot(SpotLight),
+    Directional(DirectionalLight),
+    Constant(ConstantLight),
+    EnvMap(EnvMap),
+}
+
+/// Centre and radius of the scene's bounding sphere, which distant lights need.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct SceneSphere {
+    pub center: Vec3,
+    pub radius: f32,
+}
+
+impl Emitter {
+    /// Samples incident light at `p`. `u` picks the position/direction, `u_pick` a triangle.
+    /// Cost: O(1), O(log n) for meshes and environment maps.
+    #[inline]
+    pub fn sample_li(
+        &self,
+        shapes: &[Shape],
+        p: Vec3,
+        u: Vec2,
+        u_pick: f32,
+    ) -> Option<LightSample> {
+        let s = match self {
+            Emitter::Area(a) => a.sample_li(shapes, p, u, u_pick),
+            Emitter::Point(l) => l.sample_li(p),
+            Emitter::Spot(l) => l.sample_li(p),
+            Emitter::Directional(l) => l.sample_li(p),
+            Emitter::Constant(l) => l.sample_li(p, u),
+            Emitter::EnvMap(l) => l.sample_li(p, u),
+        }?;
+        (s.pdf > 0.0 && s.pdf.is_finite() && s.radiance.is_finite() && !s.radiance.is_black())
+            .then_some(s)
+    }
+
+    /// Density with which [`Emitter::sample_li`] at `p` picks the point `q` with normal `n` on
+    /// an area light. Zero for delta lights.
+    pub fn pdf_li(&self, shapes: &[Shape], p: Vec3, q: Vec3, n: Vec3) -> f32 {
+        match self {
+            Emitter::Area(a) => shapes[a.shape as usize].pdf_direction(p, q, n),
+            _ => 0.0,
+        }
+    }
+
+    /// Density of sampling the direction `d` from anywhere for an environment light.
+    pub fn pdf_env(&self, d: Vec3) -> f32 {
+        match self {
+            Emitter::Constant(l) => l.pdf(d),
+            Emitter::EnvMap(l) => l.pdf(d),
+            _ => 0.0,
+        }
+    }
+
+    /// Radiance arriving along a ray that escapes the scene in direction `d`.
+    pub fn eval_env(&self, d: Vec3) -> Rgb {
+        match self {
+            Emitter::Constant(l) => l.radiance,
+            Emitter::EnvMap(l) => l.eval(d),
+            _ => Rgb::BLACK,
+        }
+    }
+
+    /// True for lights at infinity (environment lights), which rays that escape see.
+    pub fn is_environment(&self) -> bool {
+        matches!(self, Emitter::Constant(_) | Emitter::EnvMap(_))
+    }
+
+    /// Samples an emitted ray for photon tracing: `u_pos` places the origin, `u_dir` the
+    /// direction, `u_pick` a triangle.
+    pub fn sample_le(
+        &self,
+        shapes: &[Shape],
+        u_pos: Vec2,
+        u_dir: Vec2,
+        u_pick: f32,
+    ) -> Option<EmissionSample> {
+        let s = match self {
+            Emitter::Area(a) => a.sample_le(shapes, u_pos, u_dir, u_pick),
+            Emitter::Point(l) => l.sample_le(u_dir),
+            Emitter::Spot(l) => l.sample_le(u_dir),
+            Emitter::Directional(l) => l.sample_le(u_pos),
+            Emitter::Constant(l) => l.sample_le(u_pos, u_dir),
+            Emitter::EnvMap(l) => l.sample_le(u_pos, u_dir),
+        }?;
+        (s.weight.is_finite() && !s.weight.is_black() && s.ray.d.is_finite()).then_some(s)
+    }
+
+    /// Total emitted power in watts (per RGB channel). Cost: O(1), except a one-off integral
+    /// for spot lights made at construction.
+    pub fn power(&self, shapes: &[Shape]) -> Rgb {
+        match self {
+            Emitter::Area(a) => a.power(shapes),
+            Emitter::Point(l) => l.intensity * (4.0 * crate::math::PI),
+            Emitter::Spot(l) => l.power(),
+            Emitter::Directional(l) => l.power(),
+            Emitter::Constant(l) => l.power(),
+            Emitter::EnvMap(l) => l.power(),
+        }
+    }
+
+    /// Tells distant lights the scene's extent (needed before `power` or `sample_le`).
+    pub fn set_scene_sphere(&mut self, s: SceneSphere) {
+        match self {
+            Emitter::Directional(l) => l.scene = s,
+            Emitter::Constant(l) => l.scene = s,
+            Emitter::EnvMap(l) => l.scene = s,
+            _ => {}
+        }
+    }
+
+    /// Plugin name, for messages.
+    pub fn kind_name(&self) -> &'static str {
+        match self {
+            Emitter::Area(_) => "area",
+            Emitter::Point(_) => "point",
+            Emitter::Spot(_) => "spot",
+            Emitter::Directional(_) => "directional",
+            Emitter::Constant(_) => "constant",
+            Emitter::EnvMap(_) => "envmap",
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,186 @@
+use super::{EmissionSample, LightSample, SceneSphere};
+use crate::math::{Frame, INV_4PI, PI, Ray, Rgb, Vec2, Vec3, warp};
+
+/// An isotropic point light (Mitsuba's `point`).
+#[derive(Clone, Debug)]
+pub struct PointLight {
+    pub position: Vec3,
+    /// Radiant intensity (W/sr).
+    pub intensity: Rgb,
+}
+
+impl PointLight {
+    pub(super) fn sample_li(&self, p: Vec3) -> Option<LightSample> {
+        let d = self.position - p;
+        let dist2 = d.length_squared();
+        if !(dist2 > 0.0) {
+            return None;
+        }
+        let dist = dist2.sqrt();
+        Some(LightSample {
+            wi: d / dist,
+            p: self.position,
+            dist,
+            radiance: self.intensity / dist2,
+            pdf: 1.0,
+            delta: true,
+        })
+    }
+
+    pub(super) fn sample_le(&self, u: Vec2) -> Option<EmissionSample> {
+        let d = warp::square_to_uniform_sphere(u);
+        Some(EmissionSample {
+            ray: Ray::new(self.position, d),
+            n: Vec3::ZERO,
+            weight: self.intensity / INV_4PI,
+        })
+    }
+}
+
+/// A spot light (Mitsuba's `spot`): full intensity within `beam_width` of its axis, fading
+/// linearly in angle to zero at `cutoff_angle`.
+#[derive(Clone, Debug)]
+pub struct SpotLight {
+    pub position: Vec3,
+    /// Frame whose `z` is the beam axis.
+    pub frame: Frame,
+    pub intensity: Rgb,
+    pub cutoff_angle: f32,
+    pub beam_width: f32,
+    cos_cutoff: f32,
+    cos_beam: f32,
+    /// ∫ falloff dω over the sphere.
+    falloff_integral: f32,
+}
+
+impl SpotLight {
+    /// A spot light; angles in radians, `beam_width ≤ cutoff_angle`.
+    pub fn new(
+        position: Vec3,
+        frame: Frame,
+        intensity: Rgb,
+        cutoff_angle: f32,
+        beam_width: f32,
+    ) -> SpotLight {
+        let cutoff_angle = cutoff_angle.clamp(1e-4, PI);
+        let beam_width = beam_width.clamp(0.0, cutoff_angle);
+        let mut s = SpotLight {
+            position,
+            frame,
+            intensity,
+            cutoff_angle,
+            beam_width,
+            cos_cutoff: cutoff_angle.cos(),
+            cos_beam: beam_width.cos(),
+            falloff_integral: 0.0,
+        };
+        // ∫ falloff(θ) 2π sin θ dθ, by the midpoint rule on the transition band
+        let n = 1024;
+        let band = (cutoff_angle - beam_width) as f64;
+        let mut integral = 2.0 * std::f64::consts::PI * (1.0 - beam_width.cos() as f64);
+        for i in 0..n {
+            let theta = beam_width as f64 + band * (i as f64 + 0.5) / n as f64;
+            let f = s.falloff(theta.cos() as f32) as f64;
+            integral += f * 2.0 * std::f64::consts::PI * theta.sin() * band / n as f64;
+        }
+        s.falloff_integral = integral as f32;
+        s
+    }
+
+    /// Relative intensity in the direction with cosine `cos_theta` to the axis.
+    #[inline]
+    pub fn falloff(&self, cos_theta: f32) -> f32 {
+        if cos_theta >= self.cos_beam {
+            1.0
+        } else if cos_theta <= self.cos_cutoff {
+            0.0
+        } else {
+            let angle = cos_theta.clamp(-1.0, 1.0).acos();
+            ((self.cutoff_angle - angle) / (self.cutoff_angle - self.beam_width)).clamp(0.0, 1.0)
+        }
+    }
+
+    pub(super) fn sample_li(&self, p: Vec3) -> Option<LightSample> {
+        let d = self.position - p;
+        let dist2 = d.length_squared();
+        if !(dist2 > 0.0) {
+            return None;
+        }
+        let dist = dist2.sqrt();
+        let wi = d / dist;
+        let f = self.falloff(self.frame.z.dot(-wi));
+        if f <= 0.0 {
+            return None;
+        }
+        Some(LightSample {
+            wi,
+            p: self.position,
+            dist,
+            radiance: self.intensity * (f / dist2),
+            pdf: 1.0,
+            delta: true,
+        })
+    }
+
+    pub(super) fn sample_le(&self, u: Vec2) -> Option<EmissionSample> {
+        let local = warp::square_to_uniform_cone(u, self.cos_cutoff);
+        let pdf = warp::uniform_cone_pdf(local, self.cos_cutoff);
+        if !(pdf > 0.0) {
+            return None;
+        }
+        let d = self.frame.to_world(local);
+        let weight = self.intensity * (self.falloff(local.z) / pdf);
+        Some(EmissionSample {
+            ray: Ray::new(self.position, d),
+            n: Vec3::ZERO,
+            weight,
+        })
+    }
+
+    pub(super) fn power(&self) -> Rgb {
+        self.intensity * self.falloff_integral
+    }
+}
+
+/// A light at infinity shining along `direction` with `irradiance` on surfaces facing it
+/// (Mitsuba's `directional`).
+#[derive(Clone, Debug)]
+pub struct DirectionalLight {
+    /// Unit direction the light travels in.
+    pub direction: Vec3,
+    pub irradiance: Rgb,
+    pub scene: SceneSphere,
+}
+
+impl DirectionalLight {
+    pub(super) fn sample_li(&self, p: Vec3) -> Option<LightSample> {
+        let wi = -self.direction;
+        let far = 2.0 * self.scene.radius.max(1.0) + (p - self.scene.center).length();
+        Some(LightSample {
+            wi,
+            p: p + wi * far,
+            dist: f32::INFINITY,
+            radiance: self.irradiance,
+            pdf: 1.0,
+            delta: true,
+        })
+    }
+
+    pub(super) fn sample_le(&self, u: Vec2) -> Option<EmissionSample> {
+        // a disk covering the scene, perpendicular to the light, behind the scene
+        let r = self.scene.radius.max(1e-3);
+        let f = Frame::from_z(self.direction);
+        let d = warp::square_to_disk_concentric(u) * r;
+        let o = self.scene.center - self.direction * r + f.x * d.x + f.y * d.y;
+        Some(EmissionSample {
+            ray: Ray::new(o, self.direction),
+            n: self.direction,
+            weight: self.irradiance * (PI * r * r),
+        })
+    }
+
+    pub(super) fn power(&self) -> Rgb {
+        let r = self.scene.radius.max(1e-3);
+        self.irradiance * (PI * r * r)
+    }
+}

@@ -1,0 +1,146 @@
+//! Emitter plugins: `area`, `point`, `spot`, `directional`, `constant`, `envmap`.
+
+use super::{Builder, textures};
+use crate::light::*;
+use crate::math::{Frame, Rgb, Vec3};
+use crate::scene::error::{ErrorKind, SceneError, SceneResult};
+use crate::scene::nodes::ObjectNode;
+use crate::scene::props::Props;
+use crate::scene::spectrum::SpectrumUse;
+use crate::texture::{FilterType, WrapMode};
+
+pub(super) const SUPPORTED: &str = "area, point, spot, directional, constant, envmap";
+
+/// Builds an emitter; `shape` is the shape an area emitter is attached to. `None` only under
+/// `--lenient` for an unsupported plugin.
+pub(super) fn build_emitter<'n>(
+    b: &mut Builder<'n>,
+    o: &'n ObjectNode,
+    shape: Option<u32>,
+) -> SceneResult<Option<Emitter>> {
+    let p = Props::new(o);
+    let children = b.children(o)?;
+    let em = SpectrumUse::Emission;
+    if let Some((w, loc)) = p.float_opt("sampling_weight")? {
+        if w != 1.0 {
+            b.warn(
+                Some(loc),
+                "'sampling_weight' is ignored: Caustica picks lights in proportion to their power",
+            );
+        }
+    }
+    let e = match o.plugin.as_str() {
+        "area" => {
+            let Some(shape) = shape else {
+                return Err(SceneError::at(
+                    ErrorKind::Scene,
+                    &o.loc,
+                    "an area emitter must be attached to a shape",
+                ));
+            };
+            if !p.has("radiance") && children.take_slot("radiance").is_none() {
+                return Err(SceneError::at(
+                    ErrorKind::Missing,
+                    &o.loc,
+                    "an area emitter needs a 'radiance'",
+                ));
+            }
+            let radiance = textures::texture_param(b, &p, &children, "radiance", Rgb::WHITE, em)?;
+            Emitter::Area(AreaLight { shape, radiance })
+        }
+        "point" => {
+            let intensity = p.color("intensity", Rgb::WHITE, em)?;
+            let to_world = p.transform("to_world")?;
+            let position = p
+                .point_opt("position")?
+                .unwrap_or_else(|| to_world.translation());
+            Emitter::Point(PointLight {
+                position,
+                intensity,
+            })
+        }
+        "spot" => {
+            let intensity = p.color("intensity", Rgb::WHITE, em)?;
+            let to_world = p.transform("to_world")?;
+            let cutoff =
+                p.float_checked("cutoff_angle", 20.0, "between 0 and 180 degrees", |a| {
+                    a > 0.0 && a <= 180.0
+                })?;
+            let beam = p.float_checked(
+                "beam_width",
+                cutoff * 0.75,
+                "between 0 and the cutoff angle",
+                |a| a >= 0.0 && a <= cutoff,
+            )?;
+            let axis = to_world.vector(Vec3::Z).normalize_or_zero();
+            if axis == Vec3::ZERO {
+                return Err(SceneError::at(
+                    ErrorKind::InvalidValue,
+                    &o.loc,
+                    "the spot light's to_world has no direction",
+                ));
+            }
+            Emitter::Spot(SpotLight::new(
+                to_world.translation(),
+                Frame::from_z(axis),
+                intensity,
+                cutoff.to_radians(),
+                beam.to_radians(),
+            ))
+        }
+        "directional" => {
+            let irradiance = p.color("irradiance", Rgb::WHITE, em)?;
+            let to_world = p.transform("to_world")?;
+            let d = match p.vector_opt("direction")? {
+                Some((d, loc)) => {
+                    let n = d.normalize_or_zero();
+                    if n == Vec3::ZERO {
+                        return Err(SceneError::at(
+                            ErrorKind::InvalidValue,
+                            loc,
+                            "'direction' must not be zero",
+                        ));
+                    }
+                    n
+                }
+                None => to_world.vector(Vec3::Z).normalize_or_zero(),
+            };
+            Emitter::Directional(DirectionalLight {
+                direction: d,
+                irradiance,
+                scene: SceneSphere::default(),
+            })
+        }
+        "constant" => Emitter::Constant(ConstantLight {
+            radiance: p.color("radiance", Rgb::WHITE, em)?,
+            scene: SceneSphere::default(),
+        }),
+        "envmap" => {
+            let (name, loc) = p.string_opt("filename")?.ok_or_else(|| {
+                SceneError::at(ErrorKind::Missing, &o.loc, "'envmap' needs a 'filename'")
+            })?;
+            let scale = p.float_checked("scale", 1.0, "non-negative", |s| s >= 0.0)?;
+            let to_world = p.transform("to_world")?;
+            let filter = match p.choice("filter_type", "bilinear", &["bilinear", "nearest"])? {
+                "nearest" => FilterType::Nearest,
+                _ => FilterType::Bilinear,
+            };
+            let path = b.resolve(o, name, loc)?;
+            let image = textures::load_bitmap(b, &path, true, filter, WrapMode::Repeat, loc)?;
+            Emitter::EnvMap(EnvMap::new(image, to_world, scale))
+        }
+        other => {
+            let hint = match other {
+                "sunsky" | "sky" | "sun" => Some(
+                    "approximate the sun with a 'directional' emitter and the sky with an 'envmap'",
+                ),
+                _ => None,
+            };
+            b.unsupported(o, SUPPORTED, hint)?;
+            return Ok(None);
+        }
+    };
+    b.finish_children(&children)?;
+    b.finish_props(&p)?;
+    Ok(Some(e))
+}

@@ -1,0 +1,491 @@
+//! Stage three of loading: Mitsuba objects → the runtime [`Scene`]. The `match` on plugin
+//! names in each submodule is the plugin registry; anything not in it is an error naming the
+//! plugin and its position (or, with `--lenient`, a warning and a stand-in).
+
+mod bsdfs;
+mod emitters;
+mod integrators;
+mod sensor;
+mod shapes;
+mod textures;
+
+use std::cell::Cell;
+use std::collections::{HashMap, HashSet};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use super::error::{ErrorKind, SceneError, SceneResult, SceneWarning, SourceLocation};
+use super::nodes::{ChildNode, ObjectClass, ObjectNode, parse_scene};
+use super::props::Props;
+use super::xml::{self, ParsedScene};
+use super::{Scene, SensorSettings};
+use crate::bsdf::Bsdf;
+use crate::camera::Camera;
+use crate::geometry::Shape;
+use crate::light::Emitter;
+use crate::texture::{Bitmap, Texture};
+
+pub use integrators::integrator_from_props;
+
+/// How to load a scene.
+#[derive(Clone, Debug, Default)]
+pub struct LoadOptions {
+    /// `-D name=value` parameter overrides.
+    pub params: Vec<(String, String)>,
+    /// Turn unsupported plugins and parameters into warnings (with stand-ins) instead of errors.
+    pub lenient: bool,
+    /// Replace the scene's integrator type (`--integrator`), keeping the parameters it knows.
+    pub integrator: Option<String>,
+    /// Override the film size (`--res W[xH]`); a missing height keeps the scene's aspect ratio.
+    pub resolution: Option<(u32, Option<u32>)>,
+    /// Override the reconstruction filter (`--rfilter`).
+    pub filter: Option<crate::film::Filter>,
+}
+
+/// A loaded scene and what loading had to say about it.
+pub struct LoadedScene {
+    pub scene: Scene,
+    pub warnings: Vec<SceneWarning>,
+    /// Integrator parameters the scene gave that the chosen integrator does not take.
+    pub unused_integrator_params: Vec<String>,
+}
+
+/// Loads a Mitsuba scene file.
+pub fn load_file(path: &Path, opts: &LoadOptions) -> SceneResult<LoadedScene> {
+    let parsed = xml::parse_file(path, &opts.params)?;
+    build(parsed, opts)
+}
+
+/// Loads scene text as if it were the file `path` (relative paths resolve against its folder).
+pub fn load_str(text: &str, path: &Path, opts: &LoadOptions) -> SceneResult<LoadedScene> {
+    let parsed = xml::parse_text(path, text.to_string(), &opts.params)?;
+    build(parsed, opts)
+}
+
+fn build(parsed: ParsedScene, opts: &LoadOptions) -> SceneResult<LoadedScene> {
+    let nodes = parse_scene(&parsed.root)?;
+    let mut b = Builder::new(opts, parsed.search_paths, parsed.warnings);
+    b.index_ids(&nodes)?;
+    b.build_all(&nodes, &parsed.root.loc)
+}
+
+/// A nested object or a resolved reference.
+#[derive(Clone, Copy)]
+pub(crate) struct Child<'n> {
+    pub node: &'n ObjectNode,
+    /// Slot name (`name` attribute of the object or the `<ref>`).
+    pub slot: Option<&'n str>,
+    /// The `<ref>` or object element: where to point errors about this use.
+    pub loc: &'n SourceLocation,
+}
+
+/// Tracks which nested objects of one object have been used.
+pub(crate) struct Children<'n> {
+    pub owner: &'n ObjectNode,
+    items: Vec<(Child<'n>, Cell<bool>)>,
+}
+
+impl<'n> Children<'n> {
+    /// Nested objects of `class` (any slot), marked used.
+    pub fn take_class(&self, class: ObjectClass) -> Vec<Child<'n>> {
+        self.items
+            .iter()
+            .filter(|(c, _)| c.node.class == class)
+            .map(|(c, u)| {
+                u.set(true);
+                *c
+            })
+            .collect()
+    }
+
+    /// The nested object in slot `slot`, marked used.
+    pub fn take_slot(&self, slot: &str) -> Option<Child<'n>> {
+        self.items
+            .iter()
+            .find(|(c, _)| c.slot == Some(slot))
+            .map(|(c, u)| {
+                u.set(true);
+                *c
+            })
+    }
+
+    /// Errors for nested objects nobody used.
+    pub fn finish(&self, lenient: bool, warnings: &mut Vec<SceneWarning>) -> SceneResult<()> {
+        for (c, used) in &self.items {
+            if used.get() {
+                continue;
+            }
+            let what = match c.slot {
+                Some(s) => format!("<{} name=\"{s}\">", c.node.class.tag()),
+                None => format!("<{}>", c.node.class.tag()),
+            };
+            let msg = format!(
+                "{} '{}' does not take a nested {what}",
+                self.owner.class.tag(),
+                self.owner.plugin
+            );
+            if lenient {
+                warnings.push(SceneWarning {
+                    message: format!("{msg}; ignored (--lenient)"),
+                    location: Some(c.loc.clone()),
+                });
+            } else {
+                return Err(SceneError::at(ErrorKind::Unsupported, c.loc, msg));
+            }
+        }
+        Ok(())
+    }
+}
+
+pub(crate) struct Builder<'n> {
+    pub opts: &'n LoadOptions,
+    pub search_paths: Vec<PathBuf>,
+    pub warnings: Vec<SceneWarning>,
+    ids: HashMap<String, &'n ObjectNode>,
+    referenced: HashSet<String>,
+    bsdf_index: HashMap<String, u32>,
+    bsdf_values: HashMap<String, Bsdf>,
+    textures: HashMap<String, Texture>,
+    pub bitmaps: HashMap<(PathBuf, bool, bool, u8), Arc<Bitmap>>,
+    pub bsdfs: Vec<Bsdf>,
+    pub shapes: Vec<Shape>,
+    pub emitters: Vec<Emitter>,
+    default_bsdf: Option<u32>,
+    /// Bytes of mesh data loaded so far (for the memory estimate).
+    pub mesh_bytes: u64,
+}
+
+impl<'n> Builder<'n> {
+    fn new(
+        opts: &'n LoadOptions,
+        search_paths: Vec<PathBuf>,
+        warnings: Vec<SceneWarning>,
+    ) -> Builder<'n> {
+        Builder {
+            opts,
+            search_paths,
+            warnings,
+            ids: HashMap::new(),
+            referenced: HashSet::new(),
+            bsdf_index: HashMap::new(),
+            bsdf_values: HashMap::new(),
+            textures: HashMap::new(),
+            bitmaps: HashMap::new(),
+            bsdfs: Vec::new(),
+            shapes: Vec::new(),
+            emitters: Vec::new(),
+            default_bsdf: None,
+            mesh_bytes: 0,
+        }
+    }
+
+    pub fn warn(&mut self, loc: Option<&SourceLocation>, message: impl Into<String>) {
+        self.warnings.push(SceneWarning {
+            message: message.into(),
+            location: loc.cloned(),
+        });
+    }
+
+    fn index_ids(&mut self, nodes: &'n [ChildNode]) -> SceneResult<()> {
+        for n in nodes {
+            match n {
+                ChildNode::Object(o) => {
+                    if let Some(id) = &o.id {
+                        if let Some(prev) = self.ids.get(id.as_str()) {
+                            return Err(SceneError::at(
+                                ErrorKind::InvalidValue,
+                                &o.loc,
+                                format!(
+                                    "id '{id}' is already used by the {} at line {}",
+                                    prev.class.tag(),
+                                    prev.loc.line
+                                ),
+                            ));
+                        }
+                        self.ids.insert(id.clone(), o);
+                    }
+                    self.index_ids(&o.children)?;
+                }
+                ChildNode::Ref { id, .. } => {
+                    self.referenced.insert(id.clone());
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Nested objects of `obj` with references resolved.
+    pub fn children(&self, obj: &'n ObjectNode) -> SceneResult<Children<'n>> {
+        let mut items = Vec::new();
+        for c in &obj.children {
+            let child = match c {
+                ChildNode::Object(o) => Child {
+                    node: o,
+                    slot: o.slot.as_deref(),
+                    loc: &o.loc,
+                },
+                ChildNode::Ref { id, slot, loc } => {
+                    let node = self.ids.get(id.as_str()).ok_or_else(|| {
+                        SceneError::at(ErrorKind::Missing, loc, format!("no object has id '{id}'"))
+                            .with_hint(
+                                "references must name the id of an object declared in the scene",
+                            )
+                    })?;
+                    Child {
+                        node,
+                        slot: slot.as_deref(),
+                        loc,
+                    }
+                }
+            };
+            items.push((child, Cell::new(false)));
+        }
+        Ok(Children { owner: obj, items })
+    }
+
+    /// Reports unread properties of an object.
+    pub fn finish_props(&mut self, props: &Props) -> SceneResult<()> {
+        props.finish(self.opts.lenient, &mut self.warnings)
+    }
+
+    /// Reports unused nested objects.
+    pub fn finish_children(&mut self, c: &Children) -> SceneResult<()> {
+        c.finish(self.opts.lenient, &mut self.warnings)
+    }
+
+    /// Resolves a file name of `obj` against its directory and the search paths.
+    pub fn resolve(
+        &self,
+        obj: &ObjectNode,
+        name: &str,
+        loc: &SourceLocation,
+    ) -> SceneResult<PathBuf> {
+        xml::resolve_file(&obj.dir, &self.search_paths, name).ok_or_else(|| {
+            let mut dirs: Vec<String> = std::iter::once(obj.dir.display().to_string())
+                .chain(self.search_paths.iter().map(|p| p.display().to_string()))
+                .collect();
+            dirs.dedup();
+            SceneError::at(ErrorKind::Missing, loc, format!("file '{name}' not found"))
+                .with_hint(format!("looked in: {}", dirs.join(", ")))
+        })
+    }
+
+    /// An unsupported plugin: an error, or with `--lenient` a warning (the caller substitutes).
+    pub fn unsupported(
+        &mut self,
+        obj: &ObjectNode,
+        supported: &str,
+        hint: Option<&str>,
+    ) -> SceneResult<()> {
+        let msg = format!(
+            "{} plugin '{}' is not supported",
+            obj.class.tag(),
+            obj.plugin
+        );
+        if self.opts.lenient {
+            self.warn(
+                Some(&obj.plugin_loc),
+                format!("{msg}; using a stand-in (--lenient)"),
+            );
+            return Ok(());
+        }
+        let hint = match hint {
+            Some(h) => format!(
+                "{h}; supported {} plugins: {supported}; pass --lenient to render with a stand-in",
+                obj.class.tag()
+            ),
+            None => format!(
+                "supported {} plugins: {supported}; pass --lenient to render with a stand-in",
+                obj.class.tag()
+            ),
+        };
+        Err(SceneError::at(ErrorKind::Unsupported, &obj.plugin_loc, msg).with_hint(hint))
+    }
+
+    /// The BSDF index for a shape's nested or referenced BSDF (shared by id).
+    pub fn bsdf_index(&mut self, child: Child<'n>) -> SceneResult<u32> {
+        if let Some(id) = &child.node.id {
+            if let Some(&i) = self.bsdf_index.get(id) {
+                return Ok(i);
+            }
+        }
+        let b = self.bsdf_value(child.node)?;
+        let i = self.bsdfs.len() as u32;
+        self.bsdfs.push(b);
+        if let Some(id) = &child.node.id {
+            self.bsdf_index.insert(id.clone(), i);
+        }
+        Ok(i)
+    }
+
+    /// A BSDF value (built once per id).
+    pub fn bsdf_value(&mut self, node: &'n ObjectNode) -> SceneResult<Bsdf> {
+        if let Some(id) = &node.id {
+            if let Some(b) = self.bsdf_values.get(id) {
+                return Ok(b.clone());
+            }
+        }
+        let b = bsdfs::build_bsdf(self, node)?;
+        if let Some(id) = &node.id {
+            self.bsdf_values.insert(id.clone(), b.clone());
+        }
+        Ok(b)
+    }
+
+    /// A texture object (built once per id).
+    pub fn texture_value(&mut self, node: &'n ObjectNode) -> SceneResult<Texture> {
+        if let Some(id) = &node.id {
+            if let Some(t) = self.textures.get(id) {
+                return Ok(t.clone());
+            }
+        }
+        let t = textures::build_texture(self, node)?;
+        if let Some(id) = &node.id {
+            self.textures.insert(id.clone(), t.clone());
+        }
+        Ok(t)
+    }
+
+    /// The BSDF for shapes that have none: Mitsuba's default, diffuse with reflectance 0.5.
+    pub fn default_bsdf(&mut self) -> u32 {
+        *self.default_bsdf.get_or_insert_with(|| {
+            self.bsdfs.push(Bsdf::Diffuse(crate::bsdf::Diffuse {
+                reflectance: Texture::Constant(crate::math::Rgb::splat(0.5)),
+            }));
+            (self.bsdfs.len() - 1) as u32
+        })
+    }
+
+    fn build_all(
+        mut self,
+        nodes: &'n [ChildNode],
+        root_loc: &SourceLocation,
+    ) -> SceneResult<LoadedScene> {
+        let mut camera: Option<(Camera, SensorSettings)> = None;
+        let mut integrator: Option<&'n ObjectNode> = None;
+        for n in nodes {
+            let ChildNode::Object(o) = n else { continue };
+            match o.class {
+                ObjectClass::Shape => shapes::build_shape(&mut self, o)?,
+                ObjectClass::Bsdf => {
+                    if o.id.is_some() {
+                        let _ = self.bsdf_value(o)?;
+                    } else {
+                        self.warn(
+                            Some(&o.loc),
+                            "a top-level <bsdf> without an id cannot be used by any shape",
+                        );
+                    }
+                }
+                ObjectClass::Texture => {
+                    if o.id.is_some() {
+                        let _ = self.texture_value(o)?;
+                    } else {
+                        self.warn(
+                            Some(&o.loc),
+                            "a top-level <texture> without an id cannot be used",
+                        );
+                    }
+                }
+                ObjectClass::Emitter => {
+                    let referenced = o.id.as_ref().is_some_and(|id| self.referenced.contains(id));
+                    if o.plugin == "area" {
+                        if !referenced {
+                            return Err(SceneError::at(
+                                ErrorKind::Scene,
+                                &o.loc,
+                                "an area emitter must be attached to a shape",
+                            )
+                            .with_hint(
+                                "nest it inside a <shape>, or give it an id and <ref> it from one",
+                            ));
+                        }
+                    } else if let Some(e) = emitters::build_emitter(&mut self, o, None)? {
+                        self.emitters.push(e);
+                    }
+                }
+                ObjectClass::Sensor => {
+                    if camera.is_none() {
+                        camera = Some(sensor::build_sensor(&mut self, o)?);
+                    } else {
+                        self.warn(
+                            Some(&o.loc),
+                            "only the first sensor is rendered; this one is ignored",
+                        );
+                    }
+                }
+                ObjectClass::Integrator => {
+                    if integrator.is_none() {
+                        integrator = Some(o);
+                    } else {
+                        self.warn(
+                            Some(&o.loc),
+                            "only the first integrator is used; this one is ignored",
+                        );
+                    }
+                }
+                ObjectClass::Film | ObjectClass::Sampler | ObjectClass::RFilter => {
+                    return Err(SceneError::at(
+                        ErrorKind::Syntax,
+                        &o.loc,
+                        format!("<{}> belongs inside a <sensor>", o.class.tag()),
+                    ));
+                }
+                ObjectClass::Medium | ObjectClass::Phase | ObjectClass::Volume => {
+                    let msg = format!(
+                        "participating media (<{}>) are not supported yet",
+                        o.class.tag()
+                    );
+                    if self.opts.lenient {
+                        self.warn(Some(&o.loc), format!("{msg}; ignored (--lenient)"));
+                    } else {
+                        return Err(SceneError::at(ErrorKind::Unsupported, &o.loc, msg)
+                            .with_hint("pass --lenient to render without the medium"));
+                    }
+                }
+            }
+        }
+        let (camera, sensor) = camera.ok_or_else(|| {
+            SceneError::at(ErrorKind::Scene, root_loc, "the scene has no <sensor>: there is nothing to render from")
+                .with_hint("add e.g. <sensor type=\"perspective\"> with a <transform name=\"to_world\"> and a <film>")
+        })?;
+        if self.emitters.is_empty() {
+            return Err(SceneError::at(ErrorKind::Scene, root_loc, "the scene has no emitters: the image would be black")
+                .with_hint("add an <emitter type=\"area\"> to a shape, or a point, spot, directional, constant or envmap emitter"));
+        }
+        let (integrator, unused_integrator_params) =
+            integrators::build_integrator(&mut self, integrator)?;
+        let warnings = std::mem::take(&mut self.warnings);
+        let scene = Scene::new(
+            self.shapes,
+            self.bsdfs,
+            self.emitters,
+            camera,
+            sensor,
+            integrator,
+        );
+        Ok(LoadedScene {
+            scene,
+            warnings,
+            unused_integrator_params,
+        })
+    }
+}
+
+/// Names of the plugins the loader supports, per class, for `caustica info` and the README.
+pub fn supported_plugins() -> Vec<(&'static str, &'static str)> {
+    vec![
+        ("shape", shapes::SUPPORTED),
+        ("bsdf", bsdfs::SUPPORTED),
+        ("emitter", emitters::SUPPORTED),
+        ("sensor", sensor::SUPPORTED_SENSORS),
+        ("film", sensor::SUPPORTED_FILMS),
+        ("rfilter", sensor::SUPPORTED_FILTERS),
+        ("sampler", sensor::SUPPORTED_SAMPLERS),
+        ("texture", textures::SUPPORTED),
+        ("integrator", integrators::SUPPORTED),
+    ]
+}
+
+#[cfg(test)]
+mod tests;

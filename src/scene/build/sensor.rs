@@ -1,0 +1,277 @@
+//! Sensor plugins (`perspective`, `thinlens`) with their film (`hdrfilm`, `ldrfilm`),
+//! reconstruction filter and sampler.
+
+use super::Builder;
+use crate::camera::{Camera, FovAxis};
+use crate::film::Filter;
+use crate::sampler::SamplerKind;
+use crate::scene::SensorSettings;
+use crate::scene::error::{ErrorKind, SceneError, SceneResult};
+use crate::scene::nodes::{ObjectClass, ObjectNode};
+use crate::scene::props::Props;
+
+pub(super) const SUPPORTED_SENSORS: &str = "perspective, thinlens";
+pub(super) const SUPPORTED_FILMS: &str = "hdrfilm, ldrfilm";
+pub(super) const SUPPORTED_FILTERS: &str = "box, tent, gaussian, mitchell, catmullrom, lanczos";
+pub(super) const SUPPORTED_SAMPLERS: &str =
+    "independent, stratified, multijitter, orthogonal, ldsampler, halton, hammersley, sobol";
+
+/// Largest image side accepted before the memory check.
+pub const MAX_RESOLUTION: i64 = 1 << 20;
+
+struct FilmSettings {
+    width: u32,
+    height: u32,
+    filter: Filter,
+}
+
+fn build_filter(b: &mut Builder, o: &ObjectNode) -> SceneResult<Filter> {
+    let p = Props::new(o);
+    let f = match o.plugin.as_str() {
+        "box" => Filter::Box,
+        "tent" => Filter::Tent {
+            radius: p.float_checked("radius", 1.0, "positive", |r| r > 0.0 && r <= 16.0)?,
+        },
+        "gaussian" => Filter::Gaussian {
+            stddev: p.float_checked("stddev", 0.5, "positive", |s| s > 0.0 && s <= 4.0)?,
+        },
+        "mitchell" => Filter::Mitchell {
+            b: p.float("b", 1.0 / 3.0)?,
+            c: p.float("c", 1.0 / 3.0)?,
+        },
+        "catmullrom" => Filter::Mitchell { b: 0.0, c: 0.5 },
+        "lanczos" => Filter::Lanczos {
+            lobes: p.int_in("lobes", 3, 1..=8)? as u32,
+        },
+        _ => {
+            b.unsupported(o, SUPPORTED_FILTERS, None)?;
+            Filter::Box
+        }
+    };
+    b.finish_props(&p)?;
+    Ok(f)
+}
+
+fn build_film<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneResult<FilmSettings> {
+    let p = Props::new(o);
+    let children = b.children(o)?;
+    if o.plugin != "hdrfilm" && o.plugin != "ldrfilm" {
+        b.unsupported(o, SUPPORTED_FILMS, None)?;
+    }
+    let width = p.int_in("width", 768, 1..=MAX_RESOLUTION)? as u32;
+    let height = p.int_in("height", 576, 1..=MAX_RESOLUTION)? as u32;
+    // Output encoding hints: the output file's extension decides the format instead.
+    for hint in ["file_format", "pixel_format", "component_format"] {
+        let _ = p.string_opt(hint)?;
+    }
+    let _ = p.bool("sample_border", false)?;
+    let _ = p.bool("banner", false)?;
+    if let Some((t, loc)) = p.string_opt("tonemap_method")? {
+        if t != "gamma" {
+            b.warn(
+                Some(loc),
+                format!("tonemap_method '{t}' is not applied: PNG output uses the sRGB curve"),
+            );
+        }
+    }
+    for (name, neutral) in [("exposure", 0.0f32), ("gamma", -1.0)] {
+        if let Some((v, loc)) = p.float_opt(name)? {
+            if v != neutral && !(name == "gamma" && (v - 2.2).abs() < 0.01) {
+                b.warn(
+                    Some(loc),
+                    format!("film '{name}' = {v} is not applied to the output"),
+                );
+            }
+        }
+    }
+    for crop in [
+        "crop_offset_x",
+        "crop_offset_y",
+        "crop_width",
+        "crop_height",
+    ] {
+        if let Some((v, loc)) = p.int_opt(crop)? {
+            let full = match crop {
+                "crop_width" => v == width as i64,
+                "crop_height" => v == height as i64,
+                _ => v == 0,
+            };
+            if !full {
+                return Err(SceneError::at(
+                    ErrorKind::Unsupported,
+                    loc,
+                    "film cropping is not supported",
+                )
+                .with_hint("render the full frame and crop the image afterwards"));
+            }
+        }
+    }
+    let filters = children.take_class(ObjectClass::RFilter);
+    let filter = match filters.as_slice() {
+        [] => Filter::Gaussian { stddev: 0.5 },
+        [f] => build_filter(b, f.node)?,
+        [_, f, ..] => {
+            return Err(SceneError::at(
+                ErrorKind::InvalidValue,
+                f.loc,
+                "a film can have only one <rfilter>",
+            ));
+        }
+    };
+    b.finish_children(&children)?;
+    b.finish_props(&p)?;
+    Ok(FilmSettings {
+        width,
+        height,
+        filter,
+    })
+}
+
+fn build_sampler(b: &mut Builder, o: &ObjectNode) -> SceneResult<(SamplerKind, u32, u64)> {
+    let p = Props::new(o);
+    let kind = match o.plugin.as_str() {
+        "independent" => SamplerKind::Independent,
+        "stratified" | "multijitter" | "orthogonal" | "ldsampler" | "halton" | "hammersley"
+        | "sobol" | "low_discrepancy" => {
+            // options of the other samplers that change nothing for a padded Sobol sequence
+            let _ = p.bool("jitter", true)?;
+            let _ = p.int_opt("strength")?;
+            let _ = p.bool("scramble", true)?;
+            let _ = p.int_opt("dimension")?;
+            SamplerKind::Sobol
+        }
+        _ => {
+            b.unsupported(o, SUPPORTED_SAMPLERS, None)?;
+            SamplerKind::Independent
+        }
+    };
+    let spp = p.int_in("sample_count", 4, 1..=(1 << 24))? as u32;
+    let seed = p.int_in("seed", 0, 0..=i64::MAX)? as u64;
+    b.finish_props(&p)?;
+    Ok((kind, spp, seed))
+}
+
+/// Converts a focal length like "50mm" (on a 36 mm wide film) to a horizontal field of view.
+fn fov_from_focal_length(s: &str) -> Option<f32> {
+    let mm: f32 = s.trim().trim_end_matches("mm").trim().parse().ok()?;
+    (mm > 0.0 && mm.is_finite()).then(|| (2.0 * (36.0 / (2.0 * mm)).atan()).to_degrees())
+}
+
+pub(super) fn build_sensor<'n>(
+    b: &mut Builder<'n>,
+    o: &'n ObjectNode,
+) -> SceneResult<(Camera, SensorSettings)> {
+    let p = Props::new(o);
+    let children = b.children(o)?;
+    if o.plugin != "perspective" && o.plugin != "thinlens" {
+        let hint = (o.plugin == "orthographic" || o.plugin == "telecentric")
+            .then_some("use a perspective camera far away with a narrow field of view");
+        b.unsupported(o, SUPPORTED_SENSORS, hint)?;
+    }
+    let films = children.take_class(ObjectClass::Film);
+    let film = match films.as_slice() {
+        [] => FilmSettings {
+            width: 768,
+            height: 576,
+            filter: Filter::Gaussian { stddev: 0.5 },
+        },
+        [f] => build_film(b, f.node)?,
+        [_, f, ..] => {
+            return Err(SceneError::at(
+                ErrorKind::InvalidValue,
+                f.loc,
+                "a sensor can have only one <film>",
+            ));
+        }
+    };
+    let mut film = film;
+    if let Some((w, h)) = b.opts.resolution {
+        let h = h.unwrap_or_else(|| {
+            ((w as f64 * film.height as f64 / film.width as f64).round() as u32).max(1)
+        });
+        film.width = w;
+        film.height = h;
+    }
+    if let Some(f) = b.opts.filter {
+        film.filter = f;
+    }
+    let samplers = children.take_class(ObjectClass::Sampler);
+    let (kind, spp, seed) = match samplers.as_slice() {
+        [] => (SamplerKind::Independent, 4, 0),
+        [s] => build_sampler(b, s.node)?,
+        [_, s, ..] => {
+            return Err(SceneError::at(
+                ErrorKind::InvalidValue,
+                s.loc,
+                "a sensor can have only one <sampler>",
+            ));
+        }
+    };
+    let (fov, fov_loc) = match (p.float_opt("fov")?, p.string_opt("focal_length")?) {
+        (Some((f, loc)), _) => (f, loc.clone()),
+        (None, Some((s, loc))) => (
+            fov_from_focal_length(s).ok_or_else(|| {
+                SceneError::at(
+                    ErrorKind::InvalidValue,
+                    loc,
+                    format!("'{s}' is not a focal length like \"50mm\""),
+                )
+            })?,
+            loc.clone(),
+        ),
+        (None, None) => (fov_from_focal_length("50mm").expect("valid"), o.loc.clone()),
+    };
+    if !(fov > 0.0 && fov < 180.0) {
+        return Err(SceneError::at(
+            ErrorKind::InvalidValue,
+            &fov_loc,
+            format!("the field of view must be between 0 and 180 degrees, but is {fov}"),
+        ));
+    }
+    let axis = match p.choice(
+        "fov_axis",
+        "x",
+        &["x", "y", "diagonal", "smaller", "larger"],
+    )? {
+        "y" => FovAxis::Y,
+        "diagonal" => FovAxis::Diagonal,
+        "smaller" => FovAxis::Smaller,
+        "larger" => FovAxis::Larger,
+        _ => FovAxis::X,
+    };
+    let near = p.float_checked("near_clip", 1e-2, "positive", |v| v > 0.0)?;
+    let far = p.float_checked("far_clip", 1e4, "greater than near_clip", |v| v > near)?;
+    let to_world = p.transform("to_world")?;
+    let mut camera = Camera::new(fov, axis, film.width, film.height, to_world, near, far);
+    let focus = p.float_checked("focus_distance", far, "positive", |v| v > 0.0)?;
+    if o.plugin == "thinlens" {
+        camera.aperture_radius =
+            p.float_checked("aperture_radius", 0.0, "non-negative", |v| v >= 0.0)?;
+        camera.focus_distance = focus;
+    }
+    for name in ["principal_point_offset_x", "principal_point_offset_y"] {
+        if let Some((v, loc)) = p.float_opt(name)? {
+            if v != 0.0 {
+                return Err(SceneError::at(
+                    ErrorKind::Unsupported,
+                    loc,
+                    format!("'{name}' (an off-centre principal point) is not supported"),
+                ));
+            }
+        }
+    }
+    // no motion blur: a shutter interval changes nothing in a static scene
+    let _ = p.float("shutter_open", 0.0)?;
+    let _ = p.float("shutter_close", 0.0)?;
+    b.finish_children(&children)?;
+    b.finish_props(&p)?;
+    Ok((
+        camera,
+        SensorSettings {
+            filter: film.filter,
+            spp,
+            sampler: kind,
+            seed,
+        },
+    ))
+}

@@ -1,0 +1,163 @@
+//! Texture plugins (`bitmap`, `checkerboard`) and colour-valued parameters that may be a
+//! constant or a texture.
+
+use std::sync::Arc;
+
+use super::{Builder, Children};
+use crate::image_io::read_image;
+use crate::math::{Mat3, Rgb, Vec2, Vec3};
+use crate::scene::error::{ErrorKind, SceneError, SceneResult};
+use crate::scene::nodes::{ObjectClass, ObjectNode};
+use crate::scene::props::Props;
+use crate::scene::spectrum::SpectrumUse;
+use crate::texture::{Bitmap, FilterType, Texture, WrapMode};
+
+pub(super) const SUPPORTED: &str = "bitmap, checkerboard";
+
+/// Largest texture accepted, in texels.
+const MAX_TEXELS: u64 = 1 << 28;
+
+/// A colour parameter: a property (`rgb`, `spectrum`, `float`), a nested `<texture
+/// name="…">`, or a `<ref name="…" id="…"/>` to a texture.
+pub(super) fn texture_param<'n>(
+    b: &mut Builder<'n>,
+    p: &Props,
+    children: &Children<'n>,
+    name: &'static str,
+    default: Rgb,
+    usage: SpectrumUse,
+) -> SceneResult<Texture> {
+    if p.has(name) {
+        return Ok(Texture::Constant(p.color(name, default, usage)?));
+    }
+    if let Some(c) = children.take_slot(name) {
+        if c.node.class != ObjectClass::Texture {
+            return Err(SceneError::at(
+                ErrorKind::InvalidValue,
+                c.loc,
+                format!(
+                    "'{name}' must be a colour or a <texture>, not a <{}>",
+                    c.node.class.tag()
+                ),
+            ));
+        }
+        return b.texture_value(c.node);
+    }
+    Ok(Texture::Constant(default))
+}
+
+/// The 2D affine texture-coordinate transform (`to_uv`, or Mitsuba 0.6's `uoffset`, `voffset`,
+/// `uscale`, `vscale`).
+fn uv_transform(p: &Props) -> SceneResult<Mat3> {
+    if let Some(m) = p.matrix_opt("to_uv")? {
+        let c = m.to_cols_array_2d();
+        // keep the 2D affine part: x, y and the translation column
+        return Ok(Mat3::from_cols(
+            Vec3::new(c[0][0], c[0][1], 0.0),
+            Vec3::new(c[1][0], c[1][1], 0.0),
+            Vec3::new(c[3][0], c[3][1], 1.0),
+        ));
+    }
+    let off = Vec2::new(p.float("uoffset", 0.0)?, p.float("voffset", 0.0)?);
+    let scale = Vec2::new(p.float("uscale", 1.0)?, p.float("vscale", 1.0)?);
+    Ok(Mat3::from_cols(
+        Vec3::new(scale.x, 0.0, 0.0),
+        Vec3::new(0.0, scale.y, 0.0),
+        Vec3::new(off.x, off.y, 1.0),
+    ))
+}
+
+pub(super) fn build_texture<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneResult<Texture> {
+    let p = Props::new(o);
+    let children = b.children(o)?;
+    let t = match o.plugin.as_str() {
+        "bitmap" => {
+            let (name, loc) = p.string_opt("filename")?.ok_or_else(|| {
+                SceneError::at(ErrorKind::Missing, &o.loc, "'bitmap' needs a 'filename'")
+            })?;
+            let filter = match p.choice("filter_type", "bilinear", &["bilinear", "nearest"])? {
+                "nearest" => FilterType::Nearest,
+                _ => FilterType::Bilinear,
+            };
+            let wrap = match p.choice("wrap_mode", "repeat", &["repeat", "mirror", "clamp"])? {
+                "mirror" => WrapMode::Mirror,
+                "clamp" => WrapMode::Clamp,
+                _ => WrapMode::Repeat,
+            };
+            let raw = p.bool("raw", false)?;
+            let to_uv = uv_transform(&p)?;
+            let path = b.resolve(o, name, loc)?;
+            let image = load_bitmap(b, &path, raw, filter, wrap, loc)?;
+            Texture::Bitmap { image, to_uv }
+        }
+        "checkerboard" => {
+            let color0 = p.color("color0", Rgb::splat(0.4), SpectrumUse::Reflectance)?;
+            let color1 = p.color("color1", Rgb::splat(0.2), SpectrumUse::Reflectance)?;
+            Texture::Checkerboard {
+                color0,
+                color1,
+                to_uv: uv_transform(&p)?,
+            }
+        }
+        _ => {
+            b.unsupported(o, SUPPORTED, None)?;
+            Texture::Constant(Rgb::splat(0.5))
+        }
+    };
+    b.finish_children(&children)?;
+    b.finish_props(&p)?;
+    Ok(t)
+}
+
+/// Loads (once per file and settings) a bitmap as linear RGB.
+pub(super) fn load_bitmap(
+    b: &mut Builder,
+    path: &std::path::Path,
+    raw: bool,
+    filter: FilterType,
+    wrap: WrapMode,
+    loc: &crate::scene::SourceLocation,
+) -> SceneResult<Arc<Bitmap>> {
+    let key = (
+        path.to_path_buf(),
+        raw,
+        filter == FilterType::Bilinear,
+        wrap as u8,
+    );
+    if let Some(bm) = b.bitmaps.get(&key) {
+        return Ok(bm.clone());
+    }
+    let img =
+        read_image(path, raw).map_err(|e| SceneError::at(ErrorKind::Io, loc, e.to_string()))?;
+    if img.width as u64 * img.height as u64 > MAX_TEXELS {
+        return Err(SceneError::at(
+            ErrorKind::Scene,
+            loc,
+            format!(
+                "texture '{}' is {}×{}, more than the {} texels accepted",
+                path.display(),
+                img.width,
+                img.height,
+                MAX_TEXELS
+            ),
+        ));
+    }
+    let bm = Arc::new(
+        Bitmap::new(
+            img.width as usize,
+            img.height as usize,
+            img.pixels,
+            filter,
+            wrap,
+        )
+        .ok_or_else(|| {
+            SceneError::at(
+                ErrorKind::InvalidValue,
+                loc,
+                format!("texture '{}' has no pixels", path.display()),
+            )
+        })?,
+    );
+    b.bitmaps.insert(key, bm.clone());
+    Ok(bm)
+}

@@ -1,0 +1,184 @@
+//! Scenes: loading Mitsuba XML ([`xml`] → [`build`]) and the runtime [`Scene`] that
+//! integrators query.
+
+pub mod build;
+mod cie_data;
+pub mod conductors;
+pub mod error;
+pub mod nodes;
+mod props;
+pub mod spectrum;
+pub mod xml;
+
+pub use error::{SceneError, SourceLocation};
+
+use crate::accel::{Accel, Hit};
+use crate::bsdf::Bsdf;
+use crate::camera::Camera;
+use crate::film::Filter;
+use crate::geometry::{Shape, SurfaceInteraction};
+use crate::integrator::IntegratorConfig;
+use crate::light::{Emitter, SceneSphere};
+use crate::math::{Aabb, Distribution1D, Frame, Ray, Vec2};
+use crate::sampler::SamplerKind;
+
+/// Film and sampling settings from the scene's sensor.
+#[derive(Clone, Debug)]
+pub struct SensorSettings {
+    pub filter: Filter,
+    pub spp: u32,
+    pub sampler: SamplerKind,
+    pub seed: u64,
+}
+
+/// Everything needed to render: geometry with its BVH, materials, lights, camera and settings.
+pub struct Scene {
+    pub shapes: Vec<Shape>,
+    pub bsdfs: Vec<Bsdf>,
+    pub emitters: Vec<Emitter>,
+    pub camera: Camera,
+    pub sensor: SensorSettings,
+    pub integrator: IntegratorConfig,
+    pub accel: Accel,
+    /// Emitter selection proportional to power.
+    light_distribution: Distribution1D,
+    /// Indices of environment emitters (seen by escaping rays).
+    environment: Vec<u32>,
+    bounds: Aabb,
+}
+
+impl Scene {
+    /// Assembles a scene: builds the BVH, tells distant lights the scene's extent and builds
+    /// the power-proportional light distribution. Cost: dominated by the BVH build.
+    pub fn new(
+        shapes: Vec<Shape>,
+        bsdfs: Vec<Bsdf>,
+        mut emitters: Vec<Emitter>,
+        camera: Camera,
+        sensor: SensorSettings,
+        integrator: IntegratorConfig,
+    ) -> Scene {
+        let accel = Accel::build(&shapes);
+        let bounds = accel.bounds();
+        let (center, radius) = bounds.bounding_sphere();
+        for e in &mut emitters {
+            e.set_scene_sphere(SceneSphere { center, radius });
+        }
+        let powers: Vec<f32> = emitters.iter().map(|e| e.power(&shapes).mean()).collect();
+        let light_distribution = Distribution1D::new(&powers);
+        let environment = emitters
+            .iter()
+            .enumerate()
+            .filter(|(_, e)| e.is_environment())
+            .map(|(i, _)| i as u32)
+            .collect();
+        Scene {
+            shapes,
+            bsdfs,
+            emitters,
+            camera,
+            sensor,
+            integrator,
+            accel,
+            light_distribution,
+            environment,
+            bounds,
+        }
+    }
+
+    /// Bounds of all geometry.
+    pub fn bounds(&self) -> Aabb {
+        self.bounds
+    }
+
+    /// The nearest surface hit along `ray`.
+    #[inline]
+    pub fn intersect(&self, ray: &Ray) -> Option<SurfaceInteraction> {
+        let hit = self.accel.intersect(ray)?;
+        Some(self.interaction(ray, &hit))
+    }
+
+    /// True when something blocks `ray`.
+    #[inline]
+    pub fn occluded(&self, ray: &Ray) -> bool {
+        self.accel.occluded(ray)
+    }
+
+    /// Completes a hit record into a surface interaction (normals, frame, uv).
+    #[inline]
+    pub fn interaction(&self, ray: &Ray, hit: &Hit) -> SurfaceInteraction {
+        let shape = &self.shapes[hit.shape as usize];
+        let p = ray.at(hit.t);
+        let (mut ng, ns, uv, dpdu) = shape.shading(hit.index, hit.local, p);
+        // keep the geometric normal on the shading normal's side (offsets and sidedness agree)
+        if ng.dot(ns) < 0.0 {
+            ng = -ng;
+        }
+        let ns = if ns.is_finite() && ns != crate::math::Vec3::ZERO {
+            ns
+        } else {
+            ng
+        };
+        let sh = if dpdu != crate::math::Vec3::ZERO {
+            Frame::from_normal_tangent(ns, dpdu)
+        } else {
+            Frame::from_z(ns)
+        };
+        SurfaceInteraction {
+            p,
+            t: hit.t,
+            ng,
+            sh,
+            uv,
+            wi: -ray.d,
+            shape: hit.shape,
+        }
+    }
+
+    /// The BSDF of a hit.
+    #[inline]
+    pub fn bsdf(&self, si: &SurfaceInteraction) -> &Bsdf {
+        &self.bsdfs[self.shapes[si.shape as usize].bsdf as usize]
+    }
+
+    /// The area emitter on the hit shape, if any.
+    #[inline]
+    pub fn area_emitter(&self, si: &SurfaceInteraction) -> Option<(u32, &crate::light::AreaLight)> {
+        let e = self.shapes[si.shape as usize].emitter?;
+        match &self.emitters[e as usize] {
+            Emitter::Area(a) => Some((e, a)),
+            _ => None,
+        }
+    }
+
+    /// Picks an emitter proportionally to power: `(index, probability)`, and `u` remapped.
+    #[inline]
+    pub fn sample_emitter(&self, u: f32) -> Option<(usize, f32, f32)> {
+        if self.emitters.is_empty() {
+            return None;
+        }
+        Some(self.light_distribution.sample(u))
+    }
+
+    /// Probability that [`Scene::sample_emitter`] picks emitter `i`.
+    #[inline]
+    pub fn emitter_pmf(&self, i: usize) -> f32 {
+        self.light_distribution.pmf(i)
+    }
+
+    /// Environment emitters.
+    pub fn environment_emitters(&self) -> &[u32] {
+        &self.environment
+    }
+
+    /// Image size.
+    pub fn resolution(&self) -> (u32, u32) {
+        (self.camera.width, self.camera.height)
+    }
+
+    /// A film sample position's camera ray.
+    #[inline]
+    pub fn camera_ray(&self, film: Vec2, u_lens: Vec2) -> Ray {
+        self.camera.generate_ray(film, u_lens)
+    }
+}
