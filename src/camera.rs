@@ -69,16 +69,7 @@ impl Camera {
                 Vec2::new(t * w / d, t * h / d)
             }
         };
-        Camera {
-            to_world,
-            width,
-            height,
-            tan_half,
-            near_clip,
-            far_clip,
-            aperture_radius: 0.0,
-            focus_distance: 1.0,
-        }
+        Camera { to_world, width, height, tan_half, near_clip, far_clip, aperture_radius: 0.0, focus_distance: 1.0 }
     }
 
     /// The camera ray through film position `film` (in pixels); `u_lens` picks a point on the
@@ -103,12 +94,7 @@ impl Camera {
         let d = d / scale;
         // Mitsuba clips against planes perpendicular to the view axis
         let inv_z = 1.0 / d_unit.z;
-        Ray::bounded(
-            o,
-            d,
-            self.near_clip * inv_z * scale,
-            self.far_clip * inv_z * scale,
-        )
+        Ray::bounded(o, d, self.near_clip * inv_z * scale, self.far_clip * inv_z * scale)
     }
 
     /// Camera position in world space.
@@ -131,35 +117,11 @@ mod tests {
     fn fov_axes_follow_mitsuba() {
         let c = Camera::new(90.0, FovAxis::X, 200, 100, Transform::IDENTITY, 0.01, 1e4);
         assert!((c.tan_half.x - 1.0).abs() < 1e-6 && (c.tan_half.y - 0.5).abs() < 1e-6);
-        let c = Camera::new(
-            90.0,
-            FovAxis::Smaller,
-            200,
-            100,
-            Transform::IDENTITY,
-            0.01,
-            1e4,
-        );
+        let c = Camera::new(90.0, FovAxis::Smaller, 200, 100, Transform::IDENTITY, 0.01, 1e4);
         assert!((c.tan_half.y - 1.0).abs() < 1e-6 && (c.tan_half.x - 2.0).abs() < 1e-6);
-        let c = Camera::new(
-            90.0,
-            FovAxis::Larger,
-            200,
-            100,
-            Transform::IDENTITY,
-            0.01,
-            1e4,
-        );
+        let c = Camera::new(90.0, FovAxis::Larger, 200, 100, Transform::IDENTITY, 0.01, 1e4);
         assert!((c.tan_half.x - 1.0).abs() < 1e-6);
-        let c = Camera::new(
-            90.0,
-            FovAxis::Diagonal,
-            300,
-            400,
-            Transform::IDENTITY,
-            0.01,
-            1e4,
-        );
+        let c = Camera::new(90.0, FovAxis::Diagonal, 300, 400, Transform::IDENTITY, 0.01, 1e4);
         assert!(((c.tan_half.x.powi(2) + c.tan_half.y.powi(2)).sqrt() - 1.0).abs() < 1e-6);
     }
 

@@ -26,14 +26,7 @@ impl std::fmt::Display for Comparison {
         write!(
             f,
             "rmse={:.6} relmse={:.6} mae={:.6} mean_a={:.6} mean_b={:.6} ratio={:.6} pixels={} nonfinite={}",
-            self.rmse,
-            self.relmse,
-            self.mae,
-            self.mean_test,
-            self.mean_ref,
-            self.ratio,
-            self.pixels,
-            self.nonfinite
+            self.rmse, self.relmse, self.mae, self.mean_test, self.mean_ref, self.ratio, self.pixels, self.nonfinite
         )
     }
 }
@@ -55,27 +48,16 @@ pub fn block_average(img: &Image, n: u32) -> Image {
                 }
             }
             let k = (n * n) as f64;
-            pixels.push(Rgb::new(
-                (s[0] / k) as f32,
-                (s[1] / k) as f32,
-                (s[2] / k) as f32,
-            ));
+            pixels.push(Rgb::new((s[0] / k) as f32, (s[1] / k) as f32, (s[2] / k) as f32));
         }
     }
-    Image {
-        width: w,
-        height: h,
-        pixels,
-    }
+    Image { width: w, height: h, pixels }
 }
 
 /// Cuts out `[x0, x1) × [y0, y1)`.
 pub fn crop(img: &Image, (x0, y0, x1, y1): (u32, u32, u32, u32)) -> Result<Image, String> {
     if x1 > img.width || y1 > img.height || x0 >= x1 || y0 >= y1 {
-        return Err(format!(
-            "crop {x0},{y0},{x1},{y1} is outside the {}×{} image",
-            img.width, img.height
-        ));
+        return Err(format!("crop {x0},{y0},{x1},{y1} is outside the {}×{} image", img.width, img.height));
     }
     let mut pixels = Vec::with_capacity(((x1 - x0) * (y1 - y0)) as usize);
     for y in y0..y1 {
@@ -83,11 +65,7 @@ pub fn crop(img: &Image, (x0, y0, x1, y1): (u32, u32, u32, u32)) -> Result<Image
             pixels.push(img.pixels[(y * img.width + x) as usize]);
         }
     }
-    Ok(Image {
-        width: x1 - x0,
-        height: y1 - y0,
-        pixels,
-    })
+    Ok(Image { width: x1 - x0, height: y1 - y0, pixels })
 }
 
 /// Brings two images to the same size: when one is an integer multiple of the other, the
@@ -109,10 +87,7 @@ pub fn match_sizes(a: Image, b: Image) -> Result<(Image, Image), String> {
         let n = b.width / a.width;
         return Ok((a, block_average(&b, n)));
     }
-    Err(format!(
-        "size mismatch: {}×{} against {}×{}",
-        a.width, a.height, b.width, b.height
-    ))
+    Err(format!("size mismatch: {}×{} against {}×{}", a.width, a.height, b.width, b.height))
 }
 
 /// Compares equally sized images.
@@ -170,19 +145,13 @@ pub fn error_heatmap(test: &Image, reference: &Image) -> Result<Image, String> {
             if !a.is_finite() || !b.is_finite() {
                 return Rgb::new(1.0, 0.0, 1.0);
             }
-            let e: f64 = (0..3)
-                .map(|c| ((a[c] - b[c]) as f64).powi(2) / ((b[c] as f64).powi(2) + 0.01))
-                .sum::<f64>()
-                / 3.0;
+            let e: f64 =
+                (0..3).map(|c| ((a[c] - b[c]) as f64).powi(2) / ((b[c] as f64).powi(2) + 0.01)).sum::<f64>() / 3.0;
             let t = ((e.max(1e-12).log10() + 5.0) / 5.0).clamp(0.0, 1.0) as f32;
             false_colour(t)
         })
         .collect();
-    Ok(Image {
-        width: test.width,
-        height: test.height,
-        pixels,
-    })
+    Ok(Image { width: test.width, height: test.height, pixels })
 }
 
 /// Maps `t ∈ [0,1]` to black → blue → green → yellow → red (linear RGB).
@@ -212,10 +181,7 @@ mod tests {
         Image {
             width: w,
             height: h,
-            pixels: (0..h)
-                .flat_map(|y| (0..w).map(move |x| (x, y)))
-                .map(|(x, y)| Rgb::splat(f(x, y)))
-                .collect(),
+            pixels: (0..h).flat_map(|y| (0..w).map(move |x| (x, y))).map(|(x, y)| Rgb::splat(f(x, y))).collect(),
         }
     }
 

@@ -62,9 +62,7 @@ impl Filter {
             }
             Filter::Mitchell { b, c } => {
                 if x < 1.0 {
-                    ((12.0 - 9.0 * b - 6.0 * c) * x * x * x
-                        + (-18.0 + 12.0 * b + 6.0 * c) * x * x
-                        + (6.0 - 2.0 * b))
+                    ((12.0 - 9.0 * b - 6.0 * c) * x * x * x + (-18.0 + 12.0 * b + 6.0 * c) * x * x + (6.0 - 2.0 * b))
                         / 6.0
                 } else if x < 2.0 {
                     ((-b - 6.0 * c) * x * x * x
@@ -114,16 +112,7 @@ impl FilmTile {
         let (x0, y0) = (x0 as i32 - b, y0 as i32 - b);
         let w = (x1 as i32 + b - x0) as usize;
         let h = (y1 as i32 + b - y0) as usize;
-        FilmTile {
-            x0,
-            y0,
-            w,
-            h,
-            layers,
-            filter,
-            data: vec![0.0; w * h * (3 * layers + 1)],
-            nonfinite: 0,
-        }
+        FilmTile { x0, y0, w, h, layers, filter, data: vec![0.0; w * h * (3 * layers + 1)], nonfinite: 0 }
     }
 
     /// Splats one sample at film position `pos` (pixels) with a value per layer.
@@ -141,15 +130,9 @@ impl FilmTile {
                 Rgb::BLACK
             };
         }
-        debug_assert!(
-            values.iter().all(|v| v.is_finite()),
-            "non-finite sample {values:?}"
-        );
+        debug_assert!(values.iter().all(|v| v.is_finite()), "non-finite sample {values:?}");
         if self.filter == Filter::Box {
-            let (px, py) = (
-                pos.x.floor() as i32 - self.x0,
-                pos.y.floor() as i32 - self.y0,
-            );
+            let (px, py) = (pos.x.floor() as i32 - self.x0, pos.y.floor() as i32 - self.y0);
             if px < 0 || py < 0 || px as usize >= self.w || py as usize >= self.h {
                 return;
             }
@@ -218,14 +201,7 @@ impl Film {
     /// An empty film with `layers` colour layers.
     pub fn new(width: u32, height: u32, layers: usize, filter: Filter) -> Film {
         let n = width as usize * height as usize * (3 * layers + 1);
-        Film {
-            width,
-            height,
-            filter,
-            layers,
-            data: vec![0.0; n],
-            nonfinite: 0,
-        }
+        Film { width, height, filter, layers, data: vec![0.0; n], nonfinite: 0 }
     }
 
     /// Number of colour layers.
@@ -277,11 +253,8 @@ impl Film {
                 if w == 0.0 {
                     return Rgb::BLACK;
                 }
-                let c = Rgb::new(
-                    (p[3 * layer] / w) as f32,
-                    (p[3 * layer + 1] / w) as f32,
-                    (p[3 * layer + 2] / w) as f32,
-                );
+                let c =
+                    Rgb::new((p[3 * layer] / w) as f32, (p[3 * layer + 1] / w) as f32, (p[3 * layer + 2] / w) as f32);
                 if c.is_finite() { c } else { Rgb::BLACK }
             })
             .collect()
@@ -309,10 +282,7 @@ mod tests {
         for f in [
             Filter::Tent { radius: 1.0 },
             Filter::Gaussian { stddev: 0.5 },
-            Filter::Mitchell {
-                b: 1.0 / 3.0,
-                c: 1.0 / 3.0,
-            },
+            Filter::Mitchell { b: 1.0 / 3.0, c: 1.0 / 3.0 },
         ] {
             let mut film = Film::new(8, 8, 1, f);
             // a constant image stays constant whatever the tiling

@@ -50,69 +50,39 @@ impl Format {
 /// sRGB transfer function of a linear value.
 #[inline]
 pub fn linear_to_srgb(v: f32) -> f32 {
-    if v <= 0.003_130_8 {
-        12.92 * v
-    } else {
-        1.055 * v.powf(1.0 / 2.4) - 0.055
-    }
+    if v <= 0.003_130_8 { 12.92 * v } else { 1.055 * v.powf(1.0 / 2.4) - 0.055 }
 }
 
 /// Inverse sRGB transfer function.
 #[inline]
 pub fn srgb_to_linear(v: f32) -> f32 {
-    if v <= 0.04045 {
-        v / 12.92
-    } else {
-        ((v + 0.055) / 1.055).powf(2.4)
-    }
+    if v <= 0.04045 { v / 12.92 } else { ((v + 0.055) / 1.055).powf(2.4) }
 }
 
 fn temp_path(path: &Path) -> PathBuf {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "image".into());
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "image".into());
     path.with_file_name(format!(".{name}.tmp-{}", std::process::id()))
 }
 
 /// Checks, before any work, that `path` has a supported extension and that its directory
 /// accepts a new file (by creating and removing the temporary file a write would use).
 pub fn check_writable(path: &Path) -> Result<Format, ImageError> {
-    let format = Format::from_path(path).ok_or_else(|| ImageError::Format {
-        path: path.into(),
-        extra: "",
-    })?;
+    let format = Format::from_path(path).ok_or_else(|| ImageError::Format { path: path.into(), extra: "" })?;
     let tmp = temp_path(path);
-    fs::File::create(&tmp).map_err(|e| ImageError::Write {
-        path: path.into(),
-        message: e.to_string(),
-    })?;
+    fs::File::create(&tmp).map_err(|e| ImageError::Write { path: path.into(), message: e.to_string() })?;
     let _ = fs::remove_file(&tmp);
     if path.is_dir() {
-        return Err(ImageError::Write {
-            path: path.into(),
-            message: "it is a directory".into(),
-        });
+        return Err(ImageError::Write { path: path.into(), message: "it is a directory".into() });
     }
     Ok(format)
 }
 
 /// Writes `image` (and, for EXR, extra named layers such as AOVs as `name.R/G/B` channels)
 /// atomically. The format comes from the extension.
-pub fn write_image(
-    path: &Path,
-    image: &Image,
-    layers: &[(String, Image)],
-) -> Result<(), ImageError> {
-    let format = Format::from_path(path).ok_or_else(|| ImageError::Format {
-        path: path.into(),
-        extra: "",
-    })?;
+pub fn write_image(path: &Path, image: &Image, layers: &[(String, Image)]) -> Result<(), ImageError> {
+    let format = Format::from_path(path).ok_or_else(|| ImageError::Format { path: path.into(), extra: "" })?;
     let tmp = temp_path(path);
-    let werr = |m: String| ImageError::Write {
-        path: path.into(),
-        message: m,
-    };
+    let werr = |m: String| ImageError::Write { path: path.into(), message: m };
     let result = match format {
         Format::Exr => write_exr(&tmp, image, layers),
         Format::Pfm => fs::write(&tmp, encode_pfm(image)).map_err(|e| e.to_string()),
@@ -129,15 +99,10 @@ pub fn write_image(
 }
 
 fn write_exr(tmp: &Path, image: &Image, layers: &[(String, Image)]) -> Result<(), String> {
-    use exr::prelude::{
-        AnyChannel, AnyChannels, Encoding, FlatSamples, Layer, LayerAttributes, WritableImage,
-    };
+    use exr::prelude::{AnyChannel, AnyChannels, Encoding, FlatSamples, Layer, LayerAttributes, WritableImage};
     let (w, h) = (image.width as usize, image.height as usize);
     let channel = |name: String, img: &Image, c: usize| {
-        AnyChannel::new(
-            name.as_str(),
-            FlatSamples::F32(img.pixels.iter().map(|p| p.to_array()[c]).collect()),
-        )
+        AnyChannel::new(name.as_str(), FlatSamples::F32(img.pixels.iter().map(|p| p.to_array()[c]).collect()))
     };
     let mut channels = smallvec::SmallVec::<[AnyChannel<FlatSamples>; 4]>::new();
     for (c, n) in ["R", "G", "B"].iter().enumerate() {
@@ -151,12 +116,7 @@ fn write_exr(tmp: &Path, image: &Image, layers: &[(String, Image)]) -> Result<()
             channels.push(channel(format!("{name}.{n}"), img, c));
         }
     }
-    let layer = Layer::new(
-        (w, h),
-        LayerAttributes::default(),
-        Encoding::FAST_LOSSLESS,
-        AnyChannels::sort(channels),
-    );
+    let layer = Layer::new((w, h), LayerAttributes::default(), Encoding::FAST_LOSSLESS, AnyChannels::sort(channels));
     let img = exr::image::Image::from_layer(layer);
     img.write().to_file(tmp).map_err(|e| e.to_string())
 }
@@ -165,18 +125,12 @@ fn write_png(tmp: &Path, image: &Image) -> Result<(), String> {
     let mut buf = Vec::with_capacity(image.pixels.len() * 3);
     for p in &image.pixels {
         for c in p.to_array() {
-            let v = if c.is_finite() {
-                linear_to_srgb(c.clamp(0.0, 1.0))
-            } else {
-                0.0
-            };
+            let v = if c.is_finite() { linear_to_srgb(c.clamp(0.0, 1.0)) } else { 0.0 };
             buf.push((v * 255.0 + 0.5) as u8);
         }
     }
-    let img =
-        image::RgbImage::from_raw(image.width, image.height, buf).ok_or("image size mismatch")?;
-    img.save_with_format(tmp, image::ImageFormat::Png)
-        .map_err(|e| e.to_string())
+    let img = image::RgbImage::from_raw(image.width, image.height, buf).ok_or("image size mismatch")?;
+    img.save_with_format(tmp, image::ImageFormat::Png).map_err(|e| e.to_string())
 }
 
 /// PFM bytes (little-endian, bottom row first, as the format wants).
@@ -229,68 +183,37 @@ pub fn decode_pfm(bytes: &[u8]) -> Result<Image, String> {
     }
     let needed = n as usize * 4;
     if bytes.len() < data_start + needed {
-        return Err(format!(
-            "PFM data truncated: {} of {needed} bytes",
-            bytes.len().saturating_sub(data_start)
-        ));
+        return Err(format!("PFM data truncated: {} of {needed} bytes", bytes.len().saturating_sub(data_start)));
     }
     let data = &bytes[data_start..data_start + needed];
     let little = scale < 0.0;
     let read = |i: usize| {
-        let b = [
-            data[4 * i],
-            data[4 * i + 1],
-            data[4 * i + 2],
-            data[4 * i + 3],
-        ];
-        if little {
-            f32::from_le_bytes(b)
-        } else {
-            f32::from_be_bytes(b)
-        }
+        let b = [data[4 * i], data[4 * i + 1], data[4 * i + 2], data[4 * i + 3]];
+        if little { f32::from_le_bytes(b) } else { f32::from_be_bytes(b) }
     };
     let (w, h) = (width as usize, height as usize);
     let mut pixels = vec![Rgb::BLACK; w * h];
     for y in 0..h {
         for x in 0..w {
             let i = ((h - 1 - y) * w + x) * channels;
-            pixels[y * w + x] = if channels == 3 {
-                Rgb::new(read(i), read(i + 1), read(i + 2))
-            } else {
-                Rgb::splat(read(i))
-            };
+            pixels[y * w + x] =
+                if channels == 3 { Rgb::new(read(i), read(i + 1), read(i + 2)) } else { Rgb::splat(read(i)) };
         }
     }
-    Ok(Image {
-        width,
-        height,
-        pixels,
-    })
+    Ok(Image { width, height, pixels })
 }
 
 /// Reads an image as linear RGB. EXR, PFM and HDR are linear; PNG and JPEG are decoded with
 /// the sRGB curve unless `raw` is set (Mitsuba's `raw` for non-colour data).
 pub fn read_image(path: &Path, raw: bool) -> Result<Image, ImageError> {
-    let rerr = |m: String| ImageError::Read {
-        path: path.into(),
-        message: m,
-    };
+    let rerr = |m: String| ImageError::Read { path: path.into(), message: m };
     let bytes = fs::read(path).map_err(|e| rerr(e.to_string()))?;
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .unwrap_or("")
-        .to_ascii_lowercase();
+    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
     match ext.as_str() {
         "exr" => decode_exr(&bytes).map_err(rerr),
         "pfm" => decode_pfm(&bytes).map_err(rerr),
-        "png" | "jpg" | "jpeg" | "hdr" => {
-            decode_with_image_crate(&bytes, ext == "hdr" || raw).map_err(rerr)
-        }
-        _ => Err(ImageError::Format {
-            path: path.into(),
-            extra: ", or .jpg/.hdr for textures",
-        }),
+        "png" | "jpg" | "jpeg" | "hdr" => decode_with_image_crate(&bytes, ext == "hdr" || raw).map_err(rerr),
+        _ => Err(ImageError::Format { path: path.into(), extra: ", or .jpg/.hdr for textures" }),
     }
 }
 
@@ -308,16 +231,10 @@ pub fn decode_exr(bytes: &[u8]) -> Result<Image, String> {
         )
         .first_valid_layer()
         .all_attributes();
-    let img = reader
-        .from_buffered(std::io::Cursor::new(bytes))
-        .map_err(|e| e.to_string())?;
+    let img = reader.from_buffered(std::io::Cursor::new(bytes)).map_err(|e| e.to_string())?;
     let size = img.layer_data.size;
     let (_, pixels) = img.layer_data.channel_data.pixels;
-    Ok(Image {
-        width: size.width() as u32,
-        height: size.height() as u32,
-        pixels,
-    })
+    Ok(Image { width: size.width() as u32, height: size.height() as u32, pixels })
 }
 
 fn decode_with_image_crate(bytes: &[u8], linear: bool) -> Result<Image, String> {
@@ -331,11 +248,7 @@ fn decode_with_image_crate(bytes: &[u8], linear: bool) -> Result<Image, String> 
             if linear { c } else { c.map(srgb_to_linear) }
         })
         .collect();
-    Ok(Image {
-        width: w,
-        height: h,
-        pixels,
-    })
+    Ok(Image { width: w, height: h, pixels })
 }
 
 #[cfg(test)]
@@ -343,13 +256,7 @@ mod tests {
     use super::*;
 
     fn sample_image() -> Image {
-        Image {
-            width: 3,
-            height: 2,
-            pixels: (0..6)
-                .map(|i| Rgb::new(i as f32, 0.5 * i as f32, 0.25))
-                .collect(),
-        }
+        Image { width: 3, height: 2, pixels: (0..6).map(|i| Rgb::new(i as f32, 0.5 * i as f32, 0.25)).collect() }
     }
 
     #[test]
@@ -382,9 +289,6 @@ mod tests {
     #[test]
     fn unwritable_paths_fail_early() {
         assert!(check_writable(Path::new("/nonexistent-dir/x.exr")).is_err());
-        assert!(matches!(
-            check_writable(Path::new("out.tiff")),
-            Err(ImageError::Format { .. })
-        ));
+        assert!(matches!(check_writable(Path::new("out.tiff")), Err(ImageError::Format { .. })));
     }
 }

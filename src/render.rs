@@ -55,13 +55,7 @@ pub struct RenderOptions {
 
 impl Default for RenderOptions {
     fn default() -> Self {
-        RenderOptions {
-            spp: 16,
-            seed: 0,
-            threads: None,
-            time_limit: None,
-            tile_size: 32,
-        }
+        RenderOptions { spp: 16, seed: 0, threads: None, time_limit: None, tile_size: 32 }
     }
 }
 
@@ -99,10 +93,7 @@ pub fn pass_schedule(spp: u32) -> Vec<u32> {
 /// Runs `f` on a pool of `threads` workers (or the global pool).
 pub fn with_threads<T: Send>(threads: Option<usize>, f: impl FnOnce() -> T + Send) -> T {
     match threads {
-        Some(n) => match rayon::ThreadPoolBuilder::new()
-            .num_threads(n.max(1))
-            .build()
-        {
+        Some(n) => match rayon::ThreadPoolBuilder::new().num_threads(n.max(1)).build() {
             Ok(pool) => pool.install(f),
             Err(_) => f(),
         },
@@ -117,9 +108,7 @@ pub fn render(
     opts: &RenderOptions,
     control: &dyn RenderControl,
 ) -> RenderOutput {
-    with_threads(opts.threads, || {
-        render_in_pool(scene, integrator, opts, control)
-    })
+    with_threads(opts.threads, || render_in_pool(scene, integrator, opts, control))
 }
 
 fn render_in_pool(
@@ -133,9 +122,8 @@ fn render_in_pool(
     let layer_names = integrator.layer_names();
     let mut film = Film::new(w, h, layer_names.len(), scene.sensor.filter);
     let ts = opts.tile_size.max(1);
-    let tiles: Vec<(u32, u32)> = (0..h.div_ceil(ts))
-        .flat_map(|ty| (0..w.div_ceil(ts)).map(move |tx| (tx * ts, ty * ts)))
-        .collect();
+    let tiles: Vec<(u32, u32)> =
+        (0..h.div_ceil(ts)).flat_map(|ty| (0..w.div_ceil(ts)).map(move |tx| (tx * ts, ty * ts))).collect();
     let total = w as u64 * h as u64 * opts.spp as u64;
     let done = AtomicU64::new(0);
     let rays = AtomicU64::new(0);
@@ -157,10 +145,7 @@ fn render_in_pool(
                 let (x1, y1) = ((x0 + ts).min(w), (y0 + ts).min(h));
                 let mut tile = film.tile(x0, y0, x1, y1);
                 let mut sampler = Sampler::new(scene.sensor.sampler, opts.seed);
-                let mut ctx = SampleContext {
-                    sampler: &mut sampler,
-                    rays: 0,
-                };
+                let mut ctx = SampleContext { sampler: &mut sampler, rays: 0 };
                 let mut values = [Rgb::BLACK; MAX_LAYERS];
                 let n_layers = layer_names.len();
                 for y in y0..y1 {

@@ -23,10 +23,7 @@ impl Pcg32 {
 
     /// A generator for `seed` on stream `stream`.
     pub fn new(seed: u64, stream: u64) -> Pcg32 {
-        let mut r = Pcg32 {
-            state: 0,
-            inc: (stream << 1) | 1,
-        };
+        let mut r = Pcg32 { state: 0, inc: (stream << 1) | 1 };
         r.next_u32();
         r.state = r.state.wrapping_add(seed);
         r.next_u32();
@@ -79,12 +76,7 @@ pub fn mix64(mut k: u64) -> u64 {
 pub fn hash_words(words: &[u64]) -> u64 {
     let mut h = 0x243f6a8885a308d3u64;
     for &w in words {
-        h = mix64(
-            h ^ w
-                .wrapping_add(0x9e3779b97f4a7c15)
-                .wrapping_add(h << 6)
-                .wrapping_add(h >> 2),
-        );
+        h = mix64(h ^ w.wrapping_add(0x9e3779b97f4a7c15).wrapping_add(h << 6).wrapping_add(h >> 2));
     }
     h
 }
@@ -113,14 +105,7 @@ pub struct Sampler {
 impl Sampler {
     /// A sampler for render seed `seed`; call [`Sampler::start`] before drawing.
     pub fn new(kind: SamplerKind, seed: u64) -> Sampler {
-        Sampler {
-            kind,
-            seed,
-            stream_hash: 0,
-            index: 0,
-            dimension: 0,
-            rng: Pcg32::new(seed, 0),
-        }
+        Sampler { kind, seed, stream_hash: 0, index: 0, dimension: 0, rng: Pcg32::new(seed, 0) }
     }
 
     /// The sequence this sampler draws.
@@ -135,10 +120,7 @@ impl Sampler {
         self.index = index;
         self.dimension = 0;
         if self.kind == SamplerKind::Independent {
-            self.rng = Pcg32::new(
-                hash_words(&[self.stream_hash, index as u64]),
-                self.stream_hash,
-            );
+            self.rng = Pcg32::new(hash_words(&[self.stream_hash, index as u64]), self.stream_hash);
         }
     }
 
@@ -150,10 +132,7 @@ impl Sampler {
             SamplerKind::Sobol => {
                 let dim_seed = self.dimension_seed();
                 let i = nested_uniform_scramble(self.index, dim_seed as u32);
-                u32_to_unit(nested_uniform_scramble(
-                    sobol_bits(i, 0),
-                    (dim_seed >> 32) as u32,
-                ))
+                u32_to_unit(nested_uniform_scramble(sobol_bits(i, 0), (dim_seed >> 32) as u32))
             }
         }
     }

@@ -63,33 +63,16 @@ impl Accel {
                 bounds = bounds.union(&b);
                 // CWBVH quantises child boxes on a per-node exponent grid, which breaks down for
                 // boxes of zero thickness (axis-aligned walls): pad every box a little.
-                let pad = 1e-5 * b.extent().max_element()
-                    + 1e-6 * (1.0 + b.max.abs().max(b.min.abs()).max_element());
+                let pad = 1e-5 * b.extent().max_element() + 1e-6 * (1.0 + b.max.abs().max(b.min.abs()).max_element());
                 obvhs::aabb::Aabb::new((b.min - pad).into(), (b.max + pad).into())
             })
             .collect();
         if prims.is_empty() {
-            return Accel {
-                bvh: CwBvh::default(),
-                prims,
-                bounds,
-            };
+            return Accel { bvh: CwBvh::default(), prims, bounds };
         }
-        let bvh = obvhs::cwbvh::builder::build_cwbvh(
-            &aabbs,
-            BvhBuildParams::medium_build(),
-            &mut Default::default(),
-        );
-        let ordered: Vec<Prim> = bvh
-            .primitive_indices
-            .iter()
-            .map(|&i| prims[i as usize])
-            .collect();
-        Accel {
-            bvh,
-            prims: ordered,
-            bounds,
-        }
+        let bvh = obvhs::cwbvh::builder::build_cwbvh(&aabbs, BvhBuildParams::medium_build(), &mut Default::default());
+        let ordered: Vec<Prim> = bvh.primitive_indices.iter().map(|&i| prims[i as usize]).collect();
+        Accel { bvh, prims: ordered, bounds }
     }
 
     /// Number of primitives in the BVH.
@@ -109,21 +92,13 @@ impl Accel {
 
     #[inline]
     fn to_bvh_ray(ray: &Ray) -> Option<obvhs::ray::Ray> {
-        if !(ray.o.is_finite() && ray.d.is_finite())
-            || ray.d == crate::math::Vec3::ZERO
-            || self_empty(ray)
-        {
+        if !(ray.o.is_finite() && ray.d.is_finite()) || ray.d == crate::math::Vec3::ZERO || self_empty(ray) {
             return None;
         }
         // obvhs picks the traversal octant from the sign of each direction component but the slab
         // inverse from its signum: a -0.0 component would disagree with itself, so make it +0.0.
         let d = Vec3A::from(ray.d) + Vec3A::ZERO;
-        Some(obvhs::ray::Ray::new(
-            Vec3A::from(ray.o),
-            d,
-            ray.t_min,
-            ray.t_max,
-        ))
+        Some(obvhs::ray::Ray::new(Vec3A::from(ray.o), d, ray.t_min, ray.t_max))
     }
 
     /// The nearest hit along `ray` within `[t_min, t_max]`.
@@ -147,12 +122,7 @@ impl Accel {
             return None;
         }
         let p = &self.prims[hit.primitive_id as usize];
-        Some(Hit {
-            t: hit.t,
-            shape: p.shape,
-            index: p.index,
-            local,
-        })
+        Some(Hit { t: hit.t, shape: p.shape, index: p.index, local })
     }
 
     /// True when anything blocks `ray` within `[t_min, t_max]` (any-hit, stops at the first).
@@ -165,9 +135,7 @@ impl Accel {
             return false;
         };
         let prims = &self.prims;
-        !self
-            .bvh
-            .ray_traverse_miss(r, |r, id| prims[id].intersect(r).0)
+        !self.bvh.ray_traverse_miss(r, |r, id| prims[id].intersect(r).0)
     }
 
     /// The nearest hit found by testing every primitive: for tests and benchmarks.
@@ -178,12 +146,7 @@ impl Accel {
             let (t, local) = p.intersect(&r);
             if t < r.tmax {
                 r.tmax = t;
-                best = Some(Hit {
-                    t,
-                    shape: p.shape,
-                    index: p.index,
-                    local,
-                });
+                best = Some(Hit { t, shape: p.shape, index: p.index, local });
             }
         }
         best

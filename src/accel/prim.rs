@@ -31,27 +31,12 @@ impl Prim {
         if !(n.length_squared() > 0.0) || !n.is_finite() {
             return None;
         }
-        Some(Prim {
-            kind: PrimKind::Triangle {
-                v0: v[0].into(),
-                e1: e1.into(),
-                e2: e2.into(),
-            },
-            shape,
-            index,
-        })
+        Some(Prim { kind: PrimKind::Triangle { v0: v[0].into(), e1: e1.into(), e2: e2.into() }, shape, index })
     }
 
     /// A sphere primitive.
     pub fn sphere(s: &Sphere, shape: u32) -> Prim {
-        Prim {
-            kind: PrimKind::Sphere {
-                center: s.center.into(),
-                radius: s.radius,
-            },
-            shape,
-            index: 0,
-        }
+        Prim { kind: PrimKind::Sphere { center: s.center.into(), radius: s.radius }, shape, index: 0 }
     }
 
     /// A disk primitive.
@@ -62,11 +47,7 @@ impl Prim {
             rows: rows.map(|r| Vec3A::new(r.x, r.y, r.z)),
             offset: Vec3A::new(rows[0].w, rows[1].w, rows[2].w),
         };
-        Prim {
-            kind,
-            shape,
-            index: 0,
-        }
+        Prim { kind, shape, index: 0 }
     }
 
     /// Bounding box.
@@ -79,10 +60,9 @@ impl Prim {
                 }
                 b
             }
-            PrimKind::Sphere { center, radius } => Aabb::new(
-                (center - Vec3A::splat(radius)).into(),
-                (center + Vec3A::splat(radius)).into(),
-            ),
+            PrimKind::Sphere { center, radius } => {
+                Aabb::new((center - Vec3A::splat(radius)).into(), (center + Vec3A::splat(radius)).into())
+            }
             PrimKind::Disk { rows, offset } => {
                 // invert the affine map for the four corners of the bounding square
                 let m = glam::Mat3A::from_cols(rows[0], rows[1], rows[2]).transpose();
@@ -121,11 +101,7 @@ impl Prim {
                     return MISS;
                 }
                 let t = e2.dot(q) * inv;
-                if t > r.tmin && t < r.tmax {
-                    (t, Vec2::new(b1, b2))
-                } else {
-                    MISS
-                }
+                if t > r.tmin && t < r.tmax { (t, Vec2::new(b1, b2)) } else { MISS }
             }
             PrimKind::Sphere { center, radius } => {
                 // Numerically careful form (Haines et al., Ray Tracing Gems ch. 7): the
@@ -156,16 +132,8 @@ impl Prim {
                 }
             }
             PrimKind::Disk { rows, offset } => {
-                let o = Vec3A::new(
-                    rows[0].dot(r.origin),
-                    rows[1].dot(r.origin),
-                    rows[2].dot(r.origin),
-                ) + offset;
-                let d = Vec3A::new(
-                    rows[0].dot(r.direction),
-                    rows[1].dot(r.direction),
-                    rows[2].dot(r.direction),
-                );
+                let o = Vec3A::new(rows[0].dot(r.origin), rows[1].dot(r.origin), rows[2].dot(r.origin)) + offset;
+                let d = Vec3A::new(rows[0].dot(r.direction), rows[1].dot(r.direction), rows[2].dot(r.direction));
                 if d.z == 0.0 {
                     return MISS;
                 }
@@ -175,11 +143,7 @@ impl Prim {
                 }
                 let x = o.x + t * d.x;
                 let y = o.y + t * d.y;
-                if x * x + y * y <= 1.0 {
-                    (t, Vec2::new(x, y))
-                } else {
-                    MISS
-                }
+                if x * x + y * y <= 1.0 { (t, Vec2::new(x, y)) } else { MISS }
             }
         }
     }

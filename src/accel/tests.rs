@@ -13,15 +13,7 @@ fn random_scene(rng: &mut Pcg32) -> Vec<Shape> {
         }
         indices.push([3 * i, 3 * i + 1, 3 * i + 2]);
     }
-    let mesh = TriangleMesh::new(
-        positions,
-        vec![],
-        vec![],
-        indices,
-        &Transform::IDENTITY,
-        true,
-    )
-    .unwrap();
+    let mesh = TriangleMesh::new(positions, vec![], vec![], indices, &Transform::IDENTITY, true).unwrap();
     let mut shapes = vec![Shape {
         geometry: ShapeGeometry::Mesh(mesh),
         bsdf: 0,
@@ -84,10 +76,7 @@ fn bvh_matches_brute_force() {
         if let Some(b) = b {
             // a shadow ray stopping short of the nearest hit is not occluded
             let short = Ray::bounded(o, d, 0.0, b.t * 0.999);
-            assert_eq!(
-                accel.occluded(&short),
-                accel.intersect_brute_force(&short).is_some()
-            );
+            assert_eq!(accel.occluded(&short), accel.intersect_brute_force(&short).is_some());
         }
     }
     assert!(hits > 2000, "too few hits ({hits}) to be a meaningful test");
@@ -113,49 +102,21 @@ fn empty_and_single_primitive_scenes() {
     let h = accel.intersect(&Ray::new(Vec3::ZERO, Vec3::Z)).unwrap();
     assert!((h.t - 4.0).abs() < 1e-5);
     // from inside, the far side
-    let h = accel
-        .intersect(&Ray::new(Vec3::new(0.0, 0.0, 5.0), Vec3::Z))
-        .unwrap();
+    let h = accel.intersect(&Ray::new(Vec3::new(0.0, 0.0, 5.0), Vec3::Z)).unwrap();
     assert!((h.t - 1.0).abs() < 1e-5);
     // non-finite rays hit nothing rather than misbehave
-    assert!(
-        accel
-            .intersect(&Ray::new(Vec3::new(f32::NAN, 0.0, 0.0), Vec3::Z))
-            .is_none()
-    );
+    assert!(accel.intersect(&Ray::new(Vec3::new(f32::NAN, 0.0, 0.0), Vec3::Z)).is_none());
 }
 
 #[test]
 fn degenerate_triangles_are_skipped() {
-    let p = vec![
-        Vec3::ZERO,
-        Vec3::X,
-        Vec3::X * 2.0,
-        Vec3::ZERO,
-        Vec3::X,
-        Vec3::Y,
-    ];
-    let mesh = TriangleMesh::new(
-        p,
-        vec![],
-        vec![],
-        vec![[0, 1, 2], [3, 4, 5]],
-        &Transform::IDENTITY,
-        true,
-    )
-    .unwrap();
-    let s = Shape {
-        geometry: ShapeGeometry::Mesh(mesh),
-        bsdf: 0,
-        emitter: None,
-        flip_normals: false,
-        name: "m".into(),
-    };
+    let p = vec![Vec3::ZERO, Vec3::X, Vec3::X * 2.0, Vec3::ZERO, Vec3::X, Vec3::Y];
+    let mesh = TriangleMesh::new(p, vec![], vec![], vec![[0, 1, 2], [3, 4, 5]], &Transform::IDENTITY, true).unwrap();
+    let s =
+        Shape { geometry: ShapeGeometry::Mesh(mesh), bsdf: 0, emitter: None, flip_normals: false, name: "m".into() };
     let accel = Accel::build(&[s]);
     assert_eq!(accel.primitive_count(), 1);
-    let h = accel
-        .intersect(&Ray::new(Vec3::new(0.2, 0.2, 1.0), -Vec3::Z))
-        .unwrap();
+    let h = accel.intersect(&Ray::new(Vec3::new(0.2, 0.2, 1.0), -Vec3::Z)).unwrap();
     assert_eq!(h.index, 1);
 }
 
@@ -166,11 +127,7 @@ fn flat_axis_aligned_geometry() {
         let mut idx = Vec::new();
         for i in 0..n {
             let x = i as f32 * 2.0;
-            p.extend([
-                Vec3::new(x, 0.0, 0.0),
-                Vec3::new(x + 1.0, 0.0, 0.0),
-                Vec3::new(x, 1.0, 0.0),
-            ]);
+            p.extend([Vec3::new(x, 0.0, 0.0), Vec3::new(x + 1.0, 0.0, 0.0), Vec3::new(x, 1.0, 0.0)]);
             idx.push([3 * i as u32, 3 * i as u32 + 1, 3 * i as u32 + 2]);
         }
         let mesh = TriangleMesh::new(p, vec![], vec![], idx, &Transform::IDENTITY, true).unwrap();

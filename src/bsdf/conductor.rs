@@ -13,25 +13,12 @@ pub struct Conductor {
 }
 
 impl Conductor {
-    pub(super) fn sample(
-        &self,
-        uv: Vec2,
-        wi: Vec3,
-        _u1: f32,
-        _u2: Vec2,
-        _m: TransportMode,
-    ) -> Option<BsdfSample> {
+    pub(super) fn sample(&self, uv: Vec2, wi: Vec3, _u1: f32, _u2: Vec2, _m: TransportMode) -> Option<BsdfSample> {
         if wi.z <= 0.0 {
             return None;
         }
         let weight = self.specular_reflectance.eval(uv) * fresnel_conductor(wi.z, self.eta, self.k);
-        Some(BsdfSample {
-            wo: reflect_local(wi),
-            weight,
-            pdf: 1.0,
-            eta: 1.0,
-            delta: true,
-        })
+        Some(BsdfSample { wo: reflect_local(wi), weight, pdf: 1.0, eta: 1.0, delta: true })
     }
 
     pub(super) fn eval(&self, _uv: Vec2, _wi: Vec3, _wo: Vec3, _m: TransportMode) -> Rgb {
@@ -43,10 +30,7 @@ impl Conductor {
     }
 
     pub(super) fn lobes(&self) -> Lobes {
-        Lobes {
-            delta: true,
-            ..Default::default()
-        }
+        Lobes { delta: true, ..Default::default() }
     }
 }
 
@@ -60,14 +44,7 @@ pub struct RoughConductor {
 }
 
 impl RoughConductor {
-    pub(super) fn sample(
-        &self,
-        uv: Vec2,
-        wi: Vec3,
-        _u1: f32,
-        u2: Vec2,
-        _m: TransportMode,
-    ) -> Option<BsdfSample> {
+    pub(super) fn sample(&self, uv: Vec2, wi: Vec3, _u1: f32, u2: Vec2, _m: TransportMode) -> Option<BsdfSample> {
         if wi.z <= 0.0 {
             return None;
         }
@@ -81,20 +58,10 @@ impl RoughConductor {
             return None;
         }
         let f = fresnel_conductor(wi.dot(m), self.eta, self.k);
-        let normal_weight = if d.sample_visible {
-            d.g1(wo, m)
-        } else {
-            d.g(wi, wo, m) * wi.dot(m) / (wi.z * m.z)
-        };
+        let normal_weight = if d.sample_visible { d.g1(wo, m) } else { d.g(wi, wo, m) * wi.dot(m) / (wi.z * m.z) };
         let weight = self.specular_reflectance.eval(uv) * f * normal_weight;
         let pdf = pdf_m / (4.0 * wo.dot(m));
-        Some(BsdfSample {
-            wo,
-            weight,
-            pdf,
-            eta: 1.0,
-            delta: false,
-        })
+        Some(BsdfSample { wo, weight, pdf, eta: 1.0, delta: false })
     }
 
     pub(super) fn eval(&self, uv: Vec2, wi: Vec3, wo: Vec3, _m: TransportMode) -> Rgb {
@@ -123,9 +90,6 @@ impl RoughConductor {
     }
 
     pub(super) fn lobes(&self) -> Lobes {
-        Lobes {
-            glossy: true,
-            ..Default::default()
-        }
+        Lobes { glossy: true, ..Default::default() }
     }
 }

@@ -1,6 +1,4 @@
-use super::fresnel::{
-    fresnel_dielectric, reflect_about, reflect_local, refract_about, refract_local,
-};
+use super::fresnel::{fresnel_dielectric, reflect_about, reflect_local, refract_about, refract_local};
 use super::{BsdfSample, Lobes, Microfacet, TransportMode};
 use crate::math::{Rgb, Vec2, Vec3};
 use crate::texture::Texture;
@@ -9,11 +7,7 @@ use crate::texture::Texture;
 /// power (importance transport) is not.
 #[inline]
 fn radiance_scale(mode: TransportMode, eta_ti: f32) -> f32 {
-    if mode == TransportMode::Radiance {
-        eta_ti * eta_ti
-    } else {
-        1.0
-    }
+    if mode == TransportMode::Radiance { eta_ti * eta_ti } else { 1.0 }
 }
 
 /// A smooth dielectric interface (Mitsuba's `dielectric`): Fresnel-weighted choice between
@@ -27,37 +21,18 @@ pub struct Dielectric {
 }
 
 impl Dielectric {
-    pub(super) fn sample(
-        &self,
-        uv: Vec2,
-        wi: Vec3,
-        u1: f32,
-        _u2: Vec2,
-        mode: TransportMode,
-    ) -> Option<BsdfSample> {
+    pub(super) fn sample(&self, uv: Vec2, wi: Vec3, u1: f32, _u2: Vec2, mode: TransportMode) -> Option<BsdfSample> {
         if wi.z == 0.0 {
             return None;
         }
         let (r, cos_t, eta_it, eta_ti) = fresnel_dielectric(wi.z, self.eta);
         if u1 < r {
             let weight = self.specular_reflectance.eval(uv);
-            Some(BsdfSample {
-                wo: reflect_local(wi),
-                weight,
-                pdf: r,
-                eta: 1.0,
-                delta: true,
-            })
+            Some(BsdfSample { wo: reflect_local(wi), weight, pdf: r, eta: 1.0, delta: true })
         } else {
             let wo = refract_local(wi, cos_t, eta_ti);
             let weight = self.specular_transmittance.eval(uv) * radiance_scale(mode, eta_ti);
-            Some(BsdfSample {
-                wo,
-                weight,
-                pdf: 1.0 - r,
-                eta: eta_it,
-                delta: true,
-            })
+            Some(BsdfSample { wo, weight, pdf: 1.0 - r, eta: eta_it, delta: true })
         }
     }
 
@@ -70,11 +45,7 @@ impl Dielectric {
     }
 
     pub(super) fn lobes(&self) -> Lobes {
-        Lobes {
-            delta: true,
-            transmission: true,
-            ..Default::default()
-        }
+        Lobes { delta: true, transmission: true, ..Default::default() }
     }
 }
 
@@ -88,14 +59,7 @@ pub struct ThinDielectric {
 }
 
 impl ThinDielectric {
-    pub(super) fn sample(
-        &self,
-        uv: Vec2,
-        wi: Vec3,
-        u1: f32,
-        _u2: Vec2,
-        _mode: TransportMode,
-    ) -> Option<BsdfSample> {
+    pub(super) fn sample(&self, uv: Vec2, wi: Vec3, u1: f32, _u2: Vec2, _mode: TransportMode) -> Option<BsdfSample> {
         if wi.z == 0.0 {
             return None;
         }
@@ -131,11 +95,7 @@ impl ThinDielectric {
     }
 
     pub(super) fn lobes(&self) -> Lobes {
-        Lobes {
-            delta: true,
-            transmission: true,
-            ..Default::default()
-        }
+        Lobes { delta: true, transmission: true, ..Default::default() }
     }
 }
 
@@ -166,14 +126,7 @@ impl RoughDielectric {
         Some((m, reflect, eta_it))
     }
 
-    pub(super) fn sample(
-        &self,
-        uv: Vec2,
-        wi: Vec3,
-        u1: f32,
-        u2: Vec2,
-        mode: TransportMode,
-    ) -> Option<BsdfSample> {
+    pub(super) fn sample(&self, uv: Vec2, wi: Vec3, u1: f32, u2: Vec2, mode: TransportMode) -> Option<BsdfSample> {
         if wi.z == 0.0 {
             return None;
         }
@@ -187,11 +140,7 @@ impl RoughDielectric {
         let d = &self.distribution;
         // throughput of the normal sample: G1(wo) for visible sampling, else the full ratio
         let normal_weight = |wo: Vec3| {
-            if d.sample_visible {
-                d.g1(wo, m)
-            } else {
-                d.g(wi, wo, m) * wi.dot(m).abs() / (wi.z.abs() * m.z)
-            }
+            if d.sample_visible { d.g1(wo, m) } else { d.g(wi, wo, m) * wi.dot(m).abs() / (wi.z.abs() * m.z) }
         };
         if u1 < f {
             let wo = reflect_about(wi, m);
@@ -200,13 +149,7 @@ impl RoughDielectric {
             }
             let pdf = pdf_m * f / (4.0 * wo.dot(m).abs());
             let weight = self.specular_reflectance.eval(uv) * normal_weight(wo);
-            Some(BsdfSample {
-                wo,
-                weight,
-                pdf,
-                eta: 1.0,
-                delta: false,
-            })
+            Some(BsdfSample { wo, weight, pdf, eta: 1.0, delta: false })
         } else {
             let wo = refract_about(wi, m, cos_t, eta_ti).normalize_or_zero();
             if wo.z * wi.z >= 0.0 {
@@ -215,15 +158,8 @@ impl RoughDielectric {
             let denom = wi.dot(m) + eta_it * wo.dot(m);
             let dwh_dwo = eta_it * eta_it * wo.dot(m).abs() / (denom * denom);
             let pdf = pdf_m * (1.0 - f) * dwh_dwo;
-            let weight = self.specular_transmittance.eval(uv)
-                * (normal_weight(wo) * radiance_scale(mode, eta_ti));
-            Some(BsdfSample {
-                wo,
-                weight,
-                pdf,
-                eta: eta_it,
-                delta: false,
-            })
+            let weight = self.specular_transmittance.eval(uv) * (normal_weight(wo) * radiance_scale(mode, eta_ti));
+            Some(BsdfSample { wo, weight, pdf, eta: eta_it, delta: false })
         }
     }
 
@@ -242,8 +178,7 @@ impl RoughDielectric {
         } else {
             let denom = wi.dot(m) + eta_it * wo.dot(m);
             let scale = radiance_scale(mode, 1.0 / eta_it);
-            let v =
-                scale * d * g * eta_it * eta_it * wi.dot(m) * wo.dot(m) / (wi.z * denom * denom);
+            let v = scale * d * g * eta_it * eta_it * wi.dot(m) * wo.dot(m) / (wi.z * denom * denom);
             self.specular_transmittance.eval(uv) * ((1.0 - f) * v.abs())
         }
     }
@@ -267,10 +202,6 @@ impl RoughDielectric {
     }
 
     pub(super) fn lobes(&self) -> Lobes {
-        Lobes {
-            glossy: true,
-            transmission: true,
-            ..Default::default()
-        }
+        Lobes { glossy: true, transmission: true, ..Default::default() }
     }
 }

@@ -9,14 +9,7 @@ pub struct Diffuse {
 }
 
 impl Diffuse {
-    pub(super) fn sample(
-        &self,
-        uv: Vec2,
-        wi: Vec3,
-        _u1: f32,
-        u2: Vec2,
-        _m: TransportMode,
-    ) -> Option<BsdfSample> {
+    pub(super) fn sample(&self, uv: Vec2, wi: Vec3, _u1: f32, u2: Vec2, _m: TransportMode) -> Option<BsdfSample> {
         if wi.z <= 0.0 {
             return None;
         }
@@ -25,13 +18,7 @@ impl Diffuse {
         if pdf <= 0.0 {
             return None;
         }
-        Some(BsdfSample {
-            wo,
-            weight: self.reflectance.eval(uv),
-            pdf,
-            eta: 1.0,
-            delta: false,
-        })
+        Some(BsdfSample { wo, weight: self.reflectance.eval(uv), pdf, eta: 1.0, delta: false })
     }
 
     pub(super) fn eval(&self, uv: Vec2, wi: Vec3, wo: Vec3, _m: TransportMode) -> Rgb {
@@ -42,17 +29,10 @@ impl Diffuse {
     }
 
     pub(super) fn pdf(&self, _uv: Vec2, wi: Vec3, wo: Vec3) -> f32 {
-        if wi.z <= 0.0 {
-            0.0
-        } else {
-            warp::cosine_hemisphere_pdf(wo)
-        }
+        if wi.z <= 0.0 { 0.0 } else { warp::cosine_hemisphere_pdf(wo) }
     }
 
     pub(super) fn lobes(&self) -> Lobes {
-        Lobes {
-            diffuse: true,
-            ..Default::default()
-        }
+        Lobes { diffuse: true, ..Default::default() }
     }
 }

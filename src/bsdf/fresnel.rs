@@ -10,11 +10,7 @@ use crate::math::{Rgb, Vec3, safe_sqrt};
 #[inline]
 pub fn fresnel_dielectric(cos_i: f32, eta: f32) -> (f32, f32, f32, f32) {
     let outside = cos_i >= 0.0;
-    let (eta_it, eta_ti) = if outside {
-        (eta, 1.0 / eta)
-    } else {
-        (1.0 / eta, eta)
-    };
+    let (eta_it, eta_ti) = if outside { (eta, 1.0 / eta) } else { (1.0 / eta, eta) };
     let cos_t_sqr = 1.0 - eta_ti * eta_ti * (1.0 - cos_i * cos_i);
     if cos_t_sqr <= 0.0 {
         return (1.0, 0.0, eta_it, eta_ti);
@@ -53,11 +49,7 @@ pub fn fresnel_conductor(cos_i: f32, eta: Rgb, k: Rgb) -> Rgb {
         let t4 = t2 * sin2;
         let rp = rs * (t3 - t4) / (t3 + t4);
         let r = 0.5 * (rp + rs);
-        if r.is_finite() {
-            r.clamp(0.0, 1.0)
-        } else {
-            1.0
-        }
+        if r.is_finite() { r.clamp(0.0, 1.0) } else { 1.0 }
     };
     Rgb::new(f(eta.r, k.r), f(eta.g, k.g), f(eta.b, k.b))
 }
@@ -143,10 +135,7 @@ mod tests {
                 let mu = (i as f64 + 0.5) / n as f64;
                 sum += fresnel_dielectric(mu as f32, eta).0 as f64 * mu * 2.0 / n as f64;
             }
-            assert!(
-                (sum as f32 - fresnel_diffuse_reflectance(eta)).abs() < 0.01,
-                "eta {eta}: {sum}"
-            );
+            assert!((sum as f32 - fresnel_diffuse_reflectance(eta)).abs() < 0.01, "eta {eta}: {sum}");
         }
     }
 }

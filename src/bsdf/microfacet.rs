@@ -23,18 +23,8 @@ pub struct Microfacet {
 
 impl Microfacet {
     /// A distribution; roughness is clamped to 1e-4 so that evaluation stays finite.
-    pub fn new(
-        kind: MicrofacetType,
-        alpha_u: f32,
-        alpha_v: f32,
-        sample_visible: bool,
-    ) -> Microfacet {
-        Microfacet {
-            kind,
-            alpha_u: alpha_u.max(1e-4),
-            alpha_v: alpha_v.max(1e-4),
-            sample_visible,
-        }
+    pub fn new(kind: MicrofacetType, alpha_u: f32, alpha_v: f32, sample_visible: bool) -> Microfacet {
+        Microfacet { kind, alpha_u: alpha_u.max(1e-4), alpha_v: alpha_v.max(1e-4), sample_visible }
     }
 
     /// Normal density `D(m)` (per unit projected area: ∫D(m) cos θm dm = 1).
@@ -68,8 +58,7 @@ impl Microfacet {
             MicrofacetType::Ggx => 2.0 / (1.0 + (1.0 + tan2).sqrt()),
             MicrofacetType::Beckmann => {
                 let a = 1.0 / tan2.sqrt() as f64;
-                let lambda =
-                    (erf(a) - 1.0) * 0.5 + (-a * a).exp() / (2.0 * a * std::f64::consts::PI.sqrt());
+                let lambda = (erf(a) - 1.0) * 0.5 + (-a * a).exp() / (2.0 * a * std::f64::consts::PI.sqrt());
                 (1.0 / (1.0 + lambda)) as f32
             }
         }
@@ -134,11 +123,7 @@ impl Microfacet {
     fn sample_visible_ggx(&self, wi: Vec3, u: Vec2) -> Vec3 {
         let vh = Vec3::new(self.alpha_u * wi.x, self.alpha_v * wi.y, wi.z).normalize();
         let len2 = vh.x * vh.x + vh.y * vh.y;
-        let t1 = if len2 > 0.0 {
-            Vec3::new(-vh.y, vh.x, 0.0) / len2.sqrt()
-        } else {
-            Vec3::X
-        };
+        let t1 = if len2 > 0.0 { Vec3::new(-vh.y, vh.x, 0.0) / len2.sqrt() } else { Vec3::X };
         let t2 = vh.cross(t1);
         let r = u.x.sqrt();
         let phi = 2.0 * PI * u.y;
@@ -156,11 +141,7 @@ impl Microfacet {
         let wis = Vec3::new(self.alpha_u * wi.x, self.alpha_v * wi.y, wi.z).normalize();
         let (cos_phi, sin_phi) = {
             let r = (wis.x * wis.x + wis.y * wis.y).sqrt();
-            if r > 1e-7 {
-                (wis.x / r, wis.y / r)
-            } else {
-                (1.0, 0.0)
-            }
+            if r > 1e-7 { (wis.x / r, wis.y / r) } else { (1.0, 0.0) }
         };
         let (sx, sy) = beckmann_sample_slopes(wis.z, u);
         // rotate and unstretch
@@ -230,8 +211,7 @@ pub fn erf(x: f64) -> f64 {
                 + t * (0.096_784_18
                     + t * (-0.186_288_06
                         + t * (0.278_868_07
-                            + t * (-1.135_203_98
-                                + t * (1.488_515_87 + t * (-0.822_152_23 + t * 0.170_872_77))))))));
+                            + t * (-1.135_203_98 + t * (1.488_515_87 + t * (-0.822_152_23 + t * 0.170_872_77))))))));
     let erfc = t * poly.exp();
     if x >= 0.0 { 1.0 - erfc } else { erfc - 1.0 }
 }
@@ -319,25 +299,17 @@ mod tests {
                     sum += d.d(m) as f64 * z * (2.0 * std::f64::consts::PI) / (n * n) as f64;
                 }
             }
-            assert!(
-                (sum - 1.0).abs() < 0.02 + if d.alpha_u < 0.2 { 0.05 } else { 0.0 },
-                "{d:?}: {sum}"
-            );
+            assert!((sum - 1.0).abs() < 0.02 + if d.alpha_u < 0.2 { 0.05 } else { 0.0 }, "{d:?}: {sum}");
         }
     }
 
     #[test]
     fn sampled_normals_chi2() {
         for d in distributions() {
-            for wi in [
-                Vec3::new(0.0, 0.0, 1.0),
-                Vec3::new(0.6, 0.3, 0.5).normalize(),
-                Vec3::new(-0.9, 0.1, 0.1).normalize(),
-            ] {
-                let mut t = crate::stats::chi2::SphereChi2::new(
-                    |u| Some(d.sample(wi, u).0),
-                    |m| d.pdf(wi, m),
-                );
+            for wi in
+                [Vec3::new(0.0, 0.0, 1.0), Vec3::new(0.6, 0.3, 0.5).normalize(), Vec3::new(-0.9, 0.1, 0.1).normalize()]
+            {
+                let mut t = crate::stats::chi2::SphereChi2::new(|u| Some(d.sample(wi, u).0), |m| d.pdf(wi, m));
                 t.sample_count = 300_000;
                 let r = t.run();
                 assert!(r.ok(), "{d:?} wi {wi:?}: {r:?}");

@@ -114,14 +114,7 @@ impl Bsdf {
     /// Samples `wo` for `wi`; `u1` picks a lobe, `u2` the direction. `None` when the sample is
     /// absorbed or invalid. Cost: O(1).
     #[inline]
-    pub fn sample(
-        &self,
-        uv: Vec2,
-        wi: Vec3,
-        u1: f32,
-        u2: Vec2,
-        mode: TransportMode,
-    ) -> Option<BsdfSample> {
+    pub fn sample(&self, uv: Vec2, wi: Vec3, u1: f32, u2: Vec2, mode: TransportMode) -> Option<BsdfSample> {
         let s = dispatch!(self, b => b.sample(uv, wi, u1, u2, mode),
             Bsdf::TwoSided(front, back) => {
                 if wi.z >= 0.0 {

@@ -1,6 +1,4 @@
-use super::fresnel::{
-    fresnel_dielectric, fresnel_diffuse_reflectance, reflect_about, reflect_local,
-};
+use super::fresnel::{fresnel_dielectric, fresnel_diffuse_reflectance, reflect_about, reflect_local};
 use super::{BsdfSample, Lobes, Microfacet, TransportMode};
 use crate::math::{INV_PI, Rgb, Vec2, Vec3, warp};
 use crate::texture::Texture;
@@ -41,11 +39,8 @@ impl Coating {
     fn diffuse(&self, base: Rgb, wi: Vec3, wo: Vec3) -> Rgb {
         let (f_i, ..) = fresnel_dielectric(wi.z, self.eta);
         let (f_o, ..) = fresnel_dielectric(wo.z, self.eta);
-        let base = if self.nonlinear {
-            base.map(|c| c / (1.0 - c * self.fdr_int))
-        } else {
-            base / (1.0 - self.fdr_int)
-        };
+        let base =
+            if self.nonlinear { base.map(|c| c / (1.0 - c * self.fdr_int)) } else { base / (1.0 - self.fdr_int) };
         base * (INV_PI * self.inv_eta2 * wo.z * (1.0 - f_i) * (1.0 - f_o))
     }
 }
@@ -59,28 +54,12 @@ pub struct Plastic {
 }
 
 impl Plastic {
-    pub fn new(
-        eta: f32,
-        diffuse_reflectance: Texture,
-        specular_reflectance: Texture,
-        nonlinear: bool,
-    ) -> Plastic {
+    pub fn new(eta: f32, diffuse_reflectance: Texture, specular_reflectance: Texture, nonlinear: bool) -> Plastic {
         let coating = Coating::new(eta, &diffuse_reflectance, &specular_reflectance, nonlinear);
-        Plastic {
-            diffuse_reflectance,
-            specular_reflectance,
-            coating,
-        }
+        Plastic { diffuse_reflectance, specular_reflectance, coating }
     }
 
-    pub(super) fn sample(
-        &self,
-        uv: Vec2,
-        wi: Vec3,
-        u1: f32,
-        u2: Vec2,
-        _m: TransportMode,
-    ) -> Option<BsdfSample> {
+    pub(super) fn sample(&self, uv: Vec2, wi: Vec3, u1: f32, u2: Vec2, _m: TransportMode) -> Option<BsdfSample> {
         if wi.z <= 0.0 {
             return None;
         }
@@ -88,37 +67,22 @@ impl Plastic {
         let ps = self.coating.prob_specular(f_i);
         if u1 < ps {
             let weight = self.specular_reflectance.eval(uv) * (f_i / ps);
-            return Some(BsdfSample {
-                wo: reflect_local(wi),
-                weight,
-                pdf: ps,
-                eta: 1.0,
-                delta: true,
-            });
+            return Some(BsdfSample { wo: reflect_local(wi), weight, pdf: ps, eta: 1.0, delta: true });
         }
         let wo = warp::square_to_cosine_hemisphere(u2);
         let pdf = (1.0 - ps) * warp::cosine_hemisphere_pdf(wo);
         if !(pdf > 0.0) {
             return None;
         }
-        let value = self
-            .coating
-            .diffuse(self.diffuse_reflectance.eval(uv), wi, wo);
-        Some(BsdfSample {
-            wo,
-            weight: value / pdf,
-            pdf,
-            eta: 1.0,
-            delta: false,
-        })
+        let value = self.coating.diffuse(self.diffuse_reflectance.eval(uv), wi, wo);
+        Some(BsdfSample { wo, weight: value / pdf, pdf, eta: 1.0, delta: false })
     }
 
     pub(super) fn eval(&self, uv: Vec2, wi: Vec3, wo: Vec3, _m: TransportMode) -> Rgb {
         if wi.z <= 0.0 || wo.z <= 0.0 {
             return Rgb::BLACK;
         }
-        self.coating
-            .diffuse(self.diffuse_reflectance.eval(uv), wi, wo)
+        self.coating.diffuse(self.diffuse_reflectance.eval(uv), wi, wo)
     }
 
     pub(super) fn pdf(&self, _uv: Vec2, wi: Vec3, wo: Vec3) -> f32 {
@@ -130,11 +94,7 @@ impl Plastic {
     }
 
     pub(super) fn lobes(&self) -> Lobes {
-        Lobes {
-            diffuse: true,
-            delta: true,
-            ..Default::default()
-        }
+        Lobes { diffuse: true, delta: true, ..Default::default() }
     }
 }
 
@@ -158,22 +118,10 @@ impl RoughPlastic {
         nonlinear: bool,
     ) -> RoughPlastic {
         let coating = Coating::new(eta, &diffuse_reflectance, &specular_reflectance, nonlinear);
-        RoughPlastic {
-            diffuse_reflectance,
-            specular_reflectance,
-            distribution,
-            coating,
-        }
+        RoughPlastic { diffuse_reflectance, specular_reflectance, distribution, coating }
     }
 
-    pub(super) fn sample(
-        &self,
-        uv: Vec2,
-        wi: Vec3,
-        u1: f32,
-        u2: Vec2,
-        mode: TransportMode,
-    ) -> Option<BsdfSample> {
+    pub(super) fn sample(&self, uv: Vec2, wi: Vec3, u1: f32, u2: Vec2, mode: TransportMode) -> Option<BsdfSample> {
         if wi.z <= 0.0 {
             return None;
         }
@@ -196,13 +144,7 @@ impl RoughPlastic {
             return None;
         }
         let weight = self.eval(uv, wi, wo, mode) / pdf;
-        Some(BsdfSample {
-            wo,
-            weight,
-            pdf,
-            eta: 1.0,
-            delta: false,
-        })
+        Some(BsdfSample { wo, weight, pdf, eta: 1.0, delta: false })
     }
 
     pub(super) fn eval(&self, uv: Vec2, wi: Vec3, wo: Vec3, _m: TransportMode) -> Rgb {
@@ -210,9 +152,7 @@ impl RoughPlastic {
             return Rgb::BLACK;
         }
         let m = (wi + wo).normalize_or_zero();
-        let mut value = self
-            .coating
-            .diffuse(self.diffuse_reflectance.eval(uv), wi, wo);
+        let mut value = self.coating.diffuse(self.diffuse_reflectance.eval(uv), wi, wo);
         if m != Vec3::ZERO {
             let d = self.distribution.d(m);
             let g = self.distribution.g(wi, wo, m);
@@ -229,19 +169,11 @@ impl RoughPlastic {
         let (f_i, ..) = fresnel_dielectric(wi.z, self.coating.eta);
         let ps = self.coating.prob_specular(f_i);
         let m = (wi + wo).normalize_or_zero();
-        let spec = if m != Vec3::ZERO {
-            self.distribution.pdf(wi, m) / (4.0 * wo.dot(m))
-        } else {
-            0.0
-        };
+        let spec = if m != Vec3::ZERO { self.distribution.pdf(wi, m) / (4.0 * wo.dot(m)) } else { 0.0 };
         ps * spec + (1.0 - ps) * warp::cosine_hemisphere_pdf(wo)
     }
 
     pub(super) fn lobes(&self) -> Lobes {
-        Lobes {
-            diffuse: true,
-            glossy: true,
-            ..Default::default()
-        }
+        Lobes { diffuse: true, glossy: true, ..Default::default() }
     }
 }

@@ -20,37 +20,17 @@ fn smooth_bsdfs() -> Vec<(&'static str, Bsdf)> {
     let gold_eta = Rgb::new(0.143, 0.374, 1.442);
     let gold_k = Rgb::new(3.983, 2.385, 1.603);
     let mut v: Vec<(&'static str, Bsdf)> = vec![
-        (
-            "diffuse",
-            Bsdf::Diffuse(Diffuse {
-                reflectance: Texture::Constant(Rgb::splat(0.5)),
-            }),
-        ),
-        (
-            "plastic",
-            Bsdf::Plastic(Plastic::new(
-                1.49,
-                Texture::Constant(Rgb::splat(0.5)),
-                white(),
-                false,
-            )),
-        ),
+        ("diffuse", Bsdf::Diffuse(Diffuse { reflectance: Texture::Constant(Rgb::splat(0.5)) })),
+        ("plastic", Bsdf::Plastic(Plastic::new(1.49, Texture::Constant(Rgb::splat(0.5)), white(), false))),
         (
             "twosided diffuse",
             Bsdf::TwoSided(
-                Box::new(Bsdf::Diffuse(Diffuse {
-                    reflectance: white(),
-                })),
-                Box::new(Bsdf::Diffuse(Diffuse {
-                    reflectance: white(),
-                })),
+                Box::new(Bsdf::Diffuse(Diffuse { reflectance: white() })),
+                Box::new(Bsdf::Diffuse(Diffuse { reflectance: white() })),
             ),
         ),
     ];
-    for (name, kind) in [
-        ("ggx", MicrofacetType::Ggx),
-        ("beckmann", MicrofacetType::Beckmann),
-    ] {
+    for (name, kind) in [("ggx", MicrofacetType::Ggx), ("beckmann", MicrofacetType::Beckmann)] {
         for (a, b) in [(0.3, 0.3), (0.1, 0.4)] {
             let d = rough(kind, a, b);
             v.push((
@@ -73,13 +53,7 @@ fn smooth_bsdfs() -> Vec<(&'static str, Bsdf)> {
             ));
             v.push((
                 name,
-                Bsdf::RoughPlastic(RoughPlastic::new(
-                    1.49,
-                    d,
-                    Texture::Constant(Rgb::splat(0.5)),
-                    white(),
-                    false,
-                )),
+                Bsdf::RoughPlastic(RoughPlastic::new(1.49, d, Texture::Constant(Rgb::splat(0.5)), white(), false)),
             ));
         }
         // the non-visible sampling path
@@ -152,11 +126,7 @@ fn sample_weights_match_eval_over_pdf() {
                     }
                     let pdf = bsdf.pdf(uv, wi, s.wo);
                     let f = bsdf.eval(uv, wi, s.wo, mode);
-                    assert!(
-                        (pdf - s.pdf).abs() <= 2e-3 * pdf.max(1e-3),
-                        "{name}: pdf {pdf} vs sample {}",
-                        s.pdf
-                    );
+                    assert!((pdf - s.pdf).abs() <= 2e-3 * pdf.max(1e-3), "{name}: pdf {pdf} vs sample {}", s.pdf);
                     let expect = f / pdf;
                     for c in 0..3 {
                         assert!(
@@ -190,24 +160,14 @@ fn white_furnace() {
     let imp = TransportMode::Importance;
     // Lossless BSDFs scatter everything.
     let lossless = [
-        Bsdf::Diffuse(Diffuse {
-            reflectance: white(),
-        }),
-        Bsdf::Dielectric(Dielectric {
-            eta: 1.5,
-            specular_reflectance: white(),
-            specular_transmittance: white(),
-        }),
+        Bsdf::Diffuse(Diffuse { reflectance: white() }),
+        Bsdf::Dielectric(Dielectric { eta: 1.5, specular_reflectance: white(), specular_transmittance: white() }),
         Bsdf::ThinDielectric(ThinDielectric {
             eta: 1.5,
             specular_reflectance: white(),
             specular_transmittance: white(),
         }),
-        Bsdf::Conductor(Conductor {
-            eta: Rgb::BLACK,
-            k: Rgb::WHITE,
-            specular_reflectance: white(),
-        }),
+        Bsdf::Conductor(Conductor { eta: Rgb::BLACK, k: Rgb::WHITE, specular_reflectance: white() }),
     ];
     for b in &lossless {
         for wi in incident_directions() {
@@ -215,10 +175,7 @@ fn white_furnace() {
                 continue;
             }
             let a = albedo(b, wi, imp);
-            assert!(
-                (a.mean() - 1.0).abs() < 0.01,
-                "{b:?} at {wi:?}: albedo {a:?}"
-            );
+            assert!((a.mean() - 1.0).abs() < 0.01, "{b:?} at {wi:?}: albedo {a:?}");
         }
     }
     // Single-scattering microfacet models lose energy, never gain it, and lose little when smooth.
@@ -264,25 +221,13 @@ fn white_furnace() {
 
 #[test]
 fn smooth_dielectric_splits_by_fresnel() {
-    let b = Bsdf::Dielectric(Dielectric {
-        eta: 1.5,
-        specular_reflectance: white(),
-        specular_transmittance: white(),
-    });
+    let b = Bsdf::Dielectric(Dielectric { eta: 1.5, specular_reflectance: white(), specular_transmittance: white() });
     let wi = Vec3::new(0.0, 0.0, 1.0);
     let mut rng = Pcg32::new(1, 1);
     let mut refl = 0;
     let n = 100_000;
     for _ in 0..n {
-        let s = b
-            .sample(
-                Vec2::ZERO,
-                wi,
-                rng.next_f32(),
-                rng.next_vec2(),
-                TransportMode::Radiance,
-            )
-            .unwrap();
+        let s = b.sample(Vec2::ZERO, wi, rng.next_f32(), rng.next_vec2(), TransportMode::Radiance).unwrap();
         if s.wo.z > 0.0 {
             refl += 1;
             assert!((s.wo - Vec3::Z).length() < 1e-6);
@@ -294,14 +239,8 @@ fn smooth_dielectric_splits_by_fresnel() {
     }
     assert!((refl as f32 / n as f32 - 0.04).abs() < 0.003);
     // Snell's law at 45°
-    let wi = Vec3::new(
-        std::f32::consts::FRAC_1_SQRT_2,
-        0.0,
-        std::f32::consts::FRAC_1_SQRT_2,
-    );
-    let s = b
-        .sample(Vec2::ZERO, wi, 0.99, Vec2::ZERO, TransportMode::Importance)
-        .unwrap();
+    let wi = Vec3::new(std::f32::consts::FRAC_1_SQRT_2, 0.0, std::f32::consts::FRAC_1_SQRT_2);
+    let s = b.sample(Vec2::ZERO, wi, 0.99, Vec2::ZERO, TransportMode::Importance).unwrap();
     let sin_t = (s.wo.x * s.wo.x + s.wo.y * s.wo.y).sqrt();
     assert!((sin_t * 1.5 - std::f32::consts::FRAC_1_SQRT_2).abs() < 1e-5);
     assert!(s.wo.x < 0.0 && s.wo.z < 0.0);
@@ -320,10 +259,7 @@ fn reflection_is_reciprocal() {
             let a = bsdf.eval(Vec2::ZERO, wi, wo, TransportMode::Radiance) / wo.z;
             let b = bsdf.eval(Vec2::ZERO, wo, wi, TransportMode::Radiance) / wi.z;
             for c in 0..3 {
-                assert!(
-                    (a[c] - b[c]).abs() <= 1e-3 * a[c].max(1e-3),
-                    "{name}: {a:?} vs {b:?}"
-                );
+                assert!((a[c] - b[c]).abs() <= 1e-3 * a[c].max(1e-3), "{name}: {a:?} vs {b:?}");
             }
         }
     }
@@ -332,36 +268,13 @@ fn reflection_is_reciprocal() {
 #[test]
 fn twosided_mirrors_the_back() {
     let b = Bsdf::TwoSided(
-        Box::new(Bsdf::Diffuse(Diffuse {
-            reflectance: Texture::Constant(Rgb::splat(0.8)),
-        })),
-        Box::new(Bsdf::Diffuse(Diffuse {
-            reflectance: Texture::Constant(Rgb::splat(0.2)),
-        })),
+        Box::new(Bsdf::Diffuse(Diffuse { reflectance: Texture::Constant(Rgb::splat(0.8)) })),
+        Box::new(Bsdf::Diffuse(Diffuse { reflectance: Texture::Constant(Rgb::splat(0.2)) })),
     );
     let wi = Vec3::new(0.0, 0.0, -1.0);
-    let s = b
-        .sample(
-            Vec2::ZERO,
-            wi,
-            0.5,
-            Vec2::new(0.3, 0.3),
-            TransportMode::Radiance,
-        )
-        .unwrap();
+    let s = b.sample(Vec2::ZERO, wi, 0.5, Vec2::new(0.3, 0.3), TransportMode::Radiance).unwrap();
     assert!(s.wo.z < 0.0);
     assert!((s.weight.r - 0.2).abs() < 1e-6);
-    let one = Bsdf::Diffuse(Diffuse {
-        reflectance: white(),
-    });
-    assert!(
-        one.sample(
-            Vec2::ZERO,
-            wi,
-            0.5,
-            Vec2::new(0.3, 0.3),
-            TransportMode::Radiance
-        )
-        .is_none()
-    );
+    let one = Bsdf::Diffuse(Diffuse { reflectance: white() });
+    assert!(one.sample(Vec2::ZERO, wi, 0.5, Vec2::new(0.3, 0.3), TransportMode::Radiance).is_none());
 }

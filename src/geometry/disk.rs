@@ -20,11 +20,7 @@ impl Disk {
         let dy = to_world.vector(Vec3::Y);
         let area = PI * dx.cross(dy).length();
         let normal = to_world.normal(Vec3::Z).normalize_or_zero();
-        (area > 0.0 && area.is_finite() && normal != Vec3::ZERO).then_some(Disk {
-            to_world,
-            normal,
-            area,
-        })
+        (area > 0.0 && area.is_finite() && normal != Vec3::ZERO).then_some(Disk { to_world, normal, area })
     }
 
     /// Surface area.
@@ -48,11 +44,7 @@ impl Disk {
         if phi < 0.0 {
             phi += 2.0 * PI;
         }
-        let dpdu = self.to_world.vector(if r > 0.0 {
-            Vec3::new(local.x / r, local.y / r, 0.0)
-        } else {
-            Vec3::X
-        });
+        let dpdu = self.to_world.vector(if r > 0.0 { Vec3::new(local.x / r, local.y / r, 0.0) } else { Vec3::X });
         (self.normal, Vec2::new(r, phi * INV_2PI), dpdu)
     }
 
@@ -61,11 +53,6 @@ impl Disk {
         let d = warp::square_to_disk_concentric(u);
         let p = self.to_world.point(Vec3::new(d.x, d.y, 0.0));
         let (n, uv, _) = self.shading(d);
-        PositionSample {
-            p,
-            n,
-            uv,
-            pdf: 1.0 / self.area,
-        }
+        PositionSample { p, n, uv, pdf: 1.0 / self.area }
     }
 }

@@ -20,42 +20,21 @@ pub struct TriangleMesh {
 /// Why a mesh could not be built.
 #[derive(Clone, Debug, PartialEq)]
 pub enum MeshError {
-    IndexOutOfRange {
-        face: usize,
-        index: u32,
-        vertices: usize,
-    },
-    NonFiniteVertex {
-        vertex: usize,
-    },
-    AttributeCount {
-        what: &'static str,
-        got: usize,
-        expected: usize,
-    },
+    IndexOutOfRange { face: usize, index: u32, vertices: usize },
+    NonFiniteVertex { vertex: usize },
+    AttributeCount { what: &'static str, got: usize, expected: usize },
 }
 
 impl std::fmt::Display for MeshError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            MeshError::IndexOutOfRange {
-                face,
-                index,
-                vertices,
-            } => {
-                write!(
-                    f,
-                    "face {face} refers to vertex {index}, but the mesh has only {vertices} vertices"
-                )
+            MeshError::IndexOutOfRange { face, index, vertices } => {
+                write!(f, "face {face} refers to vertex {index}, but the mesh has only {vertices} vertices")
             }
             MeshError::NonFiniteVertex { vertex } => {
                 write!(f, "vertex {vertex} has a NaN or infinite coordinate")
             }
-            MeshError::AttributeCount {
-                what,
-                got,
-                expected,
-            } => {
+            MeshError::AttributeCount { what, got, expected } => {
                 write!(f, "the mesh has {got} {what} for {expected} vertices")
             }
         }
@@ -82,36 +61,18 @@ impl TriangleMesh {
         for (face, tri) in indices.iter().enumerate() {
             for &index in tri {
                 if index as usize >= nv {
-                    return Err(MeshError::IndexOutOfRange {
-                        face,
-                        index,
-                        vertices: nv,
-                    });
+                    return Err(MeshError::IndexOutOfRange { face, index, vertices: nv });
                 }
             }
         }
         if !normals.is_empty() && normals.len() != nv {
-            return Err(MeshError::AttributeCount {
-                what: "normals",
-                got: normals.len(),
-                expected: nv,
-            });
+            return Err(MeshError::AttributeCount { what: "normals", got: normals.len(), expected: nv });
         }
         if !uvs.is_empty() && uvs.len() != nv {
-            return Err(MeshError::AttributeCount {
-                what: "texture coordinates",
-                got: uvs.len(),
-                expected: nv,
-            });
+            return Err(MeshError::AttributeCount { what: "texture coordinates", got: uvs.len(), expected: nv });
         }
         let positions: Vec<Vec3> = positions.into_iter().map(|p| to_world.point(p)).collect();
-        let mut mesh = TriangleMesh {
-            positions,
-            normals: Vec::new(),
-            uvs,
-            indices,
-            ..Default::default()
-        };
+        let mut mesh = TriangleMesh { positions, normals: Vec::new(), uvs, indices, ..Default::default() };
         if !face_normals {
             if normals.is_empty() {
                 mesh.normals = mesh.smooth_normals();
@@ -138,9 +99,7 @@ impl TriangleMesh {
     }
 
     fn update_area(&mut self) {
-        let areas: Vec<f32> = (0..self.indices.len())
-            .map(|i| self.triangle_area(i))
-            .collect();
+        let areas: Vec<f32> = (0..self.indices.len()).map(|i| self.triangle_area(i)).collect();
         self.area = areas.iter().map(|&a| a as f64).sum::<f64>() as f32;
         self.area_dist = Distribution1D::new(&areas);
     }
@@ -206,8 +165,7 @@ impl TriangleMesh {
         let ng = self.face_normal(i);
         let mut n = ng;
         if !self.normals.is_empty() {
-            let s =
-                self.normals[idx[0]] * b0 + self.normals[idx[1]] * b1 + self.normals[idx[2]] * b2;
+            let s = self.normals[idx[0]] * b0 + self.normals[idx[1]] * b1 + self.normals[idx[2]] * b2;
             let s = s.normalize_or_zero();
             if s != Vec3::ZERO {
                 n = s;
@@ -222,11 +180,7 @@ impl TriangleMesh {
             let (du1, du2) = (t[1] - t[0], t[2] - t[0]);
             let (dp1, dp2) = (p[1] - p[0], p[2] - p[0]);
             let det = du1.x * du2.y - du1.y * du2.x;
-            let dpdu = if det.abs() > 1e-12 {
-                (dp1 * du2.y - dp2 * du1.y) / det
-            } else {
-                Vec3::ZERO
-            };
+            let dpdu = if det.abs() > 1e-12 { (dp1 * du2.y - dp2 * du1.y) / det } else { Vec3::ZERO };
             (uv, if dpdu.is_finite() { dpdu } else { Vec3::ZERO })
         };
         (n, uv, dpdu)
@@ -240,16 +194,7 @@ impl TriangleMesh {
         let [a, bb, c] = self.triangle(i);
         let p = a * (1.0 - b.x - b.y) + bb * b.x + c * b.y;
         let (n, uv, _) = self.shading(i, b.x, b.y);
-        PositionSample {
-            p,
-            n,
-            uv,
-            pdf: if self.area > 0.0 {
-                1.0 / self.area
-            } else {
-                0.0
-            },
-        }
+        PositionSample { p, n, uv, pdf: if self.area > 0.0 { 1.0 / self.area } else { 0.0 } }
     }
 
     /// A rectangle `[-1,1]²` in the plane z = 0 with normal +z (Mitsuba's `rectangle`).
@@ -260,12 +205,7 @@ impl TriangleMesh {
             Vec3::new(1.0, 1.0, 0.0),
             Vec3::new(-1.0, 1.0, 0.0),
         ];
-        let uv = vec![
-            Vec2::new(0.0, 0.0),
-            Vec2::new(1.0, 0.0),
-            Vec2::new(1.0, 1.0),
-            Vec2::new(0.0, 1.0),
-        ];
+        let uv = vec![Vec2::new(0.0, 0.0), Vec2::new(1.0, 0.0), Vec2::new(1.0, 1.0), Vec2::new(0.0, 1.0)];
         let n = vec![Vec3::Z; 4];
         let idx = oriented(vec![[0, 1, 2], [0, 2, 3]], to_world);
         TriangleMesh::new(p, n, uv, idx, to_world, false).expect("built-in rectangle is valid")
@@ -341,22 +281,8 @@ mod tests {
 
     #[test]
     fn bad_indices_are_reported() {
-        let e = TriangleMesh::new(
-            vec![Vec3::ZERO; 3],
-            vec![],
-            vec![],
-            vec![[0, 1, 3]],
-            &Transform::IDENTITY,
-            false,
-        );
-        assert_eq!(
-            e.unwrap_err(),
-            MeshError::IndexOutOfRange {
-                face: 0,
-                index: 3,
-                vertices: 3
-            }
-        );
+        let e = TriangleMesh::new(vec![Vec3::ZERO; 3], vec![], vec![], vec![[0, 1, 3]], &Transform::IDENTITY, false);
+        assert_eq!(e.unwrap_err(), MeshError::IndexOutOfRange { face: 0, index: 3, vertices: 3 });
         let e = TriangleMesh::new(
             vec![Vec3::ZERO, Vec3::X, Vec3::new(f32::NAN, 0.0, 0.0)],
             vec![],

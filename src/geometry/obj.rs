@@ -16,12 +16,7 @@ pub struct MeshData {
 /// Parses OBJ text. Cost: O(file size). Materials (`mtllib`) are ignored: BSDFs come from the
 /// scene.
 pub fn parse_obj(bytes: &[u8], flip_tex_coords: bool) -> Result<MeshData, String> {
-    let opts = tobj::LoadOptions {
-        single_index: true,
-        triangulate: true,
-        ignore_points: true,
-        ignore_lines: true,
-    };
+    let opts = tobj::LoadOptions { single_index: true, triangulate: true, ignore_points: true, ignore_lines: true };
     let mut reader = std::io::BufReader::new(bytes);
     let (models, _) = tobj::load_obj_buf(&mut reader, &opts, |_| Ok(Default::default()))
         .map_err(|e| format!("not a valid OBJ file: {e}"))?;
@@ -38,17 +33,9 @@ pub fn parse_obj(bytes: &[u8], flip_tex_coords: bool) -> Result<MeshData, String
         let mesh = &m.mesh;
         let base = out.positions.len() as u64;
         let nv = mesh.positions.len() / 3;
-        out.positions.extend(
-            mesh.positions
-                .chunks_exact(3)
-                .map(|c| Vec3::new(c[0], c[1], c[2])),
-        );
+        out.positions.extend(mesh.positions.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])));
         if all_have_normals {
-            out.normals.extend(
-                mesh.normals
-                    .chunks_exact(3)
-                    .map(|c| Vec3::new(c[0], c[1], c[2])),
-            );
+            out.normals.extend(mesh.normals.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])));
         }
         if all_have_uvs {
             out.uvs.extend(
@@ -62,11 +49,7 @@ pub fn parse_obj(bytes: &[u8], flip_tex_coords: bool) -> Result<MeshData, String
             for k in 0..3 {
                 let i = tri[k] as u64;
                 if i as usize >= nv {
-                    return Err(format!(
-                        "a face refers to vertex {} but the file has only {} vertices",
-                        i + 1,
-                        nv
-                    ));
+                    return Err(format!("a face refers to vertex {} but the file has only {} vertices", i + 1, nv));
                 }
                 let g = base + i;
                 if g > u32::MAX as u64 {

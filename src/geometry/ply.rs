@@ -73,9 +73,7 @@ impl PropertyAccess for PlyFace {
 pub fn parse_ply(bytes: &[u8]) -> Result<MeshData, String> {
     let mut reader = Reader::new(std::io::BufReader::new(bytes));
     let vparser = Parser::<PlyVertex>::new();
-    let header = vparser
-        .read_header(&mut reader)
-        .map_err(|e| format!("not a valid PLY file: {e}"))?;
+    let header = vparser.read_header(&mut reader).map_err(|e| format!("not a valid PLY file: {e}"))?;
     let mut verts: Vec<PlyVertex> = Vec::new();
     let mut faces: Vec<PlyFace> = Vec::new();
     let mut has = (false, false);
@@ -84,9 +82,7 @@ pub fn parse_ply(bytes: &[u8]) -> Result<MeshData, String> {
             "vertex" => {
                 let props: Vec<&str> = def.properties.keys().map(|k| k.as_str()).collect();
                 has.0 = ["nx", "ny", "nz"].iter().all(|k| props.contains(k));
-                has.1 = props
-                    .iter()
-                    .any(|k| ["u", "s", "texture_u", "texture_s"].contains(k));
+                has.1 = props.iter().any(|k| ["u", "s", "texture_u", "texture_s"].contains(k));
                 verts = vparser
                     .read_payload_for_element(&mut reader, def, &header)
                     .map_err(|e| format!("PLY vertex data is malformed: {e}"))?;
@@ -112,16 +108,8 @@ pub fn parse_ply(bytes: &[u8]) -> Result<MeshData, String> {
     let nv = verts.len() as i64;
     let mut out = MeshData {
         positions: verts.iter().map(|v| Vec3::from_array(v.p)).collect(),
-        normals: if has.0 {
-            verts.iter().map(|v| Vec3::from_array(v.n)).collect()
-        } else {
-            Vec::new()
-        },
-        uvs: if has.1 {
-            verts.iter().map(|v| Vec2::from_array(v.uv)).collect()
-        } else {
-            Vec::new()
-        },
+        normals: if has.0 { verts.iter().map(|v| Vec3::from_array(v.n)).collect() } else { Vec::new() },
+        uvs: if has.1 { verts.iter().map(|v| Vec2::from_array(v.uv)).collect() } else { Vec::new() },
         indices: Vec::with_capacity(faces.len()),
     };
     for (fi, f) in faces.iter().enumerate() {
@@ -129,16 +117,10 @@ pub fn parse_ply(bytes: &[u8]) -> Result<MeshData, String> {
             return Err(format!("face {fi}: vertex indices must be an integer list"));
         }
         if let Some(&i) = f.indices.iter().find(|&&i| i < 0 || i >= nv) {
-            return Err(format!(
-                "face {fi} refers to vertex {i}, but the file has only {nv} vertices"
-            ));
+            return Err(format!("face {fi} refers to vertex {i}, but the file has only {nv} vertices"));
         }
         for k in 2..f.indices.len() {
-            out.indices.push([
-                f.indices[0] as u32,
-                f.indices[k - 1] as u32,
-                f.indices[k] as u32,
-            ]);
+            out.indices.push([f.indices[0] as u32, f.indices[k - 1] as u32, f.indices[k] as u32]);
         }
     }
     Ok(out)

@@ -20,10 +20,7 @@ impl Sphere {
 
     /// Bounding box.
     pub fn bounds(&self) -> Aabb {
-        Aabb::new(
-            self.center - Vec3::splat(self.radius),
-            self.center + Vec3::splat(self.radius),
-        )
+        Aabb::new(self.center - Vec3::splat(self.radius), self.center + Vec3::splat(self.radius))
     }
 
     /// Outward normal, texture coordinates `(φ/2π, θ/π)` and tangent ∂p/∂u at a surface point.
@@ -44,12 +41,7 @@ impl Sphere {
         let n = warp::square_to_uniform_sphere(u);
         let p = self.center + n * self.radius;
         let (n, uv, _) = self.shading(p);
-        PositionSample {
-            p,
-            n,
-            uv,
-            pdf: 1.0 / self.area(),
-        }
+        PositionSample { p, n, uv, pdf: 1.0 / self.area() }
     }
 
     /// `1 − cos θmax` and `sin² θmax` of the cone the sphere subtends from `r`, or `None` when
@@ -94,21 +86,11 @@ impl Sphere {
         let wc = (self.center - r) / dc;
         let f = Frame::from_z(-wc);
         let (sp, cp) = phi.sin_cos();
-        let n = f
-            .to_world(Vec3::new(sin_alpha * cp, sin_alpha * sp, cos_alpha))
-            .normalize();
+        let n = f.to_world(Vec3::new(sin_alpha * cp, sin_alpha * sp, cos_alpha)).normalize();
         let p = self.center + n * self.radius;
         let (n, uv, _) = self.shading(p);
         let pdf = 1.0 / (2.0 * PI * one_minus_cos_max);
-        Some((
-            PositionSample {
-                p,
-                n,
-                uv,
-                pdf: 1.0 / self.area(),
-            },
-            pdf,
-        ))
+        Some((PositionSample { p, n, uv, pdf: 1.0 / self.area() }, pdf))
     }
 
     /// Solid-angle density of [`Sphere::sample_direction`] from `r` for the point `p`, `n`.
@@ -126,11 +108,7 @@ mod tests {
 
     #[test]
     fn cone_samples_lie_on_the_visible_cap() {
-        let s = Sphere {
-            center: Vec3::new(0.0, 0.0, 5.0),
-            radius: 1.0,
-            rotation: Mat3::IDENTITY,
-        };
+        let s = Sphere { center: Vec3::new(0.0, 0.0, 5.0), radius: 1.0, rotation: Mat3::IDENTITY };
         let mut rng = crate::sampler::Pcg32::new(1, 1);
         for _ in 0..1000 {
             let (ps, pdf) = s.sample_direction(Vec3::ZERO, rng.next_vec2()).unwrap();
@@ -145,19 +123,11 @@ mod tests {
         // Uniform in solid angle over the cone means uniform in ((1 − cos θ)/(1 − cos θmax), φ/2π)
         // about the cone axis: test that square, whose support the bins match exactly.
         for (dist, radius) in [(3.0f32, 1.0f32), (1.05, 1.0), (400.0, 0.5)] {
-            let s = Sphere {
-                center: Vec3::new(0.3, 0.2, 1.0).normalize() * dist,
-                radius,
-                rotation: Mat3::IDENTITY,
-            };
+            let s = Sphere { center: Vec3::new(0.3, 0.2, 1.0).normalize() * dist, radius, rotation: Mat3::IDENTITY };
             let axis = Frame::from_z(s.center.normalize());
-            let one_minus_cos_max =
-                1.0 - (1.0 - (radius / dist) as f64 * (radius / dist) as f64).sqrt();
+            let one_minus_cos_max = 1.0 - (1.0 - (radius / dist) as f64 * (radius / dist) as f64).sqrt();
             let (_, pdf) = s.sample_direction(Vec3::ZERO, Vec2::splat(0.5)).unwrap();
-            assert!(
-                (1.0 / (pdf as f64 * 2.0 * std::f64::consts::PI * one_minus_cos_max) - 1.0).abs()
-                    < 1e-3
-            );
+            assert!((1.0 / (pdf as f64 * 2.0 * std::f64::consts::PI * one_minus_cos_max) - 1.0).abs() < 1e-3);
             crate::stats::chi2::chi2_test_2d(
                 16,
                 400_000,
@@ -166,8 +136,7 @@ mod tests {
                     let w = axis.to_local(ps.p.normalize());
                     // 1 − cos θ = sin² θ / (1 + cos θ), free of cancellation for tiny cones
                     let (wx, wy, wz) = (w.x as f64, w.y as f64, w.z as f64);
-                    let x = ((wx * wx + wy * wy) / (1.0 + wz) / one_minus_cos_max).clamp(0.0, 1.0)
-                        as f32;
+                    let x = ((wx * wx + wy * wy) / (1.0 + wz) / one_minus_cos_max).clamp(0.0, 1.0) as f32;
                     let phi = w.y.atan2(w.x);
                     let y = (if phi < 0.0 { phi + 2.0 * PI } else { phi }) / (2.0 * PI);
                     Some([x, y.min(1.0)])
@@ -181,11 +150,7 @@ mod tests {
     #[test]
     fn tiny_cone_pdf_is_accurate() {
         // a 5 cm light 50 units away: the solid angle from the f32 pdf matches the f64 value
-        let s = Sphere {
-            center: Vec3::new(0.0, 0.0, 50.0),
-            radius: 0.05,
-            rotation: Mat3::IDENTITY,
-        };
+        let s = Sphere { center: Vec3::new(0.0, 0.0, 50.0), radius: 0.05, rotation: Mat3::IDENTITY };
         let (ps, pdf) = s.sample_direction(Vec3::ZERO, Vec2::new(0.3, 0.7)).unwrap();
         let sin2 = (0.05f64 / 50.0).powi(2);
         let exact = 2.0 * std::f64::consts::PI * (1.0 - (1.0 - sin2).sqrt());

@@ -20,11 +20,7 @@ pub struct PathConfig {
 
 impl Default for PathConfig {
     fn default() -> Self {
-        PathConfig {
-            max_depth: -1,
-            rr_depth: 5,
-            hide_emitters: false,
-        }
+        PathConfig { max_depth: -1, rr_depth: 5, hide_emitters: false }
     }
 }
 
@@ -67,8 +63,8 @@ impl PathTracer {
                         let w = match prev {
                             Some(pv) if !pv.delta => {
                                 let e = &scene.emitters[ei as usize];
-                                let pdf_light = scene.emitter_pmf(ei as usize)
-                                    * e.pdf_li(&scene.shapes, pv.p, si.p, si.sh.z);
+                                let pdf_light =
+                                    scene.emitter_pmf(ei as usize) * e.pdf_li(&scene.shapes, pv.p, si.p, si.sh.z);
                                 mis_power(pv.pdf, pdf_light)
                             }
                             _ => 1.0,
@@ -85,23 +81,15 @@ impl PathTracer {
             if bsdf.lobes().has_smooth() {
                 l += beta * self.sample_direct(scene, &si, ctx);
             }
-            let Some(bs) = bsdf.sample(
-                si.uv,
-                wi,
-                ctx.sampler.next_1d(),
-                ctx.sampler.next_2d(),
-                TransportMode::Radiance,
-            ) else {
+            let Some(bs) =
+                bsdf.sample(si.uv, wi, ctx.sampler.next_1d(), ctx.sampler.next_2d(), TransportMode::Radiance)
+            else {
                 break;
             };
             let wo = si.sh.to_world(bs.wo);
             beta *= bs.weight;
             eta *= bs.eta;
-            prev = Some(PrevVertex {
-                p: si.p,
-                pdf: bs.pdf,
-                delta: bs.delta,
-            });
+            prev = Some(PrevVertex { p: si.p, pdf: bs.pdf, delta: bs.delta });
             ray = si.spawn_ray(wo);
             depth += 1;
             let beta_max = beta.max_channel();
@@ -120,12 +108,7 @@ impl PathTracer {
     }
 
     /// Next-event estimation: one light sample, MIS-weighted against BSDF sampling.
-    fn sample_direct(
-        &self,
-        scene: &Scene,
-        si: &crate::geometry::SurfaceInteraction,
-        ctx: &mut SampleContext,
-    ) -> Rgb {
+    fn sample_direct(&self, scene: &Scene, si: &crate::geometry::SurfaceInteraction, ctx: &mut SampleContext) -> Rgb {
         let u_light = ctx.sampler.next_1d();
         let u_pos = ctx.sampler.next_2d();
         let Some((ei, pmf, u_pick)) = scene.sample_emitter(u_light) else {
@@ -142,21 +125,13 @@ impl PathTracer {
         if f.is_black() {
             return Rgb::BLACK;
         }
-        let shadow = if ls.dist.is_finite() {
-            si.spawn_ray_to(ls.p)
-        } else {
-            si.spawn_ray(ls.wi)
-        };
+        let shadow = if ls.dist.is_finite() { si.spawn_ray_to(ls.p) } else { si.spawn_ray(ls.wi) };
         ctx.rays += 1;
         if scene.occluded(&shadow) {
             return Rgb::BLACK;
         }
         let light_pdf = pmf * ls.pdf;
-        let w = if ls.delta {
-            1.0
-        } else {
-            mis_power(light_pdf, bsdf.pdf(si.uv, wi, wo))
-        };
+        let w = if ls.delta { 1.0 } else { mis_power(light_pdf, bsdf.pdf(si.uv, wi, wo)) };
         f * ls.radiance * (w / light_pdf)
     }
 }
@@ -172,9 +147,7 @@ fn environment(scene: &Scene, d: Vec3, prev: Option<PrevVertex>) -> Rgb {
             continue;
         }
         let w = match prev {
-            Some(pv) if !pv.delta => {
-                mis_power(pv.pdf, scene.emitter_pmf(i as usize) * e.pdf_env(d))
-            }
+            Some(pv) if !pv.delta => mis_power(pv.pdf, scene.emitter_pmf(i as usize) * e.pdf_env(d)),
             _ => 1.0,
         };
         l += le * w;

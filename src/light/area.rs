@@ -22,13 +22,7 @@ impl AreaLight {
         self.radiance.eval(si.uv)
     }
 
-    pub(super) fn sample_li(
-        &self,
-        shapes: &[Shape],
-        p: Vec3,
-        u: Vec2,
-        u_pick: f32,
-    ) -> Option<LightSample> {
+    pub(super) fn sample_li(&self, shapes: &[Shape], p: Vec3, u: Vec2, u_pick: f32) -> Option<LightSample> {
         let shape = &shapes[self.shape as usize];
         let (ps, pdf) = shape.sample_direction(p, u, u_pick)?;
         let d = ps.p - p;
@@ -40,23 +34,10 @@ impl AreaLight {
         if ps.n.dot(-wi) <= 0.0 {
             return None;
         }
-        Some(LightSample {
-            wi,
-            p: ps.p,
-            dist,
-            radiance: self.radiance.eval(ps.uv),
-            pdf,
-            delta: false,
-        })
+        Some(LightSample { wi, p: ps.p, dist, radiance: self.radiance.eval(ps.uv), pdf, delta: false })
     }
 
-    pub(super) fn sample_le(
-        &self,
-        shapes: &[Shape],
-        u_pos: Vec2,
-        u_dir: Vec2,
-        u_pick: f32,
-    ) -> Option<EmissionSample> {
+    pub(super) fn sample_le(&self, shapes: &[Shape], u_pos: Vec2, u_dir: Vec2, u_pick: f32) -> Option<EmissionSample> {
         let shape = &shapes[self.shape as usize];
         let ps = shape.sample_position(u_pos, u_pick);
         if !(ps.pdf > 0.0) {
@@ -67,11 +48,7 @@ impl AreaLight {
         let o = offset_ray_origin(ps.p, ps.n, d);
         // Le·cos / (pdf_A · cos/π)
         let weight = self.radiance.eval(ps.uv) * (PI / ps.pdf);
-        Some(EmissionSample {
-            ray: Ray::new(o, d),
-            n: ps.n,
-            weight,
-        })
+        Some(EmissionSample { ray: Ray::new(o, d), n: ps.n, weight })
     }
 
     pub(super) fn power(&self, shapes: &[Shape]) -> Rgb {

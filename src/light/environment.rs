@@ -42,11 +42,7 @@ impl ConstantLight {
     pub(super) fn sample_le(&self, u_pos: Vec2, u_dir: Vec2) -> Option<EmissionSample> {
         let d = warp::square_to_uniform_sphere(u_dir);
         let (ray, disk_area) = distant_ray(&self.scene, d, u_pos);
-        Some(EmissionSample {
-            ray,
-            n: d,
-            weight: self.radiance * (disk_area / INV_4PI),
-        })
+        Some(EmissionSample { ray, n: d, weight: self.radiance * (disk_area / INV_4PI) })
     }
 
     pub(super) fn power(&self) -> Rgb {
@@ -78,13 +74,7 @@ impl EnvMap {
             }
         }
         let distribution = Arc::new(Distribution2D::new(&weights, w, h));
-        EnvMap {
-            image,
-            to_world,
-            scale,
-            scene: SceneSphere::default(),
-            distribution,
-        }
+        EnvMap { image, to_world, scale, scene: SceneSphere::default(), distribution }
     }
 
     fn direction_to_uv(&self, d: Vec3) -> Option<(Vec2, f32)> {
@@ -119,9 +109,7 @@ impl EnvMap {
 
     pub(super) fn pdf(&self, d: Vec3) -> f32 {
         match self.direction_to_uv(d) {
-            Some((uv, sin_theta)) if sin_theta > 0.0 => {
-                self.distribution.pdf(uv) / (2.0 * PI * PI * sin_theta)
-            }
+            Some((uv, sin_theta)) if sin_theta > 0.0 => self.distribution.pdf(uv) / (2.0 * PI * PI * sin_theta),
             _ => 0.0,
         }
     }
@@ -132,34 +120,19 @@ impl EnvMap {
         if !(sin_theta > 0.0 && pdf_uv > 0.0) {
             return None;
         }
-        Some((
-            d,
-            pdf_uv / (2.0 * PI * PI * sin_theta),
-            self.image.eval(uv) * self.scale,
-        ))
+        Some((d, pdf_uv / (2.0 * PI * PI * sin_theta), self.image.eval(uv) * self.scale))
     }
 
     pub(super) fn sample_li(&self, p: Vec3, u: Vec2) -> Option<LightSample> {
         let (wi, pdf, radiance) = self.sample_direction(u)?;
         let far = 2.0 * self.scene.radius.max(1.0) + (p - self.scene.center).length();
-        Some(LightSample {
-            wi,
-            p: p + wi * far,
-            dist: f32::INFINITY,
-            radiance,
-            pdf,
-            delta: false,
-        })
+        Some(LightSample { wi, p: p + wi * far, dist: f32::INFINITY, radiance, pdf, delta: false })
     }
 
     pub(super) fn sample_le(&self, u_pos: Vec2, u_dir: Vec2) -> Option<EmissionSample> {
         let (wi, pdf, radiance) = self.sample_direction(u_dir)?;
         let (ray, disk_area) = distant_ray(&self.scene, -wi, u_pos);
-        Some(EmissionSample {
-            ray,
-            n: -wi,
-            weight: radiance * (disk_area / pdf),
-        })
+        Some(EmissionSample { ray, n: -wi, weight: radiance * (disk_area / pdf) })
     }
 
     pub(super) fn power(&self) -> Rgb {

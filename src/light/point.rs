@@ -29,11 +29,7 @@ impl PointLight {
 
     pub(super) fn sample_le(&self, u: Vec2) -> Option<EmissionSample> {
         let d = warp::square_to_uniform_sphere(u);
-        Some(EmissionSample {
-            ray: Ray::new(self.position, d),
-            n: Vec3::ZERO,
-            weight: self.intensity / INV_4PI,
-        })
+        Some(EmissionSample { ray: Ray::new(self.position, d), n: Vec3::ZERO, weight: self.intensity / INV_4PI })
     }
 }
 
@@ -55,13 +51,7 @@ pub struct SpotLight {
 
 impl SpotLight {
     /// A spot light; angles in radians, `beam_width ≤ cutoff_angle`.
-    pub fn new(
-        position: Vec3,
-        frame: Frame,
-        intensity: Rgb,
-        cutoff_angle: f32,
-        beam_width: f32,
-    ) -> SpotLight {
+    pub fn new(position: Vec3, frame: Frame, intensity: Rgb, cutoff_angle: f32, beam_width: f32) -> SpotLight {
         let cutoff_angle = cutoff_angle.clamp(1e-4, PI);
         let beam_width = beam_width.clamp(0.0, cutoff_angle);
         let mut s = SpotLight {
@@ -112,14 +102,7 @@ impl SpotLight {
         if f <= 0.0 {
             return None;
         }
-        Some(LightSample {
-            wi,
-            p: self.position,
-            dist,
-            radiance: self.intensity * (f / dist2),
-            pdf: 1.0,
-            delta: true,
-        })
+        Some(LightSample { wi, p: self.position, dist, radiance: self.intensity * (f / dist2), pdf: 1.0, delta: true })
     }
 
     pub(super) fn sample_le(&self, u: Vec2) -> Option<EmissionSample> {
@@ -130,11 +113,7 @@ impl SpotLight {
         }
         let d = self.frame.to_world(local);
         let weight = self.intensity * (self.falloff(local.z) / pdf);
-        Some(EmissionSample {
-            ray: Ray::new(self.position, d),
-            n: Vec3::ZERO,
-            weight,
-        })
+        Some(EmissionSample { ray: Ray::new(self.position, d), n: Vec3::ZERO, weight })
     }
 
     pub(super) fn power(&self) -> Rgb {
@@ -156,14 +135,7 @@ impl DirectionalLight {
     pub(super) fn sample_li(&self, p: Vec3) -> Option<LightSample> {
         let wi = -self.direction;
         let far = 2.0 * self.scene.radius.max(1.0) + (p - self.scene.center).length();
-        Some(LightSample {
-            wi,
-            p: p + wi * far,
-            dist: f32::INFINITY,
-            radiance: self.irradiance,
-            pdf: 1.0,
-            delta: true,
-        })
+        Some(LightSample { wi, p: p + wi * far, dist: f32::INFINITY, radiance: self.irradiance, pdf: 1.0, delta: true })
     }
 
     pub(super) fn sample_le(&self, u: Vec2) -> Option<EmissionSample> {

@@ -6,13 +6,7 @@ use crate::texture::{Bitmap, FilterType, Texture, WrapMode};
 use std::sync::Arc;
 
 fn shape(geometry: ShapeGeometry) -> Shape {
-    Shape {
-        geometry,
-        bsdf: 0,
-        emitter: Some(0),
-        flip_normals: false,
-        name: "light".into(),
-    }
+    Shape { geometry, bsdf: 0, emitter: Some(0), flip_normals: false, name: "light".into() }
 }
 
 /// Mean of `sample_le` weights estimates the power.
@@ -33,70 +27,32 @@ fn emission_sampling_carries_the_power() {
     let rect = shape(ShapeGeometry::Mesh(TriangleMesh::rectangle(
         &Transform::new(Mat4::from_scale(Vec3::splat(2.0))).unwrap(),
     )));
-    let sphere = shape(ShapeGeometry::Sphere(Sphere {
-        center: Vec3::ZERO,
-        radius: 0.5,
-        rotation: Mat3::IDENTITY,
-    }));
+    let sphere = shape(ShapeGeometry::Sphere(Sphere { center: Vec3::ZERO, radius: 0.5, rotation: Mat3::IDENTITY }));
     let shapes = vec![rect, sphere];
     let mut lights = vec![
-        Emitter::Area(AreaLight {
-            shape: 0,
-            radiance: Texture::Constant(Rgb::new(1.0, 2.0, 3.0)),
-        }),
-        Emitter::Area(AreaLight {
-            shape: 1,
-            radiance: Texture::Constant(Rgb::splat(5.0)),
-        }),
-        Emitter::Point(PointLight {
-            position: Vec3::ZERO,
-            intensity: Rgb::splat(2.0),
-        }),
-        Emitter::Spot(SpotLight::new(
-            Vec3::ZERO,
-            Frame::from_z(Vec3::Z),
-            Rgb::splat(3.0),
-            0.5,
-            0.3,
-        )),
+        Emitter::Area(AreaLight { shape: 0, radiance: Texture::Constant(Rgb::new(1.0, 2.0, 3.0)) }),
+        Emitter::Area(AreaLight { shape: 1, radiance: Texture::Constant(Rgb::splat(5.0)) }),
+        Emitter::Point(PointLight { position: Vec3::ZERO, intensity: Rgb::splat(2.0) }),
+        Emitter::Spot(SpotLight::new(Vec3::ZERO, Frame::from_z(Vec3::Z), Rgb::splat(3.0), 0.5, 0.3)),
         Emitter::Directional(DirectionalLight {
             direction: -Vec3::Z,
             irradiance: Rgb::splat(1.5),
             scene: SceneSphere::default(),
         }),
-        Emitter::Constant(ConstantLight {
-            radiance: Rgb::splat(0.7),
-            scene: SceneSphere::default(),
-        }),
+        Emitter::Constant(ConstantLight { radiance: Rgb::splat(0.7), scene: SceneSphere::default() }),
     ];
-    let img = Bitmap::new(
-        4,
-        2,
-        (0..8).map(|i| Rgb::splat(1.0 + i as f32)).collect(),
-        FilterType::Nearest,
-        WrapMode::Repeat,
-    )
-    .unwrap();
-    lights.push(Emitter::EnvMap(EnvMap::new(
-        Arc::new(img),
-        Transform::IDENTITY,
-        1.0,
-    )));
+    let img =
+        Bitmap::new(4, 2, (0..8).map(|i| Rgb::splat(1.0 + i as f32)).collect(), FilterType::Nearest, WrapMode::Repeat)
+            .unwrap();
+    lights.push(Emitter::EnvMap(EnvMap::new(Arc::new(img), Transform::IDENTITY, 1.0)));
     for l in &mut lights {
-        l.set_scene_sphere(SceneSphere {
-            center: Vec3::ZERO,
-            radius: 3.0,
-        });
+        l.set_scene_sphere(SceneSphere { center: Vec3::ZERO, radius: 3.0 });
     }
     for l in &lights {
         let p = l.power(&shapes);
         let mc = mc_power(l, &shapes);
         for c in 0..3 {
-            assert!(
-                (mc[c] / p[c] - 1.0).abs() < 0.02,
-                "{}: power {p:?} vs sampled {mc:?}",
-                l.kind_name()
-            );
+            assert!((mc[c] / p[c] - 1.0).abs() < 0.02, "{}: power {p:?} vs sampled {mc:?}", l.kind_name());
         }
     }
 }
@@ -106,17 +62,11 @@ fn area_light_sampling_integrates_irradiance() {
     // irradiance at the centre of a unit sphere light's... from a square light above a point:
     // E = ∫ L cos dω, estimated by sample_li and by BSDF-style uniform sampling must agree.
     let rect = shape(ShapeGeometry::Mesh(TriangleMesh::rectangle(
-        &Transform::new(
-            Mat4::from_translation(Vec3::new(0.0, 0.0, 1.0))
-                * Mat4::from_rotation_x(std::f32::consts::PI),
-        )
-        .unwrap(),
+        &Transform::new(Mat4::from_translation(Vec3::new(0.0, 0.0, 1.0)) * Mat4::from_rotation_x(std::f32::consts::PI))
+            .unwrap(),
     )));
     let shapes = vec![rect];
-    let light = Emitter::Area(AreaLight {
-        shape: 0,
-        radiance: Texture::Constant(Rgb::WHITE),
-    });
+    let light = Emitter::Area(AreaLight { shape: 0, radiance: Texture::Constant(Rgb::WHITE) });
     let mut rng = Pcg32::new(3, 3);
     let n = 200_000;
     let mut e = 0.0f64;
@@ -147,15 +97,10 @@ fn sphere_light_pdf_matches_sampling() {
         rotation: Mat3::IDENTITY,
     }));
     let shapes = vec![s];
-    let light = Emitter::Area(AreaLight {
-        shape: 0,
-        radiance: Texture::Constant(Rgb::WHITE),
-    });
+    let light = Emitter::Area(AreaLight { shape: 0, radiance: Texture::Constant(Rgb::WHITE) });
     let mut rng = Pcg32::new(8, 8);
     for _ in 0..100 {
-        let ls = light
-            .sample_li(&shapes, Vec3::ZERO, rng.next_vec2(), rng.next_f32())
-            .unwrap();
+        let ls = light.sample_li(&shapes, Vec3::ZERO, rng.next_vec2(), rng.next_f32()).unwrap();
         let n = (ls.p - Vec3::new(0.0, 0.0, 4.0)).normalize();
         let pdf = light.pdf_li(&shapes, Vec3::ZERO, ls.p, n);
         assert!((pdf - ls.pdf).abs() < 1e-3 * pdf);
@@ -164,22 +109,15 @@ fn sphere_light_pdf_matches_sampling() {
 
 #[test]
 fn envmap_pdf_matches_its_sampling() {
-    let texels: Vec<Rgb> = (0..32 * 16)
-        .map(|i| Rgb::splat(0.1 + ((i * 7919) % 13) as f32))
-        .collect();
+    let texels: Vec<Rgb> = (0..32 * 16).map(|i| Rgb::splat(0.1 + ((i * 7919) % 13) as f32)).collect();
     let img = Bitmap::new(32, 16, texels, FilterType::Nearest, WrapMode::Repeat).unwrap();
     let rot = Transform::new(Mat4::from_rotation_y(0.7)).unwrap();
     let env = EnvMap::new(Arc::new(img), rot, 1.0);
     let e = Emitter::EnvMap(env.clone());
-    crate::stats::chi2::SphereChi2::new(
-        |u| e.sample_li(&[], Vec3::ZERO, u, 0.0).map(|s| s.wi),
-        |d| e.pdf_env(d),
-    )
-    .run()
-    .assert_ok();
+    crate::stats::chi2::SphereChi2::new(|u| e.sample_li(&[], Vec3::ZERO, u, 0.0).map(|s| s.wi), |d| e.pdf_env(d))
+        .run()
+        .assert_ok();
     // a sample's radiance is the map's value in its direction
-    let s = e
-        .sample_li(&[], Vec3::ZERO, Vec2::new(0.3, 0.6), 0.0)
-        .unwrap();
+    let s = e.sample_li(&[], Vec3::ZERO, Vec2::new(0.3, 0.6), 0.0).unwrap();
     assert_eq!(s.radiance, env.eval(s.wi));
 }

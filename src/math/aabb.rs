@@ -16,18 +16,12 @@ impl Default for Aabb {
 
 impl Aabb {
     /// The empty box.
-    pub const EMPTY: Aabb = Aabb {
-        min: Vec3::splat(f32::INFINITY),
-        max: Vec3::splat(f32::NEG_INFINITY),
-    };
+    pub const EMPTY: Aabb = Aabb { min: Vec3::splat(f32::INFINITY), max: Vec3::splat(f32::NEG_INFINITY) };
 
     /// The box spanning two corners.
     #[inline]
     pub fn new(a: Vec3, b: Vec3) -> Self {
-        Aabb {
-            min: a.min(b),
-            max: a.max(b),
-        }
+        Aabb { min: a.min(b), max: a.max(b) }
     }
 
     /// Grows the box to contain `p`.
@@ -40,10 +34,7 @@ impl Aabb {
     /// The union of two boxes.
     #[inline]
     pub fn union(&self, o: &Aabb) -> Aabb {
-        Aabb {
-            min: self.min.min(o.min),
-            max: self.max.max(o.max),
-        }
+        Aabb { min: self.min.min(o.min), max: self.max.max(o.max) }
     }
 
     /// True when the box holds no point.
@@ -55,11 +46,7 @@ impl Aabb {
     /// Extent along each axis (zero for the empty box).
     #[inline]
     pub fn extent(&self) -> Vec3 {
-        if self.is_empty() {
-            Vec3::ZERO
-        } else {
-            self.max - self.min
-        }
+        if self.is_empty() { Vec3::ZERO } else { self.max - self.min }
     }
 
     /// Centre of the box.

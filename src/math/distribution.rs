@@ -13,16 +13,7 @@ impl Distribution1D {
     /// A distribution proportional to `weights`; negative or non-finite weights count as zero.
     /// All-zero weights give the uniform distribution (so that sampling never fails).
     pub fn new(weights: &[f32]) -> Self {
-        let clean: Vec<f64> = weights
-            .iter()
-            .map(|&w| {
-                if w.is_finite() && w > 0.0 {
-                    w as f64
-                } else {
-                    0.0
-                }
-            })
-            .collect();
+        let clean: Vec<f64> = weights.iter().map(|&w| if w.is_finite() && w > 0.0 { w as f64 } else { 0.0 }).collect();
         let mut total: f64 = clean.iter().sum();
         let n = clean.len();
         let uniform = total <= 0.0;
@@ -92,11 +83,7 @@ impl Distribution1D {
             i -= 1;
         }
         let p = self.pmf[i];
-        let rem = if p > 0.0 {
-            ((u - self.cdf[i]) / p).clamp(0.0, 1.0 - f32::EPSILON)
-        } else {
-            0.0
-        };
+        let rem = if p > 0.0 { ((u - self.cdf[i]) / p).clamp(0.0, 1.0 - f32::EPSILON) } else { 0.0 };
         (i, p, rem)
     }
 }
@@ -145,26 +132,17 @@ impl Distribution2D {
     /// `weights` is row-major, `width × height`.
     pub fn new(weights: &[f32], width: usize, height: usize) -> Self {
         assert_eq!(weights.len(), width * height);
-        let rows: Vec<Distribution1D> = (0..height)
-            .map(|y| Distribution1D::new(&weights[y * width..(y + 1) * width]))
-            .collect();
+        let rows: Vec<Distribution1D> =
+            (0..height).map(|y| Distribution1D::new(&weights[y * width..(y + 1) * width])).collect();
         let row_sums: Vec<f32> = rows.iter().map(|r| r.total() as f32).collect();
-        Distribution2D {
-            rows,
-            marginal: Distribution1D::new(&row_sums),
-            width,
-            height,
-        }
+        Distribution2D { rows, marginal: Distribution1D::new(&row_sums), width, height }
     }
 
     /// A point in `[0,1)²` and its density.
     pub fn sample(&self, u: super::Vec2) -> (super::Vec2, f32) {
         let (y, py, ry) = self.marginal.sample(u.y);
         let (x, px, rx) = self.rows[y].sample(u.x);
-        let p = super::Vec2::new(
-            (x as f32 + rx) / self.width as f32,
-            (y as f32 + ry) / self.height as f32,
-        );
+        let p = super::Vec2::new((x as f32 + rx) / self.width as f32, (y as f32 + ry) / self.height as f32);
         (p, py * px * (self.width * self.height) as f32)
     }
 

@@ -32,11 +32,7 @@ impl Frame {
             return Frame::from_z(n);
         }
         let x = x / len2.sqrt();
-        Frame {
-            x,
-            y: n.cross(x),
-            z: n,
-        }
+        Frame { x, y: n.cross(x), z: n }
     }
 
     /// World direction to local coordinates.
@@ -68,9 +64,7 @@ mod tests {
             let f = Frame::from_z(n);
             assert!((f.x.length() - 1.0).abs() < 1e-5);
             assert!((f.y.length() - 1.0).abs() < 1e-5);
-            assert!(
-                f.x.dot(f.y).abs() < 1e-5 && f.x.dot(f.z).abs() < 1e-5 && f.y.dot(f.z).abs() < 1e-5
-            );
+            assert!(f.x.dot(f.y).abs() < 1e-5 && f.x.dot(f.z).abs() < 1e-5 && f.y.dot(f.z).abs() < 1e-5);
             assert!((f.x.cross(f.y) - f.z).length() < 1e-4);
             let v = Vec3::new(0.2, 0.5, -0.3);
             assert!((f.to_world(f.to_local(v)) - v).length() < 1e-5);

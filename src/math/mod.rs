@@ -39,12 +39,7 @@ impl Ray {
     /// A ray from `o` along `d` with an unbounded far end.
     #[inline]
     pub fn new(o: Vec3, d: Vec3) -> Self {
-        Ray {
-            o,
-            d,
-            t_min: 0.0,
-            t_max: f32::INFINITY,
-        }
+        Ray { o, d, t_min: 0.0, t_max: f32::INFINITY }
     }
 
     /// A ray limited to `[t_min, t_max]`.
@@ -67,11 +62,7 @@ impl Ray {
 pub fn offset_ray_origin(p: Vec3, ng: Vec3, w: Vec3) -> Vec3 {
     let scale = 1e-4 * (1.0 + p.abs().max_element());
     let offset = ng * scale;
-    if ng.dot(w) < 0.0 {
-        p - offset
-    } else {
-        p + offset
-    }
+    if ng.dot(w) < 0.0 { p - offset } else { p + offset }
 }
 
 /// Square of `x`.

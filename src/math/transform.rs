@@ -15,10 +15,7 @@ impl Default for Transform {
 }
 
 impl Transform {
-    pub const IDENTITY: Transform = Transform {
-        m: Mat4::IDENTITY,
-        inv: Mat4::IDENTITY,
-    };
+    pub const IDENTITY: Transform = Transform { m: Mat4::IDENTITY, inv: Mat4::IDENTITY };
 
     /// Wraps a matrix; `None` when it is singular or not finite.
     pub fn new(m: Mat4) -> Option<Transform> {
@@ -32,10 +29,7 @@ impl Transform {
 
     /// `self ∘ other`: applies `other` first.
     pub fn then_after(&self, other: &Transform) -> Transform {
-        Transform {
-            m: self.m * other.m,
-            inv: other.inv * self.inv,
-        }
+        Transform { m: self.m * other.m, inv: other.inv * self.inv }
     }
 
     /// Transforms a point.
@@ -58,10 +52,7 @@ impl Transform {
 
     /// The inverse transform.
     pub fn inverse(&self) -> Transform {
-        Transform {
-            m: self.inv,
-            inv: self.m,
-        }
+        Transform { m: self.inv, inv: self.m }
     }
 
     /// Determinant of the linear part: negative for a mirroring transform.

@@ -23,11 +23,7 @@ pub fn square_to_disk_concentric(u: Vec2) -> Vec2 {
 /// Density of [`square_to_disk_concentric`] per unit area.
 #[inline]
 pub fn disk_pdf(p: Vec2) -> f32 {
-    if p.length_squared() <= 1.0 {
-        INV_PI
-    } else {
-        0.0
-    }
+    if p.length_squared() <= 1.0 { INV_PI } else { 0.0 }
 }
 
 /// Cosine-weighted direction on the hemisphere around +z (Malley's method).
@@ -86,11 +82,7 @@ pub fn square_to_uniform_cone(u: Vec2, cos_max: f32) -> Vec3 {
 /// Density of [`square_to_uniform_cone`] per unit solid angle.
 #[inline]
 pub fn uniform_cone_pdf(v: Vec3, cos_max: f32) -> f32 {
-    if v.z >= cos_max && cos_max < 1.0 {
-        1.0 / (2.0 * PI * (1.0 - cos_max))
-    } else {
-        0.0
-    }
+    if v.z >= cos_max && cos_max < 1.0 { 1.0 / (2.0 * PI * (1.0 - cos_max)) } else { 0.0 }
 }
 
 /// Uniform barycentric coordinates `(b1, b2)` on a triangle (Heitz's low-distortion map keeps
@@ -123,31 +115,18 @@ mod tests {
 
     #[test]
     fn cosine_hemisphere_chi2() {
-        let t = SphereChi2::new(
-            |u| Some(square_to_cosine_hemisphere(u)),
-            cosine_hemisphere_pdf,
-        );
+        let t = SphereChi2::new(|u| Some(square_to_cosine_hemisphere(u)), cosine_hemisphere_pdf);
         t.run().assert_ok();
     }
 
     #[test]
     fn uniform_sphere_chi2() {
-        SphereChi2::new(
-            |u| Some(square_to_uniform_sphere(u)),
-            |_| uniform_sphere_pdf(),
-        )
-        .run()
-        .assert_ok();
+        SphereChi2::new(|u| Some(square_to_uniform_sphere(u)), |_| uniform_sphere_pdf()).run().assert_ok();
     }
 
     #[test]
     fn uniform_hemisphere_chi2() {
-        SphereChi2::new(
-            |u| Some(square_to_uniform_hemisphere(u)),
-            uniform_hemisphere_pdf,
-        )
-        .run()
-        .assert_ok();
+        SphereChi2::new(|u| Some(square_to_uniform_hemisphere(u)), uniform_hemisphere_pdf).run().assert_ok();
     }
 
     #[test]
@@ -155,12 +134,9 @@ mod tests {
         // cone rims on bin boundaries (cos θ bins are 0.2 wide): a step inside a bin cannot be
         // integrated exactly; the sphere tests cover rims cutting through bins
         for cos_max in [0.8f32, 0.2, -0.6] {
-            SphereChi2::new(
-                move |u| Some(square_to_uniform_cone(u, cos_max)),
-                move |v| uniform_cone_pdf(v, cos_max),
-            )
-            .run()
-            .assert_ok();
+            SphereChi2::new(move |u| Some(square_to_uniform_cone(u, cos_max)), move |v| uniform_cone_pdf(v, cos_max))
+                .run()
+                .assert_ok();
         }
     }
 
@@ -188,8 +164,7 @@ mod tests {
                         }
                     }
                 }
-                (inside as f64 / (n * n) as f64) * (x1 - x0) * (y1 - y0) * 4.0
-                    / std::f64::consts::PI
+                (inside as f64 / (n * n) as f64) * (x1 - x0) * (y1 - y0) * 4.0 / std::f64::consts::PI
             },
         );
         r.assert_ok();

@@ -61,10 +61,7 @@ pub fn named_conductor(name: &str) -> Option<(Rgb, Rgb)> {
         return Some((Rgb::BLACK, Rgb::WHITE));
     }
     let base = name.strip_suffix("_palik").unwrap_or(name);
-    CONDUCTORS
-        .iter()
-        .find(|(n, ..)| *n == base)
-        .map(|(_, e, k)| (Rgb::from_array(*e), Rgb::from_array(*k)))
+    CONDUCTORS.iter().find(|(n, ..)| *n == base).map(|(_, e, k)| (Rgb::from_array(*e), Rgb::from_array(*k)))
 }
 
 #[cfg(test)]

@@ -32,13 +32,7 @@ impl SourceLocation {
         let line = before.bytes().filter(|&b| b == b'\n').count() as u32 + 1;
         let line_start = before.rfind('\n').map(|i| i + 1).unwrap_or(0);
         let col = file.text[line_start..start].chars().count() as u32 + 1;
-        SourceLocation {
-            file: file.clone(),
-            offset: start,
-            len: end - start,
-            line,
-            col,
-        }
+        SourceLocation { file: file.clone(), offset: start, len: end - start, line, col }
     }
 }
 
@@ -77,22 +71,12 @@ pub struct SceneError {
 impl SceneError {
     /// An error at `loc`.
     pub fn at(kind: ErrorKind, loc: &SourceLocation, message: impl Into<String>) -> SceneError {
-        SceneError {
-            kind,
-            message: message.into(),
-            location: Some(loc.clone()),
-            hint: None,
-        }
+        SceneError { kind, message: message.into(), location: Some(loc.clone()), hint: None }
     }
 
     /// An error without a position in a file.
     pub fn general(kind: ErrorKind, message: impl Into<String>) -> SceneError {
-        SceneError {
-            kind,
-            message: message.into(),
-            location: None,
-            hint: None,
-        }
+        SceneError { kind, message: message.into(), location: None, hint: None }
     }
 
     /// Adds a hint on how to fix the problem.

@@ -66,24 +66,9 @@ impl Scene {
         }
         let powers: Vec<f32> = emitters.iter().map(|e| e.power(&shapes).mean()).collect();
         let light_distribution = Distribution1D::new(&powers);
-        let environment = emitters
-            .iter()
-            .enumerate()
-            .filter(|(_, e)| e.is_environment())
-            .map(|(i, _)| i as u32)
-            .collect();
-        Scene {
-            shapes,
-            bsdfs,
-            emitters,
-            camera,
-            sensor,
-            integrator,
-            accel,
-            light_distribution,
-            environment,
-            bounds,
-        }
+        let environment =
+            emitters.iter().enumerate().filter(|(_, e)| e.is_environment()).map(|(i, _)| i as u32).collect();
+        Scene { shapes, bsdfs, emitters, camera, sensor, integrator, accel, light_distribution, environment, bounds }
     }
 
     /// Bounds of all geometry.
@@ -114,25 +99,9 @@ impl Scene {
         if ng.dot(ns) < 0.0 {
             ng = -ng;
         }
-        let ns = if ns.is_finite() && ns != crate::math::Vec3::ZERO {
-            ns
-        } else {
-            ng
-        };
-        let sh = if dpdu != crate::math::Vec3::ZERO {
-            Frame::from_normal_tangent(ns, dpdu)
-        } else {
-            Frame::from_z(ns)
-        };
-        SurfaceInteraction {
-            p,
-            t: hit.t,
-            ng,
-            sh,
-            uv,
-            wi: -ray.d,
-            shape: hit.shape,
-        }
+        let ns = if ns.is_finite() && ns != crate::math::Vec3::ZERO { ns } else { ng };
+        let sh = if dpdu != crate::math::Vec3::ZERO { Frame::from_normal_tangent(ns, dpdu) } else { Frame::from_z(ns) };
+        SurfaceInteraction { p, t: hit.t, ng, sh, uv, wi: -ray.d, shape: hit.shape }
     }
 
     /// The BSDF of a hit.

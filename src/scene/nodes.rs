@@ -118,6 +118,8 @@ pub struct PropertyNode {
     pub value: Value,
     /// The property's element.
     pub loc: SourceLocation,
+    /// The property's value (its `value` attribute, or the element when there is none).
+    pub value_loc: SourceLocation,
 }
 
 /// An object: `<shape type="obj" id="…">` and what it contains.
@@ -140,10 +142,7 @@ pub struct ObjectNode {
 impl ObjectNode {
     /// An object with no properties that no file declared (a default, or a command-line choice).
     pub fn synthetic(class: ObjectClass, plugin: &str) -> ObjectNode {
-        let file = Arc::new(super::error::SourceFile {
-            path: "<command line>".into(),
-            text: String::new(),
-        });
+        let file = Arc::new(super::error::SourceFile { path: "<command line>".into(), text: String::new() });
         let loc = SourceLocation::new(&file, 0, 0);
         ObjectNode {
             class,
@@ -163,11 +162,7 @@ impl ObjectNode {
 #[derive(Clone, Debug)]
 pub enum ChildNode {
     Object(ObjectNode),
-    Ref {
-        id: String,
-        slot: Option<String>,
-        loc: SourceLocation,
-    },
+    Ref { id: String, slot: Option<String>, loc: SourceLocation },
 }
 
 /// Mitsuba 0.6 wrote property names in camel case (`intIOR`, `sampleCount`, `toWorld`);
@@ -176,10 +171,7 @@ pub fn camel_to_snake(name: &str) -> String {
     let mut out = String::with_capacity(name.len() + 4);
     let chars: Vec<char> = name.chars().collect();
     for (i, &c) in chars.iter().enumerate() {
-        if c.is_ascii_uppercase()
-            && i > 0
-            && (chars[i - 1].is_ascii_lowercase() || chars[i - 1].is_ascii_digit())
-        {
+        if c.is_ascii_uppercase() && i > 0 && (chars[i - 1].is_ascii_lowercase() || chars[i - 1].is_ascii_digit()) {
             out.push('_');
         }
         out.push(c.to_ascii_lowercase());
@@ -194,9 +186,7 @@ fn err(loc: &SourceLocation, msg: impl Into<String>) -> SceneError {
 /// Parses a finite number.
 pub fn parse_number(s: &str, loc: &SourceLocation) -> SceneResult<f64> {
     let t = s.trim();
-    let v: f64 = t
-        .parse()
-        .map_err(|_| err(loc, format!("'{t}' is not a number")))?;
+    let v: f64 = t.parse().map_err(|_| err(loc, format!("'{t}' is not a number")))?;
     if !v.is_finite() {
         return Err(err(loc, format!("'{t}' is not a finite number")));
     }
@@ -205,20 +195,12 @@ pub fn parse_number(s: &str, loc: &SourceLocation) -> SceneResult<f64> {
 
 /// Parses numbers separated by commas and/or whitespace.
 pub fn parse_numbers(s: &str, loc: &SourceLocation) -> SceneResult<Vec<f64>> {
-    s.split(|c: char| c == ',' || c.is_whitespace())
-        .filter(|t| !t.is_empty())
-        .map(|t| parse_number(t, loc))
-        .collect()
+    s.split(|c: char| c == ',' || c.is_whitespace()).filter(|t| !t.is_empty()).map(|t| parse_number(t, loc)).collect()
 }
 
 fn attr<'a>(el: &'a Element, name: &str) -> SceneResult<&'a super::xml::Attr> {
-    el.attr(name).ok_or_else(|| {
-        SceneError::at(
-            ErrorKind::Syntax,
-            &el.loc,
-            format!("<{}> needs a '{name}' attribute", el.tag),
-        )
-    })
+    el.attr(name)
+        .ok_or_else(|| SceneError::at(ErrorKind::Syntax, &el.loc, format!("<{}> needs a '{name}' attribute", el.tag)))
 }
 
 fn check_attrs(el: &Element, allowed: &[&str]) -> SceneResult<()> {
@@ -237,11 +219,7 @@ fn check_attrs(el: &Element, allowed: &[&str]) -> SceneResult<()> {
 
 fn no_children(el: &Element) -> SceneResult<()> {
     if let Some(c) = el.children.first() {
-        return Err(SceneError::at(
-            ErrorKind::Syntax,
-            &c.loc,
-            format!("<{}> cannot contain <{}>", el.tag, c.tag),
-        ));
+        return Err(SceneError::at(ErrorKind::Syntax, &c.loc, format!("<{}> cannot contain <{}>", el.tag, c.tag)));
     }
     Ok(())
 }
@@ -269,10 +247,7 @@ fn parse_point_attr(el: &Element, name: &str) -> SceneResult<DVec3> {
     let a = attr(el, name)?;
     let n = parse_numbers(&a.value, &a.loc)?;
     if n.len() != 3 {
-        return Err(err(
-            &a.loc,
-            format!("'{name}' needs 3 numbers, found {}", n.len()),
-        ));
+        return Err(err(&a.loc, format!("'{name}' needs 3 numbers, found {}", n.len())));
     }
     Ok(DVec3::new(n[0], n[1], n[2]))
 }
@@ -288,12 +263,7 @@ pub fn look_at(origin: DVec3, target: DVec3, up: DVec3) -> Option<DMat4> {
         return None;
     }
     let new_up = dir.cross(left);
-    Some(DMat4::from_cols(
-        left.extend(0.0),
-        new_up.extend(0.0),
-        dir.extend(0.0),
-        origin.extend(1.0),
-    ))
+    Some(DMat4::from_cols(left.extend(0.0), new_up.extend(0.0), dir.extend(0.0), origin.extend(1.0)))
 }
 
 fn parse_transform(el: &Element) -> SceneResult<Mat4> {
@@ -319,10 +289,7 @@ fn parse_transform(el: &Element) -> SceneResult<Mat4> {
                 let angle = parse_number(&a.value, &a.loc)?;
                 let axis = axis.normalize_or_zero();
                 if axis == DVec3::ZERO {
-                    return Err(err(
-                        &op.loc,
-                        "<rotate> needs a non-zero axis (x, y, z or value)",
-                    ));
+                    return Err(err(&op.loc, "<rotate> needs a non-zero axis (x, y, z or value)"));
                 }
                 DMat4::from_axis_angle(axis, angle.to_radians())
             }
@@ -332,18 +299,14 @@ fn parse_transform(el: &Element) -> SceneResult<Mat4> {
                 let n = parse_numbers(&a.value, &a.loc)?;
                 match n.len() {
                     16 => DMat4::from_cols_array(&[
-                        n[0], n[4], n[8], n[12], n[1], n[5], n[9], n[13], n[2], n[6], n[10], n[14],
-                        n[3], n[7], n[11], n[15],
+                        n[0], n[4], n[8], n[12], n[1], n[5], n[9], n[13], n[2], n[6], n[10], n[14], n[3], n[7], n[11],
+                        n[15],
                     ]),
                     9 => DMat4::from_cols_array(&[
-                        n[0], n[3], n[6], 0.0, n[1], n[4], n[7], 0.0, n[2], n[5], n[8], 0.0, 0.0,
-                        0.0, 0.0, 1.0,
+                        n[0], n[3], n[6], 0.0, n[1], n[4], n[7], 0.0, n[2], n[5], n[8], 0.0, 0.0, 0.0, 0.0, 1.0,
                     ]),
                     k => {
-                        return Err(err(
-                            &a.loc,
-                            format!("a matrix needs 16 (or 9) numbers, found {k}"),
-                        ));
+                        return Err(err(&a.loc, format!("a matrix needs 16 (or 9) numbers, found {k}")));
                     }
                 }
             }
@@ -356,13 +319,11 @@ fn parse_transform(el: &Element) -> SceneResult<Mat4> {
                 } else {
                     // Mitsuba picks any up vector orthogonal to the view direction
                     let d = (t - o).normalize_or_zero();
-                    if d.x.abs() > 0.9 {
-                        DVec3::Y.cross(d)
-                    } else {
-                        DVec3::X.cross(d)
-                    }
+                    if d.x.abs() > 0.9 { DVec3::Y.cross(d) } else { DVec3::X.cross(d) }
                 };
-                look_at(o, t, up).ok_or_else(|| err(&op.loc, "<lookat> needs distinct origin and target and an up vector not parallel to the view"))?
+                look_at(o, t, up).ok_or_else(|| {
+                    err(&op.loc, "<lookat> needs distinct origin and target and an up vector not parallel to the view")
+                })?
             }
             other => {
                 return Err(SceneError::at(
@@ -387,11 +348,7 @@ fn parse_spectrum(el: &Element) -> SceneResult<SpectrumValue> {
     if let Some(f) = el.attr("filename") {
         let path = el.dir.join(&f.value);
         let text = std::fs::read_to_string(&path).map_err(|e| {
-            SceneError::at(
-                ErrorKind::Missing,
-                &f.loc,
-                format!("cannot read spectrum file '{}': {e}", path.display()),
-            )
+            SceneError::at(ErrorKind::Missing, &f.loc, format!("cannot read spectrum file '{}': {e}", path.display()))
         })?;
         let mut pairs = Vec::new();
         for line in text.lines() {
@@ -401,10 +358,7 @@ fn parse_spectrum(el: &Element) -> SceneResult<SpectrumValue> {
             }
             let n = parse_numbers(line, &f.loc)?;
             if n.len() != 2 {
-                return Err(err(
-                    &f.loc,
-                    format!("spectrum file line '{line}' needs a wavelength and a value"),
-                ));
+                return Err(err(&f.loc, format!("spectrum file line '{line}' needs a wavelength and a value")));
             }
             pairs.push((n[0], n[1]));
         }
@@ -416,17 +370,13 @@ fn parse_spectrum(el: &Element) -> SceneResult<SpectrumValue> {
         let n = parse_numbers(v, &a.loc)?;
         return match n.len() {
             1 => Ok(SpectrumValue::Uniform(n[0])),
-            _ => Err(err(
-                &a.loc,
-                "a spectrum is one number or a list of wavelength:value pairs",
-            )),
+            _ => Err(err(&a.loc, "a spectrum is one number or a list of wavelength:value pairs")),
         };
     }
     let mut pairs = Vec::new();
     for item in v.split(',').map(str::trim).filter(|s| !s.is_empty()) {
-        let (w, x) = item
-            .split_once(':')
-            .ok_or_else(|| err(&a.loc, format!("'{item}' is not a wavelength:value pair")))?;
+        let (w, x) =
+            item.split_once(':').ok_or_else(|| err(&a.loc, format!("'{item}' is not a wavelength:value pair")))?;
         pairs.push((parse_number(w, &a.loc)?, parse_number(x, &a.loc)?));
     }
     sampled(pairs, &a.loc)
@@ -434,10 +384,7 @@ fn parse_spectrum(el: &Element) -> SceneResult<SpectrumValue> {
 
 fn sampled(pairs: Vec<(f64, f64)>, loc: &SourceLocation) -> SceneResult<SpectrumValue> {
     if pairs.len() < 2 {
-        return Err(err(
-            loc,
-            "a sampled spectrum needs at least two wavelength:value pairs",
-        ));
+        return Err(err(loc, "a sampled spectrum needs at least two wavelength:value pairs"));
     }
     if pairs.windows(2).any(|w| w[1].0 <= w[0].0) {
         return Err(err(loc, "spectrum wavelengths must increase"));
@@ -450,11 +397,7 @@ fn parse_rgb(a: &super::xml::Attr) -> SceneResult<Rgb> {
     if let Some(hex) = v.strip_prefix('#') {
         if hex.len() == 6 && hex.chars().all(|c| c.is_ascii_hexdigit()) {
             let b = |i: usize| u8::from_str_radix(&hex[i..i + 2], 16).unwrap_or(0) as f32 / 255.0;
-            return Ok(Rgb::new(
-                srgb_to_linear(b(0)),
-                srgb_to_linear(b(2)),
-                srgb_to_linear(b(4)),
-            ));
+            return Ok(Rgb::new(srgb_to_linear(b(0)), srgb_to_linear(b(2)), srgb_to_linear(b(4))));
         }
         return Err(err(&a.loc, format!("'{v}' is not a #rrggbb colour")));
     }
@@ -462,10 +405,7 @@ fn parse_rgb(a: &super::xml::Attr) -> SceneResult<Rgb> {
     match n.len() {
         1 => Ok(Rgb::splat(n[0] as f32)),
         3 => Ok(Rgb::new(n[0] as f32, n[1] as f32, n[2] as f32)),
-        k => Err(err(
-            &a.loc,
-            format!("an RGB value needs 3 numbers (or 1), found {k}"),
-        )),
+        k => Err(err(&a.loc, format!("an RGB value needs 3 numbers (or 1), found {k}"))),
     }
 }
 
@@ -499,11 +439,7 @@ fn parse_property(el: &Element) -> SceneResult<Option<PropertyNode>> {
             check_attrs(el, &["name", "x", "y", "z", "value"])?;
             no_children(el)?;
             let v = parse_xyz(el, 0.0)?.as_vec3();
-            if kind == "point" {
-                Value::Point(v)
-            } else {
-                Value::Vector(v)
-            }
+            if kind == "point" { Value::Point(v) } else { Value::Vector(v) }
         }
         "spectrum" => {
             check_attrs(el, &["name", "value", "filename"])?;
@@ -516,10 +452,7 @@ fn parse_property(el: &Element) -> SceneResult<Option<PropertyNode>> {
             let t = attr(el, "temperature")?;
             let k = parse_number(t.value.trim().trim_end_matches(['k', 'K']), &t.loc)?;
             if k <= 0.0 {
-                return Err(err(
-                    &t.loc,
-                    "a blackbody temperature must be positive (in kelvin)",
-                ));
+                return Err(err(&t.loc, "a blackbody temperature must be positive (in kelvin)"));
             }
             Value::Spectrum(SpectrumValue::Blackbody(k))
         }
@@ -530,9 +463,7 @@ fn parse_property(el: &Element) -> SceneResult<Option<PropertyNode>> {
             match kind {
                 "integer" => {
                     let t = a.value.trim();
-                    let v: i64 = t
-                        .parse()
-                        .map_err(|_| err(&a.loc, format!("'{t}' is not an integer")))?;
+                    let v: i64 = t.parse().map_err(|_| err(&a.loc, format!("'{t}' is not an integer")))?;
                     Value::Integer(v)
                 }
                 "float" => Value::Float(parse_number(&a.value, &a.loc)?),
@@ -540,10 +471,7 @@ fn parse_property(el: &Element) -> SceneResult<Option<PropertyNode>> {
                     "true" | "1" => Value::Boolean(true),
                     "false" | "0" => Value::Boolean(false),
                     t => {
-                        return Err(err(
-                            &a.loc,
-                            format!("'{t}' is not a boolean (use true or false)"),
-                        ));
+                        return Err(err(&a.loc, format!("'{t}' is not a boolean (use true or false)")));
                     }
                 },
                 "string" => Value::String(a.value.clone()),
@@ -553,11 +481,9 @@ fn parse_property(el: &Element) -> SceneResult<Option<PropertyNode>> {
             }
         }
     };
-    Ok(Some(PropertyNode {
-        name,
-        value,
-        loc: el.loc.clone(),
-    }))
+    let value_loc =
+        el.attr("value").or_else(|| el.attr("filename")).map(|a| a.loc.clone()).unwrap_or_else(|| el.loc.clone());
+    Ok(Some(PropertyNode { name, value, loc: el.loc.clone(), value_loc }))
 }
 
 /// Converts an object element (and everything inside it).
@@ -580,10 +506,7 @@ pub fn parse_object(el: &Element, class: ObjectClass) -> SceneResult<ObjectNode>
             if let Some(prev) = obj.props.iter().find(|q| q.name == p.name) {
                 return Err(err(
                     &p.loc,
-                    format!(
-                        "property '{}' is given twice (first at line {})",
-                        p.name, prev.loc.line
-                    ),
+                    format!("property '{}' is given twice (first at line {})", p.name, prev.loc.line),
                 ));
             }
             obj.props.push(p);
@@ -597,8 +520,7 @@ pub fn parse_object(el: &Element, class: ObjectClass) -> SceneResult<ObjectNode>
                 loc: c.loc.clone(),
             });
         } else if let Some(class) = ObjectClass::from_tag(&c.tag) {
-            obj.children
-                .push(ChildNode::Object(parse_object(c, class)?));
+            obj.children.push(ChildNode::Object(parse_object(c, class)?));
         } else {
             return Err(SceneError::at(
                 ErrorKind::Syntax,
@@ -617,11 +539,7 @@ pub fn parse_scene(root: &Element) -> SceneResult<Vec<ChildNode>> {
         if let Some(class) = ObjectClass::from_tag(&c.tag) {
             out.push(ChildNode::Object(parse_object(c, class)?));
         } else if c.tag == "ref" {
-            return Err(SceneError::at(
-                ErrorKind::Syntax,
-                &c.loc,
-                "<ref> is only meaningful inside an object",
-            ));
+            return Err(SceneError::at(ErrorKind::Syntax, &c.loc, "<ref> is only meaningful inside an object"));
         } else if parse_property(c)?.is_some() {
             return Err(SceneError::at(
                 ErrorKind::Syntax,

@@ -22,11 +22,7 @@ fn type_error(p: &PropertyNode, expected: &str) -> SceneError {
     SceneError::at(
         ErrorKind::InvalidValue,
         &p.loc,
-        format!(
-            "property '{}' must be {expected}, but a <{}> was given",
-            p.name,
-            p.value.type_name()
-        ),
+        format!("property '{}' must be {expected}, but a <{}> was given", p.name, p.value.type_name()),
     )
 }
 
@@ -73,11 +69,11 @@ impl<'a> Props<'a> {
         if !f.is_finite() {
             return Err(SceneError::at(
                 ErrorKind::InvalidValue,
-                &p.loc,
+                &p.value_loc,
                 format!("'{name}' = {v} is out of the range of a 32-bit float"),
             ));
         }
-        Ok(Some((f, &p.loc)))
+        Ok(Some((f, &p.value_loc)))
     }
 
     /// A float with a default.
@@ -99,11 +95,9 @@ impl<'a> Props<'a> {
                 let _ = loc;
                 Ok(v)
             }
-            Some((v, loc)) => Err(SceneError::at(
-                ErrorKind::InvalidValue,
-                loc,
-                format!("'{name}' must be {what}, but is {v}"),
-            )),
+            Some((v, loc)) => {
+                Err(SceneError::at(ErrorKind::InvalidValue, loc, format!("'{name}' must be {what}, but is {v}")))
+            }
         }
     }
 
@@ -113,18 +107,13 @@ impl<'a> Props<'a> {
             return Ok(None);
         };
         match &p.value {
-            Value::Integer(i) => Ok(Some((*i, &p.loc))),
+            Value::Integer(i) => Ok(Some((*i, &p.value_loc))),
             _ => Err(type_error(p, "an integer")),
         }
     }
 
     /// An integer with a default, within `range`.
-    pub fn int_in(
-        &self,
-        name: &'static str,
-        default: i64,
-        range: std::ops::RangeInclusive<i64>,
-    ) -> SceneResult<i64> {
+    pub fn int_in(&self, name: &'static str, default: i64, range: std::ops::RangeInclusive<i64>) -> SceneResult<i64> {
         match self.int_opt(name)? {
             None => Ok(default),
             Some((v, loc)) => {
@@ -132,11 +121,7 @@ impl<'a> Props<'a> {
                     return Err(SceneError::at(
                         ErrorKind::InvalidValue,
                         loc,
-                        format!(
-                            "'{name}' must be between {} and {}, but is {v}",
-                            range.start(),
-                            range.end()
-                        ),
+                        format!("'{name}' must be between {} and {}, but is {v}", range.start(), range.end()),
                     ));
                 }
                 Ok(v)
@@ -156,26 +141,18 @@ impl<'a> Props<'a> {
     }
 
     /// A string.
-    pub fn string_opt(
-        &self,
-        name: &'static str,
-    ) -> SceneResult<Option<(&'a str, &'a SourceLocation)>> {
+    pub fn string_opt(&self, name: &'static str) -> SceneResult<Option<(&'a str, &'a SourceLocation)>> {
         let Some(p) = self.get(name) else {
             return Ok(None);
         };
         match &p.value {
-            Value::String(s) => Ok(Some((s.as_str(), &p.loc))),
+            Value::String(s) => Ok(Some((s.as_str(), &p.value_loc))),
             _ => Err(type_error(p, "a string")),
         }
     }
 
     /// One of `choices` (case-sensitive, as Mitsuba), with a default.
-    pub fn choice(
-        &self,
-        name: &'static str,
-        default: &'static str,
-        choices: &[&'static str],
-    ) -> SceneResult<&'a str>
+    pub fn choice(&self, name: &'static str, default: &'static str, choices: &[&'static str]) -> SceneResult<&'a str>
     where
         'static: 'a,
     {
@@ -207,15 +184,12 @@ impl<'a> Props<'a> {
     }
 
     /// A vector.
-    pub fn vector_opt(
-        &self,
-        name: &'static str,
-    ) -> SceneResult<Option<(Vec3, &'a SourceLocation)>> {
+    pub fn vector_opt(&self, name: &'static str) -> SceneResult<Option<(Vec3, &'a SourceLocation)>> {
         let Some(p) = self.get(name) else {
             return Ok(None);
         };
         match &p.value {
-            Value::Vector(v) | Value::Point(v) => Ok(Some((*v, &p.loc))),
+            Value::Vector(v) | Value::Point(v) => Ok(Some((*v, &p.value_loc))),
             _ => Err(type_error(p, "a vector")),
         }
     }
@@ -254,11 +228,7 @@ impl<'a> Props<'a> {
     }
 
     /// A colour from an `rgb`, `srgb`, `spectrum`, `blackbody` or plain number.
-    pub fn color_opt(
-        &self,
-        name: &'static str,
-        usage: SpectrumUse,
-    ) -> SceneResult<Option<(Rgb, &'a SourceLocation)>> {
+    pub fn color_opt(&self, name: &'static str, usage: SpectrumUse) -> SceneResult<Option<(Rgb, &'a SourceLocation)>> {
         let Some(p) = self.get(name) else {
             return Ok(None);
         };
@@ -266,9 +236,7 @@ impl<'a> Props<'a> {
             Value::Rgb(c) => {
                 if usage == SpectrumUse::Reflectance && c.max_channel() > 1.0 {
                     self.warnings.borrow_mut().push((
-                        format!(
-                            "'{name}' has a reflectance above 1 ({c:?}); it will create energy"
-                        ),
+                        format!("'{name}' has a reflectance above 1 ({c:?}); it will create energy"),
                         p.loc.clone(),
                     ));
                 }
@@ -280,9 +248,7 @@ impl<'a> Props<'a> {
                 let (c, clamped) = spectrum_to_rgb(s, usage);
                 if clamped {
                     self.warnings.borrow_mut().push((
-                        format!(
-                            "spectrum '{name}' is out of the sRGB gamut and was clamped to {c:?}"
-                        ),
+                        format!("spectrum '{name}' is out of the sRGB gamut and was clamped to {c:?}"),
                         p.loc.clone(),
                     ));
                 }
@@ -291,13 +257,9 @@ impl<'a> Props<'a> {
             _ => return Err(type_error(p, "a colour (rgb, spectrum or float)")),
         };
         if !c.is_finite() {
-            return Err(SceneError::at(
-                ErrorKind::InvalidValue,
-                &p.loc,
-                format!("'{name}' is not finite"),
-            ));
+            return Err(SceneError::at(ErrorKind::InvalidValue, &p.value_loc, format!("'{name}' is not finite")));
         }
-        Ok(Some((c, &p.loc)))
+        Ok(Some((c, &p.value_loc)))
     }
 
     /// A non-negative colour with a default.
@@ -318,16 +280,9 @@ impl<'a> Props<'a> {
     }
 
     /// Reports properties that were never read: an error, or (lenient) warnings.
-    pub fn finish(
-        &self,
-        lenient: bool,
-        warnings: &mut Vec<super::error::SceneWarning>,
-    ) -> SceneResult<()> {
+    pub fn finish(&self, lenient: bool, warnings: &mut Vec<super::error::SceneWarning>) -> SceneResult<()> {
         for (w, loc) in self.warnings.borrow_mut().drain(..) {
-            warnings.push(super::error::SceneWarning {
-                message: w,
-                location: Some(loc),
-            });
+            warnings.push(super::error::SceneWarning { message: w, location: Some(loc) });
         }
         for (p, used) in self.obj.props.iter().zip(&self.used) {
             if used.get() {
@@ -335,12 +290,7 @@ impl<'a> Props<'a> {
             }
             let asked = self.asked.borrow();
             let similar = asked.iter().find(|a| similar_names(a, &p.name));
-            let msg = format!(
-                "{} '{}' has no parameter '{}'",
-                self.obj.class.tag(),
-                self.obj.plugin,
-                p.name
-            );
+            let msg = format!("{} '{}' has no parameter '{}'", self.obj.class.tag(), self.obj.plugin, p.name);
             if lenient {
                 warnings.push(super::error::SceneWarning {
                     message: format!("{msg}; ignored (--lenient)"),
@@ -356,14 +306,9 @@ impl<'a> Props<'a> {
                     known.sort();
                     known.dedup();
                     if known.is_empty() {
-                        e.with_hint(
-                            "this plugin takes no parameters; pass --lenient to render anyway",
-                        )
+                        e.with_hint("this plugin takes no parameters; pass --lenient to render anyway")
                     } else {
-                        e.with_hint(format!(
-                            "known parameters: {}; pass --lenient to ignore it",
-                            known.join(", ")
-                        ))
+                        e.with_hint(format!("known parameters: {}; pass --lenient to ignore it", known.join(", ")))
                     }
                 }
             };
@@ -386,9 +331,7 @@ fn similar_names(a: &str, b: &str) -> bool {
     for (i, ca) in a.iter().enumerate() {
         let mut cur = vec![i + 1; b.len() + 1];
         for (j, cb) in b.iter().enumerate() {
-            cur[j + 1] = (prev[j] + usize::from(ca != cb))
-                .min(prev[j + 1] + 1)
-                .min(cur[j] + 1);
+            cur[j + 1] = (prev[j] + usize::from(ca != cb)).min(prev[j + 1] + 1).min(cur[j] + 1);
         }
         prev = cur;
     }

@@ -78,33 +78,16 @@ pub fn sampled_to_rgb(pairs: &[(f64, f64)], usage: SpectrumUse) -> (Rgb, bool) {
         let ((w0, v0), (w1, v1)) = (pairs[k], pairs[k + 1]);
         let v = ((w - w1) * v0 + (w0 - w) * v1) / (w0 - w1);
         let c = cie_xyz(w);
-        let illum = if usage == SpectrumUse::Reflectance {
-            cie_d65(w)
-        } else {
-            1.0
-        };
+        let illum = if usage == SpectrumUse::Reflectance { cie_d65(w) } else { 1.0 };
         for j in 0..3 {
             xyz[j] += c[j] * v * illum;
         }
     }
     let scale = (CIE_MAX - CIE_MIN) / steps as f64;
     let rgb = xyz_to_srgb(xyz.map(|c| c * scale));
-    let clamped_rgb = rgb.map(|c| {
-        if usage == SpectrumUse::Reflectance {
-            c.clamp(0.0, 1.0)
-        } else {
-            c.max(0.0)
-        }
-    });
+    let clamped_rgb = rgb.map(|c| if usage == SpectrumUse::Reflectance { c.clamp(0.0, 1.0) } else { c.max(0.0) });
     let clamped = clamped_rgb != rgb;
-    (
-        Rgb::new(
-            clamped_rgb[0] as f32,
-            clamped_rgb[1] as f32,
-            clamped_rgb[2] as f32,
-        ),
-        clamped,
-    )
+    (Rgb::new(clamped_rgb[0] as f32, clamped_rgb[1] as f32, clamped_rgb[2] as f32), clamped)
 }
 
 /// Planck's law: spectral radiance of a black body at `t` kelvin, in W/(m²·sr·nm).
@@ -182,10 +165,7 @@ mod tests {
     #[test]
     fn cbox_light_matches_mitsuba() {
         // Mitsuba's cbox-rgb.xml lists this spectrum's RGB as (18.387, 10.9873, 2.75357)
-        let (c, _) = sampled_to_rgb(
-            &[(400.0, 0.0), (500.0, 8.0), (600.0, 15.6), (700.0, 18.4)],
-            SpectrumUse::Emission,
-        );
+        let (c, _) = sampled_to_rgb(&[(400.0, 0.0), (500.0, 8.0), (600.0, 15.6), (700.0, 18.4)], SpectrumUse::Emission);
         let expect = [18.387f32, 10.9873, 2.75357];
         for (a, b) in c.to_array().iter().zip(expect) {
             assert!((a / b - 1.0).abs() < 0.005, "{c:?} vs {expect:?}");

@@ -73,11 +73,7 @@ pub fn parse_file(path: &Path, params: &[(String, String)]) -> SceneResult<Parse
 
 /// Parses scene text as if read from `path` (relative references resolve against its
 /// directory).
-pub fn parse_text(
-    path: &Path,
-    text: String,
-    params: &[(String, String)],
-) -> SceneResult<ParsedScene> {
+pub fn parse_text(path: &Path, text: String, params: &[(String, String)]) -> SceneResult<ParsedScene> {
     let mut p = Parser {
         params: params.iter().cloned().collect(),
         cli: params.iter().map(|(k, _)| k.clone()).collect(),
@@ -88,10 +84,7 @@ pub fn parse_text(
     };
     let dir = path.parent().map(|d| d.to_path_buf()).unwrap_or_default();
     p.search_paths.push(dir);
-    let file = Arc::new(SourceFile {
-        path: path.to_path_buf(),
-        text,
-    });
+    let file = Arc::new(SourceFile { path: path.to_path_buf(), text });
     p.include_stack.push(canonical(path));
     let (root, version) = p.parse_root(&file)?;
     for name in &p.cli {
@@ -102,12 +95,7 @@ pub fn parse_text(
             });
         }
     }
-    Ok(ParsedScene {
-        root,
-        search_paths: p.search_paths,
-        version,
-        warnings: p.warnings,
-    })
+    Ok(ParsedScene { root, search_paths: p.search_paths, version, warnings: p.warnings })
 }
 
 fn canonical(path: &Path) -> PathBuf {
@@ -119,14 +107,9 @@ fn read_text(path: &Path, at: Option<&SourceLocation>) -> SceneResult<String> {
         Some(l) => SceneError::at(ErrorKind::Io, l, m),
         None => SceneError::general(ErrorKind::Io, m),
     };
-    let bytes =
-        std::fs::read(path).map_err(|e| err(format!("cannot read '{}': {e}", path.display())))?;
-    String::from_utf8(bytes).map_err(|_| {
-        err(format!(
-            "'{}' is not UTF-8 text (is it really a scene file?)",
-            path.display()
-        ))
-    })
+    let bytes = std::fs::read(path).map_err(|e| err(format!("cannot read '{}': {e}", path.display())))?;
+    String::from_utf8(bytes)
+        .map_err(|_| err(format!("'{}' is not UTF-8 text (is it really a scene file?)", path.display())))
 }
 
 /// Location of a roxmltree error position (1-based row and column).
@@ -134,11 +117,7 @@ fn location_of_pos(file: &Arc<SourceFile>, row: u32, col: u32) -> SourceLocation
     let mut offset = 0usize;
     for (i, line) in file.text.split_inclusive('\n').enumerate() {
         if i + 1 == row as usize {
-            offset += line
-                .char_indices()
-                .nth(col.saturating_sub(1) as usize)
-                .map(|(b, _)| b)
-                .unwrap_or(line.len());
+            offset += line.char_indices().nth(col.saturating_sub(1) as usize).map(|(b, _)| b).unwrap_or(line.len());
             break;
         }
         offset += line.len();
@@ -148,33 +127,18 @@ fn location_of_pos(file: &Arc<SourceFile>, row: u32, col: u32) -> SourceLocation
 
 impl Parser {
     fn parse_root(&mut self, file: &Arc<SourceFile>) -> SceneResult<(Element, (u32, u32))> {
-        let opts = roxmltree::ParsingOptions {
-            allow_dtd: false,
-            nodes_limit: MAX_NODES,
-            ..Default::default()
-        };
+        let opts = roxmltree::ParsingOptions { allow_dtd: false, nodes_limit: MAX_NODES, ..Default::default() };
         let doc = roxmltree::Document::parse_with_options(&file.text, opts).map_err(|e| {
             let pos = e.pos();
-            SceneError::at(
-                ErrorKind::Syntax,
-                &location_of_pos(file, pos.row, pos.col),
-                format!("malformed XML: {e}"),
-            )
+            SceneError::at(ErrorKind::Syntax, &location_of_pos(file, pos.row, pos.col), format!("malformed XML: {e}"))
         })?;
         let root = doc.root_element();
-        let loc = SourceLocation::new(
-            file,
-            root.range().start,
-            root.range().start + 1 + root.tag_name().name().len(),
-        );
+        let loc = SourceLocation::new(file, root.range().start, root.range().start + 1 + root.tag_name().name().len());
         if root.tag_name().name() != "scene" {
             return Err(SceneError::at(
                 ErrorKind::Syntax,
                 &loc,
-                format!(
-                    "the root element is <{}>, but a scene file's root must be <scene>",
-                    root.tag_name().name()
-                ),
+                format!("the root element is <{}>, but a scene file's root must be <scene>", root.tag_name().name()),
             ));
         }
         let version = match root.attribute("version") {
@@ -188,21 +152,10 @@ impl Parser {
                 )
             })?,
         };
-        let dir = Arc::new(
-            file.path
-                .parent()
-                .map(|d| d.to_path_buf())
-                .unwrap_or_default(),
-        );
+        let dir = Arc::new(file.path.parent().map(|d| d.to_path_buf()).unwrap_or_default());
         let mut children = Vec::new();
         self.expand_children(file, &dir, root, &mut children)?;
-        let el = Element {
-            tag: "scene".into(),
-            attrs: Vec::new(),
-            children,
-            loc,
-            dir,
-        };
+        let el = Element { tag: "scene".into(), attrs: Vec::new(), children, loc, dir };
         Ok((el, version))
     }
 
@@ -215,15 +168,10 @@ impl Parser {
         out: &mut Vec<Element>,
     ) -> SceneResult<()> {
         // defaults first, so that they apply to the whole file
-        for c in node
-            .children()
-            .filter(|c| c.is_element() && c.tag_name().name() == "default")
-        {
+        for c in node.children().filter(|c| c.is_element() && c.tag_name().name() == "default") {
             let name = required_attr(file, c, "name")?;
             let value = required_attr(file, c, "value")?;
-            self.params
-                .entry(name.0.to_string())
-                .or_insert_with(|| value.0.to_string());
+            self.params.entry(name.0.to_string()).or_insert_with(|| value.0.to_string());
         }
         for c in node.children() {
             if !c.is_element() {
@@ -235,12 +183,8 @@ impl Parser {
                     let (name, loc) = required_attr(file, c, "filename")?;
                     let name = self.substitute(name, &loc)?;
                     let path = self.resolve(dir, &name).ok_or_else(|| {
-                        SceneError::at(
-                            ErrorKind::Missing,
-                            &loc,
-                            format!("included file '{name}' not found"),
-                        )
-                        .with_hint(format!("looked in {}", self.describe_search_paths(dir)))
+                        SceneError::at(ErrorKind::Missing, &loc, format!("included file '{name}' not found"))
+                            .with_hint(format!("looked in {}", self.describe_search_paths(dir)))
                     })?;
                     let canon = canonical(&path);
                     if self.include_stack.contains(&canon) {
@@ -258,25 +202,18 @@ impl Parser {
                         ));
                     }
                     let text = read_text(&path, Some(&loc))?;
-                    let inc = Arc::new(SourceFile {
-                        path: path.clone(),
-                        text,
-                    });
+                    let inc = Arc::new(SourceFile { path: path.clone(), text });
                     self.include_stack.push(canon);
-                    let opts = roxmltree::ParsingOptions {
-                        allow_dtd: false,
-                        nodes_limit: MAX_NODES,
-                        ..Default::default()
-                    };
-                    let doc =
-                        roxmltree::Document::parse_with_options(&inc.text, opts).map_err(|e| {
-                            let pos = e.pos();
-                            SceneError::at(
-                                ErrorKind::Syntax,
-                                &location_of_pos(&inc, pos.row, pos.col),
-                                format!("malformed XML: {e}"),
-                            )
-                        })?;
+                    let opts =
+                        roxmltree::ParsingOptions { allow_dtd: false, nodes_limit: MAX_NODES, ..Default::default() };
+                    let doc = roxmltree::Document::parse_with_options(&inc.text, opts).map_err(|e| {
+                        let pos = e.pos();
+                        SceneError::at(
+                            ErrorKind::Syntax,
+                            &location_of_pos(&inc, pos.row, pos.col),
+                            format!("malformed XML: {e}"),
+                        )
+                    })?;
                     let r = doc.root_element();
                     if r.tag_name().name() != "scene" {
                         let l = SourceLocation::new(&inc, r.range().start, r.range().start + 1);
@@ -286,8 +223,7 @@ impl Parser {
                             "an included file's root element must be <scene>",
                         ));
                     }
-                    let inc_dir =
-                        Arc::new(path.parent().map(|d| d.to_path_buf()).unwrap_or_default());
+                    let inc_dir = Arc::new(path.parent().map(|d| d.to_path_buf()).unwrap_or_default());
                     self.expand_children(&inc, &inc_dir, r, out)?;
                     self.include_stack.pop();
                 }
@@ -343,11 +279,7 @@ impl Parser {
             let r = a.range_value();
             let aloc = SourceLocation::new(file, r.start, r.end);
             let value = self.substitute(a.value(), &aloc)?;
-            attrs.push(Attr {
-                name: a.name().to_string(),
-                value,
-                loc: aloc,
-            });
+            attrs.push(Attr { name: a.name().to_string(), value, loc: aloc });
         }
         let mut children = Vec::new();
         for c in node.children() {
@@ -362,13 +294,7 @@ impl Parser {
                 ));
             }
         }
-        Ok(Element {
-            tag,
-            attrs,
-            children,
-            loc,
-            dir: dir.clone(),
-        })
+        Ok(Element { tag, attrs, children, loc, dir: dir.clone() })
     }
 
     /// Replaces each `$name` by the parameter's value.
@@ -381,9 +307,7 @@ impl Parser {
         while let Some(i) = rest.find('$') {
             out.push_str(&rest[..i]);
             let after = &rest[i + 1..];
-            let len = after
-                .find(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
-                .unwrap_or(after.len());
+            let len = after.find(|c: char| !(c.is_ascii_alphanumeric() || c == '_')).unwrap_or(after.len());
             let name = &after[..len];
             if name.is_empty() {
                 out.push('$');
@@ -397,7 +321,9 @@ impl Parser {
                 }
                 None => {
                     return Err(SceneError::at(ErrorKind::Missing, loc, format!("undefined parameter '${name}'"))
-                        .with_hint(format!("declare it with <default name=\"{name}\" value=\"...\"/> or pass -D {name}=VALUE")));
+                        .with_hint(format!(
+                            "declare it with <default name=\"{name}\" value=\"...\"/> or pass -D {name}=VALUE"
+                        )));
                 }
             }
             rest = &after[len..];
@@ -424,10 +350,7 @@ pub fn resolve_file(dir: &Path, search_paths: &[PathBuf], name: &str) -> Option<
     if p.is_absolute() {
         return p.is_file().then(|| p.to_path_buf());
     }
-    std::iter::once(dir.to_path_buf())
-        .chain(search_paths.iter().cloned())
-        .map(|d| d.join(p))
-        .find(|c| c.is_file())
+    std::iter::once(dir.to_path_buf()).chain(search_paths.iter().cloned()).map(|d| d.join(p)).find(|c| c.is_file())
 }
 
 fn required_attr<'a>(
@@ -436,10 +359,7 @@ fn required_attr<'a>(
     name: &str,
 ) -> SceneResult<(&'a str, SourceLocation)> {
     match node.attribute_node(name) {
-        Some(a) => Ok((
-            a.value(),
-            SourceLocation::new(file, a.range_value().start, a.range_value().end),
-        )),
+        Some(a) => Ok((a.value(), SourceLocation::new(file, a.range_value().start, a.range_value().end))),
         None => {
             let start = node.range().start;
             Err(SceneError::at(
@@ -463,10 +383,7 @@ mod tests {
     use super::*;
 
     fn parse(text: &str, params: &[(&str, &str)]) -> SceneResult<ParsedScene> {
-        let params: Vec<(String, String)> = params
-            .iter()
-            .map(|(a, b)| (a.to_string(), b.to_string()))
-            .collect();
+        let params: Vec<(String, String)> = params.iter().map(|(a, b)| (a.to_string(), b.to_string())).collect();
         parse_text(Path::new("/tmp/test.xml"), text.to_string(), &params)
     }
 
@@ -485,12 +402,7 @@ mod tests {
 
     #[test]
     fn undefined_parameter_is_located() {
-        let e = parse(
-            "<scene>\n  <integer name=\"a\" value=\"$nope\"/>\n</scene>",
-            &[],
-        )
-        .err()
-        .unwrap();
+        let e = parse("<scene>\n  <integer name=\"a\" value=\"$nope\"/>\n</scene>", &[]).err().unwrap();
         assert_eq!(e.kind, ErrorKind::Missing);
         let l = e.location.unwrap();
         assert_eq!((l.line, l.col), (2, 29));
@@ -499,9 +411,7 @@ mod tests {
 
     #[test]
     fn malformed_xml_is_located() {
-        let e = parse("<scene>\n<shape type=\"cube\">\n</scene>", &[])
-            .err()
-            .unwrap();
+        let e = parse("<scene>\n<shape type=\"cube\">\n</scene>", &[]).err().unwrap();
         assert_eq!(e.kind, ErrorKind::Syntax);
         assert_eq!(e.location.unwrap().line, 3);
         let e = parse("<sceen/>", &[]).err().unwrap();

@@ -69,15 +69,7 @@ where
 {
     /// A test with 10×20 bins and 10⁶ samples.
     pub fn new(sample: S, pdf: P) -> Self {
-        SphereChi2 {
-            sample,
-            pdf,
-            theta_res: 10,
-            phi_res: 20,
-            sample_count: 1_000_000,
-            integration_res: 8,
-            seed: 1,
-        }
+        SphereChi2 { sample, pdf, theta_res: 10, phi_res: 20, sample_count: 1_000_000, integration_res: 8, seed: 1 }
     }
 
     /// Runs the test.
@@ -108,9 +100,7 @@ where
                             chi2: f64::INFINITY,
                             dof: 0,
                             p_value: 0.0,
-                            failure: Some(format!(
-                                "sampler returned a non-finite or zero direction {v:?}"
-                            )),
+                            failure: Some(format!("sampler returned a non-finite or zero direction {v:?}")),
                         };
                     }
                 }
@@ -124,10 +114,7 @@ where
             for p in 0..np {
                 let phi_a = 2.0 * std::f64::consts::PI * p as f64 / np as f64;
                 let phi_b = 2.0 * std::f64::consts::PI * (p + 1) as f64 / np as f64;
-                let cell = Cell {
-                    theta: (theta_a, theta_b),
-                    phi: (phi_a, phi_b),
-                };
+                let cell = Cell { theta: (theta_a, theta_b), phi: (phi_a, phi_b) };
                 let mass = integrate_adaptive(&self.pdf, cell, self.integration_res, 8);
                 expected[t * np + p] = mass * self.sample_count as f64;
             }
@@ -202,22 +189,10 @@ fn integrate_adaptive(pdf: &impl Fn(Vec3) -> f32, c: Cell, n: usize, depth: u32)
         let tm = 0.5 * (c.theta.0 + c.theta.1);
         let pm = 0.5 * (c.phi.0 + c.phi.1);
         [
-            Cell {
-                theta: (c.theta.0, tm),
-                phi: (c.phi.0, pm),
-            },
-            Cell {
-                theta: (tm, c.theta.1),
-                phi: (c.phi.0, pm),
-            },
-            Cell {
-                theta: (c.theta.0, tm),
-                phi: (pm, c.phi.1),
-            },
-            Cell {
-                theta: (tm, c.theta.1),
-                phi: (pm, c.phi.1),
-            },
+            Cell { theta: (c.theta.0, tm), phi: (c.phi.0, pm) },
+            Cell { theta: (tm, c.theta.1), phi: (c.phi.0, pm) },
+            Cell { theta: (c.theta.0, tm), phi: (pm, c.phi.1) },
+            Cell { theta: (tm, c.theta.1), phi: (pm, c.phi.1) },
         ]
     };
     // two grids that do not nest, so that a step between samples cannot fool both alike
@@ -226,10 +201,7 @@ fn integrate_adaptive(pdf: &impl Fn(Vec3) -> f32, c: Cell, n: usize, depth: u32)
     if depth == 0 || (fine - coarse).abs() <= 1e-7 + 1e-4 * fine.abs() {
         return fine;
     }
-    quarters(c)
-        .iter()
-        .map(|&q| integrate_adaptive(pdf, q, n, depth - 1))
-        .sum()
+    quarters(c).iter().map(|&q| integrate_adaptive(pdf, q, n, depth - 1)).sum()
 }
 
 /// Pearson's test with bins of expected count below 5 pooled into one.
@@ -264,10 +236,7 @@ fn pearson(observed: &[f64], expected: &[f64], sample_count: usize) -> Chi2Resul
                     chi2: f64::INFINITY,
                     dof: 0,
                     p_value: 0.0,
-                    failure: Some(format!(
-                        "{} samples fell in bin {i}, where the density is zero",
-                        observed[i]
-                    )),
+                    failure: Some(format!("{} samples fell in bin {i}, where the density is zero", observed[i])),
                 };
             }
         }
@@ -294,12 +263,7 @@ fn pearson(observed: &[f64], expected: &[f64], sample_count: usize) -> Chi2Resul
     }
     let dof = bins.saturating_sub(1).max(1);
     let p_value = chi2_survival(chi2, dof);
-    Chi2Result {
-        chi2,
-        dof,
-        p_value,
-        failure: None,
-    }
+    Chi2Result { chi2, dof, p_value, failure: None }
 }
 
 /// `P(X ≥ x)` for a chi-square variable with `dof` degrees of freedom.

@@ -31,45 +31,17 @@ pub struct Bitmap {
 
 impl Bitmap {
     /// Wraps texel data (row-major, `width × height`); `None` if the sizes disagree or are zero.
-    pub fn new(
-        width: usize,
-        height: usize,
-        texels: Vec<Rgb>,
-        filter: FilterType,
-        wrap: WrapMode,
-    ) -> Option<Bitmap> {
+    pub fn new(width: usize, height: usize, texels: Vec<Rgb>, filter: FilterType, wrap: WrapMode) -> Option<Bitmap> {
         if width == 0 || height == 0 || texels.len() != width * height {
             return None;
         }
-        let texels: Vec<Rgb> = texels
-            .into_iter()
-            .map(|c| {
-                if c.is_finite() {
-                    c.max(0.0)
-                } else {
-                    Rgb::BLACK
-                }
-            })
-            .collect();
-        let sum = texels.iter().fold([0.0f64; 3], |a, c| {
-            [a[0] + c.r as f64, a[1] + c.g as f64, a[2] + c.b as f64]
-        });
+        let texels: Vec<Rgb> =
+            texels.into_iter().map(|c| if c.is_finite() { c.max(0.0) } else { Rgb::BLACK }).collect();
+        let sum = texels.iter().fold([0.0f64; 3], |a, c| [a[0] + c.r as f64, a[1] + c.g as f64, a[2] + c.b as f64]);
         let n = texels.len() as f64;
-        let mean = Rgb::new(
-            (sum[0] / n) as f32,
-            (sum[1] / n) as f32,
-            (sum[2] / n) as f32,
-        );
+        let mean = Rgb::new((sum[0] / n) as f32, (sum[1] / n) as f32, (sum[2] / n) as f32);
         let max = texels.iter().map(|c| c.max_channel()).fold(0.0, f32::max);
-        Some(Bitmap {
-            width,
-            height,
-            texels,
-            filter,
-            wrap,
-            mean,
-            max,
-        })
+        Some(Bitmap { width, height, texels, filter, wrap, mean, max })
     }
 
     /// Average texel.

@@ -13,15 +13,8 @@ use crate::math::{Mat3, Rgb, Vec2, Vec3};
 #[derive(Clone, Debug)]
 pub enum Texture {
     Constant(Rgb),
-    Bitmap {
-        image: Arc<Bitmap>,
-        to_uv: Mat3,
-    },
-    Checkerboard {
-        color0: Rgb,
-        color1: Rgb,
-        to_uv: Mat3,
-    },
+    Bitmap { image: Arc<Bitmap>, to_uv: Mat3 },
+    Checkerboard { color0: Rgb, color1: Rgb, to_uv: Mat3 },
 }
 
 impl Texture {
@@ -31,20 +24,12 @@ impl Texture {
         match self {
             Texture::Constant(c) => *c,
             Texture::Bitmap { image, to_uv } => image.eval(apply(to_uv, uv)),
-            Texture::Checkerboard {
-                color0,
-                color1,
-                to_uv,
-            } => {
+            Texture::Checkerboard { color0, color1, to_uv } => {
                 let p = apply(to_uv, uv);
                 // Mitsuba: color0 where both or neither of the coordinates' fractions pass 0.5
                 let fx = p.x - p.x.floor();
                 let fy = p.y - p.y.floor();
-                if (fx > 0.5) == (fy > 0.5) {
-                    *color0
-                } else {
-                    *color1
-                }
+                if (fx > 0.5) == (fy > 0.5) { *color0 } else { *color1 }
             }
         }
     }
@@ -63,9 +48,7 @@ impl Texture {
         match self {
             Texture::Constant(c) => c.max_channel(),
             Texture::Bitmap { image, .. } => image.max_value(),
-            Texture::Checkerboard { color0, color1, .. } => {
-                color0.max_channel().max(color1.max_channel())
-            }
+            Texture::Checkerboard { color0, color1, .. } => color0.max_channel().max(color1.max_channel()),
         }
     }
 
@@ -96,11 +79,7 @@ mod tests {
 
     #[test]
     fn checkerboard_alternates() {
-        let t = Texture::Checkerboard {
-            color0: Rgb::splat(0.4),
-            color1: Rgb::splat(0.2),
-            to_uv: Mat3::IDENTITY,
-        };
+        let t = Texture::Checkerboard { color0: Rgb::splat(0.4), color1: Rgb::splat(0.2), to_uv: Mat3::IDENTITY };
         assert_eq!(t.eval(Vec2::new(0.25, 0.25)), Rgb::splat(0.4));
         assert_eq!(t.eval(Vec2::new(0.75, 0.25)), Rgb::splat(0.2));
         assert_eq!(t.eval(Vec2::new(0.75, 0.75)), Rgb::splat(0.4));

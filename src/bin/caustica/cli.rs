@@ -95,15 +95,8 @@ pub struct InfoArgs {
 
 fn parse_resolution(s: &str) -> Result<(u32, Option<u32>), String> {
     let parse = |t: &str| -> Result<u32, String> {
-        let v: u32 = t
-            .trim()
-            .parse()
-            .map_err(|_| format!("'{t}' is not a pixel count"))?;
-        if v == 0 {
-            Err("the resolution must be at least 1 pixel".into())
-        } else {
-            Ok(v)
-        }
+        let v: u32 = t.trim().parse().map_err(|_| format!("'{t}' is not a pixel count"))?;
+        if v == 0 { Err("the resolution must be at least 1 pixel".into()) } else { Ok(v) }
     };
     match s.split_once(['x', 'X']) {
         Some((w, h)) => Ok((parse(w)?, Some(parse(h)?))),
@@ -112,13 +105,9 @@ fn parse_resolution(s: &str) -> Result<(u32, Option<u32>), String> {
 }
 
 fn parse_define(s: &str) -> Result<(String, String), String> {
-    let (k, v) = s
-        .split_once('=')
-        .ok_or_else(|| format!("'{s}' is not NAME=VALUE"))?;
+    let (k, v) = s.split_once('=').ok_or_else(|| format!("'{s}' is not NAME=VALUE"))?;
     if k.is_empty() || !k.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
-        return Err(format!(
-            "'{k}' is not a parameter name (letters, digits and _)"
-        ));
+        return Err(format!("'{k}' is not a parameter name (letters, digits and _)"));
     }
     Ok((k.to_string(), v.to_string()))
 }
@@ -126,11 +115,7 @@ fn parse_define(s: &str) -> Result<(String, String), String> {
 fn parse_crop(s: &str) -> Result<(u32, u32, u32, u32), String> {
     let v: Vec<u32> = s
         .split(',')
-        .map(|t| {
-            t.trim()
-                .parse::<u32>()
-                .map_err(|_| format!("'{t}' is not a pixel coordinate"))
-        })
+        .map(|t| t.trim().parse::<u32>().map_err(|_| format!("'{t}' is not a pixel coordinate")))
         .collect::<Result<_, _>>()?;
     match v.as_slice() {
         [a, b, c, d] if c > a && d > b => Ok((*a, *b, *c, *d)),
@@ -148,10 +133,7 @@ fn parse_bytes(s: &str) -> Result<u64, String> {
         Some('t' | 'T') => (&t[..t.len() - 1], 1 << 40),
         _ => (t, 1),
     };
-    let v: f64 = num
-        .trim()
-        .parse()
-        .map_err(|_| format!("'{s}' is not a size like 4G or 512M"))?;
+    let v: f64 = num.trim().parse().map_err(|_| format!("'{s}' is not a size like 4G or 512M"))?;
     if !(v > 0.0) || !v.is_finite() {
         return Err(format!("'{s}' is not a positive size"));
     }

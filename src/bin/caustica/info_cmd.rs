@@ -8,11 +8,7 @@ use crate::render_cmd::Failure;
 
 pub fn run(args: &InfoArgs) -> Result<(), Failure> {
     // load leniently so that everything that would not render is listed, not just the first
-    let opts = LoadOptions {
-        params: args.define.clone(),
-        lenient: true,
-        ..Default::default()
-    };
+    let opts = LoadOptions { params: args.define.clone(), lenient: true, ..Default::default() };
     let loaded = load_file(&args.scene, &opts).map_err(Failure::Scene)?;
     let s = &loaded.scene;
     let (w, h) = s.resolution();
@@ -39,23 +35,9 @@ pub fn run(args: &InfoArgs) -> Result<(), Failure> {
         "bounds: ({:.4}, {:.4}, {:.4}) to ({:.4}, {:.4}, {:.4})",
         b.min.x, b.min.y, b.min.z, b.max.x, b.max.y, b.max.z
     );
-    let tris: usize = s
-        .shapes
-        .iter()
-        .map(|sh| {
-            if let ShapeGeometry::Mesh(m) = &sh.geometry {
-                m.indices.len()
-            } else {
-                0
-            }
-        })
-        .sum();
-    println!(
-        "shapes: {} ({} triangles, {} primitives in the BVH)",
-        s.shapes.len(),
-        tris,
-        s.accel.primitive_count()
-    );
+    let tris: usize =
+        s.shapes.iter().map(|sh| if let ShapeGeometry::Mesh(m) = &sh.geometry { m.indices.len() } else { 0 }).sum();
+    println!("shapes: {} ({} triangles, {} primitives in the BVH)", s.shapes.len(), tris, s.accel.primitive_count());
     for sh in &s.shapes {
         let kind = match &sh.geometry {
             ShapeGeometry::Mesh(m) => format!("mesh, {} triangles", m.indices.len()),
@@ -69,32 +51,19 @@ pub fn run(args: &InfoArgs) -> Result<(), Failure> {
             "  {:<24} {kind:<28} area {:<12.5} bsdf {bsdf_name}{}",
             sh.name,
             sh.area(),
-            if sh.emitter.is_some() {
-                ", emitter"
-            } else {
-                ""
-            }
+            if sh.emitter.is_some() { ", emitter" } else { "" }
         );
     }
     println!("bsdfs: {}", s.bsdfs.len());
     println!("emitters: {}", s.emitters.len());
     for e in &s.emitters {
         let pw = e.power(&s.shapes);
-        println!(
-            "  {:<12} power ({:.4}, {:.4}, {:.4}) W",
-            e.kind_name(),
-            pw.r,
-            pw.g,
-            pw.b
-        );
+        println!("  {:<12} power ({:.4}, {:.4}, {:.4}) W", e.kind_name(), pw.r, pw.g, pw.b);
     }
     if loaded.warnings.is_empty() {
         println!("would render: everything");
     } else {
-        println!(
-            "would not render as written ({} issues):",
-            loaded.warnings.len()
-        );
+        println!("would not render as written ({} issues):", loaded.warnings.len());
         for w in &loaded.warnings {
             println!("  {w}");
         }

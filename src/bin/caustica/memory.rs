@@ -26,11 +26,7 @@ pub fn check(scene: &Scene, layers: usize, max_memory: Option<u64>) -> Result<()
     let limit = max_memory.or_else(available_memory);
     if let Some(limit) = limit {
         if estimate > limit {
-            let what = if max_memory.is_some() {
-                "--max-memory"
-            } else {
-                "the memory available"
-            };
+            let what = if max_memory.is_some() { "--max-memory" } else { "the memory available" };
             return Err(format!(
                 "a {w}×{h} image needs about {} for its film, more than {what} ({}); render a smaller image (--res)",
                 gib(estimate),

@@ -25,9 +25,7 @@ impl Interrupt {
         let _ = ctrlc::set_handler(move || {
             if presses.fetch_add(1, Ordering::SeqCst) == 0 {
                 r.store(true, Ordering::SeqCst);
-                eprintln!(
-                    "\ninterrupted: finishing the current pass and saving the image (Ctrl-C again to quit now)"
-                );
+                eprintln!("\ninterrupted: finishing the current pass and saving the image (Ctrl-C again to quit now)");
             } else {
                 if let Some(m) = WRITING.get() {
                     if let Ok(g) = m.lock() {
@@ -53,11 +51,7 @@ pub struct Progress {
 
 impl Progress {
     pub fn new(quiet: bool, cancel: Arc<AtomicBool>) -> Progress {
-        Progress {
-            bar: Mutex::new(None),
-            quiet,
-            cancel,
-        }
+        Progress { bar: Mutex::new(None), quiet, cancel }
     }
 
     /// Clears the bar.
@@ -81,8 +75,7 @@ impl RenderControl for Progress {
             if let Some((_, b)) = g.take() {
                 b.finish_and_clear();
             }
-            let b =
-                ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr_with_hz(10));
+            let b = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr_with_hz(10));
             let label = match stage {
                 Stage::Photons => "photons",
                 Stage::Render => "render ",

@@ -78,28 +78,17 @@ pub fn run_builtin(interrupt: &Interrupt) -> Result<bool, Failure> {
         aov: Vec::new(),
         quiet: false,
     };
-    eprintln!(
-        "no scene given: rendering the built-in Cornell box (see `caustica --help` for more)"
-    );
-    let cwd = std::env::current_dir()
-        .map_err(|e| format!("cannot determine the current directory: {e}"))?;
-    let loaded = load_str(
-        BUILTIN_SCENE,
-        &cwd.join("builtin-cornell.xml"),
-        &load_options(&args),
-    )
-    .map_err(Failure::Scene)?;
+    eprintln!("no scene given: rendering the built-in Cornell box (see `caustica --help` for more)");
+    let cwd = std::env::current_dir().map_err(|e| format!("cannot determine the current directory: {e}"))?;
+    let loaded =
+        load_str(BUILTIN_SCENE, &cwd.join("builtin-cornell.xml"), &load_options(&args)).map_err(Failure::Scene)?;
     render_loaded(&args, loaded, Path::new("caustica.png"), interrupt)
 }
 
 /// `caustica render …`. Returns whether the render completed (false: interrupted).
 pub fn run(args: &RenderArgs, interrupt: &Interrupt) -> Result<bool, Failure> {
     let output = args.output.clone().unwrap_or_else(|| {
-        let stem = args
-            .scene
-            .file_stem()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_else(|| "render".into());
+        let stem = args.scene.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "render".into());
         PathBuf::from(format!("{stem}.exr"))
     });
     // fail before any work if the output cannot be written
@@ -107,11 +96,7 @@ pub fn run(args: &RenderArgs, interrupt: &Interrupt) -> Result<bool, Failure> {
     let t0 = Instant::now();
     let loaded = load_file(&args.scene, &load_options(args)).map_err(Failure::Scene)?;
     if !args.quiet {
-        eprintln!(
-            "loaded {} in {:.2} s",
-            args.scene.display(),
-            t0.elapsed().as_secs_f64()
-        );
+        eprintln!("loaded {} in {:.2} s", args.scene.display(), t0.elapsed().as_secs_f64());
     }
     render_loaded(args, loaded, &output, interrupt)
 }
@@ -122,11 +107,7 @@ fn render_loaded(
     output: &Path,
     interrupt: &Interrupt,
 ) -> Result<bool, Failure> {
-    let LoadedScene {
-        scene,
-        warnings,
-        unused_integrator_params,
-    } = loaded;
+    let LoadedScene { scene, warnings, unused_integrator_params } = loaded;
     if !args.quiet {
         for w in &warnings {
             report::print_warning(w);
@@ -151,43 +132,23 @@ fn render_loaded(
     progress.finish();
     let interrupted = out.interrupted || interrupt.requested.load(Ordering::SeqCst);
     if out.spp == 0 {
-        return Err(Failure::Message(
-            "interrupted before the first pass finished: no image was written".into(),
-        ));
+        return Err(Failure::Message("interrupted before the first pass finished: no image was written".into()));
     }
-    let image = Image {
-        width: w,
-        height: h,
-        pixels: out.film.develop(0),
-    };
+    let image = Image { width: w, height: h, pixels: out.film.develop(0) };
     let layers: Vec<(String, Image)> = out
         .layer_names
         .iter()
         .enumerate()
         .skip(1)
-        .map(|(i, name)| {
-            (
-                name.to_string(),
-                Image {
-                    width: w,
-                    height: h,
-                    pixels: out.film.develop(i),
-                },
-            )
-        })
+        .map(|(i, name)| (name.to_string(), Image { width: w, height: h, pixels: out.film.develop(i) }))
         .collect();
     if let Some(m) = WRITING.get() {
         if let Ok(mut g) = m.lock() {
-            *g = Some(
-                output.with_file_name(format!(
-                    ".{}.tmp-{}",
-                    output
-                        .file_name()
-                        .map(|n| n.to_string_lossy().into_owned())
-                        .unwrap_or_default(),
-                    std::process::id()
-                )),
-            );
+            *g = Some(output.with_file_name(format!(
+                ".{}.tmp-{}",
+                output.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(),
+                std::process::id()
+            )));
         }
     }
     write_image(output, &image, &layers).map_err(|e| Failure::Message(e.to_string()))?;
@@ -197,17 +158,10 @@ fn render_loaded(
         }
     }
     if out.film.nonfinite_samples() > 0 {
-        eprintln!(
-            "warning: {} samples were NaN or infinite and were dropped",
-            out.film.nonfinite_samples()
-        );
+        eprintln!("warning: {} samples were NaN or infinite and were dropped", out.film.nonfinite_samples());
     }
     let secs = out.elapsed.as_secs_f64();
-    let status = if interrupted {
-        " (PARTIAL: interrupted)"
-    } else {
-        ""
-    };
+    let status = if interrupted { " (PARTIAL: interrupted)" } else { "" };
     if !args.quiet || interrupted {
         eprintln!(
             "{w}×{h}, {} spp, {secs:.2} s, {}rays/s{status} → {}",

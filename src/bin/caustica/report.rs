@@ -19,28 +19,17 @@ fn snippet(loc: &SourceLocation) -> Option<String> {
     if text.is_empty() {
         return None;
     }
-    let line_start = text[..loc.offset.min(text.len())]
-        .rfind('\n')
-        .map(|i| i + 1)
-        .unwrap_or(0);
-    let line_end = text[line_start..]
-        .find('\n')
-        .map(|i| line_start + i)
-        .unwrap_or(text.len());
+    let line_start = text[..loc.offset.min(text.len())].rfind('\n').map(|i| i + 1).unwrap_or(0);
+    let line_end = text[line_start..].find('\n').map(|i| line_start + i).unwrap_or(text.len());
     let line = &text[line_start..line_end];
     // keep long lines readable: show at most 120 characters around the span
     let col = loc.col.saturating_sub(1) as usize;
     let chars: Vec<char> = line.chars().collect();
     let from = col.saturating_sub(60);
     let to = (from + 120).min(chars.len());
-    let shown: String = chars[from..to]
-        .iter()
-        .collect::<String>()
-        .replace('\t', " ");
-    let width = loc.file.text[loc.offset..(loc.offset + loc.len).min(line_end.max(loc.offset))]
-        .chars()
-        .count()
-        .clamp(1, 80);
+    let shown: String = chars[from..to].iter().collect::<String>().replace('\t', " ");
+    let width =
+        loc.file.text[loc.offset..(loc.offset + loc.len).min(line_end.max(loc.offset))].chars().count().clamp(1, 80);
     let gutter = loc.line.to_string();
     let pad = " ".repeat(gutter.len());
     Some(format!(

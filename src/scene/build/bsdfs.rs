@@ -21,28 +21,21 @@ fn ior(p: &Props, name: &'static str, default: &str) -> SceneResult<f32> {
         Value::Float(f) => *f as f32,
         Value::Integer(i) => *i as f32,
         Value::String(s) => named_ior(s).ok_or_else(|| {
-            SceneError::at(
-                ErrorKind::InvalidValue,
-                &prop.loc,
-                format!("unknown material '{s}' for '{name}'"),
-            )
-            .with_hint(format!("known: {IOR_NAMES}"))
+            SceneError::at(ErrorKind::InvalidValue, &prop.value_loc, format!("unknown material '{s}' for '{name}'"))
+                .with_hint(format!("known: {IOR_NAMES}"))
         })?,
         v => {
             return Err(SceneError::at(
                 ErrorKind::InvalidValue,
                 &prop.loc,
-                format!(
-                    "'{name}' must be a number or a material name, not a {}",
-                    v.type_name()
-                ),
+                format!("'{name}' must be a number or a material name, not a {}", v.type_name()),
             ));
         }
     };
     if !(v > 0.0) || !v.is_finite() {
         return Err(SceneError::at(
             ErrorKind::InvalidValue,
-            &prop.loc,
+            &prop.value_loc,
             format!("'{name}' must be positive, but is {v}"),
         ));
     }
@@ -53,11 +46,7 @@ fn ior(p: &Props, name: &'static str, default: &str) -> SceneResult<f32> {
 fn relative_eta(p: &Props, int_default: &str) -> SceneResult<f32> {
     if let Some((eta, loc)) = p.float_opt("eta")? {
         if !(eta > 0.0) {
-            return Err(SceneError::at(
-                ErrorKind::InvalidValue,
-                loc,
-                format!("'eta' must be positive, but is {eta}"),
-            ));
+            return Err(SceneError::at(ErrorKind::InvalidValue, loc, format!("'eta' must be positive, but is {eta}")));
         }
         return Ok(eta);
     }
@@ -99,32 +88,18 @@ fn conductor_ior(b: &mut Builder, p: &Props) -> SceneResult<(Rgb, Rgb)> {
     match (eta, k) {
         (Some((e, _)), Some((k, _))) => {
             if let Some((_, loc)) = material {
-                b.warn(
-                    Some(loc),
-                    "'material' is ignored because 'eta' and 'k' are given",
-                );
+                b.warn(Some(loc), "'material' is ignored because 'eta' and 'k' are given");
             }
             Ok((e, k))
         }
         (None, None) => {
             let (name, loc) = material.unwrap_or(("none", p.loc()));
             crate::scene::conductors::named_conductor(name).ok_or_else(|| {
-                SceneError::at(
-                    ErrorKind::InvalidValue,
-                    loc,
-                    format!("unknown conductor material '{name}'"),
-                )
-                .with_hint(format!(
-                    "known: {}",
-                    crate::scene::conductors::CONDUCTOR_NAMES
-                ))
+                SceneError::at(ErrorKind::InvalidValue, loc, format!("unknown conductor material '{name}'"))
+                    .with_hint(format!("known: {}", crate::scene::conductors::CONDUCTOR_NAMES))
             })
         }
-        _ => Err(SceneError::at(
-            ErrorKind::InvalidValue,
-            p.loc(),
-            "a conductor needs both 'eta' and 'k' (or neither)",
-        )),
+        _ => Err(SceneError::at(ErrorKind::InvalidValue, p.loc(), "a conductor needs both 'eta' and 'k' (or neither)")),
     }
 }
 
@@ -134,39 +109,20 @@ pub(super) fn build_bsdf<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRes
     let refl = SpectrumUse::Reflectance;
     let bsdf = match o.plugin.as_str() {
         "diffuse" => {
-            let reflectance =
-                textures::texture_param(b, &p, &children, "reflectance", Rgb::splat(0.5), refl)?;
+            let reflectance = textures::texture_param(b, &p, &children, "reflectance", Rgb::splat(0.5), refl)?;
             Bsdf::Diffuse(Diffuse { reflectance })
         }
         "dielectric" | "thindielectric" | "roughdielectric" => {
             let eta = relative_eta(&p, "bk7")?;
-            let specular_reflectance = textures::texture_param(
-                b,
-                &p,
-                &children,
-                "specular_reflectance",
-                Rgb::WHITE,
-                refl,
-            )?;
-            let specular_transmittance = textures::texture_param(
-                b,
-                &p,
-                &children,
-                "specular_transmittance",
-                Rgb::WHITE,
-                refl,
-            )?;
+            let specular_reflectance =
+                textures::texture_param(b, &p, &children, "specular_reflectance", Rgb::WHITE, refl)?;
+            let specular_transmittance =
+                textures::texture_param(b, &p, &children, "specular_transmittance", Rgb::WHITE, refl)?;
             match o.plugin.as_str() {
-                "dielectric" => Bsdf::Dielectric(Dielectric {
-                    eta,
-                    specular_reflectance,
-                    specular_transmittance,
-                }),
-                "thindielectric" => Bsdf::ThinDielectric(ThinDielectric {
-                    eta,
-                    specular_reflectance,
-                    specular_transmittance,
-                }),
+                "dielectric" => Bsdf::Dielectric(Dielectric { eta, specular_reflectance, specular_transmittance }),
+                "thindielectric" => {
+                    Bsdf::ThinDielectric(ThinDielectric { eta, specular_reflectance, specular_transmittance })
+                }
                 _ => {
                     let distribution = distribution(&p, "beckmann")?;
                     Bsdf::RoughDielectric(RoughDielectric {
@@ -180,60 +136,25 @@ pub(super) fn build_bsdf<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRes
         }
         "conductor" | "roughconductor" => {
             let (eta, k) = conductor_ior(b, &p)?;
-            let specular_reflectance = textures::texture_param(
-                b,
-                &p,
-                &children,
-                "specular_reflectance",
-                Rgb::WHITE,
-                refl,
-            )?;
+            let specular_reflectance =
+                textures::texture_param(b, &p, &children, "specular_reflectance", Rgb::WHITE, refl)?;
             if o.plugin == "conductor" {
-                Bsdf::Conductor(Conductor {
-                    eta,
-                    k,
-                    specular_reflectance,
-                })
+                Bsdf::Conductor(Conductor { eta, k, specular_reflectance })
             } else {
                 let distribution = distribution(&p, "beckmann")?;
-                Bsdf::RoughConductor(RoughConductor {
-                    eta,
-                    k,
-                    distribution,
-                    specular_reflectance,
-                })
+                Bsdf::RoughConductor(RoughConductor { eta, k, distribution, specular_reflectance })
             }
         }
         "plastic" | "roughplastic" => {
             let eta = relative_eta(&p, "polypropylene")?;
-            let diffuse = textures::texture_param(
-                b,
-                &p,
-                &children,
-                "diffuse_reflectance",
-                Rgb::splat(0.5),
-                refl,
-            )?;
-            let specular = textures::texture_param(
-                b,
-                &p,
-                &children,
-                "specular_reflectance",
-                Rgb::WHITE,
-                refl,
-            )?;
+            let diffuse = textures::texture_param(b, &p, &children, "diffuse_reflectance", Rgb::splat(0.5), refl)?;
+            let specular = textures::texture_param(b, &p, &children, "specular_reflectance", Rgb::WHITE, refl)?;
             let nonlinear = p.bool("nonlinear", false)?;
             if o.plugin == "plastic" {
                 Bsdf::Plastic(Plastic::new(eta, diffuse, specular, nonlinear))
             } else {
                 let distribution = distribution(&p, "beckmann")?;
-                Bsdf::RoughPlastic(RoughPlastic::new(
-                    eta,
-                    distribution,
-                    diffuse,
-                    specular,
-                    nonlinear,
-                ))
+                Bsdf::RoughPlastic(RoughPlastic::new(eta, distribution, diffuse, specular, nonlinear))
             }
         }
         "twosided" => {
@@ -248,10 +169,7 @@ pub(super) fn build_bsdf<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRes
                     return Err(SceneError::at(
                         ErrorKind::InvalidValue,
                         &o.loc,
-                        format!(
-                            "'twosided' needs one or two nested BSDFs, found {}",
-                            nested.len()
-                        ),
+                        format!("'twosided' needs one or two nested BSDFs, found {}", nested.len()),
                     ));
                 }
             };
@@ -268,16 +186,15 @@ pub(super) fn build_bsdf<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRes
         other => {
             let hint = match other {
                 "roughdiffuse" => Some("approximate it with 'diffuse'"),
-                "mask" | "bumpmap" | "normalmap" | "blendbsdf" | "principled"
-                | "principledthin" | "hair" | "measured" | "pplastic" | "polarizer"
-                | "retarder" | "circular" => Some("this plugin is on the roadmap"),
+                "mask" | "bumpmap" | "normalmap" | "blendbsdf" | "principled" | "principledthin" | "hair"
+                | "measured" | "pplastic" | "polarizer" | "retarder" | "circular" => {
+                    Some("this plugin is on the roadmap")
+                }
                 _ => None,
             };
             b.unsupported(o, SUPPORTED, hint)?;
             // --lenient stand-in: a neutral grey diffuse surface
-            return Ok(Bsdf::Diffuse(Diffuse {
-                reflectance: Texture::Constant(Rgb::splat(0.5)),
-            }));
+            return Ok(Bsdf::Diffuse(Diffuse { reflectance: Texture::Constant(Rgb::splat(0.5)) }));
         }
     };
     b.finish_children(&children)?;

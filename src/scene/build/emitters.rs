@@ -23,27 +23,16 @@ pub(super) fn build_emitter<'n>(
     let em = SpectrumUse::Emission;
     if let Some((w, loc)) = p.float_opt("sampling_weight")? {
         if w != 1.0 {
-            b.warn(
-                Some(loc),
-                "'sampling_weight' is ignored: Caustica picks lights in proportion to their power",
-            );
+            b.warn(Some(loc), "'sampling_weight' is ignored: Caustica picks lights in proportion to their power");
         }
     }
     let e = match o.plugin.as_str() {
         "area" => {
             let Some(shape) = shape else {
-                return Err(SceneError::at(
-                    ErrorKind::Scene,
-                    &o.loc,
-                    "an area emitter must be attached to a shape",
-                ));
+                return Err(SceneError::at(ErrorKind::Scene, &o.loc, "an area emitter must be attached to a shape"));
             };
             if !p.has("radiance") && children.take_slot("radiance").is_none() {
-                return Err(SceneError::at(
-                    ErrorKind::Missing,
-                    &o.loc,
-                    "an area emitter needs a 'radiance'",
-                ));
+                return Err(SceneError::at(ErrorKind::Missing, &o.loc, "an area emitter needs a 'radiance'"));
             }
             let radiance = textures::texture_param(b, &p, &children, "radiance", Rgb::WHITE, em)?;
             Emitter::Area(AreaLight { shape, radiance })
@@ -51,27 +40,17 @@ pub(super) fn build_emitter<'n>(
         "point" => {
             let intensity = p.color("intensity", Rgb::WHITE, em)?;
             let to_world = p.transform("to_world")?;
-            let position = p
-                .point_opt("position")?
-                .unwrap_or_else(|| to_world.translation());
-            Emitter::Point(PointLight {
-                position,
-                intensity,
-            })
+            let position = p.point_opt("position")?.unwrap_or_else(|| to_world.translation());
+            Emitter::Point(PointLight { position, intensity })
         }
         "spot" => {
             let intensity = p.color("intensity", Rgb::WHITE, em)?;
             let to_world = p.transform("to_world")?;
             let cutoff =
-                p.float_checked("cutoff_angle", 20.0, "between 0 and 180 degrees", |a| {
-                    a > 0.0 && a <= 180.0
-                })?;
-            let beam = p.float_checked(
-                "beam_width",
-                cutoff * 0.75,
-                "between 0 and the cutoff angle",
-                |a| a >= 0.0 && a <= cutoff,
-            )?;
+                p.float_checked("cutoff_angle", 20.0, "between 0 and 180 degrees", |a| a > 0.0 && a <= 180.0)?;
+            let beam = p.float_checked("beam_width", cutoff * 0.75, "between 0 and the cutoff angle", |a| {
+                a >= 0.0 && a <= cutoff
+            })?;
             let axis = to_world.vector(Vec3::Z).normalize_or_zero();
             if axis == Vec3::ZERO {
                 return Err(SceneError::at(
@@ -95,30 +74,22 @@ pub(super) fn build_emitter<'n>(
                 Some((d, loc)) => {
                     let n = d.normalize_or_zero();
                     if n == Vec3::ZERO {
-                        return Err(SceneError::at(
-                            ErrorKind::InvalidValue,
-                            loc,
-                            "'direction' must not be zero",
-                        ));
+                        return Err(SceneError::at(ErrorKind::InvalidValue, loc, "'direction' must not be zero"));
                     }
                     n
                 }
                 None => to_world.vector(Vec3::Z).normalize_or_zero(),
             };
-            Emitter::Directional(DirectionalLight {
-                direction: d,
-                irradiance,
-                scene: SceneSphere::default(),
-            })
+            Emitter::Directional(DirectionalLight { direction: d, irradiance, scene: SceneSphere::default() })
         }
         "constant" => Emitter::Constant(ConstantLight {
             radiance: p.color("radiance", Rgb::WHITE, em)?,
             scene: SceneSphere::default(),
         }),
         "envmap" => {
-            let (name, loc) = p.string_opt("filename")?.ok_or_else(|| {
-                SceneError::at(ErrorKind::Missing, &o.loc, "'envmap' needs a 'filename'")
-            })?;
+            let (name, loc) = p
+                .string_opt("filename")?
+                .ok_or_else(|| SceneError::at(ErrorKind::Missing, &o.loc, "'envmap' needs a 'filename'"))?;
             let scale = p.float_checked("scale", 1.0, "non-negative", |s| s >= 0.0)?;
             let to_world = p.transform("to_world")?;
             let filter = match p.choice("filter_type", "bilinear", &["bilinear", "nearest"])? {
@@ -131,9 +102,9 @@ pub(super) fn build_emitter<'n>(
         }
         other => {
             let hint = match other {
-                "sunsky" | "sky" | "sun" => Some(
-                    "approximate the sun with a 'directional' emitter and the sky with an 'envmap'",
-                ),
+                "sunsky" | "sky" | "sun" => {
+                    Some("approximate the sun with a 'directional' emitter and the sky with an 'envmap'")
+                }
                 _ => None,
             };
             b.unsupported(o, SUPPORTED, hint)?;

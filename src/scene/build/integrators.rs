@@ -22,22 +22,14 @@ pub fn integrator_from_props(plugin: &str, p: &Props) -> SceneResult<Option<Inte
             }
             let rr_depth = p.int_in("rr_depth", 5, 1..=i32::MAX as i64)? as i32;
             let hide_emitters = p.bool("hide_emitters", false)?;
-            IntegratorConfig::Path(PathConfig {
-                max_depth,
-                rr_depth,
-                hide_emitters,
-            })
+            IntegratorConfig::Path(PathConfig { max_depth, rr_depth, hide_emitters })
         }
         "direct" => {
             // direct illumination = paths of at most two segments
             let _ = p.int_opt("emitter_samples")?;
             let _ = p.int_opt("bsdf_samples")?;
             let hide_emitters = p.bool("hide_emitters", false)?;
-            IntegratorConfig::Path(PathConfig {
-                max_depth: 2,
-                rr_depth: i32::MAX,
-                hide_emitters,
-            })
+            IntegratorConfig::Path(PathConfig { max_depth: 2, rr_depth: i32::MAX, hide_emitters })
         }
         _ => return Ok(None),
     }))
@@ -60,14 +52,7 @@ pub(super) fn build_integrator<'n>(
     let p = Props::new(node);
     let plugin = override_type.clone().unwrap_or_else(|| node.plugin.clone());
     let Some(config) = integrator_from_props(&plugin, &p)? else {
-        return Err(unknown(
-            &plugin,
-            if override_type.is_some() {
-                None
-            } else {
-                Some(node)
-            },
-        ));
+        return Err(unknown(&plugin, if override_type.is_some() { None } else { Some(node) }));
     };
     let children = b.children(node)?;
     if override_type.is_some() {

@@ -100,13 +100,10 @@ impl<'n> Children<'n> {
 
     /// The nested object in slot `slot`, marked used.
     pub fn take_slot(&self, slot: &str) -> Option<Child<'n>> {
-        self.items
-            .iter()
-            .find(|(c, _)| c.slot == Some(slot))
-            .map(|(c, u)| {
-                u.set(true);
-                *c
-            })
+        self.items.iter().find(|(c, _)| c.slot == Some(slot)).map(|(c, u)| {
+            u.set(true);
+            *c
+        })
     }
 
     /// Errors for nested objects nobody used.
@@ -119,11 +116,7 @@ impl<'n> Children<'n> {
                 Some(s) => format!("<{} name=\"{s}\">", c.node.class.tag()),
                 None => format!("<{}>", c.node.class.tag()),
             };
-            let msg = format!(
-                "{} '{}' does not take a nested {what}",
-                self.owner.class.tag(),
-                self.owner.plugin
-            );
+            let msg = format!("{} '{}' does not take a nested {what}", self.owner.class.tag(), self.owner.plugin);
             if lenient {
                 warnings.push(SceneWarning {
                     message: format!("{msg}; ignored (--lenient)"),
@@ -156,11 +149,7 @@ pub(crate) struct Builder<'n> {
 }
 
 impl<'n> Builder<'n> {
-    fn new(
-        opts: &'n LoadOptions,
-        search_paths: Vec<PathBuf>,
-        warnings: Vec<SceneWarning>,
-    ) -> Builder<'n> {
+    fn new(opts: &'n LoadOptions, search_paths: Vec<PathBuf>, warnings: Vec<SceneWarning>) -> Builder<'n> {
         Builder {
             opts,
             search_paths,
@@ -180,10 +169,7 @@ impl<'n> Builder<'n> {
     }
 
     pub fn warn(&mut self, loc: Option<&SourceLocation>, message: impl Into<String>) {
-        self.warnings.push(SceneWarning {
-            message: message.into(),
-            location: loc.cloned(),
-        });
+        self.warnings.push(SceneWarning { message: message.into(), location: loc.cloned() });
     }
 
     fn index_ids(&mut self, nodes: &'n [ChildNode]) -> SceneResult<()> {
@@ -219,23 +205,13 @@ impl<'n> Builder<'n> {
         let mut items = Vec::new();
         for c in &obj.children {
             let child = match c {
-                ChildNode::Object(o) => Child {
-                    node: o,
-                    slot: o.slot.as_deref(),
-                    loc: &o.loc,
-                },
+                ChildNode::Object(o) => Child { node: o, slot: o.slot.as_deref(), loc: &o.loc },
                 ChildNode::Ref { id, slot, loc } => {
                     let node = self.ids.get(id.as_str()).ok_or_else(|| {
                         SceneError::at(ErrorKind::Missing, loc, format!("no object has id '{id}'"))
-                            .with_hint(
-                                "references must name the id of an object declared in the scene",
-                            )
+                            .with_hint("references must name the id of an object declared in the scene")
                     })?;
-                    Child {
-                        node,
-                        slot: slot.as_deref(),
-                        loc,
-                    }
+                    Child { node, slot: slot.as_deref(), loc }
                 }
             };
             items.push((child, Cell::new(false)));
@@ -254,12 +230,7 @@ impl<'n> Builder<'n> {
     }
 
     /// Resolves a file name of `obj` against its directory and the search paths.
-    pub fn resolve(
-        &self,
-        obj: &ObjectNode,
-        name: &str,
-        loc: &SourceLocation,
-    ) -> SceneResult<PathBuf> {
+    pub fn resolve(&self, obj: &ObjectNode, name: &str, loc: &SourceLocation) -> SceneResult<PathBuf> {
         xml::resolve_file(&obj.dir, &self.search_paths, name).ok_or_else(|| {
             let mut dirs: Vec<String> = std::iter::once(obj.dir.display().to_string())
                 .chain(self.search_paths.iter().map(|p| p.display().to_string()))
@@ -271,22 +242,10 @@ impl<'n> Builder<'n> {
     }
 
     /// An unsupported plugin: an error, or with `--lenient` a warning (the caller substitutes).
-    pub fn unsupported(
-        &mut self,
-        obj: &ObjectNode,
-        supported: &str,
-        hint: Option<&str>,
-    ) -> SceneResult<()> {
-        let msg = format!(
-            "{} plugin '{}' is not supported",
-            obj.class.tag(),
-            obj.plugin
-        );
+    pub fn unsupported(&mut self, obj: &ObjectNode, supported: &str, hint: Option<&str>) -> SceneResult<()> {
+        let msg = format!("{} plugin '{}' is not supported", obj.class.tag(), obj.plugin);
         if self.opts.lenient {
-            self.warn(
-                Some(&obj.plugin_loc),
-                format!("{msg}; using a stand-in (--lenient)"),
-            );
+            self.warn(Some(&obj.plugin_loc), format!("{msg}; using a stand-in (--lenient)"));
             return Ok(());
         }
         let hint = match hint {
@@ -294,10 +253,9 @@ impl<'n> Builder<'n> {
                 "{h}; supported {} plugins: {supported}; pass --lenient to render with a stand-in",
                 obj.class.tag()
             ),
-            None => format!(
-                "supported {} plugins: {supported}; pass --lenient to render with a stand-in",
-                obj.class.tag()
-            ),
+            None => {
+                format!("supported {} plugins: {supported}; pass --lenient to render with a stand-in", obj.class.tag())
+            }
         };
         Err(SceneError::at(ErrorKind::Unsupported, &obj.plugin_loc, msg).with_hint(hint))
     }
@@ -356,11 +314,7 @@ impl<'n> Builder<'n> {
         })
     }
 
-    fn build_all(
-        mut self,
-        nodes: &'n [ChildNode],
-        root_loc: &SourceLocation,
-    ) -> SceneResult<LoadedScene> {
+    fn build_all(mut self, nodes: &'n [ChildNode], root_loc: &SourceLocation) -> SceneResult<LoadedScene> {
         let mut camera: Option<(Camera, SensorSettings)> = None;
         let mut integrator: Option<&'n ObjectNode> = None;
         for n in nodes {
@@ -371,20 +325,14 @@ impl<'n> Builder<'n> {
                     if o.id.is_some() {
                         let _ = self.bsdf_value(o)?;
                     } else {
-                        self.warn(
-                            Some(&o.loc),
-                            "a top-level <bsdf> without an id cannot be used by any shape",
-                        );
+                        self.warn(Some(&o.loc), "a top-level <bsdf> without an id cannot be used by any shape");
                     }
                 }
                 ObjectClass::Texture => {
                     if o.id.is_some() {
                         let _ = self.texture_value(o)?;
                     } else {
-                        self.warn(
-                            Some(&o.loc),
-                            "a top-level <texture> without an id cannot be used",
-                        );
+                        self.warn(Some(&o.loc), "a top-level <texture> without an id cannot be used");
                     }
                 }
                 ObjectClass::Emitter => {
@@ -396,9 +344,7 @@ impl<'n> Builder<'n> {
                                 &o.loc,
                                 "an area emitter must be attached to a shape",
                             )
-                            .with_hint(
-                                "nest it inside a <shape>, or give it an id and <ref> it from one",
-                            ));
+                            .with_hint("nest it inside a <shape>, or give it an id and <ref> it from one"));
                         }
                     } else if let Some(e) = emitters::build_emitter(&mut self, o, None)? {
                         self.emitters.push(e);
@@ -408,20 +354,14 @@ impl<'n> Builder<'n> {
                     if camera.is_none() {
                         camera = Some(sensor::build_sensor(&mut self, o)?);
                     } else {
-                        self.warn(
-                            Some(&o.loc),
-                            "only the first sensor is rendered; this one is ignored",
-                        );
+                        self.warn(Some(&o.loc), "only the first sensor is rendered; this one is ignored");
                     }
                 }
                 ObjectClass::Integrator => {
                     if integrator.is_none() {
                         integrator = Some(o);
                     } else {
-                        self.warn(
-                            Some(&o.loc),
-                            "only the first integrator is used; this one is ignored",
-                        );
+                        self.warn(Some(&o.loc), "only the first integrator is used; this one is ignored");
                     }
                 }
                 ObjectClass::Film | ObjectClass::Sampler | ObjectClass::RFilter => {
@@ -432,10 +372,7 @@ impl<'n> Builder<'n> {
                     ));
                 }
                 ObjectClass::Medium | ObjectClass::Phase | ObjectClass::Volume => {
-                    let msg = format!(
-                        "participating media (<{}>) are not supported yet",
-                        o.class.tag()
-                    );
+                    let msg = format!("participating media (<{}>) are not supported yet", o.class.tag());
                     if self.opts.lenient {
                         self.warn(Some(&o.loc), format!("{msg}; ignored (--lenient)"));
                     } else {
@@ -450,25 +387,19 @@ impl<'n> Builder<'n> {
                 .with_hint("add e.g. <sensor type=\"perspective\"> with a <transform name=\"to_world\"> and a <film>")
         })?;
         if self.emitters.is_empty() {
-            return Err(SceneError::at(ErrorKind::Scene, root_loc, "the scene has no emitters: the image would be black")
-                .with_hint("add an <emitter type=\"area\"> to a shape, or a point, spot, directional, constant or envmap emitter"));
+            return Err(SceneError::at(
+                ErrorKind::Scene,
+                root_loc,
+                "the scene has no emitters: the image would be black",
+            )
+            .with_hint(
+                "add an <emitter type=\"area\"> to a shape, or a point, spot, directional, constant or envmap emitter",
+            ));
         }
-        let (integrator, unused_integrator_params) =
-            integrators::build_integrator(&mut self, integrator)?;
+        let (integrator, unused_integrator_params) = integrators::build_integrator(&mut self, integrator)?;
         let warnings = std::mem::take(&mut self.warnings);
-        let scene = Scene::new(
-            self.shapes,
-            self.bsdfs,
-            self.emitters,
-            camera,
-            sensor,
-            integrator,
-        );
-        Ok(LoadedScene {
-            scene,
-            warnings,
-            unused_integrator_params,
-        })
+        let scene = Scene::new(self.shapes, self.bsdfs, self.emitters, camera, sensor, integrator);
+        Ok(LoadedScene { scene, warnings, unused_integrator_params })
     }
 }
 

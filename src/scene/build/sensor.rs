@@ -29,20 +29,11 @@ fn build_filter(b: &mut Builder, o: &ObjectNode) -> SceneResult<Filter> {
     let p = Props::new(o);
     let f = match o.plugin.as_str() {
         "box" => Filter::Box,
-        "tent" => Filter::Tent {
-            radius: p.float_checked("radius", 1.0, "positive", |r| r > 0.0 && r <= 16.0)?,
-        },
-        "gaussian" => Filter::Gaussian {
-            stddev: p.float_checked("stddev", 0.5, "positive", |s| s > 0.0 && s <= 4.0)?,
-        },
-        "mitchell" => Filter::Mitchell {
-            b: p.float("b", 1.0 / 3.0)?,
-            c: p.float("c", 1.0 / 3.0)?,
-        },
+        "tent" => Filter::Tent { radius: p.float_checked("radius", 1.0, "positive", |r| r > 0.0 && r <= 16.0)? },
+        "gaussian" => Filter::Gaussian { stddev: p.float_checked("stddev", 0.5, "positive", |s| s > 0.0 && s <= 4.0)? },
+        "mitchell" => Filter::Mitchell { b: p.float("b", 1.0 / 3.0)?, c: p.float("c", 1.0 / 3.0)? },
         "catmullrom" => Filter::Mitchell { b: 0.0, c: 0.5 },
-        "lanczos" => Filter::Lanczos {
-            lobes: p.int_in("lobes", 3, 1..=8)? as u32,
-        },
+        "lanczos" => Filter::Lanczos { lobes: p.int_in("lobes", 3, 1..=8)? as u32 },
         _ => {
             b.unsupported(o, SUPPORTED_FILTERS, None)?;
             Filter::Box
@@ -68,28 +59,17 @@ fn build_film<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneResult<FilmSet
     let _ = p.bool("banner", false)?;
     if let Some((t, loc)) = p.string_opt("tonemap_method")? {
         if t != "gamma" {
-            b.warn(
-                Some(loc),
-                format!("tonemap_method '{t}' is not applied: PNG output uses the sRGB curve"),
-            );
+            b.warn(Some(loc), format!("tonemap_method '{t}' is not applied: PNG output uses the sRGB curve"));
         }
     }
     for (name, neutral) in [("exposure", 0.0f32), ("gamma", -1.0)] {
         if let Some((v, loc)) = p.float_opt(name)? {
             if v != neutral && !(name == "gamma" && (v - 2.2).abs() < 0.01) {
-                b.warn(
-                    Some(loc),
-                    format!("film '{name}' = {v} is not applied to the output"),
-                );
+                b.warn(Some(loc), format!("film '{name}' = {v} is not applied to the output"));
             }
         }
     }
-    for crop in [
-        "crop_offset_x",
-        "crop_offset_y",
-        "crop_width",
-        "crop_height",
-    ] {
+    for crop in ["crop_offset_x", "crop_offset_y", "crop_width", "crop_height"] {
         if let Some((v, loc)) = p.int_opt(crop)? {
             let full = match crop {
                 "crop_width" => v == width as i64,
@@ -97,12 +77,8 @@ fn build_film<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneResult<FilmSet
                 _ => v == 0,
             };
             if !full {
-                return Err(SceneError::at(
-                    ErrorKind::Unsupported,
-                    loc,
-                    "film cropping is not supported",
-                )
-                .with_hint("render the full frame and crop the image afterwards"));
+                return Err(SceneError::at(ErrorKind::Unsupported, loc, "film cropping is not supported")
+                    .with_hint("render the full frame and crop the image afterwards"));
             }
         }
     }
@@ -111,28 +87,20 @@ fn build_film<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneResult<FilmSet
         [] => Filter::Gaussian { stddev: 0.5 },
         [f] => build_filter(b, f.node)?,
         [_, f, ..] => {
-            return Err(SceneError::at(
-                ErrorKind::InvalidValue,
-                f.loc,
-                "a film can have only one <rfilter>",
-            ));
+            return Err(SceneError::at(ErrorKind::InvalidValue, f.loc, "a film can have only one <rfilter>"));
         }
     };
     b.finish_children(&children)?;
     b.finish_props(&p)?;
-    Ok(FilmSettings {
-        width,
-        height,
-        filter,
-    })
+    Ok(FilmSettings { width, height, filter })
 }
 
 fn build_sampler(b: &mut Builder, o: &ObjectNode) -> SceneResult<(SamplerKind, u32, u64)> {
     let p = Props::new(o);
     let kind = match o.plugin.as_str() {
         "independent" => SamplerKind::Independent,
-        "stratified" | "multijitter" | "orthogonal" | "ldsampler" | "halton" | "hammersley"
-        | "sobol" | "low_discrepancy" => {
+        "stratified" | "multijitter" | "orthogonal" | "ldsampler" | "halton" | "hammersley" | "sobol"
+        | "low_discrepancy" => {
             // options of the other samplers that change nothing for a padded Sobol sequence
             let _ = p.bool("jitter", true)?;
             let _ = p.int_opt("strength")?;
@@ -157,10 +125,7 @@ fn fov_from_focal_length(s: &str) -> Option<f32> {
     (mm > 0.0 && mm.is_finite()).then(|| (2.0 * (36.0 / (2.0 * mm)).atan()).to_degrees())
 }
 
-pub(super) fn build_sensor<'n>(
-    b: &mut Builder<'n>,
-    o: &'n ObjectNode,
-) -> SceneResult<(Camera, SensorSettings)> {
+pub(super) fn build_sensor<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneResult<(Camera, SensorSettings)> {
     let p = Props::new(o);
     let children = b.children(o)?;
     if o.plugin != "perspective" && o.plugin != "thinlens" {
@@ -170,25 +135,15 @@ pub(super) fn build_sensor<'n>(
     }
     let films = children.take_class(ObjectClass::Film);
     let film = match films.as_slice() {
-        [] => FilmSettings {
-            width: 768,
-            height: 576,
-            filter: Filter::Gaussian { stddev: 0.5 },
-        },
+        [] => FilmSettings { width: 768, height: 576, filter: Filter::Gaussian { stddev: 0.5 } },
         [f] => build_film(b, f.node)?,
         [_, f, ..] => {
-            return Err(SceneError::at(
-                ErrorKind::InvalidValue,
-                f.loc,
-                "a sensor can have only one <film>",
-            ));
+            return Err(SceneError::at(ErrorKind::InvalidValue, f.loc, "a sensor can have only one <film>"));
         }
     };
     let mut film = film;
     if let Some((w, h)) = b.opts.resolution {
-        let h = h.unwrap_or_else(|| {
-            ((w as f64 * film.height as f64 / film.width as f64).round() as u32).max(1)
-        });
+        let h = h.unwrap_or_else(|| ((w as f64 * film.height as f64 / film.width as f64).round() as u32).max(1));
         film.width = w;
         film.height = h;
     }
@@ -200,22 +155,14 @@ pub(super) fn build_sensor<'n>(
         [] => (SamplerKind::Independent, 4, 0),
         [s] => build_sampler(b, s.node)?,
         [_, s, ..] => {
-            return Err(SceneError::at(
-                ErrorKind::InvalidValue,
-                s.loc,
-                "a sensor can have only one <sampler>",
-            ));
+            return Err(SceneError::at(ErrorKind::InvalidValue, s.loc, "a sensor can have only one <sampler>"));
         }
     };
     let (fov, fov_loc) = match (p.float_opt("fov")?, p.string_opt("focal_length")?) {
         (Some((f, loc)), _) => (f, loc.clone()),
         (None, Some((s, loc))) => (
             fov_from_focal_length(s).ok_or_else(|| {
-                SceneError::at(
-                    ErrorKind::InvalidValue,
-                    loc,
-                    format!("'{s}' is not a focal length like \"50mm\""),
-                )
+                SceneError::at(ErrorKind::InvalidValue, loc, format!("'{s}' is not a focal length like \"50mm\""))
             })?,
             loc.clone(),
         ),
@@ -228,11 +175,7 @@ pub(super) fn build_sensor<'n>(
             format!("the field of view must be between 0 and 180 degrees, but is {fov}"),
         ));
     }
-    let axis = match p.choice(
-        "fov_axis",
-        "x",
-        &["x", "y", "diagonal", "smaller", "larger"],
-    )? {
+    let axis = match p.choice("fov_axis", "x", &["x", "y", "diagonal", "smaller", "larger"])? {
         "y" => FovAxis::Y,
         "diagonal" => FovAxis::Diagonal,
         "smaller" => FovAxis::Smaller,
@@ -245,8 +188,7 @@ pub(super) fn build_sensor<'n>(
     let mut camera = Camera::new(fov, axis, film.width, film.height, to_world, near, far);
     let focus = p.float_checked("focus_distance", far, "positive", |v| v > 0.0)?;
     if o.plugin == "thinlens" {
-        camera.aperture_radius =
-            p.float_checked("aperture_radius", 0.0, "non-negative", |v| v >= 0.0)?;
+        camera.aperture_radius = p.float_checked("aperture_radius", 0.0, "non-negative", |v| v >= 0.0)?;
         camera.focus_distance = focus;
     }
     for name in ["principal_point_offset_x", "principal_point_offset_y"] {
@@ -265,13 +207,5 @@ pub(super) fn build_sensor<'n>(
     let _ = p.float("shutter_close", 0.0)?;
     b.finish_children(&children)?;
     b.finish_props(&p)?;
-    Ok((
-        camera,
-        SensorSettings {
-            filter: film.filter,
-            spp,
-            sampler: kind,
-            seed,
-        },
-    ))
+    Ok((camera, SensorSettings { filter: film.filter, spp, sampler: kind, seed }))
 }

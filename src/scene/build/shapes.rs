@@ -18,18 +18,10 @@ pub(super) fn build_shape<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRe
     let geometry = match o.plugin.as_str() {
         "obj" | "ply" => {
             let (name, loc) = p.string_opt("filename")?.ok_or_else(|| {
-                SceneError::at(
-                    ErrorKind::Missing,
-                    &o.loc,
-                    format!("shape '{}' needs a 'filename'", o.plugin),
-                )
+                SceneError::at(ErrorKind::Missing, &o.loc, format!("shape '{}' needs a 'filename'", o.plugin))
             })?;
             let face_normals = p.bool("face_normals", false)?;
-            let flip_tex = if o.plugin == "obj" {
-                p.bool("flip_tex_coords", true)?
-            } else {
-                false
-            };
+            let flip_tex = if o.plugin == "obj" { p.bool("flip_tex_coords", true)? } else { false };
             let to_world = p.transform("to_world")?;
             let path = b.resolve(o, name, loc)?;
             let size = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
@@ -37,50 +29,17 @@ pub(super) fn build_shape<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRe
                 return Err(SceneError::at(
                     ErrorKind::Scene,
                     loc,
-                    format!(
-                        "mesh '{name}' is {} GiB, more than the 8 GiB accepted",
-                        size >> 30
-                    ),
+                    format!("mesh '{name}' is {} GiB, more than the 8 GiB accepted", size >> 30),
                 ));
             }
-            let bytes = std::fs::read(&path).map_err(|e| {
-                SceneError::at(
-                    ErrorKind::Io,
-                    loc,
-                    format!("cannot read '{}': {e}", path.display()),
-                )
-            })?;
-            let data = if o.plugin == "obj" {
-                obj::parse_obj(&bytes, flip_tex)
-            } else {
-                ply::parse_ply(&bytes)
-            }
-            .map_err(|m| {
-                SceneError::at(
-                    ErrorKind::InvalidValue,
-                    loc,
-                    format!("'{}': {m}", path.display()),
-                )
-            })?;
+            let bytes = std::fs::read(&path)
+                .map_err(|e| SceneError::at(ErrorKind::Io, loc, format!("cannot read '{}': {e}", path.display())))?;
+            let data = if o.plugin == "obj" { obj::parse_obj(&bytes, flip_tex) } else { ply::parse_ply(&bytes) }
+                .map_err(|m| SceneError::at(ErrorKind::InvalidValue, loc, format!("'{}': {m}", path.display())))?;
             b.mesh_bytes += (data.positions.len() * 36 + data.indices.len() * 16) as u64;
-            let mesh = TriangleMesh::new(
-                data.positions,
-                data.normals,
-                data.uvs,
-                data.indices,
-                &to_world,
-                face_normals,
-            )
-            .map_err(|e| {
-                SceneError::at(
-                    ErrorKind::InvalidValue,
-                    loc,
-                    format!("'{}': {e}", path.display()),
-                )
-            })?;
-            let degenerate = (0..mesh.indices.len())
-                .filter(|&i| mesh.triangle_area(i) == 0.0)
-                .count();
+            let mesh = TriangleMesh::new(data.positions, data.normals, data.uvs, data.indices, &to_world, face_normals)
+                .map_err(|e| SceneError::at(ErrorKind::InvalidValue, loc, format!("'{}': {e}", path.display())))?;
+            let degenerate = (0..mesh.indices.len()).filter(|&i| mesh.triangle_area(i) == 0.0).count();
             if degenerate > 0 {
                 b.warn(
                     Some(loc),
@@ -99,19 +58,12 @@ pub(super) fn build_shape<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRe
             let radius = p.float_checked("radius", 1.0, "positive", |r| r > 0.0)?;
             let to_world = p.transform("to_world")?;
             // Mitsuba: to_world · translate(center) · scale(radius), which must stay a sphere
-            let m =
-                to_world.m * Mat4::from_translation(center) * Mat4::from_scale(Vec3::splat(radius));
+            let m = to_world.m * Mat4::from_translation(center) * Mat4::from_scale(Vec3::splat(radius));
             let lin = Mat3::from_mat4(m);
-            let (sx, sy, sz) = (
-                lin.x_axis.length(),
-                lin.y_axis.length(),
-                lin.z_axis.length(),
-            );
-            let ortho = lin.x_axis.dot(lin.y_axis).abs()
-                + lin.x_axis.dot(lin.z_axis).abs()
-                + lin.y_axis.dot(lin.z_axis).abs();
-            if (sx - sy).abs() > 1e-4 * sx || (sx - sz).abs() > 1e-4 * sx || ortho > 1e-4 * sx * sx
-            {
+            let (sx, sy, sz) = (lin.x_axis.length(), lin.y_axis.length(), lin.z_axis.length());
+            let ortho =
+                lin.x_axis.dot(lin.y_axis).abs() + lin.x_axis.dot(lin.z_axis).abs() + lin.y_axis.dot(lin.z_axis).abs();
+            if (sx - sy).abs() > 1e-4 * sx || (sx - sz).abs() > 1e-4 * sx || ortho > 1e-4 * sx * sx {
                 return Err(SceneError::at(
                     ErrorKind::InvalidValue,
                     &o.loc,
@@ -120,24 +72,22 @@ pub(super) fn build_shape<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRe
                 .with_hint("use an obj or ply mesh for ellipsoids"));
             }
             let rotation = Mat3::from_cols(lin.x_axis / sx, lin.y_axis / sy, lin.z_axis / sz);
-            ShapeGeometry::Sphere(Sphere {
-                center: m.w_axis.truncate(),
-                radius: sx,
-                rotation,
-            })
+            ShapeGeometry::Sphere(Sphere { center: m.w_axis.truncate(), radius: sx, rotation })
         }
         "disk" => {
             let t = p.transform("to_world")?;
-            ShapeGeometry::Disk(Disk::new(t).ok_or_else(|| {
-                SceneError::at(
-                    ErrorKind::InvalidValue,
-                    &o.loc,
-                    "the disk's to_world collapses it",
-                )
-            })?)
+            ShapeGeometry::Disk(
+                Disk::new(t).ok_or_else(|| {
+                    SceneError::at(ErrorKind::InvalidValue, &o.loc, "the disk's to_world collapses it")
+                })?,
+            )
         }
         "serialized" => {
-            b.unsupported(o, SUPPORTED, Some("Mitsuba's compressed serialized format is not read; export the mesh as PLY or OBJ"))?;
+            b.unsupported(
+                o,
+                SUPPORTED,
+                Some("Mitsuba's compressed serialized format is not read; export the mesh as PLY or OBJ"),
+            )?;
             return Ok(());
         }
         _ => {
@@ -149,11 +99,7 @@ pub(super) fn build_shape<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRe
     let children = b.children(o)?;
     let bsdfs = children.take_class(ObjectClass::Bsdf);
     if bsdfs.len() > 1 {
-        return Err(SceneError::at(
-            ErrorKind::InvalidValue,
-            bsdfs[1].loc,
-            "a shape can have only one BSDF",
-        ));
+        return Err(SceneError::at(ErrorKind::InvalidValue, bsdfs[1].loc, "a shape can have only one BSDF"));
     }
     let bsdf = match bsdfs.first() {
         Some(c) => b.bsdf_index(*c)?,
@@ -161,11 +107,7 @@ pub(super) fn build_shape<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRe
     };
     let ems = children.take_class(ObjectClass::Emitter);
     if ems.len() > 1 {
-        return Err(SceneError::at(
-            ErrorKind::InvalidValue,
-            ems[1].loc,
-            "a shape can carry only one emitter",
-        ));
+        return Err(SceneError::at(ErrorKind::InvalidValue, ems[1].loc, "a shape can carry only one emitter"));
     }
     let mut emitter = None;
     if let Some(c) = ems.first() {
@@ -173,10 +115,7 @@ pub(super) fn build_shape<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRe
             return Err(SceneError::at(
                 ErrorKind::InvalidValue,
                 c.loc,
-                format!(
-                    "only 'area' emitters can be attached to a shape, not '{}'",
-                    c.node.plugin
-                ),
+                format!("only 'area' emitters can be attached to a shape, not '{}'", c.node.plugin),
             ));
         }
         if let Some(e) = emitters::build_emitter(b, c.node, Some(shape_index))? {
@@ -196,18 +135,9 @@ pub(super) fn build_shape<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRe
     b.finish_children(&children)?;
     b.finish_props(&p)?;
     let name = o.id.clone().unwrap_or_else(|| o.plugin.clone());
-    let shape = Shape {
-        geometry,
-        bsdf,
-        emitter,
-        flip_normals,
-        name,
-    };
+    let shape = Shape { geometry, bsdf, emitter, flip_normals, name };
     if shape.area() == 0.0 {
-        b.warn(
-            Some(&o.loc),
-            format!("shape '{}' has no area and cannot be seen", shape.name),
-        );
+        b.warn(Some(&o.loc), format!("shape '{}' has no area and cannot be seen", shape.name));
     }
     b.shapes.push(shape);
     Ok(())

@@ -35,10 +35,7 @@ pub(super) fn texture_param<'n>(
             return Err(SceneError::at(
                 ErrorKind::InvalidValue,
                 c.loc,
-                format!(
-                    "'{name}' must be a colour or a <texture>, not a <{}>",
-                    c.node.class.tag()
-                ),
+                format!("'{name}' must be a colour or a <texture>, not a <{}>", c.node.class.tag()),
             ));
         }
         return b.texture_value(c.node);
@@ -60,11 +57,7 @@ fn uv_transform(p: &Props) -> SceneResult<Mat3> {
     }
     let off = Vec2::new(p.float("uoffset", 0.0)?, p.float("voffset", 0.0)?);
     let scale = Vec2::new(p.float("uscale", 1.0)?, p.float("vscale", 1.0)?);
-    Ok(Mat3::from_cols(
-        Vec3::new(scale.x, 0.0, 0.0),
-        Vec3::new(0.0, scale.y, 0.0),
-        Vec3::new(off.x, off.y, 1.0),
-    ))
+    Ok(Mat3::from_cols(Vec3::new(scale.x, 0.0, 0.0), Vec3::new(0.0, scale.y, 0.0), Vec3::new(off.x, off.y, 1.0)))
 }
 
 pub(super) fn build_texture<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneResult<Texture> {
@@ -72,9 +65,9 @@ pub(super) fn build_texture<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> Scene
     let children = b.children(o)?;
     let t = match o.plugin.as_str() {
         "bitmap" => {
-            let (name, loc) = p.string_opt("filename")?.ok_or_else(|| {
-                SceneError::at(ErrorKind::Missing, &o.loc, "'bitmap' needs a 'filename'")
-            })?;
+            let (name, loc) = p
+                .string_opt("filename")?
+                .ok_or_else(|| SceneError::at(ErrorKind::Missing, &o.loc, "'bitmap' needs a 'filename'"))?;
             let filter = match p.choice("filter_type", "bilinear", &["bilinear", "nearest"])? {
                 "nearest" => FilterType::Nearest,
                 _ => FilterType::Bilinear,
@@ -93,11 +86,7 @@ pub(super) fn build_texture<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> Scene
         "checkerboard" => {
             let color0 = p.color("color0", Rgb::splat(0.4), SpectrumUse::Reflectance)?;
             let color1 = p.color("color1", Rgb::splat(0.2), SpectrumUse::Reflectance)?;
-            Texture::Checkerboard {
-                color0,
-                color1,
-                to_uv: uv_transform(&p)?,
-            }
+            Texture::Checkerboard { color0, color1, to_uv: uv_transform(&p)? }
         }
         _ => {
             b.unsupported(o, SUPPORTED, None)?;
@@ -118,17 +107,11 @@ pub(super) fn load_bitmap(
     wrap: WrapMode,
     loc: &crate::scene::SourceLocation,
 ) -> SceneResult<Arc<Bitmap>> {
-    let key = (
-        path.to_path_buf(),
-        raw,
-        filter == FilterType::Bilinear,
-        wrap as u8,
-    );
+    let key = (path.to_path_buf(), raw, filter == FilterType::Bilinear, wrap as u8);
     if let Some(bm) = b.bitmaps.get(&key) {
         return Ok(bm.clone());
     }
-    let img =
-        read_image(path, raw).map_err(|e| SceneError::at(ErrorKind::Io, loc, e.to_string()))?;
+    let img = read_image(path, raw).map_err(|e| SceneError::at(ErrorKind::Io, loc, e.to_string()))?;
     if img.width as u64 * img.height as u64 > MAX_TEXELS {
         return Err(SceneError::at(
             ErrorKind::Scene,
@@ -142,22 +125,10 @@ pub(super) fn load_bitmap(
             ),
         ));
     }
-    let bm = Arc::new(
-        Bitmap::new(
-            img.width as usize,
-            img.height as usize,
-            img.pixels,
-            filter,
-            wrap,
-        )
-        .ok_or_else(|| {
-            SceneError::at(
-                ErrorKind::InvalidValue,
-                loc,
-                format!("texture '{}' has no pixels", path.display()),
-            )
-        })?,
-    );
+    let bm =
+        Arc::new(Bitmap::new(img.width as usize, img.height as usize, img.pixels, filter, wrap).ok_or_else(|| {
+            SceneError::at(ErrorKind::InvalidValue, loc, format!("texture '{}' has no pixels", path.display()))
+        })?);
     b.bitmaps.insert(key, bm.clone());
     Ok(bm)
 }

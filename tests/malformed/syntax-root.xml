@@ -1,0 +1,2 @@
+<!-- at: <sceen | msg: root must be <scene> -->
+<sceen version="3.0.0"/>
