@@ -62,7 +62,13 @@ fn triangle_soup() -> Scene {
         idx.push([3 * i, 3 * i + 1, 3 * i + 2]);
     }
     let mesh = TriangleMesh::new(p, vec![], vec![], idx, &Transform::IDENTITY, true).unwrap();
-    let shapes = vec![Shape { geometry: ShapeGeometry::Mesh(mesh), bsdf: 0, emitter: None, flip_normals: false, name: "soup".into() }];
+    let shapes = vec![Shape {
+        geometry: ShapeGeometry::Mesh(mesh),
+        bsdf: 0,
+        emitter: None,
+        flip_normals: false,
+        name: "soup".into(),
+    }];
     let xml = r#"<scene version="3.0.0"><sensor type="perspective"><float name="fov" value="60"/>
         <transform name="to_world"><lookat origin="0, 0, -30" target="0, 0, 0" up="0, 1, 0"/></transform></sensor>
         <emitter type="point"/></scene>"#;
@@ -76,8 +82,12 @@ fn bench_accel(c: &mut Criterion, name: &str, scene: &Scene) {
     let mut g = c.benchmark_group(format!("bvh/{name} ({} prims)", accel.primitive_count()));
     g.throughput(Throughput::Elements(RAYS as u64));
     g.sample_size(20);
-    g.bench_function("camera closest-hit", |b| b.iter(|| camera.iter().filter(|r| accel.intersect(r).is_some()).count()));
-    g.bench_function("bounce closest-hit", |b| b.iter(|| bounce.iter().filter(|r| accel.intersect(r).is_some()).count()));
+    g.bench_function("camera closest-hit", |b| {
+        b.iter(|| camera.iter().filter(|r| accel.intersect(r).is_some()).count())
+    });
+    g.bench_function("bounce closest-hit", |b| {
+        b.iter(|| bounce.iter().filter(|r| accel.intersect(r).is_some()).count())
+    });
     g.bench_function("bounce any-hit", |b| b.iter(|| bounce.iter().filter(|r| accel.occluded(r)).count()));
     g.finish();
 }

@@ -7,6 +7,9 @@
 //! The library does no terminal I/O: progress and cancellation go through
 //! [`render::RenderControl`], errors are values.
 
+// `!(x > 0.0)` is used on purpose throughout: unlike `x <= 0.0` it also rejects NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod accel;
 pub mod bsdf;
 pub mod camera;

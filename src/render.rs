@@ -197,7 +197,7 @@ mod tests {
         for spp in [1u32, 2, 7, 64, 1000] {
             let s = pass_schedule(spp);
             assert_eq!(s.iter().sum::<u32>(), spp);
-            assert!(s.iter().all(|&p| p >= 1 && p <= 16));
+            assert!(s.iter().all(|p| (1..=16).contains(p)));
         }
         assert_eq!(pass_schedule(8), vec![1, 1, 2, 4]);
     }

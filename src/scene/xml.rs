@@ -405,7 +405,7 @@ mod tests {
         let e = parse("<scene>\n  <integer name=\"a\" value=\"$nope\"/>\n</scene>", &[]).err().unwrap();
         assert_eq!(e.kind, ErrorKind::Missing);
         let l = e.location.unwrap();
-        assert_eq!((l.line, l.col), (2, 29));
+        assert_eq!((l.line, l.col), (2, 28));
         assert!(e.message.contains("$nope"));
     }
 

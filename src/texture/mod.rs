@@ -83,6 +83,6 @@ mod tests {
         assert_eq!(t.eval(Vec2::new(0.25, 0.25)), Rgb::splat(0.4));
         assert_eq!(t.eval(Vec2::new(0.75, 0.25)), Rgb::splat(0.2));
         assert_eq!(t.eval(Vec2::new(0.75, 0.75)), Rgb::splat(0.4));
-        assert_eq!(t.mean(), Rgb::splat(0.30000001));
+        assert_eq!(t.mean(), Rgb::splat(0.3));
     }
 }

@@ -134,7 +134,7 @@ fn parse_bytes(s: &str) -> Result<u64, String> {
         _ => (t, 1),
     };
     let v: f64 = num.trim().parse().map_err(|_| format!("'{s}' is not a size like 4G or 512M"))?;
-    if !(v > 0.0) || !v.is_finite() {
+    if v.is_nan() || v <= 0.0 || !v.is_finite() {
         return Err(format!("'{s}' is not a positive size"));
     }
     Ok((v * mult as f64) as u64)
