@@ -20,6 +20,7 @@ pub mod image_io;
 pub mod integrator;
 pub mod light;
 pub mod math;
+pub mod photon;
 pub mod render;
 pub mod sampler;
 pub mod scene;

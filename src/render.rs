@@ -11,7 +11,7 @@ use std::time::{Duration, Instant};
 use rayon::prelude::*;
 
 use crate::film::Film;
-use crate::integrator::{Integrator, MAX_LAYERS, SampleContext};
+use crate::integrator::{Integrator, IntegratorConfig, MAX_LAYERS, SampleContext};
 use crate::math::{Rgb, Vec2};
 use crate::sampler::Sampler;
 use crate::scene::Scene;
@@ -101,25 +101,37 @@ pub fn with_threads<T: Send>(threads: Option<usize>, f: impl FnOnce() -> T + Sen
     }
 }
 
-/// Renders `scene` with a prepared integrator.
+/// Renders `scene` with the integrator `config` (usually `scene.integrator`): prepares it (for
+/// the photon mapper: traces the photon maps), then samples the image.
 pub fn render(
     scene: &Scene,
-    integrator: &Integrator,
+    config: &IntegratorConfig,
     opts: &RenderOptions,
     control: &dyn RenderControl,
 ) -> RenderOutput {
-    with_threads(opts.threads, || render_in_pool(scene, integrator, opts, control))
+    with_threads(opts.threads, || {
+        let start = Instant::now();
+        let layer_names = config.layer_names();
+        match Integrator::prepare(config, scene, opts.seed, opts.spp, control) {
+            Some(integrator) => render_in_pool(scene, &integrator, layer_names, opts, control, start),
+            None => {
+                let (w, h) = scene.resolution();
+                let film = Film::new(w, h, layer_names.len(), scene.sensor.filter);
+                RenderOutput { film, layer_names, spp: 0, interrupted: true, rays: 0, elapsed: start.elapsed() }
+            }
+        }
+    })
 }
 
 fn render_in_pool(
     scene: &Scene,
     integrator: &Integrator,
+    layer_names: Vec<&'static str>,
     opts: &RenderOptions,
     control: &dyn RenderControl,
+    start: Instant,
 ) -> RenderOutput {
-    let start = Instant::now();
     let (w, h) = scene.resolution();
-    let layer_names = integrator.layer_names();
     let mut film = Film::new(w, h, layer_names.len(), scene.sensor.filter);
     let ts = opts.tile_size.max(1);
     let tiles: Vec<(u32, u32)> =
@@ -145,7 +157,7 @@ fn render_in_pool(
                 let (x1, y1) = ((x0 + ts).min(w), (y0 + ts).min(h));
                 let mut tile = film.tile(x0, y0, x1, y1);
                 let mut sampler = Sampler::new(scene.sensor.sampler, opts.seed);
-                let mut ctx = SampleContext { sampler: &mut sampler, rays: 0 };
+                let mut ctx = SampleContext { sampler: &mut sampler, rays: 0, sample_index: 0 };
                 let mut values = [Rgb::BLACK; MAX_LAYERS];
                 let n_layers = layer_names.len();
                 for y in y0..y1 {
@@ -153,6 +165,7 @@ fn render_in_pool(
                         let pixel = y as u64 * w as u64 + x as u64;
                         for s in first..first + pass {
                             ctx.sampler.start(pixel, s);
+                            ctx.sample_index = s;
                             let film_pos = Vec2::new(x as f32, y as f32) + ctx.sampler.next_2d();
                             let u_lens = ctx.sampler.next_2d();
                             let ray = scene.camera_ray(film_pos, u_lens);

@@ -45,3 +45,10 @@ fn assert_same_at_1_and_2_threads(integrator: &str) {
 fn path_tracer_is_thread_count_independent() {
     assert_same_at_1_and_2_threads(r#"<integrator type="path"><integer name="max_depth" value="8"/></integrator>"#);
 }
+
+#[test]
+fn photon_mapper_is_thread_count_independent() {
+    assert_same_at_1_and_2_threads(
+        r#"<integrator type="photonmapper"><integer name="global_photons" value="20000"/><integer name="caustic_photons" value="20000"/></integrator>"#,
+    );
+}

@@ -182,6 +182,22 @@ impl Bsdf {
         }
     }
 
+    /// The reflectance when the BSDF (on the side `wi` is on) is purely Lambertian, so that
+    /// outgoing radiance is `ρ/π · E`; `None` for anything else.
+    pub fn lambertian(&self, uv: Vec2, wi: Vec3) -> Option<Rgb> {
+        match self {
+            Bsdf::Diffuse(d) => Some(if wi.z > 0.0 { d.reflectance.eval(uv) } else { Rgb::BLACK }),
+            Bsdf::TwoSided(front, back) => {
+                if wi.z >= 0.0 {
+                    front.lambertian(uv, wi)
+                } else {
+                    back.lambertian(uv, flip_z(wi))
+                }
+            }
+            _ => None,
+        }
+    }
+
     /// True for the `null` BSDF (paths pass through without scattering).
     pub fn is_null(&self) -> bool {
         matches!(self, Bsdf::Null)

@@ -2,15 +2,19 @@
 //!
 //! * [`path`]: unidirectional path tracing with next-event estimation and MIS, the reference
 //!   every other estimator is checked against.
+//! * [`photonmapper`]: Jensen's two-pass photon mapping with final gathering.
 //!
 //! Integrators are a closed set: [`IntegratorConfig`] holds what the scene file (or the command
 //! line) asked for, and [`Integrator`] is that configuration prepared for a scene.
 
 pub mod path;
+pub mod photonmapper;
 
 pub use path::{PathConfig, PathTracer};
+pub use photonmapper::{Aov, PhotonMapper, PhotonMapperConfig};
 
 use crate::math::{Ray, Rgb};
+use crate::render::RenderControl;
 use crate::sampler::Sampler;
 use crate::scene::Scene;
 
@@ -21,6 +25,7 @@ pub const MAX_LAYERS: usize = 5;
 #[derive(Clone, Debug)]
 pub enum IntegratorConfig {
     Path(PathConfig),
+    PhotonMapper(PhotonMapperConfig),
 }
 
 impl IntegratorConfig {
@@ -28,6 +33,23 @@ impl IntegratorConfig {
     pub fn name(&self) -> &'static str {
         match self {
             IntegratorConfig::Path(_) => "path",
+            IntegratorConfig::PhotonMapper(_) => "photonmapper",
+        }
+    }
+
+    /// Names of the layers the integrator fills: the image first, then AOVs.
+    pub fn layer_names(&self) -> Vec<&'static str> {
+        match self {
+            IntegratorConfig::Path(_) => vec!["rgb"],
+            IntegratorConfig::PhotonMapper(c) => PhotonMapper::layer_names(c),
+        }
+    }
+
+    /// Memory the integrator's own data will need (photon maps), in bytes.
+    pub fn memory_estimate(&self) -> u64 {
+        match self {
+            IntegratorConfig::Path(_) => 0,
+            IntegratorConfig::PhotonMapper(c) => PhotonMapper::memory_estimate(c),
         }
     }
 }
@@ -37,26 +59,33 @@ pub struct SampleContext<'a> {
     pub sampler: &'a mut Sampler,
     /// Rays traced (camera, bounce and shadow rays).
     pub rays: u64,
+    /// Index of the current camera sample within its pixel.
+    pub sample_index: u32,
 }
 
 /// An integrator prepared for one scene.
 pub enum Integrator {
     Path(PathTracer),
+    PhotonMapper(Box<PhotonMapper>),
 }
 
 impl Integrator {
-    /// Prepares the configured integrator for `scene`.
-    pub fn new(config: &IntegratorConfig, _scene: &Scene) -> Integrator {
-        match config {
+    /// Prepares the configured integrator for `scene` (traces photon maps, for the photon
+    /// mapper, with `seed`, and spreads its per-pixel budgets over `spp` camera samples).
+    /// `None` when `control` cancels.
+    pub fn prepare(
+        config: &IntegratorConfig,
+        scene: &Scene,
+        seed: u64,
+        spp: u32,
+        control: &dyn RenderControl,
+    ) -> Option<Integrator> {
+        Some(match config {
             IntegratorConfig::Path(c) => Integrator::Path(PathTracer { config: c.clone() }),
-        }
-    }
-
-    /// Names of the layers [`Integrator::li`] fills: the image first, then AOVs.
-    pub fn layer_names(&self) -> Vec<&'static str> {
-        match self {
-            Integrator::Path(_) => vec!["rgb"],
-        }
+            IntegratorConfig::PhotonMapper(c) => {
+                Integrator::PhotonMapper(Box::new(PhotonMapper::prepare(c, scene, seed, spp, control)?))
+            }
+        })
     }
 
     /// Estimates radiance along a camera ray into `out` (one value per layer).
@@ -64,6 +93,7 @@ impl Integrator {
     pub fn li(&self, scene: &Scene, ray: &Ray, ctx: &mut SampleContext, out: &mut [Rgb]) {
         match self {
             Integrator::Path(p) => out[0] = p.li(scene, ray, ctx),
+            Integrator::PhotonMapper(p) => p.li(scene, ray, ctx, out),
         }
     }
 }

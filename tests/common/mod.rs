@@ -4,7 +4,6 @@
 use std::path::Path;
 
 use caustica::image_io::Image;
-use caustica::integrator::Integrator;
 use caustica::render::{RenderOptions, Silent, render};
 use caustica::scene::build::{LoadOptions, LoadedScene, load_str};
 use caustica::scene::{Scene, SceneError};
@@ -21,9 +20,8 @@ pub fn load_with(xml: &str, opts: &LoadOptions) -> Result<LoadedScene, SceneErro
 
 /// Renders a scene with its own integrator and returns the image and its layers.
 pub fn render_scene(scene: &Scene, spp: u32, seed: u64, threads: Option<usize>) -> Vec<Image> {
-    let integrator = Integrator::new(&scene.integrator, scene);
     let opts = RenderOptions { spp, seed, threads, time_limit: None, tile_size: 16 };
-    let out = render(scene, &integrator, &opts, &Silent);
+    let out = render(scene, &scene.integrator, &opts, &Silent);
     assert_eq!(out.spp, spp);
     let (w, h) = scene.resolution();
     (0..out.film.layers()).map(|l| Image { width: w, height: h, pixels: out.film.develop(l) }).collect()

@@ -6,7 +6,7 @@ use std::time::{Duration, Instant};
 
 use caustica::film::Filter;
 use caustica::image_io::{Image, check_writable, write_image};
-use caustica::integrator::Integrator;
+use caustica::integrator::{Aov, IntegratorConfig};
 use caustica::render::{RenderOptions, render};
 use caustica::scene::build::{LoadOptions, LoadedScene, load_file, load_str};
 
@@ -57,6 +57,31 @@ fn human_rate(x: f64) -> String {
         format!("{:.1} k", x / 1e3)
     } else {
         format!("{x:.0} ")
+    }
+}
+
+/// Adds the `--aov` layers to the integrator's configuration.
+fn apply_aovs(config: &mut IntegratorConfig, names: &[String]) -> Result<(), Failure> {
+    if names.is_empty() {
+        return Ok(());
+    }
+    let mut aovs = Vec::new();
+    for n in names {
+        let a = Aov::from_name(n)
+            .ok_or_else(|| Failure::Message(format!("unknown AOV '{n}' (use direct, caustic, indirect, photons)")))?;
+        if !aovs.contains(&a) {
+            aovs.push(a);
+        }
+    }
+    match config {
+        IntegratorConfig::PhotonMapper(c) => {
+            c.aovs = aovs;
+            Ok(())
+        }
+        other => Err(Failure::Message(format!(
+            "--aov needs the photon mapper, but the integrator is '{}' (add --integrator photonmapper)",
+            other.name()
+        ))),
     }
 }
 
@@ -117,9 +142,9 @@ fn render_loaded(
         }
     }
     let (w, h) = scene.resolution();
-    let integrator = Integrator::new(&scene.integrator, &scene);
-    let layer_count = integrator.layer_names().len();
-    crate::memory::check(&scene, layer_count, args.max_memory)?;
+    let mut config = scene.integrator.clone();
+    apply_aovs(&mut config, &args.aov)?;
+    crate::memory::check(&scene, &config, args.max_memory)?;
     let opts = RenderOptions {
         spp: args.spp.unwrap_or(scene.sensor.spp).max(1),
         seed: args.seed.unwrap_or(scene.sensor.seed),
@@ -128,7 +153,7 @@ fn render_loaded(
         tile_size: 32,
     };
     let progress = Progress::new(args.quiet, interrupt.requested.clone());
-    let out = render(&scene, &integrator, &opts, &progress);
+    let out = render(&scene, &config, &opts, &progress);
     progress.finish();
     let interrupted = out.interrupted || interrupt.requested.load(Ordering::SeqCst);
     if out.spp == 0 {

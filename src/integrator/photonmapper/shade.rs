@@ -1,0 +1,508 @@
+//! Pass 2 of the photon mapper: camera paths, shading at the first diffuse vertex, and final
+//! gathering.
+
+use std::cell::RefCell;
+
+use super::{Aov, PhotonMapper};
+use crate::bsdf::TransportMode;
+use crate::geometry::SurfaceInteraction;
+use crate::integrator::{SampleContext, mis_power};
+use crate::math::{INV_PI, Ray, Rgb, Vec3};
+use crate::photon::{KnnResult, Lookup};
+use crate::scene::Scene;
+
+/// Where a surface, seen from `p` (normal `n`) along the tangent direction `d`, is blocked by
+/// another surface within `r`: the distance, found by one ray just above the surface.
+pub(super) fn probe_edge(scene: &Scene, p: Vec3, n: Vec3, d: Vec3, r: f32) -> Option<f32> {
+    let lift = 1e-3 * r;
+    let o = crate::math::offset_ray_origin(p, n, n) + n * lift;
+    scene.accel.intersect(&Ray::bounded(o, d, 0.0, r)).map(|h| h.t)
+}
+
+thread_local! {
+    /// Each worker's k-nearest buffer: radiance estimates allocate nothing after warm-up.
+    static KNN: RefCell<KnnResult> = RefCell::new(KnnResult::new());
+}
+
+/// Radiance along a camera ray, by component (the AOVs).
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct Parts {
+    direct: Rgb,
+    caustic: Rgb,
+    indirect: Rgb,
+    photons: Rgb,
+}
+
+/// How the previous vertex chose the current direction, for weighting emitters it reaches.
+#[derive(Clone, Copy, Debug)]
+enum Prev {
+    /// The camera, or a delta lobe: emission counts fully.
+    Specular,
+    /// A smooth lobe at `p` sampled with density `pdf`, `n_bsdf` samples (on average) against
+    /// `n_light` light samples there.
+    Smooth { p: Vec3, pdf: f32, n_bsdf: f32, n_light: f32 },
+}
+
+/// The first gather vertex's lobe, for classifying what the gather path finds.
+#[derive(Clone, Copy, Debug)]
+enum Chain {
+    /// Straight from the diffuse vertex's smooth lobe, then only delta bounces: emission here
+    /// is a caustic, which the caustic map already gave.
+    Caustic,
+    /// Anything else: emission counts (with MIS after smooth bounces).
+    Counted,
+}
+
+impl PhotonMapper {
+    #[inline]
+    fn within(&self, segments: u32) -> bool {
+        self.config.max_depth < 0 || segments < self.config.max_depth as u32
+    }
+
+    /// The largest photon depth a vertex `segments` from the camera may use.
+    #[inline]
+    fn photon_depth_cap(&self, segments: u32) -> u32 {
+        if self.depth_limit == u32::MAX { u32::MAX } else { self.depth_limit.saturating_sub(segments) }
+    }
+
+    /// Radiance along a camera ray into `out` (the image, then the configured AOVs).
+    pub fn li(&self, scene: &Scene, ray: &Ray, ctx: &mut SampleContext, out: &mut [Rgb]) {
+        let mut parts = Parts::default();
+        self.camera_path(scene, *ray, Rgb::WHITE, 0, Prev::Specular, true, ctx, &mut parts);
+        out[0] = parts.direct + parts.caustic + parts.indirect;
+        for (slot, aov) in out[1..].iter_mut().zip(&self.config.aovs) {
+            *slot = match aov {
+                Aov::Direct => parts.direct,
+                Aov::Caustic => parts.caustic,
+                Aov::Indirect => parts.indirect,
+                Aov::Photons => parts.photons,
+            };
+        }
+    }
+
+    /// Emission weight for an emitter hit reached from `prev`.
+    #[inline]
+    fn emission_weight(scene: &Scene, prev: Prev, emitter: u32, q: Vec3, n: Vec3) -> f32 {
+        match prev {
+            Prev::Specular => 1.0,
+            Prev::Smooth { p, pdf, n_bsdf, n_light } => {
+                let e = &scene.emitters[emitter as usize];
+                let pdf_light = scene.emitter_pmf(emitter as usize) * e.pdf_li(&scene.shapes, p, q, n);
+                mis_power(n_bsdf * pdf, n_light * pdf_light)
+            }
+        }
+    }
+
+    /// Environment radiance along an escaping direction, MIS-weighted after smooth bounces.
+    fn environment(scene: &Scene, d: Vec3, prev: Prev) -> Rgb {
+        let mut l = Rgb::BLACK;
+        for &i in scene.environment_emitters() {
+            let e = &scene.emitters[i as usize];
+            let le = e.eval_env(d);
+            if le.is_black() {
+                continue;
+            }
+            let w = match prev {
+                Prev::Specular => 1.0,
+                Prev::Smooth { pdf, n_bsdf, n_light, .. } => {
+                    mis_power(n_bsdf * pdf, n_light * scene.emitter_pmf(i as usize) * e.pdf_env(d))
+                }
+            };
+            l += le * w;
+        }
+        l
+    }
+
+    /// Light sampling at `si`: `count` samples, each weighted for `n_light` light samples (on
+    /// average) against `n_bsdf` BSDF samples taken at the same vertex.
+    fn direct_light(
+        &self,
+        scene: &Scene,
+        si: &SurfaceInteraction,
+        count: u32,
+        n_light: f32,
+        n_bsdf: f32,
+        ctx: &mut SampleContext,
+    ) -> Rgb {
+        if count == 0 || n_light <= 0.0 {
+            return Rgb::BLACK;
+        }
+        let bsdf = scene.bsdf(si);
+        let wi = si.wi_local();
+        let mut sum = Rgb::BLACK;
+        for _ in 0..count {
+            let u_light = ctx.sampler.next_1d();
+            let u_pos = ctx.sampler.next_2d();
+            let Some((ei, pmf, u_pick)) = scene.sample_emitter(u_light) else { return Rgb::BLACK };
+            let Some(ls) = scene.emitters[ei].sample_li(&scene.shapes, si.p, u_pos, u_pick) else { continue };
+            let wo = si.sh.to_local(ls.wi);
+            let f = bsdf.eval(si.uv, wi, wo, TransportMode::Radiance);
+            if f.is_black() {
+                continue;
+            }
+            let shadow = if ls.dist.is_finite() { si.spawn_ray_to(ls.p) } else { si.spawn_ray(ls.wi) };
+            ctx.rays += 1;
+            if scene.occluded(&shadow) {
+                continue;
+            }
+            let pl = pmf * ls.pdf;
+            let w = if ls.delta { 1.0 } else { mis_power(n_light * pl, n_bsdf * bsdf.pdf(si.uv, wi, wo)) };
+            sum += f * ls.radiance * (w / pl);
+        }
+        sum / n_light
+    }
+
+    /// BSDF (without the cosine) at `si` for light arriving from world direction `wp`.
+    #[inline]
+    fn bsdf_for_photon(scene: &Scene, si: &SurfaceInteraction, wp: Vec3) -> Rgb {
+        let wi = si.wi_local();
+        let l = si.sh.to_local(wp);
+        if l.z.abs() < 1e-4 {
+            return Rgb::BLACK;
+        }
+        scene.bsdf(si).eval(si.uv, wi, l, TransportMode::Radiance) / l.z.abs()
+    }
+
+    /// Unit shading normal on the side of `si`'s incoming ray.
+    #[inline]
+    fn facing_normal(si: &SurfaceInteraction) -> Vec3 {
+        if si.wi.dot(si.sh.z) >= 0.0 { si.sh.z } else { -si.sh.z }
+    }
+
+    /// Radiance estimate of one map at `si` from photons of depth in `min..=max`.
+    fn map_radiance(
+        &self,
+        scene: &Scene,
+        si: &SurfaceInteraction,
+        caustic: bool,
+        min_depth: u32,
+        max_depth: u32,
+    ) -> Rgb {
+        let (map, base) =
+            if caustic { (&self.maps.caustic, &self.caustic_lookup) } else { (&self.maps.global, &self.global_lookup) };
+        if map.is_empty() || max_depth < min_depth {
+            return Rgb::BLACK;
+        }
+        let lookup = Lookup { min_depth, max_depth, ..*base };
+        let n = Self::facing_normal(si);
+        KNN.with(|buf| {
+            let mut buf = buf.borrow_mut();
+            let edge = |d: Vec3, r: f32| probe_edge(scene, si.p, n, d, r);
+            match scene.bsdf(si).lambertian(si.uv, si.wi_local()) {
+                Some(rho) => map.irradiance(si.p, n, &lookup, &mut buf, &edge) * rho * INV_PI,
+                None => map.radiance(si.p, n, &lookup, &mut buf, &edge, |wp| Self::bsdf_for_photon(scene, si, wp)),
+            }
+        })
+    }
+
+    /// Outgoing radiance at a gather hit `segments` from the camera, from the photon maps.
+    fn photon_radiance(&self, scene: &Scene, si: &SurfaceInteraction, segments: u32) -> Rgb {
+        let cap = self.photon_depth_cap(segments);
+        if cap == 0 {
+            return Rgb::BLACK;
+        }
+        let bsdf = scene.bsdf(si);
+        if let Some(rho) = bsdf.lambertian(si.uv, si.wi_local()) {
+            if rho.is_black() {
+                return Rgb::BLACK;
+            }
+            let e = self.irradiance.lookup(
+                si.p,
+                Self::facing_normal(si),
+                self.global_lookup.r_max,
+                self.config.normal_threshold,
+                cap,
+            );
+            return e * rho * INV_PI;
+        }
+        self.map_radiance(scene, si, false, 1, cap) + self.map_radiance(scene, si, true, 1, cap)
+    }
+
+    /// Follows a camera path to the first surface with a diffuse lobe and shades it there.
+    #[allow(clippy::too_many_arguments)]
+    fn camera_path(
+        &self,
+        scene: &Scene,
+        mut ray: Ray,
+        mut beta: Rgb,
+        mut depth: u32,
+        mut prev: Prev,
+        may_split: bool,
+        ctx: &mut SampleContext,
+        parts: &mut Parts,
+    ) {
+        let hide = self.config.hide_emitters;
+        loop {
+            ctx.rays += 1;
+            let Some(si) = scene.intersect(&ray) else {
+                if !(depth == 0 && hide) {
+                    parts.direct += beta * Self::environment(scene, ray.d, prev);
+                }
+                return;
+            };
+            depth += 1;
+            if let Some((ei, area)) = scene.area_emitter(&si) {
+                if !(depth == 1 && hide) {
+                    let le = area.eval(&si);
+                    if !le.is_black() {
+                        parts.direct += beta * le * Self::emission_weight(scene, prev, ei, si.p, si.sh.z);
+                    }
+                }
+            }
+            if !self.within(depth) || depth > 1024 {
+                return;
+            }
+            let bsdf = scene.bsdf(&si);
+            let lobes = bsdf.lobes();
+            if lobes.diffuse {
+                self.shade_diffuse(scene, &si, depth, beta, ctx, parts);
+                return;
+            }
+            let wi = si.wi_local();
+            if lobes.glossy {
+                // glossy-only surface: light sampling, then continue (split once per path)
+                let n_bsdf = if may_split { self.glossy.mean.max(1e-3) } else { 1.0 };
+                parts.direct += beta * self.direct_light(scene, &si, 1, 1.0, n_bsdf, ctx);
+                if may_split {
+                    let n = self.glossy.count(ctx.sample_index);
+                    for _ in 0..n {
+                        let Some(bs) = bsdf.sample(
+                            si.uv,
+                            wi,
+                            ctx.sampler.next_1d(),
+                            ctx.sampler.next_2d(),
+                            TransportMode::Radiance,
+                        ) else {
+                            continue;
+                        };
+                        let p = if bs.delta {
+                            Prev::Specular
+                        } else {
+                            Prev::Smooth { p: si.p, pdf: bs.pdf, n_bsdf, n_light: 1.0 }
+                        };
+                        self.camera_path(
+                            scene,
+                            si.spawn_ray(si.sh.to_world(bs.wo)),
+                            beta * bs.weight / n_bsdf,
+                            depth,
+                            p,
+                            false,
+                            ctx,
+                            parts,
+                        );
+                    }
+                    return;
+                }
+            }
+            let Some(bs) =
+                bsdf.sample(si.uv, wi, ctx.sampler.next_1d(), ctx.sampler.next_2d(), TransportMode::Radiance)
+            else {
+                return;
+            };
+            beta *= bs.weight;
+            prev = if bs.delta || !lobes.glossy {
+                Prev::Specular
+            } else {
+                Prev::Smooth { p: si.p, pdf: bs.pdf, n_bsdf: 1.0, n_light: 1.0 }
+            };
+            ray = si.spawn_ray(si.sh.to_world(bs.wo));
+            if !self.roulette(&mut beta, depth, ctx) {
+                return;
+            }
+        }
+    }
+
+    /// Russian roulette on the throughput after `rr_depth`; false ends the path.
+    #[inline]
+    fn roulette(&self, beta: &mut Rgb, depth: u32, ctx: &mut SampleContext) -> bool {
+        let m = beta.max_channel();
+        if !(m > 0.0) || !m.is_finite() {
+            return false;
+        }
+        if depth as i32 >= self.config.rr_depth {
+            let q = m.min(0.95);
+            if ctx.sampler.next_1d() >= q {
+                return false;
+            }
+            *beta /= q;
+        }
+        true
+    }
+
+    /// Direct light, caustics and indirect light at the first diffuse vertex of a camera path.
+    fn shade_diffuse(
+        &self,
+        scene: &Scene,
+        si: &SurfaceInteraction,
+        depth: u32,
+        beta: Rgb,
+        ctx: &mut SampleContext,
+        parts: &mut Parts,
+    ) {
+        if self.config.aovs.contains(&Aov::Photons) {
+            parts.photons += self.photon_dots(scene, si);
+        }
+        let n_light = self.direct.mean;
+        let n_bsdf = self.gather.mean;
+        let nl = self.direct.count(ctx.sample_index);
+        parts.direct += beta * self.direct_light(scene, si, nl, n_light, n_bsdf, ctx);
+        let nc = self.caustic.count(ctx.sample_index);
+        if nc > 0 {
+            let cap = self.photon_depth_cap(depth);
+            parts.caustic += beta * self.map_radiance(scene, si, true, 2, cap) * (nc as f32 / self.caustic.mean);
+        }
+        if !self.config.final_gather {
+            let cap = self.photon_depth_cap(depth);
+            parts.indirect += beta * self.map_radiance(scene, si, false, 2, cap);
+            return;
+        }
+        let bsdf = scene.bsdf(si);
+        let wi = si.wi_local();
+        let ng = self.gather.count(ctx.sample_index);
+        for _ in 0..ng {
+            let Some(bs) =
+                bsdf.sample(si.uv, wi, ctx.sampler.next_1d(), ctx.sampler.next_2d(), TransportMode::Radiance)
+            else {
+                continue;
+            };
+            let weight = beta * bs.weight / n_bsdf;
+            let ray = si.spawn_ray(si.sh.to_world(bs.wo));
+            let first = if bs.delta { Prev::Specular } else { Prev::Smooth { p: si.p, pdf: bs.pdf, n_bsdf, n_light } };
+            let chain = if bs.delta { Chain::Counted } else { Chain::Caustic };
+            self.gather_path(scene, ray, weight, depth, first, chain, 1, ctx, parts);
+        }
+    }
+
+    /// Shades a diffuse gather hit that is too close to the gathering point for a photon
+    /// estimate (whose disc would reach over the edge between the two surfaces): light
+    /// sampling, the caustic map, and one more gather ray.
+    #[allow(clippy::too_many_arguments)]
+    fn short_gather_hit(
+        &self,
+        scene: &Scene,
+        h: &SurfaceInteraction,
+        segments: u32,
+        beta: Rgb,
+        bounces_left: u32,
+        ctx: &mut SampleContext,
+        parts: &mut Parts,
+    ) {
+        parts.indirect += beta * self.direct_light(scene, h, 1, 1.0, 1.0, ctx);
+        let cap = self.photon_depth_cap(segments);
+        parts.indirect += beta * self.map_radiance(scene, h, true, 2, cap);
+        let bsdf = scene.bsdf(h);
+        let Some(bs) =
+            bsdf.sample(h.uv, h.wi_local(), ctx.sampler.next_1d(), ctx.sampler.next_2d(), TransportMode::Radiance)
+        else {
+            return;
+        };
+        let first =
+            if bs.delta { Prev::Specular } else { Prev::Smooth { p: h.p, pdf: bs.pdf, n_bsdf: 1.0, n_light: 1.0 } };
+        let chain = if bs.delta { Chain::Counted } else { Chain::Caustic };
+        let mut p = Parts::default();
+        self.gather_path(
+            scene,
+            h.spawn_ray(h.sh.to_world(bs.wo)),
+            beta * bs.weight,
+            segments,
+            first,
+            chain,
+            bounces_left,
+            ctx,
+            &mut p,
+        );
+        parts.indirect += p.direct + p.caustic + p.indirect;
+    }
+
+    /// A final-gather path from a diffuse vertex `depth` segments from the camera: through
+    /// specular and glossy surfaces to the first diffuse one, whose photon radiance it takes.
+    #[allow(clippy::too_many_arguments)]
+    #[allow(clippy::too_many_arguments)]
+    fn gather_path(
+        &self,
+        scene: &Scene,
+        mut ray: Ray,
+        mut beta: Rgb,
+        depth: u32,
+        first: Prev,
+        mut chain: Chain,
+        short_bounces: u32,
+        ctx: &mut SampleContext,
+        parts: &mut Parts,
+    ) {
+        let mut prev = first;
+        let mut segments = depth;
+        let mut is_first = true;
+        loop {
+            ctx.rays += 1;
+            segments += 1;
+            let hit = scene.intersect(&ray);
+            // emission reached along the gather path
+            let counted = !matches!((chain, prev), (Chain::Caustic, Prev::Specular)) || is_first;
+            let Some(h) = hit else {
+                if counted {
+                    let l = beta * Self::environment(scene, ray.d, prev);
+                    if is_first { parts.direct += l } else { parts.indirect += l }
+                }
+                return;
+            };
+            if counted {
+                if let Some((ei, area)) = scene.area_emitter(&h) {
+                    let le = area.eval(&h);
+                    if !le.is_black() {
+                        let l = beta * le * Self::emission_weight(scene, prev, ei, h.p, h.sh.z);
+                        if is_first { parts.direct += l } else { parts.indirect += l }
+                    }
+                }
+            }
+            if !self.within(segments) || segments > depth + 64 {
+                return;
+            }
+            let bsdf = scene.bsdf(&h);
+            let lobes = bsdf.lobes();
+            if lobes.diffuse {
+                if short_bounces > 0 && h.t < self.global_lookup.r_max {
+                    self.short_gather_hit(scene, &h, segments, beta, short_bounces - 1, ctx, parts);
+                } else {
+                    parts.indirect += beta * self.photon_radiance(scene, &h, segments);
+                }
+                return;
+            }
+            let wi = h.wi_local();
+            if lobes.glossy {
+                parts.indirect += beta * self.direct_light(scene, &h, 1, 1.0, 1.0, ctx);
+            }
+            let Some(bs) = bsdf.sample(h.uv, wi, ctx.sampler.next_1d(), ctx.sampler.next_2d(), TransportMode::Radiance)
+            else {
+                return;
+            };
+            beta *= bs.weight;
+            if bs.delta || !lobes.glossy {
+                prev = Prev::Specular;
+            } else {
+                prev = Prev::Smooth { p: h.p, pdf: bs.pdf, n_bsdf: 1.0, n_light: 1.0 };
+                chain = Chain::Counted;
+            }
+            is_first = false;
+            ray = h.spawn_ray(h.sh.to_world(bs.wo));
+            if !self.roulette(&mut beta, segments, ctx) {
+                return;
+            }
+        }
+    }
+
+    /// Photons near a visible point, for the `photons` AOV: white where a global photon lies
+    /// within about a pixel, yellow for a caustic one.
+    fn photon_dots(&self, scene: &Scene, si: &SurfaceInteraction) -> Rgb {
+        let cam = &scene.camera;
+        let pixel_angle = 2.0 * cam.tan_half.x / cam.width as f32;
+        let r = (si.p - cam.position()).length() * pixel_angle * 0.75;
+        if self.maps.caustic.tree().nearest_filtered(si.p, r, |_| true).is_some() {
+            return Rgb::new(1.0, 0.85, 0.1);
+        }
+        if self.maps.global.tree().nearest_filtered(si.p, r, |_| true).is_some() {
+            return Rgb::WHITE;
+        }
+        Rgb::BLACK
+    }
+}

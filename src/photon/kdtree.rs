@@ -1,0 +1,389 @@
+//! A balanced kd-tree for k-nearest and fixed-radius queries, in an implicit array layout.
+//!
+//! Layout: the points are permuted into *leaf order* and stored structure-of-arrays
+//! (`xs`, `ys`, `zs`), so that a leaf is a short contiguous run scanned with vectorisable
+//! distance computations. Above the leaves is a complete binary tree over `L = 2^d` leaves in
+//! heap order (node `i` has children `2i+1`, `2i+2`; no pointers), each node holding its split
+//! plane. Leaf `j` holds points `[j·n/L, (j+1)·n/L)`, between [`LEAF_SIZE`]`/2` and
+//! [`LEAF_SIZE`] of them. Each split is the median along the box's longest axis, found by
+//! selection, so the tree is balanced by construction.
+//!
+//! Costs: build O(n log n) (parallel for large inputs); memory 12 bytes per point plus
+//! 8 bytes per leaf; a k-nearest query visits O(log n + k) nodes on well-spread data. Queries
+//! never allocate: results go into a caller-owned [`KnnResult`].
+
+use rayon::join;
+
+use crate::math::{Aabb, Vec3};
+
+/// Most points in a leaf.
+pub const LEAF_SIZE: usize = 12;
+
+#[derive(Clone, Copy, Debug, Default)]
+struct Split {
+    value: f32,
+    axis: u32,
+}
+
+/// The tree. Point `i` (in leaf order) is `(xs[i], ys[i], zs[i])`.
+#[derive(Clone, Debug, Default)]
+pub struct KdTree {
+    xs: Vec<f32>,
+    ys: Vec<f32>,
+    zs: Vec<f32>,
+    splits: Vec<Split>,
+    leaves: usize,
+}
+
+/// The k nearest points found by [`KdTree::knn`]: a max-heap on distance once full.
+#[derive(Clone, Debug, Default)]
+pub struct KnnResult {
+    d2: Vec<f32>,
+    idx: Vec<u32>,
+    k: usize,
+    /// Squared search radius at the end of the query: the k-th distance when `k` points were
+    /// found, else the maximum radius given.
+    pub radius2: f32,
+}
+
+impl KnnResult {
+    /// A reusable result buffer.
+    pub fn new() -> KnnResult {
+        KnnResult::default()
+    }
+
+    fn reset(&mut self, k: usize, r2: f32) {
+        self.d2.clear();
+        self.idx.clear();
+        self.k = k;
+        self.radius2 = r2;
+    }
+
+    /// Number of points found.
+    pub fn len(&self) -> usize {
+        self.idx.len()
+    }
+
+    /// True when nothing was found.
+    pub fn is_empty(&self) -> bool {
+        self.idx.is_empty()
+    }
+
+    /// Found points as (index in leaf order, squared distance), in no particular order.
+    pub fn iter(&self) -> impl Iterator<Item = (usize, f32)> + '_ {
+        self.idx.iter().zip(&self.d2).map(|(&i, &d)| (i as usize, d))
+    }
+
+    #[inline]
+    fn insert(&mut self, i: u32, d2: f32) {
+        let n = self.idx.len();
+        if n < self.k {
+            self.idx.push(i);
+            self.d2.push(d2);
+            if n + 1 == self.k {
+                // full: heapify, and from now on the radius is the largest distance kept
+                for j in (0..self.k / 2).rev() {
+                    self.sift_down(j);
+                }
+                self.radius2 = self.d2[0];
+            }
+        } else {
+            self.d2[0] = d2;
+            self.idx[0] = i;
+            self.sift_down(0);
+            self.radius2 = self.d2[0];
+        }
+    }
+
+    #[inline]
+    fn sift_down(&mut self, mut j: usize) {
+        let n = self.idx.len();
+        loop {
+            let l = 2 * j + 1;
+            if l >= n {
+                return;
+            }
+            let r = l + 1;
+            let c = if r < n && self.d2[r] > self.d2[l] { r } else { l };
+            if self.d2[c] <= self.d2[j] {
+                return;
+            }
+            self.d2.swap(c, j);
+            self.idx.swap(c, j);
+            j = c;
+        }
+    }
+}
+
+/// A raw pointer shared by the parallel build; each task writes disjoint split slots.
+#[derive(Clone, Copy)]
+struct SplitsPtr(*mut Split);
+unsafe impl Send for SplitsPtr {}
+unsafe impl Sync for SplitsPtr {}
+
+impl KdTree {
+    /// Builds the tree. Returns it and the permutation from leaf order to input order
+    /// (`perm[i]` is the input index of tree point `i`), to reorder payloads. Non-finite points
+    /// are accepted but can never be found.
+    pub fn build(points: &[Vec3]) -> (KdTree, Vec<u32>) {
+        let n = points.len();
+        if n == 0 {
+            return (KdTree::default(), Vec::new());
+        }
+        let leaves = n.div_ceil(LEAF_SIZE).next_power_of_two();
+        let mut items: Vec<(Vec3, u32)> = points.iter().enumerate().map(|(i, p)| (*p, i as u32)).collect();
+        let mut splits = vec![Split::default(); leaves - 1];
+        let ptr = SplitsPtr(splits.as_mut_ptr());
+        build_node(&mut items, 0, 0, leaves, n, leaves, ptr);
+        let perm: Vec<u32> = items.iter().map(|&(_, i)| i).collect();
+        let tree = KdTree {
+            xs: items.iter().map(|(p, _)| p.x).collect(),
+            ys: items.iter().map(|(p, _)| p.y).collect(),
+            zs: items.iter().map(|(p, _)| p.z).collect(),
+            splits,
+            leaves,
+        };
+        (tree, perm)
+    }
+
+    /// Number of points.
+    pub fn len(&self) -> usize {
+        self.xs.len()
+    }
+
+    /// True when the tree holds no point.
+    pub fn is_empty(&self) -> bool {
+        self.xs.is_empty()
+    }
+
+    /// Point `i` in leaf order.
+    #[inline]
+    pub fn point(&self, i: usize) -> Vec3 {
+        Vec3::new(self.xs[i], self.ys[i], self.zs[i])
+    }
+
+    /// Bounds of all points.
+    pub fn bounds(&self) -> Aabb {
+        let mut b = Aabb::EMPTY;
+        for i in 0..self.len() {
+            b.grow(self.point(i));
+        }
+        b
+    }
+
+    /// Bytes used.
+    pub fn memory(&self) -> usize {
+        self.xs.len() * 12 + self.splits.len() * std::mem::size_of::<Split>()
+    }
+
+    #[inline]
+    fn leaf_range(&self, leaf: usize) -> (usize, usize) {
+        let n = self.len() as u64;
+        let l = self.leaves as u64;
+        (((leaf as u64 * n) / l) as usize, (((leaf as u64 + 1) * n) / l) as usize)
+    }
+
+    /// Visits leaves that may hold points within the visitor's radius of `q`, near to far.
+    #[inline]
+    fn traverse<V: LeafVisitor>(&self, q: Vec3, v: &mut V) {
+        if self.is_empty() {
+            return;
+        }
+        let qa = [q.x, q.y, q.z];
+        let mut stack: [(u32, f32); 64] = [(0, 0.0); 64];
+        let mut top = 1usize;
+        let internal = self.leaves - 1;
+        while top > 0 {
+            top -= 1;
+            let (mut node, d2) = stack[top];
+            if d2 > v.radius2() {
+                continue;
+            }
+            while (node as usize) < internal {
+                let s = self.splits[node as usize];
+                let diff = qa[s.axis as usize] - s.value;
+                let (near, far) = if diff < 0.0 { (2 * node + 1, 2 * node + 2) } else { (2 * node + 2, 2 * node + 1) };
+                let fd2 = diff * diff;
+                // the stack cannot overflow: the tree is at most 63 levels deep
+                if fd2 <= v.radius2() {
+                    stack[top] = (far, fd2);
+                    top += 1;
+                }
+                node = near;
+            }
+            let (a, b) = self.leaf_range(node as usize - internal);
+            let mut d = [0.0f32; LEAF_SIZE];
+            let n = self.leaf_distances(q, a, b, &mut d);
+            v.visit(a, &d[..n]);
+        }
+    }
+
+    /// Squared distances from `q` to points `a..b`, into `out[..b-a]`.
+    #[inline]
+    fn leaf_distances(&self, q: Vec3, a: usize, b: usize, out: &mut [f32; LEAF_SIZE]) -> usize {
+        let n = (b - a).min(LEAF_SIZE);
+        let (xs, ys, zs) = (&self.xs[a..a + n], &self.ys[a..a + n], &self.zs[a..a + n]);
+        for j in 0..n {
+            let dx = xs[j] - q.x;
+            let dy = ys[j] - q.y;
+            let dz = zs[j] - q.z;
+            out[j] = dx * dx + dy * dy + dz * dz;
+        }
+        n
+    }
+
+    /// The `k` nearest points within `r_max` of `q` that satisfy `accept` (called only for
+    /// points inside the current radius). Results go into `out`.
+    #[inline]
+    pub fn knn_filtered(&self, q: Vec3, k: usize, r_max: f32, out: &mut KnnResult, accept: impl FnMut(usize) -> bool) {
+        out.reset(k, r_max * r_max);
+        if k == 0 {
+            return;
+        }
+        self.traverse(q, &mut KnnVisitor { out, accept });
+    }
+
+    /// The `k` nearest points within `r_max` of `q`.
+    #[inline]
+    pub fn knn(&self, q: Vec3, k: usize, r_max: f32, out: &mut KnnResult) {
+        self.knn_filtered(q, k, r_max, out, |_| true);
+    }
+
+    /// Calls `f(index, d²)` for every point within `r` of `q`.
+    #[inline]
+    pub fn within(&self, q: Vec3, r: f32, f: impl FnMut(usize, f32)) {
+        self.traverse(q, &mut WithinVisitor { r2: r * r, f });
+    }
+
+    /// The nearest point within `r_max` of `q` that satisfies `accept`.
+    #[inline]
+    pub fn nearest_filtered(&self, q: Vec3, r_max: f32, accept: impl FnMut(usize) -> bool) -> Option<(usize, f32)> {
+        let mut v = NearestVisitor { r2: r_max * r_max, best: None, accept };
+        self.traverse(q, &mut v);
+        v.best
+    }
+}
+
+/// What a traversal does at a leaf, and how far it still looks.
+trait LeafVisitor {
+    /// Current squared search radius.
+    fn radius2(&self) -> f32;
+    /// Handles the points starting at `first` whose squared distances are `d2`.
+    fn visit(&mut self, first: usize, d2: &[f32]);
+}
+
+struct KnnVisitor<'a, F> {
+    out: &'a mut KnnResult,
+    accept: F,
+}
+
+impl<F: FnMut(usize) -> bool> LeafVisitor for KnnVisitor<'_, F> {
+    #[inline]
+    fn radius2(&self) -> f32 {
+        self.out.radius2
+    }
+    #[inline]
+    fn visit(&mut self, first: usize, d2: &[f32]) {
+        for (j, &dj) in d2.iter().enumerate() {
+            if dj <= self.out.radius2 && (self.accept)(first + j) {
+                self.out.insert((first + j) as u32, dj);
+            }
+        }
+    }
+}
+
+struct WithinVisitor<F> {
+    r2: f32,
+    f: F,
+}
+
+impl<F: FnMut(usize, f32)> LeafVisitor for WithinVisitor<F> {
+    #[inline]
+    fn radius2(&self) -> f32 {
+        self.r2
+    }
+    #[inline]
+    fn visit(&mut self, first: usize, d2: &[f32]) {
+        for (j, &dj) in d2.iter().enumerate() {
+            if dj <= self.r2 {
+                (self.f)(first + j, dj);
+            }
+        }
+    }
+}
+
+struct NearestVisitor<F> {
+    r2: f32,
+    best: Option<(usize, f32)>,
+    accept: F,
+}
+
+impl<F: FnMut(usize) -> bool> LeafVisitor for NearestVisitor<F> {
+    #[inline]
+    fn radius2(&self) -> f32 {
+        self.r2
+    }
+    #[inline]
+    fn visit(&mut self, first: usize, d2: &[f32]) {
+        for (j, &dj) in d2.iter().enumerate() {
+            if dj <= self.r2 && (self.accept)(first + j) {
+                self.r2 = dj;
+                self.best = Some((first + j, dj));
+            }
+        }
+    }
+}
+
+/// Builds the subtree `node` over leaves `[la, lb)`, whose points are `items`.
+fn build_node(
+    items: &mut [(Vec3, u32)],
+    node: usize,
+    la: usize,
+    lb: usize,
+    n: usize,
+    leaves: usize,
+    splits: SplitsPtr,
+) {
+    if lb - la <= 1 {
+        return;
+    }
+    let start = |leaf: usize| ((leaf as u64 * n as u64) / leaves as u64) as usize;
+    let mid = (la + lb) / 2;
+    let m = start(mid) - start(la);
+    let mut b = Aabb::EMPTY;
+    for (p, _) in items.iter() {
+        if p.is_finite() {
+            b.grow(*p);
+        }
+    }
+    let axis = if b.is_empty() { 0 } else { b.longest_axis() };
+    // NaN sorts last, so non-finite points gather at the far end where no query reaches
+    let key = |p: &Vec3| {
+        let v = p[axis];
+        if v.is_nan() { f32::INFINITY } else { v }
+    };
+    if m < items.len() {
+        items.select_nth_unstable_by(m, |a, b| key(&a.0).total_cmp(&key(&b.0)));
+    }
+    let value = if m < items.len() { key(&items[m].0) } else { f32::INFINITY };
+    // SAFETY: node indices of disjoint subtrees never coincide, so each slot is written once.
+    unsafe { *splits.0.add(node) = Split { value, axis: axis as u32 } };
+    let (left, right) = items.split_at_mut(m);
+    if items_len_large(left.len() + right.len()) {
+        join(
+            || build_node(left, 2 * node + 1, la, mid, n, leaves, splits),
+            || build_node(right, 2 * node + 2, mid, lb, n, leaves, splits),
+        );
+    } else {
+        build_node(left, 2 * node + 1, la, mid, n, leaves, splits);
+        build_node(right, 2 * node + 2, mid, lb, n, leaves, splits);
+    }
+}
+
+#[inline]
+fn items_len_large(n: usize) -> bool {
+    n > 32_768
+}
+
+#[cfg(test)]
+mod tests;

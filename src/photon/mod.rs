@@ -1,0 +1,15 @@
+//! Photon mapping: the compact photon record, the kd-tree, photon tracing and radiance
+//! estimation.
+
+pub mod irradiance;
+pub mod kdtree;
+pub mod record;
+
+pub use irradiance::IrradianceCache;
+pub use kdtree::{KdTree, KnnResult};
+pub use record::Photon;
+pub mod map;
+pub mod trace;
+
+pub use map::{EdgeProbe, KernelFilter, Lookup, PhotonMap, no_edges};
+pub use trace::{PhotonMaps, TraceSettings, trace_photons};

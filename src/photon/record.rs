@@ -1,0 +1,203 @@
+//! The compact photon record: 20 bytes, as in Jensen's book.
+//!
+//! | field | bytes | encoding |
+//! |---|---|---|
+//! | position | 12 | three `f32` |
+//! | power | 4 | Ward's RGBE (8-bit mantissas, shared exponent), dithered so that it is unbiased |
+//! | incoming direction | 2 | octahedral map, 8 + 8 bits (≈ 0.7° error) |
+//! | surface normal and depth | 2 | octahedral normal in 6 + 6 bits (≈ 3° error) and the light-path depth in 4 bits |
+//!
+//! The depth (segments from the light, saturating at 15) lets lookups honour `max_depth`.
+
+use crate::math::{Rgb, Vec2, Vec3};
+
+/// A photon as stored in a photon map.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C)]
+pub struct Photon {
+    pub pos: [f32; 3],
+    power: [u8; 4],
+    dir: u16,
+    normal_depth: u16,
+}
+
+/// The greatest depth a record can tell apart; deeper photons read as this.
+pub const MAX_RECORDED_DEPTH: u32 = 15;
+
+impl Photon {
+    /// Packs a photon arriving at `pos` from direction `wi` (unit, pointing back along the
+    /// photon's path) on a surface with unit normal `n`, carrying `power`, after `depth`
+    /// segments from the light.
+    pub fn new(pos: Vec3, power: Rgb, wi: Vec3, n: Vec3, depth: u32) -> Photon {
+        let (nx, ny) = oct_encode(n, 6);
+        Photon {
+            pos: pos.to_array(),
+            power: rgbe_encode_dithered(power, dither_of(pos)),
+            dir: {
+                let (x, y) = oct_encode(wi, 8);
+                (x << 8) | y
+            },
+            normal_depth: (nx << 10) | (ny << 4) | depth.clamp(1, MAX_RECORDED_DEPTH) as u16,
+        }
+    }
+
+    /// Position.
+    #[inline]
+    pub fn position(&self) -> Vec3 {
+        Vec3::from_array(self.pos)
+    }
+
+    /// Power (flux) carried.
+    #[inline]
+    pub fn power(&self) -> Rgb {
+        rgbe_decode(self.power)
+    }
+
+    /// Unit direction towards where the photon came from.
+    #[inline]
+    pub fn direction(&self) -> Vec3 {
+        oct_decode((self.dir >> 8) & 0xff, self.dir & 0xff, 8)
+    }
+
+    /// Unit surface normal on the side the photon arrived from.
+    #[inline]
+    pub fn normal(&self) -> Vec3 {
+        oct_decode((self.normal_depth >> 10) & 0x3f, (self.normal_depth >> 4) & 0x3f, 6)
+    }
+
+    /// Segments travelled from the light (1: direct), saturating at [`MAX_RECORDED_DEPTH`].
+    #[inline]
+    pub fn depth(&self) -> u32 {
+        (self.normal_depth & 0xf) as u32
+    }
+
+    /// A copy with the power replaced (used to scale by the emitted photon count).
+    pub fn with_power(&self, power: Rgb) -> Photon {
+        Photon { power: rgbe_encode_dithered(power, dither_of(self.position())), ..*self }
+    }
+}
+
+/// Three dither offsets in [0, 1) from a hash of the position (deterministic, and uncorrelated
+/// between photons).
+fn dither_of(pos: Vec3) -> [f32; 3] {
+    let h = crate::sampler::hash_words(&[
+        pos.x.to_bits() as u64 | ((pos.y.to_bits() as u64) << 32),
+        pos.z.to_bits() as u64,
+    ]);
+    [
+        (h & 0xfffff) as f32 / 1_048_576.0,
+        ((h >> 20) & 0xfffff) as f32 / 1_048_576.0,
+        ((h >> 40) & 0xfffff) as f32 / 1_048_576.0,
+    ]
+}
+
+/// Ward's RGBE: three 8-bit mantissas and a shared 8-bit exponent, each mantissa rounded down
+/// after adding its dither offset, so that the decoded value's expectation over the dither is
+/// the input. (Photons from one light share a power: undithered rounding would bias them all
+/// the same way.) Negative or non-finite channels encode as zero.
+pub fn rgbe_encode_dithered(c: Rgb, dither: [f32; 3]) -> [u8; 4] {
+    let c = c.map(|v| if v.is_finite() && v > 0.0 { v } else { 0.0 });
+    let v = c.max_channel();
+    if v < 1e-32 {
+        return [0; 4];
+    }
+    let e = v.log2().floor() as i32 + 1; // v = m · 2^e with m ∈ [0.5, 1)
+    let e = e.clamp(-127, 127);
+    let scale = 256.0 / 2f32.powi(e);
+    let q = |x: f32, u: f32| (x * scale + u).floor().clamp(0.0, 255.0) as u8;
+    [q(c.r, dither[0]), q(c.g, dither[1]), q(c.b, dither[2]), (e + 128) as u8]
+}
+
+/// RGBE with the dither at the middle of the interval (round to nearest).
+pub fn rgbe_encode(c: Rgb) -> [u8; 4] {
+    rgbe_encode_dithered(c, [0.5; 3])
+}
+
+/// Decodes RGBE.
+pub fn rgbe_decode(b: [u8; 4]) -> Rgb {
+    if b[3] == 0 {
+        return Rgb::BLACK;
+    }
+    let f = 2f32.powi(b[3] as i32 - 128 - 8);
+    Rgb::new(b[0] as f32 * f, b[1] as f32 * f, b[2] as f32 * f)
+}
+
+/// Octahedral map of a unit vector to two `bits`-bit integers.
+pub fn oct_encode(v: Vec3, bits: u32) -> (u16, u16) {
+    let l1 = v.x.abs() + v.y.abs() + v.z.abs();
+    let mut p = if l1 > 0.0 && l1.is_finite() { Vec2::new(v.x, v.y) / l1 } else { Vec2::ZERO };
+    if v.z < 0.0 {
+        p = Vec2::new((1.0 - p.y.abs()) * p.x.signum(), (1.0 - p.x.abs()) * p.y.signum());
+    }
+    let max = ((1u32 << bits) - 1) as f32;
+    let q = |x: f32| (((x.clamp(-1.0, 1.0) + 1.0) * 0.5 * max).round()) as u16;
+    (q(p.x), q(p.y))
+}
+
+/// Inverse of [`oct_encode`].
+pub fn oct_decode(x: u16, y: u16, bits: u32) -> Vec3 {
+    let max = ((1u32 << bits) - 1) as f32;
+    let p = Vec2::new(x as f32 / max * 2.0 - 1.0, y as f32 / max * 2.0 - 1.0);
+    let z = 1.0 - p.x.abs() - p.y.abs();
+    let t = (-z).max(0.0);
+    let v = Vec3::new(p.x - t * p.x.signum(), p.y - t * p.y.signum(), z);
+    v.normalize_or_zero()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sampler::Pcg32;
+
+    #[test]
+    fn record_is_twenty_bytes() {
+        assert_eq!(std::mem::size_of::<Photon>(), 20);
+    }
+
+    #[test]
+    fn fields_round_trip() {
+        let mut rng = Pcg32::new(3, 9);
+        for _ in 0..10_000 {
+            let wi = crate::math::warp::square_to_uniform_sphere(rng.next_vec2());
+            let n = crate::math::warp::square_to_uniform_sphere(rng.next_vec2());
+            let power = Rgb::new(rng.next_f32(), rng.next_f32() * 0.1, rng.next_f32() * 3.0) * 1e-4;
+            let depth = 1 + (rng.next_u32() % 20);
+            let p = Photon::new(Vec3::new(1.0, -2.0, 3.5), power, wi, n, depth);
+            assert_eq!(p.position(), Vec3::new(1.0, -2.0, 3.5));
+            assert!(p.direction().dot(wi) > 0.9997, "direction error too large");
+            assert!(p.normal().dot(n) > 0.996, "normal error too large");
+            assert_eq!(p.depth(), depth.min(MAX_RECORDED_DEPTH));
+            let back = p.power();
+            let m = power.max_channel();
+            for c in 0..3 {
+                assert!((back[c] - power[c]).abs() <= m / 100.0, "{power:?} → {back:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn dithered_rgbe_is_unbiased_for_a_repeated_value() {
+        // many photons of the same power, as from one light, at different positions
+        let mut rng = Pcg32::new(1, 2);
+        let v = Rgb::new(0.7133, 0.2517, 0.01234);
+        let mut sum = [0.0f64; 3];
+        let n = 200_000;
+        for _ in 0..n {
+            let p = Photon::new(Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()), v, Vec3::Z, Vec3::Z, 1);
+            let d = p.power();
+            for c in 0..3 {
+                sum[c] += d[c] as f64 / n as f64;
+            }
+        }
+        for c in 0..3 {
+            assert!(
+                (sum[c] / v[c] as f64 - 1.0).abs() < 2e-4 + 0.002 * (v.max_channel() / v[c]) as f64 / 256.0,
+                "channel {c}: {} vs {}",
+                sum[c],
+                v[c]
+            );
+        }
+        assert_eq!(rgbe_decode(rgbe_encode(Rgb::BLACK)), Rgb::BLACK);
+        assert_eq!(rgbe_decode(rgbe_encode(Rgb::new(f32::NAN, -1.0, 0.0))), Rgb::BLACK);
+    }
+}

@@ -1,0 +1,94 @@
+use super::*;
+use crate::bsdf::fresnel::fresnel_dielectric;
+use crate::render::Silent;
+use crate::scene::build::{LoadOptions, load_str};
+
+fn scene(body: &str) -> Scene {
+    let xml = format!(
+        r#"<scene version="3.0.0">
+            <sensor type="perspective"><transform name="to_world"><lookat origin="0, 0, -2" target="0, 0, 0" up="0, 1, 0"/></transform></sensor>
+            <shape type="cube"><transform name="to_world"><scale value="3"/></transform>
+                <boolean name="flip_normals" value="true"/><bsdf type="diffuse"><rgb name="reflectance" value="0.5"/></bsdf></shape>
+            {body}
+        </scene>"#
+    );
+    load_str(&xml, std::path::Path::new("trace-test.xml"), &LoadOptions::default()).unwrap().scene
+}
+
+fn settings(global: usize, caustic: usize) -> TraceSettings {
+    TraceSettings {
+        global_photons: global,
+        caustic_photons: caustic,
+        max_segments: None,
+        seed: 7,
+        sampler: SamplerKind::Sobol,
+        max_emit_factor: 64,
+    }
+}
+
+#[test]
+fn first_hit_photons_carry_the_emitted_power() {
+    // in a closed box every emitted photon is stored at its first hit
+    let s = scene(
+        r#"<shape type="rectangle"><transform name="to_world"><rotate x="1" angle="90"/><scale value="0.4"/><translate y="2.5"/></transform>
+               <emitter type="area"><rgb name="radiance" value="3, 2, 1"/></emitter></shape>
+           <emitter type="point"><point name="position" x="1" y="0" z="0"/><rgb name="intensity" value="0.5"/></emitter>"#,
+    );
+    let maps = trace_photons(&s, &settings(100_000, 0), &Silent).unwrap();
+    let total: Rgb = s.emitters.iter().map(|e| e.power(&s.shapes)).sum();
+    let first: Rgb = maps.global.photons().iter().filter(|p| p.depth() == 1).map(|p| p.power()).sum();
+    for c in 0..3 {
+        assert!((first[c] / total[c] - 1.0).abs() < 0.01, "channel {c}: stored {} of {} W", first[c], total[c]);
+    }
+    assert_eq!(maps.caustic.len(), 0, "no specular surface, no caustic pass");
+}
+
+#[test]
+fn glass_sphere_caustic_power_matches_fresnel() {
+    // point light of intensity I at distance D above a glass sphere of radius R: photons
+    // through both interfaces (depth 3) carry I ∫cap (1 − F(θi))² dω; first reflections
+    // (depth 2) carry I ∫cap F(θi) dω
+    let (i_light, d, r, eta) = (2.0f64, 2.0f64, 0.5f64, 1.5f32);
+    let s = scene(&format!(
+        r#"<shape type="sphere"><float name="radius" value="{r}"/><bsdf type="dielectric"><float name="int_ior" value="{eta}"/><float name="ext_ior" value="1"/></bsdf></shape>
+           <emitter type="point"><point name="position" x="0" y="{d}" z="0"/><rgb name="intensity" value="{i_light}"/></emitter>"#
+    ));
+    let maps = trace_photons(&s, &settings(1000, 200_000), &Silent).unwrap();
+    let n = 20_000;
+    let cos_max = (1.0 - (r / d).powi(2)).sqrt();
+    let (mut t2, mut refl) = (0.0f64, 0.0f64);
+    for k in 0..n {
+        let cos_a = cos_max + (1.0 - cos_max) * (k as f64 + 0.5) / n as f64;
+        let sin_i = (d * (1.0 - cos_a * cos_a).sqrt() / r).min(1.0);
+        let cos_i = (1.0 - sin_i * sin_i).sqrt();
+        let (f, ..) = fresnel_dielectric(cos_i as f32, eta);
+        let dw = 2.0 * std::f64::consts::PI * (1.0 - cos_max) / n as f64;
+        t2 += (1.0 - f as f64).powi(2) * dw;
+        refl += f as f64 * dw;
+    }
+    let sum_depth =
+        |k: u32| maps.caustic.photons().iter().filter(|p| p.depth() == k).map(|p| p.power().r as f64).sum::<f64>();
+    let (through, reflected) = (sum_depth(3), sum_depth(2));
+    assert!((through / (i_light * t2) - 1.0).abs() < 0.02, "transmitted {through} vs {}", i_light * t2);
+    assert!((reflected / (i_light * refl) - 1.0).abs() < 0.04, "reflected {reflected} vs {}", i_light * refl);
+    assert!(
+        maps.global.photons().iter().all(|p| p.depth() == 1 || p.depth() > 1),
+        "global map holds diffuse-path photons"
+    );
+}
+
+#[test]
+fn maps_are_identical_at_any_thread_count() {
+    let s = scene(
+        r#"<shape type="sphere"><float name="radius" value="0.8"/><bsdf type="dielectric"/></shape>
+           <emitter type="point"><point name="position" x="0.3" y="2" z="0"/></emitter>"#,
+    );
+    let run = |threads| {
+        crate::render::with_threads(Some(threads), || trace_photons(&s, &settings(30_000, 30_000), &Silent).unwrap())
+    };
+    let (a, b) = (run(1), run(2));
+    assert_eq!(a.global.photons(), b.global.photons());
+    assert_eq!(a.caustic.photons(), b.caustic.photons());
+    assert_eq!((a.global_emitted, a.caustic_emitted), (b.global_emitted, b.caustic_emitted));
+    assert_eq!(a.global.len(), 30_000);
+}

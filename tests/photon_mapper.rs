@@ -1,0 +1,130 @@
+//! The photon mapper against the path tracer and analytic answers, and the corner fix.
+
+mod common;
+
+use caustica::compare::{block_average, compare, crop};
+use common::*;
+
+/// A closed box with coloured walls, a box inside, and a ceiling light; `integrator` is the
+/// `<integrator>` element.
+fn closed_box(integrator: &str, res: u32) -> String {
+    format!(
+        r#"<scene version="3.0.0">
+            {integrator}
+            <sensor type="perspective"><float name="fov" value="75"/>
+                <transform name="to_world"><lookat origin="0, 0, -2.9" target="0, -0.2, 0" up="0, 1, 0"/></transform>
+                <sampler type="ldsampler"><integer name="sample_count" value="16"/></sampler>
+                <film type="hdrfilm"><integer name="width" value="{res}"/><integer name="height" value="{res}"/><rfilter type="box"/></film></sensor>
+            <bsdf type="twosided" id="white"><bsdf type="diffuse"><rgb name="reflectance" value="0.7"/></bsdf></bsdf>
+            <shape type="cube"><transform name="to_world"><scale value="3"/></transform><boolean name="flip_normals" value="true"/>
+                <bsdf type="diffuse"><rgb name="reflectance" value="0.7, 0.5, 0.3"/></bsdf></shape>
+            <shape type="cube"><transform name="to_world"><scale x="0.8" y="1.2" z="0.8"/><rotate y="1" angle="25"/><translate x="0.8" y="-1.8" z="0.6"/></transform><ref id="white"/></shape>
+            <shape type="rectangle"><transform name="to_world"><rotate x="1" angle="90"/><scale value="0.6"/><translate y="2.99"/></transform>
+                <bsdf type="diffuse"><rgb name="reflectance" value="0"/></bsdf>
+                <emitter type="area"><rgb name="radiance" value="15"/></emitter></shape>
+        </scene>"#
+    )
+}
+
+#[test]
+fn photon_mapper_agrees_with_path_tracer_in_a_closed_diffuse_box() {
+    let res = 32;
+    let pt = load(&closed_box(r#"<integrator type="path"/>"#, res)).unwrap();
+    let reference = &render_scene(&pt.scene, 1024, 1, None)[0];
+    let pm = load(&closed_box(
+        r#"<integrator type="photonmapper"><integer name="global_photons" value="200000"/><integer name="gather_samples" value="512"/></integrator>"#,
+        res,
+    ))
+    .unwrap();
+    let img = &render_scene(&pm.scene, 16, 2, None)[0];
+    let c = compare(img, reference).unwrap();
+    assert!((c.ratio - 1.0).abs() < 0.02, "mean ratio {c}");
+    let blocks = compare(&block_average(img, 4), &block_average(reference, 4)).unwrap();
+    assert!(blocks.relmse < 0.002, "4×4 blocks: {blocks}");
+}
+
+/// pbrt's analytic sphere, now through photon maps and final gathering.
+#[test]
+fn photon_mapper_analytic_sphere() {
+    let xml = r#"<scene version="3.0.0">
+        <integrator type="photonmapper"><integer name="global_photons" value="200000"/></integrator>
+        <sensor type="perspective"><float name="fov" value="60"/>
+            <transform name="to_world"><lookat origin="0, 0, 0.3" target="0, 0, 1" up="0, 1, 0"/></transform>
+            <sampler type="ldsampler"><integer name="sample_count" value="16"/></sampler>
+            <film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/><rfilter type="box"/></film></sensor>
+        <shape type="sphere"><float name="radius" value="1"/><boolean name="flip_normals" value="true"/>
+            <bsdf type="diffuse"><rgb name="reflectance" value="0.5"/></bsdf></shape>
+        <emitter type="point"><point name="position" x="0" y="0" z="0"/><rgb name="intensity" value="3.14159265"/></emitter>
+    </scene>"#;
+    let loaded = load(xml).unwrap();
+    let img = &render_scene(&loaded.scene, 16, 3, None)[0];
+    let m = mean(img);
+    assert!((m - 1.0).abs() < 0.025, "mean radiance {m}");
+    for p in &img.pixels {
+        assert!((p.mean() - 1.0).abs() < 0.06, "{p:?}");
+    }
+}
+
+/// The corner of a room seen by reading the global map directly (no final gathering): the
+/// plain estimate brightens the corner, because photons of the adjacent walls fall inside the
+/// search sphere; excluding photons whose normal disagrees, with a cone filter, removes that.
+#[test]
+fn normal_test_removes_corner_brightening() {
+    let corner_scene = |integrator: &str| {
+        format!(
+            r#"<scene version="3.0.0">
+            {integrator}
+            <sensor type="perspective"><float name="fov" value="50"/>
+                <transform name="to_world"><lookat origin="1.2, -1.6, 1.2" target="2.5, -2.8, 2.5" up="0, 1, 0"/></transform>
+                <sampler type="ldsampler"><integer name="sample_count" value="16"/></sampler>
+                <film type="hdrfilm"><integer name="width" value="32"/><integer name="height" value="32"/><rfilter type="box"/></film></sensor>
+            <shape type="cube"><transform name="to_world"><scale value="3"/></transform><boolean name="flip_normals" value="true"/>
+                <bsdf type="diffuse"><rgb name="reflectance" value="0.6"/></bsdf></shape>
+            <shape type="rectangle"><transform name="to_world"><rotate x="1" angle="90"/><scale value="0.6"/><translate y="2.99"/></transform>
+                <bsdf type="diffuse"><rgb name="reflectance" value="0"/></bsdf>
+                <emitter type="area"><rgb name="radiance" value="15"/></emitter></shape>
+        </scene>"#
+        )
+    };
+    // the path tracer's indirect light only: all of it minus paths of two segments
+    let full = load(&corner_scene(r#"<integrator type="path"/>"#)).unwrap();
+    let direct =
+        load(&corner_scene(r#"<integrator type="path"><integer name="max_depth" value="2"/></integrator>"#)).unwrap();
+    let (a, b) = (&render_scene(&full.scene, 1024, 1, None)[0], &render_scene(&direct.scene, 1024, 1, None)[0]);
+    let mut indirect = a.clone();
+    for (p, q) in indirect.pixels.iter_mut().zip(&b.pixels) {
+        *p = *p - *q;
+    }
+    let pm = |extra: &str| {
+        let xml = corner_scene(&format!(
+            r#"<integrator type="photonmapper"><boolean name="final_gather" value="false"/><integer name="global_photons" value="1000000"/>{extra}</integrator>"#
+        ));
+        let loaded = caustica::scene::build::load_str(
+            &xml,
+            std::path::Path::new("corner.xml"),
+            &caustica::scene::build::LoadOptions { ..Default::default() },
+        )
+        .unwrap();
+        let mut cfg = loaded.scene.integrator.clone();
+        if let caustica::integrator::IntegratorConfig::PhotonMapper(c) = &mut cfg {
+            c.aovs = vec![caustica::integrator::Aov::Indirect];
+        }
+        let opts = caustica::render::RenderOptions { spp: 16, seed: 5, threads: None, time_limit: None, tile_size: 16 };
+        let out = caustica::render::render(&loaded.scene, &cfg, &opts, &caustica::render::Silent);
+        caustica::image_io::Image { width: 32, height: 32, pixels: out.film.develop(1) }
+    };
+    let plain = pm(r#"<float name="normal_threshold" value="-1"/><string name="filter" value="none"/>"#);
+    let fixed = pm("");
+    // the corner is in the image's centre
+    let region = (10, 10, 22, 22);
+    let (r, p, f) = (crop(&indirect, region).unwrap(), crop(&plain, region).unwrap(), crop(&fixed, region).unwrap());
+    let plain_err = compare(&p, &r).unwrap();
+    let fixed_err = compare(&f, &r).unwrap();
+    eprintln!("plain {plain_err}\nfixed {fixed_err}");
+    assert!(plain_err.ratio > 1.05, "the plain estimate should brighten the corner: {plain_err}");
+    assert!(
+        (fixed_err.ratio - 1.0).abs() < (plain_err.ratio - 1.0).abs() / 2.0,
+        "plain {plain_err}\nfixed {fixed_err}"
+    );
+    assert!(fixed_err.relmse < plain_err.relmse, "plain {plain_err}\nfixed {fixed_err}");
+}
