@@ -417,7 +417,6 @@ impl PhotonMapper {
     /// A final-gather path from a diffuse vertex `depth` segments from the camera: through
     /// specular and glossy surfaces to the first diffuse one, whose photon radiance it takes.
     #[allow(clippy::too_many_arguments)]
-    #[allow(clippy::too_many_arguments)]
     fn gather_path(
         &self,
         scene: &Scene,
