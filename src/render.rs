@@ -72,6 +72,10 @@ pub struct RenderOutput {
     pub rays: u64,
     /// Wall-clock time of the render.
     pub elapsed: Duration,
+    /// Time spent preparing the integrator (tracing photons).
+    pub prepare_time: Duration,
+    /// One-line summaries of what preparation built (photon maps and their sizes).
+    pub notes: Vec<String>,
 }
 
 /// Pass sizes: 1, 1, 2, 4, … doubling up to 16, then 16 at a time, summing to `spp`.
@@ -113,11 +117,26 @@ pub fn render(
         let start = Instant::now();
         let layer_names = config.layer_names();
         match Integrator::prepare(config, scene, opts.seed, opts.spp, control) {
-            Some(integrator) => render_in_pool(scene, &integrator, layer_names, opts, control, start),
+            Some(integrator) => {
+                let prepare_time = start.elapsed();
+                let mut out = render_in_pool(scene, &integrator, layer_names, opts, control, start);
+                out.prepare_time = prepare_time;
+                out.notes = integrator.notes();
+                out
+            }
             None => {
                 let (w, h) = scene.resolution();
                 let film = Film::new(w, h, layer_names.len(), scene.sensor.filter);
-                RenderOutput { film, layer_names, spp: 0, interrupted: true, rays: 0, elapsed: start.elapsed() }
+                RenderOutput {
+                    film,
+                    layer_names,
+                    spp: 0,
+                    interrupted: true,
+                    rays: 0,
+                    elapsed: start.elapsed(),
+                    prepare_time: start.elapsed(),
+                    notes: Vec::new(),
+                }
             }
         }
     })
@@ -198,6 +217,8 @@ fn render_in_pool(
         interrupted,
         rays: rays.load(Ordering::Relaxed),
         elapsed: start.elapsed(),
+        prepare_time: Duration::ZERO,
+        notes: Vec::new(),
     }
 }
 

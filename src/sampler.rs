@@ -182,19 +182,44 @@ const fn sobol_directions() -> [[u32; 32]; 2] {
     dirs
 }
 
-/// The `index`-th Sobol point's coordinate in dimension `dim` (0 or 1), as 32 fixed-point bits.
-#[inline]
-fn sobol_bits(mut index: u32, dim: usize) -> u32 {
-    let mut x = 0u32;
-    let mut k = 0;
-    while index != 0 {
-        if index & 1 != 0 {
-            x ^= SOBOL_DIRECTIONS[dim][k];
+/// XORs of dimension 1's direction numbers for every byte value of each of the index's four
+/// bytes: a coordinate is four table lookups instead of a loop over 32 bits.
+const SOBOL_DIM1_BYTES: [[u32; 256]; 4] = sobol_byte_tables();
+
+const fn sobol_byte_tables() -> [[u32; 256]; 4] {
+    let mut t = [[0u32; 256]; 4];
+    let mut b = 0;
+    while b < 4 {
+        let mut v = 0;
+        while v < 256 {
+            let mut x = 0u32;
+            let mut k = 0;
+            while k < 8 {
+                if (v >> k) & 1 != 0 {
+                    x ^= SOBOL_DIRECTIONS[1][8 * b + k];
+                }
+                k += 1;
+            }
+            t[b][v] = x;
+            v += 1;
         }
-        index >>= 1;
-        k += 1;
+        b += 1;
     }
-    x
+    t
+}
+
+/// The `index`-th Sobol point's coordinate in dimension `dim` (0 or 1), as 32 fixed-point bits.
+/// Dimension 0 is the van der Corput sequence: the index with its bits reversed.
+#[inline]
+fn sobol_bits(index: u32, dim: usize) -> u32 {
+    if dim == 0 {
+        return index.reverse_bits();
+    }
+    let t = &SOBOL_DIM1_BYTES;
+    t[0][(index & 0xff) as usize]
+        ^ t[1][((index >> 8) & 0xff) as usize]
+        ^ t[2][((index >> 16) & 0xff) as usize]
+        ^ t[3][(index >> 24) as usize]
 }
 
 /// An Owen scramble by hashing: a Laine-Karras style permutation on reversed bits, with the
@@ -243,6 +268,21 @@ mod tests {
         }
         assert!(grid.iter().all(|&c| c == 1), "{grid:?}");
         assert!(cols.iter().all(|&c| c == 1));
+    }
+
+    #[test]
+    fn fast_sobol_matches_the_definition() {
+        for i in [0u32, 1, 2, 3, 255, 256, 12345, 1 << 20, u32::MAX] {
+            for dim in 0..2 {
+                let mut x = 0u32;
+                for k in 0..32 {
+                    if (i >> k) & 1 != 0 {
+                        x ^= SOBOL_DIRECTIONS[dim][k];
+                    }
+                }
+                assert_eq!(sobol_bits(i, dim), x, "index {i} dim {dim}");
+            }
+        }
     }
 
     #[test]

@@ -88,6 +88,14 @@ impl Integrator {
         })
     }
 
+    /// One-line summaries of what preparation built.
+    pub fn notes(&self) -> Vec<String> {
+        match self {
+            Integrator::Path(_) => Vec::new(),
+            Integrator::PhotonMapper(p) => p.notes(),
+        }
+    }
+
     /// Estimates radiance along a camera ray into `out` (one value per layer).
     #[inline]
     pub fn li(&self, scene: &Scene, ray: &Ray, ctx: &mut SampleContext, out: &mut [Rgb]) {

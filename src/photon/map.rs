@@ -146,12 +146,27 @@ impl PhotonMap {
         let photons = &self.photons;
         // a threshold of −1 (or below) is Jensen's plain estimate: no photon is excluded
         let exclude = lookup.excludes();
+        let t = lookup.normal_threshold;
         self.tree.knn_filtered(p, lookup.k, lookup.r_max, buf, |i| {
             let ph = &photons[i];
             let d = ph.depth();
-            d >= lookup.min_depth
-                && d <= lookup.max_depth
-                && (!exclude || (ph.normal().dot(n) >= lookup.normal_threshold && ph.direction().dot(n) > 0.0))
+            if d < lookup.min_depth || d > lookup.max_depth {
+                return false;
+            }
+            if !exclude {
+                return true;
+            }
+            if ph.direction_unnormalised().dot(n) <= 0.0 {
+                return false;
+            }
+            // cos(normal, n) ≥ t without normalising: compare c and c² against t·|m|
+            let m = ph.normal_unnormalised();
+            let c = m.dot(n);
+            if t >= 0.0 {
+                c >= 0.0 && c * c >= t * t * m.length_squared()
+            } else {
+                c >= 0.0 || c * c <= t * t * m.length_squared()
+            }
         });
         buf.radius2
     }

@@ -4,6 +4,7 @@
 pub mod irradiance;
 pub mod kdtree;
 pub mod record;
+pub mod targets;
 
 pub use irradiance::IrradianceCache;
 pub use kdtree::{KdTree, KnnResult};

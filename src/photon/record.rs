@@ -62,7 +62,19 @@ impl Photon {
     /// Unit surface normal on the side the photon arrived from.
     #[inline]
     pub fn normal(&self) -> Vec3 {
-        oct_decode((self.normal_depth >> 10) & 0x3f, (self.normal_depth >> 4) & 0x3f, 6)
+        self.normal_unnormalised().normalize_or_zero()
+    }
+
+    /// The normal's direction, not normalised (cheaper, for sign and angle tests).
+    #[inline]
+    pub fn normal_unnormalised(&self) -> Vec3 {
+        oct_point((self.normal_depth >> 10) & 0x3f, (self.normal_depth >> 4) & 0x3f, 6)
+    }
+
+    /// The incoming direction, not normalised (for sign tests).
+    #[inline]
+    pub fn direction_unnormalised(&self) -> Vec3 {
+        oct_point((self.dir >> 8) & 0xff, self.dir & 0xff, 8)
     }
 
     /// Segments travelled from the light (1: direct), saturating at [`MAX_RECORDED_DEPTH`].
@@ -136,12 +148,18 @@ pub fn oct_encode(v: Vec3, bits: u32) -> (u16, u16) {
 
 /// Inverse of [`oct_encode`].
 pub fn oct_decode(x: u16, y: u16, bits: u32) -> Vec3 {
-    let max = ((1u32 << bits) - 1) as f32;
-    let p = Vec2::new(x as f32 / max * 2.0 - 1.0, y as f32 / max * 2.0 - 1.0);
+    oct_point(x, y, bits).normalize_or_zero()
+}
+
+/// The point on the octahedron `|x| + |y| + |z| = 1` for an octahedral code: the decoded
+/// direction before normalisation.
+#[inline]
+pub fn oct_point(x: u16, y: u16, bits: u32) -> Vec3 {
+    let scale = 2.0 / ((1u32 << bits) - 1) as f32;
+    let p = Vec2::new(x as f32 * scale - 1.0, y as f32 * scale - 1.0);
     let z = 1.0 - p.x.abs() - p.y.abs();
     let t = (-z).max(0.0);
-    let v = Vec3::new(p.x - t * p.x.signum(), p.y - t * p.y.signum(), z);
-    v.normalize_or_zero()
+    Vec3::new(p.x - t * p.x.signum(), p.y - t * p.y.signum(), z)
 }
 
 #[cfg(test)]

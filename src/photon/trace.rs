@@ -19,6 +19,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use rayon::prelude::*;
 
+use super::targets::CausticTargets;
 use super::{Photon, PhotonMap};
 use crate::bsdf::TransportMode;
 use crate::math::{Rgb, Vec3};
@@ -99,6 +100,7 @@ fn run_pass(
     if target == 0 || scene.emitters.is_empty() {
         return Some((Vec::new(), 0));
     }
+    let targets = if pass == Pass::Caustic { CausticTargets::new(scene) } else { None };
     let cap = (target as u64).saturating_mul(s.max_emit_factor).max(BATCH);
     let per_round = (rayon::current_num_threads() as u64 * 4).max(1);
     let mut stored: Vec<Traced> = Vec::with_capacity(target + 1024);
@@ -117,7 +119,7 @@ fn run_pass(
                 let mut out = Vec::new();
                 let mut sampler = Sampler::new(s.sampler, s.seed ^ pass_salt(pass));
                 for i in b * BATCH..(b + 1) * BATCH {
-                    trace_one(scene, s, pass, i, &mut sampler, &mut out);
+                    trace_one(scene, s, pass, targets.as_ref(), i, &mut sampler, &mut out);
                 }
                 out
             })
@@ -152,14 +154,27 @@ fn pass_salt(pass: Pass) -> u64 {
 }
 
 /// Traces photon `index` of a pass, appending the photons it stores.
-fn trace_one(scene: &Scene, s: &TraceSettings, pass: Pass, index: u64, sampler: &mut Sampler, out: &mut Vec<Traced>) {
+fn trace_one(
+    scene: &Scene,
+    s: &TraceSettings,
+    pass: Pass,
+    targets: Option<&CausticTargets>,
+    index: u64,
+    sampler: &mut Sampler,
+    out: &mut Vec<Traced>,
+) {
     sampler.start(pass_salt(pass), index as u32);
-    let Some((ei, pmf, u_rem)) = scene.sample_emitter(sampler.next_1d()) else { return };
-    let _ = u_rem;
+    let Some((ei, pmf, _)) = scene.sample_emitter(sampler.next_1d()) else { return };
     let u_pos = sampler.next_2d();
     let u_dir = sampler.next_2d();
     let u_pick = sampler.next_1d();
-    let Some(es) = scene.emitters[ei].sample_le(&scene.shapes, u_pos, u_dir, u_pick) else { return };
+    let emitter = &scene.emitters[ei];
+    let aimed = targets.and_then(|t| t.sample_emission(scene, emitter, u_pos, u_dir, u_pick));
+    let es = match aimed {
+        Some(sample) => sample,
+        None => emitter.sample_le(&scene.shapes, u_pos, u_dir, u_pick),
+    };
+    let Some(es) = es else { return };
     if !(pmf > 0.0) {
         return;
     }

@@ -185,6 +185,11 @@ fn render_loaded(
     if out.film.nonfinite_samples() > 0 {
         eprintln!("warning: {} samples were NaN or infinite and were dropped", out.film.nonfinite_samples());
     }
+    if !args.quiet {
+        for n in &out.notes {
+            eprintln!("{n} (prepared in {:.2} s)", out.prepare_time.as_secs_f64());
+        }
+    }
     let secs = out.elapsed.as_secs_f64();
     let status = if interrupted { " (PARTIAL: interrupted)" } else { "" };
     if !args.quiet || interrupted {

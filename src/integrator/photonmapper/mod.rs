@@ -221,6 +221,21 @@ impl PhotonMapper {
         })
     }
 
+    /// Summaries of the photon maps for the log.
+    pub fn notes(&self) -> Vec<String> {
+        let m = &self.maps;
+        let mib = |b: usize| b as f64 / (1 << 20) as f64;
+        vec![format!(
+            "photon maps: {} global ({} emitted), {} caustic ({} emitted), {} irradiance points, {:.1} MiB",
+            m.global.len(),
+            m.global_emitted,
+            m.caustic.len(),
+            m.caustic_emitted,
+            self.irradiance.len(),
+            mib(m.global.memory() + m.caustic.memory() + self.irradiance.memory())
+        )]
+    }
+
     /// Names of the output layers.
     pub fn layer_names(config: &PhotonMapperConfig) -> Vec<&'static str> {
         std::iter::once("rgb").chain(config.aovs.iter().map(|a| a.name())).collect()

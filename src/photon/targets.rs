@@ -1,0 +1,181 @@
+//! Emission aimed at specular objects for the caustic pass (Jensen's projection maps, with
+//! bounding spheres as the projections).
+//!
+//! Only photons whose first segment hits a specular (delta) surface can become caustic
+//! photons, and every such segment points into the cone a specular shape's bounding sphere
+//! subtends from the light. Directions are drawn from a mixture of those cones (weighted by
+//! solid angle) and each photon carries `Le·cos / (pdf_pos · pdf_mix)`: unbiased, with far
+//! fewer photons wasted on diffuse surfaces. Point, spot and area lights are aimed; distant
+//! lights fall back to ordinary emission.
+
+use crate::geometry::Shape;
+use crate::light::{EmissionSample, Emitter};
+use crate::math::{Frame, PI, Ray, Rgb, Vec2, Vec3, offset_ray_origin, warp};
+use crate::scene::Scene;
+
+/// More specular shapes than this, and the caustic pass aims at their common bounding sphere.
+const MAX_TARGETS: usize = 32;
+
+/// Bounding spheres of the scene's specular shapes.
+pub struct CausticTargets {
+    spheres: Vec<(Vec3, f32)>,
+}
+
+/// The cone a sphere subtends from `p`: axis and cos of the half-angle; `None` when `p` is
+/// inside the sphere (every direction may hit it).
+#[inline]
+fn cone(p: Vec3, center: Vec3, radius: f32) -> Option<(Vec3, f32)> {
+    let d = center - p;
+    let dist2 = d.length_squared();
+    if dist2 <= radius * radius * 1.0001 {
+        return None;
+    }
+    let dist = dist2.sqrt();
+    let cos_max = (1.0 - radius * radius / dist2).max(0.0).sqrt();
+    Some((d / dist, cos_max.min(1.0 - 1e-6)))
+}
+
+impl CausticTargets {
+    /// Collects the specular shapes of `scene`; `None` when aiming would not help (no specular
+    /// shape).
+    pub fn new(scene: &Scene) -> Option<CausticTargets> {
+        let specular = |s: &Shape| {
+            let b = &scene.bsdfs[s.bsdf as usize];
+            b.lobes().delta && !b.is_null()
+        };
+        let mut spheres: Vec<(Vec3, f32)> = scene
+            .shapes
+            .iter()
+            .filter(|s| specular(s))
+            .map(|s| {
+                let (c, r) = s.bounds().bounding_sphere();
+                (c, r * 1.001 + 1e-6)
+            })
+            .filter(|(c, r)| c.is_finite() && r.is_finite())
+            .collect();
+        if spheres.is_empty() {
+            return None;
+        }
+        if spheres.len() > MAX_TARGETS {
+            let mut b = crate::math::Aabb::EMPTY;
+            for (c, r) in &spheres {
+                b.grow(*c - Vec3::splat(*r));
+                b.grow(*c + Vec3::splat(*r));
+            }
+            let (c, r) = b.bounding_sphere();
+            spheres = vec![(c, r)];
+        }
+        Some(CausticTargets { spheres })
+    }
+
+    /// A direction from `p` aimed at the targets, and the mixture density of that direction;
+    /// `None` when `p` is inside a target (the caller then emits normally).
+    fn sample_direction(&self, p: Vec3, u_pick: f32, u: Vec2) -> Option<(Vec3, f32)> {
+        let mut cones = [(Vec3::ZERO, 0.0f32, 0.0f32); MAX_TARGETS];
+        let mut total = 0.0;
+        for (k, &(c, r)) in self.spheres.iter().enumerate() {
+            let (axis, cos_max) = cone(p, c, r)?;
+            let solid = 2.0 * PI * (1.0 - cos_max);
+            cones[k] = (axis, cos_max, solid);
+            total += solid;
+        }
+        let n = self.spheres.len();
+        let mut pick = u_pick * total;
+        let mut chosen = n - 1;
+        for (k, cone) in cones[..n].iter().enumerate() {
+            if pick < cone.2 {
+                chosen = k;
+                break;
+            }
+            pick -= cone.2;
+        }
+        let (axis, cos_max, _) = cones[chosen];
+        let d = Frame::from_z(axis).to_world(warp::square_to_uniform_cone(u, cos_max));
+        // mixture density: each cone's share (solid/total) times its uniform density (1/solid)
+        let inside = cones[..n].iter().filter(|(a, c, _)| d.dot(*a) >= *c).count();
+        Some((d, inside as f32 / total))
+    }
+
+    /// An emitted photon aimed at the specular shapes, or `None` for lights that cannot be
+    /// aimed (the caller emits those normally).
+    pub fn sample_emission(
+        &self,
+        scene: &Scene,
+        emitter: &Emitter,
+        u_pos: Vec2,
+        u_dir: Vec2,
+        u_pick: f32,
+    ) -> Option<Option<EmissionSample>> {
+        match emitter {
+            Emitter::Area(a) => {
+                let shape = &scene.shapes[a.shape as usize];
+                let ps = shape.sample_position(u_pos, u_pick);
+                if !(ps.pdf > 0.0) {
+                    return Some(None);
+                }
+                let Some((d, pdf)) = self.sample_direction(ps.p, u_pick, u_dir) else { return None };
+                let cos = d.dot(ps.n);
+                if cos <= 0.0 || !(pdf > 0.0) {
+                    return Some(None);
+                }
+                let weight = a.radiance.eval(ps.uv) * (cos / (ps.pdf * pdf));
+                Some(Some(EmissionSample { ray: Ray::new(offset_ray_origin(ps.p, ps.n, d), d), n: ps.n, weight }))
+            }
+            Emitter::Point(l) => {
+                let Some((d, pdf)) = self.sample_direction(l.position, u_pick, u_dir) else { return None };
+                Some((pdf > 0.0).then(|| EmissionSample {
+                    ray: Ray::new(l.position, d),
+                    n: Vec3::ZERO,
+                    weight: l.intensity / pdf,
+                }))
+            }
+            Emitter::Spot(l) => {
+                let Some((d, pdf)) = self.sample_direction(l.position, u_pick, u_dir) else { return None };
+                let f = l.falloff(l.frame.z.dot(d));
+                Some((pdf > 0.0 && f > 0.0).then(|| EmissionSample {
+                    ray: Ray::new(l.position, d),
+                    n: Vec3::ZERO,
+                    weight: l.intensity * (f / pdf),
+                }))
+            }
+            _ => None,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mixture_density_is_normalised() {
+        // two overlapping cones: ∫ pdf dω over the sphere must be 1
+        let t = CausticTargets { spheres: vec![(Vec3::new(0.0, 0.0, 3.0), 1.0), (Vec3::new(0.8, 0.0, 3.0), 1.2)] };
+        let p = Vec3::ZERO;
+        // Monte Carlo over uniform directions: E[pdf · 4π] = 1
+        let mut rng = crate::sampler::Pcg32::new(8, 1);
+        let n = 2_000_000;
+        let mut sum = 0.0f64;
+        for _ in 0..n {
+            let d = warp::square_to_uniform_sphere(rng.next_vec2());
+            let mut total = 0.0;
+            let mut inside = 0;
+            for &(c, rad) in &t.spheres {
+                let (a, cm) = cone(p, c, rad).unwrap();
+                total += 2.0 * PI * (1.0 - cm);
+                if d.dot(a) >= cm {
+                    inside += 1;
+                }
+            }
+            sum += (inside as f32 / total) as f64 * 4.0 * std::f64::consts::PI / n as f64;
+        }
+        assert!((sum - 1.0).abs() < 0.01, "{sum}");
+        // and sampled directions report that density
+        let mut rng = crate::sampler::Pcg32::new(4, 4);
+        for _ in 0..100 {
+            let (d, pdf) = t.sample_direction(p, rng.next_f32(), rng.next_vec2()).unwrap();
+            assert!(pdf > 0.0 && (d.length() - 1.0).abs() < 1e-4);
+        }
+        let _ = Rgb::BLACK;
+    }
+}
