@@ -10,7 +10,7 @@
 
 use crate::geometry::Shape;
 use crate::light::{EmissionSample, Emitter};
-use crate::math::{Frame, PI, Ray, Rgb, Vec2, Vec3, offset_ray_origin, warp};
+use crate::math::{Frame, PI, Ray, Vec2, Vec3, offset_ray_origin, warp};
 use crate::scene::Scene;
 
 /// More specular shapes than this, and the caustic pass aims at their common bounding sphere.
@@ -113,7 +113,7 @@ impl CausticTargets {
                 if !(ps.pdf > 0.0) {
                     return Some(None);
                 }
-                let Some((d, pdf)) = self.sample_direction(ps.p, u_pick, u_dir) else { return None };
+                let (d, pdf) = self.sample_direction(ps.p, u_pick, u_dir)?;
                 let cos = d.dot(ps.n);
                 if cos <= 0.0 || !(pdf > 0.0) {
                     return Some(None);
@@ -122,7 +122,7 @@ impl CausticTargets {
                 Some(Some(EmissionSample { ray: Ray::new(offset_ray_origin(ps.p, ps.n, d), d), n: ps.n, weight }))
             }
             Emitter::Point(l) => {
-                let Some((d, pdf)) = self.sample_direction(l.position, u_pick, u_dir) else { return None };
+                let (d, pdf) = self.sample_direction(l.position, u_pick, u_dir)?;
                 Some((pdf > 0.0).then(|| EmissionSample {
                     ray: Ray::new(l.position, d),
                     n: Vec3::ZERO,
@@ -130,7 +130,7 @@ impl CausticTargets {
                 }))
             }
             Emitter::Spot(l) => {
-                let Some((d, pdf)) = self.sample_direction(l.position, u_pick, u_dir) else { return None };
+                let (d, pdf) = self.sample_direction(l.position, u_pick, u_dir)?;
                 let f = l.falloff(l.frame.z.dot(d));
                 Some((pdf > 0.0 && f > 0.0).then(|| EmissionSample {
                     ray: Ray::new(l.position, d),
@@ -176,6 +176,5 @@ mod tests {
             let (d, pdf) = t.sample_direction(p, rng.next_f32(), rng.next_vec2()).unwrap();
             assert!(pdf > 0.0 && (d.length() - 1.0).abs() < 1e-4);
         }
-        let _ = Rgb::BLACK;
     }
 }
