@@ -273,13 +273,8 @@ mod tests {
     #[test]
     fn fast_sobol_matches_the_definition() {
         for i in [0u32, 1, 2, 3, 255, 256, 12345, 1 << 20, u32::MAX] {
-            for dim in 0..2 {
-                let mut x = 0u32;
-                for k in 0..32 {
-                    if (i >> k) & 1 != 0 {
-                        x ^= SOBOL_DIRECTIONS[dim][k];
-                    }
-                }
+            for (dim, dirs) in SOBOL_DIRECTIONS.iter().enumerate() {
+                let x = dirs.iter().enumerate().filter(|(k, _)| (i >> k) & 1 != 0).fold(0u32, |x, (_, d)| x ^ d);
                 assert_eq!(sobol_bits(i, dim), x, "index {i} dim {dim}");
             }
         }
