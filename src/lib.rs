@@ -22,6 +22,7 @@ pub mod light;
 pub mod math;
 pub mod photon;
 pub mod render;
+pub mod resources;
 pub mod sampler;
 pub mod scene;
 pub mod stats;

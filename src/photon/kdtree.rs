@@ -131,7 +131,17 @@ impl KdTree {
             return (KdTree::default(), Vec::new());
         }
         let leaves = n.div_ceil(LEAF_SIZE).next_power_of_two();
-        let mut items: Vec<(Vec3, u32)> = points.iter().enumerate().map(|(i, p)| (*p, i as u32)).collect();
+        // finite points first: the split comparisons then need no NaN handling, and the
+        // non-finite ones end up in the last leaves, beyond every finite split value
+        let mut items: Vec<(Vec3, u32)> =
+            points.iter().enumerate().filter(|(_, p)| p.is_finite()).map(|(i, p)| (*p, i as u32)).collect();
+        items.extend(
+            points
+                .iter()
+                .enumerate()
+                .filter(|(_, p)| !p.is_finite())
+                .map(|(i, _)| (Vec3::splat(f32::INFINITY), i as u32)),
+        );
         let mut splits = vec![Split::default(); leaves - 1];
         let ptr = SplitsPtr(splits.as_mut_ptr());
         build_node(&mut items, 0, 0, leaves, n, leaves, ptr);
@@ -350,22 +360,11 @@ fn build_node(
     let start = |leaf: usize| ((leaf as u64 * n as u64) / leaves as u64) as usize;
     let mid = (la + lb) / 2;
     let m = start(mid) - start(la);
-    let mut b = Aabb::EMPTY;
-    for (p, _) in items.iter() {
-        if p.is_finite() {
-            b.grow(*p);
-        }
-    }
-    let axis = if b.is_empty() { 0 } else { b.longest_axis() };
-    // NaN sorts last, so non-finite points gather at the far end where no query reaches
-    let key = |p: &Vec3| {
-        let v = p[axis];
-        if v.is_nan() { f32::INFINITY } else { v }
-    };
+    let axis = split_axis(items);
     if m < items.len() {
-        items.select_nth_unstable_by(m, |a, b| key(&a.0).total_cmp(&key(&b.0)));
+        items.select_nth_unstable_by(m, |a, b| a.0[axis].total_cmp(&b.0[axis]));
     }
-    let value = if m < items.len() { key(&items[m].0) } else { f32::INFINITY };
+    let value = if m < items.len() { items[m].0[axis] } else { f32::INFINITY };
     // SAFETY: node indices of disjoint subtrees never coincide, so each slot is written once.
     unsafe { *splits.0.add(node) = Split { value, axis: axis as u32 } };
     let (left, right) = items.split_at_mut(m);
@@ -378,6 +377,20 @@ fn build_node(
         build_node(left, 2 * node + 1, la, mid, n, leaves, splits);
         build_node(right, 2 * node + 2, mid, lb, n, leaves, splits);
     }
+}
+
+/// The axis of largest extent of the (finite) points: exact for small nodes, from a strided
+/// sample of 256 points for large ones (the choice needs extents, not exact bounds).
+fn split_axis(items: &[(Vec3, u32)]) -> usize {
+    const SAMPLE: usize = 256;
+    let step = (items.len() / SAMPLE).max(1);
+    let mut b = Aabb::EMPTY;
+    for (p, _) in items.iter().step_by(step) {
+        if p.x.is_finite() {
+            b.grow(*p);
+        }
+    }
+    if b.is_empty() { 0 } else { b.longest_axis() }
 }
 
 #[inline]

@@ -2,19 +2,8 @@
 
 use caustica::film::Film;
 use caustica::integrator::IntegratorConfig;
+use caustica::resources::{available_memory, gib};
 use caustica::scene::Scene;
-
-/// Bytes of memory the machine has available (Linux: MemAvailable), if known.
-pub fn available_memory() -> Option<u64> {
-    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
-    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
-    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
-    Some(kb * 1024)
-}
-
-fn gib(b: u64) -> String {
-    format!("{:.2} GiB", b as f64 / (1u64 << 30) as f64)
-}
 
 /// Refuses a render whose film (plus per-thread tiles) would exceed `--max-memory` or the
 /// available memory, stating the estimate.

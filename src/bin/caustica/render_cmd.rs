@@ -45,6 +45,7 @@ fn load_options(args: &RenderArgs) -> LoadOptions {
         integrator: args.integrator.clone(),
         resolution: args.res,
         filter: args.rfilter.as_deref().and_then(filter_by_name),
+        max_memory: args.max_memory,
     }
 }
 

@@ -40,6 +40,9 @@ pub struct LoadOptions {
     pub resolution: Option<(u32, Option<u32>)>,
     /// Override the reconstruction filter (`--rfilter`).
     pub filter: Option<crate::film::Filter>,
+    /// Refuse scenes whose geometry would need more memory than this (default: what the
+    /// machine has available).
+    pub max_memory: Option<u64>,
 }
 
 /// A loaded scene and what loading had to say about it.
@@ -397,6 +400,22 @@ impl<'n> Builder<'n> {
             ));
         }
         let (integrator, unused_integrator_params) = integrators::build_integrator(&mut self, integrator)?;
+        let primitives: u64 = self.shapes.iter().map(|s| s.primitive_count() as u64).sum();
+        let needed = crate::resources::bvh_memory_estimate(primitives) + self.mesh_bytes;
+        if let Some(limit) = self.opts.max_memory.or_else(crate::resources::available_memory) {
+            if needed > limit {
+                return Err(SceneError::at(
+                    ErrorKind::Scene,
+                    root_loc,
+                    format!(
+                        "the scene's {primitives} primitives need about {} for meshes and BVH, more than {} ({})",
+                        crate::resources::gib(needed),
+                        if self.opts.max_memory.is_some() { "--max-memory" } else { "the memory available" },
+                        crate::resources::gib(limit)
+                    ),
+                ));
+            }
+        }
         let warnings = std::mem::take(&mut self.warnings);
         let scene = Scene::new(self.shapes, self.bsdfs, self.emitters, camera, sensor, integrator);
         Ok(LoadedScene { scene, warnings, unused_integrator_params })

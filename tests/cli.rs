@@ -1,0 +1,205 @@
+//! The `caustica` command line: exit codes, messages, interruption and output safety.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+fn exe() -> &'static str {
+    env!("CARGO_BIN_EXE_caustica")
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("caustica-cli-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn builtin() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/builtin-cornell.xml")
+}
+
+fn run(args: &[&str]) -> (i32, String) {
+    let out = Command::new(exe()).args(args).env("NO_COLOR", "1").output().unwrap();
+    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stderr).into_owned())
+}
+
+#[test]
+fn renders_a_scene_and_reports_one_summary_line() {
+    let d = temp_dir("render");
+    let out = d.join("b.exr");
+    let (code, err) = run(&[
+        "render",
+        builtin().to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--res",
+        "24",
+        "--spp",
+        "2",
+        "--integrator",
+        "path",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("24×24, 2 spp"), "{err}");
+    let img = caustica::image_io::read_image(&out, false).unwrap();
+    assert_eq!((img.width, img.height), (24, 24));
+    assert!(img.pixels.iter().all(|p| p.is_finite()));
+    // PNG and PFM too, chosen by extension
+    for ext in ["png", "pfm"] {
+        let o = d.join(format!("b.{ext}"));
+        let (code, err) =
+            run(&["render", builtin().to_str().unwrap(), "-o", o.to_str().unwrap(), "--res", "8", "--spp", "1", "-q"]);
+        assert_eq!(code, 0, "{err}");
+        assert!(o.exists());
+    }
+}
+
+#[test]
+fn bad_input_exits_non_zero_without_panicking() {
+    let d = temp_dir("bad");
+    let out = d.join("x.exr");
+    let cases: Vec<(Vec<String>, &str)> = vec![
+        (vec!["render".into(), "/no/such/scene.xml".into(), "-o".into(), out.display().to_string()], "cannot read"),
+        (
+            vec!["render".into(), builtin().display().to_string(), "-o".into(), "/no/such/dir/x.exr".into()],
+            "cannot write",
+        ),
+        (
+            vec!["render".into(), builtin().display().to_string(), "-o".into(), d.join("x.tiff").display().to_string()],
+            "unsupported image format",
+        ),
+        (
+            vec![
+                "render".into(),
+                builtin().display().to_string(),
+                "-o".into(),
+                out.display().to_string(),
+                "--aov".into(),
+                "albedo".into(),
+            ],
+            "unknown AOV",
+        ),
+        (vec!["compare".into(), "/no/a.exr".into(), "/no/b.exr".into()], "cannot read"),
+    ];
+    for (args, msg) in cases {
+        let a: Vec<&str> = args.iter().map(String::as_str).collect();
+        let (code, err) = run(&a);
+        assert_eq!(code, 1, "{args:?}: {err}");
+        assert!(err.contains(msg), "{args:?}: expected {msg:?} in {err}");
+        assert!(!err.contains("panicked"), "{err}");
+    }
+    // usage errors are clap's, exit code 2
+    let (code, _) = run(&["render", "--spp", "lots"]);
+    assert_eq!(code, 2);
+}
+
+#[test]
+fn huge_resolution_is_refused_with_an_estimate() {
+    let d = temp_dir("huge");
+    let out = d.join("x.exr");
+    let (code, err) =
+        run(&["render", builtin().to_str().unwrap(), "-o", out.to_str().unwrap(), "--res", "100000x100000"]);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("GiB") && err.contains("needs about"), "{err}");
+    let (code, err) =
+        run(&["render", builtin().to_str().unwrap(), "-o", out.to_str().unwrap(), "--res", "64", "--max-memory", "1M"]);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("--max-memory"), "{err}");
+    assert!(!out.exists());
+}
+
+#[test]
+fn an_existing_output_survives_a_failed_render() {
+    let d = temp_dir("keep");
+    let out = d.join("keep.exr");
+    std::fs::write(&out, b"precious").unwrap();
+    let bad = d.join("bad.xml");
+    std::fs::write(&bad, "<scene version=\"3.0.0\"><shape type=\"teapot\"/></scene>").unwrap();
+    let (code, _) = run(&["render", bad.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    assert_eq!(code, 1);
+    assert_eq!(std::fs::read(&out).unwrap(), b"precious");
+}
+
+#[test]
+fn degenerate_but_valid_scenes_render() {
+    // zero-area triangles, coincident lights, a light inside a closed mesh
+    let d = temp_dir("degenerate");
+    std::fs::write(d.join("flat.obj"), "v 0 0 0\nv 1 0 0\nv 2 0 0\nv 0 0 1\nf 1 2 3\nf 1 2 4\n").unwrap();
+    let scene = d.join("s.xml");
+    std::fs::write(
+        &scene,
+        r#"<scene version="3.0.0">
+            <sensor type="perspective"><transform name="to_world"><lookat origin="0, 2, -3" target="0, 0, 0" up="0, 1, 0"/></transform>
+                <film type="hdrfilm"><integer name="width" value="16"/><integer name="height" value="16"/></film></sensor>
+            <shape type="obj"><string name="filename" value="flat.obj"/></shape>
+            <shape type="sphere"><float name="radius" value="0.3"/><bsdf type="dielectric"/></shape>
+            <emitter type="point"><point name="position" x="0" y="1" z="0"/></emitter>
+            <emitter type="point"><point name="position" x="0" y="1" z="0"/></emitter>
+        </scene>"#,
+    )
+    .unwrap();
+    for integrator in ["path", "photonmapper"] {
+        let out = d.join(format!("{integrator}.exr"));
+        let (code, err) = run(&[
+            "render",
+            scene.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--spp",
+            "2",
+            "--integrator",
+            integrator,
+        ]);
+        assert_eq!(code, 0, "{integrator}: {err}");
+        assert!(err.contains("zero area"), "a warning names the degenerate triangles: {err}");
+        let img = caustica::image_io::read_image(&out, false).unwrap();
+        assert!(img.pixels.iter().all(|p| p.is_finite()));
+    }
+}
+
+/// Ctrl-C during a render stops the workers, writes the passes finished so far (marked as
+/// partial) and exits 130.
+#[cfg(unix)]
+#[test]
+fn sigint_saves_a_partial_image() {
+    let d = temp_dir("sigint");
+    let out = d.join("partial.exr");
+    let mut child = Command::new(exe())
+        .args([
+            "render",
+            builtin().to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--res",
+            "200",
+            "--spp",
+            "100000",
+            "--integrator",
+            "path",
+        ])
+        .env("NO_COLOR", "1")
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // let it finish a few passes
+    std::thread::sleep(Duration::from_millis(2500));
+    let status = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    assert!(status.success());
+    let start = Instant::now();
+    let output = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(130), "{err}");
+    assert!(start.elapsed() < Duration::from_secs(30), "took too long to stop");
+    assert!(err.contains("PARTIAL"), "{err}");
+    let img = caustica::image_io::read_image(&out, false).expect("a valid image");
+    assert_eq!((img.width, img.height), (200, 200));
+    assert!(img.pixels.iter().any(|p| p.max_channel() > 0.0));
+    // no temporary file is left behind
+    let leftovers: Vec<_> = std::fs::read_dir(&d)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().contains(".tmp"))
+        .collect();
+    assert!(leftovers.is_empty());
+}
