@@ -165,7 +165,7 @@ fn degenerate_but_valid_scenes_render() {
 fn sigint_saves_a_partial_image() {
     let d = temp_dir("sigint");
     let out = d.join("partial.exr");
-    let mut child = Command::new(exe())
+    let child = Command::new(exe())
         .args([
             "render",
             builtin().to_str().unwrap(),
