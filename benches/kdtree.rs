@@ -13,8 +13,9 @@ use caustica::render::Silent;
 use caustica::sampler::{Pcg32, SamplerKind};
 use caustica::scene::Scene;
 use caustica::scene::build::{LoadOptions, load_file, load_str};
-use criterion::{BenchmarkId, Criterion, Throughput, black_box, criterion_group, criterion_main};
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use kiddo::{ImmutableKdTree, SquaredEuclidean};
+use std::hint::black_box;
 
 const QUERIES: usize = 20_000;
 
