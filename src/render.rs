@@ -113,6 +113,9 @@ pub fn render(
     opts: &RenderOptions,
     control: &dyn RenderControl,
 ) -> RenderOutput {
+    if let IntegratorConfig::Sppm(c) = config {
+        return with_threads(opts.threads, || crate::integrator::sppm::render(scene, c, opts, control));
+    }
     with_threads(opts.threads, || {
         let start = Instant::now();
         let layer_names = config.layer_names();

@@ -52,3 +52,10 @@ fn photon_mapper_is_thread_count_independent() {
         r#"<integrator type="photonmapper"><integer name="global_photons" value="20000"/><integer name="caustic_photons" value="20000"/></integrator>"#,
     );
 }
+
+#[test]
+fn sppm_is_thread_count_independent() {
+    assert_same_at_1_and_2_threads(
+        r#"<integrator type="sppm"><integer name="photon_count" value="5000"/></integrator>"#,
+    );
+}

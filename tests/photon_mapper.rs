@@ -128,3 +128,18 @@ fn normal_test_removes_corner_brightening() {
     );
     assert!(fixed_err.relmse < plain_err.relmse, "plain {plain_err}\nfixed {fixed_err}");
 }
+
+#[test]
+fn sppm_agrees_with_path_tracer_in_a_closed_diffuse_box() {
+    let res = 32;
+    let pt = load(&closed_box(r#"<integrator type="path"/>"#, res)).unwrap();
+    let reference = &render_scene(&pt.scene, 1024, 1, None)[0];
+    let sppm =
+        load(&closed_box(r#"<integrator type="sppm"><integer name="photon_count" value="100000"/></integrator>"#, res))
+            .unwrap();
+    let img = &render_scene(&sppm.scene, 64, 2, None)[0];
+    let c = compare(img, reference).unwrap();
+    assert!((c.ratio - 1.0).abs() < 0.02, "mean ratio {c}");
+    let blocks = compare(&block_average(img, 4), &block_average(reference, 4)).unwrap();
+    assert!(blocks.relmse < 0.003, "4×4 blocks: {blocks}");
+}

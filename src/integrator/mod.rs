@@ -3,15 +3,18 @@
 //! * [`path`]: unidirectional path tracing with next-event estimation and MIS, the reference
 //!   every other estimator is checked against.
 //! * [`photonmapper`]: Jensen's two-pass photon mapping with final gathering.
+//! * [`sppm`]: stochastic progressive photon mapping, which converges without tuning.
 //!
 //! Integrators are a closed set: [`IntegratorConfig`] holds what the scene file (or the command
 //! line) asked for, and [`Integrator`] is that configuration prepared for a scene.
 
 pub mod path;
 pub mod photonmapper;
+pub mod sppm;
 
 pub use path::{PathConfig, PathTracer};
 pub use photonmapper::{Aov, PhotonMapper, PhotonMapperConfig};
+pub use sppm::SppmConfig;
 
 use crate::math::{Ray, Rgb};
 use crate::render::RenderControl;
@@ -26,6 +29,7 @@ pub const MAX_LAYERS: usize = 5;
 pub enum IntegratorConfig {
     Path(PathConfig),
     PhotonMapper(PhotonMapperConfig),
+    Sppm(SppmConfig),
 }
 
 impl IntegratorConfig {
@@ -34,13 +38,14 @@ impl IntegratorConfig {
         match self {
             IntegratorConfig::Path(_) => "path",
             IntegratorConfig::PhotonMapper(_) => "photonmapper",
+            IntegratorConfig::Sppm(_) => "sppm",
         }
     }
 
     /// Names of the layers the integrator fills: the image first, then AOVs.
     pub fn layer_names(&self) -> Vec<&'static str> {
         match self {
-            IntegratorConfig::Path(_) => vec!["rgb"],
+            IntegratorConfig::Path(_) | IntegratorConfig::Sppm(_) => vec!["rgb"],
             IntegratorConfig::PhotonMapper(c) => PhotonMapper::layer_names(c),
         }
     }
@@ -50,6 +55,7 @@ impl IntegratorConfig {
         match self {
             IntegratorConfig::Path(_) => 0,
             IntegratorConfig::PhotonMapper(c) => PhotonMapper::memory_estimate(c),
+            IntegratorConfig::Sppm(c) => c.memory_estimate(),
         }
     }
 }
@@ -85,6 +91,11 @@ impl Integrator {
             IntegratorConfig::PhotonMapper(c) => {
                 Integrator::PhotonMapper(Box::new(PhotonMapper::prepare(c, scene, seed, spp, control)?))
             }
+            // SPPM has its own driver (crate::render::render dispatches to it); as a per-sample
+            // integrator it is a path tracer
+            IntegratorConfig::Sppm(c) => Integrator::Path(PathTracer {
+                config: PathConfig { max_depth: c.max_depth, rr_depth: c.rr_depth, hide_emitters: c.hide_emitters },
+            }),
         })
     }
 

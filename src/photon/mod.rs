@@ -13,4 +13,4 @@ pub mod map;
 pub mod trace;
 
 pub use map::{EdgeProbe, KernelFilter, Lookup, PhotonMap, no_edges};
-pub use trace::{PhotonMaps, TraceSettings, trace_photons};
+pub use trace::{PhotonMaps, TraceSettings, trace_indirect_photons, trace_photons};

@@ -58,6 +58,9 @@ pub struct PhotonMaps {
 enum Pass {
     Global,
     Caustic,
+    /// Every diffuse hit after the first segment (progressive photon mapping: direct light
+    /// comes from light sampling).
+    Indirect,
 }
 
 /// A photon before its power is normalised by the emitted count.
@@ -146,10 +149,49 @@ fn run_pass(
     Some((photons, emitted))
 }
 
+/// Traces photons `first..first + count` of the progressive pass (every diffuse hit but the
+/// first-segment ones), each with power divided by `count`. The result is in photon order
+/// whatever the thread count. Returns `None` when `control` cancels.
+pub fn trace_indirect_photons(
+    scene: &Scene,
+    s: &TraceSettings,
+    first: u64,
+    count: u64,
+    control: &dyn RenderControl,
+) -> Option<Vec<Photon>> {
+    if count == 0 || scene.emitters.is_empty() {
+        return Some(Vec::new());
+    }
+    let batches: Vec<(u64, u64)> =
+        (0..count.div_ceil(BATCH)).map(|b| (first + b * BATCH, (first + (b + 1) * BATCH).min(first + count))).collect();
+    let cancelled = AtomicBool::new(false);
+    let results: Vec<Vec<Traced>> = batches
+        .par_iter()
+        .map(|&(a, b)| {
+            if cancelled.load(Ordering::Relaxed) || control.cancelled() {
+                cancelled.store(true, Ordering::Relaxed);
+                return Vec::new();
+            }
+            let mut out = Vec::new();
+            let mut sampler = Sampler::new(s.sampler, s.seed ^ pass_salt(Pass::Indirect));
+            for i in a..b {
+                trace_one(scene, s, Pass::Indirect, None, i, &mut sampler, &mut out);
+            }
+            out
+        })
+        .collect();
+    if cancelled.load(Ordering::Relaxed) {
+        return None;
+    }
+    let scale = 1.0 / count as f32;
+    Some(results.iter().flatten().map(|t| Photon::new(t.pos, t.power * scale, t.wi, t.n, t.depth)).collect())
+}
+
 fn pass_salt(pass: Pass) -> u64 {
     match pass {
         Pass::Global => 0x51ed_270b_2b7e_a9c1,
         Pass::Caustic => 0x7c3a_99d5_1f0e_4b23,
+        Pass::Indirect => 0x2f6b_1d3e_9a48_c5e7,
     }
 }
 
@@ -163,7 +205,8 @@ fn trace_one(
     sampler: &mut Sampler,
     out: &mut Vec<Traced>,
 ) {
-    sampler.start(pass_salt(pass), index as u32);
+    // the stream changes every 2³² photons, so that very long progressive renders never repeat
+    sampler.start(pass_salt(pass) ^ (index >> 32).wrapping_mul(0x9e37_79b9_7f4a_7c15), index as u32);
     let Some((ei, pmf, _)) = scene.sample_emitter(sampler.next_1d()) else { return };
     let u_pos = sampler.next_2d();
     let u_dir = sampler.next_2d();
@@ -203,6 +246,7 @@ fn trace_one(
             let keep = match pass {
                 Pass::Global => !caustic,
                 Pass::Caustic => caustic,
+                Pass::Indirect => bounced,
             };
             if keep {
                 let n = if si.wi.dot(si.sh.z) >= 0.0 { si.sh.z } else { -si.sh.z };

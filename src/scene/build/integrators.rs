@@ -1,13 +1,13 @@
 //! Integrator plugins: `path` (also Mitsuba's `direct` and, without media, `volpath`).
 
 use super::Builder;
-use crate::integrator::{IntegratorConfig, PathConfig, PhotonMapperConfig};
+use crate::integrator::{IntegratorConfig, PathConfig, PhotonMapperConfig, SppmConfig};
 use crate::photon::KernelFilter;
 use crate::scene::error::{ErrorKind, SceneError, SceneResult};
 use crate::scene::nodes::ObjectNode;
 use crate::scene::props::Props;
 
-pub(super) const SUPPORTED: &str = "path, direct, volpath (surfaces only), photonmapper";
+pub(super) const SUPPORTED: &str = "path, direct, volpath (surfaces only), photonmapper, sppm";
 
 /// Builds integrator `plugin` from `p`; `Ok(None)` for an unknown plugin.
 pub fn integrator_from_props(plugin: &str, p: &Props) -> SceneResult<Option<IntegratorConfig>> {
@@ -33,8 +33,45 @@ pub fn integrator_from_props(plugin: &str, p: &Props) -> SceneResult<Option<Inte
             IntegratorConfig::Path(PathConfig { max_depth: 2, rr_depth: i32::MAX, hide_emitters })
         }
         "photonmapper" => IntegratorConfig::PhotonMapper(photon_mapper(p)?),
+        "sppm" => IntegratorConfig::Sppm(sppm(p)?),
         _ => return Ok(None),
     }))
+}
+
+/// SPPM's parameters, with Mitsuba 0.6's names read as snake case (`photonCount`,
+/// `initialRadius`, `alpha`, `maxPasses`, `maxDepth`, `rrDepth`).
+fn sppm(p: &Props) -> SceneResult<SppmConfig> {
+    let d = SppmConfig::default();
+    let max_depth = p.int_in("max_depth", d.max_depth as i64, -1..=i32::MAX as i64)? as i32;
+    if max_depth == 0 {
+        return Err(SceneError::at(ErrorKind::InvalidValue, p.loc(), "max_depth must be -1 (unlimited) or at least 1"));
+    }
+    let _ = p.int_opt("granularity")?;
+    Ok(SppmConfig {
+        photons_per_iteration: p.int_in("photon_count", d.photons_per_iteration as i64, 1..=100_000_000)? as usize,
+        initial_radius: p.float_checked(
+            "initial_radius",
+            d.initial_radius,
+            "in [0, 1] (relative to the scene's size; 0 picks one)",
+            |v| (0.0..=1.0).contains(&v),
+        )?,
+        alpha: p.float_checked("alpha", d.alpha, "in (0, 1)", |v| v > 0.0 && v < 1.0)?,
+        max_depth,
+        rr_depth: p.int_in("rr_depth", d.rr_depth as i64, 1..=i32::MAX as i64)? as i32,
+        iterations: match p.int_opt("max_passes")? {
+            None => None,
+            Some((v, _)) if v < 0 => None,
+            Some((v, loc)) if v == 0 || v > 1_000_000 => {
+                return Err(SceneError::at(
+                    ErrorKind::InvalidValue,
+                    loc,
+                    "max_passes must be between 1 and 1000000 (or -1)",
+                ));
+            }
+            Some((v, _)) => Some(v as u32),
+        },
+        hide_emitters: p.bool("hide_emitters", d.hide_emitters)?,
+    })
 }
 
 /// The photon mapper's parameters: Mitsuba 0.6's (`globalPhotons`, … read as snake case) and
