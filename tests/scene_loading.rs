@@ -1,0 +1,210 @@
+//! Loading the scene format's features: Mitsuba 0.6 syntax, textures, environment maps,
+//! spectra, includes and references — and the shared scenes, as users have them.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+
+use caustica::bsdf::Bsdf;
+use caustica::image_io::{Image, write_image};
+use caustica::light::Emitter;
+use caustica::math::Rgb;
+use caustica::scene::build::{LoadOptions, load_file};
+use caustica::texture::Texture;
+use common::*;
+
+fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("caustica-load-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn mitsuba_06_syntax_loads_and_renders() {
+    let xml = r##"<?xml version="1.0" encoding="utf-8"?>
+<!-- a scene as Mitsuba 0.6 wrote them -->
+<scene version="0.6.0">
+    <integrator type="photonmapper">
+        <integer name="maxDepth" value="5"/>
+        <integer name="globalPhotons" value="20000"/>
+        <integer name="causticPhotons" value="20000"/>
+        <float name="globalLookupRadius" value="0.05"/>
+        <integer name="lookupSize" value="60"/>
+        <integer name="directSamples" value="4"/>
+        <integer name="glossySamples" value="4"/>
+        <integer name="rrDepth" value="3"/>
+        <integer name="granularity" value="0"/>
+    </integrator>
+    <sensor type="perspective">
+        <float name="fov" value="45"/>
+        <string name="fovAxis" value="y"/>
+        <float name="nearClip" value="0.1"/>
+        <transform name="toWorld">
+            <lookAt origin="0, 1.2, 5" target="0, 1, 0" up="0, 1, 0"/>
+        </transform>
+        <sampler type="ldsampler"><integer name="sampleCount" value="4"/></sampler>
+        <film type="ldrfilm">
+            <integer name="width" value="40"/><integer name="height" value="30"/>
+            <boolean name="banner" value="false"/>
+            <string name="tonemapMethod" value="gamma"/>
+            <rfilter type="gaussian"/>
+        </film>
+    </sensor>
+    <bsdf type="dielectric" id="glass"><string name="intIOR" value="bk7"/><string name="extIOR" value="air"/></bsdf>
+    <bsdf type="roughconductor" id="gold"><string name="material" value="Au"/><float name="alpha" value="0.2"/></bsdf>
+    <bsdf type="plastic" id="plastic"><srgb name="diffuseReflectance" value="#8080ff"/><float name="intIOR" value="1.5"/></bsdf>
+    <shape type="sphere"><point name="center" x="-0.6" y="1" z="0"/><float name="radius" value="0.5"/><ref id="glass"/></shape>
+    <shape type="sphere"><point name="center" x="0.6" y="1" z="0"/><float name="radius" value="0.5"/><ref id="gold"/></shape>
+    <shape type="rectangle">
+        <transform name="toWorld"><rotate x="1" angle="-90"/><scale x="5" y="5" z="5"/></transform>
+        <ref id="plastic"/>
+    </shape>
+    <emitter type="spot">
+        <spectrum name="intensity" value="40"/>
+        <float name="cutoffAngle" value="30"/>
+        <float name="beamWidth" value="20"/>
+        <transform name="toWorld"><lookAt origin="0, 4, 2" target="0, 1, 0"/></transform>
+    </emitter>
+    <emitter type="constant"><spectrum name="radiance" value="0.1"/></emitter>
+</scene>"##;
+    let loaded = load(xml).unwrap();
+    let s = &loaded.scene;
+    assert_eq!(s.resolution(), (40, 30));
+    assert_eq!(s.sensor.spp, 4);
+    assert_eq!(s.integrator.name(), "photonmapper");
+    assert!(
+        matches!(s.bsdfs[s.shapes[0].bsdf as usize], Bsdf::Dielectric(ref d) if (d.eta - 1.5046 / 1.000277).abs() < 1e-5)
+    );
+    assert!(matches!(s.bsdfs[s.shapes[1].bsdf as usize], Bsdf::RoughConductor(_)));
+    assert!(s.emitters.iter().any(|e| matches!(e, Emitter::Spot(_))));
+    let img = &render_scene(s, 4, 1, None)[0];
+    assert!(img.pixels.iter().all(|p| p.is_finite()));
+    assert!(mean(img) > 0.01);
+}
+
+#[test]
+fn textures_environment_spectra_includes_and_references() {
+    let d = temp_dir("features");
+    // a 4×4 checker PNG, an equirectangular EXR environment, a spectrum file and a fragment
+    let checker = Image {
+        width: 4,
+        height: 4,
+        pixels: (0..16).map(|i| if (i + i / 4) % 2 == 0 { Rgb::splat(0.9) } else { Rgb::splat(0.1) }).collect(),
+    };
+    write_image(&d.join("checker.png"), &checker, &[]).unwrap();
+    let env = Image {
+        width: 16,
+        height: 8,
+        pixels: (0..128).map(|i| Rgb::new(0.5 + (i % 16) as f32 * 0.1, 0.5, 0.4)).collect(),
+    };
+    write_image(&d.join("sky.exr"), &env, &[]).unwrap();
+    std::fs::write(d.join("red.spd"), "# a red reflectance\n400 0.05\n500 0.05\n600 0.6\n700 0.7\n").unwrap();
+    std::fs::create_dir_all(d.join("parts")).unwrap();
+    std::fs::write(
+        d.join("parts/materials.xml"),
+        r#"<scene version="3.0.0">
+            <texture type="bitmap" id="tex"><string name="filename" value="checker.png"/>
+                <string name="filter_type" value="nearest"/><string name="wrap_mode" value="mirror"/>
+                <transform name="to_uv"><scale x="2" y="2"/></transform></texture>
+            <bsdf type="diffuse" id="textured"><ref name="reflectance" id="tex"/></bsdf>
+        </scene>"#,
+    )
+    .unwrap();
+    let scene = d.join("scene.xml");
+    std::fs::write(
+        &scene,
+        r#"<scene version="3.0.0">
+            <path value="parts"/>
+            <default name="res" value="24"/>
+            <include filename="materials.xml"/>
+            <sensor type="thinlens">
+                <float name="fov" value="50"/><float name="aperture_radius" value="0.01"/><float name="focus_distance" value="4"/>
+                <transform name="to_world"><lookat origin="0, 0, -4" target="0, 0, 0" up="0, 1, 0"/></transform>
+                <film type="hdrfilm"><integer name="width" value="$res"/><integer name="height" value="$res"/><rfilter type="mitchell"/></film>
+            </sensor>
+            <shape type="rectangle"><ref id="textured"/></shape>
+            <shape type="disk"><transform name="to_world"><translate x="1.5"/></transform>
+                <bsdf type="twosided"><bsdf type="diffuse"><spectrum name="reflectance" filename="red.spd"/></bsdf></bsdf></shape>
+            <shape type="cube"><transform name="to_world"><scale value="0.3"/><translate x="-1.5"/></transform>
+                <bsdf type="diffuse"><texture name="reflectance" type="checkerboard"><rgb name="color0" value="0.8"/><rgb name="color1" value="0.2"/></texture></bsdf></shape>
+            <emitter type="envmap"><string name="filename" value="sky.exr"/><float name="scale" value="2"/></emitter>
+            <emitter type="directional"><vector name="direction" x="0" y="-1" z="1"/><blackbody name="irradiance" temperature="5000K"/></emitter>
+        </scene>"#,
+    )
+    .unwrap();
+    let loaded = load_file(&scene, &LoadOptions::default()).unwrap();
+    let s = &loaded.scene;
+    assert!(loaded.warnings.is_empty(), "{:?}", loaded.warnings);
+    assert_eq!(s.resolution(), (24, 24));
+    assert!(s.camera.aperture_radius > 0.0);
+    match &s.bsdfs[s.shapes[0].bsdf as usize] {
+        Bsdf::Diffuse(dif) => assert!(matches!(dif.reflectance, Texture::Bitmap { .. })),
+        b => panic!("{b:?}"),
+    }
+    match &s.bsdfs[s.shapes[1].bsdf as usize] {
+        Bsdf::TwoSided(front, _) => match &**front {
+            Bsdf::Diffuse(dif) => {
+                let c = dif.reflectance.constant().unwrap();
+                assert!(c.r > 3.0 * c.b, "the spectrum file is red: {c:?}");
+            }
+            b => panic!("{b:?}"),
+        },
+        b => panic!("{b:?}"),
+    }
+    assert!(s.emitters.iter().any(|e| matches!(e, Emitter::EnvMap(_))));
+    for integrator in ["path", "photonmapper", "sppm"] {
+        let opts = LoadOptions { integrator: Some(integrator.into()), ..Default::default() };
+        let l = load_file(&scene, &opts).unwrap();
+        let img = &render_scene(&l.scene, 4, 1, None)[0];
+        assert!(img.pixels.iter().all(|p| p.is_finite()), "{integrator}");
+        assert!(mean(img) > 0.05, "{integrator}: {}", mean(img));
+    }
+}
+
+#[test]
+fn lenient_mode_renders_unsupported_scenes() {
+    let xml = r#"<scene version="3.0.0">
+        <sensor type="perspective"><transform name="to_world"><lookat origin="0, 0, -3" target="0, 0, 0" up="0, 1, 0"/></transform>
+            <film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/></film></sensor>
+        <shape type="sphere"><bsdf type="principled"><float name="roughness" value="0.3"/></bsdf><float name="wobble" value="2"/></shape>
+        <shape type="cylinder"/>
+        <medium type="homogeneous" id="fog"/>
+        <emitter type="point"><point name="position" x="0" y="0" z="-2"/></emitter>
+    </scene>"#;
+    assert!(load(xml).is_err());
+    let loaded = load_with(xml, &LoadOptions { lenient: true, ..Default::default() }).unwrap();
+    assert!(loaded.warnings.len() >= 4, "{:?}", loaded.warnings);
+    assert_eq!(loaded.scene.shapes.len(), 1);
+    let img = &render_scene(&loaded.scene, 2, 1, None)[0];
+    assert!(mean(img) > 0.0);
+}
+
+/// The shared scenes load as they are, with nothing unread (when `../shared` is there).
+#[test]
+fn shared_scenes_load() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/scenes");
+    if !root.is_dir() {
+        eprintln!("skipped: no ../shared/scenes");
+        return;
+    }
+    let cases = [
+        ("cornell-box/scene.xml", vec![("integrator".to_string(), "path".to_string())], 8usize, 1),
+        ("cbox/cbox.xml", vec![], 8, 1),
+        ("cbox/cbox-rgb.xml", vec![], 8, 1),
+        ("cbox-glass-mirror/docs/scenes/scene_v3.xml", vec![], 9, 1),
+        ("veach-mis/scene.xml", vec![("integrator".to_string(), "path".to_string())], 9, 3),
+    ];
+    for (file, params, shapes, emitters_at_least) in cases {
+        let loaded = load_file(&root.join(file), &LoadOptions { params, ..Default::default() })
+            .unwrap_or_else(|e| panic!("{file}: {e}"));
+        let s = &loaded.scene;
+        assert_eq!(s.shapes.len(), shapes, "{file}");
+        assert!(s.emitters.len() >= emitters_at_least, "{file}");
+        assert!(
+            loaded.warnings.iter().all(|w| !w.message.contains("has no parameter")),
+            "{file}: {:?}",
+            loaded.warnings
+        );
+    }
+}
