@@ -8,6 +8,7 @@
 //! Integrators are a closed set: [`IntegratorConfig`] holds what the scene file (or the command
 //! line) asked for, and [`Integrator`] is that configuration prepared for a scene.
 
+pub mod lighting;
 pub mod path;
 pub mod photonmapper;
 pub mod sppm;

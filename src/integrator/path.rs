@@ -1,9 +1,10 @@
 //! Unidirectional path tracing with next-event estimation and multiple importance sampling
 //! (Mitsuba 3's `path` integrator, whose `max_depth` / `rr_depth` semantics it follows).
 
-use super::{SampleContext, mis_power};
+use super::SampleContext;
+use super::lighting::{Sampled, emission_weight, environment_radiance, sample_light};
 use crate::bsdf::TransportMode;
-use crate::math::{Ray, Rgb, Vec3};
+use crate::math::{Ray, Rgb};
 use crate::scene::Scene;
 
 /// Parameters of the path tracer.
@@ -29,14 +30,6 @@ pub struct PathTracer {
     pub config: PathConfig,
 }
 
-/// Where the previous bounce came from, for weighting emitters that a BSDF sample hits.
-#[derive(Clone, Copy)]
-struct PrevVertex {
-    p: Vec3,
-    pdf: f32,
-    delta: bool,
-}
-
 impl PathTracer {
     /// Radiance along `ray`. Cost: O(depth) ray casts, two per bounce.
     pub fn li(&self, scene: &Scene, ray: &Ray, ctx: &mut SampleContext) -> Rgb {
@@ -47,12 +40,12 @@ impl PathTracer {
         let mut eta = 1.0f32;
         let mut ray = *ray;
         let mut depth = 0i32;
-        let mut prev: Option<PrevVertex> = None;
+        let mut prev = Sampled::Specular;
         loop {
             ctx.rays += 1;
             let Some(si) = scene.intersect(&ray) else {
                 if !(depth == 0 && self.config.hide_emitters) {
-                    l += beta * environment(scene, ray.d, prev);
+                    l += beta * environment_radiance(scene, ray.d, prev);
                 }
                 break;
             };
@@ -60,16 +53,7 @@ impl PathTracer {
                 if !(depth == 0 && self.config.hide_emitters) {
                     let le = area.eval(&si);
                     if !le.is_black() {
-                        let w = match prev {
-                            Some(pv) if !pv.delta => {
-                                let e = &scene.emitters[ei as usize];
-                                let pdf_light =
-                                    scene.emitter_pmf(ei as usize) * e.pdf_li(&scene.shapes, pv.p, si.p, si.sh.z);
-                                mis_power(pv.pdf, pdf_light)
-                            }
-                            _ => 1.0,
-                        };
-                        l += beta * le * w;
+                        l += beta * le * emission_weight(scene, prev, ei, si.p, si.sh.z);
                     }
                 }
             }
@@ -78,8 +62,11 @@ impl PathTracer {
             }
             let bsdf = scene.bsdf(&si);
             let wi = si.wi_local();
-            if bsdf.lobes().has_smooth() {
-                l += beta * self.sample_direct(scene, &si, ctx);
+            let smooth = bsdf.lobes().has_smooth();
+            if smooth {
+                let (d, rays) = sample_light(scene, &si, ctx.sampler, 1.0, 1.0);
+                l += beta * d;
+                ctx.rays += rays;
             }
             let Some(bs) =
                 bsdf.sample(si.uv, wi, ctx.sampler.next_1d(), ctx.sampler.next_2d(), TransportMode::Radiance)
@@ -89,7 +76,7 @@ impl PathTracer {
             let wo = si.sh.to_world(bs.wo);
             beta *= bs.weight;
             eta *= bs.eta;
-            prev = Some(PrevVertex { p: si.p, pdf: bs.pdf, delta: bs.delta });
+            prev = if bs.delta || !smooth { Sampled::Specular } else { Sampled::smooth(si.p, bs.pdf) };
             ray = si.spawn_ray(wo);
             depth += 1;
             let beta_max = beta.max_channel();
@@ -106,51 +93,4 @@ impl PathTracer {
         }
         l
     }
-
-    /// Next-event estimation: one light sample, MIS-weighted against BSDF sampling.
-    fn sample_direct(&self, scene: &Scene, si: &crate::geometry::SurfaceInteraction, ctx: &mut SampleContext) -> Rgb {
-        let u_light = ctx.sampler.next_1d();
-        let u_pos = ctx.sampler.next_2d();
-        let Some((ei, pmf, u_pick)) = scene.sample_emitter(u_light) else {
-            return Rgb::BLACK;
-        };
-        let emitter = &scene.emitters[ei];
-        let Some(ls) = emitter.sample_li(&scene.shapes, si.p, u_pos, u_pick) else {
-            return Rgb::BLACK;
-        };
-        let bsdf = scene.bsdf(si);
-        let wi = si.wi_local();
-        let wo = si.sh.to_local(ls.wi);
-        let f = bsdf.eval(si.uv, wi, wo, TransportMode::Radiance);
-        if f.is_black() {
-            return Rgb::BLACK;
-        }
-        let shadow = if ls.dist.is_finite() { si.spawn_ray_to(ls.p) } else { si.spawn_ray(ls.wi) };
-        ctx.rays += 1;
-        if scene.occluded(&shadow) {
-            return Rgb::BLACK;
-        }
-        let light_pdf = pmf * ls.pdf;
-        let w = if ls.delta { 1.0 } else { mis_power(light_pdf, bsdf.pdf(si.uv, wi, wo)) };
-        f * ls.radiance * (w / light_pdf)
-    }
-}
-
-/// Radiance from environment emitters along an escaping direction, each MIS-weighted against
-/// its own light sampling.
-fn environment(scene: &Scene, d: Vec3, prev: Option<PrevVertex>) -> Rgb {
-    let mut l = Rgb::BLACK;
-    for &i in scene.environment_emitters() {
-        let e = &scene.emitters[i as usize];
-        let le = e.eval_env(d);
-        if le.is_black() {
-            continue;
-        }
-        let w = match prev {
-            Some(pv) if !pv.delta => mis_power(pv.pdf, scene.emitter_pmf(i as usize) * e.pdf_env(d)),
-            _ => 1.0,
-        };
-        l += le * w;
-    }
-    l
 }

@@ -18,7 +18,7 @@ use rayon::prelude::*;
 use crate::bsdf::TransportMode;
 use crate::film::{Film, Filter};
 use crate::geometry::SurfaceInteraction;
-use crate::integrator::mis_power;
+use crate::integrator::lighting::{Sampled, emission_weight, environment_radiance, sample_light};
 use crate::math::{PI, Ray, Rgb, Vec2, Vec3};
 use crate::photon::{KdTree, TraceSettings, trace_indirect_photons};
 use crate::render::{RenderControl, RenderOptions, RenderOutput, Stage};
@@ -212,8 +212,7 @@ fn camera_path(
     let mut beta = Rgb::WHITE;
     let mut depth = 0u32;
     let mut rays = 0;
-    // previous smooth vertex and its BSDF pdf, for MIS on emitters hit
-    let mut prev: Option<(Vec3, f32)> = None;
+    let mut prev = Sampled::Specular;
     // once the visible point is taken, the path only goes on through delta lobes (a plastic's
     // coating), path-traced: the visible point covers everything else
     let mut visible: Option<VisiblePoint> = None;
@@ -221,26 +220,14 @@ fn camera_path(
         rays += 1;
         let Some(si) = scene.intersect(&ray) else {
             if !(depth == 0 && cfg.hide_emitters) {
-                for &i in scene.environment_emitters() {
-                    let e = &scene.emitters[i as usize];
-                    let w =
-                        prev.map_or(1.0, |(_, pdf)| mis_power(pdf, scene.emitter_pmf(i as usize) * e.pdf_env(ray.d)));
-                    l += beta * e.eval_env(ray.d) * w;
-                }
+                l += beta * environment_radiance(scene, ray.d, prev);
             }
             return (l, visible, rays);
         };
         depth += 1;
         if let Some((ei, area)) = scene.area_emitter(&si) {
             if !(depth == 1 && cfg.hide_emitters) {
-                let w = prev.map_or(1.0, |(p, pdf)| {
-                    mis_power(
-                        pdf,
-                        scene.emitter_pmf(ei as usize)
-                            * scene.emitters[ei as usize].pdf_li(&scene.shapes, p, si.p, si.sh.z),
-                    )
-                });
-                l += beta * area.eval(&si) * w;
+                l += beta * area.eval(&si) * emission_weight(scene, prev, ei, si.p, si.sh.z);
             }
         }
         if cfg.max_depth >= 0 && depth >= cfg.max_depth as u32 || depth > 1024 {
@@ -253,7 +240,7 @@ fn camera_path(
         if smooth {
             // light sampling, MIS-weighted against the BSDF sample taken next (none at a
             // visible point, whose photons give everything but direct light)
-            let (d, r) = direct_light(scene, &si, sampler, !becomes_visible);
+            let (d, r) = sample_light(scene, &si, sampler, 1.0, if becomes_visible { 0.0 } else { 1.0 });
             l += beta * d;
             rays += r;
         }
@@ -271,7 +258,7 @@ fn camera_path(
             return (l, visible, rays);
         }
         beta *= bs.weight;
-        prev = if bs.delta || !smooth { None } else { Some((si.p, bs.pdf)) };
+        prev = if bs.delta || !smooth { Sampled::Specular } else { Sampled::smooth(si.p, bs.pdf) };
         ray = si.spawn_ray(si.sh.to_world(bs.wo));
         if depth as i32 >= cfg.rr_depth {
             let q = beta.max_channel().min(0.95);
@@ -281,26 +268,4 @@ fn camera_path(
             beta /= q;
         }
     }
-}
-
-/// One light sample at `si`; MIS-weighted against BSDF sampling when the path continues by
-/// BSDF sampling (`mis`).
-fn direct_light(scene: &Scene, si: &SurfaceInteraction, sampler: &mut Sampler, mis: bool) -> (Rgb, u64) {
-    let u = sampler.next_1d();
-    let u_pos = sampler.next_2d();
-    let Some((ei, pmf, u_pick)) = scene.sample_emitter(u) else { return (Rgb::BLACK, 0) };
-    let Some(ls) = scene.emitters[ei].sample_li(&scene.shapes, si.p, u_pos, u_pick) else { return (Rgb::BLACK, 0) };
-    let bsdf = scene.bsdf(si);
-    let (wi, wo) = (si.wi_local(), si.sh.to_local(ls.wi));
-    let f = bsdf.eval(si.uv, wi, wo, TransportMode::Radiance);
-    if f.is_black() {
-        return (Rgb::BLACK, 0);
-    }
-    let shadow = if ls.dist.is_finite() { si.spawn_ray_to(ls.p) } else { si.spawn_ray(ls.wi) };
-    if scene.occluded(&shadow) {
-        return (Rgb::BLACK, 1);
-    }
-    let pl = pmf * ls.pdf;
-    let w = if ls.delta || !mis { 1.0 } else { mis_power(pl, bsdf.pdf(si.uv, wi, wo)) };
-    (f * ls.radiance * (w / pl), 1)
 }

@@ -271,22 +271,10 @@ impl PhotonMap {
         if area > 0.0 { sum / area } else { Rgb::BLACK }
     }
 
-    /// Irradiance at `p`: `Σ ΔΦp · w / A`.
+    /// Irradiance at `p`: `Σ ΔΦp · w / A` (the radiance estimate with `f = 1`).
     #[inline]
     pub fn irradiance(&self, p: Vec3, n: Vec3, lookup: &Lookup, buf: &mut KnnResult, edge: &EdgeProbe) -> Rgb {
-        let r2 = self.gather(p, n, lookup, buf);
-        if buf.is_empty() || !(r2 > 0.0) {
-            return Rgb::BLACK;
-        }
-        let skip = boundary_photon(buf, lookup.k);
-        let mut sum = Rgb::BLACK;
-        for (j, (i, d2)) in buf.iter().enumerate() {
-            if Some(j) != skip {
-                sum += self.photons[i].power() * lookup.filter.weight(d2, r2);
-            }
-        }
-        let area = self.estimate_area(p, n, lookup, buf, r2, edge);
-        if area > 0.0 { sum / area } else { Rgb::BLACK }
+        self.radiance(p, n, lookup, buf, edge, |_| Rgb::WHITE)
     }
 }
 

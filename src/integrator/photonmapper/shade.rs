@@ -6,7 +6,8 @@ use std::cell::RefCell;
 use super::{Aov, PhotonMapper};
 use crate::bsdf::TransportMode;
 use crate::geometry::SurfaceInteraction;
-use crate::integrator::{SampleContext, mis_power};
+use crate::integrator::SampleContext;
+use crate::integrator::lighting::{Sampled, emission_weight, environment_radiance, sample_light};
 use crate::math::{INV_PI, Ray, Rgb, Vec3};
 use crate::photon::{KnnResult, Lookup};
 use crate::scene::Scene;
@@ -31,16 +32,6 @@ pub(super) struct Parts {
     caustic: Rgb,
     indirect: Rgb,
     photons: Rgb,
-}
-
-/// How the previous vertex chose the current direction, for weighting emitters it reaches.
-#[derive(Clone, Copy, Debug)]
-enum Prev {
-    /// The camera, or a delta lobe: emission counts fully.
-    Specular,
-    /// A smooth lobe at `p` sampled with density `pdf`, `n_bsdf` samples (on average) against
-    /// `n_light` light samples there.
-    Smooth { p: Vec3, pdf: f32, n_bsdf: f32, n_light: f32 },
 }
 
 /// The first gather vertex's lobe, for classifying what the gather path finds.
@@ -68,7 +59,7 @@ impl PhotonMapper {
     /// Radiance along a camera ray into `out` (the image, then the configured AOVs).
     pub fn li(&self, scene: &Scene, ray: &Ray, ctx: &mut SampleContext, out: &mut [Rgb]) {
         let mut parts = Parts::default();
-        self.camera_path(scene, *ray, Rgb::WHITE, 0, Prev::Specular, true, ctx, &mut parts);
+        self.camera_path(scene, *ray, Rgb::WHITE, 0, Sampled::Specular, true, ctx, &mut parts);
         out[0] = parts.direct + parts.caustic + parts.indirect;
         for (slot, aov) in out[1..].iter_mut().zip(&self.config.aovs) {
             *slot = match aov {
@@ -78,39 +69,6 @@ impl PhotonMapper {
                 Aov::Photons => parts.photons,
             };
         }
-    }
-
-    /// Emission weight for an emitter hit reached from `prev`.
-    #[inline]
-    fn emission_weight(scene: &Scene, prev: Prev, emitter: u32, q: Vec3, n: Vec3) -> f32 {
-        match prev {
-            Prev::Specular => 1.0,
-            Prev::Smooth { p, pdf, n_bsdf, n_light } => {
-                let e = &scene.emitters[emitter as usize];
-                let pdf_light = scene.emitter_pmf(emitter as usize) * e.pdf_li(&scene.shapes, p, q, n);
-                mis_power(n_bsdf * pdf, n_light * pdf_light)
-            }
-        }
-    }
-
-    /// Environment radiance along an escaping direction, MIS-weighted after smooth bounces.
-    fn environment(scene: &Scene, d: Vec3, prev: Prev) -> Rgb {
-        let mut l = Rgb::BLACK;
-        for &i in scene.environment_emitters() {
-            let e = &scene.emitters[i as usize];
-            let le = e.eval_env(d);
-            if le.is_black() {
-                continue;
-            }
-            let w = match prev {
-                Prev::Specular => 1.0,
-                Prev::Smooth { pdf, n_bsdf, n_light, .. } => {
-                    mis_power(n_bsdf * pdf, n_light * scene.emitter_pmf(i as usize) * e.pdf_env(d))
-                }
-            };
-            l += le * w;
-        }
-        l
     }
 
     /// Light sampling at `si`: `count` samples, each weighted for `n_light` light samples (on
@@ -127,27 +85,11 @@ impl PhotonMapper {
         if count == 0 || n_light <= 0.0 {
             return Rgb::BLACK;
         }
-        let bsdf = scene.bsdf(si);
-        let wi = si.wi_local();
         let mut sum = Rgb::BLACK;
         for _ in 0..count {
-            let u_light = ctx.sampler.next_1d();
-            let u_pos = ctx.sampler.next_2d();
-            let Some((ei, pmf, u_pick)) = scene.sample_emitter(u_light) else { return Rgb::BLACK };
-            let Some(ls) = scene.emitters[ei].sample_li(&scene.shapes, si.p, u_pos, u_pick) else { continue };
-            let wo = si.sh.to_local(ls.wi);
-            let f = bsdf.eval(si.uv, wi, wo, TransportMode::Radiance);
-            if f.is_black() {
-                continue;
-            }
-            let shadow = if ls.dist.is_finite() { si.spawn_ray_to(ls.p) } else { si.spawn_ray(ls.wi) };
-            ctx.rays += 1;
-            if scene.occluded(&shadow) {
-                continue;
-            }
-            let pl = pmf * ls.pdf;
-            let w = if ls.delta { 1.0 } else { mis_power(n_light * pl, n_bsdf * bsdf.pdf(si.uv, wi, wo)) };
-            sum += f * ls.radiance * (w / pl);
+            let (l, rays) = sample_light(scene, si, ctx.sampler, n_light, n_bsdf);
+            sum += l;
+            ctx.rays += rays;
         }
         sum / n_light
     }
@@ -226,7 +168,7 @@ impl PhotonMapper {
         mut ray: Ray,
         mut beta: Rgb,
         mut depth: u32,
-        mut prev: Prev,
+        mut prev: Sampled,
         may_split: bool,
         ctx: &mut SampleContext,
         parts: &mut Parts,
@@ -236,7 +178,7 @@ impl PhotonMapper {
             ctx.rays += 1;
             let Some(si) = scene.intersect(&ray) else {
                 if !(depth == 0 && hide) {
-                    parts.direct += beta * Self::environment(scene, ray.d, prev);
+                    parts.direct += beta * environment_radiance(scene, ray.d, prev);
                 }
                 return;
             };
@@ -245,7 +187,7 @@ impl PhotonMapper {
                 if !(depth == 1 && hide) {
                     let le = area.eval(&si);
                     if !le.is_black() {
-                        parts.direct += beta * le * Self::emission_weight(scene, prev, ei, si.p, si.sh.z);
+                        parts.direct += beta * le * emission_weight(scene, prev, ei, si.p, si.sh.z);
                     }
                 }
             }
@@ -276,9 +218,9 @@ impl PhotonMapper {
                             continue;
                         };
                         let p = if bs.delta {
-                            Prev::Specular
+                            Sampled::Specular
                         } else {
-                            Prev::Smooth { p: si.p, pdf: bs.pdf, n_bsdf, n_light: 1.0 }
+                            Sampled::Smooth { p: si.p, pdf: bs.pdf, n_bsdf, n_light: 1.0 }
                         };
                         self.camera_path(
                             scene,
@@ -301,9 +243,9 @@ impl PhotonMapper {
             };
             beta *= bs.weight;
             prev = if bs.delta || !lobes.glossy {
-                Prev::Specular
+                Sampled::Specular
             } else {
-                Prev::Smooth { p: si.p, pdf: bs.pdf, n_bsdf: 1.0, n_light: 1.0 }
+                Sampled::Smooth { p: si.p, pdf: bs.pdf, n_bsdf: 1.0, n_light: 1.0 }
             };
             ray = si.spawn_ray(si.sh.to_world(bs.wo));
             if !self.roulette(&mut beta, depth, ctx) {
@@ -367,7 +309,8 @@ impl PhotonMapper {
             };
             let weight = beta * bs.weight / n_bsdf;
             let ray = si.spawn_ray(si.sh.to_world(bs.wo));
-            let first = if bs.delta { Prev::Specular } else { Prev::Smooth { p: si.p, pdf: bs.pdf, n_bsdf, n_light } };
+            let first =
+                if bs.delta { Sampled::Specular } else { Sampled::Smooth { p: si.p, pdf: bs.pdf, n_bsdf, n_light } };
             let chain = if bs.delta { Chain::Counted } else { Chain::Caustic };
             self.gather_path(scene, ray, weight, depth, first, chain, 1, ctx, parts);
         }
@@ -396,8 +339,11 @@ impl PhotonMapper {
         else {
             return;
         };
-        let first =
-            if bs.delta { Prev::Specular } else { Prev::Smooth { p: h.p, pdf: bs.pdf, n_bsdf: 1.0, n_light: 1.0 } };
+        let first = if bs.delta {
+            Sampled::Specular
+        } else {
+            Sampled::Smooth { p: h.p, pdf: bs.pdf, n_bsdf: 1.0, n_light: 1.0 }
+        };
         let chain = if bs.delta { Chain::Counted } else { Chain::Caustic };
         let mut p = Parts::default();
         self.gather_path(
@@ -423,7 +369,7 @@ impl PhotonMapper {
         mut ray: Ray,
         mut beta: Rgb,
         depth: u32,
-        first: Prev,
+        first: Sampled,
         mut chain: Chain,
         short_bounces: u32,
         ctx: &mut SampleContext,
@@ -437,10 +383,10 @@ impl PhotonMapper {
             segments += 1;
             let hit = scene.intersect(&ray);
             // emission reached along the gather path
-            let counted = !matches!((chain, prev), (Chain::Caustic, Prev::Specular)) || is_first;
+            let counted = !matches!((chain, prev), (Chain::Caustic, Sampled::Specular)) || is_first;
             let Some(h) = hit else {
                 if counted {
-                    let l = beta * Self::environment(scene, ray.d, prev);
+                    let l = beta * environment_radiance(scene, ray.d, prev);
                     if is_first { parts.direct += l } else { parts.indirect += l }
                 }
                 return;
@@ -449,7 +395,7 @@ impl PhotonMapper {
                 if let Some((ei, area)) = scene.area_emitter(&h) {
                     let le = area.eval(&h);
                     if !le.is_black() {
-                        let l = beta * le * Self::emission_weight(scene, prev, ei, h.p, h.sh.z);
+                        let l = beta * le * emission_weight(scene, prev, ei, h.p, h.sh.z);
                         if is_first { parts.direct += l } else { parts.indirect += l }
                     }
                 }
@@ -477,9 +423,9 @@ impl PhotonMapper {
             };
             beta *= bs.weight;
             if bs.delta || !lobes.glossy {
-                prev = Prev::Specular;
+                prev = Sampled::Specular;
             } else {
-                prev = Prev::Smooth { p: h.p, pdf: bs.pdf, n_bsdf: 1.0, n_light: 1.0 };
+                prev = Sampled::Smooth { p: h.p, pdf: bs.pdf, n_bsdf: 1.0, n_light: 1.0 };
                 chain = Chain::Counted;
             }
             is_first = false;

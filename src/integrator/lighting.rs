@@ -1,0 +1,90 @@
+//! Light sampling and the MIS weights shared by every integrator.
+
+use super::mis_power;
+use crate::bsdf::TransportMode;
+use crate::geometry::SurfaceInteraction;
+use crate::math::{Rgb, Vec3};
+use crate::sampler::Sampler;
+use crate::scene::Scene;
+
+/// How a path's current direction was chosen, for weighting emitters found along it against
+/// the light sampling done where it was chosen.
+#[derive(Clone, Copy, Debug)]
+pub enum Sampled {
+    /// By the camera or a delta lobe (or with no light sampling there): emission counts fully.
+    Specular,
+    /// By a smooth lobe at `p` with density `pdf`, `n_bsdf` such samples (on average) taken
+    /// there against `n_light` light samples (multi-sample MIS, power heuristic).
+    Smooth { p: Vec3, pdf: f32, n_bsdf: f32, n_light: f32 },
+}
+
+impl Sampled {
+    /// A smooth single-sample vertex (one BSDF sample, one light sample).
+    pub fn smooth(p: Vec3, pdf: f32) -> Sampled {
+        Sampled::Smooth { p, pdf, n_bsdf: 1.0, n_light: 1.0 }
+    }
+}
+
+/// Weight of emission from area emitter `emitter` at `q` (normal `n`) reached along `sampled`.
+#[inline]
+pub fn emission_weight(scene: &Scene, sampled: Sampled, emitter: u32, q: Vec3, n: Vec3) -> f32 {
+    match sampled {
+        Sampled::Specular => 1.0,
+        Sampled::Smooth { p, pdf, n_bsdf, n_light } => {
+            let e = &scene.emitters[emitter as usize];
+            let pdf_light = scene.emitter_pmf(emitter as usize) * e.pdf_li(&scene.shapes, p, q, n);
+            mis_power(n_bsdf * pdf, n_light * pdf_light)
+        }
+    }
+}
+
+/// Radiance of the environment emitters along an escaping direction `d`, each weighted
+/// against its own light sampling.
+pub fn environment_radiance(scene: &Scene, d: Vec3, sampled: Sampled) -> Rgb {
+    let mut l = Rgb::BLACK;
+    for &i in scene.environment_emitters() {
+        let e = &scene.emitters[i as usize];
+        let le = e.eval_env(d);
+        if le.is_black() {
+            continue;
+        }
+        let w = match sampled {
+            Sampled::Specular => 1.0,
+            Sampled::Smooth { pdf, n_bsdf, n_light, .. } => {
+                mis_power(n_bsdf * pdf, n_light * scene.emitter_pmf(i as usize) * e.pdf_env(d))
+            }
+        };
+        l += le * w;
+    }
+    l
+}
+
+/// One light sample at `si` (emitter by power, then a point on it), with its shadow ray,
+/// weighted for `n_light` light samples against `n_bsdf` BSDF samples at the vertex
+/// (`n_bsdf = 0`: no MIS). The caller divides by the number of light samples it takes.
+/// Returns the contribution and the rays traced.
+pub fn sample_light(
+    scene: &Scene,
+    si: &SurfaceInteraction,
+    sampler: &mut Sampler,
+    n_light: f32,
+    n_bsdf: f32,
+) -> (Rgb, u64) {
+    let u_light = sampler.next_1d();
+    let u_pos = sampler.next_2d();
+    let Some((ei, pmf, u_pick)) = scene.sample_emitter(u_light) else { return (Rgb::BLACK, 0) };
+    let Some(ls) = scene.emitters[ei].sample_li(&scene.shapes, si.p, u_pos, u_pick) else { return (Rgb::BLACK, 0) };
+    let bsdf = scene.bsdf(si);
+    let (wi, wo) = (si.wi_local(), si.sh.to_local(ls.wi));
+    let f = bsdf.eval(si.uv, wi, wo, TransportMode::Radiance);
+    if f.is_black() {
+        return (Rgb::BLACK, 0);
+    }
+    let shadow = if ls.dist.is_finite() { si.spawn_ray_to(ls.p) } else { si.spawn_ray(ls.wi) };
+    if scene.occluded(&shadow) {
+        return (Rgb::BLACK, 1);
+    }
+    let pl = pmf * ls.pdf;
+    let w = if ls.delta || n_bsdf <= 0.0 { 1.0 } else { mis_power(n_light * pl, n_bsdf * bsdf.pdf(si.uv, wi, wo)) };
+    (f * ls.radiance * (w / pl), 1)
+}
