@@ -178,7 +178,7 @@ pub fn decode_pfm(bytes: &[u8]) -> Result<Image, String> {
     }
     let data_start = pos + 1;
     let n = width as u64 * height as u64 * channels as u64;
-    if width == 0 || height == 0 || n > 1 << 31 {
+    if width == 0 || height == 0 || width as u64 * height as u64 > MAX_DECODED_PIXELS {
         return Err(format!("unsupported PFM size {width}×{height}"));
     }
     let needed = n as usize * 4;
@@ -217,9 +217,24 @@ pub fn read_image(path: &Path, raw: bool) -> Result<Image, ImageError> {
     }
 }
 
-/// Decodes EXR bytes (the first layer's R, G, B channels; a single Y channel is grey).
+/// Largest image decoded, in pixels (a header can claim any size).
+pub const MAX_DECODED_PIXELS: u64 = 1 << 28;
+
+/// Decodes EXR bytes (the first layer's R, G, B channels; a single Y channel is grey). The
+/// header is checked first, so that a file claiming an enormous image is refused, not
+/// allocated.
 pub fn decode_exr(bytes: &[u8]) -> Result<Image, String> {
     use exr::prelude::{ReadChannels, ReadLayers, read};
+    let meta =
+        exr::meta::MetaData::read_from_buffered(std::io::Cursor::new(bytes), false).map_err(|e| e.to_string())?;
+    for h in &meta.headers {
+        let (w, hh) = (h.layer_size.width() as u64, h.layer_size.height() as u64);
+        if w * hh > MAX_DECODED_PIXELS {
+            return Err(format!(
+                "the EXR header claims a {w}×{hh} image, larger than the {MAX_DECODED_PIXELS} pixels accepted"
+            ));
+        }
+    }
     let reader = read()
         .no_deep_data()
         .largest_resolution_level()
