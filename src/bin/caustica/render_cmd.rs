@@ -158,7 +158,11 @@ fn render_loaded(
     progress.finish();
     let interrupted = out.interrupted || interrupt.requested.load(Ordering::SeqCst);
     if out.spp == 0 {
-        return Err(Failure::Message("interrupted before the first pass finished: no image was written".into()));
+        if interrupted {
+            eprintln!("interrupted before the first pass finished: no image was written");
+            return Ok(false);
+        }
+        return Err(Failure::Message("the render produced no samples".into()));
     }
     let image = Image { width: w, height: h, pixels: out.film.develop(0) };
     let layers: Vec<(String, Image)> = out
