@@ -220,6 +220,10 @@ pub fn read_image(path: &Path, raw: bool) -> Result<Image, ImageError> {
 /// Largest image decoded, in pixels (a header can claim any size).
 pub const MAX_DECODED_PIXELS: u64 = 1 << 28;
 
+/// Upper bound on how many bytes of samples one byte of an EXR file can decode to (deflate's
+/// limit is about 1032; doubled for headroom).
+const MAX_EXR_COMPRESSION_RATIO: u64 = 2048;
+
 /// Decodes EXR bytes (the first layer's R, G, B channels; a single Y channel is grey). The
 /// header is checked first, so that a file claiming an enormous image is refused, not
 /// allocated.
@@ -232,6 +236,18 @@ pub fn decode_exr(bytes: &[u8]) -> Result<Image, String> {
         if w * hh > MAX_DECODED_PIXELS {
             return Err(format!(
                 "the EXR header claims a {w}×{hh} image, larger than the {MAX_DECODED_PIXELS} pixels accepted"
+            ));
+        }
+        // No EXR compression packs more than deflate's ~1032:1, so a header whose pixels could
+        // not fit in this many bytes belongs to a truncated or corrupt file: refuse it before
+        // allocating the image it claims.
+        let bytes_per_pixel: u64 = h.channels.list.iter().map(|c| c.sample_type.bytes_per_sample() as u64).sum();
+        let claimed = w * hh * bytes_per_pixel;
+        if claimed > MAX_EXR_COMPRESSION_RATIO * bytes.len() as u64 + 4096 {
+            return Err(format!(
+                "the EXR header claims a {w}×{hh} image ({claimed} bytes of samples), more than a file of {} \
+                 bytes can hold: the file is truncated or corrupt",
+                bytes.len()
             ));
         }
     }
@@ -291,6 +307,21 @@ mod tests {
         write_image(&path, &img, &[("direct".into(), img.clone())]).unwrap();
         let back = read_image(&path, false).unwrap();
         assert_eq!(back, img);
+        let _ = fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn truncated_exr_is_refused_without_decoding() {
+        let dir = std::env::temp_dir().join(format!("caustica-exr-trunc-{}", std::process::id()));
+        fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("t.exr");
+        let img = Image { width: 1500, height: 1500, pixels: vec![Rgb::new(0.1, 0.2, 0.3); 1500 * 1500] };
+        write_image(&path, &img, &[]).unwrap();
+        let bytes = fs::read(&path).unwrap();
+        assert_eq!(decode_exr(&bytes).unwrap(), img);
+        // 27 MB of samples cannot come out of 4 KiB: refused from the header alone
+        let err = decode_exr(&bytes[..4096]).unwrap_err();
+        assert!(err.contains("truncated or corrupt"), "{err}");
         let _ = fs::remove_dir_all(&dir);
     }
 
