@@ -43,6 +43,31 @@ fn photon_mapper_agrees_with_path_tracer_in_a_closed_diffuse_box() {
     assert!(blocks.relmse < 0.002, "4×4 blocks: {blocks}");
 }
 
+/// With a short `max_depth`, every estimate (light sampling, final gathering, precomputed
+/// irradiance, the caustic map) must stop at the same path length as the path tracer's.
+#[test]
+fn photon_mapper_honours_a_short_max_depth() {
+    let res = 32;
+    for depth in [3, 4] {
+        let pt = load(&closed_box(
+            &format!(r#"<integrator type="path"><integer name="max_depth" value="{depth}"/></integrator>"#),
+            res,
+        ))
+        .unwrap();
+        let reference = &render_scene(&pt.scene, 1024, 1, None)[0];
+        let pm = load(&closed_box(
+            &format!(
+                r#"<integrator type="photonmapper"><integer name="max_depth" value="{depth}"/><integer name="global_photons" value="200000"/><integer name="gather_samples" value="512"/></integrator>"#
+            ),
+            res,
+        ))
+        .unwrap();
+        let img = &render_scene(&pm.scene, 16, 2, None)[0];
+        let c = compare(img, reference).unwrap();
+        assert!((c.ratio - 1.0).abs() < 0.015, "max_depth {depth}: mean ratio {c}");
+    }
+}
+
 /// pbrt's analytic sphere, now through photon maps and final gathering.
 #[test]
 fn photon_mapper_analytic_sphere() {

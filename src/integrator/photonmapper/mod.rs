@@ -18,6 +18,7 @@
 
 mod shade;
 
+use crate::photon::record::MAX_RECORDED_DEPTH;
 use crate::photon::{IrradianceCache, KernelFilter, Lookup, PhotonMaps, TraceSettings, trace_photons};
 use crate::render::RenderControl;
 use crate::scene::Scene;
@@ -160,9 +161,12 @@ pub struct PhotonMapper {
     pub(crate) depth_limit: u32,
 }
 
-/// Levels of depth-resolved precomputed irradiance kept for a finite `max_depth`.
+/// Levels of depth-resolved precomputed irradiance kept for a finite `max_depth`: one per
+/// photon depth that photon tracing can store (up to `max_depth − 1`), so that the top level
+/// holds every photon and each lower one exactly the photons a shorter path may use. Beyond
+/// the depths a record can tell apart, one level (all photons).
 fn irradiance_levels(max_depth: i32) -> usize {
-    if !(0..=17).contains(&max_depth) { 1 } else { (max_depth - 2).max(1) as usize }
+    if !(0..=MAX_RECORDED_DEPTH as i32 + 1).contains(&max_depth) { 1 } else { (max_depth - 1).max(1) as usize }
 }
 
 impl PhotonMapper {
