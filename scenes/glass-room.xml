@@ -3,10 +3,9 @@
      settled. No parameter was tuned to it; its first comparison exposed a max_depth bug, fixed
      with a test against the path tracer. Walls and floor: Bitterli's Cornell box (CC0).
 
-     Its reference is not in the repository (780 KB); to make it, with Mitsuba 3 installed:
-       python3 ../shared/tools/render_reference.py scenes/glass-room.xml 1000000 \
-           glass-room-ref.exr --res 256 --max-depth 8 --time-budget 900 --pass-spp 64
-     (Mitsuba 3.9.1, llvm_ad_rgb, box filter: 18 240 spp in 898 s on two cores.) -->
+     Its reference is not in the repository (780 KB); README.md says how to make it with
+     ../shared/tools/render_reference.py (Mitsuba 3.9.1, llvm_ad_rgb, box filter, max_depth 8:
+     18 240 spp in 898 s on two cores). -->
 <scene version="3.0.0">
     <default name="spp" value="64"/>
     <default name="res" value="256"/>

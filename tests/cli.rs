@@ -94,6 +94,35 @@ fn bad_input_exits_non_zero_without_panicking() {
     assert_eq!(code, 2);
 }
 
+/// `caustica info … | head` and a render whose standard error is closed: the closed stream
+/// is the reader's choice, so no "internal error", exit 0, and the render still writes its image.
+#[test]
+fn closed_output_streams_are_not_errors() {
+    let mut child = Command::new(exe())
+        .args(["info", builtin().to_str().unwrap()])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take()); // closed before the scene has loaded and anything is written
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success() && !stderr.contains("internal error"), "{:?}: {stderr}", out.status);
+
+    let d = temp_dir("closed-stderr");
+    let img = d.join("x.png");
+    let mut child = Command::new(exe())
+        .args(["render", builtin().to_str().unwrap(), "-o", img.to_str().unwrap(), "--res", "8", "--spp", "1"])
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stderr.take());
+    let status = child.wait().unwrap();
+    assert!(status.success(), "{status:?}");
+    assert!(img.exists());
+    let _ = std::fs::remove_dir_all(&d);
+}
+
 #[test]
 fn huge_resolution_is_refused_with_an_estimate() {
     let d = temp_dir("huge");

@@ -21,11 +21,11 @@ pub fn run(args: &CompareArgs) -> Result<(), String> {
         b = crop(&b, c)?;
     }
     let c = compare(&a, &b)?;
-    println!("{c}");
+    crate::report::print_stdout(&format!("{c}\n"));
     if let Some(path) = &args.heatmap {
         let map = error_heatmap(&a, &b)?;
         write_image(path, &map, &[]).map_err(|e| e.to_string())?;
-        eprintln!("wrote the error heatmap to {}", path.display());
+        say!("wrote the error heatmap to {}", path.display());
     }
     Ok(())
 }

@@ -1,5 +1,7 @@
 //! `caustica info SCENE`: what a scene contains.
 
+use std::fmt::Write;
+
 use caustica::geometry::ShapeGeometry;
 use caustica::scene::build::{LoadOptions, load_file};
 
@@ -12,11 +14,13 @@ pub fn run(args: &InfoArgs) -> Result<(), Failure> {
     let loaded = load_file(&args.scene, &opts).map_err(Failure::Scene)?;
     let s = &loaded.scene;
     let (w, h) = s.resolution();
-    println!("scene: {}", args.scene.display());
+    let mut out = String::new();
+    let _ = writeln!(out, "scene: {}", args.scene.display());
     let c = &s.camera;
     let p = c.position();
     let f = c.forward();
-    println!(
+    let _ = writeln!(
+        out,
         "camera: {w}×{h}, horizontal fov {:.2}°, at ({:.4}, {:.4}, {:.4}) looking ({:.3}, {:.3}, {:.3}), {} spp ({:?} sampler), filter {:?}",
         (2.0 * c.tan_half.x.atan()).to_degrees(),
         p.x,
@@ -29,15 +33,22 @@ pub fn run(args: &InfoArgs) -> Result<(), Failure> {
         s.sensor.sampler,
         s.sensor.filter
     );
-    println!("integrator: {:?}", s.integrator);
+    let _ = writeln!(out, "integrator: {:?}", s.integrator);
     let b = s.bounds();
-    println!(
+    let _ = writeln!(
+        out,
         "bounds: ({:.4}, {:.4}, {:.4}) to ({:.4}, {:.4}, {:.4})",
         b.min.x, b.min.y, b.min.z, b.max.x, b.max.y, b.max.z
     );
     let tris: usize =
         s.shapes.iter().map(|sh| if let ShapeGeometry::Mesh(m) = &sh.geometry { m.indices.len() } else { 0 }).sum();
-    println!("shapes: {} ({} triangles, {} primitives in the BVH)", s.shapes.len(), tris, s.accel.primitive_count());
+    let _ = writeln!(
+        out,
+        "shapes: {} ({} triangles, {} primitives in the BVH)",
+        s.shapes.len(),
+        tris,
+        s.accel.primitive_count()
+    );
     for sh in &s.shapes {
         let kind = match &sh.geometry {
             ShapeGeometry::Mesh(m) => format!("mesh, {} triangles", m.indices.len()),
@@ -47,26 +58,28 @@ pub fn run(args: &InfoArgs) -> Result<(), Failure> {
         let bsdf = &s.bsdfs[sh.bsdf as usize];
         let bsdf_name = format!("{bsdf:?}");
         let bsdf_name = bsdf_name.split(['(', ' ', '{']).next().unwrap_or("");
-        println!(
+        let _ = writeln!(
+            out,
             "  {:<24} {kind:<28} area {:<12.5} bsdf {bsdf_name}{}",
             sh.name,
             sh.area(),
             if sh.emitter.is_some() { ", emitter" } else { "" }
         );
     }
-    println!("bsdfs: {}", s.bsdfs.len());
-    println!("emitters: {}", s.emitters.len());
+    let _ = writeln!(out, "bsdfs: {}", s.bsdfs.len());
+    let _ = writeln!(out, "emitters: {}", s.emitters.len());
     for e in &s.emitters {
         let pw = e.power(&s.shapes);
-        println!("  {:<12} power ({:.4}, {:.4}, {:.4}) W", e.kind_name(), pw.r, pw.g, pw.b);
+        let _ = writeln!(out, "  {:<12} power ({:.4}, {:.4}, {:.4}) W", e.kind_name(), pw.r, pw.g, pw.b);
     }
     if loaded.warnings.is_empty() {
-        println!("would render: everything");
+        let _ = writeln!(out, "would render: everything");
     } else {
-        println!("would not render as written ({} issues):", loaded.warnings.len());
+        let _ = writeln!(out, "would not render as written ({} issues):", loaded.warnings.len());
         for w in &loaded.warnings {
-            println!("  {w}");
+            let _ = writeln!(out, "  {w}");
         }
     }
+    crate::report::print_stdout(&out);
     Ok(())
 }

@@ -1,5 +1,14 @@
 //! The `caustica` command line: render scenes, compare images, inspect scenes.
 
+/// `eprintln!` that never panics: with standard error closed (`caustica render … 2>&1 | head`)
+/// a message is dropped, and the render goes on to write its image.
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr(), $($arg)*);
+    }};
+}
+
 mod cli;
 mod compare_cmd;
 mod info_cmd;
@@ -25,7 +34,7 @@ fn main() -> ExitCode {
             .or_else(|| info.payload().downcast_ref::<String>().cloned())
             .unwrap_or_default();
         let at = info.location().map(|l| format!(" at {}:{}", l.file(), l.line())).unwrap_or_default();
-        eprintln!(
+        say!(
             "error: internal error{at}: {msg}\n  this is a bug in Caustica; please report it with the scene that caused it"
         );
     }));

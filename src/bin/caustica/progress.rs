@@ -25,7 +25,7 @@ impl Interrupt {
         let _ = ctrlc::set_handler(move || {
             if presses.fetch_add(1, Ordering::SeqCst) == 0 {
                 r.store(true, Ordering::SeqCst);
-                eprintln!("\ninterrupted: finishing the current pass and saving the image (Ctrl-C again to quit now)");
+                say!("\ninterrupted: finishing the current pass and saving the image (Ctrl-C again to quit now)");
             } else {
                 if let Some(m) = WRITING.get() {
                     if let Ok(g) = m.lock() {
@@ -34,7 +34,7 @@ impl Interrupt {
                         }
                     }
                 }
-                eprintln!("\ninterrupted twice: quitting without saving");
+                say!("\ninterrupted twice: quitting without saving");
                 std::process::exit(130);
             }
         });

@@ -104,7 +104,7 @@ pub fn run_builtin(interrupt: &Interrupt) -> Result<bool, Failure> {
         aov: Vec::new(),
         quiet: false,
     };
-    eprintln!("no scene given: rendering the built-in Cornell box (see `caustica --help` for more)");
+    say!("no scene given: rendering the built-in Cornell box (see `caustica --help` for more)");
     let cwd = std::env::current_dir().map_err(|e| format!("cannot determine the current directory: {e}"))?;
     let loaded =
         load_str(BUILTIN_SCENE, &cwd.join("builtin-cornell.xml"), &load_options(&args)).map_err(Failure::Scene)?;
@@ -122,7 +122,7 @@ pub fn run(args: &RenderArgs, interrupt: &Interrupt) -> Result<bool, Failure> {
     let t0 = Instant::now();
     let loaded = load_file(&args.scene, &load_options(args)).map_err(Failure::Scene)?;
     if !args.quiet {
-        eprintln!("loaded {} in {:.2} s", args.scene.display(), t0.elapsed().as_secs_f64());
+        say!("loaded {} in {:.2} s", args.scene.display(), t0.elapsed().as_secs_f64());
     }
     render_loaded(args, loaded, &output, interrupt)
 }
@@ -139,7 +139,7 @@ fn render_loaded(
             report::print_warning(w);
         }
         for p in &unused_integrator_params {
-            eprintln!("note: {p}");
+            say!("note: {p}");
         }
     }
     let (w, h) = scene.resolution();
@@ -159,7 +159,7 @@ fn render_loaded(
     let interrupted = out.interrupted || interrupt.requested.load(Ordering::SeqCst);
     if out.spp == 0 {
         if interrupted {
-            eprintln!("interrupted before the first pass finished: no image was written");
+            say!("interrupted before the first pass finished: no image was written");
             return Ok(false);
         }
         return Err(Failure::Message("the render produced no samples".into()));
@@ -188,17 +188,17 @@ fn render_loaded(
         }
     }
     if out.film.nonfinite_samples() > 0 {
-        eprintln!("warning: {} samples were NaN or infinite and were dropped", out.film.nonfinite_samples());
+        say!("warning: {} samples were NaN or infinite and were dropped", out.film.nonfinite_samples());
     }
     if !args.quiet {
         for n in &out.notes {
-            eprintln!("{n} (prepared in {:.2} s)", out.prepare_time.as_secs_f64());
+            say!("{n} (prepared in {:.2} s)", out.prepare_time.as_secs_f64());
         }
     }
     let secs = out.elapsed.as_secs_f64();
     let status = if interrupted { " (PARTIAL: interrupted)" } else { "" };
     if !args.quiet || interrupted {
-        eprintln!(
+        say!(
             "{w}×{h}, {} spp, {secs:.2} s, {}rays/s{status} → {}",
             out.spp,
             human_rate(out.rays as f64 / secs.max(1e-9)),

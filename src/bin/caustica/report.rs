@@ -45,21 +45,30 @@ pub fn print_scene_error(e: &SceneError) {
         Some(l) => format!("{l}: {}", e.message),
         None => e.message.clone(),
     };
-    eprintln!("{} {head}", styled("1;31", "error:"));
+    say!("{} {head}", styled("1;31", "error:"));
     if let Some(s) = e.location.as_ref().and_then(snippet) {
-        eprintln!("{s}");
+        say!("{s}");
     }
     if let Some(h) = &e.hint {
-        eprintln!("  {} {h}", styled("1;36", "hint:"));
+        say!("  {} {h}", styled("1;36", "hint:"));
     }
 }
 
 /// Prints a warning to stderr.
 pub fn print_warning(w: &SceneWarning) {
-    eprintln!("{} {w}", styled("1;33", "warning:"));
+    say!("{} {w}", styled("1;33", "warning:"));
 }
 
 /// Prints a plain error message to stderr.
 pub fn print_error(msg: &str) {
-    eprintln!("{} {msg}", styled("1;31", "error:"));
+    say!("{} {msg}", styled("1;31", "error:"));
+}
+
+/// Writes a command's results to standard output. A closed pipe (`caustica info … | head`) is
+/// the reader's choice, not an error: the rest is dropped quietly instead of panicking as
+/// `println!` would.
+pub fn print_stdout(text: &str) {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    let _ = out.write_all(text.as_bytes()).and_then(|()| out.flush());
 }
