@@ -168,3 +168,47 @@ fn sppm_agrees_with_path_tracer_in_a_closed_diffuse_box() {
     let blocks = compare(&block_average(img, 4), &block_average(reference, 4)).unwrap();
     assert!(blocks.relmse < 0.003, "4×4 blocks: {blocks}");
 }
+
+/// A closed box whose floor holds a tilted, nearly mirror-like rough metal plate (α = 0.05)
+/// that throws the ceiling light onto the back wall. The photon mapper puts that reflected
+/// light (about a tenth of the image) in the caustic map and final gathering leaves it out; a
+/// mismatch between the two would count it twice or not at all.
+fn box_with_glossy_plate(integrator: &str, alpha: f32) -> String {
+    format!(
+        r#"<scene version="3.0.0">
+            {integrator}
+            <sensor type="perspective"><float name="fov" value="75"/>
+                <transform name="to_world"><lookat origin="0, 0, -2.9" target="0, -0.2, 0" up="0, 1, 0"/></transform>
+                <sampler type="ldsampler"><integer name="sample_count" value="16"/></sampler>
+                <film type="hdrfilm"><integer name="width" value="32"/><integer name="height" value="32"/><rfilter type="box"/></film></sensor>
+            <shape type="cube"><transform name="to_world"><scale value="3"/></transform><boolean name="flip_normals" value="true"/>
+                <bsdf type="diffuse"><rgb name="reflectance" value="0.7, 0.5, 0.3"/></bsdf></shape>
+            <shape type="rectangle"><transform name="to_world"><rotate x="1" angle="-90"/><scale value="2"/><rotate x="1" angle="25"/><translate y="-2.5"/></transform>
+                <bsdf type="roughconductor"><string name="material" value="none"/><float name="alpha" value="{alpha}"/></bsdf></shape>
+            <shape type="rectangle"><transform name="to_world"><rotate x="1" angle="90"/><scale value="0.6"/><translate y="2.99"/></transform>
+                <bsdf type="diffuse"><rgb name="reflectance" value="0"/></bsdf>
+                <emitter type="area"><rgb name="radiance" value="15"/></emitter></shape>
+        </scene>"#
+    )
+}
+
+#[test]
+fn photon_mapper_agrees_with_path_tracer_through_a_near_specular_plate() {
+    // α = 0.05 is near-specular (caustic map); α = 0.3 is ordinary glossy (final gathering)
+    for alpha in [0.05, 0.3] {
+        let pt = load(&box_with_glossy_plate(r#"<integrator type="path"/>"#, alpha)).unwrap();
+        let reference = &render_scene(&pt.scene, 1024, 1, None)[0];
+        let pm = load(&box_with_glossy_plate(
+            r#"<integrator type="photonmapper"><integer name="global_photons" value="200000"/><integer name="caustic_photons" value="200000"/></integrator>"#,
+            alpha,
+        ))
+        .unwrap();
+        let img = &render_scene(&pm.scene, 16, 2, None)[0];
+        let c = compare(img, reference).unwrap();
+        assert!((c.ratio - 1.0).abs() < 0.02, "α = {alpha}: mean ratio {c}");
+        // the back wall's lit band, where the plate's reflection lands
+        let (a, b) = (crop(img, (4, 8, 28, 20)).unwrap(), crop(reference, (4, 8, 28, 20)).unwrap());
+        let band = compare(&a, &b).unwrap();
+        assert!((band.ratio - 1.0).abs() < 0.03, "α = {alpha}: back wall {band}");
+    }
+}

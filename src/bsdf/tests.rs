@@ -278,3 +278,26 @@ fn twosided_mirrors_the_back() {
     let one = Bsdf::Diffuse(Diffuse { reflectance: white() });
     assert!(one.sample(Vec2::ZERO, wi, 0.5, Vec2::new(0.3, 0.3), TransportMode::Radiance).is_none());
 }
+
+#[test]
+fn near_specular_is_a_narrow_glossy_only_lobe() {
+    let metal = |a: f32, b: f32| {
+        Bsdf::RoughConductor(RoughConductor {
+            eta: Rgb::BLACK,
+            k: Rgb::WHITE,
+            distribution: rough(MicrofacetType::Ggx, a, b),
+            specular_reflectance: white(),
+        })
+    };
+    assert!(metal(0.05, 0.05).is_near_specular());
+    assert!(metal(NEAR_SPECULAR_ALPHA, NEAR_SPECULAR_ALPHA).is_near_specular());
+    assert!(!metal(0.3, 0.3).is_near_specular());
+    // anisotropic: wide along one axis is not near-specular
+    assert!(!metal(0.05, 0.3).is_near_specular());
+    assert!(Bsdf::TwoSided(Box::new(metal(0.05, 0.05)), Box::new(metal(0.02, 0.02))).is_near_specular());
+    assert!(!Bsdf::TwoSided(Box::new(metal(0.05, 0.05)), Box::new(metal(0.5, 0.5))).is_near_specular());
+    let diffuse = Bsdf::Diffuse(Diffuse { reflectance: white() });
+    assert!(!diffuse.is_near_specular() && !diffuse.focuses_caustics());
+    assert!(metal(0.05, 0.05).focuses_caustics() && !metal(0.3, 0.3).focuses_caustics());
+    assert!(!Bsdf::Null.focuses_caustics());
+}

@@ -1,7 +1,8 @@
 //! Emission aimed at specular objects for the caustic pass (Jensen's projection maps, with
 //! bounding spheres as the projections).
 //!
-//! Only photons whose first segment hits a specular (delta) surface can become caustic
+//! Only photons whose first segment hits a specular surface (a delta lobe, or near-specular
+//! glossy: [`Bsdf::focuses_caustics`](crate::bsdf::Bsdf::focuses_caustics)) can become caustic
 //! photons, and every such segment points into the cone a specular shape's bounding sphere
 //! subtends from the light. Directions are drawn from a mixture of those cones (weighted by
 //! solid angle) and each photon carries `Le·cos / (pdf_pos · pdf_mix)`: unbiased, with far
@@ -39,10 +40,7 @@ impl CausticTargets {
     /// Collects the specular shapes of `scene`; `None` when aiming would not help (no specular
     /// shape).
     pub fn new(scene: &Scene) -> Option<CausticTargets> {
-        let specular = |s: &Shape| {
-            let b = &scene.bsdfs[s.bsdf as usize];
-            b.lobes().delta && !b.is_null()
-        };
+        let specular = |s: &Shape| scene.bsdfs[s.bsdf as usize].focuses_caustics();
         let mut spheres: Vec<(Vec3, f32)> = scene
             .shapes
             .iter()

@@ -10,7 +10,9 @@
 //!   the surface's scattering albedo (the sampled weight), its power divided by the survival
 //!   probability, which carries colour bleeding without bias.
 //! * Mirrors and glass reflect and refract by their BSDFs (Fresnel decides between the two).
-//! * The **caustic map** holds photons whose path is light → specular⁺ → diffuse (L S⁺ D); it
+//! * The **caustic map** holds photons whose path is light → specular⁺ → diffuse (L S⁺ D),
+//!   where S is a delta lobe or a near-specular glossy BSDF
+//!   ([`Bsdf::is_near_specular`](crate::bsdf::Bsdf::is_near_specular)); it
 //!   has its own pass, which stops when its count is reached, independently of the global one.
 //! * The **global map** holds every other diffuse hit, direct ones (L D) included. Caustic
 //!   photons are left out of it: lookups that need all light add the (denser) caustic map.
@@ -81,7 +83,7 @@ const SAFETY_SEGMENTS: u32 = 256;
 
 /// Traces both maps. Returns `None` when `control` cancels.
 pub fn trace_photons(scene: &Scene, s: &TraceSettings, control: &dyn RenderControl) -> Option<PhotonMaps> {
-    let has_specular = scene.bsdfs.iter().any(|b| b.lobes().delta && !b.is_null());
+    let has_specular = scene.bsdfs.iter().any(|b| b.focuses_caustics());
     let (global, global_emitted) = run_pass(scene, s, Pass::Global, s.global_photons, control)?;
     let (caustic, caustic_emitted) =
         if has_specular { run_pass(scene, s, Pass::Caustic, s.caustic_photons, control)? } else { (Vec::new(), 0) };
@@ -225,7 +227,7 @@ fn trace_one(
     let mut ray = es.ray;
     let max_segments = s.max_segments.unwrap_or(SAFETY_SEGMENTS).min(SAFETY_SEGMENTS);
     let mut depth = 1u32; // segments travelled when the next hit is reached
-    let mut specular_chain = true; // every bounce so far was a delta lobe
+    let mut specular_chain = true; // every bounce so far was a delta lobe or near-specular
     let mut bounced = false;
     let mut null_crossings = 0;
     while depth <= max_segments {
@@ -275,7 +277,7 @@ fn trace_one(
         if !beta.is_finite() {
             return;
         }
-        specular_chain &= bs.delta;
+        specular_chain &= bs.delta || bsdf.is_near_specular();
         bounced = true;
         if pass == Pass::Caustic && !specular_chain {
             // no later hit can be a caustic photon

@@ -37,8 +37,9 @@ pub(super) struct Parts {
 /// The first gather vertex's lobe, for classifying what the gather path finds.
 #[derive(Clone, Copy, Debug)]
 enum Chain {
-    /// Straight from the diffuse vertex's smooth lobe, then only delta bounces: emission here
-    /// is a caustic, which the caustic map already gave.
+    /// Straight from the diffuse vertex's smooth lobe, then only delta or near-specular
+    /// bounces (the photon tracer's caustic chain): emission here, and light sampled at a
+    /// near-specular vertex, is a caustic, which the caustic map already gave.
     Caustic,
     /// Anything else: emission counts (with MIS after smooth bounces).
     Counted,
@@ -383,7 +384,7 @@ impl PhotonMapper {
             segments += 1;
             let hit = scene.intersect(&ray);
             // emission reached along the gather path
-            let counted = !matches!((chain, prev), (Chain::Caustic, Sampled::Specular)) || is_first;
+            let counted = matches!(chain, Chain::Counted) || is_first;
             let Some(h) = hit else {
                 if counted {
                     let l = beta * environment_radiance(scene, ray.d, prev);
@@ -414,7 +415,9 @@ impl PhotonMapper {
                 return;
             }
             let wi = h.wi_local();
-            if lobes.glossy {
+            // light a near-specular surface focuses onto the gathering point is in the caustic map
+            let focusing = matches!(chain, Chain::Caustic) && bsdf.is_near_specular();
+            if lobes.glossy && !focusing {
                 parts.indirect += beta * self.direct_light(scene, &h, 1, 1.0, 1.0, ctx);
             }
             let Some(bs) = bsdf.sample(h.uv, wi, ctx.sampler.next_1d(), ctx.sampler.next_2d(), TransportMode::Radiance)
@@ -426,7 +429,9 @@ impl PhotonMapper {
                 prev = Sampled::Specular;
             } else {
                 prev = Sampled::Smooth { p: h.p, pdf: bs.pdf, n_bsdf: 1.0, n_light: 1.0 };
-                chain = Chain::Counted;
+                if !focusing {
+                    chain = Chain::Counted;
+                }
             }
             is_first = false;
             ray = h.spawn_ray(h.sh.to_world(bs.wo));
