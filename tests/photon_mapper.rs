@@ -3,6 +3,7 @@
 mod common;
 
 use caustica::compare::{block_average, compare, crop};
+use caustica::image_io::Image;
 use common::*;
 
 /// A closed box with coloured walls, a box inside, and a ceiling light; `integrator` is the
@@ -26,17 +27,22 @@ fn closed_box(integrator: &str, res: u32) -> String {
     )
 }
 
+/// Renders `scene(path)` with the path tracer at 1024 spp (seed 1) and `scene(other)` at `spp`
+/// (seed 2): (the estimate, its reference).
+fn against_path_tracer(scene: impl Fn(&str) -> String, path: &str, other: &str, spp: u32) -> (Image, Image) {
+    let reference = render_scene(&load(&scene(path)).unwrap().scene, 1024, 1, None).swap_remove(0);
+    let img = render_scene(&load(&scene(other)).unwrap().scene, spp, 2, None).swap_remove(0);
+    (img, reference)
+}
+
 #[test]
 fn photon_mapper_agrees_with_path_tracer_in_a_closed_diffuse_box() {
-    let res = 32;
-    let pt = load(&closed_box(r#"<integrator type="path"/>"#, res)).unwrap();
-    let reference = &render_scene(&pt.scene, 1024, 1, None)[0];
-    let pm = load(&closed_box(
+    let (img, reference) = &against_path_tracer(
+        |i| closed_box(i, 32),
+        r#"<integrator type="path"/>"#,
         r#"<integrator type="photonmapper"><integer name="global_photons" value="200000"/><integer name="gather_samples" value="512"/></integrator>"#,
-        res,
-    ))
-    .unwrap();
-    let img = &render_scene(&pm.scene, 16, 2, None)[0];
+        16,
+    );
     let c = compare(img, reference).unwrap();
     assert!((c.ratio - 1.0).abs() < 0.02, "mean ratio {c}");
     let blocks = compare(&block_average(img, 4), &block_average(reference, 4)).unwrap();
@@ -47,22 +53,15 @@ fn photon_mapper_agrees_with_path_tracer_in_a_closed_diffuse_box() {
 /// irradiance, the caustic map) must stop at the same path length as the path tracer's.
 #[test]
 fn photon_mapper_honours_a_short_max_depth() {
-    let res = 32;
     for depth in [3, 4] {
-        let pt = load(&closed_box(
+        let (img, reference) = &against_path_tracer(
+            |i| closed_box(i, 32),
             &format!(r#"<integrator type="path"><integer name="max_depth" value="{depth}"/></integrator>"#),
-            res,
-        ))
-        .unwrap();
-        let reference = &render_scene(&pt.scene, 1024, 1, None)[0];
-        let pm = load(&closed_box(
             &format!(
                 r#"<integrator type="photonmapper"><integer name="max_depth" value="{depth}"/><integer name="global_photons" value="200000"/><integer name="gather_samples" value="512"/></integrator>"#
             ),
-            res,
-        ))
-        .unwrap();
-        let img = &render_scene(&pm.scene, 16, 2, None)[0];
+            16,
+        );
         let c = compare(img, reference).unwrap();
         assert!((c.ratio - 1.0).abs() < 0.015, "max_depth {depth}: mean ratio {c}");
     }
@@ -156,13 +155,12 @@ fn normal_test_removes_corner_brightening() {
 
 #[test]
 fn sppm_agrees_with_path_tracer_in_a_closed_diffuse_box() {
-    let res = 32;
-    let pt = load(&closed_box(r#"<integrator type="path"/>"#, res)).unwrap();
-    let reference = &render_scene(&pt.scene, 1024, 1, None)[0];
-    let sppm =
-        load(&closed_box(r#"<integrator type="sppm"><integer name="photon_count" value="100000"/></integrator>"#, res))
-            .unwrap();
-    let img = &render_scene(&sppm.scene, 64, 2, None)[0];
+    let (img, reference) = &against_path_tracer(
+        |i| closed_box(i, 32),
+        r#"<integrator type="path"/>"#,
+        r#"<integrator type="sppm"><integer name="photon_count" value="100000"/></integrator>"#,
+        64,
+    );
     let c = compare(img, reference).unwrap();
     assert!((c.ratio - 1.0).abs() < 0.02, "mean ratio {c}");
     let blocks = compare(&block_average(img, 4), &block_average(reference, 4)).unwrap();
@@ -196,14 +194,12 @@ fn box_with_glossy_plate(integrator: &str, alpha: f32) -> String {
 fn photon_mapper_agrees_with_path_tracer_through_a_near_specular_plate() {
     // α = 0.05 is near-specular (caustic map); α = 0.3 is ordinary glossy (final gathering)
     for alpha in [0.05, 0.3] {
-        let pt = load(&box_with_glossy_plate(r#"<integrator type="path"/>"#, alpha)).unwrap();
-        let reference = &render_scene(&pt.scene, 1024, 1, None)[0];
-        let pm = load(&box_with_glossy_plate(
+        let (img, reference) = &against_path_tracer(
+            |i| box_with_glossy_plate(i, alpha),
+            r#"<integrator type="path"/>"#,
             r#"<integrator type="photonmapper"><integer name="global_photons" value="200000"/><integer name="caustic_photons" value="200000"/></integrator>"#,
-            alpha,
-        ))
-        .unwrap();
-        let img = &render_scene(&pm.scene, 16, 2, None)[0];
+            16,
+        );
         let c = compare(img, reference).unwrap();
         assert!((c.ratio - 1.0).abs() < 0.02, "α = {alpha}: mean ratio {c}");
         // the back wall's lit band, where the plate's reflection lands
