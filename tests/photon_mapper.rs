@@ -6,24 +6,38 @@ use caustica::compare::{block_average, compare, crop};
 use caustica::image_io::Image;
 use common::*;
 
-/// A closed box with coloured walls, a box inside, and a ceiling light; `integrator` is the
-/// `<integrator>` element.
-fn closed_box(integrator: &str, res: u32) -> String {
+/// A closed 6×6×6 box with diffuse walls of reflectance `walls` and a square ceiling light,
+/// seen from `origin` towards `target` at 32² (16 spp, box filter), holding the shapes `inside`;
+/// `integrator` is the `<integrator>` element.
+fn lit_box(integrator: &str, (origin, target, fov): (&str, &str, f32), walls: &str, inside: &str) -> String {
     format!(
         r#"<scene version="3.0.0">
             {integrator}
-            <sensor type="perspective"><float name="fov" value="75"/>
-                <transform name="to_world"><lookat origin="0, 0, -2.9" target="0, -0.2, 0" up="0, 1, 0"/></transform>
+            <sensor type="perspective"><float name="fov" value="{fov}"/>
+                <transform name="to_world"><lookat origin="{origin}" target="{target}" up="0, 1, 0"/></transform>
                 <sampler type="ldsampler"><integer name="sample_count" value="16"/></sampler>
-                <film type="hdrfilm"><integer name="width" value="{res}"/><integer name="height" value="{res}"/><rfilter type="box"/></film></sensor>
-            <bsdf type="twosided" id="white"><bsdf type="diffuse"><rgb name="reflectance" value="0.7"/></bsdf></bsdf>
+                <film type="hdrfilm"><integer name="width" value="32"/><integer name="height" value="32"/><rfilter type="box"/></film></sensor>
             <shape type="cube"><transform name="to_world"><scale value="3"/></transform><boolean name="flip_normals" value="true"/>
-                <bsdf type="diffuse"><rgb name="reflectance" value="0.7, 0.5, 0.3"/></bsdf></shape>
-            <shape type="cube"><transform name="to_world"><scale x="0.8" y="1.2" z="0.8"/><rotate y="1" angle="25"/><translate x="0.8" y="-1.8" z="0.6"/></transform><ref id="white"/></shape>
+                <bsdf type="diffuse"><rgb name="reflectance" value="{walls}"/></bsdf></shape>
+            {inside}
             <shape type="rectangle"><transform name="to_world"><rotate x="1" angle="90"/><scale value="0.6"/><translate y="2.99"/></transform>
                 <bsdf type="diffuse"><rgb name="reflectance" value="0"/></bsdf>
                 <emitter type="area"><rgb name="radiance" value="15"/></emitter></shape>
         </scene>"#
+    )
+}
+
+/// The view into the box from the middle of its front wall.
+const FRONT_VIEW: (&str, &str, f32) = ("0, 0, -2.9", "0, -0.2, 0", 75.0);
+
+/// The closed box with coloured walls and a white box inside.
+fn closed_box(integrator: &str) -> String {
+    lit_box(
+        integrator,
+        FRONT_VIEW,
+        "0.7, 0.5, 0.3",
+        r#"<bsdf type="twosided" id="white"><bsdf type="diffuse"><rgb name="reflectance" value="0.7"/></bsdf></bsdf>
+            <shape type="cube"><transform name="to_world"><scale x="0.8" y="1.2" z="0.8"/><rotate y="1" angle="25"/><translate x="0.8" y="-1.8" z="0.6"/></transform><ref id="white"/></shape>"#,
     )
 }
 
@@ -38,7 +52,7 @@ fn against_path_tracer(scene: impl Fn(&str) -> String, path: &str, other: &str, 
 #[test]
 fn photon_mapper_agrees_with_path_tracer_in_a_closed_diffuse_box() {
     let (img, reference) = &against_path_tracer(
-        |i| closed_box(i, 32),
+        closed_box,
         r#"<integrator type="path"/>"#,
         r#"<integrator type="photonmapper"><integer name="global_photons" value="200000"/><integer name="gather_samples" value="512"/></integrator>"#,
         16,
@@ -55,7 +69,7 @@ fn photon_mapper_agrees_with_path_tracer_in_a_closed_diffuse_box() {
 fn photon_mapper_honours_a_short_max_depth() {
     for depth in [3, 4] {
         let (img, reference) = &against_path_tracer(
-            |i| closed_box(i, 32),
+            closed_box,
             &format!(r#"<integrator type="path"><integer name="max_depth" value="{depth}"/></integrator>"#),
             &format!(
                 r#"<integrator type="photonmapper"><integer name="max_depth" value="{depth}"/><integer name="global_photons" value="200000"/><integer name="gather_samples" value="512"/></integrator>"#
@@ -94,22 +108,7 @@ fn photon_mapper_analytic_sphere() {
 /// search sphere; excluding photons whose normal disagrees, with a cone filter, removes that.
 #[test]
 fn normal_test_removes_corner_brightening() {
-    let corner_scene = |integrator: &str| {
-        format!(
-            r#"<scene version="3.0.0">
-            {integrator}
-            <sensor type="perspective"><float name="fov" value="50"/>
-                <transform name="to_world"><lookat origin="1.2, -1.6, 1.2" target="2.5, -2.8, 2.5" up="0, 1, 0"/></transform>
-                <sampler type="ldsampler"><integer name="sample_count" value="16"/></sampler>
-                <film type="hdrfilm"><integer name="width" value="32"/><integer name="height" value="32"/><rfilter type="box"/></film></sensor>
-            <shape type="cube"><transform name="to_world"><scale value="3"/></transform><boolean name="flip_normals" value="true"/>
-                <bsdf type="diffuse"><rgb name="reflectance" value="0.6"/></bsdf></shape>
-            <shape type="rectangle"><transform name="to_world"><rotate x="1" angle="90"/><scale value="0.6"/><translate y="2.99"/></transform>
-                <bsdf type="diffuse"><rgb name="reflectance" value="0"/></bsdf>
-                <emitter type="area"><rgb name="radiance" value="15"/></emitter></shape>
-        </scene>"#
-        )
-    };
+    let corner_scene = |integrator: &str| lit_box(integrator, ("1.2, -1.6, 1.2", "2.5, -2.8, 2.5", 50.0), "0.6", "");
     // the path tracer's indirect light only: all of it minus paths of two segments
     let full = load(&corner_scene(r#"<integrator type="path"/>"#)).unwrap();
     let direct =
@@ -156,7 +155,7 @@ fn normal_test_removes_corner_brightening() {
 #[test]
 fn sppm_agrees_with_path_tracer_in_a_closed_diffuse_box() {
     let (img, reference) = &against_path_tracer(
-        |i| closed_box(i, 32),
+        closed_box,
         r#"<integrator type="path"/>"#,
         r#"<integrator type="sppm"><integer name="photon_count" value="100000"/></integrator>"#,
         64,
@@ -172,22 +171,11 @@ fn sppm_agrees_with_path_tracer_in_a_closed_diffuse_box() {
 /// light (about a tenth of the image) in the caustic map and final gathering leaves it out; a
 /// mismatch between the two would count it twice or not at all.
 fn box_with_glossy_plate(integrator: &str, alpha: f32) -> String {
-    format!(
-        r#"<scene version="3.0.0">
-            {integrator}
-            <sensor type="perspective"><float name="fov" value="75"/>
-                <transform name="to_world"><lookat origin="0, 0, -2.9" target="0, -0.2, 0" up="0, 1, 0"/></transform>
-                <sampler type="ldsampler"><integer name="sample_count" value="16"/></sampler>
-                <film type="hdrfilm"><integer name="width" value="32"/><integer name="height" value="32"/><rfilter type="box"/></film></sensor>
-            <shape type="cube"><transform name="to_world"><scale value="3"/></transform><boolean name="flip_normals" value="true"/>
-                <bsdf type="diffuse"><rgb name="reflectance" value="0.7, 0.5, 0.3"/></bsdf></shape>
-            <shape type="rectangle"><transform name="to_world"><rotate x="1" angle="-90"/><scale value="2"/><rotate x="1" angle="25"/><translate y="-2.5"/></transform>
-                <bsdf type="roughconductor"><string name="material" value="none"/><float name="alpha" value="{alpha}"/></bsdf></shape>
-            <shape type="rectangle"><transform name="to_world"><rotate x="1" angle="90"/><scale value="0.6"/><translate y="2.99"/></transform>
-                <bsdf type="diffuse"><rgb name="reflectance" value="0"/></bsdf>
-                <emitter type="area"><rgb name="radiance" value="15"/></emitter></shape>
-        </scene>"#
-    )
+    let plate = format!(
+        r#"<shape type="rectangle"><transform name="to_world"><rotate x="1" angle="-90"/><scale value="2"/><rotate x="1" angle="25"/><translate y="-2.5"/></transform>
+            <bsdf type="roughconductor"><string name="material" value="none"/><float name="alpha" value="{alpha}"/></bsdf></shape>"#
+    );
+    lit_box(integrator, FRONT_VIEW, "0.7, 0.5, 0.3", &plate)
 }
 
 #[test]
