@@ -208,3 +208,23 @@ fn shared_scenes_load() {
         );
     }
 }
+
+/// A shape without a BSDF is diffuse with reflectance 0.5, except a light, which reflects
+/// nothing (Mitsuba 3's rule; a grey light would add its own reflection of the scene).
+#[test]
+fn shapes_without_a_bsdf_get_mitsubas_defaults() {
+    let xml = format!(
+        r#"<scene version="3.0.0">{}
+            <shape type="sphere"><emitter type="area"><rgb name="radiance" value="1"/></emitter></shape>
+            <shape type="rectangle"/>
+        </scene>"#,
+        sensor("0, 0, -5", "0, 0, 0", 40.0, 8, 1)
+    );
+    let scene = load(&xml).unwrap().scene;
+    let reflectance = |i: usize| match &scene.bsdfs[scene.shapes[i].bsdf as usize] {
+        Bsdf::Diffuse(d) => d.reflectance.clone(),
+        other => panic!("expected a diffuse default, got {other:?}"),
+    };
+    assert!(matches!(reflectance(0), Texture::Constant(c) if c == Rgb::BLACK));
+    assert!(matches!(reflectance(1), Texture::Constant(c) if c == Rgb::splat(0.5)));
+}

@@ -147,6 +147,7 @@ pub(crate) struct Builder<'n> {
     pub shapes: Vec<Shape>,
     pub emitters: Vec<Emitter>,
     default_bsdf: Option<u32>,
+    default_emitter_bsdf: Option<u32>,
     /// Bytes of mesh data loaded so far (for the memory estimate).
     pub mesh_bytes: u64,
 }
@@ -167,6 +168,7 @@ impl<'n> Builder<'n> {
             shapes: Vec::new(),
             emitters: Vec::new(),
             default_bsdf: None,
+            default_emitter_bsdf: None,
             mesh_bytes: 0,
         }
     }
@@ -307,11 +309,14 @@ impl<'n> Builder<'n> {
         Ok(t)
     }
 
-    /// The BSDF for shapes that have none: Mitsuba's default, diffuse with reflectance 0.5.
-    pub fn default_bsdf(&mut self) -> u32 {
-        *self.default_bsdf.get_or_insert_with(|| {
+    /// The BSDF for shapes that have none, as in Mitsuba 3: diffuse with reflectance 0.5, or
+    /// black for a shape that carries an area emitter (a light reflects nothing).
+    pub fn default_bsdf(&mut self, emitter: bool) -> u32 {
+        let (slot, reflectance) =
+            if emitter { (&mut self.default_emitter_bsdf, 0.0) } else { (&mut self.default_bsdf, 0.5) };
+        *slot.get_or_insert_with(|| {
             self.bsdfs.push(Bsdf::Diffuse(crate::bsdf::Diffuse {
-                reflectance: Texture::Constant(crate::math::Rgb::splat(0.5)),
+                reflectance: Texture::Constant(crate::math::Rgb::splat(reflectance)),
             }));
             (self.bsdfs.len() - 1) as u32
         })

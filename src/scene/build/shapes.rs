@@ -101,11 +101,11 @@ pub(super) fn build_shape<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRe
     if bsdfs.len() > 1 {
         return Err(SceneError::at(ErrorKind::InvalidValue, bsdfs[1].loc, "a shape can have only one BSDF"));
     }
+    let ems = children.take_class(ObjectClass::Emitter);
     let bsdf = match bsdfs.first() {
         Some(c) => b.bsdf_index(*c)?,
-        None => b.default_bsdf(),
+        None => b.default_bsdf(!ems.is_empty()),
     };
-    let ems = children.take_class(ObjectClass::Emitter);
     if ems.len() > 1 {
         return Err(SceneError::at(ErrorKind::InvalidValue, ems[1].loc, "a shape can carry only one emitter"));
     }
