@@ -13,9 +13,51 @@ pub struct MeshData {
     pub indices: Vec<[u32; 3]>,
 }
 
+/// Largest face index magnitude accepted: meshes are indexed with `u32`.
+const MAX_FACE_INDEX: u64 = u32::MAX as u64;
+
+/// Refuses face indices that `tobj` would turn into out-of-range or wrapped-around offsets (it
+/// multiplies them by 3 unchecked: a panic in debug builds, found by fuzzing): index 0, a
+/// relative (negative) index reaching before the first vertex, texture coordinate or normal
+/// declared so far, or one beyond [`MAX_FACE_INDEX`]. The message names the line. Malformed
+/// tokens are left to `tobj`'s own errors. Cost: O(file size).
+fn check_face_indices(bytes: &[u8]) -> Result<(), String> {
+    const KINDS: [&str; 3] = ["vertex", "texture coordinate", "normal"];
+    let mut declared = [0i64; 3]; // v, vt, vn lines so far
+    for (n, line) in bytes.split(|&c| c == b'\n').enumerate() {
+        let mut tokens = line.split(|c| c.is_ascii_whitespace()).filter(|t| !t.is_empty());
+        match tokens.next() {
+            Some(b"v") => declared[0] += 1,
+            Some(b"vt") => declared[1] += 1,
+            Some(b"vn") => declared[2] += 1,
+            Some(b"f") => {
+                for token in tokens {
+                    for (k, part) in token.split(|&c| c == b'/').enumerate().take(3) {
+                        let Some(v) = std::str::from_utf8(part).ok().and_then(|t| t.parse::<i64>().ok()) else {
+                            continue;
+                        };
+                        let bad = v == 0 || v.unsigned_abs() > MAX_FACE_INDEX || (v < 0 && declared[k] + v < 0);
+                        if bad {
+                            return Err(format!(
+                                "line {}: face {} index {v} is out of range ({} declared before it)",
+                                n + 1,
+                                KINDS[k],
+                                declared[k]
+                            ));
+                        }
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+    Ok(())
+}
+
 /// Parses OBJ text. Cost: O(file size). Materials (`mtllib`) are ignored: BSDFs come from the
 /// scene.
 pub fn parse_obj(bytes: &[u8], flip_tex_coords: bool) -> Result<MeshData, String> {
+    check_face_indices(bytes)?;
     let opts = tobj::LoadOptions { single_index: true, triangulate: true, ignore_points: true, ignore_lines: true };
     let mut reader = std::io::BufReader::new(bytes);
     let (models, _) = tobj::load_obj_buf(&mut reader, &opts, |_| Ok(Default::default()))
