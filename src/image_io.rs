@@ -177,10 +177,11 @@ pub fn decode_pfm(bytes: &[u8]) -> Result<Image, String> {
         return Err("bad PFM scale".into());
     }
     let data_start = pos + 1;
-    let n = width as u64 * height as u64 * channels as u64;
+    // the pixel count first: u32::MAX² × 3 would overflow u64
     if width == 0 || height == 0 || width as u64 * height as u64 > MAX_DECODED_PIXELS {
         return Err(format!("unsupported PFM size {width}×{height}"));
     }
+    let n = width as u64 * height as u64 * channels as u64;
     let needed = n as usize * 4;
     if bytes.len() < data_start + needed {
         return Err(format!("PFM data truncated: {} of {needed} bytes", bytes.len().saturating_sub(data_start)));
