@@ -1,15 +1,18 @@
-use super::fresnel::{fresnel_dielectric, fresnel_diffuse_reflectance, reflect_about, reflect_local};
+use super::fresnel::{fresnel_dielectric, fresnel_diffuse_reflectance, reflect_about, reflect_local, refract_about};
 use super::{BsdfSample, Lobes, Microfacet, TransportMode};
+use rayon::prelude::*;
+
 use crate::math::{INV_PI, Rgb, Vec2, Vec3, warp};
 use crate::texture::Texture;
 
 /// Shared state of the plastic models: a dielectric coating over a Lambertian base, with the
 /// internal scattering between them in closed form (Mitsuba's `plastic` / `roughplastic`).
+/// `fdr_int` is the coating's hemispherical reflectance from inside.
 #[derive(Clone, Debug)]
-struct Coating {
+pub(super) struct Coating {
     eta: f32,
     inv_eta2: f32,
-    fdr_int: f32,
+    pub(super) fdr_int: f32,
     specular_sampling_weight: f32,
     nonlinear: bool,
 }
@@ -35,13 +38,16 @@ impl Coating {
         if ps + pd > 0.0 { ps / (ps + pd) } else { 0.0 }
     }
 
-    /// The diffuse base as seen through the coating, times `|cos θo|`.
+    /// The base's reflectance after internal reflections between it and the coating.
+    fn base(&self, base: Rgb) -> Rgb {
+        if self.nonlinear { base.map(|c| c / (1.0 - c * self.fdr_int)) } else { base / (1.0 - self.fdr_int) }
+    }
+
+    /// The diffuse base as seen through a smooth coating, times `|cos θo|`.
     fn diffuse(&self, base: Rgb, wi: Vec3, wo: Vec3) -> Rgb {
         let (f_i, ..) = fresnel_dielectric(wi.z, self.eta);
         let (f_o, ..) = fresnel_dielectric(wo.z, self.eta);
-        let base =
-            if self.nonlinear { base.map(|c| c / (1.0 - c * self.fdr_int)) } else { base / (1.0 - self.fdr_int) };
-        base * (INV_PI * self.inv_eta2 * wo.z * (1.0 - f_i) * (1.0 - f_o))
+        self.base(base) * (INV_PI * self.inv_eta2 * wo.z * (1.0 - f_i) * (1.0 - f_o))
     }
 }
 
@@ -50,7 +56,7 @@ impl Coating {
 pub struct Plastic {
     pub diffuse_reflectance: Texture,
     pub specular_reflectance: Texture,
-    coating: Coating,
+    pub(super) coating: Coating,
 }
 
 impl Plastic {
@@ -98,18 +104,58 @@ impl Plastic {
     }
 }
 
-/// Rough plastic: a microfacet coating over a diffuse base. The base's attenuation uses the
-/// smooth interface's Fresnel transmittance (Mitsuba tabulates the rough one; the two differ by
-/// a few percent at high roughness and grazing angles).
+/// Directions at which [`RoughPlastic`] tabulates its coating's transmittance: `cos θ` from 0
+/// to 1 in 63 equal steps (Mitsuba's resolution, so that the two agree closely).
+const ROUGH_TRANSMITTANCE_RES: usize = 64;
+
+/// Rough plastic: a microfacet coating over a diffuse base (Mitsuba's `roughplastic`). Light
+/// reaching the base is attenuated by the rough interface's transmittance (the fraction its
+/// microfacets refract and do not shadow), tabulated over `cos θ` at construction;
+/// the base's internal reflections use the rough interface's hemispherical reflectance seen
+/// from inside. With a white base these matter: the smooth interface's Fresnel terms would be
+/// 3 % too bright at α = 0.05.
 #[derive(Clone, Debug)]
 pub struct RoughPlastic {
     pub diffuse_reflectance: Texture,
     pub specular_reflectance: Texture,
     pub distribution: Microfacet,
-    coating: Coating,
+    pub(super) coating: Coating,
+    external_transmittance: Box<[f32; ROUGH_TRANSMITTANCE_RES]>,
+}
+
+/// What a rough dielectric interface (relative index `eta`) passes on of light arriving at
+/// `cos θ = mu`: `(reflected, transmitted)` fractions, by stratified visible-normal sampling
+/// (F·G1 and (1 − F)·G1 of the scattered direction per sample). The two add up to less than
+/// one: shadowing loses some light. Cost: `n`² distribution samples.
+fn rough_interface(distribution: &Microfacet, mu: f32, eta: f32, n: usize) -> (f32, f32) {
+    let visible = Microfacet::new(distribution.kind, distribution.alpha_u, distribution.alpha_v, true);
+    let wi = Vec3::new((1.0 - mu * mu).max(0.0).sqrt(), 0.0, mu);
+    let (mut reflected, mut transmitted) = (0.0f64, 0.0f64);
+    for i in 0..n {
+        for j in 0..n {
+            let u = Vec2::new((i as f32 + 0.5) / n as f32, (j as f32 + 0.5) / n as f32);
+            let (m, pdf) = visible.sample(wi, u);
+            if !(pdf > 0.0) {
+                continue;
+            }
+            let (f, cos_t, _, eta_ti) = fresnel_dielectric(wi.dot(m), eta);
+            let wr = reflect_about(wi, m);
+            if wr.z > 0.0 {
+                reflected += (f * visible.g1(wr, m)) as f64;
+            }
+            let wt = refract_about(wi, m, cos_t, eta_ti);
+            if f < 1.0 && wt.z < 0.0 {
+                transmitted += ((1.0 - f) * visible.g1(wt, m)) as f64;
+            }
+        }
+    }
+    let count = (n * n) as f64;
+    ((reflected / count) as f32, (transmitted / count) as f32)
 }
 
 impl RoughPlastic {
+    /// Builds the BSDF and its transmittance table. Cost: about 4·10⁶ distribution samples
+    /// (0.3 s of one core, spread over all), once per material.
     pub fn new(
         eta: f32,
         distribution: Microfacet,
@@ -117,16 +163,45 @@ impl RoughPlastic {
         specular_reflectance: Texture,
         nonlinear: bool,
     ) -> RoughPlastic {
-        let coating = Coating::new(eta, &diffuse_reflectance, &specular_reflectance, nonlinear);
-        RoughPlastic { diffuse_reflectance, specular_reflectance, distribution, coating }
+        let mut coating = Coating::new(eta, &diffuse_reflectance, &specular_reflectance, nonlinear);
+        let mu = |i: usize| (i as f32 / (ROUGH_TRANSMITTANCE_RES - 1) as f32).max(1e-6);
+        // from outside the integrand is smooth; from inside total internal reflection makes it
+        // jump, which needs the finer grid (within 0.1 % of Mitsuba's internal reflectance)
+        let external_transmittance =
+            Box::new(std::array::from_fn(|i| rough_interface(&distribution, mu(i), eta, 32).1));
+        // hemispherical reflectance from inside, as Mitsuba averages it over the same directions
+        let internal: f32 = (0..ROUGH_TRANSMITTANCE_RES)
+            .into_par_iter()
+            .map(|i| rough_interface(&distribution, mu(i), 1.0 / eta, 256).0 * mu(i))
+            .collect::<Vec<f32>>()
+            .iter()
+            .sum::<f32>()
+            / ROUGH_TRANSMITTANCE_RES as f32;
+        coating.fdr_int = 2.0 * internal;
+        RoughPlastic { diffuse_reflectance, specular_reflectance, distribution, coating, external_transmittance }
+    }
+
+    /// The coating's transmittance at `cos θ = mu`, interpolated in the table.
+    #[inline]
+    pub(super) fn transmittance(&self, mu: f32) -> f32 {
+        let x = mu.clamp(0.0, 1.0) * (ROUGH_TRANSMITTANCE_RES - 1) as f32;
+        let i = (x as usize).min(ROUGH_TRANSMITTANCE_RES - 2);
+        let w = x - i as f32;
+        (1.0 - w) * self.external_transmittance[i] + w * self.external_transmittance[i + 1]
+    }
+
+    /// The diffuse base seen through the rough coating, times `cos θo`.
+    #[inline]
+    fn diffuse(&self, uv: Vec2, wi: Vec3, wo: Vec3) -> Rgb {
+        let (t_i, t_o) = (self.transmittance(wi.z), self.transmittance(wo.z));
+        self.coating.base(self.diffuse_reflectance.eval(uv)) * (INV_PI * self.coating.inv_eta2 * wo.z * t_i * t_o)
     }
 
     pub(super) fn sample(&self, uv: Vec2, wi: Vec3, u1: f32, u2: Vec2, mode: TransportMode) -> Option<BsdfSample> {
         if wi.z <= 0.0 {
             return None;
         }
-        let (f_i, ..) = fresnel_dielectric(wi.z, self.coating.eta);
-        let ps = self.coating.prob_specular(f_i);
+        let ps = self.coating.prob_specular(1.0 - self.transmittance(wi.z));
         let wo = if u1 < ps {
             let (m, pdf_m) = self.distribution.sample(wi, u2);
             if !(pdf_m > 0.0) {
@@ -152,7 +227,7 @@ impl RoughPlastic {
             return Rgb::BLACK;
         }
         let m = (wi + wo).normalize_or_zero();
-        let mut value = self.coating.diffuse(self.diffuse_reflectance.eval(uv), wi, wo);
+        let mut value = self.diffuse(uv, wi, wo);
         if m != Vec3::ZERO {
             let d = self.distribution.d(m);
             let g = self.distribution.g(wi, wo, m);
@@ -166,8 +241,7 @@ impl RoughPlastic {
         if wi.z <= 0.0 || wo.z <= 0.0 {
             return 0.0;
         }
-        let (f_i, ..) = fresnel_dielectric(wi.z, self.coating.eta);
-        let ps = self.coating.prob_specular(f_i);
+        let ps = self.coating.prob_specular(1.0 - self.transmittance(wi.z));
         let m = (wi + wo).normalize_or_zero();
         let spec = if m != Vec3::ZERO { self.distribution.pdf(wi, m) / (4.0 * wo.dot(m)) } else { 0.0 };
         ps * spec + (1.0 - ps) * warp::cosine_hemisphere_pdf(wo)

@@ -301,3 +301,26 @@ fn near_specular_is_a_narrow_glossy_only_lobe() {
     assert!(metal(0.05, 0.05).focuses_caustics() && !metal(0.3, 0.3).focuses_caustics());
     assert!(!Bsdf::Null.focuses_caustics());
 }
+
+/// A nearly smooth rough-plastic coating must transmit what a smooth interface transmits and
+/// reflect internally what smooth Fresnel gives on the same directions.
+#[test]
+fn rough_plastic_coating_tables_approach_the_smooth_interface() {
+    let eta = 1.5;
+    let smooth = RoughPlastic::new(eta, rough(MicrofacetType::Ggx, 0.002, 0.002), white(), white(), false);
+    for mu in [1.0f32, 0.8, 0.5, 0.3] {
+        let expected = 1.0 - fresnel::fresnel_dielectric(mu, eta).0;
+        let t = smooth.transmittance(mu);
+        assert!((t - expected).abs() < 2e-3, "cos θ = {mu}: transmittance {t}, smooth {expected}");
+    }
+    // Mitsuba's average over 64 evenly spaced cosines, with smooth Fresnel
+    let mu = |i: usize| (i as f32 / 63.0).max(1e-6);
+    let fdr = 2.0 * (0..64).map(|i| fresnel::fresnel_dielectric(mu(i), 1.0 / eta).0 * mu(i)).sum::<f32>() / 64.0;
+    let internal = smooth.coating.fdr_int;
+    assert!((internal - fdr).abs() < 0.003 * fdr, "internal reflectance {internal}, smooth {fdr}");
+    let rough_coat = RoughPlastic::new(eta, rough(MicrofacetType::Ggx, 0.5, 0.5), white(), white(), false);
+    for mu in [0.0f32, 0.2, 0.6, 1.0] {
+        let t = rough_coat.transmittance(mu);
+        assert!((0.0..=1.0).contains(&t), "cos θ = {mu}: transmittance {t}");
+    }
+}
