@@ -4,8 +4,8 @@
      light with no BSDF and a constant sky. Written for no test in particular; its first
      comparison against Mitsuba 3 found two conventions Caustica had wrong (a light without a
      BSDF must reflect nothing, and roughplastic's coating must be tabulated for the rough
-     interface: together +5.5 %). README.md says how to make its reference and what the
-     photon mapper still gets wrong here. -->
+     interface: together +5.5 %), and that the photon mapper lost light on objects smaller than
+     its lookup radius. README.md says how to make its reference. -->
 <scene version="0.6.0">
     <integrator type="path">
         <integer name="maxDepth" value="-1"/>

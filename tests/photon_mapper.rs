@@ -196,3 +196,34 @@ fn photon_mapper_agrees_with_path_tracer_through_a_near_specular_plate() {
         assert!((band.ratio - 1.0).abs() < 0.03, "α = {alpha}: back wall {band}");
     }
 }
+
+/// Spheres much smaller than the photon lookup radius (here 0.08 against 0.26), on a white
+/// floor: no photon disc lies on such a sphere, so estimates there would lose most of the
+/// light the floor throws up at them. Final gathering must light them by sampling instead.
+fn box_with_small_spheres(integrator: &str) -> String {
+    let mut spheres = String::new();
+    for i in 0..5 {
+        for j in 0..5 {
+            let (x, z, y) = (-0.8 + 0.4 * i as f32, -0.8 + 0.4 * j as f32, -2.9 + 0.1 * ((i + j) % 3) as f32);
+            spheres += &format!(
+                r#"<shape type="sphere"><float name="radius" value="0.08"/><point name="center" x="{x}" y="{y}" z="{z}"/>
+                    <bsdf type="diffuse"><rgb name="reflectance" value="0.8, 0.3, 0.2"/></bsdf></shape>"#
+            );
+        }
+    }
+    lit_box(integrator, ("0, -1.9, -2.2", "0, -2.9, 0", 50.0), "0.9", &spheres)
+}
+
+#[test]
+fn photon_mapper_lights_objects_smaller_than_its_lookup_radius() {
+    let (img, reference) = &against_path_tracer(
+        box_with_small_spheres,
+        r#"<integrator type="path"/>"#,
+        r#"<integrator type="photonmapper"><integer name="global_photons" value="200000"/></integrator>"#,
+        16,
+    );
+    let c = compare(img, reference).unwrap();
+    // reading the photon maps on the spheres left the image 1.9 % dark (relMSE 0.0017)
+    assert!((c.ratio - 1.0).abs() < 0.01, "mean ratio {c}");
+    assert!(c.relmse < 0.0013, "{c}");
+}

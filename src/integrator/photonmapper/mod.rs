@@ -159,6 +159,9 @@ pub struct PhotonMapper {
     pub(crate) glossy: Budget,
     /// Photon depth cap for `max_depth` (`u32::MAX` when unlimited).
     pub(crate) depth_limit: u32,
+    /// Per shape: smaller than the global lookup radius (bounding-sphere radius below it), so
+    /// that no photon estimate on it can have a disc that lies on the surface.
+    pub(crate) small_shapes: Vec<bool>,
 }
 
 /// Levels of depth-resolved precomputed irradiance kept for a finite `max_depth`: one per
@@ -210,7 +213,9 @@ impl PhotonMapper {
             &caustic_lookup,
             |p, n, d, r| shade::probe_edge(scene, p, n, d, r),
         );
+        let small_shapes = scene.shapes.iter().map(|s| s.bounds().bounding_sphere().1 < global_lookup.r_max).collect();
         Some(PhotonMapper {
+            small_shapes,
             config: config.clone(),
             maps,
             irradiance,

@@ -407,8 +407,13 @@ impl PhotonMapper {
             let bsdf = scene.bsdf(&h);
             let lobes = bsdf.lobes();
             if lobes.diffuse {
-                if short_bounces > 0 && h.t < self.global_lookup.r_max {
-                    self.short_gather_hit(scene, &h, segments, beta, short_bounces - 1, ctx, parts);
+                // a photon disc would reach over the edge between the two surfaces, or beyond
+                // an object smaller than the disc: light one more bounce by sampling instead
+                let small = self.small_shapes.get(h.shape as usize).copied().unwrap_or(false);
+                if small || (short_bounces > 0 && h.t < self.global_lookup.r_max) {
+                    // small objects do not use up the budget: their photons are never read
+                    let left = if small { short_bounces } else { short_bounces - 1 };
+                    self.short_gather_hit(scene, &h, segments, beta, left, ctx, parts);
                 } else {
                     parts.indirect += beta * self.photon_radiance(scene, &h, segments);
                 }
