@@ -317,9 +317,9 @@ impl PhotonMapper {
         }
     }
 
-    /// Shades a diffuse gather hit that is too close to the gathering point for a photon
-    /// estimate (whose disc would reach over the edge between the two surfaces): light
-    /// sampling, the caustic map, and one more gather ray.
+    /// Shades a diffuse gather hit where a photon estimate would be wrong: too close to the
+    /// gathering point (its disc would reach over the edge between the two surfaces), or on an
+    /// object smaller than the disc. Light sampling, the caustic map, and one more gather ray.
     #[allow(clippy::too_many_arguments)]
     fn short_gather_hit(
         &self,
