@@ -9,10 +9,10 @@ use crate::texture::Texture;
 /// internal scattering between them in closed form (Mitsuba's `plastic` / `roughplastic`).
 /// `fdr_int` is the coating's hemispherical reflectance from inside.
 #[derive(Clone, Debug)]
-pub(super) struct Coating {
+struct Coating {
     eta: f32,
     inv_eta2: f32,
-    pub(super) fdr_int: f32,
+    fdr_int: f32,
     specular_sampling_weight: f32,
     nonlinear: bool,
 }
@@ -56,7 +56,7 @@ impl Coating {
 pub struct Plastic {
     pub diffuse_reflectance: Texture,
     pub specular_reflectance: Texture,
-    pub(super) coating: Coating,
+    coating: Coating,
 }
 
 impl Plastic {
@@ -119,7 +119,7 @@ pub struct RoughPlastic {
     pub diffuse_reflectance: Texture,
     pub specular_reflectance: Texture,
     pub distribution: Microfacet,
-    pub(super) coating: Coating,
+    coating: Coating,
     external_transmittance: Box<[f32; ROUGH_TRANSMITTANCE_RES]>,
 }
 
@@ -188,6 +188,13 @@ impl RoughPlastic {
         let i = (x as usize).min(ROUGH_TRANSMITTANCE_RES - 2);
         let w = x - i as f32;
         (1.0 - w) * self.external_transmittance[i] + w * self.external_transmittance[i + 1]
+    }
+
+    /// The coating's hemispherical reflectance seen from inside (what the base's internal
+    /// reflections use).
+    #[cfg(test)]
+    pub(super) fn internal_reflectance(&self) -> f32 {
+        self.coating.fdr_int
     }
 
     /// The diffuse base seen through the rough coating, times `cos θo`.

@@ -316,7 +316,7 @@ fn rough_plastic_coating_tables_approach_the_smooth_interface() {
     // Mitsuba's average over 64 evenly spaced cosines, with smooth Fresnel
     let mu = |i: usize| (i as f32 / 63.0).max(1e-6);
     let fdr = 2.0 * (0..64).map(|i| fresnel::fresnel_dielectric(mu(i), 1.0 / eta).0 * mu(i)).sum::<f32>() / 64.0;
-    let internal = smooth.coating.fdr_int;
+    let internal = smooth.internal_reflectance();
     assert!((internal - fdr).abs() < 0.003 * fdr, "internal reflectance {internal}, smooth {fdr}");
     let rough_coat = RoughPlastic::new(eta, rough(MicrofacetType::Ggx, 0.5, 0.5), white(), white(), false);
     for mu in [0.0f32, 0.2, 0.6, 1.0] {
