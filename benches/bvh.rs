@@ -12,11 +12,12 @@ use caustica::math::{Ray, Transform, Vec2, Vec3, warp};
 use caustica::sampler::Pcg32;
 use caustica::scene::Scene;
 use caustica::scene::build::{LoadOptions, load_file};
+use caustica::sensor::Sensor;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 
 const RAYS: usize = 65_536;
 
-fn shared_scenes() -> Vec<(&'static str, Scene)> {
+fn shared_scenes() -> Vec<(&'static str, Scene, Sensor)> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/scenes");
     let list = [
         ("cornell-box", "cornell-box/scene.xml"),
@@ -25,19 +26,21 @@ fn shared_scenes() -> Vec<(&'static str, Scene)> {
         ("veach-mis", "veach-mis/scene.xml"),
     ];
     let opts = LoadOptions { integrator: Some("path".into()), resolution: Some((256, None)), ..Default::default() };
-    list.iter().filter_map(|(name, file)| load_file(&root.join(file), &opts).ok().map(|l| (*name, l.scene))).collect()
+    list.iter()
+        .filter_map(|(name, file)| load_file(&root.join(file), &opts).ok().map(|l| (*name, l.scene, l.sensor)))
+        .collect()
 }
 
 /// Camera rays through a jittered grid, and bounce rays: cosine-distributed from the first
 /// hits (incoherent, as path tracing and photon tracing produce).
-fn ray_sets(scene: &Scene) -> (Vec<Ray>, Vec<Ray>) {
-    let (w, h) = scene.resolution();
+fn ray_sets(scene: &Scene, sensor: &Sensor) -> (Vec<Ray>, Vec<Ray>) {
+    let (w, h) = sensor.resolution();
     let mut rng = Pcg32::new(7, 7);
     let mut camera = Vec::with_capacity(RAYS);
     let mut bounce = Vec::with_capacity(RAYS);
     while camera.len() < RAYS {
         let p = Vec2::new(rng.next_f32() * w as f32, rng.next_f32() * h as f32);
-        let r = scene.camera_ray(p, Vec2::ZERO);
+        let r = sensor.ray(p, Vec2::ZERO);
         camera.push(r);
         if let Some(si) = scene.intersect(&r) {
             let d = si.sh.to_world(warp::square_to_cosine_hemisphere(rng.next_vec2()));
@@ -50,7 +53,7 @@ fn ray_sets(scene: &Scene) -> (Vec<Ray>, Vec<Ray>) {
     (camera, bounce)
 }
 
-fn triangle_soup() -> Scene {
+fn triangle_soup() -> (Scene, Sensor) {
     let mut rng = Pcg32::new(1, 1);
     let mut p = Vec::new();
     let mut idx = Vec::new();
@@ -72,12 +75,12 @@ fn triangle_soup() -> Scene {
     let xml = r#"<scene version="3.0.0"><sensor type="perspective"><float name="fov" value="60"/>
         <transform name="to_world"><lookat origin="0, 0, -30" target="0, 0, 0" up="0, 1, 0"/></transform></sensor>
         <emitter type="point"/></scene>"#;
-    let base = caustica::scene::build::load_str(xml, Path::new("soup.xml"), &LoadOptions::default()).unwrap().scene;
-    Scene::new(shapes, vec![caustica::bsdf::Bsdf::Null], vec![], base.camera, base.sensor, base.integrator)
+    let base = caustica::scene::build::load_str(xml, Path::new("soup.xml"), &LoadOptions::default()).unwrap();
+    (Scene::new(shapes, vec![caustica::bsdf::Bsdf::Null], vec![]), base.sensor)
 }
 
-fn bench_accel(c: &mut Criterion, name: &str, scene: &Scene) {
-    let (camera, bounce) = ray_sets(scene);
+fn bench_accel(c: &mut Criterion, name: &str, scene: &Scene, sensor: &Sensor) {
+    let (camera, bounce) = ray_sets(scene, sensor);
     let accel: &Accel = &scene.accel;
     let mut g = c.benchmark_group(format!("bvh/{name} ({} prims)", accel.primitive_count()));
     g.throughput(Throughput::Elements(RAYS as u64));
@@ -93,11 +96,11 @@ fn bench_accel(c: &mut Criterion, name: &str, scene: &Scene) {
 }
 
 fn benches(c: &mut Criterion) {
-    for (name, scene) in shared_scenes() {
-        bench_accel(c, name, &scene);
+    for (name, scene, sensor) in shared_scenes() {
+        bench_accel(c, name, &scene, &sensor);
     }
-    let soup = triangle_soup();
-    bench_accel(c, "triangle-soup", &soup);
+    let (soup, sensor) = triangle_soup();
+    bench_accel(c, "triangle-soup", &soup, &sensor);
     let mut g = c.benchmark_group("bvh build");
     g.sample_size(10);
     g.bench_function("triangle soup, 200k", |b| b.iter(|| Accel::build(&soup.shapes).primitive_count()));

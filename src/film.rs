@@ -1,9 +1,16 @@
 //! Sample accumulation with reconstruction filters, in tiles that are merged in a fixed order
 //! so that images are bit-identical at any thread count.
 //!
-//! Each sample is splatted with filter weight `w` into every pixel within the filter radius;
-//! a pixel's value is `Σ w·L / Σ w` (Mitsuba 3's image block). Sample positions are uniform in
-//! their pixel.
+//! Two kinds of contribution reach a film:
+//!
+//! * **pixel samples** (camera paths): each is spread with filter weight `w` over the pixels
+//!   within the filter radius, and a pixel's value is `Σ w·L / Σ w` (Mitsuba 3's image block).
+//!   Sample positions are uniform in their pixel.
+//! * **splats** (light paths that reach the lens at arbitrary film positions): each adds
+//!   `w·C / ∫w` to the pixels around it, and the developed image adds the splat sums times a
+//!   scale the integrator sets (`W·H / light paths` for light tracing). Workers collect splats
+//!   in their own [`SplatList`]s, which the integrator merges in a fixed order, so splatted
+//!   images are thread-count independent too.
 
 use crate::math::{Rgb, Vec2};
 
@@ -40,6 +47,27 @@ impl Filter {
             Filter::Mitchell { .. } => 2.0,
             Filter::Lanczos { lobes } => lobes as f32,
         }
+    }
+
+    /// `∫ w(x) dx` of the 1D weight over its support (the 2D filter's integral is its square).
+    pub fn integral_1d(&self) -> f64 {
+        let r = self.radius() as f64;
+        let n = 4096;
+        let h = 2.0 * r / n as f64;
+        // Simpson's rule; the kinks of box and tent at their ends are resolved finely enough
+        let mut sum = 0.0;
+        for i in 0..=n {
+            let x = -r + i as f64 * h;
+            let c = if i == 0 || i == n {
+                1.0
+            } else if i % 2 == 1 {
+                4.0
+            } else {
+                2.0
+            };
+            sum += c * self.eval_1d(x as f32) as f64;
+        }
+        if *self == Filter::Box { 1.0 } else { sum * h / 3.0 }
     }
 
     /// Separable 1D weight at offset `x` from a pixel centre.
@@ -86,6 +114,78 @@ impl Filter {
                 }
             }
         }
+    }
+}
+
+/// Draws film offsets from a pixel centre with density proportional to `|w(x)·w(y)|`
+/// (filter importance sampling), for integrators that estimate a pixel's filtered value as a
+/// plain average of samples (SPPM's visible points). A sample's `weight` is the filter's sign
+/// times `∫|w| / ∫w`, 1 for the non-negative filters. The 1D density is tabulated on 1024 bins
+/// and sampled exactly within each bin's linear piece. Build: O(1024); sample: O(log 1024).
+#[derive(Clone, Debug)]
+pub struct FilterSampler {
+    filter: Filter,
+    radius: f32,
+    /// `|w|` at the bin edges, and the CDF over bins of the trapezoid areas.
+    values: Vec<f32>,
+    cdf: Vec<f32>,
+    /// `∫|w| / ∫w` in 1D.
+    ratio: f32,
+}
+
+const FILTER_BINS: usize = 1024;
+
+impl FilterSampler {
+    /// A sampler for `filter`.
+    pub fn new(filter: Filter) -> FilterSampler {
+        let radius = filter.radius();
+        let h = 2.0 * radius / FILTER_BINS as f32;
+        let values: Vec<f32> = (0..=FILTER_BINS).map(|i| filter.eval_1d(-radius + i as f32 * h).abs()).collect();
+        let mut cdf = Vec::with_capacity(FILTER_BINS + 1);
+        cdf.push(0.0f32);
+        let mut acc = 0.0f64;
+        let mut signed = 0.0f64;
+        for i in 0..FILTER_BINS {
+            acc += 0.5 * (values[i] + values[i + 1]) as f64 * h as f64;
+            let mid = filter.eval_1d(-radius + (i as f32 + 0.5) * h) as f64;
+            signed += mid * h as f64;
+            cdf.push(acc as f32);
+        }
+        let total = acc.max(1e-30) as f32;
+        for c in &mut cdf {
+            *c /= total;
+        }
+        let ratio = if signed.abs() > 1e-30 { (acc / signed) as f32 } else { 1.0 };
+        FilterSampler { filter, radius, values, cdf, ratio }
+    }
+
+    fn sample_1d(&self, u: f32) -> (f32, f32) {
+        if self.filter == Filter::Box {
+            return (u - 0.5, 1.0);
+        }
+        let i = self.cdf.partition_point(|&c| c <= u).saturating_sub(1).min(FILTER_BINS - 1);
+        let h = 2.0 * self.radius / FILTER_BINS as f32;
+        let (a, b) = (self.values[i], self.values[i + 1]);
+        // invert the linear density a + (b − a)·t on [0, 1] for the remaining mass
+        let span = (self.cdf[i + 1] - self.cdf[i]).max(1e-30);
+        let v = ((u - self.cdf[i]) / span).clamp(0.0, 1.0);
+        let t = if (b - a).abs() < 1e-6 * (a + b).max(1e-30) {
+            v
+        } else {
+            let disc = a * a + (b * b - a * a) * v;
+            ((disc.max(0.0).sqrt() - a) / (b - a)).clamp(0.0, 1.0)
+        };
+        let x = -self.radius + (i as f32 + t) * h;
+        let sign = if self.filter.eval_1d(x) < 0.0 { -1.0 } else { 1.0 };
+        (x, sign * self.ratio)
+    }
+
+    /// An offset from the pixel centre (pixels) and its weight, for `u` uniform in `[0, 1)²`.
+    #[inline]
+    pub fn sample(&self, u: Vec2) -> (Vec2, f32) {
+        let (x, wx) = self.sample_1d(u.x);
+        let (y, wy) = self.sample_1d(u.y);
+        (Vec2::new(x, y), wx * wy)
     }
 }
 
@@ -189,7 +289,54 @@ pub struct Film {
     pub filter: Filter,
     layers: usize,
     data: Vec<f64>,
+    /// Splat sums of the image layer, RGB per pixel (empty until the first splat).
+    splats: Vec<f64>,
+    splat_scale: f64,
     nonfinite: u64,
+}
+
+/// Contributions at arbitrary film positions collected by one worker, for
+/// [`Film::add_splats`]. Memory: 20 bytes a splat.
+#[derive(Clone, Debug, Default)]
+pub struct SplatList {
+    splats: Vec<(Vec2, Rgb)>,
+    nonfinite: u64,
+}
+
+impl SplatList {
+    /// An empty list.
+    pub fn new() -> SplatList {
+        SplatList::default()
+    }
+
+    /// Adds a contribution `c` at film position `pos` (pixels). Non-finite values are counted
+    /// and dropped.
+    #[inline]
+    pub fn add(&mut self, pos: Vec2, c: Rgb) {
+        if !c.is_finite() || !pos.is_finite() {
+            self.nonfinite += 1;
+            return;
+        }
+        if !c.is_black() {
+            self.splats.push((pos, c));
+        }
+    }
+
+    /// Number of splats held.
+    pub fn len(&self) -> usize {
+        self.splats.len()
+    }
+
+    /// True when the list holds no splat.
+    pub fn is_empty(&self) -> bool {
+        self.splats.is_empty()
+    }
+
+    /// Forgets every splat (keeps the allocation).
+    pub fn clear(&mut self) {
+        self.splats.clear();
+        self.nonfinite = 0;
+    }
 }
 
 impl Film {
@@ -201,7 +348,69 @@ impl Film {
     /// An empty film with `layers` colour layers.
     pub fn new(width: u32, height: u32, layers: usize, filter: Filter) -> Film {
         let n = width as usize * height as usize * (3 * layers + 1);
-        Film { width, height, filter, layers, data: vec![0.0; n], nonfinite: 0 }
+        Film { width, height, filter, layers, data: vec![0.0; n], splats: Vec::new(), splat_scale: 1.0, nonfinite: 0 }
+    }
+
+    /// Adds a worker's splats (in the list's order; merge lists in a fixed order for
+    /// reproducible images). Each splat `C` at `p` adds `w(p − c)·C / ∫w` to every pixel centre
+    /// `c` within the filter's radius. Cost: O(splats · filter footprint).
+    pub fn add_splats(&mut self, list: &SplatList) {
+        self.nonfinite += list.nonfinite;
+        if list.splats.is_empty() {
+            return;
+        }
+        if self.splats.is_empty() {
+            self.splats = vec![0.0; self.width as usize * self.height as usize * 3];
+        }
+        let (w, h) = (self.width as i32, self.height as i32);
+        if self.filter == Filter::Box {
+            for &(p, c) in &list.splats {
+                let (x, y) = (p.x.floor() as i32, p.y.floor() as i32);
+                if x < 0 || y < 0 || x >= w || y >= h {
+                    continue;
+                }
+                let o = (y as usize * w as usize + x as usize) * 3;
+                self.splats[o] += c.r as f64;
+                self.splats[o + 1] += c.g as f64;
+                self.splats[o + 2] += c.b as f64;
+            }
+            return;
+        }
+        let norm = 1.0 / self.filter.integral_1d().powi(2);
+        let r = self.filter.radius();
+        for &(p, c) in &list.splats {
+            let xa = ((p.x - r - 0.5).ceil() as i32).max(0);
+            let xb = ((p.x + r - 0.5).floor() as i32).min(w - 1);
+            let ya = ((p.y - r - 0.5).ceil() as i32).max(0);
+            let yb = ((p.y + r - 0.5).floor() as i32).min(h - 1);
+            for y in ya..=yb {
+                let wy = self.filter.eval_1d(p.y - (y as f32 + 0.5)) as f64;
+                if wy == 0.0 {
+                    continue;
+                }
+                for x in xa..=xb {
+                    let wt = wy * self.filter.eval_1d(p.x - (x as f32 + 0.5)) as f64 * norm;
+                    if wt == 0.0 {
+                        continue;
+                    }
+                    let o = (y as usize * w as usize + x as usize) * 3;
+                    self.splats[o] += wt * c.r as f64;
+                    self.splats[o + 1] += wt * c.g as f64;
+                    self.splats[o + 2] += wt * c.b as f64;
+                }
+            }
+        }
+    }
+
+    /// The factor splat sums are multiplied by when the image is developed (for light tracing:
+    /// pixels over light paths traced).
+    pub fn set_splat_scale(&mut self, scale: f64) {
+        self.splat_scale = scale;
+    }
+
+    /// True when some splat has been added.
+    pub fn has_splats(&self) -> bool {
+        !self.splats.is_empty()
     }
 
     /// Number of colour layers.
@@ -243,18 +452,24 @@ impl Film {
         self.nonfinite
     }
 
-    /// The normalised image of `layer`: `Σ w·L / Σ w` per pixel (black where no weight).
+    /// The developed image of `layer`: `Σ w·L / Σ w` per pixel (black where no weight), plus,
+    /// for the image layer (0), the splats times their scale. Never NaN or infinite.
     pub fn develop(&self, layer: usize) -> Vec<Rgb> {
         let stride = 3 * self.layers + 1;
+        let splats = layer == 0 && !self.splats.is_empty();
         self.data
             .chunks_exact(stride)
-            .map(|p| {
+            .enumerate()
+            .map(|(i, p)| {
                 let w = p[stride - 1];
-                if w == 0.0 {
-                    return Rgb::BLACK;
+                let mut c =
+                    if w == 0.0 { [0.0; 3] } else { [p[3 * layer] / w, p[3 * layer + 1] / w, p[3 * layer + 2] / w] };
+                if splats {
+                    for (k, v) in c.iter_mut().enumerate() {
+                        *v += self.splats[3 * i + k] * self.splat_scale;
+                    }
                 }
-                let c =
-                    Rgb::new((p[3 * layer] / w) as f32, (p[3 * layer + 1] / w) as f32, (p[3 * layer + 2] / w) as f32);
+                let c = Rgb::new(c[0] as f32, c[1] as f32, c[2] as f32);
                 if c.is_finite() { c } else { Rgb::BLACK }
             })
             .collect()
@@ -319,6 +534,72 @@ mod tests {
         }
         film.merge(&t);
         assert!(film.develop(0).iter().all(|c| c.is_finite()));
+    }
+
+    #[test]
+    fn splats_keep_their_mass_under_every_filter() {
+        for f in
+            [Filter::Box, Filter::Tent { radius: 1.0 }, Filter::Gaussian { stddev: 0.5 }, Filter::Lanczos { lobes: 2 }]
+        {
+            let mut film = Film::new(16, 16, 1, f);
+            let mut list = SplatList::new();
+            let mut rng = crate::sampler::Pcg32::new(1, 2);
+            for _ in 0..1000 {
+                // away from the border, so that no weight falls off the image
+                list.add(Vec2::new(4.0 + 8.0 * rng.next_f32(), 4.0 + 8.0 * rng.next_f32()), Rgb::splat(1.0));
+            }
+            film.add_splats(&list);
+            film.set_splat_scale(0.5);
+            let total: f64 = film.develop(0).iter().map(|c| c.r as f64).sum();
+            assert!((total - 500.0).abs() < 5.0, "{f:?}: {total}");
+        }
+    }
+
+    #[test]
+    fn filter_sampling_follows_the_filter() {
+        // chi-square of sampled offsets against the filter's own 1D density on 20 bins
+        for f in [
+            Filter::Tent { radius: 1.0 },
+            Filter::Gaussian { stddev: 0.5 },
+            Filter::Mitchell { b: 1.0 / 3.0, c: 1.0 / 3.0 },
+        ] {
+            let fs = FilterSampler::new(f);
+            let r = f.radius();
+            let bins = 20;
+            let n = 200_000;
+            let mut counts = vec![0f64; bins];
+            let mut rng = crate::sampler::Pcg32::new(9, 9);
+            let mut mean_w = 0.0f64;
+            for _ in 0..n {
+                let (o, w) = fs.sample(rng.next_vec2());
+                assert!(o.x.abs() <= r + 1e-4 && o.y.abs() <= r + 1e-4);
+                let b = (((o.x + r) / (2.0 * r)) * bins as f32).clamp(0.0, bins as f32 - 1.0) as usize;
+                counts[b] += 1.0;
+                mean_w += w as f64 / n as f64;
+            }
+            // E[weight] over the |w| density is ∫w/∫|w| · ∫|w|/∫w = 1 (2D: the square of 1D)
+            assert!((mean_w - 1.0).abs() < 0.02, "{f:?}: mean weight {mean_w}");
+            let total_abs: f64 = (0..10_000)
+                .map(|i| f.eval_1d(-r + (i as f32 + 0.5) * 2.0 * r / 10_000.0).abs() as f64 * 2.0 * r as f64 / 10_000.0)
+                .sum();
+            let mut chi2 = 0.0;
+            for (b, &c) in counts.iter().enumerate() {
+                let lo = -r + b as f32 * 2.0 * r / bins as f32;
+                let mass: f64 = (0..500)
+                    .map(|i| {
+                        f.eval_1d(lo + (i as f32 + 0.5) * 2.0 * r / (bins as f32 * 500.0)).abs() as f64 * 2.0 * r as f64
+                            / (bins as f64 * 500.0)
+                    })
+                    .sum::<f64>()
+                    / total_abs;
+                let e = mass * n as f64;
+                if e > 5.0 {
+                    chi2 += (c - e) * (c - e) / e;
+                }
+            }
+            // 19 degrees of freedom: p = 1e-4 at about 50
+            assert!(chi2 < 50.0, "{f:?}: chi² {chi2}");
+        }
     }
 
     #[test]

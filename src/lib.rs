@@ -12,7 +12,6 @@
 
 pub mod accel;
 pub mod bsdf;
-pub mod camera;
 pub mod compare;
 pub mod film;
 pub mod geometry;
@@ -25,5 +24,7 @@ pub mod render;
 pub mod resources;
 pub mod sampler;
 pub mod scene;
+pub mod sensor;
+pub mod session;
 pub mod stats;
 pub mod texture;

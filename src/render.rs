@@ -1,61 +1,210 @@
-//! The render driver: samples the image in passes of whole samples per pixel, tiles in
-//! parallel, with progress reporting, cancellation and a time budget.
-//!
-//! Pass sizes are a fixed function of the sample count and every sample's random numbers
-//! depend only on (seed, pixel, sample index), and tiles are merged in a fixed order, so the
-//! image is bit-identical for any thread count. An interrupted render keeps every finished pass.
+//! What every integrator's render loop shares: the caller's [`RenderControl`] (progress,
+//! cancellation, a look at the image between passes), the [`Budget`] a render fills (samples,
+//! seconds, or both), the [`PassPlanner`] that turns a budget into passes, and the
+//! [`RenderOutput`]. Nothing here knows a particular integrator; the integrators own their loops
+//! ([`crate::integrator`]).
 
-use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
-use rayon::prelude::*;
-
 use crate::film::Film;
-use crate::integrator::{Integrator, IntegratorConfig, MAX_LAYERS, SampleContext};
-use crate::math::{Rgb, Vec2};
-use crate::sampler::Sampler;
-use crate::scene::Scene;
 
-/// How the caller follows and steers a render. The library calls these from worker threads.
+/// How the caller follows and steers a render. `progress` and `cancelled` are called from
+/// worker threads; `pass_finished` from the thread that called the render, between passes.
 pub trait RenderControl: Sync {
-    /// Work done so far in the current stage (`done` of `total` units, e.g. samples).
+    /// Work done so far in the current stage (`done` of `total` units; `total` 0 when the
+    /// stage's length is not known, as in a render with only a time budget).
     fn progress(&self, _stage: Stage, _done: u64, _total: u64) {}
-    /// Polled between tiles; returning true stops the render after keeping finished passes.
+    /// Polled between units of work; returning true stops the render, which keeps the passes
+    /// it finished.
     fn cancelled(&self) -> bool {
         false
     }
+    /// A pass has been merged into `film`; `status` says what the image holds so far.
+    fn pass_finished(&self, _film: &Film, _status: &PassStatus) {}
 }
 
 /// Stages reported to [`RenderControl::progress`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Stage {
-    /// Tracing photons (units: photons emitted).
+    /// Tracing photons (units: photons stored, or emitted for progressive passes).
     Photons,
-    /// Rendering the image (units: pixel samples).
+    /// Building photon kd-trees (units: trees).
+    PhotonTree,
+    /// Precomputing irradiance at photon positions (units: points).
+    Irradiance,
+    /// Rendering the image (units: pixel samples, light paths or iterations, see
+    /// [`PassStatus::unit`]).
     Render,
+}
+
+impl Stage {
+    /// A short label for progress displays.
+    pub fn label(&self) -> &'static str {
+        match self {
+            Stage::Photons => "photons",
+            Stage::PhotonTree => "kd-tree",
+            Stage::Irradiance => "irradiance",
+            Stage::Render => "render",
+        }
+    }
+}
+
+/// What a film holds after a pass.
+#[derive(Clone, Debug)]
+pub struct PassStatus {
+    /// Passes merged so far.
+    pub passes: u32,
+    /// Samples per pixel (or iterations, or light paths per pixel) the image holds.
+    pub samples: u32,
+    /// What `samples` counts: "spp", "iterations" or "light paths per pixel".
+    pub unit: &'static str,
+    /// Photons traced so far (0 for integrators without photons).
+    pub photons: u64,
+    /// Time since the render started.
+    pub elapsed: Duration,
 }
 
 /// A control that reports nothing and never cancels.
 pub struct Silent;
 impl RenderControl for Silent {}
 
-/// Settings of one render.
+/// How much a render may do: samples per pixel (iterations, for progressive integrators),
+/// seconds, or both (whichever is reached first ends it). With neither, the scene's sample
+/// count applies (see [`Budget::or_samples`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Budget {
+    pub samples: Option<u32>,
+    pub time: Option<Duration>,
+}
+
+impl Budget {
+    /// A budget of `n` samples per pixel.
+    pub fn samples(n: u32) -> Budget {
+        Budget { samples: Some(n.max(1)), time: None }
+    }
+
+    /// A budget of `seconds`.
+    pub fn seconds(seconds: f64) -> Budget {
+        Budget { samples: None, time: Some(Duration::from_secs_f64(seconds.max(0.0))) }
+    }
+
+    /// This budget, with `n` samples when it sets neither samples nor time.
+    pub fn or_samples(self, n: u32) -> Budget {
+        if self.samples.is_none() && self.time.is_none() { Budget::samples(n) } else { self }
+    }
+}
+
+/// Settings of one render: its budget, seed and worker threads.
 #[derive(Clone, Debug)]
-pub struct RenderOptions {
-    /// Samples per pixel (the most that will be taken under a time budget).
-    pub spp: u32,
+pub struct RenderJob {
+    pub budget: Budget,
     pub seed: u64,
     /// Worker threads; `None` uses every core.
     pub threads: Option<usize>,
-    /// Stop at the first pass boundary after this much time.
-    pub time_limit: Option<Duration>,
-    /// Tile edge in pixels.
-    pub tile_size: u32,
 }
 
-impl Default for RenderOptions {
-    fn default() -> Self {
-        RenderOptions { spp: 16, seed: 0, threads: None, time_limit: None, tile_size: 32 }
+impl RenderJob {
+    /// A render of `spp` samples per pixel with `seed` on every core.
+    pub fn samples(spp: u32, seed: u64) -> RenderJob {
+        RenderJob { budget: Budget::samples(spp), seed, threads: None }
+    }
+}
+
+/// The most samples a render with only a time budget takes (its passes stop at the deadline
+/// long before this).
+pub const UNBOUNDED_SAMPLES: u32 = 1 << 24;
+
+/// Turns a [`Budget`] into passes. With a sample budget the pass sizes are a fixed function of
+/// the count (1, 1, 2, 4, … doubling up to `max_pass`, then `max_pass` at a time), so an image
+/// does not depend on timing. With a time budget each pass is sized from the measured cost of
+/// the previous ones so that the render ends close to the deadline, and none starts that would
+/// end more than half a pass after it.
+#[derive(Clone, Debug)]
+pub struct PassPlanner {
+    start: Instant,
+    budget: Budget,
+    max_pass: u32,
+    nominal: u32,
+    done: u32,
+    passes: u32,
+    /// Seconds per unit measured over the finished passes (after the first).
+    per_unit: Option<f64>,
+    timed_units: u32,
+    timed_secs: f64,
+}
+
+impl PassPlanner {
+    /// A planner for `budget`, counting time from `start`, with passes of at most `max_pass`
+    /// units.
+    pub fn new(budget: Budget, start: Instant, max_pass: u32) -> PassPlanner {
+        PassPlanner {
+            start,
+            budget,
+            max_pass: max_pass.max(1),
+            nominal: 1,
+            done: 0,
+            passes: 0,
+            per_unit: None,
+            timed_units: 0,
+            timed_secs: 0.0,
+        }
+    }
+
+    /// The most units this budget can take.
+    pub fn limit(&self) -> u32 {
+        self.budget.samples.unwrap_or(UNBOUNDED_SAMPLES)
+    }
+
+    /// Units finished so far.
+    pub fn done(&self) -> u32 {
+        self.done
+    }
+
+    /// Passes finished so far.
+    pub fn passes(&self) -> u32 {
+        self.passes
+    }
+
+    /// Size of the next pass, or `None` when the budget is spent. The first pass always runs.
+    pub fn next_pass(&mut self) -> Option<u32> {
+        let left = self.limit().saturating_sub(self.done);
+        if left == 0 {
+            return None;
+        }
+        let mut n = self.nominal.min(left).min(self.max_pass);
+        if let Some(limit) = self.budget.time {
+            if self.done > 0 {
+                let remaining = limit.as_secs_f64() - self.start.elapsed().as_secs_f64();
+                let per = self.per_unit.unwrap_or(f64::INFINITY);
+                if remaining <= 0.0 || remaining < 0.5 * per {
+                    return None;
+                }
+                if per.is_finite() && per > 0.0 {
+                    n = n.min(((remaining / per).floor() as u32).max(1));
+                }
+            }
+        }
+        Some(n.max(1))
+    }
+
+    /// Records a finished pass of `units` that took `secs`.
+    pub fn finished(&mut self, units: u32, secs: f64) {
+        self.done += units;
+        self.passes += 1;
+        if self.passes == 1 {
+            self.per_unit = Some(secs / units.max(1) as f64);
+        } else {
+            // the first pass carries warm-up costs (caches, page faults): time the others
+            self.timed_units += units;
+            self.timed_secs += secs;
+            self.per_unit = Some(self.timed_secs / self.timed_units.max(1) as f64);
+            self.nominal = (self.nominal * 2).min(self.max_pass);
+        }
+    }
+
+    /// Time since the render started.
+    pub fn elapsed(&self) -> Duration {
+        self.start.elapsed()
     }
 }
 
@@ -64,34 +213,54 @@ pub struct RenderOutput {
     pub film: Film,
     /// Names of the film's layers (the image first).
     pub layer_names: Vec<&'static str>,
-    /// Samples per pixel in the film.
-    pub spp: u32,
-    /// True when cancelled before reaching the requested sample count.
+    /// Samples per pixel (iterations, light paths per pixel) the image holds.
+    pub samples: u32,
+    /// What `samples` counts ("spp", "iterations", "light paths per pixel").
+    pub unit: &'static str,
+    /// Passes merged.
+    pub passes: u32,
+    /// Photons traced (0 when the integrator traces none).
+    pub photons: u64,
+    /// True when cancelled before the budget was spent.
     pub interrupted: bool,
     /// Rays traced.
     pub rays: u64,
     /// Wall-clock time of the render.
     pub elapsed: Duration,
-    /// Time spent preparing the integrator (tracing photons).
+    /// Time spent before the first pass (tracing photon maps).
     pub prepare_time: Duration,
-    /// One-line summaries of what preparation built (photon maps and their sizes).
+    /// One-line summaries of what the integrator built (photon maps and their sizes).
     pub notes: Vec<String>,
 }
 
-/// Pass sizes: 1, 1, 2, 4, … doubling up to 16, then 16 at a time, summing to `spp`.
-pub fn pass_schedule(spp: u32) -> Vec<u32> {
-    let mut passes = Vec::new();
-    let mut done = 0u32;
-    let mut next = 1u32;
-    while done < spp {
-        let n = next.min(spp - done);
-        passes.push(n);
-        done += n;
-        if passes.len() > 1 {
-            next = (next * 2).min(16);
+impl RenderOutput {
+    /// An output holding `film` and nothing rendered yet.
+    pub fn empty(film: Film, layer_names: Vec<&'static str>, unit: &'static str) -> RenderOutput {
+        RenderOutput {
+            film,
+            layer_names,
+            samples: 0,
+            unit,
+            passes: 0,
+            photons: 0,
+            interrupted: false,
+            rays: 0,
+            elapsed: Duration::ZERO,
+            prepare_time: Duration::ZERO,
+            notes: Vec::new(),
         }
     }
-    passes
+
+    /// The status to report after a pass.
+    pub fn status(&self, start: Instant) -> PassStatus {
+        PassStatus {
+            passes: self.passes,
+            samples: self.samples,
+            unit: self.unit,
+            photons: self.photons,
+            elapsed: start.elapsed(),
+        }
+    }
 }
 
 /// Runs `f` on a pool of `threads` workers (or the global pool).
@@ -105,137 +274,46 @@ pub fn with_threads<T: Send>(threads: Option<usize>, f: impl FnOnce() -> T + Sen
     }
 }
 
-/// Renders `scene` with the integrator `config` (usually `scene.integrator`): prepares it (for
-/// the photon mapper: traces the photon maps), then samples the image.
-pub fn render(
-    scene: &Scene,
-    config: &IntegratorConfig,
-    opts: &RenderOptions,
-    control: &dyn RenderControl,
-) -> RenderOutput {
-    if let IntegratorConfig::Sppm(c) = config {
-        return with_threads(opts.threads, || crate::integrator::sppm::render(scene, c, opts, control));
-    }
-    with_threads(opts.threads, || {
-        let start = Instant::now();
-        let layer_names = config.layer_names();
-        match Integrator::prepare(config, scene, opts.seed, opts.spp, control) {
-            Some(integrator) => {
-                let prepare_time = start.elapsed();
-                let mut out = render_in_pool(scene, &integrator, layer_names, opts, control, start);
-                out.prepare_time = prepare_time;
-                out.notes = integrator.notes();
-                out
-            }
-            None => {
-                let (w, h) = scene.resolution();
-                let film = Film::new(w, h, layer_names.len(), scene.sensor.filter);
-                RenderOutput {
-                    film,
-                    layer_names,
-                    spp: 0,
-                    interrupted: true,
-                    rays: 0,
-                    elapsed: start.elapsed(),
-                    prepare_time: start.elapsed(),
-                    notes: Vec::new(),
-                }
-            }
-        }
-    })
-}
-
-fn render_in_pool(
-    scene: &Scene,
-    integrator: &Integrator,
-    layer_names: Vec<&'static str>,
-    opts: &RenderOptions,
-    control: &dyn RenderControl,
-    start: Instant,
-) -> RenderOutput {
-    let (w, h) = scene.resolution();
-    let mut film = Film::new(w, h, layer_names.len(), scene.sensor.filter);
-    let ts = opts.tile_size.max(1);
-    let tiles: Vec<(u32, u32)> =
-        (0..h.div_ceil(ts)).flat_map(|ty| (0..w.div_ceil(ts)).map(move |tx| (tx * ts, ty * ts))).collect();
-    let total = w as u64 * h as u64 * opts.spp as u64;
-    let done = AtomicU64::new(0);
-    let rays = AtomicU64::new(0);
-    let mut spp_done = 0u32;
-    let mut interrupted = false;
-    for pass in pass_schedule(opts.spp) {
-        if let Some(limit) = opts.time_limit {
-            if start.elapsed() >= limit && spp_done > 0 {
-                break;
-            }
-        }
-        let first = spp_done;
-        let results: Vec<Option<crate::film::FilmTile>> = tiles
-            .par_iter()
-            .map(|&(x0, y0)| {
-                if control.cancelled() {
-                    return None;
-                }
-                let (x1, y1) = ((x0 + ts).min(w), (y0 + ts).min(h));
-                let mut tile = film.tile(x0, y0, x1, y1);
-                let mut sampler = Sampler::new(scene.sensor.sampler, opts.seed);
-                let mut ctx = SampleContext { sampler: &mut sampler, rays: 0, sample_index: 0 };
-                let mut values = [Rgb::BLACK; MAX_LAYERS];
-                let n_layers = layer_names.len();
-                for y in y0..y1 {
-                    for x in x0..x1 {
-                        let pixel = y as u64 * w as u64 + x as u64;
-                        for s in first..first + pass {
-                            ctx.sampler.start(pixel, s);
-                            ctx.sample_index = s;
-                            let film_pos = Vec2::new(x as f32, y as f32) + ctx.sampler.next_2d();
-                            let u_lens = ctx.sampler.next_2d();
-                            let ray = scene.camera_ray(film_pos, u_lens);
-                            values[..n_layers].fill(Rgb::BLACK);
-                            integrator.li(scene, &ray, &mut ctx, &mut values[..n_layers]);
-                            tile.add_sample(film_pos, &values[..n_layers]);
-                        }
-                    }
-                }
-                rays.fetch_add(ctx.rays, Ordering::Relaxed);
-                let n = (x1 - x0) as u64 * (y1 - y0) as u64 * pass as u64;
-                let d = done.fetch_add(n, Ordering::Relaxed) + n;
-                control.progress(Stage::Render, d, total);
-                Some(tile)
-            })
-            .collect();
-        if results.iter().any(|t| t.is_none()) {
-            interrupted = true;
-            break;
-        }
-        for t in results.iter().flatten() {
-            film.merge(t);
-        }
-        spp_done += pass;
-    }
-    RenderOutput {
-        film,
-        layer_names,
-        spp: spp_done,
-        interrupted,
-        rays: rays.load(Ordering::Relaxed),
-        elapsed: start.elapsed(),
-        prepare_time: Duration::ZERO,
-        notes: Vec::new(),
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
+    fn sizes(spp: u32, max_pass: u32) -> Vec<u32> {
+        let mut p = PassPlanner::new(Budget::samples(spp), Instant::now(), max_pass);
+        let mut v = Vec::new();
+        while let Some(n) = p.next_pass() {
+            v.push(n);
+            p.finished(n, 0.0);
+        }
+        v
+    }
+
     #[test]
-    fn schedule_sums_and_is_deterministic() {
+    fn sample_budgets_give_fixed_passes() {
         for spp in [1u32, 2, 7, 64, 1000] {
-            let s = pass_schedule(spp);
+            let s = sizes(spp, 16);
             assert_eq!(s.iter().sum::<u32>(), spp);
             assert!(s.iter().all(|p| (1..=16).contains(p)));
         }
-        assert_eq!(pass_schedule(8), vec![1, 1, 2, 4]);
+        assert_eq!(sizes(8, 16), vec![1, 1, 2, 4]);
+        assert_eq!(sizes(40, 16), vec![1, 1, 2, 4, 8, 16, 8]);
+    }
+
+    #[test]
+    fn time_budgets_end_near_the_deadline() {
+        // simulated passes of 10 ms per unit against a 1 s budget: the planner's clock is the
+        // real one, so simulate by starting it in the past
+        let budget = Budget { samples: None, time: Some(Duration::from_secs(1)) };
+        let start = Instant::now() - Duration::from_millis(900);
+        let mut p = PassPlanner::new(budget, start, 16);
+        p.finished(1, 0.01);
+        p.finished(1, 0.01);
+        // 100 ms left at 10 ms a unit: at most 10 units
+        let n = p.next_pass().unwrap();
+        assert!((1..=10).contains(&n), "{n}");
+        let late = Instant::now() - Duration::from_millis(1001);
+        let mut p = PassPlanner::new(budget, late, 16);
+        p.finished(1, 0.01);
+        assert_eq!(p.next_pass(), None);
     }
 }

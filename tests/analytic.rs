@@ -22,7 +22,7 @@ fn point_light_in_diffuse_sphere_gives_unit_radiance() {
         sensor("0, 0, 0.3", "0, 0, 1", 60.0, 8, 1)
     );
     let loaded = load(&xml).unwrap();
-    let img = &render_scene(&loaded.scene, 1024, 1, None)[0];
+    let img = &render_scene(&loaded, 1024, 1, None)[0];
     for (i, p) in img.pixels.iter().enumerate() {
         for c in p.to_array() {
             assert!((c - 1.0).abs() < 0.025, "pixel {i}: radiance {p:?}, expected 1");
@@ -48,7 +48,7 @@ fn emissive_furnace_sphere() {
         sensor("0.5, 0.2, 0", "0, 0, 1", 80.0, 8, 1)
     );
     let loaded = load(&xml).unwrap();
-    let img = &render_scene(&loaded.scene, 512, 2, None)[0];
+    let img = &render_scene(&loaded, 512, 2, None)[0];
     let expect = [1.0 / 0.2, 1.0 / 0.5, 1.0 / 0.8];
     let mut sums = [0.0f64; 3];
     for p in &img.pixels {
@@ -76,7 +76,7 @@ fn glass_in_white_furnace_is_invisible() {
         sensor("0, 0, -4", "0, 0, 0", 40.0, 8, 1)
     );
     let loaded = load(&xml).unwrap();
-    let img = &render_scene(&loaded.scene, 256, 3, None)[0];
+    let img = &render_scene(&loaded, 256, 3, None)[0];
     for p in &img.pixels {
         assert!((p.mean() - 0.7).abs() < 0.01, "{p:?}");
     }
@@ -110,7 +110,7 @@ fn rectangle_light_irradiance() {
         </sensor>"#
     );
     let loaded = load(&xml).unwrap();
-    let img = &render_scene(&loaded.scene, 4096, 4, None)[0];
+    let img = &render_scene(&loaded, 4096, 4, None)[0];
     // E = 4 · quad(1, 1) with the per-quadrant formula for a rectangle corner above the point
     let h = 1.0f64;
     let quad = |a: f64, b: f64| {

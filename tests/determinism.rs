@@ -28,8 +28,8 @@ fn scene_xml(integrator: &str) -> String {
 
 fn assert_same_at_1_and_2_threads(integrator: &str) {
     let loaded = load(&scene_xml(integrator)).unwrap();
-    let a = render_scene(&loaded.scene, 8, 42, Some(1));
-    let b = render_scene(&loaded.scene, 8, 42, Some(2));
+    let a = render_scene(&loaded, 8, 42, Some(1));
+    let b = render_scene(&loaded, 8, 42, Some(2));
     for (la, lb) in a.iter().zip(&b) {
         let bits = |img: &caustica::image_io::Image| {
             img.pixels.iter().flat_map(|p| p.to_array().map(f32::to_bits)).collect::<Vec<_>>()
@@ -37,7 +37,7 @@ fn assert_same_at_1_and_2_threads(integrator: &str) {
         assert_eq!(bits(la), bits(lb), "{integrator}: images differ between 1 and 2 threads");
     }
     // and another seed gives another image
-    let c = render_scene(&loaded.scene, 8, 43, Some(2));
+    let c = render_scene(&loaded, 8, 43, Some(2));
     assert_ne!(a[0].pixels, c[0].pixels);
 }
 

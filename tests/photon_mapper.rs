@@ -44,8 +44,8 @@ fn closed_box(integrator: &str) -> String {
 /// Renders `scene(path)` with the path tracer at 1024 spp (seed 1) and `scene(other)` at `spp`
 /// (seed 2): (the estimate, its reference).
 fn against_path_tracer(scene: impl Fn(&str) -> String, path: &str, other: &str, spp: u32) -> (Image, Image) {
-    let reference = render_scene(&load(&scene(path)).unwrap().scene, 1024, 1, None).swap_remove(0);
-    let img = render_scene(&load(&scene(other)).unwrap().scene, spp, 2, None).swap_remove(0);
+    let reference = render_scene(&load(&scene(path)).unwrap(), 1024, 1, None).swap_remove(0);
+    let img = render_scene(&load(&scene(other)).unwrap(), spp, 2, None).swap_remove(0);
     (img, reference)
 }
 
@@ -95,7 +95,7 @@ fn photon_mapper_analytic_sphere() {
         <emitter type="point"><point name="position" x="0" y="0" z="0"/><rgb name="intensity" value="3.14159265"/></emitter>
     </scene>"#;
     let loaded = load(xml).unwrap();
-    let img = &render_scene(&loaded.scene, 16, 3, None)[0];
+    let img = &render_scene(&loaded, 16, 3, None)[0];
     let m = mean(img);
     assert!((m - 1.0).abs() < 0.025, "mean radiance {m}");
     for p in &img.pixels {
@@ -113,7 +113,7 @@ fn normal_test_removes_corner_brightening() {
     let full = load(&corner_scene(r#"<integrator type="path"/>"#)).unwrap();
     let direct =
         load(&corner_scene(r#"<integrator type="path"><integer name="max_depth" value="2"/></integrator>"#)).unwrap();
-    let (a, b) = (&render_scene(&full.scene, 1024, 1, None)[0], &render_scene(&direct.scene, 1024, 1, None)[0]);
+    let (a, b) = (&render_scene(&full, 1024, 1, None)[0], &render_scene(&direct, 1024, 1, None)[0]);
     let mut indirect = a.clone();
     for (p, q) in indirect.pixels.iter_mut().zip(&b.pixels) {
         *p = *p - *q;
@@ -122,18 +122,19 @@ fn normal_test_removes_corner_brightening() {
         let xml = corner_scene(&format!(
             r#"<integrator type="photonmapper"><boolean name="final_gather" value="false"/><integer name="global_photons" value="1000000"/>{extra}</integrator>"#
         ));
-        let loaded = caustica::scene::build::load_str(
+        let mut session = caustica::session::Session::load_str(
             &xml,
             std::path::Path::new("corner.xml"),
             &caustica::scene::build::LoadOptions { ..Default::default() },
         )
         .unwrap();
-        let mut cfg = loaded.scene.integrator.clone();
-        if let caustica::integrator::IntegratorConfig::PhotonMapper(c) = &mut cfg {
-            c.aovs = vec![caustica::integrator::Aov::Indirect];
-        }
-        let opts = caustica::render::RenderOptions { spp: 16, seed: 5, threads: None, time_limit: None, tile_size: 16 };
-        let out = caustica::render::render(&loaded.scene, &cfg, &opts, &caustica::render::Silent);
+        session.set_aovs(&["indirect"]).unwrap();
+        let settings = caustica::session::RenderSettings {
+            budget: caustica::render::Budget::samples(16),
+            seed: Some(5),
+            threads: None,
+        };
+        let out = session.render(&settings, &caustica::render::Silent);
         caustica::image_io::Image { width: 32, height: 32, pixels: out.film.develop(1) }
     };
     let plain = pm(r#"<float name="normal_threshold" value="-1"/><string name="filter" value="none"/>"#);

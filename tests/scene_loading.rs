@@ -10,6 +10,7 @@ use caustica::image_io::{Image, write_image};
 use caustica::light::Emitter;
 use caustica::math::Rgb;
 use caustica::scene::build::{LoadOptions, load_file};
+use caustica::session::Session;
 use caustica::texture::Texture;
 use common::*;
 
@@ -69,16 +70,16 @@ fn mitsuba_06_syntax_loads_and_renders() {
     <emitter type="constant"><spectrum name="radiance" value="0.1"/></emitter>
 </scene>"##;
     let loaded = load(xml).unwrap();
-    let s = &loaded.scene;
-    assert_eq!(s.resolution(), (40, 30));
-    assert_eq!(s.sensor.spp, 4);
-    assert_eq!(s.integrator.name(), "photonmapper");
+    let s = loaded.scene();
+    assert_eq!(loaded.sensor().resolution(), (40, 30));
+    assert_eq!(loaded.sensor().spp, 4);
+    assert_eq!(loaded.integrator().name(), "photonmapper");
     assert!(
         matches!(s.bsdfs[s.shapes[0].bsdf as usize], Bsdf::Dielectric(ref d) if (d.eta - 1.5046 / 1.000277).abs() < 1e-5)
     );
     assert!(matches!(s.bsdfs[s.shapes[1].bsdf as usize], Bsdf::RoughConductor(_)));
     assert!(s.emitters.iter().any(|e| matches!(e, Emitter::Spot(_))));
-    let img = &render_scene(s, 4, 1, None)[0];
+    let img = &render_scene(&loaded, 4, 1, None)[0];
     assert!(img.pixels.iter().all(|p| p.is_finite()));
     assert!(mean(img) > 0.01);
 }
@@ -133,11 +134,11 @@ fn textures_environment_spectra_includes_and_references() {
         </scene>"#,
     )
     .unwrap();
-    let loaded = load_file(&scene, &LoadOptions::default()).unwrap();
-    let s = &loaded.scene;
-    assert!(loaded.warnings.is_empty(), "{:?}", loaded.warnings);
-    assert_eq!(s.resolution(), (24, 24));
-    assert!(s.camera.aperture_radius > 0.0);
+    let loaded = Session::load_file(&scene, &LoadOptions::default()).unwrap();
+    let s = loaded.scene();
+    assert!(loaded.warnings().next().is_none(), "{:?}", loaded.warnings().collect::<Vec<_>>());
+    assert_eq!(loaded.sensor().resolution(), (24, 24));
+    assert!(loaded.sensor().camera.aperture_radius > 0.0);
     match &s.bsdfs[s.shapes[0].bsdf as usize] {
         Bsdf::Diffuse(dif) => assert!(matches!(dif.reflectance, Texture::Bitmap { .. })),
         b => panic!("{b:?}"),
@@ -155,8 +156,8 @@ fn textures_environment_spectra_includes_and_references() {
     assert!(s.emitters.iter().any(|e| matches!(e, Emitter::EnvMap(_))));
     for integrator in ["path", "photonmapper", "sppm"] {
         let opts = LoadOptions { integrator: Some(integrator.into()), ..Default::default() };
-        let l = load_file(&scene, &opts).unwrap();
-        let img = &render_scene(&l.scene, 4, 1, None)[0];
+        let l = Session::load_file(&scene, &opts).unwrap();
+        let img = &render_scene(&l, 4, 1, None)[0];
         assert!(img.pixels.iter().all(|p| p.is_finite()), "{integrator}");
         assert!(mean(img) > 0.05, "{integrator}: {}", mean(img));
     }
@@ -174,9 +175,9 @@ fn lenient_mode_renders_unsupported_scenes() {
     </scene>"#;
     assert!(load(xml).is_err());
     let loaded = load_with(xml, &LoadOptions { lenient: true, ..Default::default() }).unwrap();
-    assert!(loaded.warnings.len() >= 4, "{:?}", loaded.warnings);
-    assert_eq!(loaded.scene.shapes.len(), 1);
-    let img = &render_scene(&loaded.scene, 2, 1, None)[0];
+    assert!(loaded.warnings().count() >= 4, "{:?}", loaded.warnings().collect::<Vec<_>>());
+    assert_eq!(loaded.scene().shapes.len(), 1);
+    let img = &render_scene(&loaded, 2, 1, None)[0];
     assert!(mean(img) > 0.0);
 }
 
@@ -220,7 +221,8 @@ fn shapes_without_a_bsdf_get_mitsubas_defaults() {
         </scene>"#,
         sensor("0, 0, -5", "0, 0, 0", 40.0, 8, 1)
     );
-    let scene = load(&xml).unwrap().scene;
+    let session = load(&xml).unwrap();
+    let scene = session.scene();
     let reflectance = |i: usize| match &scene.bsdfs[scene.shapes[i].bsdf as usize] {
         Bsdf::Diffuse(d) => d.reflectance.clone(),
         other => panic!("expected a diffuse default, got {other:?}"),

@@ -1,120 +1,107 @@
-//! Integrators: how radiance for a camera ray is estimated.
+//! Integrators: each owns its render loop and fills a film within a budget.
 //!
-//! * [`path`]: unidirectional path tracing with next-event estimation and MIS, the reference
-//!   every other estimator is checked against.
-//! * [`photonmapper`]: Jensen's two-pass photon mapping with final gathering.
-//! * [`sppm`]: stochastic progressive photon mapping, which converges without tuning.
+//! | plugin | entry point | what it is |
+//! |---|---|---|
+//! | `path` (also `direct`, `volpath` without media) | [`driver::render`] with [`PathTracer`] | unidirectional path tracing with next-event estimation and MIS: the reference every other estimator is checked against |
+//! | `ptracer` | [`ptracer::render`] | light tracing: light paths connected to the lens, splatted onto the film |
+//! | `photonmapper` | [`photonmapper::render`] | Jensen's two-pass photon mapping with final gathering |
+//! | `sppm` | [`sppm::render`] | stochastic progressive photon mapping, which converges without tuning |
 //!
-//! Integrators are a closed set: [`IntegratorConfig`] holds what the scene file (or the command
-//! line) asked for, and [`Integrator`] is that configuration prepared for a scene.
+//! [`Integrator::render`] dispatches to them. Integrators that estimate one pixel sample at a
+//! time implement [`driver::PixelEstimator`] and share [`driver::render`]; the others run their
+//! own passes. Every camera and light path is continued by [`continuation::PathState`].
+//! [`Integrator::from_desc`] builds one from the scene's (or the caller's)
+//! [`IntegratorDesc`](crate::scene::IntegratorDesc).
 
+pub mod continuation;
+pub mod driver;
 pub mod lighting;
+mod params;
 pub mod path;
 pub mod photonmapper;
+pub mod ptracer;
 pub mod sppm;
 
+use std::time::Instant;
+
+pub use params::SUPPORTED;
 pub use path::{PathConfig, PathTracer};
 pub use photonmapper::{Aov, PhotonMapper, PhotonMapperConfig};
+pub use ptracer::ParticleTracerConfig;
 pub use sppm::SppmConfig;
 
-use crate::math::{Ray, Rgb};
-use crate::render::RenderControl;
-use crate::sampler::Sampler;
-use crate::scene::Scene;
+use crate::render::{RenderControl, RenderJob, RenderOutput, with_threads};
+use crate::scene::error::{SceneResult, SceneWarning};
+use crate::scene::{IntegratorDesc, Scene};
+use crate::sensor::Sensor;
 
-/// The most layers (image plus AOVs) an integrator produces per sample.
-pub const MAX_LAYERS: usize = 5;
-
-/// An integrator's parameters as configured.
+/// An integrator with its parameters (a closed set: Mitsuba's plugin name is the registry).
 #[derive(Clone, Debug)]
-pub enum IntegratorConfig {
-    Path(PathConfig),
+pub enum Integrator {
+    Path(PathTracer),
+    ParticleTracer(ParticleTracerConfig),
     PhotonMapper(PhotonMapperConfig),
     Sppm(SppmConfig),
 }
 
-impl IntegratorConfig {
+impl Integrator {
+    /// Builds the integrator `desc` describes, checking every parameter (see
+    /// `params::build`). Returns it with the warnings building produced.
+    pub fn from_desc(desc: &IntegratorDesc, lenient: bool) -> SceneResult<(Integrator, Vec<SceneWarning>)> {
+        params::build(desc, lenient)
+    }
+
     /// Plugin name.
     pub fn name(&self) -> &'static str {
         match self {
-            IntegratorConfig::Path(_) => "path",
-            IntegratorConfig::PhotonMapper(_) => "photonmapper",
-            IntegratorConfig::Sppm(_) => "sppm",
+            Integrator::Path(_) => "path",
+            Integrator::ParticleTracer(_) => "ptracer",
+            Integrator::PhotonMapper(_) => "photonmapper",
+            Integrator::Sppm(_) => "sppm",
         }
     }
 
     /// Names of the layers the integrator fills: the image first, then AOVs.
     pub fn layer_names(&self) -> Vec<&'static str> {
         match self {
-            IntegratorConfig::Path(_) | IntegratorConfig::Sppm(_) => vec!["rgb"],
-            IntegratorConfig::PhotonMapper(c) => PhotonMapper::layer_names(c),
+            Integrator::PhotonMapper(c) => PhotonMapper::layer_names(c),
+            _ => vec!["rgb"],
         }
     }
 
     /// Memory the integrator's own data will need (photon maps), in bytes.
     pub fn memory_estimate(&self) -> u64 {
         match self {
-            IntegratorConfig::Path(_) => 0,
-            IntegratorConfig::PhotonMapper(c) => PhotonMapper::memory_estimate(c),
-            IntegratorConfig::Sppm(c) => c.memory_estimate(),
+            Integrator::Path(_) | Integrator::ParticleTracer(_) => 0,
+            Integrator::PhotonMapper(c) => PhotonMapper::memory_estimate(c),
+            Integrator::Sppm(c) => c.memory_estimate(),
         }
     }
-}
 
-/// Per-sample state handed to integrators: the sampler and counters.
-pub struct SampleContext<'a> {
-    pub sampler: &'a mut Sampler,
-    /// Rays traced (camera, bounce and shadow rays).
-    pub rays: u64,
-    /// Index of the current camera sample within its pixel.
-    pub sample_index: u32,
-}
-
-/// An integrator prepared for one scene.
-pub enum Integrator {
-    Path(PathTracer),
-    PhotonMapper(Box<PhotonMapper>),
-}
-
-impl Integrator {
-    /// Prepares the configured integrator for `scene` (traces photon maps, for the photon
-    /// mapper, with `seed`, and spreads its per-pixel budgets over `spp` camera samples).
-    /// `None` when `control` cancels.
-    pub fn prepare(
-        config: &IntegratorConfig,
-        scene: &Scene,
-        seed: u64,
-        spp: u32,
-        control: &dyn RenderControl,
-    ) -> Option<Integrator> {
-        Some(match config {
-            IntegratorConfig::Path(c) => Integrator::Path(PathTracer { config: c.clone() }),
-            IntegratorConfig::PhotonMapper(c) => {
-                Integrator::PhotonMapper(Box::new(PhotonMapper::prepare(c, scene, seed, spp, control)?))
+    /// Asks for extra output layers; an error names the integrators that have them.
+    pub fn set_aovs(&mut self, aovs: &[Aov]) -> Result<(), String> {
+        match self {
+            Integrator::PhotonMapper(c) => {
+                c.aovs = aovs.to_vec();
+                Ok(())
             }
-            // SPPM has its own driver (crate::render::render dispatches to it); as a per-sample
-            // integrator it is a path tracer
-            IntegratorConfig::Sppm(c) => Integrator::Path(PathTracer {
-                config: PathConfig { max_depth: c.max_depth, rr_depth: c.rr_depth, hide_emitters: c.hide_emitters },
-            }),
+            _ if aovs.is_empty() => Ok(()),
+            other => Err(format!(
+                "AOVs need the photon mapper, but the integrator is '{}' (choose photonmapper)",
+                other.name()
+            )),
+        }
+    }
+
+    /// Renders `scene` as `sensor` sees it, within `job`'s budget (by default the sensor's
+    /// sample count), on `job.threads` workers.
+    pub fn render(&self, scene: &Scene, sensor: &Sensor, job: &RenderJob, control: &dyn RenderControl) -> RenderOutput {
+        with_threads(job.threads, || match self {
+            Integrator::Path(p) => driver::render(p, scene, sensor, job, control, Instant::now()),
+            Integrator::ParticleTracer(c) => ptracer::render(c, scene, sensor, job, control),
+            Integrator::PhotonMapper(c) => photonmapper::render(c, scene, sensor, job, control),
+            Integrator::Sppm(c) => sppm::render(c, scene, sensor, job, control),
         })
-    }
-
-    /// One-line summaries of what preparation built.
-    pub fn notes(&self) -> Vec<String> {
-        match self {
-            Integrator::Path(_) => Vec::new(),
-            Integrator::PhotonMapper(p) => p.notes(),
-        }
-    }
-
-    /// Estimates radiance along a camera ray into `out` (one value per layer).
-    #[inline]
-    pub fn li(&self, scene: &Scene, ray: &Ray, ctx: &mut SampleContext, out: &mut [Rgb]) {
-        match self {
-            Integrator::Path(p) => out[0] = p.li(scene, ray, ctx),
-            Integrator::PhotonMapper(p) => p.li(scene, ray, ctx, out),
-        }
     }
 }
 

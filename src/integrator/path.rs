@@ -1,11 +1,15 @@
 //! Unidirectional path tracing with next-event estimation and multiple importance sampling
-//! (Mitsuba 3's `path` integrator, whose `max_depth` / `rr_depth` semantics it follows).
+//! (Mitsuba 3's `path` integrator, whose `max_depth` / `rr_depth` semantics it follows): the
+//! reference every other estimator is checked against. It renders through the shared
+//! [`driver`](super::driver).
 
-use super::SampleContext;
+use super::continuation::{DepthLimit, PathState, Roulette};
+use super::driver::{PixelEstimator, SampleContext};
 use super::lighting::{Sampled, emission_weight, environment_radiance, sample_light};
 use crate::bsdf::TransportMode;
 use crate::math::{Ray, Rgb};
 use crate::scene::Scene;
+use crate::sensor::Sensor;
 
 /// Parameters of the path tracer.
 #[derive(Clone, Debug)]
@@ -26,6 +30,7 @@ impl Default for PathConfig {
 }
 
 /// The path tracer.
+#[derive(Clone, Debug)]
 pub struct PathTracer {
     pub config: PathConfig,
 }
@@ -33,64 +38,57 @@ pub struct PathTracer {
 impl PathTracer {
     /// Radiance along `ray`. Cost: O(depth) ray casts, two per bounce.
     pub fn li(&self, scene: &Scene, ray: &Ray, ctx: &mut SampleContext) -> Rgb {
-        let max_depth = self.config.max_depth;
-        let within = |d: i32| max_depth < 0 || d < max_depth;
+        let limit = DepthLimit(self.config.max_depth);
+        let roulette = Roulette::FromDepth(self.config.rr_depth.max(0) as u32);
         let mut l = Rgb::BLACK;
-        let mut beta = Rgb::WHITE;
-        let mut eta = 1.0f32;
+        let mut path = PathState::new(Rgb::WHITE);
         let mut ray = *ray;
-        let mut depth = 0i32;
         let mut prev = Sampled::Specular;
         loop {
             ctx.rays += 1;
+            let seen_directly = path.depth == 0 && self.config.hide_emitters;
             let Some(si) = scene.intersect(&ray) else {
-                if !(depth == 0 && self.config.hide_emitters) {
-                    l += beta * environment_radiance(scene, ray.d, prev);
+                if !seen_directly {
+                    l += path.beta * environment_radiance(scene, ray.d, prev);
                 }
                 break;
             };
             if let Some((ei, area)) = scene.area_emitter(&si) {
-                if !(depth == 0 && self.config.hide_emitters) {
+                if !seen_directly {
                     let le = area.eval(&si);
                     if !le.is_black() {
-                        l += beta * le * emission_weight(scene, prev, ei, si.p, si.sh.z);
+                        l += path.beta * le * emission_weight(scene, prev, ei, si.p, si.sh.z);
                     }
                 }
             }
-            if !within(depth + 1) {
+            if !limit.allows(path.depth + 2) {
                 break;
             }
             let bsdf = scene.bsdf(&si);
-            let wi = si.wi_local();
             let smooth = bsdf.lobes().has_smooth();
             if smooth {
                 let (d, rays) = sample_light(scene, &si, ctx.sampler, 1.0, 1.0);
-                l += beta * d;
+                l += path.beta * d;
                 ctx.rays += rays;
             }
-            let Some(bs) =
-                bsdf.sample(si.uv, wi, ctx.sampler.next_1d(), ctx.sampler.next_2d(), TransportMode::Radiance)
-            else {
+            let Some(next) = path.scatter(&si, bsdf, ctx.sampler, TransportMode::Radiance, roulette) else {
                 break;
             };
-            let wo = si.sh.to_world(bs.wo);
-            beta *= bs.weight;
-            eta *= bs.eta;
-            prev = if bs.delta || !smooth { Sampled::Specular } else { Sampled::smooth(si.p, bs.pdf) };
-            ray = si.spawn_ray(wo);
-            depth += 1;
-            let beta_max = beta.max_channel();
-            if !(beta_max > 0.0) || !beta_max.is_finite() {
-                break;
-            }
-            if depth >= self.config.rr_depth {
-                let q = (beta_max * eta * eta).min(0.95);
-                if ctx.sampler.next_1d() >= q {
-                    break;
-                }
-                beta /= q;
-            }
+            prev =
+                if next.sample.delta || !smooth { Sampled::Specular } else { Sampled::smooth(si.p, next.sample.pdf) };
+            ray = next.ray;
         }
         l
+    }
+}
+
+impl PixelEstimator for PathTracer {
+    fn layer_names(&self) -> Vec<&'static str> {
+        vec!["rgb"]
+    }
+
+    #[inline]
+    fn estimate(&self, scene: &Scene, _sensor: &Sensor, ray: &Ray, ctx: &mut SampleContext, out: &mut [Rgb]) {
+        out[0] = self.li(scene, ray, ctx);
     }
 }

@@ -9,21 +9,25 @@
 //! and the pixel's radiance is `Ld/iterations + τ/(iterations·π r²)`.
 //!
 //! Gathering per pixel (rather than scattering photons into pixels with atomic adds) keeps
-//! images bit-identical at any thread count.
+//! images bit-identical at any thread count. A pixel's visible points are placed by filter
+//! importance sampling ([`FilterSampler`]): their plain average is the pixel's filtered value,
+//! so the sensor's (or `--rfilter`'s) pixel filter is honoured.
 
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 use rayon::prelude::*;
 
+use super::continuation::{DepthLimit, PathState, Roulette};
 use crate::bsdf::TransportMode;
-use crate::film::{Film, Filter};
+use crate::film::{Film, Filter, FilterSampler};
 use crate::geometry::SurfaceInteraction;
 use crate::integrator::lighting::{Sampled, emission_weight, environment_radiance, sample_light};
 use crate::math::{PI, Ray, Rgb, Vec2, Vec3};
 use crate::photon::{KdTree, TraceSettings, trace_indirect_photons};
-use crate::render::{RenderControl, RenderOptions, RenderOutput, Stage};
+use crate::render::{PassPlanner, RenderControl, RenderJob, RenderOutput, Stage};
 use crate::sampler::Sampler;
 use crate::scene::Scene;
+use crate::sensor::Sensor;
 
 /// Parameters of SPPM (Mitsuba 0.6's names in brackets).
 #[derive(Clone, Debug)]
@@ -83,35 +87,58 @@ struct VisiblePoint {
     depth: u32,
 }
 
-/// Renders with SPPM. `opts.spp` is the number of iterations unless the configuration sets it.
-pub fn render(scene: &Scene, cfg: &SppmConfig, opts: &RenderOptions, control: &dyn RenderControl) -> RenderOutput {
+/// The image so far: each pixel's `Ld/iterations + τ/(iterations·π r²)`, in a box-filtered
+/// film (the filter is already in the visible points' placement).
+fn develop(pixels: &[PixelState], w: u32, h: u32, iterations: u32) -> Film {
+    let mut film = Film::new(w, h, 1, Filter::Box);
+    let mut tile = film.tile(0, 0, w, h);
+    let iters = iterations.max(1) as f32;
+    for (i, px) in pixels.iter().enumerate() {
+        let l = px.direct / iters + px.tau / (iters * PI * px.radius * px.radius);
+        let (x, y) = ((i as u32 % w) as f32 + 0.5, (i as u32 / w) as f32 + 0.5);
+        tile.add_sample(Vec2::new(x, y), &[if l.is_finite() { l } else { Rgb::BLACK }]);
+    }
+    film.merge(&tile);
+    film
+}
+
+/// Renders with SPPM: one iteration per sample of the budget (unless the configuration sets
+/// `max_passes`), or as many as fit a time budget.
+pub fn render(
+    cfg: &SppmConfig,
+    scene: &Scene,
+    sensor: &Sensor,
+    job: &RenderJob,
+    control: &dyn RenderControl,
+) -> RenderOutput {
     let start = Instant::now();
-    let (w, h) = scene.resolution();
+    let (w, h) = sensor.resolution();
     let (_, scene_radius) = scene.bounds().bounding_sphere();
     let r0 = if cfg.initial_radius > 0.0 { cfg.initial_radius } else { 0.01 } * scene_radius.max(1e-6);
-    let iterations = cfg.iterations.unwrap_or(opts.spp).max(1);
+    let mut budget = job.budget.or_samples(sensor.spp);
+    if let Some(n) = cfg.iterations {
+        budget.samples = Some(n);
+    }
+    let mut planner = PassPlanner::new(budget, start, 1);
     let mut pixels =
         vec![PixelState { direct: Rgb::BLACK, tau: Rgb::BLACK, n: 0.0, radius: r0, vp: None }; (w * h) as usize];
     let trace = TraceSettings {
         global_photons: 0,
         caustic_photons: 0,
         max_segments: (cfg.max_depth >= 0).then(|| (cfg.max_depth - 1).max(0) as u32),
-        seed: opts.seed,
-        sampler: scene.sensor.sampler,
+        seed: job.seed,
+        sampler: sensor.sampler,
         max_emit_factor: 1,
     };
-    let mut done = 0u32;
-    let mut rays = 0u64;
-    let mut interrupted = false;
+    let filter = FilterSampler::new(sensor.filter);
+    let mut out = RenderOutput::empty(Film::new(w, h, 1, Filter::Box), vec!["rgb"], "iterations");
     let per_iter = cfg.photons_per_iteration as u64;
-    for it in 0..iterations {
-        if let Some(limit) = opts.time_limit {
-            if start.elapsed() >= limit && done > 0 {
-                break;
-            }
-        }
+    let total = budget.samples.map(|n| n as u64).unwrap_or(0);
+    while let Some(_one) = planner.next_pass() {
+        let t = Instant::now();
+        let it = planner.done();
         if control.cancelled() {
-            interrupted = true;
+            out.interrupted = true;
             break;
         }
         // 1. visible points and direct light
@@ -119,24 +146,25 @@ pub fn render(scene: &Scene, cfg: &SppmConfig, opts: &RenderOptions, control: &d
             .par_chunks_mut(w as usize)
             .enumerate()
             .map(|(y, row)| {
-                let mut sampler = Sampler::new(scene.sensor.sampler, opts.seed);
+                let mut sampler = Sampler::new(sensor.sampler, job.seed);
                 let mut count = 0;
                 for (x, px) in row.iter_mut().enumerate() {
                     sampler.start(y as u64 * w as u64 + x as u64, it);
-                    let film = Vec2::new(x as f32, y as f32) + sampler.next_2d();
-                    let ray = scene.camera_ray(film, sampler.next_2d());
+                    let (offset, weight) = filter.sample(sampler.next_2d());
+                    let film = Vec2::new(x as f32 + 0.5, y as f32 + 0.5) + offset;
+                    let ray = sensor.ray(film, sampler.next_2d());
                     let (ld, vp, r) = camera_path(scene, cfg, ray, &mut sampler);
-                    px.direct += ld;
-                    px.vp = vp;
+                    px.direct += ld * weight;
+                    px.vp = vp.map(|v| VisiblePoint { beta: v.beta * weight, ..v });
                     count += r;
                 }
                 count
             })
             .sum();
-        rays += camera_rays;
+        out.rays += camera_rays;
         // 2. this iteration's photons
         let Some(photons) = trace_indirect_photons(scene, &trace, it as u64 * per_iter, per_iter, control) else {
-            interrupted = true;
+            out.interrupted = true;
             break;
         };
         let positions: Vec<Vec3> = photons.iter().map(|p| p.position()).collect();
@@ -176,28 +204,18 @@ pub fn render(scene: &Scene, cfg: &SppmConfig, opts: &RenderOptions, control: &d
                 px.radius = r_new;
             }
         });
-        done += 1;
-        control.progress(Stage::Render, done as u64, iterations as u64);
+        planner.finished(1, t.elapsed().as_secs_f64());
+        out.samples = planner.done();
+        out.passes = planner.passes();
+        out.photons += per_iter;
+        control.progress(Stage::Render, out.samples as u64, total);
+        out.film = develop(&pixels, w, h, out.samples);
+        control.pass_finished(&out.film, &out.status(start));
     }
-    let mut film = Film::new(w, h, 1, Filter::Box);
-    let mut tile = film.tile(0, 0, w, h);
-    let iters = done.max(1) as f32;
-    for (i, px) in pixels.iter().enumerate() {
-        let l = px.direct / iters + px.tau / (iters * PI * px.radius * px.radius);
-        let (x, y) = ((i as u32 % w) as f32 + 0.5, (i as u32 / w) as f32 + 0.5);
-        tile.add_sample(Vec2::new(x, y), &[if l.is_finite() { l } else { Rgb::BLACK }]);
-    }
-    film.merge(&tile);
-    RenderOutput {
-        film,
-        layer_names: vec!["rgb"],
-        spp: done,
-        interrupted: interrupted && done < iterations,
-        rays,
-        elapsed: start.elapsed(),
-        prepare_time: Duration::ZERO,
-        notes: vec![format!("sppm: {done} iterations of {per_iter} photons, initial radius {r0:.4}")],
-    }
+    out.film = develop(&pixels, w, h, out.samples);
+    out.elapsed = start.elapsed();
+    out.notes = vec![format!("sppm: {} iterations of {per_iter} photons, initial radius {r0:.4}", out.samples)];
+    out
 }
 
 /// A camera path to the first diffuse vertex: the light it collects on the way (emission, and
@@ -208,9 +226,10 @@ fn camera_path(
     mut ray: Ray,
     sampler: &mut Sampler,
 ) -> (Rgb, Option<VisiblePoint>, u64) {
+    let limit = DepthLimit(cfg.max_depth);
+    let roulette = Roulette::FromDepth(cfg.rr_depth.max(0) as u32);
     let mut l = Rgb::BLACK;
-    let mut beta = Rgb::WHITE;
-    let mut depth = 0u32;
+    let mut path = PathState::new(Rgb::WHITE);
     let mut rays = 0;
     let mut prev = Sampled::Specular;
     // once the visible point is taken, the path only goes on through delta lobes (a plastic's
@@ -219,18 +238,19 @@ fn camera_path(
     loop {
         rays += 1;
         let Some(si) = scene.intersect(&ray) else {
-            if !(depth == 0 && cfg.hide_emitters) {
-                l += beta * environment_radiance(scene, ray.d, prev);
+            if !(path.depth == 0 && cfg.hide_emitters) {
+                l += path.beta * environment_radiance(scene, ray.d, prev);
             }
             return (l, visible, rays);
         };
-        depth += 1;
+        // segments from the camera to this vertex
+        let depth = path.depth + 1;
         if let Some((ei, area)) = scene.area_emitter(&si) {
             if !(depth == 1 && cfg.hide_emitters) {
-                l += beta * area.eval(&si) * emission_weight(scene, prev, ei, si.p, si.sh.z);
+                l += path.beta * area.eval(&si) * emission_weight(scene, prev, ei, si.p, si.sh.z);
             }
         }
-        if cfg.max_depth >= 0 && depth >= cfg.max_depth as u32 || depth > 1024 {
+        if !limit.allows(depth + 1) || depth > 1024 {
             return (l, visible, rays);
         }
         let bsdf = scene.bsdf(&si);
@@ -241,31 +261,22 @@ fn camera_path(
             // light sampling, MIS-weighted against the BSDF sample taken next (none at a
             // visible point, whose photons give everything but direct light)
             let (d, r) = sample_light(scene, &si, sampler, 1.0, if becomes_visible { 0.0 } else { 1.0 });
-            l += beta * d;
+            l += path.beta * d;
             rays += r;
         }
         if becomes_visible {
-            visible = Some(VisiblePoint { si, beta, depth });
+            visible = Some(VisiblePoint { si, beta: path.beta, depth });
             if !lobes.delta {
                 return (l, visible, rays);
             }
         }
-        let Some(bs) = bsdf.sample(si.uv, si.wi_local(), sampler.next_1d(), sampler.next_2d(), TransportMode::Radiance)
-        else {
+        let Some(next) = path.scatter(&si, bsdf, sampler, TransportMode::Radiance, roulette) else {
             return (l, visible, rays);
         };
-        if becomes_visible && !bs.delta {
+        if becomes_visible && !next.sample.delta {
             return (l, visible, rays);
         }
-        beta *= bs.weight;
-        prev = if bs.delta || !smooth { Sampled::Specular } else { Sampled::smooth(si.p, bs.pdf) };
-        ray = si.spawn_ray(si.sh.to_world(bs.wo));
-        if depth as i32 >= cfg.rr_depth {
-            let q = beta.max_channel().min(0.95);
-            if !(q > 0.0) || sampler.next_1d() >= q {
-                return (l, visible, rays);
-            }
-            beta /= q;
-        }
+        prev = if next.sample.delta || !smooth { Sampled::Specular } else { Sampled::smooth(si.p, next.sample.pdf) };
+        ray = next.ray;
     }
 }

@@ -24,6 +24,7 @@ use rayon::prelude::*;
 use super::targets::CausticTargets;
 use super::{Photon, PhotonMap};
 use crate::bsdf::TransportMode;
+use crate::integrator::continuation::{PathState, Roulette};
 use crate::math::{Rgb, Vec3};
 use crate::render::{RenderControl, Stage};
 use crate::sampler::{Sampler, SamplerKind};
@@ -223,7 +224,7 @@ fn trace_one(
     if !(pmf > 0.0) {
         return;
     }
-    let mut beta = es.weight / pmf;
+    let mut path = PathState::new(es.weight / pmf);
     let mut ray = es.ray;
     let max_segments = s.max_segments.unwrap_or(SAFETY_SEGMENTS).min(SAFETY_SEGMENTS);
     let mut depth = 1u32; // segments travelled when the next hit is reached
@@ -252,38 +253,22 @@ fn trace_one(
             };
             if keep {
                 let n = if si.wi.dot(si.sh.z) >= 0.0 { si.sh.z } else { -si.sh.z };
-                out.push(Traced { emitted_index: index, pos: si.p, power: beta, wi: si.wi, n, depth });
+                out.push(Traced { emitted_index: index, pos: si.p, power: path.beta, wi: si.wi, n, depth });
             }
         }
         if depth == max_segments {
             return;
         }
-        let wi = si.wi_local();
-        let Some(bs) = bsdf.sample(si.uv, wi, sampler.next_1d(), sampler.next_2d(), TransportMode::Importance) else {
+        let Some(next) = path.scatter(&si, bsdf, sampler, TransportMode::Importance, Roulette::Albedo) else {
             return;
         };
-        let wo = si.sh.to_world(bs.wo);
-        // Veach's correction for shading normals in adjoint transport
-        let (wi_ng, wo_ng) = (si.wi.dot(si.ng).abs(), wo.dot(si.ng).abs());
-        let correction =
-            if wi_ng > 1e-6 && wo_ng > 1e-6 { (wi.z.abs() * wo_ng) / (wi_ng * bs.wo.z.abs()).max(1e-6) } else { 0.0 };
-        let weight = bs.weight * correction;
-        // Russian roulette on the scattering albedo: survive with the largest channel
-        let q = weight.max_channel().min(1.0);
-        if !(q > 0.0) || sampler.next_1d() >= q {
-            return;
-        }
-        beta *= weight / q;
-        if !beta.is_finite() {
-            return;
-        }
-        specular_chain &= bs.delta || bsdf.is_near_specular();
+        specular_chain &= next.sample.delta || bsdf.is_near_specular();
         bounced = true;
         if pass == Pass::Caustic && !specular_chain {
             // no later hit can be a caustic photon
             return;
         }
-        ray = si.spawn_ray(wo);
+        ray = next.ray;
         depth += 1;
     }
 }

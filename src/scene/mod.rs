@@ -1,44 +1,32 @@
-//! Scenes: loading Mitsuba XML ([`xml`] → [`build`]) and the runtime [`Scene`] that
-//! integrators query.
+//! Scenes: loading Mitsuba XML ([`xml`] → [`nodes`] → [`build`]) and the runtime [`Scene`]
+//! that integrators query. Loading gives three separate things: the scene (geometry,
+//! materials, emitters), the [`crate::sensor::Sensor`] and the [`IntegratorDesc`]; the scene
+//! knows nothing of integrators.
 
 pub mod build;
 mod cie_data;
 pub mod conductors;
 pub mod error;
+mod integrator_desc;
 pub mod nodes;
-mod props;
+pub mod props;
 pub mod spectrum;
 pub mod xml;
 
 pub use error::{SceneError, SourceLocation};
+pub use integrator_desc::{IntegratorDesc, from_command_line};
 
 use crate::accel::{Accel, Hit};
 use crate::bsdf::Bsdf;
-use crate::camera::Camera;
-use crate::film::Filter;
 use crate::geometry::{Shape, SurfaceInteraction};
-use crate::integrator::IntegratorConfig;
 use crate::light::{Emitter, SceneSphere};
-use crate::math::{Aabb, Distribution1D, Frame, Ray, Vec2};
-use crate::sampler::SamplerKind;
+use crate::math::{Aabb, Distribution1D, Frame, Ray};
 
-/// Film and sampling settings from the scene's sensor.
-#[derive(Clone, Debug)]
-pub struct SensorSettings {
-    pub filter: Filter,
-    pub spp: u32,
-    pub sampler: SamplerKind,
-    pub seed: u64,
-}
-
-/// Everything needed to render: geometry with its BVH, materials, lights, camera and settings.
+/// What light interacts with: geometry with its BVH, materials and emitters.
 pub struct Scene {
     pub shapes: Vec<Shape>,
     pub bsdfs: Vec<Bsdf>,
     pub emitters: Vec<Emitter>,
-    pub camera: Camera,
-    pub sensor: SensorSettings,
-    pub integrator: IntegratorConfig,
     pub accel: Accel,
     /// Emitter selection proportional to power.
     light_distribution: Distribution1D,
@@ -50,14 +38,7 @@ pub struct Scene {
 impl Scene {
     /// Assembles a scene: builds the BVH, tells distant lights the scene's extent and builds
     /// the power-proportional light distribution. Cost: dominated by the BVH build.
-    pub fn new(
-        shapes: Vec<Shape>,
-        bsdfs: Vec<Bsdf>,
-        mut emitters: Vec<Emitter>,
-        camera: Camera,
-        sensor: SensorSettings,
-        integrator: IntegratorConfig,
-    ) -> Scene {
+    pub fn new(shapes: Vec<Shape>, bsdfs: Vec<Bsdf>, mut emitters: Vec<Emitter>) -> Scene {
         let accel = Accel::build(&shapes);
         let bounds = accel.bounds();
         let (center, radius) = bounds.bounding_sphere();
@@ -68,7 +49,7 @@ impl Scene {
         let light_distribution = Distribution1D::new(&powers);
         let environment =
             emitters.iter().enumerate().filter(|(_, e)| e.is_environment()).map(|(i, _)| i as u32).collect();
-        Scene { shapes, bsdfs, emitters, camera, sensor, integrator, accel, light_distribution, environment, bounds }
+        Scene { shapes, bsdfs, emitters, accel, light_distribution, environment, bounds }
     }
 
     /// Bounds of all geometry.
@@ -138,16 +119,5 @@ impl Scene {
     /// Environment emitters.
     pub fn environment_emitters(&self) -> &[u32] {
         &self.environment
-    }
-
-    /// Image size.
-    pub fn resolution(&self) -> (u32, u32) {
-        (self.camera.width, self.camera.height)
-    }
-
-    /// A film sample position's camera ray.
-    #[inline]
-    pub fn camera_ray(&self, film: Vec2, u_lens: Vec2) -> Ray {
-        self.camera.generate_ray(film, u_lens)
     }
 }

@@ -281,6 +281,16 @@ impl<'a> Props<'a> {
 
     /// Reports properties that were never read: an error, or (lenient) warnings.
     pub fn finish(&self, lenient: bool, warnings: &mut Vec<super::error::SceneWarning>) -> SceneResult<()> {
+        self.finish_with(|_| lenient.then_some("ignored (--lenient)"), warnings)
+    }
+
+    /// Like [`Props::finish`], with the decision made per unread property: `Some(note)` makes
+    /// it a warning ending in `note`, `None` an error.
+    pub fn finish_with(
+        &self,
+        lenient: impl Fn(&PropertyNode) -> Option<&'static str>,
+        warnings: &mut Vec<super::error::SceneWarning>,
+    ) -> SceneResult<()> {
         for (w, loc) in self.warnings.borrow_mut().drain(..) {
             warnings.push(super::error::SceneWarning { message: w, location: Some(loc) });
         }
@@ -291,9 +301,9 @@ impl<'a> Props<'a> {
             let asked = self.asked.borrow();
             let similar = asked.iter().find(|a| similar_names(a, &p.name));
             let msg = format!("{} '{}' has no parameter '{}'", self.obj.class.tag(), self.obj.plugin, p.name);
-            if lenient {
+            if let Some(note) = lenient(p) {
                 warnings.push(super::error::SceneWarning {
-                    message: format!("{msg}; ignored (--lenient)"),
+                    message: format!("{msg}; {note}"),
                     location: Some(p.loc.clone()),
                 });
                 continue;

@@ -4,27 +4,27 @@
 use std::path::Path;
 
 use caustica::image_io::Image;
-use caustica::render::{RenderOptions, Silent, render};
-use caustica::scene::build::{LoadOptions, LoadedScene, load_str};
-use caustica::scene::{Scene, SceneError};
+use caustica::render::{Budget, Silent};
+use caustica::scene::SceneError;
+use caustica::scene::build::LoadOptions;
+use caustica::session::{RenderSettings, Session};
 
 /// Loads scene XML given as text (relative paths resolve against the tests folder).
-pub fn load(xml: &str) -> Result<LoadedScene, SceneError> {
+pub fn load(xml: &str) -> Result<Session, SceneError> {
     load_with(xml, &LoadOptions::default())
 }
 
 /// Loads scene XML with options.
-pub fn load_with(xml: &str, opts: &LoadOptions) -> Result<LoadedScene, SceneError> {
-    load_str(xml, &Path::new(env!("CARGO_MANIFEST_DIR")).join("tests").join("inline.xml"), opts)
+pub fn load_with(xml: &str, opts: &LoadOptions) -> Result<Session, SceneError> {
+    Session::load_str(xml, &Path::new(env!("CARGO_MANIFEST_DIR")).join("tests").join("inline.xml"), opts)
 }
 
-/// Renders a scene with its own integrator and returns the image and its layers.
-pub fn render_scene(scene: &Scene, spp: u32, seed: u64, threads: Option<usize>) -> Vec<Image> {
-    let opts = RenderOptions { spp, seed, threads, time_limit: None, tile_size: 16 };
-    let out = render(scene, &scene.integrator, &opts, &Silent);
-    assert_eq!(out.spp, spp);
-    let (w, h) = scene.resolution();
-    (0..out.film.layers()).map(|l| Image { width: w, height: h, pixels: out.film.develop(l) }).collect()
+/// Renders a scene with its own integrator at `spp` and returns the image and its layers.
+pub fn render_scene(session: &Session, spp: u32, seed: u64, threads: Option<usize>) -> Vec<Image> {
+    let settings = RenderSettings { budget: Budget::samples(spp), seed: Some(seed), threads };
+    let out = session.render(&settings, &Silent);
+    assert_eq!(out.samples, spp);
+    (0..out.film.layers()).map(|l| out.layer(l)).collect()
 }
 
 /// A sensor block at `origin` looking at `target`, `res`² pixels, a box filter.

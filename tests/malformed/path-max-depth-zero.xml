@@ -1,4 +1,4 @@
-<!-- at: <integrator type="path"> | msg: max_depth must be -1 -->
+<!-- at: 0"/></integrator> | msg: max_depth must be -1 -->
 <scene version="3.0.0">
     <sensor type="perspective">
         <float name="fov" value="40"/>

@@ -39,16 +39,20 @@ pub struct RenderArgs {
     #[arg(short = 'D', value_parser = parse_define, action = clap::ArgAction::Append)]
     pub define: Vec<(String, String)>,
     /// Use this integrator instead of the scene's, keeping the parameters it understands.
-    #[arg(long, value_parser = ["path", "direct", "photonmapper", "sppm"])]
+    #[arg(long, value_parser = ["path", "direct", "volpath", "volpathmis", "ptracer", "photonmapper", "sppm"])]
     pub integrator: Option<String>,
+    /// Set an integrator parameter, as NAME=VALUE (checked as in the scene file). Repeatable.
+    #[arg(long = "param", value_parser = parse_param, action = clap::ArgAction::Append)]
+    pub params: Vec<(String, String)>,
     /// Random seed (default: the scene's sampler seed).
     #[arg(long)]
     pub seed: Option<u64>,
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
-    /// Stop after this many seconds (at a pass boundary) and save what is done.
-    #[arg(long)]
+    /// Render for this many seconds, refining until then (with --spp too: whichever comes
+    /// first), and save the image.
+    #[arg(long, value_parser = parse_seconds)]
     pub time: Option<f64>,
     /// Override the scene's pixel reconstruction filter.
     #[arg(long, value_parser = ["box", "tent", "gaussian"])]
@@ -110,6 +114,22 @@ fn parse_define(s: &str) -> Result<(String, String), String> {
         return Err(format!("'{k}' is not a parameter name (letters, digits and _)"));
     }
     Ok((k.to_string(), v.to_string()))
+}
+
+fn parse_param(s: &str) -> Result<(String, String), String> {
+    let (k, v) = s.split_once('=').ok_or_else(|| format!("'{s}' is not NAME=VALUE"))?;
+    if k.is_empty() || !k.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
+        return Err(format!("'{k}' is not a parameter name (letters, digits and _)"));
+    }
+    Ok((k.to_string(), v.to_string()))
+}
+
+fn parse_seconds(s: &str) -> Result<f64, String> {
+    let v: f64 = s.trim().parse().map_err(|_| format!("'{s}' is not a number of seconds"))?;
+    if v.is_nan() || v <= 0.0 || v.is_infinite() {
+        return Err(format!("the time budget must be a positive number of seconds, not '{s}'"));
+    }
+    Ok(v)
 }
 
 fn parse_crop(s: &str) -> Result<(u32, u32, u32, u32), String> {

@@ -3,7 +3,8 @@
 use std::fmt::Write;
 
 use caustica::geometry::ShapeGeometry;
-use caustica::scene::build::{LoadOptions, load_file};
+use caustica::scene::build::LoadOptions;
+use caustica::session::Session;
 
 use crate::cli::InfoArgs;
 use crate::render_cmd::Failure;
@@ -11,12 +12,13 @@ use crate::render_cmd::Failure;
 pub fn run(args: &InfoArgs) -> Result<(), Failure> {
     // load leniently so that everything that would not render is listed, not just the first
     let opts = LoadOptions { params: args.define.clone(), lenient: true, ..Default::default() };
-    let loaded = load_file(&args.scene, &opts).map_err(Failure::Scene)?;
-    let s = &loaded.scene;
-    let (w, h) = s.resolution();
+    let session = Session::load_file(&args.scene, &opts).map_err(Failure::Scene)?;
+    let s = session.scene();
+    let sensor = session.sensor();
+    let (w, h) = sensor.resolution();
     let mut out = String::new();
     let _ = writeln!(out, "scene: {}", args.scene.display());
-    let c = &s.camera;
+    let c = &sensor.camera;
     let p = c.position();
     let f = c.forward();
     let _ = writeln!(
@@ -29,11 +31,11 @@ pub fn run(args: &InfoArgs) -> Result<(), Failure> {
         f.x,
         f.y,
         f.z,
-        s.sensor.spp,
-        s.sensor.sampler,
-        s.sensor.filter
+        sensor.spp,
+        sensor.sampler,
+        sensor.filter
     );
-    let _ = writeln!(out, "integrator: {:?}", s.integrator);
+    let _ = writeln!(out, "integrator: {:?}", session.integrator());
     let b = s.bounds();
     let _ = writeln!(
         out,
@@ -72,11 +74,12 @@ pub fn run(args: &InfoArgs) -> Result<(), Failure> {
         let pw = e.power(&s.shapes);
         let _ = writeln!(out, "  {:<12} power ({:.4}, {:.4}, {:.4}) W", e.kind_name(), pw.r, pw.g, pw.b);
     }
-    if loaded.warnings.is_empty() {
+    let warnings: Vec<_> = session.warnings().collect();
+    if warnings.is_empty() {
         let _ = writeln!(out, "would render: everything");
     } else {
-        let _ = writeln!(out, "would not render as written ({} issues):", loaded.warnings.len());
-        for w in &loaded.warnings {
+        let _ = writeln!(out, "would not render as written ({} issues):", warnings.len());
+        for w in &warnings {
             let _ = writeln!(out, "  {w}");
         }
     }

@@ -42,22 +42,25 @@ impl Interrupt {
     }
 }
 
-/// Drives an indicatif bar per stage from the library's progress callbacks.
+/// Drives an indicatif bar per stage from the library's progress callbacks. Stages of unknown
+/// length (a render with only a time budget) show the time budget as the bar instead.
 pub struct Progress {
-    bar: Mutex<Option<(Stage, ProgressBar)>>,
+    bar: Mutex<Option<(Stage, bool, ProgressBar)>>,
     quiet: bool,
     cancel: Arc<AtomicBool>,
+    /// The render's time budget and when it started, for stages of unknown length.
+    deadline: Option<(std::time::Instant, Duration)>,
 }
 
 impl Progress {
-    pub fn new(quiet: bool, cancel: Arc<AtomicBool>) -> Progress {
-        Progress { bar: Mutex::new(None), quiet, cancel }
+    pub fn new(quiet: bool, cancel: Arc<AtomicBool>, time_budget: Option<Duration>) -> Progress {
+        Progress { bar: Mutex::new(None), quiet, cancel, deadline: time_budget.map(|t| (std::time::Instant::now(), t)) }
     }
 
     /// Clears the bar.
     pub fn finish(&self) {
         if let Ok(mut g) = self.bar.lock() {
-            if let Some((_, b)) = g.take() {
+            if let Some((_, _, b)) = g.take() {
                 b.finish_and_clear();
             }
         }
@@ -70,29 +73,44 @@ impl RenderControl for Progress {
             return;
         }
         let Ok(mut g) = self.bar.lock() else { return };
-        let needs_new = !matches!(&*g, Some((s, _)) if *s == stage);
+        // a stage of unknown length under a time budget counts milliseconds of the budget
+        let timed = total == 0 && self.deadline.is_some();
+        let needs_new = !matches!(&*g, Some((s, t, _)) if *s == stage && *t == timed);
         if needs_new {
-            if let Some((_, b)) = g.take() {
+            if let Some((_, _, b)) = g.take() {
                 b.finish_and_clear();
             }
-            let b = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr_with_hz(10));
-            let label = match stage {
-                Stage::Photons => "photons",
-                Stage::Render => "render ",
+            let label = format!("{:<10}", stage.label());
+            let template = if timed {
+                format!("{label} [{{bar:40}}] {{percent:>3}}% {{elapsed_precise}} ETA {{eta}} (time budget)")
+            } else if total == 0 {
+                format!("{label} {{spinner}} {{pos}} {{elapsed_precise}}")
+            } else {
+                format!("{label} [{{bar:40}}] {{percent:>3}}% {{elapsed_precise}} ETA {{eta}}")
             };
+            let len = if total == 0 { self.deadline.map(|(_, t)| t.as_millis() as u64) } else { Some(total) };
+            let b = ProgressBar::with_draw_target(len, ProgressDrawTarget::stderr_with_hz(10));
             b.set_style(
-                ProgressStyle::with_template(&format!(
-                    "{label} [{{bar:40}}] {{percent:>3}}% {{elapsed_precise}} ETA {{eta}}"
-                ))
-                .unwrap_or_else(|_| ProgressStyle::default_bar())
-                .progress_chars("=> "),
+                ProgressStyle::with_template(&template)
+                    .unwrap_or_else(|_| ProgressStyle::default_bar())
+                    .progress_chars("=> "),
             );
             b.enable_steady_tick(Duration::from_millis(250));
-            *g = Some((stage, b));
+            *g = Some((stage, timed, b));
         }
-        if let Some((_, b)) = g.as_ref() {
-            b.set_length(total);
-            b.set_position(done.min(total));
+        if let Some((_, timed, b)) = g.as_ref() {
+            if *timed {
+                if let Some((start, t)) = self.deadline {
+                    let ms = t.as_millis() as u64;
+                    b.set_length(ms);
+                    b.set_position((start.elapsed().as_millis() as u64).min(ms));
+                }
+            } else if total > 0 {
+                b.set_length(total);
+                b.set_position(done.min(total));
+            } else {
+                b.set_position(done);
+            }
         }
     }
 

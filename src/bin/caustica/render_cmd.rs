@@ -5,10 +5,10 @@ use std::sync::atomic::Ordering;
 use std::time::{Duration, Instant};
 
 use caustica::film::Filter;
-use caustica::image_io::{Image, check_writable, write_image};
-use caustica::integrator::{Aov, IntegratorConfig};
-use caustica::render::{RenderOptions, render};
-use caustica::scene::build::{LoadOptions, LoadedScene, load_file, load_str};
+use caustica::image_io::{check_writable, write_image};
+use caustica::render::Budget;
+use caustica::scene::build::LoadOptions;
+use caustica::session::{RenderSettings, Session};
 
 use crate::cli::RenderArgs;
 use crate::progress::{Interrupt, Progress, WRITING};
@@ -43,9 +43,23 @@ fn load_options(args: &RenderArgs) -> LoadOptions {
         params: args.define.clone(),
         lenient: args.lenient,
         integrator: args.integrator.clone(),
+        integrator_params: args.params.clone(),
         resolution: args.res,
         filter: args.rfilter.as_deref().and_then(filter_by_name),
         max_memory: args.max_memory,
+    }
+}
+
+fn human_count(x: u64) -> String {
+    let x = x as f64;
+    if x >= 1e9 {
+        format!("{:.2} G", x / 1e9)
+    } else if x >= 1e6 {
+        format!("{:.2} M", x / 1e6)
+    } else if x >= 1e3 {
+        format!("{:.1} k", x / 1e3)
+    } else {
+        format!("{x:.0}")
     }
 }
 
@@ -61,29 +75,12 @@ fn human_rate(x: f64) -> String {
     }
 }
 
-/// Adds the `--aov` layers to the integrator's configuration.
-fn apply_aovs(config: &mut IntegratorConfig, names: &[String]) -> Result<(), Failure> {
-    if names.is_empty() {
-        return Ok(());
-    }
-    let mut aovs = Vec::new();
-    for n in names {
-        let a = Aov::from_name(n)
-            .ok_or_else(|| Failure::Message(format!("unknown AOV '{n}' (use direct, caustic, indirect, photons)")))?;
-        if !aovs.contains(&a) {
-            aovs.push(a);
-        }
-    }
-    match config {
-        IntegratorConfig::PhotonMapper(c) => {
-            c.aovs = aovs;
-            Ok(())
-        }
-        other => Err(Failure::Message(format!(
-            "--aov needs the photon mapper, but the integrator is '{}' (add --integrator photonmapper)",
-            other.name()
-        ))),
-    }
+/// Applies `--aov` to a loaded session (`--integrator` and `--param` were applied to the
+/// integrator description when it was loaded).
+fn configure(session: &mut Session, args: &RenderArgs) -> Result<(), Failure> {
+    let aovs: Vec<&str> = args.aov.iter().map(|s| s.as_str()).collect();
+    session.set_aovs(&aovs).map_err(|e| Failure::Message(format!("--aov: {e}")))?;
+    Ok(())
 }
 
 /// Renders the built-in Cornell box to `caustica.png` in the current directory.
@@ -95,6 +92,7 @@ pub fn run_builtin(interrupt: &Interrupt) -> Result<bool, Failure> {
         res: None,
         define: Vec::new(),
         integrator: None,
+        params: Vec::new(),
         seed: None,
         threads: None,
         time: None,
@@ -106,9 +104,9 @@ pub fn run_builtin(interrupt: &Interrupt) -> Result<bool, Failure> {
     };
     say!("no scene given: rendering the built-in Cornell box (see `caustica --help` for more)");
     let cwd = std::env::current_dir().map_err(|e| format!("cannot determine the current directory: {e}"))?;
-    let loaded =
-        load_str(BUILTIN_SCENE, &cwd.join("builtin-cornell.xml"), &load_options(&args)).map_err(Failure::Scene)?;
-    render_loaded(&args, loaded, Path::new("caustica.png"), interrupt)
+    let session = Session::load_str(BUILTIN_SCENE, &cwd.join("builtin-cornell.xml"), &load_options(&args))
+        .map_err(Failure::Scene)?;
+    render_session(&args, session, Path::new("caustica.png"), interrupt)
 }
 
 /// `caustica render …`. Returns whether the render completed (false: interrupted).
@@ -120,58 +118,43 @@ pub fn run(args: &RenderArgs, interrupt: &Interrupt) -> Result<bool, Failure> {
     // fail before any work if the output cannot be written
     check_writable(&output).map_err(|e| Failure::Message(e.to_string()))?;
     let t0 = Instant::now();
-    let loaded = load_file(&args.scene, &load_options(args)).map_err(Failure::Scene)?;
+    let session = Session::load_file(&args.scene, &load_options(args)).map_err(Failure::Scene)?;
     if !args.quiet {
         say!("loaded {} in {:.2} s", args.scene.display(), t0.elapsed().as_secs_f64());
     }
-    render_loaded(args, loaded, &output, interrupt)
+    render_session(args, session, &output, interrupt)
 }
 
-fn render_loaded(
+fn render_session(
     args: &RenderArgs,
-    loaded: LoadedScene,
+    mut session: Session,
     output: &Path,
     interrupt: &Interrupt,
 ) -> Result<bool, Failure> {
-    let LoadedScene { scene, warnings, unused_integrator_params } = loaded;
+    configure(&mut session, args)?;
     if !args.quiet {
-        for w in &warnings {
+        for w in session.warnings() {
             report::print_warning(w);
         }
-        for p in &unused_integrator_params {
-            say!("note: {p}");
-        }
     }
-    let (w, h) = scene.resolution();
-    let mut config = scene.integrator.clone();
-    apply_aovs(&mut config, &args.aov)?;
-    crate::memory::check(&scene, &config, args.max_memory)?;
-    let opts = RenderOptions {
-        spp: args.spp.unwrap_or(scene.sensor.spp).max(1),
-        seed: args.seed.unwrap_or(scene.sensor.seed),
-        threads: args.threads,
-        time_limit: args.time.map(|t| Duration::from_secs_f64(t.max(0.0))),
-        tile_size: 32,
-    };
-    let progress = Progress::new(args.quiet, interrupt.requested.clone());
-    let out = render(&scene, &config, &opts, &progress);
+    let (w, h) = session.sensor().resolution();
+    crate::memory::check(&session, args.max_memory)?;
+    // --time alone replaces the scene's sample count; with --spp, whichever comes first
+    let budget = Budget { samples: args.spp.map(|n| n.max(1)), time: args.time.map(Duration::from_secs_f64) };
+    let settings = RenderSettings { budget, seed: args.seed, threads: args.threads };
+    let progress = Progress::new(args.quiet, interrupt.requested.clone(), budget.time);
+    let out = session.render(&settings, &progress);
     progress.finish();
     let interrupted = out.interrupted || interrupt.requested.load(Ordering::SeqCst);
-    if out.spp == 0 {
+    if out.samples == 0 {
         if interrupted {
             say!("interrupted before the first pass finished: no image was written");
             return Ok(false);
         }
         return Err(Failure::Message("the render produced no samples".into()));
     }
-    let image = Image { width: w, height: h, pixels: out.film.develop(0) };
-    let layers: Vec<(String, Image)> = out
-        .layer_names
-        .iter()
-        .enumerate()
-        .skip(1)
-        .map(|(i, name)| (name.to_string(), Image { width: w, height: h, pixels: out.film.develop(i) }))
-        .collect();
+    let image = out.image();
+    let layers = out.aovs();
     if let Some(m) = WRITING.get() {
         if let Ok(mut g) = m.lock() {
             *g = Some(output.with_file_name(format!(
@@ -198,9 +181,11 @@ fn render_loaded(
     let secs = out.elapsed.as_secs_f64();
     let status = if interrupted { " (PARTIAL: interrupted)" } else { "" };
     if !args.quiet || interrupted {
+        let photons = if out.photons > 0 { format!(", {} photons", human_count(out.photons)) } else { String::new() };
         say!(
-            "{w}×{h}, {} spp, {secs:.2} s, {}rays/s{status} → {}",
-            out.spp,
+            "{w}×{h}, {} {}{photons}, {secs:.2} s, {}rays/s{status} → {}",
+            out.samples,
+            out.unit,
             human_rate(out.rays as f64 / secs.max(1e-9)),
             output.display()
         );

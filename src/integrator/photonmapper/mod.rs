@@ -18,10 +18,15 @@
 
 mod shade;
 
+use std::time::Instant;
+
+use super::driver::{self, PixelEstimator, SampleContext};
+use crate::math::{Ray, Rgb};
 use crate::photon::record::MAX_RECORDED_DEPTH;
 use crate::photon::{IrradianceCache, KernelFilter, Lookup, PhotonMaps, TraceSettings, trace_photons};
-use crate::render::RenderControl;
+use crate::render::{RenderControl, RenderJob, RenderOutput};
 use crate::scene::Scene;
+use crate::sensor::Sensor;
 
 /// Extra outputs of the photon mapper.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -172,11 +177,50 @@ fn irradiance_levels(max_depth: i32) -> usize {
     if !(0..=MAX_RECORDED_DEPTH as i32 + 1).contains(&max_depth) { 1 } else { (max_depth - 1).max(1) as usize }
 }
 
+/// Renders with the photon mapper: traces the maps with the job's seed, then samples the image
+/// through the shared driver, the per-pixel budgets spread over the job's sample count (the
+/// sensor's when the budget is only a time).
+pub fn render(
+    config: &PhotonMapperConfig,
+    scene: &Scene,
+    sensor: &Sensor,
+    job: &RenderJob,
+    control: &dyn RenderControl,
+) -> RenderOutput {
+    let start = Instant::now();
+    let spp = job.budget.samples.unwrap_or(sensor.spp).max(1);
+    let Some(pm) = PhotonMapper::prepare(config, scene, sensor, job.seed, spp, control) else {
+        let names = PhotonMapper::layer_names(config);
+        let mut out = RenderOutput::empty(sensor.film(names.len()), names, "spp");
+        out.interrupted = true;
+        out.elapsed = start.elapsed();
+        return out;
+    };
+    let prepare_time = start.elapsed();
+    let mut out = driver::render(&pm, scene, sensor, job, control, start);
+    out.prepare_time = prepare_time;
+    out.photons = pm.maps.global_emitted + pm.maps.caustic_emitted;
+    out.notes = pm.notes();
+    out
+}
+
+impl PixelEstimator for PhotonMapper {
+    fn layer_names(&self) -> Vec<&'static str> {
+        PhotonMapper::layer_names(&self.config)
+    }
+
+    #[inline]
+    fn estimate(&self, scene: &Scene, sensor: &Sensor, ray: &Ray, ctx: &mut SampleContext, out: &mut [Rgb]) {
+        self.li(scene, sensor, ray, ctx, out);
+    }
+}
+
 impl PhotonMapper {
     /// Traces the photon maps and precomputes irradiance. `None` when cancelled.
     pub fn prepare(
         config: &PhotonMapperConfig,
         scene: &Scene,
+        sensor: &Sensor,
         seed: u64,
         spp: u32,
         control: &dyn RenderControl,
@@ -190,7 +234,7 @@ impl PhotonMapper {
             // a photon of k segments ends camera paths of at least k + 1
             max_segments: (config.max_depth >= 0).then(|| (config.max_depth - 1).max(0) as u32),
             seed,
-            sampler: scene.sensor.sampler,
+            sampler: sensor.sampler,
             max_emit_factor: 64,
         };
         let maps = trace_photons(scene, &settings, control)?;

@@ -6,11 +6,13 @@ use std::cell::RefCell;
 use super::{Aov, PhotonMapper};
 use crate::bsdf::TransportMode;
 use crate::geometry::SurfaceInteraction;
-use crate::integrator::SampleContext;
+use crate::integrator::continuation::{PathState, Roulette};
+use crate::integrator::driver::SampleContext;
 use crate::integrator::lighting::{Sampled, emission_weight, environment_radiance, sample_light};
 use crate::math::{INV_PI, Ray, Rgb, Vec3};
 use crate::photon::{KnnResult, Lookup};
 use crate::scene::Scene;
+use crate::sensor::Sensor;
 
 /// Where a surface, seen from `p` (normal `n`) along the tangent direction `d`, is blocked by
 /// another surface within `r`: the distance, found by one ray just above the surface.
@@ -58,9 +60,9 @@ impl PhotonMapper {
     }
 
     /// Radiance along a camera ray into `out` (the image, then the configured AOVs).
-    pub fn li(&self, scene: &Scene, ray: &Ray, ctx: &mut SampleContext, out: &mut [Rgb]) {
+    pub fn li(&self, scene: &Scene, sensor: &Sensor, ray: &Ray, ctx: &mut SampleContext, out: &mut [Rgb]) {
         let mut parts = Parts::default();
-        self.camera_path(scene, *ray, Rgb::WHITE, 0, Sampled::Specular, true, ctx, &mut parts);
+        self.camera_path(scene, sensor, *ray, PathState::new(Rgb::WHITE), Sampled::Specular, true, ctx, &mut parts);
         out[0] = parts.direct + parts.caustic + parts.indirect;
         for (slot, aov) in out[1..].iter_mut().zip(&self.config.aovs) {
             *slot = match aov {
@@ -161,14 +163,19 @@ impl PhotonMapper {
         self.map_radiance(scene, si, false, 1, cap) + self.map_radiance(scene, si, true, 1, cap)
     }
 
+    #[inline]
+    fn roulette(&self) -> Roulette {
+        Roulette::FromDepth(self.config.rr_depth.max(0) as u32)
+    }
+
     /// Follows a camera path to the first surface with a diffuse lobe and shades it there.
     #[allow(clippy::too_many_arguments)]
     fn camera_path(
         &self,
         scene: &Scene,
+        sensor: &Sensor,
         mut ray: Ray,
-        mut beta: Rgb,
-        mut depth: u32,
+        mut path: PathState,
         mut prev: Sampled,
         may_split: bool,
         ctx: &mut SampleContext,
@@ -178,17 +185,18 @@ impl PhotonMapper {
         loop {
             ctx.rays += 1;
             let Some(si) = scene.intersect(&ray) else {
-                if !(depth == 0 && hide) {
-                    parts.direct += beta * environment_radiance(scene, ray.d, prev);
+                if !(path.depth == 0 && hide) {
+                    parts.direct += path.beta * environment_radiance(scene, ray.d, prev);
                 }
                 return;
             };
-            depth += 1;
+            // segments from the camera to this vertex
+            let depth = path.depth + 1;
             if let Some((ei, area)) = scene.area_emitter(&si) {
                 if !(depth == 1 && hide) {
                     let le = area.eval(&si);
                     if !le.is_black() {
-                        parts.direct += beta * le * emission_weight(scene, prev, ei, si.p, si.sh.z);
+                        parts.direct += path.beta * le * emission_weight(scene, prev, ei, si.p, si.sh.z);
                     }
                 }
             }
@@ -198,84 +206,50 @@ impl PhotonMapper {
             let bsdf = scene.bsdf(&si);
             let lobes = bsdf.lobes();
             if lobes.diffuse {
-                self.shade_diffuse(scene, &si, depth, beta, ctx, parts);
+                self.shade_diffuse(scene, sensor, &si, depth, path.beta, ctx, parts);
                 return;
             }
-            let wi = si.wi_local();
             if lobes.glossy {
                 // glossy-only surface: light sampling, then continue (split once per path)
                 let n_bsdf = if may_split { self.glossy.mean.max(1e-3) } else { 1.0 };
-                parts.direct += beta * self.direct_light(scene, &si, 1, 1.0, n_bsdf, ctx);
+                parts.direct += path.beta * self.direct_light(scene, &si, 1, 1.0, n_bsdf, ctx);
                 if may_split {
                     let n = self.glossy.count(ctx.sample_index);
                     for _ in 0..n {
-                        let Some(bs) = bsdf.sample(
-                            si.uv,
-                            wi,
-                            ctx.sampler.next_1d(),
-                            ctx.sampler.next_2d(),
-                            TransportMode::Radiance,
-                        ) else {
+                        let mut split = PathState { beta: path.beta / n_bsdf, ..path };
+                        let Some(next) =
+                            split.scatter(&si, bsdf, ctx.sampler, TransportMode::Radiance, Roulette::Never)
+                        else {
                             continue;
                         };
-                        let p = if bs.delta {
+                        let p = if next.sample.delta {
                             Sampled::Specular
                         } else {
-                            Sampled::Smooth { p: si.p, pdf: bs.pdf, n_bsdf, n_light: 1.0 }
+                            Sampled::Smooth { p: si.p, pdf: next.sample.pdf, n_bsdf, n_light: 1.0 }
                         };
-                        self.camera_path(
-                            scene,
-                            si.spawn_ray(si.sh.to_world(bs.wo)),
-                            beta * bs.weight / n_bsdf,
-                            depth,
-                            p,
-                            false,
-                            ctx,
-                            parts,
-                        );
+                        self.camera_path(scene, sensor, next.ray, split, p, false, ctx, parts);
                     }
                     return;
                 }
             }
-            let Some(bs) =
-                bsdf.sample(si.uv, wi, ctx.sampler.next_1d(), ctx.sampler.next_2d(), TransportMode::Radiance)
-            else {
+            let Some(next) = path.scatter(&si, bsdf, ctx.sampler, TransportMode::Radiance, self.roulette()) else {
                 return;
             };
-            beta *= bs.weight;
-            prev = if bs.delta || !lobes.glossy {
+            prev = if next.sample.delta || !lobes.glossy {
                 Sampled::Specular
             } else {
-                Sampled::Smooth { p: si.p, pdf: bs.pdf, n_bsdf: 1.0, n_light: 1.0 }
+                Sampled::Smooth { p: si.p, pdf: next.sample.pdf, n_bsdf: 1.0, n_light: 1.0 }
             };
-            ray = si.spawn_ray(si.sh.to_world(bs.wo));
-            if !self.roulette(&mut beta, depth, ctx) {
-                return;
-            }
+            ray = next.ray;
         }
-    }
-
-    /// Russian roulette on the throughput after `rr_depth`; false ends the path.
-    #[inline]
-    fn roulette(&self, beta: &mut Rgb, depth: u32, ctx: &mut SampleContext) -> bool {
-        let m = beta.max_channel();
-        if !(m > 0.0) || !m.is_finite() {
-            return false;
-        }
-        if depth as i32 >= self.config.rr_depth {
-            let q = m.min(0.95);
-            if ctx.sampler.next_1d() >= q {
-                return false;
-            }
-            *beta /= q;
-        }
-        true
     }
 
     /// Direct light, caustics and indirect light at the first diffuse vertex of a camera path.
+    #[allow(clippy::too_many_arguments)]
     fn shade_diffuse(
         &self,
         scene: &Scene,
+        sensor: &Sensor,
         si: &SurfaceInteraction,
         depth: u32,
         beta: Rgb,
@@ -283,7 +257,7 @@ impl PhotonMapper {
         parts: &mut Parts,
     ) {
         if self.config.aovs.contains(&Aov::Photons) {
-            parts.photons += self.photon_dots(scene, si);
+            parts.photons += self.photon_dots(sensor, si);
         }
         let n_light = self.direct.mean;
         let n_bsdf = self.gather.mean;
@@ -300,20 +274,19 @@ impl PhotonMapper {
             return;
         }
         let bsdf = scene.bsdf(si);
-        let wi = si.wi_local();
         let ng = self.gather.count(ctx.sample_index);
+        // gather rays are splits of the camera path: each is taken, weighted by their mean count
+        let gather = PathState { beta: beta / n_bsdf, eta_scale: 1.0, depth: depth - 1 };
         for _ in 0..ng {
-            let Some(bs) =
-                bsdf.sample(si.uv, wi, ctx.sampler.next_1d(), ctx.sampler.next_2d(), TransportMode::Radiance)
-            else {
+            let mut path = gather;
+            let Some(next) = path.scatter(si, bsdf, ctx.sampler, TransportMode::Radiance, Roulette::Never) else {
                 continue;
             };
-            let weight = beta * bs.weight / n_bsdf;
-            let ray = si.spawn_ray(si.sh.to_world(bs.wo));
+            let bs = next.sample;
             let first =
                 if bs.delta { Sampled::Specular } else { Sampled::Smooth { p: si.p, pdf: bs.pdf, n_bsdf, n_light } };
             let chain = if bs.delta { Chain::Counted } else { Chain::Caustic };
-            self.gather_path(scene, ray, weight, depth, first, chain, 1, ctx, parts);
+            self.gather_path(scene, next.ray, path, first, chain, 1, ctx, parts);
         }
     }
 
@@ -335,11 +308,11 @@ impl PhotonMapper {
         let cap = self.photon_depth_cap(segments);
         parts.indirect += beta * self.map_radiance(scene, h, true, 2, cap);
         let bsdf = scene.bsdf(h);
-        let Some(bs) =
-            bsdf.sample(h.uv, h.wi_local(), ctx.sampler.next_1d(), ctx.sampler.next_2d(), TransportMode::Radiance)
-        else {
+        let mut path = PathState { beta, eta_scale: 1.0, depth: segments - 1 };
+        let Some(next) = path.scatter(h, bsdf, ctx.sampler, TransportMode::Radiance, Roulette::Never) else {
             return;
         };
+        let bs = next.sample;
         let first = if bs.delta {
             Sampled::Specular
         } else {
@@ -347,47 +320,38 @@ impl PhotonMapper {
         };
         let chain = if bs.delta { Chain::Counted } else { Chain::Caustic };
         let mut p = Parts::default();
-        self.gather_path(
-            scene,
-            h.spawn_ray(h.sh.to_world(bs.wo)),
-            beta * bs.weight,
-            segments,
-            first,
-            chain,
-            bounces_left,
-            ctx,
-            &mut p,
-        );
+        self.gather_path(scene, next.ray, path, first, chain, bounces_left, ctx, &mut p);
         parts.indirect += p.direct + p.caustic + p.indirect;
     }
 
-    /// A final-gather path from a diffuse vertex `depth` segments from the camera: through
-    /// specular and glossy surfaces to the first diffuse one, whose photon radiance it takes.
+    /// A final-gather path leaving a diffuse vertex (its state `path` already counts the gather
+    /// ray's bounce): through specular and glossy surfaces to the first diffuse one, whose
+    /// photon radiance it takes.
     #[allow(clippy::too_many_arguments)]
     fn gather_path(
         &self,
         scene: &Scene,
         mut ray: Ray,
-        mut beta: Rgb,
-        depth: u32,
+        mut path: PathState,
         first: Sampled,
         mut chain: Chain,
         short_bounces: u32,
         ctx: &mut SampleContext,
         parts: &mut Parts,
     ) {
+        let origin_depth = path.depth;
         let mut prev = first;
-        let mut segments = depth;
         let mut is_first = true;
         loop {
             ctx.rays += 1;
-            segments += 1;
+            // segments from the camera to the hit
+            let segments = path.depth + 1;
             let hit = scene.intersect(&ray);
             // emission reached along the gather path
             let counted = matches!(chain, Chain::Counted) || is_first;
             let Some(h) = hit else {
                 if counted {
-                    let l = beta * environment_radiance(scene, ray.d, prev);
+                    let l = path.beta * environment_radiance(scene, ray.d, prev);
                     if is_first { parts.direct += l } else { parts.indirect += l }
                 }
                 return;
@@ -396,12 +360,12 @@ impl PhotonMapper {
                 if let Some((ei, area)) = scene.area_emitter(&h) {
                     let le = area.eval(&h);
                     if !le.is_black() {
-                        let l = beta * le * emission_weight(scene, prev, ei, h.p, h.sh.z);
+                        let l = path.beta * le * emission_weight(scene, prev, ei, h.p, h.sh.z);
                         if is_first { parts.direct += l } else { parts.indirect += l }
                     }
                 }
             }
-            if !self.within(segments) || segments > depth + 64 {
+            if !self.within(segments) || segments > origin_depth + 64 {
                 return;
             }
             let bsdf = scene.bsdf(&h);
@@ -413,43 +377,37 @@ impl PhotonMapper {
                 if small || (short_bounces > 0 && h.t < self.global_lookup.r_max) {
                     // small objects do not use up the budget: their photons are never read
                     let left = if small { short_bounces } else { short_bounces - 1 };
-                    self.short_gather_hit(scene, &h, segments, beta, left, ctx, parts);
+                    self.short_gather_hit(scene, &h, segments, path.beta, left, ctx, parts);
                 } else {
-                    parts.indirect += beta * self.photon_radiance(scene, &h, segments);
+                    parts.indirect += path.beta * self.photon_radiance(scene, &h, segments);
                 }
                 return;
             }
-            let wi = h.wi_local();
             // light a near-specular surface focuses onto the gathering point is in the caustic map
             let focusing = matches!(chain, Chain::Caustic) && bsdf.is_near_specular();
             if lobes.glossy && !focusing {
-                parts.indirect += beta * self.direct_light(scene, &h, 1, 1.0, 1.0, ctx);
+                parts.indirect += path.beta * self.direct_light(scene, &h, 1, 1.0, 1.0, ctx);
             }
-            let Some(bs) = bsdf.sample(h.uv, wi, ctx.sampler.next_1d(), ctx.sampler.next_2d(), TransportMode::Radiance)
-            else {
+            let Some(next) = path.scatter(&h, bsdf, ctx.sampler, TransportMode::Radiance, self.roulette()) else {
                 return;
             };
-            beta *= bs.weight;
-            if bs.delta || !lobes.glossy {
+            if next.sample.delta || !lobes.glossy {
                 prev = Sampled::Specular;
             } else {
-                prev = Sampled::Smooth { p: h.p, pdf: bs.pdf, n_bsdf: 1.0, n_light: 1.0 };
+                prev = Sampled::Smooth { p: h.p, pdf: next.sample.pdf, n_bsdf: 1.0, n_light: 1.0 };
                 if !focusing {
                     chain = Chain::Counted;
                 }
             }
             is_first = false;
-            ray = h.spawn_ray(h.sh.to_world(bs.wo));
-            if !self.roulette(&mut beta, segments, ctx) {
-                return;
-            }
+            ray = next.ray;
         }
     }
 
     /// Photons near a visible point, for the `photons` AOV: white where a global photon lies
     /// within about a pixel, yellow for a caustic one.
-    fn photon_dots(&self, scene: &Scene, si: &SurfaceInteraction) -> Rgb {
-        let cam = &scene.camera;
+    fn photon_dots(&self, sensor: &Sensor, si: &SurfaceInteraction) -> Rgb {
+        let cam = &sensor.camera;
         let pixel_angle = 2.0 * cam.tan_half.x / cam.width as f32;
         let r = (si.p - cam.position()).length() * pixel_angle * 0.75;
         if self.maps.caustic.tree().nearest_filtered(si.p, r, |_| true).is_some() {

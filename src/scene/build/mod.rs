@@ -4,7 +4,6 @@
 
 mod bsdfs;
 mod emitters;
-mod integrators;
 mod sensor;
 mod shapes;
 mod textures;
@@ -18,14 +17,12 @@ use super::error::{ErrorKind, SceneError, SceneResult, SceneWarning, SourceLocat
 use super::nodes::{ChildNode, ObjectClass, ObjectNode, parse_scene};
 use super::props::Props;
 use super::xml::{self, ParsedScene};
-use super::{Scene, SensorSettings};
+use super::{IntegratorDesc, Scene};
 use crate::bsdf::Bsdf;
-use crate::camera::Camera;
 use crate::geometry::Shape;
 use crate::light::Emitter;
+use crate::sensor::Sensor;
 use crate::texture::{Bitmap, Texture};
-
-pub use integrators::integrator_from_props;
 
 /// How to load a scene.
 #[derive(Clone, Debug, Default)]
@@ -34,8 +31,12 @@ pub struct LoadOptions {
     pub params: Vec<(String, String)>,
     /// Turn unsupported plugins and parameters into warnings (with stand-ins) instead of errors.
     pub lenient: bool,
-    /// Replace the scene's integrator type (`--integrator`), keeping the parameters it knows.
+    /// Use this integrator plugin instead of the scene's (`--integrator`), keeping the
+    /// parameters it takes. Acts on the integrator description only.
     pub integrator: Option<String>,
+    /// Integrator parameters to set (`--param name=value`), checked when the integrator is
+    /// built.
+    pub integrator_params: Vec<(String, String)>,
     /// Override the film size (`--res W[xH]`); a missing height keeps the scene's aspect ratio.
     pub resolution: Option<(u32, Option<u32>)>,
     /// Override the reconstruction filter (`--rfilter`).
@@ -45,12 +46,14 @@ pub struct LoadOptions {
     pub max_memory: Option<u64>,
 }
 
-/// A loaded scene and what loading had to say about it.
+/// What loading a scene file gives: the scene, the sensor and the integrator description
+/// (three separate things: the scene knows nothing of integrators), and what loading had to
+/// say about them.
 pub struct LoadedScene {
     pub scene: Scene,
+    pub sensor: Sensor,
+    pub integrator: IntegratorDesc,
     pub warnings: Vec<SceneWarning>,
-    /// Integrator parameters the scene gave that the chosen integrator does not take.
-    pub unused_integrator_params: Vec<String>,
 }
 
 /// Loads a Mitsuba scene file.
@@ -323,7 +326,7 @@ impl<'n> Builder<'n> {
     }
 
     fn build_all(mut self, nodes: &'n [ChildNode], root_loc: &SourceLocation) -> SceneResult<LoadedScene> {
-        let mut camera: Option<(Camera, SensorSettings)> = None;
+        let mut sensor: Option<Sensor> = None;
         let mut integrator: Option<&'n ObjectNode> = None;
         for n in nodes {
             let ChildNode::Object(o) = n else { continue };
@@ -359,8 +362,8 @@ impl<'n> Builder<'n> {
                     }
                 }
                 ObjectClass::Sensor => {
-                    if camera.is_none() {
-                        camera = Some(sensor::build_sensor(&mut self, o)?);
+                    if sensor.is_none() {
+                        sensor = Some(sensor::build_sensor(&mut self, o)?);
                     } else {
                         self.warn(Some(&o.loc), "only the first sensor is rendered; this one is ignored");
                     }
@@ -390,7 +393,7 @@ impl<'n> Builder<'n> {
                 }
             }
         }
-        let (camera, sensor) = camera.ok_or_else(|| {
+        let sensor = sensor.ok_or_else(|| {
             SceneError::at(ErrorKind::Scene, root_loc, "the scene has no <sensor>: there is nothing to render from")
                 .with_hint("add e.g. <sensor type=\"perspective\"> with a <transform name=\"to_world\"> and a <film>")
         })?;
@@ -404,7 +407,18 @@ impl<'n> Builder<'n> {
                 "add an <emitter type=\"area\"> to a shape, or a point, spot, directional, constant or envmap emitter",
             ));
         }
-        let (integrator, unused_integrator_params) = integrators::build_integrator(&mut self, integrator)?;
+        // the integrator's parameters are read (and checked) by the integrator module, which may
+        // still be told to use another plugin or other values
+        let mut integrator = match integrator {
+            Some(node) => IntegratorDesc::from_node(node.clone()),
+            None => IntegratorDesc::new("path"),
+        };
+        if let Some(plugin) = &self.opts.integrator {
+            integrator.set_plugin(plugin);
+        }
+        for (k, v) in &self.opts.integrator_params {
+            integrator.set_param(k, v)?;
+        }
         let primitives: u64 = self.shapes.iter().map(|s| s.primitive_count() as u64).sum();
         let needed = crate::resources::bvh_memory_estimate(primitives) + self.mesh_bytes;
         if let Some(limit) = self.opts.max_memory.or_else(crate::resources::available_memory) {
@@ -422,12 +436,13 @@ impl<'n> Builder<'n> {
             }
         }
         let warnings = std::mem::take(&mut self.warnings);
-        let scene = Scene::new(self.shapes, self.bsdfs, self.emitters, camera, sensor, integrator);
-        Ok(LoadedScene { scene, warnings, unused_integrator_params })
+        let scene = Scene::new(self.shapes, self.bsdfs, self.emitters);
+        Ok(LoadedScene { scene, sensor, integrator, warnings })
     }
 }
 
-/// Names of the plugins the loader supports, per class, for `caustica info` and the README.
+/// Names of the plugins the loader supports, per class, for `caustica info` and the README
+/// (integrators: [`crate::integrator::SUPPORTED`]).
 pub fn supported_plugins() -> Vec<(&'static str, &'static str)> {
     vec![
         ("shape", shapes::SUPPORTED),
@@ -438,7 +453,6 @@ pub fn supported_plugins() -> Vec<(&'static str, &'static str)> {
         ("rfilter", sensor::SUPPORTED_FILTERS),
         ("sampler", sensor::SUPPORTED_SAMPLERS),
         ("texture", textures::SUPPORTED),
-        ("integrator", integrators::SUPPORTED),
     ]
 }
 

@@ -2,13 +2,12 @@
 //! reconstruction filter and sampler.
 
 use super::Builder;
-use crate::camera::{Camera, FovAxis};
 use crate::film::Filter;
 use crate::sampler::SamplerKind;
-use crate::scene::SensorSettings;
 use crate::scene::error::{ErrorKind, SceneError, SceneResult};
 use crate::scene::nodes::{ObjectClass, ObjectNode};
 use crate::scene::props::Props;
+use crate::sensor::{Camera, FovAxis, Sensor};
 
 pub(super) const SUPPORTED_SENSORS: &str = "perspective, thinlens";
 pub(super) const SUPPORTED_FILMS: &str = "hdrfilm, ldrfilm";
@@ -119,13 +118,15 @@ fn build_sampler(b: &mut Builder, o: &ObjectNode) -> SceneResult<(SamplerKind, u
     Ok((kind, spp, seed))
 }
 
-/// Converts a focal length like "50mm" (on a 36 mm wide film) to a horizontal field of view.
-fn fov_from_focal_length(s: &str) -> Option<f32> {
+/// The diagonal field of view of a focal length like "50mm" in 35 mm-film terms, as Mitsuba 3
+/// defines it: measured across the diagonal of a 36 × 24 mm frame.
+fn diagonal_fov_from_focal_length(s: &str) -> Option<f32> {
     let mm: f32 = s.trim().trim_end_matches("mm").trim().parse().ok()?;
-    (mm > 0.0 && mm.is_finite()).then(|| (2.0 * (36.0 / (2.0 * mm)).atan()).to_degrees())
+    let diagonal = (36.0f32 * 36.0 + 24.0 * 24.0).sqrt();
+    (mm > 0.0 && mm.is_finite()).then(|| (2.0 * (diagonal / (2.0 * mm)).atan()).to_degrees())
 }
 
-pub(super) fn build_sensor<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneResult<(Camera, SensorSettings)> {
+pub(super) fn build_sensor<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneResult<Sensor> {
     let p = Props::new(o);
     let children = b.children(o)?;
     if o.plugin != "perspective" && o.plugin != "thinlens" {
@@ -158,15 +159,37 @@ pub(super) fn build_sensor<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneR
             return Err(SceneError::at(ErrorKind::InvalidValue, s.loc, "a sensor can have only one <sampler>"));
         }
     };
-    let (fov, fov_loc) = match (p.float_opt("fov")?, p.string_opt("focal_length")?) {
-        (Some((f, loc)), _) => (f, loc.clone()),
-        (None, Some((s, loc))) => (
-            fov_from_focal_length(s).ok_or_else(|| {
-                SceneError::at(ErrorKind::InvalidValue, loc, format!("'{s}' is not a focal length like \"50mm\""))
-            })?,
-            loc.clone(),
-        ),
-        (None, None) => (fov_from_focal_length("50mm").expect("valid"), o.loc.clone()),
+    // Mitsuba 3: `fov` along `fov_axis`, or else `focal_length` (default 50 mm) across the
+    // image diagonal, in which case `fov_axis` is not read
+    let (fov, fov_loc, axis) = match p.float_opt("fov")? {
+        Some((f, loc)) => {
+            let axis = match p.choice("fov_axis", "x", &["x", "y", "diagonal", "smaller", "larger"])? {
+                "y" => FovAxis::Y,
+                "diagonal" => FovAxis::Diagonal,
+                "smaller" => FovAxis::Smaller,
+                "larger" => FovAxis::Larger,
+                _ => FovAxis::X,
+            };
+            (f, loc.clone(), axis)
+        }
+        None => {
+            if let Some(axis) = p.get("fov_axis") {
+                return Err(SceneError::at(
+                    ErrorKind::InvalidValue,
+                    &axis.loc,
+                    "'fov_axis' applies only to 'fov': a focal length (by default 50 mm) is measured across the image diagonal",
+                )
+                .with_hint("give the field of view with 'fov', or remove 'fov_axis'"));
+            }
+            let (text, loc) = match p.string_opt("focal_length")? {
+                Some((s, loc)) => (s, loc.clone()),
+                None => ("50mm", o.loc.clone()),
+            };
+            let fov = diagonal_fov_from_focal_length(text).ok_or_else(|| {
+                SceneError::at(ErrorKind::InvalidValue, &loc, format!("'{text}' is not a focal length like \"50mm\""))
+            })?;
+            (fov, loc, FovAxis::Diagonal)
+        }
     };
     if !(fov > 0.0 && fov < 180.0) {
         return Err(SceneError::at(
@@ -175,13 +198,6 @@ pub(super) fn build_sensor<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneR
             format!("the field of view must be between 0 and 180 degrees, but is {fov}"),
         ));
     }
-    let axis = match p.choice("fov_axis", "x", &["x", "y", "diagonal", "smaller", "larger"])? {
-        "y" => FovAxis::Y,
-        "diagonal" => FovAxis::Diagonal,
-        "smaller" => FovAxis::Smaller,
-        "larger" => FovAxis::Larger,
-        _ => FovAxis::X,
-    };
     let near = p.float_checked("near_clip", 1e-2, "positive", |v| v > 0.0)?;
     let far = p.float_checked("far_clip", 1e4, "greater than near_clip", |v| v > near)?;
     let to_world = p.transform("to_world")?;
@@ -207,5 +223,5 @@ pub(super) fn build_sensor<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneR
     let _ = p.float("shutter_close", 0.0)?;
     b.finish_children(&children)?;
     b.finish_props(&p)?;
-    Ok((camera, SensorSettings { filter: film.filter, spp, sampler: kind, seed }))
+    Ok(Sensor { camera, filter: film.filter, spp, sampler: kind, seed })
 }

@@ -1,51 +1,111 @@
-//! Integrator plugins: `path` (also Mitsuba's `direct` and, without media, `volpath`).
+//! Integrator plugins, read from an [`IntegratorDesc`]: the `match` on plugin names is the
+//! registry. Every parameter is checked here, with its position in the scene file or on the
+//! command line, so a misspelt or out-of-range value is an error wherever it was given.
 
-use super::Builder;
-use crate::integrator::{IntegratorConfig, PathConfig, PhotonMapperConfig, SppmConfig};
+use super::{Integrator, ParticleTracerConfig, PathConfig, PathTracer, PhotonMapperConfig, SppmConfig};
 use crate::photon::KernelFilter;
-use crate::scene::error::{ErrorKind, SceneError, SceneResult};
-use crate::scene::nodes::ObjectNode;
+use crate::scene::error::{ErrorKind, SceneError, SceneResult, SceneWarning};
+use crate::scene::nodes::ChildNode;
 use crate::scene::props::Props;
+use crate::scene::{IntegratorDesc, from_command_line};
 
-pub(super) const SUPPORTED: &str = "path, direct, volpath (surfaces only), photonmapper, sppm";
+/// The integrator plugins Caustica renders with.
+pub const SUPPORTED: &str =
+    "path, direct, volpath (surfaces only), volpathmis (surfaces only), ptracer, photonmapper, sppm";
+
+/// `max_depth` as Mitsuba takes it: −1 (unlimited) or at least 1.
+fn max_depth(p: &Props, default: i32) -> SceneResult<i32> {
+    let v = p.int_in("max_depth", default as i64, -1..=i32::MAX as i64)? as i32;
+    if v == 0 {
+        let loc = p.get("max_depth").map(|n| n.value_loc.clone()).unwrap_or_else(|| p.loc().clone());
+        return Err(SceneError::at(ErrorKind::InvalidValue, &loc, "max_depth must be -1 (unlimited) or at least 1"));
+    }
+    Ok(v)
+}
 
 /// Builds integrator `plugin` from `p`; `Ok(None)` for an unknown plugin.
-pub fn integrator_from_props(plugin: &str, p: &Props) -> SceneResult<Option<IntegratorConfig>> {
+fn integrator_from_props(plugin: &str, p: &Props) -> SceneResult<Option<Integrator>> {
     Ok(Some(match plugin {
         "path" | "volpath" | "volpathmis" => {
-            let max_depth = p.int_in("max_depth", -1, -1..=i32::MAX as i64)? as i32;
-            if max_depth == 0 {
-                return Err(SceneError::at(
-                    ErrorKind::InvalidValue,
-                    p.loc(),
-                    "max_depth must be -1 (unlimited) or at least 1",
-                ));
-            }
+            let max_depth = max_depth(p, -1)?;
             let rr_depth = p.int_in("rr_depth", 5, 1..=i32::MAX as i64)? as i32;
             let hide_emitters = p.bool("hide_emitters", false)?;
-            IntegratorConfig::Path(PathConfig { max_depth, rr_depth, hide_emitters })
+            Integrator::Path(PathTracer { config: PathConfig { max_depth, rr_depth, hide_emitters } })
         }
         "direct" => {
             // direct illumination = paths of at most two segments
             let _ = p.int_opt("emitter_samples")?;
             let _ = p.int_opt("bsdf_samples")?;
             let hide_emitters = p.bool("hide_emitters", false)?;
-            IntegratorConfig::Path(PathConfig { max_depth: 2, rr_depth: i32::MAX, hide_emitters })
+            Integrator::Path(PathTracer { config: PathConfig { max_depth: 2, rr_depth: i32::MAX, hide_emitters } })
         }
-        "photonmapper" => IntegratorConfig::PhotonMapper(photon_mapper(p)?),
-        "sppm" => IntegratorConfig::Sppm(sppm(p)?),
+        "ptracer" => Integrator::ParticleTracer(ParticleTracerConfig {
+            max_depth: max_depth(p, -1)?,
+            rr_depth: p.int_in("rr_depth", 5, 1..=i32::MAX as i64)? as i32,
+            hide_emitters: p.bool("hide_emitters", false)?,
+            samples_per_pass: match p.int_opt("samples_per_pass")? {
+                None => None,
+                Some((v, _)) if v < 0 => None,
+                Some((v, loc)) if v == 0 || v > 1 << 20 => {
+                    return Err(SceneError::at(
+                        ErrorKind::InvalidValue,
+                        loc,
+                        "samples_per_pass must be between 1 and 1048576 (or -1)",
+                    ));
+                }
+                Some((v, _)) => Some(v as u32),
+            },
+        }),
+        "photonmapper" => Integrator::PhotonMapper(photon_mapper(p)?),
+        "sppm" => Integrator::Sppm(sppm(p)?),
         _ => return Ok(None),
     }))
+}
+
+/// Builds the integrator `desc` describes. Parameters it does not take are errors (warnings
+/// with `lenient`); when the plugin was replaced after loading, those the scene file gave are
+/// dropped with a warning (they were written for another integrator), while those given on
+/// the command line stay errors.
+pub fn build(desc: &IntegratorDesc, lenient: bool) -> SceneResult<(Integrator, Vec<SceneWarning>)> {
+    let node = desc.node();
+    let p = Props::new(node);
+    let plugin = desc.plugin();
+    let integrator = integrator_from_props(plugin, &p)?.ok_or_else(|| {
+        let msg = format!("integrator plugin '{plugin}' is not supported");
+        let hint = format!("supported: {SUPPORTED}; choose one with --integrator");
+        SceneError::at(ErrorKind::Unsupported, &node.plugin_loc, msg).with_hint(hint)
+    })?;
+    let mut warnings = Vec::new();
+    let replaced = desc.is_replaced();
+    p.finish_with(
+        |prop| {
+            if from_command_line(&prop.loc) {
+                None
+            } else if replaced {
+                Some("ignored: the scene's integrator was replaced")
+            } else {
+                lenient.then_some("ignored (--lenient)")
+            }
+        },
+        &mut warnings,
+    )?;
+    if let Some(ChildNode::Object(o)) = node.children.iter().find(|c| matches!(c, ChildNode::Object(_))) {
+        let msg = format!("integrator '{plugin}' does not take a nested <{}>", o.class.tag());
+        if lenient {
+            warnings
+                .push(SceneWarning { message: format!("{msg}; ignored (--lenient)"), location: Some(o.loc.clone()) });
+        } else {
+            return Err(SceneError::at(ErrorKind::Unsupported, &o.loc, msg));
+        }
+    }
+    Ok((integrator, warnings))
 }
 
 /// SPPM's parameters, with Mitsuba 0.6's names read as snake case (`photonCount`,
 /// `initialRadius`, `alpha`, `maxPasses`, `maxDepth`, `rrDepth`).
 fn sppm(p: &Props) -> SceneResult<SppmConfig> {
     let d = SppmConfig::default();
-    let max_depth = p.int_in("max_depth", d.max_depth as i64, -1..=i32::MAX as i64)? as i32;
-    if max_depth == 0 {
-        return Err(SceneError::at(ErrorKind::InvalidValue, p.loc(), "max_depth must be -1 (unlimited) or at least 1"));
-    }
+    let max_depth = max_depth(p, d.max_depth)?;
     let _ = p.int_opt("granularity")?;
     Ok(SppmConfig {
         photons_per_iteration: p.int_in("photon_count", d.photons_per_iteration as i64, 1..=100_000_000)? as usize,
@@ -85,10 +145,7 @@ fn photon_mapper(p: &Props) -> SceneResult<PhotonMapperConfig> {
     let samples = |name: &'static str, default: u32| -> SceneResult<u32> {
         Ok(p.int_in(name, default as i64, 1..=1_000_000)? as u32)
     };
-    let max_depth = p.int_in("max_depth", d.max_depth as i64, -1..=i32::MAX as i64)? as i32;
-    if max_depth == 0 {
-        return Err(SceneError::at(ErrorKind::InvalidValue, p.loc(), "max_depth must be -1 (unlimited) or at least 1"));
-    }
+    let max_depth = max_depth(p, d.max_depth)?;
     let filter = match p.choice("filter", "cone", &["none", "cone", "gaussian", "epanechnikov"])? {
         "none" => KernelFilter::None,
         "gaussian" => KernelFilter::Gaussian,
@@ -136,48 +193,4 @@ fn photon_mapper(p: &Props) -> SceneResult<PhotonMapperConfig> {
         hide_emitters: p.bool("hide_emitters", d.hide_emitters)?,
         aovs: Vec::new(),
     })
-}
-
-/// The scene's integrator, or the `--integrator` override applied to the scene's parameters.
-/// Returns the configuration and the scene's integrator parameters the chosen one ignored.
-pub(super) fn build_integrator<'n>(
-    b: &mut Builder<'n>,
-    node: Option<&'n ObjectNode>,
-) -> SceneResult<(IntegratorConfig, Vec<String>)> {
-    let override_type = b.opts.integrator.clone();
-    let Some(node) = node else {
-        let plugin = override_type.unwrap_or_else(|| "path".into());
-        let empty = ObjectNode::synthetic(crate::scene::nodes::ObjectClass::Integrator, &plugin);
-        let p = Props::new(&empty);
-        let c = integrator_from_props(&plugin, &p)?.ok_or_else(|| unknown(&plugin, None))?;
-        return Ok((c, Vec::new()));
-    };
-    let p = Props::new(node);
-    let plugin = override_type.clone().unwrap_or_else(|| node.plugin.clone());
-    let Some(config) = integrator_from_props(&plugin, &p)? else {
-        return Err(unknown(&plugin, if override_type.is_some() { None } else { Some(node) }));
-    };
-    let children = b.children(node)?;
-    if override_type.is_some() {
-        // the scene's parameters were written for another integrator: keep what applies
-        let mut ignored = Vec::new();
-        let mut w = Vec::new();
-        p.finish(true, &mut w)?;
-        for warning in w {
-            ignored.push(warning.message);
-        }
-        return Ok((config, ignored));
-    }
-    b.finish_children(&children)?;
-    b.finish_props(&p)?;
-    Ok((config, Vec::new()))
-}
-
-fn unknown(plugin: &str, node: Option<&ObjectNode>) -> SceneError {
-    let msg = format!("integrator plugin '{plugin}' is not supported");
-    let hint = format!("supported: {SUPPORTED}; choose one with --integrator");
-    match node {
-        Some(n) => SceneError::at(ErrorKind::Unsupported, &n.plugin_loc, msg).with_hint(hint),
-        None => SceneError::general(ErrorKind::Unsupported, msg).with_hint(hint),
-    }
 }

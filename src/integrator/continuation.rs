@@ -1,0 +1,166 @@
+//! The one routine that continues every path, camera or light, by a BSDF sample: throughput,
+//! Russian roulette and depth, so that every integrator (and photon tracing) makes the same
+//! choices.
+//!
+//! * **Radiance** (camera paths): the throughput picks up `1/η²` at every refraction (the
+//!   BSDF's radiance form), so Russian roulette compares `max(β)·η_scale²` with a random number
+//!   (`η_scale` the product of the relative indices crossed), as pbrt-v4 and Mitsuba 3 do:
+//!   without the factor, paths inside glass would be killed for a loss that is only a change
+//!   of units and comes back on the way out.
+//! * **Importance** (photons, light paths): the BSDF's adjoint form has no `1/η²`, so no
+//!   correction is needed; instead shading normals make the adjoint BSDF non-symmetric, and the
+//!   throughput is multiplied by Veach's correction `|ωi·ns| |ωo·ng| / (|ωi·ng| |ωo·ns|)`
+//!   (Veach's thesis, §5.3). Samples for which the shading and geometric normals disagree on
+//!   the side of `ωi` or `ωo` are dropped, as Mitsuba 3's particle tracer does, because they
+//!   would let light leak through the surface.
+//!
+//! Depth follows Mitsuba's `max_depth`: the number of segments of the whole path (camera to
+//! light), −1 for unlimited ([`DepthLimit`]).
+
+use crate::bsdf::{Bsdf, BsdfSample, TransportMode};
+use crate::geometry::SurfaceInteraction;
+use crate::math::{Ray, Rgb, Vec3};
+use crate::sampler::Sampler;
+
+/// Mitsuba's `max_depth`: the most segments a path may have (negative: unlimited).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct DepthLimit(pub i32);
+
+impl DepthLimit {
+    /// True when a path of `segments` segments is allowed.
+    #[inline]
+    pub fn allows(&self, segments: u32) -> bool {
+        self.0 < 0 || segments <= self.0 as u32
+    }
+
+    /// The most segments allowed, `None` when unlimited.
+    #[inline]
+    pub fn max(&self) -> Option<u32> {
+        (self.0 >= 0).then_some(self.0 as u32)
+    }
+}
+
+/// When Russian roulette may end a path.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Roulette {
+    /// From `depth` segments on, survive with probability `min(max(β)·η_scale², 0.95)` (the
+    /// η² factor in radiance transport only): Mitsuba's `rr_depth`.
+    FromDepth(u32),
+    /// At every bounce, survive with the sample's own albedo `min(max(weight), 1)`, so that a
+    /// photon keeps its power: Jensen's rule for photon tracing, which carries colour bleeding
+    /// without changing photon powers.
+    Albedo,
+    /// Never: the caller has already decided that this sample is taken (one of several
+    /// splits of a path, weighted by their count).
+    Never,
+}
+
+/// The state of a path being continued.
+#[derive(Clone, Copy, Debug)]
+pub struct PathState {
+    /// Throughput: radiance weight (camera paths) or power (light paths).
+    pub beta: Rgb,
+    /// Product of the relative indices of refraction crossed (radiance transport).
+    pub eta_scale: f32,
+    /// Scattering events so far: a camera path's current vertex is `depth + 1` segments from
+    /// the camera (Mitsuba's `depth`, which `rr_depth` is compared with).
+    pub depth: u32,
+}
+
+/// A successful continuation: the next ray and the sample it came from.
+#[derive(Clone, Copy, Debug)]
+pub struct Scattered {
+    pub ray: Ray,
+    /// The BSDF sample (local `wo`, weight, density, delta flag).
+    pub sample: BsdfSample,
+    /// `wo` in world space.
+    pub wo: Vec3,
+}
+
+impl PathState {
+    /// A path starting with throughput `beta` and no scattering yet.
+    pub fn new(beta: Rgb) -> PathState {
+        PathState { beta, eta_scale: 1.0, depth: 0 }
+    }
+
+    /// Samples `bsdf` at `si` (one 1D and one 2D number), multiplies the throughput by the
+    /// sample's weight (and, for importance, the shading-normal correction), counts the new
+    /// segment and plays Russian roulette (one more number when it applies). `None` ends the
+    /// path: absorbed, zero or non-finite throughput, a light leak, or lost at roulette.
+    /// Cost: one BSDF sample.
+    #[inline]
+    pub fn scatter(
+        &mut self,
+        si: &SurfaceInteraction,
+        bsdf: &Bsdf,
+        sampler: &mut Sampler,
+        mode: TransportMode,
+        roulette: Roulette,
+    ) -> Option<Scattered> {
+        let wi = si.wi_local();
+        let bs = bsdf.sample(si.uv, wi, sampler.next_1d(), sampler.next_2d(), mode)?;
+        let wo = si.sh.to_world(bs.wo);
+        let weight = match mode {
+            TransportMode::Radiance => bs.weight,
+            TransportMode::Importance => bs.weight * shading_correction(si, wi, bs.wo, wo)?,
+        };
+        self.depth += 1;
+        match roulette {
+            Roulette::Albedo => {
+                let q = weight.max_channel().min(1.0);
+                if !(q > 0.0) || sampler.next_1d() >= q {
+                    return None;
+                }
+                self.beta *= weight / q;
+                if !self.beta.is_finite() {
+                    return None;
+                }
+            }
+            Roulette::FromDepth(_) | Roulette::Never => {
+                self.beta *= weight;
+                if mode == TransportMode::Radiance {
+                    self.eta_scale *= bs.eta;
+                }
+                let m = self.beta.max_channel();
+                if !(m > 0.0) || !m.is_finite() {
+                    return None;
+                }
+                if matches!(roulette, Roulette::FromDepth(d) if self.depth >= d) {
+                    let q = (m * self.eta_scale * self.eta_scale).min(0.95);
+                    if sampler.next_1d() >= q {
+                        return None;
+                    }
+                    self.beta /= q;
+                }
+            }
+        }
+        Some(Scattered { ray: si.spawn_ray(wo), sample: bs, wo })
+    }
+}
+
+/// Veach's correction of the adjoint BSDF for shading normals,
+/// `|ωi·ns| |ωo·ng| / (|ωi·ng| |ωo·ns|)`, or `None` when the shading normal puts `ωi` or `ωo`
+/// on the other side of the surface than the geometric normal does (a light leak).
+/// `wi_local`/`wo_local` are in the shading frame, `wo` in world space.
+#[inline]
+pub fn shading_correction(si: &SurfaceInteraction, wi_local: Vec3, wo_local: Vec3, wo: Vec3) -> Option<f32> {
+    let (wi_ng, wo_ng) = (si.wi.dot(si.ng), wo.dot(si.ng));
+    if wi_ng * wi_local.z <= 0.0 || wo_ng * wo_local.z <= 0.0 {
+        return None;
+    }
+    let c = (wi_local.z * wo_ng / (wo_local.z * wi_ng)).abs();
+    c.is_finite().then_some(c)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn depth_limit_counts_segments() {
+        assert!(DepthLimit(-1).allows(1_000_000));
+        assert!(DepthLimit(2).allows(2) && !DepthLimit(2).allows(3));
+        assert_eq!(DepthLimit(3).max(), Some(3));
+        assert_eq!(DepthLimit(-1).max(), None);
+    }
+}

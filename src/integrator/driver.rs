@@ -1,0 +1,158 @@
+//! The shared render loop of integrators that estimate one pixel sample at a time (pbrt-v4's
+//! `ImageTileIntegrator`, Mitsuba 3's `SamplingIntegrator`): passes of whole samples per pixel
+//! over 16×16-pixel tiles on all cores, until the [`Budget`](crate::render::Budget) is spent.
+//!
+//! Every sample's random numbers depend only on (seed, pixel, sample index), tiles have a fixed
+//! size (so a 256² image has 256 of them, enough for 16+ threads) and are merged in a fixed
+//! order, and a sample budget gives fixed pass sizes: the image is bit-identical at any thread
+//! count. An interrupted render keeps every finished pass.
+
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::Instant;
+
+use rayon::prelude::*;
+
+use crate::film::{Film, FilmTile};
+use crate::math::{Ray, Rgb, Vec2};
+use crate::render::{PassPlanner, RenderControl, RenderJob, RenderOutput, Stage};
+use crate::sampler::Sampler;
+use crate::scene::Scene;
+use crate::sensor::Sensor;
+
+/// The most layers (image plus AOVs) an estimator produces per sample.
+pub const MAX_LAYERS: usize = 5;
+
+/// Tile edge in pixels: fixed, so that the image does not depend on the machine.
+pub const TILE: u32 = 16;
+
+/// Most samples per pixel in one pass.
+const MAX_PASS: u32 = 16;
+
+/// Per-sample state handed to estimators: the sampler and counters.
+pub struct SampleContext<'a> {
+    pub sampler: &'a mut Sampler,
+    /// Rays traced (camera, bounce and shadow rays).
+    pub rays: u64,
+    /// Index of the current camera sample within its pixel.
+    pub sample_index: u32,
+}
+
+/// An integrator that estimates the layers of one camera sample at a time.
+pub trait PixelEstimator: Sync {
+    /// Names of the layers it fills: the image first, then AOVs (at most [`MAX_LAYERS`]).
+    fn layer_names(&self) -> Vec<&'static str>;
+
+    /// Estimates radiance (and AOVs) along the camera ray `ray` into `out`, which holds one
+    /// zeroed value per layer.
+    fn estimate(&self, scene: &Scene, sensor: &Sensor, ray: &Ray, ctx: &mut SampleContext, out: &mut [Rgb]);
+}
+
+/// Renders with `estimator` until `job`'s budget (by default the sensor's sample count) is
+/// spent or `control` cancels. `start` is when the render began (preparation counts against a
+/// time budget).
+pub fn render<E: PixelEstimator>(
+    estimator: &E,
+    scene: &Scene,
+    sensor: &Sensor,
+    job: &RenderJob,
+    control: &dyn RenderControl,
+    start: Instant,
+) -> RenderOutput {
+    let layer_names = estimator.layer_names();
+    let mut out = RenderOutput::empty(sensor.film(layer_names.len()), layer_names, "spp");
+    let mut planner = PassPlanner::new(job.budget.or_samples(sensor.spp), start, MAX_PASS);
+    let (w, h) = sensor.resolution();
+    let total = if job.budget.or_samples(sensor.spp).samples.is_some() {
+        w as u64 * h as u64 * planner.limit() as u64
+    } else {
+        0
+    };
+    while let Some(n) = planner.next_pass() {
+        let t = Instant::now();
+        let done = w as u64 * h as u64 * planner.done() as u64;
+        let Some(rays) = render_pass(
+            estimator,
+            scene,
+            sensor,
+            &mut out.film,
+            planner.done(),
+            n,
+            job.seed,
+            |d| control.progress(Stage::Render, done + d, total),
+            control,
+        ) else {
+            out.interrupted = true;
+            break;
+        };
+        out.rays += rays;
+        planner.finished(n, t.elapsed().as_secs_f64());
+        out.samples = planner.done();
+        out.passes = planner.passes();
+        control.pass_finished(&out.film, &out.status(start));
+    }
+    out.elapsed = start.elapsed();
+    out
+}
+
+/// Adds samples `first..first + count` of every pixel to `film`; `progress` hears of the pixel
+/// samples done in this pass. Returns the rays traced, or `None` when `control` cancels (the
+/// film is then unchanged).
+#[allow(clippy::too_many_arguments)]
+pub fn render_pass<E: PixelEstimator>(
+    estimator: &E,
+    scene: &Scene,
+    sensor: &Sensor,
+    film: &mut Film,
+    first: u32,
+    count: u32,
+    seed: u64,
+    progress: impl Fn(u64) + Sync,
+    control: &dyn RenderControl,
+) -> Option<u64> {
+    let (w, h) = sensor.resolution();
+    let tiles: Vec<(u32, u32)> =
+        (0..h.div_ceil(TILE)).flat_map(|ty| (0..w.div_ceil(TILE)).map(move |tx| (tx * TILE, ty * TILE))).collect();
+    let done = AtomicU64::new(0);
+    let rays = AtomicU64::new(0);
+    let n_layers = film.layers();
+    let f: &Film = film;
+    let results: Vec<Option<FilmTile>> = tiles
+        .par_iter()
+        .map(|&(x0, y0)| {
+            if control.cancelled() {
+                return None;
+            }
+            let (x1, y1) = ((x0 + TILE).min(w), (y0 + TILE).min(h));
+            let mut tile = f.tile(x0, y0, x1, y1);
+            let mut sampler = Sampler::new(sensor.sampler, seed);
+            let mut ctx = SampleContext { sampler: &mut sampler, rays: 0, sample_index: 0 };
+            let mut values = [Rgb::BLACK; MAX_LAYERS];
+            for y in y0..y1 {
+                for x in x0..x1 {
+                    let pixel = y as u64 * w as u64 + x as u64;
+                    for s in first..first + count {
+                        ctx.sampler.start(pixel, s);
+                        ctx.sample_index = s;
+                        let film_pos = Vec2::new(x as f32, y as f32) + ctx.sampler.next_2d();
+                        let u_lens = ctx.sampler.next_2d();
+                        let ray = sensor.ray(film_pos, u_lens);
+                        values[..n_layers].fill(Rgb::BLACK);
+                        estimator.estimate(scene, sensor, &ray, &mut ctx, &mut values[..n_layers]);
+                        tile.add_sample(film_pos, &values[..n_layers]);
+                    }
+                }
+            }
+            rays.fetch_add(ctx.rays, Ordering::Relaxed);
+            let n = (x1 - x0) as u64 * (y1 - y0) as u64 * count as u64;
+            progress(done.fetch_add(n, Ordering::Relaxed) + n);
+            Some(tile)
+        })
+        .collect();
+    if results.iter().any(|t| t.is_none()) {
+        return None;
+    }
+    for t in results.iter().flatten() {
+        film.merge(t);
+    }
+    Some(rays.load(Ordering::Relaxed))
+}

@@ -1,0 +1,217 @@
+//! Light tracing (Mitsuba 3's `ptracer`): paths start at the emitters and every vertex is
+//! connected to the camera's lens, splatting its contribution wherever on the film it lands.
+//! The adjoint of path tracing: it finds caustics seen directly (light → specular → diffuse →
+//! camera) that a path tracer struggles with, and cannot see specular surfaces at all.
+//!
+//! As in Mitsuba, each light path is paired with one sample of the emitters seen directly: a
+//! point on an area emitter (or a direction of an environment, from the lens) connected to the
+//! camera, so that `max_depth` 1 shows the lights alone. Delta lights cannot be seen.
+//!
+//! A pass traces `spp · W · H` light paths (`spp` of the pass) in fixed batches, each batch
+//! splatting into its own list; lists are merged in batch order, so the image is bit-identical
+//! at any thread count. The film's splat scale is `W·H / paths traced`
+//! ([`crate::sensor::camera`] derives the connection factor).
+
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::Instant;
+
+use rayon::prelude::*;
+
+use super::continuation::{DepthLimit, PathState, Roulette, shading_correction};
+use crate::bsdf::TransportMode;
+use crate::film::SplatList;
+use crate::light::Emitter;
+use crate::math::{Ray, offset_ray_origin};
+use crate::render::{PassPlanner, RenderControl, RenderJob, RenderOutput, Stage};
+use crate::sampler::Sampler;
+use crate::scene::Scene;
+use crate::sensor::Sensor;
+
+/// Parameters of the particle tracer (Mitsuba 3's names).
+#[derive(Clone, Debug)]
+pub struct ParticleTracerConfig {
+    /// Longest path in segments, light to camera (−1: unlimited; 1: the lights alone).
+    pub max_depth: i32,
+    /// Scattering events from which Russian roulette may end light paths.
+    pub rr_depth: i32,
+    /// Do not show emitters seen directly.
+    pub hide_emitters: bool,
+    /// Light paths per pixel in one pass (at most).
+    pub samples_per_pass: Option<u32>,
+}
+
+impl Default for ParticleTracerConfig {
+    fn default() -> Self {
+        ParticleTracerConfig { max_depth: -1, rr_depth: 5, hide_emitters: false, samples_per_pass: None }
+    }
+}
+
+/// Light paths per batch: fixed, so that results do not depend on the thread count.
+const BATCH: u64 = 8192;
+/// Batches traced before their splats are merged (bounds the memory of pending splats).
+const BATCHES_PER_ROUND: u64 = 32;
+/// Keeps light-path streams apart from camera and photon streams.
+const STREAM_SALT: u64 = 0x6a09_e667_f3bc_c908;
+
+/// Renders with light tracing until the budget (light paths per pixel, or seconds) is spent.
+pub fn render(
+    cfg: &ParticleTracerConfig,
+    scene: &Scene,
+    sensor: &Sensor,
+    job: &RenderJob,
+    control: &dyn RenderControl,
+) -> RenderOutput {
+    let start = Instant::now();
+    let budget = job.budget.or_samples(sensor.spp);
+    let mut planner = PassPlanner::new(budget, start, cfg.samples_per_pass.unwrap_or(16).max(1));
+    let mut out = RenderOutput::empty(sensor.film(1), vec!["rgb"], "light paths per pixel");
+    let (w, h) = sensor.resolution();
+    let pixels = w as u64 * h as u64;
+    let total = budget.samples.map(|s| s as u64 * pixels).unwrap_or(0);
+    let rays = AtomicU64::new(0);
+    'passes: while let Some(n) = planner.next_pass() {
+        let t = Instant::now();
+        let first = planner.done() as u64 * pixels;
+        let end = first + n as u64 * pixels;
+        let batches: Vec<(u64, u64)> =
+            (first..end).step_by(BATCH as usize).map(|a| (a, (a + BATCH).min(end))).collect();
+        // a pass is merged whole or not at all, so an interrupted render keeps whole passes
+        let mut pass_splats: Vec<SplatList> = Vec::with_capacity(batches.len());
+        for round in batches.chunks(BATCHES_PER_ROUND as usize) {
+            let lists: Vec<Option<SplatList>> = round
+                .par_iter()
+                .map(|&(a, b)| {
+                    if control.cancelled() {
+                        return None;
+                    }
+                    let mut splats = SplatList::new();
+                    let mut sampler = Sampler::new(sensor.sampler, job.seed);
+                    let mut r = 0;
+                    for i in a..b {
+                        r += trace_path(cfg, scene, sensor, i, &mut sampler, &mut splats);
+                    }
+                    rays.fetch_add(r, Ordering::Relaxed);
+                    Some(splats)
+                })
+                .collect();
+            if lists.iter().any(|l| l.is_none()) {
+                out.interrupted = true;
+                break 'passes;
+            }
+            pass_splats.extend(lists.into_iter().flatten());
+            let done = round.last().map(|r| r.1).unwrap_or(first);
+            control.progress(Stage::Render, done, total);
+        }
+        for l in &pass_splats {
+            out.film.add_splats(l);
+        }
+        planner.finished(n, t.elapsed().as_secs_f64());
+        out.samples = planner.done();
+        out.passes = planner.passes();
+        out.film.set_splat_scale(1.0 / out.samples as f64);
+        control.pass_finished(&out.film, &out.status(start));
+    }
+    out.rays = rays.load(Ordering::Relaxed);
+    out.elapsed = start.elapsed();
+    out
+}
+
+/// Traces light path `index` (and its sample of the emitters seen directly), adding its
+/// connections to `splats`. Returns the rays traced.
+fn trace_path(
+    cfg: &ParticleTracerConfig,
+    scene: &Scene,
+    sensor: &Sensor,
+    index: u64,
+    sampler: &mut Sampler,
+    splats: &mut SplatList,
+) -> u64 {
+    // the stream changes every 2³² paths, so that very long renders never repeat
+    sampler.start(STREAM_SALT ^ (index >> 32).wrapping_mul(0x9e37_79b9_7f4a_7c15), index as u32);
+    let camera = &sensor.camera;
+    let limit = DepthLimit(cfg.max_depth);
+    let mut rays = 0;
+    if !cfg.hide_emitters && cfg.max_depth != 0 {
+        rays += visible_emitter(scene, sensor, sampler, splats);
+    }
+    let Some((ei, pmf, _)) = scene.sample_emitter(sampler.next_1d()) else { return rays };
+    let (u_pos, u_dir, u_pick) = (sampler.next_2d(), sampler.next_2d(), sampler.next_1d());
+    let Some(es) = scene.emitters[ei].sample_le(&scene.shapes, u_pos, u_dir, u_pick) else { return rays };
+    if !(pmf > 0.0) {
+        return rays;
+    }
+    let mut path = PathState::new(es.weight / pmf);
+    let roulette = Roulette::FromDepth(cfg.rr_depth.max(0) as u32);
+    let mut ray = es.ray;
+    loop {
+        rays += 1;
+        let Some(si) = scene.intersect(&ray) else { break };
+        // the vertex is `depth + 1` segments from the light; its connection adds one more
+        if !limit.allows(path.depth + 2) {
+            break;
+        }
+        let bsdf = scene.bsdf(&si);
+        if bsdf.lobes().has_smooth() {
+            let u_lens = sampler.next_2d();
+            if let Some(c) = camera.sample_lens_connection(si.p, u_lens) {
+                let wi = si.wi_local();
+                let wo = si.sh.to_local(c.wi);
+                let f = bsdf.eval(si.uv, wi, wo, TransportMode::Importance);
+                if let Some(corr) = shading_correction(&si, wi, wo, c.wi) {
+                    let contribution = path.beta * f * (corr * c.weight);
+                    if !contribution.is_black() {
+                        rays += 1;
+                        if !scene.occluded(&si.spawn_ray_to(c.lens)) {
+                            splats.add(c.film, contribution);
+                        }
+                    }
+                }
+            }
+        }
+        let Some(next) = path.scatter(&si, bsdf, sampler, TransportMode::Importance, roulette) else { break };
+        ray = next.ray;
+    }
+    rays
+}
+
+/// One sample of the emitters the camera sees directly, splatted: a point on an area emitter
+/// connected to the lens, or a direction of an environment emitter seen from it. Returns the
+/// rays traced.
+fn visible_emitter(scene: &Scene, sensor: &Sensor, sampler: &mut Sampler, splats: &mut SplatList) -> u64 {
+    let Some((ei, pmf, _)) = scene.sample_emitter(sampler.next_1d()) else { return 0 };
+    let (u, u_pick, u_lens) = (sampler.next_2d(), sampler.next_1d(), sampler.next_2d());
+    let camera = &sensor.camera;
+    match &scene.emitters[ei] {
+        Emitter::Area(a) => {
+            let ps = scene.shapes[a.shape as usize].sample_position(u, u_pick);
+            let Some(c) = camera.sample_lens_connection(ps.p, u_lens) else { return 0 };
+            let cos = ps.n.dot(c.wi);
+            if !(cos > 0.0 && ps.pdf > 0.0 && pmf > 0.0) {
+                return 0;
+            }
+            let contribution = a.radiance.eval(ps.uv) * (cos * c.weight / (ps.pdf * pmf));
+            let o = offset_ray_origin(ps.p, ps.n, c.wi);
+            let d = c.lens - o;
+            let dist = d.length();
+            if !(dist > 0.0) {
+                return 0;
+            }
+            if !scene.occluded(&Ray::bounded(o, d / dist, 0.0, dist * (1.0 - 1e-4))) {
+                splats.add(c.film, contribution);
+            }
+            1
+        }
+        e @ (Emitter::Constant(_) | Emitter::EnvMap(_)) => {
+            let Some(ls) = e.sample_li(&scene.shapes, camera.position(), u, u_pick) else { return 0 };
+            let Some((o, film, weight)) = camera.sample_lens_direction(ls.wi, u_lens) else { return 0 };
+            if !(pmf > 0.0) {
+                return 0;
+            }
+            if !scene.occluded(&Ray::new(o, ls.wi)) {
+                splats.add(film, ls.radiance * (weight / (ls.pdf * pmf)));
+            }
+            1
+        }
+        _ => 0,
+    }
+}

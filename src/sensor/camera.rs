@@ -1,0 +1,296 @@
+//! The perspective camera with Mitsuba's conventions (`perspective` and `thinlens`): camera
+//! rays for a film position, and the camera's importance for light paths that end on its lens.
+//!
+//! In camera space the camera looks along +z with +y up; image x grows towards camera −x (so
+//! that `lookat` cameras are not mirrored). Film positions are in pixels with (0, 0) the
+//! top-left corner.
+//!
+//! **Importance.** A pixel's value is the mean radiance over camera rays whose film position is
+//! uniform in the pixel and whose lens point is uniform on the lens. Written as an integral over
+//! lens points `x` and scene points `y`, that is `∫∫ We(x, ω) L(y → x) G(x, y) dA(x) dA(y)` with
+//! `We = 1 / (A · A_lens · cos⁴θ)` per unit of film (pbrt's normalisation: `∫ We cosθ dω = 1`
+//! over the frustum for a pinhole), `A = 4·tan(fov_x/2)·tan(fov_y/2)` the image area on the
+//! plane at distance 1, `θ` the angle to the optical axis and `A_lens = π r²` (1 for a
+//! pinhole). A light path splats its connection `C` to the film position it projects to, and
+//! the pixel is `W·H/N · Σ C` over `N` light paths ([`Camera::sample_lens_connection`]). The
+//! transform to world space is assumed to be a similarity (rotation, translation, uniform
+//! scale, mirroring), which keeps angles.
+
+use crate::math::{Ray, Transform, Vec2, Vec3, warp};
+
+/// Which image axis the field of view is measured along (Mitsuba's `fov_axis`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FovAxis {
+    X,
+    Y,
+    Diagonal,
+    Smaller,
+    Larger,
+}
+
+/// A pinhole or thin-lens perspective camera.
+#[derive(Clone, Debug)]
+pub struct Camera {
+    pub to_world: Transform,
+    pub width: u32,
+    pub height: u32,
+    /// tan of half the horizontal and vertical fields of view.
+    pub tan_half: Vec2,
+    pub near_clip: f32,
+    pub far_clip: f32,
+    /// Lens radius (0 for a pinhole) and the distance of the plane in focus.
+    pub aperture_radius: f32,
+    pub focus_distance: f32,
+}
+
+impl Camera {
+    /// A pinhole camera with field of view `fov_deg` along `axis`.
+    pub fn new(
+        fov_deg: f32,
+        axis: FovAxis,
+        width: u32,
+        height: u32,
+        to_world: Transform,
+        near_clip: f32,
+        far_clip: f32,
+    ) -> Camera {
+        let (w, h) = (width as f32, height as f32);
+        let t = (fov_deg.to_radians() * 0.5).tan();
+        let axis = match axis {
+            FovAxis::Smaller => {
+                if w <= h {
+                    FovAxis::X
+                } else {
+                    FovAxis::Y
+                }
+            }
+            FovAxis::Larger => {
+                if w >= h {
+                    FovAxis::X
+                } else {
+                    FovAxis::Y
+                }
+            }
+            a => a,
+        };
+        let tan_half = match axis {
+            FovAxis::X => Vec2::new(t, t * h / w),
+            FovAxis::Y => Vec2::new(t * w / h, t),
+            _ => {
+                let d = (w * w + h * h).sqrt();
+                Vec2::new(t * w / d, t * h / d)
+            }
+        };
+        Camera { to_world, width, height, tan_half, near_clip, far_clip, aperture_radius: 0.0, focus_distance: 1.0 }
+    }
+
+    /// The camera ray through film position `film` (in pixels); `u_lens` picks a point on the
+    /// lens for a thin-lens camera. Cost: two matrix-vector products.
+    #[inline]
+    pub fn generate_ray(&self, film: Vec2, u_lens: Vec2) -> Ray {
+        let sx = 1.0 - 2.0 * film.x / self.width as f32;
+        let sy = 1.0 - 2.0 * film.y / self.height as f32;
+        let d_cam = Vec3::new(sx * self.tan_half.x, sy * self.tan_half.y, 1.0);
+        let (o_cam, d_cam) = if self.aperture_radius > 0.0 {
+            let lens = warp::square_to_disk_concentric(u_lens) * self.aperture_radius;
+            let focus = d_cam * self.focus_distance;
+            let o = Vec3::new(lens.x, lens.y, 0.0);
+            (o, focus - o)
+        } else {
+            (Vec3::ZERO, d_cam)
+        };
+        let d_unit = d_cam.normalize();
+        let o = self.to_world.point(o_cam);
+        let d = self.to_world.vector(d_unit);
+        let scale = d.length();
+        let d = d / scale;
+        // Mitsuba clips against planes perpendicular to the view axis
+        let inv_z = 1.0 / d_unit.z;
+        Ray::bounded(o, d, self.near_clip * inv_z * scale, self.far_clip * inv_z * scale)
+    }
+
+    /// Camera position in world space.
+    pub fn position(&self) -> Vec3 {
+        self.to_world.point(Vec3::ZERO)
+    }
+
+    /// Viewing direction in world space.
+    pub fn forward(&self) -> Vec3 {
+        self.to_world.vector(Vec3::Z).normalize()
+    }
+
+    /// Area of the image on the plane at distance 1 in front of the pinhole: `A` of the
+    /// importance `We = 1 / (A · A_lens · cos⁴θ)`.
+    #[inline]
+    pub fn image_plane_area(&self) -> f32 {
+        4.0 * self.tan_half.x * self.tan_half.y
+    }
+
+    /// The film position (pixels) that a camera-space ray from lens point `o` (on z = 0) in
+    /// direction `d` comes from, or `None` when it leaves the frustum. Inverts
+    /// [`Camera::generate_ray`]: the film position is where the ray meets the plane in focus,
+    /// projected through the lens centre.
+    #[inline]
+    fn film_position(&self, o: Vec3, d: Vec3) -> Option<Vec2> {
+        if !(d.z > 0.0) {
+            return None;
+        }
+        // on the plane z = focus_distance (pinhole: o = 0, any plane will do)
+        let f = if self.aperture_radius > 0.0 { self.focus_distance } else { 1.0 };
+        let q = o + d * (f / d.z);
+        let (sx, sy) = (q.x / (f * self.tan_half.x), q.y / (f * self.tan_half.y));
+        let film = Vec2::new((1.0 - sx) * 0.5 * self.width as f32, (1.0 - sy) * 0.5 * self.height as f32);
+        let inside = film.x >= 0.0 && film.y >= 0.0 && film.x < self.width as f32 && film.y < self.height as f32;
+        (inside && film.is_finite()).then_some(film)
+    }
+
+    /// Connects the world point `p` to the lens: samples a lens point with `u_lens` (ignored by
+    /// a pinhole) and returns where on the film the connection lands, with the factor
+    /// `We · cosθ / (d² · pdf_lens) = 1 / (A · cos³θ · d²)` that turns a light-path throughput
+    /// at `p` (times the BSDF towards the lens) into its splat. `None` when `p` is outside the
+    /// frustum or the clip range. Cost: two matrix-vector products.
+    pub fn sample_lens_connection(&self, p: Vec3, u_lens: Vec2) -> Option<LensConnection> {
+        let inv = self.to_world.inverse();
+        let q = inv.point(p);
+        let o = if self.aperture_radius > 0.0 {
+            let l = warp::square_to_disk_concentric(u_lens) * self.aperture_radius;
+            Vec3::new(l.x, l.y, 0.0)
+        } else {
+            Vec3::ZERO
+        };
+        if !(q.z >= self.near_clip && q.z <= self.far_clip) {
+            return None;
+        }
+        let v = q - o;
+        let len_cam = v.length();
+        let d = v / len_cam;
+        let film = self.film_position(o, d)?;
+        let lens = self.to_world.point(o);
+        let to_lens = lens - p;
+        let dist = to_lens.length();
+        if !(dist > 0.0) || !dist.is_finite() {
+            return None;
+        }
+        let cos = d.z;
+        let weight = 1.0 / (self.image_plane_area() * cos * cos * cos * dist * dist);
+        weight.is_finite().then_some(LensConnection { lens, wi: to_lens / dist, dist, film, weight })
+    }
+
+    /// The film position seen along the world direction `d` from the lens point picked by
+    /// `u_lens`, for light arriving from infinitely far away (an environment seen directly),
+    /// with the ray's origin and the factor `We · cosθ / pdf_lens = 1 / (A · cos³θ)` per unit
+    /// solid angle. `None` outside the frustum.
+    pub fn sample_lens_direction(&self, d: Vec3, u_lens: Vec2) -> Option<(Vec3, Vec2, f32)> {
+        let inv = self.to_world.inverse();
+        let dc = inv.vector(d).normalize_or_zero();
+        let o = if self.aperture_radius > 0.0 {
+            let l = warp::square_to_disk_concentric(u_lens) * self.aperture_radius;
+            Vec3::new(l.x, l.y, 0.0)
+        } else {
+            Vec3::ZERO
+        };
+        let film = self.film_position(o, dc)?;
+        let cos = dc.z;
+        let weight = 1.0 / (self.image_plane_area() * cos * cos * cos);
+        weight.is_finite().then_some((self.to_world.point(o), film, weight))
+    }
+}
+
+/// A light-path vertex connected to the lens ([`Camera::sample_lens_connection`]).
+#[derive(Clone, Copy, Debug)]
+pub struct LensConnection {
+    /// The lens point, in world space.
+    pub lens: Vec3,
+    /// Unit direction from the vertex towards the lens point.
+    pub wi: Vec3,
+    /// Distance from the vertex to the lens point.
+    pub dist: f32,
+    /// Film position (pixels) the connection lands on.
+    pub film: Vec2,
+    /// `We · cosθ / (d² · pdf_lens)`: multiply by the throughput and the BSDF towards the lens.
+    pub weight: f32,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::Mat4;
+
+    #[test]
+    fn fov_axes_follow_mitsuba() {
+        let c = Camera::new(90.0, FovAxis::X, 200, 100, Transform::IDENTITY, 0.01, 1e4);
+        assert!((c.tan_half.x - 1.0).abs() < 1e-6 && (c.tan_half.y - 0.5).abs() < 1e-6);
+        let c = Camera::new(90.0, FovAxis::Smaller, 200, 100, Transform::IDENTITY, 0.01, 1e4);
+        assert!((c.tan_half.y - 1.0).abs() < 1e-6 && (c.tan_half.x - 2.0).abs() < 1e-6);
+        let c = Camera::new(90.0, FovAxis::Larger, 200, 100, Transform::IDENTITY, 0.01, 1e4);
+        assert!((c.tan_half.x - 1.0).abs() < 1e-6);
+        let c = Camera::new(90.0, FovAxis::Diagonal, 300, 400, Transform::IDENTITY, 0.01, 1e4);
+        assert!(((c.tan_half.x.powi(2) + c.tan_half.y.powi(2)).sqrt() - 1.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn image_left_is_camera_left() {
+        // Mitsuba's lookat puts camera +x to the left of the view; the image's left edge must
+        // see world points on that side.
+        let c = Camera::new(60.0, FovAxis::X, 100, 100, Transform::IDENTITY, 0.01, 1e4);
+        let r = c.generate_ray(Vec2::new(0.0, 50.0), Vec2::ZERO);
+        assert!(r.d.x > 0.0);
+        let r = c.generate_ray(Vec2::new(50.0, 0.0), Vec2::ZERO);
+        assert!(r.d.y > 0.0, "top of the image looks up");
+        let r = c.generate_ray(Vec2::new(50.0, 50.0), Vec2::ZERO);
+        assert!((r.d - Vec3::Z).length() < 1e-6);
+        assert!((r.t_min - 0.01).abs() < 1e-7);
+    }
+
+    /// Camera rays and lens connections are inverses: a point on a camera ray connects back to
+    /// the ray's lens point and film position.
+    #[test]
+    fn lens_connections_invert_camera_rays() {
+        let rot = glam::Quat::from_rotation_y(0.7) * glam::Quat::from_rotation_x(-0.3);
+        let t = Transform::new(Mat4::from_rotation_translation(rot, Vec3::new(1.0, 2.0, 3.0))).unwrap();
+        for aperture in [0.0, 0.2] {
+            let mut c = Camera::new(50.0, FovAxis::X, 64, 48, t, 0.01, 1e4);
+            c.aperture_radius = aperture;
+            c.focus_distance = 3.0;
+            let mut rng = crate::sampler::Pcg32::new(3, 7);
+            for _ in 0..200 {
+                let film = Vec2::new(rng.next_f32() * 64.0, rng.next_f32() * 48.0);
+                let u_lens = rng.next_vec2();
+                let r = c.generate_ray(film, u_lens);
+                let p = r.at(1.0 + 4.0 * rng.next_f32());
+                let conn = c.sample_lens_connection(p, u_lens).unwrap();
+                assert!((conn.film - film).length() < 2e-2, "{:?} vs {film:?}", conn.film);
+                assert!((conn.lens - r.o).length() < 1e-4);
+                assert!((conn.wi + r.d).length() < 1e-3);
+                let (o, f2, _) = c.sample_lens_direction(r.d, u_lens).unwrap();
+                assert!((f2 - film).length() < 2e-2 && (o - r.o).length() < 1e-4);
+            }
+        }
+    }
+
+    #[test]
+    fn importance_integrates_to_one_over_the_frustum() {
+        // ∫ We·cosθ dω over the frustum = ∫ 1/(A cos³θ) dω = 1
+        let c = Camera::new(60.0, FovAxis::X, 30, 20, Transform::IDENTITY, 0.01, 1e4);
+        let mut rng = crate::sampler::Pcg32::new(11, 1);
+        let n = 400_000;
+        let mut sum = 0.0f64;
+        for _ in 0..n {
+            let d = warp::square_to_uniform_sphere(rng.next_vec2());
+            if let Some((_, _, w)) = c.sample_lens_direction(d, Vec2::ZERO) {
+                sum += w as f64 * 4.0 * std::f64::consts::PI;
+            }
+        }
+        let mean = sum / n as f64;
+        assert!((mean - 1.0).abs() < 0.02, "{mean}");
+    }
+
+    #[test]
+    fn near_clip_is_planar_and_scales() {
+        let t = Transform::new(Mat4::from_scale(Vec3::splat(2.0))).unwrap();
+        let c = Camera::new(90.0, FovAxis::X, 100, 100, t, 1.0, 10.0);
+        let r = c.generate_ray(Vec2::new(0.0, 50.0), Vec2::ZERO);
+        // at the image edge the near plane is sqrt(2) away along the ray, doubled by the scale
+        assert!((r.t_min - 2.0 * 2f32.sqrt()).abs() < 1e-4);
+    }
+}

@@ -1,0 +1,190 @@
+//! The library's front door, which the command line and the Python package are thin layers
+//! over: load a scene (a file, or XML text with `$name` defaults), choose the integrator and
+//! set any of its parameters by name, render within a budget under a progress/cancel control
+//! that can see the image between passes, and take the image and its AOVs as float buffers.
+//!
+//! ```no_run
+//! use caustica::render::{Budget, Silent};
+//! use caustica::session::{RenderSettings, Session};
+//! use caustica::scene::build::LoadOptions;
+//!
+//! let mut session = Session::load_file("scene.xml".as_ref(), &LoadOptions::default())?;
+//! session.set_integrator("photonmapper")?;
+//! session.set_param("global_photons", "200000")?;
+//! let settings = RenderSettings { budget: Budget::seconds(10.0), ..Default::default() };
+//! let out = session.render(&settings, &Silent);
+//! let rgb = out.image(); // linear RGB, row-major, top row first
+//! # Ok::<(), caustica::scene::SceneError>(())
+//! ```
+
+use std::path::Path;
+
+use crate::film::Film;
+use crate::image_io::Image;
+use crate::integrator::{Aov, Integrator};
+use crate::render::{Budget, RenderControl, RenderJob, RenderOutput};
+use crate::scene::build::{LoadOptions, LoadedScene, load_file, load_str};
+use crate::scene::error::{SceneResult, SceneWarning};
+use crate::scene::{IntegratorDesc, Scene};
+use crate::sensor::Sensor;
+
+/// A loaded scene ready to render, with its sensor and the integrator to use.
+pub struct Session {
+    scene: Scene,
+    sensor: Sensor,
+    desc: IntegratorDesc,
+    integrator: Integrator,
+    lenient: bool,
+    aovs: Vec<Aov>,
+    load_warnings: Vec<SceneWarning>,
+    integrator_warnings: Vec<SceneWarning>,
+}
+
+/// How one render runs: its budget (by default the scene's sample count), its seed (by default
+/// the scene's sampler seed) and its worker threads (by default every core).
+#[derive(Clone, Debug, Default)]
+pub struct RenderSettings {
+    pub budget: Budget,
+    pub seed: Option<u64>,
+    pub threads: Option<usize>,
+}
+
+impl Session {
+    /// Loads a Mitsuba scene file and builds its integrator. Errors carry `file:line:col`.
+    pub fn load_file(path: &Path, opts: &LoadOptions) -> SceneResult<Session> {
+        Session::from_loaded(load_file(path, opts)?, opts.lenient)
+    }
+
+    /// Loads scene XML text as if it were the file `path` (relative file names resolve against
+    /// its folder).
+    pub fn load_str(xml: &str, path: &Path, opts: &LoadOptions) -> SceneResult<Session> {
+        Session::from_loaded(load_str(xml, path, opts)?, opts.lenient)
+    }
+
+    /// A session over an already loaded scene.
+    pub fn from_loaded(loaded: LoadedScene, lenient: bool) -> SceneResult<Session> {
+        let LoadedScene { scene, sensor, integrator: desc, warnings } = loaded;
+        let (integrator, integrator_warnings) = Integrator::from_desc(&desc, lenient)?;
+        Ok(Session {
+            scene,
+            sensor,
+            desc,
+            integrator,
+            lenient,
+            aovs: Vec::new(),
+            load_warnings: warnings,
+            integrator_warnings,
+        })
+    }
+
+    /// The scene: geometry, materials, emitters.
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+
+    /// The sensor: camera, film size and filter, sampler.
+    pub fn sensor(&self) -> &Sensor {
+        &self.sensor
+    }
+
+    /// The integrator as configured now.
+    pub fn integrator(&self) -> &Integrator {
+        &self.integrator
+    }
+
+    /// The integrator's description (plugin and parameters as given).
+    pub fn integrator_desc(&self) -> &IntegratorDesc {
+        &self.desc
+    }
+
+    /// What loading and building the integrator had to say (unsupported parameters under
+    /// `lenient`, parameters dropped when the integrator was replaced, clamped colours).
+    pub fn warnings(&self) -> impl Iterator<Item = &SceneWarning> {
+        self.load_warnings.iter().chain(&self.integrator_warnings)
+    }
+
+    fn rebuild(&mut self, desc: IntegratorDesc) -> SceneResult<()> {
+        let (mut integrator, warnings) = Integrator::from_desc(&desc, self.lenient)?;
+        // AOVs were checked when they were set; a new integrator without them drops them
+        if integrator.set_aovs(&self.aovs).is_err() {
+            self.aovs.clear();
+        }
+        self.integrator = integrator;
+        self.integrator_warnings = warnings;
+        self.desc = desc;
+        Ok(())
+    }
+
+    /// Replaces the integrator's plugin (`path`, `ptracer`, `photonmapper`, `sppm`, …), keeping
+    /// the parameters the new one takes; the others are dropped with a warning. A wrapper such
+    /// as `moment` keeps wrapping the new plugin.
+    pub fn set_integrator(&mut self, plugin: &str) -> SceneResult<()> {
+        let mut desc = self.desc.clone();
+        desc.set_plugin(plugin);
+        self.rebuild(desc)
+    }
+
+    /// Sets an integrator parameter from text (`"2000000"`, `"0.5"`, `"true"`, `"cone"`),
+    /// checked as in a scene file; errors point at `--param name=value`.
+    pub fn set_param(&mut self, name: &str, value: &str) -> SceneResult<()> {
+        let mut desc = self.desc.clone();
+        desc.set_param(name, value)?;
+        self.rebuild(desc)
+    }
+
+    /// Asks for extra output layers by name (`direct`, `caustic`, `indirect`, `photons`).
+    pub fn set_aovs(&mut self, names: &[&str]) -> Result<(), String> {
+        let mut aovs = Vec::new();
+        for n in names {
+            let a = Aov::from_name(n)
+                .ok_or_else(|| format!("unknown AOV '{n}' (use direct, caustic, indirect, photons)"))?;
+            if !aovs.contains(&a) {
+                aovs.push(a);
+            }
+        }
+        self.integrator.set_aovs(&aovs)?;
+        self.aovs = aovs;
+        Ok(())
+    }
+
+    /// Memory the render will need beyond the scene: the film (with its tiles in flight) and
+    /// the integrator's own data, in bytes.
+    pub fn memory_estimate(&self) -> u64 {
+        let (w, h) = self.sensor.resolution();
+        let film = Film::memory_estimate(w, h, self.integrator.layer_names().len());
+        film + film / 2 + self.integrator.memory_estimate()
+    }
+
+    /// Renders. Blocks until the budget is spent or `control` cancels; the output says which.
+    pub fn render(&self, settings: &RenderSettings, control: &dyn RenderControl) -> RenderOutput {
+        let job = RenderJob {
+            budget: settings.budget.or_samples(self.sensor.spp),
+            seed: settings.seed.unwrap_or(self.sensor.seed),
+            threads: settings.threads,
+        };
+        self.integrator.render(&self.scene, &self.sensor, &job, control)
+    }
+}
+
+impl RenderOutput {
+    /// Image size in pixels.
+    pub fn resolution(&self) -> (u32, u32) {
+        (self.film.width, self.film.height)
+    }
+
+    /// The developed image (linear RGB, row-major from the top-left corner).
+    pub fn image(&self) -> Image {
+        self.layer(0)
+    }
+
+    /// Developed layer `i` (0 is the image; then the AOVs in [`RenderOutput::layer_names`]'s
+    /// order).
+    pub fn layer(&self, i: usize) -> Image {
+        Image { width: self.film.width, height: self.film.height, pixels: self.film.develop(i) }
+    }
+
+    /// The AOV layers with their names.
+    pub fn aovs(&self) -> Vec<(String, Image)> {
+        (1..self.layer_names.len()).map(|i| (self.layer_names[i].to_string(), self.layer(i))).collect()
+    }
+}
