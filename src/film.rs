@@ -376,7 +376,7 @@ impl Film {
             }
             return;
         }
-        let norm = 1.0 / self.filter.integral_1d().powi(2);
+        let (norm_x, norm_y) = (self.splat_norms(self.width), self.splat_norms(self.height));
         let r = self.filter.radius();
         for &(p, c) in &list.splats {
             let xa = ((p.x - r - 0.5).ceil() as i32).max(0);
@@ -384,12 +384,12 @@ impl Film {
             let ya = ((p.y - r - 0.5).ceil() as i32).max(0);
             let yb = ((p.y + r - 0.5).floor() as i32).min(h - 1);
             for y in ya..=yb {
-                let wy = self.filter.eval_1d(p.y - (y as f32 + 0.5)) as f64;
+                let wy = self.filter.eval_1d(p.y - (y as f32 + 0.5)) as f64 * norm_y[y as usize];
                 if wy == 0.0 {
                     continue;
                 }
                 for x in xa..=xb {
-                    let wt = wy * self.filter.eval_1d(p.x - (x as f32 + 0.5)) as f64 * norm;
+                    let wt = wy * self.filter.eval_1d(p.x - (x as f32 + 0.5)) as f64 * norm_x[x as usize];
                     if wt == 0.0 {
                         continue;
                     }
@@ -400,6 +400,28 @@ impl Film {
                 }
             }
         }
+    }
+
+    /// `1 / ∫ w(t − c) dt` over the image's extent `[0, n)` for every pixel centre `c` along one
+    /// axis: a pixel near the border only sees the part of its filter inside the image, as the
+    /// pixel-sample estimate `Σ w·L / Σ w` does, so splats are normalised the same way.
+    fn splat_norms(&self, n: u32) -> Vec<f64> {
+        let full = self.filter.integral_1d();
+        let r = self.filter.radius() as f64;
+        (0..n)
+            .map(|i| {
+                let c = i as f64 + 0.5;
+                let (lo, hi) = ((c - r).max(0.0), (c + r).min(n as f64));
+                if lo <= c - r && hi >= c + r {
+                    return 1.0 / full;
+                }
+                let steps = 2048;
+                let h = (hi - lo) / steps as f64;
+                let inside: f64 =
+                    (0..steps).map(|k| self.filter.eval_1d((lo + (k as f64 + 0.5) * h - c) as f32) as f64 * h).sum();
+                if inside.abs() > 1e-12 { 1.0 / inside } else { 0.0 }
+            })
+            .collect()
     }
 
     /// The factor splat sums are multiplied by when the image is developed (for light tracing:

@@ -59,3 +59,8 @@ fn sppm_is_thread_count_independent() {
         r#"<integrator type="sppm"><integer name="photon_count" value="5000"/></integrator>"#,
     );
 }
+
+#[test]
+fn light_tracer_is_thread_count_independent() {
+    assert_same_at_1_and_2_threads(r#"<integrator type="ptracer"><integer name="max_depth" value="8"/></integrator>"#);
+}

@@ -43,3 +43,44 @@ pub fn sensor(origin: &str, target: &str, fov: f32, res: u32, spp: u32) -> Strin
 pub fn mean(img: &Image) -> f64 {
     img.pixels.iter().map(|p| p.mean() as f64).sum::<f64>() / img.pixels.len() as f64
 }
+
+/// Per-block means of independent renders (`renders[k]` with seed k), as (mean, standard error
+/// of the mean) per `n`×`n` block and channel.
+pub fn block_stats(renders: &[Image], n: u32) -> Vec<(f64, f64)> {
+    let blocks: Vec<Image> = renders.iter().map(|r| caustica::compare::block_average(r, n)).collect();
+    let k = blocks.len() as f64;
+    let len = blocks[0].pixels.len();
+    let mut out = Vec::with_capacity(len * 3);
+    for i in 0..len {
+        for c in 0..3 {
+            let v: Vec<f64> = blocks.iter().map(|b| b.pixels[i].to_array()[c] as f64).collect();
+            let m = v.iter().sum::<f64>() / k;
+            let var = v.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (k - 1.0);
+            out.push((m, (var / k).sqrt()));
+        }
+    }
+    out
+}
+
+/// Compares two estimators block by block with Welch's z: `(mean_a − mean_b) / √(se_a² + se_b²)`.
+/// Returns the largest |z|, the z of the whole image's mean, and the mean ratio a/b. A floor of
+/// `rel_floor` times the value is added to the standard errors, so that blocks where both
+/// estimators happen to be nearly noise-free are not held to float rounding.
+pub fn z_scores(a: &[(f64, f64)], b: &[(f64, f64)], rel_floor: f64) -> (f64, f64, f64) {
+    let mut max_z: f64 = 0.0;
+    let (mut sa, mut sb, mut va, mut vb) = (0.0, 0.0, 0.0, 0.0);
+    for (&(ma, ea), &(mb, eb)) in a.iter().zip(b) {
+        let floor = rel_floor * mb.abs().max(ma.abs());
+        let se = (ea * ea + eb * eb + floor * floor).sqrt();
+        if se > 0.0 {
+            max_z = max_z.max(((ma - mb) / se).abs());
+        }
+        sa += ma;
+        sb += mb;
+        va += ea * ea;
+        vb += eb * eb;
+    }
+    let n = a.len() as f64;
+    let z_mean = ((sa - sb) / n) / ((va + vb).sqrt() / n).max(1e-30);
+    (max_z, z_mean, sa / sb)
+}
