@@ -86,12 +86,14 @@ fn bench_accel(c: &mut Criterion, name: &str, scene: &Scene, sensor: &Sensor) {
     g.throughput(Throughput::Elements(RAYS as u64));
     g.sample_size(20);
     g.bench_function("camera closest-hit", |b| {
-        b.iter(|| camera.iter().filter(|r| accel.intersect(r).is_some()).count())
+        b.iter(|| camera.iter().filter(|r| accel.intersect(&scene.shapes, r).is_some()).count())
     });
     g.bench_function("bounce closest-hit", |b| {
-        b.iter(|| bounce.iter().filter(|r| accel.intersect(r).is_some()).count())
+        b.iter(|| bounce.iter().filter(|r| accel.intersect(&scene.shapes, r).is_some()).count())
     });
-    g.bench_function("bounce any-hit", |b| b.iter(|| bounce.iter().filter(|r| accel.occluded(r)).count()));
+    g.bench_function("bounce any-hit", |b| {
+        b.iter(|| bounce.iter().filter(|r| accel.occluded(&scene.shapes, r)).count())
+    });
     g.finish();
 }
 

@@ -1,19 +1,22 @@
-//! Ray-scene intersection: a compressed 8-wide BVH (obvhs' CWBVH, built by PLOC with
-//! reinsertion) over every primitive of the scene.
+//! Ray-scene intersection: a 4-wide BVH built by binned SAH ([`bvh`]) over every primitive
+//! of the scene.
 //!
-//! Primitives are stored in BVH leaf order, so a leaf's primitive index is a direct index into
-//! [`Accel::prims`]. Cost: build O(n log n); a ray query is O(log n) on typical scenes.
+//! Primitives are 8-byte references ([`PrimRef`]) in BVH leaf order, so a leaf's range indexes
+//! them directly; triangles are tested against the mesh's own vertices, so meshes are stored
+//! once. Cost: build O(n log n) with about 32 bytes a primitive of temporaries plus the binary
+//! tree; a ray query is O(log n) on typical scenes; memory after the build: 8 bytes a primitive
+//! plus about 40 bytes a leaf of nodes.
 
+mod bvh;
 mod prim;
 
-pub use prim::{Prim, PrimKind};
+pub use bvh::{Bvh4, MAX_PRIMITIVES, RayQuery};
+pub use prim::PrimRef;
 
-use obvhs::BvhBuildParams;
-use obvhs::cwbvh::CwBvh;
-use obvhs::ray::RayHit;
+use rayon::prelude::*;
 
-use crate::geometry::{Shape, ShapeGeometry};
-use crate::math::{Aabb, Ray, Vec2, Vec3A};
+use crate::geometry::Shape;
+use crate::math::{Aabb, Ray, Vec2};
 
 /// The nearest hit of a ray.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -28,51 +31,31 @@ pub struct Hit {
     pub local: Vec2,
 }
 
-/// A bounding volume hierarchy over the primitives of a list of shapes.
+/// A bounding volume hierarchy over the primitives of a list of shapes. Queries take the same
+/// shapes it was built over.
 pub struct Accel {
-    bvh: CwBvh,
-    prims: Vec<Prim>,
+    bvh: Bvh4,
+    prims: Vec<PrimRef>,
     bounds: Aabb,
 }
 
 impl Accel {
     /// Builds the BVH over all primitives of `shapes`. Degenerate triangles (zero area, or NaN
-    /// vertices) are left out: no ray can hit them. Cost: O(n log n) time, ~100 bytes per
-    /// primitive.
+    /// vertices) are left out: no ray can hit them.
     pub fn build(shapes: &[Shape]) -> Accel {
-        let mut prims = Vec::new();
-        for (si, shape) in shapes.iter().enumerate() {
-            let si = si as u32;
-            match &shape.geometry {
-                ShapeGeometry::Mesh(m) => {
-                    for (ti, _) in m.indices.iter().enumerate() {
-                        if let Some(p) = Prim::triangle(m.triangle(ti), si, ti as u32) {
-                            prims.push(p);
-                        }
-                    }
-                }
-                ShapeGeometry::Sphere(s) => prims.push(Prim::sphere(s, si)),
-                ShapeGeometry::Disk(d) => prims.push(Prim::disk(d, si)),
-            }
-        }
-        let mut bounds = Aabb::EMPTY;
-        let aabbs: Vec<obvhs::aabb::Aabb> = prims
-            .iter()
-            .map(|p| {
-                let b = p.bounds();
-                bounds = bounds.union(&b);
-                // CWBVH quantises child boxes on a per-node exponent grid, which breaks down for
-                // boxes of zero thickness (axis-aligned walls): pad every box a little.
-                let pad = 1e-5 * b.extent().max_element() + 1e-6 * (1.0 + b.max.abs().max(b.min.abs()).max_element());
-                obvhs::aabb::Aabb::new((b.min - pad).into(), (b.max + pad).into())
+        let items: Vec<(Aabb, PrimRef)> = shapes
+            .par_iter()
+            .enumerate()
+            .flat_map_iter(|(si, s)| {
+                (0..s.primitive_count() as u32).filter_map(move |index| {
+                    let p = PrimRef { shape: si as u32, index };
+                    p.bounds(shapes).map(|b| (b, p))
+                })
             })
             .collect();
-        if prims.is_empty() {
-            return Accel { bvh: CwBvh::default(), prims, bounds };
-        }
-        let bvh = obvhs::cwbvh::builder::build_cwbvh(&aabbs, BvhBuildParams::medium_build(), &mut Default::default());
-        let ordered: Vec<Prim> = bvh.primitive_indices.iter().map(|&i| prims[i as usize]).collect();
-        Accel { bvh, prims: ordered, bounds }
+        let bounds = items.par_iter().map(|(b, _)| *b).reduce(|| Aabb::EMPTY, |a, b| a.union(&b));
+        let (bvh, prims) = Bvh4::build(items);
+        Accel { bvh, prims, bounds }
     }
 
     /// Number of primitives in the BVH.
@@ -80,9 +63,9 @@ impl Accel {
         self.prims.len()
     }
 
-    /// The primitives in leaf order.
-    pub fn prims(&self) -> &[Prim] {
-        &self.prims
+    /// Bytes the BVH holds: primitive references and nodes.
+    pub fn memory(&self) -> usize {
+        self.prims.len() * std::mem::size_of::<PrimRef>() + self.bvh.memory()
     }
 
     /// Bounds of everything in the BVH.
@@ -91,61 +74,49 @@ impl Accel {
     }
 
     #[inline]
-    fn to_bvh_ray(ray: &Ray) -> Option<obvhs::ray::Ray> {
+    fn query(ray: &Ray) -> Option<RayQuery> {
         if !(ray.o.is_finite() && ray.d.is_finite()) || ray.d == crate::math::Vec3::ZERO || self_empty(ray) {
             return None;
         }
-        // obvhs picks the traversal octant from the sign of each direction component but the slab
-        // inverse from its signum: a -0.0 component would disagree with itself, so make it +0.0.
-        let d = Vec3A::from(ray.d) + Vec3A::ZERO;
-        Some(obvhs::ray::Ray::new(Vec3A::from(ray.o), d, ray.t_min, ray.t_max))
+        Some(RayQuery::new(ray.o, ray.d, ray.t_min, ray.t_max))
     }
 
     /// The nearest hit along `ray` within `[t_min, t_max]`.
     #[inline]
-    pub fn intersect(&self, ray: &Ray) -> Option<Hit> {
-        if self.prims.is_empty() {
-            return None;
-        }
-        let r = Self::to_bvh_ray(ray)?;
-        let mut hit = RayHit::none();
+    pub fn intersect(&self, shapes: &[Shape], ray: &Ray) -> Option<Hit> {
+        let q = Self::query(ray)?;
         let mut local = Vec2::ZERO;
         let prims = &self.prims;
-        let found = self.bvh.ray_traverse(r, &mut hit, |r, id| {
-            let (t, l) = prims[id].intersect(r);
-            if t < r.tmax {
+        let (p, t) = self.bvh.closest(&q, |i, t_max| {
+            let (t, l) = prims[i as usize].intersect(shapes, ray, t_max);
+            (t < t_max).then(|| {
                 local = l;
-            }
-            t
-        });
-        if !found {
-            return None;
-        }
-        let p = &self.prims[hit.primitive_id as usize];
-        Some(Hit { t: hit.t, shape: p.shape, index: p.index, local })
+                t
+            })
+        })?;
+        let p = &self.prims[p as usize];
+        Some(Hit { t, shape: p.shape, index: p.index, local })
     }
 
     /// True when anything blocks `ray` within `[t_min, t_max]` (any-hit, stops at the first).
     #[inline]
-    pub fn occluded(&self, ray: &Ray) -> bool {
-        if self.prims.is_empty() {
-            return false;
-        }
-        let Some(r) = Self::to_bvh_ray(ray) else {
+    pub fn occluded(&self, shapes: &[Shape], ray: &Ray) -> bool {
+        let Some(q) = Self::query(ray) else {
             return false;
         };
         let prims = &self.prims;
-        !self.bvh.ray_traverse_miss(r, |r, id| prims[id].intersect(r).0)
+        self.bvh.any(&q, |i, t_max| prims[i as usize].intersect(shapes, ray, t_max).0 < t_max)
     }
 
     /// The nearest hit found by testing every primitive: for tests and benchmarks.
-    pub fn intersect_brute_force(&self, ray: &Ray) -> Option<Hit> {
-        let mut r = Self::to_bvh_ray(ray)?;
+    pub fn intersect_brute_force(&self, shapes: &[Shape], ray: &Ray) -> Option<Hit> {
+        Self::query(ray)?;
+        let mut t_max = ray.t_max;
         let mut best = None;
         for p in &self.prims {
-            let (t, local) = p.intersect(&r);
-            if t < r.tmax {
-                r.tmax = t;
+            let (t, local) = p.intersect(shapes, ray, t_max);
+            if t < t_max {
+                t_max = t;
                 best = Some(Hit { t, shape: p.shape, index: p.index, local });
             }
         }

@@ -62,8 +62,8 @@ fn bvh_matches_brute_force() {
         let o = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 14.0 - 7.0;
         let d = crate::math::warp::square_to_uniform_sphere(rng.next_vec2());
         let ray = Ray::new(o, d);
-        let a = accel.intersect(&ray);
-        let b = accel.intersect_brute_force(&ray);
+        let a = accel.intersect(&shapes, &ray);
+        let b = accel.intersect_brute_force(&shapes, &ray);
         match (a, b) {
             (Some(a), Some(b)) => {
                 assert!((a.t - b.t).abs() <= 1e-4 * a.t.max(1.0), "{a:?} vs {b:?}");
@@ -72,11 +72,11 @@ fn bvh_matches_brute_force() {
             (None, None) => {}
             _ => panic!("bvh {a:?} vs brute force {b:?} for {ray:?}"),
         }
-        assert_eq!(accel.occluded(&ray), b.is_some());
+        assert_eq!(accel.occluded(&shapes, &ray), b.is_some());
         if let Some(b) = b {
             // a shadow ray stopping short of the nearest hit is not occluded
             let short = Ray::bounded(o, d, 0.0, b.t * 0.999);
-            assert_eq!(accel.occluded(&short), accel.intersect_brute_force(&short).is_some());
+            assert_eq!(accel.occluded(&shapes, &short), accel.intersect_brute_force(&shapes, &short).is_some());
         }
     }
     assert!(hits > 2000, "too few hits ({hits}) to be a meaningful test");
@@ -85,8 +85,8 @@ fn bvh_matches_brute_force() {
 #[test]
 fn empty_and_single_primitive_scenes() {
     let accel = Accel::build(&[]);
-    assert!(accel.intersect(&Ray::new(Vec3::ZERO, Vec3::Z)).is_none());
-    assert!(!accel.occluded(&Ray::new(Vec3::ZERO, Vec3::Z)));
+    assert!(accel.intersect(&[], &Ray::new(Vec3::ZERO, Vec3::Z)).is_none());
+    assert!(!accel.occluded(&[], &Ray::new(Vec3::ZERO, Vec3::Z)));
     let s = Shape {
         geometry: ShapeGeometry::Sphere(Sphere {
             center: Vec3::new(0.0, 0.0, 5.0),
@@ -98,14 +98,15 @@ fn empty_and_single_primitive_scenes() {
         flip_normals: false,
         name: "s".into(),
     };
-    let accel = Accel::build(&[s]);
-    let h = accel.intersect(&Ray::new(Vec3::ZERO, Vec3::Z)).unwrap();
+    let shapes = [s];
+    let accel = Accel::build(&shapes);
+    let h = accel.intersect(&shapes, &Ray::new(Vec3::ZERO, Vec3::Z)).unwrap();
     assert!((h.t - 4.0).abs() < 1e-5);
     // from inside, the far side
-    let h = accel.intersect(&Ray::new(Vec3::new(0.0, 0.0, 5.0), Vec3::Z)).unwrap();
+    let h = accel.intersect(&shapes, &Ray::new(Vec3::new(0.0, 0.0, 5.0), Vec3::Z)).unwrap();
     assert!((h.t - 1.0).abs() < 1e-5);
     // non-finite rays hit nothing rather than misbehave
-    assert!(accel.intersect(&Ray::new(Vec3::new(f32::NAN, 0.0, 0.0), Vec3::Z)).is_none());
+    assert!(accel.intersect(&shapes, &Ray::new(Vec3::new(f32::NAN, 0.0, 0.0), Vec3::Z)).is_none());
 }
 
 #[test]
@@ -114,9 +115,10 @@ fn degenerate_triangles_are_skipped() {
     let mesh = TriangleMesh::new(p, vec![], vec![], vec![[0, 1, 2], [3, 4, 5]], &Transform::IDENTITY, true).unwrap();
     let s =
         Shape { geometry: ShapeGeometry::Mesh(mesh), bsdf: 0, emitter: None, flip_normals: false, name: "m".into() };
-    let accel = Accel::build(&[s]);
+    let shapes = [s];
+    let accel = Accel::build(&shapes);
     assert_eq!(accel.primitive_count(), 1);
-    let h = accel.intersect(&Ray::new(Vec3::new(0.2, 0.2, 1.0), -Vec3::Z)).unwrap();
+    let h = accel.intersect(&shapes, &Ray::new(Vec3::new(0.2, 0.2, 1.0), -Vec3::Z)).unwrap();
     assert_eq!(h.index, 1);
 }
 
@@ -138,10 +140,44 @@ fn flat_axis_aligned_geometry() {
             flip_normals: false,
             name: "m".into(),
         };
-        let accel = Accel::build(&[s]);
+        let shapes = [s];
+        let accel = Accel::build(&shapes);
         for i in 0..n {
             let r = Ray::new(Vec3::new(i as f32 * 2.0 + 0.2, 0.2, 1.0), -Vec3::Z);
-            assert!(accel.intersect(&r).is_some(), "n = {n}, triangle {i}");
+            assert!(accel.intersect(&shapes, &r).is_some(), "n = {n}, triangle {i}");
         }
+    }
+}
+
+/// Inputs that defeat the SAH: many coincident triangles (no split separates them) and
+/// exponentially spaced ones (each SAH split peels off one), which must still give a correct
+/// tree of bounded depth.
+#[test]
+fn pathological_inputs_stay_correct() {
+    let mut p = Vec::new();
+    let mut idx = Vec::new();
+    for i in 0..2000u32 {
+        p.extend([Vec3::new(0.0, 0.0, 0.0), Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0)]);
+        idx.push([3 * i, 3 * i + 1, 3 * i + 2]);
+    }
+    for i in 0..120u32 {
+        let x = 1.3f32.powi(i as i32 - 40);
+        let b = p.len() as u32;
+        p.extend([Vec3::new(x, 2.0, 0.0), Vec3::new(x * 1.01, 2.0, 0.0), Vec3::new(x, 2.0 + x * 0.01, 0.0)]);
+        idx.push([b, b + 1, b + 2]);
+    }
+    let mesh = TriangleMesh::new(p, vec![], vec![], idx, &Transform::IDENTITY, true).unwrap();
+    let shapes =
+        [Shape { geometry: ShapeGeometry::Mesh(mesh), bsdf: 0, emitter: None, flip_normals: false, name: "m".into() }];
+    let accel = Accel::build(&shapes);
+    assert_eq!(accel.primitive_count(), 2120);
+    let mut rng = Pcg32::new(3, 3);
+    for _ in 0..2000 {
+        let o = Vec3::new(rng.next_f32() * 4.0 - 1.0, rng.next_f32() * 4.0 - 1.0, 2.0);
+        let target = Vec3::new(rng.next_f32() * 2.0, rng.next_f32() * 3.0, 0.0);
+        let ray = Ray::new(o, (target - o).normalize());
+        let (a, b) = (accel.intersect(&shapes, &ray), accel.intersect_brute_force(&shapes, &ray));
+        assert_eq!(a.map(|h| h.t), b.map(|h| h.t));
+        assert_eq!(accel.occluded(&shapes, &ray), b.is_some());
     }
 }

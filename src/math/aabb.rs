@@ -55,6 +55,13 @@ impl Aabb {
         (self.min + self.max) * 0.5
     }
 
+    /// Half the surface area (0 for the empty box): the SAH's measure of how likely a ray hits.
+    #[inline]
+    pub fn half_area(&self) -> f32 {
+        let e = self.extent();
+        e.x * e.y + e.y * e.z + e.z * e.x
+    }
+
     /// Index of the longest axis.
     #[inline]
     pub fn longest_axis(&self) -> usize {

@@ -60,14 +60,20 @@ impl Scene {
     /// The nearest surface hit along `ray`.
     #[inline]
     pub fn intersect(&self, ray: &Ray) -> Option<SurfaceInteraction> {
-        let hit = self.accel.intersect(ray)?;
+        let hit = self.accel.intersect(&self.shapes, ray)?;
         Some(self.interaction(ray, &hit))
+    }
+
+    /// Distance to the nearest surface along `ray`, without completing the hit. Cost: one ray.
+    #[inline]
+    pub fn hit_distance(&self, ray: &Ray) -> Option<f32> {
+        self.accel.intersect(&self.shapes, ray).map(|h| h.t)
     }
 
     /// True when something blocks `ray`.
     #[inline]
     pub fn occluded(&self, ray: &Ray) -> bool {
-        self.accel.occluded(ray)
+        self.accel.occluded(&self.shapes, ray)
     }
 
     /// Completes a hit record into a surface interaction (normals, frame, uv).

@@ -19,7 +19,7 @@ use crate::sensor::Sensor;
 pub(super) fn probe_edge(scene: &Scene, p: Vec3, n: Vec3, d: Vec3, r: f32) -> Option<f32> {
     let lift = 1e-3 * r;
     let o = crate::math::offset_ray_origin(p, n, n) + n * lift;
-    scene.accel.intersect(&Ray::bounded(o, d, 0.0, r)).map(|h| h.t)
+    scene.hit_distance(&Ray::bounded(o, d, 0.0, r))
 }
 
 thread_local! {

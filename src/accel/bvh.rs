@@ -1,0 +1,531 @@
+//! A 4-wide bounding volume hierarchy built by binned SAH, with SIMD box tests.
+//!
+//! **Layout.** Nodes are 112 bytes: the four children's boxes as structure-of-arrays
+//! (`min_x[4]`, `max_x[4]`, … as SIMD lanes) and four child codes. A code is an inner node's
+//! index, a leaf's first primitive (bit 31 set, first primitive in bits 0..27, count − 1 in bits
+//! 27..31: at most [`MAX_LEAF`] primitives), or [`EMPTY`]. Primitives are referred to by their
+//! position in the build's output order, so a leaf is a contiguous range the caller stores its
+//! primitives in.
+//!
+//! **Build.** Top-down over primitive centroids with 16 SAH bins per axis, in parallel over
+//! subtrees (and over primitives for the binning of large nodes), into a binary tree, which is
+//! then collapsed to four children per node by repeatedly opening the child of largest surface
+//! area. Cost: O(n log n); temporaries of about 40 bytes a primitive plus the binary nodes;
+//! the result holds about 1/3 of a node (≈ 40 bytes) per leaf.
+//!
+//! **Traversal.** Near to far with a stack of (code, entry distance): one SIMD slab test per
+//! node for its four children, hit children pushed far to near, nodes behind the current
+//! closest hit skipped when popped. Cost: O(log n) nodes per ray on typical scenes.
+
+use glam::{BVec4A, Vec4};
+use rayon::prelude::*;
+
+use crate::math::{Aabb, Vec3};
+
+/// Most primitives in a leaf.
+pub const MAX_LEAF: usize = 8;
+/// The code of an unused child slot.
+pub const EMPTY: u32 = u32::MAX;
+const LEAF_BIT: u32 = 1 << 31;
+const COUNT_SHIFT: u32 = 27;
+const FIRST_MASK: u32 = (1 << COUNT_SHIFT) - 1;
+/// Most primitives a BVH can hold (leaf codes keep 27 bits of the first primitive).
+pub const MAX_PRIMITIVES: usize = FIRST_MASK as usize;
+const BINS: usize = 16;
+/// Below this many primitives a subtree is built on the calling thread.
+const PARALLEL_SUBTREE: usize = 32_768;
+/// Above this many primitives a node's binning is spread over threads.
+const PARALLEL_BINNING: usize = 262_144;
+/// SAH cost of visiting a node, relative to one primitive test.
+const TRAVERSAL_COST: f32 = 1.0;
+
+/// A node with four children.
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(16))]
+pub struct Node4 {
+    min_x: Vec4,
+    max_x: Vec4,
+    min_y: Vec4,
+    max_y: Vec4,
+    min_z: Vec4,
+    max_z: Vec4,
+    child: [u32; 4],
+}
+
+impl Node4 {
+    const EMPTY_NODE: Node4 = Node4 {
+        min_x: Vec4::INFINITY,
+        max_x: Vec4::NEG_INFINITY,
+        min_y: Vec4::INFINITY,
+        max_y: Vec4::NEG_INFINITY,
+        min_z: Vec4::INFINITY,
+        max_z: Vec4::NEG_INFINITY,
+        child: [EMPTY; 4],
+    };
+
+    fn set(&mut self, slot: usize, b: &Aabb, code: u32) {
+        self.min_x[slot] = b.min.x;
+        self.min_y[slot] = b.min.y;
+        self.min_z[slot] = b.min.z;
+        self.max_x[slot] = b.max.x;
+        self.max_y[slot] = b.max.y;
+        self.max_z[slot] = b.max.z;
+        self.child[slot] = code;
+    }
+}
+
+/// A leaf's primitive range from its code.
+#[inline]
+fn leaf_range(code: u32) -> (u32, u32) {
+    let first = code & FIRST_MASK;
+    let count = ((code & !LEAF_BIT) >> COUNT_SHIFT) + 1;
+    (first, count)
+}
+
+#[inline]
+fn leaf_code(first: usize, count: usize) -> u32 {
+    debug_assert!((1..=MAX_LEAF).contains(&count) && first <= FIRST_MASK as usize);
+    LEAF_BIT | (((count - 1) as u32) << COUNT_SHIFT) | first as u32
+}
+
+/// A ray prepared for box tests: origin, reciprocal direction (finite: zero components become
+/// ±1e30) and the parametric interval.
+#[derive(Clone, Copy, Debug)]
+pub struct RayQuery {
+    o: [Vec4; 3],
+    inv: [Vec4; 3],
+    /// Per axis, whether the direction is negative (the far plane is then the box's minimum).
+    neg: [bool; 3],
+    pub t_min: f32,
+    pub t_max: f32,
+}
+
+impl RayQuery {
+    /// A query for the ray `o + t·d`, `t` in `[t_min, t_max]`.
+    #[inline]
+    pub fn new(o: Vec3, d: Vec3, t_min: f32, t_max: f32) -> RayQuery {
+        let inv = |x: f32| if x.abs() > 1e-30 { 1.0 / x } else { 1e30f32.copysign(x) };
+        let (ix, iy, iz) = (inv(d.x), inv(d.y), inv(d.z));
+        RayQuery {
+            o: [Vec4::splat(o.x), Vec4::splat(o.y), Vec4::splat(o.z)],
+            inv: [Vec4::splat(ix), Vec4::splat(iy), Vec4::splat(iz)],
+            neg: [ix < 0.0, iy < 0.0, iz < 0.0],
+            t_min,
+            t_max,
+        }
+    }
+
+    /// Entry distances of the four boxes and which of them the ray meets within
+    /// `[t_min, t_max]`. Near and far planes are chosen by the direction's signs, so an unused
+    /// slot (min = +inf, max = −inf) is never met.
+    #[inline]
+    fn test(&self, n: &Node4, t_max: f32) -> (Vec4, BVec4A) {
+        let pick = |neg: bool, lo: Vec4, hi: Vec4| if neg { (hi, lo) } else { (lo, hi) };
+        let (x0, x1) = pick(self.neg[0], n.min_x, n.max_x);
+        let (y0, y1) = pick(self.neg[1], n.min_y, n.max_y);
+        let (z0, z1) = pick(self.neg[2], n.min_z, n.max_z);
+        let tx0 = (x0 - self.o[0]) * self.inv[0];
+        let tx1 = (x1 - self.o[0]) * self.inv[0];
+        let ty0 = (y0 - self.o[1]) * self.inv[1];
+        let ty1 = (y1 - self.o[1]) * self.inv[1];
+        let tz0 = (z0 - self.o[2]) * self.inv[2];
+        let tz1 = (z1 - self.o[2]) * self.inv[2];
+        let near = tx0.max(ty0).max(tz0).max(Vec4::splat(self.t_min));
+        let far = tx1.min(ty1).min(tz1).min(Vec4::splat(t_max));
+        // a little slack against rounding in the slab test (Ize: 1 + 2γ₃)
+        (near, near.cmple(far + far.abs() * (2.0 * 3.0 * f32::EPSILON)))
+    }
+}
+
+/// The hierarchy: nodes (the root first) or, for a tree of one leaf, just that leaf's code.
+#[derive(Clone, Debug, Default)]
+pub struct Bvh4 {
+    nodes: Vec<Node4>,
+    root: u32,
+}
+
+/// Traversal stack depth. The build keeps binary depth below [`MEDIAN_DEPTH`] + 27, so a
+/// 4-wide path is at most about 40 nodes and the stack at most 3 entries a level.
+const STACK: usize = 192;
+/// Binary depth from which nodes are split at the median of their longest centroid axis
+/// instead of by SAH: it bounds the depth for pathological inputs (exponentially spaced
+/// primitives), at the cost of tree quality only there.
+const MEDIAN_DEPTH: u32 = 48;
+
+impl Bvh4 {
+    /// Builds the hierarchy over items with the given boxes (finite and non-empty; at most
+    /// [`MAX_PRIMITIVES`], the rest are dropped) and returns it with the items in the order it
+    /// expects: leaf codes and the traversal callbacks refer to positions in that list.
+    pub fn build<T: Copy + Send + Sync>(items: Vec<(Aabb, T)>) -> (Bvh4, Vec<T>) {
+        let mut refs = items;
+        refs.truncate(MAX_PRIMITIVES);
+        if refs.is_empty() {
+            return (Bvh4 { nodes: Vec::new(), root: EMPTY }, Vec::new());
+        }
+        let bin = build_binary(&mut refs, 0, 0);
+        let order: Vec<T> = refs.iter().map(|r| r.1).collect();
+        drop(refs);
+        let mut nodes = Vec::with_capacity(bin.nodes.len() / 3 + 1);
+        let root = collapse(&bin, 0, &mut nodes);
+        (Bvh4 { nodes, root }, order)
+    }
+
+    /// Bytes the nodes take.
+    pub fn memory(&self) -> usize {
+        self.nodes.len() * std::mem::size_of::<Node4>()
+    }
+
+    /// The nearest primitive hit: `test(position, t_max)` returns the hit distance of the
+    /// primitive at `position` if it is below `t_max`. Returns the position and distance.
+    #[inline]
+    pub fn closest(&self, ray: &RayQuery, mut test: impl FnMut(u32, f32) -> Option<f32>) -> Option<(u32, f32)> {
+        if self.root == EMPTY {
+            return None;
+        }
+        let mut t_max = ray.t_max;
+        let mut best = None;
+        let mut stack = [(0u32, 0f32); STACK];
+        let mut sp = 1;
+        stack[0] = (self.root, ray.t_min);
+        while sp > 0 {
+            sp -= 1;
+            let (code, t_near) = stack[sp];
+            if t_near > t_max {
+                continue;
+            }
+            if code & LEAF_BIT != 0 {
+                let (first, count) = leaf_range(code);
+                for p in first..first + count {
+                    if let Some(t) = test(p, t_max) {
+                        if t < t_max {
+                            t_max = t;
+                            best = Some((p, t));
+                        }
+                    }
+                }
+                continue;
+            }
+            let node = &self.nodes[code as usize];
+            let (near, hit) = ray.test(node, t_max);
+            let mask = hit.bitmask();
+            if mask == 0 {
+                continue;
+            }
+            // push far to near, so that the nearest child is visited first
+            let near = near.to_array();
+            let mut order = [(0f32, 0u32); 4];
+            let mut k = 0;
+            for (slot, &t) in near.iter().enumerate() {
+                if mask & (1 << slot) != 0 {
+                    order[k] = (t, node.child[slot]);
+                    k += 1;
+                }
+            }
+            let order = &mut order[..k];
+            order.sort_unstable_by(|a, b| b.0.total_cmp(&a.0));
+            for &(t, c) in order.iter() {
+                if sp < STACK {
+                    stack[sp] = (c, t);
+                    sp += 1;
+                }
+            }
+        }
+        best
+    }
+
+    /// True when `test(position, t_max)` is true for some primitive whose leaf the ray
+    /// reaches (any-hit: stops at the first).
+    #[inline]
+    pub fn any(&self, ray: &RayQuery, mut test: impl FnMut(u32, f32) -> bool) -> bool {
+        if self.root == EMPTY {
+            return false;
+        }
+        let mut stack = [0u32; STACK];
+        let mut sp = 1;
+        stack[0] = self.root;
+        while sp > 0 {
+            sp -= 1;
+            let code = stack[sp];
+            if code & LEAF_BIT != 0 {
+                let (first, count) = leaf_range(code);
+                if (first..first + count).any(|p| test(p, ray.t_max)) {
+                    return true;
+                }
+                continue;
+            }
+            let node = &self.nodes[code as usize];
+            let (_, hit) = ray.test(node, ray.t_max);
+            let mut mask = hit.bitmask();
+            while mask != 0 {
+                let slot = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                if sp < STACK {
+                    stack[sp] = node.child[slot];
+                    sp += 1;
+                }
+            }
+        }
+        false
+    }
+}
+
+/// An item during the build: its box and what it stands for.
+type BuildRef<T> = (Aabb, T);
+
+/// Twice the box's centre (the factor ½ cancels out of every comparison).
+#[inline]
+fn centroid2(b: &Aabb) -> Vec3 {
+    b.min + b.max
+}
+
+/// A binary node: inner (two children) or a leaf over `refs[first..first + count]`.
+#[derive(Clone, Copy)]
+struct Node2 {
+    bounds: Aabb,
+    /// Inner: index of the left child (the right one follows its subtree: `right`); leaf: first
+    /// primitive.
+    first: u32,
+    /// Inner: index of the right child; leaf: 0.
+    right: u32,
+    /// Leaf: primitive count; inner: 0.
+    count: u32,
+}
+
+/// A binary tree in depth-first order (root at 0).
+struct Binary {
+    nodes: Vec<Node2>,
+}
+
+#[derive(Clone, Copy)]
+struct Bin {
+    bounds: Aabb,
+    count: u32,
+}
+
+const EMPTY_BIN: Bin = Bin { bounds: Aabb::EMPTY, count: 0 };
+
+/// The bounds of the boxes and of their (doubled) centroids.
+fn bounds_of<T: Copy + Send + Sync>(refs: &[BuildRef<T>]) -> (Aabb, Aabb) {
+    let fold = |(b, c): (Aabb, Aabb), r: &BuildRef<T>| {
+        let mut c = c;
+        c.grow(centroid2(&r.0));
+        (b.union(&r.0), c)
+    };
+    let merge = |a: (Aabb, Aabb), b: (Aabb, Aabb)| (a.0.union(&b.0), a.1.union(&b.1));
+    if refs.len() >= PARALLEL_BINNING {
+        refs.par_chunks(16_384)
+            .map(|c| c.iter().fold((Aabb::EMPTY, Aabb::EMPTY), fold))
+            .reduce(|| (Aabb::EMPTY, Aabb::EMPTY), merge)
+    } else {
+        refs.iter().fold((Aabb::EMPTY, Aabb::EMPTY), fold)
+    }
+}
+
+/// Bins of the three axes in one pass: `bins[axis][b]`. `lo` and `scale` map a doubled centroid
+/// to its bin.
+fn bin_refs<T: Copy + Send + Sync>(refs: &[BuildRef<T>], lo: Vec3, scale: Vec3) -> [[Bin; BINS]; 3] {
+    let fill = |chunk: &[BuildRef<T>]| {
+        let mut bins = [[EMPTY_BIN; BINS]; 3];
+        for r in chunk {
+            let b = ((centroid2(&r.0) - lo) * scale).min(Vec3::splat((BINS - 1) as f32)).max(Vec3::ZERO);
+            for (axis, bins) in bins.iter_mut().enumerate() {
+                let bin = &mut bins[b[axis] as usize];
+                bin.bounds = bin.bounds.union(&r.0);
+                bin.count += 1;
+            }
+        }
+        bins
+    };
+    let merge = |mut a: [[Bin; BINS]; 3], b: [[Bin; BINS]; 3]| {
+        for (xs, ys) in a.iter_mut().zip(b) {
+            for (x, y) in xs.iter_mut().zip(ys) {
+                x.bounds = x.bounds.union(&y.bounds);
+                x.count += y.count;
+            }
+        }
+        a
+    };
+    if refs.len() >= PARALLEL_BINNING {
+        refs.par_chunks(16_384).map(fill).reduce(|| [[EMPTY_BIN; BINS]; 3], merge)
+    } else {
+        fill(refs)
+    }
+}
+
+/// Builds the binary tree over `refs` (reordered in place so that leaves are contiguous),
+/// numbering leaf ranges from `offset`; `depth` is the depth of its root in the whole tree.
+fn build_binary<T: Copy + Send + Sync>(refs: &mut [BuildRef<T>], offset: usize, depth: u32) -> Binary {
+    let (bounds, centroids) = bounds_of(refs);
+    let mut out = Binary { nodes: Vec::with_capacity(2 * refs.len() / 3 + 1) };
+    build_node(refs, offset, bounds, centroids, depth, &mut out);
+    out
+}
+
+/// Appends the subtree over `refs` to `out`, its root at the index `out.nodes.len()` had on
+/// entry.
+fn build_node<T: Copy + Send + Sync>(
+    refs: &mut [BuildRef<T>],
+    offset: usize,
+    bounds: Aabb,
+    centroids: Aabb,
+    depth: u32,
+    out: &mut Binary,
+) {
+    let n = refs.len();
+    let me = out.nodes.len();
+    out.nodes.push(Node2 { bounds, first: offset as u32, right: 0, count: n as u32 });
+    if n <= 2 {
+        return;
+    }
+    let sah = if depth < MEDIAN_DEPTH { choose_split(refs, bounds, centroids) } else { None };
+    let mid = match sah {
+        Some((axis, split)) => {
+            let mid = partition(refs, |r| centroid2(&r.0)[axis] < split);
+            if mid == 0 || mid == n { median_split(refs, centroids) } else { mid }
+        }
+        // a leaf is cheaper
+        None if n <= MAX_LEAF && depth < MEDIAN_DEPTH => return,
+        None => median_split(refs, centroids),
+    };
+    split_children(refs, offset, mid, me, depth, out);
+}
+
+/// Splits at the median of the longest centroid axis (any order when the centroids coincide).
+fn median_split<T: Copy + Send + Sync>(refs: &mut [BuildRef<T>], centroids: Aabb) -> usize {
+    let mid = refs.len() / 2;
+    let axis = centroids.longest_axis();
+    refs.select_nth_unstable_by(mid, |a, b| centroid2(&a.0)[axis].total_cmp(&centroid2(&b.0)[axis]));
+    mid
+}
+
+/// Builds the two children of node `me` over `refs[..mid]` and `refs[mid..]`, the large ones in
+/// parallel.
+fn split_children<T: Copy + Send + Sync>(
+    refs: &mut [BuildRef<T>],
+    offset: usize,
+    mid: usize,
+    me: usize,
+    depth: u32,
+    out: &mut Binary,
+) {
+    let (left, right) = refs.split_at_mut(mid);
+    out.nodes[me].count = 0;
+    if left.len() + right.len() >= PARALLEL_SUBTREE {
+        let (l, r) =
+            rayon::join(|| build_binary(left, offset, depth + 1), || build_binary(right, offset + mid, depth + 1));
+        let base = out.nodes.len() as u32;
+        out.nodes[me].first = base;
+        out.nodes[me].right = base + l.nodes.len() as u32;
+        append(out, l, base);
+        let base_r = out.nodes.len() as u32;
+        append(out, r, base_r);
+    } else {
+        out.nodes[me].first = out.nodes.len() as u32;
+        let (lb, lc) = bounds_of(left);
+        build_node(left, offset, lb, lc, depth + 1, out);
+        out.nodes[me].right = out.nodes.len() as u32;
+        let (rb, rc) = bounds_of(right);
+        build_node(right, offset + mid, rb, rc, depth + 1, out);
+    }
+}
+
+/// Appends a separately built subtree, shifting its inner nodes' child indices by `base`.
+fn append(out: &mut Binary, sub: Binary, base: u32) {
+    out.nodes.extend(sub.nodes.into_iter().map(|mut n| {
+        if n.count == 0 {
+            n.first += base;
+            n.right += base;
+        }
+        n
+    }));
+}
+
+/// The SAH-best split plane (on doubled centroids) over up to 16 centroid bins per axis (as
+/// many as there are items, for small nodes), or `None` when a leaf is cheaper (and allowed)
+/// or the centroids do not spread.
+fn choose_split<T: Copy + Send + Sync>(refs: &[BuildRef<T>], bounds: Aabb, centroids: Aabb) -> Option<(usize, f32)> {
+    let n = refs.len();
+    let nb = n.clamp(4, BINS);
+    let inv_parent = 1.0 / bounds.half_area().max(1e-30);
+    let mut best: Option<(f32, usize, usize)> = None;
+    let ext = centroids.extent();
+    let scale = Vec3::select(ext.cmpgt(Vec3::ZERO), nb as f32 * (1.0 - 1e-6) / ext, Vec3::ZERO);
+    let all_bins = bin_refs(refs, centroids.min, scale);
+    for (axis, bins) in all_bins.iter().enumerate() {
+        if !(ext[axis] > 0.0) {
+            continue;
+        }
+        // sweep: areas and counts to the right of each plane
+        let mut right = [(0f32, 0u32); BINS];
+        let mut acc = Aabb::EMPTY;
+        let mut cnt = 0;
+        for b in (1..nb).rev() {
+            acc = acc.union(&bins[b].bounds);
+            cnt += bins[b].count;
+            right[b] = (acc.half_area() * cnt as f32, cnt);
+        }
+        let mut acc = Aabb::EMPTY;
+        let mut cnt = 0;
+        for b in 0..nb - 1 {
+            acc = acc.union(&bins[b].bounds);
+            cnt += bins[b].count;
+            if cnt == 0 || right[b + 1].1 == 0 {
+                continue;
+            }
+            let cost = acc.half_area() * cnt as f32 + right[b + 1].0;
+            if best.is_none_or(|(c, _, _)| cost < c) {
+                best = Some((cost, axis, b + 1));
+            }
+        }
+    }
+    let (cost, axis, plane) = best?;
+    if n <= MAX_LEAF && TRAVERSAL_COST + cost * inv_parent >= n as f32 {
+        return None;
+    }
+    Some((axis, centroids.min[axis] + plane as f32 / scale[axis]))
+}
+
+/// Moves the elements for which `left` holds to the front; returns how many there are.
+fn partition<T: Copy + Send + Sync>(refs: &mut [BuildRef<T>], left: impl Fn(&BuildRef<T>) -> bool) -> usize {
+    let mut i = 0;
+    let mut j = refs.len();
+    while i < j {
+        if left(&refs[i]) {
+            i += 1;
+        } else {
+            j -= 1;
+            refs.swap(i, j);
+        }
+    }
+    i
+}
+
+/// Collapses the binary subtree at `at` into 4-wide nodes appended to `nodes`; returns its code.
+fn collapse(bin: &Binary, at: usize, nodes: &mut Vec<Node4>) -> u32 {
+    let n = &bin.nodes[at];
+    if n.count > 0 {
+        return leaf_code(n.first as usize, n.count as usize);
+    }
+    // open the child of largest area until there are four
+    let mut kids: Vec<usize> = vec![n.first as usize, n.right as usize];
+    while kids.len() < 4 {
+        let Some((k, _)) = kids
+            .iter()
+            .enumerate()
+            .filter(|(_, c)| bin.nodes[**c].count == 0)
+            .max_by(|a, b| bin.nodes[*a.1].bounds.half_area().total_cmp(&bin.nodes[*b.1].bounds.half_area()))
+        else {
+            break;
+        };
+        let c = kids.swap_remove(k);
+        kids.push(bin.nodes[c].first as usize);
+        kids.push(bin.nodes[c].right as usize);
+    }
+    let me = nodes.len();
+    nodes.push(Node4::EMPTY_NODE);
+    for (slot, &c) in kids.iter().enumerate() {
+        let code = collapse(bin, c, nodes);
+        nodes[me].set(slot, &bin.nodes[c].bounds, code);
+    }
+    me as u32
+}
