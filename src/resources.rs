@@ -9,13 +9,41 @@ pub fn available_memory() -> Option<u64> {
     Some(kb * 1024)
 }
 
-/// Bytes the BVH needs for `primitives` primitives, including its build's temporaries (the
-/// PLOC build keeps boxes, a binary BVH and the final 8-wide nodes at once).
+/// Bytes the BVH needs for `primitives` primitives at its peak, during the build: 32-byte
+/// build records, the binary tree (36 bytes a node, twice while subtrees are merged), and the
+/// result's 8-byte references, 36-byte triangle copies and nodes (measured: about 125 bytes a
+/// triangle on a mesh of 4 million).
 pub fn bvh_memory_estimate(primitives: u64) -> u64 {
-    primitives * 224
+    primitives * 160
 }
 
 /// `bytes` as GiB with two decimals.
 pub fn gib(bytes: u64) -> String {
     format!("{:.2} GiB", bytes as f64 / (1u64 << 30) as f64)
+}
+
+/// An empty vector with room for `capacity` elements, whose memory the kernel is asked to back
+/// with huge pages (Linux's transparent huge pages in `madvise` mode, their usual default):
+/// for the large arrays that ray traversal reads at random, where with 4 KiB pages nearly every
+/// access to a BVH of millions of primitives also misses the TLB. Small requests, and other
+/// systems, get a plain vector. Untouched capacity costs no memory.
+pub fn huge_vec<T>(capacity: usize) -> Vec<T> {
+    const HUGE: usize = 2 << 20;
+    let v: Vec<T> = Vec::with_capacity(capacity);
+    let bytes = capacity.saturating_mul(std::mem::size_of::<T>());
+    #[cfg(target_os = "linux")]
+    if bytes >= 4 * HUGE {
+        let start = v.as_ptr() as usize;
+        let lo = start.div_ceil(HUGE) * HUGE;
+        let hi = (start + bytes) / HUGE * HUGE;
+        if hi > lo {
+            // SAFETY: the range lies within the vector's allocation; madvise only changes how
+            // the kernel backs it and fails harmlessly where huge pages are unavailable
+            unsafe {
+                libc::madvise(lo as *mut libc::c_void, hi - lo, libc::MADV_HUGEPAGE);
+            }
+        }
+    }
+    let _ = bytes;
+    v
 }

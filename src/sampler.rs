@@ -40,6 +40,12 @@ impl Pcg32 {
         xorshifted.rotate_right(rot)
     }
 
+    /// 64 uniformly distributed bits (two draws).
+    #[inline]
+    pub fn next_u64(&mut self) -> u64 {
+        ((self.next_u32() as u64) << 32) | self.next_u32() as u64
+    }
+
     /// Uniform float in `[0, 1)`.
     #[inline]
     pub fn next_f32(&mut self) -> f32 {
@@ -149,6 +155,23 @@ impl Sampler {
                 let x = nested_uniform_scramble(sobol_bits(i, 0), s as u32);
                 let y = nested_uniform_scramble(sobol_bits(i, 1), (s >> 32) as u32);
                 Vec2::new(u32_to_unit(x), u32_to_unit(y))
+            }
+        }
+    }
+
+    /// Next uniform 64-bit integer, for discrete choices among more items than a 24-bit float
+    /// resolves (a mesh's triangles). The Sobol sampler's high 32 bits are a scrambled Sobol
+    /// coordinate (stratified like [`Sampler::next_1d`]), the low 32 bits a hash.
+    #[inline]
+    pub fn next_u64(&mut self) -> u64 {
+        match self.kind {
+            SamplerKind::Independent => self.rng.next_u64(),
+            SamplerKind::Sobol => {
+                let dim_seed = self.dimension_seed();
+                let i = nested_uniform_scramble(self.index, dim_seed as u32);
+                let hi = nested_uniform_scramble(sobol_bits(i, 0), (dim_seed >> 32) as u32);
+                let lo = mix64(dim_seed ^ self.index as u64) as u32;
+                ((hi as u64) << 32) | lo as u64
             }
         }
     }

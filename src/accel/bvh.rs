@@ -21,6 +21,7 @@ use glam::{BVec4A, Vec4};
 use rayon::prelude::*;
 
 use crate::math::{Aabb, Vec3};
+use crate::resources::huge_vec;
 
 /// Most primitives in a leaf.
 pub const MAX_LEAF: usize = 8;
@@ -163,9 +164,12 @@ impl Bvh4 {
             return (Bvh4 { nodes: Vec::new(), root: EMPTY }, Vec::new());
         }
         let bin = build_binary(&mut refs, 0, 0);
-        let order: Vec<T> = refs.iter().map(|r| r.1).collect();
+        let mut order = huge_vec(refs.len());
+        order.par_extend(refs.par_iter().map(|r| r.1));
         drop(refs);
-        let mut nodes = Vec::with_capacity(bin.nodes.len() / 3 + 1);
+        // at most one 4-wide node per inner binary node
+        let inner = bin.nodes.iter().filter(|n| n.count == 0).count();
+        let mut nodes = huge_vec(inner.max(1));
         let root = collapse(&bin, 0, &mut nodes);
         (Bvh4 { nodes, root }, order)
     }
@@ -224,6 +228,9 @@ impl Bvh4 {
             let order = &mut order[..k];
             order.sort_unstable_by(|a, b| b.0.total_cmp(&a.0));
             for &(t, c) in order.iter() {
+                if c & LEAF_BIT == 0 {
+                    self.prefetch(c);
+                }
                 if sp < STACK {
                     stack[sp] = (c, t);
                     sp += 1;
@@ -231,6 +238,22 @@ impl Bvh4 {
             }
         }
         best
+    }
+
+    /// Asks the memory system for node `i` ahead of its visit: the nodes a ray visits depend on
+    /// each other, so without this every visit waits for its node to arrive from memory.
+    #[inline(always)]
+    fn prefetch(&self, i: u32) {
+        #[cfg(target_arch = "x86_64")]
+        if let Some(n) = self.nodes.get(i as usize) {
+            let p = n as *const Node4 as *const i8;
+            // SAFETY: prefetching is a hint; the addresses lie within the node (112 bytes)
+            unsafe {
+                use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+                _mm_prefetch::<_MM_HINT_T0>(p);
+                _mm_prefetch::<_MM_HINT_T0>(p.add(64));
+            }
+        }
     }
 
     /// True when `test(position, t_max)` is true for some primitive whose leaf the ray
@@ -259,8 +282,12 @@ impl Bvh4 {
             while mask != 0 {
                 let slot = mask.trailing_zeros() as usize;
                 mask &= mask - 1;
+                let c = node.child[slot];
+                if c & LEAF_BIT == 0 {
+                    self.prefetch(c);
+                }
                 if sp < STACK {
-                    stack[sp] = node.child[slot];
+                    stack[sp] = c;
                     sp += 1;
                 }
             }
@@ -356,6 +383,17 @@ fn bin_refs<T: Copy + Send + Sync>(refs: &[BuildRef<T>], lo: Vec3, scale: Vec3) 
 /// numbering leaf ranges from `offset`; `depth` is the depth of its root in the whole tree.
 fn build_binary<T: Copy + Send + Sync>(refs: &mut [BuildRef<T>], offset: usize, depth: u32) -> Binary {
     let (bounds, centroids) = bounds_of(refs);
+    build_binary_in(refs, offset, depth, bounds, centroids)
+}
+
+/// [`build_binary`] for items whose box and centroid bounds are known.
+fn build_binary_in<T: Copy + Send + Sync>(
+    refs: &mut [BuildRef<T>],
+    offset: usize,
+    depth: u32,
+    bounds: Aabb,
+    centroids: Aabb,
+) -> Binary {
     let mut out = Binary { nodes: Vec::with_capacity(2 * refs.len() / 3 + 1) };
     build_node(refs, offset, bounds, centroids, depth, &mut out);
     out
@@ -378,24 +416,32 @@ fn build_node<T: Copy + Send + Sync>(
         return;
     }
     let sah = if depth < MEDIAN_DEPTH { choose_split(refs, bounds, centroids) } else { None };
-    let mid = match sah {
+    let halves = match sah {
         Some((axis, split)) => {
-            let mid = partition(refs, |r| centroid2(&r.0)[axis] < split);
-            if mid == 0 || mid == n { median_split(refs, centroids) } else { mid }
+            let h = partition(refs, axis, split);
+            if h.mid == 0 || h.mid == n { median_split(refs, centroids) } else { h }
         }
         // a leaf is cheaper
         None if n <= MAX_LEAF && depth < MEDIAN_DEPTH => return,
         None => median_split(refs, centroids),
     };
-    split_children(refs, offset, mid, me, depth, out);
+    split_children(refs, offset, halves, me, depth, out);
+}
+
+/// A node's items split in two: `refs[..mid]` and `refs[mid..]`, with each side's box and
+/// (doubled) centroid bounds.
+struct Halves {
+    mid: usize,
+    left: (Aabb, Aabb),
+    right: (Aabb, Aabb),
 }
 
 /// Splits at the median of the longest centroid axis (any order when the centroids coincide).
-fn median_split<T: Copy + Send + Sync>(refs: &mut [BuildRef<T>], centroids: Aabb) -> usize {
+fn median_split<T: Copy + Send + Sync>(refs: &mut [BuildRef<T>], centroids: Aabb) -> Halves {
     let mid = refs.len() / 2;
     let axis = centroids.longest_axis();
     refs.select_nth_unstable_by(mid, |a, b| centroid2(&a.0)[axis].total_cmp(&centroid2(&b.0)[axis]));
-    mid
+    Halves { mid, left: bounds_of(&refs[..mid]), right: bounds_of(&refs[mid..]) }
 }
 
 /// Builds the two children of node `me` over `refs[..mid]` and `refs[mid..]`, the large ones in
@@ -403,16 +449,19 @@ fn median_split<T: Copy + Send + Sync>(refs: &mut [BuildRef<T>], centroids: Aabb
 fn split_children<T: Copy + Send + Sync>(
     refs: &mut [BuildRef<T>],
     offset: usize,
-    mid: usize,
+    halves: Halves,
     me: usize,
     depth: u32,
     out: &mut Binary,
 ) {
+    let Halves { mid, left: (lb, lc), right: (rb, rc) } = halves;
     let (left, right) = refs.split_at_mut(mid);
     out.nodes[me].count = 0;
     if left.len() + right.len() >= PARALLEL_SUBTREE {
-        let (l, r) =
-            rayon::join(|| build_binary(left, offset, depth + 1), || build_binary(right, offset + mid, depth + 1));
+        let (l, r) = rayon::join(
+            || build_binary_in(left, offset, depth + 1, lb, lc),
+            || build_binary_in(right, offset + mid, depth + 1, rb, rc),
+        );
         let base = out.nodes.len() as u32;
         out.nodes[me].first = base;
         out.nodes[me].right = base + l.nodes.len() as u32;
@@ -421,10 +470,8 @@ fn split_children<T: Copy + Send + Sync>(
         append(out, r, base_r);
     } else {
         out.nodes[me].first = out.nodes.len() as u32;
-        let (lb, lc) = bounds_of(left);
         build_node(left, offset, lb, lc, depth + 1, out);
         out.nodes[me].right = out.nodes.len() as u32;
-        let (rb, rc) = bounds_of(right);
         build_node(right, offset + mid, rb, rc, depth + 1, out);
     }
 }
@@ -485,19 +532,26 @@ fn choose_split<T: Copy + Send + Sync>(refs: &[BuildRef<T>], bounds: Aabb, centr
     Some((axis, centroids.min[axis] + plane as f32 / scale[axis]))
 }
 
-/// Moves the elements for which `left` holds to the front; returns how many there are.
-fn partition<T: Copy + Send + Sync>(refs: &mut [BuildRef<T>], left: impl Fn(&BuildRef<T>) -> bool) -> usize {
+/// Moves the items whose doubled centroid lies below `split` on `axis` to the front, and
+/// gathers each side's bounds on the way.
+fn partition<T: Copy + Send + Sync>(refs: &mut [BuildRef<T>], axis: usize, split: f32) -> Halves {
+    let (mut lb, mut lc, mut rb, mut rc) = (Aabb::EMPTY, Aabb::EMPTY, Aabb::EMPTY, Aabb::EMPTY);
     let mut i = 0;
     let mut j = refs.len();
     while i < j {
-        if left(&refs[i]) {
+        let c = centroid2(&refs[i].0);
+        if c[axis] < split {
+            lb = lb.union(&refs[i].0);
+            lc.grow(c);
             i += 1;
         } else {
+            rb = rb.union(&refs[i].0);
+            rc.grow(c);
             j -= 1;
             refs.swap(i, j);
         }
     }
-    i
+    Halves { mid: i, left: (lb, lc), right: (rb, rc) }
 }
 
 /// Collapses the binary subtree at `at` into 4-wide nodes appended to `nodes`; returns its code.

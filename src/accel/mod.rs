@@ -15,6 +15,8 @@ pub use prim::PrimRef;
 
 use rayon::prelude::*;
 
+use crate::resources::huge_vec;
+
 use crate::geometry::Shape;
 use crate::math::{Aabb, Ray, Vec2};
 
@@ -36,6 +38,9 @@ pub struct Hit {
 pub struct Accel {
     bvh: Bvh4,
     prims: Vec<PrimRef>,
+    /// Per primitive in leaf order, a triangle's three vertices (NaN for analytic shapes), so
+    /// that a leaf's tests read consecutive memory instead of chasing indices into the mesh.
+    tris: Vec<[f32; 9]>,
     bounds: Aabb,
 }
 
@@ -55,7 +60,9 @@ impl Accel {
             .collect();
         let bounds = items.par_iter().map(|(b, _)| *b).reduce(|| Aabb::EMPTY, |a, b| a.union(&b));
         let (bvh, prims) = Bvh4::build(items);
-        Accel { bvh, prims, bounds }
+        let mut tris = huge_vec(prims.len());
+        tris.par_extend(prims.par_iter().map(|p| p.vertices(shapes)));
+        Accel { bvh, prims, tris, bounds }
     }
 
     /// Number of primitives in the BVH.
@@ -63,9 +70,19 @@ impl Accel {
         self.prims.len()
     }
 
-    /// Bytes the BVH holds: primitive references and nodes.
+    /// Bytes the BVH holds: primitive references, triangle vertices and nodes.
     pub fn memory(&self) -> usize {
-        self.prims.len() * std::mem::size_of::<PrimRef>() + self.bvh.memory()
+        self.prims.len() * (std::mem::size_of::<PrimRef>() + std::mem::size_of::<[f32; 9]>()) + self.bvh.memory()
+    }
+
+    /// The hit distance and local coordinates of the primitive at leaf position `i`.
+    #[inline(always)]
+    fn test(&self, shapes: &[Shape], i: u32, ray: &Ray, t_max: f32) -> (f32, Vec2) {
+        let v = &self.tris[i as usize];
+        if v[0].is_nan() {
+            return self.prims[i as usize].intersect(shapes, ray, t_max);
+        }
+        prim::triangle_vertices(v, ray, t_max)
     }
 
     /// Bounds of everything in the BVH.
@@ -86,9 +103,8 @@ impl Accel {
     pub fn intersect(&self, shapes: &[Shape], ray: &Ray) -> Option<Hit> {
         let q = Self::query(ray)?;
         let mut local = Vec2::ZERO;
-        let prims = &self.prims;
         let (p, t) = self.bvh.closest(&q, |i, t_max| {
-            let (t, l) = prims[i as usize].intersect(shapes, ray, t_max);
+            let (t, l) = self.test(shapes, i, ray, t_max);
             (t < t_max).then(|| {
                 local = l;
                 t
@@ -104,8 +120,7 @@ impl Accel {
         let Some(q) = Self::query(ray) else {
             return false;
         };
-        let prims = &self.prims;
-        self.bvh.any(&q, |i, t_max| prims[i as usize].intersect(shapes, ray, t_max).0 < t_max)
+        self.bvh.any(&q, |i, t_max| self.test(shapes, i, ray, t_max).0 < t_max)
     }
 
     /// The nearest hit found by testing every primitive: for tests and benchmarks.

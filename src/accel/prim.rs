@@ -46,6 +46,18 @@ impl PrimRef {
         }
     }
 
+    /// A triangle's vertices as nine floats (NaN for analytic shapes), for
+    /// [`triangle_vertices`].
+    pub fn vertices(&self, shapes: &[Shape]) -> [f32; 9] {
+        match &shapes[self.shape as usize].geometry {
+            ShapeGeometry::Mesh(m) => {
+                let [a, b, c] = m.triangle(self.index as usize);
+                [a.x, a.y, a.z, b.x, b.y, b.z, c.x, c.y, c.z]
+            }
+            _ => [f32::NAN; 9],
+        }
+    }
+
     /// Ray parameter of the hit within `(ray.t_min, t_max)` (or `+inf`) and the local
     /// coordinates of the hit: barycentrics for triangles, the plane point for disks.
     #[inline]
@@ -60,6 +72,13 @@ impl PrimRef {
             ShapeGeometry::Disk(d) => disk(&d.to_world.inv, r),
         }
     }
+}
+
+/// The triangle test on vertices stored as nine floats ([`PrimRef::vertices`]).
+#[inline(always)]
+pub fn triangle_vertices(v: &[f32; 9], ray: &Ray, t_max: f32) -> (f32, Vec2) {
+    let r = &TestRay { origin: ray.o.into(), direction: ray.d.into(), tmin: ray.t_min, tmax: t_max };
+    triangle(Vec3A::new(v[0], v[1], v[2]), Vec3A::new(v[3], v[4], v[5]), Vec3A::new(v[6], v[7], v[8]), r)
 }
 
 /// Möller–Trumbore.

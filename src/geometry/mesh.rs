@@ -1,10 +1,12 @@
-use crate::math::{Aabb, Distribution1D, Transform, Vec2, Vec3, warp};
+use std::sync::OnceLock;
+
+use crate::math::{Aabb, AliasTable, Transform, Vec2, Vec3, warp};
 
 use super::PositionSample;
 
 /// An indexed triangle mesh in world space, with optional per-vertex shading normals and
 /// texture coordinates. Memory: 12 bytes per position, 12 per normal, 8 per uv, 12 per face,
-/// plus a 4-byte area CDF entry per face.
+/// plus, once the mesh is sampled by area (an emitter), an 8-byte alias-table entry per face.
 #[derive(Clone, Debug, Default)]
 pub struct TriangleMesh {
     pub positions: Vec<Vec3>,
@@ -13,7 +15,8 @@ pub struct TriangleMesh {
     /// Per-vertex texture coordinates; empty when the mesh has none.
     pub uvs: Vec<Vec2>,
     pub indices: Vec<[u32; 3]>,
-    area_dist: Distribution1D,
+    /// Faces by area, built the first time a point is sampled.
+    area_dist: OnceLock<AliasTable>,
     area: f32,
 }
 
@@ -99,9 +102,13 @@ impl TriangleMesh {
     }
 
     fn update_area(&mut self) {
-        let areas: Vec<f32> = (0..self.indices.len()).map(|i| self.triangle_area(i)).collect();
-        self.area = areas.iter().map(|&a| a as f64).sum::<f64>() as f32;
-        self.area_dist = Distribution1D::new(&areas);
+        self.area = (0..self.indices.len()).map(|i| self.triangle_area(i) as f64).sum::<f64>() as f32;
+    }
+
+    /// Builds the area distribution ahead of sampling (otherwise the first sample builds it).
+    /// Cost: O(faces), once.
+    pub fn prepare_sampling(&self) {
+        self.area_dist.get_or_init(|| AliasTable::new((0..self.indices.len()).map(|i| self.triangle_area(i) as f64)));
     }
 
     /// Angle-weighted vertex normals (zero where every adjacent face is degenerate).
@@ -186,10 +193,11 @@ impl TriangleMesh {
         (n, uv, dpdu)
     }
 
-    /// Uniform point on the surface: one face by area, then a uniform point on it.
-    /// Cost: O(log faces).
-    pub fn sample_position(&self, u: Vec2, u_face: f32) -> PositionSample {
-        let (i, _, _) = self.area_dist.sample(u_face);
+    /// Uniform point on the surface: one face by area (exactly, for any number of faces, from
+    /// the 64-bit `u_face`), then a uniform point on it. Cost: O(1).
+    pub fn sample_position(&self, u: Vec2, u_face: u64) -> PositionSample {
+        self.prepare_sampling();
+        let i = self.area_dist.get().map(|d| d.sample(u_face)).unwrap_or(0);
         let b = warp::square_to_uniform_triangle(u);
         let [a, bb, c] = self.triangle(i);
         let p = a * (1.0 - b.x - b.y) + bb * b.x + c * b.y;

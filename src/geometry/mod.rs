@@ -70,7 +70,7 @@ impl Shape {
     }
 
     /// A point uniform in area. `u_pick` chooses the triangle of a mesh.
-    pub fn sample_position(&self, u: Vec2, u_pick: f32) -> PositionSample {
+    pub fn sample_position(&self, u: Vec2, u_pick: u64) -> PositionSample {
         let mut ps = match &self.geometry {
             ShapeGeometry::Mesh(m) => m.sample_position(u, u_pick),
             ShapeGeometry::Sphere(s) => s.sample_position(u),
@@ -82,7 +82,7 @@ impl Shape {
 
     /// A point on the shape for lighting the reference point `r`, and its density per unit solid
     /// angle at `r`. Spheres sample the visible cone; other shapes sample area.
-    pub fn sample_direction(&self, r: Vec3, u: Vec2, u_pick: f32) -> Option<(PositionSample, f32)> {
+    pub fn sample_direction(&self, r: Vec3, u: Vec2, u_pick: u64) -> Option<(PositionSample, f32)> {
         match &self.geometry {
             ShapeGeometry::Sphere(s) if !self.flip_normals => s.sample_direction(r, u),
             _ => {

@@ -10,6 +10,8 @@ pub struct MeshData {
     pub positions: Vec<Vec3>,
     pub normals: Vec<Vec3>,
     pub uvs: Vec<Vec2>,
+    /// Per-vertex colours in `[0, 1]` (PLY `r g b` / `red green blue`); empty when absent.
+    pub colors: Vec<[f32; 3]>,
     pub indices: Vec<[u32; 3]>,
 }
 

@@ -72,7 +72,8 @@ pub fn sample_light(
 ) -> (Rgb, u64) {
     let u_light = sampler.next_1d();
     let u_pos = sampler.next_2d();
-    let Some((ei, pmf, u_pick)) = scene.sample_emitter(u_light) else { return (Rgb::BLACK, 0) };
+    let u_pick = sampler.next_u64();
+    let Some((ei, pmf, _)) = scene.sample_emitter(u_light) else { return (Rgb::BLACK, 0) };
     let Some(ls) = scene.emitters[ei].sample_li(&scene.shapes, si.p, u_pos, u_pick) else { return (Rgb::BLACK, 0) };
     let bsdf = scene.bsdf(si);
     let (wi, wo) = (si.wi_local(), si.sh.to_local(ls.wi));

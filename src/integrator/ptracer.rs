@@ -135,7 +135,7 @@ fn trace_path(
         rays += visible_emitter(scene, sensor, sampler, splats);
     }
     let Some((ei, pmf, _)) = scene.sample_emitter(sampler.next_1d()) else { return rays };
-    let (u_pos, u_dir, u_pick) = (sampler.next_2d(), sampler.next_2d(), sampler.next_1d());
+    let (u_pos, u_dir, u_pick) = (sampler.next_2d(), sampler.next_2d(), sampler.next_u64());
     let Some(es) = scene.emitters[ei].sample_le(&scene.shapes, u_pos, u_dir, u_pick) else { return rays };
     if !(pmf > 0.0) {
         return rays;
@@ -179,7 +179,7 @@ fn trace_path(
 /// rays traced.
 fn visible_emitter(scene: &Scene, sensor: &Sensor, sampler: &mut Sampler, splats: &mut SplatList) -> u64 {
     let Some((ei, pmf, _)) = scene.sample_emitter(sampler.next_1d()) else { return 0 };
-    let (u, u_pick, u_lens) = (sampler.next_2d(), sampler.next_1d(), sampler.next_2d());
+    let (u, u_pick, u_lens) = (sampler.next_2d(), sampler.next_u64(), sampler.next_2d());
     let camera = &sensor.camera;
     match &scene.emitters[ei] {
         Emitter::Area(a) => {

@@ -22,7 +22,7 @@ impl AreaLight {
         self.radiance.eval(si.uv)
     }
 
-    pub(super) fn sample_li(&self, shapes: &[Shape], p: Vec3, u: Vec2, u_pick: f32) -> Option<LightSample> {
+    pub(super) fn sample_li(&self, shapes: &[Shape], p: Vec3, u: Vec2, u_pick: u64) -> Option<LightSample> {
         let shape = &shapes[self.shape as usize];
         let (ps, pdf) = shape.sample_direction(p, u, u_pick)?;
         let d = ps.p - p;
@@ -37,7 +37,7 @@ impl AreaLight {
         Some(LightSample { wi, p: ps.p, dist, radiance: self.radiance.eval(ps.uv), pdf, delta: false })
     }
 
-    pub(super) fn sample_le(&self, shapes: &[Shape], u_pos: Vec2, u_dir: Vec2, u_pick: f32) -> Option<EmissionSample> {
+    pub(super) fn sample_le(&self, shapes: &[Shape], u_pos: Vec2, u_dir: Vec2, u_pick: u64) -> Option<EmissionSample> {
         let shape = &shapes[self.shape as usize];
         let ps = shape.sample_position(u_pos, u_pick);
         if !(ps.pdf > 0.0) {

@@ -62,9 +62,9 @@ pub struct SceneSphere {
 
 impl Emitter {
     /// Samples incident light at `p`. `u` picks the position/direction, `u_pick` a triangle.
-    /// Cost: O(1), O(log n) for meshes and environment maps.
+    /// Cost: O(1), O(log n) for environment maps.
     #[inline]
-    pub fn sample_li(&self, shapes: &[Shape], p: Vec3, u: Vec2, u_pick: f32) -> Option<LightSample> {
+    pub fn sample_li(&self, shapes: &[Shape], p: Vec3, u: Vec2, u_pick: u64) -> Option<LightSample> {
         let s = match self {
             Emitter::Area(a) => a.sample_li(shapes, p, u, u_pick),
             Emitter::Point(l) => l.sample_li(p),
@@ -110,7 +110,7 @@ impl Emitter {
 
     /// Samples an emitted ray for photon tracing: `u_pos` places the origin, `u_dir` the
     /// direction, `u_pick` a triangle.
-    pub fn sample_le(&self, shapes: &[Shape], u_pos: Vec2, u_dir: Vec2, u_pick: f32) -> Option<EmissionSample> {
+    pub fn sample_le(&self, shapes: &[Shape], u_pos: Vec2, u_dir: Vec2, u_pick: u64) -> Option<EmissionSample> {
         let s = match self {
             Emitter::Area(a) => a.sample_le(shapes, u_pos, u_dir, u_pick),
             Emitter::Point(l) => l.sample_le(u_dir),

@@ -15,7 +15,7 @@ fn mc_power(e: &Emitter, shapes: &[Shape]) -> Rgb {
     let n = 200_000;
     let mut sum = Rgb::BLACK;
     for _ in 0..n {
-        if let Some(s) = e.sample_le(shapes, rng.next_vec2(), rng.next_vec2(), rng.next_f32()) {
+        if let Some(s) = e.sample_le(shapes, rng.next_vec2(), rng.next_vec2(), rng.next_u64()) {
             sum += s.weight;
         }
     }
@@ -71,7 +71,7 @@ fn area_light_sampling_integrates_irradiance() {
     let n = 200_000;
     let mut e = 0.0f64;
     for _ in 0..n {
-        if let Some(s) = light.sample_li(&shapes, Vec3::ZERO, rng.next_vec2(), rng.next_f32()) {
+        if let Some(s) = light.sample_li(&shapes, Vec3::ZERO, rng.next_vec2(), rng.next_u64()) {
             e += (s.radiance.r * s.wi.z.max(0.0) / s.pdf) as f64;
         }
     }
@@ -100,7 +100,7 @@ fn sphere_light_pdf_matches_sampling() {
     let light = Emitter::Area(AreaLight { shape: 0, radiance: Texture::Constant(Rgb::WHITE) });
     let mut rng = Pcg32::new(8, 8);
     for _ in 0..100 {
-        let ls = light.sample_li(&shapes, Vec3::ZERO, rng.next_vec2(), rng.next_f32()).unwrap();
+        let ls = light.sample_li(&shapes, Vec3::ZERO, rng.next_vec2(), rng.next_u64()).unwrap();
         let n = (ls.p - Vec3::new(0.0, 0.0, 4.0)).normalize();
         let pdf = light.pdf_li(&shapes, Vec3::ZERO, ls.p, n);
         assert!((pdf - ls.pdf).abs() < 1e-3 * pdf);
@@ -114,10 +114,10 @@ fn envmap_pdf_matches_its_sampling() {
     let rot = Transform::new(Mat4::from_rotation_y(0.7)).unwrap();
     let env = EnvMap::new(Arc::new(img), rot, 1.0);
     let e = Emitter::EnvMap(env.clone());
-    crate::stats::chi2::SphereChi2::new(|u| e.sample_li(&[], Vec3::ZERO, u, 0.0).map(|s| s.wi), |d| e.pdf_env(d))
+    crate::stats::chi2::SphereChi2::new(|u| e.sample_li(&[], Vec3::ZERO, u, 0).map(|s| s.wi), |d| e.pdf_env(d))
         .run()
         .assert_ok();
     // a sample's radiance is the map's value in its direction
-    let s = e.sample_li(&[], Vec3::ZERO, Vec2::new(0.3, 0.6), 0.0).unwrap();
+    let s = e.sample_li(&[], Vec3::ZERO, Vec2::new(0.3, 0.6), 0).unwrap();
     assert_eq!(s.radiance, env.eval(s.wi));
 }

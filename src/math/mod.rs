@@ -3,6 +3,7 @@
 //! Everything here is small, `Copy` and allocation-free; the renderer's hot loops are built from it.
 
 mod aabb;
+mod alias;
 mod distribution;
 mod frame;
 mod rgb;
@@ -10,6 +11,7 @@ mod transform;
 pub mod warp;
 
 pub use aabb::Aabb;
+pub use alias::AliasTable;
 pub use distribution::{Distribution1D, Distribution2D};
 pub use frame::Frame;
 pub use glam::{Mat3, Mat4, UVec2, Vec2, Vec3, Vec3A, Vec4};

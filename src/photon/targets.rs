@@ -68,7 +68,7 @@ impl CausticTargets {
 
     /// A direction from `p` aimed at the targets, and the mixture density of that direction;
     /// `None` when `p` is inside a target (the caller then emits normally).
-    fn sample_direction(&self, p: Vec3, u_pick: f32, u: Vec2) -> Option<(Vec3, f32)> {
+    fn sample_direction(&self, p: Vec3, u_cone: f32, u: Vec2) -> Option<(Vec3, f32)> {
         let mut cones = [(Vec3::ZERO, 0.0f32, 0.0f32); MAX_TARGETS];
         let mut total = 0.0;
         for (k, &(c, r)) in self.spheres.iter().enumerate() {
@@ -78,7 +78,7 @@ impl CausticTargets {
             total += solid;
         }
         let n = self.spheres.len();
-        let mut pick = u_pick * total;
+        let mut pick = u_cone * total;
         let mut chosen = n - 1;
         for (k, cone) in cones[..n].iter().enumerate() {
             if pick < cone.2 {
@@ -95,14 +95,16 @@ impl CausticTargets {
     }
 
     /// An emitted photon aimed at the specular shapes, or `None` for lights that cannot be
-    /// aimed (the caller emits those normally).
+    /// aimed (the caller emits those normally). `u_pick` chooses a light's triangle, `u_cone`
+    /// the target.
     pub fn sample_emission(
         &self,
         scene: &Scene,
         emitter: &Emitter,
         u_pos: Vec2,
         u_dir: Vec2,
-        u_pick: f32,
+        u_pick: u64,
+        u_cone: f32,
     ) -> Option<Option<EmissionSample>> {
         match emitter {
             Emitter::Area(a) => {
@@ -111,7 +113,7 @@ impl CausticTargets {
                 if !(ps.pdf > 0.0) {
                     return Some(None);
                 }
-                let (d, pdf) = self.sample_direction(ps.p, u_pick, u_dir)?;
+                let (d, pdf) = self.sample_direction(ps.p, u_cone, u_dir)?;
                 let cos = d.dot(ps.n);
                 if cos <= 0.0 || !(pdf > 0.0) {
                     return Some(None);
@@ -120,7 +122,7 @@ impl CausticTargets {
                 Some(Some(EmissionSample { ray: Ray::new(offset_ray_origin(ps.p, ps.n, d), d), n: ps.n, weight }))
             }
             Emitter::Point(l) => {
-                let (d, pdf) = self.sample_direction(l.position, u_pick, u_dir)?;
+                let (d, pdf) = self.sample_direction(l.position, u_cone, u_dir)?;
                 Some((pdf > 0.0).then(|| EmissionSample {
                     ray: Ray::new(l.position, d),
                     n: Vec3::ZERO,
@@ -128,7 +130,7 @@ impl CausticTargets {
                 }))
             }
             Emitter::Spot(l) => {
-                let (d, pdf) = self.sample_direction(l.position, u_pick, u_dir)?;
+                let (d, pdf) = self.sample_direction(l.position, u_cone, u_dir)?;
                 let f = l.falloff(l.frame.z.dot(d));
                 Some((pdf > 0.0 && f > 0.0).then(|| EmissionSample {
                     ray: Ray::new(l.position, d),

@@ -213,9 +213,12 @@ fn trace_one(
     let Some((ei, pmf, _)) = scene.sample_emitter(sampler.next_1d()) else { return };
     let u_pos = sampler.next_2d();
     let u_dir = sampler.next_2d();
-    let u_pick = sampler.next_1d();
+    // separate numbers for the light's triangle and the target cone: one number for both
+    // would tie each target to a part of the light
+    let u_pick = sampler.next_u64();
+    let u_cone = sampler.next_1d();
     let emitter = &scene.emitters[ei];
-    let aimed = targets.and_then(|t| t.sample_emission(scene, emitter, u_pos, u_dir, u_pick));
+    let aimed = targets.and_then(|t| t.sample_emission(scene, emitter, u_pos, u_dir, u_pick, u_cone));
     let es = match aimed {
         Some(sample) => sample,
         None => emitter.sample_le(&scene.shapes, u_pos, u_dir, u_pick),

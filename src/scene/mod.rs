@@ -40,6 +40,12 @@ impl Scene {
     /// the power-proportional light distribution. Cost: dominated by the BVH build.
     pub fn new(shapes: Vec<Shape>, bsdfs: Vec<Bsdf>, mut emitters: Vec<Emitter>) -> Scene {
         let accel = Accel::build(&shapes);
+        // emitting meshes are sampled by area: build their tables now rather than in a render
+        for s in shapes.iter().filter(|s| s.emitter.is_some()) {
+            if let crate::geometry::ShapeGeometry::Mesh(m) = &s.geometry {
+                m.prepare_sampling();
+            }
+        }
         let bounds = accel.bounds();
         let (center, radius) = bounds.bounding_sphere();
         for e in &mut emitters {
