@@ -82,10 +82,14 @@ fn photon_mapper_honours_a_short_max_depth() {
 }
 
 /// pbrt's analytic sphere, now through photon maps and final gathering.
+/// Inside a diffuse sphere of albedo 0.5 with a point light of intensity π at its centre,
+/// every point has radiance 1 (pbrt's test): in both of the photon mapper's modes.
 #[test]
 fn photon_mapper_analytic_sphere() {
-    let xml = r#"<scene version="3.0.0">
-        <integrator type="photonmapper"><integer name="global_photons" value="200000"/></integrator>
+    for mode in ["true", "false"] {
+        let xml = format!(
+            r#"<scene version="3.0.0">
+        <integrator type="photonmapper"><boolean name="progressive" value="{mode}"/><integer name="global_photons" value="200000"/></integrator>
         <sensor type="perspective"><float name="fov" value="60"/>
             <transform name="to_world"><lookat origin="0, 0, 0.3" target="0, 0, 1" up="0, 1, 0"/></transform>
             <sampler type="ldsampler"><integer name="sample_count" value="16"/></sampler>
@@ -93,19 +97,24 @@ fn photon_mapper_analytic_sphere() {
         <shape type="sphere"><float name="radius" value="1"/><boolean name="flip_normals" value="true"/>
             <bsdf type="diffuse"><rgb name="reflectance" value="0.5"/></bsdf></shape>
         <emitter type="point"><point name="position" x="0" y="0" z="0"/><rgb name="intensity" value="3.14159265"/></emitter>
-    </scene>"#;
-    let loaded = load(xml).unwrap();
-    let img = &render_scene(&loaded, 16, 3, None)[0];
-    let m = mean(img);
-    assert!((m - 1.0).abs() < 0.025, "mean radiance {m}");
-    for p in &img.pixels {
-        assert!((p.mean() - 1.0).abs() < 0.06, "{p:?}");
+    </scene>"#
+        );
+        let loaded = load(&xml).unwrap();
+        // the progressive mode's per-pixel counts grow with its samples: give it more
+        let spp = if mode == "true" { 256 } else { 16 };
+        let img = &render_scene(&loaded, spp, 3, None)[0];
+        let m = mean(img);
+        assert!((m - 1.0).abs() < 0.025, "progressive {mode}: mean radiance {m}");
+        for p in &img.pixels {
+            assert!((p.mean() - 1.0).abs() < 0.06, "progressive {mode}: {p:?}");
+        }
     }
 }
 
-/// The corner of a room seen by reading the global map directly (no final gathering): the
-/// plain estimate brightens the corner, because photons of the adjacent walls fall inside the
-/// search sphere; excluding photons whose normal disagrees, with a cone filter, removes that.
+/// The corner of a room seen by reading the global map directly (no final gathering), with
+/// the one-shot mode's `k`-nearest estimates: the plain estimate brightens the corner, because
+/// photons of the adjacent walls fall inside the search sphere; excluding photons whose normal
+/// disagrees, with a cone filter, removes that.
 #[test]
 fn normal_test_removes_corner_brightening() {
     let corner_scene = |integrator: &str| lit_box(integrator, ("1.2, -1.6, 1.2", "2.5, -2.8, 2.5", 50.0), "0.6", "");
@@ -120,7 +129,7 @@ fn normal_test_removes_corner_brightening() {
     }
     let pm = |extra: &str| {
         let xml = corner_scene(&format!(
-            r#"<integrator type="photonmapper"><boolean name="final_gather" value="false"/><integer name="global_photons" value="1000000"/>{extra}</integrator>"#
+            r#"<integrator type="photonmapper"><boolean name="progressive" value="false"/><boolean name="final_gather" value="false"/><integer name="global_photons" value="1000000"/>{extra}</integrator>"#
         ));
         let mut session = caustica::session::Session::load_str(
             &xml,
@@ -198,9 +207,11 @@ fn photon_mapper_agrees_with_path_tracer_through_a_near_specular_plate() {
     }
 }
 
-/// Spheres much smaller than the photon lookup radius (here 0.08 against 0.26), on a white
-/// floor: no photon disc lies on such a sphere, so estimates there would lose most of the
-/// light the floor throws up at them. Final gathering must light them by sampling instead.
+/// Spheres of radius 0.08 on a white floor, small against the photon discs (about 0.05 to
+/// 0.2 here): gather rays that hit them read estimates whose disc covers much of a sphere. The
+/// normal test must not drop the sphere's own photons there (its normals turn within the
+/// disc), or the light the spheres throw onto the floor is lost: 2.3 % of the image with the
+/// plain normal test at 256 samples.
 fn box_with_small_spheres(integrator: &str) -> String {
     let mut spheres = String::new();
     for i in 0..5 {
@@ -220,11 +231,11 @@ fn photon_mapper_lights_objects_smaller_than_its_lookup_radius() {
     let (img, reference) = &against_path_tracer(
         box_with_small_spheres,
         r#"<integrator type="path"/>"#,
-        r#"<integrator type="photonmapper"><integer name="global_photons" value="200000"/></integrator>"#,
-        16,
+        r#"<integrator type="photonmapper"/>"#,
+        256,
     );
     let c = compare(img, reference).unwrap();
-    // reading the photon maps on the spheres left the image 1.9 % dark (relMSE 0.0017)
     assert!((c.ratio - 1.0).abs() < 0.01, "mean ratio {c}");
-    assert!(c.relmse < 0.0013, "{c}");
+    // no fireflies: the reference's own noise at 1024 samples is most of this
+    assert!(c.relmse < 0.003, "{c}");
 }

@@ -11,20 +11,17 @@ mod dielectric;
 mod diffuse;
 pub mod fresnel;
 pub mod microfacet;
+mod parts;
 mod plastic;
 
 pub use conductor::{Conductor, RoughConductor};
 pub use dielectric::{Dielectric, RoughDielectric, ThinDielectric};
 pub use diffuse::Diffuse;
 pub use microfacet::{Microfacet, MicrofacetType};
+pub use parts::{Part, caustic_weight};
 pub use plastic::{Plastic, RoughPlastic};
 
 use crate::math::{Rgb, Vec2, Vec3};
-
-/// Largest microfacet roughness α at which a glossy-only BSDF counts as near-specular (see
-/// [`Bsdf::is_near_specular`]): a lobe about 6° wide, whose reflection of a small light
-/// final-gather rays would find only rarely, with a large weight.
-pub const NEAR_SPECULAR_ALPHA: f32 = 0.1;
 
 /// Which quantity a path carries: radiance (camera paths) or importance/power (photons).
 /// Refraction scales radiance by `1/η²` but not power, and shading normals need Veach's
@@ -206,26 +203,6 @@ impl Bsdf {
     /// True for the `null` BSDF (paths pass through without scattering).
     pub fn is_null(&self) -> bool {
         matches!(self, Bsdf::Null)
-    }
-
-    /// True for a glossy-only BSDF (`roughconductor`, `roughdielectric`, or `twosided` of
-    /// them) whose roughness is at most [`NEAR_SPECULAR_ALPHA`] along both axes. The photon
-    /// mapper treats its bounces as specular ones: light it focuses onto diffuse surfaces is a
-    /// caustic, sharper than final gathering can find with few rays. Cost: O(1).
-    pub fn is_near_specular(&self) -> bool {
-        let sharp = |m: &Microfacet| m.alpha_u.max(m.alpha_v) <= NEAR_SPECULAR_ALPHA;
-        match self {
-            Bsdf::RoughConductor(b) => sharp(&b.distribution),
-            Bsdf::RoughDielectric(b) => sharp(&b.distribution),
-            Bsdf::TwoSided(front, back) => front.is_near_specular() && back.is_near_specular(),
-            _ => false,
-        }
-    }
-
-    /// True when light leaving this BSDF onto a diffuse surface makes a caustic: it has a
-    /// delta lobe (and is not `null`) or [`Bsdf::is_near_specular`]. Cost: O(1).
-    pub fn focuses_caustics(&self) -> bool {
-        (self.lobes().delta && !self.is_null()) || self.is_near_specular()
     }
 }
 

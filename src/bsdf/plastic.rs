@@ -102,6 +102,24 @@ impl Plastic {
     pub(super) fn lobes(&self) -> Lobes {
         Lobes { diffuse: true, delta: true, ..Default::default() }
     }
+
+    /// Probability that [`Plastic::sample`] picks the coating's reflection.
+    pub(super) fn rest_probability(&self, wi: Vec3) -> f32 {
+        if wi.z <= 0.0 {
+            return 0.0;
+        }
+        self.coating.prob_specular(fresnel_dielectric(wi.z, self.coating.eta).0)
+    }
+
+    /// The coating's mirror reflection alone (its Fresnel reflectance as weight).
+    pub(super) fn sample_coating(&self, uv: Vec2, wi: Vec3) -> Option<BsdfSample> {
+        if wi.z <= 0.0 {
+            return None;
+        }
+        let (f_i, ..) = fresnel_dielectric(wi.z, self.coating.eta);
+        let weight = self.specular_reflectance.eval(uv) * f_i;
+        Some(BsdfSample { wo: reflect_local(wi), weight, pdf: 1.0, eta: 1.0, delta: true })
+    }
 }
 
 /// Directions at which [`RoughPlastic`] tabulates its coating's transmittance: `cos θ` from 0
@@ -256,5 +274,67 @@ impl RoughPlastic {
 
     pub(super) fn lobes(&self) -> Lobes {
         Lobes { diffuse: true, glossy: true, ..Default::default() }
+    }
+
+    /// Probability that [`RoughPlastic::sample`] picks the coating's glossy lobe.
+    pub(super) fn rest_probability(&self, wi: Vec3) -> f32 {
+        if wi.z <= 0.0 {
+            return 0.0;
+        }
+        self.coating.prob_specular(1.0 - self.transmittance(wi.z))
+    }
+
+    /// The base seen through the coating, times `cos θo` (the diffuse part).
+    pub(super) fn eval_base(&self, uv: Vec2, wi: Vec3, wo: Vec3) -> Rgb {
+        if wi.z <= 0.0 || wo.z <= 0.0 {
+            return Rgb::BLACK;
+        }
+        self.diffuse(uv, wi, wo)
+    }
+
+    /// The coating's glossy reflection alone, times `cos θo`.
+    pub(super) fn eval_coating(&self, uv: Vec2, wi: Vec3, wo: Vec3) -> Rgb {
+        if wi.z <= 0.0 || wo.z <= 0.0 {
+            return Rgb::BLACK;
+        }
+        let m = (wi + wo).normalize_or_zero();
+        if m == Vec3::ZERO {
+            return Rgb::BLACK;
+        }
+        let d = self.distribution.d(m);
+        let g = self.distribution.g(wi, wo, m);
+        let (f, ..) = fresnel_dielectric(wi.dot(m), self.coating.eta);
+        self.specular_reflectance.eval(uv) * (f * d * g / (4.0 * wi.z))
+    }
+
+    /// Density of [`RoughPlastic::sample_coating`].
+    pub(super) fn pdf_coating(&self, wi: Vec3, wo: Vec3) -> f32 {
+        if wi.z <= 0.0 || wo.z <= 0.0 {
+            return 0.0;
+        }
+        let m = (wi + wo).normalize_or_zero();
+        if m == Vec3::ZERO { 0.0 } else { self.distribution.pdf(wi, m) / (4.0 * wo.dot(m)) }
+    }
+
+    /// Samples the coating's glossy lobe alone.
+    pub(super) fn sample_coating(&self, uv: Vec2, wi: Vec3, u2: Vec2) -> Option<BsdfSample> {
+        if wi.z <= 0.0 {
+            return None;
+        }
+        let (m, pdf_m) = self.distribution.sample(wi, u2);
+        if !(pdf_m > 0.0) {
+            return None;
+        }
+        let wo = reflect_about(wi, m);
+        let pdf = self.pdf_coating(wi, wo);
+        if !(pdf > 0.0) {
+            return None;
+        }
+        Some(BsdfSample { wo, weight: self.eval_coating(uv, wi, wo) / pdf, pdf, eta: 1.0, delta: false })
+    }
+
+    /// The coating's roughness: the larger of its two α.
+    pub(super) fn alpha(&self) -> f32 {
+        self.distribution.alpha_u.max(self.distribution.alpha_v)
     }
 }

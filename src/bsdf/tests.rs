@@ -279,27 +279,81 @@ fn twosided_mirrors_the_back() {
     assert!(one.sample(Vec2::ZERO, wi, 0.5, Vec2::new(0.3, 0.3), TransportMode::Radiance).is_none());
 }
 
+/// The two parts add up to the BSDF, each part's sampler follows its own density, and its
+/// weights are its value over that density.
 #[test]
-fn near_specular_is_a_narrow_glossy_only_lobe() {
-    let metal = |a: f32, b: f32| {
+fn parts_add_up_and_sample_themselves() {
+    let uv = Vec2::ZERO;
+    let mode = TransportMode::Radiance;
+    for (name, bsdf) in smooth_bsdfs() {
+        for wi in incident_directions() {
+            let mut rng = Pcg32::new(4, 4);
+            for _ in 0..500 {
+                let wo = crate::math::warp::square_to_uniform_sphere(rng.next_vec2());
+                let whole = bsdf.eval(uv, wi, wo, mode);
+                let sum =
+                    bsdf.eval_part(Part::Diffuse, uv, wi, wo, mode) + bsdf.eval_part(Part::Rest, uv, wi, wo, mode);
+                for c in 0..3 {
+                    assert!((whole[c] - sum[c]).abs() <= 1e-5 * whole[c].max(1.0), "{name}: {whole:?} vs {sum:?}");
+                }
+            }
+            for part in [Part::Diffuse, Part::Rest] {
+                if !bsdf.has_part(part) || bsdf.lobes().delta {
+                    continue;
+                }
+                let mut rng = Pcg32::new(5, 78);
+                let mut t = SphereChi2::new(
+                    |u| Some(bsdf.sample_part(part, uv, wi, rng.next_f32(), u, mode)?.wo),
+                    |wo| bsdf.pdf_part(part, uv, wi, wo),
+                );
+                t.sample_count = 300_000;
+                let r = t.run();
+                assert!(r.ok(), "{name} {part:?} wi {wi:?}: {r:?}");
+                let mut rng = Pcg32::new(9, 2);
+                for _ in 0..1000 {
+                    let Some(s) = bsdf.sample_part(part, uv, wi, rng.next_f32(), rng.next_vec2(), mode) else {
+                        continue;
+                    };
+                    let expect = bsdf.eval_part(part, uv, wi, s.wo, mode) / bsdf.pdf_part(part, uv, wi, s.wo);
+                    for c in 0..3 {
+                        assert!((expect[c] - s.weight[c]).abs() <= 2e-3 * expect[c].max(1e-2), "{name} {part:?}");
+                    }
+                }
+            }
+        }
+    }
+    // the smooth plastic's rest is its coating: a mirror reflection of Fresnel strength
+    let plastic = Bsdf::Plastic(Plastic::new(1.5, Texture::Constant(Rgb::splat(0.5)), white(), false));
+    let wi = Vec3::new(0.6, 0.0, 0.8);
+    let s = plastic.sample_part(Part::Rest, Vec2::ZERO, wi, 0.5, Vec2::splat(0.5), mode).unwrap();
+    let (f, ..) = fresnel::fresnel_dielectric(0.8, 1.5);
+    assert!(s.delta && (s.wo - Vec3::new(-0.6, 0.0, 0.8)).length() < 1e-5 && (s.weight.r - f).abs() < 1e-5);
+}
+
+/// The caustic weight of a lobe falls continuously with its roughness: no threshold decides
+/// which estimator sees a glossy chain.
+#[test]
+fn caustic_weight_is_continuous_in_roughness() {
+    assert_eq!(caustic_weight(0.0), 1.0);
+    let mut prev = 1.0;
+    for i in 1..=1000 {
+        let a = i as f32 * 0.002;
+        let w = caustic_weight(a);
+        assert!(w < prev && prev - w < 0.02, "jump at alpha {a}: {prev} -> {w}");
+        prev = w;
+    }
+    assert!(prev < 0.03);
+    let metal = |a: f32| {
         Bsdf::RoughConductor(RoughConductor {
             eta: Rgb::BLACK,
             k: Rgb::WHITE,
-            distribution: rough(MicrofacetType::Ggx, a, b),
+            distribution: rough(MicrofacetType::Ggx, a, a),
             specular_reflectance: white(),
         })
     };
-    assert!(metal(0.05, 0.05).is_near_specular());
-    assert!(metal(NEAR_SPECULAR_ALPHA, NEAR_SPECULAR_ALPHA).is_near_specular());
-    assert!(!metal(0.3, 0.3).is_near_specular());
-    // anisotropic: wide along one axis is not near-specular
-    assert!(!metal(0.05, 0.3).is_near_specular());
-    assert!(Bsdf::TwoSided(Box::new(metal(0.05, 0.05)), Box::new(metal(0.02, 0.02))).is_near_specular());
-    assert!(!Bsdf::TwoSided(Box::new(metal(0.05, 0.05)), Box::new(metal(0.5, 0.5))).is_near_specular());
+    assert!((metal(0.1).rest_caustic_weight(Vec3::Z) - metal(0.11).rest_caustic_weight(Vec3::Z)).abs() < 0.1);
     let diffuse = Bsdf::Diffuse(Diffuse { reflectance: white() });
-    assert!(!diffuse.is_near_specular() && !diffuse.focuses_caustics());
-    assert!(metal(0.05, 0.05).focuses_caustics() && !metal(0.3, 0.3).focuses_caustics());
-    assert!(!Bsdf::Null.focuses_caustics());
+    assert!(!diffuse.focuses_caustics() && metal(0.3).focuses_caustics() && !Bsdf::Null.focuses_caustics());
 }
 
 /// A nearly smooth rough-plastic coating must transmit what a smooth interface transmits and

@@ -99,10 +99,25 @@ impl PathState {
     ) -> Option<Scattered> {
         let wi = si.wi_local();
         let bs = bsdf.sample(si.uv, wi, sampler.next_1d(), sampler.next_2d(), mode)?;
+        self.continue_with(si, bs, sampler, mode, roulette)
+    }
+
+    /// Continues the path with a sample the caller drew (of one part of the BSDF, say, its
+    /// weight divided by the probability of choosing that part): the same throughput update,
+    /// shading-normal correction and roulette as [`PathState::scatter`].
+    #[inline]
+    pub fn continue_with(
+        &mut self,
+        si: &SurfaceInteraction,
+        bs: BsdfSample,
+        sampler: &mut Sampler,
+        mode: TransportMode,
+        roulette: Roulette,
+    ) -> Option<Scattered> {
         let wo = si.sh.to_world(bs.wo);
         let weight = match mode {
             TransportMode::Radiance => bs.weight,
-            TransportMode::Importance => bs.weight * shading_correction(si, wi, bs.wo, wo)?,
+            TransportMode::Importance => bs.weight * shading_correction(si, si.wi_local(), bs.wo, wo)?,
         };
         self.depth += 1;
         match roulette {
@@ -155,6 +170,49 @@ pub fn shading_correction(si: &SurfaceInteraction, wi_local: Vec3, wo_local: Vec
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Inside glass the radiance throughput carries 1/η², and roulette must not count that as
+    /// a loss: a path that refracted in at η = 1.5 survives with 0.95, not 0.95/2.25.
+    #[test]
+    fn roulette_compensates_for_refraction() {
+        use crate::bsdf::Dielectric;
+        use crate::math::{Frame, Vec2};
+        use crate::texture::Texture;
+        let glass = Bsdf::Dielectric(Dielectric {
+            eta: 1.5,
+            specular_reflectance: Texture::Constant(Rgb::WHITE),
+            specular_transmittance: Texture::Constant(Rgb::WHITE),
+        });
+        let si = SurfaceInteraction {
+            p: Vec3::ZERO,
+            t: 1.0,
+            ng: Vec3::Z,
+            sh: Frame::from_z(Vec3::Z),
+            uv: Vec2::ZERO,
+            wi: Vec3::Z,
+            shape: 0,
+        };
+        let mut sampler = Sampler::new(crate::sampler::SamplerKind::Independent, 1);
+        let (mut survived, mut refracted) = (0, 0);
+        for i in 0..20_000 {
+            sampler.start(i, 0);
+            let mut path = PathState::new(Rgb::WHITE);
+            if let Some(next) = path.scatter(&si, &glass, &mut sampler, TransportMode::Radiance, Roulette::FromDepth(0))
+            {
+                if next.sample.eta > 1.0 {
+                    survived += 1;
+                }
+            }
+            // the same draws, counting how often the refraction lobe is taken at all
+            sampler.start(i, 0);
+            let bs = glass.sample(Vec2::ZERO, Vec3::Z, sampler.next_1d(), sampler.next_2d(), TransportMode::Radiance);
+            if bs.is_some_and(|b| b.eta > 1.0) {
+                refracted += 1;
+            }
+        }
+        let rate = survived as f64 / refracted as f64;
+        assert!((rate - 0.95).abs() < 0.01, "survival inside glass {rate}");
+    }
 
     #[test]
     fn depth_limit_counts_segments() {

@@ -1,7 +1,7 @@
 //! Light sampling and the MIS weights shared by every integrator.
 
 use super::mis_power;
-use crate::bsdf::TransportMode;
+use crate::bsdf::{Part, TransportMode};
 use crate::geometry::SurfaceInteraction;
 use crate::math::{Rgb, Vec3};
 use crate::sampler::Sampler;
@@ -70,6 +70,19 @@ pub fn sample_light(
     n_light: f32,
     n_bsdf: f32,
 ) -> (Rgb, u64) {
+    sample_light_part(scene, si, sampler, n_light, n_bsdf, None)
+}
+
+/// [`sample_light`] for one part of the BSDF (`None`: all of it): the part's value, and MIS
+/// against sampling that part.
+pub fn sample_light_part(
+    scene: &Scene,
+    si: &SurfaceInteraction,
+    sampler: &mut Sampler,
+    n_light: f32,
+    n_bsdf: f32,
+    part: Option<Part>,
+) -> (Rgb, u64) {
     let u_light = sampler.next_1d();
     let u_pos = sampler.next_2d();
     let u_pick = sampler.next_u64();
@@ -77,7 +90,10 @@ pub fn sample_light(
     let Some(ls) = scene.emitters[ei].sample_li(&scene.shapes, si.p, u_pos, u_pick) else { return (Rgb::BLACK, 0) };
     let bsdf = scene.bsdf(si);
     let (wi, wo) = (si.wi_local(), si.sh.to_local(ls.wi));
-    let f = bsdf.eval(si.uv, wi, wo, TransportMode::Radiance);
+    let f = match part {
+        None => bsdf.eval(si.uv, wi, wo, TransportMode::Radiance),
+        Some(p) => bsdf.eval_part(p, si.uv, wi, wo, TransportMode::Radiance),
+    };
     if f.is_black() {
         return (Rgb::BLACK, 0);
     }
@@ -86,6 +102,14 @@ pub fn sample_light(
         return (Rgb::BLACK, 1);
     }
     let pl = pmf * ls.pdf;
-    let w = if ls.delta || n_bsdf <= 0.0 { 1.0 } else { mis_power(n_light * pl, n_bsdf * bsdf.pdf(si.uv, wi, wo)) };
+    let w = if ls.delta || n_bsdf <= 0.0 {
+        1.0
+    } else {
+        let pdf_bsdf = match part {
+            None => bsdf.pdf(si.uv, wi, wo),
+            Some(p) => bsdf.pdf_part(p, si.uv, wi, wo),
+        };
+        mis_power(n_light * pl, n_bsdf * pdf_bsdf)
+    };
     (f * ls.radiance * (w / pl), 1)
 }

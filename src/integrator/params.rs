@@ -135,8 +135,8 @@ fn sppm(p: &Props) -> SceneResult<SppmConfig> {
 }
 
 /// The photon mapper's parameters: Mitsuba 0.6's (`globalPhotons`, … read as snake case) and
-/// Caustica's own (`filter`, `final_gather`, `gather_samples`, `caustic_samples`,
-/// `normal_threshold`).
+/// Caustica's own (`progressive` and its per-pass counts, `filter`, `final_gather`,
+/// `gather_samples`, `caustic_samples`, `normal_threshold`).
 fn photon_mapper(p: &Props) -> SceneResult<PhotonMapperConfig> {
     let d = PhotonMapperConfig::default();
     let count = |name: &'static str, default: usize| -> SceneResult<usize> {
@@ -165,6 +165,17 @@ fn photon_mapper(p: &Props) -> SceneResult<PhotonMapperConfig> {
     // Mitsuba's work-unit size: it changes scheduling, not the image
     let _ = p.int_opt("granularity")?;
     Ok(PhotonMapperConfig {
+        progressive: p.bool("progressive", d.progressive)?,
+        photons_per_pass: p.int_in("photons_per_pass", d.photons_per_pass as i64, 0..=100_000_000)? as usize,
+        caustic_photons_per_pass: p.int_in(
+            "caustic_photons_per_pass",
+            d.caustic_photons_per_pass as i64,
+            0..=100_000_000,
+        )? as usize,
+        spp_per_pass: samples("spp_per_pass", d.spp_per_pass)?,
+        gather_rays: p.int_in("gather_rays", d.gather_rays as i64, 0..=1_000_000)? as u32,
+        shadow_rays: p.int_in("shadow_rays", d.shadow_rays as i64, 0..=1_000_000)? as u32,
+        alpha: p.float_checked("alpha", d.alpha, "in (0, 1)", |v| v > 0.0 && v < 1.0)?,
         global_photons: count("global_photons", d.global_photons)?,
         caustic_photons: count("caustic_photons", d.caustic_photons)?,
         global_radius: p.float_checked(
@@ -179,7 +190,11 @@ fn photon_mapper(p: &Props) -> SceneResult<PhotonMapperConfig> {
             "in (0, 1] (relative to the scene's size)",
             positive,
         )?,
-        lookup_size: p.int_in("lookup_size", d.lookup_size as i64, 1..=10_000)? as usize,
+        lookup_size: p
+            .int_opt("lookup_size")?
+            .map(|_| p.int_in("lookup_size", 100, 1..=10_000))
+            .transpose()?
+            .map(|v| v as usize),
         direct_samples: samples("direct_samples", d.direct_samples)?,
         glossy_samples: samples("glossy_samples", d.glossy_samples)?,
         gather_samples: samples("gather_samples", d.gather_samples)?,

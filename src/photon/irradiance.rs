@@ -2,8 +2,12 @@
 //! Illumination", 1999): final-gather rays then need one nearest-neighbour lookup instead of a
 //! k-nearest radiance estimate, which makes final gathering several times cheaper.
 //!
-//! Each point stores cumulative irradiance by light-path depth (`values[l]` counts photons of
-//! depth ≤ l + 1), so that lookups can still honour `max_depth`.
+//! Each point stores cumulative irradiance by light-path depth counted down from the deepest
+//! photon a lookup may use (`top`): `values[k]` counts photons of depth ≤ `top − k`, for the
+//! first [`MAX_LEVELS`] values of `k`. Gather hits near the camera (the common case) need caps
+//! just below `top`; a lookup whose cap falls below the kept levels gets `None`, and the caller
+//! makes a full estimate instead. So `max_depth` is honoured exactly at any depth, with memory
+//! bounded by `MAX_LEVELS`.
 
 use rayon::prelude::*;
 
@@ -11,25 +15,32 @@ use super::map::boundary_photon;
 use super::{KdTree, KnnResult, Lookup, PhotonMap};
 use crate::math::{Rgb, Vec3};
 
+/// Most depth levels kept per point.
+pub const MAX_LEVELS: usize = 8;
+
 /// Irradiance at a subset of photon positions, with their normals.
 #[derive(Clone, Debug, Default)]
 pub struct IrradianceCache {
     tree: KdTree,
     normals: Vec<Vec3>,
+    shapes: Vec<u16>,
     values: Vec<Rgb>,
     levels: usize,
+    /// The deepest depth counted (`u32::MAX`: unlimited, then one level of all photons).
+    top: u32,
 }
 
 impl IrradianceCache {
     /// Computes irradiance at every `stride`-th photon of `global`, from the global and
-    /// caustic maps, in `levels` cumulative depth levels (`levels = 1`: all depths).
-    /// Cost: two k-nearest lookups per point, in parallel.
-    /// `edge(p, n)` gives the geometric edge probe at a point (see [`PhotonMap::radiance`]).
+    /// caustic maps, counting photons of depth at most `top` (`u32::MAX`: all) in up to
+    /// [`MAX_LEVELS`] cumulative levels below it. Cost: two k-nearest lookups per point, in
+    /// parallel. `edge(p, n)` gives the geometric edge probe at a point (see
+    /// [`PhotonMap::radiance`]).
     pub fn build<E>(
         global: &PhotonMap,
         caustic: &PhotonMap,
         stride: usize,
-        levels: usize,
+        top: u32,
         global_lookup: &Lookup,
         caustic_lookup: &Lookup,
         edge: E,
@@ -37,10 +48,10 @@ impl IrradianceCache {
     where
         E: Fn(Vec3, Vec3, Vec3, f32) -> Option<f32> + Sync,
     {
-        let levels = levels.max(1);
+        let levels = if top == u32::MAX { 1 } else { (top as usize).clamp(1, MAX_LEVELS) };
         let stride = stride.max(1);
         let picks: Vec<usize> = (0..global.len()).step_by(stride).collect();
-        let per_point: Vec<(Vec3, Vec3, Vec<Rgb>)> = picks
+        let per_point: Vec<(Vec3, Vec3, u16, Vec<Rgb>)> = picks
             .par_iter()
             .map_init(KnnResult::new, |buf, &i| {
                 let ph = &global.photons()[i];
@@ -50,6 +61,7 @@ impl IrradianceCache {
                     if map.is_empty() {
                         continue;
                     }
+                    let lookup = &Lookup { shape: ph.shape() as u32, ..*lookup };
                     let r2 = map.gather(p, n, lookup, buf);
                     if buf.is_empty() || !(r2 > 0.0) {
                         continue;
@@ -66,22 +78,29 @@ impl IrradianceCache {
                             continue;
                         }
                         let q = &map.photons()[j];
-                        let level = (q.depth() as usize - 1).min(levels - 1);
-                        acc[level] += q.power() * (lookup.filter.weight(d2, r2) * norm);
+                        let d = q.depth();
+                        if d > top {
+                            continue;
+                        }
+                        // the photon counts in every level k with d ≤ top − k
+                        let deepest = if top == u32::MAX { 0 } else { ((top - d) as usize).min(levels - 1) };
+                        acc[deepest] += q.power() * (lookup.filter.weight(d2, r2) * norm);
                     }
                 }
-                for l in 1..levels {
-                    let prev = acc[l - 1];
-                    acc[l] += prev;
+                // acc[k] holds photons whose last level is k: sum from the shallowest down
+                for l in (0..levels - 1).rev() {
+                    let next = acc[l + 1];
+                    acc[l] += next;
                 }
-                (p, n, acc)
+                (p, n, ph.shape(), acc)
             })
             .collect();
-        let positions: Vec<Vec3> = per_point.iter().map(|(p, _, _)| *p).collect();
+        let positions: Vec<Vec3> = per_point.iter().map(|(p, ..)| *p).collect();
         let (tree, perm) = KdTree::build(&positions);
         let normals = perm.iter().map(|&i| per_point[i as usize].1).collect();
-        let values = perm.iter().flat_map(|&i| per_point[i as usize].2.iter().copied()).collect();
-        IrradianceCache { tree, normals, values, levels }
+        let shapes = perm.iter().map(|&i| per_point[i as usize].2).collect();
+        let values = perm.iter().flat_map(|&i| per_point[i as usize].3.iter().copied()).collect();
+        IrradianceCache { tree, normals, shapes, values, levels, top }
     }
 
     /// Number of points.
@@ -96,20 +115,37 @@ impl IrradianceCache {
 
     /// Bytes used.
     pub fn memory(&self) -> usize {
-        self.tree.memory() + self.normals.len() * 12 + self.values.len() * 12
+        self.tree.memory() + self.normals.len() * 14 + self.values.len() * 12
     }
 
-    /// Irradiance at `p` (normal `n` facing the side of interest) from photons of depth at most
-    /// `max_depth`: the value of the nearest point within `r_max` whose normal agrees.
+    /// Irradiance at `p` (normal `n` facing the side of interest, on shape `shape`) from
+    /// photons of depth at most `max_depth`: the value of the nearest point within `r_max` whose
+    /// normal agrees (for a point of the same shape: faces the same side). `None` when
+    /// `max_depth` is below the levels kept (make a full estimate then).
     #[inline]
-    pub fn lookup(&self, p: Vec3, n: Vec3, r_max: f32, normal_threshold: f32, max_depth: u32) -> Rgb {
+    pub fn lookup(
+        &self,
+        p: Vec3,
+        n: Vec3,
+        shape: u32,
+        r_max: f32,
+        normal_threshold: f32,
+        max_depth: u32,
+    ) -> Option<Rgb> {
         if max_depth == 0 {
-            return Rgb::BLACK;
+            return Some(Rgb::BLACK);
         }
-        let level = (max_depth as usize - 1).min(self.levels - 1);
-        match self.tree.nearest_filtered(p, r_max, |i| self.normals[i].dot(n) >= normal_threshold) {
+        let level = if max_depth >= self.top { 0 } else { (self.top - max_depth) as usize };
+        if level >= self.levels {
+            return None;
+        }
+        let agrees = |i: usize| {
+            let c = self.normals[i].dot(n);
+            if self.shapes[i] == shape as u16 { c > 0.0 } else { c >= normal_threshold }
+        };
+        Some(match self.tree.nearest_filtered(p, r_max, agrees) {
             Some((i, _)) => self.values[i * self.levels + level],
             None => Rgb::BLACK,
-        }
+        })
     }
 }

@@ -69,13 +69,18 @@ pub struct Lookup {
     /// Largest search radius.
     pub r_max: f32,
     pub filter: KernelFilter,
-    /// Photons whose surface normal makes a cosine below this with the query normal are
-    /// ignored (they lie on another surface), as are photons that arrived from behind the
-    /// query surface. −1 turns both tests off.
+    /// Photons of other shapes whose surface normal makes a cosine below this with the query
+    /// normal are ignored (they lie on another surface: the far wall of a corner), as are
+    /// photons that arrived from behind the query surface. Photons of the query's own shape
+    /// need only face the same side: a curved surface turns its normals within the disc (on a
+    /// sphere of radius R the ball of radius r ≤ 2R holds exactly π r² of it, Archimedes'
+    /// theorem, all of which must count). −1 turns both tests off.
     pub normal_threshold: f32,
     /// Only photons of light-path depth in `min_depth..=max_depth` count.
     pub min_depth: u32,
     pub max_depth: u32,
+    /// The query point's shape (`u32::MAX`: unknown, the normal test applies to every photon).
+    pub shape: u32,
 }
 
 impl Lookup {
@@ -83,6 +88,35 @@ impl Lookup {
     #[inline]
     pub fn excludes(&self) -> bool {
         self.normal_threshold > -1.0
+    }
+
+    /// Whether photon `ph` counts for a query with unit normal `n` (facing the viewer): its
+    /// depth is allowed, and (unless exclusion is off) it arrived from `n`'s side and lies on
+    /// the query's shape facing the same side, or on a surface whose normal agrees with `n`.
+    #[inline]
+    pub fn accepts(&self, ph: &Photon, n: Vec3) -> bool {
+        let d = ph.depth();
+        if d < self.min_depth || d > self.max_depth {
+            return false;
+        }
+        if !self.excludes() {
+            return true;
+        }
+        if ph.direction_unnormalised().dot(n) <= 0.0 {
+            return false;
+        }
+        let m = ph.normal_unnormalised();
+        let c = m.dot(n);
+        if self.shape != u32::MAX && ph.shape() == self.shape as u16 {
+            return c > 0.0;
+        }
+        // cos(normal, n) ≥ t without normalising: compare c and c² against t·|m|
+        let t = self.normal_threshold;
+        if t >= 0.0 {
+            c >= 0.0 && c * c >= t * t * m.length_squared()
+        } else {
+            c >= 0.0 || c * c <= t * t * m.length_squared()
+        }
     }
 }
 
@@ -144,30 +178,7 @@ impl PhotonMap {
     #[inline]
     pub fn gather(&self, p: Vec3, n: Vec3, lookup: &Lookup, buf: &mut KnnResult) -> f32 {
         let photons = &self.photons;
-        // a threshold of −1 (or below) is Jensen's plain estimate: no photon is excluded
-        let exclude = lookup.excludes();
-        let t = lookup.normal_threshold;
-        self.tree.knn_filtered(p, lookup.k, lookup.r_max, buf, |i| {
-            let ph = &photons[i];
-            let d = ph.depth();
-            if d < lookup.min_depth || d > lookup.max_depth {
-                return false;
-            }
-            if !exclude {
-                return true;
-            }
-            if ph.direction_unnormalised().dot(n) <= 0.0 {
-                return false;
-            }
-            // cos(normal, n) ≥ t without normalising: compare c and c² against t·|m|
-            let m = ph.normal_unnormalised();
-            let c = m.dot(n);
-            if t >= 0.0 {
-                c >= 0.0 && c * c >= t * t * m.length_squared()
-            } else {
-                c >= 0.0 || c * c <= t * t * m.length_squared()
-            }
-        });
+        self.tree.knn_filtered(p, lookup.k, lookup.r_max, buf, |i| lookup.accepts(&photons[i], n));
         buf.radius2
     }
 
@@ -271,6 +282,28 @@ impl PhotonMap {
         if area > 0.0 { sum / area } else { Rgb::BLACK }
     }
 
+    /// The fixed-radius radiance estimate of progressive photon mapping at `p` (unit normal
+    /// `n` facing the viewer): `Σ f(ωp) · ΔΦp · w(d², r²) / (π r²)` over the photons within
+    /// `r` that `lookup` accepts (normal agreement, arrival side, depth; `k` and `r_max` are
+    /// not used). No edge correction: a progressive render shrinks `r`, and the bias at edges
+    /// with it. Cost: one radius query; allocates nothing.
+    #[inline]
+    pub fn radiance_within(&self, p: Vec3, n: Vec3, r: f32, lookup: &Lookup, f: impl Fn(Vec3) -> Rgb) -> Rgb {
+        if self.photons.is_empty() || !(r > 0.0) {
+            return Rgb::BLACK;
+        }
+        let photons = &self.photons;
+        let r2 = r * r;
+        let mut sum = Rgb::BLACK;
+        self.tree.within(p, r, |i, d2| {
+            let ph = &photons[i];
+            if lookup.accepts(ph, n) {
+                sum += f(ph.direction()) * ph.power() * lookup.filter.weight(d2, r2);
+            }
+        });
+        sum / (PI * r2)
+    }
+
     /// Irradiance at `p`: `Σ ΔΦp · w / A` (the radiance estimate with `f = 1`).
     #[inline]
     pub fn irradiance(&self, p: Vec3, n: Vec3, lookup: &Lookup, buf: &mut KnnResult, edge: &EdgeProbe) -> Rgb {
@@ -363,6 +396,7 @@ mod tests {
                     Vec3::Z,
                     Vec3::Z,
                     1,
+                    0,
                 )
             })
             .collect();
@@ -376,6 +410,7 @@ mod tests {
             normal_threshold: 0.9,
             min_depth: 1,
             max_depth: 15,
+            shape: u32::MAX,
         };
         let q = Vec3::new(0.0, 0.0, 0.0);
         let wall = |d: Vec3, r: f32| (d.x < -1e-3).then(|| (q.x / -d.x).min(r));
@@ -401,7 +436,7 @@ mod tests {
                     ((i / 100) as f32 + rng.next_f32()) / 100.0,
                     0.0,
                 );
-                Photon::new(p, Rgb::WHITE, Vec3::Z, Vec3::Z, 1)
+                Photon::new(p, Rgb::WHITE, Vec3::Z, Vec3::Z, 1, 0)
             })
             .collect();
         let map = PhotonMap::new(photons);
@@ -409,7 +444,15 @@ mod tests {
         for filter in
             [KernelFilter::None, KernelFilter::Cone { k: 1.1 }, KernelFilter::Gaussian, KernelFilter::Epanechnikov]
         {
-            let lookup = Lookup { k: 400, r_max: 1.0, filter, normal_threshold: 0.9, min_depth: 1, max_depth: 15 };
+            let lookup = Lookup {
+                k: 400,
+                r_max: 1.0,
+                filter,
+                normal_threshold: 0.9,
+                min_depth: 1,
+                max_depth: 15,
+                shape: u32::MAX,
+            };
             let e = map.irradiance(Vec3::new(0.5, 0.5, 0.0), Vec3::Z, &lookup, &mut buf, &no_edges);
             assert!((e.r / 10_000.0 - 1.0).abs() < 0.02, "{filter:?}: {e:?}");
             // the back side sees nothing

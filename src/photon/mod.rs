@@ -3,14 +3,16 @@
 
 pub mod irradiance;
 pub mod kdtree;
+pub mod radius;
 pub mod record;
 pub mod targets;
 
 pub use irradiance::IrradianceCache;
 pub use kdtree::{KdTree, KnnResult};
+pub use radius::RadiusField;
 pub use record::Photon;
 pub mod map;
 pub mod trace;
 
 pub use map::{EdgeProbe, KernelFilter, Lookup, PhotonMap, no_edges};
-pub use trace::{PhotonMaps, TraceSettings, trace_indirect_photons, trace_photons};
+pub use trace::{PhotonMaps, TraceSettings, trace_indirect_photons, trace_pass, trace_photons};

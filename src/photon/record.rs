@@ -1,13 +1,16 @@
-//! The compact photon record: 20 bytes, as in Jensen's book.
+//! The compact photon record: 24 bytes (Jensen's 20, plus an exact light-path depth).
 //!
 //! | field | bytes | encoding |
 //! |---|---|---|
 //! | position | 12 | three `f32` |
 //! | power | 4 | Ward's RGBE (8-bit mantissas, shared exponent), dithered so that it is unbiased |
 //! | incoming direction | 2 | octahedral map, 8 + 8 bits (≈ 0.7° error) |
-//! | surface normal and depth | 2 | octahedral normal in 6 + 6 bits (≈ 3° error) and the light-path depth in 4 bits |
+//! | surface normal | 2 | octahedral map, 8 + 8 bits |
+//! | depth | 2 | segments from the light, up to 65 535 |
+//! | shape | 2 | the shape the photon landed on (its index modulo 2¹⁶) |
 //!
-//! The depth (segments from the light, saturating at 15) lets lookups honour `max_depth`.
+//! The depth lets lookups honour `max_depth` exactly: photon tracing stops paths at
+//! `max_depth − 1` segments, far below the record's limit for any scene's `max_depth`.
 
 use crate::math::{Rgb, Vec2, Vec3};
 
@@ -18,26 +21,29 @@ pub struct Photon {
     pub pos: [f32; 3],
     power: [u8; 4],
     dir: u16,
-    normal_depth: u16,
+    normal: u16,
+    depth: u16,
+    shape: u16,
 }
 
-/// The greatest depth a record can tell apart; deeper photons read as this.
-pub const MAX_RECORDED_DEPTH: u32 = 15;
+/// The greatest depth a record holds; deeper photons read as this (photon tracing never goes
+/// that deep).
+pub const MAX_RECORDED_DEPTH: u32 = u16::MAX as u32;
 
 impl Photon {
     /// Packs a photon arriving at `pos` from direction `wi` (unit, pointing back along the
-    /// photon's path) on a surface with unit normal `n`, carrying `power`, after `depth`
-    /// segments from the light.
-    pub fn new(pos: Vec3, power: Rgb, wi: Vec3, n: Vec3, depth: u32) -> Photon {
-        let (nx, ny) = oct_encode(n, 6);
+    /// photon's path) on shape `shape`'s surface with unit normal `n`, carrying `power`, after
+    /// `depth` segments from the light.
+    pub fn new(pos: Vec3, power: Rgb, wi: Vec3, n: Vec3, depth: u32, shape: u32) -> Photon {
+        let (nx, ny) = oct_encode(n, 8);
+        let (dx, dy) = oct_encode(wi, 8);
         Photon {
             pos: pos.to_array(),
             power: rgbe_encode_dithered(power, dither_of(pos)),
-            dir: {
-                let (x, y) = oct_encode(wi, 8);
-                (x << 8) | y
-            },
-            normal_depth: (nx << 10) | (ny << 4) | depth.clamp(1, MAX_RECORDED_DEPTH) as u16,
+            dir: (dx << 8) | dy,
+            normal: (nx << 8) | ny,
+            depth: depth.clamp(1, MAX_RECORDED_DEPTH) as u16,
+            shape: shape as u16,
         }
     }
 
@@ -68,7 +74,7 @@ impl Photon {
     /// The normal's direction, not normalised (cheaper, for sign and angle tests).
     #[inline]
     pub fn normal_unnormalised(&self) -> Vec3 {
-        oct_point((self.normal_depth >> 10) & 0x3f, (self.normal_depth >> 4) & 0x3f, 6)
+        oct_point((self.normal >> 8) & 0xff, self.normal & 0xff, 8)
     }
 
     /// The incoming direction, not normalised (for sign tests).
@@ -80,7 +86,14 @@ impl Photon {
     /// Segments travelled from the light (1: direct), saturating at [`MAX_RECORDED_DEPTH`].
     #[inline]
     pub fn depth(&self) -> u32 {
-        (self.normal_depth & 0xf) as u32
+        self.depth as u32
+    }
+
+    /// The shape the photon landed on, modulo 2¹⁶ (estimates relax the normal test for photons
+    /// of the query's own shape).
+    #[inline]
+    pub fn shape(&self) -> u16 {
+        self.shape
     }
 
     /// A copy with the power replaced (used to scale by the emitted photon count).
@@ -168,8 +181,8 @@ mod tests {
     use crate::sampler::Pcg32;
 
     #[test]
-    fn record_is_twenty_bytes() {
-        assert_eq!(std::mem::size_of::<Photon>(), 20);
+    fn record_is_twenty_four_bytes() {
+        assert_eq!(std::mem::size_of::<Photon>(), 24);
     }
 
     #[test]
@@ -179,12 +192,12 @@ mod tests {
             let wi = crate::math::warp::square_to_uniform_sphere(rng.next_vec2());
             let n = crate::math::warp::square_to_uniform_sphere(rng.next_vec2());
             let power = Rgb::new(rng.next_f32(), rng.next_f32() * 0.1, rng.next_f32() * 3.0) * 1e-4;
-            let depth = 1 + (rng.next_u32() % 20);
-            let p = Photon::new(Vec3::new(1.0, -2.0, 3.5), power, wi, n, depth);
+            let depth = 1 + (rng.next_u32() % 300);
+            let p = Photon::new(Vec3::new(1.0, -2.0, 3.5), power, wi, n, depth, 7);
             assert_eq!(p.position(), Vec3::new(1.0, -2.0, 3.5));
             assert!(p.direction().dot(wi) > 0.9997, "direction error too large");
-            assert!(p.normal().dot(n) > 0.996, "normal error too large");
-            assert_eq!(p.depth(), depth.min(MAX_RECORDED_DEPTH));
+            assert!(p.normal().dot(n) > 0.9997, "normal error too large");
+            assert_eq!(p.depth(), depth, "depths beyond 15 are kept");
             let back = p.power();
             let m = power.max_channel();
             for c in 0..3 {
@@ -201,7 +214,7 @@ mod tests {
         let mut sum = [0.0f64; 3];
         let n = 200_000;
         for _ in 0..n {
-            let p = Photon::new(Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()), v, Vec3::Z, Vec3::Z, 1);
+            let p = Photon::new(Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()), v, Vec3::Z, Vec3::Z, 1, 0);
             let d = p.power();
             for c in 0..3 {
                 sum[c] += d[c] as f64 / n as f64;

@@ -1,21 +1,24 @@
 //! Pass 1: photon tracing from every emitter into a global and a caustic photon map.
 //!
 //! Photon `i` of a pass draws from its own sampler stream (seeded by the render seed, the pass
-//! and `i`), photons are traced in fixed batches on all cores, and each map keeps the first
-//! photons in index order, so the maps are identical at any thread count. Emitters are chosen
-//! in proportion to their power; a photon's power is its emission weight divided by that
+//! and `i`) and photons are traced in fixed batches, a fixed number of batches at a time, kept
+//! in index order: the maps are identical at any thread count. Emitters are chosen in
+//! proportion to their power; a photon's power is its emission weight divided by that
 //! probability and by the number of photons *emitted* in its pass.
 //!
-//! * At surfaces with a diffuse lobe a photon is stored, then continues by Russian roulette on
-//!   the surface's scattering albedo (the sampled weight), its power divided by the survival
-//!   probability, which carries colour bleeding without bias.
-//! * Mirrors and glass reflect and refract by their BSDFs (Fresnel decides between the two).
-//! * The **caustic map** holds photons whose path is light → specular⁺ → diffuse (L S⁺ D),
-//!   where S is a delta lobe or a near-specular glossy BSDF
-//!   ([`Bsdf::is_near_specular`](crate::bsdf::Bsdf::is_near_specular)); it
-//!   has its own pass, which stops when its count is reached, independently of the global one.
-//! * The **global map** holds every other diffuse hit, direct ones (L D) included. Caustic
-//!   photons are left out of it: lookups that need all light add the (denser) caustic map.
+//! * At a surface with a diffuse part (see [`crate::bsdf::Part`]) a photon is stored. It then
+//!   follows one part of the BSDF, chosen with the BSDF's own sampling probability, and
+//!   Russian roulette on that part's albedo decides whether it goes on (its power divided by
+//!   the survival probability): this carries colour bleeding without changing photon powers.
+//! * A photon's **caustic weight** `W` is the product of the caustic weights of the rest parts
+//!   it followed since leaving the light (1 for mirrors and glass, smaller for glossy lobes, 0
+//!   once it followed a diffuse part or before its first bounce). A stored photon goes into the
+//!   **caustic map** with power `W·Φ` and into the **global map** with `(1 − W)·Φ`, so the two
+//!   maps always add up to all the light; the photon mapper reads the caustic map where it
+//!   does not gather. The caustic map has its own pass, aimed at the shapes that focus light
+//!   ([`super::targets`]).
+//! * Paths that nothing stores (a light in a closed mirror box) are cut short: a pass that has
+//!   stored nothing after [`GIVE_UP_AFTER`] photons stops, so such a scene costs seconds.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -23,7 +26,7 @@ use rayon::prelude::*;
 
 use super::targets::CausticTargets;
 use super::{Photon, PhotonMap};
-use crate::bsdf::TransportMode;
+use crate::bsdf::{Part, TransportMode};
 use crate::integrator::continuation::{PathState, Roulette};
 use crate::math::{Rgb, Vec3};
 use crate::render::{RenderControl, Stage};
@@ -75,10 +78,23 @@ struct Traced {
     wi: Vec3,
     n: Vec3,
     depth: u32,
+    shape: u32,
+}
+
+impl Traced {
+    /// The stored record, power divided by `scale`'s inverse (the photons emitted).
+    fn photon(&self, scale: f32) -> Photon {
+        Photon::new(self.pos, self.power * scale, self.wi, self.n, self.depth, self.shape)
+    }
 }
 
 /// Photons emitted per batch (a fixed size keeps results independent of the thread count).
 const BATCH: u64 = 4096;
+/// Batches traced before their results are looked at: fixed, so that where a pass stops does
+/// not depend on the thread count.
+const BATCHES_PER_ROUND: u64 = 16;
+/// A pass that has stored no photon after emitting this many gives up.
+pub const GIVE_UP_AFTER: u64 = BATCH * BATCHES_PER_ROUND * 4;
 /// Longest photon path when unbounded (roulette ends paths long before this).
 const SAFETY_SEGMENTS: u32 = 256;
 
@@ -108,34 +124,13 @@ fn run_pass(
     }
     let targets = if pass == Pass::Caustic { CausticTargets::new(scene) } else { None };
     let cap = (target as u64).saturating_mul(s.max_emit_factor).max(BATCH);
-    let per_round = (rayon::current_num_threads() as u64 * 4).max(1);
+    let per_round = BATCHES_PER_ROUND;
     let mut stored: Vec<Traced> = Vec::with_capacity(target + 1024);
     let mut next_batch = 0u64;
-    let cancelled = AtomicBool::new(false);
     let emitted = loop {
-        let batches: Vec<u64> = (next_batch..next_batch + per_round).collect();
+        let first = next_batch * BATCH;
         next_batch += per_round;
-        let results: Vec<Vec<Traced>> = batches
-            .par_iter()
-            .map(|&b| {
-                if cancelled.load(Ordering::Relaxed) || control.cancelled() {
-                    cancelled.store(true, Ordering::Relaxed);
-                    return Vec::new();
-                }
-                let mut out = Vec::new();
-                let mut sampler = Sampler::new(s.sampler, s.seed ^ pass_salt(pass));
-                for i in b * BATCH..(b + 1) * BATCH {
-                    trace_one(scene, s, pass, targets.as_ref(), i, &mut sampler, &mut out);
-                }
-                out
-            })
-            .collect();
-        if cancelled.load(Ordering::Relaxed) {
-            return None;
-        }
-        for r in results {
-            stored.extend(r);
-        }
+        stored.extend(emit(scene, s, pass, targets.as_ref(), first, per_round * BATCH, control)?);
         let emitted_so_far = next_batch * BATCH;
         control.progress(Stage::Photons, (stored.len() as u64).min(target as u64), target as u64);
         if stored.len() >= target {
@@ -143,13 +138,87 @@ fn run_pass(
             stored.truncate(target);
             break stored[target - 1].emitted_index + 1;
         }
-        if emitted_so_far >= cap {
+        if emitted_so_far >= cap || (stored.is_empty() && emitted_so_far >= GIVE_UP_AFTER) {
             break emitted_so_far;
         }
     };
     let scale = 1.0 / emitted as f32;
-    let photons = stored.iter().map(|t| Photon::new(t.pos, t.power * scale, t.wi, t.n, t.depth)).collect();
+    let photons = stored.iter().map(|t| t.photon(scale)).collect();
     Some((photons, emitted))
+}
+
+/// Traces photons `first..first + count` of `pass` in fixed batches on all cores, returning
+/// the stored ones in photon order. `None` when `control` cancels.
+fn emit(
+    scene: &Scene,
+    s: &TraceSettings,
+    pass: Pass,
+    targets: Option<&CausticTargets>,
+    first: u64,
+    count: u64,
+    control: &dyn RenderControl,
+) -> Option<Vec<Traced>> {
+    let batches: Vec<(u64, u64)> =
+        (0..count.div_ceil(BATCH)).map(|b| (first + b * BATCH, (first + (b + 1) * BATCH).min(first + count))).collect();
+    let cancelled = AtomicBool::new(false);
+    let results: Vec<Vec<Traced>> = batches
+        .par_iter()
+        .map(|&(a, b)| {
+            if cancelled.load(Ordering::Relaxed) || control.cancelled() {
+                cancelled.store(true, Ordering::Relaxed);
+                return Vec::new();
+            }
+            let mut out = Vec::new();
+            let mut sampler = Sampler::new(s.sampler, s.seed ^ pass_salt(pass));
+            for i in a..b {
+                trace_one(scene, s, pass, targets, i, &mut sampler, &mut out);
+            }
+            out
+        })
+        .collect();
+    if cancelled.load(Ordering::Relaxed) {
+        return None;
+    }
+    Some(results.into_iter().flatten().collect())
+}
+
+/// Photon maps of one pass of a progressive render: `global` and `caustic` photons *emitted*
+/// (not stored) into each map, from photon index `first` on, powers divided by the emitted
+/// counts. Passes with different `first` are independent. A map whose first `GIVE_UP_AFTER`
+/// photons store nothing stops there (its count is then what it emitted). `None` when
+/// `control` cancels.
+pub fn trace_pass(
+    scene: &Scene,
+    s: &TraceSettings,
+    first: u64,
+    global: u64,
+    caustic: u64,
+    control: &dyn RenderControl,
+) -> Option<PhotonMaps> {
+    let has_caustics = scene.bsdfs.iter().any(|b| b.focuses_caustics());
+    let targets = CausticTargets::new(scene);
+    let run = |pass: Pass, n: u64, targets: Option<&CausticTargets>| -> Option<(Vec<Photon>, u64)> {
+        if n == 0 || scene.emitters.is_empty() {
+            return Some((Vec::new(), 0));
+        }
+        // a probe first, so that a pass that can store nothing ends quickly
+        let probe = n.min(GIVE_UP_AFTER);
+        let mut traced = emit(scene, s, pass, targets, first, probe, control)?;
+        let emitted = if traced.is_empty() {
+            probe
+        } else {
+            traced.extend(emit(scene, s, pass, targets, first + probe, n - probe, control)?);
+            n
+        };
+        let scale = 1.0 / emitted as f32;
+        Some((traced.iter().map(|t| t.photon(scale)).collect(), emitted))
+    };
+    let (g, global_emitted) = run(Pass::Global, global, None)?;
+    control.progress(Stage::Photons, 1, 2);
+    let (c, caustic_emitted) =
+        if has_caustics { run(Pass::Caustic, caustic, targets.as_ref())? } else { (Vec::new(), 0) };
+    control.progress(Stage::Photons, 2, 2);
+    Some(PhotonMaps { global: PhotonMap::new(g), caustic: PhotonMap::new(c), global_emitted, caustic_emitted })
 }
 
 /// Traces photons `first..first + count` of the progressive pass (every diffuse hit but the
@@ -165,29 +234,9 @@ pub fn trace_indirect_photons(
     if count == 0 || scene.emitters.is_empty() {
         return Some(Vec::new());
     }
-    let batches: Vec<(u64, u64)> =
-        (0..count.div_ceil(BATCH)).map(|b| (first + b * BATCH, (first + (b + 1) * BATCH).min(first + count))).collect();
-    let cancelled = AtomicBool::new(false);
-    let results: Vec<Vec<Traced>> = batches
-        .par_iter()
-        .map(|&(a, b)| {
-            if cancelled.load(Ordering::Relaxed) || control.cancelled() {
-                cancelled.store(true, Ordering::Relaxed);
-                return Vec::new();
-            }
-            let mut out = Vec::new();
-            let mut sampler = Sampler::new(s.sampler, s.seed ^ pass_salt(Pass::Indirect));
-            for i in a..b {
-                trace_one(scene, s, Pass::Indirect, None, i, &mut sampler, &mut out);
-            }
-            out
-        })
-        .collect();
-    if cancelled.load(Ordering::Relaxed) {
-        return None;
-    }
+    let traced = emit(scene, s, Pass::Indirect, None, first, count, control)?;
     let scale = 1.0 / count as f32;
-    Some(results.iter().flatten().map(|t| Photon::new(t.pos, t.power * scale, t.wi, t.n, t.depth)).collect())
+    Some(traced.iter().map(|t| t.photon(scale)).collect())
 }
 
 fn pass_salt(pass: Pass) -> u64 {
@@ -231,7 +280,8 @@ fn trace_one(
     let mut ray = es.ray;
     let max_segments = s.max_segments.unwrap_or(SAFETY_SEGMENTS).min(SAFETY_SEGMENTS);
     let mut depth = 1u32; // segments travelled when the next hit is reached
-    let mut specular_chain = true; // every bounce so far was a delta lobe or near-specular
+    // the caustic weight of the chain of rest bounces since the light (0 once broken)
+    let mut chain = 1.0f32;
     let mut bounced = false;
     let mut null_crossings = 0;
     while depth <= max_segments {
@@ -246,28 +296,57 @@ fn trace_one(
             ray = si.spawn_ray(ray.d);
             continue;
         }
-        let lobes = bsdf.lobes();
-        if lobes.diffuse {
-            let caustic = specular_chain && bounced;
-            let keep = match pass {
-                Pass::Global => !caustic,
-                Pass::Caustic => caustic,
-                Pass::Indirect => bounced,
+        let wi = si.wi_local();
+        let has_diffuse = bsdf.has_part(Part::Diffuse);
+        if has_diffuse {
+            let w = if bounced { chain } else { 0.0 };
+            let share = match pass {
+                Pass::Global => 1.0 - w,
+                Pass::Caustic => w,
+                Pass::Indirect => {
+                    if bounced {
+                        1.0
+                    } else {
+                        0.0
+                    }
+                }
             };
-            if keep {
+            if share > 0.0 {
                 let n = if si.wi.dot(si.sh.z) >= 0.0 { si.sh.z } else { -si.sh.z };
-                out.push(Traced { emitted_index: index, pos: si.p, power: path.beta, wi: si.wi, n, depth });
+                out.push(Traced {
+                    emitted_index: index,
+                    pos: si.p,
+                    power: path.beta * share,
+                    wi: si.wi,
+                    n,
+                    depth,
+                    shape: si.shape,
+                });
             }
         }
         if depth == max_segments {
             return;
         }
-        let Some(next) = path.scatter(&si, bsdf, sampler, TransportMode::Importance, Roulette::Albedo) else {
+        // follow one part: the rest with the BSDF's own probability of sampling it
+        let p_rest = if !has_diffuse { 1.0 } else { bsdf.rest_probability(wi) };
+        let u_part = if has_diffuse && p_rest > 0.0 && p_rest < 1.0 { sampler.next_1d() } else { 0.5 };
+        let (part, p) = if p_rest >= 1.0 || (p_rest > 0.0 && u_part < p_rest) {
+            (Part::Rest, p_rest)
+        } else {
+            (Part::Diffuse, 1.0 - p_rest)
+        };
+        let Some(mut bs) =
+            bsdf.sample_part(part, si.uv, wi, sampler.next_1d(), sampler.next_2d(), TransportMode::Importance)
+        else {
             return;
         };
-        specular_chain &= next.sample.delta || bsdf.is_near_specular();
+        bs.weight /= p;
+        let Some(next) = path.continue_with(&si, bs, sampler, TransportMode::Importance, Roulette::Albedo) else {
+            return;
+        };
+        chain *= if part == Part::Rest { bsdf.rest_caustic_weight(wi) } else { 0.0 };
         bounced = true;
-        if pass == Pass::Caustic && !specular_chain {
+        if pass == Pass::Caustic && chain == 0.0 {
             // no later hit can be a caustic photon
             return;
         }

@@ -1,32 +1,51 @@
-//! Jensen's two-pass photon mapper.
+//! Jensen's photon mapper: a global and a caustic photon map, final gathering, and direct light
+//! by shadow rays.
 //!
-//! Pass 1 traces photons into a global and a caustic map ([`crate::photon::trace`]) and
-//! precomputes irradiance at a quarter of the global photons. Pass 2 traces camera paths:
-//! through mirrors and glass, and through glossy surfaces (with light sampling and MIS), to
-//! the first surface with a diffuse lobe. There:
+//! Camera paths are traced through mirrors, glass and glossy surfaces to the first surface with
+//! a diffuse part ([`crate::bsdf::Part`]). There:
 //!
 //! * **direct light** comes from light sampling with shadow rays, MIS-weighted against the
 //!   final-gather rays that hit emitters;
 //! * **caustics** come from the caustic map's radiance estimate;
-//! * **indirect light** comes from final gathering: BSDF-sampled rays whose first diffuse hit
-//!   reads the precomputed irradiance (or, for non-Lambertian surfaces, a full radiance
-//!   estimate of both maps). With `final_gather` off the global map is read at the first hit.
+//! * **indirect light** comes from final gathering: rays sampling the diffuse part, whose first
+//!   hit on a surface with a diffuse part reads both maps there (or, for hits closer than the
+//!   lookup radius, whose disc would reach over the edge between the two surfaces, lights one
+//!   more bounce by sampling). With `final_gather` off the global map is read at the first hit.
+//! * the BSDF's **rest** (a plastic's coating, a glossy lobe) is followed by sampling, with
+//!   light sampling for its glossy lobes.
 //!
-//! Light, gather and caustic samples are per-pixel budgets spread over the pixel's camera
-//! samples (at least one sample every few camera samples, each weighted so the estimate stays
-//! unbiased), so quality does not collapse, nor cost explode, with the scene's sample count.
+//! Light that a chain of mirror, glass or glossy bounces carries from a light onto the diffuse
+//! surface is split between the caustic map and final gathering by the chain's caustic weight
+//! (1 through mirrors and glass, falling smoothly with roughness: see
+//! [`crate::bsdf::caustic_weight`]); photon tracing splits its photons between the maps by the
+//! same weight, so together they count every path once.
+//!
+//! Two ways to render ([`progressive`]):
+//!
+//! * **progressive** (the default): each pass traces fresh photons, estimates with radii that
+//!   shrink by Knaus and Zwicker's rule from starting radii set by the first pass's photon
+//!   density, and adds its samples to the image. The bias of every photon estimate vanishes as
+//!   passes accumulate, and every per-pixel count (shadow rays, gather rays, caustic estimates)
+//!   grows with them: the image converges, and `--time` keeps improving it.
+//! * **one-shot** (`progressive = false`): Jensen's method as a quick preview: one pair of maps
+//!   of `global_photons` / `caustic_photons` stored photons, `lookup_size`-nearest estimates with
+//!   the angular-sector edge correction, irradiance precomputed at a quarter of the global
+//!   photons (Christensen), and per-pixel budgets spread over the camera samples.
 
+mod lookup;
+pub mod progressive;
 mod shade;
 
 use std::time::Instant;
 
 use super::driver::{self, PixelEstimator, SampleContext};
 use crate::math::{Ray, Rgb};
-use crate::photon::record::MAX_RECORDED_DEPTH;
 use crate::photon::{IrradianceCache, KernelFilter, Lookup, PhotonMaps, TraceSettings, trace_photons};
 use crate::render::{RenderControl, RenderJob, RenderOutput};
 use crate::scene::Scene;
 use crate::sensor::Sensor;
+
+pub(crate) use lookup::Lookups;
 
 /// Extra outputs of the photon mapper.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -68,25 +87,41 @@ impl Aov {
 /// Parameters of the photon mapper (Mitsuba 0.6's names in brackets).
 #[derive(Clone, Debug)]
 pub struct PhotonMapperConfig {
-    /// Photons stored in the global map (`globalPhotons`).
+    /// Progressive passes (true, the default) or Jensen's one-shot maps.
+    pub progressive: bool,
+    /// Progressive: global photons emitted per pass.
+    pub photons_per_pass: usize,
+    /// Progressive: caustic photons emitted per pass (aimed at the shapes that focus light).
+    pub caustic_photons_per_pass: usize,
+    /// Progressive: camera samples per pixel per pass.
+    pub spp_per_pass: u32,
+    /// Progressive: final-gather rays per pixel per pass (spread over the pass's samples).
+    pub gather_rays: u32,
+    /// Progressive: shadow rays per pixel per pass at the first diffuse vertex.
+    pub shadow_rays: u32,
+    /// Progressive: Knaus and Zwicker's α in (0, 1): radii² shrink by `(i + α)/(i + 1)` at pass
+    /// `i`, so the bias falls as `i^(α−1)` and the variance as `i^(−α)`.
+    pub alpha: f32,
+    /// One-shot: photons stored in the global map (`globalPhotons`).
     pub global_photons: usize,
-    /// Photons stored in the caustic map (`causticPhotons`).
+    /// One-shot: photons stored in the caustic map (`causticPhotons`).
     pub caustic_photons: usize,
-    /// Largest global lookup radius, relative to the scene's bounding-sphere radius
+    /// One-shot: largest global lookup radius, relative to the scene's bounding-sphere radius
     /// (`globalLookupRadius`).
     pub global_radius: f32,
-    /// Largest caustic lookup radius, relative likewise (`causticLookupRadius`).
+    /// One-shot: largest caustic lookup radius, relative likewise (`causticLookupRadius`).
     pub caustic_radius: f32,
-    /// Photons per radiance estimate (`lookupSize`).
-    pub lookup_size: usize,
-    /// Shadow rays per pixel for direct light (`directSamples`).
+    /// Photons per radiance estimate (`lookupSize`); progressive mode sets its starting radii
+    /// to hold this many photons of the first pass. `None`: 100 one-shot, 32 progressive.
+    pub lookup_size: Option<usize>,
+    /// One-shot: shadow rays per pixel for direct light (`directSamples`).
     pub direct_samples: u32,
-    /// Camera-path splits at the first glossy surface, per pixel, at least one per camera
-    /// sample (`glossySamples`).
+    /// One-shot: camera-path splits at the first glossy surface, per pixel, at least one per
+    /// camera sample (`glossySamples`).
     pub glossy_samples: u32,
-    /// Final-gather rays per pixel (`gather_samples`).
+    /// One-shot: final-gather rays per pixel (`gather_samples`).
     pub gather_samples: u32,
-    /// Caustic-map estimates per pixel.
+    /// One-shot: caustic-map estimates per pixel.
     pub caustic_samples: u32,
     /// Longest path in segments (`maxDepth`, −1: unlimited).
     pub max_depth: i32,
@@ -107,11 +142,18 @@ pub struct PhotonMapperConfig {
 impl Default for PhotonMapperConfig {
     fn default() -> Self {
         PhotonMapperConfig {
+            progressive: true,
+            photons_per_pass: 100_000,
+            caustic_photons_per_pass: 100_000,
+            spp_per_pass: 16,
+            gather_rays: 8,
+            shadow_rays: 16,
+            alpha: 2.0 / 3.0,
             global_photons: 500_000,
             caustic_photons: 500_000,
             global_radius: 0.05,
             caustic_radius: 0.0125,
-            lookup_size: 100,
+            lookup_size: None,
             direct_samples: 64,
             glossy_samples: 16,
             gather_samples: 256,
@@ -136,7 +178,8 @@ pub(crate) struct Budget {
 }
 
 impl Budget {
-    fn new(per_pixel: u32, spp: u32) -> Budget {
+    /// `per_pixel` samples over `spp` camera samples.
+    pub(crate) fn new(per_pixel: u32, spp: u32) -> Budget {
         let spp = spp.max(1);
         Budget { mean: per_pixel as f32 / spp as f32, per_pixel: per_pixel as u64, spp: spp as u64 }
     }
@@ -151,35 +194,21 @@ impl Budget {
     }
 }
 
-/// The photon mapper prepared for a scene.
+/// The photon mapper with the maps of one pass (progressive) or of the whole render (one-shot).
 pub struct PhotonMapper {
     pub config: PhotonMapperConfig,
     pub maps: PhotonMaps,
-    pub(crate) irradiance: IrradianceCache,
-    pub(crate) global_lookup: Lookup,
-    pub(crate) caustic_lookup: Lookup,
+    pub(crate) lookups: Lookups,
     pub(crate) direct: Budget,
     pub(crate) gather: Budget,
     pub(crate) caustic: Budget,
     pub(crate) glossy: Budget,
     /// Photon depth cap for `max_depth` (`u32::MAX` when unlimited).
     pub(crate) depth_limit: u32,
-    /// Per shape: smaller than the global lookup radius (bounding-sphere radius below it), so
-    /// that no photon estimate on it can have a disc that lies on the surface.
-    pub(crate) small_shapes: Vec<bool>,
 }
 
-/// Levels of depth-resolved precomputed irradiance kept for a finite `max_depth`: one per
-/// photon depth that photon tracing can store (up to `max_depth − 1`), so that the top level
-/// holds every photon and each lower one exactly the photons a shorter path may use. Beyond
-/// the depths a record can tell apart, one level (all photons).
-fn irradiance_levels(max_depth: i32) -> usize {
-    if !(0..=MAX_RECORDED_DEPTH as i32 + 1).contains(&max_depth) { 1 } else { (max_depth - 1).max(1) as usize }
-}
-
-/// Renders with the photon mapper: traces the maps with the job's seed, then samples the image
-/// through the shared driver, the per-pixel budgets spread over the job's sample count (the
-/// sensor's when the budget is only a time).
+/// Renders with the photon mapper, progressively unless the configuration asks for one-shot
+/// maps.
 pub fn render(
     config: &PhotonMapperConfig,
     scene: &Scene,
@@ -187,9 +216,12 @@ pub fn render(
     job: &RenderJob,
     control: &dyn RenderControl,
 ) -> RenderOutput {
+    if config.progressive {
+        return progressive::render(config, scene, sensor, job, control);
+    }
     let start = Instant::now();
     let spp = job.budget.samples.unwrap_or(sensor.spp).max(1);
-    let Some(pm) = PhotonMapper::prepare(config, scene, sensor, job.seed, spp, control) else {
+    let Some(pm) = PhotonMapper::prepare_one_shot(config, scene, sensor, job.seed, spp, control) else {
         let names = PhotonMapper::layer_names(config);
         let mut out = RenderOutput::empty(sensor.film(names.len()), names, "spp");
         out.interrupted = true;
@@ -215,9 +247,30 @@ impl PixelEstimator for PhotonMapper {
     }
 }
 
+/// The deepest photon a vertex one segment from the camera may use, for `max_depth`
+/// (`u32::MAX` when unlimited): a path of `max_depth` segments ends at the light after
+/// `max_depth − 1` photon segments.
+fn photon_depth_limit(max_depth: i32) -> u32 {
+    if max_depth < 0 { u32::MAX } else { max_depth as u32 }
+}
+
+/// Photon tracing settings for a configuration.
+fn trace_settings(config: &PhotonMapperConfig, sensor: &Sensor, seed: u64) -> TraceSettings {
+    TraceSettings {
+        global_photons: config.global_photons,
+        caustic_photons: config.caustic_photons,
+        // a photon of k segments ends camera paths of at least k + 1
+        max_segments: (config.max_depth >= 0).then(|| (config.max_depth - 1).max(0) as u32),
+        seed,
+        sampler: sensor.sampler,
+        max_emit_factor: 64,
+    }
+}
+
 impl PhotonMapper {
-    /// Traces the photon maps and precomputes irradiance. `None` when cancelled.
-    pub fn prepare(
+    /// One-shot mode: traces the photon maps and precomputes irradiance. `None` when
+    /// cancelled.
+    pub fn prepare_one_shot(
         config: &PhotonMapperConfig,
         scene: &Scene,
         sensor: &Sensor,
@@ -227,50 +280,34 @@ impl PhotonMapper {
     ) -> Option<PhotonMapper> {
         let (_, radius) = scene.bounds().bounding_sphere();
         let radius = radius.max(1e-6);
-        let depth_limit = if config.max_depth < 0 { u32::MAX } else { config.max_depth as u32 };
-        let settings = TraceSettings {
-            global_photons: config.global_photons,
-            caustic_photons: config.caustic_photons,
-            // a photon of k segments ends camera paths of at least k + 1
-            max_segments: (config.max_depth >= 0).then(|| (config.max_depth - 1).max(0) as u32),
-            seed,
-            sampler: sensor.sampler,
-            max_emit_factor: 64,
-        };
-        let maps = trace_photons(scene, &settings, control)?;
-        let global_lookup = Lookup {
-            k: config.lookup_size.max(1),
+        let maps = trace_photons(scene, &trace_settings(config, sensor, seed), control)?;
+        let global = Lookup {
+            k: config.lookup_size.unwrap_or(100).max(1),
             r_max: config.global_radius * radius,
             filter: config.filter,
             normal_threshold: config.normal_threshold,
             min_depth: 1,
             max_depth: u32::MAX,
+            shape: u32::MAX,
         };
-        let caustic_lookup = Lookup { r_max: config.caustic_radius * radius, ..global_lookup };
-        let levels = irradiance_levels(config.max_depth);
-        let irradiance = IrradianceCache::build(
-            &maps.global,
-            &maps.caustic,
-            4,
-            levels,
-            &global_lookup,
-            &caustic_lookup,
-            |p, n, d, r| shade::probe_edge(scene, p, n, d, r),
-        );
-        let small_shapes = scene.shapes.iter().map(|s| s.bounds().bounding_sphere().1 < global_lookup.r_max).collect();
+        let caustic = Lookup { r_max: config.caustic_radius * radius, ..global };
+        // gather hits are at least two segments from the camera: their photons at most
+        // max_depth − 2 deep
+        let top = if config.max_depth < 0 { u32::MAX } else { (config.max_depth - 2).max(0) as u32 };
+        let irradiance =
+            IrradianceCache::build(&maps.global, &maps.caustic, 4, top, &global, &caustic, |p, n, d, r| {
+                shade::probe_edge(scene, p, n, d, r)
+            });
         Some(PhotonMapper {
-            small_shapes,
             config: config.clone(),
             maps,
-            irradiance,
-            global_lookup,
-            caustic_lookup,
+            lookups: Lookups::Adaptive { global, caustic, irradiance },
             direct: Budget::new(config.direct_samples, spp),
             gather: Budget::new(if config.final_gather { config.gather_samples } else { 0 }, spp),
             caustic: Budget::new(config.caustic_samples, spp),
             // a path always continues at a glossy surface: at least one split per camera sample
             glossy: Budget::new(config.glossy_samples.max(spp), spp),
-            depth_limit,
+            depth_limit: photon_depth_limit(config.max_depth),
         })
     }
 
@@ -279,13 +316,12 @@ impl PhotonMapper {
         let m = &self.maps;
         let mib = |b: usize| b as f64 / (1 << 20) as f64;
         vec![format!(
-            "photon maps: {} global ({} emitted), {} caustic ({} emitted), {} irradiance points, {:.1} MiB",
+            "photon maps: {} global ({} emitted), {} caustic ({} emitted), {:.1} MiB",
             m.global.len(),
             m.global_emitted,
             m.caustic.len(),
             m.caustic_emitted,
-            self.irradiance.len(),
-            mib(m.global.memory() + m.caustic.memory() + self.irradiance.memory())
+            mib(m.global.memory() + m.caustic.memory() + self.lookups.memory())
         )]
     }
 
@@ -294,12 +330,18 @@ impl PhotonMapper {
         std::iter::once("rgb").chain(config.aovs.iter().map(|a| a.name())).collect()
     }
 
-    /// Memory the photon maps will need, in bytes (records, trees and precomputed irradiance).
+    /// Memory the photon maps will need, in bytes (records, trees and their temporaries, and
+    /// the precomputed irradiance or the radius fields).
     pub fn memory_estimate(config: &PhotonMapperConfig) -> u64 {
-        let photons = (config.global_photons + config.caustic_photons) as u64;
-        // 20-byte records, 12 bytes of positions, 44 bytes while tracing, and the irradiance
-        let levels = irradiance_levels(config.max_depth) as u64;
-        photons * (20 + 12 + 44) + config.global_photons as u64 / 4 * (12 + 12 + 12 * levels)
+        // 24-byte records, 12 bytes of positions, 44 bytes while tracing
+        if config.progressive {
+            let photons = (config.photons_per_pass + config.caustic_photons_per_pass) as u64;
+            photons * (24 + 12 + 44) + photons / 4 * (12 + 12 + 4)
+        } else {
+            let photons = (config.global_photons + config.caustic_photons) as u64;
+            let levels = crate::photon::irradiance::MAX_LEVELS as u64;
+            photons * (24 + 12 + 44) + config.global_photons as u64 / 4 * (12 + 12 + 12 * levels)
+        }
     }
 }
 

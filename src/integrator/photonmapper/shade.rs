@@ -1,16 +1,14 @@
-//! Pass 2 of the photon mapper: camera paths, shading at the first diffuse vertex, and final
-//! gathering.
+//! Camera paths of the photon mapper: shading at the first diffuse vertex, final gathering,
+//! and the BSDF's rest followed by sampling.
 
-use std::cell::RefCell;
-
+use super::lookup::Map;
 use super::{Aov, PhotonMapper};
-use crate::bsdf::TransportMode;
+use crate::bsdf::{Part, TransportMode};
 use crate::geometry::SurfaceInteraction;
 use crate::integrator::continuation::{PathState, Roulette};
 use crate::integrator::driver::SampleContext;
-use crate::integrator::lighting::{Sampled, emission_weight, environment_radiance, sample_light};
+use crate::integrator::lighting::{Sampled, emission_weight, environment_radiance, sample_light_part};
 use crate::math::{INV_PI, Ray, Rgb, Vec3};
-use crate::photon::{KnnResult, Lookup};
 use crate::scene::Scene;
 use crate::sensor::Sensor;
 
@@ -22,11 +20,6 @@ pub(super) fn probe_edge(scene: &Scene, p: Vec3, n: Vec3, d: Vec3, r: f32) -> Op
     scene.hit_distance(&Ray::bounded(o, d, 0.0, r))
 }
 
-thread_local! {
-    /// Each worker's k-nearest buffer: radiance estimates allocate nothing after warm-up.
-    static KNN: RefCell<KnnResult> = RefCell::new(KnnResult::new());
-}
-
 /// Radiance along a camera ray, by component (the AOVs).
 #[derive(Clone, Copy, Debug, Default)]
 pub(super) struct Parts {
@@ -36,18 +29,14 @@ pub(super) struct Parts {
     photons: Rgb,
 }
 
-/// The first gather vertex's lobe, for classifying what the gather path finds.
-#[derive(Clone, Copy, Debug)]
-enum Chain {
-    /// Straight from the diffuse vertex's smooth lobe, then only delta or near-specular
-    /// bounces (the photon tracer's caustic chain): emission here, and light sampled at a
-    /// near-specular vertex, is a caustic, which the caustic map already gave.
-    Caustic,
-    /// Anything else: emission counts (with MIS after smooth bounces).
-    Counted,
+impl Parts {
+    fn total(&self) -> Rgb {
+        self.direct + self.caustic + self.indirect
+    }
 }
 
 impl PhotonMapper {
+    /// True when a path may go on from a vertex `segments` from the camera.
     #[inline]
     fn within(&self, segments: u32) -> bool {
         self.config.max_depth < 0 || segments < self.config.max_depth as u32
@@ -59,11 +48,16 @@ impl PhotonMapper {
         if self.depth_limit == u32::MAX { u32::MAX } else { self.depth_limit.saturating_sub(segments) }
     }
 
+    #[inline]
+    fn roulette(&self) -> Roulette {
+        Roulette::FromDepth(self.config.rr_depth.max(0) as u32)
+    }
+
     /// Radiance along a camera ray into `out` (the image, then the configured AOVs).
     pub fn li(&self, scene: &Scene, sensor: &Sensor, ray: &Ray, ctx: &mut SampleContext, out: &mut [Rgb]) {
         let mut parts = Parts::default();
         self.camera_path(scene, sensor, *ray, PathState::new(Rgb::WHITE), Sampled::Specular, true, ctx, &mut parts);
-        out[0] = parts.direct + parts.caustic + parts.indirect;
+        out[0] = parts.total();
         for (slot, aov) in out[1..].iter_mut().zip(&self.config.aovs) {
             *slot = match aov {
                 Aov::Direct => parts.direct,
@@ -74,8 +68,10 @@ impl PhotonMapper {
         }
     }
 
-    /// Light sampling at `si`: `count` samples, each weighted for `n_light` light samples (on
-    /// average) against `n_bsdf` BSDF samples taken at the same vertex.
+    /// Light sampling at `si` for `part` of its BSDF (`None`: all of it): `count` samples, each
+    /// weighted for `n_light` light samples (on average) against `n_bsdf` samples of the same
+    /// part taken at the vertex.
+    #[allow(clippy::too_many_arguments)]
     fn direct_light(
         &self,
         scene: &Scene,
@@ -83,6 +79,7 @@ impl PhotonMapper {
         count: u32,
         n_light: f32,
         n_bsdf: f32,
+        part: Option<Part>,
         ctx: &mut SampleContext,
     ) -> Rgb {
         if count == 0 || n_light <= 0.0 {
@@ -90,22 +87,23 @@ impl PhotonMapper {
         }
         let mut sum = Rgb::BLACK;
         for _ in 0..count {
-            let (l, rays) = sample_light(scene, si, ctx.sampler, n_light, n_bsdf);
+            let (l, rays) = sample_light_part(scene, si, ctx.sampler, n_light, n_bsdf, part);
             sum += l;
             ctx.rays += rays;
         }
         sum / n_light
     }
 
-    /// BSDF (without the cosine) at `si` for light arriving from world direction `wp`.
+    /// The diffuse part of the BSDF (without the cosine) at `si` for light arriving from world
+    /// direction `wp`.
     #[inline]
-    fn bsdf_for_photon(scene: &Scene, si: &SurfaceInteraction, wp: Vec3) -> Rgb {
+    fn diffuse_for_photon(scene: &Scene, si: &SurfaceInteraction, wp: Vec3) -> Rgb {
         let wi = si.wi_local();
         let l = si.sh.to_local(wp);
         if l.z.abs() < 1e-4 {
             return Rgb::BLACK;
         }
-        scene.bsdf(si).eval(si.uv, wi, l, TransportMode::Radiance) / l.z.abs()
+        scene.bsdf(si).eval_part(Part::Diffuse, si.uv, wi, l, TransportMode::Radiance) / l.z.abs()
     }
 
     /// Unit shading normal on the side of `si`'s incoming ray.
@@ -114,61 +112,62 @@ impl PhotonMapper {
         if si.wi.dot(si.sh.z) >= 0.0 { si.sh.z } else { -si.sh.z }
     }
 
-    /// Radiance estimate of one map at `si` from photons of depth in `min..=max`.
-    fn map_radiance(
+    /// Light reflected by the diffuse part at `si` according to one map, from photons of depth
+    /// in `min_depth..=max_depth`.
+    fn estimate(&self, map: Map, scene: &Scene, si: &SurfaceInteraction, min_depth: u32, max_depth: u32) -> Rgb {
+        self.estimate_r(map, scene, si, self.lookups.radius(map, si.p), min_depth, max_depth)
+    }
+
+    /// [`PhotonMapper::estimate`] with the radius at `si` known.
+    fn estimate_r(
         &self,
+        map: Map,
         scene: &Scene,
         si: &SurfaceInteraction,
-        caustic: bool,
+        r: f32,
         min_depth: u32,
         max_depth: u32,
     ) -> Rgb {
-        let (map, base) =
-            if caustic { (&self.maps.caustic, &self.caustic_lookup) } else { (&self.maps.global, &self.global_lookup) };
-        if map.is_empty() || max_depth < min_depth {
+        let photons = if map == Map::Caustic { &self.maps.caustic } else { &self.maps.global };
+        if photons.is_empty() || max_depth < min_depth {
             return Rgb::BLACK;
         }
-        let lookup = Lookup { min_depth, max_depth, ..*base };
         let n = Self::facing_normal(si);
-        KNN.with(|buf| {
-            let mut buf = buf.borrow_mut();
-            let edge = |d: Vec3, r: f32| probe_edge(scene, si.p, n, d, r);
-            match scene.bsdf(si).lambertian(si.uv, si.wi_local()) {
-                Some(rho) => map.irradiance(si.p, n, &lookup, &mut buf, &edge) * rho * INV_PI,
-                None => map.radiance(si.p, n, &lookup, &mut buf, &edge, |wp| Self::bsdf_for_photon(scene, si, wp)),
+        let edge = |d: Vec3, r: f32| probe_edge(scene, si.p, n, d, r);
+        // a Lambertian surface reflects every photon alike: sum the powers, evaluate once
+        if let Some(rho) = scene.bsdf(si).lambertian(si.uv, si.wi_local()) {
+            if rho.is_black() {
+                return Rgb::BLACK;
             }
+            let e =
+                self.lookups.radiance(map, photons, si.p, n, si.shape, r, min_depth, max_depth, &edge, |_| Rgb::WHITE);
+            return e * rho * INV_PI;
+        }
+        self.lookups.radiance(map, photons, si.p, n, si.shape, r, min_depth, max_depth, &edge, |wp| {
+            Self::diffuse_for_photon(scene, si, wp)
         })
     }
 
-    /// Outgoing radiance at a gather hit `segments` from the camera, from the photon maps.
-    fn photon_radiance(&self, scene: &Scene, si: &SurfaceInteraction, segments: u32) -> Rgb {
+    /// Light reflected by the diffuse part at a gather hit `segments` from the camera, from
+    /// both maps (all the light arriving there); `r` is the global estimate's radius there.
+    fn gather_hit_radiance(&self, scene: &Scene, h: &SurfaceInteraction, segments: u32, r: f32) -> Rgb {
         let cap = self.photon_depth_cap(segments);
         if cap == 0 {
             return Rgb::BLACK;
         }
-        let bsdf = scene.bsdf(si);
-        if let Some(rho) = bsdf.lambertian(si.uv, si.wi_local()) {
+        if let Some(rho) = scene.bsdf(h).lambertian(h.uv, h.wi_local()) {
             if rho.is_black() {
                 return Rgb::BLACK;
             }
-            let e = self.irradiance.lookup(
-                si.p,
-                Self::facing_normal(si),
-                self.global_lookup.r_max,
-                self.config.normal_threshold,
-                cap,
-            );
-            return e * rho * INV_PI;
+            if let Some(e) = self.lookups.precomputed_irradiance(h.p, Self::facing_normal(h), h.shape, cap) {
+                return e * rho * INV_PI;
+            }
         }
-        self.map_radiance(scene, si, false, 1, cap) + self.map_radiance(scene, si, true, 1, cap)
+        self.estimate_r(Map::Global, scene, h, r, 1, cap) + self.estimate(Map::Caustic, scene, h, 1, cap)
     }
 
-    #[inline]
-    fn roulette(&self) -> Roulette {
-        Roulette::FromDepth(self.config.rr_depth.max(0) as u32)
-    }
-
-    /// Follows a camera path to the first surface with a diffuse lobe and shades it there.
+    /// Follows a camera path to the surfaces with a diffuse part and shades them there; the
+    /// rest of their BSDFs is followed on.
     #[allow(clippy::too_many_arguments)]
     fn camera_path(
         &self,
@@ -205,14 +204,38 @@ impl PhotonMapper {
             }
             let bsdf = scene.bsdf(&si);
             let lobes = bsdf.lobes();
-            if lobes.diffuse {
+            let wi = si.wi_local();
+            if bsdf.has_part(Part::Diffuse) {
                 self.shade_diffuse(scene, sensor, &si, depth, path.beta, ctx, parts);
-                return;
+                if !bsdf.has_part(Part::Rest) {
+                    return;
+                }
+                // the coating (or other rest) on top of the diffuse part, followed by sampling
+                if lobes.glossy {
+                    parts.direct += path.beta * self.direct_light(scene, &si, 1, 1.0, 1.0, Some(Part::Rest), ctx);
+                }
+                let Some(bs) = bsdf.sample_part(
+                    Part::Rest,
+                    si.uv,
+                    wi,
+                    ctx.sampler.next_1d(),
+                    ctx.sampler.next_2d(),
+                    TransportMode::Radiance,
+                ) else {
+                    return;
+                };
+                let Some(next) = path.continue_with(&si, bs, ctx.sampler, TransportMode::Radiance, self.roulette())
+                else {
+                    return;
+                };
+                prev = if bs.delta { Sampled::Specular } else { Sampled::smooth(si.p, bs.pdf) };
+                ray = next.ray;
+                continue;
             }
             if lobes.glossy {
                 // glossy-only surface: light sampling, then continue (split once per path)
                 let n_bsdf = if may_split { self.glossy.mean.max(1e-3) } else { 1.0 };
-                parts.direct += path.beta * self.direct_light(scene, &si, 1, 1.0, n_bsdf, ctx);
+                parts.direct += path.beta * self.direct_light(scene, &si, 1, 1.0, n_bsdf, None, ctx);
                 if may_split {
                     let n = self.glossy.count(ctx.sample_index);
                     for _ in 0..n {
@@ -244,7 +267,8 @@ impl PhotonMapper {
         }
     }
 
-    /// Direct light, caustics and indirect light at the first diffuse vertex of a camera path.
+    /// Direct light, caustics and indirect light reflected by the diffuse part at a camera
+    /// path's vertex `depth` segments from the camera.
     #[allow(clippy::too_many_arguments)]
     fn shade_diffuse(
         &self,
@@ -262,37 +286,44 @@ impl PhotonMapper {
         let n_light = self.direct.mean;
         let n_bsdf = self.gather.mean;
         let nl = self.direct.count(ctx.sample_index);
-        parts.direct += beta * self.direct_light(scene, si, nl, n_light, n_bsdf, ctx);
+        parts.direct += beta * self.direct_light(scene, si, nl, n_light, n_bsdf, Some(Part::Diffuse), ctx);
+        let cap = self.photon_depth_cap(depth);
         let nc = self.caustic.count(ctx.sample_index);
         if nc > 0 {
-            let cap = self.photon_depth_cap(depth);
-            parts.caustic += beta * self.map_radiance(scene, si, true, 2, cap) * (nc as f32 / self.caustic.mean);
+            parts.caustic += beta * self.estimate(Map::Caustic, scene, si, 2, cap) * (nc as f32 / self.caustic.mean);
         }
         if !self.config.final_gather {
-            let cap = self.photon_depth_cap(depth);
-            parts.indirect += beta * self.map_radiance(scene, si, false, 2, cap);
+            parts.indirect += beta * self.estimate(Map::Global, scene, si, 2, cap);
             return;
         }
         let bsdf = scene.bsdf(si);
+        let wi = si.wi_local();
         let ng = self.gather.count(ctx.sample_index);
         // gather rays are splits of the camera path: each is taken, weighted by their mean count
         let gather = PathState { beta: beta / n_bsdf, eta_scale: 1.0, depth: depth - 1 };
         for _ in 0..ng {
-            let mut path = gather;
-            let Some(next) = path.scatter(si, bsdf, ctx.sampler, TransportMode::Radiance, Roulette::Never) else {
+            let Some(bs) = bsdf.sample_part(
+                Part::Diffuse,
+                si.uv,
+                wi,
+                ctx.sampler.next_1d(),
+                ctx.sampler.next_2d(),
+                TransportMode::Radiance,
+            ) else {
                 continue;
             };
-            let bs = next.sample;
-            let first =
-                if bs.delta { Sampled::Specular } else { Sampled::Smooth { p: si.p, pdf: bs.pdf, n_bsdf, n_light } };
-            let chain = if bs.delta { Chain::Counted } else { Chain::Caustic };
-            self.gather_path(scene, next.ray, path, first, chain, 1, ctx, parts);
+            let mut path = gather;
+            let Some(next) = path.continue_with(si, bs, ctx.sampler, TransportMode::Radiance, Roulette::Never) else {
+                continue;
+            };
+            let first = Sampled::Smooth { p: si.p, pdf: bs.pdf, n_bsdf, n_light };
+            self.gather_path(scene, next.ray, path, first, 1.0, 1, ctx, parts);
         }
     }
 
-    /// Shades a diffuse gather hit where a photon estimate would be wrong: too close to the
-    /// gathering point (its disc would reach over the edge between the two surfaces), or on an
-    /// object smaller than the disc. Light sampling, the caustic map, and one more gather ray.
+    /// Lights the diffuse part of a gather hit where a photon estimate would be wrong (too
+    /// close to the gathering point: its disc would reach over the edge between the two
+    /// surfaces) by one more bounce: light sampling, the caustic map, and one more gather ray.
     #[allow(clippy::too_many_arguments)]
     fn short_gather_hit(
         &self,
@@ -304,29 +335,35 @@ impl PhotonMapper {
         ctx: &mut SampleContext,
         parts: &mut Parts,
     ) {
-        parts.indirect += beta * self.direct_light(scene, h, 1, 1.0, 1.0, ctx);
+        parts.indirect += beta * self.direct_light(scene, h, 1, 1.0, 1.0, Some(Part::Diffuse), ctx);
         let cap = self.photon_depth_cap(segments);
-        parts.indirect += beta * self.map_radiance(scene, h, true, 2, cap);
+        parts.indirect += beta * self.estimate(Map::Caustic, scene, h, 2, cap);
         let bsdf = scene.bsdf(h);
-        let mut path = PathState { beta, eta_scale: 1.0, depth: segments - 1 };
-        let Some(next) = path.scatter(h, bsdf, ctx.sampler, TransportMode::Radiance, Roulette::Never) else {
+        let Some(bs) = bsdf.sample_part(
+            Part::Diffuse,
+            h.uv,
+            h.wi_local(),
+            ctx.sampler.next_1d(),
+            ctx.sampler.next_2d(),
+            TransportMode::Radiance,
+        ) else {
             return;
         };
-        let bs = next.sample;
-        let first = if bs.delta {
-            Sampled::Specular
-        } else {
-            Sampled::Smooth { p: h.p, pdf: bs.pdf, n_bsdf: 1.0, n_light: 1.0 }
+        let mut path = PathState { beta, eta_scale: 1.0, depth: segments - 1 };
+        let Some(next) = path.continue_with(h, bs, ctx.sampler, TransportMode::Radiance, Roulette::Never) else {
+            return;
         };
-        let chain = if bs.delta { Chain::Counted } else { Chain::Caustic };
+        let first = Sampled::Smooth { p: h.p, pdf: bs.pdf, n_bsdf: 1.0, n_light: 1.0 };
         let mut p = Parts::default();
-        self.gather_path(scene, next.ray, path, first, chain, bounces_left, ctx, &mut p);
-        parts.indirect += p.direct + p.caustic + p.indirect;
+        self.gather_path(scene, next.ray, path, first, 1.0, bounces_left, ctx, &mut p);
+        parts.indirect += p.total();
     }
 
     /// A final-gather path leaving a diffuse vertex (its state `path` already counts the gather
-    /// ray's bounce): through specular and glossy surfaces to the first diffuse one, whose
-    /// photon radiance it takes.
+    /// ray's bounce): through the rest of BSDFs to the first surface with a diffuse part, whose
+    /// photon estimate it takes. `chain` is the caustic weight of the rest bounces so far:
+    /// light reaching the gathering point through them counts `1 − chain` here (the caustic
+    /// map has the rest).
     #[allow(clippy::too_many_arguments)]
     fn gather_path(
         &self,
@@ -334,7 +371,7 @@ impl PhotonMapper {
         mut ray: Ray,
         mut path: PathState,
         first: Sampled,
-        mut chain: Chain,
+        mut chain: f32,
         short_bounces: u32,
         ctx: &mut SampleContext,
         parts: &mut Parts,
@@ -347,20 +384,21 @@ impl PhotonMapper {
             // segments from the camera to the hit
             let segments = path.depth + 1;
             let hit = scene.intersect(&ray);
-            // emission reached along the gather path
-            let counted = matches!(chain, Chain::Counted) || is_first;
+            // emission reached straight from the gathering point is its direct light; through
+            // rest bounces, a caustic the caustic map shares
+            let share = if is_first { 1.0 } else { 1.0 - chain };
             let Some(h) = hit else {
-                if counted {
-                    let l = path.beta * environment_radiance(scene, ray.d, prev);
+                if share > 0.0 {
+                    let l = path.beta * environment_radiance(scene, ray.d, prev) * share;
                     if is_first { parts.direct += l } else { parts.indirect += l }
                 }
                 return;
             };
-            if counted {
+            if share > 0.0 {
                 if let Some((ei, area)) = scene.area_emitter(&h) {
                     let le = area.eval(&h);
                     if !le.is_black() {
-                        let l = path.beta * le * emission_weight(scene, prev, ei, h.p, h.sh.z);
+                        let l = path.beta * le * (emission_weight(scene, prev, ei, h.p, h.sh.z) * share);
                         if is_first { parts.direct += l } else { parts.indirect += l }
                     }
                 }
@@ -370,35 +408,36 @@ impl PhotonMapper {
             }
             let bsdf = scene.bsdf(&h);
             let lobes = bsdf.lobes();
-            if lobes.diffuse {
-                // a photon disc would reach over the edge between the two surfaces, or beyond
-                // an object smaller than the disc: light one more bounce by sampling instead
-                let small = self.small_shapes.get(h.shape as usize).copied().unwrap_or(false);
-                if small || (short_bounces > 0 && h.t < self.global_lookup.r_max) {
-                    // small objects do not use up the budget: their photons are never read
-                    let left = if small { short_bounces } else { short_bounces - 1 };
-                    self.short_gather_hit(scene, &h, segments, path.beta, left, ctx, parts);
+            let wi = h.wi_local();
+            if bsdf.has_part(Part::Diffuse) {
+                let r = self.lookups.radius(Map::Global, h.p);
+                if short_bounces > 0 && h.t < r {
+                    self.short_gather_hit(scene, &h, segments, path.beta, short_bounces - 1, ctx, parts);
                 } else {
-                    parts.indirect += path.beta * self.photon_radiance(scene, &h, segments);
+                    parts.indirect += path.beta * self.gather_hit_radiance(scene, &h, segments, r);
                 }
-                return;
+                if !bsdf.has_part(Part::Rest) {
+                    return;
+                }
             }
-            // light a near-specular surface focuses onto the gathering point is in the caustic map
-            let focusing = matches!(chain, Chain::Caustic) && bsdf.is_near_specular();
-            if lobes.glossy && !focusing {
-                parts.indirect += path.beta * self.direct_light(scene, &h, 1, 1.0, 1.0, ctx);
+            // the rest of the BSDF carries the chain on
+            let link = chain * bsdf.rest_caustic_weight(wi);
+            let rest = if lobes.diffuse { Some(Part::Rest) } else { None };
+            if lobes.glossy && link < 1.0 {
+                parts.indirect += path.beta * self.direct_light(scene, &h, 1, 1.0, 1.0, rest, ctx) * (1.0 - link);
             }
-            let Some(next) = path.scatter(&h, bsdf, ctx.sampler, TransportMode::Radiance, self.roulette()) else {
+            let bs = match rest {
+                Some(p) => {
+                    bsdf.sample_part(p, h.uv, wi, ctx.sampler.next_1d(), ctx.sampler.next_2d(), TransportMode::Radiance)
+                }
+                None => bsdf.sample(h.uv, wi, ctx.sampler.next_1d(), ctx.sampler.next_2d(), TransportMode::Radiance),
+            };
+            let Some(bs) = bs else { return };
+            let Some(next) = path.continue_with(&h, bs, ctx.sampler, TransportMode::Radiance, self.roulette()) else {
                 return;
             };
-            if next.sample.delta || !lobes.glossy {
-                prev = Sampled::Specular;
-            } else {
-                prev = Sampled::Smooth { p: h.p, pdf: next.sample.pdf, n_bsdf: 1.0, n_light: 1.0 };
-                if !focusing {
-                    chain = Chain::Counted;
-                }
-            }
+            prev = if bs.delta || !lobes.glossy { Sampled::Specular } else { Sampled::smooth(h.p, bs.pdf) };
+            chain = link;
             is_first = false;
             ray = next.ray;
         }

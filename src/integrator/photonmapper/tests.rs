@@ -18,15 +18,3 @@ fn aov_names_round_trip() {
     }
     assert_eq!(Aov::from_name("albedo"), None);
 }
-
-#[test]
-fn depth_levels_follow_max_depth() {
-    assert_eq!(irradiance_levels(-1), 1);
-    assert_eq!(irradiance_levels(65), 1);
-    // one level per storable photon depth: a photon of max_depth - 1 segments is the deepest
-    assert_eq!(irradiance_levels(6), 5);
-    assert_eq!(irradiance_levels(3), 2);
-    assert_eq!(irradiance_levels(2), 1);
-    assert_eq!(irradiance_levels(MAX_RECORDED_DEPTH as i32 + 1), MAX_RECORDED_DEPTH as usize);
-    assert_eq!(irradiance_levels(MAX_RECORDED_DEPTH as i32 + 2), 1);
-}

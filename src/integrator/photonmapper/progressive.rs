@@ -1,0 +1,195 @@
+//! Progressive photon mapping with final gathering (Knaus and Zwicker's probabilistic form of
+//! Hachisuka and Jensen's method): the photon mapper's render loop.
+//!
+//! Pass `i` (from 1) traces fresh photons (their own indices, so passes are independent),
+//! builds both maps, and renders `spp_per_pass` camera samples per pixel into the film with
+//! fixed-radius estimates. Each map's radius at a point `x` is `r₁(x) · sᵢ` with
+//! `sᵢ² = Π_{k<i} (k + α)/(k + 1)`: `r₁` is set once, before the first pass, from the photon
+//! density of a pilot set of photons that no estimate uses (the distance holding `lookup_size`
+//! photons, see [`RadiusField`]), so radii never depend on the photons they gather, and not on
+//! the scene's size. The estimate of pass `i` has a bias of order `r²ᵢ` and a variance of order
+//! `1/(N r²ᵢ)`; averaging passes makes both vanish (the mean of `i` passes has bias
+//! `O(i^(α−1))` and variance `O(i^(−α))`), so the image converges. Every per-pixel count grows
+//! with the passes: each pass adds its camera samples, with their shadow rays, gather rays and
+//! caustic estimates.
+//!
+//! The film averages the passes' samples; passes are rendered in a fixed order over fixed tiles,
+//! so the same seed gives the same image at any thread count.
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use super::{Budget, Lookups, PhotonMapper, PhotonMapperConfig, photon_depth_limit, trace_settings};
+use crate::integrator::driver;
+use crate::photon::{Lookup, PhotonMaps, RadiusField, trace_pass};
+use crate::render::{PassPlanner, RenderControl, RenderJob, RenderOutput, Stage};
+use crate::scene::Scene;
+use crate::sensor::Sensor;
+
+/// Photons the starting radii hold by default: fewer than a one-shot estimate needs, since the
+/// passes average their noise away.
+const PROGRESSIVE_LOOKUP: usize = 32;
+
+/// Photon index of the pilot set: far beyond any pass's photons.
+const PILOT_FIRST: u64 = 1 << 62;
+
+/// Every how many photons of the pilot set the radius fields keep a point.
+const FIELD_STRIDE: usize = 4;
+
+/// `s_i` for pass `i` (0-based): the radius scale `√(Π_{k=1}^{i} (k + α)/(k + 1))`.
+pub fn radius_scale(pass: u32, alpha: f32) -> f32 {
+    let mut s2 = 1.0f64;
+    for k in 1..=pass as u64 {
+        s2 *= (k as f64 + alpha as f64) / (k as f64 + 1.0);
+    }
+    s2.sqrt() as f32
+}
+
+/// Renders progressively until the budget is spent: samples per pixel (the passes hold
+/// `spp_per_pass` each), or seconds.
+pub fn render(
+    config: &PhotonMapperConfig,
+    scene: &Scene,
+    sensor: &Sensor,
+    job: &RenderJob,
+    control: &dyn RenderControl,
+) -> RenderOutput {
+    let start = Instant::now();
+    let names = PhotonMapper::layer_names(config);
+    let mut out = RenderOutput::empty(sensor.film(names.len()), names, "spp");
+    let budget = job.budget.or_samples(sensor.spp);
+    let spp_per_pass = config.spp_per_pass.max(1);
+    let mut planner = PassPlanner::new(budget, start, spp_per_pass);
+    let settings = trace_settings(config, sensor, job.seed);
+    let (w, h) = sensor.resolution();
+    let total = budget.samples.map(|s| s as u64).unwrap_or(0);
+    let field_lookup = Lookup {
+        k: config.lookup_size.unwrap_or(PROGRESSIVE_LOOKUP).max(1),
+        r_max: f32::INFINITY,
+        filter: config.filter,
+        normal_threshold: config.normal_threshold,
+        min_depth: 1,
+        max_depth: u32::MAX,
+        shape: u32::MAX,
+    };
+    let mut fields: Option<(Arc<RadiusField>, Arc<RadiusField>)> = None;
+    let (photons_g, photons_c) = (config.photons_per_pass as u64, config.caustic_photons_per_pass as u64);
+    let mut pass = 0u32;
+    while let Some(n) = planner.next_pass() {
+        let t = Instant::now();
+        if control.cancelled() {
+            out.interrupted = true;
+            break;
+        }
+        let first = pass as u64 * photons_g.max(photons_c);
+        let Some(maps) = trace_pass(scene, &settings, first, photons_g, photons_c, control) else {
+            out.interrupted = true;
+            break;
+        };
+        control.progress(Stage::PhotonTree, 1, 1);
+        out.photons += maps.global_emitted + maps.caustic_emitted;
+        if fields.is_none() {
+            // the pilot photons: indices no pass uses
+            let Some(pilot) = trace_pass(scene, &settings, PILOT_FIRST, photons_g, photons_c, control) else {
+                out.interrupted = true;
+                break;
+            };
+            let (_, radius) = scene.bounds().bounding_sphere();
+            // only for a map with no photons at all: any radius finds nothing there
+            let default = radius.max(1e-6);
+            let global_r = Arc::new(RadiusField::build(&pilot.global, FIELD_STRIDE, &field_lookup, default));
+            let caustic_r = Arc::new(RadiusField::build(&pilot.caustic, FIELD_STRIDE, &field_lookup, default));
+            out.notes.push(pilot_note(&pilot, &global_r, &caustic_r));
+            fields = Some((global_r, caustic_r));
+        }
+        let Some((global_r, caustic_r)) = fields.clone() else { break };
+        let pm = pass_mapper(config, maps, global_r, caustic_r, radius_scale(pass, config.alpha));
+        let done = planner.done();
+        let progress = |d: u64| {
+            if total > 0 {
+                control.progress(Stage::Render, done as u64 * w as u64 * h as u64 + d, total * w as u64 * h as u64)
+            } else {
+                control.progress(Stage::Render, done as u64 * w as u64 * h as u64 + d, 0)
+            }
+        };
+        let Some(rays) = driver::render_pass(&pm, scene, sensor, &mut out.film, done, n, job.seed, progress, control)
+        else {
+            out.interrupted = true;
+            break;
+        };
+        out.rays += rays;
+        pass += 1;
+        planner.finished(n, t.elapsed().as_secs_f64());
+        out.samples = planner.done();
+        out.passes = planner.passes();
+        control.pass_finished(&out.film, &out.status(start));
+    }
+    out.notes.push(format!(
+        "progressive photon mapping: {pass} passes, radii now {:.3} of the first pass's",
+        radius_scale(pass.saturating_sub(1), config.alpha)
+    ));
+    out.elapsed = start.elapsed();
+    out
+}
+
+fn pilot_note(maps: &PhotonMaps, global_r: &RadiusField, caustic_r: &RadiusField) -> String {
+    format!(
+        "pilot photons: {} global stored of {} emitted, {} caustic of {}; starting radii (median) {:.4} and {:.4}",
+        maps.global.len(),
+        maps.global_emitted,
+        maps.caustic.len(),
+        maps.caustic_emitted,
+        global_r.median(),
+        caustic_r.median()
+    )
+}
+
+/// The photon mapper for one pass: fixed-radius lookups at `scale` times the fields' radii,
+/// and the pass's per-pixel counts spread over its camera samples.
+fn pass_mapper(
+    config: &PhotonMapperConfig,
+    maps: PhotonMaps,
+    global_r: Arc<RadiusField>,
+    caustic_r: Arc<RadiusField>,
+    scale: f32,
+) -> PhotonMapper {
+    let base = Lookup {
+        k: config.lookup_size.unwrap_or(PROGRESSIVE_LOOKUP).max(1),
+        r_max: f32::INFINITY,
+        filter: config.filter,
+        normal_threshold: config.normal_threshold,
+        min_depth: 1,
+        max_depth: u32::MAX,
+        shape: u32::MAX,
+    };
+    let gather = if config.final_gather { config.gather_rays } else { 0 };
+    PhotonMapper {
+        config: config.clone(),
+        maps,
+        lookups: Lookups::Progressive { global: base, caustic: base, global_r, caustic_r, scale },
+        direct: Budget::new(config.shadow_rays, config.spp_per_pass),
+        gather: Budget::new(gather, config.spp_per_pass),
+        caustic: Budget::new(config.spp_per_pass, config.spp_per_pass),
+        glossy: Budget::new(config.spp_per_pass, config.spp_per_pass),
+        depth_limit: photon_depth_limit(config.max_depth),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn radii_shrink_by_the_progressive_rule() {
+        assert_eq!(radius_scale(0, 2.0 / 3.0), 1.0);
+        // r²_{i+1} / r²_i = (i + α)/(i + 1)
+        for i in 1..50u32 {
+            let a = radius_scale(i - 1, 0.7);
+            let b = radius_scale(i, 0.7);
+            let want = (i as f32 + 0.7) / (i as f32 + 1.0);
+            assert!(((b * b) / (a * a) - want).abs() < 1e-5);
+        }
+        // and they go to zero, slowly: i^((α−1)/2) asymptotically
+        assert!(radius_scale(100_000, 2.0 / 3.0) < 0.2);
+    }
+}
