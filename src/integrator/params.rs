@@ -175,6 +175,7 @@ fn photon_mapper(p: &Props) -> SceneResult<PhotonMapperConfig> {
         spp_per_pass: samples("spp_per_pass", d.spp_per_pass)?,
         gather_rays: p.int_in("gather_rays", d.gather_rays as i64, 0..=1_000_000)? as u32,
         shadow_rays: p.int_in("shadow_rays", d.shadow_rays as i64, 0..=1_000_000)? as u32,
+        caustic_lookups: p.int_in("caustic_lookups", d.caustic_lookups as i64, 0..=1_000_000)? as u32,
         alpha: p.float_checked("alpha", d.alpha, "in (0, 1)", |v| v > 0.0 && v < 1.0)?,
         global_photons: count("global_photons", d.global_photons)?,
         caustic_photons: count("caustic_photons", d.caustic_photons)?,

@@ -18,10 +18,10 @@ use std::time::Instant;
 use rayon::prelude::*;
 
 use super::continuation::{DepthLimit, PathState, Roulette};
-use crate::bsdf::TransportMode;
+use crate::bsdf::{Part, TransportMode};
 use crate::film::{Film, Filter, FilterSampler};
 use crate::geometry::SurfaceInteraction;
-use crate::integrator::lighting::{Sampled, emission_weight, environment_radiance, sample_light};
+use crate::integrator::lighting::{Sampled, emission_weight, environment_radiance, sample_light, sample_light_part};
 use crate::math::{PI, Ray, Rgb, Vec2, Vec3};
 use crate::photon::{KdTree, TraceSettings, trace_indirect_photons};
 use crate::render::{PassPlanner, RenderControl, RenderJob, RenderOutput, Stage};
@@ -192,7 +192,7 @@ pub fn render(
                 if wp.z.abs() < 1e-4 {
                     return;
                 }
-                let f = bsdf.eval(si.uv, wi, wp, TransportMode::Radiance) / wp.z.abs();
+                let f = bsdf.eval_part(Part::Diffuse, si.uv, wi, wp, TransportMode::Radiance) / wp.z.abs();
                 phi += f * ph.power();
                 m += 1;
             });
@@ -218,8 +218,11 @@ pub fn render(
     out
 }
 
-/// A camera path to the first diffuse vertex: the light it collects on the way (emission, and
-/// light sampling at every non-specular vertex), the visible point, and the rays traced.
+/// A camera path to the first vertex with a diffuse part: the light it collects on the way
+/// (emission, and light sampling at every non-specular vertex), the visible point, and the rays
+/// traced. The visible point's photons give the light its diffuse part reflects; the rest of
+/// its BSDF (a coating, a glossy lobe) is path-traced on from there, since gathering photons
+/// through a sharp lobe would be all noise.
 fn camera_path(
     scene: &Scene,
     cfg: &SppmConfig,
@@ -232,8 +235,6 @@ fn camera_path(
     let mut path = PathState::new(Rgb::WHITE);
     let mut rays = 0;
     let mut prev = Sampled::Specular;
-    // once the visible point is taken, the path only goes on through delta lobes (a plastic's
-    // coating), path-traced: the visible point covers everything else
     let mut visible: Option<VisiblePoint> = None;
     loop {
         rays += 1;
@@ -255,27 +256,47 @@ fn camera_path(
         }
         let bsdf = scene.bsdf(&si);
         let lobes = bsdf.lobes();
-        let smooth = lobes.has_smooth();
-        let becomes_visible = lobes.diffuse && visible.is_none();
-        if smooth {
-            // light sampling, MIS-weighted against the BSDF sample taken next (none at a
-            // visible point, whose photons give everything but direct light)
-            let (d, r) = sample_light(scene, &si, sampler, 1.0, if becomes_visible { 0.0 } else { 1.0 });
+        if visible.is_none() && bsdf.has_part(Part::Diffuse) {
+            // direct light for the diffuse part (gathering never finds emitters: no MIS)
+            let (d, r) = sample_light_part(scene, &si, sampler, 1.0, 0.0, Some(Part::Diffuse));
             l += path.beta * d;
             rays += r;
-        }
-        if becomes_visible {
             visible = Some(VisiblePoint { si, beta: path.beta, depth });
-            if !lobes.delta {
+            if !bsdf.has_part(Part::Rest) {
                 return (l, visible, rays);
             }
+            if lobes.glossy {
+                let (d, r) = sample_light_part(scene, &si, sampler, 1.0, 1.0, Some(Part::Rest));
+                l += path.beta * d;
+                rays += r;
+            }
+            let Some(bs) = bsdf.sample_part(
+                Part::Rest,
+                si.uv,
+                si.wi_local(),
+                sampler.next_1d(),
+                sampler.next_2d(),
+                TransportMode::Radiance,
+            ) else {
+                return (l, visible, rays);
+            };
+            let Some(next) = path.continue_with(&si, bs, sampler, TransportMode::Radiance, roulette) else {
+                return (l, visible, rays);
+            };
+            prev = if bs.delta { Sampled::Specular } else { Sampled::smooth(si.p, bs.pdf) };
+            ray = next.ray;
+            continue;
+        }
+        // before the visible point (no diffuse part yet), or path tracing after it
+        let smooth = lobes.has_smooth();
+        if smooth {
+            let (d, r) = sample_light(scene, &si, sampler, 1.0, 1.0);
+            l += path.beta * d;
+            rays += r;
         }
         let Some(next) = path.scatter(&si, bsdf, sampler, TransportMode::Radiance, roulette) else {
             return (l, visible, rays);
         };
-        if becomes_visible && !next.sample.delta {
-            return (l, visible, rays);
-        }
         prev = if next.sample.delta || !smooth { Sampled::Specular } else { Sampled::smooth(si.p, next.sample.pdf) };
         ray = next.ray;
     }

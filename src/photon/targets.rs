@@ -178,3 +178,89 @@ mod tests {
         }
     }
 }
+
+#[cfg(test)]
+mod aiming_tests {
+    use super::*;
+    use crate::scene::build::{LoadOptions, load_str};
+
+    /// Aimed photons must carry, into each target, the flux that plain emission carries there:
+    /// with one random number choosing both the light's triangle and the target, each target
+    /// was fed from part of the light only, at the weight of all of it.
+    #[test]
+    fn aimed_photons_carry_each_targets_flux() {
+        let xml = r#"<scene version="3.0.0">
+            <sensor type="perspective"><transform name="to_world"><lookat origin="0, 0, -5" target="0, 0, 0" up="0, 1, 0"/></transform></sensor>
+            <shape type="sphere"><point name="center" x="-1.5" y="0" z="0.5"/><float name="radius" value="0.4"/><bsdf type="dielectric"/></shape>
+            <shape type="sphere"><point name="center" x="1.2" y="0.5" z="-0.3"/><float name="radius" value="0.3"/><bsdf type="dielectric"/></shape>
+            <shape type="rectangle"><transform name="to_world"><rotate x="1" angle="90"/><translate y="3"/></transform>
+                <emitter type="area"><rgb name="radiance" value="1"/></emitter></shape>
+        </scene>"#;
+        let scene = load_str(xml, std::path::Path::new("targets.xml"), &LoadOptions::default()).unwrap().scene;
+        let targets = CausticTargets::new(&scene).unwrap();
+        let light = scene.emitters.iter().find(|e| matches!(e, Emitter::Area(_))).unwrap();
+        let spheres = [(Vec3::new(-1.5, 0.0, 0.5), 0.4f32), (Vec3::new(1.2, 0.5, -0.3), 0.3)];
+        let into = |o: Vec3, d: Vec3, k: usize| cone(o, spheres[k].0, spheres[k].1).is_some_and(|(a, c)| d.dot(a) >= c);
+        let n = 400_000;
+        let (mut aimed, mut plain) = ([0.0f64; 2], [0.0f64; 2]);
+        let (mut aimed2, mut plain2) = ([0.0f64; 2], [0.0f64; 2]);
+        let mut rng = crate::sampler::Pcg32::new(3, 5);
+        for _ in 0..n {
+            let (u_pos, u_dir, u_tri, u_cone) = (rng.next_vec2(), rng.next_vec2(), rng.next_u64(), rng.next_f32());
+            if let Some(Some(es)) = targets.sample_emission(&scene, light, u_pos, u_dir, u_tri, u_cone) {
+                for k in 0..2 {
+                    if into(es.ray.o, es.ray.d, k) {
+                        let w = es.weight.r as f64 / n as f64;
+                        aimed[k] += w;
+                        aimed2[k] += w * w * n as f64;
+                    }
+                }
+            }
+            if let Some(es) = light.sample_le(&scene.shapes, u_pos, u_dir, u_tri) {
+                for k in 0..2 {
+                    if into(es.ray.o, es.ray.d, k) {
+                        let w = es.weight.r as f64 / n as f64;
+                        plain[k] += w;
+                        plain2[k] += w * w * n as f64;
+                    }
+                }
+            }
+        }
+        for k in 0..2 {
+            // standard errors of the two means
+            let se =
+                ((aimed2[k] - aimed[k] * aimed[k]) / n as f64 + (plain2[k] - plain[k] * plain[k]) / n as f64).sqrt();
+            assert!(
+                (aimed[k] - plain[k]).abs() < 4.0 * se,
+                "target {k}: aimed {:.5} vs plain {:.5} (± {se:.5})",
+                aimed[k],
+                plain[k]
+            );
+        }
+    }
+
+    /// The aimed directions follow the mixture density the photons are weighted by.
+    #[test]
+    fn aimed_directions_pass_chi2() {
+        let t = CausticTargets { spheres: vec![(Vec3::new(0.0, 0.0, 3.0), 1.0), (Vec3::new(0.8, 0.5, 2.0), 0.7)] };
+        let mut rng = crate::sampler::Pcg32::new(2, 9);
+        let mut test = crate::stats::chi2::SphereChi2::new(
+            |u| t.sample_direction(Vec3::ZERO, rng.next_f32(), u).map(|(d, _)| d),
+            |d| {
+                let mut total = 0.0;
+                let mut inside = 0;
+                for &(c, r) in &t.spheres {
+                    let (a, cm) = cone(Vec3::ZERO, c, r).unwrap();
+                    total += 2.0 * PI * (1.0 - cm);
+                    if d.dot(a) >= cm {
+                        inside += 1;
+                    }
+                }
+                inside as f32 / total
+            },
+        );
+        test.theta_res = 40;
+        test.phi_res = 80;
+        test.run().assert_ok();
+    }
+}

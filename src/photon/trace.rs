@@ -93,8 +93,8 @@ const BATCH: u64 = 4096;
 /// Batches traced before their results are looked at: fixed, so that where a pass stops does
 /// not depend on the thread count.
 const BATCHES_PER_ROUND: u64 = 16;
-/// A pass that has stored no photon after emitting this many gives up.
-pub const GIVE_UP_AFTER: u64 = BATCH * BATCHES_PER_ROUND * 4;
+/// A pass that has stored no photon after emitting this many (one round) gives up.
+pub const GIVE_UP_AFTER: u64 = BATCH * BATCHES_PER_ROUND;
 /// Longest photon path when unbounded (roulette ends paths long before this).
 const SAFETY_SEGMENTS: u32 = 256;
 

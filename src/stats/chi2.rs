@@ -210,7 +210,7 @@ fn pearson(observed: &[f64], expected: &[f64], sample_count: usize) -> Chi2Resul
     let total_observed: f64 = observed.iter().sum();
     // The density must integrate to the fraction of successful samples (within noise and
     // integration error); a mismatch means pdf() and sample() disagree on normalisation.
-    let tol = 5.0 * (sample_count as f64).sqrt() + 0.01 * sample_count as f64;
+    let tol = 5.0 * (sample_count as f64).sqrt() + 1e-3 * sample_count as f64;
     if (total_expected - total_observed).abs() > tol {
         return Chi2Result {
             chi2: f64::INFINITY,

@@ -99,6 +99,8 @@ pub struct PhotonMapperConfig {
     pub gather_rays: u32,
     /// Progressive: shadow rays per pixel per pass at the first diffuse vertex.
     pub shadow_rays: u32,
+    /// Progressive: caustic-map estimates per pixel per pass.
+    pub caustic_lookups: u32,
     /// Progressive: Knaus and Zwicker's α in (0, 1): radii² shrink by `(i + α)/(i + 1)` at pass
     /// `i`, so the bias falls as `i^(α−1)` and the variance as `i^(−α)`.
     pub alpha: f32,
@@ -148,6 +150,7 @@ impl Default for PhotonMapperConfig {
             spp_per_pass: 16,
             gather_rays: 8,
             shadow_rays: 16,
+            caustic_lookups: 4,
             alpha: 2.0 / 3.0,
             global_photons: 500_000,
             caustic_photons: 500_000,

@@ -73,7 +73,7 @@ pub fn render(
         shape: u32::MAX,
     };
     let mut fields: Option<(Arc<RadiusField>, Arc<RadiusField>)> = None;
-    let (photons_g, photons_c) = (config.photons_per_pass as u64, config.caustic_photons_per_pass as u64);
+    let (mut photons_g, mut photons_c) = (config.photons_per_pass as u64, config.caustic_photons_per_pass as u64);
     let mut pass = 0u32;
     while let Some(n) = planner.next_pass() {
         let t = Instant::now();
@@ -81,7 +81,7 @@ pub fn render(
             out.interrupted = true;
             break;
         }
-        let first = pass as u64 * photons_g.max(photons_c);
+        let first = pass as u64 * (config.photons_per_pass.max(config.caustic_photons_per_pass) as u64);
         let Some(maps) = trace_pass(scene, &settings, first, photons_g, photons_c, control) else {
             out.interrupted = true;
             break;
@@ -100,6 +100,14 @@ pub fn render(
             let global_r = Arc::new(RadiusField::build(&pilot.global, FIELD_STRIDE, &field_lookup, default));
             let caustic_r = Arc::new(RadiusField::build(&pilot.caustic, FIELD_STRIDE, &field_lookup, default));
             out.notes.push(pilot_note(&pilot, &global_r, &caustic_r));
+            // a map the pilot could store nothing in (a light in a closed mirror box) would cost
+            // a probe of photons every pass for nothing
+            if pilot.global.is_empty() {
+                photons_g = 0;
+            }
+            if pilot.caustic.is_empty() {
+                photons_c = 0;
+            }
             fields = Some((global_r, caustic_r));
         }
         let Some((global_r, caustic_r)) = fields.clone() else { break };
@@ -169,7 +177,7 @@ fn pass_mapper(
         lookups: Lookups::Progressive { global: base, caustic: base, global_r, caustic_r, scale },
         direct: Budget::new(config.shadow_rays, config.spp_per_pass),
         gather: Budget::new(gather, config.spp_per_pass),
-        caustic: Budget::new(config.spp_per_pass, config.spp_per_pass),
+        caustic: Budget::new(config.caustic_lookups, config.spp_per_pass),
         glossy: Budget::new(config.spp_per_pass, config.spp_per_pass),
         depth_limit: photon_depth_limit(config.max_depth),
     }

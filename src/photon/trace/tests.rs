@@ -92,3 +92,77 @@ fn maps_are_identical_at_any_thread_count() {
     assert_eq!((a.global_emitted, a.caustic_emitted), (b.global_emitted, b.caustic_emitted));
     assert_eq!(a.global.len(), 30_000);
 }
+
+#[test]
+fn maps_are_identical_at_any_thread_count_when_the_emission_cap_ends_a_pass() {
+    // far more caustic photons asked for than the cap lets the pass emit: the pass ends at the
+    // cap, which must fall at the same photon whatever the thread count
+    let s = scene(
+        r#"<shape type="sphere"><float name="radius" value="0.3"/><bsdf type="dielectric"/></shape>
+           <emitter type="point"><point name="position" x="0.3" y="2" z="0"/></emitter>"#,
+    );
+    let mut settings = settings(20_000, 5_000_000);
+    settings.max_emit_factor = 1;
+    let run = |threads| crate::render::with_threads(Some(threads), || trace_photons(&s, &settings, &Silent).unwrap());
+    let (a, b) = (run(1), run(2));
+    assert!(a.caustic.len() < 5_000_000, "the cap must have ended the pass");
+    assert_eq!(a.caustic.photons(), b.caustic.photons());
+    assert_eq!(a.caustic_emitted, b.caustic_emitted);
+}
+
+#[test]
+fn a_light_that_nothing_can_store_ends_the_pass_quickly() {
+    // a point light inside a closed mirror box: no photon is ever stored, and none is absorbed
+    let xml = r#"<scene version="3.0.0">
+        <sensor type="perspective"><transform name="to_world"><lookat origin="0, 0, -2" target="0, 0, 0" up="0, 1, 0"/></transform></sensor>
+        <shape type="cube"><transform name="to_world"><scale value="3"/></transform>
+            <boolean name="flip_normals" value="true"/><bsdf type="conductor"/></shape>
+        <emitter type="point"/>
+    </scene>"#;
+    let s = load_str(xml, std::path::Path::new("mirror-box.xml"), &LoadOptions::default()).unwrap().scene;
+    let maps = trace_photons(&s, &settings(500_000, 0), &Silent).unwrap();
+    assert_eq!(maps.global.len(), 0);
+    assert!(maps.global_emitted <= GIVE_UP_AFTER, "emitted {} before giving up", maps.global_emitted);
+    let pass = trace_pass(&s, &settings(0, 0), 0, 1_000_000, 0, &Silent).unwrap();
+    assert!(pass.global.is_empty() && pass.global_emitted <= GIVE_UP_AFTER);
+}
+
+/// Photons through a chain of rest bounces are split between the maps by the chain's caustic
+/// weight: mirrors give everything to the caustic map, a rough metal almost nothing, and the
+/// two maps always add up to the light that arrives.
+#[test]
+fn caustic_weights_split_photons_between_the_maps() {
+    for (bsdf, weight) in [
+        (r#"<bsdf type="conductor"/>"#, 1.0f32),
+        (r#"<bsdf type="roughconductor"><float name="alpha" value="0.15"/></bsdf>"#, crate::bsdf::caustic_weight(0.15)),
+    ] {
+        // black walls: a photon stored on them goes no further, so depth 2 means via the sphere
+        let xml = format!(
+            r#"<scene version="3.0.0">
+            <sensor type="perspective"><transform name="to_world"><lookat origin="0, 0, -2" target="0, 0, 0" up="0, 1, 0"/></transform></sensor>
+            <shape type="cube"><transform name="to_world"><scale value="3"/></transform>
+                <boolean name="flip_normals" value="true"/><bsdf type="diffuse"><rgb name="reflectance" value="0"/></bsdf></shape>
+            <shape type="sphere"><float name="radius" value="0.6"/>{bsdf}</shape>
+            <emitter type="point"><point name="position" x="0" y="2" z="0"/><rgb name="intensity" value="2"/></emitter>
+        </scene>"#
+        );
+        let s = load_str(&xml, std::path::Path::new("weights.xml"), &LoadOptions::default()).unwrap().scene;
+        // the global pass emits evenly, the caustic pass aims at the sphere: both estimate the
+        // power that reaches the walls off the sphere
+        let n = 400_000;
+        let g = trace_pass(&s, &settings(0, 0), 0, n, 0, &Silent).unwrap();
+        let via_sphere =
+            |m: &PhotonMap| -> f64 { m.photons().iter().filter(|p| p.depth() == 2).map(|p| p.power().r as f64).sum() };
+        // photons that reflected once off the sphere: in the global map with 1 − w of their power
+        let global_share = via_sphere(&g.global);
+        let c = trace_pass(&s, &settings(0, 0), 0, 0, n, &Silent).unwrap();
+        let caustic_share = via_sphere(&c.caustic);
+        let total = global_share + caustic_share;
+        assert!(total > 0.0);
+        assert!(
+            (caustic_share / total - weight as f64).abs() < 0.03,
+            "{bsdf}: caustic share {} for weight {weight}",
+            caustic_share / total
+        );
+    }
+}
