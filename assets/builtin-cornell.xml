@@ -1,16 +1,14 @@
 <!-- Caustica's built-in scene: Bitterli's Cornell box (CC0) with a glass sphere and a
      mirror sphere in place of the boxes. Rendered by `caustica` with no arguments. -->
 <scene version="3.0.0">
-    <default name="spp" value="16"/>
+    <default name="spp" value="128"/>
     <default name="res" value="400"/>
     <default name="integrator" value="photonmapper"/>
     <default name="max_depth" value="12"/>
 
-    <!-- the photon mapper's per-pixel budgets, set for a render of about 15 s on two cores -->
+    <!-- progressive photon mapping with its default passes of 16 samples per pixel -->
     <integrator type="$integrator">
         <integer name="max_depth" value="$max_depth"/>
-        <integer name="gather_samples" value="128"/>
-        <integer name="direct_samples" value="32"/>
     </integrator>
 
     <sensor type="perspective">

@@ -164,8 +164,35 @@ fn photon_mapper(p: &Props) -> SceneResult<PhotonMapperConfig> {
     }
     // Mitsuba's work-unit size: it changes scheduling, not the image
     let _ = p.int_opt("granularity")?;
+    // parameters of one mode given to the other: read (and checked), but say they do nothing
+    let progressive = p.bool("progressive", d.progressive)?;
+    let (foreign, other): (&[&str], &str) = if progressive {
+        (
+            &[
+                "global_photons",
+                "caustic_photons",
+                "global_lookup_radius",
+                "caustic_lookup_radius",
+                "direct_samples",
+                "glossy_samples",
+                "gather_samples",
+                "caustic_samples",
+            ],
+            "is a parameter of the one-shot mode (progressive = false) and does nothing here; progressive passes use photons_per_pass, caustic_photons_per_pass, gather_rays, shadow_rays and caustic_lookups",
+        )
+    } else {
+        (
+            &["photons_per_pass", "caustic_photons_per_pass", "spp_per_pass", "gather_rays", "shadow_rays", "caustic_lookups", "alpha"],
+            "is a parameter of the progressive mode and does nothing with progressive = false",
+        )
+    };
+    for &name in foreign {
+        if let Some(n) = p.obj.props.iter().find(|n| n.name == name) {
+            p.warnings.borrow_mut().push((format!("photonmapper: '{name}' {other}"), n.loc.clone()));
+        }
+    }
     Ok(PhotonMapperConfig {
-        progressive: p.bool("progressive", d.progressive)?,
+        progressive,
         photons_per_pass: p.int_in("photons_per_pass", d.photons_per_pass as i64, 0..=100_000_000)? as usize,
         caustic_photons_per_pass: p.int_in(
             "caustic_photons_per_pass",
