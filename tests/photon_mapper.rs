@@ -176,10 +176,10 @@ fn sppm_agrees_with_path_tracer_in_a_closed_diffuse_box() {
     assert!(blocks.relmse < 0.003, "4×4 blocks: {blocks}");
 }
 
-/// A closed box whose floor holds a tilted, nearly mirror-like rough metal plate (α = 0.05)
-/// that throws the ceiling light onto the back wall. The photon mapper puts that reflected
-/// light (about a tenth of the image) in the caustic map and final gathering leaves it out; a
-/// mismatch between the two would count it twice or not at all.
+/// A closed box whose floor holds a tilted rough metal plate that throws the ceiling light onto
+/// the back wall (about a tenth of the image). The photon mapper splits that light between the
+/// caustic map and final gathering by the plate's caustic weight; a mismatch between the two
+/// would count part of it twice or not at all.
 fn box_with_glossy_plate(integrator: &str, alpha: f32) -> String {
     let plate = format!(
         r#"<shape type="rectangle"><transform name="to_world"><rotate x="1" angle="-90"/><scale value="2"/><rotate x="1" angle="25"/><translate y="-2.5"/></transform>
@@ -190,13 +190,13 @@ fn box_with_glossy_plate(integrator: &str, alpha: f32) -> String {
 
 #[test]
 fn photon_mapper_agrees_with_path_tracer_through_a_near_specular_plate() {
-    // α = 0.05 is near-specular (caustic map); α = 0.3 is ordinary glossy (final gathering)
-    for alpha in [0.05, 0.3] {
+    // mostly caustic map, an even split, mostly final gathering
+    for alpha in [0.05, 0.15, 0.3] {
         let (img, reference) = &against_path_tracer(
             |i| box_with_glossy_plate(i, alpha),
             r#"<integrator type="path"/>"#,
-            r#"<integrator type="photonmapper"><integer name="global_photons" value="200000"/><integer name="caustic_photons" value="200000"/></integrator>"#,
-            16,
+            r#"<integrator type="photonmapper"/>"#,
+            64,
         );
         let c = compare(img, reference).unwrap();
         assert!((c.ratio - 1.0).abs() < 0.02, "α = {alpha}: mean ratio {c}");
@@ -238,4 +238,85 @@ fn photon_mapper_lights_objects_smaller_than_its_lookup_radius() {
     assert!((c.ratio - 1.0).abs() < 0.01, "mean ratio {c}");
     // no fireflies: the reference's own noise at 1024 samples is most of this
     assert!(c.relmse < 0.003, "{c}");
+}
+
+/// A box holding a large cube of smooth plastic under the ceiling light: its coating throws the
+/// light onto the walls (a caustic through a coating), gather rays from the walls hit the cube
+/// and must see its coating's reflection as well as its base, and the camera sees the coating.
+/// With `final_gather` off the global map is read at the first hit: the coating seen directly
+/// must still reflect the room.
+fn box_with_plastic(integrator: &str) -> String {
+    lit_box(
+        integrator,
+        FRONT_VIEW,
+        "0.6, 0.6, 0.6",
+        r#"<shape type="cube"><transform name="to_world"><scale x="1.2" y="0.8" z="1.2"/><rotate y="1" angle="30"/><translate y="-2.2"/></transform>
+            <bsdf type="plastic"><rgb name="diffuse_reflectance" value="0.2, 0.3, 0.6"/></bsdf></shape>"#,
+    )
+}
+
+#[test]
+fn plastic_coatings_are_seen_and_gathered() {
+    for fg in ["true", "false"] {
+        let (img, reference) = &against_path_tracer(
+            box_with_plastic,
+            r#"<integrator type="path"/>"#,
+            &format!(r#"<integrator type="photonmapper"><boolean name="final_gather" value="{fg}"/></integrator>"#),
+            128,
+        );
+        let c = compare(img, reference).unwrap();
+        assert!((c.ratio - 1.0).abs() < 0.015, "final_gather {fg}: mean ratio {c}");
+        // the cube, in the lower middle of the image
+        let (a, b) = (crop(img, (8, 16, 24, 28)).unwrap(), crop(reference, (8, 16, 24, 28)).unwrap());
+        let cube = compare(&a, &b).unwrap();
+        assert!((cube.ratio - 1.0).abs() < 0.03, "final_gather {fg}: the cube {cube}");
+    }
+}
+
+/// Photon depths beyond 15 must be told apart: in a box of walls that reflect 95 %, paths of 17
+/// and more segments still carry a few percent of the light, which `max_depth` 18 must cut
+/// where the path tracer cuts it.
+#[test]
+fn photon_mapper_honours_a_max_depth_beyond_sixteen() {
+    let bright = |integrator: &str| lit_box(integrator, FRONT_VIEW, "0.95", "");
+    let (img, reference) = &against_path_tracer(
+        bright,
+        r#"<integrator type="path"><integer name="max_depth" value="18"/></integrator>"#,
+        r#"<integrator type="photonmapper"><integer name="max_depth" value="18"/></integrator>"#,
+        64,
+    );
+    let c = compare(img, reference).unwrap();
+    assert!((c.ratio - 1.0).abs() < 0.007, "mean ratio {c}");
+}
+
+/// The photon mapper's caustic against an independent estimate: a glass ball above a diffuse
+/// floor under a small light, its caustic seen from low down, path-traced at 4096 samples with
+/// four seeds. Over the band of floor that holds the caustic (about 40 % of the light there),
+/// the mean must agree within its noise plus 0.5 % (Welch's z below 4.5), and each 4×4 block
+/// within its noise plus 3 % for the kernel's blur, which the progressive radius has not yet
+/// shrunk away at 256 samples. A caustic map 10 % short fails the mean.
+#[test]
+fn photon_mapper_caustic_matches_a_path_traced_reference() {
+    let scene = |integrator: &str| {
+        lit_box(
+            integrator,
+            ("0, -2.2, -2.8", "0, -2.9, 0.3", 40.0),
+            "0.7",
+            r#"<shape type="sphere"><point name="center" x="0" y="-1.9" z="0.3"/><float name="radius" value="0.6"/><bsdf type="dielectric"/></shape>"#,
+        )
+    };
+    let path = load(&scene(r#"<integrator type="path"/>"#)).unwrap();
+    let pm = load(&scene(
+        r#"<integrator type="photonmapper"><integer name="photons_per_pass" value="50000"/></integrator>"#,
+    ))
+    .unwrap();
+    let reference: Vec<_> = (0..4).map(|s| render_scene(&path, 4096, 10 + s, None).swap_remove(0)).collect();
+    let estimate: Vec<_> = (0..4).map(|s| render_scene(&pm, 256, 20 + s, None).swap_remove(0)).collect();
+    // the band of floor under the ball where its caustic lies
+    let band = (8, 16, 24, 20);
+    let cut = |v: &[caustica::image_io::Image]| v.iter().map(|i| crop(i, band).unwrap()).collect::<Vec<_>>();
+    let (a, b) = (block_stats(&cut(&estimate), 4), block_stats(&cut(&reference), 4));
+    let (max_z, _, ratio) = z_scores(&a, &b, 0.03);
+    let (_, z_mean, _) = z_scores(&a, &b, 0.005);
+    assert!(max_z < 4.5 && z_mean.abs() < 4.5, "max |z| {max_z:.2}, z of the mean {z_mean:.2}, ratio {ratio:.4}");
 }

@@ -182,7 +182,15 @@ fn photon_mapper(p: &Props) -> SceneResult<PhotonMapperConfig> {
         )
     } else {
         (
-            &["photons_per_pass", "caustic_photons_per_pass", "spp_per_pass", "gather_rays", "shadow_rays", "caustic_lookups", "alpha"],
+            &[
+                "photons_per_pass",
+                "caustic_photons_per_pass",
+                "spp_per_pass",
+                "gather_rays",
+                "shadow_rays",
+                "caustic_lookups",
+                "alpha",
+            ],
             "is a parameter of the progressive mode and does nothing with progressive = false",
         )
     };

@@ -64,8 +64,9 @@ pub fn block_stats(renders: &[Image], n: u32) -> Vec<(f64, f64)> {
 
 /// Compares two estimators block by block with Welch's z: `(mean_a − mean_b) / √(se_a² + se_b²)`.
 /// Returns the largest |z|, the z of the whole image's mean, and the mean ratio a/b. A floor of
-/// `rel_floor` times the value is added to the standard errors, so that blocks where both
-/// estimators happen to be nearly noise-free are not held to float rounding.
+/// `rel_floor` times the value is added to the standard errors (of the blocks and of the mean),
+/// so that blocks where both estimators happen to be nearly noise-free are not held to float
+/// rounding, and a consistent but biased estimator may be allowed that relative bias.
 pub fn z_scores(a: &[(f64, f64)], b: &[(f64, f64)], rel_floor: f64) -> (f64, f64, f64) {
     let mut max_z: f64 = 0.0;
     let (mut sa, mut sb, mut va, mut vb) = (0.0, 0.0, 0.0, 0.0);
@@ -81,6 +82,7 @@ pub fn z_scores(a: &[(f64, f64)], b: &[(f64, f64)], rel_floor: f64) -> (f64, f64
         vb += eb * eb;
     }
     let n = a.len() as f64;
-    let z_mean = ((sa - sb) / n) / ((va + vb).sqrt() / n).max(1e-30);
+    let floor = rel_floor * sa.abs().max(sb.abs()) / n;
+    let z_mean = ((sa - sb) / n) / ((va + vb).sqrt() / n).hypot(floor).max(1e-30);
     (max_z, z_mean, sa / sb)
 }
