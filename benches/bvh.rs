@@ -71,6 +71,7 @@ fn triangle_soup() -> (Scene, Sensor) {
         emitter: None,
         flip_normals: false,
         name: "soup".into(),
+        media: Default::default(),
     }];
     let xml = r#"<scene version="3.0.0"><sensor type="perspective"><float name="fov" value="60"/>
         <transform name="to_world"><lookat origin="0, 0, -30" target="0, 0, 0" up="0, 1, 0"/></transform></sensor>

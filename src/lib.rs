@@ -19,6 +19,7 @@ pub mod image_io;
 pub mod integrator;
 pub mod light;
 pub mod math;
+pub mod medium;
 pub mod photon;
 pub mod render;
 pub mod resources;

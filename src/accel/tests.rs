@@ -20,6 +20,7 @@ fn random_scene(rng: &mut Pcg32) -> Vec<Shape> {
         emitter: None,
         flip_normals: false,
         name: "m".into(),
+        media: Default::default(),
     }];
     for _ in 0..20 {
         let c = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 10.0 - 5.0;
@@ -33,6 +34,7 @@ fn random_scene(rng: &mut Pcg32) -> Vec<Shape> {
             emitter: None,
             flip_normals: false,
             name: "s".into(),
+            media: Default::default(),
         });
     }
     for _ in 0..10 {
@@ -46,6 +48,7 @@ fn random_scene(rng: &mut Pcg32) -> Vec<Shape> {
             emitter: None,
             flip_normals: false,
             name: "d".into(),
+            media: Default::default(),
         });
     }
     shapes
@@ -97,6 +100,7 @@ fn empty_and_single_primitive_scenes() {
         emitter: None,
         flip_normals: false,
         name: "s".into(),
+        media: Default::default(),
     };
     let shapes = [s];
     let accel = Accel::build(&shapes);
@@ -113,8 +117,14 @@ fn empty_and_single_primitive_scenes() {
 fn degenerate_triangles_are_skipped() {
     let p = vec![Vec3::ZERO, Vec3::X, Vec3::X * 2.0, Vec3::ZERO, Vec3::X, Vec3::Y];
     let mesh = TriangleMesh::new(p, vec![], vec![], vec![[0, 1, 2], [3, 4, 5]], &Transform::IDENTITY, true).unwrap();
-    let s =
-        Shape { geometry: ShapeGeometry::Mesh(mesh), bsdf: 0, emitter: None, flip_normals: false, name: "m".into() };
+    let s = Shape {
+        geometry: ShapeGeometry::Mesh(mesh),
+        bsdf: 0,
+        emitter: None,
+        flip_normals: false,
+        name: "m".into(),
+        media: Default::default(),
+    };
     let shapes = [s];
     let accel = Accel::build(&shapes);
     assert_eq!(accel.primitive_count(), 1);
@@ -139,6 +149,7 @@ fn flat_axis_aligned_geometry() {
             emitter: None,
             flip_normals: false,
             name: "m".into(),
+            media: Default::default(),
         };
         let shapes = [s];
         let accel = Accel::build(&shapes);
@@ -167,8 +178,14 @@ fn pathological_inputs_stay_correct() {
         idx.push([b, b + 1, b + 2]);
     }
     let mesh = TriangleMesh::new(p, vec![], vec![], idx, &Transform::IDENTITY, true).unwrap();
-    let shapes =
-        [Shape { geometry: ShapeGeometry::Mesh(mesh), bsdf: 0, emitter: None, flip_normals: false, name: "m".into() }];
+    let shapes = [Shape {
+        geometry: ShapeGeometry::Mesh(mesh),
+        bsdf: 0,
+        emitter: None,
+        flip_normals: false,
+        name: "m".into(),
+        media: Default::default(),
+    }];
     let accel = Accel::build(&shapes);
     assert_eq!(accel.primitive_count(), 2120);
     let mut rng = Pcg32::new(3, 3);

@@ -35,6 +35,8 @@ pub struct Shape {
     pub flip_normals: bool,
     /// The shape's `id` or, without one, its plugin name: for messages.
     pub name: String,
+    /// The media inside and outside the shape.
+    pub media: crate::medium::MediumInterface,
 }
 
 impl Shape {

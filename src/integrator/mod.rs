@@ -2,7 +2,8 @@
 //!
 //! | plugin | entry point | what it is |
 //! |---|---|---|
-//! | `path` (also `direct`, `volpath` without media) | [`driver::render`] with [`PathTracer`] | unidirectional path tracing with next-event estimation and MIS: the reference every other estimator is checked against |
+//! | `path` (also `direct`) | [`driver::render`] with [`PathTracer`] | unidirectional path tracing with next-event estimation and MIS: the reference every other estimator is checked against |
+//! | `volpath`, `volpathmis` | [`driver::render`] with [`VolPathTracer`] | path tracing through participating media (delta and ratio tracking, spectral MIS): the reference for media |
 //! | `ptracer` | [`ptracer::render`] | light tracing: light paths connected to the lens, splatted onto the film |
 //! | `photonmapper` | [`photonmapper::render`] | Jensen's two-pass photon mapping with final gathering |
 //! | `sppm` | [`sppm::render`] | stochastic progressive photon mapping, which converges without tuning |
@@ -16,11 +17,14 @@
 pub mod continuation;
 pub mod driver;
 pub mod lighting;
+pub mod media;
+mod moment;
 mod params;
 pub mod path;
 pub mod photonmapper;
 pub mod ptracer;
 pub mod sppm;
+pub mod volpath;
 
 use std::time::Instant;
 
@@ -29,16 +33,21 @@ pub use path::{PathConfig, PathTracer};
 pub use photonmapper::{Aov, PhotonMapper, PhotonMapperConfig};
 pub use ptracer::ParticleTracerConfig;
 pub use sppm::SppmConfig;
+pub use volpath::{VolPathConfig, VolPathTracer};
 
 use crate::render::{RenderControl, RenderJob, RenderOutput, with_threads};
 use crate::scene::error::{SceneResult, SceneWarning};
 use crate::scene::{IntegratorDesc, Scene};
 use crate::sensor::Sensor;
+use driver::PixelEstimator;
 
 /// An integrator with its parameters (a closed set: Mitsuba's plugin name is the registry).
 #[derive(Clone, Debug)]
 pub enum Integrator {
     Path(PathTracer),
+    VolPath(VolPathTracer),
+    /// Mitsuba's `moment`: a per-sample integrator (path or volpath) with second-moment layers.
+    Moment(Box<Integrator>),
     ParticleTracer(ParticleTracerConfig),
     PhotonMapper(PhotonMapperConfig),
     Sppm(SppmConfig),
@@ -55,6 +64,8 @@ impl Integrator {
     pub fn name(&self) -> &'static str {
         match self {
             Integrator::Path(_) => "path",
+            Integrator::VolPath(_) => "volpath",
+            Integrator::Moment(_) => "moment",
             Integrator::ParticleTracer(_) => "ptracer",
             Integrator::PhotonMapper(_) => "photonmapper",
             Integrator::Sppm(_) => "sppm",
@@ -65,6 +76,11 @@ impl Integrator {
     pub fn layer_names(&self) -> Vec<&'static str> {
         match self {
             Integrator::PhotonMapper(c) => PhotonMapper::layer_names(c),
+            Integrator::Moment(inner) => match inner.as_ref() {
+                Integrator::Path(p) => moment::Moment(p).layer_names(),
+                Integrator::VolPath(p) => moment::Moment(p).layer_names(),
+                _ => vec!["rgb"],
+            },
             _ => vec!["rgb"],
         }
     }
@@ -72,7 +88,8 @@ impl Integrator {
     /// Memory the integrator's own data will need (photon maps), in bytes.
     pub fn memory_estimate(&self) -> u64 {
         match self {
-            Integrator::Path(_) | Integrator::ParticleTracer(_) => 0,
+            Integrator::Path(_) | Integrator::VolPath(_) | Integrator::ParticleTracer(_) => 0,
+            Integrator::Moment(inner) => inner.memory_estimate(),
             Integrator::PhotonMapper(c) => PhotonMapper::memory_estimate(c),
             Integrator::Sppm(c) => c.memory_estimate(),
         }
@@ -98,6 +115,15 @@ impl Integrator {
     pub fn render(&self, scene: &Scene, sensor: &Sensor, job: &RenderJob, control: &dyn RenderControl) -> RenderOutput {
         with_threads(job.threads, || match self {
             Integrator::Path(p) => driver::render(p, scene, sensor, job, control, Instant::now()),
+            Integrator::VolPath(p) => driver::render(p, scene, sensor, job, control, Instant::now()),
+            Integrator::Moment(inner) => match inner.as_ref() {
+                Integrator::Path(p) => driver::render(&moment::Moment(p), scene, sensor, job, control, Instant::now()),
+                Integrator::VolPath(p) => {
+                    driver::render(&moment::Moment(p), scene, sensor, job, control, Instant::now())
+                }
+                // the builder wraps nothing else
+                other => other.render(scene, sensor, job, control),
+            },
             Integrator::ParticleTracer(c) => ptracer::render(c, scene, sensor, job, control),
             Integrator::PhotonMapper(c) => photonmapper::render(c, scene, sensor, job, control),
             Integrator::Sppm(c) => sppm::render(c, scene, sensor, job, control),

@@ -2,7 +2,10 @@
 //! registry. Every parameter is checked here, with its position in the scene file or on the
 //! command line, so a misspelt or out-of-range value is an error wherever it was given.
 
-use super::{Integrator, ParticleTracerConfig, PathConfig, PathTracer, PhotonMapperConfig, SppmConfig};
+use super::{
+    Integrator, ParticleTracerConfig, PathConfig, PathTracer, PhotonMapperConfig, SppmConfig, VolPathConfig,
+    VolPathTracer,
+};
 use crate::photon::KernelFilter;
 use crate::scene::error::{ErrorKind, SceneError, SceneResult, SceneWarning};
 use crate::scene::nodes::ChildNode;
@@ -10,8 +13,7 @@ use crate::scene::props::Props;
 use crate::scene::{IntegratorDesc, from_command_line};
 
 /// The integrator plugins Caustica renders with.
-pub const SUPPORTED: &str =
-    "path, direct, volpath (surfaces only), volpathmis (surfaces only), ptracer, photonmapper, sppm";
+pub const SUPPORTED: &str = "path, direct, volpath, volpathmis, ptracer, photonmapper, sppm, moment";
 
 /// `max_depth` as Mitsuba takes it: −1 (unlimited) or at least 1.
 fn max_depth(p: &Props, default: i32) -> SceneResult<i32> {
@@ -26,11 +28,17 @@ fn max_depth(p: &Props, default: i32) -> SceneResult<i32> {
 /// Builds integrator `plugin` from `p`; `Ok(None)` for an unknown plugin.
 fn integrator_from_props(plugin: &str, p: &Props) -> SceneResult<Option<Integrator>> {
     Ok(Some(match plugin {
-        "path" | "volpath" | "volpathmis" => {
+        "path" => {
             let max_depth = max_depth(p, -1)?;
             let rr_depth = p.int_in("rr_depth", 5, 1..=i32::MAX as i64)? as i32;
             let hide_emitters = p.bool("hide_emitters", false)?;
             Integrator::Path(PathTracer { config: PathConfig { max_depth, rr_depth, hide_emitters } })
+        }
+        "volpath" | "volpathmis" => {
+            let max_depth = max_depth(p, -1)?;
+            let rr_depth = p.int_in("rr_depth", 5, 1..=i32::MAX as i64)? as i32;
+            let hide_emitters = p.bool("hide_emitters", false)?;
+            Integrator::VolPath(VolPathTracer { config: VolPathConfig { max_depth, rr_depth, hide_emitters } })
         }
         "direct" => {
             // direct illumination = paths of at most two segments
@@ -70,6 +78,9 @@ pub fn build(desc: &IntegratorDesc, lenient: bool) -> SceneResult<(Integrator, V
     let node = desc.node();
     let p = Props::new(node);
     let plugin = desc.plugin();
+    if plugin == "moment" {
+        return moment(desc, lenient);
+    }
     let integrator = integrator_from_props(plugin, &p)?.ok_or_else(|| {
         let msg = format!("integrator plugin '{plugin}' is not supported");
         let hint = format!("supported: {SUPPORTED}; choose one with --integrator");
@@ -99,6 +110,47 @@ pub fn build(desc: &IntegratorDesc, lenient: bool) -> SceneResult<(Integrator, V
         }
     }
     Ok((integrator, warnings))
+}
+
+/// Mitsuba's `moment`: one nested per-sample integrator.
+fn moment(desc: &IntegratorDesc, lenient: bool) -> SceneResult<(Integrator, Vec<SceneWarning>)> {
+    let node = desc.node();
+    let p = Props::new(node);
+    let mut warnings = Vec::new();
+    p.finish(lenient, &mut warnings)?;
+    let nested: Vec<&crate::scene::nodes::ObjectNode> = node
+        .children
+        .iter()
+        .filter_map(|c| match c {
+            ChildNode::Object(o) => Some(o),
+            _ => None,
+        })
+        .collect();
+    if nested.len() > 1 {
+        return Err(SceneError::at(
+            ErrorKind::Unsupported,
+            &nested[1].loc,
+            "moment wraps one integrator here; more than one is not supported",
+        ));
+    }
+    let Some(inner_desc) = desc.nested() else {
+        return Err(SceneError::at(ErrorKind::Missing, &node.loc, "moment needs a nested <integrator>"));
+    };
+    let (inner, w) = build(&inner_desc, lenient)?;
+    warnings.extend(w);
+    match inner {
+        Integrator::Path(_) | Integrator::VolPath(_) => Ok((Integrator::Moment(Box::new(inner)), warnings)),
+        other => {
+            warnings.push(SceneWarning {
+                message: format!(
+                    "moment: '{}' does not estimate pixel samples one at a time, so there is no second moment; rendering it without the moment layers",
+                    other.name()
+                ),
+                location: Some(inner_desc.node().plugin_loc.clone()),
+            });
+            Ok((other, warnings))
+        }
+    }
 }
 
 /// SPPM's parameters, with Mitsuba 0.6's names read as snake case (`photonCount`,

@@ -6,7 +6,7 @@ use crate::texture::{Bitmap, FilterType, Texture, WrapMode};
 use std::sync::Arc;
 
 fn shape(geometry: ShapeGeometry) -> Shape {
-    Shape { geometry, bsdf: 0, emitter: Some(0), flip_normals: false, name: "light".into() }
+    Shape { geometry, bsdf: 0, emitter: Some(0), flip_normals: false, name: "light".into(), media: Default::default() }
 }
 
 /// Mean of `sample_le` weights estimates the power.

@@ -21,6 +21,7 @@ use crate::bsdf::Bsdf;
 use crate::geometry::{Shape, SurfaceInteraction};
 use crate::light::{Emitter, SceneSphere};
 use crate::math::{Aabb, Distribution1D, Frame, Ray};
+use crate::medium::Medium;
 
 /// What light interacts with: geometry with its BVH, materials and emitters.
 pub struct Scene {
@@ -33,6 +34,12 @@ pub struct Scene {
     /// Indices of environment emitters (seen by escaping rays).
     environment: Vec<u32>,
     bounds: Aabb,
+    /// Participating media (see [`crate::medium`]); shapes name them as interior/exterior.
+    pub media: Vec<Medium>,
+    /// The medium around each emitter that is not on a shape (a point light in fog).
+    pub emitter_media: Vec<Option<u32>>,
+    /// Some shape has a `null` BSDF (shadow rays of volume integrators pass it).
+    null_surfaces: bool,
 }
 
 impl Scene {
@@ -55,7 +62,37 @@ impl Scene {
         let light_distribution = Distribution1D::new(&powers);
         let environment =
             emitters.iter().enumerate().filter(|(_, e)| e.is_environment()).map(|(i, _)| i as u32).collect();
-        Scene { shapes, bsdfs, emitters, accel, light_distribution, environment, bounds }
+        let emitter_media = vec![None; emitters.len()];
+        let null_surfaces = shapes.iter().any(|s| bsdfs.get(s.bsdf as usize).is_some_and(|b| b.is_null()));
+        Scene {
+            shapes,
+            bsdfs,
+            emitters,
+            accel,
+            light_distribution,
+            environment,
+            bounds,
+            media: Vec::new(),
+            emitter_media,
+            null_surfaces,
+        }
+    }
+
+    /// Gives the scene its media and the medium around each emitter.
+    pub fn set_media(&mut self, media: Vec<Medium>, emitter_media: Vec<Option<u32>>) {
+        self.media = media;
+        self.emitter_media = emitter_media;
+    }
+
+    /// True when some shape has a `null` BSDF.
+    pub fn has_null_surfaces(&self) -> bool {
+        self.null_surfaces
+    }
+
+    /// True when some shape bounds a medium that scatters or absorbs (volume integrators then
+    /// have work to do).
+    pub fn has_media(&self) -> bool {
+        self.media.iter().any(|m| !m.is_vacuum())
     }
 
     /// Bounds of all geometry.

@@ -20,6 +20,8 @@ pub struct Sensor {
     pub sampler: SamplerKind,
     /// The scene's sampler seed.
     pub seed: u64,
+    /// The medium the camera sits in (index into the scene's media).
+    pub medium: Option<u32>,
 }
 
 impl Sensor {

@@ -11,15 +11,17 @@ use crate::texture::{FilterType, WrapMode};
 
 pub(super) const SUPPORTED: &str = "area, point, spot, directional, constant, envmap";
 
-/// Builds an emitter; `shape` is the shape an area emitter is attached to. `None` only under
-/// `--lenient` for an unsupported plugin.
+/// Builds an emitter and the medium around it (lights not on a shape may name one); `shape`
+/// is the shape an area emitter is attached to. `None` only under `--lenient` for an
+/// unsupported plugin.
 pub(super) fn build_emitter<'n>(
     b: &mut Builder<'n>,
     o: &'n ObjectNode,
     shape: Option<u32>,
-) -> SceneResult<Option<Emitter>> {
+) -> SceneResult<Option<(Emitter, Option<u32>)>> {
     let p = Props::new(o);
     let children = b.children(o)?;
+    let medium = if shape.is_none() { b.surrounding_medium(&children)? } else { None };
     let em = SpectrumUse::Emission;
     if let Some((w, loc)) = p.float_opt("sampling_weight")? {
         if w != 1.0 {
@@ -113,5 +115,5 @@ pub(super) fn build_emitter<'n>(
     };
     b.finish_children(&children)?;
     b.finish_props(&p)?;
-    Ok(Some(e))
+    Ok(Some((e, medium)))
 }

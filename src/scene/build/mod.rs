@@ -4,6 +4,7 @@
 
 mod bsdfs;
 mod emitters;
+mod media;
 mod sensor;
 mod shapes;
 mod textures;
@@ -21,6 +22,7 @@ use super::{IntegratorDesc, Scene};
 use crate::bsdf::Bsdf;
 use crate::geometry::Shape;
 use crate::light::Emitter;
+use crate::medium::Medium;
 use crate::sensor::Sensor;
 use crate::texture::{Bitmap, Texture};
 
@@ -71,6 +73,7 @@ pub fn load_str(text: &str, path: &Path, opts: &LoadOptions) -> SceneResult<Load
 fn build(parsed: ParsedScene, opts: &LoadOptions) -> SceneResult<LoadedScene> {
     let nodes = parse_scene(&parsed.root)?;
     let mut b = Builder::new(opts, parsed.search_paths, parsed.warnings);
+    b.version = parsed.version;
     b.index_ids(&nodes)?;
     b.build_all(&nodes, &parsed.root.loc)
 }
@@ -102,6 +105,11 @@ impl<'n> Children<'n> {
                 *c
             })
             .collect()
+    }
+
+    /// The nested object in slot `slot`, not marked used.
+    pub fn peek_slot(&self, slot: &str) -> Option<Child<'n>> {
+        self.items.iter().find(|(c, _)| c.slot == Some(slot)).map(|(c, _)| *c)
     }
 
     /// The nested object in slot `slot`, marked used.
@@ -149,6 +157,12 @@ pub(crate) struct Builder<'n> {
     pub bsdfs: Vec<Bsdf>,
     pub shapes: Vec<Shape>,
     pub emitters: Vec<Emitter>,
+    /// The medium each emitter sits in (for lights that are not on a shape).
+    pub emitter_media: Vec<Option<u32>>,
+    pub media: Vec<Medium>,
+    medium_index: HashMap<String, u32>,
+    /// The scene file's format version (major, minor): Mitsuba 0.x scenes follow some older rules.
+    pub version: (u32, u32),
     default_bsdf: Option<u32>,
     default_emitter_bsdf: Option<u32>,
     /// Bytes of mesh data loaded so far (for the memory estimate).
@@ -170,6 +184,10 @@ impl<'n> Builder<'n> {
             bsdfs: Vec::new(),
             shapes: Vec::new(),
             emitters: Vec::new(),
+            emitter_media: Vec::new(),
+            media: Vec::new(),
+            medium_index: HashMap::new(),
+            version: (3, 0),
             default_bsdf: None,
             default_emitter_bsdf: None,
             mesh_bytes: 0,
@@ -284,6 +302,42 @@ impl<'n> Builder<'n> {
         Ok(i)
     }
 
+    /// The medium index for a nested or referenced `<medium>` (shared by id).
+    pub fn medium_index(&mut self, child: Child<'n>) -> SceneResult<u32> {
+        if child.node.class != ObjectClass::Medium {
+            return Err(SceneError::at(
+                ErrorKind::InvalidValue,
+                child.loc,
+                format!("expected a <medium> here, not a <{}>", child.node.class.tag()),
+            ));
+        }
+        if let Some(id) = &child.node.id {
+            if let Some(&i) = self.medium_index.get(id) {
+                return Ok(i);
+            }
+        }
+        let m = media::build_medium(self, child.node)?;
+        let i = self.media.len() as u32;
+        self.media.push(m);
+        if let Some(id) = &child.node.id {
+            self.medium_index.insert(id.clone(), i);
+        }
+        Ok(i)
+    }
+
+    /// The one unnamed medium nested in (or referenced by) an object: a sensor's or an
+    /// emitter's surroundings.
+    pub fn surrounding_medium(&mut self, children: &Children<'n>) -> SceneResult<Option<u32>> {
+        let media = children.take_class(ObjectClass::Medium);
+        match media.as_slice() {
+            [] => Ok(None),
+            [c] => Ok(Some(self.medium_index(*c)?)),
+            [_, second, ..] => {
+                Err(SceneError::at(ErrorKind::InvalidValue, second.loc, "only one medium can surround it"))
+            }
+        }
+    }
+
     /// A BSDF value (built once per id).
     pub fn bsdf_value(&mut self, node: &'n ObjectNode) -> SceneResult<Bsdf> {
         if let Some(id) = &node.id {
@@ -325,6 +379,15 @@ impl<'n> Builder<'n> {
         })
     }
 
+    /// A `null` BSDF (for boundaries of media that have none).
+    pub fn null_bsdf(&mut self) -> u32 {
+        if let Some(i) = self.bsdfs.iter().position(|b| matches!(b, Bsdf::Null)) {
+            return i as u32;
+        }
+        self.bsdfs.push(Bsdf::Null);
+        (self.bsdfs.len() - 1) as u32
+    }
+
     fn build_all(mut self, nodes: &'n [ChildNode], root_loc: &SourceLocation) -> SceneResult<LoadedScene> {
         let mut sensor: Option<Sensor> = None;
         let mut integrator: Option<&'n ObjectNode> = None;
@@ -357,8 +420,10 @@ impl<'n> Builder<'n> {
                             )
                             .with_hint("nest it inside a <shape>, or give it an id and <ref> it from one"));
                         }
-                    } else if let Some(e) = emitters::build_emitter(&mut self, o, None)? {
+                    } else if let Some((e, medium)) = emitters::build_emitter(&mut self, o, None)? {
                         self.emitters.push(e);
+                        self.emitter_media.resize(self.emitters.len() - 1, None);
+                        self.emitter_media.push(medium);
                     }
                 }
                 ObjectClass::Sensor => {
@@ -382,13 +447,20 @@ impl<'n> Builder<'n> {
                         format!("<{}> belongs inside a <sensor>", o.class.tag()),
                     ));
                 }
-                ObjectClass::Medium | ObjectClass::Phase | ObjectClass::Volume => {
-                    let msg = format!("participating media (<{}>) are not supported yet", o.class.tag());
-                    if self.opts.lenient {
-                        self.warn(Some(&o.loc), format!("{msg}; ignored (--lenient)"));
+                ObjectClass::Medium => {
+                    if o.id.is_some() {
+                        let c = Child { node: o, slot: None, loc: &o.loc };
+                        let _ = self.medium_index(c)?;
                     } else {
-                        return Err(SceneError::at(ErrorKind::Unsupported, &o.loc, msg)
-                            .with_hint("pass --lenient to render without the medium"));
+                        self.warn(Some(&o.loc), "a top-level <medium> without an id cannot be used by any shape");
+                    }
+                }
+                ObjectClass::Phase | ObjectClass::Volume => {
+                    if o.id.is_none() {
+                        self.warn(
+                            Some(&o.loc),
+                            format!("a top-level <{}> without an id cannot be used", o.class.tag()),
+                        );
                     }
                 }
             }
@@ -436,7 +508,10 @@ impl<'n> Builder<'n> {
             }
         }
         let warnings = std::mem::take(&mut self.warnings);
-        let scene = Scene::new(self.shapes, self.bsdfs, self.emitters);
+        let mut scene = Scene::new(self.shapes, self.bsdfs, self.emitters);
+        let mut emitter_media = self.emitter_media;
+        emitter_media.resize(scene.emitters.len(), None);
+        scene.set_media(self.media, emitter_media);
         Ok(LoadedScene { scene, sensor, integrator, warnings })
     }
 }

@@ -134,6 +134,7 @@ pub(super) fn build_sensor<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneR
             .then_some("use a perspective camera far away with a narrow field of view");
         b.unsupported(o, SUPPORTED_SENSORS, hint)?;
     }
+    let medium = b.surrounding_medium(&children)?;
     let films = children.take_class(ObjectClass::Film);
     let film = match films.as_slice() {
         [] => FilmSettings { width: 768, height: 576, filter: Filter::Gaussian { stddev: 0.5 } },
@@ -223,5 +224,5 @@ pub(super) fn build_sensor<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneR
     let _ = p.float("shutter_close", 0.0)?;
     b.finish_children(&children)?;
     b.finish_props(&p)?;
-    Ok(Sensor { camera, filter: film.filter, spp, sampler: kind, seed })
+    Ok(Sensor { camera, filter: film.filter, spp, sampler: kind, seed, medium })
 }

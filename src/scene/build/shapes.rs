@@ -3,6 +3,7 @@
 use super::{Builder, emitters};
 use crate::geometry::{Disk, Shape, ShapeGeometry, Sphere, TriangleMesh, obj, ply};
 use crate::math::{Mat3, Mat4, Vec3};
+use crate::medium::MediumInterface;
 use crate::scene::error::{ErrorKind, SceneError, SceneResult};
 use crate::scene::nodes::{ObjectClass, ObjectNode};
 use crate::scene::props::Props;
@@ -102,8 +103,13 @@ pub(super) fn build_shape<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRe
         return Err(SceneError::at(ErrorKind::InvalidValue, bsdfs[1].loc, "a shape can have only one BSDF"));
     }
     let ems = children.take_class(ObjectClass::Emitter);
+    // Mitsuba 0.x: a shape with media but no BSDF is an index-matched boundary
+    let legacy_boundary = b.version.0 < 2
+        && bsdfs.is_empty()
+        && (children.peek_slot("interior").is_some() || children.peek_slot("exterior").is_some());
     let bsdf = match bsdfs.first() {
         Some(c) => b.bsdf_index(*c)?,
+        None if legacy_boundary => b.null_bsdf(),
         None => b.default_bsdf(!ems.is_empty()),
     };
     if ems.len() > 1 {
@@ -118,24 +124,27 @@ pub(super) fn build_shape<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRe
                 format!("only 'area' emitters can be attached to a shape, not '{}'", c.node.plugin),
             ));
         }
-        if let Some(e) = emitters::build_emitter(b, c.node, Some(shape_index))? {
+        if let Some((e, _)) = emitters::build_emitter(b, c.node, Some(shape_index))? {
             emitter = Some(b.emitters.len() as u32);
             b.emitters.push(e);
         }
     }
-    for m in children.take_class(ObjectClass::Medium) {
-        let msg = "participating media (interior/exterior) are not supported yet";
-        if b.opts.lenient {
-            b.warn(Some(m.loc), format!("{msg}; ignored (--lenient)"));
-        } else {
-            return Err(SceneError::at(ErrorKind::Unsupported, m.loc, msg)
-                .with_hint("pass --lenient to render without the medium"));
-        }
+    let interior = children.take_slot("interior").map(|c| b.medium_index(c)).transpose()?;
+    let exterior = children.take_slot("exterior").map(|c| b.medium_index(c)).transpose()?;
+    if let Some(m) =
+        children.take_class(ObjectClass::Medium).into_iter().find(|c| !matches!(c.slot, Some("interior" | "exterior")))
+    {
+        return Err(SceneError::at(
+            ErrorKind::InvalidValue,
+            m.loc,
+            "a shape's medium must be named 'interior' or 'exterior'",
+        ));
     }
+    let media = MediumInterface { interior, exterior, is_transition: interior.is_some() || exterior.is_some() };
     b.finish_children(&children)?;
     b.finish_props(&p)?;
     let name = o.id.clone().unwrap_or_else(|| o.plugin.clone());
-    let shape = Shape { geometry, bsdf, emitter, flip_normals, name };
+    let shape = Shape { geometry, bsdf, emitter, flip_normals, name, media };
     if shape.area() == 0.0 {
         b.warn(Some(&o.loc), format!("shape '{}' has no area and cannot be seen", shape.name));
     }

@@ -1,0 +1,140 @@
+//! Free-flight sampling and transmittance in one medium, in the null-scattering form (pbrt-v4's
+//! `SampleT_maj`): tentative collisions at the hero channel's majorant rate.
+//!
+//! Cost: O(optical depth of the majorant) collisions per call, plus one piece per majorant
+//! segment crossed.
+
+use super::{Medium, MediumProperties};
+use crate::math::{Ray, Rgb, Vec3};
+use crate::sampler::Sampler;
+
+/// A tentative collision, as [`sample_t_maj`] hands it to its caller.
+#[derive(Clone, Copy, Debug)]
+pub struct Collision {
+    /// Ray parameter and point.
+    pub t: f32,
+    pub p: Vec3,
+    pub props: MediumProperties,
+    /// The majorant there.
+    pub sigma_maj: Rgb,
+    /// Majorant transmittance since the previous collision (or the start).
+    pub t_maj: Rgb,
+}
+
+/// `exp(−σ·d)` per channel, 1 where σ is 0 (also for an infinite `d`).
+#[inline]
+pub fn exp_attenuation(sigma: Rgb, d: f32) -> Rgb {
+    sigma.map(|s| if s > 0.0 { (-s * d).exp() } else { 1.0 })
+}
+
+/// Walks `ray` over `[0, t_max]` in `medium`, drawing tentative collisions with the majorant of
+/// channel `hero`; calls `f` at each one, in order, until it returns false. Returns the
+/// majorant transmittance from the last collision to `t_max` (white when `f` stopped the
+/// walk). The first distance uses `u`, later ones draw from `sampler`, which `f` is handed
+/// too.
+#[inline]
+pub fn sample_t_maj(
+    medium: &Medium,
+    ray: &Ray,
+    t_max: f32,
+    u: f32,
+    sampler: &mut Sampler,
+    hero: usize,
+    mut f: impl FnMut(&Collision, &mut Sampler) -> bool,
+) -> Rgb {
+    let mut u = u;
+    let mut t_maj = Rgb::WHITE;
+    let mut stopped = false;
+    medium.for_each_segment(ray, t_max, |t0, t1, sigma_maj| {
+        let s = sigma_maj[hero];
+        if !(s > 0.0) {
+            t_maj *= exp_attenuation(sigma_maj, t1 - t0);
+            return true;
+        }
+        let mut t = t0;
+        loop {
+            let step = -(1.0 - u).max(f32::MIN_POSITIVE).ln() / s;
+            u = sampler.next_1d();
+            if !(t + step < t1) {
+                t_maj *= exp_attenuation(sigma_maj, t1 - t);
+                return true;
+            }
+            t += step;
+            t_maj *= exp_attenuation(sigma_maj, step);
+            let p = ray.at(t);
+            let c = Collision { t, p, props: medium.properties(p), sigma_maj, t_maj };
+            if !f(&c, sampler) {
+                stopped = true;
+                return false;
+            }
+            t_maj = Rgb::WHITE;
+        }
+    });
+    if stopped { Rgb::WHITE } else { t_maj }
+}
+
+/// The running weights of a shadow ray under spectral MIS: the transmittance estimate and the
+/// ratios of unidirectional (`r_u`) and light-sampling (`r_l`) path densities to the hero's.
+#[derive(Clone, Copy, Debug)]
+pub struct ShadowWeights {
+    pub t_ray: Rgb,
+    pub r_u: Rgb,
+    pub r_l: Rgb,
+}
+
+impl ShadowWeights {
+    /// Weights of a path whose densities so far are `r_u`, `r_l`, before any transmittance.
+    pub fn new(r_u: Rgb, r_l: Rgb) -> ShadowWeights {
+        ShadowWeights { t_ray: Rgb::WHITE, r_u, r_l }
+    }
+}
+
+/// Ratio-tracking transmittance along one medium's span with spectral MIS (pbrt-v4's shadow
+/// rays): multiplies `t_ray` by the estimate and `r_u`, `r_l` by the ratios of the path
+/// densities of unidirectional and light sampling to the hero channel's. Russian roulette
+/// ends estimates that have become small. Returns false when the transmittance is zero.
+#[inline]
+pub fn ratio_tracking(
+    medium: &Medium,
+    ray: &Ray,
+    t_max: f32,
+    sampler: &mut Sampler,
+    hero: usize,
+    w: &mut ShadowWeights,
+) -> bool {
+    let ShadowWeights { t_ray, r_u, r_l } = w;
+    let u = sampler.next_1d();
+    let t_maj = sample_t_maj(medium, ray, t_max, u, sampler, hero, |c, sampler| {
+        let sigma_n = (c.sigma_maj - c.props.sigma_t()).max(0.0);
+        let pdf = c.t_maj[hero] * c.sigma_maj[hero];
+        if !(pdf > 0.0) {
+            *t_ray = Rgb::BLACK;
+            return false;
+        }
+        *t_ray *= c.t_maj * sigma_n / pdf;
+        *r_l *= c.t_maj * c.sigma_maj / pdf;
+        *r_u *= c.t_maj * sigma_n / pdf;
+        let tr = *t_ray / (*r_l + *r_u).mean();
+        if tr.max_channel() < 0.05 {
+            let q = 0.75;
+            if sampler.next_1d() < q {
+                *t_ray = Rgb::BLACK;
+            } else {
+                *t_ray /= 1.0 - q;
+            }
+        }
+        !t_ray.is_black()
+    });
+    if t_ray.is_black() {
+        return false;
+    }
+    let h = t_maj[hero];
+    if !(h > 0.0) {
+        *t_ray = Rgb::BLACK;
+        return false;
+    }
+    *t_ray *= t_maj / h;
+    *r_l *= t_maj / h;
+    *r_u *= t_maj / h;
+    t_ray.is_finite() && !t_ray.is_black()
+}

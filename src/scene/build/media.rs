@@ -1,0 +1,285 @@
+//! Medium, phase-function and volume plugins: `homogeneous`, `heterogeneous`; `isotropic`,
+//! `hg`; `constvolume`, `gridvolume`. Mitsuba 3's parameter names, and Mitsuba 0.5/0.6's
+//! (`sigmaA`/`sigmaS`, or `sigmaT` with `albedo`, `material` presets, `density`, `method`; read,
+//! like all 0.x names, in snake case),
+//! which most published media scenes carry.
+
+use std::sync::Arc;
+
+use super::{Builder, Child};
+use crate::math::Rgb;
+use crate::medium::{GridVolume, Medium, PhaseFunction, Volume, VolumeGrid};
+use crate::scene::error::{ErrorKind, SceneError, SceneResult};
+use crate::scene::nodes::{ObjectClass, ObjectNode};
+use crate::scene::props::Props;
+use crate::scene::spectrum::SpectrumUse;
+
+pub(super) const SUPPORTED_MEDIA: &str = "homogeneous, heterogeneous";
+pub(super) const SUPPORTED_PHASES: &str = "isotropic, hg";
+pub(super) const SUPPORTED_VOLUMES: &str = "constvolume, gridvolume";
+
+/// Largest grid accepted, in values.
+const MAX_VOXEL_VALUES: u64 = 1 << 30;
+
+/// Jensen et al. 2001's measured media (reduced scattering and absorption, per mm), which
+/// Mitsuba 0.6's `material` names: `(name, σs′, σa)`.
+const MEASURED: [(&str, [f32; 3], [f32; 3]); 12] = [
+    ("apple", [2.29, 2.39, 1.97], [0.0030, 0.0034, 0.046]),
+    ("chicken1", [0.15, 0.21, 0.38], [0.015, 0.077, 0.19]),
+    ("chicken2", [0.19, 0.25, 0.32], [0.018, 0.088, 0.20]),
+    ("cream", [7.38, 5.47, 3.15], [0.0002, 0.0028, 0.0163]),
+    ("ketchup", [0.18, 0.07, 0.03], [0.061, 0.97, 1.45]),
+    ("marble", [2.19, 2.62, 3.00], [0.0021, 0.0041, 0.0071]),
+    ("potato", [0.68, 0.70, 0.55], [0.0024, 0.0090, 0.12]),
+    ("skimmilk", [0.70, 1.22, 1.90], [0.0014, 0.0025, 0.0142]),
+    ("skin1", [0.74, 0.88, 1.01], [0.032, 0.17, 0.48]),
+    ("skin2", [1.09, 1.59, 1.79], [0.013, 0.070, 0.145]),
+    ("spectralon", [11.6, 20.4, 14.9], [0.0, 0.0, 0.0]),
+    ("wholemilk", [2.55, 3.21, 3.77], [0.0011, 0.0024, 0.014]),
+];
+
+/// Builds a `<medium>`.
+pub(super) fn build_medium<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneResult<Medium> {
+    let p = Props::new(o);
+    let children = b.children(o)?;
+    let legacy = b.version.0 < 2;
+    let phase = match children.take_class(ObjectClass::Phase).as_slice() {
+        [] => PhaseFunction::Isotropic,
+        [c] => build_phase(b, c.node)?,
+        [_, second, ..] => {
+            return Err(SceneError::at(
+                ErrorKind::InvalidValue,
+                second.loc,
+                "a medium can have only one phase function",
+            ));
+        }
+    };
+    let _ = p.bool("sample_emitters", true)?;
+    // Mitsuba 0.6: integration method and step size of its heterogeneous medium (delta tracking
+    // here whatever the choice)
+    let _ = p.choice("method", "woodcock", &["woodcock", "simpson"])?;
+    let _ = p.float_opt("step_size")?;
+    let scale = p.float_checked("scale", 1.0, "non-negative", |v| v >= 0.0)?;
+    let density_multiplier = p.float_checked("density_multiplier", 1.0, "non-negative", |v| v >= 0.0)?;
+    let scale = scale * density_multiplier;
+    let unb = SpectrumUse::Unbounded;
+    let medium = match o.plugin.as_str() {
+        "homogeneous" => {
+            let (sigma_t, albedo) = if let Some((name, loc)) = p.string_opt("material")? {
+                let key: String = name.chars().filter(|c| !c.is_whitespace()).collect::<String>().to_lowercase();
+                let Some((_, ss, sa)) = MEASURED.iter().find(|(n, _, _)| *n == key) else {
+                    let names: Vec<&str> = MEASURED.iter().map(|(n, _, _)| *n).collect();
+                    return Err(SceneError::at(
+                        ErrorKind::Unsupported,
+                        loc,
+                        format!("medium material preset '{name}' is not known"),
+                    )
+                    .with_hint(format!("known presets (Jensen et al. 2001, per mm): {}", names.join(", "))));
+                };
+                from_absorption_scattering(Rgb::from_array(*sa), Rgb::from_array(*ss))
+            } else if p.has("sigma_a") || p.has("sigma_s") {
+                let sa = p.color("sigma_a", Rgb::splat(0.0), unb)?;
+                let ss = p.color("sigma_s", Rgb::splat(0.0), unb)?;
+                from_absorption_scattering(sa, ss)
+            } else {
+                let t = constant_volume(b, &p, &children, &["sigma_t"], Rgb::WHITE)?;
+                let a = constant_volume(b, &p, &children, &["albedo"], Rgb::splat(0.75))?;
+                (t, a)
+            };
+            check_albedo(&p, albedo)?;
+            Medium::homogeneous(sigma_t * scale, albedo, phase)
+        }
+        "heterogeneous" => {
+            let sigma_t = if legacy || p.has("density") || children.peek_slot("density").is_some() {
+                volume_param(b, &p, &children, &["density"], Rgb::WHITE)?
+            } else {
+                volume_param(b, &p, &children, &["sigma_t"], Rgb::WHITE)?
+            };
+            let albedo = volume_param(b, &p, &children, &["albedo"], Rgb::splat(0.75))?;
+            if let Volume::Constant(a) = &albedo {
+                check_albedo(&p, *a)?;
+            }
+            let _ = p.bool("has_spectral_extinction", true)?;
+            if let Some(c) = children.take_slot("orientation") {
+                return Err(SceneError::at(
+                    ErrorKind::Unsupported,
+                    c.loc,
+                    "anisotropic media (an 'orientation' volume) are not supported",
+                ));
+            }
+            Medium::heterogeneous(sigma_t, albedo, scale, phase)
+        }
+        _ => {
+            return Err(SceneError::at(
+                ErrorKind::Unsupported,
+                &o.plugin_loc,
+                format!("medium plugin '{}' is not supported", o.plugin),
+            )
+            .with_hint(format!("supported medium plugins: {SUPPORTED_MEDIA}")));
+        }
+    };
+    b.finish_children(&children)?;
+    b.finish_props(&p)?;
+    Ok(medium)
+}
+
+/// `(σ_t, albedo)` from absorption and scattering coefficients.
+fn from_absorption_scattering(sa: Rgb, ss: Rgb) -> (Rgb, Rgb) {
+    let t = sa + ss;
+    let albedo = Rgb::new(ratio(ss.r, t.r), ratio(ss.g, t.g), ratio(ss.b, t.b));
+    (t, albedo)
+}
+
+#[inline]
+fn ratio(a: f32, b: f32) -> f32 {
+    if b > 0.0 { (a / b).clamp(0.0, 1.0) } else { 0.0 }
+}
+
+fn check_albedo(p: &Props, albedo: Rgb) -> SceneResult<()> {
+    if albedo.max_channel() > 1.0 {
+        let loc = p.get("albedo").map(|n| n.value_loc.clone()).unwrap_or_else(|| p.loc().clone());
+        return Err(SceneError::at(
+            ErrorKind::InvalidValue,
+            &loc,
+            format!("a medium's albedo must lie in [0, 1], but is {albedo:?}"),
+        ));
+    }
+    Ok(())
+}
+
+/// A constant colour for one of `names`: a property, or a nested (or referenced)
+/// `constvolume`.
+fn constant_volume<'n>(
+    b: &mut Builder<'n>,
+    p: &Props,
+    children: &super::Children<'n>,
+    names: &[&'static str],
+    default: Rgb,
+) -> SceneResult<Rgb> {
+    match volume_param(b, p, children, names, default)? {
+        Volume::Constant(c) => Ok(c),
+        Volume::Grid(_) => {
+            let c = names.iter().find_map(|n| children.peek_slot(n));
+            let loc = c.map(|c| c.loc.clone()).unwrap_or_else(|| p.loc().clone());
+            Err(SceneError::at(
+                ErrorKind::InvalidValue,
+                &loc,
+                format!(
+                    "a homogeneous medium's '{}' must be a constant; use a heterogeneous medium for grids",
+                    names[0]
+                ),
+            ))
+        }
+    }
+}
+
+/// A volume-valued parameter under one of `names`: a colour property, or a nested or
+/// referenced `<volume>`.
+fn volume_param<'n>(
+    b: &mut Builder<'n>,
+    p: &Props,
+    children: &super::Children<'n>,
+    names: &[&'static str],
+    default: Rgb,
+) -> SceneResult<Volume> {
+    for &name in names {
+        if p.has(name) {
+            return Ok(Volume::Constant(p.color(name, default, SpectrumUse::Unbounded)?));
+        }
+        if let Some(c) = children.take_slot(name) {
+            if c.node.class != ObjectClass::Volume {
+                return Err(SceneError::at(
+                    ErrorKind::InvalidValue,
+                    c.loc,
+                    format!("'{name}' must be a colour or a <volume>, not a <{}>", c.node.class.tag()),
+                ));
+            }
+            return build_volume(b, c);
+        }
+    }
+    Ok(Volume::Constant(default))
+}
+
+/// Builds a `<volume>` (`constvolume`, `gridvolume`).
+fn build_volume<'n>(b: &mut Builder<'n>, c: Child<'n>) -> SceneResult<Volume> {
+    let o = c.node;
+    let p = Props::new(o);
+    let legacy = b.version.0 < 2;
+    let v = match o.plugin.as_str() {
+        "constvolume" => {
+            let v = p.color("value", Rgb::WHITE, SpectrumUse::Unbounded)?;
+            let _ = p.transform_opt("to_world")?;
+            Volume::Constant(v)
+        }
+        "gridvolume" => {
+            let (name, loc) = p
+                .string_opt("filename")?
+                .ok_or_else(|| SceneError::at(ErrorKind::Missing, &o.loc, "a gridvolume needs a 'filename'"))?;
+            let path = b.resolve(o, name, loc)?;
+            let size = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
+            if size > 48 + 4 * MAX_VOXEL_VALUES {
+                return Err(SceneError::at(
+                    ErrorKind::Scene,
+                    loc,
+                    format!("volume '{name}' is too large ({size} bytes)"),
+                ));
+            }
+            let bytes = std::fs::read(&path)
+                .map_err(|e| SceneError::at(ErrorKind::Io, loc, format!("cannot read '{}': {e}", path.display())))?;
+            let grid = VolumeGrid::parse(&bytes)
+                .map_err(|m| SceneError::at(ErrorKind::InvalidValue, loc, format!("'{}': {m}", path.display())))?;
+            let to_world = p.transform("to_world")?;
+            // Mitsuba 0.6 always placed a grid by the box in its file
+            let use_grid_bbox = p.bool("use_grid_bbox", legacy)?;
+            let _ = p.choice("filter_type", "trilinear", &["trilinear"])?;
+            let _ = p.choice("wrap_mode", "clamp", &["clamp"])?;
+            let _ = p.bool("raw", false)?;
+            let _ = p.bool("accel", true)?;
+            let _ = p.bool("send_data", false)?;
+            let gv = GridVolume::new(Arc::new(grid), &to_world, use_grid_bbox).ok_or_else(|| {
+                SceneError::at(
+                    ErrorKind::InvalidValue,
+                    &o.loc,
+                    "the grid's placement collapses it (a zero-size box or a singular to_world)",
+                )
+            })?;
+            b.mesh_bytes += gv.grid.memory() as u64;
+            Volume::Grid(gv)
+        }
+        _ => {
+            return Err(SceneError::at(
+                ErrorKind::Unsupported,
+                &o.plugin_loc,
+                format!("volume plugin '{}' is not supported", o.plugin),
+            )
+            .with_hint(format!("supported volume plugins: {SUPPORTED_VOLUMES}")));
+        }
+    };
+    let children = b.children(o)?;
+    b.finish_children(&children)?;
+    b.finish_props(&p)?;
+    Ok(v)
+}
+
+/// Builds a `<phase>`.
+fn build_phase<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneResult<PhaseFunction> {
+    let p = Props::new(o);
+    let ph = match o.plugin.as_str() {
+        "isotropic" => PhaseFunction::Isotropic,
+        "hg" => {
+            PhaseFunction::HenyeyGreenstein { g: p.float_checked("g", 0.8, "in (−1, 1)", |g| g > -1.0 && g < 1.0)? }
+        }
+        _ => {
+            return Err(SceneError::at(
+                ErrorKind::Unsupported,
+                &o.plugin_loc,
+                format!("phase plugin '{}' is not supported", o.plugin),
+            )
+            .with_hint(format!("supported phase plugins: {SUPPORTED_PHASES}")));
+        }
+    };
+    let children = b.children(o)?;
+    b.finish_children(&children)?;
+    b.finish_props(&p)?;
+    Ok(ph)
+}
