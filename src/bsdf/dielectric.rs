@@ -59,14 +59,26 @@ pub struct ThinDielectric {
 }
 
 impl ThinDielectric {
+    /// Reflectance of the sheet with its internal reflections summed, at `|cos θ|`.
+    #[inline]
+    fn sheet_reflectance(&self, cos: f32) -> f32 {
+        let (mut r, ..) = fresnel_dielectric(cos, self.eta);
+        if r < 1.0 {
+            r += (1.0 - r) * (1.0 - r) * r / (1.0 - r * r);
+        }
+        r
+    }
+
+    /// The weight of light passing straight through (Mitsuba's `eval_null_transmission`).
+    pub(super) fn null_transmission(&self, uv: Vec2, wi: Vec3) -> Rgb {
+        self.specular_transmittance.eval(uv) * (1.0 - self.sheet_reflectance(wi.z.abs()))
+    }
+
     pub(super) fn sample(&self, uv: Vec2, wi: Vec3, u1: f32, _u2: Vec2, _mode: TransportMode) -> Option<BsdfSample> {
         if wi.z == 0.0 {
             return None;
         }
-        let (mut r, ..) = fresnel_dielectric(wi.z.abs(), self.eta);
-        if r < 1.0 {
-            r += (1.0 - r) * (1.0 - r) * r / (1.0 - r * r);
-        }
+        let r = self.sheet_reflectance(wi.z.abs());
         if u1 < r {
             Some(BsdfSample {
                 wo: reflect_local(wi),

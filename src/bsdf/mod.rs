@@ -204,6 +204,34 @@ impl Bsdf {
     pub fn is_null(&self) -> bool {
         matches!(self, Bsdf::Null)
     }
+
+    /// The weight with which light passes straight through (Mitsuba's null component): one for
+    /// `null`, the sheet's transmission for `thindielectric`, zero for the rest. Volume
+    /// integrators let shadow rays through such surfaces and do not count the crossing as a
+    /// bounce. Cost: O(1).
+    pub fn null_transmission(&self, uv: Vec2, wi: Vec3) -> Rgb {
+        match self {
+            Bsdf::Null => Rgb::WHITE,
+            Bsdf::ThinDielectric(b) => b.null_transmission(uv, wi),
+            _ => Rgb::BLACK,
+        }
+    }
+
+    /// True when `bs`, sampled for `wi`, went straight through a null component (see
+    /// [`Bsdf::null_transmission`]).
+    #[inline]
+    pub fn is_null_sample(&self, wi: Vec3, bs: &BsdfSample) -> bool {
+        match self {
+            Bsdf::Null => true,
+            Bsdf::ThinDielectric(_) => bs.delta && bs.wo == -wi,
+            _ => false,
+        }
+    }
+
+    /// True when some component passes light straight through.
+    pub fn has_null_component(&self) -> bool {
+        matches!(self, Bsdf::Null | Bsdf::ThinDielectric(_))
+    }
 }
 
 #[cfg(test)]

@@ -34,7 +34,9 @@ pub fn incoming_medium(scene: &Scene, si: &SurfaceInteraction, current: Option<u
 
 /// Transmittance estimate of a shadow ray and its path-density ratios (`(T, r_u, r_l)`, all
 /// starting at one), or `None` when an opaque surface blocks it. `ray` starts in `medium` and
-/// runs to `ray.t_max`; null surfaces are crossed (changing the medium where they bound one).
+/// runs to `ray.t_max`; null surfaces are crossed (changing the medium where they bound one),
+/// and with `through_sheets` so are thin dielectrics, weighted by their straight-through
+/// transmission (Mitsuba's volpath: those are its null components too).
 /// Cost: one ray cast per surface crossed, plus ratio tracking in each medium.
 pub fn shadow_transmittance(
     scene: &Scene,
@@ -42,6 +44,7 @@ pub fn shadow_transmittance(
     mut medium_id: Option<u32>,
     sampler: &mut Sampler,
     hero: usize,
+    through_sheets: bool,
 ) -> Option<ShadowWeights> {
     let mut w = ShadowWeights::new(Rgb::WHITE, Rgb::WHITE);
     if scene.media.is_empty() && !scene.has_null_surfaces() {
@@ -50,8 +53,15 @@ pub fn shadow_transmittance(
     for _ in 0..MAX_CROSSINGS {
         let hit = scene.intersect(&ray);
         if let Some(h) = &hit {
-            if !scene.bsdf(h).is_null() {
-                return None;
+            let bsdf = scene.bsdf(h);
+            if !bsdf.is_null() {
+                if !(through_sheets && bsdf.has_null_component()) {
+                    return None;
+                }
+                w.t_ray *= bsdf.null_transmission(h.uv, h.wi_local());
+                if w.t_ray.is_black() {
+                    return None;
+                }
             }
         }
         if let Some(m) = medium(scene, medium_id) {
@@ -63,11 +73,18 @@ pub fn shadow_transmittance(
         let Some(h) = hit else { return Some(w) };
         medium_id = next_medium(scene, &h, ray.d, medium_id);
         let o = offset_ray_origin(h.p, h.ng, ray.d);
-        let left = ray.t_max - h.t;
-        if !(left > 0.0) {
+        if !ray.t_max.is_finite() {
+            ray = Ray::new(o, ray.d);
+            continue;
+        }
+        // aimed again at the end point: the offset moved the origin off the old line, and a
+        // sheared ray could hit the light's own surface just before its sampled point
+        let to_end = ray.at(ray.t_max) - o;
+        let left = to_end.length();
+        if !(left > 0.0) || to_end.dot(ray.d) <= 0.0 {
             return Some(w);
         }
-        ray = Ray::bounded(o, ray.d, 0.0, left);
+        ray = Ray::bounded(o, to_end / left, 0.0, left * (1.0 - 1e-4));
     }
     None
 }

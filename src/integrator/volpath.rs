@@ -194,11 +194,9 @@ impl VolPathTracer {
                 ray = Ray::new(offset_ray_origin(si.p, si.ng, ray.d), ray.d);
                 continue;
             }
-            if !limit.allows(depth + 2) {
-                return l;
-            }
             let smooth = bsdf.lobes().has_smooth();
-            if smooth {
+            let bounce_allowed = limit.allows(depth + 2);
+            if smooth && bounce_allowed {
                 l += beta * self.light_at_surface(scene, &si, medium_id, r_u, hero, ctx);
             }
             let wi = si.wi_local();
@@ -208,6 +206,21 @@ impl VolPathTracer {
                 return l;
             };
             let wo = si.sh.to_world(bs.wo);
+            if bsdf.is_null_sample(wi, &bs) {
+                // straight through a thin sheet: like a null boundary, no bounce and no new
+                // vertex for the light sampling weights (the lobe's choice does not depend on
+                // the channel, so r_u and r_l are unchanged)
+                beta *= bs.weight;
+                if beta.is_black() || !beta.is_finite() {
+                    return l;
+                }
+                medium_id = next_medium(scene, &si, wo, medium_id);
+                ray = si.spawn_ray(wo);
+                continue;
+            }
+            if !bounce_allowed {
+                return l;
+            }
             beta *= bs.weight;
             r_l = r_u / bs.pdf;
             eta_scale *= bs.eta;
@@ -272,7 +285,7 @@ impl VolPathTracer {
         let from = next_medium(scene, si, ls.wi, medium_id);
         ctx.rays += 1;
         let Some(ShadowWeights { t_ray, mut r_u, mut r_l }) =
-            shadow_transmittance(scene, shadow, from, ctx.sampler, hero)
+            shadow_transmittance(scene, shadow, from, ctx.sampler, hero, true)
         else {
             return Rgb::BLACK;
         };
@@ -309,7 +322,7 @@ impl VolPathTracer {
             if ls.dist.is_finite() { Ray::bounded(p, ls.wi, 0.0, ls.dist * (1.0 - 1e-4)) } else { Ray::new(p, ls.wi) };
         ctx.rays += 1;
         let Some(ShadowWeights { t_ray, mut r_u, mut r_l }) =
-            shadow_transmittance(scene, shadow, medium_id, ctx.sampler, hero)
+            shadow_transmittance(scene, shadow, medium_id, ctx.sampler, hero, true)
         else {
             return Rgb::BLACK;
         };

@@ -1,8 +1,8 @@
 //! A coarse grid of extinction majorants over a grid medium (pbrt-v4's 16³ majorant grid): a
 //! ray is walked through its cells by a 3D DDA, each cell giving the largest extinction any
 //! point inside it can have, so thin regions are crossed with few tentative collisions.
-//! Outside the grid's unit cube (where Mitsuba clamps to the edge voxels) the global maximum
-//! bounds the medium.
+//! The medium fills the box of its extinction volume (as in Mitsuba); walks cover only the
+//! part of a ray inside it, and a medium without a box has its global majorant everywhere.
 //!
 //! Cost: building reads every voxel once per cell it touches (about 8× the grid); a walk
 //! visits O(cells crossed) cells.
@@ -20,20 +20,19 @@ pub struct MajorantGrid {
     /// Per-cell majorants, `x` fastest; empty for constant volumes.
     cells: Vec<Rgb>,
     res: [usize; 3],
-    to_local: Transform,
+    /// World → the unit cube the medium fills (`None`: all space).
+    to_local: Option<Transform>,
 }
 
 impl MajorantGrid {
-    /// The majorants of `scale · sigma_t`.
-    pub fn new(sigma_t: &Volume, scale: f32) -> MajorantGrid {
+    /// The majorants of `scale · sigma_t` over the unit cube of `extent` (a grid volume's own
+    /// placement wins), or over all space.
+    pub fn new(sigma_t: &Volume, scale: f32, extent: Option<Transform>) -> MajorantGrid {
         let scale = scale.max(0.0);
         match sigma_t {
-            Volume::Constant(v) => MajorantGrid {
-                global: (*v * scale).max(0.0),
-                cells: Vec::new(),
-                res: [0; 3],
-                to_local: Transform::IDENTITY,
-            },
+            Volume::Constant(v) => {
+                MajorantGrid { global: (*v * scale).max(0.0), cells: Vec::new(), res: [0; 3], to_local: extent }
+            }
             Volume::Grid(GridVolume { grid, to_local }) => {
                 let res = [grid.res[0].min(MAJORANT_RES), grid.res[1].min(MAJORANT_RES), grid.res[2].min(MAJORANT_RES)];
                 let mut cells = Vec::with_capacity(res[0] * res[1] * res[2]);
@@ -51,7 +50,7 @@ impl MajorantGrid {
                         }
                     }
                 }
-                MajorantGrid { global: (grid.max() * scale).max(0.0), cells, res, to_local: *to_local }
+                MajorantGrid { global: (grid.max() * scale).max(0.0), cells, res, to_local: Some(*to_local) }
             }
         }
     }
@@ -64,11 +63,11 @@ impl MajorantGrid {
     /// Calls `f(t0, t1, σ_maj)` for consecutive pieces of `[0, t_max]` along `ray`, `σ_maj` per
     /// unit of `t` (`scale` = the length of the ray's direction), until `f` returns false.
     pub fn walk(&self, ray: &Ray, t_max: f32, scale: f32, mut f: impl FnMut(f32, f32, Rgb) -> bool) -> bool {
-        if self.cells.is_empty() {
+        let Some(to_local) = &self.to_local else {
             return f(0.0, t_max, self.global * scale);
-        }
-        let o = self.to_local.point(ray.o);
-        let d = self.to_local.vector(ray.d);
+        };
+        let o = to_local.point(ray.o);
+        let d = to_local.vector(ray.d);
         // the span of the ray inside the unit cube
         let (mut ta, mut tb) = (0.0f32, t_max);
         for a in 0..3 {
@@ -84,10 +83,10 @@ impl MajorantGrid {
         }
         let global = self.global * scale;
         if !(ta < tb) {
-            return f(0.0, t_max, global);
+            return true;
         }
-        if ta > 0.0 && !f(0.0, ta, global) {
-            return false;
+        if self.cells.is_empty() {
+            return f(ta, tb, global);
         }
         // DDA through the cells from ta to tb
         let p = o + d * ta;
@@ -136,9 +135,14 @@ impl MajorantGrid {
             }
             next[a] += delta[a];
         }
-        if tb < t_max {
-            return f(tb, t_max, global);
-        }
         true
+    }
+
+    /// True when world point `p` lies in the medium's box. Cost: one point transform.
+    #[inline]
+    pub fn contains(&self, p: Vec3) -> bool {
+        let Some(to_local) = &self.to_local else { return true };
+        let q = to_local.point(p);
+        (0..3).all(|a| (0.0..=1.0).contains(&q[a]))
     }
 }

@@ -24,7 +24,7 @@ pub use majorant::MajorantGrid;
 pub use phase::PhaseFunction;
 pub use volume::{GridVolume, Volume, VolumeGrid};
 
-use crate::math::{Ray, Rgb, Vec3};
+use crate::math::{Ray, Rgb, Transform, Vec3};
 
 /// Scattering and absorption coefficients at a point (per unit length).
 #[derive(Clone, Copy, Debug, Default)]
@@ -74,10 +74,18 @@ impl Medium {
         Medium::Homogeneous(Homogeneous { sigma_t: sigma_t.max(0.0), albedo: clamp01(albedo), phase })
     }
 
-    /// A heterogeneous medium of extinction `scale · sigma_t(x)` and albedo `albedo(x)`.
-    /// Cost: builds the majorant grid (one pass over the extinction grid).
-    pub fn heterogeneous(sigma_t: Volume, albedo: Volume, scale: f32, phase: PhaseFunction) -> Medium {
-        let majorants = MajorantGrid::new(&sigma_t, scale);
+    /// A heterogeneous medium of extinction `scale · sigma_t(x)` and albedo `albedo(x)`, filling
+    /// the box that `extent` (world → unit cube) maps onto `[0,1]³`, or all space for `None`.
+    /// As in Mitsuba, the box is the extinction volume's, and outside it the medium is a
+    /// vacuum. Cost: builds the majorant grid (one pass over the extinction grid).
+    pub fn heterogeneous(
+        sigma_t: Volume,
+        albedo: Volume,
+        scale: f32,
+        phase: PhaseFunction,
+        extent: Option<Transform>,
+    ) -> Medium {
+        let majorants = MajorantGrid::new(&sigma_t, scale, extent);
         Medium::Heterogeneous(Box::new(Heterogeneous { sigma_t, albedo, scale, phase, majorants }))
     }
 
@@ -99,6 +107,9 @@ impl Medium {
                 MediumProperties { sigma_a: (h.sigma_t - sigma_s).max(0.0), sigma_s }
             }
             Medium::Heterogeneous(h) => {
+                if !h.majorants.contains(p) {
+                    return MediumProperties::default();
+                }
                 let sigma_t = (h.sigma_t.eval(p) * h.scale).max(0.0);
                 let sigma_s = sigma_t * clamp01(h.albedo.eval(p));
                 MediumProperties { sigma_a: (sigma_t - sigma_s).max(0.0), sigma_s }

@@ -11,7 +11,16 @@ use crate::stats::chi2::chi2_survival;
 fn ramp(v0: f32, v1: f32, scale: f32, albedo: f32) -> Medium {
     let grid = VolumeGrid::from_values([2, 1, 1], 1, vec![v0, v1]);
     let gv = GridVolume::new(Arc::new(grid), &Transform::IDENTITY, false).unwrap();
-    Medium::heterogeneous(Volume::Grid(gv), Volume::Constant(Rgb::splat(albedo)), scale, PhaseFunction::Isotropic)
+    {
+        let extent = Some(gv.to_local);
+        Medium::heterogeneous(
+            Volume::Grid(gv),
+            Volume::Constant(Rgb::splat(albedo)),
+            scale,
+            PhaseFunction::Isotropic,
+            extent,
+        )
+    }
 }
 
 /// Optical depth of [`ramp`] along x from 0 to `t` (t ≤ 1).
@@ -176,7 +185,14 @@ fn majorant_segments_cover_the_ray_and_bound_the_medium() {
     ))
     .unwrap();
     let gv = GridVolume::new(Arc::new(grid), &to_world, false).unwrap();
-    let m = Medium::heterogeneous(Volume::Grid(gv), Volume::Constant(Rgb::splat(0.9)), 1.3, PhaseFunction::Isotropic);
+    let extent = Some(gv.to_local);
+    let m = Medium::heterogeneous(
+        Volume::Grid(gv),
+        Volume::Constant(Rgb::splat(0.9)),
+        1.3,
+        PhaseFunction::Isotropic,
+        extent,
+    );
     for _ in 0..2000 {
         let o = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 8.0 - 4.0;
         let d = crate::math::warp::square_to_uniform_sphere(rng.next_vec2());

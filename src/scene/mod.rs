@@ -38,7 +38,8 @@ pub struct Scene {
     pub media: Vec<Medium>,
     /// The medium around each emitter that is not on a shape (a point light in fog).
     pub emitter_media: Vec<Option<u32>>,
-    /// Some shape has a `null` BSDF (shadow rays of volume integrators pass it).
+    /// Some shape's BSDF passes light straight through (`null`, `thindielectric`): shadow rays
+    /// of volume integrators pass it.
     null_surfaces: bool,
 }
 
@@ -63,7 +64,7 @@ impl Scene {
         let environment =
             emitters.iter().enumerate().filter(|(_, e)| e.is_environment()).map(|(i, _)| i as u32).collect();
         let emitter_media = vec![None; emitters.len()];
-        let null_surfaces = shapes.iter().any(|s| bsdfs.get(s.bsdf as usize).is_some_and(|b| b.is_null()));
+        let null_surfaces = shapes.iter().any(|s| bsdfs.get(s.bsdf as usize).is_some_and(|b| b.has_null_component()));
         Scene {
             shapes,
             bsdfs,
@@ -84,7 +85,7 @@ impl Scene {
         self.emitter_media = emitter_media;
     }
 
-    /// True when some shape has a `null` BSDF.
+    /// True when some shape's BSDF has a null component (see [`Bsdf::null_transmission`]).
     pub fn has_null_surfaces(&self) -> bool {
         self.null_surfaces
     }

@@ -7,7 +7,7 @@
 use std::sync::Arc;
 
 use super::{Builder, Child};
-use crate::math::Rgb;
+use crate::math::{Rgb, Transform};
 use crate::medium::{GridVolume, Medium, PhaseFunction, Volume, VolumeGrid};
 use crate::scene::error::{ErrorKind, SceneError, SceneResult};
 use crate::scene::nodes::{ObjectClass, ObjectNode};
@@ -90,12 +90,12 @@ pub(super) fn build_medium<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneR
             Medium::homogeneous(sigma_t * scale, albedo, phase)
         }
         "heterogeneous" => {
-            let sigma_t = if legacy || p.has("density") || children.peek_slot("density").is_some() {
+            let (sigma_t, extent) = if legacy || p.has("density") || children.peek_slot("density").is_some() {
                 volume_param(b, &p, &children, &["density"], Rgb::WHITE)?
             } else {
                 volume_param(b, &p, &children, &["sigma_t"], Rgb::WHITE)?
             };
-            let albedo = volume_param(b, &p, &children, &["albedo"], Rgb::splat(0.75))?;
+            let (albedo, _) = volume_param(b, &p, &children, &["albedo"], Rgb::splat(0.75))?;
             if let Volume::Constant(a) = &albedo {
                 check_albedo(&p, *a)?;
             }
@@ -107,7 +107,7 @@ pub(super) fn build_medium<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneR
                     "anisotropic media (an 'orientation' volume) are not supported",
                 ));
             }
-            Medium::heterogeneous(sigma_t, albedo, scale, phase)
+            Medium::heterogeneous(sigma_t, albedo, scale, phase, extent)
         }
         _ => {
             return Err(SceneError::at(
@@ -156,7 +156,7 @@ fn constant_volume<'n>(
     names: &[&'static str],
     default: Rgb,
 ) -> SceneResult<Rgb> {
-    match volume_param(b, p, children, names, default)? {
+    match volume_param(b, p, children, names, default)?.0 {
         Volume::Constant(c) => Ok(c),
         Volume::Grid(_) => {
             let c = names.iter().find_map(|n| children.peek_slot(n));
@@ -174,17 +174,19 @@ fn constant_volume<'n>(
 }
 
 /// A volume-valued parameter under one of `names`: a colour property, or a nested or
-/// referenced `<volume>`.
+/// referenced `<volume>`; with the volume's box (world → unit cube, `None` where it has
+/// none). A colour is a `constvolume` with the default placement, as in Mitsuba 3.
 fn volume_param<'n>(
     b: &mut Builder<'n>,
     p: &Props,
     children: &super::Children<'n>,
     names: &[&'static str],
     default: Rgb,
-) -> SceneResult<Volume> {
+) -> SceneResult<(Volume, Option<Transform>)> {
+    let default_box = constvolume_box(b, Transform::IDENTITY);
     for &name in names {
         if p.has(name) {
-            return Ok(Volume::Constant(p.color(name, default, SpectrumUse::Unbounded)?));
+            return Ok((Volume::Constant(p.color(name, default, SpectrumUse::Unbounded)?), default_box));
         }
         if let Some(c) = children.take_slot(name) {
             if c.node.class != ObjectClass::Volume {
@@ -197,19 +199,32 @@ fn volume_param<'n>(
             return build_volume(b, c);
         }
     }
-    Ok(Volume::Constant(default))
+    Ok((Volume::Constant(default), default_box))
 }
 
-/// Builds a `<volume>` (`constvolume`, `gridvolume`).
-fn build_volume<'n>(b: &mut Builder<'n>, c: Child<'n>) -> SceneResult<Volume> {
+/// The box of a constant volume placed by `to_world` (world → unit cube): Mitsuba 3 bounds
+/// every volume by its placed unit cube; Mitsuba 0.6's constant volumes fill all space.
+fn constvolume_box(b: &Builder, to_world: Transform) -> Option<Transform> {
+    if b.version.0 < 2 { None } else { Some(to_world.inverse()) }
+}
+
+/// Builds a `<volume>` (`constvolume`, `gridvolume`) and its box (see [`volume_param`]).
+fn build_volume<'n>(b: &mut Builder<'n>, c: Child<'n>) -> SceneResult<(Volume, Option<Transform>)> {
     let o = c.node;
     let p = Props::new(o);
     let legacy = b.version.0 < 2;
     let v = match o.plugin.as_str() {
         "constvolume" => {
             let v = p.color("value", Rgb::WHITE, SpectrumUse::Unbounded)?;
-            let _ = p.transform_opt("to_world")?;
-            Volume::Constant(v)
+            let to_world = p.transform("to_world")?;
+            if !(to_world.det3().abs() > 1e-30) {
+                return Err(SceneError::at(
+                    ErrorKind::InvalidValue,
+                    &o.loc,
+                    "the volume's placement collapses it (a singular to_world)",
+                ));
+            }
+            (Volume::Constant(v), constvolume_box(b, to_world))
         }
         "gridvolume" => {
             let (name, loc) = p
@@ -244,7 +259,8 @@ fn build_volume<'n>(b: &mut Builder<'n>, c: Child<'n>) -> SceneResult<Volume> {
                 )
             })?;
             b.mesh_bytes += gv.grid.memory() as u64;
-            Volume::Grid(gv)
+            let extent = Some(gv.to_local);
+            (Volume::Grid(gv), extent)
         }
         _ => {
             return Err(SceneError::at(

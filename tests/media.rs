@@ -1,0 +1,179 @@
+//! Participating media end to end: scenes with known answers for the volumetric path tracer,
+//! Mitsuba's conventions for where a medium is, and the surfaces volume integrators pass.
+
+mod common;
+
+use common::*;
+
+/// A medium of albedo 1 in a `null` sphere under a uniform environment of radiance 1: light
+/// is scattered but never lost, so every pixel is 1 (the white furnace), whatever the density,
+/// colour of σ_t or phase function.
+#[test]
+fn white_furnace_with_a_scattering_medium() {
+    for (sigma_t, phase) in [
+        ("4", r#"<phase type="isotropic"/>"#),
+        ("8, 2, 0.5", r#"<phase type="hg"><float name="g" value="0.6"/></phase>"#),
+    ] {
+        let xml = format!(
+            r#"<scene version="3.0.0">
+                <integrator type="volpath"><integer name="max_depth" value="-1"/><integer name="rr_depth" value="1000"/></integrator>
+                {}
+                <medium type="homogeneous" id="fog">
+                    <rgb name="sigma_t" value="{sigma_t}"/><rgb name="albedo" value="1"/>{phase}
+                </medium>
+                <shape type="sphere"><float name="radius" value="1"/><bsdf type="null"/><ref name="interior" id="fog"/></shape>
+                <emitter type="constant"><rgb name="radiance" value="1"/></emitter>
+            </scene>"#,
+            sensor("0, 0, 4", "0, 0, 0", 20.0, 8, 1)
+        );
+        let session = load(&xml).unwrap();
+        let img = &render_scene(&session, 256, 3, None)[0];
+        let m = mean(img);
+        assert!((m - 1.0).abs() < 0.01, "σ_t {sigma_t}: furnace mean {m}, expected 1");
+        for p in &img.pixels {
+            assert!(p.is_finite() && p.max_channel() < 2.0, "σ_t {sigma_t}: pixel {p:?}");
+        }
+    }
+}
+
+/// An absorbing slab seen along its normal against a white sky: `exp(−σ_t d)` per channel.
+#[test]
+fn absorbing_slab_transmits_exp_minus_sigma_d() {
+    let xml = format!(
+        r#"<scene version="3.0.0">
+            <integrator type="volpathmis"/>
+            {}
+            <medium type="homogeneous" id="ink">
+                <rgb name="sigma_t" value="0.2, 0.7, 1.5"/><rgb name="albedo" value="0"/><float name="scale" value="2"/>
+            </medium>
+            <shape type="cube">
+                <transform name="to_world"><scale x="10" y="10" z="0.5"/></transform>
+                <bsdf type="null"/><ref name="interior" id="ink"/>
+            </shape>
+            <emitter type="constant"><rgb name="radiance" value="1"/></emitter>
+        </scene>"#,
+        sensor("0, 0, 5", "0, 0, 0", 0.5, 4, 1)
+    );
+    let session = load(&xml).unwrap();
+    let img = &render_scene(&session, 4096, 1, None)[0];
+    // optical depths 0.4, 1.4 and 3 through the unit thickness
+    let want = [0.2f64, 0.7, 1.5].map(|s| (-s * 2.0).exp());
+    for c in 0..3 {
+        let m = img.pixels.iter().map(|p| p[c] as f64).sum::<f64>() / img.pixels.len() as f64;
+        // a binary estimate per sample: about 0.6 % standard error in the densest channel
+        assert!((m / want[c] - 1.0).abs() < 0.025, "channel {c}: {m} vs {}", want[c]);
+    }
+}
+
+/// A heterogeneous medium fills the box of its extinction volume and nothing else (Mitsuba 3:
+/// a colour is a `constvolume` over the unit cube `[0,1]³` unless placed by `to_world`); in a
+/// Mitsuba 0.6 scene a constant density fills the whole shape.
+#[test]
+fn heterogeneous_media_fill_their_volume_box() {
+    let scene = |version: &str, sigma: &str| {
+        format!(
+            r#"<scene version="{version}">
+                <integrator type="volpath"/>
+                {}
+                <medium type="heterogeneous" id="m">{sigma}<rgb name="albedo" value="0"/></medium>
+                <shape type="cube">
+                    <transform name="to_world"><scale value="2"/><translate x="0.5" y="0.5" z="0.5"/></transform>
+                    <bsdf type="null"/><ref name="interior" id="m"/>
+                </shape>
+                <emitter type="constant"><rgb name="radiance" value="1"/></emitter>
+            </scene>"#,
+            sensor("0.5, 0.5, 6", "0.5, 0.5, 0", 0.5, 4, 1)
+        )
+    };
+    // every case has optical depth 1 if the medium is where Mitsuba puts it; elsewhere the
+    // depth would be 4, 2 or 1/4
+    let check = |xml: String, depth: f32, what: &str| {
+        let session = load(&xml).unwrap();
+        let m = mean(&render_scene(&session, 1024, 1, None)[0]);
+        let want = (-depth as f64).exp();
+        // a binary estimate per sample, 16384 samples: about 1 % standard error
+        assert!((m / want - 1.0).abs() < 0.045, "{what}: {m}, expected exp(−{depth}) = {want}");
+    };
+    // σ_t = 1 over the unit cube only: one unit of the four-unit path through the shape
+    check(scene("3.0.0", r#"<rgb name="sigma_t" value="1"/>"#), 1.0, "colour σ_t");
+    // a placed constvolume of σ_t 0.5: [−1,1] in z after to_world, two units of the path
+    check(
+        scene(
+            "3.0.0",
+            r#"<volume type="constvolume" name="sigma_t"><rgb name="value" value="0.5"/>
+                <transform name="to_world"><scale value="2"/><translate x="-0.5" y="-0.5" z="-1"/></transform></volume>"#,
+        ),
+        1.0,
+        "placed constvolume",
+    );
+    check(
+        scene("0.6.0", r#"<volume type="constvolume" name="density"><float name="value" value="0.25"/></volume>"#),
+        1.0,
+        "Mitsuba 0.6 density",
+    );
+}
+
+/// A point light above a `thindielectric` sheet over a diffuse floor, direct light only
+/// (`max_depth` 2): as in Mitsuba's volpath, the sheet's straight-through transmission is a
+/// null component, so shadow rays pass it weighted by `1 − R` (the sheet's reflectance with
+/// its internal reflections) and the crossing is not a bounce.
+#[test]
+fn volpath_passes_thin_dielectric_sheets_as_null_components() {
+    let xml = format!(
+        r#"<scene version="3.0.0">
+            <integrator type="volpath"><integer name="max_depth" value="2"/></integrator>
+            {}
+            <shape type="rectangle">
+                <transform name="to_world"><scale value="100"/><rotate x="1" angle="-90"/></transform>
+                <bsdf type="diffuse"><rgb name="reflectance" value="0.5"/></bsdf>
+            </shape>
+            <shape type="rectangle">
+                <transform name="to_world"><scale value="100"/><rotate x="1" angle="90"/><translate y="1"/></transform>
+                <bsdf type="thindielectric"><float name="int_ior" value="1.5"/></bsdf>
+            </shape>
+            <emitter type="point"><point name="position" x="0" y="2" z="0"/><rgb name="intensity" value="10"/></emitter>
+        </scene>"#,
+        sensor("0, 0.5, 0.3", "0, 0, 0", 0.5, 2, 1)
+    );
+    let session = load(&xml).unwrap();
+    let m = mean(&render_scene(&session, 16, 1, None)[0]);
+    // normal incidence: R = ((1.5 − 1)/(1.5 + 1))² = 0.04, sheet R' = R + (1−R)²R/(1−R²)
+    let r = 0.04f64;
+    let r_sheet = r + (1.0 - r) * (1.0 - r) * r / (1.0 - r * r);
+    let want = 0.5 / std::f64::consts::PI * 10.0 / 4.0 * (1.0 - r_sheet);
+    assert!((m / want - 1.0).abs() < 0.01, "floor radiance {m}, expected {want}");
+}
+
+/// Shadow rays that cross `null` boundaries are aimed again at their end point after each
+/// crossing: far from the origin the crossing's offset is larger than the ray's margin short
+/// of the light, and a ray kept on its old line would hit a tilted light's own surface. The
+/// floor is lit the same with and without an index-matched sheet between it and the light.
+#[test]
+fn null_sheets_do_not_shadow_tilted_area_lights_far_from_the_origin() {
+    let scene = |sheet: &str| {
+        format!(
+            r#"<scene version="3.0.0">
+                <integrator type="volpath"><integer name="max_depth" value="2"/></integrator>
+                {}
+                <shape type="rectangle">
+                    <transform name="to_world"><scale value="5"/><rotate x="1" angle="-90"/><translate x="60" z="60"/></transform>
+                    <bsdf type="diffuse"/>
+                </shape>
+                {sheet}
+                <shape type="rectangle">
+                    <transform name="to_world"><scale value="0.5"/><rotate x="1" angle="135"/><translate x="60" y="2" z="60"/></transform>
+                    <emitter type="area"><rgb name="radiance" value="5"/></emitter>
+                </shape>
+            </scene>"#,
+            sensor("60, 0.8, 61.5", "60, 0, 60", 60.0, 8, 1)
+        )
+    };
+    let sheet = r#"<shape type="rectangle">
+            <transform name="to_world"><scale value="5"/><rotate x="1" angle="-90"/><translate x="60" y="1.2" z="60"/></transform>
+            <bsdf type="null"/>
+        </shape>"#;
+    let plain = mean(&render_scene(&load(&scene("")).unwrap(), 64, 5, None)[0]);
+    let with_sheet = mean(&render_scene(&load(&scene(sheet)).unwrap(), 64, 5, None)[0]);
+    assert!(plain > 0.01, "the floor is lit: {plain}");
+    assert!((with_sheet / plain - 1.0).abs() < 0.005, "with the sheet {with_sheet}, without {plain}");
+}
