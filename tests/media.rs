@@ -177,3 +177,51 @@ fn null_sheets_do_not_shadow_tilted_area_lights_far_from_the_origin() {
     assert!(plain > 0.01, "the floor is lit: {plain}");
     assert!((with_sheet / plain - 1.0).abs() < 0.005, "with the sheet {with_sheet}, without {plain}");
 }
+
+/// A glowing ball of fog (albedo 0.9, optical radius 2) over a floor, under a point light:
+/// progressive volumetric photon mapping (`sppm`, and `photonmapper`, which renders media
+/// scenes the same way) agrees with the volumetric path tracer. Half of the ball's light is
+/// multiple scattering, which only the volume photon map carries; the floor is lit through
+/// the ball, which only attenuated photons and shadow rays get right.
+#[test]
+fn photon_mappers_agree_with_volpath_in_a_ball_of_fog() {
+    let scene = |integrator: &str| {
+        format!(
+            r#"<scene version="3.0.0">
+                {integrator}
+                {}
+                <medium type="homogeneous" id="fog">
+                    <rgb name="sigma_t" value="2"/><rgb name="albedo" value="0.9"/>
+                </medium>
+                <shape type="sphere">
+                    <point name="center" x="0" y="1" z="0"/><float name="radius" value="1"/>
+                    <bsdf type="null"/><ref name="interior" id="fog"/>
+                </shape>
+                <shape type="rectangle">
+                    <transform name="to_world"><scale value="3"/><rotate x="1" angle="-90"/></transform>
+                    <bsdf type="diffuse"><rgb name="reflectance" value="0.5"/></bsdf>
+                </shape>
+                <emitter type="point"><point name="position" x="1.5" y="3.5" z="1"/><rgb name="intensity" value="20"/></emitter>
+            </scene>"#,
+            sensor("0, 1.6, 4.5", "0, 0.7, 0", 45.0, 24, 1)
+        )
+    };
+    let reference = render_scene(&load(&scene(r#"<integrator type="volpath"/>"#)).unwrap(), 1024, 1, None);
+    let reference = caustica::compare::block_average(&reference[0], 6);
+    for integrator in [
+        r#"<integrator type="sppm"><integer name="photon_count" value="40000"/></integrator>"#,
+        r#"<integrator type="photonmapper"><integer name="photons_per_pass" value="40000"/></integrator>"#,
+    ] {
+        let session = load(&scene(integrator)).unwrap();
+        let img = caustica::compare::block_average(&render_scene(&session, 48, 2, None)[0], 6);
+        let (mut sum_a, mut sum_b) = (0.0f64, 0.0f64);
+        for (i, (a, b)) in img.pixels.iter().zip(&reference.pixels).enumerate() {
+            let (a, b) = (a.mean() as f64, b.mean() as f64);
+            sum_a += a;
+            sum_b += b;
+            assert!((a - b).abs() < 0.1 * b + 0.01, "{integrator}: block {i}: {a} vs volpath {b}");
+        }
+        let ratio = sum_a / sum_b;
+        assert!((ratio - 1.0).abs() < 0.03, "{integrator}: image mean {ratio} of volpath's");
+    }
+}

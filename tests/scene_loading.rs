@@ -170,7 +170,7 @@ fn lenient_mode_renders_unsupported_scenes() {
             <film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/></film></sensor>
         <shape type="sphere"><bsdf type="principled"><float name="roughness" value="0.3"/></bsdf><float name="wobble" value="2"/></shape>
         <shape type="cylinder"/>
-        <medium type="homogeneous" id="fog"/>
+        <medium type="anisotropic_smoke" id="fog"/>
         <emitter type="point"><point name="position" x="0" y="0" z="-2"/></emitter>
     </scene>"#;
     assert!(load(xml).is_err());

@@ -1,9 +1,11 @@
 //! Light sampling and the MIS weights shared by every integrator.
 
+use super::media::{ShadowRays, next_medium, shadow_transmittance};
 use super::mis_power;
 use crate::bsdf::{Part, TransportMode};
 use crate::geometry::SurfaceInteraction;
-use crate::math::{Rgb, Vec3};
+use crate::math::{Ray, Rgb, Vec3};
+use crate::medium::PhaseFunction;
 use crate::sampler::Sampler;
 use crate::scene::Scene;
 
@@ -83,6 +85,35 @@ pub fn sample_light_part(
     n_bsdf: f32,
     part: Option<Part>,
 ) -> (Rgb, u64) {
+    light_part(scene, si, sampler, n_light, n_bsdf, part, None)
+}
+
+/// [`sample_light_part`] for a path travelling in medium `medium` through a scene with media:
+/// the shadow ray is attenuated by the media it crosses (ratio tracking) and passes `null`
+/// boundaries; `thindielectric` sheets block it, since photon paths through them are
+/// stored as bounced light. Cost: one ray cast per boundary crossed, plus the tracking.
+pub fn sample_light_part_in_medium(
+    scene: &Scene,
+    si: &SurfaceInteraction,
+    medium: Option<u32>,
+    sampler: &mut Sampler,
+    n_light: f32,
+    n_bsdf: f32,
+    part: Option<Part>,
+) -> (Rgb, u64) {
+    light_part(scene, si, sampler, n_light, n_bsdf, part, Some(medium))
+}
+
+/// Light sampling at `si`; `medium` is `Some(m)` when shadow rays go through media.
+fn light_part(
+    scene: &Scene,
+    si: &SurfaceInteraction,
+    sampler: &mut Sampler,
+    n_light: f32,
+    n_bsdf: f32,
+    part: Option<Part>,
+    medium: Option<Option<u32>>,
+) -> (Rgb, u64) {
     let u_light = sampler.next_1d();
     let u_pos = sampler.next_2d();
     let u_pick = sampler.next_u64();
@@ -98,9 +129,22 @@ pub fn sample_light_part(
         return (Rgb::BLACK, 0);
     }
     let shadow = if ls.dist.is_finite() { si.spawn_ray_to(ls.p) } else { si.spawn_ray(ls.wi) };
-    if scene.occluded(&shadow) {
-        return (Rgb::BLACK, 1);
-    }
+    let transmittance = match medium {
+        None => {
+            if scene.occluded(&shadow) {
+                return (Rgb::BLACK, 1);
+            }
+            Rgb::WHITE
+        }
+        Some(m) => {
+            let from = next_medium(scene, si, ls.wi, m);
+            let hero = ((sampler.next_1d() * 3.0) as usize).min(2);
+            match shadow_transmittance(scene, shadow, from, sampler, hero, ShadowRays::PhotonMapping) {
+                Some(w) => w.t_ray,
+                None => return (Rgb::BLACK, 1),
+            }
+        }
+    };
     let pl = pmf * ls.pdf;
     let w = if ls.delta || n_bsdf <= 0.0 {
         1.0
@@ -111,5 +155,33 @@ pub fn sample_light_part(
         };
         mis_power(n_light * pl, n_bsdf * pdf_bsdf)
     };
-    (f * ls.radiance * (w / pl), 1)
+    (f * ls.radiance * transmittance * (w / pl), 1)
+}
+
+/// Light sampled from a scattering point `p` in medium `medium` for a path travelling along
+/// `d` (unit): phase function times attenuated emission over the light's density, without
+/// MIS (for vertices where the path ends). Returns the contribution and the rays traced.
+pub fn sample_light_in_medium(
+    scene: &Scene,
+    p: Vec3,
+    d: Vec3,
+    phase: &PhaseFunction,
+    medium: Option<u32>,
+    sampler: &mut Sampler,
+) -> (Rgb, u64) {
+    let (u_light, u_pos, u_pick) = (sampler.next_1d(), sampler.next_2d(), sampler.next_u64());
+    let Some((ei, pmf, _)) = scene.sample_emitter(u_light) else { return (Rgb::BLACK, 0) };
+    let Some(ls) = scene.emitters[ei].sample_li(&scene.shapes, p, u_pos, u_pick) else { return (Rgb::BLACK, 0) };
+    let f = phase.eval(d, ls.wi);
+    let pl = pmf * ls.pdf;
+    if !(f > 0.0) || !(pl > 0.0) {
+        return (Rgb::BLACK, 0);
+    }
+    let shadow =
+        if ls.dist.is_finite() { Ray::bounded(p, ls.wi, 0.0, ls.dist * (1.0 - 1e-4)) } else { Ray::new(p, ls.wi) };
+    let hero = ((sampler.next_1d() * 3.0) as usize).min(2);
+    match shadow_transmittance(scene, shadow, medium, sampler, hero, ShadowRays::PhotonMapping) {
+        Some(w) => (w.t_ray * ls.radiance * (f / pl), 1),
+        None => (Rgb::BLACK, 1),
+    }
 }

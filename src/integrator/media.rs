@@ -5,9 +5,22 @@
 use crate::geometry::SurfaceInteraction;
 use crate::math::{Ray, Rgb, Vec3, offset_ray_origin};
 use crate::medium::Medium;
-use crate::medium::tracking::{ShadowWeights, ratio_tracking};
+use crate::medium::tracking::{ShadowWeights, exp_attenuation, ratio_tracking};
 use crate::sampler::Sampler;
 use crate::scene::Scene;
+
+/// How shadow rays treat what they cross.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ShadowRays {
+    /// As Mitsuba's volpath: thin dielectrics are null components too (passed, weighted by
+    /// their straight-through transmission), and transmittance is ratio-tracked with the
+    /// spectral-MIS ratios of [`ShadowWeights`].
+    VolPath,
+    /// For the photon mappers: thin dielectrics block (photons through them are stored as
+    /// bounced light), homogeneous media attenuate by `exp(−σ_t d)` exactly, grid media by
+    /// ratio tracking; only `t_ray` is meaningful.
+    PhotonMapping,
+}
 
 /// Boundaries a shadow ray may cross before it is taken as blocked (a stack of null
 /// surfaces).
@@ -34,18 +47,18 @@ pub fn incoming_medium(scene: &Scene, si: &SurfaceInteraction, current: Option<u
 
 /// Transmittance estimate of a shadow ray and its path-density ratios (`(T, r_u, r_l)`, all
 /// starting at one), or `None` when an opaque surface blocks it. `ray` starts in `medium` and
-/// runs to `ray.t_max`; null surfaces are crossed (changing the medium where they bound one),
-/// and with `through_sheets` so are thin dielectrics, weighted by their straight-through
-/// transmission (Mitsuba's volpath: those are its null components too).
-/// Cost: one ray cast per surface crossed, plus ratio tracking in each medium.
+/// runs to `ray.t_max`; null surfaces are crossed (changing the medium where they bound one).
+/// `mode` says what else: see [`ShadowRays`].
+/// Cost: one ray cast per surface crossed, plus ratio tracking in each grid medium.
 pub fn shadow_transmittance(
     scene: &Scene,
     mut ray: Ray,
     mut medium_id: Option<u32>,
     sampler: &mut Sampler,
     hero: usize,
-    through_sheets: bool,
+    mode: ShadowRays,
 ) -> Option<ShadowWeights> {
+    let through_sheets = mode == ShadowRays::VolPath;
     let mut w = ShadowWeights::new(Rgb::WHITE, Rgb::WHITE);
     if scene.media.is_empty() && !scene.has_null_surfaces() {
         return (!scene.occluded(&ray)).then_some(w);
@@ -66,8 +79,18 @@ pub fn shadow_transmittance(
         }
         if let Some(m) = medium(scene, medium_id) {
             let t_max = hit.as_ref().map(|h| h.t).unwrap_or(ray.t_max);
-            if !ratio_tracking(m, &ray, t_max, sampler, hero, &mut w) {
-                return None;
+            match m.homogeneous_extinction() {
+                Some(sigma_t) if mode == ShadowRays::PhotonMapping => {
+                    w.t_ray *= exp_attenuation(sigma_t, t_max * ray.d.length());
+                    if w.t_ray.max_channel() < 1e-30 {
+                        return None;
+                    }
+                }
+                _ => {
+                    if !ratio_tracking(m, &ray, t_max, sampler, hero, &mut w) {
+                        return None;
+                    }
+                }
             }
         }
         let Some(h) = hit else { return Some(w) };

@@ -113,6 +113,27 @@ impl Integrator {
     /// Renders `scene` as `sensor` sees it, within `job`'s budget (by default the sensor's
     /// sample count), on `job.threads` workers.
     pub fn render(&self, scene: &Scene, sensor: &Sensor, job: &RenderJob, control: &dyn RenderControl) -> RenderOutput {
+        let mut out = self.render_inner(scene, sensor, job, control);
+        let inner = match self {
+            Integrator::Moment(inner) => inner.as_ref(),
+            other => other,
+        };
+        if matches!(inner, Integrator::Path(_) | Integrator::ParticleTracer(_)) && scene.has_media() {
+            out.notes.push(format!(
+                "{} ignores participating media, as Mitsuba's does; volpath, sppm and photonmapper render them",
+                inner.name()
+            ));
+        }
+        out
+    }
+
+    fn render_inner(
+        &self,
+        scene: &Scene,
+        sensor: &Sensor,
+        job: &RenderJob,
+        control: &dyn RenderControl,
+    ) -> RenderOutput {
         with_threads(job.threads, || match self {
             Integrator::Path(p) => driver::render(p, scene, sensor, job, control, Instant::now()),
             Integrator::VolPath(p) => driver::render(p, scene, sensor, job, control, Instant::now()),
@@ -122,7 +143,7 @@ impl Integrator {
                     driver::render(&moment::Moment(p), scene, sensor, job, control, Instant::now())
                 }
                 // the builder wraps nothing else
-                other => other.render(scene, sensor, job, control),
+                other => other.render_inner(scene, sensor, job, control),
             },
             Integrator::ParticleTracer(c) => ptracer::render(c, scene, sensor, job, control),
             Integrator::PhotonMapper(c) => photonmapper::render(c, scene, sensor, job, control),

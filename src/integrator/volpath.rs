@@ -16,7 +16,7 @@
 
 use super::continuation::DepthLimit;
 use super::driver::{PixelEstimator, SampleContext};
-use super::media::{medium, next_medium, shadow_transmittance};
+use super::media::{ShadowRays, medium, next_medium, shadow_transmittance};
 use crate::bsdf::TransportMode;
 use crate::geometry::SurfaceInteraction;
 use crate::math::{Ray, Rgb, Vec3, offset_ray_origin};
@@ -285,7 +285,7 @@ impl VolPathTracer {
         let from = next_medium(scene, si, ls.wi, medium_id);
         ctx.rays += 1;
         let Some(ShadowWeights { t_ray, mut r_u, mut r_l }) =
-            shadow_transmittance(scene, shadow, from, ctx.sampler, hero, true)
+            shadow_transmittance(scene, shadow, from, ctx.sampler, hero, ShadowRays::VolPath)
         else {
             return Rgb::BLACK;
         };
@@ -322,7 +322,7 @@ impl VolPathTracer {
             if ls.dist.is_finite() { Ray::bounded(p, ls.wi, 0.0, ls.dist * (1.0 - 1e-4)) } else { Ray::new(p, ls.wi) };
         ctx.rays += 1;
         let Some(ShadowWeights { t_ray, mut r_u, mut r_l }) =
-            shadow_transmittance(scene, shadow, medium_id, ctx.sampler, hero, true)
+            shadow_transmittance(scene, shadow, medium_id, ctx.sampler, hero, ShadowRays::VolPath)
         else {
             return Rgb::BLACK;
         };

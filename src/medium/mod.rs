@@ -117,6 +117,15 @@ impl Medium {
         }
     }
 
+    /// `σ_t` when it is the same everywhere (homogeneous media), for exact transmittance.
+    #[inline]
+    pub fn homogeneous_extinction(&self) -> Option<Rgb> {
+        match self {
+            Medium::Homogeneous(h) => Some(h.sigma_t),
+            Medium::Heterogeneous(_) => None,
+        }
+    }
+
     /// True when the medium neither absorbs nor scatters anywhere (a vacuum).
     pub fn is_vacuum(&self) -> bool {
         match self {

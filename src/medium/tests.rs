@@ -170,8 +170,9 @@ fn free_flight_distances_pass_chi2() {
     assert!(p_value > 1e-4, "chi2 {chi2:.1} over {bins} dof, p = {p_value:.2e}");
 }
 
-/// The majorant walk covers the span without gaps, in order, and bounds the extinction
-/// everywhere along it, for rays that start inside, outside and beyond the grid.
+/// The majorant walk covers the part of the span inside the grid's box without gaps, in
+/// order, and bounds the extinction everywhere along it, for rays that start inside, outside
+/// and beyond the grid; outside the box the medium is empty.
 #[test]
 fn majorant_segments_cover_the_ray_and_bound_the_medium() {
     let res = [7usize, 5, 9];
@@ -185,7 +186,8 @@ fn majorant_segments_cover_the_ray_and_bound_the_medium() {
     ))
     .unwrap();
     let gv = GridVolume::new(Arc::new(grid), &to_world, false).unwrap();
-    let extent = Some(gv.to_local);
+    let to_local = gv.to_local;
+    let extent = Some(to_local);
     let m = Medium::heterogeneous(
         Volume::Grid(gv),
         Volume::Constant(Rgb::splat(0.9)),
@@ -198,7 +200,16 @@ fn majorant_segments_cover_the_ray_and_bound_the_medium() {
         let d = crate::math::warp::square_to_uniform_sphere(rng.next_vec2());
         let ray = Ray::new(o, d);
         let t_max = rng.next_f32() * 10.0;
-        let mut t_prev = 0.0f32;
+        // the expected span: the ray clipped to the unit cube in the grid's space
+        let (lo, ld) = (to_local.point(o), to_local.vector(d));
+        let (mut ta, mut tb) = (0.0f32, t_max);
+        for a in 0..3 {
+            let (t0, t1) = ((0.0 - lo[a]) / ld[a], (1.0 - lo[a]) / ld[a]);
+            ta = ta.max(t0.min(t1));
+            tb = tb.min(t0.max(t1));
+        }
+        let mut t_prev = ta;
+        let mut pieces = 0;
         m.for_each_segment(&ray, t_max, |t0, t1, sigma_maj| {
             assert!((t0 - t_prev).abs() <= 1e-4 * (1.0 + t_prev), "gap: {t_prev} → {t0}");
             assert!(t1 >= t0 - 1e-6);
@@ -210,9 +221,20 @@ fn majorant_segments_cover_the_ray_and_bound_the_medium() {
                 }
             }
             t_prev = t1;
+            pieces += 1;
             true
         });
-        assert!((t_prev - t_max).abs() <= 1e-4 * (1.0 + t_max), "the walk ended at {t_prev}, not {t_max}");
+        if ta < tb {
+            assert!((t_prev - tb).abs() <= 1e-4 * (1.0 + tb), "the walk ended at {t_prev}, not {tb}");
+        } else {
+            assert_eq!(pieces, 0, "a ray missing the box has no segments");
+        }
+        for k in 0..8 {
+            let t = t_max * (k as f32 + 0.5) / 8.0;
+            if t < ta - 1e-3 || t > tb + 1e-3 {
+                assert!(m.properties(ray.at(t)).sigma_t().max_channel() == 0.0, "medium outside its box");
+            }
+        }
     }
 }
 
@@ -224,4 +246,47 @@ fn medium_interfaces_pick_the_side_the_ray_leaves_into() {
     assert_eq!(mi.target(-Vec3::Y, n, None), Some(1));
     let plain = MediumInterface::default();
     assert_eq!(plain.target(-Vec3::Y, n, Some(3)), Some(3));
+}
+
+/// Weighted delta tracking is unbiased per channel in a coloured medium: the weight of
+/// crossing averages `exp(−σ_t d)` and the weight of scattering `albedo · (1 − exp(−σ_t d))`.
+#[test]
+fn weighted_delta_tracking_is_unbiased_per_channel() {
+    use super::tracking::{FreeFlight, weighted_delta_tracking};
+    let sigma = Rgb::new(0.3, 1.2, 3.0);
+    let albedo = Rgb::new(0.9, 0.5, 0.2);
+    let m = Medium::homogeneous(sigma, albedo, PhaseFunction::Isotropic);
+    let d = 0.9;
+    let mut sampler = Sampler::new(SamplerKind::Independent, 21);
+    let n = 400_000;
+    let (mut pass, mut scat) = ([0.0f64; 3], [0.0f64; 3]);
+    let (mut pass2, mut scat2) = ([0.0f64; 3], [0.0f64; 3]);
+    for i in 0..n {
+        sampler.start(i as u64, 0);
+        match weighted_delta_tracking(&m, &x_ray(), d, &mut sampler) {
+            FreeFlight::Passed { weight } => {
+                for c in 0..3 {
+                    pass[c] += weight[c] as f64;
+                    pass2[c] += (weight[c] as f64).powi(2);
+                }
+            }
+            FreeFlight::Scattered { t, weight, .. } => {
+                assert!(t > 0.0 && t < d);
+                for c in 0..3 {
+                    scat[c] += weight[c] as f64;
+                    scat2[c] += (weight[c] as f64).powi(2);
+                }
+            }
+            FreeFlight::Absorbed => {}
+        }
+    }
+    for c in 0..3 {
+        let tr = (-(sigma[c] as f64) * d as f64).exp();
+        let (mp, ms) = (pass[c] / n as f64, scat[c] / n as f64);
+        let sep = ((pass2[c] / n as f64 - mp * mp) / n as f64).sqrt();
+        let ses = ((scat2[c] / n as f64 - ms * ms) / n as f64).sqrt();
+        assert!((mp - tr).abs() < 4.0 * sep + 1e-4, "channel {c}: crossing {mp} ± {sep}, want {tr}");
+        let want = albedo[c] as f64 * (1.0 - tr);
+        assert!((ms - want).abs() < 4.0 * ses + 1e-4, "channel {c}: scattering {ms} ± {ses}, want {want}");
+    }
 }

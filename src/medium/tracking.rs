@@ -138,3 +138,59 @@ pub fn ratio_tracking(
     *r_u *= t_maj / h;
     t_ray.is_finite() && !t_ray.is_black()
 }
+
+/// What a free flight found (see [`weighted_delta_tracking`]).
+#[derive(Clone, Copy, Debug)]
+pub enum FreeFlight {
+    /// Absorbed: the path ends.
+    Absorbed,
+    /// A real scattering event at `t`, point `p`, with the flight's per-channel weight.
+    Scattered { t: f32, p: Vec3, weight: Rgb },
+    /// Reached `t_max` with this per-channel weight.
+    Passed { weight: Rgb },
+}
+
+/// Delta tracking along `ray` over `[0, t_max]` for estimators without spectral MIS (photon
+/// paths, photon-mapping camera paths): tentative collisions at the largest channel of the
+/// majorant `σ̄`, each absorption, real scattering or null with the channel-averaged
+/// probabilities `avg(σ_a)/σ̄`, `avg(σ_s)/σ̄`, `avg(σ̄ − σ_t)/σ̄`, and the weights that make every
+/// channel unbiased: `σ_s/avg(σ_s)` at the scattering event, `(σ̄ − σ_t)/avg(σ̄ − σ_t)` at each
+/// null collision. Grey media keep weight one. Cost: O(optical depth of the majorant).
+pub fn weighted_delta_tracking(medium: &Medium, ray: &Ray, t_max: f32, sampler: &mut Sampler) -> FreeFlight {
+    let mut weight = Rgb::WHITE;
+    let mut outcome = None;
+    medium.for_each_segment(ray, t_max, |t0, t1, sigma_maj| {
+        let s = sigma_maj.max_channel();
+        if !(s > 0.0) {
+            return true;
+        }
+        let mut t = t0;
+        loop {
+            t += -(1.0 - sampler.next_1d()).max(f32::MIN_POSITIVE).ln() / s;
+            if !(t < t1) {
+                return true;
+            }
+            let p = ray.at(t);
+            let props = medium.properties(p);
+            let (pa, ps) = (props.sigma_a.mean() / s, props.sigma_s.mean() / s);
+            let u = sampler.next_1d();
+            if u < pa {
+                outcome = Some(FreeFlight::Absorbed);
+                return false;
+            }
+            if u < pa + ps {
+                weight *= props.sigma_s / props.sigma_s.mean();
+                outcome = Some(FreeFlight::Scattered { t, p, weight });
+                return false;
+            }
+            let sigma_n = (Rgb::splat(s) - props.sigma_t()).max(0.0);
+            let n = sigma_n.mean();
+            if !(n > 0.0) {
+                outcome = Some(FreeFlight::Absorbed);
+                return false;
+            }
+            weight *= sigma_n / n;
+        }
+    });
+    outcome.unwrap_or(FreeFlight::Passed { weight })
+}

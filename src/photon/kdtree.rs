@@ -265,6 +265,56 @@ impl KdTree {
         self.traverse(q, &mut WithinVisitor { r2: r * r, f });
     }
 
+    /// Calls `f(index, t, d²)` for every point within `r` of the segment `o + t·d`,
+    /// `t ∈ [t0, t1]` (`d` unit), whose closest point on the line lies in the segment: `t` is
+    /// that closest point's parameter, `d²` the squared distance to it (the beam query of
+    /// Jarosz et al.'s beam radiance estimate). Cost: the nodes whose `r`-widened half-spaces
+    /// the segment crosses, and a distance test per point in the leaves reached.
+    pub fn along_segment(&self, o: Vec3, d: Vec3, t0: f32, t1: f32, r: f32, mut f: impl FnMut(usize, f32, f32)) {
+        if self.is_empty() || !(t1 >= t0) || !(r > 0.0) {
+            return;
+        }
+        let (oa, da) = ([o.x, o.y, o.z], [d.x, d.y, d.z]);
+        let r2 = r * r;
+        let internal = self.leaves - 1;
+        let mut stack: [(u32, f32, f32); 64] = [(0, 0.0, 0.0); 64];
+        stack[0] = (0, t0, t1.min(f32::MAX));
+        let mut top = 1usize;
+        while top > 0 {
+            top -= 1;
+            let (node, lo, hi) = stack[top];
+            if (node as usize) < internal {
+                let s = self.splits[node as usize];
+                let a = s.axis as usize;
+                // left points have coordinates ≤ the split, right ones ≥ it: a point within r
+                // of the segment needs the segment within r of its side of the plane
+                let left = clip_half_space(oa[a], da[a], lo, hi, s.value + r, true);
+                let right = clip_half_space(oa[a], da[a], lo, hi, s.value - r, false);
+                for (child, range) in [(2 * node + 1, left), (2 * node + 2, right)] {
+                    if let Some((l, h)) = range {
+                        // the stack cannot overflow: at most one entry per level is pending
+                        stack[top] = (child, l, h);
+                        top += 1;
+                    }
+                }
+                continue;
+            }
+            let (a, b) = self.leaf_range(node as usize - internal);
+            for j in a..b {
+                let p = Vec3::new(self.xs[j], self.ys[j], self.zs[j]);
+                let v = p - o;
+                let t = v.dot(d);
+                if !(t >= t0 && t <= t1) {
+                    continue;
+                }
+                let d2 = (v - d * t).length_squared();
+                if d2 <= r2 {
+                    f(j, t, d2);
+                }
+            }
+        }
+    }
+
     /// The nearest point within `r_max` of `q` that satisfies `accept`.
     #[inline]
     pub fn nearest_filtered(&self, q: Vec3, r_max: f32, accept: impl FnMut(usize) -> bool) -> Option<(usize, f32)> {
@@ -272,6 +322,19 @@ impl KdTree {
         self.traverse(q, &mut v);
         v.best
     }
+}
+
+/// The part of `[lo, hi]` where `o + t·d` is at most (`below`) or at least `plane`.
+#[inline]
+fn clip_half_space(o: f32, d: f32, lo: f32, hi: f32, plane: f32, below: bool) -> Option<(f32, f32)> {
+    let inside = |x: f32| if below { x <= plane } else { x >= plane };
+    if d == 0.0 {
+        return inside(o).then_some((lo, hi));
+    }
+    let t = (plane - o) / d;
+    // moving towards increasing coordinates, `below` holds before the crossing
+    let (l, h) = if (d > 0.0) == below { (lo, hi.min(t)) } else { (lo.max(t), hi) };
+    (l <= h).then_some((l, h))
 }
 
 /// What a traversal does at a leaf, and how far it still looks.

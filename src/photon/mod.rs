@@ -13,6 +13,10 @@ pub use radius::RadiusField;
 pub use record::Photon;
 pub mod map;
 pub mod trace;
+pub mod volume;
 
 pub use map::{EdgeProbe, KernelFilter, Lookup, PhotonMap, no_edges};
-pub use trace::{PhotonMaps, TraceSettings, trace_indirect_photons, trace_pass, trace_photons};
+pub use trace::{
+    PhotonMaps, TraceSettings, trace_indirect_photons, trace_indirect_photons_in_media, trace_pass, trace_photons,
+};
+pub use volume::{VolumeMap, VolumePhoton};

@@ -25,10 +25,12 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use rayon::prelude::*;
 
 use super::targets::CausticTargets;
-use super::{Photon, PhotonMap};
+use super::{Photon, PhotonMap, VolumePhoton};
 use crate::bsdf::{Part, TransportMode};
 use crate::integrator::continuation::{PathState, Roulette};
+use crate::integrator::media::{medium, next_medium};
 use crate::math::{Rgb, Vec3};
+use crate::medium::tracking::{FreeFlight, weighted_delta_tracking};
 use crate::render::{RenderControl, Stage};
 use crate::sampler::{Sampler, SamplerKind};
 use crate::scene::Scene;
@@ -79,6 +81,8 @@ struct Traced {
     n: Vec3,
     depth: u32,
     shape: u32,
+    /// Stored at a scattering event in a medium (a volume photon; `n` and `shape` unused).
+    volume: bool,
 }
 
 impl Traced {
@@ -86,6 +90,15 @@ impl Traced {
     fn photon(&self, scale: f32) -> Photon {
         Photon::new(self.pos, self.power * scale, self.wi, self.n, self.depth, self.shape)
     }
+
+    fn volume_photon(&self, scale: f32) -> VolumePhoton {
+        VolumePhoton::new(self.pos, self.power * scale, self.wi)
+    }
+}
+
+/// Surface photons of `traced`, powers times `scale`.
+fn surface_photons(traced: &[Traced], scale: f32) -> Vec<Photon> {
+    traced.iter().filter(|t| !t.volume).map(|t| t.photon(scale)).collect()
 }
 
 /// Photons emitted per batch (a fixed size keeps results independent of the thread count).
@@ -143,8 +156,7 @@ fn run_pass(
         }
     };
     let scale = 1.0 / emitted as f32;
-    let photons = stored.iter().map(|t| t.photon(scale)).collect();
-    Some((photons, emitted))
+    Some((surface_photons(&stored, scale), emitted))
 }
 
 /// Traces photons `first..first + count` of `pass` in fixed batches on all cores, returning
@@ -211,7 +223,7 @@ pub fn trace_pass(
             n
         };
         let scale = 1.0 / emitted as f32;
-        Some((traced.iter().map(|t| t.photon(scale)).collect(), emitted))
+        Some((surface_photons(&traced, scale), emitted))
     };
     let (g, global_emitted) = run(Pass::Global, global, None)?;
     control.progress(Stage::Photons, 1, 2);
@@ -231,12 +243,26 @@ pub fn trace_indirect_photons(
     count: u64,
     control: &dyn RenderControl,
 ) -> Option<Vec<Photon>> {
+    Some(trace_indirect_photons_in_media(scene, s, first, count, control)?.0)
+}
+
+/// [`trace_indirect_photons`] with the photons stored in media as well: every real
+/// scattering event in a medium but those on a photon's first segment (single scattering of
+/// direct light comes from light sampling), in photon order.
+pub fn trace_indirect_photons_in_media(
+    scene: &Scene,
+    s: &TraceSettings,
+    first: u64,
+    count: u64,
+    control: &dyn RenderControl,
+) -> Option<(Vec<Photon>, Vec<VolumePhoton>)> {
     if count == 0 || scene.emitters.is_empty() {
-        return Some(Vec::new());
+        return Some((Vec::new(), Vec::new()));
     }
     let traced = emit(scene, s, Pass::Indirect, None, first, count, control)?;
     let scale = 1.0 / count as f32;
-    Some(traced.iter().map(|t| t.photon(scale)).collect())
+    let volume = traced.iter().filter(|t| t.volume).map(|t| t.volume_photon(scale)).collect();
+    Some((surface_photons(&traced, scale), volume))
 }
 
 fn pass_salt(pass: Pass) -> u64 {
@@ -284,8 +310,52 @@ fn trace_one(
     let mut chain = 1.0f32;
     let mut bounced = false;
     let mut null_crossings = 0;
+    let mut medium_id = emission_medium(scene, ei);
     while depth <= max_segments {
-        let Some(si) = scene.intersect(&ray) else { return };
+        let hit = scene.intersect(&ray);
+        if let Some(m) = medium(scene, medium_id) {
+            let t_max = hit.as_ref().map_or(f32::INFINITY, |h| h.t);
+            match weighted_delta_tracking(m, &ray, t_max, sampler) {
+                FreeFlight::Absorbed => return,
+                FreeFlight::Passed { weight } => path.beta *= weight,
+                FreeFlight::Scattered { p, weight, .. } => {
+                    path.beta *= weight;
+                    if pass == Pass::Caustic {
+                        return;
+                    }
+                    let d = ray.d.normalize();
+                    if bounced && pass == Pass::Indirect {
+                        out.push(Traced {
+                            emitted_index: index,
+                            pos: p,
+                            power: path.beta,
+                            wi: -d,
+                            n: Vec3::ZERO,
+                            depth,
+                            shape: u32::MAX,
+                            volume: true,
+                        });
+                    }
+                    if depth == max_segments {
+                        return;
+                    }
+                    let (wo, _) = m.phase().sample(d, sampler.next_2d());
+                    ray = crate::math::Ray::new(p, wo);
+                    chain = 0.0;
+                    bounced = true;
+                    path.depth += 1;
+                    depth += 1;
+                    if !path.beta.is_finite() || path.beta.is_black() {
+                        return;
+                    }
+                    continue;
+                }
+            }
+            if !path.beta.is_finite() || path.beta.is_black() {
+                return;
+            }
+        }
+        let Some(si) = hit else { return };
         let bsdf = scene.bsdf(&si);
         if bsdf.is_null() {
             // invisible surfaces neither store nor change the path
@@ -293,6 +363,7 @@ fn trace_one(
             if null_crossings > 64 {
                 return;
             }
+            medium_id = next_medium(scene, &si, ray.d, medium_id);
             ray = si.spawn_ray(ray.d);
             continue;
         }
@@ -321,6 +392,7 @@ fn trace_one(
                     n,
                     depth,
                     shape: si.shape,
+                    volume: false,
                 });
             }
         }
@@ -350,8 +422,18 @@ fn trace_one(
             // no later hit can be a caustic photon
             return;
         }
+        medium_id = next_medium(scene, &si, next.ray.d, medium_id);
         ray = next.ray;
         depth += 1;
+    }
+}
+
+/// The medium light leaves emitter `ei` in: for an area light, its shape's exterior (as in
+/// Mitsuba), otherwise the medium the scene gives the emitter.
+fn emission_medium(scene: &Scene, ei: usize) -> Option<u32> {
+    match &scene.emitters[ei] {
+        crate::light::Emitter::Area(a) => scene.shapes[a.shape as usize].media.exterior,
+        _ => scene.emitter_media.get(ei).copied().flatten(),
     }
 }
 

@@ -219,6 +219,9 @@ pub fn render(
     job: &RenderJob,
     control: &dyn RenderControl,
 ) -> RenderOutput {
+    if scene.has_media() {
+        return render_with_media(config, scene, sensor, job, control);
+    }
     if config.progressive {
         return progressive::render(config, scene, sensor, job, control);
     }
@@ -236,6 +239,35 @@ pub fn render(
     out.prepare_time = prepare_time;
     out.photons = pm.maps.global_emitted + pm.maps.caustic_emitted;
     out.notes = pm.notes();
+    out
+}
+
+/// A scene with participating media: progressive volumetric photon mapping, the SPPM
+/// estimator with its volume photon map (see [`crate::integrator::sppm`]), since the photon
+/// mapper's final gathering and caustic map do not follow light through media. The passes
+/// trace `photons_per_pass` photons each and honour the depth, roulette and emitter settings.
+fn render_with_media(
+    config: &PhotonMapperConfig,
+    scene: &Scene,
+    sensor: &Sensor,
+    job: &RenderJob,
+    control: &dyn RenderControl,
+) -> RenderOutput {
+    let sppm = crate::integrator::SppmConfig {
+        photons_per_iteration: config.photons_per_pass.max(1),
+        alpha: config.alpha,
+        max_depth: config.max_depth,
+        rr_depth: config.rr_depth,
+        hide_emitters: config.hide_emitters,
+        ..Default::default()
+    };
+    let mut out = crate::integrator::sppm::render(&sppm, scene, sensor, job, control);
+    out.notes.insert(
+        0,
+        "photonmapper: the scene has participating media, so it renders by progressive volumetric photon \
+         mapping (volume and surface photon maps, radii shrinking with the passes; no final gathering)"
+            .to_string(),
+    );
     out
 }
 

@@ -104,3 +104,38 @@ fn nan_points_are_never_found() {
     tree.knn(Vec3::new(50.0, 0.0, 0.0), 200, 1e6, &mut out);
     assert_eq!(out.len(), 100);
 }
+
+/// The segment query finds exactly the points a brute-force scan finds, for segments in
+/// every direction (axis-parallel ones included), short and long.
+#[test]
+fn along_segment_matches_brute_force() {
+    let mut s = crate::sampler::Sampler::new(crate::sampler::SamplerKind::Independent, 17);
+    s.start(0, 0);
+    let pts: Vec<Vec3> = (0..5000).map(|_| Vec3::new(s.next_1d(), s.next_1d() * 2.0, s.next_1d()) * 3.0).collect();
+    let (tree, perm) = KdTree::build(&pts);
+    for q in 0..200 {
+        let o = Vec3::new(s.next_1d(), s.next_1d(), s.next_1d()) * 4.0 - Vec3::splat(0.5);
+        let d = if q % 10 == 0 {
+            Vec3::X
+        } else {
+            let v = Vec3::new(s.next_1d() - 0.5, s.next_1d() - 0.5, s.next_1d() - 0.5);
+            v.normalize()
+        };
+        let (t0, t1, r) = (s.next_1d() * 0.5, 0.5 + s.next_1d() * 4.0, 0.05 + 0.3 * s.next_1d());
+        let mut found: Vec<u32> = Vec::new();
+        tree.along_segment(o, d, t0, t1, r, |i, t, d2| {
+            assert!(t >= t0 && t <= t1 && d2 <= r * r);
+            found.push(perm[i]);
+        });
+        found.sort_unstable();
+        let mut want: Vec<u32> = (0..pts.len() as u32)
+            .filter(|&i| {
+                let v = pts[i as usize] - o;
+                let t = v.dot(d);
+                t >= t0 && t <= t1 && (v - d * t).length_squared() <= r * r
+            })
+            .collect();
+        want.sort_unstable();
+        assert_eq!(found, want, "segment {q}");
+    }
+}

@@ -110,12 +110,9 @@ pub(super) fn build_medium<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneR
             Medium::heterogeneous(sigma_t, albedo, scale, phase, extent)
         }
         _ => {
-            return Err(SceneError::at(
-                ErrorKind::Unsupported,
-                &o.plugin_loc,
-                format!("medium plugin '{}' is not supported", o.plugin),
-            )
-            .with_hint(format!("supported medium plugins: {SUPPORTED_MEDIA}")));
+            // with --lenient, a vacuum stands in (the shapes that bound it become boundaries)
+            b.unsupported(o, SUPPORTED_MEDIA, None)?;
+            return Ok(Medium::homogeneous(Rgb::BLACK, Rgb::BLACK, PhaseFunction::Isotropic));
         }
     };
     b.finish_children(&children)?;
@@ -141,7 +138,7 @@ fn check_albedo(p: &Props, albedo: Rgb) -> SceneResult<()> {
         return Err(SceneError::at(
             ErrorKind::InvalidValue,
             &loc,
-            format!("a medium's albedo must lie in [0, 1], but is {albedo:?}"),
+            format!("a medium's albedo must lie in [0, 1], but is ({}, {}, {})", albedo.r, albedo.g, albedo.b),
         ));
     }
     Ok(())

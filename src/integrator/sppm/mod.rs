@@ -8,6 +8,21 @@
 //! photons the statistics update as `N' = N + αM`, `r' = r·√(N'/(N+M))`, `τ' = (τ + Φ)·(r'/r)²`,
 //! and the pixel's radiance is `Ld/iterations + τ/(iterations·π r²)`.
 //!
+//! **Media.** In a scene with participating media camera paths are tracked through them
+//! (delta tracking, [`weighted_delta_tracking`]); where one scatters in a medium it ends at a
+//! *volume visible point*: direct light there by light sampling with transmittance, and the
+//! rest from a volume photon map ([`VolumeMap`], photons stored at scattering events in media),
+//! gathered within the pixel's volume radius `R`, which shrinks by the same rule in three
+//! dimensions: `N' = N + αM`, `R' = R·(N'/(N+M))^⅓`, `τ' = (τ + Φ)·(R'/R)³`, radiance
+//! `τ/(iterations · 4/3 π R³)` (progressive volumetric photon mapping). A path's first
+//! segment through a *homogeneous* medium is taken whole instead, without the choice between
+//! scattering and passing: single scattering by one light sample at a distance drawn by
+//! transmittance, the rest by the beam radiance estimate (Jarosz et al. 2008: the photons
+//! within the pixel's beam radius of the segment, each times the transmittance to it, over
+//! `π R_b²`, `R_b` shrinking by the surface rule), and the path goes on to the surface behind
+//! with the segment's exact transmittance. Shadow rays are attenuated exactly in homogeneous
+//! media and by ratio tracking in grids; photons by the same delta tracking as camera paths.
+//!
 //! Gathering per pixel (rather than scattering photons into pixels with atomic adds) keeps
 //! images bit-identical at any thread count. A pixel's visible points are placed by filter
 //! importance sampling ([`FilterSampler`]): their plain average is the pixel's filtered value,
@@ -17,17 +32,17 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-use super::continuation::{DepthLimit, PathState, Roulette};
+mod camera;
+
 use crate::bsdf::{Part, TransportMode};
 use crate::film::{Film, Filter, FilterSampler};
-use crate::geometry::SurfaceInteraction;
-use crate::integrator::lighting::{Sampled, emission_weight, environment_radiance, sample_light, sample_light_part};
-use crate::math::{PI, Ray, Rgb, Vec2, Vec3};
-use crate::photon::{KdTree, TraceSettings, trace_indirect_photons};
+use crate::math::{PI, Rgb, Vec2, Vec3};
+use crate::photon::{KdTree, TraceSettings, VolumeMap, trace_indirect_photons_in_media};
 use crate::render::{PassPlanner, RenderControl, RenderJob, RenderOutput, Stage};
 use crate::sampler::Sampler;
 use crate::scene::Scene;
 use crate::sensor::Sensor;
+use camera::{BeamPoint, VisiblePoint, VolumePoint, camera_path};
 
 /// Parameters of SPPM (Mitsuba 0.6's names in brackets).
 #[derive(Clone, Debug)]
@@ -77,14 +92,16 @@ struct PixelState {
     n: f32,
     radius: f32,
     vp: Option<VisiblePoint>,
-}
-
-#[derive(Clone)]
-struct VisiblePoint {
-    si: SurfaceInteraction,
-    beta: Rgb,
-    /// Segments from the camera.
-    depth: u32,
+    /// The volume estimate's statistics (see the module comment).
+    vol_tau: Rgb,
+    vol_n: f32,
+    vol_radius: f32,
+    vvp: Option<VolumePoint>,
+    /// The beam estimate's statistics (a disc kernel: the surface rule).
+    beam_tau: Rgb,
+    beam_n: f32,
+    beam_radius: f32,
+    bvp: Option<BeamPoint>,
 }
 
 /// The image so far: each pixel's `Ld/iterations + τ/(iterations·π r²)`, in a box-filtered
@@ -94,7 +111,9 @@ fn develop(pixels: &[PixelState], w: u32, h: u32, iterations: u32) -> Film {
     let mut tile = film.tile(0, 0, w, h);
     let iters = iterations.max(1) as f32;
     for (i, px) in pixels.iter().enumerate() {
-        let l = px.direct / iters + px.tau / (iters * PI * px.radius * px.radius);
+        let vol = px.vol_tau / (iters * 4.0 / 3.0 * PI * px.vol_radius.powi(3))
+            + px.beam_tau / (iters * PI * px.beam_radius * px.beam_radius);
+        let l = px.direct / iters + px.tau / (iters * PI * px.radius * px.radius) + vol;
         let (x, y) = ((i as u32 % w) as f32 + 0.5, (i as u32 / w) as f32 + 0.5);
         tile.add_sample(Vec2::new(x, y), &[if l.is_finite() { l } else { Rgb::BLACK }]);
     }
@@ -120,8 +139,22 @@ pub fn render(
         budget.samples = Some(n);
     }
     let mut planner = PassPlanner::new(budget, start, 1);
-    let mut pixels =
-        vec![PixelState { direct: Rgb::BLACK, tau: Rgb::BLACK, n: 0.0, radius: r0, vp: None }; (w * h) as usize];
+    let fresh = PixelState {
+        direct: Rgb::BLACK,
+        tau: Rgb::BLACK,
+        n: 0.0,
+        radius: r0,
+        vp: None,
+        vol_tau: Rgb::BLACK,
+        vol_n: 0.0,
+        vol_radius: r0,
+        vvp: None,
+        beam_tau: Rgb::BLACK,
+        beam_n: 0.0,
+        beam_radius: r0,
+        bvp: None,
+    };
+    let mut pixels = vec![fresh; (w * h) as usize];
     let trace = TraceSettings {
         global_photons: 0,
         caustic_photons: 0,
@@ -153,25 +186,36 @@ pub fn render(
                     let (offset, weight) = filter.sample(sampler.next_2d());
                     let film = Vec2::new(x as f32 + 0.5, y as f32 + 0.5) + offset;
                     let ray = sensor.ray(film, sampler.next_2d());
-                    let (ld, vp, r) = camera_path(scene, cfg, ray, &mut sampler);
-                    px.direct += ld * weight;
-                    px.vp = vp.map(|v| VisiblePoint { beta: v.beta * weight, ..v });
-                    count += r;
+                    let cam = camera_path(scene, cfg, ray, sensor.medium, &mut sampler);
+                    px.direct += cam.direct * weight;
+                    px.vp = cam.surface.map(|v| VisiblePoint { beta: v.beta * weight, ..v });
+                    px.vvp = cam.volume.map(|v| VolumePoint { beta: v.beta * weight, ..v });
+                    px.bvp = cam.beam.map(|b| BeamPoint { beta: b.beta * weight, ..b });
+                    count += cam.rays;
                 }
                 count
             })
             .sum();
         out.rays += camera_rays;
         // 2. this iteration's photons
-        let Some(photons) = trace_indirect_photons(scene, &trace, it as u64 * per_iter, per_iter, control) else {
+        let Some((photons, volume_photons)) =
+            trace_indirect_photons_in_media(scene, &trace, it as u64 * per_iter, per_iter, control)
+        else {
             out.interrupted = true;
             break;
         };
+        let volume_map = VolumeMap::new(volume_photons);
         let positions: Vec<Vec3> = photons.iter().map(|p| p.position()).collect();
         let (tree, perm) = KdTree::build(&positions);
         let photons: Vec<_> = perm.iter().map(|&i| photons[i as usize]).collect();
         // 3. gathering and the progressive update
         pixels.par_iter_mut().for_each(|px| {
+            if let Some(v) = px.vvp.take() {
+                gather_volume(px, &v, &volume_map, cfg.alpha);
+            }
+            if let Some(b) = px.bvp.take() {
+                gather_beam(px, &b, &volume_map, cfg.alpha);
+            }
             let Some(vp) = px.vp.take() else { return };
             let si = &vp.si;
             let n = if si.wi.dot(si.sh.z) >= 0.0 { si.sh.z } else { -si.sh.z };
@@ -218,86 +262,28 @@ pub fn render(
     out
 }
 
-/// A camera path to the first vertex with a diffuse part: the light it collects on the way
-/// (emission, and light sampling at every non-specular vertex), the visible point, and the rays
-/// traced. The visible point's photons give the light its diffuse part reflects; the rest of
-/// its BSDF (a coating, a glossy lobe) is path-traced on from there, since gathering photons
-/// through a sharp lobe would be all noise.
-fn camera_path(
-    scene: &Scene,
-    cfg: &SppmConfig,
-    mut ray: Ray,
-    sampler: &mut Sampler,
-) -> (Rgb, Option<VisiblePoint>, u64) {
-    let limit = DepthLimit(cfg.max_depth);
-    let roulette = Roulette::FromDepth(cfg.rr_depth.max(0) as u32);
-    let mut l = Rgb::BLACK;
-    let mut path = PathState::new(Rgb::WHITE);
-    let mut rays = 0;
-    let mut prev = Sampled::Specular;
-    let mut visible: Option<VisiblePoint> = None;
-    loop {
-        rays += 1;
-        let Some(si) = scene.intersect(&ray) else {
-            if !(path.depth == 0 && cfg.hide_emitters) {
-                l += path.beta * environment_radiance(scene, ray.d, prev);
-            }
-            return (l, visible, rays);
-        };
-        // segments from the camera to this vertex
-        let depth = path.depth + 1;
-        if let Some((ei, area)) = scene.area_emitter(&si) {
-            if !(depth == 1 && cfg.hide_emitters) {
-                l += path.beta * area.eval(&si) * emission_weight(scene, prev, ei, si.p, si.sh.z);
-            }
-        }
-        if !limit.allows(depth + 1) || depth > 1024 {
-            return (l, visible, rays);
-        }
-        let bsdf = scene.bsdf(&si);
-        let lobes = bsdf.lobes();
-        if visible.is_none() && bsdf.has_part(Part::Diffuse) {
-            // direct light for the diffuse part (gathering never finds emitters: no MIS)
-            let (d, r) = sample_light_part(scene, &si, sampler, 1.0, 0.0, Some(Part::Diffuse));
-            l += path.beta * d;
-            rays += r;
-            visible = Some(VisiblePoint { si, beta: path.beta, depth });
-            if !bsdf.has_part(Part::Rest) {
-                return (l, visible, rays);
-            }
-            if lobes.glossy {
-                let (d, r) = sample_light_part(scene, &si, sampler, 1.0, 1.0, Some(Part::Rest));
-                l += path.beta * d;
-                rays += r;
-            }
-            let Some(bs) = bsdf.sample_part(
-                Part::Rest,
-                si.uv,
-                si.wi_local(),
-                sampler.next_1d(),
-                sampler.next_2d(),
-                TransportMode::Radiance,
-            ) else {
-                return (l, visible, rays);
-            };
-            let Some(next) = path.continue_with(&si, bs, sampler, TransportMode::Radiance, roulette) else {
-                return (l, visible, rays);
-            };
-            prev = if bs.delta { Sampled::Specular } else { Sampled::smooth(si.p, bs.pdf) };
-            ray = next.ray;
-            continue;
-        }
-        // before the visible point (no diffuse part yet), or path tracing after it
-        let smooth = lobes.has_smooth();
-        if smooth {
-            let (d, r) = sample_light(scene, &si, sampler, 1.0, 1.0);
-            l += path.beta * d;
-            rays += r;
-        }
-        let Some(next) = path.scatter(&si, bsdf, sampler, TransportMode::Radiance, roulette) else {
-            return (l, visible, rays);
-        };
-        prev = if next.sample.delta || !smooth { Sampled::Specular } else { Sampled::smooth(si.p, next.sample.pdf) };
-        ray = next.ray;
+/// Gathers volume photons along the beam `b` into the pixel's beam statistics.
+fn gather_beam(px: &mut PixelState, b: &BeamPoint, map: &VolumeMap, alpha: f32) {
+    let (phi, m) = map.gather_beam(b.o, b.d, b.length, px.beam_radius, b.sigma_t, &b.phase);
+    if m == 0 {
+        return;
     }
+    let n_new = px.beam_n + alpha * m as f32;
+    let shrink2 = n_new / (px.beam_n + m as f32);
+    px.beam_tau = (px.beam_tau + b.beta * phi) * shrink2;
+    px.beam_n = n_new;
+    px.beam_radius *= shrink2.sqrt();
+}
+
+/// Gathers volume photons at `v` into the pixel's volume statistics.
+fn gather_volume(px: &mut PixelState, v: &VolumePoint, map: &VolumeMap, alpha: f32) {
+    let (phi, m) = map.gather(v.p, v.d, px.vol_radius, &v.phase);
+    if m == 0 {
+        return;
+    }
+    let n_new = px.vol_n + alpha * m as f32;
+    let shrink = (n_new / (px.vol_n + m as f32)).cbrt();
+    px.vol_tau = (px.vol_tau + v.beta * phi) * shrink.powi(3);
+    px.vol_n = n_new;
+    px.vol_radius *= shrink;
 }

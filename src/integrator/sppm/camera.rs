@@ -1,0 +1,218 @@
+//! SPPM's camera paths: through media and surfaces to their visible points (see the module
+//! comment of [`super`]).
+
+use super::SppmConfig;
+use crate::bsdf::{Part, TransportMode};
+use crate::geometry::SurfaceInteraction;
+use crate::integrator::continuation::{DepthLimit, PathState, Roulette};
+use crate::integrator::lighting::{
+    Sampled, emission_weight, environment_radiance, sample_light_in_medium, sample_light_part_in_medium,
+};
+use crate::integrator::media::{medium, next_medium};
+use crate::math::{Ray, Rgb, Vec3};
+use crate::medium::PhaseFunction;
+use crate::medium::tracking::{FreeFlight, exp_attenuation, weighted_delta_tracking};
+use crate::sampler::Sampler;
+use crate::scene::Scene;
+
+/// A camera path's first segment through a homogeneous medium, for the beam estimate.
+#[derive(Clone)]
+pub(super) struct BeamPoint {
+    pub o: Vec3,
+    /// Unit direction.
+    pub d: Vec3,
+    /// Length of the segment.
+    pub length: f32,
+    pub sigma_t: Rgb,
+    /// Path weight at `o`.
+    pub beta: Rgb,
+    pub phase: PhaseFunction,
+}
+
+/// Where a camera path scattered in a medium.
+#[derive(Clone)]
+pub(super) struct VolumePoint {
+    pub p: Vec3,
+    /// Travel direction of the camera path (unit).
+    pub d: Vec3,
+    /// Path weight divided by `σ_s` at `p` (the volume estimate's denominator).
+    pub beta: Rgb,
+    pub phase: PhaseFunction,
+}
+
+#[derive(Clone)]
+pub(super) struct VisiblePoint {
+    pub si: SurfaceInteraction,
+    pub beta: Rgb,
+    /// Segments from the camera.
+    pub depth: u32,
+}
+
+/// What one camera path found: direct light along it, and its visible points.
+pub(super) struct CameraPath {
+    pub direct: Rgb,
+    pub surface: Option<VisiblePoint>,
+    pub volume: Option<VolumePoint>,
+    pub beam: Option<BeamPoint>,
+    pub rays: u64,
+}
+
+/// A camera path from `ray` (starting in medium `start`) to the first vertex with a diffuse part: the light it collects on the way
+/// (emission, and light sampling at every non-specular vertex), the visible point, and the rays
+/// traced. The visible point's photons give the light its diffuse part reflects; the rest of
+/// its BSDF (a coating, a glossy lobe) is path-traced on from there, since gathering photons
+/// through a sharp lobe would be all noise.
+pub(super) fn camera_path(
+    scene: &Scene,
+    cfg: &SppmConfig,
+    mut ray: Ray,
+    start: Option<u32>,
+    sampler: &mut Sampler,
+) -> CameraPath {
+    let limit = DepthLimit(cfg.max_depth);
+    let roulette = Roulette::FromDepth(cfg.rr_depth.max(0) as u32);
+    let mut out = CameraPath { direct: Rgb::BLACK, surface: None, volume: None, beam: None, rays: 0 };
+    let mut path = PathState::new(Rgb::WHITE);
+    let mut prev = Sampled::Specular;
+    let mut medium_id = start;
+    let mut null_crossings = 0;
+    loop {
+        out.rays += 1;
+        let hit = scene.intersect(&ray);
+        if let Some(m) = medium(scene, medium_id) {
+            let t_max = hit.as_ref().map_or(f32::INFINITY, |h| h.t);
+            let sigma_t = m.homogeneous_extinction().filter(|_| out.beam.is_none());
+            if let Some(sigma_t) = sigma_t {
+                // the first homogeneous segment: in-scattering along all of it, by one light
+                // sample at a distance drawn by transmittance and the beam estimate
+                let d = ray.d.normalize();
+                let length = t_max * ray.d.length();
+                let sbar = sigma_t.mean();
+                // an unbounded medium: the segment ends where the light left is negligible
+                let cut = if length.is_finite() { length } else { 30.0 / sbar };
+                let norm = 1.0 - (-sbar * cut).exp();
+                let t = -(1.0 - sampler.next_1d() * norm).max(f32::MIN_POSITIVE).ln() / sbar;
+                let pdf = sbar * (-sbar * t).exp() / norm;
+                let phase = *m.phase();
+                if limit.allows(path.depth + 2) && pdf > 0.0 && t < cut {
+                    let p = ray.o + d * t;
+                    let (ld, r) = sample_light_in_medium(scene, p, d, &phase, medium_id, sampler);
+                    let sigma_s = m.properties(p).sigma_s;
+                    out.direct += path.beta * exp_attenuation(sigma_t, t) * sigma_s * ld / pdf;
+                    out.rays += r;
+                }
+                if limit.allows(path.depth + 2) {
+                    out.beam = Some(BeamPoint { o: ray.o, d, length: cut, sigma_t, beta: path.beta, phase });
+                }
+                if !length.is_finite() {
+                    return out;
+                }
+                path.beta *= exp_attenuation(sigma_t, length);
+            } else {
+                match weighted_delta_tracking(m, &ray, t_max, sampler) {
+                    FreeFlight::Absorbed => return out,
+                    FreeFlight::Passed { weight } => path.beta *= weight,
+                    FreeFlight::Scattered { p, weight, .. } => {
+                        path.beta *= weight;
+                        if !limit.allows(path.depth + 2) || !path.beta.is_finite() {
+                            return out;
+                        }
+                        let d = ray.d.normalize();
+                        let phase = *m.phase();
+                        let (ld, r) = sample_light_in_medium(scene, p, d, &phase, medium_id, sampler);
+                        out.direct += path.beta * ld;
+                        out.rays += r;
+                        let sigma_s = m.properties(p).sigma_s;
+                        let beta = Rgb::new(
+                            per_sigma(path.beta.r, sigma_s.r),
+                            per_sigma(path.beta.g, sigma_s.g),
+                            per_sigma(path.beta.b, sigma_s.b),
+                        );
+                        out.volume = Some(VolumePoint { p, d, beta, phase });
+                        return out;
+                    }
+                }
+            }
+        }
+        let Some(si) = hit else {
+            if !(path.depth == 0 && cfg.hide_emitters) {
+                out.direct += path.beta * environment_radiance(scene, ray.d, prev);
+            }
+            return out;
+        };
+        let bsdf = scene.bsdf(&si);
+        if bsdf.is_null() {
+            // an index-matched boundary: crossed without a bounce
+            null_crossings += 1;
+            if null_crossings > 64 {
+                return out;
+            }
+            medium_id = next_medium(scene, &si, ray.d, medium_id);
+            ray = si.spawn_ray(ray.d);
+            continue;
+        }
+        let depth = path.depth + 1;
+        if let Some((ei, area)) = scene.area_emitter(&si) {
+            if !(depth == 1 && cfg.hide_emitters) {
+                out.direct += path.beta * area.eval(&si) * emission_weight(scene, prev, ei, si.p, si.sh.z);
+            }
+        }
+        if !limit.allows(depth + 1) || depth > 1024 {
+            return out;
+        }
+        let lobes = bsdf.lobes();
+        let light = |sampler: &mut Sampler, n_bsdf: f32, part: Option<Part>| {
+            sample_light_part_in_medium(scene, &si, medium_id, sampler, 1.0, n_bsdf, part)
+        };
+        let next = if out.surface.is_none() && bsdf.has_part(Part::Diffuse) {
+            let (d, r) = light(sampler, 0.0, Some(Part::Diffuse));
+            out.direct += path.beta * d;
+            out.rays += r;
+            out.surface = Some(VisiblePoint { si, beta: path.beta, depth });
+            if !bsdf.has_part(Part::Rest) {
+                return out;
+            }
+            if lobes.glossy {
+                let (d, r) = light(sampler, 1.0, Some(Part::Rest));
+                out.direct += path.beta * d;
+                out.rays += r;
+            }
+            let Some(bs) = bsdf.sample_part(
+                Part::Rest,
+                si.uv,
+                si.wi_local(),
+                sampler.next_1d(),
+                sampler.next_2d(),
+                TransportMode::Radiance,
+            ) else {
+                return out;
+            };
+            let Some(next) = path.continue_with(&si, bs, sampler, TransportMode::Radiance, roulette) else {
+                return out;
+            };
+            prev = if bs.delta { Sampled::Specular } else { Sampled::smooth(si.p, bs.pdf) };
+            next
+        } else {
+            let smooth = lobes.has_smooth();
+            if smooth {
+                let (d, r) = light(sampler, 1.0, None);
+                out.direct += path.beta * d;
+                out.rays += r;
+            }
+            let Some(next) = path.scatter(&si, bsdf, sampler, TransportMode::Radiance, roulette) else {
+                return out;
+            };
+            prev =
+                if next.sample.delta || !smooth { Sampled::Specular } else { Sampled::smooth(si.p, next.sample.pdf) };
+            next
+        };
+        medium_id = next_medium(scene, &si, next.ray.d, medium_id);
+        ray = next.ray;
+    }
+}
+
+/// `beta / σ_s`, zero where nothing scatters.
+#[inline]
+fn per_sigma(beta: f32, sigma_s: f32) -> f32 {
+    if sigma_s > 0.0 { beta / sigma_s } else { 0.0 }
+}
