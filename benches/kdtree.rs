@@ -38,6 +38,7 @@ fn photon_positions(scene: &Scene, n: usize) -> Vec<Vec3> {
         seed: 1,
         sampler: SamplerKind::Independent,
         max_emit_factor: 64,
+        sheets_are_null: false,
     };
     let maps = trace_photons(scene, &s, &Silent).unwrap();
     maps.global.photons().iter().map(|p| p.position()).collect()

@@ -225,3 +225,49 @@ fn photon_mappers_agree_with_volpath_in_a_ball_of_fog() {
         assert!((ratio - 1.0).abs() < 0.03, "{integrator}: image mean {ratio} of volpath's");
     }
 }
+
+/// A light inside fog that a `thindielectric` bubble holds, with a short `max_depth`: the
+/// photon mapper follows Mitsuba's volpath, so the bubble's straight-through transmission is
+/// not a bounce (and shadow rays pass it), and photons leave the light in the fog around it
+/// although the light's shape names no medium (they start in the medium its boundaries give).
+#[test]
+fn photon_mapper_handles_a_light_inside_a_thin_bubble_of_fog() {
+    let scene = |integrator: &str| {
+        format!(
+            r#"<scene version="3.0.0">
+                {integrator}
+                {}
+                <medium type="homogeneous" id="fog">
+                    <rgb name="sigma_t" value="1.5"/><rgb name="albedo" value="0.8"/>
+                </medium>
+                <shape type="sphere">
+                    <point name="center" x="0" y="1" z="0"/><float name="radius" value="1"/>
+                    <bsdf type="thindielectric"/><ref name="interior" id="fog"/>
+                </shape>
+                <shape type="sphere">
+                    <point name="center" x="0.2" y="1.1" z="0"/><float name="radius" value="0.15"/>
+                    <emitter type="area"><rgb name="radiance" value="8"/></emitter>
+                </shape>
+                <shape type="rectangle">
+                    <transform name="to_world"><scale value="3"/><rotate x="1" angle="-90"/></transform>
+                    <bsdf type="diffuse"><rgb name="reflectance" value="0.5"/></bsdf>
+                </shape>
+            </scene>"#,
+            sensor("0, 1.6, 4.5", "0, 0.7, 0", 45.0, 24, 1)
+        )
+    };
+    let volpath = r#"<integrator type="volpath"><integer name="max_depth" value="4"/></integrator>"#;
+    let reference = render_scene(&load(&scene(volpath)).unwrap(), 1024, 1, None);
+    let reference = caustica::compare::block_average(&reference[0], 6);
+    let pm = r#"<integrator type="photonmapper"><integer name="max_depth" value="4"/><integer name="photons_per_pass" value="40000"/></integrator>"#;
+    let img = caustica::compare::block_average(&render_scene(&load(&scene(pm)).unwrap(), 48, 2, None)[0], 6);
+    let (mut sum_a, mut sum_b) = (0.0f64, 0.0f64);
+    for (i, (a, b)) in img.pixels.iter().zip(&reference.pixels).enumerate() {
+        let (a, b) = (a.mean() as f64, b.mean() as f64);
+        sum_a += a;
+        sum_b += b;
+        assert!((a - b).abs() < 0.12 * b + 0.01, "block {i}: {a} vs volpath {b}");
+    }
+    let ratio = sum_a / sum_b;
+    assert!((ratio - 1.0).abs() < 0.03, "image mean {ratio} of volpath's");
+}

@@ -1,6 +1,6 @@
 //! Light sampling and the MIS weights shared by every integrator.
 
-use super::media::{ShadowRays, next_medium, shadow_transmittance};
+use super::media::{MediumContext, ShadowRays, next_medium, shadow_transmittance};
 use super::mis_power;
 use crate::bsdf::{Part, TransportMode};
 use crate::geometry::SurfaceInteraction;
@@ -88,14 +88,13 @@ pub fn sample_light_part(
     light_part(scene, si, sampler, n_light, n_bsdf, part, None)
 }
 
-/// [`sample_light_part`] for a path travelling in medium `medium` through a scene with media:
-/// the shadow ray is attenuated by the media it crosses (ratio tracking) and passes `null`
-/// boundaries; `thindielectric` sheets block it, since photon paths through them are
-/// stored as bounced light. Cost: one ray cast per boundary crossed, plus the tracking.
+/// [`sample_light_part`] for a photon-mapping path travelling in `medium.medium`: the shadow
+/// ray is attenuated by the media it crosses and passes `null` boundaries, and thin
+/// dielectric sheets as [`MediumContext::sheets_are_null`] says. Cost: one ray cast per boundary crossed, plus the tracking.
 pub fn sample_light_part_in_medium(
     scene: &Scene,
     si: &SurfaceInteraction,
-    medium: Option<u32>,
+    medium: MediumContext,
     sampler: &mut Sampler,
     n_light: f32,
     n_bsdf: f32,
@@ -112,7 +111,7 @@ fn light_part(
     n_light: f32,
     n_bsdf: f32,
     part: Option<Part>,
-    medium: Option<Option<u32>>,
+    medium: Option<MediumContext>,
 ) -> (Rgb, u64) {
     let u_light = sampler.next_1d();
     let u_pos = sampler.next_2d();
@@ -137,9 +136,10 @@ fn light_part(
             Rgb::WHITE
         }
         Some(m) => {
-            let from = next_medium(scene, si, ls.wi, m);
+            let from = next_medium(scene, si, ls.wi, m.medium);
             let hero = ((sampler.next_1d() * 3.0) as usize).min(2);
-            match shadow_transmittance(scene, shadow, from, sampler, hero, ShadowRays::PhotonMapping) {
+            let mode = ShadowRays::PhotonMapping { sheets_are_null: m.sheets_are_null };
+            match shadow_transmittance(scene, shadow, from, sampler, hero, mode) {
                 Some(w) => w.t_ray,
                 None => return (Rgb::BLACK, 1),
             }
@@ -166,7 +166,7 @@ pub fn sample_light_in_medium(
     p: Vec3,
     d: Vec3,
     phase: &PhaseFunction,
-    medium: Option<u32>,
+    medium: MediumContext,
     sampler: &mut Sampler,
 ) -> (Rgb, u64) {
     let (u_light, u_pos, u_pick) = (sampler.next_1d(), sampler.next_2d(), sampler.next_u64());
@@ -180,7 +180,8 @@ pub fn sample_light_in_medium(
     let shadow =
         if ls.dist.is_finite() { Ray::bounded(p, ls.wi, 0.0, ls.dist * (1.0 - 1e-4)) } else { Ray::new(p, ls.wi) };
     let hero = ((sampler.next_1d() * 3.0) as usize).min(2);
-    match shadow_transmittance(scene, shadow, medium, sampler, hero, ShadowRays::PhotonMapping) {
+    let mode = ShadowRays::PhotonMapping { sheets_are_null: medium.sheets_are_null };
+    match shadow_transmittance(scene, shadow, medium.medium, sampler, hero, mode) {
         Some(w) => (w.t_ray * ls.radiance * (f / pl), 1),
         None => (Rgb::BLACK, 1),
     }

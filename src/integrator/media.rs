@@ -16,15 +16,25 @@ pub enum ShadowRays {
     /// their straight-through transmission), and transmittance is ratio-tracked with the
     /// spectral-MIS ratios of [`ShadowWeights`].
     VolPath,
-    /// For the photon mappers: thin dielectrics block (photons through them are stored as
-    /// bounced light), homogeneous media attenuate by `exp(−σ_t d)` exactly, grid media by
-    /// ratio tracking; only `t_ray` is meaningful.
-    PhotonMapping,
+    /// For the photon mappers: homogeneous media attenuate by `exp(−σ_t d)` exactly, grid
+    /// media by ratio tracking (only `t_ray` is meaningful); thin dielectrics are passed as
+    /// null components when `sheets_are_null` (their photons then count as direct light),
+    /// and block otherwise (their photons are bounced light).
+    PhotonMapping { sheets_are_null: bool },
 }
 
 /// Boundaries a shadow ray may cross before it is taken as blocked (a stack of null
 /// surfaces).
 const MAX_CROSSINGS: u32 = 64;
+
+/// Where a photon-mapping path is, for its shadow rays: the medium it travels in, and
+/// whether thin dielectric sheets are null components in this render (see
+/// [`crate::integrator::sppm`]).
+#[derive(Clone, Copy, Debug)]
+pub struct MediumContext {
+    pub medium: Option<u32>,
+    pub sheets_are_null: bool,
+}
 
 /// The medium at index `m`, unless it is a vacuum.
 #[inline]
@@ -37,6 +47,23 @@ pub fn medium(scene: &Scene, m: Option<u32>) -> Option<&Medium> {
 #[inline]
 pub fn next_medium(scene: &Scene, si: &SurfaceInteraction, d: Vec3, current: Option<u32>) -> Option<u32> {
     scene.shapes[si.shape as usize].media.target(d, si.ng, current)
+}
+
+/// The medium `ray` starts in, found from the first medium boundary it meets: the inside of a
+/// shape it leaves, the outside of one it enters (`None` when it meets none). Right for
+/// closed, properly nested boundaries, which is what a scene's media are. Cost: one ray cast
+/// per surface passed before the first boundary.
+pub fn medium_along(scene: &Scene, ray: &Ray) -> Option<u32> {
+    let mut ray = *ray;
+    for _ in 0..MAX_CROSSINGS {
+        let h = scene.intersect(&ray)?;
+        let media = &scene.shapes[h.shape as usize].media;
+        if media.is_transition {
+            return if ray.d.dot(h.ng) > 0.0 { media.interior } else { media.exterior };
+        }
+        ray = Ray::new(offset_ray_origin(h.p, h.ng, ray.d), ray.d);
+    }
+    None
 }
 
 /// The medium on the side of `si` that its incoming ray came from (the ray travelled in it).
@@ -58,7 +85,7 @@ pub fn shadow_transmittance(
     hero: usize,
     mode: ShadowRays,
 ) -> Option<ShadowWeights> {
-    let through_sheets = mode == ShadowRays::VolPath;
+    let through_sheets = matches!(mode, ShadowRays::VolPath | ShadowRays::PhotonMapping { sheets_are_null: true });
     let mut w = ShadowWeights::new(Rgb::WHITE, Rgb::WHITE);
     if scene.media.is_empty() && !scene.has_null_surfaces() {
         return (!scene.occluded(&ray)).then_some(w);
@@ -80,7 +107,7 @@ pub fn shadow_transmittance(
         if let Some(m) = medium(scene, medium_id) {
             let t_max = hit.as_ref().map(|h| h.t).unwrap_or(ray.t_max);
             match m.homogeneous_extinction() {
-                Some(sigma_t) if mode == ShadowRays::PhotonMapping => {
+                Some(sigma_t) if mode != ShadowRays::VolPath => {
                     w.t_ray *= exp_attenuation(sigma_t, t_max * ray.d.length());
                     if w.t_ray.max_channel() < 1e-30 {
                         return None;

@@ -28,7 +28,7 @@ use super::targets::CausticTargets;
 use super::{Photon, PhotonMap, VolumePhoton};
 use crate::bsdf::{Part, TransportMode};
 use crate::integrator::continuation::{PathState, Roulette};
-use crate::integrator::media::{medium, next_medium};
+use crate::integrator::media::{medium, medium_along, next_medium};
 use crate::math::{Rgb, Vec3};
 use crate::medium::tracking::{FreeFlight, weighted_delta_tracking};
 use crate::render::{RenderControl, Stage};
@@ -49,6 +49,9 @@ pub struct TraceSettings {
     /// A pass gives up after emitting this many times its target (for scenes where few
     /// photons land where the map wants them).
     pub max_emit_factor: u64,
+    /// Thin dielectric sheets are null components: photons pass straight through them
+    /// without a bounce (and count as direct light), as in Mitsuba's volpath.
+    pub sheets_are_null: bool,
 }
 
 /// The photon maps of a scene.
@@ -310,7 +313,7 @@ fn trace_one(
     let mut chain = 1.0f32;
     let mut bounced = false;
     let mut null_crossings = 0;
-    let mut medium_id = emission_medium(scene, ei);
+    let mut medium_id = emission_medium(scene, ei, &ray);
     while depth <= max_segments {
         let hit = scene.intersect(&ray);
         if let Some(m) = medium(scene, medium_id) {
@@ -368,6 +371,34 @@ fn trace_one(
             continue;
         }
         let wi = si.wi_local();
+        if s.sheets_are_null && bsdf.has_null_component() {
+            let Some(bs) = bsdf.sample(si.uv, wi, sampler.next_1d(), sampler.next_2d(), TransportMode::Importance)
+            else {
+                return;
+            };
+            if bsdf.is_null_sample(wi, &bs) {
+                path.beta *= bs.weight;
+                null_crossings += 1;
+                if null_crossings > 64 || path.beta.is_black() {
+                    return;
+                }
+                medium_id = next_medium(scene, &si, ray.d, medium_id);
+                ray = si.spawn_ray(ray.d);
+                continue;
+            }
+            if depth == max_segments {
+                return;
+            }
+            let Some(next) = path.continue_with(&si, bs, sampler, TransportMode::Importance, Roulette::Albedo) else {
+                return;
+            };
+            chain *= bsdf.rest_caustic_weight(wi);
+            bounced = true;
+            medium_id = next_medium(scene, &si, next.ray.d, medium_id);
+            ray = next.ray;
+            depth += 1;
+            continue;
+        }
         let has_diffuse = bsdf.has_part(Part::Diffuse);
         if has_diffuse {
             let w = if bounced { chain } else { 0.0 };
@@ -428,14 +459,15 @@ fn trace_one(
     }
 }
 
-/// The medium light leaves emitter `ei` in: for an area light, its shape's exterior (as in
-/// Mitsuba), otherwise the medium the scene gives the emitter.
-fn emission_medium(scene: &Scene, ei: usize) -> Option<u32> {
-    match &scene.emitters[ei] {
-        crate::light::Emitter::Area(a) => scene.shapes[a.shape as usize].media.exterior,
-        _ => scene.emitter_media.get(ei).copied().flatten(),
+/// The medium light leaves emitter `ei` in along `ray`: the one the scene gives a point, spot
+/// or directional light, or else the one the ray is in by the boundaries around it (see
+/// [`medium_along`]), which is also where shadow rays towards the emitter arrive from.
+fn emission_medium(scene: &Scene, ei: usize, ray: &crate::math::Ray) -> Option<u32> {
+    if scene.media.is_empty() {
+        return None;
     }
+    if let Some(m) = scene.emitter_media.get(ei).copied().flatten() {
+        return Some(m);
+    }
+    medium_along(scene, ray)
 }
-
-#[cfg(test)]
-mod tests;

@@ -299,6 +299,7 @@ fn trace_settings(config: &PhotonMapperConfig, sensor: &Sensor, seed: u64) -> Tr
         seed,
         sampler: sensor.sampler,
         max_emit_factor: 64,
+        sheets_are_null: false,
     }
 }
 

@@ -8,7 +8,7 @@ use crate::integrator::continuation::{DepthLimit, PathState, Roulette};
 use crate::integrator::lighting::{
     Sampled, emission_weight, environment_radiance, sample_light_in_medium, sample_light_part_in_medium,
 };
-use crate::integrator::media::{medium, next_medium};
+use crate::integrator::media::{MediumContext, medium, next_medium};
 use crate::math::{Ray, Rgb, Vec3};
 use crate::medium::PhaseFunction;
 use crate::medium::tracking::{FreeFlight, exp_attenuation, weighted_delta_tracking};
@@ -76,6 +76,8 @@ pub(super) fn camera_path(
     let mut prev = Sampled::Specular;
     let mut medium_id = start;
     let mut null_crossings = 0;
+    // in scenes with media thin sheets are null components, as in Mitsuba's volpath
+    let sheets_are_null = scene.has_media();
     loop {
         out.rays += 1;
         let hit = scene.intersect(&ray);
@@ -96,7 +98,14 @@ pub(super) fn camera_path(
                 let phase = *m.phase();
                 if limit.allows(path.depth + 2) && pdf > 0.0 && t < cut {
                     let p = ray.o + d * t;
-                    let (ld, r) = sample_light_in_medium(scene, p, d, &phase, medium_id, sampler);
+                    let (ld, r) = sample_light_in_medium(
+                        scene,
+                        p,
+                        d,
+                        &phase,
+                        MediumContext { medium: medium_id, sheets_are_null },
+                        sampler,
+                    );
                     let sigma_s = m.properties(p).sigma_s;
                     out.direct += path.beta * exp_attenuation(sigma_t, t) * sigma_s * ld / pdf;
                     out.rays += r;
@@ -119,7 +128,14 @@ pub(super) fn camera_path(
                         }
                         let d = ray.d.normalize();
                         let phase = *m.phase();
-                        let (ld, r) = sample_light_in_medium(scene, p, d, &phase, medium_id, sampler);
+                        let (ld, r) = sample_light_in_medium(
+                            scene,
+                            p,
+                            d,
+                            &phase,
+                            MediumContext { medium: medium_id, sheets_are_null },
+                            sampler,
+                        );
                         out.direct += path.beta * ld;
                         out.rays += r;
                         let sigma_s = m.properties(p).sigma_s;
@@ -157,12 +173,40 @@ pub(super) fn camera_path(
                 out.direct += path.beta * area.eval(&si) * emission_weight(scene, prev, ei, si.p, si.sh.z);
             }
         }
+        if sheets_are_null && bsdf.has_null_component() {
+            let wi = si.wi_local();
+            let Some(bs) = bsdf.sample(si.uv, wi, sampler.next_1d(), sampler.next_2d(), TransportMode::Radiance) else {
+                return out;
+            };
+            if bsdf.is_null_sample(wi, &bs) {
+                // straight through: no bounce, and the light sampling weights stay as they are
+                path.beta *= bs.weight;
+                null_crossings += 1;
+                if null_crossings > 64 || path.beta.is_black() {
+                    return out;
+                }
+                medium_id = next_medium(scene, &si, ray.d, medium_id);
+                ray = si.spawn_ray(ray.d);
+                continue;
+            }
+            if !limit.allows(depth + 1) {
+                return out;
+            }
+            let Some(next) = path.continue_with(&si, bs, sampler, TransportMode::Radiance, roulette) else {
+                return out;
+            };
+            prev = Sampled::Specular;
+            medium_id = next_medium(scene, &si, next.ray.d, medium_id);
+            ray = next.ray;
+            continue;
+        }
         if !limit.allows(depth + 1) || depth > 1024 {
             return out;
         }
+        let ctx = MediumContext { medium: medium_id, sheets_are_null };
         let lobes = bsdf.lobes();
         let light = |sampler: &mut Sampler, n_bsdf: f32, part: Option<Part>| {
-            sample_light_part_in_medium(scene, &si, medium_id, sampler, 1.0, n_bsdf, part)
+            sample_light_part_in_medium(scene, &si, ctx, sampler, 1.0, n_bsdf, part)
         };
         let next = if out.surface.is_none() && bsdf.has_part(Part::Diffuse) {
             let (d, r) = light(sampler, 0.0, Some(Part::Diffuse));

@@ -162,6 +162,7 @@ pub fn render(
         seed: job.seed,
         sampler: sensor.sampler,
         max_emit_factor: 1,
+        sheets_are_null: scene.has_media(),
     };
     let filter = FilterSampler::new(sensor.filter);
     let mut out = RenderOutput::empty(Film::new(w, h, 1, Filter::Box), vec!["rgb"], "iterations");

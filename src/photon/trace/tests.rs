@@ -23,6 +23,7 @@ fn settings(global: usize, caustic: usize) -> TraceSettings {
         seed: 7,
         sampler: SamplerKind::Sobol,
         max_emit_factor: 64,
+        sheets_are_null: false,
     }
 }
 
