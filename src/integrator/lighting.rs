@@ -4,6 +4,7 @@ use super::media::{MediumContext, ShadowRays, next_medium, shadow_transmittance}
 use super::mis_power;
 use crate::bsdf::{Part, TransportMode};
 use crate::geometry::SurfaceInteraction;
+use crate::light::Emitter;
 use crate::math::{Ray, Rgb, Vec3};
 use crate::medium::PhaseFunction;
 use crate::sampler::Sampler;
@@ -169,8 +170,23 @@ pub fn sample_light_in_medium(
     medium: MediumContext,
     sampler: &mut Sampler,
 ) -> (Rgb, u64) {
-    let (u_light, u_pos, u_pick) = (sampler.next_1d(), sampler.next_2d(), sampler.next_u64());
-    let Some((ei, pmf, _)) = scene.sample_emitter(u_light) else { return (Rgb::BLACK, 0) };
+    let Some((ei, pmf, _)) = scene.sample_emitter(sampler.next_1d()) else { return (Rgb::BLACK, 0) };
+    sample_emitter_in_medium(scene, ei, pmf, p, d, phase, medium, sampler)
+}
+
+/// [`sample_light_in_medium`] with the emitter already chosen (`ei`, with probability `pmf`).
+#[allow(clippy::too_many_arguments)]
+pub fn sample_emitter_in_medium(
+    scene: &Scene,
+    ei: usize,
+    pmf: f32,
+    p: Vec3,
+    d: Vec3,
+    phase: &PhaseFunction,
+    medium: MediumContext,
+    sampler: &mut Sampler,
+) -> (Rgb, u64) {
+    let (u_pos, u_pick) = (sampler.next_2d(), sampler.next_u64());
     let Some(ls) = scene.emitters[ei].sample_li(&scene.shapes, p, u_pos, u_pick) else { return (Rgb::BLACK, 0) };
     let f = phase.eval(d, ls.wi);
     let pl = pmf * ls.pdf;
@@ -184,5 +200,17 @@ pub fn sample_light_in_medium(
     match shadow_transmittance(scene, shadow, medium.medium, sampler, hero, mode) {
         Some(w) => (w.t_ray * ls.radiance * (f / pl), 1),
         None => (Rgb::BLACK, 1),
+    }
+}
+
+/// A point that stands for emitter `ei`'s position, for sampling distances along a ray
+/// towards it (equiangular sampling): a point or spot light's position, the centre of an area
+/// light's shape; `None` for lights at infinity.
+pub fn emitter_centre(scene: &Scene, ei: usize) -> Option<Vec3> {
+    match &scene.emitters[ei] {
+        Emitter::Point(l) => Some(l.position),
+        Emitter::Spot(l) => Some(l.position),
+        Emitter::Area(a) => Some(scene.shapes[a.shape as usize].bounds().center()),
+        Emitter::Directional(_) | Emitter::Constant(_) | Emitter::EnvMap(_) => None,
     }
 }

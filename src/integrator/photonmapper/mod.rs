@@ -262,6 +262,9 @@ fn render_with_media(
         ..Default::default()
     };
     let mut out = crate::integrator::sppm::render(&sppm, scene, sensor, job, control);
+    if !config.aovs.is_empty() {
+        out.notes.insert(0, "photonmapper: AOVs are not written for scenes with participating media".to_string());
+    }
     out.notes.insert(
         0,
         "photonmapper: the scene has participating media, so it renders by progressive volumetric photon \

@@ -6,7 +6,8 @@ use crate::bsdf::{Part, TransportMode};
 use crate::geometry::SurfaceInteraction;
 use crate::integrator::continuation::{DepthLimit, PathState, Roulette};
 use crate::integrator::lighting::{
-    Sampled, emission_weight, environment_radiance, sample_light_in_medium, sample_light_part_in_medium,
+    Sampled, emission_weight, emitter_centre, environment_radiance, sample_emitter_in_medium, sample_light_in_medium,
+    sample_light_part_in_medium,
 };
 use crate::integrator::media::{MediumContext, medium, next_medium};
 use crate::math::{Ray, Rgb, Vec3};
@@ -92,22 +93,11 @@ pub(super) fn camera_path(
                 let sbar = sigma_t.mean();
                 // an unbounded medium: the segment ends where the light left is negligible
                 let cut = if length.is_finite() { length } else { 30.0 / sbar };
-                let norm = 1.0 - (-sbar * cut).exp();
-                let t = -(1.0 - sampler.next_1d() * norm).max(f32::MIN_POSITIVE).ln() / sbar;
-                let pdf = sbar * (-sbar * t).exp() / norm;
                 let phase = *m.phase();
-                if limit.allows(path.depth + 2) && pdf > 0.0 && t < cut {
-                    let p = ray.o + d * t;
-                    let (ld, r) = sample_light_in_medium(
-                        scene,
-                        p,
-                        d,
-                        &phase,
-                        MediumContext { medium: medium_id, sheets_are_null },
-                        sampler,
-                    );
-                    let sigma_s = m.properties(p).sigma_s;
-                    out.direct += path.beta * exp_attenuation(sigma_t, t) * sigma_s * ld / pdf;
+                if limit.allows(path.depth + 2) {
+                    let ctx = MediumContext { medium: medium_id, sheets_are_null };
+                    let (ld, r) = single_scattering(scene, ray.o, d, cut, sigma_t, m, &phase, ctx, sampler);
+                    out.direct += path.beta * ld;
                     out.rays += r;
                 }
                 if limit.allows(path.depth + 2) {
@@ -252,6 +242,109 @@ pub(super) fn camera_path(
         };
         medium_id = next_medium(scene, &si, next.ray.d, medium_id);
         ray = next.ray;
+    }
+}
+
+/// Most emitters whose single scattering along a beam is estimated one by one; with more,
+/// one emitter is chosen by power per beam (both are unbiased; one by one avoids choosing a
+/// dim but focused light, such as a spot, rarely and with a large weight).
+const EACH_EMITTER_UP_TO: usize = 16;
+
+/// Single scattering of direct light along the segment `o + t·d`, `t ∈ [0, length]`, of a
+/// homogeneous medium: per emitter (see [`EACH_EMITTER_UP_TO`]) one distance and one light
+/// sample. The distance comes from a one-sample mixture of transmittance sampling and
+/// equiangular sampling towards the emitter's centre (Kulla and Fajardo 2012), weighted by the
+/// mixture's density (the balance heuristic), so that a narrow beam near a small light is
+/// found as often as thin fog far from it. Returns the contribution and the rays traced.
+#[allow(clippy::too_many_arguments)]
+fn single_scattering(
+    scene: &Scene,
+    o: Vec3,
+    d: Vec3,
+    length: f32,
+    sigma_t: Rgb,
+    m: &crate::medium::Medium,
+    phase: &PhaseFunction,
+    ctx: MediumContext,
+    sampler: &mut Sampler,
+) -> (Rgb, u64) {
+    let n = scene.emitters.len();
+    if n <= EACH_EMITTER_UP_TO {
+        let (mut l, mut rays) = (Rgb::BLACK, 0);
+        for ei in 0..n {
+            let (c, r) = scatter_from(scene, ei, 1.0, o, d, length, sigma_t, m, phase, ctx, sampler);
+            l += c;
+            rays += r;
+        }
+        return (l, rays);
+    }
+    let Some((ei, pmf, _)) = scene.sample_emitter(sampler.next_1d()) else { return (Rgb::BLACK, 0) };
+    scatter_from(scene, ei, pmf, o, d, length, sigma_t, m, phase, ctx, sampler)
+}
+
+/// [`single_scattering`] of emitter `ei`, chosen with probability `pmf`.
+#[allow(clippy::too_many_arguments)]
+fn scatter_from(
+    scene: &Scene,
+    ei: usize,
+    pmf: f32,
+    o: Vec3,
+    d: Vec3,
+    length: f32,
+    sigma_t: Rgb,
+    m: &crate::medium::Medium,
+    phase: &PhaseFunction,
+    ctx: MediumContext,
+    sampler: &mut Sampler,
+) -> (Rgb, u64) {
+    let sbar = sigma_t.mean();
+    let norm = 1.0 - (-sbar * length).exp();
+    let pdf_tr = |t: f32| sbar * (-sbar * t).exp() / norm;
+    let equi = emitter_centre(scene, ei).and_then(|c| Equiangular::new(o, d, length, c));
+    let (u_strategy, u) = (sampler.next_1d(), sampler.next_1d());
+    let t = match &equi {
+        Some(e) if u_strategy < 0.5 => e.sample(u),
+        _ => -(1.0 - u * norm).max(f32::MIN_POSITIVE).ln() / sbar,
+    };
+    let pdf = match &equi {
+        Some(e) => 0.5 * pdf_tr(t) + 0.5 * e.pdf(t),
+        None => pdf_tr(t),
+    };
+    if !(pdf > 0.0) || !(t >= 0.0 && t <= length) {
+        return (Rgb::BLACK, 0);
+    }
+    let p = o + d * t;
+    let (ld, r) = sample_emitter_in_medium(scene, ei, pmf, p, d, phase, ctx, sampler);
+    let sigma_s = m.properties(p).sigma_s;
+    (exp_attenuation(sigma_t, t) * sigma_s * ld / pdf, r)
+}
+
+/// Equiangular distance sampling along a segment towards a point `c` (density proportional
+/// to the inverse squared distance to `c`).
+struct Equiangular {
+    /// Parameter of the segment's point closest to `c`, and the distance from `c` to the line.
+    delta: f32,
+    dist: f32,
+    theta_a: f32,
+    theta_b: f32,
+}
+
+impl Equiangular {
+    fn new(o: Vec3, d: Vec3, length: f32, c: Vec3) -> Option<Equiangular> {
+        let delta = (c - o).dot(d);
+        let dist = (c - (o + d * delta)).length().max(1e-4 * (1.0 + c.abs().max_element()));
+        let theta_a = (-delta / dist).atan();
+        let theta_b = ((length - delta) / dist).atan();
+        (theta_b > theta_a && dist.is_finite()).then_some(Equiangular { delta, dist, theta_a, theta_b })
+    }
+
+    fn sample(&self, u: f32) -> f32 {
+        self.delta + self.dist * (self.theta_a + u * (self.theta_b - self.theta_a)).tan()
+    }
+
+    fn pdf(&self, t: f32) -> f32 {
+        let x = t - self.delta;
+        self.dist / ((self.theta_b - self.theta_a) * (self.dist * self.dist + x * x))
     }
 }
 
