@@ -310,7 +310,7 @@ fn scatter_from(
         Some(e) => 0.5 * pdf_tr(t) + 0.5 * e.pdf(t),
         None => pdf_tr(t),
     };
-    if !(pdf > 0.0) || !(t >= 0.0 && t <= length) {
+    if !(pdf > 0.0 && (0.0..=length).contains(&t)) {
         return (Rgb::BLACK, 0);
     }
     let p = o + d * t;
