@@ -1,4 +1,4 @@
-//! Rays per second of the BVH (obvhs' CWBVH) on the shared scenes: camera rays and
+//! Rays per second of Caustica's own BVH (`caustica::accel`) on the shared scenes: camera rays and
 //! incoherent diffuse bounce rays, closest-hit and any-hit. Run with `cargo bench --bench bvh`.
 //!
 //! Scenes come from `../shared/scenes` when present; a generated triangle soup is always

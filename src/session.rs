@@ -10,7 +10,7 @@
 //!
 //! let mut session = Session::load_file("scene.xml".as_ref(), &LoadOptions::default())?;
 //! session.set_integrator("photonmapper")?;
-//! session.set_param("global_photons", "200000")?;
+//! session.set_param("photons_per_pass", "200000")?;
 //! let settings = RenderSettings { budget: Budget::seconds(10.0), ..Default::default() };
 //! let out = session.render(&settings, &Silent);
 //! let rgb = out.image(); // linear RGB, row-major, top row first

@@ -205,14 +205,12 @@ fn photon_mapper(p: &Props) -> SceneResult<PhotonMapperConfig> {
         _ => KernelFilter::Cone { k: 1.1 },
     };
     let positive = |v: f32| v > 0.0 && v <= 1.0;
-    if let Some((v, loc)) = p.int_opt("volume_photons")? {
-        if v > 0 {
-            return Err(SceneError::at(
-                ErrorKind::Unsupported,
-                loc,
-                "volume photons need participating media, which are not supported yet",
-            ));
-        }
+    // Mitsuba 0.6's volume photon count: volume photons come from every pass's photons here
+    if let Some((_, loc)) = p.int_opt("volume_photons")? {
+        p.warnings.borrow_mut().push((
+            "photonmapper: 'volume_photons' does nothing; in scenes with media every pass's photons (photons_per_pass) also fill the volume photon map".to_string(),
+            loc.clone(),
+        ));
     }
     // Mitsuba's work-unit size: it changes scheduling, not the image
     let _ = p.int_opt("granularity")?;

@@ -161,7 +161,7 @@ impl PhotonMap {
         &self.tree
     }
 
-    /// Bytes used: 20-byte records plus the tree (12 bytes of positions per photon, stored
+    /// Bytes used: 24-byte records plus the tree (12 bytes of positions per photon, stored
     /// structure-of-arrays for vectorised leaf scans, and the split planes).
     pub fn memory(&self) -> usize {
         self.photons.len() * std::mem::size_of::<Photon>() + self.tree.memory()
