@@ -98,6 +98,15 @@ impl VolumeMap {
         self.photons.len() * std::mem::size_of::<VolumePhoton>() + self.tree.as_ref().map_or(0, |t| t.memory())
     }
 
+    /// The distance from `x` to its `k`-th nearest photon if that is below `r_max`, else
+    /// `r_max`. Cost: one k-nearest query.
+    pub fn local_radius(&self, x: Vec3, k: usize, r_max: f32) -> f32 {
+        let Some(tree) = &self.tree else { return r_max };
+        let mut knn = super::kdtree::KnnResult::new();
+        tree.knn(x, k, r_max, &mut knn);
+        if knn.len() >= k { knn.radius2.sqrt().min(r_max) } else { r_max }
+    }
+
     /// `Σ p(ω_i → ω_o) Φ_i` over the photons within `r` of `x`, for a ray travelling along
     /// `d` (so `ω_o = −d`), and how many there were. Divide by `σ_s(x) · 4/3 π r³` for the
     /// in-scattered radiance. Cost: one fixed-radius kd-tree query.

@@ -263,8 +263,19 @@ pub fn render(
     out
 }
 
+/// Photons a volume or beam radius holds where a pixel first finds any: until then its radius
+/// shrinks to the distance of this many photons (never grows), so a starting radius far too
+/// large for a small, dense medium (1 % of the scene is a lot for a glass of milk) does not
+/// leave a boundary bias that takes thousands of passes to shrink away.
+const START_PHOTONS: usize = 16;
+
 /// Gathers volume photons along the beam `b` into the pixel's beam statistics.
 fn gather_beam(px: &mut PixelState, b: &BeamPoint, map: &VolumeMap, alpha: f32) {
+    if px.beam_n == 0.0 {
+        // where most of the segment's in-scattered light comes from
+        let t = 0.5 * b.length.min(1.0 / b.sigma_t.mean().max(1e-6));
+        px.beam_radius = map.local_radius(b.o + b.d * t, START_PHOTONS, px.beam_radius);
+    }
     let (phi, m) = map.gather_beam(b.o, b.d, b.length, px.beam_radius, b.sigma_t, &b.phase);
     if m == 0 {
         return;
@@ -278,6 +289,9 @@ fn gather_beam(px: &mut PixelState, b: &BeamPoint, map: &VolumeMap, alpha: f32) 
 
 /// Gathers volume photons at `v` into the pixel's volume statistics.
 fn gather_volume(px: &mut PixelState, v: &VolumePoint, map: &VolumeMap, alpha: f32) {
+    if px.vol_n == 0.0 {
+        px.vol_radius = map.local_radius(v.p, START_PHOTONS, px.vol_radius);
+    }
     let (phi, m) = map.gather(v.p, v.d, px.vol_radius, &v.phase);
     if m == 0 {
         return;
