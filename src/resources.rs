@@ -9,6 +9,21 @@ pub fn available_memory() -> Option<u64> {
     Some(kb * 1024)
 }
 
+/// The most resident memory this process has held so far, in bytes (`getrusage`'s
+/// `ru_maxrss`), if the system reports it. Cost: one system call.
+pub fn peak_memory() -> Option<u64> {
+    #[cfg(target_os = "linux")]
+    {
+        // SAFETY: getrusage only writes the struct it is given
+        let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+        if unsafe { libc::getrusage(libc::RUSAGE_SELF, &mut usage) } == 0 && usage.ru_maxrss > 0 {
+            // Linux reports kilobytes
+            return Some(usage.ru_maxrss as u64 * 1024);
+        }
+    }
+    None
+}
+
 /// Bytes the BVH needs for `primitives` primitives at its peak, during the build: 32-byte
 /// build records, the binary tree (36 bytes a node, twice while subtrees are merged), and the
 /// result's 8-byte references, 36-byte triangle copies and nodes (measured: about 125 bytes a

@@ -232,3 +232,42 @@ fn sigint_saves_a_partial_image() {
         .collect();
     assert!(leftovers.is_empty());
 }
+
+/// `--json` prints exactly one line on standard output, a JSON object whose figures match the
+/// render (scripts read it), and nothing else there.
+#[test]
+fn json_prints_one_summary_line() {
+    let d = temp_dir("json");
+    let out = d.join("j.exr");
+    let o = Command::new(exe())
+        .args(["render", builtin().to_str().unwrap(), "-o", out.to_str().unwrap()])
+        .args(["--res", "16", "--spp", "3", "--integrator", "path", "--json"])
+        .env("NO_COLOR", "1")
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8(o.stdout).unwrap();
+    let lines: Vec<&str> = stdout.lines().collect();
+    assert_eq!(lines.len(), 1, "{stdout}");
+    let line = lines[0];
+    assert!(line.starts_with('{') && line.ends_with('}'), "{line}");
+    let field = |k: &str| -> String {
+        let key = format!("\"{k}\":");
+        let at = line.find(&key).unwrap_or_else(|| panic!("no {k} in {line}")) + key.len();
+        let rest = &line[at..];
+        let end = match rest.strip_prefix('"') {
+            Some(quoted) => quoted.find('"').unwrap() + 2,
+            None => rest.find([',', '}']).unwrap(),
+        };
+        rest[..end].to_string()
+    };
+    assert_eq!(field("width"), "16");
+    assert_eq!(field("height"), "16");
+    assert_eq!(field("samples"), "3");
+    assert_eq!(field("unit"), "\"spp\"");
+    assert_eq!(field("interrupted"), "false");
+    assert_eq!(field("output"), format!("\"{}\"", out.display()));
+    assert!(field("time_s").parse::<f64>().unwrap() > 0.0);
+    assert!(field("rays").parse::<u64>().unwrap() >= 16 * 16 * 3);
+    assert!(field("peak_memory_bytes").parse::<u64>().unwrap() > 1 << 20);
+}

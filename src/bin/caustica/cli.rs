@@ -69,6 +69,10 @@ pub struct RenderArgs {
     /// Print nothing but errors.
     #[arg(short, long)]
     pub quiet: bool,
+    /// At the end, print one JSON line on standard output with the render's figures (time,
+    /// samples, photons, rays/s, peak memory, output path, interrupted), for scripts.
+    #[arg(long)]
+    pub json: bool,
 }
 
 #[derive(Args, Debug)]

@@ -101,6 +101,7 @@ pub fn run_builtin(interrupt: &Interrupt) -> Result<bool, Failure> {
         max_memory: None,
         aov: Vec::new(),
         quiet: false,
+        json: false,
     };
     say!("no scene given: rendering the built-in Cornell box (see `caustica --help` for more)");
     let cwd = std::env::current_dir().map_err(|e| format!("cannot determine the current directory: {e}"))?;
@@ -149,6 +150,9 @@ fn render_session(
     if out.samples == 0 {
         if interrupted {
             say!("interrupted before the first pass finished: no image was written");
+            if args.json {
+                report::print_stdout(&format!("{}\n", json_summary(&out, (w, h), None, true)));
+            }
             return Ok(false);
         }
         return Err(Failure::Message("the render produced no samples".into()));
@@ -190,5 +194,56 @@ fn render_session(
             output.display()
         );
     }
+    if args.json {
+        report::print_stdout(&format!("{}\n", json_summary(&out, (w, h), Some(output), interrupted)));
+    }
     Ok(!interrupted)
+}
+
+/// `s` as a JSON string literal.
+fn json_string(s: &str) -> String {
+    let mut o = String::with_capacity(s.len() + 2);
+    o.push('"');
+    for c in s.chars() {
+        match c {
+            '"' => o.push_str("\\\""),
+            '\\' => o.push_str("\\\\"),
+            '\n' => o.push_str("\\n"),
+            '\r' => o.push_str("\\r"),
+            '\t' => o.push_str("\\t"),
+            c if (c as u32) < 0x20 => o.push_str(&format!("\\u{:04x}", c as u32)),
+            c => o.push(c),
+        }
+    }
+    o.push('"');
+    o
+}
+
+/// A finite number as JSON (non-finite numbers have no JSON form: null).
+fn json_number(x: f64) -> String {
+    if x.is_finite() { format!("{x}") } else { "null".into() }
+}
+
+/// The `--json` line: one object, keys fixed (scripts read them), numbers in SI units.
+fn json_summary(
+    out: &caustica::render::RenderOutput,
+    (w, h): (u32, u32),
+    output: Option<&Path>,
+    interrupted: bool,
+) -> String {
+    let secs = out.elapsed.as_secs_f64();
+    let rate = if secs > 0.0 { out.rays as f64 / secs } else { 0.0 };
+    let peak = caustica::resources::peak_memory().map(|b| b.to_string()).unwrap_or_else(|| "null".into());
+    let output = output.map(|p| json_string(&p.display().to_string())).unwrap_or_else(|| "null".into());
+    format!(
+        "{{\"width\":{w},\"height\":{h},\"time_s\":{},\"prepare_s\":{},\"samples\":{},\"unit\":{},\"passes\":{},\"photons\":{},\"rays\":{},\"rays_per_s\":{},\"peak_memory_bytes\":{peak},\"output\":{output},\"interrupted\":{interrupted}}}",
+        json_number(secs),
+        json_number(out.prepare_time.as_secs_f64()),
+        out.samples,
+        json_string(out.unit),
+        out.passes,
+        out.photons,
+        out.rays,
+        json_number(rate.round()),
+    )
 }
