@@ -28,4 +28,5 @@ pub mod scene;
 pub mod sensor;
 pub mod session;
 pub mod stats;
+pub mod tev;
 pub mod texture;

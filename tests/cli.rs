@@ -271,3 +271,65 @@ fn json_prints_one_summary_line() {
     assert!(field("rays").parse::<u64>().unwrap() >= 16 * 16 * 3);
     assert!(field("peak_memory_bytes").parse::<u64>().unwrap() > 1 << 20);
 }
+
+/// `--checkpoint` rewrites the output file while the render runs (a complete image each time,
+/// replaced atomically), and Ctrl-C afterwards still saves the partial image.
+#[cfg(unix)]
+#[test]
+fn checkpoints_rewrite_the_output_while_rendering() {
+    let d = temp_dir("checkpoint");
+    let out = d.join("c.exr");
+    let child = Command::new(exe())
+        .args(["render", builtin().to_str().unwrap(), "-o", out.to_str().unwrap()])
+        .args(["--res", "48x32", "--spp", "1000000", "--integrator", "path", "--checkpoint", "0.3"])
+        .env("NO_COLOR", "1")
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // a failed assertion must not leave the render running
+    struct KillOnDrop(Option<std::process::Child>);
+    impl Drop for KillOnDrop {
+        fn drop(&mut self) {
+            if let Some(c) = self.0.as_mut() {
+                let _ = c.kill();
+                let _ = c.wait();
+            }
+        }
+    }
+    let mut guard = KillOnDrop(Some(child));
+    let child = guard.0.as_mut().unwrap();
+    let read_while_running = |child: &mut std::process::Child| -> Vec<caustica::math::Rgb> {
+        let start = Instant::now();
+        loop {
+            assert!(child.try_wait().unwrap().is_none(), "the render ended before its checkpoint");
+            if let Ok(img) = caustica::image_io::read_image(&out, false) {
+                assert_eq!((img.width, img.height), (48, 32));
+                assert!(img.pixels.iter().all(|p| p.is_finite()));
+                return img.pixels;
+            }
+            assert!(start.elapsed() < Duration::from_secs(30), "no checkpoint after 30 s");
+            std::thread::sleep(Duration::from_millis(50));
+        }
+    };
+    let first = read_while_running(child);
+    assert!(first.iter().any(|p| p.max_channel() > 0.0));
+    // a later checkpoint holds more samples, so it differs
+    let start = Instant::now();
+    loop {
+        std::thread::sleep(Duration::from_millis(100));
+        if read_while_running(child) != first {
+            break;
+        }
+        assert!(start.elapsed() < Duration::from_secs(20), "the checkpoint was never rewritten");
+    }
+    let status = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    assert!(status.success());
+    let output = guard.0.take().unwrap().wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(130), "{err}");
+    assert!(err.contains("checkpoint:") && err.contains("PARTIAL"), "{err}");
+    assert!(caustica::image_io::read_image(&out, false).is_ok());
+    let leftovers = std::fs::read_dir(&d).unwrap().filter_map(|e| e.ok());
+    assert!(leftovers.filter(|e| e.file_name().to_string_lossy().contains(".tmp")).count() == 0);
+}

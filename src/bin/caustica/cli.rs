@@ -73,6 +73,14 @@ pub struct RenderArgs {
     /// samples, photons, rays/s, peak memory, output path, interrupted), for scripts.
     #[arg(long)]
     pub json: bool,
+    /// Rewrite the output file (atomically) with the image so far at most every SECONDS, so
+    /// that a long render can be looked at while it runs.
+    #[arg(long, value_name = "SECONDS", value_parser = parse_seconds)]
+    pub checkpoint: Option<f64>,
+    /// Stream the image as it converges to the tev viewer listening at HOST:PORT (tev's
+    /// default is 127.0.0.1:14158), every few seconds and at the end.
+    #[arg(long, value_name = "HOST:PORT")]
+    pub display_server: Option<String>,
 }
 
 #[derive(Args, Debug)]

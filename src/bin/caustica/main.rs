@@ -12,6 +12,7 @@ macro_rules! say {
 mod cli;
 mod compare_cmd;
 mod info_cmd;
+mod live;
 mod memory;
 mod progress;
 mod render_cmd;

@@ -57,6 +57,17 @@ impl Progress {
         Progress { bar: Mutex::new(None), quiet, cancel, deadline: time_budget.map(|t| (std::time::Instant::now(), t)) }
     }
 
+    /// Prints `msg` on its own line above the bar (plainly when there is none).
+    pub fn note(&self, msg: &str) {
+        if let Ok(g) = self.bar.lock() {
+            if let Some((_, _, b)) = g.as_ref() {
+                b.suspend(|| say!("{msg}"));
+                return;
+            }
+        }
+        say!("{msg}");
+    }
+
     /// Clears the bar.
     pub fn finish(&self) {
         if let Ok(mut g) = self.bar.lock() {

@@ -5,13 +5,14 @@ use std::sync::atomic::Ordering;
 use std::time::{Duration, Instant};
 
 use caustica::film::Filter;
-use caustica::image_io::{check_writable, write_image};
+use caustica::image_io::check_writable;
 use caustica::render::Budget;
 use caustica::scene::build::LoadOptions;
 use caustica::session::{RenderSettings, Session};
 
 use crate::cli::RenderArgs;
-use crate::progress::{Interrupt, Progress, WRITING};
+use crate::live::Live;
+use crate::progress::{Interrupt, Progress};
 use crate::report;
 
 /// Why a command failed.
@@ -102,6 +103,8 @@ pub fn run_builtin(interrupt: &Interrupt) -> Result<bool, Failure> {
         aov: Vec::new(),
         quiet: false,
         json: false,
+        checkpoint: None,
+        display_server: None,
     };
     say!("no scene given: rendering the built-in Cornell box (see `caustica --help` for more)");
     let cwd = std::env::current_dir().map_err(|e| format!("cannot determine the current directory: {e}"))?;
@@ -144,7 +147,12 @@ fn render_session(
     let budget = Budget { samples: args.spp.map(|n| n.max(1)), time: args.time.map(Duration::from_secs_f64) };
     let settings = RenderSettings { budget, seed: args.seed, threads: args.threads };
     let progress = Progress::new(args.quiet, interrupt.requested.clone(), budget.time);
-    let out = session.render(&settings, &progress);
+    let checkpoint = args.checkpoint.map(|s| (Duration::from_secs_f64(s), output));
+    let live = Live::new(&progress, session.integrator().layer_names(), checkpoint, args.quiet);
+    if let Some(addr) = &args.display_server {
+        live.connect_display(addr, &output.display().to_string(), (w, h));
+    }
+    let out = session.render(&settings, &live);
     progress.finish();
     let interrupted = out.interrupted || interrupt.requested.load(Ordering::SeqCst);
     if out.samples == 0 {
@@ -159,21 +167,10 @@ fn render_session(
     }
     let image = out.image();
     let layers = out.aovs();
-    if let Some(m) = WRITING.get() {
-        if let Ok(mut g) = m.lock() {
-            *g = Some(output.with_file_name(format!(
-                ".{}.tmp-{}",
-                output.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(),
-                std::process::id()
-            )));
-        }
-    }
-    write_image(output, &image, &layers).map_err(|e| Failure::Message(e.to_string()))?;
-    if let Some(m) = WRITING.get() {
-        if let Ok(mut g) = m.lock() {
-            *g = None;
-        }
-    }
+    crate::live::save(output, &image, &layers).map_err(Failure::Message)?;
+    let mut shown = vec![&image];
+    shown.extend(layers.iter().map(|(_, l)| l));
+    live.display_now(&shown);
     if out.film.nonfinite_samples() > 0 {
         say!("warning: {} samples were NaN or infinite and were dropped", out.film.nonfinite_samples());
     }

@@ -1,0 +1,151 @@
+//! What the render command does between passes: `--checkpoint` rewrites the output file,
+//! `--display-server` streams the image to tev. Both run from
+//! [`RenderControl::pass_finished`], on the rendering thread while the workers wait, so a
+//! checkpoint's cost (developing the film, writing the file) is paid at most once a period.
+
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
+
+use caustica::film::Film;
+use caustica::image_io::{Image, write_image};
+use caustica::render::{PassStatus, RenderControl, Stage};
+use caustica::tev::TevClient;
+
+use crate::progress::{Progress, WRITING};
+
+/// How often the image goes to tev at most (pbrt-v4 sends about once a second; a few seconds
+/// keep a large image's traffic small next to the render).
+pub const DISPLAY_PERIOD: Duration = Duration::from_secs(2);
+
+/// The render command's control: progress bars and Ctrl-C from [`Progress`], plus checkpoints
+/// and the display server.
+pub struct Live<'a> {
+    progress: &'a Progress,
+    layer_names: Vec<&'static str>,
+    checkpoint: Option<(Duration, PathBuf, Mutex<Instant>)>,
+    display: Mutex<Option<(TevClient, Option<Instant>)>>,
+    quiet: bool,
+}
+
+impl<'a> Live<'a> {
+    /// A control over `progress`; `checkpoint` is the period and file of `--checkpoint`.
+    pub fn new(
+        progress: &'a Progress,
+        layer_names: Vec<&'static str>,
+        checkpoint: Option<(Duration, &Path)>,
+        quiet: bool,
+    ) -> Live<'a> {
+        Live {
+            progress,
+            layer_names,
+            checkpoint: checkpoint.map(|(d, p)| (d, p.to_path_buf(), Mutex::new(Instant::now()))),
+            display: Mutex::new(None),
+            quiet,
+        }
+    }
+
+    /// Connects to tev at `addr` and opens an image `name` there. A viewer that is not running
+    /// is worth a warning, not a failed render.
+    pub fn connect_display(&self, addr: &str, name: &str, size: (u32, u32)) {
+        match TevClient::connect(addr, Duration::from_secs(3), name, size, &self.layer_names) {
+            Ok(c) => {
+                if let Ok(mut g) = self.display.lock() {
+                    *g = Some((c, None));
+                }
+            }
+            Err(e) => say!("warning: --display-server {addr}: {e}; rendering without it"),
+        }
+    }
+
+    /// Sends `layers` to tev now (the final image, after the render).
+    pub fn display_now(&self, layers: &[&Image]) {
+        let Ok(mut g) = self.display.lock() else { return };
+        if let Some((c, last)) = g.as_mut() {
+            if let Err(e) = c.update(layers) {
+                say!("warning: --display-server: {e}; no more updates");
+                *g = None;
+            } else {
+                *last = Some(Instant::now());
+            }
+        }
+    }
+
+    fn develop(&self, film: &Film) -> Vec<Image> {
+        (0..self.layer_names.len())
+            .map(|i| Image { width: film.width, height: film.height, pixels: film.develop(i) })
+            .collect()
+    }
+}
+
+/// Writes `image` and its AOV `layers` to `output` through a temporary file, recorded in
+/// [`WRITING`] so that a second Ctrl-C during the write removes it.
+pub fn save(output: &Path, image: &Image, layers: &[(String, Image)]) -> Result<(), String> {
+    if let Some(m) = WRITING.get() {
+        if let Ok(mut g) = m.lock() {
+            *g = Some(output.with_file_name(format!(
+                ".{}.tmp-{}",
+                output.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(),
+                std::process::id()
+            )));
+        }
+    }
+    let r = write_image(output, image, layers).map_err(|e| e.to_string());
+    if let Some(m) = WRITING.get() {
+        if let Ok(mut g) = m.lock() {
+            *g = None;
+        }
+    }
+    r
+}
+
+impl RenderControl for Live<'_> {
+    fn progress(&self, stage: Stage, done: u64, total: u64) {
+        self.progress.progress(stage, done, total)
+    }
+
+    fn cancelled(&self) -> bool {
+        self.progress.cancelled()
+    }
+
+    fn pass_finished(&self, film: &Film, status: &PassStatus) {
+        let mut developed: Option<Vec<Image>> = None;
+        if let Some((period, path, last)) = &self.checkpoint {
+            if let Ok(mut last) = last.lock() {
+                if last.elapsed() >= *period {
+                    let layers = developed.get_or_insert_with(|| self.develop(film));
+                    let aovs: Vec<(String, Image)> = self
+                        .layer_names
+                        .iter()
+                        .zip(layers.iter())
+                        .skip(1)
+                        .map(|(n, l)| (n.to_string(), l.clone()))
+                        .collect();
+                    match save(path, &layers[0], &aovs) {
+                        Ok(()) if !self.quiet => self.progress.note(&format!(
+                            "checkpoint: {} {} after {:.1} s → {}",
+                            status.samples,
+                            status.unit,
+                            status.elapsed.as_secs_f64(),
+                            path.display()
+                        )),
+                        Ok(()) => {}
+                        Err(e) => say!("warning: checkpoint failed: {e}"),
+                    }
+                    // the period runs from the end of the write, so slow disks are not hammered
+                    *last = Instant::now();
+                }
+            }
+        }
+        let due = self
+            .display
+            .lock()
+            .map(|g| matches!(&*g, Some((_, last)) if last.is_none_or(|t| t.elapsed() >= DISPLAY_PERIOD)))
+            .unwrap_or(false);
+        if due {
+            let layers = developed.get_or_insert_with(|| self.develop(film));
+            let refs: Vec<&Image> = layers.iter().collect();
+            self.display_now(&refs);
+        }
+    }
+}
