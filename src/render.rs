@@ -118,7 +118,9 @@ pub const UNBOUNDED_SAMPLES: u32 = 1 << 24;
 /// the count (1, 1, 2, 4, … doubling up to `max_pass`, then `max_pass` at a time), so an image
 /// does not depend on timing. With a time budget each pass is sized from the measured cost of
 /// the previous ones so that the render ends close to the deadline, and none starts that would
-/// end more than half a pass after it.
+/// end more than half a pass after it. A pass shortened to meet the deadline is the last, so a
+/// time-budgeted render has the passes of a sample budget of the count it reached (and, with
+/// the same seed, the same image).
 #[derive(Clone, Debug)]
 pub struct PassPlanner {
     start: Instant,
@@ -131,6 +133,8 @@ pub struct PassPlanner {
     per_unit: Option<f64>,
     timed_units: u32,
     timed_secs: f64,
+    /// The pass handed out last was shortened to meet the deadline.
+    shortened: bool,
 }
 
 impl PassPlanner {
@@ -147,6 +151,7 @@ impl PassPlanner {
             per_unit: None,
             timed_units: 0,
             timed_secs: 0.0,
+            shortened: false,
         }
     }
 
@@ -168,10 +173,11 @@ impl PassPlanner {
     /// Size of the next pass, or `None` when the budget is spent. The first pass always runs.
     pub fn next_pass(&mut self) -> Option<u32> {
         let left = self.limit().saturating_sub(self.done);
-        if left == 0 {
+        if left == 0 || self.shortened {
             return None;
         }
-        let mut n = self.nominal.min(left).min(self.max_pass);
+        let full = self.nominal.min(left).min(self.max_pass);
+        let mut n = full;
         if let Some(limit) = self.budget.time {
             if self.done > 0 {
                 let remaining = limit.as_secs_f64() - self.start.elapsed().as_secs_f64();
@@ -184,6 +190,7 @@ impl PassPlanner {
                 }
             }
         }
+        self.shortened = n < full;
         Some(n.max(1))
     }
 
@@ -315,5 +322,21 @@ mod tests {
         let mut p = PassPlanner::new(budget, late, 16);
         p.finished(1, 0.01);
         assert_eq!(p.next_pass(), None);
+    }
+
+    #[test]
+    fn a_pass_shortened_for_the_deadline_is_the_last() {
+        // four passes of 10 ms a unit (1, 1, 2, 4: the next would be 8), and 50 ms left
+        let budget = Budget { samples: None, time: Some(Duration::from_secs(1)) };
+        let mut p = PassPlanner::new(budget, Instant::now() - Duration::from_millis(950), 16);
+        for n in [1, 1, 2, 4] {
+            p.finished(n, 0.01 * n as f64);
+        }
+        let n = p.next_pass().unwrap();
+        assert!(n < 8, "{n}");
+        p.finished(n, 0.0);
+        // a sample budget of 8 + n would give 1, 1, 2, 4, n: so must this one
+        assert_eq!(p.next_pass(), None);
+        assert_eq!(sizes(8 + n, 16), vec![1, 1, 2, 4, n]);
     }
 }

@@ -20,6 +20,55 @@ pub enum Command {
     Compare(CompareArgs),
     /// Describe what a scene contains and what would not render.
     Info(InfoArgs),
+    /// Render with several integrators for a time each, recording the error against a
+    /// reference as the image converges, and plot error against time.
+    Converge(ConvergeArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct ConvergeArgs {
+    /// The scene file.
+    pub scene: PathBuf,
+    /// The reference image (EXR or PFM; an integer multiple of the render's size is
+    /// block-averaged down).
+    #[arg(long = "ref", value_name = "REF.exr")]
+    pub reference: PathBuf,
+    /// Seconds each integrator renders for.
+    #[arg(long, value_parser = parse_seconds)]
+    pub time: f64,
+    /// Integrators to compare, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "path,sppm,photonmapper")]
+    pub integrators: Vec<String>,
+    /// Image size: W (keeps the scene's aspect ratio) or WxH.
+    #[arg(long, value_parser = parse_resolution)]
+    pub res: Option<(u32, Option<u32>)>,
+    /// Set a scene parameter (`$name` in the file), as NAME=VALUE. Repeatable.
+    #[arg(short = 'D', value_parser = parse_define, action = clap::ArgAction::Append)]
+    pub define: Vec<(String, String)>,
+    /// Override the scene's pixel reconstruction filter (the shared references use box).
+    #[arg(long, value_parser = ["box", "tent", "gaussian"])]
+    pub rfilter: Option<String>,
+    /// Record the error at most every SECONDS (default: after every pass).
+    #[arg(long, value_name = "SECONDS", value_parser = parse_seconds)]
+    pub interval: Option<f64>,
+    /// Random seed (default: the scene's sampler seed).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// The error-versus-time plot (PNG, log-log axes).
+    #[arg(long, value_name = "OUT.png")]
+    pub plot: PathBuf,
+    /// The plot's title (default: the scene file's name and the image size).
+    #[arg(long)]
+    pub title: Option<String>,
+    /// Also write every recorded point as CSV.
+    #[arg(long, value_name = "OUT.csv")]
+    pub csv: Option<PathBuf>,
+    /// Print nothing but errors.
+    #[arg(short, long)]
+    pub quiet: bool,
 }
 
 #[derive(Args, Debug, Clone)]
@@ -109,7 +158,7 @@ pub struct InfoArgs {
     pub define: Vec<(String, String)>,
 }
 
-fn parse_resolution(s: &str) -> Result<(u32, Option<u32>), String> {
+pub fn parse_resolution(s: &str) -> Result<(u32, Option<u32>), String> {
     let parse = |t: &str| -> Result<u32, String> {
         let v: u32 = t.trim().parse().map_err(|_| format!("'{t}' is not a pixel count"))?;
         if v == 0 { Err("the resolution must be at least 1 pixel".into()) } else { Ok(v) }

@@ -11,6 +11,7 @@ macro_rules! say {
 
 mod cli;
 mod compare_cmd;
+mod converge_cmd;
 mod info_cmd;
 mod live;
 mod memory;
@@ -58,6 +59,10 @@ fn main() -> ExitCode {
         }
         Some(Command::Compare(args)) => compare_cmd::run(args).map(|_| 0).map_err(Failure::Message),
         Some(Command::Info(args)) => info_cmd::run(args).map(|_| 0),
+        Some(Command::Converge(args)) => {
+            let interrupt = progress::Interrupt::install();
+            converge_cmd::run(args, &interrupt).map(|done| if done { 0 } else { 130 })
+        }
     };
     match result {
         Ok(code) => ExitCode::from(code),

@@ -30,7 +30,8 @@ impl From<String> for Failure {
 /// The scene `caustica` renders without arguments.
 pub const BUILTIN_SCENE: &str = include_str!("../../../assets/builtin-cornell.xml");
 
-fn filter_by_name(name: &str) -> Option<Filter> {
+/// The filter `--rfilter NAME` stands for.
+pub fn filter_by_name(name: &str) -> Option<Filter> {
     match name {
         "box" => Some(Filter::Box),
         "tent" => Some(Filter::Tent { radius: 1.0 }),
