@@ -215,6 +215,34 @@ impl FilmTile {
         FilmTile { x0, y0, w, h, layers, filter, data: vec![0.0; w * h * (3 * layers + 1)], nonfinite: 0 }
     }
 
+    /// A tile of `w × h` pixels from `(x0, y0)` holding `data` (`3·layers + 1` sums a pixel, as
+    /// [`FilmTile::data`] gives them), e.g. one read back from another machine; `None` when
+    /// `data` is not that long.
+    #[allow(clippy::too_many_arguments)]
+    pub fn from_parts(
+        x0: i32,
+        y0: i32,
+        w: usize,
+        h: usize,
+        layers: usize,
+        filter: Filter,
+        data: Vec<f32>,
+        nonfinite: u64,
+    ) -> Option<FilmTile> {
+        let n = w.checked_mul(h)?.checked_mul(3 * layers + 1)?;
+        (n == data.len()).then_some(FilmTile { x0, y0, w, h, layers, filter, data, nonfinite })
+    }
+
+    /// The tile's sums: per pixel, row-major, RGB of each layer and then the filter weight.
+    pub fn data(&self) -> &[f32] {
+        &self.data
+    }
+
+    /// Number of colour layers.
+    pub fn layers(&self) -> usize {
+        self.layers
+    }
+
     /// Splats one sample at film position `pos` (pixels) with a value per layer.
     #[inline]
     pub fn add_sample(&mut self, pos: Vec2, values: &[Rgb]) {

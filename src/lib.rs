@@ -20,6 +20,7 @@ pub mod integrator;
 pub mod light;
 pub mod math;
 pub mod medium;
+pub mod passes;
 pub mod photon;
 pub mod render;
 pub mod resources;
@@ -30,3 +31,7 @@ pub mod session;
 pub mod stats;
 pub mod tev;
 pub mod texture;
+
+/// The built-in scene (Bitterli's Cornell box with a glass and a mirror sphere) that `caustica`
+/// renders without arguments, as XML text.
+pub const BUILTIN_SCENE: &str = include_str!("../assets/builtin-cornell.xml");

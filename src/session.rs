@@ -17,12 +17,14 @@
 //! # Ok::<(), caustica::scene::SceneError>(())
 //! ```
 
+use std::ops::Range;
 use std::path::Path;
 
 use crate::film::Film;
 use crate::image_io::Image;
 use crate::integrator::{Aov, Integrator};
-use crate::render::{Budget, RenderControl, RenderJob, RenderOutput};
+use crate::passes::{self, PassBatch};
+use crate::render::{Budget, RenderControl, RenderJob, RenderOutput, with_threads};
 use crate::scene::build::{LoadOptions, LoadedScene, load_file, load_str};
 use crate::scene::error::{SceneResult, SceneWarning};
 use crate::scene::{IntegratorDesc, Scene};
@@ -163,6 +165,56 @@ impl Session {
             threads: settings.threads,
         };
         self.integrator.render(&self.scene, &self.sensor, &job, control)
+    }
+}
+
+/// Rendering a split render's passes on many machines ([`crate::passes`]).
+impl Session {
+    /// The samples per pixel of each pass of a render of `samples` (by default the scene's
+    /// count), or why this integrator's passes cannot be rendered apart.
+    pub fn pass_plan(&self, samples: Option<u32>) -> Result<Vec<u32>, String> {
+        Ok(passes::plan(samples.unwrap_or(self.sensor.spp).max(1), passes::max_pass(&self.integrator)?))
+    }
+
+    /// Renders passes `range` (indices into [`Session::pass_plan`]) of a render of `samples`
+    /// per pixel (by default the scene's count) with `settings`' seed and threads (its budget is
+    /// not used). `Ok(None)` when `control` cancels.
+    pub fn render_passes(
+        &self,
+        samples: Option<u32>,
+        range: Range<u32>,
+        settings: &RenderSettings,
+        control: &dyn RenderControl,
+    ) -> Result<Option<PassBatch>, String> {
+        let samples = samples.unwrap_or(self.sensor.spp).max(1);
+        let seed = settings.seed.unwrap_or(self.sensor.seed);
+        with_threads(settings.threads, || {
+            passes::render_passes(&self.integrator, &self.scene, &self.sensor, seed, samples, range, control)
+        })
+    }
+
+    /// Merges batches holding every pass of one render (in any order) into the image one
+    /// machine would have rendered, bit for bit.
+    pub fn merge_passes(&self, batches: &[PassBatch]) -> Result<RenderOutput, String> {
+        let names = self.integrator.layer_names();
+        let film = self.sensor.film(names.len());
+        let unit = "spp";
+        if let Some(b) = batches.first() {
+            if b.key.integrator != self.integrator.name() {
+                return Err(format!(
+                    "the batches were rendered with '{}', this session's integrator is '{}'",
+                    b.key.integrator,
+                    self.integrator.name()
+                ));
+            }
+        }
+        passes::merge(film, names, unit, batches)
+    }
+
+    /// Reads a batch that [`PassBatch::to_bytes`] wrote, for this session's film.
+    pub fn pass_batch_from_bytes(&self, bytes: &[u8]) -> Result<PassBatch, String> {
+        let film = self.sensor.film(self.integrator.layer_names().len());
+        PassBatch::from_bytes(bytes, &film)
     }
 }
 

@@ -26,7 +26,7 @@ pub const MAX_LAYERS: usize = 5;
 pub const TILE: u32 = 16;
 
 /// Most samples per pixel in one pass.
-const MAX_PASS: u32 = 16;
+pub const MAX_PASS: u32 = 16;
 
 /// Per-sample state handed to estimators: the sampler and counters.
 pub struct SampleContext<'a> {
@@ -109,6 +109,28 @@ pub fn render_pass<E: PixelEstimator>(
     progress: impl Fn(u64) + Sync,
     control: &dyn RenderControl,
 ) -> Option<u64> {
+    let (tiles, rays) = pass_tiles(estimator, scene, sensor, film, first, count, seed, progress, control)?;
+    for t in &tiles {
+        film.merge(t);
+    }
+    Some(rays)
+}
+
+/// Renders samples `first..first + count` of every pixel into tiles shaped like `film`'s, in
+/// the fixed order [`Film::merge`] must take them in (what [`render_pass`] merges, and what a
+/// [`crate::passes::PassBatch`] carries to another machine). `None` when `control` cancels.
+#[allow(clippy::too_many_arguments)]
+pub fn pass_tiles<E: PixelEstimator>(
+    estimator: &E,
+    scene: &Scene,
+    sensor: &Sensor,
+    film: &Film,
+    first: u32,
+    count: u32,
+    seed: u64,
+    progress: impl Fn(u64) + Sync,
+    control: &dyn RenderControl,
+) -> Option<(Vec<FilmTile>, u64)> {
     let (w, h) = sensor.resolution();
     let tiles: Vec<(u32, u32)> =
         (0..h.div_ceil(TILE)).flat_map(|ty| (0..w.div_ceil(TILE)).map(move |tx| (tx * TILE, ty * TILE))).collect();
@@ -148,11 +170,6 @@ pub fn render_pass<E: PixelEstimator>(
             Some(tile)
         })
         .collect();
-    if results.iter().any(|t| t.is_none()) {
-        return None;
-    }
-    for t in results.iter().flatten() {
-        film.merge(t);
-    }
-    Some(rays.load(Ordering::Relaxed))
+    let tiles: Option<Vec<FilmTile>> = results.into_iter().collect();
+    Some((tiles?, rays.load(Ordering::Relaxed)))
 }

@@ -18,7 +18,7 @@ pub mod continuation;
 pub mod driver;
 pub mod lighting;
 pub mod media;
-mod moment;
+pub(crate) mod moment;
 mod params;
 pub mod path;
 pub mod photonmapper;

@@ -28,7 +28,7 @@ impl From<String> for Failure {
 }
 
 /// The scene `caustica` renders without arguments.
-pub const BUILTIN_SCENE: &str = include_str!("../../../assets/builtin-cornell.xml");
+pub use caustica::BUILTIN_SCENE;
 
 /// The filter `--rfilter NAME` stands for.
 pub fn filter_by_name(name: &str) -> Option<Filter> {

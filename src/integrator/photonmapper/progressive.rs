@@ -45,6 +45,93 @@ pub fn radius_scale(pass: u32, alpha: f32) -> f32 {
     s2.sqrt() as f32
 }
 
+/// The photon mapper of each pass: the pilot set's starting radii (traced once) and every
+/// pass's fresh maps. Pass `i`'s photons, radii and samples depend only on the seed and `i`,
+/// so a range of passes can be rendered anywhere ([`crate::passes`]) and give, merged in
+/// order, the image of one machine.
+pub(crate) struct PassMappers<'a> {
+    config: &'a PhotonMapperConfig,
+    scene: &'a Scene,
+    settings: crate::photon::TraceSettings,
+    fields: Option<(Arc<RadiusField>, Arc<RadiusField>)>,
+    /// Photons per pass after the pilot (a map the pilot could not fill traces none).
+    counts: (u64, u64),
+    /// What the pilot found.
+    pub notes: Vec<String>,
+}
+
+impl<'a> PassMappers<'a> {
+    /// The passes of a render with `seed`.
+    pub fn new(config: &'a PhotonMapperConfig, scene: &'a Scene, sensor: &Sensor, seed: u64) -> PassMappers<'a> {
+        PassMappers {
+            config,
+            scene,
+            settings: trace_settings(config, sensor, seed),
+            fields: None,
+            counts: (config.photons_per_pass as u64, config.caustic_photons_per_pass as u64),
+            notes: Vec::new(),
+        }
+    }
+
+    /// Traces the pilot set and sets the starting radii, once. `None` when cancelled.
+    fn pilot(&mut self, control: &dyn RenderControl) -> Option<(Arc<RadiusField>, Arc<RadiusField>)> {
+        if let Some(f) = &self.fields {
+            return Some(f.clone());
+        }
+        let config = self.config;
+        let field_lookup = Lookup {
+            k: config.lookup_size.unwrap_or(PROGRESSIVE_LOOKUP).max(1),
+            r_max: f32::INFINITY,
+            filter: config.filter,
+            normal_threshold: config.normal_threshold,
+            min_depth: 1,
+            max_depth: u32::MAX,
+            shape: u32::MAX,
+        };
+        // the pilot photons: indices no pass uses
+        let pilot = trace_pass(self.scene, &self.settings, PILOT_FIRST, self.counts.0, self.counts.1, control)?;
+        let (_, radius) = self.scene.bounds().bounding_sphere();
+        // only for a map with no photons at all: any radius finds nothing there
+        let default = radius.max(1e-6);
+        let global_r = Arc::new(RadiusField::build(&pilot.global, FIELD_STRIDE, &field_lookup, default));
+        let caustic_r = Arc::new(RadiusField::build(&pilot.caustic, FIELD_STRIDE, &field_lookup, default));
+        self.notes.push(pilot_note(&pilot, &global_r, &caustic_r));
+        // a map the pilot could store nothing in (a light in a closed mirror box) would cost a
+        // probe of photons every pass for nothing
+        if pilot.global.is_empty() {
+            self.counts.0 = 0;
+        }
+        if pilot.caustic.is_empty() {
+            self.counts.1 = 0;
+        }
+        self.fields = Some((global_r, caustic_r));
+        self.fields.clone()
+    }
+
+    /// The photon mapper of pass `pass` (from 0) with its fresh maps, and the photons it
+    /// emitted. `None` when cancelled.
+    pub fn mapper(&mut self, pass: u32, control: &dyn RenderControl) -> Option<(PhotonMapper, u64)> {
+        let config = self.config;
+        let first = pass as u64 * (config.photons_per_pass.max(config.caustic_photons_per_pass) as u64);
+        // the first pass traces its photons before the pilot exists, at the full counts
+        let maps = if pass == 0 {
+            let (g, c) = (config.photons_per_pass as u64, config.caustic_photons_per_pass as u64);
+            let maps = trace_pass(self.scene, &self.settings, first, g, c, control)?;
+            control.progress(Stage::PhotonTree, 1, 1);
+            self.pilot(control)?;
+            maps
+        } else {
+            self.pilot(control)?;
+            let maps = trace_pass(self.scene, &self.settings, first, self.counts.0, self.counts.1, control)?;
+            control.progress(Stage::PhotonTree, 1, 1);
+            maps
+        };
+        let emitted = maps.global_emitted + maps.caustic_emitted;
+        let (global_r, caustic_r) = self.fields.clone()?;
+        Some((pass_mapper(config, maps, global_r, caustic_r, radius_scale(pass, config.alpha)), emitted))
+    }
+}
+
 /// Renders progressively until the budget is spent: samples per pixel (the passes hold
 /// `spp_per_pass` each), or seconds.
 pub fn render(
@@ -58,22 +145,10 @@ pub fn render(
     let names = PhotonMapper::layer_names(config);
     let mut out = RenderOutput::empty(sensor.film(names.len()), names, "spp");
     let budget = job.budget.or_samples(sensor.spp);
-    let spp_per_pass = config.spp_per_pass.max(1);
-    let mut planner = PassPlanner::new(budget, start, spp_per_pass);
-    let settings = trace_settings(config, sensor, job.seed);
+    let mut planner = PassPlanner::new(budget, start, spp_per_pass(config));
+    let mut mappers = PassMappers::new(config, scene, sensor, job.seed);
     let (w, h) = sensor.resolution();
     let total = budget.samples.map(|s| s as u64).unwrap_or(0);
-    let field_lookup = Lookup {
-        k: config.lookup_size.unwrap_or(PROGRESSIVE_LOOKUP).max(1),
-        r_max: f32::INFINITY,
-        filter: config.filter,
-        normal_threshold: config.normal_threshold,
-        min_depth: 1,
-        max_depth: u32::MAX,
-        shape: u32::MAX,
-    };
-    let mut fields: Option<(Arc<RadiusField>, Arc<RadiusField>)> = None;
-    let (mut photons_g, mut photons_c) = (config.photons_per_pass as u64, config.caustic_photons_per_pass as u64);
     let mut pass = 0u32;
     while let Some(n) = planner.next_pass() {
         let t = Instant::now();
@@ -81,37 +156,11 @@ pub fn render(
             out.interrupted = true;
             break;
         }
-        let first = pass as u64 * (config.photons_per_pass.max(config.caustic_photons_per_pass) as u64);
-        let Some(maps) = trace_pass(scene, &settings, first, photons_g, photons_c, control) else {
+        let Some((pm, emitted)) = mappers.mapper(pass, control) else {
             out.interrupted = true;
             break;
         };
-        control.progress(Stage::PhotonTree, 1, 1);
-        out.photons += maps.global_emitted + maps.caustic_emitted;
-        if fields.is_none() {
-            // the pilot photons: indices no pass uses
-            let Some(pilot) = trace_pass(scene, &settings, PILOT_FIRST, photons_g, photons_c, control) else {
-                out.interrupted = true;
-                break;
-            };
-            let (_, radius) = scene.bounds().bounding_sphere();
-            // only for a map with no photons at all: any radius finds nothing there
-            let default = radius.max(1e-6);
-            let global_r = Arc::new(RadiusField::build(&pilot.global, FIELD_STRIDE, &field_lookup, default));
-            let caustic_r = Arc::new(RadiusField::build(&pilot.caustic, FIELD_STRIDE, &field_lookup, default));
-            out.notes.push(pilot_note(&pilot, &global_r, &caustic_r));
-            // a map the pilot could store nothing in (a light in a closed mirror box) would cost
-            // a probe of photons every pass for nothing
-            if pilot.global.is_empty() {
-                photons_g = 0;
-            }
-            if pilot.caustic.is_empty() {
-                photons_c = 0;
-            }
-            fields = Some((global_r, caustic_r));
-        }
-        let Some((global_r, caustic_r)) = fields.clone() else { break };
-        let pm = pass_mapper(config, maps, global_r, caustic_r, radius_scale(pass, config.alpha));
+        out.photons += emitted;
         let done = planner.done();
         let progress = |d: u64| {
             if total > 0 {
@@ -132,12 +181,18 @@ pub fn render(
         out.passes = planner.passes();
         control.pass_finished(&out.film, &out.status(start));
     }
+    out.notes.append(&mut mappers.notes);
     out.notes.push(format!(
         "progressive photon mapping: {pass} passes, radii now {:.3} of the first pass's",
         radius_scale(pass.saturating_sub(1), config.alpha)
     ));
     out.elapsed = start.elapsed();
     out
+}
+
+/// Most samples per pixel in one pass.
+pub(crate) fn spp_per_pass(config: &PhotonMapperConfig) -> u32 {
+    config.spp_per_pass.max(1)
 }
 
 fn pilot_note(maps: &PhotonMaps, global_r: &RadiusField, caustic_r: &RadiusField) -> String {

@@ -1,0 +1,393 @@
+//! Renders split into independent passes, for rendering across machines: any machine renders a
+//! range of a render's passes ([`crate::session::Session::render_passes`]) into a
+//! [`PassBatch`], which travels as bytes ([`PassBatch::to_bytes`]); the batches are merged
+//! ([`crate::session::Session::merge_passes`]) in pass order.
+//!
+//! A render of `n` samples per pixel has the passes of a sample budget of `n` on one machine
+//! ([`PassPlanner`]: 1, 1, 2, 4, … samples). Every pass depends only on the render's seed and
+//! its index: its samples are `(seed, pixel, sample index)`, and the progressive photon
+//! mapper's pass `i` traces the photons of index `i` with the radii of pass `i`. A batch holds
+//! each pass's tiles as they were before the film took them, and merging adds them to the film
+//! in the order one machine does, so the merged image equals one machine's bit for bit,
+//! whichever machines rendered which passes.
+//!
+//! Integrators whose passes depend on each other (SPPM's per-pixel statistics) or that splat
+//! onto the whole film (light tracing) cannot be split; asking for them is an error.
+
+use std::ops::Range;
+use std::time::Instant;
+
+use crate::film::{Film, FilmTile};
+use crate::integrator::driver::PixelEstimator;
+use crate::integrator::photonmapper::progressive::{PassMappers, spp_per_pass};
+use crate::integrator::{Integrator, PhotonMapper, driver};
+use crate::render::{Budget, PassPlanner, RenderControl, RenderOutput, Stage};
+use crate::scene::Scene;
+use crate::sensor::Sensor;
+
+/// One rendered pass: its index, its samples per pixel and its tiles in merge order.
+#[derive(Clone, Debug)]
+pub struct Pass {
+    /// The pass's index in the render (from 0).
+    pub index: u32,
+    /// Samples per pixel it holds.
+    pub samples: u32,
+    /// Its tiles, in the order the film takes them.
+    pub tiles: Vec<FilmTile>,
+}
+
+/// A range of one render's passes, rendered on one machine.
+#[derive(Clone, Debug)]
+pub struct PassBatch {
+    /// What render the passes belong to (merging refuses batches of another).
+    pub key: RenderKey,
+    /// The passes, in index order.
+    pub passes: Vec<Pass>,
+    /// Rays traced.
+    pub rays: u64,
+    /// Photons emitted.
+    pub photons: u64,
+    /// Seconds the batch took.
+    pub seconds: f64,
+}
+
+/// What identifies a split render: integrator, image size and layers, seed and sample count.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct RenderKey {
+    /// The integrator's plugin name.
+    pub integrator: String,
+    /// Image width in pixels.
+    pub width: u32,
+    /// Image height in pixels.
+    pub height: u32,
+    /// Colour layers (the image and its AOVs).
+    pub layers: u32,
+    /// The render's seed.
+    pub seed: u64,
+    /// Samples per pixel of the whole render.
+    pub samples: u32,
+}
+
+/// The pass sizes (samples per pixel) of a render of `samples` with passes of at most
+/// `max_pass`: those of a sample budget on one machine.
+pub fn plan(samples: u32, max_pass: u32) -> Vec<u32> {
+    let mut p = PassPlanner::new(Budget::samples(samples), Instant::now(), max_pass);
+    let mut sizes = Vec::new();
+    while let Some(n) = p.next_pass() {
+        sizes.push(n);
+        p.finished(n, 0.0);
+    }
+    sizes
+}
+
+/// The largest pass `integrator` renders, or why it cannot be split.
+pub fn max_pass(integrator: &Integrator) -> Result<u32, String> {
+    match integrator {
+        Integrator::Path(_) | Integrator::VolPath(_) | Integrator::Moment(_) => Ok(driver::MAX_PASS),
+        Integrator::PhotonMapper(c) if c.progressive => Ok(spp_per_pass(c)),
+        Integrator::PhotonMapper(_) => Ok(driver::MAX_PASS),
+        Integrator::Sppm(_) => Err("sppm's iterations depend on each other (per-pixel radii and counts), so its \
+                                    passes cannot be rendered apart; use photonmapper or path"
+            .into()),
+        Integrator::ParticleTracer(_) => {
+            Err("ptracer splats light paths over the whole film; its passes cannot be rendered apart".into())
+        }
+    }
+}
+
+/// Renders passes `range` of a render of `samples` per pixel with `seed` (see the module's
+/// description). `Ok(None)` when `control` cancels; an error when the integrator cannot be
+/// split or the range is not within the render's passes.
+pub fn render_passes(
+    integrator: &Integrator,
+    scene: &Scene,
+    sensor: &Sensor,
+    seed: u64,
+    samples: u32,
+    range: Range<u32>,
+    control: &dyn RenderControl,
+) -> Result<Option<PassBatch>, String> {
+    let start = Instant::now();
+    let samples = samples.max(1);
+    let sizes = plan(samples, max_pass(integrator)?);
+    if range.start >= range.end || range.end as usize > sizes.len() {
+        return Err(format!(
+            "passes {}..{} are not within the render's {} passes ({samples} samples per pixel)",
+            range.start,
+            range.end,
+            sizes.len()
+        ));
+    }
+    let film = sensor.film(integrator.layer_names().len());
+    let (w, h) = sensor.resolution();
+    let key = RenderKey {
+        integrator: integrator.name().to_string(),
+        width: w,
+        height: h,
+        layers: film.layers() as u32,
+        seed,
+        samples,
+    };
+    let mut run = Run {
+        scene,
+        sensor,
+        film: &film,
+        seed,
+        sizes: &sizes,
+        control,
+        done: 0,
+        total: sizes[range.start as usize..range.end as usize].iter().map(|&n| n as u64 * w as u64 * h as u64).sum(),
+        batch: PassBatch { key, passes: Vec::new(), rays: 0, photons: 0, seconds: 0.0 },
+    };
+    let finished = match integrator {
+        Integrator::Path(p) => run.passes(p, range),
+        Integrator::VolPath(p) => run.passes(p, range),
+        Integrator::Moment(inner) => match inner.as_ref() {
+            Integrator::Path(p) => run.passes(&crate::integrator::moment::Moment(p), range),
+            Integrator::VolPath(p) => run.passes(&crate::integrator::moment::Moment(p), range),
+            _ => return Err("moment wraps path or volpath only".into()),
+        },
+        Integrator::PhotonMapper(c) if c.progressive => {
+            // pass i's photons and radii depend on i only (the pilot set is traced here too)
+            let mut mappers = PassMappers::new(c, scene, sensor, seed);
+            range.clone().all(|pass| match mappers.mapper(pass, control) {
+                Some((pm, emitted)) => {
+                    run.batch.photons += emitted;
+                    run.passes(&pm, pass..pass + 1)
+                }
+                None => false,
+            })
+        }
+        Integrator::PhotonMapper(c) => {
+            // one-shot: every machine traces the same maps (they depend only on the seed and
+            // the whole render's sample count)
+            match PhotonMapper::prepare_one_shot(c, scene, sensor, seed, samples, control) {
+                Some(pm) => {
+                    run.batch.photons = pm.maps.global_emitted + pm.maps.caustic_emitted;
+                    run.passes(&pm, range)
+                }
+                None => false,
+            }
+        }
+        Integrator::Sppm(_) | Integrator::ParticleTracer(_) => return max_pass(integrator).map(|_| None),
+    };
+    let mut batch = run.batch;
+    batch.seconds = start.elapsed().as_secs_f64();
+    Ok(finished.then_some(batch))
+}
+
+/// The state of one [`render_passes`] call.
+struct Run<'a> {
+    scene: &'a Scene,
+    sensor: &'a Sensor,
+    film: &'a Film,
+    seed: u64,
+    sizes: &'a [u32],
+    control: &'a dyn RenderControl,
+    /// Pixel samples done (for progress).
+    done: u64,
+    total: u64,
+    batch: PassBatch,
+}
+
+impl Run<'_> {
+    /// Renders `passes` with a per-sample estimator; false when cancelled.
+    fn passes<E: PixelEstimator>(&mut self, estimator: &E, passes: Range<u32>) -> bool {
+        let (w, h) = self.sensor.resolution();
+        for pass in passes {
+            let first: u32 = self.sizes[..pass as usize].iter().sum();
+            let n = self.sizes[pass as usize];
+            let (base, total, control) = (self.done, self.total, self.control);
+            let progress = |d: u64| control.progress(Stage::Render, base + d, total);
+            let (s, sensor, film) = (self.scene, self.sensor, self.film);
+            let Some((tiles, rays)) =
+                driver::pass_tiles(estimator, s, sensor, film, first, n, self.seed, progress, control)
+            else {
+                return false;
+            };
+            self.batch.rays += rays;
+            self.batch.passes.push(Pass { index: pass, samples: n, tiles });
+            self.done += n as u64 * w as u64 * h as u64;
+        }
+        true
+    }
+}
+
+/// Merges batches of one render into `film` (empty, of the render's size and layers) in pass
+/// order, as one machine would have, and returns the output. The batches must hold every pass
+/// of the render exactly once.
+pub fn merge(
+    mut film: Film,
+    layer_names: Vec<&'static str>,
+    unit: &'static str,
+    batches: &[PassBatch],
+) -> Result<RenderOutput, String> {
+    let Some(first) = batches.first() else { return Err("no pass batches to merge".into()) };
+    let key = &first.key;
+    if key.width != film.width || key.height != film.height || key.layers as usize != film.layers() {
+        return Err(format!(
+            "the batches hold {}×{} images of {} layers, but this render is {}×{} with {}",
+            key.width,
+            key.height,
+            key.layers,
+            film.width,
+            film.height,
+            film.layers()
+        ));
+    }
+    let mut passes: Vec<&Pass> = Vec::new();
+    for b in batches {
+        if &b.key != key {
+            return Err(format!("the batches belong to different renders ({:?} and {:?})", key, b.key));
+        }
+        passes.extend(&b.passes);
+    }
+    passes.sort_by_key(|p| p.index);
+    let expected = passes.len();
+    for (i, p) in passes.iter().enumerate() {
+        if p.index as usize != i {
+            return Err(if (p.index as usize) < i {
+                format!("pass {} is in more than one batch", p.index)
+            } else {
+                format!("pass {i} is missing")
+            });
+        }
+    }
+    let samples: u64 = passes.iter().map(|p| p.samples as u64).sum();
+    if samples != key.samples as u64 {
+        return Err(format!(
+            "the batches hold {samples} of the render's {} samples per pixel ({} passes)",
+            key.samples, expected
+        ));
+    }
+    for p in &passes {
+        for t in &p.tiles {
+            if t.layers() != film.layers() {
+                return Err(format!("pass {} has a tile of {} layers, not {}", p.index, t.layers(), film.layers()));
+            }
+            film.merge(t);
+        }
+    }
+    let mut out = RenderOutput::empty(film, layer_names, unit);
+    out.samples = key.samples;
+    out.passes = passes.len() as u32;
+    out.rays = batches.iter().map(|b| b.rays).sum();
+    out.photons = batches.iter().map(|b| b.photons).sum();
+    Ok(out)
+}
+
+const MAGIC: &[u8; 8] = b"CAUSPAS1";
+
+impl PassBatch {
+    /// The batch as bytes (little-endian; for sending to another machine).
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let floats: usize = self.passes.iter().flat_map(|p| &p.tiles).map(|t| t.data().len()).sum();
+        let mut b = Vec::with_capacity(64 + floats * 4 + self.passes.len() * 64);
+        b.extend_from_slice(MAGIC);
+        let k = &self.key;
+        put_u32(&mut b, k.integrator.len() as u32);
+        b.extend_from_slice(k.integrator.as_bytes());
+        for v in [k.width, k.height, k.layers, k.samples] {
+            put_u32(&mut b, v);
+        }
+        for v in [k.seed, self.rays, self.photons, self.seconds.to_bits()] {
+            put_u64(&mut b, v);
+        }
+        put_u32(&mut b, self.passes.len() as u32);
+        for p in &self.passes {
+            put_u32(&mut b, p.index);
+            put_u32(&mut b, p.samples);
+            put_u32(&mut b, p.tiles.len() as u32);
+            for t in &p.tiles {
+                put_u32(&mut b, t.x0 as u32);
+                put_u32(&mut b, t.y0 as u32);
+                put_u32(&mut b, t.w as u32);
+                put_u32(&mut b, t.h as u32);
+                put_u64(&mut b, t.nonfinite);
+                for v in t.data() {
+                    b.extend_from_slice(&v.to_le_bytes());
+                }
+            }
+        }
+        b
+    }
+
+    /// Reads a batch written by [`PassBatch::to_bytes`]; tiles get `film`'s filter. Every
+    /// length is checked against the bytes left, so damaged input is an error, never a panic
+    /// or a huge allocation.
+    pub fn from_bytes(bytes: &[u8], film: &Film) -> Result<PassBatch, String> {
+        let mut r = Reader { b: bytes, at: 0 };
+        if r.take(8)? != MAGIC {
+            return Err("not a Caustica pass batch (bad magic)".into());
+        }
+        let n = r.u32()? as usize;
+        let integrator = String::from_utf8(r.take(n)?.to_vec()).map_err(|_| "bad integrator name".to_string())?;
+        let (width, height, layers, samples) = (r.u32()?, r.u32()?, r.u32()?, r.u32()?);
+        let (seed, rays, photons, seconds) = (r.u64()?, r.u64()?, r.u64()?, f64::from_bits(r.u64()?));
+        if layers as usize != film.layers() {
+            return Err(format!("the batch has {layers} layers, this render {}", film.layers()));
+        }
+        let stride = 3 * layers as usize + 1;
+        let n_passes = r.u32()?;
+        let mut passes = Vec::new();
+        for _ in 0..n_passes {
+            let (index, psamples, n_tiles) = (r.u32()?, r.u32()?, r.u32()?);
+            let mut tiles = Vec::new();
+            for _ in 0..n_tiles {
+                let (x0, y0, w, h) = (r.u32()? as i32, r.u32()? as i32, r.u32()? as usize, r.u32()? as usize);
+                let nonfinite = r.u64()?;
+                let count = w.checked_mul(h).and_then(|n| n.checked_mul(stride)).ok_or("tile too large")?;
+                let raw = r.take(count.checked_mul(4).ok_or("tile too large")?)?;
+                let data = raw.chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect();
+                let tile = FilmTile::from_parts(x0, y0, w, h, layers as usize, film.filter, data, nonfinite)
+                    .ok_or("tile of the wrong size")?;
+                tiles.push(tile);
+            }
+            passes.push(Pass { index, samples: psamples, tiles });
+        }
+        if r.at != bytes.len() {
+            return Err(format!("{} bytes after the batch's end", bytes.len() - r.at));
+        }
+        Ok(PassBatch {
+            key: RenderKey { integrator, width, height, layers, seed, samples },
+            passes,
+            rays,
+            photons,
+            seconds,
+        })
+    }
+}
+
+fn put_u32(b: &mut Vec<u8>, v: u32) {
+    b.extend_from_slice(&v.to_le_bytes());
+}
+
+fn put_u64(b: &mut Vec<u8>, v: u64) {
+    b.extend_from_slice(&v.to_le_bytes());
+}
+
+struct Reader<'a> {
+    b: &'a [u8],
+    at: usize,
+}
+
+impl<'a> Reader<'a> {
+    fn take(&mut self, n: usize) -> Result<&'a [u8], String> {
+        let end = self.at.checked_add(n).filter(|&e| e <= self.b.len()).ok_or("pass batch cut short")?;
+        let s = &self.b[self.at..end];
+        self.at = end;
+        Ok(s)
+    }
+
+    fn u32(&mut self) -> Result<u32, String> {
+        let s = self.take(4)?;
+        Ok(u32::from_le_bytes([s[0], s[1], s[2], s[3]]))
+    }
+
+    fn u64(&mut self) -> Result<u64, String> {
+        let s = self.take(8)?;
+        let mut a = [0u8; 8];
+        a.copy_from_slice(s);
+        Ok(u64::from_le_bytes(a))
+    }
+}

@@ -1,0 +1,111 @@
+//! Split renders: passes rendered in separate batches (through bytes, as between machines) and
+//! merged in any batch order give one machine's image bit for bit; damaged or mismatched
+//! batches are errors.
+
+use std::path::Path;
+
+use caustica::render::{Budget, Silent};
+use caustica::scene::build::LoadOptions;
+use caustica::session::{RenderSettings, Session};
+
+fn merge_error(s: &Session, batches: &[caustica::passes::PassBatch]) -> String {
+    match s.merge_passes(batches) {
+        Ok(_) => panic!("the merge should have failed"),
+        Err(e) => e,
+    }
+}
+
+fn session(integrator: &str) -> Session {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/builtin-cornell.xml");
+    let opts = LoadOptions { params: vec![("res".into(), "20".into())], ..Default::default() };
+    let mut s = Session::load_file(&path, &opts).unwrap();
+    s.set_integrator(integrator).unwrap();
+    if integrator == "photonmapper" {
+        // small passes, so that a few samples make several of them
+        s.set_param("spp_per_pass", "2").unwrap();
+        s.set_param("photons_per_pass", "3000").unwrap();
+        s.set_param("caustic_photons_per_pass", "3000").unwrap();
+        s.set_param("gather_samples", "16").unwrap();
+    }
+    s
+}
+
+#[test]
+fn split_passes_merge_to_one_machines_image() {
+    for integrator in ["path", "photonmapper"] {
+        let s = session(integrator);
+        let samples = 11;
+        let settings = RenderSettings { budget: Budget::samples(samples), seed: Some(5), threads: Some(2) };
+        let one = s.render(&settings, &Silent);
+        let plan = s.pass_plan(Some(samples)).unwrap();
+        assert_eq!(plan.iter().sum::<u32>(), samples);
+        let n = plan.len() as u32;
+        assert!(n >= 3, "{integrator}: {plan:?}");
+        // three batches, rendered out of order on one thread each, through bytes
+        let ranges = [2..n, 0..1, 1..2];
+        let one_thread = RenderSettings { threads: Some(1), ..settings.clone() };
+        let batches: Vec<_> = ranges
+            .iter()
+            .map(|r| {
+                let b = s.render_passes(Some(samples), r.clone(), &one_thread, &Silent).unwrap().unwrap();
+                s.pass_batch_from_bytes(&b.to_bytes()).unwrap()
+            })
+            .collect();
+        let merged = s.merge_passes(&batches).unwrap();
+        assert_eq!(merged.samples, one.samples);
+        assert_eq!(merged.passes, one.passes);
+        let (a, b) = (merged.image().pixels, one.image().pixels);
+        let same = a.iter().zip(&b).all(|(x, y)| {
+            x.r.to_bits() == y.r.to_bits() && x.g.to_bits() == y.g.to_bits() && x.b.to_bits() == y.b.to_bits()
+        });
+        assert!(same, "{integrator}: the merged image differs from one machine's");
+        assert!(a.iter().any(|c| c.r > 0.0));
+        // and a different seed gives a different image
+        let other = RenderSettings { seed: Some(6), ..settings.clone() };
+        let c = s.render_passes(Some(samples), 0..n, &other, &Silent).unwrap().unwrap();
+        assert_ne!(s.merge_passes(&[c]).unwrap().image().pixels, b, "{integrator}");
+    }
+}
+
+#[test]
+fn bad_batches_are_errors() {
+    let s = session("path");
+    let settings = RenderSettings { seed: Some(1), threads: Some(1), ..Default::default() };
+    let n = s.pass_plan(Some(8)).unwrap().len() as u32;
+    let a = s.render_passes(Some(8), 0..1, &settings, &Silent).unwrap().unwrap();
+    let b = s.render_passes(Some(8), 1..n, &settings, &Silent).unwrap().unwrap();
+    // a missing pass, a pass twice, no batches
+    assert!(merge_error(&s, std::slice::from_ref(&b)).contains("pass 0 is missing"));
+    assert!(merge_error(&s, &[a.clone(), a.clone(), b.clone()]).contains("more than one batch"));
+    assert!(s.merge_passes(&[]).is_err());
+    // batches of another seed or sample count
+    let other_seed = RenderSettings { seed: Some(2), ..settings.clone() };
+    let c = s.render_passes(Some(8), 1..n, &other_seed, &Silent).unwrap().unwrap();
+    assert!(merge_error(&s, &[a.clone(), c]).contains("different renders"));
+    // ranges outside the plan
+    assert!(s.render_passes(Some(8), 0..n + 1, &settings, &Silent).is_err());
+    assert!(s.render_passes(Some(8), 2..2, &settings, &Silent).is_err());
+    // damaged bytes: every prefix and a flipped magic are errors, not panics
+    let bytes = a.to_bytes();
+    for cut in (0..bytes.len()).step_by(97) {
+        assert!(s.pass_batch_from_bytes(&bytes[..cut]).is_err(), "cut at {cut}");
+    }
+    let mut bad = bytes.clone();
+    bad[0] ^= 1;
+    assert!(s.pass_batch_from_bytes(&bad).is_err());
+    let mut long = bytes.clone();
+    long.push(0);
+    assert!(s.pass_batch_from_bytes(&long).is_err());
+    // a huge tile size claimed in a short buffer
+    let mut huge = bytes;
+    let at = huge.len() - a.passes[0].tiles.iter().map(|t| t.data().len() * 4 + 24).sum::<usize>() + 8;
+    huge[at..at + 4].copy_from_slice(&u32::MAX.to_le_bytes());
+    assert!(s.pass_batch_from_bytes(&huge).is_err());
+    // integrators whose passes depend on each other
+    let sppm = session("sppm");
+    assert!(sppm.pass_plan(Some(4)).unwrap_err().contains("sppm"));
+    assert!(sppm.render_passes(Some(4), 0..1, &settings, &Silent).is_err());
+    // a batch of another integrator
+    let pm = session("photonmapper");
+    assert!(merge_error(&pm, &[a]).contains("'path'"));
+}
