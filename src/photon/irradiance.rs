@@ -35,7 +35,8 @@ impl IrradianceCache {
     /// caustic maps, counting photons of depth at most `top` (`u32::MAX`: all) in up to
     /// [`MAX_LEVELS`] cumulative levels below it. Cost: two k-nearest lookups per point, in
     /// parallel. `edge(p, n)` gives the geometric edge probe at a point (see
-    /// [`PhotonMap::radiance`]).
+    /// [`PhotonMap::radiance`]). `progress(done, total)` hears of the points computed.
+    #[allow(clippy::too_many_arguments)]
     pub fn build<E>(
         global: &PhotonMap,
         caustic: &PhotonMap,
@@ -44,6 +45,7 @@ impl IrradianceCache {
         global_lookup: &Lookup,
         caustic_lookup: &Lookup,
         edge: E,
+        progress: &(dyn Fn(u64, u64) + Sync),
     ) -> IrradianceCache
     where
         E: Fn(Vec3, Vec3, Vec3, f32) -> Option<f32> + Sync,
@@ -51,6 +53,9 @@ impl IrradianceCache {
         let levels = if top == u32::MAX { 1 } else { (top as usize).clamp(1, MAX_LEVELS) };
         let stride = stride.max(1);
         let picks: Vec<usize> = (0..global.len()).step_by(stride).collect();
+        let total = picks.len() as u64;
+        let done = std::sync::atomic::AtomicU64::new(0);
+        progress(0, total);
         let per_point: Vec<(Vec3, Vec3, u16, Vec<Rgb>)> = picks
             .par_iter()
             .map_init(KnnResult::new, |buf, &i| {
@@ -91,6 +96,10 @@ impl IrradianceCache {
                 for l in (0..levels - 1).rev() {
                     let next = acc[l + 1];
                     acc[l] += next;
+                }
+                let d = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+                if d % 1024 == 0 || d == total {
+                    progress(d, total);
                 }
                 (p, n, ph.shape(), acc)
             })

@@ -120,12 +120,23 @@ pub fn trace_photons(scene: &Scene, s: &TraceSettings, control: &dyn RenderContr
     let (global, global_emitted) = run_pass(scene, s, Pass::Global, s.global_photons, control)?;
     let (caustic, caustic_emitted) =
         if has_specular { run_pass(scene, s, Pass::Caustic, s.caustic_photons, control)? } else { (Vec::new(), 0) };
-    Some(PhotonMaps {
-        global: PhotonMap::new(global),
-        caustic: PhotonMap::new(caustic),
-        global_emitted,
-        caustic_emitted,
-    })
+    Some(build_maps(global, caustic, global_emitted, caustic_emitted, control))
+}
+
+/// Builds both maps' kd-trees, reporting [`Stage::PhotonTree`] (units: trees).
+fn build_maps(
+    global: Vec<Photon>,
+    caustic: Vec<Photon>,
+    global_emitted: u64,
+    caustic_emitted: u64,
+    control: &dyn RenderControl,
+) -> PhotonMaps {
+    control.progress(Stage::PhotonTree, 0, 2);
+    let global = PhotonMap::new(global);
+    control.progress(Stage::PhotonTree, 1, 2);
+    let caustic = PhotonMap::new(caustic);
+    control.progress(Stage::PhotonTree, 2, 2);
+    PhotonMaps { global, caustic, global_emitted, caustic_emitted }
 }
 
 fn run_pass(
@@ -233,7 +244,7 @@ pub fn trace_pass(
     let (c, caustic_emitted) =
         if has_caustics { run(Pass::Caustic, caustic, targets.as_ref())? } else { (Vec::new(), 0) };
     control.progress(Stage::Photons, 2, 2);
-    Some(PhotonMaps { global: PhotonMap::new(g), caustic: PhotonMap::new(c), global_emitted, caustic_emitted })
+    Some(build_maps(g, c, global_emitted, caustic_emitted, control))
 }
 
 /// Traces photons `first..first + count` of the progressive pass (every diffuse hit but the

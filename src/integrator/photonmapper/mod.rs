@@ -41,7 +41,7 @@ use std::time::Instant;
 use super::driver::{self, PixelEstimator, SampleContext};
 use crate::math::{Ray, Rgb};
 use crate::photon::{IrradianceCache, KernelFilter, Lookup, PhotonMaps, TraceSettings, trace_photons};
-use crate::render::{RenderControl, RenderJob, RenderOutput};
+use crate::render::{RenderControl, RenderJob, RenderOutput, Stage};
 use crate::scene::Scene;
 use crate::sensor::Sensor;
 
@@ -333,10 +333,17 @@ impl PhotonMapper {
         // gather hits are at least two segments from the camera: their photons at most
         // max_depth − 2 deep
         let top = if config.max_depth < 0 { u32::MAX } else { (config.max_depth - 2).max(0) as u32 };
-        let irradiance =
-            IrradianceCache::build(&maps.global, &maps.caustic, 4, top, &global, &caustic, |p, n, d, r| {
-                shade::probe_edge(scene, p, n, d, r)
-            });
+        let report = |done: u64, total: u64| control.progress(Stage::Irradiance, done, total);
+        let irradiance = IrradianceCache::build(
+            &maps.global,
+            &maps.caustic,
+            4,
+            top,
+            &global,
+            &caustic,
+            |p, n, d, r| shade::probe_edge(scene, p, n, d, r),
+            &report,
+        );
         Some(PhotonMapper {
             config: config.clone(),
             maps,

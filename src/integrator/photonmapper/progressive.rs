@@ -117,14 +117,11 @@ impl<'a> PassMappers<'a> {
         let maps = if pass == 0 {
             let (g, c) = (config.photons_per_pass as u64, config.caustic_photons_per_pass as u64);
             let maps = trace_pass(self.scene, &self.settings, first, g, c, control)?;
-            control.progress(Stage::PhotonTree, 1, 1);
             self.pilot(control)?;
             maps
         } else {
             self.pilot(control)?;
-            let maps = trace_pass(self.scene, &self.settings, first, self.counts.0, self.counts.1, control)?;
-            control.progress(Stage::PhotonTree, 1, 1);
-            maps
+            trace_pass(self.scene, &self.settings, first, self.counts.0, self.counts.1, control)?
         };
         let emitted = maps.global_emitted + maps.caustic_emitted;
         let (global_r, caustic_r) = self.fields.clone()?;
