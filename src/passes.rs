@@ -278,6 +278,9 @@ pub fn merge(
 
 const MAGIC: &[u8; 8] = b"CAUSPAS1";
 
+/// Most pixels a tile reaches beyond the image (the widest filter's border is 4).
+const MAX_BORDER: i64 = 64;
+
 impl PassBatch {
     /// The batch as bytes (little-endian; for sending to another machine).
     pub fn to_bytes(&self) -> Vec<u8> {
@@ -336,6 +339,14 @@ impl PassBatch {
             for _ in 0..n_tiles {
                 let (x0, y0, w, h) = (r.u32()? as i32, r.u32()? as i32, r.u32()? as usize, r.u32()? as usize);
                 let nonfinite = r.u64()?;
+                // a tile covers its pixels and the filter's border, never more
+                let (fw, fh) = (film.width as i64, film.height as i64);
+                let inside = |a: i32, n: usize, size: i64| {
+                    (a as i64) >= -MAX_BORDER && (a as i64) + n as i64 <= size + MAX_BORDER
+                };
+                if !inside(x0, w, fw) || !inside(y0, h, fh) {
+                    return Err(format!("a tile at ({x0}, {y0}) of {w}×{h} lies outside the {fw}×{fh} image"));
+                }
                 let count = w.checked_mul(h).and_then(|n| n.checked_mul(stride)).ok_or("tile too large")?;
                 let raw = r.take(count.checked_mul(4).ok_or("tile too large")?)?;
                 let data = raw.chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect();

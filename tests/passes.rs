@@ -101,6 +101,11 @@ fn bad_batches_are_errors() {
     let at = huge.len() - a.passes[0].tiles.iter().map(|t| t.data().len() * 4 + 24).sum::<usize>() + 8;
     huge[at..at + 4].copy_from_slice(&u32::MAX.to_le_bytes());
     assert!(s.pass_batch_from_bytes(&huge).is_err());
+    // a tile placed far outside the image (its x0 near i32::MAX would overflow the merge)
+    let mut far = a.to_bytes();
+    let first_tile = far.len() - a.passes[0].tiles.iter().map(|t| t.data().len() * 4 + 24).sum::<usize>();
+    far[first_tile..first_tile + 4].copy_from_slice(&(i32::MAX - 1).to_le_bytes());
+    assert!(s.pass_batch_from_bytes(&far).unwrap_err().contains("outside"));
     // integrators whose passes depend on each other
     let sppm = session("sppm");
     assert!(sppm.pass_plan(Some(4)).unwrap_err().contains("sppm"));

@@ -151,7 +151,10 @@ class Scene:
     @classmethod
     def load(cls, path: Union[str, "os.PathLike[str]"], **kwargs: Any) -> "Scene":
         """Loads a scene file (keyword arguments as for :class:`Scene`)."""
-        return cls(os.fspath(path) if not isinstance(path, os.PathLike) else path, **kwargs)
+        import pathlib
+
+        # a Path is never taken for XML text, whatever its name
+        return cls(pathlib.Path(os.fspath(path)), **kwargs)
 
     @classmethod
     def from_string(cls, xml: str, **kwargs: Any) -> "Scene":

@@ -35,8 +35,10 @@ def test_scene_from_a_file_and_from_text_agree(tmp_path):
     a = caustica.render(path, spp=2, seed=1, defines=SMALL, integrator="path")
     b = caustica.render(str(path), spp=2, seed=1, defines=SMALL, integrator="path")
     c = caustica.Scene.from_string(caustica.BUILTIN_SCENE, defines=SMALL, integrator="path").render(spp=2, seed=1)
+    d = caustica.Scene.load(str(path), defines=SMALL, integrator="path").render(spp=2, seed=1)
     np.testing.assert_array_equal(a, b)
     np.testing.assert_array_equal(a, c.image)
+    np.testing.assert_array_equal(a, d.image)
 
 
 def test_object_api():
