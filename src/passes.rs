@@ -11,8 +11,9 @@
 //! in the order one machine does, so the merged image equals one machine's bit for bit,
 //! whichever machines rendered which passes.
 //!
-//! Integrators whose passes depend on each other (SPPM's per-pixel statistics) or that splat
-//! onto the whole film (light tracing) cannot be split; asking for them is an error.
+//! Integrators whose passes depend on each other (SPPM's per-pixel statistics, and the photon
+//! mapper in scenes with participating media, which renders by SPPM) or that splat onto the
+//! whole film (light tracing) cannot be split; asking for them is an error.
 
 use std::ops::Range;
 use std::time::Instant;
@@ -80,9 +81,14 @@ pub fn plan(samples: u32, max_pass: u32) -> Vec<u32> {
     sizes
 }
 
-/// The largest pass `integrator` renders, or why it cannot be split.
-pub fn max_pass(integrator: &Integrator) -> Result<u32, String> {
+/// The largest pass `integrator` renders in `scene`, or why it cannot be split.
+pub fn max_pass(integrator: &Integrator, scene: &Scene) -> Result<u32, String> {
     match integrator {
+        Integrator::PhotonMapper(_) if scene.has_media() => Err("photonmapper renders scenes with participating \
+                                                                 media by SPPM, whose iterations depend on each \
+                                                                 other, so its passes cannot be rendered apart; \
+                                                                 use volpath"
+            .into()),
         Integrator::Path(_) | Integrator::VolPath(_) | Integrator::Moment(_) => Ok(driver::MAX_PASS),
         Integrator::PhotonMapper(c) if c.progressive => Ok(spp_per_pass(c)),
         Integrator::PhotonMapper(_) => Ok(driver::MAX_PASS),
@@ -109,7 +115,7 @@ pub fn render_passes(
 ) -> Result<Option<PassBatch>, String> {
     let start = Instant::now();
     let samples = samples.max(1);
-    let sizes = plan(samples, max_pass(integrator)?);
+    let sizes = plan(samples, max_pass(integrator, scene)?);
     if range.start >= range.end || range.end as usize > sizes.len() {
         return Err(format!(
             "passes {}..{} are not within the render's {} passes ({samples} samples per pixel)",
@@ -147,6 +153,7 @@ pub fn render_passes(
             Integrator::VolPath(p) => run.passes(&crate::integrator::moment::Moment(p), range),
             _ => return Err("moment wraps path or volpath only".into()),
         },
+        Integrator::PhotonMapper(_) if scene.has_media() => return max_pass(integrator, scene).map(|_| None),
         Integrator::PhotonMapper(c) if c.progressive => {
             // pass i's photons and radii depend on i only (the pilot set is traced here too)
             let mut mappers = PassMappers::new(c, scene, sensor, seed);
@@ -169,7 +176,7 @@ pub fn render_passes(
                 None => false,
             }
         }
-        Integrator::Sppm(_) | Integrator::ParticleTracer(_) => return max_pass(integrator).map(|_| None),
+        Integrator::Sppm(_) | Integrator::ParticleTracer(_) => return max_pass(integrator, scene).map(|_| None),
     };
     let mut batch = run.batch;
     batch.seconds = start.elapsed().as_secs_f64();

@@ -110,6 +110,18 @@ fn bad_batches_are_errors() {
     let sppm = session("sppm");
     assert!(sppm.pass_plan(Some(4)).unwrap_err().contains("sppm"));
     assert!(sppm.render_passes(Some(4), 0..1, &settings, &Silent).is_err());
+    // the photon mapper in a scene with media renders by SPPM: refused there, and volpath
+    // splits
+    let fog = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/fog-lens.xml");
+    let opts = LoadOptions { params: vec![("res".into(), "8".into())], ..Default::default() };
+    let mut fog = Session::load_file(&fog, &opts).unwrap();
+    fog.set_integrator("photonmapper").unwrap();
+    assert!(fog.pass_plan(Some(4)).unwrap_err().contains("participating media"));
+    assert!(fog.render_passes(Some(4), 0..1, &settings, &Silent).is_err());
+    fog.set_integrator("volpath").unwrap();
+    let b = fog.render_passes(Some(2), 0..2, &settings, &Silent).unwrap().unwrap();
+    let one = fog.render(&RenderSettings { budget: Budget::samples(2), ..settings.clone() }, &Silent);
+    assert_eq!(fog.merge_passes(&[b]).unwrap().image().pixels, one.image().pixels);
     // a batch of another integrator
     let pm = session("photonmapper");
     assert!(merge_error(&pm, &[a]).contains("'path'"));
