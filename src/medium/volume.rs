@@ -46,8 +46,14 @@ impl VolumeGrid {
         if c != 1 && c != 3 {
             return Err(format!("volumes with {c} channels are not supported (1 or 3)"));
         }
-        let count = (x as u64) * (y as u64) * (z as u64) * (c as u64);
-        let need = 48 + count * 4;
+        // (2³¹)³ cells overflow even u64: a size that large is refused, not wrapped
+        let need = (x as u64)
+            .checked_mul(y as u64)
+            .and_then(|n| n.checked_mul(z as u64))
+            .and_then(|n| n.checked_mul(c as u64))
+            .and_then(|n| n.checked_mul(4))
+            .and_then(|n| n.checked_add(48))
+            .unwrap_or(u64::MAX);
         if (bytes.len() as u64) < need {
             return Err(format!(
                 "the file holds {} bytes, but a {x}×{y}×{z} grid of {c} channel(s) needs {need}",
