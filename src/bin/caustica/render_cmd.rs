@@ -5,13 +5,14 @@ use std::sync::atomic::Ordering;
 use std::time::{Duration, Instant};
 
 use caustica::film::Filter;
-use caustica::image_io::{check_writable, write_image};
+use caustica::image_io::check_writable;
 use caustica::render::Budget;
 use caustica::scene::build::LoadOptions;
 use caustica::session::{RenderSettings, Session};
 
 use crate::cli::RenderArgs;
-use crate::progress::{Interrupt, Progress, WRITING};
+use crate::live::Live;
+use crate::progress::{Interrupt, Progress};
 use crate::report;
 
 /// Why a command failed.
@@ -27,9 +28,10 @@ impl From<String> for Failure {
 }
 
 /// The scene `caustica` renders without arguments.
-pub const BUILTIN_SCENE: &str = include_str!("../../../assets/builtin-cornell.xml");
+pub use caustica::BUILTIN_SCENE;
 
-fn filter_by_name(name: &str) -> Option<Filter> {
+/// The filter `--rfilter NAME` stands for.
+pub fn filter_by_name(name: &str) -> Option<Filter> {
     match name {
         "box" => Some(Filter::Box),
         "tent" => Some(Filter::Tent { radius: 1.0 }),
@@ -101,6 +103,9 @@ pub fn run_builtin(interrupt: &Interrupt) -> Result<bool, Failure> {
         max_memory: None,
         aov: Vec::new(),
         quiet: false,
+        json: false,
+        checkpoint: None,
+        display_server: None,
     };
     say!("no scene given: rendering the built-in Cornell box (see `caustica --help` for more)");
     let cwd = std::env::current_dir().map_err(|e| format!("cannot determine the current directory: {e}"))?;
@@ -143,33 +148,30 @@ fn render_session(
     let budget = Budget { samples: args.spp.map(|n| n.max(1)), time: args.time.map(Duration::from_secs_f64) };
     let settings = RenderSettings { budget, seed: args.seed, threads: args.threads };
     let progress = Progress::new(args.quiet, interrupt.requested.clone(), budget.time);
-    let out = session.render(&settings, &progress);
+    let checkpoint = args.checkpoint.map(|s| (Duration::from_secs_f64(s), output));
+    let live = Live::new(&progress, session.integrator().layer_names(), checkpoint, args.quiet);
+    if let Some(addr) = &args.display_server {
+        live.connect_display(addr, &output.display().to_string(), (w, h));
+    }
+    let out = session.render(&settings, &live);
     progress.finish();
     let interrupted = out.interrupted || interrupt.requested.load(Ordering::SeqCst);
     if out.samples == 0 {
         if interrupted {
             say!("interrupted before the first pass finished: no image was written");
+            if args.json {
+                report::print_stdout(&format!("{}\n", json_summary(&out, (w, h), None, true)));
+            }
             return Ok(false);
         }
         return Err(Failure::Message("the render produced no samples".into()));
     }
     let image = out.image();
     let layers = out.aovs();
-    if let Some(m) = WRITING.get() {
-        if let Ok(mut g) = m.lock() {
-            *g = Some(output.with_file_name(format!(
-                ".{}.tmp-{}",
-                output.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(),
-                std::process::id()
-            )));
-        }
-    }
-    write_image(output, &image, &layers).map_err(|e| Failure::Message(e.to_string()))?;
-    if let Some(m) = WRITING.get() {
-        if let Ok(mut g) = m.lock() {
-            *g = None;
-        }
-    }
+    crate::live::save(output, &image, &layers).map_err(Failure::Message)?;
+    let mut shown = vec![&image];
+    shown.extend(layers.iter().map(|(_, l)| l));
+    live.display_now(&shown);
     if out.film.nonfinite_samples() > 0 {
         say!("warning: {} samples were NaN or infinite and were dropped", out.film.nonfinite_samples());
     }
@@ -190,5 +192,56 @@ fn render_session(
             output.display()
         );
     }
+    if args.json {
+        report::print_stdout(&format!("{}\n", json_summary(&out, (w, h), Some(output), interrupted)));
+    }
     Ok(!interrupted)
+}
+
+/// `s` as a JSON string literal.
+fn json_string(s: &str) -> String {
+    let mut o = String::with_capacity(s.len() + 2);
+    o.push('"');
+    for c in s.chars() {
+        match c {
+            '"' => o.push_str("\\\""),
+            '\\' => o.push_str("\\\\"),
+            '\n' => o.push_str("\\n"),
+            '\r' => o.push_str("\\r"),
+            '\t' => o.push_str("\\t"),
+            c if (c as u32) < 0x20 => o.push_str(&format!("\\u{:04x}", c as u32)),
+            c => o.push(c),
+        }
+    }
+    o.push('"');
+    o
+}
+
+/// A finite number as JSON (non-finite numbers have no JSON form: null).
+fn json_number(x: f64) -> String {
+    if x.is_finite() { format!("{x}") } else { "null".into() }
+}
+
+/// The `--json` line: one object, keys fixed (scripts read them), numbers in SI units.
+fn json_summary(
+    out: &caustica::render::RenderOutput,
+    (w, h): (u32, u32),
+    output: Option<&Path>,
+    interrupted: bool,
+) -> String {
+    let secs = out.elapsed.as_secs_f64();
+    let rate = if secs > 0.0 { out.rays as f64 / secs } else { 0.0 };
+    let peak = caustica::resources::peak_memory().map(|b| b.to_string()).unwrap_or_else(|| "null".into());
+    let output = output.map(|p| json_string(&p.display().to_string())).unwrap_or_else(|| "null".into());
+    format!(
+        "{{\"width\":{w},\"height\":{h},\"time_s\":{},\"prepare_s\":{},\"samples\":{},\"unit\":{},\"passes\":{},\"photons\":{},\"rays\":{},\"rays_per_s\":{},\"peak_memory_bytes\":{peak},\"output\":{output},\"interrupted\":{interrupted}}}",
+        json_number(secs),
+        json_number(out.prepare_time.as_secs_f64()),
+        out.samples,
+        json_string(out.unit),
+        out.passes,
+        out.photons,
+        out.rays,
+        json_number(rate.round()),
+    )
 }
