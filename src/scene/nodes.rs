@@ -190,6 +190,10 @@ pub fn parse_number(s: &str, loc: &SourceLocation) -> SceneResult<f64> {
     if !v.is_finite() {
         return Err(err(loc, format!("'{t}' is not a finite number")));
     }
+    // every number ends up in a 32-bit float: refuse what would become infinite there
+    if v.abs() > f32::MAX as f64 {
+        return Err(err(loc, format!("'{t}' is out of the range of a 32-bit float (at most about 3.4e38)")));
+    }
     Ok(v)
 }
 

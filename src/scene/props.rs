@@ -209,7 +209,9 @@ impl<'a> Props<'a> {
                 SceneError::at(
                     ErrorKind::InvalidValue,
                     &p.loc,
-                    format!("transform '{name}' is singular (it collapses space)"),
+                    format!(
+                        "transform '{name}' is singular (it collapses space) or too large to invert in 32-bit floats"
+                    ),
                 )
             }),
             _ => Err(type_error(p, "a transform")),

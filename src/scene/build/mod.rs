@@ -167,6 +167,8 @@ pub(crate) struct Builder<'n> {
     default_emitter_bsdf: Option<u32>,
     /// Bytes of mesh data loaded so far (for the memory estimate).
     pub mesh_bytes: u64,
+    /// Ids of the objects being built, outermost first: a `<ref>` to one of them is a cycle.
+    building: Vec<String>,
 }
 
 impl<'n> Builder<'n> {
@@ -191,6 +193,7 @@ impl<'n> Builder<'n> {
             default_bsdf: None,
             default_emitter_bsdf: None,
             mesh_bytes: 0,
+            building: Vec::new(),
         }
     }
 
@@ -233,6 +236,16 @@ impl<'n> Builder<'n> {
             let child = match c {
                 ChildNode::Object(o) => Child { node: o, slot: o.slot.as_deref(), loc: &o.loc },
                 ChildNode::Ref { id, slot, loc } => {
+                    if let Some(start) = self.building.iter().position(|b| b == id) {
+                        let cycle: Vec<&str> =
+                            self.building[start..].iter().map(String::as_str).chain([id.as_str()]).collect();
+                        return Err(SceneError::at(
+                            ErrorKind::InvalidValue,
+                            loc,
+                            format!("reference cycle: {}", cycle.join(" → ")),
+                        )
+                        .with_hint("an object cannot contain itself, directly or through other references"));
+                    }
                     let node = self.ids.get(id.as_str()).ok_or_else(|| {
                         SceneError::at(ErrorKind::Missing, loc, format!("no object has id '{id}'"))
                             .with_hint("references must name the id of an object declared in the scene")
@@ -345,11 +358,25 @@ impl<'n> Builder<'n> {
                 return Ok(b.clone());
             }
         }
-        let b = bsdfs::build_bsdf(self, node)?;
+        let b = self.with_building(node, |s| bsdfs::build_bsdf(s, node))?;
         if let Some(id) = &node.id {
             self.bsdf_values.insert(id.clone(), b.clone());
         }
         Ok(b)
+    }
+
+    /// Runs `f` with `node`'s id on the stack of objects being built (for cycle detection).
+    pub fn with_building<T>(
+        &mut self,
+        node: &ObjectNode,
+        f: impl FnOnce(&mut Self) -> SceneResult<T>,
+    ) -> SceneResult<T> {
+        let pushed = node.id.as_ref().map(|id| self.building.push(id.clone())).is_some();
+        let r = f(self);
+        if pushed {
+            self.building.pop();
+        }
+        r
     }
 
     /// A texture object (built once per id).
@@ -359,7 +386,7 @@ impl<'n> Builder<'n> {
                 return Ok(t.clone());
             }
         }
-        let t = textures::build_texture(self, node)?;
+        let t = self.with_building(node, |s| textures::build_texture(s, node))?;
         if let Some(id) = &node.id {
             self.textures.insert(id.clone(), t.clone());
         }

@@ -96,6 +96,7 @@ pub(super) fn build_shape<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRe
             return Ok(());
         }
     };
+    check_extent(&geometry, o)?;
     let shape_index = b.shapes.len() as u32;
     let children = b.children(o)?;
     let bsdfs = children.take_class(ObjectClass::Bsdf);
@@ -149,5 +150,43 @@ pub(super) fn build_shape<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRe
         b.warn(Some(&o.loc), format!("shape '{}' has no area and cannot be seen", shape.name));
     }
     b.shapes.push(shape);
+    Ok(())
+}
+
+/// Largest coordinate accepted for geometry: far beyond any scene's size, small enough that the
+/// BVH's areas and costs (products of two extents and a primitive count) stay finite in f32.
+pub(super) const MAX_COORDINATE: f32 = 1e14;
+
+/// Refuses geometry that a transform (or the file) put at non-finite or absurdly large
+/// coordinates, before it reaches the BVH builder.
+pub(super) fn check_extent(g: &ShapeGeometry, o: &ObjectNode) -> SceneResult<()> {
+    let bounds = match g {
+        ShapeGeometry::Mesh(m) => {
+            if let Some(i) = m.positions.iter().position(|p| !p.is_finite()) {
+                return Err(SceneError::at(
+                    ErrorKind::InvalidValue,
+                    &o.loc,
+                    format!("the shape's to_world makes vertex {i} non-finite"),
+                ));
+            }
+            m.bounds()
+        }
+        ShapeGeometry::Sphere(s) => s.bounds(),
+        ShapeGeometry::Disk(d) => d.bounds(),
+    };
+    let ok = |v: Vec3| v.is_finite() && v.abs().max_element() <= MAX_COORDINATE;
+    let empty = bounds.min.x == f32::INFINITY && bounds.max.x == f32::NEG_INFINITY;
+    let fine = empty || (ok(bounds.min) && ok(bounds.max));
+    if !fine {
+        return Err(SceneError::at(
+            ErrorKind::InvalidValue,
+            &o.loc,
+            format!(
+                "the shape reaches coordinates from {:?} to {:?}: non-finite or beyond ±{MAX_COORDINATE:e}",
+                bounds.min, bounds.max
+            ),
+        )
+        .with_hint("check the shape's to_world (a scale or translation out of range?) and its file's units"));
+    }
     Ok(())
 }
