@@ -28,14 +28,31 @@ pub enum FovAxis {
     Larger,
 }
 
-/// A pinhole or thin-lens perspective camera.
+/// A pinhole or thin-lens perspective camera, or an orthographic one.
+///
+/// **Orthographic** (Mitsuba 3's `orthographic`): rays are parallel to camera +z and start on the
+/// plane z = 0 at camera-space x in [−1, 1] and y in [−h/w, h/w], so `to_world`'s scale sets
+/// the view's extent. Its importance is `1 / A` with `A` the view rectangle's world-space area
+/// (a light-path vertex connects to the film along −z only); directions from infinitely far
+/// away land on no pixel.
+///
+/// **Crop window** (films' `crop_offset_x/y`, `crop_width/height`): `width × height` is the
+/// crop window (the image produced), inside a full frame of `full_size` whose projection the
+/// camera keeps; film positions are relative to the window's top-left corner.
 #[derive(Clone, Debug)]
 pub struct Camera {
     pub to_world: Transform,
+    /// Size of the image produced: the crop window.
     pub width: u32,
     pub height: u32,
-    /// tan of half the horizontal and vertical fields of view.
+    /// The full frame the projection is defined over, and the crop window's offset in it.
+    pub full_size: (u32, u32),
+    pub crop_offset: (u32, u32),
+    /// Perspective: tan of half the horizontal and vertical fields of view. Orthographic: half
+    /// the view's camera-space width and height (1 and h/w).
     pub tan_half: Vec2,
+    /// Parallel projection (Mitsuba's `orthographic`).
+    pub orthographic: bool,
     pub near_clip: f32,
     pub far_clip: f32,
     /// Lens radius (0 for a pinhole) and the distance of the plane in focus.
@@ -81,15 +98,63 @@ impl Camera {
                 Vec2::new(t * w / d, t * h / d)
             }
         };
-        Camera { to_world, width, height, tan_half, near_clip, far_clip, aperture_radius: 0.0, focus_distance: 1.0 }
+        Camera {
+            to_world,
+            width,
+            height,
+            full_size: (width, height),
+            crop_offset: (0, 0),
+            tan_half,
+            orthographic: false,
+            near_clip,
+            far_clip,
+            aperture_radius: 0.0,
+            focus_distance: 1.0,
+        }
+    }
+
+    /// Mitsuba 3's orthographic camera: a view 2 wide (camera space) before `to_world`.
+    pub fn orthographic(width: u32, height: u32, to_world: Transform, near_clip: f32, far_clip: f32) -> Camera {
+        let mut c = Camera::new(90.0, FovAxis::X, width, height, to_world, near_clip, far_clip);
+        c.orthographic = true;
+        c.tan_half = Vec2::new(1.0, height as f32 / width as f32);
+        c
+    }
+
+    /// Restricts the image to the crop window of `size` at `offset` within the current frame
+    /// (which must contain it), keeping the projection.
+    pub fn crop(&mut self, offset: (u32, u32), size: (u32, u32)) {
+        debug_assert!(offset.0 + size.0 <= self.full_size.0 && offset.1 + size.1 <= self.full_size.1);
+        self.crop_offset = offset;
+        self.width = size.0;
+        self.height = size.1;
+    }
+
+    /// The crop window's share of the full frame's area.
+    #[inline]
+    fn crop_fraction(&self) -> f32 {
+        (self.width as f32 * self.height as f32) / (self.full_size.0 as f32 * self.full_size.1 as f32)
+    }
+
+    /// Film position (in the crop window) → `(sx, sy)` in [−1, 1] over the full frame.
+    #[inline]
+    fn screen(&self, film: Vec2) -> (f32, f32) {
+        let fx = film.x + self.crop_offset.0 as f32;
+        let fy = film.y + self.crop_offset.1 as f32;
+        (1.0 - 2.0 * fx / self.full_size.0 as f32, 1.0 - 2.0 * fy / self.full_size.1 as f32)
     }
 
     /// The camera ray through film position `film` (in pixels); `u_lens` picks a point on the
     /// lens for a thin-lens camera. Cost: two matrix-vector products.
     #[inline]
     pub fn generate_ray(&self, film: Vec2, u_lens: Vec2) -> Ray {
-        let sx = 1.0 - 2.0 * film.x / self.width as f32;
-        let sy = 1.0 - 2.0 * film.y / self.height as f32;
+        let (sx, sy) = self.screen(film);
+        if self.orthographic {
+            let o = self.to_world.point(Vec3::new(sx * self.tan_half.x, sy * self.tan_half.y, 0.0));
+            let d = self.to_world.vector(Vec3::Z);
+            let scale = d.length();
+            return Ray::bounded(o, d / scale, self.near_clip * scale, self.far_clip * scale);
+        }
         let d_cam = Vec3::new(sx * self.tan_half.x, sy * self.tan_half.y, 1.0);
         let (o_cam, d_cam) = if self.aperture_radius > 0.0 {
             let lens = warp::square_to_disk_concentric(u_lens) * self.aperture_radius;
@@ -119,11 +184,19 @@ impl Camera {
         self.to_world.vector(Vec3::Z).normalize()
     }
 
-    /// Area of the image on the plane at distance 1 in front of the pinhole: `A` of the
-    /// importance `We = 1 / (A · A_lens · cos⁴θ)`.
+    /// Area of the image (the crop window) on the plane at distance 1 in front of the pinhole:
+    /// `A` of the importance `We = 1 / (A · A_lens · cos⁴θ)`. Orthographic: the window's
+    /// world-space area.
     #[inline]
     pub fn image_plane_area(&self) -> f32 {
-        4.0 * self.tan_half.x * self.tan_half.y
+        let full = if self.orthographic {
+            let x = self.to_world.vector(Vec3::X) * (2.0 * self.tan_half.x);
+            let y = self.to_world.vector(Vec3::Y) * (2.0 * self.tan_half.y);
+            x.cross(y).length()
+        } else {
+            4.0 * self.tan_half.x * self.tan_half.y
+        };
+        full * self.crop_fraction()
     }
 
     /// The film position (pixels) that a camera-space ray from lens point `o` (on z = 0) in
@@ -139,7 +212,10 @@ impl Camera {
         let f = if self.aperture_radius > 0.0 { self.focus_distance } else { 1.0 };
         let q = o + d * (f / d.z);
         let (sx, sy) = (q.x / (f * self.tan_half.x), q.y / (f * self.tan_half.y));
-        let film = Vec2::new((1.0 - sx) * 0.5 * self.width as f32, (1.0 - sy) * 0.5 * self.height as f32);
+        let film = Vec2::new(
+            (1.0 - sx) * 0.5 * self.full_size.0 as f32 - self.crop_offset.0 as f32,
+            (1.0 - sy) * 0.5 * self.full_size.1 as f32 - self.crop_offset.1 as f32,
+        );
         let inside = film.x >= 0.0 && film.y >= 0.0 && film.x < self.width as f32 && film.y < self.height as f32;
         (inside && film.is_finite()).then_some(film)
     }
@@ -152,6 +228,22 @@ impl Camera {
     pub fn sample_lens_connection(&self, p: Vec3, u_lens: Vec2) -> Option<LensConnection> {
         let inv = self.to_world.inverse();
         let q = inv.point(p);
+        if self.orthographic {
+            // the only ray through p runs along the view axis, from the point of z = 0 below it
+            if !(q.z >= self.near_clip && q.z <= self.far_clip) {
+                return None;
+            }
+            let o = Vec3::new(q.x, q.y, 0.0);
+            let film = self.film_position(o, Vec3::Z)?;
+            let lens = self.to_world.point(o);
+            let to_lens = lens - p;
+            let dist = to_lens.length();
+            if !(dist > 0.0) || !dist.is_finite() {
+                return None;
+            }
+            let weight = 1.0 / self.image_plane_area();
+            return weight.is_finite().then_some(LensConnection { lens, wi: to_lens / dist, dist, film, weight });
+        }
         let o = if self.aperture_radius > 0.0 {
             let l = warp::square_to_disk_concentric(u_lens) * self.aperture_radius;
             Vec3::new(l.x, l.y, 0.0)
@@ -181,6 +273,10 @@ impl Camera {
     /// with the ray's origin and the factor `We · cosθ / pdf_lens = 1 / (A · cos³θ)` per unit
     /// solid angle. `None` outside the frustum.
     pub fn sample_lens_direction(&self, d: Vec3, u_lens: Vec2) -> Option<(Vec3, Vec2, f32)> {
+        if self.orthographic {
+            // one direction of zero measure reaches the film
+            return None;
+        }
         let inv = self.to_world.inverse();
         let dc = inv.vector(d).normalize_or_zero();
         let o = if self.aperture_radius > 0.0 {
@@ -283,6 +379,48 @@ mod tests {
         }
         let mean = sum / n as f64;
         assert!((mean - 1.0).abs() < 0.02, "{mean}");
+    }
+
+    /// Orthographic rays are parallel, start on the scaled view rectangle, and connect back.
+    #[test]
+    fn orthographic_rays_and_connections() {
+        let m = Mat4::from_translation(Vec3::new(0.0, 0.0, -5.0)) * Mat4::from_scale(Vec3::new(1.5, 1.5, 1.0));
+        let t = Transform::new(m).unwrap();
+        let c = Camera::orthographic(200, 100, t, 1.0, 100.0);
+        let r = c.generate_ray(Vec2::new(0.0, 0.0), Vec2::ZERO);
+        // top-left corner: camera +x (left) and +y, scaled by 1.5; the view is 2 × 1 before that
+        assert!((r.o - Vec3::new(1.5, 0.75, -5.0)).length() < 1e-5, "{:?}", r.o);
+        assert!((r.d - Vec3::Z).length() < 1e-6 && (r.t_min - 1.0).abs() < 1e-6);
+        assert!((c.image_plane_area() - 3.0 * 1.5).abs() < 1e-4);
+        let mut rng = crate::sampler::Pcg32::new(5, 9);
+        for _ in 0..100 {
+            let film = Vec2::new(rng.next_f32() * 200.0, rng.next_f32() * 100.0);
+            let r = c.generate_ray(film, Vec2::ZERO);
+            let p = r.at(2.0 + 50.0 * rng.next_f32());
+            let conn = c.sample_lens_connection(p, Vec2::ZERO).unwrap();
+            assert!((conn.film - film).length() < 1e-2 && (conn.wi + Vec3::Z).length() < 1e-5);
+            assert!((conn.weight - 1.0 / 4.5).abs() < 1e-5);
+        }
+        assert!(c.sample_lens_direction(-Vec3::Z, Vec2::ZERO).is_none());
+        // behind the near plane: no connection
+        assert!(c.sample_lens_connection(Vec3::new(0.0, 0.0, -4.5), Vec2::ZERO).is_none());
+    }
+
+    /// A crop window sees what the same pixels of the full frame see, and its importance is
+    /// normalised over the window.
+    #[test]
+    fn crop_window_keeps_the_projection() {
+        let full = Camera::new(50.0, FovAxis::X, 64, 48, Transform::IDENTITY, 0.01, 1e4);
+        let mut crop = full.clone();
+        crop.crop((10, 20), (16, 8));
+        let a = full.generate_ray(Vec2::new(13.5, 25.25), Vec2::ZERO);
+        let b = crop.generate_ray(Vec2::new(3.5, 5.25), Vec2::ZERO);
+        assert!((a.d - b.d).length() < 1e-6);
+        let conn = crop.sample_lens_connection(b.at(3.0), Vec2::ZERO).unwrap();
+        assert!((conn.film - Vec2::new(3.5, 5.25)).length() < 1e-3);
+        assert!(crop.sample_lens_connection(a.at(3.0) + Vec3::new(5.0, 0.0, 0.0), Vec2::ZERO).is_none());
+        let ratio = crop.image_plane_area() / full.image_plane_area();
+        assert!((ratio - (16.0 * 8.0) / (64.0 * 48.0)).abs() < 1e-6);
     }
 
     #[test]

@@ -1,4 +1,4 @@
-//! Sensor plugins (`perspective`, `thinlens`) with their film (`hdrfilm`, `ldrfilm`),
+//! Sensor plugins (`perspective`, `thinlens`, `orthographic`) with their film (`hdrfilm`, `ldrfilm`),
 //! reconstruction filter and sampler.
 
 use super::Builder;
@@ -9,7 +9,7 @@ use crate::scene::nodes::{ObjectClass, ObjectNode};
 use crate::scene::props::Props;
 use crate::sensor::{Camera, FovAxis, Sensor};
 
-pub(super) const SUPPORTED_SENSORS: &str = "perspective, thinlens";
+pub(super) const SUPPORTED_SENSORS: &str = "perspective, thinlens, orthographic";
 pub(super) const SUPPORTED_FILMS: &str = "hdrfilm, ldrfilm";
 pub(super) const SUPPORTED_FILTERS: &str = "box, tent, gaussian, mitchell, catmullrom, lanczos";
 pub(super) const SUPPORTED_SAMPLERS: &str =
@@ -22,6 +22,8 @@ struct FilmSettings {
     width: u32,
     height: u32,
     filter: Filter,
+    /// Crop window: offset and size, within `width × height`.
+    crop: Option<((u32, u32), (u32, u32))>,
 }
 
 fn build_filter(b: &mut Builder, o: &ObjectNode) -> SceneResult<Filter> {
@@ -68,19 +70,13 @@ fn build_film<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneResult<FilmSet
             }
         }
     }
-    for crop in ["crop_offset_x", "crop_offset_y", "crop_width", "crop_height"] {
-        if let Some((v, loc)) = p.int_opt(crop)? {
-            let full = match crop {
-                "crop_width" => v == width as i64,
-                "crop_height" => v == height as i64,
-                _ => v == 0,
-            };
-            if !full {
-                return Err(SceneError::at(ErrorKind::Unsupported, loc, "film cropping is not supported")
-                    .with_hint("render the full frame and crop the image afterwards"));
-            }
-        }
-    }
+    // Mitsuba's crop window: the image produced is the window, the projection the full frame's
+    let ox = p.int_in("crop_offset_x", 0, 0..=width as i64 - 1)? as u32;
+    let oy = p.int_in("crop_offset_y", 0, 0..=height as i64 - 1)? as u32;
+    let cw = p.int_in("crop_width", (width - ox) as i64, 1..=(width - ox) as i64)? as u32;
+    let ch = p.int_in("crop_height", (height - oy) as i64, 1..=(height - oy) as i64)? as u32;
+    let crop = ((ox, oy), (cw, ch));
+    let crop = (crop != ((0, 0), (width, height))).then_some(crop);
     let filters = children.take_class(ObjectClass::RFilter);
     let filter = match filters.as_slice() {
         [] => Filter::Gaussian { stddev: 0.5 },
@@ -91,7 +87,7 @@ fn build_film<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneResult<FilmSet
     };
     b.finish_children(&children)?;
     b.finish_props(&p)?;
-    Ok(FilmSettings { width, height, filter })
+    Ok(FilmSettings { width, height, filter, crop })
 }
 
 fn build_sampler(b: &mut Builder, o: &ObjectNode) -> SceneResult<(SamplerKind, u32, u64)> {
@@ -129,15 +125,14 @@ fn diagonal_fov_from_focal_length(s: &str) -> Option<f32> {
 pub(super) fn build_sensor<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneResult<Sensor> {
     let p = Props::new(o);
     let children = b.children(o)?;
-    if o.plugin != "perspective" && o.plugin != "thinlens" {
-        let hint = (o.plugin == "orthographic" || o.plugin == "telecentric")
-            .then_some("use a perspective camera far away with a narrow field of view");
+    if !matches!(o.plugin.as_str(), "perspective" | "thinlens" | "orthographic") {
+        let hint = (o.plugin == "telecentric").then_some("use an orthographic camera");
         b.unsupported(o, SUPPORTED_SENSORS, hint)?;
     }
     let medium = b.surrounding_medium(&children)?;
     let films = children.take_class(ObjectClass::Film);
     let film = match films.as_slice() {
-        [] => FilmSettings { width: 768, height: 576, filter: Filter::Gaussian { stddev: 0.5 } },
+        [] => FilmSettings { width: 768, height: 576, filter: Filter::Gaussian { stddev: 0.5 }, crop: None },
         [f] => build_film(b, f.node)?,
         [_, f, ..] => {
             return Err(SceneError::at(ErrorKind::InvalidValue, f.loc, "a sensor can have only one <film>"));
@@ -146,6 +141,15 @@ pub(super) fn build_sensor<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneR
     let mut film = film;
     if let Some((w, h)) = b.opts.resolution {
         let h = h.unwrap_or_else(|| ((w as f64 * film.height as f64 / film.width as f64).round() as u32).max(1));
+        // a crop window keeps its place in the frame
+        if let Some(((ox, oy), (cw, ch))) = film.crop {
+            let (fx, fy) = (w as f64 / film.width as f64, h as f64 / film.height as f64);
+            let ox = ((ox as f64 * fx) as u32).min(w - 1);
+            let oy = ((oy as f64 * fy) as u32).min(h - 1);
+            let cw = ((cw as f64 * fx).round() as u32).clamp(1, w - ox);
+            let ch = ((ch as f64 * fy).round() as u32).clamp(1, h - oy);
+            film.crop = Some(((ox, oy), (cw, ch)));
+        }
         film.width = w;
         film.height = h;
     }
@@ -160,6 +164,21 @@ pub(super) fn build_sensor<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneR
             return Err(SceneError::at(ErrorKind::InvalidValue, s.loc, "a sensor can have only one <sampler>"));
         }
     };
+    let near = |p: &Props| p.float_checked("near_clip", 1e-2, "positive", |v| v > 0.0);
+    if o.plugin == "orthographic" {
+        let near = near(&p)?;
+        let far = p.float_checked("far_clip", 1e4, "greater than near_clip", |v| v > near)?;
+        let to_world = p.transform("to_world")?;
+        let mut camera = Camera::orthographic(film.width, film.height, to_world, near, far);
+        if let Some((offset, size)) = film.crop {
+            camera.crop(offset, size);
+        }
+        let _ = p.float("shutter_open", 0.0)?;
+        let _ = p.float("shutter_close", 0.0)?;
+        b.finish_children(&children)?;
+        b.finish_props(&p)?;
+        return Ok(Sensor { camera, filter: film.filter, spp, sampler: kind, seed, medium });
+    }
     // Mitsuba 3: `fov` along `fov_axis`, or else `focal_length` (default 50 mm) across the
     // image diagonal, in which case `fov_axis` is not read
     let (fov, fov_loc, axis) = match p.float_opt("fov")? {
@@ -199,10 +218,13 @@ pub(super) fn build_sensor<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneR
             format!("the field of view must be between 0 and 180 degrees, but is {fov}"),
         ));
     }
-    let near = p.float_checked("near_clip", 1e-2, "positive", |v| v > 0.0)?;
+    let near = near(&p)?;
     let far = p.float_checked("far_clip", 1e4, "greater than near_clip", |v| v > near)?;
     let to_world = p.transform("to_world")?;
     let mut camera = Camera::new(fov, axis, film.width, film.height, to_world, near, far);
+    if let Some((offset, size)) = film.crop {
+        camera.crop(offset, size);
+    }
     let focus = p.float_checked("focus_distance", far, "positive", |v| v > 0.0)?;
     if o.plugin == "thinlens" {
         camera.aperture_radius = p.float_checked("aperture_radius", 0.0, "non-negative", |v| v >= 0.0)?;

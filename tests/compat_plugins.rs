@@ -1,0 +1,113 @@
+//! Mitsuba 3 plugins added for compatibility (issue 11): loading, parameters, bad values, and
+//! small renders checked against another estimator or a closed form. The comparisons against
+//! Mitsuba 3 itself are in `tests/mitsuba_compat/` (they need Mitsuba installed).
+
+mod common;
+
+use common::*;
+
+/// A sphere light and a back wall that fills the views: an environment seen directly lies in
+/// one direction of an orthographic camera, which a light tracer cannot reach (nor can
+/// Mitsuba's).
+const LIGHTS: &str = r#"<shape type="rectangle"><transform name="to_world"><scale value="3"/><translate z="-2"/></transform>
+        <bsdf type="diffuse"><rgb name="reflectance" value="0.4, 0.5, 0.6"/></bsdf></shape>
+    <shape type="sphere"><point name="center" x="0.4" y="2.0" z="0.8"/><float name="radius" value="0.25"/>
+        <emitter type="area"><rgb name="radiance" value="40"/></emitter></shape>"#;
+
+/// A floor, a box and a sphere seen by `sensor`, lit by a sphere light and a dim sky.
+fn room(integrator: &str, sensor: &str, extra: &str) -> String {
+    format!(
+        r#"<scene version="3.0.0">
+            {integrator}
+            {sensor}
+            <shape type="rectangle"><transform name="to_world"><rotate x="1" angle="-90"/><scale value="3"/></transform>
+                <bsdf type="diffuse"><rgb name="reflectance" value="0.7, 0.7, 0.6"/></bsdf></shape>
+            <shape type="cube"><transform name="to_world"><scale value="0.3"/><rotate y="1" angle="30"/><translate x="-0.6" y="0.3" z="-0.3"/></transform>
+                <bsdf type="diffuse"><rgb name="reflectance" value="0.7, 0.2, 0.1"/></bsdf></shape>
+            {extra}
+            {LIGHTS}
+        </scene>"#
+    )
+}
+
+fn ortho_sensor(film_extra: &str) -> String {
+    format!(
+        r#"<sensor type="orthographic">
+            <float name="near_clip" value="0.5"/><float name="far_clip" value="20"/>
+            <transform name="to_world"><scale x="1.6" y="1.6"/><lookat origin="0, 2.5, 4" target="0, 0.3, 0" up="0, 1, 0"/></transform>
+            <sampler type="independent"><integer name="sample_count" value="16"/></sampler>
+            <film type="hdrfilm"><integer name="width" value="32"/><integer name="height" value="24"/>{film_extra}<rfilter type="box"/></film>
+        </sensor>"#
+    )
+}
+
+fn renders(xml: &str, spp: u32, seeds: std::ops::Range<u64>) -> Vec<caustica::image_io::Image> {
+    let session = load(xml).unwrap();
+    seeds.map(|s| render_scene(&session, spp, s, None).swap_remove(0)).collect()
+}
+
+#[test]
+fn orthographic_sensor_loads_with_mitsubas_extent() {
+    let s = load(&room("", &ortho_sensor(""), "")).unwrap();
+    let c = &s.sensor().camera;
+    assert!(c.orthographic);
+    assert_eq!((c.width, c.height), (32, 24));
+    // 2 × 1.5 camera units, scaled by 1.6
+    assert!((c.image_plane_area() - 3.2 * 2.4).abs() < 1e-3, "{}", c.image_plane_area());
+    // an orthographic camera has no field of view
+    let bad = room(
+        "",
+        &ortho_sensor("")
+            .replace("<float name=\"near_clip\"", "<float name=\"fov\" value=\"30\"/><float name=\"near_clip\""),
+        "",
+    );
+    let e = load(&bad).err().unwrap().to_string();
+    assert!(e.contains("no parameter 'fov'"), "{e}");
+    let bad = room("", &ortho_sensor("").replace("value=\"20\"", "value=\"0.1\""), "");
+    let e = load(&bad).err().unwrap().to_string();
+    assert!(e.contains("far_clip"), "{e}");
+}
+
+/// The light tracer's importance for the orthographic camera (`1/A` along the view axis)
+/// against the path tracer, block by block.
+#[test]
+fn light_tracer_agrees_with_path_tracer_through_an_orthographic_camera() {
+    let depth = r#"<integer name="max_depth" value="5"/>"#;
+    let sensor = ortho_sensor("");
+    let path = renders(&room(&format!(r#"<integrator type="path">{depth}</integrator>"#), &sensor, ""), 128, 0..8);
+    let light =
+        renders(&room(&format!(r#"<integrator type="ptracer">{depth}</integrator>"#), &sensor, ""), 128, 100..108);
+    let (max_z, z_mean, ratio) = z_scores(&block_stats(&light, 2), &block_stats(&path, 2), 0.002);
+    assert!(max_z < 4.5 && z_mean.abs() < 4.0, "max |z| {max_z:.2}, z of the mean {z_mean:.2}, ratio {ratio:.4}");
+}
+
+/// A crop window renders the window's pixels of the full frame: the same values (within
+/// noise), at the window's size; the light tracer splats into the window too.
+#[test]
+fn film_crop_renders_the_window_of_the_full_frame() {
+    let crop = r#"<integer name="crop_offset_x" value="8"/><integer name="crop_offset_y" value="6"/>
+        <integer name="crop_width" value="16"/><integer name="crop_height" value="12"/>"#;
+    for integrator in [r#"<integrator type="path"/>"#, r#"<integrator type="ptracer"/>"#] {
+        let full = renders(&room(integrator, &ortho_sensor(""), ""), 128, 0..8);
+        let part = renders(&room(integrator, &ortho_sensor(crop), ""), 128, 10..18);
+        assert_eq!((part[0].width, part[0].height), (16, 12));
+        let window: Vec<caustica::image_io::Image> = full
+            .iter()
+            .map(|img| {
+                let mut out = caustica::image_io::Image {
+                    width: 16,
+                    height: 12,
+                    pixels: vec![caustica::math::Rgb::BLACK; 16 * 12],
+                };
+                for y in 0..12 {
+                    for x in 0..16 {
+                        out.pixels[(y * 16 + x) as usize] = img.pixels[((y + 6) * 32 + x + 8) as usize];
+                    }
+                }
+                out
+            })
+            .collect();
+        let (max_z, z_mean, ratio) = z_scores(&block_stats(&part, 2), &block_stats(&window, 2), 0.002);
+        assert!(max_z < 4.5 && z_mean.abs() < 4.0, "{integrator}: max |z| {max_z:.2}, z {z_mean:.2}, ratio {ratio:.4}");
+    }
+}
