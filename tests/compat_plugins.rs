@@ -111,3 +111,58 @@ fn film_crop_renders_the_window_of_the_full_frame() {
         assert!(max_z < 4.5 && z_mean.abs() < 4.0, "{integrator}: max |z| {max_z:.2}, z {z_mean:.2}, ratio {ratio:.4}");
     }
 }
+
+fn point_light_scene(shapes: &str) -> String {
+    format!(
+        r#"<scene version="3.0.0">{}
+            <emitter type="point"><point name="position" value="0, 3, 3"/><rgb name="intensity" value="10"/></emitter>
+            {shapes}
+        </scene>"#,
+        sensor("0, 1, 5", "0, 0, 0", 40.0, 16, 4)
+    )
+}
+
+#[test]
+fn cylinder_parameters_and_bad_values() {
+    use caustica::geometry::ShapeGeometry;
+    let s = load(&point_light_scene(
+        r#"<shape type="cylinder"><point name="p0" value="0, 0, 0"/><point name="p1" value="0, 2, 0"/>
+            <float name="radius" value="0.5"/><boolean name="flip_normals" value="true"/></shape>"#,
+    ))
+    .unwrap();
+    let shape = &s.scene().shapes[0];
+    assert!(matches!(shape.geometry, ShapeGeometry::Cylinder(_)) && shape.flip_normals);
+    assert!((shape.area() - 2.0 * std::f32::consts::PI).abs() < 1e-4);
+    for (bad, msg) in [
+        (r#"<float name="radius" value="-1"/>"#, "'radius' must be positive"),
+        (r#"<float name="raduis" value="1"/>"#, "did you mean 'radius'"),
+        (r#"<point name="p1" value="0, 0, 0"/>"#, "degenerate"),
+    ] {
+        let e =
+            load(&point_light_scene(&format!(r#"<shape type="cylinder">{bad}</shape>"#))).err().unwrap().to_string();
+        assert!(e.contains(msg), "{bad}: {e}");
+    }
+}
+
+#[test]
+fn serialized_meshes_load_by_index() {
+    use caustica::geometry::ShapeGeometry;
+    let mesh = |extra: &str| {
+        point_light_scene(&format!(
+            r#"<shape type="serialized"><string name="filename" value="malformed/data/two.serialized"/>{extra}</shape>"#
+        ))
+    };
+    let s = load(&mesh("")).unwrap();
+    let ShapeGeometry::Mesh(m) = &s.scene().shapes[0].geometry else { panic!() };
+    assert_eq!((m.positions.len(), m.indices.len(), m.uvs.len()), (4, 2, 4));
+    let s = load(&mesh(r#"<integer name="shape_index" value="1"/>"#)).unwrap();
+    let ShapeGeometry::Mesh(m) = &s.scene().shapes[0].geometry else { panic!() };
+    assert_eq!(m.indices.len(), 48 * 24 * 2);
+    assert!(!m.normals.is_empty());
+    let s =
+        load(&mesh(r#"<integer name="shape_index" value="1"/><boolean name="face_normals" value="true"/>"#)).unwrap();
+    let ShapeGeometry::Mesh(m) = &s.scene().shapes[0].geometry else { panic!() };
+    assert!(m.normals.is_empty());
+    let e = load(&mesh(r#"<integer name="shape_index" value="-1"/>"#)).err().unwrap().to_string();
+    assert!(e.contains("'shape_index' must be between 0"), "{e}");
+}

@@ -43,6 +43,7 @@ impl PrimRef {
             }
             ShapeGeometry::Sphere(s) => Some(s.bounds()),
             ShapeGeometry::Disk(d) => Some(d.bounds()),
+            ShapeGeometry::Cylinder(c) => Some(c.bounds()),
         }
     }
 
@@ -70,6 +71,7 @@ impl PrimRef {
             }
             ShapeGeometry::Sphere(s) => sphere(s.center.into(), s.radius, r),
             ShapeGeometry::Disk(d) => disk(&d.to_world.inv, r),
+            ShapeGeometry::Cylinder(c) => (c.intersect(ray.o, ray.d, ray.t_min, t_max), Vec2::ZERO),
         }
     }
 }

@@ -1,13 +1,17 @@
-//! Shapes: triangle meshes (also Mitsuba's `rectangle` and `cube`), analytic spheres and disks,
+//! Shapes: triangle meshes (also Mitsuba's `rectangle` and `cube`), analytic spheres, disks and
+//! cylinders,
 //! and the OBJ and PLY loaders.
 
+mod cylinder;
 mod disk;
 mod interaction;
 mod mesh;
 pub mod obj;
 pub mod ply;
+pub mod serialized;
 mod sphere;
 
+pub use cylinder::Cylinder;
 pub use disk::Disk;
 pub use interaction::{PositionSample, SurfaceInteraction};
 pub use mesh::{MeshError, TriangleMesh};
@@ -21,6 +25,7 @@ pub enum ShapeGeometry {
     Mesh(TriangleMesh),
     Sphere(Sphere),
     Disk(Disk),
+    Cylinder(Cylinder),
 }
 
 /// A shape of the scene: geometry plus the BSDF and (optionally) area emitter attached to it.
@@ -46,6 +51,7 @@ impl Shape {
             ShapeGeometry::Mesh(m) => m.area(),
             ShapeGeometry::Sphere(s) => s.area(),
             ShapeGeometry::Disk(d) => d.area(),
+            ShapeGeometry::Cylinder(c) => c.area(),
         }
     }
 
@@ -55,6 +61,7 @@ impl Shape {
             ShapeGeometry::Mesh(m) => m.bounds(),
             ShapeGeometry::Sphere(s) => s.bounds(),
             ShapeGeometry::Disk(d) => d.bounds(),
+            ShapeGeometry::Cylinder(c) => c.bounds(),
         }
     }
 
@@ -77,6 +84,7 @@ impl Shape {
             ShapeGeometry::Mesh(m) => m.sample_position(u, u_pick),
             ShapeGeometry::Sphere(s) => s.sample_position(u),
             ShapeGeometry::Disk(d) => d.sample_position(u),
+            ShapeGeometry::Cylinder(c) => c.sample_position(u),
         };
         ps.n = self.flip(ps.n);
         ps
@@ -124,6 +132,10 @@ impl Shape {
             }
             ShapeGeometry::Disk(d) => {
                 let (n, uv, dpdu) = d.shading(b);
+                (n, n, uv, dpdu)
+            }
+            ShapeGeometry::Cylinder(c) => {
+                let (n, uv, dpdu) = c.shading(p);
                 (n, n, uv, dpdu)
             }
         };

@@ -1,4 +1,4 @@
-<!-- at: serialized" | msg: 'serialized' is not supported -->
+<!-- at: data/not-serialized.serialized | msg: not a serialized mesh -->
 <scene version="3.0.0">
     <sensor type="perspective">
         <float name="fov" value="40"/>
@@ -6,5 +6,5 @@
         <film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/></film>
     </sensor>
     <emitter type="point"><point name="position" x="0" y="2" z="0"/></emitter>
-    <shape type="serialized"><string name="filename" value="x.serialized"/></shape>
+    <shape type="serialized"><string name="filename" value="data/not-serialized.serialized"/></shape>
 </scene>

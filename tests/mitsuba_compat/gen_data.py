@@ -1,13 +1,103 @@
 #!/usr/bin/env python3
-"""Writes the small data files the comparison scenes use into data/ (not committed): nothing
-needs Mitsuba here, so Caustica's tests can use the same files."""
+"""Writes the small data files the comparison scenes use into data/ (not committed). Needs only
+numpy and Pillow-free Python: a serialized mesh written to the format's description, BMP and
+TGA textures. Mitsuba 3 reading the same files is part of the check."""
+import math
 import os
+import struct
+import zlib
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 DATA = os.path.join(HERE, "data")
 
 
+def serialized(path, meshes, version=4):
+    """meshes: list of (positions, faces, uvs or None, normals or None)."""
+    out = bytearray()
+    offsets = []
+    for pos, faces, uvs, normals in meshes:
+        offsets.append(len(out))
+        out += struct.pack("<HH", 0x041C, version)
+        flags = 0x1000 | (0x0002 if uvs else 0) | (0x0001 if normals else 0)
+        raw = bytearray(struct.pack("<I", flags))
+        if version == 4:
+            raw += b"mesh\0"
+        raw += struct.pack("<QQ", len(pos), len(faces))
+        for p in pos:
+            raw += struct.pack("<3f", *p)
+        if normals:
+            for n in normals:
+                raw += struct.pack("<3f", *n)
+        if uvs:
+            for t in uvs:
+                raw += struct.pack("<2f", *t)
+        for f in faces:
+            raw += struct.pack("<3I", *f)
+        out += zlib.compress(bytes(raw))
+    for o in offsets:
+        out += struct.pack("<Q" if version == 4 else "<I", o)
+    out += struct.pack("<I", len(meshes))
+    with open(path, "wb") as f:
+        f.write(out)
+
+
+def torus(R=0.6, r=0.25, nu=48, nv=24):
+    pos, uvs, nrm, faces = [], [], [], []
+    for i in range(nu + 1):
+        for j in range(nv + 1):
+            u, v = 2 * math.pi * i / nu, 2 * math.pi * j / nv
+            c = (math.cos(u), math.sin(u))
+            pos.append(((R + r * math.cos(v)) * c[0], (R + r * math.cos(v)) * c[1], r * math.sin(v)))
+            nrm.append((math.cos(v) * c[0], math.cos(v) * c[1], math.sin(v)))
+            uvs.append((i / nu, j / nv))
+    for i in range(nu):
+        for j in range(nv):
+            a, b = i * (nv + 1) + j, (i + 1) * (nv + 1) + j
+            faces += [(a, b, b + 1), (a, b + 1, a + 1)]
+    return pos, faces, uvs, nrm
+
+
+def image_rgb(w, h):
+    """A colourful test pattern, rows top to bottom, as (r, g, b) bytes."""
+    px = []
+    for y in range(h):
+        for x in range(w):
+            px.append((int(255 * x / (w - 1)), int(255 * y / (h - 1)), 255 if (x // 4 + y // 4) % 2 else 40))
+    return px
+
+
+def bmp(path, w, h):
+    px = image_rgb(w, h)
+    row = (w * 3 + 3) & ~3
+    data = bytearray()
+    for y in range(h - 1, -1, -1):  # bottom-up
+        line = bytearray()
+        for x in range(w):
+            r, g, b = px[y * w + x]
+            line += bytes((b, g, r))
+        data += line + b"\0" * (row - len(line))
+    header = struct.pack("<2sIHHI", b"BM", 54 + len(data), 0, 0, 54)
+    info = struct.pack("<IiiHHIIiiII", 40, w, h, 1, 24, 0, len(data), 2835, 2835, 0, 0)
+    with open(path, "wb") as f:
+        f.write(header + info + data)
+
+
+def tga(path, w, h):
+    px = image_rgb(w, h)
+    header = struct.pack("<BBBHHBHHHHBB", 0, 0, 2, 0, 0, 0, 0, 0, w, h, 24, 0x20)  # top-left origin
+    data = bytearray()
+    for r, g, b in px:
+        data += bytes((b, g, r))
+    with open(path, "wb") as f:
+        f.write(header + data)
+
+
 def main():
     os.makedirs(DATA, exist_ok=True)
+    quad = ([(-1, -1, 0), (1, -1, 0), (1, 1, 0), (-1, 1, 0)], [(0, 1, 2), (0, 2, 3)], [(0, 0), (1, 0), (1, 1), (0, 1)], None)
+    serialized(os.path.join(DATA, "two.serialized"), [quad, torus()])
+    bmp(os.path.join(DATA, "pattern.bmp"), 32, 16)
+    tga(os.path.join(DATA, "pattern.tga"), 32, 16)
 
 
 if __name__ == "__main__":

@@ -56,6 +56,7 @@ pub fn run(args: &InfoArgs) -> Result<(), Failure> {
             ShapeGeometry::Mesh(m) => format!("mesh, {} triangles", m.indices.len()),
             ShapeGeometry::Sphere(sp) => format!("sphere, radius {}", sp.radius),
             ShapeGeometry::Disk(_) => "disk".to_string(),
+            ShapeGeometry::Cylinder(_) => "cylinder".to_string(),
         };
         let bsdf = &s.bsdfs[sh.bsdf as usize];
         let bsdf_name = format!("{bsdf:?}");

@@ -1,14 +1,14 @@
-//! Shape plugins: `obj`, `ply`, `rectangle`, `cube`, `sphere`, `disk`.
+//! Shape plugins: `obj`, `ply`, `serialized`, `rectangle`, `cube`, `sphere`, `disk`, `cylinder`.
 
 use super::{Builder, emitters};
-use crate::geometry::{Disk, Shape, ShapeGeometry, Sphere, TriangleMesh, obj, ply};
+use crate::geometry::{Cylinder, Disk, Shape, ShapeGeometry, Sphere, TriangleMesh, obj, ply, serialized};
 use crate::math::{Mat3, Mat4, Vec3};
 use crate::medium::MediumInterface;
 use crate::scene::error::{ErrorKind, SceneError, SceneResult};
 use crate::scene::nodes::{ObjectClass, ObjectNode};
 use crate::scene::props::Props;
 
-pub(super) const SUPPORTED: &str = "obj, ply, rectangle, cube, sphere, disk";
+pub(super) const SUPPORTED: &str = "obj, ply, serialized, rectangle, cube, sphere, disk, cylinder";
 
 /// Largest mesh file accepted (bytes); bigger files are refused before reading.
 const MAX_MESH_FILE: u64 = 8 << 30;
@@ -17,12 +17,14 @@ pub(super) fn build_shape<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRe
     let p = Props::new(o);
     let flip_normals = p.bool("flip_normals", false)?;
     let geometry = match o.plugin.as_str() {
-        "obj" | "ply" => {
+        "obj" | "ply" | "serialized" => {
             let (name, loc) = p.string_opt("filename")?.ok_or_else(|| {
                 SceneError::at(ErrorKind::Missing, &o.loc, format!("shape '{}' needs a 'filename'", o.plugin))
             })?;
-            let face_normals = p.bool("face_normals", false)?;
+            let mut face_normals = p.bool("face_normals", false)?;
             let flip_tex = if o.plugin == "obj" { p.bool("flip_tex_coords", true)? } else { false };
+            let shape_index =
+                if o.plugin == "serialized" { p.int_in("shape_index", 0, 0..=u32::MAX as i64)? as usize } else { 0 };
             let to_world = p.transform("to_world")?;
             let path = b.resolve(o, name, loc)?;
             let size = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
@@ -35,8 +37,16 @@ pub(super) fn build_shape<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRe
             }
             let bytes = std::fs::read(&path)
                 .map_err(|e| SceneError::at(ErrorKind::Io, loc, format!("cannot read '{}': {e}", path.display())))?;
-            let data = if o.plugin == "obj" { obj::parse_obj(&bytes, flip_tex) } else { ply::parse_ply(&bytes) }
-                .map_err(|m| SceneError::at(ErrorKind::InvalidValue, loc, format!("'{}': {m}", path.display())))?;
+            let data = match o.plugin.as_str() {
+                "obj" => obj::parse_obj(&bytes, flip_tex),
+                "ply" => ply::parse_ply(&bytes),
+                _ => serialized::parse_serialized(&bytes, shape_index).map(|m| {
+                    // Mitsuba: the file's face-normal flag, or the parameter
+                    face_normals |= m.face_normals;
+                    m.data
+                }),
+            }
+            .map_err(|m| SceneError::at(ErrorKind::InvalidValue, loc, format!("'{}': {m}", path.display())))?;
             b.mesh_bytes += (data.positions.len() * 36 + data.indices.len() * 16) as u64;
             let mesh = TriangleMesh::new(data.positions, data.normals, data.uvs, data.indices, &to_world, face_normals)
                 .map_err(|e| SceneError::at(ErrorKind::InvalidValue, loc, format!("'{}': {e}", path.display())))?;
@@ -83,11 +93,24 @@ pub(super) fn build_shape<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRe
                 })?,
             )
         }
-        "serialized" => {
+        "cylinder" => {
+            let p0 = p.point_opt("p0")?.unwrap_or(Vec3::ZERO);
+            let p1 = p.point_opt("p1")?.unwrap_or(Vec3::Z);
+            let radius = p.float_checked("radius", 1.0, "positive", |r| r > 0.0)?;
+            let t = p.transform("to_world")?;
+            ShapeGeometry::Cylinder(Cylinder::from_axis(p0, p1, radius, &t).ok_or_else(|| {
+                SceneError::at(
+                    ErrorKind::InvalidValue,
+                    &o.loc,
+                    "the cylinder is degenerate: p0 and p1 coincide, or its to_world collapses it",
+                )
+            })?)
+        }
+        "sdfgrid" => {
             b.unsupported(
                 o,
                 SUPPORTED,
-                Some("Mitsuba's compressed serialized format is not read; export the mesh as PLY or OBJ"),
+                Some("signed-distance grids are not rendered; convert the surface to a mesh (e.g. by marching cubes)"),
             )?;
             return Ok(());
         }
@@ -173,6 +196,7 @@ pub(super) fn check_extent(g: &ShapeGeometry, o: &ObjectNode) -> SceneResult<()>
         }
         ShapeGeometry::Sphere(s) => s.bounds(),
         ShapeGeometry::Disk(d) => d.bounds(),
+        ShapeGeometry::Cylinder(c) => c.bounds(),
     };
     let ok = |v: Vec3| v.is_finite() && v.abs().max_element() <= MAX_COORDINATE;
     let empty = bounds.min.x == f32::INFINITY && bounds.max.x == f32::NEG_INFINITY;
