@@ -213,8 +213,12 @@ pub fn read_image(path: &Path, raw: bool) -> Result<Image, ImageError> {
     match ext.as_str() {
         "exr" => decode_exr(&bytes).map_err(rerr),
         "pfm" => decode_pfm(&bytes).map_err(rerr),
-        "png" | "jpg" | "jpeg" | "hdr" => decode_with_image_crate(&bytes, ext == "hdr" || raw).map_err(rerr),
-        _ => Err(ImageError::Format { path: path.into(), extra: ", or .jpg/.hdr for textures" }),
+        "png" | "jpg" | "jpeg" | "hdr" | "bmp" => {
+            decode_with_image_crate(&bytes, ext == "hdr" || raw, None).map_err(rerr)
+        }
+        // TGA has no signature to recognise it by
+        "tga" => decode_with_image_crate(&bytes, raw, Some(image::ImageFormat::Tga)).map_err(rerr),
+        _ => Err(ImageError::Format { path: path.into(), extra: ", or .jpg/.hdr/.bmp/.tga for textures" }),
     }
 }
 
@@ -269,8 +273,12 @@ pub fn decode_exr(bytes: &[u8]) -> Result<Image, String> {
     Ok(Image { width: size.width() as u32, height: size.height() as u32, pixels })
 }
 
-fn decode_with_image_crate(bytes: &[u8], linear: bool) -> Result<Image, String> {
-    let img = image::load_from_memory(bytes).map_err(|e| e.to_string())?;
+fn decode_with_image_crate(bytes: &[u8], linear: bool, format: Option<image::ImageFormat>) -> Result<Image, String> {
+    let img = match format {
+        Some(f) => image::load_from_memory_with_format(bytes, f),
+        None => image::load_from_memory(bytes),
+    }
+    .map_err(|e| e.to_string())?;
     let (w, h) = (img.width(), img.height());
     let rgb = img.to_rgb32f();
     let pixels = rgb

@@ -166,3 +166,78 @@ fn serialized_meshes_load_by_index() {
     let e = load(&mesh(r#"<integer name="shape_index" value="-1"/>"#)).err().unwrap().to_string();
     assert!(e.contains("'shape_index' must be between 0"), "{e}");
 }
+
+#[test]
+fn mitsuba_06_parameters_are_accepted() {
+    use caustica::light::Emitter;
+    let xml = r#"<scene version="0.6.0">
+        <integrator type="path"><boolean name="strictNormals" value="true"/><integer name="maxDepth" value="3"/></integrator>
+        <sensor type="perspective"><float name="fov" value="40"/><float name="shutterOpenTime" value="0"/>
+            <transform name="toWorld"><lookAt origin="0, 1, 5" target="0, 0, 0" up="0, 1, 0"/></transform>
+            <film type="ldrfilm"><integer name="width" value="8"/><integer name="height" value="8"/>
+                <string name="filename" value="out.png"/><string name="fileFormat" value="png"/>
+                <string name="pixelFormat" value="rgb"/><float name="gamma" value="-1"/><boolean name="banner" value="false"/>
+                <string name="tonemapMethod" value="gamma"/><float name="exposure" value="0"/>
+                <boolean name="highQualityEdges" value="false"/><boolean name="attachLog" value="false"/>
+            </film>
+        </sensor>
+        <shape type="sphere"><emitter type="area"><rgb name="radiance" value="2, 3, 4"/><float name="scale" value="2.5"/></emitter></shape>
+    </scene>"#;
+    let s = load(xml).unwrap();
+    let notes: Vec<String> = s.warnings().map(|w| w.message.clone()).collect();
+    assert!(notes.iter().any(|n| n.contains("strict_normals")), "{notes:?}");
+    let Emitter::Area(a) = &s.scene().emitters[0] else { panic!() };
+    assert_eq!(a.radiance.constant(), Some(caustica::math::Rgb::new(5.0, 7.5, 10.0)));
+    let e = load(&xml.replace(r#"value="2.5""#, r#"value="-1""#)).err().unwrap().to_string();
+    assert!(e.contains("'scale' must be non-negative"), "{e}");
+}
+
+#[test]
+fn rawconstant_and_bmp_tga_textures_load() {
+    use caustica::bsdf::Bsdf;
+    let scene = |tex: &str| {
+        point_light_scene(&format!(
+            r#"<shape type="sphere"><bsdf type="diffuse"><texture name="reflectance" {tex}</texture></bsdf></shape>"#
+        ))
+    };
+    let s = load(&scene(r#"type="rawconstant"><vector name="value" value="0.1, 0.2, 0.3"/>"#)).unwrap();
+    let Bsdf::Diffuse(d) = &s.scene().bsdfs[0] else { panic!() };
+    assert_eq!(d.reflectance.constant(), Some(caustica::math::Rgb::new(0.1, 0.2, 0.3)));
+    let e = load(&scene(r#"type="rawconstant"><string name="value" value="red"/>"#)).err().unwrap().to_string();
+    assert!(e.contains("must be a float or a 3D vector"), "{e}");
+    let e = load(&scene(r#"type="rawconstant">"#)).err().unwrap().to_string();
+    assert!(e.contains("needs a 'value'"), "{e}");
+    // an 8 × 4 BMP (bottom-up rows) and TGA with the same colours decode alike
+    let dir = std::env::temp_dir().join(format!("caustica-compat-tex-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let px = |x: u32, y: u32| [(x * 30) as u8, (y * 60) as u8, 200u8];
+    let mut bmp = Vec::new();
+    let row = 8 * 3;
+    bmp.extend_from_slice(b"BM");
+    bmp.extend_from_slice(&(54 + row * 4u32).to_le_bytes());
+    bmp.extend_from_slice(&[0, 0, 0, 0, 54, 0, 0, 0, 40, 0, 0, 0, 8, 0, 0, 0, 4, 0, 0, 0, 1, 0, 24, 0]);
+    bmp.extend_from_slice(&[0; 24]);
+    for y in (0..4).rev() {
+        for x in 0..8 {
+            let [r, g, b] = px(x, y);
+            bmp.extend_from_slice(&[b, g, r]);
+        }
+    }
+    let mut tga = vec![0u8, 0, 2, 0, 0, 0, 0, 0, 0, 0, 0, 0, 8, 0, 4, 0, 24, 0x20];
+    for y in 0..4 {
+        for x in 0..8 {
+            let [r, g, b] = px(x, y);
+            tga.extend_from_slice(&[b, g, r]);
+        }
+    }
+    std::fs::write(dir.join("a.bmp"), &bmp).unwrap();
+    std::fs::write(dir.join("a.tga"), &tga).unwrap();
+    let a = caustica::image_io::read_image(&dir.join("a.bmp"), false).unwrap();
+    let b = caustica::image_io::read_image(&dir.join("a.tga"), false).unwrap();
+    let _ = std::fs::remove_dir_all(&dir);
+    assert_eq!((a.width, a.height), (8, 4));
+    assert_eq!(a.pixels, b.pixels);
+    // the top-left texel, sRGB-decoded
+    assert!((a.pixels[0].b - caustica::image_io::srgb_to_linear(200.0 / 255.0)).abs() < 1e-4);
+    assert!((a.pixels[8 * 3 + 7].r - caustica::image_io::srgb_to_linear(210.0 / 255.0)).abs() < 1e-4);
+}

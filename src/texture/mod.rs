@@ -13,8 +13,20 @@ use crate::math::{Mat3, Rgb, Vec2, Vec3};
 #[derive(Clone, Debug)]
 pub enum Texture {
     Constant(Rgb),
-    Bitmap { image: Arc<Bitmap>, to_uv: Mat3 },
-    Checkerboard { color0: Rgb, color1: Rgb, to_uv: Mat3 },
+    Bitmap {
+        image: Arc<Bitmap>,
+        to_uv: Mat3,
+    },
+    Checkerboard {
+        color0: Rgb,
+        color1: Rgb,
+        to_uv: Mat3,
+    },
+    /// Another texture times a factor (Mitsuba 0.6's area-emitter `scale` on a texture).
+    Scaled {
+        texture: Box<Texture>,
+        scale: f32,
+    },
 }
 
 impl Texture {
@@ -31,6 +43,19 @@ impl Texture {
                 let fy = p.y - p.y.floor();
                 if (fx > 0.5) == (fy > 0.5) { *color0 } else { *color1 }
             }
+            Texture::Scaled { texture, scale } => texture.eval(uv) * *scale,
+        }
+    }
+
+    /// This texture times `scale` (folded into constants and checkerboards).
+    pub fn scaled(self, scale: f32) -> Texture {
+        match self {
+            Texture::Constant(c) => Texture::Constant(c * scale),
+            Texture::Checkerboard { color0, color1, to_uv } => {
+                Texture::Checkerboard { color0: color0 * scale, color1: color1 * scale, to_uv }
+            }
+            Texture::Scaled { texture, scale: s } => Texture::Scaled { texture, scale: s * scale },
+            t => Texture::Scaled { texture: Box::new(t), scale },
         }
     }
 
@@ -40,6 +65,7 @@ impl Texture {
             Texture::Constant(c) => *c,
             Texture::Bitmap { image, .. } => image.mean(),
             Texture::Checkerboard { color0, color1, .. } => (*color0 + *color1) * 0.5,
+            Texture::Scaled { texture, scale } => texture.mean() * *scale,
         }
     }
 
@@ -49,6 +75,7 @@ impl Texture {
             Texture::Constant(c) => c.max_channel(),
             Texture::Bitmap { image, .. } => image.max_value(),
             Texture::Checkerboard { color0, color1, .. } => color0.max_channel().max(color1.max_channel()),
+            Texture::Scaled { texture, scale } => texture.max_value() * *scale,
         }
     }
 

@@ -88,8 +88,9 @@ def tga(path, w, h):
     data = bytearray()
     for r, g, b in px:
         data += bytes((b, g, r))
+    footer = b"\0" * 8 + b"TRUEVISION-XFILE.\0"  # TGA 2.0: Mitsuba 3 recognises the format by it
     with open(path, "wb") as f:
-        f.write(header + data)
+        f.write(header + data + footer)
 
 
 def main():

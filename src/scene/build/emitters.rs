@@ -37,6 +37,9 @@ pub(super) fn build_emitter<'n>(
                 return Err(SceneError::at(ErrorKind::Missing, &o.loc, "an area emitter needs a 'radiance'"));
             }
             let radiance = textures::texture_param(b, &p, &children, "radiance", Rgb::WHITE, em)?;
+            // Mitsuba 0.6's `scale` multiplies the radiance
+            let scale = p.float_checked("scale", 1.0, "non-negative", |s| s >= 0.0)?;
+            let radiance = if scale == 1.0 { radiance } else { radiance.scaled(scale) };
             Emitter::Area(AreaLight { shape, radiance })
         }
         "point" => {

@@ -509,7 +509,7 @@ impl<'n> Builder<'n> {
         // the integrator's parameters are read (and checked) by the integrator module, which may
         // still be told to use another plugin or other values
         let mut integrator = match integrator {
-            Some(node) => IntegratorDesc::from_node(node.clone()),
+            Some(node) => IntegratorDesc::from_node(self.without_strict_normals(node)),
             None => IntegratorDesc::new("path"),
         };
         if let Some(plugin) = &self.opts.integrator {
@@ -540,6 +540,36 @@ impl<'n> Builder<'n> {
         emitter_media.resize(scene.emitters.len(), None);
         scene.set_media(self.media, emitter_media);
         Ok(LoadedScene { scene, sensor, integrator, warnings })
+    }
+}
+
+impl Builder<'_> {
+    /// Mitsuba 0.6's `strictNormals` on integrators (and nested integrators), accepted and
+    /// dropped, with a note when true: Caustica treats shading normals one way whatever it says.
+    fn without_strict_normals(&mut self, node: &ObjectNode) -> ObjectNode {
+        let mut node = node.clone();
+        let mut notes = Vec::new();
+        fn strip(n: &mut ObjectNode, notes: &mut Vec<SourceLocation>) {
+            n.props.retain(|p| {
+                if p.name != "strict_normals" {
+                    return true;
+                }
+                if p.value == super::nodes::Value::Boolean(true) {
+                    notes.push(p.loc.clone());
+                }
+                !matches!(p.value, super::nodes::Value::Boolean(_))
+            });
+            for c in &mut n.children {
+                if let ChildNode::Object(o) = c {
+                    strip(o, notes);
+                }
+            }
+        }
+        strip(&mut node, &mut notes);
+        for loc in notes {
+            self.warn(Some(&loc), "'strict_normals' is accepted but changes nothing: Caustica handles shading normals one way whatever it says");
+        }
+        node
     }
 }
 

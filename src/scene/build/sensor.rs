@@ -58,6 +58,19 @@ fn build_film<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneResult<FilmSet
     }
     let _ = p.bool("sample_border", false)?;
     let _ = p.bool("banner", false)?;
+    // Mitsuba 0.6: the output's name (the command line names it here), a log attached to
+    // the output, edge handling that sample_border replaced, Reinhard parameters
+    let _ = p.string_opt("filename")?;
+    let _ = p.bool("attach_log", false)?;
+    let _ = p.bool("high_quality_edges", false)?;
+    for name in ["key", "burn"] {
+        if let Some((_, loc)) = p.float_opt(name)? {
+            b.warn(
+                Some(loc),
+                format!("film '{name}' (Reinhard tone mapping) is not applied: PNG output uses the sRGB curve"),
+            );
+        }
+    }
     if let Some((t, loc)) = p.string_opt("tonemap_method")? {
         if t != "gamma" {
             b.warn(Some(loc), format!("tonemap_method '{t}' is not applied: PNG output uses the sRGB curve"));
@@ -244,6 +257,7 @@ pub(super) fn build_sensor<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneR
     // no motion blur: a shutter interval changes nothing in a static scene
     let _ = p.float("shutter_open", 0.0)?;
     let _ = p.float("shutter_close", 0.0)?;
+    let _ = p.float("shutter_open_time", 0.0)?;
     b.finish_children(&children)?;
     b.finish_props(&p)?;
     Ok(Sensor { camera, filter: film.filter, spp, sampler: kind, seed, medium })

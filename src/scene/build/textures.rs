@@ -7,12 +7,12 @@ use super::{Builder, Children};
 use crate::image_io::read_image;
 use crate::math::{Mat3, Rgb, Vec2, Vec3};
 use crate::scene::error::{ErrorKind, SceneError, SceneResult};
-use crate::scene::nodes::{ObjectClass, ObjectNode};
+use crate::scene::nodes::{ObjectClass, ObjectNode, Value};
 use crate::scene::props::Props;
 use crate::scene::spectrum::SpectrumUse;
 use crate::texture::{Bitmap, FilterType, Texture, WrapMode};
 
-pub(super) const SUPPORTED: &str = "bitmap, checkerboard";
+pub(super) const SUPPORTED: &str = "bitmap, checkerboard, rawconstant";
 
 /// Largest texture accepted, in texels.
 const MAX_TEXELS: u64 = 1 << 28;
@@ -82,6 +82,28 @@ pub(super) fn build_texture<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> Scene
             let path = b.resolve(o, name, loc)?;
             let image = load_bitmap(b, &path, raw, filter, wrap, loc)?;
             Texture::Bitmap { image, to_uv }
+        }
+        "rawconstant" => {
+            // Mitsuba 3: a value used as it is (no colour-space conversion)
+            let prop = p.get("value").ok_or_else(|| {
+                SceneError::at(ErrorKind::Missing, &o.loc, "'rawconstant' needs a 'value' (a float or a vector)")
+            })?;
+            let v = match &prop.value {
+                Value::Float(f) => Rgb::splat(*f as f32),
+                Value::Integer(i) => Rgb::splat(*i as f32),
+                Value::Vector(v) | Value::Point(v) => Rgb::new(v.x, v.y, v.z),
+                other => {
+                    return Err(SceneError::at(
+                        ErrorKind::InvalidValue,
+                        &prop.loc,
+                        format!("'value' must be a float or a 3D vector (used as it is), not a {}", other.type_name()),
+                    ));
+                }
+            };
+            if !v.is_finite() {
+                return Err(SceneError::at(ErrorKind::InvalidValue, &prop.value_loc, "'value' is not finite"));
+            }
+            Texture::Constant(v)
         }
         "checkerboard" => {
             let color0 = p.color("color0", Rgb::splat(0.4), SpectrumUse::Reflectance)?;
