@@ -1,5 +1,5 @@
 use super::fresnel::{fresnel_conductor, reflect_about, reflect_local};
-use super::{BsdfSample, Lobes, Microfacet, TransportMode};
+use super::{AlphaTexture, BsdfSample, Lobes, Microfacet, TransportMode};
 use crate::math::{Rgb, Vec2, Vec3};
 use crate::texture::Texture;
 
@@ -39,16 +39,28 @@ impl Conductor {
 pub struct RoughConductor {
     pub eta: Rgb,
     pub k: Rgb,
+    /// The distribution (with textured roughness: its α are the textures' means).
     pub distribution: Microfacet,
     pub specular_reflectance: Texture,
+    /// Roughness from textures (Mitsuba's textured `alpha`, `alpha_u`, `alpha_v`).
+    pub alpha_texture: Option<Box<AlphaTexture>>,
 }
 
 impl RoughConductor {
+    /// The distribution at `uv`. Cost: two texture lookups with textured roughness.
+    #[inline]
+    fn dist(&self, uv: Vec2) -> Microfacet {
+        match &self.alpha_texture {
+            None => self.distribution,
+            Some(t) => t.at(&self.distribution, uv),
+        }
+    }
+
     pub(super) fn sample(&self, uv: Vec2, wi: Vec3, _u1: f32, u2: Vec2, _m: TransportMode) -> Option<BsdfSample> {
         if wi.z <= 0.0 {
             return None;
         }
-        let d = &self.distribution;
+        let d = &self.dist(uv);
         let (m, pdf_m) = d.sample(wi, u2);
         if !(pdf_m > 0.0) {
             return None;
@@ -72,13 +84,14 @@ impl RoughConductor {
         if m == Vec3::ZERO {
             return Rgb::BLACK;
         }
-        let d = self.distribution.d(m);
-        let g = self.distribution.g(wi, wo, m);
+        let dist = self.dist(uv);
+        let d = dist.d(m);
+        let g = dist.g(wi, wo, m);
         let f = fresnel_conductor(wi.dot(m), self.eta, self.k);
         self.specular_reflectance.eval(uv) * f * (d * g / (4.0 * wi.z))
     }
 
-    pub(super) fn pdf(&self, _uv: Vec2, wi: Vec3, wo: Vec3) -> f32 {
+    pub(super) fn pdf(&self, uv: Vec2, wi: Vec3, wo: Vec3) -> f32 {
         if wi.z <= 0.0 || wo.z <= 0.0 {
             return 0.0;
         }
@@ -86,7 +99,7 @@ impl RoughConductor {
         if m == Vec3::ZERO {
             return 0.0;
         }
-        self.distribution.pdf(wi, m) / (4.0 * wo.dot(m))
+        self.dist(uv).pdf(wi, m) / (4.0 * wo.dot(m))
     }
 
     pub(super) fn lobes(&self) -> Lobes {

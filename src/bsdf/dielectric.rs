@@ -1,5 +1,5 @@
 use super::fresnel::{fresnel_dielectric, reflect_about, reflect_local, refract_about, refract_local};
-use super::{BsdfSample, Lobes, Microfacet, TransportMode};
+use super::{AlphaTexture, BsdfSample, Lobes, Microfacet, TransportMode};
 use crate::math::{Rgb, Vec2, Vec3};
 use crate::texture::Texture;
 
@@ -115,12 +115,24 @@ impl ThinDielectric {
 #[derive(Clone, Debug)]
 pub struct RoughDielectric {
     pub eta: f32,
+    /// The distribution (with textured roughness: its α are the textures' means).
     pub distribution: Microfacet,
     pub specular_reflectance: Texture,
     pub specular_transmittance: Texture,
+    /// Roughness from textures (Mitsuba's textured `alpha`, `alpha_u`, `alpha_v`).
+    pub alpha_texture: Option<Box<AlphaTexture>>,
 }
 
 impl RoughDielectric {
+    /// The distribution at `uv`. Cost: two texture lookups with textured roughness.
+    #[inline]
+    fn dist(&self, uv: Vec2) -> Microfacet {
+        match &self.alpha_texture {
+            None => self.distribution,
+            Some(t) => t.at(&self.distribution, uv),
+        }
+    }
+
     /// The half vector of a pair, turned into the upper hemisphere, and whether it reflects.
     #[inline]
     fn half_vector(&self, wi: Vec3, wo: Vec3) -> Option<(Vec3, bool, f32)> {
@@ -143,13 +155,13 @@ impl RoughDielectric {
             return None;
         }
         let wi_up = if wi.z < 0.0 { -wi } else { wi };
-        let (m, pdf_m) = self.distribution.sample(wi_up, u2);
+        let d = &self.dist(uv);
+        let (m, pdf_m) = d.sample(wi_up, u2);
         // (sampling all normals can pick one that faces away from wi: no light goes that way)
         if !(pdf_m > 0.0) || wi_up.dot(m) <= 0.0 {
             return None;
         }
         let (f, cos_t, eta_it, eta_ti) = fresnel_dielectric(wi.dot(m), self.eta);
-        let d = &self.distribution;
         // throughput of the normal sample: G1(wo) for visible sampling, else the full ratio
         let normal_weight = |wo: Vec3| {
             if d.sample_visible { d.g1(wo, m) } else { d.g(wi, wo, m) * wi.dot(m).abs() / (wi.z.abs() * m.z) }
@@ -182,8 +194,9 @@ impl RoughDielectric {
         let Some((m, reflect, eta_it)) = self.half_vector(wi, wo) else {
             return Rgb::BLACK;
         };
-        let d = self.distribution.d(m);
-        let g = self.distribution.g(wi, wo, m);
+        let dist = self.dist(uv);
+        let d = dist.d(m);
+        let g = dist.g(wi, wo, m);
         let (f, ..) = fresnel_dielectric(wi.dot(m), self.eta);
         if reflect {
             self.specular_reflectance.eval(uv) * (f * d * g / (4.0 * wi.z.abs()))
@@ -195,7 +208,7 @@ impl RoughDielectric {
         }
     }
 
-    pub(super) fn pdf(&self, _uv: Vec2, wi: Vec3, wo: Vec3) -> f32 {
+    pub(super) fn pdf(&self, uv: Vec2, wi: Vec3, wo: Vec3) -> f32 {
         if wi.z == 0.0 || wo.z == 0.0 {
             return 0.0;
         }
@@ -203,7 +216,7 @@ impl RoughDielectric {
             return 0.0;
         };
         let wi_up = if wi.z < 0.0 { -wi } else { wi };
-        let pdf_m = self.distribution.pdf(wi_up, m);
+        let pdf_m = self.dist(uv).pdf(wi_up, m);
         let (f, ..) = fresnel_dielectric(wi.dot(m), self.eta);
         if reflect {
             pdf_m * f / (4.0 * wo.dot(m).abs())

@@ -3,6 +3,7 @@
 //! inversion of the Beckmann slope CDF). All evaluations are O(1).
 
 use crate::math::{PI, Vec2, Vec3, safe_sqrt};
+use crate::texture::Texture;
 
 /// Which normal distribution.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -19,6 +20,32 @@ pub struct Microfacet {
     pub alpha_v: f32,
     /// Sample only visible normals (lower variance); otherwise sample `D(m)·cos θm`.
     pub sample_visible: bool,
+}
+
+/// Roughness looked up per point (Mitsuba's textured `alpha`, or `alpha_u` and `alpha_v`):
+/// each texture's scalar value ([`Texture::eval_1`]).
+#[derive(Clone, Debug)]
+pub struct AlphaTexture {
+    pub alpha_u: Texture,
+    pub alpha_v: Texture,
+}
+
+impl AlphaTexture {
+    /// `base` with the roughness at `uv` (clamped like [`Microfacet::new`]; a non-finite
+    /// lookup keeps `base`'s). Cost: two texture lookups.
+    #[inline]
+    pub fn at(&self, base: &Microfacet, uv: crate::math::Vec2) -> Microfacet {
+        let pick = |t: &Texture, d: f32| {
+            let v = t.eval_1(uv);
+            if v.is_finite() { v } else { d }
+        };
+        Microfacet::new(
+            base.kind,
+            pick(&self.alpha_u, base.alpha_u),
+            pick(&self.alpha_v, base.alpha_v),
+            base.sample_visible,
+        )
+    }
 }
 
 impl Microfacet {

@@ -6,6 +6,7 @@
 //! `|cos θo|`. A sample's `weight` is `eval / pdf` (for delta lobes: the lobe's throughput).
 //! Every sampler is checked by a chi-square test and a white-furnace test in `tests.rs`.
 
+mod adapters;
 mod conductor;
 mod dielectric;
 mod diffuse;
@@ -14,10 +15,11 @@ pub mod microfacet;
 mod parts;
 mod plastic;
 
+pub use adapters::{Blend, Mask, NormalMap};
 pub use conductor::{Conductor, RoughConductor};
 pub use dielectric::{Dielectric, RoughDielectric, ThinDielectric};
 pub use diffuse::Diffuse;
-pub use microfacet::{Microfacet, MicrofacetType};
+pub use microfacet::{AlphaTexture, Microfacet, MicrofacetType};
 pub use parts::{Part, caustic_weight};
 pub use plastic::{Plastic, RoughPlastic};
 
@@ -88,6 +90,12 @@ pub enum Bsdf {
     TwoSided(Box<Bsdf>, Box<Bsdf>),
     /// Does nothing: paths pass straight through (Mitsuba's `null`).
     Null,
+    /// An opacity texture over a BSDF (Mitsuba's `mask`); applied where rays hit surfaces.
+    Mask(Mask),
+    /// A texture-weighted mix of two BSDFs (Mitsuba's `blendbsdf`).
+    Blend(Blend),
+    /// A BSDF in a frame perturbed by a normal texture (Mitsuba's `normalmap`).
+    NormalMap(NormalMap),
 }
 
 macro_rules! dispatch {
@@ -101,6 +109,9 @@ macro_rules! dispatch {
             Bsdf::RoughConductor($b) => $e,
             Bsdf::Plastic($b) => $e,
             Bsdf::RoughPlastic($b) => $e,
+            Bsdf::Mask($b) => $e,
+            Bsdf::Blend($b) => $e,
+            Bsdf::NormalMap($b) => $e,
             $two => $t,
             Bsdf::Null => $n,
         }
@@ -173,6 +184,12 @@ impl Bsdf {
             Bsdf::Diffuse(d) => d.reflectance.eval(uv),
             Bsdf::Plastic(p) => p.diffuse_reflectance.eval(uv),
             Bsdf::RoughPlastic(p) => p.diffuse_reflectance.eval(uv),
+            Bsdf::Mask(m) => m.nested.diffuse_reflectance(uv, wi),
+            Bsdf::NormalMap(n) => n.nested.diffuse_reflectance(uv, n.frame(uv, wi).to_local(wi)),
+            Bsdf::Blend(b) => {
+                let w = b.weight_at(uv);
+                b.bsdfs[0].diffuse_reflectance(uv, wi) * (1.0 - w) + b.bsdfs[1].diffuse_reflectance(uv, wi) * w
+            }
             Bsdf::TwoSided(front, back) => {
                 if wi.z >= 0.0 {
                     front.diffuse_reflectance(uv, wi)
@@ -189,6 +206,11 @@ impl Bsdf {
     pub fn lambertian(&self, uv: Vec2, wi: Vec3) -> Option<Rgb> {
         match self {
             Bsdf::Diffuse(d) => Some(if wi.z > 0.0 { d.reflectance.eval(uv) } else { Rgb::BLACK }),
+            Bsdf::Mask(m) => m.nested.lambertian(uv, wi),
+            Bsdf::Blend(b) => {
+                let w = b.weight_at(uv);
+                Some(b.bsdfs[0].lambertian(uv, wi)? * (1.0 - w) + b.bsdfs[1].lambertian(uv, wi)? * w)
+            }
             Bsdf::TwoSided(front, back) => {
                 if wi.z >= 0.0 {
                     front.lambertian(uv, wi)
@@ -213,6 +235,12 @@ impl Bsdf {
         match self {
             Bsdf::Null => Rgb::WHITE,
             Bsdf::ThinDielectric(b) => b.null_transmission(uv, wi),
+            Bsdf::Mask(m) => m.nested.null_transmission(uv, wi),
+            Bsdf::NormalMap(n) => n.nested.null_transmission(uv, wi),
+            Bsdf::Blend(b) => {
+                let w = b.weight_at(uv);
+                b.bsdfs[0].null_transmission(uv, wi) * (1.0 - w) + b.bsdfs[1].null_transmission(uv, wi) * w
+            }
             _ => Rgb::BLACK,
         }
     }
@@ -224,15 +252,53 @@ impl Bsdf {
         match self {
             Bsdf::Null => true,
             Bsdf::ThinDielectric(_) => bs.delta && bs.wo == -wi,
+            Bsdf::Mask(m) => m.nested.is_null_sample(wi, bs),
+            Bsdf::NormalMap(n) => n.nested.is_null_sample(wi, bs),
+            Bsdf::Blend(b) => b.bsdfs.iter().any(|x| x.has_null_component()) && bs.delta && bs.wo == -wi,
             _ => false,
         }
     }
 
     /// True when some component passes light straight through.
     pub fn has_null_component(&self) -> bool {
-        matches!(self, Bsdf::Null | Bsdf::ThinDielectric(_))
+        match self {
+            Bsdf::Null | Bsdf::ThinDielectric(_) => true,
+            Bsdf::Mask(m) => m.nested.has_null_component(),
+            Bsdf::NormalMap(n) => n.nested.has_null_component(),
+            Bsdf::Blend(b) => b.bsdfs.iter().any(|x| x.has_null_component()),
+            _ => false,
+        }
+    }
+
+    /// The opacity of a `mask` at `uv` on the side `wi` is on (`None`: the BSDF has no mask,
+    /// it is opaque). Rays pass a masked hit with probability `1 − opacity`. Cost: one
+    /// texture lookup.
+    #[inline]
+    pub fn opacity(&self, uv: Vec2, wi: Vec3) -> Option<f32> {
+        match self {
+            Bsdf::Mask(m) => Some(m.opacity_at(uv)),
+            Bsdf::TwoSided(front, back) => {
+                if wi.z >= 0.0 {
+                    front.opacity(uv, wi)
+                } else {
+                    back.opacity(uv, flip_z(wi))
+                }
+            }
+            _ => None,
+        }
+    }
+
+    /// True when some side of the BSDF is a `mask`.
+    pub fn has_mask(&self) -> bool {
+        match self {
+            Bsdf::Mask(_) => true,
+            Bsdf::TwoSided(front, back) => front.has_mask() || back.has_mask(),
+            _ => false,
+        }
     }
 }
 
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod tests_wrappers;

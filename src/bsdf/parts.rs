@@ -48,15 +48,22 @@ impl Bsdf {
 
     /// Probability that [`Bsdf::sample`] picks the rest at `wi` (0 without a rest, 1 without
     /// a diffuse part). Photon tracing uses it to follow one part at a time.
-    pub fn rest_probability(&self, wi: Vec3) -> f32 {
+    pub fn rest_probability(&self, uv: Vec2, wi: Vec3) -> f32 {
+        self.rest_probability_at(uv, wi)
+    }
+
+    pub(super) fn rest_probability_at(&self, uv: Vec2, wi: Vec3) -> f32 {
         match self {
             Bsdf::Plastic(p) => p.rest_probability(wi),
             Bsdf::RoughPlastic(p) => p.rest_probability(wi),
+            Bsdf::Mask(m) => m.nested.rest_probability_at(uv, wi),
+            Bsdf::NormalMap(n) => n.nested.rest_probability_at(uv, n.frame(uv, wi).to_local(wi)),
+            Bsdf::Blend(b) => b.rest_probability(uv, wi),
             Bsdf::TwoSided(front, back) => {
                 if wi.z >= 0.0 {
-                    front.rest_probability(wi)
+                    front.rest_probability_at(uv, wi)
                 } else {
-                    back.rest_probability(flip_z(wi))
+                    back.rest_probability_at(uv, flip_z(wi))
                 }
             }
             _ => {
@@ -80,6 +87,9 @@ impl Bsdf {
                 Part::Diffuse => p.eval_base(uv, wi, wo),
                 Part::Rest => p.eval_coating(uv, wi, wo),
             },
+            Bsdf::Mask(m) => m.nested.eval_part(part, uv, wi, wo, mode),
+            Bsdf::Blend(b) => b.eval_impl(Some(part), uv, wi, wo, mode),
+            Bsdf::NormalMap(n) => n.eval_impl(Some(part), uv, wi, wo, mode),
             Bsdf::TwoSided(front, back) => {
                 if wi.z >= 0.0 {
                     front.eval_part(part, uv, wi, wo, mode)
@@ -113,6 +123,9 @@ impl Bsdf {
                     _ => 0.0,
                 },
             },
+            Bsdf::Mask(m) => m.nested.pdf_part(part, uv, wi, wo),
+            Bsdf::Blend(b) => b.pdf_impl(Some(part), uv, wi, wo),
+            Bsdf::NormalMap(n) => n.pdf_impl(Some(part), uv, wi, wo),
             Bsdf::TwoSided(front, back) => {
                 if wi.z >= 0.0 {
                     front.pdf_part(part, uv, wi, wo)
@@ -158,6 +171,9 @@ impl Bsdf {
                     _ => return None,
                 },
             },
+            Bsdf::Mask(m) => m.nested.sample_part(part, uv, wi, u1, u2, mode)?,
+            Bsdf::Blend(b) => b.sample_impl(Some(part), uv, wi, u1, u2, mode)?,
+            Bsdf::NormalMap(n) => n.sample_impl(Some(part), uv, wi, u1, u2, mode)?,
             Bsdf::TwoSided(front, back) => {
                 if wi.z >= 0.0 {
                     front.sample_part(part, uv, wi, u1, u2, mode)?
@@ -186,6 +202,20 @@ impl Bsdf {
             Bsdf::RoughConductor(b) => caustic_weight(b.distribution.alpha_u.max(b.distribution.alpha_v)),
             Bsdf::RoughDielectric(b) => caustic_weight(b.distribution.alpha_u.max(b.distribution.alpha_v)),
             Bsdf::RoughPlastic(p) => caustic_weight(p.alpha()),
+            Bsdf::Mask(m) => m.nested.rest_caustic_weight(wi),
+            Bsdf::NormalMap(n) => n.nested.rest_caustic_weight(wi),
+            Bsdf::Blend(b) => {
+                // by the weight's mean: the same at both ends of a light path
+                let w = b.mean_weight();
+                let [b0, b1] = &*b.bsdfs;
+                let (r0, r1) = (b0.has_part(Part::Rest), b1.has_part(Part::Rest));
+                let (q0, q1) = (if r0 { 1.0 - w } else { 0.0 }, if r1 { w } else { 0.0 });
+                if q0 + q1 <= 0.0 {
+                    0.0
+                } else {
+                    (q0 * b0.rest_caustic_weight(wi) + q1 * b1.rest_caustic_weight(wi)) / (q0 + q1)
+                }
+            }
             Bsdf::TwoSided(front, back) => {
                 if wi.z >= 0.0 {
                     front.rest_caustic_weight(wi)
@@ -201,6 +231,9 @@ impl Bsdf {
     pub fn focuses_caustics(&self) -> bool {
         match self {
             Bsdf::TwoSided(front, back) => front.focuses_caustics() || back.focuses_caustics(),
+            Bsdf::Mask(m) => m.nested.focuses_caustics(),
+            Bsdf::NormalMap(n) => n.nested.focuses_caustics(),
+            Bsdf::Blend(b) => b.bsdfs.iter().any(|x| x.focuses_caustics()),
             b => b.rest_caustic_weight(Vec3::Z) > 0.0,
         }
     }

@@ -40,6 +40,7 @@ fn smooth_bsdfs() -> Vec<(&'static str, Bsdf)> {
                     k: gold_k,
                     distribution: d,
                     specular_reflectance: white(),
+                    alpha_texture: None,
                 }),
             ));
             v.push((
@@ -49,6 +50,7 @@ fn smooth_bsdfs() -> Vec<(&'static str, Bsdf)> {
                     distribution: d,
                     specular_reflectance: white(),
                     specular_transmittance: white(),
+                    alpha_texture: None,
                 }),
             ));
             v.push((
@@ -65,6 +67,7 @@ fn smooth_bsdfs() -> Vec<(&'static str, Bsdf)> {
                 k: gold_k,
                 distribution: d,
                 specular_reflectance: white(),
+                alpha_texture: None,
             }),
         ));
         v.push((
@@ -74,9 +77,18 @@ fn smooth_bsdfs() -> Vec<(&'static str, Bsdf)> {
                 distribution: d,
                 specular_reflectance: white(),
                 specular_transmittance: white(),
+                alpha_texture: None,
             }),
         ));
     }
+    v.extend(super::tests_wrappers::reciprocal_wrappers());
+    v
+}
+
+/// [`smooth_bsdfs`] and the non-reciprocal normal-mapped ones.
+fn all_smooth_bsdfs() -> Vec<(&'static str, Bsdf)> {
+    let mut v = smooth_bsdfs();
+    v.extend(super::tests_wrappers::normal_mapped());
     v
 }
 
@@ -93,7 +105,7 @@ fn incident_directions() -> [Vec3; 4] {
 fn bsdf_samplers_pass_chi2() {
     let uv = Vec2::ZERO;
     let mode = TransportMode::Radiance;
-    for (name, bsdf) in smooth_bsdfs() {
+    for (name, bsdf) in all_smooth_bsdfs() {
         for wi in incident_directions() {
             let mut rng = Pcg32::new(5, 77);
             let mut t = SphereChi2::new(
@@ -114,7 +126,7 @@ fn bsdf_samplers_pass_chi2() {
 fn sample_weights_match_eval_over_pdf() {
     let uv = Vec2::ZERO;
     for mode in [TransportMode::Radiance, TransportMode::Importance] {
-        for (name, bsdf) in smooth_bsdfs() {
+        for (name, bsdf) in all_smooth_bsdfs() {
             for wi in incident_directions() {
                 let mut rng = Pcg32::new(9, 1);
                 for _ in 0..2000 {
@@ -187,12 +199,14 @@ fn white_furnace() {
                 k: Rgb::WHITE,
                 distribution: d,
                 specular_reflectance: white(),
+                alpha_texture: None,
             });
             let glass = Bsdf::RoughDielectric(RoughDielectric {
                 eta: 1.5,
                 distribution: d,
                 specular_reflectance: white(),
                 specular_transmittance: white(),
+                alpha_texture: None,
             });
             for b in [metal, glass] {
                 for wi in incident_directions() {
@@ -285,7 +299,7 @@ fn twosided_mirrors_the_back() {
 fn parts_add_up_and_sample_themselves() {
     let uv = Vec2::ZERO;
     let mode = TransportMode::Radiance;
-    for (name, bsdf) in smooth_bsdfs() {
+    for (name, bsdf) in all_smooth_bsdfs() {
         for wi in incident_directions() {
             let mut rng = Pcg32::new(4, 4);
             for _ in 0..500 {
@@ -349,6 +363,7 @@ fn caustic_weight_is_continuous_in_roughness() {
             k: Rgb::WHITE,
             distribution: rough(MicrofacetType::Ggx, a, a),
             specular_reflectance: white(),
+            alpha_texture: None,
         })
     };
     assert!((metal(0.1).rest_caustic_weight(Vec3::Z) - metal(0.11).rest_caustic_weight(Vec3::Z)).abs() < 0.1);

@@ -431,7 +431,7 @@ fn trace_one(
             return;
         }
         // follow one part: the rest with the BSDF's own probability of sampling it
-        let p_rest = if !has_diffuse { 1.0 } else { bsdf.rest_probability(wi) };
+        let p_rest = if !has_diffuse { 1.0 } else { bsdf.rest_probability(si.uv, wi) };
         let u_part = if has_diffuse && p_rest > 0.0 && p_rest < 1.0 { sampler.next_1d() } else { 0.5 };
         let (part, p) = if p_rest >= 1.0 || (p_rest > 0.0 && u_part < p_rest) {
             (Part::Rest, p_rest)

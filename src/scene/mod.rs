@@ -20,7 +20,7 @@ use crate::accel::{Accel, Hit};
 use crate::bsdf::Bsdf;
 use crate::geometry::{Shape, SurfaceInteraction};
 use crate::light::{Emitter, SceneSphere};
-use crate::math::{Aabb, Distribution1D, Frame, Ray};
+use crate::math::{Aabb, Distribution1D, Frame, Ray, Vec3};
 use crate::medium::Medium;
 
 /// What light interacts with: geometry with its BVH, materials and emitters.
@@ -41,6 +41,28 @@ pub struct Scene {
     /// Some shape's BSDF passes light straight through (`null`, `thindielectric`): shadow rays
     /// of volume integrators pass it.
     null_surfaces: bool,
+    /// Per BSDF: it has a `mask` (hits on it may be passed through).
+    masked: Vec<bool>,
+    /// Some shape's BSDF has a `mask`.
+    any_mask: bool,
+}
+
+/// Most masked surfaces one ray passes before it gives up (and counts as unblocked).
+const MAX_MASK_CROSSINGS: u32 = 256;
+
+/// A uniform number in `[0, 1)` from a masked hit's position and direction: the decision to
+/// pass it is a deterministic function of the ray, independent between rays. Cost: a few
+/// multiplications.
+#[inline]
+fn mask_uniform(p: Vec3, d: Vec3) -> f32 {
+    let mut h: u64 = 0x9E37_79B9_7F4A_7C15;
+    for v in [p.x, p.y, p.z, d.x, d.y, d.z] {
+        h = (h ^ v.to_bits() as u64).wrapping_mul(0xff51_afd7_ed55_8ccd);
+        h ^= h >> 33;
+    }
+    h = h.wrapping_mul(0xc4ce_b9fe_1a85_ec53);
+    h ^= h >> 33;
+    (h >> 40) as f32 * (1.0 / (1u64 << 24) as f32)
 }
 
 impl Scene {
@@ -65,6 +87,8 @@ impl Scene {
             emitters.iter().enumerate().filter(|(_, e)| e.is_environment()).map(|(i, _)| i as u32).collect();
         let emitter_media = vec![None; emitters.len()];
         let null_surfaces = shapes.iter().any(|s| bsdfs.get(s.bsdf as usize).is_some_and(|b| b.has_null_component()));
+        let masked: Vec<bool> = bsdfs.iter().map(|b| b.has_mask()).collect();
+        let any_mask = shapes.iter().any(|s| masked.get(s.bsdf as usize).copied().unwrap_or(false));
         Scene {
             shapes,
             bsdfs,
@@ -76,6 +100,8 @@ impl Scene {
             media: Vec::new(),
             emitter_media,
             null_surfaces,
+            masked,
+            any_mask,
         }
     }
 
@@ -101,22 +127,61 @@ impl Scene {
         self.bounds
     }
 
-    /// The nearest surface hit along `ray`.
+    /// The nearest surface hit along `ray` that the ray does not pass: a hit on a `mask` is
+    /// passed with probability `1 − opacity` (by [`mask_uniform`]), without a bounce. Cost: one
+    /// ray, plus one per masked surface passed.
     #[inline]
     pub fn intersect(&self, ray: &Ray) -> Option<SurfaceInteraction> {
-        let hit = self.accel.intersect(&self.shapes, ray)?;
-        Some(self.interaction(ray, &hit))
+        if !self.any_mask {
+            let hit = self.accel.intersect(&self.shapes, ray)?;
+            return Some(self.interaction(ray, &hit));
+        }
+        let mut r = *ray;
+        for _ in 0..MAX_MASK_CROSSINGS {
+            let hit = self.accel.intersect(&self.shapes, &r)?;
+            let si = self.interaction(&r, &hit);
+            if !self.passes_mask(&si) {
+                return Some(si);
+            }
+            // on along the same ray, just beyond this hit
+            r.t_min = hit.t + hit.t.abs() * 2e-5 + 1e-6;
+            if !(r.t_min < r.t_max) {
+                return None;
+            }
+        }
+        None
     }
 
-    /// Distance to the nearest surface along `ray`, without completing the hit. Cost: one ray.
+    /// True when the ray passes the masked hit `si` (false for unmasked surfaces).
+    #[inline]
+    fn passes_mask(&self, si: &SurfaceInteraction) -> bool {
+        let b = self.shapes[si.shape as usize].bsdf as usize;
+        if !self.masked.get(b).copied().unwrap_or(false) {
+            return false;
+        }
+        match self.bsdfs[b].opacity(si.uv, si.wi_local()) {
+            Some(o) => o < 1.0 && mask_uniform(si.p, si.wi) >= o,
+            None => false,
+        }
+    }
+
+    /// Distance to the nearest surface along `ray` (masks as in [`Scene::intersect`]). Cost:
+    /// one ray.
     #[inline]
     pub fn hit_distance(&self, ray: &Ray) -> Option<f32> {
+        if self.any_mask {
+            return self.intersect(ray).map(|si| si.t);
+        }
         self.accel.intersect(&self.shapes, ray).map(|h| h.t)
     }
 
-    /// True when something blocks `ray`.
+    /// True when something blocks `ray` (masks as in [`Scene::intersect`]). Cost: one any-hit
+    /// ray without masks; nearest-hit rays through each masked surface with them.
     #[inline]
     pub fn occluded(&self, ray: &Ray) -> bool {
+        if self.any_mask {
+            return self.intersect(ray).is_some();
+        }
         self.accel.occluded(&self.shapes, ray)
     }
 

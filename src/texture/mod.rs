@@ -47,6 +47,24 @@ impl Texture {
         }
     }
 
+    /// The texture as a scalar (Mitsuba's `eval_1`, used by `mask` opacities and `blendbsdf`
+    /// weights): the luminance of [`Texture::eval`], except that a checkerboard's scalar lookup
+    /// gives `color0` where the colour lookup gives `color1` and back, as Mitsuba 3's does.
+    /// Cost: one lookup.
+    #[inline]
+    pub fn eval_1(&self, uv: Vec2) -> f32 {
+        match self {
+            Texture::Checkerboard { color0, color1, to_uv } => {
+                let p = apply(to_uv, uv);
+                let fx = p.x - p.x.floor();
+                let fy = p.y - p.y.floor();
+                if (fx > 0.5) != (fy > 0.5) { color0.luminance() } else { color1.luminance() }
+            }
+            Texture::Scaled { texture, scale } => texture.eval_1(uv) * *scale,
+            t => t.eval(uv).luminance(),
+        }
+    }
+
     /// This texture times `scale` (folded into constants and checkerboards).
     pub fn scaled(self, scale: f32) -> Texture {
         match self {

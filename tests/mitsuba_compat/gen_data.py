@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Writes the small data files the comparison scenes use into data/ (not committed). Needs only
 numpy and Pillow-free Python: a serialized mesh written to the format's description, BMP and
-TGA textures. Mitsuba 3 reading the same files is part of the check."""
+TGA textures, a BMP normal map. Mitsuba 3 reading the same files is part of the check."""
 import math
 import os
 import struct
@@ -66,8 +66,22 @@ def image_rgb(w, h):
     return px
 
 
-def bmp(path, w, h):
-    px = image_rgb(w, h)
+def normal_pixels(w, h, k=3, s=0.35):
+    """Normals of the height field sin(2 pi k x) sin(2 pi k y), encoded as (n + 1) / 2."""
+    px = []
+    for y in range(h):
+        for x in range(w):
+            u, v = (x + 0.5) / w, (y + 0.5) / h
+            dx = 2 * math.pi * k * math.cos(2 * math.pi * k * u) * math.sin(2 * math.pi * k * v) * s / (2 * math.pi * k)
+            dy = 2 * math.pi * k * math.sin(2 * math.pi * k * u) * math.cos(2 * math.pi * k * v) * s / (2 * math.pi * k)
+            n = (-dx, -dy, 1.0)
+            ln = math.sqrt(sum(c * c for c in n))
+            px.append(tuple(int(round(255 * (c / ln + 1) / 2)) for c in n))
+    return px
+
+
+def bmp(path, w, h, px=None):
+    px = px or image_rgb(w, h)
     row = (w * 3 + 3) & ~3
     data = bytearray()
     for y in range(h - 1, -1, -1):  # bottom-up
@@ -99,6 +113,7 @@ def main():
     serialized(os.path.join(DATA, "two.serialized"), [quad, torus()])
     bmp(os.path.join(DATA, "pattern.bmp"), 32, 16)
     tga(os.path.join(DATA, "pattern.tga"), 32, 16)
+    bmp(os.path.join(DATA, "normals.bmp"), 48, 48, normal_pixels(48, 48))
 
 
 if __name__ == "__main__":

@@ -1,7 +1,8 @@
 //! BSDF plugins: `diffuse`, `dielectric`, `thindielectric`, `roughdielectric`, `conductor`,
-//! `roughconductor`, `plastic`, `roughplastic`, `twosided`, `null`.
+//! `roughconductor`, `plastic`, `roughplastic`, `twosided`, `null`, and the wrappers `mask`,
+//! `blendbsdf`, `normalmap`.
 
-use super::{Builder, textures};
+use super::{Builder, Children, textures};
 use crate::bsdf::*;
 use crate::math::Rgb;
 use crate::scene::error::{ErrorKind, SceneError, SceneResult};
@@ -10,7 +11,7 @@ use crate::scene::props::Props;
 use crate::scene::spectrum::{IOR_NAMES, SpectrumUse, named_ior};
 use crate::texture::Texture;
 
-pub(super) const SUPPORTED: &str = "diffuse, dielectric, thindielectric, roughdielectric, conductor, roughconductor, plastic, roughplastic, twosided, null";
+pub(super) const SUPPORTED: &str = "diffuse, dielectric, thindielectric, roughdielectric, conductor, roughconductor, plastic, roughplastic, twosided, null, mask, blendbsdf, normalmap";
 
 /// An index of refraction given as a number or a material name.
 fn ior(p: &Props, name: &'static str, default: &str) -> SceneResult<f32> {
@@ -80,6 +81,48 @@ fn distribution(p: &Props, default: &'static str) -> SceneResult<Microfacet> {
     Ok(Microfacet::new(kind, au, av, visible))
 }
 
+/// [`distribution`] where `alpha`, `alpha_u` or `alpha_v` may also be a `<texture>` (Mitsuba 3's
+/// `roughconductor` and `roughdielectric`): the textures go into an [`AlphaTexture`], and the
+/// distribution's own α are their means.
+fn textured_distribution<'n>(
+    b: &mut Builder<'n>,
+    p: &Props,
+    children: &Children<'n>,
+    default: &'static str,
+) -> SceneResult<(Microfacet, Option<Box<AlphaTexture>>)> {
+    let slot = |n: &str| children.peek_slot(n).is_some();
+    if !(slot("alpha") || slot("alpha_u") || slot("alpha_v")) {
+        return Ok((distribution(p, default)?, None));
+    }
+    let anisotropic = p.has("alpha_u") || p.has("alpha_v") || slot("alpha_u") || slot("alpha_v");
+    let mut tex = |name: &'static str| -> SceneResult<Texture> {
+        let t = textures::texture_param(b, p, children, name, Rgb::splat(0.1), SpectrumUse::Unbounded)?;
+        if let Some(c) = t.constant() {
+            let v = c.luminance();
+            if !(v > 0.0 && v.is_finite()) {
+                let loc = p.get(name).map(|v| v.value_loc.clone()).unwrap_or_else(|| p.loc().clone());
+                return Err(SceneError::at(
+                    ErrorKind::InvalidValue,
+                    &loc,
+                    format!("'{name}' must be positive, but is {v}"),
+                ));
+            }
+        }
+        Ok(t)
+    };
+    let (tu, tv) = if anisotropic {
+        (tex("alpha_u")?, tex("alpha_v")?)
+    } else {
+        let t = tex("alpha")?;
+        (t.clone(), t)
+    };
+    // the kind and sampling flag as for constant roughness; α from the textures' means
+    let kind_only = distribution(p, default)?;
+    let mean = |t: &Texture| t.mean().luminance().max(1e-4);
+    let d = Microfacet::new(kind_only.kind, mean(&tu), mean(&tv), kind_only.sample_visible);
+    Ok((d, Some(Box::new(AlphaTexture { alpha_u: tu, alpha_v: tv }))))
+}
+
 /// Conductor `eta`/`k`: explicit values, else a named material (default: a perfect mirror).
 fn conductor_ior(b: &mut Builder, p: &Props) -> SceneResult<(Rgb, Rgb)> {
     let eta = p.color_opt("eta", SpectrumUse::Unbounded)?;
@@ -124,12 +167,13 @@ pub(super) fn build_bsdf<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRes
                     Bsdf::ThinDielectric(ThinDielectric { eta, specular_reflectance, specular_transmittance })
                 }
                 _ => {
-                    let distribution = distribution(&p, "beckmann")?;
+                    let (distribution, alpha_texture) = textured_distribution(b, &p, &children, "beckmann")?;
                     Bsdf::RoughDielectric(RoughDielectric {
                         eta,
                         distribution,
                         specular_reflectance,
                         specular_transmittance,
+                        alpha_texture,
                     })
                 }
             }
@@ -141,8 +185,8 @@ pub(super) fn build_bsdf<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRes
             if o.plugin == "conductor" {
                 Bsdf::Conductor(Conductor { eta, k, specular_reflectance })
             } else {
-                let distribution = distribution(&p, "beckmann")?;
-                Bsdf::RoughConductor(RoughConductor { eta, k, distribution, specular_reflectance })
+                let (distribution, alpha_texture) = textured_distribution(b, &p, &children, "beckmann")?;
+                Bsdf::RoughConductor(RoughConductor { eta, k, distribution, specular_reflectance, alpha_texture })
             }
         }
         "plastic" | "roughplastic" => {
@@ -183,13 +227,92 @@ pub(super) fn build_bsdf<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRes
             Bsdf::TwoSided(Box::new(front), Box::new(back))
         }
         "null" => Bsdf::Null,
+        "mask" | "normalmap" => {
+            let nested = children.take_class(ObjectClass::Bsdf);
+            let nested = match nested.as_slice() {
+                [n] => b.bsdf_value(n.node)?,
+                _ => {
+                    return Err(SceneError::at(
+                        ErrorKind::InvalidValue,
+                        &o.loc,
+                        format!("'{}' needs exactly one nested BSDF, found {}", o.plugin, nested.len()),
+                    ));
+                }
+            };
+            if o.plugin == "mask" {
+                if nested.has_mask() {
+                    return Err(SceneError::at(ErrorKind::InvalidValue, &o.loc, "a mask cannot nest another mask")
+                        .with_hint("multiply the opacities into one texture"));
+                }
+                let opacity = textures::texture_param(b, &p, &children, "opacity", Rgb::splat(0.5), refl)?;
+                Bsdf::Mask(Mask { opacity, nested: Box::new(nested) })
+            } else {
+                let Some(c) = children.take_slot("normalmap") else {
+                    return Err(SceneError::at(
+                        ErrorKind::Missing,
+                        &o.loc,
+                        "'normalmap' needs a <texture name=\"normalmap\"> (a bitmap with raw=true)",
+                    ));
+                };
+                if c.node.class != ObjectClass::Texture {
+                    return Err(SceneError::at(
+                        ErrorKind::InvalidValue,
+                        c.loc,
+                        format!("'normalmap' must be a <texture>, not a <{}>", c.node.class.tag()),
+                    ));
+                }
+                let normals = b.texture_value(c.node)?;
+                no_inner_mask(&nested, o)?;
+                // Mitsuba 3.9's defaults
+                let flip_invalid_normals = p.bool("flip_invalid_normals", true)?;
+                let use_shadowing_function = p.bool("use_shadowing_function", true)?;
+                Bsdf::NormalMap(NormalMap {
+                    normals,
+                    nested: Box::new(nested),
+                    flip_invalid_normals,
+                    use_shadowing_function,
+                })
+            }
+        }
+        "blendbsdf" => {
+            let nested = children.take_class(ObjectClass::Bsdf);
+            let (b0, b1) = match nested.as_slice() {
+                [x, y] => (b.bsdf_value(x.node)?, b.bsdf_value(y.node)?),
+                _ => {
+                    return Err(SceneError::at(
+                        ErrorKind::InvalidValue,
+                        &o.loc,
+                        format!("'blendbsdf' needs exactly two nested BSDFs, found {}", nested.len()),
+                    ));
+                }
+            };
+            if !p.has("weight") && children.peek_slot("weight").is_none() {
+                return Err(SceneError::at(
+                    ErrorKind::Missing,
+                    &o.loc,
+                    "'blendbsdf' needs a 'weight' (a float or a texture in [0, 1])",
+                ));
+            }
+            let weight = textures::texture_param(b, &p, &children, "weight", Rgb::splat(0.5), refl)?;
+            if let Some(c) = weight.constant() {
+                if !(0.0..=1.0).contains(&c.luminance()) {
+                    let loc = p.get("weight").map(|v| v.value_loc.clone()).unwrap_or_else(|| o.loc.clone());
+                    return Err(SceneError::at(
+                        ErrorKind::InvalidValue,
+                        &loc,
+                        format!("'weight' must be in [0, 1], but is {}", c.luminance()),
+                    ));
+                }
+            }
+            no_inner_mask(&b0, o)?;
+            no_inner_mask(&b1, o)?;
+            Bsdf::Blend(Blend { weight, bsdfs: Box::new([b0, b1]) })
+        }
         other => {
             let hint = match other {
                 "roughdiffuse" => Some("approximate it with 'diffuse'"),
-                "mask" | "bumpmap" | "normalmap" | "blendbsdf" | "principled" | "principledthin" | "hair"
-                | "measured" | "pplastic" | "polarizer" | "retarder" | "circular" => {
-                    Some("this plugin is on the roadmap")
-                }
+                "bumpmap" | "principled" | "principledthin" | "hair" | "measured" | "pplastic" | "polarizer"
+                | "retarder" | "circular" => Some("this plugin is on the roadmap"),
                 _ => None,
             };
             b.unsupported(o, SUPPORTED, hint)?;
@@ -200,4 +323,18 @@ pub(super) fn build_bsdf<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRes
     b.finish_children(&children)?;
     b.finish_props(&p)?;
     Ok(bsdf)
+}
+
+/// Masks act where rays meet surfaces, so only a mask on the outside (or inside `twosided`)
+/// can work; refuse one nested deeper.
+fn no_inner_mask(nested: &Bsdf, o: &ObjectNode) -> SceneResult<()> {
+    if nested.has_mask() {
+        return Err(SceneError::at(
+            ErrorKind::Unsupported,
+            &o.loc,
+            format!("a 'mask' inside '{}' is not supported", o.plugin),
+        )
+        .with_hint(format!("put the mask around the '{}'", o.plugin)));
+    }
+    Ok(())
 }

@@ -148,6 +148,13 @@ pub(super) fn build_shape<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRe
                 format!("only 'area' emitters can be attached to a shape, not '{}'", c.node.plugin),
             ));
         }
+        if b.bsdfs.get(bsdf as usize).is_some_and(|x| x.has_mask()) {
+            return Err(SceneError::at(
+                ErrorKind::Unsupported,
+                c.loc,
+                "an emitting shape cannot have a 'mask' BSDF (its emission would be masked too)",
+            ));
+        }
         if let Some((e, _)) = emitters::build_emitter(b, c.node, Some(shape_index))? {
             emitter = Some(b.emitters.len() as u32);
             b.emitters.push(e);

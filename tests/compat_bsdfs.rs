@@ -1,0 +1,225 @@
+//! Wrapping and textured BSDFs added for compatibility (issue 11): `mask`, `blendbsdf`,
+//! `normalmap`, textured roughness. Loading, parameters and bad values (each error at its
+//! file:line:col), and renders whose expected values are known. Comparisons against Mitsuba 3
+//! itself are in `tests/mitsuba_compat/`.
+
+mod common;
+
+use caustica::bsdf::Bsdf;
+use common::*;
+
+/// A scene around one BSDF given as XML.
+fn with_bsdf(bsdf: &str) -> String {
+    format!(
+        r#"<scene version="3.0.0">{}
+            <emitter type="point"><point name="position" value="0, 3, 3"/><rgb name="intensity" value="10"/></emitter>
+            <shape type="sphere">
+{bsdf}
+            </shape>
+        </scene>"#,
+        sensor("0, 1, 5", "0, 0, 0", 40.0, 8, 4)
+    )
+}
+
+/// Loading `xml` fails at the line holding `marker` (its first occurrence) with `msg`.
+fn fails_at(xml: &str, marker: &str, msg: &str) {
+    let line = xml.lines().position(|l| l.contains(marker)).expect("marker in the scene") + 1;
+    let e = load(xml).err().unwrap_or_else(|| panic!("loads, but should fail with {msg:?}")).to_string();
+    assert!(e.contains(&format!("inline.xml:{line}:")) && e.contains(msg), "expected {msg:?} at line {line}, got: {e}");
+}
+
+fn bsdf_of(xml: &str) -> Bsdf {
+    let s = load(xml).unwrap_or_else(|e| panic!("{e}"));
+    let scene = s.scene();
+    scene.bsdfs[scene.shapes[0].bsdf as usize].clone()
+}
+
+#[test]
+fn mask_parameters_and_bad_values() {
+    let b = bsdf_of(&with_bsdf(
+        r#"<bsdf type="mask"><float name="opacity" value="0.3"/><bsdf type="twosided"><bsdf type="diffuse"/></bsdf></bsdf>"#,
+    ));
+    let Bsdf::Mask(m) = &b else { panic!("{b:?}") };
+    assert!((m.opacity_at(caustica::math::Vec2::ZERO) - 0.3).abs() < 1e-6);
+    assert!(matches!(*m.nested, Bsdf::TwoSided(..)));
+    // Mitsuba's default opacity is 0.5; a texture is accepted
+    let b = bsdf_of(&with_bsdf(r#"<bsdf type="mask"><bsdf type="diffuse"/></bsdf>"#));
+    assert_eq!(b.opacity(caustica::math::Vec2::ZERO, caustica::math::Vec3::Z), Some(0.5));
+    bsdf_of(&with_bsdf(
+        r#"<bsdf type="mask"><texture name="opacity" type="checkerboard"/><bsdf type="diffuse"/></bsdf>"#,
+    ));
+    // a twosided mask
+    let b = bsdf_of(&with_bsdf(r#"<bsdf type="twosided"><bsdf type="mask"><bsdf type="diffuse"/></bsdf></bsdf>"#));
+    assert!(b.has_mask());
+    for (bsdf, marker, msg) in [
+        (r#"<bsdf type="mask"><float name="opacity" value="0.3"/></bsdf>"#, "type=\"mask\"", "exactly one nested BSDF"),
+        (
+            r#"<bsdf type="mask"><bsdf type="diffuse"/>
+                <bsdf type="conductor"/></bsdf>"#,
+            "type=\"mask\"",
+            "found 2",
+        ),
+        (
+            r#"<bsdf type="mask"><bsdf type="mask"><bsdf type="diffuse"/></bsdf></bsdf>"#,
+            "type=\"mask\"",
+            "cannot nest another mask",
+        ),
+        (
+            r#"<bsdf type="mask"><float name="opacty" value="0.3"/><bsdf type="diffuse"/></bsdf>"#,
+            "opacty",
+            "no parameter 'opacty'",
+        ),
+        (r#"<bsdf type="mask"><string name="opacity" value="half"/><bsdf type="diffuse"/></bsdf>"#, "half", "opacity"),
+        (
+            r#"<bsdf type="blendbsdf"><float name="weight" value="0.5"/><bsdf type="mask"><bsdf type="diffuse"/></bsdf><bsdf type="diffuse"/></bsdf>"#,
+            "blendbsdf",
+            "inside 'blendbsdf' is not supported",
+        ),
+    ] {
+        fails_at(&with_bsdf(bsdf), marker, msg);
+    }
+    // an emitting shape cannot be masked
+    let xml = with_bsdf(
+        r#"<bsdf type="mask"><bsdf type="diffuse"/></bsdf>
+                <emitter type="area"><rgb name="radiance" value="1"/></emitter>"#,
+    );
+    fails_at(&xml, "type=\"area\"", "cannot have a 'mask'");
+}
+
+#[test]
+fn blendbsdf_parameters_and_bad_values() {
+    let b = bsdf_of(&with_bsdf(
+        r#"<bsdf type="blendbsdf"><float name="weight" value="0.25"/><bsdf type="diffuse"/><bsdf type="roughconductor"/></bsdf>"#,
+    ));
+    let Bsdf::Blend(bl) = &b else { panic!("{b:?}") };
+    assert!((bl.weight_at(caustica::math::Vec2::ZERO) - 0.25).abs() < 1e-6);
+    assert!(matches!(bl.bsdfs[1], Bsdf::RoughConductor(_)));
+    bsdf_of(&with_bsdf(
+        r#"<bsdf type="blendbsdf"><texture name="weight" type="checkerboard"/><bsdf type="diffuse"/><bsdf type="plastic"/></bsdf>"#,
+    ));
+    for (bsdf, marker, msg) in [
+        (
+            r#"<bsdf type="blendbsdf"><bsdf type="diffuse"/><bsdf type="diffuse"/></bsdf>"#,
+            "blendbsdf",
+            "needs a 'weight'",
+        ),
+        (
+            r#"<bsdf type="blendbsdf"><float name="weight" value="0.5"/><bsdf type="diffuse"/></bsdf>"#,
+            "blendbsdf",
+            "exactly two nested BSDFs, found 1",
+        ),
+        (
+            r#"<bsdf type="blendbsdf"><float name="weight" value="1.5"/><bsdf type="diffuse"/><bsdf type="diffuse"/></bsdf>"#,
+            "1.5",
+            "'weight' must be in [0, 1]",
+        ),
+    ] {
+        fails_at(&with_bsdf(bsdf), marker, msg);
+    }
+}
+
+#[test]
+fn normalmap_and_textured_roughness_parameters_and_bad_values() {
+    let b = bsdf_of(&with_bsdf(
+        r#"<bsdf type="normalmap"><texture name="normalmap" type="rawconstant"><vector name="value" value="0.6, 0.5, 0.9"/></texture>
+            <bsdf type="roughplastic"/></bsdf>"#,
+    ));
+    let Bsdf::NormalMap(n) = &b else { panic!("{b:?}") };
+    let f = n.frame(caustica::math::Vec2::ZERO, caustica::math::Vec3::Z);
+    let expect = caustica::math::Vec3::new(0.2, 0.0, 0.8).normalize();
+    assert!((f.z - expect).length() < 1e-5, "{:?}", f.z);
+    let b = bsdf_of(&with_bsdf(
+        r#"<bsdf type="roughconductor"><texture name="alpha" type="checkerboard"><float name="color0" value="0.05"/><float name="color1" value="0.4"/></texture></bsdf>"#,
+    ));
+    let Bsdf::RoughConductor(c) = &b else { panic!("{b:?}") };
+    assert!(c.alpha_texture.is_some() && (c.distribution.alpha_u - 0.225).abs() < 1e-4);
+    let b = bsdf_of(&with_bsdf(
+        r#"<bsdf type="roughdielectric"><float name="alpha_u" value="0.1"/><texture name="alpha_v" type="checkerboard"/></bsdf>"#,
+    ));
+    let Bsdf::RoughDielectric(d) = &b else { panic!("{b:?}") };
+    assert!(d.alpha_texture.is_some() && (d.distribution.alpha_u - 0.1).abs() < 1e-6);
+    for (bsdf, marker, msg) in [
+        (
+            r#"<bsdf type="normalmap"><bsdf type="diffuse"/></bsdf>"#,
+            "normalmap",
+            "needs a <texture name=\"normalmap\">",
+        ),
+        (
+            r#"<bsdf type="normalmap"><texture name="normalmap" type="checkerboard"/></bsdf>"#,
+            "normalmap",
+            "exactly one nested BSDF, found 0",
+        ),
+        (
+            r#"<bsdf type="roughconductor"><float name="alpha_u" value="-0.1"/><texture name="alpha_v" type="checkerboard"/></bsdf>"#,
+            "-0.1",
+            "'alpha_u' must not be negative",
+        ),
+    ] {
+        fails_at(&with_bsdf(bsdf), marker, msg);
+    }
+}
+
+/// A floor under a point light (a camera above it looking down), seen through a `veil` mask
+/// just in front of the camera (opacity 0.3) and shaded by a `shade` mask between the light
+/// and the floor (opacity 0.25): the floor's image is 0.7 × 0.75 of the unmasked one, for
+/// every integrator, with max_depth 2 (masks passed do not count as bounces).
+fn masked_floor(integrator: &str, veil: bool, shade: bool) -> String {
+    let mask = |opacity: f32, to_world: &str| {
+        format!(
+            r#"<shape type="rectangle"><transform name="to_world">{to_world}</transform>
+                <bsdf type="mask"><float name="opacity" value="{opacity}"/>
+                    <bsdf type="twosided"><bsdf type="diffuse"><rgb name="reflectance" value="0"/></bsdf></bsdf></bsdf></shape>"#
+        )
+    };
+    let veil = if veil {
+        mask(0.3, r#"<scale value="0.2"/><rotate x="1" angle="90"/><translate y="1.4"/>"#)
+    } else {
+        String::new()
+    };
+    let shade = if shade {
+        mask(0.25, r#"<scale value="6"/><rotate x="1" angle="90"/><translate y="2.2"/>"#)
+    } else {
+        String::new()
+    };
+    format!(
+        r#"<scene version="3.0.0">
+            {integrator}
+            <sensor type="perspective"><float name="fov" value="30"/>
+                <transform name="to_world"><lookat origin="0, 1.5, 0" target="0, 0, 0" up="0, 0, -1"/></transform>
+                <sampler type="independent"><integer name="sample_count" value="4"/></sampler>
+                <film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/><rfilter type="box"/></film>
+            </sensor>
+            <emitter type="point"><point name="position" value="2, 3, 0"/><rgb name="intensity" value="20"/></emitter>
+            <shape type="rectangle"><transform name="to_world"><rotate x="1" angle="-90"/><scale value="3"/></transform>
+                <bsdf type="diffuse"><rgb name="reflectance" value="0.8"/></bsdf></shape>
+            {veil}{shade}
+        </scene>"#
+    )
+}
+
+#[test]
+fn masks_pass_camera_rays_shadow_rays_and_photons_without_a_bounce() {
+    let depth = r#"<integer name="max_depth" value="2"/>"#;
+    for integrator in [
+        format!(r#"<integrator type="path">{depth}</integrator>"#),
+        format!(r#"<integrator type="photonmapper">{depth}</integrator>"#),
+        format!(r#"<integrator type="sppm">{depth}</integrator>"#),
+        format!(r#"<integrator type="ptracer">{depth}</integrator>"#),
+    ] {
+        // the light tracer's image of a point-lit floor is noisier
+        let spp = if integrator.contains("ptracer") { 1024 } else { 64 };
+        let render = |veil, shade| {
+            let s = load(&masked_floor(&integrator, veil, shade)).unwrap_or_else(|e| panic!("{e}"));
+            (0..4).map(|seed| mean(&render_scene(&s, spp, seed, None)[0])).sum::<f64>() / 4.0
+        };
+        let open = render(false, false);
+        assert!(open > 0.0, "{integrator}: black floor");
+        for (veil, shade, expect) in [(true, false, 0.7), (false, true, 0.75), (true, true, 0.525)] {
+            let r = render(veil, shade) / open;
+            assert!(
+                (r - expect).abs() < 0.03 * expect,
+                "{integrator} veil {veil} shade {shade}: ratio {r:.4}, expected {expect}"
+            );
+        }
+    }
+}
