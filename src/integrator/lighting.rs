@@ -204,12 +204,13 @@ pub fn sample_emitter_in_medium(
 }
 
 /// A point that stands for emitter `ei`'s position, for sampling distances along a ray
-/// towards it (equiangular sampling): a point or spot light's position, the centre of an area
-/// light's shape; `None` for lights at infinity.
+/// towards it (equiangular sampling): a point, spot or projector light's position, the centre
+/// of an area light's shape; `None` for lights at infinity.
 pub fn emitter_centre(scene: &Scene, ei: usize) -> Option<Vec3> {
     match &scene.emitters[ei] {
         Emitter::Point(l) => Some(l.position),
         Emitter::Spot(l) => Some(l.position),
+        Emitter::Projector(l) => Some(l.position),
         Emitter::Area(a) => Some(scene.shapes[a.shape as usize].bounds().center()),
         Emitter::Directional(_) | Emitter::Constant(_) | Emitter::EnvMap(_) => None,
     }

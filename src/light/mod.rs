@@ -7,10 +7,12 @@
 mod area;
 mod environment;
 mod point;
+mod projector;
 
 pub use area::AreaLight;
 pub use environment::{ConstantLight, EnvMap};
 pub use point::{DirectionalLight, PointLight, SpotLight};
+pub use projector::ProjectorLight;
 
 use crate::geometry::Shape;
 use crate::math::{Ray, Rgb, Vec2, Vec3};
@@ -48,6 +50,7 @@ pub enum Emitter {
     Area(AreaLight),
     Point(PointLight),
     Spot(SpotLight),
+    Projector(ProjectorLight),
     Directional(DirectionalLight),
     Constant(ConstantLight),
     EnvMap(EnvMap),
@@ -69,6 +72,7 @@ impl Emitter {
             Emitter::Area(a) => a.sample_li(shapes, p, u, u_pick),
             Emitter::Point(l) => l.sample_li(p),
             Emitter::Spot(l) => l.sample_li(p),
+            Emitter::Projector(l) => l.sample_li(p),
             Emitter::Directional(l) => l.sample_li(p),
             Emitter::Constant(l) => l.sample_li(p, u),
             Emitter::EnvMap(l) => l.sample_li(p, u),
@@ -115,6 +119,7 @@ impl Emitter {
             Emitter::Area(a) => a.sample_le(shapes, u_pos, u_dir, u_pick),
             Emitter::Point(l) => l.sample_le(u_dir),
             Emitter::Spot(l) => l.sample_le(u_dir),
+            Emitter::Projector(l) => l.sample_le(u_dir),
             Emitter::Directional(l) => l.sample_le(u_pos),
             Emitter::Constant(l) => l.sample_le(u_pos, u_dir),
             Emitter::EnvMap(l) => l.sample_le(u_pos, u_dir),
@@ -129,6 +134,7 @@ impl Emitter {
             Emitter::Area(a) => a.power(shapes),
             Emitter::Point(l) => l.intensity * (4.0 * crate::math::PI),
             Emitter::Spot(l) => l.power(),
+            Emitter::Projector(l) => l.power(),
             Emitter::Directional(l) => l.power(),
             Emitter::Constant(l) => l.power(),
             Emitter::EnvMap(l) => l.power(),
@@ -151,6 +157,7 @@ impl Emitter {
             Emitter::Area(_) => "area",
             Emitter::Point(_) => "point",
             Emitter::Spot(_) => "spot",
+            Emitter::Projector(_) => "projector",
             Emitter::Directional(_) => "directional",
             Emitter::Constant(_) => "constant",
             Emitter::EnvMap(_) => "envmap",

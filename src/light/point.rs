@@ -1,5 +1,6 @@
 use super::{EmissionSample, LightSample, SceneSphere};
 use crate::math::{Frame, INV_4PI, PI, Ray, Rgb, Vec2, Vec3, warp};
+use crate::texture::Texture;
 
 /// An isotropic point light (Mitsuba's `point`).
 #[derive(Clone, Debug)]
@@ -34,12 +35,17 @@ impl PointLight {
 }
 
 /// A spot light (Mitsuba's `spot`): full intensity within `beam_width` of its axis, fading
-/// linearly in angle to zero at `cutoff_angle`.
+/// linearly in angle to zero at `cutoff_angle`; an optional texture is projected over the cone
+/// (Mitsuba's `texture`: `uv = ½ + ½·(x, y) / (z·tan cutoff)` in the light's frame).
 #[derive(Clone, Debug)]
 pub struct SpotLight {
     pub position: Vec3,
-    /// Frame whose `z` is the beam axis.
+    /// Frame whose `z` is the beam axis (`x`, `y`: the texture's axes).
     pub frame: Frame,
+    /// The projected texture, if any.
+    pub texture: Option<Texture>,
+    /// `∫ falloff · texture dω` over the cone (the falloff integral without a texture).
+    texture_integral: Rgb,
     pub intensity: Rgb,
     pub cutoff_angle: f32,
     pub beam_width: f32,
@@ -63,6 +69,8 @@ impl SpotLight {
             cos_cutoff: cutoff_angle.cos(),
             cos_beam: beam_width.cos(),
             falloff_integral: 0.0,
+            texture: None,
+            texture_integral: Rgb::BLACK,
         };
         // ∫ falloff(θ) 2π sin θ dθ, by the midpoint rule on the transition band
         let n = 1024;
@@ -74,7 +82,50 @@ impl SpotLight {
             integral += f * 2.0 * std::f64::consts::PI * theta.sin() * band / n as f64;
         }
         s.falloff_integral = integral as f32;
+        s.texture_integral = Rgb::splat(s.falloff_integral);
         s
+    }
+
+    /// This light with `texture` projected over its cone; the power integral is taken on a
+    /// 256 × 256 grid over the cone (cost: 65 536 texture lookups, once).
+    pub fn with_texture(mut self, texture: Texture) -> SpotLight {
+        let n = 256;
+        let mut sum = [0.0f64; 3];
+        let dz = (1.0 - self.cos_cutoff as f64) / n as f64;
+        let dphi = 2.0 * std::f64::consts::PI / n as f64;
+        self.texture = Some(texture);
+        for i in 0..n {
+            let z = self.cos_cutoff as f64 + (i as f64 + 0.5) * dz;
+            let r = (1.0 - z * z).max(0.0).sqrt();
+            for j in 0..n {
+                let phi = (j as f64 + 0.5) * dphi;
+                let d = Vec3::new((r * phi.cos()) as f32, (r * phi.sin()) as f32, z as f32);
+                let v = self.intensity_factor(d);
+                for (c, acc) in sum.iter_mut().enumerate() {
+                    *acc += v[c] as f64 * dz * dphi;
+                }
+            }
+        }
+        self.texture_integral = Rgb::new(sum[0] as f32, sum[1] as f32, sum[2] as f32);
+        self
+    }
+
+    /// Falloff times the texture (when spatially varying, as Mitsuba) towards the local
+    /// direction `d` (unit, in the light's frame). Cost: one texture lookup.
+    #[inline]
+    pub fn intensity_factor(&self, d: Vec3) -> Rgb {
+        let f = self.falloff(d.z);
+        if f <= 0.0 {
+            return Rgb::BLACK;
+        }
+        match &self.texture {
+            Some(t) if t.constant().is_none() => {
+                let k = 0.5 / (d.z * self.cutoff_angle.tan());
+                let uv = Vec2::new(0.5 + d.x * k, 0.5 + d.y * k);
+                t.eval(uv) * f
+            }
+            _ => Rgb::splat(f),
+        }
     }
 
     /// Relative intensity in the direction with cosine `cos_theta` to the axis.
@@ -98,11 +149,11 @@ impl SpotLight {
         }
         let dist = dist2.sqrt();
         let wi = d / dist;
-        let f = self.falloff(self.frame.z.dot(-wi));
-        if f <= 0.0 {
+        let f = self.intensity_factor(self.frame.to_local(-wi));
+        if f.is_black() {
             return None;
         }
-        Some(LightSample { wi, p: self.position, dist, radiance: self.intensity * (f / dist2), pdf: 1.0, delta: true })
+        Some(LightSample { wi, p: self.position, dist, radiance: self.intensity * f / dist2, pdf: 1.0, delta: true })
     }
 
     pub(super) fn sample_le(&self, u: Vec2) -> Option<EmissionSample> {
@@ -112,12 +163,12 @@ impl SpotLight {
             return None;
         }
         let d = self.frame.to_world(local);
-        let weight = self.intensity * (self.falloff(local.z) / pdf);
+        let weight = self.intensity * self.intensity_factor(local) / pdf;
         Some(EmissionSample { ray: Ray::new(self.position, d), n: Vec3::ZERO, weight })
     }
 
     pub(super) fn power(&self) -> Rgb {
-        self.intensity * self.falloff_integral
+        self.intensity * self.texture_integral
     }
 }
 

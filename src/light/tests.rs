@@ -44,7 +44,9 @@ fn emission_sampling_carries_the_power() {
     let img =
         Bitmap::new(4, 2, (0..8).map(|i| Rgb::splat(1.0 + i as f32)).collect(), FilterType::Nearest, WrapMode::Repeat)
             .unwrap();
-    lights.push(Emitter::EnvMap(EnvMap::new(Arc::new(img), Transform::IDENTITY, 1.0)));
+    let img = Arc::new(img);
+    lights.push(Emitter::EnvMap(EnvMap::new(img.clone(), Transform::IDENTITY, 1.0)));
+    lights.extend(textured_point_lights(img));
     for l in &mut lights {
         l.set_scene_sphere(SceneSphere { center: Vec3::ZERO, radius: 3.0 });
     }
@@ -120,4 +122,37 @@ fn envmap_pdf_matches_its_sampling() {
     // a sample's radiance is the map's value in its direction
     let s = e.sample_li(&[], Vec3::ZERO, Vec2::new(0.3, 0.6), 0).unwrap();
     assert_eq!(s.radiance, env.eval(s.wi));
+}
+
+/// A spot light with a texture and a projector (tilted frames, a 2:1 texture).
+fn textured_point_lights(img: Arc<Bitmap>) -> Vec<Emitter> {
+    let tex = Texture::Bitmap { image: img, to_uv: Mat3::IDENTITY };
+    let frame = Frame::from_normal_tangent(Vec3::new(0.3, 0.2, 0.9).normalize(), Vec3::X);
+    vec![
+        Emitter::Spot(SpotLight::new(Vec3::ZERO, frame, Rgb::splat(3.0), 0.5, 0.3).with_texture(tex.clone())),
+        Emitter::Projector(ProjectorLight::new(Vec3::ZERO, frame, tex, 1.5, 0.8, 2.0)),
+    ]
+}
+
+/// The intensity that `sample_li` reports towards every direction integrates to the power
+/// (so shading with it and emitting photons from `sample_le` agree).
+#[test]
+fn textured_point_lights_shade_with_their_power() {
+    let img =
+        Bitmap::new(4, 2, (0..8).map(|i| Rgb::splat(1.0 + i as f32)).collect(), FilterType::Nearest, WrapMode::Repeat)
+            .unwrap();
+    for l in textured_point_lights(Arc::new(img)) {
+        let mut rng = Pcg32::new(6, 6);
+        let n = 400_000;
+        let mut sum = 0.0f64;
+        for _ in 0..n {
+            let d = crate::math::warp::square_to_uniform_sphere(rng.next_vec2());
+            // a point at distance 2 along d
+            if let Some(s) = l.sample_li(&[], d * 2.0, rng.next_vec2(), 0) {
+                sum += (s.radiance.r * s.dist * s.dist) as f64 * 4.0 * std::f64::consts::PI / n as f64;
+            }
+        }
+        let p = l.power(&[]).r as f64;
+        assert!((sum / p - 1.0).abs() < 0.02, "{}: ∫ I dω = {sum}, power {p}", l.kind_name());
+    }
 }

@@ -131,11 +131,11 @@ impl CausticTargets {
             }
             Emitter::Spot(l) => {
                 let (d, pdf) = self.sample_direction(l.position, u_cone, u_dir)?;
-                let f = l.falloff(l.frame.z.dot(d));
-                Some((pdf > 0.0 && f > 0.0).then(|| EmissionSample {
+                let f = l.intensity_factor(l.frame.to_local(d));
+                Some((pdf > 0.0 && !f.is_black()).then(|| EmissionSample {
                     ray: Ray::new(l.position, d),
                     n: Vec3::ZERO,
-                    weight: l.intensity * (f / pdf),
+                    weight: l.intensity * f / pdf,
                 }))
             }
             _ => None,

@@ -1,4 +1,5 @@
-//! Emitter plugins: `area`, `point`, `spot`, `directional`, `constant`, `envmap`.
+//! Emitter plugins: `area`, `point`, `spot` (with Mitsuba 3's `texture`), `projector`,
+//! `directional`, `constant`, `envmap`.
 
 use super::{Builder, textures};
 use crate::light::*;
@@ -9,7 +10,7 @@ use crate::scene::props::Props;
 use crate::scene::spectrum::SpectrumUse;
 use crate::texture::{FilterType, WrapMode};
 
-pub(super) const SUPPORTED: &str = "area, point, spot, directional, constant, envmap";
+pub(super) const SUPPORTED: &str = "area, point, spot, projector, directional, constant, envmap";
 
 /// Builds an emitter and the medium around it (lights not on a shape may name one); `shape`
 /// is the shape an area emitter is attached to. `None` only under `--lenient` for an
@@ -64,13 +65,46 @@ pub(super) fn build_emitter<'n>(
                     "the spot light's to_world has no direction",
                 ));
             }
-            Emitter::Spot(SpotLight::new(
-                to_world.translation(),
-                Frame::from_z(axis),
-                intensity,
-                cutoff.to_radians(),
-                beam.to_radians(),
-            ))
+            // the frame follows to_world's x and y: a texture is laid out along them
+            let frame = Frame::from_normal_tangent(axis, to_world.vector(Vec3::X));
+            let light =
+                SpotLight::new(to_world.translation(), frame, intensity, cutoff.to_radians(), beam.to_radians());
+            match children.take_slot("texture") {
+                Some(c) => {
+                    let t = child_texture(b, c, "texture")?;
+                    if t.constant().is_some() {
+                        b.warn(
+                            Some(c.loc),
+                            "a constant spot 'texture' changes nothing (as in Mitsuba): use 'intensity'",
+                        );
+                    }
+                    Emitter::Spot(light.with_texture(t))
+                }
+                None => Emitter::Spot(light),
+            }
+        }
+        "projector" => {
+            let irradiance = match children.take_slot("irradiance") {
+                Some(c) => child_texture(b, c, "irradiance")?,
+                None => crate::texture::Texture::Constant(p.color("irradiance", Rgb::WHITE, em)?),
+            };
+            let scale = p.float_checked("scale", 1.0, "non-negative", |s| s >= 0.0 && s.is_finite())?;
+            let to_world = p.transform("to_world")?;
+            let axis = to_world.vector(Vec3::Z).normalize_or_zero();
+            if axis == Vec3::ZERO {
+                return Err(SceneError::at(
+                    ErrorKind::InvalidValue,
+                    &o.loc,
+                    "the projector's to_world has no direction",
+                ));
+            }
+            let aspect = match &irradiance {
+                crate::texture::Texture::Bitmap { image, .. } => image.width as f32 / image.height as f32,
+                _ => 1.0,
+            };
+            let x_fov = projector_x_fov(&p, o, aspect)?;
+            let frame = Frame::from_normal_tangent(axis, to_world.vector(Vec3::X));
+            Emitter::Projector(ProjectorLight::new(to_world.translation(), frame, irradiance, scale, x_fov, aspect))
         }
         "directional" => {
             let irradiance = p.color("irradiance", Rgb::WHITE, em)?;
@@ -119,4 +153,54 @@ pub(super) fn build_emitter<'n>(
     b.finish_children(&children)?;
     b.finish_props(&p)?;
     Ok(Some((e, medium)))
+}
+
+/// A texture given as a named child (`<texture name="…">` or a `<ref>` to one).
+fn child_texture<'n>(b: &mut Builder<'n>, c: super::Child<'n>, name: &str) -> SceneResult<crate::texture::Texture> {
+    if c.node.class != crate::scene::nodes::ObjectClass::Texture {
+        return Err(SceneError::at(
+            ErrorKind::InvalidValue,
+            c.loc,
+            format!("'{name}' must be a <texture>, not a <{}>", c.node.class.tag()),
+        ));
+    }
+    b.texture_value(c.node)
+}
+
+/// The projector's horizontal field of view in radians, from `fov` along `fov_axis` or, as
+/// Mitsuba 3's cameras, `focal_length` (default 50 mm) across the diagonal; `aspect` is the
+/// texture's width over height.
+fn projector_x_fov(p: &Props, o: &ObjectNode, aspect: f32) -> SceneResult<f32> {
+    let (fov, loc, axis) = match p.float_opt("fov")? {
+        Some((f, loc)) => {
+            let axis = p.choice("fov_axis", "x", &["x", "y", "diagonal", "smaller", "larger"])?;
+            (f, loc.clone(), axis)
+        }
+        None => {
+            let (text, loc) = match p.string_opt("focal_length")? {
+                Some((s, loc)) => (s, loc.clone()),
+                None => ("50mm", o.loc.clone()),
+            };
+            let fov = super::sensor::diagonal_fov_from_focal_length(text).ok_or_else(|| {
+                SceneError::at(ErrorKind::InvalidValue, &loc, format!("'{text}' is not a focal length like \"50mm\""))
+            })?;
+            (fov, loc, "diagonal")
+        }
+    };
+    if !(fov > 0.0 && fov < 180.0) {
+        return Err(SceneError::at(
+            ErrorKind::InvalidValue,
+            &loc,
+            format!("the field of view must be between 0 and 180 degrees, but is {fov}"),
+        ));
+    }
+    let t = (0.5 * fov.to_radians()).tan();
+    let tan_x = match axis {
+        "y" => t * aspect,
+        "diagonal" => t * aspect / (1.0 + aspect * aspect).sqrt(),
+        "smaller" if aspect > 1.0 => t * aspect,
+        "larger" if aspect < 1.0 => t * aspect,
+        _ => t,
+    };
+    Ok(2.0 * tan_x.atan())
 }

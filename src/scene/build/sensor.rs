@@ -129,7 +129,7 @@ fn build_sampler(b: &mut Builder, o: &ObjectNode) -> SceneResult<(SamplerKind, u
 
 /// The diagonal field of view of a focal length like "50mm" in 35 mm-film terms, as Mitsuba 3
 /// defines it: measured across the diagonal of a 36 × 24 mm frame.
-fn diagonal_fov_from_focal_length(s: &str) -> Option<f32> {
+pub(super) fn diagonal_fov_from_focal_length(s: &str) -> Option<f32> {
     let mm: f32 = s.trim().trim_end_matches("mm").trim().parse().ok()?;
     let diagonal = (36.0f32 * 36.0 + 24.0 * 24.0).sqrt();
     (mm > 0.0 && mm.is_finite()).then(|| (2.0 * (diagonal / (2.0 * mm)).atan()).to_degrees())
