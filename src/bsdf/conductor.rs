@@ -10,6 +10,24 @@ pub struct Conductor {
     pub eta: Rgb,
     pub k: Rgb,
     pub specular_reflectance: Texture,
+    /// `eta` and `k` from textures (Mitsuba's textured forms; `eta`, `k` above are unused).
+    pub ior_texture: Option<Box<IorTexture>>,
+}
+
+/// A conductor's complex index of refraction looked up per point.
+#[derive(Clone, Debug)]
+pub struct IorTexture {
+    pub eta: Texture,
+    pub k: Texture,
+}
+
+/// `(eta, k)` at `uv`. Cost: two texture lookups when textured.
+#[inline]
+fn ior_at(eta: Rgb, k: Rgb, t: &Option<Box<IorTexture>>, uv: Vec2) -> (Rgb, Rgb) {
+    match t {
+        None => (eta, k),
+        Some(t) => (t.eta.eval(uv), t.k.eval(uv)),
+    }
 }
 
 impl Conductor {
@@ -17,7 +35,8 @@ impl Conductor {
         if wi.z <= 0.0 {
             return None;
         }
-        let weight = self.specular_reflectance.eval(uv) * fresnel_conductor(wi.z, self.eta, self.k);
+        let (eta, k) = ior_at(self.eta, self.k, &self.ior_texture, uv);
+        let weight = self.specular_reflectance.eval(uv) * fresnel_conductor(wi.z, eta, k);
         Some(BsdfSample { wo: reflect_local(wi), weight, pdf: 1.0, eta: 1.0, delta: true })
     }
 
@@ -42,6 +61,8 @@ pub struct RoughConductor {
     /// The distribution (with textured roughness: its α are the textures' means).
     pub distribution: Microfacet,
     pub specular_reflectance: Texture,
+    /// `eta` and `k` from textures (`eta`, `k` above are then unused).
+    pub ior_texture: Option<Box<IorTexture>>,
     /// Roughness from textures (Mitsuba's textured `alpha`, `alpha_u`, `alpha_v`).
     pub alpha_texture: Option<Box<AlphaTexture>>,
 }
@@ -69,7 +90,8 @@ impl RoughConductor {
         if wo.z <= 0.0 {
             return None;
         }
-        let f = fresnel_conductor(wi.dot(m), self.eta, self.k);
+        let (eta, k) = ior_at(self.eta, self.k, &self.ior_texture, uv);
+        let f = fresnel_conductor(wi.dot(m), eta, k);
         let normal_weight = if d.sample_visible { d.g1(wo, m) } else { d.g(wi, wo, m) * wi.dot(m) / (wi.z * m.z) };
         let weight = self.specular_reflectance.eval(uv) * f * normal_weight;
         let pdf = pdf_m / (4.0 * wo.dot(m));
@@ -87,7 +109,8 @@ impl RoughConductor {
         let dist = self.dist(uv);
         let d = dist.d(m);
         let g = dist.g(wi, wo, m);
-        let f = fresnel_conductor(wi.dot(m), self.eta, self.k);
+        let (eta, k) = ior_at(self.eta, self.k, &self.ior_texture, uv);
+        let f = fresnel_conductor(wi.dot(m), eta, k);
         self.specular_reflectance.eval(uv) * f * (d * g / (4.0 * wi.z))
     }
 

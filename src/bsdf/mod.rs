@@ -16,7 +16,7 @@ mod parts;
 mod plastic;
 
 pub use adapters::{Blend, Mask, NormalMap};
-pub use conductor::{Conductor, RoughConductor};
+pub use conductor::{Conductor, IorTexture, RoughConductor};
 pub use dielectric::{Dielectric, RoughDielectric, ThinDielectric};
 pub use diffuse::Diffuse;
 pub use microfacet::{AlphaTexture, Microfacet, MicrofacetType};

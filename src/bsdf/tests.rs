@@ -36,6 +36,7 @@ fn smooth_bsdfs() -> Vec<(&'static str, Bsdf)> {
             v.push((
                 name,
                 Bsdf::RoughConductor(RoughConductor {
+                    ior_texture: None,
                     eta: gold_eta,
                     k: gold_k,
                     distribution: d,
@@ -63,6 +64,7 @@ fn smooth_bsdfs() -> Vec<(&'static str, Bsdf)> {
         v.push((
             name,
             Bsdf::RoughConductor(RoughConductor {
+                ior_texture: None,
                 eta: gold_eta,
                 k: gold_k,
                 distribution: d,
@@ -179,7 +181,7 @@ fn white_furnace() {
             specular_reflectance: white(),
             specular_transmittance: white(),
         }),
-        Bsdf::Conductor(Conductor { eta: Rgb::BLACK, k: Rgb::WHITE, specular_reflectance: white() }),
+        Bsdf::Conductor(Conductor { ior_texture: None, eta: Rgb::BLACK, k: Rgb::WHITE, specular_reflectance: white() }),
     ];
     for b in &lossless {
         for wi in incident_directions() {
@@ -195,6 +197,7 @@ fn white_furnace() {
         for alpha in [0.05f32, 0.3, 0.8] {
             let d = rough(kind, alpha, alpha);
             let metal = Bsdf::RoughConductor(RoughConductor {
+                ior_texture: None,
                 eta: Rgb::BLACK,
                 k: Rgb::WHITE,
                 distribution: d,
@@ -359,6 +362,7 @@ fn caustic_weight_is_continuous_in_roughness() {
     assert!(prev < 0.03);
     let metal = |a: f32| {
         Bsdf::RoughConductor(RoughConductor {
+            ior_texture: None,
             eta: Rgb::BLACK,
             k: Rgb::WHITE,
             distribution: rough(MicrofacetType::Ggx, a, a),

@@ -21,6 +21,7 @@ fn rough_plastic() -> Bsdf {
 
 fn rough_metal(a: f32, b: f32) -> Bsdf {
     Bsdf::RoughConductor(RoughConductor {
+        ior_texture: None,
         eta: Rgb::new(0.2, 0.4, 1.4),
         k: Rgb::new(4.0, 2.4, 1.6),
         distribution: Microfacet::new(MicrofacetType::Beckmann, a, b, true),
@@ -113,7 +114,12 @@ fn albedo(bsdf: &Bsdf, wi: Vec3) -> Rgb {
 #[test]
 fn wrappers_in_the_white_furnace() {
     let white = || Bsdf::Diffuse(Diffuse { reflectance: grey(1.0) });
-    let mirror = Bsdf::Conductor(Conductor { eta: Rgb::BLACK, k: Rgb::WHITE, specular_reflectance: grey(1.0) });
+    let mirror = Bsdf::Conductor(Conductor {
+        ior_texture: None,
+        eta: Rgb::BLACK,
+        k: Rgb::WHITE,
+        specular_reflectance: grey(1.0),
+    });
     let blend = Bsdf::Blend(Blend { weight: grey(0.3), bsdfs: Box::new([white(), mirror]) });
     let mask = Bsdf::Mask(Mask { opacity: grey(0.2), nested: Box::new(white()) });
     for wi in [Vec3::Z, Vec3::new(0.5, 0.2, 0.7).normalize(), Vec3::new(-0.8, 0.3, 0.25).normalize()] {

@@ -146,6 +146,34 @@ fn conductor_ior(b: &mut Builder, p: &Props) -> SceneResult<(Rgb, Rgb)> {
     }
 }
 
+/// [`conductor_ior`] where `eta` or `k` may be a `<texture>` (Mitsuba 3 accepts both as
+/// textures): the pair goes into an [`IorTexture`] (a constant for the one given as a value).
+fn conductor_ior_textured<'n>(
+    b: &mut Builder<'n>,
+    p: &Props,
+    children: &Children<'n>,
+) -> SceneResult<(Rgb, Rgb, Option<Box<IorTexture>>)> {
+    let slot = |n: &str| children.peek_slot(n).is_some();
+    if !(slot("eta") || slot("k")) {
+        let (eta, k) = conductor_ior(b, p)?;
+        return Ok((eta, k, None));
+    }
+    if !((p.has("eta") || slot("eta")) && (p.has("k") || slot("k"))) {
+        return Err(SceneError::at(
+            ErrorKind::InvalidValue,
+            p.loc(),
+            "a conductor needs both 'eta' and 'k' (or neither)",
+        ));
+    }
+    if let Some((_, loc)) = p.string_opt("material")? {
+        b.warn(Some(loc), "'material' is ignored because 'eta' and 'k' are given");
+    }
+    let un = SpectrumUse::Unbounded;
+    let eta = textures::texture_param(b, p, children, "eta", Rgb::BLACK, un)?;
+    let k = textures::texture_param(b, p, children, "k", Rgb::WHITE, un)?;
+    Ok((eta.mean(), k.mean(), Some(Box::new(IorTexture { eta, k }))))
+}
+
 pub(super) fn build_bsdf<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneResult<Bsdf> {
     let p = Props::new(o);
     let children = b.children(o)?;
@@ -179,14 +207,21 @@ pub(super) fn build_bsdf<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRes
             }
         }
         "conductor" | "roughconductor" => {
-            let (eta, k) = conductor_ior(b, &p)?;
+            let (eta, k, ior_texture) = conductor_ior_textured(b, &p, &children)?;
             let specular_reflectance =
                 textures::texture_param(b, &p, &children, "specular_reflectance", Rgb::WHITE, refl)?;
             if o.plugin == "conductor" {
-                Bsdf::Conductor(Conductor { eta, k, specular_reflectance })
+                Bsdf::Conductor(Conductor { eta, k, specular_reflectance, ior_texture })
             } else {
                 let (distribution, alpha_texture) = textured_distribution(b, &p, &children, "beckmann")?;
-                Bsdf::RoughConductor(RoughConductor { eta, k, distribution, specular_reflectance, alpha_texture })
+                Bsdf::RoughConductor(RoughConductor {
+                    eta,
+                    k,
+                    distribution,
+                    specular_reflectance,
+                    ior_texture,
+                    alpha_texture,
+                })
             }
         }
         "plastic" | "roughplastic" => {

@@ -1,6 +1,7 @@
 <scene version="3.0.0">
     <!-- textured roughness: a bitmap alpha on rough aluminium, checkerboard alpha_u with a
-         constant alpha_v (anisotropic) on rough copper, a checkerboard alpha on rough glass -->
+         constant alpha_v (anisotropic) on rough copper, a checkerboard alpha on rough glass;
+         a textured eta with a constant k on a rough metal card -->
     <integrator type="path"><integer name="max_depth" value="8"/></integrator>
     <sensor type="perspective">
         <float name="fov" value="45"/>
@@ -26,6 +27,12 @@
     <shape type="sphere"><point name="center" x="1.3" y="0.55" z="0.0"/><float name="radius" value="0.5"/>
         <bsdf type="roughdielectric"><texture name="alpha" type="checkerboard"><float name="color0" value="0.3"/><float name="color1" value="0.02"/>
                 <transform name="to_uv"><scale x="4" y="2"/></transform></texture></bsdf></shape>
+    <shape type="rectangle">
+        <transform name="to_world"><scale x="0.6" y="0.4"/><translate x="0.9" y="1.7" z="-1.2"/></transform>
+        <bsdf type="roughconductor"><float name="alpha" value="0.2"/><rgb name="k" value="3.0, 2.5, 2.0"/>
+            <texture name="eta" type="checkerboard"><rgb name="color0" value="0.2, 0.4, 0.9"/><rgb name="color1" value="0.9, 0.6, 0.3"/>
+                <transform name="to_uv"><scale x="3" y="2"/></transform></texture>
+        </bsdf></shape>
     <shape type="sphere"><point name="center" x="0.5" y="3.0" z="1.5"/><float name="radius" value="0.3"/>
         <emitter type="area"><rgb name="radiance" value="30"/></emitter></shape>
 </scene>
