@@ -36,10 +36,12 @@ fn smooth_bsdfs() -> Vec<(&'static str, Bsdf)> {
             v.push((
                 name,
                 Bsdf::RoughConductor(RoughConductor {
+                    ior_texture: None,
                     eta: gold_eta,
                     k: gold_k,
                     distribution: d,
                     specular_reflectance: white(),
+                    alpha_texture: None,
                 }),
             ));
             v.push((
@@ -49,6 +51,7 @@ fn smooth_bsdfs() -> Vec<(&'static str, Bsdf)> {
                     distribution: d,
                     specular_reflectance: white(),
                     specular_transmittance: white(),
+                    alpha_texture: None,
                 }),
             ));
             v.push((
@@ -61,10 +64,12 @@ fn smooth_bsdfs() -> Vec<(&'static str, Bsdf)> {
         v.push((
             name,
             Bsdf::RoughConductor(RoughConductor {
+                ior_texture: None,
                 eta: gold_eta,
                 k: gold_k,
                 distribution: d,
                 specular_reflectance: white(),
+                alpha_texture: None,
             }),
         ));
         v.push((
@@ -74,9 +79,18 @@ fn smooth_bsdfs() -> Vec<(&'static str, Bsdf)> {
                 distribution: d,
                 specular_reflectance: white(),
                 specular_transmittance: white(),
+                alpha_texture: None,
             }),
         ));
     }
+    v.extend(super::tests_wrappers::reciprocal_wrappers());
+    v
+}
+
+/// [`smooth_bsdfs`] and the non-reciprocal normal-mapped ones.
+fn all_smooth_bsdfs() -> Vec<(&'static str, Bsdf)> {
+    let mut v = smooth_bsdfs();
+    v.extend(super::tests_wrappers::normal_mapped());
     v
 }
 
@@ -93,7 +107,7 @@ fn incident_directions() -> [Vec3; 4] {
 fn bsdf_samplers_pass_chi2() {
     let uv = Vec2::ZERO;
     let mode = TransportMode::Radiance;
-    for (name, bsdf) in smooth_bsdfs() {
+    for (name, bsdf) in all_smooth_bsdfs() {
         for wi in incident_directions() {
             let mut rng = Pcg32::new(5, 77);
             let mut t = SphereChi2::new(
@@ -114,7 +128,7 @@ fn bsdf_samplers_pass_chi2() {
 fn sample_weights_match_eval_over_pdf() {
     let uv = Vec2::ZERO;
     for mode in [TransportMode::Radiance, TransportMode::Importance] {
-        for (name, bsdf) in smooth_bsdfs() {
+        for (name, bsdf) in all_smooth_bsdfs() {
             for wi in incident_directions() {
                 let mut rng = Pcg32::new(9, 1);
                 for _ in 0..2000 {
@@ -167,7 +181,7 @@ fn white_furnace() {
             specular_reflectance: white(),
             specular_transmittance: white(),
         }),
-        Bsdf::Conductor(Conductor { eta: Rgb::BLACK, k: Rgb::WHITE, specular_reflectance: white() }),
+        Bsdf::Conductor(Conductor { ior_texture: None, eta: Rgb::BLACK, k: Rgb::WHITE, specular_reflectance: white() }),
     ];
     for b in &lossless {
         for wi in incident_directions() {
@@ -183,16 +197,19 @@ fn white_furnace() {
         for alpha in [0.05f32, 0.3, 0.8] {
             let d = rough(kind, alpha, alpha);
             let metal = Bsdf::RoughConductor(RoughConductor {
+                ior_texture: None,
                 eta: Rgb::BLACK,
                 k: Rgb::WHITE,
                 distribution: d,
                 specular_reflectance: white(),
+                alpha_texture: None,
             });
             let glass = Bsdf::RoughDielectric(RoughDielectric {
                 eta: 1.5,
                 distribution: d,
                 specular_reflectance: white(),
                 specular_transmittance: white(),
+                alpha_texture: None,
             });
             for b in [metal, glass] {
                 for wi in incident_directions() {
@@ -285,7 +302,7 @@ fn twosided_mirrors_the_back() {
 fn parts_add_up_and_sample_themselves() {
     let uv = Vec2::ZERO;
     let mode = TransportMode::Radiance;
-    for (name, bsdf) in smooth_bsdfs() {
+    for (name, bsdf) in all_smooth_bsdfs() {
         for wi in incident_directions() {
             let mut rng = Pcg32::new(4, 4);
             for _ in 0..500 {
@@ -345,10 +362,12 @@ fn caustic_weight_is_continuous_in_roughness() {
     assert!(prev < 0.03);
     let metal = |a: f32| {
         Bsdf::RoughConductor(RoughConductor {
+            ior_texture: None,
             eta: Rgb::BLACK,
             k: Rgb::WHITE,
             distribution: rough(MicrofacetType::Ggx, a, a),
             specular_reflectance: white(),
+            alpha_texture: None,
         })
     };
     assert!((metal(0.1).rest_caustic_weight(Vec3::Z) - metal(0.11).rest_caustic_weight(Vec3::Z)).abs() < 0.1);

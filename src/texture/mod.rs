@@ -13,8 +13,20 @@ use crate::math::{Mat3, Rgb, Vec2, Vec3};
 #[derive(Clone, Debug)]
 pub enum Texture {
     Constant(Rgb),
-    Bitmap { image: Arc<Bitmap>, to_uv: Mat3 },
-    Checkerboard { color0: Rgb, color1: Rgb, to_uv: Mat3 },
+    Bitmap {
+        image: Arc<Bitmap>,
+        to_uv: Mat3,
+    },
+    Checkerboard {
+        color0: Rgb,
+        color1: Rgb,
+        to_uv: Mat3,
+    },
+    /// Another texture times a factor (Mitsuba 0.6's area-emitter `scale` on a texture).
+    Scaled {
+        texture: Box<Texture>,
+        scale: f32,
+    },
 }
 
 impl Texture {
@@ -31,6 +43,37 @@ impl Texture {
                 let fy = p.y - p.y.floor();
                 if (fx > 0.5) == (fy > 0.5) { *color0 } else { *color1 }
             }
+            Texture::Scaled { texture, scale } => texture.eval(uv) * *scale,
+        }
+    }
+
+    /// The texture as a scalar (Mitsuba's `eval_1`, used by `mask` opacities and `blendbsdf`
+    /// weights): the luminance of [`Texture::eval`], except that a checkerboard's scalar lookup
+    /// gives `color0` where the colour lookup gives `color1` and back, as Mitsuba 3's does.
+    /// Cost: one lookup.
+    #[inline]
+    pub fn eval_1(&self, uv: Vec2) -> f32 {
+        match self {
+            Texture::Checkerboard { color0, color1, to_uv } => {
+                let p = apply(to_uv, uv);
+                let fx = p.x - p.x.floor();
+                let fy = p.y - p.y.floor();
+                if (fx > 0.5) != (fy > 0.5) { color0.luminance() } else { color1.luminance() }
+            }
+            Texture::Scaled { texture, scale } => texture.eval_1(uv) * *scale,
+            t => t.eval(uv).luminance(),
+        }
+    }
+
+    /// This texture times `scale` (folded into constants and checkerboards).
+    pub fn scaled(self, scale: f32) -> Texture {
+        match self {
+            Texture::Constant(c) => Texture::Constant(c * scale),
+            Texture::Checkerboard { color0, color1, to_uv } => {
+                Texture::Checkerboard { color0: color0 * scale, color1: color1 * scale, to_uv }
+            }
+            Texture::Scaled { texture, scale: s } => Texture::Scaled { texture, scale: s * scale },
+            t => Texture::Scaled { texture: Box::new(t), scale },
         }
     }
 
@@ -40,6 +83,7 @@ impl Texture {
             Texture::Constant(c) => *c,
             Texture::Bitmap { image, .. } => image.mean(),
             Texture::Checkerboard { color0, color1, .. } => (*color0 + *color1) * 0.5,
+            Texture::Scaled { texture, scale } => texture.mean() * *scale,
         }
     }
 
@@ -49,6 +93,7 @@ impl Texture {
             Texture::Constant(c) => c.max_channel(),
             Texture::Bitmap { image, .. } => image.max_value(),
             Texture::Checkerboard { color0, color1, .. } => color0.max_channel().max(color1.max_channel()),
+            Texture::Scaled { texture, scale } => texture.max_value() * *scale,
         }
     }
 
