@@ -16,8 +16,8 @@
 //! dimensions: `N' = N + αM`, `R' = R·(N'/(N+M))^⅓`, `τ' = (τ + Φ)·(R'/R)³`, radiance
 //! `τ/(iterations · 4/3 π R³)` (progressive volumetric photon mapping). A path's first
 //! segment through a *homogeneous* medium is taken whole instead, without the choice between
-//! scattering and passing: single scattering by one light sample at a distance drawn by
-//! transmittance, the rest by the beam radiance estimate (Jarosz et al. 2008: the photons
+//! scattering and passing: single scattering by light samples along it (see
+//! `camera::single_scattering`), the rest by the beam radiance estimate (Jarosz et al. 2008: the photons
 //! within the pixel's beam radius of the segment, each times the transmittance to it, over
 //! `π R_b²`, `R_b` shrinking by the surface rule), and the path goes on to the surface behind
 //! with the segment's exact transmittance. Shadow rays are attenuated exactly in homogeneous
