@@ -214,15 +214,7 @@ fn photon_mappers_agree_with_volpath_in_a_ball_of_fog() {
     ] {
         let session = load(&scene(integrator)).unwrap();
         let img = caustica::compare::block_average(&render_scene(&session, 48, 2, None)[0], 6);
-        let (mut sum_a, mut sum_b) = (0.0f64, 0.0f64);
-        for (i, (a, b)) in img.pixels.iter().zip(&reference.pixels).enumerate() {
-            let (a, b) = (a.mean() as f64, b.mean() as f64);
-            sum_a += a;
-            sum_b += b;
-            assert!((a - b).abs() < 0.1 * b + 0.01, "{integrator}: block {i}: {a} vs volpath {b}");
-        }
-        let ratio = sum_a / sum_b;
-        assert!((ratio - 1.0).abs() < 0.03, "{integrator}: image mean {ratio} of volpath's");
+        assert_like_volpath(integrator, &img, &reference, 0.1);
     }
 }
 
@@ -261,13 +253,24 @@ fn photon_mapper_handles_a_light_inside_a_thin_bubble_of_fog() {
     let reference = caustica::compare::block_average(&reference[0], 6);
     let pm = r#"<integrator type="photonmapper"><integer name="max_depth" value="4"/><integer name="photons_per_pass" value="40000"/></integrator>"#;
     let img = caustica::compare::block_average(&render_scene(&load(&scene(pm)).unwrap(), 48, 2, None)[0], 6);
+    assert_like_volpath(pm, &img, &reference, 0.12);
+}
+
+/// Block averages `img` of a photon mapper against volpath's `reference`: each block within
+/// `block_rel` (plus 0.01 absolute), the image mean within 3 %.
+fn assert_like_volpath(
+    what: &str,
+    img: &caustica::image_io::Image,
+    reference: &caustica::image_io::Image,
+    block_rel: f64,
+) {
     let (mut sum_a, mut sum_b) = (0.0f64, 0.0f64);
     for (i, (a, b)) in img.pixels.iter().zip(&reference.pixels).enumerate() {
         let (a, b) = (a.mean() as f64, b.mean() as f64);
         sum_a += a;
         sum_b += b;
-        assert!((a - b).abs() < 0.12 * b + 0.01, "block {i}: {a} vs volpath {b}");
+        assert!((a - b).abs() < block_rel * b + 0.01, "{what}: block {i}: {a} vs volpath {b}");
     }
     let ratio = sum_a / sum_b;
-    assert!((ratio - 1.0).abs() < 0.03, "image mean {ratio} of volpath's");
+    assert!((ratio - 1.0).abs() < 0.03, "{what}: image mean {ratio} of volpath's");
 }

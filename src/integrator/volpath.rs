@@ -19,6 +19,7 @@ use super::driver::{PixelEstimator, SampleContext};
 use super::media::{ShadowRays, medium, next_medium, shadow_transmittance};
 use crate::bsdf::TransportMode;
 use crate::geometry::SurfaceInteraction;
+use crate::light::LightSample;
 use crate::math::{Ray, Rgb, Vec3, offset_ray_origin};
 use crate::medium::tracking::ShadowWeights;
 use crate::medium::tracking::sample_t_maj;
@@ -284,17 +285,10 @@ impl VolPathTracer {
         let shadow = if ls.dist.is_finite() { si.spawn_ray_to(ls.p) } else { si.spawn_ray(ls.wi) };
         let from = next_medium(scene, si, ls.wi, medium_id);
         ctx.rays += 1;
-        let Some(ShadowWeights { t_ray, mut r_u, mut r_l }) =
-            shadow_transmittance(scene, shadow, from, ctx.sampler, hero, ShadowRays::VolPath)
-        else {
+        let Some(w) = shadow_transmittance(scene, shadow, from, ctx.sampler, hero, ShadowRays::VolPath) else {
             return Rgb::BLACK;
         };
-        r_l *= r_p * (pmf * ls.pdf);
-        if ls.delta {
-            return f * t_ray * ls.radiance / avg(r_l);
-        }
-        r_u *= r_p * bsdf.pdf(si.uv, wi, wo);
-        f * t_ray * ls.radiance / avg(r_l + r_u)
+        f * weighted_light(w, r_p, &ls, pmf, || bsdf.pdf(si.uv, wi, wo))
     }
 
     /// Light sampled from a scattering point in a medium, weighted against phase sampling.
@@ -318,21 +312,28 @@ impl VolPathTracer {
         if !(f > 0.0) {
             return Rgb::BLACK;
         }
-        let shadow =
-            if ls.dist.is_finite() { Ray::bounded(p, ls.wi, 0.0, ls.dist * (1.0 - 1e-4)) } else { Ray::new(p, ls.wi) };
+        let shadow = ls.shadow_ray_from(p);
         ctx.rays += 1;
-        let Some(ShadowWeights { t_ray, mut r_u, mut r_l }) =
-            shadow_transmittance(scene, shadow, medium_id, ctx.sampler, hero, ShadowRays::VolPath)
-        else {
+        let Some(w) = shadow_transmittance(scene, shadow, medium_id, ctx.sampler, hero, ShadowRays::VolPath) else {
             return Rgb::BLACK;
         };
-        r_l *= r_p * (pmf * ls.pdf);
-        if ls.delta {
-            return t_ray * ls.radiance * f / avg(r_l);
-        }
-        r_u *= r_p * f;
-        t_ray * ls.radiance * f / avg(r_l + r_u)
+        weighted_light(w, r_p, &ls, pmf, || f) * f
     }
+}
+
+/// The attenuated emission of light sample `ls` (emitter chosen with `pmf`) over the
+/// spectral-MIS sum of both strategies' path densities: `r_p` is the path's `r_u` before the
+/// vertex, `w` the shadow ray's weights, `scatter_pdf` the BSDF's or phase function's density
+/// of the light's direction (not needed for delta lights). Multiply by the BSDF or phase value.
+#[inline]
+fn weighted_light(w: ShadowWeights, r_p: Rgb, ls: &LightSample, pmf: f32, scatter_pdf: impl FnOnce() -> f32) -> Rgb {
+    let ShadowWeights { t_ray, mut r_u, mut r_l } = w;
+    r_l *= r_p * (pmf * ls.pdf);
+    if ls.delta {
+        return t_ray * ls.radiance / avg(r_l);
+    }
+    r_u *= r_p * scatter_pdf();
+    t_ray * ls.radiance / avg(r_l + r_u)
 }
 
 /// What happened during a free flight.

@@ -34,6 +34,19 @@ pub struct LightSample {
     pub delta: bool,
 }
 
+impl LightSample {
+    /// The shadow ray from `p` (a point in a medium, which needs no offset from a surface)
+    /// towards the sample, stopping just short of the light.
+    #[inline]
+    pub fn shadow_ray_from(&self, p: Vec3) -> Ray {
+        if self.dist.is_finite() {
+            Ray::bounded(p, self.wi, 0.0, self.dist * (1.0 - 1e-4))
+        } else {
+            Ray::new(p, self.wi)
+        }
+    }
+}
+
 /// An emitted photon (or light path start).
 #[derive(Clone, Copy, Debug)]
 pub struct EmissionSample {

@@ -104,7 +104,7 @@ impl Photon {
 
 /// Three dither offsets in [0, 1) from a hash of the position (deterministic, and uncorrelated
 /// between photons).
-fn dither_of(pos: Vec3) -> [f32; 3] {
+pub(super) fn dither_of(pos: Vec3) -> [f32; 3] {
     let h = crate::sampler::hash_words(&[
         pos.x.to_bits() as u64 | ((pos.y.to_bits() as u64) << 32),
         pos.z.to_bits() as u64,

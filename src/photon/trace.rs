@@ -382,6 +382,8 @@ fn trace_one(
             continue;
         }
         let wi = si.wi_local();
+        // a thin sheet's sample, drawn first to see whether it goes straight through
+        let mut sheet_sample = None;
         if s.sheets_are_null && bsdf.has_null_component() {
             let Some(bs) = bsdf.sample(si.uv, wi, sampler.next_1d(), sampler.next_2d(), TransportMode::Importance)
             else {
@@ -397,18 +399,8 @@ fn trace_one(
                 ray = si.spawn_ray(ray.d);
                 continue;
             }
-            if depth == max_segments {
-                return;
-            }
-            let Some(next) = path.continue_with(&si, bs, sampler, TransportMode::Importance, Roulette::Albedo) else {
-                return;
-            };
-            chain *= bsdf.rest_caustic_weight(wi);
-            bounced = true;
-            medium_id = next_medium(scene, &si, next.ray.d, medium_id);
-            ray = next.ray;
-            depth += 1;
-            continue;
+            // a reflection: an ordinary bounce off the sheet (no diffuse part), below
+            sheet_sample = Some(bs);
         }
         let has_diffuse = bsdf.has_part(Part::Diffuse);
         if has_diffuse {
@@ -442,19 +434,25 @@ fn trace_one(
             return;
         }
         // follow one part: the rest with the BSDF's own probability of sampling it
-        let p_rest = if !has_diffuse { 1.0 } else { bsdf.rest_probability(si.uv, wi) };
-        let u_part = if has_diffuse && p_rest > 0.0 && p_rest < 1.0 { sampler.next_1d() } else { 0.5 };
-        let (part, p) = if p_rest >= 1.0 || (p_rest > 0.0 && u_part < p_rest) {
-            (Part::Rest, p_rest)
-        } else {
-            (Part::Diffuse, 1.0 - p_rest)
+        let (part, bs) = match sheet_sample {
+            Some(bs) => (Part::Rest, bs),
+            None => {
+                let p_rest = if !has_diffuse { 1.0 } else { bsdf.rest_probability(si.uv, wi) };
+                let u_part = if has_diffuse && p_rest > 0.0 && p_rest < 1.0 { sampler.next_1d() } else { 0.5 };
+                let (part, p) = if p_rest >= 1.0 || (p_rest > 0.0 && u_part < p_rest) {
+                    (Part::Rest, p_rest)
+                } else {
+                    (Part::Diffuse, 1.0 - p_rest)
+                };
+                let Some(mut bs) =
+                    bsdf.sample_part(part, si.uv, wi, sampler.next_1d(), sampler.next_2d(), TransportMode::Importance)
+                else {
+                    return;
+                };
+                bs.weight /= p;
+                (part, bs)
+            }
         };
-        let Some(mut bs) =
-            bsdf.sample_part(part, si.uv, wi, sampler.next_1d(), sampler.next_2d(), TransportMode::Importance)
-        else {
-            return;
-        };
-        bs.weight /= p;
         let Some(next) = path.continue_with(&si, bs, sampler, TransportMode::Importance, Roulette::Albedo) else {
             return;
         };

@@ -15,7 +15,7 @@
 //! Cost: building is O(n log n); a lookup is O(log n + photons found).
 
 use super::kdtree::KdTree;
-use super::record::{oct_decode, oct_encode, rgbe_decode, rgbe_encode_dithered};
+use super::record::{dither_of, oct_decode, oct_encode, rgbe_decode, rgbe_encode_dithered};
 use crate::math::{Rgb, Vec3};
 use crate::medium::PhaseFunction;
 
@@ -33,16 +33,7 @@ impl VolumePhoton {
     /// along its path), with `power`.
     pub fn new(pos: Vec3, power: Rgb, wi: Vec3) -> VolumePhoton {
         let (dx, dy) = oct_encode(wi, 8);
-        let h = crate::sampler::hash_words(&[
-            pos.x.to_bits() as u64 | ((pos.y.to_bits() as u64) << 32),
-            pos.z.to_bits() as u64 ^ 0x5bd1_e995,
-        ]);
-        let dither = [
-            (h & 0xfffff) as f32 / 1_048_576.0,
-            ((h >> 20) & 0xfffff) as f32 / 1_048_576.0,
-            ((h >> 40) & 0xfffff) as f32 / 1_048_576.0,
-        ];
-        VolumePhoton { pos: pos.to_array(), power: rgbe_encode_dithered(power, dither), dir: (dx << 8) | dy }
+        VolumePhoton { pos: pos.to_array(), power: rgbe_encode_dithered(power, dither_of(pos)), dir: (dx << 8) | dy }
     }
 
     /// Position.

@@ -93,15 +93,13 @@ pub(super) fn camera_path(
                 let sbar = sigma_t.mean();
                 // an unbounded medium: the segment ends where the light left is negligible
                 let cut = if length.is_finite() { length } else { 30.0 / sbar };
-                let phase = *m.phase();
                 if limit.allows(path.depth + 2) {
+                    let beam = BeamPoint { o: ray.o, d, length: cut, sigma_t, beta: path.beta, phase: *m.phase() };
                     let ctx = MediumContext { medium: medium_id, sheets_are_null };
-                    let (ld, r) = single_scattering(scene, ray.o, d, cut, sigma_t, m, &phase, ctx, sampler);
+                    let (ld, r) = single_scattering(scene, &beam, m, ctx, sampler);
                     out.direct += path.beta * ld;
                     out.rays += r;
-                }
-                if limit.allows(path.depth + 2) {
-                    out.beam = Some(BeamPoint { o: ray.o, d, length: cut, sigma_t, beta: path.beta, phase });
+                    out.beam = Some(beam);
                 }
                 if !length.is_finite() {
                     return out;
@@ -163,6 +161,8 @@ pub(super) fn camera_path(
                 out.direct += path.beta * area.eval(&si) * emission_weight(scene, prev, ei, si.p, si.sh.z);
             }
         }
+        // a thin sheet's sample, drawn first to see whether it goes straight through
+        let mut sheet_sample = None;
         if sheets_are_null && bsdf.has_null_component() {
             let wi = si.wi_local();
             let Some(bs) = bsdf.sample(si.uv, wi, sampler.next_1d(), sampler.next_2d(), TransportMode::Radiance) else {
@@ -179,16 +179,8 @@ pub(super) fn camera_path(
                 ray = si.spawn_ray(ray.d);
                 continue;
             }
-            if !limit.allows(depth + 1) {
-                return out;
-            }
-            let Some(next) = path.continue_with(&si, bs, sampler, TransportMode::Radiance, roulette) else {
-                return out;
-            };
-            prev = Sampled::Specular;
-            medium_id = next_medium(scene, &si, next.ray.d, medium_id);
-            ray = next.ray;
-            continue;
+            // a reflection: an ordinary specular bounce, below
+            sheet_sample = Some(bs);
         }
         if !limit.allows(depth + 1) || depth > 1024 {
             return out;
@@ -233,9 +225,11 @@ pub(super) fn camera_path(
                 out.direct += path.beta * d;
                 out.rays += r;
             }
-            let Some(next) = path.scatter(&si, bsdf, sampler, TransportMode::Radiance, roulette) else {
-                return out;
+            let next = match sheet_sample {
+                Some(bs) => path.continue_with(&si, bs, sampler, TransportMode::Radiance, roulette),
+                None => path.scatter(&si, bsdf, sampler, TransportMode::Radiance, roulette),
             };
+            let Some(next) = next else { return out };
             prev =
                 if next.sample.delta || !smooth { Sampled::Specular } else { Sampled::smooth(si.p, next.sample.pdf) };
             next
@@ -250,21 +244,16 @@ pub(super) fn camera_path(
 /// dim but focused light, such as a spot, rarely and with a large weight).
 const EACH_EMITTER_UP_TO: usize = 16;
 
-/// Single scattering of direct light along the segment `o + t·d`, `t ∈ [0, length]`, of a
-/// homogeneous medium: per emitter (see [`EACH_EMITTER_UP_TO`]) one distance and one light
+/// Single scattering of direct light along a beam (the segment `o + t·d`, `t ∈ [0, length]`, of
+/// a homogeneous medium): per emitter (see [`EACH_EMITTER_UP_TO`]) one distance and one light
 /// sample. The distance comes from a one-sample mixture of transmittance sampling and
 /// equiangular sampling towards the emitter's centre (Kulla and Fajardo 2012), weighted by the
 /// mixture's density (the balance heuristic), so that a narrow beam near a small light is
 /// found as often as thin fog far from it. Returns the contribution and the rays traced.
-#[allow(clippy::too_many_arguments)]
 fn single_scattering(
     scene: &Scene,
-    o: Vec3,
-    d: Vec3,
-    length: f32,
-    sigma_t: Rgb,
+    beam: &BeamPoint,
     m: &crate::medium::Medium,
-    phase: &PhaseFunction,
     ctx: MediumContext,
     sampler: &mut Sampler,
 ) -> (Rgb, u64) {
@@ -272,31 +261,27 @@ fn single_scattering(
     if n <= EACH_EMITTER_UP_TO {
         let (mut l, mut rays) = (Rgb::BLACK, 0);
         for ei in 0..n {
-            let (c, r) = scatter_from(scene, ei, 1.0, o, d, length, sigma_t, m, phase, ctx, sampler);
+            let (c, r) = scatter_from(scene, ei, 1.0, beam, m, ctx, sampler);
             l += c;
             rays += r;
         }
         return (l, rays);
     }
     let Some((ei, pmf, _)) = scene.sample_emitter(sampler.next_1d()) else { return (Rgb::BLACK, 0) };
-    scatter_from(scene, ei, pmf, o, d, length, sigma_t, m, phase, ctx, sampler)
+    scatter_from(scene, ei, pmf, beam, m, ctx, sampler)
 }
 
 /// [`single_scattering`] of emitter `ei`, chosen with probability `pmf`.
-#[allow(clippy::too_many_arguments)]
 fn scatter_from(
     scene: &Scene,
     ei: usize,
     pmf: f32,
-    o: Vec3,
-    d: Vec3,
-    length: f32,
-    sigma_t: Rgb,
+    beam: &BeamPoint,
     m: &crate::medium::Medium,
-    phase: &PhaseFunction,
     ctx: MediumContext,
     sampler: &mut Sampler,
 ) -> (Rgb, u64) {
+    let BeamPoint { o, d, length, sigma_t, phase, .. } = *beam;
     let sbar = sigma_t.mean();
     let norm = 1.0 - (-sbar * length).exp();
     let pdf_tr = |t: f32| sbar * (-sbar * t).exp() / norm;
@@ -314,7 +299,7 @@ fn scatter_from(
         return (Rgb::BLACK, 0);
     }
     let p = o + d * t;
-    let (ld, r) = sample_emitter_in_medium(scene, ei, pmf, p, d, phase, ctx, sampler);
+    let (ld, r) = sample_emitter_in_medium(scene, ei, pmf, p, d, &phase, ctx, sampler);
     let sigma_s = m.properties(p).sigma_s;
     (exp_attenuation(sigma_t, t) * sigma_s * ld / pdf, r)
 }
