@@ -223,3 +223,49 @@ fn masks_pass_camera_rays_shadow_rays_and_photons_without_a_bounce() {
         }
     }
 }
+
+#[test]
+fn principled_parameters_and_bad_values() {
+    let b = bsdf_of(&with_bsdf(
+        r#"<bsdf type="principled"><rgb name="base_color" value="0.2, 0.8, 0.1"/><float name="specular" value="0.7"/>
+            <texture name="metallic" type="checkerboard"><float name="color0" value="0.7"/><float name="color1" value="0.1"/></texture>
+            <float name="clearcoat" value="0.5"/><float name="spec_trans" value="0.3"/></bsdf>"#,
+    ));
+    let Bsdf::Principled(p) = &b else { panic!("{b:?}") };
+    // Mitsuba: eta = 2 / (1 - sqrt(0.08 specular)) - 1
+    assert!((p.eta - (2.0 / (1.0 - (0.08f32 * 0.7).sqrt()) - 1.0)).abs() < 1e-5, "{}", p.eta);
+    assert!(matches!(p.metallic, caustica::texture::Texture::Checkerboard { .. }));
+    assert!(b.lobes().transmission && b.lobes().diffuse && b.lobes().glossy);
+    // defaults: specular 0.5; eta 1 with transmission is moved off 1, as Mitsuba does
+    let Bsdf::Principled(p) = bsdf_of(&with_bsdf(r#"<bsdf type="principled"/>"#)) else { panic!() };
+    assert!((p.eta - 1.5).abs() < 1e-5);
+    let Bsdf::Principled(p) = bsdf_of(&with_bsdf(
+        r#"<bsdf type="principled"><float name="eta" value="1"/><float name="spec_trans" value="1"/></bsdf>"#,
+    )) else {
+        panic!()
+    };
+    assert_eq!(p.eta, 1.001);
+    let b = bsdf_of(&with_bsdf(
+        r#"<bsdf type="principledthin"><float name="diff_trans" value="1.2"/><float name="eta" value="1.33"/></bsdf>"#,
+    ));
+    assert!(matches!(b, Bsdf::PrincipledThin(_)) && b.lobes().transmission);
+    for (bsdf, marker, msg) in [
+        (
+            r#"<bsdf type="principled"><float name="eta" value="1.5"/>
+                <float name="specular" value="0.5"/></bsdf>"#,
+            "name=\"specular\"",
+            "'eta' or 'specular', not both",
+        ),
+        (r#"<bsdf type="principled"><float name="eta" value="-1.5"/></bsdf>"#, "name=\"eta\"", "positive"),
+        (r#"<bsdf type="principled"><float name="specular" value="20"/></bsdf>"#, "name=\"specular\"", "12.5"),
+        (r#"<bsdf type="principledthin"><float name="eta" value="0"/></bsdf>"#, "name=\"eta\"", "positive"),
+        (r#"<bsdf type="principled"><float name="metalic" value="0.5"/></bsdf>"#, "metalic", "metalic"),
+        (
+            r#"<bsdf type="principled"><float name="clearcoat_sampling_rate" value="-1"/></bsdf>"#,
+            "clearcoat_sampling_rate",
+            "non-negative",
+        ),
+    ] {
+        fails_at(&with_bsdf(bsdf), marker, msg);
+    }
+}

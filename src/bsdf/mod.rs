@@ -14,6 +14,7 @@ pub mod fresnel;
 pub mod microfacet;
 mod parts;
 mod plastic;
+mod principled;
 
 pub use adapters::{Blend, Mask, NormalMap};
 pub use conductor::{Conductor, IorTexture, RoughConductor};
@@ -22,6 +23,7 @@ pub use diffuse::Diffuse;
 pub use microfacet::{AlphaTexture, Microfacet, MicrofacetType};
 pub use parts::{Part, caustic_weight};
 pub use plastic::{Plastic, RoughPlastic};
+pub use principled::{Principled, PrincipledThin};
 
 use crate::math::{Rgb, Vec2, Vec3};
 
@@ -96,6 +98,10 @@ pub enum Bsdf {
     Blend(Blend),
     /// A BSDF in a frame perturbed by a normal texture (Mitsuba's `normalmap`).
     NormalMap(NormalMap),
+    /// Burley's principled BSDF as Mitsuba 3 has it (`principled`).
+    Principled(Box<Principled>),
+    /// The thin-sheet principled BSDF (`principledthin`).
+    PrincipledThin(Box<PrincipledThin>),
 }
 
 macro_rules! dispatch {
@@ -112,6 +118,8 @@ macro_rules! dispatch {
             Bsdf::Mask($b) => $e,
             Bsdf::Blend($b) => $e,
             Bsdf::NormalMap($b) => $e,
+            Bsdf::Principled($b) => $e,
+            Bsdf::PrincipledThin($b) => $e,
             $two => $t,
             Bsdf::Null => $n,
         }
@@ -184,6 +192,8 @@ impl Bsdf {
             Bsdf::Diffuse(d) => d.reflectance.eval(uv),
             Bsdf::Plastic(p) => p.diffuse_reflectance.eval(uv),
             Bsdf::RoughPlastic(p) => p.diffuse_reflectance.eval(uv),
+            Bsdf::Principled(p) => p.diffuse_reflectance(uv),
+            Bsdf::PrincipledThin(p) => p.diffuse_reflectance(uv),
             Bsdf::Mask(m) => m.nested.diffuse_reflectance(uv, wi),
             Bsdf::NormalMap(n) => n.nested.diffuse_reflectance(uv, n.frame(uv, wi).to_local(wi)),
             Bsdf::Blend(b) => {
@@ -300,5 +310,7 @@ impl Bsdf {
 
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod tests_principled;
 #[cfg(test)]
 mod tests_wrappers;

@@ -91,6 +91,7 @@ fn smooth_bsdfs() -> Vec<(&'static str, Bsdf)> {
 fn all_smooth_bsdfs() -> Vec<(&'static str, Bsdf)> {
     let mut v = smooth_bsdfs();
     v.extend(super::tests_wrappers::normal_mapped());
+    v.extend(super::tests_principled::principled_bsdfs());
     v
 }
 

@@ -1,6 +1,6 @@
 //! BSDF plugins: `diffuse`, `dielectric`, `thindielectric`, `roughdielectric`, `conductor`,
-//! `roughconductor`, `plastic`, `roughplastic`, `twosided`, `null`, and the wrappers `mask`,
-//! `blendbsdf`, `normalmap`.
+//! `roughconductor`, `plastic`, `roughplastic`, `principled`, `principledthin`, `twosided`,
+//! `null`, and the wrappers `mask`, `blendbsdf`, `normalmap`.
 
 use super::{Builder, Children, textures};
 use crate::bsdf::*;
@@ -11,7 +11,7 @@ use crate::scene::props::Props;
 use crate::scene::spectrum::{IOR_NAMES, SpectrumUse, named_ior};
 use crate::texture::Texture;
 
-pub(super) const SUPPORTED: &str = "diffuse, dielectric, thindielectric, roughdielectric, conductor, roughconductor, plastic, roughplastic, twosided, null, mask, blendbsdf, normalmap";
+pub(super) const SUPPORTED: &str = "diffuse, dielectric, thindielectric, roughdielectric, conductor, roughconductor, plastic, roughplastic, twosided, null, mask, blendbsdf, normalmap, principled, principledthin";
 
 /// An index of refraction given as a number or a material name.
 fn ior(p: &Props, name: &'static str, default: &str) -> SceneResult<f32> {
@@ -236,6 +236,7 @@ pub(super) fn build_bsdf<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRes
                 Bsdf::RoughPlastic(RoughPlastic::new(eta, distribution, diffuse, specular, nonlinear))
             }
         }
+        "principled" | "principledthin" => principled(b, &p, &children, o)?,
         "twosided" => {
             let nested = children.take_class(ObjectClass::Bsdf);
             let (front, back) = match nested.as_slice() {
@@ -346,8 +347,9 @@ pub(super) fn build_bsdf<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRes
         other => {
             let hint = match other {
                 "roughdiffuse" => Some("approximate it with 'diffuse'"),
-                "bumpmap" | "principled" | "principledthin" | "hair" | "measured" | "pplastic" | "polarizer"
-                | "retarder" | "circular" => Some("this plugin is on the roadmap"),
+                "bumpmap" | "hair" | "measured" | "pplastic" | "polarizer" | "retarder" | "circular" => {
+                    Some("this plugin is on the roadmap")
+                }
                 _ => None,
             };
             b.unsupported(o, SUPPORTED, hint)?;
@@ -372,4 +374,97 @@ fn no_inner_mask(nested: &Bsdf, o: &ObjectNode) -> SceneResult<()> {
         .with_hint(format!("put the mask around the '{}'", o.plugin)));
     }
     Ok(())
+}
+
+/// Mitsuba 3's `principled` and `principledthin`: every weight a float or a texture (read by
+/// its scalar value); `principled` takes `eta` or `specular` (not both), `principledthin` a
+/// (possibly textured) `eta`.
+fn principled<'n>(b: &mut Builder<'n>, p: &Props, children: &Children<'n>, o: &ObjectNode) -> SceneResult<Bsdf> {
+    let un = SpectrumUse::Unbounded;
+    let weight = |b: &mut Builder<'n>, name: &'static str, default: f32| {
+        textures::texture_param(b, p, children, name, Rgb::splat(default), un)
+    };
+    let base_color = textures::texture_param(b, p, children, "base_color", Rgb::splat(0.5), SpectrumUse::Reflectance)?;
+    let roughness = weight(b, "roughness", 0.5)?;
+    let anisotropic = weight(b, "anisotropic", 0.0)?;
+    let spec_trans = weight(b, "spec_trans", 0.0)?;
+    let spec_tint = weight(b, "spec_tint", 0.0)?;
+    let sheen = weight(b, "sheen", 0.0)?;
+    let sheen_tint = weight(b, "sheen_tint", 0.0)?;
+    let flatness = weight(b, "flatness", 0.0)?;
+    let rate = |name: &'static str| p.float_checked(name, 1.0, "non-negative", |v| v >= 0.0 && v.is_finite());
+    // Mitsuba's `has_spec_trans`: the parameter given, and not as the number zero
+    let transmits = children.peek_slot("spec_trans").is_some() || spec_trans.constant().is_some_and(|c| c.r != 0.0);
+    if o.plugin == "principledthin" {
+        let diff_trans = weight(b, "diff_trans", 0.0)?;
+        let eta = weight(b, "eta", 1.5)?;
+        if let Some(c) = eta.constant() {
+            if !(c.r > 0.0 && c.r.is_finite()) {
+                let loc = p.get("eta").map(|v| v.value_loc.clone()).unwrap_or_else(|| o.loc.clone());
+                return Err(SceneError::at(
+                    ErrorKind::InvalidValue,
+                    &loc,
+                    format!("'eta' must be positive, but is {}", c.r),
+                ));
+            }
+        }
+        let rates = [
+            rate("specular_reflectance_sampling_rate")?,
+            rate("specular_transmittance_sampling_rate")?,
+            rate("diffuse_reflectance_sampling_rate")?,
+            rate("diffuse_transmittance_sampling_rate")?,
+        ];
+        return Ok(Bsdf::PrincipledThin(Box::new(PrincipledThin {
+            base_color,
+            roughness,
+            anisotropic,
+            spec_trans,
+            spec_tint,
+            sheen,
+            sheen_tint,
+            flatness,
+            diff_trans,
+            eta,
+            rates,
+        })));
+    }
+    let metallic = weight(b, "metallic", 0.0)?;
+    let clearcoat = weight(b, "clearcoat", 0.0)?;
+    let clearcoat_gloss = weight(b, "clearcoat_gloss", 0.0)?;
+    let eta = match (p.get("eta"), p.get("specular")) {
+        (Some(_), Some(s)) => {
+            return Err(SceneError::at(ErrorKind::InvalidValue, &s.loc, "give 'eta' or 'specular', not both")
+                .with_hint("'specular' s sets eta = 2 / (1 - sqrt(0.08 s)) - 1"));
+        }
+        (Some(_), None) => {
+            let eta = p.float_checked("eta", 1.5, "positive", |v| v > 0.0 && v.is_finite())?;
+            // eta = 1 cannot refract
+            if transmits && eta == 1.0 { 1.001 } else { eta }
+        }
+        _ => {
+            let s = p.float_checked("specular", 0.5, "in [0, 12.5)", |v| (0.0..12.5).contains(&v))?;
+            let s = if transmits && s == 0.0 { 1e-3 } else { s };
+            2.0 / (1.0 - (0.08 * s).sqrt()) - 1.0
+        }
+    };
+    let rates = [
+        rate("main_specular_sampling_rate")?,
+        rate("clearcoat_sampling_rate")?,
+        rate("diffuse_reflectance_sampling_rate")?,
+    ];
+    Ok(Bsdf::Principled(Box::new(Principled {
+        base_color,
+        roughness,
+        anisotropic,
+        metallic,
+        spec_trans,
+        spec_tint,
+        sheen,
+        sheen_tint,
+        flatness,
+        clearcoat,
+        clearcoat_gloss,
+        eta,
+        rates,
+    })))
 }
