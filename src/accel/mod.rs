@@ -1,16 +1,19 @@
 //! Ray-scene intersection: a 4-wide BVH built by binned SAH ([`bvh`]) over every primitive
-//! of the scene.
+//! of the scene, and for shape groups a BVH per group under the top-level one ([`instance`]).
 //!
 //! Primitives are 8-byte references ([`PrimRef`]) in BVH leaf order, so a leaf's range indexes
 //! them directly; triangles are tested against the mesh's own vertices, so meshes are stored
 //! once. Cost: build O(n log n) with about 32 bytes a primitive of temporaries plus the binary
 //! tree; a ray query is O(log n) on typical scenes; memory after the build: 8 bytes a primitive
-//! plus about 40 bytes a leaf of nodes.
+//! plus about 40 bytes a leaf of nodes. An instance is one top-level primitive plus its
+//! [`Instance`] record, whatever the size of its group.
 
 mod bvh;
+mod instance;
 mod prim;
 
 pub use bvh::{Bvh4, MAX_PRIMITIVES, RayQuery};
+pub use instance::{Instance, Instancing, NO_INSTANCE, is_affine, transform_bounds};
 pub use prim::PrimRef;
 
 use rayon::prelude::*;
@@ -19,6 +22,9 @@ use crate::resources::huge_vec;
 
 use crate::geometry::Shape;
 use crate::math::{Aabb, Ray, Vec2};
+
+/// The `shape` of a [`PrimRef`] that stands for an instance (its `index` is the instance's).
+const INSTANCE_PRIM: u32 = u32::MAX;
 
 /// The nearest hit of a ray.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -31,51 +37,105 @@ pub struct Hit {
     pub index: u32,
     /// Barycentrics `(b1, b2)` for triangles, the local point for disks.
     pub local: Vec2,
+    /// The instance the hit shape was reached through ([`NO_INSTANCE`] for a shape of the top
+    /// level); `shape`, `index` and `local` then describe the hit in the group's space.
+    pub instance: u32,
 }
 
-/// A bounding volume hierarchy over the primitives of a list of shapes. Queries take the same
-/// shapes it was built over.
+/// A bounding volume hierarchy over the primitives of a list of shapes, and over instances of
+/// shape groups (each with its own BVH, below). Queries take the same shapes it was built over.
 pub struct Accel {
     bvh: Bvh4,
     prims: Vec<PrimRef>,
-    /// Per primitive in leaf order, a triangle's three vertices (NaN for analytic shapes), so
-    /// that a leaf's tests read consecutive memory instead of chasing indices into the mesh.
+    /// Per primitive in leaf order, a triangle's three vertices (NaN for analytic shapes and
+    /// instances), so that a leaf's tests read consecutive memory instead of chasing indices
+    /// into the mesh.
     tris: Vec<[f32; 9]>,
     bounds: Aabb,
+    /// The instances the top level refers to (empty in a group's BVH: groups do not nest).
+    instances: Vec<Instance>,
+    /// One BVH per shape group, over the group's shapes in group space.
+    groups: Vec<Accel>,
 }
 
 impl Accel {
     /// Builds the BVH over all primitives of `shapes`. Degenerate triangles (zero area, or NaN
     /// vertices) are left out: no ray can hit them.
     pub fn build(shapes: &[Shape]) -> Accel {
-        let items: Vec<(Aabb, PrimRef)> = shapes
+        Self::build_over(shapes, (0..shapes.len() as u32).collect(), Vec::new(), Vec::new())
+    }
+
+    /// Builds one BVH per group of `inst` (each once, however often it is placed) and a top
+    /// level over the shapes in no group and one primitive per instance. Instances of an empty
+    /// group are left out. Cost: the builds of all groups and of the top level, O(n log n) in
+    /// their primitives; memory per instance: one primitive and its [`Instance`] (about 180
+    /// bytes), independent of the group's size.
+    pub fn build_instanced(shapes: &[Shape], inst: &Instancing) -> Accel {
+        let grouped = inst.grouped(shapes.len());
+        let top = (0..shapes.len() as u32).filter(|&i| !grouped[i as usize]).collect();
+        let groups: Vec<Accel> =
+            inst.groups.iter().map(|g| Self::build_over(shapes, g.clone(), Vec::new(), Vec::new())).collect();
+        Self::build_over(shapes, top, inst.instances.clone(), groups)
+    }
+
+    /// The BVH over the primitives of the shapes `ids` and the instances `instances` of
+    /// `groups`.
+    fn build_over(shapes: &[Shape], ids: Vec<u32>, instances: Vec<Instance>, groups: Vec<Accel>) -> Accel {
+        let mut items: Vec<(Aabb, PrimRef)> = ids
             .par_iter()
-            .enumerate()
-            .flat_map_iter(|(si, s)| {
-                (0..s.primitive_count() as u32).filter_map(move |index| {
-                    let p = PrimRef { shape: si as u32, index };
+            .filter(|&&si| (si as usize) < shapes.len())
+            .flat_map_iter(|&si| {
+                (0..shapes[si as usize].primitive_count() as u32).filter_map(move |index| {
+                    let p = PrimRef { shape: si, index };
                     p.bounds(shapes).map(|b| (b, p))
                 })
             })
             .collect();
+        for (i, inst) in instances.iter().enumerate() {
+            let Some(g) = groups.get(inst.group as usize) else { continue };
+            let b = inst.bounds(&g.bounds);
+            if !b.is_empty() && b.is_finite() {
+                items.push((b, PrimRef { shape: INSTANCE_PRIM, index: i as u32 }));
+            }
+        }
         let bounds = items.par_iter().map(|(b, _)| *b).reduce(|| Aabb::EMPTY, |a, b| a.union(&b));
         let (bvh, prims) = Bvh4::build(items);
         let mut tris = huge_vec(prims.len());
         tris.par_extend(prims.par_iter().map(|p| p.vertices(shapes)));
-        Accel { bvh, prims, tris, bounds }
+        Accel { bvh, prims, tris, bounds, instances, groups }
     }
 
-    /// Number of primitives in the BVH.
+    /// Number of primitives in the top-level BVH (an instance counts one).
     pub fn primitive_count(&self) -> usize {
         self.prims.len()
     }
 
-    /// Bytes the BVH holds: primitive references, triangle vertices and nodes.
-    pub fn memory(&self) -> usize {
-        self.prims.len() * (std::mem::size_of::<PrimRef>() + std::mem::size_of::<[f32; 9]>()) + self.bvh.memory()
+    /// Number of primitives in the BVHs of the shape groups (each group counted once).
+    pub fn group_primitive_count(&self) -> usize {
+        self.groups.iter().map(|g| g.prims.len()).sum()
     }
 
-    /// The hit distance and local coordinates of the primitive at leaf position `i`.
+    /// The instances, indexed by [`Hit::instance`].
+    pub fn instances(&self) -> &[Instance] {
+        &self.instances
+    }
+
+    /// Bytes the BVHs hold: primitive references, triangle vertices and nodes, of the top level
+    /// and of each group once, and the instance records.
+    pub fn memory(&self) -> usize {
+        self.prims.len() * (std::mem::size_of::<PrimRef>() + std::mem::size_of::<[f32; 9]>())
+            + self.bvh.memory()
+            + self.instances.len() * std::mem::size_of::<Instance>()
+            + self.groups.iter().map(Accel::memory).sum::<usize>()
+    }
+
+    /// Bytes the BVHs of the shape groups hold (part of [`Accel::memory`]).
+    pub fn group_memory(&self) -> usize {
+        self.groups.iter().map(Accel::memory).sum()
+    }
+
+    /// The hit distance and local coordinates of the primitive at leaf position `i` (not an
+    /// instance).
     #[inline(always)]
     fn test(&self, shapes: &[Shape], i: u32, ray: &Ray, t_max: f32) -> (f32, Vec2) {
         let v = &self.tris[i as usize];
@@ -83,6 +143,24 @@ impl Accel {
             return self.prims[i as usize].intersect(shapes, ray, t_max);
         }
         prim::triangle_vertices(v, ray, t_max)
+    }
+
+    /// The nearest hit within instance `i` closer than `t_max`, in the group's terms.
+    #[inline]
+    fn instance_hit(&self, shapes: &[Shape], i: u32, ray: &Ray, t_max: f32) -> Option<Hit> {
+        let inst = self.instances.get(i as usize)?;
+        let group = self.groups.get(inst.group as usize)?;
+        let local = Ray { t_max, ..inst.ray_to_local(ray) };
+        let h = group.intersect(shapes, &local)?;
+        Some(Hit { instance: i, ..h })
+    }
+
+    /// True when something in instance `i` blocks `ray` before `t_max`.
+    #[inline]
+    fn instance_occluded(&self, shapes: &[Shape], i: u32, ray: &Ray, t_max: f32) -> bool {
+        let Some(inst) = self.instances.get(i as usize) else { return false };
+        let Some(group) = self.groups.get(inst.group as usize) else { return false };
+        group.occluded(shapes, &Ray { t_max, ..inst.ray_to_local(ray) })
     }
 
     /// Bounds of everything in the BVH.
@@ -103,15 +181,26 @@ impl Accel {
     pub fn intersect(&self, shapes: &[Shape], ray: &Ray) -> Option<Hit> {
         let q = Self::query(ray)?;
         let mut local = Vec2::ZERO;
+        let mut inner: Option<Hit> = None;
         let (p, t) = self.bvh.closest(&q, |i, t_max| {
+            let p = &self.prims[i as usize];
+            if p.shape == INSTANCE_PRIM {
+                let h = self.instance_hit(shapes, p.index, ray, t_max)?;
+                inner = Some(h);
+                return Some(h.t);
+            }
             let (t, l) = self.test(shapes, i, ray, t_max);
             (t < t_max).then(|| {
                 local = l;
+                inner = None;
                 t
             })
         })?;
+        if let Some(h) = inner {
+            return Some(h);
+        }
         let p = &self.prims[p as usize];
-        Some(Hit { t, shape: p.shape, index: p.index, local })
+        Some(Hit { t, shape: p.shape, index: p.index, local, instance: NO_INSTANCE })
     }
 
     /// True when anything blocks `ray` within `[t_min, t_max]` (any-hit, stops at the first).
@@ -120,7 +209,13 @@ impl Accel {
         let Some(q) = Self::query(ray) else {
             return false;
         };
-        self.bvh.any(&q, |i, t_max| self.test(shapes, i, ray, t_max).0 < t_max)
+        self.bvh.any(&q, |i, t_max| {
+            let p = &self.prims[i as usize];
+            if p.shape == INSTANCE_PRIM {
+                return self.instance_occluded(shapes, p.index, ray, t_max);
+            }
+            self.test(shapes, i, ray, t_max).0 < t_max
+        })
     }
 
     /// The nearest hit found by testing every primitive: for tests and benchmarks.
@@ -129,10 +224,20 @@ impl Accel {
         let mut t_max = ray.t_max;
         let mut best = None;
         for p in &self.prims {
+            if p.shape == INSTANCE_PRIM {
+                let Some(inst) = self.instances.get(p.index as usize) else { continue };
+                let Some(group) = self.groups.get(inst.group as usize) else { continue };
+                let local = Ray { t_max, ..inst.ray_to_local(ray) };
+                if let Some(h) = group.intersect_brute_force(shapes, &local) {
+                    t_max = h.t;
+                    best = Some(Hit { instance: p.index, ..h });
+                }
+                continue;
+            }
             let (t, local) = p.intersect(shapes, ray, t_max);
             if t < t_max {
                 t_max = t;
-                best = Some(Hit { t, shape: p.shape, index: p.index, local });
+                best = Some(Hit { t, shape: p.shape, index: p.index, local, instance: NO_INSTANCE });
             }
         }
         best

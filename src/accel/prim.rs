@@ -50,8 +50,9 @@ impl PrimRef {
     /// A triangle's vertices as nine floats (NaN for analytic shapes), for
     /// [`triangle_vertices`].
     pub fn vertices(&self, shapes: &[Shape]) -> [f32; 9] {
-        match &shapes[self.shape as usize].geometry {
-            ShapeGeometry::Mesh(m) => {
+        // an instance's reference names no shape: it is tested as an analytic primitive
+        match shapes.get(self.shape as usize).map(|s| &s.geometry) {
+            Some(ShapeGeometry::Mesh(m)) => {
                 let [a, b, c] = m.triangle(self.index as usize);
                 [a.x, a.y, a.z, b.x, b.y, b.z, c.x, c.y, c.z]
             }

@@ -16,8 +16,12 @@ pub struct SurfaceInteraction {
     pub uv: Vec2,
     /// Unit direction back along the incoming ray, in world space.
     pub wi: Vec3,
-    /// Index of the shape that was hit, in [`crate::scene::Scene::shapes`].
+    /// Index of the shape that was hit, in [`crate::scene::Scene::shapes`] (inside an
+    /// instance: the shape of the group).
     pub shape: u32,
+    /// The instance the shape was hit through, in [`crate::accel::Accel::instances`]
+    /// ([`crate::accel::NO_INSTANCE`] for a shape of the top level).
+    pub instance: u32,
 }
 
 impl SurfaceInteraction {
@@ -35,6 +39,18 @@ impl SurfaceInteraction {
         let dist = (target - o).length();
         let d = (target - o) / dist;
         Ray::bounded(o, d, 0.0, dist * (1.0 - 1e-4))
+    }
+
+    /// An id of the surface as placed: the shape for a shape of the top level, and one that
+    /// differs between instances of the same group shape otherwise (photon gathers treat
+    /// photons on the query's own surface specially). Never `u32::MAX`. Cost: O(1).
+    #[inline]
+    pub fn surface_id(&self) -> u32 {
+        if self.instance == crate::accel::NO_INSTANCE {
+            return self.shape;
+        }
+        let id = self.shape.wrapping_add(self.instance.wrapping_add(1).wrapping_mul(0x9E37_79B1));
+        if id == u32::MAX { 0 } else { id }
     }
 
     /// `wi` in the local shading frame.

@@ -191,6 +191,7 @@ mod tests {
             uv: Vec2::ZERO,
             wi: Vec3::Z,
             shape: 0,
+            instance: crate::accel::NO_INSTANCE,
         };
         let mut sampler = Sampler::new(crate::sampler::SamplerKind::Independent, 1);
         let (mut survived, mut refracted) = (0, 0);

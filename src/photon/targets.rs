@@ -41,12 +41,13 @@ impl CausticTargets {
     /// shape).
     pub fn new(scene: &Scene) -> Option<CausticTargets> {
         let specular = |s: &Shape| scene.bsdfs[s.bsdf as usize].focuses_caustics();
+        // shapes as placed: a group's shape once per instance, in world space
         let mut spheres: Vec<(Vec3, f32)> = scene
-            .shapes
-            .iter()
-            .filter(|s| specular(s))
-            .map(|s| {
-                let (c, r) = s.bounds().bounding_sphere();
+            .placed_shapes()
+            .into_iter()
+            .filter(|(s, _)| specular(&scene.shapes[*s as usize]))
+            .map(|(_, b)| {
+                let (c, r) = b.bounding_sphere();
                 (c, r * 1.001 + 1e-6)
             })
             .filter(|(c, r)| c.is_finite() && r.is_finite())

@@ -425,7 +425,7 @@ fn trace_one(
                     wi: si.wi,
                     n,
                     depth,
-                    shape: si.shape,
+                    shape: si.surface_id(),
                     volume: false,
                 });
             }

@@ -16,7 +16,7 @@ pub mod xml;
 pub use error::{SceneError, SourceLocation};
 pub use integrator_desc::{IntegratorDesc, from_command_line};
 
-use crate::accel::{Accel, Hit};
+use crate::accel::{Accel, Hit, Instancing};
 use crate::bsdf::Bsdf;
 use crate::geometry::{Shape, SurfaceInteraction};
 use crate::light::{Emitter, SceneSphere};
@@ -45,6 +45,9 @@ pub struct Scene {
     masked: Vec<bool>,
     /// Some shape's BSDF has a `mask`.
     any_mask: bool,
+    /// The shape groups (shape indices); their instances are the BVH's
+    /// ([`Accel::instances`]).
+    groups: Instancing,
 }
 
 /// Most masked surfaces one ray passes before it gives up (and counts as unblocked).
@@ -68,8 +71,21 @@ fn mask_uniform(p: Vec3, d: Vec3) -> f32 {
 impl Scene {
     /// Assembles a scene: builds the BVH, tells distant lights the scene's extent and builds
     /// the power-proportional light distribution. Cost: dominated by the BVH build.
-    pub fn new(shapes: Vec<Shape>, bsdfs: Vec<Bsdf>, mut emitters: Vec<Emitter>) -> Scene {
-        let accel = Accel::build(&shapes);
+    pub fn new(shapes: Vec<Shape>, bsdfs: Vec<Bsdf>, emitters: Vec<Emitter>) -> Scene {
+        Self::with_instancing(shapes, bsdfs, emitters, &Instancing::default())
+    }
+
+    /// As [`Scene::new`], with shape groups and their instances: the shapes of a group are
+    /// seen only through its instances (two-level BVH, see [`crate::accel`]). Shapes in groups
+    /// must not carry emitters (the loader refuses them, as Mitsuba does). Cost: the BVH builds
+    /// of the groups (once each) and of the top level.
+    pub fn with_instancing(
+        shapes: Vec<Shape>,
+        bsdfs: Vec<Bsdf>,
+        mut emitters: Vec<Emitter>,
+        instancing: &Instancing,
+    ) -> Scene {
+        let accel = Accel::build_instanced(&shapes, instancing);
         // emitting meshes are sampled by area: build their tables now rather than in a render
         for s in shapes.iter().filter(|s| s.emitter.is_some()) {
             if let crate::geometry::ShapeGeometry::Mesh(m) = &s.geometry {
@@ -102,6 +118,7 @@ impl Scene {
             null_surfaces,
             masked,
             any_mask,
+            groups: Instancing { groups: instancing.groups.clone(), instances: Vec::new() },
         }
     }
 
@@ -185,19 +202,31 @@ impl Scene {
         self.accel.occluded(&self.shapes, ray)
     }
 
-    /// Completes a hit record into a surface interaction (normals, frame, uv).
+    /// Completes a hit record into a surface interaction (normals, frame, uv). A hit inside an
+    /// instance is shaded in the group's space and its normals (by the inverse transpose) and
+    /// tangent brought to world space. Cost: a few normalisations, two matrix products more
+    /// for an instance.
     #[inline]
     pub fn interaction(&self, ray: &Ray, hit: &Hit) -> SurfaceInteraction {
         let shape = &self.shapes[hit.shape as usize];
         let p = ray.at(hit.t);
-        let (mut ng, ns, uv, dpdu) = shape.shading(hit.index, hit.local, p);
+        let (ng, ns, uv, dpdu) = match self.accel.instances().get(hit.instance as usize) {
+            None => shape.shading(hit.index, hit.local, p),
+            Some(inst) => {
+                let p_local = inst.ray_to_local(ray).at(hit.t);
+                let (ng, ns, uv, dpdu) = shape.shading(hit.index, hit.local, p_local);
+                let t = &inst.to_world;
+                (t.normal(ng).normalize_or_zero(), t.normal(ns).normalize_or_zero(), uv, t.vector(dpdu))
+            }
+        };
+        let mut ng = ng;
         // keep the geometric normal on the shading normal's side (offsets and sidedness agree)
         if ng.dot(ns) < 0.0 {
             ng = -ng;
         }
         let ns = if ns.is_finite() && ns != crate::math::Vec3::ZERO { ns } else { ng };
         let sh = if dpdu != crate::math::Vec3::ZERO { Frame::from_normal_tangent(ns, dpdu) } else { Frame::from_z(ns) };
-        SurfaceInteraction { p, t: hit.t, ng, sh, uv, wi: -ray.d, shape: hit.shape }
+        SurfaceInteraction { p, t: hit.t, ng, sh, uv, wi: -ray.d, shape: hit.shape, instance: hit.instance }
     }
 
     /// The BSDF of a hit.
@@ -229,6 +258,22 @@ impl Scene {
     #[inline]
     pub fn emitter_pmf(&self, i: usize) -> f32 {
         self.light_distribution.pmf(i)
+    }
+
+    /// Every shape as rendered, with its world-space bounds: the shapes in no group, then each
+    /// instance's shapes (a shape of a group once per instance). Cost: O(shapes + instances ×
+    /// group size) boxes, each group shape's bounds computed once.
+    pub fn placed_shapes(&self) -> Vec<(u32, Aabb)> {
+        let grouped = self.groups.grouped(self.shapes.len());
+        let local: Vec<Aabb> = self.shapes.iter().map(Shape::bounds).collect();
+        let mut out: Vec<(u32, Aabb)> =
+            (0..self.shapes.len()).filter(|&i| !grouped[i]).map(|i| (i as u32, local[i])).collect();
+        for inst in self.accel.instances() {
+            for &s in self.groups.groups.get(inst.group as usize).into_iter().flatten() {
+                out.push((s, inst.bounds(&local[s as usize])));
+            }
+        }
+        out
     }
 
     /// Environment emitters.

@@ -140,10 +140,11 @@ impl PhotonMapper {
                 return Rgb::BLACK;
             }
             let e =
-                self.lookups.radiance(map, photons, si.p, n, si.shape, r, min_depth, max_depth, &edge, |_| Rgb::WHITE);
+                self.lookups
+                    .radiance(map, photons, si.p, n, si.surface_id(), r, min_depth, max_depth, &edge, |_| Rgb::WHITE);
             return e * rho * INV_PI;
         }
-        self.lookups.radiance(map, photons, si.p, n, si.shape, r, min_depth, max_depth, &edge, |wp| {
+        self.lookups.radiance(map, photons, si.p, n, si.surface_id(), r, min_depth, max_depth, &edge, |wp| {
             Self::diffuse_for_photon(scene, si, wp)
         })
     }
@@ -159,7 +160,7 @@ impl PhotonMapper {
             if rho.is_black() {
                 return Rgb::BLACK;
             }
-            if let Some(e) = self.lookups.precomputed_irradiance(h.p, Self::facing_normal(h), h.shape, cap) {
+            if let Some(e) = self.lookups.precomputed_irradiance(h.p, Self::facing_normal(h), h.surface_id(), cap) {
                 return e * rho * INV_PI;
             }
         }

@@ -4,6 +4,7 @@
 
 mod bsdfs;
 mod emitters;
+mod instances;
 mod media;
 mod sensor;
 mod shapes;
@@ -169,6 +170,10 @@ pub(crate) struct Builder<'n> {
     pub mesh_bytes: u64,
     /// Ids of the objects being built, outermost first: a `<ref>` to one of them is a cycle.
     building: Vec<String>,
+    /// Per shape group, the indices of its shapes in `shapes`.
+    pub groups: Vec<Vec<u32>>,
+    group_index: HashMap<String, u32>,
+    pub instances: Vec<crate::accel::Instance>,
 }
 
 impl<'n> Builder<'n> {
@@ -194,6 +199,9 @@ impl<'n> Builder<'n> {
             default_emitter_bsdf: None,
             mesh_bytes: 0,
             building: Vec::new(),
+            groups: Vec::new(),
+            group_index: HashMap::new(),
+            instances: Vec::new(),
         }
     }
 
@@ -421,7 +429,11 @@ impl<'n> Builder<'n> {
         for n in nodes {
             let ChildNode::Object(o) = n else { continue };
             match o.class {
-                ObjectClass::Shape => shapes::build_shape(&mut self, o)?,
+                ObjectClass::Shape => match o.plugin.as_str() {
+                    "shapegroup" => instances::declare_group(&mut self, o)?,
+                    "instance" => instances::build_instance(&mut self, o)?,
+                    _ => shapes::build_shape(&mut self, o)?,
+                },
                 ObjectClass::Bsdf => {
                     if o.id.is_some() {
                         let _ = self.bsdf_value(o)?;
@@ -518,7 +530,9 @@ impl<'n> Builder<'n> {
         for (k, v) in &self.opts.integrator_params {
             integrator.set_param(k, v)?;
         }
-        let primitives: u64 = self.shapes.iter().map(|s| s.primitive_count() as u64).sum();
+        // an instance is one primitive of the top level, whatever its group holds
+        let primitives: u64 =
+            self.shapes.iter().map(|s| s.primitive_count() as u64).sum::<u64>() + self.instances.len() as u64;
         let needed = crate::resources::bvh_memory_estimate(primitives) + self.mesh_bytes;
         if let Some(limit) = self.opts.max_memory.or_else(crate::resources::available_memory) {
             if needed > limit {
@@ -535,7 +549,8 @@ impl<'n> Builder<'n> {
             }
         }
         let warnings = std::mem::take(&mut self.warnings);
-        let mut scene = Scene::new(self.shapes, self.bsdfs, self.emitters);
+        let instancing = crate::accel::Instancing { groups: self.groups, instances: self.instances };
+        let mut scene = Scene::with_instancing(self.shapes, self.bsdfs, self.emitters, &instancing);
         let mut emitter_media = self.emitter_media;
         emitter_media.resize(scene.emitters.len(), None);
         scene.set_media(self.media, emitter_media);

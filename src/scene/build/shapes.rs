@@ -1,4 +1,5 @@
-//! Shape plugins: `obj`, `ply`, `serialized`, `rectangle`, `cube`, `sphere`, `disk`, `cylinder`.
+//! Shape plugins: `obj`, `ply`, `serialized`, `rectangle`, `cube`, `sphere`, `disk`, `cylinder`
+//! (`shapegroup` and `instance` are in [`super::instances`]).
 
 use super::{Builder, emitters};
 use crate::geometry::{Cylinder, Disk, Shape, ShapeGeometry, Sphere, TriangleMesh, obj, ply, serialized};
@@ -8,7 +9,8 @@ use crate::scene::error::{ErrorKind, SceneError, SceneResult};
 use crate::scene::nodes::{ObjectClass, ObjectNode};
 use crate::scene::props::Props;
 
-pub(super) const SUPPORTED: &str = "obj, ply, serialized, rectangle, cube, sphere, disk, cylinder";
+pub(super) const SUPPORTED: &str =
+    "obj, ply, serialized, rectangle, cube, sphere, disk, cylinder, shapegroup, instance";
 
 /// Largest mesh file accepted (bytes); bigger files are refused before reading.
 const MAX_MESH_FILE: u64 = 8 << 30;
