@@ -198,3 +198,72 @@ fn pathological_inputs_stay_correct() {
         assert_eq!(accel.occluded(&shapes, &ray), b.is_some());
     }
 }
+
+/// The random scene as one group placed by five transforms (rotations, non-uniform scales,
+/// a shear) beside one shape of the top level: the two-level BVH agrees with testing every
+/// primitive, and a hit's `t` is the world ray's (the group-space ray is not renormalised).
+#[test]
+fn instanced_bvh_matches_brute_force_and_world_distances() {
+    let mut rng = Pcg32::new(7, 2);
+    let mut shapes = random_scene(&mut rng);
+    let n = shapes.len() as u32;
+    shapes.push(Shape {
+        geometry: ShapeGeometry::Sphere(Sphere {
+            center: Vec3::new(0.0, 30.0, 0.0),
+            radius: 2.0,
+            rotation: Mat3::IDENTITY,
+        }),
+        bsdf: 0,
+        emitter: None,
+        flip_normals: false,
+        name: "top".into(),
+        media: Default::default(),
+    });
+    let placements: Vec<Mat4> = (0..5)
+        .map(|i| {
+            let shear = Mat4::from_cols_array(&[
+                1.0, 0.0, 0.0, 0.0, 0.3, 1.0, 0.0, 0.0, 0.0, 0.2, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0,
+            ]);
+            Mat4::from_translation(Vec3::new(i as f32 * 25.0 - 50.0, 0.0, 0.0))
+                * Mat4::from_rotation_y(i as f32)
+                * shear
+                * Mat4::from_scale(Vec3::new(1.0 + 0.3 * i as f32, 0.7, 1.2))
+        })
+        .collect();
+    let inst = Instancing {
+        groups: vec![(0..n).collect()],
+        instances: placements.iter().map(|m| Instance { to_world: Transform::new(*m).unwrap(), group: 0 }).collect(),
+    };
+    let accel = Accel::build_instanced(&shapes, &inst);
+    let group = Accel::build(&shapes[..n as usize]);
+    // the top level: one sphere and five instances
+    assert_eq!(accel.primitive_count(), 6);
+    assert_eq!(accel.group_primitive_count(), 330);
+    let mut hits = 0;
+    for _ in 0..20_000 {
+        let o = Vec3::new(rng.next_f32() * 140.0 - 70.0, rng.next_f32() * 40.0 - 10.0, rng.next_f32() * 20.0 - 10.0);
+        let d = crate::math::warp::square_to_uniform_sphere(rng.next_vec2());
+        let ray = Ray::new(o, d);
+        let (a, b) = (accel.intersect(&shapes, &ray), accel.intersect_brute_force(&shapes, &ray));
+        match (a, b) {
+            (Some(a), Some(b)) => {
+                assert!((a.t - b.t).abs() <= 1e-4 * a.t.max(1.0), "{a:?} vs {b:?}");
+                // the ray mapped into group space meets the group's own BVH at the same t
+                if let Some(i) = accel.instances().get(a.instance as usize) {
+                    let h = group.intersect(&shapes, &i.ray_to_local(&ray)).unwrap();
+                    assert!((h.t - a.t).abs() <= 1e-4 * a.t.max(1.0) && h.shape == a.shape, "{h:?} vs {a:?}");
+                } else {
+                    assert_eq!(a.shape, n);
+                }
+                hits += 1;
+            }
+            (None, None) => {}
+            _ => panic!("bvh {a:?} vs brute force {b:?} for {ray:?}"),
+        }
+        assert_eq!(accel.occluded(&shapes, &ray), b.is_some());
+        if hits > 400 {
+            break;
+        }
+    }
+    assert!(hits > 400, "too few hits ({hits})");
+}

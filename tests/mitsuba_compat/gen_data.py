@@ -57,6 +57,17 @@ def torus(R=0.6, r=0.25, nu=48, nv=24):
     return pos, faces, uvs, nrm
 
 
+def obj(path, mesh):
+    """An OBJ file with positions, uvs and normals (1-based, v/vt/vn on every corner)."""
+    pos, faces, uvs, nrm = mesh
+    lines = [f"v {x:.6f} {y:.6f} {z:.6f}" for x, y, z in pos]
+    lines += [f"vt {u:.6f} {v:.6f}" for u, v in uvs]
+    lines += [f"vn {x:.6f} {y:.6f} {z:.6f}" for x, y, z in nrm]
+    lines += ["f " + " ".join(f"{i + 1}/{i + 1}/{i + 1}" for i in f) for f in faces]
+    with open(path, "w") as f:
+        f.write("\n".join(lines) + "\n")
+
+
 def image_rgb(w, h):
     """A colourful test pattern, rows top to bottom, as (r, g, b) bytes."""
     px = []
@@ -111,6 +122,7 @@ def main():
     os.makedirs(DATA, exist_ok=True)
     quad = ([(-1, -1, 0), (1, -1, 0), (1, 1, 0), (-1, 1, 0)], [(0, 1, 2), (0, 2, 3)], [(0, 0), (1, 0), (1, 1), (0, 1)], None)
     serialized(os.path.join(DATA, "two.serialized"), [quad, torus()])
+    obj(os.path.join(DATA, "torus.obj"), torus(0.5, 0.2, 32, 16))
     bmp(os.path.join(DATA, "pattern.bmp"), 32, 16)
     tga(os.path.join(DATA, "pattern.tga"), 32, 16)
     bmp(os.path.join(DATA, "normals.bmp"), 48, 48, normal_pixels(48, 48))
