@@ -257,8 +257,7 @@ fn instancing_errors_name_their_position() {
     let (xml, e) = error_of(&format!("{group}\n<shape type=\"instance\">\n</shape>"));
     assert!(e.contains("needs a shapegroup") && e.contains(&position(&xml, "<shape type=\"instance\"")), "{e}");
     // a reference to something that is not a shapegroup
-    let (xml, e) =
-        error_of(&format!("<shape type=\"sphere\" id=\"s\"/>\n<shape type=\"instance\"><ref id=\"s\"/></shape>"));
+    let (xml, e) = error_of("<shape type=\"sphere\" id=\"s\"/>\n<shape type=\"instance\"><ref id=\"s\"/></shape>");
     assert!(e.contains("only refer to a shapegroup") && e.contains(&position(&xml, "<ref id=\"s\"")), "{e}");
     // two groups in one instance
     let (xml, e) = error_of(&format!(
