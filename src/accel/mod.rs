@@ -183,9 +183,9 @@ impl Accel {
         let mut local = Vec2::ZERO;
         let mut inner: Option<Hit> = None;
         let (p, t) = self.bvh.closest(&q, |i, t_max| {
-            let p = &self.prims[i as usize];
-            if p.shape == INSTANCE_PRIM {
-                let h = self.instance_hit(shapes, p.index, ray, t_max)?;
+            // triangles (the common case) never read the reference: instances are NaN rows
+            if self.tris[i as usize][0].is_nan() && self.prims[i as usize].shape == INSTANCE_PRIM {
+                let h = self.instance_hit(shapes, self.prims[i as usize].index, ray, t_max)?;
                 inner = Some(h);
                 return Some(h.t);
             }
@@ -210,9 +210,8 @@ impl Accel {
             return false;
         };
         self.bvh.any(&q, |i, t_max| {
-            let p = &self.prims[i as usize];
-            if p.shape == INSTANCE_PRIM {
-                return self.instance_occluded(shapes, p.index, ray, t_max);
+            if self.tris[i as usize][0].is_nan() && self.prims[i as usize].shape == INSTANCE_PRIM {
+                return self.instance_occluded(shapes, self.prims[i as usize].index, ray, t_max);
             }
             self.test(shapes, i, ray, t_max).0 < t_max
         })
