@@ -40,11 +40,11 @@ fn mask_parameters_and_bad_values() {
         r#"<bsdf type="mask"><float name="opacity" value="0.3"/><bsdf type="twosided"><bsdf type="diffuse"/></bsdf></bsdf>"#,
     ));
     let Bsdf::Mask(m) = &b else { panic!("{b:?}") };
-    assert!((m.opacity_at(caustica::math::Vec2::ZERO) - 0.3).abs() < 1e-6);
+    assert!((m.opacity_at(caustica::texture::TexPoint::ZERO) - 0.3).abs() < 1e-6);
     assert!(matches!(*m.nested, Bsdf::TwoSided(..)));
     // Mitsuba's default opacity is 0.5; a texture is accepted
     let b = bsdf_of(&with_bsdf(r#"<bsdf type="mask"><bsdf type="diffuse"/></bsdf>"#));
-    assert_eq!(b.opacity(caustica::math::Vec2::ZERO, caustica::math::Vec3::Z), Some(0.5));
+    assert_eq!(b.opacity(caustica::texture::TexPoint::ZERO, caustica::math::Vec3::Z), Some(0.5));
     bsdf_of(&with_bsdf(
         r#"<bsdf type="mask"><texture name="opacity" type="checkerboard"/><bsdf type="diffuse"/></bsdf>"#,
     ));
@@ -92,7 +92,7 @@ fn blendbsdf_parameters_and_bad_values() {
         r#"<bsdf type="blendbsdf"><float name="weight" value="0.25"/><bsdf type="diffuse"/><bsdf type="roughconductor"/></bsdf>"#,
     ));
     let Bsdf::Blend(bl) = &b else { panic!("{b:?}") };
-    assert!((bl.weight_at(caustica::math::Vec2::ZERO) - 0.25).abs() < 1e-6);
+    assert!((bl.weight_at(caustica::texture::TexPoint::ZERO) - 0.25).abs() < 1e-6);
     assert!(matches!(bl.bsdfs[1], Bsdf::RoughConductor(_)));
     bsdf_of(&with_bsdf(
         r#"<bsdf type="blendbsdf"><texture name="weight" type="checkerboard"/><bsdf type="diffuse"/><bsdf type="plastic"/></bsdf>"#,
@@ -125,7 +125,7 @@ fn normalmap_and_textured_roughness_parameters_and_bad_values() {
             <bsdf type="roughplastic"/></bsdf>"#,
     ));
     let Bsdf::NormalMap(n) = &b else { panic!("{b:?}") };
-    let f = n.frame(caustica::math::Vec2::ZERO, caustica::math::Vec3::Z);
+    let f = n.frame(caustica::texture::TexPoint::ZERO, caustica::math::Vec3::Z);
     let expect = caustica::math::Vec3::new(0.2, 0.0, 0.8).normalize();
     assert!((f.z - expect).length() < 1e-5, "{:?}", f.z);
     let b = bsdf_of(&with_bsdf(
@@ -267,5 +267,34 @@ fn principled_parameters_and_bad_values() {
         ),
     ] {
         fails_at(&with_bsdf(bsdf), marker, msg);
+    }
+}
+
+#[test]
+fn mesh_attribute_parameters_and_bad_values() {
+    let scene = |tex: &str| {
+        format!(
+            r#"<scene version="3.0.0">{}
+            <emitter type="constant"/>
+            {tex}
+            <shape type="cube"><bsdf type="diffuse"><ref name="reflectance" id="t"/></bsdf></shape>
+        </scene>"#,
+            sensor("0, 1, 5", "0, 0, 0", 40.0, 8, 4)
+        )
+    };
+    for (tex, marker, msg) in [
+        (
+            r#"<texture type="mesh_attribute" id="t"><string name="name" value="vertex_color"/></texture>"#,
+            "mesh_attribute",
+            "no mesh has the attribute 'vertex_color'",
+        ),
+        (
+            r#"<texture type="mesh_attribute" id="t"><string name="name" value="color"/></texture>"#,
+            "name=\"name\"",
+            "must start with 'vertex_' or 'face_'",
+        ),
+        (r#"<texture type="mesh_attribute" id="t"/>"#, "mesh_attribute", "needs a 'name'"),
+    ] {
+        fails_at(&scene(tex), marker, msg);
     }
 }

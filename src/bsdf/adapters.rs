@@ -13,7 +13,7 @@
 
 use super::{Bsdf, BsdfSample, Lobes, Part, TransportMode};
 use crate::math::{Frame, Rgb, Vec2, Vec3};
-use crate::texture::Texture;
+use crate::texture::{TexPoint, Texture};
 
 /// Mitsuba's `mask`: an opacity texture over a nested BSDF (see the module).
 #[derive(Clone, Debug)]
@@ -26,20 +26,20 @@ pub struct Mask {
 impl Mask {
     /// Opacity at `uv`, in `[0, 1]`. Cost: one texture lookup.
     #[inline]
-    pub fn opacity_at(&self, uv: Vec2) -> f32 {
+    pub fn opacity_at(&self, uv: TexPoint) -> f32 {
         let o = self.opacity.eval_1(uv);
         if o.is_nan() { 1.0 } else { o.clamp(0.0, 1.0) }
     }
 
-    pub(super) fn sample(&self, uv: Vec2, wi: Vec3, u1: f32, u2: Vec2, m: TransportMode) -> Option<BsdfSample> {
+    pub(super) fn sample(&self, uv: TexPoint, wi: Vec3, u1: f32, u2: Vec2, m: TransportMode) -> Option<BsdfSample> {
         self.nested.sample(uv, wi, u1, u2, m)
     }
 
-    pub(super) fn eval(&self, uv: Vec2, wi: Vec3, wo: Vec3, m: TransportMode) -> Rgb {
+    pub(super) fn eval(&self, uv: TexPoint, wi: Vec3, wo: Vec3, m: TransportMode) -> Rgb {
         self.nested.eval(uv, wi, wo, m)
     }
 
-    pub(super) fn pdf(&self, uv: Vec2, wi: Vec3, wo: Vec3) -> f32 {
+    pub(super) fn pdf(&self, uv: TexPoint, wi: Vec3, wo: Vec3) -> f32 {
         self.nested.pdf(uv, wi, wo)
     }
 
@@ -59,7 +59,7 @@ pub struct Blend {
 impl Blend {
     /// The weight of the second BSDF at `uv`, in `[0, 1]`. Cost: one texture lookup.
     #[inline]
-    pub fn weight_at(&self, uv: Vec2) -> f32 {
+    pub fn weight_at(&self, uv: TexPoint) -> f32 {
         let w = self.weight.eval_1(uv);
         if w.is_nan() { 0.0 } else { w.clamp(0.0, 1.0) }
     }
@@ -71,7 +71,7 @@ impl Blend {
 
     /// Probabilities of picking each component for `part` (`None`: all of them), by weight
     /// among the components that have the part.
-    fn picks(&self, uv: Vec2, part: Option<Part>) -> [f32; 2] {
+    fn picks(&self, uv: TexPoint, part: Option<Part>) -> [f32; 2] {
         let w = self.weight_at(uv);
         let mut q = [1.0 - w, w];
         if let Some(part) = part {
@@ -93,7 +93,7 @@ impl Blend {
     pub(super) fn sample_impl(
         &self,
         part: Option<Part>,
-        uv: Vec2,
+        uv: TexPoint,
         wi: Vec3,
         u1: f32,
         u2: Vec2,
@@ -129,7 +129,7 @@ impl Blend {
         Some(s)
     }
 
-    pub(super) fn eval_impl(&self, part: Option<Part>, uv: Vec2, wi: Vec3, wo: Vec3, m: TransportMode) -> Rgb {
+    pub(super) fn eval_impl(&self, part: Option<Part>, uv: TexPoint, wi: Vec3, wo: Vec3, m: TransportMode) -> Rgb {
         let w = self.weight_at(uv);
         let f = |b: &Bsdf| match part {
             None => b.eval(uv, wi, wo, m),
@@ -144,7 +144,7 @@ impl Blend {
         sum
     }
 
-    pub(super) fn pdf_impl(&self, part: Option<Part>, uv: Vec2, wi: Vec3, wo: Vec3) -> f32 {
+    pub(super) fn pdf_impl(&self, part: Option<Part>, uv: TexPoint, wi: Vec3, wo: Vec3) -> f32 {
         let q = self.picks(uv, part);
         let mut sum = 0.0;
         for (i, qi) in q.into_iter().enumerate() {
@@ -160,15 +160,15 @@ impl Blend {
         sum
     }
 
-    pub(super) fn sample(&self, uv: Vec2, wi: Vec3, u1: f32, u2: Vec2, m: TransportMode) -> Option<BsdfSample> {
+    pub(super) fn sample(&self, uv: TexPoint, wi: Vec3, u1: f32, u2: Vec2, m: TransportMode) -> Option<BsdfSample> {
         self.sample_impl(None, uv, wi, u1, u2, m)
     }
 
-    pub(super) fn eval(&self, uv: Vec2, wi: Vec3, wo: Vec3, m: TransportMode) -> Rgb {
+    pub(super) fn eval(&self, uv: TexPoint, wi: Vec3, wo: Vec3, m: TransportMode) -> Rgb {
         self.eval_impl(None, uv, wi, wo, m)
     }
 
-    pub(super) fn pdf(&self, uv: Vec2, wi: Vec3, wo: Vec3) -> f32 {
+    pub(super) fn pdf(&self, uv: TexPoint, wi: Vec3, wo: Vec3) -> f32 {
         self.pdf_impl(None, uv, wi, wo)
     }
 
@@ -183,7 +183,7 @@ impl Blend {
     }
 
     /// Probability that [`Bsdf::sample`] picks the rest.
-    pub(super) fn rest_probability(&self, uv: Vec2, wi: Vec3) -> f32 {
+    pub(super) fn rest_probability(&self, uv: TexPoint, wi: Vec3) -> f32 {
         let w = self.weight_at(uv);
         (1.0 - w) * self.bsdfs[0].rest_probability_at(uv, wi) + w * self.bsdfs[1].rest_probability_at(uv, wi)
     }
@@ -218,7 +218,7 @@ impl NormalMap {
     /// The perturbed frame at `uv` seen from `wi`, in shading-frame coordinates; its `x` axis
     /// is the shading frame's projected (as Mitsuba 3.9). Cost: one texture lookup.
     #[inline]
-    pub fn frame(&self, uv: Vec2, wi: Vec3) -> Frame {
+    pub fn frame(&self, uv: TexPoint, wi: Vec3) -> Frame {
         let t = self.normals.eval(uv);
         let mut n = Vec3::new(2.0 * t.r - 1.0, 2.0 * t.g - 1.0, 2.0 * t.b - 1.0);
         if self.flip_invalid_normals && wi.z * wi.dot(n) <= 0.0 {
@@ -244,7 +244,7 @@ impl NormalMap {
     pub(super) fn sample_impl(
         &self,
         part: Option<Part>,
-        uv: Vec2,
+        uv: TexPoint,
         wi: Vec3,
         u1: f32,
         u2: Vec2,
@@ -265,7 +265,7 @@ impl NormalMap {
         Some(s)
     }
 
-    pub(super) fn eval_impl(&self, part: Option<Part>, uv: Vec2, wi: Vec3, wo: Vec3, m: TransportMode) -> Rgb {
+    pub(super) fn eval_impl(&self, part: Option<Part>, uv: TexPoint, wi: Vec3, wo: Vec3, m: TransportMode) -> Rgb {
         let f = self.frame(uv, wi);
         let wo_p = f.to_local(wo);
         if wo.z * wo_p.z <= 0.0 {
@@ -279,7 +279,7 @@ impl NormalMap {
         v * self.shadowing(&f, wo)
     }
 
-    pub(super) fn pdf_impl(&self, part: Option<Part>, uv: Vec2, wi: Vec3, wo: Vec3) -> f32 {
+    pub(super) fn pdf_impl(&self, part: Option<Part>, uv: TexPoint, wi: Vec3, wo: Vec3) -> f32 {
         let f = self.frame(uv, wi);
         let wo_p = f.to_local(wo);
         if wo.z * wo_p.z <= 0.0 {
@@ -292,15 +292,15 @@ impl NormalMap {
         }
     }
 
-    pub(super) fn sample(&self, uv: Vec2, wi: Vec3, u1: f32, u2: Vec2, m: TransportMode) -> Option<BsdfSample> {
+    pub(super) fn sample(&self, uv: TexPoint, wi: Vec3, u1: f32, u2: Vec2, m: TransportMode) -> Option<BsdfSample> {
         self.sample_impl(None, uv, wi, u1, u2, m)
     }
 
-    pub(super) fn eval(&self, uv: Vec2, wi: Vec3, wo: Vec3, m: TransportMode) -> Rgb {
+    pub(super) fn eval(&self, uv: TexPoint, wi: Vec3, wo: Vec3, m: TransportMode) -> Rgb {
         self.eval_impl(None, uv, wi, wo, m)
     }
 
-    pub(super) fn pdf(&self, uv: Vec2, wi: Vec3, wo: Vec3) -> f32 {
+    pub(super) fn pdf(&self, uv: TexPoint, wi: Vec3, wo: Vec3) -> f32 {
         self.pdf_impl(None, uv, wi, wo)
     }
 

@@ -1,7 +1,7 @@
 use super::fresnel::{fresnel_conductor, reflect_about, reflect_local};
 use super::{AlphaTexture, BsdfSample, Lobes, Microfacet, TransportMode};
 use crate::math::{Rgb, Vec2, Vec3};
-use crate::texture::Texture;
+use crate::texture::{TexPoint, Texture};
 
 /// A smooth metal (Mitsuba's `conductor`): mirror reflection weighted by the conductor Fresnel
 /// term. `eta = 0, k = 1` is a perfect mirror (`material="none"`).
@@ -23,7 +23,7 @@ pub struct IorTexture {
 
 /// `(eta, k)` at `uv`. Cost: two texture lookups when textured.
 #[inline]
-fn ior_at(eta: Rgb, k: Rgb, t: &Option<Box<IorTexture>>, uv: Vec2) -> (Rgb, Rgb) {
+fn ior_at(eta: Rgb, k: Rgb, t: &Option<Box<IorTexture>>, uv: TexPoint) -> (Rgb, Rgb) {
     match t {
         None => (eta, k),
         Some(t) => (t.eta.eval(uv), t.k.eval(uv)),
@@ -31,7 +31,7 @@ fn ior_at(eta: Rgb, k: Rgb, t: &Option<Box<IorTexture>>, uv: Vec2) -> (Rgb, Rgb)
 }
 
 impl Conductor {
-    pub(super) fn sample(&self, uv: Vec2, wi: Vec3, _u1: f32, _u2: Vec2, _m: TransportMode) -> Option<BsdfSample> {
+    pub(super) fn sample(&self, uv: TexPoint, wi: Vec3, _u1: f32, _u2: Vec2, _m: TransportMode) -> Option<BsdfSample> {
         if wi.z <= 0.0 {
             return None;
         }
@@ -40,11 +40,11 @@ impl Conductor {
         Some(BsdfSample { wo: reflect_local(wi), weight, pdf: 1.0, eta: 1.0, delta: true })
     }
 
-    pub(super) fn eval(&self, _uv: Vec2, _wi: Vec3, _wo: Vec3, _m: TransportMode) -> Rgb {
+    pub(super) fn eval(&self, _uv: TexPoint, _wi: Vec3, _wo: Vec3, _m: TransportMode) -> Rgb {
         Rgb::BLACK
     }
 
-    pub(super) fn pdf(&self, _uv: Vec2, _wi: Vec3, _wo: Vec3) -> f32 {
+    pub(super) fn pdf(&self, _uv: TexPoint, _wi: Vec3, _wo: Vec3) -> f32 {
         0.0
     }
 
@@ -70,14 +70,14 @@ pub struct RoughConductor {
 impl RoughConductor {
     /// The distribution at `uv`. Cost: two texture lookups with textured roughness.
     #[inline]
-    fn dist(&self, uv: Vec2) -> Microfacet {
+    fn dist(&self, uv: TexPoint) -> Microfacet {
         match &self.alpha_texture {
             None => self.distribution,
             Some(t) => t.at(&self.distribution, uv),
         }
     }
 
-    pub(super) fn sample(&self, uv: Vec2, wi: Vec3, _u1: f32, u2: Vec2, _m: TransportMode) -> Option<BsdfSample> {
+    pub(super) fn sample(&self, uv: TexPoint, wi: Vec3, _u1: f32, u2: Vec2, _m: TransportMode) -> Option<BsdfSample> {
         if wi.z <= 0.0 {
             return None;
         }
@@ -98,7 +98,7 @@ impl RoughConductor {
         Some(BsdfSample { wo, weight, pdf, eta: 1.0, delta: false })
     }
 
-    pub(super) fn eval(&self, uv: Vec2, wi: Vec3, wo: Vec3, _m: TransportMode) -> Rgb {
+    pub(super) fn eval(&self, uv: TexPoint, wi: Vec3, wo: Vec3, _m: TransportMode) -> Rgb {
         if wi.z <= 0.0 || wo.z <= 0.0 {
             return Rgb::BLACK;
         }
@@ -114,7 +114,7 @@ impl RoughConductor {
         self.specular_reflectance.eval(uv) * f * (d * g / (4.0 * wi.z))
     }
 
-    pub(super) fn pdf(&self, uv: Vec2, wi: Vec3, wo: Vec3) -> f32 {
+    pub(super) fn pdf(&self, uv: TexPoint, wi: Vec3, wo: Vec3) -> f32 {
         if wi.z <= 0.0 || wo.z <= 0.0 {
             return 0.0;
         }

@@ -1,7 +1,7 @@
 use super::fresnel::{fresnel_dielectric, reflect_about, reflect_local, refract_about, refract_local};
 use super::{AlphaTexture, BsdfSample, Lobes, Microfacet, TransportMode};
 use crate::math::{Rgb, Vec2, Vec3};
-use crate::texture::Texture;
+use crate::texture::{TexPoint, Texture};
 
 /// Radiance crossing into a medium with relative index `eta_it` is compressed by `1/η²`;
 /// power (importance transport) is not.
@@ -21,7 +21,7 @@ pub struct Dielectric {
 }
 
 impl Dielectric {
-    pub(super) fn sample(&self, uv: Vec2, wi: Vec3, u1: f32, _u2: Vec2, mode: TransportMode) -> Option<BsdfSample> {
+    pub(super) fn sample(&self, uv: TexPoint, wi: Vec3, u1: f32, _u2: Vec2, mode: TransportMode) -> Option<BsdfSample> {
         if wi.z == 0.0 {
             return None;
         }
@@ -36,11 +36,11 @@ impl Dielectric {
         }
     }
 
-    pub(super) fn eval(&self, _uv: Vec2, _wi: Vec3, _wo: Vec3, _m: TransportMode) -> Rgb {
+    pub(super) fn eval(&self, _uv: TexPoint, _wi: Vec3, _wo: Vec3, _m: TransportMode) -> Rgb {
         Rgb::BLACK
     }
 
-    pub(super) fn pdf(&self, _uv: Vec2, _wi: Vec3, _wo: Vec3) -> f32 {
+    pub(super) fn pdf(&self, _uv: TexPoint, _wi: Vec3, _wo: Vec3) -> f32 {
         0.0
     }
 
@@ -70,11 +70,18 @@ impl ThinDielectric {
     }
 
     /// The weight of light passing straight through (Mitsuba's `eval_null_transmission`).
-    pub(super) fn null_transmission(&self, uv: Vec2, wi: Vec3) -> Rgb {
+    pub(super) fn null_transmission(&self, uv: TexPoint, wi: Vec3) -> Rgb {
         self.specular_transmittance.eval(uv) * (1.0 - self.sheet_reflectance(wi.z.abs()))
     }
 
-    pub(super) fn sample(&self, uv: Vec2, wi: Vec3, u1: f32, _u2: Vec2, _mode: TransportMode) -> Option<BsdfSample> {
+    pub(super) fn sample(
+        &self,
+        uv: TexPoint,
+        wi: Vec3,
+        u1: f32,
+        _u2: Vec2,
+        _mode: TransportMode,
+    ) -> Option<BsdfSample> {
         if wi.z == 0.0 {
             return None;
         }
@@ -98,11 +105,11 @@ impl ThinDielectric {
         }
     }
 
-    pub(super) fn eval(&self, _uv: Vec2, _wi: Vec3, _wo: Vec3, _m: TransportMode) -> Rgb {
+    pub(super) fn eval(&self, _uv: TexPoint, _wi: Vec3, _wo: Vec3, _m: TransportMode) -> Rgb {
         Rgb::BLACK
     }
 
-    pub(super) fn pdf(&self, _uv: Vec2, _wi: Vec3, _wo: Vec3) -> f32 {
+    pub(super) fn pdf(&self, _uv: TexPoint, _wi: Vec3, _wo: Vec3) -> f32 {
         0.0
     }
 
@@ -126,7 +133,7 @@ pub struct RoughDielectric {
 impl RoughDielectric {
     /// The distribution at `uv`. Cost: two texture lookups with textured roughness.
     #[inline]
-    fn dist(&self, uv: Vec2) -> Microfacet {
+    fn dist(&self, uv: TexPoint) -> Microfacet {
         match &self.alpha_texture {
             None => self.distribution,
             Some(t) => t.at(&self.distribution, uv),
@@ -150,7 +157,7 @@ impl RoughDielectric {
         Some((m, reflect, eta_it))
     }
 
-    pub(super) fn sample(&self, uv: Vec2, wi: Vec3, u1: f32, u2: Vec2, mode: TransportMode) -> Option<BsdfSample> {
+    pub(super) fn sample(&self, uv: TexPoint, wi: Vec3, u1: f32, u2: Vec2, mode: TransportMode) -> Option<BsdfSample> {
         if wi.z == 0.0 {
             return None;
         }
@@ -187,7 +194,7 @@ impl RoughDielectric {
         }
     }
 
-    pub(super) fn eval(&self, uv: Vec2, wi: Vec3, wo: Vec3, mode: TransportMode) -> Rgb {
+    pub(super) fn eval(&self, uv: TexPoint, wi: Vec3, wo: Vec3, mode: TransportMode) -> Rgb {
         if wi.z == 0.0 || wo.z == 0.0 {
             return Rgb::BLACK;
         }
@@ -208,7 +215,7 @@ impl RoughDielectric {
         }
     }
 
-    pub(super) fn pdf(&self, uv: Vec2, wi: Vec3, wo: Vec3) -> f32 {
+    pub(super) fn pdf(&self, uv: TexPoint, wi: Vec3, wo: Vec3) -> f32 {
         if wi.z == 0.0 || wo.z == 0.0 {
             return 0.0;
         }

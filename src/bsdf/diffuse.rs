@@ -1,6 +1,6 @@
 use super::{BsdfSample, Lobes, TransportMode};
 use crate::math::{INV_PI, Rgb, Vec2, Vec3, warp};
-use crate::texture::Texture;
+use crate::texture::{TexPoint, Texture};
 
 /// Lambertian reflection on the front side (Mitsuba's `diffuse`).
 #[derive(Clone, Debug)]
@@ -9,7 +9,7 @@ pub struct Diffuse {
 }
 
 impl Diffuse {
-    pub(super) fn sample(&self, uv: Vec2, wi: Vec3, _u1: f32, u2: Vec2, _m: TransportMode) -> Option<BsdfSample> {
+    pub(super) fn sample(&self, uv: TexPoint, wi: Vec3, _u1: f32, u2: Vec2, _m: TransportMode) -> Option<BsdfSample> {
         if wi.z <= 0.0 {
             return None;
         }
@@ -21,14 +21,14 @@ impl Diffuse {
         Some(BsdfSample { wo, weight: self.reflectance.eval(uv), pdf, eta: 1.0, delta: false })
     }
 
-    pub(super) fn eval(&self, uv: Vec2, wi: Vec3, wo: Vec3, _m: TransportMode) -> Rgb {
+    pub(super) fn eval(&self, uv: TexPoint, wi: Vec3, wo: Vec3, _m: TransportMode) -> Rgb {
         if wi.z <= 0.0 || wo.z <= 0.0 {
             return Rgb::BLACK;
         }
         self.reflectance.eval(uv) * (INV_PI * wo.z)
     }
 
-    pub(super) fn pdf(&self, _uv: Vec2, wi: Vec3, wo: Vec3) -> f32 {
+    pub(super) fn pdf(&self, _uv: TexPoint, wi: Vec3, wo: Vec3) -> f32 {
         if wi.z <= 0.0 { 0.0 } else { warp::cosine_hemisphere_pdf(wo) }
     }
 

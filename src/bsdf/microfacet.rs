@@ -34,7 +34,7 @@ impl AlphaTexture {
     /// `base` with the roughness at `uv` (clamped like [`Microfacet::new`]; a non-finite
     /// lookup keeps `base`'s). Cost: two texture lookups.
     #[inline]
-    pub fn at(&self, base: &Microfacet, uv: crate::math::Vec2) -> Microfacet {
+    pub fn at(&self, base: &Microfacet, uv: crate::texture::TexPoint) -> Microfacet {
         let pick = |t: &Texture, d: f32| {
             let v = t.eval_1(uv);
             if v.is_finite() { v } else { d }

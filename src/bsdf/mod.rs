@@ -26,6 +26,7 @@ pub use plastic::{Plastic, RoughPlastic};
 pub use principled::{Principled, PrincipledThin};
 
 use crate::math::{Rgb, Vec2, Vec3};
+use crate::texture::TexPoint;
 
 /// Which quantity a path carries: radiance (camera paths) or importance/power (photons).
 /// Refraction scales radiance by `1/η²` but not power, and shading normals need Veach's
@@ -135,7 +136,7 @@ impl Bsdf {
     /// Samples `wo` for `wi`; `u1` picks a lobe, `u2` the direction. `None` when the sample is
     /// absorbed or invalid. Cost: O(1).
     #[inline]
-    pub fn sample(&self, uv: Vec2, wi: Vec3, u1: f32, u2: Vec2, mode: TransportMode) -> Option<BsdfSample> {
+    pub fn sample(&self, uv: TexPoint, wi: Vec3, u1: f32, u2: Vec2, mode: TransportMode) -> Option<BsdfSample> {
         let s = dispatch!(self, b => b.sample(uv, wi, u1, u2, mode),
             Bsdf::TwoSided(front, back) => {
                 if wi.z >= 0.0 {
@@ -152,7 +153,7 @@ impl Bsdf {
 
     /// The BSDF times `|cos θo|` for the pair; zero for delta lobes. Cost: O(1).
     #[inline]
-    pub fn eval(&self, uv: Vec2, wi: Vec3, wo: Vec3, mode: TransportMode) -> Rgb {
+    pub fn eval(&self, uv: TexPoint, wi: Vec3, wo: Vec3, mode: TransportMode) -> Rgb {
         dispatch!(self, b => b.eval(uv, wi, wo, mode),
             Bsdf::TwoSided(front, back) => {
                 if wi.z >= 0.0 { front.eval(uv, wi, wo, mode) } else { back.eval(uv, flip_z(wi), flip_z(wo), mode) }
@@ -162,7 +163,7 @@ impl Bsdf {
 
     /// Density of [`Bsdf::sample`] producing `wo` (non-delta lobes only). Cost: O(1).
     #[inline]
-    pub fn pdf(&self, uv: Vec2, wi: Vec3, wo: Vec3) -> f32 {
+    pub fn pdf(&self, uv: TexPoint, wi: Vec3, wo: Vec3) -> f32 {
         dispatch!(self, b => b.pdf(uv, wi, wo),
             Bsdf::TwoSided(front, back) => {
                 if wi.z >= 0.0 { front.pdf(uv, wi, wo) } else { back.pdf(uv, flip_z(wi), flip_z(wo)) }
@@ -187,7 +188,7 @@ impl Bsdf {
 
     /// Diffuse reflectance at `uv` where the BSDF has a Lambertian lobe (used by photon
     /// Russian roulette and for AOVs); black otherwise.
-    pub fn diffuse_reflectance(&self, uv: Vec2, wi: Vec3) -> Rgb {
+    pub fn diffuse_reflectance(&self, uv: TexPoint, wi: Vec3) -> Rgb {
         match self {
             Bsdf::Diffuse(d) => d.reflectance.eval(uv),
             Bsdf::Plastic(p) => p.diffuse_reflectance.eval(uv),
@@ -213,7 +214,7 @@ impl Bsdf {
 
     /// The reflectance when the BSDF (on the side `wi` is on) is purely Lambertian, so that
     /// outgoing radiance is `ρ/π · E`; `None` for anything else.
-    pub fn lambertian(&self, uv: Vec2, wi: Vec3) -> Option<Rgb> {
+    pub fn lambertian(&self, uv: TexPoint, wi: Vec3) -> Option<Rgb> {
         match self {
             Bsdf::Diffuse(d) => Some(if wi.z > 0.0 { d.reflectance.eval(uv) } else { Rgb::BLACK }),
             Bsdf::Mask(m) => m.nested.lambertian(uv, wi),
@@ -241,7 +242,7 @@ impl Bsdf {
     /// `null`, the sheet's transmission for `thindielectric`, zero for the rest. Volume
     /// integrators let shadow rays through such surfaces and do not count the crossing as a
     /// bounce. Cost: O(1).
-    pub fn null_transmission(&self, uv: Vec2, wi: Vec3) -> Rgb {
+    pub fn null_transmission(&self, uv: TexPoint, wi: Vec3) -> Rgb {
         match self {
             Bsdf::Null => Rgb::WHITE,
             Bsdf::ThinDielectric(b) => b.null_transmission(uv, wi),
@@ -284,7 +285,7 @@ impl Bsdf {
     /// it is opaque). Rays pass a masked hit with probability `1 − opacity`. Cost: one
     /// texture lookup.
     #[inline]
-    pub fn opacity(&self, uv: Vec2, wi: Vec3) -> Option<f32> {
+    pub fn opacity(&self, uv: TexPoint, wi: Vec3) -> Option<f32> {
         match self {
             Bsdf::Mask(m) => Some(m.opacity_at(uv)),
             Bsdf::TwoSided(front, back) => {

@@ -18,6 +18,7 @@
 
 use super::{Bsdf, BsdfSample, TransportMode, flip_z};
 use crate::math::{Rgb, Vec2, Vec3, warp};
+use crate::texture::TexPoint;
 
 /// One of the two parts of a BSDF.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -48,11 +49,11 @@ impl Bsdf {
 
     /// Probability that [`Bsdf::sample`] picks the rest at `wi` (0 without a rest, 1 without
     /// a diffuse part). Photon tracing uses it to follow one part at a time.
-    pub fn rest_probability(&self, uv: Vec2, wi: Vec3) -> f32 {
+    pub fn rest_probability(&self, uv: TexPoint, wi: Vec3) -> f32 {
         self.rest_probability_at(uv, wi)
     }
 
-    pub(super) fn rest_probability_at(&self, uv: Vec2, wi: Vec3) -> f32 {
+    pub(super) fn rest_probability_at(&self, uv: TexPoint, wi: Vec3) -> f32 {
         match self {
             Bsdf::Plastic(p) => p.rest_probability(wi),
             Bsdf::RoughPlastic(p) => p.rest_probability(wi),
@@ -79,7 +80,7 @@ impl Bsdf {
     }
 
     /// The part's BSDF times `|cos θo|`.
-    pub fn eval_part(&self, part: Part, uv: Vec2, wi: Vec3, wo: Vec3, mode: TransportMode) -> Rgb {
+    pub fn eval_part(&self, part: Part, uv: TexPoint, wi: Vec3, wo: Vec3, mode: TransportMode) -> Rgb {
         match self {
             Bsdf::Plastic(p) => match part {
                 Part::Diffuse => p.eval(uv, wi, wo, mode),
@@ -112,7 +113,7 @@ impl Bsdf {
     }
 
     /// Density of [`Bsdf::sample_part`] producing `wo` (non-delta lobes only).
-    pub fn pdf_part(&self, part: Part, uv: Vec2, wi: Vec3, wo: Vec3) -> f32 {
+    pub fn pdf_part(&self, part: Part, uv: TexPoint, wi: Vec3, wo: Vec3) -> f32 {
         match self {
             Bsdf::Plastic(_) | Bsdf::RoughPlastic(_) => match part {
                 Part::Diffuse => {
@@ -154,7 +155,7 @@ impl Bsdf {
     pub fn sample_part(
         &self,
         part: Part,
-        uv: Vec2,
+        uv: TexPoint,
         wi: Vec3,
         u1: f32,
         u2: Vec2,

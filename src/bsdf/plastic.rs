@@ -3,7 +3,7 @@ use super::{BsdfSample, Lobes, Microfacet, TransportMode};
 use rayon::prelude::*;
 
 use crate::math::{INV_PI, Rgb, Vec2, Vec3, warp};
-use crate::texture::Texture;
+use crate::texture::{TexPoint, Texture};
 
 /// Shared state of the plastic models: a dielectric coating over a Lambertian base, with the
 /// internal scattering between them in closed form (Mitsuba's `plastic` / `roughplastic`).
@@ -65,7 +65,7 @@ impl Plastic {
         Plastic { diffuse_reflectance, specular_reflectance, coating }
     }
 
-    pub(super) fn sample(&self, uv: Vec2, wi: Vec3, u1: f32, u2: Vec2, _m: TransportMode) -> Option<BsdfSample> {
+    pub(super) fn sample(&self, uv: TexPoint, wi: Vec3, u1: f32, u2: Vec2, _m: TransportMode) -> Option<BsdfSample> {
         if wi.z <= 0.0 {
             return None;
         }
@@ -84,14 +84,14 @@ impl Plastic {
         Some(BsdfSample { wo, weight: value / pdf, pdf, eta: 1.0, delta: false })
     }
 
-    pub(super) fn eval(&self, uv: Vec2, wi: Vec3, wo: Vec3, _m: TransportMode) -> Rgb {
+    pub(super) fn eval(&self, uv: TexPoint, wi: Vec3, wo: Vec3, _m: TransportMode) -> Rgb {
         if wi.z <= 0.0 || wo.z <= 0.0 {
             return Rgb::BLACK;
         }
         self.coating.diffuse(self.diffuse_reflectance.eval(uv), wi, wo)
     }
 
-    pub(super) fn pdf(&self, _uv: Vec2, wi: Vec3, wo: Vec3) -> f32 {
+    pub(super) fn pdf(&self, _uv: TexPoint, wi: Vec3, wo: Vec3) -> f32 {
         if wi.z <= 0.0 || wo.z <= 0.0 {
             return 0.0;
         }
@@ -112,7 +112,7 @@ impl Plastic {
     }
 
     /// The coating's mirror reflection alone (its Fresnel reflectance as weight).
-    pub(super) fn sample_coating(&self, uv: Vec2, wi: Vec3) -> Option<BsdfSample> {
+    pub(super) fn sample_coating(&self, uv: TexPoint, wi: Vec3) -> Option<BsdfSample> {
         if wi.z <= 0.0 {
             return None;
         }
@@ -217,12 +217,12 @@ impl RoughPlastic {
 
     /// The diffuse base seen through the rough coating, times `cos θo`.
     #[inline]
-    fn diffuse(&self, uv: Vec2, wi: Vec3, wo: Vec3) -> Rgb {
+    fn diffuse(&self, uv: TexPoint, wi: Vec3, wo: Vec3) -> Rgb {
         let (t_i, t_o) = (self.transmittance(wi.z), self.transmittance(wo.z));
         self.coating.base(self.diffuse_reflectance.eval(uv)) * (INV_PI * self.coating.inv_eta2 * wo.z * t_i * t_o)
     }
 
-    pub(super) fn sample(&self, uv: Vec2, wi: Vec3, u1: f32, u2: Vec2, mode: TransportMode) -> Option<BsdfSample> {
+    pub(super) fn sample(&self, uv: TexPoint, wi: Vec3, u1: f32, u2: Vec2, mode: TransportMode) -> Option<BsdfSample> {
         if wi.z <= 0.0 {
             return None;
         }
@@ -247,7 +247,7 @@ impl RoughPlastic {
         Some(BsdfSample { wo, weight, pdf, eta: 1.0, delta: false })
     }
 
-    pub(super) fn eval(&self, uv: Vec2, wi: Vec3, wo: Vec3, _m: TransportMode) -> Rgb {
+    pub(super) fn eval(&self, uv: TexPoint, wi: Vec3, wo: Vec3, _m: TransportMode) -> Rgb {
         if wi.z <= 0.0 || wo.z <= 0.0 {
             return Rgb::BLACK;
         }
@@ -262,7 +262,7 @@ impl RoughPlastic {
         value
     }
 
-    pub(super) fn pdf(&self, _uv: Vec2, wi: Vec3, wo: Vec3) -> f32 {
+    pub(super) fn pdf(&self, _uv: TexPoint, wi: Vec3, wo: Vec3) -> f32 {
         if wi.z <= 0.0 || wo.z <= 0.0 {
             return 0.0;
         }
@@ -285,7 +285,7 @@ impl RoughPlastic {
     }
 
     /// The base seen through the coating, times `cos θo` (the diffuse part).
-    pub(super) fn eval_base(&self, uv: Vec2, wi: Vec3, wo: Vec3) -> Rgb {
+    pub(super) fn eval_base(&self, uv: TexPoint, wi: Vec3, wo: Vec3) -> Rgb {
         if wi.z <= 0.0 || wo.z <= 0.0 {
             return Rgb::BLACK;
         }
@@ -293,7 +293,7 @@ impl RoughPlastic {
     }
 
     /// The coating's glossy reflection alone, times `cos θo`.
-    pub(super) fn eval_coating(&self, uv: Vec2, wi: Vec3, wo: Vec3) -> Rgb {
+    pub(super) fn eval_coating(&self, uv: TexPoint, wi: Vec3, wo: Vec3) -> Rgb {
         if wi.z <= 0.0 || wo.z <= 0.0 {
             return Rgb::BLACK;
         }
@@ -317,7 +317,7 @@ impl RoughPlastic {
     }
 
     /// Samples the coating's glossy lobe alone.
-    pub(super) fn sample_coating(&self, uv: Vec2, wi: Vec3, u2: Vec2) -> Option<BsdfSample> {
+    pub(super) fn sample_coating(&self, uv: TexPoint, wi: Vec3, u2: Vec2) -> Option<BsdfSample> {
         if wi.z <= 0.0 {
             return None;
         }

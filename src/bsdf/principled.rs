@@ -22,7 +22,7 @@
 use super::fresnel::{fresnel_dielectric, reflect_about, refract_about};
 use super::{BsdfSample, Lobes, Microfacet, MicrofacetType, Part, TransportMode};
 use crate::math::{INV_PI, PI, Rgb, Vec2, Vec3, safe_sqrt, warp};
-use crate::texture::Texture;
+use crate::texture::{TexPoint, Texture};
 
 /// `(1 − cos)⁵` clamped to `[0, 1]`.
 #[inline]
@@ -210,7 +210,7 @@ const SPEC_TRANS: usize = 2;
 const SPEC_REFLECT: usize = 3;
 
 impl Principled {
-    fn at(&self, uv: Vec2) -> PrincipledAt {
+    fn at(&self, uv: TexPoint) -> PrincipledAt {
         let s = |t: &Texture| t.eval_1(uv);
         let roughness = s(&self.roughness);
         PrincipledAt {
@@ -324,7 +324,7 @@ impl Principled {
         (diffuse, rest)
     }
 
-    pub(super) fn eval_impl(&self, part: Option<Part>, uv: Vec2, wi: Vec3, wo: Vec3, mode: TransportMode) -> Rgb {
+    pub(super) fn eval_impl(&self, part: Option<Part>, uv: TexPoint, wi: Vec3, wo: Vec3, mode: TransportMode) -> Rgb {
         let (d, r) = self.eval_parts(&self.at(uv), wi, wo, mode);
         match part {
             None => d + r,
@@ -369,14 +369,14 @@ impl Principled {
         if pdf.is_finite() { pdf } else { 0.0 }
     }
 
-    pub(super) fn pdf_impl(&self, part: Option<Part>, uv: Vec2, wi: Vec3, wo: Vec3) -> f32 {
+    pub(super) fn pdf_impl(&self, part: Option<Part>, uv: TexPoint, wi: Vec3, wo: Vec3) -> f32 {
         self.pdf_at(&self.at(uv), part, wi, wo)
     }
 
     pub(super) fn sample_impl(
         &self,
         part: Option<Part>,
-        uv: Vec2,
+        uv: TexPoint,
         wi: Vec3,
         u1: f32,
         u2: Vec2,
@@ -422,15 +422,15 @@ impl Principled {
         Some(BsdfSample { wo, weight: value / pdf, pdf, eta, delta: false })
     }
 
-    pub(super) fn sample(&self, uv: Vec2, wi: Vec3, u1: f32, u2: Vec2, m: TransportMode) -> Option<BsdfSample> {
+    pub(super) fn sample(&self, uv: TexPoint, wi: Vec3, u1: f32, u2: Vec2, m: TransportMode) -> Option<BsdfSample> {
         self.sample_impl(None, uv, wi, u1, u2, m)
     }
 
-    pub(super) fn eval(&self, uv: Vec2, wi: Vec3, wo: Vec3, m: TransportMode) -> Rgb {
+    pub(super) fn eval(&self, uv: TexPoint, wi: Vec3, wo: Vec3, m: TransportMode) -> Rgb {
         self.eval_impl(None, uv, wi, wo, m)
     }
 
-    pub(super) fn pdf(&self, uv: Vec2, wi: Vec3, wo: Vec3) -> f32 {
+    pub(super) fn pdf(&self, uv: TexPoint, wi: Vec3, wo: Vec3) -> f32 {
         self.pdf_impl(None, uv, wi, wo)
     }
 
@@ -439,7 +439,7 @@ impl Principled {
     }
 
     /// Probability that [`Principled::sample`] picks a lobe of the rest.
-    pub(super) fn rest_probability(&self, uv: Vec2, wi: Vec3) -> f32 {
+    pub(super) fn rest_probability(&self, uv: TexPoint, wi: Vec3) -> f32 {
         if wi.z <= 0.0 {
             return 1.0;
         }
@@ -450,7 +450,7 @@ impl Principled {
     }
 
     /// The diffuse lobe's albedo-like colour (for AOVs).
-    pub(super) fn diffuse_reflectance(&self, uv: Vec2) -> Rgb {
+    pub(super) fn diffuse_reflectance(&self, uv: TexPoint) -> Rgb {
         let p = self.at(uv);
         p.base * p.brdf()
     }
@@ -513,7 +513,7 @@ const THIN_DIFFUSE: usize = 2;
 const THIN_DIFF_TRANS: usize = 3;
 
 impl PrincipledThin {
-    fn at(&self, uv: Vec2) -> ThinAt {
+    fn at(&self, uv: TexPoint) -> ThinAt {
         let s = |t: &Texture| t.eval_1(uv);
         ThinAt {
             base: self.base_color.eval(uv),
@@ -615,14 +615,14 @@ impl PrincipledThin {
         if pdf.is_finite() { pdf } else { 0.0 }
     }
 
-    pub(super) fn pdf_impl(&self, part: Option<Part>, uv: Vec2, wi: Vec3, wo: Vec3) -> f32 {
+    pub(super) fn pdf_impl(&self, part: Option<Part>, uv: TexPoint, wi: Vec3, wo: Vec3) -> f32 {
         self.pdf_at(&self.at(uv), part, wi, wo)
     }
 
     pub(super) fn sample_impl(
         &self,
         part: Option<Part>,
-        uv: Vec2,
+        uv: TexPoint,
         wi: Vec3,
         u1: f32,
         u2: Vec2,
@@ -663,7 +663,7 @@ impl PrincipledThin {
         Some(BsdfSample { wo, weight: value / pdf, pdf, eta: 1.0, delta: false })
     }
 
-    pub(super) fn eval_impl(&self, part: Option<Part>, uv: Vec2, wi: Vec3, wo: Vec3) -> Rgb {
+    pub(super) fn eval_impl(&self, part: Option<Part>, uv: TexPoint, wi: Vec3, wo: Vec3) -> Rgb {
         let (d, r) = self.eval_parts(&self.at(uv), wi, wo);
         match part {
             None => d + r,
@@ -672,15 +672,15 @@ impl PrincipledThin {
         }
     }
 
-    pub(super) fn sample(&self, uv: Vec2, wi: Vec3, u1: f32, u2: Vec2, m: TransportMode) -> Option<BsdfSample> {
+    pub(super) fn sample(&self, uv: TexPoint, wi: Vec3, u1: f32, u2: Vec2, m: TransportMode) -> Option<BsdfSample> {
         self.sample_impl(None, uv, wi, u1, u2, m)
     }
 
-    pub(super) fn eval(&self, uv: Vec2, wi: Vec3, wo: Vec3, _m: TransportMode) -> Rgb {
+    pub(super) fn eval(&self, uv: TexPoint, wi: Vec3, wo: Vec3, _m: TransportMode) -> Rgb {
         self.eval_impl(None, uv, wi, wo)
     }
 
-    pub(super) fn pdf(&self, uv: Vec2, wi: Vec3, wo: Vec3) -> f32 {
+    pub(super) fn pdf(&self, uv: TexPoint, wi: Vec3, wo: Vec3) -> f32 {
         self.pdf_impl(None, uv, wi, wo)
     }
 
@@ -689,14 +689,14 @@ impl PrincipledThin {
         Lobes { diffuse: true, glossy: true, delta: false, transmission: transmits }
     }
 
-    pub(super) fn rest_probability(&self, uv: Vec2) -> f32 {
+    pub(super) fn rest_probability(&self, uv: TexPoint) -> f32 {
         match self.probabilities(&self.at(uv), None) {
             Some(q) => 1.0 - q[THIN_DIFFUSE],
             None => 1.0,
         }
     }
 
-    pub(super) fn diffuse_reflectance(&self, uv: Vec2) -> Rgb {
+    pub(super) fn diffuse_reflectance(&self, uv: TexPoint) -> Rgb {
         let p = self.at(uv);
         p.base * ((1.0 - p.spec_trans) * (1.0 - p.diff_trans))
     }

@@ -5,6 +5,7 @@ use super::*;
 use crate::math::Vec3;
 use crate::sampler::Pcg32;
 use crate::stats::chi2::SphereChi2;
+use crate::texture::TexPoint;
 use crate::texture::Texture;
 
 fn white() -> Texture {
@@ -106,7 +107,7 @@ fn incident_directions() -> [Vec3; 4] {
 
 #[test]
 fn bsdf_samplers_pass_chi2() {
-    let uv = Vec2::ZERO;
+    let uv = TexPoint::ZERO;
     let mode = TransportMode::Radiance;
     for (name, bsdf) in all_smooth_bsdfs() {
         for wi in incident_directions() {
@@ -127,7 +128,7 @@ fn bsdf_samplers_pass_chi2() {
 
 #[test]
 fn sample_weights_match_eval_over_pdf() {
-    let uv = Vec2::ZERO;
+    let uv = TexPoint::ZERO;
     for mode in [TransportMode::Radiance, TransportMode::Importance] {
         for (name, bsdf) in all_smooth_bsdfs() {
             for wi in incident_directions() {
@@ -163,7 +164,7 @@ fn albedo(bsdf: &Bsdf, wi: Vec3, mode: TransportMode) -> Rgb {
     let n = 200_000;
     let mut sum = Rgb::BLACK;
     for _ in 0..n {
-        if let Some(s) = bsdf.sample(Vec2::ZERO, wi, rng.next_f32(), rng.next_vec2(), mode) {
+        if let Some(s) = bsdf.sample(TexPoint::ZERO, wi, rng.next_f32(), rng.next_vec2(), mode) {
             sum += s.weight;
         }
     }
@@ -245,7 +246,7 @@ fn smooth_dielectric_splits_by_fresnel() {
     let mut refl = 0;
     let n = 100_000;
     for _ in 0..n {
-        let s = b.sample(Vec2::ZERO, wi, rng.next_f32(), rng.next_vec2(), TransportMode::Radiance).unwrap();
+        let s = b.sample(TexPoint::ZERO, wi, rng.next_f32(), rng.next_vec2(), TransportMode::Radiance).unwrap();
         if s.wo.z > 0.0 {
             refl += 1;
             assert!((s.wo - Vec3::Z).length() < 1e-6);
@@ -258,7 +259,7 @@ fn smooth_dielectric_splits_by_fresnel() {
     assert!((refl as f32 / n as f32 - 0.04).abs() < 0.003);
     // Snell's law at 45°
     let wi = Vec3::new(std::f32::consts::FRAC_1_SQRT_2, 0.0, std::f32::consts::FRAC_1_SQRT_2);
-    let s = b.sample(Vec2::ZERO, wi, 0.99, Vec2::ZERO, TransportMode::Importance).unwrap();
+    let s = b.sample(TexPoint::ZERO, wi, 0.99, Vec2::ZERO, TransportMode::Importance).unwrap();
     let sin_t = (s.wo.x * s.wo.x + s.wo.y * s.wo.y).sqrt();
     assert!((sin_t * 1.5 - std::f32::consts::FRAC_1_SQRT_2).abs() < 1e-5);
     assert!(s.wo.x < 0.0 && s.wo.z < 0.0);
@@ -274,8 +275,8 @@ fn reflection_is_reciprocal() {
             if wi.z < 0.05 || wo.z < 0.05 {
                 continue;
             }
-            let a = bsdf.eval(Vec2::ZERO, wi, wo, TransportMode::Radiance) / wo.z;
-            let b = bsdf.eval(Vec2::ZERO, wo, wi, TransportMode::Radiance) / wi.z;
+            let a = bsdf.eval(TexPoint::ZERO, wi, wo, TransportMode::Radiance) / wo.z;
+            let b = bsdf.eval(TexPoint::ZERO, wo, wi, TransportMode::Radiance) / wi.z;
             for c in 0..3 {
                 assert!((a[c] - b[c]).abs() <= 1e-3 * a[c].max(1e-3), "{name}: {a:?} vs {b:?}");
             }
@@ -290,18 +291,18 @@ fn twosided_mirrors_the_back() {
         Box::new(Bsdf::Diffuse(Diffuse { reflectance: Texture::Constant(Rgb::splat(0.2)) })),
     );
     let wi = Vec3::new(0.0, 0.0, -1.0);
-    let s = b.sample(Vec2::ZERO, wi, 0.5, Vec2::new(0.3, 0.3), TransportMode::Radiance).unwrap();
+    let s = b.sample(TexPoint::ZERO, wi, 0.5, Vec2::new(0.3, 0.3), TransportMode::Radiance).unwrap();
     assert!(s.wo.z < 0.0);
     assert!((s.weight.r - 0.2).abs() < 1e-6);
     let one = Bsdf::Diffuse(Diffuse { reflectance: white() });
-    assert!(one.sample(Vec2::ZERO, wi, 0.5, Vec2::new(0.3, 0.3), TransportMode::Radiance).is_none());
+    assert!(one.sample(TexPoint::ZERO, wi, 0.5, Vec2::new(0.3, 0.3), TransportMode::Radiance).is_none());
 }
 
 /// The two parts add up to the BSDF, each part's sampler follows its own density, and its
 /// weights are its value over that density.
 #[test]
 fn parts_add_up_and_sample_themselves() {
-    let uv = Vec2::ZERO;
+    let uv = TexPoint::ZERO;
     let mode = TransportMode::Radiance;
     for (name, bsdf) in all_smooth_bsdfs() {
         for wi in incident_directions() {
@@ -343,7 +344,7 @@ fn parts_add_up_and_sample_themselves() {
     // the smooth plastic's rest is its coating: a mirror reflection of Fresnel strength
     let plastic = Bsdf::Plastic(Plastic::new(1.5, Texture::Constant(Rgb::splat(0.5)), white(), false));
     let wi = Vec3::new(0.6, 0.0, 0.8);
-    let s = plastic.sample_part(Part::Rest, Vec2::ZERO, wi, 0.5, Vec2::splat(0.5), mode).unwrap();
+    let s = plastic.sample_part(Part::Rest, TexPoint::ZERO, wi, 0.5, Vec2::splat(0.5), mode).unwrap();
     let (f, ..) = fresnel::fresnel_dielectric(0.8, 1.5);
     assert!(s.delta && (s.wo - Vec3::new(-0.6, 0.0, 0.8)).length() < 1e-5 && (s.weight.r - f).abs() < 1e-5);
 }

@@ -5,6 +5,7 @@
 use super::*;
 use crate::math::Vec3;
 use crate::sampler::Pcg32;
+use crate::texture::TexPoint;
 use crate::texture::Texture;
 
 fn c(v: f32) -> Texture {
@@ -158,8 +159,8 @@ fn principled_matches_mitsuba_values() {
     assert!(cases.len() >= 300);
     let mut nonzero = 0;
     for k in &cases {
-        let v = k.bsdf.eval(Vec2::ZERO, k.wi, k.wo, k.mode);
-        let pdf = k.bsdf.pdf(Vec2::ZERO, k.wi, k.wo);
+        let v = k.bsdf.eval(TexPoint::ZERO, k.wi, k.wo, k.mode);
+        let pdf = k.bsdf.pdf(TexPoint::ZERO, k.wi, k.wo);
         let close = |a: f32, b: f32| (a - b).abs() <= 2e-3 * b.abs() + 1e-5;
         for ch in 0..3 {
             assert!(close(v[ch], k.value[ch]), "line {}: eval {v:?}, Mitsuba {:?}", k.line, k.value);
@@ -197,11 +198,11 @@ fn principled_white_furnace() {
             let (mut sampled, mut uniform) = (0.0f64, 0.0f64);
             let mut rng = Pcg32::new(11, 5);
             for _ in 0..n {
-                if let Some(s) = white.sample(Vec2::ZERO, wi, rng.next_f32(), rng.next_vec2(), mode) {
+                if let Some(s) = white.sample(TexPoint::ZERO, wi, rng.next_f32(), rng.next_vec2(), mode) {
                     sampled += s.weight.mean() as f64;
                 }
                 let wo = crate::math::warp::square_to_uniform_sphere(rng.next_vec2());
-                uniform += (white.eval(Vec2::ZERO, wi, wo, mode).mean() * 4.0 * crate::math::PI) as f64;
+                uniform += (white.eval(TexPoint::ZERO, wi, wo, mode).mean() * 4.0 * crate::math::PI) as f64;
             }
             let (a, b) = (sampled / n as f64, uniform / n as f64);
             assert!((a - b).abs() < 0.02 * b.max(0.1), "{name} at {wi:?}: sampled albedo {a}, integral {b}");

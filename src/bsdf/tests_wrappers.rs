@@ -3,6 +3,7 @@
 use super::*;
 use crate::math::Vec3;
 use crate::sampler::Pcg32;
+use crate::texture::TexPoint;
 use crate::texture::Texture;
 
 fn grey(v: f32) -> Texture {
@@ -102,7 +103,7 @@ fn albedo(bsdf: &Bsdf, wi: Vec3) -> Rgb {
     let n = 200_000;
     let mut sum = Rgb::BLACK;
     for _ in 0..n {
-        if let Some(s) = bsdf.sample(Vec2::ZERO, wi, rng.next_f32(), rng.next_vec2(), TransportMode::Importance) {
+        if let Some(s) = bsdf.sample(TexPoint::ZERO, wi, rng.next_f32(), rng.next_vec2(), TransportMode::Importance) {
             sum += s.weight;
         }
     }
@@ -156,15 +157,15 @@ fn blend_weights_and_mask_opacity() {
     let b = Bsdf::Diffuse(Diffuse { reflectance: grey(0.8) });
     let blend = Bsdf::Blend(Blend { weight: grey(0.25), bsdfs: Box::new([a, b]) });
     let (wi, wo) = (Vec3::Z, Vec3::new(0.3, 0.1, 0.9).normalize());
-    let f = blend.eval(Vec2::ZERO, wi, wo, TransportMode::Radiance).r;
+    let f = blend.eval(TexPoint::ZERO, wi, wo, TransportMode::Radiance).r;
     let expect = (0.75 * 0.2 + 0.25 * 0.8) * wo.z / std::f32::consts::PI;
     assert!((f - expect).abs() < 1e-6, "{f} vs {expect}");
-    assert!((blend.lambertian(Vec2::ZERO, wi).unwrap().r - 0.35).abs() < 1e-6);
+    assert!((blend.lambertian(TexPoint::ZERO, wi).unwrap().r - 0.35).abs() < 1e-6);
     let mask =
         Bsdf::Mask(Mask { opacity: Texture::Constant(Rgb::new(0.2, 0.5, 0.9)), nested: Box::new(blend.clone()) });
-    let o = mask.opacity(Vec2::ZERO, wi).unwrap();
+    let o = mask.opacity(TexPoint::ZERO, wi).unwrap();
     assert!((o - Rgb::new(0.2, 0.5, 0.9).luminance()).abs() < 1e-6);
     let two = Bsdf::TwoSided(Box::new(mask.clone()), Box::new(blend));
-    assert!(two.opacity(Vec2::ZERO, wi).is_some() && two.opacity(Vec2::ZERO, -wi).is_none());
+    assert!(two.opacity(TexPoint::ZERO, wi).is_some() && two.opacity(TexPoint::ZERO, -wi).is_none());
     assert!(mask.has_mask() && two.has_mask());
 }

@@ -12,8 +12,9 @@ pub struct SurfaceInteraction {
     pub ng: Vec3,
     /// Shading frame; `sh.z` is the (interpolated) shading normal, after `flip_normals`.
     pub sh: Frame,
-    /// Surface parameterisation (texture coordinates).
-    pub uv: Vec2,
+    /// Where textures are looked up: the surface parameterisation (`uv.st`) and, on meshes,
+    /// the triangle and barycentrics.
+    pub uv: crate::texture::TexPoint,
     /// Unit direction back along the incoming ray, in world space.
     pub wi: Vec3,
     /// Index of the shape that was hit, in [`crate::scene::Scene::shapes`] (inside an

@@ -15,6 +15,8 @@ pub struct TriangleMesh {
     /// Per-vertex texture coordinates; empty when the mesh has none.
     pub uvs: Vec<Vec2>,
     pub indices: Vec<[u32; 3]>,
+    /// Named per-vertex and per-face values from the file (for `mesh_attribute` textures).
+    pub attributes: Vec<crate::texture::MeshAttribute>,
     /// Faces by area, built the first time a point is sampled.
     area_dist: OnceLock<AliasTable>,
     area: f32,

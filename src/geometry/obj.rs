@@ -13,6 +13,9 @@ pub struct MeshData {
     /// Per-vertex colours in `[0, 1]` (PLY `r g b` / `red green blue`); empty when absent.
     pub colors: Vec<[f32; 3]>,
     pub indices: Vec<[u32; 3]>,
+    /// Further per-vertex and per-face values (PLY properties), named as Mitsuba 3 names them;
+    /// face attributes hold one value per triangle.
+    pub attributes: Vec<crate::texture::MeshAttribute>,
 }
 
 /// Largest face index magnitude accepted: meshes are indexed with `u32`.

@@ -255,7 +255,81 @@ pub fn parse_ply(bytes: &[u8]) -> Result<MeshData, String> {
     Ok(out)
 }
 
+/// The attributes that an element's other scalar properties form, as Mitsuba 3 groups them:
+/// `<p>_x`, `_y`, `_z`, `_w` (or `_0` … `_3`) make the attribute `<element>_<p>`; `<p>_r`, `_g`,
+/// `_b`, `_a` make `<element>_<p>_color`; bare `r g b` (`red green blue`) make
+/// `<element>_color`. Properties without such a postfix are not attributes (as in Mitsuba).
+/// Returns, per attribute, its name and `(property index, channel)` pairs.
+fn attribute_groups(el: &Element, taken: &[&str]) -> Vec<(String, Vec<(usize, usize)>)> {
+    let mut groups: Vec<(String, Vec<(usize, usize)>)> = Vec::new();
+    for (i, p) in el.props.iter().enumerate() {
+        let Prop::Scalar { name, .. } = p else { continue };
+        if taken.contains(&name.as_str()) {
+            continue;
+        }
+        let colour = |c: &str| match c {
+            "r" | "red" => Some(0),
+            "g" | "green" => Some(1),
+            "b" | "blue" => Some(2),
+            "a" | "alpha" => Some(3),
+            _ => None,
+        };
+        let (group, channel) = if let Some(c) = colour(name) {
+            ("color".to_string(), c)
+        } else if let Some((prefix, post)) = name.rsplit_once('_') {
+            let axis = match post {
+                "x" | "0" => Some(0),
+                "y" | "1" => Some(1),
+                "z" | "2" => Some(2),
+                "w" | "3" => Some(3),
+                _ => None,
+            };
+            match (axis, colour(post)) {
+                (Some(a), _) if !prefix.is_empty() => (prefix.to_string(), a),
+                (None, Some(c)) if post.len() == 1 && !prefix.is_empty() => (format!("{prefix}_color"), c),
+                _ => continue,
+            }
+        } else {
+            continue;
+        };
+        let full = format!("{}_{group}", el.name);
+        match groups.iter_mut().find(|(n, _)| *n == full) {
+            Some((_, members)) => members.push((i, channel)),
+            None => groups.push((full, vec![(i, channel)])),
+        }
+    }
+    groups
+}
+
+/// Appends one record's values to the attributes of `groups`.
+fn push_attributes(groups: &[(String, Vec<(usize, usize)>)], vals: &[f64], out: &mut [crate::texture::MeshAttribute]) {
+    for ((_, members), a) in groups.iter().zip(out.iter_mut()) {
+        let base = a.values.len();
+        a.values.extend(std::iter::repeat_n(0.0, a.channels));
+        for &(i, c) in members {
+            a.values[base + c] = vals[i] as f32;
+        }
+    }
+}
+
+fn new_attributes(groups: &[(String, Vec<(usize, usize)>)], per_face: bool) -> Vec<crate::texture::MeshAttribute> {
+    groups
+        .iter()
+        .map(|(name, m)| crate::texture::MeshAttribute {
+            name: name.clone(),
+            per_face,
+            channels: m.iter().map(|&(_, c)| c + 1).max().unwrap_or(1),
+            values: Vec::new(),
+        })
+        .collect()
+}
+
+const VERTEX_PROPS: &[&str] =
+    &["x", "y", "z", "nx", "ny", "nz", "u", "v", "s", "t", "texture_u", "texture_v", "texture_s", "texture_t"];
+
 fn read_vertices(r: &mut Reader, el: &Element, out: &mut MeshData) -> Result<(), String> {
+    let groups = attribute_groups(el, VERTEX_PROPS);
+    let mut attributes = new_attributes(&groups, false);
     let mut lay = VertexLayout::default();
     let mut color_scale = [1.0f64; 3];
     for (i, p) in el.props.iter().enumerate() {
@@ -331,7 +405,9 @@ fn read_vertices(r: &mut Reader, el: &Element, out: &mut MeshData) -> Result<(),
             let c = |k: usize| (lay.color[k].map(|i| vals[i]).unwrap_or(0.0) / color_scale[k]) as f32;
             out.colors.push([c(0), c(1), c(2)]);
         }
+        push_attributes(&groups, &vals, &mut attributes);
     }
+    out.attributes.extend(attributes);
     Ok(())
 }
 
@@ -406,12 +482,16 @@ fn read_faces(r: &mut Reader, el: &Element, vertices_so_far: usize, out: &mut Me
             return Ok(());
         }
     }
+    let groups = attribute_groups(el, &[]);
+    let mut attributes = new_attributes(&groups, true);
+    let mut vals = vec![0f64; el.props.len()];
     let mut poly: Vec<u32> = Vec::with_capacity(8);
     for fi in 0..el.count {
+        let before = out.indices.len();
         for (k, p) in el.props.iter().enumerate() {
             match p {
                 Prop::Scalar { ty, .. } => {
-                    r.value(*ty)?;
+                    vals[k] = r.value(*ty)?;
                 }
                 Prop::List { count, item, .. } => {
                     let n = list_len(r.value(*count)?)?;
@@ -433,7 +513,12 @@ fn read_faces(r: &mut Reader, el: &Element, vertices_so_far: usize, out: &mut Me
                 }
             }
         }
+        // a face attribute holds one value per triangle the face became
+        for _ in before..out.indices.len() {
+            push_attributes(&groups, &vals, &mut attributes);
+        }
     }
+    out.attributes.extend(attributes);
     Ok(())
 }
 
@@ -466,6 +551,20 @@ mod tests {
         assert_eq!(m.indices, vec![[0, 1, 2], [0, 2, 3]]);
         assert_eq!(m.normals.len(), 4);
         assert!(m.uvs.is_empty());
+    }
+
+    /// Extra properties become attributes under Mitsuba 3's names; a face's value goes to each
+    /// triangle it is split into; properties without a postfix are not attributes.
+    #[test]
+    fn properties_become_mitsuba_named_attributes() {
+        let src = b"ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\nproperty uchar red\nproperty uchar green\nproperty uchar blue\nproperty float foo_r\nproperty float foo_g\nproperty float foo_b\nproperty float weight\nelement face 2\nproperty list uchar int vertex_indices\nproperty float weight_x\nend_header\n0 0 0 255 0 0 .1 .2 .3 9\n1 0 0 0 255 0 .1 .2 .3 9\n1 1 0 0 0 255 .1 .2 .3 9\n0 1 0 1 2 3 .1 .2 .3 9\n4 0 1 2 3 0.25\n3 0 1 2 0.75\n";
+        let m = parse_ply(src).unwrap();
+        let names: Vec<_> = m.attributes.iter().map(|a| (a.name.as_str(), a.per_face, a.channels)).collect();
+        assert_eq!(names, [("vertex_color", false, 3), ("vertex_foo_color", false, 3), ("face_weight", true, 1)]);
+        // integers are kept as they are, as Mitsuba 3 reads them
+        assert_eq!(&m.attributes[0].values[..6], &[255.0, 0.0, 0.0, 0.0, 255.0, 0.0]);
+        assert_eq!(m.indices.len(), 3);
+        assert_eq!(m.attributes[2].values, vec![0.25, 0.25, 0.75]);
     }
 
     #[test]

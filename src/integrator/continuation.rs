@@ -176,7 +176,7 @@ mod tests {
     #[test]
     fn roulette_compensates_for_refraction() {
         use crate::bsdf::Dielectric;
-        use crate::math::{Frame, Vec2};
+        use crate::math::Frame;
         use crate::texture::Texture;
         let glass = Bsdf::Dielectric(Dielectric {
             eta: 1.5,
@@ -188,7 +188,7 @@ mod tests {
             t: 1.0,
             ng: Vec3::Z,
             sh: Frame::from_z(Vec3::Z),
-            uv: Vec2::ZERO,
+            uv: crate::texture::TexPoint::ZERO,
             wi: Vec3::Z,
             shape: 0,
             instance: crate::accel::NO_INSTANCE,
@@ -206,7 +206,13 @@ mod tests {
             }
             // the same draws, counting how often the refraction lobe is taken at all
             sampler.start(i, 0);
-            let bs = glass.sample(Vec2::ZERO, Vec3::Z, sampler.next_1d(), sampler.next_2d(), TransportMode::Radiance);
+            let bs = glass.sample(
+                crate::texture::TexPoint::ZERO,
+                Vec3::Z,
+                sampler.next_1d(),
+                sampler.next_2d(),
+                TransportMode::Radiance,
+            );
             if bs.is_some_and(|b| b.eta > 1.0) {
                 refracted += 1;
             }

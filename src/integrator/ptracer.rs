@@ -189,7 +189,7 @@ fn visible_emitter(scene: &Scene, sensor: &Sensor, sampler: &mut Sampler, splats
             if !(cos > 0.0 && ps.pdf > 0.0 && pmf > 0.0) {
                 return 0;
             }
-            let contribution = a.radiance.eval(ps.uv) * (cos * c.weight / (ps.pdf * pmf));
+            let contribution = a.radiance.eval(ps.uv.into()) * (cos * c.weight / (ps.pdf * pmf));
             let o = offset_ray_origin(ps.p, ps.n, c.wi);
             let d = c.lens - o;
             let dist = d.length();

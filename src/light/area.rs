@@ -34,7 +34,7 @@ impl AreaLight {
         if ps.n.dot(-wi) <= 0.0 {
             return None;
         }
-        Some(LightSample { wi, p: ps.p, dist, radiance: self.radiance.eval(ps.uv), pdf, delta: false })
+        Some(LightSample { wi, p: ps.p, dist, radiance: self.radiance.eval(ps.uv.into()), pdf, delta: false })
     }
 
     pub(super) fn sample_le(&self, shapes: &[Shape], u_pos: Vec2, u_dir: Vec2, u_pick: u64) -> Option<EmissionSample> {
@@ -47,7 +47,7 @@ impl AreaLight {
         let d = Frame::from_z(ps.n).to_world(local);
         let o = offset_ray_origin(ps.p, ps.n, d);
         // Le·cos / (pdf_A · cos/π)
-        let weight = self.radiance.eval(ps.uv) * (PI / ps.pdf);
+        let weight = self.radiance.eval(ps.uv.into()) * (PI / ps.pdf);
         Some(EmissionSample { ray: Ray::new(o, d), n: ps.n, weight })
     }
 

@@ -122,7 +122,7 @@ impl SpotLight {
             Some(t) if t.constant().is_none() => {
                 let k = 0.5 / (d.z * self.cutoff_angle.tan());
                 let uv = Vec2::new(0.5 + d.x * k, 0.5 + d.y * k);
-                t.eval(uv) * f
+                t.eval(uv.into()) * f
             }
             _ => Rgb::splat(f),
         }

@@ -49,7 +49,7 @@ impl ProjectorLight {
     #[inline]
     pub fn intensity(&self, d: Vec3) -> Rgb {
         match self.uv(d) {
-            Some(uv) => self.irradiance.eval(uv) * (PI * self.scale / (d.z * d.z * d.z)),
+            Some(uv) => self.irradiance.eval(uv.into()) * (PI * self.scale / (d.z * d.z * d.z)),
             None => Rgb::BLACK,
         }
     }
@@ -78,7 +78,7 @@ impl ProjectorLight {
         if local == Vec3::ZERO {
             return None;
         }
-        let weight = self.irradiance.eval(u) * (PI * self.scale * self.plane_area());
+        let weight = self.irradiance.eval(u.into()) * (PI * self.scale * self.plane_area());
         Some(EmissionSample { ray: Ray::new(self.position, self.frame.to_world(local)), n: Vec3::ZERO, weight })
     }
 

@@ -119,7 +119,7 @@ impl CausticTargets {
                 if cos <= 0.0 || !(pdf > 0.0) {
                     return Some(None);
                 }
-                let weight = a.radiance.eval(ps.uv) * (cos / (ps.pdf * pdf));
+                let weight = a.radiance.eval(ps.uv.into()) * (cos / (ps.pdf * pdf));
                 Some(Some(EmissionSample { ray: Ray::new(offset_ray_origin(ps.p, ps.n, d), d), n: ps.n, weight }))
             }
             Emitter::Point(l) => {

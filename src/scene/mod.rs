@@ -226,6 +226,7 @@ impl Scene {
         }
         let ns = if ns.is_finite() && ns != crate::math::Vec3::ZERO { ns } else { ng };
         let sh = if dpdu != crate::math::Vec3::ZERO { Frame::from_normal_tangent(ns, dpdu) } else { Frame::from_z(ns) };
+        let uv = crate::texture::TexPoint { st: uv, shape: hit.shape, prim: hit.index, bary: hit.local };
         SurfaceInteraction { p, t: hit.t, ng, sh, uv, wi: -ray.d, shape: hit.shape, instance: hit.instance }
     }
 

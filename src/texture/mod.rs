@@ -1,13 +1,43 @@
 //! Spatially varying parameters: constants, bitmaps and checkerboards, looked up by texture
 //! coordinates. Evaluation is O(1) (a bilinear lookup at most).
 
+mod attribute;
 mod bitmap;
 
+pub use attribute::{AttributeTexture, BoundAttribute, MeshAttribute};
 pub use bitmap::{Bitmap, FilterType, WrapMode};
 
 use std::sync::Arc;
 
 use crate::math::{Mat3, Rgb, Vec2, Vec3};
+
+/// Where a texture is looked up: the surface's texture coordinates, and for mesh attributes
+/// the shape, its triangle and the barycentrics there. Memory: 24 bytes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TexPoint {
+    /// Texture coordinates.
+    pub st: Vec2,
+    /// Index of the shape in the scene ([`TexPoint::NO_SHAPE`] for points off any mesh).
+    pub shape: u32,
+    /// Triangle within the mesh.
+    pub prim: u32,
+    /// Barycentrics `(b1, b2)` in the triangle.
+    pub bary: Vec2,
+}
+
+impl TexPoint {
+    /// The `shape` of a point that is not on a scene shape.
+    pub const NO_SHAPE: u32 = u32::MAX;
+    /// Texture coordinates `(0, 0)` off any shape.
+    pub const ZERO: TexPoint = TexPoint { st: Vec2::ZERO, shape: TexPoint::NO_SHAPE, prim: 0, bary: Vec2::ZERO };
+}
+
+impl From<Vec2> for TexPoint {
+    /// Texture coordinates alone (mesh attributes read black there).
+    fn from(st: Vec2) -> TexPoint {
+        TexPoint { st, shape: TexPoint::NO_SHAPE, prim: 0, bary: Vec2::ZERO }
+    }
+}
 
 /// A colour-valued texture.
 #[derive(Clone, Debug)]
@@ -27,17 +57,20 @@ pub enum Texture {
         texture: Box<Texture>,
         scale: f32,
     },
+    /// A mesh's per-vertex or per-face attribute (Mitsuba's `mesh_attribute`).
+    MeshAttribute(Arc<AttributeTexture>),
 }
 
 impl Texture {
     /// The texture's value at texture coordinates `uv`.
     #[inline]
-    pub fn eval(&self, uv: Vec2) -> Rgb {
+    pub fn eval(&self, uv: TexPoint) -> Rgb {
         match self {
             Texture::Constant(c) => *c,
-            Texture::Bitmap { image, to_uv } => image.eval(apply(to_uv, uv)),
+            Texture::Bitmap { image, to_uv } => image.eval(apply(to_uv, uv.st)),
+            Texture::MeshAttribute(a) => a.eval(&uv),
             Texture::Checkerboard { color0, color1, to_uv } => {
-                let p = apply(to_uv, uv);
+                let p = apply(to_uv, uv.st);
                 // Mitsuba: color0 where both or neither of the coordinates' fractions pass 0.5
                 let fx = p.x - p.x.floor();
                 let fy = p.y - p.y.floor();
@@ -52,10 +85,11 @@ impl Texture {
     /// gives `color0` where the colour lookup gives `color1` and back, as Mitsuba 3's does.
     /// Cost: one lookup.
     #[inline]
-    pub fn eval_1(&self, uv: Vec2) -> f32 {
+    pub fn eval_1(&self, uv: TexPoint) -> f32 {
         match self {
+            Texture::MeshAttribute(a) => a.eval_1(&uv),
             Texture::Checkerboard { color0, color1, to_uv } => {
-                let p = apply(to_uv, uv);
+                let p = apply(to_uv, uv.st);
                 let fx = p.x - p.x.floor();
                 let fy = p.y - p.y.floor();
                 if (fx > 0.5) != (fy > 0.5) { color0.luminance() } else { color1.luminance() }
@@ -84,6 +118,7 @@ impl Texture {
             Texture::Bitmap { image, .. } => image.mean(),
             Texture::Checkerboard { color0, color1, .. } => (*color0 + *color1) * 0.5,
             Texture::Scaled { texture, scale } => texture.mean() * *scale,
+            Texture::MeshAttribute(a) => a.mean(),
         }
     }
 
@@ -94,6 +129,7 @@ impl Texture {
             Texture::Bitmap { image, .. } => image.max_value(),
             Texture::Checkerboard { color0, color1, .. } => color0.max_channel().max(color1.max_channel()),
             Texture::Scaled { texture, scale } => texture.max_value() * *scale,
+            Texture::MeshAttribute(a) => a.max_value(),
         }
     }
 
@@ -125,9 +161,9 @@ mod tests {
     #[test]
     fn checkerboard_alternates() {
         let t = Texture::Checkerboard { color0: Rgb::splat(0.4), color1: Rgb::splat(0.2), to_uv: Mat3::IDENTITY };
-        assert_eq!(t.eval(Vec2::new(0.25, 0.25)), Rgb::splat(0.4));
-        assert_eq!(t.eval(Vec2::new(0.75, 0.25)), Rgb::splat(0.2));
-        assert_eq!(t.eval(Vec2::new(0.75, 0.75)), Rgb::splat(0.4));
+        assert_eq!(t.eval(Vec2::new(0.25, 0.25).into()), Rgb::splat(0.4));
+        assert_eq!(t.eval(Vec2::new(0.75, 0.25).into()), Rgb::splat(0.2));
+        assert_eq!(t.eval(Vec2::new(0.75, 0.75).into()), Rgb::splat(0.4));
         assert_eq!(t.mean(), Rgb::splat(0.3));
     }
 }

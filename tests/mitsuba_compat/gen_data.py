@@ -118,6 +118,34 @@ def tga(path, w, h):
         f.write(header + data + footer)
 
 
+def attribute_ply(path, nu=24, nv=12):
+    """A UV sphere with per-vertex colours (float r g b) and a per-face weight (weight_x: Mitsuba's
+    face_weight); triangles only, as Mitsuba's PLY reader takes no polygons."""
+    verts, faces = [], []
+    for j in range(nv + 1):
+        th = math.pi * j / nv
+        for i in range(nu):
+            ph = 2 * math.pi * i / nu
+            p = (math.sin(th) * math.cos(ph), math.cos(th), math.sin(th) * math.sin(ph))
+            verts.append((p, (0.5 + 0.5 * p[0], 0.5 + 0.5 * p[1], 0.5 - 0.5 * p[2])))
+    for j in range(nv):
+        for i in range(nu):
+            a, b = j * nu + i, j * nu + (i + 1) % nu
+            c, d = a + nu, b + nu
+            w = ((i // 3 + j // 2) % 2) * 0.9 + 0.05
+            faces.append(([a, c, d], w))
+            faces.append(([a, d, b], w))
+    with open(path, "w") as f:
+        f.write("ply\nformat ascii 1.0\n")
+        f.write(f"element vertex {len(verts)}\nproperty float x\nproperty float y\nproperty float z\n")
+        f.write("property float r\nproperty float g\nproperty float b\n")
+        f.write(f"element face {len(faces)}\nproperty list uchar int vertex_indices\nproperty float weight_x\nend_header\n")
+        for p, c in verts:
+            f.write("%.6f %.6f %.6f %.4f %.4f %.4f\n" % (p + c))
+        for idx, w in faces:
+            f.write(f"{len(idx)} {' '.join(map(str, idx))} {w}\n")
+
+
 def main():
     os.makedirs(DATA, exist_ok=True)
     quad = ([(-1, -1, 0), (1, -1, 0), (1, 1, 0), (-1, 1, 0)], [(0, 1, 2), (0, 2, 3)], [(0, 0), (1, 0), (1, 1), (0, 1)], None)
@@ -126,6 +154,7 @@ def main():
     bmp(os.path.join(DATA, "pattern.bmp"), 32, 16)
     tga(os.path.join(DATA, "pattern.tga"), 32, 16)
     bmp(os.path.join(DATA, "normals.bmp"), 48, 48, normal_pixels(48, 48))
+    attribute_ply(os.path.join(DATA, "attributes.ply"))
 
 
 if __name__ == "__main__":

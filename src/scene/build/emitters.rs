@@ -38,6 +38,13 @@ pub(super) fn build_emitter<'n>(
                 return Err(SceneError::at(ErrorKind::Missing, &o.loc, "an area emitter needs a 'radiance'"));
             }
             let radiance = textures::texture_param(b, &p, &children, "radiance", Rgb::WHITE, em)?;
+            if matches!(radiance, crate::texture::Texture::MeshAttribute(_)) {
+                return Err(SceneError::at(
+                    ErrorKind::Unsupported,
+                    &o.loc,
+                    "a 'mesh_attribute' radiance is not supported (light sampling reads textures by uv only)",
+                ));
+            }
             // Mitsuba 0.6's `scale` multiplies the radiance
             let scale = p.float_checked("scale", 1.0, "non-negative", |s| s >= 0.0)?;
             let radiance = if scale == 1.0 { radiance } else { radiance.scaled(scale) };

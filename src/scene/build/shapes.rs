@@ -50,8 +50,10 @@ pub(super) fn build_shape<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRe
             }
             .map_err(|m| SceneError::at(ErrorKind::InvalidValue, loc, format!("'{}': {m}", path.display())))?;
             b.mesh_bytes += (data.positions.len() * 36 + data.indices.len() * 16) as u64;
-            let mesh = TriangleMesh::new(data.positions, data.normals, data.uvs, data.indices, &to_world, face_normals)
-                .map_err(|e| SceneError::at(ErrorKind::InvalidValue, loc, format!("'{}': {e}", path.display())))?;
+            let mut mesh =
+                TriangleMesh::new(data.positions, data.normals, data.uvs, data.indices, &to_world, face_normals)
+                    .map_err(|e| SceneError::at(ErrorKind::InvalidValue, loc, format!("'{}': {e}", path.display())))?;
+            mesh.attributes = data.attributes;
             let degenerate = (0..mesh.indices.len()).filter(|&i| mesh.triangle_area(i) == 0.0).count();
             if degenerate > 0 {
                 b.warn(

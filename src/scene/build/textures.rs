@@ -12,7 +12,7 @@ use crate::scene::props::Props;
 use crate::scene::spectrum::SpectrumUse;
 use crate::texture::{Bitmap, FilterType, Texture, WrapMode};
 
-pub(super) const SUPPORTED: &str = "bitmap, checkerboard, rawconstant";
+pub(super) const SUPPORTED: &str = "bitmap, checkerboard, rawconstant, mesh_attribute";
 
 /// Largest texture accepted, in texels.
 const MAX_TEXELS: u64 = 1 << 28;
@@ -109,6 +109,22 @@ pub(super) fn build_texture<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> Scene
             let color0 = p.color("color0", Rgb::splat(0.4), SpectrumUse::Reflectance)?;
             let color1 = p.color("color1", Rgb::splat(0.2), SpectrumUse::Reflectance)?;
             Texture::Checkerboard { color0, color1, to_uv: uv_transform(&p)? }
+        }
+        "mesh_attribute" => {
+            let (name, loc) = p.string_opt("name")?.ok_or_else(|| {
+                SceneError::at(ErrorKind::Missing, &o.loc, "'mesh_attribute' needs a 'name' (such as vertex_color)")
+            })?;
+            if !(name.starts_with("vertex_") || name.starts_with("face_")) {
+                return Err(SceneError::at(
+                    ErrorKind::InvalidValue,
+                    loc,
+                    format!("mesh attribute '{name}' must start with 'vertex_' or 'face_'"),
+                ));
+            }
+            let scale = p.float_checked("scale", 1.0, "finite", |v| v.is_finite())?;
+            let t = std::sync::Arc::new(crate::texture::AttributeTexture::new(name.to_string(), scale));
+            b.mesh_attributes.push((t.clone(), o.loc.clone()));
+            Texture::MeshAttribute(t)
         }
         _ => {
             b.unsupported(o, SUPPORTED, None)?;
