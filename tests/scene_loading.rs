@@ -168,7 +168,7 @@ fn lenient_mode_renders_unsupported_scenes() {
     let xml = r#"<scene version="3.0.0">
         <sensor type="perspective"><transform name="to_world"><lookat origin="0, 0, -3" target="0, 0, 0" up="0, 1, 0"/></transform>
             <film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/></film></sensor>
-        <shape type="sphere"><bsdf type="principled"><float name="roughness" value="0.3"/></bsdf><float name="wobble" value="2"/></shape>
+        <shape type="sphere"><bsdf type="hair"><float name="roughness" value="0.3"/></bsdf><float name="wobble" value="2"/></shape>
         <shape type="linearcurve"/>
         <medium type="anisotropic_smoke" id="fog"/>
         <emitter type="point"><point name="position" x="0" y="0" z="-2"/></emitter>
