@@ -298,3 +298,42 @@ fn mesh_attribute_parameters_and_bad_values() {
         fails_at(&scene(tex), marker, msg);
     }
 }
+
+#[test]
+fn bumpmap_parameters_and_bad_values() {
+    let b = bsdf_of(&with_bsdf(
+        r#"<bsdf type="bumpmap"><texture type="checkerboard" name="anything"/><float name="scale" value="0.3"/>
+            <bsdf type="roughplastic"/></bsdf>"#,
+    ));
+    let Bsdf::NormalMap(n) = &b else { panic!("{b:?}") };
+    assert!(matches!(n.normals, caustica::bsdf::Perturbation::Bump { scale, .. } if scale == 0.3));
+    assert!(n.flip_invalid_normals && n.use_shadowing_function);
+    assert!(b.bump(caustica::math::Vec3::Z).is_some());
+    // found through twosided and mask, where hits are completed
+    let b = bsdf_of(&with_bsdf(
+        r#"<bsdf type="twosided"><bsdf type="bumpmap"><texture type="checkerboard"/><bsdf type="diffuse"/></bsdf></bsdf>"#,
+    ));
+    assert!(b.bump(-caustica::math::Vec3::Z).is_some());
+    for (bsdf, marker, msg) in [
+        (r#"<bsdf type="bumpmap"><bsdf type="diffuse"/></bsdf>"#, "type=\"bumpmap\"", "exactly one nested <texture>"),
+        (
+            r#"<bsdf type="bumpmap"><texture type="checkerboard"/></bsdf>"#,
+            "type=\"bumpmap\"",
+            "exactly one nested BSDF",
+        ),
+        (
+            r#"<bsdf type="blendbsdf"><float name="weight" value="0.5"/><bsdf type="diffuse"/>
+                <bsdf type="bumpmap"><texture type="checkerboard"/><bsdf type="diffuse"/></bsdf></bsdf>"#,
+            "type=\"blendbsdf\"",
+            "a 'bumpmap' inside 'blendbsdf' is not supported",
+        ),
+        (
+            r#"<bsdf type="bumpmap"><texture type="checkerboard"/><float name="scale" value="nan"/>
+                <bsdf type="diffuse"/></bsdf>"#,
+            "name=\"scale\"",
+            "finite",
+        ),
+    ] {
+        fails_at(&with_bsdf(bsdf), marker, msg);
+    }
+}

@@ -7,7 +7,7 @@
 //! * [`Blend`] is `(1 − w)·f₀ + w·f₁` with a texture weight `w`; each component is sampled with
 //!   its weight's probability and the sample's density is the mixture's.
 //! * [`NormalMap`] evaluates its nested BSDF in a frame whose normal is `2·t − 1` for a texture
-//!   value `t` (in the shading frame); directions on opposite sides of the two frames' horizons
+//!   value `t` (in the shading frame), or a bump map's normal; directions on opposite sides of the two frames' horizons
 //!   are dropped, and (by default, as Mitsuba 3.9) a normal facing away from `wi` is mirrored
 //!   and the response is attenuated by a shadow-terminator term.
 
@@ -189,11 +189,23 @@ impl Blend {
     }
 }
 
-/// Mitsuba's `normalmap` (3.9): the nested BSDF in a frame with the normal `2·t − 1`.
+/// Where a perturbed frame's normal comes from.
+#[derive(Clone, Debug)]
+pub enum Perturbation {
+    /// Mitsuba's `normalmap`: normals in the shading frame, encoded as `(n + 1) / 2` (read raw:
+    /// no colour conversion).
+    NormalTexture(Texture),
+    /// Mitsuba's `bumpmap`: a height texture and a factor on its gradient. The normal needs the
+    /// surface's tangents, so it is computed where hits are completed and arrives as
+    /// [`TexPoint::normal`].
+    Bump { height: Texture, scale: f32 },
+}
+
+/// Mitsuba 3.9's `normalmap` and `bumpmap` (both its `PerturbedBSDF`): the nested BSDF in a
+/// frame with a perturbed normal.
 #[derive(Clone, Debug)]
 pub struct NormalMap {
-    /// Normals in the shading frame, encoded as `(n + 1) / 2` (read raw: no colour conversion).
-    pub normals: Texture,
+    pub normals: Perturbation,
     pub nested: Box<Bsdf>,
     /// Mirror a perturbed normal that `wi` sees from behind (Schüssler et al. 2017).
     pub flip_invalid_normals: bool,
@@ -219,8 +231,13 @@ impl NormalMap {
     /// is the shading frame's projected (as Mitsuba 3.9). Cost: one texture lookup.
     #[inline]
     pub fn frame(&self, uv: TexPoint, wi: Vec3) -> Frame {
-        let t = self.normals.eval(uv);
-        let mut n = Vec3::new(2.0 * t.r - 1.0, 2.0 * t.g - 1.0, 2.0 * t.b - 1.0);
+        let mut n = match &self.normals {
+            Perturbation::NormalTexture(t) => {
+                let t = t.eval(uv);
+                Vec3::new(2.0 * t.r - 1.0, 2.0 * t.g - 1.0, 2.0 * t.b - 1.0)
+            }
+            Perturbation::Bump { .. } => uv.normal,
+        };
         if self.flip_invalid_normals && wi.z * wi.dot(n) <= 0.0 {
             n = Vec3::new(-n.x, -n.y, n.z);
         }

@@ -16,7 +16,7 @@ mod parts;
 mod plastic;
 mod principled;
 
-pub use adapters::{Blend, Mask, NormalMap};
+pub use adapters::{Blend, Mask, NormalMap, Perturbation};
 pub use conductor::{Conductor, IorTexture, RoughConductor};
 pub use dielectric::{Dielectric, RoughDielectric, ThinDielectric};
 pub use diffuse::Diffuse;
@@ -296,6 +296,34 @@ impl Bsdf {
                 }
             }
             _ => None,
+        }
+    }
+
+    /// The bump map (height texture and scale) of the side `wi` is on, looked through
+    /// `twosided` and `mask`; `None` without one. Cost: O(1).
+    pub fn bump(&self, wi: Vec3) -> Option<(&crate::texture::Texture, f32)> {
+        match self {
+            Bsdf::NormalMap(NormalMap { normals: Perturbation::Bump { height, scale }, .. }) => Some((height, *scale)),
+            Bsdf::Mask(m) => m.nested.bump(wi),
+            Bsdf::TwoSided(front, back) => {
+                if wi.z >= 0.0 {
+                    front.bump(wi)
+                } else {
+                    back.bump(flip_z(wi))
+                }
+            }
+            _ => None,
+        }
+    }
+
+    /// True when the BSDF holds a `bumpmap` anywhere.
+    pub fn has_bump(&self) -> bool {
+        match self {
+            Bsdf::NormalMap(n) => matches!(n.normals, Perturbation::Bump { .. }) || n.nested.has_bump(),
+            Bsdf::Mask(m) => m.nested.has_bump(),
+            Bsdf::Blend(b) => b.bsdfs.iter().any(|x| x.has_bump()),
+            Bsdf::TwoSided(front, back) => front.has_bump() || back.has_bump(),
+            _ => false,
         }
     }
 

@@ -71,7 +71,7 @@ pub(super) fn normal_mapped() -> Vec<(&'static str, Bsdf)> {
         (
             "normalmap diffuse",
             Bsdf::NormalMap(NormalMap {
-                normals: normal_texture(Vec3::new(0.4, -0.2, 0.9)),
+                normals: Perturbation::NormalTexture(normal_texture(Vec3::new(0.4, -0.2, 0.9))),
                 nested: Box::new(Bsdf::Diffuse(Diffuse { reflectance: grey(0.7) })),
                 flip_invalid_normals: true,
                 use_shadowing_function: true,
@@ -80,7 +80,7 @@ pub(super) fn normal_mapped() -> Vec<(&'static str, Bsdf)> {
         (
             "normalmap plastic",
             Bsdf::NormalMap(NormalMap {
-                normals: normal_texture(Vec3::new(-0.3, 0.3, 0.9)),
+                normals: Perturbation::NormalTexture(normal_texture(Vec3::new(-0.3, 0.3, 0.9))),
                 nested: Box::new(rough_plastic()),
                 flip_invalid_normals: true,
                 use_shadowing_function: true,
@@ -89,7 +89,7 @@ pub(super) fn normal_mapped() -> Vec<(&'static str, Bsdf)> {
         (
             "normalmap anisotropic metal",
             Bsdf::NormalMap(NormalMap {
-                normals: normal_texture(Vec3::new(0.2, 0.1, 0.95)),
+                normals: Perturbation::NormalTexture(normal_texture(Vec3::new(0.2, 0.1, 0.95))),
                 nested: Box::new(rough_metal(0.1, 0.4)),
                 flip_invalid_normals: false,
                 use_shadowing_function: false,
@@ -129,7 +129,7 @@ fn wrappers_in_the_white_furnace() {
             assert!((a - 1.0).abs() < 0.01, "{b:?} at {wi:?}: albedo {a}");
         }
         let tilted = Bsdf::NormalMap(NormalMap {
-            normals: normal_texture(Vec3::new(0.5, 0.0, 0.85)),
+            normals: Perturbation::NormalTexture(normal_texture(Vec3::new(0.5, 0.0, 0.85))),
             nested: Box::new(white()),
             flip_invalid_normals: true,
             use_shadowing_function: true,
@@ -141,7 +141,7 @@ fn wrappers_in_the_white_furnace() {
     }
     // an untilted normal map is the nested BSDF
     let flat = Bsdf::NormalMap(NormalMap {
-        normals: normal_texture(Vec3::Z),
+        normals: Perturbation::NormalTexture(normal_texture(Vec3::Z)),
         nested: Box::new(white()),
         flip_invalid_normals: true,
         use_shadowing_function: true,

@@ -93,8 +93,9 @@ impl Cylinder {
         f32::INFINITY
     }
 
-    /// Outward normal, texture coordinates `(φ/2π, z)` and tangent ∂p/∂u at the surface point `p`.
-    pub fn shading(&self, p: Vec3) -> (Vec3, Vec2, Vec3) {
+    /// Outward normal, texture coordinates `(φ/2π, z)` and the tangents ∂p/∂u, ∂p/∂v at the
+    /// surface point `p`.
+    pub fn shading(&self, p: Vec3) -> (Vec3, Vec2, Vec3, Vec3) {
         let l = self.to_world.inv.transform_point3(p);
         let mut phi = l.y.atan2(l.x);
         if phi < 0.0 {
@@ -102,14 +103,15 @@ impl Cylinder {
         }
         let n = self.to_world.normal(Vec3::new(l.x, l.y, 0.0)).normalize_or_zero();
         let dpdu = self.to_world.vector(Vec3::new(-l.y, l.x, 0.0) * (2.0 * PI));
-        (n, Vec2::new(phi * INV_2PI, l.z), dpdu)
+        let dpdv = self.to_world.vector(Vec3::Z);
+        (n, Vec2::new(phi * INV_2PI, l.z), dpdu, dpdv)
     }
 
     /// A point uniform in `(φ, z)` (uniform in area for a round cross-section).
     pub fn sample_position(&self, u: Vec2) -> PositionSample {
         let phi = 2.0 * PI * u.y;
         let p = self.to_world.point(Vec3::new(phi.cos(), phi.sin(), u.x));
-        let (n, uv, _) = self.shading(p);
+        let (n, uv, ..) = self.shading(p);
         PositionSample { p, n, uv, pdf: 1.0 / self.area }
     }
 }
@@ -127,7 +129,7 @@ mod tests {
         let r = Ray::new(Vec3::new(-3.0, 0.0, 1.0), Vec3::X);
         let t = c.intersect(r.o, r.d, r.t_min, r.t_max);
         assert!((t - 2.5).abs() < 1e-5, "{t}");
-        let (n, uv, _) = c.shading(r.at(t));
+        let (n, uv, ..) = c.shading(r.at(t));
         assert!((n + Vec3::X).length() < 1e-5 && (uv.y - 0.5).abs() < 1e-5 && (uv.x - 0.5).abs() < 1e-5);
         // along the axis: the ends are open
         let r = Ray::new(Vec3::new(0.0, 0.0, -1.0), Vec3::Z);
@@ -151,7 +153,7 @@ mod tests {
             let ps = c.sample_position(rng.next_vec2());
             let l = c.to_world.inv.transform_point3(ps.p);
             assert!(((l.x * l.x + l.y * l.y) - 1.0).abs() < 1e-4 && (-1e-5..=1.0 + 1e-5).contains(&l.z));
-            let (n, _, _) = c.shading(ps.p);
+            let (n, ..) = c.shading(ps.p);
             assert!((n - ps.n).length() < 1e-5);
         }
     }

@@ -37,22 +37,24 @@ impl Disk {
         b
     }
 
-    /// Normal, texture coordinates `(r, φ/2π)` and tangent at local point `(x, y)`.
-    pub fn shading(&self, local: Vec2) -> (Vec3, Vec2, Vec3) {
+    /// Normal, texture coordinates `(r, φ/2π)` and the tangents ∂p/∂u, ∂p/∂v at local point
+    /// `(x, y)`.
+    pub fn shading(&self, local: Vec2) -> (Vec3, Vec2, Vec3, Vec3) {
         let r = local.length();
         let mut phi = local.y.atan2(local.x);
         if phi < 0.0 {
             phi += 2.0 * PI;
         }
         let dpdu = self.to_world.vector(if r > 0.0 { Vec3::new(local.x / r, local.y / r, 0.0) } else { Vec3::X });
-        (self.normal, Vec2::new(r, phi * INV_2PI), dpdu)
+        let dpdv = self.to_world.vector(Vec3::new(-local.y, local.x, 0.0) * (2.0 * PI));
+        (self.normal, Vec2::new(r, phi * INV_2PI), dpdu, dpdv)
     }
 
     /// Uniform point on the disk.
     pub fn sample_position(&self, u: Vec2) -> PositionSample {
         let d = warp::square_to_disk_concentric(u);
         let p = self.to_world.point(Vec3::new(d.x, d.y, 0.0));
-        let (n, uv, _) = self.shading(d);
+        let (n, uv, ..) = self.shading(d);
         PositionSample { p, n, uv, pdf: 1.0 / self.area }
     }
 }

@@ -166,9 +166,10 @@ impl TriangleMesh {
         (b - a).cross(c - a).normalize_or_zero()
     }
 
-    /// Shading normal, texture coordinates and surface tangent (∂p/∂u, or zero) at barycentrics
-    /// `(b1, b2)` of face `i`.
-    pub fn shading(&self, i: usize, b1: f32, b2: f32) -> (Vec3, Vec2, Vec3) {
+    /// Shading normal, texture coordinates and the tangents ∂p/∂u, ∂p/∂v at barycentrics
+    /// `(b1, b2)` of face `i`. Without texture coordinates, as in Mitsuba 3, `uv` is `(b1, b2)`
+    /// and the tangents are the triangle's edges from its first vertex.
+    pub fn shading(&self, i: usize, b1: f32, b2: f32) -> (Vec3, Vec2, Vec3, Vec3) {
         let idx = self.indices[i].map(|v| v as usize);
         let b0 = 1.0 - b1 - b2;
         let ng = self.face_normal(i);
@@ -180,19 +181,24 @@ impl TriangleMesh {
                 n = s;
             }
         }
-        let (uv, dpdu) = if self.uvs.is_empty() {
-            (Vec2::new(b1, b2), Vec3::ZERO)
+        let p = idx.map(|v| self.positions[v]);
+        let (dp1, dp2) = (p[1] - p[0], p[2] - p[0]);
+        let (uv, dpdu, dpdv) = if self.uvs.is_empty() {
+            (Vec2::new(b1, b2), dp1, dp2)
         } else {
             let t = idx.map(|v| self.uvs[v]);
             let uv = t[0] * b0 + t[1] * b1 + t[2] * b2;
-            let p = idx.map(|v| self.positions[v]);
             let (du1, du2) = (t[1] - t[0], t[2] - t[0]);
-            let (dp1, dp2) = (p[1] - p[0], p[2] - p[0]);
             let det = du1.x * du2.y - du1.y * du2.x;
-            let dpdu = if det.abs() > 1e-12 { (dp1 * du2.y - dp2 * du1.y) / det } else { Vec3::ZERO };
-            (uv, if dpdu.is_finite() { dpdu } else { Vec3::ZERO })
+            if det.abs() > 1e-12 {
+                let (dpdu, dpdv) = ((dp1 * du2.y - dp2 * du1.y) / det, (dp2 * du1.x - dp1 * du2.x) / det);
+                let ok = |v: Vec3| if v.is_finite() { v } else { Vec3::ZERO };
+                (uv, ok(dpdu), ok(dpdv))
+            } else {
+                (uv, dp1, dp2)
+            }
         };
-        (n, uv, dpdu)
+        (n, uv, dpdu, dpdv)
     }
 
     /// Uniform point on the surface: one face by area (exactly, for any number of faces, from
@@ -203,7 +209,7 @@ impl TriangleMesh {
         let b = warp::square_to_uniform_triangle(u);
         let [a, bb, c] = self.triangle(i);
         let p = a * (1.0 - b.x - b.y) + bb * b.x + c * b.y;
-        let (n, uv, _) = self.shading(i, b.x, b.y);
+        let (n, uv, ..) = self.shading(i, b.x, b.y);
         PositionSample { p, n, uv, pdf: if self.area > 0.0 { 1.0 / self.area } else { 0.0 } }
     }
 

@@ -28,6 +28,20 @@ pub enum ShapeGeometry {
     Cylinder(Cylinder),
 }
 
+/// The local geometry at a hit: normals, texture coordinates and the surface's tangents.
+#[derive(Clone, Copy, Debug)]
+pub struct ShadingGeometry {
+    /// Geometric normal (after `flip_normals`).
+    pub ng: Vec3,
+    /// Shading normal (after `flip_normals`).
+    pub ns: Vec3,
+    pub uv: Vec2,
+    /// ∂p/∂u (zero where the parameterisation has none).
+    pub dpdu: Vec3,
+    /// ∂p/∂v.
+    pub dpdv: Vec3,
+}
+
 /// A shape of the scene: geometry plus the BSDF and (optionally) area emitter attached to it.
 #[derive(Clone, Debug)]
 pub struct Shape {
@@ -117,29 +131,30 @@ impl Shape {
         }
     }
 
-    /// Normal, texture coordinates and tangent of a hit given the accelerator's hit record
-    /// (`index` is the triangle; `b` the barycentrics or the disk's local point).
-    pub fn shading(&self, index: u32, b: Vec2, p: Vec3) -> (Vec3, Vec3, Vec2, Vec3) {
-        let (ng, ns, uv, dpdu) = match &self.geometry {
+    /// Geometric and shading normals, texture coordinates and the tangents ∂p/∂u, ∂p/∂v of a
+    /// hit given the accelerator's hit record (`index` is the triangle; `b` the barycentrics or
+    /// the disk's local point).
+    pub fn shading(&self, index: u32, b: Vec2, p: Vec3) -> ShadingGeometry {
+        let (ng, ns, uv, dpdu, dpdv) = match &self.geometry {
             ShapeGeometry::Mesh(m) => {
                 let ng = m.face_normal(index as usize);
-                let (ns, uv, dpdu) = m.shading(index as usize, b.x, b.y);
-                (ng, ns, uv, dpdu)
+                let (ns, uv, dpdu, dpdv) = m.shading(index as usize, b.x, b.y);
+                (ng, ns, uv, dpdu, dpdv)
             }
             ShapeGeometry::Sphere(s) => {
-                let (n, uv, dpdu) = s.shading(p);
-                (n, n, uv, dpdu)
+                let (n, uv, dpdu, dpdv) = s.shading(p);
+                (n, n, uv, dpdu, dpdv)
             }
             ShapeGeometry::Disk(d) => {
-                let (n, uv, dpdu) = d.shading(b);
-                (n, n, uv, dpdu)
+                let (n, uv, dpdu, dpdv) = d.shading(b);
+                (n, n, uv, dpdu, dpdv)
             }
             ShapeGeometry::Cylinder(c) => {
-                let (n, uv, dpdu) = c.shading(p);
-                (n, n, uv, dpdu)
+                let (n, uv, dpdu, dpdv) = c.shading(p);
+                (n, n, uv, dpdu, dpdv)
             }
         };
-        (self.flip(ng), self.flip(ns), uv, dpdu)
+        ShadingGeometry { ng: self.flip(ng), ns: self.flip(ns), uv, dpdu, dpdv }
     }
 }
 

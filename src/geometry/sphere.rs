@@ -23,8 +23,9 @@ impl Sphere {
         Aabb::new(self.center - Vec3::splat(self.radius), self.center + Vec3::splat(self.radius))
     }
 
-    /// Outward normal, texture coordinates `(φ/2π, θ/π)` and tangent ∂p/∂u at a surface point.
-    pub fn shading(&self, p: Vec3) -> (Vec3, Vec2, Vec3) {
+    /// Outward normal, texture coordinates `(φ/2π, θ/π)` and the tangents ∂p/∂u, ∂p/∂v at a
+    /// surface point.
+    pub fn shading(&self, p: Vec3) -> (Vec3, Vec2, Vec3, Vec3) {
         let n = ((p - self.center) / self.radius).normalize_or_zero();
         let local = self.rotation.transpose() * n;
         let mut phi = local.y.atan2(local.x);
@@ -33,14 +34,17 @@ impl Sphere {
         }
         let theta = local.z.clamp(-1.0, 1.0).acos();
         let dpdu = self.rotation * Vec3::new(-local.y, local.x, 0.0) * (2.0 * PI * self.radius);
-        (n, Vec2::new(phi * INV_2PI, theta / PI), dpdu)
+        let sin_t = (local.x * local.x + local.y * local.y).sqrt();
+        let (cos_p, sin_p) = if sin_t > 0.0 { (local.x / sin_t, local.y / sin_t) } else { (1.0, 0.0) };
+        let dpdv = self.rotation * Vec3::new(local.z * cos_p, local.z * sin_p, -sin_t) * (PI * self.radius);
+        (n, Vec2::new(phi * INV_2PI, theta / PI), dpdu, dpdv)
     }
 
     /// Uniform point on the whole surface.
     pub fn sample_position(&self, u: Vec2) -> PositionSample {
         let n = warp::square_to_uniform_sphere(u);
         let p = self.center + n * self.radius;
-        let (n, uv, _) = self.shading(p);
+        let (n, uv, ..) = self.shading(p);
         PositionSample { p, n, uv, pdf: 1.0 / self.area() }
     }
 
@@ -88,7 +92,7 @@ impl Sphere {
         let (sp, cp) = phi.sin_cos();
         let n = f.to_world(Vec3::new(sin_alpha * cp, sin_alpha * sp, cos_alpha)).normalize();
         let p = self.center + n * self.radius;
-        let (n, uv, _) = self.shading(p);
+        let (n, uv, ..) = self.shading(p);
         let pdf = 1.0 / (2.0 * PI * one_minus_cos_max);
         Some((PositionSample { p, n, uv, pdf: 1.0 / self.area() }, pdf))
     }

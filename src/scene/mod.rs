@@ -210,15 +210,22 @@ impl Scene {
     pub fn interaction(&self, ray: &Ray, hit: &Hit) -> SurfaceInteraction {
         let shape = &self.shapes[hit.shape as usize];
         let p = ray.at(hit.t);
-        let (ng, ns, uv, dpdu) = match self.accel.instances().get(hit.instance as usize) {
+        let g = match self.accel.instances().get(hit.instance as usize) {
             None => shape.shading(hit.index, hit.local, p),
             Some(inst) => {
                 let p_local = inst.ray_to_local(ray).at(hit.t);
-                let (ng, ns, uv, dpdu) = shape.shading(hit.index, hit.local, p_local);
+                let g = shape.shading(hit.index, hit.local, p_local);
                 let t = &inst.to_world;
-                (t.normal(ng).normalize_or_zero(), t.normal(ns).normalize_or_zero(), uv, t.vector(dpdu))
+                crate::geometry::ShadingGeometry {
+                    ng: t.normal(g.ng).normalize_or_zero(),
+                    ns: t.normal(g.ns).normalize_or_zero(),
+                    uv: g.uv,
+                    dpdu: t.vector(g.dpdu),
+                    dpdv: t.vector(g.dpdv),
+                }
             }
         };
+        let (ng, ns, uv, dpdu) = (g.ng, g.ns, g.uv, g.dpdu);
         let mut ng = ng;
         // keep the geometric normal on the shading normal's side (offsets and sidedness agree)
         if ng.dot(ns) < 0.0 {
@@ -226,7 +233,11 @@ impl Scene {
         }
         let ns = if ns.is_finite() && ns != crate::math::Vec3::ZERO { ns } else { ng };
         let sh = if dpdu != crate::math::Vec3::ZERO { Frame::from_normal_tangent(ns, dpdu) } else { Frame::from_z(ns) };
-        let uv = crate::texture::TexPoint { st: uv, shape: hit.shape, prim: hit.index, bary: hit.local };
+        let mut uv =
+            crate::texture::TexPoint { st: uv, shape: hit.shape, prim: hit.index, bary: hit.local, normal: Vec3::Z };
+        if let Some((height, scale)) = self.bsdfs[shape.bsdf as usize].bump(sh.to_local(-ray.d)) {
+            uv.normal = bump_normal(height, scale, &uv, &sh, ng, dpdu, g.dpdv);
+        }
         SurfaceInteraction { p, t: hit.t, ng, sh, uv, wi: -ray.d, shape: hit.shape, instance: hit.instance }
     }
 
@@ -280,5 +291,89 @@ impl Scene {
     /// Environment emitters.
     pub fn environment_emitters(&self) -> &[u32] {
         &self.environment
+    }
+}
+
+/// The normal that a bump map perturbs the shading frame `sh` to, in `sh`'s coordinates
+/// (Mitsuba 3's `bumpmap`): the tangents are displaced along the shading normal by the height
+/// texture's gradient times `scale`, their cross product is turned to the geometric normal's
+/// side. Cost: one texture gradient (four texel reads for a bilinear bitmap).
+fn bump_normal(
+    height: &crate::texture::Texture,
+    scale: f32,
+    at: &crate::texture::TexPoint,
+    sh: &Frame,
+    ng: Vec3,
+    dpdu: Vec3,
+    dpdv: Vec3,
+) -> Vec3 {
+    let grad = height.eval_1_grad(*at) * scale;
+    let n = sh.z;
+    let du = dpdu + n * (grad.x - n.dot(dpdu));
+    let dv = dpdv + n * (grad.y - n.dot(dpdv));
+    let b = du.cross(dv).normalize_or_zero();
+    if b == Vec3::ZERO || !b.is_finite() {
+        return Vec3::Z;
+    }
+    sh.to_local(if b.dot(ng) < 0.0 { -b } else { b })
+}
+
+#[cfg(test)]
+mod bump_tests {
+    use super::*;
+    use crate::math::{Mat3, Rgb, Vec2};
+    use crate::texture::{Bitmap, FilterType, TexPoint, Texture, WrapMode};
+
+    /// A bitmap whose texels vary smoothly in both directions.
+    fn wavy() -> Texture {
+        let (w, h) = (32, 16);
+        let texels = (0..w * h)
+            .map(|i| {
+                let (x, y) = ((i % w) as f32, (i / w) as f32);
+                Rgb::splat(0.5 + 0.3 * (x * 0.4).sin() * (y * 0.3).cos())
+            })
+            .collect();
+        let image = Bitmap::new(w, h, texels, FilterType::Bilinear, WrapMode::Repeat).unwrap();
+        // a to_uv with scale and shear, so that the chain rule is exercised
+        let to_uv = Mat3::from_cols(Vec3::new(2.0, 0.3, 0.0), Vec3::new(0.0, 1.5, 0.0), Vec3::new(0.1, 0.2, 1.0));
+        Texture::Bitmap { image: std::sync::Arc::new(image), to_uv }
+    }
+
+    /// The analytic gradient agrees with central differences of the lookup (away from texel
+    /// edges, where the bilinear lookup has kinks: nearly all random points).
+    #[test]
+    fn texture_gradient_matches_finite_differences() {
+        let t = wavy();
+        let mut rng = crate::sampler::Pcg32::new(3, 9);
+        let mut close = 0;
+        for _ in 0..400 {
+            let st = rng.next_vec2();
+            let g = t.eval_1_grad(st.into());
+            let e = 1e-4;
+            let diff = |d: Vec2| (t.eval_1((st + d).into()) - t.eval_1((st - d).into())) / (2.0 * e);
+            let fd = Vec2::new(diff(Vec2::new(e, 0.0)), diff(Vec2::new(0.0, e)));
+            close += ((g - fd).length() <= 0.02 * fd.length().max(1.0)) as usize;
+        }
+        assert!(close > 360, "{close} of 400 within 2 %");
+        assert_eq!(Texture::Constant(Rgb::WHITE).eval_1_grad(TexPoint::ZERO), Vec2::ZERO);
+    }
+
+    /// A height ramp tilts a flat surface's normal against the slope: `n ∝ (−g·s, 0, 1)`.
+    #[test]
+    fn bump_normal_tilts_against_the_slope() {
+        let ramp = {
+            let texels = (0..64).map(|i| Rgb::splat(i as f32 / 64.0)).collect();
+            let image = Bitmap::new(64, 1, texels, FilterType::Bilinear, WrapMode::Clamp).unwrap();
+            Texture::Bitmap { image: std::sync::Arc::new(image), to_uv: Mat3::IDENTITY }
+        };
+        let sh = Frame { x: Vec3::X, y: Vec3::Y, z: Vec3::Z };
+        let at: TexPoint = Vec2::new(0.5, 0.5).into();
+        let scale = 0.5;
+        let n = bump_normal(&ramp, scale, &at, &sh, Vec3::Z, Vec3::X, Vec3::Y);
+        let expect = Vec3::new(-scale, 0.0, 1.0).normalize();
+        assert!((n - expect).length() < 1e-3, "{n:?} vs {expect:?}");
+        // a flat texture leaves the normal alone
+        let flat = Texture::Constant(Rgb::splat(0.3));
+        assert_eq!(bump_normal(&flat, 1.0, &at, &sh, Vec3::Z, Vec3::X, Vec3::Y), Vec3::Z);
     }
 }

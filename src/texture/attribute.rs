@@ -162,7 +162,7 @@ mod tests {
         tv.bind(vec![None, Some(BoundAttribute::bind(&vertex, &indices))]);
         let tf = AttributeTexture::new("face_weight".into(), 2.0);
         tf.bind(vec![None, Some(BoundAttribute::bind(&face, &indices))]);
-        let at = |prim, b1, b2| TexPoint { st: Vec2::ZERO, shape: 1, prim, bary: Vec2::new(b1, b2) };
+        let at = |prim, b1, b2| TexPoint { st: Vec2::ZERO, shape: 1, prim, bary: Vec2::new(b1, b2), ..TexPoint::ZERO };
         // barycentrics (b1, b2) weight the triangle's second and third corners
         assert_eq!(tv.eval(&at(0, 0.0, 0.0)), Rgb::new(1.0, 0.0, 0.0));
         assert_eq!(tv.eval(&at(0, 0.5, 0.5)), Rgb::new(0.0, 0.5, 0.5));

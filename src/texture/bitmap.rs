@@ -73,6 +73,26 @@ impl Bitmap {
         self.texels[self.wrap_index(y, self.height) * self.width + self.wrap_index(x, self.width)]
     }
 
+    /// Gradient of the luminance of [`Bitmap::eval`] with respect to `uv` (zero for nearest
+    /// filtering, which is piecewise constant). Cost: four texel reads.
+    pub fn eval_1_grad(&self, uv: Vec2) -> Vec2 {
+        if !uv.is_finite() || self.filter == FilterType::Nearest {
+            return Vec2::ZERO;
+        }
+        let u = uv.x.clamp(-1e6, 1e6) as f64;
+        let v = uv.y.clamp(-1e6, 1e6) as f64;
+        let x = u * self.width as f64 - 0.5;
+        let y = v * self.height as f64 - 0.5;
+        let (x0, y0) = (x.floor(), y.floor());
+        let (fx, fy) = ((x - x0) as f32, (y - y0) as f32);
+        let (x0, y0) = (x0 as i64, y0 as i64);
+        let l = |dx: i64, dy: i64| self.texel(x0 + dx, y0 + dy).luminance();
+        let (f00, f10, f01, f11) = (l(0, 0), l(1, 0), l(0, 1), l(1, 1));
+        let dfdx = (f10 - f00) * (1.0 - fy) + (f11 - f01) * fy;
+        let dfdy = (f01 - f00) * (1.0 - fx) + (f11 - f10) * fx;
+        Vec2::new(dfdx * self.width as f32, dfdy * self.height as f32)
+    }
+
     /// The filtered value at texture coordinates `uv`. Cost: one to four texel reads.
     #[inline]
     pub fn eval(&self, uv: Vec2) -> Rgb {

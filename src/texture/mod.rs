@@ -12,7 +12,7 @@ use std::sync::Arc;
 use crate::math::{Mat3, Rgb, Vec2, Vec3};
 
 /// Where a texture is looked up: the surface's texture coordinates, and for mesh attributes
-/// the shape, its triangle and the barycentrics there. Memory: 24 bytes.
+/// the shape, its triangle and the barycentrics there, and a bump map's normal. Memory: 36 bytes.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TexPoint {
     /// Texture coordinates.
@@ -23,19 +23,23 @@ pub struct TexPoint {
     pub prim: u32,
     /// Barycentrics `(b1, b2)` in the triangle.
     pub bary: Vec2,
+    /// The bump-mapped normal in the shading frame (`+z` where the surface has no bump map),
+    /// set where the hit is completed, since only there are the surface's tangents known.
+    pub normal: Vec3,
 }
 
 impl TexPoint {
     /// The `shape` of a point that is not on a scene shape.
     pub const NO_SHAPE: u32 = u32::MAX;
     /// Texture coordinates `(0, 0)` off any shape.
-    pub const ZERO: TexPoint = TexPoint { st: Vec2::ZERO, shape: TexPoint::NO_SHAPE, prim: 0, bary: Vec2::ZERO };
+    pub const ZERO: TexPoint =
+        TexPoint { st: Vec2::ZERO, shape: TexPoint::NO_SHAPE, prim: 0, bary: Vec2::ZERO, normal: Vec3::Z };
 }
 
 impl From<Vec2> for TexPoint {
     /// Texture coordinates alone (mesh attributes read black there).
     fn from(st: Vec2) -> TexPoint {
-        TexPoint { st, shape: TexPoint::NO_SHAPE, prim: 0, bary: Vec2::ZERO }
+        TexPoint { st, ..TexPoint::ZERO }
     }
 }
 
@@ -96,6 +100,22 @@ impl Texture {
             }
             Texture::Scaled { texture, scale } => texture.eval_1(uv) * *scale,
             t => t.eval(uv).luminance(),
+        }
+    }
+
+    /// Gradient of [`Texture::eval_1`] with respect to the texture coordinates (Mitsuba's
+    /// `eval_1_grad`): a bilinear bitmap's derivative through `to_uv`, zero for the rest
+    /// (constants, checkerboards and nearest-filtered bitmaps are piecewise constant).
+    /// Cost: four texel reads at most.
+    pub fn eval_1_grad(&self, uv: TexPoint) -> Vec2 {
+        match self {
+            Texture::Bitmap { image, to_uv } => {
+                let g = image.eval_1_grad(apply(to_uv, uv.st));
+                let (a, b) = (to_uv.x_axis, to_uv.y_axis);
+                Vec2::new(a.x * g.x + a.y * g.y, b.x * g.x + b.y * g.y)
+            }
+            Texture::Scaled { texture, scale } => texture.eval_1_grad(uv) * *scale,
+            _ => Vec2::ZERO,
         }
     }
 

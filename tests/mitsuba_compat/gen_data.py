@@ -155,6 +155,9 @@ def main():
     tga(os.path.join(DATA, "pattern.tga"), 32, 16)
     bmp(os.path.join(DATA, "normals.bmp"), 48, 48, normal_pixels(48, 48))
     attribute_ply(os.path.join(DATA, "attributes.ply"))
+    bumps = [(v, v, v) for j in range(64) for i in range(64)
+             for v in [int(127.5 + 127 * math.sin(2 * math.pi * i / 16) * math.cos(2 * math.pi * j / 21))]]
+    bmp(os.path.join(DATA, "bumps.bmp"), 64, 64, bumps)
 
 
 if __name__ == "__main__":

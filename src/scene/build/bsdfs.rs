@@ -1,6 +1,6 @@
 //! BSDF plugins: `diffuse`, `dielectric`, `thindielectric`, `roughdielectric`, `conductor`,
 //! `roughconductor`, `plastic`, `roughplastic`, `principled`, `principledthin`, `twosided`,
-//! `null`, and the wrappers `mask`, `blendbsdf`, `normalmap`.
+//! `null`, and the wrappers `mask`, `blendbsdf`, `normalmap`, `bumpmap`.
 
 use super::{Builder, Children, textures};
 use crate::bsdf::*;
@@ -11,7 +11,7 @@ use crate::scene::props::Props;
 use crate::scene::spectrum::{IOR_NAMES, SpectrumUse, named_ior};
 use crate::texture::Texture;
 
-pub(super) const SUPPORTED: &str = "diffuse, dielectric, thindielectric, roughdielectric, conductor, roughconductor, plastic, roughplastic, twosided, null, mask, blendbsdf, normalmap, principled, principledthin";
+pub(super) const SUPPORTED: &str = "diffuse, dielectric, thindielectric, roughdielectric, conductor, roughconductor, plastic, roughplastic, twosided, null, mask, blendbsdf, normalmap, bumpmap, principled, principledthin";
 
 /// An index of refraction given as a number or a material name.
 fn ior(p: &Props, name: &'static str, default: &str) -> SceneResult<f32> {
@@ -263,7 +263,7 @@ pub(super) fn build_bsdf<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRes
             Bsdf::TwoSided(Box::new(front), Box::new(back))
         }
         "null" => Bsdf::Null,
-        "mask" | "normalmap" => {
+        "mask" | "normalmap" | "bumpmap" => {
             let nested = children.take_class(ObjectClass::Bsdf);
             let nested = match nested.as_slice() {
                 [n] => b.bsdf_value(n.node)?,
@@ -282,6 +282,26 @@ pub(super) fn build_bsdf<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRes
                 }
                 let opacity = textures::texture_param(b, &p, &children, "opacity", Rgb::splat(0.5), refl)?;
                 Bsdf::Mask(Mask { opacity, nested: Box::new(nested) })
+            } else if o.plugin == "bumpmap" {
+                // Mitsuba: one nested texture of any name, the height field
+                let textures = children.take_class(ObjectClass::Texture);
+                let [t] = textures.as_slice() else {
+                    return Err(SceneError::at(
+                        ErrorKind::InvalidValue,
+                        &o.loc,
+                        format!("'bumpmap' needs exactly one nested <texture> (the height), found {}", textures.len()),
+                    ));
+                };
+                let height = b.texture_value(t.node)?;
+                no_inner_mask(&nested, o)?;
+                no_inner_bump(&nested, o)?;
+                let scale = p.float_checked("scale", 1.0, "finite", |v| v.is_finite())?;
+                Bsdf::NormalMap(NormalMap {
+                    normals: Perturbation::Bump { height, scale },
+                    nested: Box::new(nested),
+                    flip_invalid_normals: p.bool("flip_invalid_normals", true)?,
+                    use_shadowing_function: p.bool("use_shadowing_function", true)?,
+                })
             } else {
                 let Some(c) = children.take_slot("normalmap") else {
                     return Err(SceneError::at(
@@ -297,8 +317,9 @@ pub(super) fn build_bsdf<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRes
                         format!("'normalmap' must be a <texture>, not a <{}>", c.node.class.tag()),
                     ));
                 }
-                let normals = b.texture_value(c.node)?;
+                let normals = Perturbation::NormalTexture(b.texture_value(c.node)?);
                 no_inner_mask(&nested, o)?;
+                no_inner_bump(&nested, o)?;
                 // Mitsuba 3.9's defaults
                 let flip_invalid_normals = p.bool("flip_invalid_normals", true)?;
                 let use_shadowing_function = p.bool("use_shadowing_function", true)?;
@@ -342,12 +363,14 @@ pub(super) fn build_bsdf<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRes
             }
             no_inner_mask(&b0, o)?;
             no_inner_mask(&b1, o)?;
+            no_inner_bump(&b0, o)?;
+            no_inner_bump(&b1, o)?;
             Bsdf::Blend(Blend { weight, bsdfs: Box::new([b0, b1]) })
         }
         other => {
             let hint = match other {
                 "roughdiffuse" => Some("approximate it with 'diffuse'"),
-                "bumpmap" | "hair" | "measured" | "pplastic" | "polarizer" | "retarder" | "circular" => {
+                "hair" | "measured" | "pplastic" | "polarizer" | "retarder" | "circular" => {
                     Some("this plugin is on the roadmap")
                 }
                 _ => None,
@@ -467,4 +490,18 @@ fn principled<'n>(b: &mut Builder<'n>, p: &Props, children: &Children<'n>, o: &O
         eta,
         rates,
     })))
+}
+
+/// A bump map's normal is computed where a hit is completed, from the outermost BSDF (through
+/// `twosided` and `mask`); refuse one nested where it could not be found.
+fn no_inner_bump(nested: &Bsdf, o: &ObjectNode) -> SceneResult<()> {
+    if nested.has_bump() {
+        return Err(SceneError::at(
+            ErrorKind::Unsupported,
+            &o.loc,
+            format!("a 'bumpmap' inside '{}' is not supported", o.plugin),
+        )
+        .with_hint(format!("put the bumpmap around the '{}'", o.plugin)));
+    }
+    Ok(())
 }

@@ -78,6 +78,8 @@ pub(super) fn build_texture<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> Scene
                 _ => WrapMode::Repeat,
             };
             let raw = p.bool("raw", false)?;
+            // Mitsuba 3's storage format: texels are kept as f32 whichever is named
+            p.choice("format", "variant", &["auto", "variant", "float16", "uint8"])?;
             let to_uv = uv_transform(&p)?;
             let path = b.resolve(o, name, loc)?;
             let image = load_bitmap(b, &path, raw, filter, wrap, loc)?;
