@@ -317,6 +317,7 @@ impl Bsdf {
     }
 
     /// True when the BSDF holds a `bumpmap` anywhere.
+    #[inline]
     pub fn has_bump(&self) -> bool {
         match self {
             Bsdf::NormalMap(n) => matches!(n.normals, Perturbation::Bump { .. }) || n.nested.has_bump(),

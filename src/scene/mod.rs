@@ -235,8 +235,11 @@ impl Scene {
         let sh = if dpdu != crate::math::Vec3::ZERO { Frame::from_normal_tangent(ns, dpdu) } else { Frame::from_z(ns) };
         let mut uv =
             crate::texture::TexPoint { st: uv, shape: hit.shape, prim: hit.index, bary: hit.local, normal: Vec3::Z };
-        if let Some((height, scale)) = self.bsdfs[shape.bsdf as usize].bump(sh.to_local(-ray.d)) {
-            uv.normal = bump_normal(height, scale, &uv, &sh, ng, dpdu, g.dpdv);
+        let bsdf = &self.bsdfs[shape.bsdf as usize];
+        if bsdf.has_bump() {
+            if let Some((height, scale)) = bsdf.bump(sh.to_local(-ray.d)) {
+                uv.normal = bump_normal(height, scale, &uv, &sh, ng, dpdu, g.dpdv);
+            }
         }
         SurfaceInteraction { p, t: hit.t, ng, sh, uv, wi: -ray.d, shape: hit.shape, instance: hit.instance }
     }
