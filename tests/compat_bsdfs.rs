@@ -297,6 +297,16 @@ fn mesh_attribute_parameters_and_bad_values() {
     ] {
         fails_at(&scene(tex), marker, msg);
     }
+    // where a BSDF is built from the texture's mean, a mesh attribute is refused
+    let plastic = format!(
+        r#"<scene version="3.0.0">{}
+            <texture type="mesh_attribute" id="t"><string name="name" value="vertex_color"/></texture>
+            <shape type="cube"><bsdf type="plastic"><ref name="diffuse_reflectance" id="t"/></bsdf></shape>
+        </scene>"#,
+        sensor("0, 1, 5", "0, 0, 0", 40.0, 8, 4)
+    );
+    let e = load(&plastic).err().expect("refused").to_string();
+    assert!(e.contains("'mesh_attribute' as 'diffuse_reflectance' is not supported"), "{e}");
 }
 
 #[test]

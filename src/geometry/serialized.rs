@@ -156,6 +156,13 @@ pub fn parse_serialized(bytes: &[u8], index: usize) -> Result<SerializedMesh, St
             let c = s.vec3(double)?;
             data.colors.push([c.x, c.y, c.z]);
         }
+        // Mitsuba 3 offers a serialized mesh's colours as the `vertex_color` attribute
+        data.attributes.push(crate::texture::MeshAttribute {
+            name: "vertex_color".into(),
+            per_face: false,
+            channels: 3,
+            values: data.colors.iter().flatten().copied().collect(),
+        });
     }
     data.indices.reserve(nf.min(1 << 20));
     for f in 0..nf {

@@ -23,8 +23,8 @@ pub struct MeshAttribute {
     pub per_face: bool,
     /// Channels per value (1 to 4).
     pub channels: usize,
-    /// `channels` floats per vertex (or face), as stored in the file (integers unscaled, as
-    /// Mitsuba 3 reads them).
+    /// `channels` floats per vertex (or face), as stored in the file: integers are not scaled
+    /// to `[0, 1]`, as Mitsuba 3.9.1 reads them (checked: a `uchar` 128 reads 128).
     pub values: Vec<f32>,
 }
 
@@ -122,7 +122,8 @@ impl AttributeTexture {
         let mut n = 0usize;
         for a in self.table.get().into_iter().flatten().flatten() {
             for v in a.values.chunks_exact(a.channels) {
-                sum += if a.channels == 1 { Rgb::splat(v[0]) } else { Rgb::new(v[0], v[1], v[2]) };
+                let c = |i: usize| v.get(i).copied().unwrap_or(0.0);
+                sum += if a.channels == 1 { Rgb::splat(v[0]) } else { Rgb::new(c(0), c(1), c(2)) };
                 n += 1;
             }
         }
@@ -137,7 +138,8 @@ impl AttributeTexture {
             .into_iter()
             .flatten()
             .flatten()
-            .flat_map(|a| a.values.iter().copied())
+            // the channels that lookups return (at most three)
+            .flat_map(|a| a.values.chunks_exact(a.channels).flat_map(|v| v.iter().take(3).copied()))
             .fold(0.0f32, f32::max);
         m * self.scale.abs()
     }
@@ -171,5 +173,20 @@ mod tests {
         // other shapes and points off any shape read black
         assert_eq!(tv.eval(&TexPoint { shape: 0, ..at(0, 0.0, 0.0) }), Rgb::BLACK);
         assert_eq!(tv.eval(&TexPoint::ZERO), Rgb::BLACK);
+    }
+
+    /// Two- and four-channel attributes (`p_x p_y`, `r g b a`) read their first three channels.
+    #[test]
+    fn any_channel_count_reads_and_averages() {
+        for ch in [2usize, 4] {
+            let a = MeshAttribute { name: "vertex_p".into(), per_face: true, channels: ch, values: vec![0.5; 2 * ch] };
+            let t = AttributeTexture::new("vertex_p".into(), 1.0);
+            t.bind(vec![Some(BoundAttribute::bind(&a, &[[0, 1, 2], [0, 2, 3]]))]);
+            let at = TexPoint { shape: 0, prim: 1, ..TexPoint::ZERO };
+            let expect = Rgb::new(0.5, 0.5, if ch == 2 { 0.0 } else { 0.5 });
+            assert_eq!(t.eval(&at), expect);
+            assert_eq!(t.mean(), expect);
+            assert_eq!(t.max_value(), 0.5);
+        }
     }
 }

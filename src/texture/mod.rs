@@ -1,5 +1,6 @@
-//! Spatially varying parameters: constants, bitmaps and checkerboards, looked up by texture
-//! coordinates. Evaluation is O(1) (a bilinear lookup at most).
+//! Spatially varying parameters: constants, bitmaps, checkerboards and mesh attributes, looked
+//! up at a [`TexPoint`] (texture coordinates, and the triangle for mesh attributes). Evaluation
+//! is O(1) (a bilinear lookup at most).
 
 mod attribute;
 mod bitmap;
@@ -66,7 +67,8 @@ pub enum Texture {
 }
 
 impl Texture {
-    /// The texture's value at texture coordinates `uv`.
+    /// The texture's value at `uv` (its texture coordinates, or its triangle for a mesh
+    /// attribute).
     #[inline]
     pub fn eval(&self, uv: TexPoint) -> Rgb {
         match self {

@@ -97,6 +97,7 @@ fn textured_distribution<'n>(
     let anisotropic = p.has("alpha_u") || p.has("alpha_v") || slot("alpha_u") || slot("alpha_v");
     let mut tex = |name: &'static str| -> SceneResult<Texture> {
         let t = textures::texture_param(b, p, children, name, Rgb::splat(0.1), SpectrumUse::Unbounded)?;
+        no_mesh_attribute(&t, p, name)?;
         if let Some(c) = t.constant() {
             let v = c.luminance();
             if !(v > 0.0 && v.is_finite()) {
@@ -171,6 +172,8 @@ fn conductor_ior_textured<'n>(
     let un = SpectrumUse::Unbounded;
     let eta = textures::texture_param(b, p, children, "eta", Rgb::BLACK, un)?;
     let k = textures::texture_param(b, p, children, "k", Rgb::WHITE, un)?;
+    no_mesh_attribute(&eta, p, "eta")?;
+    no_mesh_attribute(&k, p, "k")?;
     Ok((eta.mean(), k.mean(), Some(Box::new(IorTexture { eta, k }))))
 }
 
@@ -228,6 +231,8 @@ pub(super) fn build_bsdf<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRes
             let eta = relative_eta(&p, "polypropylene")?;
             let diffuse = textures::texture_param(b, &p, &children, "diffuse_reflectance", Rgb::splat(0.5), refl)?;
             let specular = textures::texture_param(b, &p, &children, "specular_reflectance", Rgb::WHITE, refl)?;
+            no_mesh_attribute(&diffuse, &p, "diffuse_reflectance")?;
+            no_mesh_attribute(&specular, &p, "specular_reflectance")?;
             let nonlinear = p.bool("nonlinear", false)?;
             if o.plugin == "plastic" {
                 Bsdf::Plastic(Plastic::new(eta, diffuse, specular, nonlinear))
@@ -502,6 +507,21 @@ fn no_inner_bump(nested: &Bsdf, o: &ObjectNode) -> SceneResult<()> {
             format!("a 'bumpmap' inside '{}' is not supported", o.plugin),
         )
         .with_hint(format!("put the bumpmap around the '{}'", o.plugin)));
+    }
+    Ok(())
+}
+
+/// Some BSDFs take sampling weights or tables from a texture's mean when they are built, before
+/// the meshes' attributes are bound; a `mesh_attribute` there is refused rather than averaged
+/// as black.
+fn no_mesh_attribute(t: &Texture, p: &Props, name: &'static str) -> SceneResult<()> {
+    if matches!(t, Texture::MeshAttribute(_)) {
+        let loc = p.get(name).map(|v| v.value_loc.clone()).unwrap_or_else(|| p.loc().clone());
+        return Err(SceneError::at(
+            ErrorKind::Unsupported,
+            &loc,
+            format!("a 'mesh_attribute' as '{name}' is not supported here (the BSDF is built from its mean)"),
+        ));
     }
     Ok(())
 }

@@ -171,7 +171,15 @@ fn child_texture<'n>(b: &mut Builder<'n>, c: super::Child<'n>, name: &str) -> Sc
             format!("'{name}' must be a <texture>, not a <{}>", c.node.class.tag()),
         ));
     }
-    b.texture_value(c.node)
+    let t = b.texture_value(c.node)?;
+    if matches!(t, crate::texture::Texture::MeshAttribute(_)) {
+        return Err(SceneError::at(
+            ErrorKind::Unsupported,
+            c.loc,
+            format!("a 'mesh_attribute' as an emitter's '{name}' is not supported (emitters are sampled by uv only)"),
+        ));
+    }
+    Ok(t)
 }
 
 /// The projector's horizontal field of view in radians, from `fov` along `fov_axis` or, as

@@ -49,7 +49,8 @@ pub(super) fn build_shape<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRe
                 }),
             }
             .map_err(|m| SceneError::at(ErrorKind::InvalidValue, loc, format!("'{}': {m}", path.display())))?;
-            b.mesh_bytes += (data.positions.len() * 36 + data.indices.len() * 16) as u64;
+            let attribute_bytes: usize = data.attributes.iter().map(|a| a.values.len() * 4).sum();
+            b.mesh_bytes += (data.positions.len() * 36 + data.indices.len() * 16 + attribute_bytes) as u64;
             let mut mesh =
                 TriangleMesh::new(data.positions, data.normals, data.uvs, data.indices, &to_world, face_normals)
                     .map_err(|e| SceneError::at(ErrorKind::InvalidValue, loc, format!("'{}': {e}", path.display())))?;
