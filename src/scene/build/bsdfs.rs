@@ -298,8 +298,7 @@ pub(super) fn build_bsdf<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRes
                     ));
                 };
                 let height = b.texture_value(t.node)?;
-                no_inner_mask(&nested, o)?;
-                no_inner_bump(&nested, o)?;
+                no_inner_wrapper(&nested, o)?;
                 let scale = p.float_checked("scale", 1.0, "finite", |v| v.is_finite())?;
                 Bsdf::NormalMap(NormalMap {
                     normals: Perturbation::Bump { height, scale },
@@ -323,8 +322,7 @@ pub(super) fn build_bsdf<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRes
                     ));
                 }
                 let normals = Perturbation::NormalTexture(b.texture_value(c.node)?);
-                no_inner_mask(&nested, o)?;
-                no_inner_bump(&nested, o)?;
+                no_inner_wrapper(&nested, o)?;
                 // Mitsuba 3.9's defaults
                 let flip_invalid_normals = p.bool("flip_invalid_normals", true)?;
                 let use_shadowing_function = p.bool("use_shadowing_function", true)?;
@@ -366,10 +364,8 @@ pub(super) fn build_bsdf<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRes
                     ));
                 }
             }
-            no_inner_mask(&b0, o)?;
-            no_inner_mask(&b1, o)?;
-            no_inner_bump(&b0, o)?;
-            no_inner_bump(&b1, o)?;
+            no_inner_wrapper(&b0, o)?;
+            no_inner_wrapper(&b1, o)?;
             Bsdf::Blend(Blend { weight, bsdfs: Box::new([b0, b1]) })
         }
         other => {
@@ -390,16 +386,19 @@ pub(super) fn build_bsdf<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRes
     Ok(bsdf)
 }
 
-/// Masks act where rays meet surfaces, so only a mask on the outside (or inside `twosided`)
-/// can work; refuse one nested deeper.
-fn no_inner_mask(nested: &Bsdf, o: &ObjectNode) -> SceneResult<()> {
-    if nested.has_mask() {
-        return Err(SceneError::at(
-            ErrorKind::Unsupported,
-            &o.loc,
-            format!("a 'mask' inside '{}' is not supported", o.plugin),
-        )
-        .with_hint(format!("put the mask around the '{}'", o.plugin)));
+/// Masks act where rays meet surfaces, and a bump map's normal is computed where a hit is
+/// completed, both from the outermost BSDF (through `twosided` and, for bumps, `mask`); refuse
+/// either nested deeper, where it could not be found.
+fn no_inner_wrapper(nested: &Bsdf, o: &ObjectNode) -> SceneResult<()> {
+    for (inner, what) in [(nested.has_mask(), "mask"), (nested.has_bump(), "bumpmap")] {
+        if inner {
+            return Err(SceneError::at(
+                ErrorKind::Unsupported,
+                &o.loc,
+                format!("a '{what}' inside '{}' is not supported", o.plugin),
+            )
+            .with_hint(format!("put the {what} around the '{}'", o.plugin)));
+        }
     }
     Ok(())
 }
@@ -495,20 +494,6 @@ fn principled<'n>(b: &mut Builder<'n>, p: &Props, children: &Children<'n>, o: &O
         eta,
         rates,
     })))
-}
-
-/// A bump map's normal is computed where a hit is completed, from the outermost BSDF (through
-/// `twosided` and `mask`); refuse one nested where it could not be found.
-fn no_inner_bump(nested: &Bsdf, o: &ObjectNode) -> SceneResult<()> {
-    if nested.has_bump() {
-        return Err(SceneError::at(
-            ErrorKind::Unsupported,
-            &o.loc,
-            format!("a 'bumpmap' inside '{}' is not supported", o.plugin),
-        )
-        .with_hint(format!("put the bumpmap around the '{}'", o.plugin)));
-    }
-    Ok(())
 }
 
 /// Some BSDFs take sampling weights or tables from a texture's mean when they are built, before

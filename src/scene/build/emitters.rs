@@ -37,14 +37,11 @@ pub(super) fn build_emitter<'n>(
             if !p.has("radiance") && children.take_slot("radiance").is_none() {
                 return Err(SceneError::at(ErrorKind::Missing, &o.loc, "an area emitter needs a 'radiance'"));
             }
-            let radiance = textures::texture_param(b, &p, &children, "radiance", Rgb::WHITE, em)?;
-            if matches!(radiance, crate::texture::Texture::MeshAttribute(_)) {
-                return Err(SceneError::at(
-                    ErrorKind::Unsupported,
-                    &o.loc,
-                    "a 'mesh_attribute' radiance is not supported (light sampling reads textures by uv only)",
-                ));
-            }
+            let radiance = sampled_by_uv(
+                textures::texture_param(b, &p, &children, "radiance", Rgb::WHITE, em)?,
+                &o.loc,
+                "radiance",
+            )?;
             // Mitsuba 0.6's `scale` multiplies the radiance
             let scale = p.float_checked("scale", 1.0, "non-negative", |s| s >= 0.0)?;
             let radiance = if scale == 1.0 { radiance } else { radiance.scaled(scale) };
@@ -171,11 +168,20 @@ fn child_texture<'n>(b: &mut Builder<'n>, c: super::Child<'n>, name: &str) -> Sc
             format!("'{name}' must be a <texture>, not a <{}>", c.node.class.tag()),
         ));
     }
-    let t = b.texture_value(c.node)?;
+    sampled_by_uv(b.texture_value(c.node)?, c.loc, name)
+}
+
+/// An emitter's texture, which light sampling reads at texture coordinates alone: a
+/// `mesh_attribute` (which needs a hit's triangle) is refused.
+fn sampled_by_uv(
+    t: crate::texture::Texture,
+    loc: &crate::scene::error::SourceLocation,
+    name: &str,
+) -> SceneResult<crate::texture::Texture> {
     if matches!(t, crate::texture::Texture::MeshAttribute(_)) {
         return Err(SceneError::at(
             ErrorKind::Unsupported,
-            c.loc,
+            loc,
             format!("a 'mesh_attribute' as an emitter's '{name}' is not supported (emitters are sampled by uv only)"),
         ));
     }
