@@ -2,6 +2,29 @@ use super::{EmissionSample, LightSample, SceneSphere};
 use crate::math::{Frame, INV_4PI, PI, Ray, Rgb, Vec2, Vec3, warp};
 use crate::texture::Texture;
 
+/// The sample of a light at the point `position` seen from `p`: the direction towards it and
+/// `intensity(ω)/d²`, `ω` the direction of emission in `frame`'s coordinates. `None` where the
+/// points coincide or nothing is emitted towards `p`. Cost: O(1) plus `intensity`.
+pub(super) fn sample_positional(
+    position: Vec3,
+    frame: &Frame,
+    p: Vec3,
+    intensity: impl Fn(Vec3) -> Rgb,
+) -> Option<LightSample> {
+    let d = position - p;
+    let dist2 = d.length_squared();
+    if !(dist2 > 0.0) {
+        return None;
+    }
+    let dist = dist2.sqrt();
+    let wi = d / dist;
+    let i = intensity(frame.to_local(-wi));
+    if i.is_black() {
+        return None;
+    }
+    Some(LightSample { wi, p: position, dist, radiance: i / dist2, pdf: 1.0, delta: true })
+}
+
 /// An isotropic point light (Mitsuba's `point`).
 #[derive(Clone, Debug)]
 pub struct PointLight {
@@ -142,18 +165,7 @@ impl SpotLight {
     }
 
     pub(super) fn sample_li(&self, p: Vec3) -> Option<LightSample> {
-        let d = self.position - p;
-        let dist2 = d.length_squared();
-        if !(dist2 > 0.0) {
-            return None;
-        }
-        let dist = dist2.sqrt();
-        let wi = d / dist;
-        let f = self.intensity_factor(self.frame.to_local(-wi));
-        if f.is_black() {
-            return None;
-        }
-        Some(LightSample { wi, p: self.position, dist, radiance: self.intensity * f / dist2, pdf: 1.0, delta: true })
+        sample_positional(self.position, &self.frame, p, |local| self.intensity * self.intensity_factor(local))
     }
 
     pub(super) fn sample_le(&self, u: Vec2) -> Option<EmissionSample> {

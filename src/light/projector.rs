@@ -55,18 +55,7 @@ impl ProjectorLight {
     }
 
     pub(super) fn sample_li(&self, p: Vec3) -> Option<LightSample> {
-        let d = self.position - p;
-        let dist2 = d.length_squared();
-        if !(dist2 > 0.0) {
-            return None;
-        }
-        let dist = dist2.sqrt();
-        let wi = d / dist;
-        let i = self.intensity(self.frame.to_local(-wi));
-        if i.is_black() {
-            return None;
-        }
-        Some(LightSample { wi, p: self.position, dist, radiance: i / dist2, pdf: 1.0, delta: true })
+        super::point::sample_positional(self.position, &self.frame, p, |local| self.intensity(local))
     }
 
     /// A direction through a uniformly chosen point of the image (Mitsuba samples by the

@@ -79,15 +79,7 @@ impl<'a> PassMappers<'a> {
             return Some(f.clone());
         }
         let config = self.config;
-        let field_lookup = Lookup {
-            k: config.lookup_size.unwrap_or(PROGRESSIVE_LOOKUP).max(1),
-            r_max: f32::INFINITY,
-            filter: config.filter,
-            normal_threshold: config.normal_threshold,
-            min_depth: 1,
-            max_depth: u32::MAX,
-            shape: u32::MAX,
-        };
+        let field_lookup = progressive_lookup(config);
         // the pilot photons: indices no pass uses
         let pilot = trace_pass(self.scene, &self.settings, PILOT_FIRST, self.counts.0, self.counts.1, control)?;
         let (_, radius) = self.scene.bounds().bounding_sphere();
@@ -213,15 +205,7 @@ fn pass_mapper(
     caustic_r: Arc<RadiusField>,
     scale: f32,
 ) -> PhotonMapper {
-    let base = Lookup {
-        k: config.lookup_size.unwrap_or(PROGRESSIVE_LOOKUP).max(1),
-        r_max: f32::INFINITY,
-        filter: config.filter,
-        normal_threshold: config.normal_threshold,
-        min_depth: 1,
-        max_depth: u32::MAX,
-        shape: u32::MAX,
-    };
+    let base = progressive_lookup(config);
     let gather = if config.final_gather { config.gather_rays } else { 0 };
     PhotonMapper {
         config: config.clone(),
@@ -232,6 +216,20 @@ fn pass_mapper(
         caustic: Budget::new(config.caustic_lookups, config.spp_per_pass),
         glossy: Budget::new(config.spp_per_pass, config.spp_per_pass),
         depth_limit: photon_depth_limit(config.max_depth),
+    }
+}
+
+/// The estimates' settings in progressive mode (the radius fields' `k` and every map's filter
+/// and normal test), before each query narrows depth and shape.
+fn progressive_lookup(config: &PhotonMapperConfig) -> Lookup {
+    Lookup {
+        k: config.lookup_size.unwrap_or(PROGRESSIVE_LOOKUP).max(1),
+        r_max: f32::INFINITY,
+        filter: config.filter,
+        normal_threshold: config.normal_threshold,
+        min_depth: 1,
+        max_depth: u32::MAX,
+        shape: u32::MAX,
     }
 }
 
