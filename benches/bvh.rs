@@ -40,7 +40,7 @@ fn ray_sets(scene: &Scene, sensor: &Sensor) -> (Vec<Ray>, Vec<Ray>) {
     let mut bounce = Vec::with_capacity(RAYS);
     while camera.len() < RAYS {
         let p = Vec2::new(rng.next_f32() * w as f32, rng.next_f32() * h as f32);
-        let r = sensor.ray(p, Vec2::ZERO);
+        let r = sensor.ray(p, Vec2::ZERO, 0.0);
         camera.push(r);
         if let Some(si) = scene.intersect(&r) {
             let d = si.sh.to_world(warp::square_to_cosine_hemisphere(rng.next_vec2()));

@@ -39,6 +39,7 @@ fn photon_positions(scene: &Scene, n: usize) -> Vec<Vec3> {
         sampler: SamplerKind::Independent,
         max_emit_factor: 64,
         sheets_are_null: false,
+        time: 0.0,
     };
     let maps = trace_photons(scene, &s, &Silent).unwrap();
     maps.global.photons().iter().map(|p| p.position()).collect()

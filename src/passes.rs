@@ -81,8 +81,9 @@ pub fn plan(samples: u32, max_pass: u32) -> Vec<u32> {
     sizes
 }
 
-/// The largest pass `integrator` renders in `scene`, or why it cannot be split.
-pub fn max_pass(integrator: &Integrator, scene: &Scene) -> Result<u32, String> {
+/// The largest pass `integrator` renders in `scene` seen by `sensor`, or why it cannot be
+/// split.
+pub fn max_pass(integrator: &Integrator, scene: &Scene, sensor: &Sensor) -> Result<u32, String> {
     match integrator {
         Integrator::PhotonMapper(_) if scene.has_media() => Err("photonmapper renders scenes with participating \
                                                                  media by SPPM, whose iterations depend on each \
@@ -90,7 +91,7 @@ pub fn max_pass(integrator: &Integrator, scene: &Scene) -> Result<u32, String> {
                                                                  use volpath"
             .into()),
         Integrator::Path(_) | Integrator::VolPath(_) | Integrator::Moment(_) => Ok(driver::MAX_PASS),
-        Integrator::PhotonMapper(c) if c.progressive => Ok(spp_per_pass(c)),
+        Integrator::PhotonMapper(c) if c.progressive || sensor.motion_blur => Ok(spp_per_pass(c)),
         Integrator::PhotonMapper(_) => Ok(driver::MAX_PASS),
         Integrator::Sppm(_) => Err("sppm's iterations depend on each other (per-pixel radii and counts), so its \
                                     passes cannot be rendered apart; use photonmapper or path"
@@ -115,7 +116,7 @@ pub fn render_passes(
 ) -> Result<Option<PassBatch>, String> {
     let start = Instant::now();
     let samples = samples.max(1);
-    let sizes = plan(samples, max_pass(integrator, scene)?);
+    let sizes = plan(samples, max_pass(integrator, scene, sensor)?);
     if range.start >= range.end || range.end as usize > sizes.len() {
         return Err(format!(
             "passes {}..{} are not within the render's {} passes ({samples} samples per pixel)",
@@ -144,6 +145,7 @@ pub fn render_passes(
         done: 0,
         total: sizes[range.start as usize..range.end as usize].iter().map(|&n| n as u64 * w as u64 * h as u64).sum(),
         batch: PassBatch { key, passes: Vec::new(), rays: 0, photons: 0, seconds: 0.0 },
+        instant: None,
     };
     let finished = match integrator {
         Integrator::Path(p) => run.passes(p, range),
@@ -153,16 +155,21 @@ pub fn render_passes(
             Integrator::VolPath(p) => run.passes(&crate::integrator::moment::Moment(p), range),
             _ => return Err("moment wraps path or volpath only".into()),
         },
-        Integrator::PhotonMapper(_) if scene.has_media() => return max_pass(integrator, scene).map(|_| None),
-        Integrator::PhotonMapper(c) if c.progressive => {
-            // pass i's photons and radii depend on i only (the pilot set is traced here too)
+        Integrator::PhotonMapper(_) if scene.has_media() => return max_pass(integrator, scene, sensor).map(|_| None),
+        Integrator::PhotonMapper(c) if c.progressive || sensor.motion_blur => {
+            // pass i's photons, radii and instant depend on i only (the pilot set is traced
+            // here too)
             let mut mappers = PassMappers::new(c, scene, sensor, seed);
-            range.clone().all(|pass| match mappers.mapper(pass, control) {
-                Some((pm, emitted)) => {
-                    run.batch.photons += emitted;
-                    run.passes(&pm, pass..pass + 1)
+            range.clone().all(|pass| {
+                let time = sensor.pass_time(seed, pass);
+                run.instant = sensor.motion_blur.then_some(time);
+                match mappers.mapper(pass, time, control) {
+                    Some((pm, emitted)) => {
+                        run.batch.photons += emitted;
+                        run.passes(&pm, pass..pass + 1)
+                    }
+                    None => false,
                 }
-                None => false,
             })
         }
         Integrator::PhotonMapper(c) => {
@@ -176,7 +183,9 @@ pub fn render_passes(
                 None => false,
             }
         }
-        Integrator::Sppm(_) | Integrator::ParticleTracer(_) => return max_pass(integrator, scene).map(|_| None),
+        Integrator::Sppm(_) | Integrator::ParticleTracer(_) => {
+            return max_pass(integrator, scene, sensor).map(|_| None);
+        }
     };
     let mut batch = run.batch;
     batch.seconds = start.elapsed().as_secs_f64();
@@ -195,6 +204,8 @@ struct Run<'a> {
     done: u64,
     total: u64,
     batch: PassBatch,
+    /// The instant the passes show, for integrators that pin each pass to one.
+    instant: Option<f32>,
 }
 
 impl Run<'_> {
@@ -206,7 +217,8 @@ impl Run<'_> {
             let n = self.sizes[pass as usize];
             let (base, total, control) = (self.done, self.total, self.control);
             let progress = |d: u64| control.progress(Stage::Render, base + d, total);
-            let (s, sensor, film) = (self.scene, self.sensor, self.film);
+            let pinned = self.instant.map(|t| self.sensor.pinned(t));
+            let (s, sensor, film) = (self.scene, pinned.as_ref().unwrap_or(self.sensor), self.film);
             let Some((tiles, rays)) =
                 driver::pass_tiles(estimator, s, sensor, film, first, n, self.seed, progress, control)
             else {

@@ -173,7 +173,10 @@ impl Session {
     /// The samples per pixel of each pass of a render of `samples` (by default the scene's
     /// count), or why this integrator's passes cannot be rendered apart.
     pub fn pass_plan(&self, samples: Option<u32>) -> Result<Vec<u32>, String> {
-        Ok(passes::plan(samples.unwrap_or(self.sensor.spp).max(1), passes::max_pass(&self.integrator, &self.scene)?))
+        Ok(passes::plan(
+            samples.unwrap_or(self.sensor.spp).max(1),
+            passes::max_pass(&self.integrator, &self.scene, &self.sensor)?,
+        ))
     }
 
     /// Renders passes `range` (indices into [`Session::pass_plan`]) of a render of `samples`

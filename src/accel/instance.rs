@@ -6,14 +6,19 @@
 //! renormalising its direction, so the ray parameter `t` of a hit there is the world ray's `t`
 //! (an affine map keeps ratios along a line) and needs no rescaling.
 
-use crate::math::{Aabb, Mat4, Ray, Transform, Vec3};
+use std::sync::Arc;
 
-/// One placement of a shape group. Memory: 132 bytes (the transform and its inverse, the group
-/// index), independent of the group's size.
-#[derive(Clone, Copy, Debug, PartialEq)]
+use crate::math::{Aabb, Mat4, Motion, Ray, Transform, Vec3};
+
+/// One placement of a shape group. Memory: 144 bytes (the transform and its inverse, the
+/// motion's pointer, the group index), independent of the group's size.
+#[derive(Clone, Debug, PartialEq)]
 pub struct Instance {
-    /// Group space → world space (affine).
+    /// Group space → world space (affine); the first key of a moving instance.
     pub to_world: Transform,
+    /// Keyframed motion (Mitsuba's `<animation name="animation">`), which replaces `to_world`
+    /// at each ray's time.
+    pub motion: Option<Arc<Motion>>,
     /// Index into [`Instancing::groups`].
     pub group: u32,
 }
@@ -45,22 +50,32 @@ impl Instancing {
 pub const NO_INSTANCE: u32 = u32::MAX;
 
 impl Instance {
-    /// The world ray in group space: origin and direction mapped by the inverse transform, the
-    /// direction not renormalised so that `t` means the same on both sides. Cost: two
-    /// matrix–vector products.
+    /// Group space → world space at scene time `time`. Cost: nothing for a static instance,
+    /// [`Motion::at`] for a moving one.
     #[inline]
-    pub fn ray_to_local(&self, ray: &Ray) -> Ray {
-        Ray {
-            o: self.to_world.inv.transform_point3(ray.o),
-            d: self.to_world.inv.transform_vector3(ray.d),
-            t_min: ray.t_min,
-            t_max: ray.t_max,
+    pub fn to_world_at(&self, time: f32) -> Transform {
+        match &self.motion {
+            None => self.to_world,
+            Some(m) => m.at(time),
         }
     }
 
-    /// Bounds in world space of a group-space box. Cost: eight point transforms.
+    /// The world ray in group space at the ray's time: origin and direction mapped by the
+    /// inverse transform, the direction not renormalised so that `t` means the same on both
+    /// sides. Cost: two matrix–vector products, plus [`Motion::at`] when the instance moves.
+    #[inline]
+    pub fn ray_to_local(&self, ray: &Ray) -> Ray {
+        let t = self.to_world_at(ray.time);
+        Ray { o: t.inv.transform_point3(ray.o), d: t.inv.transform_vector3(ray.d), ..*ray }
+    }
+
+    /// Bounds in world space of a group-space box, over the whole motion of a moving instance.
+    /// Cost: eight point transforms, [`Motion::bounds`] when it moves.
     pub fn bounds(&self, local: &Aabb) -> Aabb {
-        transform_bounds(&self.to_world.m, local)
+        match &self.motion {
+            None => transform_bounds(&self.to_world.m, local),
+            Some(m) => m.bounds(local),
+        }
     }
 }
 

@@ -232,7 +232,10 @@ fn instanced_bvh_matches_brute_force_and_world_distances() {
         .collect();
     let inst = Instancing {
         groups: vec![(0..n).collect()],
-        instances: placements.iter().map(|m| Instance { to_world: Transform::new(*m).unwrap(), group: 0 }).collect(),
+        instances: placements
+            .iter()
+            .map(|m| Instance { to_world: Transform::new(*m).unwrap(), motion: None, group: 0 })
+            .collect(),
     };
     let accel = Accel::build_instanced(&shapes, &inst);
     let group = Accel::build(&shapes[..n as usize]);

@@ -23,13 +23,15 @@ pub struct SurfaceInteraction {
     /// The instance the shape was hit through, in [`crate::accel::Accel::instances`]
     /// ([`crate::accel::NO_INSTANCE`] for a shape of the top level).
     pub instance: u32,
+    /// Scene time of the ray that found the hit; rays spawned here carry it on.
+    pub time: f32,
 }
 
 impl SurfaceInteraction {
     /// A ray leaving the surface in direction `d`, offset to avoid re-hitting it.
     #[inline]
     pub fn spawn_ray(&self, d: Vec3) -> Ray {
-        Ray::new(offset_ray_origin(self.p, self.ng, d), d)
+        Ray::new(offset_ray_origin(self.p, self.ng, d), d).at_time(self.time)
     }
 
     /// A ray from the surface towards the point `target`, ending just short of it.
@@ -39,7 +41,7 @@ impl SurfaceInteraction {
         let o = offset_ray_origin(self.p, self.ng, d);
         let dist = (target - o).length();
         let d = (target - o) / dist;
-        Ray::bounded(o, d, 0.0, dist * (1.0 - 1e-4))
+        Ray::bounded(o, d, 0.0, dist * (1.0 - 1e-4)).at_time(self.time)
     }
 
     /// An id of the surface as placed: the shape for a shape of the top level, and one that

@@ -192,6 +192,7 @@ mod tests {
             wi: Vec3::Z,
             shape: 0,
             instance: crate::accel::NO_INSTANCE,
+            time: 0.0,
         };
         let mut sampler = Sampler::new(crate::sampler::SamplerKind::Independent, 1);
         let (mut survived, mut refracted) = (0, 0);

@@ -157,9 +157,15 @@ pub fn pass_tiles<E: PixelEstimator>(
                         ctx.sample_index = s;
                         let film_pos = Vec2::new(x as f32, y as f32) + ctx.sampler.next_2d();
                         let u_lens = ctx.sampler.next_2d();
-                        let ray = sensor.ray(film_pos, u_lens);
+                        let (time, weight) = sensor.camera_time(film_pos, || ctx.sampler.next_1d());
                         values[..n_layers].fill(Rgb::BLACK);
-                        estimator.estimate(scene, sensor, &ray, &mut ctx, &mut values[..n_layers]);
+                        if weight > 0.0 {
+                            let ray = sensor.ray(film_pos, u_lens, time);
+                            estimator.estimate(scene, sensor, &ray, &mut ctx, &mut values[..n_layers]);
+                            if weight != 1.0 {
+                                values[..n_layers].iter_mut().for_each(|v| *v *= weight);
+                            }
+                        }
                         tile.add_sample(film_pos, &values[..n_layers]);
                     }
                 }

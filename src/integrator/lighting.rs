@@ -5,7 +5,7 @@ use super::mis_power;
 use crate::bsdf::{Part, TransportMode};
 use crate::geometry::SurfaceInteraction;
 use crate::light::Emitter;
-use crate::math::{Ray, Rgb, Vec3};
+use crate::math::{Rgb, Vec3};
 use crate::medium::PhaseFunction;
 use crate::sampler::Sampler;
 use crate::scene::Scene;
@@ -118,7 +118,9 @@ fn light_part(
     let u_pos = sampler.next_2d();
     let u_pick = sampler.next_u64();
     let Some((ei, pmf, _)) = scene.sample_emitter(u_light) else { return (Rgb::BLACK, 0) };
-    let Some(ls) = scene.emitters[ei].sample_li(&scene.shapes, si.p, u_pos, u_pick) else { return (Rgb::BLACK, 0) };
+    let Some(ls) = scene.emitter_at(ei, si.time).sample_li(&scene.shapes, si.p, u_pos, u_pick) else {
+        return (Rgb::BLACK, 0);
+    };
     let bsdf = scene.bsdf(si);
     let (wi, wo) = (si.wi_local(), si.sh.to_local(ls.wi));
     let f = match part {
@@ -160,18 +162,21 @@ fn light_part(
 }
 
 /// Light sampled from a scattering point `p` in medium `medium` for a path travelling along
-/// `d` (unit): phase function times attenuated emission over the light's density, without
-/// MIS (for vertices where the path ends). Returns the contribution and the rays traced.
+/// `d` (unit) at scene time `time`: phase function times attenuated emission over the light's
+/// density, without MIS (for vertices where the path ends). Returns the contribution and the
+/// rays traced.
+#[allow(clippy::too_many_arguments)]
 pub fn sample_light_in_medium(
     scene: &Scene,
     p: Vec3,
+    time: f32,
     d: Vec3,
     phase: &PhaseFunction,
     medium: MediumContext,
     sampler: &mut Sampler,
 ) -> (Rgb, u64) {
     let Some((ei, pmf, _)) = scene.sample_emitter(sampler.next_1d()) else { return (Rgb::BLACK, 0) };
-    sample_emitter_in_medium(scene, ei, pmf, p, d, phase, medium, sampler)
+    sample_emitter_in_medium(scene, ei, pmf, p, time, d, phase, medium, sampler)
 }
 
 /// [`sample_light_in_medium`] with the emitter already chosen (`ei`, with probability `pmf`).
@@ -181,20 +186,22 @@ pub fn sample_emitter_in_medium(
     ei: usize,
     pmf: f32,
     p: Vec3,
+    time: f32,
     d: Vec3,
     phase: &PhaseFunction,
     medium: MediumContext,
     sampler: &mut Sampler,
 ) -> (Rgb, u64) {
     let (u_pos, u_pick) = (sampler.next_2d(), sampler.next_u64());
-    let Some(ls) = scene.emitters[ei].sample_li(&scene.shapes, p, u_pos, u_pick) else { return (Rgb::BLACK, 0) };
+    let Some(ls) = scene.emitter_at(ei, time).sample_li(&scene.shapes, p, u_pos, u_pick) else {
+        return (Rgb::BLACK, 0);
+    };
     let f = phase.eval(d, ls.wi);
     let pl = pmf * ls.pdf;
     if !(f > 0.0) || !(pl > 0.0) {
         return (Rgb::BLACK, 0);
     }
-    let shadow =
-        if ls.dist.is_finite() { Ray::bounded(p, ls.wi, 0.0, ls.dist * (1.0 - 1e-4)) } else { Ray::new(p, ls.wi) };
+    let shadow = ls.shadow_ray_from(p).at_time(time);
     let hero = ((sampler.next_1d() * 3.0) as usize).min(2);
     let mode = ShadowRays::PhotonMapping { sheets_are_null: medium.sheets_are_null };
     match shadow_transmittance(scene, shadow, medium.medium, sampler, hero, mode) {
@@ -203,11 +210,11 @@ pub fn sample_emitter_in_medium(
     }
 }
 
-/// A point that stands for emitter `ei`'s position, for sampling distances along a ray
-/// towards it (equiangular sampling): a point, spot or projector light's position, the centre
-/// of an area light's shape; `None` for lights at infinity.
-pub fn emitter_centre(scene: &Scene, ei: usize) -> Option<Vec3> {
-    match &scene.emitters[ei] {
+/// A point that stands for emitter `ei`'s position at scene time `time`, for sampling
+/// distances along a ray towards it (equiangular sampling): a point, spot or projector light's
+/// position, the centre of an area light's shape; `None` for lights at infinity.
+pub fn emitter_centre(scene: &Scene, ei: usize, time: f32) -> Option<Vec3> {
+    match &*scene.emitter_at(ei, time) {
         Emitter::Point(l) => Some(l.position),
         Emitter::Spot(l) => Some(l.position),
         Emitter::Projector(l) => Some(l.position),

@@ -61,7 +61,7 @@ pub fn medium_along(scene: &Scene, ray: &Ray) -> Option<u32> {
         if media.is_transition {
             return if ray.d.dot(h.ng) > 0.0 { media.interior } else { media.exterior };
         }
-        ray = Ray::new(offset_ray_origin(h.p, h.ng, ray.d), ray.d);
+        ray = Ray::new(offset_ray_origin(h.p, h.ng, ray.d), ray.d).at_time(ray.time);
     }
     None
 }
@@ -124,7 +124,7 @@ pub fn shadow_transmittance(
         medium_id = next_medium(scene, &h, ray.d, medium_id);
         let o = offset_ray_origin(h.p, h.ng, ray.d);
         if !ray.t_max.is_finite() {
-            ray = Ray::new(o, ray.d);
+            ray = Ray::new(o, ray.d).at_time(ray.time);
             continue;
         }
         // aimed again at the end point: the offset moved the origin off the old line, and a
@@ -134,7 +134,7 @@ pub fn shadow_transmittance(
         if !(left > 0.0) || to_end.dot(ray.d) <= 0.0 {
             return Some(w);
         }
-        ray = Ray::bounded(o, to_end / left, 0.0, left * (1.0 - 1e-4));
+        ray = Ray::bounded(o, to_end / left, 0.0, left * (1.0 - 1e-4)).at_time(ray.time);
     }
     None
 }

@@ -25,7 +25,7 @@ use crate::math::{Ray, offset_ray_origin};
 use crate::render::{PassPlanner, RenderControl, RenderJob, RenderOutput, Stage};
 use crate::sampler::Sampler;
 use crate::scene::Scene;
-use crate::sensor::Sensor;
+use crate::sensor::{Camera, Sensor};
 
 /// Parameters of the particle tracer (Mitsuba 3's names).
 #[derive(Clone, Debug)]
@@ -128,21 +128,24 @@ fn trace_path(
 ) -> u64 {
     // the stream changes every 2³² paths, so that very long renders never repeat
     sampler.start(STREAM_SALT ^ (index >> 32).wrapping_mul(0x9e37_79b9_7f4a_7c15), index as u32);
-    let camera = &sensor.camera;
+    // the path's time, uniform over the shutter; what it splats is weighed by the exposure
+    // of the line it lands on (1 for a global shutter)
+    let time = sensor.light_time(|| sampler.next_1d());
+    let camera = &*sensor.camera.at_time(time);
     let limit = DepthLimit(cfg.max_depth);
     let mut rays = 0;
     if !cfg.hide_emitters && cfg.max_depth != 0 {
-        rays += visible_emitter(scene, sensor, sampler, splats);
+        rays += visible_emitter(scene, camera, time, sampler, splats);
     }
     let Some((ei, pmf, _)) = scene.sample_emitter(sampler.next_1d()) else { return rays };
     let (u_pos, u_dir, u_pick) = (sampler.next_2d(), sampler.next_2d(), sampler.next_u64());
-    let Some(es) = scene.emitters[ei].sample_le(&scene.shapes, u_pos, u_dir, u_pick) else { return rays };
+    let Some(es) = scene.emitter_at(ei, time).sample_le(&scene.shapes, u_pos, u_dir, u_pick) else { return rays };
     if !(pmf > 0.0) {
         return rays;
     }
     let mut path = PathState::new(es.weight / pmf);
     let roulette = Roulette::FromDepth(cfg.rr_depth.max(0) as u32);
-    let mut ray = es.ray;
+    let mut ray = es.ray.at_time(time);
     loop {
         rays += 1;
         let Some(si) = scene.intersect(&ray) else { break };
@@ -158,7 +161,7 @@ fn trace_path(
                 let wo = si.sh.to_local(c.wi);
                 let f = bsdf.eval(si.uv, wi, wo, TransportMode::Importance);
                 if let Some(corr) = shading_correction(&si, wi, wo, c.wi) {
-                    let contribution = path.beta * f * (corr * c.weight);
+                    let contribution = path.beta * f * (corr * c.weight * camera.exposure_weight(c.film, time));
                     if !contribution.is_black() {
                         rays += 1;
                         if !scene.occluded(&si.spawn_ray_to(c.lens)) {
@@ -174,13 +177,12 @@ fn trace_path(
     rays
 }
 
-/// One sample of the emitters the camera sees directly, splatted: a point on an area emitter
-/// connected to the lens, or a direction of an environment emitter seen from it. Returns the
-/// rays traced.
-fn visible_emitter(scene: &Scene, sensor: &Sensor, sampler: &mut Sampler, splats: &mut SplatList) -> u64 {
+/// One sample of the emitters the camera (placed at `time`) sees directly, splatted: a point on
+/// an area emitter connected to the lens, or a direction of an environment emitter seen from
+/// it. Returns the rays traced.
+fn visible_emitter(scene: &Scene, camera: &Camera, time: f32, sampler: &mut Sampler, splats: &mut SplatList) -> u64 {
     let Some((ei, pmf, _)) = scene.sample_emitter(sampler.next_1d()) else { return 0 };
     let (u, u_pick, u_lens) = (sampler.next_2d(), sampler.next_u64(), sampler.next_2d());
-    let camera = &sensor.camera;
     match &scene.emitters[ei] {
         Emitter::Area(a) => {
             let ps = scene.shapes[a.shape as usize].sample_position(u, u_pick);
@@ -189,14 +191,15 @@ fn visible_emitter(scene: &Scene, sensor: &Sensor, sampler: &mut Sampler, splats
             if !(cos > 0.0 && ps.pdf > 0.0 && pmf > 0.0) {
                 return 0;
             }
-            let contribution = a.radiance.eval(ps.uv.into()) * (cos * c.weight / (ps.pdf * pmf));
+            let exposure = camera.exposure_weight(c.film, time);
+            let contribution = a.radiance.eval(ps.uv.into()) * (cos * c.weight * exposure / (ps.pdf * pmf));
             let o = offset_ray_origin(ps.p, ps.n, c.wi);
             let d = c.lens - o;
             let dist = d.length();
             if !(dist > 0.0) {
                 return 0;
             }
-            if !scene.occluded(&Ray::bounded(o, d / dist, 0.0, dist * (1.0 - 1e-4))) {
+            if !scene.occluded(&Ray::bounded(o, d / dist, 0.0, dist * (1.0 - 1e-4)).at_time(time)) {
                 splats.add(c.film, contribution);
             }
             1
@@ -207,8 +210,9 @@ fn visible_emitter(scene: &Scene, sensor: &Sensor, sampler: &mut Sampler, splats
             if !(pmf > 0.0) {
                 return 0;
             }
-            if !scene.occluded(&Ray::new(o, ls.wi)) {
-                splats.add(film, ls.radiance * (weight / (ls.pdf * pmf)));
+            if !scene.occluded(&Ray::new(o, ls.wi).at_time(time)) {
+                let exposure = camera.exposure_weight(film, time);
+                splats.add(film, ls.radiance * (weight * exposure / (ls.pdf * pmf)));
             }
             1
         }

@@ -129,7 +129,7 @@ impl VolPathTracer {
                 if scattered {
                     let p = events.scatter_at.expect("scattered at a point");
                     let phase = *m.phase();
-                    l += beta * self.light_at_medium(scene, p, ray.d, &phase, medium_id, r_u, hero, ctx);
+                    l += beta * self.light_at_medium(scene, p, &ray, &phase, medium_id, r_u, hero, ctx);
                     let (wo, pdf) = phase.sample(ray.d, ctx.sampler.next_2d());
                     if !(pdf > 0.0) {
                         return l;
@@ -137,7 +137,7 @@ impl VolPathTracer {
                     // phase sampling is exact: p / pdf = 1
                     r_l = r_u / pdf;
                     prev = Previous::Smooth { p };
-                    ray = Ray::new(p, wo);
+                    ray = Ray::new(p, wo).at_time(ray.time);
                     depth += 1;
                     if !self.survives_roulette(&mut beta, r_u, eta_scale, depth, rr_depth, ctx.sampler) {
                         return l;
@@ -192,7 +192,7 @@ impl VolPathTracer {
             if bsdf.is_null() {
                 // an index-matched boundary: pass it without counting a bounce
                 medium_id = next_medium(scene, &si, ray.d, medium_id);
-                ray = Ray::new(offset_ray_origin(si.p, si.ng, ray.d), ray.d);
+                ray = Ray::new(offset_ray_origin(si.p, si.ng, ray.d), ray.d).at_time(ray.time);
                 continue;
             }
             let smooth = bsdf.lobes().has_smooth();
@@ -275,7 +275,9 @@ impl VolPathTracer {
         let sampler = &mut *ctx.sampler;
         let (u_light, u_pos, u_pick) = (sampler.next_1d(), sampler.next_2d(), sampler.next_u64());
         let Some((ei, pmf, _)) = scene.sample_emitter(u_light) else { return Rgb::BLACK };
-        let Some(ls) = scene.emitters[ei].sample_li(&scene.shapes, si.p, u_pos, u_pick) else { return Rgb::BLACK };
+        let Some(ls) = scene.emitter_at(ei, si.time).sample_li(&scene.shapes, si.p, u_pos, u_pick) else {
+            return Rgb::BLACK;
+        };
         let bsdf = scene.bsdf(si);
         let (wi, wo) = (si.wi_local(), si.sh.to_local(ls.wi));
         let f = bsdf.eval(si.uv, wi, wo, TransportMode::Radiance);
@@ -297,7 +299,7 @@ impl VolPathTracer {
         &self,
         scene: &Scene,
         p: Vec3,
-        d_in: Vec3,
+        ray: &Ray,
         phase: &crate::medium::PhaseFunction,
         medium_id: Option<u32>,
         r_p: Rgb,
@@ -307,12 +309,14 @@ impl VolPathTracer {
         let sampler = &mut *ctx.sampler;
         let (u_light, u_pos, u_pick) = (sampler.next_1d(), sampler.next_2d(), sampler.next_u64());
         let Some((ei, pmf, _)) = scene.sample_emitter(u_light) else { return Rgb::BLACK };
-        let Some(ls) = scene.emitters[ei].sample_li(&scene.shapes, p, u_pos, u_pick) else { return Rgb::BLACK };
-        let f = phase.eval(d_in, ls.wi);
+        let Some(ls) = scene.emitter_at(ei, ray.time).sample_li(&scene.shapes, p, u_pos, u_pick) else {
+            return Rgb::BLACK;
+        };
+        let f = phase.eval(ray.d, ls.wi);
         if !(f > 0.0) {
             return Rgb::BLACK;
         }
-        let shadow = ls.shadow_ray_from(p);
+        let shadow = ls.shadow_ray_from(p).at_time(ray.time);
         ctx.rays += 1;
         let Some(w) = shadow_transmittance(scene, shadow, medium_id, ctx.sampler, hero, ShadowRays::VolPath) else {
             return Rgb::BLACK;

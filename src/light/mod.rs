@@ -154,6 +154,16 @@ impl Emitter {
         }
     }
 
+    /// This emitter moved by the rigid map `t` (for keyframed point and spot lights; other
+    /// emitters do not move and come back unchanged). Cost: a clone.
+    pub fn moved(&self, t: &crate::math::Transform) -> Emitter {
+        match self {
+            Emitter::Point(l) => Emitter::Point(PointLight { position: t.point(l.position), ..l.clone() }),
+            Emitter::Spot(l) => Emitter::Spot(l.moved(t)),
+            other => other.clone(),
+        }
+    }
+
     /// Tells distant lights the scene's extent (needed before `power` or `sample_le`).
     pub fn set_scene_sphere(&mut self, s: SceneSphere) {
         match self {

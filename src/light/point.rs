@@ -109,6 +109,14 @@ impl SpotLight {
         s
     }
 
+    /// This light moved by `t`: its position mapped, its frame turned with `t`'s linear part
+    /// (axis renormalised, `x` kept as the tangent, as the loader builds it). Cost: a clone.
+    pub fn moved(&self, t: &crate::math::Transform) -> SpotLight {
+        let z = t.vector(self.frame.z).normalize_or_zero();
+        let frame = if z == Vec3::ZERO { self.frame } else { Frame::from_normal_tangent(z, t.vector(self.frame.x)) };
+        SpotLight { position: t.point(self.position), frame, ..self.clone() }
+    }
+
     /// This light with `texture` projected over its cone; the power integral is taken on a
     /// 256 × 256 grid over the cone (cost: 65 536 texture lookups, once).
     pub fn with_texture(mut self, texture: Texture) -> SpotLight {

@@ -6,6 +6,7 @@ mod aabb;
 mod alias;
 mod distribution;
 mod frame;
+mod motion;
 mod rgb;
 mod transform;
 pub mod warp;
@@ -14,7 +15,8 @@ pub use aabb::Aabb;
 pub use alias::AliasTable;
 pub use distribution::{Distribution1D, Distribution2D};
 pub use frame::Frame;
-pub use glam::{Mat3, Mat4, UVec2, Vec2, Vec3, Vec3A, Vec4};
+pub use glam::{Mat3, Mat4, Quat, UVec2, Vec2, Vec3, Vec3A, Vec4};
+pub use motion::{BOUND_STEPS, Motion, MotionError};
 pub use rgb::Rgb;
 pub use transform::Transform;
 
@@ -27,27 +29,35 @@ pub const INV_2PI: f32 = 0.5 * std::f32::consts::FRAC_1_PI;
 /// 1/(4π).
 pub const INV_4PI: f32 = 0.25 * std::f32::consts::FRAC_1_PI;
 
-/// A ray `o + t·d` for `t` in `[t_min, t_max]`. `d` need not be normalised, but every ray the
-/// renderer spawns is.
+/// A ray `o + t·d` for `t` in `[t_min, t_max]`, at the scene time `time` (what animated
+/// objects it meets are placed at; 0 unless a shutter is open). `d` need not be normalised,
+/// but every ray the renderer spawns is.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Ray {
     pub o: Vec3,
     pub d: Vec3,
     pub t_min: f32,
     pub t_max: f32,
+    pub time: f32,
 }
 
 impl Ray {
-    /// A ray from `o` along `d` with an unbounded far end.
+    /// A ray from `o` along `d` with an unbounded far end, at time 0.
     #[inline]
     pub fn new(o: Vec3, d: Vec3) -> Self {
-        Ray { o, d, t_min: 0.0, t_max: f32::INFINITY }
+        Ray { o, d, t_min: 0.0, t_max: f32::INFINITY, time: 0.0 }
     }
 
-    /// A ray limited to `[t_min, t_max]`.
+    /// A ray limited to `[t_min, t_max]`, at time 0.
     #[inline]
     pub fn bounded(o: Vec3, d: Vec3, t_min: f32, t_max: f32) -> Self {
-        Ray { o, d, t_min, t_max }
+        Ray { o, d, t_min, t_max, time: 0.0 }
+    }
+
+    /// The same ray at scene time `time`.
+    #[inline]
+    pub fn at_time(self, time: f32) -> Self {
+        Ray { time, ..self }
     }
 
     /// The point at parameter `t`.

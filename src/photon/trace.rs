@@ -52,6 +52,8 @@ pub struct TraceSettings {
     /// Thin dielectric sheets are null components: photons pass straight through them
     /// without a bounce (and count as direct light), as in Mitsuba's volpath.
     pub sheets_are_null: bool,
+    /// Scene time of every photon (where moving objects and lights are).
+    pub time: f32,
 }
 
 /// The photon maps of a scene.
@@ -306,7 +308,7 @@ fn trace_one(
     // would tie each target to a part of the light
     let u_pick = sampler.next_u64();
     let u_cone = sampler.next_1d();
-    let emitter = &scene.emitters[ei];
+    let emitter = &*scene.emitter_at(ei, s.time);
     let aimed = targets.and_then(|t| t.sample_emission(scene, emitter, u_pos, u_dir, u_pick, u_cone));
     let es = match aimed {
         Some(sample) => sample,
@@ -317,7 +319,7 @@ fn trace_one(
         return;
     }
     let mut path = PathState::new(es.weight / pmf);
-    let mut ray = es.ray;
+    let mut ray = es.ray.at_time(s.time);
     let max_segments = s.max_segments.unwrap_or(SAFETY_SEGMENTS).min(SAFETY_SEGMENTS);
     let mut depth = 1u32; // segments travelled when the next hit is reached
     // the caustic weight of the chain of rest bounces since the light (0 once broken)
@@ -354,7 +356,7 @@ fn trace_one(
                         return;
                     }
                     let (wo, _) = m.phase().sample(d, sampler.next_2d());
-                    ray = crate::math::Ray::new(p, wo);
+                    ray = crate::math::Ray::new(p, wo).at_time(ray.time);
                     chain = 0.0;
                     bounced = true;
                     path.depth += 1;

@@ -20,7 +20,10 @@ use crate::accel::{Accel, Hit, Instancing};
 use crate::bsdf::Bsdf;
 use crate::geometry::{Shape, SurfaceInteraction};
 use crate::light::{Emitter, SceneSphere};
-use crate::math::{Aabb, Distribution1D, Frame, Ray, Vec3};
+use std::borrow::Cow;
+use std::sync::Arc;
+
+use crate::math::{Aabb, Distribution1D, Frame, Motion, Ray, Vec3};
 use crate::medium::Medium;
 
 /// What light interacts with: geometry with its BVH, materials and emitters.
@@ -38,6 +41,8 @@ pub struct Scene {
     pub media: Vec<Medium>,
     /// The medium around each emitter that is not on a shape (a point light in fog).
     pub emitter_media: Vec<Option<u32>>,
+    /// Per emitter, its keyframed motion if it moves; `emitters` holds it at its first key.
+    emitter_motion: Vec<Option<Arc<Motion>>>,
     /// Some shape's BSDF passes light straight through (`null`, `thindielectric`): shadow rays
     /// of volume integrators pass it.
     null_surfaces: bool,
@@ -115,6 +120,7 @@ impl Scene {
             bounds,
             media: Vec::new(),
             emitter_media,
+            emitter_motion: Vec::new(),
             null_surfaces,
             masked,
             any_mask,
@@ -126,6 +132,32 @@ impl Scene {
     pub fn set_media(&mut self, media: Vec<Medium>, emitter_media: Vec<Option<u32>>) {
         self.media = media;
         self.emitter_media = emitter_media;
+    }
+
+    /// Gives moving emitters their keyframed motion (one entry per emitter, `None` for those
+    /// that stay put). Only point and spot lights move; others are left where they are.
+    pub fn set_emitter_motion(&mut self, motion: Vec<Option<Arc<Motion>>>) {
+        self.emitter_motion = motion;
+    }
+
+    /// True when an instance or an emitter moves with time.
+    pub fn has_motion(&self) -> bool {
+        self.accel.instances().iter().any(|i| i.motion.is_some()) || self.emitter_motion.iter().any(Option::is_some)
+    }
+
+    /// Emitter `i` as placed at scene time `time`: the emitter itself unless it moves, else
+    /// moved from its first key to `time`. Cost: O(1) for a static emitter; a clone and two
+    /// [`Motion::at`] for a moving one.
+    #[inline]
+    pub fn emitter_at(&self, i: usize, time: f32) -> Cow<'_, Emitter> {
+        let e = &self.emitters[i];
+        match self.emitter_motion.get(i) {
+            Some(Some(m)) => {
+                let first = m.at(f32::NEG_INFINITY);
+                Cow::Owned(e.moved(&m.at(time).then_after(&first.inverse())))
+            }
+            _ => Cow::Borrowed(e),
+        }
     }
 
     /// True when some shape's BSDF has a null component (see [`Bsdf::null_transmission`]).
@@ -213,9 +245,9 @@ impl Scene {
         let g = match self.accel.instances().get(hit.instance as usize) {
             None => shape.shading(hit.index, hit.local, p),
             Some(inst) => {
-                let p_local = inst.ray_to_local(ray).at(hit.t);
+                let t = &inst.to_world_at(ray.time);
+                let p_local = t.inv.transform_point3(p);
                 let g = shape.shading(hit.index, hit.local, p_local);
-                let t = &inst.to_world;
                 crate::geometry::ShadingGeometry {
                     ng: t.normal(g.ng).normalize_or_zero(),
                     ns: t.normal(g.ns).normalize_or_zero(),
@@ -241,7 +273,17 @@ impl Scene {
                 uv.normal = bump_normal(height, scale, &uv, &sh, ng, dpdu, g.dpdv);
             }
         }
-        SurfaceInteraction { p, t: hit.t, ng, sh, uv, wi: -ray.d, shape: hit.shape, instance: hit.instance }
+        SurfaceInteraction {
+            p,
+            t: hit.t,
+            ng,
+            sh,
+            uv,
+            wi: -ray.d,
+            shape: hit.shape,
+            instance: hit.instance,
+            time: ray.time,
+        }
     }
 
     /// The BSDF of a hit.

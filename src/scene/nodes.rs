@@ -92,6 +92,8 @@ pub enum Value {
     Point(Vec3),
     Vector(Vec3),
     Transform(Mat4),
+    /// `<animation>`: keyframes (time, matrix) in the order written.
+    Animation(Vec<(f32, Mat4)>),
 }
 
 impl Value {
@@ -107,6 +109,7 @@ impl Value {
             Value::Point(_) => "point",
             Value::Vector(_) => "vector",
             Value::Transform(_) => "transform",
+            Value::Animation(_) => "animation",
         }
     }
 }
@@ -348,6 +351,44 @@ fn parse_transform(el: &Element) -> SceneResult<Mat4> {
     Ok(m)
 }
 
+/// `<animation>`: one `<transform time="…">` per key, at strictly increasing times.
+fn parse_animation(el: &Element) -> SceneResult<Vec<(f32, Mat4)>> {
+    let mut keys: Vec<(f32, Mat4)> = Vec::new();
+    for k in &el.children {
+        if k.tag != "transform" {
+            return Err(SceneError::at(
+                ErrorKind::Syntax,
+                &k.loc,
+                format!("<{}> cannot stand in an <animation>: its keys are <transform time=\"...\">", k.tag),
+            ));
+        }
+        check_attrs(k, &["time"])?;
+        let a = attr(k, "time")?;
+        let time = parse_number(&a.value, &a.loc)?;
+        if !time.is_finite() || time.abs() > f32::MAX as f64 {
+            return Err(err(&a.loc, format!("a key's time must be a finite number, not '{}'", a.value.trim())));
+        }
+        let time = time as f32;
+        if let Some(&(prev, _)) = keys.last() {
+            if !(time > prev) {
+                return Err(err(
+                    &a.loc,
+                    format!("animation keys must come in strictly increasing time: {time} follows {prev}"),
+                ));
+            }
+        }
+        keys.push((time, parse_transform(k)?));
+    }
+    if keys.is_empty() {
+        return Err(SceneError::at(
+            ErrorKind::Missing,
+            &el.loc,
+            "an <animation> needs at least one <transform time=\"...\"> key",
+        ));
+    }
+    Ok(keys)
+}
+
 fn parse_spectrum(el: &Element) -> SceneResult<SpectrumValue> {
     if let Some(f) = el.attr("filename") {
         let path = el.dir.join(&f.value);
@@ -430,6 +471,7 @@ fn parse_property(el: &Element) -> SceneResult<Option<PropertyNode>> {
             | "point"
             | "vector"
             | "transform"
+            | "animation"
     ) {
         return Ok(None);
     }
@@ -438,6 +480,10 @@ fn parse_property(el: &Element) -> SceneResult<Option<PropertyNode>> {
         "transform" => {
             check_attrs(el, &["name"])?;
             Value::Transform(parse_transform(el)?)
+        }
+        "animation" => {
+            check_attrs(el, &["name"])?;
+            Value::Animation(parse_animation(el)?)
         }
         "point" | "vector" => {
             check_attrs(el, &["name", "x", "y", "z", "value"])?;
@@ -544,7 +590,12 @@ pub fn parse_scene(root: &Element) -> SceneResult<Vec<ChildNode>> {
             out.push(ChildNode::Object(parse_object(c, class)?));
         } else if c.tag == "ref" {
             return Err(SceneError::at(ErrorKind::Syntax, &c.loc, "<ref> is only meaningful inside an object"));
-        } else if parse_property(c)?.is_some() {
+        } else if let Some(p) = parse_property(c)? {
+            // Mitsuba's choice between uniform and tree-based emitter sampling: both unbiased;
+            // Caustica always selects emitters in proportion to power
+            if p.name == "emitter_tree" && matches!(p.value, Value::Boolean(_)) {
+                continue;
+            }
             return Err(SceneError::at(
                 ErrorKind::Syntax,
                 &c.loc,

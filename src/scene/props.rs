@@ -7,7 +7,7 @@ use std::cell::{Cell, RefCell};
 use super::error::{ErrorKind, SceneError, SceneResult, SourceLocation};
 use super::nodes::{ObjectNode, PropertyNode, Value};
 use super::spectrum::{SpectrumUse, spectrum_to_rgb};
-use crate::math::{Mat4, Rgb, Transform, Vec3};
+use crate::math::{Mat4, Motion, MotionError, Rgb, Transform, Vec3};
 
 /// Property reader for one object.
 pub struct Props<'a> {
@@ -214,7 +214,38 @@ impl<'a> Props<'a> {
                     ),
                 )
             }),
+            Value::Animation(_) => Err(animation_refused(p, name)),
             _ => Err(type_error(p, "a transform")),
+        }
+    }
+
+    /// A transform that may be keyframed: `<transform>` gives a static one, `<animation>` a
+    /// [`Motion`] (the first key is returned as the transform too). Keys must be affine and
+    /// invertible.
+    pub fn motion_opt(&self, name: &'static str) -> SceneResult<Option<(Transform, Option<Motion>)>> {
+        let Some(p) = self.get(name) else {
+            return Ok(None);
+        };
+        let Value::Animation(keys) = &p.value else {
+            return Ok(self.transform_opt(name)?.map(|t| (t, None)));
+        };
+        match Motion::new(keys) {
+            Ok(m) => Ok(Some((m.at(f32::NEG_INFINITY), (!m.is_static()).then_some(m)))),
+            Err(e) => {
+                let why = match e {
+                    MotionError::Degenerate(i) => format!(
+                        "key {} of animation '{name}' is singular, projective or too large for 32-bit floats",
+                        i + 1
+                    ),
+                    MotionError::Unordered(i) => format!("key {} of animation '{name}' is out of time order", i + 1),
+                    MotionError::Empty => format!("animation '{name}' has no keys"),
+                    MotionError::Handedness(i) => format!(
+                        "key {} of animation '{name}' mirrors space where the first key does not (or the reverse): no motion passes between them",
+                        i + 1
+                    ),
+                };
+                Err(SceneError::at(ErrorKind::InvalidValue, &p.loc, why))
+            }
         }
     }
 
@@ -225,6 +256,7 @@ impl<'a> Props<'a> {
         };
         match &p.value {
             Value::Transform(m) => Ok(Some(*m)),
+            Value::Animation(_) => Err(animation_refused(p, name)),
             _ => Err(type_error(p, "a transform")),
         }
     }
@@ -348,6 +380,12 @@ fn similar_names(a: &str, b: &str) -> bool {
         prev = cur;
     }
     prev[b.len()] <= 2
+}
+
+/// The error for an `<animation>` where a plugin takes only a fixed transform.
+fn animation_refused(p: &PropertyNode, name: &str) -> SceneError {
+    SceneError::at(ErrorKind::Unsupported, &p.loc, format!("'{name}' cannot be keyframed here: this plugin does not move with time"))
+        .with_hint("keyframed <animation> moves instances (name=\"animation\"), sensors and point and spot emitters (name=\"to_world\")")
 }
 
 #[cfg(test)]

@@ -16,7 +16,11 @@
 //! transform to world space is assumed to be a similarity (rotation, translation, uniform
 //! scale, mirroring), which keeps angles.
 
-use crate::math::{Ray, Transform, Vec2, Vec3, warp};
+use std::borrow::Cow;
+use std::sync::Arc;
+
+use super::shutter::Shutter;
+use crate::math::{Motion, Ray, Transform, Vec2, Vec3, warp};
 
 /// Which image axis the field of view is measured along (Mitsuba's `fov_axis`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -39,9 +43,17 @@ pub enum FovAxis {
 /// **Crop window** (films' `crop_offset_x/y`, `crop_width/height`): `width × height` is the
 /// crop window (the image produced), inside a full frame of `full_size` whose projection the
 /// camera keeps; film positions are relative to the window's top-left corner.
+///
+/// **Motion** (Mitsuba's `<animation name="to_world">`): a moving camera's rays and lens
+/// connections use its placement at their time ([`Camera::at_time`]); `to_world` is then the
+/// first key.
 #[derive(Clone, Debug)]
 pub struct Camera {
     pub to_world: Transform,
+    /// Keyframed motion of `to_world`, if the camera moves.
+    pub motion: Option<Arc<Motion>>,
+    /// When the camera sees (see [`Shutter`]).
+    pub shutter: Shutter,
     /// Size of the image produced: the crop window.
     pub width: u32,
     pub height: u32,
@@ -100,6 +112,8 @@ impl Camera {
         };
         Camera {
             to_world,
+            motion: None,
+            shutter: Shutter::default(),
             width,
             height,
             full_size: (width, height),
@@ -128,6 +142,43 @@ impl Camera {
         self.crop_offset = offset;
         self.width = size.0;
         self.height = size.1;
+    }
+
+    /// The camera as placed at scene time `time`: itself when it does not move. Cost: a clone
+    /// and [`Motion::at`] for a moving camera.
+    #[inline]
+    pub fn at_time(&self, time: f32) -> Cow<'_, Camera> {
+        match &self.motion {
+            None => Cow::Borrowed(self),
+            Some(m) => Cow::Owned(Camera { to_world: m.at(time), motion: None, ..self.clone() }),
+        }
+    }
+
+    /// Film position in the crop window → position in the full frame (pixels).
+    #[inline]
+    fn full_frame(&self, film: Vec2) -> Vec2 {
+        film + Vec2::new(self.crop_offset.0 as f32, self.crop_offset.1 as f32)
+    }
+
+    /// A time in the exposure window of film position `film` from the uniform `u` (see
+    /// [`Shutter::sample_time`]).
+    #[inline]
+    pub fn sample_time(&self, film: Vec2, u: f32) -> f32 {
+        self.shutter.sample_time(self.full_frame(film), self.full_size, u)
+    }
+
+    /// The factor for a light path of time `time` (uniform over the shutter interval) that
+    /// lands on film position `film` (see [`Shutter::exposure_weight`]).
+    #[inline]
+    pub fn exposure_weight(&self, film: Vec2, time: f32) -> f32 {
+        self.shutter.exposure_weight(self.full_frame(film), self.full_size, time)
+    }
+
+    /// The camera ray through film position `film` at scene time `time`, from the camera as
+    /// placed then ([`Camera::generate_ray`] otherwise).
+    #[inline]
+    pub fn generate_ray_at(&self, film: Vec2, u_lens: Vec2, time: f32) -> Ray {
+        self.at_time(time).generate_ray(film, u_lens).at_time(time)
     }
 
     /// The crop window's share of the full frame's area.

@@ -222,8 +222,17 @@ pub fn render(
     if scene.has_media() {
         return render_with_media(config, scene, sensor, job, control);
     }
-    if config.progressive {
-        return progressive::render(config, scene, sensor, job, control);
+    // one-shot maps hold one instant: under motion blur, passes cover the shutter instead
+    if config.progressive || sensor.motion_blur {
+        let mut out = progressive::render(config, scene, sensor, job, control);
+        if !config.progressive {
+            out.notes.insert(
+                0,
+                "motion blur: rendered progressively, one instant per pass (one-shot maps would hold one instant only)"
+                    .into(),
+            );
+        }
+        return out;
     }
     let start = Instant::now();
     let spp = job.budget.samples.unwrap_or(sensor.spp).max(1);
@@ -303,6 +312,7 @@ fn trace_settings(config: &PhotonMapperConfig, sensor: &Sensor, seed: u64) -> Tr
         sampler: sensor.sampler,
         max_emit_factor: 64,
         sheets_are_null: false,
+        time: sensor.camera.shutter.open,
     }
 }
 
@@ -341,7 +351,8 @@ impl PhotonMapper {
             top,
             &global,
             &caustic,
-            |p, n, d, r| shade::probe_edge(scene, p, n, d, r),
+            // one-shot maps are built at the shutter's opening (motion blur renders by passes)
+            |p, n, d, r| shade::probe_edge(scene, p, n, d, r, sensor.camera.shutter.open),
             &report,
         );
         Some(PhotonMapper {

@@ -16,6 +16,7 @@
 //! The film averages the passes' samples; passes are rendered in a fixed order over fixed tiles,
 //! so the same seed gives the same image at any thread count.
 
+use std::borrow::Cow;
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -100,10 +101,11 @@ impl<'a> PassMappers<'a> {
         self.fields.clone()
     }
 
-    /// The photon mapper of pass `pass` (from 0) with its fresh maps, and the photons it
-    /// emitted. `None` when cancelled.
-    pub fn mapper(&mut self, pass: u32, control: &dyn RenderControl) -> Option<(PhotonMapper, u64)> {
+    /// The photon mapper of pass `pass` (from 0) with its fresh maps of photons at scene time
+    /// `time`, and the photons it emitted. `None` when cancelled.
+    pub fn mapper(&mut self, pass: u32, time: f32, control: &dyn RenderControl) -> Option<(PhotonMapper, u64)> {
         let config = self.config;
+        self.settings.time = time;
         let first = pass as u64 * (config.photons_per_pass.max(config.caustic_photons_per_pass) as u64);
         // the first pass traces its photons before the pilot exists, at the full counts
         let maps = if pass == 0 {
@@ -145,7 +147,11 @@ pub fn render(
             out.interrupted = true;
             break;
         }
-        let Some((pm, emitted)) = mappers.mapper(pass, control) else {
+        // a pass shows one instant (its photons and camera paths alike); the passes' mean is
+        // the shutter's
+        let time = sensor.pass_time(job.seed, pass);
+        let pass_sensor = if sensor.motion_blur { Cow::Owned(sensor.pinned(time)) } else { Cow::Borrowed(sensor) };
+        let Some((pm, emitted)) = mappers.mapper(pass, time, control) else {
             out.interrupted = true;
             break;
         };
@@ -158,7 +164,8 @@ pub fn render(
                 control.progress(Stage::Render, done as u64 * w as u64 * h as u64 + d, 0)
             }
         };
-        let Some(rays) = driver::render_pass(&pm, scene, sensor, &mut out.film, done, n, job.seed, progress, control)
+        let Some(rays) =
+            driver::render_pass(&pm, scene, &pass_sensor, &mut out.film, done, n, job.seed, progress, control)
         else {
             out.interrupted = true;
             break;

@@ -13,11 +13,12 @@ use crate::scene::Scene;
 use crate::sensor::Sensor;
 
 /// Where a surface, seen from `p` (normal `n`) along the tangent direction `d`, is blocked by
-/// another surface within `r`: the distance, found by one ray just above the surface.
-pub(super) fn probe_edge(scene: &Scene, p: Vec3, n: Vec3, d: Vec3, r: f32) -> Option<f32> {
+/// another surface within `r` at scene time `time`: the distance, found by one ray just above
+/// the surface.
+pub(super) fn probe_edge(scene: &Scene, p: Vec3, n: Vec3, d: Vec3, r: f32, time: f32) -> Option<f32> {
     let lift = 1e-3 * r;
     let o = crate::math::offset_ray_origin(p, n, n) + n * lift;
-    scene.hit_distance(&Ray::bounded(o, d, 0.0, r))
+    scene.hit_distance(&Ray::bounded(o, d, 0.0, r).at_time(time))
 }
 
 /// Radiance along a camera ray, by component (the AOVs).
@@ -133,7 +134,7 @@ impl PhotonMapper {
             return Rgb::BLACK;
         }
         let n = Self::facing_normal(si);
-        let edge = |d: Vec3, r: f32| probe_edge(scene, si.p, n, d, r);
+        let edge = |d: Vec3, r: f32| probe_edge(scene, si.p, n, d, r, si.time);
         // a Lambertian surface reflects every photon alike: sum the powers, evaluate once
         if let Some(rho) = scene.bsdf(si).lambertian(si.uv, si.wi_local()) {
             if rho.is_black() {

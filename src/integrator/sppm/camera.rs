@@ -28,6 +28,8 @@ pub(super) struct BeamPoint {
     /// Path weight at `o`.
     pub beta: Rgb,
     pub phase: PhaseFunction,
+    /// Scene time of the camera path.
+    pub time: f32,
 }
 
 /// Where a camera path scattered in a medium.
@@ -94,7 +96,15 @@ pub(super) fn camera_path(
                 // an unbounded medium: the segment ends where the light left is negligible
                 let cut = if length.is_finite() { length } else { 30.0 / sbar };
                 if limit.allows(path.depth + 2) {
-                    let beam = BeamPoint { o: ray.o, d, length: cut, sigma_t, beta: path.beta, phase: *m.phase() };
+                    let beam = BeamPoint {
+                        o: ray.o,
+                        d,
+                        length: cut,
+                        sigma_t,
+                        beta: path.beta,
+                        phase: *m.phase(),
+                        time: ray.time,
+                    };
                     let ctx = MediumContext { medium: medium_id, sheets_are_null };
                     let (ld, r) = single_scattering(scene, &beam, m, ctx, sampler);
                     out.direct += path.beta * ld;
@@ -119,6 +129,7 @@ pub(super) fn camera_path(
                         let (ld, r) = sample_light_in_medium(
                             scene,
                             p,
+                            ray.time,
                             d,
                             &phase,
                             MediumContext { medium: medium_id, sheets_are_null },
@@ -281,11 +292,11 @@ fn scatter_from(
     ctx: MediumContext,
     sampler: &mut Sampler,
 ) -> (Rgb, u64) {
-    let BeamPoint { o, d, length, sigma_t, phase, .. } = *beam;
+    let BeamPoint { o, d, length, sigma_t, phase, time, .. } = *beam;
     let sbar = sigma_t.mean();
     let norm = 1.0 - (-sbar * length).exp();
     let pdf_tr = |t: f32| sbar * (-sbar * t).exp() / norm;
-    let equi = emitter_centre(scene, ei).and_then(|c| Equiangular::new(o, d, length, c));
+    let equi = emitter_centre(scene, ei, time).and_then(|c| Equiangular::new(o, d, length, c));
     let (u_strategy, u) = (sampler.next_1d(), sampler.next_1d());
     let t = match &equi {
         Some(e) if u_strategy < 0.5 => e.sample(u),
@@ -299,7 +310,7 @@ fn scatter_from(
         return (Rgb::BLACK, 0);
     }
     let p = o + d * t;
-    let (ld, r) = sample_emitter_in_medium(scene, ei, pmf, p, d, &phase, ctx, sampler);
+    let (ld, r) = sample_emitter_in_medium(scene, ei, pmf, p, time, d, &phase, ctx, sampler);
     let sigma_s = m.properties(p).sigma_s;
     (exp_attenuation(sigma_t, t) * sigma_s * ld / pdf, r)
 }

@@ -155,7 +155,7 @@ pub fn render(
         bvp: None,
     };
     let mut pixels = vec![fresh; (w * h) as usize];
-    let trace = TraceSettings {
+    let base = TraceSettings {
         global_photons: 0,
         caustic_photons: 0,
         max_segments: (cfg.max_depth >= 0).then(|| (cfg.max_depth - 1).max(0) as u32),
@@ -163,6 +163,7 @@ pub fn render(
         sampler: sensor.sampler,
         max_emit_factor: 1,
         sheets_are_null: scene.has_media(),
+        time: sensor.camera.shutter.open,
     };
     let filter = FilterSampler::new(sensor.filter);
     let mut out = RenderOutput::empty(Film::new(w, h, 1, Filter::Box), vec!["rgb"], "iterations");
@@ -171,6 +172,10 @@ pub fn render(
     while let Some(_one) = planner.next_pass() {
         let t = Instant::now();
         let it = planner.done();
+        // one scene time per iteration, for photons and camera paths alike: each iteration
+        // is an image of one instant, and their mean over iterations is the shutter's
+        let time = sensor.pass_time(job.seed, it);
+        let trace = TraceSettings { time, ..base.clone() };
         if control.cancelled() {
             out.interrupted = true;
             break;
@@ -186,7 +191,15 @@ pub fn render(
                     sampler.start(y as u64 * w as u64 + x as u64, it);
                     let (offset, weight) = filter.sample(sampler.next_2d());
                     let film = Vec2::new(x as f32 + 0.5, y as f32 + 0.5) + offset;
-                    let ray = sensor.ray(film, sampler.next_2d());
+                    let ray = sensor.ray(film, sampler.next_2d(), time);
+                    // a rolling shutter's line sees this instant or not (mean weight 1)
+                    let weight = weight * sensor.camera.exposure_weight(film, time);
+                    if !(weight > 0.0) {
+                        px.vp = None;
+                        px.vvp = None;
+                        px.bvp = None;
+                        continue;
+                    }
                     let cam = camera_path(scene, cfg, ray, sensor.medium, &mut sampler);
                     px.direct += cam.direct * weight;
                     px.vp = cam.surface.map(|v| VisiblePoint { beta: v.beta * weight, ..v });

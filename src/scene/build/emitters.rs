@@ -3,7 +3,7 @@
 
 use super::{Builder, textures};
 use crate::light::*;
-use crate::math::{Frame, Rgb, Vec3};
+use crate::math::{Frame, Motion, Rgb, Vec3};
 use crate::scene::error::{ErrorKind, SceneError, SceneResult};
 use crate::scene::nodes::ObjectNode;
 use crate::scene::props::Props;
@@ -12,6 +12,15 @@ use crate::texture::{FilterType, WrapMode};
 
 pub(super) const SUPPORTED: &str = "area, point, spot, projector, directional, constant, envmap";
 
+/// An emitter as loaded, with what the scene keeps beside it.
+pub(super) struct BuiltEmitter {
+    pub emitter: Emitter,
+    /// The medium around a light that is not on a shape.
+    pub medium: Option<u32>,
+    /// Keyframed placement of a moving point or spot light.
+    pub motion: Option<Motion>,
+}
+
 /// Builds an emitter and the medium around it (lights not on a shape may name one); `shape`
 /// is the shape an area emitter is attached to. `None` only under `--lenient` for an
 /// unsupported plugin.
@@ -19,8 +28,10 @@ pub(super) fn build_emitter<'n>(
     b: &mut Builder<'n>,
     o: &'n ObjectNode,
     shape: Option<u32>,
-) -> SceneResult<Option<(Emitter, Option<u32>)>> {
+) -> SceneResult<Option<BuiltEmitter>> {
     let p = Props::new(o);
+    // keyframed placement, for the emitters that move (point and spot)
+    let mut motion = None;
     let children = b.children(o)?;
     let medium = if shape.is_none() { b.surrounding_medium(&children)? } else { None };
     let em = SpectrumUse::Emission;
@@ -49,13 +60,25 @@ pub(super) fn build_emitter<'n>(
         }
         "point" => {
             let intensity = p.color("intensity", Rgb::WHITE, em)?;
-            let to_world = p.transform("to_world")?;
-            let position = p.point_opt("position")?.unwrap_or_else(|| to_world.translation());
+            let (to_world, m) = p.motion_opt("to_world")?.unwrap_or_default();
+            let position = match p.point_opt("position")? {
+                Some(_) if m.is_some() => {
+                    return Err(SceneError::at(
+                        ErrorKind::InvalidValue,
+                        &o.loc,
+                        "a moving point light takes its position from its to_world animation, not from 'position'",
+                    ));
+                }
+                Some(q) => q,
+                None => to_world.translation(),
+            };
+            motion = m;
             Emitter::Point(PointLight { position, intensity })
         }
         "spot" => {
             let intensity = p.color("intensity", Rgb::WHITE, em)?;
-            let to_world = p.transform("to_world")?;
+            let (to_world, m) = p.motion_opt("to_world")?.unwrap_or_default();
+            motion = m;
             let cutoff =
                 p.float_checked("cutoff_angle", 20.0, "between 0 and 180 degrees", |a| a > 0.0 && a <= 180.0)?;
             let beam = p.float_checked("beam_width", cutoff * 0.75, "between 0 and the cutoff angle", |a| {
@@ -156,7 +179,7 @@ pub(super) fn build_emitter<'n>(
     };
     b.finish_children(&children)?;
     b.finish_props(&p)?;
-    Ok(Some((e, medium)))
+    Ok(Some(BuiltEmitter { emitter: e, medium, motion }))
 }
 
 /// A texture given as a named child (`<texture name="…">` or a `<ref>` to one).

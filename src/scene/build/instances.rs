@@ -68,10 +68,21 @@ fn build_members<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneResult<Vec<
     Ok(members)
 }
 
-/// An `instance`: exactly one referenced (or nested) shapegroup and an affine `to_world`.
+/// An `instance`: exactly one referenced (or nested) shapegroup and an affine `to_world`, or a
+/// keyframed `animation` of affine keys (Mitsuba's name for a moving instance).
 pub(super) fn build_instance<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneResult<()> {
     let p = Props::new(o);
-    let to_world = p.transform("to_world")?;
+    let (to_world, motion) = match (p.motion_opt("to_world")?, p.motion_opt("animation")?) {
+        (Some(_), Some(_)) => {
+            return Err(SceneError::at(
+                ErrorKind::InvalidValue,
+                &o.loc,
+                "an instance takes either a to_world or an animation, not both",
+            ));
+        }
+        (Some(x), None) | (None, Some(x)) => x,
+        (None, None) => (crate::math::Transform::IDENTITY, None),
+    };
     if !is_affine(&to_world.m) {
         return Err(SceneError::at(
             ErrorKind::InvalidValue,
@@ -106,7 +117,7 @@ pub(super) fn build_instance<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> Scen
     let g = group_index(b, c.node)?;
     b.finish_children(&children)?;
     b.finish_props(&p)?;
-    let instance = Instance { to_world, group: g };
+    let instance = Instance { to_world, motion: motion.map(std::sync::Arc::new), group: g };
     let local = b.groups[g as usize].iter().fold(Aabb::EMPTY, |a, &s| a.union(&b.shapes[s as usize].bounds()));
     check_extent(&instance.bounds(&local), o)?;
     b.instances.push(instance);

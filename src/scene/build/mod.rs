@@ -160,6 +160,8 @@ pub(crate) struct Builder<'n> {
     pub emitters: Vec<Emitter>,
     /// The medium each emitter sits in (for lights that are not on a shape).
     pub emitter_media: Vec<Option<u32>>,
+    /// The keyframed motion of each emitter that moves.
+    pub emitter_motion: Vec<Option<Arc<crate::math::Motion>>>,
     pub media: Vec<Medium>,
     medium_index: HashMap<String, u32>,
     /// The scene file's format version (major, minor): Mitsuba 0.x scenes follow some older rules.
@@ -239,6 +241,7 @@ impl<'n> Builder<'n> {
             shapes: Vec::new(),
             emitters: Vec::new(),
             emitter_media: Vec::new(),
+            emitter_motion: Vec::new(),
             media: Vec::new(),
             medium_index: HashMap::new(),
             version: (3, 0),
@@ -507,10 +510,14 @@ impl<'n> Builder<'n> {
                             )
                             .with_hint("nest it inside a <shape>, or give it an id and <ref> it from one"));
                         }
-                    } else if let Some((e, medium)) = emitters::build_emitter(&mut self, o, None)? {
+                    } else if let Some(emitters::BuiltEmitter { emitter: e, medium, motion }) =
+                        emitters::build_emitter(&mut self, o, None)?
+                    {
                         self.emitters.push(e);
                         self.emitter_media.resize(self.emitters.len() - 1, None);
                         self.emitter_media.push(medium);
+                        self.emitter_motion.resize(self.emitters.len() - 1, None);
+                        self.emitter_motion.push(motion.map(Arc::new));
                     }
                 }
                 ObjectClass::Sensor => {
@@ -603,6 +610,12 @@ impl<'n> Builder<'n> {
         let mut emitter_media = self.emitter_media;
         emitter_media.resize(scene.emitters.len(), None);
         scene.set_media(self.media, emitter_media);
+        let mut emitter_motion = self.emitter_motion;
+        emitter_motion.resize(scene.emitters.len(), None);
+        scene.set_emitter_motion(emitter_motion);
+        let mut sensor = sensor;
+        let shutter = sensor.camera.shutter;
+        sensor.motion_blur = shutter.close > shutter.open && (scene.has_motion() || sensor.camera.motion.is_some());
         Ok(LoadedScene { scene, sensor, integrator, warnings })
     }
 }

@@ -7,7 +7,9 @@ use crate::sampler::SamplerKind;
 use crate::scene::error::{ErrorKind, SceneError, SceneResult};
 use crate::scene::nodes::{ObjectClass, ObjectNode};
 use crate::scene::props::Props;
-use crate::sensor::{Camera, FovAxis, Sensor};
+use std::sync::Arc;
+
+use crate::sensor::{Camera, FovAxis, RollingShutter, Sensor, Shutter};
 
 pub(super) const SUPPORTED_SENSORS: &str = "perspective, thinlens, orthographic";
 pub(super) const SUPPORTED_FILMS: &str = "hdrfilm, ldrfilm";
@@ -181,16 +183,25 @@ pub(super) fn build_sensor<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneR
     if o.plugin == "orthographic" {
         let near = near(&p)?;
         let far = p.float_checked("far_clip", 1e4, "greater than near_clip", |v| v > near)?;
-        let to_world = p.transform("to_world")?;
+        let (to_world, motion) = p.motion_opt("to_world")?.unwrap_or_default();
         let mut camera = Camera::orthographic(film.width, film.height, to_world, near, far);
         if let Some((offset, size)) = film.crop {
             camera.crop(offset, size);
         }
-        let _ = p.float("shutter_open", 0.0)?;
-        let _ = p.float("shutter_close", 0.0)?;
+        camera.motion = motion.map(Arc::new);
+        camera.shutter = shutter(&p)?;
         b.finish_children(&children)?;
         b.finish_props(&p)?;
-        return Ok(Sensor { camera, filter: film.filter, spp, sampler: kind, seed, medium });
+        return Ok(Sensor {
+            camera,
+            filter: film.filter,
+            spp,
+            sampler: kind,
+            seed,
+            medium,
+            motion_blur: false,
+            instant: None,
+        });
     }
     // Mitsuba 3: `fov` along `fov_axis`, or else `focal_length` (default 50 mm) across the
     // image diagonal, in which case `fov_axis` is not read
@@ -233,8 +244,9 @@ pub(super) fn build_sensor<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneR
     }
     let near = near(&p)?;
     let far = p.float_checked("far_clip", 1e4, "greater than near_clip", |v| v > near)?;
-    let to_world = p.transform("to_world")?;
+    let (to_world, motion) = p.motion_opt("to_world")?.unwrap_or_default();
     let mut camera = Camera::new(fov, axis, film.width, film.height, to_world, near, far);
+    camera.motion = motion.map(Arc::new);
     if let Some((offset, size)) = film.crop {
         camera.crop(offset, size);
     }
@@ -254,11 +266,26 @@ pub(super) fn build_sensor<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneR
             }
         }
     }
-    // no motion blur: a shutter interval changes nothing in a static scene
-    let _ = p.float("shutter_open", 0.0)?;
-    let _ = p.float("shutter_close", 0.0)?;
+    camera.shutter = shutter(&p)?;
+    // an older spelling of the interval's length, which `shutter_close` gives
     let _ = p.float("shutter_open_time", 0.0)?;
     b.finish_children(&children)?;
     b.finish_props(&p)?;
-    Ok(Sensor { camera, filter: film.filter, spp, sampler: kind, seed, medium })
+    Ok(Sensor { camera, filter: film.filter, spp, sampler: kind, seed, medium, motion_blur: false, instant: None })
+}
+
+/// The sensor's shutter: `shutter_open` and `shutter_close` (both 0 by default, as in Mitsuba
+/// 3), and a rolling shutter by `rolling_shutter_type` and `rolling_shutter_duration`.
+fn shutter(p: &Props) -> SceneResult<Shutter> {
+    let open = p.float("shutter_open", 0.0)?;
+    let close = p.float_checked("shutter_close", open, "at least shutter_open", |v| v >= open)?;
+    let kind = p.choice("rolling_shutter_type", "none", &RollingShutter::NAMES)?;
+    let rolling = RollingShutter::from_name(kind).unwrap_or(RollingShutter::Global);
+    let line_exposure = p.float_checked(
+        "rolling_shutter_duration",
+        0.0,
+        "between 0 and the shutter interval (shutter_close - shutter_open)",
+        |v| v >= 0.0 && v <= close - open,
+    )?;
+    Ok(Shutter { open, close, rolling, line_exposure })
 }

@@ -160,7 +160,8 @@ pub(super) fn build_shape<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRe
                 "an emitting shape cannot have a 'mask' BSDF (its emission would be masked too)",
             ));
         }
-        if let Some((e, _)) = emitters::build_emitter(b, c.node, Some(shape_index))? {
+        if let Some(emitters::BuiltEmitter { emitter: e, .. }) = emitters::build_emitter(b, c.node, Some(shape_index))?
+        {
             emitter = Some(b.emitters.len() as u32);
             b.emitters.push(e);
         }
