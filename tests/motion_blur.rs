@@ -264,6 +264,11 @@ fn bad_animations_are_refused_with_their_position() {
             "2:",
         ),
         (
+            with("", r#"<float name="shutter_close" value="1"/><string name="rolling_shutter_type" value="top"/>"#),
+            "needs 'rolling_shutter_duration' above 0",
+            "2:",
+        ),
+        (
             with(
                 r#"<shape type="instance"><ref id="g"/><animation name="animation"><transform time="0"/></animation><transform name="to_world"/></shape>"#,
                 "",
@@ -309,4 +314,63 @@ fn scene_level_emitter_tree_is_accepted() {
     assert!(msg.contains("cannot stand directly in <scene>") && msg.contains("inline.xml:2:"), "{msg}");
     let msg = load_error(&xml(r#"<integer name="emitter_tree" value="1"/>"#));
     assert!(msg.contains("cannot stand directly in <scene>"), "{msg}");
+}
+
+/// Passes of a motion-blurred photon-mapper render rendered apart (out of order, as machines
+/// would) merge to one machine's image bit for bit: each pass's instant, photons and radii
+/// depend only on the seed and the pass.
+#[test]
+fn motion_blurred_photon_mapping_splits_across_machines() {
+    use caustica::render::{Budget, Silent};
+    use caustica::session::RenderSettings;
+    let mut s =
+        load(&scene(r#"<integrator type="photonmapper"><integer name="max_depth" value="3"/></integrator>"#, None, ""))
+            .unwrap();
+    s.set_param("spp_per_pass", "2").unwrap();
+    s.set_param("photons_per_pass", "2000").unwrap();
+    let samples = 9;
+    let settings = RenderSettings { budget: Budget::samples(samples), seed: Some(3), threads: Some(2) };
+    let one = s.render(&settings, &Silent);
+    let n = s.pass_plan(Some(samples)).unwrap().len() as u32;
+    assert!(n >= 3);
+    let batches: Vec<_> = [2..n, 1..2, 0..1]
+        .iter()
+        .map(|r| s.render_passes(Some(samples), r.clone(), &settings, &Silent).unwrap().unwrap())
+        .collect();
+    let merged = s.merge_passes(&batches).unwrap();
+    assert_eq!(merged.image().pixels, one.image().pixels);
+}
+
+/// The shutter's factors act only under motion blur: a still scene with a rolling shutter
+/// renders alike by path, light tracing and SPPM, and SPPM keeps a filter's negative lobes.
+#[test]
+fn a_still_scene_ignores_the_rolling_shutter_and_keeps_filter_lobes() {
+    let rolling =
+        r#"<string name="rolling_shutter_type" value="top"/><float name="rolling_shutter_duration" value="0.3"/>"#;
+    let still = |integrator: &str, filter: &str| {
+        let xml = scene(integrator, Some(0.4), rolling).replace(r#"<rfilter type="box"/>"#, filter);
+        let session = load(&xml).unwrap();
+        block_stats(&(0..4).map(|seed| render_scene(&session, 64, seed, None).swap_remove(0)).collect::<Vec<_>>(), 4)
+    };
+    let reference = still(PATH, r#"<rfilter type="box"/>"#);
+    for (name, integrator) in [
+        ("ptracer", r#"<integrator type="ptracer"><integer name="max_depth" value="3"/></integrator>"#),
+        (
+            "sppm",
+            r#"<integrator type="sppm"><integer name="max_depth" value="3"/><integer name="photon_count" value="4000"/></integrator>"#,
+        ),
+    ] {
+        let (max_z, z_mean, _) = z_scores(&still(integrator, r#"<rfilter type="box"/>"#), &reference, 0.06);
+        assert!(max_z < 5.0 && z_mean.abs() < 4.0, "{name}: max |z| {max_z}, z of the mean {z_mean}");
+    }
+    let lanczos = r#"<rfilter type="lanczos"/>"#;
+    let (max_z, z_mean, ratio) = z_scores(
+        &still(
+            r#"<integrator type="sppm"><integer name="max_depth" value="3"/><integer name="photon_count" value="4000"/></integrator>"#,
+            lanczos,
+        ),
+        &still(PATH, lanczos),
+        0.06,
+    );
+    assert!(max_z < 5.0 && z_mean.abs() < 4.0, "sppm, lanczos: max |z| {max_z}, z of the mean {z_mean}, ratio {ratio}");
 }

@@ -135,7 +135,7 @@ fn trace_path(
     let limit = DepthLimit(cfg.max_depth);
     let mut rays = 0;
     if !cfg.hide_emitters && cfg.max_depth != 0 {
-        rays += visible_emitter(scene, camera, time, sampler, splats);
+        rays += visible_emitter(scene, sensor, camera, time, sampler, splats);
     }
     let Some((ei, pmf, _)) = scene.sample_emitter(sampler.next_1d()) else { return rays };
     let (u_pos, u_dir, u_pick) = (sampler.next_2d(), sampler.next_2d(), sampler.next_u64());
@@ -161,7 +161,7 @@ fn trace_path(
                 let wo = si.sh.to_local(c.wi);
                 let f = bsdf.eval(si.uv, wi, wo, TransportMode::Importance);
                 if let Some(corr) = shading_correction(&si, wi, wo, c.wi) {
-                    let contribution = path.beta * f * (corr * c.weight * camera.exposure_weight(c.film, time));
+                    let contribution = path.beta * f * (corr * c.weight * sensor.exposure_weight(c.film, time));
                     if !contribution.is_black() {
                         rays += 1;
                         if !scene.occluded(&si.spawn_ray_to(c.lens)) {
@@ -180,7 +180,14 @@ fn trace_path(
 /// One sample of the emitters the camera (placed at `time`) sees directly, splatted: a point on
 /// an area emitter connected to the lens, or a direction of an environment emitter seen from
 /// it. Returns the rays traced.
-fn visible_emitter(scene: &Scene, camera: &Camera, time: f32, sampler: &mut Sampler, splats: &mut SplatList) -> u64 {
+fn visible_emitter(
+    scene: &Scene,
+    sensor: &Sensor,
+    camera: &Camera,
+    time: f32,
+    sampler: &mut Sampler,
+    splats: &mut SplatList,
+) -> u64 {
     let Some((ei, pmf, _)) = scene.sample_emitter(sampler.next_1d()) else { return 0 };
     let (u, u_pick, u_lens) = (sampler.next_2d(), sampler.next_u64(), sampler.next_2d());
     match &scene.emitters[ei] {
@@ -191,7 +198,7 @@ fn visible_emitter(scene: &Scene, camera: &Camera, time: f32, sampler: &mut Samp
             if !(cos > 0.0 && ps.pdf > 0.0 && pmf > 0.0) {
                 return 0;
             }
-            let exposure = camera.exposure_weight(c.film, time);
+            let exposure = sensor.exposure_weight(c.film, time);
             let contribution = a.radiance.eval(ps.uv.into()) * (cos * c.weight * exposure / (ps.pdf * pmf));
             let o = offset_ray_origin(ps.p, ps.n, c.wi);
             let d = c.lens - o;
@@ -211,7 +218,7 @@ fn visible_emitter(scene: &Scene, camera: &Camera, time: f32, sampler: &mut Samp
                 return 0;
             }
             if !scene.occluded(&Ray::new(o, ls.wi).at_time(time)) {
-                let exposure = camera.exposure_weight(film, time);
+                let exposure = sensor.exposure_weight(film, time);
                 splats.add(film, ls.radiance * (weight * exposure / (ls.pdf * pmf)));
             }
             1

@@ -93,9 +93,9 @@ impl Motion {
         }
         let motion = Motion { keys: out };
         // every key must give back an invertible map (the decomposition is exact up to round-off)
-        for k in &motion.keys {
+        for (i, k) in motion.keys.iter().enumerate() {
             if Transform::new(motion.compose(k.translation, k.rotation, k.stretch)).is_none() {
-                return Err(MotionError::Degenerate(0));
+                return Err(MotionError::Degenerate(i));
             }
         }
         Ok(motion)

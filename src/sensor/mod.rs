@@ -55,10 +55,18 @@ impl Sensor {
     #[inline]
     pub fn camera_time(&self, film: Vec2, next_1d: impl FnOnce() -> f32) -> (f32, f32) {
         match self.instant {
-            Some(t) => (t, self.camera.exposure_weight(film, t)),
+            Some(t) => (t, self.exposure_weight(film, t)),
             None if self.motion_blur => (self.camera.sample_time(film, next_1d()), 1.0),
             None => (self.camera.shutter.open, 1.0),
         }
+    }
+
+    /// The factor of a light path (or a pass's instant) at `time` landing on film position
+    /// `film`: the rolling shutter's [`Camera::exposure_weight`] under
+    /// [`Sensor::motion_blur`], 1 otherwise (no time was drawn, so every line sees it).
+    #[inline]
+    pub fn exposure_weight(&self, film: Vec2, time: f32) -> f32 {
+        if self.motion_blur { self.camera.exposure_weight(film, time) } else { 1.0 }
     }
 
     /// This sensor with every camera path at time `time` (see [`Sensor::instant`]).

@@ -3,7 +3,8 @@
 //!
 //! A pixel's value is the mean over its exposure window of what it sees. With a global shutter
 //! that window is `[open, close]` for every pixel. A rolling shutter (`rolling_shutter_type`)
-//! exposes each line for `rolling_shutter_duration` (clamped to the interval), the first line
+//! exposes each line for `rolling_shutter_duration` (in `(0, close − open]`; the loader refuses
+//! 0, which light paths could never meet), the first line
 //! from `open`, the last up to `close`, the lines between evenly in between; the position
 //! across the lines is continuous in the film position, so a pixel's rows of samples differ
 //! slightly in time, as the lines of a real sensor do. Camera paths draw a time in the window

@@ -57,6 +57,8 @@ pub(crate) struct PassMappers<'a> {
     fields: Option<(Arc<RadiusField>, Arc<RadiusField>)>,
     /// Photons per pass after the pilot (a map the pilot could not fill traces none).
     counts: (u64, u64),
+    /// The instant of the pilot's photons: pass 0's, whichever pass is rendered first.
+    pilot_time: f32,
     /// What the pilot found.
     pub notes: Vec<String>,
 }
@@ -70,6 +72,7 @@ impl<'a> PassMappers<'a> {
             settings: trace_settings(config, sensor, seed),
             fields: None,
             counts: (config.photons_per_pass as u64, config.caustic_photons_per_pass as u64),
+            pilot_time: sensor.pass_time(seed, 0),
             notes: Vec::new(),
         }
     }
@@ -82,7 +85,8 @@ impl<'a> PassMappers<'a> {
         let config = self.config;
         let field_lookup = progressive_lookup(config);
         // the pilot photons: indices no pass uses
-        let pilot = trace_pass(self.scene, &self.settings, PILOT_FIRST, self.counts.0, self.counts.1, control)?;
+        let settings = crate::photon::TraceSettings { time: self.pilot_time, ..self.settings.clone() };
+        let pilot = trace_pass(self.scene, &settings, PILOT_FIRST, self.counts.0, self.counts.1, control)?;
         let (_, radius) = self.scene.bounds().bounding_sphere();
         // only for a map with no photons at all: any radius finds nothing there
         let default = radius.max(1e-6);

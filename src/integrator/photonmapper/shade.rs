@@ -448,7 +448,7 @@ impl PhotonMapper {
     /// Photons near a visible point, for the `photons` AOV: white where a global photon lies
     /// within about a pixel, yellow for a caustic one.
     fn photon_dots(&self, sensor: &Sensor, si: &SurfaceInteraction) -> Rgb {
-        let cam = &sensor.camera;
+        let cam = &*sensor.camera.at_time(si.time);
         let pixel_angle = 2.0 * cam.tan_half.x / cam.width as f32;
         let r = (si.p - cam.position()).length() * pixel_angle * 0.75;
         if self.maps.caustic.tree().nearest_filtered(si.p, r, |_| true).is_some() {

@@ -193,8 +193,9 @@ pub fn render(
                     let film = Vec2::new(x as f32 + 0.5, y as f32 + 0.5) + offset;
                     let ray = sensor.ray(film, sampler.next_2d(), time);
                     // a rolling shutter's line sees this instant or not (mean weight 1)
-                    let weight = weight * sensor.camera.exposure_weight(film, time);
-                    if !(weight > 0.0) {
+                    let exposure = sensor.exposure_weight(film, time);
+                    let weight = weight * exposure;
+                    if exposure == 0.0 {
                         px.vp = None;
                         px.vvp = None;
                         px.bvp = None;

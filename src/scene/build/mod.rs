@@ -346,7 +346,12 @@ impl<'n> Builder<'n> {
             self.warn(Some(&obj.plugin_loc), format!("{msg}; using a stand-in (--lenient)"));
             return Ok(());
         }
-        let hint = match hint {
+        // plugin names are case-sensitive in Mitsuba too; say which one was meant
+        let same_but_case = supported
+            .split(|c: char| c == ',' || c.is_whitespace())
+            .find(|name| !name.is_empty() && name.eq_ignore_ascii_case(&obj.plugin));
+        let case_hint = same_but_case.map(|name| format!("plugin names are case-sensitive: did you mean '{name}'?"));
+        let hint = match case_hint.as_deref().or(hint) {
             Some(h) => format!(
                 "{h}; supported {} plugins: {supported}; pass --lenient to render with a stand-in",
                 obj.class.tag()

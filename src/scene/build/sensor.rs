@@ -287,5 +287,16 @@ fn shutter(p: &Props) -> SceneResult<Shutter> {
         "between 0 and the shutter interval (shutter_close - shutter_open)",
         |v| v >= 0.0 && v <= close - open,
     )?;
+    if rolling != RollingShutter::Global && close > open && !(line_exposure > 0.0) {
+        // lines exposed for no time: camera paths could still sample them, but light paths
+        // and photon passes would reach none
+        let loc = p.get("rolling_shutter_duration").map(|q| &q.loc).or(p.get("rolling_shutter_type").map(|q| &q.loc));
+        return Err(SceneError::at(
+            ErrorKind::InvalidValue,
+            loc.unwrap_or(p.loc()),
+            "a rolling shutter needs 'rolling_shutter_duration' above 0: how long each line is exposed",
+        )
+        .with_hint("give a duration up to the shutter interval (shutter_close - shutter_open)"));
+    }
     Ok(Shutter { open, close, rolling, line_exposure })
 }
