@@ -230,3 +230,14 @@ fn shapes_without_a_bsdf_get_mitsubas_defaults() {
     assert!(matches!(reflectance(0), Texture::Constant(c) if c == Rgb::BLACK));
     assert!(matches!(reflectance(1), Texture::Constant(c) if c == Rgb::splat(0.5)));
 }
+
+/// Plugin names are case-sensitive (as in Mitsuba); one that differs from a supported name only
+/// in case is refused with that name as a hint.
+#[test]
+fn plugin_names_differing_in_case_get_a_hint() {
+    let xml = r#"<scene version="3.0.0"><emitter type="constant"/><shape type="Rectangle"/></scene>"#;
+    let e = load(xml).err().expect("a capitalised plugin name is refused").to_string();
+    assert!(e.contains("plugin 'Rectangle' is not supported") && e.contains("did you mean 'rectangle'?"), "{e}");
+    let e = load(&xml.replace("Rectangle", "Rektangle")).err().unwrap().to_string();
+    assert!(!e.contains("did you mean"), "{e}");
+}
