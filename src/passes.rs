@@ -116,6 +116,15 @@ pub fn render_passes(
 ) -> Result<Option<PassBatch>, String> {
     let start = Instant::now();
     let samples = samples.max(1);
+    // the photon mapper samples through its own sampler choice, on every machine alike
+    let pm_sensor;
+    let sensor = match integrator {
+        Integrator::PhotonMapper(c) => {
+            pm_sensor = crate::integrator::photonmapper::sampling_sensor(c, scene, sensor);
+            &*pm_sensor
+        }
+        _ => sensor,
+    };
     let sizes = plan(samples, max_pass(integrator, scene, sensor)?);
     if range.start >= range.end || range.end as usize > sizes.len() {
         return Err(format!(

@@ -289,6 +289,7 @@ fn photon_mapper(p: &Props) -> SceneResult<PhotonMapperConfig> {
         rr_depth: p.int_in("rr_depth", d.rr_depth as i64, 1..=i32::MAX as i64)? as i32,
         filter,
         final_gather: p.bool("final_gather", d.final_gather)?,
+        low_discrepancy: p.bool("low_discrepancy", d.low_discrepancy)?,
         normal_threshold: p
             .float_checked("normal_threshold", d.normal_threshold, "between -1 and 1", |v| (-1.0..=1.0).contains(&v))?,
         hide_emitters: p.bool("hide_emitters", d.hide_emitters)?,

@@ -36,12 +36,14 @@ mod lookup;
 pub mod progressive;
 mod shade;
 
+use std::borrow::Cow;
 use std::time::Instant;
 
 use super::driver::{self, PixelEstimator, SampleContext};
 use crate::math::{Ray, Rgb};
 use crate::photon::{IrradianceCache, KernelFilter, Lookup, PhotonMaps, TraceSettings, trace_photons};
 use crate::render::{RenderControl, RenderJob, RenderOutput, Stage};
+use crate::sampler::SamplerKind;
 use crate::scene::Scene;
 use crate::sensor::Sensor;
 
@@ -133,6 +135,9 @@ pub struct PhotonMapperConfig {
     pub filter: KernelFilter,
     /// Gather indirect light with rays (true) or read the global map at the first hit.
     pub final_gather: bool,
+    /// Draw camera samples and photons from the Owen-scrambled Sobol sequence whatever the
+    /// scene's sampler (`low_discrepancy`); false: the scene's sampler.
+    pub low_discrepancy: bool,
     /// Photons whose normal makes a smaller cosine than this with the query normal are
     /// ignored (`normal_threshold`).
     pub normal_threshold: f32,
@@ -165,6 +170,7 @@ impl Default for PhotonMapperConfig {
             rr_depth: 5,
             filter: KernelFilter::Cone { k: 1.1 },
             final_gather: true,
+            low_discrepancy: true,
             normal_threshold: 0.9,
             hide_emitters: false,
             aovs: Vec::new(),
@@ -222,6 +228,7 @@ pub fn render(
     if scene.has_media() {
         return render_with_media(config, scene, sensor, job, control);
     }
+    let sensor = &*sampling_sensor(config, scene, sensor);
     // one-shot maps hold one instant: under motion blur, passes cover the shutter instead
     if config.progressive || sensor.motion_blur {
         let mut out = progressive::render(config, scene, sensor, job, control);
@@ -299,6 +306,18 @@ impl PixelEstimator for PhotonMapper {
 /// `max_depth − 1` photon segments.
 fn photon_depth_limit(max_depth: i32) -> u32 {
     if max_depth < 0 { u32::MAX } else { max_depth as u32 }
+}
+
+/// The sensor the photon mapper samples through: the scene's, with the Sobol sampler under
+/// `low_discrepancy` (in scenes without media, which render by SPPM). Stratified pixel, lens
+/// and gather samples converge faster than independent ones where a pixel's footprint holds an
+/// edge or the light varies within it; every estimate stays unbiased either way.
+pub(crate) fn sampling_sensor<'s>(config: &PhotonMapperConfig, scene: &Scene, sensor: &'s Sensor) -> Cow<'s, Sensor> {
+    if config.low_discrepancy && !scene.has_media() && sensor.sampler != SamplerKind::Sobol {
+        Cow::Owned(Sensor { sampler: SamplerKind::Sobol, ..sensor.clone() })
+    } else {
+        Cow::Borrowed(sensor)
+    }
 }
 
 /// Photon tracing settings for a configuration.

@@ -181,51 +181,6 @@ pub(crate) struct Builder<'n> {
 }
 
 impl<'n> Builder<'n> {
-    /// Gives each `mesh_attribute` texture the values of the meshes that have its attribute;
-    /// an attribute that no mesh has is an error at the texture (as in Mitsuba 3).
-    fn bind_mesh_attributes(&mut self) -> SceneResult<()> {
-        use crate::geometry::ShapeGeometry;
-        use crate::texture::BoundAttribute;
-        for (tex, loc) in &self.mesh_attributes {
-            let per_shape: Vec<Option<BoundAttribute>> = self
-                .shapes
-                .iter()
-                .map(|s| match &s.geometry {
-                    ShapeGeometry::Mesh(m) => {
-                        m.attributes.iter().find(|a| a.name == tex.name).map(|a| BoundAttribute::bind(a, &m.indices))
-                    }
-                    _ => None,
-                })
-                .collect();
-            if per_shape.iter().all(|a| a.is_none()) {
-                let mut known: Vec<&str> = self
-                    .shapes
-                    .iter()
-                    .filter_map(|s| match &s.geometry {
-                        ShapeGeometry::Mesh(m) => Some(m.attributes.iter().map(|a| a.name.as_str())),
-                        _ => None,
-                    })
-                    .flatten()
-                    .collect();
-                known.sort_unstable();
-                known.dedup();
-                let hint = if known.is_empty() {
-                    "no mesh in the scene has attributes".to_string()
-                } else {
-                    format!("the meshes have: {}", known.join(", "))
-                };
-                return Err(SceneError::at(
-                    ErrorKind::InvalidValue,
-                    loc,
-                    format!("no mesh has the attribute '{}'", tex.name),
-                )
-                .with_hint(hint));
-            }
-            tex.bind(per_shape);
-        }
-        Ok(())
-    }
-
     fn new(opts: &'n LoadOptions, search_paths: Vec<PathBuf>, warnings: Vec<SceneWarning>) -> Builder<'n> {
         Builder {
             opts,
@@ -608,7 +563,7 @@ impl<'n> Builder<'n> {
                 ));
             }
         }
-        self.bind_mesh_attributes()?;
+        textures::bind_mesh_attributes(&self)?;
         let warnings = std::mem::take(&mut self.warnings);
         let instancing = crate::accel::Instancing { groups: self.groups, instances: self.instances };
         let mut scene = Scene::with_instancing(self.shapes, self.bsdfs, self.emitters, &instancing);

@@ -172,3 +172,48 @@ pub(super) fn load_bitmap(
     b.bitmaps.insert(key, bm.clone());
     Ok(bm)
 }
+
+/// Gives each `mesh_attribute` texture the values of the meshes that have its attribute;
+/// an attribute that no mesh has is an error at the texture (as in Mitsuba 3).
+pub(super) fn bind_mesh_attributes(b: &Builder) -> SceneResult<()> {
+    use crate::geometry::ShapeGeometry;
+    use crate::texture::BoundAttribute;
+    for (tex, loc) in &b.mesh_attributes {
+        let per_shape: Vec<Option<BoundAttribute>> = b
+            .shapes
+            .iter()
+            .map(|s| match &s.geometry {
+                ShapeGeometry::Mesh(m) => {
+                    m.attributes.iter().find(|a| a.name == tex.name).map(|a| BoundAttribute::bind(a, &m.indices))
+                }
+                _ => None,
+            })
+            .collect();
+        if per_shape.iter().all(|a| a.is_none()) {
+            let mut known: Vec<&str> = b
+                .shapes
+                .iter()
+                .filter_map(|s| match &s.geometry {
+                    ShapeGeometry::Mesh(m) => Some(m.attributes.iter().map(|a| a.name.as_str())),
+                    _ => None,
+                })
+                .flatten()
+                .collect();
+            known.sort_unstable();
+            known.dedup();
+            let hint = if known.is_empty() {
+                "no mesh in the scene has attributes".to_string()
+            } else {
+                format!("the meshes have: {}", known.join(", "))
+            };
+            return Err(SceneError::at(
+                ErrorKind::InvalidValue,
+                loc,
+                format!("no mesh has the attribute '{}'", tex.name),
+            )
+            .with_hint(hint));
+        }
+        tex.bind(per_shape);
+    }
+    Ok(())
+}
