@@ -103,6 +103,12 @@ pub fn planck(wavelength_nm: f64, t: f64) -> f64 {
 /// Any spectrum value to RGB for its use. Returns the colour and whether it was clamped.
 pub fn spectrum_to_rgb(s: &SpectrumValue, usage: SpectrumUse) -> (Rgb, bool) {
     match s {
+        // Mitsuba 3's RGB variants integrate a uniform *emission* spectrum like any other, so
+        // equal energy comes out reddish in sRGB (white is D65); a uniform reflectance or
+        // index stays grey
+        SpectrumValue::Uniform(v) if usage == SpectrumUse::Emission => {
+            sampled_to_rgb(&[(CIE_MIN, *v), (CIE_MAX, *v)], SpectrumUse::Emission)
+        }
         SpectrumValue::Uniform(v) => (Rgb::splat(*v as f32), false),
         SpectrumValue::Sampled(p) => sampled_to_rgb(p, usage),
         SpectrumValue::Blackbody(t) => {
@@ -166,6 +172,18 @@ mod tests {
     fn unit_emission_has_unit_luminance() {
         let (c, _) = sampled_to_rgb(&[(360.0, 1.0), (830.0, 1.0)], SpectrumUse::Emission);
         assert!((c.luminance() - 1.0).abs() < 0.01, "{c:?}");
+    }
+
+    /// Mitsuba 3.9.1 (scalar_rgb) gives `<spectrum name="radiance" value="0.1"/>` on an
+    /// emitter as (0.120479, 0.0948291, 0.0908916), and a uniform reflectance as grey.
+    #[test]
+    fn uniform_emission_spectra_are_integrated_as_mitsuba_does() {
+        let (c, _) = spectrum_to_rgb(&SpectrumValue::Uniform(0.1), SpectrumUse::Emission);
+        for (a, b) in c.to_array().iter().zip([0.120479f32, 0.0948291, 0.0908916]) {
+            assert!((a / b - 1.0).abs() < 2e-3, "{c:?}");
+        }
+        let (c, _) = spectrum_to_rgb(&SpectrumValue::Uniform(0.5), SpectrumUse::Reflectance);
+        assert_eq!(c, Rgb::splat(0.5));
     }
 
     #[test]
