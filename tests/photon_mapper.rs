@@ -159,7 +159,10 @@ fn normal_test_removes_corner_brightening() {
         (fixed_err.ratio - 1.0).abs() < (plain_err.ratio - 1.0).abs() / 2.0,
         "plain {plain_err}\nfixed {fixed_err}"
     );
-    assert!(fixed_err.relmse < plain_err.relmse, "plain {plain_err}\nfixed {fixed_err}");
+    // per 4×4 block, where the reference's own noise no longer hides the corner's bias
+    let block = |x: &caustica::image_io::Image| caustica::compare::block_average(x, 4);
+    let (plain_b, fixed_b) = (compare(&block(&p), &block(&r)).unwrap(), compare(&block(&f), &block(&r)).unwrap());
+    assert!(fixed_b.relmse < plain_b.relmse, "per block: plain {plain_b}\nfixed {fixed_b}");
 }
 
 #[test]

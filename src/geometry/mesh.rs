@@ -229,27 +229,31 @@ impl TriangleMesh {
 
     /// The cube `[-1,1]³` with one flat-shaded quad per face (Mitsuba's `cube`).
     pub fn cube(to_world: &Transform) -> TriangleMesh {
+        // Mitsuba 3's cube vertex for vertex (as its `cube` plugin lists them), so that
+        // textures land on the faces as they do there: per face four corners with their uvs
+        // and the face's outward normal
+        const FACES: [([[f32; 3]; 4], [f32; 3]); 6] = [
+            ([[1., -1., -1.], [1., -1., 1.], [-1., -1., 1.], [-1., -1., -1.]], [0., -1., 0.]),
+            ([[1., 1., -1.], [-1., 1., -1.], [-1., 1., 1.], [1., 1., 1.]], [0., 1., 0.]),
+            ([[1., -1., -1.], [1., 1., -1.], [1., 1., 1.], [1., -1., 1.]], [1., 0., 0.]),
+            ([[1., -1., 1.], [1., 1., 1.], [-1., 1., 1.], [-1., -1., 1.]], [0., 0., 1.]),
+            ([[-1., -1., 1.], [-1., 1., 1.], [-1., 1., -1.], [-1., -1., -1.]], [-1., 0., 0.]),
+            ([[1., 1., -1.], [1., -1., -1.], [-1., -1., -1.], [-1., 1., -1.]], [0., 0., -1.]),
+        ];
+        const UV: [[f32; 2]; 4] = [[0., 1.], [1., 1.], [1., 0.], [0., 0.]];
         let mut p = Vec::with_capacity(24);
         let mut n = Vec::with_capacity(24);
         let mut uv = Vec::with_capacity(24);
         let mut idx = Vec::with_capacity(12);
-        for axis in 0..3 {
-            for sign in [-1.0f32, 1.0] {
-                let mut normal = Vec3::ZERO;
-                normal[axis] = sign;
-                // tangent frame (t, s) with t × s = normal
-                let mut t = Vec3::ZERO;
-                t[(axis + 1) % 3] = 1.0;
-                let s = normal.cross(t);
-                let base = p.len() as u32;
-                for (a, b) in [(-1.0f32, -1.0f32), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
-                    p.push(normal + t * a + s * b);
-                    n.push(normal);
-                    uv.push(Vec2::new((a + 1.0) * 0.5, (b + 1.0) * 0.5));
-                }
-                idx.push([base, base + 1, base + 2]);
-                idx.push([base, base + 2, base + 3]);
+        for (corners, normal) in FACES {
+            let base = p.len() as u32;
+            for (c, t) in corners.iter().zip(UV) {
+                p.push(Vec3::from_array(*c));
+                n.push(Vec3::from_array(normal));
+                uv.push(Vec2::from_array(t));
             }
+            idx.push([base, base + 1, base + 2]);
+            idx.push([base + 3, base, base + 2]);
         }
         let idx = oriented(idx, to_world);
         TriangleMesh::new(p, n, uv, idx, to_world, false).expect("built-in cube is valid")
@@ -286,6 +290,10 @@ mod tests {
             let centre = (a + b + cc) / 3.0;
             assert!(c.face_normal(i).dot(centre) > 0.0, "face {i}");
         }
+        // Mitsuba 3's layout: the −y face's first corner (1, −1, −1) has uv (0, 1), the +z
+        // face's third corner (−1, 1, 1) has uv (1, 0)
+        assert_eq!((c.positions[0], c.uvs[0]), (Vec3::new(1.0, -1.0, -1.0), Vec2::new(0.0, 1.0)));
+        assert_eq!((c.positions[14], c.uvs[14]), (Vec3::new(-1.0, 1.0, 1.0), Vec2::new(1.0, 0.0)));
         let mirrored = Transform::new(Mat4::from_scale(Vec3::new(-1.0, 1.0, 1.0))).unwrap();
         let c = TriangleMesh::cube(&mirrored);
         for i in 0..12 {
