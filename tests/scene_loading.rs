@@ -231,13 +231,45 @@ fn shapes_without_a_bsdf_get_mitsubas_defaults() {
     assert!(matches!(reflectance(1), Texture::Constant(c) if c == Rgb::splat(0.5)));
 }
 
-/// Plugin names are case-sensitive (as in Mitsuba); one that differs from a supported name only
-/// in case is refused with that name as a hint.
+/// A plugin name that differs from a supported one only in case (`Rectangle`, as a test scene
+/// of Mitsuba's own carries) is read as that one with a warning; any other unknown name is
+/// still an error.
 #[test]
-fn plugin_names_differing_in_case_get_a_hint() {
-    let xml = r#"<scene version="3.0.0"><emitter type="constant"/><shape type="Rectangle"/></scene>"#;
-    let e = load(xml).err().expect("a capitalised plugin name is refused").to_string();
-    assert!(e.contains("plugin 'Rectangle' is not supported") && e.contains("did you mean 'rectangle'?"), "{e}");
-    let e = load(&xml.replace("Rectangle", "Rektangle")).err().unwrap().to_string();
-    assert!(!e.contains("did you mean"), "{e}");
+fn plugin_names_differing_in_case_are_read_with_a_warning() {
+    let xml = r#"<scene version="3.0.0"><sensor type="perspective"><film type="hdrfilm"><integer name="width" value="4"/><integer name="height" value="4"/></film></sensor>
+        <emitter type="constant"/><shape type="Rectangle"><bsdf type="Diffuse"/></shape></scene>"#;
+    let s = load(xml).expect("a capitalised plugin name loads");
+    let notes: Vec<String> = s.warnings().map(|w| w.message.clone()).collect();
+    assert!(notes.iter().any(|n| n.contains("'Rectangle' read as 'rectangle'")), "{notes:?}");
+    assert!(notes.iter().any(|n| n.contains("'Diffuse' read as 'diffuse'")), "{notes:?}");
+    let e = load(&xml.replace("Rectangle", "Rektangle")).err().expect("an unknown plugin is refused").to_string();
+    assert!(e.contains("plugin 'Rektangle' is not supported"), "{e}");
+}
+
+/// Light sampling picks emitters by Mitsuba's `sampling_weight` (uniform by default, whatever
+/// their power); photons are emitted by power; a negative weight is refused.
+#[test]
+fn emitters_are_sampled_by_sampling_weight_and_photons_by_power() {
+    let xml = |w: &str| {
+        format!(
+            r#"<scene version="3.0.0">
+            <sensor type="perspective"><film type="hdrfilm"><integer name="width" value="4"/><integer name="height" value="4"/></film></sensor>
+            <emitter type="point"><rgb name="intensity" value="100"/><point name="position" value="0, 2, 0"/>{w}</emitter>
+            <emitter type="point"><rgb name="intensity" value="1"/><point name="position" value="0, 3, 0"/></emitter>
+            <shape type="sphere"/></scene>"#
+        )
+    };
+    let s = load(&xml("")).unwrap();
+    let scene = s.scene();
+    assert!((scene.emitter_pmf(0) - 0.5).abs() < 1e-6 && (scene.emitter_pmf(1) - 0.5).abs() < 1e-6);
+    // the first light has 100 times the power: photons pick it 100 times as often
+    let mut picks = [0u32; 2];
+    for i in 0..1000 {
+        picks[scene.sample_emitter_by_power((i as f32 + 0.5) / 1000.0).unwrap().0] += 1;
+    }
+    assert!(picks[0] > 980, "{picks:?}");
+    let s = load(&xml(r#"<float name="sampling_weight" value="3"/>"#)).unwrap();
+    assert!((s.scene().emitter_pmf(0) - 0.75).abs() < 1e-6);
+    let e = load(&xml(r#"<float name="sampling_weight" value="-1"/>"#)).err().unwrap().to_string();
+    assert!(e.contains("'sampling_weight' must be non-negative"), "{e}");
 }

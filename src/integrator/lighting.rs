@@ -62,7 +62,7 @@ pub fn environment_radiance(scene: &Scene, d: Vec3, sampled: Sampled) -> Rgb {
     l
 }
 
-/// One light sample at `si` (emitter by power, then a point on it), with its shadow ray,
+/// One light sample at `si` (emitter by sampling weight, then a point on it), with its shadow ray,
 /// weighted for `n_light` light samples against `n_bsdf` BSDF samples at the vertex
 /// (`n_bsdf = 0`: no MIS). The caller divides by the number of light samples it takes.
 /// Returns the contribution and the rays traced.

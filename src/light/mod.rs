@@ -1,8 +1,8 @@
 //! Emitters: a closed set with light sampling for next-event estimation (`sample_li`,
 //! `pdf_li`), emission evaluation, and emission sampling for photon tracing (`sample_le`).
 //!
-//! Every emitter reports its total power, which drives light selection for both shadow rays
-//! and photon emission.
+//! Every emitter reports its total power, which drives photon emission (shadow rays pick
+//! emitters by their `sampling_weight`, see [`crate::scene::Scene::sample_emitter`]).
 
 mod area;
 mod environment;

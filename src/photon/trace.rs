@@ -301,7 +301,7 @@ fn trace_one(
 ) {
     // the stream changes every 2³² photons, so that very long progressive renders never repeat
     sampler.start(pass_salt(pass) ^ (index >> 32).wrapping_mul(0x9e37_79b9_7f4a_7c15), index as u32);
-    let Some((ei, pmf, _)) = scene.sample_emitter(sampler.next_1d()) else { return };
+    let Some((ei, pmf, _)) = scene.sample_emitter_by_power(sampler.next_1d()) else { return };
     let u_pos = sampler.next_2d();
     let u_dir = sampler.next_2d();
     // separate numbers for the light's triangle and the target cone: one number for both

@@ -32,8 +32,12 @@ pub struct Scene {
     pub bsdfs: Vec<Bsdf>,
     pub emitters: Vec<Emitter>,
     pub accel: Accel,
-    /// Emitter selection proportional to power.
+    /// Emitter selection for light sampling at shading points and for light paths: in
+    /// proportion to each emitter's `sampling_weight` (1 by default: uniform), as Mitsuba 3.
     light_distribution: Distribution1D,
+    /// Emitter selection for photon emission: in proportion to power, so that every photon
+    /// carries about the same power.
+    power_distribution: Distribution1D,
     /// Indices of environment emitters (seen by escaping rays).
     environment: Vec<u32>,
     bounds: Aabb,
@@ -103,7 +107,8 @@ impl Scene {
             e.set_scene_sphere(SceneSphere { center, radius });
         }
         let powers: Vec<f32> = emitters.iter().map(|e| e.power(&shapes).mean()).collect();
-        let light_distribution = Distribution1D::new(&powers);
+        let power_distribution = Distribution1D::new(&powers);
+        let light_distribution = Distribution1D::new(&vec![1.0; emitters.len()]);
         let environment =
             emitters.iter().enumerate().filter(|(_, e)| e.is_environment()).map(|(i, _)| i as u32).collect();
         let emitter_media = vec![None; emitters.len()];
@@ -116,6 +121,7 @@ impl Scene {
             emitters,
             accel,
             light_distribution,
+            power_distribution,
             environment,
             bounds,
             media: Vec::new(),
@@ -302,7 +308,8 @@ impl Scene {
         }
     }
 
-    /// Picks an emitter proportionally to power: `(index, probability)`, and `u` remapped.
+    /// Picks an emitter for light sampling or a light path, in proportion to the emitters'
+    /// sampling weights: `(index, probability)`, and `u` remapped. Cost: O(log emitters).
     #[inline]
     pub fn sample_emitter(&self, u: f32) -> Option<(usize, f32, f32)> {
         if self.emitters.is_empty() {
@@ -315,6 +322,24 @@ impl Scene {
     #[inline]
     pub fn emitter_pmf(&self, i: usize) -> f32 {
         self.light_distribution.pmf(i)
+    }
+
+    /// Picks an emitter for a photon, in proportion to power: `(index, probability)`, and `u`
+    /// remapped. Cost: O(log emitters).
+    #[inline]
+    pub fn sample_emitter_by_power(&self, u: f32) -> Option<(usize, f32, f32)> {
+        if self.emitters.is_empty() {
+            return None;
+        }
+        Some(self.power_distribution.sample(u))
+    }
+
+    /// Sets the emitters' sampling weights (Mitsuba's `sampling_weight`, one per emitter,
+    /// non-negative; all zero reads as all equal) for [`Scene::sample_emitter`].
+    pub fn set_emitter_sampling_weights(&mut self, weights: &[f32]) {
+        let mut w = weights.to_vec();
+        w.resize(self.emitters.len(), 1.0);
+        self.light_distribution = Distribution1D::new(&w);
     }
 
     /// Every shape as rendered, with its world-space bounds: the shapes in no group, then each

@@ -251,7 +251,7 @@ pub(super) fn camera_path(
 }
 
 /// Most emitters whose single scattering along a beam is estimated one by one; with more,
-/// one emitter is chosen by power per beam (both are unbiased; one by one avoids choosing a
+/// one emitter is chosen by sampling weight per beam (both are unbiased; one by one avoids choosing a
 /// dim but focused light, such as a spot, rarely and with a large weight).
 const EACH_EMITTER_UP_TO: usize = 16;
 

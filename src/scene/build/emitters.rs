@@ -19,6 +19,8 @@ pub(super) struct BuiltEmitter {
     pub medium: Option<u32>,
     /// Keyframed placement of a moving point or spot light.
     pub motion: Option<Motion>,
+    /// Mitsuba's `sampling_weight`: the emitter's share in light sampling.
+    pub sampling_weight: f32,
 }
 
 /// Builds an emitter and the medium around it (lights not on a shape may name one); `shape`
@@ -35,11 +37,8 @@ pub(super) fn build_emitter<'n>(
     let children = b.children(o)?;
     let medium = if shape.is_none() { b.surrounding_medium(&children)? } else { None };
     let em = SpectrumUse::Emission;
-    if let Some((w, loc)) = p.float_opt("sampling_weight")? {
-        if w != 1.0 {
-            b.warn(Some(loc), "'sampling_weight' is ignored: Caustica picks lights in proportion to their power");
-        }
-    }
+    let sampling_weight =
+        p.float_checked("sampling_weight", 1.0, "non-negative and finite", |w| w >= 0.0 && w.is_finite())?;
     let e = match o.plugin.as_str() {
         "area" => {
             let Some(shape) = shape else {
@@ -179,7 +178,7 @@ pub(super) fn build_emitter<'n>(
     };
     b.finish_children(&children)?;
     b.finish_props(&p)?;
-    Ok(Some(BuiltEmitter { emitter: e, medium, motion }))
+    Ok(Some(BuiltEmitter { emitter: e, medium, motion, sampling_weight }))
 }
 
 /// A texture given as a named child (`<texture name="…">` or a `<ref>` to one).

@@ -72,8 +72,9 @@ pub fn load_str(text: &str, path: &Path, opts: &LoadOptions) -> SceneResult<Load
 }
 
 fn build(parsed: ParsedScene, opts: &LoadOptions) -> SceneResult<LoadedScene> {
-    let nodes = parse_scene(&parsed.root)?;
+    let mut nodes = parse_scene(&parsed.root)?;
     let mut b = Builder::new(opts, parsed.search_paths, parsed.warnings);
+    b.fold_plugin_case(&mut nodes);
     b.version = parsed.version;
     b.index_ids(&nodes)?;
     b.build_all(&nodes, &parsed.root.loc)
@@ -162,6 +163,8 @@ pub(crate) struct Builder<'n> {
     pub emitter_media: Vec<Option<u32>>,
     /// The keyframed motion of each emitter that moves.
     pub emitter_motion: Vec<Option<Arc<crate::math::Motion>>>,
+    /// Each emitter's `sampling_weight`.
+    pub emitter_weights: Vec<f32>,
     pub media: Vec<Medium>,
     medium_index: HashMap<String, u32>,
     /// The scene file's format version (major, minor): Mitsuba 0.x scenes follow some older rules.
@@ -197,6 +200,7 @@ impl<'n> Builder<'n> {
             emitters: Vec::new(),
             emitter_media: Vec::new(),
             emitter_motion: Vec::new(),
+            emitter_weights: Vec::new(),
             media: Vec::new(),
             medium_index: HashMap::new(),
             version: (3, 0),
@@ -301,12 +305,7 @@ impl<'n> Builder<'n> {
             self.warn(Some(&obj.plugin_loc), format!("{msg}; using a stand-in (--lenient)"));
             return Ok(());
         }
-        // plugin names are case-sensitive in Mitsuba too; say which one was meant
-        let same_but_case = supported
-            .split(|c: char| c == ',' || c.is_whitespace())
-            .find(|name| !name.is_empty() && name.eq_ignore_ascii_case(&obj.plugin));
-        let case_hint = same_but_case.map(|name| format!("plugin names are case-sensitive: did you mean '{name}'?"));
-        let hint = match case_hint.as_deref().or(hint) {
+        let hint = match hint {
             Some(h) => format!(
                 "{h}; supported {} plugins: {supported}; pass --lenient to render with a stand-in",
                 obj.class.tag()
@@ -470,9 +469,11 @@ impl<'n> Builder<'n> {
                             )
                             .with_hint("nest it inside a <shape>, or give it an id and <ref> it from one"));
                         }
-                    } else if let Some(emitters::BuiltEmitter { emitter: e, medium, motion }) =
+                    } else if let Some(emitters::BuiltEmitter { emitter: e, medium, motion, sampling_weight }) =
                         emitters::build_emitter(&mut self, o, None)?
                     {
+                        self.emitter_weights.resize(self.emitters.len(), 1.0);
+                        self.emitter_weights.push(sampling_weight);
                         self.emitters.push(e);
                         self.emitter_media.resize(self.emitters.len() - 1, None);
                         self.emitter_media.push(medium);
@@ -573,6 +574,7 @@ impl<'n> Builder<'n> {
         let mut emitter_motion = self.emitter_motion;
         emitter_motion.resize(scene.emitters.len(), None);
         scene.set_emitter_motion(emitter_motion);
+        scene.set_emitter_sampling_weights(&self.emitter_weights);
         let mut sensor = sensor;
         let shutter = sensor.camera.shutter;
         sensor.motion_blur = shutter.close > shutter.open && (scene.has_motion() || sensor.camera.motion.is_some());
@@ -607,6 +609,48 @@ impl Builder<'_> {
             self.warn(Some(&loc), "'strict_normals' is accepted but changes nothing: Caustica handles shading normals one way whatever it says");
         }
         node
+    }
+}
+
+/// The plugins the loader supports for objects of `class`, comma-separated.
+fn supported_for(class: ObjectClass) -> &'static str {
+    match class {
+        ObjectClass::Shape => shapes::SUPPORTED,
+        ObjectClass::Bsdf => bsdfs::SUPPORTED,
+        ObjectClass::Emitter => emitters::SUPPORTED,
+        ObjectClass::Sensor => sensor::SUPPORTED_SENSORS,
+        ObjectClass::Film => sensor::SUPPORTED_FILMS,
+        ObjectClass::RFilter => sensor::SUPPORTED_FILTERS,
+        ObjectClass::Sampler => sensor::SUPPORTED_SAMPLERS,
+        ObjectClass::Texture => textures::SUPPORTED,
+        ObjectClass::Integrator => crate::integrator::SUPPORTED,
+        ObjectClass::Medium => media::SUPPORTED_MEDIA,
+        ObjectClass::Phase => media::SUPPORTED_PHASES,
+        ObjectClass::Volume => media::SUPPORTED_VOLUMES,
+    }
+}
+
+impl Builder<'_> {
+    /// Reads a plugin name that differs from a supported one only in case (`Rectangle`) as
+    /// that one, with a warning: Mitsuba's names are case-sensitive where its plugin files
+    /// are looked up on a case-sensitive file system, and scenes written elsewhere carry such
+    /// names. Cost: one pass over the objects.
+    fn fold_plugin_case(&mut self, nodes: &mut [ChildNode]) {
+        for n in nodes {
+            let ChildNode::Object(o) = n else { continue };
+            let supported = supported_for(o.class);
+            let mut names = supported.split(|c: char| c == ',' || c.is_whitespace()).filter(|x| !x.is_empty());
+            if !names.clone().any(|x| x == o.plugin) {
+                if let Some(name) = names.find(|x| x.eq_ignore_ascii_case(&o.plugin)) {
+                    self.warn(
+                        Some(&o.plugin_loc),
+                        format!("plugin '{}' read as '{name}' (Mitsuba's plugin names are lower case)", o.plugin),
+                    );
+                    o.plugin = name.to_string();
+                }
+            }
+            self.fold_plugin_case(&mut o.children);
+        }
     }
 }
 
