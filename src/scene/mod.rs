@@ -23,7 +23,7 @@ use crate::light::{Emitter, SceneSphere};
 use std::borrow::Cow;
 use std::sync::Arc;
 
-use crate::math::{Aabb, Distribution1D, Frame, Motion, Ray, Vec3};
+use crate::math::{Aabb, Distribution1D, Frame, Motion, Ray, Transform, Vec3};
 use crate::medium::Medium;
 
 /// What light interacts with: geometry with its BVH, materials and emitters.
@@ -45,8 +45,9 @@ pub struct Scene {
     pub media: Vec<Medium>,
     /// The medium around each emitter that is not on a shape (a point light in fog).
     pub emitter_media: Vec<Option<u32>>,
-    /// Per emitter, its keyframed motion if it moves; `emitters` holds it at its first key.
-    emitter_motion: Vec<Option<Arc<Motion>>>,
+    /// Per emitter, its keyframed motion if it moves, with the inverse of its first key:
+    /// `emitters` holds it at that key.
+    emitter_motion: Vec<Option<(Arc<Motion>, Transform)>>,
     /// Some shape's BSDF passes light straight through (`null`, `thindielectric`): shadow rays
     /// of volume integrators pass it.
     null_surfaces: bool,
@@ -143,7 +144,8 @@ impl Scene {
     /// Gives moving emitters their keyframed motion (one entry per emitter, `None` for those
     /// that stay put). Only point and spot lights move; others are left where they are.
     pub fn set_emitter_motion(&mut self, motion: Vec<Option<Arc<Motion>>>) {
-        self.emitter_motion = motion;
+        self.emitter_motion =
+            motion.into_iter().map(|m| m.map(|m| (m.clone(), m.at(f32::NEG_INFINITY).inverse()))).collect();
     }
 
     /// True when an instance or an emitter moves with time.
@@ -152,16 +154,13 @@ impl Scene {
     }
 
     /// Emitter `i` as placed at scene time `time`: the emitter itself unless it moves, else
-    /// moved from its first key to `time`. Cost: O(1) for a static emitter; a clone and two
+    /// moved from its first key to `time`. Cost: O(1) for a static emitter; a clone and one
     /// [`Motion::at`] for a moving one.
     #[inline]
     pub fn emitter_at(&self, i: usize, time: f32) -> Cow<'_, Emitter> {
         let e = &self.emitters[i];
         match self.emitter_motion.get(i) {
-            Some(Some(m)) => {
-                let first = m.at(f32::NEG_INFINITY);
-                Cow::Owned(e.moved(&m.at(time).then_after(&first.inverse())))
-            }
+            Some(Some((m, first_inv))) => Cow::Owned(e.moved(&m.at(time).then_after(first_inv))),
             _ => Cow::Borrowed(e),
         }
     }

@@ -23,6 +23,20 @@ pub(super) struct BuiltEmitter {
     pub sampling_weight: f32,
 }
 
+impl Builder<'_> {
+    /// Adds a built emitter to the scene's list, with its medium, motion and sampling weight
+    /// in the lists beside it, and returns its index. Every emitter goes in here, so the lists
+    /// stay aligned.
+    pub(super) fn push_emitter(&mut self, e: BuiltEmitter) -> u32 {
+        let i = self.emitters.len() as u32;
+        self.emitters.push(e.emitter);
+        self.emitter_media.push(e.medium);
+        self.emitter_motion.push(e.motion.map(std::sync::Arc::new));
+        self.emitter_weights.push(e.sampling_weight);
+        i
+    }
+}
+
 /// Builds an emitter and the medium around it (lights not on a shape may name one); `shape`
 /// is the shape an area emitter is attached to. `None` only under `--lenient` for an
 /// unsupported plugin.

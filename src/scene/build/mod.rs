@@ -470,16 +470,8 @@ impl<'n> Builder<'n> {
                             )
                             .with_hint("nest it inside a <shape>, or give it an id and <ref> it from one"));
                         }
-                    } else if let Some(emitters::BuiltEmitter { emitter: e, medium, motion, sampling_weight }) =
-                        emitters::build_emitter(&mut self, o, None)?
-                    {
-                        self.emitter_weights.resize(self.emitters.len(), 1.0);
-                        self.emitter_weights.push(sampling_weight);
-                        self.emitters.push(e);
-                        self.emitter_media.resize(self.emitters.len() - 1, None);
-                        self.emitter_media.push(medium);
-                        self.emitter_motion.resize(self.emitters.len() - 1, None);
-                        self.emitter_motion.push(motion.map(Arc::new));
+                    } else if let Some(e) = emitters::build_emitter(&mut self, o, None)? {
+                        self.push_emitter(e);
                     }
                 }
                 ObjectClass::Sensor => {
@@ -569,12 +561,9 @@ impl<'n> Builder<'n> {
         let warnings = std::mem::take(&mut self.warnings);
         let instancing = crate::accel::Instancing { groups: self.groups, instances: self.instances };
         let mut scene = Scene::with_instancing(self.shapes, self.bsdfs, self.emitters, &instancing);
-        let mut emitter_media = self.emitter_media;
-        emitter_media.resize(scene.emitters.len(), None);
-        scene.set_media(self.media, emitter_media);
-        let mut emitter_motion = self.emitter_motion;
-        emitter_motion.resize(scene.emitters.len(), None);
-        scene.set_emitter_motion(emitter_motion);
+        // every emitter went in by `push_emitter`, so these lists run beside `emitters`
+        scene.set_media(self.media, self.emitter_media);
+        scene.set_emitter_motion(self.emitter_motion);
         scene.set_emitter_sampling_weights(&self.emitter_weights);
         let mut sensor = sensor;
         let shutter = sensor.camera.shutter;

@@ -160,13 +160,8 @@ pub(super) fn build_shape<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRe
                 "an emitting shape cannot have a 'mask' BSDF (its emission would be masked too)",
             ));
         }
-        if let Some(emitters::BuiltEmitter { emitter: e, sampling_weight, .. }) =
-            emitters::build_emitter(b, c.node, Some(shape_index))?
-        {
-            emitter = Some(b.emitters.len() as u32);
-            b.emitters.push(e);
-            b.emitter_weights.resize(b.emitters.len() - 1, 1.0);
-            b.emitter_weights.push(sampling_weight);
+        if let Some(e) = emitters::build_emitter(b, c.node, Some(shape_index))? {
+            emitter = Some(b.push_emitter(e));
         }
     }
     let interior = children.take_slot("interior").map(|c| b.medium_index(c)).transpose()?;
