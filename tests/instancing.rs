@@ -42,7 +42,11 @@ fn torus_obj() -> PathBuf {
             s += &format!("f {a}/{a}/{a} {b}/{b}/{b} {c}/{c}/{c}\nf {a}/{a}/{a} {c}/{c}/{c} {d}/{d}/{d}\n");
         }
     }
-    std::fs::write(&path, s).unwrap();
+    // tests run in parallel and each writes the file: write aside and rename, so that a
+    // reader never sees a half-written mesh
+    let tmp = dir.join(format!("torus-{:?}.obj", std::thread::current().id()));
+    std::fs::write(&tmp, s).unwrap();
+    std::fs::rename(&tmp, &path).unwrap();
     path
 }
 
