@@ -1,3 +1,4 @@
+use rayon::prelude::*;
 use std::sync::OnceLock;
 
 use crate::math::{Aabb, AliasTable, Transform, Vec2, Vec3, warp};
@@ -113,23 +114,36 @@ impl TriangleMesh {
         self.area_dist.get_or_init(|| AliasTable::new((0..self.indices.len()).map(|i| self.triangle_area(i) as f64)));
     }
 
-    /// Angle-weighted vertex normals (zero where every adjacent face is degenerate).
+    /// Angle-weighted vertex normals (zero where every adjacent face is degenerate). The
+    /// faces' weighted normals are computed in parallel, a chunk at a time, and summed per
+    /// vertex in face order, so the result does not depend on the thread count. Cost: O(faces);
+    /// temporaries of 36 bytes a face of one chunk.
     fn smooth_normals(&self) -> Vec<Vec3> {
-        let mut acc = vec![Vec3::ZERO; self.positions.len()];
-        for tri in &self.indices {
+        const CHUNK: usize = 1 << 16;
+        let corners = |tri: &[u32; 3]| -> [Vec3; 3] {
             let p = tri.map(|i| self.positions[i as usize]);
             let n = (p[1] - p[0]).cross(p[2] - p[0]).normalize_or_zero();
             if n == Vec3::ZERO {
-                continue;
+                return [Vec3::ZERO; 3];
             }
-            for k in 0..3 {
+            std::array::from_fn(|k| {
                 let a = (p[(k + 1) % 3] - p[k]).normalize_or_zero();
                 let b = (p[(k + 2) % 3] - p[k]).normalize_or_zero();
-                let angle = a.dot(b).clamp(-1.0, 1.0).acos();
-                acc[tri[k] as usize] += n * angle;
+                n * a.dot(b).clamp(-1.0, 1.0).acos()
+            })
+        };
+        let mut acc = vec![Vec3::ZERO; self.positions.len()];
+        let mut weighted = Vec::with_capacity(CHUNK.min(self.indices.len()));
+        for faces in self.indices.chunks(CHUNK) {
+            weighted.clear();
+            weighted.par_extend(faces.par_iter().map(corners));
+            for (tri, w) in faces.iter().zip(&weighted) {
+                for k in 0..3 {
+                    acc[tri[k] as usize] += w[k];
+                }
             }
         }
-        acc.into_iter().map(|n| n.normalize_or_zero()).collect()
+        acc.into_par_iter().map(|n| n.normalize_or_zero()).collect()
     }
 
     /// The vertices of face `i`.
