@@ -2,16 +2,20 @@
 //!
 //! **Layout.** Nodes are 112 bytes: the four children's boxes as structure-of-arrays
 //! (`min_x[4]`, `max_x[4]`, … as SIMD lanes) and four child codes. A code is an inner node's
-//! index, a leaf's first primitive (bit 31 set, first primitive in bits 0..27, count − 1 in bits
-//! 27..31: at most [`MAX_LEAF`] primitives), or [`EMPTY`]. Primitives are referred to by their
-//! position in the build's output order, so a leaf is a contiguous range the caller stores its
-//! primitives in.
+//! index, a leaf (bit 31 set, its first block in bits 0..27, block count − 1 in bits 27..31), or
+//! [`EMPTY`]. Leaves hold their primitives in *blocks* of [`BLOCK`] (the last one padded), so
+//! that a caller can test a block's primitives together with SIMD: the build's output order
+//! lists the primitives block by block, padding included, and the traversal callbacks are
+//! handed block indices.
 //!
 //! **Build.** Top-down over primitive centroids with 16 SAH bins per axis, in parallel over
 //! subtrees (and over primitives for the binning of large nodes), into a binary tree, which is
 //! then collapsed to four children per node by repeatedly opening the child of largest surface
-//! area. Cost: O(n log n); temporaries of about 40 bytes a primitive plus the binary nodes;
-//! the result holds about 1/3 of a node (≈ 40 bytes) per leaf.
+//! area. The SAH counts a leaf's cost in blocks (as Embree does for its 4-triangle leaves), so
+//! leaves fill their blocks: a node of at most [`BLOCK`] primitives is always a leaf. Cost:
+//! O(n log n); temporaries of about 40 bytes a primitive plus the binary nodes; the result
+//! holds about one node (112 bytes) per 3 to 4 leaves, and pads leaves to whole blocks (about
+//! 1/4 more entries than primitives on meshes).
 //!
 //! **Traversal.** Near to far with a stack of (code, entry distance): one SIMD slab test per
 //! node for its four children, hit children pushed far to near, nodes behind the current
@@ -20,24 +24,27 @@
 use glam::{BVec4A, Vec4};
 use rayon::prelude::*;
 
-use crate::math::{Aabb, Vec3};
+use crate::math::{Aabb, Vec3, Vec3A};
 use crate::resources::huge_vec;
 
-/// Most primitives in a leaf.
-pub const MAX_LEAF: usize = 8;
+/// Primitives per leaf block: a leaf holds one or more blocks, tested together.
+pub const BLOCK: usize = 4;
+/// Most primitives in a leaf (two blocks).
+pub const MAX_LEAF: usize = 2 * BLOCK;
 /// The code of an unused child slot.
 pub const EMPTY: u32 = u32::MAX;
 const LEAF_BIT: u32 = 1 << 31;
 const COUNT_SHIFT: u32 = 27;
 const FIRST_MASK: u32 = (1 << COUNT_SHIFT) - 1;
-/// Most primitives a BVH can hold (leaf codes keep 27 bits of the first primitive).
+/// Most primitives a BVH can hold (leaf codes keep 27 bits of the first block, and at worst
+/// every block holds one primitive).
 pub const MAX_PRIMITIVES: usize = FIRST_MASK as usize;
 const BINS: usize = 16;
 /// Below this many primitives a subtree is built on the calling thread.
 const PARALLEL_SUBTREE: usize = 32_768;
 /// Above this many primitives a node's binning is spread over threads.
 const PARALLEL_BINNING: usize = 262_144;
-/// SAH cost of visiting a node, relative to one primitive test.
+/// SAH cost of visiting a node, relative to testing one block of primitives.
 const TRAVERSAL_COST: f32 = 1.0;
 
 /// A node with four children.
@@ -75,7 +82,7 @@ impl Node4 {
     }
 }
 
-/// A leaf's primitive range from its code.
+/// A leaf's block range from its code: first block and block count.
 #[inline]
 fn leaf_range(code: u32) -> (u32, u32) {
     let first = code & FIRST_MASK;
@@ -83,9 +90,15 @@ fn leaf_range(code: u32) -> (u32, u32) {
     (first, count)
 }
 
+/// Blocks needed for `n` primitives.
+#[inline]
+fn blocks(n: usize) -> usize {
+    n.div_ceil(BLOCK)
+}
+
 #[inline]
 fn leaf_code(first: usize, count: usize) -> u32 {
-    debug_assert!((1..=MAX_LEAF).contains(&count) && first <= FIRST_MASK as usize);
+    debug_assert!((1..=MAX_LEAF / BLOCK).contains(&count) && first <= FIRST_MASK as usize);
     LEAF_BIT | (((count - 1) as u32) << COUNT_SHIFT) | first as u32
 }
 
@@ -156,16 +169,29 @@ const MEDIAN_DEPTH: u32 = 48;
 impl Bvh4 {
     /// Builds the hierarchy over items with the given boxes (finite and non-empty; at most
     /// [`MAX_PRIMITIVES`], the rest are dropped) and returns it with the items in the order it
-    /// expects: leaf codes and the traversal callbacks refer to positions in that list.
-    pub fn build<T: Copy + Send + Sync>(items: Vec<(Aabb, T)>) -> (Bvh4, Vec<T>) {
+    /// expects, block by block ([`BLOCK`] entries each, the unused ones `pad`): leaf codes and
+    /// the traversal callbacks refer to blocks of that list.
+    pub fn build<T: Copy + Send + Sync>(items: Vec<(Aabb, T)>, pad: T) -> (Bvh4, Vec<T>) {
         let mut refs = items;
         refs.truncate(MAX_PRIMITIVES);
         if refs.is_empty() {
             return (Bvh4 { nodes: Vec::new(), root: EMPTY }, Vec::new());
         }
-        let bin = build_binary(&mut refs, 0, 0);
-        let mut order = huge_vec(refs.len());
-        order.par_extend(refs.par_iter().map(|r| r.1));
+        let mut bin = build_binary(&mut refs, 0, 0);
+        // each leaf's first block, kept in its (otherwise unused) `right`
+        let mut total = 0u32;
+        for n in bin.nodes.iter_mut().filter(|n| n.count > 0) {
+            n.right = total;
+            total += blocks(n.count as usize) as u32;
+        }
+        let mut order = huge_vec(total as usize * BLOCK);
+        order.resize(total as usize * BLOCK, pad);
+        for n in bin.nodes.iter().filter(|n| n.count > 0) {
+            let (first, count, block) = (n.first as usize, n.count as usize, n.right as usize);
+            for (slot, r) in order[block * BLOCK..].iter_mut().zip(&refs[first..first + count]) {
+                *slot = r.1;
+            }
+        }
         drop(refs);
         // at most one 4-wide node per inner binary node
         let inner = bin.nodes.iter().filter(|n| n.count == 0).count();
@@ -179,21 +205,25 @@ impl Bvh4 {
         self.nodes.len() * std::mem::size_of::<Node4>()
     }
 
-    /// The nearest primitive hit: `test(position, t_max)` returns the hit distance of the
-    /// primitive at `position` if it is below `t_max`. Returns the position and distance.
+    /// The nearest hit: `test(block, t_max)` returns the nearest hit distance among the
+    /// primitives of `block` if it is below `t_max`. Returns the block and distance.
+    /// `leaf_data` (indexed by block, as `test` reads it) is only prefetched: a leaf's data
+    /// is asked for when the leaf is pushed, not when it is reached.
     #[inline]
-    pub fn closest(&self, ray: &RayQuery, mut test: impl FnMut(u32, f32) -> Option<f32>) -> Option<(u32, f32)> {
+    pub fn closest<D>(
+        &self,
+        ray: &RayQuery,
+        leaf_data: &[D],
+        mut test: impl FnMut(u32, f32) -> Option<f32>,
+    ) -> Option<(u32, f32)> {
         if self.root == EMPTY {
             return None;
         }
         let mut t_max = ray.t_max;
         let mut best = None;
-        let mut stack = [(0u32, 0f32); STACK];
-        let mut sp = 1;
-        stack[0] = (self.root, ray.t_min);
-        while sp > 0 {
-            sp -= 1;
-            let (code, t_near) = stack[sp];
+        let mut stack = Stack::<(u32, f32)>::new();
+        stack.push((self.root, ray.t_min));
+        while let Some((code, t_near)) = stack.pop() {
             if t_near > t_max {
                 continue;
             }
@@ -217,7 +247,7 @@ impl Bvh4 {
             }
             // push far to near, so that the nearest child is visited first
             let near = near.to_array();
-            let mut order = [(0f32, 0u32); 4];
+            let mut order = [(f32::INFINITY, EMPTY); 4];
             let mut k = 0;
             for (slot, &t) in near.iter().enumerate() {
                 if mask & (1 << slot) != 0 {
@@ -228,47 +258,57 @@ impl Bvh4 {
             let order = &mut order[..k];
             order.sort_unstable_by(|a, b| b.0.total_cmp(&a.0));
             for &(t, c) in order.iter() {
-                if c & LEAF_BIT == 0 {
-                    self.prefetch(c);
-                }
-                if sp < STACK {
-                    stack[sp] = (c, t);
-                    sp += 1;
-                }
+                self.prefetch(c, leaf_data);
+                stack.push((c, t));
             }
         }
         best
     }
 
-    /// Asks the memory system for node `i` ahead of its visit: the nodes a ray visits depend on
-    /// each other, so without this every visit waits for its node to arrive from memory.
+    /// Asks the memory system for what child `code` will read (an inner node, or a leaf's
+    /// first entries of `leaf_data`) ahead of its visit: the nodes a ray visits depend on each
+    /// other, so without this every visit waits for its data to arrive from memory.
     #[inline(always)]
-    fn prefetch(&self, i: u32) {
+    fn prefetch<D>(&self, code: u32, leaf_data: &[D]) {
         #[cfg(target_arch = "x86_64")]
-        if let Some(n) = self.nodes.get(i as usize) {
-            let p = n as *const Node4 as *const i8;
-            // SAFETY: prefetching is a hint; the addresses lie within the node (112 bytes)
+        {
+            let (p, bytes) = if code & LEAF_BIT == 0 {
+                match self.nodes.get(code as usize) {
+                    Some(n) => (n as *const Node4 as *const i8, std::mem::size_of::<Node4>()),
+                    None => return,
+                }
+            } else {
+                let (first, count) = leaf_range(code);
+                match leaf_data.get(first as usize) {
+                    Some(d) => (d as *const D as *const i8, count as usize * std::mem::size_of::<D>()),
+                    None => return,
+                }
+            };
+            // SAFETY: prefetching is a hint that never faults; the addresses lie within the
+            // node or the leaf's entries (the first three cache lines of them at most)
             unsafe {
                 use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
                 _mm_prefetch::<_MM_HINT_T0>(p);
-                _mm_prefetch::<_MM_HINT_T0>(p.add(64));
+                if bytes > 64 {
+                    _mm_prefetch::<_MM_HINT_T0>(p.add(64));
+                }
+                if bytes > 128 {
+                    _mm_prefetch::<_MM_HINT_T0>(p.add(128));
+                }
             }
         }
     }
 
-    /// True when `test(position, t_max)` is true for some primitive whose leaf the ray
-    /// reaches (any-hit: stops at the first).
+    /// True when `test(block, t_max)` is true for some block whose leaf the ray reaches
+    /// (any-hit: stops at the first). `leaf_data` as for [`Bvh4::closest`].
     #[inline]
-    pub fn any(&self, ray: &RayQuery, mut test: impl FnMut(u32, f32) -> bool) -> bool {
+    pub fn any<D>(&self, ray: &RayQuery, leaf_data: &[D], mut test: impl FnMut(u32, f32) -> bool) -> bool {
         if self.root == EMPTY {
             return false;
         }
-        let mut stack = [0u32; STACK];
-        let mut sp = 1;
-        stack[0] = self.root;
-        while sp > 0 {
-            sp -= 1;
-            let code = stack[sp];
+        let mut stack = Stack::<u32>::new();
+        stack.push(self.root);
+        while let Some(code) = stack.pop() {
             if code & LEAF_BIT != 0 {
                 let (first, count) = leaf_range(code);
                 if (first..first + count).any(|p| test(p, ray.t_max)) {
@@ -283,16 +323,40 @@ impl Bvh4 {
                 let slot = mask.trailing_zeros() as usize;
                 mask &= mask - 1;
                 let c = node.child[slot];
-                if c & LEAF_BIT == 0 {
-                    self.prefetch(c);
-                }
-                if sp < STACK {
-                    stack[sp] = c;
-                    sp += 1;
-                }
+                self.prefetch(c, leaf_data);
+                stack.push(c);
             }
         }
         false
+    }
+}
+
+/// The traversal stack: [`STACK`] entries, left uninitialised (a ray that needs few entries
+/// does not pay for clearing them all); a push beyond the capacity is dropped.
+struct Stack<T: Copy> {
+    items: [std::mem::MaybeUninit<T>; STACK],
+    len: usize,
+}
+
+impl<T: Copy> Stack<T> {
+    #[inline(always)]
+    fn new() -> Self {
+        Stack { items: [const { std::mem::MaybeUninit::uninit() }; STACK], len: 0 }
+    }
+
+    #[inline(always)]
+    fn push(&mut self, v: T) {
+        if let Some(slot) = self.items.get_mut(self.len) {
+            slot.write(v);
+            self.len += 1;
+        }
+    }
+
+    #[inline(always)]
+    fn pop(&mut self) -> Option<T> {
+        self.len = self.len.checked_sub(1)?;
+        // SAFETY: every entry below `len` was written by `push`
+        Some(unsafe { self.items[self.len].assume_init() })
     }
 }
 
@@ -300,19 +364,63 @@ impl Bvh4 {
 type BuildRef<T> = (Aabb, T);
 
 /// Twice the box's centre (the factor ½ cancels out of every comparison).
-#[inline]
-fn centroid2(b: &Aabb) -> Vec3 {
-    b.min + b.max
+#[inline(always)]
+fn centroid2(b: &Aabb) -> Vec3A {
+    Vec3A::from(b.min) + Vec3A::from(b.max)
+}
+
+/// A box with SIMD corners, for the build's inner loops (a union is two instructions).
+#[derive(Clone, Copy, Debug)]
+struct SBox {
+    min: Vec3A,
+    max: Vec3A,
+}
+
+impl SBox {
+    const EMPTY: SBox = SBox { min: Vec3A::INFINITY, max: Vec3A::NEG_INFINITY };
+
+    #[inline(always)]
+    fn of(b: &Aabb) -> SBox {
+        SBox { min: b.min.into(), max: b.max.into() }
+    }
+
+    #[inline(always)]
+    fn union(self, o: SBox) -> SBox {
+        SBox { min: self.min.min(o.min), max: self.max.max(o.max) }
+    }
+
+    #[inline(always)]
+    fn grow(&mut self, p: Vec3A) {
+        self.min = self.min.min(p);
+        self.max = self.max.max(p);
+    }
+
+    /// Extent along each axis (zero for the empty box).
+    #[inline(always)]
+    fn extent(&self) -> Vec3A {
+        if self.min.cmpgt(self.max).any() { Vec3A::ZERO } else { self.max - self.min }
+    }
+
+    /// Half the surface area (0 for the empty box), as [`Aabb::half_area`].
+    #[inline(always)]
+    fn half_area(&self) -> f32 {
+        let e = self.extent();
+        e.x * e.y + e.y * e.z + e.z * e.x
+    }
+
+    fn aabb(&self) -> Aabb {
+        Aabb { min: self.min.into(), max: self.max.into() }
+    }
 }
 
 /// A binary node: inner (two children) or a leaf over `refs[first..first + count]`.
 #[derive(Clone, Copy)]
 struct Node2 {
-    bounds: Aabb,
+    bounds: SBox,
     /// Inner: index of the left child (the right one follows its subtree: `right`); leaf: first
     /// primitive.
     first: u32,
-    /// Inner: index of the right child; leaf: 0.
+    /// Inner: index of the right child; leaf: its first block, once numbered.
     right: u32,
     /// Leaf: primitive count; inner: 0.
     count: u32,
@@ -325,39 +433,40 @@ struct Binary {
 
 #[derive(Clone, Copy)]
 struct Bin {
-    bounds: Aabb,
+    bounds: SBox,
     count: u32,
 }
 
-const EMPTY_BIN: Bin = Bin { bounds: Aabb::EMPTY, count: 0 };
+const EMPTY_BIN: Bin = Bin { bounds: SBox::EMPTY, count: 0 };
 
 /// The bounds of the boxes and of their (doubled) centroids.
-fn bounds_of<T: Copy + Send + Sync>(refs: &[BuildRef<T>]) -> (Aabb, Aabb) {
-    let fold = |(b, c): (Aabb, Aabb), r: &BuildRef<T>| {
+fn bounds_of<T: Copy + Send + Sync>(refs: &[BuildRef<T>]) -> (SBox, SBox) {
+    let fold = |(b, c): (SBox, SBox), r: &BuildRef<T>| {
         let mut c = c;
         c.grow(centroid2(&r.0));
-        (b.union(&r.0), c)
+        (b.union(SBox::of(&r.0)), c)
     };
-    let merge = |a: (Aabb, Aabb), b: (Aabb, Aabb)| (a.0.union(&b.0), a.1.union(&b.1));
+    let merge = |a: (SBox, SBox), b: (SBox, SBox)| (a.0.union(b.0), a.1.union(b.1));
     if refs.len() >= PARALLEL_BINNING {
         refs.par_chunks(16_384)
-            .map(|c| c.iter().fold((Aabb::EMPTY, Aabb::EMPTY), fold))
-            .reduce(|| (Aabb::EMPTY, Aabb::EMPTY), merge)
+            .map(|c| c.iter().fold((SBox::EMPTY, SBox::EMPTY), fold))
+            .reduce(|| (SBox::EMPTY, SBox::EMPTY), merge)
     } else {
-        refs.iter().fold((Aabb::EMPTY, Aabb::EMPTY), fold)
+        refs.iter().fold((SBox::EMPTY, SBox::EMPTY), fold)
     }
 }
 
 /// Bins of the three axes in one pass: `bins[axis][b]`. `lo` and `scale` map a doubled centroid
 /// to its bin.
-fn bin_refs<T: Copy + Send + Sync>(refs: &[BuildRef<T>], lo: Vec3, scale: Vec3) -> [[Bin; BINS]; 3] {
+fn bin_refs<T: Copy + Send + Sync>(refs: &[BuildRef<T>], lo: Vec3A, scale: Vec3A) -> [[Bin; BINS]; 3] {
     let fill = |chunk: &[BuildRef<T>]| {
         let mut bins = [[EMPTY_BIN; BINS]; 3];
         for r in chunk {
-            let b = ((centroid2(&r.0) - lo) * scale).min(Vec3::splat((BINS - 1) as f32)).max(Vec3::ZERO);
+            let b = SBox::of(&r.0);
+            let k = ((b.min + b.max - lo) * scale).min(Vec3A::splat((BINS - 1) as f32)).max(Vec3A::ZERO).as_uvec3();
             for (axis, bins) in bins.iter_mut().enumerate() {
-                let bin = &mut bins[b[axis] as usize];
-                bin.bounds = bin.bounds.union(&r.0);
+                let bin = &mut bins[k[axis] as usize % BINS];
+                bin.bounds = bin.bounds.union(b);
                 bin.count += 1;
             }
         }
@@ -366,7 +475,7 @@ fn bin_refs<T: Copy + Send + Sync>(refs: &[BuildRef<T>], lo: Vec3, scale: Vec3) 
     let merge = |mut a: [[Bin; BINS]; 3], b: [[Bin; BINS]; 3]| {
         for (xs, ys) in a.iter_mut().zip(b) {
             for (x, y) in xs.iter_mut().zip(ys) {
-                x.bounds = x.bounds.union(&y.bounds);
+                x.bounds = x.bounds.union(y.bounds);
                 x.count += y.count;
             }
         }
@@ -391,8 +500,8 @@ fn build_binary_in<T: Copy + Send + Sync>(
     refs: &mut [BuildRef<T>],
     offset: usize,
     depth: u32,
-    bounds: Aabb,
-    centroids: Aabb,
+    bounds: SBox,
+    centroids: SBox,
 ) -> Binary {
     let mut out = Binary { nodes: Vec::with_capacity(2 * refs.len() / 3 + 1) };
     build_node(refs, offset, bounds, centroids, depth, &mut out);
@@ -404,15 +513,15 @@ fn build_binary_in<T: Copy + Send + Sync>(
 fn build_node<T: Copy + Send + Sync>(
     refs: &mut [BuildRef<T>],
     offset: usize,
-    bounds: Aabb,
-    centroids: Aabb,
+    bounds: SBox,
+    centroids: SBox,
     depth: u32,
     out: &mut Binary,
 ) {
     let n = refs.len();
     let me = out.nodes.len();
     out.nodes.push(Node2 { bounds, first: offset as u32, right: 0, count: n as u32 });
-    if n <= 2 {
+    if n <= BLOCK {
         return;
     }
     let sah = if depth < MEDIAN_DEPTH { choose_split(refs, bounds, centroids) } else { None };
@@ -432,14 +541,14 @@ fn build_node<T: Copy + Send + Sync>(
 /// (doubled) centroid bounds.
 struct Halves {
     mid: usize,
-    left: (Aabb, Aabb),
-    right: (Aabb, Aabb),
+    left: (SBox, SBox),
+    right: (SBox, SBox),
 }
 
 /// Splits at the median of the longest centroid axis (any order when the centroids coincide).
-fn median_split<T: Copy + Send + Sync>(refs: &mut [BuildRef<T>], centroids: Aabb) -> Halves {
+fn median_split<T: Copy + Send + Sync>(refs: &mut [BuildRef<T>], centroids: SBox) -> Halves {
     let mid = refs.len() / 2;
-    let axis = centroids.longest_axis();
+    let axis = centroids.aabb().longest_axis();
     refs.select_nth_unstable_by(mid, |a, b| centroid2(&a.0)[axis].total_cmp(&centroid2(&b.0)[axis]));
     Halves { mid, left: bounds_of(&refs[..mid]), right: bounds_of(&refs[mid..]) }
 }
@@ -490,13 +599,13 @@ fn append(out: &mut Binary, sub: Binary, base: u32) {
 /// The SAH-best split plane (on doubled centroids) over up to 16 centroid bins per axis (as
 /// many as there are items, for small nodes), or `None` when a leaf is cheaper (and allowed)
 /// or the centroids do not spread.
-fn choose_split<T: Copy + Send + Sync>(refs: &[BuildRef<T>], bounds: Aabb, centroids: Aabb) -> Option<(usize, f32)> {
+fn choose_split<T: Copy + Send + Sync>(refs: &[BuildRef<T>], bounds: SBox, centroids: SBox) -> Option<(usize, f32)> {
     let n = refs.len();
     let nb = n.clamp(4, BINS);
     let inv_parent = 1.0 / bounds.half_area().max(1e-30);
     let mut best: Option<(f32, usize, usize)> = None;
     let ext = centroids.extent();
-    let scale = Vec3::select(ext.cmpgt(Vec3::ZERO), nb as f32 * (1.0 - 1e-6) / ext, Vec3::ZERO);
+    let scale = Vec3A::select(ext.cmpgt(Vec3A::ZERO), nb as f32 * (1.0 - 1e-6) / ext, Vec3A::ZERO);
     let all_bins = bin_refs(refs, centroids.min, scale);
     for (axis, bins) in all_bins.iter().enumerate() {
         if !(ext[axis] > 0.0) {
@@ -504,29 +613,29 @@ fn choose_split<T: Copy + Send + Sync>(refs: &[BuildRef<T>], bounds: Aabb, centr
         }
         // sweep: areas and counts to the right of each plane
         let mut right = [(0f32, 0u32); BINS];
-        let mut acc = Aabb::EMPTY;
+        let mut acc = SBox::EMPTY;
         let mut cnt = 0;
         for b in (1..nb).rev() {
-            acc = acc.union(&bins[b].bounds);
+            acc = acc.union(bins[b].bounds);
             cnt += bins[b].count;
-            right[b] = (acc.half_area() * cnt as f32, cnt);
+            right[b] = (acc.half_area() * blocks(cnt as usize) as f32, cnt);
         }
-        let mut acc = Aabb::EMPTY;
+        let mut acc = SBox::EMPTY;
         let mut cnt = 0;
         for b in 0..nb - 1 {
-            acc = acc.union(&bins[b].bounds);
+            acc = acc.union(bins[b].bounds);
             cnt += bins[b].count;
             if cnt == 0 || right[b + 1].1 == 0 {
                 continue;
             }
-            let cost = acc.half_area() * cnt as f32 + right[b + 1].0;
+            let cost = acc.half_area() * blocks(cnt as usize) as f32 + right[b + 1].0;
             if best.is_none_or(|(c, _, _)| cost < c) {
                 best = Some((cost, axis, b + 1));
             }
         }
     }
     let (cost, axis, plane) = best?;
-    if n <= MAX_LEAF && TRAVERSAL_COST + cost * inv_parent >= n as f32 {
+    if n <= MAX_LEAF && TRAVERSAL_COST + cost * inv_parent >= blocks(n) as f32 {
         return None;
     }
     Some((axis, centroids.min[axis] + plane as f32 / scale[axis]))
@@ -535,17 +644,18 @@ fn choose_split<T: Copy + Send + Sync>(refs: &[BuildRef<T>], bounds: Aabb, centr
 /// Moves the items whose doubled centroid lies below `split` on `axis` to the front, and
 /// gathers each side's bounds on the way.
 fn partition<T: Copy + Send + Sync>(refs: &mut [BuildRef<T>], axis: usize, split: f32) -> Halves {
-    let (mut lb, mut lc, mut rb, mut rc) = (Aabb::EMPTY, Aabb::EMPTY, Aabb::EMPTY, Aabb::EMPTY);
+    let (mut lb, mut lc, mut rb, mut rc) = (SBox::EMPTY, SBox::EMPTY, SBox::EMPTY, SBox::EMPTY);
     let mut i = 0;
     let mut j = refs.len();
     while i < j {
-        let c = centroid2(&refs[i].0);
+        let b = SBox::of(&refs[i].0);
+        let c = b.min + b.max;
         if c[axis] < split {
-            lb = lb.union(&refs[i].0);
+            lb = lb.union(b);
             lc.grow(c);
             i += 1;
         } else {
-            rb = rb.union(&refs[i].0);
+            rb = rb.union(b);
             rc.grow(c);
             j -= 1;
             refs.swap(i, j);
@@ -558,7 +668,7 @@ fn partition<T: Copy + Send + Sync>(refs: &mut [BuildRef<T>], axis: usize, split
 fn collapse(bin: &Binary, at: usize, nodes: &mut Vec<Node4>) -> u32 {
     let n = &bin.nodes[at];
     if n.count > 0 {
-        return leaf_code(n.first as usize, n.count as usize);
+        return leaf_code(n.right as usize, blocks(n.count as usize));
     }
     // open the child of largest area until there are four
     let mut kids: Vec<usize> = vec![n.first as usize, n.right as usize];
@@ -579,7 +689,7 @@ fn collapse(bin: &Binary, at: usize, nodes: &mut Vec<Node4>) -> u32 {
     nodes.push(Node4::EMPTY_NODE);
     for (slot, &c) in kids.iter().enumerate() {
         let code = collapse(bin, c, nodes);
-        nodes[me].set(slot, &bin.nodes[c].bounds, code);
+        nodes[me].set(slot, &bin.nodes[c].bounds.aabb(), code);
     }
     me as u32
 }

@@ -1,20 +1,22 @@
 //! Ray-scene intersection: a 4-wide BVH built by binned SAH ([`bvh`]) over every primitive
 //! of the scene, and for shape groups a BVH per group under the top-level one ([`instance`]).
 //!
-//! Primitives are 8-byte references ([`PrimRef`]) in BVH leaf order, so a leaf's range indexes
-//! them directly; triangles are tested against the mesh's own vertices, so meshes are stored
-//! once. Cost: build O(n log n) with about 32 bytes a primitive of temporaries plus the binary
-//! tree; a ray query is O(log n) on typical scenes; memory after the build: 8 bytes a primitive
-//! plus about 40 bytes a leaf of nodes. An instance is one top-level primitive plus its
-//! [`Instance`] record, whatever the size of its group.
+//! Primitives are 8-byte references ([`PrimRef`]) stored in BVH leaf order, in blocks of four
+//! ([`LeafBlock`]) beside a copy of their triangles' vertices (first vertex and edges, structure
+//! of arrays), so that a leaf's four triangles are tested at once and from consecutive memory,
+//! and a hit's reference is read from the same block. Cost: build O(n log n) with about 32
+//! bytes a primitive of temporaries plus the binary tree; a ray query is O(log n) on typical
+//! scenes; memory after the build: 44 bytes a block entry (about 1.25 entries a primitive on
+//! meshes, for padding) plus about 30 bytes a primitive of nodes. An instance is one top-level
+//! primitive plus its [`Instance`] record, whatever the size of its group.
 
 mod bvh;
 mod instance;
 mod prim;
 
-pub use bvh::{Bvh4, MAX_PRIMITIVES, RayQuery};
+pub use bvh::{BLOCK, Bvh4, MAX_PRIMITIVES, RayQuery};
 pub use instance::{Instance, Instancing, NO_INSTANCE, is_affine, transform_bounds};
-pub use prim::PrimRef;
+pub use prim::{Lane, LeafBlock, PrimRef, Ray4};
 
 use rayon::prelude::*;
 
@@ -25,6 +27,9 @@ use crate::math::{Aabb, Ray, Vec2};
 
 /// The `shape` of a [`PrimRef`] that stands for an instance (its `index` is the instance's).
 const INSTANCE_PRIM: u32 = u32::MAX;
+/// The `shape` of a [`PrimRef`] that pads a leaf's last block.
+const PAD_PRIM: u32 = u32::MAX - 1;
+const PAD: PrimRef = PrimRef { shape: PAD_PRIM, index: 0 };
 
 /// The nearest hit of a ray.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -46,11 +51,12 @@ pub struct Hit {
 /// shape groups (each with its own BVH, below). Queries take the same shapes it was built over.
 pub struct Accel {
     bvh: Bvh4,
-    prims: Vec<PrimRef>,
-    /// Per primitive in leaf order, a triangle's three vertices (NaN for analytic shapes and
-    /// instances), so that a leaf's tests read consecutive memory instead of chasing indices
-    /// into the mesh.
-    tris: Vec<[f32; 9]>,
+    /// The primitives in leaf order, [`BLOCK`] a block (leaves' last blocks padded with
+    /// [`PAD`]), with their triangles' vertices, so that a leaf's tests read consecutive memory
+    /// instead of chasing indices into the mesh.
+    blocks: Vec<LeafBlock>,
+    /// Primitives, padding not counted.
+    count: usize,
     bounds: Aabb,
     /// The instances the top level refers to (empty in a group's BVH: groups do not nest).
     instances: Vec<Instance>,
@@ -81,16 +87,14 @@ impl Accel {
     /// The BVH over the primitives of the shapes `ids` and the instances `instances` of
     /// `groups`.
     fn build_over(shapes: &[Shape], ids: Vec<u32>, instances: Vec<Instance>, groups: Vec<Accel>) -> Accel {
-        let mut items: Vec<(Aabb, PrimRef)> = ids
-            .par_iter()
-            .filter(|&&si| (si as usize) < shapes.len())
-            .flat_map_iter(|&si| {
-                (0..shapes[si as usize].primitive_count() as u32).filter_map(move |index| {
-                    let p = PrimRef { shape: si, index };
-                    p.bounds(shapes).map(|b| (b, p))
-                })
-            })
-            .collect();
+        // in parallel over the primitives of each shape (a scene may be one large mesh)
+        let mut items: Vec<(Aabb, PrimRef)> = Vec::new();
+        for &si in ids.iter().filter(|&&si| (si as usize) < shapes.len()) {
+            items.par_extend((0..shapes[si as usize].primitive_count() as u32).into_par_iter().filter_map(|index| {
+                let p = PrimRef { shape: si, index };
+                p.bounds(shapes).map(|b| (b, p))
+            }));
+        }
         for (i, inst) in instances.iter().enumerate() {
             let Some(g) = groups.get(inst.group as usize) else { continue };
             let b = inst.bounds(&g.bounds);
@@ -99,20 +103,31 @@ impl Accel {
             }
         }
         let bounds = items.par_iter().map(|(b, _)| *b).reduce(|| Aabb::EMPTY, |a, b| a.union(&b));
-        let (bvh, prims) = Bvh4::build(items);
-        let mut tris = huge_vec(prims.len());
-        tris.par_extend(prims.par_iter().map(|p| p.vertices(shapes)));
-        Accel { bvh, prims, tris, bounds, instances, groups }
+        let count = items.len();
+        let (bvh, prims) = Bvh4::build(items, PAD);
+        let mut blocks = huge_vec(prims.len() / BLOCK);
+        blocks.par_extend(prims.par_chunks_exact(BLOCK).map(|block| {
+            let prims: [PrimRef; BLOCK] = std::array::from_fn(|i| block[i]);
+            LeafBlock::new(
+                prims,
+                prims.map(|p| match p {
+                    PAD => Lane::Empty,
+                    p => p.vertices(shapes).map_or(Lane::Other, Lane::Triangle),
+                }),
+            )
+        }));
+        drop(prims);
+        Accel { bvh, blocks, count, bounds, instances, groups }
     }
 
     /// Number of primitives in the top-level BVH (an instance counts one).
     pub fn primitive_count(&self) -> usize {
-        self.prims.len()
+        self.count
     }
 
     /// Number of primitives in the BVHs of the shape groups (each group counted once).
     pub fn group_primitive_count(&self) -> usize {
-        self.groups.iter().map(|g| g.prims.len()).sum()
+        self.groups.iter().map(|g| g.count).sum()
     }
 
     /// The instances, indexed by [`Hit::instance`].
@@ -120,10 +135,10 @@ impl Accel {
         &self.instances
     }
 
-    /// Bytes the BVHs hold: primitive references, triangle vertices and nodes, of the top level
+    /// Bytes the BVHs hold: primitive references, triangle blocks and nodes, of the top level
     /// and of each group once, and the instance records.
     pub fn memory(&self) -> usize {
-        self.prims.len() * (std::mem::size_of::<PrimRef>() + std::mem::size_of::<[f32; 9]>())
+        self.blocks.len() * std::mem::size_of::<LeafBlock>()
             + self.bvh.memory()
             + self.instances.len() * std::mem::size_of::<Instance>()
             + self.groups.iter().map(Accel::memory).sum::<usize>()
@@ -132,17 +147,6 @@ impl Accel {
     /// Bytes the BVHs of the shape groups hold (part of [`Accel::memory`]).
     pub fn group_memory(&self) -> usize {
         self.groups.iter().map(Accel::memory).sum()
-    }
-
-    /// The hit distance and local coordinates of the primitive at leaf position `i` (not an
-    /// instance).
-    #[inline(always)]
-    fn test(&self, shapes: &[Shape], i: u32, ray: &Ray, t_max: f32) -> (f32, Vec2) {
-        let v = &self.tris[i as usize];
-        if v[0].is_nan() {
-            return self.prims[i as usize].intersect(shapes, ray, t_max);
-        }
-        prim::triangle_vertices(v, ray, t_max)
     }
 
     /// The nearest hit within instance `i` closer than `t_max`, in the group's terms.
@@ -180,27 +184,45 @@ impl Accel {
     #[inline]
     pub fn intersect(&self, shapes: &[Shape], ray: &Ray) -> Option<Hit> {
         let q = Self::query(ray)?;
+        let r4 = Ray4::new(ray);
         let mut local = Vec2::ZERO;
+        let mut hit = PAD;
         let mut inner: Option<Hit> = None;
-        let (p, t) = self.bvh.closest(&q, |i, t_max| {
-            // triangles (the common case) never read the reference: instances are NaN rows
-            if self.tris[i as usize][0].is_nan() && self.prims[i as usize].shape == INSTANCE_PRIM {
-                let h = self.instance_hit(shapes, self.prims[i as usize].index, ray, t_max)?;
-                inner = Some(h);
-                return Some(h.t);
+        let (_, t) = self.bvh.closest(&q, &self.blocks, |b, t_max| {
+            let block = &self.blocks[b as usize];
+            let mut best = None;
+            if let Some((lane, t, l)) = block.intersect(&r4, t_max) {
+                (hit, local, inner) = (block.prims[lane], l, None);
+                if let Some(s) = shapes.get(hit.shape as usize) {
+                    s.prefetch_shading(hit.index);
+                }
+                best = Some(t);
             }
-            let (t, l) = self.test(shapes, i, ray, t_max);
-            (t < t_max).then(|| {
-                local = l;
-                inner = None;
-                t
-            })
+            let mut others = block.others();
+            while others != 0 {
+                let lane = others.trailing_zeros() as usize;
+                others &= others - 1;
+                let p = block.prims[lane];
+                let t_max = best.unwrap_or(t_max);
+                if p.shape == INSTANCE_PRIM {
+                    if let Some(h) = self.instance_hit(shapes, p.index, ray, t_max) {
+                        inner = Some(h);
+                        best = Some(h.t);
+                    }
+                    continue;
+                }
+                let (t, l) = p.intersect(shapes, ray, t_max);
+                if t < t_max {
+                    (hit, local, inner) = (p, l, None);
+                    best = Some(t);
+                }
+            }
+            best
         })?;
         if let Some(h) = inner {
             return Some(h);
         }
-        let p = &self.prims[p as usize];
-        Some(Hit { t, shape: p.shape, index: p.index, local, instance: NO_INSTANCE })
+        Some(Hit { t, shape: hit.shape, index: hit.index, local, instance: NO_INSTANCE })
     }
 
     /// True when anything blocks `ray` within `[t_min, t_max]` (any-hit, stops at the first).
@@ -209,11 +231,27 @@ impl Accel {
         let Some(q) = Self::query(ray) else {
             return false;
         };
-        self.bvh.any(&q, |i, t_max| {
-            if self.tris[i as usize][0].is_nan() && self.prims[i as usize].shape == INSTANCE_PRIM {
-                return self.instance_occluded(shapes, self.prims[i as usize].index, ray, t_max);
+        let r4 = Ray4::new(ray);
+        self.bvh.any(&q, &self.blocks, |b, t_max| {
+            let block = &self.blocks[b as usize];
+            if block.any(&r4, t_max) {
+                return true;
             }
-            self.test(shapes, i, ray, t_max).0 < t_max
+            let mut others = block.others();
+            while others != 0 {
+                let lane = others.trailing_zeros() as usize;
+                others &= others - 1;
+                let p = &block.prims[lane];
+                let blocked = if p.shape == INSTANCE_PRIM {
+                    self.instance_occluded(shapes, p.index, ray, t_max)
+                } else {
+                    p.intersect(shapes, ray, t_max).0 < t_max
+                };
+                if blocked {
+                    return true;
+                }
+            }
+            false
         })
     }
 
@@ -222,7 +260,7 @@ impl Accel {
         Self::query(ray)?;
         let mut t_max = ray.t_max;
         let mut best = None;
-        for p in &self.prims {
+        for p in self.blocks.iter().flat_map(|b| &b.prims).filter(|p| **p != PAD) {
             if p.shape == INSTANCE_PRIM {
                 let Some(inst) = self.instances.get(p.index as usize) else { continue };
                 let Some(group) = self.groups.get(inst.group as usize) else { continue };

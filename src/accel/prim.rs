@@ -1,6 +1,8 @@
-//! BVH primitives: 8-byte references to a shape and the element within it, and the
-//! intersection tests they resolve to. A triangle is tested with the mesh's own vertices
-//! (Möller–Trumbore), so a mesh is stored once.
+//! BVH primitives: 8-byte references to a shape and the element within it, the intersection
+//! tests they resolve to, and [`LeafBlock`], four of them as a BVH leaf stores them: triangles
+//! laid out for testing four at once.
+
+use glam::{BVec4A, Vec4};
 
 use crate::geometry::{Shape, ShapeGeometry};
 use crate::math::{Aabb, Mat4, Ray, Vec2, Vec3A};
@@ -47,16 +49,12 @@ impl PrimRef {
         }
     }
 
-    /// A triangle's vertices as nine floats (NaN for analytic shapes), for
-    /// [`triangle_vertices`].
-    pub fn vertices(&self, shapes: &[Shape]) -> [f32; 9] {
-        // an instance's reference names no shape: it is tested as an analytic primitive
+    /// A triangle's vertices, `None` for analytic shapes and for references that name no
+    /// shape (instances, padding).
+    pub fn vertices(&self, shapes: &[Shape]) -> Option<[Vec3A; 3]> {
         match shapes.get(self.shape as usize).map(|s| &s.geometry) {
-            Some(ShapeGeometry::Mesh(m)) => {
-                let [a, b, c] = m.triangle(self.index as usize);
-                [a.x, a.y, a.z, b.x, b.y, b.z, c.x, c.y, c.z]
-            }
-            _ => [f32::NAN; 9],
+            Some(ShapeGeometry::Mesh(m)) => Some(m.triangle(self.index as usize).map(Vec3A::from)),
+            _ => None,
         }
     }
 
@@ -77,11 +75,126 @@ impl PrimRef {
     }
 }
 
-/// The triangle test on vertices stored as nine floats ([`PrimRef::vertices`]).
-#[inline(always)]
-pub fn triangle_vertices(v: &[f32; 9], ray: &Ray, t_max: f32) -> (f32, Vec2) {
-    let r = &TestRay { origin: ray.o.into(), direction: ray.d.into(), tmin: ray.t_min, tmax: t_max };
-    triangle(Vec3A::new(v[0], v[1], v[2]), Vec3A::new(v[3], v[4], v[5]), Vec3A::new(v[6], v[7], v[8]), r)
+/// What one lane of a [`LeafBlock`] holds.
+#[derive(Clone, Copy, Debug)]
+pub enum Lane {
+    /// A triangle's vertices.
+    Triangle([Vec3A; 3]),
+    /// A primitive tested on its own (analytic shape, instance).
+    Other,
+    /// Nothing (padding of a leaf's last block).
+    Empty,
+}
+
+/// Four primitives of a BVH leaf: their references, and their triangles as structure of
+/// arrays (first vertex and the two edges from it, one SIMD lane per triangle), tested together
+/// by [`LeafBlock::intersect`]. A lane that holds another kind of primitive has a NaN first
+/// vertex ([`LeafBlock::others`]); an empty lane a degenerate triangle no ray hits. The
+/// references sit beside the vertices so that a hit's reference is read from memory already
+/// fetched. Memory: 176 bytes.
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(16))]
+pub struct LeafBlock {
+    v0: [Vec4; 3],
+    e1: [Vec4; 3],
+    e2: [Vec4; 3],
+    /// The primitives of the four lanes (empty lanes hold the caller's padding reference).
+    pub prims: [PrimRef; 4],
+}
+
+/// A ray as [`LeafBlock::intersect`] takes it: origin and direction, each coordinate in every lane.
+#[derive(Clone, Copy, Debug)]
+pub struct Ray4 {
+    o: [Vec4; 3],
+    d: [Vec4; 3],
+    t_min: Vec4,
+}
+
+impl Ray4 {
+    #[inline(always)]
+    pub fn new(ray: &Ray) -> Ray4 {
+        Ray4 {
+            o: [Vec4::splat(ray.o.x), Vec4::splat(ray.o.y), Vec4::splat(ray.o.z)],
+            d: [Vec4::splat(ray.d.x), Vec4::splat(ray.d.y), Vec4::splat(ray.d.z)],
+            t_min: Vec4::splat(ray.t_min),
+        }
+    }
+}
+
+impl LeafBlock {
+    /// The block of four primitives and what their lanes hold.
+    pub fn new(prims: [PrimRef; 4], lanes: [Lane; 4]) -> LeafBlock {
+        let mut t = LeafBlock { v0: [Vec4::ZERO; 3], e1: [Vec4::ZERO; 3], e2: [Vec4::ZERO; 3], prims };
+        for (i, lane) in lanes.iter().enumerate() {
+            match lane {
+                Lane::Triangle([a, b, c]) => {
+                    let (e1, e2) = (*b - *a, *c - *a);
+                    for k in 0..3 {
+                        t.v0[k][i] = a[k];
+                        t.e1[k][i] = e1[k];
+                        t.e2[k][i] = e2[k];
+                    }
+                }
+                Lane::Other => t.v0[0][i] = f32::NAN,
+                Lane::Empty => {}
+            }
+        }
+        t
+    }
+
+    /// Bit mask of the lanes that hold primitives other than triangles.
+    #[inline(always)]
+    pub fn others(&self) -> u32 {
+        self.v0[0].is_nan_mask().bitmask()
+    }
+
+    /// Möller–Trumbore on the four triangles: the nearest lane hit within `(t_min, t_max)`,
+    /// with its distance and barycentrics `(b1, b2)`. The same arithmetic as the one-triangle
+    /// test, lane by lane.
+    #[inline(always)]
+    pub fn intersect(&self, r: &Ray4, t_max: f32) -> Option<(usize, f32, Vec2)> {
+        let [e1x, e1y, e1z] = self.e1;
+        let [e2x, e2y, e2z] = self.e2;
+        let [dx, dy, dz] = r.d;
+        // p = d × e2
+        let (px, py, pz) = (dy * e2z - dz * e2y, dz * e2x - dx * e2z, dx * e2y - dy * e2x);
+        let det = e1x * px + e1y * py + e1z * pz;
+        let inv = Vec4::ONE / det;
+        let (sx, sy, sz) = (r.o[0] - self.v0[0], r.o[1] - self.v0[1], r.o[2] - self.v0[2]);
+        let b1 = (sx * px + sy * py + sz * pz) * inv;
+        // q = s × e1
+        let (qx, qy, qz) = (sy * e1z - sz * e1y, sz * e1x - sx * e1z, sx * e1y - sy * e1x);
+        let b2 = (dx * qx + dy * qy + dz * qz) * inv;
+        let t = (e2x * qx + e2y * qy + e2z * qz) * inv;
+        let ok: BVec4A = det.abs().cmpge(Vec4::splat(1e-20))
+            & b1.cmpge(Vec4::ZERO)
+            & b1.cmple(Vec4::ONE)
+            & b2.cmpge(Vec4::ZERO)
+            & (b1 + b2).cmple(Vec4::ONE)
+            & t.cmpgt(r.t_min)
+            & t.cmplt(Vec4::splat(t_max));
+        let mut mask = ok.bitmask();
+        if mask == 0 {
+            return None;
+        }
+        let t = t.to_array();
+        let mut lane = mask.trailing_zeros() as usize;
+        mask &= mask - 1;
+        while mask != 0 {
+            let l = mask.trailing_zeros() as usize;
+            mask &= mask - 1;
+            if t[l] < t[lane] {
+                lane = l;
+            }
+        }
+        Some((lane, t[lane], Vec2::new(b1[lane], b2[lane])))
+    }
+
+    /// True when some lane's triangle is hit within `(t_min, t_max)`.
+    #[inline(always)]
+    pub fn any(&self, r: &Ray4, t_max: f32) -> bool {
+        self.intersect(r, t_max).is_some()
+    }
 }
 
 /// Möller–Trumbore.
@@ -163,6 +276,39 @@ mod tests {
     #[test]
     fn primitive_references_are_small() {
         assert_eq!(std::mem::size_of::<PrimRef>(), 8);
+        assert_eq!(std::mem::size_of::<LeafBlock>(), 176);
+    }
+
+    /// Each lane of a block gives what the one-triangle test gives, and the nearest lane wins.
+    #[test]
+    fn four_lane_test_agrees_with_one_triangle_test() {
+        let mut rng = crate::sampler::Pcg32::new(3, 9);
+        let mut v = || Vec3A::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 2.0 - 1.0;
+        for _ in 0..2000 {
+            let tris: Vec<[Vec3A; 3]> = (0..4).map(|_| [v(), v(), v()]).collect();
+            let o = v() * 3.0;
+            let d = (v() - o * 0.3).normalize();
+            let ray = Ray::new(o.into(), d.into());
+            let block =
+                LeafBlock::new([PrimRef { shape: 0, index: 0 }; 4], [0, 1, 2, 3].map(|i| Lane::Triangle(tris[i])));
+            let tr = TestRay { origin: o, direction: d, tmin: ray.t_min, tmax: f32::INFINITY };
+            let single: Vec<(f32, Vec2)> = tris.iter().map(|t| triangle(t[0], t[1], t[2], &tr)).collect();
+            let nearest = single.iter().enumerate().min_by(|a, b| a.1.0.total_cmp(&b.1.0)).unwrap();
+            match block.intersect(&Ray4::new(&ray), f32::INFINITY) {
+                Some((lane, t, b)) => {
+                    assert!((t - nearest.1.0).abs() <= 1e-5 * t.max(1.0), "{t} vs {:?}", nearest);
+                    assert!((single[lane].0 - t).abs() <= 1e-5 * t.max(1.0));
+                    assert!((single[lane].1 - b).length() < 1e-4);
+                }
+                None => assert!(nearest.1.0.is_infinite(), "missed {:?}", nearest),
+            }
+        }
+        // empty lanes are never hit, other lanes are reported
+        let ray = Ray::new(crate::math::Vec3::new(0.2, 0.2, 1.0), crate::math::Vec3::new(0.0, 0.0, -1.0));
+        let block =
+            LeafBlock::new([PrimRef { shape: 0, index: 0 }; 4], [Lane::Empty, Lane::Other, Lane::Empty, Lane::Empty]);
+        assert!(block.intersect(&Ray4::new(&ray), f32::INFINITY).is_none());
+        assert_eq!(block.others(), 0b10);
     }
 
     #[test]

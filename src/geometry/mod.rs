@@ -87,6 +87,23 @@ impl Shape {
         }
     }
 
+    /// Asks the memory system for what [`Shape::shading`] of element `index` reads first (a
+    /// mesh's vertex indices of that triangle), so that a ray tracer can start the load as soon
+    /// as it has a candidate hit. A hint: no effect on results.
+    #[inline(always)]
+    pub fn prefetch_shading(&self, index: u32) {
+        #[cfg(target_arch = "x86_64")]
+        if let ShapeGeometry::Mesh(m) = &self.geometry {
+            if let Some(v) = m.indices.get(index as usize) {
+                // SAFETY: prefetching is a hint that never faults; the address is the element's
+                unsafe {
+                    use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+                    _mm_prefetch::<_MM_HINT_T0>(v as *const [u32; 3] as *const i8);
+                }
+            }
+        }
+    }
+
     #[inline]
     fn flip(&self, n: Vec3) -> Vec3 {
         if self.flip_normals { -n } else { n }
