@@ -62,3 +62,14 @@ pub fn huge_vec<T>(capacity: usize) -> Vec<T> {
     let _ = bytes;
     v
 }
+
+/// `v` moved into memory from [`huge_vec`] when it is large enough to gain from it (a copy,
+/// then the original is freed); small vectors are returned as they are.
+pub fn into_huge<T: Copy>(v: Vec<T>) -> Vec<T> {
+    if v.len() * std::mem::size_of::<T>() < 8 << 20 {
+        return v;
+    }
+    let mut h = huge_vec(v.len());
+    h.extend_from_slice(&v);
+    h
+}

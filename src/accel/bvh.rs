@@ -1,25 +1,28 @@
-//! A 4-wide bounding volume hierarchy built by binned SAH, with SIMD box tests.
+//! An 8-wide bounding volume hierarchy built by binned SAH, with SIMD box tests.
 //!
-//! **Layout.** Nodes are 112 bytes: the four children's boxes as structure-of-arrays
-//! (`min_x[4]`, `max_x[4]`, … as SIMD lanes) and four child codes. A code is an inner node's
-//! index, a leaf (bit 31 set, its first block in bits 0..27, block count − 1 in bits 27..31), or
-//! [`EMPTY`]. Leaves hold their primitives in *blocks* of [`BLOCK`] (the last one padded), so
-//! that a caller can test a block's primitives together with SIMD: the build's output order
-//! lists the primitives block by block, padding included, and the traversal callbacks are
-//! handed block indices.
+//! **Layout.** Nodes are 256 bytes, aligned to cache lines (four lines): the [`WIDTH`]
+//! children's boxes as structure-of-arrays (`min_x`, `max_x`, … four children to a SIMD group)
+//! and their codes. A code is an inner node's index, a leaf (bit 31 set, its first block in bits
+//! 0..27, block count − 1 in bits 27..31), or [`EMPTY`]. Leaves hold their primitives in
+//! *blocks* of [`BLOCK`] (the last one padded), so that a caller can test a block's primitives
+//! together with SIMD: the build's output order lists the primitives block by block, padding
+//! included, and the traversal callbacks are handed block indices. Eight children rather than
+//! four make a path from the root about a third shorter: on scenes of millions of triangles,
+//! where each level visited waits on memory, that is what a ray costs.
 //!
 //! **Build.** Top-down over primitive centroids with 16 SAH bins per axis, in parallel over
 //! subtrees (and over primitives for the binning of large nodes), into a binary tree, which is
-//! then collapsed to four children per node by repeatedly opening the child of largest surface
-//! area. The SAH counts a leaf's cost in blocks (as Embree does for its 4-triangle leaves), so
-//! leaves fill their blocks: a node of at most [`BLOCK`] primitives is always a leaf. Cost:
-//! O(n log n); temporaries of about 40 bytes a primitive plus the binary nodes; the result
-//! holds about one node (112 bytes) per 3 to 4 leaves, and pads leaves to whole blocks (about
-//! 1/4 more entries than primitives on meshes).
+//! then collapsed to [`WIDTH`] children per node by repeatedly opening the child of largest
+//! surface area. The SAH counts a leaf's cost in blocks (as Embree does for its 4-triangle
+//! leaves), so leaves fill their blocks: a node of at most [`BLOCK`] primitives is always a
+//! leaf. Cost: O(n log n); temporaries of about 40 bytes a primitive plus the binary nodes; the
+//! result holds about one node (256 bytes) per 6 leaves, and pads leaves to whole blocks (5 %
+//! more entries than primitives on a large mesh, up to 3 per leaf on small scenes).
 //!
 //! **Traversal.** Near to far with a stack of (code, entry distance): one SIMD slab test per
-//! node for its four children, hit children pushed far to near, nodes behind the current
-//! closest hit skipped when popped. Cost: O(log n) nodes per ray on typical scenes.
+//! group of four children, hit children pushed far to near (and their node or leaf block
+//! prefetched), nodes behind the current closest hit skipped when popped. Cost: O(log n) nodes
+//! per ray on typical scenes.
 
 use glam::{BVec4A, Vec4};
 use rayon::prelude::*;
@@ -47,37 +50,44 @@ const PARALLEL_BINNING: usize = 262_144;
 /// SAH cost of visiting a node, relative to testing one block of primitives.
 const TRAVERSAL_COST: f32 = 1.0;
 
-/// A node with four children.
+/// Children per node.
+pub const WIDTH: usize = 8;
+/// SIMD groups of four children per node.
+const GROUPS: usize = WIDTH / 4;
+
+/// A node with [`WIDTH`] children: their boxes as structure of arrays, four children to a SIMD
+/// group, and their codes. Aligned to the cache line, so that it spans the fewest lines.
 #[derive(Clone, Copy, Debug)]
-#[repr(C, align(16))]
-pub struct Node4 {
-    min_x: Vec4,
-    max_x: Vec4,
-    min_y: Vec4,
-    max_y: Vec4,
-    min_z: Vec4,
-    max_z: Vec4,
-    child: [u32; 4],
+#[repr(C, align(64))]
+pub struct Node {
+    min_x: [Vec4; GROUPS],
+    max_x: [Vec4; GROUPS],
+    min_y: [Vec4; GROUPS],
+    max_y: [Vec4; GROUPS],
+    min_z: [Vec4; GROUPS],
+    max_z: [Vec4; GROUPS],
+    child: [u32; WIDTH],
 }
 
-impl Node4 {
-    const EMPTY_NODE: Node4 = Node4 {
-        min_x: Vec4::INFINITY,
-        max_x: Vec4::NEG_INFINITY,
-        min_y: Vec4::INFINITY,
-        max_y: Vec4::NEG_INFINITY,
-        min_z: Vec4::INFINITY,
-        max_z: Vec4::NEG_INFINITY,
-        child: [EMPTY; 4],
+impl Node {
+    const EMPTY_NODE: Node = Node {
+        min_x: [Vec4::INFINITY; GROUPS],
+        max_x: [Vec4::NEG_INFINITY; GROUPS],
+        min_y: [Vec4::INFINITY; GROUPS],
+        max_y: [Vec4::NEG_INFINITY; GROUPS],
+        min_z: [Vec4::INFINITY; GROUPS],
+        max_z: [Vec4::NEG_INFINITY; GROUPS],
+        child: [EMPTY; WIDTH],
     };
 
     fn set(&mut self, slot: usize, b: &Aabb, code: u32) {
-        self.min_x[slot] = b.min.x;
-        self.min_y[slot] = b.min.y;
-        self.min_z[slot] = b.min.z;
-        self.max_x[slot] = b.max.x;
-        self.max_y[slot] = b.max.y;
-        self.max_z[slot] = b.max.z;
+        let (g, l) = (slot / 4, slot % 4);
+        self.min_x[g][l] = b.min.x;
+        self.min_y[g][l] = b.min.y;
+        self.min_z[g][l] = b.min.z;
+        self.max_x[g][l] = b.max.x;
+        self.max_y[g][l] = b.max.y;
+        self.max_z[g][l] = b.max.z;
         self.child[slot] = code;
     }
 }
@@ -129,53 +139,61 @@ impl RayQuery {
         }
     }
 
-    /// Entry distances of the four boxes and which of them the ray meets within
+    /// Entry distances of a node's children and the bit mask of those the ray meets within
     /// `[t_min, t_max]`. Near and far planes are chosen by the direction's signs, so an unused
     /// slot (min = +inf, max = −inf) is never met.
-    #[inline]
-    fn test(&self, n: &Node4, t_max: f32) -> (Vec4, BVec4A) {
-        let pick = |neg: bool, lo: Vec4, hi: Vec4| if neg { (hi, lo) } else { (lo, hi) };
-        let (x0, x1) = pick(self.neg[0], n.min_x, n.max_x);
-        let (y0, y1) = pick(self.neg[1], n.min_y, n.max_y);
-        let (z0, z1) = pick(self.neg[2], n.min_z, n.max_z);
-        let tx0 = (x0 - self.o[0]) * self.inv[0];
-        let tx1 = (x1 - self.o[0]) * self.inv[0];
-        let ty0 = (y0 - self.o[1]) * self.inv[1];
-        let ty1 = (y1 - self.o[1]) * self.inv[1];
-        let tz0 = (z0 - self.o[2]) * self.inv[2];
-        let tz1 = (z1 - self.o[2]) * self.inv[2];
-        let near = tx0.max(ty0).max(tz0).max(Vec4::splat(self.t_min));
-        let far = tx1.min(ty1).min(tz1).min(Vec4::splat(t_max));
-        // a little slack against rounding in the slab test (Ize: 1 + 2γ₃)
-        (near, near.cmple(far + far.abs() * (2.0 * 3.0 * f32::EPSILON)))
+    #[inline(always)]
+    fn test(&self, n: &Node, t_max: f32) -> ([f32; WIDTH], u32) {
+        let mut near_all = [0f32; WIDTH];
+        let mut mask = 0;
+        for g in 0..GROUPS {
+            let pick = |neg: bool, lo: Vec4, hi: Vec4| if neg { (hi, lo) } else { (lo, hi) };
+            let (x0, x1) = pick(self.neg[0], n.min_x[g], n.max_x[g]);
+            let (y0, y1) = pick(self.neg[1], n.min_y[g], n.max_y[g]);
+            let (z0, z1) = pick(self.neg[2], n.min_z[g], n.max_z[g]);
+            let tx0 = (x0 - self.o[0]) * self.inv[0];
+            let tx1 = (x1 - self.o[0]) * self.inv[0];
+            let ty0 = (y0 - self.o[1]) * self.inv[1];
+            let ty1 = (y1 - self.o[1]) * self.inv[1];
+            let tz0 = (z0 - self.o[2]) * self.inv[2];
+            let tz1 = (z1 - self.o[2]) * self.inv[2];
+            let near = tx0.max(ty0).max(tz0).max(Vec4::splat(self.t_min));
+            let far = tx1.min(ty1).min(tz1).min(Vec4::splat(t_max));
+            // a little slack against rounding in the slab test (Ize: 1 + 2γ₃)
+            let hit: BVec4A = near.cmple(far + far.abs() * (2.0 * 3.0 * f32::EPSILON));
+            mask |= hit.bitmask() << (4 * g);
+            near_all[4 * g..4 * g + 4].copy_from_slice(&near.to_array());
+        }
+        (near_all, mask)
     }
 }
 
 /// The hierarchy: nodes (the root first) or, for a tree of one leaf, just that leaf's code.
 #[derive(Clone, Debug, Default)]
-pub struct Bvh4 {
-    nodes: Vec<Node4>,
+pub struct Bvh {
+    nodes: Vec<Node>,
     root: u32,
 }
 
-/// Traversal stack depth. The build keeps binary depth below [`MEDIAN_DEPTH`] + 27, so a
-/// 4-wide path is at most about 40 nodes and the stack at most 3 entries a level.
-const STACK: usize = 192;
+/// Traversal stack depth. The build keeps binary depth below [`MEDIAN_DEPTH`] + 27, so a path
+/// is at most about 75 / log2([`WIDTH`]) nodes and the stack at most `WIDTH − 1` entries a
+/// level.
+const STACK: usize = 256;
 /// Binary depth from which nodes are split at the median of their longest centroid axis
 /// instead of by SAH: it bounds the depth for pathological inputs (exponentially spaced
 /// primitives), at the cost of tree quality only there.
 const MEDIAN_DEPTH: u32 = 48;
 
-impl Bvh4 {
+impl Bvh {
     /// Builds the hierarchy over items with the given boxes (finite and non-empty; at most
     /// [`MAX_PRIMITIVES`], the rest are dropped) and returns it with the items in the order it
     /// expects, block by block ([`BLOCK`] entries each, the unused ones `pad`): leaf codes and
     /// the traversal callbacks refer to blocks of that list.
-    pub fn build<T: Copy + Send + Sync>(items: Vec<(Aabb, T)>, pad: T) -> (Bvh4, Vec<T>) {
+    pub fn build<T: Copy + Send + Sync>(items: Vec<(Aabb, T)>, pad: T) -> (Bvh, Vec<T>) {
         let mut refs = items;
         refs.truncate(MAX_PRIMITIVES);
         if refs.is_empty() {
-            return (Bvh4 { nodes: Vec::new(), root: EMPTY }, Vec::new());
+            return (Bvh { nodes: Vec::new(), root: EMPTY }, Vec::new());
         }
         let mut bin = build_binary(&mut refs, 0, 0);
         // each leaf's first block, kept in its (otherwise unused) `right`
@@ -193,16 +211,16 @@ impl Bvh4 {
             }
         }
         drop(refs);
-        // at most one 4-wide node per inner binary node
+        // at most one node per inner binary node
         let inner = bin.nodes.iter().filter(|n| n.count == 0).count();
         let mut nodes = huge_vec(inner.max(1));
         let root = collapse(&bin, 0, &mut nodes);
-        (Bvh4 { nodes, root }, order)
+        (Bvh { nodes, root }, order)
     }
 
     /// Bytes the nodes take.
     pub fn memory(&self) -> usize {
-        self.nodes.len() * std::mem::size_of::<Node4>()
+        self.nodes.len() * std::mem::size_of::<Node>()
     }
 
     /// The nearest hit: `test(block, t_max)` returns the nearest hit distance among the
@@ -240,24 +258,24 @@ impl Bvh4 {
                 continue;
             }
             let node = &self.nodes[code as usize];
-            let (near, hit) = ray.test(node, t_max);
-            let mask = hit.bitmask();
-            if mask == 0 {
-                continue;
-            }
-            // push far to near, so that the nearest child is visited first
-            let near = near.to_array();
-            let mut order = [(f32::INFINITY, EMPTY); 4];
+            let (near, mut mask) = ray.test(node, t_max);
+            // push far to near, so that the nearest child is visited first: insertion into a
+            // list sorted by decreasing distance (few children are hit)
+            let mut order = [(0f32, EMPTY); WIDTH];
             let mut k = 0;
-            for (slot, &t) in near.iter().enumerate() {
-                if mask & (1 << slot) != 0 {
-                    order[k] = (t, node.child[slot]);
-                    k += 1;
+            while mask != 0 {
+                let slot = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                let (t, c) = (near[slot], node.child[slot]);
+                let mut i = k;
+                while i > 0 && order[i - 1].0 < t {
+                    order[i] = order[i - 1];
+                    i -= 1;
                 }
+                order[i] = (t, c);
+                k += 1;
             }
-            let order = &mut order[..k];
-            order.sort_unstable_by(|a, b| b.0.total_cmp(&a.0));
-            for &(t, c) in order.iter() {
+            for &(t, c) in &order[..k] {
                 self.prefetch(c, leaf_data);
                 stack.push((c, t));
             }
@@ -274,7 +292,7 @@ impl Bvh4 {
         {
             let (p, bytes) = if code & LEAF_BIT == 0 {
                 match self.nodes.get(code as usize) {
-                    Some(n) => (n as *const Node4 as *const i8, std::mem::size_of::<Node4>()),
+                    Some(n) => (n as *const Node as *const i8, std::mem::size_of::<Node>()),
                     None => return,
                 }
             } else {
@@ -285,22 +303,20 @@ impl Bvh4 {
                 }
             };
             // SAFETY: prefetching is a hint that never faults; the addresses lie within the
-            // node or the leaf's entries (the first three cache lines of them at most)
+            // node or the leaf's entries (the first four cache lines of them at most)
             unsafe {
                 use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
-                _mm_prefetch::<_MM_HINT_T0>(p);
-                if bytes > 64 {
-                    _mm_prefetch::<_MM_HINT_T0>(p.add(64));
-                }
-                if bytes > 128 {
-                    _mm_prefetch::<_MM_HINT_T0>(p.add(128));
+                let mut at = 0;
+                while at < bytes.min(256) {
+                    _mm_prefetch::<_MM_HINT_T0>(p.add(at));
+                    at += 64;
                 }
             }
         }
     }
 
     /// True when `test(block, t_max)` is true for some block whose leaf the ray reaches
-    /// (any-hit: stops at the first). `leaf_data` as for [`Bvh4::closest`].
+    /// (any-hit: stops at the first). `leaf_data` as for [`Bvh::closest`].
     #[inline]
     pub fn any<D>(&self, ray: &RayQuery, leaf_data: &[D], mut test: impl FnMut(u32, f32) -> bool) -> bool {
         if self.root == EMPTY {
@@ -317,8 +333,7 @@ impl Bvh4 {
                 continue;
             }
             let node = &self.nodes[code as usize];
-            let (_, hit) = ray.test(node, ray.t_max);
-            let mut mask = hit.bitmask();
+            let (_, mut mask) = ray.test(node, ray.t_max);
             while mask != 0 {
                 let slot = mask.trailing_zeros() as usize;
                 mask &= mask - 1;
@@ -664,16 +679,19 @@ fn partition<T: Copy + Send + Sync>(refs: &mut [BuildRef<T>], axis: usize, split
     Halves { mid: i, left: (lb, lc), right: (rb, rc) }
 }
 
-/// Collapses the binary subtree at `at` into 4-wide nodes appended to `nodes`; returns its code.
-fn collapse(bin: &Binary, at: usize, nodes: &mut Vec<Node4>) -> u32 {
+/// Collapses the binary subtree at `at` into [`WIDTH`]-wide nodes appended to `nodes`; returns
+/// its code.
+fn collapse(bin: &Binary, at: usize, nodes: &mut Vec<Node>) -> u32 {
     let n = &bin.nodes[at];
     if n.count > 0 {
         return leaf_code(n.right as usize, blocks(n.count as usize));
     }
-    // open the child of largest area until there are four
-    let mut kids: Vec<usize> = vec![n.first as usize, n.right as usize];
-    while kids.len() < 4 {
-        let Some((k, _)) = kids
+    // open the inner child of largest area until there are WIDTH
+    let mut kids = [0usize; WIDTH];
+    (kids[0], kids[1]) = (n.first as usize, n.right as usize);
+    let mut k = 2;
+    while k < WIDTH {
+        let Some((open, _)) = kids[..k]
             .iter()
             .enumerate()
             .filter(|(_, c)| bin.nodes[**c].count == 0)
@@ -681,13 +699,13 @@ fn collapse(bin: &Binary, at: usize, nodes: &mut Vec<Node4>) -> u32 {
         else {
             break;
         };
-        let c = kids.swap_remove(k);
-        kids.push(bin.nodes[c].first as usize);
-        kids.push(bin.nodes[c].right as usize);
+        let c = kids[open];
+        (kids[open], kids[k]) = (bin.nodes[c].first as usize, bin.nodes[c].right as usize);
+        k += 1;
     }
     let me = nodes.len();
-    nodes.push(Node4::EMPTY_NODE);
-    for (slot, &c) in kids.iter().enumerate() {
+    nodes.push(Node::EMPTY_NODE);
+    for (slot, &c) in kids[..k].iter().enumerate() {
         let code = collapse(bin, c, nodes);
         nodes[me].set(slot, &bin.nodes[c].bounds.aabb(), code);
     }

@@ -1,4 +1,4 @@
-//! Ray-scene intersection: a 4-wide BVH built by binned SAH ([`bvh`]) over every primitive
+//! Ray-scene intersection: an 8-wide BVH built by binned SAH ([`bvh`]) over every primitive
 //! of the scene, and for shape groups a BVH per group under the top-level one ([`instance`]).
 //!
 //! Primitives are 8-byte references ([`PrimRef`]) stored in BVH leaf order, in blocks of four
@@ -6,15 +6,15 @@
 //! of arrays), so that a leaf's four triangles are tested at once and from consecutive memory,
 //! and a hit's reference is read from the same block. Cost: build O(n log n) with about 32
 //! bytes a primitive of temporaries plus the binary tree; a ray query is O(log n) on typical
-//! scenes; memory after the build: 44 bytes a block entry (about 1.25 entries a primitive on
-//! meshes, for padding) plus about 30 bytes a primitive of nodes. An instance is one top-level
+//! scenes; memory after the build: 44 bytes a block entry (1.05 entries a primitive on a large
+//! mesh, for padding) plus about 10 bytes a primitive of nodes. An instance is one top-level
 //! primitive plus its [`Instance`] record, whatever the size of its group.
 
 mod bvh;
 mod instance;
 mod prim;
 
-pub use bvh::{BLOCK, Bvh4, MAX_PRIMITIVES, RayQuery};
+pub use bvh::{BLOCK, Bvh, MAX_PRIMITIVES, RayQuery};
 pub use instance::{Instance, Instancing, NO_INSTANCE, is_affine, transform_bounds};
 pub use prim::{Lane, LeafBlock, PrimRef, Ray4};
 
@@ -50,7 +50,7 @@ pub struct Hit {
 /// A bounding volume hierarchy over the primitives of a list of shapes, and over instances of
 /// shape groups (each with its own BVH, below). Queries take the same shapes it was built over.
 pub struct Accel {
-    bvh: Bvh4,
+    bvh: Bvh,
     /// The primitives in leaf order, [`BLOCK`] a block (leaves' last blocks padded with
     /// [`PAD`]), with their triangles' vertices, so that a leaf's tests read consecutive memory
     /// instead of chasing indices into the mesh.
@@ -104,7 +104,7 @@ impl Accel {
         }
         let bounds = items.par_iter().map(|(b, _)| *b).reduce(|| Aabb::EMPTY, |a, b| a.union(&b));
         let count = items.len();
-        let (bvh, prims) = Bvh4::build(items, PAD);
+        let (bvh, prims) = Bvh::build(items, PAD);
         let mut blocks = huge_vec(prims.len() / BLOCK);
         blocks.par_extend(prims.par_chunks_exact(BLOCK).map(|block| {
             let prims: [PrimRef; BLOCK] = std::array::from_fn(|i| block[i]);

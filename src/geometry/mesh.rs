@@ -2,6 +2,7 @@ use rayon::prelude::*;
 use std::sync::OnceLock;
 
 use crate::math::{Aabb, AliasTable, Transform, Vec2, Vec3, warp};
+use crate::resources::{huge_vec, into_huge};
 
 use super::PositionSample;
 
@@ -77,19 +78,20 @@ impl TriangleMesh {
         if !uvs.is_empty() && uvs.len() != nv {
             return Err(MeshError::AttributeCount { what: "texture coordinates", got: uvs.len(), expected: nv });
         }
-        let positions: Vec<Vec3> = positions.into_iter().map(|p| to_world.point(p)).collect();
-        let mut mesh = TriangleMesh { positions, normals: Vec::new(), uvs, indices, ..Default::default() };
+        // what shading reads at random after a hit: backed by huge pages when large
+        let mut world = huge_vec(positions.len());
+        world.par_extend(positions.into_par_iter().map(|p| to_world.point(p)));
+        let (uvs, indices) = (into_huge(uvs), into_huge(indices));
+        let mut mesh = TriangleMesh { positions: world, normals: Vec::new(), uvs, indices, ..Default::default() };
         if !face_normals {
             if normals.is_empty() {
                 mesh.normals = mesh.smooth_normals();
             } else {
-                mesh.normals = normals
-                    .into_iter()
-                    .map(|n| {
-                        let w = to_world.normal(n).normalize_or_zero();
-                        if w.is_finite() { w } else { Vec3::ZERO }
-                    })
-                    .collect();
+                mesh.normals = huge_vec(normals.len());
+                mesh.normals.par_extend(normals.into_par_iter().map(|n| {
+                    let w = to_world.normal(n).normalize_or_zero();
+                    if w.is_finite() { w } else { Vec3::ZERO }
+                }));
             }
             // a zero normal (degenerate input) falls back to the face normal at shading time
         }
@@ -143,7 +145,9 @@ impl TriangleMesh {
                 }
             }
         }
-        acc.into_par_iter().map(|n| n.normalize_or_zero()).collect()
+        let mut normals = huge_vec(acc.len());
+        normals.par_extend(acc.into_par_iter().map(|n| n.normalize_or_zero()));
+        normals
     }
 
     /// The vertices of face `i`.
