@@ -234,53 +234,89 @@ impl Bvh {
         leaf_data: &[D],
         mut test: impl FnMut(u32, f32) -> Option<f32>,
     ) -> Option<(u32, f32)> {
-        if self.root == EMPTY {
-            return None;
+        let mut walk = ClosestWalk::new(self, ray);
+        while self.closest_step(&mut walk, ray, leaf_data, &mut test) {}
+        walk.best
+    }
+
+    /// [`Bvh::closest`] for `ray` and [`Bvh::any`] for `shadow` at once: the two traversals
+    /// take turns a node at a time, so that each one's wait for memory overlaps the other's
+    /// (on scenes much larger than the caches, most of what a ray costs). Results as the two
+    /// calls would give them.
+    #[inline]
+    pub fn closest_and_any<D>(
+        &self,
+        ray: &RayQuery,
+        shadow: &RayQuery,
+        leaf_data: &[D],
+        mut test: impl FnMut(u32, f32) -> Option<f32>,
+        mut test_shadow: impl FnMut(u32, f32) -> bool,
+    ) -> (Option<(u32, f32)>, bool) {
+        let mut walk = ClosestWalk::new(self, ray);
+        let mut shadow_walk = AnyWalk::new(self);
+        let (mut closest_on, mut any_on) = (true, true);
+        while closest_on && any_on {
+            closest_on = self.closest_step(&mut walk, ray, leaf_data, &mut test);
+            any_on = self.any_step(&mut shadow_walk, shadow, leaf_data, &mut test_shadow);
         }
-        let mut t_max = ray.t_max;
-        let mut best = None;
-        let mut stack = Stack::<(u32, f32)>::new();
-        stack.push((self.root, ray.t_min));
-        while let Some((code, t_near)) = stack.pop() {
-            if t_near > t_max {
-                continue;
-            }
-            if code & LEAF_BIT != 0 {
-                let (first, count) = leaf_range(code);
-                for p in first..first + count {
-                    if let Some(t) = test(p, t_max) {
-                        if t < t_max {
-                            t_max = t;
-                            best = Some((p, t));
-                        }
+        while closest_on {
+            closest_on = self.closest_step(&mut walk, ray, leaf_data, &mut test);
+        }
+        while any_on {
+            any_on = self.any_step(&mut shadow_walk, shadow, leaf_data, &mut test_shadow);
+        }
+        (walk.best, shadow_walk.hit)
+    }
+
+    /// One step of a nearest-hit traversal: the next stack entry visited. False when the
+    /// traversal is over.
+    #[inline(always)]
+    fn closest_step<D>(
+        &self,
+        walk: &mut ClosestWalk,
+        ray: &RayQuery,
+        leaf_data: &[D],
+        test: &mut impl FnMut(u32, f32) -> Option<f32>,
+    ) -> bool {
+        let Some((code, t_near)) = walk.stack.pop() else { return false };
+        if t_near > walk.t_max {
+            return true;
+        }
+        if code & LEAF_BIT != 0 {
+            let (first, count) = leaf_range(code);
+            for p in first..first + count {
+                if let Some(t) = test(p, walk.t_max) {
+                    if t < walk.t_max {
+                        walk.t_max = t;
+                        walk.best = Some((p, t));
                     }
                 }
-                continue;
             }
-            let node = &self.nodes[code as usize];
-            let (near, mut mask) = ray.test(node, t_max);
-            // push far to near, so that the nearest child is visited first: insertion into a
-            // list sorted by decreasing distance (few children are hit)
-            let mut order = [(0f32, EMPTY); WIDTH];
-            let mut k = 0;
-            while mask != 0 {
-                let slot = mask.trailing_zeros() as usize;
-                mask &= mask - 1;
-                let (t, c) = (near[slot], node.child[slot]);
-                let mut i = k;
-                while i > 0 && order[i - 1].0 < t {
-                    order[i] = order[i - 1];
-                    i -= 1;
-                }
-                order[i] = (t, c);
-                k += 1;
-            }
-            for &(t, c) in &order[..k] {
-                self.prefetch(c, leaf_data);
-                stack.push((c, t));
-            }
+            return true;
         }
-        best
+        let node = &self.nodes[code as usize];
+        let (near, mut mask) = ray.test(node, walk.t_max);
+        // push far to near, so that the nearest child is visited first: insertion into a
+        // list sorted by decreasing distance (few children are hit)
+        let mut order = [(0f32, EMPTY); WIDTH];
+        let mut k = 0;
+        while mask != 0 {
+            let slot = mask.trailing_zeros() as usize;
+            mask &= mask - 1;
+            let (t, c) = (near[slot], node.child[slot]);
+            let mut i = k;
+            while i > 0 && order[i - 1].0 < t {
+                order[i] = order[i - 1];
+                i -= 1;
+            }
+            order[i] = (t, c);
+            k += 1;
+        }
+        for &(t, c) in &order[..k] {
+            self.prefetch(c, leaf_data);
+            walk.stack.push((c, t));
+        }
+        true
     }
 
     /// Asks the memory system for what child `code` will read (an inner node, or a leaf's
@@ -319,30 +355,75 @@ impl Bvh {
     /// (any-hit: stops at the first). `leaf_data` as for [`Bvh::closest`].
     #[inline]
     pub fn any<D>(&self, ray: &RayQuery, leaf_data: &[D], mut test: impl FnMut(u32, f32) -> bool) -> bool {
-        if self.root == EMPTY {
-            return false;
-        }
-        let mut stack = Stack::<u32>::new();
-        stack.push(self.root);
-        while let Some(code) = stack.pop() {
-            if code & LEAF_BIT != 0 {
-                let (first, count) = leaf_range(code);
-                if (first..first + count).any(|p| test(p, ray.t_max)) {
-                    return true;
-                }
-                continue;
+        let mut walk = AnyWalk::new(self);
+        while self.any_step(&mut walk, ray, leaf_data, &mut test) {}
+        walk.hit
+    }
+
+    /// One step of an any-hit traversal. False when it is over.
+    #[inline(always)]
+    fn any_step<D>(
+        &self,
+        walk: &mut AnyWalk,
+        ray: &RayQuery,
+        leaf_data: &[D],
+        test: &mut impl FnMut(u32, f32) -> bool,
+    ) -> bool {
+        let Some(code) = walk.stack.pop() else { return false };
+        if code & LEAF_BIT != 0 {
+            let (first, count) = leaf_range(code);
+            if (first..first + count).any(|p| test(p, ray.t_max)) {
+                walk.hit = true;
+                return false;
             }
-            let node = &self.nodes[code as usize];
-            let (_, mut mask) = ray.test(node, ray.t_max);
-            while mask != 0 {
-                let slot = mask.trailing_zeros() as usize;
-                mask &= mask - 1;
-                let c = node.child[slot];
-                self.prefetch(c, leaf_data);
-                stack.push(c);
-            }
+            return true;
         }
-        false
+        let node = &self.nodes[code as usize];
+        let (_, mut mask) = ray.test(node, ray.t_max);
+        while mask != 0 {
+            let slot = mask.trailing_zeros() as usize;
+            mask &= mask - 1;
+            let c = node.child[slot];
+            self.prefetch(c, leaf_data);
+            walk.stack.push(c);
+        }
+        true
+    }
+}
+
+/// The state of a nearest-hit traversal: its stack, the interval's current end and the best
+/// hit so far.
+struct ClosestWalk {
+    stack: Stack<(u32, f32)>,
+    t_max: f32,
+    best: Option<(u32, f32)>,
+}
+
+impl ClosestWalk {
+    #[inline(always)]
+    fn new(bvh: &Bvh, ray: &RayQuery) -> Self {
+        let mut stack = Stack::new();
+        if bvh.root != EMPTY {
+            stack.push((bvh.root, ray.t_min));
+        }
+        ClosestWalk { stack, t_max: ray.t_max, best: None }
+    }
+}
+
+/// The state of an any-hit traversal.
+struct AnyWalk {
+    stack: Stack<u32>,
+    hit: bool,
+}
+
+impl AnyWalk {
+    #[inline(always)]
+    fn new(bvh: &Bvh) -> Self {
+        let mut stack = Stack::new();
+        if bvh.root != EMPTY {
+            stack.push(bvh.root);
+        }
+        AnyWalk { stack, hit: false }
     }
 }
 

@@ -185,44 +185,11 @@ impl Accel {
     pub fn intersect(&self, shapes: &[Shape], ray: &Ray) -> Option<Hit> {
         let q = Self::query(ray)?;
         let r4 = Ray4::new(ray);
-        let mut local = Vec2::ZERO;
-        let mut hit = PAD;
-        let mut inner: Option<Hit> = None;
-        let (_, t) = self.bvh.closest(&q, &self.blocks, |b, t_max| {
-            let block = &self.blocks[b as usize];
-            let mut best = None;
-            if let Some((lane, t, l)) = block.intersect(&r4, t_max) {
-                (hit, local, inner) = (block.prims[lane], l, None);
-                if let Some(s) = shapes.get(hit.shape as usize) {
-                    s.prefetch_shading(hit.index);
-                }
-                best = Some(t);
-            }
-            let mut others = block.others();
-            while others != 0 {
-                let lane = others.trailing_zeros() as usize;
-                others &= others - 1;
-                let p = block.prims[lane];
-                let t_max = best.unwrap_or(t_max);
-                if p.shape == INSTANCE_PRIM {
-                    if let Some(h) = self.instance_hit(shapes, p.index, ray, t_max) {
-                        inner = Some(h);
-                        best = Some(h.t);
-                    }
-                    continue;
-                }
-                let (t, l) = p.intersect(shapes, ray, t_max);
-                if t < t_max {
-                    (hit, local, inner) = (p, l, None);
-                    best = Some(t);
-                }
-            }
-            best
-        })?;
-        if let Some(h) = inner {
-            return Some(h);
-        }
-        Some(Hit { t, shape: hit.shape, index: hit.index, local, instance: NO_INSTANCE })
+        let mut found = Found::NONE;
+        let (_, t) = self
+            .bvh
+            .closest(&q, &self.blocks, |b, t_max| self.block_closest(shapes, b, &r4, ray, t_max, &mut found))?;
+        Some(found.hit(t))
     }
 
     /// True when anything blocks `ray` within `[t_min, t_max]` (any-hit, stops at the first).
@@ -232,27 +199,94 @@ impl Accel {
             return false;
         };
         let r4 = Ray4::new(ray);
-        self.bvh.any(&q, &self.blocks, |b, t_max| {
-            let block = &self.blocks[b as usize];
-            if block.any(&r4, t_max) {
+        self.bvh.any(&q, &self.blocks, |b, t_max| self.block_any(shapes, b, &r4, ray, t_max))
+    }
+
+    /// [`Accel::intersect`] of `ray` and [`Accel::occluded`] of `shadow` together, their
+    /// traversals interleaved so that their waits for memory overlap (see
+    /// [`Bvh::closest_and_any`]). Same results as the two calls.
+    #[inline]
+    pub fn intersect_and_occluded(&self, shapes: &[Shape], ray: &Ray, shadow: &Ray) -> (Option<Hit>, bool) {
+        let (Some(q), Some(qs)) = (Self::query(ray), Self::query(shadow)) else {
+            return (self.intersect(shapes, ray), self.occluded(shapes, shadow));
+        };
+        let (r4, s4) = (Ray4::new(ray), Ray4::new(shadow));
+        let mut found = Found::NONE;
+        let (closest, blocked) = self.bvh.closest_and_any(
+            &q,
+            &qs,
+            &self.blocks,
+            |b, t_max| self.block_closest(shapes, b, &r4, ray, t_max, &mut found),
+            |b, t_max| self.block_any(shapes, b, &s4, shadow, t_max),
+        );
+        (closest.map(|(_, t)| found.hit(t)), blocked)
+    }
+
+    /// The nearest hit closer than `t_max` among the primitives of block `b`, recorded in
+    /// `found`; its distance.
+    #[inline(always)]
+    fn block_closest(
+        &self,
+        shapes: &[Shape],
+        b: u32,
+        r4: &Ray4,
+        ray: &Ray,
+        t_max: f32,
+        found: &mut Found,
+    ) -> Option<f32> {
+        let block = &self.blocks[b as usize];
+        let mut best = None;
+        if let Some((lane, t, l)) = block.intersect(r4, t_max) {
+            *found = Found { prim: block.prims[lane], local: l, inner: None };
+            if let Some(s) = shapes.get(found.prim.shape as usize) {
+                s.prefetch_shading(found.prim.index);
+            }
+            best = Some(t);
+        }
+        let mut others = block.others();
+        while others != 0 {
+            let lane = others.trailing_zeros() as usize;
+            others &= others - 1;
+            let p = block.prims[lane];
+            let t_max = best.unwrap_or(t_max);
+            if p.shape == INSTANCE_PRIM {
+                if let Some(h) = self.instance_hit(shapes, p.index, ray, t_max) {
+                    found.inner = Some(h);
+                    best = Some(h.t);
+                }
+                continue;
+            }
+            let (t, l) = p.intersect(shapes, ray, t_max);
+            if t < t_max {
+                *found = Found { prim: p, local: l, inner: None };
+                best = Some(t);
+            }
+        }
+        best
+    }
+
+    /// True when a primitive of block `b` blocks `ray` before `t_max`.
+    #[inline(always)]
+    fn block_any(&self, shapes: &[Shape], b: u32, r4: &Ray4, ray: &Ray, t_max: f32) -> bool {
+        let block = &self.blocks[b as usize];
+        if block.any(r4, t_max) {
+            return true;
+        }
+        let mut others = block.others();
+        while others != 0 {
+            let lane = others.trailing_zeros() as usize;
+            others &= others - 1;
+            let p = &block.prims[lane];
+            let blocked = if p.shape == INSTANCE_PRIM {
+                self.instance_occluded(shapes, p.index, ray, t_max)
+            } else {
+                p.intersect(shapes, ray, t_max).0 < t_max
+            };
+            if blocked {
                 return true;
             }
-            let mut others = block.others();
-            while others != 0 {
-                let lane = others.trailing_zeros() as usize;
-                others &= others - 1;
-                let p = &block.prims[lane];
-                let blocked = if p.shape == INSTANCE_PRIM {
-                    self.instance_occluded(shapes, p.index, ray, t_max)
-                } else {
-                    p.intersect(shapes, ray, t_max).0 < t_max
-                };
-                if blocked {
-                    return true;
-                }
-            }
-            false
-        })
+        }
+        false
     }
 
     /// The nearest hit found by testing every primitive: for tests and benchmarks.
@@ -278,6 +312,27 @@ impl Accel {
             }
         }
         best
+    }
+}
+
+/// The best hit of a nearest-hit traversal so far: a primitive of this BVH and its local
+/// coordinates, or a hit inside an instance.
+struct Found {
+    prim: PrimRef,
+    local: Vec2,
+    inner: Option<Hit>,
+}
+
+impl Found {
+    const NONE: Found = Found { prim: PAD, local: Vec2::ZERO, inner: None };
+
+    /// The hit record, at distance `t` for a primitive of this BVH.
+    #[inline(always)]
+    fn hit(&self, t: f32) -> Hit {
+        match self.inner {
+            Some(h) => h,
+            None => Hit { t, shape: self.prim.shape, index: self.prim.index, local: self.local, instance: NO_INSTANCE },
+        }
     }
 }
 

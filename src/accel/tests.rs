@@ -81,8 +81,20 @@ fn bvh_matches_brute_force() {
             let short = Ray::bounded(o, d, 0.0, b.t * 0.999);
             assert_eq!(accel.occluded(&shapes, &short), accel.intersect_brute_force(&shapes, &short).is_some());
         }
+        paired_traversal_agrees(&accel, &shapes, &ray, &mut rng);
     }
     assert!(hits > 2000, "too few hits ({hits}) to be a meaningful test");
+}
+
+/// `intersect_and_occluded` gives what `intersect` and `occluded` give, for `ray` beside a
+/// shadow segment of random origin and length (some blocked, some not).
+fn paired_traversal_agrees(accel: &Accel, shapes: &[Shape], ray: &Ray, rng: &mut Pcg32) {
+    let o = ray.o + Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 4.0 - 2.0;
+    let d = crate::math::warp::square_to_uniform_sphere(rng.next_vec2());
+    let shadow = Ray::bounded(o, d, 0.0, rng.next_f32() * 12.0);
+    let (hit, blocked) = accel.intersect_and_occluded(shapes, ray, &shadow);
+    assert_eq!(hit, accel.intersect(shapes, ray));
+    assert_eq!(blocked, accel.occluded(shapes, &shadow));
 }
 
 #[test]
@@ -264,6 +276,7 @@ fn instanced_bvh_matches_brute_force_and_world_distances() {
             _ => panic!("bvh {a:?} vs brute force {b:?} for {ray:?}"),
         }
         assert_eq!(accel.occluded(&shapes, &ray), b.is_some());
+        paired_traversal_agrees(&accel, &shapes, &ray, &mut rng);
         if hits > 400 {
             break;
         }

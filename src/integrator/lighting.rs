@@ -5,7 +5,7 @@ use super::mis_power;
 use crate::bsdf::{Part, TransportMode};
 use crate::geometry::SurfaceInteraction;
 use crate::light::Emitter;
-use crate::math::{Rgb, Vec3};
+use crate::math::{Ray, Rgb, Vec3};
 use crate::medium::PhaseFunction;
 use crate::sampler::Sampler;
 use crate::scene::Scene;
@@ -114,13 +114,74 @@ fn light_part(
     part: Option<Part>,
     medium: Option<MediumContext>,
 ) -> (Rgb, u64) {
+    let Some(s) = unshadowed_light(scene, si, sampler, n_light, n_bsdf, part) else { return (Rgb::BLACK, 0) };
+    let transmittance = match medium {
+        None => {
+            if scene.occluded(&s.shadow) {
+                return (Rgb::BLACK, 1);
+            }
+            Rgb::WHITE
+        }
+        Some(m) => {
+            let from = next_medium(scene, si, s.wi, m.medium);
+            let hero = ((sampler.next_1d() * 3.0) as usize).min(2);
+            let mode = ShadowRays::PhotonMapping { sheets_are_null: m.sheets_are_null };
+            match shadow_transmittance(scene, s.shadow, from, sampler, hero, mode) {
+                Some(w) => w.t_ray,
+                None => return (Rgb::BLACK, 1),
+            }
+        }
+    };
+    (s.value(transmittance), 1)
+}
+
+/// A light sample at a surface point whose shadow ray is still to be traced.
+#[derive(Clone, Copy, Debug)]
+pub struct UnshadowedLight {
+    /// BSDF value times emitted radiance.
+    f_le: Rgb,
+    /// MIS weight over the sample's density.
+    scale: f32,
+    /// Direction to the light.
+    wi: Vec3,
+    /// The ray that must be unblocked for the light to count.
+    pub shadow: Ray,
+}
+
+impl UnshadowedLight {
+    /// The contribution when the shadow ray passes with `transmittance`.
+    #[inline]
+    pub fn value(&self, transmittance: Rgb) -> Rgb {
+        self.f_le * transmittance * self.scale
+    }
+}
+
+/// [`sample_light`] without its shadow ray: the sample and the ray to trace (the caller adds
+/// [`UnshadowedLight::value`] when nothing blocks it), for callers that trace the shadow ray
+/// together with another. `None` where [`sample_light`] would trace no ray.
+pub fn sample_light_unshadowed(
+    scene: &Scene,
+    si: &SurfaceInteraction,
+    sampler: &mut Sampler,
+    n_light: f32,
+    n_bsdf: f32,
+) -> Option<UnshadowedLight> {
+    unshadowed_light(scene, si, sampler, n_light, n_bsdf, None)
+}
+
+fn unshadowed_light(
+    scene: &Scene,
+    si: &SurfaceInteraction,
+    sampler: &mut Sampler,
+    n_light: f32,
+    n_bsdf: f32,
+    part: Option<Part>,
+) -> Option<UnshadowedLight> {
     let u_light = sampler.next_1d();
     let u_pos = sampler.next_2d();
     let u_pick = sampler.next_u64();
-    let Some((ei, pmf, _)) = scene.sample_emitter(u_light) else { return (Rgb::BLACK, 0) };
-    let Some(ls) = scene.emitter_at(ei, si.time).sample_li(&scene.shapes, si.p, u_pos, u_pick) else {
-        return (Rgb::BLACK, 0);
-    };
+    let (ei, pmf, _) = scene.sample_emitter(u_light)?;
+    let ls = scene.emitter_at(ei, si.time).sample_li(&scene.shapes, si.p, u_pos, u_pick)?;
     let bsdf = scene.bsdf(si);
     let (wi, wo) = (si.wi_local(), si.sh.to_local(ls.wi));
     let f = match part {
@@ -128,26 +189,9 @@ fn light_part(
         Some(p) => bsdf.eval_part(p, si.uv, wi, wo, TransportMode::Radiance),
     };
     if f.is_black() {
-        return (Rgb::BLACK, 0);
+        return None;
     }
     let shadow = if ls.dist.is_finite() { si.spawn_ray_to(ls.p) } else { si.spawn_ray(ls.wi) };
-    let transmittance = match medium {
-        None => {
-            if scene.occluded(&shadow) {
-                return (Rgb::BLACK, 1);
-            }
-            Rgb::WHITE
-        }
-        Some(m) => {
-            let from = next_medium(scene, si, ls.wi, m.medium);
-            let hero = ((sampler.next_1d() * 3.0) as usize).min(2);
-            let mode = ShadowRays::PhotonMapping { sheets_are_null: m.sheets_are_null };
-            match shadow_transmittance(scene, shadow, from, sampler, hero, mode) {
-                Some(w) => w.t_ray,
-                None => return (Rgb::BLACK, 1),
-            }
-        }
-    };
     let pl = pmf * ls.pdf;
     let w = if ls.delta || n_bsdf <= 0.0 {
         1.0
@@ -158,7 +202,7 @@ fn light_part(
         };
         mis_power(n_light * pl, n_bsdf * pdf_bsdf)
     };
-    (f * ls.radiance * transmittance * (w / pl), 1)
+    Some(UnshadowedLight { f_le: f * ls.radiance, scale: w / pl, wi: ls.wi, shadow })
 }
 
 /// Light sampled from a scattering point `p` in medium `medium` for a path travelling along

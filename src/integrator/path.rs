@@ -5,7 +5,7 @@
 
 use super::continuation::{DepthLimit, PathState, Roulette};
 use super::driver::{PixelEstimator, SampleContext};
-use super::lighting::{Sampled, emission_weight, environment_radiance, sample_light};
+use super::lighting::{Sampled, emission_weight, environment_radiance, sample_light_unshadowed};
 use crate::bsdf::TransportMode;
 use crate::math::{Ray, Rgb};
 use crate::scene::Scene;
@@ -36,7 +36,8 @@ pub struct PathTracer {
 }
 
 impl PathTracer {
-    /// Radiance along `ray`. Cost: O(depth) ray casts, two per bounce.
+    /// Radiance along `ray`. Cost: O(depth) ray casts, two per bounce (the shadow ray and the
+    /// next segment traced together, see [`Scene::intersect_and_occluded`]).
     pub fn li(&self, scene: &Scene, ray: &Ray, ctx: &mut SampleContext) -> Rgb {
         let limit = DepthLimit(self.config.max_depth);
         let roulette = Roulette::FromDepth(self.config.rr_depth.max(0) as u32);
@@ -44,10 +45,11 @@ impl PathTracer {
         let mut path = PathState::new(Rgb::WHITE);
         let mut ray = *ray;
         let mut prev = Sampled::Specular;
+        ctx.rays += 1;
+        let mut hit = scene.intersect(&ray);
         loop {
-            ctx.rays += 1;
             let seen_directly = path.depth == 0 && self.config.hide_emitters;
-            let Some(si) = scene.intersect(&ray) else {
+            let Some(si) = hit else {
                 if !seen_directly {
                     l += path.beta * environment_radiance(scene, ray.d, prev);
                 }
@@ -66,17 +68,24 @@ impl PathTracer {
             }
             let bsdf = scene.bsdf(&si);
             let smooth = bsdf.lobes().has_smooth();
-            if smooth {
-                let (d, rays) = sample_light(scene, &si, ctx.sampler, 1.0, 1.0);
-                l += path.beta * d;
-                ctx.rays += rays;
-            }
-            let Some(next) = path.scatter(&si, bsdf, ctx.sampler, TransportMode::Radiance, roulette) else {
-                break;
+            let light = if smooth { sample_light_unshadowed(scene, &si, ctx.sampler, 1.0, 1.0) } else { None };
+            let beta = path.beta;
+            let next = path.scatter(&si, bsdf, ctx.sampler, TransportMode::Radiance, roulette);
+            ctx.rays += light.is_some() as u64 + next.is_some() as u64;
+            let (next_hit, blocked) = match (&next, &light) {
+                (Some(n), Some(s)) => scene.intersect_and_occluded(&n.ray, &s.shadow),
+                (Some(n), None) => (scene.intersect(&n.ray), true),
+                (None, Some(s)) => (None, scene.occluded(&s.shadow)),
+                (None, None) => (None, true),
             };
+            if let (Some(s), false) = (&light, blocked) {
+                l += beta * s.value(Rgb::WHITE);
+            }
+            let Some(next) = next else { break };
             prev =
                 if next.sample.delta || !smooth { Sampled::Specular } else { Sampled::smooth(si.p, next.sample.pdf) };
             ray = next.ray;
+            hit = next_hit;
         }
         l
     }

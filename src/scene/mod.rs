@@ -229,6 +229,18 @@ impl Scene {
         self.accel.intersect(&self.shapes, ray).map(|h| h.t)
     }
 
+    /// [`Scene::intersect`] of `ray` and [`Scene::occluded`] of `shadow` at once: without masks
+    /// the two traversals are interleaved, so that each one's waits for memory overlap the
+    /// other's. Same results as the two calls. Cost: two rays.
+    #[inline]
+    pub fn intersect_and_occluded(&self, ray: &Ray, shadow: &Ray) -> (Option<SurfaceInteraction>, bool) {
+        if self.any_mask {
+            return (self.intersect(ray), self.occluded(shadow));
+        }
+        let (hit, blocked) = self.accel.intersect_and_occluded(&self.shapes, ray, shadow);
+        (hit.map(|h| self.interaction(ray, &h)), blocked)
+    }
+
     /// True when something blocks `ray` (masks as in [`Scene::intersect`]). Cost: one any-hit
     /// ray without masks; nearest-hit rays through each masked surface with them.
     #[inline]
