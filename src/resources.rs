@@ -63,6 +63,17 @@ pub fn huge_vec<T>(capacity: usize) -> Vec<T> {
     v
 }
 
+/// The whole file, read into memory from [`huge_vec`] (a mesh file of hundreds of megabytes is
+/// then mapped with a few hundred page faults rather than tens of thousands).
+pub fn read_file(path: &std::path::Path) -> std::io::Result<Vec<u8>> {
+    use std::io::Read;
+    let mut f = std::fs::File::open(path)?;
+    let len = f.metadata().map(|m| m.len() as usize).unwrap_or(0);
+    let mut bytes = huge_vec(len.saturating_add(1));
+    f.read_to_end(&mut bytes)?;
+    Ok(bytes)
+}
+
 /// `v` moved into memory from [`huge_vec`] when it is large enough to gain from it (a copy,
 /// then the original is freed); small vectors are returned as they are.
 pub fn into_huge<T: Copy>(v: Vec<T>) -> Vec<T> {

@@ -527,6 +527,51 @@ struct Binary {
     nodes: Vec<Node2>,
 }
 
+/// A binary tree as the parallel build leaves it: the nodes built on one thread (indices local
+/// to `nodes`), and for each node whose two subtrees were built on their own, the node and the
+/// two pieces. [`Piece::flatten`] joins them with one copy of each node, where appending each
+/// subtree to its parent would copy the deep nodes once per level of parallel recursion.
+struct Piece {
+    nodes: Vec<Node2>,
+    split: Vec<(usize, Piece, Piece)>,
+}
+
+/// The child index of an inner node whose children are still in separate pieces.
+const UNLINKED: u32 = u32::MAX;
+
+impl Piece {
+    fn len(&self) -> usize {
+        self.nodes.len() + self.split.iter().map(|(_, l, r)| l.len() + r.len()).sum::<usize>()
+    }
+
+    /// The whole tree in one array, root at 0.
+    fn flatten(self) -> Binary {
+        let mut out = huge_vec(self.len());
+        self.append_to(&mut out);
+        Binary { nodes: out }
+    }
+
+    /// Appends the piece's nodes (root first) to `out`, child indices made global; returns the
+    /// root's index.
+    fn append_to(self, out: &mut Vec<Node2>) -> u32 {
+        let base = out.len() as u32;
+        out.extend(self.nodes.into_iter().map(|mut n| {
+            if n.count == 0 && n.first != UNLINKED {
+                n.first += base;
+                n.right += base;
+            }
+            n
+        }));
+        for (me, l, r) in self.split {
+            let left = l.append_to(out);
+            let right = r.append_to(out);
+            let n = &mut out[base as usize + me];
+            (n.first, n.right) = (left, right);
+        }
+        base
+    }
+}
+
 #[derive(Clone, Copy)]
 struct Bin {
     bounds: SBox,
@@ -588,7 +633,7 @@ fn bin_refs<T: Copy + Send + Sync>(refs: &[BuildRef<T>], lo: Vec3A, scale: Vec3A
 /// numbering leaf ranges from `offset`; `depth` is the depth of its root in the whole tree.
 fn build_binary<T: Copy + Send + Sync>(refs: &mut [BuildRef<T>], offset: usize, depth: u32) -> Binary {
     let (bounds, centroids) = bounds_of(refs);
-    build_binary_in(refs, offset, depth, bounds, centroids)
+    build_binary_in(refs, offset, depth, bounds, centroids).flatten()
 }
 
 /// [`build_binary`] for items whose box and centroid bounds are known.
@@ -598,8 +643,9 @@ fn build_binary_in<T: Copy + Send + Sync>(
     depth: u32,
     bounds: SBox,
     centroids: SBox,
-) -> Binary {
-    let mut out = Binary { nodes: Vec::with_capacity(2 * refs.len() / 3 + 1) };
+) -> Piece {
+    let mut out =
+        Piece { nodes: Vec::with_capacity((2 * refs.len() / 3 + 1).min(PARALLEL_SUBTREE)), split: Vec::new() };
     build_node(refs, offset, bounds, centroids, depth, &mut out);
     out
 }
@@ -612,7 +658,7 @@ fn build_node<T: Copy + Send + Sync>(
     bounds: SBox,
     centroids: SBox,
     depth: u32,
-    out: &mut Binary,
+    out: &mut Piece,
 ) {
     let n = refs.len();
     let me = out.nodes.len();
@@ -657,7 +703,7 @@ fn split_children<T: Copy + Send + Sync>(
     halves: Halves,
     me: usize,
     depth: u32,
-    out: &mut Binary,
+    out: &mut Piece,
 ) {
     let Halves { mid, left: (lb, lc), right: (rb, rc) } = halves;
     let (left, right) = refs.split_at_mut(mid);
@@ -667,29 +713,14 @@ fn split_children<T: Copy + Send + Sync>(
             || build_binary_in(left, offset, depth + 1, lb, lc),
             || build_binary_in(right, offset + mid, depth + 1, rb, rc),
         );
-        let base = out.nodes.len() as u32;
-        out.nodes[me].first = base;
-        out.nodes[me].right = base + l.nodes.len() as u32;
-        append(out, l, base);
-        let base_r = out.nodes.len() as u32;
-        append(out, r, base_r);
+        (out.nodes[me].first, out.nodes[me].right) = (UNLINKED, UNLINKED);
+        out.split.push((me, l, r));
     } else {
         out.nodes[me].first = out.nodes.len() as u32;
         build_node(left, offset, lb, lc, depth + 1, out);
         out.nodes[me].right = out.nodes.len() as u32;
         build_node(right, offset + mid, rb, rc, depth + 1, out);
     }
-}
-
-/// Appends a separately built subtree, shifting its inner nodes' child indices by `base`.
-fn append(out: &mut Binary, sub: Binary, base: u32) {
-    out.nodes.extend(sub.nodes.into_iter().map(|mut n| {
-        if n.count == 0 {
-            n.first += base;
-            n.right += base;
-        }
-        n
-    }));
 }
 
 /// The SAH-best split plane (on doubled centroids) over up to 16 centroid bins per axis (as

@@ -88,13 +88,17 @@ impl Accel {
     /// `groups`.
     fn build_over(shapes: &[Shape], ids: Vec<u32>, instances: Vec<Instance>, groups: Vec<Accel>) -> Accel {
         // in parallel over the primitives of each shape (a scene may be one large mesh)
-        let mut items: Vec<(Aabb, PrimRef)> = Vec::new();
-        for &si in ids.iter().filter(|&&si| (si as usize) < shapes.len()) {
-            items.par_extend((0..shapes[si as usize].primitive_count() as u32).into_par_iter().filter_map(|index| {
+        let ids: Vec<u32> = ids.into_iter().filter(|&si| (si as usize) < shapes.len()).collect();
+        let total: usize = ids.iter().map(|&si| shapes[si as usize].primitive_count()).sum();
+        let mut items: Vec<(Aabb, PrimRef)> = huge_vec(total + instances.len());
+        for &si in &ids {
+            // an indexed iterator writes in place (a filtering one would collect aside and copy)
+            items.par_extend((0..shapes[si as usize].primitive_count() as u32).into_par_iter().map(|index| {
                 let p = PrimRef { shape: si, index };
-                p.bounds(shapes).map(|b| (b, p))
+                (p.bounds(shapes).unwrap_or(Aabb::EMPTY), p)
             }));
         }
+        items.retain(|(b, _)| !b.is_empty());
         for (i, inst) in instances.iter().enumerate() {
             let Some(g) = groups.get(inst.group as usize) else { continue };
             let b = inst.bounds(&g.bounds);
