@@ -1,7 +1,7 @@
 //! An 8-wide bounding volume hierarchy built by binned SAH, with SIMD box tests.
 //!
 //! **Layout.** Nodes are 256 bytes, aligned to cache lines (four lines): the [`WIDTH`]
-//! children's boxes as structure-of-arrays (`min_x`, `max_x`, … four children to a SIMD group)
+//! children's boxes as structure-of-arrays (minima and maxima per axis, four children to a SIMD group)
 //! and their codes. A code is an inner node's index, a leaf (bit 31 set, its first block in bits
 //! 0..27, block count − 1 in bits 27..31), or [`EMPTY`]. Leaves hold their primitives in
 //! *blocks* of [`BLOCK`] (the last one padded), so that a caller can test a block's primitives
@@ -60,34 +60,31 @@ const GROUPS: usize = WIDTH / 4;
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(64))]
 pub struct Node {
-    min_x: [Vec4; GROUPS],
-    max_x: [Vec4; GROUPS],
-    min_y: [Vec4; GROUPS],
-    max_y: [Vec4; GROUPS],
-    min_z: [Vec4; GROUPS],
-    max_z: [Vec4; GROUPS],
+    /// Per axis, the children's minima then maxima (`bounds[2 * axis + 1]` the maxima), so
+    /// that a ray picks its near and far planes by index rather than by a select per axis.
+    bounds: [[Vec4; GROUPS]; 6],
     child: [u32; WIDTH],
 }
 
 impl Node {
     const EMPTY_NODE: Node = Node {
-        min_x: [Vec4::INFINITY; GROUPS],
-        max_x: [Vec4::NEG_INFINITY; GROUPS],
-        min_y: [Vec4::INFINITY; GROUPS],
-        max_y: [Vec4::NEG_INFINITY; GROUPS],
-        min_z: [Vec4::INFINITY; GROUPS],
-        max_z: [Vec4::NEG_INFINITY; GROUPS],
+        bounds: [
+            [Vec4::INFINITY; GROUPS],
+            [Vec4::NEG_INFINITY; GROUPS],
+            [Vec4::INFINITY; GROUPS],
+            [Vec4::NEG_INFINITY; GROUPS],
+            [Vec4::INFINITY; GROUPS],
+            [Vec4::NEG_INFINITY; GROUPS],
+        ],
         child: [EMPTY; WIDTH],
     };
 
     fn set(&mut self, slot: usize, b: &Aabb, code: u32) {
         let (g, l) = (slot / 4, slot % 4);
-        self.min_x[g][l] = b.min.x;
-        self.min_y[g][l] = b.min.y;
-        self.min_z[g][l] = b.min.z;
-        self.max_x[g][l] = b.max.x;
-        self.max_y[g][l] = b.max.y;
-        self.max_z[g][l] = b.max.z;
+        for axis in 0..3 {
+            self.bounds[2 * axis][g][l] = b.min[axis];
+            self.bounds[2 * axis + 1][g][l] = b.max[axis];
+        }
         self.child[slot] = code;
     }
 }
@@ -118,8 +115,9 @@ fn leaf_code(first: usize, count: usize) -> u32 {
 pub struct RayQuery {
     o: [Vec4; 3],
     inv: [Vec4; 3],
-    /// Per axis, whether the direction is negative (the far plane is then the box's minimum).
-    neg: [bool; 3],
+    /// Per axis, the index in [`Node::bounds`] of the near planes (the maxima when the
+    /// direction is negative); the far planes are at the other index of the pair.
+    near: [usize; 3],
     pub t_min: f32,
     pub t_max: f32,
 }
@@ -133,7 +131,7 @@ impl RayQuery {
         RayQuery {
             o: [Vec4::splat(o.x), Vec4::splat(o.y), Vec4::splat(o.z)],
             inv: [Vec4::splat(ix), Vec4::splat(iy), Vec4::splat(iz)],
-            neg: [ix < 0.0, iy < 0.0, iz < 0.0],
+            near: [(ix < 0.0) as usize, 2 + (iy < 0.0) as usize, 4 + (iz < 0.0) as usize],
             t_min,
             t_max,
         }
@@ -147,10 +145,10 @@ impl RayQuery {
         let mut near_all = [0f32; WIDTH];
         let mut mask = 0;
         for g in 0..GROUPS {
-            let pick = |neg: bool, lo: Vec4, hi: Vec4| if neg { (hi, lo) } else { (lo, hi) };
-            let (x0, x1) = pick(self.neg[0], n.min_x[g], n.max_x[g]);
-            let (y0, y1) = pick(self.neg[1], n.min_y[g], n.max_y[g]);
-            let (z0, z1) = pick(self.neg[2], n.min_z[g], n.max_z[g]);
+            let [nx, ny, nz] = self.near;
+            let (x0, x1) = (n.bounds[nx][g], n.bounds[nx ^ 1][g]);
+            let (y0, y1) = (n.bounds[ny][g], n.bounds[ny ^ 1][g]);
+            let (z0, z1) = (n.bounds[nz][g], n.bounds[nz ^ 1][g]);
             let tx0 = (x0 - self.o[0]) * self.inv[0];
             let tx1 = (x1 - self.o[0]) * self.inv[0];
             let ty0 = (y0 - self.o[1]) * self.inv[1];
