@@ -766,9 +766,16 @@ fn choose_split<T: Copy + Send + Sync>(refs: &[BuildRef<T>], bounds: SBox, centr
     Some((axis, centroids.min[axis] + plane as f32 / scale[axis]))
 }
 
+/// Below this many items a node is partitioned without branches on the items (they are in
+/// cache there, and which side an item falls on is a coin toss the branch predictor loses).
+const BRANCHLESS_PARTITION: usize = 65_536;
+
 /// Moves the items whose doubled centroid lies below `split` on `axis` to the front, and
-/// gathers each side's bounds on the way.
+/// gathers each side's bounds.
 fn partition<T: Copy + Send + Sync>(refs: &mut [BuildRef<T>], axis: usize, split: f32) -> Halves {
+    if refs.len() < BRANCHLESS_PARTITION {
+        return partition_branchless(refs, axis, split);
+    }
     let (mut lb, mut lc, mut rb, mut rc) = (SBox::EMPTY, SBox::EMPTY, SBox::EMPTY, SBox::EMPTY);
     let mut i = 0;
     let mut j = refs.len();
@@ -787,6 +794,20 @@ fn partition<T: Copy + Send + Sync>(refs: &mut [BuildRef<T>], axis: usize, split
         }
     }
     Halves { mid: i, left: (lb, lc), right: (rb, rc) }
+}
+
+/// [`partition`] by Lomuto's scheme with an unconditional swap (`refs[..i]` below the split,
+/// `refs[i..j]` above it), then each side's bounds in a second pass over the cached items.
+fn partition_branchless<T: Copy + Send + Sync>(refs: &mut [BuildRef<T>], axis: usize, split: f32) -> Halves {
+    let mut i = 0;
+    for j in 0..refs.len() {
+        let x = refs[j];
+        let left = centroid2(&x.0)[axis] < split;
+        refs[j] = refs[i];
+        refs[i] = x;
+        i += left as usize;
+    }
+    Halves { mid: i, left: bounds_of(&refs[..i]), right: bounds_of(&refs[i..]) }
 }
 
 /// Collapses the binary subtree at `at` into [`WIDTH`]-wide nodes appended to `nodes`; returns
