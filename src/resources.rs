@@ -24,10 +24,12 @@ pub fn peak_memory() -> Option<u64> {
     None
 }
 
-/// Bytes the BVH needs for `primitives` primitives at its peak, during the build: 32-byte
-/// build records, the binary tree (36 bytes a node, twice while subtrees are merged), and the
-/// result's 8-byte references, 36-byte triangle copies and nodes (measured: about 125 bytes a
-/// triangle on a mesh of 4 million).
+/// Bytes the BVH needs for `primitives` primitives at its peak, with room to spare: during the
+/// build, 32-byte build records and the binary tree (48 bytes a node, about 0.4 nodes a
+/// primitive, twice while its parallel pieces are joined); then the result's 176-byte leaf
+/// blocks of four (references and triangle copies, about 46 bytes a primitive on a large mesh)
+/// and 256-byte nodes (about 10 bytes a primitive), beside the 8-byte leaf order they are made
+/// from: about 85 bytes a primitive at the worst moment by this count.
 pub fn bvh_memory_estimate(primitives: u64) -> u64 {
     primitives * 160
 }
