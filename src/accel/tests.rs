@@ -283,3 +283,48 @@ fn instanced_bvh_matches_brute_force_and_world_distances() {
     }
     assert!(hits > 400, "too few hits ({hits})");
 }
+
+/// A soup of triangles large enough for every path of the build (subtrees built in parallel and
+/// joined, binning spread over threads, both partition schemes): the BVH agrees with testing
+/// every triangle, closest-hit and any-hit.
+#[test]
+fn large_build_matches_brute_force() {
+    let mut rng = Pcg32::new(5, 3);
+    let count = 300_000u32;
+    let mut positions = Vec::with_capacity(3 * count as usize);
+    for _ in 0..count {
+        let c = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 40.0 - 20.0;
+        for _ in 0..3 {
+            positions.push(c + (Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) - 0.5) * 0.6);
+        }
+    }
+    let indices = (0..count).map(|i| [3 * i, 3 * i + 1, 3 * i + 2]).collect();
+    let mesh = TriangleMesh::new(positions, vec![], vec![], indices, &Transform::IDENTITY, true).unwrap();
+    let shapes = vec![Shape {
+        geometry: ShapeGeometry::Mesh(mesh),
+        bsdf: 0,
+        emitter: None,
+        flip_normals: false,
+        name: "soup".into(),
+        media: Default::default(),
+    }];
+    let accel = Accel::build(&shapes);
+    assert_eq!(accel.primitive_count(), count as usize);
+    let mut hits = 0;
+    for _ in 0..150 {
+        let o = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 60.0 - 30.0;
+        let d = crate::math::warp::square_to_uniform_sphere(rng.next_vec2());
+        let ray = Ray::new(o, d);
+        let (a, b) = (accel.intersect(&shapes, &ray), accel.intersect_brute_force(&shapes, &ray));
+        match (a, b) {
+            (Some(a), Some(b)) => {
+                assert!((a.t - b.t).abs() <= 1e-4 * a.t.max(1.0), "{a:?} vs {b:?}");
+                hits += 1;
+            }
+            (None, None) => {}
+            _ => panic!("bvh {a:?} vs brute force {b:?} for {ray:?}"),
+        }
+        assert_eq!(accel.occluded(&shapes, &ray), b.is_some());
+    }
+    assert!(hits > 50, "too few hits ({hits})");
+}

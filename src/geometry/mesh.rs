@@ -335,4 +335,45 @@ mod tests {
         );
         assert_eq!(e.unwrap_err(), MeshError::NonFiniteVertex { vertex: 2 });
     }
+
+    /// Angle-weighted vertex normals of a bumpy grid of more faces than one parallel chunk
+    /// equal, bit for bit, those summed one face at a time in face order.
+    #[test]
+    fn parallel_vertex_normals_equal_sequential_ones() {
+        let n = 190u32;
+        let mut p = Vec::new();
+        for j in 0..n {
+            for i in 0..n {
+                let (x, y) = (i as f32 / n as f32, j as f32 / n as f32);
+                p.push(Vec3::new(x, y, 0.1 * (17.0 * x).sin() * (11.0 * y).cos()));
+            }
+        }
+        let mut idx = Vec::new();
+        for j in 0..n - 1 {
+            for i in 0..n - 1 {
+                let (a, b, c, d) = (j * n + i, j * n + i + 1, (j + 1) * n + i, (j + 1) * n + i + 1);
+                idx.push([a, b, d]);
+                idx.push([a, d, c]);
+            }
+        }
+        // one degenerate face, which must add nothing
+        idx.push([0, 0, 1]);
+        assert!(idx.len() > 1 << 16, "the test must span more than one chunk");
+        let mesh = TriangleMesh::new(p.clone(), vec![], vec![], idx.clone(), &Transform::IDENTITY, false).unwrap();
+        let mut acc = vec![Vec3::ZERO; p.len()];
+        for tri in &idx {
+            let q = tri.map(|i| p[i as usize]);
+            let nf = (q[1] - q[0]).cross(q[2] - q[0]).normalize_or_zero();
+            if nf == Vec3::ZERO {
+                continue;
+            }
+            for k in 0..3 {
+                let a = (q[(k + 1) % 3] - q[k]).normalize_or_zero();
+                let b = (q[(k + 2) % 3] - q[k]).normalize_or_zero();
+                acc[tri[k] as usize] += nf * a.dot(b).clamp(-1.0, 1.0).acos();
+            }
+        }
+        let expected: Vec<Vec3> = acc.into_iter().map(|v| v.normalize_or_zero()).collect();
+        assert_eq!(mesh.normals, expected);
+    }
 }
