@@ -1,0 +1,436 @@
+//! The binned-SAH build of the binary tree that [`Bvh::build`](super::Bvh::build) collapses
+//! into wide nodes: SIMD boxes, parallel binning and subtrees, two partition schemes.
+
+use rayon::prelude::*;
+
+use super::{BLOCK, MAX_LEAF, Node, WIDTH, blocks, leaf_code};
+use crate::math::{Aabb, Vec3A};
+use crate::resources::huge_vec;
+
+/// SAH bins per axis.
+const BINS: usize = 16;
+/// Below this many primitives a subtree is built on the calling thread.
+const PARALLEL_SUBTREE: usize = 32_768;
+/// Above this many primitives a node's binning is spread over threads.
+const PARALLEL_BINNING: usize = 262_144;
+/// SAH cost of visiting a node, relative to testing one block of primitives.
+const TRAVERSAL_COST: f32 = 1.0;
+/// Binary depth from which nodes are split at the median of their longest centroid axis
+/// instead of by SAH: it bounds the depth for pathological inputs (exponentially spaced
+/// primitives), at the cost of tree quality only there.
+pub(super) const MEDIAN_DEPTH: u32 = 48;
+
+/// The wide nodes (root code returned beside them) and the items in block order, `pad` in the
+/// unused entries, for items with the given boxes (not empty).
+pub(super) fn build<T: Copy + Send + Sync>(mut refs: Vec<BuildRef<T>>, pad: T) -> (Vec<Node>, u32, Vec<T>) {
+    let mut bin = build_binary(&mut refs, 0, 0);
+    // each leaf's first block, kept in its (otherwise unused) `right`
+    let mut total = 0u32;
+    for n in bin.nodes.iter_mut().filter(|n| n.count > 0) {
+        n.right = total;
+        total += blocks(n.count as usize) as u32;
+    }
+    let mut order = huge_vec(total as usize * BLOCK);
+    order.resize(total as usize * BLOCK, pad);
+    for n in bin.nodes.iter().filter(|n| n.count > 0) {
+        let (first, count, block) = (n.first as usize, n.count as usize, n.right as usize);
+        for (slot, r) in order[block * BLOCK..].iter_mut().zip(&refs[first..first + count]) {
+            *slot = r.1;
+        }
+    }
+    drop(refs);
+    // at most one node per inner binary node
+    let inner = bin.nodes.iter().filter(|n| n.count == 0).count();
+    let mut nodes = huge_vec(inner.max(1));
+    let root = collapse(&bin, 0, &mut nodes);
+    (nodes, root, order)
+}
+
+/// An item during the build: its box and what it stands for.
+type BuildRef<T> = (Aabb, T);
+
+/// Twice the box's centre (the factor ½ cancels out of every comparison).
+#[inline(always)]
+fn centroid2(b: &Aabb) -> Vec3A {
+    Vec3A::from(b.min) + Vec3A::from(b.max)
+}
+
+/// A box with SIMD corners, for the build's inner loops (a union is two instructions).
+#[derive(Clone, Copy, Debug)]
+struct SBox {
+    min: Vec3A,
+    max: Vec3A,
+}
+
+impl SBox {
+    const EMPTY: SBox = SBox { min: Vec3A::INFINITY, max: Vec3A::NEG_INFINITY };
+
+    #[inline(always)]
+    fn of(b: &Aabb) -> SBox {
+        SBox { min: b.min.into(), max: b.max.into() }
+    }
+
+    #[inline(always)]
+    fn union(self, o: SBox) -> SBox {
+        SBox { min: self.min.min(o.min), max: self.max.max(o.max) }
+    }
+
+    #[inline(always)]
+    fn grow(&mut self, p: Vec3A) {
+        self.min = self.min.min(p);
+        self.max = self.max.max(p);
+    }
+
+    /// Extent along each axis (zero for the empty box).
+    #[inline(always)]
+    fn extent(&self) -> Vec3A {
+        if self.min.cmpgt(self.max).any() { Vec3A::ZERO } else { self.max - self.min }
+    }
+
+    /// Half the surface area (0 for the empty box), as [`Aabb::half_area`].
+    #[inline(always)]
+    fn half_area(&self) -> f32 {
+        let e = self.extent();
+        e.x * e.y + e.y * e.z + e.z * e.x
+    }
+
+    fn aabb(&self) -> Aabb {
+        Aabb { min: self.min.into(), max: self.max.into() }
+    }
+}
+
+/// A binary node: inner (two children) or a leaf over `refs[first..first + count]`.
+#[derive(Clone, Copy)]
+struct Node2 {
+    bounds: SBox,
+    /// Inner: index of the left child (the right one follows its subtree: `right`); leaf: first
+    /// primitive.
+    first: u32,
+    /// Inner: index of the right child; leaf: its first block, once numbered.
+    right: u32,
+    /// Leaf: primitive count; inner: 0.
+    count: u32,
+}
+
+/// A binary tree in depth-first order (root at 0).
+struct Binary {
+    nodes: Vec<Node2>,
+}
+
+/// A binary tree as the parallel build leaves it: the nodes built on one thread (indices local
+/// to `nodes`), and for each node whose two subtrees were built on their own, the node and the
+/// two pieces. [`Piece::flatten`] joins them with one copy of each node, where appending each
+/// subtree to its parent would copy the deep nodes once per level of parallel recursion.
+struct Piece {
+    nodes: Vec<Node2>,
+    split: Vec<(usize, Piece, Piece)>,
+}
+
+/// The child index of an inner node whose children are still in separate pieces.
+const UNLINKED: u32 = u32::MAX;
+
+impl Piece {
+    fn len(&self) -> usize {
+        self.nodes.len() + self.split.iter().map(|(_, l, r)| l.len() + r.len()).sum::<usize>()
+    }
+
+    /// The whole tree in one array, root at 0.
+    fn flatten(self) -> Binary {
+        let mut out = huge_vec(self.len());
+        self.append_to(&mut out);
+        Binary { nodes: out }
+    }
+
+    /// Appends the piece's nodes (root first) to `out`, child indices made global; returns the
+    /// root's index.
+    fn append_to(self, out: &mut Vec<Node2>) -> u32 {
+        let base = out.len() as u32;
+        out.extend(self.nodes.into_iter().map(|mut n| {
+            if n.count == 0 && n.first != UNLINKED {
+                n.first += base;
+                n.right += base;
+            }
+            n
+        }));
+        for (me, l, r) in self.split {
+            let left = l.append_to(out);
+            let right = r.append_to(out);
+            let n = &mut out[base as usize + me];
+            (n.first, n.right) = (left, right);
+        }
+        base
+    }
+}
+
+#[derive(Clone, Copy)]
+struct Bin {
+    bounds: SBox,
+    count: u32,
+}
+
+const EMPTY_BIN: Bin = Bin { bounds: SBox::EMPTY, count: 0 };
+
+/// The bounds of the boxes and of their (doubled) centroids.
+fn bounds_of<T: Copy + Send + Sync>(refs: &[BuildRef<T>]) -> (SBox, SBox) {
+    let fold = |(b, c): (SBox, SBox), r: &BuildRef<T>| {
+        let mut c = c;
+        c.grow(centroid2(&r.0));
+        (b.union(SBox::of(&r.0)), c)
+    };
+    let merge = |a: (SBox, SBox), b: (SBox, SBox)| (a.0.union(b.0), a.1.union(b.1));
+    if refs.len() >= PARALLEL_BINNING {
+        refs.par_chunks(16_384)
+            .map(|c| c.iter().fold((SBox::EMPTY, SBox::EMPTY), fold))
+            .reduce(|| (SBox::EMPTY, SBox::EMPTY), merge)
+    } else {
+        refs.iter().fold((SBox::EMPTY, SBox::EMPTY), fold)
+    }
+}
+
+/// Bins of the three axes in one pass: `bins[axis][b]`. `lo` and `scale` map a doubled centroid
+/// to its bin.
+fn bin_refs<T: Copy + Send + Sync>(refs: &[BuildRef<T>], lo: Vec3A, scale: Vec3A) -> [[Bin; BINS]; 3] {
+    let fill = |chunk: &[BuildRef<T>]| {
+        let mut bins = [[EMPTY_BIN; BINS]; 3];
+        for r in chunk {
+            let b = SBox::of(&r.0);
+            let k = ((b.min + b.max - lo) * scale).min(Vec3A::splat((BINS - 1) as f32)).max(Vec3A::ZERO).as_uvec3();
+            for (axis, bins) in bins.iter_mut().enumerate() {
+                let bin = &mut bins[k[axis] as usize % BINS];
+                bin.bounds = bin.bounds.union(b);
+                bin.count += 1;
+            }
+        }
+        bins
+    };
+    let merge = |mut a: [[Bin; BINS]; 3], b: [[Bin; BINS]; 3]| {
+        for (xs, ys) in a.iter_mut().zip(b) {
+            for (x, y) in xs.iter_mut().zip(ys) {
+                x.bounds = x.bounds.union(y.bounds);
+                x.count += y.count;
+            }
+        }
+        a
+    };
+    if refs.len() >= PARALLEL_BINNING {
+        refs.par_chunks(16_384).map(fill).reduce(|| [[EMPTY_BIN; BINS]; 3], merge)
+    } else {
+        fill(refs)
+    }
+}
+
+/// Builds the binary tree over `refs` (reordered in place so that leaves are contiguous),
+/// numbering leaf ranges from `offset`; `depth` is the depth of its root in the whole tree.
+fn build_binary<T: Copy + Send + Sync>(refs: &mut [BuildRef<T>], offset: usize, depth: u32) -> Binary {
+    let (bounds, centroids) = bounds_of(refs);
+    build_binary_in(refs, offset, depth, bounds, centroids).flatten()
+}
+
+/// [`build_binary`] for items whose box and centroid bounds are known.
+fn build_binary_in<T: Copy + Send + Sync>(
+    refs: &mut [BuildRef<T>],
+    offset: usize,
+    depth: u32,
+    bounds: SBox,
+    centroids: SBox,
+) -> Piece {
+    let mut out =
+        Piece { nodes: Vec::with_capacity((2 * refs.len() / 3 + 1).min(PARALLEL_SUBTREE)), split: Vec::new() };
+    build_node(refs, offset, bounds, centroids, depth, &mut out);
+    out
+}
+
+/// Appends the subtree over `refs` to `out`, its root at the index `out.nodes.len()` had on
+/// entry.
+fn build_node<T: Copy + Send + Sync>(
+    refs: &mut [BuildRef<T>],
+    offset: usize,
+    bounds: SBox,
+    centroids: SBox,
+    depth: u32,
+    out: &mut Piece,
+) {
+    let n = refs.len();
+    let me = out.nodes.len();
+    out.nodes.push(Node2 { bounds, first: offset as u32, right: 0, count: n as u32 });
+    if n <= BLOCK {
+        return;
+    }
+    let sah = if depth < MEDIAN_DEPTH { choose_split(refs, bounds, centroids) } else { None };
+    let halves = match sah {
+        Some((axis, split)) => {
+            let h = partition(refs, axis, split);
+            if h.mid == 0 || h.mid == n { median_split(refs, centroids) } else { h }
+        }
+        // a leaf is cheaper
+        None if n <= MAX_LEAF && depth < MEDIAN_DEPTH => return,
+        None => median_split(refs, centroids),
+    };
+    split_children(refs, offset, halves, me, depth, out);
+}
+
+/// A node's items split in two: `refs[..mid]` and `refs[mid..]`, with each side's box and
+/// (doubled) centroid bounds.
+struct Halves {
+    mid: usize,
+    left: (SBox, SBox),
+    right: (SBox, SBox),
+}
+
+/// Splits at the median of the longest centroid axis (any order when the centroids coincide).
+fn median_split<T: Copy + Send + Sync>(refs: &mut [BuildRef<T>], centroids: SBox) -> Halves {
+    let mid = refs.len() / 2;
+    let axis = centroids.aabb().longest_axis();
+    refs.select_nth_unstable_by(mid, |a, b| centroid2(&a.0)[axis].total_cmp(&centroid2(&b.0)[axis]));
+    Halves { mid, left: bounds_of(&refs[..mid]), right: bounds_of(&refs[mid..]) }
+}
+
+/// Builds the two children of node `me` over `refs[..mid]` and `refs[mid..]`, the large ones in
+/// parallel.
+fn split_children<T: Copy + Send + Sync>(
+    refs: &mut [BuildRef<T>],
+    offset: usize,
+    halves: Halves,
+    me: usize,
+    depth: u32,
+    out: &mut Piece,
+) {
+    let Halves { mid, left: (lb, lc), right: (rb, rc) } = halves;
+    let (left, right) = refs.split_at_mut(mid);
+    out.nodes[me].count = 0;
+    if left.len() + right.len() >= PARALLEL_SUBTREE {
+        let (l, r) = rayon::join(
+            || build_binary_in(left, offset, depth + 1, lb, lc),
+            || build_binary_in(right, offset + mid, depth + 1, rb, rc),
+        );
+        (out.nodes[me].first, out.nodes[me].right) = (UNLINKED, UNLINKED);
+        out.split.push((me, l, r));
+    } else {
+        out.nodes[me].first = out.nodes.len() as u32;
+        build_node(left, offset, lb, lc, depth + 1, out);
+        out.nodes[me].right = out.nodes.len() as u32;
+        build_node(right, offset + mid, rb, rc, depth + 1, out);
+    }
+}
+
+/// The SAH-best split plane (on doubled centroids) over up to 16 centroid bins per axis (as
+/// many as there are items, for small nodes), or `None` when a leaf is cheaper (and allowed)
+/// or the centroids do not spread.
+fn choose_split<T: Copy + Send + Sync>(refs: &[BuildRef<T>], bounds: SBox, centroids: SBox) -> Option<(usize, f32)> {
+    let n = refs.len();
+    let nb = n.clamp(4, BINS);
+    let inv_parent = 1.0 / bounds.half_area().max(1e-30);
+    let mut best: Option<(f32, usize, usize)> = None;
+    let ext = centroids.extent();
+    let scale = Vec3A::select(ext.cmpgt(Vec3A::ZERO), nb as f32 * (1.0 - 1e-6) / ext, Vec3A::ZERO);
+    let all_bins = bin_refs(refs, centroids.min, scale);
+    for (axis, bins) in all_bins.iter().enumerate() {
+        if !(ext[axis] > 0.0) {
+            continue;
+        }
+        // sweep: areas and counts to the right of each plane
+        let mut right = [(0f32, 0u32); BINS];
+        let mut acc = SBox::EMPTY;
+        let mut cnt = 0;
+        for b in (1..nb).rev() {
+            acc = acc.union(bins[b].bounds);
+            cnt += bins[b].count;
+            right[b] = (acc.half_area() * blocks(cnt as usize) as f32, cnt);
+        }
+        let mut acc = SBox::EMPTY;
+        let mut cnt = 0;
+        for b in 0..nb - 1 {
+            acc = acc.union(bins[b].bounds);
+            cnt += bins[b].count;
+            if cnt == 0 || right[b + 1].1 == 0 {
+                continue;
+            }
+            let cost = acc.half_area() * blocks(cnt as usize) as f32 + right[b + 1].0;
+            if best.is_none_or(|(c, _, _)| cost < c) {
+                best = Some((cost, axis, b + 1));
+            }
+        }
+    }
+    let (cost, axis, plane) = best?;
+    if n <= MAX_LEAF && TRAVERSAL_COST + cost * inv_parent >= blocks(n) as f32 {
+        return None;
+    }
+    Some((axis, centroids.min[axis] + plane as f32 / scale[axis]))
+}
+
+/// Below this many items a node is partitioned without branches on the items (they are in
+/// cache there, and which side an item falls on is a coin toss the branch predictor loses).
+const BRANCHLESS_PARTITION: usize = 65_536;
+
+/// Moves the items whose doubled centroid lies below `split` on `axis` to the front, and
+/// gathers each side's bounds.
+fn partition<T: Copy + Send + Sync>(refs: &mut [BuildRef<T>], axis: usize, split: f32) -> Halves {
+    if refs.len() < BRANCHLESS_PARTITION {
+        return partition_branchless(refs, axis, split);
+    }
+    let (mut lb, mut lc, mut rb, mut rc) = (SBox::EMPTY, SBox::EMPTY, SBox::EMPTY, SBox::EMPTY);
+    let mut i = 0;
+    let mut j = refs.len();
+    while i < j {
+        let b = SBox::of(&refs[i].0);
+        let c = b.min + b.max;
+        if c[axis] < split {
+            lb = lb.union(b);
+            lc.grow(c);
+            i += 1;
+        } else {
+            rb = rb.union(b);
+            rc.grow(c);
+            j -= 1;
+            refs.swap(i, j);
+        }
+    }
+    Halves { mid: i, left: (lb, lc), right: (rb, rc) }
+}
+
+/// [`partition`] by Lomuto's scheme with an unconditional swap (`refs[..i]` below the split,
+/// `refs[i..j]` above it), then each side's bounds in a second pass over the cached items.
+fn partition_branchless<T: Copy + Send + Sync>(refs: &mut [BuildRef<T>], axis: usize, split: f32) -> Halves {
+    let mut i = 0;
+    for j in 0..refs.len() {
+        let x = refs[j];
+        let left = centroid2(&x.0)[axis] < split;
+        refs[j] = refs[i];
+        refs[i] = x;
+        i += left as usize;
+    }
+    Halves { mid: i, left: bounds_of(&refs[..i]), right: bounds_of(&refs[i..]) }
+}
+
+/// Collapses the binary subtree at `at` into [`WIDTH`]-wide nodes appended to `nodes`; returns
+/// its code.
+fn collapse(bin: &Binary, at: usize, nodes: &mut Vec<Node>) -> u32 {
+    let n = &bin.nodes[at];
+    if n.count > 0 {
+        return leaf_code(n.right as usize, blocks(n.count as usize));
+    }
+    // open the inner child of largest area until there are WIDTH
+    let mut kids = [0usize; WIDTH];
+    (kids[0], kids[1]) = (n.first as usize, n.right as usize);
+    let mut k = 2;
+    while k < WIDTH {
+        let Some((open, _)) = kids[..k]
+            .iter()
+            .enumerate()
+            .filter(|(_, c)| bin.nodes[**c].count == 0)
+            .max_by(|a, b| bin.nodes[*a.1].bounds.half_area().total_cmp(&bin.nodes[*b.1].bounds.half_area()))
+        else {
+            break;
+        };
+        let c = kids[open];
+        (kids[open], kids[k]) = (bin.nodes[c].first as usize, bin.nodes[c].right as usize);
+        k += 1;
+    }
+    let me = nodes.len();
+    nodes.push(Node::EMPTY_NODE);
+    for (slot, &c) in kids[..k].iter().enumerate() {
+        let code = collapse(bin, c, nodes);
+        nodes[me].set(slot, &bin.nodes[c].bounds.aabb(), code);
+    }
+    me as u32
+}

@@ -1,0 +1,302 @@
+//! Traversal of the [`Bvh`]: near-to-far nearest-hit, any-hit, and the two interleaved, a node
+//! per step, with prefetching of what the pushed children will read.
+
+use glam::{BVec4A, Vec4};
+
+use super::{Bvh, EMPTY, GROUPS, LEAF_BIT, Node, WIDTH, leaf_range};
+use crate::math::Vec3;
+
+/// A ray prepared for box tests: origin, reciprocal direction (finite: zero components become
+/// ±1e30) and the parametric interval.
+#[derive(Clone, Copy, Debug)]
+pub struct RayQuery {
+    o: [Vec4; 3],
+    inv: [Vec4; 3],
+    /// Per axis, the index in [`Node::bounds`] of the near planes (the maxima when the
+    /// direction is negative); the far planes are at the other index of the pair.
+    near: [usize; 3],
+    pub t_min: f32,
+    pub t_max: f32,
+}
+
+impl RayQuery {
+    /// A query for the ray `o + t·d`, `t` in `[t_min, t_max]`.
+    #[inline]
+    pub fn new(o: Vec3, d: Vec3, t_min: f32, t_max: f32) -> RayQuery {
+        let inv = |x: f32| if x.abs() > 1e-30 { 1.0 / x } else { 1e30f32.copysign(x) };
+        let (ix, iy, iz) = (inv(d.x), inv(d.y), inv(d.z));
+        RayQuery {
+            o: [Vec4::splat(o.x), Vec4::splat(o.y), Vec4::splat(o.z)],
+            inv: [Vec4::splat(ix), Vec4::splat(iy), Vec4::splat(iz)],
+            near: [(ix < 0.0) as usize, 2 + (iy < 0.0) as usize, 4 + (iz < 0.0) as usize],
+            t_min,
+            t_max,
+        }
+    }
+
+    /// Entry distances of a node's children and the bit mask of those the ray meets within
+    /// `[t_min, t_max]`. Near and far planes are chosen by the direction's signs, so an unused
+    /// slot (min = +inf, max = −inf) is never met.
+    #[inline(always)]
+    fn test(&self, n: &Node, t_max: f32) -> ([f32; WIDTH], u32) {
+        let mut near_all = [0f32; WIDTH];
+        let mut mask = 0;
+        for g in 0..GROUPS {
+            let [nx, ny, nz] = self.near;
+            let (x0, x1) = (n.bounds[nx][g], n.bounds[nx ^ 1][g]);
+            let (y0, y1) = (n.bounds[ny][g], n.bounds[ny ^ 1][g]);
+            let (z0, z1) = (n.bounds[nz][g], n.bounds[nz ^ 1][g]);
+            let tx0 = (x0 - self.o[0]) * self.inv[0];
+            let tx1 = (x1 - self.o[0]) * self.inv[0];
+            let ty0 = (y0 - self.o[1]) * self.inv[1];
+            let ty1 = (y1 - self.o[1]) * self.inv[1];
+            let tz0 = (z0 - self.o[2]) * self.inv[2];
+            let tz1 = (z1 - self.o[2]) * self.inv[2];
+            let near = tx0.max(ty0).max(tz0).max(Vec4::splat(self.t_min));
+            let far = tx1.min(ty1).min(tz1).min(Vec4::splat(t_max));
+            // a little slack against rounding in the slab test (Ize: 1 + 2γ₃)
+            let hit: BVec4A = near.cmple(far + far.abs() * (2.0 * 3.0 * f32::EPSILON));
+            mask |= hit.bitmask() << (4 * g);
+            near_all[4 * g..4 * g + 4].copy_from_slice(&near.to_array());
+        }
+        (near_all, mask)
+    }
+}
+
+/// Traversal stack depth. The build keeps binary depth below [`MEDIAN_DEPTH`](super::build::MEDIAN_DEPTH) + 27, so a path
+/// is at most about 75 / log2([`WIDTH`]) nodes and the stack at most `WIDTH − 1` entries a
+/// level.
+const STACK: usize = 256;
+impl Bvh {
+    /// The nearest hit: `test(block, t_max)` returns the nearest hit distance among the
+    /// primitives of `block` if it is below `t_max`. Returns the block and distance.
+    /// `leaf_data` (indexed by block, as `test` reads it) is only prefetched: a leaf's data
+    /// is asked for when the leaf is pushed, not when it is reached.
+    #[inline]
+    pub fn closest<D>(
+        &self,
+        ray: &RayQuery,
+        leaf_data: &[D],
+        mut test: impl FnMut(u32, f32) -> Option<f32>,
+    ) -> Option<(u32, f32)> {
+        let mut walk = ClosestWalk::new(self, ray);
+        while self.closest_step(&mut walk, ray, leaf_data, &mut test) {}
+        walk.best
+    }
+
+    /// [`Bvh::closest`] for `ray` and [`Bvh::any`] for `shadow` at once: the two traversals
+    /// take turns a node at a time, so that each one's wait for memory overlaps the other's
+    /// (on scenes much larger than the caches, most of what a ray costs). Results as the two
+    /// calls would give them.
+    #[inline]
+    pub fn closest_and_any<D>(
+        &self,
+        ray: &RayQuery,
+        shadow: &RayQuery,
+        leaf_data: &[D],
+        mut test: impl FnMut(u32, f32) -> Option<f32>,
+        mut test_shadow: impl FnMut(u32, f32) -> bool,
+    ) -> (Option<(u32, f32)>, bool) {
+        let mut walk = ClosestWalk::new(self, ray);
+        let mut shadow_walk = AnyWalk::new(self);
+        let (mut closest_on, mut any_on) = (true, true);
+        while closest_on && any_on {
+            closest_on = self.closest_step(&mut walk, ray, leaf_data, &mut test);
+            any_on = self.any_step(&mut shadow_walk, shadow, leaf_data, &mut test_shadow);
+        }
+        while closest_on {
+            closest_on = self.closest_step(&mut walk, ray, leaf_data, &mut test);
+        }
+        while any_on {
+            any_on = self.any_step(&mut shadow_walk, shadow, leaf_data, &mut test_shadow);
+        }
+        (walk.best, shadow_walk.hit)
+    }
+
+    /// One step of a nearest-hit traversal: the next stack entry visited. False when the
+    /// traversal is over.
+    #[inline(always)]
+    fn closest_step<D>(
+        &self,
+        walk: &mut ClosestWalk,
+        ray: &RayQuery,
+        leaf_data: &[D],
+        test: &mut impl FnMut(u32, f32) -> Option<f32>,
+    ) -> bool {
+        let Some((code, t_near)) = walk.stack.pop() else { return false };
+        if t_near > walk.t_max {
+            return true;
+        }
+        if code & LEAF_BIT != 0 {
+            let (first, count) = leaf_range(code);
+            for p in first..first + count {
+                if let Some(t) = test(p, walk.t_max) {
+                    if t < walk.t_max {
+                        walk.t_max = t;
+                        walk.best = Some((p, t));
+                    }
+                }
+            }
+            return true;
+        }
+        let node = &self.nodes[code as usize];
+        let (near, mut mask) = ray.test(node, walk.t_max);
+        // push far to near, so that the nearest child is visited first: insertion into a
+        // list sorted by decreasing distance (few children are hit)
+        let mut order = [(0f32, EMPTY); WIDTH];
+        let mut k = 0;
+        while mask != 0 {
+            let slot = mask.trailing_zeros() as usize;
+            mask &= mask - 1;
+            let (t, c) = (near[slot], node.child[slot]);
+            let mut i = k;
+            while i > 0 && order[i - 1].0 < t {
+                order[i] = order[i - 1];
+                i -= 1;
+            }
+            order[i] = (t, c);
+            k += 1;
+        }
+        for &(t, c) in &order[..k] {
+            self.prefetch(c, leaf_data);
+            walk.stack.push((c, t));
+        }
+        true
+    }
+
+    /// Asks the memory system for what child `code` will read (an inner node, or a leaf's
+    /// first entries of `leaf_data`) ahead of its visit: the nodes a ray visits depend on each
+    /// other, so without this every visit waits for its data to arrive from memory.
+    #[inline(always)]
+    fn prefetch<D>(&self, code: u32, leaf_data: &[D]) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            let (p, bytes) = if code & LEAF_BIT == 0 {
+                match self.nodes.get(code as usize) {
+                    Some(n) => (n as *const Node as *const i8, std::mem::size_of::<Node>()),
+                    None => return,
+                }
+            } else {
+                let (first, count) = leaf_range(code);
+                match leaf_data.get(first as usize) {
+                    Some(d) => (d as *const D as *const i8, count as usize * std::mem::size_of::<D>()),
+                    None => return,
+                }
+            };
+            // SAFETY: prefetching is a hint that never faults; the addresses lie within the
+            // node or the leaf's entries (the first four cache lines of them at most)
+            unsafe {
+                use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+                let mut at = 0;
+                while at < bytes.min(256) {
+                    _mm_prefetch::<_MM_HINT_T0>(p.add(at));
+                    at += 64;
+                }
+            }
+        }
+    }
+
+    /// True when `test(block, t_max)` is true for some block whose leaf the ray reaches
+    /// (any-hit: stops at the first). `leaf_data` as for [`Bvh::closest`].
+    #[inline]
+    pub fn any<D>(&self, ray: &RayQuery, leaf_data: &[D], mut test: impl FnMut(u32, f32) -> bool) -> bool {
+        let mut walk = AnyWalk::new(self);
+        while self.any_step(&mut walk, ray, leaf_data, &mut test) {}
+        walk.hit
+    }
+
+    /// One step of an any-hit traversal. False when it is over.
+    #[inline(always)]
+    fn any_step<D>(
+        &self,
+        walk: &mut AnyWalk,
+        ray: &RayQuery,
+        leaf_data: &[D],
+        test: &mut impl FnMut(u32, f32) -> bool,
+    ) -> bool {
+        let Some(code) = walk.stack.pop() else { return false };
+        if code & LEAF_BIT != 0 {
+            let (first, count) = leaf_range(code);
+            if (first..first + count).any(|p| test(p, ray.t_max)) {
+                walk.hit = true;
+                return false;
+            }
+            return true;
+        }
+        let node = &self.nodes[code as usize];
+        let (_, mut mask) = ray.test(node, ray.t_max);
+        while mask != 0 {
+            let slot = mask.trailing_zeros() as usize;
+            mask &= mask - 1;
+            let c = node.child[slot];
+            self.prefetch(c, leaf_data);
+            walk.stack.push(c);
+        }
+        true
+    }
+}
+
+/// The state of a nearest-hit traversal: its stack, the interval's current end and the best
+/// hit so far.
+struct ClosestWalk {
+    stack: Stack<(u32, f32)>,
+    t_max: f32,
+    best: Option<(u32, f32)>,
+}
+
+impl ClosestWalk {
+    #[inline(always)]
+    fn new(bvh: &Bvh, ray: &RayQuery) -> Self {
+        let mut stack = Stack::new();
+        if bvh.root != EMPTY {
+            stack.push((bvh.root, ray.t_min));
+        }
+        ClosestWalk { stack, t_max: ray.t_max, best: None }
+    }
+}
+
+/// The state of an any-hit traversal.
+struct AnyWalk {
+    stack: Stack<u32>,
+    hit: bool,
+}
+
+impl AnyWalk {
+    #[inline(always)]
+    fn new(bvh: &Bvh) -> Self {
+        let mut stack = Stack::new();
+        if bvh.root != EMPTY {
+            stack.push(bvh.root);
+        }
+        AnyWalk { stack, hit: false }
+    }
+}
+
+/// The traversal stack: [`STACK`] entries, left uninitialised (a ray that needs few entries
+/// does not pay for clearing them all); a push beyond the capacity is dropped.
+struct Stack<T: Copy> {
+    items: [std::mem::MaybeUninit<T>; STACK],
+    len: usize,
+}
+
+impl<T: Copy> Stack<T> {
+    #[inline(always)]
+    fn new() -> Self {
+        Stack { items: [const { std::mem::MaybeUninit::uninit() }; STACK], len: 0 }
+    }
+
+    #[inline(always)]
+    fn push(&mut self, v: T) {
+        if let Some(slot) = self.items.get_mut(self.len) {
+            slot.write(v);
+            self.len += 1;
+        }
+    }
+
+    #[inline(always)]
+    fn pop(&mut self) -> Option<T> {
+        self.len = self.len.checked_sub(1)?;
+        // SAFETY: every entry below `len` was written by `push`
+        Some(unsafe { self.items[self.len].assume_init() })
+    }
+}
