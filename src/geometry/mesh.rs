@@ -2,7 +2,7 @@ use rayon::prelude::*;
 use std::sync::OnceLock;
 
 use crate::math::{Aabb, AliasTable, Transform, Vec2, Vec3, warp};
-use crate::resources::huge_vec;
+use crate::resources::{huge_vec, into_huge};
 
 use super::PositionSample;
 
@@ -78,10 +78,11 @@ impl TriangleMesh {
         if !uvs.is_empty() && uvs.len() != nv {
             return Err(MeshError::AttributeCount { what: "texture coordinates", got: uvs.len(), expected: nv });
         }
-        // what shading reads at random after a hit: backed by huge pages when large (the
-        // file loaders hand in indices and uvs that are)
+        // what shading reads at random after a hit: backed by huge pages when large, whoever
+        // made the mesh (a file loader, the Python API, a test)
         let mut world = huge_vec(positions.len());
         world.par_extend(positions.into_par_iter().map(|p| to_world.point(p)));
+        let (uvs, indices) = (into_huge(uvs), into_huge(indices));
         let mut mesh = TriangleMesh { positions: world, normals: Vec::new(), uvs, indices, ..Default::default() };
         if !face_normals {
             if normals.is_empty() {

@@ -110,9 +110,6 @@ pub fn parse_obj(bytes: &[u8], flip_tex_coords: bool) -> Result<MeshData, String
     if out.indices.is_empty() {
         return Err("the OBJ file contains no faces".into());
     }
-    // what shading reads at random: backed by huge pages when large
-    out.indices = crate::resources::into_huge(out.indices);
-    out.uvs = crate::resources::into_huge(out.uvs);
     Ok(out)
 }
 

@@ -360,8 +360,7 @@ fn read_vertices(r: &mut Reader, el: &Element, out: &mut MeshData) -> Result<(),
         out.normals.reserve_exact(el.count);
     }
     if has_uv {
-        // what shading reads at random: backed by huge pages when large
-        reserve_huge(&mut out.uvs, el.count);
+        out.uvs.reserve_exact(el.count);
     }
     if has_c {
         out.colors.reserve_exact(el.count);
@@ -439,15 +438,6 @@ fn list_len(n: f64) -> Result<usize, String> {
     Ok(n as usize)
 }
 
-/// Room for `n` more items in `v`, from [`crate::resources::huge_vec`] when `v` is empty.
-fn reserve_huge<T>(v: &mut Vec<T>, n: usize) {
-    if v.is_empty() {
-        *v = crate::resources::huge_vec(n);
-    } else {
-        v.reserve(n);
-    }
-}
-
 fn read_faces(r: &mut Reader, el: &Element, vertices_so_far: usize, out: &mut MeshData) -> Result<(), String> {
     let list = el
         .props
@@ -460,8 +450,7 @@ fn read_faces(r: &mut Reader, el: &Element, vertices_so_far: usize, out: &mut Me
         return Err("face 0: vertex indices must be an integer list".into());
     }
     let _ = vertices_so_far;
-    // what shading reads at random: backed by huge pages when large
-    reserve_huge(&mut out.indices, el.count);
+    out.indices.reserve(el.count);
     // the common binary face, a byte count then integer indices and nothing else
     if let [Prop::List { count: Ty::U8 | Ty::I8, item: item @ (Ty::I32 | Ty::U32), .. }] = el.props.as_slice() {
         if r.format != Format::Ascii {

@@ -172,9 +172,6 @@ pub fn parse_serialized(bytes: &[u8], index: usize) -> Result<SerializedMesh, St
         }
         data.indices.push(tri);
     }
-    // what shading reads at random: backed by huge pages when large
-    data.indices = crate::resources::into_huge(data.indices);
-    data.uvs = crate::resources::into_huge(data.uvs);
     Ok(SerializedMesh {
         data,
         face_normals: flags & FACE_NORMALS != 0,
