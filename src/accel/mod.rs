@@ -247,10 +247,7 @@ impl Accel {
             }
             best = Some(t);
         }
-        let mut others = block.others();
-        while others != 0 {
-            let lane = others.trailing_zeros() as usize;
-            others &= others - 1;
+        for lane in set_bits(block.others()) {
             let p = block.prims[lane];
             let t_max = best.unwrap_or(t_max);
             if p.shape == INSTANCE_PRIM {
@@ -276,10 +273,7 @@ impl Accel {
         if block.any(r4, t_max) {
             return true;
         }
-        let mut others = block.others();
-        while others != 0 {
-            let lane = others.trailing_zeros() as usize;
-            others &= others - 1;
+        for lane in set_bits(block.others()) {
             let p = &block.prims[lane];
             let blocked = if p.shape == INSTANCE_PRIM {
                 self.instance_occluded(shapes, p.index, ray, t_max)
@@ -338,6 +332,19 @@ impl Found {
             None => Hit { t, shape: self.prim.shape, index: self.prim.index, local: self.local, instance: NO_INSTANCE },
         }
     }
+}
+
+/// The positions of the set bits of `mask`, lowest first: the children a box test hit, the
+/// lanes of a block. Inlined to the `trailing_zeros` loop.
+#[inline(always)]
+fn set_bits(mut mask: u32) -> impl Iterator<Item = usize> {
+    std::iter::from_fn(move || {
+        (mask != 0).then(|| {
+            let bit = mask.trailing_zeros() as usize;
+            mask &= mask - 1;
+            bit
+        })
+    })
 }
 
 #[inline]

@@ -4,6 +4,7 @@
 
 use glam::{BVec4A, Vec4};
 
+use super::set_bits;
 use crate::geometry::{Shape, ShapeGeometry};
 use crate::math::{Aabb, Mat4, Ray, Vec2, Vec3A};
 
@@ -148,11 +149,27 @@ impl LeafBlock {
         self.v0[0].is_nan_mask().bitmask()
     }
 
-    /// Möller–Trumbore on the four triangles: the nearest lane hit within `(t_min, t_max)`,
-    /// with its distance and barycentrics `(b1, b2)`. The same arithmetic as the one-triangle
-    /// test, lane by lane.
+    /// The nearest lane hit within `(t_min, t_max)`, with its distance and barycentrics
+    /// `(b1, b2)`.
     #[inline(always)]
     pub fn intersect(&self, r: &Ray4, t_max: f32) -> Option<(usize, f32, Vec2)> {
+        let (mask, t, b1, b2) = self.hits(r, t_max);
+        let t = t.to_array();
+        let lane = set_bits(mask).reduce(|a, b| if t[b] < t[a] { b } else { a })?;
+        Some((lane, t[lane], Vec2::new(b1[lane], b2[lane])))
+    }
+
+    /// True when some lane's triangle is hit within `(t_min, t_max)`.
+    #[inline(always)]
+    pub fn any(&self, r: &Ray4, t_max: f32) -> bool {
+        self.hits(r, t_max).0 != 0
+    }
+
+    /// Möller–Trumbore on the four triangles: the bit mask of the lanes hit within
+    /// `(t_min, t_max)`, and per lane the distance and barycentrics `(b1, b2)`. The same
+    /// arithmetic as the one-triangle test, lane by lane.
+    #[inline(always)]
+    fn hits(&self, r: &Ray4, t_max: f32) -> (u32, Vec4, Vec4, Vec4) {
         let [e1x, e1y, e1z] = self.e1;
         let [e2x, e2y, e2z] = self.e2;
         let [dx, dy, dz] = r.d;
@@ -173,27 +190,7 @@ impl LeafBlock {
             & (b1 + b2).cmple(Vec4::ONE)
             & t.cmpgt(r.t_min)
             & t.cmplt(Vec4::splat(t_max));
-        let mut mask = ok.bitmask();
-        if mask == 0 {
-            return None;
-        }
-        let t = t.to_array();
-        let mut lane = mask.trailing_zeros() as usize;
-        mask &= mask - 1;
-        while mask != 0 {
-            let l = mask.trailing_zeros() as usize;
-            mask &= mask - 1;
-            if t[l] < t[lane] {
-                lane = l;
-            }
-        }
-        Some((lane, t[lane], Vec2::new(b1[lane], b2[lane])))
-    }
-
-    /// True when some lane's triangle is hit within `(t_min, t_max)`.
-    #[inline(always)]
-    pub fn any(&self, r: &Ray4, t_max: f32) -> bool {
-        self.intersect(r, t_max).is_some()
+        (ok.bitmask(), t, b1, b2)
     }
 }
 

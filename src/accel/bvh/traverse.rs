@@ -4,6 +4,7 @@
 use glam::{BVec4A, Vec4};
 
 use super::{Bvh, EMPTY, GROUPS, LEAF_BIT, Node, WIDTH, leaf_range};
+use crate::accel::set_bits;
 use crate::math::Vec3;
 
 /// A ray prepared for box tests: origin, reciprocal direction (finite: zero components become
@@ -140,14 +141,12 @@ impl Bvh {
             return true;
         }
         let node = &self.nodes[code as usize];
-        let (near, mut mask) = ray.test(node, walk.t_max);
+        let (near, mask) = ray.test(node, walk.t_max);
         // push far to near, so that the nearest child is visited first: insertion into a
         // list sorted by decreasing distance (few children are hit)
         let mut order = [(0f32, EMPTY); WIDTH];
         let mut k = 0;
-        while mask != 0 {
-            let slot = mask.trailing_zeros() as usize;
-            mask &= mask - 1;
+        for slot in set_bits(mask) {
             let (t, c) = (near[slot], node.child[slot]);
             let mut i = k;
             while i > 0 && order[i - 1].0 < t {
@@ -224,10 +223,8 @@ impl Bvh {
             return true;
         }
         let node = &self.nodes[code as usize];
-        let (_, mut mask) = ray.test(node, ray.t_max);
-        while mask != 0 {
-            let slot = mask.trailing_zeros() as usize;
-            mask &= mask - 1;
+        let (_, mask) = ray.test(node, ray.t_max);
+        for slot in set_bits(mask) {
             let c = node.child[slot];
             self.prefetch(c, leaf_data);
             walk.stack.push(c);
