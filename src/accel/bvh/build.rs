@@ -23,7 +23,7 @@ pub(super) const MEDIAN_DEPTH: u32 = 48;
 /// The wide nodes (root code returned beside them) and the items in block order, `pad` in the
 /// unused entries, for items with the given boxes (not empty).
 pub(super) fn build<T: Copy + Send + Sync>(mut refs: Vec<BuildRef<T>>, pad: T) -> (Vec<Node>, u32, Vec<T>) {
-    let mut bin = build_binary(&mut refs, 0, 0);
+    let mut bin = build_binary(&mut refs);
     // each leaf's first block, kept in its (otherwise unused) `right`
     let mut total = 0u32;
     for n in bin.nodes.iter_mut().filter(|n| n.count > 0) {
@@ -49,10 +49,10 @@ pub(super) fn build<T: Copy + Send + Sync>(mut refs: Vec<BuildRef<T>>, pad: T) -
 /// An item during the build: its box and what it stands for.
 type BuildRef<T> = (Aabb, T);
 
-/// Twice the box's centre (the factor ½ cancels out of every comparison).
+/// Twice the box's centre ([`SBox::centroid2`]).
 #[inline(always)]
 fn centroid2(b: &Aabb) -> Vec3A {
-    Vec3A::from(b.min) + Vec3A::from(b.max)
+    SBox::of(b).centroid2()
 }
 
 /// A box with SIMD corners, for the build's inner loops (a union is two instructions).
@@ -68,6 +68,12 @@ impl SBox {
     #[inline(always)]
     fn of(b: &Aabb) -> SBox {
         SBox { min: b.min.into(), max: b.max.into() }
+    }
+
+    /// Twice the centre (the factor ½ cancels out of every comparison).
+    #[inline(always)]
+    fn centroid2(&self) -> Vec3A {
+        self.min + self.max
     }
 
     #[inline(always)]
@@ -103,8 +109,7 @@ impl SBox {
 #[derive(Clone, Copy)]
 struct Node2 {
     bounds: SBox,
-    /// Inner: index of the left child (the right one follows its subtree: `right`); leaf: first
-    /// primitive.
+    /// Inner: index of the left child; leaf: first primitive.
     first: u32,
     /// Inner: index of the right child; leaf: its first block, once numbered.
     right: u32,
@@ -112,7 +117,7 @@ struct Node2 {
     count: u32,
 }
 
-/// A binary tree in depth-first order (root at 0).
+/// A binary tree, root at 0.
 struct Binary {
     nodes: Vec<Node2>,
 }
@@ -194,7 +199,7 @@ fn bin_refs<T: Copy + Send + Sync>(refs: &[BuildRef<T>], lo: Vec3A, scale: Vec3A
         let mut bins = [[EMPTY_BIN; BINS]; 3];
         for r in chunk {
             let b = SBox::of(&r.0);
-            let k = ((b.min + b.max - lo) * scale).min(Vec3A::splat((BINS - 1) as f32)).max(Vec3A::ZERO).as_uvec3();
+            let k = ((b.centroid2() - lo) * scale).min(Vec3A::splat((BINS - 1) as f32)).max(Vec3A::ZERO).as_uvec3();
             for (axis, bins) in bins.iter_mut().enumerate() {
                 let bin = &mut bins[k[axis] as usize % BINS];
                 bin.bounds = bin.bounds.union(b);
@@ -219,14 +224,14 @@ fn bin_refs<T: Copy + Send + Sync>(refs: &[BuildRef<T>], lo: Vec3A, scale: Vec3A
     }
 }
 
-/// Builds the binary tree over `refs` (reordered in place so that leaves are contiguous),
-/// numbering leaf ranges from `offset`; `depth` is the depth of its root in the whole tree.
-fn build_binary<T: Copy + Send + Sync>(refs: &mut [BuildRef<T>], offset: usize, depth: u32) -> Binary {
+/// Builds the binary tree over `refs` (reordered in place so that leaves are contiguous).
+fn build_binary<T: Copy + Send + Sync>(refs: &mut [BuildRef<T>]) -> Binary {
     let (bounds, centroids) = bounds_of(refs);
-    build_binary_in(refs, offset, depth, bounds, centroids).flatten()
+    build_binary_in(refs, 0, 0, bounds, centroids).flatten()
 }
 
-/// [`build_binary`] for items whose box and centroid bounds are known.
+/// The subtree over `refs`, whose box and centroid bounds are known, as a [`Piece`]: leaf
+/// ranges numbered from `offset`, its root at `depth` in the whole tree.
 fn build_binary_in<T: Copy + Send + Sync>(
     refs: &mut [BuildRef<T>],
     offset: usize,
@@ -373,7 +378,7 @@ fn partition<T: Copy + Send + Sync>(refs: &mut [BuildRef<T>], axis: usize, split
     let mut j = refs.len();
     while i < j {
         let b = SBox::of(&refs[i].0);
-        let c = b.min + b.max;
+        let c = b.centroid2();
         if c[axis] < split {
             lb = lb.union(b);
             lc.grow(c);

@@ -64,10 +64,11 @@ impl RayQuery {
     }
 }
 
-/// Traversal stack depth. The build keeps binary depth below [`MEDIAN_DEPTH`](super::build::MEDIAN_DEPTH) + 27, so a path
-/// is at most about 75 / log2([`WIDTH`]) nodes and the stack at most `WIDTH − 1` entries a
-/// level.
+/// Traversal stack depth. The build keeps binary depth below
+/// [`MEDIAN_DEPTH`](super::build::MEDIAN_DEPTH) + 27, so a path is at most about
+/// 75 / log2([`WIDTH`]) nodes and the stack at most `WIDTH − 1` entries a level.
 const STACK: usize = 256;
+
 impl Bvh {
     /// The nearest hit: `test(block, t_max)` returns the nearest hit distance among the
     /// primitives of `block` if it is below `t_max`. Returns the block and distance.
