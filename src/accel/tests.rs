@@ -3,6 +3,11 @@ use crate::geometry::{Disk, Shape, ShapeGeometry, Sphere, TriangleMesh};
 use crate::math::{Mat3, Mat4, Transform, Vec3};
 use crate::sampler::Pcg32;
 
+/// A shape of the test scenes: BSDF 0, no emitter, no media.
+fn shape(geometry: ShapeGeometry, name: &str) -> Shape {
+    Shape { geometry, bsdf: 0, emitter: None, flip_normals: false, name: name.into(), media: Default::default() }
+}
+
 fn random_scene(rng: &mut Pcg32) -> Vec<Shape> {
     let mut positions = Vec::new();
     let mut indices = Vec::new();
@@ -14,42 +19,20 @@ fn random_scene(rng: &mut Pcg32) -> Vec<Shape> {
         indices.push([3 * i, 3 * i + 1, 3 * i + 2]);
     }
     let mesh = TriangleMesh::new(positions, vec![], vec![], indices, &Transform::IDENTITY, true).unwrap();
-    let mut shapes = vec![Shape {
-        geometry: ShapeGeometry::Mesh(mesh),
-        bsdf: 0,
-        emitter: None,
-        flip_normals: false,
-        name: "m".into(),
-        media: Default::default(),
-    }];
+    let mut shapes = vec![shape(ShapeGeometry::Mesh(mesh), "m")];
     for _ in 0..20 {
         let c = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 10.0 - 5.0;
-        shapes.push(Shape {
-            geometry: ShapeGeometry::Sphere(Sphere {
-                center: c,
-                radius: 0.2 + rng.next_f32(),
-                rotation: Mat3::IDENTITY,
-            }),
-            bsdf: 0,
-            emitter: None,
-            flip_normals: false,
-            name: "s".into(),
-            media: Default::default(),
-        });
+        shapes.push(shape(
+            ShapeGeometry::Sphere(Sphere { center: c, radius: 0.2 + rng.next_f32(), rotation: Mat3::IDENTITY }),
+            "s",
+        ));
     }
     for _ in 0..10 {
         let c = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 10.0 - 5.0;
         let m = Mat4::from_translation(c)
             * Mat4::from_rotation_x(rng.next_f32() * 3.0)
             * Mat4::from_scale(Vec3::new(0.5 + rng.next_f32(), 0.5 + rng.next_f32(), 1.0));
-        shapes.push(Shape {
-            geometry: ShapeGeometry::Disk(Disk::new(Transform::new(m).unwrap()).unwrap()),
-            bsdf: 0,
-            emitter: None,
-            flip_normals: false,
-            name: "d".into(),
-            media: Default::default(),
-        });
+        shapes.push(shape(ShapeGeometry::Disk(Disk::new(Transform::new(m).unwrap()).unwrap()), "d"));
     }
     shapes
 }
@@ -102,18 +85,10 @@ fn empty_and_single_primitive_scenes() {
     let accel = Accel::build(&[]);
     assert!(accel.intersect(&[], &Ray::new(Vec3::ZERO, Vec3::Z)).is_none());
     assert!(!accel.occluded(&[], &Ray::new(Vec3::ZERO, Vec3::Z)));
-    let s = Shape {
-        geometry: ShapeGeometry::Sphere(Sphere {
-            center: Vec3::new(0.0, 0.0, 5.0),
-            radius: 1.0,
-            rotation: Mat3::IDENTITY,
-        }),
-        bsdf: 0,
-        emitter: None,
-        flip_normals: false,
-        name: "s".into(),
-        media: Default::default(),
-    };
+    let s = shape(
+        ShapeGeometry::Sphere(Sphere { center: Vec3::new(0.0, 0.0, 5.0), radius: 1.0, rotation: Mat3::IDENTITY }),
+        "s",
+    );
     let shapes = [s];
     let accel = Accel::build(&shapes);
     let h = accel.intersect(&shapes, &Ray::new(Vec3::ZERO, Vec3::Z)).unwrap();
@@ -129,14 +104,7 @@ fn empty_and_single_primitive_scenes() {
 fn degenerate_triangles_are_skipped() {
     let p = vec![Vec3::ZERO, Vec3::X, Vec3::X * 2.0, Vec3::ZERO, Vec3::X, Vec3::Y];
     let mesh = TriangleMesh::new(p, vec![], vec![], vec![[0, 1, 2], [3, 4, 5]], &Transform::IDENTITY, true).unwrap();
-    let s = Shape {
-        geometry: ShapeGeometry::Mesh(mesh),
-        bsdf: 0,
-        emitter: None,
-        flip_normals: false,
-        name: "m".into(),
-        media: Default::default(),
-    };
+    let s = shape(ShapeGeometry::Mesh(mesh), "m");
     let shapes = [s];
     let accel = Accel::build(&shapes);
     assert_eq!(accel.primitive_count(), 1);
@@ -155,14 +123,7 @@ fn flat_axis_aligned_geometry() {
             idx.push([3 * i as u32, 3 * i as u32 + 1, 3 * i as u32 + 2]);
         }
         let mesh = TriangleMesh::new(p, vec![], vec![], idx, &Transform::IDENTITY, true).unwrap();
-        let s = Shape {
-            geometry: ShapeGeometry::Mesh(mesh),
-            bsdf: 0,
-            emitter: None,
-            flip_normals: false,
-            name: "m".into(),
-            media: Default::default(),
-        };
+        let s = shape(ShapeGeometry::Mesh(mesh), "m");
         let shapes = [s];
         let accel = Accel::build(&shapes);
         for i in 0..n {
@@ -190,14 +151,7 @@ fn pathological_inputs_stay_correct() {
         idx.push([b, b + 1, b + 2]);
     }
     let mesh = TriangleMesh::new(p, vec![], vec![], idx, &Transform::IDENTITY, true).unwrap();
-    let shapes = [Shape {
-        geometry: ShapeGeometry::Mesh(mesh),
-        bsdf: 0,
-        emitter: None,
-        flip_normals: false,
-        name: "m".into(),
-        media: Default::default(),
-    }];
+    let shapes = [shape(ShapeGeometry::Mesh(mesh), "m")];
     let accel = Accel::build(&shapes);
     assert_eq!(accel.primitive_count(), 2120);
     let mut rng = Pcg32::new(3, 3);
@@ -219,18 +173,10 @@ fn instanced_bvh_matches_brute_force_and_world_distances() {
     let mut rng = Pcg32::new(7, 2);
     let mut shapes = random_scene(&mut rng);
     let n = shapes.len() as u32;
-    shapes.push(Shape {
-        geometry: ShapeGeometry::Sphere(Sphere {
-            center: Vec3::new(0.0, 30.0, 0.0),
-            radius: 2.0,
-            rotation: Mat3::IDENTITY,
-        }),
-        bsdf: 0,
-        emitter: None,
-        flip_normals: false,
-        name: "top".into(),
-        media: Default::default(),
-    });
+    shapes.push(shape(
+        ShapeGeometry::Sphere(Sphere { center: Vec3::new(0.0, 30.0, 0.0), radius: 2.0, rotation: Mat3::IDENTITY }),
+        "top",
+    ));
     let placements: Vec<Mat4> = (0..5)
         .map(|i| {
             let shear = Mat4::from_cols_array(&[
@@ -300,14 +246,7 @@ fn large_build_matches_brute_force() {
     }
     let indices = (0..count).map(|i| [3 * i, 3 * i + 1, 3 * i + 2]).collect();
     let mesh = TriangleMesh::new(positions, vec![], vec![], indices, &Transform::IDENTITY, true).unwrap();
-    let shapes = vec![Shape {
-        geometry: ShapeGeometry::Mesh(mesh),
-        bsdf: 0,
-        emitter: None,
-        flip_normals: false,
-        name: "soup".into(),
-        media: Default::default(),
-    }];
+    let shapes = vec![shape(ShapeGeometry::Mesh(mesh), "soup")];
     let accel = Accel::build(&shapes);
     assert_eq!(accel.primitive_count(), count as usize);
     let mut hits = 0;
