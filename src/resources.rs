@@ -24,12 +24,28 @@ pub fn peak_memory() -> Option<u64> {
     None
 }
 
+/// Asks the caches for the line holding `x` ahead of its use (nothing for `None`, or off
+/// x86-64). A hint: it never faults and never blocks. Cost: one instruction.
+#[inline(always)]
+pub fn prefetch<T>(x: Option<&T>) {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(x) = x {
+        // SAFETY: prefetching is a hint that never faults; the address is that of a live value
+        unsafe {
+            use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+            _mm_prefetch::<_MM_HINT_T0>(x as *const T as *const i8);
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = x;
+}
+
 /// Bytes the BVH needs for `primitives` primitives at its peak, with room to spare: during the
 /// build, 32-byte build records and the binary tree (48 bytes a node, about 0.4 nodes a
-/// primitive, twice while its parallel pieces are joined); then the result's 176-byte leaf
-/// blocks of four (references and triangle copies, about 46 bytes a primitive on a large mesh)
-/// and 256-byte nodes (about 10 bytes a primitive), beside the 8-byte leaf order they are made
-/// from: about 85 bytes a primitive at the worst moment by this count.
+/// primitive, twice while its parallel pieces are joined); then the result's 224-byte leaf
+/// blocks of four (references, triangle copies and vertex indices, about 59 bytes a primitive
+/// on a large mesh) and 256-byte nodes (about 10 bytes a primitive), beside the 8-byte leaf
+/// order they are made from: about 97 bytes a primitive at the worst moment by this count.
 pub fn bvh_memory_estimate(primitives: u64) -> u64 {
     primitives * 160
 }

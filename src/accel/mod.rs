@@ -4,9 +4,10 @@
 //! Primitives are 8-byte references ([`PrimRef`]) stored in BVH leaf order, in blocks of four
 //! ([`LeafBlock`]) beside a copy of their triangles' vertices (first vertex and edges, structure
 //! of arrays), so that a leaf's four triangles are tested at once and from consecutive memory,
-//! and a hit's reference is read from the same block. Cost: build O(n log n) with about 32
+//! and a hit's reference, vertex indices and edges (what shading reads instead of the mesh's
+//! indices and positions) are read from the same block. Cost: build O(n log n) with about 32
 //! bytes a primitive of temporaries plus the binary tree; a ray query is O(log n) on typical
-//! scenes; memory after the build: 44 bytes a block entry (1.05 entries a primitive on a large
+//! scenes; memory after the build: 56 bytes a block entry (1.05 entries a primitive on a large
 //! mesh, for padding) plus about 10 bytes a primitive of nodes. An instance is one top-level
 //! primitive plus its [`Instance`] record, whatever the size of its group.
 
@@ -22,7 +23,7 @@ use rayon::prelude::*;
 
 use crate::resources::huge_vec;
 
-use crate::geometry::Shape;
+use crate::geometry::{HitTriangle, Shape};
 use crate::math::{Aabb, Ray, Vec2};
 
 /// The `shape` of a [`PrimRef`] that stands for an instance (its `index` is the instance's).
@@ -43,8 +44,12 @@ pub struct Hit {
     /// Barycentrics `(b1, b2)` for triangles, the local point for disks.
     pub local: Vec2,
     /// The instance the hit shape was reached through ([`NO_INSTANCE`] for a shape of the top
-    /// level); `shape`, `index` and `local` then describe the hit in the group's space.
+    /// level); `shape`, `index`, `local` and `triangle` then describe the hit in the group's space.
     pub instance: u32,
+    /// For a triangle, its vertex indices and edges as its leaf block holds them, so that
+    /// shading reads neither the mesh's indices nor its positions (on a large mesh, cache
+    /// misses that depend on each other); [`HitTriangle::NONE`] for other shapes.
+    pub triangle: HitTriangle,
 }
 
 /// A bounding volume hierarchy over the primitives of a list of shapes, and over instances of
@@ -116,7 +121,7 @@ impl Accel {
                 prims,
                 prims.map(|p| match p {
                     PAD => Lane::Empty,
-                    p => p.vertices(shapes).map_or(Lane::Other, Lane::Triangle),
+                    p => p.triangle(shapes).map_or(Lane::Other, |(v, tri)| Lane::Triangle(v, tri.vertices)),
                 }),
             )
         }));
@@ -193,7 +198,7 @@ impl Accel {
         let (_, t) = self
             .bvh
             .closest(&q, &self.blocks, |b, t_max| self.block_closest(shapes, b, &r4, ray, t_max, &mut found))?;
-        Some(found.hit(t))
+        Some(found.hit(t, &self.blocks))
     }
 
     /// True when anything blocks `ray` within `[t_min, t_max]` (any-hit, stops at the first).
@@ -223,7 +228,7 @@ impl Accel {
             |b, t_max| self.block_closest(shapes, b, &r4, ray, t_max, &mut found),
             |b, t_max| self.block_any(shapes, b, &s4, shadow, t_max),
         );
-        (closest.map(|(_, t)| found.hit(t)), blocked)
+        (closest.map(|(_, t)| found.hit(t, &self.blocks)), blocked)
     }
 
     /// The nearest hit closer than `t_max` among the primitives of block `b`, recorded in
@@ -241,9 +246,9 @@ impl Accel {
         let block = &self.blocks[b as usize];
         let mut best = None;
         if let Some((lane, t, l)) = block.intersect(r4, t_max) {
-            *found = Found { prim: block.prims[lane], local: l, inner: None };
+            *found = Found { prim: block.prims[lane], local: l, block: b, lane: lane as u32, inner: None };
             if let Some(s) = shapes.get(found.prim.shape as usize) {
-                s.prefetch_shading(found.prim.index);
+                s.prefetch_shading(&block.triangle(lane));
             }
             best = Some(t);
         }
@@ -259,7 +264,7 @@ impl Accel {
             }
             let (t, l) = p.intersect(shapes, ray, t_max);
             if t < t_max {
-                *found = Found { prim: p, local: l, inner: None };
+                *found = Found { prim: p, local: l, block: b, lane: OTHER_LANE, inner: None };
                 best = Some(t);
             }
         }
@@ -306,31 +311,45 @@ impl Accel {
             let (t, local) = p.intersect(shapes, ray, t_max);
             if t < t_max {
                 t_max = t;
-                best = Some(Hit { t, shape: p.shape, index: p.index, local, instance: NO_INSTANCE });
+                let triangle = match &shapes[p.shape as usize].geometry {
+                    crate::geometry::ShapeGeometry::Mesh(m) => m.hit_triangle(p.index as usize),
+                    _ => HitTriangle::NONE,
+                };
+                best = Some(Hit { t, shape: p.shape, index: p.index, local, instance: NO_INSTANCE, triangle });
             }
         }
         best
     }
 }
 
-/// The best hit of a nearest-hit traversal so far: a primitive of this BVH and its local
-/// coordinates, or a hit inside an instance.
+/// The best hit of a nearest-hit traversal so far: a primitive of this BVH (with the block
+/// and lane it was found in) and its local coordinates, or a hit inside an instance.
 struct Found {
     prim: PrimRef,
     local: Vec2,
+    block: u32,
+    /// The triangle lane, or [`OTHER_LANE`] for a primitive tested on its own.
+    lane: u32,
     inner: Option<Hit>,
 }
 
-impl Found {
-    const NONE: Found = Found { prim: PAD, local: Vec2::ZERO, inner: None };
+/// [`Found::lane`] of a primitive that is not one of a block's triangles.
+const OTHER_LANE: u32 = u32::MAX;
 
-    /// The hit record, at distance `t` for a primitive of this BVH.
+impl Found {
+    const NONE: Found = Found { prim: PAD, local: Vec2::ZERO, block: 0, lane: OTHER_LANE, inner: None };
+
+    /// The hit record, at distance `t` for a primitive of this BVH, whose blocks are `blocks`.
     #[inline(always)]
-    fn hit(&self, t: f32) -> Hit {
-        match self.inner {
-            Some(h) => h,
-            None => Hit { t, shape: self.prim.shape, index: self.prim.index, local: self.local, instance: NO_INSTANCE },
+    fn hit(&self, t: f32, blocks: &[LeafBlock]) -> Hit {
+        if let Some(h) = self.inner {
+            return h;
         }
+        let triangle = match blocks.get(self.block as usize) {
+            Some(b) if self.lane != OTHER_LANE => b.triangle(self.lane as usize),
+            _ => HitTriangle::NONE,
+        };
+        Hit { t, shape: self.prim.shape, index: self.prim.index, local: self.local, instance: NO_INSTANCE, triangle }
     }
 }
 

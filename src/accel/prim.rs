@@ -5,8 +5,8 @@
 use glam::{BVec4A, Vec4};
 
 use super::set_bits;
-use crate::geometry::{Shape, ShapeGeometry};
-use crate::math::{Aabb, Mat4, Ray, Vec2, Vec3A};
+use crate::geometry::{HitTriangle, Shape, ShapeGeometry};
+use crate::math::{Aabb, Mat4, Ray, Vec2, Vec3, Vec3A};
 
 /// One BVH primitive: shape `shape`'s element `index` (a triangle of a mesh; 0 for analytic
 /// shapes). Memory: 8 bytes.
@@ -50,11 +50,14 @@ impl PrimRef {
         }
     }
 
-    /// A triangle's vertices, `None` for analytic shapes and for references that name no
-    /// shape (instances, padding).
-    pub fn vertices(&self, shapes: &[Shape]) -> Option<[Vec3A; 3]> {
+    /// A triangle's vertex positions and its indices and edges, `None` for analytic shapes and
+    /// for references that name no shape (instances, padding).
+    pub fn triangle(&self, shapes: &[Shape]) -> Option<([Vec3A; 3], HitTriangle)> {
         match shapes.get(self.shape as usize).map(|s| &s.geometry) {
-            Some(ShapeGeometry::Mesh(m)) => Some(m.triangle(self.index as usize).map(Vec3A::from)),
+            Some(ShapeGeometry::Mesh(m)) => {
+                let i = self.index as usize;
+                Some((m.triangle(i).map(Vec3A::from), m.hit_triangle(i)))
+            }
             _ => None,
         }
     }
@@ -79,8 +82,8 @@ impl PrimRef {
 /// What one lane of a [`LeafBlock`] holds.
 #[derive(Clone, Copy, Debug)]
 pub enum Lane {
-    /// A triangle's vertices.
-    Triangle([Vec3A; 3]),
+    /// A triangle's vertex positions and indices.
+    Triangle([Vec3A; 3], [u32; 3]),
     /// A primitive tested on its own (analytic shape, instance).
     Other,
     /// Nothing (padding of a leaf's last block).
@@ -92,7 +95,8 @@ pub enum Lane {
 /// by [`LeafBlock::intersect`]. A lane that holds another kind of primitive has a NaN first
 /// vertex ([`LeafBlock::others`]); an empty lane a degenerate triangle no ray hits. The
 /// references sit beside the vertices so that a hit's reference is read from memory already
-/// fetched. Memory: 176 bytes.
+/// fetched, and the triangles' vertex indices after them, so that shading a hit (which reads
+/// vertex normals by index) need not first wait for the mesh's index array. Memory: 224 bytes.
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(16))]
 pub struct LeafBlock {
@@ -101,6 +105,8 @@ pub struct LeafBlock {
     e2: [Vec4; 3],
     /// The primitives of the four lanes (empty lanes hold the caller's padding reference).
     pub prims: [PrimRef; 4],
+    /// The triangles' vertex indices, for shading a hit.
+    vertices: [[u32; 3]; 4],
 }
 
 /// A ray as [`LeafBlock::intersect`] takes it: origin and direction, each coordinate in every lane.
@@ -125,10 +131,12 @@ impl Ray4 {
 impl LeafBlock {
     /// The block of four primitives and what their lanes hold.
     pub fn new(prims: [PrimRef; 4], lanes: [Lane; 4]) -> LeafBlock {
-        let mut t = LeafBlock { v0: [Vec4::ZERO; 3], e1: [Vec4::ZERO; 3], e2: [Vec4::ZERO; 3], prims };
+        let mut t =
+            LeafBlock { v0: [Vec4::ZERO; 3], e1: [Vec4::ZERO; 3], e2: [Vec4::ZERO; 3], prims, vertices: [[0; 3]; 4] };
         for (i, lane) in lanes.iter().enumerate() {
             match lane {
-                Lane::Triangle([a, b, c]) => {
+                Lane::Triangle([a, b, c], vertices) => {
+                    t.vertices[i] = *vertices;
                     let (e1, e2) = (*b - *a, *c - *a);
                     for k in 0..3 {
                         t.v0[k][i] = a[k];
@@ -141,6 +149,13 @@ impl LeafBlock {
             }
         }
         t
+    }
+
+    /// The triangle in `lane` as a hit record carries it (zero for a lane of another kind).
+    #[inline]
+    pub fn triangle(&self, lane: usize) -> HitTriangle {
+        let e = |v: &[Vec4; 3]| Vec3::new(v[0][lane], v[1][lane], v[2][lane]);
+        HitTriangle { vertices: self.vertices[lane], edges: [e(&self.e1), e(&self.e2)] }
     }
 
     /// Bit mask of the lanes that hold primitives other than triangles.
@@ -273,7 +288,7 @@ mod tests {
     #[test]
     fn primitive_references_are_small() {
         assert_eq!(std::mem::size_of::<PrimRef>(), 8);
-        assert_eq!(std::mem::size_of::<LeafBlock>(), 176);
+        assert_eq!(std::mem::size_of::<LeafBlock>(), 224);
     }
 
     /// Each lane of a block gives what the one-triangle test gives, and the nearest lane wins.
@@ -286,8 +301,10 @@ mod tests {
             let o = v() * 3.0;
             let d = (v() - o * 0.3).normalize();
             let ray = Ray::new(o.into(), d.into());
-            let block =
-                LeafBlock::new([PrimRef { shape: 0, index: 0 }; 4], [0, 1, 2, 3].map(|i| Lane::Triangle(tris[i])));
+            let block = LeafBlock::new(
+                [PrimRef { shape: 0, index: 0 }; 4],
+                [0, 1, 2, 3].map(|i| Lane::Triangle(tris[i], [0; 3])),
+            );
             let tr = TestRay { origin: o, direction: d, tmin: ray.t_min, tmax: f32::INFINITY };
             let single: Vec<(f32, Vec2)> = tris.iter().map(|t| triangle(t[0], t[1], t[2], &tr)).collect();
             let nearest = single.iter().enumerate().min_by(|a, b| a.1.0.total_cmp(&b.1.0)).unwrap();

@@ -53,6 +53,10 @@ fn bvh_matches_brute_force() {
         match (a, b) {
             (Some(a), Some(b)) => {
                 assert!((a.t - b.t).abs() <= 1e-4 * a.t.max(1.0), "{a:?} vs {b:?}");
+                if (a.shape, a.index) == (b.shape, b.index) {
+                    // the leaf block's copy of the triangle is the mesh's
+                    assert_eq!(a.triangle, b.triangle);
+                }
                 hits += 1;
             }
             (None, None) => {}
@@ -258,6 +262,10 @@ fn large_build_matches_brute_force() {
         match (a, b) {
             (Some(a), Some(b)) => {
                 assert!((a.t - b.t).abs() <= 1e-4 * a.t.max(1.0), "{a:?} vs {b:?}");
+                if (a.shape, a.index) == (b.shape, b.index) {
+                    // the leaf block's copy of the triangle is the mesh's
+                    assert_eq!(a.triangle, b.triangle);
+                }
                 hits += 1;
             }
             (None, None) => {}

@@ -6,6 +6,22 @@ use crate::resources::{huge_vec, into_huge};
 
 use super::PositionSample;
 
+/// A hit triangle as the accelerator hands it to shading: its vertex indices and its edges
+/// `v1 − v0`, `v2 − v0`, both copied beside the triangle in the BVH's leaves, so that shading
+/// a hit reads only the vertex attributes (normals, uvs), which a traversal can prefetch as
+/// soon as the triangle becomes its candidate. [`HitTriangle::NONE`] (all zero) for hits of
+/// other shapes.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct HitTriangle {
+    pub vertices: [u32; 3],
+    pub edges: [Vec3; 2],
+}
+
+impl HitTriangle {
+    /// No triangle: shading reads the face from the mesh.
+    pub const NONE: HitTriangle = HitTriangle { vertices: [0; 3], edges: [Vec3::ZERO; 2] };
+}
+
 /// An indexed triangle mesh in world space, with optional per-vertex shading normals and
 /// texture coordinates. Memory: 12 bytes per position, 12 per normal, 8 per uv, 12 per face,
 /// plus, once the mesh is sampled by area (an emitter), an 8-byte alias-table entry per face.
@@ -189,10 +205,27 @@ impl TriangleMesh {
     /// `(b1, b2)` of face `i`. Without texture coordinates, as in Mitsuba 3, `uv` is `(b1, b2)`
     /// and the tangents are the triangle's edges from its first vertex.
     pub fn shading(&self, i: usize, b1: f32, b2: f32) -> (Vec3, Vec2, Vec3, Vec3) {
-        let idx = self.indices[i].map(|v| v as usize);
+        self.shading_of(&self.hit_triangle(i), b1, b2)
+    }
+
+    /// Face `i` as a hit record carries it. Cost: reads its indices and positions.
+    pub fn hit_triangle(&self, i: usize) -> HitTriangle {
+        let [a, b, c] = self.triangle(i);
+        HitTriangle { vertices: self.indices[i], edges: [b - a, c - a] }
+    }
+
+    /// [`TriangleMesh::shading`] of the face `tri` describes (which must be one of this
+    /// mesh's, as [`TriangleMesh::hit_triangle`] gives it): reads only its vertex normals and
+    /// uvs, where the mesh has them.
+    #[inline]
+    pub fn shading_of(&self, tri: &HitTriangle, b1: f32, b2: f32) -> (Vec3, Vec2, Vec3, Vec3) {
+        let [dp1, dp2] = tri.edges;
         let b0 = 1.0 - b1 - b2;
-        let ng = self.face_normal(i);
-        let mut n = ng;
+        let mut n = dp1.cross(dp2).normalize_or_zero();
+        if self.normals.is_empty() && self.uvs.is_empty() {
+            return (n, Vec2::new(b1, b2), dp1, dp2);
+        }
+        let idx = tri.vertices.map(|v| v as usize);
         if !self.normals.is_empty() {
             let s = self.normals[idx[0]] * b0 + self.normals[idx[1]] * b1 + self.normals[idx[2]] * b2;
             let s = s.normalize_or_zero();
@@ -200,8 +233,6 @@ impl TriangleMesh {
                 n = s;
             }
         }
-        let p = idx.map(|v| self.positions[v]);
-        let (dp1, dp2) = (p[1] - p[0], p[2] - p[0]);
         let (uv, dpdu, dpdv) = if self.uvs.is_empty() {
             (Vec2::new(b1, b2), dp1, dp2)
         } else {
@@ -218,6 +249,15 @@ impl TriangleMesh {
             }
         };
         (n, uv, dpdu, dpdv)
+    }
+
+    /// Asks the caches for the vertex attributes that shading `tri` reads. Never faults.
+    #[inline(always)]
+    pub fn prefetch_attributes(&self, tri: &HitTriangle) {
+        for &v in &tri.vertices {
+            crate::resources::prefetch(self.normals.get(v as usize));
+            crate::resources::prefetch(self.uvs.get(v as usize));
+        }
     }
 
     /// Uniform point on the surface: one face by area (exactly, for any number of faces, from

@@ -14,7 +14,7 @@ mod sphere;
 pub use cylinder::Cylinder;
 pub use disk::Disk;
 pub use interaction::{PositionSample, SurfaceInteraction};
-pub use mesh::{MeshError, TriangleMesh};
+pub use mesh::{HitTriangle, MeshError, TriangleMesh};
 pub use sphere::Sphere;
 
 use crate::math::{Aabb, Vec2, Vec3};
@@ -87,20 +87,13 @@ impl Shape {
         }
     }
 
-    /// Asks the memory system for what [`Shape::shading`] of element `index` reads first (a
-    /// mesh's vertex indices of that triangle), so that a ray tracer can start the load as soon
-    /// as it has a candidate hit. A hint: no effect on results.
+    /// Asks the memory system for what [`Shape::shading`] of the hit triangle `tri` reads
+    /// (its vertex normals and uvs), so that a ray tracer can start the loads as soon as it has
+    /// a candidate hit. A hint: no effect on results.
     #[inline(always)]
-    pub fn prefetch_shading(&self, index: u32) {
-        #[cfg(target_arch = "x86_64")]
+    pub fn prefetch_shading(&self, tri: &HitTriangle) {
         if let ShapeGeometry::Mesh(m) = &self.geometry {
-            if let Some(v) = m.indices.get(index as usize) {
-                // SAFETY: prefetching is a hint that never faults; the address is the element's
-                unsafe {
-                    use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
-                    _mm_prefetch::<_MM_HINT_T0>(v as *const [u32; 3] as *const i8);
-                }
-            }
+            m.prefetch_attributes(tri);
         }
     }
 
@@ -150,12 +143,20 @@ impl Shape {
 
     /// Geometric and shading normals, texture coordinates and the tangents ∂p/∂u, ∂p/∂v of a
     /// hit given the accelerator's hit record (`index` is the triangle; `b` the barycentrics or
-    /// the disk's local point).
-    pub fn shading(&self, index: u32, b: Vec2, p: Vec3) -> ShadingGeometry {
+    /// the disk's local point; `tri` the triangle as the hit record carries it, or
+    /// [`HitTriangle::NONE`] to have it read from the mesh).
+    pub fn shading(&self, index: u32, b: Vec2, p: Vec3, tri: &HitTriangle) -> ShadingGeometry {
         let (ng, ns, uv, dpdu, dpdv) = match &self.geometry {
             ShapeGeometry::Mesh(m) => {
-                let ng = m.face_normal(index as usize);
-                let (ns, uv, dpdu, dpdv) = m.shading(index as usize, b.x, b.y);
+                let read;
+                let tri = if *tri == HitTriangle::NONE {
+                    read = m.hit_triangle(index as usize);
+                    &read
+                } else {
+                    tri
+                };
+                let ng = tri.edges[0].cross(tri.edges[1]).normalize_or_zero();
+                let (ns, uv, dpdu, dpdv) = m.shading_of(tri, b.x, b.y);
                 (ng, ns, uv, dpdu, dpdv)
             }
             ShapeGeometry::Sphere(s) => {

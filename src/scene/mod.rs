@@ -260,11 +260,11 @@ impl Scene {
         let shape = &self.shapes[hit.shape as usize];
         let p = ray.at(hit.t);
         let g = match self.accel.instances().get(hit.instance as usize) {
-            None => shape.shading(hit.index, hit.local, p),
+            None => shape.shading(hit.index, hit.local, p, &hit.triangle),
             Some(inst) => {
                 let t = &inst.to_world_at(ray.time);
                 let p_local = t.inv.transform_point3(p);
-                let g = shape.shading(hit.index, hit.local, p_local);
+                let g = shape.shading(hit.index, hit.local, p_local, &hit.triangle);
                 crate::geometry::ShadingGeometry {
                     ng: t.normal(g.ng).normalize_or_zero(),
                     ns: t.normal(g.ns).normalize_or_zero(),
