@@ -36,10 +36,22 @@ impl RayQuery {
     }
 
     /// Entry distances of a node's children and the bit mask of those the ray meets within
-    /// `[t_min, t_max]`. Near and far planes are chosen by the direction's signs, so an unused
-    /// slot (min = +inf, max = −inf) is never met.
+    /// `[t_min, t_max]`, by the eight-lane test where `AVX` (which the caller must have checked
+    /// the CPU for) and by two four-lane ones otherwise; the two give identical results.
     #[inline(always)]
-    fn test(&self, n: &Node, t_max: f32) -> ([f32; WIDTH], u32) {
+    fn test<const AVX: bool>(&self, n: &Node, t_max: f32) -> ([f32; WIDTH], u32) {
+        #[cfg(target_arch = "x86_64")]
+        if AVX {
+            // SAFETY: `AVX` is only set on paths entered after the CPU was found to have AVX
+            return unsafe { self.test_avx(n, t_max) };
+        }
+        self.test_sse(n, t_max)
+    }
+
+    /// [`RayQuery::test`] four children at a time. Near and far planes are chosen by the
+    /// direction's signs, so an unused slot (min = +inf, max = −inf) is never met.
+    #[inline(always)]
+    fn test_sse(&self, n: &Node, t_max: f32) -> ([f32; WIDTH], u32) {
         let mut near_all = [0f32; WIDTH];
         let mut mask = 0;
         for g in 0..GROUPS {
@@ -56,11 +68,57 @@ impl RayQuery {
             let near = tx0.max(ty0).max(tz0).max(Vec4::splat(self.t_min));
             let far = tx1.min(ty1).min(tz1).min(Vec4::splat(t_max));
             // a little slack against rounding in the slab test (Ize: 1 + 2γ₃)
-            let hit: BVec4A = near.cmple(far + far.abs() * (2.0 * 3.0 * f32::EPSILON));
+            let hit: BVec4A = near.cmple(far + far.abs() * SLACK);
             mask |= hit.bitmask() << (4 * g);
             near_all[4 * g..4 * g + 4].copy_from_slice(&near.to_array());
         }
         (near_all, mask)
+    }
+
+    /// [`RayQuery::test_sse`] for all eight children at once, with 256-bit AVX vectors: the
+    /// same operations in the same order, so the same results bit for bit, in half the
+    /// instructions.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    #[inline]
+    fn test_avx(&self, n: &Node, t_max: f32) -> ([f32; WIDTH], u32) {
+        use std::arch::x86_64::*;
+        const { assert!(WIDTH == 8 && std::mem::size_of::<[Vec4; GROUPS]>() == 32) };
+        // SAFETY: `bounds[k]` is eight consecutive f32 (two 16-byte vectors), in bounds
+        let plane = |k: usize| unsafe { _mm256_loadu_ps(n.bounds[k].as_ptr() as *const f32) };
+        let slab = |k: usize, axis: usize| {
+            let (o, inv) = (_mm256_set1_ps(self.o[axis].x), _mm256_set1_ps(self.inv[axis].x));
+            _mm256_mul_ps(_mm256_sub_ps(plane(k), o), inv)
+        };
+        let [nx, ny, nz] = self.near;
+        let (tx0, tx1) = (slab(nx, 0), slab(nx ^ 1, 0));
+        let (ty0, ty1) = (slab(ny, 1), slab(ny ^ 1, 1));
+        let (tz0, tz1) = (slab(nz, 2), slab(nz ^ 1, 2));
+        let near = _mm256_max_ps(_mm256_max_ps(_mm256_max_ps(tx0, ty0), tz0), _mm256_set1_ps(self.t_min));
+        let far = _mm256_min_ps(_mm256_min_ps(_mm256_min_ps(tx1, ty1), tz1), _mm256_set1_ps(t_max));
+        let abs_far = _mm256_andnot_ps(_mm256_set1_ps(-0.0), far);
+        let bound = _mm256_add_ps(far, _mm256_mul_ps(abs_far, _mm256_set1_ps(SLACK)));
+        let hit = _mm256_cmp_ps::<_CMP_LE_OQ>(near, bound);
+        let mut near_all = [0f32; WIDTH];
+        // SAFETY: `near_all` holds eight f32
+        unsafe { _mm256_storeu_ps(near_all.as_mut_ptr(), near) };
+        (near_all, _mm256_movemask_ps(hit) as u32)
+    }
+}
+
+/// Relative slack of the slab test's far distance against rounding (Ize: 1 + 2γ₃).
+const SLACK: f32 = 2.0 * 3.0 * f32::EPSILON;
+
+/// Whether this CPU runs the eight-lane node test. Cost: a cached load after the first call.
+#[inline(always)]
+fn has_avx() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
     }
 }
 
@@ -79,10 +137,36 @@ impl Bvh {
         &self,
         ray: &RayQuery,
         leaf_data: &[D],
+        test: impl FnMut(u32, f32) -> Option<f32>,
+    ) -> Option<(u32, f32)> {
+        #[cfg(target_arch = "x86_64")]
+        if has_avx() {
+            // SAFETY: the CPU has AVX
+            return unsafe { self.closest_avx(ray, leaf_data, test) };
+        }
+        self.closest_in::<false, D>(ray, leaf_data, test)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    fn closest_avx<D>(
+        &self,
+        ray: &RayQuery,
+        leaf_data: &[D],
+        test: impl FnMut(u32, f32) -> Option<f32>,
+    ) -> Option<(u32, f32)> {
+        self.closest_in::<true, D>(ray, leaf_data, test)
+    }
+
+    #[inline(always)]
+    fn closest_in<const AVX: bool, D>(
+        &self,
+        ray: &RayQuery,
+        leaf_data: &[D],
         mut test: impl FnMut(u32, f32) -> Option<f32>,
     ) -> Option<(u32, f32)> {
         let mut walk = ClosestWalk::new(self, ray);
-        while self.closest_step(&mut walk, ray, leaf_data, &mut test) {}
+        while self.closest_step::<AVX, D>(&mut walk, ray, leaf_data, &mut test) {}
         walk.best
     }
 
@@ -96,6 +180,36 @@ impl Bvh {
         ray: &RayQuery,
         shadow: &RayQuery,
         leaf_data: &[D],
+        test: impl FnMut(u32, f32) -> Option<f32>,
+        test_shadow: impl FnMut(u32, f32) -> bool,
+    ) -> (Option<(u32, f32)>, bool) {
+        #[cfg(target_arch = "x86_64")]
+        if has_avx() {
+            // SAFETY: the CPU has AVX
+            return unsafe { self.closest_and_any_avx(ray, shadow, leaf_data, test, test_shadow) };
+        }
+        self.closest_and_any_in::<false, D>(ray, shadow, leaf_data, test, test_shadow)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    fn closest_and_any_avx<D>(
+        &self,
+        ray: &RayQuery,
+        shadow: &RayQuery,
+        leaf_data: &[D],
+        test: impl FnMut(u32, f32) -> Option<f32>,
+        test_shadow: impl FnMut(u32, f32) -> bool,
+    ) -> (Option<(u32, f32)>, bool) {
+        self.closest_and_any_in::<true, D>(ray, shadow, leaf_data, test, test_shadow)
+    }
+
+    #[inline(always)]
+    fn closest_and_any_in<const AVX: bool, D>(
+        &self,
+        ray: &RayQuery,
+        shadow: &RayQuery,
+        leaf_data: &[D],
         mut test: impl FnMut(u32, f32) -> Option<f32>,
         mut test_shadow: impl FnMut(u32, f32) -> bool,
     ) -> (Option<(u32, f32)>, bool) {
@@ -103,14 +217,14 @@ impl Bvh {
         let mut shadow_walk = AnyWalk::new(self);
         let (mut closest_on, mut any_on) = (true, true);
         while closest_on && any_on {
-            closest_on = self.closest_step(&mut walk, ray, leaf_data, &mut test);
-            any_on = self.any_step(&mut shadow_walk, shadow, leaf_data, &mut test_shadow);
+            closest_on = self.closest_step::<AVX, D>(&mut walk, ray, leaf_data, &mut test);
+            any_on = self.any_step::<AVX, D>(&mut shadow_walk, shadow, leaf_data, &mut test_shadow);
         }
         while closest_on {
-            closest_on = self.closest_step(&mut walk, ray, leaf_data, &mut test);
+            closest_on = self.closest_step::<AVX, D>(&mut walk, ray, leaf_data, &mut test);
         }
         while any_on {
-            any_on = self.any_step(&mut shadow_walk, shadow, leaf_data, &mut test_shadow);
+            any_on = self.any_step::<AVX, D>(&mut shadow_walk, shadow, leaf_data, &mut test_shadow);
         }
         (walk.best, shadow_walk.hit)
     }
@@ -118,7 +232,7 @@ impl Bvh {
     /// One step of a nearest-hit traversal: the next stack entry visited. False when the
     /// traversal is over.
     #[inline(always)]
-    fn closest_step<D>(
+    fn closest_step<const AVX: bool, D>(
         &self,
         walk: &mut ClosestWalk,
         ray: &RayQuery,
@@ -142,7 +256,7 @@ impl Bvh {
             return true;
         }
         let node = &self.nodes[code as usize];
-        let (near, mask) = ray.test(node, walk.t_max);
+        let (near, mask) = ray.test::<AVX>(node, walk.t_max);
         // push far to near, so that the nearest child is visited first: insertion into a
         // list sorted by decreasing distance (few children are hit)
         let mut order = [(0f32, EMPTY); WIDTH];
@@ -199,15 +313,36 @@ impl Bvh {
     /// True when `test(block, t_max)` is true for some block whose leaf the ray reaches
     /// (any-hit: stops at the first). `leaf_data` as for [`Bvh::closest`].
     #[inline]
-    pub fn any<D>(&self, ray: &RayQuery, leaf_data: &[D], mut test: impl FnMut(u32, f32) -> bool) -> bool {
+    pub fn any<D>(&self, ray: &RayQuery, leaf_data: &[D], test: impl FnMut(u32, f32) -> bool) -> bool {
+        #[cfg(target_arch = "x86_64")]
+        if has_avx() {
+            // SAFETY: the CPU has AVX
+            return unsafe { self.any_avx(ray, leaf_data, test) };
+        }
+        self.any_in::<false, D>(ray, leaf_data, test)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    fn any_avx<D>(&self, ray: &RayQuery, leaf_data: &[D], test: impl FnMut(u32, f32) -> bool) -> bool {
+        self.any_in::<true, D>(ray, leaf_data, test)
+    }
+
+    #[inline(always)]
+    fn any_in<const AVX: bool, D>(
+        &self,
+        ray: &RayQuery,
+        leaf_data: &[D],
+        mut test: impl FnMut(u32, f32) -> bool,
+    ) -> bool {
         let mut walk = AnyWalk::new(self);
-        while self.any_step(&mut walk, ray, leaf_data, &mut test) {}
+        while self.any_step::<AVX, D>(&mut walk, ray, leaf_data, &mut test) {}
         walk.hit
     }
 
     /// One step of an any-hit traversal. False when it is over.
     #[inline(always)]
-    fn any_step<D>(
+    fn any_step<const AVX: bool, D>(
         &self,
         walk: &mut AnyWalk,
         ray: &RayQuery,
@@ -224,7 +359,7 @@ impl Bvh {
             return true;
         }
         let node = &self.nodes[code as usize];
-        let (_, mask) = ray.test(node, ray.t_max);
+        let (_, mask) = ray.test::<AVX>(node, ray.t_max);
         for slot in set_bits(mask) {
             let c = node.child[slot];
             self.prefetch(c, leaf_data);
@@ -296,5 +431,47 @@ impl<T: Copy> Stack<T> {
         self.len = self.len.checked_sub(1)?;
         // SAFETY: every entry below `len` was written by `push`
         Some(unsafe { self.items[self.len].assume_init() })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::Aabb;
+    use crate::sampler::Pcg32;
+
+    /// The eight-lane node test gives what the four-lane one gives, bit for bit (entry
+    /// distances of every slot, hit masks), for boxes around and away from the origin, unused
+    /// slots, rays along the axes and finite or infinite ends: the traversal, and so every
+    /// image, does not depend on which one the CPU runs.
+    #[test]
+    fn eight_lane_node_test_equals_four_lane_one() {
+        if !has_avx() {
+            eprintln!("no AVX on this CPU: only the four-lane test runs here");
+            return;
+        }
+        let mut rng = Pcg32::new(5, 17);
+        let mut v = |s: f32| Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 2.0 * s - s;
+        let mut masks = 0u32;
+        for i in 0..20_000 {
+            let mut node = Node::EMPTY_NODE;
+            for slot in 0..WIDTH - (i % 3) {
+                let (a, b) = (v(2.0), v(2.0));
+                node.set(slot, &Aabb { min: a.min(b), max: a.max(b) }, slot as u32);
+            }
+            let mut d = v(1.0);
+            if i % 4 == 0 {
+                d[i % 3] = 0.0;
+            }
+            let t_max = if i % 2 == 0 { f32::INFINITY } else { 3.0 };
+            let q = RayQuery::new(v(3.0), d, 0.0, t_max);
+            let (near4, mask4) = q.test_sse(&node, t_max);
+            // SAFETY: the CPU has AVX
+            let (near8, mask8) = unsafe { q.test_avx(&node, t_max) };
+            assert_eq!(mask4, mask8, "ray {q:?}");
+            assert_eq!(near4.map(f32::to_bits), near8.map(f32::to_bits), "ray {q:?}");
+            masks |= mask4;
+        }
+        assert_eq!(masks, 0xff, "every slot is hit by some ray");
     }
 }
