@@ -30,15 +30,18 @@ pub(super) fn build<T: Copy + Send + Sync>(mut refs: Vec<BuildRef<T>>, pad: T) -
         n.right = total;
         total += blocks(n.count as usize) as u32;
     }
-    let mut order = huge_vec(total as usize * BLOCK);
-    order.resize(total as usize * BLOCK, pad);
-    for n in bin.nodes.iter().filter(|n| n.count > 0) {
-        let (first, count, block) = (n.first as usize, n.count as usize, n.right as usize);
-        for (slot, r) in order[block * BLOCK..].iter_mut().zip(&refs[first..first + count]) {
-            *slot = r.1;
-        }
-    }
-    drop(refs);
+    // the leaves in block order, each one's items then its padding, gathered in parallel
+    let leaves: Vec<(usize, usize)> =
+        bin.nodes.iter().filter(|n| n.count > 0).map(|n| (n.first as usize, n.count as usize)).collect();
+    let order: Vec<T> = leaves
+        .par_iter()
+        .flat_map_iter(|&(first, count)| {
+            let items = refs[first..first + count].iter().map(|r| r.1);
+            items.chain(std::iter::repeat_n(pad, blocks(count) * BLOCK - count))
+        })
+        .collect();
+    debug_assert_eq!(order.len(), total as usize * BLOCK);
+    drop((leaves, refs));
     // at most one node per inner binary node
     let inner = bin.nodes.iter().filter(|n| n.count == 0).count();
     let mut nodes = huge_vec(inner.max(1));
