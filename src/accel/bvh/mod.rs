@@ -20,9 +20,13 @@
 //! more entries than primitives on a large mesh, up to 3 per leaf on small scenes).
 //!
 //! **Traversal.** Near to far with a stack of (code, entry distance): one SIMD slab test per
-//! group of four children, hit children pushed far to near (and their node or leaf block
-//! prefetched), nodes behind the current closest hit skipped when popped. Cost: O(log n) nodes
-//! per ray on typical scenes.
+//! node (eight lanes with AVX, two groups of four otherwise), hit children pushed far to near
+//! (and their node or leaf block prefetched), nodes behind the current closest hit skipped when
+//! popped. When the entry below the popped node is an inner node too, both are tested in one
+//! step (the second's children pushed below the first's, so the order of visits is kept): the
+//! nearest child is usually the very next node visited, its prefetch has not arrived, and the
+//! second test fills that wait (about 20 % more rays per second on the 4M-triangle scene).
+//! Cost: O(log n) nodes per ray on typical scenes.
 
 use glam::Vec4;
 

@@ -255,10 +255,31 @@ impl Bvh {
             }
             return true;
         }
+        // the next entry too, when it is an inner node in range: its test then overlaps this
+        // node's wait for memory (its children go below this node's, so the order of visits
+        // is kept; they are skipped when popped if this node's subtree gives a nearer hit)
+        let second = match walk.stack.peek() {
+            Some((c, t)) if c & LEAF_BIT == 0 && t <= walk.t_max => {
+                walk.stack.pop();
+                Some(c)
+            }
+            _ => None,
+        };
         let node = &self.nodes[code as usize];
         let (near, mask) = ray.test::<AVX>(node, walk.t_max);
-        // push far to near, so that the nearest child is visited first: insertion into a
-        // list sorted by decreasing distance (few children are hit)
+        if let Some(c) = second {
+            let other = &self.nodes[c as usize];
+            let (near2, mask2) = ray.test::<AVX>(other, walk.t_max);
+            self.push_sorted(walk, other, &near2, mask2, leaf_data);
+        }
+        self.push_sorted(walk, node, &near, mask, leaf_data);
+        true
+    }
+
+    /// Pushes the children of `node` in `mask` far to near, so that the nearest is visited
+    /// first: insertion into a list sorted by decreasing distance (few children are hit).
+    #[inline(always)]
+    fn push_sorted<D>(&self, walk: &mut ClosestWalk, node: &Node, near: &[f32; WIDTH], mask: u32, leaf_data: &[D]) {
         let mut order = [(0f32, EMPTY); WIDTH];
         let mut k = 0;
         for slot in set_bits(mask) {
@@ -275,7 +296,6 @@ impl Bvh {
             self.prefetch(c, leaf_data);
             walk.stack.push((c, t));
         }
-        true
     }
 
     /// Asks the memory system for what child `code` will read (an inner node, or a leaf's
@@ -358,14 +378,33 @@ impl Bvh {
             }
             return true;
         }
+        // the next entry too when it is an inner node, as in the nearest-hit traversal
+        let second = match walk.stack.peek() {
+            Some(c) if c & LEAF_BIT == 0 => {
+                walk.stack.pop();
+                Some(c)
+            }
+            _ => None,
+        };
         let node = &self.nodes[code as usize];
         let (_, mask) = ray.test::<AVX>(node, ray.t_max);
+        if let Some(c) = second {
+            let other = &self.nodes[c as usize];
+            let (_, mask2) = ray.test::<AVX>(other, ray.t_max);
+            self.push_all(walk, other, mask2, leaf_data);
+        }
+        self.push_all(walk, node, mask, leaf_data);
+        true
+    }
+
+    /// Pushes the children of `node` in `mask`, in slot order.
+    #[inline(always)]
+    fn push_all<D>(&self, walk: &mut AnyWalk, node: &Node, mask: u32, leaf_data: &[D]) {
         for slot in set_bits(mask) {
             let c = node.child[slot];
             self.prefetch(c, leaf_data);
             walk.stack.push(c);
         }
-        true
     }
 }
 
@@ -424,6 +463,14 @@ impl<T: Copy> Stack<T> {
             slot.write(v);
             self.len += 1;
         }
+    }
+
+    /// The entry [`Stack::pop`] would return, left in place.
+    #[inline(always)]
+    fn peek(&self) -> Option<T> {
+        let top = self.len.checked_sub(1)?;
+        // SAFETY: every entry below `len` was written by `push`
+        Some(unsafe { self.items[top].assume_init() })
     }
 
     #[inline(always)]
