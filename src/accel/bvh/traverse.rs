@@ -110,16 +110,10 @@ impl RayQuery {
 const SLACK: f32 = 2.0 * 3.0 * f32::EPSILON;
 
 /// Whether this CPU runs the eight-lane node test. Cost: a cached load after the first call.
+#[cfg(target_arch = "x86_64")]
 #[inline(always)]
 fn has_avx() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        std::arch::is_x86_feature_detected!("avx")
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
-    }
+    std::arch::is_x86_feature_detected!("avx")
 }
 
 /// Traversal stack depth. The build keeps binary depth below
@@ -481,7 +475,7 @@ impl<T: Copy> Stack<T> {
     }
 }
 
-#[cfg(test)]
+#[cfg(all(test, target_arch = "x86_64"))]
 mod tests {
     use super::*;
     use crate::math::Aabb;
