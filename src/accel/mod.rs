@@ -121,7 +121,7 @@ impl Accel {
                 prims,
                 prims.map(|p| match p {
                     PAD => Lane::Empty,
-                    p => p.triangle(shapes).map_or(Lane::Other, |(v, tri)| Lane::Triangle(v, tri.vertices)),
+                    p => p.triangle(shapes).map_or(Lane::Other, |(v, vertices)| Lane::Triangle(v, vertices)),
                 }),
             )
         }));

@@ -50,13 +50,13 @@ impl PrimRef {
         }
     }
 
-    /// A triangle's vertex positions and its indices and edges, `None` for analytic shapes and
-    /// for references that name no shape (instances, padding).
-    pub fn triangle(&self, shapes: &[Shape]) -> Option<([Vec3A; 3], HitTriangle)> {
+    /// A triangle's vertex positions and indices, `None` for analytic shapes and for
+    /// references that name no shape (instances, padding).
+    pub fn triangle(&self, shapes: &[Shape]) -> Option<([Vec3A; 3], [u32; 3])> {
         match shapes.get(self.shape as usize).map(|s| &s.geometry) {
             Some(ShapeGeometry::Mesh(m)) => {
                 let i = self.index as usize;
-                Some((m.triangle(i).map(Vec3A::from), m.hit_triangle(i)))
+                Some((m.triangle(i).map(Vec3A::from), m.indices[i]))
             }
             _ => None,
         }

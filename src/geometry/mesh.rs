@@ -206,7 +206,8 @@ impl TriangleMesh {
     /// `(b1, b2)` of face `i`. Without texture coordinates, as in Mitsuba 3, `uv` is `(b1, b2)`
     /// and the tangents are the triangle's edges from its first vertex.
     pub fn shading(&self, i: usize, b1: f32, b2: f32) -> (Vec3, Vec2, Vec3, Vec3) {
-        self.shading_of(&self.hit_triangle(i), b1, b2)
+        let (_, ns, uv, dpdu, dpdv) = self.shading_of(&self.hit_triangle(i), b1, b2);
+        (ns, uv, dpdu, dpdv)
     }
 
     /// Face `i` as a hit record carries it. Cost: reads its indices and positions.
@@ -215,16 +216,18 @@ impl TriangleMesh {
         HitTriangle { vertices: self.indices[i], edges: [b - a, c - a] }
     }
 
-    /// [`TriangleMesh::shading`] of the face `tri` describes (which must be one of this
+    /// The unit geometric normal (by the winding, zero when degenerate), then what
+    /// [`TriangleMesh::shading`] gives, of the face `tri` describes (which must be one of this
     /// mesh's, as [`TriangleMesh::hit_triangle`] gives it): reads only its vertex normals and
     /// uvs, where the mesh has them.
     #[inline]
-    pub fn shading_of(&self, tri: &HitTriangle, b1: f32, b2: f32) -> (Vec3, Vec2, Vec3, Vec3) {
+    pub fn shading_of(&self, tri: &HitTriangle, b1: f32, b2: f32) -> (Vec3, Vec3, Vec2, Vec3, Vec3) {
         let [dp1, dp2] = tri.edges;
         let b0 = 1.0 - b1 - b2;
-        let mut n = dp1.cross(dp2).normalize_or_zero();
+        let ng = dp1.cross(dp2).normalize_or_zero();
+        let mut n = ng;
         if self.normals.is_empty() && self.uvs.is_empty() {
-            return (n, Vec2::new(b1, b2), dp1, dp2);
+            return (ng, n, Vec2::new(b1, b2), dp1, dp2);
         }
         let idx = tri.vertices.map(|v| v as usize);
         if !self.normals.is_empty() {
@@ -249,7 +252,7 @@ impl TriangleMesh {
                 (uv, dp1, dp2)
             }
         };
-        (n, uv, dpdu, dpdv)
+        (ng, n, uv, dpdu, dpdv)
     }
 
     /// Asks the caches for the vertex attributes that shading `tri` reads. Never faults.

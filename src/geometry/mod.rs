@@ -155,9 +155,7 @@ impl Shape {
                 } else {
                     tri
                 };
-                let ng = tri.edges[0].cross(tri.edges[1]).normalize_or_zero();
-                let (ns, uv, dpdu, dpdv) = m.shading_of(tri, b.x, b.y);
-                (ng, ns, uv, dpdu, dpdv)
+                m.shading_of(tri, b.x, b.y)
             }
             ShapeGeometry::Sphere(s) => {
                 let (n, uv, dpdu, dpdv) = s.shading(p);
