@@ -252,13 +252,8 @@ impl Bvh {
         // the next entry too, when it is an inner node in range: its test then overlaps this
         // node's wait for memory (its children go below this node's, so the order of visits
         // is kept; they are skipped when popped if this node's subtree gives a nearer hit)
-        let second = match walk.stack.peek() {
-            Some((c, t)) if c & LEAF_BIT == 0 && t <= walk.t_max => {
-                walk.stack.pop();
-                Some(c)
-            }
-            _ => None,
-        };
+        let t_max = walk.t_max;
+        let second = walk.stack.pop_if(|&(c, t)| c & LEAF_BIT == 0 && t <= t_max).map(|(c, _)| c);
         let node = &self.nodes[code as usize];
         let (near, mask) = ray.test::<AVX>(node, walk.t_max);
         if let Some(c) = second {
@@ -373,13 +368,7 @@ impl Bvh {
             return true;
         }
         // the next entry too when it is an inner node, as in the nearest-hit traversal
-        let second = match walk.stack.peek() {
-            Some(c) if c & LEAF_BIT == 0 => {
-                walk.stack.pop();
-                Some(c)
-            }
-            _ => None,
-        };
+        let second = walk.stack.pop_if(|&c| c & LEAF_BIT == 0);
         let node = &self.nodes[code as usize];
         let (_, mask) = ray.test::<AVX>(node, ray.t_max);
         if let Some(c) = second {
@@ -459,12 +448,16 @@ impl<T: Copy> Stack<T> {
         }
     }
 
-    /// The entry [`Stack::pop`] would return, left in place.
+    /// The top entry, taken off when `take` accepts it (left in place otherwise).
     #[inline(always)]
-    fn peek(&self) -> Option<T> {
+    fn pop_if(&mut self, take: impl FnOnce(&T) -> bool) -> Option<T> {
         let top = self.len.checked_sub(1)?;
         // SAFETY: every entry below `len` was written by `push`
-        Some(unsafe { self.items[top].assume_init() })
+        let v = unsafe { self.items[top].assume_init() };
+        take(&v).then(|| {
+            self.len = top;
+            v
+        })
     }
 
     #[inline(always)]
