@@ -33,9 +33,10 @@ use glam::Vec4;
 use crate::math::Aabb;
 
 mod build;
+mod slab;
 mod traverse;
 
-pub use traverse::RayQuery;
+pub use slab::RayQuery;
 
 /// Primitives per leaf block: a leaf holds one or more blocks, tested together.
 pub const BLOCK: usize = 4;
