@@ -37,6 +37,26 @@ fn random_scene(rng: &mut Pcg32) -> Vec<Shape> {
     shapes
 }
 
+/// The BVH's nearest hit along `ray` agrees with testing every primitive (in distance, and in
+/// the triangle data a hit carries when both found the same primitive), and its any-hit test
+/// with whether there is a hit. Returns the two hits, BVH first, when there is one.
+fn agrees_with_brute_force(accel: &Accel, shapes: &[Shape], ray: &Ray) -> Option<(Hit, Hit)> {
+    let (a, b) = (accel.intersect(shapes, ray), accel.intersect_brute_force(shapes, ray));
+    assert_eq!(accel.occluded(shapes, ray), b.is_some(), "any-hit for {ray:?}");
+    match (a, b) {
+        (Some(a), Some(b)) => {
+            assert!((a.t - b.t).abs() <= 1e-4 * a.t.max(1.0), "{a:?} vs {b:?}");
+            if (a.shape, a.index) == (b.shape, b.index) {
+                // the leaf block's copy of the triangle is the mesh's
+                assert_eq!(a.triangle, b.triangle);
+            }
+            Some((a, b))
+        }
+        (None, None) => None,
+        _ => panic!("bvh {a:?} vs brute force {b:?} for {ray:?}"),
+    }
+}
+
 #[test]
 fn bvh_matches_brute_force() {
     let mut rng = Pcg32::new(11, 5);
@@ -48,22 +68,8 @@ fn bvh_matches_brute_force() {
         let o = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 14.0 - 7.0;
         let d = crate::math::warp::square_to_uniform_sphere(rng.next_vec2());
         let ray = Ray::new(o, d);
-        let a = accel.intersect(&shapes, &ray);
-        let b = accel.intersect_brute_force(&shapes, &ray);
-        match (a, b) {
-            (Some(a), Some(b)) => {
-                assert!((a.t - b.t).abs() <= 1e-4 * a.t.max(1.0), "{a:?} vs {b:?}");
-                if (a.shape, a.index) == (b.shape, b.index) {
-                    // the leaf block's copy of the triangle is the mesh's
-                    assert_eq!(a.triangle, b.triangle);
-                }
-                hits += 1;
-            }
-            (None, None) => {}
-            _ => panic!("bvh {a:?} vs brute force {b:?} for {ray:?}"),
-        }
-        assert_eq!(accel.occluded(&shapes, &ray), b.is_some());
-        if let Some(b) = b {
+        if let Some((_, b)) = agrees_with_brute_force(&accel, &shapes, &ray) {
+            hits += 1;
             // a shadow ray stopping short of the nearest hit is not occluded
             let short = Ray::bounded(o, d, 0.0, b.t * 0.999);
             assert_eq!(accel.occluded(&shapes, &short), accel.intersect_brute_force(&shapes, &short).is_some());
@@ -209,23 +215,16 @@ fn instanced_bvh_matches_brute_force_and_world_distances() {
         let o = Vec3::new(rng.next_f32() * 140.0 - 70.0, rng.next_f32() * 40.0 - 10.0, rng.next_f32() * 20.0 - 10.0);
         let d = crate::math::warp::square_to_uniform_sphere(rng.next_vec2());
         let ray = Ray::new(o, d);
-        let (a, b) = (accel.intersect(&shapes, &ray), accel.intersect_brute_force(&shapes, &ray));
-        match (a, b) {
-            (Some(a), Some(b)) => {
-                assert!((a.t - b.t).abs() <= 1e-4 * a.t.max(1.0), "{a:?} vs {b:?}");
-                // the ray mapped into group space meets the group's own BVH at the same t
-                if let Some(i) = accel.instances().get(a.instance as usize) {
-                    let h = group.intersect(&shapes, &i.ray_to_local(&ray)).unwrap();
-                    assert!((h.t - a.t).abs() <= 1e-4 * a.t.max(1.0) && h.shape == a.shape, "{h:?} vs {a:?}");
-                } else {
-                    assert_eq!(a.shape, n);
-                }
-                hits += 1;
+        if let Some((a, _)) = agrees_with_brute_force(&accel, &shapes, &ray) {
+            // the ray mapped into group space meets the group's own BVH at the same t
+            if let Some(i) = accel.instances().get(a.instance as usize) {
+                let h = group.intersect(&shapes, &i.ray_to_local(&ray)).unwrap();
+                assert!((h.t - a.t).abs() <= 1e-4 * a.t.max(1.0) && h.shape == a.shape, "{h:?} vs {a:?}");
+            } else {
+                assert_eq!(a.shape, n);
             }
-            (None, None) => {}
-            _ => panic!("bvh {a:?} vs brute force {b:?} for {ray:?}"),
+            hits += 1;
         }
-        assert_eq!(accel.occluded(&shapes, &ray), b.is_some());
         paired_traversal_agrees(&accel, &shapes, &ray, &mut rng);
         if hits > 400 {
             break;
@@ -258,20 +257,7 @@ fn large_build_matches_brute_force() {
         let o = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 60.0 - 30.0;
         let d = crate::math::warp::square_to_uniform_sphere(rng.next_vec2());
         let ray = Ray::new(o, d);
-        let (a, b) = (accel.intersect(&shapes, &ray), accel.intersect_brute_force(&shapes, &ray));
-        match (a, b) {
-            (Some(a), Some(b)) => {
-                assert!((a.t - b.t).abs() <= 1e-4 * a.t.max(1.0), "{a:?} vs {b:?}");
-                if (a.shape, a.index) == (b.shape, b.index) {
-                    // the leaf block's copy of the triangle is the mesh's
-                    assert_eq!(a.triangle, b.triangle);
-                }
-                hits += 1;
-            }
-            (None, None) => {}
-            _ => panic!("bvh {a:?} vs brute force {b:?} for {ray:?}"),
-        }
-        assert_eq!(accel.occluded(&shapes, &ray), b.is_some());
+        hits += agrees_with_brute_force(&accel, &shapes, &ray).is_some() as u32;
     }
     assert!(hits > 50, "too few hits ({hits})");
 }
