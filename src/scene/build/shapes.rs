@@ -1,6 +1,8 @@
 //! Shape plugins: `obj`, `ply`, `serialized`, `rectangle`, `cube`, `sphere`, `disk`, `cylinder`
 //! (`shapegroup` and `instance` are in [`super::instances`]).
 
+use rayon::prelude::*;
+
 use super::{Builder, emitters};
 use crate::geometry::{Cylinder, Disk, Shape, ShapeGeometry, Sphere, TriangleMesh, obj, ply, serialized};
 use crate::math::{Mat3, Mat4, Vec3};
@@ -55,10 +57,7 @@ pub(super) fn build_shape<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRe
                 TriangleMesh::new(data.positions, data.normals, data.uvs, data.indices, &to_world, face_normals)
                     .map_err(|e| SceneError::at(ErrorKind::InvalidValue, loc, format!("'{}': {e}", path.display())))?;
             mesh.attributes = data.attributes;
-            let degenerate = {
-                use rayon::prelude::*;
-                (0..mesh.indices.len()).into_par_iter().filter(|&i| mesh.triangle_area(i) == 0.0).count()
-            };
+            let degenerate = (0..mesh.indices.len()).into_par_iter().filter(|&i| mesh.triangle_area(i) == 0.0).count();
             if degenerate > 0 {
                 b.warn(
                     Some(loc),
