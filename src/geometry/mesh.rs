@@ -135,11 +135,12 @@ impl TriangleMesh {
     }
 
     /// Angle-weighted vertex normals (zero where every adjacent face is degenerate). The
-    /// faces' weighted normals are computed in parallel, a chunk at a time, and summed per
-    /// vertex in face order, so the result does not depend on the thread count. Cost: O(faces);
-    /// temporaries of 36 bytes a face of one chunk.
+    /// vertices are split into one range per thread, and each range's task goes through all
+    /// faces in order and adds the corners that fall in its range: every vertex's sum is taken
+    /// in face order, so the result does not depend on the thread count, and no temporaries
+    /// are needed. Cost: O(faces × threads) index reads plus O(faces) corner weights (a face
+    /// whose vertices lie in two ranges is weighed by both).
     fn smooth_normals(&self) -> Vec<Vec3> {
-        const CHUNK: usize = 1 << 16;
         let corners = |tri: &[u32; 3]| -> [Vec3; 3] {
             let p = tri.map(|i| self.positions[i as usize]);
             let n = (p[1] - p[0]).cross(p[2] - p[0]).normalize_or_zero();
@@ -152,19 +153,23 @@ impl TriangleMesh {
                 n * a.dot(b).clamp(-1.0, 1.0).acos()
             })
         };
-        let mut acc = vec![Vec3::ZERO; self.positions.len()];
-        let mut weighted = Vec::with_capacity(CHUNK.min(self.indices.len()));
-        for faces in self.indices.chunks(CHUNK) {
-            weighted.clear();
-            weighted.par_extend(faces.par_iter().map(corners));
-            for (tri, w) in faces.iter().zip(&weighted) {
-                for k in 0..3 {
-                    acc[tri[k] as usize] += w[k];
+        let nv = self.positions.len();
+        let mut normals = huge_vec(nv);
+        normals.par_extend(rayon::iter::repeat_n(Vec3::ZERO, nv));
+        let span = nv.div_ceil(rayon::current_num_threads().max(1)).max(1);
+        normals.par_chunks_mut(span).enumerate().for_each(|(range, out)| {
+            let first = range * span;
+            let len = out.len();
+            let mine = |v: u32| (v as usize).wrapping_sub(first) < len;
+            for tri in self.indices.iter().filter(|tri| tri.iter().any(|&v| mine(v))) {
+                for (w, &v) in corners(tri).iter().zip(tri) {
+                    if mine(v) {
+                        out[v as usize - first] += *w;
+                    }
                 }
             }
-        }
-        let mut normals = huge_vec(acc.len());
-        normals.par_extend(acc.into_par_iter().map(|n| n.normalize_or_zero()));
+            out.iter_mut().for_each(|n| *n = n.normalize_or_zero());
+        });
         normals
     }
 
@@ -363,6 +368,64 @@ mod tests {
             let [a, b, cc] = c.triangle(i);
             let centre = (a + b + cc) / 3.0;
             assert!(c.face_normal(i).dot(centre) > 0.0, "mirrored face {i}");
+        }
+    }
+
+    /// Smooth normals of a UV sphere whose vertices are numbered in random order (so that
+    /// faces straddle the per-thread vertex ranges): at every thread count, bit for bit the
+    /// angle-weighted sums taken one face after another, and close to the sphere's normals.
+    #[test]
+    fn smooth_normals_are_angle_weighted_sums_at_any_thread_count() {
+        let (cols, rows) = (24u32, 12u32);
+        let mut order: Vec<u32> = (0..cols * (rows + 1)).collect();
+        let mut rng = crate::sampler::Pcg32::new(5, 1);
+        for i in (1..order.len()).rev() {
+            order.swap(i, (rng.next_u32() as usize) % (i + 1));
+        }
+        let mut positions = vec![Vec3::ZERO; order.len()];
+        for j in 0..=rows {
+            for i in 0..cols {
+                let (theta, phi) =
+                    (std::f32::consts::PI * j as f32 / rows as f32, std::f32::consts::TAU * i as f32 / cols as f32);
+                positions[order[(j * cols + i) as usize] as usize] =
+                    Vec3::new(theta.sin() * phi.cos(), theta.cos(), theta.sin() * phi.sin());
+            }
+        }
+        let v = |j: u32, i: u32| order[(j * cols + i % cols) as usize];
+        let mut indices = Vec::new();
+        for j in 0..rows {
+            for i in 0..cols {
+                indices.push([v(j, i), v(j, i + 1), v(j + 1, i)]);
+                indices.push([v(j, i + 1), v(j + 1, i + 1), v(j + 1, i)]);
+            }
+        }
+        let mesh =
+            TriangleMesh::new(positions.clone(), vec![], vec![], indices.clone(), &Transform::IDENTITY, false).unwrap();
+        // the sums taken face by face, corner by corner
+        let mut expected = vec![Vec3::ZERO; positions.len()];
+        for tri in &indices {
+            let p = tri.map(|i| positions[i as usize]);
+            let n = (p[1] - p[0]).cross(p[2] - p[0]).normalize_or_zero();
+            if n == Vec3::ZERO {
+                continue;
+            }
+            for k in 0..3 {
+                let a = (p[(k + 1) % 3] - p[k]).normalize_or_zero();
+                let b = (p[(k + 2) % 3] - p[k]).normalize_or_zero();
+                expected[tri[k] as usize] += n * a.dot(b).clamp(-1.0, 1.0).acos();
+            }
+        }
+        let expected: Vec<Vec3> = expected.iter().map(|n| n.normalize_or_zero()).collect();
+        for threads in [1, 2, 3, 7] {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            let normals = pool.install(|| mesh.smooth_normals());
+            assert_eq!(normals, expected, "{threads} threads");
+        }
+        for (p, n) in positions.iter().zip(&mesh.normals) {
+            // the poles' copies of one point each see a fan of slivers
+            if p.y.abs() < 0.99 {
+                assert!(n.dot(*p) > 0.995, "{p} {n}");
+            }
         }
     }
 
