@@ -81,15 +81,82 @@ pub fn huge_vec<T>(capacity: usize) -> Vec<T> {
     v
 }
 
-/// The whole file, read into memory from [`huge_vec`] (a mesh file of hundreds of megabytes is
-/// then mapped with a few hundred page faults rather than tens of thousands).
-pub fn read_file(path: &std::path::Path) -> std::io::Result<Vec<u8>> {
-    use std::io::Read;
-    let mut f = std::fs::File::open(path)?;
-    let len = f.metadata().map(|m| m.len() as usize).unwrap_or(0);
-    let mut bytes = huge_vec(len.saturating_add(1));
-    f.read_to_end(&mut bytes)?;
-    Ok(bytes)
+/// A whole file's bytes, mapped read-only into memory (Linux) or, where mapping fails, read
+/// into memory from [`huge_vec`]. Mapping shares the system's cached copy of the file, so a
+/// mesh file of hundreds of megabytes is neither copied nor given fresh zeroed memory. As with
+/// any mapped file, the file must not be truncated while it is in use (reads past its new end
+/// would fault); loading a scene reads each mesh file once, right after opening it.
+pub struct FileBytes {
+    #[cfg(target_os = "linux")]
+    mapped: Option<(std::ptr::NonNull<u8>, usize)>,
+    read: Vec<u8>,
+}
+
+// SAFETY: the mapping is read-only and owned by this value alone
+unsafe impl Send for FileBytes {}
+unsafe impl Sync for FileBytes {}
+
+impl FileBytes {
+    /// The file at `path`. Cost: a system call to map it (the system reads it ahead in the
+    /// background), or one read of it.
+    pub fn open(path: &std::path::Path) -> std::io::Result<FileBytes> {
+        use std::io::Read;
+        let mut f = std::fs::File::open(path)?;
+        let len = f.metadata().map(|m| m.len() as usize).unwrap_or(0);
+        #[cfg(target_os = "linux")]
+        if len > 0 {
+            use std::os::fd::AsRawFd;
+            // SAFETY: a private read-only mapping of an open file; the result is checked, and
+            // the mapping lives as long as this value (unmapped in `drop`)
+            let p = unsafe {
+                libc::mmap(
+                    std::ptr::null_mut(),
+                    len,
+                    libc::PROT_READ,
+                    libc::MAP_PRIVATE | libc::MAP_POPULATE,
+                    f.as_raw_fd(),
+                    0,
+                )
+            };
+            if p != libc::MAP_FAILED {
+                if let Some(ptr) = std::ptr::NonNull::new(p as *mut u8) {
+                    return Ok(FileBytes { mapped: Some((ptr, len)), read: Vec::new() });
+                }
+            }
+        }
+        let mut read = huge_vec(len.saturating_add(1));
+        f.read_to_end(&mut read)?;
+        Ok(FileBytes {
+            #[cfg(target_os = "linux")]
+            mapped: None,
+            read,
+        })
+    }
+}
+
+impl std::ops::Deref for FileBytes {
+    type Target = [u8];
+
+    fn deref(&self) -> &[u8] {
+        #[cfg(target_os = "linux")]
+        if let Some((ptr, len)) = self.mapped {
+            // SAFETY: `len` bytes mapped readable at `ptr` until `drop`
+            return unsafe { std::slice::from_raw_parts(ptr.as_ptr(), len) };
+        }
+        &self.read
+    }
+}
+
+impl Drop for FileBytes {
+    fn drop(&mut self) {
+        #[cfg(target_os = "linux")]
+        if let Some((ptr, len)) = self.mapped {
+            // SAFETY: the mapping made in `open`, unmapped once
+            unsafe {
+                libc::munmap(ptr.as_ptr() as *mut libc::c_void, len);
+            }
+        }
+    }
 }
 
 /// `v` moved into memory from [`huge_vec`] when it is large enough to gain from it (a copy,
@@ -101,4 +168,23 @@ pub fn into_huge<T: Copy>(v: Vec<T>) -> Vec<T> {
     let mut h = huge_vec(v.len());
     h.extend_from_slice(&v);
     h
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A mapped file reads back as written, an empty one as nothing, a missing one as an error.
+    #[test]
+    fn file_bytes_are_the_files_contents() {
+        let dir = std::env::temp_dir().join(format!("caustica-file-bytes-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let data: Vec<u8> = (0..100_000u32).map(|i| (i * 7 + i / 256) as u8).collect();
+        std::fs::write(dir.join("data"), &data).unwrap();
+        std::fs::write(dir.join("empty"), b"").unwrap();
+        assert_eq!(&*FileBytes::open(&dir.join("data")).unwrap(), &data[..]);
+        assert!(FileBytes::open(&dir.join("empty")).unwrap().is_empty());
+        assert!(FileBytes::open(&dir.join("missing")).is_err());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

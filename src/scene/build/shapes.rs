@@ -39,7 +39,7 @@ pub(super) fn build_shape<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRe
                     format!("mesh '{name}' is {} GiB, more than the 8 GiB accepted", size >> 30),
                 ));
             }
-            let bytes = crate::resources::read_file(&path)
+            let bytes = crate::resources::FileBytes::open(&path)
                 .map_err(|e| SceneError::at(ErrorKind::Io, loc, format!("cannot read '{}': {e}", path.display())))?;
             let data = match o.plugin.as_str() {
                 "obj" => obj::parse_obj(&bytes, flip_tex),
