@@ -1,5 +1,6 @@
 //! The binned-SAH build of the binary tree that [`Bvh::build`](super::Bvh::build) collapses
-//! into wide nodes: SIMD boxes, parallel binning and subtrees, two partition schemes.
+//! into wide nodes: SIMD boxes, bins of centroid position and of size, parallel binning and
+//! subtrees, two partition schemes.
 
 use rayon::prelude::*;
 
@@ -195,14 +196,34 @@ fn bounds_of<T: Copy + Send + Sync>(refs: &[BuildRef<T>]) -> (SBox, SBox) {
     }
 }
 
-/// Bins of the three axes in one pass: `bins[axis][b]`. `lo` and `scale` map a doubled centroid
-/// to its bin.
-fn bin_refs<T: Copy + Send + Sync>(refs: &[BuildRef<T>], lo: Vec3A, scale: Vec3A) -> [[Bin; BINS]; 3] {
+/// The float exponent of a half area: size classes count halvings of it.
+#[inline(always)]
+fn exponent(half_area: f32) -> i32 {
+    (half_area.to_bits() >> 23) as i32
+}
+
+/// The size class of box `b` in a node whose half area has [`exponent`] `node`: 0 for a box
+/// about as large as the node, one more for each halving of its half area, at most `BINS − 1`
+/// (the class of an empty-area box).
+#[inline(always)]
+fn size_class(b: &SBox, node: i32) -> u32 {
+    (node - exponent(b.half_area())).clamp(0, BINS as i32 - 1) as u32
+}
+
+/// The axes binned: three of centroid position, then one of size ([`SIZE_AXIS`]).
+const AXES: usize = 4;
+/// The bin axis of size classes: splitting there puts a node's largest items on one side.
+const SIZE_AXIS: usize = 3;
+
+/// Bins of the four axes in one pass: `bins[axis][b]`. `lo` and `scale` map a doubled centroid
+/// to its bin; `node` is the [`exponent`] of the node's half area, for the size classes.
+fn bin_refs<T: Copy + Send + Sync>(refs: &[BuildRef<T>], lo: Vec3A, scale: Vec3A, node: i32) -> [[Bin; BINS]; AXES] {
     let fill = |chunk: &[BuildRef<T>]| {
-        let mut bins = [[EMPTY_BIN; BINS]; 3];
+        let mut bins = [[EMPTY_BIN; BINS]; AXES];
         for r in chunk {
             let b = SBox::of(&r.0);
             let k = ((b.centroid2() - lo) * scale).min(Vec3A::splat((BINS - 1) as f32)).max(Vec3A::ZERO).as_uvec3();
+            let k = [k.x, k.y, k.z, size_class(&b, node)];
             for (axis, bins) in bins.iter_mut().enumerate() {
                 let bin = &mut bins[k[axis] as usize % BINS];
                 bin.bounds = bin.bounds.union(b);
@@ -211,7 +232,7 @@ fn bin_refs<T: Copy + Send + Sync>(refs: &[BuildRef<T>], lo: Vec3A, scale: Vec3A
         }
         bins
     };
-    let merge = |mut a: [[Bin; BINS]; 3], b: [[Bin; BINS]; 3]| {
+    let merge = |mut a: [[Bin; BINS]; AXES], b: [[Bin; BINS]; AXES]| {
         for (xs, ys) in a.iter_mut().zip(b) {
             for (x, y) in xs.iter_mut().zip(ys) {
                 x.bounds = x.bounds.union(y.bounds);
@@ -221,7 +242,7 @@ fn bin_refs<T: Copy + Send + Sync>(refs: &[BuildRef<T>], lo: Vec3A, scale: Vec3A
         a
     };
     if refs.len() >= PARALLEL_BINNING {
-        refs.par_chunks(16_384).map(fill).reduce(|| [[EMPTY_BIN; BINS]; 3], merge)
+        refs.par_chunks(16_384).map(fill).reduce(|| [[EMPTY_BIN; BINS]; AXES], merge)
     } else {
         fill(refs)
     }
@@ -266,8 +287,11 @@ fn build_node<T: Copy + Send + Sync>(
     }
     let sah = if depth < MEDIAN_DEPTH { choose_split(refs, bounds, centroids) } else { None };
     let halves = match sah {
-        Some((axis, split)) => {
-            let h = partition(refs, axis, split);
+        Some(split) => {
+            let h = match split {
+                Split::Plane { axis, at } => partition(refs, |b| b.centroid2()[axis] < at),
+                Split::Size { below, node } => partition(refs, |b| size_class(b, node) < below),
+            };
             if h.mid == 0 || h.mid == n { median_split(refs, centroids) } else { h }
         }
         // a leaf is cheaper
@@ -321,36 +345,57 @@ fn split_children<T: Copy + Send + Sync>(
     }
 }
 
-/// The SAH-best split plane (on doubled centroids) over up to 16 centroid bins per axis (as
-/// many as there are items, for small nodes), or `None` when a leaf is cheaper (and allowed)
-/// or the centroids do not spread.
-fn choose_split<T: Copy + Send + Sync>(refs: &[BuildRef<T>], bounds: SBox, centroids: SBox) -> Option<(usize, f32)> {
+/// Where a node's items are split in two.
+#[derive(Clone, Copy, Debug)]
+enum Split {
+    /// Doubled centroids below `at` on `axis` go left.
+    Plane { axis: usize, at: f32 },
+    /// Items of [`size_class`] below `below` in a node of half-area [`exponent`] `node` (its
+    /// largest items) go left.
+    Size { below: u32, node: i32 },
+}
+
+/// The SAH-best split over up to 16 centroid bins per axis (as many as there are items, for
+/// small nodes) and over the items' size classes, or `None` when a leaf is cheaper (and
+/// allowed) or the items neither spread nor differ in size. The size classes let the SAH put a
+/// node's few large items (a room's walls around a finely tessellated object) in a child of
+/// their own, which no plane through centroids can do when the large items surround the
+/// small ones; it is chosen only where its cost is lower than every plane's.
+fn choose_split<T: Copy + Send + Sync>(refs: &[BuildRef<T>], bounds: SBox, centroids: SBox) -> Option<Split> {
     let n = refs.len();
     let nb = n.clamp(4, BINS);
     let inv_parent = 1.0 / bounds.half_area().max(1e-30);
+    let node = exponent(bounds.half_area());
     let mut best: Option<(f32, usize, usize)> = None;
     let ext = centroids.extent();
     let scale = Vec3A::select(ext.cmpgt(Vec3A::ZERO), nb as f32 * (1.0 - 1e-6) / ext, Vec3A::ZERO);
-    let all_bins = bin_refs(refs, centroids.min, scale);
+    let all_bins = bin_refs(refs, centroids.min, scale, node);
     for (axis, bins) in all_bins.iter().enumerate() {
-        if !(ext[axis] > 0.0) {
+        let nb = if axis == SIZE_AXIS { BINS } else { nb };
+        if axis != SIZE_AXIS && !(ext[axis] > 0.0) {
             continue;
         }
-        // sweep: areas and counts to the right of each plane
+        // sweep: areas and counts to the right of each plane (an empty bin changes neither)
         let mut right = [(0f32, 0u32); BINS];
-        let mut acc = SBox::EMPTY;
-        let mut cnt = 0;
+        let (mut acc, mut cnt, mut cost) = (SBox::EMPTY, 0, 0.0);
         for b in (1..nb).rev() {
-            acc = acc.union(bins[b].bounds);
-            cnt += bins[b].count;
-            right[b] = (acc.half_area() * blocks(cnt as usize) as f32, cnt);
+            if bins[b].count > 0 {
+                acc = acc.union(bins[b].bounds);
+                cnt += bins[b].count;
+                cost = acc.half_area() * blocks(cnt as usize) as f32;
+            }
+            right[b] = (cost, cnt);
         }
         let mut acc = SBox::EMPTY;
         let mut cnt = 0;
         for b in 0..nb - 1 {
+            // the plane after an empty bin costs what the plane before it did
+            if bins[b].count == 0 {
+                continue;
+            }
             acc = acc.union(bins[b].bounds);
             cnt += bins[b].count;
-            if cnt == 0 || right[b + 1].1 == 0 {
+            if right[b + 1].1 == 0 {
                 continue;
             }
             let cost = acc.half_area() * blocks(cnt as usize) as f32 + right[b + 1].0;
@@ -363,18 +408,22 @@ fn choose_split<T: Copy + Send + Sync>(refs: &[BuildRef<T>], bounds: SBox, centr
     if n <= MAX_LEAF && TRAVERSAL_COST + cost * inv_parent >= blocks(n) as f32 {
         return None;
     }
-    Some((axis, centroids.min[axis] + plane as f32 / scale[axis]))
+    Some(if axis == SIZE_AXIS {
+        Split::Size { below: plane as u32, node }
+    } else {
+        Split::Plane { axis, at: centroids.min[axis] + plane as f32 / scale[axis] }
+    })
 }
 
 /// Below this many items a node is partitioned without branches on the items (they are in
 /// cache there, and which side an item falls on is a coin toss the branch predictor loses).
 const BRANCHLESS_PARTITION: usize = 65_536;
 
-/// Moves the items whose doubled centroid lies below `split` on `axis` to the front, and
-/// gathers each side's bounds.
-fn partition<T: Copy + Send + Sync>(refs: &mut [BuildRef<T>], axis: usize, split: f32) -> Halves {
+/// Moves the items whose box satisfies `left` to the front, and gathers each side's bounds.
+#[inline(always)]
+fn partition<T: Copy + Send + Sync>(refs: &mut [BuildRef<T>], left: impl Fn(&SBox) -> bool) -> Halves {
     if refs.len() < BRANCHLESS_PARTITION {
-        return partition_branchless(refs, axis, split);
+        return partition_branchless(refs, left);
     }
     let (mut lb, mut lc, mut rb, mut rc) = (SBox::EMPTY, SBox::EMPTY, SBox::EMPTY, SBox::EMPTY);
     let mut i = 0;
@@ -382,7 +431,7 @@ fn partition<T: Copy + Send + Sync>(refs: &mut [BuildRef<T>], axis: usize, split
     while i < j {
         let b = SBox::of(&refs[i].0);
         let c = b.centroid2();
-        if c[axis] < split {
+        if left(&b) {
             lb = lb.union(b);
             lc.grow(c);
             i += 1;
@@ -398,11 +447,11 @@ fn partition<T: Copy + Send + Sync>(refs: &mut [BuildRef<T>], axis: usize, split
 
 /// [`partition`] by Lomuto's scheme with an unconditional swap (`refs[..i]` below the split,
 /// `refs[i..j]` above it), then each side's bounds in a second pass over the cached items.
-fn partition_branchless<T: Copy + Send + Sync>(refs: &mut [BuildRef<T>], axis: usize, split: f32) -> Halves {
+fn partition_branchless<T: Copy + Send + Sync>(refs: &mut [BuildRef<T>], left: impl Fn(&SBox) -> bool) -> Halves {
     let mut i = 0;
     for j in 0..refs.len() {
         let x = refs[j];
-        let left = centroid2(&x.0)[axis] < split;
+        let left = left(&SBox::of(&x.0));
         refs[j] = refs[i];
         refs[i] = x;
         i += left as usize;
@@ -441,4 +490,71 @@ fn collapse(bin: &Binary, at: usize, nodes: &mut Vec<Node>) -> u32 {
         nodes[me].set(slot, &bin.nodes[c].bounds.aabb(), code);
     }
     me as u32
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::Vec3;
+
+    /// Items in the subtree at `at`: (those below `large`, the others), and the fewest items
+    /// of any subtree holding all `all` of the first kind.
+    fn census(
+        bin: &Binary,
+        refs: &[BuildRef<u32>],
+        at: usize,
+        large: u32,
+        all: usize,
+        best: &mut usize,
+    ) -> (usize, usize) {
+        let n = &bin.nodes[at];
+        let (l, s) = if n.count > 0 {
+            let items = &refs[n.first as usize..(n.first + n.count) as usize];
+            let l = items.iter().filter(|r| r.1 < large).count();
+            (l, items.len() - l)
+        } else {
+            let a = census(bin, refs, n.first as usize, large, all, best);
+            let b = census(bin, refs, n.right as usize, large, all, best);
+            (a.0 + b.0, a.1 + b.1)
+        };
+        if l == all {
+            *best = (*best).min(l + s);
+        }
+        (l, s)
+    }
+
+    /// Small boxes filling the middle of a room whose six walls are large flat boxes around
+    /// them. The walls' centroids lie on every side of the small items, so no centroid plane
+    /// separates the two; a tree of plane splits alone carries wall boxes down into the small
+    /// items' subtrees, each node on the way as large as the room. The size classes let the SAH
+    /// give the walls a subtree of their own.
+    #[test]
+    fn large_items_around_small_ones_get_a_subtree_of_their_own() {
+        let mut refs: Vec<BuildRef<u32>> = Vec::new();
+        for axis in 0..3 {
+            for side in [-1.0f32, 1.0] {
+                for half in 0..2 {
+                    let (mut min, mut max) = (Vec3::splat(-1.0), Vec3::splat(1.0));
+                    (min[axis], max[axis]) = (side, side);
+                    let other = (axis + 1) % 3;
+                    if half == 0 {
+                        max[other] = 0.0
+                    } else {
+                        min[other] = 0.0
+                    }
+                    refs.push((Aabb { min, max }, refs.len() as u32));
+                }
+            }
+        }
+        let walls = refs.len();
+        let mut rng = crate::sampler::Pcg32::new(1, 2);
+        for _ in 0..20_000 {
+            let c = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 1.2 - 0.6;
+            refs.push((Aabb { min: c - 0.005, max: c + 0.005 }, refs.len() as u32));
+        }
+        let bin = build_binary(&mut refs);
+        let mut fewest = usize::MAX;
+        census(&bin, &refs, 0, walls as u32, walls, &mut fewest);
+        assert_eq!(fewest, walls, "the smallest subtree holding every wall holds {} small items too", fewest - walls);
+    }
 }

@@ -10,7 +10,10 @@
 //! four make a path from the root about a third shorter: on scenes of millions of triangles,
 //! where each level visited waits on memory, that is what a ray costs.
 //!
-//! **Build.** Top-down over primitive centroids with 16 SAH bins per axis, in parallel over
+//! **Build.** Top-down with 16 SAH bins per axis of the primitives' centroids and 16 of their
+//! sizes (halvings of box area relative to the node's: a split there gives a node's largest
+//! primitives, say a room's walls around a finely tessellated object, a child of their own,
+//! which no plane through centroids can when they surround the small ones), in parallel over
 //! subtrees (and over primitives for the binning of large nodes), into a binary tree, which is
 //! then collapsed to [`WIDTH`] children per node by repeatedly opening the child of largest
 //! surface area. The SAH counts a leaf's cost in blocks (as Embree does for its 4-triangle
