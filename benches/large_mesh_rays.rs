@@ -9,6 +9,7 @@
 //! light, any-hit. `bvh` is the traversal alone (distance of the nearest hit), `full` adds the
 //! surface interaction (shading normals, frames), `paired` a bounce and a shadow ray traced
 //! together as the path tracer traces them. Each figure is the best of 7 passes over its set.
+//! First the BVH over the scene's shapes is built anew three times and the best time printed.
 
 use std::path::Path;
 use std::time::Instant;
@@ -33,6 +34,16 @@ fn main() {
     };
     println!("{file}: loaded in {:.2} s", t.elapsed().as_secs_f64());
     let (scene, sensor) = (loaded.scene, loaded.sensor);
+    let build = (0..3)
+        .map(|_| {
+            let t = Instant::now();
+            let accel = caustica::accel::Accel::build(&scene.shapes);
+            let dt = t.elapsed().as_secs_f64();
+            drop(accel);
+            dt
+        })
+        .fold(f64::INFINITY, f64::min);
+    println!("BVH build (best of 3): {build:.3} s");
     let (w, h) = sensor.resolution();
     let mut rng = Pcg32::new(7, 7);
     let n = 400_000;
