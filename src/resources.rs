@@ -42,10 +42,10 @@ pub fn prefetch<T>(x: Option<&T>) {
 
 /// Bytes the BVH needs for `primitives` primitives at its peak, with room to spare: during the
 /// build, 32-byte build records and the binary tree (48 bytes a node, about 0.4 nodes a
-/// primitive, twice while its parallel pieces are joined); then the result's 224-byte leaf
-/// blocks of four (references, triangle copies and vertex indices, about 59 bytes a primitive
-/// on a large mesh) and 256-byte nodes (about 10 bytes a primitive), beside the 8-byte leaf
-/// order they are made from: about 97 bytes a primitive at the worst moment by this count.
+/// primitive); then the result's 224-byte leaf blocks of four (references, triangle copies and
+/// vertex indices, about 59 bytes a primitive on a large mesh) and 256-byte nodes (about 10
+/// bytes a primitive), beside the 8-byte leaf order they are made from: about 77 bytes a
+/// primitive at the worst moment by this count.
 pub fn bvh_memory_estimate(primitives: u64) -> u64 {
     primitives * 160
 }

@@ -24,29 +24,21 @@ pub(super) const MEDIAN_DEPTH: u32 = 48;
 /// The wide nodes (root code returned beside them) and the items in block order, `pad` in the
 /// unused entries, for items with the given boxes (not empty).
 pub(super) fn build<T: Copy + Send + Sync>(mut refs: Vec<BuildRef<T>>, pad: T) -> (Vec<Node>, u32, Vec<T>) {
-    let mut bin = build_binary(&mut refs);
-    // each leaf's first block, kept in its (otherwise unused) `right`
-    let mut total = 0u32;
-    for n in bin.nodes.iter_mut().filter(|n| n.count > 0) {
-        n.right = total;
-        total += blocks(n.count as usize) as u32;
-    }
-    // the leaves in block order, each one's items then its padding, gathered in parallel
-    let leaves: Vec<(usize, usize)> =
-        bin.nodes.iter().filter(|n| n.count > 0).map(|n| (n.first as usize, n.count as usize)).collect();
-    let order: Vec<T> = leaves
-        .par_iter()
-        .flat_map_iter(|&(first, count)| {
-            let items = refs[first..first + count].iter().map(|r| r.1);
-            items.chain(std::iter::repeat_n(pad, blocks(count) * BLOCK - count))
-        })
-        .collect();
-    debug_assert_eq!(order.len(), total as usize * BLOCK);
-    drop((leaves, refs));
+    let mut tree = build_binary(&mut refs);
+    // the leaves' blocks, numbered in tree order: each block's first item and item count
+    let mut block_items = Vec::new();
+    tree.number_leaves(&mut block_items);
+    // the items block by block, each block's items then its padding, written in parallel
+    let mut order = huge_vec(block_items.len() * BLOCK);
+    order.par_extend((0..block_items.len() * BLOCK).into_par_iter().map(|i| {
+        let (first, count) = block_items[i / BLOCK];
+        let lane = (i % BLOCK) as u32;
+        if lane < count { refs[(first + lane) as usize].1 } else { pad }
+    }));
+    drop((block_items, refs));
     // at most one node per inner binary node
-    let inner = bin.nodes.iter().filter(|n| n.count == 0).count();
-    let mut nodes = huge_vec(inner.max(1));
-    let root = collapse(&bin, 0, &mut nodes);
+    let mut nodes = huge_vec(tree.inner_count().max(1));
+    let root = collapse(At { piece: &tree, node: 0 }, &mut nodes);
     (nodes, root, order)
 }
 
@@ -121,53 +113,64 @@ struct Node2 {
     count: u32,
 }
 
-/// A binary tree, root at 0.
-struct Binary {
-    nodes: Vec<Node2>,
-}
-
-/// A binary tree as the parallel build leaves it: the nodes built on one thread (indices local
-/// to `nodes`), and for each node whose two subtrees were built on their own, the node and the
-/// two pieces. [`Piece::flatten`] joins them with one copy of each node, where appending each
-/// subtree to its parent would copy the deep nodes once per level of parallel recursion.
+/// A binary tree as the parallel build leaves it: the nodes built on one thread (root first,
+/// child indices local to `nodes`), and for each node whose two subtrees were built on their
+/// own, the node and the two pieces (the node's `first` is then [`UNLINKED`] and its `right`
+/// the index in `split`). The tree is read in place ([`At`]), never copied into one array.
 struct Piece {
     nodes: Vec<Node2>,
     split: Vec<(usize, Piece, Piece)>,
 }
 
-/// The child index of an inner node whose children are still in separate pieces.
+/// [`Node2::first`] of an inner node whose children are pieces of their own.
 const UNLINKED: u32 = u32::MAX;
 
 impl Piece {
-    fn len(&self) -> usize {
-        self.nodes.len() + self.split.iter().map(|(_, l, r)| l.len() + r.len()).sum::<usize>()
+    /// Inner nodes of the whole tree.
+    fn inner_count(&self) -> usize {
+        let own = self.nodes.iter().filter(|n| n.count == 0).count();
+        own + self.split.iter().map(|(_, l, r)| l.inner_count() + r.inner_count()).sum::<usize>()
     }
 
-    /// The whole tree in one array, root at 0.
-    fn flatten(self) -> Binary {
-        let mut out = huge_vec(self.len());
-        self.append_to(&mut out);
-        Binary { nodes: out }
-    }
-
-    /// Appends the piece's nodes (root first) to `out`, child indices made global; returns the
-    /// root's index.
-    fn append_to(self, out: &mut Vec<Node2>) -> u32 {
-        let base = out.len() as u32;
-        out.extend(self.nodes.into_iter().map(|mut n| {
-            if n.count == 0 && n.first != UNLINKED {
-                n.first += base;
-                n.right += base;
+    /// Numbers the leaves' blocks from `blocks.len()` on, in tree order (this piece's nodes,
+    /// then its split pieces in turn): each leaf's first block goes into its (otherwise unused)
+    /// `right`, and each block's first item and item count onto `blocks`.
+    fn number_leaves(&mut self, out: &mut Vec<(u32, u32)>) {
+        for n in self.nodes.iter_mut().filter(|n| n.count > 0) {
+            n.right = out.len() as u32;
+            for b in 0..blocks(n.count as usize) as u32 {
+                let first = b * BLOCK as u32;
+                out.push((n.first + first, (n.count - first).min(BLOCK as u32)));
             }
-            n
-        }));
-        for (me, l, r) in self.split {
-            let left = l.append_to(out);
-            let right = r.append_to(out);
-            let n = &mut out[base as usize + me];
-            (n.first, n.right) = (left, right);
         }
-        base
+        for (_, l, r) in &mut self.split {
+            l.number_leaves(out);
+            r.number_leaves(out);
+        }
+    }
+}
+
+/// A node of a [`Piece`] tree: the piece holding it and its index there.
+#[derive(Clone, Copy)]
+struct At<'a> {
+    piece: &'a Piece,
+    node: usize,
+}
+
+impl<'a> At<'a> {
+    fn get(&self) -> &'a Node2 {
+        &self.piece.nodes[self.node]
+    }
+
+    /// The children of an inner node.
+    fn children(&self) -> [At<'a>; 2] {
+        let n = self.get();
+        if n.first == UNLINKED {
+            let (_, l, r) = &self.piece.split[n.right as usize];
+            [At { piece: l, node: 0 }, At { piece: r, node: 0 }]
+        } else {
+            [At { piece: self.piece, node: n.first as usize }, At { piece: self.piece, node: n.right as usize }]
+        }
     }
 }
 
@@ -249,9 +252,9 @@ fn bin_refs<T: Copy + Send + Sync>(refs: &[BuildRef<T>], lo: Vec3A, scale: Vec3A
 }
 
 /// Builds the binary tree over `refs` (reordered in place so that leaves are contiguous).
-fn build_binary<T: Copy + Send + Sync>(refs: &mut [BuildRef<T>]) -> Binary {
+fn build_binary<T: Copy + Send + Sync>(refs: &mut [BuildRef<T>]) -> Piece {
     let (bounds, centroids) = bounds_of(refs);
-    build_binary_in(refs, 0, 0, bounds, centroids).flatten()
+    build_binary_in(refs, 0, 0, bounds, centroids)
 }
 
 /// The subtree over `refs`, whose box and centroid bounds are known, as a [`Piece`]: leaf
@@ -335,7 +338,7 @@ fn split_children<T: Copy + Send + Sync>(
             || build_binary_in(left, offset, depth + 1, lb, lc),
             || build_binary_in(right, offset + mid, depth + 1, rb, rc),
         );
-        (out.nodes[me].first, out.nodes[me].right) = (UNLINKED, UNLINKED);
+        (out.nodes[me].first, out.nodes[me].right) = (UNLINKED, out.split.len() as u32);
         out.split.push((me, l, r));
     } else {
         out.nodes[me].first = out.nodes.len() as u32;
@@ -461,33 +464,32 @@ fn partition_branchless<T: Copy + Send + Sync>(refs: &mut [BuildRef<T>], left: i
 
 /// Collapses the binary subtree at `at` into [`WIDTH`]-wide nodes appended to `nodes`; returns
 /// its code.
-fn collapse(bin: &Binary, at: usize, nodes: &mut Vec<Node>) -> u32 {
-    let n = &bin.nodes[at];
+fn collapse(at: At, nodes: &mut Vec<Node>) -> u32 {
+    let n = at.get();
     if n.count > 0 {
         return leaf_code(n.right as usize, blocks(n.count as usize));
     }
     // open the inner child of largest area until there are WIDTH
-    let mut kids = [0usize; WIDTH];
-    (kids[0], kids[1]) = (n.first as usize, n.right as usize);
+    let mut kids = [at; WIDTH];
+    [kids[0], kids[1]] = at.children();
     let mut k = 2;
     while k < WIDTH {
         let Some((open, _)) = kids[..k]
             .iter()
             .enumerate()
-            .filter(|(_, c)| bin.nodes[**c].count == 0)
-            .max_by(|a, b| bin.nodes[*a.1].bounds.half_area().total_cmp(&bin.nodes[*b.1].bounds.half_area()))
+            .filter(|(_, c)| c.get().count == 0)
+            .max_by(|a, b| a.1.get().bounds.half_area().total_cmp(&b.1.get().bounds.half_area()))
         else {
             break;
         };
-        let c = kids[open];
-        (kids[open], kids[k]) = (bin.nodes[c].first as usize, bin.nodes[c].right as usize);
+        [kids[open], kids[k]] = kids[open].children();
         k += 1;
     }
     let me = nodes.len();
     nodes.push(Node::EMPTY_NODE);
-    for (slot, &c) in kids[..k].iter().enumerate() {
-        let code = collapse(bin, c, nodes);
-        nodes[me].set(slot, &bin.nodes[c].bounds.aabb(), code);
+    for (slot, c) in kids[..k].iter().enumerate() {
+        let code = collapse(*c, nodes);
+        nodes[me].set(slot, &c.get().bounds.aabb(), code);
     }
     me as u32
 }
@@ -499,22 +501,16 @@ mod tests {
 
     /// Items in the subtree at `at`: (those below `large`, the others), and the fewest items
     /// of any subtree holding all `all` of the first kind.
-    fn census(
-        bin: &Binary,
-        refs: &[BuildRef<u32>],
-        at: usize,
-        large: u32,
-        all: usize,
-        best: &mut usize,
-    ) -> (usize, usize) {
-        let n = &bin.nodes[at];
+    fn census(at: At, refs: &[BuildRef<u32>], large: u32, all: usize, best: &mut usize) -> (usize, usize) {
+        let n = at.get();
         let (l, s) = if n.count > 0 {
             let items = &refs[n.first as usize..(n.first + n.count) as usize];
             let l = items.iter().filter(|r| r.1 < large).count();
             (l, items.len() - l)
         } else {
-            let a = census(bin, refs, n.first as usize, large, all, best);
-            let b = census(bin, refs, n.right as usize, large, all, best);
+            let [l, r] = at.children();
+            let a = census(l, refs, large, all, best);
+            let b = census(r, refs, large, all, best);
             (a.0 + b.0, a.1 + b.1)
         };
         if l == all {
@@ -527,7 +523,8 @@ mod tests {
     /// them. The walls' centroids lie on every side of the small items, so no centroid plane
     /// separates the two; a tree of plane splits alone carries wall boxes down into the small
     /// items' subtrees, each node on the way as large as the room. The size classes let the SAH
-    /// give the walls a subtree of their own.
+    /// give the walls a subtree of their own. (Enough items that subtrees are built as pieces
+    /// of their own, in parallel.)
     #[test]
     fn large_items_around_small_ones_get_a_subtree_of_their_own() {
         let mut refs: Vec<BuildRef<u32>> = Vec::new();
@@ -548,13 +545,13 @@ mod tests {
         }
         let walls = refs.len();
         let mut rng = crate::sampler::Pcg32::new(1, 2);
-        for _ in 0..20_000 {
+        for _ in 0..40_000 {
             let c = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 1.2 - 0.6;
             refs.push((Aabb { min: c - 0.005, max: c + 0.005 }, refs.len() as u32));
         }
-        let bin = build_binary(&mut refs);
+        let tree = build_binary(&mut refs);
         let mut fewest = usize::MAX;
-        census(&bin, &refs, 0, walls as u32, walls, &mut fewest);
+        census(At { piece: &tree, node: 0 }, &refs, walls as u32, walls, &mut fewest);
         assert_eq!(fewest, walls, "the smallest subtree holding every wall holds {} small items too", fewest - walls);
     }
 }
