@@ -7,6 +7,8 @@
 //! skipped. Counts in the header are checked against the file's size before anything is
 //! allocated. Cost: O(file size).
 
+use rayon::prelude::*;
+
 use super::obj::MeshData;
 use crate::math::{Vec2, Vec3};
 
@@ -438,6 +440,41 @@ fn list_len(n: f64) -> Result<usize, String> {
     Ok(n as usize)
 }
 
+/// Binary faces that are all triangles (13-byte records: the count 3, then three indices),
+/// decoded in parallel; false, with nothing read, when some face is not a triangle. Errors as
+/// the face-by-face decoding gives them (the first negative index).
+fn read_triangles_in_parallel(
+    r: &mut Reader,
+    count: usize,
+    big: bool,
+    signed: bool,
+    out: &mut MeshData,
+) -> Result<bool, String> {
+    const RECORD: usize = 13;
+    let Some(data) = count.checked_mul(RECORD).and_then(|len| r.bytes.get(r.at..r.at + len)) else {
+        return Ok(false);
+    };
+    if !data.par_chunks_exact(RECORD).all(|rec| rec[0] == 3) {
+        return Ok(false);
+    }
+    let word = |b: &[u8]| {
+        let b = [b[0], b[1], b[2], b[3]];
+        if big { u32::from_be_bytes(b) } else { u32::from_le_bytes(b) }
+    };
+    let start = out.indices.len();
+    out.indices
+        .par_extend(data.par_chunks_exact(RECORD).map(|rec| [word(&rec[1..]), word(&rec[5..]), word(&rec[9..])]));
+    if signed {
+        let bad = out.indices[start..].par_iter().position_first(|t| t.iter().any(|&v| (v as i32) < 0));
+        if let Some(fi) = bad {
+            let v = out.indices[start + fi].iter().find(|&&v| (v as i32) < 0).copied().unwrap_or(0);
+            return Err(format!("face {fi} refers to vertex {}, which cannot exist", v as i32));
+        }
+    }
+    r.at += data.len();
+    Ok(true)
+}
+
 fn read_faces(r: &mut Reader, el: &Element, vertices_so_far: usize, out: &mut MeshData) -> Result<(), String> {
     let list = el
         .props
@@ -456,6 +493,9 @@ fn read_faces(r: &mut Reader, el: &Element, vertices_so_far: usize, out: &mut Me
         if r.format != Format::Ascii {
             let big = r.format == Format::Big;
             let signed = *item == Ty::I32;
+            if read_triangles_in_parallel(r, el.count, big, signed, out)? {
+                return Ok(());
+            }
             for fi in 0..el.count {
                 let Some(&n) = r.bytes.get(r.at) else { return Err(r.truncated()) };
                 let n = n as usize;
@@ -587,6 +627,52 @@ mod tests {
             assert_eq!(m.indices, vec![[0, 1, 2]]);
             assert_eq!(m.positions[1], Vec3::X);
             assert_eq!(m.colors[2], [1.0, 0.0, 0.2]);
+        }
+    }
+
+    /// A binary PLY of `faces` (lists of `int` indices) over a strip of vertices.
+    fn binary_faces(faces: &[Vec<i32>], big: bool) -> Vec<u8> {
+        let fmt = if big { "binary_big_endian" } else { "binary_little_endian" };
+        let nv = faces.iter().flatten().map(|&v| v.max(0) as usize + 1).max().unwrap_or(0);
+        let mut src = format!("ply\nformat {fmt} 1.0\nelement vertex {nv}\nproperty float x\nproperty float y\nproperty float z\nelement face {}\nproperty list uchar int vertex_indices\nend_header\n", faces.len()).into_bytes();
+        for i in 0..nv {
+            for c in [i as f32, (i % 2) as f32, 0.0] {
+                src.extend(if big { c.to_be_bytes() } else { c.to_le_bytes() });
+            }
+        }
+        for f in faces {
+            src.push(f.len() as u8);
+            for &i in f {
+                src.extend(if big { i.to_be_bytes() } else { i.to_le_bytes() });
+            }
+        }
+        src
+    }
+
+    /// Files of triangles only (decoded in parallel) give what the face-by-face decoding of the
+    /// same faces gives when one quad makes it decode them one by one, in both byte orders; a
+    /// negative index is reported at its face either way, and a cut record as truncation.
+    #[test]
+    fn triangle_files_decode_in_parallel_as_face_by_face() {
+        let tris: Vec<Vec<i32>> = (0..5000).map(|i| vec![i, i + 1, i + 2]).collect();
+        for big in [false, true] {
+            let all = parse_ply(&binary_faces(&tris, big)).unwrap();
+            let mut with_quad = tris.clone();
+            with_quad.push(vec![0, 1, 2, 3]);
+            let one_by_one = parse_ply(&binary_faces(&with_quad, big)).unwrap();
+            assert_eq!(all.indices.len(), 5000);
+            assert_eq!(all.indices[..], one_by_one.indices[..5000]);
+            assert_eq!(one_by_one.indices[5000..], [[0, 1, 2], [0, 2, 3]]);
+            for faces in [&tris, &with_quad] {
+                let mut bad = faces.clone();
+                bad[1234][1] = -5;
+                bad[4000][0] = -6;
+                let e = parse_ply(&binary_faces(&bad, big)).unwrap_err();
+                assert!(e.contains("face 1234 refers to vertex -5"), "{e}");
+            }
+            let mut cut = binary_faces(&tris, big);
+            cut.pop();
+            assert!(parse_ply(&cut).is_err());
         }
     }
 
