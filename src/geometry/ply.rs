@@ -357,6 +357,11 @@ fn read_vertices(r: &mut Reader, el: &Element, out: &mut MeshData) -> Result<(),
     let has_n = lay.normal.iter().all(|p| p.is_some());
     let has_uv = lay.uv.iter().all(|p| p.is_some());
     let has_c = lay.color.iter().all(|p| p.is_some());
+    if out.positions.is_empty() {
+        // large arrays, written once here: huge pages fault them in hundreds of faults, not
+        // tens of thousands
+        out.positions = crate::resources::huge_vec(el.count);
+    }
     out.positions.reserve_exact(el.count);
     if has_n {
         out.normals.reserve_exact(el.count);
@@ -385,6 +390,24 @@ fn read_vertices(r: &mut Reader, el: &Element, out: &mut MeshData) -> Result<(),
     let layout = scalars.unwrap_or_default();
     let stride: usize = layout.iter().map(|(_, t)| t.size()).sum();
     let big = r.format == Format::Big;
+    // fixed records and no attributes (vertex colours are one): every output decoded in parallel
+    let whole = el.count.checked_mul(stride).and_then(|len| r.bytes.get(r.at..r.at + len));
+    if let (true, true, Some(data)) = (fixed, groups.is_empty(), whole) {
+        let recs = || data.par_chunks_exact(stride.max(1));
+        let val = |rec: &[u8], i: Option<usize>| i.map_or(0.0, |i| decode(&rec[layout[i].0..], layout[i].1, big));
+        let vec3 = |rec: &[u8], i: [Option<usize>; 3]| {
+            Vec3::new(val(rec, i[0]) as f32, val(rec, i[1]) as f32, val(rec, i[2]) as f32)
+        };
+        out.positions.par_extend(recs().map(|rec| vec3(rec, lay.pos)));
+        if has_n {
+            out.normals.par_extend(recs().map(|rec| vec3(rec, lay.normal)));
+        }
+        if has_uv {
+            out.uvs.par_extend(recs().map(|rec| Vec2::new(val(rec, lay.uv[0]) as f32, val(rec, lay.uv[1]) as f32)));
+        }
+        r.at += data.len();
+        return Ok(());
+    }
     for _ in 0..el.count {
         if fixed {
             let Some(rec) = r.bytes.get(r.at..r.at + stride) else { return Err(r.truncated()) };
@@ -462,12 +485,21 @@ fn read_triangles_in_parallel(
         if big { u32::from_be_bytes(b) } else { u32::from_le_bytes(b) }
     };
     let start = out.indices.len();
-    out.indices
-        .par_extend(data.par_chunks_exact(RECORD).map(|rec| [word(&rec[1..]), word(&rec[5..]), word(&rec[9..])]));
-    if signed {
-        let bad = out.indices[start..].par_iter().position_first(|t| t.iter().any(|&v| (v as i32) < 0));
-        if let Some(fi) = bad {
-            let v = out.indices[start + fi].iter().find(|&&v| (v as i32) < 0).copied().unwrap_or(0);
+    // a negative index is looked for only when some face has one
+    let negative = std::sync::atomic::AtomicBool::new(false);
+    out.indices.par_extend(data.par_chunks_exact(RECORD).map(|rec| {
+        let t = [word(&rec[1..]), word(&rec[5..]), word(&rec[9..])];
+        if signed && (t[0] | t[1] | t[2]) >> 31 != 0 {
+            negative.store(true, std::sync::atomic::Ordering::Relaxed);
+        }
+        t
+    }));
+    if negative.into_inner() {
+        let bad = out.indices[start..]
+            .iter()
+            .enumerate()
+            .find_map(|(fi, t)| t.iter().find(|&&v| (v as i32) < 0).map(|&v| (fi, v)));
+        if let Some((fi, v)) = bad {
             return Err(format!("face {fi} refers to vertex {}, which cannot exist", v as i32));
         }
     }
@@ -487,6 +519,9 @@ fn read_faces(r: &mut Reader, el: &Element, vertices_so_far: usize, out: &mut Me
         return Err("face 0: vertex indices must be an integer list".into());
     }
     let _ = vertices_so_far;
+    if out.indices.is_empty() {
+        out.indices = crate::resources::huge_vec(el.count);
+    }
     out.indices.reserve(el.count);
     // the common binary face, a byte count then integer indices and nothing else
     if let [Prop::List { count: Ty::U8 | Ty::I8, item: item @ (Ty::I32 | Ty::U32), .. }] = el.props.as_slice() {
@@ -673,6 +708,44 @@ mod tests {
             let mut cut = binary_faces(&tris, big);
             cut.pop();
             assert!(parse_ply(&cut).is_err());
+        }
+    }
+
+    /// Vertices of fixed records (decoded in parallel) give what the one-by-one decoding gives
+    /// when an extra attribute sends the same records through it, in both byte orders.
+    #[test]
+    fn fixed_vertices_decode_in_parallel_as_one_by_one() {
+        for big in [false, true] {
+            let file = |extra: bool| {
+                let fmt = if big { "binary_big_endian" } else { "binary_little_endian" };
+                let props =
+                    ["x", "y", "z", "nx", "ny", "nz", "u", "v"].map(|p| format!("property float {p}\n")).concat();
+                let more = if extra { "property ushort extra_x\n" } else { "" };
+                let mut src = format!("ply\nformat {fmt} 1.0\nelement vertex 3000\n{props}{more}element face 1\nproperty list uchar int vertex_indices\nend_header\n").into_bytes();
+                for i in 0..3000 {
+                    for k in 0..8 {
+                        let x = (i * 8 + k) as f32 * 0.37 - 10.0;
+                        src.extend(if big { x.to_be_bytes() } else { x.to_le_bytes() });
+                    }
+                    if extra {
+                        src.extend(if big { 5u16.to_be_bytes() } else { 5u16.to_le_bytes() });
+                    }
+                }
+                src.push(3);
+                for i in [0i32, 1, 2] {
+                    src.extend(if big { i.to_be_bytes() } else { i.to_le_bytes() });
+                }
+                parse_ply(&src).unwrap()
+            };
+            let (fast, slow) = (file(false), file(true));
+            assert_eq!(fast.positions.len(), 3000);
+            assert_eq!(fast.positions, slow.positions);
+            assert_eq!(fast.normals, slow.normals);
+            assert_eq!(fast.uvs, slow.uvs);
+            assert_eq!(fast.positions[1], Vec3::new(-10.0 + 8.0 * 0.37, -10.0 + 9.0 * 0.37, -10.0 + 10.0 * 0.37));
+            assert_eq!(fast.uvs[2], Vec2::new(-10.0 + 22.0 * 0.37, -10.0 + 23.0 * 0.37));
+            assert!(fast.attributes.is_empty());
+            assert_eq!(slow.attributes.len(), 1);
         }
     }
 
