@@ -94,11 +94,12 @@ impl TriangleMesh {
         if !uvs.is_empty() && uvs.len() != nv {
             return Err(MeshError::AttributeCount { what: "texture coordinates", got: uvs.len(), expected: nv });
         }
-        // what shading reads at random after a hit (vertex normals and uvs, by the indices the
-        // hit carries from the BVH): backed by huge pages when large, whoever made the mesh (a
-        // file loader, the Python API, a test); the indices stay where they are
-        let mut world = huge_vec(positions.len());
-        world.par_extend(positions.into_par_iter().map(|p| to_world.point(p)));
+        // positions move to world space in place (shading reads them only through the edges a
+        // hit carries from the BVH); what shading reads at random after a hit (vertex normals
+        // and uvs, by the indices the hit carries) is backed by huge pages when large, whoever
+        // made the mesh (a file loader, the Python API, a test)
+        let mut world = positions;
+        world.par_iter_mut().for_each(|p| *p = to_world.point(*p));
         let uvs = into_huge(uvs);
         let mut mesh = TriangleMesh { positions: world, normals: Vec::new(), uvs, indices, ..Default::default() };
         if !face_normals {
