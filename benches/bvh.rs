@@ -2,7 +2,8 @@
 //! incoherent diffuse bounce rays, closest-hit and any-hit. Run with `cargo bench --bench bvh`.
 //!
 //! Scenes come from `../shared/scenes` when present; a generated triangle soup is always
-//! measured too, so the benchmark runs anywhere.
+//! measured too, so the benchmark runs anywhere. Each scene's BVH surface-area cost
+//! (`Accel::sah_cost`) is printed before its rays are measured.
 
 use std::path::Path;
 
@@ -83,6 +84,7 @@ fn triangle_soup() -> (Scene, Sensor) {
 fn bench_accel(c: &mut Criterion, name: &str, scene: &Scene, sensor: &Sensor) {
     let (camera, bounce) = ray_sets(scene, sensor);
     let accel: &Accel = &scene.accel;
+    println!("{name}: BVH surface-area cost {:.3}", accel.sah_cost());
     let mut g = c.benchmark_group(format!("bvh/{name} ({} prims)", accel.primitive_count()));
     g.throughput(Throughput::Elements(RAYS as u64));
     g.sample_size(20);

@@ -9,7 +9,8 @@
 //! light, any-hit. `bvh` is the traversal alone (distance of the nearest hit), `full` adds the
 //! surface interaction (shading normals, frames), `paired` a bounce and a shadow ray traced
 //! together as the path tracer traces them. Each figure is the best of 7 passes over its set.
-//! First the BVH over the scene's shapes is built anew three times and the best time printed.
+//! First the BVH over the scene's shapes is built anew three times and the best time printed,
+//! with the tree's surface-area cost (`Accel::sah_cost`).
 
 use std::path::Path;
 use std::time::Instant;
@@ -43,7 +44,7 @@ fn main() {
             dt
         })
         .fold(f64::INFINITY, f64::min);
-    println!("BVH build (best of 3): {build:.3} s");
+    println!("BVH build (best of 3): {build:.3} s; surface-area cost {:.3}", scene.accel.sah_cost());
     let (w, h) = sensor.resolution();
     let mut rng = Pcg32::new(7, 7);
     let n = 400_000;

@@ -153,6 +153,12 @@ impl Accel {
             + self.groups.iter().map(Accel::memory).sum::<usize>()
     }
 
+    /// The top-level BVH's surface-area cost ([`Bvh::sah_cost`]): how good its tree is, for
+    /// comparing builds. Cost: O(nodes).
+    pub fn sah_cost(&self) -> f64 {
+        self.bvh.sah_cost()
+    }
+
     /// Bytes the BVHs of the shape groups hold (part of [`Accel::memory`]).
     pub fn group_memory(&self) -> usize {
         self.groups.iter().map(Accel::memory).sum()

@@ -519,6 +519,20 @@ mod tests {
         (l, s)
     }
 
+    /// Two clusters of four unit boxes far apart: a root with two leaves of a block each, whose
+    /// cost is the root's test plus each leaf's area relative to the root's (1 + 2 · 3/300);
+    /// one leaf alone costs its block count.
+    #[test]
+    fn sah_cost_counts_node_tests_and_leaf_blocks_by_area() {
+        let cube = |o: f32| Aabb { min: Vec3::splat(o), max: Vec3::splat(o + 1.0) };
+        let items: Vec<(Aabb, u32)> = (0..8).map(|i| (cube(if i < 4 { 0.0 } else { 9.0 }), i)).collect();
+        let (bvh, _) = super::super::Bvh::build(items, u32::MAX);
+        assert!((bvh.sah_cost() - 1.02).abs() < 1e-6, "{}", bvh.sah_cost());
+        let (one, _) = super::super::Bvh::build(vec![(cube(0.0), 0u32)], u32::MAX);
+        assert_eq!(one.sah_cost(), 1.0);
+        assert_eq!(super::super::Bvh::default().sah_cost(), 0.0);
+    }
+
     /// Small boxes filling the middle of a room whose six walls are large flat boxes around
     /// them. The walls' centroids lie on every side of the small items, so no centroid plane
     /// separates the two; a tree of plane splits alone carries wall boxes down into the small

@@ -139,4 +139,38 @@ impl Bvh {
     pub fn memory(&self) -> usize {
         self.nodes.len() * std::mem::size_of::<Node>()
     }
+
+    /// The tree's surface-area cost, the measure its build minimises: the sum over nodes of
+    /// their boxes' areas (one node test each) plus, over leaves, their boxes' areas times
+    /// their blocks, relative to the root's box area (the expected tests of a ray that
+    /// crosses the root's box, for uniformly distributed rays). 0 for an empty tree, a single
+    /// leaf's block count for a tree of one leaf. Cost: O(nodes).
+    pub fn sah_cost(&self) -> f64 {
+        let area = |b: &Aabb| b.half_area() as f64;
+        let child = |n: &Node, slot: usize| {
+            let (g, l) = (slot / 4, slot % 4);
+            let corner =
+                |k: usize| crate::math::Vec3::new(n.bounds[k][g][l], n.bounds[k + 2][g][l], n.bounds[k + 4][g][l]);
+            Aabb { min: corner(0), max: corner(1) }
+        };
+        if self.root != EMPTY && self.root & LEAF_BIT != 0 {
+            return leaf_range(self.root).1 as f64;
+        }
+        let Some(root) = self.nodes.get(self.root as usize) else { return 0.0 };
+        let root_box =
+            (0..WIDTH).filter(|&s| root.child[s] != EMPTY).fold(Aabb::EMPTY, |b, s| b.union(&child(root, s)));
+        let mut cost = 0.0;
+        for n in &self.nodes {
+            let mut node_box = Aabb::EMPTY;
+            for slot in (0..WIDTH).filter(|&s| n.child[s] != EMPTY) {
+                let b = child(n, slot);
+                node_box = node_box.union(&b);
+                if n.child[slot] & LEAF_BIT != 0 {
+                    cost += area(&b) * leaf_range(n.child[slot]).1 as f64;
+                }
+            }
+            cost += area(&node_box);
+        }
+        cost / area(&root_box).max(f64::MIN_POSITIVE)
+    }
 }
