@@ -1,5 +1,6 @@
-//! Memory estimates, checked before large allocations so that an oversized scene or image is
-//! refused with a message instead of exhausting the machine.
+//! Memory: estimates, checked before large allocations so that an oversized scene or image is
+//! refused with a message instead of exhausting the machine; arrays backed by huge pages; files
+//! mapped into memory.
 
 /// Bytes of memory the machine has available now (Linux's `MemAvailable`), if known.
 pub fn available_memory() -> Option<u64> {
