@@ -5,6 +5,8 @@ A displaced glass sphere of 2000 x 1000 vertices (about 4 million triangles, in 
 stands in a Cornell box lit by a ceiling light. Both renderers load the same scene file and
 render it with their path tracer at 256 x 256 and 64 spp (max_depth 8). Reported per renderer:
 wall-clock time of the whole process (load + build + render) and its peak resident memory.
+Before each run the scene files are read through once, so that neither renderer pays for
+reading them from disk.
 
     python3 benches/large_mesh.py [--caustica target/release/caustica] [--rows 1000] [--no-mitsuba]
 
@@ -79,6 +81,16 @@ mi.util.write_bitmap(sys.argv[2], img)
 '''
 
 
+def warm(paths):
+    """Reads the files through once, so that neither renderer's run includes reading them from
+    disk (the system may drop them from its cache between runs, and whichever renderer ran
+    first after that would pay for it)."""
+    for path in paths:
+        with open(path, 'rb') as f:
+            while f.read(1 << 24):
+                pass
+
+
 def measure(cmd):
     """Wall time and peak RSS (MiB) of one child process."""
     t0 = time.time()
@@ -113,6 +125,7 @@ def main():
     print(f'displaced glass sphere: {cols * a.rows} vertices, {nf} triangles; 256x256, 64 spp, path, max_depth 8')
     rows = []
     for _ in range(a.runs):
+        warm([ply, scene])
         t, m = measure([a.caustica, 'render', scene, '-o', os.path.join(out, 'caustica.exr'), '-q'])
         rows.append(('Caustica', t, m))
         if not a.no_mitsuba:
@@ -122,6 +135,7 @@ def main():
                 print('Mitsuba 3 not installed: skipped', file=sys.stderr)
                 a.no_mitsuba = True
                 continue
+            warm([ply, scene])
             t, m = measure([sys.executable, '-c', MITSUBA, scene, os.path.join(out, 'mitsuba.exr')])
             rows.append(('Mitsuba 3 (llvm_ad_rgb)', t, m))
     for name, t, m in rows:
