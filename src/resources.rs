@@ -84,10 +84,13 @@ pub fn huge_vec<T>(capacity: usize) -> Vec<T> {
 
 /// A whole file's bytes, mapped read-only into memory (Linux) or, where mapping fails, read
 /// into memory from [`huge_vec`]. Mapping shares the system's cached copy of the file, so a
-/// mesh file of hundreds of megabytes is neither copied nor given fresh zeroed memory. As with
-/// any mapped file, the file must not be truncated while it is in use (reads past its new end
-/// would fault); loading a scene reads each mesh file once, right after opening it.
-pub struct FileBytes {
+/// mesh file of hundreds of megabytes is neither copied nor given fresh zeroed memory.
+///
+/// Crate-private, because a mapping is only as stable as the file: were another process to
+/// rewrite the file while it is mapped, the bytes could change under the reader, and reads
+/// past a truncated end would fault. The scene loader accepts that risk, as renderers that map
+/// their input do: it maps each mesh file right after opening it, parses it once and drops it.
+pub(crate) struct FileBytes {
     #[cfg(target_os = "linux")]
     mapped: Option<(std::ptr::NonNull<u8>, usize)>,
     read: Vec<u8>,
@@ -98,12 +101,13 @@ unsafe impl Send for FileBytes {}
 unsafe impl Sync for FileBytes {}
 
 impl FileBytes {
-    /// The file at `path`. Cost: a system call to map it (the system reads it ahead in the
-    /// background), or one read of it.
-    pub fn open(path: &std::path::Path) -> std::io::Result<FileBytes> {
+    /// The file at `path`. Cost: one system call that maps the file and reads all of it in
+    /// (`MAP_POPULATE`), or one read of it.
+    pub(crate) fn open(path: &std::path::Path) -> std::io::Result<FileBytes> {
         use std::io::Read;
         let mut f = std::fs::File::open(path)?;
-        let len = f.metadata().map(|m| m.len() as usize).unwrap_or(0);
+        // a length that does not fit the address space is read (and refused) normally
+        let len = f.metadata().ok().and_then(|m| usize::try_from(m.len()).ok()).unwrap_or(0);
         #[cfg(target_os = "linux")]
         if len > 0 {
             use std::os::fd::AsRawFd;

@@ -68,7 +68,7 @@ impl TriangleMesh {
     /// Builds a mesh from object-space data and moves it to world space with `to_world`.
     /// When `normals` is empty and `face_normals` is false, smooth vertex normals are computed
     /// (angle-weighted), as Mitsuba does; `face_normals` discards any vertex normals.
-    /// Cost: O(vertices + faces).
+    /// Cost: O(vertices + faces), and for smooth normals O(faces × threads) index reads.
     pub fn new(
         positions: Vec<Vec3>,
         normals: Vec<Vec3>,
@@ -94,10 +94,10 @@ impl TriangleMesh {
         if !uvs.is_empty() && uvs.len() != nv {
             return Err(MeshError::AttributeCount { what: "texture coordinates", got: uvs.len(), expected: nv });
         }
-        // positions move to world space in place (shading reads them only through the edges a
-        // hit carries from the BVH); what shading reads at random after a hit (vertex normals
-        // and uvs, by the indices the hit carries) is backed by huge pages when large, whoever
-        // made the mesh (a file loader, the Python API, a test)
+        // positions move to world space in place (shading a BVH hit reads the edges it carries,
+        // not them); what shading reads at random after a hit (vertex normals and uvs, by the
+        // indices the hit carries) is backed by huge pages when large, whoever made the mesh (a
+        // file loader, the Python API, a test)
         let mut world = positions;
         world.par_iter_mut().for_each(|p| *p = to_world.point(*p));
         let uvs = into_huge(uvs);
@@ -140,7 +140,7 @@ impl TriangleMesh {
     /// faces in order and adds the corners that fall in its range: every vertex's sum is taken
     /// in face order, so the result does not depend on the thread count, and no temporaries
     /// are needed. Cost: O(faces × threads) index reads plus O(faces) corner weights (a face
-    /// whose vertices lie in two ranges is weighed by both).
+    /// whose vertices lie in several ranges is weighed by each).
     fn smooth_normals(&self) -> Vec<Vec3> {
         let corners = |tri: &[u32; 3]| -> [Vec3; 3] {
             let p = tri.map(|i| self.positions[i as usize]);
@@ -156,7 +156,7 @@ impl TriangleMesh {
         };
         let nv = self.positions.len();
         let mut normals = huge_vec(nv);
-        normals.par_extend(rayon::iter::repeat_n(Vec3::ZERO, nv));
+        normals.par_extend((0..nv).into_par_iter().map(|_| Vec3::ZERO));
         let span = nv.div_ceil(rayon::current_num_threads().max(1)).max(1);
         normals.par_chunks_mut(span).enumerate().for_each(|(range, out)| {
             let first = range * span;

@@ -26,7 +26,7 @@ pub(super) const MEDIAN_DEPTH: u32 = 48;
 pub(super) fn build<T: Copy + Send + Sync>(mut refs: Vec<BuildRef<T>>, pad: T) -> (Vec<Node>, u32, Vec<T>) {
     let mut tree = build_binary(&mut refs);
     // the leaves' blocks, numbered in tree order: each block's first item and item count
-    let mut block_items = Vec::new();
+    let mut block_items = Vec::with_capacity(refs.len().div_ceil(BLOCK));
     tree.number_leaves(&mut block_items);
     // the items block by block, each block's items then its padding, written in parallel
     let mut order = huge_vec(block_items.len() * BLOCK);
@@ -105,9 +105,11 @@ impl SBox {
 #[derive(Clone, Copy)]
 struct Node2 {
     bounds: SBox,
-    /// Inner: index of the left child; leaf: first primitive.
+    /// Inner: index of the left child, or [`UNLINKED`] when the children are pieces of their
+    /// own; leaf: first primitive.
     first: u32,
-    /// Inner: index of the right child; leaf: its first block, once numbered.
+    /// Inner: index of the right child, or of the children's pieces in [`Piece::split`]; leaf:
+    /// its first block, once numbered.
     right: u32,
     /// Leaf: primitive count; inner: 0.
     count: u32,
@@ -115,11 +117,11 @@ struct Node2 {
 
 /// A binary tree as the parallel build leaves it: the nodes built on one thread (root first,
 /// child indices local to `nodes`), and for each node whose two subtrees were built on their
-/// own, the node and the two pieces (the node's `first` is then [`UNLINKED`] and its `right`
-/// the index in `split`). The tree is read in place ([`At`]), never copied into one array.
+/// own, the two pieces (the node's `first` is then [`UNLINKED`] and its `right` their index in
+/// `split`). The tree is read in place ([`At`]), never copied into one array.
 struct Piece {
     nodes: Vec<Node2>,
-    split: Vec<(usize, Piece, Piece)>,
+    split: Vec<(Piece, Piece)>,
 }
 
 /// [`Node2::first`] of an inner node whose children are pieces of their own.
@@ -129,12 +131,12 @@ impl Piece {
     /// Inner nodes of the whole tree.
     fn inner_count(&self) -> usize {
         let own = self.nodes.iter().filter(|n| n.count == 0).count();
-        own + self.split.iter().map(|(_, l, r)| l.inner_count() + r.inner_count()).sum::<usize>()
+        own + self.split.iter().map(|(l, r)| l.inner_count() + r.inner_count()).sum::<usize>()
     }
 
-    /// Numbers the leaves' blocks from `blocks.len()` on, in tree order (this piece's nodes,
-    /// then its split pieces in turn): each leaf's first block goes into its (otherwise unused)
-    /// `right`, and each block's first item and item count onto `blocks`.
+    /// Numbers the leaves' blocks from `out.len()` on, in tree order (this piece's nodes, then
+    /// its split pieces in turn): each leaf's first block goes into its (otherwise unused)
+    /// `right`, and each block's first item and item count onto `out`.
     fn number_leaves(&mut self, out: &mut Vec<(u32, u32)>) {
         for n in self.nodes.iter_mut().filter(|n| n.count > 0) {
             n.right = out.len() as u32;
@@ -143,7 +145,7 @@ impl Piece {
                 out.push((n.first + first, (n.count - first).min(BLOCK as u32)));
             }
         }
-        for (_, l, r) in &mut self.split {
+        for (l, r) in &mut self.split {
             l.number_leaves(out);
             r.number_leaves(out);
         }
@@ -166,7 +168,7 @@ impl<'a> At<'a> {
     fn children(&self) -> [At<'a>; 2] {
         let n = self.get();
         if n.first == UNLINKED {
-            let (_, l, r) = &self.piece.split[n.right as usize];
+            let (l, r) = &self.piece.split[n.right as usize];
             [At { piece: l, node: 0 }, At { piece: r, node: 0 }]
         } else {
             [At { piece: self.piece, node: n.first as usize }, At { piece: self.piece, node: n.right as usize }]
@@ -339,7 +341,7 @@ fn split_children<T: Copy + Send + Sync>(
             || build_binary_in(right, offset + mid, depth + 1, rb, rc),
         );
         (out.nodes[me].first, out.nodes[me].right) = (UNLINKED, out.split.len() as u32);
-        out.split.push((me, l, r));
+        out.split.push((l, r));
     } else {
         out.nodes[me].first = out.nodes.len() as u32;
         build_node(left, offset, lb, lc, depth + 1, out);
