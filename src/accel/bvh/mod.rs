@@ -35,6 +35,7 @@ use glam::Vec4;
 
 use crate::math::Aabb;
 
+mod binary;
 mod build;
 mod slab;
 mod traverse;
