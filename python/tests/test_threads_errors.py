@@ -76,12 +76,17 @@ def test_ctrl_c_stops_the_render_and_raises_keyboard_interrupt():
     if threading.current_thread() is not threading.main_thread():
         pytest.skip("signals reach the main thread only")
     s = caustica.Scene(caustica.BUILTIN_SCENE, defines={"res": 64}, integrator="path")
-    timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
-    t0 = time.perf_counter()
-    timer.start()
-    with pytest.raises(KeyboardInterrupt):
-        s.render(time=60)
-    took = time.perf_counter() - t0
+    # Python's own Ctrl-C handler, whatever an earlier test (Ray's driver) left installed
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
+        t0 = time.perf_counter()
+        timer.start()
+        with pytest.raises(KeyboardInterrupt):
+            s.render(time=60)
+        took = time.perf_counter() - t0
+    finally:
+        signal.signal(signal.SIGINT, previous)
     assert took < 5, took
     # the scene renders again afterwards
     assert s.render(spp=1).samples == 1
