@@ -464,9 +464,9 @@ fn list_len(n: f64) -> Result<usize, String> {
 }
 
 /// Binary faces that are all triangles (13-byte records: the count 3, then three indices),
-/// decoded in parallel; false, with nothing read, when some face is not a triangle or the
-/// file ends before the last record would (the face-by-face decoding then reports where). Errors as
-/// the face-by-face decoding gives them (the first negative index).
+/// decoded in parallel; false, with nothing read, when some face is not a triangle or the file
+/// ends before the last record would (the face-by-face decoding then reports where). Errors
+/// are the face-by-face decoding's (the first negative index).
 fn read_triangles_in_parallel(
     r: &mut Reader,
     count: usize,
