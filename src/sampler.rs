@@ -130,6 +130,14 @@ impl Sampler {
         }
     }
 
+    /// A random key of the current stream (a pixel, for a render seed), the same for every
+    /// sample index: for choices made once per pixel over a whole render. A hash of the seed
+    /// and the stream, independent of the numbers the samples draw.
+    #[inline]
+    pub fn stream_key(&self) -> u64 {
+        mix64(self.stream_hash ^ 0x94d0_49bb_1331_11eb)
+    }
+
     /// Next uniform number in `[0, 1)`.
     #[inline]
     pub fn next_1d(&mut self) -> f32 {

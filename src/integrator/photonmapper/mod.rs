@@ -184,23 +184,50 @@ pub(crate) struct Budget {
     pub mean: f32,
     per_pixel: u64,
     spp: u64,
+    /// Tells this budget's per-pixel offsets from the other budgets' (see [`Budget::count`]).
+    salt: u64,
 }
 
 impl Budget {
-    /// `per_pixel` samples over `spp` camera samples.
-    pub(crate) fn new(per_pixel: u32, spp: u32) -> Budget {
+    /// `per_pixel` samples over `spp` camera samples; `salt` tells its offsets apart from
+    /// other budgets' at the same pixel.
+    pub(crate) fn new(per_pixel: u32, spp: u32, salt: u64) -> Budget {
         let spp = spp.max(1);
-        Budget { mean: per_pixel as f32 / spp as f32, per_pixel: per_pixel as u64, spp: spp as u64 }
+        Budget { mean: per_pixel as f32 / spp as f32, per_pixel: per_pixel as u64, spp: spp as u64, salt }
     }
 
-    /// How many samples camera sample `s` of a pixel takes: `⌊(s+1)·mean⌋ − ⌊s·mean⌋`, so that
-    /// consecutive camera samples share the budget exactly (no count noise), `mean` on
-    /// average. Any fixed choice is unbiased because a pixel's camera samples are exchangeable.
+    /// How many samples camera sample `s` of a pixel takes, `pixel_key` being the pixel's
+    /// random key ([`crate::sampler::Sampler::stream_key`]): `⌊((s+1)·P + U)/S⌋ − ⌊(s·P +
+    /// U)/S⌋` for `P` samples over `S` camera samples, where the pixel's offset `U` is uniform
+    /// in `0..S`. By Hermite's identity the mean over `U` is exactly `P/S` for every `s`, so
+    /// every set of camera samples — one, a pass cut short by a deadline, a whole render —
+    /// takes its share in expectation, and the counts are independent of the samples' own
+    /// numbers (which the MIS weights against `mean` need). Consecutive samples share the
+    /// budget exactly: `n` of them take `⌊n·P/S⌋` or one more, so there is no count noise.
     #[inline]
-    pub fn count(&self, s: u32) -> u32 {
-        let s = s as u64;
-        ((s + 1) * self.per_pixel / self.spp - s * self.per_pixel / self.spp) as u32
+    pub fn count(&self, s: u32, pixel_key: u64) -> u32 {
+        self.count_at_offset(s, self.offset(pixel_key))
     }
+
+    /// The pixel's offset `U`, uniform in `0..S` over pixel keys.
+    #[inline]
+    fn offset(&self, pixel_key: u64) -> u64 {
+        crate::sampler::mix64(pixel_key ^ self.salt) % self.spp
+    }
+
+    #[inline]
+    fn count_at_offset(&self, s: u32, u: u64) -> u32 {
+        let s = s as u64;
+        (((s + 1) * self.per_pixel + u) / self.spp - (s * self.per_pixel + u) / self.spp) as u32
+    }
+}
+
+/// Salts of the per-pixel budgets' offsets.
+pub(crate) mod salt {
+    pub const DIRECT: u64 = 0x6a09_e667_f3bc_c908;
+    pub const GATHER: u64 = 0xbb67_ae85_84ca_a73b;
+    pub const CAUSTIC: u64 = 0x3c6e_f372_fe94_f82b;
+    pub const GLOSSY: u64 = 0xa54f_f53a_5f1d_36f1;
 }
 
 /// The photon mapper with the maps of one pass (progressive) or of the whole render (one-shot).
@@ -378,11 +405,11 @@ impl PhotonMapper {
             config: config.clone(),
             maps,
             lookups: Lookups::Adaptive { global, caustic, irradiance },
-            direct: Budget::new(config.direct_samples, spp),
-            gather: Budget::new(if config.final_gather { config.gather_samples } else { 0 }, spp),
-            caustic: Budget::new(config.caustic_samples, spp),
+            direct: Budget::new(config.direct_samples, spp, salt::DIRECT),
+            gather: Budget::new(if config.final_gather { config.gather_samples } else { 0 }, spp, salt::GATHER),
+            caustic: Budget::new(config.caustic_samples, spp, salt::CAUSTIC),
             // a path always continues at a glossy surface: at least one split per camera sample
-            glossy: Budget::new(config.glossy_samples.max(spp), spp),
+            glossy: Budget::new(config.glossy_samples.max(spp), spp, salt::GLOSSY),
             depth_limit: photon_depth_limit(config.max_depth),
         })
     }

@@ -20,7 +20,7 @@ use std::borrow::Cow;
 use std::sync::Arc;
 use std::time::Instant;
 
-use super::{Budget, Lookups, PhotonMapper, PhotonMapperConfig, photon_depth_limit, trace_settings};
+use super::{Budget, Lookups, PhotonMapper, PhotonMapperConfig, photon_depth_limit, salt, trace_settings};
 use crate::integrator::driver;
 use crate::photon::{Lookup, PhotonMaps, RadiusField, trace_pass};
 use crate::render::{PassPlanner, RenderControl, RenderJob, RenderOutput, Stage};
@@ -222,10 +222,10 @@ fn pass_mapper(
         config: config.clone(),
         maps,
         lookups: Lookups::Progressive { global: base, caustic: base, global_r, caustic_r, scale },
-        direct: Budget::new(config.shadow_rays, config.spp_per_pass),
-        gather: Budget::new(gather, config.spp_per_pass),
-        caustic: Budget::new(config.caustic_lookups, config.spp_per_pass),
-        glossy: Budget::new(config.spp_per_pass, config.spp_per_pass),
+        direct: Budget::new(config.shadow_rays, config.spp_per_pass, salt::DIRECT),
+        gather: Budget::new(gather, config.spp_per_pass, salt::GATHER),
+        caustic: Budget::new(config.caustic_lookups, config.spp_per_pass, salt::CAUSTIC),
+        glossy: Budget::new(config.spp_per_pass, config.spp_per_pass, salt::GLOSSY),
         depth_limit: photon_depth_limit(config.max_depth),
     }
 }

@@ -239,7 +239,7 @@ impl PhotonMapper {
                 let n_bsdf = if may_split { self.glossy.mean.max(1e-3) } else { 1.0 };
                 parts.direct += path.beta * self.direct_light(scene, &si, 1, 1.0, n_bsdf, None, ctx);
                 if may_split {
-                    let n = self.glossy.count(ctx.sample_index);
+                    let n = self.glossy.count(ctx.sample_index, ctx.sampler.stream_key());
                     for _ in 0..n {
                         let mut split = PathState { beta: path.beta / n_bsdf, ..path };
                         let Some(next) =
@@ -287,10 +287,10 @@ impl PhotonMapper {
         }
         let n_light = self.direct.mean;
         let n_bsdf = self.gather.mean;
-        let nl = self.direct.count(ctx.sample_index);
+        let nl = self.direct.count(ctx.sample_index, ctx.sampler.stream_key());
         parts.direct += beta * self.direct_light(scene, si, nl, n_light, n_bsdf, Some(Part::Diffuse), ctx);
         let cap = self.photon_depth_cap(depth);
-        let nc = self.caustic.count(ctx.sample_index);
+        let nc = self.caustic.count(ctx.sample_index, ctx.sampler.stream_key());
         if nc > 0 {
             parts.caustic += beta * self.estimate(Map::Caustic, scene, si, 2, cap) * (nc as f32 / self.caustic.mean);
         }
@@ -300,7 +300,7 @@ impl PhotonMapper {
         }
         let bsdf = scene.bsdf(si);
         let wi = si.wi_local();
-        let ng = self.gather.count(ctx.sample_index);
+        let ng = self.gather.count(ctx.sample_index, ctx.sampler.stream_key());
         // gather rays are splits of the camera path: each is taken, weighted by their mean count
         let gather = PathState { beta: beta / n_bsdf, eta_scale: 1.0, depth: depth - 1 };
         for _ in 0..ng {
