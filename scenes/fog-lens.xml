@@ -3,13 +3,13 @@
      the fog. Light reaches the cone only through the glass, so a path tracer finds it by
      chance (shadow rays are blocked by the glass); the volume photon map carries it.
 
-     Render with the photon mapper (256 passes by default, or any time budget given on the
-     command line); the README gives the commands and times.
+     Render with SPPM, progressive volumetric photon mapping (256 iterations by default, or any
+     time budget given on the command line); the README gives the commands and times.
 -->
 <scene version="3.0.0">
     <default name="spp" value="256"/>
     <default name="res" value="256"/>
-    <default name="integrator" value="photonmapper"/>
+    <default name="integrator" value="sppm"/>
 
     <integrator type="$integrator">
         <integer name="max_depth" value="12"/>

@@ -11,9 +11,9 @@
 //! in the order one machine does, so the merged image equals one machine's bit for bit,
 //! whichever machines rendered which passes.
 //!
-//! Integrators whose passes depend on each other (SPPM's per-pixel statistics, and the photon
-//! mapper in scenes with participating media, which renders by SPPM) or that splat onto the
-//! whole film (light tracing) cannot be split; asking for them is an error.
+//! Integrators whose passes depend on each other (SPPM's per-pixel statistics) or that splat
+//! onto the whole film (light tracing) cannot be split, nor can a render the integrator refuses
+//! (the photon mapper and participating media); asking for them is an error.
 
 use std::ops::Range;
 use std::time::Instant;
@@ -85,14 +85,14 @@ pub fn plan(samples: u32, max_pass: u32) -> Vec<u32> {
 /// split.
 pub fn max_pass(integrator: &Integrator, scene: &Scene, sensor: &Sensor) -> Result<u32, String> {
     match integrator {
-        Integrator::PhotonMapper(_) if scene.has_media() => Err("photonmapper renders scenes with participating \
-                                                                 media by SPPM, whose iterations depend on each \
-                                                                 other, so its passes cannot be rendered apart; \
-                                                                 use volpath"
-            .into()),
-        Integrator::Path(_) | Integrator::VolPath(_) | Integrator::Moment(_) => Ok(driver::MAX_PASS),
-        Integrator::PhotonMapper(c) if c.progressive || sensor.motion_blur => Ok(spp_per_pass(c)),
-        Integrator::PhotonMapper(_) => Ok(driver::MAX_PASS),
+        Integrator::Path(_) | Integrator::Direct(_) | Integrator::VolPath(_) | Integrator::Moment(_) => {
+            Ok(driver::MAX_PASS)
+        }
+        Integrator::PhotonMapper(c) => match crate::integrator::photonmapper::unsupported(c, scene, sensor) {
+            Some(why) => Err(why),
+            None if c.progressive => Ok(spp_per_pass(c)),
+            None => Ok(driver::MAX_PASS),
+        },
         Integrator::Sppm(_) => Err("sppm's iterations depend on each other (per-pixel radii and counts), so its \
                                     passes cannot be rendered apart; use photonmapper or path"
             .into()),
@@ -120,7 +120,7 @@ pub fn render_passes(
     let pm_sensor;
     let sensor = match integrator {
         Integrator::PhotonMapper(c) => {
-            pm_sensor = crate::integrator::photonmapper::sampling_sensor(c, scene, sensor);
+            pm_sensor = crate::integrator::photonmapper::sampling_sensor(c, sensor);
             &*pm_sensor
         }
         _ => sensor,
@@ -158,14 +158,15 @@ pub fn render_passes(
     };
     let finished = match integrator {
         Integrator::Path(p) => run.passes(p, range),
+        Integrator::Direct(p) => run.passes(p, range),
         Integrator::VolPath(p) => run.passes(p, range),
         Integrator::Moment(inner) => match inner.as_ref() {
             Integrator::Path(p) => run.passes(&crate::integrator::moment::Moment(p), range),
+            Integrator::Direct(p) => run.passes(&crate::integrator::moment::Moment(p), range),
             Integrator::VolPath(p) => run.passes(&crate::integrator::moment::Moment(p), range),
-            _ => return Err("moment wraps path or volpath only".into()),
+            _ => return Err("moment wraps path, direct or volpath only".into()),
         },
-        Integrator::PhotonMapper(_) if scene.has_media() => return max_pass(integrator, scene, sensor).map(|_| None),
-        Integrator::PhotonMapper(c) if c.progressive || sensor.motion_blur => {
+        Integrator::PhotonMapper(c) if c.progressive => {
             // pass i's photons, radii and instant depend on i only (the pilot set is traced
             // here too)
             let mut mappers = PassMappers::new(c, scene, sensor, seed);

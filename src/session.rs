@@ -26,7 +26,7 @@ use crate::integrator::{Aov, Integrator};
 use crate::passes::{self, PassBatch};
 use crate::render::{Budget, RenderControl, RenderJob, RenderOutput, with_threads};
 use crate::scene::build::{LoadOptions, LoadedScene, load_file, load_str};
-use crate::scene::error::{SceneResult, SceneWarning};
+use crate::scene::error::{ErrorKind, SceneError, SceneResult, SceneWarning};
 use crate::scene::{IntegratorDesc, Scene};
 use crate::sensor::Sensor;
 
@@ -51,6 +51,34 @@ pub struct RenderSettings {
     pub threads: Option<usize>,
 }
 
+impl RenderSettings {
+    /// Settings from a front end's values (the command line's `--spp`, `--time`, `--seed`,
+    /// `--threads`; the Python package's keywords of the same names), checked in one place so
+    /// that both refuse the same values with the same words: a sample count or thread count
+    /// of 0, and a time that is not a positive number of seconds, are errors (never quietly
+    /// raised to a minimum). With neither `spp` nor `time` the scene's sample count applies.
+    pub fn checked(
+        spp: Option<u32>,
+        time: Option<f64>,
+        seed: Option<u64>,
+        threads: Option<usize>,
+    ) -> Result<RenderSettings, String> {
+        if spp == Some(0) {
+            return Err("spp must be at least 1, not 0".into());
+        }
+        if let Some(t) = time {
+            if !(t > 0.0 && t.is_finite()) {
+                return Err(format!("time must be a positive number of seconds, not {t}"));
+            }
+        }
+        if threads == Some(0) {
+            return Err("threads must be at least 1, not 0".into());
+        }
+        let budget = Budget { samples: spp, time: time.map(std::time::Duration::from_secs_f64) };
+        Ok(RenderSettings { budget, seed, threads })
+    }
+}
+
 impl Session {
     /// Loads a Mitsuba scene file and builds its integrator. Errors carry `file:line:col`.
     pub fn load_file(path: &Path, opts: &LoadOptions) -> SceneResult<Session> {
@@ -66,7 +94,7 @@ impl Session {
     /// A session over an already loaded scene.
     pub fn from_loaded(loaded: LoadedScene, lenient: bool) -> SceneResult<Session> {
         let LoadedScene { scene, sensor, integrator: desc, warnings } = loaded;
-        let (integrator, integrator_warnings) = Integrator::from_desc(&desc, lenient)?;
+        let (integrator, integrator_warnings) = build_for(&desc, lenient, &scene, &sensor)?;
         Ok(Session {
             scene,
             sensor,
@@ -106,7 +134,7 @@ impl Session {
     }
 
     fn rebuild(&mut self, desc: IntegratorDesc) -> SceneResult<()> {
-        let (mut integrator, warnings) = Integrator::from_desc(&desc, self.lenient)?;
+        let (mut integrator, warnings) = build_for(&desc, self.lenient, &self.scene, &self.sensor)?;
         // AOVs were checked when they were set; a new integrator without them drops them
         if integrator.set_aovs(&self.aovs).is_err() {
             self.aovs.clear();
@@ -166,6 +194,22 @@ impl Session {
         };
         self.integrator.render(&self.scene, &self.sensor, &job, control)
     }
+}
+
+/// Builds the integrator `desc` describes for `scene` as `sensor` sees it: an integrator that
+/// cannot render the scene (the photon mapper and participating media) is an error at the
+/// integrator's place in the file (or its command-line flag).
+fn build_for(
+    desc: &IntegratorDesc,
+    lenient: bool,
+    scene: &Scene,
+    sensor: &Sensor,
+) -> SceneResult<(Integrator, Vec<SceneWarning>)> {
+    let (integrator, warnings) = Integrator::from_desc(desc, lenient)?;
+    if let Some(why) = integrator.unsupported(scene, sensor) {
+        return Err(SceneError::at(ErrorKind::Unsupported, &desc.node().plugin_loc, why));
+    }
+    Ok((integrator, warnings))
 }
 
 /// Rendering a split render's passes on many machines ([`crate::passes`]).

@@ -82,6 +82,23 @@ fn bad_input_exits_non_zero_without_panicking() {
         ),
         (vec!["compare".into(), "/no/a.exr".into(), "/no/b.exr".into()], "cannot read"),
     ];
+    // settings the library refuses, with the Python package's words (one validation)
+    let render = |flag: &str, value: &str| -> Vec<String> {
+        vec![
+            "render".into(),
+            builtin().display().to_string(),
+            "-o".into(),
+            out.display().to_string(),
+            flag.into(),
+            value.into(),
+        ]
+    };
+    let cases = cases.into_iter().chain([
+        (render("--spp", "0"), "spp must be at least 1"),
+        (render("--threads", "0"), "threads must be at least 1"),
+        (render("--time", "0"), "time must be a positive number of seconds"),
+        (render("--time", "-2"), "time must be a positive number of seconds"),
+    ]);
     for (args, msg) in cases {
         let a: Vec<&str> = args.iter().map(String::as_str).collect();
         let (code, err) = run(&a);

@@ -4,6 +4,7 @@
 
 mod common;
 
+use caustica::integrator::Integrator;
 use common::*;
 
 /// A sphere light and a back wall that fills the views: an environment seen directly lies in
@@ -240,4 +241,101 @@ fn rawconstant_and_bmp_tga_textures_load() {
     // the top-left texel, sRGB-decoded
     assert!((a.pixels[0].b - caustica::image_io::srgb_to_linear(200.0 / 255.0)).abs() < 1e-4);
     assert!((a.pixels[8 * 3 + 7].r - caustica::image_io::srgb_to_linear(210.0 / 255.0)).abs() < 1e-4);
+}
+
+/// Mitsuba's `direct`: emitter and BSDF samples at the first hit, weighted by MIS with their
+/// counts, equal `path` with two segments in expectation whatever the counts (one strategy
+/// alone included), through a glossy sphere, a diffuse room and a sky.
+#[test]
+fn direct_illumination_counts_change_the_noise_not_the_image() {
+    let scene = |integrator: &str| {
+        room(
+            integrator,
+            &sensor("0, 2.5, 4", "0, 0.3, 0", 40.0, 24, 4),
+            r#"<shape type="sphere"><point name="center" x="0.6" y="0.45" z="0.2"/><float name="radius" value="0.45"/>
+                <bsdf type="roughconductor"><string name="material" value="Au"/><float name="alpha" value="0.15"/></bsdf></shape>
+               <emitter type="constant"><rgb name="radiance" value="0.3, 0.35, 0.5"/></emitter>"#,
+        )
+    };
+    let reference = block_stats(
+        &renders(&scene(r#"<integrator type="path"><integer name="max_depth" value="2"/></integrator>"#), 64, 0..8),
+        4,
+    );
+    for counts in [(3, 2), (0, 4), (4, 0)] {
+        let xml = scene(&format!(
+            r#"<integrator type="direct"><integer name="emitter_samples" value="{}"/><integer name="bsdf_samples" value="{}"/></integrator>"#,
+            counts.0, counts.1
+        ));
+        assert_eq!(load(&xml).unwrap().integrator().name(), "direct");
+        let (max_z, z_mean, ratio) = z_scores(&block_stats(&renders(&xml, 32, 10..18), 4), &reference, 0.0);
+        assert!(
+            max_z < 4.5 && z_mean.abs() < 4.0,
+            "{counts:?}: max z {max_z:.2}, mean z {z_mean:.2}, ratio {ratio:.4}"
+        );
+    }
+    // `shading_samples` sets both counts; a negative count is refused
+    let xml = scene(r#"<integrator type="direct"><integer name="shading_samples" value="2"/></integrator>"#);
+    let Integrator::Direct(d) = load(&xml).unwrap().integrator().clone() else { panic!("not direct") };
+    assert_eq!((d.config.emitter_samples, d.config.bsdf_samples), (2, 2));
+    let e = load(&scene(r#"<integrator type="direct"><integer name="bsdf_samples" value="-1"/></integrator>"#));
+    assert!(e.err().unwrap().to_string().contains("bsdf_samples"));
+}
+
+/// `moment` takes the second moment of pixel samples: it wraps the per-sample integrators and
+/// refuses the others (rendering them without the layers asked for would drop them quietly).
+#[test]
+fn moment_wraps_per_sample_integrators_and_refuses_the_others() {
+    let scene = |inner: &str| {
+        room(
+            &format!(r#"<integrator type="moment">{inner}</integrator>"#),
+            &sensor("0, 2.5, 4", "0, 0.3, 0", 40.0, 8, 4),
+            "",
+        )
+    };
+    for inner in ["path", "direct", "volpath"] {
+        let s = load(&scene(&format!(r#"<integrator type="{inner}"/>"#))).unwrap();
+        assert_eq!(s.integrator().layer_names(), vec!["rgb", "m2"], "{inner}");
+    }
+    for inner in ["sppm", "photonmapper", "ptracer"] {
+        let e = load(&scene(&format!(r#"<integrator type="{inner}"/>"#))).err().expect(inner).to_string();
+        assert!(e.contains("moment wraps path, direct, volpath"), "{inner}: {e}");
+    }
+}
+
+/// A Mitsuba 0.6 `photonmapper` that sets `globalPhotons` (or any one-shot parameter) means
+/// Jensen's one-shot maps and renders so; a parameter of the other mode than the one asked for
+/// does nothing and is an error, as is a mix of both modes without `progressive`.
+#[test]
+fn photon_mapper_parameters_choose_their_mode() {
+    let scene = |params: &str| {
+        room(
+            &format!(r#"<integrator type="photonmapper">{params}</integrator>"#),
+            &sensor("0, 2.5, 4", "0, 0.3, 0", 40.0, 8, 4),
+            "",
+        )
+    };
+    let mode = |params: &str| match load(&scene(params)).unwrap().integrator() {
+        Integrator::PhotonMapper(c) => c.progressive,
+        other => panic!("{}", other.name()),
+    };
+    assert!(mode(""));
+    assert!(!mode(r#"<integer name="globalPhotons" value="1000"/><float name="causticLookupRadius" value="0.01"/>"#));
+    assert!(mode(r#"<integer name="photons_per_pass" value="1000"/>"#));
+    assert!(!mode(r#"<boolean name="progressive" value="false"/>"#));
+    for (params, says) in [
+        (r#"<boolean name="progressive" value="true"/><integer name="global_photons" value="1000"/>"#, "one-shot mode"),
+        (r#"<boolean name="progressive" value="false"/><integer name="gather_rays" value="4"/>"#, "progressive mode"),
+        (
+            r#"<integer name="global_photons" value="1000"/><integer name="photons_per_pass" value="1000"/>"#,
+            "set progressive",
+        ),
+    ] {
+        let e = load(&scene(params)).err().expect(params).to_string();
+        assert!(e.contains(says), "{params}: {e}");
+    }
+    // the command line's progressive overrides the file's one-shot parameters, with a warning
+    let mut s = load(&scene(r#"<integer name="global_photons" value="1000"/>"#)).unwrap();
+    s.set_param("progressive", "true").unwrap();
+    assert!(s.warnings().any(|w| w.message.contains("global_photons")));
+    assert!(s.set_param("gather_samples", "8").is_err());
 }

@@ -49,7 +49,10 @@ fn path_tracer_is_thread_count_independent() {
 #[test]
 fn photon_mapper_is_thread_count_independent() {
     assert_same_at_1_and_2_threads(
-        r#"<integrator type="photonmapper"><integer name="global_photons" value="20000"/><integer name="caustic_photons" value="20000"/></integrator>"#,
+        r#"<integrator type="photonmapper"><integer name="photons_per_pass" value="20000"/><integer name="caustic_photons_per_pass" value="20000"/></integrator>"#,
+    );
+    assert_same_at_1_and_2_threads(
+        r#"<integrator type="photonmapper"><boolean name="progressive" value="false"/><integer name="global_photons" value="20000"/><integer name="caustic_photons" value="20000"/></integrator>"#,
     );
 }
 

@@ -199,7 +199,7 @@ fn instanced_groups_render_as_shapes_written_out() {
 fn instanced_groups_agree_under_light_tracing_and_photon_mapping() {
     compare(r#"<integrator type="ptracer"><integer name="max_depth" value="4"/></integrator>"#, 8, 0.4, 0.004);
     compare(
-        r#"<integrator type="photonmapper"><integer name="global_photons" value="50000"/><integer name="max_depth" value="4"/></integrator>"#,
+        r#"<integrator type="photonmapper"><integer name="photons_per_pass" value="50000"/><integer name="max_depth" value="4"/></integrator>"#,
         4,
         0.3,
         0.005,

@@ -179,12 +179,13 @@ fn null_sheets_do_not_shadow_tilted_area_lights_far_from_the_origin() {
 }
 
 /// A glowing ball of fog (albedo 0.9, optical radius 2) over a floor, under a point light:
-/// progressive volumetric photon mapping (`sppm`, and `photonmapper`, which renders media
-/// scenes the same way) agrees with the volumetric path tracer. Half of the ball's light is
-/// multiple scattering, which only the volume photon map carries; the floor is lit through
-/// the ball, which only attenuated photons and shadow rays get right.
+/// progressive volumetric photon mapping (`sppm`) agrees with the volumetric path tracer. Half
+/// of the ball's light is multiple scattering, which only the volume photon map carries; the
+/// floor is lit through the ball, which only attenuated photons and shadow rays get right.
+/// The photon mapper, whose final gathering and caustic map are surface estimates, refuses
+/// the scene and names the integrators that render it.
 #[test]
-fn photon_mappers_agree_with_volpath_in_a_ball_of_fog() {
+fn sppm_agrees_with_volpath_in_a_ball_of_fog() {
     let scene = |integrator: &str| {
         format!(
             r#"<scene version="3.0.0">
@@ -208,22 +209,22 @@ fn photon_mappers_agree_with_volpath_in_a_ball_of_fog() {
     };
     let reference = render_scene(&load(&scene(r#"<integrator type="volpath"/>"#)).unwrap(), 1024, 1, None);
     let reference = caustica::compare::block_average(&reference[0], 6);
-    for integrator in [
-        r#"<integrator type="sppm"><integer name="photon_count" value="40000"/></integrator>"#,
-        r#"<integrator type="photonmapper"><integer name="photons_per_pass" value="40000"/></integrator>"#,
-    ] {
-        let session = load(&scene(integrator)).unwrap();
-        let img = caustica::compare::block_average(&render_scene(&session, 48, 2, None)[0], 6);
-        assert_like_volpath(integrator, &img, &reference, 0.1);
-    }
+    let integrator = r#"<integrator type="sppm"><integer name="photon_count" value="40000"/></integrator>"#;
+    let session = load(&scene(integrator)).unwrap();
+    let img = caustica::compare::block_average(&render_scene(&session, 48, 2, None)[0], 6);
+    assert_like_volpath(integrator, &img, &reference, 0.1);
+    let e = load(&scene(r#"<integrator type="photonmapper"/>"#)).err().expect("refused").to_string();
+    assert!(e.contains("does not render participating media") && e.contains("sppm"), "{e}");
+    let mut s = load(&scene(r#"<integrator type="volpath"/>"#)).unwrap();
+    assert!(s.set_integrator("photonmapper").is_err());
 }
 
-/// A light inside fog that a `thindielectric` bubble holds, with a short `max_depth`: the
-/// photon mapper follows Mitsuba's volpath, so the bubble's straight-through transmission is
-/// not a bounce (and shadow rays pass it), and photons leave the light in the fog around it
-/// although the light's shape names no medium (they start in the medium its boundaries give).
+/// A light inside fog that a `thindielectric` bubble holds, with a short `max_depth`: SPPM
+/// follows Mitsuba's volpath, so the bubble's straight-through transmission is not a bounce
+/// (and shadow rays pass it), and photons leave the light in the fog around it although the
+/// light's shape names no medium (they start in the medium its boundaries give).
 #[test]
-fn photon_mapper_handles_a_light_inside_a_thin_bubble_of_fog() {
+fn sppm_handles_a_light_inside_a_thin_bubble_of_fog() {
     let scene = |integrator: &str| {
         format!(
             r#"<scene version="3.0.0">
@@ -251,7 +252,7 @@ fn photon_mapper_handles_a_light_inside_a_thin_bubble_of_fog() {
     let volpath = r#"<integrator type="volpath"><integer name="max_depth" value="4"/></integrator>"#;
     let reference = render_scene(&load(&scene(volpath)).unwrap(), 1024, 1, None);
     let reference = caustica::compare::block_average(&reference[0], 6);
-    let pm = r#"<integrator type="photonmapper"><integer name="max_depth" value="4"/><integer name="photons_per_pass" value="40000"/></integrator>"#;
+    let pm = r#"<integrator type="sppm"><integer name="max_depth" value="4"/><integer name="photon_count" value="40000"/></integrator>"#;
     let img = caustica::compare::block_average(&render_scene(&load(&scene(pm)).unwrap(), 48, 2, None)[0], 6);
     assert_like_volpath(pm, &img, &reference, 0.12);
 }

@@ -179,6 +179,17 @@ fn photon_mapping_renders_motion_blur_by_instants_per_pass() {
     }
 }
 
+/// One-shot photon maps hold one instant: a moving scene under an open shutter is refused in
+/// that mode (with what to do) rather than rendered another way.
+#[test]
+fn one_shot_photon_maps_refuse_motion_blur() {
+    let one_shot = r#"<integrator type="photonmapper"><boolean name="progressive" value="false"/></integrator>"#;
+    let e = load_error(&scene(one_shot, None, ""));
+    assert!(e.contains("one instant") && e.contains("progressive"), "{e}");
+    // a still instant of the same scene renders one-shot
+    assert!(load(&scene(one_shot, Some(0.5), "")).is_ok());
+}
+
 fn load_error(xml: &str) -> String {
     match load(xml) {
         Ok(_) => panic!("loaded a scene that should be refused"),

@@ -25,7 +25,7 @@ fn session(integrator: &str) -> Session {
         s.set_param("spp_per_pass", "2").unwrap();
         s.set_param("photons_per_pass", "3000").unwrap();
         s.set_param("caustic_photons_per_pass", "3000").unwrap();
-        s.set_param("gather_samples", "16").unwrap();
+        s.set_param("gather_rays", "16").unwrap();
     }
     s
 }
@@ -110,14 +110,12 @@ fn bad_batches_are_errors() {
     let sppm = session("sppm");
     assert!(sppm.pass_plan(Some(4)).unwrap_err().contains("sppm"));
     assert!(sppm.render_passes(Some(4), 0..1, &settings, &Silent).is_err());
-    // the photon mapper in a scene with media renders by SPPM: refused there, and volpath
-    // splits
+    // sppm in a scene with media is refused too, and volpath splits
     let fog = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/fog-lens.xml");
     let opts = LoadOptions { params: vec![("res".into(), "8".into())], ..Default::default() };
     let mut fog = Session::load_file(&fog, &opts).unwrap();
-    fog.set_integrator("photonmapper").unwrap();
-    assert!(fog.pass_plan(Some(4)).unwrap_err().contains("participating media"));
-    assert!(fog.render_passes(Some(4), 0..1, &settings, &Silent).is_err());
+    fog.set_integrator("sppm").unwrap();
+    assert!(fog.pass_plan(Some(4)).unwrap_err().contains("sppm"));
     fog.set_integrator("volpath").unwrap();
     let b = fog.render_passes(Some(2), 0..2, &settings, &Silent).unwrap().unwrap();
     let one = fog.render(&RenderSettings { budget: Budget::samples(2), ..settings.clone() }, &Silent);

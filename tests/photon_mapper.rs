@@ -49,35 +49,50 @@ fn against_path_tracer(scene: impl Fn(&str) -> String, path: &str, other: &str, 
     (img, reference)
 }
 
+/// The parameters of each mode for the small test boxes: one-shot maps of 200 000 stored
+/// photons with 512 gather rays per pixel, or progressive passes of 100 000 photons.
+const MODES: [(&str, &str); 2] = [
+    (
+        "one-shot",
+        r#"<boolean name="progressive" value="false"/><integer name="global_photons" value="200000"/><integer name="gather_samples" value="512"/>"#,
+    ),
+    ("progressive", r#"<integer name="photons_per_pass" value="100000"/>"#),
+];
+
 #[test]
 fn photon_mapper_agrees_with_path_tracer_in_a_closed_diffuse_box() {
-    let (img, reference) = &against_path_tracer(
-        closed_box,
-        r#"<integrator type="path"/>"#,
-        r#"<integrator type="photonmapper"><integer name="global_photons" value="200000"/><integer name="gather_samples" value="512"/></integrator>"#,
-        16,
-    );
-    let c = compare(img, reference).unwrap();
-    assert!((c.ratio - 1.0).abs() < 0.02, "mean ratio {c}");
-    let blocks = compare(&block_average(img, 4), &block_average(reference, 4)).unwrap();
-    assert!(blocks.relmse < 0.002, "4×4 blocks: {blocks}");
-}
-
-/// With a short `max_depth`, every estimate (light sampling, final gathering, precomputed
-/// irradiance, the caustic map) must stop at the same path length as the path tracer's.
-#[test]
-fn photon_mapper_honours_a_short_max_depth() {
-    for depth in [3, 4] {
+    for (mode, params) in MODES {
         let (img, reference) = &against_path_tracer(
             closed_box,
-            &format!(r#"<integrator type="path"><integer name="max_depth" value="{depth}"/></integrator>"#),
-            &format!(
-                r#"<integrator type="photonmapper"><integer name="max_depth" value="{depth}"/><integer name="global_photons" value="200000"/><integer name="gather_samples" value="512"/></integrator>"#
-            ),
+            r#"<integrator type="path"/>"#,
+            &format!(r#"<integrator type="photonmapper">{params}</integrator>"#),
             16,
         );
         let c = compare(img, reference).unwrap();
-        assert!((c.ratio - 1.0).abs() < 0.015, "max_depth {depth}: mean ratio {c}");
+        assert!((c.ratio - 1.0).abs() < 0.02, "{mode}: mean ratio {c}");
+        let blocks = compare(&block_average(img, 4), &block_average(reference, 4)).unwrap();
+        assert!(blocks.relmse < 0.002, "{mode}: 4×4 blocks: {blocks}");
+    }
+}
+
+/// With a short `max_depth`, every estimate (light sampling, final gathering, the caustic map,
+/// and in one-shot mode the precomputed irradiance at gather hits) must stop at the same path
+/// length as the path tracer's.
+#[test]
+fn photon_mapper_honours_a_short_max_depth() {
+    for (mode, params) in MODES {
+        for depth in [3, 4] {
+            let (img, reference) = &against_path_tracer(
+                closed_box,
+                &format!(r#"<integrator type="path"><integer name="max_depth" value="{depth}"/></integrator>"#),
+                &format!(
+                    r#"<integrator type="photonmapper"><integer name="max_depth" value="{depth}"/>{params}</integrator>"#
+                ),
+                16,
+            );
+            let c = compare(img, reference).unwrap();
+            assert!((c.ratio - 1.0).abs() < 0.015, "{mode}, max_depth {depth}: mean ratio {c}");
+        }
     }
 }
 
@@ -87,9 +102,10 @@ fn photon_mapper_honours_a_short_max_depth() {
 #[test]
 fn photon_mapper_analytic_sphere() {
     for mode in ["true", "false"] {
+        let photons = if mode == "true" { "photons_per_pass" } else { "global_photons" };
         let xml = format!(
             r#"<scene version="3.0.0">
-        <integrator type="photonmapper"><boolean name="progressive" value="{mode}"/><integer name="global_photons" value="200000"/></integrator>
+        <integrator type="photonmapper"><boolean name="progressive" value="{mode}"/><integer name="{photons}" value="200000"/></integrator>
         <sensor type="perspective"><float name="fov" value="60"/>
             <transform name="to_world"><lookat origin="0, 0, 0.3" target="0, 0, 1" up="0, 1, 0"/></transform>
             <sampler type="ldsampler"><integer name="sample_count" value="16"/></sampler>

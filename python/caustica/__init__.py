@@ -4,14 +4,14 @@ One call renders a scene to a float32 numpy array of shape (H, W, 3), linear RGB
 
     import caustica
     img = caustica.render("scene.xml", spp=64, integrator="photonmapper",
-                          params={"global_photons": 200_000}, defines={"res": 256}, seed=1)
+                          params={"photons_per_pass": 200_000}, defines={"res": 256}, seed=1)
 
 The object API keeps a loaded scene, changes its integrator and parameters, and renders it
 with a budget in samples or seconds, a progress callback that sees the image so far, and AOVs::
 
     scene = caustica.Scene("scene.xml", defines={"res": 256})
     scene.set_integrator("photonmapper")
-    scene.set_param("global_photons", 2_000_000)
+    scene.set_param("caustic_photons_per_pass", 500_000)
     out = scene.render(time=30, progress=lambda e: print(e["kind"], e.get("samples")))
     out.image, out.aovs, out.samples
 
@@ -110,8 +110,10 @@ class Scene:
     ``defines`` sets ``$name`` parameters (Mitsuba's ``<default>``, the CLI's ``-D``);
     ``res`` overrides the film size (an int keeps the aspect ratio, or ``(w, h)``); ``rfilter``
     overrides the pixel filter (``box``, ``tent``, ``gaussian``); ``lenient`` turns unsupported
-    plugins and parameters into warnings. ``integrator`` and ``params`` are applied as by
-    :meth:`set_integrator` and :meth:`set_params`.
+    plugins and parameters into warnings. ``integrator`` replaces the scene's integrator plugin
+    and ``params`` sets its parameters before it is built, as the command line's
+    ``--integrator`` and ``--param`` do (so a scene whose own integrator Caustica lacks loads
+    with one it has); later changes go through :meth:`set_integrator` and :meth:`set_params`.
 
     Raises :class:`SceneError` (``file:line:col: message``) for a bad scene; a file that
     cannot be read raises :class:`SceneError` too.
@@ -138,15 +140,16 @@ class Scene:
         else:
             w, h = res
             resolution = (int(w), int(h))
+        # the integrator and its parameters are set before it is built, as the CLI's
+        # --integrator and --param are: a scene whose own integrator Caustica lacks loads
+        prms = [(str(k), _text(v)) for k, v in (params or {}).items()]
         if _is_xml(source):
             where = os.path.join(os.fspath(base_dir) if base_dir is not None else os.getcwd(), "scene.xml")
-            self._native = _caustica.NativeScene(where, source, defs, resolution, rfilter, lenient)
+            self._native = _caustica.NativeScene(where, source, defs, resolution, rfilter, lenient, integrator, prms)
         else:
-            self._native = _caustica.NativeScene(os.fspath(source), None, defs, resolution, rfilter, lenient)
-        if integrator is not None:
-            self.set_integrator(integrator)
-        if params:
-            self.set_params(params)
+            self._native = _caustica.NativeScene(
+                os.fspath(source), None, defs, resolution, rfilter, lenient, integrator, prms
+            )
 
     @classmethod
     def load(cls, path: Union[str, "os.PathLike[str]"], **kwargs: Any) -> "Scene":

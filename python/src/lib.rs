@@ -282,26 +282,18 @@ fn settings(
     seed: Option<u64>,
     threads: Option<usize>,
 ) -> PyResult<RenderSettings> {
-    if spp == Some(0) {
-        return Err(PyValueError::new_err("spp must be at least 1"));
-    }
-    if let Some(t) = time {
-        if t.is_nan() || t <= 0.0 || t.is_infinite() {
-            return Err(PyValueError::new_err(format!("time must be a positive number of seconds, not {t}")));
-        }
-    }
-    if threads == Some(0) {
-        return Err(PyValueError::new_err("threads must be at least 1"));
-    }
-    let budget = Budget { samples: spp, time: time.map(Duration::from_secs_f64) };
-    Ok(RenderSettings { budget, seed, threads })
+    RenderSettings::checked(spp, time, seed, threads).map_err(PyValueError::new_err)
 }
 
 #[pymethods]
 impl NativeScene {
-    /// Loads a scene from `path`, or from `xml` text as if it were the file `path`.
+    /// Loads a scene from `path`, or from `xml` text as if it were the file `path`, with
+    /// `integrator` replacing the scene's plugin and `params` set on it before the integrator
+    /// is built (as the command line's `--integrator` and `--param` do, so that a scene whose
+    /// own integrator Caustica lacks still loads with one it has).
     #[new]
-    #[pyo3(signature = (path, xml=None, defines=Vec::new(), resolution=None, rfilter=None, lenient=false))]
+    #[pyo3(signature = (path, xml=None, defines=Vec::new(), resolution=None, rfilter=None, lenient=false, integrator=None, params=Vec::new()))]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
         path: PathBuf,
@@ -310,6 +302,8 @@ impl NativeScene {
         resolution: Option<(u32, Option<u32>)>,
         rfilter: Option<String>,
         lenient: bool,
+        integrator: Option<String>,
+        params: Vec<(String, String)>,
     ) -> PyResult<NativeScene> {
         if let Some((w, h)) = resolution {
             if w == 0 || h == Some(0) {
@@ -317,7 +311,15 @@ impl NativeScene {
             }
         }
         let filter = rfilter.as_deref().map(filter_by_name).transpose()?;
-        let opts = LoadOptions { params: defines, lenient, resolution, filter, ..Default::default() };
+        let opts = LoadOptions {
+            params: defines,
+            lenient,
+            resolution,
+            filter,
+            integrator,
+            integrator_params: params,
+            ..Default::default()
+        };
         let loaded = py.detach(|| match &xml {
             Some(text) => Session::load_str(text, &path, &opts),
             None => Session::load_file(&path, &opts),
@@ -394,9 +396,7 @@ impl NativeScene {
     /// Samples per pixel of each pass of a render of `spp` (default: the scene's).
     #[pyo3(signature = (spp=None))]
     fn pass_plan(&self, spp: Option<u32>) -> PyResult<Vec<u32>> {
-        if spp == Some(0) {
-            return Err(PyValueError::new_err("spp must be at least 1"));
-        }
+        settings(spp, None, None, None)?;
         self.read()?.pass_plan(spp).map_err(PyValueError::new_err)
     }
 

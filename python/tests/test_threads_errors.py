@@ -120,11 +120,12 @@ def test_scene_errors_carry_file_line_and_column(tmp_path):
 
 def test_bad_arguments_are_python_errors():
     s = caustica.Scene(caustica.BUILTIN_SCENE, defines=SMALL, integrator="path")
-    with pytest.raises(ValueError):
+    # the command line's words for the same values: one validation serves both
+    with pytest.raises(ValueError, match="spp must be at least 1"):
         s.render(spp=0)
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="time must be a positive number of seconds"):
         s.render(time=-1)
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="threads must be at least 1"):
         s.render(threads=0)
     with pytest.raises(OverflowError):
         s.render(seed=-1)
@@ -138,3 +139,17 @@ def test_bad_arguments_are_python_errors():
         caustica.render(12345)
     with pytest.raises(TypeError):
         s.set_param("max_depth", [1])
+
+
+def test_integrator_replaces_a_scene_default_that_caustica_lacks():
+    # as shared/scenes/cornell-box: `$integrator` defaults to a plugin Caustica does not have,
+    # and the CLI's --integrator path renders it; so must integrator="path"
+    xml = caustica.BUILTIN_SCENE.replace('<default name="integrator" value="photonmapper"/>',
+                                         '<default name="integrator" value="bdpt_guided"/>')
+    assert xml != caustica.BUILTIN_SCENE
+    with pytest.raises(caustica.SceneError, match="bdpt_guided"):
+        caustica.Scene(xml, defines=SMALL)
+    img = caustica.render(xml, integrator="path", params={"max_depth": 3}, defines=SMALL, spp=2)
+    assert img.shape == (24, 24, 3) and np.isfinite(img).all() and img.mean() > 0
+    s = caustica.Scene(xml, defines=SMALL, integrator="direct")
+    assert s.integrator == "direct"

@@ -2,7 +2,8 @@
 //!
 //! | plugin | entry point | what it is |
 //! |---|---|---|
-//! | `path` (also `direct`) | [`driver::render`] with [`PathTracer`] | unidirectional path tracing with next-event estimation and MIS: the reference every other estimator is checked against |
+//! | `path` | [`driver::render`] with [`PathTracer`] | unidirectional path tracing with next-event estimation and MIS: the reference every other estimator is checked against |
+//! | `direct` | [`driver::render`] with [`DirectIntegrator`] | direct illumination: light and BSDF samples at the first hit, by MIS |
 //! | `volpath`, `volpathmis` | [`driver::render`] with [`VolPathTracer`] | path tracing through participating media (delta and ratio tracking, spectral MIS): the reference for media |
 //! | `ptracer` | [`ptracer::render`] | light tracing: light paths connected to the lens, splatted onto the film |
 //! | `photonmapper` | [`photonmapper::render`] | Jensen's two-pass photon mapping with final gathering |
@@ -15,6 +16,7 @@
 //! [`IntegratorDesc`](crate::scene::IntegratorDesc).
 
 pub mod continuation;
+pub mod direct;
 pub mod driver;
 pub mod lighting;
 pub mod media;
@@ -28,6 +30,7 @@ pub mod volpath;
 
 use std::time::Instant;
 
+pub use direct::{DirectConfig, DirectIntegrator};
 pub use params::SUPPORTED;
 pub use path::{PathConfig, PathTracer};
 pub use photonmapper::{Aov, PhotonMapper, PhotonMapperConfig};
@@ -45,8 +48,10 @@ use driver::PixelEstimator;
 #[derive(Clone, Debug)]
 pub enum Integrator {
     Path(PathTracer),
+    Direct(DirectIntegrator),
     VolPath(VolPathTracer),
-    /// Mitsuba's `moment`: a per-sample integrator (path or volpath) with second-moment layers.
+    /// Mitsuba's `moment`: a per-sample integrator (path, direct or volpath) with second-moment
+    /// layers.
     Moment(Box<Integrator>),
     ParticleTracer(ParticleTracerConfig),
     PhotonMapper(PhotonMapperConfig),
@@ -64,7 +69,8 @@ impl Integrator {
     pub fn name(&self) -> &'static str {
         match self {
             Integrator::Path(_) => "path",
-            Integrator::VolPath(_) => "volpath",
+            Integrator::Direct(_) => "direct",
+            Integrator::VolPath(p) => p.plugin,
             Integrator::Moment(_) => "moment",
             Integrator::ParticleTracer(_) => "ptracer",
             Integrator::PhotonMapper(_) => "photonmapper",
@@ -78,6 +84,7 @@ impl Integrator {
             Integrator::PhotonMapper(c) => PhotonMapper::layer_names(c),
             Integrator::Moment(inner) => match inner.as_ref() {
                 Integrator::Path(p) => moment::Moment(p).layer_names(),
+                Integrator::Direct(p) => moment::Moment(p).layer_names(),
                 Integrator::VolPath(p) => moment::Moment(p).layer_names(),
                 _ => vec!["rgb"],
             },
@@ -88,7 +95,7 @@ impl Integrator {
     /// Memory the integrator's own data will need (photon maps), in bytes.
     pub fn memory_estimate(&self) -> u64 {
         match self {
-            Integrator::Path(_) | Integrator::VolPath(_) | Integrator::ParticleTracer(_) => 0,
+            Integrator::Path(_) | Integrator::Direct(_) | Integrator::VolPath(_) | Integrator::ParticleTracer(_) => 0,
             Integrator::Moment(inner) => inner.memory_estimate(),
             Integrator::PhotonMapper(c) => PhotonMapper::memory_estimate(c),
             Integrator::Sppm(c) => c.memory_estimate(),
@@ -110,6 +117,18 @@ impl Integrator {
         }
     }
 
+    /// Why this integrator cannot render `scene` as `sensor` sees it, if it cannot (the photon
+    /// mapper and participating media, say): refused with that reason rather than rendered by
+    /// another method. Integrators that ignore media as Mitsuba's do (`path`, `ptracer`) render
+    /// and say so in their notes.
+    pub fn unsupported(&self, scene: &Scene, sensor: &Sensor) -> Option<String> {
+        match self {
+            Integrator::PhotonMapper(c) => photonmapper::unsupported(c, scene, sensor),
+            Integrator::Moment(inner) => inner.unsupported(scene, sensor),
+            _ => None,
+        }
+    }
+
     /// Renders `scene` as `sensor` sees it, within `job`'s budget (by default the sensor's
     /// sample count), on `job.threads` workers.
     pub fn render(&self, scene: &Scene, sensor: &Sensor, job: &RenderJob, control: &dyn RenderControl) -> RenderOutput {
@@ -118,7 +137,9 @@ impl Integrator {
             Integrator::Moment(inner) => inner.as_ref(),
             other => other,
         };
-        if matches!(inner, Integrator::Path(_) | Integrator::ParticleTracer(_)) && scene.has_media() {
+        if matches!(inner, Integrator::Path(_) | Integrator::Direct(_) | Integrator::ParticleTracer(_))
+            && scene.has_media()
+        {
             out.notes.push(format!(
                 "{} ignores participating media, as Mitsuba's does; volpath, sppm and photonmapper render them",
                 inner.name()
@@ -136,9 +157,13 @@ impl Integrator {
     ) -> RenderOutput {
         with_threads(job.threads, || match self {
             Integrator::Path(p) => driver::render(p, scene, sensor, job, control, Instant::now()),
+            Integrator::Direct(p) => driver::render(p, scene, sensor, job, control, Instant::now()),
             Integrator::VolPath(p) => driver::render(p, scene, sensor, job, control, Instant::now()),
             Integrator::Moment(inner) => match inner.as_ref() {
                 Integrator::Path(p) => driver::render(&moment::Moment(p), scene, sensor, job, control, Instant::now()),
+                Integrator::Direct(p) => {
+                    driver::render(&moment::Moment(p), scene, sensor, job, control, Instant::now())
+                }
                 Integrator::VolPath(p) => {
                     driver::render(&moment::Moment(p), scene, sensor, job, control, Instant::now())
                 }

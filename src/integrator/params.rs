@@ -3,8 +3,8 @@
 //! command line, so a misspelt or out-of-range value is an error wherever it was given.
 
 use super::{
-    Integrator, ParticleTracerConfig, PathConfig, PathTracer, PhotonMapperConfig, SppmConfig, VolPathConfig,
-    VolPathTracer,
+    DirectConfig, DirectIntegrator, Integrator, ParticleTracerConfig, PathConfig, PathTracer, PhotonMapperConfig,
+    SppmConfig, VolPathConfig, VolPathTracer,
 };
 use crate::photon::KernelFilter;
 use crate::scene::error::{ErrorKind, SceneError, SceneResult, SceneWarning};
@@ -25,8 +25,9 @@ fn max_depth(p: &Props, default: i32) -> SceneResult<i32> {
     Ok(v)
 }
 
-/// Builds integrator `plugin` from `p`; `Ok(None)` for an unknown plugin.
-fn integrator_from_props(plugin: &str, p: &Props) -> SceneResult<Option<Integrator>> {
+/// Builds integrator `plugin` from `p` (`lenient`: what would be an error about a parameter's
+/// use is a warning); `Ok(None)` for an unknown plugin.
+fn integrator_from_props(plugin: &str, p: &Props, lenient: bool) -> SceneResult<Option<Integrator>> {
     Ok(Some(match plugin {
         "path" => {
             let max_depth = max_depth(p, -1)?;
@@ -38,14 +39,18 @@ fn integrator_from_props(plugin: &str, p: &Props) -> SceneResult<Option<Integrat
             let max_depth = max_depth(p, -1)?;
             let rr_depth = p.int_in("rr_depth", 5, 1..=i32::MAX as i64)? as i32;
             let hide_emitters = p.bool("hide_emitters", false)?;
-            Integrator::VolPath(VolPathTracer { config: VolPathConfig { max_depth, rr_depth, hide_emitters } })
+            let plugin = if plugin == "volpathmis" { "volpathmis" } else { "volpath" };
+            Integrator::VolPath(VolPathTracer { config: VolPathConfig { max_depth, rr_depth, hide_emitters }, plugin })
         }
         "direct" => {
-            // direct illumination = paths of at most two segments
-            let _ = p.int_opt("emitter_samples")?;
-            let _ = p.int_opt("bsdf_samples")?;
+            // Mitsuba 3: `shading_samples` sets both counts, which the specific ones override
+            let shading = p.int_in("shading_samples", 1, 0..=1_000_000)?;
+            let emitter_samples = p.int_in("emitter_samples", shading, 0..=1_000_000)? as u32;
+            let bsdf_samples = p.int_in("bsdf_samples", shading, 0..=1_000_000)? as u32;
             let hide_emitters = p.bool("hide_emitters", false)?;
-            Integrator::Path(PathTracer { config: PathConfig { max_depth: 2, rr_depth: i32::MAX, hide_emitters } })
+            Integrator::Direct(DirectIntegrator {
+                config: DirectConfig { emitter_samples, bsdf_samples, hide_emitters },
+            })
         }
         "ptracer" => Integrator::ParticleTracer(ParticleTracerConfig {
             max_depth: max_depth(p, -1)?,
@@ -64,7 +69,7 @@ fn integrator_from_props(plugin: &str, p: &Props) -> SceneResult<Option<Integrat
                 Some((v, _)) => Some(v as u32),
             },
         }),
-        "photonmapper" => Integrator::PhotonMapper(photon_mapper(p)?),
+        "photonmapper" => Integrator::PhotonMapper(photon_mapper(p, lenient)?),
         "sppm" => Integrator::Sppm(sppm(p)?),
         _ => return Ok(None),
     }))
@@ -81,7 +86,7 @@ pub fn build(desc: &IntegratorDesc, lenient: bool) -> SceneResult<(Integrator, V
     if plugin == "moment" {
         return moment(desc, lenient);
     }
-    let integrator = integrator_from_props(plugin, &p)?.ok_or_else(|| {
+    let integrator = integrator_from_props(plugin, &p, lenient)?.ok_or_else(|| {
         let msg = format!("integrator plugin '{plugin}' is not supported");
         let hint = format!("supported: {SUPPORTED}; choose one with --integrator");
         SceneError::at(ErrorKind::Unsupported, &node.plugin_loc, msg).with_hint(hint)
@@ -139,14 +144,22 @@ fn moment(desc: &IntegratorDesc, lenient: bool) -> SceneResult<(Integrator, Vec<
     let (inner, w) = build(&inner_desc, lenient)?;
     warnings.extend(w);
     match inner {
-        Integrator::Path(_) | Integrator::VolPath(_) => Ok((Integrator::Moment(Box::new(inner)), warnings)),
+        Integrator::Path(_) | Integrator::Direct(_) | Integrator::VolPath(_) => {
+            Ok((Integrator::Moment(Box::new(inner)), warnings))
+        }
         other => {
+            let msg = format!(
+                "moment takes the second moment of pixel samples, and '{}' does not estimate pixel samples one at a \
+                 time; moment wraps path, direct, volpath or volpathmis",
+                other.name()
+            );
+            let loc = inner_desc.node().plugin_loc.clone();
+            if !lenient {
+                return Err(SceneError::at(ErrorKind::Unsupported, &loc, msg));
+            }
             warnings.push(SceneWarning {
-                message: format!(
-                    "moment: '{}' does not estimate pixel samples one at a time, so there is no second moment; rendering it without the moment layers",
-                    other.name()
-                ),
-                location: Some(inner_desc.node().plugin_loc.clone()),
+                message: format!("{msg}; rendering it without the moment layers (--lenient)"),
+                location: Some(loc),
             });
             Ok((other, warnings))
         }
@@ -189,7 +202,7 @@ fn sppm(p: &Props) -> SceneResult<SppmConfig> {
 /// The photon mapper's parameters: Mitsuba 0.6's (`globalPhotons`, … read as snake case) and
 /// Caustica's own (`progressive` and its per-pass counts, `filter`, `final_gather`,
 /// `gather_samples`, `caustic_samples`, `normal_threshold`).
-fn photon_mapper(p: &Props) -> SceneResult<PhotonMapperConfig> {
+fn photon_mapper(p: &Props, lenient: bool) -> SceneResult<PhotonMapperConfig> {
     let d = PhotonMapperConfig::default();
     let count = |name: &'static str, default: usize| -> SceneResult<usize> {
         Ok(p.int_in(name, default as i64, 0..=100_000_000)? as usize)
@@ -214,41 +227,7 @@ fn photon_mapper(p: &Props) -> SceneResult<PhotonMapperConfig> {
     }
     // Mitsuba's work-unit size: it changes scheduling, not the image
     let _ = p.int_opt("granularity")?;
-    // parameters of one mode given to the other: read (and checked), but say they do nothing
-    let progressive = p.bool("progressive", d.progressive)?;
-    let (foreign, other): (&[&str], &str) = if progressive {
-        (
-            &[
-                "global_photons",
-                "caustic_photons",
-                "global_lookup_radius",
-                "caustic_lookup_radius",
-                "direct_samples",
-                "glossy_samples",
-                "gather_samples",
-                "caustic_samples",
-            ],
-            "is a parameter of the one-shot mode (progressive = false) and does nothing here; progressive passes use photons_per_pass, caustic_photons_per_pass, gather_rays, shadow_rays and caustic_lookups",
-        )
-    } else {
-        (
-            &[
-                "photons_per_pass",
-                "caustic_photons_per_pass",
-                "spp_per_pass",
-                "gather_rays",
-                "shadow_rays",
-                "caustic_lookups",
-                "alpha",
-            ],
-            "is a parameter of the progressive mode and does nothing with progressive = false",
-        )
-    };
-    for &name in foreign {
-        if let Some(n) = p.obj.props.iter().find(|n| n.name == name) {
-            p.warnings.borrow_mut().push((format!("photonmapper: '{name}' {other}"), n.loc.clone()));
-        }
-    }
+    let progressive = photon_mapper_mode(p, lenient)?;
     Ok(PhotonMapperConfig {
         progressive,
         photons_per_pass: p.int_in("photons_per_pass", d.photons_per_pass as i64, 0..=100_000_000)? as usize,
@@ -295,4 +274,80 @@ fn photon_mapper(p: &Props) -> SceneResult<PhotonMapperConfig> {
         hide_emitters: p.bool("hide_emitters", d.hide_emitters)?,
         aovs: Vec::new(),
     })
+}
+
+/// Parameters of the photon mapper's one-shot mode (Jensen's maps, Mitsuba 0.6's
+/// `photonmapper`), read as snake case.
+const ONE_SHOT: [&str; 8] = [
+    "global_photons",
+    "caustic_photons",
+    "global_lookup_radius",
+    "caustic_lookup_radius",
+    "direct_samples",
+    "glossy_samples",
+    "gather_samples",
+    "caustic_samples",
+];
+
+/// Parameters of the photon mapper's progressive mode.
+const PROGRESSIVE: [&str; 7] = [
+    "photons_per_pass",
+    "caustic_photons_per_pass",
+    "spp_per_pass",
+    "gather_rays",
+    "shadow_rays",
+    "caustic_lookups",
+    "alpha",
+];
+
+/// The photon mapper's mode: `progressive` where it is given; otherwise one-shot when the
+/// parameters given are the one-shot mode's (a Mitsuba 0.6 scene that sets `globalPhotons`
+/// means Jensen's maps), else progressive. A parameter of the other mode does nothing, so it is
+/// an error (a warning under `lenient`, or when it comes from the scene file and `progressive`
+/// from the command line, which overrides the file), and so is a mix of both modes' parameters
+/// without `progressive`.
+fn photon_mapper_mode(p: &Props, lenient: bool) -> SceneResult<bool> {
+    let given = |names: &[&str]| -> Vec<&crate::scene::nodes::PropertyNode> {
+        names.iter().filter_map(|n| p.obj.props.iter().find(|q| q.name == *n)).collect()
+    };
+    let (one_shot, progressive_only) = (given(&ONE_SHOT), given(&PROGRESSIVE));
+    let explicit = p.get("progressive");
+    let progressive = match explicit {
+        Some(_) => p.bool("progressive", true)?,
+        None => match (one_shot.first(), progressive_only.first()) {
+            (Some(a), Some(b)) => {
+                let msg = format!(
+                    "photonmapper: '{}' belongs to the one-shot mode and '{}' to the progressive mode; set progressive \
+                     to say which is meant",
+                    a.name, b.name
+                );
+                return Err(SceneError::at(ErrorKind::InvalidValue, &a.loc, msg));
+            }
+            (Some(_), None) => false,
+            _ => true,
+        },
+    };
+    let (foreign, mode, instead) = if progressive {
+        (
+            one_shot,
+            "the one-shot mode (progressive = false)",
+            "progressive passes use photons_per_pass, caustic_photons_per_pass, gather_rays, shadow_rays and caustic_lookups",
+        )
+    } else {
+        (
+            progressive_only,
+            "the progressive mode",
+            "one-shot maps use global_photons, caustic_photons, direct_samples, gather_samples and caustic_samples",
+        )
+    };
+    let overridden = explicit.is_some_and(|e| from_command_line(&e.loc));
+    for n in foreign {
+        let msg = format!("photonmapper: '{}' is a parameter of {mode} and does nothing here; {instead}", n.name);
+        if lenient || (overridden && !from_command_line(&n.loc)) {
+            p.warnings.borrow_mut().push((msg, n.loc.clone()));
+        } else {
+            return Err(SceneError::at(ErrorKind::InvalidValue, &n.loc, msg));
+        }
+    }
+    Ok(progressive)
 }

@@ -48,6 +48,9 @@ impl Default for VolPathConfig {
 #[derive(Clone, Debug)]
 pub struct VolPathTracer {
     pub config: VolPathConfig,
+    /// The plugin it was built as: `volpath` or `volpathmis` (the same estimator, which
+    /// always weights by spectral MIS).
+    pub plugin: &'static str,
 }
 
 /// Where the path last scattered, for weighting emission it then finds against the light

@@ -101,7 +101,7 @@ pub struct RenderArgs {
     pub threads: Option<usize>,
     /// Render for this many seconds, refining until then (with --spp too: whichever comes
     /// first), and save the image.
-    #[arg(long, value_parser = parse_seconds)]
+    #[arg(long, allow_negative_numbers = true)]
     pub time: Option<f64>,
     /// Override the scene's pixel reconstruction filter.
     #[arg(long, value_parser = ["box", "tent", "gaussian"])]

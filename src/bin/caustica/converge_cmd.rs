@@ -17,7 +17,7 @@ use std::time::Duration;
 use caustica::compare::{block_average, compare, match_sizes};
 use caustica::film::Film;
 use caustica::image_io::{Image, read_image};
-use caustica::render::{Budget, PassStatus, RenderControl, Stage};
+use caustica::render::{PassStatus, RenderControl, Stage};
 use caustica::scene::build::LoadOptions;
 use caustica::session::{RenderSettings, Session};
 
@@ -130,6 +130,7 @@ pub fn run(args: &ConvergeArgs, interrupt: &Interrupt) -> Result<bool, Failure> 
     for name in &args.integrators {
         session.set_integrator(name).map_err(Failure::Scene)?;
     }
+    let settings = RenderSettings::checked(None, Some(args.time), args.seed, args.threads)?;
     let mut all = Vec::new();
     let mut interrupted = false;
     for name in &args.integrators {
@@ -139,8 +140,7 @@ pub fn run(args: &ConvergeArgs, interrupt: &Interrupt) -> Result<bool, Failure> 
                 crate::report::print_warning(w);
             }
         }
-        let budget = Budget::seconds(args.time);
-        let progress = Progress::new(args.quiet, interrupt.requested.clone(), budget.time);
+        let progress = Progress::new(args.quiet, interrupt.requested.clone(), settings.budget.time);
         let rec = Recorder {
             progress: &progress,
             reference: &reference,
@@ -149,7 +149,6 @@ pub fn run(args: &ConvergeArgs, interrupt: &Interrupt) -> Result<bool, Failure> 
             points: Mutex::new(Vec::new()),
             error: Mutex::new(None),
         };
-        let settings = RenderSettings { budget, seed: args.seed, threads: args.threads };
         let out = session.render(&settings, &rec);
         progress.finish();
         if let Some(e) = rec.error.lock().ok().and_then(|mut g| g.take()) {

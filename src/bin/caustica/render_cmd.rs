@@ -6,7 +6,6 @@ use std::time::{Duration, Instant};
 
 use caustica::film::Filter;
 use caustica::image_io::check_writable;
-use caustica::render::Budget;
 use caustica::scene::build::LoadOptions;
 use caustica::session::{RenderSettings, Session};
 
@@ -108,10 +107,11 @@ pub fn run_builtin(interrupt: &Interrupt) -> Result<bool, Failure> {
         display_server: None,
     };
     say!("no scene given: rendering the built-in Cornell box (see `caustica --help` for more)");
+    let settings = RenderSettings::checked(args.spp, args.time, args.seed, args.threads)?;
     let cwd = std::env::current_dir().map_err(|e| format!("cannot determine the current directory: {e}"))?;
     let session = Session::load_str(BUILTIN_SCENE, &cwd.join("builtin-cornell.xml"), &load_options(&args))
         .map_err(Failure::Scene)?;
-    render_session(&args, session, Path::new("caustica.png"), interrupt)
+    render_session(&args, &settings, session, Path::new("caustica.png"), interrupt)
 }
 
 /// `caustica render …`. Returns whether the render completed (false: interrupted).
@@ -120,18 +120,21 @@ pub fn run(args: &RenderArgs, interrupt: &Interrupt) -> Result<bool, Failure> {
         let stem = args.scene.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "render".into());
         PathBuf::from(format!("{stem}.exr"))
     });
-    // fail before any work if the output cannot be written
+    // fail before any work if the output cannot be written or the settings are wrong; --time
+    // alone replaces the scene's sample count, with --spp whichever comes first
     check_writable(&output).map_err(|e| Failure::Message(e.to_string()))?;
+    let settings = RenderSettings::checked(args.spp, args.time, args.seed, args.threads)?;
     let t0 = Instant::now();
     let session = Session::load_file(&args.scene, &load_options(args)).map_err(Failure::Scene)?;
     if !args.quiet {
         say!("loaded {} in {:.2} s", args.scene.display(), t0.elapsed().as_secs_f64());
     }
-    render_session(args, session, &output, interrupt)
+    render_session(args, &settings, session, &output, interrupt)
 }
 
 fn render_session(
     args: &RenderArgs,
+    settings: &RenderSettings,
     mut session: Session,
     output: &Path,
     interrupt: &Interrupt,
@@ -144,16 +147,14 @@ fn render_session(
     }
     let (w, h) = session.sensor().resolution();
     crate::memory::check(&session, args.max_memory)?;
-    // --time alone replaces the scene's sample count; with --spp, whichever comes first
-    let budget = Budget { samples: args.spp.map(|n| n.max(1)), time: args.time.map(Duration::from_secs_f64) };
-    let settings = RenderSettings { budget, seed: args.seed, threads: args.threads };
+    let budget = settings.budget;
     let progress = Progress::new(args.quiet, interrupt.requested.clone(), budget.time);
     let checkpoint = args.checkpoint.map(|s| (Duration::from_secs_f64(s), output));
     let live = Live::new(&progress, session.integrator().layer_names(), checkpoint, args.quiet);
     if let Some(addr) = &args.display_server {
         live.connect_display(addr, &output.display().to_string(), (w, h));
     }
-    let out = session.render(&settings, &live);
+    let out = session.render(settings, &live);
     progress.finish();
     let interrupted = out.interrupted || interrupt.requested.load(Ordering::SeqCst);
     if out.samples == 0 {

@@ -243,8 +243,31 @@ pub struct PhotonMapper {
     pub(crate) depth_limit: u32,
 }
 
+/// Why the photon mapper cannot render `scene` as `sensor` sees it, if it cannot: it does not
+/// follow light through participating media (its final gathering and caustic map are surface
+/// estimates), and one-shot maps hold one instant, which a moving scene under an open shutter
+/// does not have. It refuses rather than render something else.
+pub fn unsupported(config: &PhotonMapperConfig, scene: &Scene, sensor: &Sensor) -> Option<String> {
+    if scene.has_media() {
+        return Some(
+            "photonmapper does not render participating media; use sppm (progressive volumetric photon mapping, \
+             with volume photons and beam estimates) or volpath"
+                .into(),
+        );
+    }
+    if !config.progressive && sensor.motion_blur {
+        return Some(
+            "photonmapper's one-shot maps (progressive = false) hold one instant, and this scene moves while the \
+             shutter is open; use the progressive mode (each pass one instant) for motion blur"
+                .into(),
+        );
+    }
+    None
+}
+
 /// Renders with the photon mapper, progressively unless the configuration asks for one-shot
-/// maps.
+/// maps. A scene it cannot render ([`unsupported`]; a [`crate::session::Session`] refuses
+/// those when the integrator is built) gives an empty image with the reason in its notes.
 pub fn render(
     config: &PhotonMapperConfig,
     scene: &Scene,
@@ -252,23 +275,17 @@ pub fn render(
     job: &RenderJob,
     control: &dyn RenderControl,
 ) -> RenderOutput {
-    if scene.has_media() {
-        return render_with_media(config, scene, sensor, job, control);
-    }
-    let sensor = &*sampling_sensor(config, scene, sensor);
-    // one-shot maps hold one instant: under motion blur, passes cover the shutter instead
-    if config.progressive || sensor.motion_blur {
-        let mut out = progressive::render(config, scene, sensor, job, control);
-        if !config.progressive {
-            out.notes.insert(
-                0,
-                "motion blur: rendered progressively, one instant per pass (one-shot maps would hold one instant only)"
-                    .into(),
-            );
-        }
+    let start = Instant::now();
+    if let Some(why) = unsupported(config, scene, sensor) {
+        let names = PhotonMapper::layer_names(config);
+        let mut out = RenderOutput::empty(sensor.film(names.len()), names, "spp");
+        out.notes.push(why);
         return out;
     }
-    let start = Instant::now();
+    let sensor = &*sampling_sensor(config, sensor);
+    if config.progressive {
+        return progressive::render(config, scene, sensor, job, control);
+    }
     let spp = job.budget.samples.unwrap_or(sensor.spp).max(1);
     let Some(pm) = PhotonMapper::prepare_one_shot(config, scene, sensor, job.seed, spp, control) else {
         let names = PhotonMapper::layer_names(config);
@@ -282,38 +299,6 @@ pub fn render(
     out.prepare_time = prepare_time;
     out.photons = pm.maps.global_emitted + pm.maps.caustic_emitted;
     out.notes = pm.notes();
-    out
-}
-
-/// A scene with participating media: progressive volumetric photon mapping, the SPPM
-/// estimator with its volume photon map (see [`crate::integrator::sppm`]), since the photon
-/// mapper's final gathering and caustic map do not follow light through media. The passes
-/// trace `photons_per_pass` photons each and honour the depth, roulette and emitter settings.
-fn render_with_media(
-    config: &PhotonMapperConfig,
-    scene: &Scene,
-    sensor: &Sensor,
-    job: &RenderJob,
-    control: &dyn RenderControl,
-) -> RenderOutput {
-    let sppm = crate::integrator::SppmConfig {
-        photons_per_iteration: config.photons_per_pass.max(1),
-        alpha: config.alpha,
-        max_depth: config.max_depth,
-        rr_depth: config.rr_depth,
-        hide_emitters: config.hide_emitters,
-        ..Default::default()
-    };
-    let mut out = crate::integrator::sppm::render(&sppm, scene, sensor, job, control);
-    if !config.aovs.is_empty() {
-        out.notes.insert(0, "photonmapper: AOVs are not written for scenes with participating media".to_string());
-    }
-    out.notes.insert(
-        0,
-        "photonmapper: the scene has participating media, so it renders by progressive volumetric photon \
-         mapping (volume and surface photon maps, radii shrinking with the passes; no final gathering)"
-            .to_string(),
-    );
     out
 }
 
@@ -336,11 +321,11 @@ fn photon_depth_limit(max_depth: i32) -> u32 {
 }
 
 /// The sensor the photon mapper samples through: the scene's, with the Sobol sampler under
-/// `low_discrepancy` (in scenes without media, which render by SPPM). Stratified pixel, lens
+/// `low_discrepancy`. Stratified pixel, lens
 /// and gather samples converge faster than independent ones where a pixel's footprint holds an
 /// edge or the light varies within it; every estimate stays unbiased either way.
-pub(crate) fn sampling_sensor<'s>(config: &PhotonMapperConfig, scene: &Scene, sensor: &'s Sensor) -> Cow<'s, Sensor> {
-    if config.low_discrepancy && !scene.has_media() && sensor.sampler != SamplerKind::Sobol {
+pub(crate) fn sampling_sensor<'s>(config: &PhotonMapperConfig, sensor: &'s Sensor) -> Cow<'s, Sensor> {
+    if config.low_discrepancy && sensor.sampler != SamplerKind::Sobol {
         Cow::Owned(Sensor { sampler: SamplerKind::Sobol, ..sensor.clone() })
     } else {
         Cow::Borrowed(sensor)
