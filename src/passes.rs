@@ -20,6 +20,7 @@ use std::time::Instant;
 
 use crate::film::{Film, FilmTile};
 use crate::integrator::driver::PixelEstimator;
+use crate::integrator::event_limit::counting_cuts;
 use crate::integrator::photonmapper::progressive::{PassMappers, spp_per_pass};
 use crate::integrator::{Integrator, PhotonMapper, driver};
 use crate::render::{Budget, PassPlanner, RenderControl, RenderOutput, Stage};
@@ -48,6 +49,8 @@ pub struct PassBatch {
     pub rays: u64,
     /// Photons emitted.
     pub photons: u64,
+    /// Paths cut at the safety limit on events.
+    pub cut_paths: u64,
     /// Seconds the batch took.
     pub seconds: f64,
 }
@@ -153,24 +156,24 @@ pub fn render_passes(
         control,
         done: 0,
         total: sizes[range.start as usize..range.end as usize].iter().map(|&n| n as u64 * w as u64 * h as u64).sum(),
-        batch: PassBatch { key, passes: Vec::new(), rays: 0, photons: 0, seconds: 0.0 },
+        batch: PassBatch { key, passes: Vec::new(), rays: 0, photons: 0, cut_paths: 0, seconds: 0.0 },
         instant: None,
     };
-    let finished = match integrator {
-        Integrator::Path(p) => run.passes(p, range),
-        Integrator::Direct(p) => run.passes(p, range),
-        Integrator::VolPath(p) => run.passes(p, range),
+    let (finished, cuts) = counting_cuts(|| match integrator {
+        Integrator::Path(p) => Ok(run.passes(p, range)),
+        Integrator::Direct(p) => Ok(run.passes(p, range)),
+        Integrator::VolPath(p) => Ok(run.passes(p, range)),
         Integrator::Moment(inner) => match inner.as_ref() {
-            Integrator::Path(p) => run.passes(&crate::integrator::moment::Moment(p), range),
-            Integrator::Direct(p) => run.passes(&crate::integrator::moment::Moment(p), range),
-            Integrator::VolPath(p) => run.passes(&crate::integrator::moment::Moment(p), range),
-            _ => return Err("moment wraps path, direct or volpath only".into()),
+            Integrator::Path(p) => Ok(run.passes(&crate::integrator::moment::Moment(p), range)),
+            Integrator::Direct(p) => Ok(run.passes(&crate::integrator::moment::Moment(p), range)),
+            Integrator::VolPath(p) => Ok(run.passes(&crate::integrator::moment::Moment(p), range)),
+            _ => Err("moment wraps path, direct or volpath only".to_string()),
         },
         Integrator::PhotonMapper(c) if c.progressive => {
             // pass i's photons, radii and instant depend on i only (the pilot set is traced
             // here too)
             let mut mappers = PassMappers::new(c, scene, sensor, seed);
-            range.clone().all(|pass| {
+            Ok(range.clone().all(|pass| {
                 let time = sensor.pass_time(seed, pass);
                 run.instant = sensor.motion_blur.then_some(time);
                 match mappers.mapper(pass, time, control) {
@@ -180,24 +183,27 @@ pub fn render_passes(
                     }
                     None => false,
                 }
-            })
+            }))
         }
         Integrator::PhotonMapper(c) => {
             // one-shot: every machine traces the same maps (they depend only on the seed and
             // the whole render's sample count)
-            match PhotonMapper::prepare_one_shot(c, scene, sensor, seed, samples, control) {
+            Ok(match PhotonMapper::prepare_one_shot(c, scene, sensor, seed, samples, control) {
                 Some(pm) => {
                     run.batch.photons = pm.maps.global_emitted + pm.maps.caustic_emitted;
                     run.passes(&pm, range)
                 }
                 None => false,
-            }
+            })
         }
+        // refused by `max_pass` above
         Integrator::Sppm(_) | Integrator::ParticleTracer(_) => {
-            return max_pass(integrator, scene, sensor).map(|_| None);
+            Err(format!("{}'s passes cannot be rendered apart", integrator.name()))
         }
-    };
+    });
+    let finished = finished?;
     let mut batch = run.batch;
+    batch.cut_paths = cuts;
     batch.seconds = start.elapsed().as_secs_f64();
     Ok(finished.then_some(batch))
 }
@@ -302,10 +308,12 @@ pub fn merge(
     out.passes = passes.len() as u32;
     out.rays = batches.iter().map(|b| b.rays).sum();
     out.photons = batches.iter().map(|b| b.photons).sum();
+    out.cut_paths = batches.iter().map(|b| b.cut_paths).sum();
+    out.notes.extend(crate::integrator::event_limit::note(out.cut_paths));
     Ok(out)
 }
 
-const MAGIC: &[u8; 8] = b"CAUSPAS1";
+const MAGIC: &[u8; 8] = b"CAUSPAS2";
 
 /// Most pixels a tile reaches beyond the image (the widest filter's border is 4).
 const MAX_BORDER: i64 = 64;
@@ -322,7 +330,7 @@ impl PassBatch {
         for v in [k.width, k.height, k.layers, k.samples] {
             put_u32(&mut b, v);
         }
-        for v in [k.seed, self.rays, self.photons, self.seconds.to_bits()] {
+        for v in [k.seed, self.rays, self.photons, self.cut_paths, self.seconds.to_bits()] {
             put_u64(&mut b, v);
         }
         put_u32(&mut b, self.passes.len() as u32);
@@ -355,7 +363,8 @@ impl PassBatch {
         let n = r.u32()? as usize;
         let integrator = String::from_utf8(r.take(n)?.to_vec()).map_err(|_| "bad integrator name".to_string())?;
         let (width, height, layers, samples) = (r.u32()?, r.u32()?, r.u32()?, r.u32()?);
-        let (seed, rays, photons, seconds) = (r.u64()?, r.u64()?, r.u64()?, f64::from_bits(r.u64()?));
+        let (seed, rays, photons, cut_paths) = (r.u64()?, r.u64()?, r.u64()?, r.u64()?);
+        let seconds = f64::from_bits(r.u64()?);
         if layers as usize != film.layers() {
             return Err(format!("the batch has {layers} layers, this render {}", film.layers()));
         }
@@ -393,6 +402,7 @@ impl PassBatch {
             passes,
             rays,
             photons,
+            cut_paths,
             seconds,
         })
     }

@@ -230,6 +230,9 @@ pub struct RenderOutput {
     pub photons: u64,
     /// True when cancelled before the budget was spent.
     pub interrupted: bool,
+    /// Paths cut at the safety limit on events
+    /// ([`crate::integrator::event_limit::EVENT_LIMIT`]; degenerate geometry only).
+    pub cut_paths: u64,
     /// Rays traced.
     pub rays: u64,
     /// Wall-clock time of the render.
@@ -251,6 +254,7 @@ impl RenderOutput {
             passes: 0,
             photons: 0,
             interrupted: false,
+            cut_paths: 0,
             rays: 0,
             elapsed: Duration::ZERO,
             prepare_time: Duration::ZERO,

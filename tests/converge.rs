@@ -1,6 +1,7 @@
 //! `caustica converge`: every integrator gets its curve, errors fall as the passes add up, the
 //! plot and CSV are written, and each curve's last row is what a separate render of that length
-//! gives.
+//! gives. The curves stop at a sample budget, so the test checks behaviour, not speed (how fast
+//! the error falls in time is the benchmarks' and the README's).
 
 use std::path::Path;
 use std::process::Command;
@@ -25,8 +26,9 @@ fn converge_records_falling_errors_for_each_integrator() {
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let (plot, csv) = (d.join("c.png"), d.join("c.csv"));
+    // a sample budget well within the time budget, so that the curves depend on the seed only
     let o = Command::new(exe)
-        .args(["converge", scene, "-D", "res=24", "--time", "2.5", "--seed", "7"])
+        .args(["converge", scene, "-D", "res=24", "--time", "600", "--spp", "24", "--seed", "7"])
         .args(["--integrators", "path,sppm,photonmapper"])
         .arg("--ref")
         .arg(&reference)
@@ -53,7 +55,7 @@ fn converge_records_falling_errors_for_each_integrator() {
         let (first, last) = (num(mine[0], 6), num(mine[mine.len() - 1], 6));
         assert!(last < 0.7 * first, "{name}: 4x4 relMSE {first} -> {last}\n{text}");
         assert!(num(mine[mine.len() - 1], 5) < num(mine[0], 5), "{name}\n{text}");
-        assert!(num(mine[mine.len() - 1], 1) < 2.5 * 1.5 + 1.0, "{name} overran its time\n{text}");
+        assert_eq!(num(mine[mine.len() - 1], 2), 24.0, "{name} ends at its sample budget\n{text}");
         // the last row is the error of a separate render of the same length and seed
         let last = mine[mine.len() - 1];
         let out = d.join(format!("{name}.exr"));

@@ -186,37 +186,64 @@ fn null_sheets_do_not_shadow_tilted_area_lights_far_from_the_origin() {
 /// the scene and names the integrators that render it.
 #[test]
 fn sppm_agrees_with_volpath_in_a_ball_of_fog() {
-    let scene = |integrator: &str| {
-        format!(
-            r#"<scene version="3.0.0">
-                {integrator}
-                {}
-                <medium type="homogeneous" id="fog">
-                    <rgb name="sigma_t" value="2"/><rgb name="albedo" value="0.9"/>
-                </medium>
-                <shape type="sphere">
-                    <point name="center" x="0" y="1" z="0"/><float name="radius" value="1"/>
-                    <bsdf type="null"/><ref name="interior" id="fog"/>
-                </shape>
-                <shape type="rectangle">
-                    <transform name="to_world"><scale value="3"/><rotate x="1" angle="-90"/></transform>
-                    <bsdf type="diffuse"><rgb name="reflectance" value="0.5"/></bsdf>
-                </shape>
-                <emitter type="point"><point name="position" x="1.5" y="3.5" z="1"/><rgb name="intensity" value="20"/></emitter>
-            </scene>"#,
-            sensor("0, 1.6, 4.5", "0, 0.7, 0", 45.0, 24, 1)
-        )
-    };
-    let reference = render_scene(&load(&scene(r#"<integrator type="volpath"/>"#)).unwrap(), 1024, 1, None);
+    let reference = render_scene(&load(&fog_ball(r#"<integrator type="volpath"/>"#)).unwrap(), 1024, 1, None);
     let reference = caustica::compare::block_average(&reference[0], 6);
     let integrator = r#"<integrator type="sppm"><integer name="photon_count" value="40000"/></integrator>"#;
-    let session = load(&scene(integrator)).unwrap();
+    let session = load(&fog_ball(integrator)).unwrap();
     let img = caustica::compare::block_average(&render_scene(&session, 48, 2, None)[0], 6);
     assert_like_volpath(integrator, &img, &reference, 0.1);
-    let e = load(&scene(r#"<integrator type="photonmapper"/>"#)).err().expect("refused").to_string();
+    let e = load(&fog_ball(r#"<integrator type="photonmapper"/>"#)).err().expect("refused").to_string();
     assert!(e.contains("does not render participating media") && e.contains("sppm"), "{e}");
-    let mut s = load(&scene(r#"<integrator type="volpath"/>"#)).unwrap();
+    let mut s = load(&fog_ball(r#"<integrator type="volpath"/>"#)).unwrap();
     assert!(s.set_integrator("photonmapper").is_err());
+}
+
+/// The ball of fog over a rough metal floor with `max_depth` 3 (light, two scattering events,
+/// camera): in the floor's reflection the ball's segments are two from the camera, so the beam
+/// estimate there may read photons of one segment only, which the photon tracer (stopping
+/// photons at `max_depth − 1`) does not prevent. Without the photons' depth the estimate adds
+/// the multiple scattering the limit cuts (9 % of the image here).
+#[test]
+fn sppm_honours_a_short_max_depth_in_fog() {
+    let metal = r#"<bsdf type="roughconductor"><float name="alpha" value="0.2"/></bsdf>"#;
+    let volpath = r#"<integrator type="volpath"><integer name="max_depth" value="3"/></integrator>"#;
+    let reference = render_scene(&load(&fog_ball_on(volpath, metal)).unwrap(), 1024, 1, None);
+    let reference = caustica::compare::block_average(&reference[0], 6);
+    let integrator = r#"<integrator type="sppm"><integer name="max_depth" value="3"/><integer name="photon_count" value="40000"/></integrator>"#;
+    let img = caustica::compare::block_average(
+        &render_scene(&load(&fog_ball_on(integrator, metal)).unwrap(), 48, 2, None)[0],
+        6,
+    );
+    assert_like_volpath(integrator, &img, &reference, 0.1);
+}
+
+/// A glowing ball of fog (albedo 0.9, optical radius 2) over a diffuse floor, under a point
+/// light, at 24² with `integrator`.
+fn fog_ball(integrator: &str) -> String {
+    fog_ball_on(integrator, r#"<bsdf type="diffuse"><rgb name="reflectance" value="0.5"/></bsdf>"#)
+}
+
+/// [`fog_ball`] over a floor of BSDF `floor`.
+fn fog_ball_on(integrator: &str, floor: &str) -> String {
+    format!(
+        r#"<scene version="3.0.0">
+            {integrator}
+            {}
+            <medium type="homogeneous" id="fog">
+                <rgb name="sigma_t" value="2"/><rgb name="albedo" value="0.9"/>
+            </medium>
+            <shape type="sphere">
+                <point name="center" x="0" y="1" z="0"/><float name="radius" value="1"/>
+                <bsdf type="null"/><ref name="interior" id="fog"/>
+            </shape>
+            <shape type="rectangle">
+                <transform name="to_world"><scale value="3"/><rotate x="1" angle="-90"/></transform>
+                {floor}
+            </shape>
+            <emitter type="point"><point name="position" x="1.5" y="3.5" z="1"/><rgb name="intensity" value="20"/></emitter>
+        </scene>"#,
+        sensor("0, 1.6, 4.5", "0, 0.7, 0", 45.0, 24, 1)
+    )
 }
 
 /// A light inside fog that a `thindielectric` bubble holds, with a short `max_depth`: SPPM
@@ -274,4 +301,47 @@ fn assert_like_volpath(
     }
     let ratio = sum_a / sum_b;
     assert!((ratio - 1.0).abs() < 0.03, "{what}: image mean {ratio} of volpath's");
+}
+
+/// The camera in a medium without bounds whose channels differ a hundredfold (σ_t = 1, 0.002,
+/// 0.004), a point light 100 away to the side: single scattering (`max_depth` 2) along rays
+/// that never hit anything, most of it from near where the rays pass the light. SPPM takes
+/// the whole infinite segment, in every channel, as volpath does; a segment cut where the mean
+/// channel's transmittance is negligible (30/σ̄ = 90) misses the thin channels' light.
+#[test]
+fn sppm_takes_an_unbounded_chromatic_segment_whole() {
+    let scene = |integrator: &str| {
+        format!(
+            r#"<scene version="3.0.0">
+                {integrator}
+                <medium type="homogeneous" id="fog"><rgb name="sigma_t" value="1, 0.002, 0.004"/><rgb name="albedo" value="0.8"/></medium>
+                <sensor type="perspective"><float name="fov" value="10"/>
+                    <transform name="to_world"><lookat origin="0, 0, 0" target="0, 0, -1" up="0, 1, 0"/></transform>
+                    <ref id="fog"/>
+                    <sampler type="independent"><integer name="sample_count" value="4"/></sampler>
+                    <film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/><rfilter type="box"/></film>
+                </sensor>
+                <shape type="sphere"><point name="center" x="0" y="-50" z="0"/><float name="radius" value="0.1"/></shape>
+                <emitter type="point"><point name="position" x="25" y="0" z="-100"/><rgb name="intensity" value="1000"/><ref id="fog"/></emitter>
+            </scene>"#
+        )
+    };
+    let channels = |xml: &str, spp: u32| -> [f64; 3] {
+        let img = render_scene(&load(xml).unwrap(), spp, 4, None).swap_remove(0);
+        let n = img.pixels.len() as f64;
+        [0, 1, 2].map(|c| img.pixels.iter().map(|p| p.to_array()[c] as f64).sum::<f64>() / n)
+    };
+    let v = channels(&scene(r#"<integrator type="volpath"><integer name="max_depth" value="2"/></integrator>"#), 16384);
+    let s = channels(
+        &scene(
+            r#"<integrator type="sppm"><integer name="max_depth" value="2"/><integer name="photon_count" value="1000"/></integrator>"#,
+        ),
+        1024,
+    );
+    // the dense channel sees nothing; the thin ones about 0.011 and 0.016 (a numerical
+    // integral of the single-scattering formula gives 0.01091 and 0.01640)
+    assert!(v[0] < 1e-6 && s[0] < 1e-6, "{v:?} {s:?}");
+    for c in 1..3 {
+        assert!((s[c] / v[c] - 1.0).abs() < 0.03, "channel {c}: sppm {} against volpath {}", s[c], v[c]);
+    }
 }

@@ -181,14 +181,15 @@ fn lenient_mode_renders_unsupported_scenes() {
     assert!(mean(img) > 0.0);
 }
 
-/// The shared scenes load as they are, with nothing unread (when `../shared` is there).
+/// The shared scenes load as they are, with nothing unread. They live beside the project,
+/// not in it, so the test is ignored by default (the test summary counts it as ignored, with
+/// this reason) and `.ci/run` runs it with `--ignored` where `../shared/scenes` exists; run
+/// without it, the test fails rather than pass without checking anything.
 #[test]
+#[ignore = "needs ../shared/scenes beside the project: cargo test --test scene_loading -- --ignored"]
 fn shared_scenes_load() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/scenes");
-    if !root.is_dir() {
-        eprintln!("skipped: no ../shared/scenes");
-        return;
-    }
+    assert!(root.is_dir(), "{} is not there", root.display());
     let cases = [
         ("cornell-box/scene.xml", vec![("integrator".to_string(), "path".to_string())], 8usize, 1),
         ("cbox/cbox.xml", vec![], 8, 1),

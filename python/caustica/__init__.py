@@ -94,6 +94,9 @@ class Render:
     interrupted: bool = False
     #: Samples that were NaN or infinite and were replaced by black.
     nonfinite: int = 0
+    #: Paths cut at the safety limit of 65 536 events (degenerate geometry only; ``notes``
+    #: says so when it is not 0).
+    cut_paths: int = 0
     #: What the integrator built (photon maps and their sizes).
     notes: List[str] = field(default_factory=list)
 

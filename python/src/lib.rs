@@ -243,6 +243,7 @@ fn output_dict<'py>(py: Python<'py>, out: &RenderOutput) -> PyResult<Bound<'py, 
     d.set_item("seconds", out.elapsed.as_secs_f64())?;
     d.set_item("interrupted", out.interrupted)?;
     d.set_item("nonfinite", out.film.nonfinite_samples())?;
+    d.set_item("cut_paths", out.cut_paths)?;
     d.set_item("notes", PyList::new(py, &out.notes)?)?;
     Ok(d)
 }

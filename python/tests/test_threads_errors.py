@@ -87,7 +87,8 @@ def test_ctrl_c_stops_the_render_and_raises_keyboard_interrupt():
         took = time.perf_counter() - t0
     finally:
         signal.signal(signal.SIGINT, previous)
-    assert took < 5, took
+    # behaviour, not speed: the interrupt cut the 60 s budget short (by far, on any machine)
+    assert took < 30, took
     # the scene renders again afterwards
     assert s.render(spp=1).samples == 1
 

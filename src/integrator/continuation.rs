@@ -17,6 +17,7 @@
 //! Depth follows Mitsuba's `max_depth`: the number of segments of the whole path (camera to
 //! light), −1 for unlimited ([`DepthLimit`]).
 
+use super::event_limit::{FREE_PHOTON_EVENTS, PHOTON_SURVIVAL};
 use crate::bsdf::{Bsdf, BsdfSample, TransportMode};
 use crate::geometry::SurfaceInteraction;
 use crate::math::{Ray, Rgb, Vec3};
@@ -48,7 +49,9 @@ pub enum Roulette {
     FromDepth(u32),
     /// At every bounce, survive with the sample's own albedo `min(max(weight), 1)`, so that a
     /// photon keeps its power: Jensen's rule for photon tracing, which carries colour bleeding
-    /// without changing photon powers.
+    /// without changing photon powers. Beyond [`FREE_PHOTON_EVENTS`] bounces survival is at most
+    /// [`PHOTON_SURVIVAL`] (the power divided by it), so that no photon goes on for ever where
+    /// nothing absorbs.
     Albedo,
     /// Never: the caller has already decided that this sample is taken (one of several
     /// splits of a path, weighted by their count).
@@ -122,7 +125,8 @@ impl PathState {
         self.depth += 1;
         match roulette {
             Roulette::Albedo => {
-                let q = weight.max_channel().min(1.0);
+                let cap = if self.depth > FREE_PHOTON_EVENTS { PHOTON_SURVIVAL } else { 1.0 };
+                let q = weight.max_channel().min(cap);
                 if !(q > 0.0) || sampler.next_1d() >= q {
                     return None;
                 }

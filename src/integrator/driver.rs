@@ -12,6 +12,7 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
+use super::event_limit::SectionCuts;
 use crate::film::{Film, FilmTile};
 use crate::math::{Ray, Rgb, Vec2};
 use crate::render::{PassPlanner, RenderControl, RenderJob, RenderOutput, Stage};
@@ -136,46 +137,50 @@ pub fn pass_tiles<E: PixelEstimator>(
         (0..h.div_ceil(TILE)).flat_map(|ty| (0..w.div_ceil(TILE)).map(move |tx| (tx * TILE, ty * TILE))).collect();
     let done = AtomicU64::new(0);
     let rays = AtomicU64::new(0);
+    let cuts = SectionCuts::new();
     let n_layers = film.layers();
     let f: &Film = film;
     let results: Vec<Option<FilmTile>> = tiles
         .par_iter()
         .map(|&(x0, y0)| {
-            if control.cancelled() {
-                return None;
-            }
-            let (x1, y1) = ((x0 + TILE).min(w), (y0 + TILE).min(h));
-            let mut tile = f.tile(x0, y0, x1, y1);
-            let mut sampler = Sampler::new(sensor.sampler, seed);
-            let mut ctx = SampleContext { sampler: &mut sampler, rays: 0, sample_index: 0 };
-            let mut values = [Rgb::BLACK; MAX_LAYERS];
-            for y in y0..y1 {
-                for x in x0..x1 {
-                    let pixel = y as u64 * w as u64 + x as u64;
-                    for s in first..first + count {
-                        ctx.sampler.start(pixel, s);
-                        ctx.sample_index = s;
-                        let film_pos = Vec2::new(x as f32, y as f32) + ctx.sampler.next_2d();
-                        let u_lens = ctx.sampler.next_2d();
-                        let (time, weight) = sensor.camera_time(film_pos, || ctx.sampler.next_1d());
-                        values[..n_layers].fill(Rgb::BLACK);
-                        if weight > 0.0 {
-                            let ray = sensor.ray(film_pos, u_lens, time);
-                            estimator.estimate(scene, sensor, &ray, &mut ctx, &mut values[..n_layers]);
-                            if weight != 1.0 {
-                                values[..n_layers].iter_mut().for_each(|v| *v *= weight);
+            cuts.unit(|| {
+                if control.cancelled() {
+                    return None;
+                }
+                let (x1, y1) = ((x0 + TILE).min(w), (y0 + TILE).min(h));
+                let mut tile = f.tile(x0, y0, x1, y1);
+                let mut sampler = Sampler::new(sensor.sampler, seed);
+                let mut ctx = SampleContext { sampler: &mut sampler, rays: 0, sample_index: 0 };
+                let mut values = [Rgb::BLACK; MAX_LAYERS];
+                for y in y0..y1 {
+                    for x in x0..x1 {
+                        let pixel = y as u64 * w as u64 + x as u64;
+                        for s in first..first + count {
+                            ctx.sampler.start(pixel, s);
+                            ctx.sample_index = s;
+                            let film_pos = Vec2::new(x as f32, y as f32) + ctx.sampler.next_2d();
+                            let u_lens = ctx.sampler.next_2d();
+                            let (time, weight) = sensor.camera_time(film_pos, || ctx.sampler.next_1d());
+                            values[..n_layers].fill(Rgb::BLACK);
+                            if weight > 0.0 {
+                                let ray = sensor.ray(film_pos, u_lens, time);
+                                estimator.estimate(scene, sensor, &ray, &mut ctx, &mut values[..n_layers]);
+                                if weight != 1.0 {
+                                    values[..n_layers].iter_mut().for_each(|v| *v *= weight);
+                                }
                             }
+                            tile.add_sample(film_pos, &values[..n_layers]);
                         }
-                        tile.add_sample(film_pos, &values[..n_layers]);
                     }
                 }
-            }
-            rays.fetch_add(ctx.rays, Ordering::Relaxed);
-            let n = (x1 - x0) as u64 * (y1 - y0) as u64 * count as u64;
-            progress(done.fetch_add(n, Ordering::Relaxed) + n);
-            Some(tile)
+                rays.fetch_add(ctx.rays, Ordering::Relaxed);
+                let n = (x1 - x0) as u64 * (y1 - y0) as u64 * count as u64;
+                progress(done.fetch_add(n, Ordering::Relaxed) + n);
+                Some(tile)
+            })
         })
         .collect();
+    cuts.finish();
     let tiles: Option<Vec<FilmTile>> = results.into_iter().collect();
     Some((tiles?, rays.load(Ordering::Relaxed)))
 }

@@ -2,6 +2,7 @@
 //! shadow rays that pass index-matched (`null`) boundaries and are attenuated by the media
 //! they cross (ratio tracking with spectral MIS, see [`crate::medium::tracking`]).
 
+use super::event_limit::{EVENT_LIMIT, record_cut};
 use crate::geometry::SurfaceInteraction;
 use crate::math::{Ray, Rgb, Vec3, offset_ray_origin};
 use crate::medium::Medium;
@@ -22,10 +23,6 @@ pub enum ShadowRays {
     /// and block otherwise (their photons are bounced light).
     PhotonMapping { sheets_are_null: bool },
 }
-
-/// Boundaries a shadow ray may cross before it is taken as blocked (a stack of null
-/// surfaces).
-const MAX_CROSSINGS: u32 = 64;
 
 /// Where a photon-mapping path is, for its shadow rays: the medium it travels in, and
 /// whether thin dielectric sheets are null components in this render (see
@@ -55,7 +52,7 @@ pub fn next_medium(scene: &Scene, si: &SurfaceInteraction, d: Vec3, current: Opt
 /// per surface passed before the first boundary.
 pub fn medium_along(scene: &Scene, ray: &Ray) -> Option<u32> {
     let mut ray = *ray;
-    for _ in 0..MAX_CROSSINGS {
+    for _ in 0..EVENT_LIMIT {
         let h = scene.intersect(&ray)?;
         let media = &scene.shapes[h.shape as usize].media;
         if media.is_transition {
@@ -63,6 +60,7 @@ pub fn medium_along(scene: &Scene, ray: &Ray) -> Option<u32> {
         }
         ray = Ray::new(offset_ray_origin(h.p, h.ng, ray.d), ray.d).at_time(ray.time);
     }
+    record_cut();
     None
 }
 
@@ -75,7 +73,8 @@ pub fn incoming_medium(scene: &Scene, si: &SurfaceInteraction, current: Option<u
 /// Transmittance estimate of a shadow ray and its path-density ratios (`(T, r_u, r_l)`, all
 /// starting at one), or `None` when an opaque surface blocks it. `ray` starts in `medium` and
 /// runs to `ray.t_max`; null surfaces are crossed (changing the medium where they bound one).
-/// `mode` says what else: see [`ShadowRays`].
+/// `mode` says what else: see [`ShadowRays`]. A ray still crossing surfaces after
+/// [`EVENT_LIMIT`] of them is taken as blocked and counted ([`record_cut`]).
 /// Cost: one ray cast per surface crossed, plus ratio tracking in each grid medium.
 pub fn shadow_transmittance(
     scene: &Scene,
@@ -90,7 +89,7 @@ pub fn shadow_transmittance(
     if scene.media.is_empty() && !scene.has_null_surfaces() {
         return (!scene.occluded(&ray)).then_some(w);
     }
-    for _ in 0..MAX_CROSSINGS {
+    for _ in 0..EVENT_LIMIT {
         let hit = scene.intersect(&ray);
         if let Some(h) = &hit {
             let bsdf = scene.bsdf(h);
@@ -136,5 +135,6 @@ pub fn shadow_transmittance(
         }
         ray = Ray::bounded(o, to_end / left, 0.0, left * (1.0 - 1e-4)).at_time(ray.time);
     }
+    record_cut();
     None
 }

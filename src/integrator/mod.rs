@@ -18,6 +18,7 @@
 pub mod continuation;
 pub mod direct;
 pub mod driver;
+pub mod event_limit;
 pub mod lighting;
 pub mod media;
 pub(crate) mod moment;
@@ -132,7 +133,12 @@ impl Integrator {
     /// Renders `scene` as `sensor` sees it, within `job`'s budget (by default the sensor's
     /// sample count), on `job.threads` workers.
     pub fn render(&self, scene: &Scene, sensor: &Sensor, job: &RenderJob, control: &dyn RenderControl) -> RenderOutput {
-        let mut out = self.render_inner(scene, sensor, job, control);
+        let mut out = with_threads(job.threads, || {
+            let (mut out, cuts) = event_limit::counting_cuts(|| self.render_inner(scene, sensor, job, control));
+            out.cut_paths += cuts;
+            out
+        });
+        out.notes.extend(event_limit::note(out.cut_paths));
         let inner = match self {
             Integrator::Moment(inner) => inner.as_ref(),
             other => other,
@@ -141,7 +147,7 @@ impl Integrator {
             && scene.has_media()
         {
             out.notes.push(format!(
-                "{} ignores participating media, as Mitsuba's does; volpath, sppm and photonmapper render them",
+                "{} ignores participating media, as Mitsuba's does; volpath and sppm render them",
                 inner.name()
             ));
         }
@@ -155,7 +161,7 @@ impl Integrator {
         job: &RenderJob,
         control: &dyn RenderControl,
     ) -> RenderOutput {
-        with_threads(job.threads, || match self {
+        match self {
             Integrator::Path(p) => driver::render(p, scene, sensor, job, control, Instant::now()),
             Integrator::Direct(p) => driver::render(p, scene, sensor, job, control, Instant::now()),
             Integrator::VolPath(p) => driver::render(p, scene, sensor, job, control, Instant::now()),
@@ -173,7 +179,7 @@ impl Integrator {
             Integrator::ParticleTracer(c) => ptracer::render(c, scene, sensor, job, control),
             Integrator::PhotonMapper(c) => photonmapper::render(c, scene, sensor, job, control),
             Integrator::Sppm(c) => sppm::render(c, scene, sensor, job, control),
-        })
+        }
     }
 }
 

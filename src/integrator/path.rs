@@ -5,6 +5,7 @@
 
 use super::continuation::{DepthLimit, PathState, Roulette};
 use super::driver::{PixelEstimator, SampleContext};
+use super::event_limit::{EVENT_LIMIT, record_cut};
 use super::lighting::{Sampled, emission_weight, environment_radiance, sample_light_unshadowed};
 use crate::bsdf::TransportMode;
 use crate::math::{Ray, Rgb};
@@ -47,7 +48,13 @@ impl PathTracer {
         let mut prev = Sampled::Specular;
         ctx.rays += 1;
         let mut hit = scene.intersect(&ray);
+        let mut events = 0u32;
         loop {
+            events += 1;
+            if events > EVENT_LIMIT {
+                record_cut();
+                break;
+            }
             let seen_directly = path.depth == 0 && self.config.hide_emitters;
             let Some(si) = hit else {
                 if !seen_directly {

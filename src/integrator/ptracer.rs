@@ -18,6 +18,7 @@ use std::time::Instant;
 use rayon::prelude::*;
 
 use super::continuation::{DepthLimit, PathState, Roulette, shading_correction};
+use super::event_limit::{EVENT_LIMIT, SectionCuts, record_cut};
 use crate::bsdf::TransportMode;
 use crate::film::SplatList;
 use crate::light::Emitter;
@@ -69,6 +70,7 @@ pub fn render(
     let pixels = w as u64 * h as u64;
     let total = budget.samples.map(|s| s as u64 * pixels).unwrap_or(0);
     let rays = AtomicU64::new(0);
+    let cuts = SectionCuts::new();
     'passes: while let Some(n) = planner.next_pass() {
         let t = Instant::now();
         let first = planner.done() as u64 * pixels;
@@ -84,14 +86,16 @@ pub fn render(
                     if control.cancelled() {
                         return None;
                     }
-                    let mut splats = SplatList::new();
-                    let mut sampler = Sampler::new(sensor.sampler, job.seed);
-                    let mut r = 0;
-                    for i in a..b {
-                        r += trace_path(cfg, scene, sensor, i, &mut sampler, &mut splats);
-                    }
-                    rays.fetch_add(r, Ordering::Relaxed);
-                    Some(splats)
+                    cuts.unit(|| {
+                        let mut splats = SplatList::new();
+                        let mut sampler = Sampler::new(sensor.sampler, job.seed);
+                        let mut r = 0;
+                        for i in a..b {
+                            r += trace_path(cfg, scene, sensor, i, &mut sampler, &mut splats);
+                        }
+                        rays.fetch_add(r, Ordering::Relaxed);
+                        Some(splats)
+                    })
                 })
                 .collect();
             if lists.iter().any(|l| l.is_none()) {
@@ -112,6 +116,7 @@ pub fn render(
         control.pass_finished(&out.film, &out.status(start));
     }
     out.rays = rays.load(Ordering::Relaxed);
+    cuts.finish();
     out.elapsed = start.elapsed();
     out
 }
@@ -146,7 +151,11 @@ fn trace_path(
     let mut path = PathState::new(es.weight / pmf);
     let roulette = Roulette::FromDepth(cfg.rr_depth.max(0) as u32);
     let mut ray = es.ray.at_time(time);
-    loop {
+    for events in 1.. {
+        if events > EVENT_LIMIT {
+            record_cut();
+            break;
+        }
         rays += 1;
         let Some(si) = scene.intersect(&ray) else { break };
         // the vertex is `depth + 1` segments from the light; its connection adds one more

@@ -1,5 +1,6 @@
-//! Volumetric path tracing (Mitsuba 3's `volpath` and `volpathmis`; one estimator serves both):
-//! the reference every media estimator is checked against.
+//! Volumetric path tracing for Mitsuba 3's `volpath` and `volpathmis` plugins (one estimator
+//! serves both, pbrt-v4's null-scattering formulation): the reference every media estimator is
+//! checked against.
 //!
 //! Free flights are sampled by delta tracking against the media's majorants, shadow rays by
 //! ratio tracking, both in pbrt-v4's null-scattering form: the path carries, besides its
@@ -16,6 +17,7 @@
 
 use super::continuation::DepthLimit;
 use super::driver::{PixelEstimator, SampleContext};
+use super::event_limit::{EVENT_LIMIT, record_cut};
 use super::media::{ShadowRays, medium, next_medium, shadow_transmittance};
 use crate::bsdf::TransportMode;
 use crate::geometry::SurfaceInteraction;
@@ -82,7 +84,13 @@ impl VolPathTracer {
         let mut prev = Previous::Specular;
         let mut depth = 0u32;
         let mut eta_scale = 1.0f32;
+        let mut events = 0u32;
         loop {
+            events += 1;
+            if events > EVENT_LIMIT {
+                record_cut();
+                return l;
+            }
             ctx.rays += 1;
             let hit = scene.intersect(&ray);
             if let Some(m) = medium(scene, medium_id) {

@@ -23,7 +23,7 @@ pub const MAX_LEVELS: usize = 8;
 pub struct IrradianceCache {
     tree: KdTree,
     normals: Vec<Vec3>,
-    shapes: Vec<u16>,
+    shapes: Vec<u32>,
     values: Vec<Rgb>,
     levels: usize,
     /// The deepest depth counted (`u32::MAX`: unlimited, then one level of all photons).
@@ -56,7 +56,7 @@ impl IrradianceCache {
         let total = picks.len() as u64;
         let done = std::sync::atomic::AtomicU64::new(0);
         progress(0, total);
-        let per_point: Vec<(Vec3, Vec3, u16, Vec<Rgb>)> = picks
+        let per_point: Vec<(Vec3, Vec3, u32, Vec<Rgb>)> = picks
             .par_iter()
             .map_init(KnnResult::new, |buf, &i| {
                 let ph = &global.photons()[i];
@@ -66,7 +66,7 @@ impl IrradianceCache {
                     if map.is_empty() {
                         continue;
                     }
-                    let lookup = &Lookup { shape: ph.shape() as u32, ..*lookup };
+                    let lookup = &Lookup { shape: ph.shape(), ..*lookup };
                     let r2 = map.gather(p, n, lookup, buf);
                     if buf.is_empty() || !(r2 > 0.0) {
                         continue;
@@ -124,7 +124,7 @@ impl IrradianceCache {
 
     /// Bytes used.
     pub fn memory(&self) -> usize {
-        self.tree.memory() + self.normals.len() * 14 + self.values.len() * 12
+        self.tree.memory() + self.normals.len() * 16 + self.values.len() * 12
     }
 
     /// Irradiance at `p` (normal `n` facing the side of interest, on shape `shape`) from
@@ -150,7 +150,7 @@ impl IrradianceCache {
         }
         let agrees = |i: usize| {
             let c = self.normals[i].dot(n);
-            if self.shapes[i] == shape as u16 { c > 0.0 } else { c >= normal_threshold }
+            if self.shapes[i] == shape { c > 0.0 } else { c >= normal_threshold }
         };
         Some(match self.tree.nearest_filtered(p, r_max, agrees) {
             Some((i, _)) => self.values[i * self.levels + level],

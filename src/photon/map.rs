@@ -107,7 +107,7 @@ impl Lookup {
         }
         let m = ph.normal_unnormalised();
         let c = m.dot(n);
-        if self.shape != u32::MAX && ph.shape() == self.shape as u16 {
+        if self.shape != u32::MAX && ph.shape() == self.shape {
             return c > 0.0;
         }
         // cos(normal, n) ≥ t without normalising: compare c and c² against t·|m|
@@ -161,7 +161,7 @@ impl PhotonMap {
         &self.tree
     }
 
-    /// Bytes used: 24-byte records plus the tree (12 bytes of positions per photon, stored
+    /// Bytes used: 28-byte records plus the tree (12 bytes of positions per photon, stored
     /// structure-of-arrays for vectorised leaf scans, and the split planes).
     pub fn memory(&self) -> usize {
         self.photons.len() * std::mem::size_of::<Photon>() + self.tree.memory()
@@ -382,6 +382,27 @@ mod tests {
                 .sum();
             assert!((num - f.partial_mass(0.6) as f64).abs() < 1e-3, "{f:?}: {num} vs {}", f.partial_mass(0.6));
         }
+    }
+
+    /// A photon of another surface is told from one of the query's own surface whatever the
+    /// scene's count of surfaces: surfaces 70 000 and 4 464 (70 000 − 2¹⁶) are two.
+    #[test]
+    fn the_normal_test_tells_every_surface_apart() {
+        let lookup = Lookup {
+            k: 1,
+            r_max: 1.0,
+            filter: KernelFilter::None,
+            normal_threshold: 0.9,
+            min_depth: 1,
+            max_depth: 10,
+            shape: 4_464,
+        };
+        // a wall at 60° to the query's surface, lit from the query's side
+        let n = Vec3::new(0.0, 0.866, 0.5);
+        let other = Photon::new(Vec3::ZERO, Rgb::WHITE, Vec3::Z, n, 2, 70_000);
+        assert!(!lookup.accepts(&other, Vec3::Z), "a photon of surface 70 000 passed for one of 4 464");
+        let own = Photon::new(Vec3::ZERO, Rgb::WHITE, Vec3::Z, n, 2, 4_464);
+        assert!(lookup.accepts(&own, Vec3::Z), "the query's own curved surface counts");
     }
 
     #[test]

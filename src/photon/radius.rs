@@ -42,7 +42,7 @@ impl RadiusField {
             .map_init(KnnResult::new, |buf, &i| {
                 let ph = &map.photons()[i];
                 let (p, n) = (ph.position(), ph.normal());
-                let r2 = map.gather(p, n, &Lookup { shape: ph.shape() as u32, ..*lookup }, buf);
+                let r2 = map.gather(p, n, &Lookup { shape: ph.shape(), ..*lookup }, buf);
                 (p, r2.max(0.0).sqrt())
             })
             .filter(|(_, r)| r.is_finite() && *r > 0.0)

@@ -1,4 +1,5 @@
-//! The compact photon record: 24 bytes (Jensen's 20, plus an exact light-path depth).
+//! The compact photon record: 28 bytes (Jensen's 20, plus an exact light-path depth and the
+//! surface it landed on).
 //!
 //! | field | bytes | encoding |
 //! |---|---|---|
@@ -7,10 +8,13 @@
 //! | incoming direction | 2 | octahedral map, 8 + 8 bits (≈ 0.7° error) |
 //! | surface normal | 2 | octahedral map, 8 + 8 bits |
 //! | depth | 2 | segments from the light, up to 65 535 |
-//! | shape | 2 | the shape the photon landed on (its index modulo 2¹⁶) |
+//! | (padding) | 2 | |
+//! | surface | 4 | the surface the photon landed on ([`crate::geometry::SurfaceInteraction::surface_id`]), in full: a tag of fewer bits would let two surfaces of a large scene pass for one in the normal test |
 //!
 //! The depth lets lookups honour `max_depth` exactly: photon tracing stops paths at
-//! `max_depth − 1` segments, far below the record's limit for any scene's `max_depth`.
+//! `max_depth − 1` segments, and unbounded paths end by roulette (at most 65 536 events, see
+//! [`crate::integrator::event_limit`]), so a depth past the record's limit only occurs where
+//! `max_depth` is unlimited or beyond it.
 
 use crate::math::{Rgb, Vec2, Vec3};
 
@@ -23,7 +27,7 @@ pub struct Photon {
     dir: u16,
     normal: u16,
     depth: u16,
-    shape: u16,
+    shape: u32,
 }
 
 /// The greatest depth a record holds; deeper photons read as this (photon tracing never goes
@@ -43,7 +47,7 @@ impl Photon {
             dir: (dx << 8) | dy,
             normal: (nx << 8) | ny,
             depth: depth.clamp(1, MAX_RECORDED_DEPTH) as u16,
-            shape: shape as u16,
+            shape,
         }
     }
 
@@ -89,10 +93,10 @@ impl Photon {
         self.depth as u32
     }
 
-    /// The shape the photon landed on, modulo 2¹⁶ (estimates relax the normal test for photons
-    /// of the query's own shape).
+    /// The surface the photon landed on (estimates relax the normal test for photons of the
+    /// query's own surface).
     #[inline]
-    pub fn shape(&self) -> u16 {
+    pub fn shape(&self) -> u32 {
         self.shape
     }
 
@@ -181,8 +185,8 @@ mod tests {
     use crate::sampler::Pcg32;
 
     #[test]
-    fn record_is_twenty_four_bytes() {
-        assert_eq!(std::mem::size_of::<Photon>(), 24);
+    fn record_is_twenty_eight_bytes() {
+        assert_eq!(std::mem::size_of::<Photon>(), 28);
     }
 
     #[test]
@@ -193,7 +197,9 @@ mod tests {
             let n = crate::math::warp::square_to_uniform_sphere(rng.next_vec2());
             let power = Rgb::new(rng.next_f32(), rng.next_f32() * 0.1, rng.next_f32() * 3.0) * 1e-4;
             let depth = 1 + (rng.next_u32() % 300);
-            let p = Photon::new(Vec3::new(1.0, -2.0, 3.5), power, wi, n, depth, 7);
+            let surface = rng.next_u32();
+            let p = Photon::new(Vec3::new(1.0, -2.0, 3.5), power, wi, n, depth, surface);
+            assert_eq!(p.shape(), surface, "surfaces are kept in full");
             assert_eq!(p.position(), Vec3::new(1.0, -2.0, 3.5));
             assert!(p.direction().dot(wi) > 0.9997, "direction error too large");
             assert!(p.normal().dot(n) > 0.9997, "normal error too large");

@@ -28,6 +28,7 @@ use super::targets::CausticTargets;
 use super::{Photon, PhotonMap, VolumePhoton};
 use crate::bsdf::{Part, TransportMode};
 use crate::integrator::continuation::{PathState, Roulette};
+use crate::integrator::event_limit::{EVENT_LIMIT, FREE_PHOTON_EVENTS, PHOTON_SURVIVAL, SectionCuts, record_cut};
 use crate::integrator::media::{medium, medium_along, next_medium};
 use crate::math::{Rgb, Vec3};
 use crate::medium::tracking::{FreeFlight, weighted_delta_tracking};
@@ -97,7 +98,7 @@ impl Traced {
     }
 
     fn volume_photon(&self, scale: f32) -> VolumePhoton {
-        VolumePhoton::new(self.pos, self.power * scale, self.wi)
+        VolumePhoton::new(self.pos, self.power * scale, self.wi, self.depth)
     }
 }
 
@@ -113,8 +114,6 @@ const BATCH: u64 = 4096;
 const BATCHES_PER_ROUND: u64 = 16;
 /// A pass that has stored no photon after emitting this many (one round) gives up.
 pub const GIVE_UP_AFTER: u64 = BATCH * BATCHES_PER_ROUND;
-/// Longest photon path when unbounded (roulette ends paths long before this).
-const SAFETY_SEGMENTS: u32 = 256;
 
 /// Traces both maps. Returns `None` when `control` cancels.
 pub fn trace_photons(scene: &Scene, s: &TraceSettings, control: &dyn RenderControl) -> Option<PhotonMaps> {
@@ -176,7 +175,8 @@ fn run_pass(
 }
 
 /// Traces photons `first..first + count` of `pass` in fixed batches on all cores, returning
-/// the stored ones in photon order. `None` when `control` cancels.
+/// the stored ones in photon order (photons cut at the event limit are counted on the calling
+/// thread, see [`crate::integrator::event_limit`]). `None` when `control` cancels.
 fn emit(
     scene: &Scene,
     s: &TraceSettings,
@@ -189,6 +189,7 @@ fn emit(
     let batches: Vec<(u64, u64)> =
         (0..count.div_ceil(BATCH)).map(|b| (first + b * BATCH, (first + (b + 1) * BATCH).min(first + count))).collect();
     let cancelled = AtomicBool::new(false);
+    let cuts = SectionCuts::new();
     let results: Vec<Vec<Traced>> = batches
         .par_iter()
         .map(|&(a, b)| {
@@ -196,14 +197,17 @@ fn emit(
                 cancelled.store(true, Ordering::Relaxed);
                 return Vec::new();
             }
-            let mut out = Vec::new();
-            let mut sampler = Sampler::new(s.sampler, s.seed ^ pass_salt(pass));
-            for i in a..b {
-                trace_one(scene, s, pass, targets, i, &mut sampler, &mut out);
-            }
-            out
+            cuts.unit(|| {
+                let mut out = Vec::new();
+                let mut sampler = Sampler::new(s.sampler, s.seed ^ pass_salt(pass));
+                for i in a..b {
+                    trace_one(scene, s, pass, targets, i, &mut sampler, &mut out);
+                }
+                out
+            })
         })
         .collect();
+    cuts.finish();
     if cancelled.load(Ordering::Relaxed) {
         return None;
     }
@@ -320,14 +324,20 @@ fn trace_one(
     }
     let mut path = PathState::new(es.weight / pmf);
     let mut ray = es.ray.at_time(s.time);
-    let max_segments = s.max_segments.unwrap_or(SAFETY_SEGMENTS).min(SAFETY_SEGMENTS);
+    // roulette ends unbounded paths (see `event_limit`)
+    let max_segments = s.max_segments.unwrap_or(u32::MAX);
     let mut depth = 1u32; // segments travelled when the next hit is reached
     // the caustic weight of the chain of rest bounces since the light (0 once broken)
     let mut chain = 1.0f32;
     let mut bounced = false;
-    let mut null_crossings = 0;
+    let mut events = 0u32;
     let mut medium_id = emission_medium(scene, ei, &ray);
     while depth <= max_segments {
+        events += 1;
+        if events > EVENT_LIMIT {
+            record_cut();
+            return;
+        }
         let hit = scene.intersect(&ray);
         if let Some(m) = medium(scene, medium_id) {
             let t_max = hit.as_ref().map_or(f32::INFINITY, |h| h.t);
@@ -355,6 +365,19 @@ fn trace_one(
                     if depth == max_segments {
                         return;
                     }
+                    // absorption was the event's roulette (survival: the albedo); deep in a
+                    // medium that absorbs almost nothing, survival is capped as at surfaces
+                    if path.depth >= FREE_PHOTON_EVENTS {
+                        let props = m.properties(p);
+                        let albedo = props.sigma_s.mean() / props.sigma_t().mean();
+                        if albedo > PHOTON_SURVIVAL {
+                            let q = PHOTON_SURVIVAL / albedo;
+                            if sampler.next_1d() >= q {
+                                return;
+                            }
+                            path.beta /= q;
+                        }
+                    }
                     let (wo, _) = m.phase().sample(d, sampler.next_2d());
                     ray = crate::math::Ray::new(p, wo).at_time(ray.time);
                     chain = 0.0;
@@ -375,10 +398,6 @@ fn trace_one(
         let bsdf = scene.bsdf(&si);
         if bsdf.is_null() {
             // invisible surfaces neither store nor change the path
-            null_crossings += 1;
-            if null_crossings > 64 {
-                return;
-            }
             medium_id = next_medium(scene, &si, ray.d, medium_id);
             ray = si.spawn_ray(ray.d);
             continue;
@@ -393,8 +412,7 @@ fn trace_one(
             };
             if bsdf.is_null_sample(wi, &bs) {
                 path.beta *= bs.weight;
-                null_crossings += 1;
-                if null_crossings > 64 || path.beta.is_black() {
+                if path.beta.is_black() {
                     return;
                 }
                 medium_id = next_medium(scene, &si, ray.d, medium_id);
@@ -482,3 +500,6 @@ fn emission_medium(scene: &Scene, ei: usize, ray: &crate::math::Ray) -> Option<u
     }
     medium_along(scene, ray)
 }
+
+#[cfg(test)]
+mod tests;

@@ -1,10 +1,11 @@
 //! The volume photon map: photons stored where light scattered inside a participating medium
 //! (Jensen & Christensen 1998), and the in-scattered radiance they estimate.
 //!
-//! The record is 18 bytes (padded to 20): position (three `f32`), power (RGBE, dithered as
-//! in [`super::record`]) and the incoming direction (octahedral, 8 + 8 bits); no normal, since
-//! a point in a medium has none. The map is a kd-tree over the positions ([`KdTree`]), queried
-//! with a fixed radius.
+//! The record is 20 bytes: position (three `f32`), power (RGBE, dithered as in
+//! [`super::record`]), the incoming direction (octahedral, 8 + 8 bits) and the light-path depth
+//! (segments from the light, as surface photons keep it, so that estimates honour `max_depth`);
+//! no normal, since a point in a medium has none. The map is a kd-tree over the positions
+//! ([`KdTree`]), queried with a fixed radius.
 //!
 //! **Estimate.** A photon tracer that stores each real scattering event's power (after the
 //! event's `σ_s/avg(σ_s)` weight, see [`crate::medium::tracking::weighted_delta_tracking`])
@@ -26,14 +27,26 @@ pub struct VolumePhoton {
     pub pos: [f32; 3],
     power: [u8; 4],
     dir: u16,
+    depth: u16,
 }
 
 impl VolumePhoton {
     /// Packs a photon scattered at `pos`, arriving from direction `wi` (unit, pointing back
-    /// along its path), with `power`.
-    pub fn new(pos: Vec3, power: Rgb, wi: Vec3) -> VolumePhoton {
+    /// along its path), with `power`, after `depth` segments from the light.
+    pub fn new(pos: Vec3, power: Rgb, wi: Vec3, depth: u32) -> VolumePhoton {
         let (dx, dy) = oct_encode(wi, 8);
-        VolumePhoton { pos: pos.to_array(), power: rgbe_encode_dithered(power, dither_of(pos)), dir: (dx << 8) | dy }
+        VolumePhoton {
+            pos: pos.to_array(),
+            power: rgbe_encode_dithered(power, dither_of(pos)),
+            dir: (dx << 8) | dy,
+            depth: depth.clamp(1, super::record::MAX_RECORDED_DEPTH) as u16,
+        }
+    }
+
+    /// Segments from the light to where the photon scattered.
+    #[inline]
+    pub fn depth(&self) -> u32 {
+        self.depth as u32
     }
 
     /// Position.
@@ -98,15 +111,19 @@ impl VolumeMap {
         if knn.len() >= k { knn.radius2.sqrt().min(r_max) } else { r_max }
     }
 
-    /// `Σ p(ω_i → ω_o) Φ_i` over the photons within `r` of `x`, for a ray travelling along
-    /// `d` (so `ω_o = −d`), and how many there were. Divide by `σ_s(x) · 4/3 π r³` for the
-    /// in-scattered radiance. Cost: one fixed-radius kd-tree query.
-    pub fn gather(&self, x: Vec3, d: Vec3, r: f32, phase: &PhaseFunction) -> (Rgb, u32) {
+    /// `Σ p(ω_i → ω_o) Φ_i` over the photons within `r` of `x` at most `max_depth` segments
+    /// from the light, for a ray travelling along `d` (so `ω_o = −d`), and how many there were.
+    /// Divide by `σ_s(x) · 4/3 π r³` for the in-scattered radiance. Cost: one fixed-radius
+    /// kd-tree query.
+    pub fn gather(&self, x: Vec3, d: Vec3, r: f32, max_depth: u32, phase: &PhaseFunction) -> (Rgb, u32) {
         let Some(tree) = &self.tree else { return (Rgb::BLACK, 0) };
         let mut sum = Rgb::BLACK;
         let mut n = 0;
         tree.within(x, r, |i, _| {
             let ph = &self.photons[i];
+            if ph.depth() > max_depth {
+                return;
+            }
             sum += ph.power() * phase.eval(d, ph.direction());
             n += 1;
         });
@@ -116,16 +133,30 @@ impl VolumeMap {
 
 impl VolumeMap {
     /// The beam radiance estimate's sum (Jarosz, Zwicker & Jensen 2008) for a ray `o + t·d`
-    /// (`d` unit), `t ∈ [0, t1]`, through a homogeneous medium of extinction `sigma_t`:
-    /// `Σ e^{−σ_t t_i} p(ω_i → −d) Φ_i` over the photons within `r` of the segment (`t_i` the
-    /// parameter of a photon's closest point), and their count. Divided by `π r²` it is the
-    /// radiance scattered into the ray along the segment. Cost: one kd-tree segment query.
-    pub fn gather_beam(&self, o: Vec3, d: Vec3, t1: f32, r: f32, sigma_t: Rgb, phase: &PhaseFunction) -> (Rgb, u32) {
+    /// (`d` unit), `t ∈ [0, t1]` (`t1` may be infinite), through a homogeneous medium of
+    /// extinction `sigma_t`: `Σ e^{−σ_t t_i} p(ω_i → −d) Φ_i` over the photons within `r` of
+    /// the segment (`t_i` the parameter of a photon's closest point) at most `max_depth`
+    /// segments from the light, and their count. Divided by `π r²` it is the radiance
+    /// scattered into the ray along the segment. Cost: one kd-tree segment query.
+    #[allow(clippy::too_many_arguments)]
+    pub fn gather_beam(
+        &self,
+        o: Vec3,
+        d: Vec3,
+        t1: f32,
+        r: f32,
+        max_depth: u32,
+        sigma_t: Rgb,
+        phase: &PhaseFunction,
+    ) -> (Rgb, u32) {
         let Some(tree) = &self.tree else { return (Rgb::BLACK, 0) };
         let mut sum = Rgb::BLACK;
         let mut n = 0;
         tree.along_segment(o, d, 0.0, t1, r, |i, t, _| {
             let ph = &self.photons[i];
+            if ph.depth() > max_depth {
+                return;
+            }
             sum += ph.power() * crate::medium::tracking::exp_attenuation(sigma_t, t) * phase.eval(d, ph.direction());
             n += 1;
         });
@@ -139,10 +170,11 @@ mod tests {
 
     #[test]
     fn record_round_trips_and_is_small() {
-        assert!(std::mem::size_of::<VolumePhoton>() <= 20);
+        assert_eq!(std::mem::size_of::<VolumePhoton>(), 20);
         let wi = Vec3::new(0.3, -0.5, 0.8).normalize();
-        let p = VolumePhoton::new(Vec3::new(1.0, 2.0, 3.0), Rgb::new(0.5, 0.25, 0.125), wi);
+        let p = VolumePhoton::new(Vec3::new(1.0, 2.0, 3.0), Rgb::new(0.5, 0.25, 0.125), wi, 7);
         assert_eq!(p.position(), Vec3::new(1.0, 2.0, 3.0));
+        assert_eq!(p.depth(), 7);
         assert!((p.direction() - wi).length() < 0.02);
         let c = p.power();
         assert!((c.r - 0.5).abs() < 0.01 && (c.g - 0.25).abs() < 0.01 && (c.b - 0.125).abs() < 0.01);
@@ -158,11 +190,13 @@ mod tests {
         s.start(0, 0);
         for _ in 0..n {
             let p = Vec3::new(s.next_1d(), s.next_1d(), s.next_1d());
-            photons.push(VolumePhoton::new(p, Rgb::splat(1.0 / n as f32), Vec3::Z));
+            photons.push(VolumePhoton::new(p, Rgb::splat(1.0 / n as f32), Vec3::Z, 2));
         }
         let map = VolumeMap::new(photons);
         for r in [0.05f32, 0.1, 0.2] {
-            let (sum, found) = map.gather(Vec3::splat(0.5), Vec3::X, r, &PhaseFunction::Isotropic);
+            let (sum, found) = map.gather(Vec3::splat(0.5), Vec3::X, r, u32::MAX, &PhaseFunction::Isotropic);
+            // photons deeper than the limit do not count
+            assert_eq!(map.gather(Vec3::splat(0.5), Vec3::X, r, 1, &PhaseFunction::Isotropic).1, 0);
             let v = 4.0 / 3.0 * std::f32::consts::PI * r * r * r;
             let est = sum.r / v;
             let want = 1.0 / (4.0 * std::f32::consts::PI);

@@ -36,6 +36,10 @@ pub struct ConvergeArgs {
     /// Seconds each integrator renders for.
     #[arg(long, value_parser = parse_seconds)]
     pub time: f64,
+    /// Also stop each integrator at this many samples per pixel (iterations for sppm),
+    /// whichever comes first: a curve that depends only on the seed, not on the machine.
+    #[arg(long)]
+    pub spp: Option<u32>,
     /// Integrators to compare, comma-separated.
     #[arg(long, value_delimiter = ',', default_value = "path,sppm,photonmapper")]
     pub integrators: Vec<String>,

@@ -1,7 +1,8 @@
 //! `caustica converge SCENE --ref REF --time T --integrators a,b,c --plot OUT.png [--csv]`:
 //! error against time, the figure every rendering paper shows.
 //!
-//! Each integrator renders the scene for `T` seconds with a time budget; after its passes
+//! Each integrator renders the scene for `T` seconds with a time budget (or until `--spp`
+//! samples per pixel, whichever comes first); after its passes
 //! (every pass, or at most every `--interval` seconds) the image so far is compared with the
 //! reference. The error is the relative MSE `mean((a−b)²/(b²+0.01))` of
 //! `caustica compare`/`compare.py`, on 4×4-pixel block averages of both images (as the shared
@@ -130,7 +131,7 @@ pub fn run(args: &ConvergeArgs, interrupt: &Interrupt) -> Result<bool, Failure> 
     for name in &args.integrators {
         session.set_integrator(name).map_err(Failure::Scene)?;
     }
-    let settings = RenderSettings::checked(None, Some(args.time), args.seed, args.threads)?;
+    let settings = RenderSettings::checked(args.spp, Some(args.time), args.seed, args.threads)?;
     let mut all = Vec::new();
     let mut interrupted = false;
     for name in &args.integrators {

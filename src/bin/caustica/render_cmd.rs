@@ -235,7 +235,7 @@ fn json_summary(
     let peak = caustica::resources::peak_memory().map(|b| b.to_string()).unwrap_or_else(|| "null".into());
     let output = output.map(|p| json_string(&p.display().to_string())).unwrap_or_else(|| "null".into());
     format!(
-        "{{\"width\":{w},\"height\":{h},\"time_s\":{},\"prepare_s\":{},\"samples\":{},\"unit\":{},\"passes\":{},\"photons\":{},\"rays\":{},\"rays_per_s\":{},\"peak_memory_bytes\":{peak},\"output\":{output},\"interrupted\":{interrupted}}}",
+        "{{\"width\":{w},\"height\":{h},\"time_s\":{},\"prepare_s\":{},\"samples\":{},\"unit\":{},\"passes\":{},\"photons\":{},\"rays\":{},\"rays_per_s\":{},\"cut_paths\":{},\"peak_memory_bytes\":{peak},\"output\":{output},\"interrupted\":{interrupted}}}",
         json_number(secs),
         json_number(out.prepare_time.as_secs_f64()),
         out.samples,
@@ -244,5 +244,6 @@ fn json_summary(
         out.photons,
         out.rays,
         json_number(rate.round()),
+        out.cut_paths,
     )
 }

@@ -421,14 +421,14 @@ impl PhotonMapper {
     /// Memory the photon maps will need, in bytes (records, trees and their temporaries, and
     /// the precomputed irradiance or the radius fields).
     pub fn memory_estimate(config: &PhotonMapperConfig) -> u64 {
-        // 24-byte records, 12 bytes of positions, 44 bytes while tracing
+        // 28-byte records, 12 bytes of positions, 44 bytes while tracing
         if config.progressive {
             let photons = (config.photons_per_pass + config.caustic_photons_per_pass) as u64;
-            photons * (24 + 12 + 44) + photons / 4 * (12 + 12 + 4)
+            photons * (28 + 12 + 44) + photons / 4 * (12 + 12 + 4)
         } else {
             let photons = (config.global_photons + config.caustic_photons) as u64;
             let levels = crate::photon::irradiance::MAX_LEVELS as u64;
-            photons * (24 + 12 + 44) + config.global_photons as u64 / 4 * (12 + 12 + 12 * levels)
+            photons * (28 + 12 + 44) + config.global_photons as u64 / 4 * (12 + 12 + 12 * levels)
         }
     }
 }

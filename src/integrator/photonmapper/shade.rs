@@ -7,6 +7,7 @@ use crate::bsdf::{Part, TransportMode};
 use crate::geometry::SurfaceInteraction;
 use crate::integrator::continuation::{PathState, Roulette};
 use crate::integrator::driver::SampleContext;
+use crate::integrator::event_limit::{EVENT_LIMIT, record_cut};
 use crate::integrator::lighting::{Sampled, emission_weight, environment_radiance, sample_light_part};
 use crate::math::{INV_PI, Ray, Rgb, Vec3};
 use crate::scene::Scene;
@@ -183,7 +184,13 @@ impl PhotonMapper {
         parts: &mut Parts,
     ) {
         let hide = self.config.hide_emitters;
+        let mut events = 0u32;
         loop {
+            events += 1;
+            if events > EVENT_LIMIT {
+                record_cut();
+                return;
+            }
             ctx.rays += 1;
             let Some(si) = scene.intersect(&ray) else {
                 if !(path.depth == 0 && hide) {
@@ -201,7 +208,7 @@ impl PhotonMapper {
                     }
                 }
             }
-            if !self.within(depth) || depth > 1024 {
+            if !self.within(depth) {
                 return;
             }
             let bsdf = scene.bsdf(&si);
@@ -378,10 +385,15 @@ impl PhotonMapper {
         ctx: &mut SampleContext,
         parts: &mut Parts,
     ) {
-        let origin_depth = path.depth;
         let mut prev = first;
         let mut is_first = true;
+        let mut events = 0u32;
         loop {
+            events += 1;
+            if events > EVENT_LIMIT {
+                record_cut();
+                return;
+            }
             ctx.rays += 1;
             // segments from the camera to the hit
             let segments = path.depth + 1;
@@ -405,7 +417,7 @@ impl PhotonMapper {
                     }
                 }
             }
-            if !self.within(segments) || segments > origin_depth + 64 {
+            if !self.within(segments) {
                 return;
             }
             let bsdf = scene.bsdf(&h);

@@ -5,6 +5,7 @@ use super::SppmConfig;
 use crate::bsdf::{Part, TransportMode};
 use crate::geometry::SurfaceInteraction;
 use crate::integrator::continuation::{DepthLimit, PathState, Roulette};
+use crate::integrator::event_limit::{EVENT_LIMIT, record_cut};
 use crate::integrator::lighting::{
     Sampled, emission_weight, emitter_centre, environment_radiance, sample_emitter_in_medium, sample_light_in_medium,
     sample_light_part_in_medium,
@@ -22,8 +23,10 @@ pub(super) struct BeamPoint {
     pub o: Vec3,
     /// Unit direction.
     pub d: Vec3,
-    /// Length of the segment.
+    /// Length of the segment (infinite when it leaves the scene inside the medium).
     pub length: f32,
+    /// Segments from the camera to the segment's points.
+    pub depth: u32,
     pub sigma_t: Rgb,
     /// Path weight at `o`.
     pub beta: Rgb,
@@ -41,6 +44,8 @@ pub(super) struct VolumePoint {
     /// Path weight divided by `σ_s` at `p` (the volume estimate's denominator).
     pub beta: Rgb,
     pub phase: PhaseFunction,
+    /// Segments from the camera to `p`.
+    pub depth: u32,
 }
 
 #[derive(Clone)]
@@ -78,10 +83,15 @@ pub(super) fn camera_path(
     let mut path = PathState::new(Rgb::WHITE);
     let mut prev = Sampled::Specular;
     let mut medium_id = start;
-    let mut null_crossings = 0;
+    let mut events = 0u32;
     // in scenes with media thin sheets are null components, as in Mitsuba's volpath
     let sheets_are_null = scene.has_media();
     loop {
+        events += 1;
+        if events > EVENT_LIMIT {
+            record_cut();
+            return out;
+        }
         out.rays += 1;
         let hit = scene.intersect(&ray);
         if let Some(m) = medium(scene, medium_id) {
@@ -91,15 +101,15 @@ pub(super) fn camera_path(
                 // the first homogeneous segment: in-scattering along all of it, by one light
                 // sample at a distance drawn by transmittance and the beam estimate
                 let d = ray.d.normalize();
+                // infinite where the ray leaves the scene in the medium: the in-scattering
+                // along all of it counts, in every channel
                 let length = t_max * ray.d.length();
-                let sbar = sigma_t.mean();
-                // an unbounded medium: the segment ends where the light left is negligible
-                let cut = if length.is_finite() { length } else { 30.0 / sbar };
                 if limit.allows(path.depth + 2) {
                     let beam = BeamPoint {
                         o: ray.o,
                         d,
-                        length: cut,
+                        length,
+                        depth: path.depth + 1,
                         sigma_t,
                         beta: path.beta,
                         phase: *m.phase(),
@@ -111,10 +121,11 @@ pub(super) fn camera_path(
                     out.rays += r;
                     out.beam = Some(beam);
                 }
-                if !length.is_finite() {
+                // zero for every channel that attenuates, if the segment is infinite
+                path.beta *= exp_attenuation(sigma_t, length);
+                if path.beta.is_black() {
                     return out;
                 }
-                path.beta *= exp_attenuation(sigma_t, length);
             } else {
                 match weighted_delta_tracking(m, &ray, t_max, sampler) {
                     FreeFlight::Absorbed => return out,
@@ -143,7 +154,7 @@ pub(super) fn camera_path(
                             per_sigma(path.beta.g, sigma_s.g),
                             per_sigma(path.beta.b, sigma_s.b),
                         );
-                        out.volume = Some(VolumePoint { p, d, beta, phase });
+                        out.volume = Some(VolumePoint { p, d, beta, phase, depth: path.depth + 1 });
                         return out;
                     }
                 }
@@ -158,10 +169,6 @@ pub(super) fn camera_path(
         let bsdf = scene.bsdf(&si);
         if bsdf.is_null() {
             // an index-matched boundary: crossed without a bounce
-            null_crossings += 1;
-            if null_crossings > 64 {
-                return out;
-            }
             medium_id = next_medium(scene, &si, ray.d, medium_id);
             ray = si.spawn_ray(ray.d);
             continue;
@@ -182,8 +189,7 @@ pub(super) fn camera_path(
             if bsdf.is_null_sample(wi, &bs) {
                 // straight through: no bounce, and the light sampling weights stay as they are
                 path.beta *= bs.weight;
-                null_crossings += 1;
-                if null_crossings > 64 || path.beta.is_black() {
+                if path.beta.is_black() {
                     return out;
                 }
                 medium_id = next_medium(scene, &si, ray.d, medium_id);
@@ -193,7 +199,7 @@ pub(super) fn camera_path(
             // a reflection: an ordinary specular bounce, below
             sheet_sample = Some(bs);
         }
-        if !limit.allows(depth + 1) || depth > 1024 {
+        if !limit.allows(depth + 1) {
             return out;
         }
         let ctx = MediumContext { medium: medium_id, sheets_are_null };
@@ -293,18 +299,20 @@ fn scatter_from(
     sampler: &mut Sampler,
 ) -> (Rgb, u64) {
     let BeamPoint { o, d, length, sigma_t, phase, time, .. } = *beam;
-    let sbar = sigma_t.mean();
-    let norm = 1.0 - (-sbar * length).exp();
-    let pdf_tr = |t: f32| sbar * (-sbar * t).exp() / norm;
+    let tr = TransmittanceMixture::new(sigma_t, length);
     let equi = emitter_centre(scene, ei, time).and_then(|c| Equiangular::new(o, d, length, c));
     let (u_strategy, u) = (sampler.next_1d(), sampler.next_1d());
-    let t = match &equi {
-        Some(e) if u_strategy < 0.5 => e.sample(u),
-        _ => -(1.0 - u * norm).max(f32::MIN_POSITIVE).ln() / sbar,
+    let t = match (&equi, &tr) {
+        (Some(_), Some(tr)) if u_strategy >= 0.5 => tr.sample(2.0 * u_strategy - 1.0, u),
+        (Some(e), _) => e.sample(u),
+        (None, Some(tr)) => tr.sample(u_strategy, u),
+        (None, None) => return (Rgb::BLACK, 0),
     };
+    let pdf_tr = tr.as_ref().map_or(0.0, |tr| tr.pdf(t));
     let pdf = match &equi {
-        Some(e) => 0.5 * pdf_tr(t) + 0.5 * e.pdf(t),
-        None => pdf_tr(t),
+        Some(e) if tr.is_some() => 0.5 * pdf_tr + 0.5 * e.pdf(t),
+        Some(e) => e.pdf(t),
+        None => pdf_tr,
     };
     if !(pdf > 0.0 && (0.0..=length).contains(&t)) {
         return (Rgb::BLACK, 0);
@@ -313,6 +321,44 @@ fn scatter_from(
     let (ld, r) = sample_emitter_in_medium(scene, ei, pmf, p, time, d, &phase, ctx, sampler);
     let sigma_s = m.properties(p).sigma_s;
     (exp_attenuation(sigma_t, t) * sigma_s * ld / pdf, r)
+}
+
+/// Distance sampling along a segment of length `length` (possibly infinite) by transmittance,
+/// one channel's exponential chosen uniformly among the channels that attenuate (spectral MIS:
+/// the density is the channels' average), so that a thin channel's in-scattering far along the
+/// segment is sampled as often as a dense channel's near its start. A channel that does not
+/// attenuate scatters nothing (`σ_s ≤ σ_t`) and takes no part.
+struct TransmittanceMixture {
+    sigma: [f32; 3],
+    /// `1 − e^{−σ L}` per channel in use.
+    norm: [f32; 3],
+    n: usize,
+}
+
+impl TransmittanceMixture {
+    fn new(sigma_t: Rgb, length: f32) -> Option<TransmittanceMixture> {
+        let mut m = TransmittanceMixture { sigma: [0.0; 3], norm: [0.0; 3], n: 0 };
+        for s in sigma_t.to_array() {
+            let norm = -(-s * length).exp_m1();
+            if s > 0.0 && norm > 0.0 {
+                m.sigma[m.n] = s;
+                m.norm[m.n] = norm;
+                m.n += 1;
+            }
+        }
+        (m.n > 0).then_some(m)
+    }
+
+    /// A distance from two uniform numbers (the first picks the channel).
+    fn sample(&self, u_channel: f32, u: f32) -> f32 {
+        let c = ((u_channel * self.n as f32) as usize).min(self.n - 1);
+        -(-u * self.norm[c]).ln_1p() / self.sigma[c]
+    }
+
+    fn pdf(&self, t: f32) -> f32 {
+        let sum: f32 = (0..self.n).map(|c| self.sigma[c] * (-self.sigma[c] * t).exp() / self.norm[c]).sum();
+        sum / self.n as f32
+    }
 }
 
 /// Equiangular distance sampling along a segment towards a point `c` (density proportional
@@ -348,4 +394,43 @@ impl Equiangular {
 #[inline]
 fn per_sigma(beta: f32, sigma_s: f32) -> f32 {
     if sigma_s > 0.0 { beta / sigma_s } else { 0.0 }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::stats::chi2::chi2_test_2d;
+
+    /// Chi-square test of the chromatic transmittance mixture against its density, on a finite
+    /// and an infinite segment of a medium whose channels differ by a factor of 100 (distances
+    /// mapped to `x = 1 − e^{−t/20}`).
+    #[test]
+    fn transmittance_mixture_samples_its_density() {
+        for length in [8.0f32, f32::INFINITY] {
+            let m = TransmittanceMixture::new(Rgb::new(1.0, 0.01, 0.05), length).unwrap();
+            let to_x = |t: f64| 1.0 - (-t / 20.0).exp();
+            let to_t = |x: f64| if x >= 1.0 { f64::INFINITY } else { -20.0 * (1.0 - x).ln() };
+            let cdf = |t: f64| -> f64 {
+                let t = t.min(length as f64);
+                (0..m.n).map(|c| -(-(m.sigma[c] as f64) * t).exp_m1() / m.norm[c] as f64).sum::<f64>() / m.n as f64
+            };
+            let r = chi2_test_2d(
+                20,
+                200_000,
+                |u| {
+                    let t = m.sample(u.x, u.y);
+                    assert!(t >= 0.0 && t <= length && t.is_finite(), "{t}");
+                    Some([to_x(t as f64) as f32, 0.5])
+                },
+                |x0, y0, x1, y1| if (y0..y1).contains(&0.5) { cdf(to_t(x1)) - cdf(to_t(x0)) } else { 0.0 },
+            );
+            r.assert_ok();
+            // the density integrates to one over the segment
+            let (n, end) = (200_000, if length.is_finite() { length as f64 } else { 3000.0 });
+            let integral: f64 =
+                (0..n).map(|i| m.pdf(((i as f64 + 0.5) * end / n as f64) as f32) as f64 * end / n as f64).sum();
+            assert!((integral - 1.0).abs() < 2e-3, "{length}: {integral}");
+        }
+        assert!(TransmittanceMixture::new(Rgb::BLACK, 1.0).is_none());
+    }
 }

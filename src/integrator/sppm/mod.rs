@@ -36,6 +36,7 @@ mod camera;
 
 use crate::bsdf::{Part, TransportMode};
 use crate::film::{Film, Filter, FilterSampler};
+use crate::integrator::event_limit::SectionCuts;
 use crate::math::{PI, Rgb, Vec2, Vec3};
 use crate::photon::{KdTree, TraceSettings, VolumeMap, trace_indirect_photons_in_media};
 use crate::render::{PassPlanner, RenderControl, RenderJob, RenderOutput, Stage};
@@ -181,36 +182,40 @@ pub fn render(
             break;
         }
         // 1. visible points and direct light
+        let cuts = SectionCuts::new();
         let camera_rays: u64 = pixels
             .par_chunks_mut(w as usize)
             .enumerate()
             .map(|(y, row)| {
-                let mut sampler = Sampler::new(sensor.sampler, job.seed);
-                let mut count = 0;
-                for (x, px) in row.iter_mut().enumerate() {
-                    sampler.start(y as u64 * w as u64 + x as u64, it);
-                    let (offset, weight) = filter.sample(sampler.next_2d());
-                    let film = Vec2::new(x as f32 + 0.5, y as f32 + 0.5) + offset;
-                    let ray = sensor.ray(film, sampler.next_2d(), time);
-                    // a rolling shutter's line sees this instant or not (mean weight 1)
-                    let exposure = sensor.exposure_weight(film, time);
-                    let weight = weight * exposure;
-                    if exposure == 0.0 {
-                        px.vp = None;
-                        px.vvp = None;
-                        px.bvp = None;
-                        continue;
+                cuts.unit(|| {
+                    let mut sampler = Sampler::new(sensor.sampler, job.seed);
+                    let mut count = 0;
+                    for (x, px) in row.iter_mut().enumerate() {
+                        sampler.start(y as u64 * w as u64 + x as u64, it);
+                        let (offset, weight) = filter.sample(sampler.next_2d());
+                        let film = Vec2::new(x as f32 + 0.5, y as f32 + 0.5) + offset;
+                        let ray = sensor.ray(film, sampler.next_2d(), time);
+                        // a rolling shutter's line sees this instant or not (mean weight 1)
+                        let exposure = sensor.exposure_weight(film, time);
+                        let weight = weight * exposure;
+                        if exposure == 0.0 {
+                            px.vp = None;
+                            px.vvp = None;
+                            px.bvp = None;
+                            continue;
+                        }
+                        let cam = camera_path(scene, cfg, ray, sensor.medium, &mut sampler);
+                        px.direct += cam.direct * weight;
+                        px.vp = cam.surface.map(|v| VisiblePoint { beta: v.beta * weight, ..v });
+                        px.vvp = cam.volume.map(|v| VolumePoint { beta: v.beta * weight, ..v });
+                        px.bvp = cam.beam.map(|b| BeamPoint { beta: b.beta * weight, ..b });
+                        count += cam.rays;
                     }
-                    let cam = camera_path(scene, cfg, ray, sensor.medium, &mut sampler);
-                    px.direct += cam.direct * weight;
-                    px.vp = cam.surface.map(|v| VisiblePoint { beta: v.beta * weight, ..v });
-                    px.vvp = cam.volume.map(|v| VolumePoint { beta: v.beta * weight, ..v });
-                    px.bvp = cam.beam.map(|b| BeamPoint { beta: b.beta * weight, ..b });
-                    count += cam.rays;
-                }
-                count
+                    count
+                })
             })
             .sum();
+        cuts.finish();
         out.rays += camera_rays;
         // 2. this iteration's photons
         let Some((photons, volume_photons)) =
@@ -225,16 +230,18 @@ pub fn render(
         let photons: Vec<_> = perm.iter().map(|&i| photons[i as usize]).collect();
         // 3. gathering and the progressive update
         pixels.par_iter_mut().for_each(|px| {
+            // a photon of k segments completes a camera path of d segments to a path of d + k
+            let cap = |d: u32| if cfg.max_depth < 0 { u32::MAX } else { (cfg.max_depth as u32).saturating_sub(d) };
             if let Some(v) = px.vvp.take() {
-                gather_volume(px, &v, &volume_map, cfg.alpha);
+                gather_volume(px, &v, &volume_map, cap(v.depth), cfg.alpha);
             }
             if let Some(b) = px.bvp.take() {
-                gather_beam(px, &b, &volume_map, cfg.alpha);
+                gather_beam(px, &b, &volume_map, cap(b.depth), cfg.alpha);
             }
             let Some(vp) = px.vp.take() else { return };
             let si = &vp.si;
             let n = if si.wi.dot(si.sh.z) >= 0.0 { si.sh.z } else { -si.sh.z };
-            let cap = if cfg.max_depth < 0 { u32::MAX } else { (cfg.max_depth as u32).saturating_sub(vp.depth) };
+            let cap = cap(vp.depth);
             let bsdf = scene.bsdf(si);
             let wi = si.wi_local();
             let mut phi = Rgb::BLACK;
@@ -283,14 +290,15 @@ pub fn render(
 /// leave a boundary bias that takes thousands of passes to shrink away.
 const START_PHOTONS: usize = 16;
 
-/// Gathers volume photons along the beam `b` into the pixel's beam statistics.
-fn gather_beam(px: &mut PixelState, b: &BeamPoint, map: &VolumeMap, alpha: f32) {
+/// Gathers volume photons at most `max_depth` deep along the beam `b` into the pixel's beam
+/// statistics.
+fn gather_beam(px: &mut PixelState, b: &BeamPoint, map: &VolumeMap, max_depth: u32, alpha: f32) {
     if px.beam_n == 0.0 {
         // where most of the segment's in-scattered light comes from
         let t = 0.5 * b.length.min(1.0 / b.sigma_t.mean().max(1e-6));
         px.beam_radius = map.local_radius(b.o + b.d * t, START_PHOTONS, px.beam_radius);
     }
-    let (phi, m) = map.gather_beam(b.o, b.d, b.length, px.beam_radius, b.sigma_t, &b.phase);
+    let (phi, m) = map.gather_beam(b.o, b.d, b.length, px.beam_radius, max_depth, b.sigma_t, &b.phase);
     if m == 0 {
         return;
     }
@@ -301,12 +309,12 @@ fn gather_beam(px: &mut PixelState, b: &BeamPoint, map: &VolumeMap, alpha: f32) 
     px.beam_radius *= shrink2.sqrt();
 }
 
-/// Gathers volume photons at `v` into the pixel's volume statistics.
-fn gather_volume(px: &mut PixelState, v: &VolumePoint, map: &VolumeMap, alpha: f32) {
+/// Gathers volume photons at most `max_depth` deep at `v` into the pixel's volume statistics.
+fn gather_volume(px: &mut PixelState, v: &VolumePoint, map: &VolumeMap, max_depth: u32, alpha: f32) {
     if px.vol_n == 0.0 {
         px.vol_radius = map.local_radius(v.p, START_PHOTONS, px.vol_radius);
     }
-    let (phi, m) = map.gather(v.p, v.d, px.vol_radius, &v.phase);
+    let (phi, m) = map.gather(v.p, v.d, px.vol_radius, max_depth, &v.phase);
     if m == 0 {
         return;
     }

@@ -24,6 +24,7 @@ fn settings(global: usize, caustic: usize) -> TraceSettings {
         sampler: SamplerKind::Sobol,
         max_emit_factor: 64,
         sheets_are_null: false,
+        time: 0.0,
     }
 }
 
@@ -166,4 +167,54 @@ fn caustic_weights_split_photons_between_the_maps() {
             caustic_share / total
         );
     }
+}
+
+/// A point light deep inside a medium of albedo 0.998 (a null sphere of 300 mean free paths):
+/// a photon reaches its `n`-th scattering event with probability `aⁿ`, and the volume map
+/// stores every event from the second on, so the stored power is `Φ a²/(1 − a)`, 498 times
+/// the light's. Photons take about 500 events here; a cap on their length instead of roulette
+/// (256 segments) kept 40 % of the light.
+#[test]
+fn photons_in_a_medium_that_barely_absorbs_keep_all_their_light() {
+    let a = 0.998f64;
+    let xml = format!(
+        r#"<scene version="3.0.0">
+            <sensor type="perspective"><transform name="to_world"><lookat origin="0, 0, -2" target="0, 0, 0" up="0, 1, 0"/></transform></sensor>
+            <medium type="homogeneous" id="milk"><rgb name="sigma_t" value="1"/><rgb name="albedo" value="{a}"/></medium>
+            <shape type="sphere"><float name="radius" value="300"/><bsdf type="null"/><ref name="interior" id="milk"/></shape>
+            <emitter type="point"><rgb name="intensity" value="1"/></emitter>
+        </scene>"#
+    );
+    let s = load_str(&xml, std::path::Path::new("milk.xml"), &LoadOptions::default()).unwrap().scene;
+    let n = 4_000;
+    let (_, volume) = crate::integrator::event_limit::counting_cuts(|| {
+        trace_indirect_photons_in_media(&s, &settings(0, 0), 0, n, &Silent).unwrap()
+    })
+    .0;
+    let stored: f64 = volume.iter().map(|p| p.power().r as f64).sum();
+    let light = s.emitters[0].power(&s.shapes).r as f64;
+    let want = light * a * a / (1.0 - a);
+    // a photon's stored power has a relative standard deviation of about 1: 1.6 % over 4000
+    assert!((stored / want - 1.0).abs() < 0.05, "stored {stored:.1} W of {want:.1} ({} photons)", volume.len());
+    assert!(volume.iter().any(|p| p.depth() > 2000));
+}
+
+/// A photon that nothing absorbs (a point light in a closed box of white walls) ends by
+/// roulette, not at the event limit: the tracing terminates and counts no cut path.
+#[test]
+fn photons_between_white_walls_end_by_roulette() {
+    let xml = r#"<scene version="3.0.0">
+        <sensor type="perspective"><transform name="to_world"><lookat origin="0, 0, -2" target="0, 0, 0" up="0, 1, 0"/></transform></sensor>
+        <shape type="cube"><transform name="to_world"><scale value="3"/></transform>
+            <boolean name="flip_normals" value="true"/><bsdf type="diffuse"><rgb name="reflectance" value="1"/></bsdf></shape>
+        <emitter type="point"/>
+    </scene>"#;
+    let s = load_str(xml, std::path::Path::new("white-box.xml"), &LoadOptions::default()).unwrap().scene;
+    let (photons, cuts) = crate::integrator::event_limit::counting_cuts(|| {
+        trace_indirect_photons(&s, &settings(0, 0), 0, 500, &Silent).unwrap()
+    });
+    assert_eq!(cuts, 0);
+    // past the free events photons survive with 0.999 (about a thousand bounces on average)
+    assert!(photons.iter().any(|p| p.depth() > 1000));
+    assert!(photons.len() < 500 * 4000, "{} photons stored", photons.len());
 }
