@@ -186,12 +186,8 @@ fn null_sheets_do_not_shadow_tilted_area_lights_far_from_the_origin() {
 /// the scene and names the integrators that render it.
 #[test]
 fn sppm_agrees_with_volpath_in_a_ball_of_fog() {
-    let reference = render_scene(&load(&fog_ball(r#"<integrator type="volpath"/>"#)).unwrap(), 1024, 1, None);
-    let reference = caustica::compare::block_average(&reference[0], 6);
-    let integrator = r#"<integrator type="sppm"><integer name="photon_count" value="40000"/></integrator>"#;
-    let session = load(&fog_ball(integrator)).unwrap();
-    let img = caustica::compare::block_average(&render_scene(&session, 48, 2, None)[0], 6);
-    assert_like_volpath(integrator, &img, &reference, 0.1);
+    let sppm = r#"<integrator type="sppm"><integer name="photon_count" value="40000"/></integrator>"#;
+    assert_like_volpath("fog ball", &fog_ball(sppm), &fog_ball(r#"<integrator type="volpath"/>"#));
     let e = load(&fog_ball(r#"<integrator type="photonmapper"/>"#)).err().expect("refused").to_string();
     assert!(e.contains("does not render participating media") && e.contains("sppm"), "{e}");
     let mut s = load(&fog_ball(r#"<integrator type="volpath"/>"#)).unwrap();
@@ -207,14 +203,8 @@ fn sppm_agrees_with_volpath_in_a_ball_of_fog() {
 fn sppm_honours_a_short_max_depth_in_fog() {
     let metal = r#"<bsdf type="roughconductor"><float name="alpha" value="0.2"/></bsdf>"#;
     let volpath = r#"<integrator type="volpath"><integer name="max_depth" value="3"/></integrator>"#;
-    let reference = render_scene(&load(&fog_ball_on(volpath, metal)).unwrap(), 1024, 1, None);
-    let reference = caustica::compare::block_average(&reference[0], 6);
-    let integrator = r#"<integrator type="sppm"><integer name="max_depth" value="3"/><integer name="photon_count" value="40000"/></integrator>"#;
-    let img = caustica::compare::block_average(
-        &render_scene(&load(&fog_ball_on(integrator, metal)).unwrap(), 48, 2, None)[0],
-        6,
-    );
-    assert_like_volpath(integrator, &img, &reference, 0.1);
+    let sppm = r#"<integrator type="sppm"><integer name="max_depth" value="3"/><integer name="photon_count" value="40000"/></integrator>"#;
+    assert_like_volpath("max_depth 3", &fog_ball_on(sppm, metal), &fog_ball_on(volpath, metal));
 }
 
 /// A glowing ball of fog (albedo 0.9, optical radius 2) over a diffuse floor, under a point
@@ -277,30 +267,26 @@ fn sppm_handles_a_light_inside_a_thin_bubble_of_fog() {
         )
     };
     let volpath = r#"<integrator type="volpath"><integer name="max_depth" value="4"/></integrator>"#;
-    let reference = render_scene(&load(&scene(volpath)).unwrap(), 1024, 1, None);
-    let reference = caustica::compare::block_average(&reference[0], 6);
     let pm = r#"<integrator type="sppm"><integer name="max_depth" value="4"/><integer name="photon_count" value="40000"/></integrator>"#;
-    let img = caustica::compare::block_average(&render_scene(&load(&scene(pm)).unwrap(), 48, 2, None)[0], 6);
-    assert_like_volpath(pm, &img, &reference, 0.12);
+    assert_like_volpath("bubble", &scene(pm), &scene(volpath));
 }
 
-/// Block averages `img` of a photon mapper against volpath's `reference`: each block within
-/// `block_rel` (plus 0.01 absolute), the image mean within 3 %.
-fn assert_like_volpath(
-    what: &str,
-    img: &caustica::image_io::Image,
-    reference: &caustica::image_io::Image,
-    block_rel: f64,
-) {
-    let (mut sum_a, mut sum_b) = (0.0f64, 0.0f64);
-    for (i, (a, b)) in img.pixels.iter().zip(&reference.pixels).enumerate() {
-        let (a, b) = (a.mean() as f64, b.mean() as f64);
-        sum_a += a;
-        sum_b += b;
-        assert!((a - b).abs() < block_rel * b + 0.01, "{what}: block {i}: {a} vs volpath {b}");
-    }
-    let ratio = sum_a / sum_b;
-    assert!((ratio - 1.0).abs() < 0.03, "{what}: image mean {ratio} of volpath's");
+/// SPPM's renders of `sppm` (8 seeds, 16 iterations) against volpath's of `volpath` (8 seeds,
+/// 256 samples), per 6×6 block by Welch's z: SPPM, a consistent estimator, may keep at most
+/// 6 % of bias per block (5 × 1.2 %) and 1 % in the image mean (4 × 0.25 %), beyond both
+/// estimates' noise.
+fn assert_like_volpath(what: &str, sppm: &str, volpath: &str) {
+    let runs = |xml: &str, spp: u32| -> Vec<caustica::image_io::Image> {
+        let session = load(xml).unwrap();
+        (0..8).map(|seed| render_scene(&session, spp, 40 + seed, None).swap_remove(0)).collect()
+    };
+    let (a, b) = (block_stats(&runs(sppm, 16), 6), block_stats(&runs(volpath, 256), 6));
+    let (max_z, _, ratio) = z_scores(&a, &b, 0.012);
+    let (_, z_mean, _) = z_scores(&a, &b, 0.0025);
+    assert!(
+        max_z < 5.0 && z_mean.abs() < 4.0,
+        "{what}: max |z| {max_z:.2}, z of the mean {z_mean:.2}, ratio {ratio:.4}"
+    );
 }
 
 /// The camera in a medium without bounds whose channels differ a hundredfold (σ_t = 1, 0.002,

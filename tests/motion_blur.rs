@@ -124,18 +124,20 @@ fn blurred(integrator: &str, rolling: &str, runs: u64, spp: u32) -> Vec<Image> {
 /// test checks too, so that it cannot pass by accident.
 #[test]
 fn path_traced_motion_blur_is_the_mean_of_still_images() {
-    let reference = block_stats(&mean_of_stills(PATH, "", 6, 16, 8), 4);
-    let motion = block_stats(&blurred(PATH, "", 6, 128), 4);
-    let (max_z, z_mean, ratio) = z_scores(&motion, &reference, 0.03);
+    // many runs of few samples: the z-test's standard errors come from the runs' spread
+    let reference = block_stats(&mean_of_stills(PATH, "", 16, 16, 4), 4);
+    let motion = block_stats(&blurred(PATH, "", 24, 32), 4);
+    // both unbiased: no bias allowed beyond float rounding
+    let (max_z, z_mean, ratio) = z_scores(&motion, &reference, 0.002);
     eprintln!("path: max |z| {max_z:.2}, z of the mean {z_mean:.2}, ratio {ratio:.4}");
     assert!(max_z < 5.0 && z_mean.abs() < 4.0, "max |z| {max_z}, z of the mean {z_mean}");
     let still = block_stats(
         &(0..6)
-            .map(|s| render_scene(&load(&scene(PATH, Some(0.0), "")).unwrap(), 128, s, None).swap_remove(0))
+            .map(|s| render_scene(&load(&scene(PATH, Some(0.0), "")).unwrap(), 32, s, None).swap_remove(0))
             .collect::<Vec<_>>(),
         4,
     );
-    let (still_z, _, _) = z_scores(&still, &reference, 0.03);
+    let (still_z, _, _) = z_scores(&still, &reference, 0.002);
     assert!(still_z > 10.0, "the first key alone is not told apart from the blur (max |z| {still_z})");
 }
 
@@ -147,13 +149,13 @@ fn rolling_shutter_agrees_between_path_and_light_tracing() {
     let rolling =
         r#"<string name="rolling_shutter_type" value="top"/><float name="rolling_shutter_duration" value="0.4"/>"#;
     let ptracer = r#"<integrator type="ptracer"><integer name="max_depth" value="3"/></integrator>"#;
-    let path = block_stats(&blurred(PATH, rolling, 6, 128), 4);
-    let light = block_stats(&blurred(ptracer, rolling, 6, 128), 4);
-    let (max_z, z_mean, ratio) = z_scores(&light, &path, 0.03);
+    let path = block_stats(&blurred(PATH, rolling, 24, 32), 4);
+    let light = block_stats(&blurred(ptracer, rolling, 24, 32), 4);
+    let (max_z, z_mean, ratio) = z_scores(&light, &path, 0.002);
     eprintln!("ptracer vs path, rolling shutter: max |z| {max_z:.2}, z of the mean {z_mean:.2}, ratio {ratio:.4}");
     assert!(max_z < 5.0 && z_mean.abs() < 4.0, "max |z| {max_z}, z of the mean {z_mean}");
-    let global = block_stats(&blurred(PATH, "", 6, 128), 4);
-    let (apart, _, _) = z_scores(&global, &path, 0.03);
+    let global = block_stats(&blurred(PATH, "", 24, 32), 4);
+    let (apart, _, _) = z_scores(&global, &path, 0.002);
     assert!(apart > 6.0, "the rolling shutter changed nothing (max |z| {apart})");
 }
 
@@ -161,7 +163,7 @@ fn rolling_shutter_agrees_between_path_and_light_tracing() {
 /// iteration) converge to the path tracer's blurred image.
 #[test]
 fn photon_mapping_renders_motion_blur_by_instants_per_pass() {
-    let path = block_stats(&blurred(PATH, "", 6, 128), 4);
+    let path = block_stats(&blurred(PATH, "", 24, 32), 4);
     for (name, integrator) in [
         (
             "photonmapper",
@@ -172,9 +174,12 @@ fn photon_mapping_renders_motion_blur_by_instants_per_pass() {
             r#"<integrator type="sppm"><integer name="max_depth" value="3"/><integer name="photon_count" value="4000"/></integrator>"#,
         ),
     ] {
-        let pm = block_stats(&blurred(integrator, "", 6, 64), 4);
-        let (max_z, z_mean, ratio) = z_scores(&pm, &path, 0.06);
-        eprintln!("{name} vs path, motion blur: max |z| {max_z:.2}, z of the mean {z_mean:.2}, ratio {ratio:.4}");
+        let pm = block_stats(&blurred(integrator, "", 16, 24), 4);
+        let (max_z, z_mean) = with_bias_allowance(&pm, &path, true);
+        let (raw_z, raw_mean, ratio) = z_scores(&pm, &path, 0.0);
+        eprintln!(
+            "{name} vs path, motion blur: max |z| {max_z:.2} ({raw_z:.2} without a bias allowance), z of the mean {z_mean:.2} ({raw_mean:.2}), ratio {ratio:.4}"
+        );
         assert!(max_z < 5.0 && z_mean.abs() < 4.0, "{name}: max |z| {max_z}, z of the mean {z_mean}");
     }
 }
@@ -361,7 +366,7 @@ fn a_still_scene_ignores_the_rolling_shutter_and_keeps_filter_lobes() {
     let still = |integrator: &str, filter: &str| {
         let xml = scene(integrator, Some(0.4), rolling).replace(r#"<rfilter type="box"/>"#, filter);
         let session = load(&xml).unwrap();
-        block_stats(&(0..4).map(|seed| render_scene(&session, 64, seed, None).swap_remove(0)).collect::<Vec<_>>(), 4)
+        block_stats(&(0..16).map(|seed| render_scene(&session, 16, seed, None).swap_remove(0)).collect::<Vec<_>>(), 4)
     };
     let reference = still(PATH, r#"<rfilter type="box"/>"#);
     for (name, integrator) in [
@@ -371,17 +376,24 @@ fn a_still_scene_ignores_the_rolling_shutter_and_keeps_filter_lobes() {
             r#"<integrator type="sppm"><integer name="max_depth" value="3"/><integer name="photon_count" value="4000"/></integrator>"#,
         ),
     ] {
-        let (max_z, z_mean, _) = z_scores(&still(integrator, r#"<rfilter type="box"/>"#), &reference, 0.06);
+        let a = still(integrator, r#"<rfilter type="box"/>"#);
+        // ptracer is unbiased; SPPM may keep 6 % of bias per block and 1 % in the mean
+        let (max_z, z_mean) = with_bias_allowance(&a, &reference, name == "sppm");
         assert!(max_z < 5.0 && z_mean.abs() < 4.0, "{name}: max |z| {max_z}, z of the mean {z_mean}");
     }
     let lanczos = r#"<rfilter type="lanczos"/>"#;
-    let (max_z, z_mean, ratio) = z_scores(
-        &still(
-            r#"<integrator type="sppm"><integer name="max_depth" value="3"/><integer name="photon_count" value="4000"/></integrator>"#,
-            lanczos,
-        ),
-        &still(PATH, lanczos),
-        0.06,
+    let sppm = still(
+        r#"<integrator type="sppm"><integer name="max_depth" value="3"/><integer name="photon_count" value="4000"/></integrator>"#,
+        lanczos,
     );
-    assert!(max_z < 5.0 && z_mean.abs() < 4.0, "sppm, lanczos: max |z| {max_z}, z of the mean {z_mean}, ratio {ratio}");
+    let (max_z, z_mean) = with_bias_allowance(&sppm, &still(PATH, lanczos), true);
+    assert!(max_z < 5.0 && z_mean.abs() < 4.0, "sppm, lanczos: max |z| {max_z}, z of the mean {z_mean}");
+}
+
+/// The largest block z and the z of the mean of `a` against `b`, allowing a consistent
+/// estimator (`biased`) at most 6 % of bias per block (5 × 1.2 %) and 1 % in the mean
+/// (4 × 0.25 %) beyond both estimates' noise, and an unbiased one nothing but float rounding.
+fn with_bias_allowance(a: &[(f64, f64)], b: &[(f64, f64)], biased: bool) -> (f64, f64) {
+    let (block, mean) = if biased { (0.012, 0.0025) } else { (0.002, 0.002) };
+    (z_scores(a, b, block).0, z_scores(a, b, mean).1)
 }
