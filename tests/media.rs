@@ -331,3 +331,34 @@ fn sppm_takes_an_unbounded_chromatic_segment_whole() {
         assert!((s[c] / v[c] - 1.0).abs() < 0.03, "channel {c}: sppm {} against volpath {}", s[c], v[c]);
     }
 }
+
+/// SPPM estimates single scattering along a beam emitter by emitter up to 16 emitters, and
+/// with one emitter chosen by sampling weight beyond: both are unbiased, so adding a 17th,
+/// negligible light changes the method and not the image.
+#[test]
+fn sppm_single_scattering_is_continuous_in_the_number_of_emitters() {
+    let lights = |n: usize| -> String {
+        let mut s = String::new();
+        for i in 0..n {
+            let (x, z) = ((i % 4) as f32 - 1.5, (i / 4) as f32 - 1.5);
+            let intensity = if i < 16 { 1.5 } else { 1e-6 };
+            s += &format!(
+                r#"<emitter type="point"><point name="position" x="{x}" y="3.2" z="{z}"/><rgb name="intensity" value="{intensity}"/></emitter>"#
+            );
+        }
+        s
+    };
+    let runs = |n: usize| {
+        let xml = fog_ball(r#"<integrator type="sppm"><integer name="max_depth" value="2"/><integer name="photon_count" value="1000"/></integrator>"#)
+            .replace(r#"<emitter type="point"><point name="position" x="1.5" y="3.5" z="1"/><rgb name="intensity" value="20"/></emitter>"#, &lights(n));
+        assert_eq!(xml.matches("<emitter").count(), n);
+        let session = load(&xml).unwrap();
+        (0..8).map(|seed| render_scene(&session, 16, 70 + seed, None).swap_remove(0)).collect::<Vec<_>>()
+    };
+    let (sixteen, seventeen) = (block_stats(&runs(16), 6), block_stats(&runs(17), 6));
+    let (max_z, z_mean, ratio) = z_scores(&seventeen, &sixteen, 0.002);
+    assert!(
+        max_z < 5.0 && z_mean.abs() < 4.0,
+        "17 lights against 16: max |z| {max_z:.2}, z of the mean {z_mean:.2}, ratio {ratio:.4}"
+    );
+}

@@ -339,3 +339,21 @@ fn photon_mapper_caustic_matches_a_path_traced_reference() {
     let (_, z_mean, _) = z_scores(&a, &b, 0.005);
     assert!(max_z < 4.5 && z_mean.abs() < 4.5, "max |z| {max_z:.2}, z of the mean {z_mean:.2}, ratio {ratio:.4}");
 }
+
+/// The caustic weight's roughness scale (α₀ = 0.15) is no threshold: it splits the light
+/// between the caustic map and final gathering smoothly, so plates of roughness just below and
+/// just above it render alike (within their noise), as nearly the same scene should.
+#[test]
+fn photon_mapper_is_continuous_in_roughness_across_the_caustic_weights_scale() {
+    let pm = r#"<integrator type="photonmapper"><integer name="photons_per_pass" value="30000"/><integer name="caustic_photons_per_pass" value="30000"/></integrator>"#;
+    let runs = |alpha: f32| {
+        let session = load(&box_with_glossy_plate(pm, alpha)).unwrap();
+        (0..8).map(|seed| render_scene(&session, 16, 30 + seed, None).swap_remove(0)).collect::<Vec<_>>()
+    };
+    let (below, above) = (block_stats(&runs(0.149), 4), block_stats(&runs(0.151), 4));
+    let (max_z, z_mean, ratio) = z_scores(&below, &above, 0.002);
+    assert!(
+        max_z < 5.0 && z_mean.abs() < 4.0,
+        "α 0.149 against 0.151: max |z| {max_z:.2}, z of the mean {z_mean:.2}, ratio {ratio:.4}"
+    );
+}

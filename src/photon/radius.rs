@@ -1,40 +1,44 @@
 //! Starting radii for progressive photon mapping, from the photon density (not the scene's
 //! size): at every `stride`-th photon of a pilot set, the distance within which `k` photons of
-//! the same surface lie (Jensen's adaptive radius), binned into a hashed grid of cells the size
-//! of the median radius, each cell keeping the mean of the radii that fall in it.
+//! the same surface lie (Jensen's adaptive radius), binned into hashed grids of cells the size
+//! of the median radius and of 2, 4, 8, … times it. Each cell keeps the radius that holds `k`
+//! photons at the *mean density* of its points, `1/√mean(1/r²)`: where a cell straddles a dense
+//! and a sparse region (a caustic's edge) the dense points set it, so a dense query never gets a
+//! disc sized for the sparse side (a mean of the radii would give it thousands of photons). A
+//! query takes the finest cell that holds a point, so a sparse region, whose points lie further
+//! apart than the median radius, keeps its own large radii instead of the scene's median.
 //! Progressive passes then shrink these radii by a common factor, so that the estimate's bias
 //! vanishes everywhere while dense regions keep smaller discs than sparse ones.
 //!
-//! Cost: a k-nearest query per point to build (in parallel); one hash lookup per query.
+//! Cost: a k-nearest query per point and one insertion per point and level to build (levels:
+//! until a cell spans the points' bounds); one hash lookup per query where the pilot's points
+//! are at least as dense as the median, one per level climbed elsewhere.
 
 use std::collections::HashMap;
 
 use rayon::prelude::*;
 
 use super::{KnnResult, Lookup, PhotonMap};
-use crate::math::Vec3;
+use crate::math::{Aabb, Vec3};
 
 /// Radii by position.
 #[derive(Clone, Debug, Default)]
 pub struct RadiusField {
-    cells: HashMap<(i32, i32, i32), f32>,
+    /// Per level `l` (cells of `2^l` median radii), the cells' radii.
+    levels: Vec<HashMap<(i32, i32, i32), f32>>,
+    /// One over the finest cells' size.
     inv_cell: f32,
-    /// The median radius: where no point fell (regions the first pass's photons did not reach,
-    /// where an estimate finds little whatever its radius).
+    /// The median radius: where no point fell at all (a map with no photons).
     median: f32,
     /// The largest radius kept.
     max: f32,
 }
 
-/// Radii are kept below this many times the median, so that a sparse spot beside a dense one
-/// (a caustic's edge) cannot hand the dense one a disc holding thousands of photons.
-const MAX_OVER_MEDIAN: f32 = 4.0;
-
 impl RadiusField {
     /// The field of `map` (a pilot set): at every `stride`-th photon, the radius holding
-    /// `lookup.k` accepted photons (capped at `lookup.r_max` when that is finite), kept below
-    /// [`MAX_OVER_MEDIAN`] times the median. An empty map gives an empty field whose every
-    /// lookup is `default`.
+    /// `lookup.k` accepted photons (capped at `lookup.r_max` when that is finite), and per cell
+    /// of every level the radius of its points' mean density. An empty map gives an empty
+    /// field whose every lookup is `default`.
     pub fn build(map: &PhotonMap, stride: usize, lookup: &Lookup, default: f32) -> RadiusField {
         let picks: Vec<usize> = (0..map.len()).step_by(stride.max(1)).collect();
         let per_point: Vec<(Vec3, f32)> = picks
@@ -53,39 +57,57 @@ impl RadiusField {
         let mut sorted: Vec<f32> = per_point.iter().map(|(_, r)| *r).collect();
         let mid = sorted.len() / 2;
         let median = *sorted.select_nth_unstable_by(mid, f32::total_cmp).1;
-        let cap = MAX_OVER_MEDIAN * median;
-        let inv_cell = 1.0 / median;
-        let mut sums: HashMap<(i32, i32, i32), (f32, u32)> = HashMap::with_capacity(per_point.len());
-        for &(p, r) in &per_point {
-            let e = sums.entry(cell_of(p, inv_cell)).or_insert((0.0, 0));
-            e.0 += r.min(cap);
-            e.1 += 1;
+        let mut bounds = Aabb::EMPTY;
+        for &(p, _) in &per_point {
+            bounds.grow(p);
         }
-        let cells: HashMap<(i32, i32, i32), f32> = sums.into_iter().map(|(k, (s, n))| (k, s / n as f32)).collect();
-        let max = cells.values().copied().fold(0.0f32, f32::max);
-        RadiusField { cells, inv_cell, median, max }
+        // until one cell spans all points (at most 2^24 times the median)
+        let extent = bounds.extent().max_element().max(median);
+        let n_levels = ((extent / median).log2().ceil().max(0.0) as usize + 1).min(25);
+        let levels: Vec<HashMap<(i32, i32, i32), f32>> = (0..n_levels)
+            .into_par_iter()
+            .map(|l| {
+                let inv = 1.0 / (median * (1u32 << l) as f32);
+                // Σ 1/r² per cell (densities up to the constant k/π), in f64: a dense point's
+                // 1/r² may be many orders above a sparse one's
+                let mut sums: HashMap<(i32, i32, i32), (f64, u32)> = HashMap::new();
+                for &(p, r) in &per_point {
+                    let e = sums.entry(cell_of(p, inv)).or_insert((0.0, 0));
+                    e.0 += 1.0 / (r as f64 * r as f64);
+                    e.1 += 1;
+                }
+                sums.into_iter().map(|(k, (s, n))| (k, (n as f64 / s).sqrt() as f32)).collect()
+            })
+            .collect();
+        let max = levels[0].values().copied().fold(0.0f32, f32::max);
+        RadiusField { levels, inv_cell: 1.0 / median, median, max }
     }
 
-    /// Number of cells.
+    /// Number of cells at the finest level.
     pub fn len(&self) -> usize {
-        self.cells.len()
+        self.levels.first().map_or(0, |l| l.len())
     }
 
     /// True when the field has no cells (every lookup is the median).
     pub fn is_empty(&self) -> bool {
-        self.cells.is_empty()
+        self.levels.is_empty()
     }
 
-    /// The radius at `p`: its cell's, else the median.
+    /// The radius at `p`: that of the finest cell around `p` that holds a point (the median
+    /// for an empty field).
     #[inline]
     pub fn at(&self, p: Vec3) -> f32 {
-        if self.cells.is_empty() {
-            return self.median;
+        let mut inv = self.inv_cell;
+        for level in &self.levels {
+            if let Some(&r) = level.get(&cell_of(p, inv)) {
+                return r;
+            }
+            inv *= 0.5;
         }
-        self.cells.get(&cell_of(p, self.inv_cell)).copied().unwrap_or(self.median)
+        self.median
     }
 
-    /// The largest radius.
+    /// The largest radius of the finest level.
     pub fn max(&self) -> f32 {
         self.max.max(self.median)
     }
@@ -95,9 +117,9 @@ impl RadiusField {
         self.median
     }
 
-    /// Bytes used (about, for the hash table's entries).
+    /// Bytes used (about, for the hash tables' entries).
     pub fn memory(&self) -> usize {
-        self.cells.capacity() * 20
+        self.levels.iter().map(|l| l.capacity() * 20).sum()
     }
 }
 
@@ -106,4 +128,55 @@ fn cell_of(p: Vec3, inv_cell: f32) -> (i32, i32, i32) {
     let c = p * inv_cell;
     let q = |x: f32| x.floor().clamp(i32::MIN as f32, i32::MAX as f32) as i32;
     (q(c.x), q(c.y), q(c.z))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::Rgb;
+    use crate::photon::{KernelFilter, Photon};
+
+    /// Photons on the plane z = 0: a dense region (x < 0) beside one a hundred times sparser.
+    fn two_densities() -> PhotonMap {
+        let mut rng = crate::sampler::Pcg32::new(11, 3);
+        let mut photons = Vec::new();
+        for _ in 0..200_000 {
+            let (x, y) = (-rng.next_f32(), rng.next_f32());
+            photons.push(Photon::new(Vec3::new(x, y, 0.0), Rgb::WHITE, Vec3::Z, Vec3::Z, 2, 0));
+        }
+        for _ in 0..2_000 {
+            let (x, y) = (rng.next_f32(), rng.next_f32());
+            photons.push(Photon::new(Vec3::new(x, y, 0.0), Rgb::WHITE, Vec3::Z, Vec3::Z, 2, 0));
+        }
+        PhotonMap::new(photons)
+    }
+
+    /// Within each region the radius holds `k` photons of its density; a query on the dense
+    /// side of the border gets a disc for the dense side (never one sized for the sparse side,
+    /// which would hold 100 times `k` there).
+    #[test]
+    fn radii_follow_the_local_density_and_dense_points_set_mixed_cells() {
+        let map = two_densities();
+        let lookup = Lookup {
+            k: 32,
+            r_max: f32::INFINITY,
+            filter: KernelFilter::None,
+            normal_threshold: 0.9,
+            min_depth: 1,
+            max_depth: u32::MAX,
+            shape: u32::MAX,
+        };
+        let field = RadiusField::build(&map, 1, &lookup, 1.0);
+        let held = |r: f32, density: f32| std::f32::consts::PI * r * r * density;
+        // densities 200 000 and 2 000 per unit area
+        let dense = held(field.at(Vec3::new(-0.5, 0.5, 0.0)), 200_000.0);
+        let sparse = held(field.at(Vec3::new(0.5, 0.5, 0.0)), 2_000.0);
+        assert!((dense / 32.0 - 1.0).abs() < 0.3, "the dense region's disc holds {dense}");
+        assert!((sparse / 32.0 - 1.0).abs() < 0.3, "the sparse region's disc holds {sparse}");
+        // just inside the dense side of the border, in cells the sparse side shares
+        for y in [0.1f32, 0.3, 0.5, 0.7, 0.9] {
+            let n = held(field.at(Vec3::new(-0.001, y, 0.0)), 200_000.0);
+            assert!(n < 4.0 * 32.0, "a disc at the border holds {n} photons of the dense side");
+        }
+    }
 }

@@ -9,8 +9,9 @@
 //! * **caustics** come from the caustic map's radiance estimate;
 //! * **indirect light** comes from final gathering: rays sampling the diffuse part, whose first
 //!   hit on a surface with a diffuse part reads both maps there (or, for hits closer than the
-//!   lookup radius, whose disc would reach over the edge between the two surfaces, lights one
-//!   more bounce by sampling). With `final_gather` off the global map is read at the first hit.
+//!   lookup radius `r`, whose disc reaches over the edge between the two surfaces, lights one
+//!   more bounce by sampling, with probability `1 − t/r` at distance `t`). With `final_gather`
+//!   off the global map is read at the first hit.
 //! * the BSDF's **rest** (a plastic's coating, a glossy lobe) is followed by sampling, with
 //!   light sampling for its glossy lobes.
 //!

@@ -330,9 +330,9 @@ impl PhotonMapper {
         }
     }
 
-    /// Lights the diffuse part of a gather hit where a photon estimate would be wrong (too
-    /// close to the gathering point: its disc would reach over the edge between the two
-    /// surfaces) by one more bounce: light sampling, the caustic map, and one more gather ray.
+    /// Lights the diffuse part of a gather hit where a photon estimate would be wrong (close to
+    /// the gathering point: its disc reaches over the edge between the two surfaces) by one more
+    /// bounce: light sampling, the caustic map, and one more gather ray.
     #[allow(clippy::too_many_arguments)]
     fn short_gather_hit(
         &self,
@@ -425,7 +425,14 @@ impl PhotonMapper {
             let wi = h.wi_local();
             if bsdf.has_part(Part::Diffuse) {
                 let r = self.lookups.radius(Map::Global, h.p);
-                if short_bounces > 0 && h.t < r {
+                // the nearer the hit, the more of its disc reaches over the edge between the
+                // two surfaces: one more bounce lights it instead with a probability falling
+                // from 1 at the gathering point to 0 at the radius. Either way is a consistent
+                // estimate of the same light, so the choice may depend on the distance, and a
+                // smooth one keeps the image's expectation continuous in it (a threshold would
+                // put a step where the radius falls)
+                let p_short = if short_bounces > 0 { 1.0 - h.t / r } else { 0.0 };
+                if p_short > 0.0 && (p_short >= 1.0 || ctx.sampler.next_1d() < p_short) {
                     self.short_gather_hit(scene, &h, segments, path.beta, short_bounces - 1, ctx, parts);
                 } else {
                     parts.indirect += path.beta * self.gather_hit_radiance(scene, &h, segments, r);

@@ -257,8 +257,10 @@ pub(super) fn camera_path(
 }
 
 /// Most emitters whose single scattering along a beam is estimated one by one; with more,
-/// one emitter is chosen by sampling weight per beam (both are unbiased; one by one avoids choosing a
-/// dim but focused light, such as a spot, rarely and with a large weight).
+/// one emitter is chosen by sampling weight per beam. Both are unbiased, so the image does not
+/// change where the count crosses the limit (tested with 16 and 17 lights), only the cost and
+/// the noise: one by one avoids choosing a dim but focused light, such as a spot, rarely and
+/// with a large weight, at a light sample per emitter.
 const EACH_EMITTER_UP_TO: usize = 16;
 
 /// Single scattering of direct light along a beam (the segment `o + t·d`, `t ∈ [0, length]`, of
@@ -328,7 +330,7 @@ fn scatter_from(
 /// the density is the channels' average), so that a thin channel's in-scattering far along the
 /// segment is sampled as often as a dense channel's near its start. A channel that does not
 /// attenuate scatters nothing (`σ_s ≤ σ_t`) and takes no part.
-struct TransmittanceMixture {
+pub(super) struct TransmittanceMixture {
     sigma: [f32; 3],
     /// `1 − e^{−σ L}` per channel in use.
     norm: [f32; 3],
@@ -336,7 +338,9 @@ struct TransmittanceMixture {
 }
 
 impl TransmittanceMixture {
-    fn new(sigma_t: Rgb, length: f32) -> Option<TransmittanceMixture> {
+    /// The mixture for a segment of `length` (possibly infinite) in a medium of extinction
+    /// `sigma_t`; `None` when no channel attenuates.
+    pub(super) fn new(sigma_t: Rgb, length: f32) -> Option<TransmittanceMixture> {
         let mut m = TransmittanceMixture { sigma: [0.0; 3], norm: [0.0; 3], n: 0 };
         for s in sigma_t.to_array() {
             let norm = -(-s * length).exp_m1();
@@ -358,6 +362,30 @@ impl TransmittanceMixture {
     fn pdf(&self, t: f32) -> f32 {
         let sum: f32 = (0..self.n).map(|c| self.sigma[c] * (-self.sigma[c] * t).exp() / self.norm[c]).sum();
         sum / self.n as f32
+    }
+
+    /// The fraction of the density's mass before `t`.
+    fn cdf(&self, t: f32) -> f32 {
+        (0..self.n).map(|c| -(-self.sigma[c] * t).exp_m1() / self.norm[c]).sum::<f32>() / self.n as f32
+    }
+
+    /// The distance that halves the mass: where the light scattered into the segment comes
+    /// from, as far as transmittance tells. Cost: 40 bisection steps.
+    pub(super) fn median(&self) -> f32 {
+        // within the densest channel's and the thinnest channel's medians
+        let (mut lo, mut hi) = (0.0f32, 0.0f32);
+        for c in 0..self.n {
+            hi = hi.max(-(1.0 - 0.5 * self.norm[c]).ln() / self.sigma[c]);
+        }
+        for _ in 0..40 {
+            let mid = 0.5 * (lo + hi);
+            if self.cdf(mid) < 0.5 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
     }
 }
 
@@ -432,5 +460,20 @@ mod tests {
             assert!((integral - 1.0).abs() < 2e-3, "{length}: {integral}");
         }
         assert!(TransmittanceMixture::new(Rgb::BLACK, 1.0).is_none());
+    }
+
+    #[test]
+    fn transmittance_mixture_median_halves_the_mass() {
+        for (sigma, length) in
+            [(Rgb::splat(2.0), 1.0f32), (Rgb::new(1.0, 0.01, 0.05), f32::INFINITY), (Rgb::new(3.0, 0.0, 0.5), 4.0)]
+        {
+            let m = TransmittanceMixture::new(sigma, length).unwrap();
+            let t = m.median();
+            assert!(t > 0.0 && t < length, "{sigma:?}: {t}");
+            assert!((m.cdf(t) - 0.5).abs() < 1e-4, "{sigma:?}: cdf {}", m.cdf(t));
+        }
+        // one channel: the exponential's median ln 2 / σ
+        let m = TransmittanceMixture::new(Rgb::splat(2.0), f32::INFINITY).unwrap();
+        assert!((m.median() - std::f32::consts::LN_2 / 2.0).abs() < 1e-4);
     }
 }

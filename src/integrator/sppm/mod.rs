@@ -43,7 +43,7 @@ use crate::render::{PassPlanner, RenderControl, RenderJob, RenderOutput, Stage};
 use crate::sampler::Sampler;
 use crate::scene::Scene;
 use crate::sensor::Sensor;
-use camera::{BeamPoint, VisiblePoint, VolumePoint, camera_path};
+use camera::{BeamPoint, TransmittanceMixture, VisiblePoint, VolumePoint, camera_path};
 
 /// Parameters of SPPM (Mitsuba 0.6's names in brackets).
 #[derive(Clone, Debug)]
@@ -287,16 +287,20 @@ pub fn render(
 /// Photons a volume or beam radius holds where a pixel first finds any: until then its radius
 /// shrinks to the distance of this many photons (never grows), so a starting radius far too
 /// large for a small, dense medium (1 % of the scene is a lot for a glass of milk) does not
-/// leave a boundary bias that takes thousands of passes to shrink away.
+/// leave a boundary bias that takes thousands of passes to shrink away. A count, not a
+/// threshold on anything in the scene: every value gives a consistent estimate whose
+/// expectation varies continuously with the scene; it only sets how fast the bias of the first
+/// passes goes (Jensen's k-nearest rule, with a small k since the passes average the noise).
 const START_PHOTONS: usize = 16;
 
 /// Gathers volume photons at most `max_depth` deep along the beam `b` into the pixel's beam
 /// statistics.
 fn gather_beam(px: &mut PixelState, b: &BeamPoint, map: &VolumeMap, max_depth: u32, alpha: f32) {
     if px.beam_n == 0.0 {
-        // where most of the segment's in-scattered light comes from
-        let t = 0.5 * b.length.min(1.0 / b.sigma_t.mean().max(1e-6));
-        px.beam_radius = map.local_radius(b.o + b.d * t, START_PHOTONS, px.beam_radius);
+        // at the median of the segment's transmittance, where its in-scattered light comes from
+        if let Some(t) = TransmittanceMixture::new(b.sigma_t, b.length).map(|m| m.median()) {
+            px.beam_radius = map.local_radius(b.o + b.d * t, START_PHOTONS, px.beam_radius);
+        }
     }
     let (phi, m) = map.gather_beam(b.o, b.d, b.length, px.beam_radius, max_depth, b.sigma_t, &b.phase);
     if m == 0 {
