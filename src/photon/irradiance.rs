@@ -34,8 +34,8 @@ impl IrradianceCache {
     /// Computes irradiance at every `stride`-th photon of `global`, from the global and
     /// caustic maps, counting photons of depth at most `top` (`u32::MAX`: all) in up to
     /// [`MAX_LEVELS`] cumulative levels below it. Cost: two k-nearest lookups per point, in
-    /// parallel. `edge(p, n)` gives the geometric edge probe at a point (see
-    /// [`PhotonMap::radiance`]). `progress(done, total)` hears of the points computed.
+    /// parallel. `edge(p, n, shape, direction, r)` gives the geometric edge probe at a point
+    /// of surface `shape` (see [`PhotonMap::radiance`]). `progress(done, total)` hears of the points computed.
     #[allow(clippy::too_many_arguments)]
     pub fn build<E>(
         global: &PhotonMap,
@@ -48,7 +48,7 @@ impl IrradianceCache {
         progress: &(dyn Fn(u64, u64) + Sync),
     ) -> IrradianceCache
     where
-        E: Fn(Vec3, Vec3, Vec3, f32) -> Option<f32> + Sync,
+        E: Fn(Vec3, Vec3, u32, Vec3, f32) -> Option<f32> + Sync,
     {
         let levels = if top == u32::MAX { 1 } else { (top as usize).clamp(1, MAX_LEVELS) };
         let stride = stride.max(1);
@@ -71,7 +71,7 @@ impl IrradianceCache {
                     if buf.is_empty() || !(r2 > 0.0) {
                         continue;
                     }
-                    let probe = |d: Vec3, r: f32| edge(p, n, d, r);
+                    let probe = |d: Vec3, r: f32| edge(p, n, ph.shape(), d, r);
                     let area = map.estimate_area(p, n, lookup, buf, r2, &probe);
                     if !(area > 0.0) {
                         continue;
@@ -150,7 +150,7 @@ impl IrradianceCache {
         }
         let agrees = |i: usize| {
             let c = self.normals[i].dot(n);
-            if self.shapes[i] == shape { c > 0.0 } else { c >= normal_threshold }
+            if self.shapes[i] == shape { c > super::record::NORMAL_TOLERANCE } else { c >= normal_threshold }
         };
         Some(match self.tree.nearest_filtered(p, r_max, agrees) {
             Some((i, _)) => self.values[i * self.levels + level],

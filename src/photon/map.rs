@@ -2,6 +2,7 @@
 //! `L ≈ Σ f_r · ΔΦ · w / (π r²)` over the nearest photons, with kernel filters and the
 //! normal-agreement test that keeps photons of other surfaces out of corners and edges.
 
+use super::record::NORMAL_TOLERANCE;
 use super::{KdTree, KnnResult, Photon};
 use crate::math::{Frame, PI, Rgb, Vec3};
 
@@ -105,10 +106,24 @@ impl Lookup {
         if ph.direction_unnormalised().dot(n) <= 0.0 {
             return false;
         }
-        let m = ph.normal_unnormalised();
+        self.same_surface(ph.normal_unnormalised(), ph.shape(), n)
+    }
+
+    /// Whether a point of surface `shape` with normal `m` (not necessarily unit, facing the
+    /// side its light came from) belongs with a query of unit normal `n`: of the query's own
+    /// surface and facing the same side, or of a surface whose normal agrees with `n` within
+    /// the threshold (always, when exclusion is off). The photons of the surfaces it refuses
+    /// are the ones that mark an edge in the disc.
+    #[inline]
+    pub fn same_surface(&self, m: Vec3, shape: u32, n: Vec3) -> bool {
+        if !self.excludes() {
+            return true;
+        }
         let c = m.dot(n);
-        if self.shape != u32::MAX && ph.shape() == self.shape {
-            return c > 0.0;
+        if self.shape != u32::MAX && shape == self.shape {
+            // facing the same side, by more than a stored normal's error: a box is one shape
+            // whose faces meet at right angles
+            return c > NORMAL_TOLERANCE * m.length();
         }
         // cos(normal, n) ≥ t without normalising: compare c and c² against t·|m|
         let t = self.normal_threshold;
@@ -283,25 +298,44 @@ impl PhotonMap {
     }
 
     /// The fixed-radius radiance estimate of progressive photon mapping at `p` (unit normal
-    /// `n` facing the viewer): `Σ f(ωp) · ΔΦp · w(d², r²) / (π r²)` over the photons within
-    /// `r` that `lookup` accepts (normal agreement, arrival side, depth; `k` and `r_max` are
-    /// not used). No edge correction: a progressive render shrinks `r`, and the bias at edges
-    /// with it. Cost: one radius query; allocates nothing.
+    /// `n` facing the viewer): `Σ f(ωp) · ΔΦp · w(d², r²) / A` over the photons within `r`
+    /// that `lookup` accepts (normal agreement, arrival side, depth; `k` and `r_max` are not
+    /// used), with `A = π r²` times the fraction of the kernel's mass on the surface. The
+    /// fraction is 1 unless photons of another surface lie in the disc, a sign that it reaches
+    /// over an edge; then `edge(direction, r)` (see [`super::edges::surface_extent`]) says where
+    /// the surface ends ([`super::edges::disc_fraction`]), so that bands along edges are not
+    /// darkened. Cost: one radius query, plus sixteen short rays near edges; allocates nothing.
     #[inline]
-    pub fn radiance_within(&self, p: Vec3, n: Vec3, r: f32, lookup: &Lookup, f: impl Fn(Vec3) -> Rgb) -> Rgb {
+    pub fn radiance_within(
+        &self,
+        p: Vec3,
+        n: Vec3,
+        r: f32,
+        lookup: &Lookup,
+        edge: &EdgeProbe,
+        f: impl Fn(Vec3) -> Rgb,
+    ) -> Rgb {
         if self.photons.is_empty() || !(r > 0.0) {
             return Rgb::BLACK;
         }
         let photons = &self.photons;
         let r2 = r * r;
         let mut sum = Rgb::BLACK;
+        let mut other_surface = false;
         self.tree.within(p, r, |i, d2| {
             let ph = &photons[i];
             if lookup.accepts(ph, n) {
                 sum += f(ph.direction()) * ph.power() * lookup.filter.weight(d2, r2);
+            } else if !other_surface && ph.direction_unnormalised().dot(n) > 0.0 {
+                other_surface = !lookup.same_surface(ph.normal_unnormalised(), ph.shape(), n);
             }
         });
-        sum / (PI * r2)
+        let fraction = if other_surface && lookup.excludes() {
+            super::edges::disc_fraction(n, r, lookup.filter, super::edges::rotation_of(p), edge)
+        } else {
+            1.0
+        };
+        if fraction > 0.0 { sum / (PI * r2 * fraction) } else { Rgb::BLACK }
     }
 
     /// Irradiance at `p`: `Σ ΔΦp · w / A` (the radiance estimate with `f = 1`).

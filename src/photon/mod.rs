@@ -1,6 +1,7 @@
 //! Photon mapping: the compact photon record, the kd-tree, photon tracing and radiance
 //! estimation.
 
+pub mod edges;
 pub mod irradiance;
 pub mod kdtree;
 pub mod radius;

@@ -30,6 +30,12 @@ pub struct Photon {
     shape: u32,
 }
 
+/// Bound on the cosine error of a stored direction or normal against the true one's
+/// perpendiculars (the 8-bit octahedral codes' angular error is below 0.7°, sin 0.7° ≈ 0.012):
+/// a sign test of a stored normal against a direction at right angles to the true normal
+/// (a wall against the floor it meets) must allow this much, or quantisation decides it.
+pub const NORMAL_TOLERANCE: f32 = 0.02;
+
 /// The greatest depth a record holds; deeper photons read as this (photon tracing never goes
 /// that deep).
 pub const MAX_RECORDED_DEPTH: u32 = u16::MAX as u32;
@@ -183,6 +189,23 @@ pub fn oct_point(x: u16, y: u16, bits: u32) -> Vec3 {
 mod tests {
     use super::*;
     use crate::sampler::Pcg32;
+
+    /// Decoded directions stay within [`NORMAL_TOLERANCE`] of the true ones in cosine against
+    /// any perpendicular (checked on axis-aligned normals, which walls and floors have, and on
+    /// random ones).
+    #[test]
+    fn direction_error_is_within_the_tolerance() {
+        let mut rng = Pcg32::new(8, 1);
+        let mut dirs: Vec<Vec3> = [Vec3::X, Vec3::Y, Vec3::Z, -Vec3::X, -Vec3::Y, -Vec3::Z].to_vec();
+        dirs.extend((0..100_000).map(|_| crate::math::warp::square_to_uniform_sphere(rng.next_vec2())));
+        for v in dirs {
+            let (x, y) = oct_encode(v, 8);
+            let back = oct_point(x, y, 8);
+            // the decoded direction's component off v, relative to its length
+            let off = (back - v * back.dot(v)).length() / back.length();
+            assert!(off < NORMAL_TOLERANCE, "{v:?} decodes to {back:?} ({off})");
+        }
+    }
 
     #[test]
     fn record_is_twenty_eight_bytes() {

@@ -60,8 +60,8 @@ impl Lookups {
 
     /// Radiance estimate of `map` at `p` (unit normal `n` facing the viewer) from photons of
     /// depth in `min_depth..=max_depth`, `f(ωp)` the BSDF (without cosine) for a photon's
-    /// incoming direction; `r` is [`Lookups::radius`] at `p`; `edge` answers where surfaces
-    /// meet (one-shot only).
+    /// incoming direction; `r` is [`Lookups::radius`] at `p`; `edge` answers where the
+    /// surface ends along a tangent direction, for estimates whose disc reaches over an edge.
     #[allow(clippy::too_many_arguments)]
     pub fn radiance(
         &self,
@@ -88,7 +88,7 @@ impl Lookups {
             Lookups::Progressive { global, caustic, .. } => {
                 let base = if map == Map::Global { global } else { caustic };
                 let lookup = Lookup { min_depth, max_depth, shape, ..*base };
-                photons.radiance_within(p, n, r, &lookup, f)
+                photons.radiance_within(p, n, r, &lookup, edge, f)
             }
         }
     }

@@ -384,7 +384,9 @@ impl PhotonMapper {
             &global,
             &caustic,
             // one-shot maps are built at the shutter's opening (motion blur renders by passes)
-            |p, n, d, r| shade::probe_edge(scene, p, n, d, r, sensor.camera.shutter.open),
+            |p, n, shape, d, r| {
+                shade::probe_edge(scene, p, n, shape, config.normal_threshold, d, r, sensor.camera.shutter.open)
+            },
             &report,
         );
         Some(PhotonMapper {

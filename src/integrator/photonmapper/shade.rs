@@ -10,16 +10,29 @@ use crate::integrator::driver::SampleContext;
 use crate::integrator::event_limit::{EVENT_LIMIT, record_cut};
 use crate::integrator::lighting::{Sampled, emission_weight, environment_radiance, sample_light_part};
 use crate::math::{INV_PI, Ray, Rgb, Vec3};
+use crate::photon::edges::surface_extent;
+use crate::photon::{KernelFilter, Lookup};
 use crate::scene::Scene;
 use crate::sensor::Sensor;
 
-/// Where a surface, seen from `p` (normal `n`) along the tangent direction `d`, is blocked by
-/// another surface within `r` at scene time `time`: the distance, found by one ray just above
-/// the surface.
-pub(super) fn probe_edge(scene: &Scene, p: Vec3, n: Vec3, d: Vec3, r: f32, time: f32) -> Option<f32> {
-    let lift = 1e-3 * r;
-    let o = crate::math::offset_ray_origin(p, n, n) + n * lift;
-    scene.hit_distance(&Ray::bounded(o, d, 0.0, r).at_time(time))
+/// Where the surface through `p` (surface `shape`, unit normal `n` facing the viewer) ends
+/// along the tangent direction `d` within `r` at scene time `time`: the distance to the first
+/// surface, rising from it or turning away at a convex edge, whose photons an estimate with
+/// `normal_threshold` refuses ([`surface_extent`]).
+#[allow(clippy::too_many_arguments)]
+pub(super) fn probe_edge(
+    scene: &Scene,
+    p: Vec3,
+    n: Vec3,
+    shape: u32,
+    normal_threshold: f32,
+    d: Vec3,
+    r: f32,
+    time: f32,
+) -> Option<f32> {
+    let lookup =
+        Lookup { k: 1, r_max: r, filter: KernelFilter::None, normal_threshold, min_depth: 0, max_depth: 0, shape };
+    surface_extent(scene, p, n, d, r, time, &|m, h| !lookup.same_surface(m, h.surface_id(), n))
 }
 
 /// Radiance along a camera ray, by component (the AOVs).
@@ -135,7 +148,8 @@ impl PhotonMapper {
             return Rgb::BLACK;
         }
         let n = Self::facing_normal(si);
-        let edge = |d: Vec3, r: f32| probe_edge(scene, si.p, n, d, r, si.time);
+        let (shape, threshold) = (si.surface_id(), self.config.normal_threshold);
+        let edge = |d: Vec3, r: f32| probe_edge(scene, si.p, n, shape, threshold, d, r, si.time);
         // a Lambertian surface reflects every photon alike: sum the powers, evaluate once
         if let Some(rho) = scene.bsdf(si).lambertian(si.uv, si.wi_local()) {
             if rho.is_black() {

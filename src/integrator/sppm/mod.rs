@@ -38,7 +38,7 @@ use crate::bsdf::{Part, TransportMode};
 use crate::film::{Film, Filter, FilterSampler};
 use crate::integrator::event_limit::SectionCuts;
 use crate::math::{PI, Rgb, Vec2, Vec3};
-use crate::photon::{KdTree, TraceSettings, VolumeMap, trace_indirect_photons_in_media};
+use crate::photon::{KdTree, KernelFilter, Lookup, TraceSettings, VolumeMap, edges, trace_indirect_photons_in_media};
 use crate::render::{PassPlanner, RenderControl, RenderJob, RenderOutput, Stage};
 use crate::sampler::Sampler;
 use crate::scene::Scene;
@@ -98,6 +98,9 @@ struct PixelState {
     vol_n: f32,
     vol_radius: f32,
     vvp: Option<VolumePoint>,
+    /// A visible point of this pixel has had photons of another surface in its disc: the
+    /// disc's part on the surface is found for every later one.
+    near_edge: bool,
     /// The beam estimate's statistics (a disc kernel: the surface rule).
     beam_tau: Rgb,
     beam_n: f32,
@@ -146,6 +149,7 @@ pub fn render(
         n: 0.0,
         radius: r0,
         vp: None,
+        near_edge: false,
         vol_tau: Rgb::BLACK,
         vol_n: 0.0,
         vol_radius: r0,
@@ -244,14 +248,23 @@ pub fn render(
             let cap = cap(vp.depth);
             let bsdf = scene.bsdf(si);
             let wi = si.wi_local();
+            // the photons of this surface: the photon mapper's normal test with its default
+            // threshold
+            let surface = Lookup { shape: si.surface_id(), ..SURFACE_TEST };
             let mut phi = Rgb::BLACK;
             let mut m = 0u32;
+            let mut other_surface = false;
             tree.within(si.p, px.radius, |i, _| {
                 let ph = &photons[i];
-                if ph.depth() > cap
-                    || ph.normal_unnormalised().dot(n) <= 0.0
-                    || ph.direction_unnormalised().dot(n) <= 0.0
-                {
+                if ph.direction_unnormalised().dot(n) <= 0.0 {
+                    return;
+                }
+                if !surface.same_surface(ph.normal_unnormalised(), ph.shape(), n) {
+                    // a surface meeting this one within the disc
+                    other_surface = true;
+                    return;
+                }
+                if ph.depth() > cap {
                     return;
                 }
                 let wp = si.sh.to_local(ph.direction());
@@ -262,6 +275,30 @@ pub fn render(
                 phi += f * ph.power();
                 m += 1;
             });
+            // the disc's part on the surface, where it may reach over an edge: once a pixel
+            // has seen one, every later visible point is checked (photons of the other surface
+            // grow rare as the radius shrinks, the band along the edge with it)
+            if !px.near_edge && !other_surface {
+                // look twice as far for another surface: an edge within the disc is found
+                // sooner (a disc holds few photons), at the cost of a query per point until then
+                tree.within(si.p, 2.0 * px.radius, |i, _| {
+                    let ph = &photons[i];
+                    other_surface |= ph.direction_unnormalised().dot(n) > 0.0
+                        && !surface.same_surface(ph.normal_unnormalised(), ph.shape(), n);
+                });
+            }
+            px.near_edge |= other_surface;
+            if px.near_edge && m > 0 {
+                let extent = |d: Vec3, r: f32| {
+                    edges::surface_extent(scene, si.p, n, d, r, si.time, &|normal, h| {
+                        !surface.same_surface(normal, h.surface_id(), n)
+                    })
+                };
+                let f = edges::disc_fraction(n, px.radius, KernelFilter::None, edges::rotation_of(si.p), &extent);
+                if f > 0.0 {
+                    phi /= f;
+                }
+            }
             if m > 0 {
                 let n_new = px.n + cfg.alpha * m as f32;
                 let r_new = px.radius * (n_new / (px.n + m as f32)).sqrt();
@@ -283,6 +320,19 @@ pub fn render(
     out.notes = vec![format!("sppm: {} iterations of {per_iter} photons, initial radius {r0:.4}", out.samples)];
     out
 }
+
+/// Which photons belong to a visible point's surface: the photon mapper's test (photons of its
+/// own surface facing the same side, of others within its default normal threshold), so that a
+/// wall's photons are not gathered on the floor it meets. `shape` is set per point.
+const SURFACE_TEST: Lookup = Lookup {
+    k: 1,
+    r_max: f32::INFINITY,
+    filter: KernelFilter::None,
+    normal_threshold: 0.9,
+    min_depth: 1,
+    max_depth: u32::MAX,
+    shape: u32::MAX,
+};
 
 /// Photons a volume or beam radius holds where a pixel first finds any: until then its radius
 /// shrinks to the distance of this many photons (never grows), so a starting radius far too
