@@ -134,10 +134,12 @@ impl VolumeMap {
 impl VolumeMap {
     /// The beam radiance estimate's sum (Jarosz, Zwicker & Jensen 2008) for a ray `o + t·d`
     /// (`d` unit), `t ∈ [0, t1]` (`t1` may be infinite), through a homogeneous medium of
-    /// extinction `sigma_t`: `Σ e^{−σ_t t_i} p(ω_i → −d) Φ_i` over the photons within `r` of
-    /// the segment (`t_i` the parameter of a photon's closest point) at most `max_depth`
-    /// segments from the light, and their count. Divided by `π r²` it is the radiance
-    /// scattered into the ray along the segment. Cost: one kd-tree segment query.
+    /// extinction `sigma_t`: `Σ e^{−σ_t t_i} p(ω_i → −d) Φ_i / inside(t_i)` over the photons
+    /// within `r` of the segment (`t_i` the parameter of a photon's closest point) at most
+    /// `max_depth` segments from the light, and their count; `inside(t)` is the fraction of the
+    /// disc across the segment at `t` where photons can lie (1 but near a surface). Divided by
+    /// `π r²` it is the radiance scattered into the ray along the segment. Cost: one kd-tree
+    /// segment query.
     #[allow(clippy::too_many_arguments)]
     pub fn gather_beam(
         &self,
@@ -148,6 +150,7 @@ impl VolumeMap {
         max_depth: u32,
         sigma_t: Rgb,
         phase: &PhaseFunction,
+        inside: impl Fn(f32) -> f32,
     ) -> (Rgb, u32) {
         let Some(tree) = &self.tree else { return (Rgb::BLACK, 0) };
         let mut sum = Rgb::BLACK;
@@ -157,7 +160,12 @@ impl VolumeMap {
             if ph.depth() > max_depth {
                 return;
             }
-            sum += ph.power() * crate::medium::tracking::exp_attenuation(sigma_t, t) * phase.eval(d, ph.direction());
+            let f = inside(t);
+            if !(f > 0.0) {
+                return;
+            }
+            sum +=
+                ph.power() * crate::medium::tracking::exp_attenuation(sigma_t, t) * (phase.eval(d, ph.direction()) / f);
             n += 1;
         });
         (sum, n)

@@ -27,6 +27,11 @@ pub(super) struct BeamPoint {
     pub length: f32,
     /// Segments from the camera to the segment's points.
     pub depth: u32,
+    /// Where the segment starts and ends on a surface beyond which the medium's photons do not
+    /// go (its boundary, or an object in it): that surface's normal, pointing into the segment's
+    /// side. The beam estimate's discs near there reach past it.
+    pub start_wall: Option<Vec3>,
+    pub end_wall: Option<Vec3>,
     pub sigma_t: Rgb,
     /// Path weight at `o`.
     pub beta: Rgb,
@@ -83,6 +88,8 @@ pub(super) fn camera_path(
     let mut path = PathState::new(Rgb::WHITE);
     let mut prev = Sampled::Specular;
     let mut medium_id = start;
+    // the surface the current ray left, when the medium's photons do not reach past it
+    let mut wall: Option<Vec3> = None;
     let mut events = 0u32;
     // in scenes with media thin sheets are null components, as in Mitsuba's volpath
     let sheets_are_null = scene.has_media();
@@ -105,11 +112,20 @@ pub(super) fn camera_path(
                 // along all of it counts, in every channel
                 let length = t_max * ray.d.length();
                 if limit.allows(path.depth + 2) {
+                    // the surface ahead bounds the photons unless the same medium goes on
+                    // beyond it (an index-matched surface inside the medium)
+                    let end_wall = hit.as_ref().and_then(|h| {
+                        let passes = scene.bsdf(h).is_null() || (sheets_are_null && scene.bsdf(h).has_null_component());
+                        let same = next_medium(scene, h, ray.d, medium_id) == medium_id;
+                        (!(passes && same)).then(|| if h.ng.dot(d) < 0.0 { h.ng } else { -h.ng })
+                    });
                     let beam = BeamPoint {
                         o: ray.o,
                         d,
                         length,
                         depth: path.depth + 1,
+                        start_wall: wall,
+                        end_wall,
                         sigma_t,
                         beta: path.beta,
                         phase: *m.phase(),
@@ -169,7 +185,9 @@ pub(super) fn camera_path(
         let bsdf = scene.bsdf(&si);
         if bsdf.is_null() {
             // an index-matched boundary: crossed without a bounce
-            medium_id = next_medium(scene, &si, ray.d, medium_id);
+            let next = next_medium(scene, &si, ray.d, medium_id);
+            wall = (next != medium_id).then(|| inward(si.ng, ray.d));
+            medium_id = next;
             ray = si.spawn_ray(ray.d);
             continue;
         }
@@ -192,7 +210,9 @@ pub(super) fn camera_path(
                 if path.beta.is_black() {
                     return out;
                 }
-                medium_id = next_medium(scene, &si, ray.d, medium_id);
+                let next = next_medium(scene, &si, ray.d, medium_id);
+                wall = (next != medium_id).then(|| inward(si.ng, ray.d));
+                medium_id = next;
                 ray = si.spawn_ray(ray.d);
                 continue;
             }
@@ -252,8 +272,47 @@ pub(super) fn camera_path(
             next
         };
         medium_id = next_medium(scene, &si, next.ray.d, medium_id);
+        wall = Some(inward(si.ng, next.ray.d));
         ray = next.ray;
     }
+}
+
+/// The normal `ng` turned to the side a ray leaving along `d` travels into.
+#[inline]
+fn inward(ng: Vec3, d: Vec3) -> Vec3 {
+    if ng.dot(d) >= 0.0 { ng } else { -ng }
+}
+
+impl BeamPoint {
+    /// The fraction of the beam estimate's disc (radius `r`, across the segment at parameter
+    /// `t`) on the segment's side of the surfaces it starts and ends at, each taken as its
+    /// tangent plane: photons lie only there, so the estimate divides by this part of the disc
+    /// where the disc reaches past a surface (near the segment's ends), as surface estimates do
+    /// near edges. 1 along the rest of the segment.
+    pub fn disc_inside(&self, t: f32, r: f32) -> f32 {
+        let cut = |wall: Option<Vec3>, along: f32| -> f32 {
+            let Some(m) = wall else { return 1.0 };
+            let across = (m - self.d * self.d.dot(m)).length();
+            // the disc's centre lies `along · |d·m|` from the plane, measured along its normal;
+            // within the disc that is `… / |m across d|` to the line where the plane cuts it
+            let h = along * self.d.dot(m).abs();
+            // a disc parallel to the surface lies wholly on one side
+            if across < 1e-6 { 1.0 } else { disc_on_side(h / (across * r)) }
+        };
+        let f0 = cut(self.start_wall, t);
+        let f1 = if self.length.is_finite() { cut(self.end_wall, self.length - t) } else { 1.0 };
+        // both cuts: what neither removes (where they overlap, near a short segment, at least
+        // their product)
+        (f0 + f1 - 1.0).max(f0 * f1)
+    }
+}
+
+/// The fraction of a disc on the near side of a line at signed distance `u` radii from its
+/// centre (1 beyond the rim, ½ through the centre, 0 behind the rim).
+#[inline]
+fn disc_on_side(u: f32) -> f32 {
+    let u = u.clamp(-1.0, 1.0);
+    1.0 - (u.acos() - u * (1.0 - u * u).max(0.0).sqrt()) / crate::math::PI
 }
 
 /// Most emitters whose single scattering along a beam is estimated one by one; with more,
@@ -460,6 +519,52 @@ mod tests {
             assert!((integral - 1.0).abs() < 2e-3, "{length}: {integral}");
         }
         assert!(TransmittanceMixture::new(Rgb::BLACK, 1.0).is_none());
+    }
+
+    /// The disc across a beam entering a medium through a plane: half of it lies past the
+    /// plane where the beam crosses it, all of it once the disc's rim clears the plane, and for
+    /// an oblique entry the cut follows the segment formula (checked against counting points).
+    #[test]
+    fn beam_discs_near_the_walls_keep_their_inside_part() {
+        let d = Vec3::new(0.6, 0.0, 0.8);
+        let beam = |start: Option<Vec3>, end: Option<Vec3>| BeamPoint {
+            o: Vec3::ZERO,
+            d,
+            length: 10.0,
+            depth: 1,
+            start_wall: start,
+            end_wall: end,
+            sigma_t: Rgb::splat(1.0),
+            beta: Rgb::WHITE,
+            phase: PhaseFunction::Isotropic,
+            time: 0.0,
+        };
+        let b = beam(Some(Vec3::Z), None);
+        let r = 0.5;
+        assert!((b.disc_inside(0.0, r) - 0.5).abs() < 1e-5);
+        assert_eq!(b.disc_inside(5.0, r), 1.0);
+        // count points of the disc at t on the plane's inside (z ≥ 0)
+        let frame = crate::math::Frame::from_z(d);
+        for t in [0.1f32, 0.25, 0.4] {
+            let c = d * t;
+            let (mut inside, mut all) = (0, 0);
+            for i in -200..=200 {
+                for j in -200..=200 {
+                    let (x, y) = (i as f32 / 200.0 * r, j as f32 / 200.0 * r);
+                    if x * x + y * y > r * r {
+                        continue;
+                    }
+                    all += 1;
+                    inside += ((c + frame.x * x + frame.y * y).z >= 0.0) as u32;
+                }
+            }
+            let want = inside as f32 / all as f32;
+            assert!((b.disc_inside(t, r) - want).abs() < 0.01, "t {t}: {} against {want}", b.disc_inside(t, r));
+        }
+        // the end wall likewise, from the other side; no walls, no cut
+        let e = beam(None, Some(-Vec3::Z));
+        assert!((e.disc_inside(10.0, r) - 0.5).abs() < 1e-5);
+        assert_eq!(beam(None, None).disc_inside(0.0, r), 1.0);
     }
 
     #[test]

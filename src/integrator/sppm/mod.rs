@@ -352,7 +352,8 @@ fn gather_beam(px: &mut PixelState, b: &BeamPoint, map: &VolumeMap, max_depth: u
             px.beam_radius = map.local_radius(b.o + b.d * t, START_PHOTONS, px.beam_radius);
         }
     }
-    let (phi, m) = map.gather_beam(b.o, b.d, b.length, px.beam_radius, max_depth, b.sigma_t, &b.phase);
+    let r = px.beam_radius;
+    let (phi, m) = map.gather_beam(b.o, b.d, b.length, r, max_depth, b.sigma_t, &b.phase, |t| b.disc_inside(t, r));
     if m == 0 {
         return;
     }
