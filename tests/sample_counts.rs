@@ -48,17 +48,26 @@ fn photon_mapper(photons: (u32, u32), extra: &str) -> String {
     ))
 }
 
-/// Image means against the path tracer's: the passes' per-pixel counts (shadow rays, gather
-/// rays, caustic estimates) are spread over the camera samples of a pass, and a render whose
-/// samples do not fill whole passes must still take its share of each.
+/// Against the path tracer, image mean and blocks: the passes' per-pixel counts (shadow rays,
+/// gather rays, caustic estimates) are spread over the camera samples of a pass, and a render
+/// whose samples do not fill whole passes must still take its share of each. The mean must be
+/// within 1 %, and each 8×8 block within its noise plus the first passes' radius bias (at most
+/// 6 % per block, as for every consistent estimator in the tests).
 #[test]
 fn progressive_photon_mapper_agrees_with_the_path_tracer_at_any_sample_count() {
-    let reference = mean_of(&renders(&glass_sphere(r#"<integrator type="path"/>"#), 256, 4));
+    let reference = renders(&glass_sphere(r#"<integrator type="path"/>"#), 256, 8);
+    let (ref_mean, ref_blocks) = (mean_of(&reference), block_stats(&reference, 8));
     let pm = photon_mapper((10_000, 40_000), "");
-    for spp in [1, 3] {
-        let m = mean_of(&renders(&pm, spp, 12));
-        assert!((m / reference - 1.0).abs() < 0.01, "spp {spp}: mean {m:.5} against the path tracer's {reference:.5}");
+    let mut failed = Vec::new();
+    for spp in [1, 2, 3, 5, 7] {
+        let images = renders(&pm, spp, 8);
+        let m = mean_of(&images);
+        let (max_z, _, _) = z_scores(&block_stats(&images, 8), &ref_blocks, 0.012);
+        if (m / ref_mean - 1.0).abs() > 0.01 || max_z > 5.0 {
+            failed.push(format!("spp {spp}: mean {:.4} of the path tracer's, a block off by {max_z:.2}", m / ref_mean));
+        }
     }
+    assert!(failed.is_empty(), "{}", failed.join("; "));
 }
 
 /// Block by block, the default counts (16 shadow rays, 8 gather rays and 4 caustic estimates
