@@ -3,9 +3,9 @@
 //! Every path loop (camera paths of every integrator, gather rays, light paths, photons,
 //! shadow rays crossing null boundaries) ends by Russian roulette or `max_depth`. Roulette
 //! survives with at most 0.95 per bounce on camera paths (from `rr_depth`) and, for photons,
-//! with the sample's albedo and at most [`PHOTON_SURVIVAL`] per event from
-//! [`FREE_PHOTON_EVENTS`] on, so the chance that a path has [`EVENT_LIMIT`] events is below
-//! `0.999^65504 ≈ 3·10⁻²⁹`. Only a path that roulette never sees can get there: a ray that
+//! with the sample's albedo and at most [`PHOTON_SURVIVAL`] per surface bounce and
+//! [`PHOTON_SURVIVAL_IN_MEDIA`] per scattering event in a medium from [`FREE_PHOTON_EVENTS`]
+//! on, so the chance that a path has [`EVENT_LIMIT`] events is below `0.999^65504 ≈ 3·10⁻²⁹`. Only a path that roulette never sees can get there: a ray that
 //! crosses null boundaries or thin sheets without end, because degenerate geometry returns it
 //! to the same surface. Such a path is cut at the limit and counted ([`record_cut`]); the
 //! count reaches the render's output and its notes, so the answer never changes silently.
@@ -27,12 +27,19 @@ pub const EVENT_LIMIT: u32 = 1 << 16;
 /// Jensen's constant power).
 pub const FREE_PHOTON_EVENTS: u32 = 32;
 
-/// Most a photon survives roulette with per event from [`FREE_PHOTON_EVENTS`] on: a closed box
-/// of white walls or a medium of albedo 1 would otherwise trace one photon for ever. Close to
-/// one, so that media that barely absorb (whole milk's albedo is 0.9996) keep photons that
-/// scatter thousands of times with weights near one: a lower cap would leave their light to a
-/// few photons of large weight.
-pub const PHOTON_SURVIVAL: f32 = 0.999;
+/// Most a photon survives roulette with per surface bounce from [`FREE_PHOTON_EVENTS`] on: a
+/// closed box of mirrors or white walls would otherwise trace one photon for ever. A hundred
+/// more bounces on average: light that needs more than 32 bounces between surfaces is a hall of
+/// mirrors, rare and dim.
+pub const PHOTON_SURVIVAL: f32 = 0.99;
+
+/// Most a photon survives roulette with per scattering event in a medium from
+/// [`FREE_PHOTON_EVENTS`] on: a medium of albedo 1 would otherwise keep one photon for ever.
+/// Closer to one than at surfaces, because media that barely absorb (whole milk's albedo is
+/// 0.9996, a cloud's more) carry their light by photons that scatter thousands of times, which
+/// must keep weights near one: a lower cap would leave that light to a few photons of large
+/// weight.
+pub const PHOTON_SURVIVAL_IN_MEDIA: f32 = 0.999;
 
 thread_local! {
     static CUTS: Cell<u64> = const { Cell::new(0) };
@@ -126,7 +133,7 @@ mod tests {
 
     #[test]
     fn roulette_makes_the_limit_unreachable() {
-        let p = (PHOTON_SURVIVAL as f64).powi((EVENT_LIMIT - FREE_PHOTON_EVENTS) as i32);
+        let p = (PHOTON_SURVIVAL.max(PHOTON_SURVIVAL_IN_MEDIA) as f64).powi((EVENT_LIMIT - FREE_PHOTON_EVENTS) as i32);
         assert!(p < 1e-28, "{p}");
     }
 }

@@ -28,7 +28,9 @@ use super::targets::CausticTargets;
 use super::{Photon, PhotonMap, VolumePhoton};
 use crate::bsdf::{Part, TransportMode};
 use crate::integrator::continuation::{PathState, Roulette};
-use crate::integrator::event_limit::{EVENT_LIMIT, FREE_PHOTON_EVENTS, PHOTON_SURVIVAL, SectionCuts, record_cut};
+use crate::integrator::event_limit::{
+    EVENT_LIMIT, FREE_PHOTON_EVENTS, PHOTON_SURVIVAL_IN_MEDIA, SectionCuts, record_cut,
+};
 use crate::integrator::media::{medium, medium_along, next_medium};
 use crate::math::{Rgb, Vec3};
 use crate::medium::tracking::{FreeFlight, weighted_delta_tracking};
@@ -370,8 +372,8 @@ fn trace_one(
                     if path.depth >= FREE_PHOTON_EVENTS {
                         let props = m.properties(p);
                         let albedo = props.sigma_s.mean() / props.sigma_t().mean();
-                        if albedo > PHOTON_SURVIVAL {
-                            let q = PHOTON_SURVIVAL / albedo;
+                        if albedo > PHOTON_SURVIVAL_IN_MEDIA {
+                            let q = PHOTON_SURVIVAL_IN_MEDIA / albedo;
                             if sampler.next_1d() >= q {
                                 return;
                             }

@@ -214,7 +214,7 @@ fn photons_between_white_walls_end_by_roulette() {
         trace_indirect_photons(&s, &settings(0, 0), 0, 500, &Silent).unwrap()
     });
     assert_eq!(cuts, 0);
-    // past the free events photons survive with 0.999 (about a thousand bounces on average)
-    assert!(photons.iter().any(|p| p.depth() > 1000));
-    assert!(photons.len() < 500 * 4000, "{} photons stored", photons.len());
+    // past the free events photons survive with 0.99 (about a hundred bounces on average)
+    assert!(photons.iter().any(|p| p.depth() > 200));
+    assert!(photons.len() < 500 * 400, "{} photons stored", photons.len());
 }
