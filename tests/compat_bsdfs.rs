@@ -202,8 +202,10 @@ fn masks_pass_camera_rays_shadow_rays_and_photons_without_a_bounce() {
     let depth = r#"<integer name="max_depth" value="2"/>"#;
     for integrator in [
         format!(r#"<integrator type="path">{depth}</integrator>"#),
-        format!(r#"<integrator type="photonmapper">{depth}</integrator>"#),
-        format!(r#"<integrator type="sppm">{depth}</integrator>"#),
+        format!(
+            r#"<integrator type="photonmapper">{depth}<integer name="photons_per_pass" value="20000"/><integer name="caustic_photons_per_pass" value="20000"/></integrator>"#
+        ),
+        format!(r#"<integrator type="sppm">{depth}<integer name="photon_count" value="20000"/></integrator>"#),
         format!(r#"<integrator type="ptracer">{depth}</integrator>"#),
     ] {
         // the light tracer's image of a point-lit floor is noisier

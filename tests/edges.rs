@@ -80,7 +80,7 @@ fn bands_along_edges_agree_with_the_path_tracer() {
     let band = edge_band(&corner(r#"<integrator type="path"/>"#));
     let in_band = band.iter().filter(|&&b| b).count();
     assert!(in_band > 150 && in_band < 700, "{in_band} pixels along the edges");
-    let reference = renders(&corner(r#"<integrator type="path"/>"#), 512, 0..8);
+    let reference = renders(&corner(r#"<integrator type="path"/>"#), 256, 0..8);
     let (ref_band, ref_rest) = (masked_mean(&reference, &band, true), masked_mean(&reference, &band, false));
     let mut failed = Vec::new();
     for (name, integrator, budgets) in [

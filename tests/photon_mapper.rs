@@ -324,17 +324,20 @@ fn photon_mapper_caustic_matches_a_path_traced_reference() {
             r#"<shape type="sphere"><point name="center" x="0" y="-1.9" z="0.3"/><float name="radius" value="0.6"/><bsdf type="dielectric"/></shape>"#,
         )
     };
-    let path = load(&scene(r#"<integrator type="path"/>"#)).unwrap();
+    // the band of floor under the ball where its caustic lies, (8, 16) to (24, 20): the path
+    // tracer renders only that window of the film
+    let window = r#"<integer name="crop_offset_x" value="8"/><integer name="crop_offset_y" value="16"/>
+        <integer name="crop_width" value="16"/><integer name="crop_height" value="4"/><rfilter type="box"/>"#;
+    let path = load(&scene(r#"<integrator type="path"/>"#).replace(r#"<rfilter type="box"/>"#, window)).unwrap();
     let pm = load(&scene(
         r#"<integrator type="photonmapper"><integer name="photons_per_pass" value="50000"/></integrator>"#,
     ))
     .unwrap();
     let reference: Vec<_> = (0..4).map(|s| render_scene(&path, 4096, 10 + s, None).swap_remove(0)).collect();
+    assert_eq!((reference[0].width, reference[0].height), (16, 4));
     let estimate: Vec<_> = (0..4).map(|s| render_scene(&pm, 256, 20 + s, None).swap_remove(0)).collect();
-    // the band of floor under the ball where its caustic lies
-    let band = (8, 16, 24, 20);
-    let cut = |v: &[caustica::image_io::Image]| v.iter().map(|i| crop(i, band).unwrap()).collect::<Vec<_>>();
-    let (a, b) = (block_stats(&cut(&estimate), 4), block_stats(&cut(&reference), 4));
+    let cut = |v: &[caustica::image_io::Image]| v.iter().map(|i| crop(i, (8, 16, 24, 20)).unwrap()).collect::<Vec<_>>();
+    let (a, b) = (block_stats(&cut(&estimate), 4), block_stats(&reference, 4));
     let (max_z, _, ratio) = z_scores(&a, &b, 0.03);
     let (_, z_mean, _) = z_scores(&a, &b, 0.005);
     assert!(max_z < 4.5 && z_mean.abs() < 4.5, "max |z| {max_z:.2}, z of the mean {z_mean:.2}, ratio {ratio:.4}");
