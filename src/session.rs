@@ -66,15 +66,18 @@ impl RenderSettings {
         if spp == Some(0) {
             return Err("spp must be at least 1, not 0".into());
         }
-        if let Some(t) = time {
-            if !(t > 0.0 && t.is_finite()) {
-                return Err(format!("time must be a positive number of seconds, not {t}"));
-            }
-        }
+        let time = match time {
+            None => None,
+            Some(t) => match std::time::Duration::try_from_secs_f64(t) {
+                Ok(d) if t > 0.0 => Some(d),
+                // negative, zero, NaN, infinite, or beyond what a duration holds
+                _ => return Err(format!("time must be a positive number of seconds, not {t}")),
+            },
+        };
         if threads == Some(0) {
             return Err("threads must be at least 1, not 0".into());
         }
-        let budget = Budget { samples: spp, time: time.map(std::time::Duration::from_secs_f64) };
+        let budget = Budget { samples: spp, time };
         Ok(RenderSettings { budget, seed, threads })
     }
 }

@@ -98,6 +98,7 @@ fn bad_input_exits_non_zero_without_panicking() {
         (render("--threads", "0"), "threads must be at least 1"),
         (render("--time", "0"), "time must be a positive number of seconds"),
         (render("--time", "-2"), "time must be a positive number of seconds"),
+        (render("--time", "1e30"), "time must be a positive number of seconds"),
     ]);
     for (args, msg) in cases {
         let a: Vec<&str> = args.iter().map(String::as_str).collect();

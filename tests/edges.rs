@@ -96,8 +96,9 @@ fn bands_along_edges_agree_with_the_path_tracer() {
             let band_ratio = masked_mean(&images, &band, true) / ref_band;
             let rest_ratio = masked_mean(&images, &band, false) / ref_rest;
             eprintln!("{name} at {spp}: band {band_ratio:.4}, rest {rest_ratio:.4}");
-            // as close as the rest of the image, within 1 %
-            if (band_ratio - 1.0).abs() > 0.01 + (rest_ratio - 1.0).abs() {
+            // the band like the rest of the image (within 1.5 %, whatever the first passes'
+            // bias there), and within 2 % of the path tracer
+            if (band_ratio / rest_ratio - 1.0).abs() > 0.015 || (band_ratio - 1.0).abs() > 0.02 {
                 failed.push(format!(
                     "{name} at {spp} spp: band {band_ratio:.4} of the path tracer's, rest {rest_ratio:.4}"
                 ));

@@ -10,7 +10,7 @@ use std::time::{Duration, Instant};
 
 use caustica::film::{Film, Filter};
 use caustica::image_io::Image;
-use caustica::render::{Budget, PassStatus, RenderControl, RenderOutput, Stage};
+use caustica::render::{PassStatus, RenderControl, RenderOutput, Stage};
 use caustica::scene::SceneError;
 use caustica::scene::build::LoadOptions;
 use caustica::session::{RenderSettings, Session};

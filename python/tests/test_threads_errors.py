@@ -126,6 +126,8 @@ def test_bad_arguments_are_python_errors():
         s.render(spp=0)
     with pytest.raises(ValueError, match="time must be a positive number of seconds"):
         s.render(time=-1)
+    with pytest.raises(ValueError, match="time must be a positive number of seconds"):
+        s.render(time=1e30)
     with pytest.raises(ValueError, match="threads must be at least 1"):
         s.render(threads=0)
     with pytest.raises(OverflowError):

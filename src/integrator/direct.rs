@@ -3,7 +3,9 @@
 //! combined by multiple importance sampling (the power heuristic over both strategies' densities
 //! times their counts, as Mitsuba 3 weighs them). Light that needs more than two segments from
 //! the camera is not counted, so the image equals `path` with `max_depth` 2 in expectation,
-//! with the counts deciding only the noise.
+//! the counts deciding only the noise, as long as `bsdf_samples` is not 0: light sampling finds
+//! nothing through delta lobes, so with BSDF samples off mirrors and glass show no light (as in
+//! Mitsuba).
 //!
 //! Cost per camera sample: one ray, plus one shadow ray per light sample and one ray per BSDF
 //! sample.

@@ -20,7 +20,8 @@ use std::cell::Cell;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 /// Most events (bounces, scattering in media, null-boundary and thin-sheet crossings, shadow
-/// ray crossings) a path may have.
+/// ray crossings) one path loop may take: a camera path, each of its gather rays or splits, a
+/// light path, a photon, a shadow ray.
 pub const EVENT_LIMIT: u32 = 1 << 16;
 
 /// Photon events before which roulette uses the sample's albedo alone (so ordinary photons keep

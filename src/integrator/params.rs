@@ -221,7 +221,7 @@ fn photon_mapper(p: &Props, lenient: bool) -> SceneResult<PhotonMapperConfig> {
     // Mitsuba 0.6's volume photon count: volume photons come from every pass's photons here
     if let Some((_, loc)) = p.int_opt("volume_photons")? {
         p.warnings.borrow_mut().push((
-            "photonmapper: 'volume_photons' does nothing; in scenes with media every pass's photons (photons_per_pass) also fill the volume photon map".to_string(),
+            "photonmapper: 'volume_photons' does nothing: the photon mapper renders no participating media (sppm does, from every iteration's photons)".to_string(),
             loc.clone(),
         ));
     }

@@ -14,7 +14,9 @@
 //! just below it, from the disc's rim back towards its centre, finds the face a convex edge
 //! turns into. Only surfaces whose photons the estimate would refuse count as an edge
 //! (`is_other`), so that a curved surface's own photons, which the estimate keeps, are not
-//! mistaken for a cut. For a star-shaped part of the disc, the sectors' extents give its mass
+//! mistaken for a cut. The estimate then counts only the photons on the disc's plane, so that a
+//! parallel surface's photons (a step) are not counted against the part the probes measure.
+//! For a star-shaped part of the disc, the sectors' extents give its mass
 //! exactly as the directions grow; for a straight edge, eight give it exactly on average over
 //! the rotation and within one sector's share for any one rotation.
 //!
@@ -62,29 +64,56 @@ pub fn surface_extent(
     }
 }
 
-/// The fraction of `filter`'s mass over the disc of radius `r` (in the tangent plane of the
-/// unit normal `n`) that lies on the surface, from the surface's extent along [`DIRECTIONS`]
-/// directions starting at angle `2π·rotation / DIRECTIONS` (`extent(direction, r)` as
-/// [`surface_extent`] gives it): 1 for a disc wholly on the surface, about ½ at a straight
-/// edge, ¼ in a room's corner. Each direction stands for its sector, cut where the surface ends.
-pub fn disc_fraction(
-    n: Vec3,
+/// The part of a search disc that lies on the surface: per sector (one of [`DIRECTIONS`], each
+/// about its direction), how far the surface reaches from the centre. The estimate divides by
+/// the kernel's mass over it ([`DiscRegion::fraction`]), which is the true part's on average over
+/// the rotation, and counts the photons that lie on the disc's plane
+/// ([`DiscRegion::on_plane`]): photons of a parallel surface just above or below it (the top of
+/// a step lower than the radius, whose normal the test accepts) are not part of what the
+/// fraction measures.
+#[derive(Clone, Copy, Debug)]
+pub struct DiscRegion {
+    frame: Frame,
     r: f32,
-    filter: KernelFilter,
-    rotation: f32,
-    extent: &dyn Fn(Vec3, f32) -> Option<f32>,
-) -> f32 {
-    let frame = Frame::from_z(n);
-    let mut mass = 0.0;
-    for k in 0..DIRECTIONS {
-        let phi = std::f32::consts::TAU * (k as f32 + rotation) / DIRECTIONS as f32;
-        let (s, c) = phi.sin_cos();
-        let d = frame.x * c + frame.y * s;
-        let u = extent(d, r).map_or(1.0, |t| (t / r).clamp(0.0, 1.0));
-        // partial_mass(1) = ½: a full sector counts one
-        mass += 2.0 * filter.partial_mass(u);
+    /// How far the surface reaches along each direction (at most `r`).
+    reach: [f32; DIRECTIONS],
+}
+
+impl DiscRegion {
+    /// The region of the disc of radius `r` in the tangent plane of the unit normal `n`, from
+    /// the surface's extent along [`DIRECTIONS`] directions starting at angle
+    /// `2π·rotation / DIRECTIONS` (`extent(direction, r)` as [`surface_extent`] gives it).
+    /// Cost: [`DIRECTIONS`] calls of `extent`.
+    pub fn probe(n: Vec3, r: f32, rotation: f32, extent: &dyn Fn(Vec3, f32) -> Option<f32>) -> DiscRegion {
+        let frame = Frame::from_z(n);
+        let mut reach = [r; DIRECTIONS];
+        for (k, reach) in reach.iter_mut().enumerate() {
+            let phi = std::f32::consts::TAU * (k as f32 + rotation) / DIRECTIONS as f32;
+            let (s, c) = phi.sin_cos();
+            if let Some(t) = extent(frame.x * c + frame.y * s, r) {
+                *reach = t.clamp(0.0, r);
+            }
+        }
+        DiscRegion { frame, r, reach }
     }
-    mass / DIRECTIONS as f32
+
+    /// The fraction of `filter`'s mass over the disc that lies in the region: 1 for a disc
+    /// wholly on the surface, about ½ at a straight edge, ¼ in a room's corner.
+    pub fn fraction(&self, filter: KernelFilter) -> f32 {
+        // partial_mass(1) = ½: a full sector counts one
+        let mass: f32 = self.reach.iter().map(|&t| 2.0 * filter.partial_mass(t / self.r)).sum();
+        mass / DIRECTIONS as f32
+    }
+
+    /// Whether a point at offset `v` from the disc's centre lies on the disc's plane: within
+    /// about 6° of it as seen from the centre (a parallel surface at a height `h` lies off it
+    /// within `10 h` of the centre; a surface curving away with radius `R` stays on it out to
+    /// `R/5`).
+    #[inline]
+    pub fn on_plane(&self, v: Vec3) -> bool {
+        let (x, y, z) = (v.dot(self.frame.x), v.dot(self.frame.y), v.dot(self.frame.z));
+        z * z <= 0.01 * (x * x + y * y)
+    }
 }
 
 /// A number in `[0, 1)` from a position, to rotate a query's directions (deterministic, and
@@ -110,13 +139,11 @@ mod tests {
             let exact =
                 if u >= 1.0 { 1.0 } else { 1.0 - ((u.acos() - u * (1.0 - u * u).sqrt()) / std::f32::consts::PI) };
             let k = 1000;
-            let mean: f32 = (0..k)
-                .map(|i| disc_fraction(n, 1.0, KernelFilter::None, (i as f32 + 0.5) / k as f32, &wall))
-                .sum::<f32>()
-                / k as f32;
+            let fraction = |rot: f32| DiscRegion::probe(n, 1.0, rot, &wall).fraction(KernelFilter::None);
+            let mean: f32 = (0..k).map(|i| fraction((i as f32 + 0.5) / k as f32)).sum::<f32>() / k as f32;
             assert!((mean - exact).abs() < 3e-3, "u {u}: {mean} against {exact}");
             for rot in [0.0f32, 0.37, 0.81] {
-                let f = disc_fraction(n, 1.0, KernelFilter::None, rot, &wall);
+                let f = fraction(rot);
                 assert!(
                     (f - exact).abs() <= 1.0 / DIRECTIONS as f32 + 1e-4,
                     "u {u}, rotation {rot}: {f} against {exact}"
@@ -125,7 +152,19 @@ mod tests {
         }
         // no edge: the whole disc, for every kernel
         for filter in [KernelFilter::None, KernelFilter::Cone { k: 1.1 }, KernelFilter::Epanechnikov] {
-            assert!((disc_fraction(n, 1.0, filter, 0.3, &|_, _| None) - 1.0).abs() < 1e-5);
+            assert!((DiscRegion::probe(n, 1.0, 0.3, &|_, _| None).fraction(filter) - 1.0).abs() < 1e-5);
         }
+    }
+
+    /// Points of the disc's plane count, those of a parallel surface above or below do not,
+    /// and a gently curved surface stays on the plane near the centre.
+    #[test]
+    fn photons_of_a_parallel_surface_are_off_the_plane() {
+        let region = DiscRegion::probe(Vec3::Z, 1.0, 0.2, &|_, _| None);
+        assert!(region.on_plane(Vec3::new(0.5, 0.2, 0.0)));
+        assert!(!region.on_plane(Vec3::new(0.5, 0.2, 0.08)));
+        assert!(!region.on_plane(Vec3::new(0.1, 0.0, -0.05)));
+        // a sphere of radius 10 through the centre, 0.8 away: 0.032 below the plane
+        assert!(region.on_plane(Vec3::new(0.8, 0.0, -0.032)));
     }
 }

@@ -300,11 +300,12 @@ impl PhotonMap {
     /// The fixed-radius radiance estimate of progressive photon mapping at `p` (unit normal
     /// `n` facing the viewer): `Σ f(ωp) · ΔΦp · w(d², r²) / A` over the photons within `r`
     /// that `lookup` accepts (normal agreement, arrival side, depth; `k` and `r_max` are not
-    /// used), with `A = π r²` times the fraction of the kernel's mass on the surface. The
-    /// fraction is 1 unless photons of another surface lie in the disc, a sign that it reaches
-    /// over an edge; then `edge(direction, r)` (see [`super::edges::surface_extent`]) says where
-    /// the surface ends ([`super::edges::disc_fraction`]), so that bands along edges are not
-    /// darkened. Cost: one radius query, plus sixteen short rays near edges; allocates nothing.
+    /// used), with `A = π r²`. Where photons of another surface lie in the disc, a sign that it
+    /// reaches over an edge, `edge(direction, r)` (see [`super::edges::surface_extent`]) says
+    /// where the surface ends, and the sum runs over the photons on the disc's plane with `A` the
+    /// share of the kernel's mass of its part on the surface ([`super::edges::DiscRegion`]),
+    /// so that bands along edges are not darkened. Cost: one radius query; near edges sixteen
+    /// short rays and a second query; allocates nothing.
     #[inline]
     pub fn radiance_within(
         &self,
@@ -330,12 +331,24 @@ impl PhotonMap {
                 other_surface = !lookup.same_surface(ph.normal_unnormalised(), ph.shape(), n);
             }
         });
-        let fraction = if other_surface && lookup.excludes() {
-            super::edges::disc_fraction(n, r, lookup.filter, super::edges::rotation_of(p), edge)
-        } else {
-            1.0
-        };
-        if fraction > 0.0 { sum / (PI * r2 * fraction) } else { Rgb::BLACK }
+        if !(other_surface && lookup.excludes()) {
+            return sum / (PI * r2);
+        }
+        // the disc reaches over an edge: count the photons on its plane, and divide by the mass
+        // of its part on the surface
+        let region = super::edges::DiscRegion::probe(n, r, super::edges::rotation_of(p), edge);
+        let fraction = region.fraction(lookup.filter);
+        if !(fraction > 0.0) {
+            return Rgb::BLACK;
+        }
+        let mut sum = Rgb::BLACK;
+        self.tree.within(p, r, |i, d2| {
+            let ph = &photons[i];
+            if lookup.accepts(ph, n) && region.on_plane(ph.position() - p) {
+                sum += f(ph.direction()) * ph.power() * lookup.filter.weight(d2, r2);
+            }
+        });
+        sum / (PI * r2 * fraction)
     }
 
     /// Irradiance at `p`: `Σ ΔΦp · w / A` (the radiance estimate with `f = 1`).

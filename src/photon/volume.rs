@@ -136,8 +136,9 @@ impl VolumeMap {
     /// (`d` unit), `t ∈ [0, t1]` (`t1` may be infinite), through a homogeneous medium of
     /// extinction `sigma_t`: `Σ e^{−σ_t t_i} p(ω_i → −d) Φ_i / inside(t_i)` over the photons
     /// within `r` of the segment (`t_i` the parameter of a photon's closest point) at most
-    /// `max_depth` segments from the light, and their count; `inside(t)` is the fraction of the
-    /// disc across the segment at `t` where photons can lie (1 but near a surface). Divided by
+    /// `max_depth` segments from the light, and their count; `inside(t, x)` is, for a photon at
+    /// `x`, the fraction of the disc across the segment at `t` where photons can lie (1 but near
+    /// a surface), or 0 for a photon on the far side of a surface the estimate stops at. Divided by
     /// `π r²` it is the radiance scattered into the ray along the segment. Cost: one kd-tree
     /// segment query.
     #[allow(clippy::too_many_arguments)]
@@ -150,7 +151,7 @@ impl VolumeMap {
         max_depth: u32,
         sigma_t: Rgb,
         phase: &PhaseFunction,
-        inside: impl Fn(f32) -> f32,
+        inside: impl Fn(f32, Vec3) -> f32,
     ) -> (Rgb, u32) {
         let Some(tree) = &self.tree else { return (Rgb::BLACK, 0) };
         let mut sum = Rgb::BLACK;
@@ -160,7 +161,7 @@ impl VolumeMap {
             if ph.depth() > max_depth {
                 return;
             }
-            let f = inside(t);
+            let f = inside(t, ph.position());
             if !(f > 0.0) {
                 return;
             }

@@ -1,6 +1,6 @@
-//! The photon mapper's density estimates, for both of its modes: `lookup_size`-nearest with the
-//! edge correction and precomputed irradiance (one-shot), or fixed radii from a radius field
-//! scaled down pass by pass (progressive).
+//! The photon mapper's density estimates, for both of its modes: `lookup_size`-nearest with
+//! precomputed irradiance (one-shot), or fixed radii from a radius field scaled down pass by
+//! pass (progressive); both divide by the disc's part on the surface near edges.
 
 use std::cell::RefCell;
 use std::sync::Arc;

@@ -383,7 +383,7 @@ impl PhotonMapper {
             top,
             &global,
             &caustic,
-            // one-shot maps are built at the shutter's opening (motion blur renders by passes)
+            // one-shot maps are built at the shutter's opening (a moving scene is refused)
             |p, n, shape, d, r| {
                 shade::probe_edge(scene, p, n, shape, config.normal_threshold, d, r, sensor.camera.shutter.open)
             },

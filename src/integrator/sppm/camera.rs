@@ -112,13 +112,8 @@ pub(super) fn camera_path(
                 // along all of it counts, in every channel
                 let length = t_max * ray.d.length();
                 if limit.allows(path.depth + 2) {
-                    // the surface ahead bounds the photons unless the same medium goes on
-                    // beyond it (an index-matched surface inside the medium)
-                    let end_wall = hit.as_ref().and_then(|h| {
-                        let passes = scene.bsdf(h).is_null() || (sheets_are_null && scene.bsdf(h).has_null_component());
-                        let same = next_medium(scene, h, ray.d, medium_id) == medium_id;
-                        (!(passes && same)).then(|| if h.ng.dot(d) < 0.0 { h.ng } else { -h.ng })
-                    });
+                    let end_wall =
+                        hit.as_ref().and_then(|h| wall_of(scene, h, ray.d, medium_id, sheets_are_null)).map(|m| -m);
                     let beam = BeamPoint {
                         o: ray.o,
                         d,
@@ -185,9 +180,8 @@ pub(super) fn camera_path(
         let bsdf = scene.bsdf(&si);
         if bsdf.is_null() {
             // an index-matched boundary: crossed without a bounce
-            let next = next_medium(scene, &si, ray.d, medium_id);
-            wall = (next != medium_id).then(|| inward(si.ng, ray.d));
-            medium_id = next;
+            wall = wall_of(scene, &si, ray.d, medium_id, sheets_are_null);
+            medium_id = next_medium(scene, &si, ray.d, medium_id);
             ray = si.spawn_ray(ray.d);
             continue;
         }
@@ -210,9 +204,8 @@ pub(super) fn camera_path(
                 if path.beta.is_black() {
                     return out;
                 }
-                let next = next_medium(scene, &si, ray.d, medium_id);
-                wall = (next != medium_id).then(|| inward(si.ng, ray.d));
-                medium_id = next;
+                wall = wall_of(scene, &si, ray.d, medium_id, sheets_are_null);
+                medium_id = next_medium(scene, &si, ray.d, medium_id);
                 ray = si.spawn_ray(ray.d);
                 continue;
             }
@@ -271,16 +264,28 @@ pub(super) fn camera_path(
                 if next.sample.delta || !smooth { Sampled::Specular } else { Sampled::smooth(si.p, next.sample.pdf) };
             next
         };
+        wall = wall_of(scene, &si, next.ray.d, medium_id, sheets_are_null);
         medium_id = next_medium(scene, &si, next.ray.d, medium_id);
-        wall = Some(inward(si.ng, next.ray.d));
         ray = next.ray;
     }
 }
 
-/// The normal `ng` turned to the side a ray leaving along `d` travels into.
-#[inline]
-fn inward(ng: Vec3, d: Vec3) -> Vec3 {
-    if ng.dot(d) >= 0.0 { ng } else { -ng }
+/// Whether the surface at `si` bounds the photons of the medium a ray along `d` arrives in or
+/// leaves into (`medium` the one on the ray's incoming side): a surface photons pass (null, or
+/// a thin sheet where sheets are null) with the same medium on both sides does not, any other
+/// does. Its normal turned towards `d`'s side, if it does.
+fn wall_of(
+    scene: &Scene,
+    si: &SurfaceInteraction,
+    d: Vec3,
+    medium: Option<u32>,
+    sheets_are_null: bool,
+) -> Option<Vec3> {
+    let bsdf = scene.bsdf(si);
+    let passes = bsdf.is_null() || (sheets_are_null && bsdf.has_null_component());
+    // the media on the surface's two sides
+    let (ahead, behind) = (next_medium(scene, si, d, medium), next_medium(scene, si, -d, medium));
+    (!(passes && ahead == behind)).then(|| if si.ng.dot(d) >= 0.0 { si.ng } else { -si.ng })
 }
 
 impl BeamPoint {
@@ -304,6 +309,15 @@ impl BeamPoint {
         // both cuts: what neither removes (where they overlap, near a short segment, at least
         // their product)
         (f0 + f1 - 1.0).max(f0 * f1)
+    }
+
+    /// Whether a photon at `x` lies on the far side of a surface the segment starts or ends at
+    /// (behind a thin opaque sheet in the medium, say): the estimate counts only what its disc
+    /// fraction ([`BeamPoint::disc_inside`]) measures.
+    pub fn beyond_walls(&self, x: Vec3) -> bool {
+        let behind = |wall: Option<Vec3>, at: Vec3| wall.is_some_and(|m| (x - at).dot(m) < 0.0);
+        behind(self.start_wall, self.o)
+            || (self.length.is_finite() && behind(self.end_wall, self.o + self.d * self.length))
     }
 }
 

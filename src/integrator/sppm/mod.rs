@@ -251,53 +251,70 @@ pub fn render(
             // the photons of this surface: the photon mapper's normal test with its default
             // threshold
             let surface = Lookup { shape: si.surface_id(), ..SURFACE_TEST };
-            let mut phi = Rgb::BLACK;
-            let mut m = 0u32;
-            let mut other_surface = false;
-            tree.within(si.p, px.radius, |i, _| {
-                let ph = &photons[i];
-                if ph.direction_unnormalised().dot(n) <= 0.0 {
-                    return;
-                }
-                if !surface.same_surface(ph.normal_unnormalised(), ph.shape(), n) {
-                    // a surface meeting this one within the disc
-                    other_surface = true;
-                    return;
-                }
-                if ph.depth() > cap {
-                    return;
-                }
-                let wp = si.sh.to_local(ph.direction());
-                if wp.z.abs() < 1e-4 {
-                    return;
-                }
-                let f = bsdf.eval_part(Part::Diffuse, si.uv, wi, wp, TransportMode::Radiance) / wp.z.abs();
-                phi += f * ph.power();
-                m += 1;
-            });
-            // the disc's part on the surface, where it may reach over an edge: once a pixel
-            // has seen one, every later visible point is checked (photons of the other surface
-            // grow rare as the radius shrinks, the band along the edge with it)
-            if !px.near_edge && !other_surface {
-                // look twice as far for another surface: an edge within the disc is found
-                // sooner (a disc holds few photons), at the cost of a query per point until then
-                tree.within(si.p, 2.0 * px.radius, |i, _| {
+            // the photons of this surface in the disc (on the disc's plane, when it reaches over
+            // an edge and `region` is its part on the surface), and whether photons of another
+            // surface lie in it
+            let gather = |region: Option<&edges::DiscRegion>| {
+                let (mut phi, mut m, mut other_surface) = (Rgb::BLACK, 0u32, false);
+                tree.within(si.p, px.radius, |i, _| {
                     let ph = &photons[i];
-                    other_surface |= ph.direction_unnormalised().dot(n) > 0.0
-                        && !surface.same_surface(ph.normal_unnormalised(), ph.shape(), n);
+                    if ph.direction_unnormalised().dot(n) <= 0.0 {
+                        return;
+                    }
+                    if !surface.same_surface(ph.normal_unnormalised(), ph.shape(), n) {
+                        // a surface meeting this one within the disc
+                        other_surface = true;
+                        return;
+                    }
+                    if ph.depth() > cap || region.is_some_and(|g| !g.on_plane(ph.position() - si.p)) {
+                        return;
+                    }
+                    let wp = si.sh.to_local(ph.direction());
+                    if wp.z.abs() < 1e-4 {
+                        return;
+                    }
+                    let f = bsdf.eval_part(Part::Diffuse, si.uv, wi, wp, TransportMode::Radiance) / wp.z.abs();
+                    phi += f * ph.power();
+                    m += 1;
                 });
-            }
-            px.near_edge |= other_surface;
-            if px.near_edge && m > 0 {
+                (phi, m, other_surface)
+            };
+            let region = || {
                 let extent = |d: Vec3, r: f32| {
                     edges::surface_extent(scene, si.p, n, d, r, si.time, &|normal, h| {
                         !surface.same_surface(normal, h.surface_id(), n)
                     })
                 };
-                let f = edges::disc_fraction(n, px.radius, KernelFilter::None, edges::rotation_of(si.p), &extent);
-                if f > 0.0 {
-                    phi /= f;
+                edges::DiscRegion::probe(n, px.radius, edges::rotation_of(si.p), &extent)
+            };
+            // near an edge, the disc's part on the surface: once a pixel has seen photons of
+            // another surface, every later visible point is checked (they grow rare as the
+            // radius shrinks, and the band along the edge with it)
+            let was_near_edge = px.near_edge;
+            let (mut phi, mut m) = if was_near_edge {
+                let g = region();
+                let (phi, m, _) = gather(Some(&g));
+                (phi / g.fraction(KernelFilter::None).max(f32::MIN_POSITIVE), m)
+            } else {
+                let (phi, m, mut other_surface) = gather(None);
+                if !other_surface {
+                    // look twice as far for another surface: an edge within the disc is found
+                    // sooner (a disc holds few photons), at a query per point until then
+                    tree.within(si.p, 2.0 * px.radius, |i, _| {
+                        let ph = &photons[i];
+                        other_surface |= ph.direction_unnormalised().dot(n) > 0.0
+                            && !surface.same_surface(ph.normal_unnormalised(), ph.shape(), n);
+                    });
                 }
+                px.near_edge = other_surface;
+                (phi, m)
+            };
+            if px.near_edge && !was_near_edge && m > 0 {
+                // found only now: this point's estimate over the region as well
+                let g = region();
+                let (p2, m2, _) = gather(Some(&g));
+                phi = p2 / g.fraction(KernelFilter::None).max(f32::MIN_POSITIVE);
+                m = m2;
             }
             if m > 0 {
                 let n_new = px.n + cfg.alpha * m as f32;
@@ -353,7 +370,9 @@ fn gather_beam(px: &mut PixelState, b: &BeamPoint, map: &VolumeMap, max_depth: u
         }
     }
     let r = px.beam_radius;
-    let (phi, m) = map.gather_beam(b.o, b.d, b.length, r, max_depth, b.sigma_t, &b.phase, |t| b.disc_inside(t, r));
+    let (phi, m) = map.gather_beam(b.o, b.d, b.length, r, max_depth, b.sigma_t, &b.phase, |t, x| {
+        if b.beyond_walls(x) { 0.0 } else { b.disc_inside(t, r) }
+    });
     if m == 0 {
         return;
     }
