@@ -67,13 +67,9 @@ pub fn surface_extent(
 /// The part of a search disc that lies on the surface: per sector (one of [`DIRECTIONS`], each
 /// about its direction), how far the surface reaches from the centre. The estimate divides by
 /// the kernel's mass over it ([`DiscRegion::fraction`]), which is the true part's on average over
-/// the rotation, and counts the photons that lie on the disc's plane
-/// ([`DiscRegion::on_plane`]): photons of a parallel surface just above or below it (the top of
-/// a step lower than the radius, whose normal the test accepts) are not part of what the
-/// fraction measures.
+/// the rotation, and counts the photons that lie on the disc's plane ([`on_plane`]).
 #[derive(Clone, Copy, Debug)]
 pub struct DiscRegion {
-    frame: Frame,
     r: f32,
     /// How far the surface reaches along each direction (at most `r`).
     reach: [f32; DIRECTIONS],
@@ -94,7 +90,7 @@ impl DiscRegion {
                 *reach = t.clamp(0.0, r);
             }
         }
-        DiscRegion { frame, r, reach }
+        DiscRegion { r, reach }
     }
 
     /// The fraction of `filter`'s mass over the disc that lies in the region: 1 for a disc
@@ -104,16 +100,19 @@ impl DiscRegion {
         let mass: f32 = self.reach.iter().map(|&t| 2.0 * filter.partial_mass(t / self.r)).sum();
         mass / DIRECTIONS as f32
     }
+}
 
-    /// Whether a point at offset `v` from the disc's centre lies on the disc's plane: within
-    /// about 6° of it as seen from the centre (a parallel surface at a height `h` lies off it
-    /// within `10 h` of the centre; a surface curving away with radius `R` stays on it out to
-    /// `R/5`).
-    #[inline]
-    pub fn on_plane(&self, v: Vec3) -> bool {
-        let (x, y, z) = (v.dot(self.frame.x), v.dot(self.frame.y), v.dot(self.frame.z));
-        z * z <= 0.01 * (x * x + y * y)
-    }
+/// Whether a point at offset `v` (squared length `d2`) from a disc's centre lies on the disc's
+/// plane (unit normal `n`): within about 6° of it as seen from the centre (a parallel surface at
+/// a height `h` lies off it within `10 h` of the centre; a surface curving away with radius `R`
+/// stays on it out to `R/5`). Photons off the plane are not counted where the disc's part on the
+/// surface is measured ([`DiscRegion`]): the top of a step lower than the radius, whose normal
+/// the test accepts, is no part of what the probes measure.
+#[inline]
+pub fn on_plane(v: Vec3, n: Vec3, d2: f32) -> bool {
+    let z = v.dot(n);
+    // z² ≤ 0.01 (d² − z²)
+    1.01 * z * z <= 0.01 * d2
 }
 
 /// A number in `[0, 1)` from a position, to rotate a query's directions (deterministic, and
@@ -160,11 +159,11 @@ mod tests {
     /// and a gently curved surface stays on the plane near the centre.
     #[test]
     fn photons_of_a_parallel_surface_are_off_the_plane() {
-        let region = DiscRegion::probe(Vec3::Z, 1.0, 0.2, &|_, _| None);
-        assert!(region.on_plane(Vec3::new(0.5, 0.2, 0.0)));
-        assert!(!region.on_plane(Vec3::new(0.5, 0.2, 0.08)));
-        assert!(!region.on_plane(Vec3::new(0.1, 0.0, -0.05)));
+        let on = |v: Vec3| on_plane(v, Vec3::Z, v.length_squared());
+        assert!(on(Vec3::new(0.5, 0.2, 0.0)));
+        assert!(!on(Vec3::new(0.5, 0.2, 0.08)));
+        assert!(!on(Vec3::new(0.1, 0.0, -0.05)));
         // a sphere of radius 10 through the centre, 0.8 away: 0.032 below the plane
-        assert!(region.on_plane(Vec3::new(0.8, 0.0, -0.032)));
+        assert!(on(Vec3::new(0.8, 0.0, -0.032)));
     }
 }

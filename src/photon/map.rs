@@ -305,7 +305,7 @@ impl PhotonMap {
     /// where the surface ends, and the sum runs over the photons on the disc's plane with `A` the
     /// share of the kernel's mass of its part on the surface ([`super::edges::DiscRegion`]),
     /// so that bands along edges are not darkened. Cost: one radius query; near edges sixteen
-    /// short rays and a second query; allocates nothing.
+    /// short rays; allocates nothing.
     #[inline]
     pub fn radiance_within(
         &self,
@@ -321,12 +321,17 @@ impl PhotonMap {
         }
         let photons = &self.photons;
         let r2 = r * r;
-        let mut sum = Rgb::BLACK;
+        // all accepted photons, and those of them off the disc's plane
+        let (mut sum, mut off_plane) = (Rgb::BLACK, Rgb::BLACK);
         let mut other_surface = false;
         self.tree.within(p, r, |i, d2| {
             let ph = &photons[i];
             if lookup.accepts(ph, n) {
-                sum += f(ph.direction()) * ph.power() * lookup.filter.weight(d2, r2);
+                let c = f(ph.direction()) * ph.power() * lookup.filter.weight(d2, r2);
+                sum += c;
+                if !super::edges::on_plane(ph.position() - p, n, d2) {
+                    off_plane += c;
+                }
             } else if !other_surface && ph.direction_unnormalised().dot(n) > 0.0 {
                 other_surface = !lookup.same_surface(ph.normal_unnormalised(), ph.shape(), n);
             }
@@ -338,17 +343,7 @@ impl PhotonMap {
         // of its part on the surface
         let region = super::edges::DiscRegion::probe(n, r, super::edges::rotation_of(p), edge);
         let fraction = region.fraction(lookup.filter);
-        if !(fraction > 0.0) {
-            return Rgb::BLACK;
-        }
-        let mut sum = Rgb::BLACK;
-        self.tree.within(p, r, |i, d2| {
-            let ph = &photons[i];
-            if lookup.accepts(ph, n) && region.on_plane(ph.position() - p) {
-                sum += f(ph.direction()) * ph.power() * lookup.filter.weight(d2, r2);
-            }
-        });
-        sum / (PI * r2 * fraction)
+        if fraction > 0.0 { (sum - off_plane) / (PI * r2 * fraction) } else { Rgb::BLACK }
     }
 
     /// Irradiance at `p`: `Σ ΔΦp · w / A` (the radiance estimate with `f = 1`).

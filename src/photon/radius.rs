@@ -1,34 +1,34 @@
 //! Starting radii for progressive photon mapping, from the photon density (not the scene's
 //! size): at every `stride`-th photon of a pilot set, the distance within which `k` photons of
-//! the same surface lie (Jensen's adaptive radius), binned into hashed grids of cells the size
-//! of the median radius and of 2, 4, 8, … times it. Each cell keeps the radius that holds `k`
-//! photons at the *mean density* of its points, `1/√mean(1/r²)`: where a cell straddles a dense
-//! and a sparse region (a caustic's edge) the dense points set it, so a dense query never gets a
-//! disc sized for the sparse side (a mean of the radii would give it thousands of photons). A
-//! query takes the finest cell that holds a point, so a sparse region, whose points lie further
-//! apart than the median radius, keeps its own large radii instead of the scene's median.
+//! the same surface lie (Jensen's adaptive radius), binned into a hashed grid of cells the size
+//! of the median radius. Each cell keeps the radius that holds `k` photons at the *mean density*
+//! of its points, `1/√mean(1/r²)`: where a cell straddles a dense and a sparse region (a
+//! caustic's edge) the dense points set it, so a dense query never gets a disc sized for the
+//! sparse side (a mean of the radii would give it thousands of photons), and no cap relative to
+//! the scene's other radii is needed. A query in a cell that holds no point takes the median:
+//! in regions where the pilot's points lie further apart than the median radius, only the
+//! points' own cells keep their large radii (climbing to coarser cells for the others lowers the
+//! error per sample on cbox-glass-mirror by a tenth but costs a third more time, in queries
+//! whose large discs visit the photons of the surfaces around).
 //! Progressive passes then shrink these radii by a common factor, so that the estimate's bias
 //! vanishes everywhere while dense regions keep smaller discs than sparse ones.
 //!
-//! Cost: a k-nearest query per point and one insertion per point and level to build (levels:
-//! until a cell spans the points' bounds); one hash lookup per query where the pilot's points
-//! are at least as dense as the median, one per level climbed elsewhere.
+//! Cost: a k-nearest query per point to build (in parallel); one hash lookup per query.
 
 use std::collections::HashMap;
 
 use rayon::prelude::*;
 
 use super::{KnnResult, Lookup, PhotonMap};
-use crate::math::{Aabb, Vec3};
+use crate::math::Vec3;
 
 /// Radii by position.
 #[derive(Clone, Debug, Default)]
 pub struct RadiusField {
-    /// Per level `l` (cells of `2^l` median radii), the cells' radii.
-    levels: Vec<HashMap<(i32, i32, i32), f32>>,
-    /// One over the finest cells' size.
+    cells: HashMap<(i32, i32, i32), f32>,
     inv_cell: f32,
-    /// The median radius: where no point fell at all (a map with no photons).
+    /// The median radius: where no point fell (regions the first pass's photons did not reach
+    /// or reached sparsely).
     median: f32,
     /// The largest radius kept.
     max: f32,
@@ -37,8 +37,8 @@ pub struct RadiusField {
 impl RadiusField {
     /// The field of `map` (a pilot set): at every `stride`-th photon, the radius holding
     /// `lookup.k` accepted photons (capped at `lookup.r_max` when that is finite), and per cell
-    /// of every level the radius of its points' mean density. An empty map gives an empty
-    /// field whose every lookup is `default`.
+    /// the radius of its points' mean density. An empty map gives an empty field whose every
+    /// lookup is `default`.
     pub fn build(map: &PhotonMap, stride: usize, lookup: &Lookup, default: f32) -> RadiusField {
         let picks: Vec<usize> = (0..map.len()).step_by(stride.max(1)).collect();
         let per_point: Vec<(Vec3, f32)> = picks
@@ -57,57 +57,41 @@ impl RadiusField {
         let mut sorted: Vec<f32> = per_point.iter().map(|(_, r)| *r).collect();
         let mid = sorted.len() / 2;
         let median = *sorted.select_nth_unstable_by(mid, f32::total_cmp).1;
-        let mut bounds = Aabb::EMPTY;
-        for &(p, _) in &per_point {
-            bounds.grow(p);
+        let inv_cell = 1.0 / median;
+        // Σ 1/r² per cell (densities up to the constant k/π), in f64: a dense point's 1/r² may
+        // be many orders above a sparse one's
+        let mut sums: HashMap<(i32, i32, i32), (f64, u32)> = HashMap::with_capacity(per_point.len());
+        for &(p, r) in &per_point {
+            let e = sums.entry(cell_of(p, inv_cell)).or_insert((0.0, 0));
+            e.0 += 1.0 / (r as f64 * r as f64);
+            e.1 += 1;
         }
-        // until one cell spans all points (at most 2^24 times the median)
-        let extent = bounds.extent().max_element().max(median);
-        let n_levels = ((extent / median).log2().ceil().max(0.0) as usize + 1).min(25);
-        let levels: Vec<HashMap<(i32, i32, i32), f32>> = (0..n_levels)
-            .into_par_iter()
-            .map(|l| {
-                let inv = 1.0 / (median * (1u32 << l) as f32);
-                // Σ 1/r² per cell (densities up to the constant k/π), in f64: a dense point's
-                // 1/r² may be many orders above a sparse one's
-                let mut sums: HashMap<(i32, i32, i32), (f64, u32)> = HashMap::new();
-                for &(p, r) in &per_point {
-                    let e = sums.entry(cell_of(p, inv)).or_insert((0.0, 0));
-                    e.0 += 1.0 / (r as f64 * r as f64);
-                    e.1 += 1;
-                }
-                sums.into_iter().map(|(k, (s, n))| (k, (n as f64 / s).sqrt() as f32)).collect()
-            })
-            .collect();
-        let max = levels[0].values().copied().fold(0.0f32, f32::max);
-        RadiusField { levels, inv_cell: 1.0 / median, median, max }
+        let cells: HashMap<(i32, i32, i32), f32> =
+            sums.into_iter().map(|(k, (s, n))| (k, (n as f64 / s).sqrt() as f32)).collect();
+        let max = cells.values().copied().fold(0.0f32, f32::max);
+        RadiusField { cells, inv_cell, median, max }
     }
 
-    /// Number of cells at the finest level.
+    /// Number of cells.
     pub fn len(&self) -> usize {
-        self.levels.first().map_or(0, |l| l.len())
+        self.cells.len()
     }
 
     /// True when the field has no cells (every lookup is the median).
     pub fn is_empty(&self) -> bool {
-        self.levels.is_empty()
+        self.cells.is_empty()
     }
 
-    /// The radius at `p`: that of the finest cell around `p` that holds a point (the median
-    /// for an empty field).
+    /// The radius at `p`: its cell's, else the median.
     #[inline]
     pub fn at(&self, p: Vec3) -> f32 {
-        let mut inv = self.inv_cell;
-        for level in &self.levels {
-            if let Some(&r) = level.get(&cell_of(p, inv)) {
-                return r;
-            }
-            inv *= 0.5;
+        if self.cells.is_empty() {
+            return self.median;
         }
-        self.median
+        self.cells.get(&cell_of(p, self.inv_cell)).copied().unwrap_or(self.median)
     }
 
-    /// The largest radius of the finest level.
+    /// The largest radius.
     pub fn max(&self) -> f32 {
         self.max.max(self.median)
     }
@@ -117,9 +101,9 @@ impl RadiusField {
         self.median
     }
 
-    /// Bytes used (about, for the hash tables' entries).
+    /// Bytes used (about, for the hash table's entries).
     pub fn memory(&self) -> usize {
-        self.levels.iter().map(|l| l.capacity() * 20).sum()
+        self.cells.capacity() * 20
     }
 }
 
@@ -151,9 +135,10 @@ mod tests {
         PhotonMap::new(photons)
     }
 
-    /// Within each region the radius holds `k` photons of its density; a query on the dense
-    /// side of the border gets a disc for the dense side (never one sized for the sparse side,
-    /// which would hold 100 times `k` there).
+    /// Within the dense region the radius holds `k` photons of its density, and a query on the
+    /// dense side of the border gets a disc for the dense side (never one sized for the sparse
+    /// side, which would hold 100 times `k` there); the sparse region's own points keep their
+    /// large radii.
     #[test]
     fn radii_follow_the_local_density_and_dense_points_set_mixed_cells() {
         let map = two_densities();
@@ -170,9 +155,10 @@ mod tests {
         let held = |r: f32, density: f32| std::f32::consts::PI * r * r * density;
         // densities 200 000 and 2 000 per unit area
         let dense = held(field.at(Vec3::new(-0.5, 0.5, 0.0)), 200_000.0);
-        let sparse = held(field.at(Vec3::new(0.5, 0.5, 0.0)), 2_000.0);
         assert!((dense / 32.0 - 1.0).abs() < 0.3, "the dense region's disc holds {dense}");
-        assert!((sparse / 32.0 - 1.0).abs() < 0.3, "the sparse region's disc holds {sparse}");
+        let sparse_point = map.photons().iter().map(|p| p.position()).find(|p| p.x > 0.3).unwrap();
+        let sparse = held(field.at(sparse_point), 2_000.0);
+        assert!((sparse / 32.0 - 1.0).abs() < 0.3, "a sparse point's disc holds {sparse}");
         // just inside the dense side of the border, in cells the sparse side shares
         for y in [0.1f32, 0.3, 0.5, 0.7, 0.9] {
             let n = held(field.at(Vec3::new(-0.001, y, 0.0)), 200_000.0);

@@ -251,70 +251,57 @@ pub fn render(
             // the photons of this surface: the photon mapper's normal test with its default
             // threshold
             let surface = Lookup { shape: si.surface_id(), ..SURFACE_TEST };
-            // the photons of this surface in the disc (on the disc's plane, when it reaches over
-            // an edge and `region` is its part on the surface), and whether photons of another
-            // surface lie in it
-            let gather = |region: Option<&edges::DiscRegion>| {
-                let (mut phi, mut m, mut other_surface) = (Rgb::BLACK, 0u32, false);
-                tree.within(si.p, px.radius, |i, _| {
+            // the photons of this surface in the disc (and apart, those off the disc's plane),
+            // and whether photons of another surface lie in it
+            let (mut phi, mut m, mut phi_off, mut m_off, mut other_surface) =
+                (Rgb::BLACK, 0u32, Rgb::BLACK, 0u32, false);
+            tree.within(si.p, px.radius, |i, d2| {
+                let ph = &photons[i];
+                if ph.direction_unnormalised().dot(n) <= 0.0 {
+                    return;
+                }
+                if !surface.same_surface(ph.normal_unnormalised(), ph.shape(), n) {
+                    // a surface meeting this one within the disc
+                    other_surface = true;
+                    return;
+                }
+                if ph.depth() > cap {
+                    return;
+                }
+                let wp = si.sh.to_local(ph.direction());
+                if wp.z.abs() < 1e-4 {
+                    return;
+                }
+                let c = bsdf.eval_part(Part::Diffuse, si.uv, wi, wp, TransportMode::Radiance) / wp.z.abs() * ph.power();
+                phi += c;
+                m += 1;
+                if !edges::on_plane(ph.position() - si.p, n, d2) {
+                    phi_off += c;
+                    m_off += 1;
+                }
+            });
+            if !px.near_edge && !other_surface {
+                // look twice as far for another surface: an edge within the disc is found
+                // sooner (a disc holds few photons), at a query per point until then
+                tree.within(si.p, 2.0 * px.radius, |i, _| {
                     let ph = &photons[i];
-                    if ph.direction_unnormalised().dot(n) <= 0.0 {
-                        return;
-                    }
-                    if !surface.same_surface(ph.normal_unnormalised(), ph.shape(), n) {
-                        // a surface meeting this one within the disc
-                        other_surface = true;
-                        return;
-                    }
-                    if ph.depth() > cap || region.is_some_and(|g| !g.on_plane(ph.position() - si.p)) {
-                        return;
-                    }
-                    let wp = si.sh.to_local(ph.direction());
-                    if wp.z.abs() < 1e-4 {
-                        return;
-                    }
-                    let f = bsdf.eval_part(Part::Diffuse, si.uv, wi, wp, TransportMode::Radiance) / wp.z.abs();
-                    phi += f * ph.power();
-                    m += 1;
+                    other_surface |= ph.direction_unnormalised().dot(n) > 0.0
+                        && !surface.same_surface(ph.normal_unnormalised(), ph.shape(), n);
                 });
-                (phi, m, other_surface)
-            };
-            let region = || {
+            }
+            // near an edge, the photons on the disc's plane over its part on the surface: once
+            // a pixel has seen photons of another surface, every later visible point is
+            // checked (they grow rare as the radius shrinks, and the band along the edge with it)
+            px.near_edge |= other_surface;
+            if px.near_edge && m > 0 {
                 let extent = |d: Vec3, r: f32| {
                     edges::surface_extent(scene, si.p, n, d, r, si.time, &|normal, h| {
                         !surface.same_surface(normal, h.surface_id(), n)
                     })
                 };
-                edges::DiscRegion::probe(n, px.radius, edges::rotation_of(si.p), &extent)
-            };
-            // near an edge, the disc's part on the surface: once a pixel has seen photons of
-            // another surface, every later visible point is checked (they grow rare as the
-            // radius shrinks, and the band along the edge with it)
-            let was_near_edge = px.near_edge;
-            let (mut phi, mut m) = if was_near_edge {
-                let g = region();
-                let (phi, m, _) = gather(Some(&g));
-                (phi / g.fraction(KernelFilter::None).max(f32::MIN_POSITIVE), m)
-            } else {
-                let (phi, m, mut other_surface) = gather(None);
-                if !other_surface {
-                    // look twice as far for another surface: an edge within the disc is found
-                    // sooner (a disc holds few photons), at a query per point until then
-                    tree.within(si.p, 2.0 * px.radius, |i, _| {
-                        let ph = &photons[i];
-                        other_surface |= ph.direction_unnormalised().dot(n) > 0.0
-                            && !surface.same_surface(ph.normal_unnormalised(), ph.shape(), n);
-                    });
-                }
-                px.near_edge = other_surface;
-                (phi, m)
-            };
-            if px.near_edge && !was_near_edge && m > 0 {
-                // found only now: this point's estimate over the region as well
-                let g = region();
-                let (p2, m2, _) = gather(Some(&g));
-                phi = p2 / g.fraction(KernelFilter::None).max(f32::MIN_POSITIVE);
-                m = m2;
+                let region = edges::DiscRegion::probe(n, px.radius, edges::rotation_of(si.p), &extent);
+                phi = (phi - phi_off) / region.fraction(KernelFilter::None).max(f32::MIN_POSITIVE);
+                m -= m_off;
             }
             if m > 0 {
                 let n_new = px.n + cfg.alpha * m as f32;
