@@ -4,8 +4,10 @@
 For each scene, both renderers render at the same resolution and sample count with a box
 reconstruction filter, `runs` times each, alternating; reported per scene: each renderer's
 median render time (loading excluded: Caustica's `--json` `time_s`, Mitsuba's `mi.render`
-time as `render_reference.py` measures it), their ratio, and each median run's relative MSE on
-4x4 blocks against the shared reference (the same spp, so a per-sample noise figure).
+time as `render_reference.py` measures it), their ratio, and each one's relative MSE on 4x4
+blocks against the shared reference, averaged over the runs (the same spp, so a per-sample noise
+figure; on scenes with caustic paths one run's figure is heavy-tailed, set by a few fireflies,
+and only a mean over several seeds compares).
 
     python3 benches/peer.py [--caustica target/release/caustica] [--shared ../shared]
                             [--runs 3] [--only cbox,veach-mis] [--no-mitsuba]
@@ -99,9 +101,8 @@ def main():
         def median(rs):
             if not rs:
                 return None, None
-            t = statistics.median(r[0] for r in rs)
-            image = min(rs, key=lambda r: abs(r[0] - t))[1]
-            return t, block_relmse(a.caustica, image, ref)
+            errors = [block_relmse(a.caustica, image, ref) for _, image in rs]
+            return statistics.median(r[0] for r in rs), statistics.mean(errors)
 
         (tc, ec), (tm, em) = median(runs['caustica']), median(runs['mitsuba'])
         if tm is None:

@@ -209,7 +209,8 @@ fn beckmann_sample_slopes(cos_i: f32, u: Vec2) -> (f32, f32) {
         }
         let x = erfinv(b);
         let value = norm * (1.0 + b + inv_sqrt_pi * tan_i * (-x * x).exp()) - u1;
-        if value.abs() < 1e-9 {
+        // u1 is resolved to a float's precision (the slopes are returned as f32)
+        if value.abs() < 1e-7 {
             break;
         }
         if value > 0.0 {
@@ -243,8 +244,10 @@ pub fn erf(x: f64) -> f64 {
     if x >= 0.0 { 1.0 - erfc } else { erfc - 1.0 }
 }
 
-/// Inverse error function on (−1, 1): Giles' approximation refined by two Newton steps on
-/// [`erf`].
+/// Inverse error function on (−1, 1): Giles' approximation ("Approximating the erfinv
+/// function", 2010), `|erf(erfinv(y)) − y| < 5·10⁻⁸` against the exact `erf` (an error in the
+/// CDF a sampler inverts, below an f32's resolution of it). Cost: a logarithm and a degree-8
+/// polynomial (no Newton steps: they would double the cost of Beckmann sampling).
 pub fn erfinv(y: f64) -> f64 {
     if y <= -1.0 {
         return f64::NEG_INFINITY;
@@ -253,7 +256,7 @@ pub fn erfinv(y: f64) -> f64 {
         return f64::INFINITY;
     }
     let w = -((1.0 - y) * (1.0 + y)).ln();
-    let mut x = if w < 5.0 {
+    if w < 5.0 {
         let w = w - 2.5;
         let mut p = 2.810_226_36e-08;
         p = 3.432_739_39e-07 + p * w;
@@ -277,13 +280,7 @@ pub fn erfinv(y: f64) -> f64 {
         p = 1.001_674_06 + p * w;
         p = 2.832_976_82 + p * w;
         p * y
-    };
-    let two_over_sqrt_pi = 2.0 / std::f64::consts::PI.sqrt();
-    for _ in 0..2 {
-        let err = erf(x) - y;
-        x -= err / (two_over_sqrt_pi * (-x * x).exp());
     }
-    x
 }
 
 #[cfg(test)]
@@ -294,8 +291,9 @@ mod tests {
     fn erf_and_inverse() {
         assert!((erf(0.5) - 0.520_499_877_8).abs() < 1e-7);
         assert!((erf(-1.5) + 0.966_105_146_5).abs() < 1e-7);
+        // both functions' errors: erfinv's 5e-8, erf's 1.2e-7
         for y in [-0.999, -0.5, 0.0, 0.3, 0.9, 0.999_99] {
-            assert!((erf(erfinv(y)) - y).abs() < 1e-7, "{y}");
+            assert!((erf(erfinv(y)) - y).abs() < 1.7e-7, "{y}");
         }
     }
 
