@@ -91,7 +91,7 @@ pub enum Lane {
 }
 
 /// Four primitives of a BVH leaf: their references, and their triangles as structure of
-/// arrays (first vertex and the two edges from it, one SIMD lane per triangle), tested together
+/// arrays (the three vertices, one SIMD lane per triangle), tested together
 /// by [`LeafBlock::intersect`]. A lane that holds another kind of primitive has a NaN first
 /// vertex ([`LeafBlock::others`]); an empty lane a degenerate triangle no ray hits. The
 /// references sit beside the vertices so that a hit's reference is read from memory already
@@ -100,51 +100,75 @@ pub enum Lane {
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(16))]
 pub struct LeafBlock {
-    v0: [Vec4; 3],
-    e1: [Vec4; 3],
-    e2: [Vec4; 3],
+    /// The three vertices, each as x, y and z over the four lanes.
+    v: [[Vec4; 3]; 3],
     /// The primitives of the four lanes (empty lanes hold the caller's padding reference).
     pub prims: [PrimRef; 4],
     /// The triangles' vertex indices, for shading a hit.
     vertices: [[u32; 3]; 4],
 }
 
-/// A ray as [`LeafBlock::intersect`] takes it: origin and direction, each coordinate in every lane.
+/// The per-ray part of the watertight triangle test (Woop, Benthin & Wald 2013): the axes
+/// permuted so that `kz` is the direction's largest, and the shear that turns the direction
+/// into `+z` there. A triangle is then tested in 2D by the signs of its three edge functions,
+/// which two triangles sharing an edge compute from the same sheared vertices with opposite
+/// signs exactly, so a ray through the edge is inside one of them.
+#[derive(Clone, Copy, Debug)]
+struct Shear {
+    k: [usize; 3],
+    origin: [f32; 3],
+    s: [f32; 3],
+}
+
+impl Shear {
+    #[inline(always)]
+    fn new(o: [f32; 3], d: [f32; 3]) -> Shear {
+        let (ax, ay, az) = (d[0].abs(), d[1].abs(), d[2].abs());
+        let kz = if ax > ay {
+            if ax > az { 0 } else { 2 }
+        } else if ay > az {
+            1
+        } else {
+            2
+        };
+        let (kx, ky) = ((kz + 1) % 3, (kz + 2) % 3);
+        let sz = 1.0 / d[kz];
+        Shear { k: [kx, ky, kz], origin: [o[kx], o[ky], o[kz]], s: [-d[kx] * sz, -d[ky] * sz, sz] }
+    }
+}
+
+/// A ray as [`LeafBlock::intersect`] takes it: its [`Shear`] with each value in every lane.
 #[derive(Clone, Copy, Debug)]
 pub struct Ray4 {
-    o: [Vec4; 3],
-    d: [Vec4; 3],
+    k: [usize; 3],
+    origin: [Vec4; 3],
+    s: [Vec4; 3],
     t_min: Vec4,
 }
 
 impl Ray4 {
     #[inline(always)]
     pub fn new(ray: &Ray) -> Ray4 {
-        Ray4 {
-            o: [Vec4::splat(ray.o.x), Vec4::splat(ray.o.y), Vec4::splat(ray.o.z)],
-            d: [Vec4::splat(ray.d.x), Vec4::splat(ray.d.y), Vec4::splat(ray.d.z)],
-            t_min: Vec4::splat(ray.t_min),
-        }
+        let sh = Shear::new(ray.o.to_array(), ray.d.to_array());
+        Ray4 { k: sh.k, origin: sh.origin.map(Vec4::splat), s: sh.s.map(Vec4::splat), t_min: Vec4::splat(ray.t_min) }
     }
 }
 
 impl LeafBlock {
     /// The block of four primitives and what their lanes hold.
     pub fn new(prims: [PrimRef; 4], lanes: [Lane; 4]) -> LeafBlock {
-        let mut t =
-            LeafBlock { v0: [Vec4::ZERO; 3], e1: [Vec4::ZERO; 3], e2: [Vec4::ZERO; 3], prims, vertices: [[0; 3]; 4] };
+        let mut t = LeafBlock { v: [[Vec4::ZERO; 3]; 3], prims, vertices: [[0; 3]; 4] };
         for (i, lane) in lanes.iter().enumerate() {
             match lane {
-                Lane::Triangle([a, b, c], vertices) => {
+                Lane::Triangle(corners, vertices) => {
                     t.vertices[i] = *vertices;
-                    let (e1, e2) = (*b - *a, *c - *a);
-                    for k in 0..3 {
-                        t.v0[k][i] = a[k];
-                        t.e1[k][i] = e1[k];
-                        t.e2[k][i] = e2[k];
+                    for (v, corner) in t.v.iter_mut().zip(corners) {
+                        for k in 0..3 {
+                            v[k][i] = corner[k];
+                        }
                     }
                 }
-                Lane::Other => t.v0[0][i] = f32::NAN,
+                Lane::Other => t.v[0][0][i] = f32::NAN,
                 Lane::Empty => {}
             }
         }
@@ -154,14 +178,14 @@ impl LeafBlock {
     /// The triangle in `lane` as a hit record carries it (zero for a lane of another kind).
     #[inline]
     pub fn triangle(&self, lane: usize) -> HitTriangle {
-        let e = |v: &[Vec4; 3]| Vec3::new(v[0][lane], v[1][lane], v[2][lane]);
-        HitTriangle { vertices: self.vertices[lane], edges: [e(&self.e1), e(&self.e2)] }
+        let [a, b, c] = self.v.map(|v| Vec3::new(v[0][lane], v[1][lane], v[2][lane]));
+        HitTriangle { vertices: self.vertices[lane], edges: [b - a, c - a] }
     }
 
     /// Bit mask of the lanes that hold primitives other than triangles.
     #[inline(always)]
     pub fn others(&self) -> u32 {
-        self.v0[0].is_nan_mask().bitmask()
+        self.v[0][0].is_nan_mask().bitmask()
     }
 
     /// The nearest lane hit within `(t_min, t_max)`, with its distance and barycentrics
@@ -180,57 +204,60 @@ impl LeafBlock {
         self.hits(r, t_max).0 != 0
     }
 
-    /// Möller–Trumbore on the four triangles: the bit mask of the lanes hit within
-    /// `(t_min, t_max)`, and per lane the distance and barycentrics `(b1, b2)`. The same
-    /// arithmetic as the one-triangle test, lane by lane.
+    /// The watertight test ([`Shear`]) on the four triangles: the bit mask of the lanes hit
+    /// within `(t_min, t_max)`, and per lane the distance and barycentrics `(b1, b2)`. The
+    /// same arithmetic as the one-triangle test, lane by lane, so the two give the same bits.
     #[inline(always)]
     fn hits(&self, r: &Ray4, t_max: f32) -> (u32, Vec4, Vec4, Vec4) {
-        let [e1x, e1y, e1z] = self.e1;
-        let [e2x, e2y, e2z] = self.e2;
-        let [dx, dy, dz] = r.d;
-        // p = d × e2
-        let (px, py, pz) = (dy * e2z - dz * e2y, dz * e2x - dx * e2z, dx * e2y - dy * e2x);
-        let det = e1x * px + e1y * py + e1z * pz;
+        let [kx, ky, kz] = r.k;
+        let [sx, sy, sz] = r.s;
+        // the vertices relative to the origin, sheared: (x, y) in the plane across the ray
+        let sheared = |v: &[Vec4; 3]| {
+            let (x, y, z) = (v[kx] - r.origin[0], v[ky] - r.origin[1], v[kz] - r.origin[2]);
+            (x + sx * z, y + sy * z, sz * z)
+        };
+        let (ax, ay, az) = sheared(&self.v[0]);
+        let (bx, by, bz) = sheared(&self.v[1]);
+        let (cx, cy, cz) = sheared(&self.v[2]);
+        let u = cx * by - cy * bx;
+        let v = ax * cy - ay * cx;
+        let w = bx * ay - by * ax;
+        let zero = Vec4::ZERO;
+        let mixed = (u.cmplt(zero) | v.cmplt(zero) | w.cmplt(zero)) & (u.cmpgt(zero) | v.cmpgt(zero) | w.cmpgt(zero));
+        let det = u + v + w;
         let inv = Vec4::ONE / det;
-        let (sx, sy, sz) = (r.o[0] - self.v0[0], r.o[1] - self.v0[1], r.o[2] - self.v0[2]);
-        let b1 = (sx * px + sy * py + sz * pz) * inv;
-        // q = s × e1
-        let (qx, qy, qz) = (sy * e1z - sz * e1y, sz * e1x - sx * e1z, sx * e1y - sy * e1x);
-        let b2 = (dx * qx + dy * qy + dz * qz) * inv;
-        let t = (e2x * qx + e2y * qy + e2z * qz) * inv;
-        let ok: BVec4A = det.abs().cmpge(Vec4::splat(1e-20))
-            & b1.cmpge(Vec4::ZERO)
-            & b1.cmple(Vec4::ONE)
-            & b2.cmpge(Vec4::ZERO)
-            & (b1 + b2).cmple(Vec4::ONE)
-            & t.cmpgt(r.t_min)
-            & t.cmplt(Vec4::splat(t_max));
-        (ok.bitmask(), t, b1, b2)
+        let t = (u * az + v * bz + w * cz) * inv;
+        let ok: BVec4A = !mixed & det.cmpne(zero) & t.cmpgt(r.t_min) & t.cmplt(Vec4::splat(t_max));
+        (ok.bitmask(), t, v * inv, w * inv)
     }
 }
 
-/// Möller–Trumbore.
+/// The watertight test ([`Shear`]) on one triangle, with [`LeafBlock`]'s arithmetic.
 #[inline]
 fn triangle(v0: Vec3A, v1: Vec3A, v2: Vec3A, r: &TestRay) -> (f32, Vec2) {
-    let (e1, e2) = (v1 - v0, v2 - v0);
-    let p = r.direction.cross(e2);
-    let det = e1.dot(p);
-    if det.abs() < 1e-20 {
+    let sh = Shear::new(r.origin.to_array(), r.direction.to_array());
+    let [kx, ky, kz] = sh.k;
+    let [sx, sy, sz] = sh.s;
+    let sheared = |p: Vec3A| {
+        let (x, y, z) = (p[kx] - sh.origin[0], p[ky] - sh.origin[1], p[kz] - sh.origin[2]);
+        (x + sx * z, y + sy * z, sz * z)
+    };
+    let (ax, ay, az) = sheared(v0);
+    let (bx, by, bz) = sheared(v1);
+    let (cx, cy, cz) = sheared(v2);
+    let u = cx * by - cy * bx;
+    let v = ax * cy - ay * cx;
+    let w = bx * ay - by * ax;
+    if (u < 0.0 || v < 0.0 || w < 0.0) && (u > 0.0 || v > 0.0 || w > 0.0) {
+        return MISS;
+    }
+    let det = u + v + w;
+    if det == 0.0 {
         return MISS;
     }
     let inv = 1.0 / det;
-    let s = r.origin - v0;
-    let b1 = s.dot(p) * inv;
-    if !(0.0..=1.0).contains(&b1) {
-        return MISS;
-    }
-    let q = s.cross(e1);
-    let b2 = r.direction.dot(q) * inv;
-    if b2 < 0.0 || b1 + b2 > 1.0 {
-        return MISS;
-    }
-    let t = e2.dot(q) * inv;
-    if t > r.tmin && t < r.tmax { (t, Vec2::new(b1, b2)) } else { MISS }
+    let t = (u * az + v * bz + w * cz) * inv;
+    if t > r.tmin && t < r.tmax { (t, Vec2::new(v * inv, w * inv)) } else { MISS }
 }
 
 /// Numerically careful form (Haines et al., Ray Tracing Gems ch. 7): the discriminant is
@@ -291,7 +318,8 @@ mod tests {
         assert_eq!(std::mem::size_of::<LeafBlock>(), 224);
     }
 
-    /// Each lane of a block gives what the one-triangle test gives, and the nearest lane wins.
+    /// Each lane of a block gives exactly what the one-triangle test gives, and the nearest lane
+    /// wins.
     #[test]
     fn four_lane_test_agrees_with_one_triangle_test() {
         let mut rng = crate::sampler::Pcg32::new(3, 9);
@@ -310,9 +338,9 @@ mod tests {
             let nearest = single.iter().enumerate().min_by(|a, b| a.1.0.total_cmp(&b.1.0)).unwrap();
             match block.intersect(&Ray4::new(&ray), f32::INFINITY) {
                 Some((lane, t, b)) => {
-                    assert!((t - nearest.1.0).abs() <= 1e-5 * t.max(1.0), "{t} vs {:?}", nearest);
-                    assert!((single[lane].0 - t).abs() <= 1e-5 * t.max(1.0));
-                    assert!((single[lane].1 - b).length() < 1e-4);
+                    // the same bits
+                    assert_eq!(t.to_bits(), nearest.1.0.to_bits(), "{t} vs {:?}", nearest);
+                    assert_eq!(single[lane], (t, b));
                 }
                 None => assert!(nearest.1.0.is_infinite(), "missed {:?}", nearest),
             }

@@ -261,3 +261,81 @@ fn large_build_matches_brute_force() {
     }
     assert!(hits > 50, "too few hits ({hits})");
 }
+
+/// A closed mesh: an octahedron whose faces are cut into `n²` triangles each, pushed out to
+/// a bumpy sphere around `centre` (radius about `radius`), vertices shared between faces.
+fn closed_mesh(n: u32, centre: Vec3, radius: f32, rng: &mut Pcg32) -> TriangleMesh {
+    let corners = [Vec3::X, Vec3::Y, Vec3::Z, -Vec3::X, -Vec3::Y, -Vec3::Z];
+    let faces = [[0, 1, 2], [1, 3, 2], [3, 4, 2], [4, 0, 2], [1, 0, 5], [3, 1, 5], [4, 3, 5], [0, 4, 5]];
+    let mut positions: Vec<Vec3> = Vec::new();
+    let mut index_of = std::collections::HashMap::new();
+    let mut indices = Vec::new();
+    // a vertex by its exact lattice position on the octahedron, so that faces share them
+    let mut vertex = |p: Vec3, positions: &mut Vec<Vec3>| -> u32 {
+        let key = ((p.x * n as f32).round() as i32, (p.y * n as f32).round() as i32, (p.z * n as f32).round() as i32);
+        *index_of.entry(key).or_insert_with(|| {
+            positions.push(centre + p.normalize() * radius * (1.0 + 0.2 * (rng.next_f32() - 0.5)));
+            positions.len() as u32 - 1
+        })
+    };
+    for [a, b, c] in faces {
+        let (a, b, c) = (corners[a], corners[b], corners[c]);
+        let at = |i: u32, j: u32| a + (b - a) * (i as f32 / n as f32) + (c - a) * (j as f32 / n as f32);
+        for i in 0..n {
+            for j in 0..n - i {
+                let (p, q, r) = (at(i, j), at(i + 1, j), at(i, j + 1));
+                let t = [vertex(p, &mut positions), vertex(q, &mut positions), vertex(r, &mut positions)];
+                indices.push(t);
+                if i + j + 1 < n {
+                    let s = at(i + 1, j + 1);
+                    indices.push([t[1], vertex(s, &mut positions), t[2]]);
+                }
+            }
+        }
+    }
+    TriangleMesh::new(positions, vec![], vec![], indices, &Transform::IDENTITY, true).unwrap()
+}
+
+/// Watertightness: rays from inside a closed mesh aimed exactly at its vertices and at points
+/// of its edges (where two or more triangles meet and each one's test alone may reject the
+/// ray by rounding) always hit it, by the BVH's nearest-hit and any-hit tests and by brute
+/// force.
+#[test]
+fn rays_through_shared_edges_and_vertices_never_miss() {
+    let mut rng = Pcg32::new(17, 3);
+    let mut misses = 0;
+    let mut rays = 0;
+    for (n, centre, radius) in
+        [(6, Vec3::ZERO, 1.0), (9, Vec3::new(3.1, -7.3, 12.9), 0.37), (4, Vec3::splat(1e3), 50.0)]
+    {
+        let mesh = closed_mesh(n, centre, radius, &mut rng);
+        let targets: Vec<Vec3> = {
+            let mut t: Vec<Vec3> = mesh.positions.clone();
+            for tri in mesh.indices.iter() {
+                for k in 0..3 {
+                    let (a, b) = (mesh.positions[tri[k] as usize], mesh.positions[tri[(k + 1) % 3] as usize]);
+                    for _ in 0..4 {
+                        t.push(a + (b - a) * rng.next_f32());
+                    }
+                }
+            }
+            t
+        };
+        let shapes = [shape(ShapeGeometry::Mesh(mesh), "closed")];
+        let accel = Accel::build(&shapes);
+        for target in targets {
+            for _ in 0..2 {
+                let o = centre + (Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) - 0.5) * (0.5 * radius);
+                let ray = Ray::new(o, (target - o).normalize());
+                rays += 1;
+                let hit = accel.intersect(&shapes, &ray);
+                let brute = accel.intersect_brute_force(&shapes, &ray);
+                let any = accel.occluded(&shapes, &ray);
+                if hit.is_none() || brute.is_none() || !any {
+                    misses += 1;
+                }
+            }
+        }
+    }
+    assert_eq!(misses, 0, "{misses} of {rays} rays through edges and vertices missed a closed mesh");
+}
