@@ -42,27 +42,27 @@ def block_relmse(caustica, image, reference):
     raise RuntimeError(f'no relmse in {out!r}')
 
 
-def run_caustica(a, scene, spp, res, integrator, defines, seed, out):
-    cmd = [a.caustica, 'render', scene, '--spp', str(spp), '--res', res, '--rfilter', 'box',
-           '--integrator', integrator, '--seed', str(seed), '-q', '--json', '-o', out]
+def last_json(cmd, defines, what):
+    """Runs `cmd` with `-D` for each define and returns the last line of its output as JSON."""
     for d in defines:
         cmd += ['-D', d]
     p = subprocess.run(cmd, capture_output=True, text=True)
     if p.returncode != 0:
-        raise RuntimeError(f'caustica failed on {scene}:\n{p.stderr}')
-    return json.loads(p.stdout.strip().splitlines()[-1])['time_s']
+        raise RuntimeError(f'{what} failed:\n{p.stderr}')
+    return json.loads(p.stdout.strip().splitlines()[-1])
+
+
+def run_caustica(a, scene, spp, res, integrator, defines, seed, out):
+    cmd = [a.caustica, 'render', scene, '--spp', str(spp), '--res', res, '--rfilter', 'box',
+           '--integrator', integrator, '--seed', str(seed), '-q', '--json', '-o', out]
+    return last_json(cmd, defines, f'caustica on {scene}')['time_s']
 
 
 def run_mitsuba(a, scene, spp, res, integrator, defines, seed, out):
     tool = os.path.join(a.shared, 'tools', 'render_reference.py')
     cmd = [sys.executable, tool, scene, str(spp), out, '--res', res, '--integrator', integrator,
            '--pass-spp', str(spp), '--seed', str(seed)]
-    for d in defines:
-        cmd += ['-D', d]
-    p = subprocess.run(cmd, capture_output=True, text=True)
-    if p.returncode != 0:
-        raise RuntimeError(f'Mitsuba failed on {scene}:\n{p.stderr}')
-    return json.loads(p.stdout.strip().splitlines()[-1])['render_s']
+    return last_json(cmd, defines, f'Mitsuba on {scene}')['render_s']
 
 
 def main():
