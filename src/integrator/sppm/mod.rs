@@ -252,20 +252,24 @@ pub fn render(
             // threshold
             let surface = Lookup { shape: si.surface_id(), ..SURFACE_TEST };
             // the photons of this surface in the disc (and apart, those off the disc's plane),
-            // and whether photons of another surface lie in it
+            // and whether photons of another surface lie near it: until a pixel is known to be
+            // near an edge the query reaches twice as far, so that an edge within the disc is
+            // found sooner (a disc holds few photons); the estimate counts the disc's photons
             let (mut phi, mut m, mut phi_off, mut m_off, mut other_surface) =
                 (Rgb::BLACK, 0u32, Rgb::BLACK, 0u32, false);
-            tree.within(si.p, px.radius, |i, d2| {
+            let r2 = px.radius * px.radius;
+            let reach = if px.near_edge { px.radius } else { 2.0 * px.radius };
+            tree.within(si.p, reach, |i, d2| {
                 let ph = &photons[i];
                 if ph.direction_unnormalised().dot(n) <= 0.0 {
                     return;
                 }
                 if !surface.same_surface(ph.normal_unnormalised(), ph.shape(), n) {
-                    // a surface meeting this one within the disc
+                    // a surface meeting this one near the disc
                     other_surface = true;
                     return;
                 }
-                if ph.depth() > cap {
+                if d2 > r2 || ph.depth() > cap {
                     return;
                 }
                 let wp = si.sh.to_local(ph.direction());
@@ -280,15 +284,6 @@ pub fn render(
                     m_off += 1;
                 }
             });
-            if !px.near_edge && !other_surface {
-                // look twice as far for another surface: an edge within the disc is found
-                // sooner (a disc holds few photons), at a query per point until then
-                tree.within(si.p, 2.0 * px.radius, |i, _| {
-                    let ph = &photons[i];
-                    other_surface |= ph.direction_unnormalised().dot(n) > 0.0
-                        && !surface.same_surface(ph.normal_unnormalised(), ph.shape(), n);
-                });
-            }
             // near an edge, the photons on the disc's plane over its part on the surface: once
             // a pixel has seen photons of another surface, every later visible point is
             // checked (they grow rare as the radius shrinks, and the band along the edge with it)
