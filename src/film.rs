@@ -502,6 +502,38 @@ impl Film {
         self.nonfinite
     }
 
+    /// Appends the film's sums exactly (every f64's bits) for a render state
+    /// ([`crate::resume`]). Size: 8 bytes per sum, `(3·layers + 1)` sums a pixel, plus 24
+    /// bytes a pixel once splats exist.
+    pub(crate) fn encode(&self, b: &mut Vec<u8>) {
+        use crate::wire::{put_f64, put_u32, put_u64};
+        for v in [self.width, self.height, self.layers as u32, !self.splats.is_empty() as u32] {
+            put_u32(b, v);
+        }
+        put_u64(b, self.nonfinite);
+        put_f64(b, self.splat_scale);
+        for &v in self.data.iter().chain(&self.splats) {
+            put_f64(b, v);
+        }
+    }
+
+    /// Replaces this (empty) film's sums by those [`Film::encode`] wrote, refusing a film of
+    /// another size or layer count.
+    pub(crate) fn decode_into(&mut self, r: &mut crate::wire::Reader) -> Result<(), String> {
+        let (w, h, layers, splats) = (r.u32()?, r.u32()?, r.u32()?, r.u32()?);
+        if (w, h, layers as usize) != (self.width, self.height, self.layers) {
+            return Err(format!(
+                "the state holds a {w}×{h} film of {layers} layers, this render's is {}×{} with {}",
+                self.width, self.height, self.layers
+            ));
+        }
+        self.nonfinite = r.u64()?;
+        self.splat_scale = r.f64()?;
+        self.data = r.f64s(self.data.len())?;
+        self.splats = if splats != 0 { r.f64s(w as usize * h as usize * 3)? } else { Vec::new() };
+        Ok(())
+    }
+
     /// The developed image of `layer`: `Σ w·L / Σ w` per pixel (black where no weight), plus,
     /// for the image layer (0), the splats times their scale. Never NaN or infinite.
     pub fn develop(&self, layer: usize) -> Vec<Rgb> {

@@ -122,6 +122,11 @@ fn write_exr(tmp: &Path, image: &Image, layers: &[(String, Image)]) -> Result<()
 }
 
 fn write_png(tmp: &Path, image: &Image) -> Result<(), String> {
+    fs::write(tmp, encode_png(image)?).map_err(|e| e.to_string())
+}
+
+/// `image` as a PNG file's bytes: clamped to [0, 1], sRGB-encoded, 8 bits a channel.
+pub fn encode_png(image: &Image) -> Result<Vec<u8>, String> {
     let mut buf = Vec::with_capacity(image.pixels.len() * 3);
     for p in &image.pixels {
         for c in p.to_array() {
@@ -130,7 +135,24 @@ fn write_png(tmp: &Path, image: &Image) -> Result<(), String> {
         }
     }
     let img = image::RgbImage::from_raw(image.width, image.height, buf).ok_or("image size mismatch")?;
-    img.save_with_format(tmp, image::ImageFormat::Png).map_err(|e| e.to_string())
+    let mut out = std::io::Cursor::new(Vec::new());
+    img.write_to(&mut out, image::ImageFormat::Png).map_err(|e| e.to_string())?;
+    Ok(out.into_inner())
+}
+
+/// Writes `bytes` to `path` through a temporary file in the same directory renamed into
+/// place, so that `path` holds either its old contents or all of the new ones.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ImageError> {
+    let tmp = temp_path(path);
+    let werr = |m: String| ImageError::Write { path: path.into(), message: m };
+    if let Err(e) = fs::write(&tmp, bytes) {
+        let _ = fs::remove_file(&tmp);
+        return Err(werr(e.to_string()));
+    }
+    fs::rename(&tmp, path).map_err(|e| {
+        let _ = fs::remove_file(&tmp);
+        werr(e.to_string())
+    })
 }
 
 /// PFM bytes (little-endian, bottom row first, as the format wants).

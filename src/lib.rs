@@ -24,6 +24,7 @@ pub mod passes;
 pub mod photon;
 pub mod render;
 pub mod resources;
+pub mod resume;
 pub mod sampler;
 pub mod scene;
 pub mod sensor;
@@ -31,6 +32,7 @@ pub mod session;
 pub mod stats;
 pub mod tev;
 pub mod texture;
+mod wire;
 
 /// The built-in scene (Bitterli's Cornell box with a glass and a mirror sphere) that `caustica`
 /// renders without arguments, as XML text.

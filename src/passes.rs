@@ -26,6 +26,7 @@ use crate::integrator::{Integrator, PhotonMapper, driver};
 use crate::render::{Budget, PassPlanner, RenderControl, RenderOutput, Stage};
 use crate::scene::Scene;
 use crate::sensor::Sensor;
+use crate::wire::{Reader, put_u32, put_u64};
 
 /// One rendered pass: its index, its samples per pixel and its tiles in merge order.
 #[derive(Clone, Debug)]
@@ -356,7 +357,7 @@ impl PassBatch {
     /// length is checked against the bytes left, so damaged input is an error, never a panic
     /// or a huge allocation.
     pub fn from_bytes(bytes: &[u8], film: &Film) -> Result<PassBatch, String> {
-        let mut r = Reader { b: bytes, at: 0 };
+        let mut r = Reader::new(bytes, "pass batch");
         if r.take(8)? != MAGIC {
             return Err("not a Caustica pass batch (bad magic)".into());
         }
@@ -394,9 +395,7 @@ impl PassBatch {
             }
             passes.push(Pass { index, samples: psamples, tiles });
         }
-        if r.at != bytes.len() {
-            return Err(format!("{} bytes after the batch's end", bytes.len() - r.at));
-        }
+        r.finish()?;
         Ok(PassBatch {
             key: RenderKey { integrator, width, height, layers, seed, samples },
             passes,
@@ -405,39 +404,5 @@ impl PassBatch {
             cut_paths,
             seconds,
         })
-    }
-}
-
-fn put_u32(b: &mut Vec<u8>, v: u32) {
-    b.extend_from_slice(&v.to_le_bytes());
-}
-
-fn put_u64(b: &mut Vec<u8>, v: u64) {
-    b.extend_from_slice(&v.to_le_bytes());
-}
-
-struct Reader<'a> {
-    b: &'a [u8],
-    at: usize,
-}
-
-impl<'a> Reader<'a> {
-    fn take(&mut self, n: usize) -> Result<&'a [u8], String> {
-        let end = self.at.checked_add(n).filter(|&e| e <= self.b.len()).ok_or("pass batch cut short")?;
-        let s = &self.b[self.at..end];
-        self.at = end;
-        Ok(s)
-    }
-
-    fn u32(&mut self) -> Result<u32, String> {
-        let s = self.take(4)?;
-        Ok(u32::from_le_bytes([s[0], s[1], s[2], s[3]]))
-    }
-
-    fn u64(&mut self) -> Result<u64, String> {
-        let s = self.take(8)?;
-        let mut a = [0u8; 8];
-        a.copy_from_slice(s);
-        Ok(u64::from_le_bytes(a))
     }
 }

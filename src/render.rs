@@ -7,6 +7,7 @@
 use std::time::{Duration, Instant};
 
 use crate::film::Film;
+use crate::resume::{PlannerState, RenderState};
 
 /// How the caller follows and steers a render. `progress` and `cancelled` are called from
 /// worker threads; `pass_finished` from the thread that called the render, between passes.
@@ -21,6 +22,15 @@ pub trait RenderControl: Sync {
     }
     /// A pass has been merged into `film`; `status` says what the image holds so far.
     fn pass_finished(&self, _film: &Film, _status: &PassStatus) {}
+    /// Asked after each pass (after `pass_finished`): whether to build the render's state for
+    /// [`RenderControl::checkpoint`] (which copies the film and the integrator's per-pixel
+    /// state, so the default is no).
+    fn checkpoint_due(&self) -> bool {
+        false
+    }
+    /// The render's state after the pass just finished, when `checkpoint_due` asked for it: a
+    /// render given it in [`RenderJob::resume`] continues from here.
+    fn checkpoint(&self, _state: RenderState) {}
 }
 
 /// Stages reported to [`RenderControl::progress`].
@@ -94,19 +104,24 @@ impl Budget {
     }
 }
 
-/// Settings of one render: its budget, seed and worker threads.
+/// Settings of one render: its budget, seed and worker threads, and the state of an earlier
+/// run to continue from.
 #[derive(Clone, Debug)]
 pub struct RenderJob {
     pub budget: Budget,
     pub seed: u64,
     /// Worker threads; `None` uses every core.
     pub threads: Option<usize>,
+    /// Continue this render from the state a checkpoint took (its key was checked by the
+    /// caller: same scene, integrator and seed). The budget is the whole render's, the earlier
+    /// runs' samples and time included.
+    pub resume: Option<std::sync::Arc<RenderState>>,
 }
 
 impl RenderJob {
     /// A render of `spp` samples per pixel with `seed` on every core.
     pub fn samples(spp: u32, seed: u64) -> RenderJob {
-        RenderJob { budget: Budget::samples(spp), seed, threads: None }
+        RenderJob { budget: Budget::samples(spp), seed, threads: None, resume: None }
     }
 }
 
@@ -212,6 +227,34 @@ impl PassPlanner {
     /// Time since the render started.
     pub fn elapsed(&self) -> Duration {
         self.start.elapsed()
+    }
+
+    /// The planner's position, for a render state.
+    pub fn state(&self) -> PlannerState {
+        PlannerState {
+            done: self.done,
+            passes: self.passes,
+            nominal: self.nominal,
+            per_unit: self.per_unit,
+            timed_units: self.timed_units,
+            timed_secs: self.timed_secs,
+            elapsed: self.start.elapsed(),
+        }
+    }
+
+    /// Moves this fresh planner to `state`'s position: the passes it plans next are those the
+    /// interrupted render would have planned, and a time budget counts the earlier runs' time.
+    /// A pass the earlier run shortened for its deadline does not end this one, whose budget
+    /// may be larger.
+    pub fn restore(&mut self, state: &PlannerState) {
+        self.start = crate::resume::shifted_start(self.start, state.elapsed);
+        self.done = state.done;
+        self.passes = state.passes;
+        self.nominal = state.nominal.clamp(1, self.max_pass);
+        self.per_unit = state.per_unit;
+        self.timed_units = state.timed_units;
+        self.timed_secs = state.timed_secs;
+        self.shortened = false;
     }
 }
 

@@ -25,6 +25,7 @@ use crate::image_io::Image;
 use crate::integrator::{Aov, Integrator};
 use crate::passes::{self, PassBatch};
 use crate::render::{Budget, RenderControl, RenderJob, RenderOutput, with_threads};
+use crate::resume::{Fingerprint, RenderState, StateKey};
 use crate::scene::build::{LoadOptions, LoadedScene, load_file, load_str};
 use crate::scene::error::{ErrorKind, SceneError, SceneResult, SceneWarning};
 use crate::scene::{IntegratorDesc, Scene};
@@ -40,6 +41,8 @@ pub struct Session {
     aovs: Vec<Aov>,
     load_warnings: Vec<SceneWarning>,
     integrator_warnings: Vec<SceneWarning>,
+    /// Fingerprint of the scene's text and load options (see [`StateKey::scene`]).
+    source: Fingerprint,
 }
 
 /// How one render runs: its budget (by default the scene's sample count), its seed (by default
@@ -85,13 +88,17 @@ impl RenderSettings {
 impl Session {
     /// Loads a Mitsuba scene file and builds its integrator. Errors carry `file:line:col`.
     pub fn load_file(path: &Path, opts: &LoadOptions) -> SceneResult<Session> {
-        Session::from_loaded(load_file(path, opts)?, opts.lenient)
+        let mut session = Session::from_loaded(load_file(path, opts)?, opts.lenient)?;
+        session.source = source_fingerprint(&std::fs::read(path).unwrap_or_default(), opts);
+        Ok(session)
     }
 
     /// Loads scene XML text as if it were the file `path` (relative file names resolve against
     /// its folder).
     pub fn load_str(xml: &str, path: &Path, opts: &LoadOptions) -> SceneResult<Session> {
-        Session::from_loaded(load_str(xml, path, opts)?, opts.lenient)
+        let mut session = Session::from_loaded(load_str(xml, path, opts)?, opts.lenient)?;
+        session.source = source_fingerprint(xml.as_bytes(), opts);
+        Ok(session)
     }
 
     /// A session over an already loaded scene.
@@ -107,6 +114,7 @@ impl Session {
             aovs: Vec::new(),
             load_warnings: warnings,
             integrator_warnings,
+            source: Fingerprint::default(),
         })
     }
 
@@ -189,14 +197,119 @@ impl Session {
     }
 
     /// Renders. Blocks until the budget is spent or `control` cancels; the output says which.
+    /// The states `control` asks for ([`RenderControl::checkpoint_due`]) carry this session's
+    /// [`StateKey`].
     pub fn render(&self, settings: &RenderSettings, control: &dyn RenderControl) -> RenderOutput {
+        self.render_job(settings, None, control)
+    }
+
+    /// Continues the render `state` was taken from (see [`crate::resume`]): with the same
+    /// budget and seed, the image is the one an uninterrupted render gives, bit for bit. The
+    /// budget is the whole render's (a state that already holds it renders nothing more); the
+    /// seed is the state's. A state of another scene, integrator or seed is refused.
+    pub fn resume(
+        &self,
+        settings: &RenderSettings,
+        state: RenderState,
+        control: &dyn RenderControl,
+    ) -> Result<RenderOutput, String> {
+        let seed = settings.seed.unwrap_or(state.key.seed);
+        let mine = self.state_key(seed);
+        let theirs = &state.key;
+        if theirs.scene != mine.scene {
+            return Err("the state belongs to another scene (its file, the files it names, -D values, resolution \
+                        or filter differ)"
+                .into());
+        }
+        if theirs.integrator != mine.integrator {
+            return Err(format!(
+                "the state belongs to a render with '{}', this one uses '{}'",
+                theirs.integrator, mine.integrator
+            ));
+        }
+        if theirs.config != mine.config {
+            return Err(format!("the state belongs to a render with other '{}' parameters or AOVs", mine.integrator));
+        }
+        if theirs.seed != mine.seed {
+            return Err(format!("the state belongs to a render with seed {}, not {}", theirs.seed, mine.seed));
+        }
+        self.integrator.check_state(&state, &self.sensor)?;
+        let settings = RenderSettings { seed: Some(seed), ..settings.clone() };
+        Ok(self.render_job(&settings, Some(state), control))
+    }
+
+    fn render_job(
+        &self,
+        settings: &RenderSettings,
+        state: Option<RenderState>,
+        control: &dyn RenderControl,
+    ) -> RenderOutput {
+        let seed = settings.seed.unwrap_or(self.sensor.seed);
         let job = RenderJob {
             budget: settings.budget.or_samples(self.sensor.spp),
-            seed: settings.seed.unwrap_or(self.sensor.seed),
+            seed,
             threads: settings.threads,
+            resume: state.map(std::sync::Arc::new),
         };
-        self.integrator.render(&self.scene, &self.sensor, &job, control)
+        let stamped = Stamped { inner: control, key: self.state_key(seed) };
+        self.integrator.render(&self.scene, &self.sensor, &job, &stamped)
     }
+
+    /// The key of this session's render with `seed`: what its states carry.
+    pub fn state_key(&self, seed: u64) -> StateKey {
+        let mut config = Fingerprint::default();
+        config.add(format!("{:?}", self.integrator).as_bytes());
+        StateKey {
+            scene: {
+                let mut f = self.source;
+                f.add(format!("{:?}", self.sensor).as_bytes()).value()
+            },
+            integrator: self.integrator.name().to_string(),
+            config: config.value(),
+            seed,
+        }
+    }
+
+    /// Reads a state [`RenderState::to_bytes`] wrote, for this session's film (its key is
+    /// checked when the render resumes).
+    pub fn state_from_bytes(&self, bytes: &[u8]) -> Result<RenderState, String> {
+        RenderState::from_bytes(bytes, &self.sensor.film(self.integrator.layer_names().len()))
+    }
+}
+
+/// The caller's control, with each state it asks for stamped with the session's key.
+struct Stamped<'a> {
+    inner: &'a dyn RenderControl,
+    key: StateKey,
+}
+
+impl RenderControl for Stamped<'_> {
+    fn progress(&self, stage: crate::render::Stage, done: u64, total: u64) {
+        self.inner.progress(stage, done, total)
+    }
+    fn cancelled(&self) -> bool {
+        self.inner.cancelled()
+    }
+    fn pass_finished(&self, film: &Film, status: &crate::render::PassStatus) {
+        self.inner.pass_finished(film, status)
+    }
+    fn checkpoint_due(&self) -> bool {
+        self.inner.checkpoint_due()
+    }
+    fn checkpoint(&self, state: RenderState) {
+        self.inner.checkpoint(RenderState { key: self.key.clone(), ..state })
+    }
+}
+
+/// The fingerprint of scene text loaded with `opts` (the sensor and the files the scene names
+/// are added by [`Session::state_key`]).
+fn source_fingerprint(text: &[u8], opts: &LoadOptions) -> Fingerprint {
+    let mut f = Fingerprint::default();
+    f.add(text);
+    for (k, v) in &opts.params {
+        f.add(k.as_bytes()).add(v.as_bytes());
+    }
+    f
 }
 
 /// Builds the integrator `desc` describes for `scene` as `sensor` sees it: an integrator that

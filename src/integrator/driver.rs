@@ -62,6 +62,9 @@ pub fn render<E: PixelEstimator>(
     let layer_names = estimator.layer_names();
     let mut out = RenderOutput::empty(sensor.film(layer_names.len()), layer_names, "spp");
     let mut planner = PassPlanner::new(job.budget.or_samples(sensor.spp), start, MAX_PASS);
+    if let Some(state) = &job.resume {
+        state.restore(&mut out, &mut planner);
+    }
     let (w, h) = sensor.resolution();
     let total = if job.budget.or_samples(sensor.spp).samples.is_some() {
         w as u64 * h as u64 * planner.limit() as u64
@@ -90,6 +93,7 @@ pub fn render<E: PixelEstimator>(
         out.samples = planner.done();
         out.passes = planner.passes();
         control.pass_finished(&out.film, &out.status(start));
+        crate::resume::offer(control, &planner, &out, Vec::new);
     }
     out.elapsed = start.elapsed();
     out

@@ -58,6 +58,13 @@ pub fn take_cuts() -> u64 {
     CUTS.with(|c| c.replace(0))
 }
 
+/// This thread's paths cut since the last [`take_cuts`], leaving the count as it is (for a
+/// render state taken in the middle of a render).
+#[inline]
+pub fn peek_cuts() -> u64 {
+    CUTS.with(|c| c.get())
+}
+
 /// Adds `cuts` counted elsewhere (by the units of a parallel section) to this thread's count.
 #[inline]
 pub fn deposit(cuts: u64) {

@@ -130,6 +130,17 @@ impl Integrator {
         }
     }
 
+    /// Whether `state` (a render state of this integrator's) fits a render seen by `sensor`:
+    /// the film was checked when the state was read; SPPM's statistics are checked here.
+    pub fn check_state(&self, state: &crate::resume::RenderState, sensor: &Sensor) -> Result<(), String> {
+        let (w, h) = sensor.resolution();
+        match self {
+            Integrator::Sppm(_) => sppm::check_state(&state.extra, w as usize * h as usize),
+            _ if !state.extra.is_empty() => Err(format!("the state holds data {} does not keep", self.name())),
+            _ => Ok(()),
+        }
+    }
+
     /// Renders `scene` as `sensor` sees it, within `job`'s budget (by default the sensor's
     /// sample count), on `job.threads` workers.
     pub fn render(&self, scene: &Scene, sensor: &Sensor, job: &RenderJob, control: &dyn RenderControl) -> RenderOutput {

@@ -69,7 +69,10 @@ pub fn render(
     let (w, h) = sensor.resolution();
     let pixels = w as u64 * h as u64;
     let total = budget.samples.map(|s| s as u64 * pixels).unwrap_or(0);
-    let rays = AtomicU64::new(0);
+    if let Some(state) = &job.resume {
+        state.restore(&mut out, &mut planner);
+    }
+    let rays = AtomicU64::new(out.rays);
     let cuts = SectionCuts::new();
     'passes: while let Some(n) = planner.next_pass() {
         let t = Instant::now();
@@ -114,6 +117,8 @@ pub fn render(
         out.passes = planner.passes();
         out.film.set_splat_scale(1.0 / out.samples as f64);
         control.pass_finished(&out.film, &out.status(start));
+        out.rays = rays.load(Ordering::Relaxed);
+        crate::resume::offer(control, &planner, &out, Vec::new);
     }
     out.rays = rays.load(Ordering::Relaxed);
     cuts.finish();

@@ -127,9 +127,15 @@ pub struct RenderArgs {
     #[arg(long)]
     pub json: bool,
     /// Rewrite the output file (atomically) with the image so far at most every SECONDS, so
-    /// that a long render can be looked at while it runs.
+    /// that a long render can be looked at while it runs, and beside it the render's state
+    /// (OUT.state, for -o OUT), from which --resume continues it.
     #[arg(long, value_name = "SECONDS", value_parser = parse_seconds)]
     pub checkpoint: Option<f64>,
+    /// Continue the render whose state a --checkpoint wrote (OUT.state): the same scene,
+    /// integrator, parameters and seed (refused otherwise), with the budget the whole
+    /// render's. With the same budget the image is the uninterrupted render's, bit for bit.
+    #[arg(long, value_name = "STATE")]
+    pub resume: Option<PathBuf>,
     /// Stream the image as it converges to the tev viewer listening at HOST:PORT (tev's
     /// default is 127.0.0.1:14158), every few seconds and at the end.
     #[arg(long, value_name = "HOST:PORT")]

@@ -1,15 +1,17 @@
-//! What the render command does between passes: `--checkpoint` rewrites the output file,
-//! `--display-server` streams the image to tev. Both run from
-//! [`RenderControl::pass_finished`], on the rendering thread while the workers wait, so a
-//! checkpoint's cost (developing the film, writing the file) is paid at most once a period.
+//! What the render command does between passes: `--checkpoint` rewrites the output file and
+//! the render's state beside it (from [`RenderControl::checkpoint`]), `--display-server`
+//! streams the image to tev (from [`RenderControl::pass_finished`]). Both run on the rendering
+//! thread while the workers wait, so a checkpoint's cost (copying and developing the film,
+//! writing two files) is paid at most once a period.
 
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 use caustica::film::Film;
-use caustica::image_io::{Image, write_image};
+use caustica::image_io::{Image, write_atomic, write_image};
 use caustica::render::{PassStatus, RenderControl, Stage};
+use caustica::resume::RenderState;
 use caustica::tev::TevClient;
 
 use crate::progress::{Progress, WRITING};
@@ -108,44 +110,55 @@ impl RenderControl for Live<'_> {
         self.progress.cancelled()
     }
 
-    fn pass_finished(&self, film: &Film, status: &PassStatus) {
-        let mut developed: Option<Vec<Image>> = None;
-        if let Some((period, path, last)) = &self.checkpoint {
-            if let Ok(mut last) = last.lock() {
-                if last.elapsed() >= *period {
-                    let layers = developed.get_or_insert_with(|| self.develop(film));
-                    let aovs: Vec<(String, Image)> = self
-                        .layer_names
-                        .iter()
-                        .zip(layers.iter())
-                        .skip(1)
-                        .map(|(n, l)| (n.to_string(), l.clone()))
-                        .collect();
-                    match save(path, &layers[0], &aovs) {
-                        Ok(()) if !self.quiet => self.progress.note(&format!(
-                            "checkpoint: {} {} after {:.1} s → {}",
-                            status.samples,
-                            status.unit,
-                            status.elapsed.as_secs_f64(),
-                            path.display()
-                        )),
-                        Ok(()) => {}
-                        Err(e) => say!("warning: checkpoint failed: {e}"),
-                    }
-                    // the period runs from the end of the write, so slow disks are not hammered
-                    *last = Instant::now();
-                }
-            }
-        }
+    fn pass_finished(&self, film: &Film, _status: &PassStatus) {
         let due = self
             .display
             .lock()
             .map(|g| matches!(&*g, Some((_, last)) if last.is_none_or(|t| t.elapsed() >= DISPLAY_PERIOD)))
             .unwrap_or(false);
         if due {
-            let layers = developed.get_or_insert_with(|| self.develop(film));
+            let layers = self.develop(film);
             let refs: Vec<&Image> = layers.iter().collect();
             self.display_now(&refs);
         }
     }
+
+    fn checkpoint_due(&self) -> bool {
+        match &self.checkpoint {
+            Some((period, _, last)) => last.lock().map(|l| l.elapsed() >= *period).unwrap_or(false),
+            None => false,
+        }
+    }
+
+    fn checkpoint(&self, state: RenderState) {
+        let Some((_, path, last)) = &self.checkpoint else { return };
+        let layers = self.develop(&state.film);
+        let aovs: Vec<(String, Image)> =
+            self.layer_names.iter().zip(layers.iter()).skip(1).map(|(n, l)| (n.to_string(), l.clone())).collect();
+        // the image first, then the state: a state on disk never holds more than the image
+        let saved = save(path, &layers[0], &aovs)
+            .and_then(|()| write_atomic(&state_path(path), &state.to_bytes()).map_err(|e| e.to_string()));
+        match saved {
+            Ok(()) if !self.quiet => self.progress.note(&format!(
+                "checkpoint: {} passes, {:.1} s → {} and {}",
+                state.planner.passes,
+                state.planner.elapsed.as_secs_f64(),
+                path.display(),
+                state_path(path).display()
+            )),
+            Ok(()) => {}
+            Err(e) => say!("warning: checkpoint failed: {e}"),
+        }
+        // the period runs from the end of the write, so slow disks are not hammered
+        if let Ok(mut last) = last.lock() {
+            *last = Instant::now();
+        }
+    }
+}
+
+/// Where `--checkpoint` keeps the render state of the image `output`: `OUT.state`.
+pub fn state_path(output: &Path) -> PathBuf {
+    let mut name = output.file_name().map(|n| n.to_os_string()).unwrap_or_default();
+    name.push(".state");
+    output.with_file_name(name)
 }

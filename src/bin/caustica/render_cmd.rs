@@ -104,6 +104,7 @@ pub fn run_builtin(interrupt: &Interrupt) -> Result<bool, Failure> {
         quiet: false,
         json: false,
         checkpoint: None,
+        resume: None,
         display_server: None,
     };
     say!("no scene given: rendering the built-in Cornell box (see `caustica --help` for more)");
@@ -154,7 +155,17 @@ fn render_session(
     if let Some(addr) = &args.display_server {
         live.connect_display(addr, &output.display().to_string(), (w, h));
     }
-    let out = session.render(settings, &live);
+    let out = match &args.resume {
+        None => session.render(settings, &live),
+        Some(path) => {
+            let bytes = std::fs::read(path).map_err(|e| format!("--resume {}: {e}", path.display()))?;
+            let state = session.state_from_bytes(&bytes).map_err(|e| format!("--resume {}: {e}", path.display()))?;
+            if !args.quiet {
+                say!("resuming {} after its pass {}", path.display(), state.planner.passes);
+            }
+            session.resume(settings, state, &live).map_err(|e| format!("--resume {}: {e}", path.display()))?
+        }
+    };
     progress.finish();
     let interrupted = out.interrupted || interrupt.requested.load(Ordering::SeqCst);
     if out.samples == 0 {

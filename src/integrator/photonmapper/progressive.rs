@@ -144,7 +144,10 @@ pub fn render(
     let mut mappers = PassMappers::new(config, scene, sensor, job.seed);
     let (w, h) = sensor.resolution();
     let total = budget.samples.map(|s| s as u64).unwrap_or(0);
-    let mut pass = 0u32;
+    if let Some(state) = &job.resume {
+        state.restore(&mut out, &mut planner);
+    }
+    let mut pass = planner.passes();
     while let Some(n) = planner.next_pass() {
         let t = Instant::now();
         if control.cancelled() {
@@ -180,6 +183,7 @@ pub fn render(
         out.samples = planner.done();
         out.passes = planner.passes();
         control.pass_finished(&out.film, &out.status(start));
+        crate::resume::offer(control, &planner, &out, Vec::new);
     }
     out.notes.append(&mut mappers.notes);
     out.notes.push(format!(

@@ -160,6 +160,11 @@ pub fn render(
         bvp: None,
     };
     let mut pixels = vec![fresh; (w * h) as usize];
+    let mut out = RenderOutput::empty(Film::new(w, h, 1, Filter::Box), vec!["rgb"], "iterations");
+    if let Some(state) = &job.resume {
+        // the session checked the state's size ([`check_state`])
+        let _ = decode_pixels(state.restore(&mut out, &mut planner), &mut pixels);
+    }
     let base = TraceSettings {
         global_photons: 0,
         caustic_photons: 0,
@@ -171,7 +176,6 @@ pub fn render(
         time: sensor.camera.shutter.open,
     };
     let filter = FilterSampler::new(sensor.filter);
-    let mut out = RenderOutput::empty(Film::new(w, h, 1, Filter::Box), vec!["rgb"], "iterations");
     let per_iter = cfg.photons_per_iteration as u64;
     let total = budget.samples.map(|n| n as u64).unwrap_or(0);
     while let Some(_one) = planner.next_pass() {
@@ -313,11 +317,60 @@ pub fn render(
         control.progress(Stage::Render, out.samples as u64, total);
         out.film = develop(&pixels, w, h, out.samples);
         control.pass_finished(&out.film, &out.status(start));
+        crate::resume::offer(control, &planner, &out, || encode_pixels(&pixels));
     }
     out.film = develop(&pixels, w, h, out.samples);
     out.elapsed = start.elapsed();
     out.notes = vec![format!("sppm: {} iterations of {per_iter} photons, initial radius {r0:.4}", out.samples)];
     out
+}
+
+/// Bytes a pixel's statistics take in a render state.
+const PIXEL_STATE_BYTES: usize = 19 * 4;
+
+/// The pixels' statistics that carry over between iterations, for a render state: 76 bytes a
+/// pixel (the visible points are the next iteration's own).
+fn encode_pixels(pixels: &[PixelState]) -> Vec<u8> {
+    let mut b = Vec::with_capacity(pixels.len() * PIXEL_STATE_BYTES);
+    for p in pixels {
+        let rgb = |c: Rgb| [c.r, c.g, c.b];
+        let values = [rgb(p.direct), rgb(p.tau), rgb(p.vol_tau), rgb(p.beam_tau)];
+        for v in values.iter().flatten().chain(&[p.n, p.radius, p.vol_n, p.vol_radius, p.beam_n, p.beam_radius]) {
+            b.extend_from_slice(&v.to_le_bytes());
+        }
+        b.extend_from_slice(&(p.near_edge as u32).to_le_bytes());
+    }
+    b
+}
+
+/// Reads what [`encode_pixels`] wrote into `pixels`; an error when the sizes differ.
+fn decode_pixels(bytes: &[u8], pixels: &mut [PixelState]) -> Result<(), String> {
+    if bytes.len() != pixels.len() * PIXEL_STATE_BYTES {
+        return Err(format!(
+            "the state holds SPPM statistics of {} bytes, this render's {} pixels need {}",
+            bytes.len(),
+            pixels.len(),
+            pixels.len() * PIXEL_STATE_BYTES
+        ));
+    }
+    for (p, c) in pixels.iter_mut().zip(bytes.chunks_exact(PIXEL_STATE_BYTES)) {
+        let f: Vec<f32> = c.chunks_exact(4).map(|x| f32::from_le_bytes([x[0], x[1], x[2], x[3]])).collect();
+        let rgb = |i: usize| Rgb::new(f[i], f[i + 1], f[i + 2]);
+        (p.direct, p.tau, p.vol_tau, p.beam_tau) = (rgb(0), rgb(3), rgb(6), rgb(9));
+        (p.n, p.radius, p.vol_n, p.vol_radius, p.beam_n, p.beam_radius) = (f[12], f[13], f[14], f[15], f[16], f[17]);
+        p.near_edge = f[18].to_bits() != 0;
+    }
+    Ok(())
+}
+
+/// Whether `extra` (a render state's own part) fits SPPM's render of `pixels` pixels.
+pub(crate) fn check_state(extra: &[u8], pixels: usize) -> Result<(), String> {
+    match extra.len() == pixels * PIXEL_STATE_BYTES {
+        true => Ok(()),
+        false => {
+            Err(format!("the state's SPPM statistics ({} bytes) do not fit this render's {pixels} pixels", extra.len()))
+        }
+    }
 }
 
 /// Which photons belong to a visible point's surface: the photon mapper's test (photons of its
