@@ -106,9 +106,31 @@ pub fn max_pass(integrator: &Integrator, scene: &Scene, sensor: &Sensor) -> Resu
     }
 }
 
+/// What every machine's passes of a render with `seed` share and one machine can make for all
+/// (the progressive photon mapper's starting radii from its pilot photons), as bytes for
+/// [`render_passes`]; empty for integrators that need none. `Ok(None)` when cancelled.
+pub fn prepare(
+    integrator: &Integrator,
+    scene: &Scene,
+    sensor: &Sensor,
+    seed: u64,
+    control: &dyn RenderControl,
+) -> Result<Option<Vec<u8>>, String> {
+    max_pass(integrator, scene, sensor)?;
+    match integrator {
+        Integrator::PhotonMapper(c) if c.progressive => {
+            let sensor = crate::integrator::photonmapper::sampling_sensor(c, sensor);
+            Ok(PassMappers::new(c, scene, &sensor, seed).prepared(control))
+        }
+        _ => Ok(Some(Vec::new())),
+    }
+}
+
 /// Renders passes `range` of a render of `samples` per pixel with `seed` (see the module's
-/// description). `Ok(None)` when `control` cancels; an error when the integrator cannot be
-/// split or the range is not within the render's passes.
+/// description), with the render's preparation from [`prepare`] if one machine made it for
+/// all (else each call makes its own). `Ok(None)` when `control` cancels; an error when the
+/// integrator cannot be split or the range is not within the render's passes.
+#[allow(clippy::too_many_arguments)]
 pub fn render_passes(
     integrator: &Integrator,
     scene: &Scene,
@@ -116,6 +138,7 @@ pub fn render_passes(
     seed: u64,
     samples: u32,
     range: Range<u32>,
+    prepared: Option<&[u8]>,
     control: &dyn RenderControl,
 ) -> Result<Option<PassBatch>, String> {
     let start = Instant::now();
@@ -174,6 +197,9 @@ pub fn render_passes(
             // pass i's photons, radii and instant depend on i only (the pilot set is traced
             // here too)
             let mut mappers = PassMappers::new(c, scene, sensor, seed);
+            if let Some(bytes) = prepared.filter(|b| !b.is_empty()) {
+                mappers.use_prepared(bytes)?;
+            }
             Ok(range.clone().all(|pass| {
                 let time = sensor.pass_time(seed, pass);
                 run.instant = sensor.motion_blur.then_some(time);
@@ -253,65 +279,150 @@ impl Run<'_> {
 /// order, as one machine would have, and returns the output. The batches must hold every pass
 /// of the render exactly once.
 pub fn merge(
-    mut film: Film,
+    film: Film,
     layer_names: Vec<&'static str>,
     unit: &'static str,
     batches: &[PassBatch],
 ) -> Result<RenderOutput, String> {
-    let Some(first) = batches.first() else { return Err("no pass batches to merge".into()) };
-    let key = &first.key;
-    if key.width != film.width || key.height != film.height || key.layers as usize != film.layers() {
-        return Err(format!(
-            "the batches hold {}×{} images of {} layers, but this render is {}×{} with {}",
-            key.width,
-            key.height,
-            key.layers,
-            film.width,
-            film.height,
-            film.layers()
-        ));
-    }
-    let mut passes: Vec<&Pass> = Vec::new();
+    let mut m = Merger::new(film, layer_names, unit);
     for b in batches {
-        if &b.key != key {
-            return Err(format!("the batches belong to different renders ({:?} and {:?})", key, b.key));
+        m.add(b.clone())?;
+    }
+    m.finish()
+}
+
+/// Merges a render's batches as they arrive, in any order: each pass goes into the film as
+/// soon as every pass before it has, so that only passes that arrived early are held. Memory:
+/// the film plus those passes' tiles ([`Merger::held_bytes`]).
+pub struct Merger {
+    film: Film,
+    layer_names: Vec<&'static str>,
+    unit: &'static str,
+    key: Option<RenderKey>,
+    /// The index of the next pass to merge.
+    next: u32,
+    /// Samples per pixel merged so far.
+    samples: u64,
+    /// Passes that arrived before the next one, by index.
+    early: std::collections::BTreeMap<u32, Pass>,
+    held: usize,
+    peak_held: usize,
+    rays: u64,
+    photons: u64,
+    cut_paths: u64,
+}
+
+impl Merger {
+    /// A merger into `film` (empty, of the render's size and layers).
+    pub fn new(film: Film, layer_names: Vec<&'static str>, unit: &'static str) -> Merger {
+        Merger {
+            film,
+            layer_names,
+            unit,
+            key: None,
+            next: 0,
+            samples: 0,
+            early: Default::default(),
+            held: 0,
+            peak_held: 0,
+            rays: 0,
+            photons: 0,
+            cut_paths: 0,
         }
-        passes.extend(&b.passes);
     }
-    passes.sort_by_key(|p| p.index);
-    let expected = passes.len();
-    for (i, p) in passes.iter().enumerate() {
-        if p.index as usize != i {
-            return Err(if (p.index as usize) < i {
-                format!("pass {} is in more than one batch", p.index)
-            } else {
-                format!("pass {i} is missing")
-            });
+
+    /// Takes a batch: merges what follows the passes merged so far, holds the rest. Errors for
+    /// a batch of another render or a pass seen before.
+    pub fn add(&mut self, batch: PassBatch) -> Result<(), String> {
+        let film = &self.film;
+        let key = self.key.get_or_insert_with(|| batch.key.clone());
+        if key.width != film.width || key.height != film.height || key.layers as usize != film.layers() {
+            return Err(format!(
+                "the batches hold {}×{} images of {} layers, but this render is {}×{} with {}",
+                key.width,
+                key.height,
+                key.layers,
+                film.width,
+                film.height,
+                film.layers()
+            ));
         }
-    }
-    let samples: u64 = passes.iter().map(|p| p.samples as u64).sum();
-    if samples != key.samples as u64 {
-        return Err(format!(
-            "the batches hold {samples} of the render's {} samples per pixel ({} passes)",
-            key.samples, expected
-        ));
-    }
-    for p in &passes {
-        for t in &p.tiles {
-            if t.layers() != film.layers() {
+        if &batch.key != key {
+            return Err(format!("the batches belong to different renders ({:?} and {:?})", key, batch.key));
+        }
+        for p in &batch.passes {
+            if p.index < self.next || self.early.contains_key(&p.index) {
+                return Err(format!("pass {} is in more than one batch", p.index));
+            }
+            if let Some(t) = p.tiles.iter().find(|t| t.layers() != film.layers()) {
                 return Err(format!("pass {} has a tile of {} layers, not {}", p.index, t.layers(), film.layers()));
             }
-            film.merge(t);
         }
+        self.rays += batch.rays;
+        self.photons += batch.photons;
+        self.cut_paths += batch.cut_paths;
+        for p in batch.passes {
+            self.held += pass_bytes(&p);
+            self.early.insert(p.index, p);
+        }
+        self.peak_held = self.peak_held.max(self.held);
+        while let Some(p) = self.early.remove(&self.next) {
+            for t in &p.tiles {
+                self.film.merge(t);
+            }
+            self.held -= pass_bytes(&p);
+            self.samples += p.samples as u64;
+            self.next += 1;
+        }
+        Ok(())
     }
-    let mut out = RenderOutput::empty(film, layer_names, unit);
-    out.samples = key.samples;
-    out.passes = passes.len() as u32;
-    out.rays = batches.iter().map(|b| b.rays).sum();
-    out.photons = batches.iter().map(|b| b.photons).sum();
-    out.cut_paths = batches.iter().map(|b| b.cut_paths).sum();
-    out.notes.extend(crate::integrator::event_limit::note(out.cut_paths));
-    Ok(out)
+
+    /// Passes merged into the film so far.
+    pub fn merged(&self) -> u32 {
+        self.next
+    }
+
+    /// Bytes of tiles held now for passes that arrived early.
+    pub fn held_bytes(&self) -> usize {
+        self.held
+    }
+
+    /// The most bytes of early passes held at once.
+    pub fn peak_held_bytes(&self) -> usize {
+        self.peak_held
+    }
+
+    /// The film so far (the passes merged).
+    pub fn film(&self) -> &Film {
+        &self.film
+    }
+
+    /// The output, once every pass of the render has been merged.
+    pub fn finish(self) -> Result<RenderOutput, String> {
+        let Some(key) = self.key else { return Err("no pass batches to merge".into()) };
+        if let Some((&i, _)) = self.early.iter().next() {
+            return Err(format!("pass {} is missing (pass {i} arrived)", self.next));
+        }
+        if self.samples != key.samples as u64 {
+            return Err(format!(
+                "the batches hold {} of the render's {} samples per pixel ({} passes)",
+                self.samples, key.samples, self.next
+            ));
+        }
+        let mut out = RenderOutput::empty(self.film, self.layer_names, self.unit);
+        out.samples = key.samples;
+        out.passes = self.next;
+        out.rays = self.rays;
+        out.photons = self.photons;
+        out.cut_paths = self.cut_paths;
+        out.notes.extend(crate::integrator::event_limit::note(out.cut_paths));
+        Ok(out)
+    }
+}
+
+/// Bytes a pass's tiles hold.
+fn pass_bytes(p: &Pass) -> usize {
+    p.tiles.iter().map(|t| t.data().len() * 4).sum::<usize>() + std::mem::size_of::<Pass>()
 }
 
 const MAGIC: &[u8; 8] = b"CAUSPAS2";

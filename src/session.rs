@@ -349,11 +349,37 @@ impl Session {
         settings: &RenderSettings,
         control: &dyn RenderControl,
     ) -> Result<Option<PassBatch>, String> {
+        self.render_prepared_passes(samples, range, settings, None, control)
+    }
+
+    /// [`Session::render_passes`] with the preparation [`Session::prepare_passes`] made (on
+    /// this or any machine) instead of its own: the same passes, bit for bit.
+    pub fn render_prepared_passes(
+        &self,
+        samples: Option<u32>,
+        range: Range<u32>,
+        settings: &RenderSettings,
+        prepared: Option<&[u8]>,
+        control: &dyn RenderControl,
+    ) -> Result<Option<PassBatch>, String> {
         let samples = samples.unwrap_or(self.sensor.spp).max(1);
         let seed = settings.seed.unwrap_or(self.sensor.seed);
         with_threads(settings.threads, || {
-            passes::render_passes(&self.integrator, &self.scene, &self.sensor, seed, samples, range, control)
+            let (i, s, sensor) = (&self.integrator, &self.scene, &self.sensor);
+            passes::render_passes(i, s, sensor, seed, samples, range, prepared, control)
         })
+    }
+
+    /// What every machine's passes of a split render with `settings`' seed share, made once
+    /// ([`passes::prepare`]): empty bytes for integrators that need none. `Ok(None)` when
+    /// cancelled.
+    pub fn prepare_passes(
+        &self,
+        settings: &RenderSettings,
+        control: &dyn RenderControl,
+    ) -> Result<Option<Vec<u8>>, String> {
+        let seed = settings.seed.unwrap_or(self.sensor.seed);
+        with_threads(settings.threads, || passes::prepare(&self.integrator, &self.scene, &self.sensor, seed, control))
     }
 
     /// Merges batches holding every pass of one render (in any order) into the image one

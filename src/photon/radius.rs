@@ -105,6 +105,38 @@ impl RadiusField {
     pub fn memory(&self) -> usize {
         self.cells.capacity() * 20
     }
+
+    /// Appends the field exactly (16 bytes a cell, in cell order so that equal fields give
+    /// equal bytes), for sending a render's preparation to other machines.
+    pub(crate) fn encode(&self, b: &mut Vec<u8>) {
+        use crate::wire::{put_u32, put_u64};
+        for v in [self.inv_cell, self.median, self.max] {
+            put_u32(b, v.to_bits());
+        }
+        let mut cells: Vec<_> = self.cells.iter().collect();
+        cells.sort_unstable_by_key(|(k, _)| **k);
+        put_u64(b, cells.len() as u64);
+        for (&(x, y, z), r) in cells {
+            for v in [x as u32, y as u32, z as u32, r.to_bits()] {
+                put_u32(b, v);
+            }
+        }
+    }
+
+    /// Reads a field [`RadiusField::encode`] wrote.
+    pub(crate) fn decode(r: &mut crate::wire::Reader) -> Result<RadiusField, String> {
+        let (inv_cell, median, max) = (f32::from_bits(r.u32()?), f32::from_bits(r.u32()?), f32::from_bits(r.u32()?));
+        let n = r.u64()? as usize;
+        if n > r.left() / 16 {
+            return Err("radius field cut short".into());
+        }
+        let mut cells = HashMap::with_capacity(n);
+        for _ in 0..n {
+            let (x, y, z, v) = (r.u32()? as i32, r.u32()? as i32, r.u32()? as i32, f32::from_bits(r.u32()?));
+            cells.insert((x, y, z), v);
+        }
+        Ok(RadiusField { cells, inv_cell, median, max })
+    }
 }
 
 #[inline]

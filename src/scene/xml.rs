@@ -53,9 +53,14 @@ pub struct ParsedScene {
     /// Mitsuba file format version from the root's `version` attribute (major, minor).
     pub version: (u32, u32),
     pub warnings: Vec<SceneWarning>,
+    /// The files the text was read from: the scene file, then each `<include>`d one.
+    pub files: Vec<PathBuf>,
 }
 
 struct Parser {
+    /// Where absolute file names are looked up (see [`resolve_file`]).
+    root: Option<PathBuf>,
+    files: Vec<PathBuf>,
     /// Parameter values: from `-D` first, then `<default>` in document order.
     params: HashMap<String, String>,
     cli: Vec<String>,
@@ -65,16 +70,24 @@ struct Parser {
     used_params: std::collections::HashSet<String>,
 }
 
-/// Parses the scene file at `path`, with `-D name=value` overrides.
-pub fn parse_file(path: &Path, params: &[(String, String)]) -> SceneResult<ParsedScene> {
+/// Parses the scene file at `path`, with `-D name=value` overrides; absolute file names are
+/// looked up under `root` when it is given ([`resolve_file`]).
+pub fn parse_file(path: &Path, params: &[(String, String)], root: Option<&Path>) -> SceneResult<ParsedScene> {
     let text = read_text(path, None)?;
-    parse_text(path, text, params)
+    parse_text(path, text, params, root)
 }
 
 /// Parses scene text as if read from `path` (relative references resolve against its
 /// directory).
-pub fn parse_text(path: &Path, text: String, params: &[(String, String)]) -> SceneResult<ParsedScene> {
+pub fn parse_text(
+    path: &Path,
+    text: String,
+    params: &[(String, String)],
+    root: Option<&Path>,
+) -> SceneResult<ParsedScene> {
     let mut p = Parser {
+        root: root.map(Path::to_path_buf),
+        files: vec![path.to_path_buf()],
         params: params.iter().cloned().collect(),
         cli: params.iter().map(|(k, _)| k.clone()).collect(),
         search_paths: Vec::new(),
@@ -95,7 +108,7 @@ pub fn parse_text(path: &Path, text: String, params: &[(String, String)]) -> Sce
             });
         }
     }
-    Ok(ParsedScene { root, search_paths: p.search_paths, version, warnings: p.warnings })
+    Ok(ParsedScene { root, search_paths: p.search_paths, version, warnings: p.warnings, files: p.files })
 }
 
 fn canonical(path: &Path) -> PathBuf {
@@ -230,7 +243,10 @@ impl Parser {
                 "path" => {
                     let (value, loc) = required_attr(file, c, "value")?;
                     let value = self.substitute(value, &loc)?;
-                    let p = dir.join(value);
+                    let p = match &self.root {
+                        Some(root) if Path::new(&value).is_absolute() => under_root(root, Path::new(&value)),
+                        _ => dir.join(value),
+                    };
                     if !p.is_dir() {
                         self.warnings.push(SceneWarning {
                             message: format!("search path '{}' is not a directory", p.display()),
@@ -332,8 +348,10 @@ impl Parser {
         Ok(out)
     }
 
-    fn resolve(&self, dir: &Path, name: &str) -> Option<PathBuf> {
-        resolve_file(dir, &self.search_paths, name)
+    fn resolve(&mut self, dir: &Path, name: &str) -> Option<PathBuf> {
+        let found = resolve_file(dir, &self.search_paths, self.root.as_deref(), name);
+        self.files.extend(found.clone());
+        found
     }
 
     fn describe_search_paths(&self, dir: &Path) -> String {
@@ -344,13 +362,28 @@ impl Parser {
     }
 }
 
-/// Finds `name` relative to `dir`, then in each search path. Absolute names are used as given.
-pub fn resolve_file(dir: &Path, search_paths: &[PathBuf], name: &str) -> Option<PathBuf> {
+/// Finds `name` relative to `dir`, then in each search path. Absolute names are used as given,
+/// or under `root` when it is set ([`under_root`]).
+pub fn resolve_file(dir: &Path, search_paths: &[PathBuf], root: Option<&Path>, name: &str) -> Option<PathBuf> {
     let p = Path::new(name);
     if p.is_absolute() {
-        return p.is_file().then(|| p.to_path_buf());
+        let p = match root {
+            Some(root) => under_root(root, p),
+            None => p.to_path_buf(),
+        };
+        return p.is_file().then_some(p);
     }
     std::iter::once(dir.to_path_buf()).chain(search_paths.iter().cloned()).map(|d| d.join(p)).find(|c| c.is_file())
+}
+
+/// The absolute path `p` inside the folder `root`: `root/p` (a machine that was sent a scene's
+/// files keeps them there under their original absolute paths).
+pub fn under_root(root: &Path, p: &Path) -> PathBuf {
+    let mut out = root.to_path_buf();
+    out.extend(
+        p.components().filter(|c| !matches!(c, std::path::Component::RootDir | std::path::Component::Prefix(_))),
+    );
+    out
 }
 
 fn required_attr<'a>(
@@ -384,7 +417,7 @@ mod tests {
 
     fn parse(text: &str, params: &[(&str, &str)]) -> SceneResult<ParsedScene> {
         let params: Vec<(String, String)> = params.iter().map(|(a, b)| (a.to_string(), b.to_string())).collect();
-        parse_text(Path::new("/tmp/test.xml"), text.to_string(), &params)
+        parse_text(Path::new("/tmp/test.xml"), text.to_string(), &params, None)
     }
 
     #[test]

@@ -48,6 +48,7 @@ fn load_options(args: &RenderArgs) -> LoadOptions {
         resolution: args.res,
         filter: args.rfilter.as_deref().and_then(filter_by_name),
         max_memory: args.max_memory,
+        file_root: None,
     }
 }
 

@@ -77,6 +77,38 @@ impl<'a> PassMappers<'a> {
         }
     }
 
+    /// The render's preparation as bytes, for other machines ([`PassMappers::use_prepared`]):
+    /// the pilot set's starting radii (traced here if they were not yet), the photon counts
+    /// and the pilot's note. `None` when cancelled. Size: 16 bytes a radius-field cell.
+    pub fn prepared(&mut self, control: &dyn RenderControl) -> Option<Vec<u8>> {
+        let (g, c) = self.pilot(control)?;
+        let mut b = Vec::new();
+        crate::wire::put_u64(&mut b, self.counts.0);
+        crate::wire::put_u64(&mut b, self.counts.1);
+        crate::wire::put_str(&mut b, self.notes.first().map(String::as_str).unwrap_or(""));
+        g.encode(&mut b);
+        c.encode(&mut b);
+        Some(b)
+    }
+
+    /// Takes the preparation another machine made ([`PassMappers::prepared`]) instead of
+    /// tracing the pilot set here: the passes are the same, bit for bit.
+    pub fn use_prepared(&mut self, bytes: &[u8]) -> Result<(), String> {
+        let mut r = crate::wire::Reader::new(bytes, "photon mapper preparation");
+        let counts = (r.u64()?, r.u64()?);
+        let note = r.string()?;
+        let g = RadiusField::decode(&mut r)?;
+        let c = RadiusField::decode(&mut r)?;
+        r.finish()?;
+        if counts.0 > self.counts.0 || counts.1 > self.counts.1 {
+            return Err("the preparation belongs to a render with more photons per pass".into());
+        }
+        self.counts = counts;
+        self.notes = vec![note];
+        self.fields = Some((Arc::new(g), Arc::new(c)));
+        Ok(())
+    }
+
     /// Traces the pilot set and sets the starting radii, once. `None` when cancelled.
     fn pilot(&mut self, control: &dyn RenderControl) -> Option<(Arc<RadiusField>, Arc<RadiusField>)> {
         if let Some(f) = &self.fields {

@@ -48,6 +48,10 @@ pub struct LoadOptions {
     /// Refuse scenes whose geometry would need more memory than this (default: what the
     /// machine has available).
     pub max_memory: Option<u64>,
+    /// Look absolute file names up under this folder, as `root/abs/path` (a machine that was
+    /// sent a scene's files keeps them there, see [`scene_files`]); relative names resolve as
+    /// always, against the scene file's folder.
+    pub file_root: Option<PathBuf>,
 }
 
 /// What loading a scene file gives: the scene, the sensor and the integrator description
@@ -62,14 +66,58 @@ pub struct LoadedScene {
 
 /// Loads a Mitsuba scene file.
 pub fn load_file(path: &Path, opts: &LoadOptions) -> SceneResult<LoadedScene> {
-    let parsed = xml::parse_file(path, &opts.params)?;
+    let parsed = xml::parse_file(path, &opts.params, opts.file_root.as_deref())?;
     build(parsed, opts)
 }
 
 /// Loads scene text as if it were the file `path` (relative paths resolve against its folder).
 pub fn load_str(text: &str, path: &Path, opts: &LoadOptions) -> SceneResult<LoadedScene> {
-    let parsed = xml::parse_text(path, text.to_string(), &opts.params)?;
+    let parsed = xml::parse_text(path, text.to_string(), &opts.params, opts.file_root.as_deref())?;
     build(parsed, opts)
+}
+
+/// Every file loading the scene at `path` (or the XML `text` as if it were that file) reads,
+/// found without loading any: the scene file and its includes, the files its objects name
+/// (`filename` of meshes, bitmaps, volumes, environment maps) and its spectrum files. This is
+/// what another machine needs to load the scene. A name that does not resolve is left out (the
+/// load reports it). Cost: parsing the XML.
+pub fn scene_files(path: &Path, text: Option<&str>, opts: &LoadOptions) -> SceneResult<Vec<PathBuf>> {
+    let root = opts.file_root.as_deref();
+    let parsed = match text {
+        Some(t) => xml::parse_text(path, t.to_string(), &opts.params, root)?,
+        None => xml::parse_file(path, &opts.params, root)?,
+    };
+    let mut files = parsed.files.clone();
+    if text.is_some() {
+        // XML text is not read from its path
+        files.remove(0);
+    }
+    fn spectra(el: &xml::Element, out: &mut Vec<PathBuf>) {
+        if el.tag == "spectrum" {
+            if let Some(f) = el.attr("filename") {
+                out.push(el.dir.join(&f.value));
+            }
+        }
+        for c in &el.children {
+            spectra(c, out);
+        }
+    }
+    spectra(&parsed.root, &mut files);
+    fn named(nodes: &[ChildNode], parsed: &ParsedScene, root: Option<&Path>, out: &mut Vec<PathBuf>) {
+        for n in nodes {
+            let ChildNode::Object(o) = n else { continue };
+            for p in &o.props {
+                if let (true, crate::scene::nodes::Value::String(name)) = (p.name == "filename", &p.value) {
+                    out.extend(xml::resolve_file(&o.dir, &parsed.search_paths, root, name));
+                }
+            }
+            named(&o.children, parsed, root, out);
+        }
+    }
+    named(&parse_scene(&parsed.root)?, &parsed, root, &mut files);
+    let mut seen = HashSet::new();
+    files.retain(|f| seen.insert(f.clone()));
+    Ok(files)
 }
 
 fn build(parsed: ParsedScene, opts: &LoadOptions) -> SceneResult<LoadedScene> {
@@ -289,7 +337,7 @@ impl<'n> Builder<'n> {
 
     /// Resolves a file name of `obj` against its directory and the search paths.
     pub fn resolve(&self, obj: &ObjectNode, name: &str, loc: &SourceLocation) -> SceneResult<PathBuf> {
-        xml::resolve_file(&obj.dir, &self.search_paths, name).ok_or_else(|| {
+        xml::resolve_file(&obj.dir, &self.search_paths, self.opts.file_root.as_deref(), name).ok_or_else(|| {
             let mut dirs: Vec<String> = std::iter::once(obj.dir.display().to_string())
                 .chain(self.search_paths.iter().map(|p| p.display().to_string()))
                 .collect();
