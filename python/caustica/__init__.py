@@ -16,8 +16,19 @@ with a budget in samples or seconds, a progress callback that sees the image so 
     out.image, out.aovs, out.samples
 
 The GIL is released while rendering (other Python threads run, and several scenes can render at
-once); Ctrl-C stops a render cleanly and raises KeyboardInterrupt; a scene or parameter error
-raises :class:`SceneError`, whose text is ``file:line:col: message``.
+once); Ctrl-C stops a render cleanly and raises :class:`RenderInterrupted` (a KeyboardInterrupt)
+whose ``render`` is the image so far; a scene or parameter error raises :class:`SceneError`,
+whose text is ``file:line:col: message``.
+
+A long render survives being killed: with ``checkpoint=SECONDS, state=PATH`` its state is
+written to ``PATH`` at most that often, and ``render(resume=PATH)`` continues it (with the same
+budget and seed, to the uninterrupted render's image, bit for bit)::
+
+    out = scene.render(spp=4096, checkpoint=60, state="render.state")   # killed at hour three
+    out = scene.render(spp=4096, checkpoint=60, state="render.state", resume="render.state")
+
+In Jupyter a :class:`Render` shows itself as its tone-mapped image, and renders show a progress
+bar when ``tqdm`` is installed (``bar=False`` turns it off, ``bar=True`` asks for it anywhere).
 
 Rendering across machines on Ray is in :mod:`caustica.distributed`.
 """
@@ -33,7 +44,7 @@ import numpy as np
 from . import _caustica
 from ._caustica import SceneError
 
-__all__ = ["BUILTIN_SCENE", "Render", "Scene", "SceneError", "render", "__version__"]
+__all__ = ["BUILTIN_SCENE", "Render", "RenderInterrupted", "Scene", "SceneError", "denoise", "render", "__version__"]
 
 __version__: str = _caustica.__version__
 
@@ -104,6 +115,57 @@ class Render:
     def _from_dict(cls, d: Dict[str, Any]) -> "Render":
         return cls(**d)
 
+    def to_png(self) -> bytes:
+        """The image as PNG bytes: clamped to [0, 1] and sRGB-encoded (no other tone mapping,
+        as the command line's PNG output)."""
+        return _caustica.encode_png(np.ascontiguousarray(self.image, dtype=np.float32))
+
+    def _repr_png_(self) -> bytes:
+        """Jupyter shows a render as its image."""
+        return self.to_png()
+
+
+class RenderInterrupted(KeyboardInterrupt):
+    """Ctrl-C stopped a render; ``render`` holds what it had finished (a :class:`Render` with
+    ``interrupted`` set and the samples its image holds)."""
+
+    def __init__(self, render: "Render") -> None:
+        super().__init__(f"render interrupted after {render.samples} {render.unit}")
+        self.render = render
+
+
+def _in_notebook() -> bool:
+    import sys
+
+    return "ipykernel" in sys.modules
+
+
+def _with_bar(progress: Optional["ProgressCallback"], bar: Optional[bool]):
+    """The progress callback with a tqdm bar on top (``bar`` None: in notebooks when tqdm is
+    installed), and the bar (or None)."""
+    if bar is False or (bar is None and not _in_notebook()):
+        return progress, None
+    try:
+        from tqdm.auto import tqdm
+    except ImportError:
+        if bar:
+            raise ImportError("bar=True needs the tqdm package (pip install tqdm)") from None
+        return progress, None
+    t = tqdm(total=0, unit="", desc="render", leave=True)
+
+    def callback(e: Dict[str, Any]) -> Optional[bool]:
+        if e["kind"] == "progress":
+            t.set_description(e["stage"])
+            if e["total"] and t.total != e["total"]:
+                t.reset(total=e["total"])
+            t.n = e["done"]
+            t.refresh()
+        else:
+            t.set_postfix_str(f"{e['samples']} {e['unit']}")
+        return progress(e) if progress is not None else None
+
+    return callback, t
+
 
 class Scene:
     """A loaded scene, its sensor and the integrator to render it with.
@@ -133,6 +195,7 @@ class Scene:
         integrator: Optional[str] = None,
         params: Optional[Mapping[str, Scalar]] = None,
         base_dir: Union[str, "os.PathLike[str]", None] = None,
+        file_root: Union[str, "os.PathLike[str]", None] = None,
     ) -> None:
         defs = [(str(k), _text(v)) for k, v in (defines or {}).items()]
         resolution: Optional[Tuple[int, Optional[int]]]
@@ -146,12 +209,15 @@ class Scene:
         # the integrator and its parameters are set before it is built, as the CLI's
         # --integrator and --param are: a scene whose own integrator Caustica lacks loads
         prms = [(str(k), _text(v)) for k, v in (params or {}).items()]
+        root = os.fspath(file_root) if file_root is not None else None
         if _is_xml(source):
             where = os.path.join(os.fspath(base_dir) if base_dir is not None else os.getcwd(), "scene.xml")
-            self._native = _caustica.NativeScene(where, source, defs, resolution, rfilter, lenient, integrator, prms)
+            self._native = _caustica.NativeScene(
+                where, source, defs, resolution, rfilter, lenient, integrator, prms, root
+            )
         else:
             self._native = _caustica.NativeScene(
-                os.fspath(source), None, defs, resolution, rfilter, lenient, integrator, prms
+                os.fspath(source), None, defs, resolution, rfilter, lenient, integrator, prms, root
             )
 
     @classmethod
@@ -227,12 +293,42 @@ class Scene:
         threads: Optional[int] = None,
         progress: Optional[ProgressCallback] = None,
         progress_interval: float = 0.5,
+        checkpoint: Optional[float] = None,
+        state: Union[str, "os.PathLike[str]", None] = None,
+        resume: Union[str, "os.PathLike[str]", bytes, None] = None,
+        bar: Optional[bool] = None,
     ) -> Render:
         """Renders within ``spp`` samples per pixel and/or ``time`` seconds (whichever ends
         first; neither: the scene's sample count), with ``seed`` (default: the scene's) on
         ``threads`` workers (default: every core). The GIL is released meanwhile; Ctrl-C stops
-        the workers and raises KeyboardInterrupt. See :data:`ProgressCallback`."""
-        d = self._native.render(spp, time, seed, threads, progress, progress_interval)
+        the workers and raises :class:`RenderInterrupted` carrying the image so far. See
+        :data:`ProgressCallback`.
+
+        ``checkpoint`` (seconds) with ``state`` (a path) writes the render's state there
+        atomically at most that often; ``resume`` (a state file's path, or its bytes) continues
+        the render it was taken from: same scene, integrator, parameters and seed (ValueError
+        otherwise), the budget being the whole render's. ``bar`` shows a tqdm progress bar
+        (default: in notebooks, when tqdm is installed)."""
+        resumed: Optional[bytes] = None
+        if isinstance(resume, (bytes, bytearray, memoryview)):
+            resumed = bytes(resume)
+        elif resume is not None:
+            with open(os.fspath(resume), "rb") as f:
+                resumed = f.read()
+        where = os.fspath(state) if state is not None else None
+        callback, shown = _with_bar(progress, bar)
+        try:
+            d = self._native.render(
+                spp, time, seed, threads, callback, progress_interval, checkpoint, where, resumed
+            )
+        except KeyboardInterrupt as e:
+            partial = getattr(e, "partial", None)
+            if partial is None:
+                raise
+            raise RenderInterrupted(Render._from_dict(partial)) from None
+        finally:
+            if shown is not None:
+                shown.close()
         return Render._from_dict(d)
 
     def pass_plan(self, spp: Optional[int] = None) -> List[int]:
@@ -250,10 +346,19 @@ class Scene:
         seed: Optional[int] = None,
         threads: Optional[int] = None,
         progress: Optional[ProgressCallback] = None,
+        prepared: Optional[bytes] = None,
     ) -> bytes:
         """Renders passes ``start..stop`` of a render of ``spp`` with ``seed`` and returns them
-        as bytes for :meth:`merge_passes` (on this or any other machine with the same scene)."""
-        return self._native.render_passes(start, stop, spp, seed, threads, progress)
+        as bytes for :meth:`merge_passes` (on this or any other machine with the same scene).
+        ``prepared`` is :meth:`prepare_passes`' result, made once for all machines (else each
+        call makes its own: the same passes either way)."""
+        return self._native.render_passes(start, stop, spp, seed, threads, progress, 0.5, prepared)
+
+    def prepare_passes(self, *, seed: Optional[int] = None, threads: Optional[int] = None) -> bytes:
+        """What every machine's passes of a split render with ``seed`` share, made here once
+        (the progressive photon mapper's starting radii from its pilot photons; empty bytes for
+        integrators that need nothing)."""
+        return self._native.prepare_passes(seed, threads)
 
     def merge_passes(self, batches: Sequence[bytes]) -> Render:
         """Merges batches holding every pass of one render, in pass order: the image equals a

@@ -9,14 +9,16 @@ use std::sync::{Mutex, RwLock};
 use std::time::{Duration, Instant};
 
 use caustica::film::{Film, Filter};
-use caustica::image_io::Image;
+use caustica::image_io::{Image, write_atomic};
+use caustica::passes::{Merger, PassBatch};
 use caustica::render::{PassStatus, RenderControl, RenderOutput, Stage};
+use caustica::resume::RenderState;
 use caustica::scene::SceneError;
 use caustica::scene::build::LoadOptions;
 use caustica::session::{RenderSettings, Session};
 use numpy::ndarray::Array3;
 use numpy::{IntoPyArray, PyArray3};
-use pyo3::exceptions::{PyException, PyRuntimeError, PyValueError};
+use pyo3::exceptions::{PyException, PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyList};
 
@@ -81,6 +83,9 @@ struct Control {
     /// shorter than the report interval is still reported once).
     ended: Mutex<Vec<StageProgress>>,
     start: Instant,
+    /// Where and how often the render's state is written (`checkpoint=`, `state=`), and when
+    /// it was last.
+    checkpoint: Option<(Duration, PathBuf, Mutex<Instant>)>,
 }
 
 impl Control {
@@ -92,6 +97,7 @@ impl Control {
             stage: Mutex::new(None),
             ended: Mutex::new(Vec::new()),
             start: Instant::now(),
+            checkpoint: None,
         }
     }
 
@@ -171,6 +177,24 @@ impl RenderControl for Control {
         self.cancel.load(Ordering::Relaxed)
     }
 
+    fn checkpoint_due(&self) -> bool {
+        match &self.checkpoint {
+            Some((period, _, last)) => last.lock().map(|l| l.elapsed() >= *period).unwrap_or(false),
+            None => false,
+        }
+    }
+
+    fn checkpoint(&self, state: RenderState) {
+        let Some((_, path, last)) = &self.checkpoint else { return };
+        if let Err(e) = write_atomic(path, &state.to_bytes()) {
+            // a failed checkpoint stops the render: the caller asked for states to be kept
+            Python::attach(|_| self.fail(PyOSError::new_err(format!("checkpoint: {e}"))));
+        }
+        if let Ok(mut last) = last.lock() {
+            *last = Instant::now();
+        }
+    }
+
     fn pass_finished(&self, film: &Film, status: &PassStatus) {
         if self.callback.is_none() {
             return;
@@ -200,6 +224,20 @@ fn run_released<T: Send>(
     interval: f64,
     work: impl FnOnce() -> T + Send,
 ) -> PyResult<T> {
+    match run_released_keeping(py, control, interval, work) {
+        (_, Some(e)) => Err(e),
+        (r, None) => r,
+    }
+}
+
+/// [`run_released`], giving the work's result even when an error (Ctrl-C, an exception in the
+/// callback) stopped it, beside that error.
+fn run_released_keeping<T: Send>(
+    py: Python<'_>,
+    control: &Control,
+    interval: f64,
+    work: impl FnOnce() -> T + Send,
+) -> (PyResult<T>, Option<PyErr>) {
     let interval = Duration::from_secs_f64(interval.clamp(0.01, 3600.0));
     let result = py.detach(|| {
         std::thread::scope(|s| {
@@ -220,19 +258,25 @@ fn run_released<T: Send>(
             handle.join()
         })
     });
-    if let Some(e) = control.error.lock().ok().and_then(|mut g| g.take()) {
-        return Err(e);
-    }
-    result.map_err(|_| PyRuntimeError::new_err("the render panicked (a bug in Caustica: please report it)"))
+    let error = control.error.lock().ok().and_then(|mut g| g.take());
+    let result =
+        result.map_err(|_| PyRuntimeError::new_err("the render panicked (a bug in Caustica: please report it)"));
+    (result, error)
 }
 
 /// A render's output as a dict: image, aovs, and the figures of `render --json`.
 fn output_dict<'py>(py: Python<'py>, out: &RenderOutput) -> PyResult<Bound<'py, PyDict>> {
+    let names: Vec<String> = out.layer_names.iter().map(|s| s.to_string()).collect();
+    output_dict_named(py, out, &names)
+}
+
+/// [`output_dict`] with the layers named `names` (the image first).
+fn output_dict_named<'py>(py: Python<'py>, out: &RenderOutput, names: &[String]) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("image", to_array(py, &out.image()))?;
     let aovs = PyDict::new(py);
-    for (name, img) in out.aovs() {
-        aovs.set_item(name, to_array(py, &img))?;
+    for (i, name) in names.iter().enumerate().skip(1).take(out.film.layers().saturating_sub(1)) {
+        aovs.set_item(name, to_array(py, &out.layer(i)))?;
     }
     d.set_item("aovs", aovs)?;
     d.set_item("samples", out.samples)?;
@@ -293,7 +337,7 @@ impl NativeScene {
     /// is built (as the command line's `--integrator` and `--param` do, so that a scene whose
     /// own integrator Caustica lacks still loads with one it has).
     #[new]
-    #[pyo3(signature = (path, xml=None, defines=Vec::new(), resolution=None, rfilter=None, lenient=false, integrator=None, params=Vec::new()))]
+    #[pyo3(signature = (path, xml=None, defines=Vec::new(), resolution=None, rfilter=None, lenient=false, integrator=None, params=Vec::new(), file_root=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -305,6 +349,7 @@ impl NativeScene {
         lenient: bool,
         integrator: Option<String>,
         params: Vec<(String, String)>,
+        file_root: Option<PathBuf>,
     ) -> PyResult<NativeScene> {
         if let Some((w, h)) = resolution {
             if w == 0 || h == Some(0) {
@@ -319,6 +364,7 @@ impl NativeScene {
             filter,
             integrator,
             integrator_params: params,
+            file_root,
             ..Default::default()
         };
         let loaded = py.detach(|| match &xml {
@@ -374,7 +420,11 @@ impl NativeScene {
     }
 
     /// Renders; returns the output dict. The GIL is released while rendering.
-    #[pyo3(signature = (spp=None, time=None, seed=None, threads=None, progress=None, progress_interval=0.5))]
+    /// With `checkpoint` (seconds) and `state` (a path), the render's state is written there
+    /// atomically at most that often; `resume` (a state's bytes) continues that render. An
+    /// error that stops the render (Ctrl-C, an exception in the callback) is raised with the
+    /// output so far as its `partial` attribute (a dict like the return value).
+    #[pyo3(signature = (spp=None, time=None, seed=None, threads=None, progress=None, progress_interval=0.5, checkpoint=None, state=None, resume=None))]
     #[allow(clippy::too_many_arguments)]
     fn render<'py>(
         &self,
@@ -385,13 +435,40 @@ impl NativeScene {
         threads: Option<usize>,
         progress: Option<Py<PyAny>>,
         progress_interval: f64,
+        checkpoint: Option<f64>,
+        state: Option<PathBuf>,
+        resume: Option<Vec<u8>>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let settings = settings(spp, time, seed, threads)?;
-        let control = Control::new(progress);
+        let mut control = Control::new(progress);
+        match (checkpoint, state) {
+            (Some(secs), Some(path)) => {
+                let period = Duration::try_from_secs_f64(secs).ok().filter(|_| secs > 0.0).ok_or_else(|| {
+                    PyValueError::new_err(format!("checkpoint must be a positive number of seconds, not {secs}"))
+                })?;
+                control.checkpoint = Some((period, path, Mutex::new(Instant::now())));
+            }
+            (None, None) => {}
+            _ => return Err(PyValueError::new_err("checkpoint (seconds) and state (a path) go together")),
+        }
         let session = self.read()?;
         let s: &Session = &session;
-        let out = run_released(py, &control, progress_interval, || s.render(&settings, &control))?;
-        output_dict(py, &out)
+        let resumed = match resume {
+            Some(bytes) => Some(s.state_from_bytes(&bytes).map_err(PyValueError::new_err)?),
+            None => None,
+        };
+        let (out, error) = run_released_keeping(py, &control, progress_interval, || match resumed {
+            Some(state) => s.resume(&settings, state, &control),
+            None => Ok(s.render(&settings, &control)),
+        });
+        let out = out?.map_err(PyValueError::new_err)?;
+        match error {
+            Some(e) => {
+                let _ = e.value(py).setattr("partial", output_dict(py, &out)?);
+                Err(e)
+            }
+            None => output_dict(py, &out),
+        }
     }
 
     /// Samples per pixel of each pass of a render of `spp` (default: the scene's).
@@ -402,7 +479,7 @@ impl NativeScene {
     }
 
     /// Renders passes start..stop of a render of `spp`; returns the batch as bytes.
-    #[pyo3(signature = (start, stop, spp=None, seed=None, threads=None, progress=None, progress_interval=0.5))]
+    #[pyo3(signature = (start, stop, spp=None, seed=None, threads=None, progress=None, progress_interval=0.5, prepared=None))]
     #[allow(clippy::too_many_arguments)]
     fn render_passes<'py>(
         &self,
@@ -414,17 +491,38 @@ impl NativeScene {
         threads: Option<usize>,
         progress: Option<Py<PyAny>>,
         progress_interval: f64,
+        prepared: Option<Vec<u8>>,
     ) -> PyResult<Bound<'py, PyBytes>> {
         let settings = settings(spp, None, seed, threads)?;
         let control = Control::new(progress);
         let session = self.read()?;
         let s: &Session = &session;
         let batch = run_released(py, &control, progress_interval, || {
-            s.render_passes(spp, start..stop, &settings, &control).map(|b| b.map(|b| b.to_bytes()))
+            s.render_prepared_passes(spp, start..stop, &settings, prepared.as_deref(), &control)
+                .map(|b| b.map(|b| b.to_bytes()))
         })?;
         match batch {
             Ok(Some(bytes)) => Ok(PyBytes::new(py, &bytes)),
             Ok(None) => Err(PyRuntimeError::new_err("the render was cancelled")),
+            Err(e) => Err(PyValueError::new_err(e)),
+        }
+    }
+
+    /// What every task of a split render with `seed` shares (bytes; empty when nothing).
+    #[pyo3(signature = (seed=None, threads=None))]
+    fn prepare_passes<'py>(
+        &self,
+        py: Python<'py>,
+        seed: Option<u64>,
+        threads: Option<usize>,
+    ) -> PyResult<Bound<'py, PyBytes>> {
+        let settings = settings(None, None, seed, threads)?;
+        let control = Control::new(None);
+        let session = self.read()?;
+        let s: &Session = &session;
+        match run_released(py, &control, 0.5, || s.prepare_passes(&settings, &control))? {
+            Ok(Some(bytes)) => Ok(PyBytes::new(py, &bytes)),
+            Ok(None) => Err(PyRuntimeError::new_err("the preparation was cancelled")),
             Err(e) => Err(PyValueError::new_err(e)),
         }
     }
@@ -444,6 +542,97 @@ impl NativeScene {
     }
 }
 
+/// Merges a split render's batches as they arrive (see `caustica::passes::Merger`): the
+/// driver of a distributed render needs only this, not the scene.
+#[pyclass(module = "caustica._caustica", name = "NativeMerger")]
+struct NativeMerger {
+    merger: Option<Merger>,
+    names: Vec<String>,
+}
+
+#[pymethods]
+impl NativeMerger {
+    /// A merger for a `width` × `height` render whose layers are `names` (the image first).
+    #[new]
+    fn new(width: u32, height: u32, names: Vec<String>) -> PyResult<NativeMerger> {
+        if width == 0 || height == 0 || names.is_empty() || names.len() > caustica::integrator::driver::MAX_LAYERS {
+            return Err(PyValueError::new_err("a merger needs a size of at least 1×1 and 1 to 5 layers"));
+        }
+        // tiles carry their own filter weights: the film's filter does not enter a merge
+        let film = Film::new(width, height, names.len(), Filter::Box);
+        Ok(NativeMerger { merger: Some(Merger::new(film, Vec::new(), "spp")), names })
+    }
+
+    /// Takes a batch (bytes from `render_passes`); passes that follow the merged ones go into
+    /// the film at once, the others are held until they do.
+    fn add(&mut self, py: Python<'_>, batch: &[u8]) -> PyResult<()> {
+        let m = self.merger.as_mut().ok_or_else(|| PyRuntimeError::new_err("the merger has finished"))?;
+        let batch = PassBatch::from_bytes(batch, m.film()).map_err(PyValueError::new_err)?;
+        py.detach(|| m.add(batch)).map_err(PyValueError::new_err)
+    }
+
+    /// Passes merged so far.
+    fn merged(&self) -> u32 {
+        self.merger.as_ref().map(|m| m.merged()).unwrap_or(0)
+    }
+
+    /// Bytes held now for passes that arrived early.
+    fn held_bytes(&self) -> usize {
+        self.merger.as_ref().map(|m| m.held_bytes()).unwrap_or(0)
+    }
+
+    /// The most bytes held at once for passes that arrived early.
+    fn peak_held_bytes(&self) -> usize {
+        self.merger.as_ref().map(|m| m.peak_held_bytes()).unwrap_or(0)
+    }
+
+    /// Bytes of the film itself.
+    fn film_bytes(&self) -> u64 {
+        self.merger
+            .as_ref()
+            .map(|m| Film::memory_estimate(m.film().width, m.film().height, m.film().layers()))
+            .unwrap_or(0)
+    }
+
+    /// The output dict, once every pass is in.
+    fn finish<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let m = self.merger.take().ok_or_else(|| PyRuntimeError::new_err("the merger has finished"))?;
+        let out = m.finish().map_err(PyValueError::new_err)?;
+        output_dict_named(py, &out, &self.names)
+    }
+}
+
+/// Every file loading the scene reads (see `caustica::scene::build::scene_files`).
+#[pyfunction]
+#[pyo3(signature = (path, xml=None, defines=Vec::new(), file_root=None))]
+fn scene_files(
+    py: Python<'_>,
+    path: PathBuf,
+    xml: Option<String>,
+    defines: Vec<(String, String)>,
+    file_root: Option<PathBuf>,
+) -> PyResult<Vec<PathBuf>> {
+    let opts = LoadOptions { params: defines, file_root, ..Default::default() };
+    caustica::scene::build::scene_files(&path, xml.as_deref(), &opts).map_err(|e| scene_error(py, &e))
+}
+
+/// `image` (float32 (H, W, 3), linear RGB) as PNG bytes: clamped, sRGB-encoded.
+#[pyfunction]
+fn encode_png<'py>(py: Python<'py>, image: numpy::PyReadonlyArray3<'py, f32>) -> PyResult<Bound<'py, PyBytes>> {
+    let a = image.as_array();
+    let (h, w, c) = a.dim();
+    if c != 3 {
+        return Err(PyValueError::new_err(format!("an image has 3 channels, not {c}")));
+    }
+    let pixels = a
+        .outer_iter()
+        .flat_map(|row| row.outer_iter().map(|p| caustica::math::Rgb::new(p[0], p[1], p[2])).collect::<Vec<_>>())
+        .collect();
+    let img = Image { width: w as u32, height: h as u32, pixels };
+    let bytes = caustica::image_io::encode_png(&img).map_err(PyValueError::new_err)?;
+    Ok(PyBytes::new(py, &bytes))
+}
+
 /// The built-in scene's XML text.
 #[pyfunction]
 fn builtin_scene() -> &'static str {
@@ -460,6 +649,9 @@ fn is_file(path: PathBuf) -> bool {
 #[pymodule]
 fn _caustica(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<NativeScene>()?;
+    m.add_class::<NativeMerger>()?;
+    m.add_function(wrap_pyfunction!(scene_files, m)?)?;
+    m.add_function(wrap_pyfunction!(encode_png, m)?)?;
     m.add("SceneError", m.py().get_type::<CausticaSceneError>())?;
     m.add_function(wrap_pyfunction!(builtin_scene, m)?)?;
     m.add_function(wrap_pyfunction!(is_file, m)?)?;

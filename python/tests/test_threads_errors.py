@@ -82,13 +82,18 @@ def test_ctrl_c_stops_the_render_and_raises_keyboard_interrupt():
         timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
         t0 = time.perf_counter()
         timer.start()
-        with pytest.raises(KeyboardInterrupt):
+        with pytest.raises(KeyboardInterrupt) as caught:
             s.render(time=60)
         took = time.perf_counter() - t0
     finally:
         signal.signal(signal.SIGINT, previous)
     # behaviour, not speed: the interrupt cut the 60 s budget short (by far, on any machine)
     assert took < 30, took
+    # the interrupt carries the image of the passes that finished
+    assert isinstance(caught.value, caustica.RenderInterrupted)
+    partial = caught.value.render
+    assert partial.interrupted and partial.samples >= 1 and partial.image.shape == (64, 64, 3)
+    assert partial.image.mean() > 0 and np.isfinite(partial.image).all()
     # the scene renders again afterwards
     assert s.render(spp=1).samples == 1
 
