@@ -11,7 +11,7 @@
 //! [`crate::session::Session`] stamps each state with its [`StateKey`] (which scene, integrator
 //! and seed) and refuses a state whose key is another's. States travel as bytes
 //! ([`RenderState::to_bytes`]): about the film's size (8 bytes per sum) plus, for SPPM,
-//! 76 bytes a pixel.
+//! 100 bytes a pixel.
 
 use std::time::{Duration, Instant};
 

@@ -22,6 +22,7 @@ use std::path::Path;
 
 use crate::film::Film;
 use crate::image_io::Image;
+use crate::integrator::guides::Guides;
 use crate::integrator::{Aov, Integrator};
 use crate::passes::{self, PassBatch};
 use crate::render::{Budget, RenderControl, RenderJob, RenderOutput, with_threads};
@@ -39,6 +40,7 @@ pub struct Session {
     integrator: Integrator,
     lenient: bool,
     aovs: Vec<Aov>,
+    guides: Guides,
     load_warnings: Vec<SceneWarning>,
     integrator_warnings: Vec<SceneWarning>,
     /// Fingerprint of the scene's text and load options (see [`StateKey::scene`]).
@@ -112,6 +114,7 @@ impl Session {
             integrator,
             lenient,
             aovs: Vec::new(),
+            guides: Guides::default(),
             load_warnings: warnings,
             integrator_warnings,
             source: Fingerprint::default(),
@@ -147,8 +150,9 @@ impl Session {
     fn rebuild(&mut self, desc: IntegratorDesc) -> SceneResult<()> {
         let (mut integrator, warnings) = build_for(&desc, self.lenient, &self.scene, &self.sensor)?;
         // AOVs were checked when they were set; a new integrator without them drops them
-        if integrator.set_aovs(&self.aovs).is_err() {
+        if integrator.set_aovs(&self.aovs, self.guides).is_err() {
             self.aovs.clear();
+            self.guides = Guides::default();
         }
         self.integrator = integrator;
         self.integrator_warnings = warnings;
@@ -173,18 +177,30 @@ impl Session {
         self.rebuild(desc)
     }
 
-    /// Asks for extra output layers by name (`direct`, `caustic`, `indirect`, `photons`).
+    /// Asks for extra output layers by name: the denoising guides `albedo` and `normal`
+    /// (every integrator but `moment`; [`crate::integrator::guides`]) and the photon mapper's
+    /// `direct`, `caustic`, `indirect` and `photons`. The photon mapper's come first, then the
+    /// guides, whatever the order asked.
     pub fn set_aovs(&mut self, names: &[&str]) -> Result<(), String> {
         let mut aovs = Vec::new();
+        let mut guides = Guides::default();
         for n in names {
-            let a = Aov::from_name(n)
-                .ok_or_else(|| format!("unknown AOV '{n}' (use direct, caustic, indirect, photons)"))?;
-            if !aovs.contains(&a) {
-                aovs.push(a);
+            match n.trim() {
+                "albedo" => guides.albedo = true,
+                "normal" => guides.normal = true,
+                _ => {
+                    let a = Aov::from_name(n).ok_or_else(|| {
+                        format!("unknown AOV '{n}' (use albedo, normal, direct, caustic, indirect, photons)")
+                    })?;
+                    if !aovs.contains(&a) {
+                        aovs.push(a);
+                    }
+                }
             }
         }
-        self.integrator.set_aovs(&aovs)?;
+        self.integrator.set_aovs(&aovs, guides)?;
         self.aovs = aovs;
+        self.guides = guides;
         Ok(())
     }
 

@@ -87,7 +87,8 @@ class Render:
 
     #: Linear RGB, float32, shape (H, W, 3), top row first.
     image: np.ndarray
-    #: AOV layers by name (``direct``, ``caustic``, ``indirect``, ``photons``), each (H, W, 3).
+    #: AOV layers by name (``albedo``, ``normal``, ``direct``, ``caustic``, ``indirect``,
+    #: ``photons``), each (H, W, 3).
     aovs: Dict[str, np.ndarray] = field(default_factory=dict)
     #: Samples per pixel (or iterations, or light paths per pixel: see ``unit``) the image holds.
     samples: int = 0
@@ -280,8 +281,10 @@ class Scene:
             self.set_param(str(k), v)
 
     def set_aovs(self, names: Sequence[str]) -> None:
-        """Asks for AOV layers (``direct``, ``caustic``, ``indirect``, ``photons``: the photon
-        mapper's); raises ValueError for an unknown name or another integrator."""
+        """Asks for AOV layers: the denoising guides ``albedo`` and ``normal`` (every
+        integrator but ``moment``; see :func:`denoise`) and the photon mapper's ``direct``,
+        ``caustic``, ``indirect`` and ``photons``. Raises ValueError for an unknown name or one
+        the integrator lacks."""
         self._native.set_aovs([str(n) for n in names])
 
     def render(
@@ -364,6 +367,31 @@ class Scene:
         """Merges batches holding every pass of one render, in pass order: the image equals a
         one-machine :meth:`render` with the same ``spp`` and ``seed`` bit for bit."""
         return Render._from_dict(self._native.merge_passes([bytes(b) for b in batches]))
+
+
+def denoise(render: Render, *, quality: str = "high") -> Render:
+    """``render`` with its image denoised by Intel Open Image Denoise (the ``pyoidn`` package:
+    ``pip install ./python[denoise]``), guided by its ``albedo`` and ``normal`` AOVs when it has
+    them (ask for them with ``Scene.set_aovs(["albedo", "normal"])``; the normal is only used
+    with the albedo, as OIDN requires). For previews: the result is no longer an unbiased
+    estimate. The other fields are kept; ``notes`` says what was used."""
+    try:
+        import pyoidn
+    except ImportError:
+        raise ImportError(
+            "caustica.denoise needs Intel Open Image Denoise's Python package: pip install pyoidn "
+            "(or pip install ./python[denoise])"
+        ) from None
+    import dataclasses
+
+    albedo = render.aovs.get("albedo")
+    normal = render.aovs.get("normal") if albedo is not None else None
+    color = np.ascontiguousarray(render.image, dtype=np.float32)
+    args = [np.ascontiguousarray(a, dtype=np.float32) for a in (albedo, normal) if a is not None]
+    out = pyoidn.denoise(color, *args, hdr=True, quality=quality)
+    used = ["albedo", "normal"][: len(args)]
+    note = f"denoised by Open Image Denoise ({quality}; guides: {', '.join(used) or 'none'})"
+    return dataclasses.replace(render, image=np.asarray(out, dtype=np.float32), notes=[*render.notes, note])
 
 
 def render(

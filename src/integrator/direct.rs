@@ -11,6 +11,7 @@
 //! sample.
 
 use super::driver::{PixelEstimator, SampleContext};
+use super::guides::Guides;
 use super::lighting::{Sampled, emission_weight, environment_radiance, sample_light};
 use crate::bsdf::TransportMode;
 use crate::math::{Ray, Rgb};
@@ -26,11 +27,13 @@ pub struct DirectConfig {
     pub bsdf_samples: u32,
     /// Do not show emitters seen directly by the camera.
     pub hide_emitters: bool,
+    /// Denoising guide layers (`albedo`, `normal`) after the integrator's own.
+    pub guides: crate::integrator::guides::Guides,
 }
 
 impl Default for DirectConfig {
     fn default() -> Self {
-        DirectConfig { emitter_samples: 1, bsdf_samples: 1, hide_emitters: false }
+        DirectConfig { emitter_samples: 1, bsdf_samples: 1, hide_emitters: false, guides: Guides::default() }
     }
 }
 
@@ -96,7 +99,11 @@ impl DirectIntegrator {
 
 impl PixelEstimator for DirectIntegrator {
     fn layer_names(&self) -> Vec<&'static str> {
-        vec!["rgb"]
+        std::iter::once("rgb").chain(self.config.guides.names()).collect()
+    }
+
+    fn guides(&self) -> crate::integrator::guides::Guides {
+        self.config.guides
     }
 
     #[inline]

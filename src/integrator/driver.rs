@@ -14,14 +14,15 @@ use rayon::prelude::*;
 
 use super::event_limit::SectionCuts;
 use crate::film::{Film, FilmTile};
+use crate::integrator::guides::{GUIDE_SALT, Guides};
 use crate::math::{Ray, Rgb, Vec2};
 use crate::render::{PassPlanner, RenderControl, RenderJob, RenderOutput, Stage};
-use crate::sampler::Sampler;
+use crate::sampler::{Sampler, SamplerKind};
 use crate::scene::Scene;
 use crate::sensor::Sensor;
 
-/// The most layers (image plus AOVs) an estimator produces per sample.
-pub const MAX_LAYERS: usize = 5;
+/// The most layers (image plus AOVs and denoising guides) an estimator produces per sample.
+pub const MAX_LAYERS: usize = 7;
 
 /// Tile edge in pixels: fixed, so that the image does not depend on the machine.
 pub const TILE: u32 = 16;
@@ -44,8 +45,14 @@ pub trait PixelEstimator: Sync {
     fn layer_names(&self) -> Vec<&'static str>;
 
     /// Estimates radiance (and AOVs) along the camera ray `ray` into `out`, which holds one
-    /// zeroed value per layer.
+    /// zeroed value per layer; the guide layers at the end are the render loop's to fill.
     fn estimate(&self, scene: &Scene, sensor: &Sensor, ray: &Ray, ctx: &mut SampleContext, out: &mut [Rgb]);
+
+    /// The denoising guides it asks for: the last layers of [`PixelEstimator::layer_names`],
+    /// which the render loop fills ([`Guides::estimate`]).
+    fn guides(&self) -> Guides {
+        Guides::default()
+    }
 }
 
 /// Renders with `estimator` until `job`'s budget (by default the sensor's sample count) is
@@ -143,6 +150,8 @@ pub fn pass_tiles<E: PixelEstimator>(
     let rays = AtomicU64::new(0);
     let cuts = SectionCuts::new();
     let n_layers = film.layers();
+    let guides = estimator.guides();
+    let own = n_layers - guides.count().min(n_layers);
     let f: &Film = film;
     let results: Vec<Option<FilmTile>> = tiles
         .par_iter()
@@ -154,6 +163,7 @@ pub fn pass_tiles<E: PixelEstimator>(
                 let (x1, y1) = ((x0 + TILE).min(w), (y0 + TILE).min(h));
                 let mut tile = f.tile(x0, y0, x1, y1);
                 let mut sampler = Sampler::new(sensor.sampler, seed);
+                let mut guide_sampler = Sampler::new(SamplerKind::Independent, seed ^ GUIDE_SALT);
                 let mut ctx = SampleContext { sampler: &mut sampler, rays: 0, sample_index: 0 };
                 let mut values = [Rgb::BLACK; MAX_LAYERS];
                 for y in y0..y1 {
@@ -169,6 +179,11 @@ pub fn pass_tiles<E: PixelEstimator>(
                             if weight > 0.0 {
                                 let ray = sensor.ray(film_pos, u_lens, time);
                                 estimator.estimate(scene, sensor, &ray, &mut ctx, &mut values[..n_layers]);
+                                if own < n_layers {
+                                    guide_sampler.start(pixel, s);
+                                    let out = &mut values[own..n_layers];
+                                    guides.estimate(scene, &ray, sensor.medium, &mut guide_sampler, out);
+                                }
                                 if weight != 1.0 {
                                     values[..n_layers].iter_mut().for_each(|v| *v *= weight);
                                 }

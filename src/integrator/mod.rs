@@ -19,6 +19,7 @@ pub mod continuation;
 pub mod direct;
 pub mod driver;
 pub mod event_limit;
+pub mod guides;
 pub mod lighting;
 pub mod media;
 pub(crate) mod moment;
@@ -89,7 +90,20 @@ impl Integrator {
                 Integrator::VolPath(p) => moment::Moment(p).layer_names(),
                 _ => vec!["rgb"],
             },
-            _ => vec!["rgb"],
+            other => std::iter::once("rgb").chain(other.guides().names()).collect(),
+        }
+    }
+
+    /// The denoising guide layers it adds.
+    pub fn guides(&self) -> guides::Guides {
+        match self {
+            Integrator::Path(p) => p.config.guides,
+            Integrator::Direct(p) => p.config.guides,
+            Integrator::VolPath(p) => p.config.guides,
+            Integrator::Moment(_) => guides::Guides::default(),
+            Integrator::ParticleTracer(c) => c.guides,
+            Integrator::PhotonMapper(c) => c.guides,
+            Integrator::Sppm(c) => c.guides,
         }
     }
 
@@ -104,18 +118,34 @@ impl Integrator {
     }
 
     /// Asks for extra output layers; an error names the integrators that have them.
-    pub fn set_aovs(&mut self, aovs: &[Aov]) -> Result<(), String> {
+    pub fn set_aovs(&mut self, aovs: &[Aov], guides: guides::Guides) -> Result<(), String> {
         match self {
             Integrator::PhotonMapper(c) => {
                 c.aovs = aovs.to_vec();
-                Ok(())
+                c.guides = guides;
+                return Ok(());
             }
-            _ if aovs.is_empty() => Ok(()),
-            other => Err(format!(
-                "AOVs need the photon mapper, but the integrator is '{}' (choose photonmapper)",
-                other.name()
-            )),
+            other if !aovs.is_empty() => {
+                return Err(format!(
+                    "the AOVs direct, caustic, indirect and photons need the photon mapper, but the integrator is \
+                     '{}' (choose photonmapper; albedo and normal come from every integrator)",
+                    other.name()
+                ));
+            }
+            Integrator::Moment(_) if guides.count() > 0 => {
+                return Err("moment's layers are its image's moments; it adds no albedo or normal".into());
+            }
+            _ => {}
         }
+        match self {
+            Integrator::Path(p) => p.config.guides = guides,
+            Integrator::Direct(p) => p.config.guides = guides,
+            Integrator::VolPath(p) => p.config.guides = guides,
+            Integrator::ParticleTracer(c) => c.guides = guides,
+            Integrator::Sppm(c) => c.guides = guides,
+            Integrator::Moment(_) | Integrator::PhotonMapper(_) => {}
+        }
+        Ok(())
     }
 
     /// Why this integrator cannot render `scene` as `sensor` sees it, if it cannot (the photon

@@ -33,14 +33,19 @@ fn integrator_from_props(plugin: &str, p: &Props, lenient: bool) -> SceneResult<
             let max_depth = max_depth(p, -1)?;
             let rr_depth = p.int_in("rr_depth", 5, 1..=i32::MAX as i64)? as i32;
             let hide_emitters = p.bool("hide_emitters", false)?;
-            Integrator::Path(PathTracer { config: PathConfig { max_depth, rr_depth, hide_emitters } })
+            Integrator::Path(PathTracer {
+                config: PathConfig { max_depth, rr_depth, hide_emitters, guides: Default::default() },
+            })
         }
         "volpath" | "volpathmis" => {
             let max_depth = max_depth(p, -1)?;
             let rr_depth = p.int_in("rr_depth", 5, 1..=i32::MAX as i64)? as i32;
             let hide_emitters = p.bool("hide_emitters", false)?;
             let plugin = if plugin == "volpathmis" { "volpathmis" } else { "volpath" };
-            Integrator::VolPath(VolPathTracer { config: VolPathConfig { max_depth, rr_depth, hide_emitters }, plugin })
+            Integrator::VolPath(VolPathTracer {
+                config: VolPathConfig { max_depth, rr_depth, hide_emitters, guides: Default::default() },
+                plugin,
+            })
         }
         "direct" => {
             // Mitsuba 3: `shading_samples` sets both counts, which the specific ones override
@@ -49,10 +54,11 @@ fn integrator_from_props(plugin: &str, p: &Props, lenient: bool) -> SceneResult<
             let bsdf_samples = p.int_in("bsdf_samples", shading, 0..=1_000_000)? as u32;
             let hide_emitters = p.bool("hide_emitters", false)?;
             Integrator::Direct(DirectIntegrator {
-                config: DirectConfig { emitter_samples, bsdf_samples, hide_emitters },
+                config: DirectConfig { emitter_samples, bsdf_samples, hide_emitters, guides: Default::default() },
             })
         }
         "ptracer" => Integrator::ParticleTracer(ParticleTracerConfig {
+            guides: Default::default(),
             max_depth: max_depth(p, -1)?,
             rr_depth: p.int_in("rr_depth", 5, 1..=i32::MAX as i64)? as i32,
             hide_emitters: p.bool("hide_emitters", false)?,
@@ -173,6 +179,7 @@ fn sppm(p: &Props) -> SceneResult<SppmConfig> {
     let max_depth = max_depth(p, d.max_depth)?;
     let _ = p.int_opt("granularity")?;
     Ok(SppmConfig {
+        guides: Default::default(),
         photons_per_iteration: p.int_in("photon_count", d.photons_per_iteration as i64, 1..=100_000_000)? as usize,
         initial_radius: p.float_checked(
             "initial_radius",
@@ -229,6 +236,7 @@ fn photon_mapper(p: &Props, lenient: bool) -> SceneResult<PhotonMapperConfig> {
     let _ = p.int_opt("granularity")?;
     let progressive = photon_mapper_mode(p, lenient)?;
     Ok(PhotonMapperConfig {
+        guides: Default::default(),
         progressive,
         photons_per_pass: p.int_in("photons_per_pass", d.photons_per_pass as i64, 0..=100_000_000)? as usize,
         caustic_photons_per_pass: p.int_in(

@@ -6,6 +6,7 @@
 use super::continuation::{DepthLimit, PathState, Roulette};
 use super::driver::{PixelEstimator, SampleContext};
 use super::event_limit::{EVENT_LIMIT, record_cut};
+use super::guides::Guides;
 use super::lighting::{Sampled, emission_weight, environment_radiance, sample_light_unshadowed};
 use crate::bsdf::TransportMode;
 use crate::math::{Ray, Rgb};
@@ -22,11 +23,13 @@ pub struct PathConfig {
     pub rr_depth: i32,
     /// Do not show emitters seen directly by the camera.
     pub hide_emitters: bool,
+    /// Denoising guide layers (`albedo`, `normal`) after the integrator's own.
+    pub guides: crate::integrator::guides::Guides,
 }
 
 impl Default for PathConfig {
     fn default() -> Self {
-        PathConfig { max_depth: -1, rr_depth: 5, hide_emitters: false }
+        PathConfig { max_depth: -1, rr_depth: 5, hide_emitters: false, guides: Guides::default() }
     }
 }
 
@@ -100,7 +103,11 @@ impl PathTracer {
 
 impl PixelEstimator for PathTracer {
     fn layer_names(&self) -> Vec<&'static str> {
-        vec!["rgb"]
+        std::iter::once("rgb").chain(self.config.guides.names()).collect()
+    }
+
+    fn guides(&self) -> crate::integrator::guides::Guides {
+        self.config.guides
     }
 
     #[inline]

@@ -18,11 +18,13 @@ use std::time::Instant;
 use rayon::prelude::*;
 
 use super::continuation::{DepthLimit, PathState, Roulette, shading_correction};
+use super::driver;
 use super::event_limit::{EVENT_LIMIT, SectionCuts, record_cut};
+use super::guides::Guides;
 use crate::bsdf::TransportMode;
 use crate::film::SplatList;
 use crate::light::Emitter;
-use crate::math::{Ray, offset_ray_origin};
+use crate::math::{Ray, Rgb, offset_ray_origin};
 use crate::render::{PassPlanner, RenderControl, RenderJob, RenderOutput, Stage};
 use crate::sampler::Sampler;
 use crate::scene::Scene;
@@ -39,11 +41,19 @@ pub struct ParticleTracerConfig {
     pub hide_emitters: bool,
     /// Light paths per pixel in one pass (at most).
     pub samples_per_pass: Option<u32>,
+    /// Denoising guide layers (`albedo`, `normal`) after the integrator's own.
+    pub guides: crate::integrator::guides::Guides,
 }
 
 impl Default for ParticleTracerConfig {
     fn default() -> Self {
-        ParticleTracerConfig { max_depth: -1, rr_depth: 5, hide_emitters: false, samples_per_pass: None }
+        ParticleTracerConfig {
+            max_depth: -1,
+            rr_depth: 5,
+            hide_emitters: false,
+            samples_per_pass: None,
+            guides: Guides::default(),
+        }
     }
 }
 
@@ -65,7 +75,8 @@ pub fn render(
     let start = Instant::now();
     let budget = job.budget.or_samples(sensor.spp);
     let mut planner = PassPlanner::new(budget, start, cfg.samples_per_pass.unwrap_or(16).max(1));
-    let mut out = RenderOutput::empty(sensor.film(1), vec!["rgb"], "light paths per pixel");
+    let names: Vec<&'static str> = std::iter::once("rgb").chain(cfg.guides.names()).collect();
+    let mut out = RenderOutput::empty(sensor.film(names.len()), names, "light paths per pixel");
     let (w, h) = sensor.resolution();
     let pixels = w as u64 * h as u64;
     let total = budget.samples.map(|s| s as u64 * pixels).unwrap_or(0);
@@ -109,6 +120,18 @@ pub fn render(
             let done = round.last().map(|r| r.1).unwrap_or(first);
             control.progress(Stage::Render, done, total);
         }
+        if cfg.guides.count() > 0 {
+            // the guides by camera samples (which add weight, not light, to the image layer)
+            let guides = GuideSamples(cfg.guides);
+            let done = planner.done();
+            let Some(r) =
+                driver::render_pass(&guides, scene, sensor, &mut out.film, done, n, job.seed, |_| {}, control)
+            else {
+                out.interrupted = true;
+                break 'passes;
+            };
+            rays.fetch_add(r, Ordering::Relaxed);
+        }
         for l in &pass_splats {
             out.film.add_splats(l);
         }
@@ -124,6 +147,23 @@ pub fn render(
     cuts.finish();
     out.elapsed = start.elapsed();
     out
+}
+
+/// Camera samples that estimate nothing but the denoising guides (the image is the splats').
+struct GuideSamples(Guides);
+
+impl driver::PixelEstimator for GuideSamples {
+    fn layer_names(&self) -> Vec<&'static str> {
+        std::iter::once("rgb").chain(self.0.names()).collect()
+    }
+
+    fn estimate(&self, _: &Scene, _: &Sensor, _: &crate::math::Ray, ctx: &mut driver::SampleContext, _: &mut [Rgb]) {
+        ctx.rays += 1;
+    }
+
+    fn guides(&self) -> Guides {
+        self.0
+    }
 }
 
 /// Traces light path `index` (and its sample of the emitters seen directly), adding its

@@ -18,6 +18,7 @@
 use super::continuation::DepthLimit;
 use super::driver::{PixelEstimator, SampleContext};
 use super::event_limit::{EVENT_LIMIT, record_cut};
+use super::guides::Guides;
 use super::media::{ShadowRays, medium, next_medium, shadow_transmittance};
 use crate::bsdf::TransportMode;
 use crate::geometry::SurfaceInteraction;
@@ -38,11 +39,13 @@ pub struct VolPathConfig {
     pub rr_depth: i32,
     /// Do not show emitters seen directly by the camera.
     pub hide_emitters: bool,
+    /// Denoising guide layers (`albedo`, `normal`) after the integrator's own.
+    pub guides: crate::integrator::guides::Guides,
 }
 
 impl Default for VolPathConfig {
     fn default() -> Self {
-        VolPathConfig { max_depth: -1, rr_depth: 5, hide_emitters: false }
+        VolPathConfig { max_depth: -1, rr_depth: 5, hide_emitters: false, guides: Guides::default() }
     }
 }
 
@@ -359,7 +362,11 @@ struct Events {
 
 impl PixelEstimator for VolPathTracer {
     fn layer_names(&self) -> Vec<&'static str> {
-        vec!["rgb"]
+        std::iter::once("rgb").chain(self.config.guides.names()).collect()
+    }
+
+    fn guides(&self) -> crate::integrator::guides::Guides {
+        self.config.guides
     }
 
     #[inline]

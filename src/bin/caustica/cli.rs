@@ -116,7 +116,8 @@ pub struct RenderArgs {
     /// Refuse to start when the render would need more memory than this (e.g. 4G, 512M).
     #[arg(long, value_parser = parse_bytes)]
     pub max_memory: Option<u64>,
-    /// Extra outputs: comma-separated list of direct, caustic, indirect, photons.
+    /// Extra outputs: comma-separated list of albedo and normal (denoising guides, from every
+    /// integrator) and the photon mapper's direct, caustic, indirect, photons.
     #[arg(long, value_delimiter = ',')]
     pub aov: Vec<String>,
     /// Print nothing but errors.

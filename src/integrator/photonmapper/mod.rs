@@ -145,11 +145,14 @@ pub struct PhotonMapperConfig {
     pub hide_emitters: bool,
     /// Extra output layers.
     pub aovs: Vec<Aov>,
+    /// Denoising guide layers (`albedo`, `normal`) after the integrator's own.
+    pub guides: crate::integrator::guides::Guides,
 }
 
 impl Default for PhotonMapperConfig {
     fn default() -> Self {
         PhotonMapperConfig {
+            guides: Default::default(),
             progressive: true,
             photons_per_pass: 100_000,
             caustic_photons_per_pass: 100_000,
@@ -308,6 +311,10 @@ impl PixelEstimator for PhotonMapper {
         PhotonMapper::layer_names(&self.config)
     }
 
+    fn guides(&self) -> crate::integrator::guides::Guides {
+        self.config.guides
+    }
+
     #[inline]
     fn estimate(&self, scene: &Scene, sensor: &Sensor, ray: &Ray, ctx: &mut SampleContext, out: &mut [Rgb]) {
         self.li(scene, sensor, ray, ctx, out);
@@ -418,7 +425,7 @@ impl PhotonMapper {
 
     /// Names of the output layers.
     pub fn layer_names(config: &PhotonMapperConfig) -> Vec<&'static str> {
-        std::iter::once("rgb").chain(config.aovs.iter().map(|a| a.name())).collect()
+        std::iter::once("rgb").chain(config.aovs.iter().map(|a| a.name())).chain(config.guides.names()).collect()
     }
 
     /// Memory the photon maps will need, in bytes (records, trees and their temporaries, and

@@ -37,10 +37,11 @@ mod camera;
 use crate::bsdf::{Part, TransportMode};
 use crate::film::{Film, Filter, FilterSampler};
 use crate::integrator::event_limit::SectionCuts;
+use crate::integrator::guides::GUIDE_SALT;
 use crate::math::{PI, Rgb, Vec2, Vec3};
 use crate::photon::{KdTree, KernelFilter, Lookup, TraceSettings, VolumeMap, edges, trace_indirect_photons_in_media};
 use crate::render::{PassPlanner, RenderControl, RenderJob, RenderOutput, Stage};
-use crate::sampler::Sampler;
+use crate::sampler::{Sampler, SamplerKind};
 use crate::scene::Scene;
 use crate::sensor::Sensor;
 use camera::{BeamPoint, TransmittanceMixture, VisiblePoint, VolumePoint, camera_path};
@@ -62,11 +63,14 @@ pub struct SppmConfig {
     /// Iterations (`maxPasses`); by default the sample count.
     pub iterations: Option<u32>,
     pub hide_emitters: bool,
+    /// Denoising guide layers (`albedo`, `normal`) after the integrator's own.
+    pub guides: crate::integrator::guides::Guides,
 }
 
 impl Default for SppmConfig {
     fn default() -> Self {
         SppmConfig {
+            guides: Default::default(),
             photons_per_iteration: 250_000,
             initial_radius: 0.0,
             alpha: 0.7,
@@ -106,12 +110,14 @@ struct PixelState {
     beam_n: f32,
     beam_radius: f32,
     bvp: Option<BeamPoint>,
+    /// Sums of the denoising guides over the iterations (albedo, normal).
+    guide_sums: [Rgb; 2],
 }
 
-/// The image so far: each pixel's `Ld/iterations + τ/(iterations·π r²)`, in a box-filtered
-/// film (the filter is already in the visible points' placement).
-fn develop(pixels: &[PixelState], w: u32, h: u32, iterations: u32) -> Film {
-    let mut film = Film::new(w, h, 1, Filter::Box);
+/// The image so far: each pixel's `Ld/iterations + τ/(iterations·π r²)`, and the mean of its
+/// guides, in a box-filtered film (the filter is already in the visible points' placement).
+fn develop(pixels: &[PixelState], w: u32, h: u32, iterations: u32, guides: usize) -> Film {
+    let mut film = Film::new(w, h, 1 + guides, Filter::Box);
     let mut tile = film.tile(0, 0, w, h);
     let iters = iterations.max(1) as f32;
     for (i, px) in pixels.iter().enumerate() {
@@ -119,7 +125,11 @@ fn develop(pixels: &[PixelState], w: u32, h: u32, iterations: u32) -> Film {
             + px.beam_tau / (iters * PI * px.beam_radius * px.beam_radius);
         let l = px.direct / iters + px.tau / (iters * PI * px.radius * px.radius) + vol;
         let (x, y) = ((i as u32 % w) as f32 + 0.5, (i as u32 / w) as f32 + 0.5);
-        tile.add_sample(Vec2::new(x, y), &[if l.is_finite() { l } else { Rgb::BLACK }]);
+        let mut values = [if l.is_finite() { l } else { Rgb::BLACK }, Rgb::BLACK, Rgb::BLACK];
+        for g in 0..guides {
+            values[1 + g] = px.guide_sums[g] / iters;
+        }
+        tile.add_sample(Vec2::new(x, y), &values[..1 + guides]);
     }
     film.merge(&tile);
     film
@@ -158,9 +168,12 @@ pub fn render(
         beam_n: 0.0,
         beam_radius: r0,
         bvp: None,
+        guide_sums: [Rgb::BLACK; 2],
     };
     let mut pixels = vec![fresh; (w * h) as usize];
-    let mut out = RenderOutput::empty(Film::new(w, h, 1, Filter::Box), vec!["rgb"], "iterations");
+    let guides = cfg.guides;
+    let names: Vec<&'static str> = std::iter::once("rgb").chain(guides.names()).collect();
+    let mut out = RenderOutput::empty(Film::new(w, h, names.len(), Filter::Box), names, "iterations");
     if let Some(state) = &job.resume {
         // the session checked the state's size ([`check_state`])
         let _ = decode_pixels(state.restore(&mut out, &mut planner), &mut pixels);
@@ -197,6 +210,7 @@ pub fn render(
             .map(|(y, row)| {
                 cuts.unit(|| {
                     let mut sampler = Sampler::new(sensor.sampler, job.seed);
+                    let mut guide_sampler = Sampler::new(SamplerKind::Independent, job.seed ^ GUIDE_SALT);
                     let mut count = 0;
                     for (x, px) in row.iter_mut().enumerate() {
                         sampler.start(y as u64 * w as u64 + x as u64, it);
@@ -211,6 +225,14 @@ pub fn render(
                             px.vvp = None;
                             px.bvp = None;
                             continue;
+                        }
+                        if guides.count() > 0 {
+                            guide_sampler.start(y as u64 * w as u64 + x as u64, it);
+                            let mut g = [Rgb::BLACK; 2];
+                            guides.estimate(scene, &ray, sensor.medium, &mut guide_sampler, &mut g[..guides.count()]);
+                            for (sum, v) in px.guide_sums.iter_mut().zip(g) {
+                                *sum += v * weight;
+                            }
                         }
                         let cam = camera_path(scene, cfg, ray, sensor.medium, &mut sampler);
                         px.direct += cam.direct * weight;
@@ -315,26 +337,27 @@ pub fn render(
         out.passes = planner.passes();
         out.photons += per_iter;
         control.progress(Stage::Render, out.samples as u64, total);
-        out.film = develop(&pixels, w, h, out.samples);
+        out.film = develop(&pixels, w, h, out.samples, guides.count());
         control.pass_finished(&out.film, &out.status(start));
         crate::resume::offer(control, &planner, &out, || encode_pixels(&pixels));
     }
-    out.film = develop(&pixels, w, h, out.samples);
+    out.film = develop(&pixels, w, h, out.samples, guides.count());
     out.elapsed = start.elapsed();
     out.notes = vec![format!("sppm: {} iterations of {per_iter} photons, initial radius {r0:.4}", out.samples)];
     out
 }
 
 /// Bytes a pixel's statistics take in a render state.
-const PIXEL_STATE_BYTES: usize = 19 * 4;
+const PIXEL_STATE_BYTES: usize = 25 * 4;
 
-/// The pixels' statistics that carry over between iterations, for a render state: 76 bytes a
+/// The pixels' statistics that carry over between iterations, for a render state: 100 bytes a
 /// pixel (the visible points are the next iteration's own).
 fn encode_pixels(pixels: &[PixelState]) -> Vec<u8> {
     let mut b = Vec::with_capacity(pixels.len() * PIXEL_STATE_BYTES);
     for p in pixels {
         let rgb = |c: Rgb| [c.r, c.g, c.b];
-        let values = [rgb(p.direct), rgb(p.tau), rgb(p.vol_tau), rgb(p.beam_tau)];
+        let values =
+            [rgb(p.direct), rgb(p.tau), rgb(p.vol_tau), rgb(p.beam_tau), rgb(p.guide_sums[0]), rgb(p.guide_sums[1])];
         for v in values.iter().flatten().chain(&[p.n, p.radius, p.vol_n, p.vol_radius, p.beam_n, p.beam_radius]) {
             b.extend_from_slice(&v.to_le_bytes());
         }
@@ -357,8 +380,9 @@ fn decode_pixels(bytes: &[u8], pixels: &mut [PixelState]) -> Result<(), String> 
         let f: Vec<f32> = c.chunks_exact(4).map(|x| f32::from_le_bytes([x[0], x[1], x[2], x[3]])).collect();
         let rgb = |i: usize| Rgb::new(f[i], f[i + 1], f[i + 2]);
         (p.direct, p.tau, p.vol_tau, p.beam_tau) = (rgb(0), rgb(3), rgb(6), rgb(9));
-        (p.n, p.radius, p.vol_n, p.vol_radius, p.beam_n, p.beam_radius) = (f[12], f[13], f[14], f[15], f[16], f[17]);
-        p.near_edge = f[18].to_bits() != 0;
+        p.guide_sums = [rgb(12), rgb(15)];
+        (p.n, p.radius, p.vol_n, p.vol_radius, p.beam_n, p.beam_radius) = (f[18], f[19], f[20], f[21], f[22], f[23]);
+        p.near_edge = f[24].to_bits() != 0;
     }
     Ok(())
 }
