@@ -91,7 +91,7 @@ impl Session {
     /// Loads a Mitsuba scene file and builds its integrator. Errors carry `file:line:col`.
     pub fn load_file(path: &Path, opts: &LoadOptions) -> SceneResult<Session> {
         let mut session = Session::from_loaded(load_file(path, opts)?, opts.lenient)?;
-        session.source = source_fingerprint(&std::fs::read(path).unwrap_or_default(), opts);
+        session.source = source_fingerprint(path, None, opts);
         Ok(session)
     }
 
@@ -99,7 +99,7 @@ impl Session {
     /// its folder).
     pub fn load_str(xml: &str, path: &Path, opts: &LoadOptions) -> SceneResult<Session> {
         let mut session = Session::from_loaded(load_str(xml, path, opts)?, opts.lenient)?;
-        session.source = source_fingerprint(xml.as_bytes(), opts);
+        session.source = source_fingerprint(path, Some(xml), opts);
         Ok(session)
     }
 
@@ -317,13 +317,25 @@ impl RenderControl for Stamped<'_> {
     }
 }
 
-/// The fingerprint of scene text loaded with `opts` (the sensor and the files the scene names
-/// are added by [`Session::state_key`]).
-fn source_fingerprint(text: &[u8], opts: &LoadOptions) -> Fingerprint {
+/// The fingerprint of the scene at `path` (or its `text`) loaded with `opts`: the text, the
+/// `-D` values, and each file it reads by path, size and modification time (the sensor is
+/// added by [`Session::state_key`]). Cost: reading the scene file and parsing it once more.
+fn source_fingerprint(path: &Path, text: Option<&str>, opts: &LoadOptions) -> Fingerprint {
     let mut f = Fingerprint::default();
-    f.add(text);
+    match text {
+        Some(t) => f.add(t.as_bytes()),
+        None => f.add(&std::fs::read(path).unwrap_or_default()),
+    };
     for (k, v) in &opts.params {
         f.add(k.as_bytes()).add(v.as_bytes());
+    }
+    // a scene that loaded lists its files; where it cannot, the text alone identifies it
+    for file in crate::scene::build::scene_files(path, text, opts).unwrap_or_default() {
+        f.add(file.as_os_str().as_encoded_bytes());
+        if let Ok(m) = std::fs::metadata(&file) {
+            let modified = m.modified().ok().and_then(|t| t.duration_since(std::time::UNIX_EPOCH).ok());
+            f.add(&m.len().to_le_bytes()).add(&modified.map(|d| d.as_nanos()).unwrap_or(0).to_le_bytes());
+        }
     }
     f
 }

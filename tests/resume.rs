@@ -192,3 +192,32 @@ fn a_killed_render_resumes_to_the_uninterrupted_image() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_state_is_refused_once_a_file_of_the_scene_changed() {
+    let dir = std::env::temp_dir().join(format!("caustica-resume-files-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mesh = dir.join("quad.obj");
+    std::fs::write(&mesh, "v -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nf 1 2 3\nf 1 3 4\n").unwrap();
+    let scene = dir.join("scene.xml");
+    std::fs::write(
+        &scene,
+        r#"<scene version="3.0.0"><integrator type="path"/>
+        <sensor type="perspective"><transform name="to_world"><lookat origin="0, 0, 4" target="0, 0, 0" up="0, 1, 0"/></transform>
+            <film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/></film></sensor>
+        <shape type="obj"><string name="filename" value="quad.obj"/><bsdf type="diffuse"/></shape>
+        <emitter type="constant"/></scene>"#,
+    )
+    .unwrap();
+    let s = Session::load_file(&scene, &LoadOptions::default()).unwrap();
+    let control = StopAfter { stop_after: 1, state: Mutex::new(None), passes: Mutex::new(0) };
+    let settings = RenderSettings { budget: Budget::samples(8), seed: Some(1), threads: Some(1) };
+    s.render(&settings, &control);
+    let state = control.state.lock().unwrap().take().unwrap();
+    let same = Session::load_file(&scene, &LoadOptions::default()).unwrap();
+    assert!(same.resume(&settings, state.clone(), &Silent).is_ok());
+    std::fs::write(&mesh, "v -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nf 1 2 3\n").unwrap();
+    let changed = Session::load_file(&scene, &LoadOptions::default()).unwrap();
+    assert!(resume_error(&changed, &state, None).contains("another scene"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
