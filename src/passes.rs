@@ -106,21 +106,29 @@ pub fn max_pass(integrator: &Integrator, scene: &Scene, sensor: &Sensor) -> Resu
     }
 }
 
-/// What every machine's passes of a render with `seed` share and one machine can make for all
-/// (the progressive photon mapper's starting radii from its pilot photons), as bytes for
-/// [`render_passes`]; empty for integrators that need none. `Ok(None)` when cancelled.
+/// What every machine's passes of a render of `samples` per pixel with `seed` share and one
+/// machine can make for all, as bytes for [`render_passes`]: the progressive photon mapper's
+/// starting radii from its pilot photons (16 bytes a radius-field cell), the one-shot photon
+/// mapper's maps with their trees and precomputed irradiance (38 bytes a photon); empty for
+/// integrators that need none. `Ok(None)` when cancelled.
 pub fn prepare(
     integrator: &Integrator,
     scene: &Scene,
     sensor: &Sensor,
     seed: u64,
+    samples: u32,
     control: &dyn RenderControl,
 ) -> Result<Option<Vec<u8>>, String> {
     max_pass(integrator, scene, sensor)?;
     match integrator {
-        Integrator::PhotonMapper(c) if c.progressive => {
+        Integrator::PhotonMapper(c) => {
             let sensor = crate::integrator::photonmapper::sampling_sensor(c, sensor);
-            Ok(PassMappers::new(c, scene, &sensor, seed).prepared(control))
+            if c.progressive {
+                Ok(PassMappers::new(c, scene, &sensor, seed).prepared(control))
+            } else {
+                let pm = PhotonMapper::prepare_one_shot(c, scene, &sensor, seed, samples.max(1), control);
+                Ok(pm.and_then(|pm| pm.one_shot_bytes()))
+            }
         }
         _ => Ok(Some(Vec::new())),
     }
@@ -215,7 +223,11 @@ pub fn render_passes(
         Integrator::PhotonMapper(c) => {
             // one-shot: every machine traces the same maps (they depend only on the seed and
             // the whole render's sample count)
-            Ok(match PhotonMapper::prepare_one_shot(c, scene, sensor, seed, samples, control) {
+            let prepared = match prepared.filter(|b| !b.is_empty()) {
+                Some(bytes) => Some(PhotonMapper::from_one_shot_bytes(c, scene, samples, bytes)?),
+                None => PhotonMapper::prepare_one_shot(c, scene, sensor, seed, samples, control),
+            };
+            Ok(match prepared {
                 Some(pm) => {
                     run.batch.photons = pm.maps.global_emitted + pm.maps.caustic_emitted;
                     run.passes(&pm, range)

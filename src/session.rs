@@ -398,16 +398,20 @@ impl Session {
         })
     }
 
-    /// What every machine's passes of a split render with `settings`' seed share, made once
-    /// ([`passes::prepare`]): empty bytes for integrators that need none. `Ok(None)` when
-    /// cancelled.
+    /// What every machine's passes of a split render of `samples` per pixel (by default the
+    /// scene's count) with `settings`' seed share, made once ([`passes::prepare`]): empty
+    /// bytes for integrators that need none. `Ok(None)` when cancelled.
     pub fn prepare_passes(
         &self,
+        samples: Option<u32>,
         settings: &RenderSettings,
         control: &dyn RenderControl,
     ) -> Result<Option<Vec<u8>>, String> {
+        let samples = samples.unwrap_or(self.sensor.spp).max(1);
         let seed = settings.seed.unwrap_or(self.sensor.seed);
-        with_threads(settings.threads, || passes::prepare(&self.integrator, &self.scene, &self.sensor, seed, control))
+        with_threads(settings.threads, || {
+            passes::prepare(&self.integrator, &self.scene, &self.sensor, seed, samples, control)
+        })
     }
 
     /// Merges batches holding every pass of one render (in any order) into the image one

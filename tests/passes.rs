@@ -124,3 +124,53 @@ fn bad_batches_are_errors() {
     let pm = session("photonmapper");
     assert!(merge_error(&pm, &[a]).contains("'path'"));
 }
+
+/// The photon mapper's preparation (pilot radii, or one-shot maps with their trees and
+/// irradiance) made once and sent as bytes gives every batch the passes one machine renders.
+#[test]
+fn passes_from_a_shared_preparation_merge_to_one_machines_image() {
+    for one_shot in [false, true] {
+        let s = if one_shot {
+            let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/builtin-cornell.xml");
+            let opts = LoadOptions { params: vec![("res".into(), "20".into())], ..Default::default() };
+            let mut s = Session::load_file(&path, &opts).unwrap();
+            s.set_integrator("photonmapper").unwrap();
+            for (k, v) in [("progressive", "false"), ("global_photons", "4000"), ("caustic_photons", "4000")] {
+                s.set_param(k, v).unwrap();
+            }
+            s
+        } else {
+            session("photonmapper")
+        };
+        let samples = 9;
+        let settings = RenderSettings { budget: Budget::samples(samples), seed: Some(4), threads: Some(2) };
+        let one = s.render(&settings, &Silent);
+        let prepared = s.prepare_passes(Some(samples), &settings, &Silent).unwrap().unwrap();
+        assert!(prepared.len() > 1000, "{one_shot}: {} bytes", prepared.len());
+        let n = s.pass_plan(Some(samples)).unwrap().len() as u32;
+        let batches: Vec<_> = [0..1, 1..n]
+            .into_iter()
+            .map(|r| {
+                let b =
+                    s.render_prepared_passes(Some(samples), r, &settings, Some(&prepared), &Silent).unwrap().unwrap();
+                s.pass_batch_from_bytes(&b.to_bytes()).unwrap()
+            })
+            .collect();
+        let merged = s.merge_passes(&batches).unwrap();
+        let bits = |o: &caustica::render::RenderOutput| {
+            o.image().pixels.iter().flat_map(|p| [p.r.to_bits(), p.g.to_bits(), p.b.to_bits()]).collect::<Vec<_>>()
+        };
+        assert_eq!(bits(&merged), bits(&one), "one-shot: {one_shot}");
+        // the batches use the preparation they are given rather than making their own: one made
+        // with another seed (other pilot photons, other maps) changes the image
+        let other = RenderSettings { seed: Some(5), ..settings.clone() };
+        let altered = s.prepare_passes(Some(samples), &other, &Silent).unwrap().unwrap();
+        assert_ne!(altered, prepared);
+        let b = s.render_prepared_passes(Some(samples), 0..n, &settings, Some(&altered), &Silent).unwrap().unwrap();
+        assert_ne!(bits(&s.merge_passes(&[b]).unwrap()), bits(&one), "one-shot: {one_shot}");
+        // damaged preparations are errors, never panics
+        for cut in [3, prepared.len() / 2, prepared.len() - 1] {
+            assert!(s.render_prepared_passes(Some(samples), 0..1, &settings, Some(&prepared[..cut]), &Silent).is_err());
+        }
+    }
+}

@@ -357,11 +357,14 @@ class Scene:
         call makes its own: the same passes either way)."""
         return self._native.render_passes(start, stop, spp, seed, threads, progress, 0.5, prepared)
 
-    def prepare_passes(self, *, seed: Optional[int] = None, threads: Optional[int] = None) -> bytes:
-        """What every machine's passes of a split render with ``seed`` share, made here once
-        (the progressive photon mapper's starting radii from its pilot photons; empty bytes for
-        integrators that need nothing)."""
-        return self._native.prepare_passes(seed, threads)
+    def prepare_passes(
+        self, *, spp: Optional[int] = None, seed: Optional[int] = None, threads: Optional[int] = None
+    ) -> bytes:
+        """What every machine's passes of a split render of ``spp`` with ``seed`` share, made
+        here once: the progressive photon mapper's starting radii from its pilot photons, the
+        one-shot photon mapper's maps and precomputed irradiance; empty bytes for integrators
+        that need nothing."""
+        return self._native.prepare_passes(spp, seed, threads)
 
     def merge_passes(self, batches: Sequence[bytes]) -> Render:
         """Merges batches holding every pass of one render, in pass order: the image equals a

@@ -17,8 +17,8 @@ the driver, and puts them in Ray's object store; each worker process unpacks the
 temporary folder of its own (under their original absolute paths, so relative and absolute
 names resolve as on the driver) and loads the scene once for all the tasks it runs. Workers need
 the ``caustica`` package and nothing else; the driver never loads the scene: a worker plans the
-passes and makes what all of them share (the progressive photon mapper's starting radii, from
-its pilot photons), once.
+passes and makes what all of them share, once (the progressive photon mapper's starting radii
+from its pilot photons; the one-shot photon mapper's maps and precomputed irradiance).
 
 **Driver memory** is the film plus the batches that arrived ahead of the next pass to merge. At
 most ``window`` tasks run at once (default: as many as the cluster's CPUs hold), so at most
@@ -187,7 +187,7 @@ def _plan_task(pack: Dict[str, Any], digest: str, kwargs: Dict[str, Any], spp: O
         "plan": scene.pass_plan(spp),
         "resolution": scene.resolution,
         "layers": scene.layers,
-        "prepared": scene.prepare_passes(seed=seed, threads=threads),
+        "prepared": scene.prepare_passes(spp=spp, seed=seed, threads=threads),
     }
 
 

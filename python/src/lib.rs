@@ -508,19 +508,21 @@ impl NativeScene {
         }
     }
 
-    /// What every task of a split render with `seed` shares (bytes; empty when nothing).
-    #[pyo3(signature = (seed=None, threads=None))]
+    /// What every task of a split render of `spp` with `seed` shares (bytes; empty when
+    /// nothing).
+    #[pyo3(signature = (spp=None, seed=None, threads=None))]
     fn prepare_passes<'py>(
         &self,
         py: Python<'py>,
+        spp: Option<u32>,
         seed: Option<u64>,
         threads: Option<usize>,
     ) -> PyResult<Bound<'py, PyBytes>> {
-        let settings = settings(None, None, seed, threads)?;
+        let settings = settings(spp, None, seed, threads)?;
         let control = Control::new(None);
         let session = self.read()?;
         let s: &Session = &session;
-        match run_released(py, &control, 0.5, || s.prepare_passes(&settings, &control))? {
+        match run_released(py, &control, 0.5, || s.prepare_passes(spp, &settings, &control))? {
             Ok(Some(bytes)) => Ok(PyBytes::new(py, &bytes)),
             Ok(None) => Err(PyRuntimeError::new_err("the preparation was cancelled")),
             Err(e) => Err(PyValueError::new_err(e)),

@@ -33,6 +33,7 @@ def test_split_keeps_passes_contiguous_and_in_order():
 @pytest.mark.parametrize("integrator,params", [
     ("path", {}),
     ("photonmapper", {"spp_per_pass": 2, "photons_per_pass": 4000, "caustic_photons_per_pass": 4000}),
+    ("photonmapper", {"progressive": False, "global_photons": 4000, "caustic_photons": 4000}),
 ])
 def test_ray_render_equals_one_machine_bit_for_bit(local_ray, integrator, params):
     spp, seed = 14, 11

@@ -117,6 +117,43 @@ impl IrradianceCache {
         self.normals.len()
     }
 
+    /// Appends the cache exactly (about 40 bytes a point and 12 a level).
+    pub(crate) fn encode(&self, b: &mut Vec<u8>) {
+        use crate::wire::put_u32;
+        self.tree.encode(b);
+        put_u32(b, self.levels as u32);
+        put_u32(b, self.top);
+        for n in &self.normals {
+            for v in [n.x, n.y, n.z] {
+                put_u32(b, v.to_bits());
+            }
+        }
+        for s in &self.shapes {
+            put_u32(b, *s);
+        }
+        for c in &self.values {
+            for v in [c.r, c.g, c.b] {
+                put_u32(b, v.to_bits());
+            }
+        }
+    }
+
+    /// Reads a cache [`IrradianceCache::encode`] wrote.
+    pub(crate) fn decode(r: &mut crate::wire::Reader) -> Result<IrradianceCache, String> {
+        let tree = KdTree::decode(r)?;
+        let (levels, top) = (r.u32()? as usize, r.u32()?);
+        let n = tree.len();
+        if !(1..=MAX_LEVELS).contains(&levels) || n.saturating_mul(16 + 12 * levels) > r.left() {
+            return Err("irradiance cache damaged or cut short".into());
+        }
+        let mut f = || r.u32().map(f32::from_bits);
+        let normals = (0..n).map(|_| Ok(Vec3::new(f()?, f()?, f()?))).collect::<Result<_, String>>()?;
+        let shapes = (0..n).map(|_| r.u32()).collect::<Result<_, String>>()?;
+        let mut f = || r.u32().map(f32::from_bits);
+        let values = (0..n * levels).map(|_| Ok(Rgb::new(f()?, f()?, f()?))).collect::<Result<_, String>>()?;
+        Ok(IrradianceCache { tree, normals, shapes, values, levels, top })
+    }
+
     /// True when there are no points.
     pub fn is_empty(&self) -> bool {
         self.normals.is_empty()

@@ -161,6 +161,40 @@ impl KdTree {
         self.xs.len()
     }
 
+    /// Appends the tree exactly (12 bytes a point, 8 a split).
+    pub(crate) fn encode(&self, b: &mut Vec<u8>) {
+        use crate::wire::{put_u32, put_u64};
+        put_u64(b, self.xs.len() as u64);
+        for v in self.xs.iter().chain(&self.ys).chain(&self.zs) {
+            put_u32(b, v.to_bits());
+        }
+        for s in &self.splits {
+            put_u32(b, s.value.to_bits());
+            put_u32(b, s.axis);
+        }
+    }
+
+    /// Reads a tree [`KdTree::encode`] wrote, checking that its shape is the one
+    /// [`KdTree::build`] gives for its point count (so queries stay within its arrays).
+    pub(crate) fn decode(r: &mut crate::wire::Reader) -> Result<KdTree, String> {
+        let n = r.u64()? as usize;
+        if n > r.left() / 12 {
+            return Err("kd-tree cut short".into());
+        }
+        let mut coord = || -> Result<Vec<f32>, String> { (0..n).map(|_| Ok(f32::from_bits(r.u32()?))).collect() };
+        let (xs, ys, zs) = (coord()?, coord()?, coord()?);
+        let leaves = if n == 0 { 0 } else { n.div_ceil(LEAF_SIZE).next_power_of_two() };
+        let mut splits = Vec::with_capacity(leaves.saturating_sub(1));
+        for _ in 0..leaves.saturating_sub(1) {
+            let (value, axis) = (f32::from_bits(r.u32()?), r.u32()?);
+            if axis > 2 {
+                return Err("kd-tree damaged (a split axis)".into());
+            }
+            splits.push(Split { value, axis });
+        }
+        Ok(KdTree { xs, ys, zs, splits, leaves })
+    }
+
     /// True when the tree holds no point.
     pub fn is_empty(&self) -> bool {
         self.xs.is_empty()

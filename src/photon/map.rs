@@ -161,6 +161,25 @@ impl PhotonMap {
         self.photons.len()
     }
 
+    /// Appends the map exactly, tree included (38 bytes a photon), so that another machine
+    /// has it without tracing or building it.
+    pub(crate) fn encode(&self, b: &mut Vec<u8>) {
+        self.tree.encode(b);
+        for p in &self.photons {
+            p.encode(b);
+        }
+    }
+
+    /// Reads a map [`PhotonMap::encode`] wrote.
+    pub(crate) fn decode(r: &mut crate::wire::Reader) -> Result<PhotonMap, String> {
+        let tree = KdTree::decode(r)?;
+        if tree.len() > r.left() / Photon::ENCODED {
+            return Err("photon map cut short".into());
+        }
+        let photons = (0..tree.len()).map(|_| Photon::decode(r)).collect::<Result<_, _>>()?;
+        Ok(PhotonMap { tree, photons })
+    }
+
     /// True when the map holds no photon.
     pub fn is_empty(&self) -> bool {
         self.photons.is_empty()

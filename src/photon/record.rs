@@ -57,6 +57,36 @@ impl Photon {
         }
     }
 
+    /// Bytes [`Photon::encode`] writes.
+    pub(crate) const ENCODED: usize = 26;
+
+    /// Appends the record exactly (26 bytes), for sending photon maps to other machines.
+    pub(crate) fn encode(&self, b: &mut Vec<u8>) {
+        for v in self.pos {
+            b.extend_from_slice(&v.to_le_bytes());
+        }
+        b.extend_from_slice(&self.power);
+        for v in [self.dir, self.normal, self.depth] {
+            b.extend_from_slice(&v.to_le_bytes());
+        }
+        b.extend_from_slice(&self.shape.to_le_bytes());
+    }
+
+    /// Reads a record [`Photon::encode`] wrote.
+    pub(crate) fn decode(r: &mut crate::wire::Reader) -> Result<Photon, String> {
+        let s = r.take(Self::ENCODED)?;
+        let f = |i: usize| f32::from_le_bytes([s[i], s[i + 1], s[i + 2], s[i + 3]]);
+        let h = |i: usize| u16::from_le_bytes([s[i], s[i + 1]]);
+        Ok(Photon {
+            pos: [f(0), f(4), f(8)],
+            power: [s[12], s[13], s[14], s[15]],
+            dir: h(16),
+            normal: h(18),
+            depth: h(20),
+            shape: u32::from_le_bytes([s[22], s[23], s[24], s[25]]),
+        })
+    }
+
     /// Position.
     #[inline]
     pub fn position(&self) -> Vec3 {

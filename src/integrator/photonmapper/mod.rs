@@ -321,6 +321,23 @@ impl PixelEstimator for PhotonMapper {
     }
 }
 
+/// The one-shot maps' lookups: `lookup_size` nearest photons within the radii relative to the
+/// scene's size.
+fn one_shot_lookups(config: &PhotonMapperConfig, scene: &Scene) -> (Lookup, Lookup) {
+    let (_, radius) = scene.bounds().bounding_sphere();
+    let radius = radius.max(1e-6);
+    let global = Lookup {
+        k: config.lookup_size.unwrap_or(100).max(1),
+        r_max: config.global_radius * radius,
+        filter: config.filter,
+        normal_threshold: config.normal_threshold,
+        min_depth: 1,
+        max_depth: u32::MAX,
+        shape: u32::MAX,
+    };
+    (global, Lookup { r_max: config.caustic_radius * radius, ..global })
+}
+
 /// The deepest photon a vertex one segment from the camera may use, for `max_depth`
 /// (`u32::MAX` when unlimited): a path of `max_depth` segments ends at the light after
 /// `max_depth − 1` photon segments.
@@ -366,19 +383,8 @@ impl PhotonMapper {
         spp: u32,
         control: &dyn RenderControl,
     ) -> Option<PhotonMapper> {
-        let (_, radius) = scene.bounds().bounding_sphere();
-        let radius = radius.max(1e-6);
         let maps = trace_photons(scene, &trace_settings(config, sensor, seed), control)?;
-        let global = Lookup {
-            k: config.lookup_size.unwrap_or(100).max(1),
-            r_max: config.global_radius * radius,
-            filter: config.filter,
-            normal_threshold: config.normal_threshold,
-            min_depth: 1,
-            max_depth: u32::MAX,
-            shape: u32::MAX,
-        };
-        let caustic = Lookup { r_max: config.caustic_radius * radius, ..global };
+        let (global, caustic) = one_shot_lookups(config, scene);
         // gather hits are at least two segments from the camera: their photons at most
         // max_depth − 2 deep
         let top = if config.max_depth < 0 { u32::MAX } else { (config.max_depth - 2).max(0) as u32 };
@@ -396,7 +402,18 @@ impl PhotonMapper {
             },
             &report,
         );
-        Some(PhotonMapper {
+        Some(PhotonMapper::one_shot(config, spp, maps, global, caustic, irradiance))
+    }
+
+    fn one_shot(
+        config: &PhotonMapperConfig,
+        spp: u32,
+        maps: PhotonMaps,
+        global: Lookup,
+        caustic: Lookup,
+        irradiance: IrradianceCache,
+    ) -> PhotonMapper {
+        PhotonMapper {
             config: config.clone(),
             maps,
             lookups: Lookups::Adaptive { global, caustic, irradiance },
@@ -406,7 +423,42 @@ impl PhotonMapper {
             // a path always continues at a glossy surface: at least one split per camera sample
             glossy: Budget::new(config.glossy_samples.max(spp), spp, salt::GLOSSY),
             depth_limit: photon_depth_limit(config.max_depth),
-        })
+        }
+    }
+
+    /// A one-shot photon mapper's maps and precomputed irradiance as bytes (38 bytes a photon,
+    /// about 40 a cached point), for other machines: [`PhotonMapper::from_one_shot_bytes`]
+    /// gives them this mapper without tracing or building anything. `None` for a progressive
+    /// pass's mapper.
+    pub(crate) fn one_shot_bytes(&self) -> Option<Vec<u8>> {
+        let Lookups::Adaptive { irradiance, .. } = &self.lookups else { return None };
+        let m = &self.maps;
+        let mut b = Vec::with_capacity(64 + (m.global.len() + m.caustic.len()) * 38 + irradiance.len() * 48);
+        crate::wire::put_u64(&mut b, m.global_emitted);
+        crate::wire::put_u64(&mut b, m.caustic_emitted);
+        m.global.encode(&mut b);
+        m.caustic.encode(&mut b);
+        irradiance.encode(&mut b);
+        Some(b)
+    }
+
+    /// The one-shot mapper another machine prepared ([`PhotonMapper::one_shot_bytes`]) for a
+    /// render of `spp` samples per pixel of `scene` with `config`.
+    pub(crate) fn from_one_shot_bytes(
+        config: &PhotonMapperConfig,
+        scene: &Scene,
+        spp: u32,
+        bytes: &[u8],
+    ) -> Result<PhotonMapper, String> {
+        let mut r = crate::wire::Reader::new(bytes, "photon maps");
+        let (global_emitted, caustic_emitted) = (r.u64()?, r.u64()?);
+        let global_map = crate::photon::PhotonMap::decode(&mut r)?;
+        let caustic_map = crate::photon::PhotonMap::decode(&mut r)?;
+        let irradiance = IrradianceCache::decode(&mut r)?;
+        r.finish()?;
+        let maps = PhotonMaps { global: global_map, caustic: caustic_map, global_emitted, caustic_emitted };
+        let (global, caustic) = one_shot_lookups(config, scene);
+        Ok(PhotonMapper::one_shot(config, spp, maps, global, caustic, irradiance))
     }
 
     /// Summaries of the photon maps for the log.
