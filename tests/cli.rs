@@ -76,7 +76,7 @@ fn bad_input_exits_non_zero_without_panicking() {
                 "-o".into(),
                 out.display().to_string(),
                 "--aov".into(),
-                "albedo".into(),
+                "shininess".into(),
             ],
             "unknown AOV",
         ),

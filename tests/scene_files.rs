@@ -10,8 +10,8 @@ use caustica::render::{Budget, Silent};
 use caustica::scene::build::{LoadOptions, scene_files};
 use caustica::session::{RenderSettings, Session};
 
-/// A scene in `dir` with an include, an OBJ mesh, a bitmap texture, a spectrum file and a mesh
-/// named by an absolute path.
+/// A scene in `dir` with an include, an OBJ mesh, a bitmap texture, a spectrum file, and a mesh
+/// and a spectrum file named by absolute paths.
 fn write_scene(dir: &Path) -> PathBuf {
     std::fs::create_dir_all(dir.join("meshes")).unwrap();
     std::fs::create_dir_all(dir.join("textures")).unwrap();
@@ -28,6 +28,7 @@ fn write_scene(dir: &Path) -> PathBuf {
     )
     .unwrap();
     let abs = dir.join("meshes/abs.obj");
+    let spd = dir.join("red.spd");
     let scene = format!(
         r#"<scene version="3.0.0">
             <integrator type="path"/>
@@ -41,8 +42,11 @@ fn write_scene(dir: &Path) -> PathBuf {
             <shape type="obj"><string name="filename" value="{}"/>
                 <transform name="to_world"><translate z="-1"/><scale value="3"/></transform>
                 <bsdf type="diffuse"><spectrum name="reflectance" filename="red.spd"/></bsdf></shape>
+            <shape type="sphere"><point name="center" x="0.5" y="0.5" z="1"/><float name="radius" value="0.2"/>
+                <bsdf type="diffuse"><spectrum name="reflectance" filename="{}"/></bsdf></shape>
         </scene>"#,
-        abs.display()
+        abs.display(),
+        spd.display()
     );
     let path = dir.join("scene.xml");
     std::fs::write(&path, scene).unwrap();

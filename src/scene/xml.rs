@@ -294,7 +294,14 @@ impl Parser {
         for a in node.attributes() {
             let r = a.range_value();
             let aloc = SourceLocation::new(file, r.start, r.end);
-            let value = self.substitute(a.value(), &aloc)?;
+            let mut value = self.substitute(a.value(), &aloc)?;
+            // a spectrum file is read by its element's own path: an absolute one is under the
+            // root as every other absolute file name is
+            if let (Some(root), "spectrum", "filename") = (&self.root, tag.as_str(), a.name()) {
+                if Path::new(&value).is_absolute() {
+                    value = under_root(root, Path::new(&value)).to_string_lossy().into_owned();
+                }
+            }
             attrs.push(Attr { name: a.name().to_string(), value, loc: aloc });
         }
         let mut children = Vec::new();
