@@ -349,3 +349,58 @@ fn bumpmap_parameters_and_bad_values() {
         fails_at(&with_bsdf(bsdf), marker, msg);
     }
 }
+
+/// Mitsuba 0.6's `phong` in its own syntax (camel-case names), its defaults, and its errors.
+#[test]
+fn phong_loads_in_mitsuba_06_syntax() {
+    let scene = |bsdf: &str| {
+        format!(
+            r#"<scene version="0.6.0">{}
+                <shape type="sphere">{bsdf}</shape><emitter type="constant"/></scene>"#,
+            sensor("0, 1, 5", "0, 0, 0", 40.0, 8, 4)
+        )
+    };
+    let b = bsdf_of(&scene(
+        r#"<bsdf type="phong"><spectrum name="diffuseReflectance" value="0.3"/><rgb name="specularReflectance" value="0.6, 0.5, 0.4"/><float name="exponent" value="120"/></bsdf>"#,
+    ));
+    let Bsdf::Phong(p) = b else { panic!("{b:?}") };
+    assert_eq!(p.diffuse_reflectance.constant().map(|c| c.g), Some(0.3));
+    assert_eq!(p.specular_reflectance.constant().map(|c| (c.r, c.b)), Some((0.6, 0.4)));
+    assert_eq!(p.exponent.constant().map(|c| c.r), Some(120.0));
+    let Bsdf::Phong(d) = bsdf_of(&scene(r#"<bsdf type="phong"/>"#)) else { panic!() };
+    assert_eq!(
+        (
+            d.diffuse_reflectance.constant().unwrap().r,
+            d.specular_reflectance.constant().unwrap().r,
+            d.exponent.constant().unwrap().r
+        ),
+        (0.5, 0.2, 30.0)
+    );
+    fails_at(&scene(r#"<bsdf type="phong"><float name="exponent" value="-2"/></bsdf>"#), "phong", "exponent");
+    fails_at(&scene(r#"<bsdf type="phong"><float name="shininess" value="2"/></bsdf>"#), "shininess", "shininess");
+    // more light out than in is Mitsuba's choice to allow, with a warning here
+    let s = load(&scene(r#"<bsdf type="phong"><float name="diffuseReflectance" value="0.8"/><float name="specularReflectance" value="0.8"/></bsdf>"#)).unwrap();
+    assert!(s.warnings().any(|w| w.message.contains("exceeds 1")));
+}
+
+/// A glossy Phong floor under a point light: the path tracer and the light tracer (which
+/// samples the BSDF in the other direction) agree.
+#[test]
+fn phong_renders_alike_from_both_ends() {
+    let xml = format!(
+        r#"<scene version="3.0.0">{}
+            <emitter type="point"><point name="position" value="0.5, 2, 1"/><rgb name="intensity" value="8"/></emitter>
+            <shape type="rectangle"><transform name="to_world"><scale value="3"/><rotate x="1" angle="-90"/></transform>
+                <bsdf type="phong"><rgb name="diffuse_reflectance" value="0.3"/><rgb name="specular_reflectance" value="0.5"/>
+                <float name="exponent" value="20"/></bsdf></shape>
+        </scene>"#,
+        sensor("0, 1.5, 3", "0, 0, 0", 50.0, 24, 64)
+    );
+    let mut s = load(&xml).unwrap();
+    s.set_integrator("path").unwrap();
+    let path = render_scene(&s, 64, 1, None);
+    s.set_integrator("ptracer").unwrap();
+    let light = render_scene(&s, 64, 2, None);
+    let (a, b) = (mean(&path[0]), mean(&light[0]));
+    assert!(a > 0.01 && (a / b - 1.0).abs() < 0.02, "path {a} vs light tracer {b}");
+}

@@ -13,6 +13,7 @@ mod diffuse;
 pub mod fresnel;
 pub mod microfacet;
 mod parts;
+mod phong;
 mod plastic;
 mod principled;
 
@@ -22,6 +23,7 @@ pub use dielectric::{Dielectric, RoughDielectric, ThinDielectric};
 pub use diffuse::Diffuse;
 pub use microfacet::{AlphaTexture, Microfacet, MicrofacetType};
 pub use parts::{Part, caustic_weight};
+pub use phong::Phong;
 pub use plastic::{Plastic, RoughPlastic};
 pub use principled::{Principled, PrincipledThin};
 
@@ -89,6 +91,8 @@ pub enum Bsdf {
     RoughConductor(RoughConductor),
     Plastic(Plastic),
     RoughPlastic(RoughPlastic),
+    /// Mitsuba 0.6's `phong`: Lambertian plus a normalised Phong lobe.
+    Phong(Phong),
     /// Scatters on both sides: `front` for `wi.z > 0`, `back` (mirrored to the front) otherwise.
     TwoSided(Box<Bsdf>, Box<Bsdf>),
     /// Does nothing: paths pass straight through (Mitsuba's `null`).
@@ -116,6 +120,7 @@ macro_rules! dispatch {
             Bsdf::RoughConductor($b) => $e,
             Bsdf::Plastic($b) => $e,
             Bsdf::RoughPlastic($b) => $e,
+            Bsdf::Phong($b) => $e,
             Bsdf::Mask($b) => $e,
             Bsdf::Blend($b) => $e,
             Bsdf::NormalMap($b) => $e,
@@ -193,6 +198,7 @@ impl Bsdf {
             Bsdf::Diffuse(d) => d.reflectance.eval(uv),
             Bsdf::Plastic(p) => p.diffuse_reflectance.eval(uv),
             Bsdf::RoughPlastic(p) => p.diffuse_reflectance.eval(uv),
+            Bsdf::Phong(p) => p.diffuse_reflectance.eval(uv),
             Bsdf::Principled(p) => p.diffuse_reflectance(uv),
             Bsdf::PrincipledThin(p) => p.diffuse_reflectance(uv),
             Bsdf::Mask(m) => m.nested.diffuse_reflectance(uv, wi),

@@ -6,7 +6,7 @@
 //!   through a sharp lobe would be noise.
 //!
 //! `eval = eval_part(Diffuse) + eval_part(Rest)` for every BSDF (tested), and each part can be
-//! sampled on its own. Only the plastics have both; for the rest of the BSDFs one part is the
+//! sampled on its own. Only the plastics, `phong` and the principled BSDFs have both; for the rest of the BSDFs one part is the
 //! whole BSDF and the other is empty.
 //!
 //! The rest's **caustic weight** says how much of the light that a chain of rest bounces
@@ -57,6 +57,7 @@ impl Bsdf {
         match self {
             Bsdf::Plastic(p) => p.rest_probability(wi),
             Bsdf::RoughPlastic(p) => p.rest_probability(wi),
+            Bsdf::Phong(p) => p.rest_probability(wi),
             Bsdf::Principled(p) => p.rest_probability(uv, wi),
             Bsdf::PrincipledThin(p) => p.rest_probability(uv),
             Bsdf::Mask(m) => m.nested.rest_probability_at(uv, wi),
@@ -89,6 +90,10 @@ impl Bsdf {
             Bsdf::RoughPlastic(p) => match part {
                 Part::Diffuse => p.eval_base(uv, wi, wo),
                 Part::Rest => p.eval_coating(uv, wi, wo),
+            },
+            Bsdf::Phong(p) => match part {
+                Part::Diffuse => p.eval_diffuse(uv, wi, wo),
+                Part::Rest => p.eval_lobe(uv, wi, wo),
             },
             Bsdf::Principled(p) => p.eval_impl(Some(part), uv, wi, wo, mode),
             Bsdf::PrincipledThin(p) => p.eval_impl(Some(part), uv, wi, wo),
@@ -127,6 +132,11 @@ impl Bsdf {
                     Bsdf::RoughPlastic(p) => p.pdf_coating(wi, wo),
                     _ => 0.0,
                 },
+            },
+            Bsdf::Phong(p) => match part {
+                Part::Diffuse if wi.z > 0.0 => warp::cosine_hemisphere_pdf(wo),
+                Part::Diffuse => 0.0,
+                Part::Rest => p.pdf_lobe(uv, wi, wo),
             },
             Bsdf::Principled(p) => p.pdf_impl(Some(part), uv, wi, wo),
             Bsdf::PrincipledThin(p) => p.pdf_impl(Some(part), uv, wi, wo),
@@ -178,6 +188,18 @@ impl Bsdf {
                     _ => return None,
                 },
             },
+            Bsdf::Phong(p) => match part {
+                Part::Diffuse => {
+                    if wi.z <= 0.0 {
+                        return None;
+                    }
+                    let wo = warp::square_to_cosine_hemisphere(u2);
+                    let pdf = warp::cosine_hemisphere_pdf(wo);
+                    let value = p.eval_diffuse(uv, wi, wo);
+                    (pdf > 0.0).then(|| BsdfSample { wo, weight: value / pdf, pdf, eta: 1.0, delta: false })?
+                }
+                Part::Rest => p.sample_lobe(uv, wi, u2)?,
+            },
             Bsdf::Principled(p) => p.sample_impl(Some(part), uv, wi, u1, u2, mode)?,
             Bsdf::PrincipledThin(p) => p.sample_impl(Some(part), uv, wi, u1, u2, mode)?,
             Bsdf::Mask(m) => m.nested.sample_part(part, uv, wi, u1, u2, mode)?,
@@ -211,6 +233,7 @@ impl Bsdf {
             Bsdf::RoughConductor(b) => caustic_weight(b.distribution.alpha_u.max(b.distribution.alpha_v)),
             Bsdf::RoughDielectric(b) => caustic_weight(b.distribution.alpha_u.max(b.distribution.alpha_v)),
             Bsdf::RoughPlastic(p) => caustic_weight(p.alpha()),
+            Bsdf::Phong(p) => p.caustic_weight(),
             Bsdf::Principled(p) => caustic_weight(p.mean_alpha()),
             Bsdf::PrincipledThin(p) => caustic_weight(p.mean_alpha()),
             Bsdf::Mask(m) => m.nested.rest_caustic_weight(wi),

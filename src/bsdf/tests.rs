@@ -84,6 +84,15 @@ fn smooth_bsdfs() -> Vec<(&'static str, Bsdf)> {
             }),
         ));
     }
+    for n in [1.0, 30.0, 400.0] {
+        let c = |v: f32| Texture::Constant(Rgb::splat(v));
+        v.push(("phong", Bsdf::Phong(Phong::new(c(0.5), c(0.4), c(n)))));
+    }
+    // a textured exponent, and all light in the lobe
+    v.push((
+        "phong",
+        Bsdf::Phong(Phong::new(Texture::Constant(Rgb::BLACK), white(), Texture::Constant(Rgb::splat(8.0)))),
+    ));
     v.extend(super::tests_wrappers::reciprocal_wrappers());
     v
 }
@@ -230,6 +239,22 @@ fn white_furnace() {
                     assert!(a >= floor, "{b:?} {wi:?}: albedo {a} below {floor}");
                 }
             }
+        }
+    }
+    // The normalised Phong lobe reflects all light at normal incidence and less elsewhere (the
+    // lobe dips below the horizon); with ρd + ρs = 1 the BSDF never gains energy.
+    for n in [1.0f32, 10.0, 100.0] {
+        let lobe = Bsdf::Phong(Phong::new(Texture::Constant(Rgb::BLACK), white(), Texture::Constant(Rgb::splat(n))));
+        let a = albedo(&lobe, Vec3::Z, imp).mean();
+        assert!((a - 1.0).abs() < 0.01, "phong n = {n}: normal-incidence albedo {a}");
+        let both = Bsdf::Phong(Phong::new(
+            Texture::Constant(Rgb::splat(0.6)),
+            Texture::Constant(Rgb::splat(0.4)),
+            Texture::Constant(Rgb::splat(n)),
+        ));
+        for wi in incident_directions().into_iter().filter(|w| w.z > 0.0) {
+            let a = albedo(&both, wi, imp).mean();
+            assert!(a <= 1.01 && a >= 0.6, "phong n = {n} at {wi:?}: albedo {a}");
         }
     }
     // Plastic with a white base keeps at most the incident energy.

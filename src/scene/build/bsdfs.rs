@@ -5,7 +5,7 @@
 use super::{Builder, Children, textures};
 use crate::bsdf::*;
 use crate::math::Rgb;
-use crate::scene::error::{ErrorKind, SceneError, SceneResult};
+use crate::scene::error::{ErrorKind, SceneError, SceneResult, SceneWarning};
 use crate::scene::nodes::{ObjectClass, ObjectNode, Value};
 use crate::scene::props::Props;
 use crate::scene::spectrum::{IOR_NAMES, SpectrumUse, named_ior};
@@ -240,6 +240,24 @@ pub(super) fn build_bsdf<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRes
                 let distribution = distribution(&p, "beckmann")?;
                 Bsdf::RoughPlastic(RoughPlastic::new(eta, distribution, diffuse, specular, nonlinear))
             }
+        }
+        "phong" => {
+            let diffuse = textures::texture_param(b, &p, &children, "diffuse_reflectance", Rgb::splat(0.5), refl)?;
+            let specular = textures::texture_param(b, &p, &children, "specular_reflectance", Rgb::splat(0.2), refl)?;
+            let exponent =
+                textures::texture_param(b, &p, &children, "exponent", Rgb::splat(30.0), SpectrumUse::Unbounded)?;
+            if exponent.max_value() > 1e6 || !(exponent.mean().r >= 0.0) {
+                return Err(SceneError::at(ErrorKind::InvalidValue, &o.loc, "phong's exponent must lie in [0, 10⁶]"));
+            }
+            if diffuse.max_value() + specular.max_value() > 1.0 {
+                b.warnings.push(SceneWarning {
+                    message: "phong: diffuse_reflectance + specular_reflectance exceeds 1 somewhere; the BSDF \
+                              reflects more light than it receives there (as in Mitsuba)"
+                        .into(),
+                    location: Some(o.loc.clone()),
+                });
+            }
+            Bsdf::Phong(Phong::new(diffuse, specular, exponent))
         }
         "principled" | "principledthin" => principled(b, &p, &children, o)?,
         "twosided" => {
