@@ -254,7 +254,7 @@ fn white_furnace() {
         ));
         for wi in incident_directions().into_iter().filter(|w| w.z > 0.0) {
             let a = albedo(&both, wi, imp).mean();
-            assert!(a <= 1.01 && a >= 0.6, "phong n = {n} at {wi:?}: albedo {a}");
+            assert!((0.6..=1.01).contains(&a), "phong n = {n} at {wi:?}: albedo {a}");
         }
     }
     // Plastic with a white base keeps at most the incident energy.
