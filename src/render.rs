@@ -28,9 +28,16 @@ pub trait RenderControl: Sync {
     fn checkpoint_due(&self) -> bool {
         false
     }
-    /// The render's state after the pass just finished, when `checkpoint_due` asked for it: a
-    /// render given it in [`RenderJob::resume`] continues from here.
+    /// The render's state after the pass just finished, when `checkpoint_due` asked for it (or
+    /// after the last finished pass of a render that was stopped, when
+    /// `checkpoint_when_stopped` does): a render given it in [`RenderJob::resume`] continues
+    /// from here.
     fn checkpoint(&self, _state: RenderState) {}
+    /// Whether a render that is stopped ([`RenderControl::cancelled`]) hands its state after
+    /// its last finished pass to [`RenderControl::checkpoint`] before it returns.
+    fn checkpoint_when_stopped(&self) -> bool {
+        false
+    }
 }
 
 /// Stages reported to [`RenderControl::progress`].

@@ -69,10 +69,26 @@ pub(crate) fn offer(
     out: &RenderOutput,
     extra: impl FnOnce() -> Vec<u8>,
 ) {
-    if !control.checkpoint_due() {
-        return;
+    if control.checkpoint_due() {
+        control.checkpoint(state_of(planner, out, extra()));
     }
-    control.checkpoint(RenderState {
+}
+
+/// Hands the state after the last finished pass of a stopped render to `control`, if it asks
+/// for one ([`RenderControl::checkpoint_when_stopped`]).
+pub(crate) fn offer_when_stopped(
+    control: &dyn RenderControl,
+    planner: &PassPlanner,
+    out: &RenderOutput,
+    extra: impl FnOnce() -> Vec<u8>,
+) {
+    if out.interrupted && control.checkpoint_when_stopped() {
+        control.checkpoint(state_of(planner, out, extra()));
+    }
+}
+
+fn state_of(planner: &PassPlanner, out: &RenderOutput, extra: Vec<u8>) -> RenderState {
+    RenderState {
         key: StateKey::default(),
         planner: planner.state(),
         rays: out.rays,
@@ -80,8 +96,8 @@ pub(crate) fn offer(
         // the cuts of this run so far are still on the thread's count
         cut_paths: out.cut_paths + crate::integrator::event_limit::peek_cuts(),
         film: out.film.clone(),
-        extra: extra(),
-    });
+        extra,
+    }
 }
 
 impl RenderState {

@@ -315,6 +315,9 @@ impl RenderControl for Stamped<'_> {
     fn checkpoint(&self, state: RenderState) {
         self.inner.checkpoint(RenderState { key: self.key.clone(), ..state })
     }
+    fn checkpoint_when_stopped(&self) -> bool {
+        self.inner.checkpoint_when_stopped()
+    }
 }
 
 /// The fingerprint of the scene at `path` (or its `text`) loaded with `opts`: the text, the

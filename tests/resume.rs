@@ -221,3 +221,80 @@ fn a_state_is_refused_once_a_file_of_the_scene_changed() {
     assert!(resume_error(&changed, &state, None).contains("another scene"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Cancels the render in the middle of the pass after `stop_after` (at its first progress
+/// report past it) and keeps the state the stopped render hands over.
+struct CancelMidPass {
+    stop_after: u32,
+    passes: Mutex<u32>,
+    cancel: std::sync::atomic::AtomicBool,
+    state: Mutex<Option<RenderState>>,
+}
+
+impl RenderControl for CancelMidPass {
+    fn progress(&self, _stage: caustica::render::Stage, _done: u64, _total: u64) {
+        if *self.passes.lock().unwrap() == self.stop_after {
+            self.cancel.store(true, std::sync::atomic::Ordering::SeqCst);
+        }
+    }
+    fn cancelled(&self) -> bool {
+        self.cancel.load(std::sync::atomic::Ordering::SeqCst)
+    }
+    fn pass_finished(&self, _film: &Film, status: &PassStatus) {
+        *self.passes.lock().unwrap() = status.passes;
+    }
+    fn checkpoint_when_stopped(&self) -> bool {
+        true
+    }
+    fn checkpoint(&self, state: RenderState) {
+        *self.state.lock().unwrap() = Some(state);
+    }
+}
+
+#[test]
+fn a_render_stopped_mid_pass_hands_over_its_last_finished_pass() {
+    for (integrator, spp) in [("path", 11), ("photonmapper", 9), ("sppm", 5), ("ptracer", 7)] {
+        // several tiles a pass, so that the cancel lands inside one
+        let s = session(integrator, 48);
+        let settings = RenderSettings { budget: Budget::samples(spp), seed: Some(9), threads: Some(2) };
+        let whole = s.render(&settings, &Silent);
+        let control =
+            CancelMidPass { stop_after: 2, passes: Mutex::new(0), cancel: Default::default(), state: Mutex::new(None) };
+        let stopped = s.render(&settings, &control);
+        assert!(stopped.interrupted, "{integrator}");
+        let state = control.state.lock().unwrap().take().unwrap_or_else(|| panic!("{integrator}: no state"));
+        // the state and the stopped render's image are of its last finished pass
+        assert!(state.planner.passes >= 2 && state.planner.passes < whole.passes, "{integrator}");
+        assert_eq!(stopped.passes, state.planner.passes, "{integrator}");
+        let resumed = s.resume(&settings, state, &Silent).unwrap();
+        assert!(same_bits(&resumed, &whole), "{integrator}");
+    }
+}
+
+/// Cancels SPPM while it traces the photons of the iteration after `stop_after` (its camera
+/// pass done): the iteration asks first at its start, then while tracing photons.
+struct CancelInPhotons {
+    stop_after: u32,
+    passes: Mutex<u32>,
+    polls: std::sync::atomic::AtomicU32,
+}
+
+impl RenderControl for CancelInPhotons {
+    fn cancelled(&self) -> bool {
+        *self.passes.lock().unwrap() == self.stop_after
+            && self.polls.fetch_add(1, std::sync::atomic::Ordering::SeqCst) >= 1
+    }
+    fn pass_finished(&self, _film: &Film, status: &PassStatus) {
+        *self.passes.lock().unwrap() = status.passes;
+    }
+}
+
+#[test]
+fn an_sppm_iteration_stopped_halfway_leaves_the_image_of_the_finished_ones() {
+    let s = session("sppm", 16);
+    let two = s.render(&RenderSettings { budget: Budget::samples(2), seed: Some(9), threads: Some(2) }, &Silent);
+    let control = CancelInPhotons { stop_after: 2, passes: Mutex::new(0), polls: Default::default() };
+    let stopped = s.render(&RenderSettings { budget: Budget::samples(5), seed: Some(9), threads: Some(2) }, &control);
+    assert!(stopped.interrupted && stopped.samples == 2, "{} {}", stopped.interrupted, stopped.samples);
+    assert!(same_bits(&stopped, &two), "the third iteration's direct light must not be in the image");
+}

@@ -184,6 +184,10 @@ impl RenderControl for Control {
         }
     }
 
+    fn checkpoint_when_stopped(&self) -> bool {
+        self.checkpoint.is_some()
+    }
+
     fn checkpoint(&self, state: RenderState) {
         let Some((_, path, last)) = &self.checkpoint else { return };
         if let Err(e) = write_atomic(path, &state.to_bytes()) {

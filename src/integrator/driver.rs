@@ -102,6 +102,7 @@ pub fn render<E: PixelEstimator>(
         control.pass_finished(&out.film, &out.status(start));
         crate::resume::offer(control, &planner, &out, Vec::new);
     }
+    crate::resume::offer_when_stopped(control, &planner, &out, Vec::new);
     out.elapsed = start.elapsed();
     out
 }

@@ -144,6 +144,7 @@ pub fn render(
         crate::resume::offer(control, &planner, &out, Vec::new);
     }
     out.rays = rays.load(Ordering::Relaxed);
+    crate::resume::offer_when_stopped(control, &planner, &out, Vec::new);
     cuts.finish();
     out.elapsed = start.elapsed();
     out

@@ -130,6 +130,10 @@ impl RenderControl for Live<'_> {
         }
     }
 
+    fn checkpoint_when_stopped(&self) -> bool {
+        self.checkpoint.is_some()
+    }
+
     fn checkpoint(&self, state: RenderState) {
         let Some((_, path, last)) = &self.checkpoint else { return };
         let layers = self.develop(&state.film);

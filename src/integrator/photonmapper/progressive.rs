@@ -217,6 +217,7 @@ pub fn render(
         control.pass_finished(&out.film, &out.status(start));
         crate::resume::offer(control, &planner, &out, Vec::new);
     }
+    crate::resume::offer_when_stopped(control, &planner, &out, Vec::new);
     out.notes.append(&mut mappers.notes);
     out.notes.push(format!(
         "progressive photon mapping: {pass} passes, radii now {:.3} of the first pass's",

@@ -112,6 +112,10 @@ struct PixelState {
     bvp: Option<BeamPoint>,
     /// Sums of the denoising guides over the iterations (albedo, normal).
     guide_sums: [Rgb; 2],
+    /// This iteration's direct light and guides, added to the sums once the iteration
+    /// completes (an iteration stopped halfway leaves the statistics as they were).
+    pending_direct: Rgb,
+    pending_guides: [Rgb; 2],
 }
 
 /// The image so far: each pixel's `Ld/iterations + τ/(iterations·π r²)`, and the mean of its
@@ -169,6 +173,8 @@ pub fn render(
         beam_radius: r0,
         bvp: None,
         guide_sums: [Rgb::BLACK; 2],
+        pending_direct: Rgb::BLACK,
+        pending_guides: [Rgb::BLACK; 2],
     };
     let mut pixels = vec![fresh; (w * h) as usize];
     let guides = cfg.guides;
@@ -220,6 +226,8 @@ pub fn render(
                         // a rolling shutter's line sees this instant or not (mean weight 1)
                         let exposure = sensor.exposure_weight(film, time);
                         let weight = weight * exposure;
+                        px.pending_direct = Rgb::BLACK;
+                        px.pending_guides = [Rgb::BLACK; 2];
                         if exposure == 0.0 {
                             px.vp = None;
                             px.vvp = None;
@@ -230,12 +238,10 @@ pub fn render(
                             guide_sampler.start(y as u64 * w as u64 + x as u64, it);
                             let mut g = [Rgb::BLACK; 2];
                             guides.estimate(scene, &ray, sensor.medium, &mut guide_sampler, &mut g[..guides.count()]);
-                            for (sum, v) in px.guide_sums.iter_mut().zip(g) {
-                                *sum += v * weight;
-                            }
+                            px.pending_guides = g.map(|v| v * weight);
                         }
                         let cam = camera_path(scene, cfg, ray, sensor.medium, &mut sampler);
-                        px.direct += cam.direct * weight;
+                        px.pending_direct = cam.direct * weight;
                         px.vp = cam.surface.map(|v| VisiblePoint { beta: v.beta * weight, ..v });
                         px.vvp = cam.volume.map(|v| VolumePoint { beta: v.beta * weight, ..v });
                         px.bvp = cam.beam.map(|b| BeamPoint { beta: b.beta * weight, ..b });
@@ -260,6 +266,10 @@ pub fn render(
         let photons: Vec<_> = perm.iter().map(|&i| photons[i as usize]).collect();
         // 3. gathering and the progressive update
         pixels.par_iter_mut().for_each(|px| {
+            px.direct += std::mem::take(&mut px.pending_direct);
+            for (sum, v) in px.guide_sums.iter_mut().zip(std::mem::take(&mut px.pending_guides)) {
+                *sum += v;
+            }
             // a photon of k segments completes a camera path of d segments to a path of d + k
             let cap = |d: u32| if cfg.max_depth < 0 { u32::MAX } else { (cfg.max_depth as u32).saturating_sub(d) };
             if let Some(v) = px.vvp.take() {
@@ -341,7 +351,10 @@ pub fn render(
         control.pass_finished(&out.film, &out.status(start));
         crate::resume::offer(control, &planner, &out, || encode_pixels(&pixels));
     }
+    // an iteration stopped halfway left the statistics as they were (its direct light waits in
+    // `pending_direct`): the state is that of the last finished iteration
     out.film = develop(&pixels, w, h, out.samples, guides.count());
+    crate::resume::offer_when_stopped(control, &planner, &out, || encode_pixels(&pixels));
     out.elapsed = start.elapsed();
     out.notes = vec![format!("sppm: {} iterations of {per_iter} photons, initial radius {r0:.4}", out.samples)];
     out
