@@ -106,6 +106,8 @@ class ShippedScene:
     size: int
     #: A hash of the contents, naming the pack in the workers' caches.
     digest: str
+    #: The ``$name`` values the files were listed with (they can choose files).
+    defines: Tuple[Tuple[str, str], ...] = ()
 
 
 def ship(
@@ -120,6 +122,11 @@ def ship(
     import ray
 
     if isinstance(scene, ShippedScene):
+        if defines is not None and tuple(_defines(defines)) != scene.defines:
+            raise ValueError(
+                "the scene was shipped with other defines (they can choose the files it reads): "
+                "ship it again with these"
+            )
         return scene
     if not ray.is_initialized():
         ray.init()
@@ -136,7 +143,7 @@ def ship(
         digest.update(hashlib.sha256(contents[f]).digest())
     pack = {"path": path, "xml": xml, "files": contents}
     size = sum(len(b) for b in contents.values()) + len(xml or "")
-    return ShippedScene(ray.put(pack), path, tuple(files), size, digest.hexdigest())
+    return ShippedScene(ray.put(pack), path, tuple(files), size, digest.hexdigest(), tuple(_defines(defines)))
 
 
 def _under_root(root: str, p: str) -> str:
@@ -149,6 +156,19 @@ def _under_root(root: str, p: str) -> str:
 # tasks of one render; it loads the scene for the first). Bounded: the latest few.
 _LOADED: Dict[Tuple[str, str], Tuple[Scene, str]] = {}
 _LOADED_MAX = 2
+
+
+def _remove_unpacked() -> None:
+    import shutil
+
+    for _, root in _LOADED.values():
+        shutil.rmtree(root, ignore_errors=True)
+    _LOADED.clear()
+
+
+import atexit  # noqa: E402 - beside the cache it empties
+
+atexit.register(_remove_unpacked)
 
 
 def _worker_scene(pack: Dict[str, Any], digest: str, kwargs: Dict[str, Any]) -> Scene:
@@ -226,7 +246,7 @@ def render(
 
     shipped = ship(scene, defines=defines, base_dir=base_dir)
     kwargs = {
-        "defines": dict(defines or {}),
+        "defines": dict(shipped.defines),
         "res": res,
         "rfilter": rfilter,
         "integrator": integrator,

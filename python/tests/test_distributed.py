@@ -68,3 +68,11 @@ def test_merging_needs_every_pass_once():
         s.merge_passes([a[:100], b])
     with pytest.raises(ValueError, match="not within"):
         s.render_passes(0, n + 1, spp=8)
+
+
+def test_a_shipped_scene_keeps_its_defines(local_ray):
+    shipped = distributed.ship(caustica.BUILTIN_SCENE, defines=SMALL)
+    out = distributed.render(shipped, spp=2, seed=1, integrator="path", tasks=2)
+    assert out.image.shape == (24, 24, 3)
+    with pytest.raises(ValueError, match="other defines"):
+        distributed.render(shipped, spp=2, integrator="path", defines={"res": 32})
