@@ -404,3 +404,32 @@ fn phong_renders_alike_from_both_ends() {
     let (a, b) = (mean(&path[0]), mean(&light[0]));
     assert!(a > 0.01 && (a / b - 1.0).abs() < 0.02, "path {a} vs light tracer {b}");
 }
+
+/// Dispersive indices of refraction (issue 25's forms) load in RGB transport with their index
+/// at 550 nm and a warning that says so; bad ones are errors at their place.
+#[test]
+fn dispersive_indices_render_at_550_nm_with_a_warning() {
+    let glass = |ior: &str| with_bsdf(&format!(r#"<bsdf type="dielectric">{ior}</bsdf>"#));
+    let eta_of = |xml: &str| {
+        let s = load(xml).unwrap_or_else(|e| panic!("{e}"));
+        let warned = s.warnings().any(|w| w.message.contains("dispersive") && w.message.contains("550 nm"));
+        let scene = s.scene();
+        match &scene.bsdfs[scene.shapes[0].bsdf as usize] {
+            Bsdf::Dielectric(d) => (d.eta, warned),
+            b => panic!("{b:?}"),
+        }
+    };
+    let air = 1.000_277f32;
+    let (eta, warned) =
+        eta_of(&glass(r#"<spectrum name="int_ior" value="400:1.5308, 500:1.5214, 600:1.5163, 700:1.5131"/>"#));
+    assert!((eta - 1.51885 / air).abs() < 1e-5 && warned, "{eta}");
+    let (eta, warned) = eta_of(&glass(r#"<string name="int_ior" value="glass-BK7"/>"#));
+    assert!((eta - 1.51852 / air).abs() < 2e-4 && warned, "{eta}");
+    let (eta, warned) = eta_of(&glass(r#"<string name="int_ior" value="abbe: 1.7, 30"/>"#));
+    assert!(eta > 1.69 && eta < 1.71 && warned, "{eta}");
+    // Mitsuba's names stay constant, without a warning
+    let (eta, warned) = eta_of(&glass(r#"<string name="int_ior" value="bk7"/>"#));
+    assert!((eta - 1.5046 / air).abs() < 1e-5 && !warned);
+    fails_at(&glass(r#"<string name="int_ior" value="glass-unobtainium"/>"#), "unobtainium", "unknown glass");
+    fails_at(&glass(r#"<string name="int_ior" value="cauchy: 1.5"/>"#), "cauchy", "Cauchy");
+}

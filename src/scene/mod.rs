@@ -6,6 +6,7 @@
 pub mod build;
 mod cie_data;
 pub mod conductors;
+pub mod dispersion;
 pub mod error;
 mod integrator_desc;
 pub mod nodes;

@@ -5,8 +5,9 @@
 use super::{Builder, Children, textures};
 use crate::bsdf::*;
 use crate::math::Rgb;
+use crate::scene::dispersion::{Dispersion, GLASS_NAMES, RGB_WAVELENGTH};
 use crate::scene::error::{ErrorKind, SceneError, SceneResult, SceneWarning};
-use crate::scene::nodes::{ObjectClass, ObjectNode, Value};
+use crate::scene::nodes::{ObjectClass, ObjectNode, SpectrumValue, Value};
 use crate::scene::props::Props;
 use crate::scene::spectrum::{IOR_NAMES, SpectrumUse, named_ior};
 use crate::texture::Texture;
@@ -14,17 +15,39 @@ use crate::texture::Texture;
 pub(super) const SUPPORTED: &str = "diffuse, dielectric, thindielectric, roughdielectric, conductor, roughconductor, plastic, roughplastic, twosided, null, mask, blendbsdf, normalmap, bumpmap, principled, principledthin";
 
 /// An index of refraction given as a number or a material name.
-fn ior(p: &Props, name: &'static str, default: &str) -> SceneResult<f32> {
+/// An index of refraction property: a number, a material name, or a dispersive index
+/// ([`crate::scene::dispersion`]), which RGB transport takes at 550 nm with a warning.
+fn ior(p: &Props, name: &'static str, default: &str, warnings: &mut Vec<SceneWarning>) -> SceneResult<f32> {
     let Some(prop) = p.get(name) else {
         return Ok(named_ior(default).expect("default IOR name is known"));
+    };
+    let at_rgb = |d: Dispersion, warnings: &mut Vec<SceneWarning>| {
+        let n = d.ior(RGB_WAVELENGTH);
+        warnings.push(SceneWarning {
+            message: format!(
+                "'{name}' is dispersive; Caustica transports RGB, so it renders with the index at \
+                 {RGB_WAVELENGTH} nm, {n:.4}, without splitting light into colours"
+            ),
+            location: Some(prop.value_loc.clone()),
+        });
+        n as f32
     };
     let v = match &prop.value {
         Value::Float(f) => *f as f32,
         Value::Integer(i) => *i as f32,
-        Value::String(s) => named_ior(s).ok_or_else(|| {
-            SceneError::at(ErrorKind::InvalidValue, &prop.value_loc, format!("unknown material '{s}' for '{name}'"))
-                .with_hint(format!("known: {IOR_NAMES}"))
-        })?,
+        Value::Spectrum(SpectrumValue::Uniform(v)) => *v as f32,
+        Value::Spectrum(SpectrumValue::Sampled(pairs)) => at_rgb(Dispersion::Sampled(pairs.clone()), warnings),
+        Value::String(s) => match Dispersion::parse(s) {
+            Ok(Some(d)) => at_rgb(d, warnings),
+            Err(e) => return Err(SceneError::at(ErrorKind::InvalidValue, &prop.value_loc, format!("'{name}': {e}"))),
+            Ok(None) => named_ior(s).ok_or_else(|| {
+                SceneError::at(ErrorKind::InvalidValue, &prop.value_loc, format!("unknown material '{s}' for '{name}'"))
+                    .with_hint(format!(
+                        "known: {IOR_NAMES}; dispersive glasses: glass-NAME ({GLASS_NAMES}), or \
+                         sellmeier:, cauchy:, abbe: coefficients"
+                    ))
+            })?,
+        },
         v => {
             return Err(SceneError::at(
                 ErrorKind::InvalidValue,
@@ -44,15 +67,15 @@ fn ior(p: &Props, name: &'static str, default: &str) -> SceneResult<f32> {
 }
 
 /// The relative index `int_ior / ext_ior` (or Mitsuba's `eta`).
-fn relative_eta(p: &Props, int_default: &str) -> SceneResult<f32> {
+fn relative_eta(p: &Props, int_default: &str, warnings: &mut Vec<SceneWarning>) -> SceneResult<f32> {
     if let Some((eta, loc)) = p.float_opt("eta")? {
         if !(eta > 0.0) {
             return Err(SceneError::at(ErrorKind::InvalidValue, loc, format!("'eta' must be positive, but is {eta}")));
         }
         return Ok(eta);
     }
-    let int = ior(p, "int_ior", int_default)?;
-    let ext = ior(p, "ext_ior", "air")?;
+    let int = ior(p, "int_ior", int_default, warnings)?;
+    let ext = ior(p, "ext_ior", "air", warnings)?;
     Ok(int / ext)
 }
 
@@ -187,7 +210,7 @@ pub(super) fn build_bsdf<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRes
             Bsdf::Diffuse(Diffuse { reflectance })
         }
         "dielectric" | "thindielectric" | "roughdielectric" => {
-            let eta = relative_eta(&p, "bk7")?;
+            let eta = relative_eta(&p, "bk7", &mut b.warnings)?;
             let specular_reflectance =
                 textures::texture_param(b, &p, &children, "specular_reflectance", Rgb::WHITE, refl)?;
             let specular_transmittance =
@@ -228,7 +251,7 @@ pub(super) fn build_bsdf<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRes
             }
         }
         "plastic" | "roughplastic" => {
-            let eta = relative_eta(&p, "polypropylene")?;
+            let eta = relative_eta(&p, "polypropylene", &mut b.warnings)?;
             let diffuse = textures::texture_param(b, &p, &children, "diffuse_reflectance", Rgb::splat(0.5), refl)?;
             let specular = textures::texture_param(b, &p, &children, "specular_reflectance", Rgb::WHITE, refl)?;
             no_mesh_attribute(&diffuse, &p, "diffuse_reflectance")?;
