@@ -258,7 +258,6 @@ impl FilmTile {
                 Rgb::BLACK
             };
         }
-        debug_assert!(values.iter().all(|v| v.is_finite()), "non-finite sample {values:?}");
         if self.filter == Filter::Box {
             let (px, py) = (pos.x.floor() as i32 - self.x0, pos.y.floor() as i32 - self.y0);
             if px < 0 || py < 0 || px as usize >= self.w || py as usize >= self.h {
@@ -531,6 +530,11 @@ impl Film {
         self.splat_scale = r.f64()?;
         self.data = r.f64s(self.data.len())?;
         self.splats = if splats != 0 { r.f64s(w as usize * h as usize * 3)? } else { Vec::new() };
+        // sums of finite samples, as films hold (weights may be negative: Mitchell's lobes)
+        let finite = self.data.iter().chain(&self.splats).all(|v| v.is_finite());
+        if !finite || !self.splat_scale.is_finite() {
+            return Err("render state damaged (film sums)".into());
+        }
         Ok(())
     }
 

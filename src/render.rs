@@ -218,16 +218,16 @@ impl PassPlanner {
 
     /// Records a finished pass of `units` that took `secs`.
     pub fn finished(&mut self, units: u32, secs: f64) {
-        self.done += units;
-        self.passes += 1;
+        self.done = self.done.saturating_add(units);
+        self.passes = self.passes.saturating_add(1);
         if self.passes == 1 {
             self.per_unit = Some(secs / units.max(1) as f64);
         } else {
             // the first pass carries warm-up costs (caches, page faults): time the others
-            self.timed_units += units;
+            self.timed_units = self.timed_units.saturating_add(units);
             self.timed_secs += secs;
             self.per_unit = Some(self.timed_secs / self.timed_units.max(1) as f64);
-            self.nominal = (self.nominal * 2).min(self.max_pass);
+            self.nominal = self.nominal.saturating_mul(2).min(self.max_pass);
         }
     }
 

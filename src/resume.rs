@@ -160,6 +160,17 @@ impl RenderState {
             timed_secs,
             elapsed,
         };
+        // what a planner can reach: at most the largest budget, a unit per pass at least
+        let sane = done <= crate::render::UNBOUNDED_SAMPLES
+            && passes <= done
+            && timed_units <= done
+            && nominal >= 1
+            && planner.per_unit.is_none_or(|p| p.is_finite() && p >= 0.0)
+            && timed_secs.is_finite()
+            && timed_secs >= 0.0;
+        if !sane {
+            return Err("render state damaged (its pass counts or timings)".into());
+        }
         let (rays, photons, cut_paths) = (r.u64()?, r.u64()?, r.u64()?);
         let mut film = film.clone();
         film.decode_into(&mut r)?;

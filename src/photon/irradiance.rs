@@ -150,7 +150,11 @@ impl IrradianceCache {
         let normals = (0..n).map(|_| Ok(Vec3::new(f()?, f()?, f()?))).collect::<Result<_, String>>()?;
         let shapes = (0..n).map(|_| r.u32()).collect::<Result<_, String>>()?;
         let mut f = || r.u32().map(f32::from_bits);
-        let values = (0..n * levels).map(|_| Ok(Rgb::new(f()?, f()?, f()?))).collect::<Result<_, String>>()?;
+        let values: Vec<Rgb> =
+            (0..n * levels).map(|_| Ok(Rgb::new(f()?, f()?, f()?))).collect::<Result<_, String>>()?;
+        if values.iter().any(|v| !v.is_finite()) {
+            return Err("irradiance cache damaged (a value)".into());
+        }
         Ok(IrradianceCache { tree, normals, shapes, values, levels, top })
     }
 

@@ -133,7 +133,13 @@ impl RadiusField {
         let mut cells = HashMap::with_capacity(n);
         for _ in 0..n {
             let (x, y, z, v) = (r.u32()? as i32, r.u32()? as i32, r.u32()? as i32, f32::from_bits(r.u32()?));
+            if !(v.is_finite() && v > 0.0) {
+                return Err("radius field damaged (a radius)".into());
+            }
             cells.insert((x, y, z), v);
+        }
+        if !(median.is_finite() && median > 0.0 && max.is_finite() && inv_cell.is_finite() && inv_cell >= 0.0) {
+            return Err("radius field damaged".into());
         }
         Ok(RadiusField { cells, inv_cell, median, max })
     }

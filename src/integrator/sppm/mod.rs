@@ -390,7 +390,7 @@ fn decode_pixels(bytes: &[u8], pixels: &mut [PixelState]) -> Result<(), String> 
         ));
     }
     for (p, c) in pixels.iter_mut().zip(bytes.chunks_exact(PIXEL_STATE_BYTES)) {
-        let f: Vec<f32> = c.chunks_exact(4).map(|x| f32::from_le_bytes([x[0], x[1], x[2], x[3]])).collect();
+        let f = pixel_values(c)?;
         let rgb = |i: usize| Rgb::new(f[i], f[i + 1], f[i + 2]);
         (p.direct, p.tau, p.vol_tau, p.beam_tau) = (rgb(0), rgb(3), rgb(6), rgb(9));
         p.guide_sums = [rgb(12), rgb(15)];
@@ -400,14 +400,29 @@ fn decode_pixels(bytes: &[u8], pixels: &mut [PixelState]) -> Result<(), String> 
     Ok(())
 }
 
-/// Whether `extra` (a render state's own part) fits SPPM's render of `pixels` pixels.
-pub(crate) fn check_state(extra: &[u8], pixels: usize) -> Result<(), String> {
-    match extra.len() == pixels * PIXEL_STATE_BYTES {
-        true => Ok(()),
-        false => {
-            Err(format!("the state's SPPM statistics ({} bytes) do not fit this render's {pixels} pixels", extra.len()))
-        }
+/// One pixel's values as [`encode_pixels`] wrote them, checked: finite statistics and positive
+/// radii, as the iterations leave them.
+fn pixel_values(c: &[u8]) -> Result<[f32; 25], String> {
+    let mut f = [0.0f32; 25];
+    for (v, x) in f.iter_mut().zip(c.chunks_exact(4)) {
+        *v = f32::from_le_bytes([x[0], x[1], x[2], x[3]]);
     }
+    if f[..24].iter().any(|v| !v.is_finite()) || [f[19], f[21], f[23]].iter().any(|&r| !(r > 0.0)) {
+        return Err("render state damaged (SPPM statistics)".into());
+    }
+    Ok(f)
+}
+
+/// Whether `extra` (a render state's own part) holds sound SPPM statistics for a render of
+/// `pixels` pixels.
+pub(crate) fn check_state(extra: &[u8], pixels: usize) -> Result<(), String> {
+    if extra.len() != pixels * PIXEL_STATE_BYTES {
+        return Err(format!(
+            "the state's SPPM statistics ({} bytes) do not fit this render's {pixels} pixels",
+            extra.len()
+        ));
+    }
+    extra.chunks_exact(PIXEL_STATE_BYTES).try_for_each(|c| pixel_values(c).map(|_| ()))
 }
 
 /// Which photons belong to a visible point's surface: the photon mapper's test (photons of its
