@@ -183,6 +183,33 @@ impl RenderState {
 
 const MAGIC: &[u8; 8] = b"CAUSTAT1";
 
+/// When a front end's checkpoints are due: at most once a `period`, counted from the end of
+/// the previous write (so that slow disks are not hammered), and whenever a render stops.
+#[derive(Debug)]
+pub struct CheckpointSchedule {
+    period: Duration,
+    last: std::sync::Mutex<Instant>,
+}
+
+impl CheckpointSchedule {
+    /// A schedule whose first checkpoint is due a `period` from now.
+    pub fn new(period: Duration) -> CheckpointSchedule {
+        CheckpointSchedule { period, last: std::sync::Mutex::new(Instant::now()) }
+    }
+
+    /// Whether a period has passed since the last checkpoint.
+    pub fn due(&self) -> bool {
+        self.last.lock().map(|l| l.elapsed() >= self.period).unwrap_or(false)
+    }
+
+    /// Records that a checkpoint was just written.
+    pub fn written(&self) {
+        if let Ok(mut l) = self.last.lock() {
+            *l = Instant::now();
+        }
+    }
+}
+
 /// `start` moved back by `elapsed` (as far as the clock allows), so that a resumed render's
 /// time budget counts the time its earlier runs took.
 pub(crate) fn shifted_start(start: Instant, elapsed: Duration) -> Instant {

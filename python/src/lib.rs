@@ -12,7 +12,7 @@ use caustica::film::{Film, Filter};
 use caustica::image_io::{Image, write_atomic};
 use caustica::passes::{Merger, PassBatch};
 use caustica::render::{PassStatus, RenderControl, RenderOutput, Stage};
-use caustica::resume::RenderState;
+use caustica::resume::{CheckpointSchedule, RenderState};
 use caustica::scene::SceneError;
 use caustica::scene::build::LoadOptions;
 use caustica::session::{RenderSettings, Session};
@@ -83,9 +83,8 @@ struct Control {
     /// shorter than the report interval is still reported once).
     ended: Mutex<Vec<StageProgress>>,
     start: Instant,
-    /// Where and how often the render's state is written (`checkpoint=`, `state=`), and when
-    /// it was last.
-    checkpoint: Option<(Duration, PathBuf, Mutex<Instant>)>,
+    /// How often and where the render's state is written (`checkpoint=`, `state=`).
+    checkpoint: Option<(CheckpointSchedule, PathBuf)>,
 }
 
 impl Control {
@@ -178,10 +177,7 @@ impl RenderControl for Control {
     }
 
     fn checkpoint_due(&self) -> bool {
-        match &self.checkpoint {
-            Some((period, _, last)) => last.lock().map(|l| l.elapsed() >= *period).unwrap_or(false),
-            None => false,
-        }
+        self.checkpoint.as_ref().is_some_and(|(s, _)| s.due())
     }
 
     fn checkpoint_when_stopped(&self) -> bool {
@@ -189,14 +185,12 @@ impl RenderControl for Control {
     }
 
     fn checkpoint(&self, state: RenderState) {
-        let Some((_, path, last)) = &self.checkpoint else { return };
+        let Some((schedule, path)) = &self.checkpoint else { return };
         if let Err(e) = write_atomic(path, &state.to_bytes()) {
             // a failed checkpoint stops the render: the caller asked for states to be kept
             Python::attach(|_| self.fail(PyOSError::new_err(format!("checkpoint: {e}"))));
         }
-        if let Ok(mut last) = last.lock() {
-            *last = Instant::now();
-        }
+        schedule.written();
     }
 
     fn pass_finished(&self, film: &Film, status: &PassStatus) {
@@ -450,7 +444,7 @@ impl NativeScene {
                 let period = Duration::try_from_secs_f64(secs).ok().filter(|_| secs > 0.0).ok_or_else(|| {
                     PyValueError::new_err(format!("checkpoint must be a positive number of seconds, not {secs}"))
                 })?;
-                control.checkpoint = Some((period, path, Mutex::new(Instant::now())));
+                control.checkpoint = Some((CheckpointSchedule::new(period), path));
             }
             (None, None) => {}
             _ => return Err(PyValueError::new_err("checkpoint (seconds) and state (a path) go together")),

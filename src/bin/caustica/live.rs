@@ -11,7 +11,7 @@ use std::time::{Duration, Instant};
 use caustica::film::Film;
 use caustica::image_io::{Image, write_atomic, write_image};
 use caustica::render::{PassStatus, RenderControl, Stage};
-use caustica::resume::RenderState;
+use caustica::resume::{CheckpointSchedule, RenderState};
 use caustica::tev::TevClient;
 
 use crate::progress::{Progress, WRITING};
@@ -25,7 +25,7 @@ pub const DISPLAY_PERIOD: Duration = Duration::from_secs(2);
 pub struct Live<'a> {
     progress: &'a Progress,
     layer_names: Vec<&'static str>,
-    checkpoint: Option<(Duration, PathBuf, Mutex<Instant>)>,
+    checkpoint: Option<(CheckpointSchedule, PathBuf)>,
     display: Mutex<Option<(TevClient, Option<Instant>)>>,
     quiet: bool,
 }
@@ -41,7 +41,7 @@ impl<'a> Live<'a> {
         Live {
             progress,
             layer_names,
-            checkpoint: checkpoint.map(|(d, p)| (d, p.to_path_buf(), Mutex::new(Instant::now()))),
+            checkpoint: checkpoint.map(|(d, p)| (CheckpointSchedule::new(d), p.to_path_buf())),
             display: Mutex::new(None),
             quiet,
         }
@@ -124,10 +124,7 @@ impl RenderControl for Live<'_> {
     }
 
     fn checkpoint_due(&self) -> bool {
-        match &self.checkpoint {
-            Some((period, _, last)) => last.lock().map(|l| l.elapsed() >= *period).unwrap_or(false),
-            None => false,
-        }
+        self.checkpoint.as_ref().is_some_and(|(s, _)| s.due())
     }
 
     fn checkpoint_when_stopped(&self) -> bool {
@@ -135,7 +132,7 @@ impl RenderControl for Live<'_> {
     }
 
     fn checkpoint(&self, state: RenderState) {
-        let Some((_, path, last)) = &self.checkpoint else { return };
+        let Some((schedule, path)) = &self.checkpoint else { return };
         let layers = self.develop(&state.film);
         let aovs: Vec<(String, Image)> =
             self.layer_names.iter().zip(layers.iter()).skip(1).map(|(n, l)| (n.to_string(), l.clone())).collect();
@@ -153,10 +150,7 @@ impl RenderControl for Live<'_> {
             Ok(()) => {}
             Err(e) => say!("warning: checkpoint failed: {e}"),
         }
-        // the period runs from the end of the write, so slow disks are not hammered
-        if let Ok(mut last) = last.lock() {
-            *last = Instant::now();
-        }
+        schedule.written();
     }
 }
 
