@@ -247,7 +247,7 @@ fn json_summary(
     let peak = caustica::resources::peak_memory().map(|b| b.to_string()).unwrap_or_else(|| "null".into());
     let output = output.map(|p| json_string(&p.display().to_string())).unwrap_or_else(|| "null".into());
     format!(
-        "{{\"width\":{w},\"height\":{h},\"time_s\":{},\"prepare_s\":{},\"samples\":{},\"unit\":{},\"passes\":{},\"photons\":{},\"rays\":{},\"rays_per_s\":{},\"cut_paths\":{},\"peak_memory_bytes\":{peak},\"output\":{output},\"interrupted\":{interrupted}}}",
+        "{{\"width\":{w},\"height\":{h},\"time_s\":{},\"prepare_s\":{},\"samples\":{},\"unit\":{},\"passes\":{},\"photons\":{},\"rays\":{},\"rays_per_s\":{},\"photons_per_s\":{},\"cut_paths\":{},\"peak_memory_bytes\":{peak},\"output\":{output},\"interrupted\":{interrupted}}}",
         json_number(secs),
         json_number(out.prepare_time.as_secs_f64()),
         out.samples,
@@ -256,6 +256,7 @@ fn json_summary(
         out.photons,
         out.rays,
         json_number(rate.round()),
+        json_number(if secs > 0.0 { (out.photons as f64 / secs).round() } else { 0.0 }),
         out.cut_paths,
     )
 }
