@@ -16,6 +16,7 @@ use super::media::{medium, next_medium};
 use crate::bsdf::TransportMode;
 use crate::math::{Ray, Rgb, Vec2, Vec3, offset_ray_origin};
 use crate::medium::Medium;
+use crate::medium::tracking::max_channel_collisions;
 use crate::sampler::Sampler;
 use crate::scene::Scene;
 
@@ -125,23 +126,12 @@ fn first_vertex(scene: &Scene, ray: &Ray, start: Option<u32>, sampler: &mut Samp
 /// the guide is of what the ray reaches), by delta tracking at the channels' mean extinction.
 fn first_collision(m: &Medium, ray: &Ray, t_max: f32, sampler: &mut Sampler) -> Option<Vec3> {
     let mut found = None;
-    m.for_each_segment(ray, t_max, |t0, t1, sigma_maj| {
-        let s = sigma_maj.max_channel();
-        if !(s > 0.0) {
-            return true;
+    max_channel_collisions(m, ray, t_max, sampler, |_, p, s, sampler| {
+        let real = sampler.next_1d() < m.properties(p).sigma_t().mean() / s;
+        if real {
+            found = Some(p);
         }
-        let mut t = t0;
-        loop {
-            t += -(1.0 - sampler.next_1d()).max(f32::MIN_POSITIVE).ln() / s;
-            if !(t < t1) {
-                return true;
-            }
-            let p = ray.at(t);
-            if sampler.next_1d() < m.properties(p).sigma_t().mean() / s {
-                found = Some(p);
-                return false;
-            }
-        }
+        !real
     });
     found
 }

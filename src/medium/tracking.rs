@@ -159,6 +159,43 @@ pub enum FreeFlight {
 pub fn weighted_delta_tracking(medium: &Medium, ray: &Ray, t_max: f32, sampler: &mut Sampler) -> FreeFlight {
     let mut weight = Rgb::WHITE;
     let mut outcome = None;
+    max_channel_collisions(medium, ray, t_max, sampler, |t, p, s, sampler| {
+        let props = medium.properties(p);
+        let (pa, ps) = (props.sigma_a.mean() / s, props.sigma_s.mean() / s);
+        let u = sampler.next_1d();
+        if u < pa {
+            outcome = Some(FreeFlight::Absorbed);
+            return false;
+        }
+        if u < pa + ps {
+            weight *= props.sigma_s / props.sigma_s.mean();
+            outcome = Some(FreeFlight::Scattered { t, p, weight });
+            return false;
+        }
+        let sigma_n = (Rgb::splat(s) - props.sigma_t()).max(0.0);
+        let n = sigma_n.mean();
+        if !(n > 0.0) {
+            outcome = Some(FreeFlight::Absorbed);
+            return false;
+        }
+        weight *= sigma_n / n;
+        true
+    });
+    outcome.unwrap_or(FreeFlight::Passed { weight })
+}
+
+/// Walks `ray` over `[0, t_max]` in `medium`, drawing tentative collisions at the largest
+/// channel `s` of each segment's majorant (one number from `sampler` per distance), and calls
+/// `f(t, p, s, sampler)` at each, in order, until it returns false. Cost: O(optical depth of
+/// the majorant).
+#[inline]
+pub fn max_channel_collisions(
+    medium: &Medium,
+    ray: &Ray,
+    t_max: f32,
+    sampler: &mut Sampler,
+    mut f: impl FnMut(f32, Vec3, f32, &mut Sampler) -> bool,
+) {
     medium.for_each_segment(ray, t_max, |t0, t1, sigma_maj| {
         let s = sigma_maj.max_channel();
         if !(s > 0.0) {
@@ -170,27 +207,9 @@ pub fn weighted_delta_tracking(medium: &Medium, ray: &Ray, t_max: f32, sampler: 
             if !(t < t1) {
                 return true;
             }
-            let p = ray.at(t);
-            let props = medium.properties(p);
-            let (pa, ps) = (props.sigma_a.mean() / s, props.sigma_s.mean() / s);
-            let u = sampler.next_1d();
-            if u < pa {
-                outcome = Some(FreeFlight::Absorbed);
+            if !f(t, ray.at(t), s, sampler) {
                 return false;
             }
-            if u < pa + ps {
-                weight *= props.sigma_s / props.sigma_s.mean();
-                outcome = Some(FreeFlight::Scattered { t, p, weight });
-                return false;
-            }
-            let sigma_n = (Rgb::splat(s) - props.sigma_t()).max(0.0);
-            let n = sigma_n.mean();
-            if !(n > 0.0) {
-                outcome = Some(FreeFlight::Absorbed);
-                return false;
-            }
-            weight *= sigma_n / n;
         }
     });
-    outcome.unwrap_or(FreeFlight::Passed { weight })
 }
