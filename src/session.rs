@@ -90,22 +90,19 @@ impl RenderSettings {
 impl Session {
     /// Loads a Mitsuba scene file and builds its integrator. Errors carry `file:line:col`.
     pub fn load_file(path: &Path, opts: &LoadOptions) -> SceneResult<Session> {
-        let mut session = Session::from_loaded(load_file(path, opts)?, opts.lenient)?;
-        session.source = source_fingerprint(path, None, opts);
-        Ok(session)
+        Session::from_loaded(load_file(path, opts)?, opts)
     }
 
     /// Loads scene XML text as if it were the file `path` (relative file names resolve against
     /// its folder).
     pub fn load_str(xml: &str, path: &Path, opts: &LoadOptions) -> SceneResult<Session> {
-        let mut session = Session::from_loaded(load_str(xml, path, opts)?, opts.lenient)?;
-        session.source = source_fingerprint(path, Some(xml), opts);
-        Ok(session)
+        Session::from_loaded(load_str(xml, path, opts)?, opts)
     }
 
-    /// A session over an already loaded scene.
-    pub fn from_loaded(loaded: LoadedScene, lenient: bool) -> SceneResult<Session> {
-        let LoadedScene { scene, sensor, integrator: desc, warnings } = loaded;
+    /// A session over a scene loaded with `opts`.
+    pub fn from_loaded(loaded: LoadedScene, opts: &LoadOptions) -> SceneResult<Session> {
+        let LoadedScene { scene, sensor, integrator: desc, warnings, source, files } = loaded;
+        let lenient = opts.lenient;
         let (integrator, integrator_warnings) = build_for(&desc, lenient, &scene, &sensor)?;
         Ok(Session {
             scene,
@@ -117,7 +114,7 @@ impl Session {
             guides: Guides::default(),
             load_warnings: warnings,
             integrator_warnings,
-            source: Fingerprint::default(),
+            source: source_fingerprint(&source.text, &files, opts),
         })
     }
 
@@ -267,7 +264,7 @@ impl Session {
             threads: settings.threads,
             resume: state.map(std::sync::Arc::new),
         };
-        let stamped = Stamped { inner: control, key: self.state_key(seed) };
+        let stamped = Stamped { inner: control, session: self, seed };
         self.integrator.render(&self.scene, &self.sensor, &job, &stamped)
     }
 
@@ -293,10 +290,12 @@ impl Session {
     }
 }
 
-/// The caller's control, with each state it asks for stamped with the session's key.
+/// The caller's control, with each state it asks for stamped with the session's key (made
+/// only when a state is).
 struct Stamped<'a> {
     inner: &'a dyn RenderControl,
-    key: StateKey,
+    session: &'a Session,
+    seed: u64,
 }
 
 impl RenderControl for Stamped<'_> {
@@ -313,29 +312,25 @@ impl RenderControl for Stamped<'_> {
         self.inner.checkpoint_due()
     }
     fn checkpoint(&self, state: RenderState) {
-        self.inner.checkpoint(RenderState { key: self.key.clone(), ..state })
+        self.inner.checkpoint(RenderState { key: self.session.state_key(self.seed), ..state })
     }
     fn checkpoint_when_stopped(&self) -> bool {
         self.inner.checkpoint_when_stopped()
     }
 }
 
-/// The fingerprint of the scene at `path` (or its `text`) loaded with `opts`: the text, the
-/// `-D` values, and each file it reads by path, size and modification time (the sensor is
-/// added by [`Session::state_key`]). Cost: reading the scene file and parsing it once more.
-fn source_fingerprint(path: &Path, text: Option<&str>, opts: &LoadOptions) -> Fingerprint {
+/// The fingerprint of a scene's `text` loaded with `opts`: the text, the `-D` values, and each
+/// of the `files` the load read by path, size and modification time (the sensor is added by
+/// [`Session::state_key`]). Cost: a metadata query per file.
+fn source_fingerprint(text: &str, files: &[std::path::PathBuf], opts: &LoadOptions) -> Fingerprint {
     let mut f = Fingerprint::default();
-    match text {
-        Some(t) => f.add(t.as_bytes()),
-        None => f.add(&std::fs::read(path).unwrap_or_default()),
-    };
+    f.add(text.as_bytes());
     for (k, v) in &opts.params {
         f.add(k.as_bytes()).add(v.as_bytes());
     }
-    // a scene that loaded lists its files; where it cannot, the text alone identifies it
-    for file in crate::scene::build::scene_files(path, text, opts).unwrap_or_default() {
+    for file in files {
         f.add(file.as_os_str().as_encoded_bytes());
-        if let Ok(m) = std::fs::metadata(&file) {
+        if let Ok(m) = std::fs::metadata(file) {
             let modified = m.modified().ok().and_then(|t| t.duration_since(std::time::UNIX_EPOCH).ok());
             f.add(&m.len().to_le_bytes()).add(&modified.map(|d| d.as_nanos()).unwrap_or(0).to_le_bytes());
         }

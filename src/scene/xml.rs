@@ -55,6 +55,8 @@ pub struct ParsedScene {
     pub warnings: Vec<SceneWarning>,
     /// The files the text was read from: the scene file, then each `<include>`d one.
     pub files: Vec<PathBuf>,
+    /// The scene file's own text.
+    pub source: Arc<SourceFile>,
 }
 
 struct Parser {
@@ -108,7 +110,7 @@ pub fn parse_text(
             });
         }
     }
-    Ok(ParsedScene { root, search_paths: p.search_paths, version, warnings: p.warnings, files: p.files })
+    Ok(ParsedScene { root, search_paths: p.search_paths, version, warnings: p.warnings, files: p.files, source: file })
 }
 
 fn canonical(path: &Path) -> PathBuf {

@@ -62,6 +62,11 @@ pub struct LoadedScene {
     pub sensor: Sensor,
     pub integrator: IntegratorDesc,
     pub warnings: Vec<SceneWarning>,
+    /// The scene file's text (or the text given as it).
+    pub source: Arc<crate::scene::error::SourceFile>,
+    /// Every file the load read besides that text: includes, then spectrum files, then the
+    /// files objects name (meshes, bitmaps, volumes, environment maps), each once.
+    pub files: Vec<PathBuf>,
 }
 
 /// Loads a Mitsuba scene file.
@@ -92,17 +97,7 @@ pub fn scene_files(path: &Path, text: Option<&str>, opts: &LoadOptions) -> Scene
         // XML text is not read from its path
         files.remove(0);
     }
-    fn spectra(el: &xml::Element, out: &mut Vec<PathBuf>) {
-        if el.tag == "spectrum" {
-            if let Some(f) = el.attr("filename") {
-                out.push(el.dir.join(&f.value));
-            }
-        }
-        for c in &el.children {
-            spectra(c, out);
-        }
-    }
-    spectra(&parsed.root, &mut files);
+    spectrum_files(&parsed.root, &mut files);
     fn named(nodes: &[ChildNode], parsed: &ParsedScene, root: Option<&Path>, out: &mut Vec<PathBuf>) {
         for n in nodes {
             let ChildNode::Object(o) = n else { continue };
@@ -122,11 +117,26 @@ pub fn scene_files(path: &Path, text: Option<&str>, opts: &LoadOptions) -> Scene
 
 fn build(parsed: ParsedScene, opts: &LoadOptions) -> SceneResult<LoadedScene> {
     let mut nodes = parse_scene(&parsed.root)?;
+    // the files read so far: the scene file's includes, and its spectrum files
+    let mut files = parsed.files[1..].to_vec();
+    spectrum_files(&parsed.root, &mut files);
     let mut b = Builder::new(opts, parsed.search_paths, parsed.warnings);
     b.fold_plugin_case(&mut nodes);
     b.version = parsed.version;
     b.index_ids(&nodes)?;
-    b.build_all(&nodes, &parsed.root.loc)
+    b.build_all(&nodes, &parsed.root.loc, parsed.source, files)
+}
+
+/// The spectrum files the elements below `el` name (read when the elements became nodes).
+fn spectrum_files(el: &xml::Element, out: &mut Vec<PathBuf>) {
+    if el.tag == "spectrum" {
+        if let Some(f) = el.attr("filename") {
+            out.push(el.dir.join(&f.value));
+        }
+    }
+    for c in &el.children {
+        spectrum_files(c, out);
+    }
 }
 
 /// A nested object or a resolved reference.
@@ -230,6 +240,8 @@ pub(crate) struct Builder<'n> {
     pub instances: Vec<crate::accel::Instance>,
     /// The `mesh_attribute` textures, bound to the meshes once every shape is loaded.
     pub mesh_attributes: Vec<(Arc<crate::texture::AttributeTexture>, SourceLocation)>,
+    /// The files [`Builder::resolve`] found, in order.
+    files_read: std::cell::RefCell<Vec<PathBuf>>,
 }
 
 impl<'n> Builder<'n> {
@@ -261,6 +273,7 @@ impl<'n> Builder<'n> {
             group_index: HashMap::new(),
             instances: Vec::new(),
             mesh_attributes: Vec::new(),
+            files_read: Default::default(),
         }
     }
 
@@ -337,7 +350,11 @@ impl<'n> Builder<'n> {
 
     /// Resolves a file name of `obj` against its directory and the search paths.
     pub fn resolve(&self, obj: &ObjectNode, name: &str, loc: &SourceLocation) -> SceneResult<PathBuf> {
-        xml::resolve_file(&obj.dir, &self.search_paths, self.opts.file_root.as_deref(), name).ok_or_else(|| {
+        let found = xml::resolve_file(&obj.dir, &self.search_paths, self.opts.file_root.as_deref(), name);
+        if let Some(f) = &found {
+            self.files_read.borrow_mut().push(f.clone());
+        }
+        found.ok_or_else(|| {
             let mut dirs: Vec<String> = std::iter::once(obj.dir.display().to_string())
                 .chain(self.search_paths.iter().map(|p| p.display().to_string()))
                 .collect();
@@ -482,7 +499,15 @@ impl<'n> Builder<'n> {
         (self.bsdfs.len() - 1) as u32
     }
 
-    fn build_all(mut self, nodes: &'n [ChildNode], root_loc: &SourceLocation) -> SceneResult<LoadedScene> {
+    /// Builds everything; `source` and `files` (what parsing read) go into the result with the
+    /// files the build reads.
+    fn build_all(
+        mut self,
+        nodes: &'n [ChildNode],
+        root_loc: &SourceLocation,
+        source: Arc<crate::scene::error::SourceFile>,
+        mut files: Vec<PathBuf>,
+    ) -> SceneResult<LoadedScene> {
         let mut sensor: Option<Sensor> = None;
         let mut integrator: Option<&'n ObjectNode> = None;
         for n in nodes {
@@ -616,7 +641,10 @@ impl<'n> Builder<'n> {
         let mut sensor = sensor;
         let shutter = sensor.camera.shutter;
         sensor.motion_blur = shutter.close > shutter.open && (scene.has_motion() || sensor.camera.motion.is_some());
-        Ok(LoadedScene { scene, sensor, integrator, warnings })
+        files.append(&mut self.files_read.take());
+        let mut seen = HashSet::new();
+        files.retain(|f| seen.insert(f.clone()));
+        Ok(LoadedScene { scene, sensor, integrator, warnings, source, files })
     }
 }
 
