@@ -103,6 +103,10 @@ pub fn max_pass(integrator: &Integrator, scene: &Scene, sensor: &Sensor) -> Resu
         Integrator::ParticleTracer(_) => {
             Err("ptracer splats light paths over the whole film; its passes cannot be rendered apart".into())
         }
+        Integrator::Vcm(c) => Err(format!(
+            "{}'s light paths splat over the whole film and merge across it; its passes cannot be rendered apart yet",
+            c.plugin
+        )),
     }
 }
 
@@ -236,7 +240,7 @@ pub fn render_passes(
             })
         }
         // refused by `max_pass` above
-        Integrator::Sppm(_) | Integrator::ParticleTracer(_) => {
+        Integrator::Sppm(_) | Integrator::ParticleTracer(_) | Integrator::Vcm(_) => {
             Err(format!("{}'s passes cannot be rendered apart", integrator.name()))
         }
     });

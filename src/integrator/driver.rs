@@ -37,6 +37,9 @@ pub struct SampleContext<'a> {
     pub rays: u64,
     /// Index of the current camera sample within its pixel.
     pub sample_index: u32,
+    /// The pixel being sampled, `y · width + x` (bidirectional integrators pair it with a
+    /// light path).
+    pub pixel: u64,
 }
 
 /// An integrator that estimates the layers of one camera sample at a time.
@@ -165,7 +168,7 @@ pub fn pass_tiles<E: PixelEstimator>(
                 let mut tile = f.tile(x0, y0, x1, y1);
                 let mut sampler = Sampler::new(sensor.sampler, seed);
                 let mut guide_sampler = Sampler::new(SamplerKind::Independent, seed ^ GUIDE_SALT);
-                let mut ctx = SampleContext { sampler: &mut sampler, rays: 0, sample_index: 0 };
+                let mut ctx = SampleContext { sampler: &mut sampler, rays: 0, sample_index: 0, pixel: 0 };
                 let mut values = [Rgb::BLACK; MAX_LAYERS];
                 for y in y0..y1 {
                     for x in x0..x1 {
@@ -173,6 +176,7 @@ pub fn pass_tiles<E: PixelEstimator>(
                         for s in first..first + count {
                             ctx.sampler.start(pixel, s);
                             ctx.sample_index = s;
+                            ctx.pixel = pixel;
                             let film_pos = Vec2::new(x as f32, y as f32) + ctx.sampler.next_2d();
                             let u_lens = ctx.sampler.next_2d();
                             let (time, weight) = sensor.camera_time(film_pos, || ctx.sampler.next_1d());

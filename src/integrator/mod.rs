@@ -8,6 +8,7 @@
 //! | `ptracer` | [`ptracer::render`] | light tracing: light paths connected to the lens, splatted onto the film |
 //! | `photonmapper` | [`photonmapper::render`] | Jensen's two-pass photon mapping with final gathering |
 //! | `sppm` | [`sppm::render`] | stochastic progressive photon mapping, which converges without tuning |
+//! | `bdpt`, `vcm` | [`vcm::render`] | bidirectional path tracing, and vertex connection and merging with its subsets (`mode`) |
 //!
 //! [`Integrator::render`] dispatches to them. Integrators that estimate one pixel sample at a
 //! time implement [`driver::PixelEstimator`] and share [`driver::render`]; the others run their
@@ -28,6 +29,7 @@ pub mod path;
 pub mod photonmapper;
 pub mod ptracer;
 pub mod sppm;
+pub mod vcm;
 pub mod volpath;
 
 use std::time::Instant;
@@ -38,6 +40,7 @@ pub use path::{PathConfig, PathTracer};
 pub use photonmapper::{Aov, PhotonMapper, PhotonMapperConfig};
 pub use ptracer::ParticleTracerConfig;
 pub use sppm::SppmConfig;
+pub use vcm::{VcmConfig, VcmMode};
 pub use volpath::{VolPathConfig, VolPathTracer};
 
 use crate::render::{RenderControl, RenderJob, RenderOutput, with_threads};
@@ -58,6 +61,8 @@ pub enum Integrator {
     ParticleTracer(ParticleTracerConfig),
     PhotonMapper(PhotonMapperConfig),
     Sppm(SppmConfig),
+    /// `vcm` and `bdpt`: bidirectional transport, connections and merges weighted by MIS.
+    Vcm(VcmConfig),
 }
 
 impl Integrator {
@@ -77,6 +82,7 @@ impl Integrator {
             Integrator::ParticleTracer(_) => "ptracer",
             Integrator::PhotonMapper(_) => "photonmapper",
             Integrator::Sppm(_) => "sppm",
+            Integrator::Vcm(c) => c.plugin,
         }
     }
 
@@ -104,13 +110,18 @@ impl Integrator {
             Integrator::ParticleTracer(c) => c.guides,
             Integrator::PhotonMapper(c) => c.guides,
             Integrator::Sppm(c) => c.guides,
+            Integrator::Vcm(c) => c.guides,
         }
     }
 
     /// Memory the integrator's own data will need (photon maps), in bytes.
     pub fn memory_estimate(&self) -> u64 {
         match self {
-            Integrator::Path(_) | Integrator::Direct(_) | Integrator::VolPath(_) | Integrator::ParticleTracer(_) => 0,
+            Integrator::Path(_)
+            | Integrator::Direct(_)
+            | Integrator::VolPath(_)
+            | Integrator::ParticleTracer(_)
+            | Integrator::Vcm(_) => 0,
             Integrator::Moment(inner) => inner.memory_estimate(),
             Integrator::PhotonMapper(c) => PhotonMapper::memory_estimate(c),
             Integrator::Sppm(c) => c.memory_estimate(),
@@ -143,6 +154,7 @@ impl Integrator {
             Integrator::VolPath(p) => p.config.guides = guides,
             Integrator::ParticleTracer(c) => c.guides = guides,
             Integrator::Sppm(c) => c.guides = guides,
+            Integrator::Vcm(c) => c.guides = guides,
             Integrator::Moment(_) | Integrator::PhotonMapper(_) => {}
         }
         Ok(())
@@ -156,6 +168,7 @@ impl Integrator {
         match self {
             Integrator::PhotonMapper(c) => photonmapper::unsupported(c, scene, sensor),
             Integrator::Moment(inner) => inner.unsupported(scene, sensor),
+            Integrator::Vcm(c) => vcm::unsupported(c, scene),
             _ => None,
         }
     }
@@ -220,6 +233,7 @@ impl Integrator {
             Integrator::ParticleTracer(c) => ptracer::render(c, scene, sensor, job, control),
             Integrator::PhotonMapper(c) => photonmapper::render(c, scene, sensor, job, control),
             Integrator::Sppm(c) => sppm::render(c, scene, sensor, job, control),
+            Integrator::Vcm(c) => vcm::render(c, scene, sensor, job, control),
         }
     }
 }

@@ -2,6 +2,8 @@
 //! registry. Every parameter is checked here, with its position in the scene file or on the
 //! command line, so a misspelt or out-of-range value is an error wherever it was given.
 
+use super::vcm::mis::Heuristic;
+use super::vcm::{StartRadius, VcmConfig, VcmMode};
 use super::{
     DirectConfig, DirectIntegrator, Integrator, ParticleTracerConfig, PathConfig, PathTracer, PhotonMapperConfig,
     SppmConfig, VolPathConfig, VolPathTracer,
@@ -13,7 +15,7 @@ use crate::scene::props::Props;
 use crate::scene::{IntegratorDesc, from_command_line};
 
 /// The integrator plugins Caustica renders with.
-pub const SUPPORTED: &str = "path, direct, volpath, volpathmis, ptracer, photonmapper, sppm, moment";
+pub const SUPPORTED: &str = "path, direct, volpath, volpathmis, ptracer, photonmapper, sppm, bdpt, vcm, moment";
 
 /// `max_depth` as Mitsuba takes it: −1 (unlimited) or at least 1.
 fn max_depth(p: &Props, default: i32) -> SceneResult<i32> {
@@ -77,6 +79,7 @@ fn integrator_from_props(plugin: &str, p: &Props, lenient: bool) -> SceneResult<
         }),
         "photonmapper" => Integrator::PhotonMapper(photon_mapper(p, lenient)?),
         "sppm" => Integrator::Sppm(sppm(p)?),
+        "vcm" | "bdpt" => Integrator::Vcm(vcm(plugin, p)?),
         _ => return Ok(None),
     }))
 }
@@ -170,6 +173,99 @@ fn moment(desc: &IntegratorDesc, lenient: bool) -> SceneResult<(Integrator, Vec<
             Ok((other, warnings))
         }
     }
+}
+
+/// `samples_per_pass`: −1 (the default) or a count of at most 2²⁰.
+fn samples_per_pass(p: &Props) -> SceneResult<Option<u32>> {
+    Ok(match p.int_opt("samples_per_pass")? {
+        None => None,
+        Some((v, _)) if v < 0 => None,
+        Some((v, loc)) if v == 0 || v > 1 << 20 => {
+            return Err(SceneError::at(
+                ErrorKind::InvalidValue,
+                loc,
+                "samples_per_pass must be between 1 and 1048576 (or -1)",
+            ));
+        }
+        Some((v, _)) => Some(v as u32),
+    })
+}
+
+/// `vcm`'s parameters, and `bdpt`'s (Mitsuba 0.6's `maxDepth`, `rrDepth`, `lightImage`,
+/// `sampleDirect`, read as snake case): `bdpt` is `vcm` in mode `bpt` with the power
+/// heuristic.
+fn vcm(plugin: &str, p: &Props) -> SceneResult<VcmConfig> {
+    let bdpt = plugin == "bdpt";
+    let d = VcmConfig::default();
+    let mode = if bdpt {
+        VcmMode::Bpt
+    } else {
+        VcmMode::from_name(p.choice("mode", "vcm", &["vcm", "bpt", "ppm", "bpm", "pt", "lt"])?).unwrap_or(VcmMode::Vcm)
+    };
+    if bdpt && !p.bool("sample_direct", true)? {
+        let loc = p.get("sample_direct").map(|n| n.value_loc.clone()).unwrap_or_else(|| p.loc().clone());
+        return Err(SceneError::at(
+            ErrorKind::Unsupported,
+            &loc,
+            "bdpt always samples emitters and the lens directly (sampleDirect = true); sampleDirect = false is not \
+             supported",
+        ));
+    }
+    // a parameter the mode has no use for stays unread, so that it is reported as unused
+    let merges = matches!(mode, VcmMode::Vcm | VcmMode::Ppm | VcmMode::Bpm);
+    let weighs = !matches!(mode, VcmMode::Ppm | VcmMode::Lt);
+    let heuristic = match if weighs {
+        p.choice("mis", if bdpt { "power" } else { "balance" }, &["balance", "power"])?
+    } else {
+        "balance"
+    } {
+        "power" => Heuristic::Power,
+        _ => Heuristic::Balance,
+    };
+    let positive = |v: f32| v > 0.0 && v.is_finite();
+    let given: Vec<&'static str> =
+        ["radius", "radius_factor", "radius_pixels"].into_iter().filter(|n| merges && p.has(n)).collect();
+    if given.len() > 1 {
+        let loc = p.get(given[1]).map(|n| n.loc.clone()).unwrap_or_else(|| p.loc().clone());
+        return Err(SceneError::at(
+            ErrorKind::InvalidValue,
+            &loc,
+            format!("give one of radius, radius_factor and radius_pixels, not {}", given.join(" and ")),
+        ));
+    }
+    let radius = if !merges {
+        d.radius
+    } else if p.has("radius") {
+        StartRadius::Absolute(p.float_checked("radius", 1.0, "positive (world units)", positive)?)
+    } else if p.has("radius_factor") {
+        StartRadius::SceneFactor(p.float_checked(
+            "radius_factor",
+            0.003,
+            "positive (times the scene's bounding-sphere radius)",
+            positive,
+        )?)
+    } else {
+        StartRadius::Pixels(p.float_checked("radius_pixels", 2.0, "positive (pixel footprints)", positive)?)
+    };
+    let radius_alpha = if merges {
+        p.float_checked("radius_alpha", d.radius_alpha, "in (0, 1]", |v| v > 0.0 && v <= 1.0)?
+    } else {
+        d.radius_alpha
+    };
+    let light_image = matches!(mode, VcmMode::Vcm | VcmMode::Bpt) && p.bool("light_image", true)?;
+    Ok(VcmConfig {
+        plugin: if bdpt { "bdpt" } else { "vcm" },
+        mode,
+        max_depth: max_depth(p, d.max_depth)?,
+        rr_depth: p.int_in("rr_depth", d.rr_depth as i64, 1..=i32::MAX as i64)? as i32,
+        light_image: light_image || mode == VcmMode::Lt,
+        heuristic,
+        radius,
+        radius_alpha,
+        hide_emitters: p.bool("hide_emitters", false)?,
+        samples_per_pass: samples_per_pass(p)?,
+        guides: Default::default(),
+    })
 }
 
 /// SPPM's parameters, with Mitsuba 0.6's names read as snake case (`photonCount`,

@@ -34,7 +34,7 @@ impl AreaLight {
         if ps.n.dot(-wi) <= 0.0 {
             return None;
         }
-        Some(LightSample { wi, p: ps.p, dist, radiance: self.radiance.eval(ps.uv.into()), pdf, delta: false })
+        Some(LightSample { wi, p: ps.p, dist, radiance: self.radiance.eval(ps.uv.into()), pdf, delta: false, n: ps.n })
     }
 
     pub(super) fn sample_le(&self, shapes: &[Shape], u_pos: Vec2, u_dir: Vec2, u_pick: u64) -> Option<EmissionSample> {

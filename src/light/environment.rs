@@ -32,6 +32,7 @@ impl ConstantLight {
             radiance: self.radiance,
             pdf: INV_4PI,
             delta: false,
+            n: Vec3::ZERO,
         })
     }
 
@@ -126,7 +127,7 @@ impl EnvMap {
     pub(super) fn sample_li(&self, p: Vec3, u: Vec2) -> Option<LightSample> {
         let (wi, pdf, radiance) = self.sample_direction(u)?;
         let far = 2.0 * self.scene.radius.max(1.0) + (p - self.scene.center).length();
-        Some(LightSample { wi, p: p + wi * far, dist: f32::INFINITY, radiance, pdf, delta: false })
+        Some(LightSample { wi, p: p + wi * far, dist: f32::INFINITY, radiance, pdf, delta: false, n: Vec3::ZERO })
     }
 
     pub(super) fn sample_le(&self, u_pos: Vec2, u_dir: Vec2) -> Option<EmissionSample> {

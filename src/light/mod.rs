@@ -32,6 +32,8 @@ pub struct LightSample {
     pub pdf: f32,
     /// True for point-like or directional lights that BSDF sampling can never hit.
     pub delta: bool,
+    /// Unit normal of an area light at `p` (zero for other lights).
+    pub n: Vec3,
 }
 
 impl LightSample {
@@ -138,6 +140,48 @@ impl Emitter {
             Emitter::EnvMap(l) => l.sample_le(u_pos, u_dir),
         }?;
         (s.weight.is_finite() && !s.weight.is_black() && s.ray.d.is_finite()).then_some(s)
+    }
+
+    /// Densities with which [`Emitter::sample_le`] emits from `q` (normal `n`, for area
+    /// lights) in the unit direction `d`: `(pdf_pos, pdf_dir)`, the position's per unit area
+    /// (for lights at infinity: per unit area of the disk rays start on; 1 for a point) and
+    /// the direction's per unit solid angle (1 for a directional light). Bidirectional MIS
+    /// compares them with the densities of other techniques. Cost: O(1), O(1) texel lookups
+    /// for environment maps.
+    pub fn pdf_emission(&self, shapes: &[Shape], n: Vec3, d: Vec3) -> (f32, f32) {
+        let disk = |s: &SceneSphere| {
+            let r = s.radius.max(1e-3);
+            1.0 / (crate::math::PI * r * r)
+        };
+        match self {
+            Emitter::Area(a) => {
+                let area = shapes[a.shape as usize].area();
+                let pos = if area > 0.0 { 1.0 / area } else { 0.0 };
+                (pos, n.dot(d).max(0.0) * crate::math::INV_PI)
+            }
+            Emitter::Point(_) => (1.0, crate::math::INV_4PI),
+            Emitter::Spot(l) => (1.0, l.pdf_dir(d)),
+            Emitter::Projector(l) => (1.0, l.pdf_dir(d)),
+            Emitter::Directional(l) => (disk(&l.scene), 1.0),
+            Emitter::Constant(l) => (disk(&l.scene), crate::math::INV_4PI),
+            Emitter::EnvMap(l) => (disk(&l.scene), l.pdf(-d)),
+        }
+    }
+
+    /// True for lights at a single point (point, spot, projector), which no ray can hit.
+    pub fn is_delta_position(&self) -> bool {
+        matches!(self, Emitter::Point(_) | Emitter::Spot(_) | Emitter::Projector(_))
+    }
+
+    /// True for lights no ray can hit: at a point, or shining in a single direction.
+    pub fn is_delta(&self) -> bool {
+        self.is_delta_position() || matches!(self, Emitter::Directional(_))
+    }
+
+    /// True for lights at infinity (directional and environment lights), whose light paths
+    /// start on a disk covering the scene.
+    pub fn is_at_infinity(&self) -> bool {
+        matches!(self, Emitter::Directional(_) | Emitter::Constant(_) | Emitter::EnvMap(_))
     }
 
     /// Total emitted power in watts (per RGB channel). Cost: O(1), except a one-off integral

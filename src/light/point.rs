@@ -22,7 +22,7 @@ pub(super) fn sample_positional(
     if i.is_black() {
         return None;
     }
-    Some(LightSample { wi, p: position, dist, radiance: i / dist2, pdf: 1.0, delta: true })
+    Some(LightSample { wi, p: position, dist, radiance: i / dist2, pdf: 1.0, delta: true, n: Vec3::ZERO })
 }
 
 /// An isotropic point light (Mitsuba's `point`).
@@ -48,6 +48,7 @@ impl PointLight {
             radiance: self.intensity / dist2,
             pdf: 1.0,
             delta: true,
+            n: Vec3::ZERO,
         })
     }
 
@@ -187,6 +188,11 @@ impl SpotLight {
         Some(EmissionSample { ray: Ray::new(self.position, d), n: Vec3::ZERO, weight })
     }
 
+    /// Density per unit solid angle of [`SpotLight::sample_le`] emitting along world `d`.
+    pub(super) fn pdf_dir(&self, d: Vec3) -> f32 {
+        warp::uniform_cone_pdf(self.frame.to_local(d), self.cos_cutoff)
+    }
+
     pub(super) fn power(&self) -> Rgb {
         self.intensity * self.texture_integral
     }
@@ -206,7 +212,15 @@ impl DirectionalLight {
     pub(super) fn sample_li(&self, p: Vec3) -> Option<LightSample> {
         let wi = -self.direction;
         let far = 2.0 * self.scene.radius.max(1.0) + (p - self.scene.center).length();
-        Some(LightSample { wi, p: p + wi * far, dist: f32::INFINITY, radiance: self.irradiance, pdf: 1.0, delta: true })
+        Some(LightSample {
+            wi,
+            p: p + wi * far,
+            dist: f32::INFINITY,
+            radiance: self.irradiance,
+            pdf: 1.0,
+            delta: true,
+            n: Vec3::ZERO,
+        })
     }
 
     pub(super) fn sample_le(&self, u: Vec2) -> Option<EmissionSample> {

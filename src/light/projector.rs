@@ -71,6 +71,16 @@ impl ProjectorLight {
         Some(EmissionSample { ray: Ray::new(self.position, self.frame.to_world(local)), n: Vec3::ZERO, weight })
     }
 
+    /// Density per unit solid angle of [`ProjectorLight::sample_le`] emitting along world `d`:
+    /// uniform over the image rectangle at unit distance, `1 / (area · cos³θ)`.
+    pub(super) fn pdf_dir(&self, d: Vec3) -> f32 {
+        let local = self.frame.to_local(d);
+        match self.uv(local) {
+            Some(_) => 1.0 / (self.plane_area() * local.z * local.z * local.z),
+            None => 0.0,
+        }
+    }
+
     pub(super) fn power(&self) -> Rgb {
         self.irradiance.mean() * (PI * self.scale * self.plane_area())
     }

@@ -156,3 +156,58 @@ fn textured_point_lights_shade_with_their_power() {
         assert!((sum / p - 1.0).abs() < 0.02, "{}: ∫ I dω = {sum}, power {p}", l.kind_name());
     }
 }
+
+/// The direction densities `pdf_emission` reports are those `sample_le` samples with
+/// (chi-square over the sphere, from a fixed origin), for every emitter whose emission
+/// direction is not a delta; the densities of positions are the reciprocal area of what is
+/// sampled. Bidirectional MIS relies on both.
+#[test]
+fn emission_densities_match_emission_sampling() {
+    let rect = shape(ShapeGeometry::Mesh(TriangleMesh::rectangle(
+        &Transform::new(Mat4::from_scale(Vec3::splat(2.0))).unwrap(),
+    )));
+    let shapes = vec![rect];
+    let img =
+        Bitmap::new(4, 2, (0..8).map(|i| Rgb::splat(1.0 + i as f32)).collect(), FilterType::Nearest, WrapMode::Repeat)
+            .unwrap();
+    let img = Arc::new(img);
+    let mut lights = vec![
+        Emitter::Area(AreaLight { shape: 0, radiance: Texture::Constant(Rgb::WHITE) }),
+        Emitter::Point(PointLight { position: Vec3::ZERO, intensity: Rgb::splat(2.0) }),
+        Emitter::Spot(SpotLight::new(
+            Vec3::ZERO,
+            Frame::from_z(Vec3::new(0.2, 0.1, 1.0).normalize()),
+            Rgb::WHITE,
+            0.6,
+            0.3,
+        )),
+        Emitter::Constant(ConstantLight { radiance: Rgb::splat(0.7), scene: SceneSphere::default() }),
+        Emitter::EnvMap(EnvMap::new(img.clone(), Transform::new(Mat4::from_rotation_y(0.4)).unwrap(), 1.0)),
+    ];
+    lights.extend(textured_point_lights(img));
+    let sphere = SceneSphere { center: Vec3::ZERO, radius: 3.0 };
+    for l in &mut lights {
+        l.set_scene_sphere(sphere);
+    }
+    let u_pos = Vec2::new(0.3, 0.7);
+    for l in &lights {
+        let es = l.sample_le(&shapes, u_pos, Vec2::new(0.4, 0.4), 0).unwrap();
+        crate::stats::chi2::SphereChi2::new(
+            |u| l.sample_le(&shapes, u_pos, u, 0).map(|s| s.ray.d),
+            |d| l.pdf_emission(&shapes, es.n, d).1,
+        )
+        .run()
+        .assert_ok();
+        let (pos, _) = l.pdf_emission(&shapes, es.n, es.ray.d);
+        let expected = match l {
+            Emitter::Area(_) => 1.0 / shapes[0].area(),
+            e if e.is_at_infinity() => 1.0 / (crate::math::PI * 9.0),
+            _ => 1.0,
+        };
+        assert!((pos - expected).abs() < 1e-5 * expected, "{}: {pos} vs {expected}", l.kind_name());
+    }
+    let mut d = Emitter::Directional(DirectionalLight { direction: -Vec3::Z, irradiance: Rgb::WHITE, scene: sphere });
+    d.set_scene_sphere(sphere);
+    assert!(d.is_delta() && d.is_at_infinity() && !d.is_delta_position());
+    assert_eq!(d.pdf_emission(&shapes, Vec3::ZERO, -Vec3::Z), (1.0 / (crate::math::PI * 9.0), 1.0));
+}

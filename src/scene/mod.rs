@@ -346,6 +346,12 @@ impl Scene {
         Some(self.power_distribution.sample(u))
     }
 
+    /// Probability that [`Scene::sample_emitter_by_power`] picks emitter `i`.
+    #[inline]
+    pub fn emitter_power_pmf(&self, i: usize) -> f32 {
+        self.power_distribution.pmf(i)
+    }
+
     /// Sets the emitters' sampling weights (Mitsuba's `sampling_weight`, one per emitter,
     /// non-negative; all zero reads as all equal) for [`Scene::sample_emitter`].
     pub fn set_emitter_sampling_weights(&mut self, weights: &[f32]) {

@@ -319,6 +319,34 @@ impl Camera {
         weight.is_finite().then_some(LensConnection { lens, wi: to_lens / dist, dist, film, weight })
     }
 
+    /// Density per unit area at a surface point with which one camera sample of one pixel
+    /// reaches it along the world direction `d` (from the lens, unit) at distance `dist`, the
+    /// surface's normal making cosine `cos_surface` with `d`: `W·H / (A·cos³θ) · |cos| / d²`
+    /// for perspective cameras (the lens point's own density cancels against the lens's in
+    /// the importance), `W·H / A · |cos|` for orthographic ones. Bidirectional MIS compares it
+    /// with light tracing's density; [`Camera::connection_density`] is the same for a lens
+    /// connection. Cost: one matrix-vector product.
+    pub fn hit_density(&self, d: Vec3, dist: f32, cos_surface: f32) -> f32 {
+        let pixels = self.width as f32 * self.height as f32;
+        let area = self.image_plane_area();
+        if self.orthographic {
+            return pixels / area * cos_surface.abs();
+        }
+        let cos = self.to_world.inverse().vector(d).normalize_or_zero().z;
+        if !(cos > 0.0) {
+            return 0.0;
+        }
+        pixels / (area * cos * cos * cos) * cos_surface.abs() / (dist * dist)
+    }
+
+    /// [`Camera::hit_density`] of the vertex a lens connection `c` starts from, its surface's
+    /// normal making cosine `cos_surface` with the connection: `c.weight · W·H · |cos|`.
+    /// Cost: O(1).
+    #[inline]
+    pub fn connection_density(&self, c: &LensConnection, cos_surface: f32) -> f32 {
+        c.weight * (self.width as f32 * self.height as f32) * cos_surface.abs()
+    }
+
     /// The film position seen along the world direction `d` from the lens point picked by
     /// `u_lens`, for light arriving from infinitely far away (an environment seen directly),
     /// with the ray's origin and the factor `We · cosθ / pdf_lens = 1 / (A · cos³θ)` per unit
@@ -362,6 +390,59 @@ pub struct LensConnection {
 mod tests {
     use super::*;
     use crate::math::Mat4;
+
+    /// The density with which a camera sample reaches a point, seen from the camera path
+    /// ([`Camera::hit_density`]) and from a lens connection ([`Camera::connection_density`]),
+    /// is the same, and integrates to one sample per pixel over the image: a plane facing a
+    /// pinhole, thin-lens and orthographic camera is covered with `W·H` samples in all.
+    #[test]
+    fn hit_and_connection_densities_agree_and_count_one_sample_per_pixel() {
+        let to_world =
+            Transform::new(Mat4::from_rotation_y(0.3) * Mat4::from_translation(Vec3::new(0.1, 0.2, 0.0))).unwrap();
+        let mut thin = Camera::new(50.0, FovAxis::X, 40, 30, to_world, 0.01, 1e4);
+        thin.aperture_radius = 0.1;
+        thin.focus_distance = 3.0;
+        let cameras = [
+            Camera::new(50.0, FovAxis::X, 40, 30, to_world, 0.01, 1e4),
+            thin,
+            Camera::orthographic(40, 30, to_world, 0.01, 1e4),
+        ];
+        for cam in &cameras {
+            // the plane z = 4 in camera space, facing the camera
+            let inv = cam.to_world.inverse();
+            let n = cam.to_world.vector(-Vec3::Z).normalize();
+            for j in 0..30 {
+                for i in 0..40 {
+                    let film = Vec2::new(i as f32 + 0.37, j as f32 + 0.61);
+                    let ray = cam.generate_ray(film, Vec2::new(0.5, 0.5));
+                    let t = (4.0 - inv.point(ray.o).z) / inv.vector(ray.d).z;
+                    let p = ray.o + ray.d * t;
+                    let d = cam.hit_density(ray.d, t, ray.d.dot(n));
+                    let c = cam.sample_lens_connection(p, Vec2::new(0.5, 0.5)).unwrap();
+                    let dc = cam.connection_density(&c, c.wi.dot(n));
+                    assert!((d - dc).abs() <= 2e-3 * d, "{d} vs {dc}");
+                }
+            }
+            // ∫ density dA over the plane counts every pixel's one sample: W·H
+            let (m, half) = (600, 4.0f32);
+            let cell = (2.0 * half / m as f32).powi(2);
+            let mut sum = 0.0f64;
+            for j in 0..m {
+                for i in 0..m {
+                    let q = Vec3::new(
+                        -half + (i as f32 + 0.5) * 2.0 * half / m as f32,
+                        -half + (j as f32 + 0.5) * 2.0 * half / m as f32,
+                        4.0,
+                    );
+                    let p = cam.to_world.point(q);
+                    if let Some(c) = cam.sample_lens_connection(p, Vec2::new(0.5, 0.5)) {
+                        sum += (cam.connection_density(&c, c.wi.dot(n)) * cell) as f64;
+                    }
+                }
+            }
+            assert!((sum / 1200.0 - 1.0).abs() < 0.01, "{sum}");
+        }
+    }
 
     #[test]
     fn fov_axes_follow_mitsuba() {

@@ -92,7 +92,7 @@ pub struct RenderArgs {
     #[arg(short = 'D', value_parser = parse_define, action = clap::ArgAction::Append)]
     pub define: Vec<(String, String)>,
     /// Use this integrator instead of the scene's, keeping the parameters it understands.
-    #[arg(long, value_parser = ["path", "direct", "volpath", "volpathmis", "ptracer", "photonmapper", "sppm"])]
+    #[arg(long, value_parser = ["path", "direct", "volpath", "volpathmis", "ptracer", "photonmapper", "sppm", "bdpt", "vcm"])]
     pub integrator: Option<String>,
     /// Set an integrator parameter, as NAME=VALUE (checked as in the scene file). Repeatable.
     #[arg(long = "param", value_parser = parse_param, action = clap::ArgAction::Append)]

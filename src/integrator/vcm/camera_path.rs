@@ -1,0 +1,282 @@
+//! Camera subpaths of vertex connection and merging: at every smooth vertex, light sampling
+//! (`s = 1`), connections to the vertices of the pixel's light path (`s ≥ 2`) and merges with
+//! every light vertex of the iteration within the radius; emitters found along the path
+//! (`s = 0`). Each contribution is weighted by the MIS quantities of both subpaths
+//! ([`super::mis`]).
+
+use super::Iteration;
+use super::light_path::LightVertex;
+use super::mis::{MisState, weight};
+use crate::bsdf::{Bsdf, TransportMode};
+use crate::geometry::SurfaceInteraction;
+use crate::integrator::continuation::{DepthLimit, PathState, Roulette, shading_correction};
+use crate::integrator::event_limit::{EVENT_LIMIT, record_cut};
+use crate::math::{Ray, Rgb, Vec3, offset_ray_origin};
+use crate::sampler::Sampler;
+
+/// The camera subpath's state at its current vertex.
+struct CameraVertex<'a> {
+    si: &'a SurfaceInteraction,
+    bsdf: &'a Bsdf,
+    beta: Rgb,
+    mis: MisState,
+    /// Segments from the camera.
+    depth: u32,
+}
+
+/// Radiance along the camera ray `ray` of pixel `pixel`, by every technique the iteration
+/// uses. Adds the rays traced to `rays`.
+pub fn radiance(it: &Iteration, ray: &Ray, pixel: u64, sampler: &mut Sampler, rays: &mut u64) -> Rgb {
+    let scene = it.scene;
+    let tech = &it.techniques;
+    let h = it.factors.heuristic;
+    let limit = DepthLimit(it.max_depth);
+    let roulette = Roulette::FromDepth(it.rr_depth);
+    let light_path = it.light_path(pixel);
+    let mut l = Rgb::BLACK;
+    let mut path = PathState::new(Rgb::WHITE);
+    let mut mis = MisState::default();
+    let mut ray = *ray;
+    // no smooth vertex yet (what the photon mappers' emission and first merge depend on)
+    let mut specular = true;
+    let mut prev = ray.o;
+    *rays += 1;
+    let mut hit = scene.intersect(&ray);
+    for events in 1.. {
+        if events > EVENT_LIMIT {
+            record_cut();
+            break;
+        }
+        let depth = path.depth + 1;
+        let Some(si) = hit else {
+            if limit.allows(depth) {
+                l += path.beta * environment(it, ray.d, depth, &mis, specular);
+            }
+            break;
+        };
+        let dist = si.t * ray.d.length();
+        if depth == 1 {
+            // the light-tracing technique's density relative to this camera sample's
+            mis.dvcm = if tech.light_image {
+                h.apply(it.light_paths / it.camera.hit_density(ray.d, dist, si.wi.dot(si.ng)))
+            } else {
+                0.0
+            };
+        } else {
+            mis.arrive(h, Some(dist * dist), si.wi.dot(si.ng));
+        }
+        if let Some((ei, area)) = scene.area_emitter(&si) {
+            let le = area.eval(&si);
+            if !le.is_black() && limit.allows(depth) {
+                l += path.beta * le * emission_weight(it, ei as usize, prev, &si, depth, &mis, specular);
+            }
+        }
+        if !tech.camera_paths || !limit.allows(depth + 1) {
+            break;
+        }
+        let bsdf = scene.bsdf(&si);
+        if bsdf.lobes().has_smooth() {
+            let v = CameraVertex { si: &si, bsdf, beta: path.beta, mis, depth };
+            if tech.light_sampling {
+                l += light_sample(it, &v, sampler, rays);
+            }
+            if tech.connect {
+                for lv in light_path {
+                    if !limit.allows(lv.depth + 1 + depth) {
+                        break;
+                    }
+                    l += connect(it, &v, lv, rays);
+                }
+            }
+            if let Some(merge) = tech.merge {
+                l += it.merge(&v.si.p, |lv| merge_one(it, &v, lv, merge == super::Merge::Unweighted));
+                if merge == super::Merge::Unweighted {
+                    // progressive photon mapping gathers once, at the first smooth vertex
+                    break;
+                }
+            }
+            specular = false;
+        }
+        let Some(next) = path.scatter(&si, bsdf, sampler, TransportMode::Radiance, roulette) else { break };
+        let pdf_rev = if next.sample.delta { 0.0 } else { bsdf.pdf(si.uv, next.sample.wo, si.wi_local()) };
+        mis.scatter(&it.factors, next.sample.delta, next.wo.dot(si.ng), next.sample.pdf, pdf_rev);
+        prev = si.p;
+        ray = next.ray;
+        *rays += 1;
+        hit = scene.intersect(&ray);
+    }
+    l
+}
+
+/// The weight of emission from area emitter `ei` found at `si` by a camera subpath of `depth`
+/// segments whose previous vertex is `prev` (`s = 0`).
+fn emission_weight(
+    it: &Iteration,
+    ei: usize,
+    prev: Vec3,
+    si: &SurfaceInteraction,
+    depth: u32,
+    mis: &MisState,
+    specular: bool,
+) -> f32 {
+    if depth == 1 {
+        return if it.hide_emitters { 0.0 } else { 1.0 };
+    }
+    let tech = &it.techniques;
+    if !tech.light_sampling {
+        // photon mapping: the merges carry every path with a smooth vertex
+        return if specular && tech.camera_paths { 1.0 } else { 0.0 };
+    }
+    let scene = it.scene;
+    let h = it.factors.heuristic;
+    let emitter = scene.emitter_at(ei, it.time);
+    let n = si.sh.z;
+    let d = si.p - prev;
+    let dist2 = d.length_squared();
+    let cos = n.dot(si.wi).abs();
+    let direct = scene.emitter_pmf(ei) * emitter.pdf_li(&scene.shapes, prev, si.p, n) * cos / dist2;
+    let mut others = h.apply(direct) * mis.dvcm;
+    if tech.connect {
+        let (pos, dir) = emitter.pdf_emission(&scene.shapes, n, si.wi);
+        others += h.apply(scene.emitter_power_pmf(ei) * pos * dir) * mis.dvc;
+    }
+    weight(others)
+}
+
+/// Environment emission along the escaping direction `d` of a camera subpath of `depth`
+/// segments, each emitter weighted against its other techniques.
+fn environment(it: &Iteration, d: Vec3, depth: u32, mis: &MisState, specular: bool) -> Rgb {
+    let scene = it.scene;
+    let tech = &it.techniques;
+    let h = it.factors.heuristic;
+    let mut l = Rgb::BLACK;
+    for &i in scene.environment_emitters() {
+        let i = i as usize;
+        let e = &scene.emitters[i];
+        let le = e.eval_env(d);
+        if le.is_black() {
+            continue;
+        }
+        let w = if depth == 1 {
+            if it.hide_emitters { 0.0 } else { 1.0 }
+        } else if !tech.light_sampling {
+            if specular && tech.camera_paths { 1.0 } else { 0.0 }
+        } else {
+            let mut others = h.apply(scene.emitter_pmf(i) * e.pdf_env(d)) * mis.dvcm;
+            if tech.connect {
+                let (pos, dir) = e.pdf_emission(&scene.shapes, Vec3::ZERO, -d);
+                others += h.apply(scene.emitter_power_pmf(i) * pos * dir) * mis.dvc;
+            }
+            weight(others)
+        };
+        l += le * w;
+    }
+    l
+}
+
+/// Light sampling at a camera vertex (`s = 1`), weighted against reaching the light by the
+/// BSDF (`s = 0`) and, with connections, against longer light subpaths.
+fn light_sample(it: &Iteration, v: &CameraVertex, sampler: &mut Sampler, rays: &mut u64) -> Rgb {
+    let scene = it.scene;
+    let h = it.factors.heuristic;
+    let si = v.si;
+    let (u, u_pos, u_pick) = (sampler.next_1d(), sampler.next_2d(), sampler.next_u64());
+    let Some((ei, pick, _)) = scene.sample_emitter(u) else { return Rgb::BLACK };
+    let emitter = scene.emitter_at(ei, it.time);
+    let Some(ls) = emitter.sample_li(&scene.shapes, si.p, u_pos, u_pick) else { return Rgb::BLACK };
+    let (wi, wo) = (si.wi_local(), si.sh.to_local(ls.wi));
+    let f = v.bsdf.eval(si.uv, wi, wo, TransportMode::Radiance);
+    if f.is_black() || !(pick > 0.0) {
+        return Rgb::BLACK;
+    }
+    let light_pdf = pick * ls.pdf;
+    let bsdf_pdf = if ls.delta { 0.0 } else { v.bsdf.pdf(si.uv, wi, wo) };
+    let mut others = h.apply(bsdf_pdf / light_pdf);
+    if it.techniques.connect {
+        let (pos, dir) = emitter.pdf_emission(&scene.shapes, ls.n, -ls.wi);
+        let (direct, cos_light) = if emitter.is_delta_position() {
+            (ls.dist * ls.dist, 1.0)
+        } else if emitter.is_at_infinity() {
+            (ls.pdf, 1.0)
+        } else {
+            (ls.pdf, ls.n.dot(ls.wi).abs())
+        };
+        let ratio = scene.emitter_power_pmf(ei) * pos * dir * ls.wi.dot(si.ng).abs() / (pick * direct * cos_light);
+        let pdf_rev = v.bsdf.pdf(si.uv, wo, wi);
+        others += h.apply(ratio) * (it.factors.vm_weight + v.mis.dvcm + v.mis.dvc * h.apply(pdf_rev));
+    }
+    let c = v.beta * f * ls.radiance * (weight(others) / light_pdf);
+    if c.is_black() {
+        return Rgb::BLACK;
+    }
+    *rays += 1;
+    let shadow = if ls.dist.is_finite() { si.spawn_ray_to(ls.p) } else { si.spawn_ray(ls.wi) };
+    if scene.occluded(&shadow) { Rgb::BLACK } else { c }
+}
+
+/// Connects camera vertex `v` with light vertex `lv` (`s ≥ 2`).
+fn connect(it: &Iteration, v: &CameraVertex, lv: &LightVertex, rays: &mut u64) -> Rgb {
+    let h = it.factors.heuristic;
+    let (si, ls) = (v.si, &lv.si);
+    let d = ls.p - si.p;
+    let dist2 = d.length_squared();
+    if !(dist2 > 0.0) {
+        return Rgb::BLACK;
+    }
+    let dir = d / dist2.sqrt();
+    let (wi_c, wo_c) = (si.wi_local(), si.sh.to_local(dir));
+    let f_c = v.bsdf.eval(si.uv, wi_c, wo_c, TransportMode::Radiance);
+    if f_c.is_black() {
+        return Rgb::BLACK;
+    }
+    let bsdf_l = it.scene.bsdf(ls);
+    let (wi_l, wo_l) = (ls.wi_local(), ls.sh.to_local(-dir));
+    let f_l = bsdf_l.eval(ls.uv, wi_l, wo_l, TransportMode::Importance);
+    if f_l.is_black() {
+        return Rgb::BLACK;
+    }
+    let Some(corr) = shading_correction(ls, wi_l, wo_l, -dir) else { return Rgb::BLACK };
+    let (cos_c, cos_l) = (dir.dot(si.ng).abs(), dir.dot(ls.ng).abs());
+    let camera_dir = v.bsdf.pdf(si.uv, wi_c, wo_c) * cos_l / dist2;
+    let camera_rev = v.bsdf.pdf(si.uv, wo_c, wi_c);
+    let light_dir = bsdf_l.pdf(ls.uv, wi_l, wo_l) * cos_c / dist2;
+    let light_rev = bsdf_l.pdf(ls.uv, wo_l, wi_l);
+    let vm = it.factors.vm_weight;
+    let w_light = h.apply(camera_dir) * (vm + lv.mis.dvcm + lv.mis.dvc * h.apply(light_rev));
+    let w_camera = h.apply(light_dir) * (vm + v.mis.dvcm + v.mis.dvc * h.apply(camera_rev));
+    let c = v.beta * f_c * f_l * lv.beta * (corr * weight(w_light + w_camera) / dist2);
+    if c.is_black() || !c.is_finite() {
+        return Rgb::BLACK;
+    }
+    *rays += 1;
+    let target = offset_ray_origin(ls.p, ls.ng, -dir);
+    if it.scene.occluded(&si.spawn_ray_to(target)) { Rgb::BLACK } else { c }
+}
+
+/// One merge of camera vertex `v` with light vertex `lv` found within the radius: the BSDF
+/// (without the cosine) times the light vertex's power, weighted against the other merges and
+/// the connections (`unweighted`: progressive photon mapping's single merge). The caller
+/// divides by `π r² ·` light paths.
+fn merge_one(it: &Iteration, v: &CameraVertex, lv: &LightVertex, unweighted: bool) -> Rgb {
+    if !DepthLimit(it.max_depth).allows(lv.depth + v.depth) {
+        return Rgb::BLACK;
+    }
+    let si = v.si;
+    let (wi, wo) = (si.wi_local(), si.sh.to_local(lv.si.wi));
+    let f = v.bsdf.eval(si.uv, wi, wo, TransportMode::Radiance);
+    let cos = wo.z.abs();
+    if f.is_black() || !(cos > 1e-6) {
+        return Rgb::BLACK;
+    }
+    let w = if unweighted {
+        1.0
+    } else {
+        let h = it.factors.heuristic;
+        let (dir, rev) = (v.bsdf.pdf(si.uv, wi, wo), v.bsdf.pdf(si.uv, wo, wi));
+        let vc = it.factors.vc_weight;
+        let w_light = lv.mis.dvcm * vc + lv.mis.dvm * h.apply(dir);
+        let w_camera = v.mis.dvcm * vc + v.mis.dvm * h.apply(rev);
+        weight(w_light + w_camera)
+    };
+    v.beta * f * lv.beta * (w / cos)
+}

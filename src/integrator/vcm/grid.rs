@@ -1,0 +1,136 @@
+//! A hashed uniform grid for the fixed-radius searches of vertex merging: cells of twice the
+//! radius, so that the ball around a query point touches at most the 2 × 2 × 2 cells nearest
+//! to it; cells are hashed into as many buckets as there are points and the points sorted by
+//! bucket (one counting sort). Building costs O(n) time and 4 bytes a point plus 4 a bucket;
+//! a query reads at most 8 buckets and tests every point in them.
+
+use crate::math::Vec3;
+
+/// Points bucketed by their grid cell.
+pub struct HashGrid {
+    inv_cell: f32,
+    radius2: f32,
+    origin: Vec3,
+    /// `buckets + 1` offsets into `order`.
+    starts: Vec<u32>,
+    /// Point indices sorted by bucket, in increasing index within a bucket.
+    order: Vec<u32>,
+}
+
+impl HashGrid {
+    /// Buckets `points` for searches of radius `radius` (> 0). Cost: O(n).
+    pub fn new(points: impl Iterator<Item = Vec3> + Clone, radius: f32) -> HashGrid {
+        let mut origin = Vec3::splat(f32::INFINITY);
+        let mut n = 0usize;
+        for p in points.clone() {
+            origin = origin.min(p);
+            n += 1;
+        }
+        let buckets = n.max(1).next_power_of_two();
+        let mut grid = HashGrid {
+            inv_cell: 1.0 / (2.0 * radius),
+            radius2: radius * radius,
+            origin: if n == 0 { Vec3::ZERO } else { origin },
+            starts: vec![0; buckets + 1],
+            order: vec![0; n],
+        };
+        let keys: Vec<u32> = points.map(|p| grid.bucket_of(grid.cell(p))).collect();
+        for &k in &keys {
+            grid.starts[k as usize + 1] += 1;
+        }
+        for b in 0..buckets {
+            grid.starts[b + 1] += grid.starts[b];
+        }
+        let mut fill = grid.starts.clone();
+        for (i, &k) in keys.iter().enumerate() {
+            grid.order[fill[k as usize] as usize] = i as u32;
+            fill[k as usize] += 1;
+        }
+        grid
+    }
+
+    #[inline]
+    fn cell(&self, p: Vec3) -> [i32; 3] {
+        let c = (p - self.origin) * self.inv_cell;
+        [c.x.floor() as i32, c.y.floor() as i32, c.z.floor() as i32]
+    }
+
+    #[inline]
+    fn bucket_of(&self, c: [i32; 3]) -> u32 {
+        let h = (c[0] as u32).wrapping_mul(73_856_093)
+            ^ (c[1] as u32).wrapping_mul(19_349_663)
+            ^ (c[2] as u32).wrapping_mul(83_492_791);
+        h & (self.starts.len() as u32 - 2)
+    }
+
+    /// Calls `visit(i)` for every point `i` within the radius of `q` (`position(i)` gives a
+    /// point's position), in a fixed order. Buckets shared by several of the 8 cells are
+    /// visited once. Cost: O(points in ≤ 8 buckets).
+    #[inline]
+    pub fn for_each_near(&self, q: Vec3, position: impl Fn(u32) -> Vec3, mut visit: impl FnMut(u32)) {
+        if self.order.is_empty() || !q.is_finite() {
+            return;
+        }
+        let c = (q - self.origin) * self.inv_cell;
+        let base = [c.x.floor(), c.y.floor(), c.z.floor()];
+        let step = |f: f32, b: f32| if f - b < 0.5 { -1 } else { 1 };
+        let s = [step(c.x, base[0]), step(c.y, base[1]), step(c.z, base[2])];
+        let b = [base[0] as i32, base[1] as i32, base[2] as i32];
+        let mut seen = [u32::MAX; 8];
+        for k in 0..8 {
+            let cell = [
+                b[0] + if k & 1 != 0 { s[0] } else { 0 },
+                b[1] + if k & 2 != 0 { s[1] } else { 0 },
+                b[2] + if k & 4 != 0 { s[2] } else { 0 },
+            ];
+            let bucket = self.bucket_of(cell);
+            if seen[..k].contains(&bucket) {
+                continue;
+            }
+            seen[k] = bucket;
+            let (a, e) = (self.starts[bucket as usize] as usize, self.starts[bucket as usize + 1] as usize);
+            for &i in &self.order[a..e] {
+                if (position(i) - q).length_squared() <= self.radius2 {
+                    visit(i);
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sampler::Pcg32;
+
+    /// Every point within the radius is found exactly once, and no other: against brute force
+    /// over random points and queries, at radii from tiny (all cells distinct) to larger than
+    /// the cloud (everything in a few cells).
+    #[test]
+    fn finds_exactly_the_points_in_the_ball() {
+        let mut rng = Pcg32::new(7, 1);
+        let pts: Vec<Vec3> =
+            (0..3000).map(|_| Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32() * 0.2) * 3.0).collect();
+        for &r in &[0.01f32, 0.07, 0.3, 5.0] {
+            let grid = HashGrid::new(pts.iter().copied(), r);
+            for _ in 0..200 {
+                let q = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 3.2 - Vec3::splat(0.1);
+                let mut found = Vec::new();
+                grid.for_each_near(q, |i| pts[i as usize], |i| found.push(i));
+                let mut sorted = found.clone();
+                sorted.sort_unstable();
+                sorted.dedup();
+                assert_eq!(sorted.len(), found.len(), "a point was visited twice");
+                let brute: Vec<u32> =
+                    (0..pts.len() as u32).filter(|&i| (pts[i as usize] - q).length_squared() <= r * r).collect();
+                assert_eq!(sorted, brute, "radius {r}");
+            }
+        }
+    }
+
+    #[test]
+    fn empty_grid_finds_nothing() {
+        let grid = HashGrid::new(std::iter::empty(), 0.1);
+        grid.for_each_near(Vec3::ZERO, |_| Vec3::ZERO, |_| panic!("visited"));
+    }
+}

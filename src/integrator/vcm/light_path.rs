@@ -1,0 +1,179 @@
+//! Light subpaths of vertex connection and merging: traced from an emitter chosen by power,
+//! with the MIS quantities of [`super::mis`] kept at every vertex; the vertices on smooth
+//! surfaces are stored for connections and merges, and (with the light-image technique)
+//! connected to the lens and splatted.
+
+use super::mis::{Heuristic, MisState, weight};
+use super::{Iteration, Techniques};
+use crate::bsdf::TransportMode;
+use crate::film::SplatList;
+use crate::geometry::SurfaceInteraction;
+use crate::integrator::continuation::{DepthLimit, PathState, Roulette, shading_correction};
+use crate::integrator::event_limit::{EVENT_LIMIT, record_cut};
+use crate::math::{Rgb, Vec3};
+use crate::sampler::Sampler;
+
+/// A stored light-subpath vertex on a smooth surface. Memory: `size_of::<LightVertex>()`
+/// (136 bytes), a few per light path.
+#[derive(Clone, Copy, Debug)]
+pub struct LightVertex {
+    /// The hit, `wi` pointing back along the light path.
+    pub si: SurfaceInteraction,
+    /// Power the path carries into the vertex (per light path: divide by their number).
+    pub beta: Rgb,
+    pub mis: MisState,
+    /// Segments from the light to this vertex.
+    pub depth: u32,
+}
+
+/// Traces light path `index` of iteration `it`, appending its stored vertices to `vertices`
+/// and its lens connections to `splats`. Returns the rays traced.
+pub fn trace(
+    it: &Iteration,
+    index: u64,
+    sampler: &mut Sampler,
+    vertices: &mut Vec<LightVertex>,
+    splats: &mut SplatList,
+) -> u64 {
+    let scene = it.scene;
+    let h = it.factors.heuristic;
+    sampler.start(super::LIGHT_SALT ^ (index >> 32).wrapping_mul(0x9e37_79b9_7f4a_7c15), index as u32);
+    let Some((ei, pick, _)) = scene.sample_emitter_by_power(sampler.next_1d()) else { return 0 };
+    let (u_pos, u_dir, u_pick) = (sampler.next_2d(), sampler.next_2d(), sampler.next_u64());
+    let emitter = scene.emitter_at(ei, it.time);
+    let Some(es) = emitter.sample_le(&scene.shapes, u_pos, u_dir, u_pick) else { return 0 };
+    let (pdf_pos, pdf_dir) = emitter.pdf_emission(&scene.shapes, es.n, es.ray.d);
+    let emission_pdf = pick * pdf_pos * pdf_dir;
+    if !(emission_pdf > 0.0 && pick > 0.0) {
+        return 0;
+    }
+    let infinite = emitter.is_at_infinity();
+    let cos_light = if emitter.is_delta_position() || infinite { 1.0 } else { es.n.dot(es.ray.d).abs() };
+    // `dvcm` waits for the first hit, where the density of light sampling from it is known
+    let mut mis = MisState {
+        dvcm: h.apply(1.0 / emission_pdf),
+        dvc: if emitter.is_delta() { 0.0 } else { h.apply(cos_light / emission_pdf) },
+        dvm: 0.0,
+    };
+    mis.dvm = mis.dvc * it.factors.vc_weight;
+    let mut path = PathState::new(es.weight / pick);
+    let roulette = Roulette::FromDepth(it.rr_depth);
+    let limit = DepthLimit(it.max_depth);
+    let origin = es.ray.o;
+    let mut ray = es.ray.at_time(it.time);
+    let mut rays = 0;
+    for events in 1.. {
+        if events > EVENT_LIMIT {
+            record_cut();
+            break;
+        }
+        rays += 1;
+        let Some(si) = scene.intersect(&ray) else { break };
+        let depth = path.depth + 1;
+        if depth == 1 {
+            let direct = direct_density(it, ei, &emitter, origin, es.n, &si);
+            mis.dvcm *= h.apply(direct);
+        }
+        let dist2 = (!infinite || depth > 1).then(|| si.t * si.t * ray.d.length_squared());
+        mis.arrive(h, dist2, si.wi.dot(si.ng));
+        let bsdf = scene.bsdf(&si);
+        if bsdf.lobes().has_smooth() {
+            if it.techniques.stores_light_vertices() {
+                vertices.push(LightVertex { si, beta: path.beta, mis, depth });
+            }
+            if it.techniques.light_image && limit.allows(depth + 1) {
+                rays += connect_to_lens(it, &si, path.beta, &mis, sampler, splats);
+            }
+        }
+        if !limit.allows(depth + 2) {
+            break;
+        }
+        let Some(next) = path.scatter(&si, bsdf, sampler, TransportMode::Importance, roulette) else { break };
+        let pdf_rev = if next.sample.delta { 0.0 } else { bsdf.pdf(si.uv, next.sample.wo, si.wi_local()) };
+        mis.scatter(&it.factors, next.sample.delta, next.wo.dot(si.ng), next.sample.pdf, pdf_rev);
+        ray = next.ray;
+    }
+    rays
+}
+
+/// Density per unit area (solid angle for lights at infinity, 1 for delta lights) with which
+/// light sampling at the first hit `si` would pick the light point `q` (normal `n`) of emitter
+/// `ei`, times that emitter's probability of being chosen for it.
+fn direct_density(
+    it: &Iteration,
+    ei: usize,
+    emitter: &crate::light::Emitter,
+    q: Vec3,
+    n: Vec3,
+    si: &SurfaceInteraction,
+) -> f32 {
+    let scene = it.scene;
+    let pick = scene.emitter_pmf(ei);
+    if emitter.is_delta() {
+        return pick;
+    }
+    if emitter.is_at_infinity() {
+        return pick * emitter.pdf_env(-si.wi);
+    }
+    let d = si.p - q;
+    let dist2 = d.length_squared();
+    if !(dist2 > 0.0) {
+        return 0.0;
+    }
+    let cos = n.dot(d).abs() / dist2.sqrt();
+    pick * emitter.pdf_li(&scene.shapes, si.p, q, n) * cos / dist2
+}
+
+/// Connects the light vertex `si` (throughput `beta`) to a lens point and splats it (light
+/// tracing, `t = 1`), weighted against the techniques with longer camera subpaths. Returns the
+/// rays traced.
+fn connect_to_lens(
+    it: &Iteration,
+    si: &SurfaceInteraction,
+    beta: Rgb,
+    mis: &MisState,
+    sampler: &mut Sampler,
+    splats: &mut SplatList,
+) -> u64 {
+    let u_lens = sampler.next_2d();
+    let camera = &it.camera;
+    let Some(c) = camera.sample_lens_connection(si.p, u_lens) else { return 0 };
+    let bsdf = it.scene.bsdf(si);
+    let (wi, wo) = (si.wi_local(), si.sh.to_local(c.wi));
+    let f = bsdf.eval(si.uv, wi, wo, TransportMode::Importance);
+    if f.is_black() {
+        return 0;
+    }
+    let Some(corr) = shading_correction(si, wi, wo, c.wi) else { return 0 };
+    let w = if it.techniques.camera_paths {
+        let camera_pdf = camera.connection_density(&c, c.wi.dot(si.ng));
+        let pdf_rev = bsdf.pdf(si.uv, wo, wi);
+        let h: Heuristic = it.factors.heuristic;
+        weight(h.apply(camera_pdf / it.light_paths) * (it.factors.vm_weight + mis.dvcm + mis.dvc * h.apply(pdf_rev)))
+    } else {
+        1.0
+    };
+    let contribution = beta * f * (corr * c.weight * it.sensor.exposure_weight(c.film, it.time) * w);
+    if contribution.is_black() {
+        return 0;
+    }
+    if !it.scene.occluded(&si.spawn_ray_to(c.lens)) {
+        splats.add(c.film, contribution);
+    }
+    1
+}
+
+impl Techniques {
+    /// True when light vertices are kept for camera paths (connections or merges).
+    pub fn stores_light_vertices(&self) -> bool {
+        self.connect || self.merge.is_some()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn light_vertex_stays_compact() {
+        assert!(std::mem::size_of::<super::LightVertex>() <= 160, "{}", std::mem::size_of::<super::LightVertex>());
+    }
+}

@@ -1,0 +1,93 @@
+//! Georgiev's recursive MIS quantities for vertex connection and merging (Georgiev,
+//! Křivánek, Davidovič & Slusallek 2012, and the technical report "Implementing vertex
+//! connection and merging"): three numbers per subpath vertex from which the weight of every
+//! technique that could have made a full path is found in O(1) at each connection or merge,
+//! without walking the path.
+//!
+//! For a subpath ending at vertex `i`, `dvcm` carries the density ratio of the techniques that
+//! would have sampled vertex `i` from the other side by a connection, `dvc` the sum over the
+//! connections further back, `dvm` the same for merges. Densities of area-measure
+//! conversions use the geometric normal; every technique computes the same quantities for the
+//! same path, so the weights of a path sum to one. Russian roulette stays out of the
+//! densities: the weights are then still a partition of unity, and each technique divides by
+//! its own survival probability.
+
+/// The MIS heuristic: the balance heuristic (Georgiev's default) or the power heuristic with
+/// exponent 2 (Mitsuba 0.6's bidirectional path tracer).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Heuristic {
+    Balance,
+    Power,
+}
+
+impl Heuristic {
+    /// The heuristic's transform of a density (or density ratio). Cost: O(1).
+    #[inline]
+    pub fn apply(self, x: f32) -> f32 {
+        match self {
+            Heuristic::Balance => x,
+            Heuristic::Power => x * x,
+        }
+    }
+}
+
+/// The factors an iteration's radius sets: merging against connection, in the heuristic's
+/// units (zero where the technique is off).
+#[derive(Clone, Copy, Debug)]
+pub struct MisFactors {
+    pub heuristic: Heuristic,
+    /// `h(η)`, `η = π r² · light paths`: a merge relative to a connection (0 without merging).
+    pub vm_weight: f32,
+    /// `h(1/η)`: a connection relative to a merge (0 without connections).
+    pub vc_weight: f32,
+}
+
+/// The recursive quantities of one subpath at its current vertex.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct MisState {
+    pub dvcm: f32,
+    pub dvc: f32,
+    pub dvm: f32,
+}
+
+impl MisState {
+    /// The path reaches a new vertex over a segment of squared length `dist2` (`None` for a
+    /// segment from a light at infinity, whose "area" is solid angle), arriving at cosine
+    /// `cos_in` with the geometric normal. Cost: O(1).
+    #[inline]
+    pub fn arrive(&mut self, h: Heuristic, dist2: Option<f32>, cos_in: f32) {
+        if let Some(d2) = dist2 {
+            self.dvcm *= h.apply(d2);
+        }
+        let c = h.apply(cos_in.abs());
+        self.dvcm /= c;
+        self.dvc /= c;
+        self.dvm /= c;
+    }
+
+    /// The path leaves its vertex by a BSDF sample: direction density `pdf_dir`, the density
+    /// of the reverse direction `pdf_rev`, cosine `cos_out` of the new direction with the
+    /// geometric normal; `delta` for a specular lobe (whose densities cancel). Cost: O(1).
+    #[inline]
+    pub fn scatter(&mut self, f: &MisFactors, delta: bool, cos_out: f32, pdf_dir: f32, pdf_rev: f32) {
+        let h = f.heuristic;
+        if delta {
+            self.dvcm = 0.0;
+            self.dvc *= h.apply(cos_out.abs());
+            self.dvm *= h.apply(cos_out.abs());
+            return;
+        }
+        let k = h.apply(cos_out.abs() / pdf_dir);
+        let dvc = k * (self.dvc * h.apply(pdf_rev) + self.dvcm + f.vm_weight);
+        let dvm = k * (self.dvm * h.apply(pdf_rev) + self.dvcm * f.vc_weight + 1.0);
+        *self = MisState { dvcm: h.apply(1.0 / pdf_dir), dvc, dvm };
+    }
+}
+
+/// `1 / (1 + others)`: the weight of a technique whose competitors sum to `others` relative
+/// to it; 0 where the sum overflowed or is not a number (a path no technique samples well).
+#[inline]
+pub fn weight(others: f32) -> f32 {
+    let w = 1.0 / (1.0 + others);
+    if w.is_finite() && w >= 0.0 { w } else { 0.0 }
+}

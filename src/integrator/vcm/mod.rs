@@ -1,0 +1,488 @@
+//! Vertex connection and merging (Georgiev, Křivánek, Davidovič & Slusallek 2012) and the
+//! estimators it unifies, from one code path as in SmallVCM: `bdpt` (Mitsuba 0.6's
+//! bidirectional path tracer: every `(s, t)` connection) and `vcm` with a `mode` of `vcm`
+//! (connections and merges), `bpt`, `ppm` (progressive photon mapping: one unweighted merge
+//! at the first smooth camera vertex), `bpm` (merges at every smooth camera vertex, weighted
+//! together), `pt` (path tracing with light sampling) and `lt` (light tracing), so that each
+//! technique can be checked alone against the others.
+//!
+//! **Iterations.** Iteration `i` traces one light path per pixel (`N = W·H`; emitters chosen by
+//! power), keeps their vertices on smooth surfaces, splats their lens connections, then traces
+//! one camera path per pixel, which connects to the vertices of its own pixel's light path
+//! and merges with every light vertex of the iteration within the radius
+//! `rᵢ = r₀ · (i + 1)^((α − 1)/2)`. The weights are Georgiev's recursive MIS quantities
+//! ([`mis`]). An iteration depends only on the seed and its index (its instant under motion
+//! blur is [`Sensor::pass_time`]), so the image is the same at any thread count, and a
+//! render stopped early keeps its finished passes of iterations.
+//!
+//! **Starting radius.** `radius` (world units) or `radius_factor` (× the scene's bounding
+//! sphere, SmallVCM's choice) if given; by default `radius_pixels` (2) times the footprint of
+//! a pixel where camera rays first meet a smooth surface (the median over a grid of pixels),
+//! which does not depend on the scene's extent.
+//!
+//! **Memory.** An iteration holds its light vertices ([`LightVertex`], ~136 bytes each, a few per
+//! pixel) and a hash grid over them (8 bytes a vertex), freed before the next.
+//!
+//! Participating media are refused (their vertices are the unified points-beams-paths
+//! estimator's); `path`, `volpath`, `sppm` and `photonmapper` render them.
+
+mod camera_path;
+mod grid;
+mod light_path;
+pub mod mis;
+
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::Instant;
+
+use rayon::prelude::*;
+
+use super::driver::{self, PixelEstimator, SampleContext};
+use super::event_limit::SectionCuts;
+use super::guides::Guides;
+use crate::film::{FilmTile, SplatList};
+use crate::math::{PI, Ray, Rgb, Vec2, Vec3};
+use crate::render::{PassPlanner, RenderControl, RenderJob, RenderOutput, Stage};
+use crate::sampler::{Sampler, SamplerKind};
+use crate::scene::Scene;
+use crate::sensor::{Camera, Sensor};
+pub use light_path::LightVertex;
+use mis::{Heuristic, MisFactors};
+
+/// Which techniques an iteration uses (SmallVCM's algorithms).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum VcmMode {
+    /// Connections and merges, all weighted together.
+    Vcm,
+    /// Bidirectional path tracing: every connection, light sampling and light tracing.
+    Bpt,
+    /// Progressive photon mapping: one unweighted merge at the first smooth camera vertex.
+    Ppm,
+    /// Bidirectional photon mapping: merges at every smooth camera vertex, weighted.
+    Bpm,
+    /// Path tracing with light sampling.
+    Pt,
+    /// Light tracing.
+    Lt,
+}
+
+impl VcmMode {
+    /// The mode's name in scene files.
+    pub fn name(self) -> &'static str {
+        match self {
+            VcmMode::Vcm => "vcm",
+            VcmMode::Bpt => "bpt",
+            VcmMode::Ppm => "ppm",
+            VcmMode::Bpm => "bpm",
+            VcmMode::Pt => "pt",
+            VcmMode::Lt => "lt",
+        }
+    }
+
+    /// The mode called `name`.
+    pub fn from_name(name: &str) -> Option<VcmMode> {
+        [VcmMode::Vcm, VcmMode::Bpt, VcmMode::Ppm, VcmMode::Bpm, VcmMode::Pt, VcmMode::Lt]
+            .into_iter()
+            .find(|m| m.name() == name)
+    }
+}
+
+/// How the first iteration's merging radius is chosen.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum StartRadius {
+    /// In world units.
+    Absolute(f32),
+    /// Times the radius of the scene's bounding sphere.
+    SceneFactor(f32),
+    /// Times a pixel's footprint at the first smooth surface camera rays meet.
+    Pixels(f32),
+}
+
+/// Parameters of `vcm` and `bdpt`.
+#[derive(Clone, Debug)]
+pub struct VcmConfig {
+    /// The plugin it was made as (`vcm` or `bdpt`).
+    pub plugin: &'static str,
+    pub mode: VcmMode,
+    /// Longest path in segments (−1: unlimited).
+    pub max_depth: i32,
+    /// Scattering events from which Russian roulette may end subpaths.
+    pub rr_depth: i32,
+    /// Light tracing (light vertices connected to the lens), Mitsuba 0.6's `lightImage`.
+    pub light_image: bool,
+    pub heuristic: Heuristic,
+    pub radius: StartRadius,
+    /// How fast the radius shrinks (`radius_alpha`, in (0, 1]; 1 keeps it).
+    pub radius_alpha: f32,
+    pub hide_emitters: bool,
+    /// Iterations in one pass (at most).
+    pub samples_per_pass: Option<u32>,
+    /// Denoising guide layers (`albedo`, `normal`) after the integrator's own.
+    pub guides: Guides,
+}
+
+impl Default for VcmConfig {
+    fn default() -> Self {
+        VcmConfig {
+            plugin: "vcm",
+            mode: VcmMode::Vcm,
+            max_depth: -1,
+            rr_depth: 5,
+            light_image: true,
+            heuristic: Heuristic::Balance,
+            radius: StartRadius::Pixels(2.0),
+            radius_alpha: 0.75,
+            hide_emitters: false,
+            samples_per_pass: None,
+            guides: Guides::default(),
+        }
+    }
+}
+
+/// Why `vcm`/`bdpt` cannot render `scene`, if it cannot.
+pub fn unsupported(cfg: &VcmConfig, scene: &Scene) -> Option<String> {
+    scene.has_media().then(|| {
+        format!(
+            "{} renders surfaces only and this scene has participating media; volpath, sppm and photonmapper \
+             render them",
+            cfg.plugin
+        )
+    })
+}
+
+/// Which merge a camera vertex makes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Merge {
+    /// Weighted with the other techniques (`vcm`, `bpm`).
+    Weighted,
+    /// The only estimate of the path (progressive photon mapping).
+    Unweighted,
+}
+
+/// The techniques of a mode.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Techniques {
+    /// Camera subpaths beyond their first vertex.
+    camera_paths: bool,
+    /// Light sampling at camera vertices, and emitters found by camera paths weighted with it.
+    light_sampling: bool,
+    /// Connections between camera and light vertices (`s ≥ 2`), weighted with everything.
+    connect: bool,
+    /// Light vertices connected to the lens (`t = 1`).
+    light_image: bool,
+    merge: Option<Merge>,
+}
+
+impl Techniques {
+    fn of(cfg: &VcmConfig) -> Techniques {
+        let (camera_paths, light_sampling, connect, light_image, merge) = match cfg.mode {
+            VcmMode::Vcm => (true, true, true, cfg.light_image, Some(Merge::Weighted)),
+            VcmMode::Bpt => (true, true, true, cfg.light_image, None),
+            VcmMode::Pt => (true, true, false, false, None),
+            VcmMode::Lt => (false, false, false, true, None),
+            VcmMode::Ppm => (true, false, false, false, Some(Merge::Unweighted)),
+            VcmMode::Bpm => (true, false, false, false, Some(Merge::Weighted)),
+        };
+        Techniques { camera_paths, light_sampling, connect, light_image, merge }
+    }
+
+    fn traces_light_paths(&self) -> bool {
+        self.light_image || self.stores_light_vertices()
+    }
+}
+
+/// Light paths per batch: fixed, so that results do not depend on the thread count.
+const BATCH: u64 = 4096;
+/// Keeps light-path streams apart from camera and photon streams.
+const LIGHT_SALT: u64 = 0x3c6e_f372_fe94_f82b;
+
+/// Everything one iteration's camera paths read: its light paths, radius and weights.
+pub(crate) struct Iteration<'a> {
+    scene: &'a Scene,
+    sensor: &'a Sensor,
+    /// The camera at the iteration's instant.
+    camera: Camera,
+    time: f32,
+    techniques: Techniques,
+    factors: MisFactors,
+    max_depth: i32,
+    rr_depth: u32,
+    hide_emitters: bool,
+    /// Light paths traced (one per pixel), as a float for the weights.
+    light_paths: f32,
+    vertices: Vec<LightVertex>,
+    /// Where each light path's vertices start in `vertices` (one more than paths).
+    starts: Vec<u32>,
+    grid: Option<grid::HashGrid>,
+    /// `1 / (π r² N)`.
+    merge_normalisation: f32,
+}
+
+impl Iteration<'_> {
+    /// The stored vertices of the light path paired with `pixel`.
+    fn light_path(&self, pixel: u64) -> &[LightVertex] {
+        let p = pixel as usize;
+        match (self.starts.get(p), self.starts.get(p + 1)) {
+            (Some(&a), Some(&b)) => &self.vertices[a as usize..b as usize],
+            _ => &[],
+        }
+    }
+
+    /// Sum of `merge(v)` over the light vertices within the radius of `p`, normalised by the
+    /// merging kernel and the number of light paths.
+    fn merge(&self, p: &Vec3, mut merge: impl FnMut(&LightVertex) -> Rgb) -> Rgb {
+        let Some(grid) = &self.grid else { return Rgb::BLACK };
+        let mut sum = Rgb::BLACK;
+        grid.for_each_near(*p, |i| self.vertices[i as usize].si.p, |i| sum += merge(&self.vertices[i as usize]));
+        sum * self.merge_normalisation
+    }
+}
+
+/// The camera pass of one iteration, as a pixel estimator for the shared render loop.
+struct CameraPass<'a, 'b> {
+    it: &'a Iteration<'b>,
+    guides: Guides,
+}
+
+impl PixelEstimator for CameraPass<'_, '_> {
+    fn layer_names(&self) -> Vec<&'static str> {
+        std::iter::once("rgb").chain(self.guides.names()).collect()
+    }
+
+    fn estimate(&self, _: &Scene, _: &Sensor, ray: &Ray, ctx: &mut SampleContext, out: &mut [Rgb]) {
+        out[0] = camera_path::radiance(self.it, ray, ctx.pixel, ctx.sampler, &mut ctx.rays);
+    }
+
+    fn guides(&self) -> Guides {
+        self.guides
+    }
+}
+
+/// The first iteration's radius for `cfg` in `scene` seen by `sensor`.
+pub fn start_radius(cfg: &VcmConfig, scene: &Scene, sensor: &Sensor) -> f32 {
+    let scene_radius = 0.5 * scene.bounds().extent().length();
+    let fallback = 1e-3 * scene_radius.max(1e-3);
+    let r = match cfg.radius {
+        StartRadius::Absolute(r) => r,
+        StartRadius::SceneFactor(f) => f * scene_radius,
+        StartRadius::Pixels(k) => k * pixel_footprint(scene, sensor).unwrap_or(fallback / k.max(1e-6)),
+    };
+    if r.is_finite() && r > 0.0 { r } else { fallback }
+}
+
+/// The median, over a 16 × 16 grid of pixels, of the distance between the points where the
+/// rays through a pixel's centre and its right neighbour's first meet a smooth surface (delta
+/// surfaces followed along their more likely lobe, at the shutter's opening). `None` when no
+/// ray finds one. Cost: 512 short paths.
+fn pixel_footprint(scene: &Scene, sensor: &Sensor) -> Option<f32> {
+    let (w, h) = sensor.resolution();
+    let camera = &sensor.camera;
+    let mut sampler = Sampler::new(SamplerKind::Independent, 0x5eed);
+    let mut sizes = Vec::new();
+    for j in 0..16u32 {
+        for i in 0..16u32 {
+            let film = Vec2::new((i as f32 + 0.5) * w as f32 / 16.0, (j as f32 + 0.5) * h as f32 / 16.0);
+            let a = camera.generate_ray(film, Vec2::splat(0.5));
+            let b = camera.generate_ray(film + Vec2::new(1.0, 0.0), Vec2::splat(0.5));
+            sampler.start(j as u64 * 16 + i as u64, 0);
+            if let Some(t) = distance_to_smooth(scene, a, &mut sampler) {
+                let (pa, pb) = (a.o + a.d * t, b.o + b.d * t);
+                let s = (pa - pb).length();
+                if s.is_finite() && s > 0.0 {
+                    sizes.push(s);
+                }
+            }
+        }
+    }
+    if sizes.is_empty() {
+        return None;
+    }
+    sizes.sort_by(f32::total_cmp);
+    Some(sizes[sizes.len() / 2])
+}
+
+/// Length of the path from `ray` to the first smooth surface, following up to 8 delta bounces.
+fn distance_to_smooth(scene: &Scene, mut ray: Ray, sampler: &mut Sampler) -> Option<f32> {
+    let mut total = 0.0;
+    for _ in 0..8 {
+        let si = scene.intersect(&ray)?;
+        total += si.t * ray.d.length();
+        let bsdf = scene.bsdf(&si);
+        if bsdf.lobes().has_smooth() {
+            return Some(total);
+        }
+        let bs = bsdf.sample(
+            si.uv,
+            si.wi_local(),
+            sampler.next_1d(),
+            sampler.next_2d(),
+            crate::bsdf::TransportMode::Radiance,
+        )?;
+        ray = si.spawn_ray(si.sh.to_world(bs.wo));
+    }
+    None
+}
+
+/// Renders with `cfg` until the budget (iterations, or seconds) is spent.
+pub fn render(
+    cfg: &VcmConfig,
+    scene: &Scene,
+    sensor: &Sensor,
+    job: &RenderJob,
+    control: &dyn RenderControl,
+) -> RenderOutput {
+    let start = Instant::now();
+    let budget = job.budget.or_samples(sensor.spp);
+    let mut planner = PassPlanner::new(budget, start, cfg.samples_per_pass.unwrap_or(4).max(1));
+    let names: Vec<&'static str> = std::iter::once("rgb").chain(cfg.guides.names()).collect();
+    let mut out = RenderOutput::empty(sensor.film(names.len()), names, "iterations");
+    if let Some(state) = &job.resume {
+        state.restore(&mut out, &mut planner);
+    }
+    let (w, h) = sensor.resolution();
+    let pixels = w as u64 * h as u64;
+    let total = budget.samples.map(|s| s as u64 * pixels).unwrap_or(0);
+    let r0 = start_radius(cfg, scene, sensor);
+    let mut rays = out.rays;
+    'passes: while let Some(n) = planner.next_pass() {
+        let t = Instant::now();
+        let first = planner.done();
+        let mut results = Vec::with_capacity(n as usize);
+        for index in first..first + n {
+            let Some(r) = render_iteration(cfg, scene, sensor, job.seed, index, r0, control) else {
+                out.interrupted = true;
+                break 'passes;
+            };
+            control.progress(Stage::Render, (index + 1) as u64 * pixels, total);
+            results.push(r);
+        }
+        for (tiles, splats, r) in &results {
+            for tile in tiles {
+                out.film.merge(tile);
+            }
+            for l in splats {
+                out.film.add_splats(l);
+            }
+            rays += r;
+        }
+        planner.finished(n, t.elapsed().as_secs_f64());
+        out.samples = planner.done();
+        out.passes = planner.passes();
+        out.rays = rays;
+        out.film.set_splat_scale(1.0 / out.samples as f64);
+        control.pass_finished(&out.film, &out.status(start));
+        crate::resume::offer(control, &planner, &out, Vec::new);
+    }
+    out.rays = rays;
+    crate::resume::offer_when_stopped(control, &planner, &out, Vec::new);
+    out.elapsed = start.elapsed();
+    out
+}
+
+type IterationResult = (Vec<FilmTile>, Vec<SplatList>, u64);
+
+/// What one batch of light paths left: their stored vertices, how many each path stored, and
+/// their lens connections.
+struct LightBatch {
+    vertices: Vec<LightVertex>,
+    counts: Vec<u32>,
+    splats: SplatList,
+}
+
+/// The radius of iteration `index` for a starting radius `r0`.
+pub fn iteration_radius(r0: f32, alpha: f32, index: u32) -> f32 {
+    (r0 * ((index + 1) as f32).powf(0.5 * (alpha - 1.0))).max(1e-7)
+}
+
+/// Renders iteration `index`: its light paths, then its camera pass. `None` when cancelled.
+fn render_iteration(
+    cfg: &VcmConfig,
+    scene: &Scene,
+    sensor: &Sensor,
+    seed: u64,
+    index: u32,
+    r0: f32,
+    control: &dyn RenderControl,
+) -> Option<IterationResult> {
+    let time = sensor.pass_time(seed, index);
+    let pinned = sensor.pinned(time);
+    let camera = sensor.camera.at_time(time).into_owned();
+    let techniques = Techniques::of(cfg);
+    let (w, h) = sensor.resolution();
+    let n = w as u64 * h as u64;
+    let radius = iteration_radius(r0, cfg.radius_alpha, index);
+    let eta = PI * radius * radius * n as f32;
+    let heuristic = cfg.heuristic;
+    let factors = MisFactors {
+        heuristic,
+        vm_weight: if techniques.merge.is_some() { heuristic.apply(eta) } else { 0.0 },
+        vc_weight: if techniques.connect { heuristic.apply(1.0 / eta) } else { 0.0 },
+    };
+    let mut it = Iteration {
+        scene,
+        sensor: &pinned,
+        camera,
+        time,
+        techniques,
+        factors,
+        max_depth: cfg.max_depth,
+        rr_depth: cfg.rr_depth.max(0) as u32,
+        hide_emitters: cfg.hide_emitters,
+        light_paths: n as f32,
+        vertices: Vec::new(),
+        starts: Vec::new(),
+        grid: None,
+        merge_normalisation: 1.0 / eta,
+    };
+    let rays = AtomicU64::new(0);
+    let mut splats = Vec::new();
+    if techniques.traces_light_paths() {
+        let cuts = SectionCuts::new();
+        let first = index as u64 * n;
+        let batches: Vec<(u64, u64)> = (0..n).step_by(BATCH as usize).map(|a| (a, (a + BATCH).min(n))).collect();
+        let traced: Vec<Option<LightBatch>> = batches
+            .par_iter()
+            .map(|&(a, b)| {
+                if control.cancelled() {
+                    return None;
+                }
+                cuts.unit(|| {
+                    let mut sampler = Sampler::new(sensor.sampler, seed);
+                    let (mut vertices, mut counts, mut list) =
+                        (Vec::new(), Vec::with_capacity((b - a) as usize), SplatList::new());
+                    let mut r = 0;
+                    for j in a..b {
+                        let before = vertices.len();
+                        r += light_path::trace(&it, first + j, &mut sampler, &mut vertices, &mut list);
+                        counts.push((vertices.len() - before) as u32);
+                    }
+                    rays.fetch_add(r, Ordering::Relaxed);
+                    Some(LightBatch { vertices, counts, splats: list })
+                })
+            })
+            .collect();
+        cuts.finish();
+        let mut vertices = Vec::with_capacity(traced.iter().flatten().map(|t| t.vertices.len()).sum());
+        let mut starts = Vec::with_capacity(n as usize + 1);
+        starts.push(0u32);
+        for batch in traced {
+            let LightBatch { vertices: v, counts, splats: list } = batch?;
+            for c in counts {
+                starts.push(starts.last().copied().unwrap_or(0) + c);
+            }
+            vertices.extend(v);
+            splats.push(list);
+        }
+        if techniques.merge.is_some() {
+            it.grid = Some(grid::HashGrid::new(vertices.iter().map(|v| v.si.p), radius));
+        }
+        it.vertices = vertices;
+        it.starts = starts;
+    }
+    let camera_pass = CameraPass { it: &it, guides: cfg.guides };
+    let film = sensor.film(camera_pass.layer_names().len());
+    let (tiles, r) = driver::pass_tiles(&camera_pass, scene, &pinned, &film, index, 1, seed, |_| {}, control)?;
+    Some((tiles, splats, r + rays.load(Ordering::Relaxed)))
+}
+
+#[cfg(test)]
+mod tests;

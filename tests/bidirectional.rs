@@ -1,0 +1,195 @@
+//! `bdpt` and `vcm` (every mode) against the path tracer and the light tracer: the same scene,
+//! independent seeds, compared block by block with a z-test. A wrong density in any
+//! technique's MIS weight makes the weights of a path sum to something other than one, which
+//! shows as a significant difference; so does a wrong throughput in one technique.
+//!
+//! The unbiased modes (`bpt`, `pt`, `lt`, `bdpt`) are held to the statistical tolerance
+//! alone; the merging modes (`vcm`, `bpm`, `ppm`) are consistent, not unbiased, and are
+//! allowed a 1.5 % relative bias per block (their radius shrinks over the iterations).
+
+mod common;
+
+use common::*;
+
+/// A room with glossy and specular surfaces: a Phong floor, a rough-plastic back wall, a red
+/// diffuse box, a rough gold sphere and a glass sphere (whose caustic falls on the floor), lit
+/// by `lights`.
+fn room(integrator: &str, lights: &str, spp: u32) -> String {
+    format!(
+        r#"<scene version="3.0.0">
+            {integrator}
+            <sensor type="perspective"><float name="fov" value="55"/>
+                <transform name="to_world"><lookat origin="0, 1.2, 4" target="0, 0.5, 0" up="0, 1, 0"/></transform>
+                <sampler type="independent"><integer name="sample_count" value="{spp}"/></sampler>
+                <film type="hdrfilm"><integer name="width" value="32"/><integer name="height" value="24"/>
+                    <rfilter type="box"/></film></sensor>
+            <shape type="rectangle"><transform name="to_world"><rotate x="1" angle="-90"/><scale value="3"/></transform>
+                <bsdf type="phong"><rgb name="diffuse_reflectance" value="0.5, 0.5, 0.4"/>
+                    <rgb name="specular_reflectance" value="0.2"/><float name="exponent" value="20"/></bsdf></shape>
+            <shape type="rectangle"><transform name="to_world"><scale x="3" y="1.5"/><translate y="1.5" z="-1.5"/></transform>
+                <bsdf type="roughplastic"><rgb name="diffuse_reflectance" value="0.4, 0.5, 0.6"/>
+                    <float name="alpha" value="0.3"/></bsdf></shape>
+            <shape type="cube"><transform name="to_world"><scale value="0.3"/><rotate y="1" angle="30"/><translate x="-0.9" y="0.3" z="-0.3"/></transform>
+                <bsdf type="diffuse"><rgb name="reflectance" value="0.7, 0.2, 0.1"/></bsdf></shape>
+            <shape type="sphere"><point name="center" x="0.9" y="0.35" z="-0.2"/><float name="radius" value="0.35"/>
+                <bsdf type="roughconductor"><string name="material" value="Au"/><float name="alpha" value="0.25"/></bsdf></shape>
+            {lights}
+        </scene>"#
+    )
+}
+
+/// Area lights: a sphere light over a glass sphere (a caustic on the floor), a small visible
+/// sphere light, a textured rectangle light facing the room, and a dim sky.
+const AREA_LIGHTS: &str = r#"
+    <shape type="sphere"><point name="center" x="0.1" y="1.1" z="0.5"/><float name="radius" value="0.3"/>
+        <bsdf type="dielectric"/></shape>
+    <shape type="sphere"><point name="center" x="0.1" y="2.4" z="0.5"/><float name="radius" value="0.15"/>
+        <emitter type="area"><rgb name="radiance" value="40"/></emitter></shape>
+    <shape type="sphere"><point name="center" x="-1.2" y="1.3" z="-1.0"/><float name="radius" value="0.08"/>
+        <emitter type="area"><rgb name="radiance" value="5"/></emitter></shape>
+    <shape type="rectangle"><transform name="to_world"><scale x="0.3" y="0.2"/><rotate y="1" angle="180"/><translate x="0.4" y="1.2" z="2.5"/></transform>
+        <bsdf type="diffuse"/>
+        <emitter type="area"><texture type="checkerboard" name="radiance">
+            <rgb name="color0" value="3, 1, 0.5"/><rgb name="color1" value="0.5, 1, 3"/></texture></emitter></shape>
+    <emitter type="constant"><rgb name="radiance" value="0.2"/></emitter>"#;
+
+/// Lights no path can hit: a point light, a spot light and a directional light (no glass, so
+/// that the path tracer, the reference, can render every path by light sampling).
+const DELTA_LIGHTS: &str = r#"
+    <emitter type="point"><point name="position" x="-0.5" y="2.2" z="1.0"/><rgb name="intensity" value="6"/></emitter>
+    <emitter type="spot"><transform name="to_world"><lookat origin="1.5, 2.5, 1.5" target="0.5, 0, -0.2" up="0, 1, 0"/></transform>
+        <rgb name="intensity" value="20"/><float name="cutoff_angle" value="25"/><float name="beam_width" value="15"/></emitter>
+    <emitter type="directional"><vector name="direction" x="0.3" y="-1" z="-0.4"/><rgb name="irradiance" value="0.8"/></emitter>"#;
+
+fn renders(xml: &str, spp: u32, seeds: std::ops::Range<u64>) -> Vec<caustica::image_io::Image> {
+    let session = load(xml).unwrap();
+    seeds.map(|s| render_scene(&session, spp, s, None).swap_remove(0)).collect()
+}
+
+fn integrator(kind: &str, params: &str) -> String {
+    format!(r#"<integrator type="{kind}"><integer name="max_depth" value="6"/>{params}</integrator>"#)
+}
+
+/// The path tracer's blocks for `lights` (cached per light set within a test binary run).
+fn reference(lights: &'static str, kind: &str) -> Vec<(f64, f64)> {
+    use std::collections::HashMap;
+    use std::sync::{Mutex, OnceLock};
+    type Blocks = HashMap<(usize, String), Vec<(f64, f64)>>;
+    static CACHE: OnceLock<Mutex<Blocks>> = OnceLock::new();
+    let key = (lights.as_ptr() as usize, kind.to_string());
+    let cache = CACHE.get_or_init(Default::default);
+    if let Some(b) = cache.lock().unwrap().get(&key) {
+        return b.clone();
+    }
+    let xml = room(&integrator(kind, ""), lights, 256);
+    let blocks = block_stats(&renders(&xml, 256, 1000..1008), 2);
+    cache.lock().unwrap().insert(key, blocks.clone());
+    blocks
+}
+
+/// `kind` with `params` renders `lights` at `spp` (8 seeds) as `reference` does: no 2×2 block
+/// beyond 4.5 standard errors (with a relative floor of `bias`), nor the image's mean beyond 4.
+fn assert_agrees(kind: &str, params: &str, lights: &'static str, spp: u32, reference_kind: &str, bias: f64) {
+    let xml = room(&integrator(kind, params), lights, spp);
+    let blocks = block_stats(&renders(&xml, spp, 0..8), 2);
+    let (max_z, z_mean, ratio) = z_scores(&blocks, &reference(lights, reference_kind), bias.max(0.002));
+    assert!(
+        max_z < 4.5 && z_mean.abs() < 4.0,
+        "{kind} {params}: max |z| {max_z:.2}, z of the mean {z_mean:.2}, ratio {ratio:.4}"
+    );
+}
+
+#[test]
+fn bdpt_agrees_with_path_tracer_under_area_lights() {
+    assert_agrees("bdpt", "", AREA_LIGHTS, 64, "path", 0.0);
+}
+
+#[test]
+fn bdpt_agrees_with_path_tracer_under_delta_lights() {
+    assert_agrees("bdpt", "", DELTA_LIGHTS, 64, "path", 0.0);
+}
+
+#[test]
+fn bidirectional_path_tracing_with_the_balance_heuristic_and_without_light_image_agrees() {
+    let params = r#"<string name="mode" value="bpt"/><boolean name="light_image" value="false"/>"#;
+    assert_agrees("vcm", params, AREA_LIGHTS, 64, "path", 0.0);
+    assert_agrees("vcm", params, DELTA_LIGHTS, 64, "path", 0.0);
+}
+
+#[test]
+fn path_tracing_mode_agrees_with_path_tracer() {
+    let params = r#"<string name="mode" value="pt"/>"#;
+    assert_agrees("vcm", params, AREA_LIGHTS, 128, "path", 0.0);
+    assert_agrees("vcm", params, DELTA_LIGHTS, 128, "path", 0.0);
+}
+
+#[test]
+fn light_tracing_mode_agrees_with_particle_tracer() {
+    assert_agrees("vcm", r#"<string name="mode" value="lt"/>"#, AREA_LIGHTS, 128, "ptracer", 0.0);
+}
+
+#[test]
+fn vertex_connection_and_merging_converges_to_path_tracer() {
+    let params = r#"<string name="mode" value="vcm"/>"#;
+    assert_agrees("vcm", params, AREA_LIGHTS, 128, "path", 0.015);
+    let power = r#"<string name="mode" value="vcm"/><string name="mis" value="power"/><float name="radius_pixels" value="0.5"/>"#;
+    assert_agrees("vcm", power, DELTA_LIGHTS, 256, "path", 0.015);
+}
+
+#[test]
+fn bidirectional_photon_mapping_converges_to_path_tracer() {
+    assert_agrees(
+        "vcm",
+        r#"<string name="mode" value="bpm"/><float name="radius_pixels" value="0.5"/>"#,
+        DELTA_LIGHTS,
+        256,
+        "path",
+        0.015,
+    );
+}
+
+#[test]
+fn progressive_photon_mapping_mode_converges_to_path_tracer() {
+    assert_agrees("vcm", r#"<string name="mode" value="ppm"/>"#, DELTA_LIGHTS, 128, "path", 0.015);
+}
+
+/// The same seed gives the same image at any thread count (light paths are traced in fixed
+/// batches and merged in order; camera tiles likewise).
+#[test]
+fn same_image_at_any_thread_count() {
+    let xml = room(&integrator("vcm", ""), AREA_LIGHTS, 8);
+    let session = load(&xml).unwrap();
+    let one = render_scene(&session, 8, 5, Some(1));
+    let three = render_scene(&session, 8, 5, Some(3));
+    assert_eq!(one[0].pixels, three[0].pixels);
+}
+
+/// The load's error for `xml`, empty when it loads.
+fn load_error(xml: &str) -> String {
+    load(xml).err().map(|e| e.to_string()).unwrap_or_default()
+}
+
+#[test]
+fn parameters_the_mode_does_not_use_are_errors() {
+    let err = |params: &str| load_error(&room(&integrator("vcm", params), AREA_LIGHTS, 4));
+    assert!(err(r#"<string name="mode" value="bpt"/><float name="radius" value="0.1"/>"#).contains("radius"));
+    let e = err(r#"<string name="mode" value="ppm"/><boolean name="light_image" value="true"/>"#);
+    assert!(e.contains("light_image"), "{e}");
+    assert!(err(r#"<string name="mode" value="pm"/>"#).contains("not one of"));
+    let e = err(r#"<float name="radius" value="0.1"/><float name="radius_factor" value="0.01"/>"#);
+    assert!(e.contains("one of"), "{e}");
+    assert!(err(r#"<float name="radius_alpha" value="1.5"/>"#).contains("radius_alpha"));
+    assert_eq!(err(r#"<float name="radius_pixels" value="3"/>"#), "");
+    let e = load_error(&room(&integrator("bdpt", r#"<boolean name="sampleDirect" value="false"/>"#), AREA_LIGHTS, 4));
+    assert!(e.contains("sampleDirect"), "{e}");
+}
+
+#[test]
+fn participating_media_are_refused() {
+    let xml = r#"<scene version="3.0.0"><integrator type="vcm"/>
+        <sensor type="perspective"><film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/></film></sensor>
+        <shape type="sphere"><bsdf type="null"/><medium type="homogeneous" name="interior"/></shape>
+        <emitter type="constant"/></scene>"#;
+    let e = load_error(xml);
+    assert!(e.contains("participating media"), "{e}");
+}
