@@ -364,6 +364,42 @@ impl SplatList {
         self.splats.clear();
         self.nonfinite = 0;
     }
+
+    /// Appends the list to `b` (little-endian: the count of dropped non-finite splats, the
+    /// number of splats, then each as x, y, r, g, b in f32). Cost: 20 bytes a splat.
+    pub(crate) fn encode(&self, b: &mut Vec<u8>) {
+        crate::wire::put_u64(b, self.nonfinite);
+        crate::wire::put_u64(b, self.splats.len() as u64);
+        for (p, c) in &self.splats {
+            for v in [p.x, p.y, c.r, c.g, c.b] {
+                b.extend_from_slice(&v.to_le_bytes());
+            }
+        }
+    }
+
+    /// Reads a list [`SplatList::encode`] wrote; counts beyond the bytes left and non-finite
+    /// values are errors.
+    pub(crate) fn decode(r: &mut crate::wire::Reader) -> Result<SplatList, String> {
+        let nonfinite = r.u64()?;
+        let n = r.u64()?;
+        let bytes = n.checked_mul(20).and_then(|b| usize::try_from(b).ok()).ok_or("splat count too large")?;
+        let raw = r.take(bytes)?;
+        let mut splats = Vec::with_capacity(n as usize);
+        for s in raw.chunks_exact(20) {
+            let f = |i: usize| f32::from_le_bytes([s[4 * i], s[4 * i + 1], s[4 * i + 2], s[4 * i + 3]]);
+            let (p, c) = (Vec2::new(f(0), f(1)), Rgb::new(f(2), f(3), f(4)));
+            if !p.is_finite() || !c.is_finite() {
+                return Err("a splat is not finite".into());
+            }
+            splats.push((p, c));
+        }
+        Ok(SplatList { splats, nonfinite })
+    }
+
+    /// Bytes the list holds.
+    pub fn bytes(&self) -> usize {
+        self.splats.len() * std::mem::size_of::<(Vec2, Rgb)>()
+    }
 }
 
 impl Film {

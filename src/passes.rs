@@ -18,7 +18,7 @@
 use std::ops::Range;
 use std::time::Instant;
 
-use crate::film::{Film, FilmTile};
+use crate::film::{Film, FilmTile, SplatList};
 use crate::integrator::driver::PixelEstimator;
 use crate::integrator::event_limit::counting_cuts;
 use crate::integrator::photonmapper::progressive::{PassMappers, spp_per_pass};
@@ -37,6 +37,8 @@ pub struct Pass {
     pub samples: u32,
     /// Its tiles, in the order the film takes them.
     pub tiles: Vec<FilmTile>,
+    /// Its light paths' splats onto the whole film (bidirectional integrators), in order.
+    pub splats: Vec<SplatList>,
 }
 
 /// A range of one render's passes, rendered on one machine.
@@ -103,10 +105,10 @@ pub fn max_pass(integrator: &Integrator, scene: &Scene, sensor: &Sensor) -> Resu
         Integrator::ParticleTracer(_) => {
             Err("ptracer splats light paths over the whole film; its passes cannot be rendered apart".into())
         }
-        Integrator::Vcm(c) => Err(format!(
-            "{}'s light paths splat over the whole film and merge across it; its passes cannot be rendered apart yet",
-            c.plugin
-        )),
+        Integrator::Vcm(c) => match crate::integrator::vcm::unsupported(c, scene) {
+            Some(why) => Err(why),
+            None => Ok(c.samples_per_pass.unwrap_or(crate::integrator::vcm::SAMPLES_PER_PASS).max(1)),
+        },
     }
 }
 
@@ -239,8 +241,24 @@ pub fn render_passes(
                 None => false,
             })
         }
+        Integrator::Vcm(c) => {
+            let r0 = crate::integrator::vcm::start_radius(c, scene, sensor);
+            Ok(range.clone().all(|pass| {
+                let first: u32 = sizes[..pass as usize].iter().sum();
+                let n = sizes[pass as usize];
+                let iterations = first..first + n;
+                let Some(p) =
+                    crate::integrator::vcm::render_pass(c, scene, sensor, seed, iterations, r0, |_| {}, control)
+                else {
+                    return false;
+                };
+                run.batch.rays += p.rays;
+                run.batch.passes.push(Pass { index: pass, samples: n, tiles: p.tiles, splats: p.splats });
+                true
+            }))
+        }
         // refused by `max_pass` above
-        Integrator::Sppm(_) | Integrator::ParticleTracer(_) | Integrator::Vcm(_) => {
+        Integrator::Sppm(_) | Integrator::ParticleTracer(_) => {
             Err(format!("{}'s passes cannot be rendered apart", integrator.name()))
         }
     });
@@ -284,7 +302,7 @@ impl Run<'_> {
                 return false;
             };
             self.batch.rays += rays;
-            self.batch.passes.push(Pass { index: pass, samples: n, tiles });
+            self.batch.passes.push(Pass { index: pass, samples: n, tiles, splats: Vec::new() });
             self.done += n as u64 * w as u64 * h as u64;
         }
         true
@@ -386,6 +404,9 @@ impl Merger {
             for t in &p.tiles {
                 self.film.merge(t);
             }
+            for l in &p.splats {
+                self.film.add_splats(l);
+            }
             self.held -= pass_bytes(&p);
             self.samples += p.samples as u64;
             self.next += 1;
@@ -425,7 +446,11 @@ impl Merger {
                 self.samples, key.samples, self.next
             ));
         }
-        let mut out = RenderOutput::empty(self.film, self.layer_names, self.unit);
+        let mut film = self.film;
+        // splats are light paths' estimates over the whole film: one light path per pixel and
+        // sample (light tracing, vertex connection and merging)
+        film.set_splat_scale(1.0 / key.samples.max(1) as f64);
+        let mut out = RenderOutput::empty(film, self.layer_names, self.unit);
         out.samples = key.samples;
         out.passes = self.next;
         out.rays = self.rays;
@@ -438,10 +463,12 @@ impl Merger {
 
 /// Bytes a pass's tiles hold.
 fn pass_bytes(p: &Pass) -> usize {
-    p.tiles.iter().map(|t| t.data().len() * 4).sum::<usize>() + std::mem::size_of::<Pass>()
+    p.tiles.iter().map(|t| t.data().len() * 4).sum::<usize>()
+        + p.splats.iter().map(SplatList::bytes).sum::<usize>()
+        + std::mem::size_of::<Pass>()
 }
 
-const MAGIC: &[u8; 8] = b"CAUSPAS2";
+const MAGIC: &[u8; 8] = b"CAUSPAS3";
 
 /// Most pixels a tile reaches beyond the image (the widest filter's border is 4).
 const MAX_BORDER: i64 = 64;
@@ -475,6 +502,10 @@ impl PassBatch {
                 for v in t.data() {
                     b.extend_from_slice(&v.to_le_bytes());
                 }
+            }
+            put_u32(&mut b, p.splats.len() as u32);
+            for l in &p.splats {
+                l.encode(&mut b);
             }
         }
         b
@@ -520,7 +551,12 @@ impl PassBatch {
                     .ok_or("tile of the wrong size")?;
                 tiles.push(tile);
             }
-            passes.push(Pass { index, samples: psamples, tiles });
+            let n_lists = r.u32()?;
+            let mut splats = Vec::new();
+            for _ in 0..n_lists {
+                splats.push(SplatList::decode(&mut r)?);
+            }
+            passes.push(Pass { index, samples: psamples, tiles, splats });
         }
         r.finish()?;
         Ok(PassBatch {

@@ -90,6 +90,17 @@ fn damaged_batches_and_preparations_are_errors_or_renders() {
         ("photonmapper", &[("spp_per_pass", "1"), ("photons_per_pass", "500"), ("caustic_photons_per_pass", "500")]),
         ("photonmapper", &[("progressive", "false"), ("global_photons", "500"), ("caustic_photons", "500")]),
     ];
+    // a batch with light splats (vertex connection and merging)
+    let s = session("vcm", &[]);
+    let good = s.render_passes(Some(4), 0..2, &settings, &Silent).unwrap().unwrap();
+    assert!(good.passes.iter().any(|p| !p.splats.is_empty()));
+    let good = good.to_bytes();
+    let mut rng = Pcg32::new(13, 5);
+    for _ in 0..300 {
+        if let Ok(b) = s.pass_batch_from_bytes(&damaged(&good, &mut rng)) {
+            let _ = s.merge_passes(&[b]);
+        }
+    }
     for (integrator, params) in cases {
         let s = session(integrator, params);
         let prepared = s.prepare_passes(Some(4), &settings, &Silent).unwrap().unwrap();

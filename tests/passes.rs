@@ -20,6 +20,9 @@ fn session(integrator: &str) -> Session {
     let opts = LoadOptions { params: vec![("res".into(), "20".into())], ..Default::default() };
     let mut s = Session::load_file(&path, &opts).unwrap();
     s.set_integrator(integrator).unwrap();
+    if integrator == "vcm" || integrator == "bdpt" {
+        s.set_param("samples_per_pass", "2").unwrap();
+    }
     if integrator == "photonmapper" {
         // small passes, so that a few samples make several of them
         s.set_param("spp_per_pass", "2").unwrap();
@@ -32,7 +35,7 @@ fn session(integrator: &str) -> Session {
 
 #[test]
 fn split_passes_merge_to_one_machines_image() {
-    for integrator in ["path", "photonmapper"] {
+    for integrator in ["path", "photonmapper", "vcm", "bdpt"] {
         let s = session(integrator);
         let samples = 11;
         let settings = RenderSettings { budget: Budget::samples(samples), seed: Some(5), threads: Some(2) };

@@ -28,7 +28,7 @@ fn session(integrator: &str, res: u32) -> Session {
         ],
         "oneshot" => &[("progressive", "false"), ("global_photons", "3000"), ("caustic_photons", "3000")],
         "sppm" => &[("photon_count", "3000")],
-        "ptracer" => &[("samples_per_pass", "2")],
+        "ptracer" | "vcm" => &[("samples_per_pass", "2")],
         _ => &[],
     };
     let opts = LoadOptions { params: vec![("res".into(), res.to_string())], ..Default::default() };
@@ -72,7 +72,8 @@ fn same_bits(out: &caustica::render::RenderOutput, reference: &caustica::render:
 
 #[test]
 fn a_render_resumed_after_any_pass_is_the_uninterrupted_render() {
-    let cases = [("path", 11), ("volpath", 11), ("photonmapper", 9), ("oneshot", 7), ("sppm", 5), ("ptracer", 7)];
+    let cases =
+        [("path", 11), ("volpath", 11), ("photonmapper", 9), ("oneshot", 7), ("sppm", 5), ("ptracer", 7), ("vcm", 7)];
     for (integrator, spp) in cases {
         let s = session(integrator, 16);
         let settings = RenderSettings { budget: Budget::samples(spp), seed: Some(9), threads: Some(2) };
@@ -253,7 +254,7 @@ impl RenderControl for CancelMidPass {
 
 #[test]
 fn a_render_stopped_mid_pass_hands_over_its_last_finished_pass() {
-    for (integrator, spp) in [("path", 11), ("photonmapper", 9), ("sppm", 5), ("ptracer", 7)] {
+    for (integrator, spp) in [("path", 11), ("photonmapper", 9), ("sppm", 5), ("ptracer", 7), ("vcm", 7)] {
         // several tiles a pass, so that the cancel lands inside one
         let s = session(integrator, 48);
         let settings = RenderSettings { budget: Budget::samples(spp), seed: Some(9), threads: Some(2) };

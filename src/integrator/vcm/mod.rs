@@ -190,6 +190,9 @@ impl Techniques {
     }
 }
 
+/// Iterations in a pass unless `samples_per_pass` says otherwise.
+pub const SAMPLES_PER_PASS: u32 = 4;
+
 /// Light paths per batch: fixed, so that results do not depend on the thread count.
 const BATCH: u64 = 4096;
 /// Keeps light-path streams apart from camera and photon streams.
@@ -332,7 +335,7 @@ pub fn render(
 ) -> RenderOutput {
     let start = Instant::now();
     let budget = job.budget.or_samples(sensor.spp);
-    let mut planner = PassPlanner::new(budget, start, cfg.samples_per_pass.unwrap_or(4).max(1));
+    let mut planner = PassPlanner::new(budget, start, cfg.samples_per_pass.unwrap_or(SAMPLES_PER_PASS).max(1));
     let names: Vec<&'static str> = std::iter::once("rgb").chain(cfg.guides.names()).collect();
     let mut out = RenderOutput::empty(sensor.film(names.len()), names, "iterations");
     if let Some(state) = &job.resume {
@@ -343,27 +346,21 @@ pub fn render(
     let total = budget.samples.map(|s| s as u64 * pixels).unwrap_or(0);
     let r0 = start_radius(cfg, scene, sensor);
     let mut rays = out.rays;
-    'passes: while let Some(n) = planner.next_pass() {
+    while let Some(n) = planner.next_pass() {
         let t = Instant::now();
         let first = planner.done();
-        let mut results = Vec::with_capacity(n as usize);
-        for index in first..first + n {
-            let Some(r) = render_iteration(cfg, scene, sensor, job.seed, index, r0, control) else {
-                out.interrupted = true;
-                break 'passes;
-            };
-            control.progress(Stage::Render, (index + 1) as u64 * pixels, total);
-            results.push(r);
+        let progress = |done: u32| control.progress(Stage::Render, done as u64 * pixels, total);
+        let Some(pass) = render_pass(cfg, scene, sensor, job.seed, first..first + n, r0, progress, control) else {
+            out.interrupted = true;
+            break;
+        };
+        for tile in &pass.tiles {
+            out.film.merge(tile);
         }
-        for (tiles, splats, r) in &results {
-            for tile in tiles {
-                out.film.merge(tile);
-            }
-            for l in splats {
-                out.film.add_splats(l);
-            }
-            rays += r;
+        for l in &pass.splats {
+            out.film.add_splats(l);
         }
+        rays += pass.rays;
         planner.finished(n, t.elapsed().as_secs_f64());
         out.samples = planner.done();
         out.passes = planner.passes();
@@ -379,6 +376,39 @@ pub fn render(
 }
 
 type IterationResult = (Vec<FilmTile>, Vec<SplatList>, u64);
+
+/// A pass of iterations: its camera tiles and light splats in the order the film takes them.
+pub struct PassResult {
+    pub tiles: Vec<FilmTile>,
+    pub splats: Vec<SplatList>,
+    pub rays: u64,
+}
+
+/// Renders iterations `iterations` with the starting radius `r0` ([`start_radius`]), calling
+/// `progress` with the iterations done after each. `None` when cancelled. What one machine and
+/// a split render ([`crate::passes`]) both run: an iteration depends only on the seed and its
+/// index.
+#[allow(clippy::too_many_arguments)]
+pub fn render_pass(
+    cfg: &VcmConfig,
+    scene: &Scene,
+    sensor: &Sensor,
+    seed: u64,
+    iterations: std::ops::Range<u32>,
+    r0: f32,
+    progress: impl Fn(u32),
+    control: &dyn RenderControl,
+) -> Option<PassResult> {
+    let mut pass = PassResult { tiles: Vec::new(), splats: Vec::new(), rays: 0 };
+    for index in iterations {
+        let (tiles, splats, rays) = render_iteration(cfg, scene, sensor, seed, index, r0, control)?;
+        pass.tiles.extend(tiles);
+        pass.splats.extend(splats);
+        pass.rays += rays;
+        progress(index + 1);
+    }
+    Some(pass)
+}
 
 /// What one batch of light paths left: their stored vertices, how many each path stored, and
 /// their lens connections.
