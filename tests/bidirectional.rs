@@ -153,6 +153,50 @@ fn progressive_photon_mapping_mode_converges_to_path_tracer() {
     assert_agrees("vcm", r#"<string name="mode" value="ppm"/>"#, DELTA_LIGHTS, 128, "path", 0.015);
 }
 
+/// A point light's caustic through a glass sphere, which the path tracer cannot render at all:
+/// `bdpt` (by its light-tracing and connection strategies) is the unbiased reference; `vcm` and
+/// `sppm` must agree with it block by block within their bias allowance.
+#[test]
+fn a_point_lights_caustic_agrees_between_bdpt_vcm_and_sppm() {
+    let caustic = |integrator: &str| {
+        format!(
+            r#"<scene version="3.0.0">
+                {integrator}
+                <sensor type="perspective"><float name="fov" value="40"/>
+                    <transform name="to_world"><lookat origin="0, 2.5, 2.5" target="0, 0, 0" up="0, 1, 0"/></transform>
+                    <sampler type="independent"/>
+                    <film type="hdrfilm"><integer name="width" value="24"/><integer name="height" value="24"/>
+                        <rfilter type="box"/></film></sensor>
+                <shape type="rectangle"><transform name="to_world"><rotate x="1" angle="-90"/><scale value="2"/></transform>
+                    <bsdf type="diffuse"><rgb name="reflectance" value="0.6"/></bsdf></shape>
+                <shape type="sphere"><point name="center" x="0" y="0.6" z="0"/><float name="radius" value="0.3"/>
+                    <bsdf type="dielectric"/></shape>
+                <emitter type="point"><point name="position" x="0.1" y="2" z="0"/><rgb name="intensity" value="10"/></emitter>
+            </scene>"#
+        )
+    };
+    let blocks = |integrator: &str, spp: u32, seeds: std::ops::Range<u64>| {
+        block_stats(&renders(&caustic(&integrator_with(integrator, 5)), spp, seeds), 4)
+    };
+    let reference = blocks(r#"<integrator type="bdpt">"#, 256, 100..108);
+    for (integrator, spp) in [
+        (r#"<integrator type="vcm">"#, 128),
+        (r#"<integrator type="sppm"><integer name="photon_count" value="20000"/>"#, 64),
+    ] {
+        let (max_z, z_mean, ratio) = z_scores(&blocks(integrator, spp, 0..8), &reference, 0.03);
+        assert!(
+            max_z < 4.5 && z_mean.abs() < 4.0,
+            "{integrator}: max |z| {max_z:.2}, z of the mean {z_mean:.2}, ratio {ratio:.4}"
+        );
+        assert!((ratio - 1.0).abs() < 0.02, "{integrator}: ratio {ratio}");
+    }
+}
+
+/// An opened `<integrator …>` tag closed with a `max_depth`.
+fn integrator_with(open: &str, max_depth: i32) -> String {
+    format!(r#"{open}<integer name="max_depth" value="{max_depth}"/></integrator>"#)
+}
+
 /// The same seed gives the same image at any thread count (light paths are traced in fixed
 /// batches and merged in order; camera tiles likewise).
 #[test]
@@ -160,8 +204,9 @@ fn same_image_at_any_thread_count() {
     let xml = room(&integrator("vcm", ""), AREA_LIGHTS, 8);
     let session = load(&xml).unwrap();
     let one = render_scene(&session, 8, 5, Some(1));
-    let three = render_scene(&session, 8, 5, Some(3));
-    assert_eq!(one[0].pixels, three[0].pixels);
+    for threads in [2, 7] {
+        assert_eq!(one[0].pixels, render_scene(&session, 8, 5, Some(threads))[0].pixels, "{threads} threads");
+    }
 }
 
 /// The load's error for `xml`, empty when it loads.

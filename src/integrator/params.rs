@@ -245,7 +245,7 @@ fn vcm(plugin: &str, p: &Props) -> SceneResult<VcmConfig> {
             positive,
         )?)
     } else {
-        StartRadius::Pixels(p.float_checked("radius_pixels", 2.0, "positive (pixel footprints)", positive)?)
+        StartRadius::Pixels(p.float_checked("radius_pixels", 1.0, "positive (pixel footprints)", positive)?)
     };
     let radius_alpha = if merges {
         p.float_checked("radius_alpha", d.radius_alpha, "in (0, 1]", |v| v > 0.0 && v <= 1.0)?
@@ -253,6 +253,7 @@ fn vcm(plugin: &str, p: &Props) -> SceneResult<VcmConfig> {
         d.radius_alpha
     };
     let light_image = matches!(mode, VcmMode::Vcm | VcmMode::Bpt) && p.bool("light_image", true)?;
+    let correlation_mis = matches!(mode, VcmMode::Vcm | VcmMode::Bpm) && p.bool("correlation_mis", true)?;
     Ok(VcmConfig {
         plugin: if bdpt { "bdpt" } else { "vcm" },
         mode,
@@ -262,6 +263,7 @@ fn vcm(plugin: &str, p: &Props) -> SceneResult<VcmConfig> {
         heuristic,
         radius,
         radius_alpha,
+        correlation_mis,
         hide_emitters: p.bool("hide_emitters", false)?,
         samples_per_pass: samples_per_pass(p)?,
         guides: Default::default(),

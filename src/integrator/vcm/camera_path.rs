@@ -4,9 +4,9 @@
 //! (`s = 0`). Each contribution is weighted by the MIS quantities of both subpaths
 //! ([`super::mis`]).
 
-use super::Iteration;
 use super::light_path::LightVertex;
 use super::mis::{MisState, weight};
+use super::{Iteration, MergeRecord};
 use crate::bsdf::{Bsdf, TransportMode};
 use crate::geometry::SurfaceInteraction;
 use crate::integrator::continuation::{DepthLimit, PathState, Roulette, shading_correction};
@@ -22,6 +22,8 @@ struct CameraVertex<'a> {
     mis: MisState,
     /// Segments from the camera.
     depth: u32,
+    /// How merging at this vertex counts ([`super::mis::MisFactors::first_vertex_merge_scale`]).
+    merge_scale: f32,
 }
 
 /// Radiance along the camera ray `ray` of pixel `pixel`, by every technique the iteration
@@ -40,6 +42,7 @@ pub fn radiance(it: &Iteration, ray: &Ray, pixel: u64, sampler: &mut Sampler, ra
     // no smooth vertex yet (what the photon mappers' emission and first merge depend on)
     let mut specular = true;
     let mut prev = ray.o;
+    let mut merge_scale;
     *rays += 1;
     let mut hit = scene.intersect(&ray);
     for events in 1.. {
@@ -57,12 +60,11 @@ pub fn radiance(it: &Iteration, ray: &Ray, pixel: u64, sampler: &mut Sampler, ra
         let dist = si.t * ray.d.length();
         if depth == 1 {
             // the light-tracing technique's density relative to this camera sample's
-            mis.dvcm = if tech.light_image {
-                h.apply(it.light_paths / it.camera.hit_density(ray.d, dist, si.wi.dot(si.ng)))
-            } else {
-                0.0
-            };
+            let density = it.camera.hit_density(ray.d, dist, si.wi.dot(si.ng));
+            mis.dvcm = if tech.light_image { h.apply(it.light_paths / density) } else { 0.0 };
+            merge_scale = it.factors.first_vertex_merge_scale(density);
         } else {
+            merge_scale = 1.0;
             mis.arrive(h, Some(dist * dist), si.wi.dot(si.ng));
         }
         if let Some((ei, area)) = scene.area_emitter(&si) {
@@ -76,7 +78,7 @@ pub fn radiance(it: &Iteration, ray: &Ray, pixel: u64, sampler: &mut Sampler, ra
         }
         let bsdf = scene.bsdf(&si);
         if bsdf.lobes().has_smooth() {
-            let v = CameraVertex { si: &si, bsdf, beta: path.beta, mis, depth };
+            let v = CameraVertex { si: &si, bsdf, beta: path.beta, mis, depth, merge_scale };
             if tech.light_sampling {
                 l += light_sample(it, &v, sampler, rays);
             }
@@ -99,7 +101,7 @@ pub fn radiance(it: &Iteration, ray: &Ray, pixel: u64, sampler: &mut Sampler, ra
         }
         let Some(next) = path.scatter(&si, bsdf, sampler, TransportMode::Radiance, roulette) else { break };
         let pdf_rev = if next.sample.delta { 0.0 } else { bsdf.pdf(si.uv, next.sample.wo, si.wi_local()) };
-        mis.scatter(&it.factors, next.sample.delta, next.wo.dot(si.ng), next.sample.pdf, pdf_rev);
+        mis.scatter(&it.factors, next.sample.delta, next.wo.dot(si.ng), next.sample.pdf, pdf_rev, merge_scale);
         prev = si.p;
         ray = next.ray;
         *rays += 1;
@@ -203,7 +205,7 @@ fn light_sample(it: &Iteration, v: &CameraVertex, sampler: &mut Sampler, rays: &
         };
         let ratio = scene.emitter_power_pmf(ei) * pos * dir * ls.wi.dot(si.ng).abs() / (pick * direct * cos_light);
         let pdf_rev = v.bsdf.pdf(si.uv, wo, wi);
-        others += h.apply(ratio) * (it.factors.vm_weight + v.mis.dvcm + v.mis.dvc * h.apply(pdf_rev));
+        others += h.apply(ratio) * (it.factors.vm_weight * v.merge_scale + v.mis.dvcm + v.mis.dvc * h.apply(pdf_rev));
     }
     let c = v.beta * f * ls.radiance * (weight(others) / light_pdf);
     if c.is_black() {
@@ -243,7 +245,7 @@ fn connect(it: &Iteration, v: &CameraVertex, lv: &LightVertex, rays: &mut u64) -
     let light_rev = bsdf_l.pdf(ls.uv, wo_l, wi_l);
     let vm = it.factors.vm_weight;
     let w_light = h.apply(camera_dir) * (vm + lv.mis.dvcm + lv.mis.dvc * h.apply(light_rev));
-    let w_camera = h.apply(light_dir) * (vm + v.mis.dvcm + v.mis.dvc * h.apply(camera_rev));
+    let w_camera = h.apply(light_dir) * (vm * v.merge_scale + v.mis.dvcm + v.mis.dvc * h.apply(camera_rev));
     let c = v.beta * f_c * f_l * lv.beta * (corr * weight(w_light + w_camera) / dist2);
     if c.is_black() || !c.is_finite() {
         return Rgb::BLACK;
@@ -257,12 +259,12 @@ fn connect(it: &Iteration, v: &CameraVertex, lv: &LightVertex, rays: &mut u64) -
 /// (without the cosine) times the light vertex's power, weighted against the other merges and
 /// the connections (`unweighted`: progressive photon mapping's single merge). The caller
 /// divides by `π r² ·` light paths.
-fn merge_one(it: &Iteration, v: &CameraVertex, lv: &LightVertex, unweighted: bool) -> Rgb {
+fn merge_one(it: &Iteration, v: &CameraVertex, lv: &MergeRecord, unweighted: bool) -> Rgb {
     if !DepthLimit(it.max_depth).allows(lv.depth + v.depth) {
         return Rgb::BLACK;
     }
     let si = v.si;
-    let (wi, wo) = (si.wi_local(), si.sh.to_local(lv.si.wi));
+    let (wi, wo) = (si.wi_local(), si.sh.to_local(lv.wi));
     let f = v.bsdf.eval(si.uv, wi, wo, TransportMode::Radiance);
     let cos = wo.z.abs();
     if f.is_black() || !(cos > 1e-6) {
@@ -274,9 +276,10 @@ fn merge_one(it: &Iteration, v: &CameraVertex, lv: &LightVertex, unweighted: boo
         let h = it.factors.heuristic;
         let (dir, rev) = (v.bsdf.pdf(si.uv, wi, wo), v.bsdf.pdf(si.uv, wo, wi));
         let vc = it.factors.vc_weight;
-        let w_light = lv.mis.dvcm * vc + lv.mis.dvm * h.apply(dir);
+        let w_light = lv.dvcm * vc + lv.dvm * h.apply(dir);
         let w_camera = v.mis.dvcm * vc + v.mis.dvm * h.apply(rev);
-        weight(w_light + w_camera)
+        // relative to this merge, which counts `merge_scale`
+        weight((w_light + w_camera) / v.merge_scale)
     };
     v.beta * f * lv.beta * (w / cos)
 }

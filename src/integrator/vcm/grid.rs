@@ -1,8 +1,9 @@
 //! A hashed uniform grid for the fixed-radius searches of vertex merging: cells of twice the
 //! radius, so that the ball around a query point touches at most the 2 × 2 × 2 cells nearest
 //! to it; cells are hashed into as many buckets as there are points and the points sorted by
-//! bucket (one counting sort). Building costs O(n) time and 4 bytes a point plus 4 a bucket;
-//! a query reads at most 8 buckets and tests every point in them.
+//! bucket (one counting sort), their positions copied in that order so that a query reads
+//! each bucket's positions contiguously. Building costs O(n) time and 16 bytes a point plus 4
+//! a bucket; a query reads at most 8 buckets and tests every point in them.
 
 use crate::math::Vec3;
 
@@ -15,6 +16,8 @@ pub struct HashGrid {
     starts: Vec<u32>,
     /// Point indices sorted by bucket, in increasing index within a bucket.
     order: Vec<u32>,
+    /// The points' positions in the order of `order`.
+    positions: Vec<Vec3>,
 }
 
 impl HashGrid {
@@ -33,8 +36,9 @@ impl HashGrid {
             origin: if n == 0 { Vec3::ZERO } else { origin },
             starts: vec![0; buckets + 1],
             order: vec![0; n],
+            positions: vec![Vec3::ZERO; n],
         };
-        let keys: Vec<u32> = points.map(|p| grid.bucket_of(grid.cell(p))).collect();
+        let keys: Vec<u32> = points.clone().map(|p| grid.bucket_of(grid.cell(p))).collect();
         for &k in &keys {
             grid.starts[k as usize + 1] += 1;
         }
@@ -42,8 +46,10 @@ impl HashGrid {
             grid.starts[b + 1] += grid.starts[b];
         }
         let mut fill = grid.starts.clone();
-        for (i, &k) in keys.iter().enumerate() {
-            grid.order[fill[k as usize] as usize] = i as u32;
+        for ((i, &k), p) in keys.iter().enumerate().zip(points) {
+            let slot = fill[k as usize] as usize;
+            grid.order[slot] = i as u32;
+            grid.positions[slot] = p;
             fill[k as usize] += 1;
         }
         grid
@@ -63,11 +69,17 @@ impl HashGrid {
         h & (self.starts.len() as u32 - 2)
     }
 
-    /// Calls `visit(i)` for every point `i` within the radius of `q` (`position(i)` gives a
-    /// point's position), in a fixed order. Buckets shared by several of the 8 cells are
+    /// The points' indices in the grid's order: the point in slot `k` is `order()[k]` (for
+    /// data a caller keeps in that order, next to the positions).
+    pub fn order(&self) -> &[u32] {
+        &self.order
+    }
+
+    /// Calls `visit(slot, i)` for every point `i` within the radius of `q` (`slot` its place in
+    /// [`HashGrid::order`]), in a fixed order. Buckets shared by several of the 8 cells are
     /// visited once. Cost: O(points in ≤ 8 buckets).
     #[inline]
-    pub fn for_each_near(&self, q: Vec3, position: impl Fn(u32) -> Vec3, mut visit: impl FnMut(u32)) {
+    pub fn for_each_near(&self, q: Vec3, mut visit: impl FnMut(usize, u32)) {
         if self.order.is_empty() || !q.is_finite() {
             return;
         }
@@ -89,9 +101,9 @@ impl HashGrid {
             }
             seen[k] = bucket;
             let (a, e) = (self.starts[bucket as usize] as usize, self.starts[bucket as usize + 1] as usize);
-            for &i in &self.order[a..e] {
-                if (position(i) - q).length_squared() <= self.radius2 {
-                    visit(i);
+            for (k, (&i, &p)) in self.order[a..e].iter().zip(&self.positions[a..e]).enumerate() {
+                if (p - q).length_squared() <= self.radius2 {
+                    visit(a + k, i);
                 }
             }
         }
@@ -116,7 +128,10 @@ mod tests {
             for _ in 0..200 {
                 let q = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 3.2 - Vec3::splat(0.1);
                 let mut found = Vec::new();
-                grid.for_each_near(q, |i| pts[i as usize], |i| found.push(i));
+                grid.for_each_near(q, |slot, i| {
+                    assert_eq!(grid.order()[slot], i);
+                    found.push(i)
+                });
                 let mut sorted = found.clone();
                 sorted.sort_unstable();
                 sorted.dedup();
@@ -131,6 +146,6 @@ mod tests {
     #[test]
     fn empty_grid_finds_nothing() {
         let grid = HashGrid::new(std::iter::empty(), 0.1);
-        grid.for_each_near(Vec3::ZERO, |_| Vec3::ZERO, |_| panic!("visited"));
+        grid.for_each_near(Vec3::ZERO, |_, _| panic!("visited"));
     }
 }

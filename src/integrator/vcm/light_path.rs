@@ -90,7 +90,7 @@ pub fn trace(
         }
         let Some(next) = path.scatter(&si, bsdf, sampler, TransportMode::Importance, roulette) else { break };
         let pdf_rev = if next.sample.delta { 0.0 } else { bsdf.pdf(si.uv, next.sample.wo, si.wi_local()) };
-        mis.scatter(&it.factors, next.sample.delta, next.wo.dot(si.ng), next.sample.pdf, pdf_rev);
+        mis.scatter(&it.factors, next.sample.delta, next.wo.dot(si.ng), next.sample.pdf, pdf_rev, 1.0);
         ray = next.ray;
     }
     rays
@@ -149,7 +149,9 @@ fn connect_to_lens(
         let camera_pdf = camera.connection_density(&c, c.wi.dot(si.ng));
         let pdf_rev = bsdf.pdf(si.uv, wo, wi);
         let h: Heuristic = it.factors.heuristic;
-        weight(h.apply(camera_pdf / it.light_paths) * (it.factors.vm_weight + mis.dvcm + mis.dvc * h.apply(pdf_rev)))
+        // merging here would be at the camera path's first vertex
+        let vm = it.factors.vm_weight * it.factors.first_vertex_merge_scale(camera_pdf);
+        weight(h.apply(camera_pdf / it.light_paths) * (vm + mis.dvcm + mis.dvc * h.apply(pdf_rev)))
     } else {
         1.0
     };

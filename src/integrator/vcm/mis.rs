@@ -40,6 +40,28 @@ pub struct MisFactors {
     pub vm_weight: f32,
     /// `h(1/η)`: a connection relative to a merge (0 without connections).
     pub vc_weight: f32,
+    /// `π r²`, for the correlation of merges at the first camera vertex (0: not corrected).
+    pub merge_area: f32,
+}
+
+impl MisFactors {
+    /// The factor (in the heuristic's units) by which merging at a first camera vertex counts,
+    /// where one camera sample of a pixel reaches it with area density `density`: the pixel's
+    /// footprint `1/density` over the merging disc, at most 1 (Grittmann, Pérard-Gayot,
+    /// Slusallek & Křivánek 2021). Where the disc is wider than a pixel's footprint the
+    /// camera paths of neighbouring pixels merge the same light vertices, so their errors are
+    /// correlated and add up instead of averaging out; the density model of MIS does not see
+    /// that, and without the factor gives merges too much weight on diffuse surfaces seen
+    /// directly. Every technique uses the same factor for the same path, so the weights still
+    /// sum to one. Cost: O(1).
+    #[inline]
+    pub fn first_vertex_merge_scale(&self, density: f32) -> f32 {
+        if !(self.merge_area > 0.0) {
+            return 1.0;
+        }
+        let c = (1.0 / (density * self.merge_area)).min(1.0);
+        if c.is_finite() && c > 0.0 { self.heuristic.apply(c) } else { 1.0 }
+    }
 }
 
 /// The recursive quantities of one subpath at its current vertex.
@@ -67,9 +89,11 @@ impl MisState {
 
     /// The path leaves its vertex by a BSDF sample: direction density `pdf_dir`, the density
     /// of the reverse direction `pdf_rev`, cosine `cos_out` of the new direction with the
-    /// geometric normal; `delta` for a specular lobe (whose densities cancel). Cost: O(1).
+    /// geometric normal; `delta` for a specular lobe (whose densities cancel). `merge_scale`
+    /// weighs merging at the vertex left ([`MisFactors::first_vertex_merge_scale`]; 1 but at a
+    /// first camera vertex). Cost: O(1).
     #[inline]
-    pub fn scatter(&mut self, f: &MisFactors, delta: bool, cos_out: f32, pdf_dir: f32, pdf_rev: f32) {
+    pub fn scatter(&mut self, f: &MisFactors, delta: bool, cos_out: f32, pdf_dir: f32, pdf_rev: f32, merge_scale: f32) {
         let h = f.heuristic;
         if delta {
             self.dvcm = 0.0;
@@ -78,8 +102,8 @@ impl MisState {
             return;
         }
         let k = h.apply(cos_out.abs() / pdf_dir);
-        let dvc = k * (self.dvc * h.apply(pdf_rev) + self.dvcm + f.vm_weight);
-        let dvm = k * (self.dvm * h.apply(pdf_rev) + self.dvcm * f.vc_weight + 1.0);
+        let dvc = k * (self.dvc * h.apply(pdf_rev) + self.dvcm + f.vm_weight * merge_scale);
+        let dvm = k * (self.dvm * h.apply(pdf_rev) + self.dvcm * f.vc_weight + merge_scale);
         *self = MisState { dvcm: h.apply(1.0 / pdf_dir), dvc, dvm };
     }
 }

@@ -16,12 +16,12 @@
 //! render stopped early keeps its finished passes of iterations.
 //!
 //! **Starting radius.** `radius` (world units) or `radius_factor` (× the scene's bounding
-//! sphere, SmallVCM's choice) if given; by default `radius_pixels` (2) times the footprint of
+//! sphere, SmallVCM's choice) if given; by default `radius_pixels` (1) times the footprint of
 //! a pixel where camera rays first meet a smooth surface (the median over a grid of pixels),
 //! which does not depend on the scene's extent.
 //!
 //! **Memory.** An iteration holds its light vertices ([`LightVertex`], ~136 bytes each, a few per
-//! pixel) and a hash grid over them (8 bytes a vertex), freed before the next.
+//! pixel) and a hash grid over them (60 bytes a vertex), freed before the next.
 //!
 //! Participating media are refused (their vertices are the unified points-beams-paths
 //! estimator's); `path`, `volpath`, `sppm` and `photonmapper` render them.
@@ -113,6 +113,9 @@ pub struct VcmConfig {
     pub radius: StartRadius,
     /// How fast the radius shrinks (`radius_alpha`, in (0, 1]; 1 keeps it).
     pub radius_alpha: f32,
+    /// Weigh merges at the first camera vertex by their correlation
+    /// ([`mis::MisFactors::first_vertex_merge_scale`]).
+    pub correlation_mis: bool,
     pub hide_emitters: bool,
     /// Iterations in one pass (at most).
     pub samples_per_pass: Option<u32>,
@@ -129,8 +132,9 @@ impl Default for VcmConfig {
             rr_depth: 5,
             light_image: true,
             heuristic: Heuristic::Balance,
-            radius: StartRadius::Pixels(2.0),
+            radius: StartRadius::Pixels(1.0),
             radius_alpha: 0.75,
+            correlation_mis: true,
             hide_emitters: false,
             samples_per_pass: None,
             guides: Guides::default(),
@@ -216,6 +220,8 @@ pub(crate) struct Iteration<'a> {
     /// Where each light path's vertices start in `vertices` (one more than paths).
     starts: Vec<u32>,
     grid: Option<grid::HashGrid>,
+    /// What merges read of each light vertex, in the grid's order.
+    merge_records: Vec<MergeRecord>,
     /// `1 / (π r² N)`.
     merge_normalisation: f32,
 }
@@ -232,11 +238,29 @@ impl Iteration<'_> {
 
     /// Sum of `merge(v)` over the light vertices within the radius of `p`, normalised by the
     /// merging kernel and the number of light paths.
-    fn merge(&self, p: &Vec3, mut merge: impl FnMut(&LightVertex) -> Rgb) -> Rgb {
+    fn merge(&self, p: &Vec3, mut merge: impl FnMut(&MergeRecord) -> Rgb) -> Rgb {
         let Some(grid) = &self.grid else { return Rgb::BLACK };
         let mut sum = Rgb::BLACK;
-        grid.for_each_near(*p, |i| self.vertices[i as usize].si.p, |i| sum += merge(&self.vertices[i as usize]));
+        grid.for_each_near(*p, |slot, _| sum += merge(&self.merge_records[slot]));
         sum * self.merge_normalisation
+    }
+}
+
+/// What a merge reads of a light vertex, kept compact and in the grid's order so that the
+/// vertices within the radius are read from contiguous memory (40 bytes).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct MergeRecord {
+    /// Unit direction back along the light path.
+    wi: Vec3,
+    beta: Rgb,
+    dvcm: f32,
+    dvm: f32,
+    depth: u32,
+}
+
+impl MergeRecord {
+    fn of(v: &LightVertex) -> MergeRecord {
+        MergeRecord { wi: v.si.wi, beta: v.beta, dvcm: v.mis.dvcm, dvm: v.mis.dvm, depth: v.depth }
     }
 }
 
@@ -446,6 +470,7 @@ fn render_iteration(
         heuristic,
         vm_weight: if techniques.merge.is_some() { heuristic.apply(eta) } else { 0.0 },
         vc_weight: if techniques.connect { heuristic.apply(1.0 / eta) } else { 0.0 },
+        merge_area: if cfg.correlation_mis { PI * radius * radius } else { 0.0 },
     };
     let mut it = Iteration {
         scene,
@@ -461,6 +486,7 @@ fn render_iteration(
         vertices: Vec::new(),
         starts: Vec::new(),
         grid: None,
+        merge_records: Vec::new(),
         merge_normalisation: 1.0 / eta,
     };
     let rays = AtomicU64::new(0);
@@ -503,7 +529,9 @@ fn render_iteration(
             splats.push(list);
         }
         if techniques.merge.is_some() {
-            it.grid = Some(grid::HashGrid::new(vertices.iter().map(|v| v.si.p), radius));
+            let grid = grid::HashGrid::new(vertices.iter().map(|v| v.si.p), radius);
+            it.merge_records = grid.order().iter().map(|&i| MergeRecord::of(&vertices[i as usize])).collect();
+            it.grid = Some(grid);
         }
         it.vertices = vertices;
         it.starts = starts;

@@ -30,8 +30,8 @@ fn default_radius_follows_the_pixel_footprint() {
         start_radius(&cfg, s.scene(), s.sensor())
     };
     let base = r(1.0, 64);
-    // footprint of a 40° view over 64 pixels at distance 4, times the default 2
-    let expected = 2.0 * 4.0 * 2.0 * (20f32.to_radians()).tan() / 64.0;
+    // footprint of a 40° view over 64 pixels at distance 4, times the default 1
+    let expected = 4.0 * 2.0 * (20f32.to_radians()).tan() / 64.0;
     assert!((base / expected - 1.0).abs() < 0.02, "{base} vs {expected}");
     assert!((r(10.0, 64) / base - 10.0).abs() < 0.1);
     assert!((r(1.0, 128) / base - 0.5).abs() < 0.01);
