@@ -16,7 +16,7 @@ def _rel_mse(a, b):
     return float(np.mean((a - b) ** 2 / (b ** 2 + 1e-2)))
 
 
-@pytest.mark.parametrize("integrator", ["path", "volpath", "photonmapper", "sppm", "ptracer"])
+@pytest.mark.parametrize("integrator", ["path", "volpath", "photonmapper", "sppm", "ptracer", "vcm", "bdpt"])
 def test_every_integrator_gives_the_guides(integrator):
     s = caustica.Scene(caustica.BUILTIN_SCENE, defines={"res": 16}, integrator=integrator)
     s.set_aovs(["albedo", "normal"])

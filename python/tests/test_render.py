@@ -77,6 +77,19 @@ def test_defines_set_scene_parameters():
     assert img.shape == (10, 10, 3)
 
 
+def test_bidirectional_integrators_agree_with_the_path_tracer():
+    # the built-in box: vcm and bdpt against path, on the mean of a small render
+    means = {}
+    for integrator in ["path", "bdpt", "vcm"]:
+        s = caustica.Scene(caustica.BUILTIN_SCENE, defines={"res": 16}, integrator=integrator)
+        means[integrator] = float(s.render(spp=64, seed=3).image.mean())
+    assert abs(means["bdpt"] / means["path"] - 1) < 0.03, means
+    assert abs(means["vcm"] / means["path"] - 1) < 0.03, means
+    with pytest.raises(caustica.SceneError, match="mode"):
+        s = caustica.Scene(caustica.BUILTIN_SCENE, defines={"res": 16}, integrator="vcm")
+        s.set_params({"mode": "nope"})
+
+
 def test_aovs_are_float32_arrays():
     s = caustica.Scene(caustica.BUILTIN_SCENE, defines=SMALL)
     s.set_params({"photons_per_pass": 5000, "caustic_photons_per_pass": 5000})
