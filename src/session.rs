@@ -206,7 +206,11 @@ impl Session {
     pub fn memory_estimate(&self) -> u64 {
         let (w, h) = self.sensor.resolution();
         let film = Film::memory_estimate(w, h, self.integrator.layer_names().len());
-        film + film / 2 + self.integrator.memory_estimate()
+        let light_vertices = match &self.integrator {
+            Integrator::Vcm(_) => crate::integrator::vcm::memory_estimate(w as u64 * h as u64),
+            _ => 0,
+        };
+        film + film / 2 + self.integrator.memory_estimate() + light_vertices
     }
 
     /// Renders. Blocks until the budget is spent or `control` cancels; the output says which.
