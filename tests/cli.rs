@@ -153,6 +153,12 @@ fn huge_resolution_is_refused_with_an_estimate() {
         run(&["render", builtin().to_str().unwrap(), "-o", out.to_str().unwrap(), "--res", "64", "--max-memory", "1M"]);
     assert_eq!(code, 1, "{err}");
     assert!(err.contains("--max-memory"), "{err}");
+    // vcm's light vertices count: 1000² pixels need about 0.8 GB of them, beyond 500M
+    let scene = builtin();
+    let args = ["render", scene.to_str().unwrap(), "-o", out.to_str().unwrap(), "--res", "1000"];
+    let (code, err) = run(&[&args[..], &["--integrator", "vcm", "--max-memory", "500M"]].concat());
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("light vertices"), "{err}");
     assert!(!out.exists());
 }
 
