@@ -1,4 +1,4 @@
-<!-- at: bdpt" | msg: integrator plugin 'bdpt' is not supported -->
+<!-- at: pssmlt" | msg: integrator plugin 'pssmlt' is not supported -->
 <scene version="3.0.0">
     <sensor type="perspective">
         <float name="fov" value="40"/>
@@ -6,5 +6,5 @@
         <film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/></film>
     </sensor>
     <emitter type="point"><point name="position" x="0" y="2" z="0"/></emitter>
-    <integrator type="bdpt"/>
+    <integrator type="pssmlt"/>
 </scene>
