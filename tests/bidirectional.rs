@@ -15,10 +15,15 @@ use common::*;
 /// diffuse box, a rough gold sphere and a glass sphere (whose caustic falls on the floor), lit
 /// by `lights`.
 fn room(integrator: &str, lights: &str, spp: u32) -> String {
+    room_seen_by(integrator, lights, spp, r#"<sensor type="perspective"><float name="fov" value="55"/>"#)
+}
+
+/// [`room`] seen by the sensor that `sensor_open` opens (its type and lens parameters).
+fn room_seen_by(integrator: &str, lights: &str, spp: u32, sensor_open: &str) -> String {
     format!(
         r#"<scene version="3.0.0">
             {integrator}
-            <sensor type="perspective"><float name="fov" value="55"/>
+            {sensor_open}
                 <transform name="to_world"><lookat origin="0, 1.2, 4" target="0, 0.5, 0" up="0, 1, 0"/></transform>
                 <sampler type="independent"><integer name="sample_count" value="{spp}"/></sampler>
                 <film type="hdrfilm"><integer name="width" value="32"/><integer name="height" value="24"/>
@@ -195,6 +200,27 @@ fn a_point_lights_caustic_agrees_between_bdpt_vcm_and_sppm() {
 /// An opened `<integrator …>` tag closed with a `max_depth`.
 fn integrator_with(open: &str, max_depth: i32) -> String {
     format!(r#"{open}<integer name="max_depth" value="{max_depth}"/></integrator>"#)
+}
+
+/// Lens connections and camera densities through a thin lens and an orthographic camera.
+#[test]
+fn bdpt_agrees_with_path_tracer_through_a_thin_lens_and_an_orthographic_camera() {
+    let sensors = [
+        r#"<sensor type="thinlens"><float name="fov" value="55"/><float name="aperture_radius" value="0.1"/>
+            <float name="focus_distance" value="4"/>"#,
+        // a view 2 units wide around the point looked at
+        r#"<sensor type="orthographic">"#,
+    ];
+    for sensor in sensors {
+        let xml = |kind: &str, spp: u32| room_seen_by(&integrator(kind, ""), AREA_LIGHTS, spp, sensor);
+        let path = block_stats(&renders(&xml("path", 256), 256, 1000..1008), 2);
+        let bdpt = block_stats(&renders(&xml("bdpt", 64), 64, 0..8), 2);
+        let (max_z, z_mean, ratio) = z_scores(&bdpt, &path, 0.002);
+        assert!(
+            max_z < 4.5 && z_mean.abs() < 4.0,
+            "{sensor}: max |z| {max_z:.2}, z of the mean {z_mean:.2}, ratio {ratio:.4}"
+        );
+    }
 }
 
 /// The same seed gives the same image at any thread count (light paths are traced in fixed
