@@ -58,9 +58,13 @@ const AREA_LIGHTS: &str = r#"
             <rgb name="color0" value="3, 1, 0.5"/><rgb name="color1" value="0.5, 1, 3"/></texture></emitter></shape>
     <emitter type="constant"><rgb name="radiance" value="0.2"/></emitter>"#;
 
-/// Lights no path can hit: a point light, a spot light and a directional light (no glass, so
-/// that the path tracer, the reference, can render every path by light sampling).
+/// Lights no path can hit: a point light, a spot light and a directional light, and a rough
+/// glass ball (no smooth glass, so that the path tracer, the reference, can render every path
+/// by light sampling; the rough glass checks refraction's densities both ways and the adjoint
+/// BSDF of light subpaths).
 const DELTA_LIGHTS: &str = r#"
+    <shape type="sphere"><point name="center" x="-0.2" y="0.9" z="0.6"/><float name="radius" value="0.25"/>
+        <bsdf type="roughdielectric"><float name="alpha" value="0.3"/></bsdf></shape>
     <emitter type="point"><point name="position" x="-0.5" y="2.2" z="1.0"/><rgb name="intensity" value="6"/></emitter>
     <emitter type="spot"><transform name="to_world"><lookat origin="1.5, 2.5, 1.5" target="0.5, 0, -0.2" up="0, 1, 0"/></transform>
         <rgb name="intensity" value="20"/><float name="cutoff_angle" value="25"/><float name="beam_width" value="15"/></emitter>
