@@ -211,6 +211,37 @@ fn shared_scenes_load() {
     }
 }
 
+/// `bdpt` gives `path`'s image on the shared scenes (small renders, independent seeds, 4×4
+/// blocks by Welch's z with a 1 % floor), each with the scene's own path length, emitters seen
+/// directly hidden.
+#[test]
+#[ignore = "needs ../shared/scenes beside the project: cargo test --test scene_loading -- --ignored"]
+fn bdpt_equals_path_on_the_shared_scenes() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/scenes");
+    let size = |w: &str, h: &str| vec![("resx".to_string(), w.to_string()), ("resy".to_string(), h.to_string())];
+    let cases = [
+        ("cornell-box/scene.xml", [size("32", "32"), vec![("integrator".into(), "path".into())]].concat()),
+        ("cbox/cbox.xml", vec![("res".to_string(), "32".to_string())]),
+        ("cbox-glass-mirror/docs/scenes/scene_v3.xml", vec![("res".to_string(), "32".to_string())]),
+        ("veach-mis/scene.xml", [size("48", "27"), vec![("integrator".into(), "path".into())]].concat()),
+    ];
+    for (file, params) in cases {
+        let mut s = Session::load_file(&root.join(file), &LoadOptions { params, ..Default::default() })
+            .unwrap_or_else(|e| panic!("{file}: {e}"));
+        // lights seen directly are the same sample in both (and, smaller than a pixel at this
+        // size, the noisiest part of the image): leave them out
+        s.set_param("hide_emitters", "true").unwrap();
+        let path: Vec<Image> = (0..6).map(|k| render_scene(&s, 128, 100 + k, None).swap_remove(0)).collect();
+        s.set_integrator("bdpt").unwrap();
+        let bdpt: Vec<Image> = (0..6).map(|k| render_scene(&s, 64, k, None).swap_remove(0)).collect();
+        let (max_z, z_mean, ratio) = z_scores(&block_stats(&bdpt, 4), &block_stats(&path, 4), 0.01);
+        assert!(
+            max_z < 4.5 && z_mean.abs() < 4.0,
+            "{file}: max |z| {max_z:.2}, z of the mean {z_mean:.2}, ratio {ratio:.4}"
+        );
+    }
+}
+
 /// A shape without a BSDF is diffuse with reflectance 0.5, except a light, which reflects
 /// nothing (Mitsuba 3's rule; a grey light would add its own reflection of the scene).
 #[test]
