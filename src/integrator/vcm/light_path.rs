@@ -14,7 +14,7 @@ use crate::math::{Rgb, Vec3};
 use crate::sampler::Sampler;
 
 /// A stored light-subpath vertex on a smooth surface. Memory: `size_of::<LightVertex>()`
-/// (136 bytes), a few per light path.
+/// (about 140 bytes), a few per light path.
 #[derive(Clone, Copy, Debug)]
 pub struct LightVertex {
     /// The hit, `wi` pointing back along the light path.
