@@ -88,22 +88,26 @@ impl HashGrid {
         let step = |f: f32, b: f32| if f - b < 0.5 { -1 } else { 1 };
         let s = [step(c.x, base[0]), step(c.y, base[1]), step(c.z, base[2])];
         let b = [base[0] as i32, base[1] as i32, base[2] as i32];
-        let mut seen = [u32::MAX; 8];
-        for k in 0..8 {
+        // the buckets first and then their ranges, so that the eight loads from memory are
+        // independent and overlap
+        let mut buckets = [0u32; 8];
+        for (k, bucket) in buckets.iter_mut().enumerate() {
             let cell = [
                 b[0] + if k & 1 != 0 { s[0] } else { 0 },
                 b[1] + if k & 2 != 0 { s[1] } else { 0 },
                 b[2] + if k & 4 != 0 { s[2] } else { 0 },
             ];
-            let bucket = self.bucket_of(cell);
-            if seen[..k].contains(&bucket) {
+            *bucket = self.bucket_of(cell);
+        }
+        let ranges = buckets.map(|b| (self.starts[b as usize] as usize, self.starts[b as usize + 1] as usize));
+        for k in 0..8 {
+            if buckets[..k].contains(&buckets[k]) {
                 continue;
             }
-            seen[k] = bucket;
-            let (a, e) = (self.starts[bucket as usize] as usize, self.starts[bucket as usize + 1] as usize);
-            for (k, (&i, &p)) in self.order[a..e].iter().zip(&self.positions[a..e]).enumerate() {
+            let (a, e) = ranges[k];
+            for (j, (&i, &p)) in self.order[a..e].iter().zip(&self.positions[a..e]).enumerate() {
                 if (p - q).length_squared() <= self.radius2 {
-                    visit(a + k, i);
+                    visit(a + j, i);
                 }
             }
         }
