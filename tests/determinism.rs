@@ -67,3 +67,9 @@ fn sppm_is_thread_count_independent() {
 fn light_tracer_is_thread_count_independent() {
     assert_same_at_1_and_2_threads(r#"<integrator type="ptracer"><integer name="max_depth" value="8"/></integrator>"#);
 }
+
+#[test]
+fn bidirectional_integrators_are_thread_count_independent() {
+    assert_same_at_1_and_2_threads(r#"<integrator type="vcm"><integer name="max_depth" value="8"/></integrator>"#);
+    assert_same_at_1_and_2_threads(r#"<integrator type="bdpt"><integer name="max_depth" value="8"/></integrator>"#);
+}
