@@ -64,18 +64,7 @@ fn integrator_from_props(plugin: &str, p: &Props, lenient: bool) -> SceneResult<
             max_depth: max_depth(p, -1)?,
             rr_depth: p.int_in("rr_depth", 5, 1..=i32::MAX as i64)? as i32,
             hide_emitters: p.bool("hide_emitters", false)?,
-            samples_per_pass: match p.int_opt("samples_per_pass")? {
-                None => None,
-                Some((v, _)) if v < 0 => None,
-                Some((v, loc)) if v == 0 || v > 1 << 20 => {
-                    return Err(SceneError::at(
-                        ErrorKind::InvalidValue,
-                        loc,
-                        "samples_per_pass must be between 1 and 1048576 (or -1)",
-                    ));
-                }
-                Some((v, _)) => Some(v as u32),
-            },
+            samples_per_pass: samples_per_pass(p)?,
         }),
         "photonmapper" => Integrator::PhotonMapper(photon_mapper(p, lenient)?),
         "sppm" => Integrator::Sppm(sppm(p)?),
