@@ -247,9 +247,17 @@ pub fn render_passes(
                 let first: u32 = sizes[..pass as usize].iter().sum();
                 let n = sizes[pass as usize];
                 let iterations = first..first + n;
-                let Some(p) =
-                    crate::integrator::vcm::render_pass(c, scene, sensor, seed, iterations, r0, |_| {}, control)
-                else {
+                let Some(p) = crate::integrator::vcm::render_pass(
+                    c,
+                    scene,
+                    sensor,
+                    run.film,
+                    seed,
+                    iterations,
+                    r0,
+                    |_| {},
+                    control,
+                ) else {
                     return false;
                 };
                 run.batch.rays += p.rays;

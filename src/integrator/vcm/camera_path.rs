@@ -121,26 +121,43 @@ fn emission_weight(
     mis: &MisState,
     specular: bool,
 ) -> f32 {
-    if depth == 1 {
-        return if it.hide_emitters { 0.0 } else { 1.0 };
-    }
-    let tech = &it.techniques;
-    if !tech.light_sampling {
-        // photon mapping: the merges carry every path with a smooth vertex
-        return if specular && tech.camera_paths { 1.0 } else { 0.0 };
+    if let Some(w) = unweighted_emission(it, depth, specular) {
+        return w;
     }
     let scene = it.scene;
-    let h = it.factors.heuristic;
     let emitter = scene.emitter_at(ei, it.time);
     let n = si.sh.z;
     let d = si.p - prev;
     let dist2 = d.length_squared();
     let cos = n.dot(si.wi).abs();
     let direct = scene.emitter_pmf(ei) * emitter.pdf_li(&scene.shapes, prev, si.p, n) * cos / dist2;
-    let mut others = h.apply(direct) * mis.dvcm;
-    if tech.connect {
+    found_emitter_weight(it, mis, direct, || {
         let (pos, dir) = emitter.pdf_emission(&scene.shapes, n, si.wi);
-        others += h.apply(scene.emitter_power_pmf(ei) * pos * dir) * mis.dvc;
+        scene.emitter_power_pmf(ei) * pos * dir
+    })
+}
+
+/// The weight of emission found by a camera subpath of `depth` segments where no MIS applies:
+/// 1 seen directly (0 with `hide_emitters`); without light sampling (photon mapping) 1 on
+/// paths with no smooth vertex yet, 0 after one, whose merges carry it. `None` where the
+/// emission is weighted against the other techniques.
+fn unweighted_emission(it: &Iteration, depth: u32, specular: bool) -> Option<f32> {
+    if depth == 1 {
+        return Some(if it.hide_emitters { 0.0 } else { 1.0 });
+    }
+    let tech = &it.techniques;
+    (!tech.light_sampling).then_some(if specular && tech.camera_paths { 1.0 } else { 0.0 })
+}
+
+/// The weight of emission found by a camera subpath (`s = 0`) against light sampling, whose
+/// density of the emitter's point (or direction, at infinity) is `direct`, and, with
+/// connections, against the longer light subpaths, which start there with density
+/// `emission()`.
+fn found_emitter_weight(it: &Iteration, mis: &MisState, direct: f32, emission: impl FnOnce() -> f32) -> f32 {
+    let h = it.factors.heuristic;
+    let mut others = h.apply(direct) * mis.dvcm;
+    if it.techniques.connect {
+        others += h.apply(emission()) * mis.dvc;
     }
     weight(others)
 }
@@ -149,8 +166,6 @@ fn emission_weight(
 /// segments, each emitter weighted against its other techniques.
 fn environment(it: &Iteration, d: Vec3, depth: u32, mis: &MisState, specular: bool) -> Rgb {
     let scene = it.scene;
-    let tech = &it.techniques;
-    let h = it.factors.heuristic;
     let mut l = Rgb::BLACK;
     for &i in scene.environment_emitters() {
         let i = i as usize;
@@ -159,18 +174,12 @@ fn environment(it: &Iteration, d: Vec3, depth: u32, mis: &MisState, specular: bo
         if le.is_black() {
             continue;
         }
-        let w = if depth == 1 {
-            if it.hide_emitters { 0.0 } else { 1.0 }
-        } else if !tech.light_sampling {
-            if specular && tech.camera_paths { 1.0 } else { 0.0 }
-        } else {
-            let mut others = h.apply(scene.emitter_pmf(i) * e.pdf_env(d)) * mis.dvcm;
-            if tech.connect {
+        let w = unweighted_emission(it, depth, specular).unwrap_or_else(|| {
+            found_emitter_weight(it, mis, scene.emitter_pmf(i) * e.pdf_env(d), || {
                 let (pos, dir) = e.pdf_emission(&scene.shapes, Vec3::ZERO, -d);
-                others += h.apply(scene.emitter_power_pmf(i) * pos * dir) * mis.dvc;
-            }
-            weight(others)
-        };
+                scene.emitter_power_pmf(i) * pos * dir
+            })
+        });
         l += le * w;
     }
     l

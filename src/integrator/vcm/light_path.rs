@@ -3,8 +3,8 @@
 //! surfaces are stored for connections and merges, and (with the light-image technique)
 //! connected to the lens and splatted.
 
+use super::Iteration;
 use super::mis::{Heuristic, MisState, weight};
-use super::{Iteration, Techniques};
 use crate::bsdf::TransportMode;
 use crate::film::SplatList;
 use crate::geometry::SurfaceInteraction;
@@ -163,13 +163,6 @@ fn connect_to_lens(
         splats.add(c.film, contribution);
     }
     1
-}
-
-impl Techniques {
-    /// True when light vertices are kept for camera paths (connections or merges).
-    pub fn stores_light_vertices(&self) -> bool {
-        self.connect || self.merge.is_some()
-    }
 }
 
 #[cfg(test)]

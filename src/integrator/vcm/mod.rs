@@ -39,7 +39,7 @@ use rayon::prelude::*;
 use super::driver::{self, PixelEstimator, SampleContext};
 use super::event_limit::SectionCuts;
 use super::guides::Guides;
-use crate::film::{FilmTile, SplatList};
+use crate::film::{Film, FilmTile, SplatList};
 use crate::math::{PI, Ray, Rgb, Vec2, Vec3};
 use crate::render::{PassPlanner, RenderControl, RenderJob, RenderOutput, Stage};
 use crate::sampler::{Sampler, SamplerKind};
@@ -201,6 +201,11 @@ impl Techniques {
         Techniques { camera_paths, light_sampling, connect, light_image, merge }
     }
 
+    /// True when light vertices are kept for camera paths (connections or merges).
+    fn stores_light_vertices(&self) -> bool {
+        self.connect || self.merge.is_some()
+    }
+
     fn traces_light_paths(&self) -> bool {
         self.light_image || self.stores_light_vertices()
     }
@@ -310,7 +315,7 @@ pub fn start_radius(cfg: &VcmConfig, scene: &Scene, sensor: &Sensor) -> f32 {
 
 /// The median, over a 16 × 16 grid of pixels, of the distance between the points where the
 /// rays through a pixel's centre and its right neighbour's first meet a smooth surface (delta
-/// surfaces followed along their more likely lobe, at the shutter's opening). `None` when no
+/// surfaces followed along a sampled lobe, at the shutter's opening). `None` when no
 /// ray finds one. Cost: 512 short paths.
 fn pixel_footprint(scene: &Scene, sensor: &Sensor) -> Option<f32> {
     let (w, h) = sensor.resolution();
@@ -386,7 +391,8 @@ pub fn render(
         let t = Instant::now();
         let first = planner.done();
         let progress = |done: u32| control.progress(Stage::Render, done as u64 * pixels, total);
-        let Some(pass) = render_pass(cfg, scene, sensor, job.seed, first..first + n, r0, progress, control) else {
+        let iterations = first..first + n;
+        let Some(pass) = render_pass(cfg, scene, sensor, &out.film, job.seed, iterations, r0, progress, control) else {
             out.interrupted = true;
             break;
         };
@@ -411,8 +417,6 @@ pub fn render(
     out
 }
 
-type IterationResult = (Vec<FilmTile>, Vec<SplatList>, u64);
-
 /// A pass of iterations: its camera tiles and light splats in the order the film takes them.
 pub struct PassResult {
     pub tiles: Vec<FilmTile>,
@@ -420,7 +424,8 @@ pub struct PassResult {
     pub rays: u64,
 }
 
-/// Renders iterations `iterations` with the starting radius `r0` ([`start_radius`]), calling
+/// Renders iterations `iterations` with the starting radius `r0` ([`start_radius`]) into tiles
+/// shaped like `film`'s (which is only read for its size, layers and filter), calling
 /// `progress` with the iterations done after each. `None` when cancelled. What one machine and
 /// a split render ([`crate::passes`]) both run: an iteration depends only on the seed and its
 /// index.
@@ -429,6 +434,7 @@ pub fn render_pass(
     cfg: &VcmConfig,
     scene: &Scene,
     sensor: &Sensor,
+    film: &Film,
     seed: u64,
     iterations: std::ops::Range<u32>,
     r0: f32,
@@ -437,10 +443,10 @@ pub fn render_pass(
 ) -> Option<PassResult> {
     let mut pass = PassResult { tiles: Vec::new(), splats: Vec::new(), rays: 0 };
     for index in iterations {
-        let (tiles, splats, rays) = render_iteration(cfg, scene, sensor, seed, index, r0, control)?;
-        pass.tiles.extend(tiles);
-        pass.splats.extend(splats);
-        pass.rays += rays;
+        let it = render_iteration(cfg, scene, sensor, film, seed, index, r0, control)?;
+        pass.tiles.extend(it.tiles);
+        pass.splats.extend(it.splats);
+        pass.rays += it.rays;
         progress(index + 1);
     }
     Some(pass)
@@ -459,16 +465,19 @@ pub fn iteration_radius(r0: f32, alpha: f32, index: u32) -> f32 {
     (r0 * ((index + 1) as f32).powf(0.5 * (alpha - 1.0))).max(1e-7)
 }
 
-/// Renders iteration `index`: its light paths, then its camera pass. `None` when cancelled.
+/// Renders iteration `index`: its light paths, then its camera pass (tiles shaped like
+/// `film`'s). `None` when cancelled.
+#[allow(clippy::too_many_arguments)]
 fn render_iteration(
     cfg: &VcmConfig,
     scene: &Scene,
     sensor: &Sensor,
+    film: &Film,
     seed: u64,
     index: u32,
     r0: f32,
     control: &dyn RenderControl,
-) -> Option<IterationResult> {
+) -> Option<PassResult> {
     let time = sensor.pass_time(seed, index);
     let pinned = sensor.pinned(time);
     let camera = sensor.camera.at_time(time).into_owned();
@@ -549,9 +558,8 @@ fn render_iteration(
         it.starts = starts;
     }
     let camera_pass = CameraPass { it: &it, guides: cfg.guides };
-    let film = sensor.film(camera_pass.layer_names().len());
-    let (tiles, r) = driver::pass_tiles(&camera_pass, scene, &pinned, &film, index, 1, seed, |_| {}, control)?;
-    Some((tiles, splats, r + rays.load(Ordering::Relaxed)))
+    let (tiles, r) = driver::pass_tiles(&camera_pass, scene, &pinned, film, index, 1, seed, |_| {}, control)?;
+    Some(PassResult { tiles, splats, rays: r + rays.load(Ordering::Relaxed) })
 }
 
 #[cfg(test)]
