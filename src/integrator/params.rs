@@ -189,7 +189,7 @@ fn vcm(plugin: &str, p: &Props) -> SceneResult<VcmConfig> {
     let mode = if bdpt {
         VcmMode::Bpt
     } else {
-        VcmMode::from_name(p.choice("mode", "vcm", &["vcm", "bpt", "ppm", "bpm", "pt", "lt"])?).unwrap_or(VcmMode::Vcm)
+        VcmMode::from_name(p.choice("mode", "vcm", &VcmMode::ALL.map(VcmMode::name))?).unwrap_or(VcmMode::Vcm)
     };
     if bdpt && !p.bool("sample_direct", true)? {
         let loc = p.get("sample_direct").map(|n| n.value_loc.clone()).unwrap_or_else(|| p.loc().clone());

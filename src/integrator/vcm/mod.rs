@@ -66,6 +66,9 @@ pub enum VcmMode {
 }
 
 impl VcmMode {
+    /// Every mode, in the order the documentation lists them.
+    pub const ALL: [VcmMode; 6] = [VcmMode::Vcm, VcmMode::Bpt, VcmMode::Ppm, VcmMode::Bpm, VcmMode::Pt, VcmMode::Lt];
+
     /// The mode's name in scene files.
     pub fn name(self) -> &'static str {
         match self {
@@ -80,9 +83,7 @@ impl VcmMode {
 
     /// The mode called `name`.
     pub fn from_name(name: &str) -> Option<VcmMode> {
-        [VcmMode::Vcm, VcmMode::Bpt, VcmMode::Ppm, VcmMode::Bpm, VcmMode::Pt, VcmMode::Lt]
-            .into_iter()
-            .find(|m| m.name() == name)
+        VcmMode::ALL.into_iter().find(|m| m.name() == name)
     }
 }
 
