@@ -14,11 +14,11 @@ pub struct ConstantLight {
 /// Photons from a distant light start on a disk covering the scene, perpendicular to their
 /// direction `d` (pointing into the scene).
 fn distant_ray(scene: &SceneSphere, d: Vec3, u: Vec2) -> (Ray, f32) {
-    let r = scene.radius.max(1e-3);
+    let r = scene.disk_radius();
     let f = Frame::from_z(d);
     let q = warp::square_to_disk_concentric(u) * r;
     let o = scene.center - d * r + f.x * q.x + f.y * q.y;
-    (Ray::new(o, d), PI * r * r)
+    (Ray::new(o, d), scene.disk_area())
 }
 
 impl ConstantLight {

@@ -78,6 +78,22 @@ pub struct SceneSphere {
     pub radius: f32,
 }
 
+impl SceneSphere {
+    /// Radius of the disk covering the scene that light paths from lights at infinity start
+    /// on (at least 10⁻³, for an empty scene).
+    #[inline]
+    pub fn disk_radius(&self) -> f32 {
+        self.radius.max(1e-3)
+    }
+
+    /// Area of that disk.
+    #[inline]
+    pub fn disk_area(&self) -> f32 {
+        let r = self.disk_radius();
+        crate::math::PI * r * r
+    }
+}
+
 impl Emitter {
     /// Samples incident light at `p`. `u` picks the position/direction, `u_pick` a triangle.
     /// Cost: O(1), O(log n) for environment maps.
@@ -149,10 +165,7 @@ impl Emitter {
     /// compares them with the densities of other techniques. Cost: O(1), O(1) texel lookups
     /// for environment maps.
     pub fn pdf_emission(&self, shapes: &[Shape], n: Vec3, d: Vec3) -> (f32, f32) {
-        let disk = |s: &SceneSphere| {
-            let r = s.radius.max(1e-3);
-            1.0 / (crate::math::PI * r * r)
-        };
+        let disk = |s: &SceneSphere| 1.0 / s.disk_area();
         match self {
             Emitter::Area(a) => {
                 let area = shapes[a.shape as usize].area();

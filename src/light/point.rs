@@ -225,19 +225,18 @@ impl DirectionalLight {
 
     pub(super) fn sample_le(&self, u: Vec2) -> Option<EmissionSample> {
         // a disk covering the scene, perpendicular to the light, behind the scene
-        let r = self.scene.radius.max(1e-3);
+        let r = self.scene.disk_radius();
         let f = Frame::from_z(self.direction);
         let d = warp::square_to_disk_concentric(u) * r;
         let o = self.scene.center - self.direction * r + f.x * d.x + f.y * d.y;
         Some(EmissionSample {
             ray: Ray::new(o, self.direction),
             n: self.direction,
-            weight: self.irradiance * (PI * r * r),
+            weight: self.irradiance * self.scene.disk_area(),
         })
     }
 
     pub(super) fn power(&self) -> Rgb {
-        let r = self.scene.radius.max(1e-3);
-        self.irradiance * (PI * r * r)
+        self.irradiance * self.scene.disk_area()
     }
 }
