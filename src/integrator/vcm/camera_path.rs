@@ -11,19 +11,31 @@ use crate::bsdf::{Bsdf, TransportMode};
 use crate::geometry::SurfaceInteraction;
 use crate::integrator::continuation::{DepthLimit, PathState, Roulette, shading_correction};
 use crate::integrator::event_limit::{EVENT_LIMIT, record_cut};
+use crate::light::{Emitter, LightSample};
 use crate::math::{Ray, Rgb, Vec3, offset_ray_origin};
 use crate::sampler::Sampler;
 
 /// The camera subpath's state at its current vertex.
-struct CameraVertex<'a> {
-    si: &'a SurfaceInteraction,
-    bsdf: &'a Bsdf,
-    beta: Rgb,
-    mis: MisState,
+pub(super) struct CameraVertex<'a> {
+    pub si: &'a SurfaceInteraction,
+    pub bsdf: &'a Bsdf,
+    pub beta: Rgb,
+    pub mis: MisState,
     /// Segments from the camera.
-    depth: u32,
+    pub depth: u32,
     /// How merging at this vertex counts ([`super::mis::MisFactors::first_vertex_merge_scale`]).
-    merge_scale: f32,
+    pub merge_scale: f32,
+}
+
+/// The MIS quantities of a camera subpath at its first vertex, reached along the unit
+/// direction `d` at distance `dist` and cosine `cos` with the geometric normal there, and how
+/// merging counts there. Cost: O(1).
+pub(super) fn first_vertex_mis(it: &Iteration, d: Vec3, dist: f32, cos: f32) -> (MisState, f32) {
+    let h = it.factors.heuristic;
+    // the light-tracing technique's density relative to this camera sample's
+    let density = it.camera.hit_density(d, dist, cos);
+    let dvcm = if it.techniques.light_image { h.apply(it.light_paths / density) } else { 0.0 };
+    (MisState { dvcm, dvc: 0.0, dvm: 0.0 }, it.factors.first_vertex_merge_scale(density))
 }
 
 /// Radiance along the camera ray `ray` of pixel `pixel`, by every technique the iteration
@@ -59,10 +71,7 @@ pub fn radiance(it: &Iteration, ray: &Ray, pixel: u64, sampler: &mut Sampler, ra
         };
         let dist = si.t * ray.d.length();
         if depth == 1 {
-            // the light-tracing technique's density relative to this camera sample's
-            let density = it.camera.hit_density(ray.d, dist, si.wi.dot(si.ng));
-            mis.dvcm = if tech.light_image { h.apply(it.light_paths / density) } else { 0.0 };
-            merge_scale = it.factors.first_vertex_merge_scale(density);
+            (mis, merge_scale) = first_vertex_mis(it, ray.d, dist, si.wi.dot(si.ng));
         } else {
             merge_scale = 1.0;
             mis.arrive(h, Some(dist * dist), si.wi.dot(si.ng));
@@ -112,7 +121,7 @@ pub fn radiance(it: &Iteration, ray: &Ray, pixel: u64, sampler: &mut Sampler, ra
 
 /// The weight of emission from area emitter `ei` found at `si` by a camera subpath of `depth`
 /// segments whose previous vertex is `prev` (`s = 0`).
-fn emission_weight(
+pub(super) fn emission_weight(
     it: &Iteration,
     ei: usize,
     prev: Vec3,
@@ -189,7 +198,6 @@ fn environment(it: &Iteration, d: Vec3, depth: u32, mis: &MisState, specular: bo
 /// BSDF (`s = 0`) and, with connections, against longer light subpaths.
 fn light_sample(it: &Iteration, v: &CameraVertex, sampler: &mut Sampler, rays: &mut u64) -> Rgb {
     let scene = it.scene;
-    let h = it.factors.heuristic;
     let si = v.si;
     let (u, u_pos, u_pick) = (sampler.next_1d(), sampler.next_2d(), sampler.next_u64());
     let Some((ei, pick, _)) = scene.sample_emitter(u) else { return Rgb::BLACK };
@@ -200,6 +208,32 @@ fn light_sample(it: &Iteration, v: &CameraVertex, sampler: &mut Sampler, rays: &
     if f.is_black() || !(pick > 0.0) {
         return Rgb::BLACK;
     }
+    let light_pdf = pick * ls.pdf;
+    let w = light_sample_weight(it, v, ei, pick, &emitter, &ls);
+    let c = v.beta * f * ls.radiance * (w / light_pdf);
+    if c.is_black() {
+        return Rgb::BLACK;
+    }
+    *rays += 1;
+    let shadow = if ls.dist.is_finite() { si.spawn_ray_to(ls.p) } else { si.spawn_ray(ls.wi) };
+    if scene.occluded(&shadow) { Rgb::BLACK } else { c }
+}
+
+/// The weight of light sample `ls` of emitter `ei` (chosen with probability `pick`) at camera
+/// vertex `v` (`s = 1`), against reaching the light by the BSDF and, with connections, against
+/// the light subpaths that start at the sampled point.
+pub(super) fn light_sample_weight(
+    it: &Iteration,
+    v: &CameraVertex,
+    ei: usize,
+    pick: f32,
+    emitter: &Emitter,
+    ls: &LightSample,
+) -> f32 {
+    let scene = it.scene;
+    let h = it.factors.heuristic;
+    let si = v.si;
+    let (wi, wo) = (si.wi_local(), si.sh.to_local(ls.wi));
     let light_pdf = pick * ls.pdf;
     let bsdf_pdf = if ls.delta { 0.0 } else { v.bsdf.pdf(si.uv, wi, wo) };
     let mut others = h.apply(bsdf_pdf / light_pdf);
@@ -216,18 +250,11 @@ fn light_sample(it: &Iteration, v: &CameraVertex, sampler: &mut Sampler, rays: &
         let pdf_rev = v.bsdf.pdf(si.uv, wo, wi);
         others += h.apply(ratio) * (it.factors.vm_weight * v.merge_scale + v.mis.dvcm + v.mis.dvc * h.apply(pdf_rev));
     }
-    let c = v.beta * f * ls.radiance * (weight(others) / light_pdf);
-    if c.is_black() {
-        return Rgb::BLACK;
-    }
-    *rays += 1;
-    let shadow = if ls.dist.is_finite() { si.spawn_ray_to(ls.p) } else { si.spawn_ray(ls.wi) };
-    if scene.occluded(&shadow) { Rgb::BLACK } else { c }
+    weight(others)
 }
 
 /// Connects camera vertex `v` with light vertex `lv` (`s ≥ 2`).
 fn connect(it: &Iteration, v: &CameraVertex, lv: &LightVertex, rays: &mut u64) -> Rgb {
-    let h = it.factors.heuristic;
     let (si, ls) = (v.si, &lv.si);
     let d = ls.p - si.p;
     let dist2 = d.length_squared();
@@ -247,6 +274,25 @@ fn connect(it: &Iteration, v: &CameraVertex, lv: &LightVertex, rays: &mut u64) -
         return Rgb::BLACK;
     }
     let Some(corr) = shading_correction(ls, wi_l, wo_l, -dir) else { return Rgb::BLACK };
+    let w = connection_weight(it, v, lv, dir, dist2);
+    let c = v.beta * f_c * f_l * lv.beta * (corr * w / dist2);
+    if c.is_black() || !c.is_finite() {
+        return Rgb::BLACK;
+    }
+    *rays += 1;
+    let target = offset_ray_origin(ls.p, ls.ng, -dir);
+    if it.scene.occluded(&si.spawn_ray_to(target)) { Rgb::BLACK } else { c }
+}
+
+/// The weight of the connection of camera vertex `v` with light vertex `lv` along the unit
+/// direction `dir` from the one to the other, `dist2` apart (`s ≥ 2`), against every other
+/// technique.
+pub(super) fn connection_weight(it: &Iteration, v: &CameraVertex, lv: &LightVertex, dir: Vec3, dist2: f32) -> f32 {
+    let h = it.factors.heuristic;
+    let (si, ls) = (v.si, &lv.si);
+    let (wi_c, wo_c) = (si.wi_local(), si.sh.to_local(dir));
+    let bsdf_l = it.scene.bsdf(ls);
+    let (wi_l, wo_l) = (ls.wi_local(), ls.sh.to_local(-dir));
     let (cos_c, cos_l) = (dir.dot(si.ng).abs(), dir.dot(ls.ng).abs());
     let camera_dir = v.bsdf.pdf(si.uv, wi_c, wo_c) * cos_l / dist2;
     let camera_rev = v.bsdf.pdf(si.uv, wo_c, wi_c);
@@ -255,13 +301,7 @@ fn connect(it: &Iteration, v: &CameraVertex, lv: &LightVertex, rays: &mut u64) -
     let vm = it.factors.vm_weight;
     let w_light = h.apply(camera_dir) * (vm + lv.mis.dvcm + lv.mis.dvc * h.apply(light_rev));
     let w_camera = h.apply(light_dir) * (vm * v.merge_scale + v.mis.dvcm + v.mis.dvc * h.apply(camera_rev));
-    let c = v.beta * f_c * f_l * lv.beta * (corr * weight(w_light + w_camera) / dist2);
-    if c.is_black() || !c.is_finite() {
-        return Rgb::BLACK;
-    }
-    *rays += 1;
-    let target = offset_ray_origin(ls.p, ls.ng, -dir);
-    if it.scene.occluded(&si.spawn_ray_to(target)) { Rgb::BLACK } else { c }
+    weight(w_light + w_camera)
 }
 
 /// One merge of camera vertex `v` with light vertex `lv` found within the radius: the BSDF
@@ -279,16 +319,20 @@ fn merge_one(it: &Iteration, v: &CameraVertex, lv: &MergeRecord, unweighted: boo
     if f.is_black() || !(cos > 1e-6) {
         return Rgb::BLACK;
     }
-    let w = if unweighted {
-        1.0
-    } else {
-        let h = it.factors.heuristic;
-        let (dir, rev) = (v.bsdf.pdf(si.uv, wi, wo), v.bsdf.pdf(si.uv, wo, wi));
-        let vc = it.factors.vc_weight;
-        let w_light = lv.dvcm * vc + lv.dvm * h.apply(dir);
-        let w_camera = v.mis.dvcm * vc + v.mis.dvm * h.apply(rev);
-        // relative to this merge, which counts `merge_scale`
-        weight((w_light + w_camera) / v.merge_scale)
-    };
+    let w = if unweighted { 1.0 } else { merge_weight(it, v, lv, wi, wo) };
     v.beta * f * lv.beta * (w / cos)
+}
+
+/// The weight of the merge of camera vertex `v` with light vertex `lv`, the directions towards
+/// the previous camera and light vertices in `v`'s shading frame being `wi` and `wo`, against
+/// the other merges and the connections.
+pub(super) fn merge_weight(it: &Iteration, v: &CameraVertex, lv: &MergeRecord, wi: Vec3, wo: Vec3) -> f32 {
+    let h = it.factors.heuristic;
+    let si = v.si;
+    let (dir, rev) = (v.bsdf.pdf(si.uv, wi, wo), v.bsdf.pdf(si.uv, wo, wi));
+    let vc = it.factors.vc_weight;
+    let w_light = lv.dvcm * vc + lv.dvm * h.apply(dir);
+    let w_camera = v.mis.dvcm * vc + v.mis.dvm * h.apply(rev);
+    // relative to this merge, which counts `merge_scale`
+    weight((w_light + w_camera) / v.merge_scale)
 }

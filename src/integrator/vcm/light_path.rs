@@ -4,14 +4,16 @@
 //! connected to the lens and splatted.
 
 use super::Iteration;
-use super::mis::{Heuristic, MisState, weight};
+use super::mis::{MisState, weight};
 use crate::bsdf::TransportMode;
 use crate::film::SplatList;
 use crate::geometry::SurfaceInteraction;
 use crate::integrator::continuation::{DepthLimit, PathState, Roulette, shading_correction};
 use crate::integrator::event_limit::{EVENT_LIMIT, record_cut};
+use crate::light::Emitter;
 use crate::math::{Rgb, Vec3};
 use crate::sampler::Sampler;
+use crate::sensor::LensConnection;
 
 /// A stored light-subpath vertex on a smooth surface. Memory: `size_of::<LightVertex>()`
 /// (about 140 bytes), a few per light path.
@@ -48,14 +50,7 @@ pub fn trace(
         return 0;
     }
     let infinite = emitter.is_at_infinity();
-    let cos_light = if emitter.is_delta_position() || infinite { 1.0 } else { es.n.dot(es.ray.d).abs() };
-    // `dvcm` waits for the first hit, where the density of light sampling from it is known
-    let mut mis = MisState {
-        dvcm: h.apply(1.0 / emission_pdf),
-        dvc: if emitter.is_delta() { 0.0 } else { h.apply(cos_light / emission_pdf) },
-        dvm: 0.0,
-    };
-    mis.dvm = mis.dvc * it.factors.vc_weight;
+    let mut mis = emission_mis(it, &emitter, emission_pdf, es.n.dot(es.ray.d));
     let mut path = PathState::new(es.weight / pick);
     let roulette = Roulette::FromDepth(it.rr_depth);
     let limit = DepthLimit(it.max_depth);
@@ -96,13 +91,24 @@ pub fn trace(
     rays
 }
 
+/// The MIS quantities of a light subpath leaving `emitter` with density `emission_pdf` (the
+/// product of the emitter's choice, position and direction densities) at cosine `cos_light`
+/// with the light's normal; `dvcm` still waits for the first hit, where the density of light
+/// sampling from it is known ([`direct_density`]). Cost: O(1).
+pub(super) fn emission_mis(it: &Iteration, emitter: &Emitter, emission_pdf: f32, cos_light: f32) -> MisState {
+    let h = it.factors.heuristic;
+    let cos_light = if emitter.is_delta_position() || emitter.is_at_infinity() { 1.0 } else { cos_light.abs() };
+    let dvc = if emitter.is_delta() { 0.0 } else { h.apply(cos_light / emission_pdf) };
+    MisState { dvcm: h.apply(1.0 / emission_pdf), dvc, dvm: dvc * it.factors.vc_weight }
+}
+
 /// Density per unit area (solid angle for lights at infinity, 1 for delta lights) with which
 /// light sampling at the first hit `si` would pick the light point `q` (normal `n`) of emitter
 /// `ei`, times that emitter's probability of being chosen for it.
-fn direct_density(
+pub(super) fn direct_density(
     it: &Iteration,
     ei: usize,
-    emitter: &crate::light::Emitter,
+    emitter: &Emitter,
     q: Vec3,
     n: Vec3,
     si: &SurfaceInteraction,
@@ -145,16 +151,7 @@ fn connect_to_lens(
         return 0;
     }
     let Some(corr) = shading_correction(si, wi, wo, c.wi) else { return 0 };
-    let w = if it.techniques.camera_paths {
-        let camera_pdf = camera.connection_density(&c, c.wi.dot(si.ng));
-        let pdf_rev = bsdf.pdf(si.uv, wo, wi);
-        let h: Heuristic = it.factors.heuristic;
-        // merging here would be at the camera path's first vertex
-        let vm = it.factors.vm_weight * it.factors.first_vertex_merge_scale(camera_pdf);
-        weight(h.apply(camera_pdf / it.light_paths) * (vm + mis.dvcm + mis.dvc * h.apply(pdf_rev)))
-    } else {
-        1.0
-    };
+    let w = lens_weight(it, si, mis, &c);
     let contribution = beta * f * (corr * c.weight * it.sensor.exposure_weight(c.film, it.time) * w);
     if contribution.is_black() {
         return 0;
@@ -163,6 +160,21 @@ fn connect_to_lens(
         splats.add(c.film, contribution);
     }
     1
+}
+
+/// The weight of lens connection `c` of the light vertex `si` whose MIS quantities are `mis`
+/// (`t = 1`), against the techniques with longer camera subpaths (1 without them).
+pub(super) fn lens_weight(it: &Iteration, si: &SurfaceInteraction, mis: &MisState, c: &LensConnection) -> f32 {
+    if !it.techniques.camera_paths {
+        return 1.0;
+    }
+    let camera_pdf = it.camera.connection_density(c, c.wi.dot(si.ng));
+    let bsdf = it.scene.bsdf(si);
+    let pdf_rev = bsdf.pdf(si.uv, si.sh.to_local(c.wi), si.wi_local());
+    let h = it.factors.heuristic;
+    // merging here would be at the camera path's first vertex
+    let vm = it.factors.vm_weight * it.factors.first_vertex_merge_scale(camera_pdf);
+    weight(h.apply(camera_pdf / it.light_paths) * (vm + mis.dvcm + mis.dvc * h.apply(pdf_rev)))
 }
 
 #[cfg(test)]

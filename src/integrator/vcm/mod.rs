@@ -246,7 +246,40 @@ pub(crate) struct Iteration<'a> {
     merge_normalisation: f32,
 }
 
-impl Iteration<'_> {
+impl<'a> Iteration<'a> {
+    /// An iteration of `cfg` at instant `time` (`sensor` pinned to it) with merging radius
+    /// `radius`, before its light paths are traced: one per pixel.
+    fn new(cfg: &VcmConfig, scene: &'a Scene, sensor: &'a Sensor, time: f32, radius: f32) -> Iteration<'a> {
+        let techniques = Techniques::of(cfg);
+        let (w, h) = sensor.resolution();
+        let n = w as u64 * h as u64;
+        let eta = PI * radius * radius * n as f32;
+        let heuristic = cfg.heuristic;
+        let factors = MisFactors {
+            heuristic,
+            vm_weight: if techniques.merge.is_some() { heuristic.apply(eta) } else { 0.0 },
+            vc_weight: if techniques.connect { heuristic.apply(1.0 / eta) } else { 0.0 },
+            merge_area: if cfg.correlation_mis { PI * radius * radius } else { 0.0 },
+        };
+        Iteration {
+            scene,
+            sensor,
+            camera: sensor.camera.at_time(time).into_owned(),
+            time,
+            techniques,
+            factors,
+            max_depth: cfg.max_depth,
+            rr_depth: cfg.rr_depth.max(0) as u32,
+            hide_emitters: cfg.hide_emitters,
+            light_paths: n as f32,
+            vertices: Vec::new(),
+            starts: Vec::new(),
+            grid: None,
+            merge_records: Vec::new(),
+            merge_normalisation: 1.0 / eta,
+        }
+    }
+
     /// The stored vertices of the light path paired with `pixel`.
     fn light_path(&self, pixel: u64) -> &[LightVertex] {
         let p = pixel as usize;
@@ -413,36 +446,11 @@ fn render_iteration(
 ) -> Option<PassResult> {
     let time = sensor.pass_time(seed, index);
     let pinned = sensor.pinned(time);
-    let camera = sensor.camera.at_time(time).into_owned();
-    let techniques = Techniques::of(cfg);
+    let radius = iteration_radius(r0, cfg.radius_alpha, index);
+    let mut it = Iteration::new(cfg, scene, &pinned, time, radius);
+    let techniques = it.techniques;
     let (w, h) = sensor.resolution();
     let n = w as u64 * h as u64;
-    let radius = iteration_radius(r0, cfg.radius_alpha, index);
-    let eta = PI * radius * radius * n as f32;
-    let heuristic = cfg.heuristic;
-    let factors = MisFactors {
-        heuristic,
-        vm_weight: if techniques.merge.is_some() { heuristic.apply(eta) } else { 0.0 },
-        vc_weight: if techniques.connect { heuristic.apply(1.0 / eta) } else { 0.0 },
-        merge_area: if cfg.correlation_mis { PI * radius * radius } else { 0.0 },
-    };
-    let mut it = Iteration {
-        scene,
-        sensor: &pinned,
-        camera,
-        time,
-        techniques,
-        factors,
-        max_depth: cfg.max_depth,
-        rr_depth: cfg.rr_depth.max(0) as u32,
-        hide_emitters: cfg.hide_emitters,
-        light_paths: n as f32,
-        vertices: Vec::new(),
-        starts: Vec::new(),
-        grid: None,
-        merge_records: Vec::new(),
-        merge_normalisation: 1.0 / eta,
-    };
     let rays = AtomicU64::new(0);
     let mut splats = Vec::new();
     if techniques.traces_light_paths() {

@@ -54,3 +54,5 @@ fn weights_of_overflowed_sums_are_zero() {
     assert_eq!(mis::weight(f32::NAN), 0.0);
     assert_eq!(mis::weight(1.0), 0.5);
 }
+
+mod partition;

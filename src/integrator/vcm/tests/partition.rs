@@ -1,0 +1,337 @@
+//! The MIS weights of every technique that can make a full path sum to one, and each equals
+//! the balance (or power) heuristic computed by brute force from the path's area densities.
+//!
+//! Random paths `x₀ … x_{k−1}` (then the camera) are built inside a closed box of diffuse,
+//! rough plastic and rough metal walls, `x₀` on the light. For each technique the weight the
+//! renderer gives (the functions the camera and light subpaths call, fed with the recursive
+//! quantities as the subpath tracers accumulate them) is compared with `h(pⱼ) / Σ h(pᵢ)`, where
+//! `pᵢ` are products of per-vertex densities:
+//!
+//! * `s` light and `k − s` camera vertices joined by a connection (`2 ≤ s < k`):
+//!   `∏_{i<s} p_L(xᵢ) ∏_{i≥s} p_C(xᵢ)`;
+//! * emitter found by the camera path (`s = 0`): `∏ p_C(xᵢ)`; light sampling (`s = 1`): the
+//!   light-sampling density of `x₀` times `∏_{i≥1} p_C(xᵢ)`;
+//! * light tracing (`s = k`): `N ∏ p_L(xᵢ)` for `N` light paths;
+//! * a merge at `xⱼ` (`j ≥ 1`): `N π r² ∏_{i≤j} p_L(xᵢ) ∏_{i≥j} p_C(xᵢ)`, times the
+//!   correlation factor at the first camera vertex.
+//!
+//! `p_L`/`p_C` are the light/camera subpaths' densities of a vertex per unit area: emission
+//! (choice by power × position, then direction), BSDF sampling converted to area, and the
+//! camera's per-pixel density of its first vertex.
+
+use super::super::camera_path::{
+    CameraVertex, connection_weight, emission_weight, first_vertex_mis, light_sample_weight, merge_weight,
+};
+use super::super::light_path::{LightVertex, direct_density, emission_mis, lens_weight};
+use super::super::mis::{Heuristic, MisState};
+use super::super::{Iteration, MergeRecord, VcmConfig, VcmMode};
+use crate::geometry::SurfaceInteraction;
+use crate::math::{Ray, Rgb, Vec3};
+use crate::sampler::Pcg32;
+use crate::scene::build::LoadOptions;
+use crate::session::Session;
+
+fn wall(bsdf: &str, rotate: &str, translate: &str) -> String {
+    format!(
+        r#"<shape type="rectangle"><transform name="to_world">{rotate}<translate value="{translate}"/></transform>{bsdf}</shape>"#
+    )
+}
+
+/// The unit box with inward walls, the camera inside it looking at the back wall, and `light`.
+fn box_scene(light: &str) -> Session {
+    let diffuse = r#"<bsdf type="diffuse"><rgb name="reflectance" value="0.6, 0.5, 0.4"/></bsdf>"#;
+    let plastic = r#"<bsdf type="roughplastic"><float name="alpha" value="0.3"/></bsdf>"#;
+    let metal = r#"<bsdf type="roughconductor"><float name="alpha" value="0.25"/></bsdf>"#;
+    let walls = [
+        wall(plastic, r#"<rotate x="1" angle="-90"/>"#, "0, -1, 0"),
+        wall(diffuse, r#"<rotate x="1" angle="90"/>"#, "0, 1, 0"),
+        wall(metal, "", "0, 0, -1"),
+        wall(diffuse, r#"<rotate y="1" angle="180"/>"#, "0, 0, 1"),
+        wall(diffuse, r#"<rotate y="1" angle="90"/>"#, "-1, 0, 0"),
+        wall(plastic, r#"<rotate y="1" angle="-90"/>"#, "1, 0, 0"),
+    ]
+    .concat();
+    let xml = format!(
+        r#"<scene version="3.0.0"><integrator type="vcm"/>
+            <sensor type="perspective"><float name="fov" value="80"/>
+                <transform name="to_world"><lookat origin="0.1, 0.05, 0.5" target="0, 0, -1" up="0, 1, 0"/></transform>
+                <film type="hdrfilm"><integer name="width" value="16"/><integer name="height" value="12"/></film></sensor>
+            {walls}{light}</scene>"#
+    );
+    Session::load_str(&xml, std::path::Path::new("partition.xml"), &LoadOptions::default()).unwrap()
+}
+
+const AREA_LIGHT: &str = r#"<shape type="rectangle"><transform name="to_world"><scale value="0.3"/>
+    <rotate x="1" angle="90"/><translate value="0.2, 0.98, -0.1"/></transform>
+    <bsdf type="diffuse"/><emitter type="area"><rgb name="radiance" value="5"/></emitter></shape>"#;
+const POINT_LIGHT: &str = r#"<emitter type="point"><point name="position" x="-0.2" y="0.7" z="0.1"/>
+    <rgb name="intensity" value="3"/></emitter>"#;
+
+fn direction(from: Vec3, to: Vec3) -> (Vec3, f32) {
+    let d = to - from;
+    let l2 = d.length_squared();
+    (d / l2.sqrt(), l2)
+}
+
+/// A uniformly random point on a wall that carries no emitter, seen from inside the box.
+fn random_wall_point(session: &Session, rng: &mut Pcg32) -> SurfaceInteraction {
+    let scene = session.scene();
+    loop {
+        let d = crate::math::warp::square_to_uniform_sphere(rng.next_vec2());
+        let Some(si) = scene.intersect(&Ray::new(Vec3::new(0.05, -0.1, 0.02), d)) else { continue };
+        if scene.shapes[si.shape as usize].emitter.is_none() {
+            return si;
+        }
+    }
+}
+
+/// Every technique's weight for one random path of `k` vertices (`k − 1` surface vertices and
+/// the light), by the renderer and by brute force. `None` when the path is degenerate (two
+/// consecutive vertices on one wall).
+fn weights(it: &Iteration, session: &Session, k: usize, rng: &mut Pcg32) -> Option<(Vec<f32>, Vec<f32>)> {
+    let scene = session.scene();
+    let camera = &it.camera;
+    let h = it.factors.heuristic;
+    let n_paths = it.light_paths;
+    // camera-side vertices x_{k-1} .. x_1: the first one in view
+    let mut xs: Vec<Option<SurfaceInteraction>> = vec![None; k];
+    let lens = loop {
+        let si = random_wall_point(session, rng);
+        if let Some(c) = camera.sample_lens_connection(si.p, rng.next_vec2()) {
+            xs[k - 1] = Some(si);
+            break c;
+        }
+    };
+    for x in xs.iter_mut().take(k - 1).skip(1) {
+        *x = Some(random_wall_point(session, rng));
+    }
+    // x_0 on the light (the scene's only emitter), sampled from x_1 as light sampling would
+    let ei = 0;
+    let emitter = scene.emitter_at(ei, it.time);
+    let x1p = xs[1].as_ref()?.p;
+    let ls = emitter.sample_li(&scene.shapes, x1p, rng.next_vec2(), rng.next_u64())?;
+    let delta_light = emitter.is_delta_position();
+    let x0_si = if delta_light {
+        None
+    } else {
+        let si = scene.intersect(&Ray::new(x1p, ls.wi))?;
+        scene.shapes[si.shape as usize].emitter?;
+        Some(si)
+    };
+    let p: Vec<Vec3> = (0..k).map(|i| if i == 0 { ls.p } else { xs[i].as_ref().unwrap().p }).collect();
+    let ng = |i: usize| if i == 0 { ls.n } else { xs[i].as_ref().unwrap().ng };
+    for i in 1..k {
+        let (d, _) = direction(p[i - 1], p[i]);
+        if ng(i).dot(d).abs() < 0.05 || (i > 1 || !delta_light) && ng(i - 1).dot(d).abs() < 0.05 {
+            return None;
+        }
+    }
+    let camera_pos = lens.lens;
+    // the neighbour towards the camera and towards the light
+    let toward_camera = |i: usize| if i + 1 == k { camera_pos } else { p[i + 1] };
+    let with_wi = |i: usize, to: Vec3| {
+        let mut si = xs[i].unwrap();
+        si.wi = direction(si.p, to).0;
+        si
+    };
+    let camera_si: Vec<Option<SurfaceInteraction>> =
+        (0..k).map(|i| (i > 0).then(|| with_wi(i, toward_camera(i)))).collect();
+    let light_si: Vec<Option<SurfaceInteraction>> = (0..k).map(|i| (i > 0).then(|| with_wi(i, p[i - 1]))).collect();
+    let bsdf_pdf = |si: &SurfaceInteraction, to: Vec3| {
+        let wo = si.sh.to_local(direction(si.p, to).0);
+        scene.bsdf(si).pdf(si.uv, si.wi_local(), wo)
+    };
+    let area = |pdf_dir: f32, from: Vec3, i: usize| {
+        let (d, l2) = direction(from, p[i]);
+        pdf_dir * ng(i).dot(d).abs() / l2
+    };
+
+    // brute-force per-vertex densities
+    let (d01, _) = direction(p[0], p[1]);
+    let (pos, dir) = emitter.pdf_emission(&scene.shapes, ls.n, d01);
+    let power_pick = scene.emitter_power_pmf(ei);
+    let mut p_light = vec![power_pick * pos, area(dir, p[0], 1)];
+    for i in 2..k {
+        p_light.push(area(bsdf_pdf(light_si[i - 1].as_ref().unwrap(), p[i]), p[i - 1], i));
+    }
+    let mut p_camera = vec![0.0; k];
+    let (to_first, first_dist2) = direction(camera_pos, p[k - 1]);
+    let first_cos = ng(k - 1).dot(to_first);
+    p_camera[k - 1] = camera.hit_density(to_first, first_dist2.sqrt(), first_cos);
+    for i in (0..k - 1).rev() {
+        p_camera[i] = if i == 0 && delta_light {
+            0.0
+        } else {
+            area(bsdf_pdf(camera_si[i + 1].as_ref().unwrap(), p[i]), p[i + 1], i)
+        };
+    }
+    let pick = scene.emitter_pmf(ei);
+    let p_direct = if delta_light {
+        pick
+    } else {
+        let (d, l2) = direction(p[0], p[1]);
+        pick * emitter.pdf_li(&scene.shapes, p[1], p[0], ls.n) * ls.n.dot(d).abs() / l2
+    };
+    let prod = |v: &[f32]| v.iter().product::<f32>();
+    let tech = &it.techniques;
+    let merging = tech.merge.is_some();
+    let mut brute = Vec::new();
+    brute.push(if delta_light { 0.0 } else { prod(&p_camera) }); // s = 0
+    brute.push(p_direct * prod(&p_camera[1..])); // s = 1
+    for s in 2..k {
+        brute.push(prod(&p_light[..s]) * prod(&p_camera[s..]));
+    }
+    brute.push(n_paths * prod(&p_light)); // s = k
+    let eta = merge_eta(it);
+    let correlation = it.factors.first_vertex_merge_scale(p_camera[k - 1]);
+    for j in 1..k {
+        let m = eta * prod(&p_light[..=j]) * prod(&p_camera[j..]);
+        // the factor is in the heuristic's units: undo it for the density
+        let c = if j == k - 1 { unapply(h, correlation) } else { 1.0 };
+        brute.push(if merging { m * c } else { 0.0 });
+    }
+    let total: f32 = brute.iter().map(|&x| h.apply(x)).sum();
+    let brute: Vec<f32> = brute.iter().map(|&x| h.apply(x) / total).collect();
+
+    // the renderer's weights, from the recursive quantities as the subpath tracers build them
+    let mut camera_mis = vec![MisState::default(); k];
+    let (mut mis, scale) = first_vertex_mis(it, to_first, first_dist2.sqrt(), first_cos);
+    let merge_scale = |i: usize| if i == k - 1 { scale } else { 1.0 };
+    camera_mis[k - 1] = mis;
+    for i in (1..k).rev() {
+        let si = camera_si[i].as_ref().unwrap();
+        let (d, l2) = direction(p[i], p[i - 1]);
+        let wo = si.sh.to_local(d);
+        let bsdf = scene.bsdf(si);
+        let (fwd, rev) = (bsdf.pdf(si.uv, si.wi_local(), wo), bsdf.pdf(si.uv, wo, si.wi_local()));
+        mis.scatter(&it.factors, false, d.dot(si.ng), fwd, rev, merge_scale(i));
+        mis.arrive(h, Some(l2), d.dot(ng(i - 1)));
+        camera_mis[i - 1] = mis;
+    }
+    let emission_pdf = power_pick * pos * dir;
+    let mut mis = emission_mis(it, &emitter, emission_pdf, ls.n.dot(d01));
+    let mut light_mis = vec![mis; k];
+    for i in 1..k {
+        let si = light_si[i].as_ref().unwrap();
+        if i == 1 {
+            mis.dvcm *= h.apply(direct_density(it, ei, &emitter, p[0], ls.n, si));
+        } else {
+            let prev = light_si[i - 1].as_ref().unwrap();
+            let (d, _) = direction(p[i - 1], p[i]);
+            let wo = prev.sh.to_local(d);
+            let bsdf = scene.bsdf(prev);
+            let (fwd, rev) = (bsdf.pdf(prev.uv, prev.wi_local(), wo), bsdf.pdf(prev.uv, wo, prev.wi_local()));
+            mis.scatter(&it.factors, false, d.dot(prev.ng), fwd, rev, 1.0);
+        }
+        let (_, l2) = direction(p[i - 1], p[i]);
+        mis.arrive(h, Some(l2), si.wi.dot(si.ng));
+        light_mis[i] = mis;
+    }
+    let camera_vertex = |i: usize| CameraVertex {
+        si: camera_si[i].as_ref().unwrap(),
+        bsdf: scene.bsdf(camera_si[i].as_ref().unwrap()),
+        beta: Rgb::WHITE,
+        mis: camera_mis[i],
+        depth: (k - i) as u32,
+        merge_scale: merge_scale(i),
+    };
+    let light_vertex = |i: usize| LightVertex {
+        si: *light_si[i].as_ref().unwrap(),
+        beta: Rgb::WHITE,
+        mis: light_mis[i],
+        depth: i as u32,
+    };
+    let mut ours = Vec::new();
+    ours.push(match &x0_si {
+        Some(si) => {
+            let mut si = *si;
+            si.p = p[0];
+            si.wi = direction(p[0], p[1]).0;
+            emission_weight(it, ei, p[1], &si, k as u32, &camera_mis[0], false)
+        }
+        None => 0.0,
+    });
+    ours.push(light_sample_weight(it, &camera_vertex(1), ei, pick, &emitter, &ls));
+    for s in 2..k {
+        let (d, l2) = direction(p[s], p[s - 1]);
+        ours.push(connection_weight(it, &camera_vertex(s), &light_vertex(s - 1), d, l2));
+    }
+    ours.push(lens_weight(it, light_si[k - 1].as_ref().unwrap(), &light_mis[k - 1], &lens));
+    for j in 1..k {
+        let v = camera_vertex(j);
+        let record = MergeRecord::of(&light_vertex(j));
+        let (wi, wo) = (v.si.wi_local(), v.si.sh.to_local(record.wi));
+        ours.push(if merging { merge_weight(it, &v, &record, wi, wo) } else { 0.0 });
+    }
+    Some((ours, brute))
+}
+
+/// `N π r²` of the iteration.
+fn merge_eta(it: &Iteration) -> f32 {
+    1.0 / it.merge_normalisation
+}
+
+/// The density factor whose heuristic transform is `x`.
+fn unapply(h: Heuristic, x: f32) -> f32 {
+    match h {
+        Heuristic::Balance => x,
+        Heuristic::Power => x.sqrt(),
+    }
+}
+
+fn check(session: &Session, cfg: &VcmConfig, radius: f32) {
+    let sensor = session.sensor();
+    let it = Iteration::new(cfg, session.scene(), sensor, 0.0, radius);
+    let mut rng = Pcg32::new(7, 1);
+    let mut checked = 0;
+    let mut worst = 0f32;
+    // paths where no technique dominates (so that the comparison means something)
+    let mut shared = 0;
+    for trial in 0..2000 {
+        if checked == 300 {
+            break;
+        }
+        let k = 2 + trial % 4;
+        let Some((ours, brute)) = weights(&it, session, k, &mut rng) else { continue };
+        if brute.iter().any(|w| !w.is_finite()) {
+            continue;
+        }
+        let sum: f32 = ours.iter().sum();
+        assert!(
+            (sum - 1.0).abs() < 2e-3,
+            "{:?} k={k}: weights sum to {sum}: {ours:?} (brute force {brute:?})",
+            cfg.mode
+        );
+        for (t, (a, b)) in ours.iter().zip(&brute).enumerate() {
+            worst = worst.max((a - b).abs());
+            assert!(
+                (a - b).abs() < 2e-3,
+                "{:?} k={k} technique {t}: {a} vs brute force {b}\n{ours:?}\n{brute:?}",
+                cfg.mode
+            );
+        }
+        shared += ours.iter().all(|&w| w < 0.9) as u32;
+        checked += 1;
+    }
+    assert_eq!(checked, 300, "too many degenerate paths");
+    assert!(shared > 60, "{:?}: one technique dominates all but {shared} paths", cfg.mode);
+    eprintln!("{:?}: {checked} paths, {shared} without a dominant technique, largest difference {worst:e}", cfg.mode);
+}
+
+/// Area and point lights, balance and power heuristics, with and without the correlation
+/// factor (a merging disc about ten pixel footprints wide, so that the factor is well below
+/// one), and bidirectional path tracing alone.
+#[test]
+fn weights_of_all_techniques_sum_to_one_and_match_brute_force() {
+    for light in [AREA_LIGHT, POINT_LIGHT] {
+        let session = box_scene(light);
+        for heuristic in [Heuristic::Balance, Heuristic::Power] {
+            for (mode, correlation_mis, radius) in
+                [(VcmMode::Vcm, true, 0.4), (VcmMode::Vcm, false, 0.08), (VcmMode::Bpt, false, 0.08)]
+            {
+                let cfg = VcmConfig { mode, heuristic, correlation_mis, ..VcmConfig::default() };
+                check(&session, &cfg, radius);
+            }
+        }
+    }
+}
