@@ -32,6 +32,7 @@ pub mod session;
 pub mod stats;
 pub mod tev;
 pub mod texture;
+pub mod transport;
 mod wire;
 
 /// The built-in scene (Bitterli's Cornell box with a glass and a mirror sphere) that `caustica`

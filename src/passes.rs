@@ -20,12 +20,12 @@ use std::time::Instant;
 
 use crate::film::{Film, FilmTile, SplatList};
 use crate::integrator::driver::PixelEstimator;
-use crate::integrator::event_limit::counting_cuts;
 use crate::integrator::photonmapper::progressive::{PassMappers, spp_per_pass};
 use crate::integrator::{Integrator, PhotonMapper, driver};
 use crate::render::{Budget, PassPlanner, RenderControl, RenderOutput, Stage};
 use crate::scene::Scene;
 use crate::sensor::Sensor;
+use crate::transport::event_limit::counting_cuts;
 use crate::wire::{Reader, put_u32, put_u64};
 
 /// One rendered pass: its index, its samples per pixel and its tiles in merge order.
@@ -464,7 +464,7 @@ impl Merger {
         out.rays = self.rays;
         out.photons = self.photons;
         out.cut_paths = self.cut_paths;
-        out.notes.extend(crate::integrator::event_limit::note(out.cut_paths));
+        out.notes.extend(crate::transport::event_limit::note(out.cut_paths));
         Ok(out)
     }
 }

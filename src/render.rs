@@ -281,7 +281,7 @@ pub struct RenderOutput {
     /// True when cancelled before the budget was spent.
     pub interrupted: bool,
     /// Paths cut at the safety limit on events
-    /// ([`crate::integrator::event_limit::EVENT_LIMIT`]; degenerate geometry only).
+    /// ([`crate::transport::event_limit::EVENT_LIMIT`]; degenerate geometry only).
     pub cut_paths: u64,
     /// Rays traced.
     pub rays: u64,

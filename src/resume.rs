@@ -94,7 +94,7 @@ fn state_of(planner: &PassPlanner, out: &RenderOutput, extra: Vec<u8>) -> Render
         rays: out.rays,
         photons: out.photons,
         // the cuts of this run so far are still on the thread's count
-        cut_paths: out.cut_paths + crate::integrator::event_limit::peek_cuts(),
+        cut_paths: out.cut_paths + crate::transport::event_limit::peek_cuts(),
         film: out.film.clone(),
         extra,
     }

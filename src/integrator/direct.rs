@@ -12,11 +12,11 @@
 
 use super::driver::{PixelEstimator, SampleContext};
 use super::guides::Guides;
-use super::lighting::{Sampled, emission_weight, environment_radiance, sample_light};
 use crate::bsdf::TransportMode;
 use crate::math::{Ray, Rgb};
 use crate::scene::Scene;
 use crate::sensor::Sensor;
+use crate::transport::lighting::{Sampled, emission_weight, environment_radiance, sample_light};
 
 /// Parameters of the direct-illumination integrator (Mitsuba 3's names).
 #[derive(Clone, Debug)]

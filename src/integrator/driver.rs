@@ -12,7 +12,6 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-use super::event_limit::SectionCuts;
 use crate::film::{Film, FilmTile};
 use crate::integrator::guides::{GUIDE_SALT, Guides};
 use crate::math::{Ray, Rgb, Vec2};
@@ -20,6 +19,7 @@ use crate::render::{PassPlanner, RenderControl, RenderJob, RenderOutput, Stage};
 use crate::sampler::{Sampler, SamplerKind};
 use crate::scene::Scene;
 use crate::sensor::Sensor;
+use crate::transport::event_limit::SectionCuts;
 
 /// The most layers (image plus AOVs and denoising guides) an estimator produces per sample.
 pub const MAX_LAYERS: usize = 7;

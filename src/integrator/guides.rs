@@ -11,14 +11,14 @@
 //! them does not change the image. Cost per camera sample: one ray per vertex followed (one for
 //! a diffuse scene) and four BSDF samples.
 
-use super::event_limit::EVENT_LIMIT;
-use super::media::{medium, next_medium};
 use crate::bsdf::TransportMode;
 use crate::math::{Ray, Rgb, Vec2, Vec3, offset_ray_origin};
 use crate::medium::Medium;
 use crate::medium::tracking::max_channel_collisions;
 use crate::sampler::Sampler;
 use crate::scene::Scene;
+use crate::transport::event_limit::EVENT_LIMIT;
+use crate::transport::media::{medium, next_medium};
 
 /// Which guide layers a render adds after its own.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

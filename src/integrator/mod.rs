@@ -12,17 +12,13 @@
 //!
 //! [`Integrator::render`] dispatches to them. Integrators that estimate one pixel sample at a
 //! time implement [`driver::PixelEstimator`] and share [`driver::render`]; the others run their
-//! own passes. Every camera and light path is continued by [`continuation::PathState`].
+//! own passes. Every camera and light path is continued by [`crate::transport::continuation::PathState`].
 //! [`Integrator::from_desc`] builds one from the scene's (or the caller's)
 //! [`IntegratorDesc`](crate::scene::IntegratorDesc).
 
-pub mod continuation;
 pub mod direct;
 pub mod driver;
-pub mod event_limit;
 pub mod guides;
-pub mod lighting;
-pub mod media;
 pub(crate) mod moment;
 mod params;
 pub mod path;
@@ -188,11 +184,12 @@ impl Integrator {
     /// sample count), on `job.threads` workers.
     pub fn render(&self, scene: &Scene, sensor: &Sensor, job: &RenderJob, control: &dyn RenderControl) -> RenderOutput {
         let mut out = with_threads(job.threads, || {
-            let (mut out, cuts) = event_limit::counting_cuts(|| self.render_inner(scene, sensor, job, control));
+            let (mut out, cuts) =
+                crate::transport::event_limit::counting_cuts(|| self.render_inner(scene, sensor, job, control));
             out.cut_paths += cuts;
             out
         });
-        out.notes.extend(event_limit::note(out.cut_paths));
+        out.notes.extend(crate::transport::event_limit::note(out.cut_paths));
         let inner = match self {
             Integrator::Moment(inner) => inner.as_ref(),
             other => other,
@@ -235,18 +232,5 @@ impl Integrator {
             Integrator::Sppm(c) => sppm::render(c, scene, sensor, job, control),
             Integrator::Vcm(c) => vcm::render(c, scene, sensor, job, control),
         }
-    }
-}
-
-/// Balance of two sampling densities by the power heuristic (β = 2).
-#[inline]
-pub fn mis_power(a: f32, b: f32) -> f32 {
-    let (a2, b2) = (a * a, b * b);
-    if a2 + b2 > 0.0 && (a2 + b2).is_finite() {
-        a2 / (a2 + b2)
-    } else if a > b {
-        1.0
-    } else {
-        0.0
     }
 }

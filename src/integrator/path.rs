@@ -3,15 +3,15 @@
 //! reference every other estimator is checked against. It renders through the shared
 //! [`driver`](super::driver).
 
-use super::continuation::{DepthLimit, PathState, Roulette};
 use super::driver::{PixelEstimator, SampleContext};
-use super::event_limit::{EVENT_LIMIT, record_cut};
 use super::guides::Guides;
-use super::lighting::{Sampled, emission_weight, environment_radiance, sample_light_unshadowed};
 use crate::bsdf::TransportMode;
 use crate::math::{Ray, Rgb};
 use crate::scene::Scene;
 use crate::sensor::Sensor;
+use crate::transport::continuation::{DepthLimit, PathState, Roulette};
+use crate::transport::event_limit::{EVENT_LIMIT, record_cut};
+use crate::transport::lighting::{Sampled, emission_weight, environment_radiance, sample_light_unshadowed};
 
 /// Parameters of the path tracer.
 #[derive(Clone, Debug)]

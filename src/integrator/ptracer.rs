@@ -17,9 +17,7 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-use super::continuation::{DepthLimit, PathState, Roulette, shading_correction};
 use super::driver;
-use super::event_limit::{EVENT_LIMIT, SectionCuts, record_cut};
 use super::guides::Guides;
 use crate::bsdf::TransportMode;
 use crate::film::SplatList;
@@ -29,6 +27,8 @@ use crate::render::{PassPlanner, RenderControl, RenderJob, RenderOutput, Stage};
 use crate::sampler::Sampler;
 use crate::scene::Scene;
 use crate::sensor::{Camera, Sensor};
+use crate::transport::continuation::{DepthLimit, PathState, Roulette, shading_correction};
+use crate::transport::event_limit::{EVENT_LIMIT, SectionCuts, record_cut};
 
 /// Parameters of the particle tracer (Mitsuba 3's names).
 #[derive(Clone, Debug)]

@@ -15,11 +15,8 @@
 //! Cost per path: one ray cast per surface reached, a shadow ray (one cast per boundary it
 //! crosses) per scattering event, and O(optical depth) collisions per segment in a medium.
 
-use super::continuation::DepthLimit;
 use super::driver::{PixelEstimator, SampleContext};
-use super::event_limit::{EVENT_LIMIT, record_cut};
 use super::guides::Guides;
-use super::media::{ShadowRays, medium, next_medium, shadow_transmittance};
 use crate::bsdf::TransportMode;
 use crate::geometry::SurfaceInteraction;
 use crate::light::LightSample;
@@ -29,6 +26,10 @@ use crate::medium::tracking::sample_t_maj;
 use crate::sampler::Sampler;
 use crate::scene::Scene;
 use crate::sensor::Sensor;
+use crate::transport::continuation::DepthLimit;
+use crate::transport::event_limit::{EVENT_LIMIT, record_cut};
+use crate::transport::lighting::sample_emitter_from;
+use crate::transport::media::{ShadowRays, medium, next_medium, shadow_transmittance};
 
 /// Parameters of the volumetric path tracer.
 #[derive(Clone, Debug)]
@@ -286,12 +287,7 @@ impl VolPathTracer {
         hero: usize,
         ctx: &mut SampleContext,
     ) -> Rgb {
-        let sampler = &mut *ctx.sampler;
-        let (u_light, u_pos, u_pick) = (sampler.next_1d(), sampler.next_2d(), sampler.next_u64());
-        let Some((ei, pmf, _)) = scene.sample_emitter(u_light) else { return Rgb::BLACK };
-        let Some(ls) = scene.emitter_at(ei, si.time).sample_li(&scene.shapes, si.p, u_pos, u_pick) else {
-            return Rgb::BLACK;
-        };
+        let Some((_, pmf, ls)) = sample_emitter_from(scene, si.p, si.time, ctx.sampler) else { return Rgb::BLACK };
         let bsdf = scene.bsdf(si);
         let (wi, wo) = (si.wi_local(), si.sh.to_local(ls.wi));
         let f = bsdf.eval(si.uv, wi, wo, TransportMode::Radiance);
@@ -320,12 +316,7 @@ impl VolPathTracer {
         hero: usize,
         ctx: &mut SampleContext,
     ) -> Rgb {
-        let sampler = &mut *ctx.sampler;
-        let (u_light, u_pos, u_pick) = (sampler.next_1d(), sampler.next_2d(), sampler.next_u64());
-        let Some((ei, pmf, _)) = scene.sample_emitter(u_light) else { return Rgb::BLACK };
-        let Some(ls) = scene.emitter_at(ei, ray.time).sample_li(&scene.shapes, p, u_pos, u_pick) else {
-            return Rgb::BLACK;
-        };
+        let Some((_, pmf, ls)) = sample_emitter_from(scene, p, ray.time, ctx.sampler) else { return Rgb::BLACK };
         let f = phase.eval(ray.d, ls.wi);
         if !(f > 0.0) {
             return Rgb::BLACK;

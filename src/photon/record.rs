@@ -13,7 +13,7 @@
 //!
 //! The depth lets lookups honour `max_depth` exactly: photon tracing stops paths at
 //! `max_depth − 1` segments, and unbounded paths end by roulette (at most 65 536 events, see
-//! [`crate::integrator::event_limit`]), so a depth past the record's limit only occurs where
+//! [`crate::transport::event_limit`]), so a depth past the record's limit only occurs where
 //! `max_depth` is unlimited or beyond it.
 
 use crate::math::{Rgb, Vec2, Vec3};

@@ -27,16 +27,16 @@ use rayon::prelude::*;
 use super::targets::CausticTargets;
 use super::{Photon, PhotonMap, VolumePhoton};
 use crate::bsdf::{Part, TransportMode};
-use crate::integrator::continuation::{PathState, Roulette};
-use crate::integrator::event_limit::{
-    EVENT_LIMIT, FREE_PHOTON_EVENTS, PHOTON_SURVIVAL_IN_MEDIA, SectionCuts, record_cut,
-};
-use crate::integrator::media::{medium, medium_along, next_medium};
 use crate::math::{Rgb, Vec3};
 use crate::medium::tracking::{FreeFlight, weighted_delta_tracking};
 use crate::render::{RenderControl, Stage};
 use crate::sampler::{Sampler, SamplerKind};
 use crate::scene::Scene;
+use crate::transport::continuation::{PathState, Roulette};
+use crate::transport::event_limit::{
+    EVENT_LIMIT, FREE_PHOTON_EVENTS, PHOTON_SURVIVAL_IN_MEDIA, SectionCuts, record_cut,
+};
+use crate::transport::media::{medium, medium_along, next_medium};
 
 /// How many photons to trace and how far.
 #[derive(Clone, Debug)]
@@ -178,7 +178,7 @@ fn run_pass(
 
 /// Traces photons `first..first + count` of `pass` in fixed batches on all cores, returning
 /// the stored ones in photon order (photons cut at the event limit are counted on the calling
-/// thread, see [`crate::integrator::event_limit`]). `None` when `control` cancels.
+/// thread, see [`crate::transport::event_limit`]). `None` when `control` cancels.
 fn emit(
     scene: &Scene,
     s: &TraceSettings,

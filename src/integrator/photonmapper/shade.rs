@@ -5,15 +5,15 @@ use super::lookup::Map;
 use super::{Aov, PhotonMapper};
 use crate::bsdf::{Part, TransportMode};
 use crate::geometry::SurfaceInteraction;
-use crate::integrator::continuation::{PathState, Roulette};
 use crate::integrator::driver::SampleContext;
-use crate::integrator::event_limit::{EVENT_LIMIT, record_cut};
-use crate::integrator::lighting::{Sampled, emission_weight, environment_radiance, sample_light_part};
 use crate::math::{INV_PI, Ray, Rgb, Vec3};
 use crate::photon::edges::surface_extent;
 use crate::photon::{KernelFilter, Lookup};
 use crate::scene::Scene;
 use crate::sensor::Sensor;
+use crate::transport::continuation::{PathState, Roulette};
+use crate::transport::event_limit::{EVENT_LIMIT, record_cut};
+use crate::transport::lighting::{Sampled, emission_weight, environment_radiance, sample_light_part};
 
 /// Where the surface through `p` (surface `shape`, unit normal `n` facing the viewer) ends
 /// along the tangent direction `d` within `r` at scene time `time`: the distance to the first

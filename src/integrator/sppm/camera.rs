@@ -4,18 +4,18 @@
 use super::SppmConfig;
 use crate::bsdf::{Part, TransportMode};
 use crate::geometry::SurfaceInteraction;
-use crate::integrator::continuation::{DepthLimit, PathState, Roulette};
-use crate::integrator::event_limit::{EVENT_LIMIT, record_cut};
-use crate::integrator::lighting::{
-    Sampled, emission_weight, emitter_centre, environment_radiance, sample_emitter_in_medium, sample_light_in_medium,
-    sample_light_part_in_medium,
-};
-use crate::integrator::media::{MediumContext, medium, next_medium};
 use crate::math::{Ray, Rgb, Vec3};
 use crate::medium::PhaseFunction;
 use crate::medium::tracking::{FreeFlight, exp_attenuation, weighted_delta_tracking};
 use crate::sampler::Sampler;
 use crate::scene::Scene;
+use crate::transport::continuation::{DepthLimit, PathState, Roulette};
+use crate::transport::event_limit::{EVENT_LIMIT, record_cut};
+use crate::transport::lighting::{
+    Sampled, emission_weight, emitter_centre, environment_radiance, sample_emitter_in_medium, sample_light_in_medium,
+    sample_light_part_in_medium,
+};
+use crate::transport::media::{MediumContext, medium, next_medium};
 
 /// A camera path's first segment through a homogeneous medium, for the beam estimate.
 #[derive(Clone)]

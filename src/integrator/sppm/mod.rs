@@ -36,7 +36,6 @@ mod camera;
 
 use crate::bsdf::{Part, TransportMode};
 use crate::film::{Film, Filter, FilterSampler};
-use crate::integrator::event_limit::SectionCuts;
 use crate::integrator::guides::GUIDE_SALT;
 use crate::math::{PI, Rgb, Vec2, Vec3};
 use crate::photon::{KdTree, KernelFilter, Lookup, TraceSettings, VolumeMap, edges, trace_indirect_photons_in_media};
@@ -44,6 +43,7 @@ use crate::render::{PassPlanner, RenderControl, RenderJob, RenderOutput, Stage};
 use crate::sampler::{Sampler, SamplerKind};
 use crate::scene::Scene;
 use crate::sensor::Sensor;
+use crate::transport::event_limit::SectionCuts;
 use camera::{BeamPoint, TransmittanceMixture, VisiblePoint, VolumePoint, camera_path};
 
 /// Parameters of SPPM (Mitsuba 0.6's names in brackets).

@@ -9,11 +9,12 @@ use super::mis::{MisState, weight};
 use super::{Iteration, MergeRecord};
 use crate::bsdf::{Bsdf, TransportMode};
 use crate::geometry::SurfaceInteraction;
-use crate::integrator::continuation::{DepthLimit, PathState, Roulette, shading_correction};
-use crate::integrator::event_limit::{EVENT_LIMIT, record_cut};
 use crate::light::{Emitter, LightSample};
 use crate::math::{Ray, Rgb, Vec3, offset_ray_origin};
 use crate::sampler::Sampler;
+use crate::transport::continuation::{DepthLimit, PathState, Roulette, shading_correction};
+use crate::transport::event_limit::{EVENT_LIMIT, record_cut};
+use crate::transport::lighting::sample_emitter_from;
 
 /// The camera subpath's state at its current vertex.
 pub(super) struct CameraVertex<'a> {
@@ -199,10 +200,8 @@ fn environment(it: &Iteration, d: Vec3, depth: u32, mis: &MisState, specular: bo
 fn light_sample(it: &Iteration, v: &CameraVertex, sampler: &mut Sampler, rays: &mut u64) -> Rgb {
     let scene = it.scene;
     let si = v.si;
-    let (u, u_pos, u_pick) = (sampler.next_1d(), sampler.next_2d(), sampler.next_u64());
-    let Some((ei, pick, _)) = scene.sample_emitter(u) else { return Rgb::BLACK };
+    let Some((ei, pick, ls)) = sample_emitter_from(scene, si.p, it.time, sampler) else { return Rgb::BLACK };
     let emitter = scene.emitter_at(ei, it.time);
-    let Some(ls) = emitter.sample_li(&scene.shapes, si.p, u_pos, u_pick) else { return Rgb::BLACK };
     let (wi, wo) = (si.wi_local(), si.sh.to_local(ls.wi));
     let f = v.bsdf.eval(si.uv, wi, wo, TransportMode::Radiance);
     if f.is_black() || !(pick > 0.0) {

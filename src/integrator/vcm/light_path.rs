@@ -8,12 +8,12 @@ use super::mis::{MisState, weight};
 use crate::bsdf::TransportMode;
 use crate::film::SplatList;
 use crate::geometry::SurfaceInteraction;
-use crate::integrator::continuation::{DepthLimit, PathState, Roulette, shading_correction};
-use crate::integrator::event_limit::{EVENT_LIMIT, record_cut};
 use crate::light::Emitter;
 use crate::math::{Rgb, Vec3};
 use crate::sampler::Sampler;
 use crate::sensor::LensConnection;
+use crate::transport::continuation::{DepthLimit, PathState, Roulette, shading_correction};
+use crate::transport::event_limit::{EVENT_LIMIT, record_cut};
 
 /// A stored light-subpath vertex on a smooth surface. Memory: `size_of::<LightVertex>()`
 /// (about 140 bytes), a few per light path.

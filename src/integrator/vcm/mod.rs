@@ -38,7 +38,6 @@ use std::time::Instant;
 use rayon::prelude::*;
 
 use super::driver::{self, PixelEstimator, SampleContext};
-use super::event_limit::SectionCuts;
 use super::guides::Guides;
 use crate::film::{Film, FilmTile, SplatList};
 use crate::math::{PI, Ray, Rgb, Vec3};
@@ -46,6 +45,7 @@ use crate::render::{PassPlanner, RenderControl, RenderJob, RenderOutput, Stage};
 use crate::sampler::Sampler;
 use crate::scene::Scene;
 use crate::sensor::{Camera, Sensor};
+use crate::transport::event_limit::SectionCuts;
 pub use light_path::LightVertex;
 use mis::{Heuristic, MisFactors};
 pub use radius::{iteration_radius, start_radius};

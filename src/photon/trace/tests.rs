@@ -187,7 +187,7 @@ fn photons_in_a_medium_that_barely_absorbs_keep_all_their_light() {
     );
     let s = load_str(&xml, std::path::Path::new("milk.xml"), &LoadOptions::default()).unwrap().scene;
     let n = 4_000;
-    let (_, volume) = crate::integrator::event_limit::counting_cuts(|| {
+    let (_, volume) = crate::transport::event_limit::counting_cuts(|| {
         trace_indirect_photons_in_media(&s, &settings(0, 0), 0, n, &Silent).unwrap()
     })
     .0;
@@ -210,7 +210,7 @@ fn photons_between_white_walls_end_by_roulette() {
         <emitter type="point"/>
     </scene>"#;
     let s = load_str(xml, std::path::Path::new("white-box.xml"), &LoadOptions::default()).unwrap().scene;
-    let (photons, cuts) = crate::integrator::event_limit::counting_cuts(|| {
+    let (photons, cuts) = crate::transport::event_limit::counting_cuts(|| {
         trace_indirect_photons(&s, &settings(0, 0), 0, 500, &Silent).unwrap()
     });
     assert_eq!(cuts, 0);

@@ -1,10 +1,9 @@
 //! Light sampling and the MIS weights shared by every integrator.
 
 use super::media::{MediumContext, ShadowRays, next_medium, shadow_transmittance};
-use super::mis_power;
 use crate::bsdf::{Part, TransportMode};
 use crate::geometry::SurfaceInteraction;
-use crate::light::Emitter;
+use crate::light::{Emitter, LightSample};
 use crate::math::{Ray, Rgb, Vec3};
 use crate::medium::PhaseFunction;
 use crate::sampler::Sampler;
@@ -169,6 +168,24 @@ pub fn sample_light_unshadowed(
     unshadowed_light(scene, si, sampler, n_light, n_bsdf, None)
 }
 
+/// A light sample for the point `p` at scene time `time`: an emitter chosen by the scene's
+/// light-selection weights ([`Scene::sample_emitter`]), then a point or direction on it. Draws
+/// a 1D, a 2D and a 64-bit number, in that order, whatever happens. Returns the emitter, the
+/// probability it was chosen with, and the sample; `None` where there is no emitter or the
+/// emitter gives no sample towards `p`. Cost: the emitter's `sample_li`.
+#[inline]
+pub fn sample_emitter_from(
+    scene: &Scene,
+    p: Vec3,
+    time: f32,
+    sampler: &mut Sampler,
+) -> Option<(usize, f32, LightSample)> {
+    let (u_light, u_pos, u_pick) = (sampler.next_1d(), sampler.next_2d(), sampler.next_u64());
+    let (ei, pmf, _) = scene.sample_emitter(u_light)?;
+    let ls = scene.emitter_at(ei, time).sample_li(&scene.shapes, p, u_pos, u_pick)?;
+    Some((ei, pmf, ls))
+}
+
 fn unshadowed_light(
     scene: &Scene,
     si: &SurfaceInteraction,
@@ -177,11 +194,7 @@ fn unshadowed_light(
     n_bsdf: f32,
     part: Option<Part>,
 ) -> Option<UnshadowedLight> {
-    let u_light = sampler.next_1d();
-    let u_pos = sampler.next_2d();
-    let u_pick = sampler.next_u64();
-    let (ei, pmf, _) = scene.sample_emitter(u_light)?;
-    let ls = scene.emitter_at(ei, si.time).sample_li(&scene.shapes, si.p, u_pos, u_pick)?;
+    let (_, pmf, ls) = sample_emitter_from(scene, si.p, si.time, sampler)?;
     let bsdf = scene.bsdf(si);
     let (wi, wo) = (si.wi_local(), si.sh.to_local(ls.wi));
     let f = match part {
@@ -264,5 +277,18 @@ pub fn emitter_centre(scene: &Scene, ei: usize, time: f32) -> Option<Vec3> {
         Emitter::Projector(l) => Some(l.position),
         Emitter::Area(a) => Some(scene.shapes[a.shape as usize].bounds().center()),
         Emitter::Directional(_) | Emitter::Constant(_) | Emitter::EnvMap(_) => None,
+    }
+}
+
+/// Balance of two sampling densities by the power heuristic (β = 2).
+#[inline]
+pub fn mis_power(a: f32, b: f32) -> f32 {
+    let (a2, b2) = (a * a, b * b);
+    if a2 + b2 > 0.0 && (a2 + b2).is_finite() {
+        a2 / (a2 + b2)
+    } else if a > b {
+        1.0
+    } else {
+        0.0
     }
 }
