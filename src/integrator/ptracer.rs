@@ -27,8 +27,9 @@ use crate::render::{PassPlanner, RenderControl, RenderJob, RenderOutput, Stage};
 use crate::sampler::Sampler;
 use crate::scene::Scene;
 use crate::sensor::{Camera, Sensor};
-use crate::transport::continuation::{DepthLimit, PathState, Roulette, shading_correction};
+use crate::transport::continuation::{DepthLimit, PathState, Roulette};
 use crate::transport::event_limit::{EVENT_LIMIT, SectionCuts, record_cut};
+use crate::transport::lens::splat_lens_connection;
 
 /// Parameters of the particle tracer (Mitsuba 3's names).
 #[derive(Clone, Debug)]
@@ -211,20 +212,7 @@ fn trace_path(
         let bsdf = scene.bsdf(&si);
         if bsdf.lobes().has_smooth() {
             let u_lens = sampler.next_2d();
-            if let Some(c) = camera.sample_lens_connection(si.p, u_lens) {
-                let wi = si.wi_local();
-                let wo = si.sh.to_local(c.wi);
-                let f = bsdf.eval(si.uv, wi, wo, TransportMode::Importance);
-                if let Some(corr) = shading_correction(&si, wi, wo, c.wi) {
-                    let contribution = path.beta * f * (corr * c.weight * sensor.exposure_weight(c.film, time));
-                    if !contribution.is_black() {
-                        rays += 1;
-                        if !scene.occluded(&si.spawn_ray_to(c.lens)) {
-                            splats.add(c.film, contribution);
-                        }
-                    }
-                }
-            }
+            rays += splat_lens_connection(scene, sensor, camera, &si, bsdf, path.beta, time, u_lens, splats, |_| 1.0);
         }
         let Some(next) = path.scatter(&si, bsdf, sampler, TransportMode::Importance, roulette) else { break };
         ray = next.ray;

@@ -12,8 +12,9 @@ use crate::light::Emitter;
 use crate::math::{Rgb, Vec3};
 use crate::sampler::Sampler;
 use crate::sensor::LensConnection;
-use crate::transport::continuation::{DepthLimit, PathState, Roulette, shading_correction};
+use crate::transport::continuation::{DepthLimit, PathState, Roulette};
 use crate::transport::event_limit::{EVENT_LIMIT, record_cut};
+use crate::transport::lens::splat_lens_connection;
 
 /// A stored light-subpath vertex on a smooth surface. Memory: `size_of::<LightVertex>()`
 /// (about 140 bytes), a few per light path.
@@ -77,7 +78,11 @@ pub fn trace(
                 vertices.push(LightVertex { si, beta: path.beta, mis, depth });
             }
             if it.techniques.light_image && limit.allows(depth + 1) {
-                rays += connect_to_lens(it, &si, path.beta, &mis, sampler, splats);
+                let u_lens = sampler.next_2d();
+                let weight = |c: &LensConnection| lens_weight(it, &si, &mis, c);
+                rays += splat_lens_connection(
+                    scene, it.sensor, &it.camera, &si, bsdf, path.beta, it.time, u_lens, splats, weight,
+                );
             }
         }
         if !limit.allows(depth + 2) {
@@ -128,38 +133,6 @@ pub(super) fn direct_density(
     }
     let cos = n.dot(d).abs() / dist2.sqrt();
     pick * emitter.pdf_li(&scene.shapes, si.p, q, n) * cos / dist2
-}
-
-/// Connects the light vertex `si` (throughput `beta`) to a lens point and splats it (light
-/// tracing, `t = 1`), weighted against the techniques with longer camera subpaths. Returns the
-/// rays traced.
-fn connect_to_lens(
-    it: &Iteration,
-    si: &SurfaceInteraction,
-    beta: Rgb,
-    mis: &MisState,
-    sampler: &mut Sampler,
-    splats: &mut SplatList,
-) -> u64 {
-    let u_lens = sampler.next_2d();
-    let camera = &it.camera;
-    let Some(c) = camera.sample_lens_connection(si.p, u_lens) else { return 0 };
-    let bsdf = it.scene.bsdf(si);
-    let (wi, wo) = (si.wi_local(), si.sh.to_local(c.wi));
-    let f = bsdf.eval(si.uv, wi, wo, TransportMode::Importance);
-    if f.is_black() {
-        return 0;
-    }
-    let Some(corr) = shading_correction(si, wi, wo, c.wi) else { return 0 };
-    let w = lens_weight(it, si, mis, &c);
-    let contribution = beta * f * (corr * c.weight * it.sensor.exposure_weight(c.film, it.time) * w);
-    if contribution.is_black() {
-        return 0;
-    }
-    if !it.scene.occluded(&si.spawn_ray_to(c.lens)) {
-        splats.add(c.film, contribution);
-    }
-    1
 }
 
 /// The weight of lens connection `c` of the light vertex `si` whose MIS quantities are `mis`
