@@ -89,8 +89,13 @@ pub fn radiance(it: &Iteration, ray: &Ray, pixel: u64, sampler: &mut Sampler, ra
         let bsdf = scene.bsdf(&si);
         if bsdf.lobes().has_smooth() {
             let v = CameraVertex { si: &si, bsdf, beta: path.beta, mis, depth, merge_scale };
+            // the merge's search starts first: its loads from memory overlap the shadow rays
+            let search = tech.merge.and_then(|_| it.merge_query(si.p));
             if tech.light_sampling {
                 l += light_sample(it, &v, sampler, rays);
+            }
+            if let Some(s) = &search {
+                it.prefetch_merge(s);
             }
             if tech.connect {
                 for lv in light_path {
@@ -101,7 +106,9 @@ pub fn radiance(it: &Iteration, ray: &Ray, pixel: u64, sampler: &mut Sampler, ra
                 }
             }
             if let Some(merge) = tech.merge {
-                l += it.merge(&v.si.p, |lv| merge_one(it, &v, lv, merge == super::Merge::Unweighted));
+                if let Some(s) = &search {
+                    l += it.merge(s, |lv| merge_one(it, &v, lv, merge == super::Merge::Unweighted));
+                }
                 if merge == super::Merge::Unweighted {
                     // progressive photon mapping gathers once, at the first smooth vertex
                     break;

@@ -3,7 +3,10 @@
 //! to it; cells are hashed into as many buckets as there are points and the points sorted by
 //! bucket (one counting sort), their positions copied in that order so that a query reads
 //! each bucket's positions contiguously. Building costs O(n) time and 16 bytes a point plus 4
-//! a bucket; a query reads at most 8 buckets and tests every point in them.
+//! a bucket; a query reads at most 8 buckets and tests every point in them. On an iteration's
+//! hundreds of thousands of vertices those reads miss the caches, so a query runs in stages
+//! that a caller interleaves with other work: buckets (their offsets asked for), then the
+//! offsets read and the points asked for, then the tests.
 
 use crate::math::Vec3;
 
@@ -75,21 +78,22 @@ impl HashGrid {
         &self.order
     }
 
-    /// Calls `visit(slot, i)` for every point `i` within the radius of `q` (`slot` its place in
-    /// [`HashGrid::order`]), in a fixed order. Buckets shared by several of the 8 cells are
-    /// visited once. Cost: O(points in ≤ 8 buckets).
+    /// The buckets of the 2 × 2 × 2 cells nearest to `q`, with the line of `starts` each one
+    /// reads asked for ahead of its use: the first stage of a search, which a caller can start
+    /// before other work and finish later ([`HashGrid::prefetch_points`],
+    /// [`HashGrid::for_each_in`]), so that the search's loads from memory, which on a large
+    /// iteration miss every cache, overlap that work. `None` for an empty grid or a point that
+    /// is not finite. Cost: O(1).
     #[inline]
-    pub fn for_each_near(&self, q: Vec3, mut visit: impl FnMut(usize, u32)) {
+    pub fn query(&self, q: Vec3) -> Option<NearQuery> {
         if self.order.is_empty() || !q.is_finite() {
-            return;
+            return None;
         }
         let c = (q - self.origin) * self.inv_cell;
         let base = [c.x.floor(), c.y.floor(), c.z.floor()];
         let step = |f: f32, b: f32| if f - b < 0.5 { -1 } else { 1 };
         let s = [step(c.x, base[0]), step(c.y, base[1]), step(c.z, base[2])];
         let b = [base[0] as i32, base[1] as i32, base[2] as i32];
-        // the buckets first and then their ranges, so that the eight loads from memory are
-        // independent and overlap
         let mut buckets = [0u32; 8];
         for (k, bucket) in buckets.iter_mut().enumerate() {
             let cell = [
@@ -98,7 +102,32 @@ impl HashGrid {
                 b[2] + if k & 4 != 0 { s[2] } else { 0 },
             ];
             *bucket = self.bucket_of(cell);
+            crate::resources::prefetch(self.starts.get(*bucket as usize));
         }
+        Some(NearQuery { q, buckets })
+    }
+
+    /// The second stage of a search: reads the buckets' ranges and asks for the first line of
+    /// each one's positions, and calls `also(slot)` with each range's first slot (for data a
+    /// caller keeps in the grid's order). Cost: O(1).
+    #[inline]
+    pub fn prefetch_points(&self, nq: &NearQuery, mut also: impl FnMut(usize)) {
+        for &b in &nq.buckets {
+            let (a, e) = (self.starts[b as usize] as usize, self.starts[b as usize + 1] as usize);
+            if a < e {
+                crate::resources::prefetch(self.positions.get(a));
+                also(a);
+            }
+        }
+    }
+
+    /// Calls `visit(slot, i)` for every point `i` within the radius of the query's point
+    /// (`slot` its place in [`HashGrid::order`]), in a fixed order. Buckets shared by several
+    /// of the 8 cells are visited once. Cost: O(points in ≤ 8 buckets).
+    #[inline]
+    pub fn for_each_in(&self, nq: &NearQuery, mut visit: impl FnMut(usize, u32)) {
+        let (q, buckets) = (nq.q, &nq.buckets);
+        // the ranges first, so that the eight loads from memory are independent and overlap
         let ranges = buckets.map(|b| (self.starts[b as usize] as usize, self.starts[b as usize + 1] as usize));
         for k in 0..8 {
             if buckets[..k].contains(&buckets[k]) {
@@ -112,6 +141,21 @@ impl HashGrid {
             }
         }
     }
+
+    /// [`HashGrid::query`] and [`HashGrid::for_each_in`] at once.
+    #[cfg(test)]
+    pub fn for_each_near(&self, q: Vec3, visit: impl FnMut(usize, u32)) {
+        if let Some(nq) = self.query(q) {
+            self.for_each_in(&nq, visit);
+        }
+    }
+}
+
+/// A search of a [`HashGrid`] under way: its point and the buckets of its 8 cells.
+#[derive(Clone, Copy, Debug)]
+pub struct NearQuery {
+    q: Vec3,
+    buckets: [u32; 8],
 }
 
 #[cfg(test)]
