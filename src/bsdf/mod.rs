@@ -239,6 +239,31 @@ impl Bsdf {
         }
     }
 
+    /// The reflectance where the BSDF, on the side `wi` is on, is one Lambertian lobe sampled
+    /// by the cosine: then for every `wo` on that side `eval = ρ/π · |cos θo|` and
+    /// `pdf(wi, wo) = pdf(wo, wi)·|cos θo|/|cos θi| = |cos θo|/π`, and both are zero on the other
+    /// side. Stricter than [`Bsdf::lambertian`], which also answers for the back of a
+    /// one-sided diffuse surface (black) and for blends whose parts face different ways; `None`
+    /// there and for anything else. Cost: the reflectance's texture lookups.
+    pub fn lambertian_lobe(&self, uv: TexPoint, wi: Vec3) -> Option<Rgb> {
+        match self {
+            Bsdf::Diffuse(d) => (wi.z > 0.0).then(|| d.reflectance.eval(uv)),
+            Bsdf::Mask(m) => m.nested.lambertian_lobe(uv, wi),
+            Bsdf::Blend(b) => {
+                let w = b.weight_at(uv);
+                Some(b.bsdfs[0].lambertian_lobe(uv, wi)? * (1.0 - w) + b.bsdfs[1].lambertian_lobe(uv, wi)? * w)
+            }
+            Bsdf::TwoSided(front, back) => {
+                if wi.z >= 0.0 {
+                    front.lambertian_lobe(uv, wi)
+                } else {
+                    back.lambertian_lobe(uv, flip_z(wi))
+                }
+            }
+            _ => None,
+        }
+    }
+
     /// True for the `null` BSDF (paths pass through without scattering).
     pub fn is_null(&self) -> bool {
         matches!(self, Bsdf::Null)

@@ -10,7 +10,7 @@ use super::{Iteration, MergeRecord};
 use crate::bsdf::{Bsdf, TransportMode};
 use crate::geometry::SurfaceInteraction;
 use crate::light::{Emitter, LightSample};
-use crate::math::{Ray, Rgb, Vec3, offset_ray_origin};
+use crate::math::{INV_PI, Ray, Rgb, Vec3, offset_ray_origin};
 use crate::sampler::Sampler;
 use crate::transport::continuation::{DepthLimit, PathState, Roulette, shading_correction};
 use crate::transport::event_limit::{EVENT_LIMIT, record_cut};
@@ -26,6 +26,9 @@ pub(super) struct CameraVertex<'a> {
     pub depth: u32,
     /// How merging at this vertex counts ([`super::mis::MisFactors::first_vertex_merge_scale`]).
     pub merge_scale: f32,
+    /// The reflectance where the BSDF is one Lambertian lobe on the side of the vertex's `wi`
+    /// ([`Bsdf::lambertian_lobe`]), so that merges there need no BSDF calls; `None` otherwise.
+    pub lambertian: Option<Rgb>,
 }
 
 /// The MIS quantities of a camera subpath at its first vertex, reached along the unit
@@ -88,7 +91,8 @@ pub fn radiance(it: &Iteration, ray: &Ray, pixel: u64, sampler: &mut Sampler, ra
         }
         let bsdf = scene.bsdf(&si);
         if bsdf.lobes().has_smooth() {
-            let v = CameraVertex { si: &si, bsdf, beta: path.beta, mis, depth, merge_scale };
+            let lambertian = tech.merge.and_then(|_| bsdf.lambertian_lobe(si.uv, si.wi_local()));
+            let v = CameraVertex { si: &si, bsdf, beta: path.beta, mis, depth, merge_scale, lambertian };
             // the merge's search starts first: its loads from memory overlap the shadow rays
             let search = tech.merge.and_then(|_| it.merge_query(si.p));
             if tech.light_sampling {
@@ -320,22 +324,43 @@ fn merge_one(it: &Iteration, v: &CameraVertex, lv: &MergeRecord, unweighted: boo
     }
     let si = v.si;
     let (wi, wo) = (si.wi_local(), si.sh.to_local(lv.wi));
-    let f = v.bsdf.eval(si.uv, wi, wo, TransportMode::Radiance);
     let cos = wo.z.abs();
+    let (f, dir, rev) = merge_bsdf(v, wi, wo, !unweighted);
     if f.is_black() || !(cos > 1e-6) {
         return Rgb::BLACK;
     }
-    let w = if unweighted { 1.0 } else { merge_weight(it, v, lv, wi, wo) };
+    let w = if unweighted { 1.0 } else { merge_weight(it, v, lv, dir, rev) };
     v.beta * f * lv.beta * (w / cos)
 }
 
-/// The weight of the merge of camera vertex `v` with light vertex `lv`, the directions towards
-/// the previous camera and light vertices in `v`'s shading frame being `wi` and `wo`, against
-/// the other merges and the connections.
-pub(super) fn merge_weight(it: &Iteration, v: &CameraVertex, lv: &MergeRecord, wi: Vec3, wo: Vec3) -> f32 {
-    let h = it.factors.heuristic;
+/// The BSDF value (with the cosine) of camera vertex `v` for the directions `wi` (towards the
+/// previous camera vertex) and `wo` (towards the light vertex) in its shading frame, and with
+/// `densities` the BSDF's densities of `wo` from `wi` and of `wi` from `wo` (else zeros).
+/// Lambertian vertices take the closed form the diffuse BSDF evaluates (two-sided ones on the
+/// side of `wi`), without a BSDF call per merge.
+#[inline]
+pub(super) fn merge_bsdf(v: &CameraVertex, wi: Vec3, wo: Vec3, densities: bool) -> (Rgb, f32, f32) {
+    if let Some(rho) = v.lambertian {
+        let side = if wi.z >= 0.0 { 1.0 } else { -1.0 };
+        let (cos_i, cos_o) = (wi.z * side, wo.z * side);
+        if cos_i <= 0.0 || cos_o <= 0.0 {
+            return (Rgb::BLACK, 0.0, 0.0);
+        }
+        return (rho * (INV_PI * cos_o), cos_o * INV_PI, cos_i * INV_PI);
+    }
     let si = v.si;
-    let (dir, rev) = (v.bsdf.pdf(si.uv, wi, wo), v.bsdf.pdf(si.uv, wo, wi));
+    let f = v.bsdf.eval(si.uv, wi, wo, TransportMode::Radiance);
+    if !densities || f.is_black() {
+        return (f, 0.0, 0.0);
+    }
+    (f, v.bsdf.pdf(si.uv, wi, wo), v.bsdf.pdf(si.uv, wo, wi))
+}
+
+/// The weight of the merge of camera vertex `v` with light vertex `lv` against the other
+/// merges and the connections, `dir` being the BSDF's density at `v` of the direction towards
+/// the light vertex and `rev` that of the reverse ([`merge_bsdf`]).
+pub(super) fn merge_weight(it: &Iteration, v: &CameraVertex, lv: &MergeRecord, dir: f32, rev: f32) -> f32 {
+    let h = it.factors.heuristic;
     let vc = it.factors.vc_weight;
     let w_light = lv.dvcm * vc + lv.dvm * h.apply(dir);
     let w_camera = v.mis.dvcm * vc + v.mis.dvm * h.apply(rev);

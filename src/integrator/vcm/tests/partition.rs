@@ -20,7 +20,7 @@
 //! camera's per-pixel density of its first vertex.
 
 use super::super::camera_path::{
-    CameraVertex, connection_weight, emission_weight, first_vertex_mis, light_sample_weight, merge_weight,
+    CameraVertex, connection_weight, emission_weight, first_vertex_mis, light_sample_weight, merge_bsdf, merge_weight,
 };
 use super::super::light_path::{LightVertex, direct_density, emission_mis, lens_weight};
 use super::super::mis::{Heuristic, MisState};
@@ -234,6 +234,10 @@ fn weights(it: &Iteration, session: &Session, k: usize, rng: &mut Pcg32) -> Opti
         mis: camera_mis[i],
         depth: (k - i) as u32,
         merge_scale: merge_scale(i),
+        // as the camera path sets it, so that the diffuse walls' merges take the closed form
+        lambertian: scene
+            .bsdf(camera_si[i].as_ref().unwrap())
+            .lambertian_lobe(camera_si[i].as_ref().unwrap().uv, camera_si[i].as_ref().unwrap().wi_local()),
     };
     let light_vertex = |i: usize| LightVertex {
         si: *light_si[i].as_ref().unwrap(),
@@ -261,7 +265,8 @@ fn weights(it: &Iteration, session: &Session, k: usize, rng: &mut Pcg32) -> Opti
         let v = camera_vertex(j);
         let record = MergeRecord::of(&light_vertex(j));
         let (wi, wo) = (v.si.wi_local(), v.si.sh.to_local(record.wi));
-        ours.push(if merging { merge_weight(it, &v, &record, wi, wo) } else { 0.0 });
+        let (_, dir, rev) = merge_bsdf(&v, wi, wo, true);
+        ours.push(if merging { merge_weight(it, &v, &record, dir, rev) } else { 0.0 });
     }
     Some((ours, brute))
 }
@@ -334,4 +339,58 @@ fn weights_of_all_techniques_sum_to_one_and_match_brute_force() {
             }
         }
     }
+}
+
+/// The closed form merges use at Lambertian camera vertices gives what the BSDF's own
+/// evaluation and densities give: one-sided and two-sided diffuse surfaces and a blend of two,
+/// seen from both sides, for random directions.
+#[test]
+fn lambertian_merges_match_the_bsdf() {
+    let xml = r#"<scene version="3.0.0"><integrator type="vcm"/>
+        <sensor type="perspective"><film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/></film></sensor>
+        <shape type="rectangle"><transform name="to_world"><translate value="-3, 0, 0"/></transform>
+            <bsdf type="diffuse"><rgb name="reflectance" value="0.7, 0.2, 0.4"/></bsdf></shape>
+        <shape type="rectangle"><transform name="to_world"><translate value="0, 0, 0"/></transform>
+            <bsdf type="twosided"><bsdf type="diffuse"><rgb name="reflectance" value="0.3, 0.6, 0.1"/></bsdf></bsdf></shape>
+        <shape type="rectangle"><transform name="to_world"><translate value="3, 0, 0"/></transform>
+            <bsdf type="blendbsdf"><float name="weight" value="0.3"/>
+                <bsdf type="diffuse"><rgb name="reflectance" value="0.9"/></bsdf>
+                <bsdf type="twosided"><bsdf type="diffuse"><rgb name="reflectance" value="0.1, 0.5, 0.2"/></bsdf></bsdf>
+            </bsdf></shape><emitter type="constant"/></scene>"#;
+    let session = Session::load_str(xml, std::path::Path::new("lambertian.xml"), &LoadOptions::default()).unwrap();
+    let scene = session.scene();
+    let mut rng = Pcg32::new(3, 9);
+    let mut checked = 0;
+    for (x, from) in [(-3.0, 1.0), (0.0, 1.0), (0.0, -1.0), (3.0, 1.0), (3.0, -1.0)] {
+        let origin = Vec3::new(x + 0.1, 0.2, from);
+        let si = scene.intersect(&Ray::new(origin, Vec3::new(0.0, 0.0, -from))).expect("the rectangle");
+        let bsdf = scene.bsdf(&si);
+        for _ in 0..100 {
+            // the camera path's direction at the vertex, for which it asks for the reflectance
+            let wi = crate::math::warp::square_to_uniform_sphere(rng.next_vec2());
+            let Some(rho) = bsdf.lambertian_lobe(si.uv, wi) else {
+                // only the back of the one-sided surface, or of the blend's one-sided part
+                assert!(x != 0.0 && wi.z <= 0.0, "no lobe at x {x} from {from}");
+                continue;
+            };
+            let wo = crate::math::warp::square_to_uniform_sphere(rng.next_vec2());
+            let mut v = CameraVertex {
+                si: &si,
+                bsdf,
+                beta: Rgb::WHITE,
+                mis: MisState::default(),
+                depth: 1,
+                merge_scale: 1.0,
+                lambertian: Some(rho),
+            };
+            let (f, dir, rev) = merge_bsdf(&v, wi, wo, true);
+            v.lambertian = None;
+            let (f_ref, dir_ref, rev_ref) = merge_bsdf(&v, wi, wo, true);
+            for (a, b) in [(f.r, f_ref.r), (f.g, f_ref.g), (f.b, f_ref.b), (dir, dir_ref), (rev, rev_ref)] {
+                assert!((a - b).abs() <= 1e-6 * b.abs().max(1.0), "{a} vs {b} at x {x} from {from}");
+            }
+            checked += (f_ref.r > 0.0) as u32;
+        }
+    }
+    assert!(checked > 150, "only {checked} non-zero values");
 }
