@@ -29,6 +29,7 @@ pub mod sampler;
 pub mod scene;
 pub mod sensor;
 pub mod session;
+pub mod spectral;
 pub mod stats;
 pub mod tev;
 pub mod texture;

@@ -1,0 +1,152 @@
+//! Hero-wavelength sampling (Wilkie, Nawaz, Droske, Weidlich & Hanika 2014): a path carries
+//! four wavelengths, the hero drawn by [`sample_visible`] and the others at equal steps from it
+//! in sample space, so that each is distributed like the hero and their sum integrates a
+//! spectrum against the CIE matching functions with low colour noise; [`to_xyz`] is that
+//! integration.
+//!
+//! The density is Radziszewski, Boryczko & Alda's fit to the eye's sensitivity,
+//! `p(λ) ∝ 1/cosh²(0.0072 (λ − 538))` over 360–830 nm, so that wavelengths the matching
+//! functions weigh little are drawn rarely. Cost: one `atanh` to sample, one `cosh` for a
+//! density.
+
+use super::upsample::{LAMBDA_MAX, LAMBDA_MIN};
+use crate::scene::spectrum::cie_xyz;
+
+/// Wavelengths a path carries.
+pub const N_WAVELENGTHS: usize = 4;
+
+const A: f32 = 0.0072;
+const CENTRE: f32 = 538.0;
+
+/// A path's wavelengths (nm) and the density each was drawn with.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SampledWavelengths {
+    pub lambda: [f32; N_WAVELENGTHS],
+    pub pdf: [f32; N_WAVELENGTHS],
+}
+
+/// `tanh(A (λ − CENTRE))` at the ends of the range: the inverse CDF's bounds.
+fn bounds() -> (f32, f32) {
+    ((A * (LAMBDA_MIN - CENTRE)).tanh(), (A * (LAMBDA_MAX - CENTRE)).tanh())
+}
+
+/// The density of [`sample_visible`] at `lambda` (per nm; 0 outside 360–830 nm).
+pub fn visible_pdf(lambda: f32) -> f32 {
+    if !(LAMBDA_MIN..=LAMBDA_MAX).contains(&lambda) {
+        return 0.0;
+    }
+    let (lo, hi) = bounds();
+    let c = (A * (lambda - CENTRE)).cosh();
+    A / ((hi - lo) * c * c)
+}
+
+/// A wavelength for `u` in [0, 1) with density [`visible_pdf`].
+pub fn sample_visible(u: f32) -> f32 {
+    let (lo, hi) = bounds();
+    let t = lo + u.clamp(0.0, 1.0) * (hi - lo);
+    (CENTRE + t.atanh() / A).clamp(LAMBDA_MIN, LAMBDA_MAX)
+}
+
+impl SampledWavelengths {
+    /// The hero wavelength for `u` and three more at `u + k/4` (mod 1).
+    pub fn sample(u: f32) -> SampledWavelengths {
+        let lambda: [f32; N_WAVELENGTHS] = std::array::from_fn(|k| {
+            let v = u + k as f32 / N_WAVELENGTHS as f32;
+            sample_visible(if v >= 1.0 { v - 1.0 } else { v })
+        });
+        SampledWavelengths { lambda, pdf: lambda.map(visible_pdf) }
+    }
+
+    /// The estimate of `∫ v(λ) x̄ȳz̄(λ) dλ` (CIE XYZ, normalised so that a flat spectrum of 1 has
+    /// luminance 1) from the values `v` of a spectrum at these wavelengths. Cost: four lookups
+    /// of the matching functions.
+    pub fn to_xyz(&self, v: [f32; N_WAVELENGTHS]) -> [f32; 3] {
+        let mut xyz = [0.0f32; 3];
+        for ((&lambda, &pdf), &value) in self.lambda.iter().zip(&self.pdf).zip(&v) {
+            if !(pdf > 0.0) {
+                continue;
+            }
+            let c = cie_xyz(lambda as f64);
+            let w = value / (pdf * N_WAVELENGTHS as f32);
+            for n in 0..3 {
+                xyz[n] += c[n] as f32 * w;
+            }
+        }
+        xyz
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sampler::Pcg32;
+
+    /// The sampled wavelengths follow their density: a chi-square test over 40 bins, and the
+    /// density integrates to one.
+    #[test]
+    fn visible_wavelengths_follow_their_density() {
+        let bins = 40;
+        let width = (LAMBDA_MAX - LAMBDA_MIN) / bins as f32;
+        let mut counts = vec![0u64; bins];
+        let mut rng = Pcg32::new(1, 3);
+        let n = 200_000;
+        for _ in 0..n {
+            let l = sample_visible(rng.next_f32());
+            counts[(((l - LAMBDA_MIN) / width) as usize).min(bins - 1)] += 1;
+        }
+        let expected: Vec<f64> = (0..bins)
+            .map(|b| {
+                let steps = 100;
+                (0..steps)
+                    .map(|s| {
+                        let l = LAMBDA_MIN + (b as f32 + (s as f32 + 0.5) / steps as f32) * width;
+                        visible_pdf(l) as f64 * width as f64 / steps as f64
+                    })
+                    .sum::<f64>()
+                    * n as f64
+            })
+            .collect();
+        let total: f64 = expected.iter().sum::<f64>() / n as f64;
+        assert!((total - 1.0).abs() < 1e-4, "density integrates to {total}");
+        let chi2: f64 = counts.iter().zip(&expected).map(|(&c, &e)| (c as f64 - e).powi(2) / e).sum();
+        let p = crate::stats::chi2::chi2_survival(chi2, bins - 1);
+        assert!(p > 1e-3, "chi2 {chi2}, p {p}");
+    }
+
+    /// Averaged over paths, the four-wavelength estimate of a spectrum's XYZ is its integral:
+    /// a flat spectrum of 1 has luminance 1 and the XYZ the matching functions integrate to.
+    #[test]
+    fn hero_wavelengths_integrate_spectra() {
+        let mut rng = Pcg32::new(4, 4);
+        let n = 200_000;
+        let mut sum = [0.0f64; 3];
+        let mut sum_ramp = [0.0f64; 3];
+        for _ in 0..n {
+            let wl = SampledWavelengths::sample(rng.next_f32());
+            let flat = wl.to_xyz([1.0; 4]);
+            let ramp = wl.to_xyz(wl.lambda.map(|l| (l - LAMBDA_MIN) / (LAMBDA_MAX - LAMBDA_MIN)));
+            for k in 0..3 {
+                sum[k] += flat[k] as f64 / n as f64;
+                sum_ramp[k] += ramp[k] as f64 / n as f64;
+            }
+        }
+        let exact = |f: &dyn Fn(f64) -> f64| {
+            let mut xyz = [0.0f64; 3];
+            for i in 0..47000 {
+                let l = 360.0 + (i as f64 + 0.5) * 0.01;
+                let c = cie_xyz(l);
+                for k in 0..3 {
+                    xyz[k] += c[k] * f(l) * 0.01;
+                }
+            }
+            xyz
+        };
+        let flat = exact(&|_| 1.0);
+        let ramp = exact(&|l| (l - 360.0) / 470.0);
+        assert!((flat[1] - 1.0).abs() < 2e-3, "flat luminance {}", flat[1]);
+        for k in 0..3 {
+            assert!((sum[k] / flat[k] - 1.0).abs() < 5e-3, "flat {k}: {} vs {}", sum[k], flat[k]);
+            assert!((sum_ramp[k] / ramp[k] - 1.0).abs() < 5e-3, "ramp {k}: {} vs {}", sum_ramp[k], ramp[k]);
+        }
+    }
+}
