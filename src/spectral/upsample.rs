@@ -40,6 +40,9 @@ const MAX_COEFFICIENT: f64 = 200.0;
 /// narrow spectra of very dark saturated colours.
 const MAX_FINE_COEFFICIENT: f64 = 20_000.0;
 
+/// The constant coefficient of black in the table (`S(−10⁴) ≈ 2.5·10⁻⁹`).
+const BLACK_C2: f32 = -1e4;
+
 /// `S(c₀λ² + c₁λ + c₂)` with `λ` in nm: a smooth spectrum with values in [0, 1].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SigmoidPolynomial {
@@ -131,8 +134,13 @@ impl UpsampleTable {
             return (start, 0.0);
         }
         let mut c = from_nanometres(&start.c);
-        let distance = self.fine.solve(lab(srgb_to_xyz(clamped.map(|v| v as f64)), self.fine.white), &mut c);
-        (SigmoidPolynomial { c: to_nanometres(&c) }, distance as f32)
+        let target = lab(srgb_to_xyz(clamped.map(|v| v as f64)), self.fine.white);
+        self.fine.solve(target, &mut c);
+        // the distance of what is returned: the coefficients rounded to f32 in nm
+        let result = SigmoidPolynomial { c: to_nanometres(&c) };
+        let l = self.fine.lab_of(&from_nanometres(&result.c));
+        let distance = ((l[0] - target[0]).powi(2) + (l[1] - target[1]).powi(2) + (l[2] - target[2]).powi(2)).sqrt();
+        (result, distance as f32)
     }
 
     /// The spectrum of the reflectance `rgb` (linear sRGB; components clamped to [0, 1]).
@@ -150,8 +158,9 @@ impl UpsampleTable {
             2
         };
         let z = rgb[m];
-        let scale = (RES - 1) as f32 / z;
-        let (x, y) = (rgb[(m + 1) % 3] * scale, rgb[(m + 2) % 3] * scale);
+        // ratios first: they are at most 1 however small `z` is
+        let nodes = (RES - 1) as f32;
+        let (x, y) = ((rgb[(m + 1) % 3] / z).min(1.0) * nodes, (rgb[(m + 2) % 3] / z).min(1.0) * nodes);
         let xi = (x as usize).min(RES - 2);
         let yi = (y as usize).min(RES - 2);
         let zi = self.z_nodes.partition_point(|&n| n <= z).clamp(1, RES - 1) - 1;
@@ -276,13 +285,18 @@ impl Fit {
             out[k] = to_nanometres(c);
         };
         let mut c = [0.0f64; 3];
-        for k in start..RES {
+        solve_at(start, &mut c);
+        let at_start = c;
+        for k in start + 1..RES {
             solve_at(k, &mut c);
         }
-        let mut c = [0.0f64; 3];
-        for k in (0..start).rev() {
+        let mut c = at_start;
+        for k in (1..start).rev() {
             solve_at(k, &mut c);
         }
+        // z = 0 is black whatever the hue: a steep constant, which interpolates towards the
+        // first fitted node without overflowing
+        out[0] = [0.0, 0.0, BLACK_C2];
         out
     }
 }

@@ -17,6 +17,9 @@ pub const N_WAVELENGTHS: usize = 4;
 
 const A: f32 = 0.0072;
 const CENTRE: f32 = 538.0;
+/// `tanh(A (λ − CENTRE))` at 360 and 830 nm: the inverse CDF's bounds (checked by a test).
+const TANH_LO: f32 = -0.856_910_6;
+const TANH_HI: f32 = 0.970_591_4;
 
 /// A path's wavelengths (nm) and the density each was drawn with.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -25,25 +28,18 @@ pub struct SampledWavelengths {
     pub pdf: [f32; N_WAVELENGTHS],
 }
 
-/// `tanh(A (λ − CENTRE))` at the ends of the range: the inverse CDF's bounds.
-fn bounds() -> (f32, f32) {
-    ((A * (LAMBDA_MIN - CENTRE)).tanh(), (A * (LAMBDA_MAX - CENTRE)).tanh())
-}
-
 /// The density of [`sample_visible`] at `lambda` (per nm; 0 outside 360–830 nm).
 pub fn visible_pdf(lambda: f32) -> f32 {
     if !(LAMBDA_MIN..=LAMBDA_MAX).contains(&lambda) {
         return 0.0;
     }
-    let (lo, hi) = bounds();
     let c = (A * (lambda - CENTRE)).cosh();
-    A / ((hi - lo) * c * c)
+    A / ((TANH_HI - TANH_LO) * c * c)
 }
 
 /// A wavelength for `u` in [0, 1) with density [`visible_pdf`].
 pub fn sample_visible(u: f32) -> f32 {
-    let (lo, hi) = bounds();
-    let t = lo + u.clamp(0.0, 1.0) * (hi - lo);
+    let t = TANH_LO + u.clamp(0.0, 1.0) * (TANH_HI - TANH_LO);
     (CENTRE + t.atanh() / A).clamp(LAMBDA_MIN, LAMBDA_MAX)
 }
 
@@ -80,6 +76,13 @@ impl SampledWavelengths {
 mod tests {
     use super::*;
     use crate::sampler::Pcg32;
+
+    #[test]
+    fn inverse_cdf_bounds_are_the_tanh_of_the_range() {
+        assert!(((A * (LAMBDA_MIN - CENTRE)).tanh() - TANH_LO).abs() < 1e-6);
+        assert!(((A * (LAMBDA_MAX - CENTRE)).tanh() - TANH_HI).abs() < 1e-6);
+        assert!((sample_visible(0.0) - LAMBDA_MIN).abs() < 0.05 && (sample_visible(1.0) - LAMBDA_MAX).abs() < 0.05);
+    }
 
     /// The sampled wavelengths follow their density: a chi-square test over 40 bins, and the
     /// density integrates to one.

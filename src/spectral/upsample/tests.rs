@@ -33,8 +33,7 @@ fn upsampled_reflectances_keep_their_colour() {
             worst = worst.max((back[n] - rgb[n]).abs());
         }
     }
-    eprintln!("largest round-trip difference {worst}");
-    assert!(worst < 0.01, "largest round-trip difference {worst}");
+    assert!(worst < 0.0075, "largest round-trip difference {worst}");
 }
 
 /// Spectra fitted for one colour alone keep it within the accuracy of the spectral
@@ -78,6 +77,12 @@ fn spectra_are_bounded_and_greys_flat() {
         }
     }
     assert_eq!(table.spectrum([f32::NAN, 2.0, -1.0]).eval(500.0), table.spectrum([0.0, 1.0, 0.0]).eval(500.0));
+    // colours too dark for a float's range of ratios
+    for rgb in [[1e-39, 0.0, 0.0], [1e-39, 1e-45, 0.0], [0.0, 1e-30, 1e-38]] {
+        let s = table.spectrum(rgb);
+        assert!(s.c.iter().all(|c| c.is_finite()), "{rgb:?}: {s:?}");
+        assert!(s.eval(550.0) < 1e-3, "{rgb:?}: {}", s.eval(550.0));
+    }
 }
 
 #[test]

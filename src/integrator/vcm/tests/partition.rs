@@ -61,11 +61,21 @@ fn box_scene(light: &str) -> Session {
     Session::load_str(&xml, std::path::Path::new("partition.xml"), &LoadOptions::default()).unwrap()
 }
 
-const AREA_LIGHT: &str = r#"<shape type="rectangle"><transform name="to_world"><scale value="0.3"/>
+/// Two area lights of different power, one preferred by light sampling (`sampling_weight`), so
+/// that choosing an emitter by power (light subpaths) and by the sampling weights (light
+/// sampling) differ.
+const AREA_LIGHTS: &str = r#"<shape type="rectangle"><transform name="to_world"><scale value="0.3"/>
     <rotate x="1" angle="90"/><translate value="0.2, 0.98, -0.1"/></transform>
-    <bsdf type="diffuse"/><emitter type="area"><rgb name="radiance" value="5"/></emitter></shape>"#;
-const POINT_LIGHT: &str = r#"<emitter type="point"><point name="position" x="-0.2" y="0.7" z="0.1"/>
-    <rgb name="intensity" value="3"/></emitter>"#;
+    <bsdf type="diffuse"/><emitter type="area"><rgb name="radiance" value="5"/></emitter></shape>
+    <shape type="rectangle"><transform name="to_world"><scale value="0.15"/>
+    <rotate x="1" angle="90"/><translate value="-0.5, 0.97, 0.4"/></transform>
+    <bsdf type="diffuse"/><emitter type="area"><rgb name="radiance" value="2, 3, 1"/>
+    <float name="sampling_weight" value="3"/></emitter></shape>"#;
+/// Two point lights likewise.
+const POINT_LIGHTS: &str = r#"<emitter type="point"><point name="position" x="-0.2" y="0.7" z="0.1"/>
+    <rgb name="intensity" value="3"/></emitter>
+    <emitter type="point"><point name="position" x="0.4" y="0.5" z="-0.3"/>
+    <rgb name="intensity" value="0.5"/><float name="sampling_weight" value="2"/></emitter>"#;
 
 fn direction(from: Vec3, to: Vec3) -> (Vec3, f32) {
     let d = to - from;
@@ -105,8 +115,8 @@ fn weights(it: &Iteration, session: &Session, k: usize, rng: &mut Pcg32) -> Opti
     for x in xs.iter_mut().take(k - 1).skip(1) {
         *x = Some(random_wall_point(session, rng));
     }
-    // x_0 on the light (the scene's only emitter), sampled from x_1 as light sampling would
-    let ei = 0;
+    // x_0 on one of the lights, sampled from x_1 as light sampling would
+    let ei = rng.next_u32() as usize % scene.emitters.len();
     let emitter = scene.emitter_at(ei, it.time);
     let x1p = xs[1].as_ref()?.p;
     let ls = emitter.sample_li(&scene.shapes, x1p, rng.next_vec2(), rng.next_u64())?;
@@ -115,7 +125,7 @@ fn weights(it: &Iteration, session: &Session, k: usize, rng: &mut Pcg32) -> Opti
         None
     } else {
         let si = scene.intersect(&Ray::new(x1p, ls.wi))?;
-        scene.shapes[si.shape as usize].emitter?;
+        (scene.shapes[si.shape as usize].emitter? as usize == ei).then_some(si)?;
         Some(si)
     };
     let p: Vec<Vec3> = (0..k).map(|i| if i == 0 { ls.p } else { xs[i].as_ref().unwrap().p }).collect();
@@ -323,12 +333,13 @@ fn check(session: &Session, cfg: &VcmConfig, radius: f32) {
     eprintln!("{:?}: {checked} paths, {shared} without a dominant technique, largest difference {worst:e}", cfg.mode);
 }
 
-/// Area and point lights, balance and power heuristics, with and without the correlation
+/// Area and point lights (two of each kind, chosen differently by power and for light
+/// sampling), balance and power heuristics, with and without the correlation
 /// factor (a merging disc about ten pixel footprints wide, so that the factor is well below
 /// one), and bidirectional path tracing alone.
 #[test]
 fn weights_of_all_techniques_sum_to_one_and_match_brute_force() {
-    for light in [AREA_LIGHT, POINT_LIGHT] {
+    for light in [AREA_LIGHTS, POINT_LIGHTS] {
         let session = box_scene(light);
         for heuristic in [Heuristic::Balance, Heuristic::Power] {
             for (mode, correlation_mis, radius) in
@@ -342,8 +353,8 @@ fn weights_of_all_techniques_sum_to_one_and_match_brute_force() {
 }
 
 /// The closed form merges use at Lambertian camera vertices gives what the BSDF's own
-/// evaluation and densities give: one-sided and two-sided diffuse surfaces and a blend of two,
-/// seen from both sides, for random directions.
+/// evaluation and densities give: one-sided and two-sided diffuse surfaces, a blend of two and
+/// a masked one, seen from both sides, for random directions; a plastic has no such lobe.
 #[test]
 fn lambertian_merges_match_the_bsdf() {
     let xml = r#"<scene version="3.0.0"><integrator type="vcm"/>
@@ -356,12 +367,20 @@ fn lambertian_merges_match_the_bsdf() {
             <bsdf type="blendbsdf"><float name="weight" value="0.3"/>
                 <bsdf type="diffuse"><rgb name="reflectance" value="0.9"/></bsdf>
                 <bsdf type="twosided"><bsdf type="diffuse"><rgb name="reflectance" value="0.1, 0.5, 0.2"/></bsdf></bsdf>
-            </bsdf></shape><emitter type="constant"/></scene>"#;
+            </bsdf></shape>
+        <shape type="rectangle"><transform name="to_world"><translate value="6, 0, 0"/></transform>
+            <bsdf type="mask"><float name="opacity" value="1"/>
+                <bsdf type="twosided"><bsdf type="diffuse"><rgb name="reflectance" value="0.4, 0.3, 0.2"/></bsdf></bsdf>
+            </bsdf></shape>
+        <shape type="rectangle"><transform name="to_world"><translate value="9, 0, 0"/></transform>
+            <bsdf type="roughplastic"/></shape><emitter type="constant"/></scene>"#;
     let session = Session::load_str(xml, std::path::Path::new("lambertian.xml"), &LoadOptions::default()).unwrap();
     let scene = session.scene();
     let mut rng = Pcg32::new(3, 9);
     let mut checked = 0;
-    for (x, from) in [(-3.0, 1.0), (0.0, 1.0), (0.0, -1.0), (3.0, 1.0), (3.0, -1.0)] {
+    for (x, from) in
+        [(-3.0, 1.0), (0.0, 1.0), (0.0, -1.0), (3.0, 1.0), (3.0, -1.0), (6.0, 1.0), (6.0, -1.0), (9.0, 1.0)]
+    {
         let origin = Vec3::new(x + 0.1, 0.2, from);
         let si = scene.intersect(&Ray::new(origin, Vec3::new(0.0, 0.0, -from))).expect("the rectangle");
         let bsdf = scene.bsdf(&si);
@@ -369,10 +388,12 @@ fn lambertian_merges_match_the_bsdf() {
             // the camera path's direction at the vertex, for which it asks for the reflectance
             let wi = crate::math::warp::square_to_uniform_sphere(rng.next_vec2());
             let Some(rho) = bsdf.lambertian_lobe(si.uv, wi) else {
-                // only the back of the one-sided surface, or of the blend's one-sided part
-                assert!(x != 0.0 && wi.z <= 0.0, "no lobe at x {x} from {from}");
+                // only the back of the one-sided surface, or of the blend's one-sided part, and
+                // the plastic, which is no Lambertian lobe
+                assert!(x == 9.0 || (x == -3.0 || x == 3.0) && wi.z <= 0.0, "no lobe at x {x} from {from}");
                 continue;
             };
+            assert!(x != 9.0, "plastic is not one Lambertian lobe");
             let wo = crate::math::warp::square_to_uniform_sphere(rng.next_vec2());
             let mut v = CameraVertex {
                 si: &si,
