@@ -182,6 +182,51 @@ impl UpsampleTable {
     }
 }
 
+/// A spectrum of any non-negative scale: `scale · s(λ)`, times the D65 illuminant for emitted
+/// light, so that emission keeps its colour as light (integrated as it is) and other values
+/// keep theirs as reflectances do (integrated under D65). The shape is the fitted spectrum of
+/// the colour over twice its largest component, so that the shape stays in the well-behaved
+/// middle of [0, 1] (pbrt-v4's `RGBIlluminantSpectrum` and `RGBUnboundedSpectrum`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ScaledSpectrum {
+    pub scale: f32,
+    pub shape: SigmoidPolynomial,
+    /// Times the D65 illuminant (emitted light).
+    pub illuminant: bool,
+}
+
+impl ScaledSpectrum {
+    /// The value at wavelength `lambda` (nm). Cost: a square root and, for emission, a lookup
+    /// of D65.
+    #[inline]
+    pub fn eval(&self, lambda: f32) -> f32 {
+        let v = self.scale * self.shape.eval(lambda);
+        if self.illuminant { v * cie_d65(lambda as f64) as f32 } else { v }
+    }
+}
+
+impl UpsampleTable {
+    /// Emitted radiance `rgb` (linear sRGB, components ≥ 0) as a spectrum whose colour as light
+    /// is `rgb`. Cost: [`UpsampleTable::fitted_spectrum`].
+    pub fn illuminant(&self, rgb: [f32; 3]) -> ScaledSpectrum {
+        ScaledSpectrum { illuminant: true, ..self.unbounded(rgb) }
+    }
+
+    /// A non-negative value `rgb` that may exceed 1 (a coefficient, an albedo times a
+    /// scale) as a spectrum whose colour under D65 is `rgb`. Cost:
+    /// [`UpsampleTable::fitted_spectrum`].
+    pub fn unbounded(&self, rgb: [f32; 3]) -> ScaledSpectrum {
+        let rgb = rgb.map(|c| if c.is_finite() { c.max(0.0) } else { 0.0 });
+        let m = rgb[0].max(rgb[1]).max(rgb[2]);
+        if !(m > 0.0) {
+            return ScaledSpectrum { scale: 0.0, shape: SigmoidPolynomial::constant(0.0), illuminant: false };
+        }
+        let scale = 2.0 * m;
+        let (shape, _) = self.fitted_spectrum(rgb.map(|c| c / scale));
+        ScaledSpectrum { scale, shape, illuminant: false }
+    }
+}
+
 fn index(m: usize, z: usize, y: usize, x: usize) -> usize {
     ((m * RES + z) * RES + y) * RES + x
 }

@@ -57,6 +57,37 @@ fn fitted_reflectances_keep_their_colour() {
     }
 }
 
+/// Emission and unbounded values keep their colour: as light (integrated as it is) and under
+/// D65 respectively, by the RGB mode's conversions, at scales from 10⁻³ to 10³.
+#[test]
+fn emission_and_unbounded_values_keep_their_colour() {
+    let table = srgb_table();
+    let mut rng = Pcg32::new(2, 7);
+    for _ in 0..100 {
+        let scale = 10f32.powf(rng.next_f32() * 6.0 - 3.0);
+        let rgb = [rng.next_f32() * scale, rng.next_f32() * scale, rng.next_f32() * scale];
+        for (s, usage) in
+            [(table.illuminant(rgb), SpectrumUse::Emission), (table.unbounded(rgb), SpectrumUse::Reflectance)]
+        {
+            let pairs: Vec<(f64, f64)> = (360..=830).map(|w| (w as f64, s.eval(w as f32) as f64)).collect();
+            let back = if usage == SpectrumUse::Emission {
+                let (c, _) = sampled_to_rgb(&pairs, usage);
+                [c.r, c.g, c.b]
+            } else {
+                // unclamped: the reflectance conversion clamps to [0, 1]
+                let shape: Vec<(f64, f64)> = pairs.iter().map(|&(w, v)| (w, v / s.scale as f64)).collect();
+                let (c, _) = sampled_to_rgb(&shape, usage);
+                [c.r * s.scale, c.g * s.scale, c.b * s.scale]
+            };
+            for n in 0..3 {
+                let d = (back[n] - rgb[n]).abs();
+                assert!(d <= 4e-3 * rgb[n] + 1e-4 * scale, "{usage:?} {rgb:?} -> {back:?}");
+            }
+        }
+    }
+    assert_eq!(table.illuminant([0.0, -1.0, f32::NAN]).eval(500.0), 0.0);
+}
+
 /// Every upsampled spectrum lies within [0, 1]; greys are flat and exact, black and white
 /// included.
 #[test]
