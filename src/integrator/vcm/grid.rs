@@ -85,7 +85,7 @@ impl HashGrid {
     /// iteration miss every cache, overlap that work. `None` for an empty grid or a point that
     /// is not finite. Cost: O(1).
     #[inline]
-    pub fn query(&self, q: Vec3) -> Option<NearQuery> {
+    pub fn query(&self, q: Vec3) -> Option<NearQuery<'_>> {
         if self.order.is_empty() || !q.is_finite() {
             return None;
         }
@@ -104,14 +104,14 @@ impl HashGrid {
             *bucket = self.bucket_of(cell);
             crate::resources::prefetch(self.starts.get(*bucket as usize));
         }
-        Some(NearQuery { q, buckets })
+        Some(NearQuery { q, buckets, grid: std::marker::PhantomData })
     }
 
     /// The second stage of a search: reads the buckets' ranges and asks for the first line of
     /// each one's positions, and calls `also(slot)` with each range's first slot (for data a
     /// caller keeps in the grid's order). Cost: O(1).
     #[inline]
-    pub fn prefetch_points(&self, nq: &NearQuery, mut also: impl FnMut(usize)) {
+    pub fn prefetch_points(&self, nq: &NearQuery<'_>, mut also: impl FnMut(usize)) {
         for &b in &nq.buckets {
             let (a, e) = (self.starts[b as usize] as usize, self.starts[b as usize + 1] as usize);
             if a < e {
@@ -125,7 +125,7 @@ impl HashGrid {
     /// (`slot` its place in [`HashGrid::order`]), in a fixed order. Buckets shared by several
     /// of the 8 cells are visited once. Cost: O(points in ≤ 8 buckets).
     #[inline]
-    pub fn for_each_in(&self, nq: &NearQuery, mut visit: impl FnMut(usize, u32)) {
+    pub fn for_each_in(&self, nq: &NearQuery<'_>, mut visit: impl FnMut(usize, u32)) {
         let (q, buckets) = (nq.q, &nq.buckets);
         // the ranges first, so that the eight loads from memory are independent and overlap
         let ranges = buckets.map(|b| (self.starts[b as usize] as usize, self.starts[b as usize + 1] as usize));
@@ -151,11 +151,13 @@ impl HashGrid {
     }
 }
 
-/// A search of a [`HashGrid`] under way: its point and the buckets of its 8 cells.
+/// A search of a [`HashGrid`] under way: its point and the buckets of its 8 cells, borrowed
+/// from the grid that made it (bucket numbers mean nothing in another).
 #[derive(Clone, Copy, Debug)]
-pub struct NearQuery {
+pub struct NearQuery<'a> {
     q: Vec3,
     buckets: [u32; 8],
+    grid: std::marker::PhantomData<&'a HashGrid>,
 }
 
 #[cfg(test)]

@@ -291,12 +291,12 @@ impl<'a> Iteration<'a> {
 
     /// Starts the search for the light vertices within the radius of `p`
     /// ([`grid::HashGrid::query`]); `None` without merging.
-    fn merge_query(&self, p: Vec3) -> Option<grid::NearQuery> {
+    fn merge_query(&self, p: Vec3) -> Option<grid::NearQuery<'_>> {
         self.grid.as_ref()?.query(p)
     }
 
     /// Asks for the positions and merge records the search `nq` will read.
-    fn prefetch_merge(&self, nq: &grid::NearQuery) {
+    fn prefetch_merge(&self, nq: &grid::NearQuery<'_>) {
         if let Some(grid) = &self.grid {
             grid.prefetch_points(nq, |slot| crate::resources::prefetch(self.merge_records.get(slot)));
         }
@@ -304,7 +304,7 @@ impl<'a> Iteration<'a> {
 
     /// Sum of `merge(v)` over the light vertices the search `nq` finds, normalised by the
     /// merging kernel and the number of light paths.
-    fn merge(&self, nq: &grid::NearQuery, mut merge: impl FnMut(&MergeRecord) -> Rgb) -> Rgb {
+    fn merge(&self, nq: &grid::NearQuery<'_>, mut merge: impl FnMut(&MergeRecord) -> Rgb) -> Rgb {
         let Some(grid) = &self.grid else { return Rgb::BLACK };
         let mut sum = Rgb::BLACK;
         grid.for_each_in(nq, |slot, _| sum += merge(&self.merge_records[slot]));
