@@ -212,7 +212,8 @@ fn trace_path(
         let bsdf = scene.bsdf(&si);
         if bsdf.lobes().has_smooth() {
             let u_lens = sampler.next_2d();
-            rays += splat_lens_connection(scene, sensor, camera, &si, bsdf, path.beta, time, u_lens, splats, |_| 1.0);
+            rays +=
+                splat_lens_connection(scene, sensor, camera, &si, bsdf, path.beta, time, u_lens, splats, |_, _, _| 1.0);
         }
         let Some(next) = path.scatter(&si, bsdf, sampler, TransportMode::Importance, roulette) else { break };
         ray = next.ray;

@@ -129,7 +129,7 @@ impl UpsampleTable {
     /// good enough. Cost: a few dozen integrations over 470 wavelengths.
     pub fn fitted_spectrum(&self, rgb: [f32; 3]) -> (SigmoidPolynomial, f32) {
         let start = self.spectrum(rgb);
-        let clamped = rgb.map(|c| if c.is_finite() { c.clamp(0.0, 1.0) } else { 0.0 });
+        let clamped = reflectance(rgb);
         if clamped[0] == clamped[1] && clamped[1] == clamped[2] {
             return (start, 0.0);
         }
@@ -146,7 +146,7 @@ impl UpsampleTable {
     /// The spectrum of the reflectance `rgb` (linear sRGB; components clamped to [0, 1]).
     /// Cost: O(log RES) and a trilinear interpolation.
     pub fn spectrum(&self, rgb: [f32; 3]) -> SigmoidPolynomial {
-        let rgb = rgb.map(|c| if c.is_finite() { c.clamp(0.0, 1.0) } else { 0.0 });
+        let rgb = reflectance(rgb);
         if rgb[0] == rgb[1] && rgb[1] == rgb[2] {
             return SigmoidPolynomial::constant(rgb[0]);
         }
@@ -225,6 +225,11 @@ impl UpsampleTable {
         let (shape, _) = self.fitted_spectrum(rgb.map(|c| c / scale));
         ScaledSpectrum { scale, shape, illuminant: false }
     }
+}
+
+/// `rgb` as a reflectance: components in [0, 1], what is not a number black.
+fn reflectance(rgb: [f32; 3]) -> [f32; 3] {
+    rgb.map(|c| if c.is_finite() { c.clamp(0.0, 1.0) } else { 0.0 })
 }
 
 fn index(m: usize, z: usize, y: usize, x: usize) -> usize {

@@ -4,14 +4,15 @@
 use crate::bsdf::{Bsdf, TransportMode};
 use crate::film::SplatList;
 use crate::geometry::SurfaceInteraction;
-use crate::math::{Rgb, Vec2};
+use crate::math::{Rgb, Vec2, Vec3};
 use crate::scene::Scene;
 use crate::sensor::{Camera, LensConnection, Sensor};
 use crate::transport::continuation::shading_correction;
 
 /// Connects the light-subpath vertex `si` (BSDF `bsdf`, throughput `beta`) to the lens point
 /// `u_lens` picks on `camera` (the camera at the path's instant `time`) and splats what it
-/// carries, times `weight(connection)` (its MIS weight, 1 without one), onto `splats` when
+/// carries, times `weight(connection, wi, wo)` (its MIS weight, 1 without one; `wi` and `wo`
+/// the directions back along the light path and towards the lens in `si`'s shading frame), onto `splats` when
 /// nothing blocks the way: the adjoint BSDF towards the lens, Veach's shading-normal
 /// correction, the camera's importance and the sensor's exposure at the film position.
 /// Returns the rays traced (the shadow ray, unless the contribution is zero). Cost: one BSDF
@@ -27,7 +28,7 @@ pub fn splat_lens_connection(
     time: f32,
     u_lens: Vec2,
     splats: &mut SplatList,
-    weight: impl FnOnce(&LensConnection) -> f32,
+    weight: impl FnOnce(&LensConnection, Vec3, Vec3) -> f32,
 ) -> u64 {
     let Some(c) = camera.sample_lens_connection(si.p, u_lens) else { return 0 };
     let (wi, wo) = (si.wi_local(), si.sh.to_local(c.wi));
@@ -36,7 +37,7 @@ pub fn splat_lens_connection(
         return 0;
     }
     let Some(corr) = shading_correction(si, wi, wo, c.wi) else { return 0 };
-    let w = weight(&c);
+    let w = weight(&c, wi, wo);
     let contribution = beta * f * (corr * c.weight * sensor.exposure_weight(c.film, time) * w);
     if contribution.is_black() {
         return 0;

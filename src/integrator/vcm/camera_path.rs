@@ -219,7 +219,7 @@ fn light_sample(it: &Iteration, v: &CameraVertex, sampler: &mut Sampler, rays: &
         return Rgb::BLACK;
     }
     let light_pdf = pick * ls.pdf;
-    let w = light_sample_weight(it, v, ei, pick, &emitter, &ls);
+    let w = light_sample_weight(it, v, ei, pick, &emitter, &ls, wi, wo);
     let c = v.beta * f * ls.radiance * (w / light_pdf);
     if c.is_black() {
         return Rgb::BLACK;
@@ -231,7 +231,9 @@ fn light_sample(it: &Iteration, v: &CameraVertex, sampler: &mut Sampler, rays: &
 
 /// The weight of light sample `ls` of emitter `ei` (chosen with probability `pick`) at camera
 /// vertex `v` (`s = 1`), against reaching the light by the BSDF and, with connections, against
-/// the light subpaths that start at the sampled point.
+/// the light subpaths that start at the sampled point; `wi` and `wo` are the directions towards
+/// the previous camera vertex and the light in `v`'s shading frame.
+#[allow(clippy::too_many_arguments)]
 pub(super) fn light_sample_weight(
     it: &Iteration,
     v: &CameraVertex,
@@ -239,11 +241,12 @@ pub(super) fn light_sample_weight(
     pick: f32,
     emitter: &Emitter,
     ls: &LightSample,
+    wi: Vec3,
+    wo: Vec3,
 ) -> f32 {
     let scene = it.scene;
     let h = it.factors.heuristic;
     let si = v.si;
-    let (wi, wo) = (si.wi_local(), si.sh.to_local(ls.wi));
     let light_pdf = pick * ls.pdf;
     let bsdf_pdf = if ls.delta { 0.0 } else { v.bsdf.pdf(si.uv, wi, wo) };
     let mut others = h.apply(bsdf_pdf / light_pdf);
@@ -263,51 +266,74 @@ pub(super) fn light_sample_weight(
     weight(others)
 }
 
+/// The segment joining a camera vertex to a light vertex, as a connection and its weight read
+/// it: the unit direction from the camera vertex, the squared distance, and the directions
+/// towards the neighbours and along the segment in each vertex's shading frame.
+pub(super) struct Joint<'a> {
+    pub dir: Vec3,
+    pub dist2: f32,
+    pub wi_c: Vec3,
+    pub wo_c: Vec3,
+    pub bsdf_l: &'a Bsdf,
+    pub wi_l: Vec3,
+    pub wo_l: Vec3,
+}
+
+impl<'a> Joint<'a> {
+    /// The segment from `v` to `lv`; `None` where they coincide. Cost: four frame rotations.
+    pub(super) fn new(it: &Iteration<'a>, v: &CameraVertex, lv: &LightVertex) -> Option<Joint<'a>> {
+        let (si, ls) = (v.si, &lv.si);
+        let d = ls.p - si.p;
+        let dist2 = d.length_squared();
+        if !(dist2 > 0.0) {
+            return None;
+        }
+        let dir = d / dist2.sqrt();
+        Some(Joint {
+            dir,
+            dist2,
+            wi_c: si.wi_local(),
+            wo_c: si.sh.to_local(dir),
+            bsdf_l: it.scene.bsdf(ls),
+            wi_l: ls.wi_local(),
+            wo_l: ls.sh.to_local(-dir),
+        })
+    }
+}
+
 /// Connects camera vertex `v` with light vertex `lv` (`s ≥ 2`).
 fn connect(it: &Iteration, v: &CameraVertex, lv: &LightVertex, rays: &mut u64) -> Rgb {
     let (si, ls) = (v.si, &lv.si);
-    let d = ls.p - si.p;
-    let dist2 = d.length_squared();
-    if !(dist2 > 0.0) {
-        return Rgb::BLACK;
-    }
-    let dir = d / dist2.sqrt();
-    let (wi_c, wo_c) = (si.wi_local(), si.sh.to_local(dir));
-    let f_c = v.bsdf.eval(si.uv, wi_c, wo_c, TransportMode::Radiance);
+    let Some(j) = Joint::new(it, v, lv) else { return Rgb::BLACK };
+    let f_c = v.bsdf.eval(si.uv, j.wi_c, j.wo_c, TransportMode::Radiance);
     if f_c.is_black() {
         return Rgb::BLACK;
     }
-    let bsdf_l = it.scene.bsdf(ls);
-    let (wi_l, wo_l) = (ls.wi_local(), ls.sh.to_local(-dir));
-    let f_l = bsdf_l.eval(ls.uv, wi_l, wo_l, TransportMode::Importance);
+    let f_l = j.bsdf_l.eval(ls.uv, j.wi_l, j.wo_l, TransportMode::Importance);
     if f_l.is_black() {
         return Rgb::BLACK;
     }
-    let Some(corr) = shading_correction(ls, wi_l, wo_l, -dir) else { return Rgb::BLACK };
-    let w = connection_weight(it, v, lv, dir, dist2);
-    let c = v.beta * f_c * f_l * lv.beta * (corr * w / dist2);
+    let Some(corr) = shading_correction(ls, j.wi_l, j.wo_l, -j.dir) else { return Rgb::BLACK };
+    let w = connection_weight(it, v, lv, &j);
+    let c = v.beta * f_c * f_l * lv.beta * (corr * w / j.dist2);
     if c.is_black() || !c.is_finite() {
         return Rgb::BLACK;
     }
     *rays += 1;
-    let target = offset_ray_origin(ls.p, ls.ng, -dir);
+    let target = offset_ray_origin(ls.p, ls.ng, -j.dir);
     if it.scene.occluded(&si.spawn_ray_to(target)) { Rgb::BLACK } else { c }
 }
 
-/// The weight of the connection of camera vertex `v` with light vertex `lv` along the unit
-/// direction `dir` from the one to the other, `dist2` apart (`s ≥ 2`), against every other
-/// technique.
-pub(super) fn connection_weight(it: &Iteration, v: &CameraVertex, lv: &LightVertex, dir: Vec3, dist2: f32) -> f32 {
+/// The weight of the connection of camera vertex `v` with light vertex `lv` along `j`
+/// (`s ≥ 2`), against every other technique.
+pub(super) fn connection_weight(it: &Iteration, v: &CameraVertex, lv: &LightVertex, j: &Joint) -> f32 {
     let h = it.factors.heuristic;
     let (si, ls) = (v.si, &lv.si);
-    let (wi_c, wo_c) = (si.wi_local(), si.sh.to_local(dir));
-    let bsdf_l = it.scene.bsdf(ls);
-    let (wi_l, wo_l) = (ls.wi_local(), ls.sh.to_local(-dir));
-    let (cos_c, cos_l) = (dir.dot(si.ng).abs(), dir.dot(ls.ng).abs());
-    let camera_dir = v.bsdf.pdf(si.uv, wi_c, wo_c) * cos_l / dist2;
-    let camera_rev = v.bsdf.pdf(si.uv, wo_c, wi_c);
-    let light_dir = bsdf_l.pdf(ls.uv, wi_l, wo_l) * cos_c / dist2;
-    let light_rev = bsdf_l.pdf(ls.uv, wo_l, wi_l);
+    let (cos_c, cos_l) = (j.dir.dot(si.ng).abs(), j.dir.dot(ls.ng).abs());
+    let camera_dir = v.bsdf.pdf(si.uv, j.wi_c, j.wo_c) * cos_l / j.dist2;
+    let camera_rev = v.bsdf.pdf(si.uv, j.wo_c, j.wi_c);
+    let light_dir = j.bsdf_l.pdf(ls.uv, j.wi_l, j.wo_l) * cos_c / j.dist2;
+    let light_rev = j.bsdf_l.pdf(ls.uv, j.wo_l, j.wi_l);
     let vm = it.factors.vm_weight;
     let w_light = h.apply(camera_dir) * (vm + lv.mis.dvcm + lv.mis.dvc * h.apply(light_rev));
     let w_camera = h.apply(light_dir) * (vm * v.merge_scale + v.mis.dvcm + v.mis.dvc * h.apply(camera_rev));

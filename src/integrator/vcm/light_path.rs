@@ -5,7 +5,7 @@
 
 use super::Iteration;
 use super::mis::{MisState, weight};
-use crate::bsdf::TransportMode;
+use crate::bsdf::{Bsdf, TransportMode};
 use crate::film::SplatList;
 use crate::geometry::SurfaceInteraction;
 use crate::light::Emitter;
@@ -79,7 +79,7 @@ pub fn trace(
             }
             if it.techniques.light_image && limit.allows(depth + 1) {
                 let u_lens = sampler.next_2d();
-                let weight = |c: &LensConnection| lens_weight(it, &si, &mis, c);
+                let weight = |c: &LensConnection, wi, wo| lens_weight(it, &si, bsdf, &mis, c, wi, wo);
                 rays += splat_lens_connection(
                     scene, it.sensor, &it.camera, &si, bsdf, path.beta, it.time, u_lens, splats, weight,
                 );
@@ -135,15 +135,25 @@ pub(super) fn direct_density(
     pick * emitter.pdf_li(&scene.shapes, si.p, q, n) * cos / dist2
 }
 
-/// The weight of lens connection `c` of the light vertex `si` whose MIS quantities are `mis`
-/// (`t = 1`), against the techniques with longer camera subpaths (1 without them).
-pub(super) fn lens_weight(it: &Iteration, si: &SurfaceInteraction, mis: &MisState, c: &LensConnection) -> f32 {
+/// The weight of lens connection `c` of the light vertex `si` (BSDF `bsdf`) whose MIS
+/// quantities are `mis` (`t = 1`), against the techniques with longer camera subpaths (1
+/// without them); `wi` and `wo` are the directions back along the light path and towards the
+/// lens in `si`'s shading frame.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn lens_weight(
+    it: &Iteration,
+    si: &SurfaceInteraction,
+    bsdf: &Bsdf,
+    mis: &MisState,
+    c: &LensConnection,
+    wi: Vec3,
+    wo: Vec3,
+) -> f32 {
     if !it.techniques.camera_paths {
         return 1.0;
     }
     let camera_pdf = it.camera.connection_density(c, c.wi.dot(si.ng));
-    let bsdf = it.scene.bsdf(si);
-    let pdf_rev = bsdf.pdf(si.uv, si.sh.to_local(c.wi), si.wi_local());
+    let pdf_rev = bsdf.pdf(si.uv, wo, wi);
     let h = it.factors.heuristic;
     // merging here would be at the camera path's first vertex
     let vm = it.factors.vm_weight * it.factors.first_vertex_merge_scale(camera_pdf);

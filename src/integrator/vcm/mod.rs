@@ -222,6 +222,12 @@ const BATCH: u64 = 4096;
 /// Keeps light-path streams apart from camera and photon streams.
 const LIGHT_SALT: u64 = 0x3c6e_f372_fe94_f82b;
 
+/// Light paths an iteration traces: one per pixel of `sensor`'s film.
+fn light_paths(sensor: &Sensor) -> u64 {
+    let (w, h) = sensor.resolution();
+    w as u64 * h as u64
+}
+
 /// Everything one iteration's camera paths read: its light paths, radius and weights.
 pub(crate) struct Iteration<'a> {
     scene: &'a Scene,
@@ -251,8 +257,7 @@ impl<'a> Iteration<'a> {
     /// `radius`, before its light paths are traced: one per pixel.
     fn new(cfg: &VcmConfig, scene: &'a Scene, sensor: &'a Sensor, time: f32, radius: f32) -> Iteration<'a> {
         let techniques = Techniques::of(cfg);
-        let (w, h) = sensor.resolution();
-        let n = w as u64 * h as u64;
+        let n = light_paths(sensor);
         let eta = PI * radius * radius * n as f32;
         let heuristic = cfg.heuristic;
         let factors = MisFactors {
@@ -462,8 +467,7 @@ fn render_iteration(
     let radius = iteration_radius(r0, cfg.radius_alpha, index);
     let mut it = Iteration::new(cfg, scene, &pinned, time, radius);
     let techniques = it.techniques;
-    let (w, h) = sensor.resolution();
-    let n = w as u64 * h as u64;
+    let n = light_paths(sensor);
     let rays = AtomicU64::new(0);
     let mut splats = Vec::new();
     if techniques.traces_light_paths() {

@@ -20,7 +20,8 @@
 //! camera's per-pixel density of its first vertex.
 
 use super::super::camera_path::{
-    CameraVertex, connection_weight, emission_weight, first_vertex_mis, light_sample_weight, merge_bsdf, merge_weight,
+    CameraVertex, Joint, connection_weight, emission_weight, first_vertex_mis, light_sample_weight, merge_bsdf,
+    merge_weight,
 };
 use super::super::light_path::{LightVertex, direct_density, emission_mis, lens_weight};
 use super::super::mis::{Heuristic, MisState};
@@ -265,12 +266,17 @@ fn weights(it: &Iteration, session: &Session, k: usize, rng: &mut Pcg32) -> Opti
         }
         None => 0.0,
     });
-    ours.push(light_sample_weight(it, &camera_vertex(1), ei, pick, &emitter, &ls));
+    let v1 = camera_vertex(1);
+    let (wi1, wo1) = (v1.si.wi_local(), v1.si.sh.to_local(ls.wi));
+    ours.push(light_sample_weight(it, &v1, ei, pick, &emitter, &ls, wi1, wo1));
     for s in 2..k {
-        let (d, l2) = direction(p[s], p[s - 1]);
-        ours.push(connection_weight(it, &camera_vertex(s), &light_vertex(s - 1), d, l2));
+        let (v, lv) = (camera_vertex(s), light_vertex(s - 1));
+        let joint = Joint::new(it, &v, &lv).expect("distinct vertices");
+        ours.push(connection_weight(it, &v, &lv, &joint));
     }
-    ours.push(lens_weight(it, light_si[k - 1].as_ref().unwrap(), &light_mis[k - 1], &lens));
+    let last = light_si[k - 1].as_ref().unwrap();
+    let (wi, wo) = (last.wi_local(), last.sh.to_local(lens.wi));
+    ours.push(lens_weight(it, last, scene.bsdf(last), &light_mis[k - 1], &lens, wi, wo));
     for j in 1..k {
         let v = camera_vertex(j);
         let record = MergeRecord::of(&light_vertex(j));
