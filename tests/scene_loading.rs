@@ -242,6 +242,67 @@ fn bdpt_equals_path_on_the_shared_scenes() {
     }
 }
 
+/// Spectral transport (`--spectral`) matches Mitsuba 3's spectral variant on the shared
+/// scenes, which are written with measured reflectance and emission spectra (cbox) or RGB
+/// colours (cornell-box, cbox-glass-mirror): per 4×4 block, Welch's z of Caustica's path tracer (16
+/// seeds × 128 spp at 32², 512 for cbox) against 16 passes × 1024 spp of Mitsuba 3.9.1 `llvm_ad_spectral`
+/// (`tests/data/spectral/*.txt`, written by `tests/mitsuba_compat/spectral_blocks.py`) with
+/// a 1 % floor; the image mean within 1 % (the RGB mode's criterion against Mitsuba's RGB
+/// variant) and each channel's within 1 % plus three standard errors (the blue of these
+/// yellowish scenes is the noisiest). Not veach-mis: its metals' `eta` and `k` are RGB, which
+/// Mitsuba 3's spectral variants upsample in a way that changes the metal (mitsuba3 #208:
+/// its plates render up to 1.6 times darker there than in its RGB variant); Caustica's
+/// spectral transport upsamples them unbounded and agrees with both RGB variants.
+#[test]
+#[ignore = "needs ../shared/scenes beside the project: cargo test --test scene_loading -- --ignored"]
+fn spectral_transport_matches_mitsubas_spectral_variant() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let p = |pairs: &[(&str, &str)]| pairs.iter().map(|(k, v)| (k.to_string(), v.to_string())).collect::<Vec<_>>();
+    let cases = [
+        // its spectra make it differ from RGB transport by up to 3 % (blue): more samples, so
+        // that RGB transport would fail
+        ("cbox/cbox.xml", "cbox", 512, p(&[("res", "32")])),
+        ("cbox-glass-mirror/docs/scenes/scene_v3.xml", "glass", 128, p(&[("res", "32")])),
+        (
+            "cornell-box/scene.xml",
+            "cornell",
+            128,
+            p(&[("resx", "32"), ("resy", "32"), ("max_depth", "65"), ("integrator", "path")]),
+        ),
+    ];
+    for (file, name, spp, params) in cases {
+        let opts =
+            LoadOptions { params, spectral: true, filter: Some(caustica::film::Filter::Box), ..Default::default() };
+        let s = Session::load_file(&root.join("../shared/scenes").join(file), &opts)
+            .unwrap_or_else(|e| panic!("{file}: {e}"));
+        let ours: Vec<Image> = (0..16).map(|k| render_scene(&s, spp, k, None).swap_remove(0)).collect();
+        let data = std::fs::read_to_string(root.join("tests/data/spectral").join(format!("{name}.txt"))).unwrap();
+        let reference: Vec<(f64, f64)> = data
+            .lines()
+            .filter(|l| !l.starts_with('#'))
+            .map(|l| {
+                let mut v = l.split_whitespace().map(|x| x.parse::<f64>().unwrap());
+                (v.next().unwrap(), v.next().unwrap())
+            })
+            .collect();
+        let blocks = block_stats(&ours, 4);
+        assert_eq!(blocks.len(), reference.len(), "{name}: block count");
+        let (max_z, z_mean, ratio) = z_scores(&blocks, &reference, 0.01);
+        for c in 0..3 {
+            let sum = |b: &[(f64, f64)]| b.iter().skip(c).step_by(3).map(|x| x.0).sum::<f64>();
+            let r = sum(&blocks) / sum(&reference);
+            let var = |b: &[(f64, f64)]| b.iter().skip(c).step_by(3).map(|x| x.1 * x.1).sum::<f64>();
+            let rel_se = (var(&blocks) + var(&reference)).sqrt() / sum(&reference);
+            assert!((r - 1.0).abs() < 0.01 + 3.0 * rel_se, "{name}: channel {c} mean ratio {r:.4} ± {rel_se:.4}");
+        }
+        assert!((ratio - 1.0).abs() < 0.01, "{name}: mean ratio {ratio:.4}");
+        assert!(
+            max_z < 4.5 && z_mean.abs() < 4.0,
+            "{name}: max |z| {max_z:.2}, z of the mean {z_mean:.2}, ratio {ratio:.4}"
+        );
+    }
+}
+
 /// A shape without a BSDF is diffuse with reflectance 0.5, except a light, which reflects
 /// nothing (Mitsuba 3's rule; a grey light would add its own reflection of the scene).
 #[test]

@@ -176,6 +176,43 @@ impl Bsdf {
             null => 0.0)
     }
 
+    /// At a dispersive interface (a dielectric with an index per wavelength) hit by a
+    /// spectral path: each wavelength's probability or density of the sample `bs` (drawn with
+    /// the hero wavelength, channel 0) over the hero's, for hero-wavelength MIS
+    /// ([`crate::transport::continuation::PathState::wavelength_pdfs`]). `None` everywhere
+    /// else, where every wavelength samples alike. Cost: a match, and at a dispersive
+    /// interface a Fresnel term or a density per wavelength.
+    #[inline]
+    pub fn wavelength_pdfs(&self, uv: TexPoint, wi: Vec3, bs: &BsdfSample) -> Option<Rgb> {
+        match self {
+            Bsdf::Dielectric(d) => d.wavelength_pdfs(uv, wi, bs),
+            Bsdf::ThinDielectric(d) => d.wavelength_pdfs(uv, wi, bs),
+            Bsdf::RoughDielectric(d) => d.wavelength_pdfs(uv, wi, bs),
+            _ => None,
+        }
+    }
+
+    /// Each wavelength's density of sampling `wo` from `wi` (channel 0 the hero's, which
+    /// [`Bsdf::pdf`] gives) where the BSDF is a rough dispersive interface hit by a spectral
+    /// path; `None` where every wavelength has [`Bsdf::pdf`]. Cost: a density per wavelength.
+    #[inline]
+    pub fn pdfs(&self, uv: TexPoint, wi: Vec3, wo: Vec3) -> Option<Rgb> {
+        match self {
+            Bsdf::RoughDielectric(d) => d.pdfs(uv, wi, wo),
+            _ => None,
+        }
+    }
+
+    /// True for a dielectric whose index depends on wavelength (in a spectral scene).
+    pub fn is_dispersive(&self) -> bool {
+        match self {
+            Bsdf::Dielectric(d) => d.dispersion.is_some(),
+            Bsdf::ThinDielectric(d) => d.dispersion.is_some(),
+            Bsdf::RoughDielectric(d) => d.dispersion.is_some(),
+            _ => false,
+        }
+    }
+
     /// The lobes present.
     pub fn lobes(&self) -> Lobes {
         dispatch!(self, b => b.lobes(),
@@ -371,6 +408,8 @@ impl Bsdf {
 
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod tests_dispersion;
 #[cfg(test)]
 mod tests_principled;
 #[cfg(test)]

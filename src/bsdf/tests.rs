@@ -53,6 +53,7 @@ fn smooth_bsdfs() -> Vec<(&'static str, Bsdf)> {
                     specular_reflectance: white(),
                     specular_transmittance: white(),
                     alpha_texture: None,
+                    dispersion: None,
                 }),
             ));
             v.push((
@@ -81,6 +82,7 @@ fn smooth_bsdfs() -> Vec<(&'static str, Bsdf)> {
                 specular_reflectance: white(),
                 specular_transmittance: white(),
                 alpha_texture: None,
+                dispersion: None,
             }),
         ));
     }
@@ -186,11 +188,17 @@ fn white_furnace() {
     // Lossless BSDFs scatter everything.
     let lossless = [
         Bsdf::Diffuse(Diffuse { reflectance: white() }),
-        Bsdf::Dielectric(Dielectric { eta: 1.5, specular_reflectance: white(), specular_transmittance: white() }),
+        Bsdf::Dielectric(Dielectric {
+            eta: 1.5,
+            specular_reflectance: white(),
+            specular_transmittance: white(),
+            dispersion: None,
+        }),
         Bsdf::ThinDielectric(ThinDielectric {
             eta: 1.5,
             specular_reflectance: white(),
             specular_transmittance: white(),
+            dispersion: None,
         }),
         Bsdf::Conductor(Conductor { ior_texture: None, eta: Rgb::BLACK, k: Rgb::WHITE, specular_reflectance: white() }),
     ];
@@ -221,6 +229,7 @@ fn white_furnace() {
                 specular_reflectance: white(),
                 specular_transmittance: white(),
                 alpha_texture: None,
+                dispersion: None,
             });
             for b in [metal, glass] {
                 for wi in incident_directions() {
@@ -265,7 +274,12 @@ fn white_furnace() {
 
 #[test]
 fn smooth_dielectric_splits_by_fresnel() {
-    let b = Bsdf::Dielectric(Dielectric { eta: 1.5, specular_reflectance: white(), specular_transmittance: white() });
+    let b = Bsdf::Dielectric(Dielectric {
+        eta: 1.5,
+        specular_reflectance: white(),
+        specular_transmittance: white(),
+        dispersion: None,
+    });
     let wi = Vec3::new(0.0, 0.0, 1.0);
     let mut rng = Pcg32::new(1, 1);
     let mut refl = 0;

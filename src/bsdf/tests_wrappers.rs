@@ -38,6 +38,7 @@ fn rough_glass() -> Bsdf {
         specular_reflectance: grey(1.0),
         specular_transmittance: grey(1.0),
         alpha_texture: None,
+        dispersion: None,
     })
 }
 

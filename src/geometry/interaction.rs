@@ -28,6 +28,13 @@ pub struct SurfaceInteraction {
 }
 
 impl SurfaceInteraction {
+    /// This hit with its colours looked up at `wl` (a spectral path's wavelengths).
+    #[inline]
+    pub fn at_wavelengths(mut self, wl: crate::spectral::wavelengths::Wavelengths) -> SurfaceInteraction {
+        self.uv.wavelengths = wl;
+        self
+    }
+
     /// A ray leaving the surface in direction `d`, offset to avoid re-hitting it.
     #[inline]
     pub fn spawn_ray(&self, d: Vec3) -> Ray {

@@ -19,6 +19,7 @@ use crate::render::{PassPlanner, RenderControl, RenderJob, RenderOutput, Stage};
 use crate::sampler::{Sampler, SamplerKind};
 use crate::scene::Scene;
 use crate::sensor::Sensor;
+use crate::spectral::wavelengths::{SampledWavelengths, Wavelengths};
 use crate::transport::event_limit::SectionCuts;
 
 /// The most layers (image plus AOVs and denoising guides) an estimator produces per sample.
@@ -40,6 +41,18 @@ pub struct SampleContext<'a> {
     /// The pixel being sampled, `y · width + x` (bidirectional integrators pair it with a
     /// light path).
     pub pixel: u64,
+    /// The sample's wavelengths in spectral transport (`None`: RGB). The estimator's first
+    /// layer then holds the values at these wavelengths, which the render loop turns into
+    /// linear sRGB.
+    pub spectrum: Option<SampledWavelengths>,
+}
+
+impl SampleContext<'_> {
+    /// The wavelengths colours are looked up at ([`Wavelengths::RGB`] in RGB transport).
+    #[inline]
+    pub fn wavelengths(&self) -> Wavelengths {
+        self.spectrum.map_or(Wavelengths::RGB, |s| s.wavelengths())
+    }
 }
 
 /// An integrator that estimates the layers of one camera sample at a time.
@@ -168,7 +181,8 @@ pub fn pass_tiles<E: PixelEstimator>(
                 let mut tile = f.tile(x0, y0, x1, y1);
                 let mut sampler = Sampler::new(sensor.sampler, seed);
                 let mut guide_sampler = Sampler::new(SamplerKind::Independent, seed ^ GUIDE_SALT);
-                let mut ctx = SampleContext { sampler: &mut sampler, rays: 0, sample_index: 0, pixel: 0 };
+                let mut ctx =
+                    SampleContext { sampler: &mut sampler, rays: 0, sample_index: 0, pixel: 0, spectrum: None };
                 let mut values = [Rgb::BLACK; MAX_LAYERS];
                 for y in y0..y1 {
                     for x in x0..x1 {
@@ -180,10 +194,16 @@ pub fn pass_tiles<E: PixelEstimator>(
                             let film_pos = Vec2::new(x as f32, y as f32) + ctx.sampler.next_2d();
                             let u_lens = ctx.sampler.next_2d();
                             let (time, weight) = sensor.camera_time(film_pos, || ctx.sampler.next_1d());
+                            if scene.spectral {
+                                ctx.spectrum = Some(SampledWavelengths::sample(ctx.sampler.next_1d()));
+                            }
                             values[..n_layers].fill(Rgb::BLACK);
                             if weight > 0.0 {
                                 let ray = sensor.ray(film_pos, u_lens, time);
                                 estimator.estimate(scene, sensor, &ray, &mut ctx, &mut values[..n_layers]);
+                                if let (Some(wl), Some(v)) = (ctx.spectrum, values.first_mut()) {
+                                    *v = wl.to_rgb(*v);
+                                }
                                 if own < n_layers {
                                     guide_sampler.start(pixel, s);
                                     let out = &mut values[own..n_layers];

@@ -6,12 +6,13 @@
 use super::driver::{PixelEstimator, SampleContext};
 use super::guides::Guides;
 use crate::bsdf::TransportMode;
+use crate::geometry::SurfaceInteraction;
 use crate::math::{Ray, Rgb};
 use crate::scene::Scene;
 use crate::sensor::Sensor;
 use crate::transport::continuation::{DepthLimit, PathState, Roulette};
 use crate::transport::event_limit::{EVENT_LIMIT, record_cut};
-use crate::transport::lighting::{Sampled, emission_weight, environment_radiance, sample_light_unshadowed};
+use crate::transport::lighting::{Sampled, emission_weight, environment_radiance_at, sample_light_unshadowed};
 
 /// Parameters of the path tracer.
 #[derive(Clone, Debug)]
@@ -50,7 +51,10 @@ impl PathTracer {
         let mut ray = *ray;
         let mut prev = Sampled::Specular;
         ctx.rays += 1;
-        let mut hit = scene.intersect(&ray);
+        // in spectral transport every hit looks its colours up at the path's wavelengths
+        let wl = ctx.wavelengths();
+        let at_wavelengths = |hit: Option<SurfaceInteraction>| hit.map(|si| si.at_wavelengths(wl));
+        let mut hit = at_wavelengths(scene.intersect(&ray));
         let mut events = 0u32;
         loop {
             events += 1;
@@ -61,15 +65,15 @@ impl PathTracer {
             let seen_directly = path.depth == 0 && self.config.hide_emitters;
             let Some(si) = hit else {
                 if !seen_directly {
-                    l += path.beta * environment_radiance(scene, ray.d, prev);
+                    l += path.mis_beta() * environment_radiance_at(scene, ray.d, prev, wl);
                 }
                 break;
             };
             if let Some((ei, area)) = scene.area_emitter(&si) {
                 if !seen_directly {
-                    let le = area.eval(&si);
+                    let le = scene.emitted(ei as usize, area.eval(&si), wl);
                     if !le.is_black() {
-                        l += path.beta * le * emission_weight(scene, prev, ei, si.p, si.sh.z);
+                        l += path.mis_beta() * le * emission_weight(scene, prev, ei, si.p, si.sh.z);
                     }
                 }
             }
@@ -78,8 +82,12 @@ impl PathTracer {
             }
             let bsdf = scene.bsdf(&si);
             let smooth = bsdf.lobes().has_smooth();
-            let light = if smooth { sample_light_unshadowed(scene, &si, ctx.sampler, 1.0, 1.0) } else { None };
-            let beta = path.beta;
+            let light = if smooth {
+                sample_light_unshadowed(scene, &si, ctx.sampler, 1.0, 1.0, path.wavelength_pdfs)
+            } else {
+                None
+            };
+            let (beta, pdf_mean) = (path.mis_beta(), path.wavelength_pdf_mean());
             let next = path.scatter(&si, bsdf, ctx.sampler, TransportMode::Radiance, roulette);
             ctx.rays += light.is_some() as u64 + next.is_some() as u64;
             let (next_hit, blocked) = match (&next, &light) {
@@ -92,10 +100,12 @@ impl PathTracer {
                 l += beta * s.value(Rgb::WHITE);
             }
             let Some(next) = next else { break };
-            prev =
-                if next.sample.delta || !smooth { Sampled::Specular } else { Sampled::smooth(si.p, next.sample.pdf) };
+            // under hero-wavelength MIS the bounce's density is the hero's times the change in
+            // the wavelengths' mean density (1 but at a rough dispersive interface)
+            let pdf = next.sample.pdf * (path.wavelength_pdf_mean() / pdf_mean);
+            prev = if next.sample.delta || !smooth { Sampled::Specular } else { Sampled::smooth(si.p, pdf) };
             ray = next.ray;
-            hit = next_hit;
+            hit = at_wavelengths(next_hit);
         }
         l
     }

@@ -27,6 +27,7 @@ use crate::render::{PassPlanner, RenderControl, RenderJob, RenderOutput, Stage};
 use crate::sampler::Sampler;
 use crate::scene::Scene;
 use crate::sensor::{Camera, Sensor};
+use crate::spectral::wavelengths::{SampledWavelengths, Wavelengths};
 use crate::transport::continuation::{DepthLimit, PathState, Roulette};
 use crate::transport::event_limit::{EVENT_LIMIT, SectionCuts, record_cut};
 use crate::transport::lens::splat_lens_connection;
@@ -184,10 +185,13 @@ fn trace_path(
     // of the line it lands on (1 for a global shutter)
     let time = sensor.light_time(|| sampler.next_1d());
     let camera = &*sensor.camera.at_time(time);
+    // in spectral transport the path's wavelengths (hero sampling), one more number
+    let wl =
+        if scene.spectral { SampledWavelengths::sample(sampler.next_1d()).wavelengths() } else { Wavelengths::RGB };
     let limit = DepthLimit(cfg.max_depth);
     let mut rays = 0;
     if !cfg.hide_emitters && cfg.max_depth != 0 {
-        rays += visible_emitter(scene, sensor, camera, time, sampler, splats);
+        rays += visible_emitter(scene, sensor, camera, time, wl, sampler, splats);
     }
     let Some((ei, pmf, _)) = scene.sample_emitter(sampler.next_1d()) else { return rays };
     let (u_pos, u_dir, u_pick) = (sampler.next_2d(), sampler.next_2d(), sampler.next_u64());
@@ -195,7 +199,7 @@ fn trace_path(
     if !(pmf > 0.0) {
         return rays;
     }
-    let mut path = PathState::new(es.weight / pmf);
+    let mut path = PathState::new(scene.emitted(ei, es.weight, wl) / pmf);
     let roulette = Roulette::FromDepth(cfg.rr_depth.max(0) as u32);
     let mut ray = es.ray.at_time(time);
     for events in 1.. {
@@ -204,7 +208,7 @@ fn trace_path(
             break;
         }
         rays += 1;
-        let Some(si) = scene.intersect(&ray) else { break };
+        let Some(si) = scene.intersect(&ray).map(|si| si.at_wavelengths(wl)) else { break };
         // the vertex is `depth + 1` segments from the light; its connection adds one more
         if !limit.allows(path.depth + 2) {
             break;
@@ -212,8 +216,8 @@ fn trace_path(
         let bsdf = scene.bsdf(&si);
         if bsdf.lobes().has_smooth() {
             let u_lens = sampler.next_2d();
-            rays +=
-                splat_lens_connection(scene, sensor, camera, &si, bsdf, path.beta, time, u_lens, splats, |_, _, _| 1.0);
+            let beta = path.mis_beta();
+            rays += splat_lens_connection(scene, sensor, camera, &si, bsdf, beta, time, u_lens, splats, |_, _, _| 1.0);
         }
         let Some(next) = path.scatter(&si, bsdf, sampler, TransportMode::Importance, roulette) else { break };
         ray = next.ray;
@@ -229,6 +233,7 @@ fn visible_emitter(
     sensor: &Sensor,
     camera: &Camera,
     time: f32,
+    wl: Wavelengths,
     sampler: &mut Sampler,
     splats: &mut SplatList,
 ) -> u64 {
@@ -243,7 +248,8 @@ fn visible_emitter(
                 return 0;
             }
             let exposure = sensor.exposure_weight(c.film, time);
-            let contribution = a.radiance.eval(ps.uv.into()) * (cos * c.weight * exposure / (ps.pdf * pmf));
+            let le = scene.emitted(ei, a.radiance.eval(ps.uv.into()), wl);
+            let contribution = wl.film_rgb(le * (cos * c.weight * exposure / (ps.pdf * pmf)));
             let o = offset_ray_origin(ps.p, ps.n, c.wi);
             let d = c.lens - o;
             let dist = d.length();
@@ -263,7 +269,8 @@ fn visible_emitter(
             }
             if !scene.occluded(&Ray::new(o, ls.wi).at_time(time)) {
                 let exposure = sensor.exposure_weight(film, time);
-                splats.add(film, ls.radiance * (weight * exposure / (ls.pdf * pmf)));
+                let le = scene.emitted(ei, ls.radiance, wl);
+                splats.add(film, wl.film_rgb(le * (weight * exposure / (ls.pdf * pmf))));
             }
             1
         }

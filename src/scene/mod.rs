@@ -59,6 +59,11 @@ pub struct Scene {
     /// The shape groups (shape indices); their instances are the BVH's
     /// ([`Accel::instances`]).
     groups: Instancing,
+    /// Loaded for spectral transport: colours are [`crate::texture::SpectralTexture`]s,
+    /// dispersive indices keep their dispersion, and integrators carry wavelengths.
+    pub spectral: bool,
+    /// Per emitter in spectral transport, its constant colour and that colour's spectrum.
+    emitter_spectra: Vec<Option<(crate::math::Rgb, crate::spectral::spectrum::Spectrum)>>,
 }
 
 /// Most masked surfaces one ray passes before it gives up (and counts as unblocked).
@@ -133,6 +138,41 @@ impl Scene {
             masked,
             any_mask,
             groups: Instancing { groups: instancing.groups.clone(), instances: Vec::new() },
+            spectral: false,
+            emitter_spectra: Vec::new(),
+        }
+    }
+
+    /// Marks the scene as loaded for spectral transport, with the spectra of its emitters'
+    /// constant colours (one entry per emitter, `None` for textured ones).
+    pub fn set_spectral(
+        &mut self,
+        spectral: bool,
+        emitter_spectra: Vec<Option<(crate::math::Rgb, crate::spectral::spectrum::Spectrum)>>,
+    ) {
+        self.spectral = spectral;
+        self.emitter_spectra = emitter_spectra;
+    }
+
+    /// Emitter `emitter`'s emission `rgb` (radiance, or intensity with its falloff: a multiple
+    /// of the emitter's colour) at the wavelengths `wl`: unchanged in RGB transport; in
+    /// spectral transport the emitter's own spectrum scaled as `rgb` is, or for a textured
+    /// emitter the colour's fitted spectrum ([`crate::spectral::colour::emission`]).
+    /// Cost: a spectrum lookup per wavelength.
+    #[inline]
+    pub fn emitted(
+        &self,
+        emitter: usize,
+        rgb: crate::math::Rgb,
+        wl: crate::spectral::wavelengths::Wavelengths,
+    ) -> crate::math::Rgb {
+        let Some(lambda) = wl.get() else { return rgb };
+        match self.emitter_spectra.get(emitter) {
+            Some(Some((base, s))) => {
+                let m = base.max_channel();
+                if m > 0.0 { s.at(lambda) * (rgb.max_channel() / m) } else { crate::math::Rgb::BLACK }
+            }
+            _ => crate::spectral::colour::emission(rgb, wl),
         }
     }
 
@@ -283,8 +323,13 @@ impl Scene {
         }
         let ns = if ns.is_finite() && ns != crate::math::Vec3::ZERO { ns } else { ng };
         let sh = if dpdu != crate::math::Vec3::ZERO { Frame::from_normal_tangent(ns, dpdu) } else { Frame::from_z(ns) };
-        let mut uv =
-            crate::texture::TexPoint { st: uv, shape: hit.shape, prim: hit.index, bary: hit.local, normal: Vec3::Z };
+        let mut uv = crate::texture::TexPoint {
+            st: uv,
+            shape: hit.shape,
+            prim: hit.index,
+            bary: hit.local,
+            ..crate::texture::TexPoint::ZERO
+        };
         let bsdf = &self.bsdfs[shape.bsdf as usize];
         if bsdf.has_bump() {
             if let Some((height, scale)) = bsdf.bump(sh.to_local(-ray.d)) {

@@ -1,8 +1,12 @@
 //! Hero-wavelength sampling (Wilkie, Nawaz, Droske, Weidlich & Hanika 2014): a path carries
-//! four wavelengths, the hero drawn by [`sample_visible`] and the others at equal steps from it
-//! in sample space, so that each is distributed like the hero and their sum integrates a
-//! spectrum against the CIE matching functions with low colour noise; [`to_xyz`] is that
-//! integration.
+//! three wavelengths, one per transport channel, the hero drawn by [`sample_visible`] and the
+//! others at equal steps from it in sample space, so that each is distributed like the hero
+//! and their sum integrates a spectrum against the CIE matching functions with low colour
+//! noise; [`SampledWavelengths::to_xyz`] is that integration.
+//!
+//! Wilkie et al. carry four; Caustica carries as many as its transport type has channels, so
+//! that every BSDF, light and integrator written for RGB runs on wavelengths unchanged (a
+//! channel is a colour in RGB mode and a wavelength's value in spectral mode).
 //!
 //! The density is Radziszewski, Boryczko & Alda's fit to the eye's sensitivity,
 //! `p(λ) ∝ 1/cosh²(0.0072 (λ − 538))` over 360–830 nm, so that wavelengths the matching
@@ -10,16 +14,57 @@
 //! density.
 
 use super::upsample::{LAMBDA_MAX, LAMBDA_MIN};
-use crate::scene::spectrum::cie_xyz;
+use crate::math::Rgb;
+use crate::scene::spectrum::{cie_xyz, xyz_to_srgb};
 
-/// Wavelengths a path carries.
-pub const N_WAVELENGTHS: usize = 4;
+/// Wavelengths a path carries: one per channel of [`Rgb`].
+pub const N_WAVELENGTHS: usize = 3;
 
 const A: f32 = 0.0072;
 const CENTRE: f32 = 538.0;
 /// `tanh(A (λ − CENTRE))` at 360 and 830 nm: the inverse CDF's bounds (checked by a test).
 const TANH_LO: f32 = -0.856_910_6;
 const TANH_HI: f32 = 0.970_591_4;
+
+/// The wavelengths (nm) at which a surface point's colours are looked up: a path's, in
+/// spectral mode, or none ([`Wavelengths::RGB`]), where colours stay linear sRGB. Memory: 12
+/// bytes (a hero of 0 nm means none).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Wavelengths([f32; N_WAVELENGTHS]);
+
+impl Wavelengths {
+    /// RGB transport: no wavelengths.
+    pub const RGB: Wavelengths = Wavelengths([0.0; N_WAVELENGTHS]);
+
+    /// Given wavelengths (nm, positive; the first is the hero).
+    pub fn new(lambda: [f32; N_WAVELENGTHS]) -> Wavelengths {
+        Wavelengths(lambda)
+    }
+
+    /// The wavelengths, `None` in RGB transport.
+    #[inline]
+    pub fn get(&self) -> Option<&[f32; N_WAVELENGTHS]> {
+        (self.0[0] > 0.0).then_some(&self.0)
+    }
+
+    /// True in spectral transport.
+    #[inline]
+    pub fn is_spectral(&self) -> bool {
+        self.0[0] > 0.0
+    }
+
+    /// A value found by a path with these wavelengths as the film's linear sRGB: unchanged in
+    /// RGB transport, [`SampledWavelengths::to_rgb`] with the wavelengths' densities in
+    /// spectral transport (for paths whose wavelengths travelled without their densities:
+    /// light paths splatting onto the film). Cost: three `cosh` and the integration.
+    #[inline]
+    pub fn film_rgb(&self, v: Rgb) -> Rgb {
+        match self.get() {
+            None => v,
+            Some(&lambda) => SampledWavelengths { lambda, pdf: lambda.map(visible_pdf) }.to_rgb(v),
+        }
+    }
+}
 
 /// A path's wavelengths (nm) and the density each was drawn with.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -44,7 +89,7 @@ pub fn sample_visible(u: f32) -> f32 {
 }
 
 impl SampledWavelengths {
-    /// The hero wavelength for `u` and three more at `u + k/4` (mod 1).
+    /// The hero wavelength for `u` and the others at `u + k/N` (mod 1).
     pub fn sample(u: f32) -> SampledWavelengths {
         let lambda: [f32; N_WAVELENGTHS] = std::array::from_fn(|k| {
             let v = u + k as f32 / N_WAVELENGTHS as f32;
@@ -53,8 +98,24 @@ impl SampledWavelengths {
         SampledWavelengths { lambda, pdf: lambda.map(visible_pdf) }
     }
 
+    /// The wavelengths alone, for looking colours up.
+    #[inline]
+    pub fn wavelengths(&self) -> Wavelengths {
+        Wavelengths(self.lambda)
+    }
+
+    /// The linear sRGB colour of the values `v` (one per wavelength, in channel order) of a
+    /// spectrum: [`SampledWavelengths::to_xyz`], then XYZ to linear sRGB. Cost: three lookups
+    /// of the matching functions.
+    #[inline]
+    pub fn to_rgb(&self, v: Rgb) -> Rgb {
+        let xyz = self.to_xyz(v.to_array());
+        let c = xyz_to_srgb(xyz.map(|x| x as f64));
+        Rgb::new(c[0] as f32, c[1] as f32, c[2] as f32)
+    }
+
     /// The estimate of `∫ v(λ) x̄ȳz̄(λ) dλ` (CIE XYZ, normalised so that a flat spectrum of 1 has
-    /// luminance 1) from the values `v` of a spectrum at these wavelengths. Cost: four lookups
+    /// luminance 1) from the values `v` of a spectrum at these wavelengths. Cost: three lookups
     /// of the matching functions.
     pub fn to_xyz(&self, v: [f32; N_WAVELENGTHS]) -> [f32; 3] {
         let mut xyz = [0.0f32; 3];
@@ -116,7 +177,7 @@ mod tests {
         assert!(p > 1e-3, "chi2 {chi2}, p {p}");
     }
 
-    /// Averaged over paths, the four-wavelength estimate of a spectrum's XYZ is its integral:
+    /// Averaged over paths, the hero-wavelength estimate of a spectrum's XYZ is its integral:
     /// a flat spectrum of 1 has luminance 1 and the XYZ the matching functions integrate to.
     #[test]
     fn hero_wavelengths_integrate_spectra() {
@@ -126,7 +187,7 @@ mod tests {
         let mut sum_ramp = [0.0f64; 3];
         for _ in 0..n {
             let wl = SampledWavelengths::sample(rng.next_f32());
-            let flat = wl.to_xyz([1.0; 4]);
+            let flat = wl.to_xyz([1.0; N_WAVELENGTHS]);
             let ramp = wl.to_xyz(wl.lambda.map(|l| (l - LAMBDA_MIN) / (LAMBDA_MAX - LAMBDA_MIN)));
             for k in 0..3 {
                 sum[k] += flat[k] as f64 / n as f64;

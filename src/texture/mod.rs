@@ -11,9 +11,13 @@ pub use bitmap::{Bitmap, FilterType, WrapMode};
 use std::sync::Arc;
 
 use crate::math::{Mat3, Rgb, Vec2, Vec3};
+use crate::spectral::colour::{self, SpectrumKind};
+use crate::spectral::spectrum::Spectrum;
+use crate::spectral::wavelengths::Wavelengths;
 
 /// Where a texture is looked up: the surface's texture coordinates, and for mesh attributes
-/// the shape, its triangle and the barycentrics there, and a bump map's normal. Memory: 36 bytes.
+/// the shape, its triangle and the barycentrics there, a bump map's normal, and in spectral
+/// transport the path's wavelengths. Memory: 48 bytes.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TexPoint {
     /// Texture coordinates.
@@ -27,14 +31,23 @@ pub struct TexPoint {
     /// The bump-mapped normal in the shading frame (`+z` where the surface has no bump map),
     /// set where the hit is completed, since only there are the surface's tangents known.
     pub normal: Vec3,
+    /// The wavelengths colours are looked up at ([`Wavelengths::RGB`]: none, colours as
+    /// they are), set by spectral integrators where a path reaches the point.
+    pub wavelengths: Wavelengths,
 }
 
 impl TexPoint {
     /// The `shape` of a point that is not on a scene shape.
     pub const NO_SHAPE: u32 = u32::MAX;
     /// Texture coordinates `(0, 0)` off any shape.
-    pub const ZERO: TexPoint =
-        TexPoint { st: Vec2::ZERO, shape: TexPoint::NO_SHAPE, prim: 0, bary: Vec2::ZERO, normal: Vec3::Z };
+    pub const ZERO: TexPoint = TexPoint {
+        st: Vec2::ZERO,
+        shape: TexPoint::NO_SHAPE,
+        prim: 0,
+        bary: Vec2::ZERO,
+        normal: Vec3::Z,
+        wavelengths: Wavelengths::RGB,
+    };
 }
 
 impl From<Vec2> for TexPoint {
@@ -64,6 +77,43 @@ pub enum Texture {
     },
     /// A mesh's per-vertex or per-face attribute (Mitsuba's `mesh_attribute`).
     MeshAttribute(Arc<AttributeTexture>),
+    /// A colour of a scene loaded for spectral transport.
+    Spectral(Box<SpectralTexture>),
+}
+
+/// A colour parameter in spectral transport: looked up at a point that carries wavelengths,
+/// it gives the values of its colour's smooth spectrum there (one per channel); at a point
+/// without them (denoising guides, RGB queries) its colour. Scalar lookups
+/// ([`Texture::eval_1`]) and statistics see the colour.
+#[derive(Clone, Debug)]
+pub struct SpectralTexture {
+    pub texture: Texture,
+    pub kind: SpectrumKind,
+    /// The constant's spectrum: fitted once, or the scene's own.
+    constant: Option<Spectrum>,
+}
+
+impl SpectralTexture {
+    /// `texture` converted as `kind`. Cost: one fit for a constant.
+    pub fn new(texture: Texture, kind: SpectrumKind) -> SpectralTexture {
+        let constant = texture.constant().map(|c| Spectrum::Fitted(colour::fitted(c, kind)));
+        SpectralTexture { texture, kind, constant }
+    }
+
+    /// The constant colour `texture` with its spectrum given (a scene's `<spectrum>`).
+    pub fn with_spectrum(texture: Texture, kind: SpectrumKind, spectrum: Spectrum) -> SpectralTexture {
+        SpectralTexture { texture, kind, constant: Some(spectrum) }
+    }
+
+    /// The values at `uv`'s wavelengths, or the colour without them.
+    #[inline]
+    fn eval(&self, uv: TexPoint) -> Rgb {
+        let Some(lambda) = uv.wavelengths.get() else { return self.texture.eval(uv) };
+        match &self.constant {
+            Some(s) => s.at(lambda),
+            None => colour::at(&colour::interpolated(self.texture.eval(uv), self.kind), lambda),
+        }
+    }
 }
 
 impl Texture {
@@ -83,6 +133,7 @@ impl Texture {
                 if (fx > 0.5) == (fy > 0.5) { *color0 } else { *color1 }
             }
             Texture::Scaled { texture, scale } => texture.eval(uv) * *scale,
+            Texture::Spectral(s) => s.eval(uv),
         }
     }
 
@@ -101,6 +152,7 @@ impl Texture {
                 if (fx > 0.5) != (fy > 0.5) { color0.luminance() } else { color1.luminance() }
             }
             Texture::Scaled { texture, scale } => texture.eval_1(uv) * *scale,
+            Texture::Spectral(s) => s.texture.eval_1(uv),
             t => t.eval(uv).luminance(),
         }
     }
@@ -117,6 +169,7 @@ impl Texture {
                 Vec2::new(a.x * g.x + a.y * g.y, b.x * g.x + b.y * g.y)
             }
             Texture::Scaled { texture, scale } => texture.eval_1_grad(uv) * *scale,
+            Texture::Spectral(s) => s.texture.eval_1_grad(uv),
             _ => Vec2::ZERO,
         }
     }
@@ -141,6 +194,7 @@ impl Texture {
             Texture::Checkerboard { color0, color1, .. } => (*color0 + *color1) * 0.5,
             Texture::Scaled { texture, scale } => texture.mean() * *scale,
             Texture::MeshAttribute(a) => a.mean(),
+            Texture::Spectral(s) => s.texture.mean(),
         }
     }
 
@@ -152,6 +206,7 @@ impl Texture {
             Texture::Checkerboard { color0, color1, .. } => color0.max_channel().max(color1.max_channel()),
             Texture::Scaled { texture, scale } => texture.max_value() * *scale,
             Texture::MeshAttribute(a) => a.max_value(),
+            Texture::Spectral(s) => s.texture.max_value(),
         }
     }
 

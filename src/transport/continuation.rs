@@ -68,6 +68,12 @@ pub struct PathState {
     /// Scattering events so far: a camera path's current vertex is `depth + 1` segments from
     /// the camera (Mitsuba's `depth`, which `rr_depth` is compared with).
     pub depth: u32,
+    /// In spectral transport, each wavelength's density of the path so far over the hero
+    /// wavelength's (channel 0), which sampled it: all ones until a dispersive interface makes
+    /// them differ. Hero-wavelength MIS (Wilkie et al. 2014) weighs every wavelength's value
+    /// by the balance heuristic over the wavelengths that could have been the hero:
+    /// `β / mean(wavelength_pdfs)` ([`PathState::mis_beta`]).
+    pub wavelength_pdfs: Rgb,
 }
 
 /// A successful continuation: the next ray and the sample it came from.
@@ -83,7 +89,23 @@ pub struct Scattered {
 impl PathState {
     /// A path starting with throughput `beta` and no scattering yet.
     pub fn new(beta: Rgb) -> PathState {
-        PathState { beta, eta_scale: 1.0, depth: 0 }
+        PathState { beta, eta_scale: 1.0, depth: 0, wavelength_pdfs: Rgb::WHITE }
+    }
+
+    /// The throughput weighted by hero-wavelength MIS: `β` itself until a dispersive
+    /// interface, then `β / mean(wavelength_pdfs)` (a refraction there leaves the hero alone,
+    /// counted three times). Contributions are this times what is found.
+    #[inline]
+    pub fn mis_beta(&self) -> Rgb {
+        if self.wavelength_pdfs == Rgb::WHITE { self.beta } else { self.beta / self.wavelength_pdfs.mean() }
+    }
+
+    /// The mean of [`PathState::wavelength_pdfs`]: a BSDF sample's density times its change
+    /// across a bounce is that bounce's density under hero-wavelength MIS, for weighing it
+    /// against light sampling.
+    #[inline]
+    pub fn wavelength_pdf_mean(&self) -> f32 {
+        self.wavelength_pdfs.mean()
     }
 
     /// Samples `bsdf` at `si` (one 1D and one 2D number), multiplies the throughput by the
@@ -102,6 +124,9 @@ impl PathState {
     ) -> Option<Scattered> {
         let wi = si.wi_local();
         let bs = bsdf.sample(si.uv, wi, sampler.next_1d(), sampler.next_2d(), mode)?;
+        if let Some(r) = bsdf.wavelength_pdfs(si.uv, wi, &bs) {
+            self.wavelength_pdfs *= r;
+        }
         self.continue_with(si, bs, sampler, mode, roulette)
     }
 
@@ -186,6 +211,7 @@ mod tests {
             eta: 1.5,
             specular_reflectance: Texture::Constant(Rgb::WHITE),
             specular_transmittance: Texture::Constant(Rgb::WHITE),
+            dispersion: None,
         });
         let si = SurfaceInteraction {
             p: Vec3::ZERO,

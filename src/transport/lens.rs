@@ -14,7 +14,8 @@ use crate::transport::continuation::shading_correction;
 /// carries, times `weight(connection, wi, wo)` (its MIS weight, 1 without one; `wi` and `wo`
 /// the directions back along the light path and towards the lens in `si`'s shading frame), onto `splats` when
 /// nothing blocks the way: the adjoint BSDF towards the lens, Veach's shading-normal
-/// correction, the camera's importance and the sensor's exposure at the film position.
+/// correction, the camera's importance and the sensor's exposure at the film position (in
+/// spectral transport, where `si` carries the path's wavelengths, as the film's colour).
 /// Returns the rays traced (the shadow ray, unless the contribution is zero). Cost: one BSDF
 /// evaluation and one shadow ray.
 #[allow(clippy::too_many_arguments)]
@@ -39,6 +40,8 @@ pub fn splat_lens_connection(
     let Some(corr) = shading_correction(si, wi, wo, c.wi) else { return 0 };
     let w = weight(&c, wi, wo);
     let contribution = beta * f * (corr * c.weight * sensor.exposure_weight(c.film, time) * w);
+    // a spectral light path's values at its wavelengths become the film's colour here
+    let contribution = si.uv.wavelengths.film_rgb(contribution);
     if contribution.is_black() {
         return 0;
     }

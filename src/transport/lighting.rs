@@ -8,6 +8,7 @@ use crate::math::{Ray, Rgb, Vec3};
 use crate::medium::PhaseFunction;
 use crate::sampler::Sampler;
 use crate::scene::Scene;
+use crate::spectral::wavelengths::Wavelengths;
 
 /// How a path's current direction was chosen, for weighting emitters found along it against
 /// the light sampling done where it was chosen.
@@ -43,6 +44,12 @@ pub fn emission_weight(scene: &Scene, sampled: Sampled, emitter: u32, q: Vec3, n
 /// Radiance of the environment emitters along an escaping direction `d`, each weighted
 /// against its own light sampling.
 pub fn environment_radiance(scene: &Scene, d: Vec3, sampled: Sampled) -> Rgb {
+    environment_radiance_at(scene, d, sampled, Wavelengths::RGB)
+}
+
+/// [`environment_radiance`] at the wavelengths `wl` (each emitter's own spectrum in spectral
+/// transport, [`Scene::emitted`]).
+pub fn environment_radiance_at(scene: &Scene, d: Vec3, sampled: Sampled, wl: Wavelengths) -> Rgb {
     let mut l = Rgb::BLACK;
     for &i in scene.environment_emitters() {
         let e = &scene.emitters[i as usize];
@@ -56,7 +63,7 @@ pub fn environment_radiance(scene: &Scene, d: Vec3, sampled: Sampled) -> Rgb {
                 mis_power(n_bsdf * pdf, n_light * scene.emitter_pmf(i as usize) * e.pdf_env(d))
             }
         };
-        l += le * w;
+        l += scene.emitted(i as usize, le, wl) * w;
     }
     l
 }
@@ -113,7 +120,9 @@ fn light_part(
     part: Option<Part>,
     medium: Option<MediumContext>,
 ) -> (Rgb, u64) {
-    let Some(s) = unshadowed_light(scene, si, sampler, n_light, n_bsdf, part) else { return (Rgb::BLACK, 0) };
+    let Some(s) = unshadowed_light(scene, si, sampler, n_light, n_bsdf, part, Rgb::WHITE) else {
+        return (Rgb::BLACK, 0);
+    };
     let transmittance = match medium {
         None => {
             if scene.occluded(&s.shadow) {
@@ -158,14 +167,19 @@ impl UnshadowedLight {
 /// [`sample_light`] without its shadow ray: the sample and the ray to trace (the caller adds
 /// [`UnshadowedLight::value`] when nothing blocks it), for callers that trace the shadow ray
 /// together with another. `None` where [`sample_light`] would trace no ray.
+///
+/// `wavelength_pdfs` is a spectral path's [`super::continuation::PathState::wavelength_pdfs`]
+/// (all ones in RGB transport): at a rough dispersive interface the BSDF's density that light
+/// sampling is weighed against is then the wavelengths' mixture of their own densities.
 pub fn sample_light_unshadowed(
     scene: &Scene,
     si: &SurfaceInteraction,
     sampler: &mut Sampler,
     n_light: f32,
     n_bsdf: f32,
+    wavelength_pdfs: Rgb,
 ) -> Option<UnshadowedLight> {
-    unshadowed_light(scene, si, sampler, n_light, n_bsdf, None)
+    unshadowed_light(scene, si, sampler, n_light, n_bsdf, None, wavelength_pdfs)
 }
 
 /// A light sample for the point `p` at scene time `time`: an emitter chosen by the scene's
@@ -193,8 +207,10 @@ fn unshadowed_light(
     n_light: f32,
     n_bsdf: f32,
     part: Option<Part>,
+    wavelength_pdfs: Rgb,
 ) -> Option<UnshadowedLight> {
-    let (_, pmf, ls) = sample_emitter_from(scene, si.p, si.time, sampler)?;
+    let (ei, pmf, mut ls) = sample_emitter_from(scene, si.p, si.time, sampler)?;
+    ls.radiance = scene.emitted(ei, ls.radiance, si.uv.wavelengths);
     let bsdf = scene.bsdf(si);
     let (wi, wo) = (si.wi_local(), si.sh.to_local(ls.wi));
     let f = match part {
@@ -209,9 +225,10 @@ fn unshadowed_light(
     let w = if ls.delta || n_bsdf <= 0.0 {
         1.0
     } else {
-        let pdf_bsdf = match part {
-            None => bsdf.pdf(si.uv, wi, wo),
-            Some(p) => bsdf.pdf_part(p, si.uv, wi, wo),
+        let pdf_bsdf = match (part, bsdf.pdfs(si.uv, wi, wo)) {
+            (None, Some(pdfs)) => (pdfs * wavelength_pdfs).mean() / wavelength_pdfs.mean(),
+            (None, None) => bsdf.pdf(si.uv, wi, wo),
+            (Some(p), _) => bsdf.pdf_part(p, si.uv, wi, wo),
         };
         mis_power(n_light * pl, n_bsdf * pdf_bsdf)
     };

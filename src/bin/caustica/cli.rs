@@ -113,6 +113,11 @@ pub struct RenderArgs {
     /// Turn unsupported plugins and parameters into warnings and render anyway.
     #[arg(long)]
     pub lenient: bool,
+    /// Spectral transport: each camera path carries three wavelengths (hero-wavelength
+    /// sampling), colours become smooth spectra and dispersive glass splits white light.
+    /// Integrators: path.
+    #[arg(long)]
+    pub spectral: bool,
     /// Refuse to start when the render would need more memory than this (e.g. 4G, 512M).
     #[arg(long, value_parser = parse_bytes)]
     pub max_memory: Option<u64>,

@@ -49,6 +49,7 @@ fn load_options(args: &RenderArgs) -> LoadOptions {
         filter: args.rfilter.as_deref().and_then(filter_by_name),
         max_memory: args.max_memory,
         file_root: None,
+        spectral: args.spectral,
     }
 }
 
@@ -100,6 +101,7 @@ pub fn run_builtin(interrupt: &Interrupt) -> Result<bool, Failure> {
         time: None,
         rfilter: None,
         lenient: false,
+        spectral: false,
         max_memory: None,
         aov: Vec::new(),
         quiet: false,

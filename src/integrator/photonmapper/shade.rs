@@ -323,7 +323,7 @@ impl PhotonMapper {
         let wi = si.wi_local();
         let ng = self.gather.count(ctx.sample_index, ctx.sampler.stream_key());
         // gather rays are splits of the camera path: each is taken, weighted by their mean count
-        let gather = PathState { beta: beta / n_bsdf, eta_scale: 1.0, depth: depth - 1 };
+        let gather = PathState { depth: depth - 1, ..PathState::new(beta / n_bsdf) };
         for _ in 0..ng {
             let Some(bs) = bsdf.sample_part(
                 Part::Diffuse,
@@ -372,7 +372,7 @@ impl PhotonMapper {
         ) else {
             return;
         };
-        let mut path = PathState { beta, eta_scale: 1.0, depth: segments - 1 };
+        let mut path = PathState { depth: segments - 1, ..PathState::new(beta) };
         let Some(next) = path.continue_with(h, bs, ctx.sampler, TransportMode::Radiance, Roulette::Never) else {
             return;
         };

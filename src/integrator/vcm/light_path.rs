@@ -17,7 +17,7 @@ use crate::transport::event_limit::{EVENT_LIMIT, record_cut};
 use crate::transport::lens::splat_lens_connection;
 
 /// A stored light-subpath vertex on a smooth surface. Memory: `size_of::<LightVertex>()`
-/// (about 140 bytes), a few per light path.
+/// (about 170 bytes), a few per light path.
 #[derive(Clone, Copy, Debug)]
 pub struct LightVertex {
     /// The hit, `wi` pointing back along the light path.
@@ -162,8 +162,10 @@ pub(super) fn lens_weight(
 
 #[cfg(test)]
 mod tests {
+    /// 172 bytes since a surface point's texture lookup carries a spectral path's wavelengths
+    /// (12 bytes; 160 before).
     #[test]
     fn light_vertex_stays_compact() {
-        assert!(std::mem::size_of::<super::LightVertex>() <= 160, "{}", std::mem::size_of::<super::LightVertex>());
+        assert!(std::mem::size_of::<super::LightVertex>() <= 172, "{}", std::mem::size_of::<super::LightVertex>());
     }
 }

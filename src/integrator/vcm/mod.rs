@@ -20,7 +20,7 @@
 //! a pixel where camera rays first meet a smooth surface (the median over a grid of pixels),
 //! which does not depend on the scene's extent.
 //!
-//! **Memory.** An iteration holds its light vertices ([`LightVertex`], about 140 bytes each, a few per
+//! **Memory.** An iteration holds its light vertices ([`LightVertex`], about 170 bytes each, a few per
 //! pixel) and a hash grid over them (60 bytes a vertex), freed before the next.
 //!
 //! Participating media are refused (their vertices are the unified points-beams-paths

@@ -6,47 +6,52 @@ use super::{Builder, Children, textures};
 use crate::bsdf::*;
 use crate::math::Rgb;
 use crate::scene::dispersion::{Dispersion, GLASS_NAMES, RGB_WAVELENGTH};
+use crate::scene::error::SourceLocation;
 use crate::scene::error::{ErrorKind, SceneError, SceneResult, SceneWarning};
 use crate::scene::nodes::{ObjectClass, ObjectNode, SpectrumValue, Value};
 use crate::scene::props::Props;
 use crate::scene::spectrum::{IOR_NAMES, SpectrumUse, named_ior};
+use crate::spectral::colour::SpectrumKind;
+use crate::spectral::spectrum::Spectrum;
+use crate::spectral::upsample::{LAMBDA_MAX, LAMBDA_MIN};
 use crate::texture::Texture;
 
 pub(super) const SUPPORTED: &str = "diffuse, dielectric, thindielectric, roughdielectric, conductor, roughconductor, plastic, roughplastic, twosided, null, mask, blendbsdf, normalmap, bumpmap, principled, principledthin";
 
-/// An index of refraction given as a number or a material name.
 /// An index of refraction property: a number, a material name, or a dispersive index
-/// ([`crate::scene::dispersion`]), which RGB transport takes at 550 nm with a warning.
-fn ior(p: &Props, name: &'static str, default: &str, warnings: &mut Vec<SceneWarning>) -> SceneResult<f32> {
+/// ([`crate::scene::dispersion`]). Returns the index (a dispersive one's at 550 nm) and the
+/// dispersion with where it was given.
+fn ior<'p>(
+    p: &'p Props,
+    name: &'static str,
+    default: &str,
+) -> SceneResult<(f32, Option<(Dispersion, &'p SourceLocation)>)> {
     let Some(prop) = p.get(name) else {
-        return Ok(named_ior(default).expect("default IOR name is known"));
+        return Ok((named_ior(default).expect("default IOR name is known"), None));
     };
-    let at_rgb = |d: Dispersion, warnings: &mut Vec<SceneWarning>| {
-        let n = d.ior(RGB_WAVELENGTH);
-        warnings.push(SceneWarning {
-            message: format!(
-                "'{name}' is dispersive; Caustica transports RGB, so it renders with the index at \
-                 {RGB_WAVELENGTH} nm, {n:.4}, without splitting light into colours"
-            ),
-            location: Some(prop.value_loc.clone()),
-        });
-        n as f32
-    };
-    let v = match &prop.value {
-        Value::Float(f) => *f as f32,
-        Value::Integer(i) => *i as f32,
-        Value::Spectrum(SpectrumValue::Uniform(v)) => *v as f32,
-        Value::Spectrum(SpectrumValue::Sampled(pairs)) => at_rgb(Dispersion::Sampled(pairs.clone()), warnings),
+    let dispersive = |d: Dispersion| (d.ior(RGB_WAVELENGTH) as f32, Some((d, &prop.value_loc)));
+    let (v, dispersion) = match &prop.value {
+        Value::Float(f) => (*f as f32, None),
+        Value::Integer(i) => (*i as f32, None),
+        Value::Spectrum(SpectrumValue::Uniform(v)) => (*v as f32, None),
+        Value::Spectrum(SpectrumValue::Sampled(pairs)) => dispersive(Dispersion::Sampled(pairs.clone())),
         Value::String(s) => match Dispersion::parse(s) {
-            Ok(Some(d)) => at_rgb(d, warnings),
+            Ok(Some(d)) => dispersive(d),
             Err(e) => return Err(SceneError::at(ErrorKind::InvalidValue, &prop.value_loc, format!("'{name}': {e}"))),
-            Ok(None) => named_ior(s).ok_or_else(|| {
-                SceneError::at(ErrorKind::InvalidValue, &prop.value_loc, format!("unknown material '{s}' for '{name}'"))
+            Ok(None) => (
+                named_ior(s).ok_or_else(|| {
+                    SceneError::at(
+                        ErrorKind::InvalidValue,
+                        &prop.value_loc,
+                        format!("unknown material '{s}' for '{name}'"),
+                    )
                     .with_hint(format!(
                         "known: {IOR_NAMES}; dispersive glasses: glass-NAME ({GLASS_NAMES}), or \
-                         sellmeier:, cauchy:, abbe: coefficients"
+                             sellmeier:, cauchy:, abbe: coefficients"
                     ))
-            })?,
+                })?,
+                None,
+            ),
         },
         v => {
             return Err(SceneError::at(
@@ -63,20 +68,58 @@ fn ior(p: &Props, name: &'static str, default: &str, warnings: &mut Vec<SceneWar
             format!("'{name}' must be positive, but is {v}"),
         ));
     }
-    Ok(v)
+    Ok((v, dispersion))
 }
 
-/// The relative index `int_ior / ext_ior` (or Mitsuba's `eta`).
-fn relative_eta(p: &Props, int_default: &str, warnings: &mut Vec<SceneWarning>) -> SceneResult<f32> {
+/// The relative index `int_ior / ext_ior` (or Mitsuba's `eta`), and per wavelength when either
+/// index is dispersive and `spectral` (a dielectric of a spectral scene: the ratio tabulated
+/// per nanometre). A dispersive index that is not kept renders with its value at 550 nm, with
+/// a warning saying why.
+fn relative_eta(
+    p: &Props,
+    int_default: &str,
+    spectral: bool,
+    warnings: &mut Vec<SceneWarning>,
+) -> SceneResult<(f32, Option<Spectrum>)> {
     if let Some((eta, loc)) = p.float_opt("eta")? {
         if !(eta > 0.0) {
             return Err(SceneError::at(ErrorKind::InvalidValue, loc, format!("'eta' must be positive, but is {eta}")));
         }
-        return Ok(eta);
+        return Ok((eta, None));
     }
-    let int = ior(p, "int_ior", int_default, warnings)?;
-    let ext = ior(p, "ext_ior", "air", warnings)?;
-    Ok(int / ext)
+    let (int, int_d) = ior(p, "int_ior", int_default)?;
+    let (ext, ext_d) = ior(p, "ext_ior", "air")?;
+    if int_d.is_none() && ext_d.is_none() {
+        return Ok((int / ext, None));
+    }
+    if spectral {
+        let at = |d: &Option<(Dispersion, &SourceLocation)>, n: f32, nm: f64| {
+            d.as_ref().map_or(n as f64, |(d, _)| d.ior(nm))
+        };
+        let table = (0..=(LAMBDA_MAX - LAMBDA_MIN) as usize)
+            .map(|i| {
+                let nm = LAMBDA_MIN as f64 + i as f64;
+                (at(&int_d, int, nm) / at(&ext_d, ext, nm)) as f32
+            })
+            .collect();
+        return Ok((int / ext, Some(Spectrum::Tabulated(table))));
+    }
+    for (name, d, n) in [("int_ior", &int_d, int), ("ext_ior", &ext_d, ext)] {
+        if let Some((_, loc)) = d {
+            let why = if p.obj.plugin.contains("dielectric") {
+                "Caustica transports RGB here (render with --spectral to split light into colours)"
+            } else {
+                "only dielectrics split light by wavelength"
+            };
+            warnings.push(SceneWarning {
+                message: format!(
+                    "'{name}' is dispersive; {why}, so it renders with the index at {RGB_WAVELENGTH} nm, {n:.4}"
+                ),
+                location: Some((*loc).clone()),
+            });
+        }
+    }
+    Ok((int / ext, None))
 }
 
 fn distribution(p: &Props, default: &'static str) -> SceneResult<Microfacet> {
@@ -180,7 +223,13 @@ fn conductor_ior_textured<'n>(
     let slot = |n: &str| children.peek_slot(n).is_some();
     if !(slot("eta") || slot("k")) {
         let (eta, k) = conductor_ior(b, p)?;
-        return Ok((eta, k, None));
+        if !b.opts.spectral {
+            return Ok((eta, k, None));
+        }
+        // spectral transport looks the index up per wavelength, as a textured one is
+        let unbounded = |c: Rgb| textures::spectral(b, Texture::Constant(c), SpectrumKind::Unbounded);
+        let ior = IorTexture { eta: unbounded(eta), k: unbounded(k) };
+        return Ok((eta, k, Some(Box::new(ior))));
     }
     if !((p.has("eta") || slot("eta")) && (p.has("k") || slot("k"))) {
         return Err(SceneError::at(
@@ -197,7 +246,10 @@ fn conductor_ior_textured<'n>(
     let k = textures::texture_param(b, p, children, "k", Rgb::WHITE, un)?;
     no_mesh_attribute(&eta, p, "eta")?;
     no_mesh_attribute(&k, p, "k")?;
-    Ok((eta.mean(), k.mean(), Some(Box::new(IorTexture { eta, k }))))
+    let (eta_mean, k_mean) = (eta.mean(), k.mean());
+    let eta = textures::spectral(b, eta, SpectrumKind::Unbounded);
+    let k = textures::spectral(b, k, SpectrumKind::Unbounded);
+    Ok((eta_mean, k_mean, Some(Box::new(IorTexture { eta, k }))))
 }
 
 pub(super) fn build_bsdf<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneResult<Bsdf> {
@@ -206,24 +258,29 @@ pub(super) fn build_bsdf<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRes
     let refl = SpectrumUse::Reflectance;
     let bsdf = match o.plugin.as_str() {
         "diffuse" => {
-            let reflectance = textures::texture_param(b, &p, &children, "reflectance", Rgb::splat(0.5), refl)?;
+            let reflectance = textures::colour_param(b, &p, &children, "reflectance", Rgb::splat(0.5))?;
             Bsdf::Diffuse(Diffuse { reflectance })
         }
         "dielectric" | "thindielectric" | "roughdielectric" => {
-            let eta = relative_eta(&p, "bk7", &mut b.warnings)?;
-            let specular_reflectance =
-                textures::texture_param(b, &p, &children, "specular_reflectance", Rgb::WHITE, refl)?;
+            let (eta, dispersion) = relative_eta(&p, "bk7", b.opts.spectral, &mut b.warnings)?;
+            let specular_reflectance = textures::colour_param(b, &p, &children, "specular_reflectance", Rgb::WHITE)?;
             let specular_transmittance =
-                textures::texture_param(b, &p, &children, "specular_transmittance", Rgb::WHITE, refl)?;
+                textures::colour_param(b, &p, &children, "specular_transmittance", Rgb::WHITE)?;
             match o.plugin.as_str() {
-                "dielectric" => Bsdf::Dielectric(Dielectric { eta, specular_reflectance, specular_transmittance }),
-                "thindielectric" => {
-                    Bsdf::ThinDielectric(ThinDielectric { eta, specular_reflectance, specular_transmittance })
+                "dielectric" => {
+                    Bsdf::Dielectric(Dielectric { eta, specular_reflectance, specular_transmittance, dispersion })
                 }
+                "thindielectric" => Bsdf::ThinDielectric(ThinDielectric {
+                    eta,
+                    specular_reflectance,
+                    specular_transmittance,
+                    dispersion,
+                }),
                 _ => {
                     let (distribution, alpha_texture) = textured_distribution(b, &p, &children, "beckmann")?;
                     Bsdf::RoughDielectric(RoughDielectric {
                         eta,
+                        dispersion,
                         distribution,
                         specular_reflectance,
                         specular_transmittance,
@@ -234,8 +291,7 @@ pub(super) fn build_bsdf<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRes
         }
         "conductor" | "roughconductor" => {
             let (eta, k, ior_texture) = conductor_ior_textured(b, &p, &children)?;
-            let specular_reflectance =
-                textures::texture_param(b, &p, &children, "specular_reflectance", Rgb::WHITE, refl)?;
+            let specular_reflectance = textures::colour_param(b, &p, &children, "specular_reflectance", Rgb::WHITE)?;
             if o.plugin == "conductor" {
                 Bsdf::Conductor(Conductor { eta, k, specular_reflectance, ior_texture })
             } else {
@@ -251,9 +307,9 @@ pub(super) fn build_bsdf<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRes
             }
         }
         "plastic" | "roughplastic" => {
-            let eta = relative_eta(&p, "polypropylene", &mut b.warnings)?;
-            let diffuse = textures::texture_param(b, &p, &children, "diffuse_reflectance", Rgb::splat(0.5), refl)?;
-            let specular = textures::texture_param(b, &p, &children, "specular_reflectance", Rgb::WHITE, refl)?;
+            let (eta, _) = relative_eta(&p, "polypropylene", false, &mut b.warnings)?;
+            let diffuse = textures::colour_param(b, &p, &children, "diffuse_reflectance", Rgb::splat(0.5))?;
+            let specular = textures::colour_param(b, &p, &children, "specular_reflectance", Rgb::WHITE)?;
             no_mesh_attribute(&diffuse, &p, "diffuse_reflectance")?;
             no_mesh_attribute(&specular, &p, "specular_reflectance")?;
             let nonlinear = p.bool("nonlinear", false)?;
@@ -265,8 +321,8 @@ pub(super) fn build_bsdf<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRes
             }
         }
         "phong" => {
-            let diffuse = textures::texture_param(b, &p, &children, "diffuse_reflectance", Rgb::splat(0.5), refl)?;
-            let specular = textures::texture_param(b, &p, &children, "specular_reflectance", Rgb::splat(0.2), refl)?;
+            let diffuse = textures::colour_param(b, &p, &children, "diffuse_reflectance", Rgb::splat(0.5))?;
+            let specular = textures::colour_param(b, &p, &children, "specular_reflectance", Rgb::splat(0.2))?;
             let exponent =
                 textures::texture_param(b, &p, &children, "exponent", Rgb::splat(30.0), SpectrumUse::Unbounded)?;
             if exponent.max_value() > 1e6 || !(exponent.mean().r >= 0.0) {
@@ -287,10 +343,10 @@ pub(super) fn build_bsdf<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRes
             let nested = children.take_class(ObjectClass::Bsdf);
             let (front, back) = match nested.as_slice() {
                 [f] => {
-                    let f = b.bsdf_value(f.node)?;
+                    let f = nested_bsdf(b, f.node, o)?;
                     (f.clone(), f)
                 }
-                [f, k] => (b.bsdf_value(f.node)?, b.bsdf_value(k.node)?),
+                [f, k] => (nested_bsdf(b, f.node, o)?, nested_bsdf(b, k.node, o)?),
                 _ => {
                     return Err(SceneError::at(
                         ErrorKind::InvalidValue,
@@ -312,7 +368,7 @@ pub(super) fn build_bsdf<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRes
         "mask" | "normalmap" | "bumpmap" => {
             let nested = children.take_class(ObjectClass::Bsdf);
             let nested = match nested.as_slice() {
-                [n] => b.bsdf_value(n.node)?,
+                [n] => nested_bsdf(b, n.node, o)?,
                 _ => {
                     return Err(SceneError::at(
                         ErrorKind::InvalidValue,
@@ -378,7 +434,7 @@ pub(super) fn build_bsdf<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRes
         "blendbsdf" => {
             let nested = children.take_class(ObjectClass::Bsdf);
             let (b0, b1) = match nested.as_slice() {
-                [x, y] => (b.bsdf_value(x.node)?, b.bsdf_value(y.node)?),
+                [x, y] => (nested_bsdf(b, x.node, o)?, nested_bsdf(b, y.node, o)?),
                 _ => {
                     return Err(SceneError::at(
                         ErrorKind::InvalidValue,
@@ -430,6 +486,21 @@ pub(super) fn build_bsdf<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRes
 /// Masks act where rays meet surfaces, and a bump map's normal is computed where a hit is
 /// completed, both from the outermost BSDF (through `twosided` and, for bumps, `mask`); refuse
 /// either nested deeper, where it could not be found.
+/// A BSDF nested in the wrapper `o`. A dispersive dielectric cannot be one: hero-wavelength
+/// MIS is kept for the dielectric's own sampling only, not through a wrapper's choices.
+fn nested_bsdf<'n>(b: &mut Builder<'n>, node: &'n ObjectNode, o: &ObjectNode) -> SceneResult<Bsdf> {
+    let nested = b.bsdf_value(node)?;
+    if nested.is_dispersive() {
+        return Err(SceneError::at(
+            ErrorKind::Unsupported,
+            &node.loc,
+            format!("a dispersive dielectric cannot be nested in '{}' in spectral transport", o.plugin),
+        )
+        .with_hint("give the dielectric a constant index, or render without --spectral"));
+    }
+    Ok(nested)
+}
+
 fn no_inner_wrapper(nested: &Bsdf, o: &ObjectNode) -> SceneResult<()> {
     for (inner, what) in [(nested.has_mask(), "mask"), (nested.has_bump(), "bumpmap")] {
         if inner {
@@ -452,7 +523,7 @@ fn principled<'n>(b: &mut Builder<'n>, p: &Props, children: &Children<'n>, o: &O
     let weight = |b: &mut Builder<'n>, name: &'static str, default: f32| {
         textures::texture_param(b, p, children, name, Rgb::splat(default), un)
     };
-    let base_color = textures::texture_param(b, p, children, "base_color", Rgb::splat(0.5), SpectrumUse::Reflectance)?;
+    let base_color = textures::colour_param(b, p, children, "base_color", Rgb::splat(0.5))?;
     let roughness = weight(b, "roughness", 0.5)?;
     let anisotropic = weight(b, "anisotropic", 0.0)?;
     let spec_trans = weight(b, "spec_trans", 0.0)?;
@@ -541,6 +612,10 @@ fn principled<'n>(b: &mut Builder<'n>, p: &Props, children: &Children<'n>, o: &O
 /// the meshes' attributes are bound; a `mesh_attribute` there is refused rather than averaged
 /// as black.
 fn no_mesh_attribute(t: &Texture, p: &Props, name: &'static str) -> SceneResult<()> {
+    let t = match t {
+        Texture::Spectral(s) => &s.texture,
+        t => t,
+    };
     if matches!(t, Texture::MeshAttribute(_)) {
         let loc = p.get(name).map(|v| v.value_loc.clone()).unwrap_or_else(|| p.loc().clone());
         return Err(SceneError::at(

@@ -8,6 +8,7 @@ use crate::scene::error::{ErrorKind, SceneError, SceneResult};
 use crate::scene::nodes::ObjectNode;
 use crate::scene::props::Props;
 use crate::scene::spectrum::SpectrumUse;
+use crate::spectral::spectrum::Spectrum;
 use crate::texture::{FilterType, WrapMode};
 
 pub(super) const SUPPORTED: &str = "area, point, spot, projector, directional, constant, envmap";
@@ -21,6 +22,8 @@ pub(super) struct BuiltEmitter {
     pub motion: Option<Motion>,
     /// Mitsuba's `sampling_weight`: the emitter's share in light sampling.
     pub sampling_weight: f32,
+    /// For spectral transport, a constant colour's spectrum ([`crate::scene::Scene::emitted`]).
+    pub spectrum: Option<(Rgb, Spectrum)>,
 }
 
 impl Builder<'_> {
@@ -33,6 +36,7 @@ impl Builder<'_> {
         self.emitter_media.push(e.medium);
         self.emitter_motion.push(e.motion.map(std::sync::Arc::new));
         self.emitter_weights.push(e.sampling_weight);
+        self.emitter_spectra.push(e.spectrum);
         i
     }
 }
@@ -53,6 +57,7 @@ pub(super) fn build_emitter<'n>(
     let em = SpectrumUse::Emission;
     let sampling_weight =
         p.float_checked("sampling_weight", 1.0, "non-negative and finite", |w| w >= 0.0 && w.is_finite())?;
+    let mut spectrum = None;
     let e = match o.plugin.as_str() {
         "area" => {
             let Some(shape) = shape else {
@@ -69,10 +74,14 @@ pub(super) fn build_emitter<'n>(
             // Mitsuba 0.6's `scale` multiplies the radiance
             let scale = p.float_checked("scale", 1.0, "non-negative", |s| s >= 0.0)?;
             let radiance = if scale == 1.0 { radiance } else { radiance.scaled(scale) };
+            if let Some(c) = radiance.constant() {
+                spectrum = emission_spectrum(b, &p, "radiance", c / scale.max(f32::MIN_POSITIVE), scale);
+            }
             Emitter::Area(AreaLight { shape, radiance })
         }
         "point" => {
             let intensity = p.color("intensity", Rgb::WHITE, em)?;
+            spectrum = emission_spectrum(b, &p, "intensity", intensity, 1.0);
             let (to_world, m) = p.motion_opt("to_world")?.unwrap_or_default();
             let position = match p.point_opt("position")? {
                 Some(_) if m.is_some() => {
@@ -90,6 +99,7 @@ pub(super) fn build_emitter<'n>(
         }
         "spot" => {
             let intensity = p.color("intensity", Rgb::WHITE, em)?;
+            spectrum = emission_spectrum(b, &p, "intensity", intensity, 1.0);
             let (to_world, m) = p.motion_opt("to_world")?.unwrap_or_default();
             motion = m;
             let cutoff =
@@ -118,6 +128,7 @@ pub(super) fn build_emitter<'n>(
                             "a constant spot 'texture' changes nothing (as in Mitsuba): use 'intensity'",
                         );
                     }
+                    spectrum = None;
                     Emitter::Spot(light.with_texture(t))
                 }
                 None => Emitter::Spot(light),
@@ -148,6 +159,7 @@ pub(super) fn build_emitter<'n>(
         }
         "directional" => {
             let irradiance = p.color("irradiance", Rgb::WHITE, em)?;
+            spectrum = emission_spectrum(b, &p, "irradiance", irradiance, 1.0);
             let to_world = p.transform("to_world")?;
             let d = match p.vector_opt("direction")? {
                 Some((d, loc)) => {
@@ -161,10 +173,11 @@ pub(super) fn build_emitter<'n>(
             };
             Emitter::Directional(DirectionalLight { direction: d, irradiance, scene: SceneSphere::default() })
         }
-        "constant" => Emitter::Constant(ConstantLight {
-            radiance: p.color("radiance", Rgb::WHITE, em)?,
-            scene: SceneSphere::default(),
-        }),
+        "constant" => {
+            let radiance = p.color("radiance", Rgb::WHITE, em)?;
+            spectrum = emission_spectrum(b, &p, "radiance", radiance, 1.0);
+            Emitter::Constant(ConstantLight { radiance, scene: SceneSphere::default() })
+        }
         "envmap" => {
             let (name, loc) = p
                 .string_opt("filename")?
@@ -192,7 +205,19 @@ pub(super) fn build_emitter<'n>(
     };
     b.finish_children(&children)?;
     b.finish_props(&p)?;
-    Ok(Some(BuiltEmitter { emitter: e, medium, motion, sampling_weight }))
+    Ok(Some(BuiltEmitter { emitter: e, medium, motion, sampling_weight, spectrum }))
+}
+
+/// For spectral transport, the spectrum of an emitter's constant colour `rgb` (given as the
+/// property `name`, then times `scale`): the scene's own `<spectrum>`, or one fitted to the
+/// colour as light; `None` in RGB transport.
+fn emission_spectrum(b: &Builder, p: &Props, name: &'static str, rgb: Rgb, scale: f32) -> Option<(Rgb, Spectrum)> {
+    if !b.opts.spectral {
+        return None;
+    }
+    let s = textures::scene_spectrum(p, name, false)
+        .unwrap_or_else(|| Spectrum::Fitted(crate::spectral::colour::fitted_emission(rgb)));
+    Some((rgb * scale, s.scaled(scale)))
 }
 
 /// A texture given as a named child (`<texture name="…">` or a `<ref>` to one).

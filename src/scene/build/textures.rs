@@ -10,7 +10,9 @@ use crate::scene::error::{ErrorKind, SceneError, SceneResult};
 use crate::scene::nodes::{ObjectClass, ObjectNode, Value};
 use crate::scene::props::Props;
 use crate::scene::spectrum::SpectrumUse;
-use crate::texture::{Bitmap, FilterType, Texture, WrapMode};
+use crate::spectral::colour::SpectrumKind;
+use crate::spectral::spectrum::Spectrum;
+use crate::texture::{Bitmap, FilterType, SpectralTexture, Texture, WrapMode};
 
 pub(super) const SUPPORTED: &str = "bitmap, checkerboard, rawconstant, mesh_attribute";
 
@@ -41,6 +43,39 @@ pub(super) fn texture_param<'n>(
         return b.texture_value(c.node);
     }
     Ok(Texture::Constant(default))
+}
+
+/// A colour that enters transport as a colour (a reflectance or transmittance):
+/// [`texture_param`] as a reflectance, made spectral in a scene loaded for spectral transport.
+pub(super) fn colour_param<'n>(
+    b: &mut Builder<'n>,
+    p: &Props,
+    children: &Children<'n>,
+    name: &'static str,
+    default: Rgb,
+) -> SceneResult<Texture> {
+    let t = texture_param(b, p, children, name, default, SpectrumUse::Reflectance)?;
+    if b.opts.spectral {
+        if let Some(s) = scene_spectrum(p, name, true) {
+            return Ok(Texture::Spectral(Box::new(SpectralTexture::with_spectrum(t, SpectrumKind::Reflectance, s))));
+        }
+    }
+    Ok(spectral(b, t, SpectrumKind::Reflectance))
+}
+
+/// The property `name` as its own spectrum when it is a `<spectrum>` (a list, uniform, or
+/// `blackbody`), for spectral transport; `None` for `rgb`, `float` and textures.
+pub(super) fn scene_spectrum(p: &Props, name: &'static str, reflectance: bool) -> Option<Spectrum> {
+    match &p.get(name)?.value {
+        Value::Spectrum(v) => Some(Spectrum::from_value(v, reflectance)),
+        _ => None,
+    }
+}
+
+/// `t` as a [`SpectralTexture`] of `kind` in a scene loaded for spectral transport, else
+/// unchanged. Cost: one spectrum fit for a constant.
+pub(super) fn spectral(b: &Builder, t: Texture, kind: SpectrumKind) -> Texture {
+    if b.opts.spectral { Texture::Spectral(Box::new(SpectralTexture::new(t, kind))) } else { t }
 }
 
 /// The 2D affine texture-coordinate transform (`to_uv`, or Mitsuba 0.6's `uoffset`, `voffset`,

@@ -1,0 +1,222 @@
+//! Spectral transport (`--spectral`): colours through the film, furnaces, a prism that bends
+//! each wavelength by Snell's law with the Sellmeier index, and what spectral mode refuses.
+
+mod common;
+
+use std::path::PathBuf;
+
+use caustica::bsdf::TransportMode;
+use caustica::math::{Ray, Vec2, Vec3};
+use caustica::scene::build::LoadOptions;
+use caustica::scene::dispersion::named_glass;
+use caustica::spectral::wavelengths::Wavelengths;
+use common::{block_stats, load_with, render_scene, sensor, z_scores};
+
+fn spectral() -> LoadOptions {
+    LoadOptions { spectral: true, ..Default::default() }
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("caustica-spectral-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// A coloured diffuse sphere and a white one under a white sky: every point sees the sky
+/// once, so RGB and spectral transport must give the same image (the spectra are fitted to
+/// the colours), the sky included. Per-block z-test over 8 seeds with a 1 % floor,
+/// and the image mean within 1 % per channel.
+#[test]
+fn spectral_furnace_matches_rgb_where_light_bounces_once() {
+    let xml = format!(
+        r#"<scene version="3.0.0">
+            <integrator type="path"><integer name="max_depth" value="4"/></integrator>
+            {}
+            <emitter type="constant"><rgb name="radiance" value="1, 1, 1"/></emitter>
+            <shape type="sphere"><point name="center" x="-0.55" y="0" z="0"/><float name="radius" value="0.5"/>
+                <bsdf type="diffuse"><rgb name="reflectance" value="0.8, 0.4, 0.15"/></bsdf></shape>
+            <shape type="sphere"><point name="center" x="0.55" y="0" z="0"/><float name="radius" value="0.5"/>
+                <bsdf type="diffuse"><rgb name="reflectance" value="1, 1, 1"/></bsdf></shape>
+        </scene>"#,
+        sensor("0, 0, 4", "0, 0, 0", 40.0, 16, 64)
+    );
+    let rgb = load_with(&xml, &LoadOptions::default()).unwrap();
+    let spec = load_with(&xml, &spectral()).unwrap();
+    assert!(spec.scene().spectral && !rgb.scene().spectral);
+    let a: Vec<_> = (0..8).map(|s| render_scene(&spec, 64, s, None).remove(0)).collect();
+    let b: Vec<_> = (0..8).map(|s| render_scene(&rgb, 64, s, None).remove(0)).collect();
+    let (max_z, z_mean, _) = z_scores(&block_stats(&a, 4), &block_stats(&b, 4), 0.01);
+    assert!(max_z < 4.5 && z_mean.abs() < 4.0, "blocks z {max_z}, mean z {z_mean}");
+    for c in 0..3 {
+        let mean = |imgs: &[caustica::image_io::Image]| {
+            imgs.iter().flat_map(|i| i.pixels.iter().map(move |p| p.to_array()[c] as f64)).sum::<f64>()
+                / (imgs.len() * imgs[0].pixels.len()) as f64
+        };
+        let (ma, mb) = (mean(&a), mean(&b));
+        assert!((ma / mb - 1.0).abs() < 0.01, "channel {c}: spectral {ma} vs rgb {mb}");
+    }
+}
+
+/// A closed white room lit from inside is a white furnace: with albedo 0.5 and no depth limit
+/// every wall's radiance is the emission's geometric series, the same in both transports, and
+/// white stays white in spectral mode.
+#[test]
+fn spectral_white_furnace_is_white() {
+    let xml = format!(
+        r#"<scene version="3.0.0">
+            <integrator type="path"><integer name="max_depth" value="-1"/><integer name="rr_depth" value="100"/></integrator>
+            {}
+            <shape type="sphere"><float name="radius" value="2"/><boolean name="flip_normals" value="true"/>
+                <bsdf type="diffuse"><rgb name="reflectance" value="0.5, 0.5, 0.5"/></bsdf>
+                <emitter type="area"><rgb name="radiance" value="1, 1, 1"/></emitter></shape>
+        </scene>"#,
+        sensor("0, 0, 0", "0, 0, -1", 60.0, 8, 256)
+    );
+    let img = render_scene(&load_with(&xml, &spectral()).unwrap(), 256, 1, None).remove(0);
+    // radiance everywhere is 1 / (1 − 0.5) = 2
+    for c in 0..3 {
+        let m = img.pixels.iter().map(|p| p.to_array()[c] as f64).sum::<f64>() / img.pixels.len() as f64;
+        assert!((m - 2.0).abs() < 0.02, "channel {c}: {m}");
+    }
+}
+
+/// Spectra written in the scene are used as written, not as their colours: under a sky that
+/// emits only between 600 and 620 nm, a surface whose reflectance is zero there is black in
+/// spectral transport (in RGB transport both are colours, and it is not), while a grey one
+/// reflects half the sky.
+#[test]
+fn scene_spectra_are_used_as_written() {
+    let xml = format!(
+        r#"<scene version="3.0.0">
+            <integrator type="path"><integer name="max_depth" value="3"/></integrator>
+            {}
+            <emitter type="constant"><spectrum name="radiance" value="599:0, 600:5, 620:5, 621:0"/></emitter>
+            <shape type="sphere"><point name="center" x="-0.55" y="0" z="0"/><float name="radius" value="0.5"/>
+                <bsdf type="diffuse"><spectrum name="reflectance" value="360:0.9, 590:0.9, 595:0, 625:0, 630:0.9, 830:0.9"/></bsdf></shape>
+            <shape type="sphere"><point name="center" x="0.55" y="0" z="0"/><float name="radius" value="0.5"/>
+                <bsdf type="diffuse"><spectrum name="reflectance" value="0.5"/></bsdf></shape>
+        </scene>"#,
+        sensor("0, 0, 4", "0, 0, 0", 40.0, 32, 64)
+    );
+    let notch_and_grey = |opts: &LoadOptions| {
+        let img = render_scene(&load_with(&xml, opts).unwrap(), 256, 3, None).remove(0);
+        // the middles of the two spheres (centred 6 pixels either side of the image's, 5 in
+        // radius: 4×4 pixels each) and a corner of the sky
+        let mean = |x0: usize, y0: usize| {
+            let mut sum = 0.0f64;
+            for y in y0..y0 + 4 {
+                for x in x0..x0 + 4 {
+                    sum += img.pixels[y * 32 + x].luminance() as f64 / 16.0;
+                }
+            }
+            sum
+        };
+        (mean(8, 14), mean(20, 14), mean(0, 0))
+    };
+    let (notch, grey, sky) = notch_and_grey(&spectral());
+    assert!(notch < 1e-4 * sky, "the notch reflects {notch} of a sky of {sky}");
+    // a diffuse sphere under a uniform sky: its radiance is its albedo times the sky's
+    assert!((grey / sky - 0.5).abs() < 0.02, "grey {grey}, sky {sky}");
+    let (notch_rgb, _, sky_rgb) = notch_and_grey(&LoadOptions::default());
+    assert!(notch_rgb > 0.2 * sky_rgb, "RGB transport sees the notch's colour: {notch_rgb} of {sky_rgb}");
+}
+
+/// The prism: a 60° BK7 prism deviates a ray entering at 50° by `θ₁ + θ₄ − A` (Snell at both
+/// faces with the Sellmeier index of the ray's wavelength), for wavelengths across the visible
+/// range; in RGB transport every wavelength takes the index at 550 nm, with a warning.
+#[test]
+fn a_bk7_prism_bends_each_wavelength_by_snells_law() {
+    let dir = temp_dir("prism");
+    let h = 3f32.sqrt() / 2.0;
+    // the equilateral triangle (−½, 0), (½, 0), (0, h) extruded along z over [−1, 1]
+    let mut obj = String::new();
+    for z in [-1.0f32, 1.0] {
+        for (x, y) in [(-0.5f32, 0.0f32), (0.5, 0.0), (0.0, h)] {
+            obj += &format!("v {x} {y} {z}\n");
+        }
+    }
+    obj += "f 1 3 2\nf 4 5 6\nf 1 2 5\nf 1 5 4\nf 2 3 6\nf 2 6 5\nf 3 1 4\nf 3 4 6\n";
+    std::fs::write(dir.join("prism.obj"), obj).unwrap();
+    let xml = format!(
+        r#"<scene version="3.0.0">
+            {}
+            <emitter type="constant"><rgb name="radiance" value="1, 1, 1"/></emitter>
+            <shape type="obj"><string name="filename" value="{}"/><boolean name="face_normals" value="true"/>
+                <bsdf type="dielectric"><string name="int_ior" value="glass-bk7"/></bsdf></shape>
+        </scene>"#,
+        sensor("0, 0.3, 5", "0, 0.3, 0", 30.0, 8, 1),
+        dir.join("prism.obj").display()
+    );
+    let bk7 = named_glass("bk7").unwrap();
+    // relative to Mitsuba's air, the default exterior
+    let air = caustica::scene::spectrum::named_ior("air").unwrap() as f64;
+    let apex = 60f64.to_radians();
+    let theta1 = 50f64.to_radians();
+    // the left face's outward normal, and a direction entering it at θ₁ from below the normal
+    let n = Vec3::new(-h, 0.5, 0.0);
+    let (s, c) = (theta1 as f32).sin_cos();
+    let t = Vec3::new(0.5, h, 0.0); // along the face, towards the apex
+    let d = (-n * c + t * s).normalize();
+    let start = Vec3::new(-0.25, h / 2.0, 0.0) - d * 2.0;
+    let deviation = |session: &caustica::session::Session, wl: Wavelengths| -> f64 {
+        let scene = session.scene();
+        let mut ray = Ray::new(start, d);
+        for _ in 0..2 {
+            let si = scene.intersect(&ray).expect("the ray meets the prism").at_wavelengths(wl);
+            let bs = scene
+                .bsdf(&si)
+                .sample(si.uv, si.wi_local(), 0.9999, Vec2::new(0.5, 0.5), TransportMode::Radiance)
+                .unwrap();
+            assert!(bs.wo.z * si.wi_local().z < 0.0, "refracted");
+            ray = si.spawn_ray(si.sh.to_world(bs.wo));
+        }
+        (ray.d.dot(d) as f64).clamp(-1.0, 1.0).acos()
+    };
+    let spec = load_with(&xml, &spectral()).unwrap();
+    let mut last = 0.0;
+    for nm in [400.0f32, 450.0, 500.0, 550.0, 600.0, 650.0, 700.0] {
+        let ior = bk7.ior(nm as f64) / air;
+        let theta2 = (theta1.sin() / ior).asin();
+        let theta4 = (ior * (apex - theta2).sin()).asin();
+        let want = theta1 + theta4 - apex;
+        let got = deviation(&spec, Wavelengths::new([nm, 500.0, 600.0]));
+        assert!((got - want).abs() < 2e-4, "{nm} nm: deviation {got} rad, Snell {want} rad");
+        // normal dispersion: blue is bent most
+        assert!(nm == 400.0 || got < last, "{nm} nm deviates {got}, less than {last}");
+        last = got;
+    }
+    let rgb = load_with(&xml, &LoadOptions::default()).unwrap();
+    assert!(rgb.warnings().any(|w| w.message.contains("dispersive")));
+    let ior = bk7.ior(550.0) / air;
+    let theta4 = (ior * (apex - (theta1.sin() / ior).asin()).sin()).asin();
+    let got = deviation(&rgb, Wavelengths::RGB);
+    assert!((got - (theta1 + theta4 - apex)).abs() < 2e-4, "RGB transport takes 550 nm: {got}");
+}
+
+/// Spectral transport is refused where it is not implemented, with the reason, rather than
+/// rendered another way; dispersive glass inside a wrapper is refused at its location.
+#[test]
+fn spectral_mode_refuses_what_it_does_not_do() {
+    let scene = |integrator: &str, bsdf: &str| {
+        format!(
+            r#"<scene version="3.0.0">
+                <integrator type="{integrator}"/>
+                {}
+                <emitter type="constant"/>
+                <shape type="sphere">{bsdf}</shape>
+            </scene>"#,
+            sensor("0, 0, 4", "0, 0, 0", 40.0, 8, 4)
+        )
+    };
+    let diffuse = r#"<bsdf type="diffuse"/>"#;
+    for integrator in ["photonmapper", "sppm", "bdpt", "vcm", "volpath", "direct"] {
+        let err = load_with(&scene(integrator, diffuse), &spectral()).err().expect(integrator).to_string();
+        assert!(err.contains("spectral") && err.contains(integrator), "{integrator}: {err}");
+    }
+    let nested =
+        r#"<bsdf type="twosided"><bsdf type="roughdielectric"><string name="int_ior" value="glass-f5"/></bsdf></bsdf>"#;
+    let err = load_with(&scene("path", nested), &spectral()).err().expect("refused").to_string();
+    assert!(err.contains("dispersive") && err.contains("twosided") && err.contains("line"), "{err}");
+    // without --spectral the same scene loads (the index at 550 nm)
+    assert!(load_with(&scene("path", nested), &LoadOptions::default()).is_ok());
+}
