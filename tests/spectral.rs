@@ -193,6 +193,58 @@ fn a_bk7_prism_bends_each_wavelength_by_snells_law() {
     assert!((got - (theta1 + theta4 - apex)).abs() < 2e-4, "RGB transport takes 550 nm: {got}");
 }
 
+/// A dispersive glass ball's caustic on the floor, smooth and rough, under a sphere light.
+/// The spectral light tracer (importance transport from the light) and the spectral path
+/// tracer (radiance transport, light sampling and emitters hit weighed by MIS) agree block by
+/// block, each with its own bookkeeping of hero-wavelength MIS through the glass; and with a
+/// glass whose dispersion is negligible (Abbe number 10⁵) but which takes the dispersive code
+/// (the hero alone through a smooth refraction, counted three times), both agree with RGB
+/// transport, so no energy is lost or gained at dispersive interfaces. 16 seeds each,
+/// Welch's z with a 2 % floor.
+#[test]
+fn dispersive_caustics_agree_between_light_and_path_tracing() {
+    let scene = |integrator: &str, glass: &str, ior: &str| {
+        let alpha = if glass == "dielectric" { "" } else { r#"<float name="alpha" value="0.15"/>"# };
+        format!(
+            r#"<scene version="3.0.0">
+                <integrator type="{integrator}"><integer name="max_depth" value="6"/></integrator>
+                {}
+                <shape type="sphere"><point name="center" x="3" y="1.5" z="0"/><float name="radius" value="0.3"/>
+                    <emitter type="area"><rgb name="radiance" value="40, 40, 40"/></emitter></shape>
+                <shape type="sphere"><point name="center" x="0" y="0.5" z="0"/><float name="radius" value="0.5"/>
+                    <bsdf type="{glass}"><string name="int_ior" value="{ior}"/>{alpha}</bsdf></shape>
+                <shape type="rectangle"><transform name="to_world"><rotate x="1" angle="-90"/><scale value="3"/></transform>
+                    <bsdf type="diffuse"><rgb name="reflectance" value="0.7, 0.7, 0.7"/></bsdf></shape>
+            </scene>"#,
+            // the floor where the ball's caustic falls, the ball itself out of view (the light
+            // tracer cannot show the light's reflection in it)
+            sensor("-1.1, 2.5, 0.001", "-1.1, 0, 0", 28.0, 16, 64)
+        )
+    };
+    let renders = |xml: &str, opts: &LoadOptions, spp: u32, seed: u64| {
+        let s = load_with(xml, opts).unwrap();
+        (0..16).map(|k| render_scene(&s, spp, seed + k, None).remove(0)).collect::<Vec<_>>()
+    };
+    let agree = |what: &str, a: &[caustica::image_io::Image], b: &[caustica::image_io::Image]| {
+        let (max_z, z_mean, ratio) = z_scores(&block_stats(a, 4), &block_stats(b, 4), 0.02);
+        assert!(max_z < 4.5 && z_mean.abs() < 4.0, "{what}: blocks z {max_z}, mean z {z_mean}, ratio {ratio}");
+    };
+    for glass in ["dielectric", "roughdielectric"] {
+        let sf11 = |i| scene(i, glass, "glass-sf11");
+        let path = renders(&sf11("path"), &spectral(), 256, 0);
+        let light = renders(&sf11("ptracer"), &spectral(), 128, 100);
+        agree(&format!("{glass} SF11: path vs ptracer"), &path, &light);
+        let flat = |i| scene(i, glass, "abbe: 1.5, 100000");
+        let rgb = renders(&flat("path"), &LoadOptions::default(), 256, 200);
+        agree(&format!("{glass} V=1e5: spectral path vs RGB"), &renders(&flat("path"), &spectral(), 256, 300), &rgb);
+        agree(
+            &format!("{glass} V=1e5: spectral ptracer vs RGB"),
+            &renders(&flat("ptracer"), &spectral(), 128, 400),
+            &rgb,
+        );
+    }
+}
+
 /// Spectral transport is refused where it is not implemented, with the reason, rather than
 /// rendered another way; dispersive glass inside a wrapper is refused at its location.
 #[test]
