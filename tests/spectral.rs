@@ -245,6 +245,36 @@ fn dispersive_caustics_agree_between_light_and_path_tracing() {
     }
 }
 
+/// The README's prism (`scenes/prism.xml`): in spectral transport the beam leaves as a
+/// spectrum with red bent least and blue most, the red light's centre on the screen several
+/// pixels from the blue's (along the spectrum's axis); in RGB transport the same beam is one
+/// white spot, the centres of its colours together.
+#[test]
+fn the_prism_demo_spreads_a_spectrum_in_order() {
+    let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/prism.xml");
+    let params = vec![("res".to_string(), "64".to_string())];
+    let centres = |spectral: bool| {
+        let opts = LoadOptions { params: params.clone(), spectral, ..Default::default() };
+        let s = caustica::session::Session::load_file(&file, &opts).unwrap();
+        let img = render_scene(&s, 32, 1, None).remove(0);
+        // the centre of each channel's light, in pixels along x
+        let centre = |c: usize| {
+            let (mut sum, mut w) = (0.0f64, 0.0f64);
+            for (i, p) in img.pixels.iter().enumerate() {
+                let v = p.to_array()[c].max(0.0) as f64;
+                sum += v * (i % 64) as f64;
+                w += v;
+            }
+            sum / w
+        };
+        (centre(0), centre(2))
+    };
+    let (red, blue) = centres(true);
+    assert!(blue - red > 10.0, "spectral: red light centred at x = {red:.1}, blue at {blue:.1}");
+    let (red, blue) = centres(false);
+    assert!((blue - red).abs() < 1.0, "RGB: red light centred at x = {red:.1}, blue at {blue:.1}");
+}
+
 /// Spectral transport is refused where it is not implemented, with the reason, rather than
 /// rendered another way; dispersive glass inside a wrapper is refused at its location.
 #[test]

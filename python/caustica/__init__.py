@@ -180,6 +180,9 @@ class Scene:
     and ``params`` sets its parameters before it is built, as the command line's
     ``--integrator`` and ``--param`` do (so a scene whose own integrator Caustica lacks loads
     with one it has); later changes go through :meth:`set_integrator` and :meth:`set_params`.
+    ``spectral=True`` loads the scene for spectral transport (the CLI's ``--spectral``: hero
+    wavelengths, colours as smooth spectra, dispersive glass splitting light; the ``path`` and
+    ``ptracer`` integrators).
 
     Raises :class:`SceneError` (``file:line:col: message``) for a bad scene; a file that
     cannot be read raises :class:`SceneError` too.
@@ -197,6 +200,7 @@ class Scene:
         params: Optional[Mapping[str, Scalar]] = None,
         base_dir: Union[str, "os.PathLike[str]", None] = None,
         file_root: Union[str, "os.PathLike[str]", None] = None,
+        spectral: bool = False,
     ) -> None:
         defs = [(str(k), _text(v)) for k, v in (defines or {}).items()]
         resolution: Optional[Tuple[int, Optional[int]]]
@@ -214,11 +218,11 @@ class Scene:
         if _is_xml(source):
             where = os.path.join(os.fspath(base_dir) if base_dir is not None else os.getcwd(), "scene.xml")
             self._native = _caustica.NativeScene(
-                where, source, defs, resolution, rfilter, lenient, integrator, prms, root
+                where, source, defs, resolution, rfilter, lenient, integrator, prms, root, spectral
             )
         else:
             self._native = _caustica.NativeScene(
-                os.fspath(source), None, defs, resolution, rfilter, lenient, integrator, prms, root
+                os.fspath(source), None, defs, resolution, rfilter, lenient, integrator, prms, root, spectral
             )
 
     @classmethod
@@ -407,11 +411,13 @@ def render(
     defines: Optional[Mapping[str, Scalar]] = None,
     seed: Optional[int] = None,
     threads: Optional[int] = None,
+    spectral: bool = False,
 ) -> np.ndarray:
     """Renders ``scene`` (a path or XML text) and returns the image as a float32 numpy array of
     shape (H, W, 3), linear RGB. ``params`` are integrator parameters by name, ``defines`` the
     scene's ``$name`` values; the budget is ``spp`` samples per pixel and/or ``time`` seconds
-    (neither: the scene's sample count). Raises :class:`SceneError` for a bad scene or
-    parameter, KeyboardInterrupt on Ctrl-C."""
-    s = Scene(scene, defines=defines, integrator=integrator, params=params)
+    (neither: the scene's sample count); ``spectral`` renders with spectral transport (as
+    :class:`Scene`). Raises :class:`SceneError` for a bad scene or parameter,
+    KeyboardInterrupt on Ctrl-C."""
+    s = Scene(scene, defines=defines, integrator=integrator, params=params, spectral=spectral)
     return s.render(spp=spp, time=time, seed=seed, threads=threads).image

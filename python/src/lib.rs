@@ -333,9 +333,10 @@ impl NativeScene {
     /// Loads a scene from `path`, or from `xml` text as if it were the file `path`, with
     /// `integrator` replacing the scene's plugin and `params` set on it before the integrator
     /// is built (as the command line's `--integrator` and `--param` do, so that a scene whose
-    /// own integrator Caustica lacks still loads with one it has).
+    /// own integrator Caustica lacks still loads with one it has); `spectral` loads it for
+    /// spectral transport (`--spectral`).
     #[new]
-    #[pyo3(signature = (path, xml=None, defines=Vec::new(), resolution=None, rfilter=None, lenient=false, integrator=None, params=Vec::new(), file_root=None))]
+    #[pyo3(signature = (path, xml=None, defines=Vec::new(), resolution=None, rfilter=None, lenient=false, integrator=None, params=Vec::new(), file_root=None, spectral=false))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -348,6 +349,7 @@ impl NativeScene {
         integrator: Option<String>,
         params: Vec<(String, String)>,
         file_root: Option<PathBuf>,
+        spectral: bool,
     ) -> PyResult<NativeScene> {
         if let Some((w, h)) = resolution {
             if w == 0 || h == Some(0) {
@@ -363,6 +365,7 @@ impl NativeScene {
             integrator,
             integrator_params: params,
             file_root,
+            spectral,
             ..Default::default()
         };
         let loaded = py.detach(|| match &xml {

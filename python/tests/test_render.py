@@ -154,3 +154,15 @@ def test_time_budget():
     t = time.perf_counter()
     out = s.render(time=0.5)
     assert time.perf_counter() - t < 5 and out.samples >= 1 and not out.interrupted
+
+
+def test_spectral_transport_matches_the_cli_and_refuses_what_it_lacks(cli, tmp_path):
+    out = tmp_path / "cli.pfm"
+    cmd = [cli, "render", str(REPO / "assets" / "builtin-cornell.xml"), "-D", "res=24", "--spp", "4"]
+    subprocess.run(cmd + ["--seed", "3", "-q", "--spectral", "--integrator", "path", "-o", str(out)], check=True)
+    img = caustica.render(caustica.BUILTIN_SCENE, spp=4, seed=3, defines=SMALL, integrator="path", spectral=True)
+    np.testing.assert_array_equal(img, read_pfm(out))
+    rgb = caustica.render(caustica.BUILTIN_SCENE, spp=4, seed=3, defines=SMALL, integrator="path")
+    assert not np.array_equal(img, rgb)
+    with pytest.raises(caustica.SceneError, match="spectral"):
+        caustica.Scene(caustica.BUILTIN_SCENE, defines=SMALL, integrator="sppm", spectral=True)
