@@ -22,8 +22,8 @@ fn temp_dir(name: &str) -> PathBuf {
     d
 }
 
-/// A coloured diffuse sphere and a white one under a white sky: every point sees the sky
-/// once, so RGB and spectral transport must give the same image (the spectra are fitted to
+/// A coloured diffuse sphere, a white one and a tinted principled one (sheen and specular
+/// tint: the colour over its luminance) under a white sky: every point sees the sky once, so RGB and spectral transport must give the same image (the spectra are fitted to
 /// the colours), the sky included. Per-block z-test over 8 seeds with a 1 % floor,
 /// and the image mean within 1 % per channel.
 #[test]
@@ -37,8 +37,12 @@ fn spectral_furnace_matches_rgb_where_light_bounces_once() {
                 <bsdf type="diffuse"><rgb name="reflectance" value="0.8, 0.4, 0.15"/></bsdf></shape>
             <shape type="sphere"><point name="center" x="0.55" y="0" z="0"/><float name="radius" value="0.5"/>
                 <bsdf type="diffuse"><rgb name="reflectance" value="1, 1, 1"/></bsdf></shape>
+            <shape type="sphere"><point name="center" x="0" y="0.9" z="0"/><float name="radius" value="0.4"/>
+                <bsdf type="principled"><rgb name="base_color" value="0.2, 0.7, 0.9"/><float name="sheen" value="1"/>
+                    <float name="sheen_tint" value="1"/><float name="spec_tint" value="1"/><float name="roughness" value="0.5"/>
+                    <float name="metallic" value="0.3"/></bsdf></shape>
         </scene>"#,
-        sensor("0, 0, 4", "0, 0, 0", 40.0, 16, 64)
+        sensor("0, 0, 4", "0, 0.2, 0", 45.0, 16, 64)
     );
     let rgb = load_with(&xml, &LoadOptions::default()).unwrap();
     let spec = load_with(&xml, &spectral()).unwrap();
@@ -55,6 +59,27 @@ fn spectral_furnace_matches_rgb_where_light_bounces_once() {
         let (ma, mb) = (mean(&a), mean(&b));
         assert!((ma / mb - 1.0).abs() < 0.01, "channel {c}: spectral {ma} vs rgb {mb}");
     }
+}
+
+/// A uniform emission spectrum is white light in spectral transport, that multiple of D65, as
+/// Mitsuba 3's spectral variants read it (its RGB variants, and Caustica's RGB transport with
+/// them, integrate it flat: reddish).
+#[test]
+fn a_uniform_emission_spectrum_is_white_light() {
+    let xml = format!(
+        r#"<scene version="3.0.0">
+            {}
+            <emitter type="constant"><spectrum name="radiance" value="2"/></emitter>
+        </scene>"#,
+        sensor("0, 0, 4", "0, 0, 0", 40.0, 8, 64)
+    );
+    let img = render_scene(&load_with(&xml, &spectral()).unwrap(), 512, 1, None).remove(0);
+    for c in 0..3 {
+        let m = img.pixels.iter().map(|p| p.to_array()[c] as f64).sum::<f64>() / img.pixels.len() as f64;
+        assert!((m - 2.0).abs() < 0.03, "channel {c}: {m}");
+    }
+    let rgb = render_scene(&load_with(&xml, &LoadOptions::default()).unwrap(), 4, 1, None).remove(0);
+    assert!(rgb.pixels[0].r > 1.1 * rgb.pixels[0].b, "RGB transport: {:?}", rgb.pixels[0]);
 }
 
 /// A closed white room lit from inside is a white furnace: with albedo 0.5 and no depth limit

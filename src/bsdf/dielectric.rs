@@ -130,18 +130,12 @@ fn sheet_reflectance(cos: f32, eta: f32) -> f32 {
 }
 
 impl ThinDielectric {
-    /// Reflectance of the sheet with its internal reflections summed, at `|cos θ|`.
-    #[inline]
-    fn sheet_reflectance(&self, cos: f32) -> f32 {
-        sheet_reflectance(cos, self.eta)
-    }
-
     /// The weight of light passing straight through (Mitsuba's `eval_null_transmission`),
     /// per wavelength at a dispersive sheet.
     pub(super) fn null_transmission(&self, uv: TexPoint, wi: Vec3) -> Rgb {
         let t = match etas_at(&self.dispersion, uv) {
             Some(etas) => Rgb::from_array(etas.map(|e| 1.0 - sheet_reflectance(wi.z.abs(), e))),
-            None => Rgb::splat(1.0 - self.sheet_reflectance(wi.z.abs())),
+            None => Rgb::splat(1.0 - sheet_reflectance(wi.z.abs(), self.eta)),
         };
         self.specular_transmittance.eval(uv) * t
     }
@@ -171,7 +165,7 @@ impl ThinDielectric {
         let etas = etas_at(&self.dispersion, uv);
         let r = match etas {
             Some(e) => sheet_reflectance(wi.z.abs(), e[0]),
-            None => self.sheet_reflectance(wi.z.abs()),
+            None => sheet_reflectance(wi.z.abs(), self.eta),
         };
         // at a dispersive sheet, each wavelength's weight over the hero's probability
         let per_wavelength = |reflected: bool| match etas {

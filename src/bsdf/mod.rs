@@ -203,7 +203,8 @@ impl Bsdf {
         }
     }
 
-    /// True for a dielectric whose index depends on wavelength (in a spectral scene).
+    /// True for a dielectric whose index depends on wavelength (in a spectral scene). Cost: a
+    /// match.
     pub fn is_dispersive(&self) -> bool {
         match self {
             Bsdf::Dielectric(d) => d.dispersion.is_some(),

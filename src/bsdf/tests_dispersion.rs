@@ -151,3 +151,27 @@ fn rough_dispersive_densities_are_each_wavelengths() {
     // outside spectral transport nothing differs by wavelength
     assert!(b.pdfs(TexPoint::ZERO, wi, wo).is_none() && !smooth(None, 1.5).is_dispersive());
 }
+
+/// The two sides of MIS at a rough dispersive vertex see the same density for a direction:
+/// what the path tracer weighs emitters found by BSDF sampling with (the hero's density times
+/// the change in the wavelengths' mean path density) and what light sampling weighs its
+/// samples against (the wavelengths' mixture of their own densities), for a path whose
+/// wavelengths already have different densities.
+#[test]
+fn both_sides_of_mis_see_one_density_at_a_rough_dispersive_vertex() {
+    let b = rough(Some(dispersion()), 1.5);
+    let uv = TexPoint { wavelengths: Wavelengths::new(SET), ..TexPoint::ZERO };
+    let before = Rgb::new(1.0, 0.6, 1.7);
+    let mut rng = Pcg32::new(3, 8);
+    let mut checked = 0;
+    for _ in 0..2000 {
+        let wi = Vec3::new(rng.next_f32() - 0.5, rng.next_f32() - 0.5, rng.next_f32() * 2.0 - 1.0).normalize();
+        let Some(bs) = b.sample(uv, wi, rng.next_f32(), rng.next_vec2(), TransportMode::Radiance) else { continue };
+        let after = before * b.wavelength_pdfs(uv, wi, &bs).unwrap();
+        let bsdf_side = bs.pdf * after.mean() / before.mean();
+        let light_side = (b.pdfs(uv, wi, bs.wo).unwrap() * before).mean() / before.mean();
+        assert!((bsdf_side / light_side - 1.0).abs() < 1e-4, "{bsdf_side} vs {light_side}");
+        checked += 1;
+    }
+    assert!(checked > 1000);
+}

@@ -210,3 +210,35 @@ fn principled_white_furnace() {
         }
     }
 }
+
+/// In spectral transport a principled BSDF's value at a wavelength depends on that wavelength
+/// alone, not on the other wavelengths the path carries: the tints (the base colour over its
+/// luminance) take the colour's luminance, not a weighted sum of wavelength samples.
+#[test]
+fn principled_values_per_wavelength_do_not_depend_on_the_others() {
+    use crate::spectral::colour::SpectrumKind;
+    use crate::spectral::wavelengths::Wavelengths;
+    use crate::texture::SpectralTexture;
+    let spectral = |b: Bsdf| match b {
+        Bsdf::Principled(mut p) => {
+            p.base_color = Texture::Spectral(Box::new(SpectralTexture::new(p.base_color, SpectrumKind::Reflectance)));
+            Bsdf::Principled(p)
+        }
+        Bsdf::PrincipledThin(mut p) => {
+            p.base_color = Texture::Spectral(Box::new(SpectralTexture::new(p.base_color, SpectrumKind::Reflectance)));
+            Bsdf::PrincipledThin(p)
+        }
+        b => b,
+    };
+    let params = [("sheen", 1.0), ("sheen_tint", 1.0), ("spec_tint", 1.0), ("metallic", 0.2), ("roughness", 0.4)];
+    let base = Rgb::new(0.2, 0.7, 0.9);
+    for b in [spectral(principled(&params, base)), spectral(principled_thin(&params, base))] {
+        let (wi, wo) = (Vec3::new(0.6, 0.1, 0.79).normalize(), Vec3::new(-0.7, 0.2, 0.68).normalize());
+        let at = |l: [f32; 3]| {
+            let uv = TexPoint { wavelengths: Wavelengths::new(l), ..TexPoint::ZERO };
+            b.eval(uv, wi, wo, TransportMode::Radiance).r
+        };
+        let (a, c) = (at([520.0, 420.0, 700.0]), at([520.0, 610.0, 450.0]));
+        assert!(a > 0.0 && (a / c - 1.0).abs() < 1e-6, "{a} vs {c}");
+    }
+}

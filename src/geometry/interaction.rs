@@ -28,7 +28,8 @@ pub struct SurfaceInteraction {
 }
 
 impl SurfaceInteraction {
-    /// This hit with its colours looked up at `wl` (a spectral path's wavelengths).
+    /// This hit with its colours looked up at `wl` (a spectral path's wavelengths). Cost: a
+    /// copy.
     #[inline]
     pub fn at_wavelengths(mut self, wl: crate::spectral::wavelengths::Wavelengths) -> SurfaceInteraction {
         self.uv.wavelengths = wl;

@@ -24,8 +24,10 @@ use crate::light::{Emitter, SceneSphere};
 use std::borrow::Cow;
 use std::sync::Arc;
 
-use crate::math::{Aabb, Distribution1D, Frame, Motion, Ray, Transform, Vec3};
+use crate::math::{Aabb, Distribution1D, Frame, Motion, Ray, Rgb, Transform, Vec3};
 use crate::medium::Medium;
+use crate::spectral::spectrum::Spectrum;
+use crate::spectral::wavelengths::Wavelengths;
 
 /// What light interacts with: geometry with its BVH, materials and emitters.
 pub struct Scene {
@@ -63,7 +65,7 @@ pub struct Scene {
     /// dispersive indices keep their dispersion, and integrators carry wavelengths.
     pub spectral: bool,
     /// Per emitter in spectral transport, its constant colour and that colour's spectrum.
-    emitter_spectra: Vec<Option<(crate::math::Rgb, crate::spectral::spectrum::Spectrum)>>,
+    emitter_spectra: Vec<Option<(Rgb, Spectrum)>>,
 }
 
 /// Most masked surfaces one ray passes before it gives up (and counts as unblocked).
@@ -145,11 +147,7 @@ impl Scene {
 
     /// Marks the scene as loaded for spectral transport, with the spectra of its emitters'
     /// constant colours (one entry per emitter, `None` for textured ones).
-    pub fn set_spectral(
-        &mut self,
-        spectral: bool,
-        emitter_spectra: Vec<Option<(crate::math::Rgb, crate::spectral::spectrum::Spectrum)>>,
-    ) {
+    pub fn set_spectral(&mut self, spectral: bool, emitter_spectra: Vec<Option<(Rgb, Spectrum)>>) {
         self.spectral = spectral;
         self.emitter_spectra = emitter_spectra;
     }
@@ -160,17 +158,12 @@ impl Scene {
     /// emitter the colour's fitted spectrum ([`crate::spectral::colour::emission`]).
     /// Cost: a spectrum lookup per wavelength.
     #[inline]
-    pub fn emitted(
-        &self,
-        emitter: usize,
-        rgb: crate::math::Rgb,
-        wl: crate::spectral::wavelengths::Wavelengths,
-    ) -> crate::math::Rgb {
+    pub fn emitted(&self, emitter: usize, rgb: Rgb, wl: Wavelengths) -> Rgb {
         let Some(lambda) = wl.get() else { return rgb };
         match self.emitter_spectra.get(emitter) {
             Some(Some((base, s))) => {
                 let m = base.max_channel();
-                if m > 0.0 { s.at(lambda) * (rgb.max_channel() / m) } else { crate::math::Rgb::BLACK }
+                if m > 0.0 { s.at(lambda) * (rgb.max_channel() / m) } else { Rgb::BLACK }
             }
             _ => crate::spectral::colour::emission(rgb, wl),
         }

@@ -29,7 +29,8 @@ pub enum Spectrum {
 impl Spectrum {
     /// A scene's `<spectrum>` value: uniform, tabulated from its wavelength–value pairs (linear
     /// between them and zero outside their range, as Mitsuba's irregular spectra), or Planck's
-    /// law in W/(m²·sr·nm) for `blackbody` (tabulated per nanometre). Negative values become 0; `clamp_to_one` also
+    /// law in W/(m²·sr·nm) for `blackbody` (tabulated per nanometre). Cost: a copy of the list,
+    /// or 471 evaluations of Planck's law. Negative values become 0; `clamp_to_one` also
     /// bounds them by 1 (reflectances).
     pub fn from_value(v: &SpectrumValue, clamp_to_one: bool) -> Spectrum {
         let bound = |x: f64| {
@@ -47,7 +48,7 @@ impl Spectrum {
         }
     }
 
-    /// This spectrum times `k`.
+    /// This spectrum times `k`. Cost: O(1), or a new table for tabulated and listed spectra.
     pub fn scaled(self, k: f32) -> Spectrum {
         match self {
             _ if k == 1.0 => self,

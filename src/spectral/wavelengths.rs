@@ -47,12 +47,6 @@ impl Wavelengths {
         (self.0[0] > 0.0).then_some(&self.0)
     }
 
-    /// True in spectral transport.
-    #[inline]
-    pub fn is_spectral(&self) -> bool {
-        self.0[0] > 0.0
-    }
-
     /// A value found by a path with these wavelengths as the film's linear sRGB: unchanged in
     /// RGB transport, [`SampledWavelengths::to_rgb`] with the wavelengths' densities in
     /// spectral transport (for paths whose wavelengths travelled without their densities:

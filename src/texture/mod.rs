@@ -87,7 +87,9 @@ pub enum Texture {
 /// ([`Texture::eval_1`]) and statistics see the colour.
 #[derive(Clone, Debug)]
 pub struct SpectralTexture {
+    /// The colour.
     pub texture: Texture,
+    /// How the colour becomes a spectrum where it is looked up per point.
     pub kind: SpectrumKind,
     /// The constant's spectrum: fitted once, or the scene's own.
     constant: Option<Spectrum>,

@@ -126,6 +126,10 @@ impl PathState {
         let bs = bsdf.sample(si.uv, wi, sampler.next_1d(), sampler.next_2d(), mode)?;
         if let Some(r) = bsdf.wavelength_pdfs(si.uv, wi, &bs) {
             self.wavelength_pdfs *= r;
+            // (ratios of densities near grazing can overflow; the hero's is always 1)
+            if !self.wavelength_pdfs.is_finite() {
+                return None;
+            }
         }
         self.continue_with(si, bs, sampler, mode, roulette)
     }

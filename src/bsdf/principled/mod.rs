@@ -26,6 +26,7 @@ pub use thin::PrincipledThin;
 use super::fresnel::{fresnel_dielectric, reflect_about, refract_about};
 use super::{BsdfSample, Lobes, Microfacet, MicrofacetType, Part, TransportMode};
 use crate::math::{INV_PI, PI, Rgb, Vec2, Vec3, safe_sqrt, warp};
+use crate::spectral::wavelengths::Wavelengths;
 use crate::texture::{TexPoint, Texture};
 
 /// `(1 − cos)⁵` clamped to `[0, 1]`.
@@ -60,10 +61,17 @@ fn lerp(a: f32, b: f32, t: f32) -> f32 {
     a + (b - a) * t
 }
 
-/// The base colour over its luminance (white for black), the hue that tints apply.
+/// The base colour over its luminance (white for black), the hue that tints apply. In
+/// spectral transport `base` holds the colour's values at a path's wavelengths, and its
+/// luminance is the colour's, looked up at the same point without them (a weighted sum of
+/// wavelength samples would not be a luminance). Cost: one more texture lookup there.
 #[inline]
-fn tint(base: Rgb) -> Rgb {
-    let lum = base.luminance();
+fn tint(texture: &Texture, uv: TexPoint, base: Rgb) -> Rgb {
+    let lum = if uv.wavelengths.get().is_some() {
+        texture.eval(TexPoint { wavelengths: Wavelengths::RGB, ..uv }).luminance()
+    } else {
+        base.luminance()
+    };
     if lum > 0.0 { base / lum } else { Rgb::WHITE }
 }
 
@@ -148,6 +156,7 @@ fn clearcoat_g1(v: Vec3, m: Vec3) -> f32 {
 #[allow(clippy::too_many_arguments)]
 fn diffuse_lobe(
     base: Rgb,
+    tint: Rgb,
     roughness: f32,
     flatness: f32,
     sheen: f32,
@@ -169,7 +178,7 @@ fn diffuse_lobe(
     }
     let diffuse = base * (cos_o * INV_PI * f);
     let sheen = if sheen > 0.0 {
-        let c = Rgb::WHITE + (tint(base) - Rgb::WHITE) * sheen_tint;
+        let c = Rgb::WHITE + (tint - Rgb::WHITE) * sheen_tint;
         c * (sheen * schlick_weight(cos_d.abs()) * cos_o)
     } else {
         Rgb::BLACK
@@ -200,6 +209,8 @@ pub struct Principled {
 /// The parameters at one point.
 struct PrincipledAt {
     base: Rgb,
+    /// [`tint`] of `base`.
+    tint: Rgb,
     roughness: f32,
     metallic: f32,
     spec_trans: f32,
@@ -234,8 +245,10 @@ impl Principled {
     fn at(&self, uv: TexPoint) -> PrincipledAt {
         let s = |t: &Texture| t.eval_1(uv);
         let roughness = s(&self.roughness);
+        let base = self.base_color.eval(uv);
         PrincipledAt {
-            base: self.base_color.eval(uv),
+            base,
+            tint: tint(&self.base_color, uv, base),
             roughness,
             metallic: s(&self.metallic),
             spec_trans: s(&self.spec_trans),
@@ -302,8 +315,7 @@ impl Principled {
                 }
                 if p.spec_tint != 0.0 {
                     let eta_it = if cos >= 0.0 { self.eta } else { 1.0 / self.eta };
-                    fr +=
-                        schlick(tint(p.base) * schlick_r0(eta_it), cos, self.eta) * ((1.0 - p.metallic) * p.spec_tint);
+                    fr += schlick(p.tint * schlick_r0(eta_it), cos, self.eta) * ((1.0 - p.metallic) * p.spec_tint);
                 }
                 fr
             } else {
@@ -327,6 +339,7 @@ impl Principled {
         if reflect && front {
             let (dl, sheen) = diffuse_lobe(
                 p.base,
+                p.tint,
                 p.roughness,
                 p.flatness,
                 p.sheen * (1.0 - p.metallic),

@@ -30,6 +30,8 @@ pub struct PrincipledThin {
 
 struct ThinAt {
     base: Rgb,
+    /// [`tint`] of `base`.
+    tint: Rgb,
     roughness: f32,
     anisotropic: f32,
     spec_trans: f32,
@@ -61,8 +63,10 @@ const THIN_DIFF_TRANS: usize = 3;
 impl PrincipledThin {
     fn at(&self, uv: TexPoint) -> ThinAt {
         let s = |t: &Texture| t.eval_1(uv);
+        let base = self.base_color.eval(uv);
         ThinAt {
-            base: self.base_color.eval(uv),
+            base,
+            tint: tint(&self.base_color, uv, base),
             roughness: s(&self.roughness),
             anisotropic: s(&self.anisotropic),
             spec_trans: s(&self.spec_trans),
@@ -111,7 +115,7 @@ impl PrincipledThin {
             if reflect && compatible(wh, wi, wo, ci, true) {
                 let mut fr = Rgb::splat(f);
                 if p.spec_tint != 0.0 {
-                    let fs = schlick(tint(p.base) * schlick_r0(p.eta), wi.dot(wh), p.eta);
+                    let fs = schlick(p.tint * schlick_r0(p.eta), wi.dot(wh), p.eta);
                     fr = fr + (fs - fr) * p.spec_tint;
                 }
                 let d = p.reflection_dist();
@@ -124,7 +128,8 @@ impl PrincipledThin {
         }
         let mut diffuse = Rgb::BLACK;
         if reflect && st < 1.0 && dt < 1.0 {
-            let (dl, sheen) = diffuse_lobe(p.base, p.roughness, p.flatness, p.sheen, p.sheen_tint, ci, co, wh.dot(wo));
+            let (dl, sheen) =
+                diffuse_lobe(p.base, p.tint, p.roughness, p.flatness, p.sheen, p.sheen_tint, ci, co, wh.dot(wo));
             diffuse = (dl + sheen) * ((1.0 - st) * (1.0 - dt));
         }
         if refract && st < 1.0 && dt > 0.0 {

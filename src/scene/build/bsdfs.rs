@@ -14,7 +14,7 @@ use crate::scene::spectrum::{IOR_NAMES, SpectrumUse, named_ior};
 use crate::spectral::colour::SpectrumKind;
 use crate::spectral::spectrum::Spectrum;
 use crate::spectral::upsample::{LAMBDA_MAX, LAMBDA_MIN};
-use crate::texture::Texture;
+use crate::texture::{SpectralTexture, Texture};
 
 pub(super) const SUPPORTED: &str = "diffuse, dielectric, thindielectric, roughdielectric, conductor, roughconductor, plastic, roughplastic, twosided, null, mask, blendbsdf, normalmap, bumpmap, principled, principledthin";
 
@@ -226,9 +226,17 @@ fn conductor_ior_textured<'n>(
         if !b.opts.spectral {
             return Ok((eta, k, None));
         }
-        // spectral transport looks the index up per wavelength, as a textured one is
-        let unbounded = |c: Rgb| textures::spectral(b, Texture::Constant(c), SpectrumKind::Unbounded);
-        let ior = IorTexture { eta: unbounded(eta), k: unbounded(k) };
+        // spectral transport looks the index up per wavelength, as a textured one is: a
+        // `<spectrum>` list as written, an RGB value (or a named material's) as its spectrum
+        let unbounded = |name: &'static str, c: Rgb| match textures::scene_spectrum(p, name, false) {
+            Some(s) => Texture::Spectral(Box::new(SpectralTexture::with_spectrum(
+                Texture::Constant(c),
+                SpectrumKind::Unbounded,
+                s,
+            ))),
+            None => textures::spectral(b, Texture::Constant(c), SpectrumKind::Unbounded),
+        };
+        let ior = IorTexture { eta: unbounded("eta", eta), k: unbounded("k", k) };
         return Ok((eta, k, Some(Box::new(ior))));
     }
     if !((p.has("eta") || slot("eta")) && (p.has("k") || slot("k"))) {
@@ -483,11 +491,9 @@ pub(super) fn build_bsdf<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneRes
     Ok(bsdf)
 }
 
-/// Masks act where rays meet surfaces, and a bump map's normal is computed where a hit is
-/// completed, both from the outermost BSDF (through `twosided` and, for bumps, `mask`); refuse
-/// either nested deeper, where it could not be found.
 /// A BSDF nested in the wrapper `o`. A dispersive dielectric cannot be one: hero-wavelength
 /// MIS is kept for the dielectric's own sampling only, not through a wrapper's choices.
+/// Cost: building the nested BSDF.
 fn nested_bsdf<'n>(b: &mut Builder<'n>, node: &'n ObjectNode, o: &ObjectNode) -> SceneResult<Bsdf> {
     let nested = b.bsdf_value(node)?;
     if nested.is_dispersive() {
@@ -501,6 +507,9 @@ fn nested_bsdf<'n>(b: &mut Builder<'n>, node: &'n ObjectNode, o: &ObjectNode) ->
     Ok(nested)
 }
 
+/// Masks act where rays meet surfaces, and a bump map's normal is computed where a hit is
+/// completed, both from the outermost BSDF (through `twosided` and, for bumps, `mask`); refuse
+/// either nested deeper, where it could not be found.
 fn no_inner_wrapper(nested: &Bsdf, o: &ObjectNode) -> SceneResult<()> {
     for (inner, what) in [(nested.has_mask(), "mask"), (nested.has_bump(), "bumpmap")] {
         if inner {

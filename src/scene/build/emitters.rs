@@ -5,7 +5,7 @@ use super::{Builder, textures};
 use crate::light::*;
 use crate::math::{Frame, Motion, Rgb, Vec3};
 use crate::scene::error::{ErrorKind, SceneError, SceneResult};
-use crate::scene::nodes::ObjectNode;
+use crate::scene::nodes::{ObjectNode, SpectrumValue, Value};
 use crate::scene::props::Props;
 use crate::scene::spectrum::SpectrumUse;
 use crate::spectral::spectrum::Spectrum;
@@ -209,14 +209,21 @@ pub(super) fn build_emitter<'n>(
 }
 
 /// For spectral transport, the spectrum of an emitter's constant colour `rgb` (given as the
-/// property `name`, then times `scale`): the scene's own `<spectrum>`, or one fitted to the
-/// colour as light; `None` in RGB transport.
+/// property `name`, then times `scale`): the scene's own `<spectrum>` list or black body, a
+/// uniform value as that multiple of D65 (white light, as Mitsuba 3's spectral variants read
+/// it), or otherwise a spectrum fitted to the colour as light; `None` in RGB transport.
+/// Cost: one fit, or a table of the black body.
 fn emission_spectrum(b: &Builder, p: &Props, name: &'static str, rgb: Rgb, scale: f32) -> Option<(Rgb, Spectrum)> {
+    use crate::spectral::colour::fitted_emission;
     if !b.opts.spectral {
         return None;
     }
-    let s = textures::scene_spectrum(p, name, false)
-        .unwrap_or_else(|| Spectrum::Fitted(crate::spectral::colour::fitted_emission(rgb)));
+    let s = match p.get(name).map(|prop| &prop.value) {
+        Some(Value::Spectrum(SpectrumValue::Uniform(v))) => {
+            return Some((rgb * scale, Spectrum::Fitted(fitted_emission(Rgb::splat(*v as f32 * scale)))));
+        }
+        _ => textures::scene_spectrum(p, name, false).unwrap_or_else(|| Spectrum::Fitted(fitted_emission(rgb))),
+    };
     Some((rgb * scale, s.scaled(scale)))
 }
 

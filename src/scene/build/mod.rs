@@ -227,6 +227,7 @@ pub(crate) struct Builder<'n> {
     pub emitter_motion: Vec<Option<Arc<crate::math::Motion>>>,
     /// Each emitter's `sampling_weight`.
     pub emitter_weights: Vec<f32>,
+    /// Per emitter in spectral transport, its constant colour and that colour's spectrum.
     pub emitter_spectra: Vec<Option<(crate::math::Rgb, crate::spectral::spectrum::Spectrum)>>,
     pub media: Vec<Medium>,
     medium_index: HashMap<String, u32>,
