@@ -7,7 +7,10 @@ mean ratio Caustica/reference, and PASS when Caustica's block relMSE is at most 
 Mitsuba's own plus 1e-4 and the mean is within 1 %.
 
     python3 tests/mitsuba_compat/run.py [--caustica target/release/caustica] [--spp 1024]
-                                        [--ref-spp 4096] [--only SUBSTR]
+                                        [--ref-spp 4096] [--only SUBSTR] [--spectral]
+
+--spectral compares Caustica's spectral transport with Mitsuba's llvm_ad_spectral variant
+(integrators without spectral transport are reported as refused).
 
 Needs Mitsuba 3 (pip install mitsuba==3.9.1 numpy openexr) and ../shared/tools. Data files the
 scenes use (a serialized mesh, BMP/TGA textures) are written by gen_data.py first.
@@ -37,7 +40,9 @@ def main():
     p.add_argument("--ref-spp", type=int, default=4096)
     p.add_argument("--only", default=None)
     p.add_argument("--integrator", default=None, help="Caustica integrator (default: the scene's)")
+    p.add_argument("--spectral", action="store_true", help="spectral transport against llvm_ad_spectral")
     a = p.parse_args()
+    mode = "-spectral" if a.spectral else ""
     subprocess.run([sys.executable, os.path.join(HERE, "gen_data.py")], check=True)
     os.makedirs(CACHE, exist_ok=True)
     scenes = sorted(f for f in os.listdir(os.path.join(HERE, "scenes")) if f.endswith(".xml"))
@@ -48,10 +53,12 @@ def main():
         path = os.path.join(HERE, "scenes", s)
         stem = s[:-4]
         stamp = str(int(os.path.getmtime(path)))
-        ref = os.path.join(CACHE, f"{stem}-{stamp}-ref{a.ref_spp}.exr")
-        mit = os.path.join(CACHE, f"{stem}-{stamp}-mi{a.spp}.exr")
-        tst = os.path.join(CACHE, f"{stem}-caustica{a.spp}.exr")
+        ref = os.path.join(CACHE, f"{stem}-{stamp}-ref{a.ref_spp}{mode}.exr")
+        mit = os.path.join(CACHE, f"{stem}-{stamp}-mi{a.spp}{mode}.exr")
+        tst = os.path.join(CACHE, f"{stem}-caustica{a.spp}{mode}.exr")
         rr = [sys.executable, os.path.join(TOOLS, "render_reference.py"), path, "--rfilter", "scene"]  # scenes use box filters
+        if a.spectral:
+            rr += ["--variant", "llvm_ad_spectral"]
         if not os.path.exists(ref):
             subprocess.run(rr + [str(a.ref_spp), ref, "--pass-spp", "1024", "--seed", "1"], check=True,
                            stdout=subprocess.DEVNULL)
@@ -61,7 +68,16 @@ def main():
         cmd = [a.caustica, "render", path, "-o", tst, "--spp", str(a.spp), "--rfilter", "box", "-q", "--seed", "3"]
         if a.integrator:
             cmd += ["--integrator", a.integrator]
-        subprocess.run(cmd, check=True)
+        if a.spectral:
+            cmd += ["--spectral"]
+        done = subprocess.run(cmd, capture_output=True, text=True)
+        if done.returncode != 0:
+            first = done.stderr.strip().splitlines()[0] if done.stderr.strip() else f"exit {done.returncode}"
+            if a.spectral and "spectral" in first:
+                # spectral transport refuses what it lacks, with the reason: not a mismatch
+                print(f"{stem:32s} refused: {first}", flush=True)
+                continue
+            raise SystemExit(f"{stem}: caustica failed: {first}")
         c, m = compare(tst, ref), compare(mit, ref)
         ok = c["relmse"] <= 2 * m["relmse"] + 1e-4 and abs(c["ratio"] - 1) <= 0.01
         results.append(ok)
