@@ -366,3 +366,28 @@ fn emitters_are_sampled_by_sampling_weight_and_photons_by_power() {
     let e = load(&xml(r#"<float name="sampling_weight" value="-1"/>"#)).err().unwrap().to_string();
     assert!(e.contains("'sampling_weight' must be non-negative"), "{e}");
 }
+
+/// Mitsuba 0.6's `<blackbody temperature=… scale=…/>`: the scale multiplies the spectrum (it
+/// was once read and dropped); a negative scale is an error at its attribute.
+#[test]
+fn blackbody_scale_multiplies_the_spectrum() {
+    let xml = |scale: &str| {
+        format!(
+            r#"<scene version="3.0.0">{}
+                <emitter type="point"><point name="position" x="0" y="2" z="0"/><blackbody name="intensity" temperature="3200K"{scale}/></emitter>
+                <shape type="sphere"/></scene>"#,
+            sensor("0, 0, 4", "0, 0, 0", 40.0, 4, 1)
+        )
+    };
+    let intensity = |scale: &str| match &load(&xml(scale)).unwrap().scene().emitters[0] {
+        Emitter::Point(p) => p.intensity,
+        e => panic!("{e:?}"),
+    };
+    let (one, three) = (intensity(""), intensity(r#" scale="3""#));
+    assert!(one.max_channel() > 0.0);
+    for (a, b) in one.to_array().into_iter().zip(three.to_array()) {
+        assert!((b / a - 3.0).abs() < 1e-5, "{one:?} × 3 = {three:?}");
+    }
+    let err = load(&xml(r#" scale="-1""#)).err().unwrap().to_string();
+    assert!(err.contains("blackbody scale") && err.contains("inline.xml:7:"), "{err}");
+}

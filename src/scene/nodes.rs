@@ -76,7 +76,11 @@ pub enum SpectrumValue {
     Uniform(f64),
     /// `(wavelength in nm, value)` pairs, increasing in wavelength.
     Sampled(Vec<(f64, f64)>),
-    Blackbody(f64),
+    /// Planck's law at `kelvin`, times `scale` (Mitsuba 0.6's `<blackbody>`).
+    Blackbody {
+        kelvin: f64,
+        scale: f64,
+    },
 }
 
 /// A typed property value.
@@ -504,7 +508,17 @@ fn parse_property(el: &Element) -> SceneResult<Option<PropertyNode>> {
             if k <= 0.0 {
                 return Err(err(&t.loc, "a blackbody temperature must be positive (in kelvin)"));
             }
-            Value::Spectrum(SpectrumValue::Blackbody(k))
+            let scale = match el.attr("scale") {
+                Some(a) => {
+                    let v = parse_number(&a.value, &a.loc)?;
+                    if !(v >= 0.0) || !v.is_finite() {
+                        return Err(err(&a.loc, "a blackbody scale must be non-negative and finite"));
+                    }
+                    v
+                }
+                None => 1.0,
+            };
+            Value::Spectrum(SpectrumValue::Blackbody { kelvin: k, scale })
         }
         _ => {
             check_attrs(el, &["name", "value"])?;

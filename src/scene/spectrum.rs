@@ -111,11 +111,11 @@ pub fn spectrum_to_rgb(s: &SpectrumValue, usage: SpectrumUse) -> (Rgb, bool) {
         }
         SpectrumValue::Uniform(v) => (Rgb::splat(*v as f32), false),
         SpectrumValue::Sampled(p) => sampled_to_rgb(p, usage),
-        SpectrumValue::Blackbody(t) => {
+        SpectrumValue::Blackbody { kelvin, scale } => {
             let pairs: Vec<(f64, f64)> = (0..=94)
                 .map(|i| {
                     let w = CIE_MIN + 5.0 * i as f64;
-                    (w, planck(w, *t))
+                    (w, planck(w, *kelvin) * scale)
                 })
                 .collect();
             sampled_to_rgb(&pairs, SpectrumUse::Emission)

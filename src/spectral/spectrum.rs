@@ -39,9 +39,9 @@ impl Spectrum {
         };
         match v {
             SpectrumValue::Uniform(c) => Spectrum::Constant(bound(*c)),
-            SpectrumValue::Blackbody(t) => {
-                Spectrum::Tabulated((0..ENTRIES).map(|i| bound(planck(LAMBDA_MIN as f64 + i as f64, *t))).collect())
-            }
+            SpectrumValue::Blackbody { kelvin, scale } => Spectrum::Tabulated(
+                (0..ENTRIES).map(|i| bound(planck(LAMBDA_MIN as f64 + i as f64, *kelvin) * scale)).collect(),
+            ),
             SpectrumValue::Sampled(pairs) => {
                 Spectrum::Sampled(pairs.iter().map(|&(w, v)| (w as f32, bound(v))).collect())
             }
@@ -112,7 +112,8 @@ mod tests {
             SpectrumValue::Sampled(vec![(400.0, 0.0), (500.0, 8.0), (600.0, 15.6), (700.0, 18.4)]),
             SpectrumValue::Sampled(vec![(450.0, 1.0), (520.0, 0.2), (610.0, 2.0)]),
             SpectrumValue::Uniform(3.0),
-            SpectrumValue::Blackbody(3000.0),
+            SpectrumValue::Blackbody { kelvin: 3000.0, scale: 1.0 },
+            SpectrumValue::Blackbody { kelvin: 6500.0, scale: 0.25 },
         ];
         for v in cases {
             let s = Spectrum::from_value(&v, false);
