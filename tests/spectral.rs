@@ -270,6 +270,42 @@ fn dispersive_caustics_agree_between_light_and_path_tracing() {
     }
 }
 
+/// The direct-illumination integrator in spectral transport equals the path tracer limited to
+/// direct light, on strongly dispersive rough glass (index 1.61 at 400 nm, 1.40 at 700; its light sampling weighed against the
+/// wavelengths' mixture density, its BSDF samples by hero-wavelength MIS), a coloured diffuse
+/// floor and a plastic, under a sphere light and a spot light. 16 seeds, Welch's z with a 1 %
+/// floor.
+#[test]
+fn spectral_direct_lighting_equals_the_path_tracers() {
+    let xml = |integrator: &str| {
+        let depth = if integrator == "path" { r#"<integer name="max_depth" value="2"/>"# } else { "" };
+        format!(
+            r#"<scene version="3.0.0">
+                <integrator type="{integrator}">{depth}</integrator>
+                {}
+                <shape type="sphere"><point name="center" x="1.5" y="2.5" z="1"/><float name="radius" value="0.4"/>
+                    <emitter type="area"><rgb name="radiance" value="8, 7, 5"/></emitter></shape>
+                <emitter type="spot"><transform name="to_world"><lookat origin="-2, 3, 1" target="0, 0, 0" up="0, 1, 0"/></transform>
+                    <rgb name="intensity" value="20, 25, 30"/><float name="cutoff_angle" value="25"/></emitter>
+                <shape type="sphere"><point name="center" x="-0.6" y="0.5" z="0"/><float name="radius" value="0.5"/>
+                    <bsdf type="roughdielectric"><string name="int_ior" value="cauchy: 1.3, 0.05"/><float name="alpha" value="0.1"/></bsdf></shape>
+                <shape type="sphere"><point name="center" x="0.6" y="0.5" z="0"/><float name="radius" value="0.5"/>
+                    <bsdf type="roughplastic"><rgb name="diffuse_reflectance" value="0.1, 0.5, 0.2"/></bsdf></shape>
+                <shape type="rectangle"><transform name="to_world"><rotate x="1" angle="-90"/><scale value="3"/></transform>
+                    <bsdf type="diffuse"><rgb name="reflectance" value="0.7, 0.4, 0.3"/></bsdf></shape>
+            </scene>"#,
+            sensor("0, 2, 4", "0, 0.4, 0", 40.0, 16, 64)
+        )
+    };
+    let renders = |integrator: &str, seed: u64| {
+        let s = load_with(&xml(integrator), &spectral()).unwrap();
+        (0..16).map(|k| render_scene(&s, 128, seed + k, None).remove(0)).collect::<Vec<_>>()
+    };
+    let (direct, path) = (renders("direct", 0), renders("path", 100));
+    let (max_z, z_mean, ratio) = z_scores(&block_stats(&direct, 4), &block_stats(&path, 4), 0.01);
+    assert!(max_z < 4.5 && z_mean.abs() < 4.0, "blocks z {max_z}, mean z {z_mean}, ratio {ratio}");
+}
+
 /// The README's prism (`scenes/prism.xml`): in spectral transport the beam leaves as a
 /// spectrum with red bent least and blue most, the red light's centre on the screen several
 /// pixels from the blue's (along the spectrum's axis); in RGB transport the same beam is one
@@ -316,7 +352,7 @@ fn spectral_mode_refuses_what_it_does_not_do() {
         )
     };
     let diffuse = r#"<bsdf type="diffuse"/>"#;
-    for integrator in ["photonmapper", "sppm", "bdpt", "vcm", "volpath", "direct"] {
+    for integrator in ["photonmapper", "sppm", "bdpt", "vcm", "volpath", "volpathmis"] {
         let err = load_with(&scene(integrator, diffuse), &spectral()).err().expect(integrator).to_string();
         assert!(err.contains("spectral") && err.contains(integrator), "{integrator}: {err}");
     }

@@ -16,7 +16,7 @@ use crate::bsdf::TransportMode;
 use crate::math::{Ray, Rgb};
 use crate::scene::Scene;
 use crate::sensor::Sensor;
-use crate::transport::lighting::{Sampled, emission_weight, environment_radiance, sample_light};
+use crate::transport::lighting::{Sampled, emission_weight, environment_radiance_at, sample_light};
 
 /// Parameters of the direct-illumination integrator (Mitsuba 3's names).
 #[derive(Clone, Debug)]
@@ -47,14 +47,16 @@ impl DirectIntegrator {
     /// Radiance along `ray` from emitters seen directly or reached by one bounce.
     pub fn li(&self, scene: &Scene, ray: &Ray, ctx: &mut SampleContext) -> Rgb {
         let hide = self.config.hide_emitters;
+        // in spectral transport hits look their colours up at the sample's wavelengths
+        let wl = ctx.wavelengths();
         ctx.rays += 1;
-        let Some(si) = scene.intersect(ray) else {
-            return if hide { Rgb::BLACK } else { environment_radiance(scene, ray.d, Sampled::Specular) };
+        let Some(si) = scene.intersect(ray).map(|si| si.at_wavelengths(wl)) else {
+            return if hide { Rgb::BLACK } else { environment_radiance_at(scene, ray.d, Sampled::Specular, wl) };
         };
         let mut l = Rgb::BLACK;
-        if let Some((_, area)) = scene.area_emitter(&si) {
+        if let Some((ei, area)) = scene.area_emitter(&si) {
             if !hide {
-                l += area.eval(&si);
+                l += scene.emitted(ei as usize, area.eval(&si), wl);
             }
         }
         let bsdf = scene.bsdf(&si);
@@ -76,22 +78,28 @@ impl DirectIntegrator {
             else {
                 continue;
             };
+            // hero-wavelength MIS at a dispersive interface (see `PathState::wavelength_pdfs`):
+            // the sample's weight over the wavelengths' mean density, which is also the density
+            // emitters found along it are weighed with
+            let mean = bsdf.wavelength_pdfs(si.uv, wi, &bs).map_or(1.0, |r| r.mean());
             let wo = si.sh.to_world(bs.wo);
             let sampled = if bs.delta || ne == 0 {
                 Sampled::Specular
             } else {
-                Sampled::Smooth { p: si.p, pdf: bs.pdf, n_bsdf, n_light }
+                Sampled::Smooth { p: si.p, pdf: bs.pdf * mean, n_bsdf, n_light }
             };
             let next = si.spawn_ray(wo);
             ctx.rays += 1;
             let le = match scene.intersect(&next) {
-                None => environment_radiance(scene, wo, sampled),
+                None => environment_radiance_at(scene, wo, sampled, wl),
                 Some(h) => match scene.area_emitter(&h) {
-                    Some((ei, area)) => area.eval(&h) * emission_weight(scene, sampled, ei, h.p, h.sh.z),
+                    Some((ei, area)) => {
+                        scene.emitted(ei as usize, area.eval(&h), wl) * emission_weight(scene, sampled, ei, h.p, h.sh.z)
+                    }
                     None => Rgb::BLACK,
                 },
             };
-            l += bs.weight * le / n_bsdf;
+            l += bs.weight * le / (n_bsdf * mean);
         }
         l
     }

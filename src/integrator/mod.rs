@@ -161,10 +161,12 @@ impl Integrator {
     /// another method. Integrators that ignore media as Mitsuba's do (`path`, `ptracer`) render
     /// and say so in their notes.
     pub fn unsupported(&self, scene: &Scene, sensor: &Sensor) -> Option<String> {
-        if scene.spectral && !matches!(self, Integrator::Path(_) | Integrator::ParticleTracer(_)) {
+        if scene.spectral
+            && !matches!(self, Integrator::Path(_) | Integrator::Direct(_) | Integrator::ParticleTracer(_))
+        {
             return Some(format!(
-                "spectral transport (--spectral) is implemented for the path and ptracer integrators only so far, \
-                 not for '{}'; render with --integrator path or ptracer, or without --spectral",
+                "spectral transport (--spectral) is implemented for the path, direct and ptracer integrators only \
+                 so far, not for '{}'; render with --integrator path, direct or ptracer, or without --spectral",
                 self.name()
             ));
         }
