@@ -6,6 +6,7 @@ mod common;
 use std::path::PathBuf;
 
 use caustica::bsdf::TransportMode;
+use caustica::image_io::Image;
 use caustica::math::{Ray, Vec2, Vec3};
 use caustica::scene::build::LoadOptions;
 use caustica::scene::dispersion::named_glass;
@@ -16,6 +17,12 @@ fn spectral() -> LoadOptions {
     LoadOptions { spectral: true, ..Default::default() }
 }
 
+/// The mean of channel `c` over all pixels of `images`.
+fn channel_mean(images: &[Image], c: usize) -> f64 {
+    let n: usize = images.iter().map(|i| i.pixels.len()).sum();
+    images.iter().flat_map(|i| i.pixels.iter().map(move |p| p.to_array()[c] as f64)).sum::<f64>() / n as f64
+}
+
 fn temp_dir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("caustica-spectral-{name}-{}", std::process::id()));
     std::fs::create_dir_all(&d).unwrap();
@@ -23,9 +30,10 @@ fn temp_dir(name: &str) -> PathBuf {
 }
 
 /// A coloured diffuse sphere, a white one and a tinted principled one (sheen and specular
-/// tint: the colour over its luminance) under a white sky: every point sees the sky once, so RGB and spectral transport must give the same image (the spectra are fitted to
-/// the colours), the sky included. Per-block z-test over 8 seeds with a 1 % floor,
-/// and the image mean within 1 % per channel.
+/// tint: the colour over its luminance) under a white sky: every point sees the sky once, so
+/// RGB and spectral transport must give the same image (the spectra are fitted to the
+/// colours), the sky included. Per-block z-test over 8 seeds with a 1 % floor, and the image
+/// mean within 1 % per channel.
 #[test]
 fn spectral_furnace_matches_rgb_where_light_bounces_once() {
     let xml = format!(
@@ -52,11 +60,7 @@ fn spectral_furnace_matches_rgb_where_light_bounces_once() {
     let (max_z, z_mean, _) = z_scores(&block_stats(&a, 4), &block_stats(&b, 4), 0.01);
     assert!(max_z < 4.5 && z_mean.abs() < 4.0, "blocks z {max_z}, mean z {z_mean}");
     for c in 0..3 {
-        let mean = |imgs: &[caustica::image_io::Image]| {
-            imgs.iter().flat_map(|i| i.pixels.iter().map(move |p| p.to_array()[c] as f64)).sum::<f64>()
-                / (imgs.len() * imgs[0].pixels.len()) as f64
-        };
-        let (ma, mb) = (mean(&a), mean(&b));
+        let (ma, mb) = (channel_mean(&a, c), channel_mean(&b, c));
         assert!((ma / mb - 1.0).abs() < 0.01, "channel {c}: spectral {ma} vs rgb {mb}");
     }
 }
@@ -75,7 +79,7 @@ fn a_uniform_emission_spectrum_is_white_light() {
     );
     let img = render_scene(&load_with(&xml, &spectral()).unwrap(), 512, 1, None).remove(0);
     for c in 0..3 {
-        let m = img.pixels.iter().map(|p| p.to_array()[c] as f64).sum::<f64>() / img.pixels.len() as f64;
+        let m = channel_mean(std::slice::from_ref(&img), c);
         assert!((m - 2.0).abs() < 0.03, "channel {c}: {m}");
     }
     let rgb = render_scene(&load_with(&xml, &LoadOptions::default()).unwrap(), 4, 1, None).remove(0);
@@ -100,7 +104,7 @@ fn spectral_white_furnace_is_white() {
     let img = render_scene(&load_with(&xml, &spectral()).unwrap(), 256, 1, None).remove(0);
     // radiance everywhere is 1 / (1 − 0.5) = 2
     for c in 0..3 {
-        let m = img.pixels.iter().map(|p| p.to_array()[c] as f64).sum::<f64>() / img.pixels.len() as f64;
+        let m = channel_mean(std::slice::from_ref(&img), c);
         assert!((m - 2.0).abs() < 0.02, "channel {c}: {m}");
     }
 }
@@ -250,7 +254,7 @@ fn dispersive_caustics_agree_between_light_and_path_tracing() {
         let s = load_with(xml, opts).unwrap();
         (0..16).map(|k| render_scene(&s, spp, seed + k, None).remove(0)).collect::<Vec<_>>()
     };
-    let agree = |what: &str, a: &[caustica::image_io::Image], b: &[caustica::image_io::Image]| {
+    let agree = |what: &str, a: &[Image], b: &[Image]| {
         let (max_z, z_mean, ratio) = z_scores(&block_stats(a, 4), &block_stats(b, 4), 0.02);
         assert!(max_z < 4.5 && z_mean.abs() < 4.0, "{what}: blocks z {max_z}, mean z {z_mean}, ratio {ratio}");
     };

@@ -5,7 +5,6 @@ use super::*;
 use crate::math::Vec3;
 use crate::sampler::Pcg32;
 use crate::spectral::spectrum::Spectrum;
-use crate::spectral::upsample::{LAMBDA_MAX, LAMBDA_MIN};
 use crate::spectral::wavelengths::Wavelengths;
 use crate::texture::{TexPoint, Texture};
 
@@ -14,8 +13,7 @@ const SET: [f32; 3] = [430.0, 540.0, 680.0];
 /// A strongly dispersive glass (Cauchy `1.45 + 0.02/λ²`, λ in µm: 1.558 at 430 nm, 1.493 at
 /// 680 nm), tabulated per nanometre as the loader does.
 fn dispersion() -> Spectrum {
-    let n = |nm: f32| 1.45 + 0.02 / ((nm * 1e-3) * (nm * 1e-3));
-    Spectrum::Tabulated((0..=(LAMBDA_MAX - LAMBDA_MIN) as usize).map(|i| n(LAMBDA_MIN + i as f32)).collect())
+    Spectrum::tabulated(|nm| (1.45 + 0.02 / ((nm * 1e-3) * (nm * 1e-3))) as f32)
 }
 
 fn white() -> Texture {

@@ -10,10 +10,10 @@
 //!
 //! The unbounded and emitted forms are linear in a scalar factor (`f(k·c) = k·f(c)`), so a
 //! light's radiance may be converted after its scale or its distance falloff is applied.
-//! Constants are fitted once ([`UpsampleTable::fitted_spectrum`]); values looked up per point
+//! Constants are fitted once ([`super::upsample::UpsampleTable::fitted_spectrum`]); values looked up per point
 //! (bitmaps, emitted radiance) come from the table's interpolation.
 
-use super::upsample::{ScaledSpectrum, SigmoidPolynomial, UpsampleTable, srgb_table};
+use super::upsample::{ScaledSpectrum, srgb_table};
 use super::wavelengths::{N_WAVELENGTHS, Wavelengths};
 use crate::math::Rgb;
 
@@ -52,7 +52,7 @@ pub fn interpolated(rgb: Rgb, kind: SpectrumKind) -> ScaledSpectrum {
         SpectrumKind::Reflectance => {
             ScaledSpectrum { scale: 1.0, shape: table.spectrum(rgb.to_array()), illuminant: false }
         }
-        SpectrumKind::Unbounded => scaled(table, rgb, false),
+        SpectrumKind::Unbounded => table.interpolated_scaled(rgb.to_array(), false),
     }
 }
 
@@ -70,20 +70,8 @@ pub fn emission(rgb: Rgb, wl: Wavelengths) -> Rgb {
     match wl.get() {
         None => rgb,
         Some(_) if rgb.is_black() => Rgb::BLACK,
-        Some(lambda) => at(&scaled(srgb_table(), rgb, true), lambda),
+        Some(lambda) => at(&srgb_table().interpolated_scaled(rgb.to_array(), true), lambda),
     }
-}
-
-/// The unbounded or emitted form of `rgb` from the table.
-#[inline]
-fn scaled(table: &UpsampleTable, rgb: Rgb, illuminant: bool) -> ScaledSpectrum {
-    let c = rgb.to_array().map(|v| if v.is_finite() { v.max(0.0) } else { 0.0 });
-    let m = c[0].max(c[1]).max(c[2]);
-    if !(m > 0.0) {
-        return ScaledSpectrum { scale: 0.0, shape: SigmoidPolynomial::constant(0.0), illuminant };
-    }
-    let scale = 2.0 * m;
-    ScaledSpectrum { scale, shape: table.spectrum(c.map(|v| v / scale)), illuminant }
 }
 
 #[cfg(test)]

@@ -39,13 +39,16 @@ impl Spectrum {
         };
         match v {
             SpectrumValue::Uniform(c) => Spectrum::Constant(bound(*c)),
-            SpectrumValue::Blackbody { kelvin, scale } => Spectrum::Tabulated(
-                (0..ENTRIES).map(|i| bound(planck(LAMBDA_MIN as f64 + i as f64, *kelvin) * scale)).collect(),
-            ),
+            SpectrumValue::Blackbody { kelvin, scale } => Spectrum::tabulated(|nm| bound(planck(nm, *kelvin) * scale)),
             SpectrumValue::Sampled(pairs) => {
                 Spectrum::Sampled(pairs.iter().map(|&(w, v)| (w as f32, bound(v))).collect())
             }
         }
+    }
+
+    /// `f` tabulated at every nanometre over 360–830 nm. Cost: 471 evaluations of `f`.
+    pub fn tabulated(f: impl Fn(f64) -> f32) -> Spectrum {
+        Spectrum::Tabulated((0..ENTRIES).map(|i| f(LAMBDA_MIN as f64 + i as f64)).collect())
     }
 
     /// This spectrum times `k`. Cost: O(1), or a new table for tabulated and listed spectra.

@@ -216,15 +216,29 @@ impl UpsampleTable {
     /// scale) as a spectrum whose colour under D65 is `rgb`. Cost:
     /// [`UpsampleTable::fitted_spectrum`].
     pub fn unbounded(&self, rgb: [f32; 3]) -> ScaledSpectrum {
-        let rgb = rgb.map(|c| if c.is_finite() { c.max(0.0) } else { 0.0 });
-        let m = rgb[0].max(rgb[1]).max(rgb[2]);
-        if !(m > 0.0) {
-            return ScaledSpectrum { scale: 0.0, shape: SigmoidPolynomial::constant(0.0), illuminant: false };
-        }
-        let scale = 2.0 * m;
-        let (shape, _) = self.fitted_spectrum(rgb.map(|c| c / scale));
-        ScaledSpectrum { scale, shape, illuminant: false }
+        scaled(rgb, false, |c| self.fitted_spectrum(c).0)
     }
+
+    /// [`UpsampleTable::unbounded`] (or, with `illuminant`, [`UpsampleTable::illuminant`])
+    /// with the shape from the table's interpolation instead of a fit, for values converted
+    /// per lookup. Cost: [`UpsampleTable::spectrum`].
+    #[inline]
+    pub fn interpolated_scaled(&self, rgb: [f32; 3], illuminant: bool) -> ScaledSpectrum {
+        scaled(rgb, illuminant, |c| self.spectrum(c))
+    }
+}
+
+/// `rgb` (components ≥ 0, what is not a number black) as `scale · shape(rgb / scale)` with
+/// `scale` twice its largest component, the shape from `shape`.
+#[inline]
+fn scaled(rgb: [f32; 3], illuminant: bool, shape: impl FnOnce([f32; 3]) -> SigmoidPolynomial) -> ScaledSpectrum {
+    let rgb = rgb.map(|c| if c.is_finite() { c.max(0.0) } else { 0.0 });
+    let m = rgb[0].max(rgb[1]).max(rgb[2]);
+    if !(m > 0.0) {
+        return ScaledSpectrum { scale: 0.0, shape: SigmoidPolynomial::constant(0.0), illuminant };
+    }
+    let scale = 2.0 * m;
+    ScaledSpectrum { scale, shape: shape(rgb.map(|c| c / scale)), illuminant }
 }
 
 /// `rgb` as a reflectance: components in [0, 1], what is not a number black.

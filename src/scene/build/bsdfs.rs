@@ -13,8 +13,7 @@ use crate::scene::props::Props;
 use crate::scene::spectrum::{IOR_NAMES, SpectrumUse, named_ior};
 use crate::spectral::colour::SpectrumKind;
 use crate::spectral::spectrum::Spectrum;
-use crate::spectral::upsample::{LAMBDA_MAX, LAMBDA_MIN};
-use crate::texture::{SpectralTexture, Texture};
+use crate::texture::Texture;
 
 pub(super) const SUPPORTED: &str = "diffuse, dielectric, thindielectric, roughdielectric, conductor, roughconductor, plastic, roughplastic, twosided, null, mask, blendbsdf, normalmap, bumpmap, principled, principledthin";
 
@@ -96,13 +95,8 @@ fn relative_eta(
         let at = |d: &Option<(Dispersion, &SourceLocation)>, n: f32, nm: f64| {
             d.as_ref().map_or(n as f64, |(d, _)| d.ior(nm))
         };
-        let table = (0..=(LAMBDA_MAX - LAMBDA_MIN) as usize)
-            .map(|i| {
-                let nm = LAMBDA_MIN as f64 + i as f64;
-                (at(&int_d, int, nm) / at(&ext_d, ext, nm)) as f32
-            })
-            .collect();
-        return Ok((int / ext, Some(Spectrum::Tabulated(table))));
+        let table = Spectrum::tabulated(|nm| (at(&int_d, int, nm) / at(&ext_d, ext, nm)) as f32);
+        return Ok((int / ext, Some(table)));
     }
     for (name, d, n) in [("int_ior", &int_d, int), ("ext_ior", &ext_d, ext)] {
         if let Some((_, loc)) = d {
@@ -228,14 +222,7 @@ fn conductor_ior_textured<'n>(
         }
         // spectral transport looks the index up per wavelength, as a textured one is: a
         // `<spectrum>` list as written, an RGB value (or a named material's) as its spectrum
-        let unbounded = |name: &'static str, c: Rgb| match textures::scene_spectrum(p, name, false) {
-            Some(s) => Texture::Spectral(Box::new(SpectralTexture::with_spectrum(
-                Texture::Constant(c),
-                SpectrumKind::Unbounded,
-                s,
-            ))),
-            None => textures::spectral(b, Texture::Constant(c), SpectrumKind::Unbounded),
-        };
+        let unbounded = |name, c| textures::spectral_param(b, p, name, Texture::Constant(c), SpectrumKind::Unbounded);
         let ior = IorTexture { eta: unbounded("eta", eta), k: unbounded("k", k) };
         return Ok((eta, k, Some(Box::new(ior))));
     }

@@ -75,7 +75,7 @@ pub(super) fn build_emitter<'n>(
             let scale = p.float_checked("scale", 1.0, "non-negative", |s| s >= 0.0)?;
             let radiance = if scale == 1.0 { radiance } else { radiance.scaled(scale) };
             if let Some(c) = radiance.constant() {
-                spectrum = emission_spectrum(b, &p, "radiance", c / scale.max(f32::MIN_POSITIVE), scale);
+                spectrum = emission_spectrum(b, &p, "radiance", c, scale);
             }
             Emitter::Area(AreaLight { shape, radiance })
         }
@@ -208,11 +208,11 @@ pub(super) fn build_emitter<'n>(
     Ok(Some(BuiltEmitter { emitter: e, medium, motion, sampling_weight, spectrum }))
 }
 
-/// For spectral transport, the spectrum of an emitter's constant colour `rgb` (given as the
-/// property `name`, then times `scale`): the scene's own `<spectrum>` list or black body, a
-/// uniform value as that multiple of D65 (white light, as Mitsuba 3's spectral variants read
-/// it), or otherwise a spectrum fitted to the colour as light; `None` in RGB transport.
-/// Cost: one fit, or a table of the black body.
+/// For spectral transport, the spectrum of an emitter's constant colour `rgb`, which is the
+/// property `name` times `scale`: the scene's own `<spectrum>` list or black body times
+/// `scale`, a uniform value as that multiple of D65 (white light, as Mitsuba 3's spectral
+/// variants read it), or otherwise a spectrum fitted to `rgb` as light; `None` in RGB
+/// transport. Cost: one fit, or a table of the black body.
 fn emission_spectrum(b: &Builder, p: &Props, name: &'static str, rgb: Rgb, scale: f32) -> Option<(Rgb, Spectrum)> {
     use crate::spectral::colour::fitted_emission;
     if !b.opts.spectral {
@@ -220,11 +220,14 @@ fn emission_spectrum(b: &Builder, p: &Props, name: &'static str, rgb: Rgb, scale
     }
     let s = match p.get(name).map(|prop| &prop.value) {
         Some(Value::Spectrum(SpectrumValue::Uniform(v))) => {
-            return Some((rgb * scale, Spectrum::Fitted(fitted_emission(Rgb::splat(*v as f32 * scale)))));
+            Spectrum::Fitted(fitted_emission(Rgb::splat(*v as f32 * scale)))
         }
-        _ => textures::scene_spectrum(p, name, false).unwrap_or_else(|| Spectrum::Fitted(fitted_emission(rgb))),
+        _ => match textures::scene_spectrum(p, name, false) {
+            Some(s) => s.scaled(scale),
+            None => Spectrum::Fitted(fitted_emission(rgb)),
+        },
     };
-    Some((rgb * scale, s.scaled(scale)))
+    Some((rgb, s))
 }
 
 /// A texture given as a named child (`<texture name="…">` or a `<ref>` to one).

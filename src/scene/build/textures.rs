@@ -55,12 +55,21 @@ pub(super) fn colour_param<'n>(
     default: Rgb,
 ) -> SceneResult<Texture> {
     let t = texture_param(b, p, children, name, default, SpectrumUse::Reflectance)?;
-    if b.opts.spectral {
-        if let Some(s) = scene_spectrum(p, name, true) {
-            return Ok(Texture::Spectral(Box::new(SpectralTexture::with_spectrum(t, SpectrumKind::Reflectance, s))));
-        }
+    Ok(spectral_param(b, p, name, t, SpectrumKind::Reflectance))
+}
+
+/// The parameter `name`, read as `t`, for transport: in a spectral scene its own spectrum where
+/// it is written as a `<spectrum>` (bounded by 1 for reflectances), else `t` as a
+/// [`SpectralTexture`] of `kind`; `t` unchanged in RGB transport. Cost: one spectrum fit for a
+/// constant colour.
+pub(super) fn spectral_param(b: &Builder, p: &Props, name: &'static str, t: Texture, kind: SpectrumKind) -> Texture {
+    if !b.opts.spectral {
+        return t;
     }
-    Ok(spectral(b, t, SpectrumKind::Reflectance))
+    match scene_spectrum(p, name, kind == SpectrumKind::Reflectance) {
+        Some(s) => Texture::Spectral(Box::new(SpectralTexture::with_spectrum(t, kind, s))),
+        None => spectral(b, t, kind),
+    }
 }
 
 /// The property `name` as its own spectrum when it is a `<spectrum>` (a list, uniform, or
