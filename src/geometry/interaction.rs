@@ -36,6 +36,14 @@ impl SurfaceInteraction {
         self
     }
 
+    /// Sets the wavelengths of `hit`, if any, in place (see [`SurfaceInteraction::at_wavelengths`]).
+    #[inline]
+    pub fn set_wavelengths(hit: &mut Option<SurfaceInteraction>, wl: crate::spectral::wavelengths::Wavelengths) {
+        if let Some(si) = hit {
+            si.uv.wavelengths = wl;
+        }
+    }
+
     /// A ray leaving the surface in direction `d`, offset to avoid re-hitting it.
     #[inline]
     pub fn spawn_ray(&self, d: Vec3) -> Ray {

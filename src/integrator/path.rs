@@ -51,10 +51,12 @@ impl PathTracer {
         let mut ray = *ray;
         let mut prev = Sampled::Specular;
         ctx.rays += 1;
-        // in spectral transport every hit looks its colours up at the path's wavelengths
+        // in spectral transport every hit looks its colours up at the path's wavelengths; the
+        // hit is updated in place (a surface interaction is 136 bytes: moving it through
+        // `Option` maps cost several copies a bounce)
         let wl = ctx.wavelengths();
-        let at_wavelengths = |hit: Option<SurfaceInteraction>| hit.map(|si| si.at_wavelengths(wl));
-        let mut hit = at_wavelengths(scene.intersect(&ray));
+        let mut hit = scene.intersect(&ray);
+        SurfaceInteraction::set_wavelengths(&mut hit, wl);
         let mut events = 0u32;
         loop {
             events += 1;
@@ -63,15 +65,15 @@ impl PathTracer {
                 break;
             }
             let seen_directly = path.depth == 0 && self.config.hide_emitters;
-            let Some(si) = hit else {
+            let Some(si) = hit.as_ref() else {
                 if !seen_directly {
                     l += path.mis_beta() * environment_radiance_at(scene, ray.d, prev, wl);
                 }
                 break;
             };
-            if let Some((ei, area)) = scene.area_emitter(&si) {
+            if let Some((ei, area)) = scene.area_emitter(si) {
                 if !seen_directly {
-                    let le = scene.emitted(ei as usize, area.eval(&si), wl);
+                    let le = scene.emitted(ei as usize, area.eval(si), wl);
                     if !le.is_black() {
                         l += path.mis_beta() * le * emission_weight(scene, prev, ei, si.p, si.sh.z);
                     }
@@ -80,17 +82,19 @@ impl PathTracer {
             if !limit.allows(path.depth + 2) {
                 break;
             }
-            let bsdf = scene.bsdf(&si);
+            let bsdf = scene.bsdf(si);
             let smooth = bsdf.lobes().has_smooth();
             let light = if smooth {
-                sample_light_unshadowed(scene, &si, ctx.sampler, 1.0, 1.0, path.wavelength_pdfs)
+                sample_light_unshadowed(scene, si, ctx.sampler, 1.0, 1.0, path.wavelength_pdfs)
             } else {
                 None
             };
             let (beta, pdf_mean) = (path.mis_beta(), path.wavelength_pdf_mean());
-            let next = path.scatter(&si, bsdf, ctx.sampler, TransportMode::Radiance, roulette);
+            let next = path.scatter(si, bsdf, ctx.sampler, TransportMode::Radiance, roulette);
             ctx.rays += light.is_some() as u64 + next.is_some() as u64;
-            let (next_hit, blocked) = match (&next, &light) {
+            let p = si.p;
+            let blocked;
+            (hit, blocked) = match (&next, &light) {
                 (Some(n), Some(s)) => scene.intersect_and_occluded(&n.ray, &s.shadow),
                 (Some(n), None) => (scene.intersect(&n.ray), true),
                 (None, Some(s)) => (None, scene.occluded(&s.shadow)),
@@ -103,9 +107,9 @@ impl PathTracer {
             // under hero-wavelength MIS the bounce's density is the hero's times the change in
             // the wavelengths' mean density (1 but at a rough dispersive interface)
             let pdf = next.sample.pdf * (path.wavelength_pdf_mean() / pdf_mean);
-            prev = if next.sample.delta || !smooth { Sampled::Specular } else { Sampled::smooth(si.p, pdf) };
+            prev = if next.sample.delta || !smooth { Sampled::Specular } else { Sampled::smooth(p, pdf) };
             ray = next.ray;
-            hit = at_wavelengths(next_hit);
+            SurfaceInteraction::set_wavelengths(&mut hit, wl);
         }
         l
     }
