@@ -40,6 +40,7 @@ fn photon_positions(scene: &Scene, n: usize) -> Vec<Vec3> {
         max_emit_factor: 64,
         sheets_are_null: false,
         time: 0.0,
+        wavelengths: caustica::spectral::wavelengths::Wavelengths::RGB,
     };
     let maps = trace_photons(scene, &s, &Silent).unwrap();
     maps.global.photons().iter().map(|p| p.position()).collect()

@@ -274,6 +274,78 @@ fn dispersive_caustics_agree_between_light_and_path_tracing() {
     }
 }
 
+/// SPPM in spectral transport: each iteration's photons and camera paths share its
+/// wavelengths (every path with a hero of its own among them), so the caustic that an SF11
+/// glass ball disperses onto the floor is estimated per wavelength and keeps its colours. It
+/// agrees with the spectral path tracer block by block (16 seeds, Welch's z with a 3 % floor
+/// for the radius's bias, which shrinks with the iterations) and in each channel's image mean
+/// (Welch's z over the seeds, 1 % floor), for smooth and rough glass, on the floor beside the
+/// ball and seen through it (camera paths crossing the dispersive glass before their visible
+/// points). Photons that stored their throughput without hero-wavelength MIS (a third of the
+/// light through the smooth ball) or that carried RGB colours fail it, and so do camera paths
+/// without the MIS weight.
+#[test]
+fn spectral_sppm_agrees_with_the_spectral_path_tracer_on_a_dispersed_caustic() {
+    let scene = |integrator: &str, glass: &str, view: &str| {
+        let alpha = if glass == "dielectric" { "" } else { r#"<float name="alpha" value="0.15"/>"# };
+        let params = if integrator == "sppm" {
+            r#"<integer name="photonCount" value="20000"/><float name="initialRadius" value="0.01"/>"#
+        } else {
+            ""
+        };
+        format!(
+            r#"<scene version="3.0.0">
+                <integrator type="{integrator}"><integer name="max_depth" value="6"/>{params}</integrator>
+                {}
+                <shape type="sphere"><point name="center" x="3" y="1.5" z="0"/><float name="radius" value="0.3"/>
+                    <emitter type="area"><rgb name="radiance" value="40, 40, 40"/></emitter></shape>
+                <shape type="sphere"><point name="center" x="0" y="0.5" z="0"/><float name="radius" value="0.5"/>
+                    <bsdf type="{glass}"><string name="int_ior" value="glass-sf11"/>{alpha}</bsdf></shape>
+                <shape type="rectangle"><transform name="to_world"><rotate x="1" angle="-90"/><scale value="3"/></transform>
+                    <bsdf type="diffuse"><rgb name="reflectance" value="0.7, 0.7, 0.7"/></bsdf></shape>
+            </scene>"#,
+            match view {
+                // the floor where the caustic falls, the ball out of view
+                "floor" => sensor("-1.1, 2.5, 0.001", "-1.1, 0, 0", 28.0, 16, 64),
+                // the floor seen through the ball: camera paths cross the dispersive glass too
+                _ => sensor("0, 2.4, 0.001", "0, 0, 0", 24.0, 16, 64),
+            }
+        )
+    };
+    let renders = |xml: &str, spp: u32, seed: u64| {
+        let s = load_with(xml, &spectral()).unwrap();
+        (0..16).map(|k| render_scene(&s, spp, seed + k, None).remove(0)).collect::<Vec<_>>()
+    };
+    for (glass, view) in [
+        ("dielectric", "floor"),
+        ("roughdielectric", "floor"),
+        ("dielectric", "through"),
+        ("roughdielectric", "through"),
+    ] {
+        let what = format!("{glass}, {view}");
+        let path = renders(&scene("path", glass, view), 256, 0);
+        let sppm = renders(&scene("sppm", glass, view), 64, 100);
+        let (max_z, z_mean, ratio) = z_scores(&block_stats(&sppm, 4), &block_stats(&path, 4), 0.03);
+        assert!(max_z < 4.5 && z_mean.abs() < 4.0, "{what}: blocks z {max_z}, mean z {z_mean}, ratio {ratio}");
+        // each channel's image mean, seed by seed: Welch's z with a 1 % floor (an iteration's
+        // three wavelengths colour its whole image, so the means vary from seed to seed more
+        // than the blocks' sums suggest)
+        for c in 0..3 {
+            let per_seed = |images: &[Image]| -> Vec<f64> {
+                images.iter().map(|i| channel_mean(std::slice::from_ref(i), c)).collect()
+            };
+            let stats = |v: &[f64]| {
+                let n = v.len() as f64;
+                let m = v.iter().sum::<f64>() / n;
+                (m, (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0) / n).sqrt())
+            };
+            let ((a, ea), (b, eb)) = (stats(&per_seed(&sppm)), stats(&per_seed(&path)));
+            let z = (a - b) / (ea * ea + eb * eb + (0.01 * b).powi(2)).sqrt();
+            assert!(z.abs() < 4.0, "{what}: channel {c} sppm {a} ± {ea} vs path {b} ± {eb}: z {z}");
+        }
+    }
+}
+
 /// The direct-illumination integrator in spectral transport equals the path tracer limited to
 /// direct light, on strongly dispersive rough glass (index 1.61 at 400 nm, 1.40 at 700; its light sampling weighed against the
 /// wavelengths' mixture density, its BSDF samples by hero-wavelength MIS), a coloured diffuse
@@ -312,16 +384,27 @@ fn spectral_direct_lighting_equals_the_path_tracers() {
 
 /// The README's prism (`scenes/prism.xml`): in spectral transport the beam leaves as a
 /// spectrum with red bent least and blue most, the red light's centre on the screen several
-/// pixels from the blue's (along the spectrum's axis); in RGB transport the same beam is one
-/// white spot, the centres of its colours together.
+/// pixels from the blue's (along the spectrum's axis), in the light tracer and in SPPM alike
+/// (within 2 pixels); in RGB transport the same beam is one white spot, the centres of its
+/// colours together.
 #[test]
 fn the_prism_demo_spreads_a_spectrum_in_order() {
     let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/prism.xml");
-    let params = vec![("res".to_string(), "64".to_string())];
-    let centres = |spectral: bool| {
-        let opts = LoadOptions { params: params.clone(), spectral, ..Default::default() };
+    let centres = |spectral: bool, integrator: &str| {
+        let mut params =
+            vec![("res".to_string(), "64".to_string()), ("integrator".to_string(), integrator.to_string())];
+        let mut integrator_params = Vec::new();
+        if integrator == "sppm" {
+            params.push(("spp".to_string(), "16".to_string()));
+            integrator_params = vec![
+                ("photonCount".to_string(), "20000".to_string()),
+                ("initialRadius".to_string(), "0.001".to_string()),
+            ];
+        }
+        let opts = LoadOptions { params, integrator_params, spectral, ..Default::default() };
         let s = caustica::session::Session::load_file(&file, &opts).unwrap();
-        let img = render_scene(&s, 32, 1, None).remove(0);
+        let spp = if integrator == "sppm" { 16 } else { 32 };
+        let img = render_scene(&s, spp, 1, None).remove(0);
         // the centre of each channel's light, in pixels along x
         let centre = |c: usize| {
             let (mut sum, mut w) = (0.0f64, 0.0f64);
@@ -334,10 +417,31 @@ fn the_prism_demo_spreads_a_spectrum_in_order() {
         };
         (centre(0), centre(2))
     };
-    let (red, blue) = centres(true);
+    let (red, blue) = centres(true, "ptracer");
     assert!(blue - red > 10.0, "spectral: red light centred at x = {red:.1}, blue at {blue:.1}");
-    let (red, blue) = centres(false);
+    // SPPM's photons carry the iteration's wavelengths through the prism, each its own way
+    let (sppm_red, sppm_blue) = centres(true, "sppm");
+    assert!(
+        (sppm_red - red).abs() < 2.0 && (sppm_blue - blue).abs() < 2.0,
+        "SPPM: red at {sppm_red:.1}, blue at {sppm_blue:.1}; light tracer: {red:.1}, {blue:.1}"
+    );
+    let (red, blue) = centres(false, "ptracer");
     assert!((blue - red).abs() < 1.0, "RGB: red light centred at x = {red:.1}, blue at {blue:.1}");
+}
+
+/// The README's dispersive ball (`scenes/dispersive-ball.xml`) loads and renders in both
+/// transports.
+#[test]
+fn the_dispersive_ball_demo_renders() {
+    let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/dispersive-ball.xml");
+    for spectral in [false, true] {
+        let params = vec![("res".to_string(), "16".to_string()), ("spp".to_string(), "2".to_string())];
+        let integrator_params = vec![("photonCount".to_string(), "2000".to_string())];
+        let opts = LoadOptions { params, integrator_params, spectral, ..Default::default() };
+        let s = caustica::session::Session::load_file(&file, &opts).unwrap();
+        let img = render_scene(&s, 2, 1, None).remove(0);
+        assert!(img.pixels.iter().all(|p| p.is_finite()) && common::mean(&img) > 0.0);
+    }
 }
 
 /// Spectral transport is refused where it is not implemented, with the reason, rather than
@@ -356,10 +460,18 @@ fn spectral_mode_refuses_what_it_does_not_do() {
         )
     };
     let diffuse = r#"<bsdf type="diffuse"/>"#;
-    for integrator in ["photonmapper", "sppm", "bdpt", "vcm", "volpath", "volpathmis"] {
+    for integrator in ["photonmapper", "bdpt", "vcm", "volpath", "volpathmis"] {
         let err = load_with(&scene(integrator, diffuse), &spectral()).err().expect(integrator).to_string();
         assert!(err.contains("spectral") && err.contains(integrator), "{integrator}: {err}");
     }
+    // SPPM renders surfaces spectrally, not media (their coefficients are RGB)
+    assert!(load_with(&scene("sppm", diffuse), &spectral()).is_ok());
+    let fog = scene("sppm", diffuse).replace(
+        "<emitter type=\"constant\"/>",
+        r#"<emitter type="constant"/><medium type="homogeneous" id="fog"/><shape type="cube"><bsdf type="null"/><ref name="interior" id="fog"/></shape>"#,
+    );
+    let err = load_with(&fog, &spectral()).err().expect("sppm in fog").to_string();
+    assert!(err.contains("spectral") && err.contains("media"), "{err}");
     let nested =
         r#"<bsdf type="twosided"><bsdf type="roughdielectric"><string name="int_ior" value="glass-f5"/></bsdf></bsdf>"#;
     let err = load_with(&scene("path", nested), &spectral()).err().expect("refused").to_string();

@@ -32,6 +32,7 @@ use crate::medium::tracking::{FreeFlight, weighted_delta_tracking};
 use crate::render::{RenderControl, Stage};
 use crate::sampler::{Sampler, SamplerKind};
 use crate::scene::Scene;
+use crate::spectral::wavelengths::{Wavelengths, hero_channel, unrotated};
 use crate::transport::continuation::{PathState, Roulette};
 use crate::transport::event_limit::{
     EVENT_LIMIT, FREE_PHOTON_EVENTS, PHOTON_SURVIVAL_IN_MEDIA, SectionCuts, record_cut,
@@ -57,6 +58,10 @@ pub struct TraceSettings {
     pub sheets_are_null: bool,
     /// Scene time of every photon (where moving objects and lights are).
     pub time: f32,
+    /// In spectral transport, the wavelengths of every photon of the pass (each follows a
+    /// hero of its own among them, and stores its power in their order); [`Wavelengths::RGB`]
+    /// otherwise.
+    pub wavelengths: Wavelengths,
 }
 
 /// The photon maps of a scene.
@@ -324,7 +329,13 @@ fn trace_one(
     if !(pmf > 0.0) {
         return;
     }
-    let mut path = PathState::new(es.weight / pmf);
+    // in spectral transport the pass's wavelengths with a hero of this photon's own (one more
+    // number), so that a dispersive interface sends each of them on in some photons
+    let hero = if s.wavelengths.get().is_some() { hero_channel(sampler.next_1d()) } else { 0 };
+    let wl = s.wavelengths.rotated(hero);
+    // the power a photon stores: hero-wavelength MIS over its wavelengths, in the pass's order
+    let stored = |path: &PathState| unrotated(path.mis_beta(), hero);
+    let mut path = PathState::new(scene.emitted(ei, es.weight, wl) / pmf);
     let mut ray = es.ray.at_time(s.time);
     // roulette ends unbounded paths (see `event_limit`)
     let max_segments = s.max_segments.unwrap_or(u32::MAX);
@@ -356,7 +367,7 @@ fn trace_one(
                         out.push(Traced {
                             emitted_index: index,
                             pos: p,
-                            power: path.beta,
+                            power: stored(&path),
                             wi: -d,
                             n: Vec3::ZERO,
                             depth,
@@ -396,7 +407,8 @@ fn trace_one(
                 return;
             }
         }
-        let Some(si) = hit else { return };
+        let Some(mut si) = hit else { return };
+        si.uv.wavelengths = wl;
         let bsdf = scene.bsdf(&si);
         if bsdf.is_null() {
             // invisible surfaces neither store nor change the path
@@ -443,7 +455,7 @@ fn trace_one(
                 out.push(Traced {
                     emitted_index: index,
                     pos: si.p,
-                    power: path.beta * share,
+                    power: stored(&path) * share,
                     wi: si.wi,
                     n,
                     depth,
@@ -472,6 +484,16 @@ fn trace_one(
                     return;
                 };
                 bs.weight /= p;
+                // each wavelength's density of this bounce over the hero's (at a dispersive
+                // interface), as `PathState::scatter` keeps them
+                if part == Part::Rest {
+                    if let Some(r) = bsdf.wavelength_pdfs(si.uv, wi, &bs) {
+                        path.wavelength_pdfs *= r;
+                        if !path.wavelength_pdfs.is_finite() {
+                            return;
+                        }
+                    }
+                }
                 (part, bs)
             }
         };

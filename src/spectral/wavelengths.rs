@@ -60,6 +60,46 @@ impl Wavelengths {
     }
 }
 
+impl Wavelengths {
+    /// These wavelengths with channel `hero` first: channel `k` of the result is channel
+    /// `(k + hero) % 3` of these. A path that shares its wavelengths with others (every path of
+    /// a photon-mapping pass has the pass's) follows a hero of its own choosing this way, since
+    /// transport treats channel 0 as the hero; [`unrotated`] puts its values back. Cost: a
+    /// shuffle.
+    #[inline]
+    pub fn rotated(&self, hero: usize) -> Wavelengths {
+        Wavelengths(std::array::from_fn(|k| self.0[(k + hero) % N_WAVELENGTHS]))
+    }
+}
+
+/// Values found at [`Wavelengths::rotated`]`(hero)` in the channel order of the wavelengths
+/// before the rotation.
+#[inline]
+pub fn unrotated(v: Rgb, hero: usize) -> Rgb {
+    let a = v.to_array();
+    Rgb::from_array(std::array::from_fn(|c| a[(c + N_WAVELENGTHS - hero % N_WAVELENGTHS) % N_WAVELENGTHS]))
+}
+
+/// A hero channel for the number `u` in [0, 1): each of the three with probability 1/3.
+#[inline]
+pub fn hero_channel(u: f32) -> usize {
+    ((u * N_WAVELENGTHS as f32) as usize).min(N_WAVELENGTHS - 1)
+}
+
+/// The wavelengths of pass `pass` of a render with seed `seed`, shared by all its paths, for
+/// estimators whose paths meet (photons and the camera paths that gather them must agree on
+/// the wavelengths for a density estimate per wavelength): hero-wavelength sets whose numbers
+/// follow the golden-ratio sequence from an offset given by the seed, so that successive
+/// passes cover the spectrum evenly and every pass's set is distributed as
+/// [`SampledWavelengths::sample`]'s. Each path still picks its own hero among the three
+/// ([`hero_channel`], [`Wavelengths::rotated`]). Cost: three inverse CDFs.
+pub fn pass_wavelengths(seed: u64, pass: u32) -> SampledWavelengths {
+    const GOLDEN: f64 = 0.618_033_988_749_894_8;
+    let offset = (seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) >> 11) as f64 / (1u64 << 53) as f64;
+    let u = (offset + pass as f64 * GOLDEN).fract();
+    SampledWavelengths::sample(u as f32)
+}
+
 /// A path's wavelengths (nm) and the density each was drawn with.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SampledWavelengths {
@@ -131,6 +171,53 @@ impl SampledWavelengths {
 mod tests {
     use super::*;
     use crate::sampler::Pcg32;
+
+    /// Rotating wavelengths and putting values back are inverse shuffles, for every hero.
+    #[test]
+    fn rotation_round_trips() {
+        let wl = Wavelengths::new([450.0, 550.0, 650.0]);
+        let v = Rgb::new(1.0, 2.0, 3.0);
+        for hero in 0..N_WAVELENGTHS {
+            let r = wl.rotated(hero);
+            assert_eq!(r.get().unwrap()[0], wl.get().unwrap()[hero]);
+            // a value per rotated wavelength (here: the wavelength's index) goes back to its own
+            let found = Rgb::from_array(r.get().unwrap().map(|l| (l - 350.0) / 100.0));
+            assert_eq!(unrotated(found, hero), v);
+        }
+        assert_eq!((0..3000).map(|i| hero_channel(i as f32 / 3000.0)).filter(|&h| h == 1).count(), 1000);
+    }
+
+    /// Passes' wavelengths are distributed as the hero sampling's: the heroes of many passes
+    /// pass the same chi-square test of their density as independent samples do.
+    #[test]
+    fn pass_wavelengths_follow_the_visible_density() {
+        let bins = 40;
+        let width = (LAMBDA_MAX - LAMBDA_MIN) / bins as f32;
+        let n = 20_000u32;
+        let mut counts = vec![0u64; bins];
+        for pass in 0..n {
+            let wl = pass_wavelengths(7, pass);
+            counts[(((wl.lambda[0] - LAMBDA_MIN) / width) as usize).min(bins - 1)] += 1;
+        }
+        let expected: Vec<f64> = (0..bins)
+            .map(|b| {
+                let steps = 100;
+                (0..steps)
+                    .map(|s| {
+                        let l = LAMBDA_MIN + (b as f32 + (s as f32 + 0.5) / steps as f32) * width;
+                        visible_pdf(l) as f64 * width as f64 / steps as f64
+                    })
+                    .sum::<f64>()
+                    * n as f64
+            })
+            .collect();
+        let chi2: f64 = counts.iter().zip(&expected).map(|(&c, &e)| (c as f64 - e).powi(2) / e).sum();
+        let p = crate::stats::chi2::chi2_survival(chi2, bins - 1);
+        // a low-discrepancy sequence is more even than independent samples: p near 1
+        assert!(p > 1e-3, "chi2 {chi2}, p {p}");
+        assert_ne!(pass_wavelengths(1, 0), pass_wavelengths(2, 0));
+        assert_eq!(pass_wavelengths(1, 5), pass_wavelengths(1, 5));
+    }
 
     #[test]
     fn inverse_cdf_bounds_are_the_tanh_of_the_range() {

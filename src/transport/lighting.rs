@@ -92,12 +92,14 @@ pub fn sample_light_part(
     n_bsdf: f32,
     part: Option<Part>,
 ) -> (Rgb, u64) {
-    light_part(scene, si, sampler, n_light, n_bsdf, part, None)
+    light_part(scene, si, sampler, n_light, n_bsdf, part, None, Rgb::WHITE)
 }
 
 /// [`sample_light_part`] for a photon-mapping path travelling in `medium.medium`: the shadow
 /// ray is attenuated by the media it crosses and passes `null` boundaries, and thin
-/// dielectric sheets as [`MediumContext::sheets_are_null`] says. Cost: one ray cast per boundary crossed, plus the tracking.
+/// dielectric sheets as [`MediumContext::sheets_are_null`] says. `wavelength_pdfs` as for
+/// [`sample_light_unshadowed`]. Cost: one ray cast per boundary crossed, plus the tracking.
+#[allow(clippy::too_many_arguments)]
 pub fn sample_light_part_in_medium(
     scene: &Scene,
     si: &SurfaceInteraction,
@@ -106,11 +108,13 @@ pub fn sample_light_part_in_medium(
     n_light: f32,
     n_bsdf: f32,
     part: Option<Part>,
+    wavelength_pdfs: Rgb,
 ) -> (Rgb, u64) {
-    light_part(scene, si, sampler, n_light, n_bsdf, part, Some(medium))
+    light_part(scene, si, sampler, n_light, n_bsdf, part, Some(medium), wavelength_pdfs)
 }
 
 /// Light sampling at `si`; `medium` is `Some(m)` when shadow rays go through media.
+#[allow(clippy::too_many_arguments)]
 fn light_part(
     scene: &Scene,
     si: &SurfaceInteraction,
@@ -119,8 +123,9 @@ fn light_part(
     n_bsdf: f32,
     part: Option<Part>,
     medium: Option<MediumContext>,
+    wavelength_pdfs: Rgb,
 ) -> (Rgb, u64) {
-    let Some(s) = unshadowed_light(scene, si, sampler, n_light, n_bsdf, part, Rgb::WHITE) else {
+    let Some(s) = unshadowed_light(scene, si, sampler, n_light, n_bsdf, part, wavelength_pdfs) else {
         return (Rgb::BLACK, 0);
     };
     let transmittance = match medium {

@@ -369,6 +369,7 @@ fn trace_settings(config: &PhotonMapperConfig, sensor: &Sensor, seed: u64) -> Tr
         max_emit_factor: 64,
         sheets_are_null: false,
         time: sensor.camera.shutter.open,
+        wavelengths: crate::spectral::wavelengths::Wavelengths::RGB,
     }
 }
 

@@ -9,11 +9,12 @@ use crate::medium::PhaseFunction;
 use crate::medium::tracking::{FreeFlight, exp_attenuation, weighted_delta_tracking};
 use crate::sampler::Sampler;
 use crate::scene::Scene;
+use crate::spectral::wavelengths::Wavelengths;
 use crate::transport::continuation::{DepthLimit, PathState, Roulette};
 use crate::transport::event_limit::{EVENT_LIMIT, record_cut};
 use crate::transport::lighting::{
-    Sampled, emission_weight, emitter_centre, environment_radiance, sample_emitter_in_medium, sample_light_in_medium,
-    sample_light_part_in_medium,
+    Sampled, emission_weight, emitter_centre, environment_radiance_at, sample_emitter_in_medium,
+    sample_light_in_medium, sample_light_part_in_medium,
 };
 use crate::transport::media::{MediumContext, medium, next_medium};
 
@@ -74,12 +75,15 @@ pub(super) struct CameraPath {
 /// (emission, and light sampling at every non-specular vertex), the visible point, and the rays
 /// traced. The visible point's photons give the light its diffuse part reflects; the rest of
 /// its BSDF (a coating, a glossy lobe) is path-traced on from there, since gathering photons
-/// through a sharp lobe would be all noise.
+/// through a sharp lobe would be all noise. In spectral transport the path carries the
+/// wavelengths `wl` (its hero first) and what it finds is per wavelength, hero-wavelength MIS
+/// included ([`PathState::mis_beta`]); [`Wavelengths::RGB`] otherwise.
 pub(super) fn camera_path(
     scene: &Scene,
     cfg: &SppmConfig,
     mut ray: Ray,
     start: Option<u32>,
+    wl: Wavelengths,
     sampler: &mut Sampler,
 ) -> CameraPath {
     let limit = DepthLimit(cfg.max_depth);
@@ -100,7 +104,8 @@ pub(super) fn camera_path(
             return out;
         }
         out.rays += 1;
-        let hit = scene.intersect(&ray);
+        let mut hit = scene.intersect(&ray);
+        SurfaceInteraction::set_wavelengths(&mut hit, wl);
         if let Some(m) = medium(scene, medium_id) {
             let t_max = hit.as_ref().map_or(f32::INFINITY, |h| h.t);
             let sigma_t = m.homogeneous_extinction().filter(|_| out.beam.is_none());
@@ -173,7 +178,7 @@ pub(super) fn camera_path(
         }
         let Some(si) = hit else {
             if !(path.depth == 0 && cfg.hide_emitters) {
-                out.direct += path.beta * environment_radiance(scene, ray.d, prev);
+                out.direct += path.mis_beta() * environment_radiance_at(scene, ray.d, prev, wl);
             }
             return out;
         };
@@ -188,7 +193,8 @@ pub(super) fn camera_path(
         let depth = path.depth + 1;
         if let Some((ei, area)) = scene.area_emitter(&si) {
             if !(depth == 1 && cfg.hide_emitters) {
-                out.direct += path.beta * area.eval(&si) * emission_weight(scene, prev, ei, si.p, si.sh.z);
+                let le = scene.emitted(ei as usize, area.eval(&si), wl);
+                out.direct += path.mis_beta() * le * emission_weight(scene, prev, ei, si.p, si.sh.z);
             }
         }
         // a thin sheet's sample, drawn first to see whether it goes straight through
@@ -217,20 +223,22 @@ pub(super) fn camera_path(
         }
         let ctx = MediumContext { medium: medium_id, sheets_are_null };
         let lobes = bsdf.lobes();
+        let wavelength_pdfs = path.wavelength_pdfs;
         let light = |sampler: &mut Sampler, n_bsdf: f32, part: Option<Part>| {
-            sample_light_part_in_medium(scene, &si, ctx, sampler, 1.0, n_bsdf, part)
+            sample_light_part_in_medium(scene, &si, ctx, sampler, 1.0, n_bsdf, part, wavelength_pdfs)
         };
+        let beta = path.mis_beta();
         let next = if out.surface.is_none() && bsdf.has_part(Part::Diffuse) {
             let (d, r) = light(sampler, 0.0, Some(Part::Diffuse));
-            out.direct += path.beta * d;
+            out.direct += beta * d;
             out.rays += r;
-            out.surface = Some(VisiblePoint { si, beta: path.beta, depth });
+            out.surface = Some(VisiblePoint { si, beta, depth });
             if !bsdf.has_part(Part::Rest) {
                 return out;
             }
             if lobes.glossy {
                 let (d, r) = light(sampler, 1.0, Some(Part::Rest));
-                out.direct += path.beta * d;
+                out.direct += beta * d;
                 out.rays += r;
             }
             let Some(bs) = bsdf.sample_part(
@@ -252,16 +260,19 @@ pub(super) fn camera_path(
             let smooth = lobes.has_smooth();
             if smooth {
                 let (d, r) = light(sampler, 1.0, None);
-                out.direct += path.beta * d;
+                out.direct += beta * d;
                 out.rays += r;
             }
+            let pdf_mean = path.wavelength_pdf_mean();
             let next = match sheet_sample {
                 Some(bs) => path.continue_with(&si, bs, sampler, TransportMode::Radiance, roulette),
                 None => path.scatter(&si, bsdf, sampler, TransportMode::Radiance, roulette),
             };
             let Some(next) = next else { return out };
-            prev =
-                if next.sample.delta || !smooth { Sampled::Specular } else { Sampled::smooth(si.p, next.sample.pdf) };
+            // under hero-wavelength MIS the bounce's density is the hero's times the change in
+            // the wavelengths' mean density (as the path tracer weighs it)
+            let pdf = next.sample.pdf * (path.wavelength_pdf_mean() / pdf_mean);
+            prev = if next.sample.delta || !smooth { Sampled::Specular } else { Sampled::smooth(si.p, pdf) };
             next
         };
         wall = wall_of(scene, &si, next.ray.d, medium_id, sheets_are_null);

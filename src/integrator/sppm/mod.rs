@@ -43,6 +43,7 @@ use crate::render::{PassPlanner, RenderControl, RenderJob, RenderOutput, Stage};
 use crate::sampler::{Sampler, SamplerKind};
 use crate::scene::Scene;
 use crate::sensor::Sensor;
+use crate::spectral::wavelengths::{Wavelengths, hero_channel, pass_wavelengths, unrotated};
 use crate::transport::event_limit::SectionCuts;
 use camera::{BeamPoint, TransmittanceMixture, VisiblePoint, VolumePoint, camera_path};
 
@@ -193,6 +194,7 @@ pub fn render(
         max_emit_factor: 1,
         sheets_are_null: scene.has_media(),
         time: sensor.camera.shutter.open,
+        wavelengths: Wavelengths::RGB,
     };
     let filter = FilterSampler::new(sensor.filter);
     let per_iter = cfg.photons_per_iteration as u64;
@@ -203,7 +205,13 @@ pub fn render(
         // one scene time per iteration, for photons and camera paths alike: each iteration
         // is an image of one instant, and their mean over iterations is the shutter's
         let time = sensor.pass_time(job.seed, it);
-        let trace = TraceSettings { time, ..base.clone() };
+        // in spectral transport one set of wavelengths per iteration, for photons and camera
+        // paths alike, so that each estimate is per wavelength (a dispersed caustic keeps its
+        // colours); the iteration's values become the film's colours before they are added
+        let spectrum = scene.spectral.then(|| pass_wavelengths(job.seed, it));
+        let wavelengths = spectrum.map_or(Wavelengths::RGB, |s| s.wavelengths());
+        let to_film = |v: Rgb| spectrum.map_or(v, |s| s.to_rgb(v));
+        let trace = TraceSettings { time, wavelengths, ..base.clone() };
         if control.cancelled() {
             out.interrupted = true;
             break;
@@ -240,9 +248,15 @@ pub fn render(
                             guides.estimate(scene, &ray, sensor.medium, &mut guide_sampler, &mut g[..guides.count()]);
                             px.pending_guides = g.map(|v| v * weight);
                         }
-                        let cam = camera_path(scene, cfg, ray, sensor.medium, &mut sampler);
-                        px.pending_direct = cam.direct * weight;
-                        px.vp = cam.surface.map(|v| VisiblePoint { beta: v.beta * weight, ..v });
+                        // a spectral path's own hero among the iteration's wavelengths
+                        let hero = if spectrum.is_some() { hero_channel(sampler.next_1d()) } else { 0 };
+                        let cam = camera_path(scene, cfg, ray, sensor.medium, wavelengths.rotated(hero), &mut sampler);
+                        px.pending_direct = to_film(unrotated(cam.direct, hero)) * weight;
+                        // the visible point gathers the iteration's photons at their wavelengths
+                        px.vp = cam.surface.map(|mut v| {
+                            v.si.uv.wavelengths = wavelengths;
+                            VisiblePoint { beta: unrotated(v.beta, hero) * weight, ..v }
+                        });
                         px.vvp = cam.volume.map(|v| VolumePoint { beta: v.beta * weight, ..v });
                         px.bvp = cam.beam.map(|b| BeamPoint { beta: b.beta * weight, ..b });
                         count += cam.rays;
@@ -337,7 +351,7 @@ pub fn render(
             if m > 0 {
                 let n_new = px.n + cfg.alpha * m as f32;
                 let r_new = px.radius * (n_new / (px.n + m as f32)).sqrt();
-                px.tau = (px.tau + vp.beta * phi) * ((r_new * r_new) / (px.radius * px.radius));
+                px.tau = (px.tau + to_film(vp.beta * phi)) * ((r_new * r_new) / (px.radius * px.radius));
                 px.n = n_new;
                 px.radius = r_new;
             }

@@ -25,6 +25,7 @@ fn settings(global: usize, caustic: usize) -> TraceSettings {
         max_emit_factor: 64,
         sheets_are_null: false,
         time: 0.0,
+        wavelengths: crate::spectral::wavelengths::Wavelengths::RGB,
     }
 }
 
