@@ -274,24 +274,29 @@ fn dispersive_caustics_agree_between_light_and_path_tracing() {
     }
 }
 
-/// SPPM in spectral transport: each iteration's photons and camera paths share its
-/// wavelengths (every path with a hero of its own among them), so the caustic that an SF11
-/// glass ball disperses onto the floor is estimated per wavelength and keeps its colours. It
-/// agrees with the spectral path tracer block by block (16 seeds, Welch's z with a 3 % floor
-/// for the radius's bias, which shrinks with the iterations) and in each channel's image mean
-/// (Welch's z over the seeds, 1 % floor), for smooth and rough glass, on the floor beside the
-/// ball and seen through it (camera paths crossing the dispersive glass before their visible
-/// points). Photons that stored their throughput without hero-wavelength MIS (a third of the
-/// light through the smooth ball) or that carried RGB colours fail it, and so do camera paths
-/// without the MIS weight.
+/// SPPM and the photon mapper in spectral transport: each iteration's (pass's) photons and
+/// camera paths share its wavelengths (every photon with a hero of its own among them), so
+/// the caustic that an SF11 glass ball disperses onto the floor is estimated per wavelength
+/// and keeps its colours. Each agrees with the spectral path tracer block by block (16 seeds,
+/// Welch's z with a 3 % floor for the radius's bias, which shrinks with the iterations) and in
+/// each channel's image mean (Welch's z over the seeds, 1 % floor), for smooth and rough
+/// glass, on the floor beside the ball and seen through it (camera paths crossing the
+/// dispersive glass before their visible points; the photon mapper on the rough ball's
+/// floor and through the smooth ball). Photons that stored their throughput
+/// without hero-wavelength MIS (a third of the light through the smooth ball) or that carried
+/// RGB colours fail it, and so do camera paths without the MIS weight.
 #[test]
-fn spectral_sppm_agrees_with_the_spectral_path_tracer_on_a_dispersed_caustic() {
+fn spectral_photon_mappers_agree_with_the_spectral_path_tracer_on_a_dispersed_caustic() {
     let scene = |integrator: &str, glass: &str, view: &str| {
         let alpha = if glass == "dielectric" { "" } else { r#"<float name="alpha" value="0.15"/>"# };
-        let params = if integrator == "sppm" {
-            r#"<integer name="photonCount" value="20000"/><float name="initialRadius" value="0.01"/>"#
-        } else {
-            ""
+        let params = match integrator {
+            "sppm" => r#"<integer name="photonCount" value="20000"/><float name="initialRadius" value="0.01"/>"#,
+            // a pass per sample, so that a render sees as many wavelength sets as SPPM's
+            "photonmapper" => {
+                r#"<integer name="photons_per_pass" value="10000"/><integer name="caustic_photons_per_pass" value="10000"/>
+                   <integer name="spp_per_pass" value="1"/>"#
+            }
+            _ => "",
         };
         format!(
             r#"<scene version="3.0.0">
@@ -316,32 +321,34 @@ fn spectral_sppm_agrees_with_the_spectral_path_tracer_on_a_dispersed_caustic() {
         let s = load_with(xml, &spectral()).unwrap();
         (0..16).map(|k| render_scene(&s, spp, seed + k, None).remove(0)).collect::<Vec<_>>()
     };
+    // each channel's image mean over the seeds, and its standard error
+    let channel_stats = |images: &[Image], c: usize| {
+        let v: Vec<f64> = images.iter().map(|i| channel_mean(std::slice::from_ref(i), c)).collect();
+        let n = v.len() as f64;
+        let m = v.iter().sum::<f64>() / n;
+        (m, (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0) / n).sqrt())
+    };
     for (glass, view) in [
         ("dielectric", "floor"),
         ("roughdielectric", "floor"),
         ("dielectric", "through"),
         ("roughdielectric", "through"),
     ] {
-        let what = format!("{glass}, {view}");
         let path = renders(&scene("path", glass, view), 256, 0);
-        let sppm = renders(&scene("sppm", glass, view), 64, 100);
-        let (max_z, z_mean, ratio) = z_scores(&block_stats(&sppm, 4), &block_stats(&path, 4), 0.03);
-        assert!(max_z < 4.5 && z_mean.abs() < 4.0, "{what}: blocks z {max_z}, mean z {z_mean}, ratio {ratio}");
-        // each channel's image mean, seed by seed: Welch's z with a 1 % floor (an iteration's
-        // three wavelengths colour its whole image, so the means vary from seed to seed more
-        // than the blocks' sums suggest)
-        for c in 0..3 {
-            let per_seed = |images: &[Image]| -> Vec<f64> {
-                images.iter().map(|i| channel_mean(std::slice::from_ref(i), c)).collect()
-            };
-            let stats = |v: &[f64]| {
-                let n = v.len() as f64;
-                let m = v.iter().sum::<f64>() / n;
-                (m, (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0) / n).sqrt())
-            };
-            let ((a, ea), (b, eb)) = (stats(&per_seed(&sppm)), stats(&per_seed(&path)));
-            let z = (a - b) / (ea * ea + eb * eb + (0.01 * b).powi(2)).sqrt();
-            assert!(z.abs() < 4.0, "{what}: channel {c} sppm {a} ± {ea} vs path {b} ± {eb}: z {z}");
+        // the photon mapper on two of the four (each side's dispersion once), for time
+        let photon_mapper = matches!((glass, view), ("roughdielectric", "floor") | ("dielectric", "through"));
+        for integrator in if photon_mapper { &["sppm", "photonmapper"][..] } else { &["sppm"][..] } {
+            let what = format!("{integrator}, {glass}, {view}");
+            let mapped = renders(&scene(integrator, glass, view), 64, 100);
+            let (max_z, z_mean, ratio) = z_scores(&block_stats(&mapped, 4), &block_stats(&path, 4), 0.03);
+            assert!(max_z < 4.5 && z_mean.abs() < 4.0, "{what}: blocks z {max_z}, mean z {z_mean}, ratio {ratio}");
+            // an iteration's three wavelengths colour its whole image, so the means vary from
+            // seed to seed more than the blocks' sums suggest: a test of its own
+            for c in 0..3 {
+                let ((a, ea), (b, eb)) = (channel_stats(&mapped, c), channel_stats(&path, c));
+                let z = (a - b) / (ea * ea + eb * eb + (0.01 * b).powi(2)).sqrt();
+                assert!(z.abs() < 4.0, "{what}: channel {c} {a} ± {ea} vs path {b} ± {eb}: z {z}");
+            }
         }
     }
 }
@@ -460,10 +467,18 @@ fn spectral_mode_refuses_what_it_does_not_do() {
         )
     };
     let diffuse = r#"<bsdf type="diffuse"/>"#;
-    for integrator in ["photonmapper", "bdpt", "vcm", "volpath", "volpathmis"] {
+    for integrator in ["bdpt", "vcm", "volpath", "volpathmis"] {
         let err = load_with(&scene(integrator, diffuse), &spectral()).err().expect(integrator).to_string();
         assert!(err.contains("spectral") && err.contains(integrator), "{integrator}: {err}");
     }
+    // the photon mapper's one-shot maps would hold one set of wavelengths for the whole image
+    let one_shot = scene("photonmapper", diffuse).replace(
+        r#"<integrator type="photonmapper"/>"#,
+        r#"<integrator type="photonmapper"><boolean name="progressive" value="false"/></integrator>"#,
+    );
+    let err = load_with(&one_shot, &spectral()).err().expect("one-shot photon mapper").to_string();
+    assert!(err.contains("spectral") && err.contains("one-shot"), "{err}");
+    assert!(load_with(&scene("photonmapper", diffuse), &spectral()).is_ok());
     // SPPM renders surfaces spectrally, not media (their coefficients are RGB)
     assert!(load_with(&scene("sppm", diffuse), &spectral()).is_ok());
     let fog = scene("sppm", diffuse).replace(

@@ -69,6 +69,13 @@ pub trait PixelEstimator: Sync {
     fn guides(&self) -> Guides {
         Guides::default()
     }
+
+    /// In spectral transport, the wavelengths every sample of this estimator's pass shares
+    /// (a photon mapper's: its photons carry them, and a density estimate is per wavelength),
+    /// their hero first; `None` (the default): each sample draws its own.
+    fn shared_wavelengths(&self) -> Option<SampledWavelengths> {
+        None
+    }
 }
 
 /// Renders with `estimator` until `job`'s budget (by default the sensor's sample count) is
@@ -168,6 +175,7 @@ pub fn pass_tiles<E: PixelEstimator>(
     let cuts = SectionCuts::new();
     let n_layers = film.layers();
     let guides = estimator.guides();
+    let shared = estimator.shared_wavelengths();
     let own = n_layers - guides.count().min(n_layers);
     let f: &Film = film;
     let results: Vec<Option<FilmTile>> = tiles
@@ -195,7 +203,8 @@ pub fn pass_tiles<E: PixelEstimator>(
                             let u_lens = ctx.sampler.next_2d();
                             let (time, weight) = sensor.camera_time(film_pos, || ctx.sampler.next_1d());
                             if scene.spectral {
-                                ctx.spectrum = Some(SampledWavelengths::sample(ctx.sampler.next_1d()));
+                                ctx.spectrum =
+                                    Some(shared.unwrap_or_else(|| SampledWavelengths::sample(ctx.sampler.next_1d())));
                             }
                             values[..n_layers].fill(Rgb::BLACK);
                             if weight > 0.0 {

@@ -164,12 +164,16 @@ impl Integrator {
         if scene.spectral
             && !matches!(
                 self,
-                Integrator::Path(_) | Integrator::Direct(_) | Integrator::ParticleTracer(_) | Integrator::Sppm(_)
+                Integrator::Path(_)
+                    | Integrator::Direct(_)
+                    | Integrator::ParticleTracer(_)
+                    | Integrator::Sppm(_)
+                    | Integrator::PhotonMapper(_)
             )
         {
             return Some(format!(
-                "spectral transport (--spectral) is implemented for the path, direct, ptracer and sppm integrators \
-                 only so far, not for '{}'; render with one of those, or without --spectral",
+                "spectral transport (--spectral) is implemented for the path, direct, ptracer, sppm and photonmapper \
+                 integrators only so far, not for '{}'; render with one of those, or without --spectral",
                 self.name()
             ));
         }

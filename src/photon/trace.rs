@@ -486,13 +486,8 @@ fn trace_one(
                 bs.weight /= p;
                 // each wavelength's density of this bounce over the hero's (at a dispersive
                 // interface), as `PathState::scatter` keeps them
-                if part == Part::Rest {
-                    if let Some(r) = bsdf.wavelength_pdfs(si.uv, wi, &bs) {
-                        path.wavelength_pdfs *= r;
-                        if !path.wavelength_pdfs.is_finite() {
-                            return;
-                        }
-                    }
+                if path.track_wavelengths(&si, bsdf, &bs).is_none() {
+                    return;
                 }
                 (part, bs)
             }

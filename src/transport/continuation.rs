@@ -124,14 +124,25 @@ impl PathState {
     ) -> Option<Scattered> {
         let wi = si.wi_local();
         let bs = bsdf.sample(si.uv, wi, sampler.next_1d(), sampler.next_2d(), mode)?;
-        if let Some(r) = bsdf.wavelength_pdfs(si.uv, wi, &bs) {
+        self.track_wavelengths(si, bsdf, &bs)?;
+        self.continue_with(si, bs, sampler, mode, roulette)
+    }
+
+    /// Multiplies [`PathState::wavelength_pdfs`] by each wavelength's density of the sample
+    /// `bs` of `bsdf` at `si` over the hero's (a dispersive interface in spectral transport;
+    /// nothing elsewhere), for callers that draw the sample themselves and continue with
+    /// [`PathState::continue_with`]. `None` where a ratio overflowed: the path ends. Cost: a
+    /// match, a Fresnel term or density per wavelength at a dispersive interface.
+    #[inline]
+    pub fn track_wavelengths(&mut self, si: &SurfaceInteraction, bsdf: &Bsdf, bs: &BsdfSample) -> Option<()> {
+        if let Some(r) = bsdf.wavelength_pdfs(si.uv, si.wi_local(), bs) {
             self.wavelength_pdfs *= r;
             // (ratios of densities near grazing can overflow; the hero's is always 1)
             if !self.wavelength_pdfs.is_finite() {
                 return None;
             }
         }
-        self.continue_with(si, bs, sampler, mode, roulette)
+        Some(())
     }
 
     /// Continues the path with a sample the caller drew (of one part of the BSDF, say, its

@@ -79,11 +79,11 @@ pub fn sample_light(
     n_light: f32,
     n_bsdf: f32,
 ) -> (Rgb, u64) {
-    sample_light_part(scene, si, sampler, n_light, n_bsdf, None)
+    sample_light_part(scene, si, sampler, n_light, n_bsdf, None, Rgb::WHITE)
 }
 
 /// [`sample_light`] for one part of the BSDF (`None`: all of it): the part's value, and MIS
-/// against sampling that part.
+/// against sampling that part. `wavelength_pdfs` as for [`sample_light_unshadowed`].
 pub fn sample_light_part(
     scene: &Scene,
     si: &SurfaceInteraction,
@@ -91,8 +91,9 @@ pub fn sample_light_part(
     n_light: f32,
     n_bsdf: f32,
     part: Option<Part>,
+    wavelength_pdfs: Rgb,
 ) -> (Rgb, u64) {
-    light_part(scene, si, sampler, n_light, n_bsdf, part, None, Rgb::WHITE)
+    light_part(scene, si, sampler, n_light, n_bsdf, part, None, wavelength_pdfs)
 }
 
 /// [`sample_light_part`] for a photon-mapping path travelling in `medium.medium`: the shadow

@@ -47,6 +47,7 @@ use crate::render::{RenderControl, RenderJob, RenderOutput, Stage};
 use crate::sampler::SamplerKind;
 use crate::scene::Scene;
 use crate::sensor::Sensor;
+use crate::spectral::wavelengths::SampledWavelengths;
 
 pub(crate) use lookup::Lookups;
 
@@ -245,6 +246,10 @@ pub struct PhotonMapper {
     pub(crate) glossy: Budget,
     /// Photon depth cap for `max_depth` (`u32::MAX` when unlimited).
     pub(crate) depth_limit: u32,
+    /// In spectral transport, the wavelengths of this pass's photons, which its camera paths
+    /// share (hero first: a camera path refracting through dispersive glass follows the pass's
+    /// first wavelength).
+    pub(crate) spectrum: Option<SampledWavelengths>,
 }
 
 /// Why the photon mapper cannot render `scene` as `sensor` sees it, if it cannot: it does not
@@ -256,6 +261,13 @@ pub fn unsupported(config: &PhotonMapperConfig, scene: &Scene, sensor: &Sensor) 
         return Some(
             "photonmapper does not render participating media; use sppm (progressive volumetric photon mapping, \
              with volume photons and beam estimates) or volpath"
+                .into(),
+        );
+    }
+    if !config.progressive && scene.spectral {
+        return Some(
+            "photonmapper's one-shot maps (progressive = false) would carry one set of wavelengths for the whole \
+             image in spectral transport (--spectral); use the progressive mode (each pass its own wavelengths)"
                 .into(),
         );
     }
@@ -318,6 +330,10 @@ impl PixelEstimator for PhotonMapper {
     #[inline]
     fn estimate(&self, scene: &Scene, sensor: &Sensor, ray: &Ray, ctx: &mut SampleContext, out: &mut [Rgb]) {
         self.li(scene, sensor, ray, ctx, out);
+    }
+
+    fn shared_wavelengths(&self) -> Option<SampledWavelengths> {
+        self.spectrum
     }
 }
 
@@ -423,6 +439,7 @@ impl PhotonMapper {
             caustic: Budget::new(config.caustic_samples, spp, salt::CAUSTIC),
             // a path always continues at a glossy surface: at least one split per camera sample
             glossy: Budget::new(config.glossy_samples.max(spp), spp, salt::GLOSSY),
+            spectrum: None,
             depth_limit: photon_depth_limit(config.max_depth),
         }
     }

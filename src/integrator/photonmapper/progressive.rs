@@ -26,6 +26,7 @@ use crate::photon::{Lookup, PhotonMaps, RadiusField, trace_pass};
 use crate::render::{PassPlanner, RenderControl, RenderJob, RenderOutput, Stage};
 use crate::scene::Scene;
 use crate::sensor::Sensor;
+use crate::spectral::wavelengths::{SampledWavelengths, Wavelengths, pass_wavelengths};
 
 /// Photons the starting radii hold by default: fewer than a one-shot estimate needs, since the
 /// passes average their noise away.
@@ -117,7 +118,10 @@ impl<'a> PassMappers<'a> {
         let config = self.config;
         let field_lookup = progressive_lookup(config);
         // the pilot photons: indices no pass uses
-        let settings = crate::photon::TraceSettings { time: self.pilot_time, ..self.settings.clone() };
+        // at pass 0's wavelengths too, whichever pass asks first (the radii depend on the
+        // photons' density only, and so must not on which passes a machine renders)
+        let wavelengths = self.pass_spectrum(0).map_or(Wavelengths::RGB, |s| s.wavelengths());
+        let settings = crate::photon::TraceSettings { time: self.pilot_time, wavelengths, ..self.settings.clone() };
         let pilot = trace_pass(self.scene, &settings, PILOT_FIRST, self.counts.0, self.counts.1, control)?;
         let (_, radius) = self.scene.bounds().bounding_sphere();
         // only for a map with no photons at all: any radius finds nothing there
@@ -142,6 +146,8 @@ impl<'a> PassMappers<'a> {
     pub fn mapper(&mut self, pass: u32, time: f32, control: &dyn RenderControl) -> Option<(PhotonMapper, u64)> {
         let config = self.config;
         self.settings.time = time;
+        let spectrum = self.pass_spectrum(pass);
+        self.settings.wavelengths = spectrum.map_or(Wavelengths::RGB, |s| s.wavelengths());
         let first = pass as u64 * (config.photons_per_pass.max(config.caustic_photons_per_pass) as u64);
         // the first pass traces its photons before the pilot exists, at the full counts
         let maps = if pass == 0 {
@@ -155,7 +161,12 @@ impl<'a> PassMappers<'a> {
         };
         let emitted = maps.global_emitted + maps.caustic_emitted;
         let (global_r, caustic_r) = self.fields.clone()?;
-        Some((pass_mapper(config, maps, global_r, caustic_r, radius_scale(pass, config.alpha)), emitted))
+        Some((pass_mapper(config, maps, global_r, caustic_r, radius_scale(pass, config.alpha), spectrum), emitted))
+    }
+
+    /// In spectral transport, the wavelengths of pass `pass` ([`pass_wavelengths`]).
+    fn pass_spectrum(&self, pass: u32) -> Option<SampledWavelengths> {
+        self.scene.spectral.then(|| pass_wavelengths(self.settings.seed, pass))
     }
 }
 
@@ -252,6 +263,7 @@ fn pass_mapper(
     global_r: Arc<RadiusField>,
     caustic_r: Arc<RadiusField>,
     scale: f32,
+    spectrum: Option<SampledWavelengths>,
 ) -> PhotonMapper {
     let base = progressive_lookup(config);
     let gather = if config.final_gather { config.gather_rays } else { 0 };
@@ -264,6 +276,7 @@ fn pass_mapper(
         caustic: Budget::new(config.caustic_lookups, config.spp_per_pass, salt::CAUSTIC),
         glossy: Budget::new(config.spp_per_pass, config.spp_per_pass, salt::GLOSSY),
         depth_limit: photon_depth_limit(config.max_depth),
+        spectrum,
     }
 }
 

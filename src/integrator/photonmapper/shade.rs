@@ -13,7 +13,7 @@ use crate::scene::Scene;
 use crate::sensor::Sensor;
 use crate::transport::continuation::{PathState, Roulette};
 use crate::transport::event_limit::{EVENT_LIMIT, record_cut};
-use crate::transport::lighting::{Sampled, emission_weight, environment_radiance, sample_light_part};
+use crate::transport::lighting::{Sampled, emission_weight, environment_radiance_at, sample_light_part};
 
 /// Where the surface through `p` (surface `shape`, unit normal `n` facing the viewer) ends
 /// along the tangent direction `d` within `r` at scene time `time`: the distance to the first
@@ -73,11 +73,14 @@ impl PhotonMapper {
         let mut parts = Parts::default();
         self.camera_path(scene, sensor, *ray, PathState::new(Rgb::WHITE), Sampled::Specular, true, ctx, &mut parts);
         out[0] = parts.total();
+        // the image's layer becomes film colour in the render loop, the light's AOVs here (in
+        // spectral transport they hold values per wavelength too; the photon dots are colours)
+        let film = |v: Rgb| ctx.spectrum.map_or(v, |s| s.to_rgb(v));
         for (slot, aov) in out[1..].iter_mut().zip(&self.config.aovs) {
             *slot = match aov {
-                Aov::Direct => parts.direct,
-                Aov::Caustic => parts.caustic,
-                Aov::Indirect => parts.indirect,
+                Aov::Direct => film(parts.direct),
+                Aov::Caustic => film(parts.caustic),
+                Aov::Indirect => film(parts.indirect),
                 Aov::Photons => parts.photons,
             };
         }
@@ -85,7 +88,8 @@ impl PhotonMapper {
 
     /// Light sampling at `si` for `part` of its BSDF (`None`: all of it): `count` samples, each
     /// weighted for `n_light` light samples (on average) against `n_bsdf` samples of the same
-    /// part taken at the vertex.
+    /// part taken at the vertex by a path whose wavelengths' relative densities are
+    /// `wavelength_pdfs` ([`PathState::wavelength_pdfs`]).
     #[allow(clippy::too_many_arguments)]
     fn direct_light(
         &self,
@@ -95,6 +99,7 @@ impl PhotonMapper {
         n_light: f32,
         n_bsdf: f32,
         part: Option<Part>,
+        wavelength_pdfs: Rgb,
         ctx: &mut SampleContext,
     ) -> Rgb {
         if count == 0 || n_light <= 0.0 {
@@ -102,7 +107,7 @@ impl PhotonMapper {
         }
         let mut sum = Rgb::BLACK;
         for _ in 0..count {
-            let (l, rays) = sample_light_part(scene, si, ctx.sampler, n_light, n_bsdf, part);
+            let (l, rays) = sample_light_part(scene, si, ctx.sampler, n_light, n_bsdf, part, wavelength_pdfs);
             sum += l;
             ctx.rays += rays;
         }
@@ -198,6 +203,7 @@ impl PhotonMapper {
         parts: &mut Parts,
     ) {
         let hide = self.config.hide_emitters;
+        let wl = ctx.wavelengths();
         let mut events = 0u32;
         loop {
             events += 1;
@@ -206,9 +212,9 @@ impl PhotonMapper {
                 return;
             }
             ctx.rays += 1;
-            let Some(si) = scene.intersect(&ray) else {
+            let Some(si) = scene.intersect(&ray).map(|si| si.at_wavelengths(wl)) else {
                 if !(path.depth == 0 && hide) {
-                    parts.direct += path.beta * environment_radiance(scene, ray.d, prev);
+                    parts.direct += path.mis_beta() * environment_radiance_at(scene, ray.d, prev, wl);
                 }
                 return;
             };
@@ -216,9 +222,9 @@ impl PhotonMapper {
             let depth = path.depth + 1;
             if let Some((ei, area)) = scene.area_emitter(&si) {
                 if !(depth == 1 && hide) {
-                    let le = area.eval(&si);
+                    let le = scene.emitted(ei as usize, area.eval(&si), wl);
                     if !le.is_black() {
-                        parts.direct += path.beta * le * emission_weight(scene, prev, ei, si.p, si.sh.z);
+                        parts.direct += path.mis_beta() * le * emission_weight(scene, prev, ei, si.p, si.sh.z);
                     }
                 }
             }
@@ -229,13 +235,14 @@ impl PhotonMapper {
             let lobes = bsdf.lobes();
             let wi = si.wi_local();
             if bsdf.has_part(Part::Diffuse) {
-                self.shade_diffuse(scene, sensor, &si, depth, path.beta, ctx, parts);
+                self.shade_diffuse(scene, sensor, &si, depth, &path, ctx, parts);
                 if !bsdf.has_part(Part::Rest) {
                     return;
                 }
                 // the coating (or other rest) on top of the diffuse part, followed by sampling
                 if lobes.glossy {
-                    parts.direct += path.beta * self.direct_light(scene, &si, 1, 1.0, 1.0, Some(Part::Rest), ctx);
+                    let l = self.direct_light(scene, &si, 1, 1.0, 1.0, Some(Part::Rest), path.wavelength_pdfs, ctx);
+                    parts.direct += path.mis_beta() * l;
                 }
                 let Some(bs) = bsdf.sample_part(
                     Part::Rest,
@@ -258,7 +265,8 @@ impl PhotonMapper {
             if lobes.glossy {
                 // glossy-only surface: light sampling, then continue (split once per path)
                 let n_bsdf = if may_split { self.glossy.mean.max(1e-3) } else { 1.0 };
-                parts.direct += path.beta * self.direct_light(scene, &si, 1, 1.0, n_bsdf, None, ctx);
+                let l = self.direct_light(scene, &si, 1, 1.0, n_bsdf, None, path.wavelength_pdfs, ctx);
+                parts.direct += path.mis_beta() * l;
                 if may_split {
                     let n = self.glossy.count(ctx.sample_index, ctx.sampler.stream_key());
                     for _ in 0..n {
@@ -271,20 +279,23 @@ impl PhotonMapper {
                         let p = if next.sample.delta {
                             Sampled::Specular
                         } else {
-                            Sampled::Smooth { p: si.p, pdf: next.sample.pdf, n_bsdf, n_light: 1.0 }
+                            let pdf = next.sample.pdf * wavelength_density_change(&path, &split);
+                            Sampled::Smooth { p: si.p, pdf, n_bsdf, n_light: 1.0 }
                         };
                         self.camera_path(scene, sensor, next.ray, split, p, false, ctx, parts);
                     }
                     return;
                 }
             }
+            let before = path;
             let Some(next) = path.scatter(&si, bsdf, ctx.sampler, TransportMode::Radiance, self.roulette()) else {
                 return;
             };
             prev = if next.sample.delta || !lobes.glossy {
                 Sampled::Specular
             } else {
-                Sampled::Smooth { p: si.p, pdf: next.sample.pdf, n_bsdf: 1.0, n_light: 1.0 }
+                let pdf = next.sample.pdf * wavelength_density_change(&before, &path);
+                Sampled::Smooth { p: si.p, pdf, n_bsdf: 1.0, n_light: 1.0 }
             };
             ray = next.ray;
         }
@@ -299,17 +310,20 @@ impl PhotonMapper {
         sensor: &Sensor,
         si: &SurfaceInteraction,
         depth: u32,
-        beta: Rgb,
+        path: &PathState,
         ctx: &mut SampleContext,
         parts: &mut Parts,
     ) {
+        let beta = path.mis_beta();
         if self.config.aovs.contains(&Aov::Photons) {
             parts.photons += self.photon_dots(sensor, si);
         }
         let n_light = self.direct.mean;
         let n_bsdf = self.gather.mean;
         let nl = self.direct.count(ctx.sample_index, ctx.sampler.stream_key());
-        parts.direct += beta * self.direct_light(scene, si, nl, n_light, n_bsdf, Some(Part::Diffuse), ctx);
+        let wavelength_pdfs = path.wavelength_pdfs;
+        parts.direct +=
+            beta * self.direct_light(scene, si, nl, n_light, n_bsdf, Some(Part::Diffuse), wavelength_pdfs, ctx);
         let cap = self.photon_depth_cap(depth);
         let nc = self.caustic.count(ctx.sample_index, ctx.sampler.stream_key());
         if nc > 0 {
@@ -323,7 +337,9 @@ impl PhotonMapper {
         let wi = si.wi_local();
         let ng = self.gather.count(ctx.sample_index, ctx.sampler.stream_key());
         // gather rays are splits of the camera path: each is taken, weighted by their mean count
-        let gather = PathState { depth: depth - 1, ..PathState::new(beta / n_bsdf) };
+        // (and goes on with the path's wavelength densities, which hero-wavelength MIS weighs
+        // the whole path by)
+        let gather = PathState { depth: depth - 1, wavelength_pdfs, ..PathState::new(path.beta / n_bsdf) };
         for _ in 0..ng {
             let Some(bs) = bsdf.sample_part(
                 Part::Diffuse,
@@ -353,12 +369,13 @@ impl PhotonMapper {
         scene: &Scene,
         h: &SurfaceInteraction,
         segments: u32,
-        beta: Rgb,
+        arriving: &PathState,
         bounces_left: u32,
         ctx: &mut SampleContext,
         parts: &mut Parts,
     ) {
-        parts.indirect += beta * self.direct_light(scene, h, 1, 1.0, 1.0, Some(Part::Diffuse), ctx);
+        let (beta, wavelength_pdfs) = (arriving.mis_beta(), arriving.wavelength_pdfs);
+        parts.indirect += beta * self.direct_light(scene, h, 1, 1.0, 1.0, Some(Part::Diffuse), wavelength_pdfs, ctx);
         let cap = self.photon_depth_cap(segments);
         parts.indirect += beta * self.estimate(Map::Caustic, scene, h, 2, cap);
         let bsdf = scene.bsdf(h);
@@ -372,7 +389,7 @@ impl PhotonMapper {
         ) else {
             return;
         };
-        let mut path = PathState { depth: segments - 1, ..PathState::new(beta) };
+        let mut path = PathState { depth: segments - 1, wavelength_pdfs, ..PathState::new(arriving.beta) };
         let Some(next) = path.continue_with(h, bs, ctx.sampler, TransportMode::Radiance, Roulette::Never) else {
             return;
         };
@@ -401,6 +418,7 @@ impl PhotonMapper {
     ) {
         let mut prev = first;
         let mut is_first = true;
+        let wl = ctx.wavelengths();
         let mut events = 0u32;
         loop {
             events += 1;
@@ -411,22 +429,22 @@ impl PhotonMapper {
             ctx.rays += 1;
             // segments from the camera to the hit
             let segments = path.depth + 1;
-            let hit = scene.intersect(&ray);
+            let hit = scene.intersect(&ray).map(|h| h.at_wavelengths(wl));
             // emission reached straight from the gathering point is its direct light; through
             // rest bounces, a caustic the caustic map shares
             let share = if is_first { 1.0 } else { 1.0 - chain };
             let Some(h) = hit else {
                 if share > 0.0 {
-                    let l = path.beta * environment_radiance(scene, ray.d, prev) * share;
+                    let l = path.mis_beta() * environment_radiance_at(scene, ray.d, prev, wl) * share;
                     if is_first { parts.direct += l } else { parts.indirect += l }
                 }
                 return;
             };
             if share > 0.0 {
                 if let Some((ei, area)) = scene.area_emitter(&h) {
-                    let le = area.eval(&h);
+                    let le = scene.emitted(ei as usize, area.eval(&h), wl);
                     if !le.is_black() {
-                        let l = path.beta * le * (emission_weight(scene, prev, ei, h.p, h.sh.z) * share);
+                        let l = path.mis_beta() * le * (emission_weight(scene, prev, ei, h.p, h.sh.z) * share);
                         if is_first { parts.direct += l } else { parts.indirect += l }
                     }
                 }
@@ -447,9 +465,9 @@ impl PhotonMapper {
                 // put a step where the radius falls)
                 let p_short = if short_bounces > 0 { 1.0 - h.t / r } else { 0.0 };
                 if p_short > 0.0 && (p_short >= 1.0 || ctx.sampler.next_1d() < p_short) {
-                    self.short_gather_hit(scene, &h, segments, path.beta, short_bounces - 1, ctx, parts);
+                    self.short_gather_hit(scene, &h, segments, &path, short_bounces - 1, ctx, parts);
                 } else {
-                    parts.indirect += path.beta * self.gather_hit_radiance(scene, &h, segments, r);
+                    parts.indirect += path.mis_beta() * self.gather_hit_radiance(scene, &h, segments, r);
                 }
                 if !bsdf.has_part(Part::Rest) {
                     return;
@@ -459,7 +477,8 @@ impl PhotonMapper {
             let link = chain * bsdf.rest_caustic_weight(wi);
             let rest = if lobes.diffuse { Some(Part::Rest) } else { None };
             if lobes.glossy && link < 1.0 {
-                parts.indirect += path.beta * self.direct_light(scene, &h, 1, 1.0, 1.0, rest, ctx) * (1.0 - link);
+                let l = self.direct_light(scene, &h, 1, 1.0, 1.0, rest, path.wavelength_pdfs, ctx);
+                parts.indirect += path.mis_beta() * l * (1.0 - link);
             }
             let bs = match rest {
                 Some(p) => {
@@ -468,10 +487,18 @@ impl PhotonMapper {
                 None => bsdf.sample(h.uv, wi, ctx.sampler.next_1d(), ctx.sampler.next_2d(), TransportMode::Radiance),
             };
             let Some(bs) = bs else { return };
+            let before = path;
+            if path.track_wavelengths(&h, bsdf, &bs).is_none() {
+                return;
+            }
             let Some(next) = path.continue_with(&h, bs, ctx.sampler, TransportMode::Radiance, self.roulette()) else {
                 return;
             };
-            prev = if bs.delta || !lobes.glossy { Sampled::Specular } else { Sampled::smooth(h.p, bs.pdf) };
+            prev = if bs.delta || !lobes.glossy {
+                Sampled::Specular
+            } else {
+                Sampled::smooth(h.p, bs.pdf * wavelength_density_change(&before, &path))
+            };
             chain = link;
             is_first = false;
             ray = next.ray;
@@ -492,4 +519,13 @@ impl PhotonMapper {
         }
         Rgb::BLACK
     }
+}
+
+/// How much a bounce changed the mean of a path's wavelength densities (`before` the bounce,
+/// `after` it): a BSDF sample's density times this is the bounce's density under
+/// hero-wavelength MIS, which light sampling there is weighed against. 1 but at a rough
+/// dispersive interface.
+#[inline]
+fn wavelength_density_change(before: &PathState, after: &PathState) -> f32 {
+    after.wavelength_pdf_mean() / before.wavelength_pdf_mean()
 }
