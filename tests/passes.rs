@@ -16,8 +16,13 @@ fn merge_error(s: &Session, batches: &[caustica::passes::PassBatch]) -> String {
 }
 
 fn session(integrator: &str) -> Session {
+    session_in(integrator, false)
+}
+
+/// [`session`] in spectral transport when `spectral` is set.
+fn session_in(integrator: &str, spectral: bool) -> Session {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/builtin-cornell.xml");
-    let opts = LoadOptions { params: vec![("res".into(), "20".into())], ..Default::default() };
+    let opts = LoadOptions { params: vec![("res".into(), "20".into())], spectral, ..Default::default() };
     let mut s = Session::load_file(&path, &opts).unwrap();
     s.set_integrator(integrator).unwrap();
     if integrator == "vcm" || integrator == "bdpt" {
@@ -33,10 +38,20 @@ fn session(integrator: &str) -> Session {
     s
 }
 
+/// Also in spectral transport, where a photon mapper's pass carries its own wavelengths (and
+/// the pilot's radii those of pass 0, whichever pass a machine renders first).
 #[test]
 fn split_passes_merge_to_one_machines_image() {
-    for integrator in ["path", "photonmapper", "vcm", "bdpt"] {
-        let s = session(integrator);
+    let runs = [
+        ("path", false),
+        ("photonmapper", false),
+        ("vcm", false),
+        ("bdpt", false),
+        ("path", true),
+        ("photonmapper", true),
+    ];
+    for (integrator, spectral) in runs {
+        let s = session_in(integrator, spectral);
         let samples = 11;
         let settings = RenderSettings { budget: Budget::samples(samples), seed: Some(5), threads: Some(2) };
         let one = s.render(&settings, &Silent);
