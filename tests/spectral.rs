@@ -353,6 +353,58 @@ fn spectral_photon_mappers_agree_with_the_spectral_path_tracer_on_a_dispersed_ca
     }
 }
 
+/// `bdpt` and `vcm` in spectral transport: an iteration's light and camera subpaths share its
+/// wavelengths, so connections and merges join values at the same wavelengths. On a floor
+/// and a rough plastic wall under a black-body sphere light (measured-like spectra, not
+/// colours), with a glass ball of constant index casting a caustic, both agree with the
+/// spectral path tracer block by block (16 seeds, Welch's z; a 1.5 % floor for vcm's
+/// merging bias) and in each channel's image mean; dispersive glass is refused.
+#[test]
+fn spectral_bidirectional_transport_agrees_with_the_path_tracer() {
+    let scene = |integrator: &str, ior: &str| {
+        format!(
+            r#"<scene version="3.0.0">
+                <integrator type="{integrator}"><integer name="max_depth" value="6"/></integrator>
+                {}
+                <shape type="sphere"><point name="center" x="2" y="2" z="0"/><float name="radius" value="0.4"/>
+                    <emitter type="area"><blackbody name="radiance" temperature="3000" scale="0.02"/></emitter></shape>
+                <shape type="sphere"><point name="center" x="0" y="0.5" z="0"/><float name="radius" value="0.5"/>
+                    <bsdf type="dielectric">{ior}</bsdf></shape>
+                <shape type="rectangle"><transform name="to_world"><rotate x="1" angle="-90"/><scale value="3"/></transform>
+                    <bsdf type="diffuse"><spectrum name="reflectance" value="400:0.2, 500:0.8, 600:0.3, 700:0.6"/></bsdf></shape>
+                <shape type="rectangle"><transform name="to_world"><rotate y="1" angle="90"/><scale value="3"/><translate x="-1.5"/></transform>
+                    <bsdf type="roughplastic"><rgb name="diffuse_reflectance" value="0.2, 0.5, 0.7"/><float name="alpha" value="0.2"/></bsdf></shape>
+            </scene>"#,
+            sensor("3.5, 2, 0.5", "-0.5, 0.4, 0", 50.0, 16, 64)
+        )
+    };
+    let renders = |xml: &str, spp: u32, seed: u64| {
+        let s = load_with(xml, &spectral()).unwrap();
+        (0..16).map(|k| render_scene(&s, spp, seed + k, None).remove(0)).collect::<Vec<_>>()
+    };
+    let channel_stats = |images: &[Image], c: usize| {
+        let v: Vec<f64> = images.iter().map(|i| channel_mean(std::slice::from_ref(i), c)).collect();
+        let n = v.len() as f64;
+        let m = v.iter().sum::<f64>() / n;
+        (m, (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0) / n).sqrt())
+    };
+    let (constant, dispersive) =
+        (r#"<float name="int_ior" value="1.5"/>"#, r#"<string name="int_ior" value="glass-sf11"/>"#);
+    let path = renders(&scene("path", constant), 256, 0);
+    for (integrator, floor) in [("bdpt", 0.0), ("vcm", 0.015)] {
+        let other = renders(&scene(integrator, constant), 64, 100);
+        let (max_z, z_mean, ratio) = z_scores(&block_stats(&other, 4), &block_stats(&path, 4), floor);
+        assert!(max_z < 4.5 && z_mean.abs() < 4.0, "{integrator}: blocks z {max_z}, mean z {z_mean}, ratio {ratio}");
+        for c in 0..3 {
+            let ((a, ea), (b, eb)) = (channel_stats(&other, c), channel_stats(&path, c));
+            let z = (a - b) / (ea * ea + eb * eb + (0.005 * b).powi(2)).sqrt();
+            assert!(z.abs() < 4.0, "{integrator}: channel {c} {a} ± {ea} vs path {b} ± {eb}: z {z}");
+        }
+        let err = load_with(&scene(integrator, dispersive), &spectral()).err().expect("dispersive").to_string();
+        assert!(err.contains("dispersive") && err.contains(integrator), "{err}");
+    }
+}
+
 /// The direct-illumination integrator in spectral transport equals the path tracer limited to
 /// direct light, on strongly dispersive rough glass (index 1.61 at 400 nm, 1.40 at 700; its light sampling weighed against the
 /// wavelengths' mixture density, its BSDF samples by hero-wavelength MIS), a coloured diffuse
@@ -467,7 +519,7 @@ fn spectral_mode_refuses_what_it_does_not_do() {
         )
     };
     let diffuse = r#"<bsdf type="diffuse"/>"#;
-    for integrator in ["bdpt", "vcm", "volpath", "volpathmis"] {
+    for integrator in ["volpath", "volpathmis"] {
         let err = load_with(&scene(integrator, diffuse), &spectral()).err().expect(integrator).to_string();
         assert!(err.contains("spectral") && err.contains(integrator), "{integrator}: {err}");
     }

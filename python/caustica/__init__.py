@@ -182,7 +182,8 @@ class Scene:
     with one it has); later changes go through :meth:`set_integrator` and :meth:`set_params`.
     ``spectral=True`` loads the scene for spectral transport (the CLI's ``--spectral``: hero
     wavelengths, colours as smooth spectra, dispersive glass splitting light; the ``path``,
-    ``direct``, ``ptracer``, ``sppm`` and progressive ``photonmapper`` integrators).
+    ``direct``, ``ptracer``, ``sppm``, progressive ``photonmapper``, ``bdpt`` and ``vcm``
+    integrators).
 
     Raises :class:`SceneError` (``file:line:col: message``) for a bad scene; a file that
     cannot be read raises :class:`SceneError` too.

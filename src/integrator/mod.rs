@@ -169,11 +169,12 @@ impl Integrator {
                     | Integrator::ParticleTracer(_)
                     | Integrator::Sppm(_)
                     | Integrator::PhotonMapper(_)
+                    | Integrator::Vcm(_)
             )
         {
             return Some(format!(
-                "spectral transport (--spectral) is implemented for the path, direct, ptracer, sppm and photonmapper \
-                 integrators only so far, not for '{}'; render with one of those, or without --spectral",
+                "spectral transport (--spectral) is implemented for the path, direct, ptracer, sppm, photonmapper, \
+                 bdpt and vcm integrators only so far, not for '{}'; render with one of those, or without --spectral",
                 self.name()
             ));
         }

@@ -115,7 +115,7 @@ pub struct RenderArgs {
     pub lenient: bool,
     /// Spectral transport: each camera path carries three wavelengths (hero-wavelength
     /// sampling), colours become smooth spectra and dispersive glass splits white light.
-    /// Integrators: path, direct, ptracer, sppm and the progressive photonmapper.
+    /// Integrators: path, direct, ptracer, sppm, the progressive photonmapper, bdpt and vcm.
     #[arg(long)]
     pub spectral: bool,
     /// Refuse to start when the render would need more memory than this (e.g. 4G, 512M).

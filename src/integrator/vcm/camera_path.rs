@@ -60,7 +60,9 @@ pub fn radiance(it: &Iteration, ray: &Ray, pixel: u64, sampler: &mut Sampler, ra
     let mut prev = ray.o;
     let mut merge_scale;
     *rays += 1;
+    let wl = it.wavelengths;
     let mut hit = scene.intersect(&ray);
+    SurfaceInteraction::set_wavelengths(&mut hit, wl);
     for events in 1.. {
         if events > EVENT_LIMIT {
             record_cut();
@@ -81,7 +83,7 @@ pub fn radiance(it: &Iteration, ray: &Ray, pixel: u64, sampler: &mut Sampler, ra
             mis.arrive(h, Some(dist * dist), si.wi.dot(si.ng));
         }
         if let Some((ei, area)) = scene.area_emitter(&si) {
-            let le = area.eval(&si);
+            let le = scene.emitted(ei as usize, area.eval(&si), wl);
             if !le.is_black() && limit.allows(depth) {
                 l += path.beta * le * emission_weight(it, ei as usize, prev, &si, depth, &mis, specular);
             }
@@ -127,6 +129,7 @@ pub fn radiance(it: &Iteration, ray: &Ray, pixel: u64, sampler: &mut Sampler, ra
         ray = next.ray;
         *rays += 1;
         hit = scene.intersect(&ray);
+        SurfaceInteraction::set_wavelengths(&mut hit, wl);
     }
     l
 }
@@ -201,7 +204,7 @@ fn environment(it: &Iteration, d: Vec3, depth: u32, mis: &MisState, specular: bo
                 scene.emitter_power_pmf(i) * pos * dir
             })
         });
-        l += le * w;
+        l += scene.emitted(i, le, it.wavelengths) * w;
     }
     l
 }
@@ -220,7 +223,7 @@ fn light_sample(it: &Iteration, v: &CameraVertex, sampler: &mut Sampler, rays: &
     }
     let light_pdf = pick * ls.pdf;
     let w = light_sample_weight(it, v, ei, pick, &emitter, &ls, wi, wo);
-    let c = v.beta * f * ls.radiance * (w / light_pdf);
+    let c = v.beta * f * scene.emitted(ei, ls.radiance, it.wavelengths) * (w / light_pdf);
     if c.is_black() {
         return Rgb::BLACK;
     }

@@ -52,7 +52,7 @@ pub fn trace(
     }
     let infinite = emitter.is_at_infinity();
     let mut mis = emission_mis(it, &emitter, emission_pdf, es.n.dot(es.ray.d));
-    let mut path = PathState::new(es.weight / pick);
+    let mut path = PathState::new(scene.emitted(ei, es.weight, it.wavelengths) / pick);
     let roulette = Roulette::FromDepth(it.rr_depth);
     let limit = DepthLimit(it.max_depth);
     let origin = es.ray.o;
@@ -64,7 +64,7 @@ pub fn trace(
             break;
         }
         rays += 1;
-        let Some(si) = scene.intersect(&ray) else { break };
+        let Some(si) = scene.intersect(&ray).map(|si| si.at_wavelengths(it.wavelengths)) else { break };
         let depth = path.depth + 1;
         if depth == 1 {
             let direct = direct_density(it, ei, &emitter, origin, es.n, &si);

@@ -45,6 +45,7 @@ use crate::render::{PassPlanner, RenderControl, RenderJob, RenderOutput, Stage};
 use crate::sampler::Sampler;
 use crate::scene::Scene;
 use crate::sensor::{Camera, Sensor};
+use crate::spectral::wavelengths::{SampledWavelengths, Wavelengths, pass_wavelengths};
 use crate::transport::event_limit::SectionCuts;
 pub use light_path::LightVertex;
 use mis::{Heuristic, MisFactors};
@@ -159,10 +160,19 @@ pub fn memory_estimate(pixels: u64) -> u64 {
 
 /// Why `vcm`/`bdpt` cannot render `scene`, if it cannot.
 pub fn unsupported(cfg: &VcmConfig, scene: &Scene) -> Option<String> {
-    scene.has_media().then(|| {
-        format!(
+    if scene.has_media() {
+        return Some(format!(
             "{} renders surfaces only and this scene has participating media; volpath, sppm and photonmapper \
              render them",
+            cfg.plugin
+        ));
+    }
+    // its MIS weights compare techniques by one density per vertex; at a dispersive interface
+    // each wavelength has its own, which they do not weigh yet
+    (scene.spectral && scene.bsdfs.iter().any(|b| b.is_dispersive())).then(|| {
+        format!(
+            "{} in spectral transport (--spectral) does not take dispersive glass yet (its weights do not \
+             follow each wavelength's density through it); path, ptracer, sppm and photonmapper render it",
             cfg.plugin
         )
     })
@@ -250,12 +260,24 @@ pub(crate) struct Iteration<'a> {
     merge_records: Vec<MergeRecord>,
     /// `1 / (π r² N)`.
     merge_normalisation: f32,
+    /// In spectral transport, the wavelengths of every light and camera subpath of the
+    /// iteration (connections and merges join subpaths, which must agree on them).
+    spectrum: Option<SampledWavelengths>,
+    /// [`Iteration::spectrum`]'s wavelengths, [`Wavelengths::RGB`] without.
+    wavelengths: Wavelengths,
 }
 
 impl<'a> Iteration<'a> {
     /// An iteration of `cfg` at instant `time` (`sensor` pinned to it) with merging radius
     /// `radius`, before its light paths are traced: one per pixel.
-    fn new(cfg: &VcmConfig, scene: &'a Scene, sensor: &'a Sensor, time: f32, radius: f32) -> Iteration<'a> {
+    fn new(
+        cfg: &VcmConfig,
+        scene: &'a Scene,
+        sensor: &'a Sensor,
+        time: f32,
+        radius: f32,
+        spectrum: Option<SampledWavelengths>,
+    ) -> Iteration<'a> {
         let techniques = Techniques::of(cfg);
         let n = light_paths(sensor);
         let eta = PI * radius * radius * n as f32;
@@ -282,6 +304,8 @@ impl<'a> Iteration<'a> {
             grid: None,
             merge_records: Vec::new(),
             merge_normalisation: 1.0 / eta,
+            spectrum,
+            wavelengths: spectrum.map_or(Wavelengths::RGB, |s| s.wavelengths()),
         }
     }
 
@@ -352,6 +376,10 @@ impl PixelEstimator for CameraPass<'_, '_> {
 
     fn guides(&self) -> Guides {
         self.guides
+    }
+
+    fn shared_wavelengths(&self) -> Option<SampledWavelengths> {
+        self.it.spectrum
     }
 }
 
@@ -465,7 +493,8 @@ fn render_iteration(
     let time = sensor.pass_time(seed, index);
     let pinned = sensor.pinned(time);
     let radius = iteration_radius(r0, cfg.radius_alpha, index);
-    let mut it = Iteration::new(cfg, scene, &pinned, time, radius);
+    let spectrum = scene.spectral.then(|| pass_wavelengths(seed, index));
+    let mut it = Iteration::new(cfg, scene, &pinned, time, radius, spectrum);
     let techniques = it.techniques;
     let n = light_paths(sensor);
     let rays = AtomicU64::new(0);

@@ -302,7 +302,7 @@ fn unapply(h: Heuristic, x: f32) -> f32 {
 
 fn check(session: &Session, cfg: &VcmConfig, radius: f32) {
     let sensor = session.sensor();
-    let it = Iteration::new(cfg, session.scene(), sensor, 0.0, radius);
+    let it = Iteration::new(cfg, session.scene(), sensor, 0.0, radius, None);
     let mut rng = Pcg32::new(7, 1);
     let mut checked = 0;
     let mut worst = 0f32;
