@@ -23,6 +23,47 @@ fn channel_mean(images: &[Image], c: usize) -> f64 {
     images.iter().flat_map(|i| i.pixels.iter().map(move |p| p.to_array()[c] as f64)).sum::<f64>() / n as f64
 }
 
+/// Renders `xml` (loaded with `opts`) at `spp` with seeds `seed..seed + 16`.
+fn sixteen_seeds(xml: &str, opts: &LoadOptions, spp: u32, seed: u64) -> Vec<Image> {
+    let s = load_with(xml, opts).unwrap();
+    (0..16).map(|k| render_scene(&s, spp, seed + k, None).remove(0)).collect()
+}
+
+/// Each channel's image mean agrees between the renders `a` and `b` (one per seed): Welch's z
+/// over the seeds below 4, with a floor of `rel_floor` of `b`'s mean.
+fn channel_means_agree(what: &str, a: &[Image], b: &[Image], rel_floor: f64) {
+    let stats = |images: &[Image], c: usize| {
+        let v: Vec<f64> = images.iter().map(|i| channel_mean(std::slice::from_ref(i), c)).collect();
+        let n = v.len() as f64;
+        let m = v.iter().sum::<f64>() / n;
+        (m, (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0) / n).sqrt())
+    };
+    for c in 0..3 {
+        let ((ma, ea), (mb, eb)) = (stats(a, c), stats(b, c));
+        let z = (ma - mb) / (ea * ea + eb * eb + (rel_floor * mb).powi(2)).sqrt();
+        assert!(z.abs() < 4.0, "{what}: channel {c} {ma} ± {ea} vs {mb} ± {eb}: z {z}");
+    }
+}
+
+/// A glass ball (`glass`, `dielectric` or `roughdielectric` with α 0.15, index `ior`) on a
+/// grey floor under a sphere light to its side, seen by `sensor`, rendered by `integrator`
+/// with the parameter elements `params`.
+fn glass_ball(integrator: &str, params: &str, glass: &str, ior: &str, sensor: &str) -> String {
+    let alpha = if glass == "dielectric" { "" } else { r#"<float name="alpha" value="0.15"/>"# };
+    format!(
+        r#"<scene version="3.0.0">
+            <integrator type="{integrator}"><integer name="max_depth" value="6"/>{params}</integrator>
+            {sensor}
+            <shape type="sphere"><point name="center" x="3" y="1.5" z="0"/><float name="radius" value="0.3"/>
+                <emitter type="area"><rgb name="radiance" value="40, 40, 40"/></emitter></shape>
+            <shape type="sphere"><point name="center" x="0" y="0.5" z="0"/><float name="radius" value="0.5"/>
+                <bsdf type="{glass}"><string name="int_ior" value="{ior}"/>{alpha}</bsdf></shape>
+            <shape type="rectangle"><transform name="to_world"><rotate x="1" angle="-90"/><scale value="3"/></transform>
+                <bsdf type="diffuse"><rgb name="reflectance" value="0.7, 0.7, 0.7"/></bsdf></shape>
+        </scene>"#
+    )
+}
+
 fn temp_dir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("caustica-spectral-{name}-{}", std::process::id()));
     std::fs::create_dir_all(&d).unwrap();
@@ -233,27 +274,11 @@ fn a_bk7_prism_bends_each_wavelength_by_snells_law() {
 #[test]
 fn dispersive_caustics_agree_between_light_and_path_tracing() {
     let scene = |integrator: &str, glass: &str, ior: &str| {
-        let alpha = if glass == "dielectric" { "" } else { r#"<float name="alpha" value="0.15"/>"# };
-        format!(
-            r#"<scene version="3.0.0">
-                <integrator type="{integrator}"><integer name="max_depth" value="6"/></integrator>
-                {}
-                <shape type="sphere"><point name="center" x="3" y="1.5" z="0"/><float name="radius" value="0.3"/>
-                    <emitter type="area"><rgb name="radiance" value="40, 40, 40"/></emitter></shape>
-                <shape type="sphere"><point name="center" x="0" y="0.5" z="0"/><float name="radius" value="0.5"/>
-                    <bsdf type="{glass}"><string name="int_ior" value="{ior}"/>{alpha}</bsdf></shape>
-                <shape type="rectangle"><transform name="to_world"><rotate x="1" angle="-90"/><scale value="3"/></transform>
-                    <bsdf type="diffuse"><rgb name="reflectance" value="0.7, 0.7, 0.7"/></bsdf></shape>
-            </scene>"#,
-            // the floor where the ball's caustic falls, the ball itself out of view (the light
-            // tracer cannot show the light's reflection in it)
-            sensor("-1.1, 2.5, 0.001", "-1.1, 0, 0", 28.0, 16, 64)
-        )
+        // the floor where the ball's caustic falls, the ball itself out of view (the light
+        // tracer cannot show the light's reflection in it)
+        glass_ball(integrator, "", glass, ior, &sensor("-1.1, 2.5, 0.001", "-1.1, 0, 0", 28.0, 16, 64))
     };
-    let renders = |xml: &str, opts: &LoadOptions, spp: u32, seed: u64| {
-        let s = load_with(xml, opts).unwrap();
-        (0..16).map(|k| render_scene(&s, spp, seed + k, None).remove(0)).collect::<Vec<_>>()
-    };
+    let renders = sixteen_seeds;
     let agree = |what: &str, a: &[Image], b: &[Image]| {
         let (max_z, z_mean, ratio) = z_scores(&block_stats(a, 4), &block_stats(b, 4), 0.02);
         assert!(max_z < 4.5 && z_mean.abs() < 4.0, "{what}: blocks z {max_z}, mean z {z_mean}, ratio {ratio}");
@@ -288,7 +313,6 @@ fn dispersive_caustics_agree_between_light_and_path_tracing() {
 #[test]
 fn spectral_photon_mappers_agree_with_the_spectral_path_tracer_on_a_dispersed_caustic() {
     let scene = |integrator: &str, glass: &str, view: &str| {
-        let alpha = if glass == "dielectric" { "" } else { r#"<float name="alpha" value="0.15"/>"# };
         let params = match integrator {
             "sppm" => r#"<integer name="photonCount" value="20000"/><float name="initialRadius" value="0.01"/>"#,
             // a pass per sample, so that a render sees as many wavelength sets as SPPM's
@@ -298,36 +322,15 @@ fn spectral_photon_mappers_agree_with_the_spectral_path_tracer_on_a_dispersed_ca
             }
             _ => "",
         };
-        format!(
-            r#"<scene version="3.0.0">
-                <integrator type="{integrator}"><integer name="max_depth" value="6"/>{params}</integrator>
-                {}
-                <shape type="sphere"><point name="center" x="3" y="1.5" z="0"/><float name="radius" value="0.3"/>
-                    <emitter type="area"><rgb name="radiance" value="40, 40, 40"/></emitter></shape>
-                <shape type="sphere"><point name="center" x="0" y="0.5" z="0"/><float name="radius" value="0.5"/>
-                    <bsdf type="{glass}"><string name="int_ior" value="glass-sf11"/>{alpha}</bsdf></shape>
-                <shape type="rectangle"><transform name="to_world"><rotate x="1" angle="-90"/><scale value="3"/></transform>
-                    <bsdf type="diffuse"><rgb name="reflectance" value="0.7, 0.7, 0.7"/></bsdf></shape>
-            </scene>"#,
-            match view {
-                // the floor where the caustic falls, the ball out of view
-                "floor" => sensor("-1.1, 2.5, 0.001", "-1.1, 0, 0", 28.0, 16, 64),
-                // the floor seen through the ball: camera paths cross the dispersive glass too
-                _ => sensor("0, 2.4, 0.001", "0, 0, 0", 24.0, 16, 64),
-            }
-        )
+        let view = match view {
+            // the floor where the caustic falls, the ball out of view
+            "floor" => sensor("-1.1, 2.5, 0.001", "-1.1, 0, 0", 28.0, 16, 64),
+            // the floor seen through the ball: camera paths cross the dispersive glass too
+            _ => sensor("0, 2.4, 0.001", "0, 0, 0", 24.0, 16, 64),
+        };
+        glass_ball(integrator, params, glass, "glass-sf11", &view)
     };
-    let renders = |xml: &str, spp: u32, seed: u64| {
-        let s = load_with(xml, &spectral()).unwrap();
-        (0..16).map(|k| render_scene(&s, spp, seed + k, None).remove(0)).collect::<Vec<_>>()
-    };
-    // each channel's image mean over the seeds, and its standard error
-    let channel_stats = |images: &[Image], c: usize| {
-        let v: Vec<f64> = images.iter().map(|i| channel_mean(std::slice::from_ref(i), c)).collect();
-        let n = v.len() as f64;
-        let m = v.iter().sum::<f64>() / n;
-        (m, (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0) / n).sqrt())
-    };
+    let renders = |xml: &str, spp: u32, seed: u64| sixteen_seeds(xml, &spectral(), spp, seed);
     for (glass, view) in [
         ("dielectric", "floor"),
         ("roughdielectric", "floor"),
@@ -344,11 +347,7 @@ fn spectral_photon_mappers_agree_with_the_spectral_path_tracer_on_a_dispersed_ca
             assert!(max_z < 4.5 && z_mean.abs() < 4.0, "{what}: blocks z {max_z}, mean z {z_mean}, ratio {ratio}");
             // an iteration's three wavelengths colour its whole image, so the means vary from
             // seed to seed more than the blocks' sums suggest: a test of its own
-            for c in 0..3 {
-                let ((a, ea), (b, eb)) = (channel_stats(&mapped, c), channel_stats(&path, c));
-                let z = (a - b) / (ea * ea + eb * eb + (0.01 * b).powi(2)).sqrt();
-                assert!(z.abs() < 4.0, "{what}: channel {c} {a} ± {ea} vs path {b} ± {eb}: z {z}");
-            }
+            channel_means_agree(&what, &mapped, &path, 0.01);
         }
     }
 }
@@ -378,16 +377,7 @@ fn spectral_bidirectional_transport_agrees_with_the_path_tracer() {
             sensor("3.5, 2, 0.5", "-0.5, 0.4, 0", 50.0, 16, 64)
         )
     };
-    let renders = |xml: &str, spp: u32, seed: u64| {
-        let s = load_with(xml, &spectral()).unwrap();
-        (0..16).map(|k| render_scene(&s, spp, seed + k, None).remove(0)).collect::<Vec<_>>()
-    };
-    let channel_stats = |images: &[Image], c: usize| {
-        let v: Vec<f64> = images.iter().map(|i| channel_mean(std::slice::from_ref(i), c)).collect();
-        let n = v.len() as f64;
-        let m = v.iter().sum::<f64>() / n;
-        (m, (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0) / n).sqrt())
-    };
+    let renders = |xml: &str, spp: u32, seed: u64| sixteen_seeds(xml, &spectral(), spp, seed);
     let (constant, dispersive) =
         (r#"<float name="int_ior" value="1.5"/>"#, r#"<string name="int_ior" value="glass-sf11"/>"#);
     let path = renders(&scene("path", constant), 256, 0);
@@ -395,11 +385,7 @@ fn spectral_bidirectional_transport_agrees_with_the_path_tracer() {
         let other = renders(&scene(integrator, constant), 64, 100);
         let (max_z, z_mean, ratio) = z_scores(&block_stats(&other, 4), &block_stats(&path, 4), floor);
         assert!(max_z < 4.5 && z_mean.abs() < 4.0, "{integrator}: blocks z {max_z}, mean z {z_mean}, ratio {ratio}");
-        for c in 0..3 {
-            let ((a, ea), (b, eb)) = (channel_stats(&other, c), channel_stats(&path, c));
-            let z = (a - b) / (ea * ea + eb * eb + (0.005 * b).powi(2)).sqrt();
-            assert!(z.abs() < 4.0, "{integrator}: channel {c} {a} ± {ea} vs path {b} ± {eb}: z {z}");
-        }
+        channel_means_agree(integrator, &other, &path, 0.005);
         let err = load_with(&scene(integrator, dispersive), &spectral()).err().expect("dispersive").to_string();
         assert!(err.contains("dispersive") && err.contains(integrator), "{err}");
     }

@@ -172,6 +172,24 @@ mod tests {
     use super::*;
     use crate::sampler::Pcg32;
 
+    /// How many of `n` wavelengths drawn by [`sample_visible`] should fall in each of `bins`
+    /// equal bins over the visible range (the density integrated by the midpoint rule).
+    fn expected_counts(bins: usize, n: u64) -> Vec<f64> {
+        let width = (LAMBDA_MAX - LAMBDA_MIN) / bins as f32;
+        (0..bins)
+            .map(|b| {
+                let steps = 100;
+                (0..steps)
+                    .map(|s| {
+                        let l = LAMBDA_MIN + (b as f32 + (s as f32 + 0.5) / steps as f32) * width;
+                        visible_pdf(l) as f64 * width as f64 / steps as f64
+                    })
+                    .sum::<f64>()
+                    * n as f64
+            })
+            .collect()
+    }
+
     /// Rotating wavelengths and putting values back are inverse shuffles, for every hero.
     #[test]
     fn rotation_round_trips() {
@@ -199,18 +217,7 @@ mod tests {
             let wl = pass_wavelengths(7, pass);
             counts[(((wl.lambda[0] - LAMBDA_MIN) / width) as usize).min(bins - 1)] += 1;
         }
-        let expected: Vec<f64> = (0..bins)
-            .map(|b| {
-                let steps = 100;
-                (0..steps)
-                    .map(|s| {
-                        let l = LAMBDA_MIN + (b as f32 + (s as f32 + 0.5) / steps as f32) * width;
-                        visible_pdf(l) as f64 * width as f64 / steps as f64
-                    })
-                    .sum::<f64>()
-                    * n as f64
-            })
-            .collect();
+        let expected = expected_counts(bins, n as u64);
         let chi2: f64 = counts.iter().zip(&expected).map(|(&c, &e)| (c as f64 - e).powi(2) / e).sum();
         let p = crate::stats::chi2::chi2_survival(chi2, bins - 1);
         // a low-discrepancy sequence is more even than independent samples: p near 1
@@ -239,18 +246,7 @@ mod tests {
             let l = sample_visible(rng.next_f32());
             counts[(((l - LAMBDA_MIN) / width) as usize).min(bins - 1)] += 1;
         }
-        let expected: Vec<f64> = (0..bins)
-            .map(|b| {
-                let steps = 100;
-                (0..steps)
-                    .map(|s| {
-                        let l = LAMBDA_MIN + (b as f32 + (s as f32 + 0.5) / steps as f32) * width;
-                        visible_pdf(l) as f64 * width as f64 / steps as f64
-                    })
-                    .sum::<f64>()
-                    * n as f64
-            })
-            .collect();
+        let expected = expected_counts(bins, n as u64);
         let total: f64 = expected.iter().sum::<f64>() / n as f64;
         assert!((total - 1.0).abs() < 1e-4, "density integrates to {total}");
         let chi2: f64 = counts.iter().zip(&expected).map(|(&c, &e)| (c as f64 - e).powi(2) / e).sum();
