@@ -264,9 +264,10 @@ fn a_bk7_prism_bends_each_wavelength_by_snells_law() {
 }
 
 /// A dispersive glass ball's caustic on the floor, smooth and rough, under a sphere light.
-/// The spectral light tracer (importance transport from the light) and the spectral path
-/// tracer (radiance transport, light sampling and emitters hit weighed by MIS) agree block by
-/// block, each with its own bookkeeping of hero-wavelength MIS through the glass; and with a
+/// The spectral light tracer (importance transport from the light), the spectral path tracer
+/// (radiance transport, light sampling and emitters hit weighed by MIS) and the volumetric
+/// path tracer (the same by spectral MIS's density ratios) agree block by block, each with its
+/// own bookkeeping of hero-wavelength MIS through the glass; and with a
 /// glass whose dispersion is negligible (Abbe number 10⁵) but which takes the dispersive code
 /// (the hero alone through a smooth refraction, counted three times), both agree with RGB
 /// transport, so no energy is lost or gained at dispersive interfaces. 16 seeds each,
@@ -288,6 +289,9 @@ fn dispersive_caustics_agree_between_light_and_path_tracing() {
         let path = renders(&sf11("path"), &spectral(), 256, 0);
         let light = renders(&sf11("ptracer"), &spectral(), 128, 100);
         agree(&format!("{glass} SF11: path vs ptracer"), &path, &light);
+        // volpath's own bookkeeping: each wavelength's density through the glass in r_u
+        let volpath = renders(&sf11("volpath"), &spectral(), 256, 500);
+        agree(&format!("{glass} SF11: volpath vs ptracer"), &volpath, &light);
         let flat = |i| scene(i, glass, "abbe: 1.5, 100000");
         let rgb = renders(&flat("path"), &LoadOptions::default(), 256, 200);
         agree(&format!("{glass} V=1e5: spectral path vs RGB"), &renders(&flat("path"), &spectral(), 256, 300), &rgb);
@@ -490,7 +494,8 @@ fn the_dispersive_ball_demo_renders() {
 }
 
 /// Spectral transport is refused where it is not implemented, with the reason, rather than
-/// rendered another way; dispersive glass inside a wrapper is refused at its location.
+/// rendered another way (the one-shot photon mapper, SPPM in media); dispersive glass inside
+/// a wrapper is refused at its location.
 #[test]
 fn spectral_mode_refuses_what_it_does_not_do() {
     let scene = |integrator: &str, bsdf: &str| {
@@ -505,9 +510,8 @@ fn spectral_mode_refuses_what_it_does_not_do() {
         )
     };
     let diffuse = r#"<bsdf type="diffuse"/>"#;
-    for integrator in ["volpath", "volpathmis"] {
-        let err = load_with(&scene(integrator, diffuse), &spectral()).err().expect(integrator).to_string();
-        assert!(err.contains("spectral") && err.contains(integrator), "{integrator}: {err}");
+    for integrator in ["volpath", "volpathmis", "direct", "ptracer", "bdpt", "vcm"] {
+        assert!(load_with(&scene(integrator, diffuse), &spectral()).is_ok(), "{integrator}");
     }
     // the photon mapper's one-shot maps would hold one set of wavelengths for the whole image
     let one_shot = scene("photonmapper", diffuse).replace(
@@ -531,4 +535,29 @@ fn spectral_mode_refuses_what_it_does_not_do() {
     assert!(err.contains("dispersive") && err.contains("twosided") && err.contains("line"), "{err}");
     // without --spectral the same scene loads (the index at 550 nm)
     assert!(load_with(&scene("path", nested), &LoadOptions::default()).is_ok());
+}
+
+/// Mitsuba's `moment` wrapper in spectral transport takes the second moment of the samples'
+/// colours, not of their values at the wavelengths: at one sample per pixel (box filter) each
+/// pixel's moment is its colour squared, exactly.
+#[test]
+fn spectral_moments_are_the_colours_moments() {
+    let xml = format!(
+        r#"<scene version="3.0.0">
+            <integrator type="moment"><integrator type="path"/></integrator>
+            {}
+            <emitter type="constant"><rgb name="radiance" value="0.9, 0.5, 0.2"/></emitter>
+            <shape type="sphere"><bsdf type="diffuse"><rgb name="reflectance" value="0.2, 0.6, 0.3"/></bsdf></shape>
+        </scene>"#,
+        sensor("0, 0, 4", "0, 0, 0", 40.0, 8, 1)
+    );
+    let layers = render_scene(&load_with(&xml, &spectral()).unwrap(), 1, 5, None);
+    let (image, m2) = (&layers[0], &layers[1]);
+    for (c, m) in image.pixels.iter().zip(&m2.pixels) {
+        let want = *c * *c;
+        for k in 0..3 {
+            let (w, g) = (want.to_array()[k], m.to_array()[k]);
+            assert!((w - g).abs() <= 1e-5 * w.abs().max(1e-3), "moment {m:?} vs colour² {want:?}");
+        }
+    }
 }

@@ -165,4 +165,6 @@ def test_spectral_transport_matches_the_cli_and_refuses_what_it_lacks(cli, tmp_p
     rgb = caustica.render(caustica.BUILTIN_SCENE, spp=4, seed=3, defines=SMALL, integrator="path")
     assert not np.array_equal(img, rgb)
     with pytest.raises(caustica.SceneError, match="spectral"):
-        caustica.Scene(caustica.BUILTIN_SCENE, defines=SMALL, integrator="volpath", spectral=True)
+        caustica.Scene(
+            caustica.BUILTIN_SCENE, defines=SMALL, integrator="photonmapper", params={"progressive": False}, spectral=True
+        )

@@ -17,6 +17,7 @@ use crate::medium::Medium;
 use crate::medium::tracking::max_channel_collisions;
 use crate::sampler::Sampler;
 use crate::scene::Scene;
+use crate::spectral::wavelengths::Wavelengths;
 use crate::transport::event_limit::EVENT_LIMIT;
 use crate::transport::media::{medium, next_medium};
 
@@ -80,7 +81,7 @@ fn first_vertex(scene: &Scene, ray: &Ray, start: Option<u32>, sampler: &mut Samp
         let t_max = hit.as_ref().map(|h| h.t).unwrap_or(f32::INFINITY);
         if let Some(m) = medium(scene, medium_id) {
             if let Some(p) = first_collision(m, &ray, t_max, sampler) {
-                let props = m.properties(p);
+                let props = m.properties(p, Wavelengths::RGB);
                 let t = props.sigma_t();
                 let albedo =
                     Rgb::new(ratio(props.sigma_s.r, t.r), ratio(props.sigma_s.g, t.g), ratio(props.sigma_s.b, t.b));
@@ -126,8 +127,8 @@ fn first_vertex(scene: &Scene, ray: &Ray, start: Option<u32>, sampler: &mut Samp
 /// the guide is of what the ray reaches), by delta tracking at the channels' mean extinction.
 fn first_collision(m: &Medium, ray: &Ray, t_max: f32, sampler: &mut Sampler) -> Option<Vec3> {
     let mut found = None;
-    max_channel_collisions(m, ray, t_max, sampler, |_, p, s, sampler| {
-        let real = sampler.next_1d() < m.properties(p).sigma_t().mean() / s;
+    max_channel_collisions(m, ray, t_max, Wavelengths::RGB, sampler, |_, p, s, sampler| {
+        let real = sampler.next_1d() < m.properties(p, Wavelengths::RGB).sigma_t().mean() / s;
         if real {
             found = Some(p);
         }

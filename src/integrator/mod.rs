@@ -161,30 +161,6 @@ impl Integrator {
     /// another method. Integrators that ignore media as Mitsuba's do (`path`, `ptracer`) render
     /// and say so in their notes.
     pub fn unsupported(&self, scene: &Scene, sensor: &Sensor) -> Option<String> {
-        if scene.spectral
-            && !matches!(
-                self,
-                Integrator::Path(_)
-                    | Integrator::Direct(_)
-                    | Integrator::ParticleTracer(_)
-                    | Integrator::Sppm(_)
-                    | Integrator::PhotonMapper(_)
-                    | Integrator::Vcm(_)
-            )
-        {
-            return Some(format!(
-                "spectral transport (--spectral) is implemented for the path, direct, ptracer, sppm, photonmapper, \
-                 bdpt and vcm integrators only so far, not for '{}'; render with one of those, or without --spectral",
-                self.name()
-            ));
-        }
-        if scene.spectral && scene.has_media() && matches!(self, Integrator::Sppm(_)) {
-            return Some(
-                "spectral transport (--spectral) does not take participating media yet (sppm would render them \
-                 with RGB coefficients); render this scene without --spectral"
-                    .into(),
-            );
-        }
         match self {
             Integrator::PhotonMapper(c) => photonmapper::unsupported(c, scene, sensor),
             Integrator::Moment(inner) => inner.unsupported(scene, sensor),

@@ -1,7 +1,8 @@
 //! Mitsuba's `moment` wrapper: renders its nested integrator and adds, for each of its layers,
 //! the per-pixel second moment of the samples (the mean of the squared sample values), from
 //! which the variance of a pixel is `E[x²] − E[x]²`. Only integrators that estimate one pixel
-//! sample at a time can be wrapped: their samples are what the moment is taken over.
+//! sample at a time can be wrapped: their samples are what the moment is taken over. In
+//! spectral transport the image's moment is that of the samples' colours.
 //!
 //! Cost: the nested integrator's, plus one layer per nested layer.
 
@@ -35,6 +36,12 @@ impl<E: PixelEstimator> PixelEstimator for Moment<'_, E> {
         for i in 0..n {
             out[i] = inner[i];
             out[n + i] = inner[i] * inner[i];
+        }
+        // in spectral transport the image layer holds values at the sample's wavelengths,
+        // which the render loop turns into a colour: the moment is the colour's
+        if let (Some(wl), true) = (ctx.spectrum, n > 0) {
+            let c = wl.to_rgb(inner[0]);
+            out[n] = c * c;
         }
     }
 }

@@ -12,12 +12,17 @@
 //! counts segments as Mitsuba does: surface and medium scattering both count, null surfaces
 //! (index-matched boundaries) do not.
 //!
+//! In spectral transport the channels are the path's wavelengths, the hero channel is the
+//! hero wavelength (channel 0, which dispersive interfaces sample with), and each
+//! wavelength's density through a dispersive interface joins `r_u` ([`Bsdf::wavelength_pdfs`],
+//! [`Bsdf::pdfs`]), so the same channel average is hero-wavelength MIS as well.
+//!
 //! Cost per path: one ray cast per surface reached, a shadow ray (one cast per boundary it
 //! crosses) per scattering event, and O(optical depth) collisions per segment in a medium.
 
 use super::driver::{PixelEstimator, SampleContext};
 use super::guides::Guides;
-use crate::bsdf::TransportMode;
+use crate::bsdf::{Bsdf, TransportMode};
 use crate::geometry::SurfaceInteraction;
 use crate::light::LightSample;
 use crate::math::{Ray, Rgb, Vec3, offset_ray_origin};
@@ -80,7 +85,11 @@ impl VolPathTracer {
     pub fn li(&self, scene: &Scene, start: Option<u32>, ray: &Ray, ctx: &mut SampleContext) -> Rgb {
         let limit = DepthLimit(self.config.max_depth);
         let rr_depth = self.config.rr_depth.max(0) as u32;
-        let hero = ((ctx.sampler.next_1d() * 3.0) as usize).min(2);
+        let u_hero = ctx.sampler.next_1d();
+        let wl = ctx.wavelengths();
+        // a spectral path's hero is its hero wavelength: the channels are already a random
+        // rotation of one wavelength set (see `spectral::wavelengths`)
+        let hero = if wl.get().is_some() { 0 } else { ((u_hero * 3.0) as usize).min(2) };
         let mut l = Rgb::BLACK;
         let (mut beta, mut r_u, mut r_l) = (Rgb::WHITE, Rgb::WHITE, Rgb::WHITE);
         let mut medium_id = start;
@@ -96,13 +105,14 @@ impl VolPathTracer {
                 return l;
             }
             ctx.rays += 1;
-            let hit = scene.intersect(&ray);
+            let mut hit = scene.intersect(&ray);
+            SurfaceInteraction::set_wavelengths(&mut hit, wl);
             if let Some(m) = medium(scene, medium_id) {
                 let t_max = hit.as_ref().map(|h| h.t).unwrap_or(f32::INFINITY);
                 let (mut scattered, mut terminated) = (false, false);
                 let u = ctx.sampler.next_1d();
                 let mut events = Events::default();
-                let t_maj = sample_t_maj(m, &ray, t_max, u, ctx.sampler, hero, |c, sampler| {
+                let t_maj = sample_t_maj(m, &ray, t_max, wl, u, ctx.sampler, hero, |c, sampler| {
                     let sigma_t = c.props.sigma_t();
                     let (pa, ps) =
                         (c.props.sigma_a[hero] / c.sigma_maj[hero], c.props.sigma_s[hero] / c.sigma_maj[hero]);
@@ -175,7 +185,7 @@ impl VolPathTracer {
                 if !seen_directly {
                     for &i in scene.environment_emitters() {
                         let e = &scene.emitters[i as usize];
-                        let le = e.eval_env(ray.d);
+                        let le = scene.emitted(i as usize, e.eval_env(ray.d), wl);
                         if le.is_black() {
                             continue;
                         }
@@ -191,7 +201,7 @@ impl VolPathTracer {
                 return l;
             };
             if let Some((ei, area)) = scene.area_emitter(&si) {
-                let le = area.eval(&si);
+                let le = scene.emitted(ei as usize, area.eval(&si), wl);
                 if !le.is_black() && !seen_directly {
                     l += match prev {
                         Previous::Specular => beta * le / avg(r_u),
@@ -224,8 +234,9 @@ impl VolPathTracer {
             let wo = si.sh.to_world(bs.wo);
             if bsdf.is_null_sample(wi, &bs) {
                 // straight through a thin sheet: like a null boundary, no bounce and no new
-                // vertex for the light sampling weights (the lobe's choice does not depend on
-                // the channel, so r_u and r_l are unchanged)
+                // vertex for the light sampling weights. r_u and r_l stay as they are: shadow
+                // rays pass sheets without a choice, and weights need only be the same for
+                // every technique (the choice's own probability is in the weight)
                 beta *= bs.weight;
                 if beta.is_black() || !beta.is_finite() {
                     return l;
@@ -239,6 +250,13 @@ impl VolPathTracer {
             }
             beta *= bs.weight;
             r_l = r_u / bs.pdf;
+            if let Some(ratios) = bsdf.wavelength_pdfs(si.uv, wi, &bs) {
+                // each wavelength's density of the bounce over the hero's
+                r_u *= ratios;
+                if !r_u.is_finite() || r_u.is_black() {
+                    return l;
+                }
+            }
             eta_scale *= bs.eta;
             prev = if bs.delta || !smooth { Previous::Specular } else { Previous::Smooth { p: si.p } };
             medium_id = next_medium(scene, &si, wo, medium_id);
@@ -287,7 +305,11 @@ impl VolPathTracer {
         hero: usize,
         ctx: &mut SampleContext,
     ) -> Rgb {
-        let Some((_, pmf, ls)) = sample_emitter_from(scene, si.p, si.time, ctx.sampler) else { return Rgb::BLACK };
+        let Some((ei, pmf, mut ls)) = sample_emitter_from(scene, si.p, si.time, ctx.sampler) else {
+            return Rgb::BLACK;
+        };
+        let wl = si.uv.wavelengths;
+        ls.radiance = scene.emitted(ei, ls.radiance, wl);
         let bsdf = scene.bsdf(si);
         let (wi, wo) = (si.wi_local(), si.sh.to_local(ls.wi));
         let f = bsdf.eval(si.uv, wi, wo, TransportMode::Radiance);
@@ -297,10 +319,10 @@ impl VolPathTracer {
         let shadow = if ls.dist.is_finite() { si.spawn_ray_to(ls.p) } else { si.spawn_ray(ls.wi) };
         let from = next_medium(scene, si, ls.wi, medium_id);
         ctx.rays += 1;
-        let Some(w) = shadow_transmittance(scene, shadow, from, ctx.sampler, hero, ShadowRays::VolPath) else {
+        let Some(w) = shadow_transmittance(scene, shadow, from, wl, ctx.sampler, hero, ShadowRays::VolPath) else {
             return Rgb::BLACK;
         };
-        f * weighted_light(w, r_p, &ls, pmf, || bsdf.pdf(si.uv, wi, wo))
+        f * weighted_light(w, r_p, &ls, pmf, || scatter_pdfs(bsdf, si, wi, wo))
     }
 
     /// Light sampled from a scattering point in a medium, weighted against phase sampling.
@@ -316,33 +338,45 @@ impl VolPathTracer {
         hero: usize,
         ctx: &mut SampleContext,
     ) -> Rgb {
-        let Some((_, pmf, ls)) = sample_emitter_from(scene, p, ray.time, ctx.sampler) else { return Rgb::BLACK };
+        let Some((ei, pmf, mut ls)) = sample_emitter_from(scene, p, ray.time, ctx.sampler) else {
+            return Rgb::BLACK;
+        };
+        let wl = ctx.wavelengths();
+        ls.radiance = scene.emitted(ei, ls.radiance, wl);
         let f = phase.eval(ray.d, ls.wi);
         if !(f > 0.0) {
             return Rgb::BLACK;
         }
         let shadow = ls.shadow_ray_from(p).at_time(ray.time);
         ctx.rays += 1;
-        let Some(w) = shadow_transmittance(scene, shadow, medium_id, ctx.sampler, hero, ShadowRays::VolPath) else {
+        let Some(w) = shadow_transmittance(scene, shadow, medium_id, wl, ctx.sampler, hero, ShadowRays::VolPath) else {
             return Rgb::BLACK;
         };
-        weighted_light(w, r_p, &ls, pmf, || f) * f
+        weighted_light(w, r_p, &ls, pmf, || Rgb::splat(f)) * f
     }
 }
 
 /// The attenuated emission of light sample `ls` (emitter chosen with `pmf`) over the
 /// spectral-MIS sum of both strategies' path densities: `r_p` is the path's `r_u` before the
-/// vertex, `w` the shadow ray's weights, `scatter_pdf` the BSDF's or phase function's density
-/// of the light's direction (not needed for delta lights). Multiply by the BSDF or phase value.
+/// vertex, `w` the shadow ray's weights, `scatter_pdfs` the BSDF's or phase function's density
+/// of the light's direction per channel (not needed for delta lights). Multiply by the BSDF
+/// or phase value.
 #[inline]
-fn weighted_light(w: ShadowWeights, r_p: Rgb, ls: &LightSample, pmf: f32, scatter_pdf: impl FnOnce() -> f32) -> Rgb {
+fn weighted_light(w: ShadowWeights, r_p: Rgb, ls: &LightSample, pmf: f32, scatter_pdfs: impl FnOnce() -> Rgb) -> Rgb {
     let ShadowWeights { t_ray, mut r_u, mut r_l } = w;
     r_l *= r_p * (pmf * ls.pdf);
     if ls.delta {
         return t_ray * ls.radiance / avg(r_l);
     }
-    r_u *= r_p * scatter_pdf();
+    r_u *= r_p * scatter_pdfs();
     t_ray * ls.radiance / avg(r_l + r_u)
+}
+
+/// The BSDF's density of `wo` per channel: each wavelength's own at a dispersive interface
+/// hit by a spectral path, the one density otherwise.
+#[inline]
+fn scatter_pdfs(bsdf: &Bsdf, si: &SurfaceInteraction, wi: Vec3, wo: Vec3) -> Rgb {
+    bsdf.pdfs(si.uv, wi, wo).unwrap_or_else(|| Rgb::splat(bsdf.pdf(si.uv, wi, wo)))
 }
 
 /// What happened during a free flight.

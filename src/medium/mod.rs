@@ -13,18 +13,23 @@
 //! Colour: `σ_t` may differ per channel. Distances are drawn with one channel's majorant (the
 //! path's *hero* channel, chosen at random per path) and the estimators carry the other
 //! channels' densities along as ratios (spectral MIS, pbrt-v4's `r_u`/`r_l`), so that strongly
-//! coloured media do not turn into colour noise.
+//! coloured media do not turn into colour noise. In spectral transport the channels are the
+//! path's wavelengths and the coefficients their values there ([`spectral`]); every estimator
+//! runs unchanged on them.
 
 mod majorant;
 pub mod phase;
+pub mod spectral;
 pub mod tracking;
 pub mod volume;
 
 pub use majorant::MajorantGrid;
 pub use phase::PhaseFunction;
+pub use spectral::{MediumSpectra, SpectralVolume};
 pub use volume::{GridVolume, Volume, VolumeGrid};
 
 use crate::math::{Ray, Rgb, Transform, Vec3};
+use crate::spectral::wavelengths::Wavelengths;
 
 /// Scattering and absorption coefficients at a point (per unit length).
 #[derive(Clone, Copy, Debug, Default)]
@@ -47,6 +52,8 @@ pub struct Homogeneous {
     pub sigma_t: Rgb,
     pub albedo: Rgb,
     pub phase: PhaseFunction,
+    /// In a scene loaded for spectral transport, `sigma_t` and `albedo` as spectra (uniform).
+    pub spectra: Option<Box<MediumSpectra>>,
 }
 
 /// A medium whose extinction (and albedo) vary over space.
@@ -59,6 +66,9 @@ pub struct Heterogeneous {
     pub phase: PhaseFunction,
     /// Majorants of `scale · sigma_t`.
     pub majorants: MajorantGrid,
+    /// In a scene loaded for spectral transport, how `sigma_t` (before `scale`) and `albedo`
+    /// become values at wavelengths.
+    pub spectra: Option<MediumSpectra>,
 }
 
 /// A participating medium (closed set: Mitsuba's `homogeneous` and `heterogeneous`).
@@ -71,7 +81,7 @@ pub enum Medium {
 impl Medium {
     /// A homogeneous medium.
     pub fn homogeneous(sigma_t: Rgb, albedo: Rgb, phase: PhaseFunction) -> Medium {
-        Medium::Homogeneous(Homogeneous { sigma_t: sigma_t.max(0.0), albedo: clamp01(albedo), phase })
+        Medium::Homogeneous(Homogeneous { sigma_t: sigma_t.max(0.0), albedo: clamp01(albedo), phase, spectra: None })
     }
 
     /// A heterogeneous medium of extinction `scale · sigma_t(x)` and albedo `albedo(x)`, filling
@@ -86,7 +96,20 @@ impl Medium {
         extent: Option<Transform>,
     ) -> Medium {
         let majorants = MajorantGrid::new(&sigma_t, scale, extent);
-        Medium::Heterogeneous(Box::new(Heterogeneous { sigma_t, albedo, scale, phase, majorants }))
+        Medium::Heterogeneous(Box::new(Heterogeneous { sigma_t, albedo, scale, phase, majorants, spectra: None }))
+    }
+
+    /// This medium with its coefficients in spectral transport given by `spectra` (for a
+    /// homogeneous medium, uniform spectra of `sigma_t` as built, scale included). Paths that
+    /// carry wavelengths then see their values; paths that do not see the colours.
+    pub fn with_spectra(self, spectra: MediumSpectra) -> Medium {
+        match self {
+            Medium::Homogeneous(h) => Medium::Homogeneous(Homogeneous { spectra: Some(Box::new(spectra)), ..h }),
+            Medium::Heterogeneous(mut h) => {
+                h.spectra = Some(spectra);
+                Medium::Heterogeneous(h)
+            }
+        }
     }
 
     /// The phase function.
@@ -98,30 +121,44 @@ impl Medium {
         }
     }
 
-    /// Coefficients at `p`. Cost: O(1), a trilinear lookup or two for grids.
+    /// Coefficients at `p`, at the wavelengths `wl` in spectral transport (the colours' for
+    /// [`Wavelengths::RGB`]). Cost: O(1), a trilinear lookup or two for grids, and in spectral
+    /// transport a sigmoid per wavelength and coefficient ([`spectral`]).
     #[inline]
-    pub fn properties(&self, p: Vec3) -> MediumProperties {
+    pub fn properties(&self, p: Vec3, wl: Wavelengths) -> MediumProperties {
         match self {
             Medium::Homogeneous(h) => {
-                let sigma_s = h.sigma_t * h.albedo;
-                MediumProperties { sigma_a: (h.sigma_t - sigma_s).max(0.0), sigma_s }
+                let (sigma_t, albedo) = match (wl.get(), &h.spectra) {
+                    (Some(lambda), Some(s)) => {
+                        (s.sigma_t.at(h.sigma_t, lambda).max(0.0), clamp01(s.albedo.at(h.albedo, lambda)))
+                    }
+                    _ => (h.sigma_t, h.albedo),
+                };
+                let sigma_s = sigma_t * albedo;
+                MediumProperties { sigma_a: (sigma_t - sigma_s).max(0.0), sigma_s }
             }
             Medium::Heterogeneous(h) => {
                 if !h.majorants.contains(p) {
                     return MediumProperties::default();
                 }
-                let sigma_t = (h.sigma_t.eval(p) * h.scale).max(0.0);
-                let sigma_s = sigma_t * clamp01(h.albedo.eval(p));
+                let (t, a) = (h.sigma_t.eval(p), h.albedo.eval(p));
+                let (t, a) = match (wl.get(), &h.spectra) {
+                    (Some(lambda), Some(s)) => (s.sigma_t.at(t, lambda), s.albedo.at(a, lambda)),
+                    _ => (t, a),
+                };
+                let sigma_t = (t * h.scale).max(0.0);
+                let sigma_s = sigma_t * clamp01(a);
                 MediumProperties { sigma_a: (sigma_t - sigma_s).max(0.0), sigma_s }
             }
         }
     }
 
-    /// `σ_t` when it is the same everywhere (homogeneous media), for exact transmittance.
+    /// `σ_t` at the wavelengths `wl` when it is the same everywhere (homogeneous media), for
+    /// exact transmittance.
     #[inline]
-    pub fn homogeneous_extinction(&self) -> Option<Rgb> {
+    pub fn homogeneous_extinction(&self, wl: Wavelengths) -> Option<Rgb> {
         match self {
-            Medium::Homogeneous(h) => Some(h.sigma_t),
+            Medium::Homogeneous(h) => Some(h.extinction(wl)),
             Medium::Heterogeneous(_) => None,
         }
     }
@@ -136,17 +173,37 @@ impl Medium {
 
     /// Calls `f(t0, t1, σ_maj)` for consecutive pieces of the ray's span `[0, t_max]` (the
     /// ray's direction need not be unit: `t` is the ray's parameter, `σ_maj` per unit of it),
-    /// in order, until `f` returns false. Returns false when `f` stopped the walk.
-    /// Cost: one piece for homogeneous media; a 3D DDA over the majorant grid otherwise.
+    /// in order, until `f` returns false; `σ_maj` bounds `σ_t` at the wavelengths `wl`.
+    /// Returns false when `f` stopped the walk. Cost: one piece for homogeneous media; a 3D
+    /// DDA over the majorant grid otherwise.
     #[inline]
-    pub fn for_each_segment(&self, ray: &Ray, t_max: f32, f: impl FnMut(f32, f32, Rgb) -> bool) -> bool {
+    pub fn for_each_segment(
+        &self,
+        ray: &Ray,
+        t_max: f32,
+        wl: Wavelengths,
+        mut f: impl FnMut(f32, f32, Rgb) -> bool,
+    ) -> bool {
         let scale = ray.d.length();
         match self {
-            Medium::Homogeneous(h) => {
-                let mut f = f;
-                f(0.0, t_max, h.sigma_t * scale)
-            }
-            Medium::Heterogeneous(h) => h.majorants.walk(ray, t_max, scale, f),
+            Medium::Homogeneous(h) => f(0.0, t_max, h.extinction(wl) * scale),
+            Medium::Heterogeneous(h) => match (wl.get(), &h.spectra) {
+                (Some(lambda), Some(s)) => h
+                    .majorants
+                    .walk(ray, t_max, scale, |t0, t1, m| f(t0, t1, s.sigma_t.majorant(m, h.scale * scale, lambda))),
+                _ => h.majorants.walk(ray, t_max, scale, f),
+            },
+        }
+    }
+}
+
+impl Homogeneous {
+    /// `σ_t` at the wavelengths `wl` (the colour's for [`Wavelengths::RGB`]).
+    #[inline]
+    fn extinction(&self, wl: Wavelengths) -> Rgb {
+        match (wl.get(), &self.spectra) {
+            (Some(lambda), Some(s)) => s.sigma_t.at(self.sigma_t, lambda).max(0.0),
+            _ => self.sigma_t,
         }
     }
 }

@@ -4,7 +4,11 @@ use super::tracking::{ShadowWeights, ratio_tracking, sample_t_maj};
 use super::*;
 use crate::math::{Ray, Rgb, Transform, Vec3};
 use crate::sampler::{Sampler, SamplerKind};
+use crate::spectral::wavelengths::Wavelengths;
 use crate::stats::chi2::chi2_survival;
+
+/// RGB transport: the media's colours.
+const RGB: Wavelengths = Wavelengths::RGB;
 
 /// A medium whose extinction along x rises from `v0` (x ≤ ¼) to `v1` (x ≥ ¾) linearly, the
 /// same in y and z: a 2×1×1 grid, as trilinear interpolation between voxel centres gives it.
@@ -71,7 +75,7 @@ fn ratio_tracking_gives_exp_minus_sigma_d_in_a_coloured_slab() {
             let (mean, se) = mean_se(200_000, |i| {
                 sampler.start(i as u64, hero as u32);
                 let mut w = ShadowWeights::new(Rgb::WHITE, Rgb::WHITE);
-                ratio_tracking(&m, &x_ray(), d, &mut sampler, hero, &mut w);
+                ratio_tracking(&m, &x_ray(), d, RGB, &mut sampler, hero, &mut w);
                 w.t_ray[c] as f64
             });
             let want = (-(sigma[c] as f64) * d as f64).exp();
@@ -94,7 +98,7 @@ fn spectral_mis_transmittance_is_unbiased() {
             sampler.start(i as u64, 0);
             let hero = ((sampler.next_1d() * 3.0) as usize).min(2);
             let mut w = ShadowWeights::new(Rgb::WHITE, Rgb::WHITE);
-            ratio_tracking(&m, &x_ray(), d, &mut sampler, hero, &mut w);
+            ratio_tracking(&m, &x_ray(), d, RGB, &mut sampler, hero, &mut w);
             if w.t_ray.is_black() { 0.0 } else { (w.t_ray[c] / w.r_l.mean()) as f64 }
         });
         let want = (-(sigma[c] as f64) * d as f64).exp();
@@ -112,7 +116,7 @@ fn ratio_and_delta_tracking_are_unbiased_in_a_heterogeneous_slab() {
         let (ratio, se_r) = mean_se(100_000, |i| {
             sampler.start(i as u64, 1);
             let mut w = ShadowWeights::new(Rgb::WHITE, Rgb::WHITE);
-            ratio_tracking(&m, &x_ray(), d, &mut sampler, 0, &mut w);
+            ratio_tracking(&m, &x_ray(), d, RGB, &mut sampler, 0, &mut w);
             w.t_ray.r as f64
         });
         assert!((ratio - want).abs() < 4.0 * se_r + 1e-4, "ratio tracking to {d}: {ratio} ± {se_r}, want {want}");
@@ -121,7 +125,7 @@ fn ratio_and_delta_tracking_are_unbiased_in_a_heterogeneous_slab() {
             sampler.start(i as u64, 2);
             let u = sampler.next_1d();
             let mut real = false;
-            sample_t_maj(&m, &x_ray(), d, u, &mut sampler, 0, |c, s| {
+            sample_t_maj(&m, &x_ray(), d, RGB, u, &mut sampler, 0, |c, s| {
                 real = s.next_1d() < c.props.sigma_t().r / c.sigma_maj.r;
                 !real
             });
@@ -145,7 +149,7 @@ fn free_flight_distances_pass_chi2() {
         sampler.start(i as u64, 0);
         let u = sampler.next_1d();
         let mut at = None;
-        sample_t_maj(&m, &x_ray(), 1.0, u, &mut sampler, 0, |c, s| {
+        sample_t_maj(&m, &x_ray(), 1.0, RGB, u, &mut sampler, 0, |c, s| {
             if s.next_1d() < c.props.sigma_t().r / c.sigma_maj.r {
                 at = Some(c.t);
                 return false;
@@ -210,12 +214,12 @@ fn majorant_segments_cover_the_ray_and_bound_the_medium() {
         }
         let mut t_prev = ta;
         let mut pieces = 0;
-        m.for_each_segment(&ray, t_max, |t0, t1, sigma_maj| {
+        m.for_each_segment(&ray, t_max, RGB, |t0, t1, sigma_maj| {
             assert!((t0 - t_prev).abs() <= 1e-4 * (1.0 + t_prev), "gap: {t_prev} → {t0}");
             assert!(t1 >= t0 - 1e-6);
             for k in 0..4 {
                 let t = t0 + (t1 - t0) * (k as f32 + 0.5) / 4.0;
-                let s = m.properties(ray.at(t)).sigma_t();
+                let s = m.properties(ray.at(t), RGB).sigma_t();
                 for c in 0..3 {
                     assert!(s[c] <= sigma_maj[c] * (1.0 + 1e-4) + 1e-5, "σ_t {s:?} above the majorant {sigma_maj:?}");
                 }
@@ -232,7 +236,7 @@ fn majorant_segments_cover_the_ray_and_bound_the_medium() {
         for k in 0..8 {
             let t = t_max * (k as f32 + 0.5) / 8.0;
             if t < ta - 1e-3 || t > tb + 1e-3 {
-                assert!(m.properties(ray.at(t)).sigma_t().max_channel() == 0.0, "medium outside its box");
+                assert!(m.properties(ray.at(t), RGB).sigma_t().max_channel() == 0.0, "medium outside its box");
             }
         }
     }
@@ -263,7 +267,7 @@ fn weighted_delta_tracking_is_unbiased_per_channel() {
     let (mut pass2, mut scat2) = ([0.0f64; 3], [0.0f64; 3]);
     for i in 0..n {
         sampler.start(i as u64, 0);
-        match weighted_delta_tracking(&m, &x_ray(), d, &mut sampler) {
+        match weighted_delta_tracking(&m, &x_ray(), d, RGB, &mut sampler) {
             FreeFlight::Passed { weight } => {
                 for c in 0..3 {
                     pass[c] += weight[c] as f64;

@@ -7,6 +7,7 @@
 use super::{Medium, MediumProperties};
 use crate::math::{Ray, Rgb, Vec3};
 use crate::sampler::Sampler;
+use crate::spectral::wavelengths::Wavelengths;
 
 /// A tentative collision, as [`sample_t_maj`] hands it to its caller.
 #[derive(Clone, Copy, Debug)]
@@ -31,12 +32,14 @@ pub fn exp_attenuation(sigma: Rgb, d: f32) -> Rgb {
 /// channel `hero`; calls `f` at each one, in order, until it returns false. Returns the
 /// majorant transmittance from the last collision to `t_max` (white when `f` stopped the
 /// walk). The first distance uses `u`, later ones draw from `sampler`, which `f` is handed
-/// too.
+/// too. Coefficients and majorants are at the wavelengths `wl` in spectral transport.
+#[allow(clippy::too_many_arguments)]
 #[inline]
 pub fn sample_t_maj(
     medium: &Medium,
     ray: &Ray,
     t_max: f32,
+    wl: Wavelengths,
     u: f32,
     sampler: &mut Sampler,
     hero: usize,
@@ -45,7 +48,7 @@ pub fn sample_t_maj(
     let mut u = u;
     let mut t_maj = Rgb::WHITE;
     let mut stopped = false;
-    medium.for_each_segment(ray, t_max, |t0, t1, sigma_maj| {
+    medium.for_each_segment(ray, t_max, wl, |t0, t1, sigma_maj| {
         let s = sigma_maj[hero];
         if !(s > 0.0) {
             t_maj *= exp_attenuation(sigma_maj, t1 - t0);
@@ -62,7 +65,7 @@ pub fn sample_t_maj(
             t += step;
             t_maj *= exp_attenuation(sigma_maj, step);
             let p = ray.at(t);
-            let c = Collision { t, p, props: medium.properties(p), sigma_maj, t_maj };
+            let c = Collision { t, p, props: medium.properties(p, wl), sigma_maj, t_maj };
             if !f(&c, sampler) {
                 stopped = true;
                 return false;
@@ -93,18 +96,20 @@ impl ShadowWeights {
 /// rays): multiplies `t_ray` by the estimate and `r_u`, `r_l` by the ratios of the path
 /// densities of unidirectional and light sampling to the hero channel's. Russian roulette
 /// ends estimates that have become small. Returns false when the transmittance is zero.
+/// Coefficients are at the wavelengths `wl` in spectral transport.
 #[inline]
 pub fn ratio_tracking(
     medium: &Medium,
     ray: &Ray,
     t_max: f32,
+    wl: Wavelengths,
     sampler: &mut Sampler,
     hero: usize,
     w: &mut ShadowWeights,
 ) -> bool {
     let ShadowWeights { t_ray, r_u, r_l } = w;
     let u = sampler.next_1d();
-    let t_maj = sample_t_maj(medium, ray, t_max, u, sampler, hero, |c, sampler| {
+    let t_maj = sample_t_maj(medium, ray, t_max, wl, u, sampler, hero, |c, sampler| {
         let sigma_n = (c.sigma_maj - c.props.sigma_t()).max(0.0);
         let pdf = c.t_maj[hero] * c.sigma_maj[hero];
         if !(pdf > 0.0) {
@@ -155,12 +160,19 @@ pub enum FreeFlight {
 /// majorant `σ̄`, each absorption, real scattering or null with the channel-averaged
 /// probabilities `avg(σ_a)/σ̄`, `avg(σ_s)/σ̄`, `avg(σ̄ − σ_t)/σ̄`, and the weights that make every
 /// channel unbiased: `σ_s/avg(σ_s)` at the scattering event, `(σ̄ − σ_t)/avg(σ̄ − σ_t)` at each
-/// null collision. Grey media keep weight one. Cost: O(optical depth of the majorant).
-pub fn weighted_delta_tracking(medium: &Medium, ray: &Ray, t_max: f32, sampler: &mut Sampler) -> FreeFlight {
+/// null collision. Grey media keep weight one. Coefficients are at the wavelengths `wl` in
+/// spectral transport. Cost: O(optical depth of the majorant).
+pub fn weighted_delta_tracking(
+    medium: &Medium,
+    ray: &Ray,
+    t_max: f32,
+    wl: Wavelengths,
+    sampler: &mut Sampler,
+) -> FreeFlight {
     let mut weight = Rgb::WHITE;
     let mut outcome = None;
-    max_channel_collisions(medium, ray, t_max, sampler, |t, p, s, sampler| {
-        let props = medium.properties(p);
+    max_channel_collisions(medium, ray, t_max, wl, sampler, |t, p, s, sampler| {
+        let props = medium.properties(p, wl);
         let (pa, ps) = (props.sigma_a.mean() / s, props.sigma_s.mean() / s);
         let u = sampler.next_1d();
         if u < pa {
@@ -186,17 +198,18 @@ pub fn weighted_delta_tracking(medium: &Medium, ray: &Ray, t_max: f32, sampler: 
 
 /// Walks `ray` over `[0, t_max]` in `medium`, drawing tentative collisions at the largest
 /// channel `s` of each segment's majorant (one number from `sampler` per distance), and calls
-/// `f(t, p, s, sampler)` at each, in order, until it returns false. Cost: O(optical depth of
-/// the majorant).
+/// `f(t, p, s, sampler)` at each, in order, until it returns false; the majorants are at the
+/// wavelengths `wl` in spectral transport. Cost: O(optical depth of the majorant).
 #[inline]
 pub fn max_channel_collisions(
     medium: &Medium,
     ray: &Ray,
     t_max: f32,
+    wl: Wavelengths,
     sampler: &mut Sampler,
     mut f: impl FnMut(f32, Vec3, f32, &mut Sampler) -> bool,
 ) {
-    medium.for_each_segment(ray, t_max, |t0, t1, sigma_maj| {
+    medium.for_each_segment(ray, t_max, wl, |t0, t1, sigma_maj| {
         let s = sigma_maj.max_channel();
         if !(s > 0.0) {
             return true;

@@ -354,7 +354,7 @@ fn trace_one(
         let hit = scene.intersect(&ray);
         if let Some(m) = medium(scene, medium_id) {
             let t_max = hit.as_ref().map_or(f32::INFINITY, |h| h.t);
-            match weighted_delta_tracking(m, &ray, t_max, sampler) {
+            match weighted_delta_tracking(m, &ray, t_max, wl, sampler) {
                 FreeFlight::Absorbed => return,
                 FreeFlight::Passed { weight } => path.beta *= weight,
                 FreeFlight::Scattered { p, weight, .. } => {
@@ -381,7 +381,7 @@ fn trace_one(
                     // absorption was the event's roulette (survival: the albedo); deep in a
                     // medium that absorbs almost nothing, survival is capped as at surfaces
                     if path.depth >= FREE_PHOTON_EVENTS {
-                        let props = m.properties(p);
+                        let props = m.properties(p, wl);
                         let albedo = props.sigma_s.mean() / props.sigma_t().mean();
                         if albedo > PHOTON_SURVIVAL_IN_MEDIA {
                             let q = PHOTON_SURVIVAL_IN_MEDIA / albedo;

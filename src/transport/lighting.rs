@@ -140,7 +140,7 @@ fn light_part(
             let from = next_medium(scene, si, s.wi, m.medium);
             let hero = ((sampler.next_1d() * 3.0) as usize).min(2);
             let mode = ShadowRays::PhotonMapping { sheets_are_null: m.sheets_are_null };
-            match shadow_transmittance(scene, s.shadow, from, sampler, hero, mode) {
+            match shadow_transmittance(scene, s.shadow, from, si.uv.wavelengths, sampler, hero, mode) {
                 Some(w) => w.t_ray,
                 None => return (Rgb::BLACK, 1),
             }
@@ -284,8 +284,9 @@ pub fn sample_emitter_in_medium(
     let shadow = ls.shadow_ray_from(p).at_time(time);
     let hero = ((sampler.next_1d() * 3.0) as usize).min(2);
     let mode = ShadowRays::PhotonMapping { sheets_are_null: medium.sheets_are_null };
-    match shadow_transmittance(scene, shadow, medium.medium, sampler, hero, mode) {
-        Some(w) => (w.t_ray * ls.radiance * (f / pl), 1),
+    let wl = medium.wavelengths;
+    match shadow_transmittance(scene, shadow, medium.medium, wl, sampler, hero, mode) {
+        Some(w) => (w.t_ray * scene.emitted(ei, ls.radiance, wl) * (f / pl), 1),
         None => (Rgb::BLACK, 1),
     }
 }

@@ -9,6 +9,7 @@ use crate::medium::Medium;
 use crate::medium::tracking::{ShadowWeights, exp_attenuation, ratio_tracking};
 use crate::sampler::Sampler;
 use crate::scene::Scene;
+use crate::spectral::wavelengths::Wavelengths;
 
 /// How shadow rays treat what they cross.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -24,13 +25,14 @@ pub enum ShadowRays {
     PhotonMapping { sheets_are_null: bool },
 }
 
-/// Where a photon-mapping path is, for its shadow rays: the medium it travels in, and
-/// whether thin dielectric sheets are null components in this render (see
-/// [`crate::integrator::sppm`]).
+/// Where a photon-mapping path is, for its shadow rays: the medium it travels in, whether
+/// thin dielectric sheets are null components in this render (see
+/// [`crate::integrator::sppm`]), and the path's wavelengths (hero first) in spectral transport.
 #[derive(Clone, Copy, Debug)]
 pub struct MediumContext {
     pub medium: Option<u32>,
     pub sheets_are_null: bool,
+    pub wavelengths: Wavelengths,
 }
 
 /// The medium at index `m`, unless it is a vacuum.
@@ -73,6 +75,7 @@ pub fn incoming_medium(scene: &Scene, si: &SurfaceInteraction, current: Option<u
 /// Transmittance estimate of a shadow ray and its path-density ratios (`(T, r_u, r_l)`, all
 /// starting at one), or `None` when an opaque surface blocks it. `ray` starts in `medium` and
 /// runs to `ray.t_max`; null surfaces are crossed (changing the medium where they bound one).
+/// Media attenuate at the wavelengths `wl` in spectral transport.
 /// `mode` says what else: see [`ShadowRays`]. A ray still crossing surfaces after
 /// [`EVENT_LIMIT`] of them is taken as blocked and counted ([`record_cut`]).
 /// Cost: one ray cast per surface crossed, plus ratio tracking in each grid medium.
@@ -80,6 +83,7 @@ pub fn shadow_transmittance(
     scene: &Scene,
     mut ray: Ray,
     mut medium_id: Option<u32>,
+    wl: Wavelengths,
     sampler: &mut Sampler,
     hero: usize,
     mode: ShadowRays,
@@ -105,7 +109,7 @@ pub fn shadow_transmittance(
         }
         if let Some(m) = medium(scene, medium_id) {
             let t_max = hit.as_ref().map(|h| h.t).unwrap_or(ray.t_max);
-            match m.homogeneous_extinction() {
+            match m.homogeneous_extinction(wl) {
                 Some(sigma_t) if mode != ShadowRays::VolPath => {
                     w.t_ray *= exp_attenuation(sigma_t, t_max * ray.d.length());
                     if w.t_ray.max_channel() < 1e-30 {
@@ -113,7 +117,7 @@ pub fn shadow_transmittance(
                     }
                 }
                 _ => {
-                    if !ratio_tracking(m, &ray, t_max, sampler, hero, &mut w) {
+                    if !ratio_tracking(m, &ray, t_max, wl, sampler, hero, &mut w) {
                         return None;
                     }
                 }

@@ -108,7 +108,7 @@ pub(super) fn camera_path(
         SurfaceInteraction::set_wavelengths(&mut hit, wl);
         if let Some(m) = medium(scene, medium_id) {
             let t_max = hit.as_ref().map_or(f32::INFINITY, |h| h.t);
-            let sigma_t = m.homogeneous_extinction().filter(|_| out.beam.is_none());
+            let sigma_t = m.homogeneous_extinction(wl).filter(|_| out.beam.is_none());
             if let Some(sigma_t) = sigma_t {
                 // the first homogeneous segment: in-scattering along all of it, by one light
                 // sample at a distance drawn by transmittance and the beam estimate
@@ -127,13 +127,13 @@ pub(super) fn camera_path(
                         start_wall: wall,
                         end_wall,
                         sigma_t,
-                        beta: path.beta,
+                        beta: path.mis_beta(),
                         phase: *m.phase(),
                         time: ray.time,
                     };
-                    let ctx = MediumContext { medium: medium_id, sheets_are_null };
+                    let ctx = MediumContext { medium: medium_id, sheets_are_null, wavelengths: wl };
                     let (ld, r) = single_scattering(scene, &beam, m, ctx, sampler);
-                    out.direct += path.beta * ld;
+                    out.direct += path.mis_beta() * ld;
                     out.rays += r;
                     out.beam = Some(beam);
                 }
@@ -143,7 +143,7 @@ pub(super) fn camera_path(
                     return out;
                 }
             } else {
-                match weighted_delta_tracking(m, &ray, t_max, sampler) {
+                match weighted_delta_tracking(m, &ray, t_max, wl, sampler) {
                     FreeFlight::Absorbed => return out,
                     FreeFlight::Passed { weight } => path.beta *= weight,
                     FreeFlight::Scattered { p, weight, .. } => {
@@ -159,16 +159,17 @@ pub(super) fn camera_path(
                             ray.time,
                             d,
                             &phase,
-                            MediumContext { medium: medium_id, sheets_are_null },
+                            MediumContext { medium: medium_id, sheets_are_null, wavelengths: wl },
                             sampler,
                         );
-                        out.direct += path.beta * ld;
+                        let beta = path.mis_beta();
+                        out.direct += beta * ld;
                         out.rays += r;
-                        let sigma_s = m.properties(p).sigma_s;
+                        let sigma_s = m.properties(p, wl).sigma_s;
                         let beta = Rgb::new(
-                            per_sigma(path.beta.r, sigma_s.r),
-                            per_sigma(path.beta.g, sigma_s.g),
-                            per_sigma(path.beta.b, sigma_s.b),
+                            per_sigma(beta.r, sigma_s.r),
+                            per_sigma(beta.g, sigma_s.g),
+                            per_sigma(beta.b, sigma_s.b),
                         );
                         out.volume = Some(VolumePoint { p, d, beta, phase, depth: path.depth + 1 });
                         return out;
@@ -221,7 +222,7 @@ pub(super) fn camera_path(
         if !limit.allows(depth + 1) {
             return out;
         }
-        let ctx = MediumContext { medium: medium_id, sheets_are_null };
+        let ctx = MediumContext { medium: medium_id, sheets_are_null, wavelengths: wl };
         let lobes = bsdf.lobes();
         let wavelength_pdfs = path.wavelength_pdfs;
         let light = |sampler: &mut Sampler, n_bsdf: f32, part: Option<Part>| {
@@ -405,7 +406,7 @@ fn scatter_from(
     }
     let p = o + d * t;
     let (ld, r) = sample_emitter_in_medium(scene, ei, pmf, p, time, d, &phase, ctx, sampler);
-    let sigma_s = m.properties(p).sigma_s;
+    let sigma_s = m.properties(p, ctx.wavelengths).sigma_s;
     (exp_attenuation(sigma_t, t) * sigma_s * ld / pdf, r)
 }
 

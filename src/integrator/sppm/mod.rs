@@ -257,8 +257,13 @@ pub fn render(
                             v.si.uv.wavelengths = wavelengths;
                             VisiblePoint { beta: unrotated(v.beta, hero) * weight, ..v }
                         });
-                        px.vvp = cam.volume.map(|v| VolumePoint { beta: v.beta * weight, ..v });
-                        px.bvp = cam.beam.map(|b| BeamPoint { beta: b.beta * weight, ..b });
+                        // volume and beam points too, their extinction in the iteration's order
+                        px.vvp = cam.volume.map(|v| VolumePoint { beta: unrotated(v.beta, hero) * weight, ..v });
+                        px.bvp = cam.beam.map(|b| BeamPoint {
+                            beta: unrotated(b.beta, hero) * weight,
+                            sigma_t: unrotated(b.sigma_t, hero),
+                            ..b
+                        });
                         count += cam.rays;
                     }
                     count
@@ -287,10 +292,10 @@ pub fn render(
             // a photon of k segments completes a camera path of d segments to a path of d + k
             let cap = |d: u32| if cfg.max_depth < 0 { u32::MAX } else { (cfg.max_depth as u32).saturating_sub(d) };
             if let Some(v) = px.vvp.take() {
-                gather_volume(px, &v, &volume_map, cap(v.depth), cfg.alpha);
+                gather_volume(px, &v, &volume_map, cap(v.depth), cfg.alpha, &to_film);
             }
             if let Some(b) = px.bvp.take() {
-                gather_beam(px, &b, &volume_map, cap(b.depth), cfg.alpha);
+                gather_beam(px, &b, &volume_map, cap(b.depth), cfg.alpha, &to_film);
             }
             let Some(vp) = px.vp.take() else { return };
             let si = &vp.si;
@@ -462,8 +467,15 @@ const SURFACE_TEST: Lookup = Lookup {
 const START_PHOTONS: usize = 16;
 
 /// Gathers volume photons at most `max_depth` deep along the beam `b` into the pixel's beam
-/// statistics.
-fn gather_beam(px: &mut PixelState, b: &BeamPoint, map: &VolumeMap, max_depth: u32, alpha: f32) {
+/// statistics, the estimate made the film's colour by `to_film` (spectral transport).
+fn gather_beam(
+    px: &mut PixelState,
+    b: &BeamPoint,
+    map: &VolumeMap,
+    max_depth: u32,
+    alpha: f32,
+    to_film: &impl Fn(Rgb) -> Rgb,
+) {
     if px.beam_n == 0.0 {
         // at the median of the segment's transmittance, where its in-scattered light comes from
         if let Some(t) = TransmittanceMixture::new(b.sigma_t, b.length).map(|m| m.median()) {
@@ -479,13 +491,21 @@ fn gather_beam(px: &mut PixelState, b: &BeamPoint, map: &VolumeMap, max_depth: u
     }
     let n_new = px.beam_n + alpha * m as f32;
     let shrink2 = n_new / (px.beam_n + m as f32);
-    px.beam_tau = (px.beam_tau + b.beta * phi) * shrink2;
+    px.beam_tau = (px.beam_tau + to_film(b.beta * phi)) * shrink2;
     px.beam_n = n_new;
     px.beam_radius *= shrink2.sqrt();
 }
 
-/// Gathers volume photons at most `max_depth` deep at `v` into the pixel's volume statistics.
-fn gather_volume(px: &mut PixelState, v: &VolumePoint, map: &VolumeMap, max_depth: u32, alpha: f32) {
+/// Gathers volume photons at most `max_depth` deep at `v` into the pixel's volume statistics,
+/// the estimate made the film's colour by `to_film` (spectral transport).
+fn gather_volume(
+    px: &mut PixelState,
+    v: &VolumePoint,
+    map: &VolumeMap,
+    max_depth: u32,
+    alpha: f32,
+    to_film: &impl Fn(Rgb) -> Rgb,
+) {
     if px.vol_n == 0.0 {
         px.vol_radius = map.local_radius(v.p, START_PHOTONS, px.vol_radius);
     }
@@ -495,7 +515,7 @@ fn gather_volume(px: &mut PixelState, v: &VolumePoint, map: &VolumeMap, max_dept
     }
     let n_new = px.vol_n + alpha * m as f32;
     let shrink = (n_new / (px.vol_n + m as f32)).cbrt();
-    px.vol_tau = (px.vol_tau + v.beta * phi) * shrink.powi(3);
+    px.vol_tau = (px.vol_tau + to_film(v.beta * phi)) * shrink.powi(3);
     px.vol_n = n_new;
     px.vol_radius *= shrink;
 }

@@ -162,8 +162,7 @@ pub fn memory_estimate(pixels: u64) -> u64 {
 pub fn unsupported(cfg: &VcmConfig, scene: &Scene) -> Option<String> {
     if scene.has_media() {
         return Some(format!(
-            "{} renders surfaces only and this scene has participating media; volpath, sppm and photonmapper \
-             render them",
+            "{} renders surfaces only and this scene has participating media; volpath and sppm render them",
             cfg.plugin
         ));
     }

@@ -6,13 +6,16 @@
 
 use std::sync::Arc;
 
+use super::textures::scene_spectrum;
 use super::{Builder, Child};
 use crate::math::{Rgb, Transform};
-use crate::medium::{GridVolume, Medium, PhaseFunction, Volume, VolumeGrid};
+use crate::medium::{GridVolume, Medium, MediumSpectra, PhaseFunction, SpectralVolume, Volume, VolumeGrid};
 use crate::scene::error::{ErrorKind, SceneError, SceneResult};
 use crate::scene::nodes::{ObjectClass, ObjectNode};
 use crate::scene::props::Props;
 use crate::scene::spectrum::SpectrumUse;
+use crate::spectral::colour::{self, SpectrumKind};
+use crate::spectral::spectrum::Spectrum;
 
 pub(super) const SUPPORTED_MEDIA: &str = "homogeneous, heterogeneous";
 pub(super) const SUPPORTED_PHASES: &str = "isotropic, hg";
@@ -65,7 +68,8 @@ pub(super) fn build_medium<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneR
     let unb = SpectrumUse::Unbounded;
     let medium = match o.plugin.as_str() {
         "homogeneous" => {
-            let (sigma_t, albedo) = if let Some((name, loc)) = p.string_opt("material")? {
+            let spectral = b.opts.spectral;
+            let (sigma_t, albedo, spectra) = if let Some((name, loc)) = p.string_opt("material")? {
                 let key: String = name.chars().filter(|c| !c.is_whitespace()).collect::<String>().to_lowercase();
                 let Some((_, ss, sa)) = MEASURED.iter().find(|(n, _, _)| *n == key) else {
                     let names: Vec<&str> = MEASURED.iter().map(|(n, _, _)| *n).collect();
@@ -76,27 +80,43 @@ pub(super) fn build_medium<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneR
                     )
                     .with_hint(format!("known presets (Jensen et al. 2001, per mm): {}", names.join(", "))));
                 };
-                from_absorption_scattering(Rgb::from_array(*sa), Rgb::from_array(*ss))
+                let (sa, ss) = (Rgb::from_array(*sa), Rgb::from_array(*ss));
+                let spectra =
+                    spectral.then(|| absorption_scattering_spectra(fit_unbounded(sa), fit_unbounded(ss), scale));
+                let (t, a) = from_absorption_scattering(sa, ss);
+                (t, a, spectra)
             } else if p.has("sigma_a") || p.has("sigma_s") {
                 let sa = p.color("sigma_a", Rgb::splat(0.0), unb)?;
                 let ss = p.color("sigma_s", Rgb::splat(0.0), unb)?;
-                from_absorption_scattering(sa, ss)
+                let own = |name, c| scene_spectrum(&p, name, false).unwrap_or_else(|| fit_unbounded(c));
+                let spectra =
+                    spectral.then(|| absorption_scattering_spectra(own("sigma_a", sa), own("sigma_s", ss), scale));
+                let (t, a) = from_absorption_scattering(sa, ss);
+                (t, a, spectra)
             } else {
                 let t = constant_volume(b, &p, &children, &["sigma_t"], Rgb::WHITE)?;
                 let a = constant_volume(b, &p, &children, &["albedo"], Rgb::splat(0.75))?;
-                (t, a)
+                let spectra = spectral.then(|| MediumSpectra {
+                    sigma_t: SpectralVolume::Uniform(t.spectrum(SpectrumKind::Unbounded).scaled(scale)),
+                    albedo: SpectralVolume::Uniform(a.spectrum(SpectrumKind::Reflectance)),
+                });
+                (t.colour, a.colour, spectra)
             };
             check_albedo(&p, albedo)?;
-            Medium::homogeneous(sigma_t * scale, albedo, phase)
+            let medium = Medium::homogeneous(sigma_t * scale, albedo, phase);
+            match spectra {
+                Some(s) => medium.with_spectra(s),
+                None => medium,
+            }
         }
         "heterogeneous" => {
-            let (sigma_t, extent) = if legacy || p.has("density") || children.peek_slot("density").is_some() {
+            let sigma_t = if legacy || p.has("density") || children.peek_slot("density").is_some() {
                 volume_param(b, &p, &children, &["density"], Rgb::WHITE)?
             } else {
                 volume_param(b, &p, &children, &["sigma_t"], Rgb::WHITE)?
             };
-            let (albedo, _) = volume_param(b, &p, &children, &["albedo"], Rgb::splat(0.75))?;
-            if let Volume::Constant(a) = &albedo {
+            let albedo = volume_param(b, &p, &children, &["albedo"], Rgb::splat(0.75))?;
+            if let Volume::Constant(a) = &albedo.volume {
                 check_albedo(&p, *a)?;
             }
             let _ = p.bool("has_spectral_extinction", true)?;
@@ -107,7 +127,15 @@ pub(super) fn build_medium<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneR
                     "anisotropic media (an 'orientation' volume) are not supported",
                 ));
             }
-            Medium::heterogeneous(sigma_t, albedo, scale, phase, extent)
+            let spectra = b.opts.spectral.then(|| MediumSpectra {
+                sigma_t: sigma_t.spectral(SpectrumKind::Unbounded),
+                albedo: albedo.spectral(SpectrumKind::Reflectance),
+            });
+            let medium = Medium::heterogeneous(sigma_t.volume, albedo.volume, scale, phase, sigma_t.extent);
+            match spectra {
+                Some(s) => medium.with_spectra(s),
+                None => medium,
+            }
         }
         _ => {
             // with --lenient, a vacuum stands in (the shapes that bound it become boundaries)
@@ -118,6 +146,27 @@ pub(super) fn build_medium<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneR
     b.finish_children(&children)?;
     b.finish_props(&p)?;
     Ok(medium)
+}
+
+/// The fitted spectrum of a coefficient `c` (unbounded).
+fn fit_unbounded(c: Rgb) -> Spectrum {
+    Spectrum::Fitted(colour::fitted(c, SpectrumKind::Unbounded))
+}
+
+/// A homogeneous medium's spectra from its absorption and scattering spectra: `σ_t = scale ·
+/// (σ_a + σ_s)` and `albedo = σ_s / (σ_a + σ_s)` per wavelength (tabulated per nanometre).
+fn absorption_scattering_spectra(sa: Spectrum, ss: Spectrum, scale: f32) -> MediumSpectra {
+    let at = |nm: f64| (sa.eval(nm as f32).max(0.0), ss.eval(nm as f32).max(0.0));
+    MediumSpectra {
+        sigma_t: SpectralVolume::Uniform(Spectrum::tabulated(|nm| {
+            let (a, s) = at(nm);
+            (a + s) * scale
+        })),
+        albedo: SpectralVolume::Uniform(Spectrum::tabulated(|nm| {
+            let (a, s) = at(nm);
+            ratio(s, a + s)
+        })),
+    }
 }
 
 /// `(σ_t, albedo)` from absorption and scattering coefficients.
@@ -144,6 +193,39 @@ fn check_albedo(p: &Props, albedo: Rgb) -> SceneResult<()> {
     Ok(())
 }
 
+/// A constant colour and, where the scene writes one, its `<spectrum>`.
+struct ConstantColour {
+    colour: Rgb,
+    spectrum: Option<Spectrum>,
+}
+
+impl ConstantColour {
+    /// The spectrum for spectral transport: the scene's own, or the colour's fit as `kind`.
+    fn spectrum(&self, kind: SpectrumKind) -> Spectrum {
+        self.spectrum.clone().unwrap_or_else(|| Spectrum::Fitted(colour::fitted(self.colour, kind)))
+    }
+}
+
+/// A volume-valued parameter: the volume, its box (world → unit cube; `None` where it has
+/// none), and a constant's `<spectrum>` where the scene writes one.
+struct VolumeParam {
+    volume: Volume,
+    extent: Option<Transform>,
+    spectrum: Option<Spectrum>,
+}
+
+impl VolumeParam {
+    /// How the volume becomes values at wavelengths, a colour converted as `kind`.
+    fn spectral(&self, kind: SpectrumKind) -> SpectralVolume {
+        match &self.volume {
+            Volume::Constant(c) => {
+                SpectralVolume::Uniform(ConstantColour { colour: *c, spectrum: self.spectrum.clone() }.spectrum(kind))
+            }
+            Volume::Grid(g) => SpectralVolume::PerLookup { kind, grey: g.grid.channels == 1 },
+        }
+    }
+}
+
 /// A constant colour for one of `names`: a property, or a nested (or referenced)
 /// `constvolume`.
 fn constant_volume<'n>(
@@ -152,9 +234,10 @@ fn constant_volume<'n>(
     children: &super::Children<'n>,
     names: &[&'static str],
     default: Rgb,
-) -> SceneResult<Rgb> {
-    match volume_param(b, p, children, names, default)?.0 {
-        Volume::Constant(c) => Ok(c),
+) -> SceneResult<ConstantColour> {
+    let v = volume_param(b, p, children, names, default)?;
+    match v.volume {
+        Volume::Constant(c) => Ok(ConstantColour { colour: c, spectrum: v.spectrum }),
         Volume::Grid(_) => {
             let c = names.iter().find_map(|n| children.peek_slot(n));
             let loc = c.map(|c| c.loc.clone()).unwrap_or_else(|| p.loc().clone());
@@ -171,19 +254,23 @@ fn constant_volume<'n>(
 }
 
 /// A volume-valued parameter under one of `names`: a colour property, or a nested or
-/// referenced `<volume>`; with the volume's box (world → unit cube, `None` where it has
-/// none). A colour is a `constvolume` with the default placement, as in Mitsuba 3.
+/// referenced `<volume>`. A colour is a `constvolume` with the default placement, as in
+/// Mitsuba 3.
 fn volume_param<'n>(
     b: &mut Builder<'n>,
     p: &Props,
     children: &super::Children<'n>,
     names: &[&'static str],
     default: Rgb,
-) -> SceneResult<(Volume, Option<Transform>)> {
+) -> SceneResult<VolumeParam> {
     let default_box = constvolume_box(b, Transform::IDENTITY);
     for &name in names {
         if p.has(name) {
-            return Ok((Volume::Constant(p.color(name, default, SpectrumUse::Unbounded)?), default_box));
+            return Ok(VolumeParam {
+                volume: Volume::Constant(p.color(name, default, SpectrumUse::Unbounded)?),
+                extent: default_box,
+                spectrum: scene_spectrum(p, name, false),
+            });
         }
         if let Some(c) = children.take_slot(name) {
             if c.node.class != ObjectClass::Volume {
@@ -196,7 +283,7 @@ fn volume_param<'n>(
             return build_volume(b, c);
         }
     }
-    Ok((Volume::Constant(default), default_box))
+    Ok(VolumeParam { volume: Volume::Constant(default), extent: default_box, spectrum: None })
 }
 
 /// The box of a constant volume placed by `to_world` (world → unit cube): Mitsuba 3 bounds
@@ -205,8 +292,9 @@ fn constvolume_box(b: &Builder, to_world: Transform) -> Option<Transform> {
     if b.version.0 < 2 { None } else { Some(to_world.inverse()) }
 }
 
-/// Builds a `<volume>` (`constvolume`, `gridvolume`) and its box (see [`volume_param`]).
-fn build_volume<'n>(b: &mut Builder<'n>, c: Child<'n>) -> SceneResult<(Volume, Option<Transform>)> {
+/// Builds a `<volume>` (`constvolume`, `gridvolume`), its box and a constant's spectrum (see
+/// [`VolumeParam`]).
+fn build_volume<'n>(b: &mut Builder<'n>, c: Child<'n>) -> SceneResult<VolumeParam> {
     let o = c.node;
     let p = Props::new(o);
     let legacy = b.version.0 < 2;
@@ -221,7 +309,8 @@ fn build_volume<'n>(b: &mut Builder<'n>, c: Child<'n>) -> SceneResult<(Volume, O
                     "the volume's placement collapses it (a singular to_world)",
                 ));
             }
-            (Volume::Constant(v), constvolume_box(b, to_world))
+            let spectrum = scene_spectrum(&p, "value", false);
+            VolumeParam { volume: Volume::Constant(v), extent: constvolume_box(b, to_world), spectrum }
         }
         "gridvolume" => {
             let (name, loc) = p
@@ -257,7 +346,7 @@ fn build_volume<'n>(b: &mut Builder<'n>, c: Child<'n>) -> SceneResult<(Volume, O
             })?;
             b.mesh_bytes += gv.grid.memory() as u64;
             let extent = Some(gv.to_local);
-            (Volume::Grid(gv), extent)
+            VolumeParam { volume: Volume::Grid(gv), extent, spectrum: None }
         }
         _ => {
             return Err(SceneError::at(
