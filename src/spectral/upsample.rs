@@ -121,9 +121,10 @@ impl UpsampleTable {
     }
 
     /// The spectrum of the reflectance `rgb` fitted for it alone, and the CIELAB distance
-    /// between its colour and `rgb` that remains: the table's spectrum refined by Gauss–Newton
-    /// (to within 10⁻⁶ where a spectrum of this form reaches the colour, which the tests find
-    /// for every colour they try, very dark saturated ones included). For
+    /// between its colour and `rgb` that remains: the table's spectrum refined by damped
+    /// Gauss–Newton (to within 10⁻⁶ where a spectrum of this form reaches the colour, which the
+    /// tests find for every colour they try, very dark saturated ones included; damped, so
+    /// that near-white colours keep their smooth spectrum, not a notch of the same colour). For
     /// values converted once, such as a scene's constant reflectances, where the table's
     /// interpolation (about 10⁻³ in the components, a few per cent of very dark ones) is not
     /// good enough. Cost: a few dozen integrations over 470 wavelengths.
@@ -133,14 +134,17 @@ impl UpsampleTable {
         if clamped[0] == clamped[1] && clamped[1] == clamped[2] {
             return (start, 0.0);
         }
-        let mut c = from_nanometres(&start.c);
         let target = lab(srgb_to_xyz(clamped.map(|v| v as f64)), self.fine.white);
+        // the distance of a spectrum as returned: its coefficients rounded to f32 in nm
+        let distance = |s: &SigmoidPolynomial| {
+            let l = self.fine.lab_of(&from_nanometres(&s.c));
+            ((l[0] - target[0]).powi(2) + (l[1] - target[1]).powi(2) + (l[2] - target[2]).powi(2)).sqrt()
+        };
+        let mut c = from_nanometres(&start.c);
         self.fine.solve(target, &mut c);
-        // the distance of what is returned: the coefficients rounded to f32 in nm
         let result = SigmoidPolynomial { c: to_nanometres(&c) };
-        let l = self.fine.lab_of(&from_nanometres(&result.c));
-        let distance = ((l[0] - target[0]).powi(2) + (l[1] - target[1]).powi(2) + (l[2] - target[2]).powi(2)).sqrt();
-        (result, distance as f32)
+        let d = distance(&result);
+        (result, d as f32)
     }
 
     /// The spectrum of the reflectance `rgb` (linear sRGB; components clamped to [0, 1]).
@@ -321,16 +325,34 @@ impl Fit {
                 }
             }
             let Some(step) = solve3(jacobian, r) else { break };
-            for j in 0..3 {
-                c[j] -= step[j];
-            }
-            let largest = c.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-            if largest > self.max_coefficient {
-                for v in c.iter_mut() {
-                    *v *= self.max_coefficient / largest;
+            // a step is taken only where it brings the colour closer (halved until it does):
+            // a full step from near a smooth solution can land on a far one, a narrow notch in
+            // an otherwise flat spectrum of the same colour, which no reflectance looks like
+            // and whose powers (light bounced many times) keep the wrong colour
+            let mut t = 1.0;
+            let accepted = loop {
+                let mut next = *c;
+                for j in 0..3 {
+                    next[j] -= t * step[j];
                 }
-            }
-            r = residual(c);
+                let largest = next.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                if largest > self.max_coefficient {
+                    for v in next.iter_mut() {
+                        *v *= self.max_coefficient / largest;
+                    }
+                }
+                let rn = residual(&next);
+                if norm(&rn) < norm(&r) {
+                    break Some((next, rn));
+                }
+                t *= 0.5;
+                if t < 1e-6 {
+                    break None;
+                }
+            };
+            let Some((next, rn)) = accepted else { break };
+            *c = next;
+            r = rn;
         }
         norm(&r)
     }

@@ -57,6 +57,29 @@ fn fitted_reflectances_keep_their_colour() {
     }
 }
 
+/// Near-white reflectances fit smooth spectra, high wherever the eye sees (430–650 nm): an
+/// undamped step from the table's spectrum lands on a narrow notch in an otherwise flat
+/// spectrum of the same colour (zero at 464 nm for (0.99, 0.999, 0.99)), whose powers, light
+/// scattered many times in a high-albedo medium, keep the wrong colour (red 11 % too bright,
+/// blue 24 % too dark on Mitsuba's `homo_area_light` scene).
+#[test]
+fn near_white_reflectances_fit_smooth_spectra() {
+    let table = srgb_table();
+    let mut rng = Pcg32::new(8, 1);
+    let mut colours: Vec<[f32; 3]> = (0..500)
+        .map(|_| [0.98 + 0.02 * rng.next_f32(), 0.98 + 0.02 * rng.next_f32(), 0.98 + 0.02 * rng.next_f32()])
+        .collect();
+    colours.extend([[0.99, 0.999, 0.99], [0.99, 0.99, 0.999], [0.999, 0.99, 0.99]]);
+    for rgb in colours {
+        let (s, distance) = table.fitted_spectrum(rgb);
+        assert!(distance < 1e-3, "{rgb:?}: CIELAB distance {distance}");
+        for nm in 430..=650 {
+            let v = s.eval(nm as f32);
+            assert!(v > 0.95, "{rgb:?}: {v} at {nm} nm");
+        }
+    }
+}
+
 /// Emission and unbounded values keep their colour: as light (integrated as it is) and under
 /// D65 respectively, by the RGB mode's conversions, at scales from 10⁻³ to 10³.
 #[test]
