@@ -215,25 +215,8 @@ fn fog_ball(integrator: &str) -> String {
 
 /// [`fog_ball`] over a floor of BSDF `floor`.
 fn fog_ball_on(integrator: &str, floor: &str) -> String {
-    format!(
-        r#"<scene version="3.0.0">
-            {integrator}
-            {}
-            <medium type="homogeneous" id="fog">
-                <rgb name="sigma_t" value="2"/><rgb name="albedo" value="0.9"/>
-            </medium>
-            <shape type="sphere">
-                <point name="center" x="0" y="1" z="0"/><float name="radius" value="1"/>
-                <bsdf type="null"/><ref name="interior" id="fog"/>
-            </shape>
-            <shape type="rectangle">
-                <transform name="to_world"><scale value="3"/><rotate x="1" angle="-90"/></transform>
-                {floor}
-            </shape>
-            <emitter type="point"><point name="position" x="1.5" y="3.5" z="1"/><rgb name="intensity" value="20"/></emitter>
-        </scene>"#,
-        sensor("0, 1.6, 4.5", "0, 0.7, 0", 45.0, 24, 1)
-    )
+    let fog = r#"<medium type="homogeneous" id="fog"><rgb name="sigma_t" value="2"/><rgb name="albedo" value="0.9"/></medium>"#;
+    common::fog_ball_scene(integrator, fog, floor)
 }
 
 /// A light inside fog that a `thindielectric` bubble holds, with a short `max_depth`: SPPM

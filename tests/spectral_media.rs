@@ -169,26 +169,11 @@ fn spectral_absorption_follows_the_coefficients_spectra() {
 }
 
 /// A ball of chromatic fog (`<spectrum>` extinction falling from 3 at 360 nm to 0.8 at 830 and
-/// albedo rising from 0.5 to 0.95, or a three-channel grid of a colour) over a diffuse floor,
-/// under a point light, at 24² with `integrator`.
+/// albedo rising from 0.5 to 0.95, or a three-channel grid of a colour) over a coloured
+/// diffuse floor, under a point light, at 24² with `integrator`.
 fn chromatic_fog_ball(integrator: &str, medium: &str) -> String {
-    format!(
-        r#"<scene version="3.0.0">
-            {integrator}
-            {}
-            {medium}
-            <shape type="sphere">
-                <point name="center" x="0" y="1" z="0"/><float name="radius" value="1"/>
-                <bsdf type="null"/><ref name="interior" id="fog"/>
-            </shape>
-            <shape type="rectangle">
-                <transform name="to_world"><scale value="3"/><rotate x="1" angle="-90"/></transform>
-                <bsdf type="diffuse"><rgb name="reflectance" value="0.6, 0.5, 0.3"/></bsdf>
-            </shape>
-            <emitter type="point"><point name="position" x="1.5" y="3.5" z="1"/><rgb name="intensity" value="20"/></emitter>
-        </scene>"#,
-        sensor("0, 1.6, 4.5", "0, 0.7, 0", 45.0, 24, 1)
-    )
+    let floor = r#"<bsdf type="diffuse"><rgb name="reflectance" value="0.6, 0.5, 0.3"/></bsdf>"#;
+    common::fog_ball_scene(integrator, medium, floor)
 }
 
 /// Progressive volumetric photon mapping in spectral transport: each iteration's photons and

@@ -86,3 +86,28 @@ pub fn z_scores(a: &[(f64, f64)], b: &[(f64, f64)], rel_floor: f64) -> (f64, f64
     let z_mean = ((sa - sb) / n) / ((va + vb).sqrt() / n).hypot(floor).max(1e-30);
     (max_z, z_mean, sa / sb)
 }
+
+/// A ball of fog (the medium element `medium`, whose id is `fog`, in a `null` sphere of radius
+/// 1 at height 1) over a 6×6 floor of BSDF `floor`, under a point light of intensity 20 to
+/// its side, seen at 24² by one sample a pixel, rendered by the integrator element
+/// `integrator`.
+#[allow(dead_code)]
+pub fn fog_ball_scene(integrator: &str, medium: &str, floor: &str) -> String {
+    format!(
+        r#"<scene version="3.0.0">
+            {integrator}
+            {}
+            {medium}
+            <shape type="sphere">
+                <point name="center" x="0" y="1" z="0"/><float name="radius" value="1"/>
+                <bsdf type="null"/><ref name="interior" id="fog"/>
+            </shape>
+            <shape type="rectangle">
+                <transform name="to_world"><scale value="3"/><rotate x="1" angle="-90"/></transform>
+                {floor}
+            </shape>
+            <emitter type="point"><point name="position" x="1.5" y="3.5" z="1"/><rgb name="intensity" value="20"/></emitter>
+        </scene>"#,
+        sensor("0, 1.6, 4.5", "0, 0.7, 0", 45.0, 24, 1)
+    )
+}
