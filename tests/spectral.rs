@@ -561,3 +561,61 @@ fn spectral_moments_are_the_colours_moments() {
         }
     }
 }
+
+/// Mitsuba 3's spectrum plugins (`<spectrum type="…">`) read as Mitsuba's variants read them,
+/// in both transports: `d65` is white of luminance `scale`, `uniform` is white in RGB and
+/// equal energy (reddish) in spectral transport (the `value` attribute's number is the
+/// reverse, as in Mitsuba), `irregular` and `regular` are the wavelength list they spell,
+/// `blackbody` is Planck's law as Mitsuba 0.6's `<blackbody>`; a parameter a plugin does not
+/// take and a plugin that does not exist are errors at their line. A constant sky seen by 16
+/// pixels at 1024 samples; spectral values within 1 %.
+#[test]
+fn mitsubas_spectrum_plugins_read_as_mitsuba_reads_them() {
+    let sky = |spectrum: &str| {
+        format!(
+            r#"<scene version="3.0.0"><integrator type="path"/>{}<emitter type="constant">{spectrum}</emitter></scene>"#,
+            sensor("0, 0, 0", "0, 0, 1", 40.0, 4, 1024)
+        )
+    };
+    let mean = |spectrum: &str, opts: &LoadOptions| {
+        let img = render_scene(&load_with(&sky(spectrum), opts).unwrap(), 1024, 1, None).remove(0);
+        [0, 1, 2].map(|c| channel_mean(std::slice::from_ref(&img), c))
+    };
+    let close = |what: &str, got: [f64; 3], want: [f64; 3], tol: f64| {
+        for c in 0..3 {
+            assert!((got[c] - want[c]).abs() <= tol * want[c].abs().max(1e-3), "{what}: {got:?} vs {want:?}");
+        }
+    };
+    let rgb = LoadOptions::default();
+    let d65 = r#"<spectrum type="d65" name="radiance"><float name="scale" value="2"/></spectrum>"#;
+    close("d65 RGB", mean(d65, &rgb), [2.0; 3], 1e-3);
+    close("d65 spectral", mean(d65, &spectral()), [2.0; 3], 0.01);
+    let uniform = r#"<spectrum type="uniform" name="radiance"><float name="value" value="1"/></spectrum>"#;
+    let flat = r#"<spectrum name="radiance" value="360:1, 830:1"/>"#;
+    close("uniform RGB", mean(uniform, &rgb), [1.0; 3], 1e-4);
+    close("uniform spectral", mean(uniform, &spectral()), mean(flat, &rgb), 0.01);
+    let list = r#"<spectrum name="radiance" value="400:0, 500:1, 600:1, 700:0"/>"#;
+    let irregular = r#"<spectrum type="irregular" name="radiance"><string name="wavelengths" value="400, 500, 600, 700"/><string name="values" value="0, 1, 1, 0"/></spectrum>"#;
+    let regular = r#"<spectrum type="regular" name="radiance"><float name="wavelength_min" value="400"/><float name="wavelength_max" value="700"/><string name="values" value="0, 1, 1, 0"/></spectrum>"#;
+    for opts in [&rgb, &spectral()] {
+        let want = mean(list, opts);
+        close("irregular", mean(irregular, opts), want, 1e-5);
+        close("regular", mean(regular, opts), want, 1e-5);
+    }
+    let bb = r#"<spectrum type="blackbody" name="radiance"><float name="temperature" value="5000"/></spectrum>"#;
+    let bb06 = r#"<blackbody name="radiance" temperature="5000"/>"#;
+    close("blackbody", mean(bb, &rgb), mean(bb06, &rgb), 1e-5);
+    let e = load_with(
+        &sky(r#"<spectrum type="d65" name="radiance"><float name="temperature" value="1"/></spectrum>"#),
+        &rgb,
+    )
+    .err()
+    .expect("unknown parameter")
+    .to_string();
+    assert!(e.contains("temperature") && e.contains("d65") && e.contains("line"), "{e}");
+    let e = load_with(&sky(r#"<spectrum type="srgb_d65" name="radiance"/>"#), &rgb)
+        .err()
+        .expect("unknown plugin")
+        .to_string();
+    assert!(e.contains("srgb_d65") && e.contains("not supported"), "{e}");
+}

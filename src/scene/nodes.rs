@@ -9,6 +9,7 @@ use std::sync::Arc;
 use glam::{DMat4, DVec3};
 
 use super::error::{ErrorKind, SceneError, SceneResult, SourceLocation};
+use super::spectrum::{SpectrumUse, cie_d65, sampled_to_rgb};
 use super::xml::Element;
 use crate::image_io::srgb_to_linear;
 use crate::math::{Mat4, Rgb, Vec3};
@@ -76,6 +77,10 @@ pub enum SpectrumValue {
     Uniform(f64),
     /// `(wavelength in nm, value)` pairs, increasing in wavelength.
     Sampled(Vec<(f64, f64)>),
+    /// The same value at every wavelength as light is equal energy, not white (Mitsuba 3's
+    /// `uniform` spectrum plugin; `Uniform` is the `value` attribute's number, which Mitsuba's
+    /// spectral variants read as that multiple of D65 for emitters).
+    EqualEnergy(f64),
     /// Planck's law at `kelvin`, times `scale` (Mitsuba 0.6's `<blackbody>`).
     Blackbody {
         kelvin: f64,
@@ -431,6 +436,101 @@ fn parse_spectrum(el: &Element) -> SceneResult<SpectrumValue> {
     sampled(pairs, &a.loc)
 }
 
+/// Mitsuba 3's spectrum plugins, `<spectrum type="…" name="…">` with their parameters as
+/// children: `d65` (`scale`; normalised to white, luminance 1), `uniform` (`value`: equal
+/// energy), `blackbody` (`temperature`), `irregular` (`wavelengths`, `values`) and `regular`
+/// (`wavelength_min`, `wavelength_max`, `values`). A parameter a plugin does not take is an
+/// error, as in Mitsuba.
+fn parse_typed_spectrum(el: &Element) -> SceneResult<SpectrumValue> {
+    let t = attr(el, "type")?;
+    let mut params = Vec::new();
+    for c in &el.children {
+        match parse_property(c)? {
+            Some(p) if matches!(p.value, Value::Float(_) | Value::Integer(_) | Value::String(_)) => params.push(p),
+            _ => {
+                return Err(err(
+                    &c.loc,
+                    format!("<{}> cannot stand in a <spectrum>: its parameters are <float> and <string>", c.tag),
+                ));
+            }
+        }
+    }
+    let mut used = vec![false; params.len()];
+    let mut get = |name: &str| -> Option<&PropertyNode> {
+        let i = params.iter().position(|p| p.name == name)?;
+        used[i] = true;
+        Some(&params[i])
+    };
+    let number = |p: &PropertyNode| match &p.value {
+        Value::Float(f) => Ok(*f),
+        Value::Integer(i) => Ok(*i as f64),
+        _ => Err(err(&p.value_loc, format!("'{}' must be a number", p.name))),
+    };
+    let text = |p: &PropertyNode| match &p.value {
+        Value::String(s) => Ok(s.clone()),
+        _ => Err(err(&p.value_loc, format!("'{}' must be a <string> of numbers", p.name))),
+    };
+    let required = |p: Option<&PropertyNode>, name: &str| {
+        p.cloned().ok_or_else(|| {
+            SceneError::at(ErrorKind::Missing, &el.loc, format!("a '{}' spectrum needs '{name}'", t.value.trim()))
+        })
+    };
+    let value = match t.value.trim() {
+        "d65" => {
+            let scale = get("scale").map(number).transpose()?.unwrap_or(1.0);
+            let raw: Vec<(f64, f64)> = (0..=94).map(|k| 360.0 + 5.0 * k as f64).map(|w| (w, cie_d65(w))).collect();
+            let (rgb, _) = sampled_to_rgb(&raw, SpectrumUse::Emission);
+            let luminance = (0.2126 * rgb.r + 0.7152 * rgb.g + 0.0722 * rgb.b) as f64;
+            SpectrumValue::Sampled(raw.into_iter().map(|(w, v)| (w, v * scale / luminance)).collect())
+        }
+        "uniform" => SpectrumValue::EqualEnergy(get("value").map(number).transpose()?.unwrap_or(1.0)),
+        "blackbody" => {
+            let p = required(get("temperature"), "temperature")?;
+            let kelvin = number(&p)?;
+            if !(kelvin > 0.0) {
+                return Err(err(&p.value_loc, "a blackbody temperature must be positive (in kelvin)"));
+            }
+            SpectrumValue::Blackbody { kelvin, scale: 1.0 }
+        }
+        "irregular" => {
+            let w = required(get("wavelengths"), "wavelengths")?;
+            let v = required(get("values"), "values")?;
+            let (ws, vs) = (parse_numbers(&text(&w)?, &w.value_loc)?, parse_numbers(&text(&v)?, &v.value_loc)?);
+            if ws.len() != vs.len() {
+                return Err(err(&v.value_loc, format!("{} wavelengths but {} values", ws.len(), vs.len())));
+            }
+            sampled(ws.into_iter().zip(vs).collect(), &v.value_loc)?
+        }
+        "regular" => {
+            let lo = number(&required(get("wavelength_min"), "wavelength_min")?)?;
+            let hi = number(&required(get("wavelength_max"), "wavelength_max")?)?;
+            let v = required(get("values"), "values")?;
+            let vs = parse_numbers(&text(&v)?, &v.value_loc)?;
+            if vs.len() < 2 || !(hi > lo) {
+                return Err(err(
+                    &v.value_loc,
+                    "a regular spectrum needs two values or more over wavelength_min < wavelength_max",
+                ));
+            }
+            let n = (vs.len() - 1) as f64;
+            sampled(vs.iter().enumerate().map(|(k, &x)| (lo + (hi - lo) * k as f64 / n, x)).collect(), &v.value_loc)?
+        }
+        other => {
+            return Err(SceneError::at(
+                ErrorKind::Unsupported,
+                &t.loc,
+                format!("spectrum plugin '{other}' is not supported"),
+            )
+            .with_hint("supported: d65, uniform, blackbody, irregular, regular (or value=\"…\", filename=\"…\")"));
+        }
+    };
+    if let Some(i) = used.iter().position(|u| !u) {
+        let p = &params[i];
+        return Err(err(&p.loc, format!("'{}' is not a parameter of the '{}' spectrum", p.name, t.value.trim())));
+    }
+    Ok(value)
+}
+
 fn sampled(pairs: Vec<(f64, f64)>, loc: &SourceLocation) -> SceneResult<SpectrumValue> {
     if pairs.len() < 2 {
         return Err(err(loc, "a sampled spectrum needs at least two wavelength:value pairs"));
@@ -494,6 +594,10 @@ fn parse_property(el: &Element) -> SceneResult<Option<PropertyNode>> {
             no_children(el)?;
             let v = parse_xyz(el, 0.0)?.as_vec3();
             if kind == "point" { Value::Point(v) } else { Value::Vector(v) }
+        }
+        "spectrum" if el.attr("type").is_some() => {
+            check_attrs(el, &["name", "type"])?;
+            Value::Spectrum(parse_typed_spectrum(el)?)
         }
         "spectrum" => {
             check_attrs(el, &["name", "value", "filename"])?;

@@ -109,7 +109,7 @@ pub fn spectrum_to_rgb(s: &SpectrumValue, usage: SpectrumUse) -> (Rgb, bool) {
         SpectrumValue::Uniform(v) if usage == SpectrumUse::Emission => {
             sampled_to_rgb(&[(CIE_MIN, *v), (CIE_MAX, *v)], SpectrumUse::Emission)
         }
-        SpectrumValue::Uniform(v) => (Rgb::splat(*v as f32), false),
+        SpectrumValue::Uniform(v) | SpectrumValue::EqualEnergy(v) => (Rgb::splat(*v as f32), false),
         SpectrumValue::Sampled(p) => sampled_to_rgb(p, usage),
         SpectrumValue::Blackbody { kelvin, scale } => {
             let pairs: Vec<(f64, f64)> = (0..=94)

@@ -38,7 +38,7 @@ impl Spectrum {
             (if clamp_to_one { x.min(1.0) } else { x }) as f32
         };
         match v {
-            SpectrumValue::Uniform(c) => Spectrum::Constant(bound(*c)),
+            SpectrumValue::Uniform(c) | SpectrumValue::EqualEnergy(c) => Spectrum::Constant(bound(*c)),
             SpectrumValue::Blackbody { kelvin, scale } => Spectrum::tabulated(|nm| bound(planck(nm, *kelvin) * scale)),
             SpectrumValue::Sampled(pairs) => {
                 Spectrum::Sampled(pairs.iter().map(|&(w, v)| (w as f32, bound(v))).collect())

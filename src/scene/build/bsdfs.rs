@@ -32,7 +32,7 @@ fn ior<'p>(
     let (v, dispersion) = match &prop.value {
         Value::Float(f) => (*f as f32, None),
         Value::Integer(i) => (*i as f32, None),
-        Value::Spectrum(SpectrumValue::Uniform(v)) => (*v as f32, None),
+        Value::Spectrum(SpectrumValue::Uniform(v) | SpectrumValue::EqualEnergy(v)) => (*v as f32, None),
         Value::Spectrum(SpectrumValue::Sampled(pairs)) => dispersive(Dispersion::Sampled(pairs.clone())),
         Value::String(s) => match Dispersion::parse(s) {
             Ok(Some(d)) => dispersive(d),
