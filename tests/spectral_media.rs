@@ -86,8 +86,9 @@ fn channel_means(img: &Image) -> [f64; 3] {
 /// white light seen through 2 units of medium has the colour of D65 times `exp(−2 σ_t(λ))`
 /// integrated over the spectrum, for a homogeneous medium's `<spectrum>` extinction, its
 /// absorption given as `sigma_a`, a heterogeneous medium's constant volume (with `scale`), a
-/// three-channel grid (its colour's fitted spectrum per lookup, under a loose majorant) and a
-/// one-channel grid (grey). Image mean within 1 % of the brightest channel, 16² pixels at
+/// three-channel grid (its colour's fitted spectrum per lookup, under a loose majorant), a
+/// one-channel grid (grey), and extinction colours: within [0, 1] fitted as a reflectance, as
+/// Mitsuba 3 reads them, beyond in the unbounded form. Image mean within 1 % of the brightest channel, 16² pixels at
 /// 2048 paths each (seen within 0.3 %). RGB transport, which integrates the spectrum to a colour first, misses the
 /// first case by more than 10 %.
 #[test]
@@ -108,6 +109,8 @@ fn spectral_absorption_follows_the_coefficients_spectra() {
         }
     };
     let interpolated = colour::interpolated(Rgb::new(0.2, 0.9, 1.5), SpectrumKind::Unbounded);
+    let reflectance = colour::fitted(Rgb::new(0.1, 0.9, 0.2), SpectrumKind::Reflectance);
+    let unbounded = colour::fitted(Rgb::new(0.2, 1.8, 0.4), SpectrumKind::Unbounded);
     let cube = |inner: &str| {
         format!(r#"<medium type="heterogeneous" id="m">{inner}<float name="albedo" value="0"/></medium>"#)
     };
@@ -147,6 +150,16 @@ fn spectral_absorption_follows_the_coefficients_spectra() {
             filtered_d65(|w| (-2.0 * interpolated.eval(w as f32) as f64).exp()),
         ),
         ("one-channel grid", cube(&grid(&grey_grid)), [(-1.4f64).exp(); 3]),
+        (
+            "homogeneous colour within [0, 1], scale 2",
+            r#"<medium type="homogeneous" id="m"><rgb name="sigma_t" value="0.1, 0.9, 0.2"/><float name="scale" value="2"/><float name="albedo" value="0"/></medium>"#.to_string(),
+            filtered_d65(|w| (-4.0 * reflectance.eval(w as f32) as f64).exp()),
+        ),
+        (
+            "homogeneous colour beyond 1",
+            r#"<medium type="homogeneous" id="m"><rgb name="sigma_t" value="0.2, 1.8, 0.4"/><float name="albedo" value="0"/></medium>"#.to_string(),
+            filtered_d65(|w| (-2.0 * unbounded.eval(w as f32) as f64).exp()),
+        ),
     ];
     // the light seen bare in RGB transport, which integrates its flat spectrum (reddish); in
     // spectral transport it is D65, white

@@ -2,10 +2,14 @@
 //! path's wavelengths, and majorants that bound the extinction there.
 //!
 //! Constants become spectra once, when the scene is built: the scene's own `<spectrum>` where
-//! it gives one, else the colour's fitted spectrum (extinction in the unbounded form, albedo as
-//! a reflectance, as pbrt-v4 and Mitsuba 3's spectral variants read them). A grid's colours are
-//! converted where they are looked up (the table's interpolation); a one-channel grid is grey,
-//! its value the same at every wavelength, as Mitsuba reads it.
+//! it gives one, else the colour's fitted spectrum: an albedo as a reflectance, an extinction
+//! colour within [0, 1] as a reflectance too (Mitsuba 3's spectral variants read it so, and
+//! take no other; `scale` makes it larger), a larger one in the unbounded form (pbrt-v4's). A
+//! grid's colours are converted where they are looked up (the table's interpolation), its
+//! extinction in the unbounded form, whose bound the majorants below rely on (Mitsuba fits
+//! those as reflectances too, whose values no bound in the colour's components is known to
+//! hold); a one-channel grid is grey, its value the same at every wavelength, as Mitsuba
+//! reads it.
 //!
 //! **Majorants.** A constant extinction's majorant is its own value at the wavelengths, and a
 //! one-channel grid's is its RGB majorant. A three-channel grid's looked-up spectrum is

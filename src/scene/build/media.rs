@@ -82,13 +82,13 @@ pub(super) fn build_medium<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneR
                 };
                 let (sa, ss) = (Rgb::from_array(*sa), Rgb::from_array(*ss));
                 let spectra =
-                    spectral.then(|| absorption_scattering_spectra(fit_unbounded(sa), fit_unbounded(ss), scale));
+                    spectral.then(|| absorption_scattering_spectra(fit_coefficient(sa), fit_coefficient(ss), scale));
                 let (t, a) = from_absorption_scattering(sa, ss);
                 (t, a, spectra)
             } else if p.has("sigma_a") || p.has("sigma_s") {
                 let sa = p.color("sigma_a", Rgb::splat(0.0), unb)?;
                 let ss = p.color("sigma_s", Rgb::splat(0.0), unb)?;
-                let own = |name, c| scene_spectrum(&p, name, false).unwrap_or_else(|| fit_unbounded(c));
+                let own = |name, c| scene_spectrum(&p, name, false).unwrap_or_else(|| fit_coefficient(c));
                 let spectra =
                     spectral.then(|| absorption_scattering_spectra(own("sigma_a", sa), own("sigma_s", ss), scale));
                 let (t, a) = from_absorption_scattering(sa, ss);
@@ -97,7 +97,7 @@ pub(super) fn build_medium<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneR
                 let t = constant_volume(b, &p, &children, &["sigma_t"], Rgb::WHITE)?;
                 let a = constant_volume(b, &p, &children, &["albedo"], Rgb::splat(0.75))?;
                 let spectra = spectral.then(|| MediumSpectra {
-                    sigma_t: SpectralVolume::Uniform(t.spectrum(SpectrumKind::Unbounded).scaled(scale)),
+                    sigma_t: SpectralVolume::Uniform(t.spectrum(coefficient_kind(t.colour)).scaled(scale)),
                     albedo: SpectralVolume::Uniform(a.spectrum(SpectrumKind::Reflectance)),
                 });
                 (t.colour, a.colour, spectra)
@@ -128,8 +128,8 @@ pub(super) fn build_medium<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneR
                 ));
             }
             let spectra = b.opts.spectral.then(|| MediumSpectra {
-                sigma_t: sigma_t.spectral(SpectrumKind::Unbounded),
-                albedo: albedo.spectral(SpectrumKind::Reflectance),
+                sigma_t: sigma_t.spectral(SpectrumKind::Unbounded, true),
+                albedo: albedo.spectral(SpectrumKind::Reflectance, false),
             });
             let medium = Medium::heterogeneous(sigma_t.volume, albedo.volume, scale, phase, sigma_t.extent);
             match spectra {
@@ -148,9 +148,16 @@ pub(super) fn build_medium<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneR
     Ok(medium)
 }
 
-/// The fitted spectrum of a coefficient `c` (unbounded).
-fn fit_unbounded(c: Rgb) -> Spectrum {
-    Spectrum::Fitted(colour::fitted(c, SpectrumKind::Unbounded))
+/// How a constant coefficient's colour `c` becomes a spectrum: as a reflectance where its
+/// components lie in [0, 1], as Mitsuba 3's spectral variants read such a colour (they accept
+/// no other: `scale` makes it larger), and in the unbounded form beyond.
+fn coefficient_kind(c: Rgb) -> SpectrumKind {
+    if c.max_channel() <= 1.0 { SpectrumKind::Reflectance } else { SpectrumKind::Unbounded }
+}
+
+/// The fitted spectrum of a constant coefficient `c` ([`coefficient_kind`]).
+fn fit_coefficient(c: Rgb) -> Spectrum {
+    Spectrum::Fitted(colour::fitted(c, coefficient_kind(c)))
 }
 
 /// A homogeneous medium's spectra from its absorption and scattering spectra: `σ_t = scale ·
@@ -215,10 +222,12 @@ struct VolumeParam {
 }
 
 impl VolumeParam {
-    /// How the volume becomes values at wavelengths, a colour converted as `kind`.
-    fn spectral(&self, kind: SpectrumKind) -> SpectralVolume {
+    /// How the volume becomes values at wavelengths, a grid's colours converted as `kind`, a
+    /// constant's too unless it is a `coefficient` ([`coefficient_kind`]).
+    fn spectral(&self, kind: SpectrumKind, coefficient: bool) -> SpectralVolume {
         match &self.volume {
             Volume::Constant(c) => {
+                let kind = if coefficient { coefficient_kind(*c) } else { kind };
                 SpectralVolume::Uniform(ConstantColour { colour: *c, spectrum: self.spectrum.clone() }.spectrum(kind))
             }
             Volume::Grid(g) => SpectralVolume::PerLookup { kind, grey: g.grid.channels == 1 },
