@@ -494,8 +494,8 @@ fn the_dispersive_ball_demo_renders() {
 }
 
 /// Spectral transport is refused where it is not implemented, with the reason, rather than
-/// rendered another way (the one-shot photon mapper, SPPM in media); dispersive glass inside
-/// a wrapper is refused at its location.
+/// rendered another way (the one-shot photon mapper; dispersive glass under bdpt and vcm);
+/// dispersive glass inside a wrapper is refused at its location.
 #[test]
 fn spectral_mode_refuses_what_it_does_not_do() {
     let scene = |integrator: &str, bsdf: &str| {
@@ -521,14 +521,19 @@ fn spectral_mode_refuses_what_it_does_not_do() {
     let err = load_with(&one_shot, &spectral()).err().expect("one-shot photon mapper").to_string();
     assert!(err.contains("spectral") && err.contains("one-shot"), "{err}");
     assert!(load_with(&scene("photonmapper", diffuse), &spectral()).is_ok());
-    // SPPM renders surfaces spectrally, not media (their coefficients are RGB)
+    // SPPM renders surfaces and media spectrally
     assert!(load_with(&scene("sppm", diffuse), &spectral()).is_ok());
     let fog = scene("sppm", diffuse).replace(
         "<emitter type=\"constant\"/>",
         r#"<emitter type="constant"/><medium type="homogeneous" id="fog"/><shape type="cube"><bsdf type="null"/><ref name="interior" id="fog"/></shape>"#,
     );
-    let err = load_with(&fog, &spectral()).err().expect("sppm in fog").to_string();
-    assert!(err.contains("spectral") && err.contains("media"), "{err}");
+    assert!(load_with(&fog, &spectral()).is_ok());
+    // bdpt and vcm refuse dispersive glass: their MIS does not follow each wavelength's density
+    let prism = r#"<bsdf type="dielectric"><string name="int_ior" value="glass-f5"/></bsdf>"#;
+    for integrator in ["bdpt", "vcm"] {
+        let err = load_with(&scene(integrator, prism), &spectral()).err().expect(integrator).to_string();
+        assert!(err.contains("dispersive") && err.contains(integrator), "{integrator}: {err}");
+    }
     let nested =
         r#"<bsdf type="twosided"><bsdf type="roughdielectric"><string name="int_ior" value="glass-f5"/></bsdf></bsdf>"#;
     let err = load_with(&scene("path", nested), &spectral()).err().expect("refused").to_string();
