@@ -100,13 +100,14 @@ impl Medium {
     }
 
     /// This medium with its coefficients in spectral transport given by `spectra` (for a
-    /// homogeneous medium, uniform spectra of `sigma_t` as built, scale included). Paths that
-    /// carry wavelengths then see their values; paths that do not see the colours.
-    pub fn with_spectra(self, spectra: MediumSpectra) -> Medium {
+    /// homogeneous medium, uniform spectra of `sigma_t` as built, scale included; `None` in a
+    /// scene loaded for RGB transport). Paths that carry wavelengths then see their values;
+    /// paths that do not see the colours.
+    pub fn with_spectra(self, spectra: Option<MediumSpectra>) -> Medium {
         match self {
-            Medium::Homogeneous(h) => Medium::Homogeneous(Homogeneous { spectra: Some(Box::new(spectra)), ..h }),
+            Medium::Homogeneous(h) => Medium::Homogeneous(Homogeneous { spectra: spectra.map(Box::new), ..h }),
             Medium::Heterogeneous(mut h) => {
-                h.spectra = Some(spectra);
+                h.spectra = spectra;
                 Medium::Heterogeneous(h)
             }
         }
@@ -128,11 +129,10 @@ impl Medium {
     pub fn properties(&self, p: Vec3, wl: Wavelengths) -> MediumProperties {
         match self {
             Medium::Homogeneous(h) => {
-                let (sigma_t, albedo) = match (wl.get(), &h.spectra) {
-                    (Some(lambda), Some(s)) => {
-                        (s.sigma_t.at(h.sigma_t, lambda).max(0.0), clamp01(s.albedo.at(h.albedo, lambda)))
-                    }
-                    _ => (h.sigma_t, h.albedo),
+                let sigma_t = h.extinction(wl);
+                let albedo = match (wl.get(), &h.spectra) {
+                    (Some(lambda), Some(s)) => clamp01(s.albedo.at(h.albedo, lambda)),
+                    _ => h.albedo,
                 };
                 let sigma_s = sigma_t * albedo;
                 MediumProperties { sigma_a: (sigma_t - sigma_s).max(0.0), sigma_s }

@@ -135,16 +135,13 @@ impl UpsampleTable {
             return (start, 0.0);
         }
         let target = lab(srgb_to_xyz(clamped.map(|v| v as f64)), self.fine.white);
-        // the distance of a spectrum as returned: its coefficients rounded to f32 in nm
-        let distance = |s: &SigmoidPolynomial| {
-            let l = self.fine.lab_of(&from_nanometres(&s.c));
-            ((l[0] - target[0]).powi(2) + (l[1] - target[1]).powi(2) + (l[2] - target[2]).powi(2)).sqrt()
-        };
         let mut c = from_nanometres(&start.c);
         self.fine.solve(target, &mut c);
         let result = SigmoidPolynomial { c: to_nanometres(&c) };
-        let d = distance(&result);
-        (result, d as f32)
+        // the distance of what is returned: the coefficients rounded to f32 in nm
+        let l = self.fine.lab_of(&from_nanometres(&result.c));
+        let distance = ((l[0] - target[0]).powi(2) + (l[1] - target[1]).powi(2) + (l[2] - target[2]).powi(2)).sqrt();
+        (result, distance as f32)
     }
 
     /// The spectrum of the reflectance `rgb` (linear sRGB; components clamped to [0, 1]).
@@ -329,7 +326,7 @@ impl Fit {
             // a full step from near a smooth solution can land on a far one, a narrow notch in
             // an otherwise flat spectrum of the same colour, which no reflectance looks like
             // and whose powers (light bounced many times) keep the wrong colour
-            let mut t = 1.0;
+            let (mut t, r_norm) = (1.0, norm(&r));
             let accepted = loop {
                 let mut next = *c;
                 for j in 0..3 {
@@ -342,7 +339,7 @@ impl Fit {
                     }
                 }
                 let rn = residual(&next);
-                if norm(&rn) < norm(&r) {
+                if norm(&rn) < r_norm {
                     break Some((next, rn));
                 }
                 t *= 0.5;

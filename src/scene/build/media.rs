@@ -103,11 +103,7 @@ pub(super) fn build_medium<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneR
                 (t.colour, a.colour, spectra)
             };
             check_albedo(&p, albedo)?;
-            let medium = Medium::homogeneous(sigma_t * scale, albedo, phase);
-            match spectra {
-                Some(s) => medium.with_spectra(s),
-                None => medium,
-            }
+            Medium::homogeneous(sigma_t * scale, albedo, phase).with_spectra(spectra)
         }
         "heterogeneous" => {
             let sigma_t = if legacy || p.has("density") || children.peek_slot("density").is_some() {
@@ -131,11 +127,7 @@ pub(super) fn build_medium<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneR
                 sigma_t: sigma_t.spectral(SpectrumKind::Unbounded, true),
                 albedo: albedo.spectral(SpectrumKind::Reflectance, false),
             });
-            let medium = Medium::heterogeneous(sigma_t.volume, albedo.volume, scale, phase, sigma_t.extent);
-            match spectra {
-                Some(s) => medium.with_spectra(s),
-                None => medium,
-            }
+            Medium::heterogeneous(sigma_t.volume, albedo.volume, scale, phase, sigma_t.extent).with_spectra(spectra)
         }
         _ => {
             // with --lenient, a vacuum stands in (the shapes that bound it become boundaries)
