@@ -25,6 +25,48 @@ pub enum ImageError {
     Write { path: PathBuf, message: String },
     #[error("'{path}': unsupported image format (use .exr, .pfm or .png{extra})")]
     Format { path: PathBuf, extra: &'static str },
+    #[error(
+        "'{path}': a PNG holds sRGB colour or grey, not CIE XYZ (the film's pixel_format is 'xyz'): write .exr or .pfm"
+    )]
+    XyzInPng { path: PathBuf },
+}
+
+/// What the channels of a written image hold: Mitsuba's film `pixel_format` without its
+/// alpha (linear sRGB, CIE 1931 XYZ, or luminance alone). AOV layers are always written as
+/// they are; this applies to the image.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum PixelFormat {
+    /// Linear sRGB (Rec. 709 primaries, D65 white): R, G, B.
+    #[default]
+    Rgb,
+    /// CIE 1931 XYZ of the linear sRGB colour, Y being luminance: X, Y, Z.
+    Xyz,
+    /// Luminance (CIE Y) alone: one channel Y.
+    Luminance,
+}
+
+impl PixelFormat {
+    /// The channels' names, as EXR writes them.
+    pub fn channel_names(self) -> &'static [&'static str] {
+        match self {
+            PixelFormat::Rgb => &["R", "G", "B"],
+            PixelFormat::Xyz => &["X", "Y", "Z"],
+            PixelFormat::Luminance => &["Y"],
+        }
+    }
+
+    /// A linear sRGB colour's values in this format (the first [`Self::channel_names`]`.len()`
+    /// of them are used). Exact: XYZ is a linear map of linear sRGB. Cost: a 3×3 product.
+    #[inline]
+    pub fn encode(self, c: Rgb) -> [f32; 3] {
+        match self {
+            PixelFormat::Rgb => c.to_array(),
+            PixelFormat::Xyz => {
+                crate::spectral::upsample::srgb_to_xyz(c.to_array().map(|v| v as f64)).map(|v| v as f32)
+            }
+            PixelFormat::Luminance => [c.luminance(), 0.0, 0.0],
+        }
+    }
 }
 
 /// Output formats, chosen by file extension.
@@ -66,8 +108,8 @@ fn temp_path(path: &Path) -> PathBuf {
 
 /// Checks, before any work, that `path` has a supported extension and that its directory
 /// accepts a new file (by creating and removing the temporary file a write would use).
-pub fn check_writable(path: &Path) -> Result<Format, ImageError> {
-    let format = Format::from_path(path).ok_or_else(|| ImageError::Format { path: path.into(), extra: "" })?;
+pub fn check_writable(path: &Path, pixel_format: PixelFormat) -> Result<Format, ImageError> {
+    let format = checked_format(path, pixel_format)?;
     let tmp = temp_path(path);
     fs::File::create(&tmp).map_err(|e| ImageError::Write { path: path.into(), message: e.to_string() })?;
     let _ = fs::remove_file(&tmp);
@@ -77,16 +119,35 @@ pub fn check_writable(path: &Path) -> Result<Format, ImageError> {
     Ok(format)
 }
 
-/// Writes `image` (and, for EXR, extra named layers such as AOVs as `name.R/G/B` channels)
-/// atomically. The format comes from the extension.
-pub fn write_image(path: &Path, image: &Image, layers: &[(String, Image)]) -> Result<(), ImageError> {
+fn checked_format(path: &Path, pixel_format: PixelFormat) -> Result<Format, ImageError> {
     let format = Format::from_path(path).ok_or_else(|| ImageError::Format { path: path.into(), extra: "" })?;
+    if format == Format::Png && pixel_format == PixelFormat::Xyz {
+        return Err(ImageError::XyzInPng { path: path.into() });
+    }
+    Ok(format)
+}
+
+/// Writes linear sRGB `image` (and, for EXR, extra named layers such as AOVs as
+/// `name.R/G/B` channels) atomically. The file format comes from the extension.
+pub fn write_image(path: &Path, image: &Image, layers: &[(String, Image)]) -> Result<(), ImageError> {
+    write_image_as(path, image, PixelFormat::Rgb, layers)
+}
+
+/// [`write_image`] with the image in `pixel_format`: a PNG of luminance is grey, and XYZ in a
+/// PNG is refused.
+pub fn write_image_as(
+    path: &Path,
+    image: &Image,
+    pixel_format: PixelFormat,
+    layers: &[(String, Image)],
+) -> Result<(), ImageError> {
+    let format = checked_format(path, pixel_format)?;
     let tmp = temp_path(path);
     let werr = |m: String| ImageError::Write { path: path.into(), message: m };
     let result = match format {
-        Format::Exr => write_exr(&tmp, image, layers),
-        Format::Pfm => fs::write(&tmp, encode_pfm(image)).map_err(|e| e.to_string()),
-        Format::Png => write_png(&tmp, image),
+        Format::Exr => write_exr(&tmp, image, pixel_format, layers),
+        Format::Pfm => fs::write(&tmp, encode_pfm_as(image, pixel_format)).map_err(|e| e.to_string()),
+        Format::Png => write_png(&tmp, image, pixel_format),
     };
     if let Err(m) = result {
         let _ = fs::remove_file(&tmp);
@@ -98,22 +159,22 @@ pub fn write_image(path: &Path, image: &Image, layers: &[(String, Image)]) -> Re
     })
 }
 
-fn write_exr(tmp: &Path, image: &Image, layers: &[(String, Image)]) -> Result<(), String> {
+fn write_exr(tmp: &Path, image: &Image, pixel_format: PixelFormat, layers: &[(String, Image)]) -> Result<(), String> {
     use exr::prelude::{AnyChannel, AnyChannels, Encoding, FlatSamples, Layer, LayerAttributes, WritableImage};
     let (w, h) = (image.width as usize, image.height as usize);
-    let channel = |name: String, img: &Image, c: usize| {
-        AnyChannel::new(name.as_str(), FlatSamples::F32(img.pixels.iter().map(|p| p.to_array()[c]).collect()))
+    let channel = |name: String, img: &Image, format: PixelFormat, c: usize| {
+        AnyChannel::new(name.as_str(), FlatSamples::F32(img.pixels.iter().map(|&p| format.encode(p)[c]).collect()))
     };
     let mut channels = smallvec::SmallVec::<[AnyChannel<FlatSamples>; 4]>::new();
-    for (c, n) in ["R", "G", "B"].iter().enumerate() {
-        channels.push(channel(n.to_string(), image, c));
+    for (c, n) in pixel_format.channel_names().iter().enumerate() {
+        channels.push(channel(n.to_string(), image, pixel_format, c));
     }
     for (name, img) in layers {
         if img.width != image.width || img.height != image.height {
             return Err(format!("layer '{name}' has a different size"));
         }
         for (c, n) in ["R", "G", "B"].iter().enumerate() {
-            channels.push(channel(format!("{name}.{n}"), img, c));
+            channels.push(channel(format!("{name}.{n}"), img, PixelFormat::Rgb, c));
         }
     }
     let layer = Layer::new((w, h), LayerAttributes::default(), Encoding::FAST_LOSSLESS, AnyChannels::sort(channels));
@@ -121,18 +182,34 @@ fn write_exr(tmp: &Path, image: &Image, layers: &[(String, Image)]) -> Result<()
     img.write().to_file(tmp).map_err(|e| e.to_string())
 }
 
-fn write_png(tmp: &Path, image: &Image) -> Result<(), String> {
-    fs::write(tmp, encode_png(image)?).map_err(|e| e.to_string())
+fn write_png(tmp: &Path, image: &Image, pixel_format: PixelFormat) -> Result<(), String> {
+    let bytes = match pixel_format {
+        PixelFormat::Luminance => encode_grey_png(image)?,
+        _ => encode_png(image)?,
+    };
+    fs::write(tmp, bytes).map_err(|e| e.to_string())
+}
+
+/// 8-bit sRGB-encoded value of a linear one, clamped to [0, 1] (non-finite values are 0).
+fn srgb_byte(c: f32) -> u8 {
+    let v = if c.is_finite() { linear_to_srgb(c.clamp(0.0, 1.0)) } else { 0.0 };
+    (v * 255.0 + 0.5) as u8
+}
+
+/// `image`'s luminance as a grey PNG file's bytes, sRGB-encoded, 8 bits.
+fn encode_grey_png(image: &Image) -> Result<Vec<u8>, String> {
+    let buf = image.pixels.iter().map(|p| srgb_byte(p.luminance())).collect();
+    let img = image::GrayImage::from_raw(image.width, image.height, buf).ok_or("image size mismatch")?;
+    let mut out = std::io::Cursor::new(Vec::new());
+    img.write_to(&mut out, image::ImageFormat::Png).map_err(|e| e.to_string())?;
+    Ok(out.into_inner())
 }
 
 /// `image` as a PNG file's bytes: clamped to [0, 1], sRGB-encoded, 8 bits a channel.
 pub fn encode_png(image: &Image) -> Result<Vec<u8>, String> {
     let mut buf = Vec::with_capacity(image.pixels.len() * 3);
     for p in &image.pixels {
-        for c in p.to_array() {
-            let v = if c.is_finite() { linear_to_srgb(c.clamp(0.0, 1.0)) } else { 0.0 };
-            buf.push((v * 255.0 + 0.5) as u8);
-        }
+        buf.extend(p.to_array().map(srgb_byte));
     }
     let img = image::RgbImage::from_raw(image.width, image.height, buf).ok_or("image size mismatch")?;
     let mut out = std::io::Cursor::new(Vec::new());
@@ -155,13 +232,20 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ImageError> {
     })
 }
 
-/// PFM bytes (little-endian, bottom row first, as the format wants).
+/// PFM bytes of linear sRGB (little-endian, bottom row first, as the format wants).
 pub fn encode_pfm(image: &Image) -> Vec<u8> {
-    let mut out = Vec::with_capacity(image.pixels.len() * 12 + 32);
-    let _ = write!(out, "PF\n{} {}\n-1.0\n", image.width, image.height);
+    encode_pfm_as(image, PixelFormat::Rgb)
+}
+
+/// PFM bytes in `pixel_format`: colour (`PF`) for RGB and XYZ, greyscale (`Pf`) for luminance.
+pub fn encode_pfm_as(image: &Image, pixel_format: PixelFormat) -> Vec<u8> {
+    let n = pixel_format.channel_names().len();
+    let mut out = Vec::with_capacity(image.pixels.len() * 4 * n + 32);
+    let magic = if n == 1 { "Pf" } else { "PF" };
+    let _ = write!(out, "{magic}\n{} {}\n-1.0\n", image.width, image.height);
     for y in (0..image.height as usize).rev() {
         for x in 0..image.width as usize {
-            for c in image.pixels[y * image.width as usize + x].to_array() {
+            for c in &pixel_format.encode(image.pixels[y * image.width as usize + x])[..n] {
                 out.extend_from_slice(&c.to_le_bytes());
             }
         }
@@ -255,7 +339,7 @@ const MAX_EXR_COMPRESSION_RATIO: u64 = 2048;
 /// header is checked first, so that a file claiming an enormous image is refused, not
 /// allocated.
 pub fn decode_exr(bytes: &[u8]) -> Result<Image, String> {
-    use exr::prelude::{ReadChannels, ReadLayers, read};
+    use exr::prelude::{ReadChannels, ReadLayers, ReadSpecificChannel, read};
     let meta =
         exr::meta::MetaData::read_from_buffered(std::io::Cursor::new(bytes), false).map_err(|e| e.to_string())?;
     for h in &meta.headers {
@@ -277,6 +361,29 @@ pub fn decode_exr(bytes: &[u8]) -> Result<Image, String> {
                 bytes.len()
             ));
         }
+    }
+    let grey = meta.headers.first().is_some_and(|h| {
+        let has = |n: &str| h.channels.list.iter().any(|c| c.name.eq(n));
+        has("Y") && !has("R")
+    });
+    if grey {
+        let reader = read()
+            .no_deep_data()
+            .largest_resolution_level()
+            .specific_channels()
+            .required("Y")
+            .collect_pixels(
+                |res, _| (res.width(), vec![Rgb::BLACK; res.width() * res.height()]),
+                |(w, px): &mut (usize, Vec<Rgb>), pos, (y,): (f32,)| {
+                    px[pos.y() * *w + pos.x()] = Rgb::new(y, y, y);
+                },
+            )
+            .first_valid_layer()
+            .all_attributes();
+        let img = reader.from_buffered(std::io::Cursor::new(bytes)).map_err(|e| e.to_string())?;
+        let size = img.layer_data.size;
+        let (_, pixels) = img.layer_data.channel_data.pixels;
+        return Ok(Image { width: size.width() as u32, height: size.height() as u32, pixels });
     }
     let reader = read()
         .no_deep_data()
@@ -365,7 +472,8 @@ mod tests {
 
     #[test]
     fn unwritable_paths_fail_early() {
-        assert!(check_writable(Path::new("/nonexistent-dir/x.exr")).is_err());
-        assert!(matches!(check_writable(Path::new("out.tiff")), Err(ImageError::Format { .. })));
+        assert!(check_writable(Path::new("/nonexistent-dir/x.exr"), PixelFormat::Rgb).is_err());
+        assert!(matches!(check_writable(Path::new("out.tiff"), PixelFormat::Rgb), Err(ImageError::Format { .. })));
+        assert!(matches!(check_writable(Path::new("out.png"), PixelFormat::Xyz), Err(ImageError::XyzInPng { .. })));
     }
 }

@@ -357,3 +357,73 @@ fn checkpoints_rewrite_the_output_while_rendering() {
     let leftovers = std::fs::read_dir(&d).unwrap().filter_map(|e| e.ok());
     assert!(leftovers.filter(|e| e.file_name().to_string_lossy().contains(".tmp")).count() == 0);
 }
+
+#[test]
+fn the_films_pixel_format_decides_what_the_image_holds() {
+    use caustica::image_io::{PixelFormat, decode_pfm};
+    let d = temp_dir("pixel-format");
+    let text = std::fs::read_to_string(builtin()).unwrap();
+    let scene_with = |format: &str| {
+        let path = d.join(format!("{format}.xml"));
+        let film = format!("<film type=\"hdrfilm\">\n<string name=\"pixel_format\" value=\"{format}\"/>");
+        std::fs::write(&path, text.replacen("<film type=\"hdrfilm\">", &film, 1)).unwrap();
+        path
+    };
+    let render = |scene: &Path, out: &Path| {
+        run(&["render", scene.to_str().unwrap(), "-o", out.to_str().unwrap(), "--res", "8", "--spp", "2", "-q"])
+    };
+    let rgb_out = d.join("rgb.pfm");
+    assert_eq!(render(&scene_with("rgb"), &rgb_out).0, 0);
+    let rgb = decode_pfm(&std::fs::read(&rgb_out).unwrap()).unwrap();
+    // PFM: XYZ in a colour file, luminance in a greyscale one, from the same samples
+    for (format, magic) in [("xyz", "PF"), ("luminance", "Pf")] {
+        let out = d.join(format!("{format}.pfm"));
+        let (code, err) = render(&scene_with(format), &out);
+        assert_eq!(code, 0, "{err}");
+        let bytes = std::fs::read(&out).unwrap();
+        assert!(bytes.starts_with(magic.as_bytes()), "{format}");
+        let pixel_format = if format == "xyz" { PixelFormat::Xyz } else { PixelFormat::Luminance };
+        let n = pixel_format.channel_names().len();
+        let data = &bytes[bytes.len() - rgb.pixels.len() * 4 * n..];
+        let values: Vec<f32> = data.chunks(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect();
+        // PFM rows run bottom to top; compare against the RGB image's rows in that order
+        let w = rgb.width as usize;
+        let expected: Vec<f32> = (0..rgb.height as usize)
+            .rev()
+            .flat_map(|y| (0..w).map(move |x| y * w + x))
+            .flat_map(|i| pixel_format.encode(rgb.pixels[i])[..n].to_vec())
+            .collect();
+        assert_eq!(values.len(), expected.len());
+        for (v, e) in values.iter().zip(&expected) {
+            assert!((v - e).abs() <= 1e-6 * e.abs().max(1.0), "{format}: {v} against {e}");
+        }
+    }
+    // a white pixel's XYZ is D65's white point (0.9505, 1, 1.089)
+    let white = PixelFormat::Xyz.encode(caustica::math::Rgb::new(1.0, 1.0, 1.0));
+    for (v, e) in white.iter().zip([0.9505, 1.0, 1.089]) {
+        assert!((v - e).abs() < 1e-3, "{white:?}");
+    }
+    // EXR: the channels are named for what they hold; one Y channel reads back as grey
+    let exr_out = d.join("xyz.exr");
+    assert_eq!(render(&scene_with("xyz"), &exr_out).0, 0);
+    let img = exr::prelude::read_all_flat_layers_from_file(&exr_out).unwrap();
+    let names: Vec<String> = img.layer_data[0].channel_data.list.iter().map(|c| c.name.to_string()).collect();
+    assert_eq!(names, ["X", "Y", "Z"]);
+    let grey_out = d.join("luminance.exr");
+    assert_eq!(render(&scene_with("luminance"), &grey_out).0, 0);
+    let grey = caustica::image_io::read_image(&grey_out, false).unwrap();
+    for (g, c) in grey.pixels.iter().zip(&rgb.pixels) {
+        assert!((g.g - c.luminance()).abs() <= 1e-6 * c.luminance().max(1.0) && g.r == g.g && g.b == g.g);
+    }
+    // a PNG of XYZ is refused before rendering; an alpha variant warns; others are errors
+    let (code, err) = render(&scene_with("xyz"), &d.join("xyz.png"));
+    assert_ne!(code, 0);
+    assert!(err.contains("XYZ") && err.contains(".exr"), "{err}");
+    let (code, err) =
+        run(&["render", scene_with("rgba").to_str().unwrap(), "-o", d.join("a.pfm").to_str().unwrap(), "--res", "8"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("alpha"), "{err}");
+    let (code, err) = render(&scene_with("spectrum"), &d.join("s.pfm"));
+    assert_ne!(code, 0);
+    assert!(err.contains("spectrum.xml:23") && err.contains("pixel_format"), "{err}");
+}

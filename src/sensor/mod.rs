@@ -8,6 +8,7 @@ pub use camera::{Camera, FovAxis, LensConnection};
 pub use shutter::{RollingShutter, Shutter};
 
 use crate::film::{Film, Filter};
+use crate::image_io::PixelFormat;
 use crate::math::{Ray, Vec2};
 use crate::sampler::SamplerKind;
 
@@ -31,6 +32,8 @@ pub struct Sensor {
     /// Every camera path runs at this one time (set by [`Sensor::pinned`] for integrators
     /// whose passes each show one instant).
     pub instant: Option<f32>,
+    /// What the written image's channels hold (the film's `pixel_format`).
+    pub pixel_format: PixelFormat,
 }
 
 impl Sensor {

@@ -9,7 +9,7 @@ use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 use caustica::film::Film;
-use caustica::image_io::{Image, write_atomic, write_image};
+use caustica::image_io::{Image, PixelFormat, write_atomic, write_image_as};
 use caustica::render::{PassStatus, RenderControl, Stage};
 use caustica::resume::{CheckpointSchedule, RenderState};
 use caustica::tev::TevClient;
@@ -26,22 +26,27 @@ pub struct Live<'a> {
     progress: &'a Progress,
     layer_names: Vec<&'static str>,
     checkpoint: Option<(CheckpointSchedule, PathBuf)>,
+    /// How a checkpoint writes the image (the film's pixel format).
+    pixel_format: PixelFormat,
     display: Mutex<Option<(TevClient, Option<Instant>)>>,
     quiet: bool,
 }
 
 impl<'a> Live<'a> {
-    /// A control over `progress`; `checkpoint` is the period and file of `--checkpoint`.
+    /// A control over `progress`; `checkpoint` is the period and file of `--checkpoint`,
+    /// written in `pixel_format`.
     pub fn new(
         progress: &'a Progress,
         layer_names: Vec<&'static str>,
         checkpoint: Option<(Duration, &Path)>,
+        pixel_format: PixelFormat,
         quiet: bool,
     ) -> Live<'a> {
         Live {
             progress,
             layer_names,
             checkpoint: checkpoint.map(|(d, p)| (CheckpointSchedule::new(d), p.to_path_buf())),
+            pixel_format,
             display: Mutex::new(None),
             quiet,
         }
@@ -80,9 +85,9 @@ impl<'a> Live<'a> {
     }
 }
 
-/// Writes `image` and its AOV `layers` to `output` through a temporary file, recorded in
-/// [`WRITING`] so that a second Ctrl-C during the write removes it.
-pub fn save(output: &Path, image: &Image, layers: &[(String, Image)]) -> Result<(), String> {
+/// Writes `image` (in `pixel_format`) and its AOV `layers` to `output` through a temporary
+/// file, recorded in [`WRITING`] so that a second Ctrl-C during the write removes it.
+pub fn save(output: &Path, image: &Image, pixel_format: PixelFormat, layers: &[(String, Image)]) -> Result<(), String> {
     if let Some(m) = WRITING.get() {
         if let Ok(mut g) = m.lock() {
             *g = Some(output.with_file_name(format!(
@@ -92,7 +97,7 @@ pub fn save(output: &Path, image: &Image, layers: &[(String, Image)]) -> Result<
             )));
         }
     }
-    let r = write_image(output, image, layers).map_err(|e| e.to_string());
+    let r = write_image_as(output, image, pixel_format, layers).map_err(|e| e.to_string());
     if let Some(m) = WRITING.get() {
         if let Ok(mut g) = m.lock() {
             *g = None;
@@ -137,7 +142,7 @@ impl RenderControl for Live<'_> {
         let aovs: Vec<(String, Image)> =
             self.layer_names.iter().zip(layers.iter()).skip(1).map(|(n, l)| (n.to_string(), l.clone())).collect();
         // the image first, then the state: a state on disk never holds more than the image
-        let saved = save(path, &layers[0], &aovs)
+        let saved = save(path, &layers[0], self.pixel_format, &aovs)
             .and_then(|()| write_atomic(&state_path(path), &state.to_bytes()).map_err(|e| e.to_string()));
         match saved {
             Ok(()) if !self.quiet => self.progress.note(&format!(

@@ -5,7 +5,7 @@ use std::sync::atomic::Ordering;
 use std::time::{Duration, Instant};
 
 use caustica::film::Filter;
-use caustica::image_io::check_writable;
+use caustica::image_io::{PixelFormat, check_writable};
 use caustica::scene::build::LoadOptions;
 use caustica::session::{RenderSettings, Session};
 
@@ -126,7 +126,7 @@ pub fn run(args: &RenderArgs, interrupt: &Interrupt) -> Result<bool, Failure> {
     });
     // fail before any work if the output cannot be written or the settings are wrong; --time
     // alone replaces the scene's sample count, with --spp whichever comes first
-    check_writable(&output).map_err(|e| Failure::Message(e.to_string()))?;
+    check_writable(&output, PixelFormat::Rgb).map_err(|e| Failure::Message(e.to_string()))?;
     let settings = RenderSettings::checked(args.spp, args.time, args.seed, args.threads)?;
     let t0 = Instant::now();
     let session = Session::load_file(&args.scene, &load_options(args)).map_err(Failure::Scene)?;
@@ -150,11 +150,13 @@ fn render_session(
         }
     }
     let (w, h) = session.sensor().resolution();
+    let pixel_format = session.sensor().pixel_format;
+    check_writable(output, pixel_format).map_err(|e| Failure::Message(e.to_string()))?;
     crate::memory::check(&session, args.max_memory)?;
     let budget = settings.budget;
     let progress = Progress::new(args.quiet, interrupt.requested.clone(), budget.time);
     let checkpoint = args.checkpoint.map(|s| (Duration::from_secs_f64(s), output));
-    let live = Live::new(&progress, session.integrator().layer_names(), checkpoint, args.quiet);
+    let live = Live::new(&progress, session.integrator().layer_names(), checkpoint, pixel_format, args.quiet);
     if let Some(addr) = &args.display_server {
         live.connect_display(addr, &output.display().to_string(), (w, h));
     }
@@ -183,7 +185,7 @@ fn render_session(
     }
     let image = out.image();
     let layers = out.aovs();
-    crate::live::save(output, &image, &layers).map_err(Failure::Message)?;
+    crate::live::save(output, &image, pixel_format, &layers).map_err(Failure::Message)?;
     let mut shown = vec![&image];
     shown.extend(layers.iter().map(|(_, l)| l));
     live.display_now(&shown);

@@ -3,6 +3,7 @@
 
 use super::Builder;
 use crate::film::Filter;
+use crate::image_io::PixelFormat;
 use crate::sampler::SamplerKind;
 use crate::scene::error::{ErrorKind, SceneError, SceneResult};
 use crate::scene::nodes::{ObjectClass, ObjectNode};
@@ -26,6 +27,7 @@ struct FilmSettings {
     filter: Filter,
     /// Crop window: offset and size, within `width × height`.
     crop: Option<((u32, u32), (u32, u32))>,
+    pixel_format: PixelFormat,
 }
 
 fn build_filter(b: &mut Builder, o: &ObjectNode) -> SceneResult<Filter> {
@@ -54,8 +56,10 @@ fn build_film<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneResult<FilmSet
     }
     let width = p.int_in("width", 768, 1..=MAX_RESOLUTION)? as u32;
     let height = p.int_in("height", 576, 1..=MAX_RESOLUTION)? as u32;
-    // Output encoding hints: the output file's extension decides the format instead.
-    for hint in ["file_format", "pixel_format", "component_format"] {
+    let pixel_format = film_pixel_format(b, &p)?;
+    // Encoding hints: the output file's extension decides the file format, and samples are
+    // written as 32-bit floats (EXR, PFM) or 8-bit sRGB (PNG).
+    for hint in ["file_format", "component_format"] {
         let _ = p.string_opt(hint)?;
     }
     let _ = p.bool("sample_border", false)?;
@@ -102,7 +106,37 @@ fn build_film<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneResult<FilmSet
     };
     b.finish_children(&children)?;
     b.finish_props(&p)?;
-    Ok(FilmSettings { width, height, filter, crop })
+    Ok(FilmSettings { width, height, filter, crop, pixel_format })
+}
+
+/// The film's `pixel_format` (Mitsuba 3's names and Mitsuba 0.6's): linear sRGB, XYZ or
+/// luminance. The alpha variants write the colour without alpha, with a warning (no
+/// integrator reports coverage); 0.6's spectral bins are refused.
+fn film_pixel_format(b: &mut Builder, p: &Props) -> SceneResult<PixelFormat> {
+    let Some((name, loc)) = p.string_opt("pixel_format")? else { return Ok(PixelFormat::Rgb) };
+    let (format, alpha) = match name.to_ascii_lowercase().as_str() {
+        "rgb" => (PixelFormat::Rgb, false),
+        "rgba" => (PixelFormat::Rgb, true),
+        "xyz" => (PixelFormat::Xyz, false),
+        "xyza" => (PixelFormat::Xyz, true),
+        "luminance" | "y" => (PixelFormat::Luminance, false),
+        "luminance_alpha" | "luminancealpha" | "ya" => (PixelFormat::Luminance, true),
+        _ => {
+            return Err(SceneError::at(
+                ErrorKind::InvalidValue,
+                loc,
+                format!("pixel_format '{name}' is not one Caustica writes"),
+            )
+            .with_hint("use rgb, xyz or luminance (or their alpha variants, written without alpha)"));
+        }
+    };
+    if alpha {
+        b.warn(
+            Some(loc),
+            format!("pixel_format '{name}': the image is written without its alpha channel (no coverage is recorded)"),
+        );
+    }
+    Ok(format)
 }
 
 fn build_sampler(b: &mut Builder, o: &ObjectNode) -> SceneResult<(SamplerKind, u32, u64)> {
@@ -147,7 +181,13 @@ pub(super) fn build_sensor<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneR
     let medium = b.surrounding_medium(&children)?;
     let films = children.take_class(ObjectClass::Film);
     let film = match films.as_slice() {
-        [] => FilmSettings { width: 768, height: 576, filter: Filter::Gaussian { stddev: 0.5 }, crop: None },
+        [] => FilmSettings {
+            width: 768,
+            height: 576,
+            filter: Filter::Gaussian { stddev: 0.5 },
+            crop: None,
+            pixel_format: PixelFormat::Rgb,
+        },
         [f] => build_film(b, f.node)?,
         [_, f, ..] => {
             return Err(SceneError::at(ErrorKind::InvalidValue, f.loc, "a sensor can have only one <film>"));
@@ -201,6 +241,7 @@ pub(super) fn build_sensor<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneR
             medium,
             motion_blur: false,
             instant: None,
+            pixel_format: film.pixel_format,
         });
     }
     // Mitsuba 3: `fov` along `fov_axis`, or else `focal_length` (default 50 mm) across the
@@ -271,7 +312,17 @@ pub(super) fn build_sensor<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneR
     let _ = p.float("shutter_open_time", 0.0)?;
     b.finish_children(&children)?;
     b.finish_props(&p)?;
-    Ok(Sensor { camera, filter: film.filter, spp, sampler: kind, seed, medium, motion_blur: false, instant: None })
+    Ok(Sensor {
+        camera,
+        filter: film.filter,
+        spp,
+        sampler: kind,
+        seed,
+        medium,
+        motion_blur: false,
+        instant: None,
+        pixel_format: film.pixel_format,
+    })
 }
 
 /// The sensor's shutter: `shutter_open` and `shutter_close` (both 0 by default, as in Mitsuba
