@@ -361,7 +361,7 @@ fn spectral_photon_mappers_agree_with_the_spectral_path_tracer_on_a_dispersed_ca
 /// and a rough plastic wall under a black-body sphere light (measured-like spectra, not
 /// colours), with a glass ball of constant index casting a caustic, both agree with the
 /// spectral path tracer block by block (16 seeds, Welch's z; a 1.5 % floor for vcm's
-/// merging bias) and in each channel's image mean; dispersive glass is refused.
+/// merging bias) and in each channel's image mean.
 #[test]
 fn spectral_bidirectional_transport_agrees_with_the_path_tracer() {
     let scene = |integrator: &str, ior: &str| {
@@ -382,16 +382,48 @@ fn spectral_bidirectional_transport_agrees_with_the_path_tracer() {
         )
     };
     let renders = |xml: &str, spp: u32, seed: u64| sixteen_seeds(xml, &spectral(), spp, seed);
-    let (constant, dispersive) =
-        (r#"<float name="int_ior" value="1.5"/>"#, r#"<string name="int_ior" value="glass-sf11"/>"#);
+    let constant = r#"<float name="int_ior" value="1.5"/>"#;
     let path = renders(&scene("path", constant), 256, 0);
     for (integrator, floor) in [("bdpt", 0.0), ("vcm", 0.015)] {
         let other = renders(&scene(integrator, constant), 64, 100);
         let (max_z, z_mean, ratio) = z_scores(&block_stats(&other, 4), &block_stats(&path, 4), floor);
         assert!(max_z < 4.5 && z_mean.abs() < 4.0, "{integrator}: blocks z {max_z}, mean z {z_mean}, ratio {ratio}");
         channel_means_agree(integrator, &other, &path, 0.005);
-        let err = load_with(&scene(integrator, dispersive), &spectral()).err().expect("dispersive").to_string();
-        assert!(err.contains("dispersive") && err.contains(integrator), "{err}");
+    }
+}
+
+/// `bdpt` and `vcm` on a caustic that an SF11 glass ball disperses onto the floor, smooth and
+/// rough, beside the ball and seen through it: a path that refracts through the glass
+/// anywhere (sampled, or where a connection, light sample, merge or lens connection meets
+/// it) keeps the hero wavelength alone, three times. Each agrees with the spectral path
+/// tracer (hero-wavelength MIS through the glass) block by block (16 seeds, Welch's z; a
+/// 3 % floor for vcm's merging bias) and in each channel's image mean (1 % floor). Fails
+/// without the factor three (a third of the light through smooth glass), and with the
+/// wavelengths kept where a connection or merge meets rough glass.
+#[test]
+fn bidirectional_transport_agrees_with_the_path_tracer_on_a_dispersed_caustic() {
+    let scene = |integrator: &str, glass: &str, view: &str| {
+        let view = match view {
+            "floor" => sensor("-1.1, 2.5, 0.001", "-1.1, 0, 0", 28.0, 16, 64),
+            _ => sensor("0, 2.4, 0.001", "0, 0, 0", 24.0, 16, 64),
+        };
+        glass_ball(integrator, "", glass, "glass-sf11", &view)
+    };
+    let renders = |xml: &str, spp: u32, seed: u64| sixteen_seeds(xml, &spectral(), spp, seed);
+    for (glass, view) in [
+        ("dielectric", "floor"),
+        ("roughdielectric", "floor"),
+        ("dielectric", "through"),
+        ("roughdielectric", "through"),
+    ] {
+        let path = renders(&scene("path", glass, view), 256, 0);
+        for (integrator, floor) in [("bdpt", 0.0), ("vcm", 0.03)] {
+            let what = format!("{integrator}, {glass}, {view}");
+            let other = renders(&scene(integrator, glass, view), 64, 100);
+            let (max_z, z_mean, ratio) = z_scores(&block_stats(&other, 4), &block_stats(&path, 4), floor);
+            assert!(max_z < 4.5 && z_mean.abs() < 4.0, "{what}: blocks z {max_z}, mean z {z_mean}, ratio {ratio}");
+            channel_means_agree(&what, &other, &path, 0.01);
+        }
     }
 }
 
@@ -494,7 +526,7 @@ fn the_dispersive_ball_demo_renders() {
 }
 
 /// Spectral transport is refused where it is not implemented, with the reason, rather than
-/// rendered another way (the one-shot photon mapper; dispersive glass under bdpt and vcm);
+/// rendered another way (the one-shot photon mapper);
 /// dispersive glass inside a wrapper is refused at its location.
 #[test]
 fn spectral_mode_refuses_what_it_does_not_do() {
@@ -528,12 +560,6 @@ fn spectral_mode_refuses_what_it_does_not_do() {
         r#"<emitter type="constant"/><medium type="homogeneous" id="fog"/><shape type="cube"><bsdf type="null"/><ref name="interior" id="fog"/></shape>"#,
     );
     assert!(load_with(&fog, &spectral()).is_ok());
-    // bdpt and vcm refuse dispersive glass: their MIS does not follow each wavelength's density
-    let prism = r#"<bsdf type="dielectric"><string name="int_ior" value="glass-f5"/></bsdf>"#;
-    for integrator in ["bdpt", "vcm"] {
-        let err = load_with(&scene(integrator, prism), &spectral()).err().expect(integrator).to_string();
-        assert!(err.contains("dispersive") && err.contains(integrator), "{integrator}: {err}");
-    }
     let nested =
         r#"<bsdf type="twosided"><bsdf type="roughdielectric"><string name="int_ior" value="glass-f5"/></bsdf></bsdf>"#;
     let err = load_with(&scene("path", nested), &spectral()).err().expect("refused").to_string();

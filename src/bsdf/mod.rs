@@ -203,6 +203,20 @@ impl Bsdf {
         }
     }
 
+    /// True where going from `wi` to `wo` (shading frame) refracts through a dispersive
+    /// dielectric (smooth or rough): each wavelength bends its own way there, unlike a
+    /// reflection or a thin sheet's straight passage, which every wavelength takes alike.
+    /// Cost: a match.
+    #[inline]
+    pub fn splits_wavelengths(&self, wi: Vec3, wo: Vec3) -> bool {
+        let refracts = wi.z * wo.z < 0.0;
+        match self {
+            Bsdf::Dielectric(d) => refracts && d.dispersion.is_some(),
+            Bsdf::RoughDielectric(d) => refracts && d.dispersion.is_some(),
+            _ => false,
+        }
+    }
+
     /// True for a dielectric whose index depends on wavelength (in a spectral scene). Cost: a
     /// match.
     pub fn is_dispersive(&self) -> bool {

@@ -217,7 +217,9 @@ fn trace_path(
         if bsdf.lobes().has_smooth() {
             let u_lens = sampler.next_2d();
             let beta = path.mis_beta();
-            rays += splat_lens_connection(scene, sensor, camera, &si, bsdf, beta, time, u_lens, splats, |_, _, _| 1.0);
+            rays += splat_lens_connection(scene, sensor, camera, &si, bsdf, beta, time, u_lens, splats, |_, _, _| {
+                Rgb::WHITE
+            });
         }
         let Some(next) = path.scatter(&si, bsdf, sampler, TransportMode::Importance, roulette) else { break };
         ray = next.ray;

@@ -11,8 +11,9 @@ use crate::transport::continuation::shading_correction;
 
 /// Connects the light-subpath vertex `si` (BSDF `bsdf`, throughput `beta`) to the lens point
 /// `u_lens` picks on `camera` (the camera at the path's instant `time`) and splats what it
-/// carries, times `weight(connection, wi, wo)` (its MIS weight, 1 without one; `wi` and `wo`
-/// the directions back along the light path and towards the lens in `si`'s shading frame), onto `splats` when
+/// carries, times `weight(connection, wi, wo)` (per channel: its MIS weight, and which
+/// wavelengths carry on; white without one; `wi` and `wo` the directions back along the light
+/// path and towards the lens in `si`'s shading frame), onto `splats` when
 /// nothing blocks the way: the adjoint BSDF towards the lens, Veach's shading-normal
 /// correction, the camera's importance and the sensor's exposure at the film position (in
 /// spectral transport, where `si` carries the path's wavelengths, as the film's colour).
@@ -29,7 +30,7 @@ pub fn splat_lens_connection(
     time: f32,
     u_lens: Vec2,
     splats: &mut SplatList,
-    weight: impl FnOnce(&LensConnection, Vec3, Vec3) -> f32,
+    weight: impl FnOnce(&LensConnection, Vec3, Vec3) -> Rgb,
 ) -> u64 {
     let Some(c) = camera.sample_lens_connection(si.p, u_lens) else { return 0 };
     let (wi, wo) = (si.wi_local(), si.sh.to_local(c.wi));
@@ -39,7 +40,7 @@ pub fn splat_lens_connection(
     }
     let Some(corr) = shading_correction(si, wi, wo, c.wi) else { return 0 };
     let w = weight(&c, wi, wo);
-    let contribution = beta * f * (corr * c.weight * sensor.exposure_weight(c.film, time) * w);
+    let contribution = beta * f * w * (corr * c.weight * sensor.exposure_weight(c.film, time));
     // a spectral light path's values at its wavelengths become the film's colour here
     let contribution = si.uv.wavelengths.film_rgb(contribution);
     if contribution.is_black() {

@@ -6,7 +6,7 @@
 
 use super::light_path::LightVertex;
 use super::mis::{MisState, weight};
-use super::{Iteration, MergeRecord};
+use super::{Iteration, MergeRecord, hero_weight};
 use crate::bsdf::{Bsdf, TransportMode};
 use crate::geometry::SurfaceInteraction;
 use crate::light::{Emitter, LightSample};
@@ -24,6 +24,8 @@ pub(super) struct CameraVertex<'a> {
     pub mis: MisState,
     /// Segments from the camera.
     pub depth: u32,
+    /// The path refracted through dispersive glass on the way ([`hero_weight`]).
+    pub hero_only: bool,
     /// How merging at this vertex counts ([`super::mis::MisFactors::first_vertex_merge_scale`]).
     pub merge_scale: f32,
     /// The reflectance where the BSDF is one Lambertian lobe on the side of the vertex's `wi`
@@ -59,6 +61,8 @@ pub fn radiance(it: &Iteration, ray: &Ray, pixel: u64, sampler: &mut Sampler, ra
     let mut specular = true;
     let mut prev = ray.o;
     let mut merge_scale;
+    // refracted through dispersive glass: the hero wavelength alone carries on
+    let mut hero_only = false;
     *rays += 1;
     let wl = it.wavelengths;
     let mut hit = scene.intersect(&ray);
@@ -71,7 +75,7 @@ pub fn radiance(it: &Iteration, ray: &Ray, pixel: u64, sampler: &mut Sampler, ra
         let depth = path.depth + 1;
         let Some(si) = hit else {
             if limit.allows(depth) {
-                l += path.beta * environment(it, ray.d, depth, &mis, specular);
+                l += path.beta * hero_weight(hero_only) * environment(it, ray.d, depth, &mis, specular);
             }
             break;
         };
@@ -85,7 +89,8 @@ pub fn radiance(it: &Iteration, ray: &Ray, pixel: u64, sampler: &mut Sampler, ra
         if let Some((ei, area)) = scene.area_emitter(&si) {
             let le = scene.emitted(ei as usize, area.eval(&si), wl);
             if !le.is_black() && limit.allows(depth) {
-                l += path.beta * le * emission_weight(it, ei as usize, prev, &si, depth, &mis, specular);
+                let w = emission_weight(it, ei as usize, prev, &si, depth, &mis, specular);
+                l += path.beta * le * hero_weight(hero_only) * w;
             }
         }
         if !tech.camera_paths || !limit.allows(depth + 1) {
@@ -94,7 +99,7 @@ pub fn radiance(it: &Iteration, ray: &Ray, pixel: u64, sampler: &mut Sampler, ra
         let bsdf = scene.bsdf(&si);
         if bsdf.lobes().has_smooth() {
             let lambertian = tech.merge.and_then(|_| bsdf.lambertian_lobe(si.uv, si.wi_local()));
-            let v = CameraVertex { si: &si, bsdf, beta: path.beta, mis, depth, merge_scale, lambertian };
+            let v = CameraVertex { si: &si, bsdf, beta: path.beta, mis, depth, hero_only, merge_scale, lambertian };
             // the merge's search starts first: its loads from memory overlap the shadow rays
             let search = tech.merge.and_then(|_| it.merge_query(si.p));
             if tech.light_sampling {
@@ -105,7 +110,7 @@ pub fn radiance(it: &Iteration, ray: &Ray, pixel: u64, sampler: &mut Sampler, ra
             }
             if tech.connect {
                 for lv in light_path {
-                    if !limit.allows(lv.depth + 1 + depth) {
+                    if !limit.allows(lv.tag.depth() + 1 + depth) {
                         break;
                     }
                     l += connect(it, &v, lv, rays);
@@ -123,6 +128,7 @@ pub fn radiance(it: &Iteration, ray: &Ray, pixel: u64, sampler: &mut Sampler, ra
             specular = false;
         }
         let Some(next) = path.scatter(&si, bsdf, sampler, TransportMode::Radiance, roulette) else { break };
+        hero_only |= bsdf.splits_wavelengths(si.wi_local(), next.sample.wo);
         let pdf_rev = if next.sample.delta { 0.0 } else { bsdf.pdf(si.uv, next.sample.wo, si.wi_local()) };
         mis.scatter(&it.factors, next.sample.delta, next.wo.dot(si.ng), next.sample.pdf, pdf_rev, merge_scale);
         prev = si.p;
@@ -223,7 +229,8 @@ fn light_sample(it: &Iteration, v: &CameraVertex, sampler: &mut Sampler, rays: &
     }
     let light_pdf = pick * ls.pdf;
     let w = light_sample_weight(it, v, ei, pick, &emitter, &ls, wi, wo);
-    let c = v.beta * f * scene.emitted(ei, ls.radiance, it.wavelengths) * (w / light_pdf);
+    let hero = hero_weight(v.hero_only || v.bsdf.splits_wavelengths(wi, wo));
+    let c = v.beta * f * hero * scene.emitted(ei, ls.radiance, it.wavelengths) * (w / light_pdf);
     if c.is_black() {
         return Rgb::BLACK;
     }
@@ -318,7 +325,11 @@ fn connect(it: &Iteration, v: &CameraVertex, lv: &LightVertex, rays: &mut u64) -
     }
     let Some(corr) = shading_correction(ls, j.wi_l, j.wo_l, -j.dir) else { return Rgb::BLACK };
     let w = connection_weight(it, v, lv, &j);
-    let c = v.beta * f_c * f_l * lv.beta * (corr * w / j.dist2);
+    let hero_only = v.hero_only
+        || lv.tag.hero_only()
+        || v.bsdf.splits_wavelengths(j.wi_c, j.wo_c)
+        || j.bsdf_l.splits_wavelengths(j.wi_l, j.wo_l);
+    let c = v.beta * f_c * f_l * lv.beta * hero_weight(hero_only) * (corr * w / j.dist2);
     if c.is_black() || !c.is_finite() {
         return Rgb::BLACK;
     }
@@ -348,7 +359,7 @@ pub(super) fn connection_weight(it: &Iteration, v: &CameraVertex, lv: &LightVert
 /// the connections (`unweighted`: progressive photon mapping's single merge). The caller
 /// divides by `π r² ·` light paths.
 fn merge_one(it: &Iteration, v: &CameraVertex, lv: &MergeRecord, unweighted: bool) -> Rgb {
-    if !DepthLimit(it.max_depth).allows(lv.depth + v.depth) {
+    if !DepthLimit(it.max_depth).allows(lv.tag.depth() + v.depth) {
         return Rgb::BLACK;
     }
     let si = v.si;
@@ -359,7 +370,8 @@ fn merge_one(it: &Iteration, v: &CameraVertex, lv: &MergeRecord, unweighted: boo
         return Rgb::BLACK;
     }
     let w = if unweighted { 1.0 } else { merge_weight(it, v, lv, dir, rev) };
-    v.beta * f * lv.beta * (w / cos)
+    let hero_only = v.hero_only || lv.tag.hero_only() || v.bsdf.splits_wavelengths(wi, wo);
+    v.beta * f * lv.beta * hero_weight(hero_only) * (w / cos)
 }
 
 /// The BSDF value (with the cosine) of camera vertex `v` for the directions `wi` (towards the

@@ -3,8 +3,8 @@
 //! surfaces are stored for connections and merges, and (with the light-image technique)
 //! connected to the lens and splatted.
 
-use super::Iteration;
 use super::mis::{MisState, weight};
+use super::{Iteration, VertexTag, hero_weight};
 use crate::bsdf::{Bsdf, TransportMode};
 use crate::film::SplatList;
 use crate::geometry::SurfaceInteraction;
@@ -25,8 +25,9 @@ pub struct LightVertex {
     /// Power the path carries into the vertex (per light path: divide by their number).
     pub beta: Rgb,
     pub mis: MisState,
-    /// Segments from the light to this vertex.
-    pub depth: u32,
+    /// Segments from the light to this vertex, and whether the path refracted through
+    /// dispersive glass on the way.
+    pub tag: VertexTag,
 }
 
 /// Traces light path `index` of iteration `it`, appending its stored vertices to `vertices`
@@ -58,6 +59,8 @@ pub fn trace(
     let origin = es.ray.o;
     let mut ray = es.ray.at_time(it.time);
     let mut rays = 0;
+    // refracted through dispersive glass: the hero wavelength alone carries on
+    let mut hero_only = false;
     for events in 1.. {
         if events > EVENT_LIMIT {
             record_cut();
@@ -75,11 +78,14 @@ pub fn trace(
         let bsdf = scene.bsdf(&si);
         if bsdf.lobes().has_smooth() {
             if it.techniques.stores_light_vertices() {
-                vertices.push(LightVertex { si, beta: path.beta, mis, depth });
+                vertices.push(LightVertex { si, beta: path.beta, mis, tag: VertexTag::new(depth, hero_only) });
             }
             if it.techniques.light_image && limit.allows(depth + 1) {
                 let u_lens = sampler.next_2d();
-                let weight = |c: &LensConnection, wi, wo| lens_weight(it, &si, bsdf, &mis, c, wi, wo);
+                let weight = |c: &LensConnection, wi, wo| {
+                    hero_weight(hero_only || bsdf.splits_wavelengths(wi, wo))
+                        * lens_weight(it, &si, bsdf, &mis, c, wi, wo)
+                };
                 rays += splat_lens_connection(
                     scene, it.sensor, &it.camera, &si, bsdf, path.beta, it.time, u_lens, splats, weight,
                 );
@@ -89,6 +95,7 @@ pub fn trace(
             break;
         }
         let Some(next) = path.scatter(&si, bsdf, sampler, TransportMode::Importance, roulette) else { break };
+        hero_only |= bsdf.splits_wavelengths(si.wi_local(), next.sample.wo);
         let pdf_rev = if next.sample.delta { 0.0 } else { bsdf.pdf(si.uv, next.sample.wo, si.wi_local()) };
         mis.scatter(&it.factors, next.sample.delta, next.wo.dot(si.ng), next.sample.pdf, pdf_rev, 1.0);
         ray = next.ray;

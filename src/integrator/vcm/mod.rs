@@ -23,6 +23,18 @@
 //! **Memory.** An iteration holds its light vertices ([`LightVertex`], about 170 bytes each, a few per
 //! pixel) and a hash grid over them (60 bytes a vertex), freed before the next.
 //!
+//! **Spectral transport.** An iteration's light and camera subpaths share its wavelengths
+//! (channel 0 the hero). A refraction through dispersive glass bends each wavelength its own
+//! way, so a path with one, sampled or evaluated at a connection, light sample, merge or lens
+//! connection, keeps only the hero, counted [`N_WAVELENGTHS`] times ([`hero_weight`]); the
+//! MIS weights are the hero's. This is unbiased at every budget: a path's wavelength
+//! treatment does not depend on the technique that made it, so the weights still sum to one,
+//! and the hero's channel alone estimates the spectrum as the film integrates it. Reflections
+//! and thin sheets keep every wavelength (their directions do not depend on it), each with its
+//! own value over the hero's density, which is positive wherever theirs is. It costs colour
+//! noise behind dispersive glass (pbrt-v4 does the same); `path`, `ptracer` and `sppm` weigh
+//! the wavelengths by hero-wavelength MIS there instead.
+//!
 //! Participating media are refused (their vertices are the unified points-beams-paths
 //! estimator's); `path`, `volpath`, `sppm` and `photonmapper` render them.
 
@@ -45,7 +57,7 @@ use crate::render::{PassPlanner, RenderControl, RenderJob, RenderOutput, Stage};
 use crate::sampler::Sampler;
 use crate::scene::Scene;
 use crate::sensor::{Camera, Sensor};
-use crate::spectral::wavelengths::{SampledWavelengths, Wavelengths, pass_wavelengths};
+use crate::spectral::wavelengths::{N_WAVELENGTHS, SampledWavelengths, Wavelengths, pass_wavelengths};
 use crate::transport::event_limit::SectionCuts;
 pub use light_path::LightVertex;
 use mis::{Heuristic, MisFactors};
@@ -166,15 +178,43 @@ pub fn unsupported(cfg: &VcmConfig, scene: &Scene) -> Option<String> {
             cfg.plugin
         ));
     }
-    // its MIS weights compare techniques by one density per vertex; at a dispersive interface
-    // each wavelength has its own, which they do not weigh yet
-    (scene.spectral && scene.bsdfs.iter().any(|b| b.is_dispersive())).then(|| {
-        format!(
-            "{} in spectral transport (--spectral) does not take dispersive glass yet (its weights do not \
-             follow each wavelength's density through it); path, ptracer, sppm and photonmapper render it",
-            cfg.plugin
-        )
-    })
+    None
+}
+
+/// The weight per channel of a contribution whose path does (`hero_only`) or does not refract
+/// through dispersive glass: the hero's channel alone, [`N_WAVELENGTHS`] times, or every
+/// channel once (see the module's spectral paragraph). Cost: O(1).
+#[inline]
+pub(crate) fn hero_weight(hero_only: bool) -> Rgb {
+    if hero_only { Rgb::new(N_WAVELENGTHS as f32, 0.0, 0.0) } else { Rgb::WHITE }
+}
+
+/// A light vertex's depth (segments from the light) and whether its subpath refracted through
+/// dispersive glass ([`hero_weight`]), in one word: merges read it for every candidate.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct VertexTag(u32);
+
+impl VertexTag {
+    const HERO_ONLY: u32 = 1 << 31;
+
+    /// The tag of a vertex `depth` segments from the light (below 2³¹: paths are cut at
+    /// [`crate::transport::event_limit::EVENT_LIMIT`] events).
+    #[inline]
+    pub fn new(depth: u32, hero_only: bool) -> VertexTag {
+        VertexTag((depth & !Self::HERO_ONLY) | if hero_only { Self::HERO_ONLY } else { 0 })
+    }
+
+    /// Segments from the light.
+    #[inline]
+    pub fn depth(self) -> u32 {
+        self.0 & !Self::HERO_ONLY
+    }
+
+    /// Whether only the hero wavelength carries on.
+    #[inline]
+    pub fn hero_only(self) -> bool {
+        self.0 & Self::HERO_ONLY != 0
+    }
 }
 
 /// Which merge a camera vertex makes.
@@ -349,12 +389,12 @@ pub(crate) struct MergeRecord {
     beta: Rgb,
     dvcm: f32,
     dvm: f32,
-    depth: u32,
+    tag: VertexTag,
 }
 
 impl MergeRecord {
     fn of(v: &LightVertex) -> MergeRecord {
-        MergeRecord { wi: v.si.wi, beta: v.beta, dvcm: v.mis.dvcm, dvm: v.mis.dvm, depth: v.depth }
+        MergeRecord { wi: v.si.wi, beta: v.beta, dvcm: v.mis.dvcm, dvm: v.mis.dvm, tag: v.tag }
     }
 }
 

@@ -25,7 +25,7 @@ use super::super::camera_path::{
 };
 use super::super::light_path::{LightVertex, direct_density, emission_mis, lens_weight};
 use super::super::mis::{Heuristic, MisState};
-use super::super::{Iteration, MergeRecord, VcmConfig, VcmMode};
+use super::super::{Iteration, MergeRecord, VcmConfig, VcmMode, VertexTag};
 use crate::geometry::SurfaceInteraction;
 use crate::math::{Ray, Rgb, Vec3};
 use crate::sampler::Pcg32;
@@ -244,6 +244,7 @@ fn weights(it: &Iteration, session: &Session, k: usize, rng: &mut Pcg32) -> Opti
         beta: Rgb::WHITE,
         mis: camera_mis[i],
         depth: (k - i) as u32,
+        hero_only: false,
         merge_scale: merge_scale(i),
         // as the camera path sets it, so that the diffuse walls' merges take the closed form
         lambertian: scene
@@ -254,7 +255,7 @@ fn weights(it: &Iteration, session: &Session, k: usize, rng: &mut Pcg32) -> Opti
         si: *light_si[i].as_ref().unwrap(),
         beta: Rgb::WHITE,
         mis: light_mis[i],
-        depth: i as u32,
+        tag: VertexTag::new(i as u32, false),
     };
     let mut ours = Vec::new();
     ours.push(match &x0_si {
