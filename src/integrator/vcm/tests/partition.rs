@@ -408,6 +408,7 @@ fn lambertian_merges_match_the_bsdf() {
                 beta: Rgb::WHITE,
                 mis: MisState::default(),
                 depth: 1,
+                hero_only: false,
                 merge_scale: 1.0,
                 lambertian: Some(rho),
             };
