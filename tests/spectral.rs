@@ -398,8 +398,9 @@ fn spectral_bidirectional_transport_agrees_with_the_path_tracer() {
 /// it) keeps the hero wavelength alone, three times. Each agrees with the spectral path
 /// tracer (hero-wavelength MIS through the glass) block by block (16 seeds, Welch's z; a
 /// 3 % floor for vcm's merging bias) and in each channel's image mean (1 % floor). Fails
-/// without the factor three (a third of the light through smooth glass), and with the
-/// wavelengths kept where a connection or merge meets rough glass.
+/// without the factor three (image ratio 0.33 on the floor, block z up to 36). Not caught:
+/// keeping the wavelengths where a connection, light sample or merge (rather than a sampled
+/// bounce) meets rough glass, whose bias here is below the noise.
 #[test]
 fn bidirectional_transport_agrees_with_the_path_tracer_on_a_dispersed_caustic() {
     let scene = |integrator: &str, glass: &str, view: &str| {
