@@ -569,6 +569,48 @@ fn spectral_mode_refuses_what_it_does_not_do() {
     assert!(load_with(&scene("path", nested), &LoadOptions::default()).is_ok());
 }
 
+/// A named conductor (`material`) in spectral transport takes the measured spectra Mitsuba 3's
+/// spectral variants use, not its RGB values upsampled: a copper and a gold sphere under a
+/// white sky render bit for bit as with their measured `eta`/`k` written out as `<spectrum>`
+/// lists (same seed), and not as with their RGB values (which the RGB table holds).
+#[test]
+fn named_conductors_use_their_measured_spectra() {
+    let scene = |bsdf: &str| {
+        format!(
+            r#"<scene version="3.0.0">
+                <integrator type="path"><integer name="max_depth" value="3"/></integrator>
+                {}
+                <emitter type="constant"><rgb name="radiance" value="1, 1, 1"/></emitter>
+                <shape type="sphere">{bsdf}</shape>
+            </scene>"#,
+            sensor("0, 0, 4", "0, 0, 0", 30.0, 12, 8)
+        )
+    };
+    let list = |pts: &[(f32, f32)]| pts.iter().map(|(w, v)| format!("{w}:{v}")).collect::<Vec<_>>().join(", ");
+    let render = |xml: &str| {
+        let s = load_with(xml, &spectral()).unwrap();
+        render_scene(&s, 8, 3, None).remove(0)
+    };
+    for (plugin, name) in [("conductor", "Cu"), ("roughconductor", "Au")] {
+        let alpha = if plugin == "conductor" { "" } else { r#"<float name="alpha" value="0.2"/>"# };
+        let named =
+            render(&scene(&format!(r#"<bsdf type="{plugin}"><string name="material" value="{name}"/>{alpha}</bsdf>"#)));
+        let (eta, k) = caustica::scene::conductors::named_conductor_spectra(name).unwrap();
+        let written = render(&scene(&format!(
+            r#"<bsdf type="{plugin}"><spectrum name="eta" value="{}"/><spectrum name="k" value="{}"/>{alpha}</bsdf>"#,
+            list(eta),
+            list(k)
+        )));
+        assert_eq!(named, written, "{name}");
+        let (eta, k) = caustica::scene::conductors::named_conductor(name).unwrap();
+        let rgb = render(&scene(&format!(
+            r#"<bsdf type="{plugin}"><rgb name="eta" value="{}, {}, {}"/><rgb name="k" value="{}, {}, {}"/>{alpha}</bsdf>"#,
+            eta.r, eta.g, eta.b, k.r, k.g, k.b
+        )));
+        assert_ne!(named, rgb, "{name}");
+    }
+}
+
 /// Mitsuba's `moment` wrapper in spectral transport takes the second moment of the samples'
 /// colours, not of their values at the wavelengths: at one sample per pixel (box filter) each
 /// pixel's moment is its colour squared, exactly.

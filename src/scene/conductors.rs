@@ -53,6 +53,21 @@ const CONDUCTORS: &[(&str, [f32; 3], [f32; 3])] = &[
 /// Every name [`named_conductor`] accepts, for messages.
 pub const CONDUCTOR_NAMES: &str = "none, a-C, Ag, Al, AlAs, AlSb, Au, Be, Cr, CsI, Cu, Cu2O, CuO, d-C, Hg, HgTe, Ir, K, Li, MgO, Mo, Na, Nb, Ni, Rh, Se-e, Se, SiC, SnTe, Ta, Te-e, Te, ThF4, TiC, TiN, TiO2-e, TiO2, VC, VN, V, W";
 
+/// A measured spectrum: `(nm, value)` points in increasing wavelength.
+pub type MeasuredSpectrum = &'static [(f32, f32)];
+
+/// The measured `(eta, k)` spectra (`(nm, value)` points, linear between, zero outside) of a
+/// Mitsuba material name, as Mitsuba 3's spectral variants read them: the name's own data, a
+/// `_palik` name's base where their numbers agree, a name Mitsuba only has as `_palik` (`Na`,
+/// `Ni`, `V`) from that. `None` for `none` and unknown names. Cost: a search of 41 names.
+pub fn named_conductor_spectra(name: &str) -> Option<(MeasuredSpectrum, MeasuredSpectrum)> {
+    use super::conductor_spectra::CONDUCTOR_SPECTRA;
+    let name = name.trim();
+    let find = |n: &str| CONDUCTOR_SPECTRA.iter().find(|(m, ..)| *m == n).map(|&(_, eta, k)| (eta, k));
+    let base = name.strip_suffix("_palik").unwrap_or(name);
+    find(name).or_else(|| find(base)).or_else(|| find(&format!("{base}_palik")))
+}
+
 /// `(eta, k)` for a Mitsuba material name; `none` is a perfect mirror (eta 0, k 1). Mitsuba's
 /// `_palik` variants map to the same data.
 pub fn named_conductor(name: &str) -> Option<(Rgb, Rgb)> {
@@ -75,5 +90,30 @@ mod tests {
         assert!(named_conductor("Ni_palik").is_some());
         assert_eq!(named_conductor("none").unwrap(), (Rgb::BLACK, Rgb::WHITE));
         assert!(named_conductor("Unobtainium").is_none());
+    }
+
+    /// Every name with RGB values has measured spectra covering the visible range, and the
+    /// spectra agree with the RGB values where they are sampled (copper's eta in red, gold's k
+    /// in blue: within the spread of a channel over its band).
+    #[test]
+    fn named_spectra_cover_every_named_conductor() {
+        for name in CONDUCTOR_NAMES.split(", ").filter(|&n| n != "none") {
+            let (eta, k) = named_conductor_spectra(name).unwrap_or_else(|| panic!("{name}"));
+            for s in [eta, k] {
+                assert!(s.len() >= 2 && s.windows(2).all(|w| w[0].0 < w[1].0), "{name}");
+                assert!(s.iter().all(|&(_, v)| v.is_finite() && v >= 0.0), "{name}");
+            }
+            assert!(named_conductor_spectra(&format!("{name}_palik")).is_some(), "{name}_palik");
+        }
+        assert!(named_conductor_spectra("none").is_none() && named_conductor_spectra("Unobtainium").is_none());
+        let at = |s: &[(f32, f32)], nm: f32| {
+            let i = s.iter().position(|&(w, _)| w >= nm).unwrap();
+            let ((w0, v0), (w1, v1)) = (s[i - 1], s[i]);
+            v0 + (v1 - v0) * (nm - w0) / (w1 - w0)
+        };
+        let (cu_eta, _) = named_conductor_spectra("Cu").unwrap();
+        assert!((at(cu_eta, 650.0) - 0.214).abs() < 0.05, "{}", at(cu_eta, 650.0));
+        let (_, au_k) = named_conductor_spectra("Au").unwrap();
+        assert!((at(au_k, 450.0) - 1.6).abs() < 0.3, "{}", at(au_k, 450.0));
     }
 }

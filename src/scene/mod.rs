@@ -5,6 +5,7 @@
 
 pub mod build;
 mod cie_data;
+pub mod conductor_spectra;
 pub mod conductors;
 pub mod dispersion;
 pub mod error;

@@ -13,7 +13,7 @@ use crate::scene::props::Props;
 use crate::scene::spectrum::{IOR_NAMES, SpectrumUse, named_ior};
 use crate::spectral::colour::SpectrumKind;
 use crate::spectral::spectrum::Spectrum;
-use crate::texture::Texture;
+use crate::texture::{SpectralTexture, Texture};
 
 pub(super) const SUPPORTED: &str = "diffuse, dielectric, thindielectric, roughdielectric, conductor, roughconductor, plastic, roughplastic, twosided, null, mask, blendbsdf, normalmap, bumpmap, principled, principledthin";
 
@@ -221,9 +221,28 @@ fn conductor_ior_textured<'n>(
             return Ok((eta, k, None));
         }
         // spectral transport looks the index up per wavelength, as a textured one is: a
-        // `<spectrum>` list as written, an RGB value (or a named material's) as its spectrum
-        let unbounded = |name, c| textures::spectral_param(b, p, name, Texture::Constant(c), SpectrumKind::Unbounded);
-        let ior = IorTexture { eta: unbounded("eta", eta), k: unbounded("k", k) };
+        // `<spectrum>` list as written, an RGB value as its spectrum, a named material's
+        // measured spectra as Mitsuba 3's spectral variants read them
+        let named = (!p.has("eta") && !p.has("k")).then(|| p.string_opt("material")).transpose()?.flatten();
+        let measured = named.and_then(|(name, _)| crate::scene::conductors::named_conductor_spectra(name));
+        let ior = match measured {
+            Some((eta_nm, k_nm)) => {
+                let tabulated = |c, s: &[(f32, f32)]| {
+                    let s = Spectrum::Sampled(s.into());
+                    Texture::Spectral(Box::new(SpectralTexture::with_spectrum(
+                        Texture::Constant(c),
+                        SpectrumKind::Unbounded,
+                        s,
+                    )))
+                };
+                IorTexture { eta: tabulated(eta, eta_nm), k: tabulated(k, k_nm) }
+            }
+            None => {
+                let unbounded =
+                    |name, c| textures::spectral_param(b, p, name, Texture::Constant(c), SpectrumKind::Unbounded);
+                IorTexture { eta: unbounded("eta", eta), k: unbounded("k", k) }
+            }
+        };
         return Ok((eta, k, Some(Box::new(ior))));
     }
     if !((p.has("eta") || slot("eta")) && (p.has("k") || slot("k"))) {
