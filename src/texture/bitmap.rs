@@ -69,8 +69,13 @@ impl Bitmap {
     }
 
     #[inline]
+    fn texel_index(&self, x: i64, y: i64) -> usize {
+        self.wrap_index(y, self.height) * self.width + self.wrap_index(x, self.width)
+    }
+
+    #[inline]
     fn texel(&self, x: i64, y: i64) -> Rgb {
-        self.texels[self.wrap_index(y, self.height) * self.width + self.wrap_index(x, self.width)]
+        self.texels[self.texel_index(x, y)]
     }
 
     /// Gradient of the luminance of [`Bitmap::eval`] with respect to `uv` (zero for nearest
@@ -96,8 +101,21 @@ impl Bitmap {
     /// The filtered value at texture coordinates `uv`. Cost: one to four texel reads.
     #[inline]
     pub fn eval(&self, uv: Vec2) -> Rgb {
+        self.filter_with(uv, self.mean, |i| self.texels[i])
+    }
+
+    /// The filter's combination at `uv` of `value(i)` over the texels `i` it reads (row-major
+    /// indices into [`Bitmap::texels`]): the nearest texel's, or the bilinear blend of four;
+    /// `fallback` at coordinates that are not finite. [`Bitmap::eval`] is this with the texels
+    /// themselves; spectral transport converts each texel to a spectrum first, as Mitsuba 3
+    /// does. Cost: one or four calls of `value`.
+    #[inline]
+    pub fn filter_with<T>(&self, uv: Vec2, fallback: T, value: impl Fn(usize) -> T) -> T
+    where
+        T: Copy + std::ops::Add<Output = T> + std::ops::Mul<f32, Output = T>,
+    {
         if !uv.is_finite() {
-            return self.mean;
+            return fallback;
         }
         // bound the coordinates so that texel indices stay far from i64 overflow
         let u = uv.x.clamp(-1e6, 1e6) as f64;
@@ -105,13 +123,14 @@ impl Bitmap {
         let x = u * self.width as f64 - 0.5;
         let y = v * self.height as f64 - 0.5;
         match self.filter {
-            FilterType::Nearest => self.texel((x + 0.5).floor() as i64, (y + 0.5).floor() as i64),
+            FilterType::Nearest => value(self.texel_index((x + 0.5).floor() as i64, (y + 0.5).floor() as i64)),
             FilterType::Bilinear => {
                 let (x0, y0) = (x.floor(), y.floor());
                 let (fx, fy) = ((x - x0) as f32, (y - y0) as f32);
                 let (x0, y0) = (x0 as i64, y0 as i64);
-                let a = self.texel(x0, y0) * (1.0 - fx) + self.texel(x0 + 1, y0) * fx;
-                let b = self.texel(x0, y0 + 1) * (1.0 - fx) + self.texel(x0 + 1, y0 + 1) * fx;
+                let at = |dx: i64, dy: i64| value(self.texel_index(x0 + dx, y0 + dy));
+                let a = at(0, 0) * (1.0 - fx) + at(1, 0) * fx;
+                let b = at(0, 1) * (1.0 - fx) + at(1, 1) * fx;
                 a * (1.0 - fy) + b * fy
             }
         }

@@ -107,13 +107,20 @@ impl SpectralTexture {
         SpectralTexture { texture, kind, constant: Some(spectrum) }
     }
 
-    /// The values at `uv`'s wavelengths, or the colour without them.
+    /// The values at `uv`'s wavelengths, or the colour without them. A bitmap's texels are
+    /// converted to spectra one by one and their values filtered, as Mitsuba 3's spectral
+    /// variants do (the spectrum of a blend of colours is not the blend of their spectra);
+    /// other textures' colours are converted where they are looked up.
     #[inline]
     fn eval(&self, uv: TexPoint) -> Rgb {
         let Some(lambda) = uv.wavelengths.get() else { return self.texture.eval(uv) };
-        match &self.constant {
-            Some(s) => s.at(lambda),
-            None => colour::at(&colour::interpolated(self.texture.eval(uv), self.kind), lambda),
+        let convert = |c: Rgb| colour::at(&colour::interpolated(c, self.kind), lambda);
+        match (&self.constant, &self.texture) {
+            (Some(s), _) => s.at(lambda),
+            (None, Texture::Bitmap { image, to_uv }) => {
+                image.filter_with(apply(to_uv, uv.st), convert(image.mean()), |i| convert(image.texels[i]))
+            }
+            (None, t) => convert(t.eval(uv)),
         }
     }
 }
@@ -244,5 +251,38 @@ mod tests {
         assert_eq!(t.eval(Vec2::new(0.75, 0.25).into()), Rgb::splat(0.2));
         assert_eq!(t.eval(Vec2::new(0.75, 0.75).into()), Rgb::splat(0.4));
         assert_eq!(t.mean(), Rgb::splat(0.3));
+    }
+
+    /// In spectral transport a bilinear bitmap blends its texels' spectra, not the spectrum of
+    /// their blended colour: halfway between a red and a blue texel the value at each
+    /// wavelength is the mean of theirs (and, on these saturated colours, far from the blend's
+    /// own spectrum); on a texel's centre it is that texel's. Nearest filtering reads one.
+    #[test]
+    fn spectral_bitmaps_blend_their_texels_spectra() {
+        let (red, blue) = (Rgb::new(0.8, 0.05, 0.05), Rgb::new(0.05, 0.05, 0.8));
+        let bitmap = |filter| Arc::new(Bitmap::new(2, 1, vec![red, blue], filter, WrapMode::Clamp).unwrap());
+        let texture = |filter| {
+            let t = Texture::Bitmap { image: bitmap(filter), to_uv: Mat3::IDENTITY };
+            Texture::Spectral(Box::new(SpectralTexture::new(t, SpectrumKind::Reflectance)))
+        };
+        let lambda = [450.0, 530.0, 610.0];
+        let at = |t: &Texture, u: f32| {
+            let mut p = TexPoint::from(Vec2::new(u, 0.5));
+            p.wavelengths = Wavelengths::new(lambda);
+            t.eval(p)
+        };
+        let spectrum = |c: Rgb| colour::at(&colour::interpolated(c, SpectrumKind::Reflectance), &lambda);
+        let diff = |a: Rgb, b: Rgb| (a - b).to_array().iter().fold(0.0f32, |m, v| m.max(v.abs()));
+        let bilinear = texture(FilterType::Bilinear);
+        let mid = at(&bilinear, 0.5);
+        let blend = (spectrum(red) + spectrum(blue)) * 0.5;
+        assert!(diff(mid, blend) < 1e-6, "{mid:?} vs {blend:?}");
+        let of_blend = spectrum((red + blue) * 0.5);
+        assert!(diff(mid, of_blend) > 0.02, "{mid:?} vs {of_blend:?}");
+        assert!(diff(at(&bilinear, 0.25), spectrum(red)) < 1e-6);
+        let nearest = texture(FilterType::Nearest);
+        assert!(diff(at(&nearest, 0.6), spectrum(blue)) < 1e-6);
+        // without wavelengths the texture is its colour
+        assert_eq!(bilinear.eval(Vec2::new(0.5, 0.5).into()), (red + blue) * 0.5);
     }
 }
