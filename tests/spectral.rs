@@ -611,6 +611,49 @@ fn named_conductors_use_their_measured_spectra() {
     }
 }
 
+/// The scene-level switch `<boolean name="spectral" value="true"/>` loads a scene for spectral
+/// transport as `--spectral` does (the same image, bit for bit); `false` leaves the choice to
+/// the load option; a `$spectral` default lets `-D spectral=…` choose; anything but one boolean
+/// is an error at its line.
+#[test]
+fn the_scene_can_ask_for_spectral_transport() {
+    let scene = |switch: &str| {
+        format!(
+            r#"<scene version="3.0.0">{switch}
+                <default name="spectral" value="false"/>
+                <integrator type="path"/>
+                {}
+                <emitter type="constant"><rgb name="radiance" value="1, 0.8, 0.5"/></emitter>
+                <shape type="sphere"><bsdf type="diffuse"><rgb name="reflectance" value="0.2, 0.6, 0.3"/></bsdf></shape>
+            </scene>"#,
+            sensor("0, 0, 4", "0, 0, 0", 40.0, 8, 4)
+        )
+    };
+    let render = |xml: &str, opts: &LoadOptions| {
+        let s = load_with(xml, opts).unwrap();
+        (s.scene().spectral, render_scene(&s, 4, 1, None).remove(0))
+    };
+    let (on, switched) = render(&scene(r#"<boolean name="spectral" value="true"/>"#), &LoadOptions::default());
+    let (flag, flagged) = render(&scene(""), &spectral());
+    let (off, rgb) = render(&scene(""), &LoadOptions::default());
+    assert!(on && flag && !off);
+    assert_eq!(switched, flagged);
+    assert_ne!(switched, rgb);
+    let (still_on, _) = render(&scene(r#"<boolean name="spectral" value="false"/>"#), &spectral());
+    assert!(still_on, "the load option turns spectral transport on whatever the scene says");
+    let param = scene(r#"<boolean name="spectral" value="$spectral"/>"#);
+    assert!(!render(&param, &LoadOptions::default()).0);
+    let opts = LoadOptions { params: vec![("spectral".into(), "true".into())], ..Default::default() };
+    assert!(render(&param, &opts).0);
+    for bad in [
+        r#"<string name="spectral" value="yes"/>"#,
+        r#"<boolean name="spectral" value="true"/><boolean name="spectral" value="true"/>"#,
+    ] {
+        let err = load_with(&scene(bad), &LoadOptions::default()).err().expect(bad).to_string();
+        assert!(err.contains("spectral") && err.contains(":1:"), "{err}");
+    }
+}
+
 /// Mitsuba's `moment` wrapper in spectral transport takes the second moment of the samples'
 /// colours, not of their values at the wavelengths: at one sample per pixel (box filter) each
 /// pixel's moment is its colour squared, exactly.

@@ -700,9 +700,18 @@ pub fn parse_object(el: &Element, class: ObjectClass) -> SceneResult<ObjectNode>
     Ok(obj)
 }
 
-/// Converts the children of the `<scene>` root.
-pub fn parse_scene(root: &Element) -> SceneResult<Vec<ChildNode>> {
+/// The scene-level switches: properties that stand directly in `<scene>`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct SceneSwitches {
+    /// `<boolean name="spectral" value="…"/>`: load the scene for spectral transport (a
+    /// Caustica extension; Mitsuba chooses it by variant).
+    pub spectral: Option<bool>,
+}
+
+/// Converts the children of the `<scene>` root, and its scene-level switches.
+pub fn parse_scene(root: &Element) -> SceneResult<(Vec<ChildNode>, SceneSwitches)> {
     let mut out = Vec::new();
+    let mut switches = SceneSwitches::default();
     for c in &root.children {
         if let Some(class) = ObjectClass::from_tag(&c.tag) {
             out.push(ChildNode::Object(parse_object(c, class)?));
@@ -712,6 +721,24 @@ pub fn parse_scene(root: &Element) -> SceneResult<Vec<ChildNode>> {
             // Mitsuba's choice between uniform and tree-based emitter sampling: both unbiased;
             // Caustica always selects emitters in proportion to power
             if p.name == "emitter_tree" && matches!(p.value, Value::Boolean(_)) {
+                continue;
+            }
+            if p.name == "spectral" {
+                let Value::Boolean(on) = p.value else {
+                    return Err(SceneError::at(
+                        ErrorKind::InvalidValue,
+                        &c.loc,
+                        "the scene's 'spectral' is a <boolean>",
+                    ));
+                };
+                if switches.spectral.is_some() {
+                    return Err(SceneError::at(
+                        ErrorKind::InvalidValue,
+                        &c.loc,
+                        "the scene's 'spectral' is given twice",
+                    ));
+                }
+                switches.spectral = Some(on);
                 continue;
             }
             return Err(SceneError::at(
@@ -724,7 +751,7 @@ pub fn parse_scene(root: &Element) -> SceneResult<Vec<ChildNode>> {
                 .with_hint("scene children are shape, bsdf, emitter, sensor, integrator, texture, medium, include, default and path"));
         }
     }
-    Ok(out)
+    Ok((out, switches))
 }
 
 #[cfg(test)]

@@ -112,14 +112,22 @@ pub fn scene_files(path: &Path, text: Option<&str>, opts: &LoadOptions) -> Scene
             named(&o.children, parsed, root, out);
         }
     }
-    named(&parse_scene(&parsed.root)?, &parsed, root, &mut files);
+    named(&parse_scene(&parsed.root)?.0, &parsed, root, &mut files);
     let mut seen = HashSet::new();
     files.retain(|f| seen.insert(f.clone()));
     Ok(files)
 }
 
 fn build(parsed: ParsedScene, opts: &LoadOptions) -> SceneResult<LoadedScene> {
-    let mut nodes = parse_scene(&parsed.root)?;
+    let (mut nodes, switches) = parse_scene(&parsed.root)?;
+    // the scene's own switch turns spectral transport on; the load option turns it on too
+    let spectral_opts;
+    let opts = if switches.spectral == Some(true) && !opts.spectral {
+        spectral_opts = LoadOptions { spectral: true, ..opts.clone() };
+        &spectral_opts
+    } else {
+        opts
+    };
     // the files read so far: the scene file's includes, and its spectrum files
     let mut files = parsed.files[1..].to_vec();
     spectrum_files(&parsed.root, &mut files);
