@@ -181,9 +181,9 @@ class Scene:
     ``--integrator`` and ``--param`` do (so a scene whose own integrator Caustica lacks loads
     with one it has); later changes go through :meth:`set_integrator` and :meth:`set_params`.
     ``spectral=True`` loads the scene for spectral transport (the CLI's ``--spectral``: hero
-    wavelengths, colours as smooth spectra, dispersive glass splitting light; the ``path``,
-    ``direct``, ``ptracer``, ``sppm``, progressive ``photonmapper``, ``bdpt`` and ``vcm``
-    integrators).
+    wavelengths, colours as smooth spectra, dispersive glass splitting light; every integrator
+    but the photon mapper's one-shot mode), as a scene's own
+    ``<boolean name="spectral" value="true"/>`` does.
 
     Raises :class:`SceneError` (``file:line:col: message``) for a bad scene; a file that
     cannot be read raises :class:`SceneError` too.

@@ -114,8 +114,9 @@ pub struct RenderArgs {
     #[arg(long)]
     pub lenient: bool,
     /// Spectral transport: each camera path carries three wavelengths (hero-wavelength
-    /// sampling), colours become smooth spectra and dispersive glass splits white light.
-    /// Integrators: path, direct, ptracer, sppm, the progressive photonmapper, bdpt and vcm.
+    /// sampling), colours become smooth spectra and dispersive glass splits white light (as a
+    /// scene's own <boolean name="spectral" value="true"/> asks). Every integrator but the
+    /// photon mapper's one-shot mode.
     #[arg(long)]
     pub spectral: bool,
     /// Refuse to start when the render would need more memory than this (e.g. 4G, 512M).
