@@ -131,7 +131,7 @@ impl Medium {
             Medium::Homogeneous(h) => {
                 let sigma_t = h.extinction(wl);
                 let albedo = match (wl.get(), &h.spectra) {
-                    (Some(lambda), Some(s)) => clamp01(s.albedo.at(h.albedo, lambda)),
+                    (Some(lambda), Some(s)) => clamp01(s.albedo.at_constant(h.albedo, lambda)),
                     _ => h.albedo,
                 };
                 let sigma_s = sigma_t * albedo;
@@ -141,10 +141,11 @@ impl Medium {
                 if !h.majorants.contains(p) {
                     return MediumProperties::default();
                 }
-                let (t, a) = (h.sigma_t.eval(p), h.albedo.eval(p));
                 let (t, a) = match (wl.get(), &h.spectra) {
-                    (Some(lambda), Some(s)) => (s.sigma_t.at(t, lambda), s.albedo.at(a, lambda)),
-                    _ => (t, a),
+                    (Some(lambda), Some(s)) => {
+                        (s.sigma_t.eval(&h.sigma_t, p, lambda), s.albedo.eval(&h.albedo, p, lambda))
+                    }
+                    _ => (h.sigma_t.eval(p), h.albedo.eval(p)),
                 };
                 let sigma_t = (t * h.scale).max(0.0);
                 let sigma_s = sigma_t * clamp01(a);
@@ -202,7 +203,7 @@ impl Homogeneous {
     #[inline]
     fn extinction(&self, wl: Wavelengths) -> Rgb {
         match (wl.get(), &self.spectra) {
-            (Some(lambda), Some(s)) => s.sigma_t.at(self.sigma_t, lambda).max(0.0),
+            (Some(lambda), Some(s)) => s.sigma_t.at_constant(self.sigma_t, lambda).max(0.0),
             _ => self.sigma_t,
         }
     }

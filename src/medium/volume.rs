@@ -83,13 +83,35 @@ impl VolumeGrid {
         VolumeGrid { res, channels, data, file_bbox: Aabb::new(Vec3::ZERO, Vec3::ONE) }
     }
 
-    /// The value of voxel `(x, y, z)` (clamped to the grid).
+    /// The index of voxel `(x, y, z)` (clamped to the grid), `x` fastest.
     #[inline]
-    fn voxel(&self, x: isize, y: isize, z: isize) -> Rgb {
+    fn voxel_index(&self, x: isize, y: isize, z: isize) -> usize {
         let cx = x.clamp(0, self.res[0] as isize - 1) as usize;
         let cy = y.clamp(0, self.res[1] as isize - 1) as usize;
         let cz = z.clamp(0, self.res[2] as isize - 1) as usize;
-        let i = ((cz * self.res[1] + cy) * self.res[0] + cx) * self.channels;
+        (cz * self.res[1] + cy) * self.res[0] + cx
+    }
+
+    /// Number of voxels.
+    pub fn voxel_count(&self) -> usize {
+        self.res[0] * self.res[1] * self.res[2]
+    }
+
+    /// The value of voxel `i` (an index of [`VolumeGrid::voxel_index`]'s order).
+    #[inline]
+    pub fn voxel_value(&self, i: usize) -> Rgb {
+        let i = i * self.channels;
+        if self.channels == 1 {
+            Rgb::splat(self.data[i])
+        } else {
+            Rgb::new(self.data[i], self.data[i + 1], self.data[i + 2])
+        }
+    }
+
+    /// The value of voxel `(x, y, z)` (clamped to the grid).
+    #[inline]
+    fn voxel(&self, x: isize, y: isize, z: isize) -> Rgb {
+        let i = self.voxel_index(x, y, z) * self.channels;
         if self.channels == 1 {
             Rgb::splat(self.data[i])
         } else {
@@ -100,18 +122,31 @@ impl VolumeGrid {
     /// Trilinear value at `p` in the unit cube (clamped outside).
     #[inline]
     pub fn lookup(&self, p: Vec3) -> Rgb {
+        self.lookup_with(p, Rgb::BLACK, |i| self.voxel_value(i))
+    }
+
+    /// The trilinear combination at `p` (unit cube, clamped outside) of `value(i)` over the
+    /// eight voxels `i` it reads; `fallback` where `p` is not finite. [`VolumeGrid::lookup`]
+    /// is this with the voxels' values; spectral transport converts each voxel first, as
+    /// Mitsuba 3 does. Cost: eight calls of `value`.
+    #[inline]
+    pub fn lookup_with<T>(&self, p: Vec3, fallback: T, value: impl Fn(usize) -> T) -> T
+    where
+        T: Copy + std::ops::Add<Output = T> + std::ops::Mul<f32, Output = T>,
+    {
         let c = [p.x * self.res[0] as f32 - 0.5, p.y * self.res[1] as f32 - 0.5, p.z * self.res[2] as f32 - 0.5];
         if !(c[0].is_finite() && c[1].is_finite() && c[2].is_finite()) {
-            return Rgb::BLACK;
+            return fallback;
         }
         let f = [c[0].floor(), c[1].floor(), c[2].floor()];
         let (x, y, z) = (f[0] as isize, f[1] as isize, f[2] as isize);
         let (tx, ty, tz) = (c[0] - f[0], c[1] - f[1], c[2] - f[2]);
-        let lerp = |a: Rgb, b: Rgb, t: f32| a * (1.0 - t) + b * t;
-        let x00 = lerp(self.voxel(x, y, z), self.voxel(x + 1, y, z), tx);
-        let x10 = lerp(self.voxel(x, y + 1, z), self.voxel(x + 1, y + 1, z), tx);
-        let x01 = lerp(self.voxel(x, y, z + 1), self.voxel(x + 1, y, z + 1), tx);
-        let x11 = lerp(self.voxel(x, y + 1, z + 1), self.voxel(x + 1, y + 1, z + 1), tx);
+        let lerp = |a: T, b: T, t: f32| a * (1.0 - t) + b * t;
+        let v = |dx: isize, dy: isize, dz: isize| value(self.voxel_index(x + dx, y + dy, z + dz));
+        let x00 = lerp(v(0, 0, 0), v(1, 0, 0), tx);
+        let x10 = lerp(v(0, 1, 0), v(1, 1, 0), tx);
+        let x01 = lerp(v(0, 0, 1), v(1, 0, 1), tx);
+        let x11 = lerp(v(0, 1, 1), v(1, 1, 1), tx);
         lerp(lerp(x00, x10, ty), lerp(x01, x11, ty), tz)
     }
 

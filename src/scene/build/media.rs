@@ -9,6 +9,7 @@ use std::sync::Arc;
 use super::textures::scene_spectrum;
 use super::{Builder, Child};
 use crate::math::{Rgb, Transform};
+use crate::medium::spectral::VoxelSpectrum;
 use crate::medium::{GridVolume, Medium, MediumSpectra, PhaseFunction, SpectralVolume, Volume, VolumeGrid};
 use crate::scene::error::{ErrorKind, SceneError, SceneResult};
 use crate::scene::nodes::{ObjectClass, ObjectNode};
@@ -214,15 +215,18 @@ struct VolumeParam {
 }
 
 impl VolumeParam {
-    /// How the volume becomes values at wavelengths, a grid's colours converted as `kind`, a
-    /// constant's too unless it is a `coefficient` ([`coefficient_kind`]).
+    /// How the volume becomes values at wavelengths: a constant's colour converted as `kind`
+    /// unless it is a `coefficient` ([`coefficient_kind`]); a three-channel grid voxel by voxel
+    /// in the unbounded form whatever `kind`, as Mitsuba 3.9's `gridvolume` converts every
+    /// colour grid; a one-channel grid grey.
     fn spectral(&self, kind: SpectrumKind, coefficient: bool) -> SpectralVolume {
         match &self.volume {
             Volume::Constant(c) => {
                 let kind = if coefficient { coefficient_kind(*c) } else { kind };
                 SpectralVolume::Uniform(ConstantColour { colour: *c, spectrum: self.spectrum.clone() }.spectrum(kind))
             }
-            Volume::Grid(g) => SpectralVolume::PerLookup { kind, grey: g.grid.channels == 1 },
+            Volume::Grid(g) if g.grid.channels == 1 => SpectralVolume::Grey,
+            Volume::Grid(g) => SpectralVolume::per_voxel(&g.grid),
         }
     }
 }
@@ -346,6 +350,10 @@ fn build_volume<'n>(b: &mut Builder<'n>, c: Child<'n>) -> SceneResult<VolumePara
                 )
             })?;
             b.mesh_bytes += gv.grid.memory() as u64;
+            if b.opts.spectral && gv.grid.channels == 3 {
+                // its voxels' spectra (SpectralVolume::per_voxel)
+                b.mesh_bytes += (gv.grid.voxel_count() * std::mem::size_of::<VoxelSpectrum>()) as u64;
+            }
             let extent = Some(gv.to_local);
             VolumeParam { volume: Volume::Grid(gv), extent, spectrum: None }
         }
