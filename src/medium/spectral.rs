@@ -9,14 +9,15 @@
 //! `gridvolume` does (checked against it in Python): each voxel's colour `c` as `k · s(λ)`
 //! with `k = 2·max(c)` and `s` the table's spectrum of `c / k` (in [0, 1]), and a lookup
 //! blends the eight voxels' `s` and their `k` trilinearly, each on its own, and multiplies
-//! them, extinction and albedo alike (an albedo then clamped to 1); a one-channel grid is
-//! grey, its value the same at every wavelength, as Mitsuba reads it.
+//! them. An albedo grid's voxels are reflectances instead (`k = 1`): Mitsuba converts it as
+//! any grid, which gives saturated albedos values above 1, light out of nothing. A
+//! one-channel grid is grey, its value the same at every wavelength, as Mitsuba reads it.
 //!
 //! **Majorants.** A constant extinction's majorant is its own value at the wavelengths, and a
 //! one-channel grid's is its RGB majorant. A three-channel grid's blend of `s ≤ 1` times a
 //! blend of `k` is at most the largest `k` of the voxels it reads, twice the largest channel
 //! of their colours: twice the largest channel of a cell's RGB majorant bounds it at every
-//! wavelength.
+//! wavelength (a grid of reflectances is bounded by its scale).
 //!
 //! Cost: a constant's value is one sigmoid per wavelength (a square root); a three-channel
 //! grid's lookup eight; its voxels' spectra take 16 bytes a voxel.
@@ -25,6 +26,7 @@ use std::sync::Arc;
 
 use crate::math::{Rgb, Vec3};
 use crate::medium::volume::Volume;
+use crate::spectral::colour::SpectrumKind;
 use crate::spectral::spectrum::Spectrum;
 use crate::spectral::upsample::{SigmoidPolynomial, srgb_table};
 use crate::spectral::wavelengths::N_WAVELENGTHS;
@@ -37,11 +39,16 @@ pub struct VoxelSpectrum {
 }
 
 impl VoxelSpectrum {
-    /// The spectrum of a voxel's colour `c` (the table's unbounded form). Cost: one table
-    /// interpolation.
-    pub fn of(c: Rgb) -> VoxelSpectrum {
-        let s = srgb_table().interpolated_scaled(c.to_array(), false);
-        VoxelSpectrum { shape: s.shape, scale: s.scale }
+    /// The spectrum of a voxel's colour `c` as `kind`: the table's unbounded form, or its
+    /// reflectance (clamped to [0, 1], scale 1). Cost: one table interpolation.
+    pub fn of(c: Rgb, kind: SpectrumKind) -> VoxelSpectrum {
+        match kind {
+            SpectrumKind::Unbounded => {
+                let s = srgb_table().interpolated_scaled(c.to_array(), false);
+                VoxelSpectrum { shape: s.shape, scale: s.scale }
+            }
+            SpectrumKind::Reflectance => VoxelSpectrum { shape: srgb_table().spectrum(c.to_array()), scale: 1.0 },
+        }
     }
 }
 
@@ -75,15 +82,16 @@ pub enum SpectralVolume {
     Uniform(Spectrum),
     /// A one-channel grid: its value at every wavelength.
     Grey,
-    /// A three-channel grid's voxels as spectra, in the grid's voxel order.
-    PerVoxel(Arc<[VoxelSpectrum]>),
+    /// A three-channel grid's voxels as spectra of `kind`, in the grid's voxel order.
+    PerVoxel { voxels: Arc<[VoxelSpectrum]>, kind: SpectrumKind },
 }
 
 impl SpectralVolume {
-    /// The three-channel grid `grid`'s voxels converted ([`VoxelSpectrum::of`]). Cost: one
-    /// table interpolation a voxel; 16 bytes a voxel.
-    pub fn per_voxel(grid: &crate::medium::volume::VolumeGrid) -> SpectralVolume {
-        SpectralVolume::PerVoxel((0..grid.voxel_count()).map(|i| VoxelSpectrum::of(grid.voxel_value(i))).collect())
+    /// The three-channel grid `grid`'s voxels converted as `kind` ([`VoxelSpectrum::of`]).
+    /// Cost: one table interpolation a voxel; 16 bytes a voxel.
+    pub fn per_voxel(grid: &crate::medium::volume::VolumeGrid, kind: SpectrumKind) -> SpectralVolume {
+        let voxels = (0..grid.voxel_count()).map(|i| VoxelSpectrum::of(grid.voxel_value(i), kind)).collect();
+        SpectralVolume::PerVoxel { voxels, kind }
     }
 
     /// The values at `lambda` of `volume` (whose colours these are) at the world point `p`.
@@ -91,7 +99,7 @@ impl SpectralVolume {
     pub fn eval(&self, volume: &Volume, p: Vec3, lambda: &[f32; N_WAVELENGTHS]) -> Rgb {
         match (self, volume) {
             (SpectralVolume::Uniform(s), _) => s.at(lambda),
-            (SpectralVolume::PerVoxel(voxels), Volume::Grid(g)) => {
+            (SpectralVolume::PerVoxel { voxels, .. }, Volume::Grid(g)) => {
                 let zero = Blend { shape: Rgb::BLACK, scale: 0.0 };
                 let b = g.grid.lookup_with(g.to_local.point(p), zero, |i| {
                     let v = &voxels[i];
@@ -119,7 +127,11 @@ impl SpectralVolume {
         match self {
             SpectralVolume::Uniform(s) => s.at(lambda) * scale,
             SpectralVolume::Grey => rgb_majorant,
-            SpectralVolume::PerVoxel(_) => Rgb::splat(2.0 * rgb_majorant.max_channel()),
+            SpectralVolume::PerVoxel { kind: SpectrumKind::Unbounded, .. } => {
+                Rgb::splat(2.0 * rgb_majorant.max_channel())
+            }
+            // shapes in [0, 1] at scale 1: the grid's own scale at most
+            SpectralVolume::PerVoxel { kind: SpectrumKind::Reflectance, .. } => Rgb::splat(scale),
         }
     }
 }
@@ -135,7 +147,7 @@ impl MediumSpectra {
     /// Bytes held by grids' voxel spectra.
     pub fn memory(&self) -> usize {
         let bytes = |v: &SpectralVolume| match v {
-            SpectralVolume::PerVoxel(voxels) => voxels.len() * std::mem::size_of::<VoxelSpectrum>(),
+            SpectralVolume::PerVoxel { voxels, .. } => voxels.len() * std::mem::size_of::<VoxelSpectrum>(),
             _ => 0,
         };
         bytes(&self.sigma_t) + bytes(&self.albedo)
@@ -163,10 +175,10 @@ mod tests {
         let (a, b) = (Rgb::new(0.9, 0.1, 0.05), Rgb::new(0.05, 0.2, 0.8));
         let volume = grid([2, 1, 1], &[a, b]);
         let Volume::Grid(g) = &volume else { unreachable!() };
-        let spectra = SpectralVolume::per_voxel(&g.grid);
+        let spectra = SpectralVolume::per_voxel(&g.grid, SpectrumKind::Unbounded);
         let lambda = [450.0, 550.0, 650.0];
         let at = |x: f32| spectra.eval(&volume, Vec3::new(x, 0.5, 0.5), &lambda);
-        let (va, vb) = (VoxelSpectrum::of(a), VoxelSpectrum::of(b));
+        let (va, vb) = (VoxelSpectrum::of(a, SpectrumKind::Unbounded), VoxelSpectrum::of(b, SpectrumKind::Unbounded));
         let shape = |v: &VoxelSpectrum| Rgb::from_array(lambda.map(|l| v.shape.eval(l)));
         let expected = (shape(&va) + shape(&vb)) * 0.5 * ((va.scale + vb.scale) * 0.5);
         let mid = at(0.5);
@@ -206,7 +218,7 @@ mod tests {
                 .collect();
             let volume = grid([2, 2, 2], &colours);
             let Volume::Grid(g) = &volume else { unreachable!() };
-            let spectra = SpectralVolume::per_voxel(&g.grid);
+            let spectra = SpectralVolume::per_voxel(&g.grid, SpectrumKind::Unbounded);
             for _ in 0..8 {
                 let lambda =
                     [360.0 + 470.0 * rng.next_f32(), 360.0 + 470.0 * rng.next_f32(), 360.0 + 470.0 * rng.next_f32()];
@@ -217,6 +229,16 @@ mod tests {
                     assert!(v[k] >= 0.0 && v[k] <= m[k] * (1.0 + 1e-5), "{colours:?} at {lambda:?}: {v:?} over {m:?}");
                 }
             }
+        }
+        // an albedo grid's voxels are reflectances: at most 1 (its majorant), even saturated
+        let volume = grid([2, 1, 1], &[Rgb::new(1.0, 0.0, 0.0), Rgb::new(0.0, 0.0, 1.0)]);
+        let Volume::Grid(g) = &volume else { unreachable!() };
+        let albedo = SpectralVolume::per_voxel(&g.grid, SpectrumKind::Reflectance);
+        for i in 0..=20 {
+            let lambda = [360.0 + 23.5 * i as f32, 600.0, 450.0];
+            let v = albedo.eval(&volume, Vec3::new(i as f32 / 20.0, 0.5, 0.5), &lambda);
+            let m = albedo.majorant(Rgb::WHITE, 1.0, &lambda);
+            assert!((0..3).all(|k| v[k] >= 0.0 && v[k] <= 1.0 && v[k] <= m[k]), "{v:?}");
         }
         let lambda = [400.0, 550.0, 700.0];
         assert_eq!(SpectralVolume::Grey.majorant(Rgb::splat(0.9), 1.0, &lambda), Rgb::splat(0.9));

@@ -216,9 +216,10 @@ struct VolumeParam {
 
 impl VolumeParam {
     /// How the volume becomes values at wavelengths: a constant's colour converted as `kind`
-    /// unless it is a `coefficient` ([`coefficient_kind`]); a three-channel grid voxel by voxel
-    /// in the unbounded form whatever `kind`, as Mitsuba 3.9's `gridvolume` converts every
-    /// colour grid; a one-channel grid grey.
+    /// unless it is a `coefficient` ([`coefficient_kind`]); a three-channel grid voxel by voxel,
+    /// a coefficient's in the unbounded form as Mitsuba 3.9's `gridvolume` converts every colour
+    /// grid, an albedo's as `kind` (a reflectance: Mitsuba's unbounded form would give albedos
+    /// above 1, light out of nothing); a one-channel grid grey.
     fn spectral(&self, kind: SpectrumKind, coefficient: bool) -> SpectralVolume {
         match &self.volume {
             Volume::Constant(c) => {
@@ -226,7 +227,9 @@ impl VolumeParam {
                 SpectralVolume::Uniform(ConstantColour { colour: *c, spectrum: self.spectrum.clone() }.spectrum(kind))
             }
             Volume::Grid(g) if g.grid.channels == 1 => SpectralVolume::Grey,
-            Volume::Grid(g) => SpectralVolume::per_voxel(&g.grid),
+            Volume::Grid(g) => {
+                SpectralVolume::per_voxel(&g.grid, if coefficient { SpectrumKind::Unbounded } else { kind })
+            }
         }
     }
 }
