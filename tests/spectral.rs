@@ -64,6 +64,22 @@ fn glass_ball(integrator: &str, params: &str, glass: &str, ior: &str, sensor: &s
     )
 }
 
+/// The dispersed caustic's glasses and views: smooth and rough SF11, seen on the floor beside
+/// the ball or through it.
+const GLASS_AND_VIEW: [(&str, &str); 4] =
+    [("dielectric", "floor"), ("roughdielectric", "floor"), ("dielectric", "through"), ("roughdielectric", "through")];
+
+/// [`glass_ball`] of SF11 glass seen from `view`: `floor`, where the caustic falls, the ball out
+/// of view; `through`, the floor seen through the ball (camera paths cross the dispersive glass
+/// too).
+fn dispersed_caustic(integrator: &str, params: &str, glass: &str, view: &str) -> String {
+    let view = match view {
+        "floor" => sensor("-1.1, 2.5, 0.001", "-1.1, 0, 0", 28.0, 16, 64),
+        _ => sensor("0, 2.4, 0.001", "0, 0, 0", 24.0, 16, 64),
+    };
+    glass_ball(integrator, params, glass, "glass-sf11", &view)
+}
+
 fn temp_dir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("caustica-spectral-{name}-{}", std::process::id()));
     std::fs::create_dir_all(&d).unwrap();
@@ -326,21 +342,10 @@ fn spectral_photon_mappers_agree_with_the_spectral_path_tracer_on_a_dispersed_ca
             }
             _ => "",
         };
-        let view = match view {
-            // the floor where the caustic falls, the ball out of view
-            "floor" => sensor("-1.1, 2.5, 0.001", "-1.1, 0, 0", 28.0, 16, 64),
-            // the floor seen through the ball: camera paths cross the dispersive glass too
-            _ => sensor("0, 2.4, 0.001", "0, 0, 0", 24.0, 16, 64),
-        };
-        glass_ball(integrator, params, glass, "glass-sf11", &view)
+        dispersed_caustic(integrator, params, glass, view)
     };
     let renders = |xml: &str, spp: u32, seed: u64| sixteen_seeds(xml, &spectral(), spp, seed);
-    for (glass, view) in [
-        ("dielectric", "floor"),
-        ("roughdielectric", "floor"),
-        ("dielectric", "through"),
-        ("roughdielectric", "through"),
-    ] {
+    for (glass, view) in GLASS_AND_VIEW {
         let path = renders(&scene("path", glass, view), 256, 0);
         // the photon mapper on two of the four (each side's dispersion once), for time
         let photon_mapper = matches!((glass, view), ("roughdielectric", "floor") | ("dielectric", "through"));
@@ -403,20 +408,9 @@ fn spectral_bidirectional_transport_agrees_with_the_path_tracer() {
 /// bounce) meets rough glass, whose bias here is below the noise.
 #[test]
 fn bidirectional_transport_agrees_with_the_path_tracer_on_a_dispersed_caustic() {
-    let scene = |integrator: &str, glass: &str, view: &str| {
-        let view = match view {
-            "floor" => sensor("-1.1, 2.5, 0.001", "-1.1, 0, 0", 28.0, 16, 64),
-            _ => sensor("0, 2.4, 0.001", "0, 0, 0", 24.0, 16, 64),
-        };
-        glass_ball(integrator, "", glass, "glass-sf11", &view)
-    };
+    let scene = |integrator: &str, glass: &str, view: &str| dispersed_caustic(integrator, "", glass, view);
     let renders = |xml: &str, spp: u32, seed: u64| sixteen_seeds(xml, &spectral(), spp, seed);
-    for (glass, view) in [
-        ("dielectric", "floor"),
-        ("roughdielectric", "floor"),
-        ("dielectric", "through"),
-        ("roughdielectric", "through"),
-    ] {
+    for (glass, view) in GLASS_AND_VIEW {
         let path = renders(&scene("path", glass, view), 256, 0);
         for (integrator, floor) in [("bdpt", 0.0), ("vcm", 0.03)] {
             let what = format!("{integrator}, {glass}, {view}");

@@ -219,6 +219,17 @@ pub(super) fn build_sensor<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneR
             return Err(SceneError::at(ErrorKind::InvalidValue, s.loc, "a sensor can have only one <sampler>"));
         }
     };
+    let sensor = |camera: Camera| Sensor {
+        camera,
+        filter: film.filter,
+        spp,
+        sampler: kind,
+        seed,
+        medium,
+        motion_blur: false,
+        instant: None,
+        pixel_format: film.pixel_format,
+    };
     let near = |p: &Props| p.float_checked("near_clip", 1e-2, "positive", |v| v > 0.0);
     if o.plugin == "orthographic" {
         let near = near(&p)?;
@@ -232,17 +243,7 @@ pub(super) fn build_sensor<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneR
         camera.shutter = shutter(&p)?;
         b.finish_children(&children)?;
         b.finish_props(&p)?;
-        return Ok(Sensor {
-            camera,
-            filter: film.filter,
-            spp,
-            sampler: kind,
-            seed,
-            medium,
-            motion_blur: false,
-            instant: None,
-            pixel_format: film.pixel_format,
-        });
+        return Ok(sensor(camera));
     }
     // Mitsuba 3: `fov` along `fov_axis`, or else `focal_length` (default 50 mm) across the
     // image diagonal, in which case `fov_axis` is not read
@@ -312,17 +313,7 @@ pub(super) fn build_sensor<'n>(b: &mut Builder<'n>, o: &'n ObjectNode) -> SceneR
     let _ = p.float("shutter_open_time", 0.0)?;
     b.finish_children(&children)?;
     b.finish_props(&p)?;
-    Ok(Sensor {
-        camera,
-        filter: film.filter,
-        spp,
-        sampler: kind,
-        seed,
-        medium,
-        motion_blur: false,
-        instant: None,
-        pixel_format: film.pixel_format,
-    })
+    Ok(sensor(camera))
 }
 
 /// The sensor's shutter: `shutter_open` and `shutter_close` (both 0 by default, as in Mitsuba
