@@ -243,3 +243,28 @@ fn spread(imgs: &[Image], c: usize) -> f64 {
     let m = v.iter().sum::<f64>() / n;
     (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0) / n).sqrt()
 }
+
+/// A colour grid marked `raw` (its colours kept from becoming spectra) has nothing to give
+/// spectral transport: refused at the property, as Mitsuba 3 refuses to look one up; RGB
+/// transport and one-channel grids take it.
+#[test]
+fn raw_colour_grids_are_refused_in_spectral_transport() {
+    let dir = temp_dir("raw");
+    let (rgb_grid, grey_grid) = (dir.join("rgb.vol"), dir.join("grey.vol"));
+    constant_grid(&rgb_grid, 2, &[0.2, 0.9, 0.5]);
+    constant_grid(&grey_grid, 2, &[0.7]);
+    let scene = |path: &Path| {
+        absorbing_cube(
+            &format!(
+                r#"<medium type="heterogeneous" id="m"><volume name="sigma_t" type="gridvolume"><string name="filename" value="{}"/>
+                       <boolean name="raw" value="true"/></volume><float name="albedo" value="0"/></medium>"#,
+                path.display()
+            ),
+            1,
+        )
+    };
+    let err = load_with(&scene(&rgb_grid), &spectral()).err().expect("refused").to_string();
+    assert!(err.contains("raw") && err.contains("spectral") && err.contains(":"), "{err}");
+    assert!(load_with(&scene(&rgb_grid), &LoadOptions::default()).is_ok());
+    assert!(load_with(&scene(&grey_grid), &spectral()).is_ok());
+}

@@ -342,7 +342,18 @@ fn build_volume<'n>(b: &mut Builder<'n>, c: Child<'n>) -> SceneResult<VolumePara
             let use_grid_bbox = p.bool("use_grid_bbox", legacy)?;
             let _ = p.choice("filter_type", "trilinear", &["trilinear"])?;
             let _ = p.choice("wrap_mode", "clamp", &["clamp"])?;
-            let _ = p.bool("raw", false)?;
+            // `raw` keeps a grid's colours from becoming spectra: RGB transport has none to make,
+            // and spectral transport has no other use for a colour grid (Mitsuba 3 refuses to
+            // look one up then)
+            if p.bool("raw", false)? && b.opts.spectral && grid.channels == 3 {
+                let loc = p.get("raw").map_or(&o.loc, |r| &r.loc);
+                return Err(SceneError::at(
+                    ErrorKind::InvalidValue,
+                    loc,
+                    "a three-channel grid with 'raw' true has no spectrum for spectral transport",
+                )
+                .with_hint("remove 'raw' (its colours then become spectra voxel by voxel)"));
+            }
             let _ = p.bool("accel", true)?;
             let _ = p.bool("send_data", false)?;
             let gv = GridVolume::new(Arc::new(grid), &to_world, use_grid_bbox).ok_or_else(|| {
