@@ -59,12 +59,19 @@ def main():
         rr = [sys.executable, os.path.join(TOOLS, "render_reference.py"), path, "--rfilter", "scene"]  # scenes use box filters
         if a.spectral:
             rr += ["--variant", "llvm_ad_spectral"]
-        if not os.path.exists(ref):
-            subprocess.run(rr + [str(a.ref_spp), ref, "--pass-spp", "1024", "--seed", "1"], check=True,
-                           stdout=subprocess.DEVNULL)
-        if not os.path.exists(mit):
-            subprocess.run(rr + [str(a.spp), mit, "--pass-spp", str(min(a.spp, 1024)), "--seed", "7"], check=True,
-                           stdout=subprocess.DEVNULL)
+        try:
+            if not os.path.exists(ref):
+                subprocess.run(rr + [str(a.ref_spp), ref, "--pass-spp", "1024", "--seed", "1"], check=True,
+                               stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+            if not os.path.exists(mit):
+                subprocess.run(rr + [str(a.spp), mit, "--pass-spp", str(min(a.spp, 1024)), "--seed", "7"],
+                               check=True, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        except subprocess.CalledProcessError as e:
+            # Mitsuba itself cannot render some scenes in some variants (e.g. `rawconstant`
+            # colours in its spectral variants): nothing to compare against
+            last = (e.stderr or "").strip().splitlines()
+            print(f"{stem:32s} skipped: Mitsuba failed: {last[-1] if last else e.returncode}", flush=True)
+            continue
         cmd = [a.caustica, "render", path, "-o", tst, "--spp", str(a.spp), "--rfilter", "box", "-q", "--seed", "3"]
         if a.integrator:
             cmd += ["--integrator", a.integrator]
