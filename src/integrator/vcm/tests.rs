@@ -56,3 +56,18 @@ fn weights_of_overflowed_sums_are_zero() {
 }
 
 mod partition;
+
+/// A light vertex's tag keeps its depth and its hero flag apart, up to the deepest path the
+/// event limit lets through; the hero weight counts the hero three times and drops the rest.
+#[test]
+fn vertex_tags_keep_depth_and_hero_flag() {
+    let deepest = crate::transport::event_limit::EVENT_LIMIT + 1;
+    for depth in [0, 1, 7, 65_535, deepest] {
+        for hero in [false, true] {
+            let t = VertexTag::new(depth, hero);
+            assert_eq!((t.depth(), t.hero_only()), (depth, hero));
+        }
+    }
+    assert_eq!(hero_weight(false), Rgb::WHITE);
+    assert_eq!(hero_weight(true), Rgb::new(N_WAVELENGTHS as f32, 0.0, 0.0));
+}
