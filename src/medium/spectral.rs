@@ -143,17 +143,6 @@ pub struct MediumSpectra {
     pub albedo: SpectralVolume,
 }
 
-impl MediumSpectra {
-    /// Bytes held by grids' voxel spectra.
-    pub fn memory(&self) -> usize {
-        let bytes = |v: &SpectralVolume| match v {
-            SpectralVolume::PerVoxel { voxels, .. } => voxels.len() * std::mem::size_of::<VoxelSpectrum>(),
-            _ => 0,
-        };
-        bytes(&self.sigma_t) + bytes(&self.albedo)
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

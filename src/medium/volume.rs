@@ -111,12 +111,7 @@ impl VolumeGrid {
     /// The value of voxel `(x, y, z)` (clamped to the grid).
     #[inline]
     fn voxel(&self, x: isize, y: isize, z: isize) -> Rgb {
-        let i = self.voxel_index(x, y, z) * self.channels;
-        if self.channels == 1 {
-            Rgb::splat(self.data[i])
-        } else {
-            Rgb::new(self.data[i], self.data[i + 1], self.data[i + 2])
-        }
+        self.voxel_value(self.voxel_index(x, y, z))
     }
 
     /// Trilinear value at `p` in the unit cube (clamped outside).
