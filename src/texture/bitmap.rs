@@ -101,21 +101,21 @@ impl Bitmap {
     /// The filtered value at texture coordinates `uv`. Cost: one to four texel reads.
     #[inline]
     pub fn eval(&self, uv: Vec2) -> Rgb {
-        self.filter_with(uv, self.mean, |i| self.texels[i])
+        self.filter_with(uv, || self.mean, |i| self.texels[i])
     }
 
     /// The filter's combination at `uv` of `value(i)` over the texels `i` it reads (row-major
     /// indices into [`Bitmap::texels`]): the nearest texel's, or the bilinear blend of four;
-    /// `fallback` at coordinates that are not finite. [`Bitmap::eval`] is this with the texels
+    /// `fallback()` at coordinates that are not finite. [`Bitmap::eval`] is this with the texels
     /// themselves; spectral transport converts each texel to a spectrum first, as Mitsuba 3
     /// does. Cost: one or four calls of `value`.
     #[inline]
-    pub fn filter_with<T>(&self, uv: Vec2, fallback: T, value: impl Fn(usize) -> T) -> T
+    pub fn filter_with<T>(&self, uv: Vec2, fallback: impl FnOnce() -> T, value: impl Fn(usize) -> T) -> T
     where
         T: Copy + std::ops::Add<Output = T> + std::ops::Mul<f32, Output = T>,
     {
         if !uv.is_finite() {
-            return fallback;
+            return fallback();
         }
         // bound the coordinates so that texel indices stay far from i64 overflow
         let u = uv.x.clamp(-1e6, 1e6) as f64;

@@ -118,7 +118,7 @@ impl SpectralTexture {
         match (&self.constant, &self.texture) {
             (Some(s), _) => s.at(lambda),
             (None, Texture::Bitmap { image, to_uv }) => {
-                image.filter_with(apply(to_uv, uv.st), convert(image.mean()), |i| convert(image.texels[i]))
+                image.filter_with(apply(to_uv, uv.st), || convert(image.mean()), |i| convert(image.texels[i]))
             }
             (None, t) => convert(t.eval(uv)),
         }
