@@ -109,7 +109,7 @@ fn temp_path(path: &Path) -> PathBuf {
 /// Checks, before any work, that `path` has a supported extension and that its directory
 /// accepts a new file (by creating and removing the temporary file a write would use).
 pub fn check_writable(path: &Path, pixel_format: PixelFormat) -> Result<Format, ImageError> {
-    let format = checked_format(path, pixel_format)?;
+    let format = check_format(path, pixel_format)?;
     let tmp = temp_path(path);
     fs::File::create(&tmp).map_err(|e| ImageError::Write { path: path.into(), message: e.to_string() })?;
     let _ = fs::remove_file(&tmp);
@@ -119,7 +119,9 @@ pub fn check_writable(path: &Path, pixel_format: PixelFormat) -> Result<Format, 
     Ok(format)
 }
 
-fn checked_format(path: &Path, pixel_format: PixelFormat) -> Result<Format, ImageError> {
+/// The output format of `path` (by its extension), where it can hold `pixel_format` (a PNG
+/// cannot hold XYZ). Touches no file.
+pub fn check_format(path: &Path, pixel_format: PixelFormat) -> Result<Format, ImageError> {
     let format = Format::from_path(path).ok_or_else(|| ImageError::Format { path: path.into(), extra: "" })?;
     if format == Format::Png && pixel_format == PixelFormat::Xyz {
         return Err(ImageError::XyzInPng { path: path.into() });
@@ -141,7 +143,7 @@ pub fn write_image_as(
     pixel_format: PixelFormat,
     layers: &[(String, Image)],
 ) -> Result<(), ImageError> {
-    let format = checked_format(path, pixel_format)?;
+    let format = check_format(path, pixel_format)?;
     let tmp = temp_path(path);
     let werr = |m: String| ImageError::Write { path: path.into(), message: m };
     let result = match format {
@@ -199,9 +201,13 @@ fn srgb_byte(c: f32) -> u8 {
 /// `image`'s luminance as a grey PNG file's bytes, sRGB-encoded, 8 bits.
 fn encode_grey_png(image: &Image) -> Result<Vec<u8>, String> {
     let buf = image.pixels.iter().map(|p| srgb_byte(p.luminance())).collect();
-    let img = image::GrayImage::from_raw(image.width, image.height, buf).ok_or("image size mismatch")?;
+    png_bytes(image::GrayImage::from_raw(image.width, image.height, buf).ok_or("image size mismatch")?)
+}
+
+/// `img` encoded as a PNG file's bytes.
+fn png_bytes(img: impl Into<image::DynamicImage>) -> Result<Vec<u8>, String> {
     let mut out = std::io::Cursor::new(Vec::new());
-    img.write_to(&mut out, image::ImageFormat::Png).map_err(|e| e.to_string())?;
+    img.into().write_to(&mut out, image::ImageFormat::Png).map_err(|e| e.to_string())?;
     Ok(out.into_inner())
 }
 
@@ -211,10 +217,7 @@ pub fn encode_png(image: &Image) -> Result<Vec<u8>, String> {
     for p in &image.pixels {
         buf.extend(p.to_array().map(srgb_byte));
     }
-    let img = image::RgbImage::from_raw(image.width, image.height, buf).ok_or("image size mismatch")?;
-    let mut out = std::io::Cursor::new(Vec::new());
-    img.write_to(&mut out, image::ImageFormat::Png).map_err(|e| e.to_string())?;
-    Ok(out.into_inner())
+    png_bytes(image::RgbImage::from_raw(image.width, image.height, buf).ok_or("image size mismatch")?)
 }
 
 /// Writes `bytes` to `path` through a temporary file in the same directory renamed into

@@ -5,7 +5,7 @@ use std::sync::atomic::Ordering;
 use std::time::{Duration, Instant};
 
 use caustica::film::Filter;
-use caustica::image_io::{PixelFormat, check_writable};
+use caustica::image_io::{PixelFormat, check_format, check_writable};
 use caustica::scene::build::LoadOptions;
 use caustica::session::{RenderSettings, Session};
 
@@ -111,11 +111,13 @@ pub fn run_builtin(interrupt: &Interrupt) -> Result<bool, Failure> {
         display_server: None,
     };
     say!("no scene given: rendering the built-in Cornell box (see `caustica --help` for more)");
+    let output = Path::new("caustica.png");
+    check_writable(output, PixelFormat::Rgb).map_err(|e| Failure::Message(e.to_string()))?;
     let settings = RenderSettings::checked(args.spp, args.time, args.seed, args.threads)?;
     let cwd = std::env::current_dir().map_err(|e| format!("cannot determine the current directory: {e}"))?;
     let session = Session::load_str(BUILTIN_SCENE, &cwd.join("builtin-cornell.xml"), &load_options(&args))
         .map_err(Failure::Scene)?;
-    render_session(&args, &settings, session, Path::new("caustica.png"), interrupt)
+    render_session(&args, &settings, session, output, interrupt)
 }
 
 /// `caustica render …`. Returns whether the render completed (false: interrupted).
@@ -151,7 +153,9 @@ fn render_session(
     }
     let (w, h) = session.sensor().resolution();
     let pixel_format = session.sensor().pixel_format;
-    check_writable(output, pixel_format).map_err(|e| Failure::Message(e.to_string()))?;
+    // the output was checked before loading; now that the film is known, whether it can hold
+    // the film's pixel format
+    check_format(output, pixel_format).map_err(|e| Failure::Message(e.to_string()))?;
     crate::memory::check(&session, args.max_memory)?;
     let budget = settings.budget;
     let progress = Progress::new(args.quiet, interrupt.requested.clone(), budget.time);
