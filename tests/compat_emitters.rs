@@ -5,6 +5,7 @@
 mod common;
 
 use caustica::light::Emitter;
+use caustica::spectral::wavelengths::Wavelengths;
 use common::*;
 
 fn with_emitter(emitter: &str) -> String {
@@ -33,10 +34,10 @@ fn projector_parameters_and_bad_values() {
     let Emitter::Projector(p) = &s.scene().emitters[0] else { panic!() };
     assert_eq!(p.scale, 2.0);
     // straight ahead (uv ½, ½ of a checkerboard: colour0, 0.4), π·scale·t
-    let i = p.intensity(caustica::math::Vec3::Z);
+    let i = p.intensity(caustica::math::Vec3::Z, Wavelengths::RGB);
     assert!((i.r - std::f32::consts::PI * 2.0 * 0.4).abs() < 1e-4, "{i:?}");
     // outside the 40° frustum: nothing
-    assert!(p.intensity(caustica::math::Vec3::new(0.5, 0.0, 1.0).normalize()).is_black());
+    assert!(p.intensity(caustica::math::Vec3::new(0.5, 0.0, 1.0).normalize(), Wavelengths::RGB).is_black());
     // a constant irradiance, the focal-length default, and fov_axis
     for extra in ["", r#"<float name="fov" value="30"/><string name="fov_axis" value="diagonal"/>"#] {
         let xml = with_emitter(&format!(
@@ -81,7 +82,7 @@ fn spot_texture_parameters_and_bad_values() {
     let Emitter::Spot(l) = &s.scene().emitters[0] else { panic!() };
     assert!(l.texture.is_some());
     // the centre of the cone reads uv (½, ½): the checkerboard's colour0, 0.4
-    assert!((l.intensity_factor(caustica::math::Vec3::Z).r - 0.4).abs() < 1e-6);
+    assert!((l.intensity_factor(caustica::math::Vec3::Z, Wavelengths::RGB).r - 0.4).abs() < 1e-6);
     fails_at(
         &with_emitter(r#"<emitter type="spot"><bsdf type="diffuse" name="texture"/></emitter>"#),
         "texture",

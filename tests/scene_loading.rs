@@ -380,7 +380,7 @@ fn blackbody_scale_multiplies_the_spectrum() {
         )
     };
     let intensity = |scale: &str| match &load(&xml(scale)).unwrap().scene().emitters[0] {
-        Emitter::Point(p) => p.intensity,
+        Emitter::Point(p) => p.intensity.rgb,
         e => panic!("{e:?}"),
     };
     let (one, three) = (intensity(""), intensity(r#" scale="3""#));

@@ -54,9 +54,9 @@ impl DirectIntegrator {
             return if hide { Rgb::BLACK } else { environment_radiance_at(scene, ray.d, Sampled::Specular, wl) };
         };
         let mut l = Rgb::BLACK;
-        if let Some((ei, area)) = scene.area_emitter(&si) {
+        if let Some((_, area)) = scene.area_emitter(&si) {
             if !hide {
-                l += scene.emitted(ei as usize, area.eval(&si), wl);
+                l += area.eval(&si, wl);
             }
         }
         let bsdf = scene.bsdf(&si);
@@ -93,9 +93,7 @@ impl DirectIntegrator {
             let le = match scene.intersect(&next) {
                 None => environment_radiance_at(scene, wo, sampled, wl),
                 Some(h) => match scene.area_emitter(&h) {
-                    Some((ei, area)) => {
-                        scene.emitted(ei as usize, area.eval(&h), wl) * emission_weight(scene, sampled, ei, h.p, h.sh.z)
-                    }
+                    Some((ei, area)) => area.eval(&h, wl) * emission_weight(scene, sampled, ei, h.p, h.sh.z),
                     None => Rgb::BLACK,
                 },
             };

@@ -73,7 +73,7 @@ impl PathTracer {
             };
             if let Some((ei, area)) = scene.area_emitter(si) {
                 if !seen_directly {
-                    let le = scene.emitted(ei as usize, area.eval(si), wl);
+                    let le = area.eval(si, wl);
                     if !le.is_black() {
                         l += path.mis_beta() * le * emission_weight(scene, prev, ei, si.p, si.sh.z);
                     }

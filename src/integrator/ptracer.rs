@@ -195,11 +195,11 @@ fn trace_path(
     }
     let Some((ei, pmf, _)) = scene.sample_emitter(sampler.next_1d()) else { return rays };
     let (u_pos, u_dir, u_pick) = (sampler.next_2d(), sampler.next_2d(), sampler.next_u64());
-    let Some(es) = scene.emitter_at(ei, time).sample_le(&scene.shapes, u_pos, u_dir, u_pick) else { return rays };
+    let Some(es) = scene.emitter_at(ei, time).sample_le(&scene.shapes, u_pos, u_dir, u_pick, wl) else { return rays };
     if !(pmf > 0.0) {
         return rays;
     }
-    let mut path = PathState::new(scene.emitted(ei, es.weight, wl) / pmf);
+    let mut path = PathState::new(es.weight / pmf);
     let roulette = Roulette::FromDepth(cfg.rr_depth.max(0) as u32);
     let mut ray = es.ray.at_time(time);
     for events in 1.. {
@@ -250,7 +250,7 @@ fn visible_emitter(
                 return 0;
             }
             let exposure = sensor.exposure_weight(c.film, time);
-            let le = scene.emitted(ei, a.radiance.eval(ps.uv.into()), wl);
+            let le = a.radiance_at(ps.uv, wl);
             let contribution = wl.film_rgb(le * (cos * c.weight * exposure / (ps.pdf * pmf)));
             let o = offset_ray_origin(ps.p, ps.n, c.wi);
             let d = c.lens - o;
@@ -264,15 +264,14 @@ fn visible_emitter(
             1
         }
         e @ (Emitter::Constant(_) | Emitter::EnvMap(_)) => {
-            let Some(ls) = e.sample_li(&scene.shapes, camera.position(), u, u_pick) else { return 0 };
+            let Some(ls) = e.sample_li(&scene.shapes, camera.position(), u, u_pick, wl) else { return 0 };
             let Some((o, film, weight)) = camera.sample_lens_direction(ls.wi, u_lens) else { return 0 };
             if !(pmf > 0.0) {
                 return 0;
             }
             if !scene.occluded(&Ray::new(o, ls.wi).at_time(time)) {
                 let exposure = sensor.exposure_weight(film, time);
-                let le = scene.emitted(ei, ls.radiance, wl);
-                splats.add(film, wl.film_rgb(le * (weight * exposure / (ls.pdf * pmf))));
+                splats.add(film, wl.film_rgb(ls.radiance * (weight * exposure / (ls.pdf * pmf))));
             }
             1
         }

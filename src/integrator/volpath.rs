@@ -185,7 +185,7 @@ impl VolPathTracer {
                 if !seen_directly {
                     for &i in scene.environment_emitters() {
                         let e = &scene.emitters[i as usize];
-                        let le = scene.emitted(i as usize, e.eval_env(ray.d), wl);
+                        let le = e.eval_env(ray.d, wl);
                         if le.is_black() {
                             continue;
                         }
@@ -201,7 +201,7 @@ impl VolPathTracer {
                 return l;
             };
             if let Some((ei, area)) = scene.area_emitter(&si) {
-                let le = scene.emitted(ei as usize, area.eval(&si), wl);
+                let le = area.eval(&si, wl);
                 if !le.is_black() && !seen_directly {
                     l += match prev {
                         Previous::Specular => beta * le / avg(r_u),
@@ -305,11 +305,10 @@ impl VolPathTracer {
         hero: usize,
         ctx: &mut SampleContext,
     ) -> Rgb {
-        let Some((ei, pmf, mut ls)) = sample_emitter_from(scene, si.p, si.time, ctx.sampler) else {
+        let wl = si.uv.wavelengths;
+        let Some((_, pmf, ls)) = sample_emitter_from(scene, si.p, si.time, wl, ctx.sampler) else {
             return Rgb::BLACK;
         };
-        let wl = si.uv.wavelengths;
-        ls.radiance = scene.emitted(ei, ls.radiance, wl);
         let bsdf = scene.bsdf(si);
         let (wi, wo) = (si.wi_local(), si.sh.to_local(ls.wi));
         let f = bsdf.eval(si.uv, wi, wo, TransportMode::Radiance);
@@ -338,11 +337,10 @@ impl VolPathTracer {
         hero: usize,
         ctx: &mut SampleContext,
     ) -> Rgb {
-        let Some((ei, pmf, mut ls)) = sample_emitter_from(scene, p, ray.time, ctx.sampler) else {
+        let wl = ctx.wavelengths();
+        let Some((_, pmf, ls)) = sample_emitter_from(scene, p, ray.time, wl, ctx.sampler) else {
             return Rgb::BLACK;
         };
-        let wl = ctx.wavelengths();
-        ls.radiance = scene.emitted(ei, ls.radiance, wl);
         let f = phase.eval(ray.d, ls.wi);
         if !(f > 0.0) {
             return Rgb::BLACK;

@@ -1,7 +1,8 @@
 use super::{EmissionSample, LightSample};
 use crate::geometry::{Shape, SurfaceInteraction};
 use crate::math::{Frame, PI, Ray, Rgb, Vec2, Vec3, offset_ray_origin, warp};
-use crate::texture::Texture;
+use crate::spectral::wavelengths::Wavelengths;
+use crate::texture::{TexPoint, Texture};
 
 /// A diffuse area light on a shape, emitting `radiance` from the side its normals face
 /// (Mitsuba's `area`).
@@ -9,20 +10,36 @@ use crate::texture::Texture;
 pub struct AreaLight {
     /// Index of the shape in the scene.
     pub shape: u32,
+    /// The radiance; in a scene loaded for spectral transport a [`Texture::Spectral`] as light.
     pub radiance: Texture,
 }
 
 impl AreaLight {
-    /// Radiance leaving the hit surface towards the ray's origin.
+    /// Radiance at the wavelengths `wl` leaving the hit surface towards the ray's origin.
+    /// Cost: one texture lookup.
     #[inline]
-    pub fn eval(&self, si: &SurfaceInteraction) -> Rgb {
+    pub fn eval(&self, si: &SurfaceInteraction, wl: Wavelengths) -> Rgb {
         if si.wi.dot(si.sh.z) <= 0.0 {
             return Rgb::BLACK;
         }
-        self.radiance.eval(si.uv)
+        self.radiance.eval(TexPoint { wavelengths: wl, ..si.uv })
     }
 
-    pub(super) fn sample_li(&self, shapes: &[Shape], p: Vec3, u: Vec2, u_pick: u64) -> Option<LightSample> {
+    /// Radiance at the wavelengths `wl` at texture coordinates `uv` of the light's shape.
+    /// Cost: one texture lookup.
+    #[inline]
+    pub fn radiance_at(&self, uv: Vec2, wl: Wavelengths) -> Rgb {
+        self.radiance.eval(TexPoint { st: uv, wavelengths: wl, ..TexPoint::ZERO })
+    }
+
+    pub(super) fn sample_li(
+        &self,
+        shapes: &[Shape],
+        p: Vec3,
+        u: Vec2,
+        u_pick: u64,
+        wl: Wavelengths,
+    ) -> Option<LightSample> {
         let shape = &shapes[self.shape as usize];
         let (ps, pdf) = shape.sample_direction(p, u, u_pick)?;
         let d = ps.p - p;
@@ -34,10 +51,17 @@ impl AreaLight {
         if ps.n.dot(-wi) <= 0.0 {
             return None;
         }
-        Some(LightSample { wi, p: ps.p, dist, radiance: self.radiance.eval(ps.uv.into()), pdf, delta: false, n: ps.n })
+        Some(LightSample { wi, p: ps.p, dist, radiance: self.radiance_at(ps.uv, wl), pdf, delta: false, n: ps.n })
     }
 
-    pub(super) fn sample_le(&self, shapes: &[Shape], u_pos: Vec2, u_dir: Vec2, u_pick: u64) -> Option<EmissionSample> {
+    pub(super) fn sample_le(
+        &self,
+        shapes: &[Shape],
+        u_pos: Vec2,
+        u_dir: Vec2,
+        u_pick: u64,
+        wl: Wavelengths,
+    ) -> Option<EmissionSample> {
         let shape = &shapes[self.shape as usize];
         let ps = shape.sample_position(u_pos, u_pick);
         if !(ps.pdf > 0.0) {
@@ -47,7 +71,7 @@ impl AreaLight {
         let d = Frame::from_z(ps.n).to_world(local);
         let o = offset_ray_origin(ps.p, ps.n, d);
         // Le·cos / (pdf_A · cos/π)
-        let weight = self.radiance.eval(ps.uv.into()) * (PI / ps.pdf);
+        let weight = self.radiance_at(ps.uv, wl) * (PI / ps.pdf);
         Some(EmissionSample { ray: Ray::new(o, d), n: ps.n, weight })
     }
 

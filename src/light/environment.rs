@@ -1,13 +1,15 @@
 use std::sync::Arc;
 
-use super::{EmissionSample, LightSample, SceneSphere};
+use super::{EmissionSample, LightColour, LightSample, SceneSphere};
 use crate::math::{Distribution2D, Frame, INV_4PI, PI, Ray, Rgb, Transform, Vec2, Vec3, warp};
+use crate::spectral::colour;
+use crate::spectral::wavelengths::Wavelengths;
 use crate::texture::Bitmap;
 
 /// Uniform radiance from every direction (Mitsuba's `constant`).
 #[derive(Clone, Debug)]
 pub struct ConstantLight {
-    pub radiance: Rgb,
+    pub radiance: LightColour,
     pub scene: SceneSphere,
 }
 
@@ -22,14 +24,14 @@ fn distant_ray(scene: &SceneSphere, d: Vec3, u: Vec2) -> (Ray, f32) {
 }
 
 impl ConstantLight {
-    pub(super) fn sample_li(&self, p: Vec3, u: Vec2) -> Option<LightSample> {
+    pub(super) fn sample_li(&self, p: Vec3, u: Vec2, wl: Wavelengths) -> Option<LightSample> {
         let wi = warp::square_to_uniform_sphere(u);
         let far = 2.0 * self.scene.radius.max(1.0) + (p - self.scene.center).length();
         Some(LightSample {
             wi,
             p: p + wi * far,
             dist: f32::INFINITY,
-            radiance: self.radiance,
+            radiance: self.radiance.at(wl),
             pdf: INV_4PI,
             delta: false,
             n: Vec3::ZERO,
@@ -40,20 +42,22 @@ impl ConstantLight {
         INV_4PI
     }
 
-    pub(super) fn sample_le(&self, u_pos: Vec2, u_dir: Vec2) -> Option<EmissionSample> {
+    pub(super) fn sample_le(&self, u_pos: Vec2, u_dir: Vec2, wl: Wavelengths) -> Option<EmissionSample> {
         let d = warp::square_to_uniform_sphere(u_dir);
         let (ray, disk_area) = distant_ray(&self.scene, d, u_pos);
-        Some(EmissionSample { ray, n: d, weight: self.radiance * (disk_area / INV_4PI) })
+        Some(EmissionSample { ray, n: d, weight: self.radiance.at(wl) * (disk_area / INV_4PI) })
     }
 
     pub(super) fn power(&self) -> Rgb {
         let r = self.scene.radius.max(1e-3);
-        self.radiance * (4.0 * PI * PI * r * r)
+        self.radiance.rgb * (4.0 * PI * PI * r * r)
     }
 }
 
 /// An environment map in equirectangular layout (Mitsuba's `envmap`): `u = atan2(x, −z)/2π`,
-/// `v = acos(y)/π` in the light's frame, importance-sampled by luminance × sin θ.
+/// `v = acos(y)/π` in the light's frame, importance-sampled by luminance × sin θ. In spectral
+/// transport each texel is light of its own colour ([`colour::emission`]) and the filter
+/// blends the texels' values, as Mitsuba 3's spectral `envmap` does.
 #[derive(Clone, Debug)]
 pub struct EnvMap {
     pub image: Arc<Bitmap>,
@@ -100,12 +104,27 @@ impl EnvMap {
         (self.to_world.vector(local).normalize(), st)
     }
 
-    /// Radiance arriving from direction `d` (pointing away from the scene).
-    pub fn eval(&self, d: Vec3) -> Rgb {
+    /// Radiance at the wavelengths `wl` arriving from direction `d` (pointing away from the
+    /// scene). Cost: one to four texel lookups (and as many table interpolations in spectral
+    /// transport).
+    pub fn eval(&self, d: Vec3, wl: Wavelengths) -> Rgb {
         match self.direction_to_uv(d) {
-            Some((uv, _)) => self.image.eval(uv) * self.scale,
+            Some((uv, _)) => self.radiance_at(uv, wl),
             None => Rgb::BLACK,
         }
+    }
+
+    /// The radiance at the wavelengths `wl` at texture coordinates `uv`.
+    #[inline]
+    fn radiance_at(&self, uv: Vec2, wl: Wavelengths) -> Rgb {
+        let image = &*self.image;
+        let v = match wl.get() {
+            None => image.eval(uv),
+            Some(_) => {
+                image.filter_with(uv, || colour::emission(image.mean(), wl), |i| colour::emission(image.texels[i], wl))
+            }
+        };
+        v * self.scale
     }
 
     pub(super) fn pdf(&self, d: Vec3) -> f32 {
@@ -115,23 +134,23 @@ impl EnvMap {
         }
     }
 
-    fn sample_direction(&self, u: Vec2) -> Option<(Vec3, f32, Rgb)> {
+    fn sample_direction(&self, u: Vec2, wl: Wavelengths) -> Option<(Vec3, f32, Rgb)> {
         let (uv, pdf_uv) = self.distribution.sample(u);
         let (d, sin_theta) = self.uv_to_direction(uv);
         if !(sin_theta > 0.0 && pdf_uv > 0.0) {
             return None;
         }
-        Some((d, pdf_uv / (2.0 * PI * PI * sin_theta), self.image.eval(uv) * self.scale))
+        Some((d, pdf_uv / (2.0 * PI * PI * sin_theta), self.radiance_at(uv, wl)))
     }
 
-    pub(super) fn sample_li(&self, p: Vec3, u: Vec2) -> Option<LightSample> {
-        let (wi, pdf, radiance) = self.sample_direction(u)?;
+    pub(super) fn sample_li(&self, p: Vec3, u: Vec2, wl: Wavelengths) -> Option<LightSample> {
+        let (wi, pdf, radiance) = self.sample_direction(u, wl)?;
         let far = 2.0 * self.scene.radius.max(1.0) + (p - self.scene.center).length();
         Some(LightSample { wi, p: p + wi * far, dist: f32::INFINITY, radiance, pdf, delta: false, n: Vec3::ZERO })
     }
 
-    pub(super) fn sample_le(&self, u_pos: Vec2, u_dir: Vec2) -> Option<EmissionSample> {
-        let (wi, pdf, radiance) = self.sample_direction(u_dir)?;
+    pub(super) fn sample_le(&self, u_pos: Vec2, u_dir: Vec2, wl: Wavelengths) -> Option<EmissionSample> {
+        let (wi, pdf, radiance) = self.sample_direction(u_dir, wl)?;
         let (ray, disk_area) = distant_ray(&self.scene, -wi, u_pos);
         Some(EmissionSample { ray, n: -wi, weight: radiance * (disk_area / pdf) })
     }

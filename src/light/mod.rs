@@ -5,17 +5,20 @@
 //! emitters by their `sampling_weight`, see [`crate::scene::Scene::sample_emitter`]).
 
 mod area;
+mod colour;
 mod environment;
 mod point;
 mod projector;
 
 pub use area::AreaLight;
+pub use colour::LightColour;
 pub use environment::{ConstantLight, EnvMap};
 pub use point::{DirectionalLight, PointLight, SpotLight};
 pub use projector::ProjectorLight;
 
 use crate::geometry::Shape;
 use crate::math::{Ray, Rgb, Vec2, Vec3};
+use crate::spectral::wavelengths::Wavelengths;
 
 /// A light sample for a shading point.
 #[derive(Clone, Copy, Debug)]
@@ -26,7 +29,8 @@ pub struct LightSample {
     pub p: Vec3,
     /// Distance to `p` (infinite for distant lights).
     pub dist: f32,
-    /// Radiance (or, for delta lights, intensity / dist²) arriving along `-wi`.
+    /// Radiance (or, for delta lights, intensity / dist²) arriving along `-wi`, at the
+    /// wavelengths the light was sampled at.
     pub radiance: Rgb,
     /// Solid-angle density of the sample (1 for delta lights).
     pub pdf: f32,
@@ -55,7 +59,8 @@ pub struct EmissionSample {
     pub ray: Ray,
     /// Unit normal at the origin (zero for point lights).
     pub n: Vec3,
-    /// `Le · |cos| / (pdf_pos · pdf_dir)`: the power this single sample carries.
+    /// `Le · |cos| / (pdf_pos · pdf_dir)`: the power this single sample carries, at the
+    /// wavelengths the light was sampled at.
     pub weight: Rgb,
 }
 
@@ -95,18 +100,19 @@ impl SceneSphere {
 }
 
 impl Emitter {
-    /// Samples incident light at `p`. `u` picks the position/direction, `u_pick` a triangle.
-    /// Cost: O(1), O(log n) for environment maps.
+    /// Samples incident light at `p`, its radiance at the wavelengths `wl` (textures
+    /// converted texel by texel in spectral transport). `u` picks the position/direction,
+    /// `u_pick` a triangle. Cost: O(1), O(log n) for environment maps.
     #[inline]
-    pub fn sample_li(&self, shapes: &[Shape], p: Vec3, u: Vec2, u_pick: u64) -> Option<LightSample> {
+    pub fn sample_li(&self, shapes: &[Shape], p: Vec3, u: Vec2, u_pick: u64, wl: Wavelengths) -> Option<LightSample> {
         let s = match self {
-            Emitter::Area(a) => a.sample_li(shapes, p, u, u_pick),
-            Emitter::Point(l) => l.sample_li(p),
-            Emitter::Spot(l) => l.sample_li(p),
-            Emitter::Projector(l) => l.sample_li(p),
-            Emitter::Directional(l) => l.sample_li(p),
-            Emitter::Constant(l) => l.sample_li(p, u),
-            Emitter::EnvMap(l) => l.sample_li(p, u),
+            Emitter::Area(a) => a.sample_li(shapes, p, u, u_pick, wl),
+            Emitter::Point(l) => l.sample_li(p, wl),
+            Emitter::Spot(l) => l.sample_li(p, wl),
+            Emitter::Projector(l) => l.sample_li(p, wl),
+            Emitter::Directional(l) => l.sample_li(p, wl),
+            Emitter::Constant(l) => l.sample_li(p, u, wl),
+            Emitter::EnvMap(l) => l.sample_li(p, u, wl),
         }?;
         (s.pdf > 0.0 && s.pdf.is_finite() && s.radiance.is_finite() && !s.radiance.is_black()).then_some(s)
     }
@@ -129,11 +135,12 @@ impl Emitter {
         }
     }
 
-    /// Radiance arriving along a ray that escapes the scene in direction `d`.
-    pub fn eval_env(&self, d: Vec3) -> Rgb {
+    /// Radiance at the wavelengths `wl` arriving along a ray that escapes the scene in
+    /// direction `d`. Cost: O(1), four texel lookups at most.
+    pub fn eval_env(&self, d: Vec3, wl: Wavelengths) -> Rgb {
         match self {
-            Emitter::Constant(l) => l.radiance,
-            Emitter::EnvMap(l) => l.eval(d),
+            Emitter::Constant(l) => l.radiance.at(wl),
+            Emitter::EnvMap(l) => l.eval(d, wl),
             _ => Rgb::BLACK,
         }
     }
@@ -143,17 +150,25 @@ impl Emitter {
         matches!(self, Emitter::Constant(_) | Emitter::EnvMap(_))
     }
 
-    /// Samples an emitted ray for photon tracing: `u_pos` places the origin, `u_dir` the
-    /// direction, `u_pick` a triangle.
-    pub fn sample_le(&self, shapes: &[Shape], u_pos: Vec2, u_dir: Vec2, u_pick: u64) -> Option<EmissionSample> {
+    /// Samples an emitted ray for photon tracing, its weight at the wavelengths `wl`: `u_pos`
+    /// places the origin, `u_dir` the direction, `u_pick` a triangle. Cost: as
+    /// [`Emitter::sample_li`].
+    pub fn sample_le(
+        &self,
+        shapes: &[Shape],
+        u_pos: Vec2,
+        u_dir: Vec2,
+        u_pick: u64,
+        wl: Wavelengths,
+    ) -> Option<EmissionSample> {
         let s = match self {
-            Emitter::Area(a) => a.sample_le(shapes, u_pos, u_dir, u_pick),
-            Emitter::Point(l) => l.sample_le(u_dir),
-            Emitter::Spot(l) => l.sample_le(u_dir),
-            Emitter::Projector(l) => l.sample_le(u_dir),
-            Emitter::Directional(l) => l.sample_le(u_pos),
-            Emitter::Constant(l) => l.sample_le(u_pos, u_dir),
-            Emitter::EnvMap(l) => l.sample_le(u_pos, u_dir),
+            Emitter::Area(a) => a.sample_le(shapes, u_pos, u_dir, u_pick, wl),
+            Emitter::Point(l) => l.sample_le(u_dir, wl),
+            Emitter::Spot(l) => l.sample_le(u_dir, wl),
+            Emitter::Projector(l) => l.sample_le(u_dir, wl),
+            Emitter::Directional(l) => l.sample_le(u_pos, wl),
+            Emitter::Constant(l) => l.sample_le(u_pos, u_dir, wl),
+            Emitter::EnvMap(l) => l.sample_le(u_pos, u_dir, wl),
         }?;
         (s.weight.is_finite() && !s.weight.is_black() && s.ray.d.is_finite()).then_some(s)
     }
@@ -202,7 +217,7 @@ impl Emitter {
     pub fn power(&self, shapes: &[Shape]) -> Rgb {
         match self {
             Emitter::Area(a) => a.power(shapes),
-            Emitter::Point(l) => l.intensity * (4.0 * crate::math::PI),
+            Emitter::Point(l) => l.intensity.rgb * (4.0 * crate::math::PI),
             Emitter::Spot(l) => l.power(),
             Emitter::Projector(l) => l.power(),
             Emitter::Directional(l) => l.power(),

@@ -1,6 +1,7 @@
-use super::{EmissionSample, LightSample, SceneSphere};
+use super::{EmissionSample, LightColour, LightSample, SceneSphere};
 use crate::math::{Frame, INV_4PI, PI, Ray, Rgb, Vec2, Vec3, warp};
-use crate::texture::Texture;
+use crate::spectral::wavelengths::Wavelengths;
+use crate::texture::{TexPoint, Texture};
 
 /// The sample of a light at the point `position` seen from `p`: the direction towards it and
 /// `intensity(ω)/d²`, `ω` the direction of emission in `frame`'s coordinates. `None` where the
@@ -30,11 +31,11 @@ pub(super) fn sample_positional(
 pub struct PointLight {
     pub position: Vec3,
     /// Radiant intensity (W/sr).
-    pub intensity: Rgb,
+    pub intensity: LightColour,
 }
 
 impl PointLight {
-    pub(super) fn sample_li(&self, p: Vec3) -> Option<LightSample> {
+    pub(super) fn sample_li(&self, p: Vec3, wl: Wavelengths) -> Option<LightSample> {
         let d = self.position - p;
         let dist2 = d.length_squared();
         if !(dist2 > 0.0) {
@@ -45,16 +46,16 @@ impl PointLight {
             wi: d / dist,
             p: self.position,
             dist,
-            radiance: self.intensity / dist2,
+            radiance: self.intensity.at(wl) / dist2,
             pdf: 1.0,
             delta: true,
             n: Vec3::ZERO,
         })
     }
 
-    pub(super) fn sample_le(&self, u: Vec2) -> Option<EmissionSample> {
+    pub(super) fn sample_le(&self, u: Vec2, wl: Wavelengths) -> Option<EmissionSample> {
         let d = warp::square_to_uniform_sphere(u);
-        Some(EmissionSample { ray: Ray::new(self.position, d), n: Vec3::ZERO, weight: self.intensity / INV_4PI })
+        Some(EmissionSample { ray: Ray::new(self.position, d), n: Vec3::ZERO, weight: self.intensity.at(wl) / INV_4PI })
     }
 }
 
@@ -66,11 +67,12 @@ pub struct SpotLight {
     pub position: Vec3,
     /// Frame whose `z` is the beam axis (`x`, `y`: the texture's axes).
     pub frame: Frame,
-    /// The projected texture, if any.
+    /// The projected texture, if any: a modulation of `intensity` (in a scene loaded for
+    /// spectral transport a [`Texture::Spectral`], not as light: the intensity is).
     pub texture: Option<Texture>,
     /// `∫ falloff · texture dω` over the cone (the falloff integral without a texture).
     texture_integral: Rgb,
-    pub intensity: Rgb,
+    pub intensity: LightColour,
     pub cutoff_angle: f32,
     pub beam_width: f32,
     cos_cutoff: f32,
@@ -81,7 +83,7 @@ pub struct SpotLight {
 
 impl SpotLight {
     /// A spot light; angles in radians, `beam_width ≤ cutoff_angle`.
-    pub fn new(position: Vec3, frame: Frame, intensity: Rgb, cutoff_angle: f32, beam_width: f32) -> SpotLight {
+    pub fn new(position: Vec3, frame: Frame, intensity: LightColour, cutoff_angle: f32, beam_width: f32) -> SpotLight {
         let cutoff_angle = cutoff_angle.clamp(1e-4, PI);
         let beam_width = beam_width.clamp(0.0, cutoff_angle);
         let mut s = SpotLight {
@@ -132,7 +134,7 @@ impl SpotLight {
             for j in 0..n {
                 let phi = (j as f64 + 0.5) * dphi;
                 let d = Vec3::new((r * phi.cos()) as f32, (r * phi.sin()) as f32, z as f32);
-                let v = self.intensity_factor(d);
+                let v = self.intensity_factor(d, Wavelengths::RGB);
                 for (c, acc) in sum.iter_mut().enumerate() {
                     *acc += v[c] as f64 * dz * dphi;
                 }
@@ -142,10 +144,10 @@ impl SpotLight {
         self
     }
 
-    /// Falloff times the texture (when spatially varying, as Mitsuba) towards the local
-    /// direction `d` (unit, in the light's frame). Cost: one texture lookup.
+    /// Falloff times the texture (when spatially varying, as Mitsuba) at the wavelengths `wl`
+    /// towards the local direction `d` (unit, in the light's frame). Cost: one texture lookup.
     #[inline]
-    pub fn intensity_factor(&self, d: Vec3) -> Rgb {
+    pub fn intensity_factor(&self, d: Vec3, wl: Wavelengths) -> Rgb {
         let f = self.falloff(d.z);
         if f <= 0.0 {
             return Rgb::BLACK;
@@ -154,7 +156,7 @@ impl SpotLight {
             Some(t) if t.constant().is_none() => {
                 let k = 0.5 / (d.z * self.cutoff_angle.tan());
                 let uv = Vec2::new(0.5 + d.x * k, 0.5 + d.y * k);
-                t.eval(uv.into()) * f
+                t.eval(TexPoint { st: uv, wavelengths: wl, ..TexPoint::ZERO }) * f
             }
             _ => Rgb::splat(f),
         }
@@ -173,18 +175,26 @@ impl SpotLight {
         }
     }
 
-    pub(super) fn sample_li(&self, p: Vec3) -> Option<LightSample> {
-        sample_positional(self.position, &self.frame, p, |local| self.intensity * self.intensity_factor(local))
+    /// Intensity at the wavelengths `wl` towards the local direction `d`. Cost: one texture
+    /// lookup.
+    #[inline]
+    pub fn intensity(&self, d: Vec3, wl: Wavelengths) -> Rgb {
+        let f = self.intensity_factor(d, wl);
+        if f.is_black() { Rgb::BLACK } else { self.intensity.at(wl) * f }
     }
 
-    pub(super) fn sample_le(&self, u: Vec2) -> Option<EmissionSample> {
+    pub(super) fn sample_li(&self, p: Vec3, wl: Wavelengths) -> Option<LightSample> {
+        sample_positional(self.position, &self.frame, p, |local| self.intensity(local, wl))
+    }
+
+    pub(super) fn sample_le(&self, u: Vec2, wl: Wavelengths) -> Option<EmissionSample> {
         let local = warp::square_to_uniform_cone(u, self.cos_cutoff);
         let pdf = warp::uniform_cone_pdf(local, self.cos_cutoff);
         if !(pdf > 0.0) {
             return None;
         }
         let d = self.frame.to_world(local);
-        let weight = self.intensity * self.intensity_factor(local) / pdf;
+        let weight = self.intensity(local, wl) / pdf;
         Some(EmissionSample { ray: Ray::new(self.position, d), n: Vec3::ZERO, weight })
     }
 
@@ -194,7 +204,7 @@ impl SpotLight {
     }
 
     pub(super) fn power(&self) -> Rgb {
-        self.intensity * self.texture_integral
+        self.intensity.rgb * self.texture_integral
     }
 }
 
@@ -204,26 +214,26 @@ impl SpotLight {
 pub struct DirectionalLight {
     /// Unit direction the light travels in.
     pub direction: Vec3,
-    pub irradiance: Rgb,
+    pub irradiance: LightColour,
     pub scene: SceneSphere,
 }
 
 impl DirectionalLight {
-    pub(super) fn sample_li(&self, p: Vec3) -> Option<LightSample> {
+    pub(super) fn sample_li(&self, p: Vec3, wl: Wavelengths) -> Option<LightSample> {
         let wi = -self.direction;
         let far = 2.0 * self.scene.radius.max(1.0) + (p - self.scene.center).length();
         Some(LightSample {
             wi,
             p: p + wi * far,
             dist: f32::INFINITY,
-            radiance: self.irradiance,
+            radiance: self.irradiance.at(wl),
             pdf: 1.0,
             delta: true,
             n: Vec3::ZERO,
         })
     }
 
-    pub(super) fn sample_le(&self, u: Vec2) -> Option<EmissionSample> {
+    pub(super) fn sample_le(&self, u: Vec2, wl: Wavelengths) -> Option<EmissionSample> {
         // a disk covering the scene, perpendicular to the light, behind the scene
         let r = self.scene.disk_radius();
         let f = Frame::from_z(self.direction);
@@ -232,11 +242,11 @@ impl DirectionalLight {
         Some(EmissionSample {
             ray: Ray::new(o, self.direction),
             n: self.direction,
-            weight: self.irradiance * self.scene.disk_area(),
+            weight: self.irradiance.at(wl) * self.scene.disk_area(),
         })
     }
 
     pub(super) fn power(&self) -> Rgb {
-        self.irradiance * self.scene.disk_area()
+        self.irradiance.rgb * self.scene.disk_area()
     }
 }

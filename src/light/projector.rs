@@ -2,7 +2,8 @@
 
 use super::{EmissionSample, LightSample};
 use crate::math::{Frame, PI, Ray, Rgb, Vec2, Vec3};
-use crate::texture::Texture;
+use crate::spectral::wavelengths::Wavelengths;
+use crate::texture::{TexPoint, Texture};
 
 /// A point light that projects `irradiance` like a slide projector: the texture covers the
 /// frustum of a perspective camera with horizontal field of view `x_fov` and the texture's
@@ -14,6 +15,7 @@ pub struct ProjectorLight {
     /// Frame whose `z` is the view axis; `x`, `y` are the light's local axes (`uv` grows
     /// towards −x and −y, as Mitsuba's cameras).
     pub frame: Frame,
+    /// The irradiance; in a scene loaded for spectral transport a [`Texture::Spectral`] as light.
     pub irradiance: Texture,
     pub scale: f32,
     /// `tan(x_fov / 2)`.
@@ -45,29 +47,37 @@ impl ProjectorLight {
         ((0.0..=1.0).contains(&u) && (0.0..=1.0).contains(&v)).then_some(Vec2::new(u, v))
     }
 
-    /// Radiant intensity towards the unit local direction `d`. Cost: one texture lookup.
+    /// The irradiance at the wavelengths `wl` at texture coordinates `uv`. Cost: one texture
+    /// lookup.
     #[inline]
-    pub fn intensity(&self, d: Vec3) -> Rgb {
+    fn irradiance_at(&self, uv: Vec2, wl: Wavelengths) -> Rgb {
+        self.irradiance.eval(TexPoint { st: uv, wavelengths: wl, ..TexPoint::ZERO })
+    }
+
+    /// Radiant intensity at the wavelengths `wl` towards the unit local direction `d`. Cost:
+    /// one texture lookup.
+    #[inline]
+    pub fn intensity(&self, d: Vec3, wl: Wavelengths) -> Rgb {
         match self.uv(d) {
-            Some(uv) => self.irradiance.eval(uv.into()) * (PI * self.scale / (d.z * d.z * d.z)),
+            Some(uv) => self.irradiance_at(uv, wl) * (PI * self.scale / (d.z * d.z * d.z)),
             None => Rgb::BLACK,
         }
     }
 
-    pub(super) fn sample_li(&self, p: Vec3) -> Option<LightSample> {
-        super::point::sample_positional(self.position, &self.frame, p, |local| self.intensity(local))
+    pub(super) fn sample_li(&self, p: Vec3, wl: Wavelengths) -> Option<LightSample> {
+        super::point::sample_positional(self.position, &self.frame, p, |local| self.intensity(local, wl))
     }
 
     /// A direction through a uniformly chosen point of the image (Mitsuba samples by the
     /// texture's density; both carry the same power).
-    pub(super) fn sample_le(&self, u: Vec2) -> Option<EmissionSample> {
+    pub(super) fn sample_le(&self, u: Vec2, wl: Wavelengths) -> Option<EmissionSample> {
         let x = (1.0 - 2.0 * u.x) * self.tan_x;
         let y = (1.0 - 2.0 * u.y) * self.tan_x / self.aspect;
         let local = Vec3::new(x, y, 1.0).normalize_or_zero();
         if local == Vec3::ZERO {
             return None;
         }
-        let weight = self.irradiance.eval(u.into()) * (PI * self.scale * self.plane_area());
+        let weight = self.irradiance_at(u, wl) * (PI * self.scale * self.plane_area());
         Some(EmissionSample { ray: Ray::new(self.position, self.frame.to_world(local)), n: Vec3::ZERO, weight })
     }
 

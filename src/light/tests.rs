@@ -2,6 +2,7 @@ use super::*;
 use crate::geometry::{ShapeGeometry, Sphere, TriangleMesh};
 use crate::math::{Frame, Mat3, Mat4, Transform, Vec3};
 use crate::sampler::Pcg32;
+use crate::spectral::wavelengths::Wavelengths;
 use crate::texture::{Bitmap, FilterType, Texture, WrapMode};
 use std::sync::Arc;
 
@@ -15,7 +16,7 @@ fn mc_power(e: &Emitter, shapes: &[Shape]) -> Rgb {
     let n = 200_000;
     let mut sum = Rgb::BLACK;
     for _ in 0..n {
-        if let Some(s) = e.sample_le(shapes, rng.next_vec2(), rng.next_vec2(), rng.next_u64()) {
+        if let Some(s) = e.sample_le(shapes, rng.next_vec2(), rng.next_vec2(), rng.next_u64(), Wavelengths::RGB) {
             sum += s.weight;
         }
     }
@@ -32,14 +33,14 @@ fn emission_sampling_carries_the_power() {
     let mut lights = vec![
         Emitter::Area(AreaLight { shape: 0, radiance: Texture::Constant(Rgb::new(1.0, 2.0, 3.0)) }),
         Emitter::Area(AreaLight { shape: 1, radiance: Texture::Constant(Rgb::splat(5.0)) }),
-        Emitter::Point(PointLight { position: Vec3::ZERO, intensity: Rgb::splat(2.0) }),
-        Emitter::Spot(SpotLight::new(Vec3::ZERO, Frame::from_z(Vec3::Z), Rgb::splat(3.0), 0.5, 0.3)),
+        Emitter::Point(PointLight { position: Vec3::ZERO, intensity: Rgb::splat(2.0).into() }),
+        Emitter::Spot(SpotLight::new(Vec3::ZERO, Frame::from_z(Vec3::Z), Rgb::splat(3.0).into(), 0.5, 0.3)),
         Emitter::Directional(DirectionalLight {
             direction: -Vec3::Z,
-            irradiance: Rgb::splat(1.5),
+            irradiance: Rgb::splat(1.5).into(),
             scene: SceneSphere::default(),
         }),
-        Emitter::Constant(ConstantLight { radiance: Rgb::splat(0.7), scene: SceneSphere::default() }),
+        Emitter::Constant(ConstantLight { radiance: Rgb::splat(0.7).into(), scene: SceneSphere::default() }),
     ];
     let img =
         Bitmap::new(4, 2, (0..8).map(|i| Rgb::splat(1.0 + i as f32)).collect(), FilterType::Nearest, WrapMode::Repeat)
@@ -73,7 +74,7 @@ fn area_light_sampling_integrates_irradiance() {
     let n = 200_000;
     let mut e = 0.0f64;
     for _ in 0..n {
-        if let Some(s) = light.sample_li(&shapes, Vec3::ZERO, rng.next_vec2(), rng.next_u64()) {
+        if let Some(s) = light.sample_li(&shapes, Vec3::ZERO, rng.next_vec2(), rng.next_u64(), Wavelengths::RGB) {
             e += (s.radiance.r * s.wi.z.max(0.0) / s.pdf) as f64;
         }
     }
@@ -102,7 +103,7 @@ fn sphere_light_pdf_matches_sampling() {
     let light = Emitter::Area(AreaLight { shape: 0, radiance: Texture::Constant(Rgb::WHITE) });
     let mut rng = Pcg32::new(8, 8);
     for _ in 0..100 {
-        let ls = light.sample_li(&shapes, Vec3::ZERO, rng.next_vec2(), rng.next_u64()).unwrap();
+        let ls = light.sample_li(&shapes, Vec3::ZERO, rng.next_vec2(), rng.next_u64(), Wavelengths::RGB).unwrap();
         let n = (ls.p - Vec3::new(0.0, 0.0, 4.0)).normalize();
         let pdf = light.pdf_li(&shapes, Vec3::ZERO, ls.p, n);
         assert!((pdf - ls.pdf).abs() < 1e-3 * pdf);
@@ -116,12 +117,15 @@ fn envmap_pdf_matches_its_sampling() {
     let rot = Transform::new(Mat4::from_rotation_y(0.7)).unwrap();
     let env = EnvMap::new(Arc::new(img), rot, 1.0);
     let e = Emitter::EnvMap(env.clone());
-    crate::stats::chi2::SphereChi2::new(|u| e.sample_li(&[], Vec3::ZERO, u, 0).map(|s| s.wi), |d| e.pdf_env(d))
-        .run()
-        .assert_ok();
+    crate::stats::chi2::SphereChi2::new(
+        |u| e.sample_li(&[], Vec3::ZERO, u, 0, Wavelengths::RGB).map(|s| s.wi),
+        |d| e.pdf_env(d),
+    )
+    .run()
+    .assert_ok();
     // a sample's radiance is the map's value in its direction
-    let s = e.sample_li(&[], Vec3::ZERO, Vec2::new(0.3, 0.6), 0).unwrap();
-    assert_eq!(s.radiance, env.eval(s.wi));
+    let s = e.sample_li(&[], Vec3::ZERO, Vec2::new(0.3, 0.6), 0, Wavelengths::RGB).unwrap();
+    assert_eq!(s.radiance, env.eval(s.wi, Wavelengths::RGB));
 }
 
 /// A spot light with a texture and a projector (tilted frames, a 2:1 texture).
@@ -129,7 +133,7 @@ fn textured_point_lights(img: Arc<Bitmap>) -> Vec<Emitter> {
     let tex = Texture::Bitmap { image: img, to_uv: Mat3::IDENTITY };
     let frame = Frame::from_normal_tangent(Vec3::new(0.3, 0.2, 0.9).normalize(), Vec3::X);
     vec![
-        Emitter::Spot(SpotLight::new(Vec3::ZERO, frame, Rgb::splat(3.0), 0.5, 0.3).with_texture(tex.clone())),
+        Emitter::Spot(SpotLight::new(Vec3::ZERO, frame, Rgb::splat(3.0).into(), 0.5, 0.3).with_texture(tex.clone())),
         Emitter::Projector(ProjectorLight::new(Vec3::ZERO, frame, tex, 1.5, 0.8, 2.0)),
     ]
 }
@@ -148,7 +152,7 @@ fn textured_point_lights_shade_with_their_power() {
         for _ in 0..n {
             let d = crate::math::warp::square_to_uniform_sphere(rng.next_vec2());
             // a point at distance 2 along d
-            if let Some(s) = l.sample_li(&[], d * 2.0, rng.next_vec2(), 0) {
+            if let Some(s) = l.sample_li(&[], d * 2.0, rng.next_vec2(), 0, Wavelengths::RGB) {
                 sum += (s.radiance.r * s.dist * s.dist) as f64 * 4.0 * std::f64::consts::PI / n as f64;
             }
         }
@@ -173,15 +177,15 @@ fn emission_densities_match_emission_sampling() {
     let img = Arc::new(img);
     let mut lights = vec![
         Emitter::Area(AreaLight { shape: 0, radiance: Texture::Constant(Rgb::WHITE) }),
-        Emitter::Point(PointLight { position: Vec3::ZERO, intensity: Rgb::splat(2.0) }),
+        Emitter::Point(PointLight { position: Vec3::ZERO, intensity: Rgb::splat(2.0).into() }),
         Emitter::Spot(SpotLight::new(
             Vec3::ZERO,
             Frame::from_z(Vec3::new(0.2, 0.1, 1.0).normalize()),
-            Rgb::WHITE,
+            Rgb::WHITE.into(),
             0.6,
             0.3,
         )),
-        Emitter::Constant(ConstantLight { radiance: Rgb::splat(0.7), scene: SceneSphere::default() }),
+        Emitter::Constant(ConstantLight { radiance: Rgb::splat(0.7).into(), scene: SceneSphere::default() }),
         Emitter::EnvMap(EnvMap::new(img.clone(), Transform::new(Mat4::from_rotation_y(0.4)).unwrap(), 1.0)),
     ];
     lights.extend(textured_point_lights(img));
@@ -191,9 +195,9 @@ fn emission_densities_match_emission_sampling() {
     }
     let u_pos = Vec2::new(0.3, 0.7);
     for l in &lights {
-        let es = l.sample_le(&shapes, u_pos, Vec2::new(0.4, 0.4), 0).unwrap();
+        let es = l.sample_le(&shapes, u_pos, Vec2::new(0.4, 0.4), 0, Wavelengths::RGB).unwrap();
         crate::stats::chi2::SphereChi2::new(
-            |u| l.sample_le(&shapes, u_pos, u, 0).map(|s| s.ray.d),
+            |u| l.sample_le(&shapes, u_pos, u, 0, Wavelengths::RGB).map(|s| s.ray.d),
             |d| l.pdf_emission(&shapes, es.n, d).1,
         )
         .run()
@@ -206,7 +210,8 @@ fn emission_densities_match_emission_sampling() {
         };
         assert!((pos - expected).abs() < 1e-5 * expected, "{}: {pos} vs {expected}", l.kind_name());
     }
-    let mut d = Emitter::Directional(DirectionalLight { direction: -Vec3::Z, irradiance: Rgb::WHITE, scene: sphere });
+    let mut d =
+        Emitter::Directional(DirectionalLight { direction: -Vec3::Z, irradiance: Rgb::WHITE.into(), scene: sphere });
     d.set_scene_sphere(sphere);
     assert!(d.is_delta() && d.is_at_infinity() && !d.is_delta_position());
     assert_eq!(d.pdf_emission(&shapes, Vec3::ZERO, -Vec3::Z), (1.0 / (crate::math::PI * 9.0), 1.0));

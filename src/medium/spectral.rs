@@ -28,7 +28,7 @@ use crate::math::{Rgb, Vec3};
 use crate::medium::volume::Volume;
 use crate::spectral::colour::SpectrumKind;
 use crate::spectral::spectrum::Spectrum;
-use crate::spectral::upsample::{SigmoidPolynomial, srgb_table};
+use crate::spectral::upsample::SigmoidPolynomial;
 use crate::spectral::wavelengths::N_WAVELENGTHS;
 
 /// One voxel's colour as a spectrum: `scale · shape(λ)`, `shape` in [0, 1].
@@ -39,16 +39,12 @@ pub struct VoxelSpectrum {
 }
 
 impl VoxelSpectrum {
-    /// The spectrum of a voxel's colour `c` as `kind`: the table's unbounded form, or its
-    /// reflectance (clamped to [0, 1], scale 1). Cost: one table interpolation.
+    /// The spectrum of a voxel's colour `c` as `kind` ([`crate::spectral::colour::interpolated`]:
+    /// the table's unbounded form, or its reflectance, clamped to [0, 1], at scale 1). Cost:
+    /// one table interpolation.
     pub fn of(c: Rgb, kind: SpectrumKind) -> VoxelSpectrum {
-        match kind {
-            SpectrumKind::Unbounded => {
-                let s = srgb_table().interpolated_scaled(c.to_array(), false);
-                VoxelSpectrum { shape: s.shape, scale: s.scale }
-            }
-            SpectrumKind::Reflectance => VoxelSpectrum { shape: srgb_table().spectrum(c.to_array()), scale: 1.0 },
-        }
+        let s = crate::spectral::colour::interpolated(c, kind);
+        VoxelSpectrum { shape: s.shape, scale: s.scale }
     }
 }
 
@@ -132,6 +128,10 @@ impl SpectralVolume {
             }
             // shapes in [0, 1] at scale 1: the grid's own scale at most
             SpectralVolume::PerVoxel { kind: SpectrumKind::Reflectance, .. } => Rgb::splat(scale),
+            // either of the two, voxel by voxel
+            SpectralVolume::PerVoxel { kind: SpectrumKind::ReflectanceOrUnbounded, .. } => {
+                Rgb::splat((2.0 * rgb_majorant.max_channel()).max(scale))
+            }
         }
     }
 }

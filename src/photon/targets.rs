@@ -13,6 +13,7 @@ use crate::geometry::Shape;
 use crate::light::{EmissionSample, Emitter};
 use crate::math::{Frame, PI, Ray, Vec2, Vec3, offset_ray_origin, warp};
 use crate::scene::Scene;
+use crate::spectral::wavelengths::Wavelengths;
 
 /// More specular shapes than this, and the caustic pass aims at their common bounding sphere.
 const MAX_TARGETS: usize = 32;
@@ -95,9 +96,10 @@ impl CausticTargets {
         Some((d, inside as f32 / total))
     }
 
-    /// An emitted photon aimed at the specular shapes, or `None` for lights that cannot be
-    /// aimed (the caller emits those normally). `u_pick` chooses a light's triangle, `u_cone`
-    /// the target.
+    /// An emitted photon aimed at the specular shapes, its weight at the wavelengths `wl`, or
+    /// `None` for lights that cannot be aimed (the caller emits those normally). `u_pick`
+    /// chooses a light's triangle, `u_cone` the target.
+    #[allow(clippy::too_many_arguments)]
     pub fn sample_emission(
         &self,
         scene: &Scene,
@@ -106,6 +108,7 @@ impl CausticTargets {
         u_dir: Vec2,
         u_pick: u64,
         u_cone: f32,
+        wl: Wavelengths,
     ) -> Option<Option<EmissionSample>> {
         match emitter {
             Emitter::Area(a) => {
@@ -119,7 +122,7 @@ impl CausticTargets {
                 if cos <= 0.0 || !(pdf > 0.0) {
                     return Some(None);
                 }
-                let weight = a.radiance.eval(ps.uv.into()) * (cos / (ps.pdf * pdf));
+                let weight = a.radiance_at(ps.uv, wl) * (cos / (ps.pdf * pdf));
                 Some(Some(EmissionSample { ray: Ray::new(offset_ray_origin(ps.p, ps.n, d), d), n: ps.n, weight }))
             }
             Emitter::Point(l) => {
@@ -127,16 +130,16 @@ impl CausticTargets {
                 Some((pdf > 0.0).then(|| EmissionSample {
                     ray: Ray::new(l.position, d),
                     n: Vec3::ZERO,
-                    weight: l.intensity / pdf,
+                    weight: l.intensity.at(wl) / pdf,
                 }))
             }
             Emitter::Spot(l) => {
                 let (d, pdf) = self.sample_direction(l.position, u_cone, u_dir)?;
-                let f = l.intensity_factor(l.frame.to_local(d));
-                Some((pdf > 0.0 && !f.is_black()).then(|| EmissionSample {
+                let i = l.intensity(l.frame.to_local(d), wl);
+                Some((pdf > 0.0 && !i.is_black()).then(|| EmissionSample {
                     ray: Ray::new(l.position, d),
                     n: Vec3::ZERO,
-                    weight: l.intensity * f / pdf,
+                    weight: i / pdf,
                 }))
             }
             _ => None,
@@ -208,7 +211,9 @@ mod aiming_tests {
         let mut rng = crate::sampler::Pcg32::new(3, 5);
         for _ in 0..n {
             let (u_pos, u_dir, u_tri, u_cone) = (rng.next_vec2(), rng.next_vec2(), rng.next_u64(), rng.next_f32());
-            if let Some(Some(es)) = targets.sample_emission(&scene, light, u_pos, u_dir, u_tri, u_cone) {
+            if let Some(Some(es)) =
+                targets.sample_emission(&scene, light, u_pos, u_dir, u_tri, u_cone, Wavelengths::RGB)
+            {
                 for k in 0..2 {
                     if into(es.ray.o, es.ray.d, k) {
                         let w = es.weight.r as f64 / n as f64;
@@ -217,7 +222,7 @@ mod aiming_tests {
                     }
                 }
             }
-            if let Some(es) = light.sample_le(&scene.shapes, u_pos, u_dir, u_tri) {
+            if let Some(es) = light.sample_le(&scene.shapes, u_pos, u_dir, u_tri, Wavelengths::RGB) {
                 for k in 0..2 {
                     if into(es.ray.o, es.ray.d, k) {
                         let w = es.weight.r as f64 / n as f64;

@@ -319,23 +319,23 @@ fn trace_one(
     // would tie each target to a part of the light
     let u_pick = sampler.next_u64();
     let u_cone = sampler.next_1d();
+    // in spectral transport the pass's wavelengths with a hero of this photon's own (one more
+    // number), so that a dispersive interface sends each of them on in some photons
+    let hero = if s.wavelengths.get().is_some() { hero_channel(sampler.next_1d()) } else { 0 };
+    let wl = s.wavelengths.rotated(hero);
     let emitter = &*scene.emitter_at(ei, s.time);
-    let aimed = targets.and_then(|t| t.sample_emission(scene, emitter, u_pos, u_dir, u_pick, u_cone));
+    let aimed = targets.and_then(|t| t.sample_emission(scene, emitter, u_pos, u_dir, u_pick, u_cone, wl));
     let es = match aimed {
         Some(sample) => sample,
-        None => emitter.sample_le(&scene.shapes, u_pos, u_dir, u_pick),
+        None => emitter.sample_le(&scene.shapes, u_pos, u_dir, u_pick, wl),
     };
     let Some(es) = es else { return };
     if !(pmf > 0.0) {
         return;
     }
-    // in spectral transport the pass's wavelengths with a hero of this photon's own (one more
-    // number), so that a dispersive interface sends each of them on in some photons
-    let hero = if s.wavelengths.get().is_some() { hero_channel(sampler.next_1d()) } else { 0 };
-    let wl = s.wavelengths.rotated(hero);
     // the power a photon stores: hero-wavelength MIS over its wavelengths, in the pass's order
     let stored = |path: &PathState| unrotated(path.mis_beta(), hero);
-    let mut path = PathState::new(scene.emitted(ei, es.weight, wl) / pmf);
+    let mut path = PathState::new(es.weight / pmf);
     let mut ray = es.ray.at_time(s.time);
     // roulette ends unbounded paths (see `event_limit`)
     let max_segments = s.max_segments.unwrap_or(u32::MAX);

@@ -25,10 +25,8 @@ use crate::light::{Emitter, SceneSphere};
 use std::borrow::Cow;
 use std::sync::Arc;
 
-use crate::math::{Aabb, Distribution1D, Frame, Motion, Ray, Rgb, Transform, Vec3};
+use crate::math::{Aabb, Distribution1D, Frame, Motion, Ray, Transform, Vec3};
 use crate::medium::Medium;
-use crate::spectral::spectrum::Spectrum;
-use crate::spectral::wavelengths::Wavelengths;
 
 /// What light interacts with: geometry with its BVH, materials and emitters.
 pub struct Scene {
@@ -65,8 +63,6 @@ pub struct Scene {
     /// Loaded for spectral transport: colours are [`crate::texture::SpectralTexture`]s,
     /// dispersive indices keep their dispersion, and integrators carry wavelengths.
     pub spectral: bool,
-    /// Per emitter in spectral transport, its constant colour and that colour's spectrum.
-    emitter_spectra: Vec<Option<(Rgb, Spectrum)>>,
 }
 
 /// Most masked surfaces one ray passes before it gives up (and counts as unblocked).
@@ -142,32 +138,13 @@ impl Scene {
             any_mask,
             groups: Instancing { groups: instancing.groups.clone(), instances: Vec::new() },
             spectral: false,
-            emitter_spectra: Vec::new(),
         }
     }
 
-    /// Marks the scene as loaded for spectral transport, with the spectra of its emitters'
-    /// constant colours (one entry per emitter, `None` for textured ones).
-    pub fn set_spectral(&mut self, spectral: bool, emitter_spectra: Vec<Option<(Rgb, Spectrum)>>) {
+    /// Marks the scene as loaded for spectral transport (its emitters' and materials' colours
+    /// built as spectra).
+    pub fn set_spectral(&mut self, spectral: bool) {
         self.spectral = spectral;
-        self.emitter_spectra = emitter_spectra;
-    }
-
-    /// Emitter `emitter`'s emission `rgb` (radiance, or intensity with its falloff: a multiple
-    /// of the emitter's colour) at the wavelengths `wl`: unchanged in RGB transport; in
-    /// spectral transport the emitter's own spectrum scaled as `rgb` is, or for a textured
-    /// emitter the colour's fitted spectrum ([`crate::spectral::colour::emission`]).
-    /// Cost: a spectrum lookup per wavelength.
-    #[inline]
-    pub fn emitted(&self, emitter: usize, rgb: Rgb, wl: Wavelengths) -> Rgb {
-        let Some(lambda) = wl.get() else { return rgb };
-        match self.emitter_spectra.get(emitter) {
-            Some(Some((base, s))) => {
-                let m = base.max_channel();
-                if m > 0.0 { s.at(lambda) * (rgb.max_channel() / m) } else { Rgb::BLACK }
-            }
-            _ => crate::spectral::colour::emission(rgb, wl),
-        }
     }
 
     /// Gives the scene its media and the medium around each emitter.

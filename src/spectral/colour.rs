@@ -24,17 +24,33 @@ pub enum SpectrumKind {
     Reflectance,
     /// Non-negative, scaled into the fit's range and back.
     Unbounded,
+    /// The reflectance form for a colour within [0, 1], the unbounded form beyond: the texels
+    /// of a light's texture (Mitsuba 3's spectral bitmaps take the reflectance form and clamp
+    /// beyond 1, which would change a bright texel's colour).
+    ReflectanceOrUnbounded,
+}
+
+impl SpectrumKind {
+    /// The form `rgb` takes under this kind: `Reflectance` or `Unbounded`.
+    #[inline]
+    fn form(self, rgb: Rgb) -> SpectrumKind {
+        match self {
+            SpectrumKind::ReflectanceOrUnbounded if rgb.max_channel() <= 1.0 => SpectrumKind::Reflectance,
+            SpectrumKind::ReflectanceOrUnbounded => SpectrumKind::Unbounded,
+            k => k,
+        }
+    }
 }
 
 /// The spectrum of `rgb` used as `kind`, fitted for it alone. Cost: a few dozen integrations
 /// over 470 wavelengths (for values converted once).
 pub fn fitted(rgb: Rgb, kind: SpectrumKind) -> ScaledSpectrum {
     let table = srgb_table();
-    match kind {
+    match kind.form(rgb) {
         SpectrumKind::Reflectance => {
             ScaledSpectrum { scale: 1.0, shape: table.fitted_spectrum(rgb.to_array()).0, illuminant: false }
         }
-        SpectrumKind::Unbounded => table.unbounded(rgb.to_array()),
+        _ => table.unbounded(rgb.to_array()),
     }
 }
 
@@ -48,11 +64,11 @@ pub fn fitted_emission(rgb: Rgb) -> ScaledSpectrum {
 #[inline]
 pub fn interpolated(rgb: Rgb, kind: SpectrumKind) -> ScaledSpectrum {
     let table = srgb_table();
-    match kind {
+    match kind.form(rgb) {
         SpectrumKind::Reflectance => {
             ScaledSpectrum { scale: 1.0, shape: table.spectrum(rgb.to_array()), illuminant: false }
         }
-        SpectrumKind::Unbounded => table.interpolated_scaled(rgb.to_array(), false),
+        _ => table.interpolated_scaled(rgb.to_array(), false),
     }
 }
 

@@ -13,6 +13,7 @@ use std::sync::Arc;
 use crate::math::{Mat3, Rgb, Vec2, Vec3};
 use crate::spectral::colour::{self, SpectrumKind};
 use crate::spectral::spectrum::Spectrum;
+use crate::spectral::upsample::ScaledSpectrum;
 use crate::spectral::wavelengths::Wavelengths;
 
 /// Where a texture is looked up: the surface's texture coordinates, and for mesh attributes
@@ -91,6 +92,9 @@ pub struct SpectralTexture {
     pub texture: Texture,
     /// How the colour becomes a spectrum where it is looked up per point.
     pub kind: SpectrumKind,
+    /// True for light (an emitter's radiance or irradiance): the spectra are times D65, so
+    /// that the colour keeps its colour as light.
+    pub light: bool,
     /// The constant's spectrum: fitted once, or the scene's own.
     constant: Option<Spectrum>,
 }
@@ -99,12 +103,20 @@ impl SpectralTexture {
     /// `texture` converted as `kind`. Cost: one fit for a constant.
     pub fn new(texture: Texture, kind: SpectrumKind) -> SpectralTexture {
         let constant = texture.constant().map(|c| Spectrum::Fitted(colour::fitted(c, kind)));
-        SpectralTexture { texture, kind, constant }
+        SpectralTexture { texture, kind, light: false, constant }
+    }
+
+    /// `texture` as light: converted as `kind`, times D65. Cost: one fit for a constant.
+    pub fn light(texture: Texture, kind: SpectrumKind) -> SpectralTexture {
+        let constant = texture
+            .constant()
+            .map(|c| Spectrum::Fitted(ScaledSpectrum { illuminant: true, ..colour::fitted(c, kind) }));
+        SpectralTexture { texture, kind, light: true, constant }
     }
 
     /// The constant colour `texture` with its spectrum given (a scene's `<spectrum>`).
     pub fn with_spectrum(texture: Texture, kind: SpectrumKind, spectrum: Spectrum) -> SpectralTexture {
-        SpectralTexture { texture, kind, constant: Some(spectrum) }
+        SpectralTexture { texture, kind, light: false, constant: Some(spectrum) }
     }
 
     /// The values at `uv`'s wavelengths, or the colour without them. A bitmap's texels are
@@ -114,7 +126,9 @@ impl SpectralTexture {
     #[inline]
     fn eval(&self, uv: TexPoint) -> Rgb {
         let Some(lambda) = uv.wavelengths.get() else { return self.texture.eval(uv) };
-        let convert = |c: Rgb| colour::at(&colour::interpolated(c, self.kind), lambda);
+        let convert = |c: Rgb| {
+            colour::at(&ScaledSpectrum { illuminant: self.light, ..colour::interpolated(c, self.kind) }, lambda)
+        };
         match (&self.constant, &self.texture) {
             (Some(s), _) => s.at(lambda),
             (None, Texture::Bitmap { image, to_uv }) => {

@@ -47,13 +47,12 @@ pub fn environment_radiance(scene: &Scene, d: Vec3, sampled: Sampled) -> Rgb {
     environment_radiance_at(scene, d, sampled, Wavelengths::RGB)
 }
 
-/// [`environment_radiance`] at the wavelengths `wl` (each emitter's own spectrum in spectral
-/// transport, [`Scene::emitted`]).
+/// [`environment_radiance`] at the wavelengths `wl`.
 pub fn environment_radiance_at(scene: &Scene, d: Vec3, sampled: Sampled, wl: Wavelengths) -> Rgb {
     let mut l = Rgb::BLACK;
     for &i in scene.environment_emitters() {
         let e = &scene.emitters[i as usize];
-        let le = e.eval_env(d);
+        let le = e.eval_env(d, wl);
         if le.is_black() {
             continue;
         }
@@ -63,7 +62,7 @@ pub fn environment_radiance_at(scene: &Scene, d: Vec3, sampled: Sampled, wl: Wav
                 mis_power(n_bsdf * pdf, n_light * scene.emitter_pmf(i as usize) * e.pdf_env(d))
             }
         };
-        l += scene.emitted(i as usize, le, wl) * w;
+        l += le * w;
     }
     l
 }
@@ -189,20 +188,22 @@ pub fn sample_light_unshadowed(
 }
 
 /// A light sample for the point `p` at scene time `time`: an emitter chosen by the scene's
-/// light-selection weights ([`Scene::sample_emitter`]), then a point or direction on it. Draws
-/// a 1D, a 2D and a 64-bit number, in that order, whatever happens. Returns the emitter, the
-/// probability it was chosen with, and the sample; `None` where there is no emitter or the
-/// emitter gives no sample towards `p`. Cost: the emitter's `sample_li`.
+/// light-selection weights ([`Scene::sample_emitter`]), then a point or direction on it, its
+/// radiance at the wavelengths `wl`. Draws a 1D, a 2D and a 64-bit number, in that order,
+/// whatever happens. Returns the emitter, the probability it was chosen with, and the sample;
+/// `None` where there is no emitter or the emitter gives no sample towards `p`. Cost: the
+/// emitter's `sample_li`.
 #[inline]
 pub fn sample_emitter_from(
     scene: &Scene,
     p: Vec3,
     time: f32,
+    wl: Wavelengths,
     sampler: &mut Sampler,
 ) -> Option<(usize, f32, LightSample)> {
     let (u_light, u_pos, u_pick) = (sampler.next_1d(), sampler.next_2d(), sampler.next_u64());
     let (ei, pmf, _) = scene.sample_emitter(u_light)?;
-    let ls = scene.emitter_at(ei, time).sample_li(&scene.shapes, p, u_pos, u_pick)?;
+    let ls = scene.emitter_at(ei, time).sample_li(&scene.shapes, p, u_pos, u_pick, wl)?;
     Some((ei, pmf, ls))
 }
 
@@ -215,8 +216,7 @@ fn unshadowed_light(
     part: Option<Part>,
     wavelength_pdfs: Rgb,
 ) -> Option<UnshadowedLight> {
-    let (ei, pmf, mut ls) = sample_emitter_from(scene, si.p, si.time, sampler)?;
-    ls.radiance = scene.emitted(ei, ls.radiance, si.uv.wavelengths);
+    let (_, pmf, ls) = sample_emitter_from(scene, si.p, si.time, si.uv.wavelengths, sampler)?;
     let bsdf = scene.bsdf(si);
     let (wi, wo) = (si.wi_local(), si.sh.to_local(ls.wi));
     let f = match part {
@@ -273,7 +273,8 @@ pub fn sample_emitter_in_medium(
     sampler: &mut Sampler,
 ) -> (Rgb, u64) {
     let (u_pos, u_pick) = (sampler.next_2d(), sampler.next_u64());
-    let Some(ls) = scene.emitter_at(ei, time).sample_li(&scene.shapes, p, u_pos, u_pick) else {
+    let wl = medium.wavelengths;
+    let Some(ls) = scene.emitter_at(ei, time).sample_li(&scene.shapes, p, u_pos, u_pick, wl) else {
         return (Rgb::BLACK, 0);
     };
     let f = phase.eval(d, ls.wi);
@@ -284,9 +285,8 @@ pub fn sample_emitter_in_medium(
     let shadow = ls.shadow_ray_from(p).at_time(time);
     let hero = ((sampler.next_1d() * 3.0) as usize).min(2);
     let mode = ShadowRays::PhotonMapping { sheets_are_null: medium.sheets_are_null };
-    let wl = medium.wavelengths;
     match shadow_transmittance(scene, shadow, medium.medium, wl, sampler, hero, mode) {
-        Some(w) => (w.t_ray * scene.emitted(ei, ls.radiance, wl) * (f / pl), 1),
+        Some(w) => (w.t_ray * ls.radiance * (f / pl), 1),
         None => (Rgb::BLACK, 1),
     }
 }

@@ -222,7 +222,7 @@ impl PhotonMapper {
             let depth = path.depth + 1;
             if let Some((ei, area)) = scene.area_emitter(&si) {
                 if !(depth == 1 && hide) {
-                    let le = scene.emitted(ei as usize, area.eval(&si), wl);
+                    let le = area.eval(&si, wl);
                     if !le.is_black() {
                         parts.direct += path.mis_beta() * le * emission_weight(scene, prev, ei, si.p, si.sh.z);
                     }
@@ -442,7 +442,7 @@ impl PhotonMapper {
             };
             if share > 0.0 {
                 if let Some((ei, area)) = scene.area_emitter(&h) {
-                    let le = scene.emitted(ei as usize, area.eval(&h), wl);
+                    let le = area.eval(&h, wl);
                     if !le.is_black() {
                         let l = path.mis_beta() * le * (emission_weight(scene, prev, ei, h.p, h.sh.z) * share);
                         if is_first { parts.direct += l } else { parts.indirect += l }

@@ -194,7 +194,7 @@ pub(super) fn camera_path(
         let depth = path.depth + 1;
         if let Some((ei, area)) = scene.area_emitter(&si) {
             if !(depth == 1 && cfg.hide_emitters) {
-                let le = scene.emitted(ei as usize, area.eval(&si), wl);
+                let le = area.eval(&si, wl);
                 out.direct += path.mis_beta() * le * emission_weight(scene, prev, ei, si.p, si.sh.z);
             }
         }

@@ -87,7 +87,7 @@ pub fn radiance(it: &Iteration, ray: &Ray, pixel: u64, sampler: &mut Sampler, ra
             mis.arrive(h, Some(dist * dist), si.wi.dot(si.ng));
         }
         if let Some((ei, area)) = scene.area_emitter(&si) {
-            let le = scene.emitted(ei as usize, area.eval(&si), wl);
+            let le = area.eval(&si, wl);
             if !le.is_black() && limit.allows(depth) {
                 let w = emission_weight(it, ei as usize, prev, &si, depth, &mis, specular);
                 l += path.beta * le * hero_weight(hero_only) * w;
@@ -200,7 +200,7 @@ fn environment(it: &Iteration, d: Vec3, depth: u32, mis: &MisState, specular: bo
     for &i in scene.environment_emitters() {
         let i = i as usize;
         let e = &scene.emitters[i];
-        let le = e.eval_env(d);
+        let le = e.eval_env(d, it.wavelengths);
         if le.is_black() {
             continue;
         }
@@ -210,7 +210,7 @@ fn environment(it: &Iteration, d: Vec3, depth: u32, mis: &MisState, specular: bo
                 scene.emitter_power_pmf(i) * pos * dir
             })
         });
-        l += scene.emitted(i, le, it.wavelengths) * w;
+        l += le * w;
     }
     l
 }
@@ -220,7 +220,9 @@ fn environment(it: &Iteration, d: Vec3, depth: u32, mis: &MisState, specular: bo
 fn light_sample(it: &Iteration, v: &CameraVertex, sampler: &mut Sampler, rays: &mut u64) -> Rgb {
     let scene = it.scene;
     let si = v.si;
-    let Some((ei, pick, ls)) = sample_emitter_from(scene, si.p, it.time, sampler) else { return Rgb::BLACK };
+    let Some((ei, pick, ls)) = sample_emitter_from(scene, si.p, it.time, it.wavelengths, sampler) else {
+        return Rgb::BLACK;
+    };
     let emitter = scene.emitter_at(ei, it.time);
     let (wi, wo) = (si.wi_local(), si.sh.to_local(ls.wi));
     let f = v.bsdf.eval(si.uv, wi, wo, TransportMode::Radiance);
@@ -230,7 +232,7 @@ fn light_sample(it: &Iteration, v: &CameraVertex, sampler: &mut Sampler, rays: &
     let light_pdf = pick * ls.pdf;
     let w = light_sample_weight(it, v, ei, pick, &emitter, &ls, wi, wo);
     let hero = hero_weight(v.hero_only || v.bsdf.splits_wavelengths(wi, wo));
-    let c = v.beta * f * hero * scene.emitted(ei, ls.radiance, it.wavelengths) * (w / light_pdf);
+    let c = v.beta * f * hero * ls.radiance * (w / light_pdf);
     if c.is_black() {
         return Rgb::BLACK;
     }

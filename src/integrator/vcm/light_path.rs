@@ -45,7 +45,7 @@ pub fn trace(
     let Some((ei, pick, _)) = scene.sample_emitter_by_power(sampler.next_1d()) else { return 0 };
     let (u_pos, u_dir, u_pick) = (sampler.next_2d(), sampler.next_2d(), sampler.next_u64());
     let emitter = scene.emitter_at(ei, it.time);
-    let Some(es) = emitter.sample_le(&scene.shapes, u_pos, u_dir, u_pick) else { return 0 };
+    let Some(es) = emitter.sample_le(&scene.shapes, u_pos, u_dir, u_pick, it.wavelengths) else { return 0 };
     let (pdf_pos, pdf_dir) = emitter.pdf_emission(&scene.shapes, es.n, es.ray.d);
     let emission_pdf = pick * pdf_pos * pdf_dir;
     if !(emission_pdf > 0.0 && pick > 0.0) {
@@ -53,7 +53,7 @@ pub fn trace(
     }
     let infinite = emitter.is_at_infinity();
     let mut mis = emission_mis(it, &emitter, emission_pdf, es.n.dot(es.ray.d));
-    let mut path = PathState::new(scene.emitted(ei, es.weight, it.wavelengths) / pick);
+    let mut path = PathState::new(es.weight / pick);
     let roulette = Roulette::FromDepth(it.rr_depth);
     let limit = DepthLimit(it.max_depth);
     let origin = es.ray.o;

@@ -8,8 +8,9 @@ use crate::scene::error::{ErrorKind, SceneError, SceneResult};
 use crate::scene::nodes::{ObjectNode, SpectrumValue, Value};
 use crate::scene::props::Props;
 use crate::scene::spectrum::SpectrumUse;
+use crate::spectral::colour::SpectrumKind;
 use crate::spectral::spectrum::Spectrum;
-use crate::texture::{FilterType, WrapMode};
+use crate::texture::{FilterType, SpectralTexture, Texture, WrapMode};
 
 pub(super) const SUPPORTED: &str = "area, point, spot, projector, directional, constant, envmap";
 
@@ -22,8 +23,6 @@ pub(super) struct BuiltEmitter {
     pub motion: Option<Motion>,
     /// Mitsuba's `sampling_weight`: the emitter's share in light sampling.
     pub sampling_weight: f32,
-    /// For spectral transport, a constant colour's spectrum ([`crate::scene::Scene::emitted`]).
-    pub spectrum: Option<(Rgb, Spectrum)>,
 }
 
 impl Builder<'_> {
@@ -36,7 +35,6 @@ impl Builder<'_> {
         self.emitter_media.push(e.medium);
         self.emitter_motion.push(e.motion.map(std::sync::Arc::new));
         self.emitter_weights.push(e.sampling_weight);
-        self.emitter_spectra.push(e.spectrum);
         i
     }
 }
@@ -57,7 +55,6 @@ pub(super) fn build_emitter<'n>(
     let em = SpectrumUse::Emission;
     let sampling_weight =
         p.float_checked("sampling_weight", 1.0, "non-negative and finite", |w| w >= 0.0 && w.is_finite())?;
-    let mut spectrum = None;
     let e = match o.plugin.as_str() {
         "area" => {
             let Some(shape) = shape else {
@@ -73,15 +70,11 @@ pub(super) fn build_emitter<'n>(
             )?;
             // Mitsuba 0.6's `scale` multiplies the radiance
             let scale = p.float_checked("scale", 1.0, "non-negative", |s| s >= 0.0)?;
-            let radiance = if scale == 1.0 { radiance } else { radiance.scaled(scale) };
-            if let Some(c) = radiance.constant() {
-                spectrum = emission_spectrum(b, &p, "radiance", c, scale);
-            }
+            let radiance = light_texture(b, &p, "radiance", radiance, scale);
             Emitter::Area(AreaLight { shape, radiance })
         }
         "point" => {
-            let intensity = p.color("intensity", Rgb::WHITE, em)?;
-            spectrum = emission_spectrum(b, &p, "intensity", intensity, 1.0);
+            let intensity = light_colour(b, &p, "intensity", p.color("intensity", Rgb::WHITE, em)?, 1.0);
             let (to_world, m) = p.motion_opt("to_world")?.unwrap_or_default();
             let position = match p.point_opt("position")? {
                 Some(_) if m.is_some() => {
@@ -98,8 +91,7 @@ pub(super) fn build_emitter<'n>(
             Emitter::Point(PointLight { position, intensity })
         }
         "spot" => {
-            let intensity = p.color("intensity", Rgb::WHITE, em)?;
-            spectrum = emission_spectrum(b, &p, "intensity", intensity, 1.0);
+            let intensity = light_colour(b, &p, "intensity", p.color("intensity", Rgb::WHITE, em)?, 1.0);
             let (to_world, m) = p.motion_opt("to_world")?.unwrap_or_default();
             motion = m;
             let cutoff =
@@ -128,7 +120,9 @@ pub(super) fn build_emitter<'n>(
                             "a constant spot 'texture' changes nothing (as in Mitsuba): use 'intensity'",
                         );
                     }
-                    spectrum = None;
+                    // a modulation of the intensity (which is light already), converted
+                    // texel by texel as Mitsuba 3's spectral variants do
+                    let t = textures::spectral(b, t, SpectrumKind::ReflectanceOrUnbounded);
                     Emitter::Spot(light.with_texture(t))
                 }
                 None => Emitter::Spot(light),
@@ -139,6 +133,11 @@ pub(super) fn build_emitter<'n>(
                 Some(c) => child_texture(b, c, "irradiance")?,
                 None => crate::texture::Texture::Constant(p.color("irradiance", Rgb::WHITE, em)?),
             };
+            let aspect = match &irradiance {
+                crate::texture::Texture::Bitmap { image, .. } => image.width as f32 / image.height as f32,
+                _ => 1.0,
+            };
+            let irradiance = light_texture(b, &p, "irradiance", irradiance, 1.0);
             let scale = p.float_checked("scale", 1.0, "non-negative", |s| s >= 0.0 && s.is_finite())?;
             let to_world = p.transform("to_world")?;
             let axis = to_world.vector(Vec3::Z).normalize_or_zero();
@@ -149,17 +148,12 @@ pub(super) fn build_emitter<'n>(
                     "the projector's to_world has no direction",
                 ));
             }
-            let aspect = match &irradiance {
-                crate::texture::Texture::Bitmap { image, .. } => image.width as f32 / image.height as f32,
-                _ => 1.0,
-            };
             let x_fov = projector_x_fov(&p, o, aspect)?;
             let frame = Frame::from_normal_tangent(axis, to_world.vector(Vec3::X));
             Emitter::Projector(ProjectorLight::new(to_world.translation(), frame, irradiance, scale, x_fov, aspect))
         }
         "directional" => {
-            let irradiance = p.color("irradiance", Rgb::WHITE, em)?;
-            spectrum = emission_spectrum(b, &p, "irradiance", irradiance, 1.0);
+            let irradiance = light_colour(b, &p, "irradiance", p.color("irradiance", Rgb::WHITE, em)?, 1.0);
             let to_world = p.transform("to_world")?;
             let d = match p.vector_opt("direction")? {
                 Some((d, loc)) => {
@@ -174,8 +168,7 @@ pub(super) fn build_emitter<'n>(
             Emitter::Directional(DirectionalLight { direction: d, irradiance, scene: SceneSphere::default() })
         }
         "constant" => {
-            let radiance = p.color("radiance", Rgb::WHITE, em)?;
-            spectrum = emission_spectrum(b, &p, "radiance", radiance, 1.0);
+            let radiance = light_colour(b, &p, "radiance", p.color("radiance", Rgb::WHITE, em)?, 1.0);
             Emitter::Constant(ConstantLight { radiance, scene: SceneSphere::default() })
         }
         "envmap" => {
@@ -205,18 +198,18 @@ pub(super) fn build_emitter<'n>(
     };
     b.finish_children(&children)?;
     b.finish_props(&p)?;
-    Ok(Some(BuiltEmitter { emitter: e, medium, motion, sampling_weight, spectrum }))
+    Ok(Some(BuiltEmitter { emitter: e, medium, motion, sampling_weight }))
 }
 
-/// For spectral transport, the spectrum of an emitter's constant colour `rgb`, which is the
-/// property `name` times `scale`: the scene's own `<spectrum>` list or black body times
-/// `scale`, a uniform value as that multiple of D65 (white light, as Mitsuba 3's spectral
-/// variants read it), or otherwise a spectrum fitted to `rgb` as light; `None` in RGB
-/// transport. Cost: one fit, or a table of the black body.
-fn emission_spectrum(b: &Builder, p: &Props, name: &'static str, rgb: Rgb, scale: f32) -> Option<(Rgb, Spectrum)> {
+/// An emitter's constant colour `rgb`, which is the property `name` times `scale`, with its
+/// spectrum in a scene loaded for spectral transport: the scene's own `<spectrum>` list or
+/// black body times `scale`, a uniform value as that multiple of D65 (white light, as Mitsuba
+/// 3's spectral variants read it), or otherwise a spectrum fitted to `rgb` as light. Cost: one
+/// fit, or a table of the black body.
+fn light_colour(b: &Builder, p: &Props, name: &'static str, rgb: Rgb, scale: f32) -> LightColour {
     use crate::spectral::colour::fitted_emission;
     if !b.opts.spectral {
-        return None;
+        return LightColour::new(rgb);
     }
     let s = match p.get(name).map(|prop| &prop.value) {
         Some(Value::Spectrum(SpectrumValue::Uniform(v))) => {
@@ -227,7 +220,31 @@ fn emission_spectrum(b: &Builder, p: &Props, name: &'static str, rgb: Rgb, scale
             None => Spectrum::Fitted(fitted_emission(rgb)),
         },
     };
-    Some((rgb, s))
+    LightColour::with_spectrum(rgb, s)
+}
+
+/// An emitter's texture `t` (the property `name`) times `scale`, as light in a scene loaded
+/// for spectral transport: a constant with its spectrum ([`light_colour`]), anything else
+/// converted where it is looked up, a bitmap texel by texel, each texel in the reflectance form
+/// within [0, 1] and the unbounded form beyond, times D65. Cost: one fit for a constant.
+fn light_texture(b: &Builder, p: &Props, name: &'static str, t: Texture, scale: f32) -> Texture {
+    if let Some(c) = t.constant() {
+        let c = c * scale;
+        return match light_colour(b, p, name, c, scale).spectrum() {
+            Some(s) => Texture::Spectral(Box::new(SpectralTexture::with_spectrum(
+                Texture::Constant(c),
+                SpectrumKind::Unbounded,
+                s.clone(),
+            ))),
+            None => Texture::Constant(c),
+        };
+    }
+    let t = if b.opts.spectral {
+        Texture::Spectral(Box::new(SpectralTexture::light(t, SpectrumKind::ReflectanceOrUnbounded)))
+    } else {
+        t
+    };
+    if scale == 1.0 { t } else { t.scaled(scale) }
 }
 
 /// A texture given as a named child (`<texture name="…">` or a `<ref>` to one).

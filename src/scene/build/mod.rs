@@ -235,8 +235,6 @@ pub(crate) struct Builder<'n> {
     pub emitter_motion: Vec<Option<Arc<crate::math::Motion>>>,
     /// Each emitter's `sampling_weight`.
     pub emitter_weights: Vec<f32>,
-    /// Per emitter in spectral transport, its constant colour and that colour's spectrum.
-    pub emitter_spectra: Vec<Option<(crate::math::Rgb, crate::spectral::spectrum::Spectrum)>>,
     pub media: Vec<Medium>,
     medium_index: HashMap<String, u32>,
     /// The scene file's format version (major, minor): Mitsuba 0.x scenes follow some older rules.
@@ -275,7 +273,6 @@ impl<'n> Builder<'n> {
             emitter_media: Vec::new(),
             emitter_motion: Vec::new(),
             emitter_weights: Vec::new(),
-            emitter_spectra: Vec::new(),
             media: Vec::new(),
             medium_index: HashMap::new(),
             version: (3, 0),
@@ -652,7 +649,7 @@ impl<'n> Builder<'n> {
         scene.set_media(self.media, self.emitter_media);
         scene.set_emitter_motion(self.emitter_motion);
         scene.set_emitter_sampling_weights(&self.emitter_weights);
-        scene.set_spectral(self.opts.spectral, std::mem::take(&mut self.emitter_spectra));
+        scene.set_spectral(self.opts.spectral);
         let mut sensor = sensor;
         let shutter = sensor.camera.shutter;
         sensor.motion_blur = shutter.close > shutter.open && (scene.has_motion() || sensor.camera.motion.is_some());

@@ -31,6 +31,7 @@ use crate::math::{Ray, Rgb, Vec3};
 use crate::sampler::Pcg32;
 use crate::scene::build::LoadOptions;
 use crate::session::Session;
+use crate::spectral::wavelengths::Wavelengths;
 
 fn wall(bsdf: &str, rotate: &str, translate: &str) -> String {
     format!(
@@ -120,7 +121,7 @@ fn weights(it: &Iteration, session: &Session, k: usize, rng: &mut Pcg32) -> Opti
     let ei = rng.next_u32() as usize % scene.emitters.len();
     let emitter = scene.emitter_at(ei, it.time);
     let x1p = xs[1].as_ref()?.p;
-    let ls = emitter.sample_li(&scene.shapes, x1p, rng.next_vec2(), rng.next_u64())?;
+    let ls = emitter.sample_li(&scene.shapes, x1p, rng.next_vec2(), rng.next_u64(), Wavelengths::RGB)?;
     let delta_light = emitter.is_delta_position();
     let x0_si = if delta_light {
         None
