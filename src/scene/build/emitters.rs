@@ -121,8 +121,12 @@ pub(super) fn build_emitter<'n>(
                         );
                     }
                     // a modulation of the intensity (which is light already), converted
-                    // texel by texel as Mitsuba 3's spectral variants do
-                    let t = textures::spectral(b, t, SpectrumKind::ReflectanceOrUnbounded);
+                    // texel by texel as Mitsuba 3's spectral variants do; a constant stays
+                    // one, which the light ignores in both transports
+                    let t = match t.constant() {
+                        Some(_) => t,
+                        None => textures::spectral(b, t, SpectrumKind::ReflectanceOrUnbounded),
+                    };
                     Emitter::Spot(light.with_texture(t))
                 }
                 None => Emitter::Spot(light),
