@@ -258,13 +258,3 @@ fn parameters_the_mode_does_not_use_are_errors() {
     let e = load_error(&room(&integrator("bdpt", r#"<boolean name="sampleDirect" value="false"/>"#), AREA_LIGHTS, 4));
     assert!(e.contains("sampleDirect"), "{e}");
 }
-
-#[test]
-fn participating_media_are_refused() {
-    let xml = r#"<scene version="3.0.0"><integrator type="vcm"/>
-        <sensor type="perspective"><film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/></film></sensor>
-        <shape type="sphere"><bsdf type="null"/><medium type="homogeneous" name="interior"/></shape>
-        <emitter type="constant"/></scene>"#;
-    let e = load_error(xml);
-    assert!(e.contains("participating media"), "{e}");
-}

@@ -37,7 +37,7 @@ use crate::transport::continuation::{PathState, Roulette};
 use crate::transport::event_limit::{
     EVENT_LIMIT, FREE_PHOTON_EVENTS, PHOTON_SURVIVAL_IN_MEDIA, SectionCuts, record_cut,
 };
-use crate::transport::media::{medium, medium_along, next_medium};
+use crate::transport::media::{emission_medium, medium, next_medium};
 
 /// How many photons to trace and how far.
 #[derive(Clone, Debug)]
@@ -505,19 +505,6 @@ fn trace_one(
         ray = next.ray;
         depth += 1;
     }
-}
-
-/// The medium light leaves emitter `ei` in along `ray`: the one the scene gives a point, spot
-/// or directional light, or else the one the ray is in by the boundaries around it (see
-/// [`medium_along`]), which is also where shadow rays towards the emitter arrive from.
-fn emission_medium(scene: &Scene, ei: usize, ray: &crate::math::Ray) -> Option<u32> {
-    if scene.media.is_empty() {
-        return None;
-    }
-    if let Some(m) = scene.emitter_media.get(ei).copied().flatten() {
-        return Some(m);
-    }
-    medium_along(scene, ray)
 }
 
 #[cfg(test)]

@@ -162,6 +162,27 @@ impl PathState {
             TransportMode::Radiance => bs.weight,
             TransportMode::Importance => bs.weight * shading_correction(si, si.wi_local(), bs.wo, wo)?,
         };
+        self.survive(weight, bs.eta, sampler, mode, roulette)?;
+        Some(Scattered { ray: si.spawn_ray(wo), sample: bs, wo })
+    }
+
+    /// Continues the path from a scattering event in a medium whose phase function was sampled
+    /// exactly (weight one; the medium's `σ_s T / p` is already in the throughput): depth and
+    /// Russian roulette as at a surface. False where the path ends.
+    pub fn continue_in_medium(&mut self, sampler: &mut Sampler, mode: TransportMode, roulette: Roulette) -> bool {
+        self.survive(Rgb::WHITE, 1.0, sampler, mode, roulette).is_some()
+    }
+
+    /// Counts a scattering event of throughput factor `weight` (relative index `eta`) and plays
+    /// Russian roulette as `roulette` says. `None` where the path ends.
+    fn survive(
+        &mut self,
+        weight: Rgb,
+        eta: f32,
+        sampler: &mut Sampler,
+        mode: TransportMode,
+        roulette: Roulette,
+    ) -> Option<()> {
         self.depth += 1;
         match roulette {
             Roulette::Albedo => {
@@ -178,7 +199,7 @@ impl PathState {
             Roulette::FromDepth(_) | Roulette::Never => {
                 self.beta *= weight;
                 if mode == TransportMode::Radiance {
-                    self.eta_scale *= bs.eta;
+                    self.eta_scale *= eta;
                 }
                 let m = self.beta.max_channel();
                 if !(m > 0.0) || !m.is_finite() {
@@ -193,7 +214,7 @@ impl PathState {
                 }
             }
         }
-        Some(Scattered { ray: si.spawn_ray(wo), sample: bs, wo })
+        Some(())
     }
 }
 

@@ -66,6 +66,19 @@ pub fn medium_along(scene: &Scene, ray: &Ray) -> Option<u32> {
     None
 }
 
+/// The medium light leaves emitter `ei` in along `ray`: the one the scene gives a point, spot
+/// or directional light, or else the one the ray is in by the boundaries around it (see
+/// [`medium_along`]), which is also where shadow rays towards the emitter arrive from.
+pub fn emission_medium(scene: &Scene, ei: usize, ray: &Ray) -> Option<u32> {
+    if scene.media.is_empty() {
+        return None;
+    }
+    if let Some(m) = scene.emitter_media.get(ei).copied().flatten() {
+        return Some(m);
+    }
+    medium_along(scene, ray)
+}
+
 /// The medium on the side of `si` that its incoming ray came from (the ray travelled in it).
 #[inline]
 pub fn incoming_medium(scene: &Scene, si: &SurfaceInteraction, current: Option<u32>) -> Option<u32> {

@@ -2,8 +2,9 @@
 //! from a vertex ([`continuation`]: BSDF sampling, Russian roulette, the adjoint shading-normal
 //! correction), the one limit on path length for pathological geometry ([`event_limit`]), which
 //! medium a ray travels in and shadow rays through null boundaries and media ([`media`]), and
-//! light sampling with its MIS weights ([`lighting`]), and light-subpath vertices connected to
-//! the lens ([`lens`]).
+//! light sampling with its MIS weights ([`lighting`]), light-subpath vertices connected to
+//! the lens ([`lens`]), and the segments of bidirectional subpaths through homogeneous media
+//! with their distance densities ([`segment`]).
 //!
 //! Nothing here knows about films, passes or a particular estimator: `integrator/` and
 //! `photon/` both import from it, and neither from the other.
@@ -13,3 +14,4 @@ pub mod event_limit;
 pub mod lens;
 pub mod lighting;
 pub mod media;
+pub mod segment;

@@ -4,22 +4,27 @@
 //! (`s = 0`). Each contribution is weighted by the MIS quantities of both subpaths
 //! ([`super::mis`]).
 
-use super::light_path::LightVertex;
+use super::light_path::{LightVertex, continue_from};
 use super::mis::{MisState, weight};
+use super::scatter::{Scatter, medium_point};
+use super::segments::Place;
 use super::{Iteration, MergeRecord, hero_weight};
-use crate::bsdf::{Bsdf, TransportMode};
+use crate::bsdf::TransportMode;
 use crate::geometry::SurfaceInteraction;
 use crate::light::{Emitter, LightSample};
-use crate::math::{INV_PI, Ray, Rgb, Vec3, offset_ray_origin};
+use crate::math::{INV_PI, Ray, Rgb, Vec3};
 use crate::sampler::Sampler;
-use crate::transport::continuation::{DepthLimit, PathState, Roulette, shading_correction};
+use crate::transport::continuation::{DepthLimit, PathState, Roulette};
 use crate::transport::event_limit::{EVENT_LIMIT, record_cut};
 use crate::transport::lighting::sample_emitter_from;
+use crate::transport::segment::{Passage, SegmentEnd};
 
 /// The camera subpath's state at its current vertex.
 pub(super) struct CameraVertex<'a> {
     pub si: &'a SurfaceInteraction,
-    pub bsdf: &'a Bsdf,
+    pub scatter: Scatter<'a>,
+    /// The medium the vertex is in (a surface vertex's: the side the path arrived from).
+    pub medium: Option<u32>,
     pub beta: Rgb,
     pub mis: MisState,
     /// Segments from the camera.
@@ -29,17 +34,27 @@ pub(super) struct CameraVertex<'a> {
     /// How merging at this vertex counts ([`super::mis::MisFactors::first_vertex_merge_scale`]).
     pub merge_scale: f32,
     /// The reflectance where the BSDF is one Lambertian lobe on the side of the vertex's `wi`
-    /// ([`Bsdf::lambertian_lobe`]), so that merges there need no BSDF calls; `None` otherwise.
+    /// ([`crate::bsdf::Bsdf::lambertian_lobe`]), so that merges there need no BSDF calls;
+    /// `None` otherwise.
     pub lambertian: Option<Rgb>,
 }
 
+impl<'a> CameraVertex<'a> {
+    /// Where the vertex stands, for connections.
+    #[inline]
+    pub(super) fn place(&self) -> Place<'a, 'a> {
+        Place { si: self.si, scatter: self.scatter, medium: self.medium }
+    }
+}
+
 /// The MIS quantities of a camera subpath at its first vertex, reached along the unit
-/// direction `d` at distance `dist` and cosine `cos` with the geometric normal there, and how
+/// direction `d` at distance `dist` and cosine `cos` with the geometric normal there (one in
+/// a medium), with the segment's distance density `forward` (one without media), and how
 /// merging counts there. Cost: O(1).
-pub(super) fn first_vertex_mis(it: &Iteration, d: Vec3, dist: f32, cos: f32) -> (MisState, f32) {
+pub(super) fn first_vertex_mis(it: &Iteration, d: Vec3, dist: f32, cos: f32, forward: f32) -> (MisState, f32) {
     let h = it.factors.heuristic;
     // the light-tracing technique's density relative to this camera sample's
-    let density = it.camera.hit_density(d, dist, cos);
+    let density = it.camera.hit_density(d, dist, cos) * forward;
     let dvcm = if it.techniques.light_image { h.apply(it.light_paths / density) } else { 0.0 };
     (MisState { dvcm, dvc: 0.0, dvm: 0.0 }, it.factors.first_vertex_merge_scale(density))
 }
@@ -63,30 +78,50 @@ pub fn radiance(it: &Iteration, ray: &Ray, pixel: u64, sampler: &mut Sampler, ra
     let mut merge_scale;
     // refracted through dispersive glass: the hero wavelength alone carries on
     let mut hero_only = false;
-    *rays += 1;
     let wl = it.wavelengths;
-    let mut hit = scene.intersect(&ray);
-    SurfaceInteraction::set_wavelengths(&mut hit, wl);
+    let mut medium = if it.media { it.sensor.medium } else { None };
+    // the previous vertex scattered in a medium (the camera does not)
+    let mut from_medium = false;
     for events in 1.. {
         if events > EVENT_LIMIT {
             record_cut();
             break;
         }
         let depth = path.depth + 1;
-        let Some(si) = hit else {
-            if limit.allows(depth) {
-                l += path.beta * hero_weight(hero_only) * environment(it, ray.d, depth, &mis, specular);
-            }
+        let Some(seg) = it.advance(&ray, medium, sampler) else {
+            *rays += 1;
             break;
         };
-        let dist = si.t * ray.d.length();
+        *rays += seg.rays;
+        let (si, scatter) = match seg.end {
+            SegmentEnd::Escaped => {
+                if limit.allows(depth) {
+                    l += path.beta
+                        * seg.weight
+                        * hero_weight(hero_only)
+                        * environment(it, ray.d, depth, &mis, specular, &seg.passage, from_medium);
+                }
+                break;
+            }
+            SegmentEnd::Surface(si) => (si.at_wavelengths(wl), Scatter::Surface(scene.bsdf(&si))),
+            SegmentEnd::Medium(p) => {
+                let Some(m) = seg.medium else { break };
+                (medium_point(p, ray.d, it.time, wl), Scatter::in_medium(scene, m))
+            }
+        };
+        medium = seg.medium;
+        path.beta *= seg.weight;
+        let medium_vertex = scatter.is_medium();
+        let (forward, reverse) = (seg.passage.forward(medium_vertex), seg.passage.reverse(from_medium));
+        let dist = if it.media { seg.length } else { si.t * ray.d.length() };
+        let cos_in = scatter.cos(&si, si.wi);
         if depth == 1 {
-            (mis, merge_scale) = first_vertex_mis(it, ray.d, dist, si.wi.dot(si.ng));
+            (mis, merge_scale) = first_vertex_mis(it, ray.d, dist, cos_in, forward);
         } else {
             merge_scale = 1.0;
-            mis.arrive(h, Some(dist * dist), si.wi.dot(si.ng));
+            mis.arrive(h, Some(dist * dist), cos_in, forward, reverse);
         }
-        if let Some((ei, area)) = scene.area_emitter(&si) {
+        if let Some((ei, area)) = (!medium_vertex).then(|| scene.area_emitter(&si)).flatten() {
             let le = area.eval(&si, wl);
             if !le.is_black() && limit.allows(depth) {
                 let w = emission_weight(it, ei as usize, prev, &si, depth, &mis, specular);
@@ -96,10 +131,22 @@ pub fn radiance(it: &Iteration, ray: &Ray, pixel: u64, sampler: &mut Sampler, ra
         if !tech.camera_paths || !limit.allows(depth + 1) {
             break;
         }
-        let bsdf = scene.bsdf(&si);
-        if bsdf.lobes().has_smooth() {
-            let lambertian = tech.merge.and_then(|_| bsdf.lambertian_lobe(si.uv, si.wi_local()));
-            let v = CameraVertex { si: &si, bsdf, beta: path.beta, mis, depth, hero_only, merge_scale, lambertian };
+        if scatter.is_smooth() {
+            let lambertian = match (tech.merge, scatter) {
+                (Some(_), Scatter::Surface(bsdf)) => bsdf.lambertian_lobe(si.uv, si.wi_local()),
+                _ => None,
+            };
+            let v = CameraVertex {
+                si: &si,
+                scatter,
+                medium,
+                beta: path.beta,
+                mis,
+                depth,
+                hero_only,
+                merge_scale,
+                lambertian,
+            };
             // the merge's search starts first: its loads from memory overlap the shadow rays
             let search = tech.merge.and_then(|_| it.merge_query(si.p));
             if tech.light_sampling {
@@ -127,15 +174,14 @@ pub fn radiance(it: &Iteration, ray: &Ray, pixel: u64, sampler: &mut Sampler, ra
             }
             specular = false;
         }
-        let Some(next) = path.scatter(&si, bsdf, sampler, TransportMode::Radiance, roulette) else { break };
-        hero_only |= bsdf.splits_wavelengths(si.wi_local(), next.sample.wo);
-        let pdf_rev = if next.sample.delta { 0.0 } else { bsdf.pdf(si.uv, next.sample.wo, si.wi_local()) };
-        mis.scatter(&it.factors, next.sample.delta, next.wo.dot(si.ng), next.sample.pdf, pdf_rev, merge_scale);
+        let here = Place { si: &si, scatter, medium };
+        let Some(next) = continue_from(it, &here, &mut path, sampler, TransportMode::Radiance, roulette) else { break };
+        hero_only |= scatter.splits_wavelengths(si.wi_local(), next.wo_local);
+        mis.scatter(&it.factors, next.delta, next.cos_out, next.pdf, next.pdf_rev, merge_scale);
+        medium = next.medium;
+        from_medium = medium_vertex;
         prev = si.p;
         ray = next.ray;
-        *rays += 1;
-        hit = scene.intersect(&ray);
-        SurfaceInteraction::set_wavelengths(&mut hit, wl);
     }
     l
 }
@@ -193,10 +239,23 @@ fn found_emitter_weight(it: &Iteration, mis: &MisState, direct: f32, emission: i
 }
 
 /// Environment emission along the escaping direction `d` of a camera subpath of `depth`
-/// segments, each emitter weighted against its other techniques.
-fn environment(it: &Iteration, d: Vec3, depth: u32, mis: &MisState, specular: bool) -> Rgb {
+/// segments, each emitter weighted against its other techniques; `passage` is the escaping
+/// segment's, which leaves a medium vertex when `from_medium`.
+fn environment(
+    it: &Iteration,
+    d: Vec3,
+    depth: u32,
+    mis: &MisState,
+    specular: bool,
+    passage: &Passage,
+    from_medium: bool,
+) -> Rgb {
     let scene = it.scene;
     let mut l = Rgb::BLACK;
+    // densities at infinity are per solid angle: the arrival adds only the passage's
+    let mut arrived = *mis;
+    arrived.arrive(it.factors.heuristic, None, 1.0, passage.forward(false), passage.reverse(from_medium));
+    let mis = &arrived;
     for &i in scene.environment_emitters() {
         let i = i as usize;
         let e = &scene.emitters[i];
@@ -225,26 +284,25 @@ fn light_sample(it: &Iteration, v: &CameraVertex, sampler: &mut Sampler, rays: &
     };
     let emitter = scene.emitter_at(ei, it.time);
     let (wi, wo) = (si.wi_local(), si.sh.to_local(ls.wi));
-    let f = v.bsdf.eval(si.uv, wi, wo, TransportMode::Radiance);
+    let f = v.scatter.eval(si, wi, wo, TransportMode::Radiance);
     if f.is_black() || !(pick > 0.0) {
         return Rgb::BLACK;
     }
-    let light_pdf = pick * ls.pdf;
-    let w = light_sample_weight(it, v, ei, pick, &emitter, &ls, wi, wo);
-    let hero = hero_weight(v.hero_only || v.bsdf.splits_wavelengths(wi, wo));
-    let c = v.beta * f * hero * ls.radiance * (w / light_pdf);
-    if c.is_black() {
-        return Rgb::BLACK;
-    }
     *rays += 1;
-    let shadow = if ls.dist.is_finite() { si.spawn_ray_to(ls.p) } else { si.spawn_ray(ls.wi) };
-    if scene.occluded(&shadow) { Rgb::BLACK } else { c }
+    let Some(passage) = it.passage_to_light(&v.place(), ls.p, ls.wi, !ls.dist.is_finite()) else {
+        return Rgb::BLACK;
+    };
+    let light_pdf = pick * ls.pdf;
+    let w = light_sample_weight(it, v, ei, pick, &emitter, &ls, wi, wo, &passage);
+    let hero = hero_weight(v.hero_only || v.scatter.splits_wavelengths(wi, wo));
+    v.beta * f * hero * ls.radiance * passage.transmittance * (w / light_pdf)
 }
 
 /// The weight of light sample `ls` of emitter `ei` (chosen with probability `pick`) at camera
 /// vertex `v` (`s = 1`), against reaching the light by the BSDF and, with connections, against
 /// the light subpaths that start at the sampled point; `wi` and `wo` are the directions towards
-/// the previous camera vertex and the light in `v`'s shading frame.
+/// the previous camera vertex and the light in `v`'s shading frame, `passage` the way from
+/// the vertex to the light.
 #[allow(clippy::too_many_arguments)]
 pub(super) fn light_sample_weight(
     it: &Iteration,
@@ -255,12 +313,13 @@ pub(super) fn light_sample_weight(
     ls: &LightSample,
     wi: Vec3,
     wo: Vec3,
+    passage: &Passage,
 ) -> f32 {
     let scene = it.scene;
     let h = it.factors.heuristic;
     let si = v.si;
     let light_pdf = pick * ls.pdf;
-    let bsdf_pdf = if ls.delta { 0.0 } else { v.bsdf.pdf(si.uv, wi, wo) };
+    let bsdf_pdf = if ls.delta { 0.0 } else { v.scatter.pdf(si, wi, wo) * passage.forward(false) };
     let mut others = h.apply(bsdf_pdf / light_pdf);
     if it.techniques.connect {
         let (pos, dir) = emitter.pdf_emission(&scene.shapes, ls.n, -ls.wi);
@@ -271,22 +330,25 @@ pub(super) fn light_sample_weight(
         } else {
             (ls.pdf, ls.n.dot(ls.wi).abs())
         };
-        let ratio = scene.emitter_power_pmf(ei) * pos * dir * ls.wi.dot(si.ng).abs() / (pick * direct * cos_light);
-        let pdf_rev = v.bsdf.pdf(si.uv, wo, wi);
+        let reverse = passage.reverse(v.scatter.is_medium());
+        let ratio =
+            scene.emitter_power_pmf(ei) * pos * dir * v.scatter.cos(si, ls.wi) * reverse / (pick * direct * cos_light);
+        let pdf_rev = v.scatter.pdf(si, wo, wi);
         others += h.apply(ratio) * (it.factors.vm_weight * v.merge_scale + v.mis.dvcm + v.mis.dvc * h.apply(pdf_rev));
     }
     weight(others)
 }
 
 /// The segment joining a camera vertex to a light vertex, as a connection and its weight read
-/// it: the unit direction from the camera vertex, the squared distance, and the directions
-/// towards the neighbours and along the segment in each vertex's shading frame.
+/// it: the unit direction from the camera vertex, the squared distance, the directions
+/// towards the neighbours and along the segment in each vertex's shading frame, and what
+/// scatters at the light vertex.
 pub(super) struct Joint<'a> {
     pub dir: Vec3,
     pub dist2: f32,
     pub wi_c: Vec3,
     pub wo_c: Vec3,
-    pub bsdf_l: &'a Bsdf,
+    pub scatter_l: Scatter<'a>,
     pub wi_l: Vec3,
     pub wo_l: Vec3,
 }
@@ -306,7 +368,7 @@ impl<'a> Joint<'a> {
             dist2,
             wi_c: si.wi_local(),
             wo_c: si.sh.to_local(dir),
-            bsdf_l: it.scene.bsdf(ls),
+            scatter_l: lv.scatter(it),
             wi_l: ls.wi_local(),
             wo_l: ls.sh.to_local(-dir),
         })
@@ -317,39 +379,46 @@ impl<'a> Joint<'a> {
 fn connect(it: &Iteration, v: &CameraVertex, lv: &LightVertex, rays: &mut u64) -> Rgb {
     let (si, ls) = (v.si, &lv.si);
     let Some(j) = Joint::new(it, v, lv) else { return Rgb::BLACK };
-    let f_c = v.bsdf.eval(si.uv, j.wi_c, j.wo_c, TransportMode::Radiance);
+    let f_c = v.scatter.eval(si, j.wi_c, j.wo_c, TransportMode::Radiance);
     if f_c.is_black() {
         return Rgb::BLACK;
     }
-    let f_l = j.bsdf_l.eval(ls.uv, j.wi_l, j.wo_l, TransportMode::Importance);
+    let f_l = j.scatter_l.eval(ls, j.wi_l, j.wo_l, TransportMode::Importance);
     if f_l.is_black() {
         return Rgb::BLACK;
     }
-    let Some(corr) = shading_correction(ls, j.wi_l, j.wo_l, -j.dir) else { return Rgb::BLACK };
-    let w = connection_weight(it, v, lv, &j);
+    let Some(corr) = j.scatter_l.importance_correction(ls, j.wi_l, j.wo_l, -j.dir) else { return Rgb::BLACK };
     let hero_only = v.hero_only
         || lv.tag.hero_only()
-        || v.bsdf.splits_wavelengths(j.wi_c, j.wo_c)
-        || j.bsdf_l.splits_wavelengths(j.wi_l, j.wo_l);
+        || v.scatter.splits_wavelengths(j.wi_c, j.wo_c)
+        || j.scatter_l.splits_wavelengths(j.wi_l, j.wo_l);
+    *rays += 1;
+    let light_place = Place { si: ls, scatter: j.scatter_l, medium: lv.medium() };
+    let Some(passage) = it.passage(&v.place(), &light_place) else { return Rgb::BLACK };
+    let w = connection_weight(it, v, lv, &j, &passage);
     let c = v.beta * f_c * f_l * lv.beta * hero_weight(hero_only) * (corr * w / j.dist2);
     if c.is_black() || !c.is_finite() {
         return Rgb::BLACK;
     }
-    *rays += 1;
-    let target = offset_ray_origin(ls.p, ls.ng, -j.dir);
-    if it.scene.occluded(&si.spawn_ray_to(target)) { Rgb::BLACK } else { c }
+    c * passage.transmittance
 }
 
 /// The weight of the connection of camera vertex `v` with light vertex `lv` along `j`
-/// (`s ≥ 2`), against every other technique.
-pub(super) fn connection_weight(it: &Iteration, v: &CameraVertex, lv: &LightVertex, j: &Joint) -> f32 {
+/// (`s ≥ 2`), against every other technique; `passage` is the way from `v` to `lv`.
+pub(super) fn connection_weight(
+    it: &Iteration,
+    v: &CameraVertex,
+    lv: &LightVertex,
+    j: &Joint,
+    passage: &Passage,
+) -> f32 {
     let h = it.factors.heuristic;
     let (si, ls) = (v.si, &lv.si);
-    let (cos_c, cos_l) = (j.dir.dot(si.ng).abs(), j.dir.dot(ls.ng).abs());
-    let camera_dir = v.bsdf.pdf(si.uv, j.wi_c, j.wo_c) * cos_l / j.dist2;
-    let camera_rev = v.bsdf.pdf(si.uv, j.wo_c, j.wi_c);
-    let light_dir = j.bsdf_l.pdf(ls.uv, j.wi_l, j.wo_l) * cos_c / j.dist2;
-    let light_rev = j.bsdf_l.pdf(ls.uv, j.wo_l, j.wi_l);
+    let (cos_c, cos_l) = (v.scatter.cos(si, j.dir), j.scatter_l.cos(ls, j.dir));
+    let camera_dir = v.scatter.pdf(si, j.wi_c, j.wo_c) * cos_l / j.dist2 * passage.forward(j.scatter_l.is_medium());
+    let camera_rev = v.scatter.pdf(si, j.wo_c, j.wi_c);
+    let light_dir = j.scatter_l.pdf(ls, j.wi_l, j.wo_l) * cos_c / j.dist2 * passage.reverse(v.scatter.is_medium());
+    let light_rev = j.scatter_l.pdf(ls, j.wo_l, j.wi_l);
     let vm = it.factors.vm_weight;
     let w_light = h.apply(camera_dir) * (vm + lv.mis.dvcm + lv.mis.dvc * h.apply(light_rev));
     let w_camera = h.apply(light_dir) * (vm * v.merge_scale + v.mis.dvcm + v.mis.dvc * h.apply(camera_rev));
@@ -372,7 +441,7 @@ fn merge_one(it: &Iteration, v: &CameraVertex, lv: &MergeRecord, unweighted: boo
         return Rgb::BLACK;
     }
     let w = if unweighted { 1.0 } else { merge_weight(it, v, lv, dir, rev) };
-    let hero_only = v.hero_only || lv.tag.hero_only() || v.bsdf.splits_wavelengths(wi, wo);
+    let hero_only = v.hero_only || lv.tag.hero_only() || v.scatter.splits_wavelengths(wi, wo);
     v.beta * f * lv.beta * hero_weight(hero_only) * (w / cos)
 }
 
@@ -392,11 +461,11 @@ pub(super) fn merge_bsdf(v: &CameraVertex, wi: Vec3, wo: Vec3, densities: bool) 
         return (rho * (INV_PI * cos_o), cos_o * INV_PI, cos_i * INV_PI);
     }
     let si = v.si;
-    let f = v.bsdf.eval(si.uv, wi, wo, TransportMode::Radiance);
+    let f = v.scatter.eval(si, wi, wo, TransportMode::Radiance);
     if !densities || f.is_black() {
         return (f, 0.0, 0.0);
     }
-    (f, v.bsdf.pdf(si.uv, wi, wo), v.bsdf.pdf(si.uv, wo, wi))
+    (f, v.scatter.pdf(si, wi, wo), v.scatter.pdf(si, wo, wi))
 }
 
 /// The weight of the merge of camera vertex `v` with light vertex `lv` against the other

@@ -4,30 +4,58 @@
 //! connected to the lens and splatted.
 
 use super::mis::{MisState, weight};
+use super::scatter::{Scatter, medium_point};
+use super::segments::Place;
 use super::{Iteration, VertexTag, hero_weight};
-use crate::bsdf::{Bsdf, TransportMode};
+use crate::bsdf::TransportMode;
 use crate::film::SplatList;
 use crate::geometry::SurfaceInteraction;
 use crate::light::Emitter;
-use crate::math::{Rgb, Vec3};
+use crate::math::{Ray, Rgb, Vec2, Vec3};
 use crate::sampler::Sampler;
 use crate::sensor::LensConnection;
 use crate::transport::continuation::{DepthLimit, PathState, Roulette};
 use crate::transport::event_limit::{EVENT_LIMIT, record_cut};
 use crate::transport::lens::splat_lens_connection;
+use crate::transport::media::{emission_medium, next_medium};
+use crate::transport::segment::{Passage, SegmentEnd};
 
-/// A stored light-subpath vertex on a smooth surface. Memory: `size_of::<LightVertex>()`
-/// (about 170 bytes), a few per light path.
+/// A stored light-subpath vertex on a smooth surface or in a medium. Memory:
+/// `size_of::<LightVertex>()` (about 180 bytes), a few per light path.
 #[derive(Clone, Copy, Debug)]
 pub struct LightVertex {
-    /// The hit, `wi` pointing back along the light path.
+    /// The hit, `wi` pointing back along the light path (a medium vertex:
+    /// [`super::scatter::medium_point`]).
     pub si: SurfaceInteraction,
     /// Power the path carries into the vertex (per light path: divide by their number).
     pub beta: Rgb,
     pub mis: MisState,
-    /// Segments from the light to this vertex, and whether the path refracted through
-    /// dispersive glass on the way.
+    /// Segments from the light to this vertex, whether the path refracted through
+    /// dispersive glass on the way, and whether the vertex is in a medium.
     pub tag: VertexTag,
+    /// The medium the vertex is in ([`NO_MEDIUM`] for none; a surface vertex's: the side
+    /// the light path arrived from).
+    pub medium: u32,
+}
+
+/// [`LightVertex::medium`] of a vertex in no medium.
+pub const NO_MEDIUM: u32 = u32::MAX;
+
+impl LightVertex {
+    /// The medium the vertex is in.
+    #[inline]
+    pub fn medium(&self) -> Option<u32> {
+        (self.medium != NO_MEDIUM).then_some(self.medium)
+    }
+
+    /// What scatters at the vertex.
+    #[inline]
+    pub(super) fn scatter<'s>(&self, it: &Iteration<'s>) -> Scatter<'s> {
+        match (self.tag.is_in_medium(), self.medium()) {
+            (true, Some(m)) => Scatter::in_medium(it.scene, m),
+            _ => Scatter::Surface(it.scene.bsdf(&self.si)),
+        }
+    }
 }
 
 /// Traces light path `index` of iteration `it`, appending its stored vertices to `vertices`
@@ -58,6 +86,9 @@ pub fn trace(
     let limit = DepthLimit(it.max_depth);
     let origin = es.ray.o;
     let mut ray = es.ray.at_time(it.time);
+    let mut medium = if it.media { emission_medium(scene, ei, &ray) } else { None };
+    // the previous vertex scattered in a medium (the light's point does not)
+    let mut from_medium = false;
     let mut rays = 0;
     // refracted through dispersive glass: the hero wavelength alone carries on
     let mut hero_only = false;
@@ -66,41 +97,167 @@ pub fn trace(
             record_cut();
             break;
         }
-        rays += 1;
-        let Some(si) = scene.intersect(&ray).map(|si| si.at_wavelengths(it.wavelengths)) else { break };
+        let Some(seg) = it.advance(&ray, medium, sampler) else {
+            rays += 1;
+            break;
+        };
+        rays += seg.rays;
+        let (si, scatter) = match seg.end {
+            SegmentEnd::Escaped => break,
+            SegmentEnd::Surface(si) => (si.at_wavelengths(it.wavelengths), Scatter::Surface(scene.bsdf(&si))),
+            SegmentEnd::Medium(p) => {
+                let Some(m) = seg.medium else { break };
+                (medium_point(p, ray.d, it.time, it.wavelengths), Scatter::in_medium(scene, m))
+            }
+        };
+        medium = seg.medium;
+        path.beta *= seg.weight;
         let depth = path.depth + 1;
         if depth == 1 {
             let direct = direct_density(it, ei, &emitter, origin, es.n, &si);
             mis.dvcm *= h.apply(direct);
         }
-        let dist2 = (!infinite || depth > 1).then(|| si.t * si.t * ray.d.length_squared());
-        mis.arrive(h, dist2, si.wi.dot(si.ng));
-        let bsdf = scene.bsdf(&si);
-        if bsdf.lobes().has_smooth() {
+        let dist2 = match (it.media, infinite && depth == 1) {
+            (_, true) => None,
+            (false, _) => Some(si.t * si.t * ray.d.length_squared()),
+            (true, _) => Some(seg.length * seg.length),
+        };
+        let medium_vertex = scatter.is_medium();
+        mis.arrive(
+            h,
+            dist2,
+            scatter.cos(&si, si.wi),
+            seg.passage.forward(medium_vertex),
+            seg.passage.reverse(from_medium),
+        );
+        let here = Place { si: &si, scatter, medium };
+        if scatter.is_smooth() {
             if it.techniques.stores_light_vertices() {
-                vertices.push(LightVertex { si, beta: path.beta, mis, tag: VertexTag::new(depth, hero_only) });
+                vertices.push(LightVertex {
+                    si,
+                    beta: path.beta,
+                    mis,
+                    tag: VertexTag::new(depth, hero_only).in_medium(medium_vertex),
+                    medium: medium.unwrap_or(NO_MEDIUM),
+                });
             }
             if it.techniques.light_image && limit.allows(depth + 1) {
-                let u_lens = sampler.next_2d();
-                let weight = |c: &LensConnection, wi, wo| {
-                    hero_weight(hero_only || bsdf.splits_wavelengths(wi, wo))
-                        * lens_weight(it, &si, bsdf, &mis, c, wi, wo)
-                };
-                rays += splat_lens_connection(
-                    scene, it.sensor, &it.camera, &si, bsdf, path.beta, it.time, u_lens, splats, weight,
-                );
+                rays += lens_connection(it, &here, &mis, path.beta, hero_only, sampler.next_2d(), splats);
             }
         }
         if !limit.allows(depth + 2) {
             break;
         }
-        let Some(next) = path.scatter(&si, bsdf, sampler, TransportMode::Importance, roulette) else { break };
-        hero_only |= bsdf.splits_wavelengths(si.wi_local(), next.sample.wo);
-        let pdf_rev = if next.sample.delta { 0.0 } else { bsdf.pdf(si.uv, next.sample.wo, si.wi_local()) };
-        mis.scatter(&it.factors, next.sample.delta, next.wo.dot(si.ng), next.sample.pdf, pdf_rev, 1.0);
+        let Some(next) = continue_from(it, &here, &mut path, sampler, TransportMode::Importance, roulette) else {
+            break;
+        };
+        hero_only |= scatter.splits_wavelengths(si.wi_local(), next.wo_local);
+        mis.scatter(&it.factors, next.delta, next.cos_out, next.pdf, next.pdf_rev, 1.0);
+        medium = next.medium;
+        from_medium = medium_vertex;
         ray = next.ray;
     }
     rays
+}
+
+/// A subpath's next direction from its vertex, as the MIS quantities and the next segment
+/// need it.
+pub(super) struct Continued {
+    pub ray: Ray,
+    /// The new direction in the vertex's shading frame.
+    pub wo_local: Vec3,
+    pub delta: bool,
+    pub pdf: f32,
+    /// The density of the reverse direction.
+    pub pdf_rev: f32,
+    /// `|cos|` of the new direction with the geometric normal (one in a medium).
+    pub cos_out: f32,
+    /// The medium the new ray travels in.
+    pub medium: Option<u32>,
+}
+
+/// Continues `path` from `here` by its BSDF or phase function (in `mode`), with Russian
+/// roulette; `None` where the path ends. Cost: one BSDF sample and evaluation.
+pub(super) fn continue_from(
+    it: &Iteration,
+    here: &Place,
+    path: &mut PathState,
+    sampler: &mut Sampler,
+    mode: TransportMode,
+    roulette: Roulette,
+) -> Option<Continued> {
+    let si = here.si;
+    match here.scatter {
+        Scatter::Surface(bsdf) => {
+            let next = path.scatter(si, bsdf, sampler, mode, roulette)?;
+            let wo = next.sample.wo;
+            let pdf_rev = if next.sample.delta { 0.0 } else { bsdf.pdf(si.uv, wo, si.wi_local()) };
+            let medium = if it.media { next_medium(it.scene, si, next.wo, here.medium) } else { None };
+            Some(Continued {
+                ray: next.ray,
+                wo_local: wo,
+                delta: next.sample.delta,
+                pdf: next.sample.pdf,
+                pdf_rev,
+                cos_out: next.wo.dot(si.ng),
+                medium,
+            })
+        }
+        Scatter::Medium(phase) => {
+            let (d, pdf) = phase.sample(-si.wi, sampler.next_2d());
+            if !path.continue_in_medium(sampler, mode, roulette) {
+                return None;
+            }
+            Some(Continued {
+                ray: Ray::new(si.p, d).at_time(si.time),
+                wo_local: d,
+                delta: false,
+                pdf,
+                pdf_rev: pdf,
+                cos_out: 1.0,
+                medium: here.medium,
+            })
+        }
+    }
+}
+
+/// Connects the light vertex at `here` (MIS quantities `mis`, throughput `beta`) to the lens
+/// point `u_lens` picks and splats what it carries, weighted against the longer camera
+/// subpaths. Returns the rays traced.
+fn lens_connection(
+    it: &Iteration,
+    here: &Place,
+    mis: &MisState,
+    beta: Rgb,
+    hero_only: bool,
+    u_lens: Vec2,
+    splats: &mut SplatList,
+) -> u64 {
+    let (si, scatter) = (here.si, here.scatter);
+    let weight = |c: &LensConnection, wi, wo, passage: &Passage| {
+        hero_weight(hero_only || scatter.splits_wavelengths(wi, wo))
+            * lens_weight(it, si, &scatter, mis, c, wi, wo, passage)
+    };
+    if let (false, Scatter::Surface(bsdf)) = (it.media, scatter) {
+        let weight = |c: &LensConnection, wi, wo| weight(c, wi, wo, &Passage::EMPTY);
+        return splat_lens_connection(it.scene, it.sensor, &it.camera, si, bsdf, beta, it.time, u_lens, splats, weight);
+    }
+    let Some(c) = it.camera.sample_lens_connection(si.p, u_lens) else { return 0 };
+    let (wi, wo) = (si.wi_local(), si.sh.to_local(c.wi));
+    let f = scatter.eval(si, wi, wo, TransportMode::Importance);
+    if f.is_black() {
+        return 0;
+    }
+    let Some(corr) = scatter.importance_correction(si, wi, wo, c.wi) else { return 0 };
+    let Some(passage) = it.passage_to_lens(here, c.lens) else { return 1 };
+    let w = weight(&c, wi, wo, &passage);
+    let exposure = it.sensor.exposure_weight(c.film, it.time);
+    let contribution = beta * f * w * passage.transmittance * (corr * c.weight * exposure);
+    let contribution = it.wavelengths.film_rgb(contribution);
+    if contribution.is_finite() && !contribution.is_black() {
+        splats.add(c.film, contribution);
+    }
+    1
 }
 
 /// The MIS quantities of a light subpath leaving `emitter` with density `emission_pdf` (the
@@ -142,25 +299,27 @@ pub(super) fn direct_density(
     pick * emitter.pdf_li(&scene.shapes, si.p, q, n) * cos / dist2
 }
 
-/// The weight of lens connection `c` of the light vertex `si` (BSDF `bsdf`) whose MIS
-/// quantities are `mis` (`t = 1`), against the techniques with longer camera subpaths (1
+/// The weight of lens connection `c` of the light vertex `si` (scattering by `scatter`) whose
+/// MIS quantities are `mis` (`t = 1`), against the techniques with longer camera subpaths (1
 /// without them); `wi` and `wo` are the directions back along the light path and towards the
-/// lens in `si`'s shading frame.
+/// lens in `si`'s shading frame, `passage` the way from the vertex to the lens.
 #[allow(clippy::too_many_arguments)]
 pub(super) fn lens_weight(
     it: &Iteration,
     si: &SurfaceInteraction,
-    bsdf: &Bsdf,
+    scatter: &Scatter,
     mis: &MisState,
     c: &LensConnection,
     wi: Vec3,
     wo: Vec3,
+    passage: &Passage,
 ) -> f32 {
     if !it.techniques.camera_paths {
         return 1.0;
     }
-    let camera_pdf = it.camera.connection_density(c, c.wi.dot(si.ng));
-    let pdf_rev = bsdf.pdf(si.uv, wo, wi);
+    // the camera's density of this vertex: through the passage from the lens
+    let camera_pdf = it.camera.connection_density(c, scatter.cos(si, c.wi)) * passage.reverse(scatter.is_medium());
+    let pdf_rev = scatter.pdf(si, wo, wi);
     let h = it.factors.heuristic;
     // merging here would be at the camera path's first vertex
     let vm = it.factors.vm_weight * it.factors.first_vertex_merge_scale(camera_pdf);
@@ -169,10 +328,10 @@ pub(super) fn lens_weight(
 
 #[cfg(test)]
 mod tests {
-    /// 172 bytes since a surface point's texture lookup carries a spectral path's wavelengths
-    /// (12 bytes; 160 before).
+    /// 176 bytes: a surface point's texture lookup carries a spectral path's wavelengths, and
+    /// the vertex its medium.
     #[test]
     fn light_vertex_stays_compact() {
-        assert!(std::mem::size_of::<super::LightVertex>() <= 172, "{}", std::mem::size_of::<super::LightVertex>());
+        assert!(std::mem::size_of::<super::LightVertex>() <= 176, "{}", std::mem::size_of::<super::LightVertex>());
     }
 }

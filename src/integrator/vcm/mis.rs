@@ -75,16 +75,22 @@ pub struct MisState {
 impl MisState {
     /// The path reaches a new vertex over a segment of squared length `dist2` (`None` for a
     /// segment from a light at infinity, whose "area" is solid angle), arriving at cosine
-    /// `cos_in` with the geometric normal. Cost: O(1).
+    /// `cos_in` with the geometric normal (one in a medium). In media, `forward` is the
+    /// segment's distance density of reaching the new vertex and `reverse` that of reaching
+    /// the previous one from it ([`crate::transport::segment::Passage`]; both one without
+    /// media): the first belongs to the new vertex's density, the second to the previous
+    /// vertex's reverse density, which every technique in `dvc` and `dvm` samples that vertex
+    /// by. Cost: O(1).
     #[inline]
-    pub fn arrive(&mut self, h: Heuristic, dist2: Option<f32>, cos_in: f32) {
+    pub fn arrive(&mut self, h: Heuristic, dist2: Option<f32>, cos_in: f32, forward: f32, reverse: f32) {
         if let Some(d2) = dist2 {
             self.dvcm *= h.apply(d2);
         }
-        let c = h.apply(cos_in.abs());
+        let c = h.apply(cos_in.abs() * forward);
+        let r = h.apply(reverse);
         self.dvcm /= c;
-        self.dvc /= c;
-        self.dvm /= c;
+        self.dvc = self.dvc * r / c;
+        self.dvm = self.dvm * r / c;
     }
 
     /// The path leaves its vertex by a BSDF sample: direction density `pdf_dir`, the density

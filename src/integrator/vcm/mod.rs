@@ -35,14 +35,28 @@
 //! noise behind dispersive glass (pbrt-v4 does the same); `path`, `ptracer` and `sppm` weigh
 //! the wavelengths by hero-wavelength MIS there instead.
 //!
-//! Participating media are refused (their vertices are the unified points-beams-paths
-//! estimator's); `path`, `volpath`, `sppm` and `photonmapper` render them.
+//! **Participating media** (homogeneous, chromatic or not, behind index-matched or refracting
+//! boundaries, the camera inside or out): subpaths scatter in them by distance sampling
+//! ([`crate::transport::segment`]: a channel chosen at random per piece of a segment, so that a
+//! segment's density is the mean over channels, known in closed form), medium vertices
+//! ([`scatter`]) are stored, connected, light-sampled and connected to the lens like surface
+//! vertices, and every connection's transmittance is exact. The MIS quantities carry the
+//! distance densities: a segment's density of reaching its end belongs to the end vertex's
+//! forward density, its density of reaching its start (the same pieces, sampled the other
+//! way) to the start's reverse density ([`mis::MisState::arrive`]). Index-matched boundaries
+//! make no vertex in a scene with media (as in `volpath`, they do not count towards
+//! `max_depth`). Refused: grid media (their transmittance, which the densities need, has no
+//! closed form) and merging in a scene with media (merges at medium vertices, the unified
+//! points-beams-paths estimator's, are not built); modes `bpt`, `pt`, `lt` and `bdpt` render
+//! such scenes.
 
 mod camera_path;
 mod grid;
 mod light_path;
 pub mod mis;
 mod radius;
+mod scatter;
+mod segments;
 
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
@@ -170,12 +184,25 @@ pub fn memory_estimate(pixels: u64) -> u64 {
     pixels * (VERTICES_PER_LIGHT_PATH * per_vertex + 4)
 }
 
-/// Why `vcm`/`bdpt` cannot render `scene`, if it cannot.
+/// Why `vcm`/`bdpt` cannot render `scene`, if it cannot: grid media (whose transmittance the
+/// MIS weights would need in closed form), and merging in a scene with media (merges at
+/// medium vertices are not built yet).
 pub fn unsupported(cfg: &VcmConfig, scene: &Scene) -> Option<String> {
-    if scene.has_media() {
+    if !scene.has_media() {
+        return None;
+    }
+    if scene.media.iter().any(|m| !m.is_vacuum() && m.homogeneous_extinction(Wavelengths::RGB).is_none()) {
         return Some(format!(
-            "{} renders surfaces only and this scene has participating media; volpath and sppm render them",
+            "{} renders homogeneous media only and this scene has a heterogeneous one; volpath and sppm render it",
             cfg.plugin
+        ));
+    }
+    if Techniques::of(cfg).merge.is_some() {
+        return Some(format!(
+            "{} mode '{}' merges, which in a scene with participating media is not supported yet; \
+             modes bpt, pt and lt (and bdpt) render it, as do volpath and sppm",
+            cfg.plugin,
+            cfg.mode.name()
         ));
     }
     None
@@ -196,18 +223,32 @@ pub struct VertexTag(u32);
 
 impl VertexTag {
     const HERO_ONLY: u32 = 1 << 31;
+    const IN_MEDIUM: u32 = 1 << 30;
+    const DEPTH: u32 = Self::IN_MEDIUM - 1;
 
-    /// The tag of a vertex `depth` segments from the light (below 2³¹: paths are cut at
+    /// The tag of a vertex `depth` segments from the light (below 2³⁰: paths are cut at
     /// [`crate::transport::event_limit::EVENT_LIMIT`] events).
     #[inline]
     pub fn new(depth: u32, hero_only: bool) -> VertexTag {
-        VertexTag((depth & !Self::HERO_ONLY) | if hero_only { Self::HERO_ONLY } else { 0 })
+        VertexTag((depth & Self::DEPTH) | if hero_only { Self::HERO_ONLY } else { 0 })
+    }
+
+    /// This tag for a vertex in a medium (`in_medium`) or on a surface.
+    #[inline]
+    pub fn in_medium(self, in_medium: bool) -> VertexTag {
+        VertexTag((self.0 & !Self::IN_MEDIUM) | if in_medium { Self::IN_MEDIUM } else { 0 })
+    }
+
+    /// Whether the vertex is in a medium.
+    #[inline]
+    pub fn is_in_medium(self) -> bool {
+        self.0 & Self::IN_MEDIUM != 0
     }
 
     /// Segments from the light.
     #[inline]
     pub fn depth(self) -> u32 {
-        self.0 & !Self::HERO_ONLY
+        self.0 & Self::DEPTH
     }
 
     /// Whether only the hero wavelength carries on.
@@ -304,6 +345,8 @@ pub(crate) struct Iteration<'a> {
     spectrum: Option<SampledWavelengths>,
     /// [`Iteration::spectrum`]'s wavelengths, [`Wavelengths::RGB`] without.
     wavelengths: Wavelengths,
+    /// The scene has participating media: subpaths scatter in them ([`segments`]).
+    media: bool,
 }
 
 impl<'a> Iteration<'a> {
@@ -345,6 +388,7 @@ impl<'a> Iteration<'a> {
             merge_normalisation: 1.0 / eta,
             spectrum,
             wavelengths: spectrum.map_or(Wavelengths::RGB, |s| s.wavelengths()),
+            media: scene.has_media(),
         }
     }
 

@@ -23,8 +23,9 @@ use super::super::camera_path::{
     CameraVertex, Joint, connection_weight, emission_weight, first_vertex_mis, light_sample_weight, merge_bsdf,
     merge_weight,
 };
-use super::super::light_path::{LightVertex, direct_density, emission_mis, lens_weight};
+use super::super::light_path::{LightVertex, NO_MEDIUM, direct_density, emission_mis, lens_weight};
 use super::super::mis::{Heuristic, MisState};
+use super::super::scatter::Scatter;
 use super::super::{Iteration, MergeRecord, VcmConfig, VcmMode, VertexTag};
 use crate::geometry::SurfaceInteraction;
 use crate::math::{Ray, Rgb, Vec3};
@@ -32,6 +33,7 @@ use crate::sampler::Pcg32;
 use crate::scene::build::LoadOptions;
 use crate::session::Session;
 use crate::spectral::wavelengths::Wavelengths;
+use crate::transport::segment::Passage;
 
 fn wall(bsdf: &str, rotate: &str, translate: &str) -> String {
     format!(
@@ -207,7 +209,7 @@ fn weights(it: &Iteration, session: &Session, k: usize, rng: &mut Pcg32) -> Opti
 
     // the renderer's weights, from the recursive quantities as the subpath tracers build them
     let mut camera_mis = vec![MisState::default(); k];
-    let (mut mis, scale) = first_vertex_mis(it, to_first, first_dist2.sqrt(), first_cos);
+    let (mut mis, scale) = first_vertex_mis(it, to_first, first_dist2.sqrt(), first_cos.abs(), 1.0);
     let merge_scale = |i: usize| if i == k - 1 { scale } else { 1.0 };
     camera_mis[k - 1] = mis;
     for i in (1..k).rev() {
@@ -217,7 +219,7 @@ fn weights(it: &Iteration, session: &Session, k: usize, rng: &mut Pcg32) -> Opti
         let bsdf = scene.bsdf(si);
         let (fwd, rev) = (bsdf.pdf(si.uv, si.wi_local(), wo), bsdf.pdf(si.uv, wo, si.wi_local()));
         mis.scatter(&it.factors, false, d.dot(si.ng), fwd, rev, merge_scale(i));
-        mis.arrive(h, Some(l2), d.dot(ng(i - 1)));
+        mis.arrive(h, Some(l2), d.dot(ng(i - 1)), 1.0, 1.0);
         camera_mis[i - 1] = mis;
     }
     let emission_pdf = power_pick * pos * dir;
@@ -236,12 +238,13 @@ fn weights(it: &Iteration, session: &Session, k: usize, rng: &mut Pcg32) -> Opti
             mis.scatter(&it.factors, false, d.dot(prev.ng), fwd, rev, 1.0);
         }
         let (_, l2) = direction(p[i - 1], p[i]);
-        mis.arrive(h, Some(l2), si.wi.dot(si.ng));
+        mis.arrive(h, Some(l2), si.wi.dot(si.ng), 1.0, 1.0);
         light_mis[i] = mis;
     }
     let camera_vertex = |i: usize| CameraVertex {
         si: camera_si[i].as_ref().unwrap(),
-        bsdf: scene.bsdf(camera_si[i].as_ref().unwrap()),
+        scatter: Scatter::Surface(scene.bsdf(camera_si[i].as_ref().unwrap())),
+        medium: None,
         beta: Rgb::WHITE,
         mis: camera_mis[i],
         depth: (k - i) as u32,
@@ -257,6 +260,7 @@ fn weights(it: &Iteration, session: &Session, k: usize, rng: &mut Pcg32) -> Opti
         beta: Rgb::WHITE,
         mis: light_mis[i],
         tag: VertexTag::new(i as u32, false),
+        medium: NO_MEDIUM,
     };
     let mut ours = Vec::new();
     ours.push(match &x0_si {
@@ -270,15 +274,24 @@ fn weights(it: &Iteration, session: &Session, k: usize, rng: &mut Pcg32) -> Opti
     });
     let v1 = camera_vertex(1);
     let (wi1, wo1) = (v1.si.wi_local(), v1.si.sh.to_local(ls.wi));
-    ours.push(light_sample_weight(it, &v1, ei, pick, &emitter, &ls, wi1, wo1));
+    ours.push(light_sample_weight(it, &v1, ei, pick, &emitter, &ls, wi1, wo1, &Passage::EMPTY));
     for s in 2..k {
         let (v, lv) = (camera_vertex(s), light_vertex(s - 1));
         let joint = Joint::new(it, &v, &lv).expect("distinct vertices");
-        ours.push(connection_weight(it, &v, &lv, &joint));
+        ours.push(connection_weight(it, &v, &lv, &joint, &Passage::EMPTY));
     }
     let last = light_si[k - 1].as_ref().unwrap();
     let (wi, wo) = (last.wi_local(), last.sh.to_local(lens.wi));
-    ours.push(lens_weight(it, last, scene.bsdf(last), &light_mis[k - 1], &lens, wi, wo));
+    ours.push(lens_weight(
+        it,
+        last,
+        &Scatter::Surface(scene.bsdf(last)),
+        &light_mis[k - 1],
+        &lens,
+        wi,
+        wo,
+        &Passage::EMPTY,
+    ));
     for j in 1..k {
         let v = camera_vertex(j);
         let record = MergeRecord::of(&light_vertex(j));
@@ -405,7 +418,8 @@ fn lambertian_merges_match_the_bsdf() {
             let wo = crate::math::warp::square_to_uniform_sphere(rng.next_vec2());
             let mut v = CameraVertex {
                 si: &si,
-                bsdf,
+                scatter: Scatter::Surface(bsdf),
+                medium: None,
                 beta: Rgb::WHITE,
                 mis: MisState::default(),
                 depth: 1,

@@ -1,0 +1,273 @@
+//! Segments of bidirectional subpaths through homogeneous media: the distance sampling that
+//! ends a segment in a medium or on the next surface, the transmittance of a connection, and
+//! the distance densities that multiple importance sampling compares between techniques.
+//!
+//! A straight segment crosses index-matched (`null`) boundaries, which change the medium but
+//! make no vertex; between them it is a list of *pieces*, each in one medium. In a piece of
+//! extinction `σ_t` (per channel) a path picks a channel uniformly and draws a distance from
+//! its exponential, so the density of scattering at distance `t` is the mean over channels of
+//! `σ_t T(t)` and the probability of passing the whole piece the mean of `T`. A segment's
+//! density of reaching its end is the product over its pieces: passing each but the last, and
+//! scattering in (or passing) the last. Sampled the other way, from its end, the same segment
+//! has the same pieces in reverse order, so its reverse density is passing each piece but the
+//! first and scattering in (or passing) the first: [`Passage`] keeps what both need.
+//!
+//! Heterogeneous media are not handled here (their transmittance, which these densities need,
+//! has no closed form): the bidirectional integrators refuse them.
+
+use super::event_limit::{EVENT_LIMIT, record_cut};
+use super::media::{medium, next_medium};
+use crate::geometry::SurfaceInteraction;
+use crate::math::{Ray, Rgb, Vec3, offset_ray_origin};
+use crate::medium::tracking::exp_attenuation;
+use crate::sampler::Sampler;
+use crate::scene::Scene;
+use crate::spectral::wavelengths::Wavelengths;
+
+/// The transmittance of a straight segment's pieces and the distance densities of sampling
+/// one end from the other. Memory: 56 bytes. Cost of a density: O(1).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Passage {
+    /// Transmittance of the whole segment, per channel.
+    pub transmittance: Rgb,
+    /// Transmittance of the first piece (at the start) and of the last (at the end).
+    first: Rgb,
+    last: Rgb,
+    /// Extinction of the first and last pieces' media (zero in a vacuum).
+    sigma_first: Rgb,
+    sigma_last: Rgb,
+    /// Products of the pieces' mean transmittance: all but the first, all but the last.
+    after_first: f32,
+    before_last: f32,
+    pieces: u32,
+}
+
+impl Passage {
+    /// A segment with no pieces yet (transmittance one).
+    pub const EMPTY: Passage = Passage {
+        transmittance: Rgb::WHITE,
+        first: Rgb::WHITE,
+        last: Rgb::WHITE,
+        sigma_first: Rgb::BLACK,
+        sigma_last: Rgb::BLACK,
+        after_first: 1.0,
+        before_last: 1.0,
+        pieces: 0,
+    };
+
+    /// Appends a piece of transmittance `t` in a medium of extinction `sigma_t`.
+    #[inline]
+    fn push(&mut self, t: Rgb, sigma_t: Rgb) {
+        if self.pieces == 0 {
+            self.first = t;
+            self.sigma_first = sigma_t;
+        } else {
+            self.after_first *= t.mean();
+            self.before_last *= self.last.mean();
+        }
+        self.last = t;
+        self.sigma_last = sigma_t;
+        self.transmittance *= t;
+        self.pieces += 1;
+    }
+
+    /// The density factor of a path sampled from the start reaching the end: passing every
+    /// piece before the last, then scattering in the last (`scatters`, a medium vertex) or
+    /// passing it (a surface). One for a segment through a vacuum to a surface.
+    #[inline]
+    pub fn forward(&self, scatters: bool) -> f32 {
+        self.before_last * end_density(self.last, self.sigma_last, scatters)
+    }
+
+    /// The density factor of a path sampled from the end reaching the start, which scatters
+    /// there when `scatters`.
+    #[inline]
+    pub fn reverse(&self, scatters: bool) -> f32 {
+        self.after_first * end_density(self.first, self.sigma_first, scatters)
+    }
+}
+
+/// The density of ending a piece of transmittance `t` and extinction `sigma_t`: scattering at
+/// its end (`mean(σ_t T)`) or passing it (`mean(T)`).
+#[inline]
+fn end_density(t: Rgb, sigma_t: Rgb, scatters: bool) -> f32 {
+    if scatters { (sigma_t * t).mean() } else { t.mean() }
+}
+
+/// Where a sampled segment ends.
+#[derive(Clone, Copy, Debug)]
+pub enum SegmentEnd {
+    /// On a surface that is not an index-matched boundary (or is an emitter).
+    Surface(SurfaceInteraction),
+    /// Scattering in a medium at this point.
+    Medium(Vec3),
+    /// Leaving the scene.
+    Escaped,
+}
+
+/// A sampled segment: where it ends, the medium there (a surface's: the side the segment
+/// arrives from), the throughput factor `T/p` or `σ_s T/p` per channel, its passage and its
+/// length (world units) from the start.
+#[derive(Clone, Copy, Debug)]
+pub struct Segment {
+    pub end: SegmentEnd,
+    pub medium: Option<u32>,
+    pub weight: Rgb,
+    pub passage: Passage,
+    pub length: f32,
+    /// Rays cast.
+    pub rays: u64,
+}
+
+/// Samples the segment that starts as `ray` (unit direction) in medium `medium`: in each
+/// homogeneous medium it crosses, a distance drawn for a channel chosen at random (two
+/// numbers); through index-matched boundaries that are not emitters without a vertex. `None`
+/// where the segment cannot go on: absorbed for good (no channel passes), or crossing more
+/// than [`EVENT_LIMIT`] boundaries. The scene's media must be homogeneous. Cost: one ray cast
+/// per surface reached.
+pub fn sample_segment(
+    scene: &Scene,
+    mut ray: Ray,
+    mut medium_id: Option<u32>,
+    wl: Wavelengths,
+    sampler: &mut Sampler,
+) -> Option<Segment> {
+    let mut seg = Segment {
+        end: SegmentEnd::Escaped,
+        medium: medium_id,
+        weight: Rgb::WHITE,
+        passage: Passage::EMPTY,
+        length: 0.0,
+        rays: 0,
+    };
+    let origin = ray.o;
+    for _ in 0..EVENT_LIMIT {
+        seg.rays += 1;
+        let hit = scene.intersect(&ray);
+        let t_hit = hit.as_ref().map_or(f32::INFINITY, |h| h.t);
+        match medium(scene, medium_id) {
+            Some(m) => {
+                let sigma_t = m.homogeneous_extinction(wl)?;
+                let c = ((sampler.next_1d() * 3.0) as usize).min(2);
+                let s = -(1.0 - sampler.next_1d()).ln() / sigma_t.to_array()[c];
+                if s < t_hit {
+                    let p = ray.at(s);
+                    let t = exp_attenuation(sigma_t, s);
+                    let pdf = (sigma_t * t).mean();
+                    let sigma_s = m.properties(p, wl).sigma_s;
+                    seg.weight *= sigma_s * t / pdf;
+                    seg.passage.push(t, sigma_t);
+                    seg.end = SegmentEnd::Medium(p);
+                    seg.length = (p - origin).length();
+                    return seg.weight.is_finite().then_some(seg);
+                }
+                let t = exp_attenuation(sigma_t, t_hit);
+                let pass = t.mean();
+                if !(pass > 0.0) {
+                    return None;
+                }
+                seg.weight *= t / pass;
+                seg.passage.push(t, sigma_t);
+            }
+            None => seg.passage.push(Rgb::WHITE, Rgb::BLACK),
+        }
+        let Some(h) = hit else { return Some(seg) };
+        if !scene.bsdf(&h).is_null() || scene.shapes[h.shape as usize].emitter.is_some() {
+            seg.length = (h.p - origin).length();
+            seg.end = SegmentEnd::Surface(h);
+            seg.medium = medium_id;
+            return Some(seg);
+        }
+        medium_id = next_medium(scene, &h, ray.d, medium_id);
+        seg.medium = medium_id;
+        ray = Ray::new(offset_ray_origin(h.p, h.ng, ray.d), ray.d).at_time(ray.time);
+    }
+    record_cut();
+    None
+}
+
+/// The passage of the straight segment from `from` (in medium `medium_id`) to `to` (infinitely
+/// far in direction `to - from` when `to_infinity`), crossing index-matched boundaries; `None`
+/// where another surface blocks it. Both ends should be offset from their surfaces already.
+/// Cost: one ray cast per surface crossed.
+pub fn passage_between(
+    scene: &Scene,
+    from: Vec3,
+    to: Vec3,
+    to_infinity: bool,
+    mut medium_id: Option<u32>,
+    time: f32,
+    wl: Wavelengths,
+) -> Option<Passage> {
+    let d = to - from;
+    let dist = d.length();
+    if !(dist > 0.0) {
+        return None;
+    }
+    let dir = d / dist;
+    let mut ray =
+        if to_infinity { Ray::new(from, dir) } else { Ray::bounded(from, dir, 0.0, dist * (1.0 - 1e-4)) }.at_time(time);
+    let mut passage = Passage::EMPTY;
+    for _ in 0..EVENT_LIMIT {
+        let hit = scene.intersect(&ray);
+        if let Some(h) = &hit {
+            if !scene.bsdf(h).is_null() {
+                return None;
+            }
+        }
+        let t_end = hit.as_ref().map_or(ray.t_max, |h| h.t);
+        match medium(scene, medium_id) {
+            Some(m) => {
+                let sigma_t = m.homogeneous_extinction(wl)?;
+                let t = exp_attenuation(sigma_t, t_end);
+                if t.max_channel() < 1e-30 {
+                    return None;
+                }
+                passage.push(t, sigma_t);
+            }
+            None => passage.push(Rgb::WHITE, Rgb::BLACK),
+        }
+        let Some(h) = hit else { return Some(passage) };
+        medium_id = next_medium(scene, &h, dir, medium_id);
+        let o = offset_ray_origin(h.p, h.ng, dir);
+        ray = if to_infinity {
+            Ray::new(o, dir)
+        } else {
+            // aimed again at the end: the offset moved the origin off the line, and a ray
+            // beside it could meet the end's own surface just before the end
+            let to_end = to - o;
+            let left = to_end.length();
+            if !(left > 0.0) || to_end.dot(dir) <= 0.0 {
+                return Some(passage);
+            }
+            Ray::bounded(o, to_end / left, 0.0, left * (1.0 - 1e-4))
+        }
+        .at_time(time);
+    }
+    record_cut();
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A segment of two pieces: the forward density passes the first and ends in the second,
+    /// the reverse density passes the second and ends in the first.
+    #[test]
+    fn densities_pass_every_piece_but_the_end_one() {
+        let mut p = Passage::EMPTY;
+        let (t0, s0) = (Rgb::new(0.5, 0.25, 1.0), Rgb::new(1.0, 2.0, 0.0));
+        let (t1, s1) = (Rgb::new(0.8, 0.8, 0.4), Rgb::new(0.5, 0.5, 3.0));
+        p.push(t0, s0);
+        assert_eq!(p.forward(true), (s0 * t0).mean());
+        assert_eq!(p.reverse(false), t0.mean());
+        p.push(t1, s1);
+        let close = |a: f32, b: f32| assert!((a - b).abs() < 1e-6, "{a} vs {b}");
+        close(p.forward(true), t0.mean() * (s1 * t1).mean());
+        close(p.forward(false), t0.mean() * t1.mean());
+        close(p.reverse(true), t1.mean() * (s0 * t0).mean());
+        close(p.reverse(false), t1.mean() * t0.mean());
+        assert_eq!(p.transmittance, t0 * t1);
+    }
+}

@@ -1,0 +1,188 @@
+//! `bdpt` and `vcm`'s unbiased modes in homogeneous participating media, against `volpath`:
+//! the same scene, independent seeds, compared block by block with a z-test (as
+//! tests/bidirectional.rs does on surfaces). A medium vertex's densities enter every
+//! technique's MIS weight (distance sampling, transmittance of the segment both ways), so a
+//! wrong one makes a path's weights sum to something other than one; a wrong throughput in
+//! one technique (a scattering coefficient counted twice, a blocked passage through an
+//! index-matched boundary) shows the same way.
+
+mod common;
+
+use common::*;
+
+/// A ball of chromatic, forward-scattering fog in an index-matched sphere over a grey floor,
+/// a sphere light outside it and a point light inside it (light subpaths start in the
+/// medium), seen from outside; emitters hidden, so that the comparison is of the light they
+/// cast. Rendered by `integrator` with up to `max_depth` segments.
+fn fog_ball(integrator: &str, max_depth: i32, spp: u32) -> String {
+    fog_ball_of(
+        integrator,
+        max_depth,
+        spp,
+        r#"<rgb name="sigma_t" value="0.8, 1.2, 1.6"/><rgb name="albedo" value="0.9, 0.7, 0.5"/>"#,
+    )
+}
+
+/// [`fog_ball`] with the fog's coefficients `coefficients` (parameter elements).
+fn fog_ball_of(integrator: &str, max_depth: i32, spp: u32, coefficients: &str) -> String {
+    format!(
+        r#"<scene version="3.0.0">
+            <integrator type="{}"><integer name="max_depth" value="{max_depth}"/>
+                <boolean name="hide_emitters" value="true"/>{}</integrator>
+            {}
+            <medium type="homogeneous" id="fog">
+                {coefficients}<phase type="hg"><float name="g" value="0.3"/></phase>
+            </medium>
+            <shape type="sphere"><point name="center" x="0" y="1" z="0"/><float name="radius" value="1"/>
+                <bsdf type="null"/><ref name="interior" id="fog"/></shape>
+            <shape type="rectangle"><transform name="to_world"><scale value="3"/><rotate x="1" angle="-90"/></transform>
+                <bsdf type="diffuse"><rgb name="reflectance" value="0.6, 0.6, 0.6"/></bsdf></shape>
+            <shape type="sphere"><point name="center" x="1.2" y="2.6" z="0.6"/><float name="radius" value="0.25"/>
+                <emitter type="area"><rgb name="radiance" value="12"/></emitter></shape>
+            <emitter type="point"><point name="position" x="-0.3" y="1.1" z="0.2"/><rgb name="intensity" value="2"/></emitter>
+        </scene>"#,
+        plugin(integrator),
+        mode_param(integrator),
+        sensor("0, 1.6, 4.5", "0, 0.7, 0", 45.0, 16, spp)
+    )
+}
+
+/// The camera inside a thin fog that fills an index-matched box around everything, a rough
+/// glass ball holding a denser medium of its own (the fog outside it: media change at a
+/// surface that refracts), a point light and a small sphere light.
+fn camera_in_fog(integrator: &str, max_depth: i32, spp: u32) -> String {
+    let fog = r#"<rgb name="sigma_t" value="0.15, 0.25, 0.35"/><rgb name="albedo" value="0.9, 0.8, 0.7"/>
+        <phase type="hg"><float name="g" value="0.5"/></phase>"#;
+    format!(
+        r#"<scene version="3.0.0">
+            <integrator type="{}"><integer name="max_depth" value="{max_depth}"/>
+                <boolean name="hide_emitters" value="true"/>{}</integrator>
+            <medium type="homogeneous" id="fog">{fog}</medium>
+            <sensor type="perspective"><float name="fov" value="45"/><ref id="fog"/>
+                <transform name="to_world"><lookat origin="0, 1.6, 4.5" target="0, 0.7, 0" up="0, 1, 0"/></transform>
+                <sampler type="independent"><integer name="sample_count" value="{spp}"/></sampler>
+                <film type="hdrfilm"><integer name="width" value="16"/><integer name="height" value="16"/><rfilter type="box"/></film>
+            </sensor>
+            <shape type="cube"><transform name="to_world"><scale value="6"/></transform>
+                <bsdf type="null"/><ref name="interior" id="fog"/></shape>
+            <shape type="rectangle"><transform name="to_world"><scale value="3"/><rotate x="1" angle="-90"/></transform>
+                <bsdf type="diffuse"><rgb name="reflectance" value="0.6, 0.6, 0.6"/></bsdf></shape>
+            <shape type="sphere"><point name="center" x="-0.6" y="0.5" z="0.3"/><float name="radius" value="0.5"/>
+                <bsdf type="roughdielectric"><float name="alpha" value="0.3"/></bsdf>
+                <medium type="homogeneous" name="interior"><rgb name="sigma_t" value="2, 1, 0.5"/>
+                    <rgb name="albedo" value="0.95, 0.9, 0.8"/></medium>
+                <ref name="exterior" id="fog"/>
+            </shape>
+            <emitter type="point"><point name="position" x="1.5" y="2.2" z="1"/><rgb name="intensity" value="8"/></emitter>
+            <shape type="sphere"><point name="center" x="1.0" y="1.5" z="-1.0"/><float name="radius" value="0.2"/>
+                <emitter type="area"><rgb name="radiance" value="6"/></emitter></shape>
+        </scene>"#,
+        plugin(integrator),
+        mode_param(integrator)
+    )
+}
+
+/// `vcm:MODE` stands for `vcm` with that mode: its parameter element.
+fn mode_param(integrator: &str) -> String {
+    match integrator.split_once(':') {
+        Some((_, mode)) => format!(r#"<string name="mode" value="{mode}"/>"#),
+        None => String::new(),
+    }
+}
+
+/// The plugin of `vcm:MODE` or of a plain integrator name.
+fn plugin(integrator: &str) -> &str {
+    integrator.split(':').next().unwrap()
+}
+
+type Scene = fn(&str, i32, u32) -> String;
+
+/// Per-block statistics of `integrator` rendering `scene` at `spp`, 8 seeds from `seed`.
+fn blocks(scene: Scene, integrator: &str, spp: u32, seed: u64) -> Vec<(f64, f64)> {
+    let xml = scene(integrator, 8, spp);
+    let session = load(&xml).unwrap_or_else(|e| panic!("{integrator}: {e}"));
+    let renders: Vec<_> = (seed..seed + 8).map(|s| render_scene(&session, spp, s, None).swap_remove(0)).collect();
+    block_stats(&renders, 2)
+}
+
+/// Each integrator agrees with `volpath` on `scene`: no 2×2 block beyond 4.5 standard errors
+/// (0.2 % relative floor), nor the image's mean beyond 4.
+fn agree_with_volpath(scene: Scene, integrators: &[(&str, u32)]) {
+    let reference = blocks(scene, "volpath", 512, 1000);
+    for &(integrator, spp) in integrators {
+        let (max_z, z_mean, ratio) = z_scores(&blocks(scene, integrator, spp, 0), &reference, 0.002);
+        assert!(
+            max_z < 4.5 && z_mean.abs() < 4.0,
+            "{integrator}: max |z| {max_z:.2}, z of the mean {z_mean:.2}, ratio {ratio:.4}"
+        );
+    }
+}
+
+#[test]
+fn bidirectional_transport_agrees_with_volpath_in_a_ball_of_fog() {
+    agree_with_volpath(fog_ball, &[("bdpt", 64), ("vcm:bpt", 64), ("vcm:pt", 128), ("vcm:lt", 128)]);
+}
+
+/// Light tracing alone (`lt`) is left out here: with the camera inside a medium, lens
+/// connections from the scattering points around it weigh `1/d²` at distance `d`, whose
+/// variance diverges (the expectation is right, but a sample mean is mostly low, with rare
+/// large excesses), so no z-test can hold it; the weighted techniques give those paths to the
+/// camera subpaths.
+#[test]
+fn bidirectional_transport_agrees_with_volpath_with_the_camera_in_fog() {
+    agree_with_volpath(camera_in_fog, &[("bdpt", 64), ("vcm:bpt", 64), ("vcm:pt", 128)]);
+}
+
+/// Light passes an index-matched boundary with nothing in it unchanged: the sphere of
+/// [`fog_ball`] holds no medium (the scene's one fills a small ball in a corner) and the
+/// sphere light alone lights the floor, and light sampling and connections through the sphere
+/// agree with `volpath` (a connection re-aimed
+/// after crossing it, not sent on beside the line, which met the light's own surface short
+/// of its point: 4 % too dark behind the sphere).
+#[test]
+fn light_passes_an_empty_index_matched_boundary() {
+    let empty = |integrator: &str, max_depth: i32, spp: u32| {
+        let point = r#"<emitter type="point"><point name="position" x="-0.3" y="1.1" z="0.2"/><rgb name="intensity" value="2"/></emitter>"#;
+        fog_ball(integrator, max_depth, spp).replacen(r#"<ref name="interior" id="fog"/>"#, "", 1).replacen(point, "", 1).replacen(
+            "</scene>",
+            r#"<shape type="sphere"><point name="center" x="-2.5" y="0.2" z="-2.5"/><float name="radius" value="0.2"/>
+                <bsdf type="null"/><ref name="interior" id="fog"/></shape></scene>"#,
+            1,
+        )
+    };
+    agree_with_volpath(empty, &[("bdpt", 64), ("vcm:pt", 64)]);
+}
+
+/// In spectral transport the media's coefficients are at the path's wavelengths; `bdpt`
+/// agrees with spectral `volpath` (in a mildly coloured fog: strongly coloured extinction
+/// makes spectral `volpath`'s own estimate too noisy for the test).
+#[test]
+fn spectral_bidirectional_transport_agrees_with_volpath_in_fog() {
+    let opts = caustica::scene::build::LoadOptions { spectral: true, ..Default::default() };
+    let fog = r#"<rgb name="sigma_t" value="1.0, 1.1, 1.2"/><rgb name="albedo" value="0.9, 0.8, 0.7"/>"#;
+    let run = |integrator: &str, spp: u32, seed: u64| {
+        let session = load_with(&fog_ball_of(integrator, 8, spp, fog), &opts).unwrap();
+        let renders: Vec<_> = (seed..seed + 8).map(|s| render_scene(&session, spp, s, None).swap_remove(0)).collect();
+        block_stats(&renders, 2)
+    };
+    let (max_z, z_mean, ratio) = z_scores(&run("bdpt", 64, 0), &run("volpath", 512, 1000), 0.002);
+    assert!(max_z < 4.5 && z_mean.abs() < 4.0, "max |z| {max_z:.2}, z of the mean {z_mean:.2}, ratio {ratio:.4}");
+}
+
+/// What the bidirectional integrators do not render in media is refused with a reason:
+/// merging modes, and grid media.
+#[test]
+fn merging_and_grid_media_are_refused() {
+    let e = load(&fog_ball("vcm", 8, 1)).err().expect("vcm merges").to_string();
+    assert!(e.contains("merges") && e.contains("bpt"), "{e}");
+    let grid = camera_in_fog("bdpt", 8, 1);
+    let start = grid.find(r#"<medium type="homogeneous" id="fog">"#).unwrap();
+    let end = start + grid[start..].find("</medium>").unwrap() + "</medium>".len();
+    let grid = format!(
+        r#"{}<medium type="heterogeneous" id="fog"><volume name="sigma_t" type="constvolume"><float name="value" value="0.2"/></volume><rgb name="albedo" value="0.8"/></medium>{}"#,
+        &grid[..start],
+        &grid[end..]
+    );
+    let e = load(&grid).err().map(|e| e.to_string()).unwrap_or_default();
+    assert!(e.contains("homogeneous media only"), "{e}");
+}
