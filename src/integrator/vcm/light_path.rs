@@ -178,6 +178,7 @@ pub(super) struct Continued {
 
 /// Continues `path` from `here` by its BSDF or phase function (in `mode`), with Russian
 /// roulette; `None` where the path ends. Cost: one BSDF sample and evaluation.
+#[inline]
 pub(super) fn continue_from(
     it: &Iteration,
     here: &Place,

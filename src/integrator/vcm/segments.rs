@@ -47,6 +47,7 @@ impl Iteration<'_> {
     /// to the next surface, or in a scene with media also to a scattering point, with its
     /// throughput factor and distance densities. `None` where the path cannot go on. Cost: one
     /// ray cast (per surface reached, in media).
+    #[inline]
     pub(super) fn advance(&self, ray: &Ray, medium: Option<u32>, sampler: &mut Sampler) -> Option<Segment> {
         if self.media {
             return sample_segment(self.scene, *ray, medium, self.wavelengths, sampler);
