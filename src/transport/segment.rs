@@ -187,8 +187,8 @@ pub fn sample_segment(
 }
 
 /// The passage of the straight segment from `from` (in medium `medium_id`) to `to` (infinitely
-/// far in direction `to - from` when `to_infinity`), crossing index-matched boundaries; `None`
-/// where another surface blocks it. Both ends should be offset from their surfaces already.
+/// far in direction `to - from` when `to_infinity`), crossing index-matched boundaries that
+/// carry no emitter (as [`sample_segment`] does); `None` where another surface blocks it. Both ends should be offset from their surfaces already.
 /// Cost: one ray cast per surface crossed.
 pub fn passage_between(
     scene: &Scene,
@@ -211,7 +211,9 @@ pub fn passage_between(
     for _ in 0..EVENT_LIMIT {
         let hit = scene.intersect(&ray);
         if let Some(h) = &hit {
-            if !scene.bsdf(h).is_null() {
+            // an emitter on an index-matched shape is a vertex for sampled segments, so it
+            // blocks connections too: every technique sees the same paths
+            if !scene.bsdf(h).is_null() || scene.shapes[h.shape as usize].emitter.is_some() {
                 return None;
             }
         }
