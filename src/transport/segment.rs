@@ -25,7 +25,7 @@ use crate::scene::Scene;
 use crate::spectral::wavelengths::Wavelengths;
 
 /// The transmittance of a straight segment's pieces and the distance densities of sampling
-/// one end from the other. Memory: 56 bytes. Cost of a density: O(1).
+/// one end from the other. Memory: 72 bytes. Cost of a density: O(1).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Passage {
     /// Transmittance of the whole segment, per channel.
