@@ -60,10 +60,27 @@ pub fn medium_along(scene: &Scene, ray: &Ray) -> Option<u32> {
         if media.is_transition {
             return if ray.d.dot(h.ng) > 0.0 { media.interior } else { media.exterior };
         }
-        ray = Ray::new(offset_ray_origin(h.p, h.ng, ray.d), ray.d).at_time(ray.time);
+        ray = ray_past(&h, &ray, None)?;
     }
     record_cut();
     None
+}
+
+/// The ray that goes on past the surface `h` that `ray` crossed: from just beyond it, along
+/// `ray`'s direction to infinity when `end` is `None`, else aimed again at the segment's end
+/// point `end` and stopping just short of it (the offset moved the origin off the old line,
+/// and a ray beside it could meet the end's own surface, a light's, just before the end).
+/// `None` where the end is reached. Cost: O(1).
+#[inline]
+pub fn ray_past(h: &SurfaceInteraction, ray: &Ray, end: Option<Vec3>) -> Option<Ray> {
+    let o = offset_ray_origin(h.p, h.ng, ray.d);
+    let Some(end) = end else { return Some(Ray::new(o, ray.d).at_time(ray.time)) };
+    let to_end = end - o;
+    let left = to_end.length();
+    if !(left > 0.0) || to_end.dot(ray.d) <= 0.0 {
+        return None;
+    }
+    Some(Ray::bounded(o, to_end / left, 0.0, left * (1.0 - 1e-4)).at_time(ray.time))
 }
 
 /// The medium light leaves emitter `ei` in along `ray`: the one the scene gives a point, spot
@@ -138,19 +155,9 @@ pub fn shadow_transmittance(
         }
         let Some(h) = hit else { return Some(w) };
         medium_id = next_medium(scene, &h, ray.d, medium_id);
-        let o = offset_ray_origin(h.p, h.ng, ray.d);
-        if !ray.t_max.is_finite() {
-            ray = Ray::new(o, ray.d).at_time(ray.time);
-            continue;
-        }
-        // aimed again at the end point: the offset moved the origin off the old line, and a
-        // sheared ray could hit the light's own surface just before its sampled point
-        let to_end = ray.at(ray.t_max) - o;
-        let left = to_end.length();
-        if !(left > 0.0) || to_end.dot(ray.d) <= 0.0 {
-            return Some(w);
-        }
-        ray = Ray::bounded(o, to_end / left, 0.0, left * (1.0 - 1e-4)).at_time(ray.time);
+        let end = ray.t_max.is_finite().then(|| ray.at(ray.t_max));
+        let Some(next) = ray_past(&h, &ray, end) else { return Some(w) };
+        ray = next;
     }
     record_cut();
     None

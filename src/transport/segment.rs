@@ -16,9 +16,9 @@
 //! has no closed form): the bidirectional integrators refuse them.
 
 use super::event_limit::{EVENT_LIMIT, record_cut};
-use super::media::{medium, next_medium};
+use super::media::{medium, next_medium, ray_past};
 use crate::geometry::SurfaceInteraction;
-use crate::math::{Ray, Rgb, Vec3, offset_ray_origin};
+use crate::math::{Ray, Rgb, Vec3};
 use crate::medium::tracking::exp_attenuation;
 use crate::sampler::Sampler;
 use crate::scene::Scene;
@@ -180,7 +180,7 @@ pub fn sample_segment(
         }
         medium_id = next_medium(scene, &h, ray.d, medium_id);
         seg.medium = medium_id;
-        ray = Ray::new(offset_ray_origin(h.p, h.ng, ray.d), ray.d).at_time(ray.time);
+        ray = ray_past(&h, &ray, None)?;
     }
     record_cut();
     None
@@ -230,21 +230,9 @@ pub fn passage_between(
             None => passage.push(Rgb::WHITE, Rgb::BLACK),
         }
         let Some(h) = hit else { return Some(passage) };
-        medium_id = next_medium(scene, &h, dir, medium_id);
-        let o = offset_ray_origin(h.p, h.ng, dir);
-        ray = if to_infinity {
-            Ray::new(o, dir)
-        } else {
-            // aimed again at the end: the offset moved the origin off the line, and a ray
-            // beside it could meet the end's own surface just before the end
-            let to_end = to - o;
-            let left = to_end.length();
-            if !(left > 0.0) || to_end.dot(dir) <= 0.0 {
-                return Some(passage);
-            }
-            Ray::bounded(o, to_end / left, 0.0, left * (1.0 - 1e-4))
-        }
-        .at_time(time);
+        medium_id = next_medium(scene, &h, ray.d, medium_id);
+        let Some(next) = ray_past(&h, &ray, (!to_infinity).then_some(to)) else { return Some(passage) };
+        ray = next;
     }
     record_cut();
     None
