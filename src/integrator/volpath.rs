@@ -31,6 +31,7 @@ use crate::medium::tracking::sample_t_maj;
 use crate::sampler::Sampler;
 use crate::scene::Scene;
 use crate::sensor::Sensor;
+use crate::spectral::wavelengths::hero_channel;
 use crate::transport::continuation::DepthLimit;
 use crate::transport::event_limit::{EVENT_LIMIT, record_cut};
 use crate::transport::lighting::sample_emitter_from;
@@ -89,7 +90,7 @@ impl VolPathTracer {
         let wl = ctx.wavelengths();
         // a spectral path's hero is its hero wavelength: the channels are already a random
         // rotation of one wavelength set (see `spectral::wavelengths`)
-        let hero = if wl.get().is_some() { 0 } else { ((u_hero * 3.0) as usize).min(2) };
+        let hero = if wl.get().is_some() { 0 } else { hero_channel(u_hero) };
         let mut l = Rgb::BLACK;
         let (mut beta, mut r_u, mut r_l) = (Rgb::WHITE, Rgb::WHITE, Rgb::WHITE);
         let mut medium_id = start;

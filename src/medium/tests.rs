@@ -96,7 +96,7 @@ fn spectral_mis_transmittance_is_unbiased() {
     for c in 0..3 {
         let (mean, se) = mean_se(300_000, |i| {
             sampler.start(i as u64, 0);
-            let hero = ((sampler.next_1d() * 3.0) as usize).min(2);
+            let hero = crate::spectral::wavelengths::hero_channel(sampler.next_1d());
             let mut w = ShadowWeights::new(Rgb::WHITE, Rgb::WHITE);
             ratio_tracking(&m, &x_ray(), d, RGB, &mut sampler, hero, &mut w);
             if w.t_ray.is_black() { 0.0 } else { (w.t_ray[c] / w.r_l.mean()) as f64 }

@@ -8,7 +8,7 @@ use crate::math::{Ray, Rgb, Vec3};
 use crate::medium::PhaseFunction;
 use crate::sampler::Sampler;
 use crate::scene::Scene;
-use crate::spectral::wavelengths::Wavelengths;
+use crate::spectral::wavelengths::{Wavelengths, hero_channel};
 
 /// How a path's current direction was chosen, for weighting emitters found along it against
 /// the light sampling done where it was chosen.
@@ -137,7 +137,7 @@ fn light_part(
         }
         Some(m) => {
             let from = next_medium(scene, si, s.wi, m.medium);
-            let hero = ((sampler.next_1d() * 3.0) as usize).min(2);
+            let hero = hero_channel(sampler.next_1d());
             let mode = ShadowRays::PhotonMapping { sheets_are_null: m.sheets_are_null };
             match shadow_transmittance(scene, s.shadow, from, si.uv.wavelengths, sampler, hero, mode) {
                 Some(w) => w.t_ray,
@@ -283,7 +283,7 @@ pub fn sample_emitter_in_medium(
         return (Rgb::BLACK, 0);
     }
     let shadow = ls.shadow_ray_from(p).at_time(time);
-    let hero = ((sampler.next_1d() * 3.0) as usize).min(2);
+    let hero = hero_channel(sampler.next_1d());
     let mode = ShadowRays::PhotonMapping { sheets_are_null: medium.sheets_are_null };
     match shadow_transmittance(scene, shadow, medium.medium, wl, sampler, hero, mode) {
         Some(w) => (w.t_ray * ls.radiance * (f / pl), 1),

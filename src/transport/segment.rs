@@ -22,7 +22,7 @@ use crate::math::{Ray, Rgb, Vec3};
 use crate::medium::tracking::exp_attenuation;
 use crate::sampler::Sampler;
 use crate::scene::Scene;
-use crate::spectral::wavelengths::Wavelengths;
+use crate::spectral::wavelengths::{Wavelengths, hero_channel};
 
 /// The transmittance of a straight segment's pieces and the distance densities of sampling
 /// one end from the other. Memory: 72 bytes. Cost of a density: O(1).
@@ -148,7 +148,7 @@ pub fn sample_segment(
         match medium(scene, medium_id) {
             Some(m) => {
                 let sigma_t = m.homogeneous_extinction(wl)?;
-                let c = ((sampler.next_1d() * 3.0) as usize).min(2);
+                let c = hero_channel(sampler.next_1d());
                 let s = -(1.0 - sampler.next_1d()).ln() / sigma_t.to_array()[c];
                 if s < t_hit {
                     let p = ray.at(s);
