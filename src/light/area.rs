@@ -29,7 +29,7 @@ impl AreaLight {
     /// Cost: one texture lookup.
     #[inline]
     pub fn radiance_at(&self, uv: Vec2, wl: Wavelengths) -> Rgb {
-        self.radiance.eval(TexPoint { st: uv, wavelengths: wl, ..TexPoint::ZERO })
+        self.radiance.eval(TexPoint::at(uv, wl))
     }
 
     pub(super) fn sample_li(

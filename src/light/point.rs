@@ -156,7 +156,7 @@ impl SpotLight {
             Some(t) if t.constant().is_none() => {
                 let k = 0.5 / (d.z * self.cutoff_angle.tan());
                 let uv = Vec2::new(0.5 + d.x * k, 0.5 + d.y * k);
-                t.eval(TexPoint { st: uv, wavelengths: wl, ..TexPoint::ZERO }) * f
+                t.eval(TexPoint::at(uv, wl)) * f
             }
             _ => Rgb::splat(f),
         }

@@ -51,7 +51,7 @@ impl ProjectorLight {
     /// lookup.
     #[inline]
     fn irradiance_at(&self, uv: Vec2, wl: Wavelengths) -> Rgb {
-        self.irradiance.eval(TexPoint { st: uv, wavelengths: wl, ..TexPoint::ZERO })
+        self.irradiance.eval(TexPoint::at(uv, wl))
     }
 
     /// Radiant intensity at the wavelengths `wl` towards the unit local direction `d`. Cost:

@@ -49,6 +49,13 @@ impl TexPoint {
         normal: Vec3::Z,
         wavelengths: Wavelengths::RGB,
     };
+
+    /// Texture coordinates `st` off any shape, looked up at the wavelengths `wl` (the points
+    /// lights read their textures at).
+    #[inline]
+    pub fn at(st: Vec2, wl: Wavelengths) -> TexPoint {
+        TexPoint { st, wavelengths: wl, ..TexPoint::ZERO }
+    }
 }
 
 impl From<Vec2> for TexPoint {

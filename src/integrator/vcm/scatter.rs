@@ -7,7 +7,7 @@
 
 use crate::bsdf::{Bsdf, TransportMode};
 use crate::geometry::SurfaceInteraction;
-use crate::math::{Frame, Rgb, Vec3};
+use crate::math::{Frame, Rgb, Vec2, Vec3};
 use crate::medium::PhaseFunction;
 use crate::scene::Scene;
 use crate::spectral::wavelengths::Wavelengths;
@@ -107,7 +107,7 @@ pub(super) fn medium_point(p: Vec3, d: Vec3, time: f32, wl: Wavelengths) -> Surf
         t: 0.0,
         ng: Vec3::ZERO,
         sh: Frame { x: Vec3::X, y: Vec3::Y, z: Vec3::Z },
-        uv: TexPoint { wavelengths: wl, ..TexPoint::ZERO },
+        uv: TexPoint::at(Vec2::ZERO, wl),
         wi: -d,
         shape: u32::MAX,
         instance: u32::MAX,
