@@ -1,6 +1,6 @@
-//! `bdpt` and `vcm`'s unbiased modes in homogeneous participating media, against `volpath`:
-//! the same scene, independent seeds, compared block by block with a z-test (as
-//! tests/bidirectional.rs does on surfaces). A medium vertex's densities enter every
+//! `bdpt` and `vcm` in homogeneous participating media, against `volpath`: the same scene,
+//! independent seeds, compared block by block with a z-test (as tests/bidirectional.rs does on
+//! surfaces), and the merging modes' volume merges in a furnace whose answer is known. A medium vertex's densities enter every
 //! technique's MIS weight (distance sampling, transmittance of the segment both ways), so a
 //! wrong one makes a path's weights sum to something other than one; a wrong throughput in
 //! one technique (a scattering coefficient counted twice, a blocked passage through an
@@ -120,7 +120,7 @@ fn agree_with_volpath(scene: Scene, integrators: &[(&str, u32)]) {
 
 #[test]
 fn bidirectional_transport_agrees_with_volpath_in_a_ball_of_fog() {
-    agree_with_volpath(fog_ball, &[("bdpt", 64), ("vcm:bpt", 64), ("vcm:pt", 128), ("vcm:lt", 128)]);
+    agree_with_volpath(fog_ball, &[("bdpt", 64), ("vcm:bpt", 64), ("vcm:pt", 128), ("vcm:lt", 128), ("vcm", 64)]);
 }
 
 /// Light tracing alone (`lt`) is left out here: with the camera inside a medium, lens
@@ -130,7 +130,7 @@ fn bidirectional_transport_agrees_with_volpath_in_a_ball_of_fog() {
 /// camera subpaths.
 #[test]
 fn bidirectional_transport_agrees_with_volpath_with_the_camera_in_fog() {
-    agree_with_volpath(camera_in_fog, &[("bdpt", 64), ("vcm:bpt", 64), ("vcm:pt", 128)]);
+    agree_with_volpath(camera_in_fog, &[("bdpt", 64), ("vcm:bpt", 64), ("vcm:pt", 128), ("vcm", 64)]);
 }
 
 /// Light passes an index-matched boundary with nothing in it unchanged: the sphere of
@@ -169,12 +169,10 @@ fn spectral_bidirectional_transport_agrees_with_volpath_in_fog() {
     assert!(max_z < 4.5 && z_mean.abs() < 4.0, "max |z| {max_z:.2}, z of the mean {z_mean:.2}, ratio {ratio:.4}");
 }
 
-/// What the bidirectional integrators do not render in media is refused with a reason:
-/// merging modes, and grid media.
+/// What the bidirectional integrators do not render in media is refused with a reason: grid
+/// media.
 #[test]
-fn merging_and_grid_media_are_refused() {
-    let e = load(&fog_ball("vcm", 8, 1)).err().expect("vcm merges").to_string();
-    assert!(e.contains("merges") && e.contains("bpt"), "{e}");
+fn grid_media_are_refused() {
     let grid = camera_in_fog("bdpt", 8, 1);
     let start = grid.find(r#"<medium type="homogeneous" id="fog">"#).unwrap();
     let end = start + grid[start..].find("</medium>").unwrap() + "</medium>".len();
@@ -185,4 +183,51 @@ fn merging_and_grid_media_are_refused() {
     );
     let e = load(&grid).err().map(|e| e.to_string()).unwrap_or_default();
     assert!(e.contains("homogeneous media only"), "{e}");
+}
+
+/// A furnace in fog: the camera at the centre of a ball of grey fog (extinction 2, so that
+/// the scattering coefficient a merge must not count twice is not one) that absorbs nothing,
+/// under a uniform white sky: the radiance is one everywhere and in every direction. Rendered
+/// by `vcm` mode `mode` with the merging radius `radius` (world units), at 32² pixels.
+fn fog_furnace(mode: &str, radius: f32, spp: u32) -> String {
+    format!(
+        r#"<scene version="3.0.0">
+            <integrator type="vcm"><string name="mode" value="{mode}"/><float name="radius" value="{radius}"/>
+                <float name="radius_alpha" value="1"/></integrator>
+            <medium type="homogeneous" id="fog"><rgb name="sigma_t" value="2"/><rgb name="albedo" value="1"/>
+                <phase type="hg"><float name="g" value="0.3"/></phase></medium>
+            <sensor type="perspective"><float name="fov" value="60"/><ref id="fog"/>
+                <transform name="to_world"><lookat origin="0, 0, 0" target="0, 0, -1" up="0, 1, 0"/></transform>
+                <sampler type="independent"><integer name="sample_count" value="{spp}"/></sampler>
+                <film type="hdrfilm"><integer name="width" value="32"/><integer name="height" value="32"/><rfilter type="box"/></film>
+            </sensor>
+            <shape type="sphere"><float name="radius" value="2"/><bsdf type="null"/><ref name="interior" id="fog"/></shape>
+            <emitter type="constant"><rgb name="radiance" value="1"/></emitter>
+        </scene>"#
+    )
+}
+
+/// Merges at medium vertices (volume photons) estimate the light scattered there: in the fog
+/// furnace the image's mean is one with merges alone, at the first vertex that merges (`ppm`)
+/// or at every vertex, weighted together (`bpm`, whose weights must sum to one over paths of
+/// any length), and with every technique (`vcm`). Eight seeds each; the mean over them must lie
+/// within four standard errors of one, plus 0.5 % for the merging bias (the radius is fixed,
+/// `radius_alpha` 1, and small against the fog: the bias where the merging ball reaches past
+/// the fog's edge, where there are no photons, is about 0.2 %). `ppm` merges the same few
+/// photons around the camera from every pixel, so its standard error is several percent;
+/// `bpm`'s and `vcm`'s are below 0.5 %. Fails with the scattering coefficient counted twice
+/// at a merge (all three at about 2), with merges at medium vertices weighed as surface
+/// merges in the light subpaths' MIS quantities (`bpm` 0.47, `vcm` 0.87), and with the ball's
+/// volume taken as `π r³`.
+#[test]
+fn volume_merges_keep_the_fog_furnace_at_one() {
+    for (mode, spp, max_error) in [("ppm", 64, 0.05), ("bpm", 32, 0.01), ("vcm", 32, 0.01)] {
+        let session = load(&fog_furnace(mode, 0.1, spp)).unwrap_or_else(|e| panic!("{mode}: {e}"));
+        let means: Vec<f64> = (0..8u64).map(|seed| mean(&render_scene(&session, spp, seed, None)[0])).collect();
+        let m = means.iter().sum::<f64>() / 8.0;
+        let se = (means.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (7.0 * 8.0)).sqrt();
+        assert!(se < max_error, "{mode}: standard error {se:.4} too large for the test to mean anything");
+        assert!((m - 1.0).abs() < 4.0 * se + 0.005, "{mode}: mean {m:.4} ± {se:.4} (seeds {means:?})");
+        eprintln!("{mode}: mean {m:.4} ± {se:.4}");
+    }
 }

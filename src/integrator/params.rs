@@ -243,6 +243,7 @@ fn vcm(plugin: &str, p: &Props) -> SceneResult<VcmConfig> {
     };
     let light_image = matches!(mode, VcmMode::Vcm | VcmMode::Bpt) && p.bool("light_image", true)?;
     let correlation_mis = matches!(mode, VcmMode::Vcm | VcmMode::Bpm) && p.bool("correlation_mis", true)?;
+    let volume_merging = merges && p.bool("volume_merging", d.volume_merging)?;
     Ok(VcmConfig {
         plugin: if bdpt { "bdpt" } else { "vcm" },
         mode,
@@ -253,6 +254,7 @@ fn vcm(plugin: &str, p: &Props) -> SceneResult<VcmConfig> {
         radius,
         radius_alpha,
         correlation_mis,
+        volume_merging,
         hide_emitters: p.bool("hide_emitters", false)?,
         samples_per_pass: samples_per_pass(p)?,
         guides: Default::default(),

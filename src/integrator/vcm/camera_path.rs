@@ -31,8 +31,12 @@ pub(super) struct CameraVertex<'a> {
     pub depth: u32,
     /// The path refracted through dispersive glass on the way ([`hero_weight`]).
     pub hero_only: bool,
-    /// How merging at this vertex counts ([`super::mis::MisFactors::first_vertex_merge_scale`]).
+    /// How merging at this vertex counts relative to a surface merge
+    /// ([`super::mis::MisFactors::merge_scale`], [`super::mis::MisFactors::first_vertex_merge_scale`]).
     pub merge_scale: f32,
+    /// The throughput merges multiply: `beta`, over `σ_s` at a medium vertex (the distance
+    /// sampling of both subpaths counted it at the point they merge into one).
+    pub merge_beta: Rgb,
     /// The reflectance where the BSDF is one Lambertian lobe on the side of the vertex's `wi`
     /// ([`crate::bsdf::Bsdf::lambertian_lobe`]), so that merges there need no BSDF calls;
     /// `None` otherwise.
@@ -49,14 +53,21 @@ impl<'a> CameraVertex<'a> {
 
 /// The MIS quantities of a camera subpath at its first vertex, reached along the unit
 /// direction `d` at distance `dist` and cosine `cos` with the geometric normal there (one in
-/// a medium), with the segment's distance density `forward` (one without media), and how
-/// merging counts there. Cost: O(1).
-pub(super) fn first_vertex_mis(it: &Iteration, d: Vec3, dist: f32, cos: f32, forward: f32) -> (MisState, f32) {
+/// a medium, `in_medium`), with the segment's distance density `forward` (one without
+/// media), and how merging counts there. Cost: O(1).
+pub(super) fn first_vertex_mis(
+    it: &Iteration,
+    d: Vec3,
+    dist: f32,
+    cos: f32,
+    forward: f32,
+    in_medium: bool,
+) -> (MisState, f32) {
     let h = it.factors.heuristic;
     // the light-tracing technique's density relative to this camera sample's
     let density = it.camera.hit_density(d, dist, cos) * forward;
     let dvcm = if it.techniques.light_image { h.apply(it.light_paths / density) } else { 0.0 };
-    (MisState { dvcm, dvc: 0.0, dvm: 0.0 }, it.factors.first_vertex_merge_scale(density))
+    (MisState { dvcm, dvc: 0.0, dvm: 0.0 }, it.factors.first_vertex_merge_scale(density, in_medium))
 }
 
 /// Radiance along the camera ray `ray` of pixel `pixel`, by every technique the iteration
@@ -116,9 +127,9 @@ pub fn radiance(it: &Iteration, ray: &Ray, pixel: u64, sampler: &mut Sampler, ra
         let dist = if it.media { seg.length } else { si.t * ray.d.length() };
         let cos_in = scatter.cos(&si, si.wi);
         if depth == 1 {
-            (mis, merge_scale) = first_vertex_mis(it, ray.d, dist, cos_in, forward);
+            (mis, merge_scale) = first_vertex_mis(it, ray.d, dist, cos_in, forward, medium_vertex);
         } else {
-            merge_scale = 1.0;
+            merge_scale = it.factors.merge_scale(medium_vertex);
             mis.arrive(h, Some(dist * dist), cos_in, forward, reverse);
         }
         if let Some((ei, area)) = (!medium_vertex).then(|| scene.area_emitter(&si)).flatten() {
@@ -132,9 +143,14 @@ pub fn radiance(it: &Iteration, ray: &Ray, pixel: u64, sampler: &mut Sampler, ra
             break;
         }
         if scatter.is_smooth() {
-            let lambertian = match (tech.merge, scatter) {
+            let map = tech.merge.and_then(|_| it.merge_map(medium_vertex));
+            let lambertian = match (map, scatter) {
                 (Some(_), Scatter::Surface(bsdf)) => bsdf.lambertian_lobe(si.uv, si.wi_local()),
                 _ => None,
+            };
+            let merge_beta = match (map, medium) {
+                (Some(_), Some(m)) if medium_vertex => merge_throughput(it, path.beta, m, si.p),
+                _ => path.beta,
             };
             let v = CameraVertex {
                 si: &si,
@@ -145,15 +161,16 @@ pub fn radiance(it: &Iteration, ray: &Ray, pixel: u64, sampler: &mut Sampler, ra
                 depth,
                 hero_only,
                 merge_scale,
+                merge_beta,
                 lambertian,
             };
             // the merge's search starts first: its loads from memory overlap the shadow rays
-            let search = tech.merge.and_then(|_| it.merge_query(si.p));
+            let search = map.and_then(|m| Some((m, m.query(si.p)?)));
             if tech.light_sampling {
                 l += light_sample(it, &v, sampler, rays);
             }
-            if let Some(s) = &search {
-                it.prefetch_merge(s);
+            if let Some((m, s)) = &search {
+                m.prefetch(s);
             }
             if tech.connect {
                 for lv in light_path {
@@ -163,16 +180,18 @@ pub fn radiance(it: &Iteration, ray: &Ray, pixel: u64, sampler: &mut Sampler, ra
                     l += connect(it, &v, lv, rays);
                 }
             }
-            if let Some(merge) = tech.merge {
-                if let Some(s) = &search {
-                    l += it.merge(s, |lv| merge_one(it, &v, lv, merge == super::Merge::Unweighted));
+            if let (Some(merge), Some(_)) = (tech.merge, map) {
+                if let Some((m, s)) = &search {
+                    l += m.merge(s, |lv| merge_one(it, &v, lv, merge == super::Merge::Unweighted));
                 }
                 if merge == super::Merge::Unweighted {
-                    // progressive photon mapping gathers once, at the first smooth vertex
+                    // progressive photon mapping gathers once, at the first vertex that merges
                     break;
                 }
             }
-            specular = false;
+            // emission found from here on is the merges' (photon mapping without light
+            // sampling), where this vertex merges
+            specular &= tech.merge.is_some() && map.is_none();
         }
         let here = Place { si: &si, scatter, medium };
         let Some(next) = continue_from(it, &here, &mut path, sampler, TransportMode::Radiance, roulette) else { break };
@@ -420,29 +439,41 @@ pub(super) fn connection_weight(
     let light_dir = j.scatter_l.pdf(ls, j.wi_l, j.wo_l) * cos_c / j.dist2 * passage.reverse(v.scatter.is_medium());
     let light_rev = j.scatter_l.pdf(ls, j.wo_l, j.wi_l);
     let vm = it.factors.vm_weight;
-    let w_light = h.apply(camera_dir) * (vm + lv.mis.dvcm + lv.mis.dvc * h.apply(light_rev));
+    let vm_light = vm * it.factors.merge_scale(j.scatter_l.is_medium());
+    let w_light = h.apply(camera_dir) * (vm_light + lv.mis.dvcm + lv.mis.dvc * h.apply(light_rev));
     let w_camera = h.apply(light_dir) * (vm * v.merge_scale + v.mis.dvcm + v.mis.dvc * h.apply(camera_rev));
     weight(w_light + w_camera)
 }
 
+/// [`CameraVertex::merge_beta`] of a medium vertex at `p` in medium `m` with throughput
+/// `beta`: per channel over `σ_s` (zero where `σ_s` is, as `beta` is there). Cost: one lookup
+/// of the medium's coefficients.
+fn merge_throughput(it: &Iteration, beta: Rgb, m: u32, p: Vec3) -> Rgb {
+    let sigma_s = it.scene.media[m as usize].properties(p, it.wavelengths).sigma_s;
+    let over = |b: f32, s: f32| if s > 0.0 { b / s } else { 0.0 };
+    Rgb::new(over(beta.r, sigma_s.r), over(beta.g, sigma_s.g), over(beta.b, sigma_s.b))
+}
+
 /// One merge of camera vertex `v` with light vertex `lv` found within the radius: the BSDF
-/// (without the cosine) times the light vertex's power, weighted against the other merges and
-/// the connections (`unweighted`: progressive photon mapping's single merge). The caller
-/// divides by `π r² ·` light paths.
+/// (without the cosine) or the phase function times the light vertex's power, weighted
+/// against the other merges and the connections (`unweighted`: progressive photon mapping's
+/// single merge). The caller divides by the kernel's measure (`π r²` or `4/3 π r_v³`) times
+/// the light paths.
 fn merge_one(it: &Iteration, v: &CameraVertex, lv: &MergeRecord, unweighted: bool) -> Rgb {
     if !DepthLimit(it.max_depth).allows(lv.tag.depth() + v.depth) {
         return Rgb::BLACK;
     }
     let si = v.si;
     let (wi, wo) = (si.wi_local(), si.sh.to_local(lv.wi));
-    let cos = wo.z.abs();
+    // the phase function has no cosine to take out
+    let cos = if v.scatter.is_medium() { 1.0 } else { wo.z.abs() };
     let (f, dir, rev) = merge_bsdf(v, wi, wo, !unweighted);
     if f.is_black() || !(cos > 1e-6) {
         return Rgb::BLACK;
     }
     let w = if unweighted { 1.0 } else { merge_weight(it, v, lv, dir, rev) };
     let hero_only = v.hero_only || lv.tag.hero_only() || v.scatter.splits_wavelengths(wi, wo);
-    v.beta * f * lv.beta * hero_weight(hero_only) * (w / cos)
+    v.merge_beta * f * lv.beta * hero_weight(hero_only) * (w / cos)
 }
 
 /// The BSDF value (with the cosine) of camera vertex `v` for the directions `wi` (towards the

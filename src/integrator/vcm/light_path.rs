@@ -152,7 +152,8 @@ pub fn trace(
             break;
         };
         hero_only |= scatter.splits_wavelengths(si.wi_local(), next.wo_local);
-        mis.scatter(&it.factors, next.delta, next.cos_out, next.pdf, next.pdf_rev, 1.0);
+        let merge_scale = it.factors.merge_scale(medium_vertex);
+        mis.scatter(&it.factors, next.delta, next.cos_out, next.pdf, next.pdf_rev, merge_scale);
         medium = next.medium;
         from_medium = medium_vertex;
         ray = next.ray;
@@ -323,7 +324,7 @@ pub(super) fn lens_weight(
     let pdf_rev = scatter.pdf(si, wo, wi);
     let h = it.factors.heuristic;
     // merging here would be at the camera path's first vertex
-    let vm = it.factors.vm_weight * it.factors.first_vertex_merge_scale(camera_pdf);
+    let vm = it.factors.vm_weight * it.factors.first_vertex_merge_scale(camera_pdf, scatter.is_medium());
     weight(h.apply(camera_pdf / it.light_paths) * (vm + mis.dvcm + mis.dvc * h.apply(pdf_rev)))
 }
 

@@ -32,35 +32,55 @@ impl Heuristic {
 }
 
 /// The factors an iteration's radius sets: merging against connection, in the heuristic's
-/// units (zero where the technique is off).
+/// units (zero where the technique is off). Merges on surfaces and in media (volume photons
+/// at medium vertices, Křivánek et al. 2014's point–point estimator) have kernels of
+/// different measure, `π r²` and `4/3 π r³`: the recursive quantities count every merge
+/// relative to a surface merge, a merge at a medium vertex weighing
+/// [`MisFactors::volume_merge`] of one ([`MisFactors::merge_scale`]).
 #[derive(Clone, Copy, Debug)]
 pub struct MisFactors {
     pub heuristic: Heuristic,
-    /// `h(η)`, `η = π r² · light paths`: a merge relative to a connection (0 without merging).
+    /// `h(η)`, `η = π r² · light paths`: a surface merge relative to a connection (0 without
+    /// merging).
     pub vm_weight: f32,
-    /// `h(1/η)`: a connection relative to a merge (0 without connections).
+    /// `h(1/η)`: a connection relative to a surface merge (0 without connections).
     pub vc_weight: f32,
+    /// `h(η_v / η)`, `η_v = 4/3 π r_v³ · light paths`: a merge at a medium vertex relative to
+    /// one on a surface (0 where media are not merged).
+    pub volume_merge: f32,
     /// `π r²`, for the correlation of merges at the first camera vertex (0: not corrected).
     pub merge_area: f32,
+    /// `4/3 π r_v³`, likewise for a first camera vertex in a medium.
+    pub merge_volume: f32,
 }
 
 impl MisFactors {
-    /// The factor (in the heuristic's units) by which merging at a first camera vertex counts,
-    /// where one camera sample of a pixel reaches it with area density `density`: the pixel's
-    /// footprint `1/density` over the merging disc, at most 1 (Grittmann, Pérard-Gayot,
-    /// Slusallek & Křivánek 2021). Where the disc is wider than a pixel's footprint the
-    /// camera paths of neighbouring pixels merge the same light vertices, so their errors are
-    /// correlated and add up instead of averaging out; the density model of MIS does not see
-    /// that, and without the factor gives merges too much weight on diffuse surfaces seen
-    /// directly. Every technique uses the same factor for the same path, so the weights still
-    /// sum to one. Cost: O(1).
+    /// How a merge at a vertex counts relative to a surface merge (in the heuristic's units):
+    /// 1 on a surface, [`MisFactors::volume_merge`] in a medium. Cost: O(1).
     #[inline]
-    pub fn first_vertex_merge_scale(&self, density: f32) -> f32 {
-        if !(self.merge_area > 0.0) {
-            return 1.0;
+    pub fn merge_scale(&self, in_medium: bool) -> f32 {
+        if in_medium { self.volume_merge } else { 1.0 }
+    }
+
+    /// How a merge at a first camera vertex counts (in the heuristic's units, relative to an
+    /// uncorrected surface merge), where one camera sample of a pixel reaches it with density
+    /// `density` (per unit area, or per unit volume `in_medium`): [`MisFactors::merge_scale`]
+    /// times the pixel's footprint `1/density` over the merging disc (ball), at most 1
+    /// (Grittmann, Pérard-Gayot, Slusallek & Křivánek 2021). Where the disc is wider than a
+    /// pixel's footprint the camera paths of neighbouring pixels merge the same light
+    /// vertices, so their errors are correlated and add up instead of averaging out; the
+    /// density model of MIS does not see that, and without the factor gives merges too much
+    /// weight on diffuse surfaces seen directly. Every technique uses the same factor for the
+    /// same path, so the weights still sum to one. Cost: O(1).
+    #[inline]
+    pub fn first_vertex_merge_scale(&self, density: f32, in_medium: bool) -> f32 {
+        let kernel = if in_medium { self.merge_volume } else { self.merge_area };
+        let scale = self.merge_scale(in_medium);
+        if !(kernel > 0.0) {
+            return scale;
         }
-        let c = (1.0 / (density * self.merge_area)).min(1.0);
-        if c.is_finite() && c > 0.0 { self.heuristic.apply(c) } else { 1.0 }
+        let c = (1.0 / (density * kernel)).min(1.0);
+        if c.is_finite() && c > 0.0 { scale * self.heuristic.apply(c) } else { scale }
     }
 }
 
@@ -96,8 +116,8 @@ impl MisState {
     /// The path leaves its vertex by a BSDF sample: direction density `pdf_dir`, the density
     /// of the reverse direction `pdf_rev`, cosine `cos_out` of the new direction with the
     /// geometric normal; `delta` for a specular lobe (whose densities cancel). `merge_scale`
-    /// weighs merging at the vertex left ([`MisFactors::first_vertex_merge_scale`]; 1 but at a
-    /// first camera vertex). Cost: O(1).
+    /// weighs merging at the vertex left ([`MisFactors::merge_scale`], or at a first camera
+    /// vertex [`MisFactors::first_vertex_merge_scale`]). Cost: O(1).
     #[inline]
     pub fn scatter(&mut self, f: &MisFactors, delta: bool, cos_out: f32, pdf_dir: f32, pdf_rev: f32, merge_scale: f32) {
         let h = f.heuristic;

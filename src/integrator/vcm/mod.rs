@@ -21,7 +21,8 @@
 //! which does not depend on the scene's extent.
 //!
 //! **Memory.** An iteration holds its light vertices ([`LightVertex`], about 170 bytes each, a few per
-//! pixel) and a hash grid over them (60 bytes a vertex), freed before the next.
+//! pixel, and in media one at every scattering event) and the merge maps over them (60 bytes
+//! a vertex), freed before the next.
 //!
 //! **Spectral transport.** An iteration's light and camera subpaths share its wavelengths
 //! (channel 0 the hero). A refraction through dispersive glass bends each wavelength its own
@@ -45,14 +46,29 @@
 //! forward density, its density of reaching its start (the same pieces, sampled the other
 //! way) to the start's reverse density ([`mis::MisState::arrive`]). Index-matched boundaries
 //! make no vertex in a scene with media (as in `volpath`, they do not count towards
-//! `max_depth`). Refused: grid media (their transmittance, which the densities need, has no
-//! closed form) and merging in a scene with media (merges at medium vertices, the unified
-//! points-beams-paths estimator's, are not built); modes `bpt`, `pt`, `lt` and `bdpt` render
-//! such scenes.
+//! `max_depth`). Merging modes merge at medium vertices too (volume photons, the point–point
+//! estimator of Křivánek et al. 2014's unified points, beams and paths; `volume_merging`
+//! turns it off): a camera vertex in a medium gathers the light vertices in media within a
+//! ball of radius `r_v` ([`merge_map`]), each merge the phase function times the light
+//! vertex's power over `σ_s` (both subpaths' distance sampling counted it at the point they
+//! merge into) and over `4/3 π r_v³ N`; its MIS weight counts the ball's measure where a
+//! surface merge counts the disc's ([`mis::MisFactors::merge_scale`]). Refused: grid media
+//! (their transmittance, which the densities need, has no closed form).
+//!
+//! **Variance in chromatic media.** The per-piece choice of channel keeps each vertex's density
+//! a closed form, but the throughput of a channel is then a product of per-segment ratios
+//! (each bounded by 3), whose variance grows with the number of scattering events: in a
+//! dense medium whose extinction differs strongly between channels (optical depths of
+//! several in one channel and a fraction in another) the rarer channels' estimates are
+//! heavy-tailed, mostly low with rare large values. Measured on a furnace (the camera inside a
+//! non-absorbing ball of fog of radius 3, extinction 0.5, 1 and 2, under a white sky, 32²
+//! pixels, 128 samples): `bdpt`'s blue channel averaged between 0.77 and 1.54 over seeds where
+//! `volpath`'s (which weighs whole paths over the channels) was within 1 % of one.
 
 mod camera_path;
 mod grid;
 mod light_path;
+mod merge_map;
 pub mod mis;
 mod radius;
 mod scatter;
@@ -66,7 +82,7 @@ use rayon::prelude::*;
 use super::driver::{self, PixelEstimator, SampleContext};
 use super::guides::Guides;
 use crate::film::{Film, FilmTile, SplatList};
-use crate::math::{PI, Ray, Rgb, Vec3};
+use crate::math::{Ray, Rgb};
 use crate::render::{PassPlanner, RenderControl, RenderJob, RenderOutput, Stage};
 use crate::sampler::Sampler;
 use crate::scene::Scene;
@@ -74,8 +90,9 @@ use crate::sensor::{Camera, Sensor};
 use crate::spectral::wavelengths::{N_WAVELENGTHS, SampledWavelengths, Wavelengths, pass_wavelengths};
 use crate::transport::event_limit::SectionCuts;
 pub use light_path::LightVertex;
+use merge_map::{MergeMap, MergeRecord};
 use mis::{Heuristic, MisFactors};
-pub use radius::{iteration_radius, start_radius};
+pub use radius::{MergeRadii, iteration_radius, start_radius};
 
 /// Which techniques an iteration uses (SmallVCM's algorithms).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -146,6 +163,8 @@ pub struct VcmConfig {
     /// Weigh merges at the first camera vertex by their correlation
     /// ([`mis::MisFactors::first_vertex_merge_scale`]).
     pub correlation_mis: bool,
+    /// Merge at medium vertices (volume photons), in modes that merge.
+    pub volume_merging: bool,
     pub hide_emitters: bool,
     /// Iterations in one pass (at most).
     pub samples_per_pass: Option<u32>,
@@ -165,6 +184,7 @@ impl Default for VcmConfig {
             radius: StartRadius::Pixels(1.0),
             radius_alpha: 0.75,
             correlation_mis: true,
+            volume_merging: true,
             hide_emitters: false,
             samples_per_pass: None,
             guides: Guides::default(),
@@ -184,9 +204,8 @@ pub fn memory_estimate(pixels: u64) -> u64 {
     pixels * (VERTICES_PER_LIGHT_PATH * per_vertex + 4)
 }
 
-/// Why `vcm`/`bdpt` cannot render `scene`, if it cannot: grid media (whose transmittance the
-/// MIS weights would need in closed form), and merging in a scene with media (merges at
-/// medium vertices are not built yet).
+/// Why `vcm`/`bdpt` cannot render `scene`, if it cannot: grid media, whose transmittance the
+/// MIS weights would need in closed form.
 pub fn unsupported(cfg: &VcmConfig, scene: &Scene) -> Option<String> {
     if !scene.has_media() {
         return None;
@@ -195,14 +214,6 @@ pub fn unsupported(cfg: &VcmConfig, scene: &Scene) -> Option<String> {
         return Some(format!(
             "{} renders homogeneous media only and this scene has a heterogeneous one; volpath and sppm render it",
             cfg.plugin
-        ));
-    }
-    if Techniques::of(cfg).merge.is_some() {
-        return Some(format!(
-            "{} mode '{}' merges, which in a scene with participating media is not supported yet; \
-             modes bpt, pt and lt (and bdpt) render it, as do volpath and sppm",
-            cfg.plugin,
-            cfg.mode.name()
         ));
     }
     None
@@ -335,11 +346,11 @@ pub(crate) struct Iteration<'a> {
     vertices: Vec<LightVertex>,
     /// Where each light path's vertices start in `vertices` (one more than paths).
     starts: Vec<u32>,
-    grid: Option<grid::HashGrid>,
-    /// What merges read of each light vertex, in the grid's order.
-    merge_records: Vec<MergeRecord>,
-    /// `1 / (π r² N)`.
-    merge_normalisation: f32,
+    /// The light vertices on surfaces, for merges there.
+    surface_merges: Option<MergeMap>,
+    /// The light vertices in media (volume photons), for merges at camera vertices there.
+    volume_merges: Option<MergeMap>,
+    radii: MergeRadii,
     /// In spectral transport, the wavelengths of every light and camera subpath of the
     /// iteration (connections and merges join subpaths, which must agree on them).
     spectrum: Option<SampledWavelengths>,
@@ -350,25 +361,30 @@ pub(crate) struct Iteration<'a> {
 }
 
 impl<'a> Iteration<'a> {
-    /// An iteration of `cfg` at instant `time` (`sensor` pinned to it) with merging radius
-    /// `radius`, before its light paths are traced: one per pixel.
+    /// An iteration of `cfg` at instant `time` (`sensor` pinned to it) with merging radii
+    /// `radii`, before its light paths are traced: one per pixel.
     fn new(
         cfg: &VcmConfig,
         scene: &'a Scene,
         sensor: &'a Sensor,
         time: f32,
-        radius: f32,
+        radii: MergeRadii,
         spectrum: Option<SampledWavelengths>,
     ) -> Iteration<'a> {
         let techniques = Techniques::of(cfg);
         let n = light_paths(sensor);
-        let eta = PI * radius * radius * n as f32;
+        let media = scene.has_media();
+        let (area, volume) = (radii.disc_area(), radii.ball_volume());
+        let (eta, eta_volume) = (area * n as f32, volume * n as f32);
         let heuristic = cfg.heuristic;
+        let merges_media = techniques.merge.is_some() && media && cfg.volume_merging;
         let factors = MisFactors {
             heuristic,
             vm_weight: if techniques.merge.is_some() { heuristic.apply(eta) } else { 0.0 },
             vc_weight: if techniques.connect { heuristic.apply(1.0 / eta) } else { 0.0 },
-            merge_area: if cfg.correlation_mis { PI * radius * radius } else { 0.0 },
+            volume_merge: if merges_media { heuristic.apply(eta_volume / eta) } else { 0.0 },
+            merge_area: if cfg.correlation_mis { area } else { 0.0 },
+            merge_volume: if cfg.correlation_mis { volume } else { 0.0 },
         };
         Iteration {
             scene,
@@ -383,12 +399,12 @@ impl<'a> Iteration<'a> {
             light_paths: n as f32,
             vertices: Vec::new(),
             starts: Vec::new(),
-            grid: None,
-            merge_records: Vec::new(),
-            merge_normalisation: 1.0 / eta,
+            surface_merges: None,
+            volume_merges: None,
+            radii,
             spectrum,
             wavelengths: spectrum.map_or(Wavelengths::RGB, |s| s.wavelengths()),
-            media: scene.has_media(),
+            media,
         }
     }
 
@@ -401,44 +417,22 @@ impl<'a> Iteration<'a> {
         }
     }
 
-    /// Starts the search for the light vertices within the radius of `p`
-    /// ([`grid::HashGrid::query`]); `None` without merging.
-    fn merge_query(&self, p: Vec3) -> Option<grid::NearQuery<'_>> {
-        self.grid.as_ref()?.query(p)
+    /// The light vertices a camera vertex in a medium (`in_medium`) or on a surface merges
+    /// with; `None` where it does not merge.
+    #[inline]
+    fn merge_map(&self, in_medium: bool) -> Option<&MergeMap> {
+        if in_medium { self.volume_merges.as_ref() } else { self.surface_merges.as_ref() }
     }
 
-    /// Asks for the positions and merge records the search `nq` will read.
-    fn prefetch_merge(&self, nq: &grid::NearQuery<'_>) {
-        if let Some(grid) = &self.grid {
-            grid.prefetch_points(nq, |slot| crate::resources::prefetch(self.merge_records.get(slot)));
+    /// Builds the merge maps over the iteration's light vertices (the volume one only where
+    /// media are merged).
+    fn build_merge_maps(&mut self) {
+        let n = self.light_paths;
+        let r = self.radii;
+        self.surface_merges = Some(MergeMap::new(&self.vertices, false, r.surface, 1.0 / (r.disc_area() * n)));
+        if self.factors.volume_merge > 0.0 {
+            self.volume_merges = Some(MergeMap::new(&self.vertices, true, r.volume, 1.0 / (r.ball_volume() * n)));
         }
-    }
-
-    /// Sum of `merge(v)` over the light vertices the search `nq` finds, normalised by the
-    /// merging kernel and the number of light paths.
-    fn merge(&self, nq: &grid::NearQuery<'_>, mut merge: impl FnMut(&MergeRecord) -> Rgb) -> Rgb {
-        let Some(grid) = &self.grid else { return Rgb::BLACK };
-        let mut sum = Rgb::BLACK;
-        grid.for_each_in(nq, |slot, _| sum += merge(&self.merge_records[slot]));
-        sum * self.merge_normalisation
-    }
-}
-
-/// What a merge reads of a light vertex, kept compact and in the grid's order so that the
-/// vertices within the radius are read from contiguous memory (40 bytes).
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct MergeRecord {
-    /// Unit direction back along the light path.
-    wi: Vec3,
-    beta: Rgb,
-    dvcm: f32,
-    dvm: f32,
-    tag: VertexTag,
-}
-
-impl MergeRecord {
-    fn of(v: &LightVertex) -> MergeRecord {
-        MergeRecord { wi: v.si.wi, beta: v.beta, dvcm: v.mis.dvcm, dvm: v.mis.dvm, tag: v.tag }
     }
 }
 
@@ -575,9 +569,9 @@ fn render_iteration(
 ) -> Option<PassResult> {
     let time = sensor.pass_time(seed, index);
     let pinned = sensor.pinned(time);
-    let radius = iteration_radius(r0, cfg.radius_alpha, index);
+    let radii = MergeRadii::of_iteration(r0, cfg.radius_alpha, index);
     let spectrum = scene.spectral.then(|| pass_wavelengths(seed, index));
-    let mut it = Iteration::new(cfg, scene, &pinned, time, radius, spectrum);
+    let mut it = Iteration::new(cfg, scene, &pinned, time, radii, spectrum);
     let techniques = it.techniques;
     let n = light_paths(sensor);
     let rays = AtomicU64::new(0);
@@ -619,13 +613,11 @@ fn render_iteration(
             vertices.extend(v);
             splats.push(list);
         }
-        if techniques.merge.is_some() {
-            let grid = grid::HashGrid::new(vertices.iter().map(|v| v.si.p), radius);
-            it.merge_records = grid.order().iter().map(|&i| MergeRecord::of(&vertices[i as usize])).collect();
-            it.grid = Some(grid);
-        }
         it.vertices = vertices;
         it.starts = starts;
+        if techniques.merge.is_some() {
+            it.build_merge_maps();
+        }
     }
     let camera_pass = CameraPass { it: &it, guides: cfg.guides };
     let (tiles, r) = driver::pass_tiles(&camera_pass, scene, &pinned, film, index, 1, seed, |_| {}, control)?;

@@ -5,19 +5,23 @@
 //! rough plastic and rough metal walls, `x₀` on the light. For each technique the weight the
 //! renderer gives (the functions the camera and light subpaths call, fed with the recursive
 //! quantities as the subpath tracers accumulate them) is compared with `h(pⱼ) / Σ h(pᵢ)`, where
-//! `pᵢ` are products of per-vertex densities:
+//! `pᵢ` are products of per-vertex densities (in the foggy box, half the vertices are points in
+//! a chromatic fog that fills it, merged over a ball):
 //!
 //! * `s` light and `k − s` camera vertices joined by a connection (`2 ≤ s < k`):
 //!   `∏_{i<s} p_L(xᵢ) ∏_{i≥s} p_C(xᵢ)`;
 //! * emitter found by the camera path (`s = 0`): `∏ p_C(xᵢ)`; light sampling (`s = 1`): the
 //!   light-sampling density of `x₀` times `∏_{i≥1} p_C(xᵢ)`;
 //! * light tracing (`s = k`): `N ∏ p_L(xᵢ)` for `N` light paths;
-//! * a merge at `xⱼ` (`j ≥ 1`): `N π r² ∏_{i≤j} p_L(xᵢ) ∏_{i≥j} p_C(xᵢ)`, times the
-//!   correlation factor at the first camera vertex.
+//! * a merge at `xⱼ` (`j ≥ 1`): `N K ∏_{i≤j} p_L(xᵢ) ∏_{i≥j} p_C(xᵢ)`, `K` the kernel's
+//!   measure (`π r²` on a surface, `4/3 π r³` in the fog), times the correlation factor at the
+//!   first camera vertex.
 //!
-//! `p_L`/`p_C` are the light/camera subpaths' densities of a vertex per unit area: emission
-//! (choice by power × position, then direction), BSDF sampling converted to area, and the
-//! camera's per-pixel density of its first vertex.
+//! `p_L`/`p_C` are the light/camera subpaths' densities of a vertex per unit area (per unit
+//! volume in the fog): emission (choice by power × position, then direction), BSDF or phase
+//! sampling converted to area, times in the fog the density of the distance sampled to the
+//! vertex (`mean_c σ_c e^{−σ_c d}` to a scattering point, `mean_c e^{−σ_c d}` to a surface),
+//! and the camera's per-pixel density of its first vertex.
 
 use super::super::camera_path::{
     CameraVertex, Joint, connection_weight, emission_weight, first_vertex_mis, light_sample_weight, merge_bsdf,
@@ -25,39 +29,65 @@ use super::super::camera_path::{
 };
 use super::super::light_path::{LightVertex, NO_MEDIUM, direct_density, emission_mis, lens_weight};
 use super::super::mis::{Heuristic, MisState};
-use super::super::scatter::Scatter;
-use super::super::{Iteration, MergeRecord, VcmConfig, VcmMode, VertexTag};
+use super::super::scatter::{Scatter, medium_point};
+use super::super::segments::Place;
+use super::super::{Iteration, MergeRadii, MergeRecord, VcmConfig, VcmMode, VertexTag};
 use crate::geometry::SurfaceInteraction;
-use crate::math::{Ray, Rgb, Vec3};
+use crate::math::{PI, Ray, Rgb, Vec3};
 use crate::sampler::Pcg32;
 use crate::scene::build::LoadOptions;
 use crate::session::Session;
 use crate::spectral::wavelengths::Wavelengths;
-use crate::transport::segment::Passage;
 
-fn wall(bsdf: &str, rotate: &str, translate: &str) -> String {
+fn wall(bsdf: &str, rotate: &str, translate: &str, media: &str) -> String {
     format!(
-        r#"<shape type="rectangle"><transform name="to_world">{rotate}<translate value="{translate}"/></transform>{bsdf}</shape>"#
+        r#"<shape type="rectangle"><transform name="to_world">{rotate}<translate value="{translate}"/></transform>{bsdf}{media}</shape>"#
     )
 }
 
+/// The fog of [`foggy_box_scene`]: extinction per channel, albedo, HG asymmetry.
+const FOG: &str = r#"<medium type="homogeneous" id="fog"><rgb name="sigma_t" value="0.5, 1.0, 1.6"/>
+    <rgb name="albedo" value="0.8"/><phase type="hg"><float name="g" value="0.4"/></phase></medium>"#;
+
 /// The unit box with inward walls, the camera inside it looking at the back wall, and `light`.
 fn box_scene(light: &str) -> Session {
+    scene_of_box(light, false)
+}
+
+/// [`box_scene`] filled with a chromatic fog ([`FOG`]): the walls bound it, the camera and the
+/// lights are in it.
+fn foggy_box_scene(light: &str) -> Session {
+    scene_of_box(light, true)
+}
+
+fn scene_of_box(light: &str, fog: bool) -> Session {
+    let media = if fog { r#"<ref name="exterior" id="fog"/>"# } else { "" };
+    let (fog_element, sensor_medium) = if fog { (FOG, r#"<ref id="fog"/>"#) } else { ("", "") };
+    let light = if fog {
+        light
+            .replace(
+                "<bsdf type=\"diffuse\"/>",
+                r#"<bsdf type="diffuse"/><ref name="exterior" id="fog"/><ref name="interior" id="fog"/>"#,
+            )
+            .replace(r#"<emitter type="point">"#, r#"<emitter type="point"><ref id="fog"/>"#)
+    } else {
+        light.to_string()
+    };
     let diffuse = r#"<bsdf type="diffuse"><rgb name="reflectance" value="0.6, 0.5, 0.4"/></bsdf>"#;
     let plastic = r#"<bsdf type="roughplastic"><float name="alpha" value="0.3"/></bsdf>"#;
     let metal = r#"<bsdf type="roughconductor"><float name="alpha" value="0.25"/></bsdf>"#;
     let walls = [
-        wall(plastic, r#"<rotate x="1" angle="-90"/>"#, "0, -1, 0"),
-        wall(diffuse, r#"<rotate x="1" angle="90"/>"#, "0, 1, 0"),
-        wall(metal, "", "0, 0, -1"),
-        wall(diffuse, r#"<rotate y="1" angle="180"/>"#, "0, 0, 1"),
-        wall(diffuse, r#"<rotate y="1" angle="90"/>"#, "-1, 0, 0"),
-        wall(plastic, r#"<rotate y="1" angle="-90"/>"#, "1, 0, 0"),
+        wall(plastic, r#"<rotate x="1" angle="-90"/>"#, "0, -1, 0", media),
+        wall(diffuse, r#"<rotate x="1" angle="90"/>"#, "0, 1, 0", media),
+        wall(metal, "", "0, 0, -1", media),
+        wall(diffuse, r#"<rotate y="1" angle="180"/>"#, "0, 0, 1", media),
+        wall(diffuse, r#"<rotate y="1" angle="90"/>"#, "-1, 0, 0", media),
+        wall(plastic, r#"<rotate y="1" angle="-90"/>"#, "1, 0, 0", media),
     ]
     .concat();
     let xml = format!(
-        r#"<scene version="3.0.0"><integrator type="vcm"/>
-            <sensor type="perspective"><float name="fov" value="80"/>
+        r#"<scene version="3.0.0"><integrator type="vcm"/>{fog_element}
+            <sensor type="perspective"><float name="fov" value="80"/>{sensor_medium}
                 <transform name="to_world"><lookat origin="0.1, 0.05, 0.5" target="0, 0, -1" up="0, 1, 0"/></transform>
                 <film type="hdrfilm"><integer name="width" value="16"/><integer name="height" value="12"/></film></sensor>
             {walls}{light}</scene>"#
@@ -99,25 +129,38 @@ fn random_wall_point(session: &Session, rng: &mut Pcg32) -> SurfaceInteraction {
     }
 }
 
-/// Every technique's weight for one random path of `k` vertices (`k − 1` surface vertices and
-/// the light), by the renderer and by brute force. `None` when the path is degenerate (two
-/// consecutive vertices on one wall).
+/// A random vertex of a path inside the box: on a wall, or in the fog (with probability one
+/// half where there is one) a uniformly random point away from the walls (`wi` set later).
+fn random_vertex(session: &Session, rng: &mut Pcg32) -> (SurfaceInteraction, bool) {
+    if session.scene().media.is_empty() || rng.next_f32() < 0.5 {
+        return (random_wall_point(session, rng), false);
+    }
+    let p = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 1.8 - Vec3::splat(0.9);
+    (medium_point(p, Vec3::Z, 0.0, Wavelengths::RGB), true)
+}
+
+/// Every technique's weight for one random path of `k` vertices (`k − 1` vertices on walls or
+/// in the fog, and the light), by the renderer and by brute force. `None` when the path is
+/// degenerate (two consecutive vertices on one wall, or nearly grazing).
 fn weights(it: &Iteration, session: &Session, k: usize, rng: &mut Pcg32) -> Option<(Vec<f32>, Vec<f32>)> {
     let scene = session.scene();
     let camera = &it.camera;
     let h = it.factors.heuristic;
     let n_paths = it.light_paths;
+    let fog = (!scene.media.is_empty()).then_some(0u32);
     // camera-side vertices x_{k-1} .. x_1: the first one in view
     let mut xs: Vec<Option<SurfaceInteraction>> = vec![None; k];
+    let mut in_medium = vec![false; k];
     let lens = loop {
-        let si = random_wall_point(session, rng);
+        let (si, m) = random_vertex(session, rng);
         if let Some(c) = camera.sample_lens_connection(si.p, rng.next_vec2()) {
-            xs[k - 1] = Some(si);
+            (xs[k - 1], in_medium[k - 1]) = (Some(si), m);
             break c;
         }
     };
-    for x in xs.iter_mut().take(k - 1).skip(1) {
-        *x = Some(random_wall_point(session, rng));
+    for i in 1..k - 1 {
+        let (si, m) = random_vertex(session, rng);
+        (xs[i], in_medium[i]) = (Some(si), m);
     }
     // x_0 on one of the lights, sampled from x_1 as light sampling would
     let ei = rng.next_u32() as usize % scene.emitters.len();
@@ -133,10 +176,16 @@ fn weights(it: &Iteration, session: &Session, k: usize, rng: &mut Pcg32) -> Opti
         Some(si)
     };
     let p: Vec<Vec3> = (0..k).map(|i| if i == 0 { ls.p } else { xs[i].as_ref().unwrap().p }).collect();
-    let ng = |i: usize| if i == 0 { ls.n } else { xs[i].as_ref().unwrap().ng };
+    // |cos| of the direction d with vertex i's normal (one in the fog)
+    let cos_at = |i: usize, d: Vec3| match (i, in_medium[i]) {
+        (0, _) => ls.n.dot(d).abs(),
+        (_, true) => 1.0,
+        _ => xs[i].as_ref().unwrap().ng.dot(d).abs(),
+    };
     for i in 1..k {
-        let (d, _) = direction(p[i - 1], p[i]);
-        if ng(i).dot(d).abs() < 0.05 || (i > 1 || !delta_light) && ng(i - 1).dot(d).abs() < 0.05 {
+        let (d, l2) = direction(p[i - 1], p[i]);
+        let grazing = cos_at(i, d) < 0.05 || (i > 1 || !delta_light) && cos_at(i - 1, d) < 0.05;
+        if grazing || l2 < 0.01 {
             return None;
         }
     }
@@ -151,13 +200,26 @@ fn weights(it: &Iteration, session: &Session, k: usize, rng: &mut Pcg32) -> Opti
     let camera_si: Vec<Option<SurfaceInteraction>> =
         (0..k).map(|i| (i > 0).then(|| with_wi(i, toward_camera(i)))).collect();
     let light_si: Vec<Option<SurfaceInteraction>> = (0..k).map(|i| (i > 0).then(|| with_wi(i, p[i - 1]))).collect();
-    let bsdf_pdf = |si: &SurfaceInteraction, to: Vec3| {
+    let scatter = |i: usize, si: &SurfaceInteraction| match (fog, in_medium[i]) {
+        (Some(m), true) => Scatter::in_medium(scene, m),
+        _ => Scatter::Surface(scene.bsdf(si)),
+    };
+    let dir_pdf = |i: usize, si: &SurfaceInteraction, to: Vec3| {
         let wo = si.sh.to_local(direction(si.p, to).0);
-        scene.bsdf(si).pdf(si.uv, si.wi_local(), wo)
+        scatter(i, si).pdf(si, si.wi_local(), wo)
+    };
+    // the density of the distance sampled from `from` to vertex i
+    let sigma = fog.map(|m| scene.media[m as usize].homogeneous_extinction(Wavelengths::RGB).unwrap());
+    let distance = |from: Vec3, i: usize| {
+        let Some(s) = sigma else { return 1.0 };
+        let d = (p[i] - from).length();
+        let t = [s.r, s.g, s.b].map(|c| (-c * d).exp());
+        let per = [s.r * t[0], s.g * t[1], s.b * t[2]];
+        if in_medium[i] && i > 0 { per.iter().sum::<f32>() / 3.0 } else { t.iter().sum::<f32>() / 3.0 }
     };
     let area = |pdf_dir: f32, from: Vec3, i: usize| {
         let (d, l2) = direction(from, p[i]);
-        pdf_dir * ng(i).dot(d).abs() / l2
+        pdf_dir * cos_at(i, d) * distance(from, i) / l2
     };
 
     // brute-force per-vertex densities
@@ -166,17 +228,17 @@ fn weights(it: &Iteration, session: &Session, k: usize, rng: &mut Pcg32) -> Opti
     let power_pick = scene.emitter_power_pmf(ei);
     let mut p_light = vec![power_pick * pos, area(dir, p[0], 1)];
     for i in 2..k {
-        p_light.push(area(bsdf_pdf(light_si[i - 1].as_ref().unwrap(), p[i]), p[i - 1], i));
+        p_light.push(area(dir_pdf(i - 1, light_si[i - 1].as_ref().unwrap(), p[i]), p[i - 1], i));
     }
     let mut p_camera = vec![0.0; k];
     let (to_first, first_dist2) = direction(camera_pos, p[k - 1]);
-    let first_cos = ng(k - 1).dot(to_first);
-    p_camera[k - 1] = camera.hit_density(to_first, first_dist2.sqrt(), first_cos);
+    let first_cos = if in_medium[k - 1] { 1.0 } else { xs[k - 1].as_ref().unwrap().ng.dot(to_first) };
+    p_camera[k - 1] = camera.hit_density(to_first, first_dist2.sqrt(), first_cos) * distance(camera_pos, k - 1);
     for i in (0..k - 1).rev() {
         p_camera[i] = if i == 0 && delta_light {
             0.0
         } else {
-            area(bsdf_pdf(camera_si[i + 1].as_ref().unwrap(), p[i]), p[i + 1], i)
+            area(dir_pdf(i + 1, camera_si[i + 1].as_ref().unwrap(), p[i]), p[i + 1], i)
         };
     }
     let pick = scene.emitter_pmf(ei);
@@ -196,71 +258,103 @@ fn weights(it: &Iteration, session: &Session, k: usize, rng: &mut Pcg32) -> Opti
         brute.push(prod(&p_light[..s]) * prod(&p_camera[s..]));
     }
     brute.push(n_paths * prod(&p_light)); // s = k
-    let eta = merge_eta(it);
-    let correlation = it.factors.first_vertex_merge_scale(p_camera[k - 1]);
+    let (area_kernel, ball_kernel) = (PI * it.radii.surface.powi(2), 4.0 / 3.0 * PI * it.radii.volume.powi(3));
+    let correlated = it.factors.merge_area > 0.0;
     for j in 1..k {
-        let m = eta * prod(&p_light[..=j]) * prod(&p_camera[j..]);
-        // the factor is in the heuristic's units: undo it for the density
-        let c = if j == k - 1 { unapply(h, correlation) } else { 1.0 };
+        let kernel = if in_medium[j] { ball_kernel } else { area_kernel };
+        let m = n_paths * kernel * prod(&p_light[..=j]) * prod(&p_camera[j..]);
+        // the pixel's footprint over the kernel, at most one, at the first camera vertex
+        let c = if j == k - 1 && correlated { (1.0 / (p_camera[k - 1] * kernel)).min(1.0) } else { 1.0 };
         brute.push(if merging { m * c } else { 0.0 });
     }
     let total: f32 = brute.iter().map(|&x| h.apply(x)).sum();
     let brute: Vec<f32> = brute.iter().map(|&x| h.apply(x) / total).collect();
 
-    // the renderer's weights, from the recursive quantities as the subpath tracers build them
+    // the renderer's weights, from the recursive quantities as the subpath tracers build them,
+    // with the passages (distance densities) its segments and connections would have
+    let camera_place = |i: usize| {
+        let si = camera_si[i].as_ref().unwrap();
+        Place { si, scatter: scatter(i, si), medium: fog }
+    };
+    let to_light = it.passage_to_light(&camera_place(1), ls.p, ls.wi, false)?;
+    let to_lens = it.passage_to_lens(&camera_place(k - 1), camera_pos)?;
     let mut camera_mis = vec![MisState::default(); k];
-    let (mut mis, scale) = first_vertex_mis(it, to_first, first_dist2.sqrt(), first_cos.abs(), 1.0);
-    let merge_scale = |i: usize| if i == k - 1 { scale } else { 1.0 };
+    let (mut mis, scale) = first_vertex_mis(
+        it,
+        to_first,
+        first_dist2.sqrt(),
+        first_cos.abs(),
+        to_lens.reverse(in_medium[k - 1]),
+        in_medium[k - 1],
+    );
+    let merge_scale = |i: usize| if i == k - 1 { scale } else { it.factors.merge_scale(in_medium[i]) };
     camera_mis[k - 1] = mis;
     for i in (1..k).rev() {
         let si = camera_si[i].as_ref().unwrap();
         let (d, l2) = direction(p[i], p[i - 1]);
         let wo = si.sh.to_local(d);
-        let bsdf = scene.bsdf(si);
-        let (fwd, rev) = (bsdf.pdf(si.uv, si.wi_local(), wo), bsdf.pdf(si.uv, wo, si.wi_local()));
-        mis.scatter(&it.factors, false, d.dot(si.ng), fwd, rev, merge_scale(i));
-        mis.arrive(h, Some(l2), d.dot(ng(i - 1)), 1.0, 1.0);
+        let sc = scatter(i, si);
+        let (fwd, rev) = (sc.pdf(si, si.wi_local(), wo), sc.pdf(si, wo, si.wi_local()));
+        mis.scatter(&it.factors, false, sc.cos(si, d), fwd, rev, merge_scale(i));
+        let passage = if i == 1 { to_light } else { it.passage(&camera_place(i), &camera_place(i - 1))? };
+        let arrival_cos = if i == 1 { ls.n.dot(d) } else { cos_at(i - 1, d) };
+        mis.arrive(h, Some(l2), arrival_cos, passage.forward(i > 1 && in_medium[i - 1]), passage.reverse(in_medium[i]));
         camera_mis[i - 1] = mis;
     }
     let emission_pdf = power_pick * pos * dir;
     let mut mis = emission_mis(it, &emitter, emission_pdf, ls.n.dot(d01));
     let mut light_mis = vec![mis; k];
+    let light_place = |i: usize| {
+        let si = light_si[i].as_ref().unwrap();
+        Place { si, scatter: scatter(i, si), medium: fog }
+    };
     for i in 1..k {
         let si = light_si[i].as_ref().unwrap();
-        if i == 1 {
+        let passage = if i == 1 {
             mis.dvcm *= h.apply(direct_density(it, ei, &emitter, p[0], ls.n, si));
+            // the way from the light to x_1 is the light sample's, read backwards
+            let (fwd, rev) = (to_light.reverse(in_medium[1]), to_light.forward(false));
+            (fwd, rev)
         } else {
             let prev = light_si[i - 1].as_ref().unwrap();
             let (d, _) = direction(p[i - 1], p[i]);
             let wo = prev.sh.to_local(d);
-            let bsdf = scene.bsdf(prev);
-            let (fwd, rev) = (bsdf.pdf(prev.uv, prev.wi_local(), wo), bsdf.pdf(prev.uv, wo, prev.wi_local()));
-            mis.scatter(&it.factors, false, d.dot(prev.ng), fwd, rev, 1.0);
-        }
+            let sc = scatter(i - 1, prev);
+            let (fwd, rev) = (sc.pdf(prev, prev.wi_local(), wo), sc.pdf(prev, wo, prev.wi_local()));
+            mis.scatter(&it.factors, false, sc.cos(prev, d), fwd, rev, it.factors.merge_scale(in_medium[i - 1]));
+            let passage = it.passage(&light_place(i - 1), &light_place(i))?;
+            (passage.forward(in_medium[i]), passage.reverse(in_medium[i - 1]))
+        };
         let (_, l2) = direction(p[i - 1], p[i]);
-        mis.arrive(h, Some(l2), si.wi.dot(si.ng), 1.0, 1.0);
+        mis.arrive(h, Some(l2), cos_at(i, si.wi), passage.0, passage.1);
         light_mis[i] = mis;
     }
-    let camera_vertex = |i: usize| CameraVertex {
-        si: camera_si[i].as_ref().unwrap(),
-        scatter: Scatter::Surface(scene.bsdf(camera_si[i].as_ref().unwrap())),
-        medium: None,
-        beta: Rgb::WHITE,
-        mis: camera_mis[i],
-        depth: (k - i) as u32,
-        hero_only: false,
-        merge_scale: merge_scale(i),
-        // as the camera path sets it, so that the diffuse walls' merges take the closed form
-        lambertian: scene
-            .bsdf(camera_si[i].as_ref().unwrap())
-            .lambertian_lobe(camera_si[i].as_ref().unwrap().uv, camera_si[i].as_ref().unwrap().wi_local()),
+    let camera_vertex = |i: usize| {
+        let si = camera_si[i].as_ref().unwrap();
+        let sc = scatter(i, si);
+        CameraVertex {
+            si,
+            scatter: sc,
+            medium: fog,
+            beta: Rgb::WHITE,
+            mis: camera_mis[i],
+            depth: (k - i) as u32,
+            hero_only: false,
+            merge_scale: merge_scale(i),
+            merge_beta: Rgb::WHITE,
+            // as the camera path sets it, so that the diffuse walls' merges take the closed form
+            lambertian: match sc {
+                Scatter::Surface(bsdf) => bsdf.lambertian_lobe(si.uv, si.wi_local()),
+                Scatter::Medium(_) => None,
+            },
+        }
     };
     let light_vertex = |i: usize| LightVertex {
         si: *light_si[i].as_ref().unwrap(),
         beta: Rgb::WHITE,
         mis: light_mis[i],
-        tag: VertexTag::new(i as u32, false),
-        medium: NO_MEDIUM,
+        tag: VertexTag::new(i as u32, false).in_medium(in_medium[i]),
+        medium: fog.unwrap_or(NO_MEDIUM),
     };
     let mut ours = Vec::new();
     ours.push(match &x0_si {
@@ -274,24 +368,17 @@ fn weights(it: &Iteration, session: &Session, k: usize, rng: &mut Pcg32) -> Opti
     });
     let v1 = camera_vertex(1);
     let (wi1, wo1) = (v1.si.wi_local(), v1.si.sh.to_local(ls.wi));
-    ours.push(light_sample_weight(it, &v1, ei, pick, &emitter, &ls, wi1, wo1, &Passage::EMPTY));
+    ours.push(light_sample_weight(it, &v1, ei, pick, &emitter, &ls, wi1, wo1, &to_light));
     for s in 2..k {
         let (v, lv) = (camera_vertex(s), light_vertex(s - 1));
         let joint = Joint::new(it, &v, &lv).expect("distinct vertices");
-        ours.push(connection_weight(it, &v, &lv, &joint, &Passage::EMPTY));
+        let passage = it.passage(&v.place(), &light_place(s - 1))?;
+        ours.push(connection_weight(it, &v, &lv, &joint, &passage));
     }
     let last = light_si[k - 1].as_ref().unwrap();
     let (wi, wo) = (last.wi_local(), last.sh.to_local(lens.wi));
-    ours.push(lens_weight(
-        it,
-        last,
-        &Scatter::Surface(scene.bsdf(last)),
-        &light_mis[k - 1],
-        &lens,
-        wi,
-        wo,
-        &Passage::EMPTY,
-    ));
+    let lens_passage = it.passage_to_lens(&light_place(k - 1), camera_pos)?;
+    ours.push(lens_weight(it, last, &scatter(k - 1, last), &light_mis[k - 1], &lens, wi, wo, &lens_passage));
     for j in 1..k {
         let v = camera_vertex(j);
         let record = MergeRecord::of(&light_vertex(j));
@@ -302,22 +389,9 @@ fn weights(it: &Iteration, session: &Session, k: usize, rng: &mut Pcg32) -> Opti
     Some((ours, brute))
 }
 
-/// `N π r²` of the iteration.
-fn merge_eta(it: &Iteration) -> f32 {
-    1.0 / it.merge_normalisation
-}
-
-/// The density factor whose heuristic transform is `x`.
-fn unapply(h: Heuristic, x: f32) -> f32 {
-    match h {
-        Heuristic::Balance => x,
-        Heuristic::Power => x.sqrt(),
-    }
-}
-
 fn check(session: &Session, cfg: &VcmConfig, radius: f32) {
     let sensor = session.sensor();
-    let it = Iteration::new(cfg, session.scene(), sensor, 0.0, radius, None);
+    let it = Iteration::new(cfg, session.scene(), sensor, 0.0, MergeRadii::same(radius), None);
     let mut rng = Pcg32::new(7, 1);
     let mut checked = 0;
     let mut worst = 0f32;
@@ -362,6 +436,25 @@ fn check(session: &Session, cfg: &VcmConfig, radius: f32) {
 fn weights_of_all_techniques_sum_to_one_and_match_brute_force() {
     for light in [AREA_LIGHTS, POINT_LIGHTS] {
         let session = box_scene(light);
+        for heuristic in [Heuristic::Balance, Heuristic::Power] {
+            for (mode, correlation_mis, radius) in
+                [(VcmMode::Vcm, true, 0.4), (VcmMode::Vcm, false, 0.08), (VcmMode::Bpt, false, 0.08)]
+            {
+                let cfg = VcmConfig { mode, heuristic, correlation_mis, ..VcmConfig::default() };
+                check(&session, &cfg, radius);
+            }
+        }
+    }
+}
+
+/// The same in a chromatic, forward-scattering fog that fills the box: half the vertices are
+/// scattering points (merged over a ball), every segment's distance density enters the
+/// densities, and connections, light samples and lens connections see the fog's
+/// transmittance both ways ([`crate::transport::segment::Passage`]).
+#[test]
+fn weights_sum_to_one_and_match_brute_force_in_fog() {
+    for light in [AREA_LIGHTS, POINT_LIGHTS] {
+        let session = foggy_box_scene(light);
         for heuristic in [Heuristic::Balance, Heuristic::Power] {
             for (mode, correlation_mis, radius) in
                 [(VcmMode::Vcm, true, 0.4), (VcmMode::Vcm, false, 0.08), (VcmMode::Bpt, false, 0.08)]
@@ -425,6 +518,7 @@ fn lambertian_merges_match_the_bsdf() {
                 depth: 1,
                 hero_only: false,
                 merge_scale: 1.0,
+                merge_beta: Rgb::WHITE,
                 lambertian: Some(rho),
             };
             let (f, dir, rev) = merge_bsdf(&v, wi, wo, true);
