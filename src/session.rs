@@ -206,11 +206,16 @@ impl Session {
     pub fn memory_estimate(&self) -> u64 {
         let (w, h) = self.sensor.resolution();
         let film = Film::memory_estimate(w, h, self.integrator.layer_names().len());
-        let light_vertices = match &self.integrator {
-            Integrator::Vcm(_) => crate::integrator::vcm::memory_estimate(w as u64 * h as u64),
+        film + film / 2 + self.integrator.memory_estimate() + self.light_path_memory()
+    }
+
+    /// What of [`Session::memory_estimate`] an iteration's light paths hold (`vcm`, `bdpt`:
+    /// [`crate::integrator::vcm::memory_estimate`]), 0 for other integrators.
+    pub fn light_path_memory(&self) -> u64 {
+        match &self.integrator {
+            Integrator::Vcm(c) => crate::integrator::vcm::memory_estimate(c, &self.scene, &self.sensor),
             _ => 0,
-        };
-        film + film / 2 + self.integrator.memory_estimate() + light_vertices
+        }
     }
 
     /// Renders. Blocks until the budget is spent or `control` cancels; the output says which.

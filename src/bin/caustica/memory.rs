@@ -12,17 +12,14 @@ pub fn check(session: &Session, max_memory: Option<u64>) -> Result<(), String> {
     if let Some(limit) = limit {
         if estimate > limit {
             let what = if max_memory.is_some() { "--max-memory" } else { "the memory available" };
-            let (w, h) = session.sensor().resolution();
-            let vertices = match session.integrator() {
-                caustica::integrator::Integrator::Vcm(_) => {
-                    caustica::integrator::vcm::memory_estimate(w as u64 * h as u64)
-                }
-                _ => 0,
-            };
+            let vertices = session.light_path_memory();
             let parts = if photons > 0 {
                 format!(" ({} of it for photon maps)", gib(photons))
             } else if vertices > 0 {
-                format!(" ({} of it for an iteration's light vertices, one light path a pixel)", gib(vertices))
+                format!(
+                    " ({} of it for an iteration's light vertices and a pass's lens splats, one light path a pixel)",
+                    gib(vertices)
+                )
             } else {
                 String::new()
             };

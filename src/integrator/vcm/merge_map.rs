@@ -3,7 +3,7 @@
 //! in media (volume photons, merged over a ball, kernel `1/(4/3 π r_v³)`), so that a camera
 //! vertex searches only the vertices of its own kind. Each map is a [`HashGrid`] over the
 //! positions and the vertices' [`MergeRecord`]s in the grid's order. Memory: 40 bytes a
-//! record plus the grid's 20 a vertex; building costs O(n).
+//! record plus the grid's 20 a vertex (and 8 a vertex while it is built); building costs O(n).
 
 use super::grid::{HashGrid, NearQuery};
 use super::{LightVertex, VertexTag};
@@ -41,11 +41,15 @@ impl MergeMap {
     /// The vertices of `vertices` in a medium (`in_medium`) or on a surface, for searches of
     /// radius `radius`, their merges scaled by `normalisation`. Cost: O(n), two passes over
     /// the vertices.
-    pub fn new(vertices: &[LightVertex], in_medium: bool, radius: f32, normalisation: f32) -> MergeMap {
-        let kept: Vec<u32> =
-            (0..vertices.len() as u32).filter(|&i| vertices[i as usize].tag.is_in_medium() == in_medium).collect();
-        let grid = HashGrid::new(kept.iter().map(|&i| vertices[i as usize].si.p), radius);
-        let records = grid.order().iter().map(|&k| MergeRecord::of(&vertices[kept[k as usize] as usize])).collect();
+    pub fn new<'v>(
+        vertices: impl Iterator<Item = &'v LightVertex>,
+        in_medium: bool,
+        radius: f32,
+        normalisation: f32,
+    ) -> MergeMap {
+        let kept: Vec<&LightVertex> = vertices.filter(|v| v.tag.is_in_medium() == in_medium).collect();
+        let grid = HashGrid::new(kept.iter().map(|v| v.si.p), radius);
+        let records = grid.order().iter().map(|&k| MergeRecord::of(kept[k as usize])).collect();
         MergeMap { grid, records, normalisation }
     }
 

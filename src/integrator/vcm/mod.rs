@@ -62,7 +62,7 @@
 //! several in one channel and a fraction in another) the rarer channels' estimates are
 //! heavy-tailed, mostly low with rare large values. Measured on a furnace (the camera inside a
 //! non-absorbing ball of fog of radius 3, extinction 0.5, 1 and 2, under a white sky, 32²
-//! pixels, 128 samples): `bdpt`'s blue channel averaged between 0.77 and 1.54 over seeds where
+//! pixels, 64–128 samples): `bdpt`'s blue channel averaged between 0.77 and 1.54 over seeds where
 //! `volpath`'s (which weighs whole paths over the channels) was within 1 % of one.
 
 mod camera_path;
@@ -192,16 +192,54 @@ impl Default for VcmConfig {
     }
 }
 
-/// Light vertices a light path stores on average, for memory estimates: measured 3.0 on
-/// `cbox`, 3.7 on `cornell-box` with `max_depth` 65, 2.2 on `cbox-glass-mirror` (Russian
-/// roulette ends the paths).
-const VERTICES_PER_LIGHT_PATH: u64 = 4;
+/// Light vertices a light path stores on average in a scene without media, for memory
+/// estimates: measured 3.0 on `cbox`, 3.7 on `cornell-box` with `max_depth` 65, 2.2 on
+/// `cbox-glass-mirror` (Russian roulette ends the paths).
+const VERTICES_PER_LIGHT_PATH: f64 = 4.0;
 
-/// Memory an iteration of `pixels` light paths holds at once: light vertices, merge records,
-/// the hash grid and the per-path offsets, for `VERTICES_PER_LIGHT_PATH` vertices a path.
-pub fn memory_estimate(pixels: u64) -> u64 {
-    let per_vertex = (std::mem::size_of::<LightVertex>() + std::mem::size_of::<MergeRecord>() + 16 + 4) as u64;
-    pixels * (VERTICES_PER_LIGHT_PATH * per_vertex + 4)
+/// Light paths a memory estimate traces in a scene with media, where a path stores a vertex at
+/// every scattering event and their number depends on the media's optical depth.
+const PILOT_PATHS: u64 = 1024;
+
+/// Memory an iteration of `cfg` on `scene` seen by `sensor` holds at once: the light vertices,
+/// merge records, merge maps and per-path offsets, and the lens connections' splats, which a
+/// pass keeps for its iterations. Without media, [`VERTICES_PER_LIGHT_PATH`] vertices and as
+/// many splats a path; with media, 1.25 times what [`PILOT_PATHS`] light paths of the first
+/// iteration store and splat. Cost: O(1), or the pilot's light paths.
+pub fn memory_estimate(cfg: &VcmConfig, scene: &Scene, sensor: &Sensor) -> u64 {
+    let pixels = light_paths(sensor);
+    let (vertices, splats) = if scene.has_media() {
+        let (v, s) = pilot_counts(cfg, scene, sensor);
+        (1.25 * v, 1.25 * s)
+    } else {
+        (VERTICES_PER_LIGHT_PATH, VERTICES_PER_LIGHT_PATH)
+    };
+    let techniques = Techniques::of(cfg);
+    let vertices = if techniques.stores_light_vertices() { vertices } else { 0.0 };
+    let splats = if techniques.light_image { splats } else { 0.0 };
+    let per_vertex = (std::mem::size_of::<LightVertex>() + std::mem::size_of::<MergeRecord>() + 16 + 4) as f64;
+    let per_splat = std::mem::size_of::<(crate::math::Vec2, Rgb)>() as f64;
+    let iterations = cfg.samples_per_pass.unwrap_or(SAMPLES_PER_PASS).max(1) as f64;
+    (pixels as f64 * (vertices * per_vertex + 4.0 + splats * per_splat * iterations)) as u64
+}
+
+/// The light vertices and lens splats per light path, on average over [`PILOT_PATHS`] light
+/// paths of the first iteration (all techniques' vertices kept).
+fn pilot_counts(cfg: &VcmConfig, scene: &Scene, sensor: &Sensor) -> (f64, f64) {
+    let pilot = VcmConfig { mode: VcmMode::Vcm, light_image: true, ..cfg.clone() };
+    let time = sensor.pass_time(0, 0);
+    let pinned = sensor.pinned(time);
+    let spectrum = scene.spectral.then(|| pass_wavelengths(0, 0));
+    let it = Iteration::new(&pilot, scene, &pinned, time, MergeRadii::same(1.0), spectrum);
+    let mut sampler = Sampler::new(sensor.sampler, 0);
+    let (mut vertices, mut splats) = (Vec::new(), SplatList::new());
+    let mut stored = 0usize;
+    for j in 0..PILOT_PATHS {
+        light_path::trace(&it, j, &mut sampler, &mut vertices, &mut splats);
+        stored += vertices.len();
+        vertices.clear();
+    }
+    (stored as f64 / PILOT_PATHS as f64, splats.len() as f64 / PILOT_PATHS as f64)
 }
 
 /// Why `vcm`/`bdpt` cannot render `scene`, if it cannot: grid media, whose transmittance the
@@ -343,9 +381,11 @@ pub(crate) struct Iteration<'a> {
     hide_emitters: bool,
     /// Light paths traced (one per pixel), as a float for the weights.
     light_paths: f32,
-    vertices: Vec<LightVertex>,
-    /// Where each light path's vertices start in `vertices` (one more than paths).
-    starts: Vec<u32>,
+    /// The stored light vertices, one vector per batch of [`BATCH`] light paths (kept apart
+    /// so that no concatenated copy doubles the iteration's peak of memory).
+    vertices: Vec<Vec<LightVertex>>,
+    /// Where each light path's vertices end in its batch's vector.
+    path_ends: Vec<u32>,
     /// The light vertices on surfaces, for merges there.
     surface_merges: Option<MergeMap>,
     /// The light vertices in media (volume photons), for merges at camera vertices there.
@@ -398,7 +438,7 @@ impl<'a> Iteration<'a> {
             hide_emitters: cfg.hide_emitters,
             light_paths: n as f32,
             vertices: Vec::new(),
-            starts: Vec::new(),
+            path_ends: Vec::new(),
             surface_merges: None,
             volume_merges: None,
             radii,
@@ -411,10 +451,10 @@ impl<'a> Iteration<'a> {
     /// The stored vertices of the light path paired with `pixel`.
     fn light_path(&self, pixel: u64) -> &[LightVertex] {
         let p = pixel as usize;
-        match (self.starts.get(p), self.starts.get(p + 1)) {
-            (Some(&a), Some(&b)) => &self.vertices[a as usize..b as usize],
-            _ => &[],
-        }
+        let batch = BATCH as usize;
+        let (Some(stored), Some(&end)) = (self.vertices.get(p / batch), self.path_ends.get(p)) else { return &[] };
+        let start = if p % batch == 0 { 0 } else { self.path_ends[p - 1] };
+        &stored[start as usize..end as usize]
     }
 
     /// The light vertices a camera vertex in a medium (`in_medium`) or on a surface merges
@@ -429,9 +469,10 @@ impl<'a> Iteration<'a> {
     fn build_merge_maps(&mut self) {
         let n = self.light_paths;
         let r = self.radii;
-        self.surface_merges = Some(MergeMap::new(&self.vertices, false, r.surface, 1.0 / (r.disc_area() * n)));
+        let all = || self.vertices.iter().flatten();
+        self.surface_merges = Some(MergeMap::new(all(), false, r.surface, 1.0 / (r.disc_area() * n)));
         if self.factors.volume_merge > 0.0 {
-            self.volume_merges = Some(MergeMap::new(&self.vertices, true, r.volume, 1.0 / (r.ball_volume() * n)));
+            self.volume_merges = Some(MergeMap::new(all(), true, r.volume, 1.0 / (r.ball_volume() * n)));
         }
     }
 }
@@ -546,11 +587,11 @@ pub fn render_pass(
     Some(pass)
 }
 
-/// What one batch of light paths left: their stored vertices, how many each path stored, and
-/// their lens connections.
+/// What one batch of light paths left: their stored vertices, where each path's end in them,
+/// and their lens connections.
 struct LightBatch {
     vertices: Vec<LightVertex>,
-    counts: Vec<u32>,
+    ends: Vec<u32>,
     splats: SplatList,
 }
 
@@ -588,33 +629,30 @@ fn render_iteration(
                 }
                 cuts.unit(|| {
                     let mut sampler = Sampler::new(sensor.sampler, seed);
-                    let (mut vertices, mut counts, mut list) =
+                    let (mut vertices, mut ends, mut list) =
                         (Vec::new(), Vec::with_capacity((b - a) as usize), SplatList::new());
                     let mut r = 0;
                     for j in a..b {
-                        let before = vertices.len();
                         r += light_path::trace(&it, first + j, &mut sampler, &mut vertices, &mut list);
-                        counts.push((vertices.len() - before) as u32);
+                        ends.push(vertices.len() as u32);
                     }
                     rays.fetch_add(r, Ordering::Relaxed);
-                    Some(LightBatch { vertices, counts, splats: list })
+                    // the growth's spare capacity is up to as much again, for the whole iteration
+                    vertices.shrink_to_fit();
+                    Some(LightBatch { vertices, ends, splats: list })
                 })
             })
             .collect();
         cuts.finish();
-        let mut vertices = Vec::with_capacity(traced.iter().flatten().map(|t| t.vertices.len()).sum());
-        let mut starts = Vec::with_capacity(n as usize + 1);
-        starts.push(0u32);
+        let (mut vertices, mut path_ends) = (Vec::with_capacity(traced.len()), Vec::with_capacity(n as usize));
         for batch in traced {
-            let LightBatch { vertices: v, counts, splats: list } = batch?;
-            for c in counts {
-                starts.push(starts.last().copied().unwrap_or(0) + c);
-            }
-            vertices.extend(v);
+            let LightBatch { vertices: v, ends, splats: list } = batch?;
+            path_ends.extend(ends);
+            vertices.push(v);
             splats.push(list);
         }
         it.vertices = vertices;
-        it.starts = starts;
+        it.path_ends = path_ends;
         if techniques.merge.is_some() {
             it.build_merge_maps();
         }

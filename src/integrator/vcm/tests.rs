@@ -40,12 +40,49 @@ fn default_radius_follows_the_pixel_footprint() {
     assert!(start_radius(&factor, s.scene(), s.sensor()) > 0.5, "relative to the scene's extent");
 }
 
+/// Surface radii shrink as `(i + 1)^((α − 1)/2)`, volume radii as `(i + 1)^((α − 1)/3)`, so
+/// that the disc's area and the ball's volume shrink alike.
 #[test]
 fn radius_shrinks_by_the_iteration_schedule() {
     assert_eq!(iteration_radius(1.0, 0.75, 0), 1.0);
     let r = iteration_radius(1.0, 0.75, 15);
     assert!((r - 16f32.powf(-0.125)).abs() < 1e-6);
     assert_eq!(iteration_radius(0.3, 1.0, 1000), 0.3);
+    let radii = MergeRadii::of_iteration(0.5, 0.75, 15);
+    assert_eq!(radii.surface, iteration_radius(0.5, 0.75, 15));
+    let first = MergeRadii::same(0.5);
+    let (area, volume) = (radii.disc_area() / first.disc_area(), radii.ball_volume() / first.ball_volume());
+    assert!((area / 16f32.powf(-0.25) - 1.0).abs() < 1e-5 && (volume / area - 1.0).abs() < 1e-5, "{area} {volume}");
+}
+
+/// In a dense fog, where a light path stores a vertex at every scattering event, the memory
+/// estimate (from a pilot of light paths) covers what a whole iteration's light paths store
+/// and splat, and is not more than twice that; the count for surfaces alone (four vertices a
+/// path) would be far too low.
+#[test]
+fn memory_estimate_covers_an_iteration_in_fog() {
+    let xml = r#"<scene version="3.0.0"><integrator type="vcm"/>
+        <medium type="homogeneous" id="fog"><rgb name="sigma_t" value="3, 4, 5"/><rgb name="albedo" value="0.95"/></medium>
+        <sensor type="perspective"><ref id="fog"/><transform name="to_world"><lookat origin="0, 0, 0" target="0, 0, -1" up="0, 1, 0"/></transform>
+            <film type="hdrfilm"><integer name="width" value="64"/><integer name="height" value="64"/></film></sensor>
+        <shape type="sphere"><float name="radius" value="2"/><bsdf type="null"/><ref name="interior" id="fog"/></shape>
+        <emitter type="point"><point name="position" x="0.3" y="0.2" z="-0.5"/><ref id="fog"/></emitter></scene>"#;
+    let s = Session::load_str(xml, std::path::Path::new("inline.xml"), &LoadOptions::default()).unwrap();
+    let crate::integrator::Integrator::Vcm(cfg) = s.integrator() else { panic!("vcm") };
+    let (scene, sensor) = (s.scene(), s.sensor());
+    let estimate = memory_estimate(cfg, scene, sensor) as f64;
+    let it = Iteration::new(cfg, scene, sensor, 0.0, MergeRadii::same(0.01), None);
+    let mut sampler = Sampler::new(sensor.sampler, 7);
+    let (mut vertices, mut splats) = (Vec::new(), SplatList::new());
+    let n = light_paths(sensor);
+    for j in 0..n {
+        light_path::trace(&it, j, &mut sampler, &mut vertices, &mut splats);
+    }
+    let per_vertex = (std::mem::size_of::<LightVertex>() + std::mem::size_of::<MergeRecord>() + 20) as f64;
+    let per_splat = std::mem::size_of::<(crate::math::Vec2, Rgb)>() as f64;
+    let actual = vertices.len() as f64 * per_vertex + (splats.len() * SAMPLES_PER_PASS as usize) as f64 * per_splat;
+    assert!(vertices.len() as u64 > 8 * n, "{} vertices a path: not a dense fog", vertices.len() as u64 / n);
+    assert!(estimate >= actual && estimate < 2.0 * actual, "estimate {estimate} for {actual} bytes");
 }
 
 #[test]
