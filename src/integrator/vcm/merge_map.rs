@@ -27,6 +27,10 @@ impl MergeRecord {
     }
 }
 
+/// Bytes a merge map holds per vertex at its peak, while it is built: the record, the grid's
+/// position, slot and bucket offset, and the build's keys, fill counters and kept vertices.
+pub(crate) const BYTES_PER_VERTEX: usize = std::mem::size_of::<MergeRecord>() + 12 + 4 + 4 + 4 + 4 + 8;
+
 /// The light vertices of one kind (on surfaces, or in media) bucketed for fixed-radius
 /// searches.
 pub(crate) struct MergeMap {

@@ -201,9 +201,9 @@ const VERTICES_PER_LIGHT_PATH: f64 = 4.0;
 /// every scattering event and their number depends on the media's optical depth.
 const PILOT_PATHS: u64 = 1024;
 
-/// Memory an iteration of `cfg` on `scene` seen by `sensor` holds at once: the light vertices,
-/// merge records, merge maps and per-path offsets, and the lens connections' splats, which a
-/// pass keeps for its iterations. Without media, [`VERTICES_PER_LIGHT_PATH`] vertices and as
+/// Memory an iteration of `cfg` on `scene` seen by `sensor` holds at once: the light vertices
+/// and per-path offsets, the merge maps where the mode merges, and the lens connections'
+/// splats, which a pass keeps for its iterations. Without media, [`VERTICES_PER_LIGHT_PATH`] vertices and as
 /// many splats a path; with media, 1.25 times what [`PILOT_PATHS`] light paths of the first
 /// iteration store and splat. Cost: O(1), or the pilot's light paths.
 pub fn memory_estimate(cfg: &VcmConfig, scene: &Scene, sensor: &Sensor) -> u64 {
@@ -217,7 +217,8 @@ pub fn memory_estimate(cfg: &VcmConfig, scene: &Scene, sensor: &Sensor) -> u64 {
     let techniques = Techniques::of(cfg);
     let vertices = if techniques.stores_light_vertices() { vertices } else { 0.0 };
     let splats = if techniques.light_image { splats } else { 0.0 };
-    let per_vertex = (std::mem::size_of::<LightVertex>() + std::mem::size_of::<MergeRecord>() + 16 + 4) as f64;
+    let maps = if techniques.merge.is_some() { merge_map::BYTES_PER_VERTEX } else { 0 };
+    let per_vertex = (std::mem::size_of::<LightVertex>() + maps) as f64;
     let per_splat = std::mem::size_of::<(crate::math::Vec2, Rgb)>() as f64;
     let iterations = cfg.samples_per_pass.unwrap_or(SAMPLES_PER_PASS).max(1) as f64;
     (pixels as f64 * (vertices * per_vertex + 4.0 + splats * per_splat * iterations)) as u64

@@ -78,7 +78,7 @@ fn memory_estimate_covers_an_iteration_in_fog() {
     for j in 0..n {
         light_path::trace(&it, j, &mut sampler, &mut vertices, &mut splats);
     }
-    let per_vertex = (std::mem::size_of::<LightVertex>() + std::mem::size_of::<MergeRecord>() + 20) as f64;
+    let per_vertex = (std::mem::size_of::<LightVertex>() + std::mem::size_of::<MergeRecord>() + 16) as f64;
     let per_splat = std::mem::size_of::<(crate::math::Vec2, Rgb)>() as f64;
     let actual = vertices.len() as f64 * per_vertex + (splats.len() * SAMPLES_PER_PASS as usize) as f64 * per_splat;
     assert!(vertices.len() as u64 > 8 * n, "{} vertices a path: not a dense fog", vertices.len() as u64 / n);
