@@ -117,6 +117,33 @@ impl Filter {
     }
 }
 
+/// Pixels along one axis that a sample's filter weights are tabulated for at once
+/// ([`Filter::weights_at`]); wider footprints are evaluated pixel by pixel.
+const MAX_FOOTPRINT: usize = 16;
+
+impl Filter {
+    /// The 1D weights `eval_1d(p − (i + 0.5))` of the pixel centres `i` in `a..a + out.len()`,
+    /// written to `out`: what a sample at `p` gives each pixel of one row or column of its
+    /// footprint, each the value `eval_1d` gives, with the Gaussian's constant term evaluated
+    /// once. Cost: one evaluation per pixel (one `exp` for the Gaussian).
+    #[inline]
+    pub fn weights_at(&self, p: f32, a: i32, out: &mut [f32]) {
+        if let Filter::Gaussian { stddev } = *self {
+            let alpha = -1.0 / (2.0 * stddev * stddev);
+            let r = 4.0 * stddev;
+            let floor = (alpha * r * r).exp();
+            for (i, w) in out.iter_mut().enumerate() {
+                let x = (p - ((a + i as i32) as f32 + 0.5)).abs();
+                *w = ((alpha * x * x).exp() - floor).max(0.0);
+            }
+            return;
+        }
+        for (i, w) in out.iter_mut().enumerate() {
+            *w = self.eval_1d(p - ((a + i as i32) as f32 + 0.5));
+        }
+    }
+}
+
 /// Draws film offsets from a pixel centre with density proportional to `|w(x)·w(y)|`
 /// (filter importance sampling), for integrators that estimate a pixel's filtered value as a
 /// plain average of samples (SPPM's visible points). A sample's `weight` is the filter's sign
@@ -277,12 +304,22 @@ impl FilmTile {
         let xb = (pos.x + r - 0.5).floor() as i32;
         let ya = (pos.y - r - 0.5).ceil() as i32;
         let yb = (pos.y + r - 0.5).floor() as i32;
+        // the row's weights once for all its pixels, where the footprint is narrow enough
+        let (mut wx, mut wys) = ([0.0f32; MAX_FOOTPRINT], [0.0f32; MAX_FOOTPRINT]);
+        let tabulated = xb >= xa
+            && yb >= ya
+            && ((xb - xa + 1) as usize) <= MAX_FOOTPRINT
+            && ((yb - ya + 1) as usize) <= MAX_FOOTPRINT;
+        if tabulated {
+            self.filter.weights_at(pos.x, xa, &mut wx[..(xb - xa + 1) as usize]);
+            self.filter.weights_at(pos.y, ya, &mut wys[..(yb - ya + 1) as usize]);
+        }
         for y in ya..=yb {
             let ty = y - self.y0;
             if ty < 0 || ty as usize >= self.h {
                 continue;
             }
-            let wy = self.filter.eval_1d(pos.y - (y as f32 + 0.5));
+            let wy = if tabulated { wys[(y - ya) as usize] } else { self.filter.eval_1d(pos.y - (y as f32 + 0.5)) };
             if wy == 0.0 {
                 continue;
             }
@@ -291,7 +328,8 @@ impl FilmTile {
                 if tx < 0 || tx as usize >= self.w {
                     continue;
                 }
-                let w = wy * self.filter.eval_1d(pos.x - (x as f32 + 0.5));
+                let fx = if tabulated { wx[(x - xa) as usize] } else { self.filter.eval_1d(pos.x - (x as f32 + 0.5)) };
+                let w = wy * fx;
                 if w == 0.0 {
                     continue;
                 }
@@ -446,13 +484,25 @@ impl Film {
             let xb = ((p.x + r - 0.5).floor() as i32).min(w - 1);
             let ya = ((p.y - r - 0.5).ceil() as i32).max(0);
             let yb = ((p.y + r - 0.5).floor() as i32).min(h - 1);
+            let (mut wx, mut wys) = ([0.0f32; MAX_FOOTPRINT], [0.0f32; MAX_FOOTPRINT]);
+            let tabulated = xb >= xa
+                && yb >= ya
+                && ((xb - xa + 1) as usize) <= MAX_FOOTPRINT
+                && ((yb - ya + 1) as usize) <= MAX_FOOTPRINT;
+            if tabulated {
+                self.filter.weights_at(p.x, xa, &mut wx[..(xb - xa + 1) as usize]);
+                self.filter.weights_at(p.y, ya, &mut wys[..(yb - ya + 1) as usize]);
+            }
             for y in ya..=yb {
-                let wy = self.filter.eval_1d(p.y - (y as f32 + 0.5)) as f64 * norm_y[y as usize];
+                let fy = if tabulated { wys[(y - ya) as usize] } else { self.filter.eval_1d(p.y - (y as f32 + 0.5)) };
+                let wy = fy as f64 * norm_y[y as usize];
                 if wy == 0.0 {
                     continue;
                 }
                 for x in xa..=xb {
-                    let wt = wy * self.filter.eval_1d(p.x - (x as f32 + 0.5)) as f64 * norm_x[x as usize];
+                    let fx =
+                        if tabulated { wx[(x - xa) as usize] } else { self.filter.eval_1d(p.x - (x as f32 + 0.5)) };
+                    let wt = wy * fx as f64 * norm_x[x as usize];
                     if wt == 0.0 {
                         continue;
                     }
@@ -656,6 +706,31 @@ mod tests {
         }
         film.merge(&t);
         assert!(film.develop(0).iter().all(|c| c.is_finite()));
+    }
+
+    #[test]
+    fn tabulated_weights_are_the_filters_own() {
+        let filters = [
+            Filter::Box,
+            Filter::Tent { radius: 1.5 },
+            Filter::Gaussian { stddev: 0.5 },
+            Filter::Gaussian { stddev: 1.3 },
+            Filter::Mitchell { b: 1.0 / 3.0, c: 1.0 / 3.0 },
+            Filter::Lanczos { lobes: 3 },
+        ];
+        let mut rng = crate::sampler::Pcg32::new(5, 2);
+        for f in filters {
+            for _ in 0..200 {
+                let p = rng.next_f32() * 40.0 - 5.0;
+                let a = (p - f.radius() - 0.5).ceil() as i32;
+                let mut w = [0.0f32; MAX_FOOTPRINT];
+                f.weights_at(p, a, &mut w);
+                for (i, &wi) in w.iter().enumerate() {
+                    let x = p - ((a + i as i32) as f32 + 0.5);
+                    assert_eq!(wi.to_bits(), f.eval_1d(x).to_bits(), "{f:?} at {x}");
+                }
+            }
+        }
     }
 
     #[test]
