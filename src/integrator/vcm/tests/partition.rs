@@ -389,7 +389,9 @@ fn weights(it: &Iteration, session: &Session, k: usize, rng: &mut Pcg32) -> Opti
     Some((ours, brute))
 }
 
-fn check(session: &Session, cfg: &VcmConfig, radius: f32) {
+/// Checks 300 random paths of 2 to 5 vertices: the weights sum to one and match brute force
+/// within `tolerance`.
+fn check(session: &Session, cfg: &VcmConfig, radius: f32, tolerance: f32) {
     let sensor = session.sensor();
     let it = Iteration::new(cfg, session.scene(), sensor, 0.0, MergeRadii::same(radius), None);
     let mut rng = Pcg32::new(7, 1);
@@ -408,14 +410,14 @@ fn check(session: &Session, cfg: &VcmConfig, radius: f32) {
         }
         let sum: f32 = ours.iter().sum();
         assert!(
-            (sum - 1.0).abs() < 2e-3,
+            (sum - 1.0).abs() < tolerance,
             "{:?} k={k}: weights sum to {sum}: {ours:?} (brute force {brute:?})",
             cfg.mode
         );
         for (t, (a, b)) in ours.iter().zip(&brute).enumerate() {
             worst = worst.max((a - b).abs());
             assert!(
-                (a - b).abs() < 2e-3,
+                (a - b).abs() < tolerance,
                 "{:?} k={k} technique {t}: {a} vs brute force {b}\n{ours:?}\n{brute:?}",
                 cfg.mode
             );
@@ -441,7 +443,7 @@ fn weights_of_all_techniques_sum_to_one_and_match_brute_force() {
                 [(VcmMode::Vcm, true, 0.4), (VcmMode::Vcm, false, 0.08), (VcmMode::Bpt, false, 0.08)]
             {
                 let cfg = VcmConfig { mode, heuristic, correlation_mis, ..VcmConfig::default() };
-                check(&session, &cfg, radius);
+                check(&session, &cfg, radius, 1e-5);
             }
         }
     }
@@ -450,7 +452,9 @@ fn weights_of_all_techniques_sum_to_one_and_match_brute_force() {
 /// The same in a chromatic, forward-scattering fog that fills the box: half the vertices are
 /// scattering points (merged over a ball), every segment's distance density enters the
 /// densities, and connections, light samples and lens connections see the fog's
-/// transmittance both ways ([`crate::transport::segment::Passage`]).
+/// transmittance both ways ([`crate::transport::segment::Passage`]). Within 10⁻³ (the largest
+/// difference seen is 1.8·10⁻⁴): the renderer's passages start and end at points offset from
+/// the surfaces, the brute force's at the surfaces.
 #[test]
 fn weights_sum_to_one_and_match_brute_force_in_fog() {
     for light in [AREA_LIGHTS, POINT_LIGHTS] {
@@ -460,7 +464,7 @@ fn weights_sum_to_one_and_match_brute_force_in_fog() {
                 [(VcmMode::Vcm, true, 0.4), (VcmMode::Vcm, false, 0.08), (VcmMode::Bpt, false, 0.08)]
             {
                 let cfg = VcmConfig { mode, heuristic, correlation_mis, ..VcmConfig::default() };
-                check(&session, &cfg, radius);
+                check(&session, &cfg, radius, 1e-3);
             }
         }
     }
