@@ -153,6 +153,29 @@ fn light_passes_an_empty_index_matched_boundary() {
     agree_with_volpath(empty, &[("bdpt", 64), ("vcm:pt", 64)]);
 }
 
+/// In a scene with media a thin dielectric's straight transmission is a null component, whose
+/// crossing is no bounce (as in `volpath` and Mitsuba's): [`fog_ball`] seen through a thin
+/// glass pane (lit by the sphere light alone), at a `max_depth` of 3 where each bounce counts,
+/// and the vertex beyond the pane
+/// is not the camera's first (light tracing cannot reach it). Counting the crossings made
+/// `bdpt` 9 % dark on Mitsuba's `test_homo_area_light` (`max_depth` 6); here it fails with
+/// them counted (max |z| 36) or with the first-vertex weights started again beyond the pane
+/// (z of the mean −14).
+#[test]
+fn thin_dielectric_crossings_are_no_bounce() {
+    let pane = |integrator: &str, _: i32, spp: u32| {
+        // without the point light in the fog, whose 1/d² makes the blocks' errors heavy-tailed
+        let point = r#"<emitter type="point"><point name="position" x="-0.3" y="1.1" z="0.2"/><rgb name="intensity" value="2"/></emitter>"#;
+        fog_ball(integrator, 3, spp).replacen(point, "", 1).replacen(
+            "</scene>",
+            r#"<shape type="rectangle"><transform name="to_world"><scale value="2"/><translate value="0, 1.2, 3"/></transform>
+                <bsdf type="thindielectric"/></shape></scene>"#,
+            1,
+        )
+    };
+    agree_with_volpath(pane, &[("bdpt", 64), ("vcm", 64)]);
+}
+
 /// In spectral transport the media's coefficients are at the path's wavelengths; `bdpt`
 /// agrees with spectral `volpath` (in a mildly coloured fog: strongly coloured extinction
 /// makes spectral `volpath`'s own estimate too noisy for the test).

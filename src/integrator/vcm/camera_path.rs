@@ -4,7 +4,7 @@
 //! (`s = 0`). Each contribution is weighted by the MIS quantities of both subpaths
 //! ([`super::mis`]).
 
-use super::light_path::{LightVertex, continue_from};
+use super::light_path::{LightVertex, continue_from, passes_null_components};
 use super::mis::{MisState, weight};
 use super::scatter::{Scatter, medium_point};
 use super::segments::Place;
@@ -126,7 +126,7 @@ pub fn radiance(it: &Iteration, ray: &Ray, pixel: u64, sampler: &mut Sampler, ra
         let (forward, reverse) = (seg.passage.forward(medium_vertex), seg.passage.reverse(from_medium));
         let dist = if it.media { seg.length } else { si.t * ray.d.length() };
         let cos_in = scatter.cos(&si, si.wi);
-        if depth == 1 {
+        if events == 1 {
             (mis, merge_scale) = first_vertex_mis(it, ray.d, dist, cos_in, forward, medium_vertex);
         } else {
             merge_scale = it.factors.merge_scale(medium_vertex);
@@ -139,7 +139,9 @@ pub fn radiance(it: &Iteration, ray: &Ray, pixel: u64, sampler: &mut Sampler, ra
                 l += path.beta * le * hero_weight(hero_only) * w;
             }
         }
-        if !tech.camera_paths || !limit.allows(depth + 1) {
+        let here = Place { si: &si, scatter, medium };
+        let passes_null = passes_null_components(it, &here);
+        if !tech.camera_paths || !limit.allows(depth + 1) && !passes_null {
             break;
         }
         if scatter.is_smooth() {
@@ -193,8 +195,10 @@ pub fn radiance(it: &Iteration, ray: &Ray, pixel: u64, sampler: &mut Sampler, ra
             // sampling), where this vertex merges
             specular &= tech.merge.is_some() && map.is_none();
         }
-        let here = Place { si: &si, scatter, medium };
         let Some(next) = continue_from(it, &here, &mut path, sampler, TransportMode::Radiance, roulette) else { break };
+        if !next.null_crossing && !limit.allows(depth + 1) {
+            break;
+        }
         hero_only |= scatter.splits_wavelengths(si.wi_local(), next.wo_local);
         mis.scatter(&it.factors, next.delta, next.cos_out, next.pdf, next.pdf_rev, merge_scale);
         medium = next.medium;

@@ -113,11 +113,11 @@ pub fn trace(
         medium = seg.medium;
         path.beta *= seg.weight;
         let depth = path.depth + 1;
-        if depth == 1 {
+        if events == 1 {
             let direct = direct_density(it, ei, &emitter, origin, es.n, &si);
             mis.dvcm *= h.apply(direct);
         }
-        let dist2 = match (it.media, infinite && depth == 1) {
+        let dist2 = match (it.media, infinite && events == 1) {
             (_, true) => None,
             (false, _) => Some(si.t * si.t * ray.d.length_squared()),
             (true, _) => Some(seg.length * seg.length),
@@ -145,12 +145,16 @@ pub fn trace(
                 rays += lens_connection(it, &here, &mis, path.beta, hero_only, sampler.next_2d(), splats);
             }
         }
-        if !limit.allows(depth + 2) {
+        let passes_null = passes_null_components(it, &here);
+        if !limit.allows(depth + 2) && !passes_null {
             break;
         }
         let Some(next) = continue_from(it, &here, &mut path, sampler, TransportMode::Importance, roulette) else {
             break;
         };
+        if !next.null_crossing && !limit.allows(depth + 2) {
+            break;
+        }
         hero_only |= scatter.splits_wavelengths(si.wi_local(), next.wo_local);
         let merge_scale = it.factors.merge_scale(medium_vertex);
         mis.scatter(&it.factors, next.delta, next.cos_out, next.pdf, next.pdf_rev, merge_scale);
@@ -175,6 +179,17 @@ pub(super) struct Continued {
     pub cos_out: f32,
     /// The medium the new ray travels in.
     pub medium: Option<u32>,
+    /// The path went straight through a null component in a scene with media (no bounce:
+    /// [`passes_null_components`]).
+    pub null_crossing: bool,
+}
+
+/// True where a subpath at `here` may go straight through a null component (a thin
+/// dielectric's transmission, in a scene with media), which counts as no bounce: its depth
+/// limit is checked after the sample, as `volpath` does.
+#[inline]
+pub(super) fn passes_null_components(it: &Iteration, here: &Place) -> bool {
+    it.media && matches!(here.scatter, Scatter::Surface(b) if b.has_null_component())
 }
 
 /// Continues `path` from `here` by its BSDF or phase function (in `mode`), with Russian
@@ -192,6 +207,12 @@ pub(super) fn continue_from(
     match here.scatter {
         Scatter::Surface(bsdf) => {
             let next = path.scatter(si, bsdf, sampler, mode, roulette)?;
+            let null_crossing = it.media && bsdf.is_null_sample(si.wi_local(), &next.sample);
+            if null_crossing {
+                // in a scene with media, passing a null component (a thin dielectric's straight
+                // transmission) is no bounce, as in volpath and Mitsuba's volpath
+                path.depth -= 1;
+            }
             let wo = next.sample.wo;
             let pdf_rev = if next.sample.delta { 0.0 } else { bsdf.pdf(si.uv, wo, si.wi_local()) };
             let medium = if it.media { next_medium(it.scene, si, next.wo, here.medium) } else { None };
@@ -203,6 +224,7 @@ pub(super) fn continue_from(
                 pdf_rev,
                 cos_out: next.wo.dot(si.ng),
                 medium,
+                null_crossing,
             })
         }
         Scatter::Medium(phase) => {
@@ -218,6 +240,7 @@ pub(super) fn continue_from(
                 pdf_rev: pdf,
                 cos_out: 1.0,
                 medium: here.medium,
+                null_crossing: false,
             })
         }
     }
