@@ -118,6 +118,30 @@ fn bdpt_agrees_with_path_tracer_under_delta_lights() {
     assert_agrees("bdpt", "", DELTA_LIGHTS, 64, "path", 0.0);
 }
 
+/// A strongly non-uniform environment map (a bright patch in one 8 × 4 texel, dim elsewhere),
+/// written as a PFM, as the only light: `envmap` lights, whose light sampling density depends
+/// on the direction, so a light subpath's first vertex must weigh it for the direction back
+/// towards the sky (the opposite one made `bdpt` 15 % bright on Mitsuba's
+/// `test_homo_null_envmap`; here 34 % bright, z of the mean 87).
+fn sky() -> &'static str {
+    use caustica::image_io::{Image, write_image};
+    use caustica::math::Rgb;
+    static SKY: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    SKY.get_or_init(|| {
+        let dir = std::env::temp_dir().join(format!("caustica-sky-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join("sky.pfm");
+        let pixels = (0..32).map(|i| if i == 9 { Rgb::new(40.0, 30.0, 20.0) } else { Rgb::splat(0.05) }).collect();
+        write_image(&file, &Image { width: 8, height: 4, pixels }, &[]).unwrap();
+        format!(r#"<emitter type="envmap"><string name="filename" value="{}"/></emitter>"#, file.display())
+    })
+}
+
+#[test]
+fn bdpt_agrees_with_path_tracer_under_an_environment_map() {
+    assert_agrees("bdpt", "", sky(), 64, "path", 0.0);
+}
+
 #[test]
 fn bidirectional_path_tracing_with_the_balance_heuristic_and_without_light_image_agrees() {
     let params = r#"<string name="mode" value="bpt"/><boolean name="light_image" value="false"/>"#;

@@ -313,7 +313,7 @@ pub(super) fn direct_density(
         return pick;
     }
     if emitter.is_at_infinity() {
-        return pick * emitter.pdf_env(-si.wi);
+        return pick * emitter.pdf_env(si.wi);
     }
     let d = si.p - q;
     let dist2 = d.length_squared();
