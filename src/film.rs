@@ -142,6 +142,41 @@ impl Filter {
             *w = self.eval_1d(p - ((a + i as i32) as f32 + 0.5));
         }
     }
+
+    /// The weights along x and along y ([`Filter::weights_at`]) of a sample at `p` whose
+    /// footprint is the pixels `xa..=xb` × `ya..=yb`; `None` where either side is empty or
+    /// wider than [`MAX_FOOTPRINT`] (the caller evaluates pixel by pixel then).
+    #[inline]
+    fn footprint_weights(&self, p: Vec2, (xa, xb): (i32, i32), (ya, yb): (i32, i32)) -> Option<FootprintWeights> {
+        let fits = |a: i32, b: i32| b >= a && ((b - a + 1) as usize) <= MAX_FOOTPRINT;
+        if !(fits(xa, xb) && fits(ya, yb)) {
+            return None;
+        }
+        let mut w = FootprintWeights { x: [0.0; MAX_FOOTPRINT], y: [0.0; MAX_FOOTPRINT], xa, ya };
+        self.weights_at(p.x, xa, &mut w.x[..(xb - xa + 1) as usize]);
+        self.weights_at(p.y, ya, &mut w.y[..(yb - ya + 1) as usize]);
+        Some(w)
+    }
+
+    /// The weight of pixel column `i` (row `i` when `row`) for a sample at `p`: from `table`
+    /// where there is one ([`Filter::footprint_weights`]), else evaluated.
+    #[inline]
+    fn weight_in(&self, table: &Option<FootprintWeights>, p: Vec2, i: i32, row: bool) -> f32 {
+        match (table, row) {
+            (Some(t), false) => t.x[(i - t.xa) as usize],
+            (Some(t), true) => t.y[(i - t.ya) as usize],
+            (None, false) => self.eval_1d(p.x - (i as f32 + 0.5)),
+            (None, true) => self.eval_1d(p.y - (i as f32 + 0.5)),
+        }
+    }
+}
+
+/// A sample's filter weights over its footprint's columns (from `xa`) and rows (from `ya`).
+struct FootprintWeights {
+    x: [f32; MAX_FOOTPRINT],
+    y: [f32; MAX_FOOTPRINT],
+    xa: i32,
+    ya: i32,
 }
 
 /// Draws film offsets from a pixel centre with density proportional to `|w(x)·w(y)|`
@@ -305,21 +340,13 @@ impl FilmTile {
         let ya = (pos.y - r - 0.5).ceil() as i32;
         let yb = (pos.y + r - 0.5).floor() as i32;
         // the row's weights once for all its pixels, where the footprint is narrow enough
-        let (mut wx, mut wys) = ([0.0f32; MAX_FOOTPRINT], [0.0f32; MAX_FOOTPRINT]);
-        let tabulated = xb >= xa
-            && yb >= ya
-            && ((xb - xa + 1) as usize) <= MAX_FOOTPRINT
-            && ((yb - ya + 1) as usize) <= MAX_FOOTPRINT;
-        if tabulated {
-            self.filter.weights_at(pos.x, xa, &mut wx[..(xb - xa + 1) as usize]);
-            self.filter.weights_at(pos.y, ya, &mut wys[..(yb - ya + 1) as usize]);
-        }
+        let table = self.filter.footprint_weights(pos, (xa, xb), (ya, yb));
         for y in ya..=yb {
             let ty = y - self.y0;
             if ty < 0 || ty as usize >= self.h {
                 continue;
             }
-            let wy = if tabulated { wys[(y - ya) as usize] } else { self.filter.eval_1d(pos.y - (y as f32 + 0.5)) };
+            let wy = self.filter.weight_in(&table, pos, y, true);
             if wy == 0.0 {
                 continue;
             }
@@ -328,8 +355,7 @@ impl FilmTile {
                 if tx < 0 || tx as usize >= self.w {
                     continue;
                 }
-                let fx = if tabulated { wx[(x - xa) as usize] } else { self.filter.eval_1d(pos.x - (x as f32 + 0.5)) };
-                let w = wy * fx;
+                let w = wy * self.filter.weight_in(&table, pos, x, false);
                 if w == 0.0 {
                     continue;
                 }
@@ -484,25 +510,14 @@ impl Film {
             let xb = ((p.x + r - 0.5).floor() as i32).min(w - 1);
             let ya = ((p.y - r - 0.5).ceil() as i32).max(0);
             let yb = ((p.y + r - 0.5).floor() as i32).min(h - 1);
-            let (mut wx, mut wys) = ([0.0f32; MAX_FOOTPRINT], [0.0f32; MAX_FOOTPRINT]);
-            let tabulated = xb >= xa
-                && yb >= ya
-                && ((xb - xa + 1) as usize) <= MAX_FOOTPRINT
-                && ((yb - ya + 1) as usize) <= MAX_FOOTPRINT;
-            if tabulated {
-                self.filter.weights_at(p.x, xa, &mut wx[..(xb - xa + 1) as usize]);
-                self.filter.weights_at(p.y, ya, &mut wys[..(yb - ya + 1) as usize]);
-            }
+            let table = self.filter.footprint_weights(p, (xa, xb), (ya, yb));
             for y in ya..=yb {
-                let fy = if tabulated { wys[(y - ya) as usize] } else { self.filter.eval_1d(p.y - (y as f32 + 0.5)) };
-                let wy = fy as f64 * norm_y[y as usize];
+                let wy = self.filter.weight_in(&table, p, y, true) as f64 * norm_y[y as usize];
                 if wy == 0.0 {
                     continue;
                 }
                 for x in xa..=xb {
-                    let fx =
-                        if tabulated { wx[(x - xa) as usize] } else { self.filter.eval_1d(p.x - (x as f32 + 0.5)) };
-                    let wt = wy * fx as f64 * norm_x[x as usize];
+                    let wt = wy * self.filter.weight_in(&table, p, x, false) as f64 * norm_x[x as usize];
                     if wt == 0.0 {
                         continue;
                     }
