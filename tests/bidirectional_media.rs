@@ -254,3 +254,16 @@ fn volume_merges_keep_the_fog_furnace_at_one() {
         eprintln!("{mode}: mean {m:.4} ± {se:.4}");
     }
 }
+
+/// Volume merges and the light vertices of several batches (72² pixels: two batches of light
+/// paths) give the same image at any thread count.
+#[test]
+fn same_image_in_fog_at_any_thread_count() {
+    let xml = fog_ball("vcm", 8, 2).replace(r#"value="16""#, r#"value="72""#);
+    assert!(xml.contains(r#"name="width" value="72""#));
+    let session = load(&xml).unwrap();
+    let one = render_scene(&session, 2, 5, Some(1));
+    for threads in [2, 5] {
+        assert_eq!(one[0].pixels, render_scene(&session, 2, 5, Some(threads))[0].pixels, "{threads} threads");
+    }
+}
