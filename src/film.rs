@@ -84,9 +84,8 @@ impl Filter {
             }
             Filter::Tent { radius } => (1.0 - x / radius).max(0.0),
             Filter::Gaussian { stddev } => {
-                let alpha = -1.0 / (2.0 * stddev * stddev);
-                let r = 4.0 * stddev;
-                ((alpha * x * x).exp() - (alpha * r * r).exp()).max(0.0)
+                let (alpha, floor) = gaussian_terms(stddev);
+                ((alpha * x * x).exp() - floor).max(0.0)
             }
             Filter::Mitchell { b, c } => {
                 if x < 1.0 {
@@ -117,6 +116,15 @@ impl Filter {
     }
 }
 
+/// The truncated Gaussian's exponent factor `−1/(2σ²)` and its value at the radius `4σ`,
+/// which the weight subtracts so that it reaches zero there.
+#[inline]
+fn gaussian_terms(stddev: f32) -> (f32, f32) {
+    let alpha = -1.0 / (2.0 * stddev * stddev);
+    let r = 4.0 * stddev;
+    (alpha, (alpha * r * r).exp())
+}
+
 /// Pixels along one axis that a sample's filter weights are tabulated for at once
 /// ([`Filter::weights_at`]); wider footprints are evaluated pixel by pixel.
 const MAX_FOOTPRINT: usize = 16;
@@ -129,9 +137,7 @@ impl Filter {
     #[inline]
     pub fn weights_at(&self, p: f32, a: i32, out: &mut [f32]) {
         if let Filter::Gaussian { stddev } = *self {
-            let alpha = -1.0 / (2.0 * stddev * stddev);
-            let r = 4.0 * stddev;
-            let floor = (alpha * r * r).exp();
+            let (alpha, floor) = gaussian_terms(stddev);
             for (i, w) in out.iter_mut().enumerate() {
                 let x = (p - ((a + i as i32) as f32 + 0.5)).abs();
                 *w = ((alpha * x * x).exp() - floor).max(0.0);

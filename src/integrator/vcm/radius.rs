@@ -91,7 +91,12 @@ fn distance_to_first_merge(scene: &Scene, mut ray: Ray, mut medium: Option<u32>,
 
 /// The surface merging radius of iteration `index` for a starting radius `r0`.
 pub fn iteration_radius(r0: f32, alpha: f32, index: u32) -> f32 {
-    (r0 * ((index + 1) as f32).powf(0.5 * (alpha - 1.0))).max(1e-7)
+    shrunk(r0, 0.5 * (alpha - 1.0), index)
+}
+
+/// `r0 · (index + 1)^exponent`, kept above 10⁻⁷.
+fn shrunk(r0: f32, exponent: f32, index: u32) -> f32 {
+    (r0 * ((index + 1) as f32).powf(exponent)).max(1e-7)
 }
 
 /// An iteration's merging radii: of the discs on surfaces and of the balls in media.
@@ -104,8 +109,7 @@ pub struct MergeRadii {
 impl MergeRadii {
     /// The radii of iteration `index` for a starting radius `r0` and shrinking rate `alpha`.
     pub fn of_iteration(r0: f32, alpha: f32, index: u32) -> MergeRadii {
-        let volume = (r0 * ((index + 1) as f32).powf((alpha - 1.0) / 3.0)).max(1e-7);
-        MergeRadii { surface: iteration_radius(r0, alpha, index), volume }
+        MergeRadii { surface: iteration_radius(r0, alpha, index), volume: shrunk(r0, (alpha - 1.0) / 3.0, index) }
     }
 
     /// Both radii `r`.

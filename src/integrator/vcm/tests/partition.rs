@@ -436,14 +436,20 @@ fn check(session: &Session, cfg: &VcmConfig, radius: f32, tolerance: f32) {
 /// one), and bidirectional path tracing alone.
 #[test]
 fn weights_of_all_techniques_sum_to_one_and_match_brute_force() {
+    check_every_case(box_scene, 1e-5);
+}
+
+/// [`check`] for both light sets in the box `scene` makes, both heuristics, `vcm` with and
+/// without the correlation factor and `bpt`.
+fn check_every_case(scene: fn(&str) -> Session, tolerance: f32) {
     for light in [AREA_LIGHTS, POINT_LIGHTS] {
-        let session = box_scene(light);
+        let session = scene(light);
         for heuristic in [Heuristic::Balance, Heuristic::Power] {
             for (mode, correlation_mis, radius) in
                 [(VcmMode::Vcm, true, 0.4), (VcmMode::Vcm, false, 0.08), (VcmMode::Bpt, false, 0.08)]
             {
                 let cfg = VcmConfig { mode, heuristic, correlation_mis, ..VcmConfig::default() };
-                check(&session, &cfg, radius, 1e-5);
+                check(&session, &cfg, radius, tolerance);
             }
         }
     }
@@ -457,17 +463,7 @@ fn weights_of_all_techniques_sum_to_one_and_match_brute_force() {
 /// the surfaces, the brute force's at the surfaces.
 #[test]
 fn weights_sum_to_one_and_match_brute_force_in_fog() {
-    for light in [AREA_LIGHTS, POINT_LIGHTS] {
-        let session = foggy_box_scene(light);
-        for heuristic in [Heuristic::Balance, Heuristic::Power] {
-            for (mode, correlation_mis, radius) in
-                [(VcmMode::Vcm, true, 0.4), (VcmMode::Vcm, false, 0.08), (VcmMode::Bpt, false, 0.08)]
-            {
-                let cfg = VcmConfig { mode, heuristic, correlation_mis, ..VcmConfig::default() };
-                check(&session, &cfg, radius, 1e-3);
-            }
-        }
-    }
+    check_every_case(foggy_box_scene, 1e-3);
 }
 
 /// The closed form merges use at Lambertian camera vertices gives what the BSDF's own
