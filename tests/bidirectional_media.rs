@@ -82,11 +82,13 @@ fn camera_in_fog(integrator: &str, max_depth: i32, spp: u32) -> String {
     )
 }
 
-/// `vcm:MODE` stands for `vcm` with that mode: its parameter element.
+/// `vcm:MODE` stands for `vcm` with that mode, `vcm:MODE+beams` also with beam merges: their
+/// parameter elements.
 fn mode_param(integrator: &str) -> String {
-    match integrator.split_once(':') {
-        Some((_, mode)) => format!(r#"<string name="mode" value="{mode}"/>"#),
-        None => String::new(),
+    let Some((_, mode)) = integrator.split_once(':') else { return String::new() };
+    match mode.strip_suffix("+beams") {
+        Some(mode) => format!(r#"<string name="mode" value="{mode}"/><boolean name="beam_merging" value="true"/>"#),
+        None => format!(r#"<string name="mode" value="{mode}"/>"#),
     }
 }
 
@@ -120,7 +122,10 @@ fn agree_with_volpath(scene: Scene, integrators: &[(&str, u32)]) {
 
 #[test]
 fn bidirectional_transport_agrees_with_volpath_in_a_ball_of_fog() {
-    agree_with_volpath(fog_ball, &[("bdpt", 64), ("vcm:bpt", 64), ("vcm:pt", 128), ("vcm:lt", 128), ("vcm", 64)]);
+    agree_with_volpath(
+        fog_ball,
+        &[("bdpt", 64), ("vcm:bpt", 64), ("vcm:pt", 128), ("vcm:lt", 128), ("vcm", 64), ("vcm:vcm+beams", 64)],
+    );
 }
 
 /// Light tracing alone (`lt`) is left out here: with the camera inside a medium, lens
@@ -130,7 +135,10 @@ fn bidirectional_transport_agrees_with_volpath_in_a_ball_of_fog() {
 /// camera subpaths.
 #[test]
 fn bidirectional_transport_agrees_with_volpath_with_the_camera_in_fog() {
-    agree_with_volpath(camera_in_fog, &[("bdpt", 64), ("vcm:bpt", 64), ("vcm:pt", 128), ("vcm", 64)]);
+    agree_with_volpath(
+        camera_in_fog,
+        &[("bdpt", 64), ("vcm:bpt", 64), ("vcm:pt", 128), ("vcm", 64), ("vcm:vcm+beams", 64)],
+    );
 }
 
 /// Light passes an index-matched boundary with nothing in it unchanged: the sphere of
@@ -211,11 +219,17 @@ fn grid_media_are_refused() {
 /// A furnace in fog: the camera at the centre of a ball of grey fog (extinction 2, so that
 /// the scattering coefficient a merge must not count twice is not one) that absorbs nothing,
 /// under a uniform white sky: the radiance is one everywhere and in every direction. Rendered
-/// by `vcm` mode `mode` with the merging radius `radius` (world units), at 32² pixels.
+/// by `vcm` mode `mode` ([`mode_param`]) with the merging radius `radius` (world units), at
+/// 32² pixels.
 fn fog_furnace(mode: &str, radius: f32, spp: u32) -> String {
+    let (mode, volume_merging) = match mode.strip_suffix(" beams alone") {
+        Some(mode) => (format!("vcm:{mode}+beams"), "false"),
+        None => (format!("vcm:{mode}"), "true"),
+    };
+    let mode = mode_param(&mode);
     format!(
         r#"<scene version="3.0.0">
-            <integrator type="vcm"><string name="mode" value="{mode}"/><float name="radius" value="{radius}"/>
+            <integrator type="vcm">{mode}<boolean name="volume_merging" value="{volume_merging}"/><float name="radius" value="{radius}"/>
                 <float name="radius_alpha" value="1"/></integrator>
             <medium type="homogeneous" id="fog"><rgb name="sigma_t" value="2"/><rgb name="albedo" value="1"/>
                 <phase type="hg"><float name="g" value="0.3"/></phase></medium>
@@ -244,7 +258,15 @@ fn fog_furnace(mode: &str, radius: f32, spp: u32) -> String {
 /// volume taken as `π r³`.
 #[test]
 fn volume_merges_keep_the_fog_furnace_at_one() {
-    for (mode, spp, max_error) in [("ppm", 64, 0.05), ("bpm", 32, 0.01), ("vcm", 32, 0.01)] {
+    let cases = [
+        ("ppm", 64, 0.05),
+        ("bpm", 32, 0.01),
+        ("vcm", 32, 0.01),
+        ("bpm+beams", 32, 0.01),
+        ("bpm beams alone", 64, 0.01),
+        ("vcm+beams", 32, 0.01),
+    ];
+    for (mode, spp, max_error) in cases {
         let session = load(&fog_furnace(mode, 0.1, spp)).unwrap_or_else(|e| panic!("{mode}: {e}"));
         let means: Vec<f64> = (0..8u64).map(|seed| mean(&render_scene(&session, spp, seed, None)[0])).collect();
         let m = means.iter().sum::<f64>() / 8.0;
@@ -259,7 +281,7 @@ fn volume_merges_keep_the_fog_furnace_at_one() {
 /// paths) give the same image at any thread count.
 #[test]
 fn same_image_in_fog_at_any_thread_count() {
-    let xml = fog_ball("vcm", 8, 2).replace(r#"value="16""#, r#"value="72""#);
+    let xml = fog_ball("vcm:vcm+beams", 8, 2).replace(r#"value="16""#, r#"value="72""#);
     assert!(xml.contains(r#"name="width" value="72""#));
     let session = load(&xml).unwrap();
     let one = render_scene(&session, 2, 5, Some(1));

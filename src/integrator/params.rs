@@ -244,6 +244,7 @@ fn vcm(plugin: &str, p: &Props) -> SceneResult<VcmConfig> {
     let light_image = matches!(mode, VcmMode::Vcm | VcmMode::Bpt) && p.bool("light_image", true)?;
     let correlation_mis = matches!(mode, VcmMode::Vcm | VcmMode::Bpm) && p.bool("correlation_mis", true)?;
     let volume_merging = merges && p.bool("volume_merging", d.volume_merging)?;
+    let beam_merging = matches!(mode, VcmMode::Vcm | VcmMode::Bpm) && p.bool("beam_merging", d.beam_merging)?;
     Ok(VcmConfig {
         plugin: if bdpt { "bdpt" } else { "vcm" },
         mode,
@@ -255,6 +256,7 @@ fn vcm(plugin: &str, p: &Props) -> SceneResult<VcmConfig> {
         radius_alpha,
         correlation_mis,
         volume_merging,
+        beam_merging,
         hide_emitters: p.bool("hide_emitters", false)?,
         samples_per_pass: samples_per_pass(p)?,
         guides: Default::default(),

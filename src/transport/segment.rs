@@ -85,6 +85,87 @@ impl Passage {
     pub fn reverse(&self, scatters: bool) -> f32 {
         self.after_first * end_density(self.first, self.sigma_first, scatters)
     }
+
+    /// The density with which a beam from the start covers the end (the probability that a
+    /// path sampled from the start passes it), where the segment has at most
+    /// [`BEAM_PIECES`] pieces; `None` beyond (no beam technique there). Cost: O(1).
+    #[inline]
+    pub fn beam_forward(&self) -> Option<f32> {
+        (self.pieces as usize <= BEAM_PIECES).then(|| self.forward(false))
+    }
+
+    /// The same for a beam from the end covering the start.
+    #[inline]
+    pub fn beam_reverse(&self) -> Option<f32> {
+        (self.pieces as usize <= BEAM_PIECES).then(|| self.reverse(false))
+    }
+}
+
+/// Pieces a beam estimate follows along a segment, and so the most pieces a passage may have
+/// for a beam technique to make it ([`Passage::beam_forward`]).
+pub const BEAM_PIECES: usize = 4;
+
+/// The first [`BEAM_PIECES`] pieces of a sampled segment as a beam estimate along it reads
+/// them: each piece's medium, extinction and where it ends (distance from the segment's
+/// start). Memory: 68 bytes.
+#[derive(Clone, Copy, Debug)]
+pub struct Pieces {
+    sigma_t: [Rgb; BEAM_PIECES],
+    end: [f32; BEAM_PIECES],
+    medium: [u32; BEAM_PIECES],
+    count: u32,
+}
+
+impl Pieces {
+    /// No pieces (a segment through a scene without media).
+    pub const EMPTY: Pieces =
+        Pieces { sigma_t: [Rgb::BLACK; BEAM_PIECES], end: [0.0; BEAM_PIECES], medium: [0; BEAM_PIECES], count: 0 };
+
+    #[inline]
+    fn push(&mut self, medium: Option<u32>, sigma_t: Rgb, end: f32) {
+        let i = self.count as usize;
+        if i < BEAM_PIECES {
+            (self.sigma_t[i], self.end[i], self.medium[i]) = (sigma_t, end, medium.unwrap_or(u32::MAX));
+            self.count += 1;
+        }
+    }
+
+    /// The pieces of a segment of length `end` within medium `medium` of extinction `sigma_t`.
+    pub fn within(medium: u32, sigma_t: Rgb, end: f32) -> Pieces {
+        let mut p = Pieces::EMPTY;
+        p.push(Some(medium), sigma_t, end);
+        p
+    }
+
+    /// The distances from the segment's start where each piece in a medium starts and ends.
+    #[inline]
+    pub fn in_media(&self) -> impl Iterator<Item = (f32, f32)> + '_ {
+        (0..self.count as usize)
+            .filter(|&i| self.medium[i] != u32::MAX && self.sigma_t[i].max_channel() > 0.0)
+            .map(|i| (if i == 0 { 0.0 } else { self.end[i - 1] }, self.end[i]))
+    }
+
+    /// The passage of the segment's first `t` (world units) and the medium at `t`, where `t`
+    /// lies in one of the pieces in a medium; `None` elsewhere. Cost: one exponential per
+    /// channel and piece up to `t`.
+    #[inline]
+    pub fn passage_to(&self, t: f32) -> Option<(Passage, u32)> {
+        let mut passage = Passage::EMPTY;
+        let mut start = 0.0;
+        for i in 0..self.count as usize {
+            let (sigma_t, end) = (self.sigma_t[i], self.end[i]);
+            if t <= end {
+                if !(sigma_t.max_channel() > 0.0) || self.medium[i] == u32::MAX {
+                    return None;
+                }
+                passage.push(exp_attenuation(sigma_t, t - start), sigma_t);
+                return Some((passage, self.medium[i]));
+            }
+            passage.push(exp_attenuation(sigma_t, end - start), sigma_t);
+            start = end;
+        }
+        None
+    }
 }
 
 /// The density of ending a piece of transmittance `t` and extinction `sigma_t`: scattering at
@@ -115,6 +196,8 @@ pub struct Segment {
     pub weight: Rgb,
     pub passage: Passage,
     pub length: f32,
+    /// Its first pieces, for beam estimates along it.
+    pub pieces: Pieces,
     /// Rays cast.
     pub rays: u64,
 }
@@ -138,6 +221,7 @@ pub fn sample_segment(
         weight: Rgb::WHITE,
         passage: Passage::EMPTY,
         length: 0.0,
+        pieces: Pieces::EMPTY,
         rays: 0,
     };
     let origin = ray.o;
@@ -159,6 +243,7 @@ pub fn sample_segment(
                     seg.passage.push(t, sigma_t);
                     seg.end = SegmentEnd::Medium(p);
                     seg.length = (p - origin).length();
+                    seg.pieces.push(medium_id, sigma_t, seg.length);
                     return seg.weight.is_finite().then_some(seg);
                 }
                 let t = exp_attenuation(sigma_t, t_hit);
@@ -168,8 +253,12 @@ pub fn sample_segment(
                 }
                 seg.weight *= t / pass;
                 seg.passage.push(t, sigma_t);
+                seg.pieces.push(medium_id, sigma_t, hit.as_ref().map_or(f32::INFINITY, |h| (h.p - origin).length()));
             }
-            None => seg.passage.push(Rgb::WHITE, Rgb::BLACK),
+            None => {
+                seg.passage.push(Rgb::WHITE, Rgb::BLACK);
+                seg.pieces.push(None, Rgb::BLACK, hit.as_ref().map_or(f32::INFINITY, |h| (h.p - origin).length()));
+            }
         }
         let Some(h) = hit else { return Some(seg) };
         if !scene.bsdf(&h).is_null() || scene.shapes[h.shape as usize].emitter.is_some() {
@@ -259,5 +348,40 @@ mod tests {
         close(p.reverse(true), t1.mean() * (s0 * t0).mean());
         close(p.reverse(false), t1.mean() * t0.mean());
         assert_eq!(p.transmittance, t0 * t1);
+    }
+
+    /// A beam's passage to a point along a segment of pieces (a vacuum, then a fog, then
+    /// another medium) is the passage of the whole pieces before it and the part of its own:
+    /// what `passage_between` would give for the shorter segment. Points in the vacuum or past
+    /// the pieces have none; a passage of more than [`BEAM_PIECES`] pieces has no beam.
+    #[test]
+    fn beam_passages_follow_the_pieces() {
+        let (s1, s2) = (Rgb::new(0.5, 1.0, 2.0), Rgb::new(3.0, 0.2, 1.0));
+        let mut pieces = Pieces::EMPTY;
+        pieces.push(None, Rgb::BLACK, 1.0);
+        pieces.push(Some(4), s1, 1.5);
+        pieces.push(Some(7), s2, 3.0);
+        assert!(pieces.passage_to(0.5).is_none(), "in the vacuum");
+        assert!(pieces.passage_to(3.5).is_none(), "past the pieces");
+        assert_eq!(pieces.in_media().collect::<Vec<_>>(), vec![(1.0, 1.5), (1.5, 3.0)]);
+        let (p, m) = pieces.passage_to(2.0).unwrap();
+        assert_eq!(m, 7);
+        let mut want = Passage::EMPTY;
+        want.push(Rgb::WHITE, Rgb::BLACK);
+        want.push(exp_attenuation(s1, 0.5), s1);
+        want.push(exp_attenuation(s2, 0.5), s2);
+        let close = |a: f32, b: f32| assert!((a - b).abs() < 1e-6 * b.max(1.0), "{a} vs {b}");
+        for scatters in [false, true] {
+            close(p.forward(scatters), want.forward(scatters));
+            close(p.reverse(scatters), want.reverse(scatters));
+        }
+        close(p.beam_forward().unwrap(), want.forward(false));
+        close(p.beam_reverse().unwrap(), want.reverse(false));
+        for _ in 0..BEAM_PIECES - 3 {
+            want.push(Rgb::WHITE, Rgb::BLACK);
+        }
+        assert!(want.beam_forward().is_some());
+        want.push(Rgb::WHITE, Rgb::BLACK);
+        assert!(want.beam_forward().is_none() && want.beam_reverse().is_none());
     }
 }

@@ -17,7 +17,7 @@ use crate::sampler::Sampler;
 use crate::transport::continuation::{DepthLimit, PathState, Roulette};
 use crate::transport::event_limit::{EVENT_LIMIT, record_cut};
 use crate::transport::lighting::sample_emitter_from;
-use crate::transport::segment::{Passage, SegmentEnd};
+use crate::transport::segment::{Passage, Pieces, SegmentEnd};
 
 /// The camera subpath's state at its current vertex.
 pub(super) struct CameraVertex<'a> {
@@ -31,9 +31,12 @@ pub(super) struct CameraVertex<'a> {
     pub depth: u32,
     /// The path refracted through dispersive glass on the way ([`hero_weight`]).
     pub hero_only: bool,
-    /// How merging at this vertex counts relative to a surface merge
+    /// How a merge at this vertex's point counts relative to a surface merge
     /// ([`super::mis::MisFactors::merge_scale`], [`super::mis::MisFactors::first_vertex_merge_scale`]).
-    pub merge_scale: f32,
+    pub point_scale: f32,
+    /// How a beam merge at a medium vertex counts (along the camera segment that reached it:
+    /// [`super::mis::MisFactors::beam_scale`]); 0 on surfaces.
+    pub beam_scale: f32,
     /// The throughput merges multiply: `beta`, over `σ_s` at a medium vertex (the distance
     /// sampling of both subpaths counted it at the point they merge into one).
     pub merge_beta: Rgb,
@@ -44,6 +47,13 @@ pub(super) struct CameraVertex<'a> {
 }
 
 impl<'a> CameraVertex<'a> {
+    /// How every merge at this vertex counts relative to a surface merge: at its point and
+    /// along its beam.
+    #[inline]
+    pub(super) fn merge_scale(&self) -> f32 {
+        self.point_scale + self.beam_scale
+    }
+
     /// Where the vertex stands, for connections.
     #[inline]
     pub(super) fn place(&self) -> Place<'a, 'a> {
@@ -51,10 +61,18 @@ impl<'a> CameraVertex<'a> {
     }
 }
 
+/// How merges count at a camera vertex: at its point, and along the beam that reached it.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct MergeScales {
+    pub point: f32,
+    pub beam: f32,
+}
+
 /// The MIS quantities of a camera subpath at its first vertex, reached along the unit
 /// direction `d` at distance `dist` and cosine `cos` with the geometric normal there (one in
 /// a medium, `in_medium`), with the segment's distance density `forward` (one without
-/// media), and how merging counts there. Cost: O(1).
+/// media) and, where it lies in one medium, its density `beam` of covering the vertex
+/// ([`Passage::beam_density`]), and how merging counts there. Cost: O(1).
 pub(super) fn first_vertex_mis(
     it: &Iteration,
     d: Vec3,
@@ -62,12 +80,27 @@ pub(super) fn first_vertex_mis(
     cos: f32,
     forward: f32,
     in_medium: bool,
-) -> (MisState, f32) {
+    beam: Option<f32>,
+) -> (MisState, MergeScales) {
     let h = it.factors.heuristic;
     // the light-tracing technique's density relative to this camera sample's
-    let density = it.camera.hit_density(d, dist, cos) * forward;
+    let area_density = it.camera.hit_density(d, dist, cos);
+    let density = area_density * forward;
     let dvcm = if it.techniques.light_image { h.apply(it.light_paths / density) } else { 0.0 };
-    (MisState { dvcm, dvc: 0.0, dvm: 0.0 }, it.factors.first_vertex_merge_scale(density, in_medium))
+    let f = &it.factors;
+    let scales = MergeScales {
+        point: f.first_vertex_merge_scale(density, in_medium),
+        beam: if in_medium { f.first_vertex_beam_scale(area_density, forward, beam) } else { 0.0 },
+    };
+    (MisState { dvcm, dvc: 0.0, dvm: 0.0 }, scales)
+}
+
+/// How merges count at a camera vertex beyond the first, reached by a segment with distance
+/// density `forward` that covers it with density `beam` where it lies in one medium.
+#[inline]
+pub(super) fn merge_scales(it: &Iteration, in_medium: bool, forward: f32, beam: Option<f32>) -> MergeScales {
+    let f = &it.factors;
+    MergeScales { point: f.merge_scale(in_medium), beam: if in_medium { f.beam_scale(forward, beam) } else { 0.0 } }
 }
 
 /// Radiance along the camera ray `ray` of pixel `pixel`, by every technique the iteration
@@ -86,7 +119,7 @@ pub fn radiance(it: &Iteration, ray: &Ray, pixel: u64, sampler: &mut Sampler, ra
     // no smooth vertex yet (what the photon mappers' emission and first merge depend on)
     let mut specular = true;
     let mut prev = ray.o;
-    let mut merge_scale;
+    let mut scales;
     // refracted through dispersive glass: the hero wavelength alone carries on
     let mut hero_only = false;
     let wl = it.wavelengths;
@@ -104,6 +137,11 @@ pub fn radiance(it: &Iteration, ray: &Ray, pixel: u64, sampler: &mut Sampler, ra
             break;
         };
         *rays += seg.rays;
+        if let Some(map) = &it.beam_merges {
+            let pieces = &seg.pieces;
+            let beam = Beam { ray: &ray, pieces, beta: path.beta, mis: &mis, events, depth, from_medium };
+            l += beam_merges(it, map, &beam, hero_only);
+        }
         let (si, scatter) = match seg.end {
             SegmentEnd::Escaped => {
                 if limit.allows(depth) {
@@ -126,10 +164,11 @@ pub fn radiance(it: &Iteration, ray: &Ray, pixel: u64, sampler: &mut Sampler, ra
         let (forward, reverse) = (seg.passage.forward(medium_vertex), seg.passage.reverse(from_medium));
         let dist = if it.media { seg.length } else { si.t * ray.d.length() };
         let cos_in = scatter.cos(&si, si.wi);
+        let beam = seg.passage.beam_forward();
         if events == 1 {
-            (mis, merge_scale) = first_vertex_mis(it, ray.d, dist, cos_in, forward, medium_vertex);
+            (mis, scales) = first_vertex_mis(it, ray.d, dist, cos_in, forward, medium_vertex, beam);
         } else {
-            merge_scale = it.factors.merge_scale(medium_vertex);
+            scales = merge_scales(it, medium_vertex, forward, beam);
             mis.arrive(h, Some(dist * dist), cos_in, forward, reverse);
         }
         if let Some((ei, area)) = (!medium_vertex).then(|| scene.area_emitter(&si)).flatten() {
@@ -162,7 +201,8 @@ pub fn radiance(it: &Iteration, ray: &Ray, pixel: u64, sampler: &mut Sampler, ra
                 mis,
                 depth,
                 hero_only,
-                merge_scale,
+                point_scale: scales.point,
+                beam_scale: scales.beam,
                 merge_beta,
                 lambertian,
             };
@@ -192,15 +232,15 @@ pub fn radiance(it: &Iteration, ray: &Ray, pixel: u64, sampler: &mut Sampler, ra
                 }
             }
             // emission found from here on is the merges' (photon mapping without light
-            // sampling), where this vertex merges
-            specular &= tech.merge.is_some() && map.is_none();
+            // sampling), where this vertex merges (at its point or along its beam)
+            specular &= tech.merge.is_some() && map.is_none() && !(scales.beam > 0.0);
         }
         let Some(next) = continue_from(it, &here, &mut path, sampler, TransportMode::Radiance, roulette) else { break };
         if !next.null_crossing && !limit.allows(depth + 1) {
             break;
         }
         hero_only |= scatter.splits_wavelengths(si.wi_local(), next.wo_local);
-        mis.scatter(&it.factors, next.delta, next.cos_out, next.pdf, next.pdf_rev, merge_scale);
+        mis.scatter(&it.factors, next.delta, next.cos_out, next.pdf, next.pdf_rev, scales.point + scales.beam);
         medium = next.medium;
         from_medium = medium_vertex;
         prev = si.p;
@@ -357,7 +397,7 @@ pub(super) fn light_sample_weight(
         let ratio =
             scene.emitter_power_pmf(ei) * pos * dir * v.scatter.cos(si, ls.wi) * reverse / (pick * direct * cos_light);
         let pdf_rev = v.scatter.pdf(si, wo, wi);
-        others += h.apply(ratio) * (it.factors.vm_weight * v.merge_scale + v.mis.dvcm + v.mis.dvc * h.apply(pdf_rev));
+        others += h.apply(ratio) * (it.factors.vm_weight * v.merge_scale() + v.mis.dvcm + v.mis.dvc * h.apply(pdf_rev));
     }
     weight(others)
 }
@@ -443,9 +483,13 @@ pub(super) fn connection_weight(
     let light_dir = j.scatter_l.pdf(ls, j.wi_l, j.wo_l) * cos_c / j.dist2 * passage.reverse(v.scatter.is_medium());
     let light_rev = j.scatter_l.pdf(ls, j.wo_l, j.wi_l);
     let vm = it.factors.vm_weight;
-    let vm_light = vm * it.factors.merge_scale(j.scatter_l.is_medium());
+    // a merge at the light vertex: at its point, and in a medium along the camera's beam,
+    // which would be this segment
+    let light_medium = j.scatter_l.is_medium();
+    let light_scale = merge_scales(it, light_medium, passage.forward(light_medium), passage.beam_forward());
+    let vm_light = vm * (light_scale.point + light_scale.beam);
     let w_light = h.apply(camera_dir) * (vm_light + lv.mis.dvcm + lv.mis.dvc * h.apply(light_rev));
-    let w_camera = h.apply(light_dir) * (vm * v.merge_scale + v.mis.dvcm + v.mis.dvc * h.apply(camera_rev));
+    let w_camera = h.apply(light_dir) * (vm * v.merge_scale() + v.mis.dvcm + v.mis.dvc * h.apply(camera_rev));
     weight(w_light + w_camera)
 }
 
@@ -475,7 +519,7 @@ fn merge_one(it: &Iteration, v: &CameraVertex, lv: &MergeRecord, unweighted: boo
     if f.is_black() || !(cos > 1e-6) {
         return Rgb::BLACK;
     }
-    let w = if unweighted { 1.0 } else { merge_weight(it, v, lv, dir, rev) };
+    let w = if unweighted { 1.0 } else { merge_weight(it, v, lv, dir, rev, v.point_scale) };
     let hero_only = v.hero_only || lv.tag.hero_only() || v.scatter.splits_wavelengths(wi, wo);
     v.merge_beta * f * lv.beta * hero_weight(hero_only) * (w / cos)
 }
@@ -503,14 +547,103 @@ pub(super) fn merge_bsdf(v: &CameraVertex, wi: Vec3, wo: Vec3, densities: bool) 
     (f, v.scatter.pdf(si, wi, wo), v.scatter.pdf(si, wo, wi))
 }
 
-/// The weight of the merge of camera vertex `v` with light vertex `lv` against the other
-/// merges and the connections, `dir` being the BSDF's density at `v` of the direction towards
-/// the light vertex and `rev` that of the reverse ([`merge_bsdf`]).
-pub(super) fn merge_weight(it: &Iteration, v: &CameraVertex, lv: &MergeRecord, dir: f32, rev: f32) -> f32 {
+/// The weight of a merge of camera vertex `v` with light vertex `lv` that counts `own`
+/// ([`CameraVertex::point_scale`] or [`CameraVertex::beam_scale`]) against the other merges
+/// and the connections, `dir` being the BSDF's density at `v` of the direction towards the
+/// light vertex and `rev` that of the reverse ([`merge_bsdf`]).
+pub(super) fn merge_weight(it: &Iteration, v: &CameraVertex, lv: &MergeRecord, dir: f32, rev: f32, own: f32) -> f32 {
+    merge_weight_of(it, &v.mis, v.merge_scale(), lv, dir, rev, own)
+}
+
+/// [`merge_weight`] for a camera vertex with MIS quantities `mis` where every merge counts
+/// `all` (the merge weighed included).
+#[inline]
+fn merge_weight_of(it: &Iteration, mis: &MisState, all: f32, lv: &MergeRecord, dir: f32, rev: f32, own: f32) -> f32 {
     let h = it.factors.heuristic;
     let vc = it.factors.vc_weight;
     let w_light = lv.dvcm * vc + lv.dvm * h.apply(dir);
-    let w_camera = v.mis.dvcm * vc + v.mis.dvm * h.apply(rev);
-    // relative to this merge, which counts `merge_scale`
-    weight((w_light + w_camera) / v.merge_scale)
+    let w_camera = mis.dvcm * vc + mis.dvm * h.apply(rev);
+    // every other technique relative to this merge, the other merges at the vertex included
+    weight((w_light + w_camera + (all - own)) / own)
+}
+
+/// A camera segment, as beam merges along it read it: the ray it follows (unit direction),
+/// its pieces, the throughput and MIS quantities of the camera subpath before it, the path's
+/// events and segments up to its end, and whether it starts at a medium vertex.
+pub(super) struct Beam<'r> {
+    pub ray: &'r Ray,
+    pub pieces: &'r Pieces,
+    pub beta: Rgb,
+    pub mis: &'r MisState,
+    pub events: u32,
+    pub depth: u32,
+    pub from_medium: bool,
+}
+
+/// A point `t` along a [`Beam`], as a camera vertex there would be: the passage to it, the
+/// density `cover` with which the beam covers it, the camera subpath's MIS quantities, how
+/// merges count there, and its medium.
+pub(super) struct BeamPoint {
+    pub passage: Passage,
+    pub cover: f32,
+    pub mis: MisState,
+    pub scales: MergeScales,
+    pub medium: u32,
+}
+
+/// The camera vertex at distance `t` along beam `b` ([`BeamPoint`]); `None` where `t` is not
+/// positive or lies beyond the pieces the beam follows or outside media. Cost: O(pieces).
+#[inline]
+pub(super) fn beam_point(it: &Iteration, b: &Beam, t: f32) -> Option<BeamPoint> {
+    if !(t > 0.0) {
+        return None;
+    }
+    let (passage, medium) = b.pieces.passage_to(t)?;
+    let (collision, cover) = (passage.forward(true), passage.forward(false));
+    let (mis, scales) = if b.events == 1 {
+        first_vertex_mis(it, b.ray.d, t, 1.0, collision, true, Some(cover))
+    } else {
+        let mut mis = *b.mis;
+        mis.arrive(it.factors.heuristic, Some(t * t), 1.0, collision, passage.reverse(b.from_medium));
+        (mis, merge_scales(it, true, collision, Some(cover)))
+    };
+    Some(BeamPoint { passage, cover, mis, scales, medium })
+}
+
+/// The weight of the beam merge at `p` with light vertex `lv` against every other technique,
+/// `dir` and `rev` the phase function's densities there ([`merge_weight`]).
+#[inline]
+pub(super) fn beam_merge_weight(it: &Iteration, p: &BeamPoint, lv: &MergeRecord, dir: f32, rev: f32) -> f32 {
+    merge_weight_of(it, &p.mis, p.scales.point + p.scales.beam, lv, dir, rev, p.scales.beam)
+}
+
+/// The beam merges along camera segment `b` (the beam radiance estimate of Jarosz, Zwicker &
+/// Jensen 2008, weighted as Křivánek et al. 2014's point–beam estimator), through each of its
+/// first [`crate::transport::segment::BEAM_PIECES`] pieces that lies in a medium: every light
+/// vertex in a medium within `r_b` of the segment, at the point `t` along it nearest to the
+/// vertex, is the phase function there times the light vertex's power and the transmittance
+/// `T(t)` over the probability that the camera's distance sampling passes `t` (a short beam,
+/// which stops where the segment does), over `π r_b² N`. Its weight compares it with every
+/// technique that makes the path through a vertex at `t`, among them the point merge there.
+/// Cost: one kd-tree segment query per piece, O(pieces) a vertex found.
+pub(super) fn beam_merges(it: &Iteration, map: &super::BeamMap, b: &Beam, hero_only: bool) -> Rgb {
+    let limit = DepthLimit(it.max_depth);
+    let d = b.ray.d;
+    let si = medium_point(b.ray.o, d, it.time, it.wavelengths);
+    let mut l = Rgb::BLACK;
+    for (t0, t1) in b.pieces.in_media() {
+        l += map.merge(b.ray.o, d, t0, t1, |lv, t| {
+            if !limit.allows(lv.tag.depth() + b.depth) {
+                return Rgb::BLACK;
+            }
+            let Some(p) = beam_point(it, b, t) else { return Rgb::BLACK };
+            let scatter = Scatter::in_medium(it.scene, p.medium);
+            let (wi, wo) = (-d, lv.wi);
+            let f = scatter.eval(&si, wi, wo, TransportMode::Radiance);
+            let w = beam_merge_weight(it, &p, lv, scatter.pdf(&si, wi, wo), scatter.pdf(&si, wo, wi));
+            let hero = hero_weight(hero_only || lv.tag.hero_only());
+            b.beta * p.passage.transmittance * f * lv.beta * hero * (w / p.cover)
+        });
+    }
+    l
 }

@@ -92,6 +92,9 @@ pub fn trace(
     let mut rays = 0;
     // refracted through dispersive glass: the hero wavelength alone carries on
     let mut hero_only = false;
+    // leaving a medium vertex with beams merged: `h(cos/pdf)` of the direction left, for the
+    // beam merge there, which the next segment weighs (the camera's beam would be that segment)
+    let mut beam_pending = 0.0;
     for events in 1.. {
         if events > EVENT_LIMIT {
             record_cut();
@@ -123,13 +126,13 @@ pub fn trace(
             (true, _) => Some(seg.length * seg.length),
         };
         let medium_vertex = scatter.is_medium();
-        mis.arrive(
-            h,
-            dist2,
-            scatter.cos(&si, si.wi),
-            seg.passage.forward(medium_vertex),
-            seg.passage.reverse(from_medium),
-        );
+        let (cos_in, forward, reverse) =
+            (scatter.cos(&si, si.wi), seg.passage.forward(medium_vertex), seg.passage.reverse(from_medium));
+        mis.arrive(h, dist2, cos_in, forward, reverse);
+        if beam_pending > 0.0 {
+            let scale = it.factors.beam_scale(reverse, seg.passage.beam_reverse());
+            mis.merge_left(&it.factors, beam_pending, scale, cos_in, forward, reverse);
+        }
         let here = Place { si: &si, scatter, medium };
         if scatter.is_smooth() {
             if it.techniques.stores_light_vertices() {
@@ -157,7 +160,8 @@ pub fn trace(
         }
         hero_only |= scatter.splits_wavelengths(si.wi_local(), next.wo_local);
         let merge_scale = it.factors.merge_scale(medium_vertex);
-        mis.scatter(&it.factors, next.delta, next.cos_out, next.pdf, next.pdf_rev, merge_scale);
+        let k = mis.scatter(&it.factors, next.delta, next.cos_out, next.pdf, next.pdf_rev, merge_scale);
+        beam_pending = if medium_vertex && it.factors.beam_merge > 0.0 { k } else { 0.0 };
         medium = next.medium;
         from_medium = medium_vertex;
         ray = next.ray;
@@ -343,11 +347,20 @@ pub(super) fn lens_weight(
         return 1.0;
     }
     // the camera's density of this vertex: through the passage from the lens
-    let camera_pdf = it.camera.connection_density(c, scatter.cos(si, c.wi)) * passage.reverse(scatter.is_medium());
+    let medium = scatter.is_medium();
+    let area_density = it.camera.connection_density(c, scatter.cos(si, c.wi));
+    let collision = passage.reverse(medium);
+    let camera_pdf = area_density * collision;
     let pdf_rev = scatter.pdf(si, wo, wi);
     let h = it.factors.heuristic;
-    // merging here would be at the camera path's first vertex
-    let vm = it.factors.vm_weight * it.factors.first_vertex_merge_scale(camera_pdf, scatter.is_medium());
+    // merging here would be at the camera path's first vertex, in a medium also along the
+    // camera ray's beam
+    let f = &it.factors;
+    let mut merge_scale = f.first_vertex_merge_scale(camera_pdf, medium);
+    if medium {
+        merge_scale += f.first_vertex_beam_scale(area_density, collision, passage.beam_reverse());
+    }
+    let vm = f.vm_weight * merge_scale;
     weight(h.apply(camera_pdf / it.light_paths) * (vm + mis.dvcm + mis.dvc * h.apply(pdf_rev)))
 }
 

@@ -52,6 +52,14 @@ pub struct MisFactors {
     pub merge_area: f32,
     /// `4/3 π r_v³`, likewise for a first camera vertex in a medium.
     pub merge_volume: f32,
+    /// `h(η_b / η)`, `η_b = π r_b² · light paths`: a beam merge (the beam radiance estimate
+    /// along a camera segment in a medium, Křivánek et al. 2014's point–beam estimator)
+    /// relative to a surface merge, before its distance density ([`MisFactors::beam_scale`]);
+    /// 0 where beams are not merged.
+    pub beam_merge: f32,
+    /// `π r_b²`, for the correlation of beam merges along the camera's first segment (0: not
+    /// corrected).
+    pub merge_beam_area: f32,
 }
 
 impl MisFactors {
@@ -80,6 +88,39 @@ impl MisFactors {
             return scale;
         }
         let c = (1.0 / (density * kernel)).min(1.0);
+        if c.is_finite() && c > 0.0 { scale * self.heuristic.apply(c) } else { scale }
+    }
+}
+
+impl MisFactors {
+    /// How a beam merge at a medium vertex counts relative to a surface merge (in the
+    /// heuristic's units): the vertex's camera-side segment reaches it by distance sampling
+    /// with density `collision`, and, lying in one medium, covers it with density `beam`
+    /// ([`crate::transport::segment::Passage::beam_density`]), which a beam estimate along it
+    /// samples the vertex by in place of the collision; 0 where there is no beam (`None`) or
+    /// beams are not merged. Cost: O(1).
+    #[inline]
+    pub fn beam_scale(&self, collision: f32, beam: Option<f32>) -> f32 {
+        match beam {
+            Some(b) if self.beam_merge > 0.0 && collision > 0.0 => {
+                self.beam_merge * self.heuristic.apply(b / collision)
+            }
+            _ => 0.0,
+        }
+    }
+
+    /// [`MisFactors::beam_scale`] at a first camera vertex, which one camera sample of a pixel
+    /// reaches along its ray with density `area_density` per unit area across the ray: times
+    /// the pixel's footprint `1/area_density` over the beam's disc `π r_b²`, at most one, as
+    /// [`MisFactors::first_vertex_merge_scale`] for point merges (neighbouring pixels' beams
+    /// gather the same light vertices where the disc is wider). Cost: O(1).
+    #[inline]
+    pub fn first_vertex_beam_scale(&self, area_density: f32, collision: f32, beam: Option<f32>) -> f32 {
+        let scale = self.beam_scale(collision, beam);
+        if !(scale > 0.0 && self.merge_beam_area > 0.0) {
+            return scale;
+        }
+        let c = (1.0 / (area_density * self.merge_beam_area)).min(1.0);
         if c.is_finite() && c > 0.0 { scale * self.heuristic.apply(c) } else { scale }
     }
 }
@@ -117,20 +158,46 @@ impl MisState {
     /// of the reverse direction `pdf_rev`, cosine `cos_out` of the new direction with the
     /// geometric normal; `delta` for a specular lobe (whose densities cancel). `merge_scale`
     /// weighs merging at the vertex left ([`MisFactors::merge_scale`], or at a first camera
-    /// vertex [`MisFactors::first_vertex_merge_scale`]). Cost: O(1).
+    /// vertex [`MisFactors::first_vertex_merge_scale`]). Returns `h(cos_out / pdf_dir)` (0
+    /// for a delta lobe), for a merge at the vertex left that only the next segment weighs
+    /// ([`MisState::merge_left`]). Cost: O(1).
     #[inline]
-    pub fn scatter(&mut self, f: &MisFactors, delta: bool, cos_out: f32, pdf_dir: f32, pdf_rev: f32, merge_scale: f32) {
+    pub fn scatter(
+        &mut self,
+        f: &MisFactors,
+        delta: bool,
+        cos_out: f32,
+        pdf_dir: f32,
+        pdf_rev: f32,
+        merge_scale: f32,
+    ) -> f32 {
         let h = f.heuristic;
         if delta {
             self.dvcm = 0.0;
             self.dvc *= h.apply(cos_out.abs());
             self.dvm *= h.apply(cos_out.abs());
-            return;
+            return 0.0;
         }
         let k = h.apply(cos_out.abs() / pdf_dir);
         let dvc = k * (self.dvc * h.apply(pdf_rev) + self.dvcm + f.vm_weight * merge_scale);
         let dvm = k * (self.dvm * h.apply(pdf_rev) + self.dvcm * f.vc_weight + merge_scale);
         *self = MisState { dvcm: h.apply(1.0 / pdf_dir), dvc, dvm };
+        k
+    }
+
+    /// After [`MisState::arrive`]: counts a merge at the vertex the subpath left whose weight
+    /// [`MisState::scatter`] could not know, since it depends on the segment that followed (a
+    /// beam merge at a light vertex in a medium: the beam is that segment, sampled from the
+    /// camera's side). `k` is what `scatter` returned, `scale` the merge's weight relative to a
+    /// surface merge, `cos_in`, `forward` and `reverse` what `arrive` was given. Cost: O(1).
+    #[inline]
+    pub fn merge_left(&mut self, f: &MisFactors, k: f32, scale: f32, cos_in: f32, forward: f32, reverse: f32) {
+        let h = f.heuristic;
+        let x = k * scale * h.apply(reverse) / h.apply(cos_in.abs() * forward);
+        if x.is_finite() {
+            self.dvc += f.vm_weight * x;
+            self.dvm += x;
+        }
     }
 }
 

@@ -52,7 +52,15 @@
 //! ball of radius `r_v` ([`merge_map`]), each merge the phase function times the light
 //! vertex's power over `σ_s` (both subpaths' distance sampling counted it at the point they
 //! merge into) and over `4/3 π r_v³ N`; its MIS weight counts the ball's measure where a
-//! surface merge counts the disc's ([`mis::MisFactors::merge_scale`]). Refused: grid media
+//! surface merge counts the disc's ([`mis::MisFactors::merge_scale`]). With `beam_merging`
+//! (`vcm` and `bpm`), every camera segment also gathers the light vertices in media within
+//! `r_b` of it (the beam radiance estimate; Křivánek et al.'s point–beam estimator, a short
+//! beam through at most [`crate::transport::segment::BEAM_PIECES`] pieces): its MIS counts a
+//! vertex by the camera's probability of passing it instead of scattering there
+//! ([`mis::MisFactors::beam_scale`]), which for a light vertex depends on the segment after it
+//! ([`mis::MisState::merge_left`]). It is off by default: on `fog-room` (thin fog, the camera in
+//! it) light tracing already carries the in-scattering the camera sees directly, and the
+//! beams cost 1.8 times as much per iteration for 15 % less error. Refused: grid media
 //! (their transmittance, which the densities need, has no closed form).
 //!
 //! **Variance in chromatic media.** The per-piece choice of channel keeps each vertex's density
@@ -90,7 +98,7 @@ use crate::sensor::{Camera, Sensor};
 use crate::spectral::wavelengths::{N_WAVELENGTHS, SampledWavelengths, Wavelengths, pass_wavelengths};
 use crate::transport::event_limit::SectionCuts;
 pub use light_path::LightVertex;
-use merge_map::{MergeMap, MergeRecord};
+use merge_map::{BeamMap, MergeMap, MergeRecord};
 use mis::{Heuristic, MisFactors};
 pub use radius::{MergeRadii, iteration_radius, start_radius};
 
@@ -165,6 +173,9 @@ pub struct VcmConfig {
     pub correlation_mis: bool,
     /// Merge at medium vertices (volume photons), in modes that merge.
     pub volume_merging: bool,
+    /// Merge along camera segments in media (the beam radiance estimate), in the modes that
+    /// weigh their merges (`vcm`, `bpm`). Off by default: see the module's paragraph on media.
+    pub beam_merging: bool,
     pub hide_emitters: bool,
     /// Iterations in one pass (at most).
     pub samples_per_pass: Option<u32>,
@@ -185,6 +196,7 @@ impl Default for VcmConfig {
             radius_alpha: 0.75,
             correlation_mis: true,
             volume_merging: true,
+            beam_merging: false,
             hide_emitters: false,
             samples_per_pass: None,
             guides: Guides::default(),
@@ -202,7 +214,7 @@ const VERTICES_PER_LIGHT_PATH: f64 = 4.0;
 const PILOT_PATHS: u64 = 1024;
 
 /// Memory an iteration of `cfg` on `scene` seen by `sensor` holds at once: the light vertices
-/// and per-path offsets, the merge maps where the mode merges, and the lens connections'
+/// and per-path offsets, the merge maps where the mode merges (and the beam map), and the lens connections'
 /// splats, which a pass keeps for its iterations. Without media, [`VERTICES_PER_LIGHT_PATH`] vertices and as
 /// many splats a path; with media, 1.25 times what [`PILOT_PATHS`] light paths of the first
 /// iteration store and splat. Cost: O(1), or the pilot's light paths.
@@ -217,7 +229,11 @@ pub fn memory_estimate(cfg: &VcmConfig, scene: &Scene, sensor: &Sensor) -> u64 {
     let techniques = Techniques::of(cfg);
     let vertices = if techniques.stores_light_vertices() { vertices } else { 0.0 };
     let splats = if techniques.light_image { splats } else { 0.0 };
-    let maps = if techniques.merge.is_some() { merge_map::BYTES_PER_VERTEX } else { 0 };
+    let mut maps = if techniques.merge.is_some() { merge_map::BYTES_PER_VERTEX } else { 0 };
+    if techniques.merge == Some(Merge::Weighted) && cfg.beam_merging && scene.has_media() {
+        // every vertex counted as in a medium: the pilot does not tell them apart
+        maps += merge_map::BEAM_BYTES_PER_VERTEX;
+    }
     let per_vertex = (std::mem::size_of::<LightVertex>() + maps) as f64;
     let per_splat = std::mem::size_of::<(crate::math::Vec2, Rgb)>() as f64;
     let iterations = cfg.samples_per_pass.unwrap_or(SAMPLES_PER_PASS).max(1) as f64;
@@ -391,6 +407,8 @@ pub(crate) struct Iteration<'a> {
     surface_merges: Option<MergeMap>,
     /// The light vertices in media (volume photons), for merges at camera vertices there.
     volume_merges: Option<MergeMap>,
+    /// The same, for beam merges along camera segments in media.
+    beam_merges: Option<BeamMap>,
     radii: MergeRadii,
     /// In spectral transport, the wavelengths of every light and camera subpath of the
     /// iteration (connections and merges join subpaths, which must agree on them).
@@ -419,6 +437,8 @@ impl<'a> Iteration<'a> {
         let (eta, eta_volume) = (area * n as f32, volume * n as f32);
         let heuristic = cfg.heuristic;
         let merges_media = techniques.merge.is_some() && media && cfg.volume_merging;
+        let merges_beams = techniques.merge == Some(Merge::Weighted) && media && cfg.beam_merging;
+        let beam_area = radii.beam_area();
         let factors = MisFactors {
             heuristic,
             vm_weight: if techniques.merge.is_some() { heuristic.apply(eta) } else { 0.0 },
@@ -426,6 +446,8 @@ impl<'a> Iteration<'a> {
             volume_merge: if merges_media { heuristic.apply(eta_volume / eta) } else { 0.0 },
             merge_area: if cfg.correlation_mis { area } else { 0.0 },
             merge_volume: if cfg.correlation_mis { volume } else { 0.0 },
+            beam_merge: if merges_beams { heuristic.apply(beam_area * n as f32 / eta) } else { 0.0 },
+            merge_beam_area: if cfg.correlation_mis { beam_area } else { 0.0 },
         };
         Iteration {
             scene,
@@ -442,6 +464,7 @@ impl<'a> Iteration<'a> {
             path_ends: Vec::new(),
             surface_merges: None,
             volume_merges: None,
+            beam_merges: None,
             radii,
             spectrum,
             wavelengths: spectrum.map_or(Wavelengths::RGB, |s| s.wavelengths()),
@@ -465,8 +488,8 @@ impl<'a> Iteration<'a> {
         if in_medium { self.volume_merges.as_ref() } else { self.surface_merges.as_ref() }
     }
 
-    /// Builds the merge maps over the iteration's light vertices (the volume one only where
-    /// media are merged).
+    /// Builds the merge maps over the iteration's light vertices (the volume and beam ones only
+    /// where media are merged so).
     fn build_merge_maps(&mut self) {
         let n = self.light_paths;
         let r = self.radii;
@@ -474,6 +497,9 @@ impl<'a> Iteration<'a> {
         self.surface_merges = Some(MergeMap::new(all(), false, r.surface, 1.0 / (r.disc_area() * n)));
         if self.factors.volume_merge > 0.0 {
             self.volume_merges = Some(MergeMap::new(all(), true, r.volume, 1.0 / (r.ball_volume() * n)));
+        }
+        if self.factors.beam_merge > 0.0 {
+            self.beam_merges = Some(BeamMap::new(all(), r.beam, 1.0 / (r.beam_area() * n)));
         }
     }
 }

@@ -1,9 +1,9 @@
 //! The merging radius of vertex connection and merging: where the first iteration starts
 //! ([`StartRadius`]: world units, a fraction of the scene, or by default pixel footprints
 //! where the camera looks) and how it shrinks: on surfaces `rᵢ = r₀ · (i + 1)^((α − 1)/2)`,
-//! in media (merging balls) `r₀ · (i + 1)^((α − 1)/3)`, so that both kernels' measures, the
-//! disc's area and the ball's volume, shrink as `(i + 1)^(α − 1)` (Knaus & Zwicker 2011 in
-//! `d` dimensions).
+//! in media (merging balls) `r₀ · (i + 1)^((α − 1)/3)`, and across camera beams in media (discs
+//! again) as on surfaces, so that every kernel's measure, a disc's area or the ball's volume,
+//! shrinks as `(i + 1)^(α − 1)` (Knaus & Zwicker 2011 in `d` dimensions).
 
 use super::{StartRadius, VcmConfig};
 use crate::bsdf::TransportMode;
@@ -99,28 +99,37 @@ fn shrunk(r0: f32, exponent: f32, index: u32) -> f32 {
     (r0 * ((index + 1) as f32).powf(exponent)).max(1e-7)
 }
 
-/// An iteration's merging radii: of the discs on surfaces and of the balls in media.
+/// An iteration's merging radii: of the discs on surfaces, of the balls in media and of the
+/// discs across camera beams in media.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MergeRadii {
     pub surface: f32,
     pub volume: f32,
+    pub beam: f32,
 }
 
 impl MergeRadii {
     /// The radii of iteration `index` for a starting radius `r0` and shrinking rate `alpha`.
     pub fn of_iteration(r0: f32, alpha: f32, index: u32) -> MergeRadii {
-        MergeRadii { surface: iteration_radius(r0, alpha, index), volume: shrunk(r0, (alpha - 1.0) / 3.0, index) }
+        let surface = iteration_radius(r0, alpha, index);
+        MergeRadii { surface, volume: shrunk(r0, (alpha - 1.0) / 3.0, index), beam: surface }
     }
 
-    /// Both radii `r`.
+    /// Every radius `r`.
     pub fn same(r: f32) -> MergeRadii {
-        MergeRadii { surface: r, volume: r }
+        MergeRadii { surface: r, volume: r, beam: r }
     }
 
     /// `π r²` of the surface radius.
     #[inline]
     pub fn disc_area(&self) -> f32 {
         PI * self.surface * self.surface
+    }
+
+    /// `π r_b²` of the beam radius.
+    #[inline]
+    pub fn beam_area(&self) -> f32 {
+        PI * self.beam * self.beam
     }
 
     /// `4/3 π r³` of the volume radius.

@@ -9,7 +9,7 @@ use crate::geometry::SurfaceInteraction;
 use crate::math::{Ray, Rgb, Vec3, offset_ray_origin};
 use crate::sampler::Sampler;
 use crate::transport::media::next_medium;
-use crate::transport::segment::{Passage, Segment, SegmentEnd, passage_between, sample_segment};
+use crate::transport::segment::{Passage, Pieces, Segment, SegmentEnd, passage_between, sample_segment};
 
 /// Where a subpath stands: its vertex, what scatters there, and the medium it is in (for a
 /// surface vertex, the medium on the side the path arrived from).
@@ -59,6 +59,7 @@ impl Iteration<'_> {
             weight: Rgb::WHITE,
             passage: Passage::EMPTY,
             length: hit.map_or(f32::INFINITY, |h| h.t * ray.d.length()),
+            pieces: Pieces::EMPTY,
             rays: 1,
         })
     }

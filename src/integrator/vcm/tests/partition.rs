@@ -15,7 +15,10 @@
 //! * light tracing (`s = k`): `N ∏ p_L(xᵢ)` for `N` light paths;
 //! * a merge at `xⱼ` (`j ≥ 1`): `N K ∏_{i≤j} p_L(xᵢ) ∏_{i≥j} p_C(xᵢ)`, `K` the kernel's
 //!   measure (`π r²` on a surface, `4/3 π r³` in the fog), times the correlation factor at the
-//!   first camera vertex.
+//!   first camera vertex;
+//! * a beam merge at `xⱼ` in the fog: the same with `K = π r_b²` and, in `p_C(xⱼ)`, the
+//!   probability of the camera's segment passing `xⱼ` (`mean_c e^{−σ_c d}`) in place of
+//!   scattering there.
 //!
 //! `p_L`/`p_C` are the light/camera subpaths' densities of a vertex per unit area (per unit
 //! volume in the fog): emission (choice by power × position, then direction), BSDF or phase
@@ -24,8 +27,8 @@
 //! and the camera's per-pixel density of its first vertex.
 
 use super::super::camera_path::{
-    CameraVertex, Joint, connection_weight, emission_weight, first_vertex_mis, light_sample_weight, merge_bsdf,
-    merge_weight,
+    Beam, CameraVertex, Joint, MergeScales, beam_merge_weight, beam_point, connection_weight, emission_weight,
+    first_vertex_mis, light_sample_weight, merge_bsdf, merge_scales, merge_weight,
 };
 use super::super::light_path::{LightVertex, NO_MEDIUM, direct_density, emission_mis, lens_weight};
 use super::super::mis::{Heuristic, MisState};
@@ -38,6 +41,7 @@ use crate::sampler::Pcg32;
 use crate::scene::build::LoadOptions;
 use crate::session::Session;
 use crate::spectral::wavelengths::Wavelengths;
+use crate::transport::segment::Pieces;
 
 fn wall(bsdf: &str, rotate: &str, translate: &str, media: &str) -> String {
     format!(
@@ -217,6 +221,12 @@ fn weights(it: &Iteration, session: &Session, k: usize, rng: &mut Pcg32) -> Opti
         let per = [s.r * t[0], s.g * t[1], s.b * t[2]];
         if in_medium[i] && i > 0 { per.iter().sum::<f32>() / 3.0 } else { t.iter().sum::<f32>() / 3.0 }
     };
+    // the probability of passing vertex i from `from` (a beam from there covers it)
+    let passing = |from: Vec3, i: usize| {
+        let s = sigma.unwrap();
+        let d = (p[i] - from).length();
+        [s.r, s.g, s.b].map(|c| (-c * d).exp()).iter().sum::<f32>() / 3.0
+    };
     let area = |pdf_dir: f32, from: Vec3, i: usize| {
         let (d, l2) = direction(from, p[i]);
         pdf_dir * cos_at(i, d) * distance(from, i) / l2
@@ -267,6 +277,26 @@ fn weights(it: &Iteration, session: &Session, k: usize, rng: &mut Pcg32) -> Opti
         let c = if j == k - 1 && correlated { (1.0 / (p_camera[k - 1] * kernel)).min(1.0) } else { 1.0 };
         brute.push(if merging { m * c } else { 0.0 });
     }
+    // a beam merge at x_j in the fog: the camera's segment towards x_j passes it in place of
+    // scattering there, the kernel is the beam's disc
+    let beam_kernel = PI * it.radii.beam.powi(2);
+    let beams = it.factors.beam_merge > 0.0;
+    for j in 1..k {
+        if !(beams && in_medium[j]) {
+            brute.push(0.0);
+            continue;
+        }
+        let from = toward_camera(j);
+        let p_beam = p_camera[j] * passing(from, j) / distance(from, j);
+        let m = n_paths * beam_kernel * prod(&p_light[..=j]) * p_beam * prod(&p_camera[j + 1..]);
+        let c = if j == k - 1 && correlated {
+            let per_area = p_camera[k - 1] / distance(camera_pos, k - 1);
+            (1.0 / (per_area * beam_kernel)).min(1.0)
+        } else {
+            1.0
+        };
+        brute.push(m * c);
+    }
     let total: f32 = brute.iter().map(|&x| h.apply(x)).sum();
     let brute: Vec<f32> = brute.iter().map(|&x| h.apply(x) / total).collect();
 
@@ -279,15 +309,21 @@ fn weights(it: &Iteration, session: &Session, k: usize, rng: &mut Pcg32) -> Opti
     let to_light = it.passage_to_light(&camera_place(1), ls.p, ls.wi, false)?;
     let to_lens = it.passage_to_lens(&camera_place(k - 1), camera_pos)?;
     let mut camera_mis = vec![MisState::default(); k];
-    let (mut mis, scale) = first_vertex_mis(
+    // before arriving at each vertex (what beams towards it start from), and the camera-side
+    // passage that reaches it
+    let mut camera_before = vec![MisState::default(); k];
+    let mut camera_passage = vec![to_lens; k];
+    let (mut mis, first_scales) = first_vertex_mis(
         it,
         to_first,
         first_dist2.sqrt(),
         first_cos.abs(),
         to_lens.reverse(in_medium[k - 1]),
         in_medium[k - 1],
+        to_lens.beam_reverse(),
     );
-    let merge_scale = |i: usize| if i == k - 1 { scale } else { it.factors.merge_scale(in_medium[i]) };
+    let mut scales = vec![MergeScales { point: 0.0, beam: 0.0 }; k];
+    scales[k - 1] = first_scales;
     camera_mis[k - 1] = mis;
     for i in (1..k).rev() {
         let si = camera_si[i].as_ref().unwrap();
@@ -295,10 +331,16 @@ fn weights(it: &Iteration, session: &Session, k: usize, rng: &mut Pcg32) -> Opti
         let wo = si.sh.to_local(d);
         let sc = scatter(i, si);
         let (fwd, rev) = (sc.pdf(si, si.wi_local(), wo), sc.pdf(si, wo, si.wi_local()));
-        mis.scatter(&it.factors, false, sc.cos(si, d), fwd, rev, merge_scale(i));
+        mis.scatter(&it.factors, false, sc.cos(si, d), fwd, rev, scales[i].point + scales[i].beam);
+        camera_before[i - 1] = mis;
         let passage = if i == 1 { to_light } else { it.passage(&camera_place(i), &camera_place(i - 1))? };
+        camera_passage[i - 1] = passage;
         let arrival_cos = if i == 1 { ls.n.dot(d) } else { cos_at(i - 1, d) };
-        mis.arrive(h, Some(l2), arrival_cos, passage.forward(i > 1 && in_medium[i - 1]), passage.reverse(in_medium[i]));
+        let forward = passage.forward(i > 1 && in_medium[i - 1]);
+        mis.arrive(h, Some(l2), arrival_cos, forward, passage.reverse(in_medium[i]));
+        if i > 1 {
+            scales[i - 1] = merge_scales(it, in_medium[i - 1], forward, passage.beam_forward());
+        }
         camera_mis[i - 1] = mis;
     }
     let emission_pdf = power_pick * pos * dir;
@@ -308,8 +350,10 @@ fn weights(it: &Iteration, session: &Session, k: usize, rng: &mut Pcg32) -> Opti
         let si = light_si[i].as_ref().unwrap();
         Place { si, scatter: scatter(i, si), medium: fog }
     };
+    let mut beam_pending = 0.0;
     for i in 1..k {
         let si = light_si[i].as_ref().unwrap();
+        let mut beam = None;
         let passage = if i == 1 {
             mis.dvcm *= h.apply(direct_density(it, ei, &emitter, p[0], ls.n, si));
             // the way from the light to x_1 is the light sample's, read backwards
@@ -321,12 +365,19 @@ fn weights(it: &Iteration, session: &Session, k: usize, rng: &mut Pcg32) -> Opti
             let wo = prev.sh.to_local(d);
             let sc = scatter(i - 1, prev);
             let (fwd, rev) = (sc.pdf(prev, prev.wi_local(), wo), sc.pdf(prev, wo, prev.wi_local()));
-            mis.scatter(&it.factors, false, sc.cos(prev, d), fwd, rev, it.factors.merge_scale(in_medium[i - 1]));
+            let k =
+                mis.scatter(&it.factors, false, sc.cos(prev, d), fwd, rev, it.factors.merge_scale(in_medium[i - 1]));
+            beam_pending = if in_medium[i - 1] && it.factors.beam_merge > 0.0 { k } else { 0.0 };
             let passage = it.passage(&light_place(i - 1), &light_place(i))?;
+            beam = passage.beam_reverse();
             (passage.forward(in_medium[i]), passage.reverse(in_medium[i - 1]))
         };
         let (_, l2) = direction(p[i - 1], p[i]);
         mis.arrive(h, Some(l2), cos_at(i, si.wi), passage.0, passage.1);
+        if beam_pending > 0.0 {
+            let scale = it.factors.beam_scale(passage.1, beam);
+            mis.merge_left(&it.factors, beam_pending, scale, cos_at(i, si.wi), passage.0, passage.1);
+        }
         light_mis[i] = mis;
     }
     let camera_vertex = |i: usize| {
@@ -340,7 +391,8 @@ fn weights(it: &Iteration, session: &Session, k: usize, rng: &mut Pcg32) -> Opti
             mis: camera_mis[i],
             depth: (k - i) as u32,
             hero_only: false,
-            merge_scale: merge_scale(i),
+            point_scale: scales[i].point,
+            beam_scale: scales[i].beam,
             merge_beta: Rgb::WHITE,
             // as the camera path sets it, so that the diffuse walls' merges take the closed form
             lambertian: match sc {
@@ -384,7 +436,33 @@ fn weights(it: &Iteration, session: &Session, k: usize, rng: &mut Pcg32) -> Opti
         let record = MergeRecord::of(&light_vertex(j));
         let (wi, wo) = (v.si.wi_local(), v.si.sh.to_local(record.wi));
         let (_, dir, rev) = merge_bsdf(&v, wi, wo, true);
-        ours.push(if merging { merge_weight(it, &v, &record, dir, rev) } else { 0.0 });
+        ours.push(if merging { merge_weight(it, &v, &record, dir, rev, v.point_scale) } else { 0.0 });
+    }
+    // beam merges as the camera path makes them: along the segment towards x_j, at x_j
+    for j in 1..k {
+        if !(beams && in_medium[j]) {
+            ours.push(0.0);
+            continue;
+        }
+        let from = toward_camera(j);
+        let (d, l2) = direction(from, p[j]);
+        let ray = Ray::new(from, d);
+        let sigma_t = sigma.expect("beams in the fog");
+        let beam = Beam {
+            ray: &ray,
+            pieces: &Pieces::within(0, sigma_t, l2.sqrt() * 1.001),
+            beta: Rgb::WHITE,
+            mis: &camera_before[j],
+            events: if j == k - 1 { 1 } else { 2 },
+            depth: (k - j) as u32,
+            from_medium: j + 1 < k && in_medium[j + 1],
+        };
+        let point = beam_point(it, &beam, l2.sqrt()).expect("the fog fills the box: one piece");
+        let record = MergeRecord::of(&light_vertex(j));
+        let v = camera_vertex(j);
+        let (wi, wo) = (v.si.wi_local(), v.si.sh.to_local(record.wi));
+        let (_, dir, rev) = merge_bsdf(&v, wi, wo, true);
+        ours.push(beam_merge_weight(it, &point, &record, dir, rev));
     }
     Some((ours, brute))
 }
@@ -448,7 +526,7 @@ fn check_every_case(scene: fn(&str) -> Session, tolerance: f32) {
             for (mode, correlation_mis, radius) in
                 [(VcmMode::Vcm, true, 0.4), (VcmMode::Vcm, false, 0.08), (VcmMode::Bpt, false, 0.08)]
             {
-                let cfg = VcmConfig { mode, heuristic, correlation_mis, ..VcmConfig::default() };
+                let cfg = VcmConfig { mode, heuristic, correlation_mis, beam_merging: true, ..VcmConfig::default() };
                 check(&session, &cfg, radius, tolerance);
             }
         }
@@ -456,7 +534,7 @@ fn check_every_case(scene: fn(&str) -> Session, tolerance: f32) {
 }
 
 /// The same in a chromatic, forward-scattering fog that fills the box: half the vertices are
-/// scattering points (merged over a ball), every segment's distance density enters the
+/// scattering points (merged over a ball, and along the camera's beam towards them), every segment's distance density enters the
 /// densities, and connections, light samples and lens connections see the fog's
 /// transmittance both ways ([`crate::transport::segment::Passage`]). Within 10⁻³ (the largest
 /// difference seen is 1.8·10⁻⁴): the renderer's passages start and end at points offset from
@@ -517,7 +595,8 @@ fn lambertian_merges_match_the_bsdf() {
                 mis: MisState::default(),
                 depth: 1,
                 hero_only: false,
-                merge_scale: 1.0,
+                point_scale: 1.0,
+                beam_scale: 0.0,
                 merge_beta: Rgb::WHITE,
                 lambertian: Some(rho),
             };
