@@ -71,8 +71,8 @@ pub(super) struct MergeScales {
 /// The MIS quantities of a camera subpath at its first vertex, reached along the unit
 /// direction `d` at distance `dist` and cosine `cos` with the geometric normal there (one in
 /// a medium, `in_medium`), with the segment's distance density `forward` (one without
-/// media) and, where it lies in one medium, its density `beam` of covering the vertex
-/// ([`Passage::beam_density`]), and how merging counts there. Cost: O(1).
+/// media) and its density `beam` of covering the vertex (passing it:
+/// [`Passage::beam_forward`]), and how merging counts there. Cost: O(1).
 pub(super) fn first_vertex_mis(
     it: &Iteration,
     d: Vec3,

@@ -90,15 +90,13 @@ impl MisFactors {
         let c = (1.0 / (density * kernel)).min(1.0);
         if c.is_finite() && c > 0.0 { scale * self.heuristic.apply(c) } else { scale }
     }
-}
 
-impl MisFactors {
     /// How a beam merge at a medium vertex counts relative to a surface merge (in the
     /// heuristic's units): the vertex's camera-side segment reaches it by distance sampling
-    /// with density `collision`, and, lying in one medium, covers it with density `beam`
-    /// ([`crate::transport::segment::Passage::beam_density`]), which a beam estimate along it
-    /// samples the vertex by in place of the collision; 0 where there is no beam (`None`) or
-    /// beams are not merged. Cost: O(1).
+    /// with density `collision`, and a beam along it covers it with density `beam` (the
+    /// probability of passing it: [`crate::transport::segment::Passage::beam_forward`]), which
+    /// a beam estimate samples the vertex by in place of the collision; 0 where there is no
+    /// beam (`None`: too many pieces) or beams are not merged. Cost: O(1).
     #[inline]
     pub fn beam_scale(&self, collision: f32, beam: Option<f32>) -> f32 {
         match beam {

@@ -22,7 +22,7 @@
 //!
 //! **Memory.** An iteration holds its light vertices ([`LightVertex`], about 170 bytes each, a few per
 //! pixel, and in media one at every scattering event) and the merge maps over them (60 bytes
-//! a vertex), freed before the next.
+//! a vertex, and with beam merges 52 more a vertex in a medium), freed before the next.
 //!
 //! **Spectral transport.** An iteration's light and camera subpaths share its wavelengths
 //! (channel 0 the hero). A refraction through dispersive glass bends each wavelength its own

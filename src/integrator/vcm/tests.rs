@@ -58,16 +58,26 @@ fn radius_shrinks_by_the_iteration_schedule() {
 /// In a dense fog, where a light path stores a vertex at every scattering event, the memory
 /// estimate (from a pilot of light paths) covers what a whole iteration's light paths store
 /// and splat, and is not more than twice that; the count for surfaces alone (four vertices a
-/// path) would be far too low.
+/// path) would be far too low. With beam merges, the estimate covers the beam map too (a
+/// record and a position for each vertex in the fog).
 #[test]
 fn memory_estimate_covers_an_iteration_in_fog() {
-    let xml = r#"<scene version="3.0.0"><integrator type="vcm"/>
+    let (without, _) = memory_estimate_covers_an_iteration_in_fog_with(false);
+    let (with, beam_map) = memory_estimate_covers_an_iteration_in_fog_with(true);
+    assert!(with - without >= beam_map, "the beam map's {beam_map} bytes: estimate {without} → {with}");
+}
+
+/// The estimate for the fog scene with or without beam merges, and what a beam map over the
+/// vertices traced holds at least.
+fn memory_estimate_covers_an_iteration_in_fog_with(beams: bool) -> (f64, f64) {
+    let xml = r#"<scene version="3.0.0"><integrator type="vcm">BEAMS</integrator>
         <medium type="homogeneous" id="fog"><rgb name="sigma_t" value="3, 4, 5"/><rgb name="albedo" value="0.95"/></medium>
         <sensor type="perspective"><ref id="fog"/><transform name="to_world"><lookat origin="0, 0, 0" target="0, 0, -1" up="0, 1, 0"/></transform>
             <film type="hdrfilm"><integer name="width" value="64"/><integer name="height" value="64"/></film></sensor>
         <shape type="sphere"><float name="radius" value="2"/><bsdf type="null"/><ref name="interior" id="fog"/></shape>
         <emitter type="point"><point name="position" x="0.3" y="0.2" z="-0.5"/><ref id="fog"/></emitter></scene>"#;
-    let s = Session::load_str(xml, std::path::Path::new("inline.xml"), &LoadOptions::default()).unwrap();
+    let xml = xml.replace("BEAMS", if beams { r#"<boolean name="beam_merging" value="true"/>"# } else { "" });
+    let s = Session::load_str(&xml, std::path::Path::new("inline.xml"), &LoadOptions::default()).unwrap();
     let crate::integrator::Integrator::Vcm(cfg) = s.integrator() else { panic!("vcm") };
     let (scene, sensor) = (s.scene(), s.sensor());
     let estimate = memory_estimate(cfg, scene, sensor) as f64;
@@ -80,9 +90,15 @@ fn memory_estimate_covers_an_iteration_in_fog() {
     }
     let per_vertex = (std::mem::size_of::<LightVertex>() + std::mem::size_of::<MergeRecord>() + 16) as f64;
     let per_splat = std::mem::size_of::<(crate::math::Vec2, Rgb)>() as f64;
-    let actual = vertices.len() as f64 * per_vertex + (splats.len() * SAMPLES_PER_PASS as usize) as f64 * per_splat;
+    let mut actual = vertices.len() as f64 * per_vertex + (splats.len() * SAMPLES_PER_PASS as usize) as f64 * per_splat;
+    let in_fog = vertices.iter().filter(|v| v.tag.is_in_medium()).count();
+    let beam_map = (in_fog * (std::mem::size_of::<MergeRecord>() + 12)) as f64;
+    if beams {
+        actual += beam_map;
+    }
     assert!(vertices.len() as u64 > 8 * n, "{} vertices a path: not a dense fog", vertices.len() as u64 / n);
-    assert!(estimate >= actual && estimate < 2.0 * actual, "estimate {estimate} for {actual} bytes");
+    assert!(estimate >= actual && estimate < 2.0 * actual, "beams {beams}: estimate {estimate} for {actual} bytes");
+    (estimate, beam_map)
 }
 
 #[test]
