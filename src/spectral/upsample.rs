@@ -11,7 +11,7 @@
 //! Each row in `z` is solved outwards from a fifth of the way up, every solve starting from its
 //! neighbour's coefficients, so that few Gauss–Newton steps are needed and the coefficients
 //! vary smoothly along the row. The table is computed on first use ([`srgb_table`]), in
-//! parallel, from the CIE data in [`crate::scene::cie_data`]: about a second of CPU time and
+//! parallel, from the CIE data in `scene/cie_data.rs`: about a second of CPU time and
 //! `3·RES³·12` bytes (1.2 MB); nothing generated is kept in the repository.
 //!
 //! Cost of a lookup: a binary search over `RES` nodes and a trilinear interpolation of three

@@ -9,8 +9,8 @@
 //! and the pixel's radiance is `Ld/iterations + τ/(iterations·π r²)`.
 //!
 //! **Media.** In a scene with participating media camera paths are tracked through them
-//! (delta tracking, [`weighted_delta_tracking`]); where one scatters in a medium it ends at a
-//! *volume visible point*: direct light there by light sampling with transmittance, and the
+//! (delta tracking, [`crate::medium::tracking::weighted_delta_tracking`]); where one scatters
+//! in a medium it ends at a *volume visible point*: direct light there by light sampling with transmittance, and the
 //! rest from a volume photon map ([`VolumeMap`], photons stored at scattering events in media),
 //! gathered within the pixel's volume radius `R`, which shrinks by the same rule in three
 //! dimensions: `N' = N + αM`, `R' = R·(N'/(N+M))^⅓`, `τ' = (τ + Φ)·(R'/R)³`, radiance
