@@ -137,11 +137,17 @@ impl Pieces {
         p
     }
 
+    /// Whether piece `i` lies in a medium that scatters or absorbs.
+    #[inline]
+    fn in_medium(&self, i: usize) -> bool {
+        self.medium[i] != u32::MAX && self.sigma_t[i].max_channel() > 0.0
+    }
+
     /// The distances from the segment's start where each piece in a medium starts and ends.
     #[inline]
     pub fn in_media(&self) -> impl Iterator<Item = (f32, f32)> + '_ {
         (0..self.count as usize)
-            .filter(|&i| self.medium[i] != u32::MAX && self.sigma_t[i].max_channel() > 0.0)
+            .filter(|&i| self.in_medium(i))
             .map(|i| (if i == 0 { 0.0 } else { self.end[i - 1] }, self.end[i]))
     }
 
@@ -155,7 +161,7 @@ impl Pieces {
         for i in 0..self.count as usize {
             let (sigma_t, end) = (self.sigma_t[i], self.end[i]);
             if t <= end {
-                if !(sigma_t.max_channel() > 0.0) || self.medium[i] == u32::MAX {
+                if !self.in_medium(i) {
                     return None;
                 }
                 passage.push(exp_attenuation(sigma_t, t - start), sigma_t);
@@ -229,7 +235,8 @@ pub fn sample_segment(
         seg.rays += 1;
         let hit = scene.intersect(&ray);
         let t_hit = hit.as_ref().map_or(f32::INFINITY, |h| h.t);
-        match medium(scene, medium_id) {
+        // the piece's medium and extinction, where the path passes it
+        let (piece_medium, piece_sigma) = match medium(scene, medium_id) {
             Some(m) => {
                 let sigma_t = m.homogeneous_extinction(wl)?;
                 let c = hero_channel(sampler.next_1d());
@@ -253,16 +260,19 @@ pub fn sample_segment(
                 }
                 seg.weight *= t / pass;
                 seg.passage.push(t, sigma_t);
-                seg.pieces.push(medium_id, sigma_t, hit.as_ref().map_or(f32::INFINITY, |h| (h.p - origin).length()));
+                (medium_id, sigma_t)
             }
             None => {
                 seg.passage.push(Rgb::WHITE, Rgb::BLACK);
-                seg.pieces.push(None, Rgb::BLACK, hit.as_ref().map_or(f32::INFINITY, |h| (h.p - origin).length()));
+                (None, Rgb::BLACK)
             }
-        }
+        };
+        // where the piece ends, from the segment's start
+        let piece_end = hit.as_ref().map_or(f32::INFINITY, |h| (h.p - origin).length());
+        seg.pieces.push(piece_medium, piece_sigma, piece_end);
         let Some(h) = hit else { return Some(seg) };
         if !scene.bsdf(&h).is_null() || scene.shapes[h.shape as usize].emitter.is_some() {
-            seg.length = (h.p - origin).length();
+            seg.length = piece_end;
             seg.end = SegmentEnd::Surface(h);
             seg.medium = medium_id;
             return Some(seg);

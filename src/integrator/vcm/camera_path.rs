@@ -5,7 +5,7 @@
 //! ([`super::mis`]).
 
 use super::light_path::{LightVertex, continue_from, passes_null_components};
-use super::mis::{MisState, weight};
+use super::mis::{MergeScales, MisState, weight};
 use super::scatter::{Scatter, medium_point};
 use super::segments::Place;
 use super::{Iteration, MergeRecord, hero_weight};
@@ -31,12 +31,9 @@ pub(super) struct CameraVertex<'a> {
     pub depth: u32,
     /// The path refracted through dispersive glass on the way ([`hero_weight`]).
     pub hero_only: bool,
-    /// How a merge at this vertex's point counts relative to a surface merge
-    /// ([`super::mis::MisFactors::merge_scale`], [`super::mis::MisFactors::first_vertex_merge_scale`]).
-    pub point_scale: f32,
-    /// How a beam merge at a medium vertex counts (along the camera segment that reached it:
-    /// [`super::mis::MisFactors::beam_scale`]); 0 on surfaces.
-    pub beam_scale: f32,
+    /// How merges at this vertex count relative to a surface merge, at its point and (a medium
+    /// vertex) along the camera segment that reached it.
+    pub scales: MergeScales,
     /// The throughput merges multiply: `beta`, over `σ_s` at a medium vertex (the distance
     /// sampling of both subpaths counted it at the point they merge into one).
     pub merge_beta: Rgb,
@@ -47,25 +44,11 @@ pub(super) struct CameraVertex<'a> {
 }
 
 impl<'a> CameraVertex<'a> {
-    /// How every merge at this vertex counts relative to a surface merge: at its point and
-    /// along its beam.
-    #[inline]
-    pub(super) fn merge_scale(&self) -> f32 {
-        self.point_scale + self.beam_scale
-    }
-
     /// Where the vertex stands, for connections.
     #[inline]
     pub(super) fn place(&self) -> Place<'a, 'a> {
         Place { si: self.si, scatter: self.scatter, medium: self.medium }
     }
-}
-
-/// How merges count at a camera vertex: at its point, and along the beam that reached it.
-#[derive(Clone, Copy, Debug)]
-pub(super) struct MergeScales {
-    pub point: f32,
-    pub beam: f32,
 }
 
 /// The MIS quantities of a camera subpath at its first vertex, reached along the unit
@@ -87,20 +70,8 @@ pub(super) fn first_vertex_mis(
     let area_density = it.camera.hit_density(d, dist, cos);
     let density = area_density * forward;
     let dvcm = if it.techniques.light_image { h.apply(it.light_paths / density) } else { 0.0 };
-    let f = &it.factors;
-    let scales = MergeScales {
-        point: f.first_vertex_merge_scale(density, in_medium),
-        beam: if in_medium { f.first_vertex_beam_scale(area_density, forward, beam) } else { 0.0 },
-    };
+    let scales = it.factors.first_vertex_scales(area_density, forward, in_medium, beam);
     (MisState { dvcm, dvc: 0.0, dvm: 0.0 }, scales)
-}
-
-/// How merges count at a camera vertex beyond the first, reached by a segment with distance
-/// density `forward` that covers it with density `beam` where it lies in one medium.
-#[inline]
-pub(super) fn merge_scales(it: &Iteration, in_medium: bool, forward: f32, beam: Option<f32>) -> MergeScales {
-    let f = &it.factors;
-    MergeScales { point: f.merge_scale(in_medium), beam: if in_medium { f.beam_scale(forward, beam) } else { 0.0 } }
 }
 
 /// Radiance along the camera ray `ray` of pixel `pixel`, by every technique the iteration
@@ -168,7 +139,7 @@ pub fn radiance(it: &Iteration, ray: &Ray, pixel: u64, sampler: &mut Sampler, ra
         if events == 1 {
             (mis, scales) = first_vertex_mis(it, ray.d, dist, cos_in, forward, medium_vertex, beam);
         } else {
-            scales = merge_scales(it, medium_vertex, forward, beam);
+            scales = it.factors.scales(medium_vertex, forward, beam);
             mis.arrive(h, Some(dist * dist), cos_in, forward, reverse);
         }
         if let Some((ei, area)) = (!medium_vertex).then(|| scene.area_emitter(&si)).flatten() {
@@ -201,8 +172,7 @@ pub fn radiance(it: &Iteration, ray: &Ray, pixel: u64, sampler: &mut Sampler, ra
                 mis,
                 depth,
                 hero_only,
-                point_scale: scales.point,
-                beam_scale: scales.beam,
+                scales,
                 merge_beta,
                 lambertian,
             };
@@ -240,7 +210,7 @@ pub fn radiance(it: &Iteration, ray: &Ray, pixel: u64, sampler: &mut Sampler, ra
             break;
         }
         hero_only |= scatter.splits_wavelengths(si.wi_local(), next.wo_local);
-        mis.scatter(&it.factors, next.delta, next.cos_out, next.pdf, next.pdf_rev, scales.point + scales.beam);
+        mis.scatter(&it.factors, next.delta, next.cos_out, next.pdf, next.pdf_rev, scales.total());
         medium = next.medium;
         from_medium = medium_vertex;
         prev = si.p;
@@ -397,7 +367,8 @@ pub(super) fn light_sample_weight(
         let ratio =
             scene.emitter_power_pmf(ei) * pos * dir * v.scatter.cos(si, ls.wi) * reverse / (pick * direct * cos_light);
         let pdf_rev = v.scatter.pdf(si, wo, wi);
-        others += h.apply(ratio) * (it.factors.vm_weight * v.merge_scale() + v.mis.dvcm + v.mis.dvc * h.apply(pdf_rev));
+        others +=
+            h.apply(ratio) * (it.factors.vm_weight * v.scales.total() + v.mis.dvcm + v.mis.dvc * h.apply(pdf_rev));
     }
     weight(others)
 }
@@ -486,10 +457,10 @@ pub(super) fn connection_weight(
     // a merge at the light vertex: at its point, and in a medium along the camera's beam,
     // which would be this segment
     let light_medium = j.scatter_l.is_medium();
-    let light_scale = merge_scales(it, light_medium, passage.forward(light_medium), passage.beam_forward());
-    let vm_light = vm * (light_scale.point + light_scale.beam);
+    let light_scales = it.factors.scales(light_medium, passage.forward(light_medium), passage.beam_forward());
+    let vm_light = vm * light_scales.total();
     let w_light = h.apply(camera_dir) * (vm_light + lv.mis.dvcm + lv.mis.dvc * h.apply(light_rev));
-    let w_camera = h.apply(light_dir) * (vm * v.merge_scale() + v.mis.dvcm + v.mis.dvc * h.apply(camera_rev));
+    let w_camera = h.apply(light_dir) * (vm * v.scales.total() + v.mis.dvcm + v.mis.dvc * h.apply(camera_rev));
     weight(w_light + w_camera)
 }
 
@@ -519,7 +490,7 @@ fn merge_one(it: &Iteration, v: &CameraVertex, lv: &MergeRecord, unweighted: boo
     if f.is_black() || !(cos > 1e-6) {
         return Rgb::BLACK;
     }
-    let w = if unweighted { 1.0 } else { merge_weight(it, v, lv, dir, rev, v.point_scale) };
+    let w = if unweighted { 1.0 } else { merge_weight(it, v, lv, dir, rev, v.scales.point) };
     let hero_only = v.hero_only || lv.tag.hero_only() || v.scatter.splits_wavelengths(wi, wo);
     v.merge_beta * f * lv.beta * hero_weight(hero_only) * (w / cos)
 }
@@ -548,11 +519,11 @@ pub(super) fn merge_bsdf(v: &CameraVertex, wi: Vec3, wo: Vec3, densities: bool) 
 }
 
 /// The weight of a merge of camera vertex `v` with light vertex `lv` that counts `own`
-/// ([`CameraVertex::point_scale`] or [`CameraVertex::beam_scale`]) against the other merges
+/// (one of [`CameraVertex::scales`]) against the other merges
 /// and the connections, `dir` being the BSDF's density at `v` of the direction towards the
 /// light vertex and `rev` that of the reverse ([`merge_bsdf`]).
 pub(super) fn merge_weight(it: &Iteration, v: &CameraVertex, lv: &MergeRecord, dir: f32, rev: f32, own: f32) -> f32 {
-    merge_weight_of(it, &v.mis, v.merge_scale(), lv, dir, rev, own)
+    merge_weight_of(it, &v.mis, v.scales.total(), lv, dir, rev, own)
 }
 
 /// [`merge_weight`] for a camera vertex with MIS quantities `mis` where every merge counts
@@ -605,7 +576,7 @@ pub(super) fn beam_point(it: &Iteration, b: &Beam, t: f32) -> Option<BeamPoint> 
     } else {
         let mut mis = *b.mis;
         mis.arrive(it.factors.heuristic, Some(t * t), 1.0, collision, passage.reverse(b.from_medium));
-        (mis, merge_scales(it, true, collision, Some(cover)))
+        (mis, it.factors.scales(true, collision, Some(cover)))
     };
     Some(BeamPoint { passage, cover, mis, scales, medium })
 }
@@ -614,7 +585,7 @@ pub(super) fn beam_point(it: &Iteration, b: &Beam, t: f32) -> Option<BeamPoint> 
 /// `dir` and `rev` the phase function's densities there ([`merge_weight`]).
 #[inline]
 pub(super) fn beam_merge_weight(it: &Iteration, p: &BeamPoint, lv: &MergeRecord, dir: f32, rev: f32) -> f32 {
-    merge_weight_of(it, &p.mis, p.scales.point + p.scales.beam, lv, dir, rev, p.scales.beam)
+    merge_weight_of(it, &p.mis, p.scales.total(), lv, dir, rev, p.scales.beam)
 }
 
 /// The beam merges along camera segment `b` (the beam radiance estimate of Jarosz, Zwicker &

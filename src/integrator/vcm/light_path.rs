@@ -356,11 +356,7 @@ pub(super) fn lens_weight(
     // merging here would be at the camera path's first vertex, in a medium also along the
     // camera ray's beam
     let f = &it.factors;
-    let mut merge_scale = f.first_vertex_merge_scale(camera_pdf, medium);
-    if medium {
-        merge_scale += f.first_vertex_beam_scale(area_density, collision, passage.beam_reverse());
-    }
-    let vm = f.vm_weight * merge_scale;
+    let vm = f.vm_weight * f.first_vertex_scales(area_density, collision, medium, passage.beam_reverse()).total();
     weight(h.apply(camera_pdf / it.light_paths) * (vm + mis.dvcm + mis.dvc * h.apply(pdf_rev)))
 }
 

@@ -123,6 +123,51 @@ impl MisFactors {
     }
 }
 
+/// How merges count at a vertex relative to a surface merge (in the heuristic's units): at its
+/// point (a disc on a surface, a ball in a medium) and, at a medium vertex, along the camera's
+/// beam that reaches it.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct MergeScales {
+    pub point: f32,
+    pub beam: f32,
+}
+
+impl MergeScales {
+    /// Every merge at the vertex.
+    #[inline]
+    pub fn total(&self) -> f32 {
+        self.point + self.beam
+    }
+}
+
+impl MisFactors {
+    /// [`MergeScales`] of a vertex (`in_medium` or on a surface) whose camera-side segment
+    /// reaches it with distance density `collision` and covers it with density `beam`
+    /// ([`MisFactors::beam_scale`]). Cost: O(1).
+    #[inline]
+    pub fn scales(&self, in_medium: bool, collision: f32, beam: Option<f32>) -> MergeScales {
+        let beam = if in_medium { self.beam_scale(collision, beam) } else { 0.0 };
+        MergeScales { point: self.merge_scale(in_medium), beam }
+    }
+
+    /// [`MergeScales`] of a first camera vertex, which one camera sample of a pixel reaches
+    /// with density `area_density` per unit area (times `collision` in a medium), with the
+    /// correlation factors ([`MisFactors::first_vertex_merge_scale`],
+    /// [`MisFactors::first_vertex_beam_scale`]). Cost: O(1).
+    #[inline]
+    pub fn first_vertex_scales(
+        &self,
+        area_density: f32,
+        collision: f32,
+        in_medium: bool,
+        beam: Option<f32>,
+    ) -> MergeScales {
+        let point = self.first_vertex_merge_scale(area_density * collision, in_medium);
+        let beam = if in_medium { self.first_vertex_beam_scale(area_density, collision, beam) } else { 0.0 };
+        MergeScales { point, beam }
+    }
+}
+
 /// The recursive quantities of one subpath at its current vertex.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct MisState {

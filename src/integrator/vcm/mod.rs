@@ -230,7 +230,7 @@ pub fn memory_estimate(cfg: &VcmConfig, scene: &Scene, sensor: &Sensor) -> u64 {
     let vertices = if techniques.stores_light_vertices() { vertices } else { 0.0 };
     let splats = if techniques.light_image { splats } else { 0.0 };
     let mut maps = if techniques.merge.is_some() { merge_map::BYTES_PER_VERTEX } else { 0 };
-    if techniques.merge == Some(Merge::Weighted) && cfg.beam_merging && scene.has_media() {
+    if techniques.beams && scene.has_media() {
         // every vertex counted as in a medium: the pilot does not tell them apart
         maps += merge_map::BEAM_BYTES_PER_VERTEX;
     }
@@ -345,6 +345,8 @@ pub(crate) struct Techniques {
     /// Light vertices connected to the lens (`t = 1`).
     light_image: bool,
     merge: Option<Merge>,
+    /// Beam merges along camera segments in media (weighted merges with `beam_merging`).
+    beams: bool,
 }
 
 impl Techniques {
@@ -357,7 +359,8 @@ impl Techniques {
             VcmMode::Ppm => (true, false, false, false, Some(Merge::Unweighted)),
             VcmMode::Bpm => (true, false, false, false, Some(Merge::Weighted)),
         };
-        Techniques { camera_paths, light_sampling, connect, light_image, merge }
+        let beams = merge == Some(Merge::Weighted) && cfg.beam_merging;
+        Techniques { camera_paths, light_sampling, connect, light_image, merge, beams }
     }
 
     /// True when light vertices are kept for camera paths (connections or merges).
@@ -437,7 +440,7 @@ impl<'a> Iteration<'a> {
         let (eta, eta_volume) = (area * n as f32, volume * n as f32);
         let heuristic = cfg.heuristic;
         let merges_media = techniques.merge.is_some() && media && cfg.volume_merging;
-        let merges_beams = techniques.merge == Some(Merge::Weighted) && media && cfg.beam_merging;
+        let merges_beams = techniques.beams && media;
         let beam_area = radii.beam_area();
         let factors = MisFactors {
             heuristic,

@@ -27,11 +27,11 @@
 //! and the camera's per-pixel density of its first vertex.
 
 use super::super::camera_path::{
-    Beam, CameraVertex, Joint, MergeScales, beam_merge_weight, beam_point, connection_weight, emission_weight,
-    first_vertex_mis, light_sample_weight, merge_bsdf, merge_scales, merge_weight,
+    Beam, CameraVertex, Joint, beam_merge_weight, beam_point, connection_weight, emission_weight, first_vertex_mis,
+    light_sample_weight, merge_bsdf, merge_weight,
 };
 use super::super::light_path::{LightVertex, NO_MEDIUM, direct_density, emission_mis, lens_weight};
-use super::super::mis::{Heuristic, MisState};
+use super::super::mis::{Heuristic, MergeScales, MisState};
 use super::super::scatter::{Scatter, medium_point};
 use super::super::segments::Place;
 use super::super::{Iteration, MergeRadii, MergeRecord, VcmConfig, VcmMode, VertexTag};
@@ -322,7 +322,7 @@ fn weights(it: &Iteration, session: &Session, k: usize, rng: &mut Pcg32) -> Opti
         in_medium[k - 1],
         to_lens.beam_reverse(),
     );
-    let mut scales = vec![MergeScales { point: 0.0, beam: 0.0 }; k];
+    let mut scales = vec![MergeScales::default(); k];
     scales[k - 1] = first_scales;
     camera_mis[k - 1] = mis;
     for i in (1..k).rev() {
@@ -339,7 +339,7 @@ fn weights(it: &Iteration, session: &Session, k: usize, rng: &mut Pcg32) -> Opti
         let forward = passage.forward(i > 1 && in_medium[i - 1]);
         mis.arrive(h, Some(l2), arrival_cos, forward, passage.reverse(in_medium[i]));
         if i > 1 {
-            scales[i - 1] = merge_scales(it, in_medium[i - 1], forward, passage.beam_forward());
+            scales[i - 1] = it.factors.scales(in_medium[i - 1], forward, passage.beam_forward());
         }
         camera_mis[i - 1] = mis;
     }
@@ -391,8 +391,7 @@ fn weights(it: &Iteration, session: &Session, k: usize, rng: &mut Pcg32) -> Opti
             mis: camera_mis[i],
             depth: (k - i) as u32,
             hero_only: false,
-            point_scale: scales[i].point,
-            beam_scale: scales[i].beam,
+            scales: scales[i],
             merge_beta: Rgb::WHITE,
             // as the camera path sets it, so that the diffuse walls' merges take the closed form
             lambertian: match sc {
@@ -436,7 +435,7 @@ fn weights(it: &Iteration, session: &Session, k: usize, rng: &mut Pcg32) -> Opti
         let record = MergeRecord::of(&light_vertex(j));
         let (wi, wo) = (v.si.wi_local(), v.si.sh.to_local(record.wi));
         let (_, dir, rev) = merge_bsdf(&v, wi, wo, true);
-        ours.push(if merging { merge_weight(it, &v, &record, dir, rev, v.point_scale) } else { 0.0 });
+        ours.push(if merging { merge_weight(it, &v, &record, dir, rev, v.scales.point) } else { 0.0 });
     }
     // beam merges as the camera path makes them: along the segment towards x_j, at x_j
     for j in 1..k {
@@ -595,8 +594,7 @@ fn lambertian_merges_match_the_bsdf() {
                 mis: MisState::default(),
                 depth: 1,
                 hero_only: false,
-                point_scale: 1.0,
-                beam_scale: 0.0,
+                scales: MergeScales { point: 1.0, beam: 0.0 },
                 merge_beta: Rgb::WHITE,
                 lambertian: Some(rho),
             };
