@@ -161,6 +161,16 @@ fn light_tracing_mode_agrees_with_particle_tracer() {
     assert_agrees("vcm", r#"<string name="mode" value="lt"/>"#, AREA_LIGHTS, 128, "ptracer", 0.0);
 }
 
+/// Three light paths a pixel: every lens connection is a third of the light image (without
+/// that share, light tracing comes out three times as bright), and the merges and the MIS
+/// count all of them.
+#[test]
+fn more_light_paths_than_pixels_agree() {
+    let three = r#"<integer name="light_paths_per_pixel" value="3"/>"#;
+    assert_agrees("vcm", &format!(r#"<string name="mode" value="lt"/>{three}"#), AREA_LIGHTS, 48, "ptracer", 0.0);
+    assert_agrees("vcm", three, AREA_LIGHTS, 64, "path", 0.015);
+}
+
 #[test]
 fn vertex_connection_and_merging_converges_to_path_tracer() {
     let params = r#"<string name="mode" value="vcm"/>"#;
@@ -279,6 +289,9 @@ fn parameters_the_mode_does_not_use_are_errors() {
     assert!(e.contains("one of"), "{e}");
     assert!(err(r#"<float name="radius_alpha" value="1.5"/>"#).contains("radius_alpha"));
     assert_eq!(err(r#"<float name="radius_pixels" value="3"/>"#), "");
+    let e = err(r#"<string name="mode" value="pt"/><integer name="light_paths_per_pixel" value="2"/>"#);
+    assert!(e.contains("light_paths_per_pixel"), "{e}");
+    assert!(err(r#"<integer name="light_paths_per_pixel" value="0"/>"#).contains("light_paths_per_pixel"));
     let e = load_error(&room(&integrator("bdpt", r#"<boolean name="sampleDirect" value="false"/>"#), AREA_LIGHTS, 4));
     assert!(e.contains("sampleDirect"), "{e}");
 }

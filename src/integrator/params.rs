@@ -245,6 +245,11 @@ fn vcm(plugin: &str, p: &Props) -> SceneResult<VcmConfig> {
     let correlation_mis = matches!(mode, VcmMode::Vcm | VcmMode::Bpm) && p.bool("correlation_mis", true)?;
     let volume_merging = merges && p.bool("volume_merging", d.volume_merging)?;
     let beam_merging = matches!(mode, VcmMode::Vcm | VcmMode::Bpm) && p.bool("beam_merging", d.beam_merging)?;
+    let light_paths_per_pixel = if mode == VcmMode::Pt {
+        d.light_paths_per_pixel
+    } else {
+        p.int_in("light_paths_per_pixel", d.light_paths_per_pixel as i64, 1..=64)? as u32
+    };
     Ok(VcmConfig {
         plugin: if bdpt { "bdpt" } else { "vcm" },
         mode,
@@ -257,6 +262,7 @@ fn vcm(plugin: &str, p: &Props) -> SceneResult<VcmConfig> {
         correlation_mis,
         volume_merging,
         beam_merging,
+        light_paths_per_pixel,
         hide_emitters: p.bool("hide_emitters", false)?,
         samples_per_pass: samples_per_pass(p)?,
         guides: Default::default(),

@@ -266,6 +266,7 @@ fn lens_connection(
     let weight = |c: &LensConnection, wi, wo, passage: &Passage| {
         hero_weight(hero_only || scatter.splits_wavelengths(wi, wo))
             * lens_weight(it, si, &scatter, mis, c, wi, wo, passage)
+            * it.lens_share
     };
     if let (false, Scatter::Surface(bsdf)) = (it.media, scatter) {
         let weight = |c: &LensConnection, wi, wo| weight(c, wi, wo, &Passage::EMPTY);

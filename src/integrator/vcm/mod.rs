@@ -176,6 +176,9 @@ pub struct VcmConfig {
     /// Merge along camera segments in media (the beam radiance estimate), in the modes that
     /// weigh their merges (`vcm`, `bpm`). Off by default: see the module's paragraph on media.
     pub beam_merging: bool,
+    /// Light paths an iteration traces per pixel (`light_paths_per_pixel`, 1 as in SmallVCM):
+    /// the merges and light tracing use them all, a camera path connects to one.
+    pub light_paths_per_pixel: u32,
     pub hide_emitters: bool,
     /// Iterations in one pass (at most).
     pub samples_per_pass: Option<u32>,
@@ -197,6 +200,7 @@ impl Default for VcmConfig {
             correlation_mis: true,
             volume_merging: true,
             beam_merging: false,
+            light_paths_per_pixel: 1,
             hide_emitters: false,
             samples_per_pass: None,
             guides: Guides::default(),
@@ -219,7 +223,7 @@ const PILOT_PATHS: u64 = 1024;
 /// many splats a path; with media, 1.25 times what [`PILOT_PATHS`] light paths of the first
 /// iteration store and splat. Cost: O(1), or the pilot's light paths.
 pub fn memory_estimate(cfg: &VcmConfig, scene: &Scene, sensor: &Sensor) -> u64 {
-    let pixels = light_paths(sensor);
+    let paths = light_paths(cfg, sensor);
     let (vertices, splats) = if scene.has_media() {
         let (v, s) = pilot_counts(cfg, scene, sensor);
         (1.25 * v, 1.25 * s)
@@ -237,7 +241,7 @@ pub fn memory_estimate(cfg: &VcmConfig, scene: &Scene, sensor: &Sensor) -> u64 {
     let per_vertex = (std::mem::size_of::<LightVertex>() + maps) as f64;
     let per_splat = std::mem::size_of::<(crate::math::Vec2, Rgb)>() as f64;
     let iterations = cfg.samples_per_pass.unwrap_or(SAMPLES_PER_PASS).max(1) as f64;
-    (pixels as f64 * (vertices * per_vertex + 4.0 + splats * per_splat * iterations)) as u64
+    (paths as f64 * (vertices * per_vertex + 4.0 + splats * per_splat * iterations)) as u64
 }
 
 /// The light vertices and lens splats per light path, on average over [`PILOT_PATHS`] light
@@ -381,10 +385,11 @@ const BATCH: u64 = 4096;
 /// Keeps light-path streams apart from camera and photon streams.
 const LIGHT_SALT: u64 = 0x3c6e_f372_fe94_f82b;
 
-/// Light paths an iteration traces: one per pixel of `sensor`'s film.
-fn light_paths(sensor: &Sensor) -> u64 {
+/// Light paths an iteration of `cfg` traces: [`VcmConfig::light_paths_per_pixel`] per pixel of
+/// `sensor`'s film. Light path `i < W·H` is the one pixel `i`'s camera path connects to.
+fn light_paths(cfg: &VcmConfig, sensor: &Sensor) -> u64 {
     let (w, h) = sensor.resolution();
-    w as u64 * h as u64
+    w as u64 * h as u64 * cfg.light_paths_per_pixel.max(1) as u64
 }
 
 /// Everything one iteration's camera paths read: its light paths, radius and weights.
@@ -399,8 +404,12 @@ pub(crate) struct Iteration<'a> {
     max_depth: i32,
     rr_depth: u32,
     hide_emitters: bool,
-    /// Light paths traced (one per pixel), as a float for the weights.
+    /// Light paths traced ([`VcmConfig::light_paths_per_pixel`] per pixel), as a float for
+    /// the weights.
     light_paths: f32,
+    /// A lens connection's share of the light image: pixels over light paths (the film
+    /// divides splats by the iterations, each of which it counts as one light path a pixel).
+    lens_share: f32,
     /// The stored light vertices, one vector per batch of [`BATCH`] light paths (kept apart
     /// so that no concatenated copy doubles the iteration's peak of memory).
     vertices: Vec<Vec<LightVertex>>,
@@ -434,7 +443,7 @@ impl<'a> Iteration<'a> {
         spectrum: Option<SampledWavelengths>,
     ) -> Iteration<'a> {
         let techniques = Techniques::of(cfg);
-        let n = light_paths(sensor);
+        let n = light_paths(cfg, sensor);
         let media = scene.has_media();
         let (area, volume) = (radii.disc_area(), radii.ball_volume());
         let (eta, eta_volume) = (area * n as f32, volume * n as f32);
@@ -463,6 +472,7 @@ impl<'a> Iteration<'a> {
             rr_depth: cfg.rr_depth.max(0) as u32,
             hide_emitters: cfg.hide_emitters,
             light_paths: n as f32,
+            lens_share: 1.0 / cfg.light_paths_per_pixel.max(1) as f32,
             vertices: Vec::new(),
             path_ends: Vec::new(),
             surface_merges: None,
@@ -644,7 +654,7 @@ fn render_iteration(
     let spectrum = scene.spectral.then(|| pass_wavelengths(seed, index));
     let mut it = Iteration::new(cfg, scene, &pinned, time, radii, spectrum);
     let techniques = it.techniques;
-    let n = light_paths(sensor);
+    let n = light_paths(cfg, sensor);
     let rays = AtomicU64::new(0);
     let mut splats = Vec::new();
     if techniques.traces_light_paths() {

@@ -84,7 +84,7 @@ fn memory_estimate_covers_an_iteration_in_fog_with(beams: bool) -> (f64, f64) {
     let it = Iteration::new(cfg, scene, sensor, 0.0, MergeRadii::same(0.01), None);
     let mut sampler = Sampler::new(sensor.sampler, 7);
     let (mut vertices, mut splats) = (Vec::new(), SplatList::new());
-    let n = light_paths(sensor);
+    let n = light_paths(cfg, sensor);
     for j in 0..n {
         light_path::trace(&it, j, &mut sampler, &mut vertices, &mut splats);
     }

@@ -528,6 +528,9 @@ fn check_every_case(scene: fn(&str) -> Session, tolerance: f32) {
                 let cfg = VcmConfig { mode, heuristic, correlation_mis, beam_merging: true, ..VcmConfig::default() };
                 check(&session, &cfg, radius, tolerance);
             }
+            // more light paths than camera paths: merges and light tracing count them all
+            let cfg = VcmConfig { heuristic, light_paths_per_pixel: 3, beam_merging: true, ..VcmConfig::default() };
+            check(&session, &cfg, 0.4, tolerance);
         }
     }
 }
