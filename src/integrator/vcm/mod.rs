@@ -6,8 +6,9 @@
 //! together), `pt` (path tracing with light sampling) and `lt` (light tracing), so that each
 //! technique can be checked alone against the others.
 //!
-//! **Iterations.** Iteration `i` traces one light path per pixel (`N = W·H`; emitters chosen by
-//! power), keeps their vertices on smooth surfaces, splats their lens connections, then traces
+//! **Iterations.** Iteration `i` traces one light path per pixel (`N = W·H`, or `k` a pixel
+//! with `light_paths_per_pixel`; emitters chosen by power), keeps their vertices on smooth
+//! surfaces, splats their lens connections, then traces
 //! one camera path per pixel, which connects to the vertices of its own pixel's light path
 //! and merges with every light vertex of the iteration within the radius
 //! `rᵢ = r₀ · (i + 1)^((α − 1)/2)`. The weights are Georgiev's recursive MIS quantities
