@@ -164,8 +164,9 @@ impl Accel {
         self.groups.iter().map(Accel::memory).sum()
     }
 
-    /// The nearest hit within instance `i` closer than `t_max`, in the group's terms.
-    #[inline]
+    /// The nearest hit within instance `i` closer than `t_max`, in the group's terms. Not
+    /// inlined: it recurses into [`Accel::intersect`], whose leaf tests are.
+    #[inline(never)]
     fn instance_hit(&self, shapes: &[Shape], i: u32, ray: &Ray, t_max: f32) -> Option<Hit> {
         let inst = self.instances.get(i as usize)?;
         let group = self.groups.get(inst.group as usize)?;
@@ -174,8 +175,9 @@ impl Accel {
         Some(Hit { instance: i, ..h })
     }
 
-    /// True when something in instance `i` blocks `ray` before `t_max`.
-    #[inline]
+    /// True when something in instance `i` blocks `ray` before `t_max`. Not inlined, as
+    /// [`Accel::instance_hit`].
+    #[inline(never)]
     fn instance_occluded(&self, shapes: &[Shape], i: u32, ray: &Ray, t_max: f32) -> bool {
         let Some(inst) = self.instances.get(i as usize) else { return false };
         let Some(group) = self.groups.get(inst.group as usize) else { return false };
@@ -201,9 +203,12 @@ impl Accel {
         let q = Self::query(ray)?;
         let r4 = Ray4::new(ray);
         let mut found = Found::NONE;
-        let (_, t) = self
-            .bvh
-            .closest(&q, &self.blocks, |b, t_max| self.block_closest(shapes, b, &r4, ray, t_max, &mut found))?;
+        let (_, t) = self.bvh.closest(
+            &q,
+            &self.blocks,
+            #[inline(always)]
+            |b, t_max| self.block_closest(shapes, b, &r4, ray, t_max, &mut found),
+        )?;
         Some(found.hit(t, &self.blocks))
     }
 
@@ -214,7 +219,12 @@ impl Accel {
             return false;
         };
         let r4 = Ray4::new(ray);
-        self.bvh.any(&q, &self.blocks, |b, t_max| self.block_any(shapes, b, &r4, ray, t_max))
+        self.bvh.any(
+            &q,
+            &self.blocks,
+            #[inline(always)]
+            |b, t_max| self.block_any(shapes, b, &r4, ray, t_max),
+        )
     }
 
     /// [`Accel::intersect`] of `ray` and [`Accel::occluded`] of `shadow` together, their
@@ -231,7 +241,9 @@ impl Accel {
             &q,
             &qs,
             &self.blocks,
+            #[inline(always)]
             |b, t_max| self.block_closest(shapes, b, &r4, ray, t_max, &mut found),
+            #[inline(always)]
             |b, t_max| self.block_any(shapes, b, &s4, shadow, t_max),
         );
         (closest.map(|(_, t)| found.hit(t, &self.blocks)), blocked)

@@ -160,6 +160,16 @@ impl Bvh {
     /// first: insertion into a list sorted by decreasing distance (few children are hit).
     #[inline(always)]
     fn push_sorted<D>(&self, walk: &mut ClosestWalk, node: &Node, near: &[f32; WIDTH], mask: u32, leaf_data: &[D]) {
+        if mask & mask.wrapping_sub(1) == 0 {
+            // one child (or none): nothing to sort
+            if mask != 0 {
+                let slot = mask.trailing_zeros() as usize;
+                let c = node.child[slot];
+                self.prefetch(c, leaf_data);
+                walk.stack.push((c, near[slot]));
+            }
+            return;
+        }
         let mut order = [(0f32, EMPTY); WIDTH];
         let mut k = 0;
         for slot in set_bits(mask) {
