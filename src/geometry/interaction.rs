@@ -86,7 +86,8 @@ pub struct PositionSample {
     pub p: Vec3,
     /// Unit (shading) normal at the point, after `flip_normals`.
     pub n: Vec3,
-    /// Texture coordinates at the point.
+    /// Texture coordinates at the point (zero from [`crate::geometry::Shape::sample_direction`]
+    /// on a sphere when not asked for).
     pub uv: Vec2,
     /// Density per unit area.
     pub pdf: f32,

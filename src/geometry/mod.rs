@@ -115,10 +115,11 @@ impl Shape {
     }
 
     /// A point on the shape for lighting the reference point `r`, and its density per unit solid
-    /// angle at `r`. Spheres sample the visible cone; other shapes sample area.
-    pub fn sample_direction(&self, r: Vec3, u: Vec2, u_pick: u64) -> Option<(PositionSample, f32)> {
+    /// angle at `r`. Spheres sample the visible cone, and give the point's `uv` only `with_uv`
+    /// (zero otherwise); other shapes sample area.
+    pub fn sample_direction(&self, r: Vec3, u: Vec2, u_pick: u64, with_uv: bool) -> Option<(PositionSample, f32)> {
         match &self.geometry {
-            ShapeGeometry::Sphere(s) if !self.flip_normals => s.sample_direction(r, u),
+            ShapeGeometry::Sphere(s) if !self.flip_normals => s.sample_direction(r, u, with_uv),
             _ => {
                 let ps = self.sample_position(u, u_pick);
                 let pdf = area_to_solid_angle(ps.pdf, r, ps.p, ps.n)?;

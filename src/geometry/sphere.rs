@@ -26,18 +26,32 @@ impl Sphere {
     /// Outward normal, texture coordinates `(φ/2π, θ/π)` and the tangents ∂p/∂u, ∂p/∂v at a
     /// surface point.
     pub fn shading(&self, p: Vec3) -> (Vec3, Vec2, Vec3, Vec3) {
-        let n = ((p - self.center) / self.radius).normalize_or_zero();
+        let n = self.normal_at(p);
         let local = self.rotation.transpose() * n;
+        let uv = Self::uv_of_local(local);
+        let dpdu = self.rotation * Vec3::new(-local.y, local.x, 0.0) * (2.0 * PI * self.radius);
+        let sin_t = (local.x * local.x + local.y * local.y).sqrt();
+        let (cos_p, sin_p) = if sin_t > 0.0 { (local.x / sin_t, local.y / sin_t) } else { (1.0, 0.0) };
+        let dpdv = self.rotation * Vec3::new(local.z * cos_p, local.z * sin_p, -sin_t) * (PI * self.radius);
+        (n, uv, dpdu, dpdv)
+    }
+
+    /// Outward unit normal at the surface point `p`.
+    #[inline]
+    fn normal_at(&self, p: Vec3) -> Vec3 {
+        ((p - self.center) / self.radius).normalize_or_zero()
+    }
+
+    /// Texture coordinates `(φ/2π, θ/π)` of the direction `local` from the centre, in the
+    /// sphere's own frame. Cost: an `atan2` and an `acos`.
+    #[inline]
+    fn uv_of_local(local: Vec3) -> Vec2 {
         let mut phi = local.y.atan2(local.x);
         if phi < 0.0 {
             phi += 2.0 * PI;
         }
         let theta = local.z.clamp(-1.0, 1.0).acos();
-        let dpdu = self.rotation * Vec3::new(-local.y, local.x, 0.0) * (2.0 * PI * self.radius);
-        let sin_t = (local.x * local.x + local.y * local.y).sqrt();
-        let (cos_p, sin_p) = if sin_t > 0.0 { (local.x / sin_t, local.y / sin_t) } else { (1.0, 0.0) };
-        let dpdv = self.rotation * Vec3::new(local.z * cos_p, local.z * sin_p, -sin_t) * (PI * self.radius);
-        (n, Vec2::new(phi * INV_2PI, theta / PI), dpdu, dpdv)
+        Vec2::new(phi * INV_2PI, theta / PI)
     }
 
     /// Uniform point on the whole surface.
@@ -67,8 +81,9 @@ impl Sphere {
 
     /// A point seen from `r`, uniform in the solid angle of the visible cap (pbrt's cone
     /// sampling); falls back to area sampling from inside. Returns the point and its density
-    /// per unit solid angle at `r`.
-    pub fn sample_direction(&self, r: Vec3, u: Vec2) -> Option<(PositionSample, f32)> {
+    /// per unit solid angle at `r`; its `uv` only `with_uv` (zero otherwise: an untextured
+    /// light needs none, and they cost most of a sample).
+    pub fn sample_direction(&self, r: Vec3, u: Vec2, with_uv: bool) -> Option<(PositionSample, f32)> {
         let Some((one_minus_cos_max, sin2_max)) = self.cone(r) else {
             let ps = self.sample_position(u);
             let pdf = super::area_to_solid_angle(ps.pdf, r, ps.p, ps.n)?;
@@ -92,7 +107,8 @@ impl Sphere {
         let (sp, cp) = phi.sin_cos();
         let n = f.to_world(Vec3::new(sin_alpha * cp, sin_alpha * sp, cos_alpha)).normalize();
         let p = self.center + n * self.radius;
-        let (n, uv, ..) = self.shading(p);
+        let n = self.normal_at(p);
+        let uv = if with_uv { Self::uv_of_local(self.rotation.transpose() * n) } else { Vec2::ZERO };
         let pdf = 1.0 / (2.0 * PI * one_minus_cos_max);
         Some((PositionSample { p, n, uv, pdf: 1.0 / self.area() }, pdf))
     }
@@ -115,7 +131,7 @@ mod tests {
         let s = Sphere { center: Vec3::new(0.0, 0.0, 5.0), radius: 1.0, rotation: Mat3::IDENTITY };
         let mut rng = crate::sampler::Pcg32::new(1, 1);
         for _ in 0..1000 {
-            let (ps, pdf) = s.sample_direction(Vec3::ZERO, rng.next_vec2()).unwrap();
+            let (ps, pdf) = s.sample_direction(Vec3::ZERO, rng.next_vec2(), true).unwrap();
             assert!(((ps.p - s.center).length() - 1.0).abs() < 1e-4);
             assert!(ps.n.dot(-ps.p.normalize()) >= -1e-3, "back-facing sample");
             assert!((pdf - s.pdf_direction(Vec3::ZERO, ps.p, ps.n)).abs() < 1e-3 * pdf);
@@ -130,13 +146,13 @@ mod tests {
             let s = Sphere { center: Vec3::new(0.3, 0.2, 1.0).normalize() * dist, radius, rotation: Mat3::IDENTITY };
             let axis = Frame::from_z(s.center.normalize());
             let one_minus_cos_max = 1.0 - (1.0 - (radius / dist) as f64 * (radius / dist) as f64).sqrt();
-            let (_, pdf) = s.sample_direction(Vec3::ZERO, Vec2::splat(0.5)).unwrap();
+            let (_, pdf) = s.sample_direction(Vec3::ZERO, Vec2::splat(0.5), true).unwrap();
             assert!((1.0 / (pdf as f64 * 2.0 * std::f64::consts::PI * one_minus_cos_max) - 1.0).abs() < 1e-3);
             crate::stats::chi2::chi2_test_2d(
                 16,
                 400_000,
                 |u| {
-                    let (ps, _) = s.sample_direction(Vec3::ZERO, u)?;
+                    let (ps, _) = s.sample_direction(Vec3::ZERO, u, true)?;
                     let w = axis.to_local(ps.p.normalize());
                     // 1 − cos θ = sin² θ / (1 + cos θ), free of cancellation for tiny cones
                     let (wx, wy, wz) = (w.x as f64, w.y as f64, w.z as f64);
@@ -155,7 +171,7 @@ mod tests {
     fn tiny_cone_pdf_is_accurate() {
         // a 5 cm light 50 units away: the solid angle from the f32 pdf matches the f64 value
         let s = Sphere { center: Vec3::new(0.0, 0.0, 50.0), radius: 0.05, rotation: Mat3::IDENTITY };
-        let (ps, pdf) = s.sample_direction(Vec3::ZERO, Vec2::new(0.3, 0.7)).unwrap();
+        let (ps, pdf) = s.sample_direction(Vec3::ZERO, Vec2::new(0.3, 0.7), true).unwrap();
         let sin2 = (0.05f64 / 50.0).powi(2);
         let exact = 2.0 * std::f64::consts::PI * (1.0 - (1.0 - sin2).sqrt());
         assert!(((1.0 / pdf as f64) / exact - 1.0).abs() < 1e-4);

@@ -41,7 +41,7 @@ impl AreaLight {
         wl: Wavelengths,
     ) -> Option<LightSample> {
         let shape = &shapes[self.shape as usize];
-        let (ps, pdf) = shape.sample_direction(p, u, u_pick)?;
+        let (ps, pdf) = shape.sample_direction(p, u, u_pick, self.radiance.constant().is_none())?;
         let d = ps.p - p;
         let dist = d.length();
         if !(dist > 0.0) {
@@ -77,5 +77,52 @@ impl AreaLight {
 
     pub(super) fn power(&self, shapes: &[Shape]) -> Rgb {
         self.radiance.mean() * (PI * shapes[self.shape as usize].area())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::{ShapeGeometry, Sphere};
+    use crate::math::Mat3;
+
+    fn sphere_light(radiance: Texture) -> (Vec<Shape>, AreaLight) {
+        let rotation = Mat3::from_rotation_x(0.7);
+        let shape = Shape {
+            geometry: ShapeGeometry::Sphere(Sphere { center: Vec3::new(0.2, -0.1, 4.0), radius: 1.5, rotation }),
+            bsdf: 0,
+            emitter: Some(0),
+            flip_normals: false,
+            name: "light".into(),
+            media: Default::default(),
+        };
+        (vec![shape], AreaLight { shape: 0, radiance })
+    }
+
+    /// A textured sphere light's samples carry the radiance at their points' own texture
+    /// coordinates (those a ray hitting the point would read); an untextured light's samples,
+    /// which skip the coordinates, land on the same points with the same densities.
+    #[test]
+    fn sphere_light_samples_read_the_texture_where_they_land() {
+        let checker = Texture::Checkerboard {
+            color0: Rgb::splat(1.0),
+            color1: Rgb::splat(5.0),
+            to_uv: Mat3::from_scale(glam::Vec2::splat(6.0)),
+        };
+        let (shapes, textured) = sphere_light(checker);
+        let (_, plain) = sphere_light(Texture::Constant(Rgb::splat(2.0)));
+        let ShapeGeometry::Sphere(sphere) = &shapes[0].geometry else { unreachable!() };
+        let mut rng = crate::sampler::Pcg32::new(4, 2);
+        let mut bright = 0;
+        for _ in 0..2000 {
+            let (u, pick) = (rng.next_vec2(), rng.next_u64());
+            let Some(a) = textured.sample_li(&shapes, Vec3::ZERO, u, pick, Wavelengths::RGB) else { continue };
+            let (_, uv, ..) = sphere.shading(a.p);
+            assert_eq!(a.radiance, textured.radiance_at(uv, Wavelengths::RGB));
+            bright += (a.radiance.r > 2.0) as u32;
+            let b = plain.sample_li(&shapes, Vec3::ZERO, u, pick, Wavelengths::RGB).unwrap();
+            assert_eq!((a.p, a.n, a.pdf), (b.p, b.n, b.pdf));
+        }
+        assert!((500..1500).contains(&bright), "both squares are sampled: {bright} of 2000 bright");
     }
 }
