@@ -87,6 +87,25 @@ impl RenderSettings {
     }
 }
 
+/// What a render will need beyond the scene, in bytes ([`Session::memory_estimate`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct MemoryEstimate {
+    /// The film, with its tiles in flight.
+    pub film: u64,
+    /// The integrator's photon maps (photon mappers), 0 for others.
+    pub photon_maps: u64,
+    /// An iteration's light vertices and merge maps and a pass's lens splats (`vcm`, `bdpt`), 0
+    /// for others.
+    pub light_paths: u64,
+}
+
+impl MemoryEstimate {
+    /// All of it.
+    pub fn total(&self) -> u64 {
+        self.film + self.photon_maps + self.light_paths
+    }
+}
+
 impl Session {
     /// Loads a Mitsuba scene file and builds its integrator. Errors carry `file:line:col`.
     pub fn load_file(path: &Path, opts: &LoadOptions) -> SceneResult<Session> {
@@ -201,21 +220,16 @@ impl Session {
         Ok(())
     }
 
-    /// Memory the render will need beyond the scene: the film (with its tiles in flight) and
-    /// the integrator's own data, in bytes.
-    pub fn memory_estimate(&self) -> u64 {
+    /// Memory the render will need beyond the scene, by part. Cost: O(1), or in media for
+    /// `vcm` and `bdpt` a pilot of light paths ([`crate::integrator::vcm::memory_estimate`]).
+    pub fn memory_estimate(&self) -> MemoryEstimate {
         let (w, h) = self.sensor.resolution();
         let film = Film::memory_estimate(w, h, self.integrator.layer_names().len());
-        film + film / 2 + self.integrator.memory_estimate() + self.light_path_memory()
-    }
-
-    /// What of [`Session::memory_estimate`] an iteration's light paths hold (`vcm`, `bdpt`:
-    /// [`crate::integrator::vcm::memory_estimate`]), 0 for other integrators.
-    pub fn light_path_memory(&self) -> u64 {
-        match &self.integrator {
+        let light_paths = match &self.integrator {
             Integrator::Vcm(c) => crate::integrator::vcm::memory_estimate(c, &self.scene, &self.sensor),
             _ => 0,
-        }
+        };
+        MemoryEstimate { film: film + film / 2, photon_maps: self.integrator.memory_estimate(), light_paths }
     }
 
     /// Renders. Blocks until the budget is spent or `control` cancels; the output says which.

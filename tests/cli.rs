@@ -159,6 +159,12 @@ fn huge_resolution_is_refused_with_an_estimate() {
     let (code, err) = run(&[&args[..], &["--integrator", "vcm", "--max-memory", "500M"]].concat());
     assert_eq!(code, 1, "{err}");
     assert!(err.contains("light vertices"), "{err}");
+    // three light paths a pixel count three times: 600² pixels then need as much as 1000²
+    let args = ["render", scene.to_str().unwrap(), "-o", out.to_str().unwrap(), "--res", "600", "--spp", "1"];
+    let vcm3 = ["--integrator", "vcm", "--param", "light_paths_per_pixel=3", "--max-memory", "500M"];
+    let (code, err) = run(&[&args[..], &vcm3[..]].concat());
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("3 light paths a pixel"), "{err}");
     assert!(!out.exists());
 }
 
