@@ -200,20 +200,108 @@ fn spectral_bidirectional_transport_agrees_with_volpath_in_fog() {
     assert!(max_z < 4.5 && z_mean.abs() < 4.0, "max |z| {max_z:.2}, z of the mean {z_mean:.2}, ratio {ratio:.4}");
 }
 
-/// What the bidirectional integrators do not render in media is refused with a reason: grid
-/// media.
-#[test]
-fn grid_media_are_refused() {
-    let grid = camera_in_fog("bdpt", 8, 1);
-    let start = grid.find(r#"<medium type="homogeneous" id="fog">"#).unwrap();
-    let end = start + grid[start..].find("</medium>").unwrap() + "</medium>".len();
-    let grid = format!(
-        r#"{}<medium type="heterogeneous" id="fog"><volume name="sigma_t" type="constvolume"><float name="value" value="0.2"/></volume><rgb name="albedo" value="0.8"/></medium>{}"#,
-        &grid[..start],
-        &grid[end..]
+/// A Mitsuba `.vol` grid of 5×4×6 voxels of three channels that vary from voxel to voxel
+/// (between 0.2 and about 2.6, each channel its own way), written once per test process.
+fn varying_grid() -> std::path::PathBuf {
+    static PATH: std::sync::OnceLock<std::path::PathBuf> = std::sync::OnceLock::new();
+    PATH.get_or_init(|| {
+        let path = std::env::temp_dir().join(format!("caustica-bidirectional-grid-{}.vol", std::process::id()));
+        let res = [5i32, 4, 6];
+        let mut b = b"VOL".to_vec();
+        b.push(3);
+        for v in [1, res[0], res[1], res[2], 3] {
+            b.extend_from_slice(&v.to_le_bytes());
+        }
+        for v in [0.0f32, 0.0, 0.0, 1.0, 1.0, 1.0] {
+            b.extend_from_slice(&v.to_le_bytes());
+        }
+        for z in 0..res[2] {
+            for y in 0..res[1] {
+                for x in 0..res[0] {
+                    for c in 0..3 {
+                        let v = 0.2 + 0.5 * x as f32 + 0.3 * ((y * 3 + z * (c + 1)) % 4) as f32 + 0.2 * c as f32;
+                        b.extend_from_slice(&v.to_le_bytes());
+                    }
+                }
+            }
+        }
+        std::fs::write(&path, b).unwrap();
+        path
+    })
+    .clone()
+}
+
+/// [`fog_ball`] with the fog a grid medium ([`varying_grid`], chromatic, filling the cube
+/// `[-1, 1] × [0.05, 2.05] × [-1, 1]`, clear of the floor) behind an index-matched cube of
+/// the same extent, lit by the sphere light: light passes from voxel to voxel and across the
+/// grid's clamped edges.
+fn grid_fog(integrator: &str, max_depth: i32, spp: u32) -> String {
+    let ball = fog_ball(integrator, max_depth, spp);
+    let start = ball.find(r#"<medium type="homogeneous" id="fog">"#).unwrap();
+    let end = start + ball[start..].find("</medium>").unwrap() + "</medium>".len();
+    let medium = format!(
+        r#"<medium type="heterogeneous" id="fog"><rgb name="albedo" value="0.9, 0.7, 0.5"/><float name="scale" value="0.8"/>
+            <phase type="hg"><float name="g" value="0.3"/></phase>
+            <volume name="sigma_t" type="gridvolume"><string name="filename" value="{}"/>
+                <transform name="to_world"><scale value="2"/><translate value="-1, 0.05, -1"/></transform></volume></medium>"#,
+        varying_grid().display()
     );
-    let e = load(&grid).err().map(|e| e.to_string()).unwrap_or_default();
-    assert!(e.contains("homogeneous media only"), "{e}");
+    // the sphere light alone: light tracing from the point light inside a cube of fog is
+    // a few per cent above volpath's estimate in a homogeneous fog too (an open question,
+    // not the grid's), so it is kept out of this test
+    let point = r#"<emitter type="point"><point name="position" x="-0.3" y="1.1" z="0.2"/><rgb name="intensity" value="2"/></emitter>"#;
+    let ball = format!("{}{medium}{}", &ball[..start], &ball[end..]).replacen(point, "", 1);
+    assert!(!ball.contains(r#"type="point""#));
+    ball.replacen(
+        r#"<shape type="sphere"><point name="center" x="0" y="1" z="0"/><float name="radius" value="1"/>"#,
+        r#"<shape type="cube"><transform name="to_world"><translate value="0, 1.05, 0"/></transform>"#,
+        1,
+    )
+}
+
+/// Grid media: distances drawn by inverting the exact optical depth of the trilinear grid,
+/// transmittance and densities from the same integral; every technique agrees with
+/// `volpath`'s delta and ratio tracking.
+#[test]
+fn bidirectional_transport_agrees_with_volpath_in_a_grid_medium() {
+    assert!(grid_fog("bdpt", 8, 1).contains("type=\"cube\""), "the boundary is replaced");
+    agree_with_volpath(grid_fog, &[("bdpt", 64), ("vcm:pt", 128), ("vcm:lt", 128)]);
+    // merges at the default radius come out 2 % dark in this dense, varying fog after 64
+    // iterations (the kernel's bias, which shrinks with the radius): at a fifth of it they agree
+    let small_radius = |integrator: &str, max_depth: i32, spp: u32| -> String {
+        let scene = grid_fog(integrator, max_depth, spp);
+        if !integrator.starts_with("vcm") {
+            return scene;
+        }
+        scene.replacen("</integrator>", r#"<float name="radius_pixels" value="0.2"/></integrator>"#, 1)
+    };
+    agree_with_volpath(small_radius, &[("vcm", 64)]);
+}
+
+/// What the bidirectional integrators do not render in media is refused with a reason: beam
+/// merges in grid media.
+#[test]
+fn beams_in_grid_media_are_refused() {
+    let e = load(&grid_fog("vcm:vcm+beams", 8, 1)).err().map(|e| e.to_string()).unwrap_or_default();
+    assert!(e.contains("beam_merging needs homogeneous media"), "{e}");
+}
+
+/// A grid medium whose extinction is a constant volume, without a box of its own, around the
+/// camera: the optical depth of an unbounded constant piece.
+fn constant_volume_fog(integrator: &str, max_depth: i32, spp: u32) -> String {
+    let scene = camera_in_fog(integrator, max_depth, spp);
+    let start = scene.find(r#"<medium type="homogeneous" id="fog">"#).unwrap();
+    let end = start + scene[start..].find("</medium>").unwrap() + "</medium>".len();
+    format!(
+        r#"{}<medium type="heterogeneous" id="fog"><volume name="sigma_t" type="constvolume"><float name="value" value="0.2"/></volume><rgb name="albedo" value="0.8"/></medium>{}"#,
+        &scene[..start],
+        &scene[end..]
+    )
+}
+
+#[test]
+fn bidirectional_transport_agrees_with_volpath_in_a_constant_volume() {
+    agree_with_volpath(constant_volume_fog, &[("bdpt", 64)]);
 }
 
 /// A furnace in fog: the camera at the centre of a ball of grey fog (extinction 2, so that

@@ -68,23 +68,8 @@ impl MajorantGrid {
         };
         let o = to_local.point(ray.o);
         let d = to_local.vector(ray.d);
-        // the span of the ray inside the unit cube
-        let (mut ta, mut tb) = (0.0f32, t_max);
-        for a in 0..3 {
-            if d[a] == 0.0 {
-                if o[a] < 0.0 || o[a] > 1.0 {
-                    ta = f32::INFINITY;
-                }
-                continue;
-            }
-            let (t0, t1) = ((0.0 - o[a]) / d[a], (1.0 - o[a]) / d[a]);
-            ta = ta.max(t0.min(t1));
-            tb = tb.min(t0.max(t1));
-        }
         let global = self.global * scale;
-        if !(ta < tb) {
-            return true;
-        }
+        let Some((ta, tb)) = unit_cube_span(o, d, t_max) else { return true };
         if self.cells.is_empty() {
             return f(ta, tb, global);
         }
@@ -138,6 +123,15 @@ impl MajorantGrid {
         true
     }
 
+    /// The part `[ta, tb]` of `[0, t_max]` along `o + t d` (world space) inside the medium's
+    /// box (all of it without one); `None` where the ray misses the box.
+    pub(super) fn box_span(&self, o: Vec3, d: Vec3, t_max: f32) -> Option<(f32, f32)> {
+        match &self.to_local {
+            None => (0.0 < t_max).then_some((0.0, t_max)),
+            Some(to_local) => unit_cube_span(to_local.point(o), to_local.vector(d), t_max),
+        }
+    }
+
     /// True when world point `p` lies in the medium's box. Cost: one point transform.
     #[inline]
     pub fn contains(&self, p: Vec3) -> bool {
@@ -145,4 +139,22 @@ impl MajorantGrid {
         let q = to_local.point(p);
         (0..3).all(|a| (0.0..=1.0).contains(&q[a]))
     }
+}
+
+/// The part `[ta, tb]` of `[0, t_max]` along `o + t d` inside the unit cube; `None` where the
+/// ray misses it.
+fn unit_cube_span(o: Vec3, d: Vec3, t_max: f32) -> Option<(f32, f32)> {
+    let (mut ta, mut tb) = (0.0f32, t_max);
+    for a in 0..3 {
+        if d[a] == 0.0 {
+            if o[a] < 0.0 || o[a] > 1.0 {
+                return None;
+            }
+            continue;
+        }
+        let (t0, t1) = ((0.0 - o[a]) / d[a], (1.0 - o[a]) / d[a]);
+        ta = ta.max(t0.min(t1));
+        tb = tb.min(t0.max(t1));
+    }
+    (ta < tb).then_some((ta, tb))
 }

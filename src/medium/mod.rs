@@ -18,12 +18,14 @@
 //! runs unchanged on them.
 
 mod majorant;
+pub mod optical;
 pub mod phase;
 pub mod spectral;
 pub mod tracking;
 pub mod volume;
 
 pub use majorant::MajorantGrid;
+pub use optical::DepthSearch;
 pub use phase::PhaseFunction;
 pub use spectral::{MediumSpectra, SpectralVolume};
 pub use volume::{GridVolume, Volume, VolumeGrid};

@@ -110,7 +110,7 @@ impl VolumeGrid {
 
     /// The value of voxel `(x, y, z)` (clamped to the grid).
     #[inline]
-    fn voxel(&self, x: isize, y: isize, z: isize) -> Rgb {
+    pub(super) fn voxel(&self, x: isize, y: isize, z: isize) -> Rgb {
         self.voxel_value(self.voxel_index(x, y, z))
     }
 

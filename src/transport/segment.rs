@@ -12,13 +12,18 @@
 //! has the same pieces in reverse order, so its reverse density is passing each piece but the
 //! first and scattering in (or passing) the first: [`Passage`] keeps what both need.
 //!
-//! Heterogeneous media are not handled here (their transmittance, which these densities need,
-//! has no closed form): the bidirectional integrators refuse them.
+//! In grid media the extinction varies along a piece, so the channel's distance is drawn by
+//! inverting the piece's optical depth (exact for trilinear grids, [`crate::medium::optical`])
+//! and the densities at the segment's ends read the extinction at those points; everything
+//! else is as in a homogeneous piece. (Grids whose voxels are spectra, in spectral transport,
+//! have no closed form: the bidirectional integrators refuse them.) Beam estimates along
+//! segments ([`Pieces`]) assume homogeneous pieces: they are refused with grid media.
 
 use super::event_limit::{EVENT_LIMIT, record_cut};
 use super::media::{medium, next_medium, ray_past};
 use crate::geometry::SurfaceInteraction;
 use crate::math::{Ray, Rgb, Vec3};
+use crate::medium::DepthSearch;
 use crate::medium::tracking::exp_attenuation;
 use crate::sampler::Sampler;
 use crate::scene::Scene;
@@ -58,15 +63,23 @@ impl Passage {
     /// Appends a piece of transmittance `t` in a medium of extinction `sigma_t`.
     #[inline]
     fn push(&mut self, t: Rgb, sigma_t: Rgb) {
+        self.push_piece(t, sigma_t, sigma_t);
+    }
+
+    /// Appends a piece of transmittance `t` whose medium's extinction is `sigma_start` where
+    /// it starts and `sigma_end` where it ends (the same in a homogeneous medium): the
+    /// densities of scattering at the segment's two ends read them.
+    #[inline]
+    fn push_piece(&mut self, t: Rgb, sigma_start: Rgb, sigma_end: Rgb) {
         if self.pieces == 0 {
             self.first = t;
-            self.sigma_first = sigma_t;
+            self.sigma_first = sigma_start;
         } else {
             self.after_first *= t.mean();
             self.before_last *= self.last.mean();
         }
         self.last = t;
-        self.sigma_last = sigma_t;
+        self.sigma_last = sigma_end;
         self.transmittance *= t;
         self.pieces += 1;
     }
@@ -174,6 +187,12 @@ impl Pieces {
     }
 }
 
+/// The transmittance of optical depth `tau`, per channel.
+#[inline]
+fn attenuation(tau: Rgb) -> Rgb {
+    tau.map(|t| if t > 0.0 { (-t).exp() } else { 1.0 })
+}
+
 /// The density of ending a piece of transmittance `t` and extinction `sigma_t`: scattering at
 /// its end (`mean(σ_t T)`) or passing it (`mean(T)`).
 #[inline]
@@ -237,6 +256,36 @@ pub fn sample_segment(
         let t_hit = hit.as_ref().map_or(f32::INFINITY, |h| h.t);
         // the piece's medium and extinction, where the path passes it
         let (piece_medium, piece_sigma) = match medium(scene, medium_id) {
+            Some(m) if m.homogeneous_extinction(wl).is_none() => {
+                let c = hero_channel(sampler.next_1d());
+                let target = -(1.0 - sampler.next_1d()).ln();
+                let sigma_start = m.properties(ray.o, wl).sigma_t();
+                match m.search_depth(ray.o, ray.d, t_hit, wl, c, target)? {
+                    DepthSearch::Reached { t: s, tau } => {
+                        let p = ray.at(s);
+                        let t = attenuation(tau);
+                        let here = m.properties(p, wl);
+                        let pdf = (here.sigma_t() * t).mean();
+                        seg.weight *= here.sigma_s * t / pdf;
+                        seg.passage.push_piece(t, sigma_start, here.sigma_t());
+                        seg.end = SegmentEnd::Medium(p);
+                        seg.length = (p - origin).length();
+                        seg.pieces.push(medium_id, sigma_start, seg.length);
+                        return (seg.weight.is_finite() && pdf > 0.0).then_some(seg);
+                    }
+                    DepthSearch::Passed { tau } => {
+                        let t = attenuation(tau);
+                        let pass = t.mean();
+                        if !(pass > 0.0) {
+                            return None;
+                        }
+                        seg.weight *= t / pass;
+                        let sigma_end = m.properties(ray.at(t_hit), wl).sigma_t();
+                        seg.passage.push_piece(t, sigma_start, sigma_end);
+                        (medium_id, sigma_start)
+                    }
+                }
+            }
             Some(m) => {
                 let sigma_t = m.homogeneous_extinction(wl)?;
                 let c = hero_channel(sampler.next_1d());
@@ -318,6 +367,14 @@ pub fn passage_between(
         }
         let t_end = hit.as_ref().map_or(ray.t_max, |h| h.t);
         match medium(scene, medium_id) {
+            Some(m) if m.homogeneous_extinction(wl).is_none() => {
+                let t = attenuation(m.optical_depth(ray.o, ray.d, t_end, wl)?);
+                if t.max_channel() < 1e-30 {
+                    return None;
+                }
+                let sigma_start = m.properties(ray.o, wl).sigma_t();
+                passage.push_piece(t, sigma_start, m.properties(ray.at(t_end), wl).sigma_t());
+            }
             Some(m) => {
                 let sigma_t = m.homogeneous_extinction(wl)?;
                 let t = exp_attenuation(sigma_t, t_end);
