@@ -83,6 +83,24 @@ impl VolumeGrid {
         VolumeGrid { res, channels, data, file_bbox: Aabb::new(Vec3::ZERO, Vec3::ONE) }
     }
 
+    /// The grid as a Mitsuba `.vol` file's bytes, which [`VolumeGrid::parse`] reads back.
+    /// Cost: O(voxels).
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let mut b = b"VOL".to_vec();
+        b.push(3);
+        let header = [1, self.res[0] as i32, self.res[1] as i32, self.res[2] as i32, self.channels as i32];
+        for v in header {
+            b.extend_from_slice(&v.to_le_bytes());
+        }
+        for v in self.file_bbox.min.to_array().into_iter().chain(self.file_bbox.max.to_array()) {
+            b.extend_from_slice(&v.to_le_bytes());
+        }
+        for v in &self.data {
+            b.extend_from_slice(&v.to_le_bytes());
+        }
+        b
+    }
+
     /// The index of voxel `(x, y, z)` (clamped to the grid), `x` fastest.
     #[inline]
     fn voxel_index(&self, x: isize, y: isize, z: isize) -> usize {
@@ -277,6 +295,17 @@ mod tests {
         // a box's maximum covers every value interpolated inside it
         let m = g.max_in(Vec3::new(0.1, 0.1, 0.1), Vec3::new(0.3, 0.3, 0.3)).r;
         assert!(m >= at(0.3, 0.3, 0.3) && m >= 111.0);
+    }
+
+    /// Writing a grid and parsing it back gives the same grid, voxel for voxel.
+    #[test]
+    fn written_grids_read_back() {
+        let data: Vec<f32> = (0..2 * 3 * 4 * 3).map(|i| i as f32 * 0.25).collect();
+        let g = VolumeGrid::from_values([2, 3, 4], 3, data);
+        let back = VolumeGrid::parse(&g.to_bytes()).unwrap();
+        assert_eq!((back.res, back.channels), (g.res, g.channels));
+        assert_eq!(back.data, g.data);
+        assert_eq!((back.file_bbox.min, back.file_bbox.max), (g.file_bbox.min, g.file_bbox.max));
     }
 
     #[test]

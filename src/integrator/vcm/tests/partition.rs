@@ -23,7 +23,8 @@
 //! `p_L`/`p_C` are the light/camera subpaths' densities of a vertex per unit area (per unit
 //! volume in the fog): emission (choice by power × position, then direction), BSDF or phase
 //! sampling converted to area, times in the fog the density of the distance sampled to the
-//! vertex (`mean_c σ_c e^{−σ_c d}` to a scattering point, `mean_c e^{−σ_c d}` to a surface),
+//! vertex (`mean_c σ_c e^{−σ_c d}` to a scattering point, `mean_c e^{−σ_c d}` to a surface; in
+//! a grid fog `σ_c` at the point and the optical depth `τ_c` in place of `σ_c d`),
 //! and the camera's per-pixel density of its first vertex.
 
 use super::super::camera_path::{
@@ -55,18 +56,45 @@ const FOG: &str = r#"<medium type="homogeneous" id="fog"><rgb name="sigma_t" val
 
 /// The unit box with inward walls, the camera inside it looking at the back wall, and `light`.
 fn box_scene(light: &str) -> Session {
-    scene_of_box(light, false)
+    scene_of_box(light, None)
 }
 
 /// [`box_scene`] filled with a chromatic fog ([`FOG`]): the walls bound it, the camera and the
 /// lights are in it.
 fn foggy_box_scene(light: &str) -> Session {
-    scene_of_box(light, true)
+    scene_of_box(light, Some(FOG))
 }
 
-fn scene_of_box(light: &str, fog: bool) -> Session {
-    let media = if fog { r#"<ref name="exterior" id="fog"/>"# } else { "" };
-    let (fog_element, sensor_medium) = if fog { (FOG, r#"<ref id="fog"/>"#) } else { ("", "") };
+/// [`box_scene`] filled with a chromatic grid fog whose extinction varies tenfold from voxel
+/// to voxel (a 4×5×3 grid over a box a little larger than the walls' own).
+fn grid_fog_box_scene(light: &str) -> Session {
+    static GRID: std::sync::OnceLock<std::path::PathBuf> = std::sync::OnceLock::new();
+    let path = GRID.get_or_init(|| {
+        let res = [4usize, 5, 3];
+        let values = (0..res.iter().product::<usize>() * 3)
+            .map(|i| [0.15, 1.5, 0.6, 0.3, 1.1][i % 5] * (1.0 + 0.2 * (i % 3) as f32))
+            .collect();
+        let path = std::env::temp_dir().join(format!("caustica-partition-grid-{}.vol", std::process::id()));
+        std::fs::write(&path, crate::medium::VolumeGrid::from_values(res, 3, values).to_bytes()).unwrap();
+        path
+    });
+    let fog = format!(
+        r#"<medium type="heterogeneous" id="fog"><rgb name="albedo" value="0.8"/>
+            <phase type="hg"><float name="g" value="0.4"/></phase>
+            <volume name="sigma_t" type="gridvolume"><string name="filename" value="{}"/>
+                <transform name="to_world"><scale value="2.2"/><translate value="-1.1, -1.1, -1.1"/></transform></volume></medium>"#,
+        path.display()
+    );
+    scene_of_box(light, Some(&fog))
+}
+
+fn scene_of_box(light: &str, fog: Option<&str>) -> Session {
+    let media = if fog.is_some() { r#"<ref name="exterior" id="fog"/>"# } else { "" };
+    let (fog_element, sensor_medium) = match fog {
+        Some(fog) => (fog, r#"<ref id="fog"/>"#),
+        None => ("", ""),
+    };
+    let fog = fog.is_some();
     let light = if fog {
         light
             .replace(
@@ -212,21 +240,23 @@ fn weights(it: &Iteration, session: &Session, k: usize, rng: &mut Pcg32) -> Opti
         let wo = si.sh.to_local(direction(si.p, to).0);
         scatter(i, si).pdf(si, si.wi_local(), wo)
     };
-    // the density of the distance sampled from `from` to vertex i
-    let sigma = fog.map(|m| scene.media[m as usize].homogeneous_extinction(Wavelengths::RGB).unwrap());
+    // the fog's transmittance from `from` to vertex i per channel, by its optical depth
+    // (`σ_t d` in a homogeneous fog, the grid's integral in a grid)
+    let fog_medium = fog.map(|m| &scene.media[m as usize]);
+    let transmittance = |m: &crate::medium::Medium, from: Vec3, i: usize| {
+        let (d, l2) = direction(from, p[i]);
+        m.optical_depth(from, d, l2.sqrt(), Wavelengths::RGB).unwrap().map(|tau| (-tau).exp())
+    };
+    // the density of the distance sampled from `from` to vertex i: scattering there
+    // (`mean σ_t(xᵢ) T`) or passing on to a surface (`mean T`)
     let distance = |from: Vec3, i: usize| {
-        let Some(s) = sigma else { return 1.0 };
-        let d = (p[i] - from).length();
-        let t = [s.r, s.g, s.b].map(|c| (-c * d).exp());
-        let per = [s.r * t[0], s.g * t[1], s.b * t[2]];
-        if in_medium[i] && i > 0 { per.iter().sum::<f32>() / 3.0 } else { t.iter().sum::<f32>() / 3.0 }
+        let Some(m) = fog_medium else { return 1.0 };
+        let t = transmittance(m, from, i);
+        if in_medium[i] && i > 0 { (m.properties(p[i], Wavelengths::RGB).sigma_t() * t).mean() } else { t.mean() }
     };
     // the probability of passing vertex i from `from` (a beam from there covers it)
-    let passing = |from: Vec3, i: usize| {
-        let s = sigma.unwrap();
-        let d = (p[i] - from).length();
-        [s.r, s.g, s.b].map(|c| (-c * d).exp()).iter().sum::<f32>() / 3.0
-    };
+    let passing = |from: Vec3, i: usize| transmittance(fog_medium.unwrap(), from, i).mean();
+    let sigma = fog_medium.and_then(|m| m.homogeneous_extinction(Wavelengths::RGB));
     let area = |pdf_dir: f32, from: Vec3, i: usize| {
         let (d, l2) = direction(from, p[i]);
         pdf_dir * cos_at(i, d) * distance(from, i) / l2
@@ -519,17 +549,22 @@ fn weights_of_all_techniques_sum_to_one_and_match_brute_force() {
 /// [`check`] for both light sets in the box `scene` makes, both heuristics, `vcm` with and
 /// without the correlation factor and `bpt`.
 fn check_every_case(scene: fn(&str) -> Session, tolerance: f32) {
+    check_cases(scene, tolerance, true)
+}
+
+/// [`check_every_case`], with beam merges where `beams`.
+fn check_cases(scene: fn(&str) -> Session, tolerance: f32, beam_merging: bool) {
     for light in [AREA_LIGHTS, POINT_LIGHTS] {
         let session = scene(light);
         for heuristic in [Heuristic::Balance, Heuristic::Power] {
             for (mode, correlation_mis, radius) in
                 [(VcmMode::Vcm, true, 0.4), (VcmMode::Vcm, false, 0.08), (VcmMode::Bpt, false, 0.08)]
             {
-                let cfg = VcmConfig { mode, heuristic, correlation_mis, beam_merging: true, ..VcmConfig::default() };
+                let cfg = VcmConfig { mode, heuristic, correlation_mis, beam_merging, ..VcmConfig::default() };
                 check(&session, &cfg, radius, tolerance);
             }
             // more light paths than camera paths: merges and light tracing count them all
-            let cfg = VcmConfig { heuristic, light_paths_per_pixel: 3, beam_merging: true, ..VcmConfig::default() };
+            let cfg = VcmConfig { heuristic, light_paths_per_pixel: 3, beam_merging, ..VcmConfig::default() };
             check(&session, &cfg, 0.4, tolerance);
         }
     }
@@ -544,6 +579,13 @@ fn check_every_case(scene: fn(&str) -> Session, tolerance: f32) {
 #[test]
 fn weights_sum_to_one_and_match_brute_force_in_fog() {
     check_every_case(foggy_box_scene, 1e-3);
+}
+
+/// The same in a grid fog (no beams: they need homogeneous media): the densities of a
+/// segment's two ends read the extinction at each end, which here differs up to tenfold.
+#[test]
+fn weights_sum_to_one_and_match_brute_force_in_a_grid_fog() {
+    check_cases(grid_fog_box_scene, 1e-3, false);
 }
 
 /// The closed form merges use at Lambertian camera vertices gives what the BSDF's own
