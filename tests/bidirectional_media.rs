@@ -246,9 +246,10 @@ fn grid_fog(integrator: &str, max_depth: i32, spp: u32) -> String {
                 <transform name="to_world"><scale value="2"/><translate value="-1, 0.05, -1"/></transform></volume></medium>"#,
         varying_grid().display()
     );
-    // the sphere light alone: light tracing from the point light inside a cube of fog is
-    // a few per cent above volpath's estimate in a homogeneous fog too (an open question,
-    // not the grid's), so it is kept out of this test
+    // the sphere light alone: volpath's estimate of a point light inside a fog has unbounded
+    // variance (its light samples from scattering points next to the light weigh 1/d²), so
+    // its mean over a few hundred samples is mostly low, with rare large excesses (on this
+    // scene with a homogeneous fog, 1024 spp gave 14 % less than 4096)
     let point = r#"<emitter type="point"><point name="position" x="-0.3" y="1.1" z="0.2"/><rgb name="intensity" value="2"/></emitter>"#;
     let ball = format!("{}{medium}{}", &ball[..start], &ball[end..]).replacen(point, "", 1);
     assert!(!ball.contains(r#"type="point""#));
