@@ -236,6 +236,43 @@ fn spectral_sppm_agrees_with_spectral_volpath_in_chromatic_fog() {
     }
 }
 
+/// Bidirectional transport in spectral transport through a three-channel grid whose voxels
+/// differ: its voxels are spectra, shapes and scales interpolated apart, and `bdpt` draws
+/// distances by inverting that product's exact optical depth; it agrees with spectral
+/// `volpath`'s delta tracking per 6×6 block (Welch's z over 8 seeds each, 0.5 % floor).
+#[test]
+fn spectral_bdpt_agrees_with_spectral_volpath_in_a_grid_of_colours() {
+    let dir = temp_dir("bdpt-grid");
+    let grid = dir.join("fog.vol");
+    let mut b = b"VOL".to_vec();
+    b.push(3);
+    for v in [1i32, 4, 3, 4, 3] {
+        b.extend_from_slice(&v.to_le_bytes());
+    }
+    for v in [0.0f32, 0.0, 0.0, 1.0, 1.0, 1.0] {
+        b.extend_from_slice(&v.to_le_bytes());
+    }
+    for i in 0..4 * 3 * 4 {
+        for c in 0..3 {
+            b.extend_from_slice(&(0.3 + 0.9 * ((i * (c + 2)) % 5) as f32 / 4.0).to_le_bytes());
+        }
+    }
+    std::fs::write(&grid, b).unwrap();
+    let medium = format!(
+        r#"<medium type="heterogeneous" id="fog"><rgb name="albedo" value="0.9, 0.7, 0.95"/>
+            <volume name="sigma_t" type="gridvolume"><string name="filename" value="{}"/>
+                <transform name="to_world"><translate value="-0.5, 0, -0.5"/><scale value="2"/></transform></volume></medium>"#,
+        grid.display()
+    );
+    let runs = |integrator: &str, spp: u32| -> Vec<Image> {
+        let session = load_with(&chromatic_fog_ball(integrator, &medium), &spectral()).unwrap();
+        (0..8).map(|seed| render_scene(&session, spp, 60 + seed, None).swap_remove(0)).collect()
+    };
+    let (a, b) = (runs(r#"<integrator type="bdpt"/>"#, 64), runs(r#"<integrator type="volpath"/>"#, 256));
+    let (max_z, z_mean, ratio) = z_scores(&block_stats(&a, 6), &block_stats(&b, 6), 0.005);
+    assert!(max_z < 4.5 && z_mean.abs() < 4.0, "max |z| {max_z:.2}, z of the mean {z_mean:.2}, ratio {ratio:.4}");
+}
+
 /// The standard error of channel `c`'s image mean over the renders `imgs`.
 fn spread(imgs: &[Image], c: usize) -> f64 {
     let v: Vec<f64> = imgs.iter().map(|i| channel_means(i)[c]).collect();

@@ -5,22 +5,23 @@
 //! In a homogeneous medium `τ(t) = σ_t t`. In a grid medium the extinction is the trilinear
 //! interpolation of the voxels, clamped at the grid's edge and zero outside the medium's box
 //! ([`super::volume`]), so within each cell of the lattice of voxel centres it is a cubic
-//! polynomial in the distance along a ray. A 3D DDA over those cells sums its integrals (a
-//! quartic each) into `τ`, and the distance at which `τ` reaches a target is found in its cell
-//! by Newton steps kept inside a bisection bracket (the integral is monotone). What `τ`
-//! disagrees with [`Medium::properties`] by is rounding: both read the same eight voxels.
+//! polynomial in the distance along a ray. (In spectral transport a three-channel grid's
+//! voxels are spectra `scale · shape(λ)` whose shapes and scales are interpolated apart, as
+//! Mitsuba 3 does, so there the extinction is the product of two cubics, of degree six.) A 3D
+//! DDA over those cells sums the polynomials' integrals into `τ`, and the distance at which
+//! `τ` reaches a target is found in its cell by Newton steps kept inside a bisection bracket
+//! (the integral is monotone). What `τ` disagrees with [`Medium::properties`] by is rounding:
+//! both read the same eight voxels.
 //!
 //! Cost: O(cells crossed) per query, eight voxel reads and a few dozen multiplications a cell
 //! (a 64³ grid crossed diagonally: about 110 cells); a distance search adds a few Newton steps
-//! in the last cell. Nothing is allocated. Grid media in spectral transport whose voxels are
-//! spectra (three-channel grids) have no such closed form: their extinction at a wavelength
-//! is a product of two interpolations; [`Medium::exact_extinction`] says so.
+//! in the last cell. Nothing is allocated.
 
-use super::spectral::SpectralVolume;
+use super::spectral::{SpectralVolume, VoxelSpectrum};
 use super::volume::{GridVolume, Volume};
 use super::{Heterogeneous, Medium};
 use crate::math::{Rgb, Vec3};
-use crate::spectral::wavelengths::Wavelengths;
+use crate::spectral::wavelengths::{N_WAVELENGTHS, Wavelengths};
 
 /// Where a distance search along a ray ended.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -32,35 +33,47 @@ pub enum DepthSearch {
     Passed { tau: Rgb },
 }
 
-/// The extinction along one cell of a ray, `σ(t0 + s) = c₀ + c₁s + c₂s² + c₃s³` for `s` in
-/// `[0, len]`, per channel.
+/// Most coefficients of a cell's polynomial (degree six: a product of two cubics).
+const TERMS: usize = 7;
+
+/// The extinction along one cell of a ray, `σ(t0 + s) = Σₖ cₖ sᵏ` for `s` in `[0, len]`, per
+/// channel; coefficients from `degree + 1` on are zero.
 #[derive(Clone, Copy, Debug)]
 struct Cubic {
     t0: f32,
     len: f32,
-    c: [Rgb; 4],
+    c: [Rgb; TERMS],
+    degree: usize,
 }
 
 impl Cubic {
     fn constant(t0: f32, len: f32, sigma: Rgb) -> Cubic {
-        Cubic { t0, len, c: [sigma, Rgb::BLACK, Rgb::BLACK, Rgb::BLACK] }
+        let mut c = [Rgb::BLACK; TERMS];
+        c[0] = sigma;
+        Cubic { t0, len, c, degree: 0 }
     }
 
     /// `∫₀ˢ σ`, per channel.
     #[inline]
     fn integral(&self, s: f32) -> Rgb {
-        let [c0, c1, c2, c3] = self.c;
-        if c1 == Rgb::BLACK && c2 == Rgb::BLACK && c3 == Rgb::BLACK {
-            // constant (and `s` may be infinite, where the nested form would give 0·∞)
-            return c0.map(|v| if v > 0.0 { v * s } else { 0.0 });
+        if self.degree == 0 {
+            // (`s` may be infinite, where the nested form would give 0·∞)
+            return self.c[0].map(|v| if v > 0.0 { v * s } else { 0.0 });
         }
-        (c0 + (c1 * 0.5 + (c2 * (1.0 / 3.0) + c3 * (0.25 * s)) * s) * s) * s
+        let mut sum = Rgb::BLACK;
+        for k in (0..=self.degree).rev() {
+            sum = sum * s + self.c[k] * (1.0 / (k + 1) as f32);
+        }
+        sum * s
     }
 
     #[inline]
     fn at(&self, s: f32) -> Rgb {
-        let [c0, c1, c2, c3] = self.c;
-        c0 + (c1 + (c2 + c3 * s) * s) * s
+        let mut sum = Rgb::BLACK;
+        for k in (0..=self.degree).rev() {
+            sum = sum * s + self.c[k];
+        }
+        sum
     }
 
     /// The `s` in `[0, len]` where channel `ch` of the integral reaches `target` (which must
@@ -89,33 +102,18 @@ impl Cubic {
 }
 
 impl Medium {
-    /// Whether [`Medium::optical_depth`] and [`Medium::search_depth`] have a closed form at
-    /// the wavelengths `wl`: every medium in RGB transport; in spectral transport all but grid
-    /// media whose voxels are spectra.
-    pub fn exact_extinction(&self, wl: Wavelengths) -> bool {
-        match self {
-            Medium::Homogeneous(_) => true,
-            Medium::Heterogeneous(h) => !matches!(
-                (wl.get(), &h.spectra),
-                (Some(_), Some(s)) if matches!(s.sigma_t, SpectralVolume::PerVoxel { .. })
-            ),
-        }
-    }
-
     /// The optical depth `∫ σ_t` per channel over `[0, t_end]` along `o + t d` (`d` a unit
-    /// vector), at the wavelengths `wl`; `None` where [`Medium::exact_extinction`] is false.
-    /// Cost: O(1) for homogeneous media, O(cells crossed) for grids (see the module).
-    pub fn optical_depth(&self, o: Vec3, d: Vec3, t_end: f32, wl: Wavelengths) -> Option<Rgb> {
-        match self.search_depth(o, d, t_end, wl, 0, f32::INFINITY)? {
-            DepthSearch::Passed { tau } => Some(tau),
-            DepthSearch::Reached { .. } => None,
+    /// vector), at the wavelengths `wl`. Cost: O(1) for homogeneous media, O(cells crossed)
+    /// for grids (see the module).
+    pub fn optical_depth(&self, o: Vec3, d: Vec3, t_end: f32, wl: Wavelengths) -> Rgb {
+        match self.search_depth(o, d, t_end, wl, 0, f32::INFINITY) {
+            DepthSearch::Passed { tau } | DepthSearch::Reached { tau, .. } => tau,
         }
     }
 
     /// Walks `o + t d` (`d` a unit vector) from `t = 0` until channel `channel`'s optical
-    /// depth reaches `target` or `t` reaches `t_end`; `None` where
-    /// [`Medium::exact_extinction`] is false. Cost: as [`Medium::optical_depth`] up to where
-    /// it stops.
+    /// depth reaches `target` or `t` reaches `t_end`. Cost: as [`Medium::optical_depth`] up to
+    /// where it stops.
     pub fn search_depth(
         &self,
         o: Vec3,
@@ -124,25 +122,35 @@ impl Medium {
         wl: Wavelengths,
         channel: usize,
         target: f32,
-    ) -> Option<DepthSearch> {
+    ) -> DepthSearch {
         match self {
-            Medium::Homogeneous(_) => {
-                let sigma = self.homogeneous_extinction(wl)?;
-                Some(search(target, channel, std::iter::once(Cubic::constant(0.0, t_end, sigma)), t_end))
+            Medium::Homogeneous(h) => {
+                search(target, channel, std::iter::once(Cubic::constant(0.0, t_end, h.extinction(wl))), t_end)
             }
             Medium::Heterogeneous(h) => {
-                let constant = match (wl.get(), &h.spectra) {
+                let values = match (wl.get(), &h.spectra) {
                     (Some(lambda), Some(s)) => match &s.sigma_t {
-                        SpectralVolume::Uniform(spectrum) => Some(spectrum.at(lambda)),
-                        SpectralVolume::Grey => None,
-                        SpectralVolume::PerVoxel { .. } => return None,
+                        SpectralVolume::Uniform(spectrum) => Values::Constant(spectrum.at(lambda)),
+                        SpectralVolume::Grey => Values::Colours,
+                        SpectralVolume::PerVoxel { voxels, .. } => Values::Spectra(voxels, lambda),
                     },
-                    _ => None,
+                    _ => Values::Colours,
                 };
-                Some(search_heterogeneous(h, constant, o, d, t_end, channel, target))
+                search_heterogeneous(h, values, o, d, t_end, channel, target)
             }
         }
     }
+}
+
+/// What a grid medium's extinction is made of at the path's wavelengths.
+#[derive(Clone, Copy)]
+enum Values<'a> {
+    /// The volume's own values (RGB transport, or a one-channel grid).
+    Colours,
+    /// One value everywhere inside the box (a uniform spectrum).
+    Constant(Rgb),
+    /// Each voxel's spectrum at these wavelengths, shapes and scales interpolated apart.
+    Spectra(&'a [VoxelSpectrum], &'a [f32; N_WAVELENGTHS]),
 }
 
 /// Sums the cubics' integrals in order until channel `ch` reaches `target`.
@@ -161,12 +169,11 @@ fn search(target: f32, ch: usize, cubics: impl Iterator<Item = Cubic>, t_end: f3
     DepthSearch::Passed { tau }
 }
 
-/// [`search`] through a grid medium (or a constant one in a box): `constant`, where given,
-/// replaces the extinction volume's values inside the box (spectral transport of a uniform
-/// spectrum).
+/// [`search`] through a grid medium (or a constant one in a box) whose extinction is made of
+/// `values`.
 fn search_heterogeneous(
     h: &Heterogeneous,
-    constant: Option<Rgb>,
+    values: Values,
     o: Vec3,
     d: Vec3,
     t_end: f32,
@@ -175,14 +182,10 @@ fn search_heterogeneous(
 ) -> DepthSearch {
     let Some((ta, tb)) = h.majorants.box_span(o, d, t_end) else { return DepthSearch::Passed { tau: Rgb::BLACK } };
     let scale = h.scale.max(0.0);
-    match (&h.sigma_t, constant) {
-        (_, Some(sigma)) => {
-            search(target, ch, std::iter::once(Cubic::constant(ta, tb - ta, (sigma * scale).max(0.0))), t_end)
-        }
-        (Volume::Constant(v), None) => {
-            search(target, ch, std::iter::once(Cubic::constant(ta, tb - ta, (*v * scale).max(0.0))), t_end)
-        }
-        (Volume::Grid(g), None) => search(target, ch, GridCells::new(g, scale, o, d, ta, tb), t_end),
+    let constant = |sigma: Rgb| std::iter::once(Cubic::constant(ta, tb - ta, (sigma * scale).max(0.0)));
+    match (&h.sigma_t, values) {
+        (_, Values::Constant(sigma)) | (&Volume::Constant(sigma), _) => search(target, ch, constant(sigma), t_end),
+        (Volume::Grid(g), values) => search(target, ch, GridCells::new(g, values, scale, o, d, ta, tb), t_end),
     }
 }
 
@@ -191,6 +194,7 @@ fn search_heterogeneous(
 /// where voxel `i`'s centre is at `i`).
 struct GridCells<'g> {
     grid: &'g GridVolume,
+    values: Values<'g>,
     scale: f32,
     /// The ray in lattice coordinates: `origin + t·dir`.
     origin: Vec3,
@@ -204,7 +208,7 @@ struct GridCells<'g> {
 }
 
 impl<'g> GridCells<'g> {
-    fn new(grid: &'g GridVolume, scale: f32, o: Vec3, d: Vec3, t: f32, end: f32) -> GridCells<'g> {
+    fn new(grid: &'g GridVolume, values: Values<'g>, scale: f32, o: Vec3, d: Vec3, t: f32, end: f32) -> GridCells<'g> {
         let res = grid.grid.res.map(|r| r as f32);
         let res = Vec3::new(res[0], res[1], res[2]);
         let origin = grid.to_local.point(o) * res - Vec3::splat(0.5);
@@ -221,7 +225,7 @@ impl<'g> GridCells<'g> {
             }
         });
         let budget = grid.grid.res.iter().sum::<usize>() + 16;
-        GridCells { grid, scale, origin, dir, cell, step, t, end, budget }
+        GridCells { grid, values, scale, origin, dir, cell, step, t, end, budget }
     }
 
     /// The parameter where the ray leaves the current cell across axis `a`'s plane.
@@ -237,26 +241,56 @@ impl<'g> GridCells<'g> {
     /// The extinction along `[t0, t0 + len]` in the current cell.
     fn cubic(&self, t0: f32, len: f32) -> Cubic {
         let [x, y, z] = self.cell;
-        let v = |dx: isize, dy: isize, dz: isize| (self.grid.grid.voxel(x + dx, y + dy, z + dz) * self.scale).max(0.0);
+        let grid = &self.grid.grid;
         // the fractions within the cell as lines a + b·s
         let p = self.origin + self.dir * t0;
         let (a, b) = (p - Vec3::new(x as f32, y as f32, z as f32), self.dir);
-        // along x: four lines (coefficients of 1 and s)
-        let line = |v0: Rgb, v1: Rgb| [v0 + (v1 - v0) * a.x, (v1 - v0) * b.x];
-        let (e00, e10) = (line(v(0, 0, 0), v(1, 0, 0)), line(v(0, 1, 0), v(1, 1, 0)));
-        let (e01, e11) = (line(v(0, 0, 1), v(1, 0, 1)), line(v(0, 1, 1), v(1, 1, 1)));
-        // along y: two quadratics, e0 + (e1 − e0)(a_y + b_y s)
-        let quad = |e0: [Rgb; 2], e1: [Rgb; 2]| {
-            let (d0, d1) = (e1[0] - e0[0], e1[1] - e0[1]);
-            [e0[0] + d0 * a.y, e0[1] + d0 * b.y + d1 * a.y, d1 * b.y]
+        let corner =
+            |k: usize| grid.voxel_index(x + (k & 1) as isize, y + (k >> 1 & 1) as isize, z + (k >> 2) as isize);
+        let mut c = [Rgb::BLACK; TERMS];
+        let degree = match self.values {
+            Values::Colours | Values::Constant(_) => {
+                let corners = std::array::from_fn(|k| (grid.voxel_value(corner(k)) * self.scale).max(0.0));
+                c[..4].copy_from_slice(&trilinear_along(&corners, a, b));
+                3
+            }
+            Values::Spectra(voxels, lambda) => {
+                // shape and scale interpolated apart, then multiplied (a product of cubics)
+                let voxel = |k: usize| voxels.get(corner(k));
+                let shapes = std::array::from_fn(|k| {
+                    voxel(k).map_or(Rgb::BLACK, |v| Rgb::from_array(lambda.map(|l| v.shape.eval(l))))
+                });
+                let scales = std::array::from_fn(|k| Rgb::splat(voxel(k).map_or(0.0, |v| v.scale * self.scale)));
+                let (s, w) = (trilinear_along(&shapes, a, b), trilinear_along(&scales, a, b));
+                for i in 0..4 {
+                    for j in 0..4 {
+                        c[i + j] += s[i] * w[j];
+                    }
+                }
+                6
+            }
         };
-        let (q0, q1) = (quad(e00, e10), quad(e01, e11));
-        // along z: the cubic, q0 + (q1 − q0)(a_z + b_z s)
-        let dq = [q1[0] - q0[0], q1[1] - q0[1], q1[2] - q0[2]];
-        let c =
-            [q0[0] + dq[0] * a.z, q0[1] + dq[0] * b.z + dq[1] * a.z, q0[2] + dq[1] * b.z + dq[2] * a.z, dq[2] * b.z];
-        Cubic { t0, len, c }
+        Cubic { t0, len, c, degree }
     }
+}
+
+/// The trilinear interpolation of `corners` (index `x + 2y + 4z`) along the line of cell
+/// fractions `a + b·s`, as the coefficients of `1, s, s², s³`.
+fn trilinear_along(corners: &[Rgb; 8], a: Vec3, b: Vec3) -> [Rgb; 4] {
+    let v = |k: usize| corners[k];
+    // along x: four lines (coefficients of 1 and s)
+    let line = |v0: Rgb, v1: Rgb| [v0 + (v1 - v0) * a.x, (v1 - v0) * b.x];
+    let (e00, e10) = (line(v(0), v(1)), line(v(2), v(3)));
+    let (e01, e11) = (line(v(4), v(5)), line(v(6), v(7)));
+    // along y: two quadratics, e0 + (e1 − e0)(a_y + b_y s)
+    let quad = |e0: [Rgb; 2], e1: [Rgb; 2]| {
+        let (d0, d1) = (e1[0] - e0[0], e1[1] - e0[1]);
+        [e0[0] + d0 * a.y, e0[1] + d0 * b.y + d1 * a.y, d1 * b.y]
+    };
+    let (q0, q1) = (quad(e00, e10), quad(e01, e11));
+    // along z: the cubic, q0 + (q1 − q0)(a_z + b_z s)
+    let dq = [q1[0] - q0[0], q1[1] - q0[1], q1[2] - q0[2]];
+    [q0[0] + dq[0] * a.z, q0[1] + dq[0] * b.z + dq[1] * a.z, q0[2] + dq[1] * b.z + dq[2] * a.z, dq[2] * b.z]
 }
 
 impl Iterator for GridCells<'_> {

@@ -103,7 +103,7 @@ impl VolumeGrid {
 
     /// The index of voxel `(x, y, z)` (clamped to the grid), `x` fastest.
     #[inline]
-    fn voxel_index(&self, x: isize, y: isize, z: isize) -> usize {
+    pub(super) fn voxel_index(&self, x: isize, y: isize, z: isize) -> usize {
         let cx = x.clamp(0, self.res[0] as isize - 1) as usize;
         let cy = y.clamp(0, self.res[1] as isize - 1) as usize;
         let cz = z.clamp(0, self.res[2] as isize - 1) as usize;
@@ -128,7 +128,7 @@ impl VolumeGrid {
 
     /// The value of voxel `(x, y, z)` (clamped to the grid).
     #[inline]
-    pub(super) fn voxel(&self, x: isize, y: isize, z: isize) -> Rgb {
+    fn voxel(&self, x: isize, y: isize, z: isize) -> Rgb {
         self.voxel_value(self.voxel_index(x, y, z))
     }
 

@@ -15,9 +15,8 @@
 //! In grid media the extinction varies along a piece, so the channel's distance is drawn by
 //! inverting the piece's optical depth (exact for trilinear grids, [`crate::medium::optical`])
 //! and the densities at the segment's ends read the extinction at those points; everything
-//! else is as in a homogeneous piece. (Grids whose voxels are spectra, in spectral transport,
-//! have no closed form: the bidirectional integrators refuse them.) Beam estimates along
-//! segments ([`Pieces`]) assume homogeneous pieces: they are refused with grid media.
+//! else is as in a homogeneous piece. Beam estimates along segments ([`Pieces`]) assume
+//! homogeneous pieces: they are refused with grid media.
 
 use super::event_limit::{EVENT_LIMIT, record_cut};
 use super::media::{medium, next_medium, ray_past};
@@ -260,7 +259,7 @@ pub fn sample_segment(
                 let c = hero_channel(sampler.next_1d());
                 let target = -(1.0 - sampler.next_1d()).ln();
                 let sigma_start = m.properties(ray.o, wl).sigma_t();
-                match m.search_depth(ray.o, ray.d, t_hit, wl, c, target)? {
+                match m.search_depth(ray.o, ray.d, t_hit, wl, c, target) {
                     DepthSearch::Reached { t: s, tau } => {
                         let p = ray.at(s);
                         let t = attenuation(tau);
@@ -368,7 +367,7 @@ pub fn passage_between(
         let t_end = hit.as_ref().map_or(ray.t_max, |h| h.t);
         match medium(scene, medium_id) {
             Some(m) if m.homogeneous_extinction(wl).is_none() => {
-                let t = attenuation(m.optical_depth(ray.o, ray.d, t_end, wl)?);
+                let t = attenuation(m.optical_depth(ray.o, ray.d, t_end, wl));
                 if t.max_channel() < 1e-30 {
                     return None;
                 }

@@ -264,23 +264,9 @@ fn pilot_counts(cfg: &VcmConfig, scene: &Scene, sensor: &Sensor) -> (f64, f64) {
     (stored as f64 / PILOT_PATHS as f64, splats.len() as f64 / PILOT_PATHS as f64)
 }
 
-/// Why `vcm`/`bdpt` cannot render `scene`, if it cannot: media whose transmittance the MIS
-/// weights would need in closed form and cannot have it (grids of spectra in spectral
-/// transport), and beam merges in grid media (the beam estimate assumes homogeneous pieces).
+/// Why `vcm`/`bdpt` cannot render `scene`, if it cannot: beam merges in grid media (the beam
+/// estimate assumes homogeneous pieces).
 pub fn unsupported(cfg: &VcmConfig, scene: &Scene) -> Option<String> {
-    if !scene.has_media() {
-        return None;
-    }
-    let wl = scene.spectral.then(|| pass_wavelengths(0, 0));
-    let wl = wl.as_ref().map_or(Wavelengths::RGB, |w| w.wavelengths());
-    if scene.media.iter().any(|m| !m.is_vacuum() && !m.exact_extinction(wl)) {
-        return Some(format!(
-            "{} renders grid media in spectral transport only when their extinction is a one-channel grid (this \
-             scene's is a three-channel one, whose values at a wavelength have no closed-form transmittance); \
-             volpath and sppm render it, and so does {} without --spectral",
-            cfg.plugin, cfg.plugin
-        ));
-    }
     let grids = scene.media.iter().any(|m| !m.is_vacuum() && m.homogeneous_extinction(Wavelengths::RGB).is_none());
     if grids && cfg.beam_merging {
         return Some(format!(

@@ -61,7 +61,7 @@ fn grid_optical_depth_is_the_integral_of_the_extinction() {
     for _ in 0..300 {
         let (o, d) = random_ray(&mut rng);
         let t_end = 10.0 * rng.next_f32();
-        let tau = m.optical_depth(o, d, t_end, RGB).unwrap().to_array();
+        let tau = m.optical_depth(o, d, t_end, RGB).to_array();
         let want = quadrature(&m, o, d, t_end, 20_000);
         for c in 0..3 {
             let err = (tau[c] as f64 - want[c]).abs();
@@ -90,12 +90,12 @@ fn depth_search_stops_at_the_target_depth() {
         let t_end = 12.0;
         let ch = i % 3;
         let target = -(1.0 - rng.next_f32()).ln() * 2.0;
-        let whole = m.optical_depth(o, d, t_end, RGB).unwrap();
-        match m.search_depth(o, d, t_end, RGB, ch, target).unwrap() {
+        let whole = m.optical_depth(o, d, t_end, RGB);
+        match m.search_depth(o, d, t_end, RGB, ch, target) {
             DepthSearch::Reached { t, tau } => {
                 reached += 1;
                 assert!(t > 0.0 && t <= t_end);
-                let at = m.optical_depth(o, d, t, RGB).unwrap();
+                let at = m.optical_depth(o, d, t, RGB);
                 let close = |a: f32, b: f32| (a - b).abs() <= 1e-4 * b.max(1.0);
                 assert!(close(tau.to_array()[ch], target), "{tau:?} vs target {target} in channel {ch}");
                 for c in 0..3 {
@@ -118,13 +118,57 @@ fn homogeneous_depth_is_linear() {
     let sigma = Rgb::new(0.5, 1.0, 2.0);
     let m = Medium::homogeneous(sigma, Rgb::splat(0.5), PhaseFunction::Isotropic);
     let (o, d) = (Vec3::new(1.0, 2.0, 3.0), Vec3::Y);
-    assert_eq!(m.optical_depth(o, d, 4.0, RGB), Some(sigma * 4.0));
-    match m.search_depth(o, d, 4.0, RGB, 2, 3.0).unwrap() {
+    assert_eq!(m.optical_depth(o, d, 4.0, RGB), sigma * 4.0);
+    match m.search_depth(o, d, 4.0, RGB, 2, 3.0) {
         DepthSearch::Reached { t, tau } => {
             assert!((t - 1.5).abs() < 1e-6);
             assert!((tau.g - 1.5).abs() < 1e-5);
         }
         other => panic!("{other:?}"),
     }
-    assert_eq!(m.search_depth(o, d, 4.0, RGB, 0, 3.0), Some(DepthSearch::Passed { tau: sigma * 4.0 }));
+    assert_eq!(m.search_depth(o, d, 4.0, RGB, 0, 3.0), DepthSearch::Passed { tau: sigma * 4.0 });
+}
+
+/// In spectral transport a three-channel grid's voxels are spectra whose shapes and scales are
+/// interpolated apart (a product of two trilinear interpolations): its optical depth at the
+/// path's wavelengths agrees with quadrature of the extinction the medium reports there.
+#[test]
+fn spectral_grid_optical_depth_is_the_integral_of_the_extinction() {
+    use crate::medium::{MediumSpectra, SpectralVolume};
+    use crate::spectral::colour::SpectrumKind;
+    use crate::spectral::wavelengths::SampledWavelengths;
+    let Medium::Heterogeneous(h) = random_grid(3) else { unreachable!() };
+    let Volume::Grid(g) = &h.sigma_t else { unreachable!() };
+    let spectra = MediumSpectra {
+        sigma_t: SpectralVolume::per_voxel(&g.grid, SpectrumKind::Unbounded),
+        albedo: SpectralVolume::Uniform(crate::spectral::spectrum::Spectrum::Constant(0.8)),
+    };
+    let m = Medium::Heterogeneous(h).with_spectra(Some(spectra));
+    let mut rng = Pcg32::new(11, 4);
+    let mut crossed = 0;
+    for i in 0..200 {
+        let wl = SampledWavelengths::sample(rng.next_f32()).wavelengths();
+        let (o, d) = random_ray(&mut rng);
+        let t_end = 10.0 * rng.next_f32();
+        let tau = m.optical_depth(o, d, t_end, wl).to_array();
+        let Medium::Heterogeneous(h) = &m else { unreachable!() };
+        let mut want = [0f64; 3];
+        if let Some((ta, tb)) = h.majorants.box_span(o, d, t_end) {
+            let n = 20_000;
+            let step = (tb - ta) as f64 / n as f64;
+            for k in 0..n {
+                let p = o + d * (ta as f64 + (k as f64 + 0.5) * step) as f32;
+                let s = m.properties(p, wl).sigma_t().to_array();
+                for c in 0..3 {
+                    want[c] += s[c] as f64 * step;
+                }
+            }
+        }
+        for c in 0..3 {
+            let err = (tau[c] as f64 - want[c]).abs();
+            assert!(err <= 1e-5 * want[c].max(1.0), "ray {i} channel {c}: {} against {}", tau[c], want[c]);
+        }
+        crossed += (want[0] > 0.0) as usize;
+    }
+    assert!(crossed > 40, "enough rays cross the medium ({crossed})");
 }

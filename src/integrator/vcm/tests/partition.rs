@@ -245,7 +245,7 @@ fn weights(it: &Iteration, session: &Session, k: usize, rng: &mut Pcg32) -> Opti
     let fog_medium = fog.map(|m| &scene.media[m as usize]);
     let transmittance = |m: &crate::medium::Medium, from: Vec3, i: usize| {
         let (d, l2) = direction(from, p[i]);
-        m.optical_depth(from, d, l2.sqrt(), Wavelengths::RGB).unwrap().map(|tau| (-tau).exp())
+        m.optical_depth(from, d, l2.sqrt(), Wavelengths::RGB).map(|tau| (-tau).exp())
     };
     // the density of the distance sampled from `from` to vertex i: scattering there
     // (`mean σ_t(xᵢ) T`) or passing on to a surface (`mean T`)
