@@ -273,13 +273,47 @@ impl TriangleMesh {
     /// Uniform point on the surface: one face by area (exactly, for any number of faces, from
     /// the 64-bit `u_face`), then a uniform point on it. Cost: O(1).
     pub fn sample_position(&self, u: Vec2, u_face: u64) -> PositionSample {
+        self.sample_position_with(u, u_face, true)
+    }
+
+    /// [`TriangleMesh::sample_position`], with the point's texture coordinates only `with_uv`
+    /// (zero otherwise): what a light sample of an untextured emitter needs. Cost: O(1), one
+    /// read of the face's vertices (and normals), no tangents.
+    pub fn sample_position_with(&self, u: Vec2, u_face: u64, with_uv: bool) -> PositionSample {
         self.prepare_sampling();
         let i = self.area_dist.get().map(|d| d.sample(u_face)).unwrap_or(0);
         let b = warp::square_to_uniform_triangle(u);
         let [a, bb, c] = self.triangle(i);
         let p = a * (1.0 - b.x - b.y) + bb * b.x + c * b.y;
-        let (n, uv, ..) = self.shading(i, b.x, b.y);
+        let tri = HitTriangle { vertices: self.indices[i], edges: [bb - a, c - a] };
+        let (n, uv) = self.normal_and_uv(&tri, b.x, b.y, with_uv);
         PositionSample { p, n, uv, pdf: if self.area > 0.0 { 1.0 / self.area } else { 0.0 } }
+    }
+
+    /// The shading normal and (`with_uv`; zero otherwise) texture coordinates that
+    /// [`TriangleMesh::shading_of`] gives, without its tangents.
+    #[inline]
+    fn normal_and_uv(&self, tri: &HitTriangle, b1: f32, b2: f32, with_uv: bool) -> (Vec3, Vec2) {
+        let [dp1, dp2] = tri.edges;
+        let b0 = 1.0 - b1 - b2;
+        let mut n = dp1.cross(dp2).normalize_or_zero();
+        let idx = tri.vertices.map(|v| v as usize);
+        if !self.normals.is_empty() {
+            let s = self.normals[idx[0]] * b0 + self.normals[idx[1]] * b1 + self.normals[idx[2]] * b2;
+            let s = s.normalize_or_zero();
+            if s != Vec3::ZERO {
+                n = s;
+            }
+        }
+        let uv = match (with_uv, self.uvs.is_empty()) {
+            (false, _) => Vec2::ZERO,
+            (true, true) => Vec2::new(b1, b2),
+            (true, false) => {
+                let t = idx.map(|v| self.uvs[v]);
+                t[0] * b0 + t[1] * b1 + t[2] * b2
+            }
+        };
+        (n, uv)
     }
 
     /// A rectangle `[-1,1]²` in the plane z = 0 with normal +z (Mitsuba's `rectangle`).

@@ -104,8 +104,14 @@ impl Shape {
 
     /// A point uniform in area. `u_pick` chooses the triangle of a mesh.
     pub fn sample_position(&self, u: Vec2, u_pick: u64) -> PositionSample {
+        self.sample_position_with(u, u_pick, true)
+    }
+
+    /// [`Shape::sample_position`], with the point's `uv` only `with_uv` for meshes (zero
+    /// otherwise; the analytic shapes' cost nothing to skip).
+    fn sample_position_with(&self, u: Vec2, u_pick: u64, with_uv: bool) -> PositionSample {
         let mut ps = match &self.geometry {
-            ShapeGeometry::Mesh(m) => m.sample_position(u, u_pick),
+            ShapeGeometry::Mesh(m) => m.sample_position_with(u, u_pick, with_uv),
             ShapeGeometry::Sphere(s) => s.sample_position(u),
             ShapeGeometry::Disk(d) => d.sample_position(u),
             ShapeGeometry::Cylinder(c) => c.sample_position(u),
@@ -115,13 +121,13 @@ impl Shape {
     }
 
     /// A point on the shape for lighting the reference point `r`, and its density per unit solid
-    /// angle at `r`. Spheres sample the visible cone, and give the point's `uv` only `with_uv`
-    /// (zero otherwise); other shapes sample area.
+    /// angle at `r`. Spheres sample the visible cone, other shapes area; spheres and meshes give
+    /// the point's `uv` only `with_uv` (zero otherwise).
     pub fn sample_direction(&self, r: Vec3, u: Vec2, u_pick: u64, with_uv: bool) -> Option<(PositionSample, f32)> {
         match &self.geometry {
             ShapeGeometry::Sphere(s) if !self.flip_normals => s.sample_direction(r, u, with_uv),
             _ => {
-                let ps = self.sample_position(u, u_pick);
+                let ps = self.sample_position_with(u, u_pick, with_uv);
                 let pdf = area_to_solid_angle(ps.pdf, r, ps.p, ps.n)?;
                 Some((ps, pdf))
             }

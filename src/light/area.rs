@@ -22,14 +22,20 @@ impl AreaLight {
         if si.wi.dot(si.sh.z) <= 0.0 {
             return Rgb::BLACK;
         }
-        self.radiance.eval(TexPoint { wavelengths: wl, ..si.uv })
+        match self.radiance.constant() {
+            Some(c) => c,
+            None => self.radiance.eval(TexPoint { wavelengths: wl, ..si.uv }),
+        }
     }
 
     /// Radiance at the wavelengths `wl` at texture coordinates `uv` of the light's shape.
-    /// Cost: one texture lookup.
+    /// Cost: one texture lookup (none for a constant radiance).
     #[inline]
     pub fn radiance_at(&self, uv: Vec2, wl: Wavelengths) -> Rgb {
-        self.radiance.eval(TexPoint::at(uv, wl))
+        match self.radiance.constant() {
+            Some(c) => c,
+            None => self.radiance.eval(TexPoint::at(uv, wl)),
+        }
     }
 
     pub(super) fn sample_li(
@@ -119,6 +125,51 @@ mod tests {
             let Some(a) = textured.sample_li(&shapes, Vec3::ZERO, u, pick, Wavelengths::RGB) else { continue };
             let (_, uv, ..) = sphere.shading(a.p);
             assert_eq!(a.radiance, textured.radiance_at(uv, Wavelengths::RGB));
+            bright += (a.radiance.r > 2.0) as u32;
+            let b = plain.sample_li(&shapes, Vec3::ZERO, u, pick, Wavelengths::RGB).unwrap();
+            assert_eq!((a.p, a.n, a.pdf), (b.p, b.n, b.pdf));
+        }
+        assert!((500..1500).contains(&bright), "both squares are sampled: {bright} of 2000 bright");
+    }
+
+    /// The same for a mesh light (a rectangle facing the origin): a textured one's samples read
+    /// the texture at their points' coordinates, an untextured one's (which skip them) land on
+    /// the same points with the same densities.
+    #[test]
+    fn mesh_light_samples_read_the_texture_where_they_land() {
+        use crate::geometry::TriangleMesh;
+        use crate::math::{Mat4, Transform};
+        let to_world = Transform::new(
+            Mat4::from_translation(glam::Vec3::new(0.3, 0.0, 4.0)) * Mat4::from_rotation_x(std::f32::consts::PI),
+        )
+        .unwrap();
+        let mesh = TriangleMesh::rectangle(&to_world);
+        let shape = Shape {
+            geometry: ShapeGeometry::Mesh(mesh),
+            bsdf: 0,
+            emitter: Some(0),
+            flip_normals: false,
+            name: "light".into(),
+            media: Default::default(),
+        };
+        let checker = Texture::Checkerboard {
+            color0: Rgb::splat(1.0),
+            color1: Rgb::splat(5.0),
+            to_uv: Mat3::from_scale(glam::Vec2::splat(4.0)),
+        };
+        let shapes = vec![shape];
+        let textured = AreaLight { shape: 0, radiance: checker };
+        let plain = AreaLight { shape: 0, radiance: Texture::Constant(Rgb::splat(2.0)) };
+        let ShapeGeometry::Mesh(m) = &shapes[0].geometry else { unreachable!() };
+        let mut rng = crate::sampler::Pcg32::new(5, 3);
+        let mut bright = 0;
+        for _ in 0..2000 {
+            let (u, pick) = (rng.next_vec2(), rng.next_u64());
+            let a =
+                textured.sample_li(&shapes, Vec3::ZERO, u, pick, Wavelengths::RGB).expect("the light faces the origin");
+            let full = m.sample_position(u, pick);
+            assert_eq!(a.p, full.p);
+            assert_eq!(a.radiance, textured.radiance_at(full.uv, Wavelengths::RGB));
             bright += (a.radiance.r > 2.0) as u32;
             let b = plain.sample_li(&shapes, Vec3::ZERO, u, pick, Wavelengths::RGB).unwrap();
             assert_eq!((a.p, a.n, a.pdf), (b.p, b.n, b.pdf));
