@@ -105,10 +105,7 @@ pub fn max_pass(integrator: &Integrator, scene: &Scene, sensor: &Sensor) -> Resu
         Integrator::ParticleTracer(_) => {
             Err("ptracer splats light paths over the whole film; its passes cannot be rendered apart".into())
         }
-        Integrator::Vcm(c) => match crate::integrator::vcm::unsupported(c, scene) {
-            Some(why) => Err(why),
-            None => Ok(c.samples_per_pass.unwrap_or(crate::integrator::vcm::SAMPLES_PER_PASS).max(1)),
-        },
+        Integrator::Vcm(c) => Ok(c.samples_per_pass.unwrap_or(crate::integrator::vcm::SAMPLES_PER_PASS).max(1)),
     }
 }
 

@@ -276,15 +276,7 @@ fn bidirectional_transport_agrees_with_volpath_in_a_grid_medium() {
         }
         scene.replacen("</integrator>", r#"<float name="radius_pixels" value="0.2"/></integrator>"#, 1)
     };
-    agree_with_volpath(small_radius, &[("vcm", 64)]);
-}
-
-/// What the bidirectional integrators do not render in media is refused with a reason: beam
-/// merges in grid media.
-#[test]
-fn beams_in_grid_media_are_refused() {
-    let e = load(&grid_fog("vcm:vcm+beams", 8, 1)).err().map(|e| e.to_string()).unwrap_or_default();
-    assert!(e.contains("beam_merging needs homogeneous media"), "{e}");
+    agree_with_volpath(small_radius, &[("vcm", 64), ("vcm:vcm+beams", 64)]);
 }
 
 /// A grid medium whose extinction is a constant volume, without a box of its own, around the

@@ -164,7 +164,6 @@ impl Integrator {
         match self {
             Integrator::PhotonMapper(c) => photonmapper::unsupported(c, scene, sensor),
             Integrator::Moment(inner) => inner.unsupported(scene, sensor),
-            Integrator::Vcm(c) => vcm::unsupported(c, scene),
             _ => None,
         }
     }

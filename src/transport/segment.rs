@@ -15,8 +15,8 @@
 //! In grid media the extinction varies along a piece, so the channel's distance is drawn by
 //! inverting the piece's optical depth (exact for trilinear grids, [`crate::medium::optical`])
 //! and the densities at the segment's ends read the extinction at those points; everything
-//! else is as in a homogeneous piece. Beam estimates along segments ([`Pieces`]) assume
-//! homogeneous pieces: they are refused with grid media.
+//! else is as in a homogeneous piece, and beam estimates along segments ([`Pieces`]) walk
+//! the grid to each point they read.
 
 use super::event_limit::{EVENT_LIMIT, record_cut};
 use super::media::{medium, next_medium, ray_past};
@@ -118,41 +118,56 @@ impl Passage {
 pub const BEAM_PIECES: usize = 4;
 
 /// The first [`BEAM_PIECES`] pieces of a sampled segment as a beam estimate along it reads
-/// them: each piece's medium, extinction and where it ends (distance from the segment's
-/// start). Memory: 68 bytes.
+/// them: each piece's medium, extinction (a grid medium's: where the piece starts, and the
+/// piece marked in `grids`) and where it ends (distance from the segment's start). Memory: 72
+/// bytes.
 #[derive(Clone, Copy, Debug)]
 pub struct Pieces {
     sigma_t: [Rgb; BEAM_PIECES],
     end: [f32; BEAM_PIECES],
     medium: [u32; BEAM_PIECES],
     count: u32,
+    /// Bit `i` set: piece `i` lies in a grid medium.
+    grids: u32,
 }
 
 impl Pieces {
     /// No pieces (a segment through a scene without media).
-    pub const EMPTY: Pieces =
-        Pieces { sigma_t: [Rgb::BLACK; BEAM_PIECES], end: [0.0; BEAM_PIECES], medium: [0; BEAM_PIECES], count: 0 };
+    pub const EMPTY: Pieces = Pieces {
+        sigma_t: [Rgb::BLACK; BEAM_PIECES],
+        end: [0.0; BEAM_PIECES],
+        medium: [0; BEAM_PIECES],
+        count: 0,
+        grids: 0,
+    };
 
     #[inline]
-    fn push(&mut self, medium: Option<u32>, sigma_t: Rgb, end: f32) {
+    fn push(&mut self, medium: Option<u32>, sigma_t: Rgb, end: f32, grid: bool) {
         let i = self.count as usize;
         if i < BEAM_PIECES {
             (self.sigma_t[i], self.end[i], self.medium[i]) = (sigma_t, end, medium.unwrap_or(u32::MAX));
+            self.grids |= (grid as u32) << i;
             self.count += 1;
         }
     }
 
-    /// The pieces of a segment of length `end` within medium `medium` of extinction `sigma_t`.
-    pub fn within(medium: u32, sigma_t: Rgb, end: f32) -> Pieces {
+    /// The pieces of a segment of length `end` within medium `medium` of extinction `sigma_t`
+    /// (for a grid medium, `grid`: its extinction where the segment starts).
+    pub fn within(medium: u32, sigma_t: Rgb, end: f32, grid: bool) -> Pieces {
         let mut p = Pieces::EMPTY;
-        p.push(Some(medium), sigma_t, end);
+        p.push(Some(medium), sigma_t, end, grid);
         p
+    }
+
+    #[inline]
+    fn is_grid(&self, i: usize) -> bool {
+        self.grids >> i & 1 != 0
     }
 
     /// Whether piece `i` lies in a medium that scatters or absorbs.
     #[inline]
     fn in_medium(&self, i: usize) -> bool {
-        self.medium[i] != u32::MAX && self.sigma_t[i].max_channel() > 0.0
+        self.medium[i] != u32::MAX && (self.is_grid(i) || self.sigma_t[i].max_channel() > 0.0)
     }
 
     /// The distances from the segment's start where each piece in a medium starts and ends.
@@ -163,23 +178,31 @@ impl Pieces {
             .map(|i| (if i == 0 { 0.0 } else { self.end[i - 1] }, self.end[i]))
     }
 
-    /// The passage of the segment's first `t` (world units) and the medium at `t`, where `t`
-    /// lies in one of the pieces in a medium; `None` elsewhere. Cost: one exponential per
-    /// channel and piece up to `t`.
+    /// The passage of the segment's first `t` (world units) along `ray` (the segment's start
+    /// and unit direction) and the medium at `t`, where `t` lies in one of the pieces in a
+    /// medium; `None` elsewhere. Cost: one exponential per channel and homogeneous piece up to
+    /// `t`; a grid walk ([`crate::medium::optical`]) per grid piece.
     #[inline]
-    pub fn passage_to(&self, t: f32) -> Option<(Passage, u32)> {
+    pub fn passage_to(&self, t: f32, ray: &Ray, scene: &Scene, wl: Wavelengths) -> Option<(Passage, u32)> {
         let mut passage = Passage::EMPTY;
         let mut start = 0.0;
         for i in 0..self.count as usize {
             let (sigma_t, end) = (self.sigma_t[i], self.end[i]);
-            if t <= end {
-                if !self.in_medium(i) {
-                    return None;
+            let here = t <= end;
+            if here && !self.in_medium(i) {
+                return None;
+            }
+            let until = if here { t } else { end };
+            match scene.media.get(self.medium[i] as usize).filter(|_| self.is_grid(i)) {
+                Some(m) => {
+                    let tau = m.optical_depth(ray.at(start), ray.d, until - start, wl);
+                    passage.push_piece(attenuation(tau), sigma_t, m.properties(ray.at(until), wl).sigma_t());
                 }
-                passage.push(exp_attenuation(sigma_t, t - start), sigma_t);
+                None => passage.push(exp_attenuation(sigma_t, until - start), sigma_t),
+            }
+            if here {
                 return Some((passage, self.medium[i]));
             }
-            passage.push(exp_attenuation(sigma_t, end - start), sigma_t);
             start = end;
         }
         None
@@ -254,7 +277,7 @@ pub fn sample_segment(
         let hit = scene.intersect(&ray);
         let t_hit = hit.as_ref().map_or(f32::INFINITY, |h| h.t);
         // the piece's medium and extinction, where the path passes it
-        let (piece_medium, piece_sigma) = match medium(scene, medium_id) {
+        let (piece_medium, piece_sigma, piece_grid) = match medium(scene, medium_id) {
             Some(m) if m.homogeneous_extinction(wl).is_none() => {
                 let c = hero_channel(sampler.next_1d());
                 let target = -(1.0 - sampler.next_1d()).ln();
@@ -269,7 +292,7 @@ pub fn sample_segment(
                         seg.passage.push_piece(t, sigma_start, here.sigma_t());
                         seg.end = SegmentEnd::Medium(p);
                         seg.length = (p - origin).length();
-                        seg.pieces.push(medium_id, sigma_start, seg.length);
+                        seg.pieces.push(medium_id, sigma_start, seg.length, true);
                         return (seg.weight.is_finite() && pdf > 0.0).then_some(seg);
                     }
                     DepthSearch::Passed { tau } => {
@@ -281,7 +304,7 @@ pub fn sample_segment(
                         seg.weight *= t / pass;
                         let sigma_end = m.properties(ray.at(t_hit), wl).sigma_t();
                         seg.passage.push_piece(t, sigma_start, sigma_end);
-                        (medium_id, sigma_start)
+                        (medium_id, sigma_start, true)
                     }
                 }
             }
@@ -298,7 +321,7 @@ pub fn sample_segment(
                     seg.passage.push(t, sigma_t);
                     seg.end = SegmentEnd::Medium(p);
                     seg.length = (p - origin).length();
-                    seg.pieces.push(medium_id, sigma_t, seg.length);
+                    seg.pieces.push(medium_id, sigma_t, seg.length, false);
                     return seg.weight.is_finite().then_some(seg);
                 }
                 let t = exp_attenuation(sigma_t, t_hit);
@@ -308,16 +331,16 @@ pub fn sample_segment(
                 }
                 seg.weight *= t / pass;
                 seg.passage.push(t, sigma_t);
-                (medium_id, sigma_t)
+                (medium_id, sigma_t, false)
             }
             None => {
                 seg.passage.push(Rgb::WHITE, Rgb::BLACK);
-                (None, Rgb::BLACK)
+                (None, Rgb::BLACK, false)
             }
         };
         // where the piece ends, from the segment's start
         let piece_end = hit.as_ref().map_or(f32::INFINITY, |h| (h.p - origin).length());
-        seg.pieces.push(piece_medium, piece_sigma, piece_end);
+        seg.pieces.push(piece_medium, piece_sigma, piece_end, piece_grid);
         let Some(h) = hit else { return Some(seg) };
         if !scene.bsdf(&h).is_null() || scene.shapes[h.shape as usize].emitter.is_some() {
             seg.length = piece_end;
@@ -422,15 +445,23 @@ mod tests {
     /// the pieces have none; a passage of more than [`BEAM_PIECES`] pieces has no beam.
     #[test]
     fn beam_passages_follow_the_pieces() {
+        // homogeneous pieces read no medium of the scene's
+        let session = crate::session::Session::load_str(
+            r#"<scene version="3.0.0"><sensor type="perspective"/><emitter type="constant"/></scene>"#,
+            std::path::Path::new("pieces.xml"),
+            &Default::default(),
+        )
+        .unwrap();
+        let (scene, ray, rgb) = (session.scene(), Ray::new(Vec3::ZERO, Vec3::X), Wavelengths::RGB);
         let (s1, s2) = (Rgb::new(0.5, 1.0, 2.0), Rgb::new(3.0, 0.2, 1.0));
         let mut pieces = Pieces::EMPTY;
-        pieces.push(None, Rgb::BLACK, 1.0);
-        pieces.push(Some(4), s1, 1.5);
-        pieces.push(Some(7), s2, 3.0);
-        assert!(pieces.passage_to(0.5).is_none(), "in the vacuum");
-        assert!(pieces.passage_to(3.5).is_none(), "past the pieces");
+        pieces.push(None, Rgb::BLACK, 1.0, false);
+        pieces.push(Some(4), s1, 1.5, false);
+        pieces.push(Some(7), s2, 3.0, false);
+        assert!(pieces.passage_to(0.5, &ray, scene, rgb).is_none(), "in the vacuum");
+        assert!(pieces.passage_to(3.5, &ray, scene, rgb).is_none(), "past the pieces");
         assert_eq!(pieces.in_media().collect::<Vec<_>>(), vec![(1.0, 1.5), (1.5, 3.0)]);
-        let (p, m) = pieces.passage_to(2.0).unwrap();
+        let (p, m) = pieces.passage_to(2.0, &ray, scene, rgb).unwrap();
         assert_eq!(m, 7);
         let mut want = Passage::EMPTY;
         want.push(Rgb::WHITE, Rgb::BLACK);

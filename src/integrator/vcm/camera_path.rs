@@ -569,7 +569,7 @@ pub(super) fn beam_point(it: &Iteration, b: &Beam, t: f32) -> Option<BeamPoint> 
     if !(t > 0.0) {
         return None;
     }
-    let (passage, medium) = b.pieces.passage_to(t)?;
+    let (passage, medium) = b.pieces.passage_to(t, b.ray, it.scene, it.wavelengths)?;
     let (collision, cover) = (passage.forward(true), passage.forward(false));
     let (mis, scales) = if b.events == 1 {
         first_vertex_mis(it, b.ray.d, t, 1.0, collision, true, Some(cover))

@@ -264,19 +264,6 @@ fn pilot_counts(cfg: &VcmConfig, scene: &Scene, sensor: &Sensor) -> (f64, f64) {
     (stored as f64 / PILOT_PATHS as f64, splats.len() as f64 / PILOT_PATHS as f64)
 }
 
-/// Why `vcm`/`bdpt` cannot render `scene`, if it cannot: beam merges in grid media (the beam
-/// estimate assumes homogeneous pieces).
-pub fn unsupported(cfg: &VcmConfig, scene: &Scene) -> Option<String> {
-    let grids = scene.media.iter().any(|m| !m.is_vacuum() && m.homogeneous_extinction(Wavelengths::RGB).is_none());
-    if grids && cfg.beam_merging {
-        return Some(format!(
-            "{}'s beam_merging needs homogeneous media and this scene has a grid medium; turn beam_merging off",
-            cfg.plugin
-        ));
-    }
-    None
-}
-
 /// The weight per channel of a contribution whose path does (`hero_only`) or does not refract
 /// through dispersive glass: the hero's channel alone, [`N_WAVELENGTHS`] times, or every
 /// channel once (see the module's spectral paragraph). Cost: O(1).

@@ -476,10 +476,11 @@ fn weights(it: &Iteration, session: &Session, k: usize, rng: &mut Pcg32) -> Opti
         let from = toward_camera(j);
         let (d, l2) = direction(from, p[j]);
         let ray = Ray::new(from, d);
-        let sigma_t = sigma.expect("beams in the fog");
+        // the extinction where the beam starts (a grid's varies along it)
+        let sigma_t = fog_medium.expect("beams in the fog").properties(from, Wavelengths::RGB).sigma_t();
         let beam = Beam {
             ray: &ray,
-            pieces: &Pieces::within(0, sigma_t, l2.sqrt() * 1.001),
+            pieces: &Pieces::within(0, sigma_t, l2.sqrt() * 1.001, sigma.is_none()),
             beta: Rgb::WHITE,
             mis: &camera_before[j],
             events: if j == k - 1 { 1 } else { 2 },
@@ -581,11 +582,11 @@ fn weights_sum_to_one_and_match_brute_force_in_fog() {
     check_every_case(foggy_box_scene, 1e-3);
 }
 
-/// The same in a grid fog (no beams: they need homogeneous media): the densities of a
-/// segment's two ends read the extinction at each end, which here differs up to tenfold.
+/// The same in a grid fog: the densities of a segment's two ends read the extinction at each
+/// end, which here differs up to tenfold, and beams walk the grid to the points they read.
 #[test]
 fn weights_sum_to_one_and_match_brute_force_in_a_grid_fog() {
-    check_cases(grid_fog_box_scene, 1e-3, false);
+    check_every_case(grid_fog_box_scene, 1e-3);
 }
 
 /// The closed form merges use at Lambertian camera vertices gives what the BSDF's own
