@@ -37,10 +37,11 @@
 //! noise behind dispersive glass (pbrt-v4 does the same); `path`, `ptracer` and `sppm` weigh
 //! the wavelengths by hero-wavelength MIS there instead.
 //!
-//! **Participating media** (homogeneous, chromatic or not, behind index-matched or refracting
-//! boundaries, the camera inside or out): subpaths scatter in them by distance sampling
-//! ([`crate::transport::segment`]: a channel chosen at random per piece of a segment, so that a
-//! segment's density is the mean over channels, known in closed form), medium vertices
+//! **Participating media** (homogeneous or grids, chromatic or not, behind index-matched or
+//! refracting boundaries, the camera inside or out): subpaths scatter in them by distance
+//! sampling ([`crate::transport::segment`]: a channel chosen at random per piece of a segment,
+//! so that a segment's density is the mean over channels, known in closed form; in grids
+//! through the exact optical depth of [`crate::medium::optical`]), medium vertices
 //! ([`scatter`]) are stored, connected, light-sampled and connected to the lens like surface
 //! vertices, and every connection's transmittance is exact. The MIS quantities carry the
 //! distance densities: a segment's density of reaching its end belongs to the end vertex's

@@ -1,4 +1,4 @@
-//! What scatters at a subpath vertex: a surface's BSDF, or a homogeneous medium's phase
+//! What scatters at a subpath vertex: a surface's BSDF, or a medium's phase
 //! function (the scattering coefficient `σ_s` is in the throughput already: the distance
 //! sampling that made the vertex weighs by `σ_s T / p`). A medium vertex is kept as a surface interaction
 //! with no normal and the identity as its shading frame ([`medium_point`]), so that the

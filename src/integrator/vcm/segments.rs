@@ -1,6 +1,6 @@
 //! How an iteration's subpaths advance and how its connections see through: plain rays in a
-//! scene without media (the surfaces-only estimator, unchanged), and in one with homogeneous
-//! media the segments of [`crate::transport::segment`], which scatter in media, pass
+//! scene without media (the surfaces-only estimator, unchanged), and in one with media the
+//! segments of [`crate::transport::segment`], which scatter in media, pass
 //! index-matched boundaries and carry the distance densities that the MIS weights compare.
 
 use super::Iteration;
