@@ -231,18 +231,11 @@ impl TriangleMesh {
         let [dp1, dp2] = tri.edges;
         let b0 = 1.0 - b1 - b2;
         let ng = dp1.cross(dp2).normalize_or_zero();
-        let mut n = ng;
         if self.normals.is_empty() && self.uvs.is_empty() {
-            return (ng, n, Vec2::new(b1, b2), dp1, dp2);
+            return (ng, ng, Vec2::new(b1, b2), dp1, dp2);
         }
         let idx = tri.vertices.map(|v| v as usize);
-        if !self.normals.is_empty() {
-            let s = self.normals[idx[0]] * b0 + self.normals[idx[1]] * b1 + self.normals[idx[2]] * b2;
-            let s = s.normalize_or_zero();
-            if s != Vec3::ZERO {
-                n = s;
-            }
-        }
+        let n = self.interpolated_normal(idx, [b0, b1, b2]).unwrap_or(ng);
         let (uv, dpdu, dpdv) = if self.uvs.is_empty() {
             (Vec2::new(b1, b2), dp1, dp2)
         } else {
@@ -259,6 +252,18 @@ impl TriangleMesh {
             }
         };
         (ng, n, uv, dpdu, dpdv)
+    }
+
+    /// The unit interpolation of the vertex normals of the face with vertices `idx` at the
+    /// barycentrics `b`; `None` for a mesh without normals or where they cancel.
+    #[inline(always)]
+    fn interpolated_normal(&self, idx: [usize; 3], b: [f32; 3]) -> Option<Vec3> {
+        if self.normals.is_empty() {
+            return None;
+        }
+        let s = self.normals[idx[0]] * b[0] + self.normals[idx[1]] * b[1] + self.normals[idx[2]] * b[2];
+        let s = s.normalize_or_zero();
+        (s != Vec3::ZERO).then_some(s)
     }
 
     /// Asks the caches for the vertex attributes that shading `tri` reads. Never faults.
@@ -296,15 +301,8 @@ impl TriangleMesh {
     fn normal_and_uv(&self, tri: &HitTriangle, b1: f32, b2: f32, with_uv: bool) -> (Vec3, Vec2) {
         let [dp1, dp2] = tri.edges;
         let b0 = 1.0 - b1 - b2;
-        let mut n = dp1.cross(dp2).normalize_or_zero();
         let idx = tri.vertices.map(|v| v as usize);
-        if !self.normals.is_empty() {
-            let s = self.normals[idx[0]] * b0 + self.normals[idx[1]] * b1 + self.normals[idx[2]] * b2;
-            let s = s.normalize_or_zero();
-            if s != Vec3::ZERO {
-                n = s;
-            }
-        }
+        let n = self.interpolated_normal(idx, [b0, b1, b2]).unwrap_or_else(|| dp1.cross(dp2).normalize_or_zero());
         let uv = match (with_uv, self.uvs.is_empty()) {
             (false, _) => Vec2::ZERO,
             (true, true) => Vec2::new(b1, b2),
