@@ -152,6 +152,7 @@ impl Shape {
     /// hit given the accelerator's hit record (`index` is the triangle; `b` the barycentrics or
     /// the disk's local point; `tri` the triangle as the hit record carries it, or
     /// [`HitTriangle::NONE`] to have it read from the mesh).
+    #[inline]
     pub fn shading(&self, index: u32, b: Vec2, p: Vec3, tri: &HitTriangle) -> ShadingGeometry {
         let (ng, ns, uv, dpdu, dpdv) = match &self.geometry {
             ShapeGeometry::Mesh(m) => {
