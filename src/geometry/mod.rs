@@ -109,6 +109,7 @@ impl Shape {
 
     /// [`Shape::sample_position`], with the point's `uv` only `with_uv` for meshes (zero
     /// otherwise; the analytic shapes' cost nothing to skip).
+    #[inline]
     fn sample_position_with(&self, u: Vec2, u_pick: u64, with_uv: bool) -> PositionSample {
         let mut ps = match &self.geometry {
             ShapeGeometry::Mesh(m) => m.sample_position_with(u, u_pick, with_uv),
@@ -123,6 +124,7 @@ impl Shape {
     /// A point on the shape for lighting the reference point `r`, and its density per unit solid
     /// angle at `r`. Spheres sample the visible cone, other shapes area; spheres and meshes give
     /// the point's `uv` only `with_uv` (zero otherwise).
+    #[inline]
     pub fn sample_direction(&self, r: Vec3, u: Vec2, u_pick: u64, with_uv: bool) -> Option<(PositionSample, f32)> {
         match &self.geometry {
             ShapeGeometry::Sphere(s) if !self.flip_normals => s.sample_direction(r, u, with_uv),

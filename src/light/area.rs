@@ -38,6 +38,7 @@ impl AreaLight {
         }
     }
 
+    #[inline]
     pub(super) fn sample_li(
         &self,
         shapes: &[Shape],
