@@ -10,7 +10,14 @@ figure; on scenes with caustic paths one run's figure is heavy-tailed, set by a 
 and only a mean over several seeds compares).
 
     python3 benches/peer.py [--caustica target/release/caustica] [--shared ../shared]
-                            [--runs 3] [--only cbox,veach-mis] [--no-mitsuba]
+                            [--runs 3] [--only cbox,veach-mis] [--no-mitsuba] [--warm]
+
+Mitsuba's time includes compiling its kernels for the scene (its first `mi.render` in a
+process), a second or more at small sample counts. `--warm` also reports its time without that:
+each run first renders twice the samples in two passes in one process, and the second pass's
+time (the two-pass time less the one-pass time, medians over the runs) is the warm figure, with
+its ratio. Dr.Jit also caches kernels on disk, so a single run's warm figure is rough; use the
+default three runs or more.
 
 Mitsuba 3 runs through `SHARED/tools/render_reference.py` (pip install mitsuba==3.9.1 numpy
 openexr) in one pass with seed 1 + run; Caustica with `--seed` 1 + run. Images go to
@@ -58,9 +65,10 @@ def run_caustica(a, scene, spp, res, integrator, defines, seed, out):
     return last_json(cmd, defines, f'caustica on {scene}')['time_s']
 
 
-def run_mitsuba(a, scene, spp, res, integrator, defines, seed, out):
+def run_mitsuba(a, scene, spp, res, integrator, defines, seed, out, passes=1):
+    """Mitsuba's render time for `passes` passes of `spp` samples in one process."""
     tool = os.path.join(a.shared, 'tools', 'render_reference.py')
-    cmd = [sys.executable, tool, scene, str(spp), out, '--res', res, '--integrator', integrator,
+    cmd = [sys.executable, tool, scene, str(spp * passes), out, '--res', res, '--integrator', integrator,
            '--pass-spp', str(spp), '--seed', str(seed)]
     return last_json(cmd, defines, f'Mitsuba on {scene}')['render_s']
 
@@ -72,6 +80,7 @@ def main():
     ap.add_argument('--runs', type=int, default=3)
     ap.add_argument('--only', default=None, help='comma-separated scene names')
     ap.add_argument('--no-mitsuba', action='store_true')
+    ap.add_argument('--warm', action='store_true', help="also Mitsuba's time without its kernel compile")
     a = ap.parse_args()
     if not a.no_mitsuba:
         try:
@@ -95,6 +104,11 @@ def main():
             out = os.path.join(out_dir, f'{name}-caustica-{k}.exr')
             runs['caustica'].append((run_caustica(a, scene, spp, res, integrator, defines, 1 + k, out), out))
             if not a.no_mitsuba:
+                if a.warm:
+                    # first, so that the one-pass run after it finds Dr.Jit's kernel cache on disk
+                    # as warm as the two-pass one does (from the second run on; medians)
+                    two = os.path.join(out_dir, f'{name}-mitsuba-two-{k}.exr')
+                    runs.setdefault('two', []).append(run_mitsuba(a, scene, spp, res, integrator, defines, 1 + k, two, 2))
                 out = os.path.join(out_dir, f'{name}-mitsuba-{k}.exr')
                 runs['mitsuba'].append((run_mitsuba(a, scene, spp, res, integrator, defines, 1 + k, out), out))
 
@@ -109,6 +123,9 @@ def main():
             print(f'{name:<18} {spp:>5} {tc:8.2f}s {"-":>9} {"-":>6}   {ec:.6f}')
         else:
             print(f'{name:<18} {spp:>5} {tc:8.2f}s {tm:8.2f}s {tc / tm:6.2f}   {ec:.6f} / {em:.6f}')
+            if runs.get('two'):
+                warm = statistics.median(runs['two']) - tm
+                print(f'{"":<18} {"warm":>5} {"":>9} {warm:8.2f}s {tc / warm:6.2f}   (Mitsuba without its compile)')
         sys.stdout.flush()
 
 
