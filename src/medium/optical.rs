@@ -39,18 +39,18 @@ const TERMS: usize = 7;
 /// The extinction along one cell of a ray, `σ(t0 + s) = Σₖ cₖ sᵏ` for `s` in `[0, len]`, per
 /// channel; coefficients from `degree + 1` on are zero.
 #[derive(Clone, Copy, Debug)]
-struct Cubic {
+struct CellPolynomial {
     t0: f32,
     len: f32,
     c: [Rgb; TERMS],
     degree: usize,
 }
 
-impl Cubic {
-    fn constant(t0: f32, len: f32, sigma: Rgb) -> Cubic {
+impl CellPolynomial {
+    fn constant(t0: f32, len: f32, sigma: Rgb) -> CellPolynomial {
         let mut c = [Rgb::BLACK; TERMS];
         c[0] = sigma;
-        Cubic { t0, len, c, degree: 0 }
+        CellPolynomial { t0, len, c, degree: 0 }
     }
 
     /// `∫₀ˢ σ`, per channel.
@@ -125,7 +125,7 @@ impl Medium {
     ) -> DepthSearch {
         match self {
             Medium::Homogeneous(h) => {
-                search(target, channel, std::iter::once(Cubic::constant(0.0, t_end, h.extinction(wl))), t_end)
+                search(target, channel, std::iter::once(CellPolynomial::constant(0.0, t_end, h.extinction(wl))), t_end)
             }
             Medium::Heterogeneous(h) => {
                 let values = match (wl.get(), &h.spectra) {
@@ -153,16 +153,16 @@ enum Values<'a> {
     Spectra(&'a [VoxelSpectrum], &'a [f32; N_WAVELENGTHS]),
 }
 
-/// Sums the cubics' integrals in order until channel `ch` reaches `target`.
-fn search(target: f32, ch: usize, cubics: impl Iterator<Item = Cubic>, t_end: f32) -> DepthSearch {
+/// Sums the cells' integrals in order until channel `ch` reaches `target`.
+fn search(target: f32, ch: usize, cells: impl Iterator<Item = CellPolynomial>, t_end: f32) -> DepthSearch {
     let mut tau = Rgb::BLACK;
-    for cubic in cubics {
-        let whole = cubic.integral(cubic.len);
+    for cell in cells {
+        let whole = cell.integral(cell.len);
         let here = tau.to_array()[ch];
         if here + whole.to_array()[ch] >= target && target.is_finite() {
-            let s = cubic.solve(ch, target - here);
-            let t = (cubic.t0 + s).min(t_end);
-            return DepthSearch::Reached { t, tau: tau + cubic.integral(s) };
+            let s = cell.solve(ch, target - here);
+            let t = (cell.t0 + s).min(t_end);
+            return DepthSearch::Reached { t, tau: tau + cell.integral(s) };
         }
         tau += whole;
     }
@@ -182,7 +182,7 @@ fn search_heterogeneous(
 ) -> DepthSearch {
     let Some((ta, tb)) = h.majorants.box_span(o, d, t_end) else { return DepthSearch::Passed { tau: Rgb::BLACK } };
     let scale = h.scale.max(0.0);
-    let constant = |sigma: Rgb| std::iter::once(Cubic::constant(ta, tb - ta, (sigma * scale).max(0.0)));
+    let constant = |sigma: Rgb| std::iter::once(CellPolynomial::constant(ta, tb - ta, (sigma * scale).max(0.0)));
     match (&h.sigma_t, values) {
         (_, Values::Constant(sigma)) | (&Volume::Constant(sigma), _) => search(target, ch, constant(sigma), t_end),
         (Volume::Grid(g), values) => search(target, ch, GridCells::new(g, values, scale, o, d, ta, tb), t_end),
@@ -190,7 +190,7 @@ fn search_heterogeneous(
 }
 
 /// The cells of the lattice of voxel centres that a ray crosses between `t` and `end`, in
-/// order, as the cubic of the extinction along each (a 3D DDA in the lattice's coordinates,
+/// order, as the polynomial of the extinction along each (a 3D DDA in the lattice's coordinates,
 /// where voxel `i`'s centre is at `i`).
 struct GridCells<'g> {
     grid: &'g GridVolume,
@@ -239,7 +239,7 @@ impl<'g> GridCells<'g> {
     }
 
     /// The extinction along `[t0, t0 + len]` in the current cell.
-    fn cubic(&self, t0: f32, len: f32) -> Cubic {
+    fn polynomial(&self, t0: f32, len: f32) -> CellPolynomial {
         let [x, y, z] = self.cell;
         let grid = &self.grid.grid;
         // the fractions within the cell as lines a + b·s
@@ -270,7 +270,7 @@ impl<'g> GridCells<'g> {
                 6
             }
         };
-        Cubic { t0, len, c, degree }
+        CellPolynomial { t0, len, c, degree }
     }
 }
 
@@ -294,9 +294,9 @@ fn trilinear_along(corners: &[Rgb; 8], a: Vec3, b: Vec3) -> [Rgb; 4] {
 }
 
 impl Iterator for GridCells<'_> {
-    type Item = Cubic;
+    type Item = CellPolynomial;
 
-    fn next(&mut self) -> Option<Cubic> {
+    fn next(&mut self) -> Option<CellPolynomial> {
         if !(self.t < self.end) || self.budget == 0 {
             return None;
         }
@@ -310,10 +310,10 @@ impl Iterator for GridCells<'_> {
             2
         };
         let t1 = exits[a].min(self.end).max(self.t);
-        let cubic = self.cubic(self.t, t1 - self.t);
+        let polynomial = self.polynomial(self.t, t1 - self.t);
         self.t = t1;
         self.cell[a] += self.step[a];
-        Some(cubic)
+        Some(polynomial)
     }
 }
 
