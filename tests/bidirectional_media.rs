@@ -206,25 +206,18 @@ fn varying_grid() -> std::path::PathBuf {
     static PATH: std::sync::OnceLock<std::path::PathBuf> = std::sync::OnceLock::new();
     PATH.get_or_init(|| {
         let path = std::env::temp_dir().join(format!("caustica-bidirectional-grid-{}.vol", std::process::id()));
-        let res = [5i32, 4, 6];
-        let mut b = b"VOL".to_vec();
-        b.push(3);
-        for v in [1, res[0], res[1], res[2], 3] {
-            b.extend_from_slice(&v.to_le_bytes());
-        }
-        for v in [0.0f32, 0.0, 0.0, 1.0, 1.0, 1.0] {
-            b.extend_from_slice(&v.to_le_bytes());
-        }
+        let res = [5usize, 4, 6];
+        let mut values = Vec::with_capacity(res.iter().product::<usize>() * 3);
         for z in 0..res[2] {
             for y in 0..res[1] {
                 for x in 0..res[0] {
                     for c in 0..3 {
-                        let v = 0.2 + 0.5 * x as f32 + 0.3 * ((y * 3 + z * (c + 1)) % 4) as f32 + 0.2 * c as f32;
-                        b.extend_from_slice(&v.to_le_bytes());
+                        values.push(0.2 + 0.5 * x as f32 + 0.3 * ((y * 3 + z * (c + 1)) % 4) as f32 + 0.2 * c as f32);
                     }
                 }
             }
         }
+        let b = caustica::medium::VolumeGrid::from_values(res, 3, values).to_bytes();
         std::fs::write(&path, b).unwrap();
         path
     })

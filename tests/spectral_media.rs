@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 
 use caustica::image_io::Image;
 use caustica::math::Rgb;
+use caustica::medium::VolumeGrid;
 use caustica::scene::build::LoadOptions;
 use caustica::scene::spectrum::{cie_d65, cie_xyz, xyz_to_srgb};
 use caustica::spectral::colour::{self, SpectrumKind};
@@ -24,21 +25,9 @@ fn temp_dir(name: &str) -> PathBuf {
 }
 
 /// A Mitsuba `.vol` file of `res`³ voxels, every one `value` (one or three channels).
-fn constant_grid(path: &Path, res: i32, value: &[f32]) {
-    let mut b = b"VOL".to_vec();
-    b.push(3);
-    for v in [1, res, res, res, value.len() as i32] {
-        b.extend_from_slice(&v.to_le_bytes());
-    }
-    for v in [0.0f32, 0.0, 0.0, 1.0, 1.0, 1.0] {
-        b.extend_from_slice(&v.to_le_bytes());
-    }
-    for _ in 0..res * res * res {
-        for v in value {
-            b.extend_from_slice(&v.to_le_bytes());
-        }
-    }
-    std::fs::write(path, b).unwrap();
+fn constant_grid(path: &Path, res: usize, value: &[f32]) {
+    let values = value.repeat(res * res * res);
+    std::fs::write(path, VolumeGrid::from_values([res; 3], value.len(), values).to_bytes()).unwrap();
 }
 
 /// The colour of D65 light through transmittance `t(λ)`, per channel over D65's own colour:
@@ -244,19 +233,9 @@ fn spectral_sppm_agrees_with_spectral_volpath_in_chromatic_fog() {
 fn spectral_bdpt_agrees_with_spectral_volpath_in_a_grid_of_colours() {
     let dir = temp_dir("bdpt-grid");
     let grid = dir.join("fog.vol");
-    let mut b = b"VOL".to_vec();
-    b.push(3);
-    for v in [1i32, 4, 3, 4, 3] {
-        b.extend_from_slice(&v.to_le_bytes());
-    }
-    for v in [0.0f32, 0.0, 0.0, 1.0, 1.0, 1.0] {
-        b.extend_from_slice(&v.to_le_bytes());
-    }
-    for i in 0..4 * 3 * 4 {
-        for c in 0..3 {
-            b.extend_from_slice(&(0.3 + 0.9 * ((i * (c + 2)) % 5) as f32 / 4.0).to_le_bytes());
-        }
-    }
+    let values =
+        (0..4 * 3 * 4).flat_map(|i| (0..3).map(move |c| 0.3 + 0.9 * ((i * (c + 2)) % 5) as f32 / 4.0)).collect();
+    let b = VolumeGrid::from_values([4, 3, 4], 3, values).to_bytes();
     std::fs::write(&grid, b).unwrap();
     let medium = format!(
         r#"<medium type="heterogeneous" id="fog"><rgb name="albedo" value="0.9, 0.7, 0.95"/>

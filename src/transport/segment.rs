@@ -196,7 +196,7 @@ impl Pieces {
             match scene.media.get(self.medium[i] as usize).filter(|_| self.is_grid(i)) {
                 Some(m) => {
                     let tau = m.optical_depth(ray.at(start), ray.d, until - start, wl);
-                    passage.push_piece(attenuation(tau), sigma_t, m.properties(ray.at(until), wl).sigma_t());
+                    passage.push_piece(depth_attenuation(tau), sigma_t, m.properties(ray.at(until), wl).sigma_t());
                 }
                 None => passage.push(exp_attenuation(sigma_t, until - start), sigma_t),
             }
@@ -209,10 +209,11 @@ impl Pieces {
     }
 }
 
-/// The transmittance of optical depth `tau`, per channel.
+/// The transmittance of optical depth `tau`, per channel: [`exp_attenuation`] over a unit
+/// length (the same arithmetic).
 #[inline]
-fn attenuation(tau: Rgb) -> Rgb {
-    tau.map(|t| if t > 0.0 { (-t).exp() } else { 1.0 })
+fn depth_attenuation(tau: Rgb) -> Rgb {
+    exp_attenuation(tau, 1.0)
 }
 
 /// The density of ending a piece of transmittance `t` and extinction `sigma_t`: scattering at
@@ -277,67 +278,67 @@ pub fn sample_segment(
         let hit = scene.intersect(&ray);
         let t_hit = hit.as_ref().map_or(f32::INFINITY, |h| h.t);
         // the piece's medium and extinction, where the path passes it
-        let (piece_medium, piece_sigma, piece_grid) = match medium(scene, medium_id) {
-            Some(m) if m.homogeneous_extinction(wl).is_none() => {
-                let c = hero_channel(sampler.next_1d());
-                let target = -(1.0 - sampler.next_1d()).ln();
-                let sigma_start = m.properties(ray.o, wl).sigma_t();
-                match m.search_depth(ray.o, ray.d, t_hit, wl, c, target) {
-                    DepthSearch::Reached { t: s, tau } => {
+        let (piece_medium, piece_sigma, piece_grid) =
+            match medium(scene, medium_id).map(|m| (m, m.homogeneous_extinction(wl))) {
+                Some((m, None)) => {
+                    let c = hero_channel(sampler.next_1d());
+                    let target = -(1.0 - sampler.next_1d()).ln();
+                    let sigma_start = m.properties(ray.o, wl).sigma_t();
+                    match m.search_depth(ray.o, ray.d, t_hit, wl, c, target) {
+                        DepthSearch::Reached { t: s, tau } => {
+                            let p = ray.at(s);
+                            let t = depth_attenuation(tau);
+                            let here = m.properties(p, wl);
+                            let pdf = (here.sigma_t() * t).mean();
+                            seg.weight *= here.sigma_s * t / pdf;
+                            seg.passage.push_piece(t, sigma_start, here.sigma_t());
+                            seg.end = SegmentEnd::Medium(p);
+                            seg.length = (p - origin).length();
+                            seg.pieces.push(medium_id, sigma_start, seg.length, true);
+                            return (seg.weight.is_finite() && pdf > 0.0).then_some(seg);
+                        }
+                        DepthSearch::Passed { tau } => {
+                            let t = depth_attenuation(tau);
+                            let pass = t.mean();
+                            if !(pass > 0.0) {
+                                return None;
+                            }
+                            seg.weight *= t / pass;
+                            let sigma_end = m.properties(ray.at(t_hit), wl).sigma_t();
+                            seg.passage.push_piece(t, sigma_start, sigma_end);
+                            (medium_id, sigma_start, true)
+                        }
+                    }
+                }
+                Some((m, Some(sigma_t))) => {
+                    let c = hero_channel(sampler.next_1d());
+                    let s = -(1.0 - sampler.next_1d()).ln() / sigma_t.to_array()[c];
+                    if s < t_hit {
                         let p = ray.at(s);
-                        let t = attenuation(tau);
-                        let here = m.properties(p, wl);
-                        let pdf = (here.sigma_t() * t).mean();
-                        seg.weight *= here.sigma_s * t / pdf;
-                        seg.passage.push_piece(t, sigma_start, here.sigma_t());
+                        let t = exp_attenuation(sigma_t, s);
+                        let pdf = (sigma_t * t).mean();
+                        let sigma_s = m.properties(p, wl).sigma_s;
+                        seg.weight *= sigma_s * t / pdf;
+                        seg.passage.push(t, sigma_t);
                         seg.end = SegmentEnd::Medium(p);
                         seg.length = (p - origin).length();
-                        seg.pieces.push(medium_id, sigma_start, seg.length, true);
-                        return (seg.weight.is_finite() && pdf > 0.0).then_some(seg);
+                        seg.pieces.push(medium_id, sigma_t, seg.length, false);
+                        return seg.weight.is_finite().then_some(seg);
                     }
-                    DepthSearch::Passed { tau } => {
-                        let t = attenuation(tau);
-                        let pass = t.mean();
-                        if !(pass > 0.0) {
-                            return None;
-                        }
-                        seg.weight *= t / pass;
-                        let sigma_end = m.properties(ray.at(t_hit), wl).sigma_t();
-                        seg.passage.push_piece(t, sigma_start, sigma_end);
-                        (medium_id, sigma_start, true)
+                    let t = exp_attenuation(sigma_t, t_hit);
+                    let pass = t.mean();
+                    if !(pass > 0.0) {
+                        return None;
                     }
-                }
-            }
-            Some(m) => {
-                let sigma_t = m.homogeneous_extinction(wl)?;
-                let c = hero_channel(sampler.next_1d());
-                let s = -(1.0 - sampler.next_1d()).ln() / sigma_t.to_array()[c];
-                if s < t_hit {
-                    let p = ray.at(s);
-                    let t = exp_attenuation(sigma_t, s);
-                    let pdf = (sigma_t * t).mean();
-                    let sigma_s = m.properties(p, wl).sigma_s;
-                    seg.weight *= sigma_s * t / pdf;
+                    seg.weight *= t / pass;
                     seg.passage.push(t, sigma_t);
-                    seg.end = SegmentEnd::Medium(p);
-                    seg.length = (p - origin).length();
-                    seg.pieces.push(medium_id, sigma_t, seg.length, false);
-                    return seg.weight.is_finite().then_some(seg);
+                    (medium_id, sigma_t, false)
                 }
-                let t = exp_attenuation(sigma_t, t_hit);
-                let pass = t.mean();
-                if !(pass > 0.0) {
-                    return None;
+                None => {
+                    seg.passage.push(Rgb::WHITE, Rgb::BLACK);
+                    (None, Rgb::BLACK, false)
                 }
-                seg.weight *= t / pass;
-                seg.passage.push(t, sigma_t);
-                (medium_id, sigma_t, false)
-            }
-            None => {
-                seg.passage.push(Rgb::WHITE, Rgb::BLACK);
-                (None, Rgb::BLACK, false)
-            }
-        };
+            };
         // where the piece ends, from the segment's start
         let piece_end = hit.as_ref().map_or(f32::INFINITY, |h| (h.p - origin).length());
         seg.pieces.push(piece_medium, piece_sigma, piece_end, piece_grid);
@@ -388,22 +389,21 @@ pub fn passage_between(
             }
         }
         let t_end = hit.as_ref().map_or(ray.t_max, |h| h.t);
-        match medium(scene, medium_id) {
-            Some(m) if m.homogeneous_extinction(wl).is_none() => {
-                let t = attenuation(m.optical_depth(ray.o, ray.d, t_end, wl));
+        // the piece's transmittance and the extinction where it starts and ends
+        let piece = medium(scene, medium_id).map(|m| match m.homogeneous_extinction(wl) {
+            Some(sigma_t) => (exp_attenuation(sigma_t, t_end), sigma_t, sigma_t),
+            None => (
+                depth_attenuation(m.optical_depth(ray.o, ray.d, t_end, wl)),
+                m.properties(ray.o, wl).sigma_t(),
+                m.properties(ray.at(t_end), wl).sigma_t(),
+            ),
+        });
+        match piece {
+            Some((t, sigma_start, sigma_end)) => {
                 if t.max_channel() < 1e-30 {
                     return None;
                 }
-                let sigma_start = m.properties(ray.o, wl).sigma_t();
-                passage.push_piece(t, sigma_start, m.properties(ray.at(t_end), wl).sigma_t());
-            }
-            Some(m) => {
-                let sigma_t = m.homogeneous_extinction(wl)?;
-                let t = exp_attenuation(sigma_t, t_end);
-                if t.max_channel() < 1e-30 {
-                    return None;
-                }
-                passage.push(t, sigma_t);
+                passage.push_piece(t, sigma_start, sigma_end);
             }
             None => passage.push(Rgb::WHITE, Rgb::BLACK),
         }

@@ -27,14 +27,15 @@ fn random_grid(seed: u64) -> Medium {
 /// `∫ σ_t` over `[0, t]` by the midpoint rule on `n` steps of the medium's own point lookups,
 /// over the part of the ray inside the medium's box (where the extinction is continuous, so
 /// the rule's error is second order).
-fn quadrature(m: &Medium, o: Vec3, d: Vec3, t: f32, n: usize) -> [f64; 3] {
+/// At the wavelengths `wl` ([`RGB`]: the colours).
+fn quadrature(m: &Medium, o: Vec3, d: Vec3, t: f32, n: usize, wl: Wavelengths) -> [f64; 3] {
     let Medium::Heterogeneous(h) = m else { unreachable!() };
     let mut sum = [0f64; 3];
     let Some((ta, tb)) = h.majorants.box_span(o, d, t) else { return sum };
     let step = (tb - ta) as f64 / n as f64;
     for i in 0..n {
         let p = o + d * (ta as f64 + (i as f64 + 0.5) * step) as f32;
-        let s = m.properties(p, RGB).sigma_t().to_array();
+        let s = m.properties(p, wl).sigma_t().to_array();
         for c in 0..3 {
             sum[c] += s[c] as f64 * step;
         }
@@ -62,7 +63,7 @@ fn grid_optical_depth_is_the_integral_of_the_extinction() {
         let (o, d) = random_ray(&mut rng);
         let t_end = 10.0 * rng.next_f32();
         let tau = m.optical_depth(o, d, t_end, RGB).to_array();
-        let want = quadrature(&m, o, d, t_end, 20_000);
+        let want = quadrature(&m, o, d, t_end, 20_000, RGB);
         for c in 0..3 {
             let err = (tau[c] as f64 - want[c]).abs();
             assert!(
@@ -151,19 +152,7 @@ fn spectral_grid_optical_depth_is_the_integral_of_the_extinction() {
         let (o, d) = random_ray(&mut rng);
         let t_end = 10.0 * rng.next_f32();
         let tau = m.optical_depth(o, d, t_end, wl).to_array();
-        let Medium::Heterogeneous(h) = &m else { unreachable!() };
-        let mut want = [0f64; 3];
-        if let Some((ta, tb)) = h.majorants.box_span(o, d, t_end) {
-            let n = 20_000;
-            let step = (tb - ta) as f64 / n as f64;
-            for k in 0..n {
-                let p = o + d * (ta as f64 + (k as f64 + 0.5) * step) as f32;
-                let s = m.properties(p, wl).sigma_t().to_array();
-                for c in 0..3 {
-                    want[c] += s[c] as f64 * step;
-                }
-            }
-        }
+        let want = quadrature(&m, o, d, t_end, 20_000, wl);
         for c in 0..3 {
             let err = (tau[c] as f64 - want[c]).abs();
             assert!(err <= 1e-5 * want[c].max(1.0), "ray {i} channel {c}: {} against {}", tau[c], want[c]);

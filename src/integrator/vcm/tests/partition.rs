@@ -256,7 +256,7 @@ fn weights(it: &Iteration, session: &Session, k: usize, rng: &mut Pcg32) -> Opti
     };
     // the probability of passing vertex i from `from` (a beam from there covers it)
     let passing = |from: Vec3, i: usize| transmittance(fog_medium.unwrap(), from, i).mean();
-    let sigma = fog_medium.and_then(|m| m.homogeneous_extinction(Wavelengths::RGB));
+    let grid_fog = fog_medium.is_some_and(|m| m.homogeneous_extinction(Wavelengths::RGB).is_none());
     let area = |pdf_dir: f32, from: Vec3, i: usize| {
         let (d, l2) = direction(from, p[i]);
         pdf_dir * cos_at(i, d) * distance(from, i) / l2
@@ -480,7 +480,7 @@ fn weights(it: &Iteration, session: &Session, k: usize, rng: &mut Pcg32) -> Opti
         let sigma_t = fog_medium.expect("beams in the fog").properties(from, Wavelengths::RGB).sigma_t();
         let beam = Beam {
             ray: &ray,
-            pieces: &Pieces::within(0, sigma_t, l2.sqrt() * 1.001, sigma.is_none()),
+            pieces: &Pieces::within(0, sigma_t, l2.sqrt() * 1.001, grid_fog),
             beta: Rgb::WHITE,
             mis: &camera_before[j],
             events: if j == k - 1 { 1 } else { 2 },
