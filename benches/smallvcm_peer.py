@@ -6,7 +6,7 @@ connection and merging. Build it (`g++ -O3 -std=c++0x -fopenmp src/smallvcm.cxx 
 and pass its binary; its scenes are written for Caustica by `benches/smallvcm_scenes.py`.
 
     python3 benches/smallvcm_peer.py --smallvcm PATH/smallvcm [--time 60] [--reference-time 600]
-                                     [--only 0,2] [--seed 1] [--out target/smallvcm]
+                                     [--only 0,2] [--seed 1] [--runs 2] [--out target/smallvcm]
 
 For each scene `-s N` (0 sun, 1 light box over a large mirror sphere, 2 point light, 3
 background): a reference (SmallVCM's `vcm` for `--reference-time` seconds, made once and kept in
@@ -15,7 +15,8 @@ from the environment variable SMALLVCM_SEED where the build allows it: SmallVCM'
 fixes it at 1234, and with the same seed the reference would repeat the test run's first
 iterations; a build that prints the iteration count its `render()` returns also gives the
 iterations), then SmallVCM's `vcm` and Caustica's `vcm` (its defaults, `--rfilter box`) for
-`--time` seconds each; printed: their measured wall-clock times, iterations, and relative MSE per
+`--time` seconds each, `--runs` times with seeds `--seed`, `--seed` + 1, ... (the two renderers
+alternating); printed: their measured wall-clock times, iterations, and relative MSE per
 pixel and on 4x4 blocks against the reference, with the image means' ratio.
 
 SmallVCM's `-t` counts CPU time summed over its threads (`clock()`), so it is given `--time`
@@ -121,6 +122,7 @@ def main():
     ap.add_argument('--reference-time', type=float, default=600)
     ap.add_argument('--only', default='0,1,2,3')
     ap.add_argument('--seed', type=int, default=1)
+    ap.add_argument('--runs', type=int, default=2, help='runs per scene, seeds SEED, SEED + 1, ...')
     ap.add_argument('--out', default=os.path.join(ROOT, 'target/smallvcm'))
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
@@ -134,19 +136,23 @@ def main():
         if not os.path.exists(ref):
             print(f'scene {s}: reference, {a.reference_time:.0f} s of SmallVCM vcm ...', flush=True)
             run_smallvcm(a, s, a.reference_time, 9000 + s, ref)
-        sv = os.path.join(a.out, f'smallvcm-{s}.pfm')
-        sv_wall, sv_iter = run_smallvcm(a, s, a.time, a.seed, sv)
-        ca = os.path.join(a.out, f'caustica-{s}.exr')
-        ca_wall, ca_iter = run_caustica(a, xml, a.time, a.seed, ca)
-        row = (s, smallvcm_scenes.SCENES[s][0], compare(a.caustica, sv, ref), sv_wall, sv_iter,
-               compare(a.caustica, ca, ref), ca_wall, ca_iter)
-        rows.append(row)
-        print(f'scene {s} ({row[1]}): SmallVCM {sv_wall:.1f} s, {sv_iter} iterations: {row[2]}; '
-              f'Caustica {ca_wall:.1f} s, {ca_iter} iterations: {row[5]}', flush=True)
-    print('\n| scene | SmallVCM vcm: relMSE pixel (4x4) | Caustica vcm: relMSE pixel (4x4) | ratio pixel | means |')
-    print('|---|---|---|---|---|')
-    for s, name, sv, svw, svi, ca, caw, cai in rows:
-        print(f'| {s} {name} | {sv["pixel"]:.6f} ({sv["block"]:.6f}), {svi} it., {svw:.0f} s '
+        for seed in range(a.seed, a.seed + a.runs):
+            # alternating, so that a slow spell of the machine does not fall on one renderer
+            sv = os.path.join(a.out, f'smallvcm-{s}-{seed}.pfm')
+            sv_wall, sv_iter = run_smallvcm(a, s, a.time, seed, sv)
+            ca = os.path.join(a.out, f'caustica-{s}-{seed}.exr')
+            ca_wall, ca_iter = run_caustica(a, xml, a.time, seed, ca)
+            row = (s, seed, compare(a.caustica, sv, ref), sv_wall, sv_iter, compare(a.caustica, ca, ref), ca_wall,
+                   ca_iter)
+            rows.append(row)
+            print(f'scene {s} seed {seed}: SmallVCM {sv_wall:.1f} s, {sv_iter} iterations: {row[2]}; '
+                  f'Caustica {ca_wall:.1f} s, {ca_iter} iterations: {row[5]}', flush=True)
+    print('\n| scene | seed | SmallVCM vcm: relMSE pixel (4x4) | Caustica vcm: relMSE pixel (4x4) | ratio pixel '
+          '| means |')
+    print('|---|---|---|---|---|---|')
+    for s, seed, sv, svw, svi, ca, caw, cai in rows:
+        print(f'| {s} {smallvcm_scenes.SCENES[s][0]} | {seed} '
+              f'| {sv["pixel"]:.6f} ({sv["block"]:.6f}), {svi} it., {svw:.0f} s '
               f'| {ca["pixel"]:.6f} ({ca["block"]:.6f}), {cai} it., {caw:.0f} s '
               f'| {ca["pixel"] / sv["pixel"]:.2f} | {sv["ratio"]:.4f} / {ca["ratio"]:.4f} |')
 
