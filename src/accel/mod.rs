@@ -198,33 +198,84 @@ impl Accel {
     }
 
     /// The nearest hit along `ray` within `[t_min, t_max]`.
+    ///
+    /// The three queries pick the instruction set once, at the top: the ray's preparation, the
+    /// traversal and the block tests are then compiled together for it (eight-lane node tests
+    /// with AVX), rather than the ray being prepared in SSE code and handed across a call to an
+    /// AVX traversal that reloads it.
     #[inline]
     pub fn intersect(&self, shapes: &[Shape], ray: &Ray) -> Option<Hit> {
+        #[cfg(target_arch = "x86_64")]
+        if bvh::has_avx() {
+            // SAFETY: the CPU has AVX
+            return unsafe { self.intersect_avx(shapes, ray) };
+        }
+        // SAFETY: the four-lane node test needs nothing beyond the baseline
+        unsafe { self.intersect_in::<false>(shapes, ray) }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    fn intersect_avx(&self, shapes: &[Shape], ray: &Ray) -> Option<Hit> {
+        // SAFETY: compiled for, and only called on, CPUs with AVX
+        unsafe { self.intersect_in::<true>(shapes, ray) }
+    }
+
+    /// # Safety
+    /// With `AVX`, the CPU must have AVX.
+    #[inline(always)]
+    unsafe fn intersect_in<const AVX: bool>(&self, shapes: &[Shape], ray: &Ray) -> Option<Hit> {
         let q = Self::query(ray)?;
         let r4 = Ray4::new(ray);
         let mut found = Found::NONE;
-        let (_, t) = self.bvh.closest(
-            &q,
-            &self.blocks,
-            #[inline(always)]
-            |b, t_max| self.block_closest(shapes, b, &r4, ray, t_max, &mut found),
-        )?;
+        // SAFETY: passed on from the caller
+        let (_, t) = unsafe {
+            self.bvh.closest::<AVX, _>(
+                &q,
+                &self.blocks,
+                #[inline(always)]
+                |b, t_max| self.block_closest(shapes, b, &r4, ray, t_max, &mut found),
+            )
+        }?;
         Some(found.hit(t, &self.blocks))
     }
 
     /// True when anything blocks `ray` within `[t_min, t_max]` (any-hit, stops at the first).
     #[inline]
     pub fn occluded(&self, shapes: &[Shape], ray: &Ray) -> bool {
+        #[cfg(target_arch = "x86_64")]
+        if bvh::has_avx() {
+            // SAFETY: the CPU has AVX
+            return unsafe { self.occluded_avx(shapes, ray) };
+        }
+        // SAFETY: the four-lane node test needs nothing beyond the baseline
+        unsafe { self.occluded_in::<false>(shapes, ray) }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    fn occluded_avx(&self, shapes: &[Shape], ray: &Ray) -> bool {
+        // SAFETY: compiled for, and only called on, CPUs with AVX
+        unsafe { self.occluded_in::<true>(shapes, ray) }
+    }
+
+    /// # Safety
+    /// With `AVX`, the CPU must have AVX.
+    #[inline(always)]
+    unsafe fn occluded_in<const AVX: bool>(&self, shapes: &[Shape], ray: &Ray) -> bool {
         let Some(q) = Self::query(ray) else {
             return false;
         };
         let r4 = Ray4::new(ray);
-        self.bvh.any(
-            &q,
-            &self.blocks,
-            #[inline(always)]
-            |b, t_max| self.block_any(shapes, b, &r4, ray, t_max),
-        )
+        // SAFETY: passed on from the caller
+        unsafe {
+            self.bvh.any::<AVX, _>(
+                &q,
+                &self.blocks,
+                #[inline(always)]
+                |b, t_max| self.block_any(shapes, b, &r4, ray, t_max),
+            )
+        }
     }
 
     /// [`Accel::intersect`] of `ray` and [`Accel::occluded`] of `shadow` together, their
@@ -232,20 +283,48 @@ impl Accel {
     /// [`Bvh::closest_and_any`]). Same results as the two calls.
     #[inline]
     pub fn intersect_and_occluded(&self, shapes: &[Shape], ray: &Ray, shadow: &Ray) -> (Option<Hit>, bool) {
+        #[cfg(target_arch = "x86_64")]
+        if bvh::has_avx() {
+            // SAFETY: the CPU has AVX
+            return unsafe { self.intersect_and_occluded_avx(shapes, ray, shadow) };
+        }
+        // SAFETY: the four-lane node test needs nothing beyond the baseline
+        unsafe { self.intersect_and_occluded_in::<false>(shapes, ray, shadow) }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    fn intersect_and_occluded_avx(&self, shapes: &[Shape], ray: &Ray, shadow: &Ray) -> (Option<Hit>, bool) {
+        // SAFETY: compiled for, and only called on, CPUs with AVX
+        unsafe { self.intersect_and_occluded_in::<true>(shapes, ray, shadow) }
+    }
+
+    /// # Safety
+    /// With `AVX`, the CPU must have AVX.
+    #[inline(always)]
+    unsafe fn intersect_and_occluded_in<const AVX: bool>(
+        &self,
+        shapes: &[Shape],
+        ray: &Ray,
+        shadow: &Ray,
+    ) -> (Option<Hit>, bool) {
         let (Some(q), Some(qs)) = (Self::query(ray), Self::query(shadow)) else {
             return (self.intersect(shapes, ray), self.occluded(shapes, shadow));
         };
         let (r4, s4) = (Ray4::new(ray), Ray4::new(shadow));
         let mut found = Found::NONE;
-        let (closest, blocked) = self.bvh.closest_and_any(
-            &q,
-            &qs,
-            &self.blocks,
-            #[inline(always)]
-            |b, t_max| self.block_closest(shapes, b, &r4, ray, t_max, &mut found),
-            #[inline(always)]
-            |b, t_max| self.block_any(shapes, b, &s4, shadow, t_max),
-        );
+        // SAFETY: passed on from the caller
+        let (closest, blocked) = unsafe {
+            self.bvh.closest_and_any::<AVX, _>(
+                &q,
+                &qs,
+                &self.blocks,
+                #[inline(always)]
+                |b, t_max| self.block_closest(shapes, b, &r4, ray, t_max, &mut found),
+                #[inline(always)]
+                |b, t_max| self.block_any(shapes, b, &s4, shadow, t_max),
+            )
+        };
         (closest.map(|(_, t)| found.hit(t, &self.blocks)), blocked)
     }
 

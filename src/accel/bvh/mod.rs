@@ -41,6 +41,8 @@ mod slab;
 mod traverse;
 
 pub use slab::RayQuery;
+#[cfg(target_arch = "x86_64")]
+pub use slab::has_avx;
 
 /// Primitives per leaf block: a leaf holds one or more blocks, tested together.
 pub const BLOCK: usize = 4;

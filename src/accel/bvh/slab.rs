@@ -113,7 +113,7 @@ const SLACK: f32 = 2.0 * 3.0 * f32::EPSILON;
 /// Whether this CPU runs the eight-lane node test. Cost: a cached load after the first call.
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
-pub(super) fn has_avx() -> bool {
+pub fn has_avx() -> bool {
     std::arch::is_x86_feature_detected!("avx")
 }
 

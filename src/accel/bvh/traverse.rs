@@ -2,8 +2,6 @@
 //! per step, with prefetching of what the pushed children will read.
 
 use super::slab::RayQuery;
-#[cfg(target_arch = "x86_64")]
-use super::slab::has_avx;
 use super::{Bvh, EMPTY, LEAF_BIT, Node, WIDTH, leaf_range};
 use crate::accel::set_bits;
 
@@ -16,35 +14,15 @@ impl Bvh {
     /// The nearest hit: `test(block, t_max)` returns the nearest hit distance among the
     /// primitives of `block` if it is below `t_max`. Returns the block and distance.
     /// `leaf_data` (indexed by block, as `test` reads it) is only prefetched: a leaf's data
-    /// is asked for when the leaf is pushed, not when it is reached.
-    #[inline]
-    pub fn closest<D>(
-        &self,
-        ray: &RayQuery,
-        leaf_data: &[D],
-        test: impl FnMut(u32, f32) -> Option<f32>,
-    ) -> Option<(u32, f32)> {
-        #[cfg(target_arch = "x86_64")]
-        if has_avx() {
-            // SAFETY: the CPU has AVX
-            return unsafe { self.closest_avx(ray, leaf_data, test) };
-        }
-        self.closest_in::<false, D>(ray, leaf_data, test)
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx")]
-    fn closest_avx<D>(
-        &self,
-        ray: &RayQuery,
-        leaf_data: &[D],
-        test: impl FnMut(u32, f32) -> Option<f32>,
-    ) -> Option<(u32, f32)> {
-        self.closest_in::<true, D>(ray, leaf_data, test)
-    }
-
+    /// is asked for when the leaf is pushed, not when it is reached. `AVX` picks the
+    /// eight-lane node test; the caller inlines this into code compiled for the instruction set
+    /// it picks (see [`crate::accel::Accel::intersect`]), so that the ray's preparation and
+    /// its traversal share registers rather than meeting across a call.
+    ///
+    /// # Safety
+    /// With `AVX`, the CPU must have AVX.
     #[inline(always)]
-    fn closest_in<const AVX: bool, D>(
+    pub unsafe fn closest<const AVX: bool, D>(
         &self,
         ray: &RayQuery,
         leaf_data: &[D],
@@ -59,38 +37,11 @@ impl Bvh {
     /// take turns a node at a time, so that each one's wait for memory overlaps the other's
     /// (on scenes much larger than the caches, most of what a ray costs). Results as the two
     /// calls would give them.
-    #[inline]
-    pub fn closest_and_any<D>(
-        &self,
-        ray: &RayQuery,
-        shadow: &RayQuery,
-        leaf_data: &[D],
-        test: impl FnMut(u32, f32) -> Option<f32>,
-        test_shadow: impl FnMut(u32, f32) -> bool,
-    ) -> (Option<(u32, f32)>, bool) {
-        #[cfg(target_arch = "x86_64")]
-        if has_avx() {
-            // SAFETY: the CPU has AVX
-            return unsafe { self.closest_and_any_avx(ray, shadow, leaf_data, test, test_shadow) };
-        }
-        self.closest_and_any_in::<false, D>(ray, shadow, leaf_data, test, test_shadow)
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx")]
-    fn closest_and_any_avx<D>(
-        &self,
-        ray: &RayQuery,
-        shadow: &RayQuery,
-        leaf_data: &[D],
-        test: impl FnMut(u32, f32) -> Option<f32>,
-        test_shadow: impl FnMut(u32, f32) -> bool,
-    ) -> (Option<(u32, f32)>, bool) {
-        self.closest_and_any_in::<true, D>(ray, shadow, leaf_data, test, test_shadow)
-    }
-
+    ///
+    /// # Safety
+    /// With `AVX`, the CPU must have AVX.
     #[inline(always)]
-    fn closest_and_any_in<const AVX: bool, D>(
+    pub unsafe fn closest_and_any<const AVX: bool, D>(
         &self,
         ray: &RayQuery,
         shadow: &RayQuery,
@@ -221,25 +172,12 @@ impl Bvh {
     }
 
     /// True when `test(block, t_max)` is true for some block whose leaf the ray reaches
-    /// (any-hit: stops at the first). `leaf_data` as for [`Bvh::closest`].
-    #[inline]
-    pub fn any<D>(&self, ray: &RayQuery, leaf_data: &[D], test: impl FnMut(u32, f32) -> bool) -> bool {
-        #[cfg(target_arch = "x86_64")]
-        if has_avx() {
-            // SAFETY: the CPU has AVX
-            return unsafe { self.any_avx(ray, leaf_data, test) };
-        }
-        self.any_in::<false, D>(ray, leaf_data, test)
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx")]
-    fn any_avx<D>(&self, ray: &RayQuery, leaf_data: &[D], test: impl FnMut(u32, f32) -> bool) -> bool {
-        self.any_in::<true, D>(ray, leaf_data, test)
-    }
-
+    /// (any-hit: stops at the first). `leaf_data` and `AVX` as for [`Bvh::closest`].
+    ///
+    /// # Safety
+    /// With `AVX`, the CPU must have AVX.
     #[inline(always)]
-    fn any_in<const AVX: bool, D>(
+    pub unsafe fn any<const AVX: bool, D>(
         &self,
         ray: &RayQuery,
         leaf_data: &[D],
