@@ -5,7 +5,8 @@
 //! ([`LeafBlock`]) beside a copy of their triangles' vertices (first vertex and edges, structure
 //! of arrays), so that a leaf's four triangles are tested at once and from consecutive memory,
 //! and a hit's reference, vertex indices and edges (what shading reads instead of the mesh's
-//! indices and positions) are read from the same block. Cost: build O(n log n) with about 32
+//! indices and positions) are read from the same block. A block's spheres are stored there too
+//! (centre and radius) and tested four at once; other shapes and instances one by one. Cost: build O(n log n) with about 32
 //! bytes a primitive of temporaries plus the binary tree; a ray query is O(log n) on typical
 //! scenes; memory after the build: 56 bytes a block entry (1.05 entries a primitive on a large
 //! mesh, for padding) plus about 10 bytes a primitive of nodes. An instance is one top-level
@@ -121,7 +122,11 @@ impl Accel {
                 prims,
                 prims.map(|p| match p {
                     PAD => Lane::Empty,
-                    p => p.triangle(shapes).map_or(Lane::Other, |(v, vertices)| Lane::Triangle(v, vertices)),
+                    p => match (p.triangle(shapes), p.sphere(shapes)) {
+                        (Some((v, vertices)), _) => Lane::Triangle(v, vertices),
+                        (None, Some((centre, radius))) => Lane::Sphere(centre, radius),
+                        (None, None) => Lane::Other,
+                    },
                 }),
             )
         }));
@@ -349,9 +354,32 @@ impl Accel {
             }
             best = Some(t);
         }
-        for lane in set_bits(block.others()) {
+        let others = block.others();
+        if others == 0 {
+            return best;
+        }
+        // a block's spheres in one test against the block's interval; a sphere's nearest hit in
+        // it is nearer than the best so far exactly when the one-sphere test given that best
+        // as its end would find it, so the lanes are still taken in order
+        let spheres = block.spheres();
+        let (sphere_hit, sphere_t) = match spheres {
+            0 => (0, [f32::INFINITY; BLOCK]),
+            _ => {
+                let (hit, t) = block.sphere_hits(ray, t_max);
+                (hit & spheres, t.to_array())
+            }
+        };
+        for lane in set_bits(others) {
             let p = block.prims[lane];
             let t_max = best.unwrap_or(t_max);
+            if spheres & (1 << lane) != 0 {
+                let t = sphere_t[lane];
+                if sphere_hit & (1 << lane) != 0 && t < t_max {
+                    *found = Found { prim: p, local: Vec2::ZERO, block: b, lane: OTHER_LANE, inner: None };
+                    best = Some(t);
+                }
+                continue;
+            }
             if p.shape == INSTANCE_PRIM {
                 if let Some(h) = self.instance_hit(shapes, p.index, ray, t_max) {
                     found.inner = Some(h);
@@ -375,7 +403,15 @@ impl Accel {
         if block.any(r4, t_max) {
             return true;
         }
-        for lane in set_bits(block.others()) {
+        let others = block.others();
+        if others == 0 {
+            return false;
+        }
+        let spheres = block.spheres();
+        if spheres != 0 && block.sphere_hits(ray, t_max).0 & spheres != 0 {
+            return true;
+        }
+        for lane in set_bits(others & !spheres) {
             let p = &block.prims[lane];
             let blocked = if p.shape == INSTANCE_PRIM {
                 self.instance_occluded(shapes, p.index, ray, t_max)

@@ -50,6 +50,15 @@ impl PrimRef {
         }
     }
 
+    /// A sphere's centre and radius, `None` for other shapes and for references that name no
+    /// shape.
+    pub fn sphere(&self, shapes: &[Shape]) -> Option<(Vec3A, f32)> {
+        match shapes.get(self.shape as usize).map(|s| &s.geometry) {
+            Some(ShapeGeometry::Sphere(s)) => Some((s.center.into(), s.radius)),
+            _ => None,
+        }
+    }
+
     /// A triangle's vertex positions and indices, `None` for analytic shapes and for
     /// references that name no shape (instances, padding).
     pub fn triangle(&self, shapes: &[Shape]) -> Option<([Vec3A; 3], [u32; 3])> {
@@ -84,6 +93,8 @@ impl PrimRef {
 pub enum Lane {
     /// A triangle's vertex positions and indices.
     Triangle([Vec3A; 3], [u32; 3]),
+    /// A sphere's centre and radius.
+    Sphere(Vec3A, f32),
     /// A primitive tested on its own (analytic shape, instance).
     Other,
     /// Nothing (padding of a leaf's last block).
@@ -93,7 +104,9 @@ pub enum Lane {
 /// Four primitives of a BVH leaf: their references, and their triangles as structure of
 /// arrays (the three vertices, one SIMD lane per triangle), tested together
 /// by [`LeafBlock::intersect`]. A lane that holds another kind of primitive has a NaN first
-/// vertex ([`LeafBlock::others`]); an empty lane a degenerate triangle no ray hits. The
+/// vertex ([`LeafBlock::others`]); an empty lane a degenerate triangle no ray hits. A sphere's
+/// lane holds its radius as the first vertex's y and its centre as the second vertex, so that
+/// a block's spheres are tested together too ([`LeafBlock::sphere_hits`]). The
 /// references sit beside the vertices so that a hit's reference is read from memory already
 /// fetched, and the triangles' vertex indices after them, so that shading a hit (which reads
 /// vertex normals by index) need not first wait for the mesh's index array. Memory: 224 bytes.
@@ -168,6 +181,13 @@ impl LeafBlock {
                         }
                     }
                 }
+                Lane::Sphere(centre, radius) => {
+                    t.v[0][0][i] = f32::NAN;
+                    t.v[0][1][i] = *radius;
+                    for k in 0..3 {
+                        t.v[1][k][i] = centre[k];
+                    }
+                }
                 Lane::Other => t.v[0][0][i] = f32::NAN,
                 Lane::Empty => {}
             }
@@ -186,6 +206,44 @@ impl LeafBlock {
     #[inline(always)]
     pub fn others(&self) -> u32 {
         self.v[0][0].is_nan_mask().bitmask()
+    }
+
+    /// Bit mask of the lanes that hold spheres of positive radius (the others of
+    /// [`LeafBlock::others`] are tested one by one).
+    #[inline(always)]
+    pub fn spheres(&self) -> u32 {
+        self.v[0][1].cmpgt(Vec4::ZERO).bitmask() & self.others()
+    }
+
+    /// The sphere test of [`PrimRef::intersect`] on all four lanes at once, as if each held a
+    /// sphere (meaningful in the lanes of [`LeafBlock::spheres`]): the bit mask of the lanes hit
+    /// within `(ray.t_min, t_max)` and their distances. The same operations in the same order
+    /// as the one-sphere test, lane by lane, so the two give the same bits.
+    #[inline(always)]
+    pub fn sphere_hits(&self, ray: &Ray, t_max: f32) -> (u32, Vec4) {
+        let [ox, oy, oz] = ray.o.to_array().map(Vec4::splat);
+        let [dx, dy, dz] = ray.d.to_array().map(Vec4::splat);
+        let [cx, cy, cz] = self.v[1];
+        let radius = self.v[0][1];
+        let (fx, fy, fz) = (ox - cx, oy - cy, oz - cz);
+        let a = dx * dx + dy * dy + dz * dz;
+        let b = -(fx * dx + fy * dy + fz * dz);
+        let s = b / a;
+        let (lx, ly, lz) = (fx + s * dx, fy + s * dy, fz + s * dz);
+        let r2 = radius * radius;
+        let disc = r2 - (lx * lx + ly * ly + lz * lz);
+        let q = b + Vec4::ONE.copysign(b) * (a * disc).sqrt();
+        let q_zero = q.cmpeq(Vec4::ZERO);
+        let t0 = Vec4::select(q_zero, Vec4::ZERO, q / a);
+        let t1 = Vec4::select(q_zero, Vec4::ZERO, (fx * fx + fy * fy + fz * fz - r2) / q);
+        let swap = t0.cmpgt(t1);
+        let (near, far) = (Vec4::select(swap, t1, t0), Vec4::select(swap, t0, t1));
+        let (t_min, t_max) = (Vec4::splat(ray.t_min), Vec4::splat(t_max));
+        let near_in = near.cmpgt(t_min) & near.cmplt(t_max);
+        let far_in = far.cmpgt(t_min) & far.cmplt(t_max);
+        let t = Vec4::select(near_in, near, Vec4::select(far_in, far, Vec4::INFINITY));
+        let hit = !disc.cmplt(Vec4::ZERO) & (near_in | far_in);
+        (hit.bitmask(), t)
     }
 
     /// The nearest lane hit within `(t_min, t_max)`, with its distance and barycentrics
@@ -351,6 +409,52 @@ mod tests {
             LeafBlock::new([PrimRef { shape: 0, index: 0 }; 4], [Lane::Empty, Lane::Other, Lane::Empty, Lane::Empty]);
         assert!(block.intersect(&Ray4::new(&ray), f32::INFINITY).is_none());
         assert_eq!(block.others(), 0b10);
+    }
+
+    /// Each sphere lane of a block gives exactly what the one-sphere test gives (distance bits,
+    /// hit or miss), for rays from outside and inside, tangent and behind, with intervals that
+    /// end before, inside and beyond the spheres; lanes of other kinds are not spheres.
+    #[test]
+    fn four_lane_sphere_test_agrees_with_one_sphere_test() {
+        let mut rng = crate::sampler::Pcg32::new(7, 3);
+        let mut v = || Vec3A::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 2.0 - 1.0;
+        let (mut hits, mut inside) = (0, 0);
+        for i in 0..20_000 {
+            let spheres: Vec<(Vec3A, f32)> = (0..4).map(|_| (v(), v().x.abs() + 0.05)).collect();
+            let o = v() * if i % 4 == 0 { 0.5 } else { 3.0 };
+            let d = (v() - o * 0.3).normalize();
+            let t_max = match i % 3 {
+                0 => f32::INFINITY,
+                1 => v().x.abs() * 4.0,
+                _ => 0.5,
+            };
+            let ray = Ray::bounded(o.into(), d.into(), if i % 5 == 0 { 0.0 } else { 1e-4 }, f32::INFINITY);
+            let block = LeafBlock::new(
+                [PrimRef { shape: 0, index: 0 }; 4],
+                [0, 1, 2, 3].map(|i| Lane::Sphere(spheres[i].0, spheres[i].1)),
+            );
+            assert_eq!(block.spheres(), 0b1111);
+            assert!(block.intersect(&Ray4::new(&ray), t_max).is_none(), "a sphere lane is no triangle");
+            let (mask, t) = block.sphere_hits(&ray, t_max);
+            let tr = TestRay { origin: o, direction: d, tmin: ray.t_min, tmax: t_max };
+            for (lane, &(c, r)) in spheres.iter().enumerate() {
+                let (t1, local) = sphere(c, r, &tr);
+                assert_eq!(local, Vec2::ZERO);
+                assert_eq!(mask & (1 << lane) != 0, t1 < t_max, "lane {lane} of {spheres:?}, {ray:?}");
+                if t1 < t_max {
+                    assert_eq!(t[lane].to_bits(), t1.to_bits(), "lane {lane}: {} vs {t1}", t[lane]);
+                    hits += 1;
+                    inside += ((o - c).length() < r) as u32;
+                }
+            }
+        }
+        assert!(hits > 5_000 && inside > 500, "{hits} hits, {inside} from inside");
+        let block = LeafBlock::new(
+            [PrimRef { shape: 0, index: 0 }; 4],
+            [Lane::Sphere(Vec3A::ZERO, 1.0), Lane::Other, Lane::Empty, Lane::Sphere(Vec3A::ONE, 0.0)],
+        );
+        // a sphere of zero radius is left to the one-by-one test, as other shapes are
+        assert_eq!((block.spheres(), block.others()), (0b0001, 0b1011));
     }
 
     #[test]
