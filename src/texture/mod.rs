@@ -148,9 +148,20 @@ impl SpectralTexture {
 
 impl Texture {
     /// The texture's value at `uv` (its texture coordinates, or its triangle for a mesh
-    /// attribute).
-    #[inline]
+    /// attribute). A constant's value is read in line (most BSDF parameters are constants,
+    /// looked up several times a bounce); the other kinds are one call.
+    #[inline(always)]
     pub fn eval(&self, uv: TexPoint) -> Rgb {
+        match self {
+            Texture::Constant(c) => *c,
+            t => t.eval_varying(uv),
+        }
+    }
+
+    /// [`Texture::eval`] of the kinds that vary (recursive through `Scaled`, so never inlined
+    /// whole).
+    #[inline(never)]
+    fn eval_varying(&self, uv: TexPoint) -> Rgb {
         match self {
             Texture::Constant(c) => *c,
             Texture::Bitmap { image, to_uv } => image.eval(apply(to_uv, uv.st)),
