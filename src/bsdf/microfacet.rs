@@ -83,11 +83,7 @@ impl Microfacet {
         let tan2 = xy2 / (v.z * v.z);
         match self.kind {
             MicrofacetType::Ggx => 2.0 / (1.0 + (1.0 + tan2).sqrt()),
-            MicrofacetType::Beckmann => {
-                let a = 1.0 / tan2.sqrt() as f64;
-                let lambda = (erf(a) - 1.0) * 0.5 + (-a * a).exp() / (2.0 * a * std::f64::consts::PI.sqrt());
-                (1.0 / (1.0 + lambda)) as f32
-            }
+            MicrofacetType::Beckmann => 1.0 / (1.0 + beckmann_lambda(1.0 / tan2.sqrt())),
         }
     }
 
@@ -181,23 +177,25 @@ impl Microfacet {
 }
 
 /// Slopes of a visible normal of the unit-roughness Beckmann distribution seen from a direction
-/// with cosine `cos_i` in the xz-plane (Jakob 2014: invert the slope CDF by bracketed Newton).
+/// with cosine `cos_i` in the xz-plane (Jakob 2014: invert the slope CDF by bracketed Newton in
+/// erf space), in f32 as pbrt-v3 and Mitsuba 0.6 do, to a CDF error of about 10⁻⁶ (their 10⁻⁵;
+/// under 2·10⁻⁶ against the f64 CDF in a test). Cost: about two Newton steps, each a `logf` and an
+/// `expf`.
 fn beckmann_sample_slopes(cos_i: f32, u: Vec2) -> (f32, f32) {
-    let u1 = (u.x as f64).clamp(1e-6, 1.0 - 1e-6);
-    let u2 = (u.y as f64).clamp(1e-6, 1.0 - 1e-6);
+    let u1 = u.x.clamp(1e-6, 1.0 - 1e-6);
+    let u2 = u.y.clamp(1e-6, 1.0 - 1e-6);
     if cos_i > 0.9999 {
         let r = (-(1.0 - u1).ln()).sqrt();
-        let phi = 2.0 * std::f64::consts::PI * u2;
-        return ((r * phi.cos()) as f32, (r * phi.sin()) as f32);
+        let (sin_phi, cos_phi) = (2.0 * std::f32::consts::PI * u2).sin_cos();
+        return (r * cos_phi, r * sin_phi);
     }
-    let cos_i = cos_i as f64;
     let sin_i = (1.0 - cos_i * cos_i).max(0.0).sqrt();
     let tan_i = sin_i / cos_i;
     let cot_i = 1.0 / tan_i;
-    let inv_sqrt_pi = 1.0 / std::f64::consts::PI.sqrt();
+    let inv_sqrt_pi = 1.0 / std::f32::consts::PI.sqrt();
     // CDF of the slope x: C(x) = norm · (1 + erf(x) + tan_i·exp(−x²)/√π), on x ∈ (−∞, cot_i)
-    let mut lo = -1.0f64;
-    let mut hi = erf(cot_i);
+    let mut lo = -1.0f32;
+    let mut hi = 1.0 - erfc_positive(cot_i);
     let norm = 1.0 / (1.0 + hi + inv_sqrt_pi * tan_i * (-cot_i * cot_i).exp());
     // initial guess: a fit of the inverse (Jakob)
     let theta = cos_i.acos();
@@ -207,10 +205,9 @@ fn beckmann_sample_slopes(cos_i: f32, u: Vec2) -> (f32, f32) {
         if !(b >= lo && b <= hi) {
             b = 0.5 * (lo + hi);
         }
-        let x = erfinv(b);
+        let x = erfinv_f32(b);
         let value = norm * (1.0 + b + inv_sqrt_pi * tan_i * (-x * x).exp()) - u1;
-        // u1 is resolved to a float's precision (the slopes are returned as f32)
-        if value.abs() < 1e-7 {
+        if value.abs() < 1e-6 {
             break;
         }
         if value > 0.0 {
@@ -220,13 +217,78 @@ fn beckmann_sample_slopes(cos_i: f32, u: Vec2) -> (f32, f32) {
         }
         let derivative = norm * (1.0 - x * tan_i);
         b -= value / derivative;
-        if (hi - lo).abs() < 1e-15 {
+        if hi - lo <= f32::EPSILON {
             break;
         }
     }
-    let sx = erfinv(b.clamp(-1.0 + 1e-15, 1.0 - 1e-15));
-    let sy = erfinv(2.0 * u2 - 1.0);
-    (sx as f32, sy as f32)
+    (erfinv_f32(b), erfinv_f32(2.0 * u2 - 1.0))
+}
+
+/// `erfc(z)` for `z ≥ 0` in f32: the Chebyshev fit of [`erf`] (relative error 1.2·10⁻⁷ in
+/// exact arithmetic), one `expf`.
+#[inline]
+fn erfc_positive(z: f32) -> f32 {
+    let t = 1.0 / (1.0 + 0.5 * z);
+    let poly = -z * z - 1.265_512_2
+        + t * (1.000_023_7
+            + t * (0.374_091_96
+                + t * (0.096_784_18
+                    + t * (-0.186_288_06
+                        + t * (0.278_868_07
+                            + t * (-1.135_204 + t * (1.488_515_9 + t * (-0.822_152_2 + t * 0.170_872_77))))))));
+    t * poly.exp()
+}
+
+/// The inverse error function on (−1, 1) in f32: Giles' single-precision approximation
+/// ("Approximating the erfinv function", 2010; within 3·10⁻⁷ of the inverse of [`erf`], a test
+/// checks), finite at ±1. Cost: a `logf` and a degree-8 polynomial.
+#[inline]
+fn erfinv_f32(y: f32) -> f32 {
+    let w = -((1.0 - y) * (1.0 + y)).max(f32::MIN_POSITIVE).ln();
+    let p = if w < 5.0 {
+        let w = w - 2.5;
+        let mut p = 2.810_226_4e-8;
+        for c in [
+            3.432_739_4e-7,
+            -3.523_387_7e-6,
+            -4.391_506_5e-6,
+            2.185_808_7e-4,
+            -1.253_725e-3,
+            -4.177_681_6e-3,
+            0.246_640_73,
+            1.501_409_4,
+        ] {
+            p = c + p * w;
+        }
+        p
+    } else {
+        let w = w.sqrt() - 3.0;
+        let mut p = -2.002_142_6e-4;
+        for c in [
+            1.009_505_6e-4,
+            1.349_343_2e-3,
+            -3.673_428_4e-3,
+            5.739_507_7e-3,
+            -7.622_461_3e-3,
+            9.438_870_5e-3,
+            1.001_674,
+            2.832_976_8,
+        ] {
+            p = c + p * w;
+        }
+        p
+    };
+    p * y.clamp(-1.0, 1.0)
+}
+
+/// Smith's Λ of the Beckmann distribution at `a = 1/(α tan θ)` (positive):
+/// `(erf(a) − 1)/2 + exp(−a²)/(2a√π)`, in f32 (two `expf`): `erf(a) − 1` is `−erfc(a)`, which
+/// [`erfc_positive`] gives without the cancellation of subtracting from 1, so the
+/// result is within 10⁻⁶ of the f64 formula in absolute terms (a test checks it), below what a
+/// shadowing factor in f32 resolves near 1.
+#[inline]
+fn beckmann_lambda(a: f32) -> f32 {
+    (-a * a).exp() / (2.0 * a * std::f32::consts::PI.sqrt()) - 0.5 * erfc_positive(a)
 }
 
 /// The error function, |relative error| < 1.2e-7 (Chebyshev fit of erfc, Numerical Recipes).
@@ -244,45 +306,6 @@ pub fn erf(x: f64) -> f64 {
     if x >= 0.0 { 1.0 - erfc } else { erfc - 1.0 }
 }
 
-/// Inverse error function on (−1, 1): Giles' approximation ("Approximating the erfinv
-/// function", 2010), `|erf(erfinv(y)) − y| < 5·10⁻⁸` against the exact `erf` (an error in the
-/// CDF a sampler inverts, below an f32's resolution of it). Cost: a logarithm and a degree-8
-/// polynomial (no Newton steps: they would double the cost of Beckmann sampling).
-pub fn erfinv(y: f64) -> f64 {
-    if y <= -1.0 {
-        return f64::NEG_INFINITY;
-    }
-    if y >= 1.0 {
-        return f64::INFINITY;
-    }
-    let w = -((1.0 - y) * (1.0 + y)).ln();
-    if w < 5.0 {
-        let w = w - 2.5;
-        let mut p = 2.810_226_36e-08;
-        p = 3.432_739_39e-07 + p * w;
-        p = -3.523_387_7e-06 + p * w;
-        p = -4.391_506_54e-06 + p * w;
-        p = 0.000_218_580_87 + p * w;
-        p = -0.001_253_725_03 + p * w;
-        p = -0.004_177_681_64 + p * w;
-        p = 0.246_640_727 + p * w;
-        p = 1.501_409_41 + p * w;
-        p * y
-    } else {
-        let w = w.sqrt() - 3.0;
-        let mut p = -0.000_200_214_257;
-        p = 0.000_100_950_558 + p * w;
-        p = 0.001_349_343_22 + p * w;
-        p = -0.003_673_428_44 + p * w;
-        p = 0.005_739_507_73 + p * w;
-        p = -0.007_622_461_3 + p * w;
-        p = 0.009_438_870_47 + p * w;
-        p = 1.001_674_06 + p * w;
-        p = 2.832_976_82 + p * w;
-        p * y
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -291,10 +314,49 @@ mod tests {
     fn erf_and_inverse() {
         assert!((erf(0.5) - 0.520_499_877_8).abs() < 1e-7);
         assert!((erf(-1.5) + 0.966_105_146_5).abs() < 1e-7);
-        // both functions' errors: erfinv's 5e-8, erf's 1.2e-7
-        for y in [-0.999, -0.5, 0.0, 0.3, 0.9, 0.999_99] {
-            assert!((erf(erfinv(y)) - y).abs() < 1.7e-7, "{y}");
+        // both functions' errors: erf's 1.2e-7 and erfinv's in f32
+        for y in [-0.999f32, -0.5, 0.0, 0.3, 0.9, 0.999_99] {
+            assert!((erf(erfinv_f32(y) as f64) - y as f64).abs() < 3e-7, "{y}");
         }
+    }
+
+    /// The f32 Beckmann Λ gives the shadowing factor that the f64 formula gives, to 10⁻⁶, from
+    /// grazing to normal incidence.
+    #[test]
+    fn beckmann_lambda_in_f32_matches_f64() {
+        let mut worst = 0.0f64;
+        for i in 1..20_000 {
+            let a = i as f64 * 1e-3;
+            let lambda = (erf(a) - 1.0) * 0.5 + (-a * a).exp() / (2.0 * a * std::f64::consts::PI.sqrt());
+            let (g64, g32) = (1.0 / (1.0 + lambda), 1.0 / (1.0 + beckmann_lambda(a as f32) as f64));
+            worst = worst.max((g64 - g32).abs());
+        }
+        assert!(worst < 1e-6, "largest difference {worst}");
+    }
+
+    /// The f32 slope sampler inverts the slope CDF (evaluated in f64) to within 2·10⁻⁶ at
+    /// incidences from normal to grazing and across the unit square, and its second slope is
+    /// the Gaussian's inverse CDF.
+    #[test]
+    fn beckmann_slopes_invert_the_cdf() {
+        let mut worst = 0.0f64;
+        for ci in 1..60 {
+            let cos_i = (ci as f32 / 60.0).max(0.02);
+            let (c, s) = (cos_i as f64, (1.0 - (cos_i as f64).powi(2)).sqrt());
+            let (tan_i, cot_i) = (s / c, c / s);
+            let inv_sqrt_pi = 1.0 / std::f64::consts::PI.sqrt();
+            let norm = 1.0 / (1.0 + erf(cot_i) + inv_sqrt_pi * tan_i * (-cot_i * cot_i).exp());
+            for ui in 0..200 {
+                let u1 = (ui as f32 + 0.5) / 200.0;
+                let (x, y) = beckmann_sample_slopes(cos_i, Vec2::new(u1, u1));
+                let x = x as f64;
+                let cdf = norm * (1.0 + erf(x) + inv_sqrt_pi * tan_i * (-x * x).exp());
+                worst = worst.max((cdf - u1 as f64).abs());
+                let gauss = 0.5 * (1.0 + erf(y as f64));
+                assert!((gauss - u1 as f64).abs() < 2e-6, "{cos_i} {u1}: {gauss}");
+            }
+        }
+        assert!(worst < 2e-6, "largest CDF error {worst}");
     }
 
     fn distributions() -> Vec<Microfacet> {
