@@ -205,10 +205,12 @@ impl Bsdf {
     /// spectral path: each wavelength's probability or density of the sample `bs` (drawn with
     /// the hero wavelength, channel 0) over the hero's, for hero-wavelength MIS
     /// ([`crate::transport::continuation::PathState::wavelength_pdfs`]). `None` everywhere
-    /// else, where every wavelength samples alike. Cost: a match, and at a dispersive
-    /// interface a Fresnel term or a density per wavelength.
-    #[inline]
+    /// else, where every wavelength samples alike, and in RGB transport (no wavelengths, so no
+    /// dispersion), which is answered before anything else is read. Cost: a match, and at a
+    /// dispersive interface a Fresnel term or a density per wavelength.
+    #[inline(always)]
     pub fn wavelength_pdfs(&self, uv: TexPoint, wi: Vec3, bs: &BsdfSample) -> Option<Rgb> {
+        uv.wavelengths.get()?;
         match self {
             Bsdf::Dielectric(d) => d.wavelength_pdfs(uv, wi, bs),
             Bsdf::ThinDielectric(d) => d.wavelength_pdfs(uv, wi, bs),
@@ -219,9 +221,11 @@ impl Bsdf {
 
     /// Each wavelength's density of sampling `wo` from `wi` (channel 0 the hero's, which
     /// [`Bsdf::pdf`] gives) where the BSDF is a rough dispersive interface hit by a spectral
-    /// path; `None` where every wavelength has [`Bsdf::pdf`]. Cost: a density per wavelength.
-    #[inline]
+    /// path; `None` where every wavelength has [`Bsdf::pdf`] (as in RGB transport, answered
+    /// first). Cost: a density per wavelength.
+    #[inline(always)]
     pub fn pdfs(&self, uv: TexPoint, wi: Vec3, wo: Vec3) -> Option<Rgb> {
+        uv.wavelengths.get()?;
         match self {
             Bsdf::RoughDielectric(d) => d.pdfs(uv, wi, wo),
             _ => None,

@@ -135,6 +135,10 @@ impl PathState {
     /// match, a Fresnel term or density per wavelength at a dispersive interface.
     #[inline]
     pub fn track_wavelengths(&mut self, si: &SurfaceInteraction, bsdf: &Bsdf, bs: &BsdfSample) -> Option<()> {
+        // (RGB transport, where nothing disperses, asks no more)
+        if si.uv.wavelengths.get().is_none() {
+            return Some(());
+        }
         if let Some(r) = bsdf.wavelength_pdfs(si.uv, si.wi_local(), bs) {
             self.wavelength_pdfs *= r;
             // (ratios of densities near grazing can overflow; the hero's is always 1)
