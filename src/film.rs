@@ -329,7 +329,7 @@ impl FilmTile {
         sums[stride - 1] = 1.0;
         let sums = &sums[..stride];
         if self.filter == Filter::Box {
-            let (px, py) = (pos.x.floor() as i32 - self.x0, pos.y.floor() as i32 - self.y0);
+            let (px, py) = (floor_to_i32(pos.x) - self.x0, floor_to_i32(pos.y) - self.y0);
             if px < 0 || py < 0 || px as usize >= self.w || py as usize >= self.h {
                 return;
             }
@@ -389,6 +389,14 @@ impl FilmTile {
             }
         }
     }
+}
+
+/// `x.floor() as i32` without the call to `floorf` that the x86-64 baseline (no SSE4.1) makes of
+/// `floor`: the same value for every input, NaN and out-of-range ones included.
+#[inline(always)]
+fn floor_to_i32(x: f32) -> i32 {
+    let i = x as i32;
+    i.saturating_sub(((i as f32) > x) as i32)
 }
 
 /// `px += w · sums`, element by element; one vector multiply-add where a pixel holds one layer
@@ -714,6 +722,15 @@ impl Film {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn floor_to_i32_is_floor() {
+        let mut rng = crate::sampler::Pcg32::new(1, 2);
+        let special = [0.0, -0.0, 0.5, -0.5, 1.0, -1.0, -1e-30, 3e9, -3e9, f32::NAN, f32::INFINITY, f32::NEG_INFINITY];
+        for x in special.into_iter().chain((0..10_000).map(|_| (rng.next_f32() - 0.5) * 2000.0)) {
+            assert_eq!(floor_to_i32(x), x.floor() as i32, "{x}");
+        }
+    }
 
     #[test]
     fn box_filter_keeps_samples_in_their_pixel() {

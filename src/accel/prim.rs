@@ -198,7 +198,9 @@ impl LeafBlock {
     /// The triangle in `lane` as a hit record carries it (zero for a lane of another kind).
     #[inline]
     pub fn triangle(&self, lane: usize) -> HitTriangle {
-        let [a, b, c] = self.v.map(|v| Vec3::new(v[0][lane], v[1][lane], v[2][lane]));
+        // (written out: `map` over the vertices is compiled to an out-of-line call here)
+        let vertex = |v: &[Vec4; 3]| Vec3::new(v[0][lane], v[1][lane], v[2][lane]);
+        let (a, b, c) = (vertex(&self.v[0]), vertex(&self.v[1]), vertex(&self.v[2]));
         HitTriangle { vertices: self.vertices[lane], edges: [b - a, c - a] }
     }
 
