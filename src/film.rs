@@ -12,7 +12,7 @@
 //!   in their own [`SplatList`]s, which the integrator merges in a fixed order, so splatted
 //!   images are thread-count independent too.
 
-use crate::math::{Rgb, Vec2};
+use crate::math::{Rgb, Vec2, floor_to_i32};
 
 /// A pixel reconstruction filter (Mitsuba's `rfilter` plugins, with their default sizes).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -342,9 +342,9 @@ impl FilmTile {
         let r = self.filter.radius();
         // the footprint's pixels within the tile: columns cx0..=cx1, rows cy0..=cy1
         let cx0 = ((pos.x - r - 0.5).ceil() as i32).max(self.x0);
-        let cx1 = ((pos.x + r - 0.5).floor() as i32).min(self.x0 + self.w as i32 - 1);
+        let cx1 = floor_to_i32(pos.x + r - 0.5).min(self.x0 + self.w as i32 - 1);
         let cy0 = ((pos.y - r - 0.5).ceil() as i32).max(self.y0);
-        let cy1 = ((pos.y + r - 0.5).floor() as i32).min(self.y0 + self.h as i32 - 1);
+        let cy1 = floor_to_i32(pos.y + r - 0.5).min(self.y0 + self.h as i32 - 1);
         if cx1 < cx0 || cy1 < cy0 {
             return;
         }
@@ -389,14 +389,6 @@ impl FilmTile {
             }
         }
     }
-}
-
-/// `x.floor() as i32` without the call to `floorf` that the x86-64 baseline (no SSE4.1) makes of
-/// `floor`: the same value for every input, NaN and out-of-range ones included.
-#[inline(always)]
-fn floor_to_i32(x: f32) -> i32 {
-    let i = x as i32;
-    i.saturating_sub(((i as f32) > x) as i32)
 }
 
 /// `px += w · sums`, element by element; one vector multiply-add where a pixel holds one layer
@@ -535,7 +527,7 @@ impl Film {
         let (w, h) = (self.width as i32, self.height as i32);
         if self.filter == Filter::Box {
             for &(p, c) in &list.splats {
-                let (x, y) = (p.x.floor() as i32, p.y.floor() as i32);
+                let (x, y) = (floor_to_i32(p.x), floor_to_i32(p.y));
                 if x < 0 || y < 0 || x >= w || y >= h {
                     continue;
                 }
@@ -550,9 +542,9 @@ impl Film {
         let (r, terms) = (self.filter.radius(), self.filter.terms());
         for &(p, c) in &list.splats {
             let xa = ((p.x - r - 0.5).ceil() as i32).max(0);
-            let xb = ((p.x + r - 0.5).floor() as i32).min(w - 1);
+            let xb = floor_to_i32(p.x + r - 0.5).min(w - 1);
             let ya = ((p.y - r - 0.5).ceil() as i32).max(0);
-            let yb = ((p.y + r - 0.5).floor() as i32).min(h - 1);
+            let yb = floor_to_i32(p.y + r - 0.5).min(h - 1);
             if xb < xa || yb < ya {
                 continue;
             }
@@ -722,15 +714,6 @@ impl Film {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn floor_to_i32_is_floor() {
-        let mut rng = crate::sampler::Pcg32::new(1, 2);
-        let special = [0.0, -0.0, 0.5, -0.5, 1.0, -1.0, -1e-30, 3e9, -3e9, f32::NAN, f32::INFINITY, f32::NEG_INFINITY];
-        for x in special.into_iter().chain((0..10_000).map(|_| (rng.next_f32() - 0.5) * 2000.0)) {
-            assert_eq!(floor_to_i32(x), x.floor() as i32, "{x}");
-        }
-    }
 
     #[test]
     fn box_filter_keeps_samples_in_their_pixel() {

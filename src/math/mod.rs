@@ -77,6 +77,23 @@ pub fn offset_ray_origin(p: Vec3, ng: Vec3, w: Vec3) -> Vec3 {
     if ng.dot(w) < 0.0 { p - offset } else { p + offset }
 }
 
+/// `x.floor() as i32` without the call to `floorf` that the x86-64 baseline (no SSE4.1, so no
+/// rounding instruction) makes of `floor`: the same value for every input, NaN and
+/// out-of-range ones included. Cost: two conversions and a comparison.
+#[inline(always)]
+pub fn floor_to_i32(x: f32) -> i32 {
+    let i = x as i32;
+    i.saturating_sub(((i as f32) > x) as i32)
+}
+
+/// `x.floor()` without the call to `floorf` (see [`floor_to_i32`]): bit for bit the same for
+/// every input, the sign of zero and NaN included (a float of magnitude 2²³ or more is an
+/// integer already).
+#[inline(always)]
+pub fn floor_f32(x: f32) -> f32 {
+    if x.abs() < 8_388_608.0 { (floor_to_i32(x) as f32).copysign(x) } else { x }
+}
+
 /// Square of `x`.
 #[inline]
 pub fn sqr(x: f32) -> f32 {
@@ -99,4 +116,39 @@ pub fn reflect(w: Vec3, n: Vec3) -> Vec3 {
 #[inline]
 pub fn any_orthogonal(n: Vec3) -> Vec3 {
     Frame::from_z(n).x
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The integer floors are `floor`, bit for bit, on special values and random ones across
+    /// scales.
+    #[test]
+    fn floors_without_floorf_are_floor() {
+        let mut rng = crate::sampler::Pcg32::new(1, 2);
+        let special = [
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.0,
+            -1.0,
+            -1e-30,
+            8_388_607.5,
+            -8_388_607.5,
+            8_388_608.0,
+            3e9,
+            -3e9,
+            f32::MAX,
+            f32::NAN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+        ];
+        let random = (0..20_000).map(|i| (rng.next_f32() - 0.5) * 10f32.powi(i % 12 - 3));
+        for x in special.into_iter().chain(random) {
+            assert_eq!(floor_to_i32(x), x.floor() as i32, "{x}");
+            assert_eq!(floor_f32(x).to_bits(), x.floor().to_bits(), "{x}");
+        }
+    }
 }

@@ -20,7 +20,7 @@ use std::collections::HashMap;
 use rayon::prelude::*;
 
 use super::{KnnResult, Lookup, PhotonMap};
-use crate::math::Vec3;
+use crate::math::{Vec3, floor_to_i32};
 
 /// Radii by position.
 #[derive(Clone, Debug, Default)]
@@ -148,8 +148,7 @@ impl RadiusField {
 #[inline]
 fn cell_of(p: Vec3, inv_cell: f32) -> (i32, i32, i32) {
     let c = p * inv_cell;
-    let q = |x: f32| x.floor().clamp(i32::MIN as f32, i32::MAX as f32) as i32;
-    (q(c.x), q(c.y), q(c.z))
+    (floor_to_i32(c.x), floor_to_i32(c.y), floor_to_i32(c.z))
 }
 
 #[cfg(test)]

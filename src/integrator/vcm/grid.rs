@@ -8,7 +8,7 @@
 //! that a caller interleaves with other work: buckets (their offsets asked for), then the
 //! offsets read and the points asked for, then the tests.
 
-use crate::math::Vec3;
+use crate::math::{Vec3, floor_f32, floor_to_i32};
 
 /// Points bucketed by their grid cell.
 pub struct HashGrid {
@@ -61,7 +61,7 @@ impl HashGrid {
     #[inline]
     fn cell(&self, p: Vec3) -> [i32; 3] {
         let c = (p - self.origin) * self.inv_cell;
-        [c.x.floor() as i32, c.y.floor() as i32, c.z.floor() as i32]
+        [floor_to_i32(c.x), floor_to_i32(c.y), floor_to_i32(c.z)]
     }
 
     #[inline]
@@ -90,7 +90,7 @@ impl HashGrid {
             return None;
         }
         let c = (q - self.origin) * self.inv_cell;
-        let base = [c.x.floor(), c.y.floor(), c.z.floor()];
+        let base = [floor_f32(c.x), floor_f32(c.y), floor_f32(c.z)];
         let step = |f: f32, b: f32| if f - b < 0.5 { -1 } else { 1 };
         let s = [step(c.x, base[0]), step(c.y, base[1]), step(c.z, base[2])];
         let b = [base[0] as i32, base[1] as i32, base[2] as i32];
