@@ -151,20 +151,24 @@ impl Sampler {
         }
     }
 
-    /// Next uniform point in `[0, 1)²`.
-    #[inline]
+    /// Next uniform point in `[0, 1)²`. The independent sampler's two draws are made in line,
+    /// the Sobol point in a call (its scrambling is too long to inline at every use).
+    #[inline(always)]
     pub fn next_2d(&mut self) -> Vec2 {
         match self.kind {
             SamplerKind::Independent => self.rng.next_vec2(),
-            SamplerKind::Sobol => {
-                let dim_seed = self.dimension_seed();
-                let i = nested_uniform_scramble(self.index, dim_seed as u32);
-                let s = mix64(dim_seed);
-                let x = nested_uniform_scramble(sobol_bits(i, 0), s as u32);
-                let y = nested_uniform_scramble(sobol_bits(i, 1), (s >> 32) as u32);
-                Vec2::new(u32_to_unit(x), u32_to_unit(y))
-            }
+            SamplerKind::Sobol => self.next_2d_sobol(),
         }
+    }
+
+    #[inline(never)]
+    fn next_2d_sobol(&mut self) -> Vec2 {
+        let dim_seed = self.dimension_seed();
+        let i = nested_uniform_scramble(self.index, dim_seed as u32);
+        let s = mix64(dim_seed);
+        let x = nested_uniform_scramble(sobol_bits(i, 0), s as u32);
+        let y = nested_uniform_scramble(sobol_bits(i, 1), (s >> 32) as u32);
+        Vec2::new(u32_to_unit(x), u32_to_unit(y))
     }
 
     /// Next uniform 64-bit integer, for discrete choices among more items than a 24-bit float
