@@ -144,9 +144,18 @@ impl Shear {
         } else {
             2
         };
-        let (kx, ky) = ((kz + 1) % 3, (kz + 2) % 3);
-        let sz = 1.0 / d[kz];
-        Shear { k: [kx, ky, kz], origin: [o[kx], o[ky], o[kz]], s: [-d[kx] * sz, -d[ky] * sz, sz] }
+        // one arm per permutation, so that each reads the ray's coordinates at constant
+        // indices rather than through memory
+        #[inline(always)]
+        fn permuted(o: [f32; 3], d: [f32; 3], [kx, ky, kz]: [usize; 3]) -> Shear {
+            let sz = 1.0 / d[kz];
+            Shear { k: [kx, ky, kz], origin: [o[kx], o[ky], o[kz]], s: [-d[kx] * sz, -d[ky] * sz, sz] }
+        }
+        match kz {
+            0 => permuted(o, d, [1, 2, 0]),
+            1 => permuted(o, d, [2, 0, 1]),
+            _ => permuted(o, d, [0, 1, 2]),
+        }
     }
 }
 
