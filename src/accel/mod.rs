@@ -196,7 +196,9 @@ impl Accel {
 
     #[inline]
     fn query(ray: &Ray) -> Option<RayQuery> {
-        if !(ray.o.is_finite() && ray.d.is_finite()) || ray.d == crate::math::Vec3::ZERO || self_empty(ray) {
+        // (the checks on SIMD registers: one comparison a vector rather than three)
+        let (o, d) = (crate::math::Vec3A::from(ray.o), crate::math::Vec3A::from(ray.d));
+        if !(o.is_finite() & d.is_finite()) || d.cmpeq(crate::math::Vec3A::ZERO).all() || self_empty(ray) {
             return None;
         }
         Some(RayQuery::new(ray.o, ray.d, ray.t_min, ray.t_max))
