@@ -29,6 +29,10 @@ use crate::math::{Aabb, Ray, Vec2};
 
 /// The `shape` of a [`PrimRef`] that stands for an instance (its `index` is the instance's).
 const INSTANCE_PRIM: u32 = u32::MAX;
+/// Bytes of nodes and leaf blocks above which queries prefetch (`Accel`'s `prefetch`): a
+/// quarter of a typical core's L2, so that the scenes below it (a few thousand triangles)
+/// stay in the caches while their shading data is read too.
+const PREFETCH_ABOVE: usize = 256 << 10;
 /// The `shape` of a [`PrimRef`] that pads a leaf's last block.
 const PAD_PRIM: u32 = u32::MAX - 1;
 const PAD: PrimRef = PrimRef { shape: PAD_PRIM, index: 0 };
@@ -66,6 +70,10 @@ pub struct Accel {
     bounds: Aabb,
     /// The instances the top level refers to (empty in a group's BVH: groups do not nest).
     instances: Vec<Instance>,
+    /// Whether queries ask the memory system ahead for the nodes, blocks and vertex attributes
+    /// they will read: only where those exceed [`PREFETCH_ABOVE`] (a hierarchy that stays in
+    /// the caches gains nothing from the hints and pays their instructions).
+    prefetch: bool,
     /// One BVH per shape group, over the group's shapes in group space.
     groups: Vec<Accel>,
 }
@@ -131,7 +139,9 @@ impl Accel {
             )
         }));
         drop(prims);
-        Accel { bvh, blocks, count, bounds, instances, groups }
+        let memory = blocks.len() * std::mem::size_of::<LeafBlock>() + bvh.memory();
+        let prefetch = memory + groups.iter().map(Accel::memory).sum::<usize>() > PREFETCH_ABOVE;
+        Accel { bvh, blocks, count, bounds, instances, groups, prefetch }
     }
 
     /// Number of primitives in the top-level BVH (an instance counts one).
@@ -240,6 +250,7 @@ impl Accel {
             self.bvh.closest::<AVX, _>(
                 &q,
                 &self.blocks,
+                self.prefetch,
                 #[inline(always)]
                 |b, t_max| self.block_closest(shapes, b, &r4, ray, t_max, &mut found),
             )
@@ -279,6 +290,7 @@ impl Accel {
             self.bvh.any::<AVX, _>(
                 &q,
                 &self.blocks,
+                self.prefetch,
                 #[inline(always)]
                 |b, t_max| self.block_any(shapes, b, &r4, ray, t_max),
             )
@@ -326,6 +338,7 @@ impl Accel {
                 &q,
                 &qs,
                 &self.blocks,
+                self.prefetch,
                 #[inline(always)]
                 |b, t_max| self.block_closest(shapes, b, &r4, ray, t_max, &mut found),
                 #[inline(always)]
@@ -351,7 +364,7 @@ impl Accel {
         let mut best = None;
         if let Some((lane, t, l)) = block.intersect(r4, t_max) {
             *found = Found { prim: block.prims[lane], local: l, block: b, lane: lane as u32, inner: None };
-            if let Some(s) = shapes.get(found.prim.shape as usize) {
+            if let (true, Some(s)) = (self.prefetch, shapes.get(found.prim.shape as usize)) {
                 s.prefetch_shading(&block.triangle(lane));
             }
             best = Some(t);

@@ -14,7 +14,8 @@ impl Bvh {
     /// The nearest hit: `test(block, t_max)` returns the nearest hit distance among the
     /// primitives of `block` if it is below `t_max`. Returns the block and distance.
     /// `leaf_data` (indexed by block, as `test` reads it) is only prefetched: a leaf's data
-    /// is asked for when the leaf is pushed, not when it is reached. `AVX` picks the
+    /// is asked for when the leaf is pushed, not when it is reached, and only where `prefetch`
+    /// (on hierarchies that stay in the caches the hints are instructions for nothing). `AVX` picks the
     /// eight-lane node test; the caller inlines this into code compiled for the instruction set
     /// it picks (see [`crate::accel::Accel::intersect`]), so that the ray's preparation and
     /// its traversal share registers rather than meeting across a call.
@@ -26,9 +27,10 @@ impl Bvh {
         &self,
         ray: &RayQuery,
         leaf_data: &[D],
+        prefetch: bool,
         mut test: impl FnMut(u32, f32) -> Option<f32>,
     ) -> Option<(u32, f32)> {
-        let mut walk = ClosestWalk::new(self, ray);
+        let mut walk = ClosestWalk::new(self, ray, prefetch);
         while self.closest_step::<AVX, D>(&mut walk, ray, leaf_data, &mut test) {}
         walk.best
     }
@@ -46,11 +48,12 @@ impl Bvh {
         ray: &RayQuery,
         shadow: &RayQuery,
         leaf_data: &[D],
+        prefetch: bool,
         mut test: impl FnMut(u32, f32) -> Option<f32>,
         mut test_shadow: impl FnMut(u32, f32) -> bool,
     ) -> (Option<(u32, f32)>, bool) {
-        let mut walk = ClosestWalk::new(self, ray);
-        let mut shadow_walk = AnyWalk::new(self);
+        let mut walk = ClosestWalk::new(self, ray, prefetch);
+        let mut shadow_walk = AnyWalk::new(self, prefetch);
         let (mut closest_on, mut any_on) = (true, true);
         while closest_on && any_on {
             closest_on = self.closest_step::<AVX, D>(&mut walk, ray, leaf_data, &mut test);
@@ -116,7 +119,9 @@ impl Bvh {
             if mask != 0 {
                 let slot = mask.trailing_zeros() as usize;
                 let c = node.child[slot];
-                self.prefetch(c, leaf_data);
+                if walk.prefetch {
+                    self.prefetch(c, leaf_data);
+                }
                 walk.stack.push((c, near[slot]));
             }
             return;
@@ -134,7 +139,9 @@ impl Bvh {
             k += 1;
         }
         for &(t, c) in &order[..k] {
-            self.prefetch(c, leaf_data);
+            if walk.prefetch {
+                self.prefetch(c, leaf_data);
+            }
             walk.stack.push((c, t));
         }
     }
@@ -181,9 +188,10 @@ impl Bvh {
         &self,
         ray: &RayQuery,
         leaf_data: &[D],
+        prefetch: bool,
         mut test: impl FnMut(u32, f32) -> bool,
     ) -> bool {
-        let mut walk = AnyWalk::new(self);
+        let mut walk = AnyWalk::new(self, prefetch);
         while self.any_step::<AVX, D>(&mut walk, ray, leaf_data, &mut test) {}
         walk.hit
     }
@@ -227,7 +235,9 @@ impl Bvh {
     fn push_all<D>(&self, walk: &mut AnyWalk, node: &Node, mask: u32, leaf_data: &[D]) {
         for slot in set_bits(mask) {
             let c = node.child[slot];
-            self.prefetch(c, leaf_data);
+            if walk.prefetch {
+                self.prefetch(c, leaf_data);
+            }
             walk.stack.push(c);
         }
     }
@@ -239,16 +249,17 @@ struct ClosestWalk {
     stack: Stack<(u32, f32)>,
     t_max: f32,
     best: Option<(u32, f32)>,
+    prefetch: bool,
 }
 
 impl ClosestWalk {
     #[inline(always)]
-    fn new(bvh: &Bvh, ray: &RayQuery) -> Self {
+    fn new(bvh: &Bvh, ray: &RayQuery, prefetch: bool) -> Self {
         let mut stack = Stack::new();
         if bvh.root != EMPTY {
             stack.push((bvh.root, ray.t_min));
         }
-        ClosestWalk { stack, t_max: ray.t_max, best: None }
+        ClosestWalk { stack, t_max: ray.t_max, best: None, prefetch }
     }
 }
 
@@ -256,16 +267,17 @@ impl ClosestWalk {
 struct AnyWalk {
     stack: Stack<u32>,
     hit: bool,
+    prefetch: bool,
 }
 
 impl AnyWalk {
     #[inline(always)]
-    fn new(bvh: &Bvh) -> Self {
+    fn new(bvh: &Bvh, prefetch: bool) -> Self {
         let mut stack = Stack::new();
         if bvh.root != EMPTY {
             stack.push(bvh.root);
         }
-        AnyWalk { stack, hit: false }
+        AnyWalk { stack, hit: false, prefetch }
     }
 }
 
