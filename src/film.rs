@@ -314,6 +314,9 @@ impl FilmTile {
     #[inline]
     pub fn add_sample(&mut self, pos: Vec2, values: &[Rgb]) {
         debug_assert_eq!(values.len(), self.layers);
+        if let (Filter::Box, 1, [v]) = (self.filter, self.layers, values) {
+            return self.add_box_sample(pos, *v);
+        }
         let stride = 3 * self.layers + 1;
         // what a pixel of weight 1 receives, laid out as its sums are: RGB per layer, then 1
         let mut sums = [0.0f32; 3 * MAX_TILE_LAYERS + 1];
@@ -367,6 +370,28 @@ impl FilmTile {
                 if w != 0.0 {
                     add_scaled(px, sums, w);
                 }
+            }
+        }
+    }
+
+    /// [`FilmTile::add_sample`] of one layer's value under the box filter, the common case of
+    /// path tracing without guides: the pixel's four sums, without the general path's table.
+    #[inline(always)]
+    fn add_box_sample(&mut self, pos: Vec2, v: Rgb) {
+        let v = if v.is_finite() {
+            v
+        } else {
+            self.nonfinite += 1;
+            Rgb::BLACK
+        };
+        let (px, py) = (floor_to_i32(pos.x) - self.x0, floor_to_i32(pos.y) - self.y0);
+        if px < 0 || py < 0 || px as usize >= self.w || py as usize >= self.h {
+            return;
+        }
+        let o = (py as usize * self.w + px as usize) * 4;
+        if let Some(d) = self.data.get_mut(o..o + 4) {
+            for (d, s) in d.iter_mut().zip([v.r, v.g, v.b, 1.0]) {
+                *d += s;
             }
         }
     }
