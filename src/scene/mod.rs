@@ -175,10 +175,29 @@ impl Scene {
     /// [`Motion::at`] for a moving one.
     #[inline]
     pub fn emitter_at(&self, i: usize, time: f32) -> Cow<'_, Emitter> {
-        let e = &self.emitters[i];
+        match self.moved_emitter(i, time) {
+            Some(e) => Cow::Owned(e),
+            None => Cow::Borrowed(&self.emitters[i]),
+        }
+    }
+
+    /// [`Scene::emitter_at`] for callers that use the emitter once: `f` of the emitter itself,
+    /// or of its moved copy (so that a static emitter, the common case, costs no `Cow` and no
+    /// call to drop one).
+    #[inline(always)]
+    pub fn with_emitter_at<R>(&self, i: usize, time: f32, f: impl FnOnce(&Emitter) -> R) -> R {
+        match self.moved_emitter(i, time) {
+            Some(e) => f(&e),
+            None => f(&self.emitters[i]),
+        }
+    }
+
+    /// Emitter `i` moved to `time`, `None` for an emitter that does not move.
+    #[inline(always)]
+    fn moved_emitter(&self, i: usize, time: f32) -> Option<Emitter> {
         match self.emitter_motion.get(i) {
-            Some(Some((m, first_inv))) => Cow::Owned(e.moved(&m.at(time).then_after(first_inv))),
-            _ => Cow::Borrowed(e),
+            Some(Some((m, first_inv))) => Some(self.emitters[i].moved(&m.at(time).then_after(first_inv))),
+            _ => None,
         }
     }
 

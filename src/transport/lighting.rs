@@ -203,7 +203,7 @@ pub fn sample_emitter_from(
 ) -> Option<(usize, f32, LightSample)> {
     let (u_light, u_pos, u_pick) = (sampler.next_1d(), sampler.next_2d(), sampler.next_u64());
     let (ei, pmf, _) = scene.sample_emitter(u_light)?;
-    let ls = scene.emitter_at(ei, time).sample_li(&scene.shapes, p, u_pos, u_pick, wl)?;
+    let ls = scene.with_emitter_at(ei, time, |e| e.sample_li(&scene.shapes, p, u_pos, u_pick, wl))?;
     Some((ei, pmf, ls))
 }
 
