@@ -404,7 +404,6 @@ impl Merger {
             self.held += pass_bytes(&p);
             self.early.insert(p.index, p);
         }
-        self.peak_held = self.peak_held.max(self.held);
         while let Some(p) = self.early.remove(&self.next) {
             for t in &p.tiles {
                 self.film.merge(t);
@@ -416,6 +415,8 @@ impl Merger {
             self.samples += p.samples as u64;
             self.next += 1;
         }
+        // what stays held is what arrived early (a pass merged on arrival never waited)
+        self.peak_held = self.peak_held.max(self.held);
         Ok(())
     }
 

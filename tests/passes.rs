@@ -192,3 +192,35 @@ fn passes_from_a_shared_preparation_merge_to_one_machines_image() {
         }
     }
 }
+
+/// A merger counts as held only the passes that arrive ahead of the next one to merge: batches
+/// in order hold nothing, and one that arrives early is held until the passes before it come.
+#[test]
+fn a_merger_holds_only_the_passes_that_arrive_early() {
+    use caustica::film::{Film, Filter};
+    use caustica::passes::Merger;
+    let s = session("path");
+    let samples = 3;
+    let settings = RenderSettings { budget: Budget::samples(samples), seed: Some(5), threads: Some(1) };
+    let n = s.pass_plan(Some(samples)).unwrap().len() as u32;
+    assert!(n >= 3, "{n} passes");
+    let batch = |r: std::ops::Range<u32>| s.render_passes(Some(samples), r, &settings, &Silent).unwrap().unwrap();
+    let merger_for = |b: &caustica::passes::PassBatch| {
+        let film = Film::new(b.key.width, b.key.height, b.key.layers as usize, Filter::Box);
+        Merger::new(film, Vec::new(), "spp")
+    };
+    let (first, second, rest) = (batch(0..1), batch(1..2), batch(2..n));
+    let mut in_order = merger_for(&first);
+    for b in [first.clone(), second.clone(), rest.clone()] {
+        in_order.add(b).unwrap();
+    }
+    assert_eq!((in_order.merged(), in_order.peak_held_bytes()), (n, 0));
+    let mut out_of_order = merger_for(&first);
+    out_of_order.add(rest).unwrap();
+    let early = out_of_order.held_bytes();
+    assert!(early > 0);
+    out_of_order.add(first).unwrap();
+    assert_eq!(out_of_order.held_bytes(), early, "pass 0 merged on arrival, the rest still early");
+    out_of_order.add(second).unwrap();
+    assert_eq!((out_of_order.merged(), out_of_order.held_bytes(), out_of_order.peak_held_bytes()), (n, 0, early));
+}

@@ -21,8 +21,9 @@ passes and makes what all of them share, once (the progressive photon mapper's s
 from its pilot photons; the one-shot photon mapper's maps and precomputed irradiance).
 
 **Driver memory** is the film plus the batches that arrived ahead of the next pass to merge. At
-most ``window`` tasks run at once (default: as many as the cluster's CPUs hold), so at most
-``window`` batches are held: the bound is ``film + window × batch``, where the film takes
+most ``window`` tasks (default: as many as the cluster's CPUs hold) are outstanding at once,
+running or done but held because an earlier one is not, so at most ``window − 1`` batches are
+held early: the bound is ``film + (window − 1) × batch``, where the film takes
 ``W × H × (3·layers + 1) × 8`` bytes and a batch about ``passes × (W + 8) × (H + 8) ×
 (3·layers + 1) × 4`` bytes (``Render.notes`` reports the peak held).
 
@@ -282,15 +283,21 @@ def render(
     prepared = ray.put(info["prepared"])
     todo = list(ranges)
     running: List[Any] = []
+    # tasks launched whose passes are not all merged yet, running or held: at most `window`, so
+    # that while the oldest is slow the others' batches do not pile up on the driver
+    unmerged: List[int] = []
     while todo or running:
-        while todo and len(running) < window:
+        while todo and len(unmerged) < window:
             a, b = todo.pop(0)
+            unmerged.append(b)
             running.append(render_task.remote(shipped.ref, shipped.digest, kwargs, a, b, info["spp"],
                                               info["seed"], threads, prepared))
         done, running = ray.wait(running, num_returns=1)
         for ref in done:
             merger.add(ray.get(ref))
             del ref
+        while unmerged and unmerged[0] <= merger.merged():
+            unmerged.pop(0)
     peak, film_bytes = merger.peak_held_bytes(), merger.film_bytes()
     out = Render._from_dict(merger.finish())
     out.seconds = time.perf_counter() - t0

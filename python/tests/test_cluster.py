@@ -205,8 +205,9 @@ def test_driver_memory_stays_within_the_stated_bound(cluster):
     assert out.passes == 64 and out.samples == 64
     note = out.notes[-1]
     held = int(note.split("held at most ")[1].split(" ")[0])
-    # the stated bound: the film and `window` early batches
-    assert held <= window * batch, note
+    # the stated bound: the film and `window - 1` early batches (the oldest outstanding task's
+    # batch is merged on arrival)
+    assert held <= (window - 1) * batch, note
     grown = peak[0] - base
     # and the driver's own memory: the film, the window's batches (as bytes from Ray, then
     # parsed), and the output's arrays (about 6 MB here), not the 64 batches
