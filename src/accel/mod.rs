@@ -29,7 +29,8 @@ use crate::math::{Aabb, Ray, Vec2};
 
 /// The `shape` of a [`PrimRef`] that stands for an instance (its `index` is the instance's).
 const INSTANCE_PRIM: u32 = u32::MAX;
-/// Bytes of nodes and leaf blocks above which queries prefetch (`Accel`'s `prefetch`): a
+/// Bytes of a hierarchy ([`Accel::memory`]: nodes, leaf blocks, instances and their groups)
+/// above which its queries prefetch (`Accel`'s `prefetch`): a
 /// quarter of a typical core's L2, so that the scenes below it (a few thousand triangles)
 /// stay in the caches while their shading data is read too.
 const PREFETCH_ABOVE: usize = 256 << 10;
@@ -139,9 +140,9 @@ impl Accel {
             )
         }));
         drop(prims);
-        let memory = blocks.len() * std::mem::size_of::<LeafBlock>() + bvh.memory();
-        let prefetch = memory + groups.iter().map(Accel::memory).sum::<usize>() > PREFETCH_ABOVE;
-        Accel { bvh, blocks, count, bounds, instances, groups, prefetch }
+        let mut accel = Accel { bvh, blocks, count, bounds, instances, groups, prefetch: false };
+        accel.prefetch = accel.memory() > PREFETCH_ABOVE;
+        accel
     }
 
     /// Number of primitives in the top-level BVH (an instance counts one).

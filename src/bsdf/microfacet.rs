@@ -224,8 +224,8 @@ fn beckmann_sample_slopes(cos_i: f32, u: Vec2) -> (f32, f32) {
     (erfinv_f32(b), erfinv_f32(2.0 * u2 - 1.0))
 }
 
-/// `erfc(z)` for `z ≥ 0` in f32: the Chebyshev fit of [`erf`] (relative error 1.2·10⁻⁷ in
-/// exact arithmetic), one `expf`.
+/// `erfc(z)` for `z ≥ 0` in f32: the Chebyshev fit of Numerical Recipes (relative error
+/// 1.2·10⁻⁷ in exact arithmetic), one `expf`.
 #[inline]
 fn erfc_positive(z: f32) -> f32 {
     let t = 1.0 / (1.0 + 0.5 * z);
@@ -240,8 +240,8 @@ fn erfc_positive(z: f32) -> f32 {
 }
 
 /// The inverse error function on (−1, 1) in f32: Giles' single-precision approximation
-/// ("Approximating the erfinv function", 2010; within 3·10⁻⁷ of the inverse of [`erf`], a test
-/// checks), finite at ±1. Cost: a `logf` and a degree-8 polynomial.
+/// ("Approximating the erfinv function", 2010; within 3·10⁻⁷ of the inverse of the error
+/// function, a test checks), finite at ±1. Cost: a `logf` and a degree-8 polynomial.
 #[inline]
 fn erfinv_f32(y: f32) -> f32 {
     let w = -((1.0 - y) * (1.0 + y)).max(f32::MIN_POSITIVE).ln();
@@ -291,24 +291,26 @@ fn beckmann_lambda(a: f32) -> f32 {
     (-a * a).exp() / (2.0 * a * std::f32::consts::PI.sqrt()) - 0.5 * erfc_positive(a)
 }
 
-/// The error function, |relative error| < 1.2e-7 (Chebyshev fit of erfc, Numerical Recipes).
-pub fn erf(x: f64) -> f64 {
-    let z = x.abs();
-    let t = 1.0 / (1.0 + 0.5 * z);
-    let poly = -z * z - 1.265_512_23
-        + t * (1.000_023_68
-            + t * (0.374_091_96
-                + t * (0.096_784_18
-                    + t * (-0.186_288_06
-                        + t * (0.278_868_07
-                            + t * (-1.135_203_98 + t * (1.488_515_87 + t * (-0.822_152_23 + t * 0.170_872_77))))))));
-    let erfc = t * poly.exp();
-    if x >= 0.0 { 1.0 - erfc } else { erfc - 1.0 }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The error function in f64, |relative error| < 1.2e-7 (Chebyshev fit of erfc, Numerical
+    /// Recipes): the reference the f32 functions are checked against.
+    fn erf(x: f64) -> f64 {
+        let z = x.abs();
+        let t = 1.0 / (1.0 + 0.5 * z);
+        let poly = -z * z - 1.265_512_23
+            + t * (1.000_023_68
+                + t * (0.374_091_96
+                    + t * (0.096_784_18
+                        + t * (-0.186_288_06
+                            + t * (0.278_868_07
+                                + t * (-1.135_203_98
+                                    + t * (1.488_515_87 + t * (-0.822_152_23 + t * 0.170_872_77))))))));
+        let erfc = t * poly.exp();
+        if x >= 0.0 { 1.0 - erfc } else { erfc - 1.0 }
+    }
 
     #[test]
     fn erf_and_inverse() {
