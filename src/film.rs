@@ -321,24 +321,16 @@ impl FilmTile {
         // what a pixel of weight 1 receives, laid out as its sums are: RGB per layer, then 1
         let mut sums = [0.0f32; 3 * MAX_TILE_LAYERS + 1];
         for (c, v) in sums.chunks_exact_mut(3).zip(&values[..values.len().min(self.layers)]) {
-            let v = if v.is_finite() {
-                *v
-            } else {
-                self.nonfinite += 1;
-                Rgb::BLACK
-            };
+            let v = self.finite_or_counted(*v);
             c.copy_from_slice(&[v.r, v.g, v.b]);
         }
         sums[stride - 1] = 1.0;
         let sums = &sums[..stride];
         if self.filter == Filter::Box {
-            let (px, py) = (floor_to_i32(pos.x) - self.x0, floor_to_i32(pos.y) - self.y0);
-            if px < 0 || py < 0 || px as usize >= self.w || py as usize >= self.h {
-                return;
-            }
-            let o = (py as usize * self.w + px as usize) * stride;
-            for (d, s) in self.data[o..o + stride].iter_mut().zip(sums) {
-                *d += s;
+            if let Some(px) = self.box_pixel(pos) {
+                for (d, s) in self.data[px * stride..(px + 1) * stride].iter_mut().zip(sums) {
+                    *d += s;
+                }
             }
             return;
         }
@@ -378,22 +370,33 @@ impl FilmTile {
     /// path tracing without guides: the pixel's four sums, without the general path's table.
     #[inline(always)]
     fn add_box_sample(&mut self, pos: Vec2, v: Rgb) {
-        let v = if v.is_finite() {
-            v
-        } else {
-            self.nonfinite += 1;
-            Rgb::BLACK
-        };
-        let (px, py) = (floor_to_i32(pos.x) - self.x0, floor_to_i32(pos.y) - self.y0);
-        if px < 0 || py < 0 || px as usize >= self.w || py as usize >= self.h {
-            return;
-        }
-        let o = (py as usize * self.w + px as usize) * 4;
-        if let Some(d) = self.data.get_mut(o..o + 4) {
+        let v = self.finite_or_counted(v);
+        let Some(px) = self.box_pixel(pos) else { return };
+        if let Some(d) = self.data.get_mut(4 * px..4 * px + 4) {
             for (d, s) in d.iter_mut().zip([v.r, v.g, v.b, 1.0]) {
                 *d += s;
             }
         }
+    }
+
+    /// `v`, or black if it is not finite (counted in the tile's non-finite samples).
+    #[inline(always)]
+    fn finite_or_counted(&mut self, v: Rgb) -> Rgb {
+        if v.is_finite() {
+            v
+        } else {
+            self.nonfinite += 1;
+            Rgb::BLACK
+        }
+    }
+
+    /// The tile's pixel (row-major index) that a box-filtered sample at `pos` falls in, `None`
+    /// outside the tile.
+    #[inline(always)]
+    fn box_pixel(&self, pos: Vec2) -> Option<usize> {
+        let (px, py) = (floor_to_i32(pos.x) - self.x0, floor_to_i32(pos.y) - self.y0);
+        (px >= 0 && py >= 0 && (px as usize) < self.w && (py as usize) < self.h)
+            .then(|| py as usize * self.w + px as usize)
     }
 
     /// [`FilmTile::add_sample`] of a sample whose footprint within the tile (columns `cx0..=cx1`,
